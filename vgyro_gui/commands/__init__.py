@@ -1,0 +1,4 @@
+"""One module per ``vgyro`` subcommand, each with ``add_parser(subparsers)`` and ``run(args) -> int``.
+
+No module here imports Qt at import time: ``vgyro gui`` imports the GUI inside its ``run``.
+"""

@@ -1,0 +1,38 @@
+"""``vgyro gui [FILE] [--port PATH | --demo] [--tab ...] [--screenshot PNG] [--quit-after S]``."""
+
+from __future__ import annotations
+
+import argparse
+
+TABS = ("acquisition", "allan", "fusion")
+
+
+def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
+    p = sub.add_parser(name, help="start the application window")
+    p.add_argument("file", nargs="?", help="a recording (or a .vgyro session) to open")
+    source = p.add_mutually_exclusive_group()
+    source.add_argument(
+        "--port", metavar="PATH", help="connect the Acquisition tab to this serial port"
+    )
+    source.add_argument(
+        "--demo",
+        action="store_true",
+        help="connect to the built-in simulated array and analyse the bundled sample recording",
+    )
+    p.add_argument("--tab", choices=TABS, default=None, help="tab to show first")
+    p.add_argument(
+        "--screenshot", metavar="PNG", help="save the main window to PNG before quitting"
+    )
+    p.add_argument(
+        "--quit-after",
+        type=float,
+        metavar="S",
+        help="quit with status 0 this many seconds after the window is shown",
+    )
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from vgyro_gui.gui.app import run_app  # Qt is imported only here
+
+    return run_app(args)

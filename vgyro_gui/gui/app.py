@@ -1,0 +1,48 @@
+"""Start the Qt application for ``vgyro gui``: window, command-line hooks, screenshot and timed quit."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from PySide6.QtCore import QTimer
+from PySide6.QtWidgets import QApplication
+
+from vgyro_gui import __version__
+
+#: the window size used for ``--screenshot``, whatever geometry QSettings remembers (pixels)
+SCREENSHOT_SIZE = (1280, 800)
+
+
+def make_application(argv: list[str] | None = None) -> QApplication:
+    """The QApplication (created once), with the names QSettings uses."""
+    app = QApplication.instance() or QApplication(argv if argv is not None else sys.argv[:1])
+    app.setOrganizationName("vgyro")
+    app.setApplicationName("vgyro")
+    app.setApplicationVersion(__version__)
+    return app
+
+
+def run_app(args: argparse.Namespace) -> int:
+    """Show the main window configured from the ``vgyro gui`` arguments and run the event loop."""
+    from vgyro_gui.gui.main_window import MainWindow
+
+    app = make_application()
+    window = MainWindow()
+    if args.screenshot:
+        window.resize(*SCREENSHOT_SIZE)
+    window.show()
+    window.apply_startup(file=args.file, port=args.port, demo=args.demo, tab=args.tab)
+    if args.quit_after is not None:
+
+        def finish() -> None:
+            if args.screenshot:
+                window.resize(*SCREENSHOT_SIZE)
+                window.grab().save(args.screenshot)
+            window.close()
+            app.quit()
+
+        QTimer.singleShot(int(args.quit_after * 1000), finish)
+    elif args.screenshot:
+        QTimer.singleShot(0, lambda: window.grab().save(args.screenshot))
+    return app.exec()

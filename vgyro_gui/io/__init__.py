@@ -1,0 +1,1 @@
+"""Files: reading and validating recordings, the crash-safe recorder, sessions."""
