@@ -1,10 +1,24 @@
-"""The main window: the Acquisition, Allan and Fusion tabs, menus and status bar."""
+"""The main window: the Acquisition, Allan and Fusion tabs, menus, status bar and settings."""
 
 from __future__ import annotations
 
-from PySide6.QtWidgets import QLabel, QMainWindow, QTabWidget
+from pathlib import Path
+
+from PySide6.QtCore import QSettings, Qt
+from PySide6.QtGui import QAction, QCloseEvent, QDragEnterEvent, QDropEvent, QIcon, QKeySequence
+from PySide6.QtWidgets import QFileDialog, QMainWindow, QMessageBox, QTabWidget
+
+from vgyro_gui import assets
+from vgyro_gui.gui.about import about_text
+from vgyro_gui.gui.acquisition_tab import AcquisitionTab
+from vgyro_gui.gui.allan_tab import AllanTab
+from vgyro_gui.gui.fusion_tab import FusionTab
+from vgyro_gui.gui.workers import TaskRunner
+from vgyro_gui.io.loader import Recording, load_recording
 
 TAB_TITLES = {"acquisition": "Acquisition", "allan": "Allan", "fusion": "Fusion"}
+RECORDING_FILTER = "Recordings (*.csv *.tsv *.txt *.npz);;All files (*)"
+MAX_RECENT = 8
 
 
 class MainWindow(QMainWindow):
@@ -13,20 +27,174 @@ class MainWindow(QMainWindow):
     def __init__(self) -> None:
         super().__init__()
         self.setWindowTitle("vgyro")
-        self.tabs = QTabWidget()
-        self._tab_index: dict[str, int] = {}
-        for key, title in TAB_TITLES.items():
-            self._tab_index[key] = self.tabs.addTab(QLabel(title), title)
-        self.setCentralWidget(self.tabs)
-        self.statusBar().showMessage("Ready")
+        self.setWindowIcon(QIcon(str(assets.resource_path(assets.ICON_SVG))))
+        self.setAcceptDrops(True)
+        self.settings = QSettings()
+        self.recording: Recording | None = None
+        self.error_dialog: QMessageBox | None = None
 
+        self.acquisition_tab = AcquisitionTab(self)
+        self.allan_tab = AllanTab(self)
+        self.fusion_tab = FusionTab(self)
+        self.tabs = QTabWidget()
+        self._tab_index = {
+            "acquisition": self.tabs.addTab(self.acquisition_tab, TAB_TITLES["acquisition"]),
+            "allan": self.tabs.addTab(self.allan_tab, TAB_TITLES["allan"]),
+            "fusion": self.tabs.addTab(self.fusion_tab, TAB_TITLES["fusion"]),
+        }
+        self.setCentralWidget(self.tabs)
+        self.acquisition_tab.analyse_requested.connect(self.show_recording)
+        self.acquisition_tab.error.connect(self.show_error)
+        self.allan_tab.error.connect(self.show_error)
+        self.fusion_tab.error.connect(self.show_error)
+        self.allan_tab.noise_terms_changed.connect(self.fusion_tab.set_noise_terms)
+
+        self._loader = TaskRunner(self)
+        self._loader.finished.connect(self.show_recording)
+        self._loader.failed.connect(self.show_error)
+        self._build_menus()
+        self.statusBar().showMessage("Ready: open a recording (Ctrl+O) or connect a source")
+        self._restore_settings()
+
+    # ----------------------------------------------------------------- menus
+    def _build_menus(self) -> None:
+        file_menu = self.menuBar().addMenu("&File")
+        self.open_action = self._action(file_menu, "&Open recording...", QKeySequence.Open, self.choose_file)
+        self.recent_menu = file_menu.addMenu("Open &recent")
+        self._action(file_menu, "Open &sample recording", None, self.open_sample)
+        file_menu.addSeparator()
+        self._action(file_menu, "&Export...", "Ctrl+E", self.export_current)
+        file_menu.addSeparator()
+        self._action(file_menu, "&Quit", QKeySequence.Quit, self.close)
+
+        view_menu = self.menuBar().addMenu("&View")
+        for number, key in enumerate(TAB_TITLES, start=1):
+            self._action(view_menu, TAB_TITLES[key], f"Ctrl+{number}", lambda k=key: self.show_tab(k))
+
+        help_menu = self.menuBar().addMenu("&Help")
+        self._action(help_menu, "&About vgyro", None, self.show_about)
+        self._refresh_recent_menu()
+
+    def _action(self, menu, text, shortcut, slot) -> QAction:
+        action = QAction(text, self)
+        if shortcut is not None:
+            action.setShortcut(QKeySequence(shortcut))
+        action.triggered.connect(slot)
+        menu.addAction(action)
+        return action
+
+    # ------------------------------------------------------------ recordings
+    def choose_file(self) -> None:
+        """Ask for a recording and open it."""
+        folder = str(self.settings.value("last_folder", str(Path.home())))
+        path, _ = QFileDialog.getOpenFileName(self, "Open recording", folder, RECORDING_FILTER)
+        if path:
+            self.open_file(path)
+
+    def open_sample(self) -> None:
+        """Open the bundled sample recording (a few minutes at the paper's Table 1 levels)."""
+        self.open_file(str(assets.resource_path(assets.SAMPLE_RECORDING)), remember=False)
+
+    def open_file(self, path: str, remember: bool = True) -> None:
+        """Load ``path`` in the background; the tabs get it when it is read, or a dialog says why not."""
+        if remember:
+            self.settings.setValue("last_folder", str(Path(path).resolve().parent))
+            self._add_recent(path)
+        self.statusBar().showMessage(f"Reading {path} ...")
+        self._loader.submit(lambda progress: load_recording(path))
+
+    def show_recording(self, recording: Recording) -> None:
+        """Hand a loaded recording to the Allan and Fusion tabs."""
+        self.recording = recording
+        self.allan_tab.set_recording(recording)
+        self.fusion_tab.set_recording(recording)
+        name = Path(recording.path).name if recording.path else "live recording"
+        self.setWindowTitle(f"vgyro - {name}")
+        self.statusBar().showMessage(
+            f"{name}: {recording.samples} samples x {recording.n_gyros} gyros at {recording.rate_hz:g} Hz"
+        )
+
+    def show_error(self, message: str) -> None:
+        """Show a user-facing error as a dialog (non-blocking, so acquisition goes on)."""
+        self.statusBar().showMessage(message)
+        dialog = QMessageBox(QMessageBox.Critical, "vgyro", message, QMessageBox.Ok, self)
+        dialog.setWindowModality(Qt.WindowModal)
+        dialog.open()
+        self.error_dialog = dialog
+
+    def export_current(self) -> None:
+        """Export from the tab in front (each tab offers what it shows)."""
+        self.tabs.currentWidget().export()
+
+    # ---------------------------------------------------------- recent files
+    def recent_files(self) -> list[str]:
+        value = self.settings.value("recent_files", [])
+        if isinstance(value, str):
+            value = [value]
+        return [str(v) for v in value or []]
+
+    def _add_recent(self, path: str) -> None:
+        path = str(Path(path).resolve())
+        recent = [path, *[p for p in self.recent_files() if p != path]][:MAX_RECENT]
+        self.settings.setValue("recent_files", recent)
+        self._refresh_recent_menu()
+
+    def _refresh_recent_menu(self) -> None:
+        self.recent_menu.clear()
+        recent = self.recent_files()
+        for path in recent:
+            action = self.recent_menu.addAction(path)
+            action.triggered.connect(lambda checked=False, p=path: self.open_file(p))
+        self.recent_menu.setEnabled(bool(recent))
+
+    # ------------------------------------------------------------- tabs, dnd
     def show_tab(self, key: str) -> None:
         """Bring the tab named ``key`` (acquisition, allan, fusion) to the front."""
         self.tabs.setCurrentIndex(self._tab_index[key])
 
-    def apply_startup(
-        self, file: str | None, port: str | None, demo: bool, tab: str | None
-    ) -> None:
+    def dragEnterEvent(self, event: QDragEnterEvent) -> None:  # noqa: N802 - Qt API
+        if event.mimeData().hasUrls():
+            event.acceptProposedAction()
+
+    def dropEvent(self, event: QDropEvent) -> None:  # noqa: N802 - Qt API
+        for url in event.mimeData().urls():
+            if url.isLocalFile():
+                self.open_file(url.toLocalFile())
+                event.acceptProposedAction()
+                return
+
+    def show_about(self) -> None:
+        QMessageBox.about(self, "About vgyro", about_text())
+
+    # -------------------------------------------------------------- start-up
+    def apply_startup(self, file: str | None, port: str | None, demo: bool, tab: str | None) -> None:
         """Apply the ``vgyro gui`` options once the window is shown."""
+        if demo:
+            self.acquisition_tab.connect_simulated()
+            if not file:
+                self.open_sample()
+        if port:
+            self.acquisition_tab.connect_port(port)
+        if file:
+            self.open_file(file)
         if tab:
             self.show_tab(tab)
+
+    # ------------------------------------------------------ settings, close
+    def _restore_settings(self) -> None:
+        geometry = self.settings.value("geometry")
+        if geometry is not None:
+            self.restoreGeometry(geometry)
+        else:
+            self.resize(1280, 800)
+
+    def closeEvent(self, event: QCloseEvent) -> None:  # noqa: N802 - Qt API
+        self.settings.setValue("geometry", self.saveGeometry())
+        self.shutdown()
+        super().closeEvent(event)
+
+    def shutdown(self) -> None:
+        """Stop every thread the window started (acquisition, recording, computations)."""
+        self._loader.shutdown()
+        for tab in (self.acquisition_tab, self.allan_tab, self.fusion_tab):
+            tab.shutdown()

@@ -1,0 +1,69 @@
+"""TaskRunner: the latest request wins, cancellation stops a job, failures reach the caller."""
+
+import threading
+
+from vgyro_gui.errors import DataError
+from vgyro_gui.gui.workers import TaskRunner
+
+
+def counting_job(steps: int, gate: threading.Event | None = None):
+    def job(progress):
+        if gate is not None:
+            gate.wait(10)
+        for i in range(steps):
+            progress(i / steps)
+        return steps
+
+    return job
+
+
+def test_result_of_the_current_job_is_delivered(qtbot):
+    runner = TaskRunner()
+    with qtbot.waitSignal(runner.finished, timeout=5000) as blocker:
+        runner.submit(counting_job(10))
+    assert blocker.args == [10]
+    assert not runner.running
+    assert runner.wait(5)
+
+
+def test_a_superseded_job_is_cancelled_and_its_result_dropped(qtbot):
+    runner = TaskRunner()
+    gate = threading.Event()
+    results = []
+    runner.finished.connect(results.append)
+    runner.submit(counting_job(1000, gate))  # blocked until the gate opens, then cancelled
+    with qtbot.waitSignal(runner.finished, timeout=5000):
+        runner.submit(counting_job(3))
+        gate.set()
+    assert runner.wait(5)
+    qtbot.wait(50)  # let any queued signal of the first job arrive (it must not be delivered)
+    assert results == [3]
+
+
+def test_cancel_stops_a_running_job(qtbot):
+    runner = TaskRunner()
+    started = threading.Event()
+
+    def endless(progress):
+        started.set()
+        while True:
+            progress(0.5)
+
+    with qtbot.waitSignal(runner.cancelled, timeout=5000):
+        runner.submit(endless)
+        assert started.wait(5)
+        runner.cancel()
+    assert runner.wait(5)
+    assert not runner.running
+
+
+def test_user_errors_arrive_as_failed_with_their_message(qtbot):
+    runner = TaskRunner()
+
+    def bad(progress):
+        raise DataError("rec.csv, line 3: column gyro2: 'abc' is not a number")
+
+    with qtbot.waitSignal(runner.failed, timeout=5000) as blocker:
+        runner.submit(bad)
+    assert blocker.args == ["rec.csv, line 3: column gyro2: 'abc' is not a number"]
+    assert runner.wait(5)

@@ -1,0 +1,156 @@
+"""Background computation for the GUI: QThreadPool jobs where the latest request wins.
+
+A :class:`TaskRunner` runs one kind of computation (an Allan sweep, a filter run, a file load).
+``submit(fn)`` cancels the job it supersedes and starts ``fn(progress)`` on the thread pool; the
+runner forwards progress and the result of the current job only, so a superseded job's result is
+dropped. ``fn`` receives a progress callback (see :mod:`vgyro_gui.core.progress`) that raises
+``Cancelled`` once the job is cancelled or superseded.
+"""
+
+from __future__ import annotations
+
+import sys
+import threading
+import traceback
+from collections.abc import Callable
+from typing import Any
+
+from PySide6.QtCore import QObject, QRunnable, QThreadPool, Signal
+
+from vgyro_gui.core.progress import Cancelled, ProgressCallback
+from vgyro_gui.errors import VgyroError
+
+Job = Callable[[ProgressCallback], Any]
+
+
+class _JobSignals(QObject):
+    progress = Signal(int, float)
+    finished = Signal(int, object)
+    failed = Signal(int, str)
+    cancelled = Signal(int)
+
+
+class _JobRunnable(QRunnable):
+    """Runs ``fn(progress)`` once on a pool thread and reports through ``signals``."""
+
+    def __init__(
+        self,
+        job_id: int,
+        fn: Job,
+        signals: _JobSignals,
+        cancel: threading.Event,
+        done: Callable[[], None],
+    ) -> None:
+        super().__init__()
+        self.setAutoDelete(True)
+        self._id, self._fn, self._signals, self._cancel, self._done = job_id, fn, signals, cancel, done
+
+    def _progress(self, fraction: float) -> None:
+        if self._cancel.is_set():
+            raise Cancelled()
+        self._signals.progress.emit(self._id, fraction)
+
+    def run(self) -> None:
+        try:
+            if self._cancel.is_set():
+                raise Cancelled()
+            result = self._fn(self._progress)
+        except Cancelled:
+            self._signals.cancelled.emit(self._id)
+        except VgyroError as exc:
+            self._signals.failed.emit(self._id, str(exc))
+        except Exception as exc:  # a bug: shown to the user and printed in full, never swallowed
+            traceback.print_exc(file=sys.stderr)
+            self._signals.failed.emit(self._id, f"internal error: {exc!r} (details on stderr)")
+        else:
+            self._signals.finished.emit(self._id, result)
+        finally:
+            self._done()
+
+
+class TaskRunner(QObject):
+    """One kind of background computation; the latest request wins.
+
+    Signals carry the current job's progress (0..1), result, failure message, or cancellation;
+    ``running`` tells whether the current job is still going.
+    """
+
+    progress = Signal(float)
+    finished = Signal(object)
+    failed = Signal(str)
+    cancelled = Signal()
+    running_changed = Signal(bool)
+
+    def __init__(self, parent: QObject | None = None, pool: QThreadPool | None = None) -> None:
+        super().__init__(parent)
+        self._pool = pool or QThreadPool.globalInstance()
+        self._signals = _JobSignals()
+        self._signals.progress.connect(self._on_progress)
+        self._signals.finished.connect(self._on_finished)
+        self._signals.failed.connect(self._on_failed)
+        self._signals.cancelled.connect(self._on_cancelled)
+        self._current = 0
+        self._cancel_current = threading.Event()
+        self._running = False
+        self._active = 0
+        self._idle = threading.Condition()
+
+    @property
+    def running(self) -> bool:
+        """True while the current (latest) job has not reported back."""
+        return self._running
+
+    def submit(self, fn: Job) -> int:
+        """Start ``fn(progress)`` in the pool, superseding (cancelling) the current job."""
+        self._cancel_current.set()
+        self._current += 1
+        self._cancel_current = threading.Event()
+        self._set_running(True)
+        with self._idle:
+            self._active += 1
+        job = _JobRunnable(self._current, fn, self._signals, self._cancel_current, self._job_done)
+        self._pool.start(job)
+        return self._current
+
+    def cancel(self) -> None:
+        """Ask the current job to stop at its next progress report."""
+        self._cancel_current.set()
+
+    def wait(self, timeout_s: float = 30.0) -> bool:
+        """Block until no job of this runner is executing (shutdown and tests); False on timeout."""
+        with self._idle:
+            return self._idle.wait_for(lambda: self._active == 0, timeout=timeout_s)
+
+    def shutdown(self, timeout_s: float = 30.0) -> bool:
+        """Cancel and wait for this runner's jobs (call before the window closes)."""
+        self.cancel()
+        return self.wait(timeout_s)
+
+    def _job_done(self) -> None:
+        with self._idle:
+            self._active -= 1
+            self._idle.notify_all()
+
+    def _set_running(self, running: bool) -> None:
+        if running != self._running:
+            self._running = running
+            self.running_changed.emit(running)
+
+    def _on_progress(self, job_id: int, fraction: float) -> None:
+        if job_id == self._current:
+            self.progress.emit(fraction)
+
+    def _on_finished(self, job_id: int, result: object) -> None:
+        if job_id == self._current:
+            self._set_running(False)
+            self.finished.emit(result)
+
+    def _on_failed(self, job_id: int, message: str) -> None:
+        if job_id == self._current:
+            self._set_running(False)
+            self.failed.emit(message)
+
+    def _on_cancelled(self, job_id: int) -> None:
+        if job_id == self._current:
+            self._set_running(False)
+            self.cancelled.emit()
