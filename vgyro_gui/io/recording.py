@@ -1,0 +1,303 @@
+"""The crash-safe recorder: an append-only CSV and a JSON sidecar, written by their own thread.
+
+``FILE`` gets comment lines, the header ``t,host_t,seq,gyro1..gyroN`` and one row per frame:
+
+- ``t``: s since the first frame, from the unwrapped sequence counter and the nominal rate (or from
+  the device's own time stamps when the wire format carries them); strictly increasing, so a gap
+  in the data shows as a jump;
+- ``host_t``: monotonic host time of arrival, s since the first frame's;
+- ``seq``: the unwrapped sequence number;
+- ``gyro1``.. : rates in ``units``.
+
+``FILE.json`` (port settings, wire format, start time, units, gaps, counters, operator markers) is
+rewritten atomically (a temporary file, then ``os.replace``). Both are flushed and fsync'ed every
+:data:`SYNC_INTERVAL_S`, so a recorder killed with ``kill -9`` loses at most about the last second and
+leaves a file that :func:`vgyro_gui.io.loader.load_recording` reads (it drops a partial last line).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import queue
+import threading
+import time
+from collections.abc import Mapping
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any, TextIO
+
+import numpy as np
+
+from vgyro_gui.acquisition.ports import PortSettings
+from vgyro_gui.acquisition.ring_buffer import FrameBlock
+from vgyro_gui.errors import DataError
+
+#: the CSV and the sidecar reach the disk at least this often, s
+SYNC_INTERVAL_S = 0.5
+_STOP = object()
+
+
+def sidecar_path(path: str | os.PathLike[str]) -> Path:
+    """The sidecar of a recording: ``FILE.json`` next to ``FILE``."""
+    path = Path(path)
+    return path.with_name(path.name + ".json")
+
+
+class Recorder:
+    """Writes frames to ``path`` from a thread of its own; :meth:`submit` only queues them.
+
+    Parameters
+    ----------
+    path : path-like
+        The CSV to create. Its sidecar is ``path + ".json"``.
+    n_gyros : int
+        Rates per frame.
+    rate_hz : float
+        Nominal frame rate, Hz: ``t = (seq - first seq) / rate_hz`` without device time stamps.
+    fmt_name : str
+        Wire format ("ascii", "binary"), for the sidecar.
+    port_settings : PortSettings or mapping
+        How the port was opened, for the sidecar.
+    units : str
+        Units of the rates as recorded.
+    force : bool
+        Replace an existing ``path``; without it, an existing file raises :class:`DataError`.
+    port : str, optional
+        The port's path, for the sidecar.
+
+    Notes
+    -----
+    ``submit``, ``mark`` and ``update_counters`` are safe from any thread and never block; they are
+    applied in order by the writer thread. A write error (disk full...) stops the writing and is
+    raised by :meth:`close` and reported by :attr:`error`.
+    """
+
+    def __init__(
+        self,
+        path: str | os.PathLike[str],
+        n_gyros: int,
+        rate_hz: float,
+        fmt_name: str,
+        port_settings: PortSettings | Mapping[str, Any],
+        units: str = "deg/s",
+        force: bool = False,
+        port: str | None = None,
+    ) -> None:
+        if n_gyros < 1 or not rate_hz > 0:
+            raise DataError(f"{path}: a recording needs n_gyros >= 1 and rate_hz > 0")
+        self.path = Path(path)
+        self.sidecar = sidecar_path(self.path)
+        self.n_gyros = int(n_gyros)
+        self.rate_hz = float(rate_hz)
+        settings = port_settings.to_dict() if isinstance(port_settings, PortSettings) else dict(port_settings)
+        try:
+            self._file: TextIO = open(self.path, "w" if force else "x", encoding="utf-8", newline="\n")
+        except FileExistsError:
+            raise DataError(f"{self.path}: file already exists (use --force to overwrite it)") from None
+        except OSError as exc:
+            raise DataError(f"{self.path}: cannot create the recording: {exc.strerror or exc}") from None
+        self._row_format = "%.9f,%.6f,%d" + ",%.9g" * self.n_gyros + "\n"
+        self._meta: dict[str, Any] = {
+            "file": self.path.name,
+            "data_type": "rate",
+            "units": units,
+            "rate_hz": self.rate_hz,
+            "n_gyros": self.n_gyros,
+            "columns": ["t", "host_t", "seq", *(f"gyro{i + 1}" for i in range(self.n_gyros))],
+            "wire_format": fmt_name,
+            "port": port,
+            "port_settings": settings,
+            "seq": "unwrapped",
+            "time_source": None,
+            "start_time": None,
+            "created": _now_iso(),
+            "complete": False,
+            "seconds": 0.0,
+            "gaps": [],
+            "markers": [],
+            "counters": {"frames": 0, "dropped": 0, "rejected": 0},
+        }
+        self._file.write(f"# vgyro recording; metadata in {self.sidecar.name}\n")
+        self._file.write(f"# units: {units}\n# data: rate\n")
+        self._file.write(",".join(self._meta["columns"]) + "\n")
+        self._first: tuple[int, float, float | None] | None = None  # seq, host_t, device_t
+        self._last: tuple[int, float, float] | None = None  # seq, t, host_t (relative)
+        self._queue: queue.SimpleQueue[Any] = queue.SimpleQueue()
+        self._error: OSError | None = None
+        self._closed = False
+        self._sync()
+        self._thread = threading.Thread(target=self._run, name=f"recorder {self.path.name}", daemon=True)
+        self._thread.start()
+
+    # -- called from any thread -------------------------------------------------------------------
+
+    def submit(self, block: FrameBlock) -> None:
+        """Queue a block of frames for writing (cheap: usable as a reader's ``on_frames``)."""
+        self._queue.put(block)
+
+    def mark(self, label: str) -> None:
+        """Add an operator marker at the current time (stored in the sidecar with ``t`` and wall time)."""
+        self._queue.put(("mark", str(label), time.monotonic(), _now_iso()))
+
+    def update_counters(self, **counts: int) -> None:
+        """Store the reader's counters (parse_errors, checksum_errors, reconnects...) in the sidecar."""
+        self._queue.put(("counters", counts))
+
+    @property
+    def frames(self) -> int:
+        """Rows written so far."""
+        return int(self._meta["counters"]["frames"])
+
+    @property
+    def dropped(self) -> int:
+        """Sequence numbers between the first and the last row that never arrived."""
+        return int(self._meta["counters"]["dropped"])
+
+    @property
+    def seconds(self) -> float:
+        """``t`` of the last row written, s."""
+        return float(self._meta["seconds"])
+
+    @property
+    def error(self) -> OSError | None:
+        """The write error that stopped the recording, if any."""
+        return self._error
+
+    def close(self) -> None:
+        """Write what is queued, mark the sidecar complete, fsync both and stop the thread."""
+        if self._closed:
+            return
+        self._closed = True
+        self._queue.put(_STOP)
+        self._thread.join()
+        if self._error is None:
+            self._meta["complete"] = True
+            self._guarded(self._sync)
+        self._file.close()
+        if self._error is not None:
+            raise DataError(f"{self.path}: recording stopped: {self._error.strerror or self._error}")
+
+    def __enter__(self) -> Recorder:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
+
+    # -- the writer thread ----------------------------------------------------------------------------
+
+    def _run(self) -> None:
+        next_sync = time.monotonic() + SYNC_INTERVAL_S
+        while True:
+            try:
+                item = self._queue.get(timeout=max(0.0, next_sync - time.monotonic()))
+            except queue.Empty:
+                item = None
+            if item is _STOP:
+                return
+            if item is not None and self._error is None:
+                self._guarded(self._apply, item)
+            if time.monotonic() >= next_sync:
+                if self._error is None:
+                    self._guarded(self._sync)
+                next_sync = time.monotonic() + SYNC_INTERVAL_S
+
+    def _guarded(self, func: Any, *args: Any) -> None:
+        try:
+            func(*args)
+        except OSError as exc:
+            self._error = exc
+
+    def _apply(self, item: Any) -> None:
+        if isinstance(item, FrameBlock):
+            self._write_block(item)
+        elif item[0] == "mark":
+            _, label, host_now, wall = item
+            first_host = self._first[1] if self._first else host_now
+            t = self._last[1] if self._last else 0.0
+            self._meta["markers"].append(
+                {"label": label, "t": t, "host_t": host_now - first_host, "time": wall}
+            )
+        else:
+            self._meta["counters"].update(item[1])
+
+    def _write_block(self, block: FrameBlock) -> None:
+        if len(block) == 0:
+            return
+        if self._first is None:
+            device_t0 = None if block.device_t is None else float(block.device_t[0])
+            self._first = (int(block.seq[0]), float(block.host_t[0]), device_t0)
+            self._meta["time_source"] = "sequence" if device_t0 is None else "device"
+            lag = time.monotonic() - self._first[1]
+            self._meta["start_time"] = _now_iso(time.time() - lag)
+        seq0, host0, device_t0 = self._first
+        if device_t0 is None or block.device_t is None:
+            t = (block.seq - seq0) / self.rate_hz
+        else:
+            t = np.asarray(block.device_t, dtype=float) - device_t0
+        host_t = np.asarray(block.host_t, dtype=float) - host0
+        keep = _strictly_after(block.seq, t, self._last)
+        counters = self._meta["counters"]
+        counters["rejected"] += int(len(block) - np.count_nonzero(keep))
+        seq, t, host_t, rates = block.seq[keep], t[keep], host_t[keep], block.rates[keep]
+        if len(seq) == 0:
+            return
+        before = self._last or (int(seq[0]) - 1, float(t[0]), float(host_t[0]))
+        prev_seq, prev_t, prev_host = (
+            np.concatenate([[b], a[:-1]]) for b, a in zip(before, (seq, t, host_t))
+        )
+        missing = seq - prev_seq - 1
+        counters["dropped"] += int(np.sum(missing))
+        # gaps worth listing: the port's interruptions, and a second or more of frames missing
+        long_gap = missing >= self.rate_hz
+        if block.gap_before is not None and self._last is not None:
+            long_gap[0] = True
+        for i in np.flatnonzero(long_gap):
+            self._meta["gaps"].append(
+                {
+                    "t_before": float(prev_t[i]),
+                    "t_after": float(t[i]),
+                    "host_t_before": float(prev_host[i]),
+                    "host_t_after": float(host_t[i]),
+                    "seq_before": int(prev_seq[i]),
+                    "seq_after": int(seq[i]),
+                    "missing": int(missing[i]),
+                    "reconnect": bool(i == 0 and block.gap_before is not None),
+                }
+            )
+        self._file.writelines(
+            self._row_format % (t[i], host_t[i], seq[i], *rates[i]) for i in range(len(seq))
+        )
+        counters["frames"] += len(seq)
+        self._last = (int(seq[-1]), float(t[-1]), float(host_t[-1]))
+        self._meta["seconds"] = float(t[-1])
+
+    def _sync(self) -> None:
+        """Flush and fsync the CSV, then replace the sidecar atomically."""
+        self._file.flush()
+        os.fsync(self._file.fileno())
+        tmp = self.sidecar.with_name(self.sidecar.name + ".tmp")
+        with open(tmp, "w", encoding="utf-8") as out:
+            json.dump(self._meta, out, indent=1)
+            out.write("\n")
+            out.flush()
+            os.fsync(out.fileno())
+        os.replace(tmp, self.sidecar)
+
+
+def _strictly_after(seq: np.ndarray, t: np.ndarray, last: tuple[int, float, float] | None) -> np.ndarray:
+    """Mask of the frames whose seq and t both exceed every earlier kept frame's (no reordering)."""
+    keep = np.ones(len(seq), dtype=bool)
+    last_seq, last_t = (last[0], last[1]) if last else (None, None)
+    for i in range(len(seq)):
+        if last_seq is not None and (seq[i] <= last_seq or t[i] <= last_t):
+            keep[i] = False
+        else:
+            last_seq, last_t = int(seq[i]), float(t[i])
+    return keep
+
+
+def _now_iso(timestamp: float | None = None) -> str:
+    """Local wall time with its UTC offset, ISO 8601 to the millisecond."""
+    moment = datetime.fromtimestamp(time.time() if timestamp is None else timestamp, tz=timezone.utc)
+    return moment.astimezone().isoformat(timespec="milliseconds")
