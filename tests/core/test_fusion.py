@@ -1,0 +1,135 @@
+"""The paper's two virtual-gyroscope models, element by element, and the pipeline on Eq. 20 data."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from filterpy.kalman import KalmanFilter
+
+from vgyro_gui.core.fusion import (
+    arma_model,
+    arma_state_matrices,
+    arw_covariance,
+    conventional_model,
+    omega_var_from_std,
+    rrw_covariance,
+)
+from vgyro_gui.core.kalman import run_filter
+from vgyro_gui.errors import DataError
+
+T = 0.01
+M1, M2, R1, S2 = 0.66177, 0.32011, 0.62258, 2.60829e-8
+RHO = np.array([[1.0, -1.0582e-4, 1.6087e-3], [-1.0582e-4, 1.0, 1.3325e-2], [1.6087e-3, 1.3325e-2, 1.0]])
+K = [52.323, 120.310, 61.357]  # deg/h^1.5
+N = [0.355, 0.315, 0.314]  # deg/h^0.5
+
+
+def _covs() -> tuple[np.ndarray, np.ndarray]:
+    return rrw_covariance(K, RHO, T), arw_covariance(N, RHO, T)
+
+
+def test_units_of_q_prime_and_r():
+    q_prime, r = _covs()
+    k1 = 52.323 / 3600.0**1.5  # deg/s^1.5
+    n2 = 0.315 / 60.0  # deg/s^0.5
+    # one step of b_1 (Gamma = T) has variance K^2 T
+    assert T**2 * q_prime[0, 0] == pytest.approx(k1**2 * T, rel=1e-12)
+    assert q_prime[0, 1] == pytest.approx(RHO[0, 1] * k1 * 120.310 / 3600.0**1.5 / T, rel=1e-12)
+    assert r[1, 1] == pytest.approx(n2**2 / T, rel=1e-12)
+    assert r[1, 2] == pytest.approx(RHO[1, 2] * n2 * 0.314 / 60.0 / T, rel=1e-12)
+    with_q = arw_covariance(N, RHO, T, quantization_deg=[0.001, 0.002, 0.0])
+    assert with_q[1, 1] - r[1, 1] == pytest.approx(2 * 0.002**2 / T**2, rel=1e-12)
+    assert with_q[0, 1] == r[0, 1] and with_q[2, 2] == r[2, 2]
+
+
+def test_omega_std_is_the_per_step_move():
+    assert T**2 * omega_var_from_std(3e-5, T) == pytest.approx((3e-5) ** 2, rel=1e-12)
+
+
+def test_conventional_model_is_eq_7_to_12():
+    q_prime, r = _covs()
+    ov = omega_var_from_std(1e-4, T)
+    m = conventional_model(q_prime, r, ov, T)
+    np.testing.assert_array_equal(m.F, np.eye(4))
+    np.testing.assert_array_equal(m.G, T * np.eye(4))
+    np.testing.assert_array_equal(m.H, [[1, 0, 0, 1], [0, 1, 0, 1], [0, 0, 1, 1]])
+    np.testing.assert_array_equal(m.Q[:3, :3], q_prime)
+    assert m.Q[3, 3] == ov and not m.Q[3, :3].any() and not m.Q[:3, 3].any()
+    np.testing.assert_array_equal(m.R, r)
+    assert not m.x0.any()
+
+
+def test_arma_model_is_eq_21_to_25():
+    q_prime, r = _covs()
+    ov = omega_var_from_std(1e-4, T)
+    m = arma_model(q_prime, r, ov, T, (M1, M2), (R1,), S2)
+    f = np.zeros((6, 6))
+    f[:3, :3] = np.eye(3)
+    f[3:, 3:] = [[M1, 1, 0], [M2, 0, 0], [0, 0, 1]]
+    g = np.zeros((6, 6))
+    g[:3, :3] = T * np.eye(3)
+    g[3:, 3:] = [[1, 0, 0], [R1, 0, 0], [0, 0, T]]
+    h = np.hstack([np.eye(3), np.tile([1.0, 0.0, 1.0], (3, 1))])
+    q = np.zeros((6, 6))
+    q[:3, :3] = q_prime
+    q[3, 3] = q[4, 4] = S2
+    q[5, 5] = ov
+    for name, expected in (("F", f), ("G", g), ("H", h), ("Q", q), ("R", r)):
+        np.testing.assert_array_equal(getattr(m, name), expected, err_msg=name)
+
+
+def test_other_arma_orders_use_the_observable_canonical_form():
+    f, g = arma_state_matrices((0.5, -0.2, 0.1), (0.3, 0.4, -0.1))  # ARMA(3, 3): 4 states
+    np.testing.assert_array_equal(f, [[0.5, 1, 0, 0], [-0.2, 0, 1, 0], [0.1, 0, 0, 1], [0, 0, 0, 0]])
+    np.testing.assert_array_equal(g, [1, 0.3, 0.4, -0.1])
+    # the first state follows the ARMA recursion: impulse response = psi weights of the ARMA
+    psi = [g[0]]
+    s = g.copy()
+    for _ in range(5):
+        s = f @ s
+        psi.append(s[0])
+    ar, ma = [0.5, -0.2, 0.1], [0.3, 0.4, -0.1]
+    expected = []
+    for j in range(6):
+        v = (1.0 if j == 0 else 0.0) + (ma[j - 1] if 1 <= j <= 3 else 0.0)
+        v += sum(ar[i] * expected[j - 1 - i] for i in range(3) if j - 1 - i >= 0)
+        expected.append(v)
+    np.testing.assert_allclose(psi, expected, rtol=1e-12)
+    q_prime, r = _covs()
+    m = arma_model(q_prime, r, 1e-4, T, (0.9,), (), 1e-8)  # ARMA(1, 0): one ARMA state
+    assert m.F.shape == (5, 5) and m.F[3, 3] == 0.9
+    np.testing.assert_array_equal(m.H[:, 3:], np.ones((3, 2)))
+
+
+def test_any_number_of_gyros_and_two_is_the_minimum():
+    rho = np.eye(4)
+    m = conventional_model(rrw_covariance([50] * 4, rho, T), arw_covariance([0.3] * 4, rho, T), 1.0, T)
+    assert m.H.shape == (4, 5)
+    with pytest.raises(DataError, match="n >= 2"):
+        conventional_model(np.eye(1), np.eye(1), 1.0, T)
+    with pytest.raises(DataError, match="one row per gyro"):
+        conventional_model(np.eye(3), np.eye(2), 1.0, T)
+    with pytest.raises(DataError, match="omega_var"):
+        conventional_model(np.eye(2), np.eye(2), -1.0, T)
+
+
+@pytest.mark.parametrize("kind", ["conventional", "arma"])
+def test_run_filter_on_these_models_equals_filterpy(kind):
+    q_prime, r = _covs()
+    ov = omega_var_from_std(1e-3, T)
+    if kind == "conventional":
+        m = conventional_model(q_prime, r, ov, T)
+    else:
+        m = arma_model(q_prime, r, ov, T, (M1, M2), (R1,), S2)
+    z = np.random.default_rng(3).standard_normal((400, 3)) * 0.06
+    kf = KalmanFilter(dim_x=m.F.shape[0], dim_z=3)
+    kf.x, kf.P, kf.F, kf.H, kf.R = m.x0.copy(), m.P0.copy(), m.F, m.H, m.R
+    kf.Q = m.G @ m.Q @ m.G.T
+    ref = np.empty((len(z), m.F.shape[0]))
+    for k, zk in enumerate(z):
+        kf.predict()
+        kf.update(zk)
+        ref[k] = kf.x
+    got = run_filter(m, z).x
+    scale = ref.std(axis=0)
+    assert np.max(np.abs(got - ref) / scale) < 1e-9
