@@ -1,0 +1,171 @@
+"""The Kalman filter: equal to filterpy's textbook filter, streaming equal to batch, sound over 10^7 steps."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from filterpy.kalman import KalmanFilter
+from scipy.linalg import block_diag
+
+from vgyro_gui.core.kalman import LinearGaussianModel, StreamingFilter, run_filter
+from vgyro_gui.core.kalman_fast import RiccatiMap, gain_sequence
+
+PERIOD = 0.01  # s
+# The paper's ARMA(2,1) in the contract's sign convention.
+M1, M2, R1, SIGMA2 = 0.66177, 0.32011, 0.62258, 2.60829e-8
+
+
+def _noise(period: float = PERIOD) -> tuple[np.ndarray, np.ndarray, float]:
+    """Paper-like RRW (Q') and ARW (R) covariances in (deg/s)^2 units, and omega_var."""
+    K = np.array([52.0, 80.0, 120.0]) / 3600**1.5  # deg/h^1.5 -> deg/s^1.5
+    N = np.array([0.31, 0.33, 0.36]) / 60  # deg/h^0.5 -> deg/s^0.5
+    omega_var = (1e-4) ** 2 / period**2  # per-step std of omega's move: 1e-4 deg/s
+    return np.diag(K**2 / period), np.diag(N**2 / period), omega_var
+
+
+def conventional_matrices(P0_scale: float = 1e-4) -> LinearGaussianModel:
+    """The paper's Eq. 7-12 for three gyros: state [b1, b2, b3, omega]."""
+    rrw, arw, omega_var = _noise()
+    return LinearGaussianModel(
+        F=np.eye(4),
+        G=PERIOD * np.eye(4),
+        Q=block_diag(rrw, omega_var),
+        H=np.hstack([np.eye(3), np.ones((3, 1))]),
+        R=arw,
+        x0=np.zeros(4),
+        P0=P0_scale * np.eye(4),
+    )
+
+
+def arma_matrices(P0_scale: float = 1e-4) -> LinearGaussianModel:
+    """The paper's Eq. 21-25: state [b1, b2, b3, x_t, x_t-1, omega]."""
+    rrw, arw, omega_var = _noise()
+    F = np.eye(6)
+    F[3:, 3:] = [[M1, 1, 0], [M2, 0, 0], [0, 0, 1]]
+    G = np.zeros((6, 6))
+    G[:3, :3] = PERIOD * np.eye(3)
+    G[3:, 3:] = [[1, 0, 0], [R1, 0, 0], [0, 0, PERIOD]]
+    return LinearGaussianModel(
+        F=F,
+        G=G,
+        Q=block_diag(rrw, SIGMA2, SIGMA2, omega_var),
+        H=np.hstack([np.eye(3), np.tile([1.0, 0.0, 1.0], (3, 1))]),
+        R=arw,
+        x0=np.zeros(6),
+        P0=P0_scale * np.eye(6),
+    )
+
+
+def gyro_data(samples: int, seed: int = 0) -> np.ndarray:
+    """Three gyros: white ARW noise, a common slow rate and a per-gyro random-walk bias (deg/s)."""
+    rng = np.random.default_rng(seed)
+    _, arw, _ = _noise()
+    white = rng.normal(size=(samples, 3)) * np.sqrt(np.diag(arw))
+    common = 1e-4 * np.cumsum(rng.normal(size=(samples, 1)), axis=0)
+    bias = 2e-6 * np.cumsum(rng.normal(size=(samples, 3)), axis=0) + [0.01, -0.02, 0.005]
+    return white + common + bias
+
+
+def filterpy_states(model: LinearGaussianModel, Z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The textbook reference: filterpy's predict() then update() per sample."""
+    kf = KalmanFilter(dim_x=model.n_states, dim_z=model.n_obs)
+    kf.F, kf.Q, kf.H, kf.R = model.F.copy(), model.state_noise.copy(), model.H.copy(), model.R.copy()
+    kf.x, kf.P = model.x0.copy(), model.P0.copy()
+    states = np.empty((Z.shape[0], model.n_states))
+    for k, z in enumerate(Z):
+        kf.predict()
+        kf.update(z)
+        states[k] = kf.x
+    return states, kf.P
+
+
+def relative_difference(x: np.ndarray, reference: np.ndarray) -> float:
+    """Max absolute difference over the standard deviation of each state, worst state."""
+    return float(np.max(np.abs(x - reference).max(axis=0) / reference.std(axis=0)))
+
+
+@pytest.mark.parametrize("make_model", [conventional_matrices, arma_matrices])
+def test_run_filter_equals_filterpy(make_model):
+    model = make_model()
+    Z = gyro_data(3000)
+    result = run_filter(model, Z)
+    states, P = filterpy_states(model, Z)
+    assert result.x.shape == (3000, model.n_states)
+    assert result.innovations.shape == (3000, 3)
+    assert relative_difference(result.x, states) < 1e-9
+    np.testing.assert_allclose(result.P, P, rtol=1e-9, atol=1e-12 * np.abs(P).max())
+    np.testing.assert_allclose(result.P_diag[-1], np.diag(P), rtol=1e-9)
+    predicted = np.vstack([model.x0, result.x[:-1]]) @ model.F.T @ model.H.T
+    np.testing.assert_allclose(result.innovations, Z - predicted, atol=1e-14)
+
+
+def test_filter_fuses_towards_the_common_rate():
+    """A check on meaning, not only equality: omega follows the common rate, better than one gyro."""
+    model = conventional_matrices()
+    rng = np.random.default_rng(3)
+    truth = 0.05 * np.sin(np.linspace(0, 4 * np.pi, 20_000))
+    Z = truth[:, None] + rng.normal(size=(20_000, 3)) * np.sqrt(np.diag(model.R))
+    omega = run_filter(model, Z).x[2000:, 3]
+    assert np.std(omega - truth[2000:]) < 0.5 * np.std(Z[2000:, 0] - truth[2000:])
+
+
+@pytest.mark.parametrize("make_model", [conventional_matrices, arma_matrices])
+def test_streaming_equals_batch_for_any_split(make_model):
+    model = make_model()
+    Z = gyro_data(2500, seed=1)
+    batch = run_filter(model, Z).x
+    rng = np.random.default_rng(2)
+    cuts = np.sort(rng.choice(np.arange(1, 2500), size=12, replace=False))
+    stream = StreamingFilter(model)
+    blocks = [stream.update(part) for part in np.split(Z, cuts)]
+    blocks.append(stream.update(Z[:0]))  # an empty block is fine
+    assert relative_difference(np.concatenate(blocks), batch) < 1e-10
+    assert stream.samples == 2500
+    single = StreamingFilter(model)
+    one_by_one = np.concatenate([single.update(Z[k : k + 1]) for k in range(300)])
+    assert relative_difference(one_by_one, batch[:300]) < 1e-10
+
+
+def test_riccati_map_composition_equals_stepping():
+    model = arma_matrices()
+    step = RiccatiMap.one_step(model)
+    X = model.F @ model.P0 @ model.F.T + model.state_noise
+    stepped = X
+    for _ in range(37):
+        stepped = step.apply(stepped)
+    np.testing.assert_allclose(step.power(37).apply(X), stepped, rtol=1e-9, atol=1e-15)
+
+
+@pytest.mark.parametrize("make_model", [conventional_matrices, arma_matrices])
+def test_covariance_stays_symmetric_psd_over_ten_million_steps(make_model):
+    """10^7 steps through the engine's long-range path (the chunk-start map), then 4096 Joseph steps."""
+    model = make_model()
+    X = model.F @ model.P0 @ model.F.T + model.state_noise
+    chunk = RiccatiMap.one_step(model).power(100_000)
+    for _ in range(100):
+        X = chunk.apply(X)
+        eigenvalues = np.linalg.eigvalsh(X)
+        assert eigenvalues.min() > -1e-12 * eigenvalues.max()
+    # The unobservable direction (bias sum against omega) keeps growing, but the gain has settled:
+    # the gain after 10^7 steps equals the one after 10^5 steps of the batch engine.
+    K_late = X @ model.H.T @ np.linalg.inv(model.H @ X @ model.H.T + model.R)
+    gains, _, _ = gain_sequence(model, model.P0, 100_000)
+    K_early = gains.reshape(-1, model.n_states, 3)[99_999]
+    np.testing.assert_allclose(K_late, K_early, rtol=1e-7, atol=1e-9 * np.abs(K_early).max())
+    # Joseph-form steps from that far-out covariance stay symmetric positive definite.
+    _, p_diag, P = gain_sequence(model, X, 4096)
+    assert np.all(p_diag > 0)
+    np.testing.assert_array_equal(P, P.T)
+    assert np.linalg.eigvalsh(P).min() > 0
+
+
+def test_invalid_shapes_are_named():
+    model = conventional_matrices()
+    with pytest.raises(ValueError, match="Q must have shape"):
+        LinearGaussianModel(model.F, model.G, np.eye(3), model.H, model.R, model.x0, model.P0)
+    with pytest.raises(ValueError, match="R must be positive definite"):
+        LinearGaussianModel(model.F, model.G, model.Q, model.H, np.zeros((3, 3)), model.x0, model.P0)
+    with pytest.raises(ValueError, match=r"Z must have shape \(N, 3\)"):
+        run_filter(model, np.zeros((10, 2)))
+    with pytest.raises(ValueError, match="read-only"):
+        model.F[0, 0] = 2.0
