@@ -236,6 +236,8 @@ def test_bad_arguments_are_data_errors():
         simulate_array(PAPER_PRESET, -1, 100.0)
     with pytest.raises(DataError, match="rate"):
         simulate_array(PAPER_PRESET, 10, 0.0)
+    with pytest.raises(DataError, match="seed"):
+        simulate_array(PAPER_PRESET, 10, 100.0, seed=-1)
     with pytest.raises(DataError, match="GyroNoise"):
         simulate_array([], 10, 100.0)
     assert simulate_array(PAPER_PRESET, 0, 100.0).shape == (0, 3)

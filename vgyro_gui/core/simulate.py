@@ -125,7 +125,7 @@ class ArraySimulator:
     rate_hz : float
         Sample rate, Hz.
     seed : int, optional
-        Seed of the random numbers; None draws fresh entropy (see :attr:`seed`).
+        Seed of the random numbers (>= 0); None draws fresh entropy (see :attr:`seed`).
     correlation : array_like, optional
         ``n x n`` correlation matrix of the gyros' white rate (ARW) noise (positive definite;
         applied through its Cholesky factor). Default: independent gyros.
@@ -155,6 +155,8 @@ class ArraySimulator:
             raise DataError(f"rate: {rate_hz!r} Hz, expected a positive sample rate")
         self._n = len(noises)
         self._rate_hz = float(rate_hz)
+        if seed is not None and not (isinstance(seed, int | np.integer) and seed >= 0):
+            raise DataError(f"seed: {seed!r}, expected a whole number >= 0")
         seeds = np.random.SeedSequence(seed)
         self._seed = int(seeds.entropy)
         rng_q, rng_n, rng_b, rng_k = (np.random.default_rng(s) for s in seeds.spawn(4))
