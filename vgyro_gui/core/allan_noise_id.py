@@ -1,0 +1,142 @@
+"""Power-law noise identification for the Allan deviation, as Stable32 does it.
+
+The noise type is given by ``alpha``, the exponent of the rate's power spectral density
+``S_y(f) ~ f**alpha`` in Stable32's convention: 2 white PM (for a gyro: quantization), 1 flicker PM,
+0 white FM (angle random walk), -1 flicker FM (bias instability), -2 random-walk FM (rate random walk).
+
+Two methods, chosen by how many averaged points remain at the averaging factor ``m``:
+
+- the lag-1 autocorrelation method (W. J. Riley and C. A. Greenhall, "Power law noise identification
+  using the lag 1 autocorrelation", 18th EFTF, 2004), with at least :data:`MIN_POINTS_ACF` points;
+- otherwise the B1 ratio (Barnes 1969; Howe, Beard, Greenhall and Riley 2000), with the R(n) ratio
+  (modified to ordinary Allan variance) separating white from flicker PM.
+
+Every function works on ``phase``: the cumulative sum of the rate samples, ``phase[k] = sum(y[:k])``,
+so ``len(phase) == len(y) + 1`` and the rate averaged over ``m`` samples is ``diff(phase[::m]) / m``.
+Its units cancel out of every ratio used here.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+MIN_POINTS_ACF = 30
+"""Fewest points (decimated phase or averaged rate) the lag-1 autocorrelation method is used with."""
+
+ALPHA_MIN, ALPHA_MAX = -2, 2
+
+_D_MAX = 2  # differences taken at most, for the Allan variance (Riley and Greenhall, section 4)
+
+
+def _detrend(z: np.ndarray, degree: int) -> np.ndarray:
+    """``z`` minus its least-squares polynomial of ``degree`` (1 or 2) in the sample index.
+
+    Normal equations on the abscissa scaled to [-1, 1] (well conditioned for these degrees), a few
+    vectorised passes instead of a least-squares solve over an N x 3 matrix.
+    """
+    t = np.linspace(-1.0, 1.0, z.size)
+    powers = [np.ones_like(t), t] + ([t * t] if degree == 2 else [])
+    gram = np.array([[np.dot(p, q) for q in powers] for p in powers])
+    coefficients = np.linalg.solve(gram, np.array([np.dot(p, z) for p in powers]))
+    residual = z - coefficients[0]
+    for c, p in zip(coefficients[1:], powers[1:]):
+        residual -= c * p
+    return residual
+
+
+def lag1_autocorrelation(z: np.ndarray) -> float:
+    """Lag-1 autocorrelation of ``z`` (Riley and Greenhall 2004, Eq. 2); 0 for a constant series."""
+    centred = z - z.mean()
+    denominator = float(np.dot(centred, centred))
+    if denominator == 0.0:
+        return 0.0
+    return float(np.dot(centred[:-1], centred[1:])) / denominator
+
+
+def acf_noise_id(phase: np.ndarray, m: int, data_type: str) -> int:
+    """Alpha at averaging factor ``m`` by the lag-1 autocorrelation method.
+
+    Parameters
+    ----------
+    phase : ndarray
+        Cumulative sum of the rate samples (see the module docstring).
+    m : int
+        Averaging factor.
+    data_type : {"rate", "angle"}
+        How the data came: rate data are averaged over ``m`` and have their linear drift removed
+        (Stable32's frequency route), angle data are decimated by ``m`` and have their quadratic
+        trend removed (its phase route).
+
+    Returns
+    -------
+    int
+        Alpha rounded to an integer and clipped to [-2, 2].
+    """
+    if data_type == "rate":
+        z = _detrend(np.diff(phase[::m]) / m, 1)
+        offset = 0
+    else:
+        z = _detrend(phase[::m], 2)
+        offset = 2
+    d = 0
+    while True:
+        r1 = lag1_autocorrelation(z)
+        delta = r1 / (1.0 + r1)
+        if delta < 0.25 or d >= _D_MAX:
+            alpha = offset - 2 * d - round(2.0 * delta)
+            return int(min(ALPHA_MAX, max(ALPHA_MIN, alpha)))
+        z = np.diff(z)
+        d += 1
+
+
+def _mu(alpha: int) -> int:
+    """Exponent of the Allan variance, ``AVAR ~ tau**mu``, for noise type ``alpha``."""
+    return -2 if alpha >= 1 else -alpha - 1
+
+
+def b1_theory(n: float, mu: int) -> float:
+    """Expected B1 ratio (N-sample over 2-sample variance) for ``n`` points and exponent ``mu``."""
+    n = float(n)
+    if mu == 0:
+        return n * math.log(n) / (2.0 * (n - 1) * math.log(2.0))
+    return n * (1.0 - n**mu) / (2.0 * (n - 1) * (1.0 - 2.0**mu))
+
+
+def b1_noise_id(phase: np.ndarray, m: int, avar: float) -> int | None:
+    """Alpha at ``m`` by the B1 ratio, among white, flicker and random-walk FM (0, -1, -2).
+
+    B1 is the variance of the overlapping ``m``-sample rate averages over the Allan variance, against
+    Barnes' expectation for ``N / m`` points, with boundaries at the geometric means of neighbouring
+    types. B1 cannot tell the two PM types from white FM with few points, and Stable32 reports only
+    alpha <= 0 here; so does this function. ``None`` with fewer than 3 averaged points.
+
+    Parameters
+    ----------
+    phase : ndarray
+        Cumulative sum of the rate samples.
+    m : int
+        Averaging factor.
+    avar : float
+        The overlapping Allan variance at ``m``, in the squared units of ``diff(phase)``.
+    """
+    points = (phase.size - 1) / m
+    if points < 3.0 or avar <= 0.0:
+        return None
+    averages = (phase[m:] - phase[:-m]) / m
+    observed = float(np.var(averages, ddof=1)) / avar
+    alpha = 0
+    while alpha > ALPHA_MIN:
+        boundary = math.sqrt(b1_theory(points, _mu(alpha)) * b1_theory(points, _mu(alpha - 1)))
+        if observed <= boundary:
+            break
+        alpha -= 1
+    return alpha
+
+
+def identify_noise(phase: np.ndarray, m: int, avar: float, data_type: str) -> int | None:
+    """Alpha at ``m``: lag-1 autocorrelation with enough points, else B1; ``None`` if neither applies."""
+    if (phase.size - 1) // m >= MIN_POINTS_ACF:
+        return acf_noise_id(phase, m, data_type)
+    return b1_noise_id(phase, m, avar)
