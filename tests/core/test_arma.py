@@ -1,0 +1,81 @@
+"""ARMA fits: the paper's least squares and statsmodels' likelihood recover known models."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.signal import lfilter
+
+from vgyro_gui.core.arma import ArmaFit, fit_arma, fit_ls, fit_mle, select_order
+from vgyro_gui.errors import DataError
+
+PAPER = ArmaFit((0.66177, 0.32011), (0.62258,), 2.60829e-8, "given", (2, 1), 0.0, 0.0, True, True, "")
+
+
+def test_ls_recovers_the_papers_arma21():
+    """m1 + m2 = 0.98188 is near the unit root, so m1 and m2 trade off; their sum and r1 are sharp."""
+    estimates = np.array([(*fit.ar, *fit.ma, fit.sigma2) for fit in
+                          (fit_ls(PAPER.simulate(90_000, seed=seed)) for seed in range(4))])  # fmt: skip
+    m1, m2, r1, sigma2 = estimates.mean(axis=0)
+    assert abs(m1 + m2 - 0.98188) < 0.005
+    assert abs(m1 - 0.66177) < 0.05 and abs(m2 - 0.32011) < 0.05
+    assert abs(r1 - 0.62258) < 0.04
+    assert abs(sigma2 / 2.60829e-8 - 1) < 0.02
+
+
+def test_ls_recovers_a_well_conditioned_model_tightly():
+    truth = ArmaFit((0.5, -0.3), (0.4,), 1.0, "given", (2, 1), 0.0, 0.0, True, True, "")
+    fit = fit_ls(truth.simulate(50_000, seed=7) + 3.0)
+    np.testing.assert_allclose(fit.ar, truth.ar, atol=0.02)
+    np.testing.assert_allclose(fit.ma, truth.ma, atol=0.02)
+    assert fit.mean == pytest.approx(3.0, abs=0.05)
+    assert fit.stationary and fit.invertible and fit.method == "ls"
+    assert "stationary and invertible" in fit.message
+
+
+def test_mle_agrees_with_ls_and_the_sign_convention():
+    truth = ArmaFit((0.5, -0.3), (0.4,), 1.0, "given", (2, 1), 0.0, 0.0, True, True, "")
+    x = truth.simulate(4000, seed=3)
+    mle, ls = fit_mle(x), fit_ls(x)
+    assert mle.method == "mle"
+    np.testing.assert_allclose(mle.ar, truth.ar, atol=0.06)
+    np.testing.assert_allclose(mle.ma, truth.ma, atol=0.06)
+    np.testing.assert_allclose(ls.ar, mle.ar, atol=0.05)
+    np.testing.assert_allclose(ls.ma, mle.ma, atol=0.05)
+
+
+def test_order_selection_prefers_the_true_order():
+    truth = ArmaFit((0.6,), (), 1.0, "given", (1, 0), 0.0, 0.0, True, True, "")
+    best, scores = select_order(truth.simulate(20_000, seed=5), criterion="bic")
+    assert best.order == (1, 0)
+    assert len(scores) == 11 and min(scores.values()) == pytest.approx(best.bic)
+
+
+def test_non_stationary_least_squares_falls_back_to_likelihood():
+    """A slowly explosive series gives an LS AR root inside the unit circle; the fit falls back."""
+    walk = lfilter([1.0], [1.0, -1.002], np.random.default_rng(0).normal(size=3000))
+    ls = fit_ls(walk, 2, 1)
+    fit = fit_arma(walk, (2, 1), "ls")
+    assert not ls.stationary and "not stationary" in ls.message
+    assert fit.method == "mle" and fit.stationary and fit.invertible
+    assert "maximum-likelihood fit is used instead" in fit.message
+
+
+def test_model_helpers():
+    x = PAPER.simulate(5000, seed=1)
+    assert x.shape == (5000,)
+    prediction = PAPER.one_step_prediction(x)
+    # The prediction error is the innovation: its variance is sigma2, far below the series' variance.
+    assert np.var(x[100:] - prediction[100:]) == pytest.approx(2.60829e-8, rel=0.1)
+    acf = PAPER.acf(50)
+    assert acf[0] == 1.0 and 0.9 < acf[1] < 1.0
+    np.testing.assert_allclose(np.corrcoef(x[:-1], x[1:])[0, 1], acf[1], atol=0.05)
+
+
+def test_bad_input():
+    with pytest.raises(DataError, match="too few"):
+        fit_ls(np.zeros(50))
+    with pytest.raises(DataError, match="NaN"):
+        fit_ls(np.r_[np.zeros(5000), np.nan])
+    with pytest.raises(ValueError, match="method"):
+        fit_arma(np.zeros(5000), method="yule")

@@ -1,0 +1,223 @@
+"""ARMA(p, q) models of a virtual gyroscope's output: the paper's two-stage least squares (Eq. 14-18),
+maximum likelihood through statsmodels, order selection, stationarity and invertibility.
+
+Sign convention (the contract; the paper's Eq. 19, not Eq. 13)::
+
+    x_t = m1 x_{t-1} + ... + mp x_{t-p} + eps_t + r1 eps_{t-1} + ... + rq eps_{t-q},   eps ~ N(0, sigma2)
+
+with ``ar = (m1, ..., mp)`` and ``ma = (r1, ..., rq)``. Fits work on the demeaned series; the mean is kept
+in :attr:`ArmaFit.mean` for predictions.
+
+Fallback (documented behaviour): when the least-squares estimate is not stationary (an AR root on or
+inside the unit circle) or not invertible, :func:`fit_arma` falls back to the maximum-likelihood fit,
+which statsmodels constrains to the stationary and invertible region, and says so in ``message``.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, replace
+
+import numpy as np
+from scipy.signal import lfilter
+
+from vgyro_gui.errors import DataError
+
+#: Order of the long AR model whose residuals stand in for eps in the least-squares fit.
+LONG_AR_ORDER = 20
+METHODS = ("ls", "mle")
+
+
+@dataclass(frozen=True)
+class ArmaFit:
+    """A fitted ARMA(p, q) model, in the sign convention of the module docstring.
+
+    Attributes
+    ----------
+    ar, ma : tuple of float
+        AR coefficients (m1..mp) and MA coefficients (r1..rq).
+    sigma2 : float
+        Variance of eps, in the data's units squared (e.g. (deg/s)^2).
+    method : str
+        ``"ls"`` (two-stage least squares) or ``"mle"`` (statsmodels' exact likelihood).
+    order : tuple of int
+        (p, q).
+    aic, bic : float
+        Information criteria (-2 log L + penalty) on the fitted samples.
+    stationary, invertible : bool
+        AR roots, resp. MA roots, strictly outside the unit circle.
+    message : str
+        What was checked and any fallback taken, for the user.
+    mean : float
+        Mean removed before fitting.
+    """
+
+    ar: tuple[float, ...]
+    ma: tuple[float, ...]
+    sigma2: float
+    method: str
+    order: tuple[int, int]
+    aic: float
+    bic: float
+    stationary: bool
+    invertible: bool
+    message: str
+    mean: float = 0.0
+
+    @property
+    def ar_polynomial(self) -> np.ndarray:
+        """``[1, -m1, ..., -mp]``, the AR polynomial in the lag operator (scipy/statsmodels order)."""
+        return np.r_[1.0, -np.asarray(self.ar, dtype=float)]
+
+    @property
+    def ma_polynomial(self) -> np.ndarray:
+        """``[1, r1, ..., rq]``, the MA polynomial in the lag operator."""
+        return np.r_[1.0, np.asarray(self.ma, dtype=float)]
+
+    def residuals(self, x: np.ndarray) -> np.ndarray:
+        """The innovations eps_t of the series ``x`` under this model (started from zero past)."""
+        return lfilter(self.ar_polynomial, self.ma_polynomial, np.asarray(x, dtype=float) - self.mean)
+
+    def one_step_prediction(self, x: np.ndarray) -> np.ndarray:
+        """The model's one-step-ahead prediction of ``x`` (same length; for 'ARMA vs VG1' plots)."""
+        x = np.asarray(x, dtype=float)
+        return x - self.residuals(x)
+
+    def acf(self, lags: int) -> np.ndarray:
+        """The model's theoretical autocorrelation at lags 0..lags-1."""
+        from statsmodels.tsa.arima_process import arma_acf
+
+        return arma_acf(self.ar_polynomial, self.ma_polynomial, lags=lags)
+
+    def simulate(self, samples: int, seed: int | None = None) -> np.ndarray:
+        """A simulated series of ``samples`` values (with :attr:`mean` added), after a burn-in."""
+        if not self.stationary:
+            raise ValueError("cannot simulate a non-stationary ARMA model")
+        slowest = max((abs(1 / z) for z in np.roots(self.ar_polynomial[::-1])), default=0.0)
+        burn = 100 + int(40 / max(1e-3, -math.log(max(slowest, 1e-12))))
+        eps = np.random.default_rng(seed).normal(scale=math.sqrt(self.sigma2), size=samples + burn)
+        return lfilter(self.ma_polynomial, self.ar_polynomial, eps)[burn:] + self.mean
+
+
+def _roots_outside_unit_circle(polynomial: np.ndarray) -> bool:
+    """True when every root of ``polynomial`` (coefficients of L^0, L^1, ...) has modulus > 1."""
+    if len(polynomial) < 2 or not np.any(polynomial[1:]):
+        return True
+    return bool(np.all(np.abs(np.roots(polynomial[::-1])) > 1.0 + 1e-12))
+
+
+def _criteria(log_likelihood: float, parameters: int, samples: int) -> tuple[float, float]:
+    return -2 * log_likelihood + 2 * parameters, -2 * log_likelihood + parameters * math.log(samples)
+
+
+def _lags(series: np.ndarray, first: int, count: int, stop: int) -> np.ndarray:
+    """Columns series[t-1], ..., series[t-count] for t = first..stop-1."""
+    return np.column_stack([series[first - j : stop - j] for j in range(1, count + 1)])
+
+
+def _prepare(x: np.ndarray, p: int, q: int) -> tuple[np.ndarray, float]:
+    series = np.asarray(x, dtype=float).ravel()
+    if not np.all(np.isfinite(series)):
+        raise DataError("ARMA fit: the series contains NaN or infinite values")
+    if p < 0 or q < 0 or p + q == 0:
+        raise ValueError(f"ARMA order must have p, q >= 0 and p + q >= 1, got ({p}, {q})")
+    if series.size < 10 * (LONG_AR_ORDER + p + q):
+        raise DataError(f"ARMA fit: {series.size} samples are too few for ARMA({p}, {q})")
+    mean = float(series.mean())
+    return series - mean, mean
+
+
+def _finish(ar, ma, x: np.ndarray, mean: float, method: str, sigma2: float, loglik=None) -> ArmaFit:
+    ar, ma = tuple(float(v) for v in ar), tuple(float(v) for v in ma)
+    stationary = _roots_outside_unit_circle(np.r_[1.0, -np.asarray(ar)])
+    invertible = _roots_outside_unit_circle(np.r_[1.0, np.asarray(ma)])
+    if loglik is None:
+        if invertible:  # the exact ARMA residuals (skipping the start-up); else keep the regression's
+            eps = lfilter(np.r_[1.0, -np.asarray(ar)], np.r_[1.0, np.asarray(ma)], x)[LONG_AR_ORDER:]
+            sigma2 = float(np.mean(eps**2))
+        loglik = -0.5 * x.size * (math.log(2 * math.pi * sigma2) + 1)
+    aic, bic = _criteria(loglik, len(ar) + len(ma) + 1, x.size)
+    problems = [w for w, ok in (("not stationary", stationary), ("not invertible", invertible)) if not ok]
+    message = f"ARMA({len(ar)}, {len(ma)}) by {method}: " + (
+        " and ".join(problems) if problems else "stationary and invertible"
+    )
+    return ArmaFit(ar, ma, float(sigma2), method, (len(ar), len(ma)), aic, bic, stationary, invertible,
+                   message, mean)  # fmt: skip
+
+
+def fit_ls(x: np.ndarray, p: int = 2, q: int = 1) -> ArmaFit:
+    """The paper's two-stage least squares (Eq. 14-18), without fallback.
+
+    Stage 1 fits an AR(:data:`LONG_AR_ORDER`) model by least squares; its residuals stand in for eps.
+    Stage 2 regresses x_t on x_{t-1..t-p} and eps_{t-1..t-q}. ``sigma2`` is the variance of the fitted
+    model's own residuals.
+
+    Parameters
+    ----------
+    x : (N,) array_like
+        The series (e.g. VG1's output in deg/s).
+    p, q : int
+        The order.
+    """
+    series, mean = _prepare(x, p, q)
+    h, n = LONG_AR_ORDER, series.size
+    long_ar = np.linalg.lstsq(_lags(series, h, h, n), series[h:], rcond=None)[0]
+    eps = np.zeros(n)
+    eps[h:] = series[h:] - _lags(series, h, h, n) @ long_ar
+    start = h + max(p, q)
+    columns = []
+    if p:
+        columns.append(_lags(series, start, p, n))
+    if q:
+        columns.append(_lags(eps, start, q, n))
+    regressors = np.hstack(columns)
+    theta = np.linalg.lstsq(regressors, series[start:], rcond=None)[0]
+    regression_sigma2 = float(np.mean((series[start:] - regressors @ theta) ** 2))
+    return _finish(theta[:p], theta[p:], series, mean, "ls", sigma2=regression_sigma2)
+
+
+def fit_mle(x: np.ndarray, p: int = 2, q: int = 1) -> ArmaFit:
+    """Exact maximum likelihood through statsmodels' ARIMA(p, 0, q) (stationary, invertible by design)."""
+    from statsmodels.tools.sm_exceptions import ConvergenceWarning, EstimationWarning
+    from statsmodels.tsa.arima.model import ARIMA
+
+    series, mean = _prepare(x, p, q)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)  # the result is checked below
+        warnings.simplefilter("ignore", EstimationWarning)  # non-invertible start values: reset to 0
+        result = ARIMA(series, order=(p, 0, q), trend="n").fit()
+    sigma2 = float(result.params[-1])
+    return _finish(result.arparams, result.maparams, series, mean, "mle", sigma2, float(result.llf))
+
+
+def fit_arma(x: np.ndarray, order: tuple[int, int] = (2, 1), method: str = "ls") -> ArmaFit:
+    """Fit ARMA(p, q) with ``method`` "ls" or "mle"; an unstable LS fit falls back to MLE (see module)."""
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    p, q = order
+    if method == "mle":
+        return fit_mle(x, p, q)
+    fit = fit_ls(x, p, q)
+    if fit.stationary and fit.invertible:
+        return fit
+    fallback = fit_mle(x, p, q)
+    note = f"{fit.message}, so the maximum-likelihood fit is used instead ({fallback.message})"
+    return replace(fallback, message=note)
+
+
+def select_order(
+    x: np.ndarray, method: str = "ls", criterion: str = "bic", max_p: int = 3, max_q: int = 2
+) -> tuple[ArmaFit, dict[tuple[int, int], float]]:
+    """Fit every order p <= max_p, q <= max_q (p + q >= 1) and return the best by AIC or BIC.
+
+    Only stationary, invertible fits compete. Returns the best fit and the criterion of every order.
+    """
+    if criterion not in ("aic", "bic"):
+        raise ValueError(f"criterion must be 'aic' or 'bic', got {criterion!r}")
+    fits = [fit_arma(x, (p, q), method) for p in range(max_p + 1) for q in range(max_q + 1) if p + q]
+    scores = {fit.order: getattr(fit, criterion) for fit in fits}
+    usable = [fit for fit in fits if fit.stationary and fit.invertible]
+    if not usable:
+        raise DataError("ARMA order selection: no order gives a stationary, invertible model")
+    return min(usable, key=lambda fit: getattr(fit, criterion)), scores
