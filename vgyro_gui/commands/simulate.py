@@ -1,16 +1,141 @@
-"""``vgyro simulate``: placeholder until its issue lands (replace this whole module)."""
+"""``vgyro simulate``: write a simulated gyro-array recording with known noise coefficients.
+
+``vgyro simulate [--preset paper] [--samples N | --seconds S] [--rate HZ] [--seed S]
+[--units deg/s|rad/s|deg/h] [--digits D] -o FILE [--force]``; the format follows FILE's extension
+(``.csv``, ``.tsv``, ``.npz``; see :mod:`vgyro_gui.io.writer`). The paper preset is three gyros at
+the levels of the paper's Table 1 (see :data:`vgyro_gui.core.simulate.PAPER_PRESET`). The file's
+comments give the preset, the seed (drawn fresh, and written, when none is given) and every
+gyro's coefficients, so that the file can be regenerated and its analysis checked.
+"""
 
 from __future__ import annotations
 
 import argparse
+import math
+from pathlib import Path
 
-from vgyro_gui.errors import VgyroError
+import numpy as np
+
+from vgyro_gui.core.preprocess import RATE_UNITS, to_deg_per_s
+from vgyro_gui.core.simulate import PAPER_PRESET, GyroNoise, simulate_array
+from vgyro_gui.errors import DataError
+from vgyro_gui.io.writer import FORMATS, write_recording
+
+PRESETS: dict[str, tuple[GyroNoise, ...]] = {"paper": PAPER_PRESET}
+#: the paper's record length (450 s at 100 Hz)
+DEFAULT_SECONDS = 450.0
+#: doubles carry 17 significant digits at most
+MAX_DIGITS = 17
 
 
 def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
-    p = sub.add_parser(name, help="(not available yet)")
+    """Register ``vgyro simulate``."""
+    p = sub.add_parser(name, help="write a simulated gyro-array recording", description=__doc__)
+    p.add_argument("--preset", default="paper", choices=sorted(PRESETS), help="noise levels (default paper)")
+    length = p.add_mutually_exclusive_group()
+    length.add_argument("--samples", type=int, help="number of samples per gyro")
+    length.add_argument("--seconds", type=float, help=f"record length in s (default {DEFAULT_SECONDS:g})")
+    p.add_argument("--rate", type=float, default=100.0, help="sample rate in Hz (default %(default)s)")
+    p.add_argument("--seed", type=int, help="random seed (default: fresh, written in the file)")
+    p.add_argument("--units", default="deg/s", choices=RATE_UNITS, help="rate units (default deg/s)")
+    p.add_argument("--digits", type=int, help="round the rates to D significant digits (default: all)")
+    p.add_argument("-o", "--output", required=True, type=Path, help="output file: .csv, .tsv or .npz")
+    p.add_argument("--force", action="store_true", help="overwrite an existing output file")
     p.set_defaults(run=run)
 
 
+def sample_count(samples: int | None, seconds: float | None, rate_hz: float) -> int:
+    """Samples per gyro from ``--samples`` or ``--seconds`` (default 450 s) at ``rate_hz``."""
+    if not (math.isfinite(rate_hz) and rate_hz > 0):
+        raise DataError(f"--rate {rate_hz:g}: the sample rate must be a positive number of Hz")
+    if samples is None:
+        seconds = DEFAULT_SECONDS if seconds is None else seconds
+        if not (math.isfinite(seconds) and seconds > 0):
+            raise DataError(f"--seconds {seconds:g}: the length must be a positive number of seconds")
+        samples = round(seconds * rate_hz)
+    if samples < 1:
+        raise DataError(f"--samples {samples}: at least one sample is needed")
+    return samples
+
+
+def round_significant(values: np.ndarray, digits: int) -> np.ndarray:
+    """``values`` rounded to ``digits`` significant digits (1 to 17), as the nearest doubles.
+
+    Each value becomes the double nearest its rounded decimal, so a shortest-repr writer prints at
+    most ``digits`` digits. Values below 1e-300 in magnitude become 0.
+    """
+    if not 1 <= digits <= MAX_DIGITS:
+        raise DataError(f"digits: {digits}, use 1 to {MAX_DIGITS} significant digits")
+    magnitude = np.floor(np.log10(np.abs(np.where(values == 0, 1.0, values))))
+    power = np.clip(digits - 1 - magnitude, -300, 300)  # decimals to keep; negative for large values
+    scale = 10.0 ** np.abs(power)  # exact for |power| <= 22
+    return np.where(power >= 0, np.round(values * scale) / scale, np.round(values / scale) * scale)
+
+
+def describe(preset: str, seed: int, noises: tuple[GyroNoise, ...]) -> list[str]:
+    """Comment lines recording how a simulated file was made."""
+    lines = [
+        "source: vgyro simulate (simulated gyro array)",
+        f"preset: {preset}",
+        f"seed: {seed}",
+        "coefficients: IEEE Std 952, Q deg, N deg/h^0.5, B deg/h, K deg/h^1.5, R deg/h^2",
+    ]
+    for i, g in enumerate(noises, start=1):
+        lines.append(f"gyro{i}: " + " ".join(f"{key}={float(getattr(g, key))!r}" for key in "QNBKR"))
+    return lines
+
+
+def write_simulation(
+    path: Path,
+    preset: str,
+    samples: int,
+    rate_hz: float,
+    seed: int,
+    units: str = "deg/s",
+    digits: int | None = None,
+) -> None:
+    """Simulate ``samples`` samples of ``preset`` and write them to ``path`` (replacing it).
+
+    Parameters
+    ----------
+    path : Path
+        Output file; the format follows its extension.
+    preset : str
+        A key of :data:`PRESETS`.
+    samples : int
+        Samples per gyro.
+    rate_hz : float
+        Sample rate, Hz.
+    seed : int
+        Random seed, written in the comments.
+    units : str
+        Rate units of the file: deg/s, rad/s or deg/h.
+    digits : int, optional
+        Round the rates to this many significant digits (text formats print at most 12).
+    """
+    noises = PRESETS[preset]
+    gyros = simulate_array(noises, samples, rate_hz, seed=seed) / to_deg_per_s(1.0, units)
+    if digits is not None:
+        gyros = round_significant(gyros, digits)
+    t = np.arange(samples) / rate_hz
+    comments = describe(preset, seed, noises)
+    write_recording(path, t, gyros, units=units, comments=comments, rate_hz=rate_hz)
+
+
 def run(args: argparse.Namespace) -> int:
-    raise VgyroError("vgyro simulate is not available yet")
+    """Check the arguments, simulate and write the file; prints one summary line."""
+    path: Path = args.output
+    if path.suffix.lower() not in FORMATS:
+        raise DataError(f"{path}: unknown recording format '{path.suffix}' (use {', '.join(FORMATS)})")
+    if path.exists() and not args.force:
+        raise DataError(f"{path}: the file exists (use --force to overwrite it)")
+    samples = sample_count(args.samples, args.seconds, args.rate)
+    if args.digits is not None and not 1 <= args.digits <= MAX_DIGITS:
+        raise DataError(f"--digits {args.digits}: use 1 to {MAX_DIGITS} significant digits")
+    if args.seed is not None and args.seed < 0:
+        raise DataError(f"--seed {args.seed}: the seed must be a whole number >= 0")
+    seed = int(np.random.SeedSequence().entropy) if args.seed is None else args.seed
+    write_simulation(path, args.preset, samples, args.rate, seed, args.units, args.digits)
+    shape = f"{samples} samples x {len(PRESETS[args.preset])} gyros at {args.rate:g} Hz ({args.units})"
+    print(f"wrote {path}: {shape}, seed {seed}")
+    return 0
