@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from filterpy.kalman import KalmanFilter
+from scipy.linalg import solve_discrete_lyapunov
 
 from vgyro_gui.core.fusion import (
     arma_model,
@@ -14,7 +15,19 @@ from vgyro_gui.core.fusion import (
     omega_var_from_std,
     rrw_covariance,
 )
+from vgyro_gui.core.fusion_pipeline import FusionOptions, fuse
+from vgyro_gui.core.fusion_sim import (
+    PAPER_AR,
+    PAPER_CORRELATION,
+    PAPER_MA,
+    PAPER_SIGMA2,
+    arma_residual,
+    simulate_paper_array,
+    turntable_profile,
+)
 from vgyro_gui.core.kalman import run_filter
+from vgyro_gui.core.progress import Cancelled
+from vgyro_gui.core.simulate import PAPER_PRESET, simulate_array
 from vgyro_gui.errors import DataError
 
 T = 0.01
@@ -133,3 +146,98 @@ def test_run_filter_on_these_models_equals_filterpy(kind):
     got = run_filter(m, z).x
     scale = ref.std(axis=0)
     assert np.max(np.abs(got - ref) / scale) < 1e-9
+
+
+# --- the pipeline on the paper's Eq. 20 data -------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def paper_6000():
+    return {seed: simulate_paper_array(6000, seed=seed) for seed in (11, 12, 13)}
+
+
+@pytest.mark.parametrize("seed", [11, 12, 13])
+def test_defaults_vg1_beats_the_mean_and_vg2_is_no_worse_at_6000(paper_6000, seed):
+    r = fuse(paper_6000[seed], 100.0)
+    assert r.vg1_std < r.mean_std
+    assert r.vg2_std <= 1.02 * r.vg1_std
+    assert r.ratio == pytest.approx(r.vg1_std / r.vg2_std)
+    assert r.warmup_samples == 600
+    assert r.arma.order == (2, 1) and r.arma.stationary
+
+
+@pytest.mark.parametrize("seed", [21, 22])
+def test_defaults_hold_at_60000(seed):
+    r = fuse(simulate_paper_array(60_000, seed=seed), 100.0, options=FusionOptions(dynamic=False))
+    assert r.vg1_std < r.mean_std
+    assert r.vg2_std <= 1.02 * r.vg1_std
+    assert r.dynamic is None
+
+
+def test_outputs_are_the_omega_states_and_metrics_skip_the_warm_up(paper_6000):
+    r = fuse(paper_6000[11], 100.0, options=FusionOptions(warmup_fraction=0.25, dynamic=False))
+    np.testing.assert_array_equal(r.vg2, run_filter(r.vg2_model, r.fused).x[:, -1])
+    np.testing.assert_array_equal(r.vg1, run_filter(r.vg1_model, r.fused).x[:, 3])
+    assert r.warmup_samples == 1500
+    assert r.vg1_std == pytest.approx(np.std(r.vg1[1500:]))
+    assert r.single_std[0] == pytest.approx(np.std(r.fused[1500:, 0]))
+    assert set(r.allan) == {"gyro1", "gyro2", "gyro3", "mean", "vg1", "vg2"}
+
+
+def test_unidentified_terms_fall_back_to_their_upper_bound(paper_6000):
+    # 60 s of data cannot resolve the rate random walk: its 2-sigma upper bound is used and said so
+    r = fuse(paper_6000[12], 100.0, options=FusionOptions(dynamic=False))
+    for t in r.terms:
+        assert t.sources["N"] == "fit" and t.sources["Q"] == "fit"
+        assert t.sources["K"] == "upper bound"
+    k_min = min(t.K_deg_h15 for t in r.terms) / 3600.0**1.5
+    assert r.omega_std == pytest.approx(k_min * np.sqrt(0.01))
+
+
+def test_dynamic_check_shows_the_lag_of_the_static_default(paper_6000):
+    slow = fuse(paper_6000[13], 100.0).dynamic
+    fast = fuse(paper_6000[13], 100.0, options=FusionOptions(omega_std=0.1)).dynamic
+    # the static default follows no real motion; a fast omega does, at a price in static 1-sigma
+    assert slow.vg1_rms > 10 * slow.mean_rms
+    assert fast.vg1_rms < slow.vg1_rms / 10
+    assert slow.single_rms[0] == pytest.approx(np.std(paper_6000[13][:, 0]), rel=0.05)
+
+
+def test_turntable_profile():
+    p = turntable_profile(9600, 100.0)
+    assert p.shape == (9600,)
+    assert np.all(p[:600] == 0) and np.all(p[600:1200] == 10) and np.all(p[1200:1800] == -5)
+    assert np.max(np.abs(p[3000:3600])) == pytest.approx(10, rel=1e-3)
+    np.testing.assert_array_equal(p[4800:], p[:4800])
+
+
+def test_paper_array_has_one_common_arma_residual():
+    with_arma = simulate_paper_array(2000, seed=5)
+    without = simulate_array(PAPER_PRESET, 2000, 100.0, seed=5, correlation=PAPER_CORRELATION)
+    common = with_arma - without
+    np.testing.assert_allclose(common[:, 1], common[:, 0], atol=1e-15)
+    np.testing.assert_allclose(common[:, 2], common[:, 0], atol=1e-15)
+    x = arma_residual(400_000, PAPER_AR, PAPER_MA, PAPER_SIGMA2, np.random.default_rng(1))
+    f_a, g_a = arma_state_matrices(PAPER_AR, PAPER_MA)
+    theory = solve_discrete_lyapunov(f_a, PAPER_SIGMA2 * np.outer(g_a, g_a))[0, 0]
+    assert np.var(x) == pytest.approx(theory, rel=0.1)
+
+
+def test_progress_and_cancellation(paper_6000):
+    seen = []
+    fuse(paper_6000[11], 100.0, progress=seen.append)
+    assert seen[0] == 0.0 and seen[-1] == 1.0 and seen == sorted(seen)
+
+    def cancel(fraction):
+        if fraction > 0.3:
+            raise Cancelled
+
+    with pytest.raises(Cancelled):
+        fuse(paper_6000[11], 100.0, progress=cancel)
+
+
+def test_fusion_needs_two_gyros_and_enough_samples():
+    with pytest.raises(DataError, match="at least 2 gyros"):
+        fuse(np.zeros((1000, 1)), 100.0)
+    with pytest.raises(DataError, match="at least 200 samples"):
+        fuse(np.zeros((50, 3)), 100.0)

@@ -26,11 +26,10 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.linalg import block_diag, solve_discrete_lyapunov
 
+from vgyro_gui.core.correlation import arw_covariance as white_covariance
+from vgyro_gui.core.correlation import rrw_covariance as step_covariance
 from vgyro_gui.core.kalman import LinearGaussianModel
 from vgyro_gui.errors import DataError
-
-#: seconds per hour, to convert the customary IEEE units (deg/h^0.5, deg/h^1.5) to deg/s^k
-_HOUR = 3600.0
 
 
 def rrw_covariance(k_deg_h15: Sequence[float], correlation: np.ndarray, period: float) -> np.ndarray:
@@ -51,8 +50,9 @@ def rrw_covariance(k_deg_h15: Sequence[float], correlation: np.ndarray, period: 
         Q'_ij = rho_ij K_i K_j / T with K in deg/s^1.5, in (deg/s^2)^2, so that with Gamma = T I each
         step moves b_i by K_i^2 T in (deg/s)^2.
     """
-    k = np.asarray(k_deg_h15, dtype=float) / _HOUR**1.5
-    return _checked_correlation(correlation, k.size) * np.outer(k, k) / float(period)
+    period = float(period)
+    # correlation.rrw_covariance is the per-step increment covariance, K_i K_j rho_ij T = T^2 Q'
+    return step_covariance(k_deg_h15, 1.0 / period, correlation) / period**2
 
 
 def arw_covariance(
@@ -81,9 +81,8 @@ def arw_covariance(
     ndarray, shape (n, n)
         R_ij = rho_ij N_i N_j / T (+ 2 Q_i^2 / T^2 on the diagonal), N in deg/s^0.5, in (deg/s)^2.
     """
-    n = np.asarray(n_deg_rh, dtype=float) / _HOUR**0.5
     period = float(period)
-    cov = _checked_correlation(correlation, n.size) * np.outer(n, n) / period
+    cov = white_covariance(n_deg_rh, 1.0 / period, correlation)
     if quantization_deg is not None:
         q = np.asarray(quantization_deg, dtype=float)
         cov = cov + np.diag(2.0 * q**2 / period**2)
@@ -246,10 +245,3 @@ def _checked_cov(matrix: np.ndarray, what: str) -> np.ndarray:
     if np.min(np.linalg.eigvalsh(m)) < -1e-12 * max(1e-300, float(np.max(np.abs(m)))):
         raise DataError(f"{what} is not positive semi-definite (check the correlation matrix)")
     return m
-
-
-def _checked_correlation(correlation: np.ndarray, n: int) -> np.ndarray:
-    rho = np.asarray(correlation, dtype=float)
-    if rho.shape != (n, n):
-        raise DataError(f"the correlation matrix must be {n} x {n} (one row per gyro), got {rho.shape}")
-    return rho
