@@ -91,6 +91,26 @@ def _sym(P: np.ndarray) -> np.ndarray:
     return 0.5 * (P + np.swapaxes(P, -1, -2))
 
 
+def _solve_spd(S: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """``S^-1 B`` for a stack of small symmetric positive definite S (C, m, m) and B (C, m, k).
+
+    Gauss-Jordan elimination vectorised across the stack (no pivoting needed for SPD matrices): m
+    elementwise steps instead of one LAPACK call per matrix, which dominates for m = 3.
+    """
+    work = np.concatenate([S, B], axis=-1)
+    m = S.shape[-1]
+    for j in range(m):
+        work[:, j] /= work[:, j, j, None]
+        column = work[:, :, j, None].copy()
+        column[:, j] = 0.0
+        work -= column * work[:, j, None, :]
+    return work[:, :, m:]
+
+
+def _matvec(M: np.ndarray, v: np.ndarray) -> np.ndarray:
+    return (M @ v[..., None])[..., 0]
+
+
 def _chunking(steps: int) -> tuple[int, int]:
     length = max(1, math.isqrt(steps - 1) + 1) if steps > 1 else 1
     return length, -(-steps // length)
@@ -122,7 +142,7 @@ def gain_sequence(
     for i in range(length):
         HX = H @ Xp  # (C, m, n)
         S = HX @ H.T + R
-        K = np.swapaxes(np.linalg.solve(S, HX), -1, -2)  # (C, n, m)
+        K = np.swapaxes(_solve_spd(S, HX), -1, -2)  # (C, n, m)
         A = eye - K @ H
         P = _sym(A @ Xp @ np.swapaxes(A, -1, -2) + K @ R @ np.swapaxes(K, -1, -2))
         gains[:, i] = K
@@ -153,7 +173,7 @@ def filter_block(
         K = gains[:, i]
         step = F - K @ (H @ F)
         transition = step @ transition
-        response = np.einsum("cij,cj->ci", step, response) + np.einsum("cij,cj->ci", K, z[:, i])
+        response = _matvec(step, response) + _matvec(K, z[:, i])
 
     # Chain the chunk start states (C small steps), then pass 2 runs the recursion itself.
     x = np.empty((chunks, n))
@@ -165,7 +185,7 @@ def filter_block(
     for i in range(length):
         predicted = x @ F.T
         innovation = z[:, i] - predicted @ H.T
-        x = predicted + np.einsum("cij,cj->ci", gains[:, i], innovation)
+        x = predicted + _matvec(gains[:, i], innovation)
         states[:, i] = x
         innovations[:, i] = innovation
     return BlockResult(
