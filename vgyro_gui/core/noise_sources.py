@@ -103,8 +103,9 @@ def flicker_bank() -> FlickerBank:
     gyro). The weights are fitted so that the exact Allan variance of the sum is 1 over
     ``FLICKER_FLAT_M`` = 2 .. 10^8 sample periods; there it is flat within 0.05 % (at 100 Hz:
     from 0.02 s to 10^6 s, about 11.6 days, well beyond any recording). At tau = T it is 2.4 %
-    high, and beyond 10^8 T it falls off as the bank runs out of memory. The weights depend only
-    on tau / T, so the same bank serves every sample rate.
+    high; beyond 10^8 T it departs (+1 % at 3e8 T, up to +10 % near 2e9 T), then falls off as
+    the bank runs out of memory. The weights depend only on tau / T, so the same bank serves
+    every sample rate.
     """
     x = 10.0 ** (-np.arange(_DECADES * _PER_DECADE + 1) / _PER_DECADE)
     lo, hi = FLICKER_FLAT_M
