@@ -1,0 +1,83 @@
+"""Gaps in a recording: jumps in the time column or in the frame sequence counter."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+#: a step in t longer than this many nominal periods is a gap
+GAP_PERIODS = 1.5
+#: counter widths a sequence number may wrap around at
+_SEQ_MODULI = (1 << 8, 1 << 16, 1 << 32)
+
+
+@dataclass(frozen=True)
+class Gap:
+    """A jump in ``t`` or ``seq`` between rows ``index - 1`` and ``index``.
+
+    Attributes
+    ----------
+    index : int
+        Row of the first sample after the gap.
+    t_before, t_after : float
+        Times of the samples either side, in s.
+    missing : int
+        Estimated number of samples lost (0 when the sequence counter restarted without a jump
+        in time).
+    """
+
+    index: int
+    t_before: float
+    t_after: float
+    missing: int
+
+
+def _seq_steps(seq: np.ndarray) -> np.ndarray:
+    """Steps of the sequence counter, unwrapped where it wraps around its width.
+
+    A step back counts as a wrap when, modulo the narrowest width that holds every value, it is a
+    step forward of less than half that width; otherwise it is a restart (returned as <= 0).
+    """
+    steps = np.diff(seq.astype(np.int64))
+    top = int(seq.max()) if len(seq) else 0
+    modulus = next((m for m in _SEQ_MODULI if top < m), None)
+    if modulus is not None:
+        back = steps < 0
+        wrapped = steps + modulus
+        steps = np.where(back & (wrapped <= modulus // 2), wrapped, steps)
+    return steps
+
+
+def find_gaps(t: ArrayLike, seq: ArrayLike | None = None) -> tuple[Gap, ...]:
+    """Gaps in a recording.
+
+    Parameters
+    ----------
+    t : array_like, shape (N,)
+        Sample times in s, strictly increasing. A step longer than 1.5 times the median step is
+        a gap.
+    seq : array_like of int, shape (N,), optional
+        Frame sequence numbers: a step other than +1 (after unwrapping at 2^8, 2^16 or 2^32) is a
+        gap.
+
+    Returns
+    -------
+    tuple of Gap
+        In row order.
+    """
+    times = np.asarray(t, dtype=np.float64)
+    if len(times) < 2:
+        return ()
+    dt = np.diff(times)
+    period = float(np.median(dt))
+    missing = np.where(dt > GAP_PERIODS * period, np.maximum(np.rint(dt / period) - 1, 1), 0).astype(np.int64)
+    jumps = missing > 0
+    if seq is not None:
+        steps = _seq_steps(np.asarray(seq))
+        jumps |= steps != 1
+        missing = np.maximum(missing, np.maximum(steps - 1, 0))
+    return tuple(
+        Gap(int(i) + 1, float(times[i]), float(times[i + 1]), int(missing[i])) for i in np.flatnonzero(jumps)
+    )

@@ -1,0 +1,329 @@
+"""Reading gyro-array recordings (CSV/TSV/any delimiter, ``.npz``) into a validated :class:`Recording`.
+
+Format (see GUIDE, "Recordings"): a header row, optional ``#`` comment lines, an optional time
+column ``t`` (s since the first frame, strictly increasing; a gap shows as a jump), optional
+``host_t`` and ``seq``, and every other column is a gyro. Units and data type come from the
+arguments, else ``# units: rad/s`` / ``# data: angle`` comments, else the sidecar ``FILE.json``,
+else deg/s rate. A :class:`Recording` always holds rates in deg/s.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vgyro_gui.core.preprocess import (
+    angle_unit,
+    delta_angle_to_rate,
+    normalize_data_type,
+    normalize_units,
+    to_deg_per_s,
+)
+from vgyro_gui.errors import DataError
+from vgyro_gui.io.csv_parse import decode_text, parse_table
+from vgyro_gui.io.gaps import Gap, find_gaps
+from vgyro_gui.io.readers import Sidecar, Source, read_npz, read_sidecar, source_from_table
+
+#: columns that are not gyros
+SPECIAL_COLUMNS = ("t", "host_t", "seq")
+#: the sample rate assumed when nothing gives one
+DEFAULT_RATE_HZ = 100.0
+#: a declared rate further than this (relative) from the one t shows earns a warning
+_RATE_MISMATCH = 0.01
+
+__all__ = ["DEFAULT_RATE_HZ", "Gap", "Recording", "load_recording"]
+
+
+def _frozen(array: NDArray | None, dtype: type) -> NDArray | None:
+    if array is None:
+        return None
+    view = np.asarray(array, dtype=dtype).view()
+    view.flags.writeable = False
+    return view
+
+
+@dataclass(frozen=True, eq=False)
+class Recording:
+    """A gyro-array recording, validated, as rates in deg/s.
+
+    Attributes
+    ----------
+    path : Path or None
+        The file it came from.
+    t : ndarray, shape (N,)
+        Time of each sample in s, strictly increasing.
+    gyros : ndarray, shape (N, n)
+        Rates in deg/s, one column per gyro.
+    names : tuple of str
+        Gyro column names.
+    rate_hz : float
+        Nominal sample rate in Hz.
+    host_t, seq : ndarray or None
+        Host arrival time (s) and frame sequence number of each sample, when recorded.
+    gaps : tuple of Gap
+        Jumps in ``t`` or ``seq``.
+    units, data_type : str
+        What the file held before conversion (e.g. ``rad/s``, ``delta-angle``).
+    comments : tuple of str
+        The file's ``#`` comment lines.
+    warnings : tuple of str
+        What a user should know about how the file was read.
+    """
+
+    path: Path | None
+    t: NDArray[np.float64]
+    gyros: NDArray[np.float64]
+    names: tuple[str, ...]
+    rate_hz: float
+    host_t: NDArray[np.float64] | None = None
+    seq: NDArray[np.int64] | None = None
+    gaps: tuple[Gap, ...] = ()
+    units: str = "deg/s"
+    data_type: str = "rate"
+    comments: tuple[str, ...] = ()
+    warnings: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        gyros = np.asarray(self.gyros, dtype=np.float64)
+        gyros = gyros.reshape(len(gyros), -1)
+        object.__setattr__(self, "gyros", _frozen(gyros, np.float64))
+        object.__setattr__(self, "t", _frozen(self.t, np.float64))
+        object.__setattr__(self, "host_t", _frozen(self.host_t, np.float64))
+        object.__setattr__(self, "seq", _frozen(self.seq, np.int64))
+        object.__setattr__(self, "names", tuple(self.names))
+        if len(self.names) != gyros.shape[1]:
+            raise ValueError(f"{len(self.names)} names for {gyros.shape[1]} gyro columns")
+        for extra in (self.t, self.host_t, self.seq):
+            if extra is not None and extra.shape != (len(gyros),):
+                raise ValueError(f"a column of shape {extra.shape} for {len(gyros)} samples")
+
+    @property
+    def samples(self) -> int:
+        """Number of samples N."""
+        return int(self.gyros.shape[0])
+
+    @property
+    def n_gyros(self) -> int:
+        """Number of gyros n."""
+        return int(self.gyros.shape[1])
+
+    def gyro(self, which: int | str) -> NDArray[np.float64]:
+        """The rates of one gyro in deg/s, by column index or name (read-only, shape (N,))."""
+        if isinstance(which, str):
+            if which not in self.names:
+                raise DataError(f"no gyro named '{which}' (the gyros are {', '.join(self.names)})")
+            which = self.names.index(which)
+        return self.gyros[:, which]
+
+    def longest_segment(self) -> Recording:
+        """The longest gap-free part (the first of equal ones), or this recording if it has no gap.
+
+        Its ``warnings`` end with 'using the longest gap-free segment: rows A-B of N' (1-based rows
+        of this recording, inclusive).
+        """
+        if not self.gaps:
+            return self
+        bounds = [0, *(gap.index for gap in self.gaps), self.samples]
+        lengths = np.diff(bounds)
+        best = int(np.argmax(lengths))
+        start, stop = bounds[best], bounds[best + 1]
+        note = (
+            f"using the longest gap-free segment: rows {start + 1}-{stop} of {self.samples} "
+            f"(t = {self.t[start]:.3f} to {self.t[stop - 1]:.3f} s; the recording has "
+            f"{len(self.gaps)} gap{'s' if len(self.gaps) > 1 else ''})"
+        )
+        return replace(
+            self,
+            t=self.t[start:stop],
+            gyros=self.gyros[start:stop],
+            host_t=None if self.host_t is None else self.host_t[start:stop],
+            seq=None if self.seq is None else self.seq[start:stop],
+            gaps=(),
+            warnings=(*self.warnings, note),
+        )
+
+
+def load_recording(
+    path: str | Path,
+    *,
+    units: str | None = None,
+    data_type: str | None = None,
+    rate_hz: float | None = None,
+    min_samples: int = 2,
+) -> Recording:
+    """Read and validate a recording.
+
+    Parameters
+    ----------
+    path : str or Path
+        A CSV/TSV (delimiter sniffed) or ``.npz`` file.
+    units : str, optional
+        ``deg/s``, ``rad/s`` or ``deg/h`` (``deg``/``rad`` for angle data); overrides the file.
+    data_type : str, optional
+        ``rate``, ``angle`` (integrated; differenced to N - 1 rates) or ``delta-angle``
+        (per-sample increments; rate = delta * rate_hz); overrides the file.
+    rate_hz : float, optional
+        Sample rate in Hz; overrides the file. Otherwise a ``# rate_hz:`` comment, the sidecar,
+        1 / median(diff(t)), else 100 Hz with a warning.
+    min_samples : int
+        Fewest rate samples the caller's analysis can use.
+
+    Raises
+    ------
+    DataError
+        Naming the file, the line and the problem, for anything that makes the file unusable.
+    """
+    file = Path(path)
+    name = str(path)
+    if file.is_dir():
+        raise DataError(f"{name}: is a directory, not a recording file")
+    try:
+        data = file.read_bytes()
+    except FileNotFoundError:
+        raise DataError(f"{name}: no such file") from None
+    except PermissionError:
+        raise DataError(f"{name}: permission denied") from None
+    if file.suffix.lower() == ".npz":
+        source = read_npz(data, name)
+    else:
+        text, warnings = decode_text(data, name)
+        source = source_from_table(parse_table(text, name), name, SPECIAL_COLUMNS, warnings)
+    sidecar = None
+    for candidate in sidecar_candidates(file):
+        sidecar = read_sidecar(candidate, source)
+        if sidecar is not None:
+            break
+    return _build(file, name, source, sidecar, units, data_type, rate_hz, min_samples)
+
+
+def sidecar_candidates(path: Path) -> tuple[Path, ...]:
+    """Where a recording's JSON sidecar may be: ``FILE.csv.json`` (the recorder's), then ``FILE.json``."""
+    if path.suffix.lower() == ".json":
+        return ()
+    return (path.with_name(path.name + ".json"), path.with_suffix(".json"))
+
+
+def _choose(
+    key: str, argument: str | float | None, source: Source, sidecar: Sidecar | None
+) -> tuple[str | float | None, str]:
+    """The value of ``key`` from the argument, the file or the sidecar, with where it came from."""
+    in_file = source.metadata.get(key)
+    in_sidecar = None if sidecar is None else sidecar.values.get(key)
+    if argument is not None:
+        return argument, f"{source.name} ({key} given)"
+    if in_file is not None:
+        if in_sidecar is not None and str(in_sidecar) != str(in_file[0]):
+            source.warnings.append(
+                f"{source.name}: {key} is {in_file[0]} in the file, {in_sidecar} in the sidecar"
+            )
+        return in_file[0], f"{source.name} {in_file[1]}"
+    if in_sidecar is not None:
+        return in_sidecar, sidecar.path
+    return None, ""
+
+
+def _parsed(where: str, parse, value):
+    try:
+        return parse(value)
+    except DataError as exc:
+        raise DataError(f"{where}: {exc}") from None
+
+
+def _rate(value: str | float, where: str) -> float:
+    try:
+        rate = float(value)
+    except (TypeError, ValueError):
+        rate = math.nan
+    if not (math.isfinite(rate) and rate > 0):
+        raise DataError(f"{where}: the sample rate must be a positive number of Hz, not {value!r}")
+    return rate
+
+
+def _build(
+    file: Path,
+    name: str,
+    source: Source,
+    sidecar: Sidecar | None,
+    units: str | None,
+    data_type: str | None,
+    rate_hz: float | None,
+    min_samples: int,
+) -> Recording:
+    value, where = _choose("units", units, source, sidecar)
+    unit = _parsed(where, normalize_units, value or "deg/s")
+    value, where = _choose("data_type", data_type, source, sidecar)
+    kind = _parsed(where, normalize_data_type, value or "rate")
+    rows = len(source.gyros)
+    needed = min_samples + (1 if kind == "angle" else 0)
+    if rows < needed:
+        raise DataError(f"{name}: {rows} data rows, the analysis needs at least {needed}")
+    t = source.t
+    value, where = _choose("rate_hz", rate_hz, source, sidecar)
+    if value is not None:
+        rate = _rate(value, where)
+        if t is not None and len(t) > 1:
+            measured = 1.0 / float(np.median(np.diff(t)))
+            if abs(measured / rate - 1.0) > _RATE_MISMATCH:
+                source.warnings.append(
+                    f"{name}: the rate is {rate:g} Hz from {where}, t shows {measured:g} Hz"
+                )
+    elif t is not None and len(t) > 1:
+        rate = 1.0 / float(np.median(np.diff(t)))
+    else:
+        rate = DEFAULT_RATE_HZ
+        source.warnings.append(f"{name}: no t column and no rate given: assuming {rate:g} Hz")
+    if t is None:
+        t = np.arange(rows) / rate
+    gaps = find_gaps(t, source.seq)
+    values = to_deg_per_s(source.gyros, angle_unit(unit) if kind != "rate" else unit)
+    host_t, seq = source.host_t, source.seq
+    if kind == "delta-angle":
+        values = delta_angle_to_rate(values, rate)
+    elif kind == "angle":
+        values, keep, gaps = _angle_rates(values, rate, gaps)
+        t = t[keep]
+        host_t = None if host_t is None else host_t[keep]
+        seq = None if seq is None else seq[keep]
+    if len(values) < min_samples:
+        raise DataError(f"{name}: {len(values)} rate samples, the analysis needs at least {min_samples}")
+    return Recording(
+        path=file,
+        t=t,
+        gyros=values,
+        names=source.names,
+        rate_hz=rate,
+        host_t=host_t,
+        seq=seq,
+        gaps=gaps,
+        units=unit,
+        data_type=kind,
+        comments=source.comments,
+        warnings=tuple(source.warnings),
+    )
+
+
+def _angle_rates(
+    angle: NDArray[np.float64], rate_hz: float, gaps: tuple[Gap, ...]
+) -> tuple[NDArray[np.float64], NDArray[np.intp], tuple[Gap, ...]]:
+    """Rates from integrated angles, differenced within gap-free stretches only.
+
+    Rate ``k`` is the mean over the interval that ends at the angle row ``keep[k]``; an interval
+    across a gap is dropped, so each gap moves to the first rate after it.
+    """
+    keep = np.arange(1, len(angle))
+    if gaps:
+        keep = np.setdiff1d(keep, [gap.index for gap in gaps])
+    rates = (angle[keep] - angle[keep - 1]) * rate_hz
+    moved: dict[int, Gap] = {}
+    for gap in gaps:
+        index = int(np.searchsorted(keep, gap.index))
+        if 0 < index < len(keep):
+            earlier = moved.get(index)
+            missing = gap.missing + (earlier.missing + 1 if earlier else 0)
+            t_before = earlier.t_before if earlier else gap.t_before
+            moved[index] = Gap(index, t_before, gap.t_after, missing)
+    return rates, keep, tuple(moved.values())

@@ -1,0 +1,196 @@
+"""Writing a whole recording at once (simulations, exports, the bundled sample) in the format
+:func:`vgyro_gui.io.loader.load_recording` reads.
+
+CSV (``.csv``, comma) and TSV (``.tsv``/``.tab``/``.txt``, tab): ``#`` comment lines with
+``units``, ``data`` and ``rate_hz``, the header ``t[,host_t][,seq],gyro1,...``, one row per sample
+(t to 1 ns, host_t to 1 us, gyros to 12 significant digits). ``.npz``: the arrays exactly.
+Files are written to a temporary name and renamed, so a reader never sees half a file. Live,
+crash-safe recording is :mod:`vgyro_gui.io.recording`'s job.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+from typing import IO, Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from vgyro_gui.core.preprocess import normalize_data_type, normalize_units
+from vgyro_gui.errors import DataError
+
+#: file extension -> delimiter (None: a NumPy .npz archive)
+FORMATS: dict[str, str | None] = {".csv": ",", ".tsv": "\t", ".tab": "\t", ".txt": "\t", ".npz": None}
+_ROWS_PER_CHUNK = 50_000
+_RESERVED = ("t", "host_t", "seq")
+
+
+def _column(values: ArrayLike | None, rows: int, what: str) -> NDArray[np.float64] | None:
+    if values is None:
+        return None
+    column = np.asarray(values, dtype=np.float64)
+    if column.shape != (rows,):
+        raise ValueError(f"{what} has shape {column.shape}, expected ({rows},)")
+    return column
+
+
+def _gyro_names(names: Sequence[str] | None, count: int, delimiter: str | None) -> tuple[str, ...]:
+    chosen = tuple(f"gyro{i + 1}" for i in range(count)) if names is None else tuple(map(str, names))
+    if len(chosen) != count:
+        raise ValueError(f"{len(chosen)} names for {count} gyro columns")
+    for name in chosen:
+        bad = (delimiter or "") + "\n\r\"'"
+        if (
+            not name.strip()
+            or name.lower() in _RESERVED
+            or name.startswith("#")
+            or any(c in name for c in bad)
+        ):
+            raise ValueError(f"unusable gyro column name {name!r}")
+    if len(set(chosen)) != len(chosen):
+        raise ValueError(f"gyro column names repeat: {chosen}")
+    return chosen
+
+
+def write_recording(
+    path: str | os.PathLike[str],
+    t: ArrayLike | None,
+    gyros: ArrayLike,
+    names: Sequence[str] | None = None,
+    units: str = "deg/s",
+    data_type: str = "rate",
+    comments: Iterable[str] = (),
+    sidecar: Mapping[str, Any] | None = None,
+    *,
+    rate_hz: float | None = None,
+    host_t: ArrayLike | None = None,
+    seq: ArrayLike | None = None,
+) -> Path:
+    """Write a recording to CSV, TSV or ``.npz``, chosen by the extension of ``path``.
+
+    Parameters
+    ----------
+    path : str or PathLike
+        ``.csv``, ``.tsv`` (also ``.tab``, ``.txt``) or ``.npz``; an existing file is replaced.
+    t : array_like, shape (N,), or None
+        Sample times in s, strictly increasing. None writes no time column (then give
+        ``rate_hz``).
+    gyros : array_like, shape (N, n) or (N,)
+        One column per gyro, in ``units``.
+    names : sequence of str, optional
+        Gyro column names; default ``gyro1``...
+    units : str
+        ``deg/s``, ``rad/s``, ``deg/h`` (``deg``/``rad`` for angle data).
+    data_type : str
+        ``rate``, ``angle`` or ``delta-angle``.
+    comments : iterable of str
+        Extra comment lines (CSV: ``# ...`` lines; ``.npz``: a ``comments`` array).
+    sidecar : mapping, optional
+        Written as JSON to ``FILE.json`` beside the recording.
+    rate_hz : float, optional
+        Nominal sample rate in Hz, stored as ``# rate_hz:`` (or an array in ``.npz``).
+    host_t, seq : array_like, shape (N,), optional
+        Host arrival times (s) and frame sequence numbers.
+
+    Returns
+    -------
+    Path
+        The file written.
+
+    Raises
+    ------
+    DataError
+        For an unknown extension or a file that cannot be written.
+    ValueError
+        For inconsistent arrays or unusable column names.
+    """
+    target = Path(path)
+    suffix = target.suffix.lower()
+    if suffix not in FORMATS:
+        raise DataError(f"{target}: unknown recording format '{suffix}' (use {', '.join(FORMATS)})")
+    delimiter = FORMATS[suffix]
+    values = np.asarray(gyros, dtype=np.float64)
+    values = values.reshape(len(values), -1) if values.ndim == 1 else values
+    if values.ndim != 2 or values.shape[1] == 0:
+        raise ValueError(f"gyros has shape {values.shape}, expected (N, n)")
+    rows = len(values)
+    columns = {
+        key: column
+        for key, column in (
+            ("t", _column(t, rows, "t")),
+            ("host_t", _column(host_t, rows, "host_t")),
+            ("seq", _column(seq, rows, "seq")),
+        )
+        if column is not None
+    }
+    meta = {"units": normalize_units(units), "data_type": normalize_data_type(data_type)}
+    if rate_hz is not None:
+        meta["rate_hz"] = float(rate_hz)
+    gyro_names = _gyro_names(names, values.shape[1], delimiter)
+    notes = [line for comment in comments for line in str(comment).splitlines()]
+    if delimiter is None:
+        _atomic(target, lambda out: _write_npz(out, columns, values, gyro_names, meta, notes), binary=True)
+    else:
+        _atomic(target, lambda out: _write_text(out, delimiter, columns, values, gyro_names, meta, notes))
+    if sidecar is not None:
+        text = json.dumps(dict(sidecar), indent=1) + "\n"
+        _atomic(target.with_suffix(".json"), lambda out: out.write(text))
+    return target
+
+
+def _atomic(target: Path, write: Any, binary: bool = False) -> None:
+    """Call ``write(file)`` on a temporary file beside ``target``, then rename it into place."""
+    temporary = target.with_name(f".{target.name}.{os.getpid()}.tmp")
+    try:
+        with open(
+            temporary, "wb" if binary else "w", **({} if binary else {"encoding": "utf-8", "newline": "\n"})
+        ) as out:
+            write(out)
+        os.replace(temporary, target)
+    except OSError as exc:
+        temporary.unlink(missing_ok=True)
+        raise DataError(f"{target}: cannot write the recording ({exc.strerror or exc})") from None
+
+
+def _write_text(
+    out: IO[str],
+    delimiter: str,
+    columns: dict[str, NDArray[np.float64]],
+    values: NDArray[np.float64],
+    names: tuple[str, ...],
+    meta: dict[str, Any],
+    notes: list[str],
+) -> None:
+    out.write("# vgyro recording\n")
+    out.write(f"# units: {meta['units']}\n# data: {meta['data_type']}\n")
+    if "rate_hz" in meta:
+        out.write(f"# rate_hz: {meta['rate_hz']:.17g}\n")
+    out.writelines(f"# {note}\n" for note in notes)
+    out.write(delimiter.join([*columns, *names]) + "\n")
+    formats = {"t": "%.9f", "host_t": "%.6f", "seq": "%d"}
+    row_format = delimiter.join([*(formats[key] for key in columns), *["%.12g"] * len(names)]) + "\n"
+    table = np.column_stack([*columns.values(), values])
+    for start in range(0, len(table), _ROWS_PER_CHUNK):
+        out.write("".join(row_format % tuple(row) for row in table[start : start + _ROWS_PER_CHUNK].tolist()))
+
+
+def _write_npz(
+    out: IO[bytes],
+    columns: dict[str, NDArray[np.float64]],
+    values: NDArray[np.float64],
+    names: tuple[str, ...],
+    meta: dict[str, Any],
+    notes: list[str],
+) -> None:
+    arrays: dict[str, np.ndarray] = {key: column for key, column in columns.items()}
+    if "seq" in arrays:
+        arrays["seq"] = arrays["seq"].astype(np.int64)
+    arrays["gyros"] = values
+    arrays["names"] = np.array(names, dtype=str)
+    arrays.update({key: np.array(value) for key, value in meta.items()})
+    if notes:
+        arrays["comments"] = np.array(notes, dtype=str)
+    np.savez(out, **arrays)
