@@ -1,16 +1,135 @@
-"""``vgyro analyze``: placeholder until its issue lands (replace this whole module)."""
+"""``vgyro analyze FILE``: Allan deviation and IEEE Std 952 noise coefficients of each gyro.
+
+A readable table by default; ``--json`` prints the issue's shape (``rate_hz``, ``samples``,
+``gyros[{name, allan, coefficients}]``, ``correlation``) plus ``settings``, ``notes``, and per gyro
+``segments``, ``range_fits`` and ``joint_fit``. Non-finite numbers are written as ``null``. Notes
+(gaps, detrending, loader warnings) go to stderr.
+"""
 
 from __future__ import annotations
 
 import argparse
+import json
+import math
+import sys
 
-from vgyro_gui.errors import VgyroError
+from vgyro_gui.core.noise_terms import TERM_INFO, TERMS
 
 
 def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
-    p = sub.add_parser(name, help="(not available yet)")
+    p = sub.add_parser(name, help="Allan deviation and noise coefficients of a recording")
+    p.add_argument("file", metavar="FILE", help="recording (CSV/TSV or .npz)")
+    p.add_argument("--rate", type=float, metavar="HZ", help="sample rate in Hz (default: from the file)")
+    p.add_argument("--units", choices=("deg/s", "rad/s", "deg/h"), help="units of the file's columns")
+    p.add_argument("--data", choices=("rate", "angle", "delta-angle"), help="what the columns hold")
+    p.add_argument(
+        "--detrend",
+        type=int,
+        choices=range(6),
+        metavar="ORDER",
+        help="remove a polynomial of ORDER 0..5 first (default: none; it lowers K and R)",
+    )
+    p.add_argument("--taus", choices=("octave", "decade", "log", "all"), default="octave", help="tau grid")
+    p.add_argument("--json", action="store_true", help="print JSON instead of tables")
     p.set_defaults(run=run)
 
 
+def _num(x: float) -> float | None:
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def _nums(values) -> list[float | None] | None:
+    return None if values is None else [_num(v) for v in values]
+
+
+def to_json(result) -> dict[str, object]:
+    """The ``--json`` document of a ``RecordingAnalysis``."""
+    gyros = []
+    for g in result.gyros:
+        gyros.append(
+            {
+                "name": g.name,
+                "allan": {
+                    "tau_s": _nums(g.allan.tau),
+                    "adev": _nums(g.allan.adev),
+                    "lo": _nums(g.allan.lo),
+                    "hi": _nums(g.allan.hi),
+                    "n": [int(v) for v in g.allan.n],
+                },
+                "coefficients": g.joint.terms.to_dict(),
+                "joint_fit": {"tau_s": _nums(g.joint.tau), "chi2": _num(g.joint.chi2), "dof": g.joint.dof},
+                "segments": [s.to_dict() for s in g.segments],
+                "range_fits": [f.to_dict() for f in g.range_fits],
+            }
+        )
+    return {
+        "rate_hz": result.rate_hz,
+        "samples": result.samples,
+        "gyros": gyros,
+        "correlation": [_nums(row) for row in result.correlation],
+        "settings": result.settings.to_dict(),
+        "notes": list(result.notes),
+    }
+
+
+def _coefficient_text(c) -> str:
+    if c.identified:
+        return f"{c.value:12.5g}  {c.sigma:10.3g}"
+    if c.upper_bound is not None:
+        return f"{'n/i':>12s}  {'< ' + format(c.upper_bound, '.3g'):>10s}"
+    return f"{'n/i':>12s}  {'':>10s}"
+
+
+def format_table(result) -> str:
+    """The default human-readable report of a ``RecordingAnalysis``."""
+    lines = [f"{result.samples} samples at {result.rate_hz:g} Hz ({result.samples / result.rate_hz:g} s)"]
+    for g in result.gyros:
+        lines += [
+            "",
+            f"== {g.name}: noise coefficients (joint fit, octave taus; n/i = not identified, 2-sigma bound)",
+        ]
+        lines.append(f"  {'term':18s} {'':2s} {'value':>12s}  {'1-sigma':>10s}  unit")
+        for name in TERMS:
+            t = TERM_INFO[name]
+            lines.append(f"  {name:18s} {t.symbol:2s} {_coefficient_text(g.joint.terms[name])}  {t.unit}")
+        if g.range_fits:
+            lines.append("  suggested segments (range fit):")
+            for f in g.range_fits:
+                c = f.coefficient
+                lines.append(
+                    f"    {f.term:18s} tau {f.tau_min:9.4g} .. {f.tau_max:<9.4g} s  "
+                    f"{TERM_INFO[f.term].symbol} = {c.value:.5g} +- {c.sigma:.3g} {c.unit}"
+                )
+        lines.append(f"  Allan deviation ({result.settings.taus} taus):")
+        lines.append(f"    {'tau [s]':>12s} {'adev [deg/s]':>14s} {'lo':>12s} {'hi':>12s} {'n':>9s}")
+        a = g.allan
+        for k in range(len(a.tau)):
+            lo = f"{a.lo[k]:12.5g}" if a.lo is not None else f"{'':12s}"
+            hi = f"{a.hi[k]:12.5g}" if a.hi is not None else f"{'':12s}"
+            lines.append(f"    {a.tau[k]:12.5g} {a.adev[k]:14.6g} {lo} {hi} {int(a.n[k]):9d}")
+    names = [g.name for g in result.gyros]
+    order = result.settings.correlation_detrend_order
+    lines += ["", f"correlation of the drift (detrend order {order}):"]
+    lines.append("  " + " ".join(f"{n:>10s}" for n in ["", *names]))
+    for name, row in zip(names, result.correlation):
+        lines.append("  " + f"{name:>10s} " + " ".join(f"{v:10.4g}" for v in row))
+    return "\n".join(lines)
+
+
 def run(args: argparse.Namespace) -> int:
-    raise VgyroError("vgyro analyze is not available yet")
+    from vgyro_gui.core.analysis import MIN_SAMPLES, AnalysisSettings, analyze_recording
+    from vgyro_gui.io.loader import load_recording
+
+    recording = load_recording(
+        args.file, units=args.units, data_type=args.data, rate_hz=args.rate, min_samples=MIN_SAMPLES
+    )
+    settings = AnalysisSettings(taus=args.taus, detrend_order=args.detrend)
+    result = analyze_recording(recording, settings)
+    for note in result.notes:
+        sys.stderr.write(f"note: {note}\n")
+    if args.json:
+        sys.stdout.write(json.dumps(to_json(result), allow_nan=False) + "\n")
+    else:
+        sys.stdout.write(format_table(result) + "\n")
+    return 0

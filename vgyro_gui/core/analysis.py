@@ -1,0 +1,164 @@
+"""The per-recording noise analysis shared by ``vgyro analyze`` and the Allan tab.
+
+For each gyro: the Allan deviation on the display grid, the joint five-term fit (always on the
+octave grid, see :mod:`vgyro_gui.core.noise_fit`), the suggested segments and a range fit over each;
+for the array: the correlation of the detrended drift. Long work reports progress and can be
+cancelled (raise :class:`~vgyro_gui.core.progress.Cancelled` from the callback).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from vgyro_gui.core.allan import allan_deviation
+from vgyro_gui.core.correlation import PAPER_DETREND_ORDER, correlation_matrix
+from vgyro_gui.core.noise_fit import JointFit, RangeFit, fit_joint, fit_range
+from vgyro_gui.core.preprocess import detrend
+from vgyro_gui.core.progress import ProgressCallback, report, scaled
+from vgyro_gui.core.segments import Segment, suggest_segments
+from vgyro_gui.errors import DataError
+
+#: fewest samples a noise analysis accepts (a 10 s recording at 100 Hz has 1000)
+MIN_SAMPLES = 100
+
+DETREND_NOTE = (
+    "detrending removes the long-tau power that carries rate random walk (K) and rate ramp (R): "
+    "they come out too low, or not at all"
+)
+
+
+@dataclass(frozen=True)
+class AnalysisSettings:
+    """What the analysis does.
+
+    Attributes
+    ----------
+    taus : the display grid of the Allan deviation ("octave", "decade", "log", "all").
+    detrend_order : polynomial order removed before the noise analysis (None: no detrend, the default).
+    correlation_detrend_order : order removed before the correlation (3, as in the paper).
+    """
+
+    taus: str = "octave"
+    detrend_order: int | None = None
+    correlation_detrend_order: int | None = PAPER_DETREND_ORDER
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON-ready form."""
+        return {
+            "taus": self.taus,
+            "detrend_order": self.detrend_order,
+            "correlation_detrend_order": self.correlation_detrend_order,
+            "joint_fit_taus": "octave",
+        }
+
+
+@dataclass(frozen=True)
+class GyroAnalysis:
+    """One gyro's analysis: ``allan`` on the display grid, ``joint`` fitted on the octave grid."""
+
+    name: str
+    allan: object
+    joint: JointFit
+    segments: tuple[Segment, ...]
+    range_fits: tuple[RangeFit, ...]
+
+
+@dataclass(frozen=True)
+class RecordingAnalysis:
+    """A whole recording's analysis; ``notes`` are the things a user should be told."""
+
+    rate_hz: float
+    samples: int
+    gyros: tuple[GyroAnalysis, ...]
+    correlation: np.ndarray
+    settings: AnalysisSettings
+    notes: tuple[str, ...]
+
+
+def analyze_gyro(
+    rate_deg_s: np.ndarray,
+    rate_hz: float,
+    name: str,
+    taus: str = "octave",
+    progress: ProgressCallback | None = None,
+) -> GyroAnalysis:
+    """Analyse one gyro's rate [deg/s] sampled at ``rate_hz`` [Hz].
+
+    Raises
+    ------
+    DataError
+        With fewer than :data:`MIN_SAMPLES` samples.
+    """
+    x = np.asarray(rate_deg_s, dtype=float)
+    if x.size < MIN_SAMPLES:
+        raise DataError(f"gyro {name}: {x.size} samples, the noise analysis needs at least {MIN_SAMPLES}")
+    octave = allan_deviation(x, rate_hz, taus="octave", progress=scaled(progress, 0.0, 0.45))
+    allan = (
+        octave
+        if taus == "octave"
+        else allan_deviation(x, rate_hz, taus, progress=scaled(progress, 0.45, 0.8))
+    )
+    report(progress, 0.8)
+    joint = fit_joint(octave)
+    report(progress, 0.95)
+    segments = tuple(suggest_segments(allan))
+    fits = tuple(fit_range(allan, s.term, s.tau_min, s.tau_max) for s in segments)
+    report(progress, 1.0)
+    return GyroAnalysis(name, allan, joint, segments, fits)
+
+
+def analyze_array(
+    gyros: np.ndarray,
+    rate_hz: float,
+    names: Sequence[str],
+    settings: AnalysisSettings = AnalysisSettings(),
+    progress: ProgressCallback | None = None,
+) -> RecordingAnalysis:
+    """Analyse gyros sampled together: ``gyros`` (N, n) in deg/s at ``rate_hz`` [Hz]."""
+    data = np.asarray(gyros, dtype=float)
+    if data.ndim == 1:
+        data = data[:, None]
+    if data.shape[0] < MIN_SAMPLES:
+        raise DataError(f"{data.shape[0]} samples, the noise analysis needs at least {MIN_SAMPLES}")
+    notes = []
+    if settings.detrend_order is not None:
+        data = detrend(data, settings.detrend_order)
+        notes.append(f"detrended with a polynomial of order {settings.detrend_order}: {DETREND_NOTE}")
+    n = data.shape[1]
+    results = tuple(
+        analyze_gyro(
+            data[:, i], rate_hz, names[i], settings.taus, scaled(progress, i / n, (i + 1) / n * 0.98)
+        )
+        for i in range(n)
+    )
+    corr = correlation_matrix(data, settings.correlation_detrend_order)
+    report(progress, 1.0)
+    return RecordingAnalysis(float(rate_hz), int(data.shape[0]), results, corr, settings, tuple(notes))
+
+
+def analyze_recording(
+    recording,
+    settings: AnalysisSettings = AnalysisSettings(),
+    progress: ProgressCallback | None = None,
+) -> RecordingAnalysis:
+    """Analyse a ``Recording``'s longest gap-free segment (the whole of it when there is no gap)."""
+    notes = list(recording.warnings)
+    segment = recording
+    if recording.gaps:
+        segment = recording.longest_segment()
+        notes.append(
+            f"{len(recording.gaps)} gap(s) in the recording: analysing the longest gap-free segment, "
+            f"{segment.samples} of {recording.samples} samples (t = {segment.t[0]:g} to {segment.t[-1]:g} s)"
+        )
+    if segment.samples < MIN_SAMPLES:
+        where = f"{recording.path}: " if recording.path is not None else ""
+        raise DataError(
+            f"{where}{segment.samples} samples (gap-free), the noise analysis needs at least {MIN_SAMPLES}"
+        )
+    result = analyze_array(segment.gyros, segment.rate_hz, segment.names, settings, progress)
+    return RecordingAnalysis(
+        result.rate_hz, result.samples, result.gyros, result.correlation, settings, (*notes, *result.notes)
+    )

@@ -1,0 +1,86 @@
+"""Correlation between gyros' drift and the noise covariance matrices of the Kalman filters.
+
+The paper (Section 3, Table 2) correlates the gyros' *random drift*: the rate after a third-order
+polynomial detrend. The Kalman filters need covariance matrices built from per-gyro coefficients
+and that correlation, ``C_ij = rho_ij c_i c_j`` (the paper's Eq. 12 prints ``rho_ij sigma_i^2
+sigma_j^2``, which is not a covariance; its units only work as ``rho_ij sigma_i sigma_j``).
+
+Per-sample conversion of the IEEE coefficients (sample period ``T = 1 / rate_hz`` in s):
+
+- angle random walk N [deg/h^0.5]: white rate noise of variance ``(N / 60)^2 / T`` [(deg/s)^2];
+- rate random walk K [deg/h^1.5]: the bias steps by a white increment of variance
+  ``(K / 3600^1.5)^2 T`` [(deg/s)^2] each sample (``K^2 tau / 3`` is its Allan variance).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from vgyro_gui.core.preprocess import detrend
+from vgyro_gui.errors import DataError
+
+#: the paper's detrend order for the drift correlation
+PAPER_DETREND_ORDER = 3
+
+
+def correlation_matrix(data: np.ndarray, detrend_order: int | None = PAPER_DETREND_ORDER) -> np.ndarray:
+    """Pearson correlation between the gyros' detrended drift (the paper's Table 2).
+
+    Parameters
+    ----------
+    data : array (N, n)
+        Rates of ``n`` gyros sampled together (any common unit).
+    detrend_order : int or None
+        Polynomial order removed from each gyro first (0..5; 3 as in the paper); ``None`` for none.
+
+    Returns
+    -------
+    ndarray (n, n)
+        Symmetric, unit diagonal. A gyro whose drift is constant has correlation 0 with the others.
+    """
+    x = np.asarray(data, dtype=float)
+    if x.ndim == 1:
+        x = x[:, None]
+    if x.ndim != 2 or x.shape[0] < 2:
+        raise DataError(f"correlation needs at least 2 samples of each gyro, got shape {x.shape}")
+    x = detrend(x, detrend_order) if detrend_order is not None else x - x.mean(axis=0)
+    scale = np.sqrt(np.einsum("ij,ij->j", x, x))
+    safe = np.where(scale > 0, scale, 1.0)
+    corr = (x.T @ x) / np.outer(safe, safe)
+    corr[scale == 0, :] = 0.0
+    corr[:, scale == 0] = 0.0
+    np.fill_diagonal(corr, 1.0)
+    return np.clip(corr, -1.0, 1.0)
+
+
+def covariance_from_correlation(scales: np.ndarray, correlation: np.ndarray) -> np.ndarray:
+    """``C_ij = rho_ij c_i c_j`` from per-gyro standard deviations ``c`` and a correlation matrix.
+
+    Parameters
+    ----------
+    scales : array (n,)
+        Standard deviations (>= 0), any unit; the result is in that unit squared.
+    correlation : array (n, n)
+        Symmetric with unit diagonal and entries in [-1, 1].
+    """
+    c = np.asarray(scales, dtype=float)
+    rho = np.asarray(correlation, dtype=float)
+    if c.ndim != 1 or rho.shape != (c.size, c.size):
+        raise DataError(
+            f"covariance: {c.size} scales need a {c.size} x {c.size} correlation, got {rho.shape}"
+        )
+    if np.any(c < 0) or not np.allclose(rho, rho.T) or np.any(np.abs(rho) > 1 + 1e-12):
+        raise DataError("covariance: scales must be >= 0 and the correlation symmetric within [-1, 1]")
+    return rho * np.outer(c, c)
+
+
+def arw_covariance(n_deg_per_sqrt_h: np.ndarray, rate_hz: float, correlation: np.ndarray) -> np.ndarray:
+    """Per-sample covariance [(deg/s)^2] of the gyros' white rate noise from their N [deg/h^0.5]."""
+    sd = np.asarray(n_deg_per_sqrt_h, dtype=float) / 60.0 * np.sqrt(rate_hz)
+    return covariance_from_correlation(sd, correlation)
+
+
+def rrw_covariance(k_deg_per_h15: np.ndarray, rate_hz: float, correlation: np.ndarray) -> np.ndarray:
+    """Per-sample covariance [(deg/s)^2] of the bias random-walk increments from K [deg/h^1.5]."""
+    sd = np.asarray(k_deg_per_h15, dtype=float) / 3600.0**1.5 / np.sqrt(rate_hz)
+    return covariance_from_correlation(sd, correlation)
