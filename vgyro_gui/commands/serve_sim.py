@@ -1,16 +1,71 @@
-"""``vgyro serve-sim``: placeholder until its issue lands (replace this whole module)."""
+"""``vgyro serve-sim``: serve a simulated gyro array on a pseudo-terminal until SIGTERM or SIGINT.
+
+The first line on stdout is the port's path (flushed at once), for ``vgyro record --port`` or the
+GUI. At the end, one summary line of what was sent goes to stderr.
+"""
 
 from __future__ import annotations
 
 import argparse
+import signal
+import sys
+import threading
+from types import FrameType
 
-from vgyro_gui.errors import VgyroError
+from vgyro_gui.acquisition.protocol import FORMATS, AsciiFormat, BinaryFormat, WireFormat
+from vgyro_gui.acquisition.simulator import SimulatedDevice
 
 
 def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
-    p = sub.add_parser(name, help="(not available yet)")
+    p = sub.add_parser(
+        name,
+        help="serve a simulated gyro array on a pseudo-terminal",
+        description=__doc__.splitlines()[0],
+    )
+    p.add_argument("--format", choices=sorted(FORMATS), default="ascii", help="wire format (default ascii)")
+    p.add_argument("--rate", type=float, default=100.0, metavar="HZ", help="frames per second (default 100)")
+    p.add_argument("--garbage", type=float, default=0.0, metavar="F", help="fraction of junk bytes, [0, 1)")
+    p.add_argument("--corrupt", type=float, default=0.0, metavar="F", help="fraction of corrupted frames")
+    p.add_argument("--drop", type=float, default=0.0, metavar="F", help="fraction of frames left out")
+    p.add_argument("--seed", type=int, default=None, metavar="S", help="random seed (noise and faults)")
+    p.add_argument("--checksum", action="store_true", help="ASCII lines end in an NMEA-style *hh checksum")
     p.set_defaults(run=run)
 
 
+def wire_format(args: argparse.Namespace) -> WireFormat:
+    """The format the options ask for."""
+    if args.format == "binary":
+        return BinaryFormat()
+    return AsciiFormat(checksum=args.checksum)
+
+
 def run(args: argparse.Namespace) -> int:
-    raise VgyroError("vgyro serve-sim is not available yet")
+    stop = threading.Event()
+
+    def on_signal(signum: int, frame: FrameType | None) -> None:
+        stop.set()
+
+    device = SimulatedDevice(
+        wire_format(args),
+        rate_hz=args.rate,
+        garbage=args.garbage,
+        corrupt=args.corrupt,
+        drop=args.drop,
+        seed=args.seed,
+    )
+    previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGTERM, signal.SIGINT)}
+    try:
+        device.start()
+        sys.stdout.write(device.port + "\n")
+        sys.stdout.flush()
+        stop.wait()
+    finally:
+        device.stop()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    c = device.counters()
+    sys.stderr.write(
+        f"serve-sim: {c.frames_sent} frames sent ({c.corrupted} corrupted), {c.dropped} dropped, "
+        f"{c.overflowed} overflowed, {c.garbage_bytes} junk bytes\n"
+    )
+    return 0
