@@ -401,3 +401,25 @@ def test_recording_arrays_are_read_only(tmp_path):
     recording = load_recording(put(tmp_path, "ro.csv", GOOD))
     with pytest.raises(ValueError, match="read-only"):
         recording.gyros[0, 0] = 5.0
+
+
+def test_time_from_the_sequence_counter_when_there_is_no_t(tmp_path):
+    recording = load_recording(put(tmp_path, "s.csv", "# rate_hz: 10\nseq,gyro1\n5,0\n6,0\n9,0\n10,0\n"))
+    np.testing.assert_allclose(recording.t, [0.0, 0.1, 0.4, 0.5])
+    assert [(g.index, g.missing) for g in recording.gaps] == [(2, 2)]
+
+
+def test_angle_units_for_rate_data_are_refused(tmp_path):
+    message = rejected(put(tmp_path, "a.csv", "# units: rad\n" + GOOD))
+    assert "a.csv line 1: rad is an angle unit; rate data is in deg/s, rad/s, deg/h" in message
+    assert load_recording(put(tmp_path, "b.csv", "# units: rad\n# data: angle\n" + GOOD)).units == "rad"
+
+
+def test_file_and_sidecar_that_disagree_earn_a_warning(tmp_path):
+    path = put(tmp_path, "w.csv", "# units: deg/s\n# rate_hz: 100\n" + GOOD)
+    (tmp_path / "w.json").write_text(json.dumps({"units": "rad/s", "rate_hz": 100.0}))
+    recording = load_recording(path)
+    assert recording.units == "deg/s"
+    assert [w for w in recording.warnings if "sidecar" in w] == [
+        f"{path}: units is deg/s in the file, rad/s in the sidecar"
+    ]

@@ -50,6 +50,16 @@ def _seq_steps(seq: np.ndarray) -> np.ndarray:
     return steps
 
 
+def seq_positions(seq: ArrayLike) -> np.ndarray:
+    """Sample positions (0, 1, ...) implied by a sequence counter: lost frames leave holes.
+
+    Steps are unwrapped as in :func:`find_gaps`; a restart of the counter counts as one step.
+    Divided by the rate, this is the time axis of a recording that has ``seq`` but no ``t``.
+    """
+    steps = _seq_steps(np.asarray(seq))
+    return np.concatenate([[0], np.cumsum(np.where(steps >= 1, steps, 1))])
+
+
 def find_gaps(t: ArrayLike, seq: ArrayLike | None = None) -> tuple[Gap, ...]:
     """Gaps in a recording.
 

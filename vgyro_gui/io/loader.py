@@ -10,6 +10,7 @@ else deg/s rate. A :class:`Recording` always holds rates in deg/s.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -17,6 +18,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vgyro_gui.core.preprocess import (
+    ANGLE_UNITS,
+    RATE_UNITS,
     angle_unit,
     delta_angle_to_rate,
     normalize_data_type,
@@ -25,7 +28,7 @@ from vgyro_gui.core.preprocess import (
 )
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.csv_parse import decode_text, parse_table
-from vgyro_gui.io.gaps import Gap, find_gaps
+from vgyro_gui.io.gaps import Gap, find_gaps, seq_positions
 from vgyro_gui.io.readers import Sidecar, Source, read_npz, read_sidecar, source_from_table
 
 #: columns that are not gyros
@@ -179,6 +182,8 @@ def load_recording(
     """
     file = Path(path)
     name = str(path)
+    if min_samples < 1:
+        raise ValueError(f"min_samples must be at least 1, not {min_samples}")
     if file.is_dir():
         raise DataError(f"{name}: is a directory, not a recording file")
     try:
@@ -216,7 +221,7 @@ def _choose(
     if argument is not None:
         return argument, f"{source.name} ({key} given)"
     if in_file is not None:
-        if in_sidecar is not None and str(in_sidecar) != str(in_file[0]):
+        if in_sidecar is not None and not _same(in_sidecar, in_file[0]):
             source.warnings.append(
                 f"{source.name}: {key} is {in_file[0]} in the file, {in_sidecar} in the sidecar"
             )
@@ -226,11 +231,28 @@ def _choose(
     return None, ""
 
 
-def _parsed(where: str, parse, value):
+def _same(first: object, second: object) -> bool:
+    """Whether two declared values agree (numbers numerically, words case-insensitively)."""
+    try:
+        return float(first) == float(second)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        return str(first).strip().lower() == str(second).strip().lower()
+
+
+def _parsed(where: str, parse: Callable[[str], str], value: object) -> str:
     try:
         return parse(value)
     except DataError as exc:
         raise DataError(f"{where}: {exc}") from None
+
+
+def _units_for(kind: str, units: str, where: str) -> str:
+    """The unit to convert the columns with: rate units for rates, the angle part for angles."""
+    if kind != "rate":
+        return angle_unit(units)
+    if units in ANGLE_UNITS:
+        raise DataError(f"{where}: {units} is an angle unit; rate data is in {', '.join(RATE_UNITS)}")
+    return units
 
 
 def _rate(value: str | float, where: str) -> float:
@@ -253,10 +275,11 @@ def _build(
     rate_hz: float | None,
     min_samples: int,
 ) -> Recording:
-    value, where = _choose("units", units, source, sidecar)
-    unit = _parsed(where, normalize_units, value or "deg/s")
+    value, units_where = _choose("units", units, source, sidecar)
+    unit = _parsed(units_where, normalize_units, value or "deg/s")
     value, where = _choose("data_type", data_type, source, sidecar)
     kind = _parsed(where, normalize_data_type, value or "rate")
+    scale_unit = _units_for(kind, unit, units_where or name)
     rows = len(source.gyros)
     needed = min_samples + (1 if kind == "angle" else 0)
     if rows < needed:
@@ -275,11 +298,13 @@ def _build(
         rate = 1.0 / float(np.median(np.diff(t)))
     else:
         rate = DEFAULT_RATE_HZ
-        source.warnings.append(f"{name}: no t column and no rate given: assuming {rate:g} Hz")
+        source.warnings.append(
+            f"{name}: no sample rate given and no t column to measure it: assuming {rate:g} Hz"
+        )
     if t is None:
-        t = np.arange(rows) / rate
+        t = (np.arange(rows) if source.seq is None else seq_positions(source.seq)) / rate
     gaps = find_gaps(t, source.seq)
-    values = to_deg_per_s(source.gyros, angle_unit(unit) if kind != "rate" else unit)
+    values = to_deg_per_s(source.gyros, scale_unit)
     host_t, seq = source.host_t, source.seq
     if kind == "delta-angle":
         values = delta_angle_to_rate(values, rate)
