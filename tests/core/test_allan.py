@@ -71,12 +71,15 @@ def test_matches_a_direct_evaluation(white):
 
 
 def test_tau_array_in_seconds(white):
-    result = allan_deviation(white, RATE_HZ, taus=[1.0, 0.01, 0.052, 0.0101], confidence=False)
+    short = white[:2000]
+    result = allan_deviation(short, RATE_HZ, taus=[1.0, 0.01, 0.052, 0.0101])
     np.testing.assert_array_equal(result.m, [1, 5, 100])  # rounded to m, sorted, duplicates merged
     np.testing.assert_allclose(result.tau, [0.01, 0.05, 1.0])
-    every = allan_deviation(white, RATE_HZ, taus="all", confidence=False)
-    np.testing.assert_array_equal(result.adev, every.adev[result.m - 1])
-    np.testing.assert_array_equal(result.n, white.size + 1 - 2 * result.m)
+    every = allan_deviation(short, RATE_HZ, taus="all")
+    assert every.m.tolist() == list(range(1, 501))
+    for name in ("adev", "n", "alpha", "lo", "hi"):
+        np.testing.assert_array_equal(getattr(result, name), getattr(every, name)[result.m - 1])
+    np.testing.assert_array_equal(result.n, short.size + 1 - 2 * result.m)
     # up to half the record is allowed for explicit taus (one term in the sum)
     longest = allan_deviation(white, RATE_HZ, taus=[white.size / 2 / RATE_HZ])
     assert longest.n.tolist() == [1]

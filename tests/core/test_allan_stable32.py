@@ -6,6 +6,7 @@ octave and decade grids are checked to reproduce Stable32's AF columns by themse
 
 from __future__ import annotations
 
+import functools
 import gzip
 from pathlib import Path
 
@@ -30,6 +31,7 @@ def _load(path: Path) -> np.ndarray:
         return np.loadtxt(stream, comments="#")
 
 
+@functools.cache
 def _data(stable32: Path, name: str) -> tuple[np.ndarray, str]:
     data_file, _, data_type = SETS[name]
     values = _load(stable32 / data_file)

@@ -203,6 +203,13 @@ def allan_deviation(
     ------
     DataError
         Data not 1-D, not finite, too short, or a bad ``rate``, ``taus`` or ``data_type``.
+
+    Notes
+    -----
+    ``alpha`` comes from the lag-1 autocorrelation where at least 30 averaged points remain, else from
+    the B1 ratio (white, flicker or random-walk FM only); at explicit taus beyond a third of the record,
+    where neither applies, the alpha of the next shorter tau is used (0 if there is none). The bounds
+    use Greenhall's EDF for that alpha and the chi-square distribution at 68.3 %.
     """
     phase = _phase(data, rate, data_type)
     m = tau_grid(phase.size - 1, rate, taus)
@@ -223,5 +230,5 @@ def allan_deviation(
     tau = m / float(rate)
     if not confidence:
         return AllanResult(tau=tau, m=m, adev=adev, n=n)
-    bounds = np.array([chi2_bounds(a, e) for a, e in zip(adev, edf)]).reshape(-1, 2)
-    return AllanResult(tau=tau, m=m, adev=adev, n=n, alpha=alpha, lo=bounds[:, 0], hi=bounds[:, 1], edf=edf)
+    lo, hi = chi2_bounds(adev, edf)
+    return AllanResult(tau=tau, m=m, adev=adev, n=n, alpha=alpha, lo=lo, hi=hi, edf=edf)

@@ -120,9 +120,11 @@ def greenhall_edf(alpha: int, m: int, n_phase: int) -> float:
     return 1.0 / inverse
 
 
-def chi2_bounds(adev: float, edf: float, confidence: float = CONFIDENCE) -> tuple[float, float]:
-    """Lower and upper bound of ``adev`` for ``edf`` degrees of freedom at ``confidence``."""
+def chi2_bounds(
+    adev: np.ndarray, edf: np.ndarray, confidence: float = CONFIDENCE
+) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper bounds of ``adev`` (any units) for ``edf`` degrees of freedom at ``confidence``."""
     tail = (1.0 - confidence) / 2.0
-    lower = adev * math.sqrt(edf / stats.chi2.ppf(1.0 - tail, edf))
-    upper = adev * math.sqrt(edf / stats.chi2.ppf(tail, edf))
+    lower = adev * np.sqrt(edf / stats.chi2.ppf(1.0 - tail, edf))
+    upper = adev * np.sqrt(edf / stats.chi2.ppf(tail, edf))
     return lower, upper

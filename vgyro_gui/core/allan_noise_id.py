@@ -8,8 +8,8 @@ Two methods, chosen by how many averaged points remain at the averaging factor `
 
 - the lag-1 autocorrelation method (W. J. Riley and C. A. Greenhall, "Power law noise identification
   using the lag 1 autocorrelation", 18th EFTF, 2004), with at least :data:`MIN_POINTS_ACF` points;
-- otherwise the B1 ratio (Barnes 1969; Howe, Beard, Greenhall and Riley 2000), with the R(n) ratio
-  (modified to ordinary Allan variance) separating white from flicker PM.
+- otherwise the B1 ratio (Barnes 1969; Howe, Beard, Greenhall and Riley 2000), which tells white,
+  flicker and random-walk FM apart (0, -1, -2), as Stable32 reports on its reference data.
 
 Every function works on ``phase``: the cumulative sum of the rate samples, ``phase[k] = sum(y[:k])``,
 so ``len(phase) == len(y) + 1`` and the rate averaged over ``m`` samples is ``diff(phase[::m]) / m``.
@@ -91,13 +91,11 @@ def acf_noise_id(phase: np.ndarray, m: int, data_type: str) -> int:
         d += 1
 
 
-def _mu(alpha: int) -> int:
-    """Exponent of the Allan variance, ``AVAR ~ tau**mu``, for noise type ``alpha``."""
-    return -2 if alpha >= 1 else -alpha - 1
-
-
 def b1_theory(n: float, mu: int) -> float:
-    """Expected B1 ratio (N-sample over 2-sample variance) for ``n`` points and exponent ``mu``."""
+    """Expected B1 ratio (N-sample over 2-sample variance) for ``n`` points and ``AVAR ~ tau**mu``.
+
+    ``mu = -alpha - 1`` for the FM noises (alpha <= 0), -2 for both PM noises.
+    """
     n = float(n)
     if mu == 0:
         return n * math.log(n) / (2.0 * (n - 1) * math.log(2.0))
@@ -128,7 +126,7 @@ def b1_noise_id(phase: np.ndarray, m: int, avar: float) -> int | None:
     observed = float(np.var(averages, ddof=1)) / avar
     alpha = 0
     while alpha > ALPHA_MIN:
-        boundary = math.sqrt(b1_theory(points, _mu(alpha)) * b1_theory(points, _mu(alpha - 1)))
+        boundary = math.sqrt(b1_theory(points, -alpha - 1) * b1_theory(points, -alpha))
         if observed <= boundary:
             break
         alpha -= 1
