@@ -1,0 +1,29 @@
+"""GUI fixtures: a main window with its own settings file, closed (threads stopped) after each test."""
+
+from __future__ import annotations
+
+import pytest
+from PySide6.QtCore import QSettings
+
+
+@pytest.fixture(autouse=True)
+def _private_settings(tmp_path):
+    """Every GUI test reads and writes QSettings in its own folder, starting empty."""
+    QSettings.setDefaultFormat(QSettings.IniFormat)
+    QSettings.setPath(QSettings.IniFormat, QSettings.UserScope, str(tmp_path / "settings"))
+    yield
+
+
+@pytest.fixture
+def main_window(qtbot):
+    """A shown MainWindow; closed at the end so every thread it started is stopped."""
+    from vgyro_gui.gui.app import make_application
+    from vgyro_gui.gui.main_window import MainWindow
+
+    make_application()
+    window = MainWindow()
+    qtbot.addWidget(window)
+    window.show()
+    qtbot.waitExposed(window)
+    yield window
+    window.close()
