@@ -62,16 +62,16 @@ def test_header_only(tmp_path):
 def test_non_numeric_cell_names_line_column_and_text(tmp_path):
     text = "# units: deg/s\nt,gyro1,gyro2\n0,1,2\n0.01,1,abc\n0.02,1,2\n"
     message = rejected(put(tmp_path, "n.csv", text))
-    assert "n.csv line 4: column 'gyro2': 'abc' is not a number" in message
+    assert "n.csv line 4, column 'gyro2': 'abc' is not a number" in message
 
 
 def test_line_numbers_count_comments_and_blank_lines_inside_the_data(tmp_path):
     text = "t,gyro1\n0,1\n# operator marker\n\n0.02,1\n0.03,x1\n"
-    assert "line 6: column 'gyro1': 'x1' is not a number" in rejected(put(tmp_path, "m.csv", text))
+    assert "line 6, column 'gyro1': 'x1' is not a number" in rejected(put(tmp_path, "m.csv", text))
 
 
 def test_empty_cell(tmp_path):
-    assert "line 3: column 'gyro1' is empty" in rejected(
+    assert "line 3, column 'gyro1': empty cell" in rejected(
         put(tmp_path, "e.csv", "t,gyro1,gyro2\n0,1,2\n1,,2\n")
     )
 
@@ -149,7 +149,8 @@ def test_latin1_comment_is_read_with_a_warning(tmp_path):
 def test_too_few_samples(tmp_path, min_samples, rows):
     path = put(tmp_path, "few.csv", "gyro1\n" + "1.5\n" * rows)
     message = rejected(path, min_samples=min_samples)
-    assert f"{rows} data rows, the analysis needs at least {min_samples}" in message
+    plural = "s" if rows > 1 else ""
+    assert f"{rows} data row{plural}, the analysis needs at least {min_samples}" in message
 
 
 def test_angle_data_needs_one_row_more(tmp_path):

@@ -73,7 +73,17 @@ class Table:
 
 
 class _RowError(Exception):
-    """A data line that does not parse; the caller adds the file and line."""
+    """A data line that does not parse; :meth:`at` adds the file and line."""
+
+    def __init__(self, problem: str, column: str | None = None) -> None:
+        super().__init__(problem)
+        self.problem = problem
+        self.column = column
+
+    def at(self, source: str, line: int) -> str:
+        """The message: ``FILE line N[, column 'c']: problem``."""
+        column = "" if self.column is None else f", column '{self.column}'"
+        return f"{source} line {line}{column}: {self.problem}"
 
 
 def decode_text(data: bytes, source: str) -> tuple[str, list[str]]:
@@ -167,10 +177,10 @@ def _parse_row(line: str, delimiter: str | None, names: tuple[str, ...]) -> list
     for name, cell in zip(names, cells):
         text = cell.strip()
         if not text:
-            raise _RowError(f"column '{name}' is empty")
+            raise _RowError("empty cell", name)
         if not _is_number(text):
             shown = text if len(text) <= _LONGEST_CELL else text[:_LONGEST_CELL] + "..."
-            raise _RowError(f"column '{name}': {shown!r} is not a number")
+            raise _RowError(f"{shown!r} is not a number", name)
         row.append(float(text))
     return row
 
@@ -184,7 +194,7 @@ def _parse_precisely(
         try:
             values[index] = _parse_row(line, delimiter, names)
         except _RowError as exc:
-            raise DataError(f"{source} line {lines[index]}: {exc}") from None
+            raise DataError(exc.at(source, lines[index])) from None
     return values
 
 
@@ -265,7 +275,8 @@ def parse_table(text: str, source: str, *, filtered: bool = False) -> Table:
         try:
             _parse_row(rows[-1], delimiter, names)
         except _RowError as exc:
-            warnings.append(f"{source} line {lines[-1]}: incomplete last line dropped ({exc})")
+            detail = exc.problem if exc.column is None else f"column '{exc.column}': {exc.problem}"
+            warnings.append(f"{source} line {lines[-1]}: incomplete last line dropped ({detail})")
             rows.pop()
             lines = lines[:-1]
             if not rows:

@@ -231,6 +231,10 @@ def _choose(
     return None, ""
 
 
+def _count(number: int, noun: str) -> str:
+    return f"{number} {noun}{'' if number == 1 else 's'}"
+
+
 def _same(first: object, second: object) -> bool:
     """Whether two declared values agree (numbers numerically, words case-insensitively)."""
     try:
@@ -283,7 +287,7 @@ def _build(
     rows = len(source.gyros)
     needed = min_samples + (1 if kind == "angle" else 0)
     if rows < needed:
-        raise DataError(f"{name}: {rows} data rows, the analysis needs at least {needed}")
+        raise DataError(f"{name}: {_count(rows, 'data row')}, the analysis needs at least {needed}")
     t = source.t
     value, where = _choose("rate_hz", rate_hz, source, sidecar)
     if value is not None:
@@ -314,7 +318,9 @@ def _build(
         host_t = None if host_t is None else host_t[keep]
         seq = None if seq is None else seq[keep]
     if len(values) < min_samples:
-        raise DataError(f"{name}: {len(values)} rate samples, the analysis needs at least {min_samples}")
+        raise DataError(
+            f"{name}: {_count(len(values), 'rate sample')}, the analysis needs at least {min_samples}"
+        )
     return Recording(
         path=file,
         t=t,
