@@ -42,6 +42,17 @@ def test_random_walk_rate_is_identified():
     assert np.mean(result.alpha == -2) >= 0.8
 
 
+@pytest.mark.parametrize("data_type", ["angle", "rate"])
+def test_white_angle_noise_is_white_pm(data_type):
+    angle = np.random.default_rng(5).normal(0.0, 1e-3, 2**14 + 1)  # deg: quantization-like
+    data = angle if data_type == "angle" else np.diff(angle) * RATE_HZ
+    result = allan_deviation(data, RATE_HZ, taus="octave", data_type=data_type)
+    with_acf = result.m <= (2**14 // 30)
+    assert np.mean(result.alpha[with_acf] == 2) >= 0.8
+    slope = np.polyfit(np.log(result.tau[with_acf]), np.log(result.adev[with_acf]), 1)[0]
+    assert slope == pytest.approx(-1.0, abs=0.05)
+
+
 def test_angle_and_rate_input_agree(white):
     angle = np.concatenate(([0.0], np.cumsum(white) / RATE_HZ))  # deg, integrated rate
     from_rate = allan_deviation(white, RATE_HZ, taus="octave")
