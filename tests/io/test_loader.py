@@ -70,6 +70,13 @@ def test_line_numbers_count_comments_and_blank_lines_inside_the_data(tmp_path):
     assert "line 6, column 'gyro1': 'x1' is not a number" in rejected(put(tmp_path, "m.csv", text))
 
 
+def test_the_first_of_several_bad_lines_is_reported(tmp_path):
+    text = "t,gyro1,gyro2\n" + "".join(f"{i / 100},1,2\n" for i in range(50)) + "0.5,1,b\n0.51,1\n0.52,c,2\n"
+    assert "line 52, column 'gyro2': 'b' is not a number" in rejected(put(tmp_path, "s.csv", text))
+    text = text.replace("0.5,1,b", "0.5,1,2")
+    assert "line 53: 2 fields where the header has 3" in rejected(put(tmp_path, "r.csv", text))
+
+
 def test_empty_cell(tmp_path):
     assert "line 3, column 'gyro1': empty cell" in rejected(
         put(tmp_path, "e.csv", "t,gyro1,gyro2\n0,1,2\n1,,2\n")

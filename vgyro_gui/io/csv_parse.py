@@ -35,6 +35,8 @@ _CONTROL = re.compile(rb"[\x00-\x08\x0b\x0c\x0e-\x1f\x7f]")
 _NOT_CONTROL = bytes(b for b in range(256) if not _CONTROL.match(bytes([b])))
 _KEY_VALUE = re.compile(r"^\s*([A-Za-z][\w \-]*?)\s*[:=]\s*(\S.*?)\s*$")
 _LONGEST_CELL = 40
+#: where np.loadtxt says it stopped ("... at row 12, column 3")
+_FAST_PARSER_ROW = re.compile(r"at row (\d+)")
 
 
 @dataclass(frozen=True, eq=False)
@@ -106,7 +108,7 @@ def decode_text(data: bytes, source: str) -> tuple[str, list[str]]:
     DataError
         For an empty file, UTF-16/UTF-32 text, a known binary format or control bytes.
     """
-    if not data.strip():
+    if not data or data.isspace():
         raise DataError(f"{source}: the file is empty")
     for signature, what in _SIGNATURES:
         if data.startswith(signature):
@@ -127,7 +129,7 @@ def decode_text(data: bytes, source: str) -> tuple[str, list[str]]:
         text = data.decode("latin-1")
     if "\n" not in text:
         text = text.replace("\r", "\n")  # classic Mac line ends
-    return text.replace("\r\n", "\n"), warnings
+    return (text.replace("\r\n", "\n") if "\r" in text else text), warnings
 
 
 def _looks_utf16(head: bytes) -> bool:
@@ -186,9 +188,25 @@ def _parse_row(line: str, delimiter: str | None, names: tuple[str, ...]) -> list
 
 
 def _parse_precisely(
-    rows: list[str], lines: NDArray[np.int64], delimiter: str | None, names: tuple[str, ...], source: str
+    rows: list[str],
+    lines: NDArray[np.int64],
+    delimiter: str | None,
+    names: tuple[str, ...],
+    source: str,
+    hint: int | None = None,
 ) -> NDArray[np.float64]:
-    """Row-by-row parse, for when the fast one fails: the first bad line gives the message."""
+    """Row-by-row parse, for when the fast one fails: the first bad line gives the message.
+
+    ``hint`` is the row the fast parser stopped at (its numbering is 0- or 1-based depending on the
+    error): the rows around it are tried first, so a bad line at the end of a long file is found at
+    once. The rows before it parsed already.
+    """
+    if hint is not None:
+        for index in range(max(0, hint - 1), min(len(rows), hint + 2)):
+            try:
+                _parse_row(rows[index], delimiter, names)
+            except _RowError as exc:
+                raise DataError(exc.at(source, lines[index])) from None
     values = np.empty((len(rows), len(names)))
     for index, line in enumerate(rows):
         try:
@@ -283,16 +301,19 @@ def parse_table(text: str, source: str, *, filtered: bool = False) -> Table:
                 raise DataError(
                     f"{source}: header only (line {header_line}); its one data line is incomplete"
                 ) from None
+    hint = None
     try:
         with warnings_module.catch_warnings():
             warnings_module.simplefilter("error")  # "input contained no data" and the like
             values = np.loadtxt(rows, delimiter=delimiter, dtype=np.float64, ndmin=2, comments=None)
-    except (ValueError, UserWarning):
+    except (ValueError, UserWarning) as exc:
         values = None
+        found = _FAST_PARSER_ROW.search(str(exc))
+        hint = int(found.group(1)) if found else None
     if values is None or values.shape != (len(rows), len(names)):
-        if not filtered:  # perhaps lines of blanks only: look at every line
+        if not filtered and "" in map(str.strip, rows):  # lines of blanks: look at every line
             return parse_table(text, source, filtered=True)
-        values = _parse_precisely(rows, lines, delimiter, names, source)
+        values = _parse_precisely(rows, lines, delimiter, names, source, hint)
     comment_lines = [i for i in range(header_index) if physical[i].strip()] + body_comments
     return Table(
         names=names,

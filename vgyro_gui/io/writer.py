@@ -174,7 +174,8 @@ def _write_text(
     row_format = delimiter.join([*(formats[key] for key in columns), *["%.12g"] * len(names)]) + "\n"
     table = np.column_stack([*columns.values(), values])
     for start in range(0, len(table), _ROWS_PER_CHUNK):
-        out.write("".join(row_format % tuple(row) for row in table[start : start + _ROWS_PER_CHUNK].tolist()))
+        chunk = table[start : start + _ROWS_PER_CHUNK]
+        out.write((row_format * len(chunk)) % tuple(chunk.ravel().tolist()))  # one % per chunk: fast
 
 
 def _write_npz(

@@ -1,0 +1,66 @@
+"""Benchmark: reading and writing a 2-hour, 3-gyro, 100 Hz recording (720,000 rows x t + 3 gyros).
+
+Reference, measured in the same run: bare ``np.loadtxt`` of the same file (no validation, no
+metadata, no gap detection). Prints the write time (CSV and .npz), the load time of
+``load_recording``, the bare loadtxt time and their ratio, and the slow-path time when a bad cell
+sits on the last line (the precise row-by-row parser finds it).
+
+Run: ``.venv/bin/python tests/benchmarks/bench_loader.py`` (about 15 s; ~50 MB in a temporary folder).
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from vgyro_gui.errors import DataError
+from vgyro_gui.io.loader import load_recording
+from vgyro_gui.io.writer import write_recording
+
+ROWS = 720_000
+RATE_HZ = 100.0
+
+
+def timed(function, *args, **kwargs):
+    start = time.perf_counter()
+    result = function(*args, **kwargs)
+    return result, time.perf_counter() - start
+
+
+def main() -> None:
+    rng = np.random.default_rng(0)
+    t = np.arange(ROWS) / RATE_HZ
+    gyros = rng.normal(0.0, 0.01, (ROWS, 3)) + np.array([0.02, -0.01, 0.005])
+    with tempfile.TemporaryDirectory() as folder:
+        csv = Path(folder) / "two_hours.csv"
+        npz = Path(folder) / "two_hours.npz"
+        _, write_csv = timed(write_recording, csv, t, gyros, rate_hz=RATE_HZ)
+        _, write_npz = timed(write_recording, npz, t, gyros, rate_hz=RATE_HZ)
+        print(f"file: {ROWS} rows x (t + 3 gyros), {csv.stat().st_size / 1e6:.1f} MB CSV")
+        print(f"write_recording  CSV {write_csv:6.2f} s   npz {write_npz:6.2f} s")
+
+        recording, load_csv = timed(load_recording, csv)
+        _, load_npz = timed(load_recording, npz)
+        skip = sum(1 for line in csv.read_text().splitlines()[:10] if line.startswith("#")) + 1
+        bare, reference = timed(np.loadtxt, csv, delimiter=",", skiprows=skip)
+        assert recording.samples == ROWS and np.array_equal(bare[:, 1:], recording.gyros)
+        print(f"load_recording   CSV {load_csv:6.2f} s   npz {load_npz:6.2f} s")
+        print(
+            f"np.loadtxt (bare)    {reference:6.2f} s   "
+            f"ratio load_recording / loadtxt = {load_csv / reference:.2f}"
+        )
+
+        text = csv.read_text()
+        (Path(folder) / "bad.csv").write_text(text[: text.rstrip().rfind("\n") + 1] + "7199.99,0.1,x,0.2\n")
+        start = time.perf_counter()
+        try:
+            load_recording(Path(folder) / "bad.csv")
+        except DataError as exc:
+            print(f"bad last line found in {time.perf_counter() - start:6.2f} s: {str(exc)[-60:]}")
+
+
+if __name__ == "__main__":
+    main()
