@@ -212,6 +212,17 @@ def test_npz_problems(tmp_path):
     assert "row 3: t = 0.1 s is not after t = 0.2 s on row 2" in rejected(backwards)
 
 
+def test_npy_and_truncated_npz(tmp_path):
+    npy = tmp_path / "a.npz"
+    with open(npy, "wb") as out:
+        np.save(out, np.ones((3, 2)))
+    assert "a single NumPy array, not an .npz archive" in rejected(npy)
+    whole = tmp_path / "whole.npz"
+    np.savez_compressed(whole, gyros=np.random.default_rng(1).normal(size=(1000, 3)))
+    cut = put(tmp_path, "cut.npz", whole.read_bytes()[:-300])
+    assert "not a valid .npz archive" in rejected(cut)
+
+
 def test_npz_reads_arrays_and_metadata(tmp_path):
     path = tmp_path / "r.npz"
     gyros = np.random.default_rng(3).normal(size=(50, 2))
@@ -299,7 +310,10 @@ def test_whitespace_only_lines_are_skipped(tmp_path):
 
 def test_other_column_names_are_gyros_and_keep_their_names(tmp_path):
     recording = load_recording(put(tmp_path, "n.csv", "T,x_rate,Y rate\n0,1,2\n0.01,1,2\n"))
-    assert recording.names == ("x_rate", "Y rate")
+    assert recording.names == ("x_rate", "Y rate") and recording.warnings == ()
+    timed = load_recording(put(tmp_path, "time.csv", "time,gyro1\n0,1\n0.01,1\n"))
+    assert timed.names == ("time", "gyro1")
+    assert any("column 'time' is read as a gyro; call the time column 't'" in w for w in timed.warnings)
 
 
 def test_comments_and_metadata(tmp_path):

@@ -10,6 +10,7 @@ from __future__ import annotations
 import io
 import json
 import zipfile
+import zlib
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -30,6 +31,10 @@ _KEYS = {
     "rate": "rate_hz",
     "sample_rate": "rate_hz",
 }
+
+
+#: gyro column names that look like a time column under another name
+_TIME_LIKE = ("t_s", "t(s)", "t [s]", "timestamp", "seconds")
 
 
 @dataclass
@@ -105,6 +110,12 @@ def source_from_table(table: Table, name: str, special: tuple[str, ...], warning
         comments=table.comments,
         warnings=[*warnings, *table.warnings],
     )
+    for gyro in source.names:
+        if gyro.lower().startswith("time") or gyro.lower() in _TIME_LIKE:
+            source.warnings.append(
+                f"{name} line {table.header_line}: column '{gyro}' is read as a gyro; "
+                "call the time column 't' (seconds) to use it as time"
+            )
     check_finite(source, table.values, table.names)
     seq = column(seq_name)
     if seq is not None:
@@ -166,9 +177,12 @@ def read_npz(data: bytes, name: str) -> Source:
     """A :class:`Source` from the bytes of an ``.npz``: arrays ``gyros`` (N x n or N), optional
     ``t``, ``host_t``, ``seq``, ``names``, ``units``, ``data_type``, ``rate_hz``, ``comments``."""
     try:
-        with np.load(io.BytesIO(data), allow_pickle=False) as archive:
+        archive = np.load(io.BytesIO(data), allow_pickle=False)
+        if not isinstance(archive, np.lib.npyio.NpzFile):
+            raise DataError(f"{name}: a single NumPy array, not an .npz archive with a 'gyros' array")
+        with archive:
             arrays = {key: archive[key] for key in archive.files}
-    except (zipfile.BadZipFile, ValueError, OSError, EOFError, AttributeError) as exc:
+    except (zipfile.BadZipFile, zlib.error, ValueError, OSError, EOFError) as exc:
         raise DataError(f"{name}: not a valid .npz archive ({exc})") from None
     if "gyros" not in arrays:
         raise DataError(
