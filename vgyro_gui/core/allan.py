@@ -164,7 +164,8 @@ def _sum_of_squares(phase: np.ndarray, m: int, first: np.ndarray, second: np.nda
         np.subtract(phase[start + 2 * m : stop + 2 * m], phase[start + m : stop + m], out=a)
         np.subtract(phase[start + m : stop + m], phase[start:stop], out=b)
         np.subtract(a, b, out=a)
-        total += float(np.dot(a, a))
+        np.multiply(a, a, out=a)  # not np.dot: threaded BLAS stalls on a busy machine for such sizes
+        total += float(np.add.reduce(a))
     return total
 
 

@@ -30,6 +30,11 @@ ALPHA_MIN, ALPHA_MAX = -2, 2
 _D_MAX = 2  # differences taken at most, for the Allan variance (Riley and Greenhall, section 4)
 
 
+def _dot(a: np.ndarray, b: np.ndarray) -> float:
+    """Inner product without BLAS, whose threads stall on a busy machine."""
+    return float(np.einsum("i,i->", a, b))
+
+
 def _detrend(z: np.ndarray, degree: int) -> np.ndarray:
     """``z`` minus its least-squares polynomial of ``degree`` (1 or 2) in the sample index.
 
@@ -38,8 +43,8 @@ def _detrend(z: np.ndarray, degree: int) -> np.ndarray:
     """
     t = np.linspace(-1.0, 1.0, z.size)
     powers = [np.ones_like(t), t] + ([t * t] if degree == 2 else [])
-    gram = np.array([[np.dot(p, q) for q in powers] for p in powers])
-    coefficients = np.linalg.solve(gram, np.array([np.dot(p, z) for p in powers]))
+    gram = np.array([[_dot(p, q) for q in powers] for p in powers])
+    coefficients = np.linalg.solve(gram, np.array([_dot(p, z) for p in powers]))
     residual = z - coefficients[0]
     for c, p in zip(coefficients[1:], powers[1:]):
         residual -= c * p
@@ -49,10 +54,10 @@ def _detrend(z: np.ndarray, degree: int) -> np.ndarray:
 def lag1_autocorrelation(z: np.ndarray) -> float:
     """Lag-1 autocorrelation of ``z`` (Riley and Greenhall 2004, Eq. 2); 0 for a constant series."""
     centred = z - z.mean()
-    denominator = float(np.dot(centred, centred))
+    denominator = _dot(centred, centred)
     if denominator == 0.0:
         return 0.0
-    return float(np.dot(centred[:-1], centred[1:])) / denominator
+    return _dot(centred[:-1], centred[1:]) / denominator
 
 
 def acf_noise_id(phase: np.ndarray, m: int, data_type: str) -> int:
