@@ -7,6 +7,8 @@ import zipfile
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.loader import DEFAULT_RATE_HZ, Recording, load_recording
@@ -445,3 +447,25 @@ def test_file_and_sidecar_that_disagree_earn_a_warning(tmp_path):
     assert [w for w in recording.warnings if "sidecar" in w] == [
         f"{path}: units is deg/s in the file, rad/s in the sidecar"
     ]
+
+
+# -- fuzzing: whatever the bytes, a Recording or a DataError, never another exception -------------
+
+_PIECES = st.sampled_from(
+    ["t", "gyro1", "seq", "host_t", ",", ";", "\t", " ", "\n", "\r\n", "#", "# units: rad/s\n", "0", "1.5",
+     "-2e-3", "nan", "inf", "x", "", "\x00", "\xb0", "65535", "0.01", "\n\n", '"']
+)  # fmt: skip
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(pieces=st.lists(_PIECES, max_size=40), raw=st.binary(max_size=64), as_bytes=st.booleans())
+def test_any_file_gives_a_recording_or_a_data_error(tmp_path, pieces, raw, as_bytes):
+    content = raw if as_bytes else "".join(pieces).encode("utf-8")
+    path = put(tmp_path, "fuzz.csv", content)
+    try:
+        recording = load_recording(path, min_samples=1)
+    except DataError as exc:
+        assert str(path) in str(exc) and "\n" not in str(exc)
+    else:
+        assert recording.samples >= 1 and np.all(np.isfinite(recording.gyros))
+        assert np.all(np.diff(recording.t) > 0)
