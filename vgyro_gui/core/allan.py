@@ -69,9 +69,9 @@ def _grid_points(name: str, largest: int) -> np.ndarray:
     if name == "all":
         return np.arange(1, largest + 1)
     if name == "octave":
-        return 2 ** np.arange(int(math.log2(largest)) + 1)
+        return 2 ** np.arange(largest.bit_length())
     if name == "decade":
-        decades = 10 ** np.arange(int(math.log10(largest)) + 1)
+        decades = 10 ** np.arange(len(str(largest)))  # 1, 10, ... up to largest's number of digits
         points = np.outer(decades, [1, 2, 4]).ravel()
         return points[points <= largest]
     match = re.fullmatch(r"log(?::(\d+))?", name)
@@ -80,8 +80,9 @@ def _grid_points(name: str, largest: int) -> np.ndarray:
     per_decade = int(match.group(1) or LOG_POINTS_PER_DECADE)
     if per_decade < 1:
         raise DataError(f"tau grid {name!r}: points per decade must be at least 1")
-    exponents = np.arange(int(math.floor(per_decade * math.log10(largest))) + 1) / per_decade
-    return np.unique(np.round(10.0**exponents).astype(np.int64))
+    exponents = np.arange(int(per_decade * math.log10(largest)) + 2) / per_decade
+    points = np.unique(np.round(10.0**exponents).astype(np.int64))
+    return points[points <= largest]
 
 
 def tau_grid(n_samples: int, rate: float, taus: str | np.ndarray = "octave") -> np.ndarray:
@@ -109,7 +110,7 @@ def tau_grid(n_samples: int, rate: float, taus: str | np.ndarray = "octave") -> 
             f"the Allan deviation needs at least {MIN_RATE_SAMPLES} rate samples, got {n_samples}"
         )
     if isinstance(taus, str):
-        return _grid_points(taus, n_samples // 4).astype(np.int64)
+        return _grid_points(taus, int(n_samples) // 4).astype(np.int64)
     seconds = np.asarray(taus, dtype=float).ravel()
     if seconds.size == 0 or not np.all(np.isfinite(seconds)):
         raise DataError("the averaging times must be a non-empty list of finite numbers of seconds")
