@@ -1,0 +1,299 @@
+"""The serial reader: pyserial on a thread of its own, frames into a ring buffer, auto-reconnect.
+
+One :class:`SerialSource` per port. Its thread reads whatever bytes have arrived, stamps them with
+``time.monotonic()``, parses them incrementally, unwraps the sequence counter, writes the frames into
+a :class:`~vgyro_gui.acquisition.ring_buffer.RingBuffer` and hands them to ``on_frames`` (the
+recorder's queue). It never touches a GUI: the GUI snapshots the ring buffer from its own timer.
+
+When the port vanishes (a read fails, or the device path disappears), the state goes to
+``"reconnecting"``, the port is tried again every ``retry_interval_s``, and the interruption is
+recorded (:class:`~vgyro_gui.acquisition.ring_buffer.ReconnectGap`) on the first frame after it.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+import time
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import serial
+
+from vgyro_gui.acquisition.ports import PortSettings
+from vgyro_gui.acquisition.protocol import Frame, SequenceCounter, WireFormat, make_parser
+from vgyro_gui.acquisition.ring_buffer import FrameBlock, ReconnectGap, RingBuffer
+from vgyro_gui.errors import DeviceError
+
+#: how long one read waits for bytes, s (also how quickly ``stop`` is noticed)
+READ_TIMEOUT_S = 0.05
+#: window over which the frame rate is measured, s
+RATE_WINDOW_S = 2.0
+
+STATES = ("connecting", "connected", "reconnecting", "stopped")
+
+
+@dataclass(frozen=True)
+class SourceStats:
+    """What a reader has seen since it started.
+
+    Attributes
+    ----------
+    state : str
+        "connecting", "connected", "reconnecting" or "stopped".
+    frames : int
+        Intact frames parsed.
+    dropped : int
+        Sequence numbers that never arrived intact (from the sequence counter, across reconnections).
+    parse_errors, checksum_errors : int
+        As counted by the wire-format parsers.
+    reconnects : int
+        Times the port came back after vanishing.
+    rate_hz : float
+        Frames per second over the last couple of seconds (0 before two reads).
+    gaps : tuple of ReconnectGap
+        The interruptions, in order.
+    """
+
+    state: str
+    frames: int
+    dropped: int
+    parse_errors: int
+    checksum_errors: int
+    reconnects: int
+    rate_hz: float
+    gaps: tuple[ReconnectGap, ...]
+
+
+class SerialSource:
+    """Reads frames from ``port`` on a background thread.
+
+    Parameters
+    ----------
+    port : str
+        Device path (``/dev/ttyACM0``, a pseudo-terminal, ``COM3``) or a pyserial URL.
+    settings : PortSettings
+        Baud rate, framing and flow control.
+    fmt : wire format
+        An ``AsciiFormat`` or ``BinaryFormat`` from :mod:`vgyro_gui.acquisition.protocol`.
+    ring : RingBuffer, optional
+        Where frames go; one of a default capacity (one hour at 100 Hz) is made when None.
+    on_frames : callable, optional
+        Called from the reader thread with each :class:`FrameBlock` (keep it cheap: queue it).
+    rate_hz : float
+        Nominal frame rate, Hz: the ring buffer's ``t`` is the unwrapped sequence slot over it (unless
+        the frames carry the device's time), and it bridges long interruptions (see Notes).
+    retry_interval_s : float
+        Time between attempts to reopen a vanished port, s.
+
+    Notes
+    -----
+    Sequence numbers are unwrapped with :class:`SequenceCounter`. Across an interruption longer than
+    the counter can span, the step is the one congruent with the counter that best matches the host
+    time elapsed, so long outages still show as a jump of the right size.
+    """
+
+    def __init__(
+        self,
+        port: str,
+        settings: PortSettings,
+        fmt: WireFormat,
+        ring: RingBuffer | None = None,
+        on_frames: Callable[[FrameBlock], None] | None = None,
+        *,
+        rate_hz: float = 100.0,
+        retry_interval_s: float = 1.0,
+    ) -> None:
+        self.port = port
+        self.settings = settings
+        self.fmt = fmt
+        self.ring = ring if ring is not None else RingBuffer(n_channels=fmt.n_gyros)
+        self.on_frames = on_frames
+        self.rate_hz = float(rate_hz)
+        self.retry_interval_s = float(retry_interval_s)
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._serial: serial.Serial | None = None
+        self._parser = make_parser(fmt)
+        self._closed_parsers_stats = (0, 0)  # parse and checksum errors of parsers replaced on reconnect
+        self._counter = SequenceCounter(fmt.seq_modulus)
+        # unwrapped seq = counter index + offset: the first seq, plus steps bridged over long outages
+        self._index_offset = 0
+        self._extra_dropped = 0
+        self._state = "connecting"
+        self._reconnects = 0
+        self._gaps: list[ReconnectGap] = []
+        self._last: tuple[float, int] | None = None  # host_t, unwrapped index of the last frame
+        self._pending_gap = False
+        self._first: tuple[int, float | None] | None = None  # index, device_t of the first frame
+        self._reads: deque[tuple[float, int]] = deque()
+
+    # -- control ------------------------------------------------------------------------------------
+
+    def start(self) -> None:
+        """Open the port (raising :class:`DeviceError` if it cannot be), then start reading."""
+        if self._thread is not None:
+            raise RuntimeError("SerialSource.start() called twice")
+        self._serial = self._open()
+        self._state = "connected"
+        self._thread = threading.Thread(target=self._run, name=f"serial {self.port}", daemon=True)
+        self._thread.start()
+
+    def stop(self, timeout_s: float = 5.0) -> None:
+        """Ask the thread to stop, wait for it and close the port."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout_s)
+        self._close()
+        self._state = "stopped"
+
+    def __enter__(self) -> SerialSource:
+        self.start()
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.stop()
+
+    @property
+    def state(self) -> str:
+        """ "connecting", "connected", "reconnecting" or "stopped"."""
+        return self._state
+
+    @property
+    def stats(self) -> SourceStats:
+        """The counters now (safe from any thread; the numbers may be a read behind)."""
+        parser_stats = self._parser.stats
+        closed_parse, closed_checksum = self._closed_parsers_stats
+        return SourceStats(
+            state=self._state,
+            frames=self._counter.frames,
+            dropped=self._counter.dropped + self._extra_dropped,
+            parse_errors=closed_parse + parser_stats.parse_errors,
+            checksum_errors=closed_checksum + parser_stats.checksum_errors,
+            reconnects=self._reconnects,
+            rate_hz=self._measured_rate(),
+            gaps=tuple(self._gaps),
+        )
+
+    # -- the reader thread ------------------------------------------------------------------------------
+
+    def _open(self) -> serial.Serial:
+        try:
+            return serial.Serial(
+                self.port, timeout=READ_TIMEOUT_S, exclusive=True, **self.settings.serial_kwargs()
+            )
+        except (serial.SerialException, OSError, ValueError) as exc:
+            raise DeviceError(f"{self.port}: cannot open the serial port: {_reason(exc)}") from None
+
+    def _close(self) -> None:
+        if self._serial is not None:
+            try:
+                self._serial.close()
+            except (serial.SerialException, OSError):
+                pass  # the device is already gone: nothing left to release
+            self._serial = None
+
+    def _run(self) -> None:
+        while not self._stop.is_set():
+            if self._serial is None and not self._reopen():
+                self._stop.wait(self.retry_interval_s)
+                continue
+            assert self._serial is not None
+            try:
+                data = self._serial.read(max(1, self._serial.in_waiting))
+            except (serial.SerialException, OSError):
+                self._lost()
+                continue
+            host_t = time.monotonic()
+            if data:
+                self._handle(data, host_t)
+            elif self.port.startswith("/") and not os.path.exists(self.port):
+                self._lost()
+
+    def _lost(self) -> None:
+        """The port vanished: close it, keep the counters, start retrying."""
+        self._close()
+        self._state = "reconnecting"
+        self._pending_gap = self._last is not None
+        old, self._parser = self._parser, make_parser(self.fmt)  # bytes cut off by the loss are not a frame
+        closed_parse, closed_checksum = self._closed_parsers_stats
+        self._closed_parsers_stats = (
+            closed_parse + old.stats.parse_errors,
+            closed_checksum + old.stats.checksum_errors,
+        )
+
+    def _reopen(self) -> bool:
+        try:
+            self._serial = self._open()
+        except DeviceError:
+            return False
+        self._reconnects += 1
+        self._state = "connected"
+        return True
+
+    def _handle(self, data: bytes, host_t: float) -> None:
+        frames: list[Frame] = self._parser.feed(data)
+        self._reads.append((host_t, len(frames)))
+        while self._reads and self._reads[0][0] < host_t - RATE_WINDOW_S:
+            self._reads.popleft()
+        if not frames:
+            return
+        index = np.empty(len(frames), dtype=np.int64)
+        gap = None
+        for i, frame in enumerate(frames):
+            if i == 0 and self._pending_gap and self._last is not None:
+                gap = self._bridge_outage(frame.seq, host_t)
+            else:
+                if self._counter.last_seq is None:
+                    self._index_offset = frame.seq  # unwrapped numbers start at the device's
+                self._counter.update(frame.seq)
+            index[i] = self._counter.index + self._index_offset
+        rates = np.array([frame.rates for frame in frames], dtype=float)
+        with_device_t = all(f.device_t is not None for f in frames)
+        device_t = np.array([f.device_t for f in frames], dtype=float) if with_device_t else None
+        if self._first is None:
+            self._first = (int(index[0]), None if device_t is None else float(device_t[0]))
+        first_index, first_device_t = self._first
+        if device_t is not None and first_device_t is not None:
+            t = device_t - first_device_t
+        else:
+            t = (index - first_index) / self.rate_hz
+        host = np.full(len(frames), host_t)
+        self.ring.write(t, host, index, rates)
+        self._last = (host_t, int(index[-1]))
+        if self.on_frames is not None:
+            self.on_frames(FrameBlock(host, index, rates, device_t, gap))
+
+    def _bridge_outage(self, seq: int, host_t: float) -> ReconnectGap:
+        """Count the first frame after an interruption, choosing the counter step (the one congruent
+        with the sequence numbers) that best matches the host time elapsed; record the gap."""
+        assert self._last is not None and self._counter.last_seq is not None
+        last_host_t, last_index = self._last
+        modulus = self._counter.modulus
+        d = (seq - self._counter.last_seq) % modulus
+        self._counter.update(seq)
+        counted = self._counter.index + self._index_offset - last_index
+        step = d + modulus * round(((host_t - last_host_t) * self.rate_hz - d) / modulus)
+        if step > counted:
+            self._index_offset += step - counted
+            self._extra_dropped += step - counted
+        self._pending_gap = False
+        gap = ReconnectGap(last_host_t, host_t, last_index, self._counter.index + self._index_offset)
+        self._gaps.append(gap)
+        return gap
+
+    def _measured_rate(self) -> float:
+        reads = list(self._reads)
+        if len(reads) < 2 or reads[-1][0] <= reads[0][0]:
+            return 0.0
+        return sum(n for _, n in reads[1:]) / (reads[-1][0] - reads[0][0])
+
+
+def _reason(exc: BaseException) -> str:
+    """The OS's words for why a port would not open (pyserial wraps them in its own message)."""
+    for err in (exc.__context__, exc):
+        if isinstance(err, OSError) and err.strerror and not isinstance(err, serial.SerialException):
+            return err.strerror
+    return str(exc)
