@@ -389,8 +389,18 @@ def test_gap_in_angle_data_drops_the_difference_across_it(tmp_path):
     # 9 angles -> 8 intervals, minus the one across the gap
     assert recording.samples == 7
     np.testing.assert_allclose(recording.gyro(0), 1.0)
-    assert [(g.index, g.missing) for g in recording.gaps] == [(4, 2)]
+    # rates end at t = 0.1 ... 0.4, then 0.8 ...: 0.5, 0.6 and 0.7 are missing
+    assert [(g.index, g.missing, g.t_before, g.t_after) for g in recording.gaps] == [(4, 3, 0.4, 0.8)]
     assert recording.longest_segment().samples == 4
+
+
+def test_an_angle_sample_between_two_gaps_gives_no_rate(tmp_path):
+    t = np.array([0.0, 0.1, 0.2, 0.5, 0.8, 0.9, 1.0])
+    text = "# data: angle\nt,gyro1\n" + "".join(f"{x:.1f},{2 * x:.1f}\n" for x in t)
+    recording = load_recording(put(tmp_path, "two.csv", text))
+    np.testing.assert_allclose(recording.t, [0.1, 0.2, 0.9, 1.0])
+    np.testing.assert_allclose(recording.gyro(0), 2.0)
+    assert [(g.index, g.missing) for g in recording.gaps] == [(2, 6)]
 
 
 # -- a recorder killed mid-write --------------------------------------------------------------------

@@ -3,8 +3,9 @@
 Format (see GUIDE, "Recordings"): a header row, optional ``#`` comment lines, an optional time
 column ``t`` (s since the first frame, strictly increasing; a gap shows as a jump), optional
 ``host_t`` and ``seq``, and every other column is a gyro. Units and data type come from the
-arguments, else ``# units: rad/s`` / ``# data: angle`` comments, else the sidecar ``FILE.json``,
-else deg/s rate. A :class:`Recording` always holds rates in deg/s.
+arguments, else ``# units: rad/s`` / ``# data: angle`` / ``# rate_hz: 100`` comments, else the
+JSON sidecar (``FILE.csv.json`` as the recorder writes it, or ``FILE.json``), else deg/s rate.
+A :class:`Recording` always holds rates in deg/s. DEVELOPERS.md ("io.loader") has the details.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from numpy.typing import NDArray
 from vgyro_gui.core.preprocess import (
     ANGLE_UNITS,
     RATE_UNITS,
+    angle_to_rate,
     angle_unit,
     delta_angle_to_rate,
     normalize_data_type,
@@ -313,10 +315,11 @@ def _build(
     if kind == "delta-angle":
         values = delta_angle_to_rate(values, rate)
     elif kind == "angle":
-        values, keep, gaps = _angle_rates(values, rate, gaps)
+        values, keep = _angle_rates(values, rate, gaps)
         t = t[keep]
         host_t = None if host_t is None else host_t[keep]
         seq = None if seq is None else seq[keep]
+        gaps = find_gaps(t, seq)  # in rate rows: each gap also lost the interval across it
     if len(values) < min_samples:
         raise DataError(
             f"{name}: {_count(len(values), 'rate sample')}, the analysis needs at least {min_samples}"
@@ -339,22 +342,14 @@ def _build(
 
 def _angle_rates(
     angle: NDArray[np.float64], rate_hz: float, gaps: tuple[Gap, ...]
-) -> tuple[NDArray[np.float64], NDArray[np.intp], tuple[Gap, ...]]:
+) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
     """Rates from integrated angles, differenced within gap-free stretches only.
 
-    Rate ``k`` is the mean over the interval that ends at the angle row ``keep[k]``; an interval
-    across a gap is dropped, so each gap moves to the first rate after it.
+    Returns the rates and ``keep``: rate ``k`` is the mean over the interval that ends at angle row
+    ``keep[k]``. An interval across a gap is dropped (it would average the rate over the gap).
     """
-    keep = np.arange(1, len(angle))
-    if gaps:
-        keep = np.setdiff1d(keep, [gap.index for gap in gaps])
-    rates = (angle[keep] - angle[keep - 1]) * rate_hz
-    moved: dict[int, Gap] = {}
-    for gap in gaps:
-        index = int(np.searchsorted(keep, gap.index))
-        if 0 < index < len(keep):
-            earlier = moved.get(index)
-            missing = gap.missing + (earlier.missing + 1 if earlier else 0)
-            t_before = earlier.t_before if earlier else gap.t_before
-            moved[index] = Gap(index, t_before, gap.t_after, missing)
-    return rates, keep, tuple(moved.values())
+    bounds = [0, *(gap.index for gap in gaps), len(angle)]
+    stretches = list(zip(bounds[:-1], bounds[1:]))
+    rates = np.concatenate([angle_to_rate(angle[start:stop], rate_hz) for start, stop in stretches])
+    keep = np.concatenate([np.arange(start + 1, stop) for start, stop in stretches])
+    return rates, keep
