@@ -11,6 +11,7 @@ import pytest
 from vgyro_gui.acquisition.ports import PortSettings
 from vgyro_gui.acquisition.ring_buffer import FrameBlock, ReconnectGap
 from vgyro_gui.errors import DataError
+from vgyro_gui.io.loader import load_recording
 from vgyro_gui.io.recording import Recorder, sidecar_path
 
 
@@ -138,3 +139,20 @@ def _poll(condition, timeout_s: float = 1.5) -> bool:
             return False
         time.sleep(0.02)
     return True
+
+
+def test_a_recording_and_its_partial_last_line_open_with_the_loader(tmp_path):
+    path = tmp_path / "rec.csv"
+    with make(path) as rec:
+        rec.submit(block(range(7, 207)))
+        rec.submit(block(range(307, 407)))  # a second of silence: a jump in t
+    recording = load_recording(path)
+    assert recording.samples == 300 and recording.rate_hz == 100.0 and recording.units == "deg/s"
+    np.testing.assert_array_equal(recording.seq, np.r_[7:207, 307:407])
+    np.testing.assert_allclose(recording.t, (recording.seq - 7) / 100.0, atol=1e-9)
+    np.testing.assert_allclose(recording.gyros, block(recording.seq).rates, rtol=1e-8)
+    assert len(recording.gaps) == 1 and recording.warnings == ()
+    text = path.read_text()
+    path.write_text(text[: len(text) - 20])  # what a kill in the middle of a write leaves
+    cut = load_recording(path)
+    assert cut.samples == 299 and "incomplete last line" in cut.warnings[0]
