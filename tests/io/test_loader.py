@@ -295,8 +295,9 @@ def test_declared_rate_that_t_contradicts_is_kept_with_a_warning(tmp_path):
         "t|gyro1|gyro2\n0|1.5|2\n0.01|1.5|2\n",
         "\ufefft,gyro1,gyro2\r\n0,1.5,2\r\n0.01,1.5,2\r\n",
         '"t","gyro1","gyro2"\n0,1.5,2\n0.01,1.5,2\n',
+        '"t","gyro1","gyro2"\n"0","1.5","2"\n"0.01","1.5","2"\n',
     ],
-    ids=["tab", "semicolon-decimal-comma", "spaces", "pipe", "bom-crlf", "quoted-header"],
+    ids=["tab", "semicolon-decimal-comma", "spaces", "pipe", "bom-crlf", "quoted-header", "quoted-cells"],
 )
 def test_delimiters_and_line_ends(tmp_path, text):
     recording = load_recording(put(tmp_path, "d.txt", text))

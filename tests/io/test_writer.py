@@ -107,12 +107,15 @@ def test_unknown_extension_and_unwritable_place(tmp_path):
         ({"names": ["a,b", "c"]}, "unusable gyro column name 'a,b'"),
         ({"names": ["a", "a"]}, "names repeat"),
         ({"seq": np.arange(3)}, r"seq has shape \(3,\), expected \(10,\)"),
+        ({"host_t": np.full(10, np.nan)}, "host_t holds NaN or infinite values"),
+        ({"t": np.zeros(10)}, "t must increase strictly"),
     ],
 )
 def test_inconsistent_arguments(tmp_path, kwargs, message):
     t, gyros = sample(10, 2)
+    arguments = {"t": t, **kwargs}
     with pytest.raises(ValueError, match=message):
-        write_recording(tmp_path / "r.csv", t, gyros, **kwargs)
+        write_recording(tmp_path / "r.csv", gyros=gyros, **arguments)
 
 
 def test_bad_units_are_refused(tmp_path):

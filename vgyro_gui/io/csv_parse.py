@@ -178,6 +178,8 @@ def _parse_row(line: str, delimiter: str | None, names: tuple[str, ...]) -> list
     row = []
     for name, cell in zip(names, cells):
         text = cell.strip()
+        if len(text) > 1 and text[0] == text[-1] == '"':
+            text = text[1:-1].strip()  # exporters that quote every cell
         if not text:
             raise _RowError("empty cell", name)
         if not _is_number(text):
@@ -305,7 +307,9 @@ def parse_table(text: str, source: str, *, filtered: bool = False) -> Table:
     try:
         with warnings_module.catch_warnings():
             warnings_module.simplefilter("error")  # "input contained no data" and the like
-            values = np.loadtxt(rows, delimiter=delimiter, dtype=np.float64, ndmin=2, comments=None)
+            values = np.loadtxt(
+                rows, delimiter=delimiter, dtype=np.float64, ndmin=2, comments=None, quotechar='"'
+            )
     except (ValueError, UserWarning) as exc:
         values = None
         found = _FAST_PARSER_ROW.search(str(exc))

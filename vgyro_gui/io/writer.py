@@ -126,6 +126,11 @@ def write_recording(
         )
         if column is not None
     }
+    for key, column in (("gyros", values), *columns.items()):
+        if not np.all(np.isfinite(column)):
+            raise ValueError(f"{key} holds NaN or infinite values, which a recording cannot")
+    if "t" in columns and np.any(np.diff(columns["t"]) <= 0):
+        raise ValueError("t must increase strictly")
     meta = {"units": normalize_units(units), "data_type": normalize_data_type(data_type)}
     if rate_hz is not None:
         meta["rate_hz"] = float(rate_hz)
