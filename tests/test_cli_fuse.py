@@ -59,7 +59,7 @@ def test_options_reach_the_pipeline(capsys, recording):
     doc = json.loads(out)
     assert doc["samples"] == 3000 and doc["warmup"]["samples"] == 600
     assert len(doc["vg2"]["arma"]["ar"]) == 1 and len(doc["vg2"]["arma"]["ma"]) == 1
-    assert doc["parameters"]["omega_std"] == 1e-3
+    assert doc["parameters"]["omega_std"] == 1e-3 and doc["parameters"]["quantization_in_r"]
 
 
 def test_params_from_a_saved_analysis(capsys, tmp_path, recording, data):
@@ -109,3 +109,14 @@ def test_one_gyro_is_an_error(capsys, tmp_path, data):
 def test_too_many_samples_asked_is_an_error(capsys, recording):
     status, _, err = _run(capsys, recording, "--samples", 10**6)
     assert status == 2 and "--samples" in err
+
+
+def test_r_without_quantization_changes_r(capsys, recording):
+    docs = []
+    for extra in ((), ("--r-without-quantization",)):
+        status, out, err = _run(capsys, recording, "--json", *extra)
+        assert status == 0, err
+        docs.append(json.loads(out))
+    assert docs[0]["parameters"]["quantization_in_r"] and not docs[1]["parameters"]["quantization_in_r"]
+    # a smaller R lets the filter follow the data more closely: a larger static 1-sigma
+    assert docs[1]["vg1"]["std"] > docs[0]["vg1"]["std"]

@@ -1,7 +1,8 @@
 """``vgyro fuse``: the two virtual gyroscopes of a static recording, their 1-sigma and the dynamic check.
 
 ``vgyro fuse FILE [--samples N] [--arma P,Q] [--method ls|mle] [--omega-std X] [--detrend ORDER]
-[--noise-detrend ORDER] [--warmup FRACTION] [--params ANALYSIS.json] [--output FUSED.csv] [--json]``
+[--noise-detrend ORDER] [--r-without-quantization] [--warmup FRACTION] [--params ANALYSIS.json]
+[--output FUSED.csv] [--json]``
 """
 
 from __future__ import annotations
@@ -43,6 +44,11 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
     p.add_argument(
         "--noise-detrend", type=_order, default=None, metavar="ORDER", help="before the noise fit (none)"
     )
+    p.add_argument(
+        "--r-without-quantization",
+        action="store_true",
+        help="leave the quantization variance 2 Q^2 / T^2 out of R (default: in, where Q is identified)",
+    )
     p.add_argument("--warmup", type=float, default=0.1, metavar="FRACTION", help="left out (0.1)")
     p.add_argument("--params", type=Path, metavar="ANALYSIS.json", help="noise terms from vgyro analyze")
     p.add_argument("--output", type=Path, metavar="FUSED.csv", help="write t, the gyros, VG1, VG2")
@@ -74,6 +80,7 @@ def run(args: argparse.Namespace) -> int:
         arma_method=args.method,
         omega_std=args.omega_std,
         warmup_fraction=args.warmup,
+        quantization_in_r=not args.r_without_quantization,
     )
     result = fuse(data, rec.rate_hz, rec.names, options, terms)
     if args.output is not None:
@@ -174,6 +181,7 @@ def result_to_json(result: FusionResult) -> dict[str, object]:
         "parameters": {
             "omega_std": result.omega_std,
             "omega_std_source": result.omega_std_source,
+            "quantization_in_r": result.quantization_in_r,
             "terms": [
                 {"name": t.name, "N": t.N_deg_rh, "K": t.K_deg_h15, "Q": t.Q_deg, "sources": t.sources}
                 for t in result.terms

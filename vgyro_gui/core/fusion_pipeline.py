@@ -93,6 +93,7 @@ class FusionResult:
     single_std, mean_std, vg1_std, vg2_std, ratio : the paper's metrics; ratio = vg1_std / vg2_std.
     arma : the ARMA fit of VG1's output used by VG2.
     omega_std : per-step std of omega's random walk used, deg/s; ``omega_std_source`` says why.
+    quantization_in_r : whether R holds the identified quantization variances.
     terms : the coefficients used per gyro; ``correlation`` the n x n rho.
     vg1_model, vg2_model : the two Kalman models.
     allan : Allan deviation (octave) of each output, keyed by gyro name, "mean", "vg1", "vg2".
@@ -115,6 +116,7 @@ class FusionResult:
     arma: ArmaFit
     omega_std: float
     omega_std_source: str
+    quantization_in_r: bool
     terms: tuple[GyroTermsUsed, ...]
     correlation: np.ndarray
     vg1_model: LinearGaussianModel
@@ -251,6 +253,7 @@ def fuse(
         arma=arma,
         omega_std=omega_std,
         omega_std_source=omega_source,
+        quantization_in_r=options.quantization_in_r,
         terms=used,
         correlation=rho,
         vg1_model=model1,
