@@ -31,7 +31,7 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
         "VG1/VG2, and a dynamic check (RMS error on a simulated turntable profile). Rates in deg/s.",
     )
     p.add_argument("file", help="recording (CSV/TSV/.npz), at least 2 gyro columns")
-    p.add_argument("--samples", type=int, help="use the first N samples (default: all)")
+    p.add_argument("--samples", type=int, metavar="N", help="use the first N samples (default: all)")
     p.add_argument("--arma", type=_arma_order, default=(2, 1), metavar="P,Q", help="ARMA order (2,1)")
     p.add_argument("--method", choices=("ls", "mle"), default="ls", help="ARMA fit (default ls)")
     p.add_argument(
@@ -40,17 +40,35 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
         metavar="X",
         help="per-step std of omega's random walk, deg/s (default: K_min sqrt(T) of the gyros)",
     )
-    p.add_argument("--detrend", type=_order, default=3, metavar="ORDER", help="of the data fused (3)")
     p.add_argument(
-        "--noise-detrend", type=_order, default=None, metavar="ORDER", help="before the noise fit (none)"
+        "--detrend",
+        type=_order,
+        default=3,
+        metavar="ORDER",
+        help="polynomial removed from the data fused, 0-5 or none (3)",
+    )
+    p.add_argument(
+        "--noise-detrend",
+        type=_order,
+        default=None,
+        metavar="ORDER",
+        help="polynomial removed before the noise-term fit (none)",
     )
     p.add_argument(
         "--r-without-quantization",
         action="store_true",
         help="leave the quantization variance 2 Q^2 / T^2 out of R (default: in, where Q is identified)",
     )
-    p.add_argument("--warmup", type=float, default=0.1, metavar="FRACTION", help="left out (0.1)")
-    p.add_argument("--params", type=Path, metavar="ANALYSIS.json", help="noise terms from vgyro analyze")
+    p.add_argument(
+        "--warmup",
+        type=float,
+        default=0.1,
+        metavar="FRACTION",
+        help="leading fraction left out of the metrics (0.1)",
+    )
+    p.add_argument(
+        "--params", type=Path, metavar="ANALYSIS.json", help="noise terms from a saved 'vgyro analyze --json'"
+    )
     p.add_argument("--output", type=Path, metavar="FUSED.csv", help="write t, the gyros, VG1, VG2")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.set_defaults(run=run)

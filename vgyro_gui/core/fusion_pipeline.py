@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from vgyro_gui.core.allan import AllanResult, allan_deviation
+from vgyro_gui.core.analysis import AnalysisSettings, analyze_array
 from vgyro_gui.core.arma import ArmaFit, fit_arma
 from vgyro_gui.core.correlation import correlation_matrix
 from vgyro_gui.core.fusion import (
@@ -27,7 +28,6 @@ from vgyro_gui.core.fusion import (
 )
 from vgyro_gui.core.fusion_dynamic import DynamicCheck, dynamic_check
 from vgyro_gui.core.kalman import LinearGaussianModel, run_filter
-from vgyro_gui.core.noise_fit import fit_joint
 from vgyro_gui.core.noise_terms import Coefficient, NoiseTerms
 from vgyro_gui.core.preprocess import detrend
 from vgyro_gui.core.progress import ProgressCallback, report, scaled
@@ -126,13 +126,18 @@ class FusionResult:
 
 
 def estimate_terms(
-    data: np.ndarray, rate_hz: float, detrend_order: int | None = None
+    data: np.ndarray,
+    rate_hz: float,
+    detrend_order: int | None = None,
+    progress: ProgressCallback | None = None,
 ) -> tuple[NoiseTerms, ...]:
-    """Each gyro's IEEE Std 952 terms by the joint Allan fit (octave grid), as ``vgyro analyze``."""
-    data = np.asarray(data, dtype=float)
-    if detrend_order is not None:
-        data = detrend(data, detrend_order)
-    return tuple(fit_joint(allan_deviation(data[:, i], rate_hz)).terms for i in range(data.shape[1]))
+    """Each gyro's IEEE Std 952 terms from the noise-term analysis (its joint fit, as ``vgyro analyze``).
+
+    ``detrend_order`` is the analysis's own setting: ``None`` (no detrend) by default.
+    """
+    names = [f"gyro{i + 1}" for i in range(np.shape(data)[1])]
+    analysis = analyze_array(data, rate_hz, names, AnalysisSettings(detrend_order=detrend_order), progress)
+    return tuple(g.joint.terms for g in analysis.gyros)
 
 
 def resolve_terms(names: Sequence[str], terms: Sequence[NoiseTerms]) -> tuple[GyroTermsUsed, ...]:
@@ -200,7 +205,7 @@ def fuse(
     samples, n = data.shape
     report(progress, 0.0)
     if terms is None:
-        terms = estimate_terms(data, rate_hz, options.noise_detrend_order)
+        terms = estimate_terms(data, rate_hz, options.noise_detrend_order, scaled(progress, 0.0, 0.1))
     if len(terms) != n:
         raise DataError(f"noise terms for {len(terms)} gyros given, but the data have {n}")
     used = resolve_terms(names, terms)
