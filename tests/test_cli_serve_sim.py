@@ -70,3 +70,9 @@ def test_sigint_exits_cleanly_and_bad_options_are_one_line_errors():
     )
     assert bad.returncode == 2 and bad.stdout == ""
     assert bad.stderr.startswith("error: garbage") and len(bad.stderr.splitlines()) == 1
+    bad = subprocess.run(
+        [sys.executable, "-m", "vgyro_gui", "serve-sim", "--format", "binary", "--checksum"],
+        capture_output=True,
+        text=True,
+    )
+    assert bad.returncode == 2 and bad.stderr.startswith("error: --checksum is for the ascii format")

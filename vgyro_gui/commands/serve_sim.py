@@ -14,6 +14,7 @@ from types import FrameType
 
 from vgyro_gui.acquisition.protocol import FORMATS, AsciiFormat, BinaryFormat, WireFormat
 from vgyro_gui.acquisition.simulator import SimulatedDevice
+from vgyro_gui.errors import DataError
 
 
 def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
@@ -35,6 +36,8 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
 def wire_format(args: argparse.Namespace) -> WireFormat:
     """The format the options ask for."""
     if args.format == "binary":
+        if args.checksum:
+            raise DataError("--checksum is for the ascii format (binary frames always carry a CRC-16)")
         return BinaryFormat()
     return AsciiFormat(checksum=args.checksum)
 
