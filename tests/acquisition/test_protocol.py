@@ -24,7 +24,7 @@ FORMATS = [
     AsciiFormat(),
     AsciiFormat(checksum=True),
     AsciiFormat(device_time=True, checksum=True),
-    AsciiFormat(delimiter=";", columns="g3;_;seq;g1;t;g2".replace(";", ",")),
+    AsciiFormat(delimiter=";", columns="g3,_,seq,g1,t,g2"),
     BinaryFormat(),
     BinaryFormat(encoding="int16", scale=0.001),
     BinaryFormat(encoding="int32", scale=1e-6, n_gyros=4),

@@ -121,6 +121,15 @@ class SimulatedDevice:
     frames : int, optional
         Step through this many sequence numbers, then go quiet (still connected); None: endless.
 
+    Attributes
+    ----------
+    port : str
+        The path a reader opens: a symlink, stable across :meth:`reconnect`, to the current pty.
+    device : str
+        The current pty itself (``/dev/pts/N``).
+    fmt : AsciiFormat or BinaryFormat
+        The wire format in use.
+
     Notes
     -----
     Writes never block: the pty master is non-blocking; what the kernel buffer cannot take waits in a
