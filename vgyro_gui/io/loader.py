@@ -11,6 +11,7 @@ A :class:`Recording` always holds rates in deg/s. DEVELOPERS.md ("io.loader") ha
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -207,11 +208,17 @@ def load_recording(
     return _build(file, name, source, sidecar, units, data_type, rate_hz, min_samples)
 
 
+def sidecar_path(path: str | os.PathLike[str]) -> Path:
+    """The sidecar vgyro writes for a recording: ``FILE.csv.json`` next to ``FILE.csv``."""
+    path = Path(path)
+    return path.with_name(path.name + ".json")
+
+
 def sidecar_candidates(path: Path) -> tuple[Path, ...]:
-    """Where a recording's JSON sidecar may be: ``FILE.csv.json`` (the recorder's), then ``FILE.json``."""
+    """Where a recording's JSON sidecar may be: ``FILE.csv.json`` (vgyro's), then ``FILE.json``."""
     if path.suffix.lower() == ".json":
         return ()
-    return (path.with_name(path.name + ".json"), path.with_suffix(".json"))
+    return (sidecar_path(path), path.with_suffix(".json"))
 
 
 def _choose(

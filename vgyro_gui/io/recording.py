@@ -32,16 +32,11 @@ import numpy as np
 from vgyro_gui.acquisition.ports import PortSettings
 from vgyro_gui.acquisition.ring_buffer import FrameBlock
 from vgyro_gui.errors import DataError
+from vgyro_gui.io.loader import sidecar_path
 
 #: the CSV and the sidecar reach the disk at least this often, s
 SYNC_INTERVAL_S = 0.5
 _STOP = object()
-
-
-def sidecar_path(path: str | os.PathLike[str]) -> Path:
-    """The sidecar of a recording: ``FILE.json`` next to ``FILE``."""
-    path = Path(path)
-    return path.with_name(path.name + ".json")
 
 
 class Recorder:

@@ -21,6 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from vgyro_gui.core.preprocess import normalize_data_type, normalize_units
 from vgyro_gui.errors import DataError
+from vgyro_gui.io.loader import sidecar_path
 
 #: file extension -> delimiter (None: a NumPy .npz archive)
 FORMATS: dict[str, str | None] = {".csv": ",", ".tsv": "\t", ".tab": "\t", ".txt": "\t", ".npz": None}
@@ -89,7 +90,7 @@ def write_recording(
     comments : iterable of str
         Extra comment lines (CSV: ``# ...`` lines; ``.npz``: a ``comments`` array).
     sidecar : mapping, optional
-        Written as JSON to ``FILE.json`` beside the recording.
+        Written as JSON to ``FILE.csv.json`` beside the recording (:func:`sidecar_path`).
     rate_hz : float, optional
         Nominal sample rate in Hz, stored as ``# rate_hz:`` (or an array in ``.npz``).
     host_t, seq : array_like, shape (N,), optional
@@ -142,7 +143,7 @@ def write_recording(
         _atomic(target, lambda out: _write_text(out, delimiter, columns, values, gyro_names, meta, notes))
     if sidecar is not None:
         text = json.dumps(dict(sidecar), indent=1) + "\n"
-        _atomic(target.with_suffix(".json"), lambda out: out.write(text))
+        _atomic(sidecar_path(target), lambda out: out.write(text))
     return target
 
 
