@@ -1,0 +1,116 @@
+"""The Fusion tab on the bundled sample recording: the core's numbers in the table, streaming, cancel."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from fusion_helpers import RUN_TIMEOUT_MS, fused_tab, sample_recording
+
+from vgyro_gui.core.fusion_pipeline import FusionOptions, estimate_terms, fuse
+from vgyro_gui.gui.fusion_results import fmt
+from vgyro_gui.gui.fusion_tab import FusionTab
+
+
+@pytest.fixture
+def tab(qtbot):
+    tab = fused_tab(qtbot)
+    yield tab
+    tab.shutdown()
+
+
+def test_table_shows_the_numbers_fuse_gives_for_the_same_inputs(tab):
+    rec = sample_recording()
+    terms = estimate_terms(rec.gyros, rec.rate_hz)
+    expected = fuse(rec.gyros, rec.rate_hz, rec.names, FusionOptions(), terms=terms)
+    got = tab.last_run.result
+    stds = [*expected.single_std, expected.mean_std, expected.vg1_std, expected.vg2_std]
+    # what the user reads is exactly the core's numbers to the digits shown
+    assert [row[1] for row in tab.results.shown_table()] == [fmt(s) for s in stds]
+    assert tab.results.ratio_label.text() == f"VG1 / VG2 = {fmt(expected.ratio, 4)}"
+    # the streamed filters differ from run_filter's single call only in the last bits
+    assert got.single_std == expected.single_std and got.mean_std == expected.mean_std
+    np.testing.assert_allclose([got.vg1_std, got.vg2_std, got.ratio],
+                               [expected.vg1_std, expected.vg2_std, expected.ratio], rtol=1e-9)  # fmt: skip
+    np.testing.assert_allclose(got.arma.ar + got.arma.ma, expected.arma.ar + expected.arma.ma, rtol=1e-8)
+    assert got.omega_std == expected.omega_std
+    np.testing.assert_array_equal(got.correlation, expected.correlation)
+    assert got.dynamic.vg1_rms == pytest.approx(expected.dynamic.vg1_rms, rel=1e-9)
+    assert "stationary ✔" in tab.results.arma_label.text()
+    assert tab.params.terms_table.rowCount() == 3 and tab.params.rho_table.columnCount() == 3
+
+
+def test_results_stream_into_the_plots_while_the_filters_run(qtbot, tab):
+    lengths = []
+    tab._relay.partial.connect(lambda number, p: lengths.append((p.stage, p.vg1.size, p.vg2 is not None)))
+    drawn = []
+    vg1_curve = tab.plots._compare_curves[0]
+    vg1_curve.sigPlotChanged.connect(lambda item: drawn.append(0 if item.xData is None else len(item.xData)))
+    with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS):
+        tab.run()
+    vg1_sizes = [n for stage, n, _ in lengths if stage == "vg1"]
+    assert len(vg1_sizes) >= 5 and vg1_sizes == sorted(vg1_sizes) and vg1_sizes[-1] == 18_000
+    assert any(stage == "vg2" for stage, _, _ in lengths)
+    assert any(0 < n < 18_000 for n in drawn)  # a partial VG1 curve was drawn before the end
+
+
+def test_cancel_stops_a_run_and_keeps_the_last_result(qtbot, tab):
+    previous = tab.last_run
+    tab._relay.partial.connect(lambda number, p: tab.cancel_button.click())
+    with qtbot.waitSignal(tab._runner.cancelled, timeout=RUN_TIMEOUT_MS):
+        tab.params.warmup.setValue(20)
+        tab.run()
+    assert tab.last_run is previous
+    assert "Cancelled" in tab.status.text()
+    assert not tab.cancel_button.isEnabled()
+
+
+def test_sample_presets_are_clipped_to_the_recording_and_said_so(qtbot, tab):
+    tab.params.samples_preset.setCurrentText("90,000 (paper Fig. 9)")
+    assert "only 18,000" in tab.params.samples_note.text()
+    tab.params.samples_preset.setCurrentText("6,000 (paper Fig. 7)")
+    with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS) as blocker:
+        tab.run()
+    assert blocker.args[0].result.samples == 6_000
+    assert "1.43 on 6,000" in tab.results.ratio_note.text()
+
+
+def test_edited_terms_and_correlation_reach_the_filters(qtbot, tab):
+    before = tab.last_run.result
+    tab.params.terms_table.item(0, 1).setText("10")  # K of gyro1, deg/h^1.5
+    tab.params.rho_table.item(0, 1).setText("0.5")
+    assert tab.params.rho_table.item(1, 0).text() == "0.5"  # kept symmetric
+    with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS) as blocker:
+        tab.run()
+    run = blocker.args[0]
+    assert run.correlation_edited and run.result.correlation[1, 0] == 0.5
+    assert run.result.terms[0].K_deg_h15 == 10.0 and run.result.terms[0].sources["K"] == "edited"
+    assert run.result.vg1_std != before.vg1_std
+
+
+def test_noise_terms_from_the_allan_tab_are_used(qtbot):
+    rec = sample_recording()
+    terms = estimate_terms(rec.gyros[:6000], rec.rate_hz)
+    tab = FusionTab()
+    qtbot.addWidget(tab)
+    tab.set_noise_terms({"terms": list(terms)})  # before the recording: kept for it
+    try:
+        with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS) as blocker:
+            tab.set_recording(rec)
+        assert "Allan tab" in tab.params.terms_source.text()
+        n_used = [t.N_deg_rh for t in blocker.args[0].result.terms]
+        assert n_used == [t.angle_random_walk.value for t in terms]
+    finally:
+        tab.shutdown()
+
+
+def test_auto_arma_order_reports_the_scores(qtbot, tab):
+    tab.params.samples_preset.setCurrentText("6,000 (paper Fig. 7)")
+    tab.params.arma_mode.setCurrentText("Automatic, by BIC")
+    with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS) as blocker:
+        tab.run()
+    run = blocker.args[0]
+    assert run.arma_selection == "bic" and len(run.arma_scores) == 11
+    assert run.arma_scores[run.result.arma.order] == min(
+        v for k, v in run.arma_scores.items() if k == run.result.arma.order
+    )
+    assert "order chosen by BIC" in tab.results.arma_label.text()

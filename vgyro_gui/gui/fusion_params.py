@@ -1,0 +1,433 @@
+"""The Fusion tab's parameter panel: noise terms, correlation, omega's driving noise, ARMA, samples.
+
+The panel holds no analysis of its own: it shows the values it is given (noise terms from the Allan tab
+or the core's estimate, the correlation the core computes), lets the user edit them, and returns the
+choice as a :class:`FusionSettings`. Edited values are marked "edited" in the terms' sources.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+from PySide6.QtCore import Qt, Signal
+from PySide6.QtGui import QDoubleValidator, QFont
+from PySide6.QtWidgets import (
+    QCheckBox,
+    QComboBox,
+    QFormLayout,
+    QGroupBox,
+    QHBoxLayout,
+    QHeaderView,
+    QLabel,
+    QLineEdit,
+    QPushButton,
+    QSizePolicy,
+    QSpinBox,
+    QTableWidget,
+    QTableWidgetItem,
+    QVBoxLayout,
+    QWidget,
+)
+
+from vgyro_gui.core.fusion_pipeline import MIN_SAMPLES, FusionOptions, GyroTermsUsed, resolve_terms
+from vgyro_gui.core.noise_terms import NoiseTerms
+
+#: the sample-count presets: label -> samples (None: all the recording has, 0: custom)
+SAMPLE_PRESETS: dict[str, int | None] = {
+    "All samples": None,
+    "6,000 (paper Fig. 7)": 6_000,
+    "60,000 (paper Fig. 8)": 60_000,
+    "90,000 (paper Fig. 9)": 90_000,
+    "Custom": 0,
+}
+ARMA_MODES = {"Fixed order": "fixed", "Automatic, by AIC": "aic", "Automatic, by BIC": "bic"}
+ARMA_METHODS = {"Two-stage least squares (paper)": "ls", "Maximum likelihood (statsmodels)": "mle"}
+DETREND_CHOICES = {"Cubic (paper)": 3, "None": None, "Mean only": 0, "Linear": 1, "Quadratic": 2}
+#: columns of the terms table: (header, GyroTermsUsed field, source key)
+TERM_COLUMNS = (("N  deg/√h", "N_deg_rh", "N"), ("K  deg/h^1.5", "K_deg_h15", "K"), ("Q  deg", "Q_deg", "Q"))
+
+
+@dataclass(frozen=True)
+class FusionSettings:
+    """The panel's choice. ``samples`` is what was asked (None: all); ``correlation`` is the edited
+    matrix, or ``None`` when the computed one stands."""
+
+    options: FusionOptions
+    samples: int | None
+    arma_selection: str
+    terms: tuple[GyroTermsUsed, ...]
+    correlation: np.ndarray | None
+
+
+def terms_from_payload(payload: object, names: Sequence[str]) -> tuple[NoiseTerms, ...] | None:
+    """Per-gyro :class:`NoiseTerms` in the order of ``names`` from what the Allan tab sends, or None.
+
+    Accepted (defensively, as the Allan tab's payload may be any of these): a sequence of NoiseTerms;
+    a mapping name -> NoiseTerms; objects with ``.terms`` (a JointFit) or ``.joint.terms`` (a
+    GyroAnalysis), named by ``.name``; a RecordingAnalysis (``.gyros``); a mapping with key "terms".
+    ``None`` when the payload does not give one NoiseTerms per gyro of ``names``.
+    """
+    if isinstance(payload, Mapping) and "terms" in payload:
+        return terms_from_payload(payload["terms"], names)
+    if hasattr(payload, "gyros") and not isinstance(payload, np.ndarray):
+        return terms_from_payload(payload.gyros, names)
+    if isinstance(payload, Mapping):
+        by_name = {str(k): _as_terms(v) for k, v in payload.items()}
+    elif isinstance(payload, Sequence) and not isinstance(payload, str):
+        items = [(getattr(p, "name", None), _as_terms(p)) for p in payload]
+        if all(name is not None for name, _ in items):
+            by_name = {str(name): t for name, t in items}
+        elif len(items) == len(names):
+            by_name = {name: t for name, (_, t) in zip(names, items)}
+        else:
+            return None
+    else:
+        return None
+    found = tuple(by_name.get(name) for name in names)
+    return None if any(t is None for t in found) else found  # type: ignore[return-value]
+
+
+def _as_terms(item: object) -> NoiseTerms | None:
+    for candidate in (
+        item,
+        getattr(item, "terms", None),
+        getattr(getattr(item, "joint", None), "terms", None),
+    ):
+        if isinstance(candidate, NoiseTerms):
+            return candidate
+    return None
+
+
+def _shown(value: float | None) -> str:
+    return "—" if value is None else f"{value:.5g}"
+
+
+def _number_item(value: float | None, editable: bool = True) -> QTableWidgetItem:
+    item = QTableWidgetItem(_shown(value))
+    item.setTextAlignment(Qt.AlignRight | Qt.AlignVCenter)
+    if not editable:
+        item.setFlags(item.flags() & ~Qt.ItemIsEditable)
+    return item
+
+
+def _compact_table(rows: int, columns: int) -> QTableWidget:
+    table = QTableWidget(rows, columns)
+    table.horizontalHeader().setSectionResizeMode(QHeaderView.Stretch)
+    table.verticalHeader().setSectionResizeMode(QHeaderView.ResizeToContents)
+    table.setVerticalScrollBarPolicy(Qt.ScrollBarAlwaysOff)
+    table.setHorizontalScrollBarPolicy(Qt.ScrollBarAlwaysOff)
+    table.setSizePolicy(QSizePolicy.Preferred, QSizePolicy.Fixed)
+    return table
+
+
+def _fit_height(table: QTableWidget) -> None:
+    height = table.horizontalHeader().height() + 2 * table.frameWidth()
+    height += sum(table.rowHeight(r) for r in range(table.rowCount()))
+    table.setFixedHeight(height)
+
+
+class FusionParamsPanel(QWidget):
+    """Editable fusion parameters; ``changed`` fires on every user edit."""
+
+    changed = Signal()
+    recompute_correlation = Signal()
+
+    def __init__(self, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self._names: tuple[str, ...] = ()
+        self._base_terms: tuple[GyroTermsUsed, ...] = ()
+        self._computed_rho: np.ndarray | None = None
+        self._available = 0
+        self._filling = False
+        layout = QVBoxLayout(self)
+        layout.setContentsMargins(0, 0, 0, 0)
+        layout.addWidget(self._build_terms_box())
+        layout.addWidget(self._build_rho_box())
+        layout.addWidget(self._build_filter_box())
+        layout.addWidget(self._build_data_box())
+        layout.addStretch(1)
+
+    # ------------------------------------------------------------ building
+    def _build_terms_box(self) -> QGroupBox:
+        box = QGroupBox("Noise terms per gyro")
+        v = QVBoxLayout(box)
+        self.terms_source = QLabel("no recording")
+        self.terms_source.setWordWrap(True)
+        self.terms_table = _compact_table(0, len(TERM_COLUMNS))
+        self.terms_table.setHorizontalHeaderLabels([c[0] for c in TERM_COLUMNS])
+        self.terms_table.itemChanged.connect(self._on_terms_edited)
+        self.reset_terms_button = QPushButton("Reset")
+        self.reset_terms_button.clicked.connect(self._reset_terms)
+        v.addWidget(self.terms_source)
+        v.addWidget(self.terms_table)
+        v.addWidget(self.reset_terms_button, alignment=Qt.AlignRight)
+        return box
+
+    def _build_rho_box(self) -> QGroupBox:
+        box = QGroupBox("Correlation ρ between gyros")
+        v = QVBoxLayout(box)
+        self.rho_source = QLabel("computed from the detrended drift (paper Table 2)")
+        self.rho_source.setWordWrap(True)
+        self.rho_table = _compact_table(0, 0)
+        self.rho_table.itemChanged.connect(self._on_rho_edited)
+        self.recompute_button = QPushButton("Recompute")
+        self.recompute_button.clicked.connect(self.recompute_correlation)
+        v.addWidget(self.rho_source)
+        v.addWidget(self.rho_table)
+        v.addWidget(self.recompute_button, alignment=Qt.AlignRight)
+        return box
+
+    def _build_filter_box(self) -> QGroupBox:
+        box = QGroupBox("Filters")
+        form = QFormLayout(box)
+        self.omega_default = QCheckBox("default")
+        self.omega_default.setToolTip(
+            "The core's default: K_min √T, the quietest gyro's rate random walk per step"
+        )
+        self.omega_default.setChecked(True)
+        self.omega_edit = QLineEdit()
+        self.omega_edit.setValidator(QDoubleValidator(1e-15, 1e3, 6, self))
+        self.omega_edit.setEnabled(False)
+        self.omega_edit.setToolTip(
+            "Per-step standard deviation of omega's random walk, deg/s (the paper's σ'). It sets how\n"
+            "much the filters smooth: smaller is smoother on static data and slower on motion."
+        )
+        self.omega_default.toggled.connect(lambda on: self.omega_edit.setEnabled(not on))
+        omega_row = QHBoxLayout()
+        omega_row.addWidget(self.omega_edit, 1)
+        omega_row.addWidget(self.omega_default)
+        form.addRow("ω step σ' (deg/s)", omega_row)
+        self.arma_mode = self._combo(ARMA_MODES)
+        self.arma_p, self.arma_q = QSpinBox(), QSpinBox()
+        for spin, value, top in ((self.arma_p, 2, 4), (self.arma_q, 1, 3)):
+            spin.setRange(0, top)
+            spin.setValue(value)
+            spin.valueChanged.connect(self._user_changed)
+        self.arma_mode.currentIndexChanged.connect(self._sync_arma_enabled)
+        order = QHBoxLayout()
+        order.addWidget(QLabel("p"))
+        order.addWidget(self.arma_p)
+        order.addWidget(QLabel("q"))
+        order.addWidget(self.arma_q)
+        order.addStretch(1)
+        form.addRow("ARMA order", self.arma_mode)
+        form.addRow("", order)
+        self.arma_method = self._combo(ARMA_METHODS)
+        form.addRow("ARMA fit", self.arma_method)
+        self.detrend = self._combo(DETREND_CHOICES)
+        form.addRow("Detrend", self.detrend)
+        self.quantization = QCheckBox("with quantization 2Q²/T²")
+        self.quantization.setChecked(True)
+        self.quantization.toggled.connect(self._user_changed)
+        form.addRow("R", self.quantization)
+        for widget in (self.omega_default, self.omega_edit):
+            (widget.toggled if widget is self.omega_default else widget.editingFinished).connect(
+                self._user_changed
+            )
+        return box
+
+    def _build_data_box(self) -> QGroupBox:
+        box = QGroupBox("Data")
+        form = QFormLayout(box)
+        self.samples_preset = self._combo(SAMPLE_PRESETS)
+        self.samples_custom = QSpinBox()
+        self.samples_custom.setRange(MIN_SAMPLES, 100_000_000)
+        self.samples_custom.setSingleStep(1_000)
+        self.samples_custom.setValue(6_000)
+        self.samples_custom.setGroupSeparatorShown(True)
+        self.samples_custom.valueChanged.connect(self._user_changed)
+        self.samples_preset.currentIndexChanged.connect(self._sync_samples)
+        self.samples_note = QLabel("")
+        self.samples_note.setWordWrap(True)
+        note_font = QFont(self.samples_note.font())
+        note_font.setItalic(True)
+        self.samples_note.setFont(note_font)
+        form.addRow("Samples", self.samples_preset)
+        form.addRow("", self.samples_custom)
+        form.addRow("", self.samples_note)
+        self.warmup = QSpinBox()
+        self.warmup.setRange(0, 80)
+        self.warmup.setValue(10)
+        self.warmup.setSuffix(" % left out")
+        self.warmup.valueChanged.connect(self._user_changed)
+        form.addRow("Warm-up", self.warmup)
+        self.dynamic = QCheckBox("turntable check")
+        self.dynamic.setChecked(True)
+        self.dynamic.toggled.connect(self._user_changed)
+        form.addRow("Dynamic", self.dynamic)
+        self._sync_samples()
+        self._sync_arma_enabled()
+        return box
+
+    def _combo(self, choices: Mapping[str, object]) -> QComboBox:
+        combo = QComboBox()
+        for label, value in choices.items():
+            combo.addItem(label, value)
+        combo.currentIndexChanged.connect(self._user_changed)
+        return combo
+
+    # ---------------------------------------------------------------- input
+    def set_recording_shape(self, names: Sequence[str], available: int) -> None:
+        """A new recording: its gyro names and the samples it has (for clipping the sample count)."""
+        self._names, self._available = tuple(names), int(available)
+        self._sync_samples()
+
+    def set_terms(self, terms: Sequence[NoiseTerms], source: str) -> None:
+        """Show the terms (resolved as the core does: value, else the 2-sigma bound) and their source."""
+        self._base_terms = resolve_terms(self._names, terms)
+        self.terms_source.setText(source)
+        self._fill_terms(self._base_terms)
+
+    def set_correlation(self, rho: np.ndarray) -> None:
+        """Show the computed correlation (this discards edits)."""
+        self._computed_rho = np.array(rho, dtype=float)
+        self.rho_source.setText("computed from the detrended drift (paper Table 2)")
+        self._fill_rho(self._computed_rho)
+
+    def set_omega_hint(self, omega_std: float) -> None:
+        """Show the default omega step in use (after a run) as the field's placeholder."""
+        self.omega_edit.setPlaceholderText(f"{omega_std:.4g}")
+        if not self.omega_edit.text():
+            self.omega_edit.setText(f"{omega_std:.4g}")
+
+    # --------------------------------------------------------------- output
+    def has_terms(self) -> bool:
+        return bool(self._base_terms)
+
+    def correlation_edited(self) -> bool:
+        """Whether the shown correlation differs from the computed one."""
+        return self._edited_rho() is not None
+
+    def samples_to_use(self) -> tuple[int, bool]:
+        """The samples the run will fuse and whether the request was clipped to what the recording has."""
+        asked = self.samples_asked()
+        if asked is None:
+            return self._available, False
+        return min(asked, self._available), asked > self._available
+
+    def samples_asked(self) -> int | None:
+        preset = self.samples_preset.currentData()
+        return self.samples_custom.value() if preset == 0 else preset
+
+    def settings(self) -> FusionSettings:
+        """The current choice (raises ValueError on an unreadable edited number)."""
+        omega = None if self.omega_default.isChecked() else float(self.omega_edit.text().replace(",", "."))
+        options = FusionOptions(
+            detrend_order=self.detrend.currentData(),
+            arma_order=(self.arma_p.value(), self.arma_q.value()),
+            arma_method=self.arma_method.currentData(),
+            omega_std=omega,
+            warmup_fraction=self.warmup.value() / 100.0,
+            dynamic=self.dynamic.isChecked(),
+            quantization_in_r=self.quantization.isChecked(),
+        )
+        return FusionSettings(options, self.samples_asked(), self.arma_mode.currentData(),
+                              self._edited_terms(), self._edited_rho())  # fmt: skip
+
+    # ------------------------------------------------------------- internals
+    def _user_changed(self, *_: object) -> None:
+        if not self._filling:
+            self.changed.emit()
+
+    def _sync_arma_enabled(self) -> None:
+        fixed = self.arma_mode.currentData() == "fixed"
+        self.arma_p.setEnabled(fixed)
+        self.arma_q.setEnabled(fixed)
+
+    def _sync_samples(self) -> None:
+        self.samples_custom.setVisible(self.samples_preset.currentData() == 0)
+        used, clipped = self.samples_to_use()
+        if not self._available:
+            text = ""
+        elif clipped:
+            text = f"The recording has only {self._available:,} samples: all of them are used."
+        else:
+            text = f"{used:,} of {self._available:,} samples"
+        self.samples_note.setText(text)
+
+    def _fill_terms(self, terms: Sequence[GyroTermsUsed]) -> None:
+        self._filling = True
+        table = self.terms_table
+        table.setRowCount(len(terms))
+        table.setVerticalHeaderLabels([t.name for t in terms])
+        for row, t in enumerate(terms):
+            for col, (_, attr, key) in enumerate(TERM_COLUMNS):
+                item = _number_item(getattr(t, attr))
+                item.setToolTip(f"{t.name} {key}: {t.sources.get(key, '')}")
+                if t.sources.get(key) == "upper bound":
+                    item.setForeground(Qt.darkYellow)
+                table.setItem(row, col, item)
+        _fit_height(table)
+        self._filling = False
+
+    def _fill_rho(self, rho: np.ndarray) -> None:
+        self._filling = True
+        n = rho.shape[0]
+        table = self.rho_table
+        table.setRowCount(n)
+        table.setColumnCount(n)
+        table.setHorizontalHeaderLabels(list(self._names))
+        table.setVerticalHeaderLabels(list(self._names))
+        for i in range(n):
+            for j in range(n):
+                table.setItem(i, j, _number_item(rho[i, j], editable=i != j))
+        _fit_height(table)
+        self._filling = False
+
+    def _on_terms_edited(self, item: QTableWidgetItem) -> None:
+        if self._filling:
+            return
+        font = item.font()
+        font.setBold(True)
+        self._filling = True
+        item.setFont(font)
+        self._filling = False
+        self.changed.emit()
+
+    def _on_rho_edited(self, item: QTableWidgetItem) -> None:
+        if self._filling:
+            return
+        self._filling = True
+        mirror = self.rho_table.item(item.column(), item.row())
+        if mirror is not None:
+            mirror.setText(item.text())
+        self._filling = False
+        self.rho_source.setText("edited by you (Recompute restores the data's values)")
+        self.changed.emit()
+
+    def _reset_terms(self) -> None:
+        self._fill_terms(self._base_terms)
+        self.changed.emit()
+
+    def _edited_terms(self) -> tuple[GyroTermsUsed, ...]:
+        out = []
+        for row, base in enumerate(self._base_terms):
+            values, sources = {}, dict(base.sources)
+            for col, (header, attr, key) in enumerate(TERM_COLUMNS):
+                text = self.terms_table.item(row, col).text().strip()
+                old = getattr(base, attr)
+                if text == _shown(old):  # untouched: keep the full-precision value
+                    new = old
+                elif text in ("", "—"):
+                    new = None if key == "Q" else old
+                else:
+                    new = float(text.replace(",", "."))
+                    if not np.isfinite(new) or new < 0 or (key == "N" and new <= 0):
+                        raise ValueError(f"{base.name} {header.split()[0]}: {text} must be a number > 0")
+                if new != old:
+                    sources[key] = "edited"
+                values[attr] = new
+            out.append(replace(base, **values, sources=sources))
+        return tuple(out)
+
+    def _edited_rho(self) -> np.ndarray | None:
+        if self._computed_rho is None:
+            return None
+        n = self._computed_rho.shape[0]
+        shown = np.array(
+            [[float(self.rho_table.item(i, j).text().replace(",", ".")) for j in range(n)] for i in range(n)]
+        )
+        shown_computed = np.array([[float(_shown(v)) for v in row] for row in self._computed_rho])
+        return None if np.array_equal(shown, shown_computed) else shown
