@@ -35,8 +35,7 @@ def styled_plot(plot: pg.PlotItem, title: str, left: str, bottom: str = "time (s
         axis.enableAutoSIPrefix(False)
         plot.setLabel(side, label, color=AXIS_COLOR)
     plot.showGrid(x=True, y=True, alpha=0.25)
-    legend = plot.addLegend(offset=(-10, 4), labelTextColor=AXIS_COLOR, colCount=4)
-    legend.setBrush(pg.mkBrush(255, 255, 255, 170))
+    plot.addLegend(offset=(-10, 4), labelTextColor=AXIS_COLOR, colCount=4, frame=False)
     return plot
 
 
@@ -211,6 +210,7 @@ class FusionPlots(QTabWidget):
                 plot.setXLink(self._gyro_plots[0])
                 plot.legend.setVisible(False)
             raw = curve(plot, "#b9c0c8", "gyro drift (detrended)", 1.0)
+            raw.setClipToView(False)  # drawn once per run; clipping it lost the x-link master's tail
             vg1, vg2 = curve(plot, VG1_COLOR, "VG1", 1.6), curve(plot, VG2_COLOR, "VG2", 1.6)
             region = pg.LinearRegionItem(
                 brush=pg.mkBrush(120, 120, 120, 30), pen=pg.mkPen(None), movable=False

@@ -48,12 +48,34 @@ def arma_text(run: TabFusion) -> str:
     ar = ", ".join(f"m{i + 1} = {v:.5f}" for i, v in enumerate(a.ar))
     ma = ", ".join(f"r{i + 1} = {v:.5f}" for i, v in enumerate(a.ma))
     how = SELECTION_TEXT[run.arma_selection]
+    fallback = "instead" in a.message
     checks = f"stationary {'✔' if a.stationary else '✘'}   invertible {'✔' if a.invertible else '✘'}"
     return (
         f"<b>ARMA({a.order[0]}, {a.order[1]})</b> of VG1's output ({how}, {a.method.upper()}):"
         f" {', '.join(x for x in (ar, ma) if x)}, σ² = {a.sigma2:.5g} (deg/s)²<br>"
-        f"{checks}   AIC {a.aic:.1f}   BIC {a.bic:.1f}<br><i>{a.message}</i>"
+        f"{checks}   AIC {a.aic:.1f}   BIC {a.bic:.1f}" + (f"<br><i>{a.message}</i>" if fallback else "")
     )
+
+
+def why_text(run: TabFusion) -> str:
+    """Why the ratio is what it is, read off the run: the ARMA model's memory and the filters' lag."""
+    r, a = run.result, run.result.arma
+    notes = []
+    memory = float(sum(a.ar))
+    if memory > 0.98:
+        notes.append(
+            f"VG1's output is nearly a random walk (Σm = {memory:.3f}): the ARMA states add little memory"
+            " that the conventional filter's ω state did not already have"
+        )
+    elif r.ratio > 1.05:
+        notes.append(f"VG1's residual is coloured (Σm = {memory:.3f}) and VG2 models it")
+    d = r.dynamic
+    if d is not None and min(d.single_rms) > 0 and d.vg1_rms > 3 * min(d.single_rms):
+        notes.append(
+            f"on the turntable both lag: RMS {fmt(d.vg1_rms, 3)} deg/s against {fmt(min(d.single_rms), 3)}"
+            " for the best gyro (a larger σ' follows motion, at the cost of static 1σ)"
+        )
+    return ("Why: " + "; ".join(notes) + ".") if notes else ""
 
 
 def setup_text(run: TabFusion) -> str:
@@ -87,12 +109,12 @@ class FusionResults(QWidget):
         self.arma_label = QLabel("")
         self.arma_label.setWordWrap(True)
         self.arma_label.setTextFormat(Qt.RichText)
-        self.setup_label = QLabel("")
-        self.setup_label.setWordWrap(True)
+        self.why_label = QLabel("")
+        self.why_label.setWordWrap(True)
         left = QVBoxLayout()
         left.addWidget(headline)
         left.addWidget(self.arma_label)
-        left.addWidget(self.setup_label)
+        left.addWidget(self.why_label)
         left.addStretch(1)
         self.table = QTableWidget(0, len(COLUMNS))
         self.table.setHorizontalHeaderLabels(COLUMNS)
@@ -139,7 +161,7 @@ class FusionResults(QWidget):
                     item.setFont(bold)
                 self.table.setItem(row, col, item)
         self.arma_label.setText(arma_text(run))
-        self.setup_label.setText(setup_text(run))
+        self.why_label.setText(why_text(run))
 
     def shown_table(self) -> list[list[str]]:
         """The table's text, row by row (for tests and the CSV export)."""

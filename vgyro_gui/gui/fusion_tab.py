@@ -35,7 +35,7 @@ from vgyro_gui.gui.fusion_job import FusionInputs, PartialFusion, TabFusion, fus
 from vgyro_gui.gui.fusion_params import FusionParamsPanel, terms_from_payload
 from vgyro_gui.gui.fusion_plots import FusionPlots
 from vgyro_gui.gui.fusion_report import FORMATS, export_run
-from vgyro_gui.gui.fusion_results import FusionResults
+from vgyro_gui.gui.fusion_results import FusionResults, setup_text
 from vgyro_gui.gui.live_fusion import LiveFusion
 from vgyro_gui.gui.workers import TaskRunner
 from vgyro_gui.io.loader import Recording
@@ -135,7 +135,7 @@ class FusionTab(QWidget):
         right.addWidget(self.results)
         right.setStretchFactor(0, 3)
         right.setStretchFactor(1, 1)
-        right.setSizes([520, 230])
+        right.setSizes([470, 280])
         layout = QHBoxLayout(self)
         layout.addWidget(left)
         layout.addWidget(right, 1)
@@ -278,7 +278,7 @@ class FusionTab(QWidget):
         self.results.show_result(run)
         self.params.set_omega_hint(r.omega_std)
         self.live.set_models(r.vg1_model, r.vg2_model, r.rate_hz)
-        self._show_status(f"Done: {r.samples:,} samples fused; VG1/VG2 = {r.ratio:.3g}.")
+        self._show_status(f"Done. {setup_text(run)}")
         self.fusion_finished.emit(run)
 
     def _on_failed(self, message: str) -> None:
