@@ -1,0 +1,235 @@
+"""The Acquisition tab, for real: the simulated array on a pseudo-terminal read through pyserial.
+
+Every test ends with every acquisition thread (reader, simulated device, recorder) stopped.
+"""
+
+from __future__ import annotations
+
+import json
+import threading
+
+import numpy as np
+import pytest
+from PySide6.QtCore import QPoint, QPointF, Qt, QTimer
+from PySide6.QtGui import QWheelEvent
+from PySide6.QtWidgets import QApplication, QMessageBox
+
+from vgyro_gui.gui import acquisition_tab as acquisition_module
+from vgyro_gui.io.loader import load_recording
+from vgyro_gui.io.recording import sidecar_path
+
+THREAD_PREFIXES = ("serial ", "vgyro-sim", "recorder ")
+
+
+def acquisition_threads() -> list[str]:
+    return [t.name for t in threading.enumerate() if t.is_alive() and t.name.startswith(THREAD_PREFIXES)]
+
+
+@pytest.fixture
+def tab(qtbot):
+    from vgyro_gui.gui.acquisition_tab import AcquisitionTab
+    from vgyro_gui.gui.app import make_application
+
+    make_application()
+    assert acquisition_threads() == []
+    widget = AcquisitionTab()
+    widget.resize(1200, 760)
+    qtbot.addWidget(widget)
+    widget.show()
+    qtbot.waitExposed(widget)
+    yield widget
+    widget.shutdown()
+    assert acquisition_threads() == []
+
+
+def frames_drawn(tab) -> int:
+    return min(tab.plots.curve_lengths())
+
+
+def test_simulated_array_reaches_the_plots_and_disconnects(qtbot, tab):
+    assert tab.connect_simulated()
+    assert tab.session.device is not None  # the simulated device, read through its pty
+    assert tab.session.port == tab.session.device.port
+    names = acquisition_threads()
+    assert "vgyro-sim" in names and any(name.startswith("serial ") for name in names)
+    qtbot.waitUntil(lambda: frames_drawn(tab) >= 50, timeout=10000)
+    first = frames_drawn(tab)
+    qtbot.waitUntil(lambda: frames_drawn(tab) >= first + 30, timeout=10000)  # still growing
+    t, y = tab.plots.curves[0].getOriginalDataset()
+    assert np.all(np.diff(t) > 0) and np.all(np.isfinite(y))
+    assert tab.status_panel.state == "connected"
+    assert tab.source_panel.connect_button.text() == "Disconnect"
+    qtbot.waitUntil(lambda: tab.status_panel.counter_labels["frames"].text() not in ("-", "0"), timeout=5000)
+
+    session = tab.session
+    tab.disconnect_source()
+    assert tab.session is None and acquisition_threads() == []
+    assert tab.status_panel.state == "disconnected"
+    assert tab.source_panel.connect_button.text() == "Connect"
+    stats = session.stats()
+    assert stats.dropped == 0 and stats.parse_errors == 0
+    assert frames_drawn(tab) == stats.frames  # everything read was drawn, and the data stays
+
+
+def test_a_bad_port_gives_the_error_and_starts_nothing(qtbot, tab, tmp_path):
+    bad = str(tmp_path / "ttyNOPE0")
+    with qtbot.waitSignal(tab.error, timeout=5000) as blocker:
+        assert not tab.connect_port(bad)
+    assert bad in blocker.args[0] and "Traceback" not in blocker.args[0]
+    assert tab.session is None and acquisition_threads() == []
+    assert tab.status_panel.state == "disconnected"
+    assert tab.source_panel.connect_button.text() == "Connect"
+
+
+def test_record_from_connect_keeps_every_frame_and_the_markers(qtbot, tab, tmp_path):
+    path = tmp_path / "run.csv"
+    assert tab.start_recording(path)  # armed: starts with the first frame
+    assert not path.exists()
+    assert tab.connect_simulated()
+    session = tab.session
+    qtbot.waitUntil(lambda: len(tab.history) >= 120, timeout=10000)
+    tab.add_marker("door opened")
+    qtbot.waitUntil(lambda: len(tab.history) >= 220, timeout=10000)
+    tab.add_marker()
+    qtbot.waitUntil(lambda: session.recorder.frames >= 250, timeout=10000)
+    qtbot.waitUntil(lambda: "frames" in tab.record_panel.info_label.text(), timeout=5000)
+    tab.disconnect_source()
+
+    recording = load_recording(path)
+    stats = session.stats()
+    assert recording.samples == stats.frames == session.recorded_frames
+    assert stats.dropped == 0
+    assert np.all(np.diff(recording.t) > 0)
+    meta = json.loads(sidecar_path(path).read_text())
+    assert meta["complete"] is True
+    assert meta["counters"]["frames"] == stats.frames
+    assert [m["label"] for m in meta["markers"]] == ["door opened", "M2"]
+    assert 1.0 <= meta["markers"][0]["t"] < meta["markers"][1]["t"] <= recording.t[-1]
+    assert [label for _, label in tab.plots.markers] == ["door opened", "M2"]
+    assert len(tab.plots.marker_lines()) == 2
+
+
+def test_record_while_streaming_then_analyse_the_file(qtbot, tab, tmp_path):
+    assert tab.connect_simulated()
+    qtbot.waitUntil(lambda: len(tab.history) >= 50, timeout=10000)
+    path = tmp_path / "later.csv"
+    assert tab.start_recording(path)
+    session = tab.session
+    qtbot.waitUntil(lambda: session.recorder is not None and session.recorder.frames >= 100, timeout=10000)
+    tab.stop_recording()
+    assert session.recorder is None and tab.session is session  # acquisition goes on
+    assert load_recording(path).samples == session.recorded_frames
+    with qtbot.waitSignal(tab.analyse_requested, timeout=10000) as blocker:
+        tab.analyse()
+    assert blocker.args[0].path == path and blocker.args[0].samples == session.recorded_frames
+    # the next recording gets a new automatic name: the first file is never replaced
+    assert tab.record_panel.target() != path
+
+
+def test_analyse_without_recording_uses_the_buffer(qtbot, tab):
+    with qtbot.waitSignal(tab.error, timeout=2000):
+        tab.analyse()  # nothing yet: an error, not a traceback
+    assert tab.connect_simulated()
+    qtbot.waitUntil(lambda: len(tab.history) >= 150, timeout=10000)
+    with qtbot.waitSignal(tab.analyse_requested, timeout=5000) as blocker:
+        tab.analyse()
+    recording = blocker.args[0]
+    assert recording.path is None and recording.samples >= 150 and recording.n_gyros == 3
+    assert recording.rate_hz == 100.0 and recording.gaps == ()
+
+
+def test_an_existing_file_is_not_replaced_without_asking(qtbot, tab, tmp_path):
+    path = tmp_path / "precious.csv"
+    path.write_text("keep me\n")
+    assert tab.connect_simulated()
+
+    def answer_no() -> None:
+        box = QApplication.activeModalWidget()
+        assert isinstance(box, QMessageBox) and "precious.csv" in box.text()
+        box.button(QMessageBox.No).click()
+
+    QTimer.singleShot(0, answer_no)
+    assert not tab.start_recording(path)
+    assert path.read_text() == "keep me\n" and tab.session.recorder is None
+
+
+def test_an_unwritable_file_gives_the_error_and_acquisition_goes_on(qtbot, tab, tmp_path):
+    assert tab.connect_simulated()
+    with qtbot.waitSignal(tab.error, timeout=5000) as blocker:
+        assert not tab.start_recording(tmp_path / "no_such_folder" / "x.csv")
+    assert "x.csv" in blocker.args[0]
+    before = len(tab.history)
+    qtbot.waitUntil(lambda: len(tab.history) > before + 20, timeout=10000)
+
+
+def test_reconnecting_state_is_shown_and_counted(qtbot, tab):
+    assert tab.connect_simulated()
+    qtbot.waitUntil(lambda: len(tab.history) >= 20, timeout=10000)
+    tab.session.device.disconnect()
+    qtbot.waitUntil(lambda: tab.status_panel.state == "reconnecting", timeout=10000)
+    assert tab.status_panel.badge.text().startswith("RECONNECTING")
+    tab.session.device.reconnect()
+    qtbot.waitUntil(lambda: tab.status_panel.state == "connected", timeout=10000)
+    qtbot.waitUntil(lambda: tab.status_panel.counter_labels["reconnects"].text() == "1", timeout=5000)
+    before = len(tab.history)
+    qtbot.waitUntil(lambda: len(tab.history) > before + 20, timeout=10000)
+
+
+def test_freeze_zoom_follow_and_clear(qtbot, tab):
+    assert tab.connect_simulated()
+    qtbot.waitUntil(lambda: frames_drawn(tab) >= 60, timeout=10000)
+    tab.freeze_button.setChecked(True)
+    frozen = frames_drawn(tab)
+    qtbot.waitUntil(lambda: len(tab.history) >= frozen + 30, timeout=10000)
+    assert frames_drawn(tab) == frozen  # the view holds, the data keeps coming
+    tab.freeze_button.setChecked(False)
+    qtbot.waitUntil(lambda: frames_drawn(tab) >= frozen + 30, timeout=5000)
+
+    viewport = tab.plots.viewport()
+    centre = QPointF(viewport.width() / 2, viewport.height() / 4)
+    wheel = QWheelEvent(
+        centre, viewport.mapToGlobal(centre), QPoint(0, 0), QPoint(0, 240),
+        Qt.NoButton, Qt.NoModifier, Qt.NoScrollPhase, False,
+    )  # fmt: skip
+    QApplication.sendEvent(viewport, wheel)
+    assert not tab.plots.following and tab.follow_button.isEnabled()
+    zoomed = tab.plots.visible_range()
+    qtbot.waitUntil(lambda: frames_drawn(tab) >= len(tab.history) - 5 >= frozen + 60, timeout=10000)
+    assert tab.plots.visible_range() == zoomed  # the operator's view stays while streaming
+    tab.follow_button.click()
+    assert tab.plots.following and not tab.follow_button.isEnabled()
+    assert tab.plots.visible_range()[1] == pytest.approx(float(tab.history.t[-1]), abs=0.05)
+
+    tab.clear_view()
+    assert len(tab.history) < 10
+    qtbot.waitUntil(lambda: 10 <= frames_drawn(tab), timeout=5000)
+    assert tab.session.ring.total_written > frames_drawn(tab) + 50  # the buffer keeps everything
+
+
+def test_new_frames_and_live_recordings_are_signalled(qtbot, tab, monkeypatch):
+    monkeypatch.setattr(acquisition_module, "LIVE_RECORDING_INTERVAL_S", 1.0)
+    blocks = []
+    tab.frames_arrived.connect(lambda t, rates, rate_hz: blocks.append((t, rates, rate_hz)))
+    live = []
+    tab.live_recording.connect(live.append)
+    assert tab.connect_simulated()
+    qtbot.waitUntil(lambda: len(live) >= 1 and sum(len(b[0]) for b in blocks) >= 150, timeout=10000)
+    t = np.concatenate([b[0] for b in blocks])
+    rates = np.concatenate([b[1] for b in blocks])
+    assert rates.shape == (len(t), 3) and {b[2] for b in blocks} == {100.0}
+    assert np.all(np.diff(t) > 0)  # each frame once, in order
+    assert np.allclose(np.diff(t), 0.01)
+    assert live[0].samples >= acquisition_module.MIN_LIVE_SAMPLES and live[0].path is None
+
+
+def test_a_full_disk_gives_the_error_and_acquisition_goes_on(qtbot, tab, tmp_path):
+    full = tmp_path / "full.csv"
+    full.symlink_to("/dev/full")  # every write fails with ENOSPC
+    assert tab.connect_simulated()
+    tab.record_panel.set_target(full, replace_ok=True)
+    with qtbot.waitSignal(tab.error, timeout=5000) as blocker:
+        assert not tab.start_recording()
+    assert "full.csv" in blocker.args[0] and "space" in blocker.args[0]
+    assert tab.session.recorder is None
+    before = len(tab.history)
+    qtbot.waitUntil(lambda: len(tab.history) > before + 20, timeout=10000)
