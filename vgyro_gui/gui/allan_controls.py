@@ -1,0 +1,276 @@
+"""The Allan tab's analysis controls: sample range on a drift plot, detrend, tau grid, rate, units.
+
+:class:`AllanControls` turns the widgets into an :class:`AnalysisRequest` (a frozen dataclass) and
+says when it changed; :func:`select_range` applies the sample range and rate to a ``Recording``.
+The drift plot draws block means only (at most :data:`DRIFT_POINTS` per gyro), so a 10^7-sample
+file costs one reshape and a mean, never a 10^7-point curve.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+import pyqtgraph as pg
+from PySide6.QtCore import Signal
+from PySide6.QtWidgets import (
+    QComboBox,
+    QDoubleSpinBox,
+    QFormLayout,
+    QGroupBox,
+    QHBoxLayout,
+    QLabel,
+    QPushButton,
+    QSpinBox,
+    QVBoxLayout,
+    QWidget,
+)
+
+from vgyro_gui.core.analysis import AnalysisSettings
+from vgyro_gui.core.correlation import PAPER_DETREND_ORDER
+from vgyro_gui.gui.widgets.allan_plot import UNIT_SCALE
+
+#: most block means drawn per gyro in the drift plot
+DRIFT_POINTS = 600
+DETREND_CHOICES = (None, 0, 1, 2, 3, 4, 5)
+DETREND_HINT = "Detrending also removes rate random walk (K) and rate ramp (R): leave it off to measure them."
+
+
+@dataclass(frozen=True)
+class AnalysisRequest:
+    """What the Allan tab asks the core for.
+
+    Attributes
+    ----------
+    taus : tau grid, "octave", "decade" or "log:N" (N points per decade).
+    detrend_order : polynomial order removed first, ``None`` for none (the default).
+    rate_hz : sample rate [Hz] to analyse with, ``None`` for the recording's.
+    t_start, t_stop : sample range [s of the recording's t], ``None`` for its ends.
+    """
+
+    taus: str = "octave"
+    detrend_order: int | None = None
+    rate_hz: float | None = None
+    t_start: float | None = None
+    t_stop: float | None = None
+
+    def settings(self) -> AnalysisSettings:
+        """The core's settings for this request."""
+        return AnalysisSettings(taus=self.taus, detrend_order=self.detrend_order)
+
+
+def select_range(recording, t_start: float | None, t_stop: float | None, rate_hz: float | None = None):
+    """The part of ``recording`` with ``t_start <= t <= t_stop`` [s], its gaps re-indexed, at ``rate_hz``."""
+    t = recording.t
+    i0 = 0 if t_start is None else int(np.searchsorted(t, t_start, side="left"))
+    i1 = recording.samples if t_stop is None else int(np.searchsorted(t, t_stop, side="right"))
+    part = slice(i0, i1)
+    return replace(
+        recording,
+        t=t[part],
+        gyros=recording.gyros[part],
+        host_t=None if recording.host_t is None else recording.host_t[part],
+        seq=None if recording.seq is None else recording.seq[part],
+        gaps=tuple(replace(g, index=g.index - i0) for g in recording.gaps if i0 < g.index < i1),
+        rate_hz=float(rate_hz or recording.rate_hz),
+    )
+
+
+def drift_preview(
+    t: np.ndarray, gyros: np.ndarray, points: int = DRIFT_POINTS
+) -> tuple[np.ndarray, np.ndarray]:
+    """Block means ``(t [s], rates (points, n) [deg/s])`` of at most ``points`` blocks."""
+    block = max(1, len(t) // points)
+    count = len(t) // block
+    if count == 0:
+        return t[:0], gyros[:0]
+    shaped = gyros[: count * block].reshape(count, block, -1)
+    return t[: count * block].reshape(count, block).mean(axis=1), shaped.mean(axis=1)
+
+
+class AllanControls(QWidget):
+    """Widgets that set the analysis; ``request_changed`` when it must run again, ``units_changed``."""
+
+    request_changed = Signal()
+    units_changed = Signal(str)
+
+    def __init__(self, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self._t_span: tuple[float, float] | None = None
+        self._whole = True
+        self._build_data_group()
+        self._build_allan_group()
+        layout = QVBoxLayout(self)
+        layout.setContentsMargins(0, 0, 0, 0)
+        layout.addWidget(self.data_group)
+        layout.addWidget(self.allan_group)
+
+    def _build_data_group(self) -> None:
+        self.drift = pg.PlotWidget(background="w")
+        self.drift.setMinimumHeight(120)
+        self.drift.setMaximumHeight(160)
+        self.drift.setMouseEnabled(x=False, y=False)
+        self.drift.hideButtons()
+        self.drift.showGrid(x=True, y=True, alpha=0.2)
+        self.drift.setLabel("bottom", "t [s]")
+        for name in ("left", "bottom"):
+            self.drift.getAxis(name).setTextPen("#222222")
+            self.drift.getAxis(name).setPen("#333333")
+        self.range_region = pg.LinearRegionItem((0.0, 1.0), brush=(70, 130, 180, 35))
+        self.range_region.setZValue(10)
+        self.range_region.sigRegionChangeFinished.connect(self._range_moved)
+        self.drift.addItem(self.range_region)
+        self._drift_curves: list[pg.PlotDataItem] = []
+        self.range_label = QLabel("no recording")
+        self.whole_button = QPushButton("Whole record")
+        self.whole_button.setToolTip("Analyse every sample (the longest gap-free part if there are gaps)")
+        self.whole_button.clicked.connect(self.use_whole_record)
+        row = QHBoxLayout()
+        row.addWidget(self.range_label, 1)
+        row.addWidget(self.whole_button)
+        self.rate = QDoubleSpinBox(decimals=3, minimum=0.001, maximum=1e6, suffix=" Hz", value=100.0)
+        self.rate.setToolTip("Sample rate used for tau = m / rate (the file's rate unless you change it)")
+        self.rate.editingFinished.connect(self.request_changed.emit)
+        self.data_group = QGroupBox("Data")
+        box = QVBoxLayout(self.data_group)
+        hint = QLabel("Drift (block means). Drag the blue range to analyse part of the record.")
+        hint.setWordWrap(True)
+        hint.setStyleSheet("color: #666666; font-size: 11px;")
+        box.addWidget(hint)
+        box.addWidget(self.drift)
+        box.addLayout(row)
+        form = QFormLayout()
+        form.addRow("Sample rate", self.rate)
+        box.addLayout(form)
+
+    def _build_allan_group(self) -> None:
+        self.detrend = QComboBox()
+        for order in DETREND_CHOICES:
+            label = (
+                "none"
+                if order is None
+                else f"order {order}" + (" (paper)" if order == PAPER_DETREND_ORDER else "")
+            )
+            self.detrend.addItem(label, order)
+        self.detrend.currentIndexChanged.connect(self._detrend_changed)
+        self.paper_button = QPushButton(f"Paper ({PAPER_DETREND_ORDER})")
+        self.paper_button.setToolTip("Remove a 3rd-order polynomial first, as the paper does")
+        self.paper_button.clicked.connect(lambda: self.set_detrend(PAPER_DETREND_ORDER))
+        detrend_row = QHBoxLayout()
+        detrend_row.addWidget(self.detrend, 1)
+        detrend_row.addWidget(self.paper_button)
+        self.detrend_note = QLabel(DETREND_HINT)
+        self.detrend_note.setWordWrap(True)
+        self.grid = QComboBox()
+        for label, key in (
+            ("octave", "octave"),
+            ("decade (1, 2, 4)", "decade"),
+            ("log", "log"),
+        ):
+            self.grid.addItem(label, key)
+        self.per_decade = QSpinBox(minimum=2, maximum=50, value=10, suffix=" /dec")
+        self.per_decade.setToolTip("Points per decade of the log grid")
+        self.per_decade.setEnabled(False)
+        self.grid.currentIndexChanged.connect(self._grid_changed)
+        self.per_decade.editingFinished.connect(self.request_changed.emit)
+        grid_row = QHBoxLayout()
+        grid_row.addWidget(self.grid, 1)
+        grid_row.addWidget(self.per_decade)
+        self.units = QComboBox()
+        self.units.addItems(list(UNIT_SCALE))
+        self.units.currentTextChanged.connect(self._units_changed)
+        self.allan_group = QGroupBox("Allan deviation")
+        form = QFormLayout(self.allan_group)
+        form.addRow("Detrend", detrend_row)
+        form.addRow(self.detrend_note)
+        form.addRow("Tau grid", grid_row)
+        form.addRow("Units", self.units)
+        self._detrend_changed()
+
+    # ------------------------------------------------------------ public API
+    def request(self) -> AnalysisRequest:
+        """The analysis the widgets ask for."""
+        grid = self.grid.currentData()
+        taus = f"log:{self.per_decade.value()}" if grid == "log" else grid
+        start, stop = (None, None) if self._whole else self.sample_range()
+        return AnalysisRequest(taus, self.detrend.currentData(), self.rate.value(), start, stop)
+
+    @property
+    def unit(self) -> str:
+        return self.units.currentText()
+
+    def sample_range(self) -> tuple[float, float]:
+        """The selected range [s]."""
+        lo, hi = self.range_region.getRegion()
+        return float(lo), float(hi)
+
+    def set_recording(self, recording, new_file: bool, colors: list) -> None:
+        """Draw ``recording``'s drift; a new file resets the range and the rate, a grown one keeps them."""
+        t0, t1 = float(recording.t[0]), float(recording.t[-1])
+        self._t_span = (t0, t1)
+        if new_file:
+            self._whole = True
+            self.rate.setValue(recording.rate_hz)
+        self.range_region.blockSignals(True)
+        self.range_region.setBounds((t0, t1))
+        if self._whole:
+            self.range_region.setRegion((t0, t1))
+        self.range_region.blockSignals(False)
+        t, means = drift_preview(recording.t, recording.gyros)
+        for item in self._drift_curves:
+            self.drift.removeItem(item)
+        self._drift_curves = [
+            self.drift.plot(t, means[:, i] * UNIT_SCALE[self.unit], pen=pg.mkPen(colors[i], width=1))
+            for i in range(means.shape[1])
+        ]
+        self._drift_data = (t, means)
+        self.drift.setLabel("left", f"rate [{self.unit}]")
+        self._update_range_label()
+
+    def set_detrend(self, order: int | None) -> None:
+        self.detrend.setCurrentIndex(DETREND_CHOICES.index(order))
+
+    def set_grid(self, grid: str, per_decade: int = 10) -> None:
+        """``grid`` "octave", "decade" or "log" (with ``per_decade`` points)."""
+        self.per_decade.setValue(per_decade)
+        self.grid.setCurrentIndex(self.grid.findData(grid))
+        self.request_changed.emit()
+
+    def set_sample_range(self, t_start: float, t_stop: float) -> None:
+        """Analyse ``t_start``..``t_stop`` [s] only (as if the range had been dragged there)."""
+        self.range_region.setRegion((t_start, t_stop))
+
+    def use_whole_record(self) -> None:
+        if self._t_span is not None:
+            self.range_region.setRegion(self._t_span)
+
+    # ------------------------------------------------------------- internals
+    def _range_moved(self) -> None:
+        lo, hi = self.sample_range()
+        span = self._t_span or (lo, hi)
+        self._whole = lo <= span[0] and hi >= span[1]
+        self._update_range_label()
+        self.request_changed.emit()
+
+    def _update_range_label(self) -> None:
+        lo, hi = self.sample_range()
+        which = "whole record" if self._whole else "selected"
+        self.range_label.setText(f"{which}: t = {lo:.6g} to {hi:.6g} s ({hi - lo:.6g} s)")
+
+    def _detrend_changed(self) -> None:
+        on = self.detrend.currentData() is not None
+        color = "#b35c00" if on else "#666666"
+        self.detrend_note.setStyleSheet(f"color: {color}; font-size: 11px;")
+        self.request_changed.emit()
+
+    def _grid_changed(self) -> None:
+        self.per_decade.setEnabled(self.grid.currentData() == "log")
+        self.request_changed.emit()
+
+    def _units_changed(self, unit: str) -> None:
+        if self._drift_curves:
+            t, means = self._drift_data
+            for i, item in enumerate(self._drift_curves):
+                item.setData(t, means[:, i] * UNIT_SCALE[unit])
+            self.drift.setLabel("left", f"rate [{unit}]")
+        self.units_changed.emit(unit)
