@@ -1,14 +1,16 @@
 """Reproduce the paper's Section 5 on simulated Eq. 20 data, and show what drives the ratio.
 
-Prints two Markdown tables to stdout (progress goes to stderr):
+Prints three Markdown tables to stdout (progress goes to stderr):
 
 1. 1-sigma of VG1 and VG2 and their ratio at 6,000, 60,000 and 90,000 samples, with the defaults of
    ``vgyro fuse``, beside the paper's numbers (mean over the seeds, ratio range in brackets).
 2. Sensitivity at 60,000 samples: omega's per-step std, R without quantization, the ARMA fit by
    maximum likelihood, and VG2 given the true (the simulator's) ARMA, each with its static 1-sigma
    and its RMS error on the turntable profile of the dynamic check.
+3. The ratio at 60,000 samples when the common ARMA residual of Eq. 20 is made stronger.
 
-Run: ``.venv/bin/python scripts/reproduce_paper.py [--seeds 5]`` (about a minute).
+Run: ``.venv/bin/python scripts/reproduce_paper.py [--seeds 5]`` (a few minutes on 2 cores; statsmodels'
+MLE fits of the 'ARMA by MLE' row take most of it).
 """
 
 from __future__ import annotations
@@ -34,6 +36,8 @@ PAPER = {
 }
 SENSITIVITY_SAMPLES = 60_000
 OMEGA_STDS = (1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1.0)
+#: the common residual's standard deviation as a multiple of the paper's
+RESIDUAL_SCALES = (1.0, 10.0, 30.0, 100.0)
 
 
 def _log(text: str) -> None:
@@ -44,8 +48,9 @@ def _log(text: str) -> None:
 def section5_table(seeds: list[int]) -> str:
     rows = [
         "| samples | VG1 1-sigma paper | VG1 1-sigma here | VG2 1-sigma paper | VG2 1-sigma here "
-        "| ratio paper | ratio here [range] | mean of 3 gyros here | omega step here |",
-        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| ratio paper | ratio here [range] | mean of 3 gyros here | omega step here "
+        "| paper's ratio reproduced? |",
+        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
     ]
     for samples, (p1, p2, pr) in PAPER.items():
         results = []
@@ -60,9 +65,17 @@ def section5_table(seeds: list[int]) -> str:
         omega = np.mean([r.omega_std for r in results])
         rows.append(
             f"| {samples:,} | {p1:.4e} | {vg1:.4e} | {p2:.4e} | {vg2:.4e} | {pr:.2f} "
-            f"| {np.mean(ratios):.3f} [{min(ratios):.3f}, {max(ratios):.3f}] | {mean:.4e} | {omega:.2e} |"
+            f"| {np.mean(ratios):.3f} [{min(ratios):.3f}, {max(ratios):.3f}] | {mean:.4e} | {omega:.2e} "
+            f"| {_verdict(np.mean(ratios), pr)} |"
         )
     return "\n".join(rows)
+
+
+def _verdict(ratio: float, paper_ratio: float) -> str:
+    if abs(ratio - paper_ratio) <= 0.05 * paper_ratio:
+        return "yes (within 5 %)"
+    ours, theirs = 100 * (1 - 1 / ratio), 100 * (1 - 1 / paper_ratio)
+    return f"no: {ratio:.3f} against {paper_ratio:.2f} (VG2 {ours:.1f} % below VG1, not {theirs:.0f} %)"
 
 
 def _true_arma_vg2(r: FusionResult) -> tuple[float, float]:
@@ -115,6 +128,27 @@ def sensitivity_table(seeds: list[int]) -> str:
     return "\n".join(rows)
 
 
+def residual_table(seeds: list[int]) -> str:
+    rows = [
+        "| common residual std | VG1 1-sigma | VG2 1-sigma | ratio VG1/VG2 [range] |",
+        "|---|---:|---:|---:|",
+    ]
+    for scale in RESIDUAL_SCALES:
+        results = []
+        for seed in seeds:
+            d = simulate_paper_array(SENSITIVITY_SAMPLES, seed=seed, residual_sigma2=PAPER_SIGMA2 * scale**2)
+            results.append(fuse(d, PAPER_RATE_HZ, options=FusionOptions(dynamic=False)))
+            _log(f"residual x{scale:g}, seed {seed}")
+        ratios = [r.ratio for r in results]
+        label = "the paper's (1.2e-3 deg/s)" if scale == 1 else f"{scale:g} x the paper's"
+        rows.append(
+            f"| {label} | {np.mean([r.vg1_std for r in results]):.3e} "
+            f"| {np.mean([r.vg2_std for r in results]):.3e} "
+            f"| {np.mean(ratios):.3f} [{min(ratios):.3f}, {max(ratios):.3f}] |"
+        )
+    return "\n".join(rows)
+
+
 def _row(label: str, results: list[FusionResult]) -> str:
     def avg(values) -> float:
         return float(np.mean(list(values)))
@@ -139,6 +173,8 @@ def main() -> int:
         f"\n### What drives the ratio ({SENSITIVITY_SAMPLES:,} samples, mean of {len(seeds)} seeds; deg/s)\n"
     )
     print(sensitivity_table(seeds))
+    print(f"\n### The ratio against the common residual's strength ({SENSITIVITY_SAMPLES:,} samples)\n")
+    print(residual_table(seeds))
     return 0
 
 

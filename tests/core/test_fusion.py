@@ -217,6 +217,8 @@ def test_paper_array_has_one_common_arma_residual():
     common = with_arma - without
     np.testing.assert_allclose(common[:, 1], common[:, 0], atol=1e-15)
     np.testing.assert_allclose(common[:, 2], common[:, 0], atol=1e-15)
+    assert np.std(common) > 5e-4  # the paper's residual: about 1.2e-3 deg/s
+    np.testing.assert_array_equal(simulate_paper_array(2000, seed=5, residual_sigma2=0.0), without)
     x = arma_residual(400_000, PAPER_AR, PAPER_MA, PAPER_SIGMA2, np.random.default_rng(1))
     f_a, g_a = arma_state_matrices(PAPER_AR, PAPER_MA)
     theory = solve_discrete_lyapunov(f_a, PAPER_SIGMA2 * np.outer(g_a, g_a))[0, 0]

@@ -79,7 +79,12 @@ def arma_residual(
     return lfilter(b, a, eps)[burn_in:]
 
 
-def simulate_paper_array(samples: int, seed: int | None = None, rate_hz: float = PAPER_RATE_HZ) -> np.ndarray:
+def simulate_paper_array(
+    samples: int,
+    seed: int | None = None,
+    rate_hz: float = PAPER_RATE_HZ,
+    residual_sigma2: float = PAPER_SIGMA2,
+) -> np.ndarray:
     """Static data of the paper's three gyros under its improved error model (Eq. 20).
 
     Parameters
@@ -91,6 +96,9 @@ def simulate_paper_array(samples: int, seed: int | None = None, rate_hz: float =
     rate_hz : float
         Sample rate in Hz (the paper's 100 Hz by default). The ARMA residual is per sample, as the
         paper fitted it.
+    residual_sigma2 : float
+        Variance of the ARMA residual's driving noise, (deg/s)^2: the paper's 2.60829e-8 by default
+        (larger values show how the VG1/VG2 ratio grows with the residual's strength).
 
     Returns
     -------
@@ -100,7 +108,7 @@ def simulate_paper_array(samples: int, seed: int | None = None, rate_hz: float =
         common to all three gyros.
     """
     rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
-    common = arma_residual(samples, PAPER_AR, PAPER_MA, PAPER_SIGMA2, rng)
+    common = arma_residual(samples, PAPER_AR, PAPER_MA, residual_sigma2, rng)
     return simulate_array(
         PAPER_PRESET, samples, rate_hz, seed=seed, correlation=PAPER_CORRELATION, common_mode=common
     )
