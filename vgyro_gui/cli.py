@@ -14,14 +14,14 @@ import sys
 from vgyro_gui import __version__
 from vgyro_gui.errors import VgyroError
 
-#: subcommand name -> module in vgyro_gui.commands
+#: subcommand name -> (module in vgyro_gui.commands, one-line help for ``vgyro --help``)
 COMMANDS = {
-    "gui": "gui",
-    "simulate": "simulate",
-    "analyze": "analyze",
-    "fuse": "fuse",
-    "record": "record",
-    "serve-sim": "serve_sim",
+    "gui": ("gui", "start the application window"),
+    "simulate": ("simulate", "write a simulated gyro-array recording"),
+    "analyze": ("analyze", "Allan deviation and IEEE Std 952 noise coefficients of a recording"),
+    "fuse": ("fuse", "virtual gyroscopes VG1 and VG2 (Kalman fusion) of a static recording"),
+    "record": ("record", "record a serial gyro array to CSV (headless)"),
+    "serve-sim": ("serve_sim", "serve the simulated gyro array on a pseudo-terminal"),
 }
 
 EXIT_USAGE = 2
@@ -35,19 +35,38 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(EXIT_USAGE)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The full parser, every subcommand registered by its module."""
-    parser = _Parser(prog="vgyro", description=__doc__.splitlines()[0])
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The parser; only ``command``'s module is imported (all of them when ``command`` is None).
+
+    Importing one subcommand's module keeps start-up quick (``serve-sim`` and ``record`` need no
+    Kalman filter) and lets each command run even if another one's dependencies are broken.
+    """
+    parser = _Parser(
+        prog="vgyro",
+        description="Analyse and fuse arrays of MEMS gyroscopes.",
+    )
     parser.add_argument("--version", action="version", version=f"vgyro {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    for name, module in COMMANDS.items():
-        importlib.import_module(f"vgyro_gui.commands.{module}").add_parser(sub, name)
+    for name, (module, help_text) in COMMANDS.items():
+        if command in (None, name):
+            importlib.import_module(f"vgyro_gui.commands.{module}").add_parser(sub, name)
+        else:
+            sub.add_parser(name, help=help_text)
     return parser
+
+
+def _command_in(argv: list[str]) -> str | None:
+    """The subcommand named in ``argv`` (its first word that is not an option), if any."""
+    for word in argv:
+        if not word.startswith("-"):
+            return word if word in COMMANDS else None
+    return None
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run ``vgyro`` with ``argv`` (default: ``sys.argv[1:]``); returns the exit status."""
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(_command_in(argv))
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()
