@@ -177,3 +177,12 @@ def test_follow_live_drops_stale_requests(qtbot, tab):
         tab.follow_live(grown(50))  # too short: said in the status line, no dialog
         tab.follow_live(grown(rec.samples))
     assert blocker.args[0].samples == rec.samples
+
+
+def test_a_range_whose_points_reject_the_slope_is_flagged(qtbot, loaded):
+    panel = loaded.fit_panel
+    assert "⚠" not in panel.table.text("gyro1", N)  # the suggested N range follows slope -1/2
+    with qtbot.waitSignal(loaded.noise_terms_changed, timeout=ANALYSIS_TIMEOUT_MS):
+        panel.set_region("rate_random_walk", 0.02, 1.0)  # a +1/2 line where the data fall as -1/2 or -1
+    assert panel.table.text("gyro1", "rate_random_walk").endswith("⚠")
+    assert "do not follow slope +0.5" in panel.table.item(0, TERMS.index("rate_random_walk")).toolTip()

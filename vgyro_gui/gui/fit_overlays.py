@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pyqtgraph as pg
+import scipy.stats
 from PySide6.QtCore import Qt
 
 from vgyro_gui.core.noise_fit import RangeFit
@@ -12,6 +13,8 @@ from vgyro_gui.gui.widgets.allan_plot import AllanPlot
 
 #: the dashed continuation of a range-fit line beyond its range, as a factor in tau each side
 LINE_EXTENSION = 2.5
+#: a range fit whose chi-square p-value is below this is flagged: the slope does not fit its points
+SLOPE_P_VALUE = 0.01
 #: a term's contribution is drawn where it is at least this fraction of the model deviation
 CONTRIBUTION_FLOOR = 0.1
 RANGE_PREFIX = "range:"
@@ -28,6 +31,19 @@ def range_note(fit: RangeFit) -> str:
     )
 
 
+def slope_warning(fit: RangeFit) -> str | None:
+    """A warning when the points reject the term's slope (chi-square p-value below :data:`SLOPE_P_VALUE`)."""
+    if fit.n_points < 2:
+        return None
+    p = float(scipy.stats.chi2.sf(fit.chi2, fit.n_points - 1))
+    if p >= SLOPE_P_VALUE:
+        return None
+    return (
+        f"the points do not follow slope {TERM_INFO[fit.term].slope:+g} over this range "
+        f"(χ² = {fit.chi2:.1f} for {fit.n_points - 1} dof, p = {p:.1g}): another term contributes here"
+    )
+
+
 def draw_range_lines(plot: AllanPlot, owner: str, fits: list[RangeFit], colors: dict[str, str]) -> None:
     """Replace the range-fit lines: solid over each fit's range, dashed a little beyond it."""
     plot.remove_overlays(RANGE_PREFIX)
@@ -35,21 +51,25 @@ def draw_range_lines(plot: AllanPlot, owner: str, fits: list[RangeFit], colors: 
         slope = TERM_INFO[fit.term].slope
         inner = np.array([fit.tau_min, fit.tau_max])
         outer = np.geomspace(fit.tau_min / LINE_EXTENSION, fit.tau_max * LINE_EXTENSION, 2)
-        color = pg.mkColor(colors[fit.term]).darker(170)
+        color = pg.mkColor(colors[fit.term])
+        stripe = pg.mkColor(colors[fit.term])
+        stripe.setAlpha(150)
         plot.set_overlay(
             f"{RANGE_PREFIX}{fit.term}:outer",
             outer,
             fit.level * outer**slope,
-            pg.mkPen(color, width=1.5, style=Qt.DashLine),
+            pg.mkPen(color.darker(150), width=1.5, style=Qt.DashLine),
             owner=owner,
         )
+        # a wide translucent stripe under the data: the curve visibly runs inside it where the slope holds
         plot.set_overlay(
             f"{RANGE_PREFIX}{fit.term}",
             inner,
             fit.level * inner**slope,
-            pg.mkPen(color, width=3),
+            pg.mkPen(stripe, width=7),
             owner=owner,
         )
+        plot.set_overlay_z(f"{RANGE_PREFIX}{fit.term}", -1)
 
 
 def model_residuals(gyro) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -13,7 +13,6 @@ of each term and the residuals of the chosen gyro.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import pyqtgraph as pg
 from PySide6.QtCore import QTimer, Signal
@@ -30,10 +29,10 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from vgyro_gui.core.noise_fit import RangeFit, fit_range
+from vgyro_gui.core.noise_fit import RangeFit
 from vgyro_gui.core.noise_terms import TERM_INFO, TERMS, Coefficient, NoiseTerms
-from vgyro_gui.errors import DataError
-from vgyro_gui.gui.fit_overlays import draw_joint, draw_range_lines, range_note
+from vgyro_gui.gui.fit_overlays import draw_joint, draw_range_lines, range_note, slope_warning
+from vgyro_gui.gui.fit_ranges import TauRange, fit_jobs, seeded_ranges
 from vgyro_gui.gui.widgets.allan_plot import AllanPlot
 from vgyro_gui.gui.widgets.coefficient_table import CoefficientTable
 from vgyro_gui.gui.workers import TaskRunner
@@ -46,53 +45,9 @@ TERM_COLORS = {
     "rate_random_walk": "#ff7f0e",
     "rate_ramp": "#e377c2",
 }
-#: where a term's range goes when it has no suggestion: fractions of the log-tau span
-DEFAULT_SPAN = {
-    "quantization": (0.0, 0.2),
-    "angle_random_walk": (0.1, 0.4),
-    "bias_instability": (0.4, 0.7),
-    "rate_random_walk": (0.65, 0.9),
-    "rate_ramp": (0.8, 1.0),
-}
 #: at most one preview fit per this many milliseconds while a region is dragged
 PREVIEW_MS = 100
 MODES = ("range", "joint")
-
-
-@dataclass(frozen=True)
-class TauRange:
-    """One term's range [s] for one gyro, and whether the term is fitted."""
-
-    tau_min: float
-    tau_max: float
-    enabled: bool
-
-
-def _best_suggestions(gyro) -> dict[str, tuple[TauRange, RangeFit]]:
-    """The widest (in log tau) suggested segment of each term, with the analysis' fit over it."""
-    best: dict[str, tuple[TauRange, RangeFit]] = {}
-    for segment, fit in zip(gyro.segments, gyro.range_fits):
-        span = math.log(segment.tau_max / segment.tau_min)
-        old = best.get(segment.term)
-        if old is None or span > math.log(old[0].tau_max / old[0].tau_min):
-            best[segment.term] = (TauRange(segment.tau_min, segment.tau_max, True), fit)
-    return best
-
-
-def _fit_jobs(jobs: list[tuple[str, str, float, float, object]]):
-    """A worker job: ``fit_range`` over each ``(gyro, term, tau_min, tau_max, allan)``."""
-
-    def run(progress) -> list[tuple[str, str, RangeFit | str]]:
-        results = []
-        for k, (gyro, term, lo, hi, allan) in enumerate(jobs):
-            try:
-                results.append((gyro, term, fit_range(allan, term, lo, hi)))
-            except DataError as exc:
-                results.append((gyro, term, str(exc)))
-            progress((k + 1) / len(jobs))
-        return results
-
-    return run
 
 
 class FitPanel(QWidget):
@@ -177,8 +132,9 @@ class FitPanel(QWidget):
             (0.0, 1.0), brush=fill, hoverBrush=hover, pen=pg.mkPen(TERM_COLORS[name], width=2)
         )
         region.setZValue(-10)
+        position = 0.96 - 0.06 * TERMS.index(name)  # staggered: overlapping ranges keep readable labels
         pg.InfLineLabel(
-            region.lines[0], TERM_INFO[name].symbol, position=0.95, anchors=[(0, 0), (0, 0)], color="k"
+            region.lines[0], TERM_INFO[name].symbol, position=position, anchors=[(0, 0), (0, 0)], color="k"
         )
         region.sigRegionChanged.connect(lambda r, n=name: self._dragged(n, final=False))
         region.sigRegionChangeFinished.connect(lambda r, n=name: self._dragged(n, final=True))
@@ -281,17 +237,9 @@ class FitPanel(QWidget):
         self._edited = False
         self._ranges = {}
         for g in self._analysis.gyros:
-            best = _best_suggestions(g)
-            lo, hi = self._log_span(g.name)
-            ranges = {}
-            for t in TERMS:
-                if t in best:
-                    ranges[t] = best[t][0]
-                    self._fits[(g.name, t)] = best[t][1]
-                else:
-                    a, b = DEFAULT_SPAN[t]
-                    ranges[t] = TauRange(10 ** (lo + a * (hi - lo)), 10 ** (lo + b * (hi - lo)), False)
+            ranges, fits = seeded_ranges(g)
             self._ranges[g.name] = ranges
+            self._fits.update({(g.name, t): fit for t, fit in fits.items()})
 
     def _suggested_fits_matching(self) -> dict[tuple[str, str], RangeFit]:
         """The analysis' own fits whose range is exactly a range in use (saves recomputing them)."""
@@ -367,7 +315,7 @@ class FitPanel(QWidget):
                 self._emit()
             return
         analysis = self._analysis
-        job = _fit_jobs(jobs)
+        job = fit_jobs(jobs)
         self._fitter.submit(lambda progress: (analysis, final, job(progress)))
 
     def _fits_arrived(self, result) -> None:
@@ -380,21 +328,21 @@ class FitPanel(QWidget):
         if final:
             self._emit()
 
-    def _shown(self, gyro, term: str) -> tuple[Coefficient | None, str, bool]:
-        """What the table shows for one cell: (coefficient, tooltip, fitted)."""
+    def _shown(self, gyro, term: str) -> tuple[Coefficient | None, str, bool, str | None]:
+        """What the table shows for one cell: (coefficient, tooltip, fitted, warning)."""
         if self._mode == "joint":
             c = gyro.joint.terms[term]
             note = f"joint weighted fit (octave grid), χ² = {gyro.joint.chi2:.1f} for {gyro.joint.dof} dof"
-            return c, note if c.identified else f"not identified by the {note}", c.identified
+            return c, note if c.identified else f"not identified by the {note}", c.identified, None
         r = self._ranges[gyro.name][term]
         if not r.enabled:
-            return None, "not fitted: tick the term and drag its range on the plot", False
+            return None, "not fitted: tick the term and drag its range on the plot", False, None
         fit = self._fits.get((gyro.name, term))
         if isinstance(fit, str):
-            return None, fit, False
+            return None, fit, False, None
         if fit is None:
-            return None, "fitting...", False
-        return fit.coefficient, range_note(fit), True
+            return None, "fitting...", False, None
+        return fit.coefficient, range_note(fit), True, slope_warning(fit)
 
     def _refresh(self) -> None:
         if self._analysis is None:

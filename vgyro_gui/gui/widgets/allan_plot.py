@@ -239,6 +239,10 @@ class AllanPlot(QWidget):
         if owner is not None and owner in self._curves:
             item.setVisible(self.is_curve_visible(owner))
 
+    def set_overlay_z(self, key: str, z: float) -> None:
+        """Stack an overlay: curves are at 0, bands at -5, overlays at 20 unless set here."""
+        self._overlays[key].item.setZValue(z)
+
     def remove_overlay(self, key: str) -> None:
         overlay = self._overlays.pop(key, None)
         if overlay is not None:

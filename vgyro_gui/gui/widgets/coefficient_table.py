@@ -18,6 +18,8 @@ PRETTY_UNIT = {
     "deg/h^1.5": "deg/h^1.5",
     "deg/h^2": "deg/h²",
 }
+#: appended to a coefficient whose fit is doubtful
+WARNING_MARK = "⚠"
 #: the role under which each cell keeps its Coefficient
 COEFFICIENT_ROLE = Qt.UserRole + 1
 
@@ -80,18 +82,28 @@ class CoefficientTable(QTableWidget):
         return rows + self.horizontalHeader().height() + 2 * self.frameWidth() + 4
 
     def set_cell(
-        self, gyro: str, term: str, coefficient: Coefficient | None, note: str, fitted: bool
+        self,
+        gyro: str,
+        term: str,
+        coefficient: Coefficient | None,
+        note: str,
+        fitted: bool,
+        warning: str | None = None,
     ) -> None:
-        """Show one coefficient; ``note`` becomes the tooltip, ``fitted`` False greys the cell."""
+        """Show one coefficient; ``note`` becomes the tooltip, ``fitted`` False greys the cell.
+
+        A ``warning`` marks the cell with :data:`WARNING_MARK` and heads the tooltip.
+        """
         item = self.item(self._names.index(gyro), TERMS.index(term))
-        item.setText(format_coefficient(coefficient))
+        text = format_coefficient(coefficient)
+        item.setText(f"{text} {WARNING_MARK}" if warning else text)
         item.setData(COEFFICIENT_ROLE, coefficient)
-        item.setToolTip(note)
+        item.setToolTip(f"{warning}\n{note}" if warning else note)
         item.setTextAlignment(Qt.AlignCenter)
         font = QFont(item.font())
         font.setItalic(not fitted)
         item.setFont(font)
-        item.setForeground(QColor("#202020") if fitted else QColor("#8a8a8a"))
+        item.setForeground(QColor("#b35c00" if warning else "#202020" if fitted else "#8a8a8a"))
 
     def coefficient(self, gyro: str, term: str) -> Coefficient | None:
         """The coefficient shown for ``gyro`` and ``term`` (``None`` when nothing is fitted)."""
