@@ -220,11 +220,15 @@ def default_p0(arw_cov: np.ndarray, arma: tuple[np.ndarray, np.ndarray, float] |
     return block_diag(*blocks)
 
 
-def _model(f, g, q, h, r, p0) -> LinearGaussianModel:
+def _model(
+    f: np.ndarray, g: np.ndarray, q: np.ndarray, h: np.ndarray, r: np.ndarray, p0: np.ndarray
+) -> LinearGaussianModel:
     return LinearGaussianModel(F=f, G=g, Q=q, H=h, R=r, x0=np.zeros(f.shape[0]), P0=p0)
 
 
-def _checked_inputs(rrw_cov, arw_cov, omega_var, period) -> tuple[np.ndarray, np.ndarray, float]:
+def _checked_inputs(
+    rrw_cov: np.ndarray, arw_cov: np.ndarray, omega_var: float, period: float
+) -> tuple[np.ndarray, np.ndarray, float]:
     q_prime = _checked_cov(rrw_cov, "rrw_cov (Q')")
     r = _checked_cov(arw_cov, "arw_cov (R)")
     if q_prime.shape != r.shape:
