@@ -231,9 +231,8 @@ def result_to_text(result: FusionResult) -> str:
     a = result.arma
     lines.append(f"ratio VG1/VG2: {result.ratio:.4f}")
     lines.append(
-        f"ARMA{tuple(a.order)} of VG1 ({a.method}): ar={[round(float(v), 5) for v in a.ar]} "
-        f"ma={[round(float(v), 5) for v in a.ma]} sigma2={a.sigma2:.5g}"
-        + (f"; {a.message}" if a.message else "")
+        f"ARMA model of VG1: ar={[round(float(v), 5) for v in a.ar]} "
+        f"ma={[round(float(v), 5) for v in a.ma]} sigma2={a.sigma2:.5g} ({a.message})"
     )
     for t in result.terms:
         fallbacks = [k for k, s in t.sources.items() if s != "fit"]
