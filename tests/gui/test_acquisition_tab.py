@@ -194,8 +194,11 @@ def test_freeze_zoom_follow_and_clear(qtbot, tab):
     QApplication.sendEvent(viewport, wheel)
     assert not tab.plots.following and tab.follow_button.isEnabled()
     zoomed = tab.plots.visible_range()
-    qtbot.waitUntil(lambda: frames_drawn(tab) >= len(tab.history) - 5 >= frozen + 60, timeout=10000)
+    held = len(tab.history)
+    qtbot.waitUntil(lambda: len(tab.history) >= held + 30, timeout=10000)
     assert tab.plots.visible_range() == zoomed  # the operator's view stays while streaming
+    x, _ = tab.plots.curves[0].getOriginalDataset()
+    assert x[0] <= max(zoomed[0], tab.history.t[0]) and x[-1] >= min(zoomed[1], tab.history.t[-1])
     tab.follow_button.click()
     assert tab.plots.following and not tab.follow_button.isEnabled()
     assert tab.plots.visible_range()[1] == pytest.approx(float(tab.history.t[-1]), abs=0.05)

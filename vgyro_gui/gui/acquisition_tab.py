@@ -212,7 +212,7 @@ class AcquisitionTab(QWidget):
         session.stop()
         if self.history is not None:
             self.history.pull(session.ring)
-            self.plots.redraw()
+            self.plots.refresh()
         self._close_recorder(session)
         self.source_panel.set_connected(False)
         self.status_panel.set_state("disconnected", f"last: {session.port}")
@@ -308,7 +308,7 @@ class AcquisitionTab(QWidget):
         if self.history is not None:
             self.history.clear()
         self.plots.clear_markers()
-        self.plots.redraw()
+        self.plots.refresh()
 
     def _freeze_toggled(self, frozen: bool) -> None:
         self.plots.set_frozen(frozen)

@@ -45,6 +45,8 @@ class LivePlots(pg.GraphicsLayoutWidget):
         self.frozen = False
         self._following = True
         self._history: LiveHistory | None = None
+        self._frozen_data: tuple[np.ndarray, np.ndarray] | None = None
+        self._drawn_to = -np.inf  # t of the newest frame drawn while following
         self._markers: list[tuple[float, str]] = []
         self.plots: list[pg.PlotItem] = []
         self.curves: list[pg.PlotDataItem] = []
@@ -57,12 +59,14 @@ class LivePlots(pg.GraphicsLayoutWidget):
             plot.setDownsampling(auto=True, mode="peak")
             plot.setClipToView(True)
             plot.setMenuEnabled(False)
-            plot.getViewBox().setAutoVisible(y=True)
-            plot.getViewBox().enableAutoRange(axis="y")
+            plot.getViewBox().disableAutoRange()
             plot.getViewBox().sigRangeChangedManually.connect(self._taken_over)
             curve = plot.plot(pen=pg.mkPen(GYRO_COLOURS[i % len(GYRO_COLOURS)], width=1))
             curve.setSkipFiniteCheck(True)
             curve.setDynamicRangeLimit(None)
+            # peak mode draws 2 points per bin: bins of ~1 pixel keep the envelope at a fifth of the
+            # points of pyqtgraph's default (5 samples per pixel); there is no setter for it
+            curve.opts["autoDownsampleFactor"] = 1.0
             if i:
                 plot.setXLink(self.plots[0])
             if i < n_gyros - 1:
@@ -70,6 +74,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
             self.plots.append(plot)
             self.curves.append(curve)
         self.plots[-1].setLabel("bottom", "time", units="s")
+        self.plots[0].getViewBox().sigXRangeChanged.connect(self._x_range_changed)
         self._status = pg.TextItem("", color="#555", anchor=(0.5, 0.5))
         self.plots[0].addItem(self._status, ignoreBounds=True)
         self.show_message("No data yet: connect a source")
@@ -80,6 +85,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
         """Draw from ``history`` (None: nothing); markers are cleared."""
         self._history = history
         self.frozen = False
+        self._frozen_data = None
         self.clear_markers()
         self.redraw()
 
@@ -90,49 +96,93 @@ class LivePlots(pg.GraphicsLayoutWidget):
 
     def follow(self) -> None:
         """Follow the newest data again (last ``window_s`` s) with the y axes autoscaled."""
-        for plot in self.plots:
-            plot.getViewBox().enableAutoRange(axis="y")
+        self._drawn_to = -np.inf
         self._set_following(True)
         self.redraw()
 
     def set_window(self, seconds: float) -> None:
-        """Show the last ``seconds`` while following."""
+        """Show the last ``seconds`` while following (y axes refitted)."""
         self.window_s = float(seconds)
         self.follow()
 
     def set_frozen(self, frozen: bool) -> None:
-        """Stop (True) or resume (False) redrawing; the data keeps arriving meanwhile."""
+        """Stop (True) or resume (False) redrawing; the data keeps arriving meanwhile.
+
+        While frozen the view shows a copy of the frames held at the moment of freezing, and can
+        still be zoomed and panned over all of it.
+        """
         self.frozen = bool(frozen)
-        if frozen:
-            self._take_copy()
+        history = self._history
+        if frozen and history is not None:
+            self._frozen_data = (history.t.copy(), history.rates.copy())
         else:
-            self.redraw()
+            self._frozen_data = None
+        self._draw()
 
     def redraw(self) -> None:
-        """Give the curves the held frames and move the view to the newest (GUI thread, ~30 Hz)."""
-        if self.frozen or self._history is None:
+        """Move the view to the newest data (when following) and redraw (GUI thread, ~30 Hz).
+
+        A no-op while frozen, and while following when the newest frame is less than a pixel's
+        worth of time newer than the last one drawn (the picture would not change).
+        """
+        if self.frozen:
             return
-        t, rates = self._history.t, self._history.rates
+        history = self._history
+        if self._following and history is not None and len(history):
+            pixel_s = self.window_s / max(1.0, self.plots[0].getViewBox().width())
+            newest = float(history.t[-1])
+            if self._drawn_to <= newest < self._drawn_to + pixel_s:
+                return
+            self._drawn_to = newest
+        self._draw()
+
+    def refresh(self) -> None:
+        """Redraw now, even if less than a pixel's worth of new data came (unless frozen)."""
+        self._drawn_to = -np.inf
+        self.redraw()
+
+    def _draw(self) -> None:
+        """Give the curves the frames around the view: the view itself plus one view width either
+        side, so the work per redraw depends on what is shown, not on the hour held."""
+        if self._frozen_data is not None:
+            t, rates = self._frozen_data
+        elif self._history is not None:
+            t, rates = self._history.t, self._history.rates
+        else:
+            return
         if len(t) == 0:
             for curve in self.curves:
                 curve.setData([], [])
             self.show_message("Waiting for data...")
             return
         self.show_message("")
-        if self._following:
+        if self._following and not self.frozen:
             x1 = float(t[-1])
             self.plots[0].setXRange(max(float(t[0]), x1 - self.window_s), x1, padding=0.0)
+        x0, x1 = self.visible_range()
+        lo = int(np.searchsorted(t, x0 - (x1 - x0), "left"))
+        hi = int(np.searchsorted(t, x1 + (x1 - x0), "right"))
         for i, curve in enumerate(self.curves):
-            curve.setData(t, rates[:, i])
+            curve.setData(t[lo:hi], rates[lo:hi, i])
+        if self._following:
+            shown = slice(int(np.searchsorted(t, x0, "left")), int(np.searchsorted(t, x1, "right")))
+            self._scale_y(rates[shown])
 
-    def _take_copy(self) -> None:
-        """Freeze: the curves keep a copy of what they show, so the history can move on."""
-        if self._history is None or len(self._history) == 0:
+    def _scale_y(self, shown: np.ndarray) -> None:
+        """Fit each y axis to the data shown, with hysteresis (the axes are redrawn only when the
+        data leaves the range or fills less than half of it)."""
+        if len(shown) == 0:
             return
-        t = self._history.t.copy()
-        rates = self._history.rates.copy()
-        for i, curve in enumerate(self.curves):
-            curve.setData(t, rates[:, i])
+        lows, highs = shown.min(axis=0), shown.max(axis=0)
+        for plot, low, high in zip(self.plots, lows, highs):
+            y0, y1 = plot.getViewBox().viewRange()[1]
+            if low < y0 or high > y1 or (high - low) < 0.5 * (y1 - y0):
+                pad = 0.08 * ((high - low) or abs(high) or 1.0)
+                plot.setYRange(low - pad, high + pad, padding=0.0)
+
+    def _x_range_changed(self, *args: object) -> None:
+        if self.frozen:  # zoom and pan over the frozen copy
+            self._draw()
 
     def visible_range(self) -> tuple[float, float]:
         """The x range shown, s."""
@@ -140,7 +190,8 @@ class LivePlots(pg.GraphicsLayoutWidget):
         return float(x0), float(x1)
 
     def curve_lengths(self) -> list[int]:
-        """Samples given to each curve (before clipping and downsampling)."""
+        """Samples given to each curve (the view and one view width either side; before pyqtgraph's
+        clipping and downsampling)."""
         lengths = []
         for curve in self.curves:
             x, _ = curve.getOriginalDataset()

@@ -1,0 +1,202 @@
+"""Benchmark of the live Acquisition tab under Xvfb (a script, not collected by pytest).
+
+    xvfb-run -a .venv/bin/python tests/benchmarks/bench_acquisition_gui.py [--minutes 10] [--cpu-seconds 20]
+
+1. Redraw with one hour held: the ring buffer is pre-filled with 360,000 x 3 frames (t from -3600 s),
+   then the simulated array streams into it. One redraw = the tab's timer tick (pull the new frames,
+   setData, follow the newest 60 s) plus a synchronous repaint of the plots. Anchor, same run: the
+   same curves without clip-to-view and downsampling (pyqtgraph drawing all 360,000 points).
+   Target: under 20 ms.
+2. CPU of the whole process (GUI, reader, simulated device) at steady state in that default view,
+   psutil over ``--cpu-seconds``. Target: under 25 % of one core.
+3. ``--minutes`` at 100 Hz from the simulated array, through its pseudo-terminal, while the analysis
+   the Allan tab runs (``core.analysis.analyze_recording``: Allan deviation + noise fit) is computed
+   again and again on the tab's ``live_recording``. Target: zero dropped frames.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+
+import numpy as np
+import psutil
+from PySide6.QtTest import QTest
+
+from vgyro_gui.acquisition.ring_buffer import RingBuffer
+from vgyro_gui.core.analysis import AnalysisSettings, analyze_recording
+from vgyro_gui.core.simulate import PAPER_PRESET, simulate_array
+from vgyro_gui.gui import acquisition_tab as acquisition_module
+from vgyro_gui.gui.acquisition_tab import AcquisitionTab
+from vgyro_gui.gui.app import make_application
+from vgyro_gui.gui.workers import TaskRunner
+
+HOUR = 360_000
+RATE_HZ = 100.0
+
+
+def make_tab() -> AcquisitionTab:
+    tab = AcquisitionTab()
+    tab.resize(1280, 760)
+    tab.show()
+    QTest.qWaitForWindowExposed(tab)
+    return tab
+
+
+def wait_until(condition, timeout_s: float) -> None:
+    deadline = time.monotonic() + timeout_s
+    while not condition():
+        if time.monotonic() > deadline:
+            raise SystemExit("timed out")
+        QTest.qWait(20)
+
+
+def prefilled_ring() -> RingBuffer:
+    ring = RingBuffer(HOUR, 3)
+    rates = simulate_array(PAPER_PRESET, HOUR, RATE_HZ, seed=1)
+    t = (np.arange(HOUR) - HOUR) / RATE_HZ
+    ring.write(t, time.monotonic() + t, np.arange(HOUR) - HOUR, rates)
+    return ring
+
+
+def whole_hour_tick(tab: AcquisitionTab) -> None:
+    """The anchor: the same redraw, but the whole hour handed to pyqtgraph (its own clip-to-view and
+    peak downsampling do the rest), as a plain ``setData`` per timer tick would."""
+    history, plots = tab.history, tab.plots
+    history.pull(tab.session.ring)
+    x1 = float(history.t[-1])
+    plots.plots[0].setXRange(x1 - plots.window_s, x1, padding=0.0)
+    for i, curve in enumerate(plots.curves):
+        curve.setData(history.t, history.rates[:, i])
+
+
+def time_redraws(tab: AcquisitionTab, count: int, tick) -> list[float]:
+    """GUI-thread ms of ``count`` redraws (tick + synchronous repaint), frames arriving in between."""
+    times = []
+    for _ in range(count):
+        QTest.qWait(33)
+        start = time.perf_counter()
+        tick()
+        tab.plots.viewport().repaint()
+        times.append((time.perf_counter() - start) * 1e3)
+    return times
+
+
+def summary(times: list[float]) -> str:
+    p95 = float(np.percentile(times, 95))
+    return f"median {statistics.median(times):6.2f} ms, p95 {p95:6.2f} ms, max {max(times):6.2f} ms"
+
+
+def bench_redraw_and_cpu(cpu_seconds: float) -> None:
+    tab = make_tab()
+    tab.timer.setInterval(10_000)  # the loop below drives the redraws
+    assert tab.connect_simulated(ring=prefilled_ring())
+    wait_until(lambda: tab.session.ring.total_written > HOUR + 100, 20)
+    tab._tick()
+    held = len(tab.history)
+    x0, x1 = tab.plots.visible_range()
+    print(f"held {held:,} frames x 3 ({held / RATE_HZ / 60:.1f} min), view {x1 - x0:.1f} s")
+
+    def tab_redraw() -> None:  # the tab's timer tick, made to draw every time
+        tab.history.pull(tab.session.ring)
+        tab.plots.refresh()
+
+    ours = time_redraws(tab, 150, tab_redraw)
+    print(f"redraw, the tab (view +- 1 width given)  : {summary(ours)}   (target < 20 ms)")
+    anchor = time_redraws(tab, 50, lambda: whole_hour_tick(tab))
+    print(f"redraw, anchor: whole hour to setData    : {summary(anchor)}")
+    ratio = statistics.median(anchor) / statistics.median(ours)
+    print(f"ratio anchor / tab (median)              : {ratio:.1f}x")
+    tab._tick()
+
+    tab.timer.setInterval(acquisition_module.REDRAW_INTERVAL_MS)
+    process = psutil.Process()
+    QTest.qWait(2000)
+    draws = []
+    tab.plots.curves[0].sigPlotChanged.connect(lambda *args: draws.append(1))
+    ticks = []
+    tab.timer.timeout.connect(lambda: ticks.append(1))
+    process.cpu_percent(None)
+    start = time.perf_counter()
+    QTest.qWait(int(cpu_seconds * 1000))
+    cpu = process.cpu_percent(None)
+    wall = time.perf_counter() - start
+    stats = tab.session.stats()
+    print(
+        f"CPU at steady state (1 h held, last 60 s shown) over {wall:.1f} s: {cpu:.1f} % of one core "
+        f"(target < 25 %); timer {len(ticks) / wall:.1f} Hz, redraws {len(draws) / wall:.1f} Hz "
+        f"(one per pixel of new data); frames {stats.frames:,}, dropped {stats.dropped}"
+    )
+    tab.shutdown()
+    tab.close()
+
+
+def bench_long_run(minutes: float) -> bool:
+    tab = make_tab()
+    runner = TaskRunner()
+    latest = []
+    done = []
+    runner.finished.connect(lambda result: done.append(result))
+    runner.failed.connect(lambda message: print("analysis failed:", message, file=sys.stderr))
+
+    def analyse(recording) -> None:
+        latest[:] = [recording]
+        if not runner.running:  # like the Allan tab: recompute on the newest data when free
+            runner.submit(
+                lambda progress, rec=recording: analyze_recording(rec, AnalysisSettings(), progress)
+            )
+
+    tab.live_recording.connect(analyse)
+    ticks = []
+    tab.timer.timeout.connect(lambda: ticks.append(time.perf_counter()))
+    assert tab.connect_simulated()
+    session = tab.session
+    start = time.monotonic()
+    end = start + minutes * 60
+    next_report = start + 60
+    while time.monotonic() < end:
+        QTest.qWait(200)
+        if time.monotonic() >= next_report:
+            s = session.stats()
+            print(f"  {(time.monotonic() - start) / 60:4.1f} min: frames {s.frames:,}, dropped {s.dropped}, "
+                  f"analyses done {len(done)}", flush=True)  # fmt: skip
+            next_report += 60
+    tab.disconnect_source()
+    runner.shutdown()
+    stats = session.stats()
+    sim = session.device.counters()
+    gaps = np.diff(ticks) * 1e3
+    print(
+        f"{minutes:g} min at {RATE_HZ:g} Hz with analyze_recording running concurrently "
+        f"({len(done)} analyses completed, last on {done[-1].samples if done else 0:,} samples):"
+    )
+    print(
+        f"  frames read {stats.frames:,} of {sim.frames_sent:,} sent (the rest in flight at the stop); "
+        f"dropped {stats.dropped}; "
+        f"parse errors {stats.parse_errors}; device overflowed {sim.overflowed}, still queued {sim.queued}"
+    )
+    print(
+        f"  GUI timer interval: median {np.median(gaps):.1f} ms, p99 {np.percentile(gaps, 99):.1f} ms, "
+        f"max {gaps.max():.0f} ms"
+    )
+    tab.shutdown()
+    tab.close()
+    return stats.dropped == 0 and sim.overflowed == 0
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--minutes", type=float, default=10.0, help="length of the long run (default 10)")
+    parser.add_argument("--cpu-seconds", type=float, default=20.0, help="CPU measurement length, s")
+    args = parser.parse_args()
+    make_application()
+    bench_redraw_and_cpu(args.cpu_seconds)
+    ok = bench_long_run(args.minutes)
+    print("zero dropped frames:", "yes" if ok else "NO")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
