@@ -141,7 +141,8 @@ class RecordPanel(QGroupBox):
         h, rest = divmod(int(seconds), 3600)
         m, s = divmod(rest, 60)
         self.info_label.setText(
-            f"<b>&#9679; {h:02d}:{m:02d}:{s:02d}</b> &nbsp; {_size(size_bytes)} &nbsp; {frames:,} frames"
+            f"<b style='color:#c62828'>&#9679; REC {h:02d}:{m:02d}:{s:02d}</b> &nbsp; "
+            f"{_size(size_bytes)} &nbsp; {frames:,} frames"
         )
 
     def set_idle_text(self, text: str) -> None:

@@ -109,14 +109,24 @@ class StatusPanel(QGroupBox):
         )
         self.port_label.setText(port)
 
+    def set_silence(self, port: str, silence_s: float | None) -> None:
+        """Under the badge: the port, and how long ago the last frame came when that is over 1 s."""
+        if silence_s is None or silence_s < 1.0:
+            self.port_label.setText(port)
+        else:
+            self.port_label.setText(f"{port}<br><b style='color:#c62828'>no frame for {silence_s:.0f} s</b>")
+
     def set_counters(self, stats: SourceStats | None) -> None:
-        """Show the reader's counters (None: dashes)."""
+        """Show the reader's counters (None: dashes); the frame rate only while connected."""
         for key, label in self.counter_labels.items():
             if stats is None:
                 label.setText("-")
                 label.setStyleSheet("")
                 continue
             value = getattr(stats, key)
+            if key == "rate_hz" and stats.state != "connected":
+                label.setText("-")
+                continue
             label.setText(f"{value:.1f} Hz" if key == "rate_hz" else f"{value:,}")
             alarm = key in ALARMING and value > 0
             label.setStyleSheet("color: #c62828; font-weight: bold;" if alarm else "")

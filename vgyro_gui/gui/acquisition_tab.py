@@ -339,6 +339,8 @@ class AcquisitionTab(QWidget):
         if stats is not None:
             self.status_panel.set_state(stats.state, session.port)
             self.status_panel.set_counters(stats)
+        silence = time.monotonic() - float(history.host_t[-1]) if len(history) else None
+        self.status_panel.set_silence(session.port, silence)
         x0, x1 = self.plots.visible_range()
         self.status_panel.set_gyro_stats(visible_stats(history, x0, x1), x1 - x0)
         recorder = session.recorder

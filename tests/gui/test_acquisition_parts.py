@@ -1,0 +1,128 @@
+"""The Acquisition tab's parts on their own: the GUI-side history, the source panel's settings, the
+live statistics, the plots' freeze and markers."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from vgyro_gui.acquisition.ports import PortSettings
+from vgyro_gui.acquisition.ring_buffer import RingBuffer
+from vgyro_gui.gui.acquisition_session import LiveHistory, SourceChoice
+
+
+def write(ring: RingBuffer, start: int, count: int) -> None:
+    index = np.arange(start, start + count)
+    rates = np.column_stack([index, -index, 2 * index]).astype(float)
+    ring.write(index / 100.0, index / 100.0 + 5.0, index, rates)
+
+
+def test_history_keeps_the_newest_capacity_frames_contiguous():
+    ring = RingBuffer(capacity=50, n_channels=3)
+    history = LiveHistory(capacity=50, n_channels=3)
+    seen = 0
+    for block in (7, 30, 1, 45, 13, 50, 0, 22):
+        write(ring, seen, block)
+        t, rates = history.pull(ring)
+        assert len(t) == block and rates.shape == (block, 3)
+        seen += block
+        held = min(seen, 50)
+        assert len(history) == held
+        expected = np.arange(seen - held, seen)
+        np.testing.assert_array_equal(history.t, expected / 100.0)
+        np.testing.assert_array_equal(history.rates[:, 2], 2.0 * expected)
+        np.testing.assert_array_equal(history.host_t, expected / 100.0 + 5.0)
+    window = history.window(history.t[10], history.t[19])
+    assert window.stop - window.start == 10
+    history.clear()
+    assert len(history) == 0
+    write(ring, seen, 3)
+    history.pull(ring)
+    np.testing.assert_array_equal(history.t, np.arange(seen, seen + 3) / 100.0)
+
+
+def test_history_catches_up_after_falling_more_than_a_capacity_behind():
+    ring = RingBuffer(capacity=20, n_channels=3)
+    history = LiveHistory(capacity=20, n_channels=3)
+    write(ring, 0, 15)
+    history.pull(ring)
+    write(ring, 15, 65)  # more than the ring holds since the last pull
+    history.pull(ring)
+    np.testing.assert_array_equal(history.t, np.arange(60, 80) / 100.0)
+
+
+def test_visible_stats_are_those_of_the_frames_shown(qtbot):
+    from vgyro_gui.gui.live_plots import visible_stats
+
+    ring = RingBuffer(capacity=1000, n_channels=3)
+    history = LiveHistory(1000, 3)
+    rng = np.random.default_rng(3)
+    rates = rng.normal([1.0, -2.0, 0.0], [0.1, 0.2, 0.3], size=(1000, 3))
+    t = np.arange(1000) / 100.0
+    ring.write(t, t * 1.01, np.arange(1000), rates)
+    history.pull(ring)
+    stats = visible_stats(history, 2.0, 5.0)
+    shown = rates[200:501]
+    for i, (n, rate_hz, mean, sigma) in enumerate(stats):
+        assert n == 301
+        assert rate_hz == pytest.approx(100 / 1.01)  # from the host arrival times
+        assert mean == pytest.approx(shown[:, i].mean())
+        assert sigma == pytest.approx(shown[:, i].std(ddof=1))
+    assert all(np.isnan(s[2]) for s in visible_stats(history, 50.0, 60.0))
+
+
+def test_source_panel_remembers_the_port_settings_and_format(qtbot):
+    from vgyro_gui.gui.acquisition_source import SourcePanel
+
+    panel = SourcePanel()
+    qtbot.addWidget(panel)
+    assert panel.choice().port is None  # the simulated array by default
+    assert not panel.baud_box.isEnabled()  # port settings do not apply to it
+    choice = SourceChoice("/dev/ttyUSB7", PortSettings(57600, 7, "even", 2.0, rtscts=True), "binary", 200.0)
+    panel.set_choice(choice)
+    assert panel.choice() == choice and panel.baud_box.isEnabled()
+    panel.save(choice)
+
+    again = SourcePanel()
+    qtbot.addWidget(again)
+    assert again.choice() == choice
+    again.baud_box.setEditText("fast")
+    with pytest.raises(Exception, match="baud rate 'fast'"):
+        again.choice()
+
+
+def test_plots_freeze_markers_and_clear(qtbot):
+    from vgyro_gui.gui.live_plots import LivePlots
+
+    plots = LivePlots(window_s=1.0)
+    qtbot.addWidget(plots)
+    plots.resize(800, 500)
+    plots.show()
+    ring = RingBuffer(capacity=1000, n_channels=3)
+    history = LiveHistory(1000, 3)
+    plots.set_history(history)
+    write(ring, 0, 300)
+    history.pull(ring)
+    plots.refresh()
+    x0, x1 = plots.visible_range()
+    assert (x0, x1) == pytest.approx((1.99, 2.99))  # the last second
+    assert min(plots.curve_lengths()) >= 100  # the view and a view width before it
+    (y0, y1) = plots.plots[2].getViewBox().viewRange()[1]
+    assert y0 <= 2 * 199 and y1 >= 2 * 299  # fitted to the data shown
+
+    plots.set_frozen(True)
+    write(ring, 300, 200)
+    history.pull(ring)
+    plots.redraw()
+    assert plots.visible_range() == pytest.approx((x0, x1))
+    plots.set_frozen(False)
+    plots.redraw()
+    assert plots.visible_range()[1] == pytest.approx(4.99)
+
+    plots.add_marker(4.5, "door")
+    plots.add_marker(4.9, "M2")
+    assert plots.markers == [(4.5, "door"), (4.9, "M2")]
+    assert [line.value() for line in plots.marker_lines()] == [4.5, 4.9]
+    assert sum(len(p.items) for p in plots.plots) >= 6
+    plots.clear_markers()
+    assert plots.markers == [] and plots.marker_lines() == []
