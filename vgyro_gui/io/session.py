@@ -1,0 +1,289 @@
+"""Sessions: what the window showed, saved as JSON (``.vgyro``) and opened again.
+
+A session names its recording (absolute path, and the path relative to the session file, so a folder
+moved with both in it still opens), the Allan tab's settings and fit regions, the Fusion tab's
+parameters, and the results shown (coefficients, fusion metrics) as a record of what was seen. The
+document, version :data:`SESSION_VERSION`::
+
+    {"vgyro_session": 1, "vgyro_version": "...", "saved": "ISO time", "tab": "allan" | null,
+     "recording": {"path": ABSOLUTE, "relative_path": FROM THE SESSION'S FOLDER | null},
+     "allan": {"taus", "detrend_order", "rate_hz", "units", "sample_range": {"t_start_s", "t_stop_s"} | null,
+               "mode", "active_gyro", "regions": {gyro: {term: {"tau_min", "tau_max", "enabled"}}}},
+     "fusion": {"terms": [{"name", "N_deg_rh", "K_deg_h15", "Q_deg", "sources"}], "correlation": n x n | null,
+                "omega_std", "arma_selection", "arma_p", "arma_q", "arma_method", "samples",
+                "warmup_percent", "detrend_order", "quantization_in_r", "dynamic"},
+     "results": {...}}
+
+Times in s, taus in s, rates in Hz, omega_std in deg/s, terms in customary units (N deg/h^0.5,
+K deg/h^1.5, Q deg). :func:`load_session` checks every key the tabs read (type and presence) and
+raises :class:`~vgyro_gui.errors.DataError` with a one-line message naming the file and the problem.
+No Qt here.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from collections.abc import Callable, Mapping
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any
+
+from vgyro_gui import __version__
+from vgyro_gui.errors import DataError
+
+SESSION_VERSION = 1
+SESSION_SUFFIX = ".vgyro"
+
+
+class _Invalid(Exception):
+    """A key of the document is missing or has the wrong type (``where`` is its dotted path)."""
+
+    def __init__(self, where: str, problem: str) -> None:
+        super().__init__(f"key '{where}' {problem}")
+
+
+Check = Callable[[Any, str], None]
+
+
+def _describe(value: Any) -> str:
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return f"the string {value[:40]!r}"
+    if isinstance(value, (int, float)):
+        return f"{value:g}"
+    return "a list" if isinstance(value, list) else "an object"
+
+
+def _value(kind: str, nullable: bool = False) -> Check:
+    """A check of a scalar: ``kind`` "string", "integer", "number", "positive" (number > 0) or "bool"."""
+    accepts = {
+        "string": lambda v: isinstance(v, str),
+        "integer": lambda v: isinstance(v, int) and not isinstance(v, bool),
+        "number": lambda v: isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v),
+        "positive": lambda v: isinstance(v, (int, float)) and not isinstance(v, bool) and 0 < v < math.inf,
+        "bool": lambda v: isinstance(v, bool),
+    }[kind]
+    wanted = {"positive": "a number > 0", "bool": "true or false", "integer": "an integer"}.get(
+        kind, f"a {kind}"
+    )
+
+    def check(value: Any, where: str) -> None:
+        if not (accepts(value) or (nullable and value is None)):
+            raise _Invalid(
+                where, f"should be {wanted}{' or null' if nullable else ''}, not {_describe(value)}"
+            )
+
+    return check
+
+
+def _fields(spec: Mapping[str, Check], nullable: bool = False) -> Check:
+    """A check of an object holding (at least) the keys of ``spec``."""
+
+    def check(value: Any, where: str) -> None:
+        if nullable and value is None:
+            return
+        if not isinstance(value, dict):
+            raise _Invalid(where, f"should be an object, not {_describe(value)}")
+        for key, item in spec.items():
+            inner = f"{where}.{key}" if where else key
+            if key not in value:
+                raise _Invalid(inner, "is missing")
+            item(value[key], inner)
+
+    return check
+
+
+def _each(item: Check, nullable: bool = False) -> Check:
+    """A check of a list whose elements pass ``item``."""
+
+    def check(value: Any, where: str) -> None:
+        if nullable and value is None:
+            return
+        if not isinstance(value, list):
+            raise _Invalid(where, f"should be a list, not {_describe(value)}")
+        for k, element in enumerate(value):
+            item(element, f"{where}[{k}]")
+
+    return check
+
+
+def _keyed(item: Check) -> Check:
+    """A check of an object of any keys whose values pass ``item``."""
+
+    def check(value: Any, where: str) -> None:
+        if not isinstance(value, dict):
+            raise _Invalid(where, f"should be an object, not {_describe(value)}")
+        for key, element in value.items():
+            item(element, f"{where}.{key}")
+
+    return check
+
+
+_TAU_RANGE = _fields(
+    {"tau_min": _value("positive"), "tau_max": _value("positive"), "enabled": _value("bool")}
+)
+_ALLAN = _fields(
+    {
+        "taus": _value("string"),
+        "detrend_order": _value("integer", nullable=True),
+        "rate_hz": _value("positive"),
+        "units": _value("string"),
+        "sample_range": _fields({"t_start_s": _value("number"), "t_stop_s": _value("number")}, nullable=True),
+        "mode": _value("string"),
+        "active_gyro": _value("string", nullable=True),
+        "regions": _keyed(_keyed(_TAU_RANGE)),
+    }
+)
+_GYRO_TERMS = _fields(
+    {
+        "name": _value("string"),
+        "N_deg_rh": _value("number"),
+        "K_deg_h15": _value("number"),
+        "Q_deg": _value("number", nullable=True),
+        "sources": _keyed(_value("string")),
+    }
+)
+_FUSION = _fields(
+    {
+        "terms": _each(_GYRO_TERMS),
+        "correlation": _each(_each(_value("number")), nullable=True),
+        "omega_std": _value("positive", nullable=True),
+        "arma_selection": _value("string"),
+        "arma_p": _value("integer"),
+        "arma_q": _value("integer"),
+        "arma_method": _value("string"),
+        "samples": _value("integer", nullable=True),
+        "warmup_percent": _value("integer"),
+        "detrend_order": _value("integer", nullable=True),
+        "quantization_in_r": _value("bool"),
+        "dynamic": _value("bool"),
+    }
+)
+_DOCUMENT = _fields(
+    {
+        "tab": _value("string", nullable=True),
+        "recording": _fields({"path": _value("string"), "relative_path": _value("string", nullable=True)}),
+        "allan": _ALLAN,
+        "fusion": _FUSION,
+        "results": _fields({}),
+    }
+)
+
+
+def _jsonable(value: Any) -> Any:
+    """``value`` with tuples as lists, NumPy scalars and arrays as Python numbers, NaN and inf as None."""
+    if isinstance(value, Mapping):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if hasattr(value, "tolist"):  # NumPy arrays and scalars, without importing NumPy here
+        return _jsonable(value.tolist())
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def relative_recording_path(recording: Path, session: Path) -> str | None:
+    """``recording`` relative to ``session``'s folder (POSIX separators), or None (another drive)."""
+    try:
+        return Path(os.path.relpath(recording.resolve(), session.resolve().parent)).as_posix()
+    except ValueError:
+        return None
+
+
+def save_session(path: str | os.PathLike[str], state: Mapping[str, Any]) -> Path:
+    """Write ``state`` (the keys of the module's document except the version, the time and the
+    relative path, which are added here) to ``path``, atomically (a temporary file renamed).
+
+    Returns the path written. Raises DataError if the state lacks a key :func:`load_session` needs
+    (so whatever is saved opens again) or the file cannot be written.
+    """
+    target = Path(path)
+    recording = Path(state["recording"]["path"]).resolve()
+    document = {
+        "vgyro_session": SESSION_VERSION,
+        "vgyro_version": __version__,
+        "saved": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        **_jsonable(state),
+    }
+    document["recording"] = {
+        "path": str(recording),
+        "relative_path": relative_recording_path(recording, target),
+    }
+    try:
+        _DOCUMENT(document, "")
+    except _Invalid as exc:
+        raise DataError(f"{target}: cannot save the session: {exc}") from None
+    text = json.dumps(document, indent=1, allow_nan=False) + "\n"
+    temporary = target.with_name(f".{target.name}.{os.getpid()}.tmp")
+    try:
+        with open(temporary, "w", encoding="utf-8") as stream:
+            stream.write(text)
+            stream.flush()
+            os.fsync(stream.fileno())
+        os.replace(temporary, target)
+    except OSError as exc:
+        temporary.unlink(missing_ok=True)
+        raise DataError(f"{target}: cannot write: {exc.strerror or exc}") from None
+    return target
+
+
+def load_session(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """Read and check a session file; the result has the module's document keys.
+
+    ``result["recording"]["resolved_path"]`` is the recording found: the relative path from the
+    session's folder when that file exists (a folder moved as a whole), else the absolute path.
+
+    Raises
+    ------
+    DataError
+        One line naming the file and the problem: unreadable, not JSON (with line and column), not a
+        session, a version this program does not read, a missing key or a wrong type (with the key's
+        dotted path), or a recording found at neither path (both are named).
+    """
+    source = Path(path)
+    try:
+        text = source.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise DataError(f"{source}: cannot read: {exc.strerror or exc}") from None
+    except UnicodeDecodeError:
+        raise DataError(f"{source}: not a vgyro session (not a UTF-8 text file)") from None
+    try:
+        document = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise DataError(f"{source} line {exc.lineno} column {exc.colno}: not JSON: {exc.msg}") from None
+    if not isinstance(document, dict) or "vgyro_session" not in document:
+        raise DataError(f"{source}: not a vgyro session (no 'vgyro_session' key at the top)")
+    version = document["vgyro_session"]
+    if version != SESSION_VERSION or isinstance(version, bool):
+        raise DataError(
+            f"{source}: session version {_describe(version)} is not readable by vgyro {__version__} "
+            f"(it reads version {SESSION_VERSION})"
+        )
+    try:
+        _DOCUMENT(document, "")
+    except _Invalid as exc:
+        raise DataError(f"{source}: {exc}") from None
+    document["recording"]["resolved_path"] = str(_find_recording(source, document["recording"]))
+    return document
+
+
+def _find_recording(session: Path, recording: Mapping[str, str | None]) -> Path:
+    tried = []
+    relative = recording["relative_path"]
+    if relative is not None:
+        candidate = (session.resolve().parent / relative).resolve()
+        tried.append(str(candidate))
+        if candidate.is_file():
+            return candidate
+    absolute = Path(str(recording["path"]))
+    if str(absolute) not in tried:
+        tried.append(str(absolute))
+    if absolute.is_file():
+        return absolute
+    raise DataError(f"{session}: the recording it names is missing: tried {' and '.join(tried)}")
