@@ -1,0 +1,77 @@
+"""The wheel carries the bundled resources and the console script, and finds them when installed.
+
+Builds the real wheel offline (``pip wheel --no-deps --no-build-isolation``: hatchling is in the venv).
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+RESOURCES = ROOT / "resources"
+
+
+@pytest.fixture(scope="module")
+def wheel(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The project's wheel, built from the checkout into a temporary folder."""
+    out = tmp_path_factory.mktemp("wheel")
+    subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "--no-index"]
+        + ["--disable-pip-version-check", "-q", "-w", str(out), str(ROOT)],
+        check=True,
+        timeout=120,
+    )
+    (built,) = out.glob("vgyro-*.whl")
+    return built
+
+
+def test_wheel_holds_every_resource_under_the_package(wheel: Path) -> None:
+    names = set(zipfile.ZipFile(wheel).namelist())
+    expected = {
+        "vgyro_gui/resources/" + p.relative_to(RESOURCES).as_posix()
+        for p in RESOURCES.rglob("*")
+        if p.is_file()
+    }
+    assert {
+        "vgyro_gui/resources/sample_recording.csv",
+        "vgyro_gui/resources/vgyro.svg",
+        "vgyro_gui/resources/icons/vgyro-256.png",
+    } <= expected
+    assert expected <= names, sorted(expected - names)
+    assert not [n for n in names if "__pycache__" in n or n.endswith(".pyc")]
+
+
+def test_wheel_declares_the_vgyro_console_script(wheel: Path) -> None:
+    archive = zipfile.ZipFile(wheel)
+    (entry_points,) = [n for n in archive.namelist() if n.endswith(".dist-info/entry_points.txt")]
+    lines = archive.read(entry_points).decode().splitlines()
+    section = lines[lines.index("[console_scripts]") + 1 :]
+    assert "vgyro = vgyro_gui.cli:main" in [line.strip() for line in section]
+
+
+def test_unpacked_wheel_finds_resources_inside_itself(wheel: Path, tmp_path: Path) -> None:
+    site = tmp_path / "site"
+    zipfile.ZipFile(wheel).extractall(site)
+    # -I: isolated (no checkout on sys.path, no user site); only the unpacked wheel is importable
+    code = (
+        "import sys; sys.path.insert(0, sys.argv[1]); from vgyro_gui import assets; "
+        "print(assets.resource_path(assets.SAMPLE_RECORDING)); print(assets.resource_path(assets.ICON_SVG))"
+    )
+    found = subprocess.run(
+        [sys.executable, "-I", "-c", code, str(site)],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=60,
+    ).stdout.split()
+    assert [Path(p) for p in found] == [
+        site / "vgyro_gui" / "resources" / "sample_recording.csv",
+        site / "vgyro_gui" / "resources" / "vgyro.svg",
+    ]
+    assert Path(found[0]).read_bytes() == (RESOURCES / "sample_recording.csv").read_bytes()
