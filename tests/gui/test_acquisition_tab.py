@@ -90,7 +90,10 @@ def test_record_from_connect_keeps_every_frame_and_the_markers(qtbot, tab, tmp_p
     qtbot.waitUntil(lambda: len(tab.history) >= 120, timeout=10000)
     tab.add_marker("door opened")
     qtbot.waitUntil(lambda: len(tab.history) >= 220, timeout=10000)
-    tab.add_marker()
+    tab.activateWindow()
+    tab.plots.setFocus()
+    qtbot.waitUntil(tab.plots.hasFocus, timeout=5000)
+    qtbot.keyClick(tab.plots, Qt.Key_M)  # the operator's hotkey
     qtbot.waitUntil(lambda: session.recorder.frames >= 250, timeout=10000)
     qtbot.waitUntil(lambda: "frames" in tab.record_panel.info_label.text(), timeout=5000)
     tab.disconnect_source()

@@ -54,6 +54,9 @@ class RecordPanel(QGroupBox):
         self.choose_button.clicked.connect(self.choose_file)
         self.record_button = QPushButton()
         self.record_button.setMinimumHeight(34)
+        self.record_button.setToolTip(
+            "Record to the file above; pressed before Connect, the recording starts with the first frame"
+        )
         self.record_button.clicked.connect(lambda: self.record_clicked.emit(not self._recording))
         self.info_label = QLabel("Not recording")
         self.marker_edit = QLineEdit()

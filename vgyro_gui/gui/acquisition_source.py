@@ -29,6 +29,7 @@ SIMULATED_LABEL = "Simulated array (built-in, 3 gyros on a pseudo-terminal)"
 BAUD_RATES = (9600, 19200, 38400, 57600, 115200, 230400, 460800, 921600)
 FLOW_CONTROL = {"none": (False, False), "RTS/CTS": (True, False), "XON/XOFF": (False, True)}
 SETTINGS_GROUP = "acquisition"
+CONNECT_STYLE = "QPushButton { background: #2e7d32; color: white; font-weight: bold; }"
 
 
 class SourcePanel(QGroupBox):
@@ -113,6 +114,7 @@ class SourcePanel(QGroupBox):
         grid.setColumnStretch(1, 1)
         self.refresh_ports()
         self.restore()
+        self.set_connected(False)
 
     # -- the choice ---------------------------------------------------------------------------------
 
@@ -182,6 +184,7 @@ class SourcePanel(QGroupBox):
         """Lock the choice while connected; the button becomes Disconnect."""
         self._connected = connected
         self.connect_button.setText("Disconnect" if connected else "Connect")
+        self.connect_button.setStyleSheet("" if connected else CONNECT_STYLE)
         for widget in (self.port_box, self.refresh_button, self.format_box, self.rate_box):
             widget.setEnabled(not connected)
         self._update_enabled()
