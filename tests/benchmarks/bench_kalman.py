@@ -1,6 +1,7 @@
 """Benchmark: run_filter against filterpy's per-step loop on 90,000 x 3 samples of the paper's 6-state
-ARMA model (and the 4-state conventional one), same run, same data. Prints times, ratio, and the
-largest difference over each state's standard deviation (the issue's 1e-9 criterion).
+ARMA model (and the 4-state conventional one), same run, same data. Prints times, ratio, the largest
+difference over each state's standard deviation (the issue's 1e-9 criterion), and how many samples the
+engine filtered with their own gain before switching to the converged one.
 
     .venv/bin/python tests/benchmarks/bench_kalman.py
 """
@@ -16,12 +17,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "core"))
 from test_kalman import (  # noqa: E402
     arma_matrices,
     conventional_matrices,
-    filterpy_states,
+    filterpy_filter,
     gyro_data,
     relative_difference,
 )
 
-from vgyro_gui.core.kalman import run_filter  # noqa: E402
+from vgyro_gui.core.kalman import SEGMENT, run_filter  # noqa: E402
+from vgyro_gui.core.kalman_fast import FilterEngine  # noqa: E402
 
 SAMPLES = 90_000
 
@@ -34,12 +36,14 @@ def main() -> None:
         result = run_filter(model, Z)
         ours = time.perf_counter() - start
         start = time.perf_counter()
-        reference, _ = filterpy_states(model, Z)
+        reference, _, _ = filterpy_filter(model, Z)
         theirs = time.perf_counter() - start
         print(
             f"{name}: run_filter {ours:.3f} s, filterpy {theirs:.3f} s, ratio {theirs / ours:.1f}x, "
             f"max |diff| / std {relative_difference(result.x, reference):.2e}"
         )
+        exact = FilterEngine(model).block(model.x0, model.P0, Z[:SEGMENT]).exact_steps
+        print(f"  own gain for the first {exact} samples, then the converged gain")
 
 
 if __name__ == "__main__":

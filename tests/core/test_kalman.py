@@ -1,4 +1,5 @@
-"""The Kalman filter: equal to filterpy's textbook filter, streaming equal to batch, sound over 10^7 steps."""
+"""The Kalman filter: equal to filterpy's textbook filter (before and after the gain converges), streaming
+equal to batch, sound over 10^7 steps."""
 
 from __future__ import annotations
 
@@ -8,24 +9,25 @@ from filterpy.kalman import KalmanFilter
 from scipy.linalg import block_diag
 
 from vgyro_gui.core.kalman import LinearGaussianModel, StreamingFilter, run_filter
-from vgyro_gui.core.kalman_fast import RiccatiMap, gain_sequence
+from vgyro_gui.core.kalman_fast import GAIN_TOLERANCE, FilterEngine, RiccatiMap
 
 PERIOD = 0.01  # s
 # The paper's ARMA(2,1) in the contract's sign convention.
 M1, M2, R1, SIGMA2 = 0.66177, 0.32011, 0.62258, 2.60829e-8
 
 
-def _noise(period: float = PERIOD) -> tuple[np.ndarray, np.ndarray, float]:
-    """Paper-like RRW (Q') and ARW (R) covariances in (deg/s)^2 units, and omega_var."""
+def _noise(process_scale: float = 1.0) -> tuple[np.ndarray, np.ndarray, float]:
+    """Paper-like RRW (Q') and ARW (R) covariances in (deg/s)^2 units, and omega_var; ``process_scale``
+    multiplies the process noises (larger: the gain converges sooner)."""
     K = np.array([52.0, 80.0, 120.0]) / 3600**1.5  # deg/h^1.5 -> deg/s^1.5
     N = np.array([0.31, 0.33, 0.36]) / 60  # deg/h^0.5 -> deg/s^0.5
-    omega_var = (1e-4) ** 2 / period**2  # per-step std of omega's move: 1e-4 deg/s
-    return np.diag(K**2 / period), np.diag(N**2 / period), omega_var
+    omega_var = (1e-4) ** 2 / PERIOD**2  # per-step std of omega's move: 1e-4 deg/s
+    return process_scale * np.diag(K**2 / PERIOD), np.diag(N**2 / PERIOD), process_scale * omega_var
 
 
-def conventional_matrices(P0_scale: float = 1e-4) -> LinearGaussianModel:
+def conventional_matrices(P0_scale: float = 1e-4, process_scale: float = 1.0) -> LinearGaussianModel:
     """The paper's Eq. 7-12 for three gyros: state [b1, b2, b3, omega]."""
-    rrw, arw, omega_var = _noise()
+    rrw, arw, omega_var = _noise(process_scale)
     return LinearGaussianModel(
         F=np.eye(4),
         G=PERIOD * np.eye(4),
@@ -37,9 +39,9 @@ def conventional_matrices(P0_scale: float = 1e-4) -> LinearGaussianModel:
     )
 
 
-def arma_matrices(P0_scale: float = 1e-4) -> LinearGaussianModel:
+def arma_matrices(P0_scale: float = 1e-4, process_scale: float = 1.0) -> LinearGaussianModel:
     """The paper's Eq. 21-25: state [b1, b2, b3, x_t, x_t-1, omega]."""
-    rrw, arw, omega_var = _noise()
+    rrw, arw, omega_var = _noise(process_scale)
     F = np.eye(6)
     F[3:, 3:] = [[M1, 1, 0], [M2, 0, 0], [0, 0, 1]]
     G = np.zeros((6, 6))
@@ -48,7 +50,7 @@ def arma_matrices(P0_scale: float = 1e-4) -> LinearGaussianModel:
     return LinearGaussianModel(
         F=F,
         G=G,
-        Q=block_diag(rrw, SIGMA2, SIGMA2, omega_var),
+        Q=block_diag(rrw, process_scale * SIGMA2, process_scale * SIGMA2, omega_var),
         H=np.hstack([np.eye(3), np.tile([1.0, 0.0, 1.0], (3, 1))]),
         R=arw,
         x0=np.zeros(6),
@@ -66,17 +68,20 @@ def gyro_data(samples: int, seed: int = 0) -> np.ndarray:
     return white + common + bias
 
 
-def filterpy_states(model: LinearGaussianModel, Z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The textbook reference: filterpy's predict() then update() per sample."""
+def filterpy_filter(model: LinearGaussianModel, Z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The textbook reference: filterpy's predict() then update() per sample. Returns the states, the
+    final covariance and the variances after every sample."""
     kf = KalmanFilter(dim_x=model.n_states, dim_z=model.n_obs)
     kf.F, kf.Q, kf.H, kf.R = model.F.copy(), model.state_noise.copy(), model.H.copy(), model.R.copy()
     kf.x, kf.P = model.x0.copy(), model.P0.copy()
     states = np.empty((Z.shape[0], model.n_states))
+    variances = np.empty((Z.shape[0], model.n_states))
     for k, z in enumerate(Z):
         kf.predict()
         kf.update(z)
         states[k] = kf.x
-    return states, kf.P
+        variances[k] = np.diag(kf.P)
+    return states, kf.P, variances
 
 
 def relative_difference(x: np.ndarray, reference: np.ndarray) -> float:
@@ -84,19 +89,44 @@ def relative_difference(x: np.ndarray, reference: np.ndarray) -> float:
     return float(np.max(np.abs(x - reference).max(axis=0) / reference.std(axis=0)))
 
 
-@pytest.mark.parametrize("make_model", [conventional_matrices, arma_matrices])
-def test_run_filter_equals_filterpy(make_model):
-    model = make_model()
-    Z = gyro_data(3000)
+def exact_steps(model: LinearGaussianModel, Z: np.ndarray) -> int:
+    """How many samples of one block the engine filters with their own gain (the rest: converged gain)."""
+    return FilterEngine(model).block(model.x0, model.P0, Z).exact_steps
+
+
+def assert_equals_filterpy(model: LinearGaussianModel, Z: np.ndarray) -> None:
     result = run_filter(model, Z)
-    states, P = filterpy_states(model, Z)
-    assert result.x.shape == (3000, model.n_states)
-    assert result.innovations.shape == (3000, 3)
+    states, P, variances = filterpy_filter(model, Z)
+    assert result.x.shape == (Z.shape[0], model.n_states)
+    assert result.innovations.shape == Z.shape
     assert relative_difference(result.x, states) < 1e-9
     np.testing.assert_allclose(result.P, P, rtol=1e-9, atol=1e-12 * np.abs(P).max())
-    np.testing.assert_allclose(result.P_diag[-1], np.diag(P), rtol=1e-9)
+    np.testing.assert_allclose(result.P_diag, variances, rtol=1e-9)
     predicted = np.vstack([model.x0, result.x[:-1]]) @ model.F.T @ model.H.T
     np.testing.assert_allclose(result.innovations, Z - predicted, atol=1e-14)
+
+
+@pytest.mark.parametrize("make_model", [conventional_matrices, arma_matrices])
+def test_run_filter_equals_filterpy_during_the_gain_transient(make_model):
+    model, Z = make_model(), gyro_data(3000)
+    assert exact_steps(model, Z) == 3000  # the gain is still settling: every sample has its own
+    assert_equals_filterpy(model, Z)
+
+
+@pytest.mark.parametrize("make_model", [conventional_matrices, arma_matrices])
+def test_run_filter_equals_filterpy_with_the_converged_gain(make_model):
+    """Larger process noise: the gain converges within ~3500 samples and the rest runs time-invariant."""
+    model, Z = make_model(process_scale=1e4), gyro_data(8000, seed=4)
+    assert exact_steps(model, Z) < 4000
+    assert_equals_filterpy(model, Z)
+
+
+def test_run_filter_equals_filterpy_on_a_long_record_of_the_paper_model():
+    """50,000 samples of the paper's ARMA model: the gain converges after ~45,000 (to its rounding
+    noise, GAIN_TOLERANCE) while the covariance keeps growing."""
+    model, Z = arma_matrices(), gyro_data(50_000, seed=5)
+    assert 30_000 < exact_steps(model, Z) < 50_000
+    assert_equals_filterpy(model, Z)
 
 
 def test_filter_fuses_towards_the_common_rate():
@@ -148,15 +178,32 @@ def test_covariance_stays_symmetric_psd_over_ten_million_steps(make_model):
         assert eigenvalues.min() > -1e-12 * eigenvalues.max()
     # The unobservable direction (bias sum against omega) keeps growing, but the gain has settled:
     # the gain after 10^7 steps equals the one after 10^5 steps of the batch engine.
+    engine = FilterEngine(model)
     K_late = X @ model.H.T @ np.linalg.inv(model.H @ X @ model.H.T + model.R)
-    gains, _, _ = gain_sequence(model, model.P0, 100_000)
-    K_early = gains.reshape(-1, model.n_states, 3)[99_999]
+    X_first = model.F @ model.P0 @ model.F.T + model.state_noise
+    gains, _ = engine.riccati_pass(engine.chunk_starts(X_first, 8, 391), 256)  # 100,096 Joseph steps
+    K_early = gains[99_999 % 256, 99_999 // 256]
     np.testing.assert_allclose(K_late, K_early, rtol=1e-7, atol=1e-9 * np.abs(K_early).max())
     # Joseph-form steps from that far-out covariance stay symmetric positive definite.
-    _, p_diag, P = gain_sequence(model, X, 4096)
-    assert np.all(p_diag > 0)
+    P_far = engine.joseph(X, engine.gains(X[None])[0])
+    assert np.all(engine.variances(P_far, 4096) > 0)
+    P = engine.block(np.zeros(model.n_states), P_far, np.zeros((4096, 3))).P
     np.testing.assert_array_equal(P, P.T)
     assert np.linalg.eigvalsh(P).min() > 0
+
+
+def test_constant_gain_replaces_only_gains_within_tolerance():
+    """Every gain the engine replaced (after exact_steps) is within GAIN_TOLERANCE of the last one."""
+    model = arma_matrices(process_scale=1e4)
+    engine = FilterEngine(model)
+    exact = engine.block(model.x0, model.P0, np.zeros((8000, 3))).exact_steps
+    X_first = model.F @ model.P0 @ model.F.T + model.state_noise
+    gains = engine.riccati_pass(X_first[None], 8000)[0][:, 0]
+    scale = np.abs(gains[-1]).max(axis=1, keepdims=True)
+    deviation = (np.abs(gains - gains[-1]) / scale).max(axis=(1, 2))
+    assert 0 < exact < 4000
+    assert deviation[exact:].max() <= GAIN_TOLERANCE
+    assert deviation[exact - 32 : exact].max() > GAIN_TOLERANCE  # not later than needed (chunks of 32)
 
 
 def test_invalid_shapes_are_named():

@@ -13,19 +13,24 @@ do. A library that treats its initial state as the prior of ``Z[0]`` must be sta
 positive semi-definite over long runs (tested over 10^7 steps).
 
 The batch engine lives in :mod:`vgyro_gui.core.kalman_fast`; it gives the same numbers as a textbook
-step-by-step filter to rounding, with O(sqrt N) numpy calls instead of O(N).
+step-by-step filter (to 1e-9 of each state's standard deviation, tested; measured a few 1e-11), with
+O(sqrt N) numpy calls instead of O(N), and runs the converged part of a record with the constant gain.
+The filtered variances of every step (:attr:`FilterResult.P_diag`) are computed on first access only.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
-from vgyro_gui.core.kalman_fast import filter_block
+from vgyro_gui.core.kalman_fast import FilterEngine
 from vgyro_gui.core.progress import ProgressCallback, report
 
-#: Samples per call of the batch engine: bounds memory (about 0.5 kB per sample for 6 states).
+#: Samples per call of the batch engine: bounds memory (about 0.5 kB per sample for 6 states) and sets
+#: the progress steps.
 SEGMENT = 65_536
 
 
@@ -139,13 +144,22 @@ class FilterResult:
     innovations : (N, m) ndarray
         ``Z[k] - H F x[k-1]``, the measurement minus its prediction.
     P_diag : (N, n) ndarray
-        Filtered variance of each state after each sample (the diagonal of the covariance).
+        Filtered variance of each state after each sample (the diagonal of the covariance), in the
+        states' units squared. Computed on first access (the exact covariance recursion over every
+        sample, which the filter itself skips once the gain has converged).
+    variances : callable
+        Returns ``P_diag``; called once, on the first access to it.
     """
 
     x: np.ndarray
     P: np.ndarray
     innovations: np.ndarray
-    P_diag: np.ndarray
+    variances: Callable[[], np.ndarray] = field(repr=False)
+
+    @cached_property
+    def P_diag(self) -> np.ndarray:  # noqa: N802 - the contract's name
+        """Filtered variance of each state after each sample (N, n); see the class docstring."""
+        return self.variances()
 
 
 def _as_samples(model: LinearGaussianModel, Z: np.ndarray) -> np.ndarray:
@@ -173,6 +187,7 @@ class StreamingFilter:
 
     def __init__(self, model: LinearGaussianModel) -> None:
         self.model = model
+        self._engine = FilterEngine(model)
         self._x = model.x0.copy()
         self._P = model.P0.copy()
         self._samples = 0
@@ -197,12 +212,17 @@ class StreamingFilter:
         samples = _as_samples(self.model, block)
         n, m = self.model.n_states, self.model.n_obs
         if samples.shape[0] == 0:
-            return FilterResult(np.empty((0, n)), self.P, np.empty((0, m)), np.empty((0, n)))
-        result = filter_block(self.model, self._x, self._P, samples)
+            return FilterResult(np.empty((0, n)), self.P, np.empty((0, m)), lambda: np.empty((0, n)))
+        P_start = self._P
+        result = self._engine.block(self._x, P_start, samples)
         self._x = result.x[-1].copy()
         self._P = result.P
         self._samples += samples.shape[0]
-        return FilterResult(result.x, result.P.copy(), result.innovations, result.P_diag)
+
+        def variances() -> np.ndarray:
+            return self._engine.variances(P_start, samples.shape[0])
+
+        return FilterResult(result.x, result.P.copy(), result.innovations, variances)
 
     def update(self, block: np.ndarray) -> np.ndarray:
         """Filter a block of samples (k x m) and return its filtered states (k x n)."""
@@ -238,10 +258,10 @@ def run_filter(
         report(progress, min(total, start + SEGMENT) / total)
     n, m = model.n_states, model.n_obs
     if not parts:
-        return FilterResult(np.empty((0, n)), model.P0.copy(), np.empty((0, m)), np.empty((0, n)))
+        return FilterResult(np.empty((0, n)), model.P0.copy(), np.empty((0, m)), lambda: np.empty((0, n)))
     return FilterResult(
         x=np.concatenate([p.x for p in parts]),
         P=stream.P,
         innovations=np.concatenate([p.innovations for p in parts]),
-        P_diag=np.concatenate([p.P_diag for p in parts]),
+        variances=lambda: np.concatenate([p.P_diag for p in parts]),
     )
