@@ -1,6 +1,7 @@
 """Benchmark: the two-stage least-squares ARMA(2,1) fit of 90,000 samples against statsmodels' exact
 maximum likelihood, same run, on a series simulated from the paper's model. Prints both times, the
-ratio and the parameters side by side. The issue's bar: LS under 0.2 s.
+ratio (first LS run) and the parameters side by side; LS is also timed over a few repeats, since this
+machine is shared. The issue's bar: LS under 0.2 s.
 
     .venv/bin/python tests/benchmarks/bench_arma.py
 """
@@ -11,14 +12,19 @@ import time
 
 from vgyro_gui.core.arma import ArmaFit, fit_ls, fit_mle
 
+REPEATS = 10
 PAPER = ArmaFit((0.66177, 0.32011), (0.62258,), 2.60829e-8, "given", (2, 1), 0.0, 0.0, True, True, "")
 
 
 def main() -> None:
     x = PAPER.simulate(90_000, seed=2024)
-    start = time.perf_counter()
-    ls = fit_ls(x)
-    t_ls = time.perf_counter() - start
+    times = []
+    for _ in range(REPEATS):
+        start = time.perf_counter()
+        ls = fit_ls(x)
+        times.append(time.perf_counter() - start)
+    t_ls = times[0]
+    print(f"LS over {REPEATS} runs: first {t_ls:.4f} s, best {min(times):.4f} s, worst {max(times):.4f} s")
     start = time.perf_counter()
     mle = fit_mle(x)
     t_mle = time.perf_counter() - start

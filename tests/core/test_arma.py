@@ -23,6 +23,29 @@ def test_ls_recovers_the_papers_arma21():
     assert abs(sigma2 / 2.60829e-8 - 1) < 0.02
 
 
+def _lstsq_two_stage(x: np.ndarray, p: int, q: int, h: int = 20) -> np.ndarray:
+    """The textbook two-stage regression with explicit lag matrices and QR least squares."""
+    x = x - x.mean()
+    n = x.size
+
+    def lags(series, first, count):
+        return np.column_stack([series[first - j : n - j] for j in range(1, count + 1)])
+
+    eps = np.zeros(n)
+    eps[h:] = x[h:] - lags(x, h, h) @ np.linalg.lstsq(lags(x, h, h), x[h:], rcond=None)[0]
+    start = h + max(p, q)
+    regressors = np.hstack([lags(x, start, p)] + ([lags(eps, start, q)] if q else []))
+    return np.linalg.lstsq(regressors, x[start:], rcond=None)[0]
+
+
+@pytest.mark.parametrize("order", [(2, 1), (1, 2), (3, 0)])
+def test_ls_normal_equations_equal_the_qr_least_squares(order):
+    """The paper's near-unit-root model (m1 + m2 = 0.98188) is the ill-conditioned case."""
+    x = PAPER.simulate(6000, seed=11)
+    fit = fit_ls(x, *order)
+    np.testing.assert_allclose(np.r_[fit.ar, fit.ma], _lstsq_two_stage(x, *order), rtol=1e-8, atol=1e-10)
+
+
 def test_ls_recovers_a_well_conditioned_model_tightly():
     truth = ArmaFit((0.5, -0.3), (0.4,), 1.0, "given", (2, 1), 0.0, 0.0, True, True, "")
     fit = fit_ls(truth.simulate(50_000, seed=7) + 3.0)

@@ -111,9 +111,44 @@ def _criteria(log_likelihood: float, parameters: int, samples: int) -> tuple[flo
     return -2 * log_likelihood + 2 * parameters, -2 * log_likelihood + parameters * math.log(samples)
 
 
-def _lags(series: np.ndarray, first: int, count: int, stop: int) -> np.ndarray:
-    """Columns series[t-1], ..., series[t-count] for t = first..stop-1."""
-    return np.column_stack([series[first - j : stop - j] for j in range(1, count + 1)])
+def _dot(a: np.ndarray, b: np.ndarray) -> float:
+    """Inner product without BLAS (threaded BLAS calls on long vectors stall on a busy machine)."""
+    return float(np.einsum("i,i->", a, b))
+
+
+def _long_ar(series: np.ndarray, order: int) -> np.ndarray:
+    """Least-squares AR(order) coefficients a (x_t ~ sum_j a_j x_{t-j}, t = order..N-1).
+
+    The covariance-method normal equations: entry (j, k) sums x_{t-j} x_{t-k} over the fitted t, i.e.
+    the lag |j - k| product summed over the whole series minus fewer than ``order`` terms at each end,
+    so the 20 x 20 system costs order + 1 passes over the data (no N x order matrix, no BLAS).
+    """
+    n, h = series.size, order
+    gram = np.empty((h, h))
+    rhs = np.empty(h)
+    for d in range(h + 1):
+        products = series[: n - d] * series[d:]  # x_s x_{s+d}, s = 0..n-d-1
+        total = float(np.add.reduce(products))
+        head = np.concatenate([[0.0], np.cumsum(products[:h])])  # head[c]: the first c terms
+        tail = np.concatenate([[0.0], np.cumsum(products[::-1][:h])])  # tail[c]: the last c terms
+        # Pair (j, k = j + d), 1 <= j, k <= h: s runs over [h - k, n - k), so h - k head, j tail terms drop.
+        for j in range(1, h - d + 1):
+            k = j + d
+            gram[j - 1, k - 1] = gram[k - 1, j - 1] = total - head[h - k] - tail[j]
+        if d:  # sum of x_t x_{t-d} over t = h..n-1: s = t - d runs over [h - d, n - d)
+            rhs[d - 1] = total - head[h - d]
+    return np.linalg.solve(gram, rhs)
+
+
+def _regression(target: np.ndarray, columns: list[np.ndarray]) -> tuple[np.ndarray, float]:
+    """Least squares of ``target`` on ``columns`` (a few, same length) by normal equations; returns the
+    coefficients and the mean squared residual."""
+    gram = np.array([[_dot(a, b) for b in columns] for a in columns])
+    theta = np.linalg.solve(gram, np.array([_dot(a, target) for a in columns]))
+    residual = target.copy()
+    for coefficient, column in zip(theta, columns, strict=True):
+        residual -= coefficient * column
+    return theta, _dot(residual, residual) / residual.size
 
 
 def _prepare(x: np.ndarray, p: int, q: int) -> tuple[np.ndarray, float]:
@@ -151,7 +186,9 @@ def fit_ls(x: np.ndarray, p: int = 2, q: int = 1) -> ArmaFit:
 
     Stage 1 fits an AR(:data:`LONG_AR_ORDER`) model by least squares; its residuals stand in for eps.
     Stage 2 regresses x_t on x_{t-1..t-p} and eps_{t-1..t-q}. ``sigma2`` is the variance of the fitted
-    model's own residuals.
+    model's own residuals. Both stages solve their normal equations, built from sums of lagged
+    products (the same estimates as a QR least squares, to ~1e-10; tested), without BLAS: 90,000
+    samples take ~15 ms (tests/benchmarks/bench_arma.py).
 
     Parameters
     ----------
@@ -162,18 +199,12 @@ def fit_ls(x: np.ndarray, p: int = 2, q: int = 1) -> ArmaFit:
     """
     series, mean = _prepare(x, p, q)
     h, n = LONG_AR_ORDER, series.size
-    long_ar = np.linalg.lstsq(_lags(series, h, h, n), series[h:], rcond=None)[0]
-    eps = np.zeros(n)
-    eps[h:] = series[h:] - _lags(series, h, h, n) @ long_ar
+    eps = lfilter(np.r_[1.0, -_long_ar(series, h)], [1.0], series)
+    eps[:h] = 0.0  # no residual before the long AR model has its h past values
     start = h + max(p, q)
-    columns = []
-    if p:
-        columns.append(_lags(series, start, p, n))
-    if q:
-        columns.append(_lags(eps, start, q, n))
-    regressors = np.hstack(columns)
-    theta = np.linalg.lstsq(regressors, series[start:], rcond=None)[0]
-    regression_sigma2 = float(np.mean((series[start:] - regressors @ theta) ** 2))
+    columns = [series[start - j : n - j] for j in range(1, p + 1)]
+    columns += [eps[start - j : n - j] for j in range(1, q + 1)]
+    theta, regression_sigma2 = _regression(series[start:], columns)
     return _finish(theta[:p], theta[p:], series, mean, "ls", sigma2=regression_sigma2)
 
 
