@@ -244,6 +244,32 @@ class AllanControls(QWidget):
         if self._t_span is not None:
             self.range_region.setRegion(self._t_span)
 
+    def session_state(self) -> dict:
+        """The settings, JSON-ready: taus, detrend_order, rate_hz [Hz], units, sample_range [s] or None."""
+        r = self.request()
+        whole = r.t_start is None
+        return {
+            "taus": r.taus,
+            "detrend_order": r.detrend_order,
+            "rate_hz": r.rate_hz,
+            "units": self.unit,
+            "sample_range": None if whole else {"t_start_s": r.t_start, "t_stop_s": r.t_stop},
+        }
+
+    def restore_session(self, state: dict) -> None:
+        """Set the widgets from :meth:`session_state` (after :meth:`set_recording`); unknown choices
+        (a grid or unit this version lacks) leave the widget as it is."""
+        if state["detrend_order"] in DETREND_CHOICES:
+            self.set_detrend(state["detrend_order"])
+        grid, _, per_decade = state["taus"].partition(":")
+        if self.grid.findData(grid) >= 0:
+            self.set_grid(grid, int(per_decade) if per_decade.isdigit() else self.per_decade.value())
+        self.rate.setValue(state["rate_hz"])
+        if self.units.findText(state["units"]) >= 0:
+            self.units.setCurrentText(state["units"])
+        if state["sample_range"] is not None:
+            self.set_sample_range(state["sample_range"]["t_start_s"], state["sample_range"]["t_stop_s"])
+
     # ------------------------------------------------------------- internals
     def _range_moved(self) -> None:
         lo, hi = self.sample_range()

@@ -73,6 +73,7 @@ class AllanTab(QWidget):
         self.recording = None
         self.analysis = None
         self._pending_live = None
+        self._restoring: dict | None = None
         self._live_job = False
         self._started = 0.0
         self.plot = AllanPlot()
@@ -147,10 +148,24 @@ class AllanTab(QWidget):
 
     # ------------------------------------------------------------ public API
     def set_recording(self, recording) -> None:
-        """Analyse a newly opened recording (ranges and fits start from the suggestions)."""
+        """Analyse a newly opened recording (ranges and fits start from the suggestions, or from the
+        session given to :meth:`restore_session` just before)."""
         self._pending_live = None
+        state, self._restoring = self._restoring, None
         self._show(recording, new_file=True)
+        if state is not None:
+            self.controls.restore_session(state)
+        self.fit_panel.restore_session(state)
         self.analyse()
+
+    def session_state(self) -> dict:
+        """The controls' settings and the fit panel's mode and ranges, JSON-ready (for a session)."""
+        return {**self.controls.session_state(), **self.fit_panel.session_state()}
+
+    def restore_session(self, state: dict) -> None:
+        """Apply a :meth:`session_state` to the next :meth:`set_recording`: the controls before its
+        analysis, the fit mode and ranges when the analysis arrives (so the table shows the saved fits)."""
+        self._restoring = state
 
     def follow_live(self, recording) -> None:
         """Slot for the growing recording of the Acquisition tab (call every few seconds).

@@ -13,6 +13,7 @@ of each term and the residuals of the chosen gyro.
 from __future__ import annotations
 
 import math
+from dataclasses import asdict
 
 import pyqtgraph as pg
 from PySide6.QtCore import QTimer, Signal
@@ -70,6 +71,7 @@ class FitPanel(QWidget):
         self._fits: dict[tuple[str, str], RangeFit | str] = {}
         self._edited = False
         self._mode = "range"
+        self._restored: dict | None = None
         self._fitter = TaskRunner(self)
         self._fitter.finished.connect(self._fits_arrived)
         self._fitter.failed.connect(lambda message: self.table.setToolTip(message))
@@ -163,7 +165,11 @@ class FitPanel(QWidget):
         same = self._analysis is not None and names == [g.name for g in self._analysis.gyros]
         self._analysis = analysis
         self._fits = {}
-        if not (same and self._edited):
+        restored, self._restored = self._restored, None
+        if restored is not None:
+            self._seed_from_suggestions()
+            self._restore_ranges(restored["regions"])
+        elif not (same and self._edited):
             self._seed_from_suggestions()
         else:
             self._fits.update(self._suggested_fits_matching())
@@ -173,6 +179,8 @@ class FitPanel(QWidget):
             self.gyro_combo.addItems(names)
             self.gyro_combo.blockSignals(False)
             self.table.set_gyros(names)
+        if restored is not None:
+            self._restore_view(restored["mode"], restored["active_gyro"])
         self._place_regions()
         self._submit(final=True, gyros=names)
 
@@ -180,10 +188,7 @@ class FitPanel(QWidget):
         """Switch between ``"range"`` and ``"joint"``."""
         if mode not in MODES:
             raise ValueError(f"unknown fit mode {mode!r}: use {' or '.join(MODES)}")
-        self._mode = mode
-        self.joint_button.blockSignals(True)
-        (self.joint_button if mode == "joint" else self.range_button).setChecked(True)
-        self.joint_button.blockSignals(False)
+        self._show_mode(mode)
         self._place_regions()
         self._refresh()
         self._emit()
@@ -204,6 +209,19 @@ class FitPanel(QWidget):
         self._seed_from_suggestions()
         self._place_regions()
         self._submit(final=True, gyros=list(self._ranges))
+
+    def session_state(self) -> dict:
+        """Mode, gyro shown and every gyro's ranges [s] with their boxes, JSON-ready (for a session)."""
+        return {
+            "mode": self._mode,
+            "active_gyro": self.active_gyro or None,
+            "regions": {g: {t: asdict(r) for t, r in ranges.items()} for g, ranges in self._ranges.items()},
+        }
+
+    def restore_session(self, state: dict | None) -> None:
+        """Use :meth:`session_state`'s mode, gyro and ranges for the next :meth:`set_analysis` (its
+        gyros and terms that the state lacks start from the suggestions); ``None`` forgets a pending one."""
+        self._restored = state
 
     def tau_range(self, term: str, gyro: str | None = None) -> TauRange | None:
         return self._ranges.get(gyro or self.active_gyro, {}).get(term)
@@ -240,6 +258,27 @@ class FitPanel(QWidget):
             ranges, fits = seeded_ranges(g)
             self._ranges[g.name] = ranges
             self._fits.update({(g.name, t): fit for t, fit in fits.items()})
+
+    def _restore_ranges(self, regions: dict) -> None:
+        for name, ranges in regions.items():
+            for t, r in ranges.items():
+                if name in self._ranges and t in TERMS:
+                    self._ranges[name][t] = TauRange(r["tau_min"], r["tau_max"], r["enabled"])
+        self._edited = True
+
+    def _restore_view(self, mode: str, gyro: str | None) -> None:
+        if mode in MODES:
+            self._show_mode(mode)
+        if gyro is not None and self.gyro_combo.findText(gyro) >= 0:
+            self.gyro_combo.blockSignals(True)
+            self.gyro_combo.setCurrentText(gyro)
+            self.gyro_combo.blockSignals(False)
+
+    def _show_mode(self, mode: str) -> None:
+        self._mode = mode
+        self.joint_button.blockSignals(True)
+        (self.joint_button if mode == "joint" else self.range_button).setChecked(True)
+        self.joint_button.blockSignals(False)
 
     def _suggested_fits_matching(self) -> dict[tuple[str, str], RangeFit]:
         """The analysis' own fits whose range is exactly a range in use (saves recomputing them)."""

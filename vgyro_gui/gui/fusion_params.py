@@ -8,7 +8,7 @@ choice as a :class:`FusionSettings`. Edited values are marked "edited" in the te
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 from PySide6.QtCore import Qt, Signal
@@ -98,6 +98,11 @@ def _as_terms(item: object) -> NoiseTerms | None:
         if isinstance(candidate, NoiseTerms):
             return candidate
     return None
+
+
+def _index_of(combo: QComboBox, value: object) -> int:
+    """The index of the item whose data is ``value`` (None included), -1 when there is none."""
+    return next((i for i in range(combo.count()) if combo.itemData(i) == value), -1)
 
 
 def _shown(value: float | None) -> str:
@@ -325,6 +330,73 @@ class FusionParamsPanel(QWidget):
         )
         return FusionSettings(options, self.samples_asked(), self.arma_mode.currentData(),
                               self._edited_terms(), self._edited_rho())  # fmt: skip
+
+    # -------------------------------------------------------------- session
+    def session_state(self) -> dict:
+        """The parameters as edited, JSON-ready: terms as the run would use them, the edited correlation
+        (``None`` when the computed one stands), omega step [deg/s] (``None``: default), ARMA, samples
+        asked, warm-up [%], detrend. Raises ValueError on an unreadable edited number, as :meth:`settings`."""
+        s = self.settings()
+        o = s.options
+        return {
+            "terms": [asdict(t) for t in s.terms],  # name, N_deg_rh, K_deg_h15, Q_deg, sources
+            "correlation": None if s.correlation is None else s.correlation.tolist(),
+            "omega_std": o.omega_std,
+            "arma_selection": s.arma_selection,
+            "arma_p": o.arma_order[0],
+            "arma_q": o.arma_order[1],
+            "arma_method": o.arma_method,
+            "samples": s.samples,
+            "warmup_percent": self.warmup.value(),
+            "detrend_order": o.detrend_order,
+            "quantization_in_r": o.quantization_in_r,
+            "dynamic": o.dynamic,
+        }
+
+    def restore_session(self, state: dict) -> None:
+        """Set the filter and data widgets from :meth:`session_state` (no ``changed``); the terms and the
+        correlation go in with :meth:`apply_term_edits` and :meth:`apply_correlation` once they are shown."""
+        self._filling = True
+        self.omega_default.setChecked(state["omega_std"] is None)
+        if state["omega_std"] is not None:
+            self.omega_edit.setText(f"{state['omega_std']:.12g}")
+        for combo, value in (
+            (self.arma_mode, state["arma_selection"]),
+            (self.arma_method, state["arma_method"]),
+            (self.detrend, state["detrend_order"]),
+        ):
+            if _index_of(combo, value) >= 0:
+                combo.setCurrentIndex(_index_of(combo, value))
+        self.arma_p.setValue(state["arma_p"])
+        self.arma_q.setValue(state["arma_q"])
+        self.quantization.setChecked(state["quantization_in_r"])
+        samples = state["samples"]
+        preset = _index_of(self.samples_preset, samples) if samples != 0 else -1
+        if preset < 0:
+            self.samples_custom.setValue(samples)
+            preset = _index_of(self.samples_preset, 0)
+        self.samples_preset.setCurrentIndex(preset)
+        self.warmup.setValue(state["warmup_percent"])
+        self.dynamic.setChecked(state["dynamic"])
+        self._filling = False
+
+    def apply_term_edits(self, terms: Sequence[dict]) -> None:
+        """Type into the terms table the values :meth:`session_state` marked "edited" (gyros by name)."""
+        rows = {t.name: row for row, t in enumerate(self._base_terms)}
+        for saved in terms:
+            row = rows.get(saved["name"])
+            for col, (_, attr, key) in enumerate(TERM_COLUMNS):
+                if row is not None and saved["sources"].get(key) == "edited":
+                    value = saved[attr]
+                    self.terms_table.item(row, col).setText("—" if value is None else f"{value:.12g}")
+
+    def apply_correlation(self, rho: Sequence[Sequence[float]]) -> None:
+        """Type an edited correlation into the table (ignored unless it has the table's shape)."""
+        rho = np.asarray(rho, dtype=float)
+        if self._computed_rho is None or rho.shape != self._computed_rho.shape:
+            return
+        for i, j in zip(*np.triu_indices(rho.shape[0], k=1)):
+            self.rho_table.item(i, j).setText(f"{rho[i, j]:.12g}")
 
     # ------------------------------------------------------------- internals
     def _user_changed(self, *_: object) -> None:

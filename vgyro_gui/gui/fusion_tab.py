@@ -64,6 +64,8 @@ class FusionTab(QWidget):
         self._run_number = 0
         self._allan_payload: object = None
         self._run_when_ready = False
+        self._restoring: dict | None = None
+        self._term_edits: list[dict] | None = None
         self._runner = TaskRunner(self)
         self._runner.progress.connect(self._on_progress)
         self._runner.finished.connect(self._on_finished)
@@ -147,6 +149,8 @@ class FusionTab(QWidget):
         self._runner.cancel()
         self.last_run = None
         self.plots.clear_results()
+        state, self._restoring = self._restoring, None
+        self._term_edits = None if state is None else state["terms"]
         if recording.n_gyros < 2:
             self.recording = None
             self._show_status(f"Fusion needs at least 2 gyros; this recording has {recording.n_gyros}.")
@@ -161,12 +165,16 @@ class FusionTab(QWidget):
             return
         self.recording = recording
         self.params.set_recording_shape(recording.names, recording.samples)
+        if state is not None:
+            self.params.restore_session(state)
         self.plots.set_names(recording.names)
         self._refresh_correlation()
+        if state is not None and state["correlation"] is not None:
+            self.params.apply_correlation(state["correlation"])
         self._run_when_ready = True
         terms = terms_from_payload(self._allan_payload, recording.names)
         if terms is not None:
-            self.params.set_terms(terms, "From the Allan tab (edit to override).")
+            self._show_terms(terms, "From the Allan tab (edit to override).")
             self.run()
         else:
             self._show_status(f"Estimating each gyro's noise terms{note}…")
@@ -183,11 +191,23 @@ class FusionTab(QWidget):
         if terms is None:
             return
         self._terms_runner.cancel()
-        self.params.set_terms(terms, "From the Allan tab (edit to override).")
-        if self._run_when_ready:
+        restoring = self._term_edits is not None
+        self._show_terms(terms, "From the Allan tab (edit to override).")
+        self._term_edits = None
+        if self._run_when_ready or restoring:
             self.run()
         else:
             self._show_status("Noise terms updated from the Allan tab: Run to apply them.")
+
+    def session_state(self) -> dict:
+        """The parameters as edited, JSON-ready (see :meth:`FusionParamsPanel.session_state`)."""
+        return self.params.session_state()
+
+    def restore_session(self, state: dict) -> None:
+        """Apply a :meth:`session_state` to the next :meth:`set_recording`: the widgets and an edited
+        correlation at once, the edited terms over each set of terms shown until the Allan tab's
+        arrive (then the tab runs with them)."""
+        self._restoring = state
 
     @Slot(object, object, float)
     def feed_live(self, t: np.ndarray, block: np.ndarray, rate_hz: float) -> None:
@@ -293,11 +313,14 @@ class FusionTab(QWidget):
     def _on_terms_estimated(self, terms) -> None:
         if self.recording is None:
             return
-        self.params.set_terms(
-            terms, "Estimated from the whole recording (joint Allan fit); edit to override."
-        )
+        self._show_terms(terms, "Estimated from the whole recording (joint Allan fit); edit to override.")
         if self._run_when_ready:
             self.run()
+
+    def _show_terms(self, terms, source: str) -> None:
+        self.params.set_terms(terms, source)
+        if self._term_edits is not None:
+            self.params.apply_term_edits(self._term_edits)
 
     def _on_params_changed(self) -> None:
         if not self.params.correlation_edited():

@@ -13,11 +13,12 @@ from vgyro_gui.gui.about import about_text
 from vgyro_gui.gui.acquisition_tab import AcquisitionTab
 from vgyro_gui.gui.allan_tab import AllanTab
 from vgyro_gui.gui.fusion_tab import FusionTab
+from vgyro_gui.gui.session_io import SessionController, is_session
 from vgyro_gui.gui.workers import TaskRunner
 from vgyro_gui.io.loader import Recording, load_recording
 
 TAB_TITLES = {"acquisition": "Acquisition", "allan": "Allan", "fusion": "Fusion"}
-RECORDING_FILTER = "Recordings (*.csv *.tsv *.txt *.npz);;All files (*)"
+RECORDING_FILTER = "Recordings and sessions (*.csv *.tsv *.txt *.npz *.vgyro);;All files (*)"
 MAX_RECENT = 8
 
 
@@ -52,6 +53,7 @@ class MainWindow(QMainWindow):
         self._loader = TaskRunner(self)
         self._loader.finished.connect(self.show_recording)
         self._loader.failed.connect(self.show_error)
+        self.sessions = SessionController(self)
         self._build_menus()
         self.statusBar().showMessage("Ready: open a recording (Ctrl+O) or connect a source")
         self._restore_settings()
@@ -62,6 +64,13 @@ class MainWindow(QMainWindow):
         self.open_action = self._action(file_menu, "&Open recording...", QKeySequence.Open, self.choose_file)
         self.recent_menu = file_menu.addMenu("Open &recent")
         self._action(file_menu, "Open &sample recording", None, self.open_sample)
+        file_menu.addSeparator()
+        self.open_session_action = self._action(
+            file_menu, "Open s&ession...", None, self.sessions.choose_and_open
+        )
+        self.save_session_action = self._action(
+            file_menu, "&Save session...", QKeySequence.Save, self.sessions.choose_and_save
+        )
         file_menu.addSeparator()
         self._action(file_menu, "&Export...", "Ctrl+E", self.export_current)
         file_menu.addSeparator()
@@ -96,10 +105,16 @@ class MainWindow(QMainWindow):
         self.open_file(str(assets.resource_path(assets.SAMPLE_RECORDING)), remember=False)
 
     def open_file(self, path: str, remember: bool = True) -> None:
-        """Load ``path`` in the background; the tabs get it when it is read, or a dialog says why not."""
+        """Load ``path`` in the background; the tabs get it when it is read, or a dialog says why not.
+
+        A ``.vgyro`` session opens its recording with the tabs set as they were saved.
+        """
         if remember:
             self.settings.setValue("last_folder", str(Path(path).resolve().parent))
             self._add_recent(path)
+        if is_session(path):
+            self.sessions.open(path)
+            return
         self.statusBar().showMessage(f"Reading {path} ...")
         self._loader.submit(lambda progress: load_recording(path))
 
@@ -196,5 +211,6 @@ class MainWindow(QMainWindow):
     def shutdown(self) -> None:
         """Stop every thread the window started (acquisition, recording, computations)."""
         self._loader.shutdown()
+        self.sessions.shutdown()
         for tab in (self.acquisition_tab, self.allan_tab, self.fusion_tab):
             tab.shutdown()

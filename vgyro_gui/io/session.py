@@ -5,7 +5,7 @@ moved with both in it still opens), the Allan tab's settings and fit regions, th
 parameters, and the results shown (coefficients, fusion metrics) as a record of what was seen. The
 document, version :data:`SESSION_VERSION`::
 
-    {"vgyro_session": 1, "vgyro_version": "...", "saved": "ISO time", "tab": "allan" | null,
+    {"vgyro_session": 1, "vgyro_version": "...", "saved": "ISO time",
      "recording": {"path": ABSOLUTE, "relative_path": FROM THE SESSION'S FOLDER | null},
      "allan": {"taus", "detrend_order", "rate_hz", "units", "sample_range": {"t_start_s", "t_stop_s"} | null,
                "mode", "active_gyro", "regions": {gyro: {term: {"tau_min", "tau_max", "enabled"}}}},
@@ -166,7 +166,6 @@ _FUSION = _fields(
 )
 _DOCUMENT = _fields(
     {
-        "tab": _value("string", nullable=True),
         "recording": _fields({"path": _value("string"), "relative_path": _value("string", nullable=True)}),
         "allan": _ALLAN,
         "fusion": _FUSION,

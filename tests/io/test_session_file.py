@@ -23,7 +23,6 @@ def make_state(recording) -> dict:
     """A state as the GUI collects it (the keys load_session checks, plus a results record)."""
     region = {"tau_min": 0.05, "tau_max": 2.0, "enabled": True}
     return {
-        "tab": "allan",
         "recording": {"path": str(recording)},
         "allan": {
             "taus": "log:10",
@@ -75,7 +74,7 @@ def test_round_trip_keeps_every_value(saved):
     path, state = saved
     loaded = load_session(path)
     assert loaded["vgyro_session"] == SESSION_VERSION
-    for key in ("tab", "allan", "fusion", "results"):
+    for key in ("allan", "fusion", "results"):
         assert loaded[key] == state[key]
     assert loaded["recording"]["relative_path"] == "data/rec.csv"
     assert loaded["recording"]["resolved_path"] == str((path.parent / "data" / "rec.csv").resolve())

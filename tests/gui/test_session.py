@@ -1,0 +1,176 @@
+"""Sessions in the main window: save, open in a new window, same regions, table and fusion; errors; CLI."""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+import subprocess
+import sys
+
+import pytest
+from allan_helpers import ANALYSIS_TIMEOUT_MS
+from fusion_helpers import RUN_TIMEOUT_MS
+from PySide6.QtGui import QImage
+from PySide6.QtWidgets import QMessageBox
+
+from vgyro_gui import assets
+from vgyro_gui.core.noise_terms import TERMS
+from vgyro_gui.io.session import save_session
+
+N = "angle_random_walk"
+B = "bias_instability"
+
+
+@pytest.fixture
+def new_window(qtbot):
+    """Another shown MainWindow (as a second start of the program would make), closed at the end."""
+    from vgyro_gui.gui.main_window import MainWindow
+
+    window = MainWindow()
+    qtbot.addWidget(window)
+    window.show()
+    qtbot.waitExposed(window)
+    yield window
+    window.close()
+
+
+def settled(window) -> bool:
+    """Allan analysis and fits done, and the last fusion run used exactly the parameters shown."""
+    allan, fusion = window.allan_tab, window.fusion_tab
+    return (
+        allan.analysis is not None
+        and not allan.runner.running
+        and not allan.fit_panel.fitter.running
+        and fusion.last_run is not None
+        and fusion.status.text().startswith("Done.")
+        and fusion.last_run.result.terms == fusion.params.settings().terms
+    )
+
+
+def table_cells(window) -> dict:
+    panel = window.allan_tab.fit_panel
+    names = [g.name for g in window.allan_tab.analysis.gyros]
+    return {(g, t): (panel.table.text(g, t), panel.table.coefficient(g, t)) for g in names for t in TERMS}
+
+
+def test_a_session_reopens_in_a_new_window_as_it_was_saved(qtbot, main_window, new_window, tmp_path):
+    w = main_window
+    w.open_sample()
+    qtbot.waitUntil(lambda: settled(w), timeout=RUN_TIMEOUT_MS)
+    panel = w.allan_tab.fit_panel
+    # on gyro2 (not the gyro shown first): a short-tau N range, and B switched off
+    panel.set_active_gyro("gyro2")
+    with qtbot.waitSignal(w.allan_tab.noise_terms_changed, timeout=ANALYSIS_TIMEOUT_MS):
+        panel.regions[N].setRegion((math.log10(0.05), math.log10(2.0)))
+    with qtbot.waitSignal(w.allan_tab.noise_terms_changed, timeout=ANALYSIS_TIMEOUT_MS):
+        panel.checks[B].setChecked(False)
+    # the fusion parameters: a warm-up of 20 % and gyro1's N typed over, then run with them
+    params = w.fusion_tab.params
+    params.warmup.setValue(20)
+    params.terms_table.item(0, 0).setText("0.5")
+    with qtbot.waitSignal(w.fusion_tab.fusion_finished, timeout=RUN_TIMEOUT_MS):
+        w.fusion_tab.run()
+    qtbot.waitUntil(lambda: settled(w), timeout=RUN_TIMEOUT_MS)
+    saved_range = panel.tau_range(N, "gyro2")
+    assert saved_range.tau_min == pytest.approx(0.05) and saved_range.tau_max == pytest.approx(2.0)
+    cells = table_cells(w)
+    assert cells[("gyro2", B)][1] is None  # unticked: nothing fitted
+
+    path = tmp_path / "bench.vgyro"
+    assert w.sessions.save(path)
+    assert str(path) in w.statusBar().currentMessage()
+
+    new_window.open_file(str(path))
+    qtbot.waitUntil(lambda: settled(new_window), timeout=RUN_TIMEOUT_MS)
+    panel2 = new_window.allan_tab.fit_panel
+    assert panel2.tau_range(N, "gyro2") == saved_range  # exact: floats survive the JSON round trip
+    assert panel2.session_state() == panel.session_state()  # every gyro's ranges, boxes, mode, gyro shown
+    assert panel2.active_gyro == "gyro2" and not panel2.checks[B].isChecked()
+    lo, hi = panel2.regions[N].getRegion()
+    assert (10**lo, 10**hi) == pytest.approx((0.05, 2.0), rel=1e-12)  # the region drawn where it was
+    assert table_cells(new_window) == cells  # same text and same Coefficient in every cell
+
+    params2 = new_window.fusion_tab.params
+    assert params2.warmup.value() == 20
+    used = new_window.fusion_tab.last_run.result
+    assert used.terms[0].N_deg_rh == 0.5 and used.terms[0].sources["N"] == "edited"
+    assert used.terms == w.fusion_tab.last_run.result.terms
+    assert used.ratio == pytest.approx(w.fusion_tab.last_run.result.ratio, rel=1e-9)
+
+    # the results record holds what the first window showed
+    document = json.loads(path.read_text())
+    assert document["results"]["allan"]["coefficients"]["gyro2"][N]["text"] == cells[("gyro2", N)][0]
+    assert document["results"]["fusion"]["ratio"] == pytest.approx(w.fusion_tab.last_run.result.ratio)
+    assert document["recording"]["path"] == str(assets.resource_path(assets.SAMPLE_RECORDING).resolve())
+    assert "bench.vgyro" in new_window.windowTitle()
+
+
+def test_a_broken_session_gives_a_one_line_error_dialog(qtbot, main_window, tmp_path):
+    bad = tmp_path / "broken.vgyro"
+    bad.write_text('{"vgyro_session": 1, "allan": ')
+    main_window.open_file(str(bad))
+    dialog = main_window.error_dialog
+    assert dialog is not None and dialog.isVisible() and dialog.icon() == QMessageBox.Critical
+    text = dialog.text()
+    assert "broken.vgyro line 1" in text and "not JSON" in text and "\n" not in text
+    assert main_window.recording is None
+    dialog.accept()
+
+
+def test_a_session_whose_recording_is_gone_names_the_path_tried(qtbot, main_window, tmp_path):
+    recording = shutil.copy(assets.resource_path(assets.SAMPLE_RECORDING), tmp_path / "run.csv")
+    path = save_session(tmp_path / "run.vgyro", session_state(recording))
+    (tmp_path / "run.csv").unlink()
+    main_window.open_file(str(path))
+    text = main_window.error_dialog.text()
+    assert "recording it names is missing" in text and str(tmp_path / "run.csv") in text
+    assert "\n" not in text
+
+
+def session_state(recording) -> dict:
+    """A session as the GUI writes it: gyro1's N range moved, 20 % warm-up, nothing edited."""
+    return {
+        "recording": {"path": str(recording)},
+        "allan": {
+            "taus": "octave",
+            "detrend_order": None,
+            "rate_hz": 100.0,
+            "units": "deg/h",
+            "sample_range": None,
+            "mode": "range",
+            "active_gyro": "gyro1",
+            "regions": {"gyro1": {N: {"tau_min": 0.05, "tau_max": 2.0, "enabled": True}}},
+        },
+        "fusion": {
+            "terms": [],
+            "correlation": None,
+            "omega_std": None,
+            "arma_selection": "fixed",
+            "arma_p": 2,
+            "arma_q": 1,
+            "arma_method": "ls",
+            "samples": None,
+            "warmup_percent": 20,
+            "detrend_order": 3,
+            "quantization_in_r": True,
+            "dynamic": True,
+        },
+        "results": {},
+    }
+
+
+def test_vgyro_gui_opens_a_session_from_the_command_line(tmp_path):
+    recording = shutil.copy(assets.resource_path(assets.SAMPLE_RECORDING), tmp_path / "run.csv")
+    path = save_session(tmp_path / "run.vgyro", session_state(recording))
+    png = tmp_path / "shot.png"
+    proc = subprocess.run(
+        [sys.executable, "-m", "vgyro_gui", "gui", str(path), "--quit-after", "5", "--screenshot", str(png)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "Traceback" not in proc.stderr and "internal error" not in proc.stderr
+    image = QImage(str(png))
+    assert image.width() >= 1000 and image.height() >= 650
