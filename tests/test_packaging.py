@@ -5,6 +5,7 @@ Builds the real wheel offline (``pip wheel --no-deps --no-build-isolation``: hat
 
 from __future__ import annotations
 
+import struct
 import subprocess
 import sys
 import zipfile
@@ -14,6 +15,14 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 RESOURCES = ROOT / "resources"
+ICONS = RESOURCES / "icons"
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+def png_size(png: bytes) -> tuple[int, int]:
+    """Width and height in pixels from a PNG's IHDR chunk."""
+    assert png[:8] == PNG_SIGNATURE and png[12:16] == b"IHDR"
+    return struct.unpack(">II", png[16:24])
 
 
 @pytest.fixture(scope="module")
@@ -75,3 +84,27 @@ def test_unpacked_wheel_finds_resources_inside_itself(wheel: Path, tmp_path: Pat
         site / "vgyro_gui" / "resources" / "vgyro.svg",
     ]
     assert Path(found[0]).read_bytes() == (RESOURCES / "sample_recording.csv").read_bytes()
+
+
+def test_png_icons_are_square_at_their_named_size() -> None:
+    sizes = sorted(int(p.stem.split("-")[1]) for p in ICONS.glob("vgyro-*.png"))
+    assert sizes == [16, 32, 48, 64, 128, 256, 512]
+    for size in sizes:
+        assert png_size((ICONS / f"vgyro-{size}.png").read_bytes()) == (size, size)
+
+
+def test_windows_ico_holds_the_pngs_from_16_to_256_px() -> None:
+    ico = (ICONS / "vgyro.ico").read_bytes()
+    reserved, kind, count = struct.unpack("<HHH", ico[:6])
+    assert (reserved, kind) == (0, 1)
+    sides = []
+    for i in range(count):
+        entry = ico[6 + 16 * i : 22 + 16 * i]
+        width, height, _, _, _, bpp, length, offset = struct.unpack("<BBBBHHII", entry)
+        png = ico[offset : offset + length]
+        side = width or 256
+        assert (width, height, bpp) == (height, width, 32)
+        assert png_size(png) == (side, side)
+        assert png == (ICONS / f"vgyro-{side}.png").read_bytes()
+        sides.append(side)
+    assert sides == [16, 32, 48, 64, 128, 256]
