@@ -108,3 +108,23 @@ def test_windows_ico_holds_the_pngs_from_16_to_256_px() -> None:
         assert png == (ICONS / f"vgyro-{side}.png").read_bytes()
         sides.append(side)
     assert sides == [16, 32, 48, 64, 128, 256]
+
+
+def test_install_desktop_puts_entry_and_icons_in_the_user_data_dir(tmp_path: Path) -> None:
+    exe = tmp_path / "vgyro app" / "vgyro"  # a space in the folder: Exec must quote it
+    exe.parent.mkdir()
+    exe.write_text("#!/bin/sh\n")
+    exe.chmod(0o755)
+    data = tmp_path / "share"
+    script = ROOT / "packaging" / "install-desktop.sh"
+    env = {"PATH": "/usr/bin:/bin", "HOME": str(tmp_path), "XDG_DATA_HOME": str(data)}
+    subprocess.run(["bash", str(script), str(exe)], env=env, check=True, capture_output=True, timeout=60)
+    entry = (data / "applications" / "vgyro.desktop").read_text().splitlines()
+    assert f'Exec="{exe}" gui %f' in entry and "Icon=vgyro" in entry
+    for size in (16, 48, 256, 512):
+        installed = data / "icons" / "hicolor" / f"{size}x{size}" / "apps" / "vgyro.png"
+        assert png_size(installed.read_bytes()) == (size, size)
+    assert (data / "icons" / "hicolor" / "scalable" / "apps" / "vgyro.svg").is_file()
+
+    subprocess.run(["bash", str(script), "--uninstall"], env=env, check=True, capture_output=True)
+    assert not list(data.rglob("vgyro*"))
