@@ -5,10 +5,11 @@ the joint fit's error distribution per term and how often the truth lies within 
 for the GLS fit (correlation between taus) and for the naive weighted fit that treats the taus as
 independent (the reference it improves on), with the time per fit of each.
 
-Part 2: the range fit on pure white rate noise (N only) over the octave taus from 0.1 s to 1/8 of the
-record: coverage of its 2-sigma interval, correlated versus naive.
+Part 2: the range fit (N on white noise; K on rate random walk over the last three octave points, as
+on the 180 s sample recording; K on the paper's first gyro): coverage of its 2-sigma interval with
+the correlation between taus and naive, its bias, and how often its line lies within the points.
 
-Run: .venv/bin/python tests/benchmarks/bench_noise_fit.py [SEEDS]
+Run: .venv/bin/python tests/benchmarks/bench_noise_fit.py [SEEDS] [--range-only]
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ import numpy as np
 
 from vgyro_gui.core.allan import allan_deviation
 from vgyro_gui.core.noise_fit import fit_joint, fit_range
-from vgyro_gui.core.noise_terms import TERMS
+from vgyro_gui.core.noise_terms import TERM_INFO, TERMS
 from vgyro_gui.core.simulate import PAPER_PRESET, GyroNoise, simulate_array
 
 RATE_HZ = 100.0
@@ -39,6 +40,7 @@ def joint_study(seeds: int) -> None:
     false_r = {"gls": 0, "naive": 0}
     fits = 0
     t_sim = t_allan = 0.0
+    mean_z, max_z = [], []  # does the GLS model curve follow the points? (log residuals in sigmas)
     for seed in range(seeds):
         t0 = time.perf_counter()
         data = simulate_array(PAPER_PRESET, SAMPLES, RATE_HZ, seed=seed)
@@ -53,6 +55,11 @@ def joint_study(seeds: int) -> None:
                 fit = fit_joint(allan, correlated=correlated)
                 times[label] += time.perf_counter() - t0
                 false_r[label] += fit.terms.rate_ramp.identified
+                if correlated:
+                    ln_model = np.log(fit.model_adev(allan.tau))
+                    z = (np.log(allan.adev) + 1 / (2 * allan.edf) - ln_model) * np.sqrt(2 * allan.edf)
+                    mean_z.append(z.mean())
+                    max_z.append(np.abs(z).max())
                 for name, field in TRUTH_FIELDS.items():
                     c = fit.terms[name]
                     true = getattr(truth, field)
@@ -92,40 +99,73 @@ def joint_study(seeds: int) -> None:
                     else ""
                 )
             )
+    print(
+        f"\nGLS model against the points, z = log residual / its sigma: mean z over a fit "
+        f"median {np.median(mean_z):+.2f}, worst {max(mean_z, key=abs):+.2f}; max |z| per fit median "
+        f"{np.median(max_z):.2f}, worst {max(max_z):.2f}"
+    )
     ratio = times["gls"] / times["naive"]
     print(f"\nGLS / naive time per fit: {ratio:.1f}x")
 
 
-def range_study(seeds: int) -> None:
-    n_true = 0.33
-    samples = 200_000
+def range_case(label: str, noise: GyroNoise, term: str, truth: float, samples: int, span, runs: int) -> None:
+    """Coverage of the range fit's 2-sigma interval over ``runs`` simulated records, and whether its
+    line lies within the points (their implied coefficients, bias-corrected as the fit corrects them)."""
     hits = {True: 0, False: 0}
-    ratio = []
-    for seed in range(seeds):
-        data = simulate_array([GyroNoise(N=n_true)], samples, RATE_HZ, seed=1000 + seed)[:, 0]
+    within = 0
+    errors = []
+    for seed in range(runs):
+        data = simulate_array([noise], samples, RATE_HZ, seed=1000 + seed)[:, 0]
         allan = allan_deviation(data, RATE_HZ, taus="octave")
-        for correlated in (True, False):
-            c = fit_range(
-                allan, "angle_random_walk", 0.1, samples / RATE_HZ / 8, correlated=correlated
-            ).coefficient
-            hits[correlated] += abs(c.value - n_true) <= 2 * c.sigma
-        ratio.append(
-            fit_range(allan, "angle_random_walk", 0.1, samples / RATE_HZ / 8).coefficient.sigma
-            / fit_range(
-                allan, "angle_random_walk", 0.1, samples / RATE_HZ / 8, correlated=False
-            ).coefficient.sigma
-        )
-    print(f"\nrange fit of N on pure white noise ({seeds} seeds, {samples} samples, tau 0.1 s .. T/8):")
+        lo, hi = span(allan.tau)
+        for correlated in (False, True):  # c: the correlated fit's, the one the GUI shows
+            c = fit_range(allan, term, lo, hi, correlated=correlated).coefficient
+            hits[correlated] += abs(c.value - truth) <= 2 * c.sigma
+        errors.append(c.value / truth - 1.0)
+        inside = (allan.tau >= lo) & (allan.tau <= hi)
+        implied = [
+            TERM_INFO[term].coefficient_from_line(a * np.exp(1 / (2 * e)) / t ** TERM_INFO[term].slope)
+            for a, e, t in zip(allan.adev[inside], allan.edf[inside], allan.tau[inside])
+        ]
+        within += min(implied) * (1 - 1e-9) <= c.value <= max(implied) * (1 + 1e-9)
+    errors = np.array(errors)
     print(
-        f"  truth within 2 sigma: correlated {hits[True]}/{seeds}, naive {hits[False]}/{seeds}; "
-        f"sigma correlated / naive = {np.mean(ratio):.2f}"
+        f"  {label}: truth within 2 sigma: correlated {hits[True]}/{runs}, naive {hits[False]}/{runs}; "
+        f"bias {np.mean(errors):+.1%}, rms error {np.sqrt(np.mean(errors**2)):.1%}; "
+        f"line within the points' span {within}/{runs}"
+    )
+
+
+def range_study(seeds: int) -> None:
+    runs = 10 * seeds
+    print(f"\nrange fits ({runs} simulated records each):")
+    range_case(
+        "N on white noise, 200,000 samples, tau 0.1 s .. T/8",
+        GyroNoise(N=0.33),
+        "angle_random_walk",
+        0.33,
+        200_000,
+        lambda tau: (0.1, 200_000 / RATE_HZ / 8),
+        runs,
+    )
+    # the sample recording's case: 180 s, K over the last three octave points (10 to 41 s)
+    range_case(
+        "K on rate random walk, 18,000 samples, last 3 octave points",
+        GyroNoise(K=250.0),
+        "rate_random_walk",
+        250.0,
+        18_000,
+        lambda tau: (tau[-3], tau[-1]),
+        runs,
     )
 
 
 def main() -> None:
-    seeds = int(sys.argv[1]) if len(sys.argv) > 1 else 20
+    numbers = [a for a in sys.argv[1:] if a.isdigit()]
+    seeds = int(numbers[0]) if numbers else 20
     print("terms:", ", ".join(TERMS))
-    joint_study(seeds)
+    if "--range-only" not in sys.argv:
+        joint_study(seeds)
     range_study(seeds)
 
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -12,8 +14,10 @@ from vgyro_gui.core.noise_terms import TERM_INFO, TERMS
 from vgyro_gui.core.segments import suggest_segments
 from vgyro_gui.core.simulate import PAPER_PRESET, GyroNoise, simulate_array
 from vgyro_gui.errors import DataError
+from vgyro_gui.io.loader import load_recording
 
 RATE = 100.0
+SAMPLE = Path(__file__).resolve().parents[2] / "resources" / "sample_recording.csv"
 # customary units: Q deg, N deg/h^0.5, B deg/h, K deg/h^1.5, R deg/h^2
 TRUE = {"quantization": 0.001, "angle_random_walk": 0.33, "bias_instability": 9.0, "rate_random_walk": 80.0}
 
@@ -50,6 +54,38 @@ def test_range_fit_reads_each_term_at_its_ieee_point(name):
     fit = fit_range(allan, name, allan.tau[2], allan.tau[8])
     assert fit.coefficient.value == pytest.approx(value, rel=1e-6)
     assert fit.n_points == 7 and fit.coefficient.sigma > 0
+
+
+def _implied(allan, name, lo, hi):
+    """Each point's own coefficient for the term's slope (bias-corrected as the range fit corrects it)."""
+    t = TERM_INFO[name]
+    inside = (allan.tau >= lo) & (allan.tau <= hi)
+    level = allan.adev[inside] * np.exp(1 / (2 * allan.edf[inside])) / allan.tau[inside] ** t.slope
+    return [t.coefficient_from_line(v) for v in level]
+
+
+def test_range_fit_line_lies_among_its_points_on_the_sample_recording():
+    # the case a bench operator reported: K over 10 to 41 s of gyro3 came out at 276, above all three points
+    allan = allan_deviation(load_recording(SAMPLE).gyros[:, 2], RATE)
+    fit = fit_range(allan, "rate_random_walk", 10.0, 41.0)
+    implied = _implied(allan, "rate_random_walk", 10.0, 41.0)
+    assert fit.n_points == 3
+    assert min(implied) <= fit.coefficient.value <= max(implied)
+    # the uncertainty still counts the correlation: larger than the naive one of independent points
+    naive = fit_range(allan, "rate_random_walk", 10.0, 41.0, correlated=False).coefficient
+    assert naive.value == fit.coefficient.value and fit.coefficient.sigma > 1.2 * naive.sigma
+
+
+@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("name", ["angle_random_walk", "rate_random_walk"])
+def test_range_fit_line_lies_among_its_points(seed, name):
+    noise = GyroNoise(N=0.3, K=40.0)
+    allan = allan_deviation(simulate_array([noise], 50_000, RATE, seed=seed)[:, 0], RATE)
+    lo, hi = (allan.tau[1], allan.tau[7]) if name == "angle_random_walk" else (allan.tau[-4], allan.tau[-1])
+    implied = _implied(allan, name, lo, hi)
+    fit = fit_range(allan, name, lo, hi)
+    assert min(implied) <= fit.coefficient.value <= max(implied)
+    assert fit.line_adev == pytest.approx(fit.level * fit.line_tau ** TERM_INFO[name].slope)
 
 
 def test_range_fit_outside_the_data_is_a_data_error():

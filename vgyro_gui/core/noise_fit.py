@@ -17,9 +17,13 @@ Joint fit
 
 Range fit
     A line of fixed slope through the Allan deviation in log-log over a chosen tau range, read at the
-    IEEE point of the term. The level is the GLS mean of ``ln adev + 1/(2 edf) - slope ln tau`` with
-    ``var(ln adev) = 1/(2 edf)`` and the correlation of that pure noise type; its uncertainty
-    therefore does not shrink as points are added at ever closer taus.
+    IEEE point of the term. The level is the mean of the points' levels ``ln adev + 1/(2 edf) - slope
+    ln tau`` weighted by ``1/var(ln adev) = 2 edf``, so the line always lies within the points it
+    was fitted to. (The GLS mean with the full covariance would be a little more efficient, but with
+    points correlated at 0.9 it extrapolates: a K fit over three octaves of the sample recording
+    landed at 276 when the points said 146 to 245.) The correlation of that pure noise type between
+    the taus gives the level's variance, ``w^T C w``, which therefore does not shrink as points are
+    added at ever closer taus, and the chi-square that tests the slope (GLS, ``n - 1`` dof).
 """
 
 from __future__ import annotations
@@ -214,8 +218,8 @@ class RangeFit:
     term : the term's name; ``tau_min``, ``tau_max`` : the range asked [s].
     coefficient : the term's coefficient (customary units) with its 1-sigma.
     level : the line is ``adev = level * tau^slope`` (adev in deg/s, tau in s).
-    n_points : points used; ``chi2`` : GLS chi-square of the log residuals (about ``n_points - 1``
-        when the slope fits the data).
+    n_points : points used; ``chi2`` : GLS chi-square of the log residuals about the best level
+        (about ``n_points - 1`` when the slope fits the data).
     line_tau, line_adev : two points [s], [deg/s] that draw the line over the range.
     """
 
@@ -280,12 +284,18 @@ def fit_range(allan, term_name: str, tau_min: float, tau_max: float, *, correlat
         corr = correlation_for(allan.m[usable], rate_hz).pure_term(term_name)[np.ix_(sel, sel)]
     else:
         corr = np.eye(idx.size)
-    cov = corr * np.outer(sd, sd)
-    w = np.linalg.solve(cov + np.diag(1e-10 * sd**2), np.ones(idx.size))
-    ln_level = float(w @ y / w.sum())
-    var = 1.0 / float(w.sum())
-    resid = y - ln_level
-    chi2 = float(resid @ np.linalg.solve(cov + np.diag(1e-10 * sd**2), resid))
+    cov = corr * np.outer(sd, sd) + np.diag(1e-10 * sd**2)
+    # the level: the EDF-weighted mean of the points' own levels, so the line lies among the points
+    # (a GLS mean of strongly correlated points can land outside them); its variance: w^T C w
+    w = 1.0 / sd**2
+    w /= w.sum()
+    ln_level = float(w @ y)
+    var = float(w @ cov @ w)
+    # goodness of fit of the slope: the GLS chi-square (minimised over the level, n - 1 dof)
+    ones = np.ones(idx.size)
+    gls = np.linalg.solve(cov, ones)
+    resid = y - float(gls @ y) / float(gls.sum())
+    chi2 = float(resid @ np.linalg.solve(cov, resid))
     level = float(np.exp(ln_level))
     value = t.coefficient_from_line(level)
     coefficient = Coefficient(value, value * np.sqrt(var), None, t.unit)
