@@ -106,6 +106,54 @@ def test_a_session_reopens_in_a_new_window_as_it_was_saved(qtbot, main_window, n
     assert "bench.vgyro" in new_window.windowTitle()
 
 
+def test_controls_joint_mode_and_fusion_edits_come_back(qtbot, main_window, new_window, tmp_path):
+    w = main_window
+    w.open_sample()
+    qtbot.waitUntil(lambda: settled(w), timeout=RUN_TIMEOUT_MS)
+    controls = w.allan_tab.controls
+    controls.set_detrend(1)
+    controls.set_grid("log", 8)
+    controls.units.setCurrentText("deg/s")
+    controls.set_sample_range(20.0, 150.0)
+    qtbot.waitUntil(
+        lambda: w.allan_tab.analysis.settings.taus == "log:8" and w.allan_tab.analysis.samples < 14_000,
+        timeout=ANALYSIS_TIMEOUT_MS,
+    )
+    w.allan_tab.fit_panel.set_mode("joint")
+    params = w.fusion_tab.params
+    params.rho_table.item(0, 1).setText("0.3")
+    params.omega_default.setChecked(False)
+    params.omega_edit.setText("0.002")
+    params.samples_custom.setValue(9_000)
+    params.samples_preset.setCurrentText("Custom")
+    params.arma_p.setValue(1)
+    with qtbot.waitSignal(w.fusion_tab.fusion_finished, timeout=RUN_TIMEOUT_MS):
+        w.fusion_tab.run()
+    qtbot.waitUntil(lambda: settled(w), timeout=RUN_TIMEOUT_MS)
+    first = w.fusion_tab.last_run.result
+    assert first.samples == 9_000 and first.correlation[0, 1] == 0.3 and first.omega_std == 0.002
+    path = tmp_path / "joint.vgyro"
+    assert w.sessions.save(path)
+
+    new_window.open_file(str(path))
+    qtbot.waitUntil(lambda: settled(new_window), timeout=RUN_TIMEOUT_MS)
+    assert new_window.allan_tab.controls.session_state() == controls.session_state()
+    assert new_window.allan_tab.controls.sample_range() == (20.0, 150.0)
+    assert new_window.allan_tab.plot.units == "deg/s"
+    assert new_window.allan_tab.fit_panel.mode == "joint"
+    assert new_window.allan_tab.analysis.samples == w.allan_tab.analysis.samples
+    assert table_cells(new_window) == table_cells(w)
+    assert new_window.fusion_tab.params.session_state() == params.session_state()
+    again = new_window.fusion_tab.last_run.result
+    assert (again.samples, again.correlation[0, 1], again.omega_std, again.arma.order) == (
+        9_000,
+        0.3,
+        0.002,
+        (1, 1),
+    )
+    assert again.ratio == pytest.approx(first.ratio, rel=1e-9)
+
+
 def test_a_broken_session_gives_a_one_line_error_dialog(qtbot, main_window, tmp_path):
     bad = tmp_path / "broken.vgyro"
     bad.write_text('{"vgyro_session": 1, "allan": ')
