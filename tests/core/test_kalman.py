@@ -156,6 +156,17 @@ def test_streaming_equals_batch_for_any_split(make_model):
     assert relative_difference(one_by_one, batch[:300]) < 1e-10
 
 
+def test_streaming_equals_batch_across_the_switch_to_the_converged_gain():
+    """Each block decides on its own where the gain has converged; the states agree however it is cut."""
+    model = arma_matrices(process_scale=1e4)
+    Z = gyro_data(8000, seed=6)
+    batch = run_filter(model, Z).x
+    stream = StreamingFilter(model)
+    cuts = np.sort(np.random.default_rng(7).choice(np.arange(1, 8000), size=9, replace=False))
+    streamed = np.concatenate([stream.update(part) for part in np.split(Z, cuts)])
+    assert relative_difference(streamed, batch) < 1e-10
+
+
 def test_riccati_map_composition_equals_stepping():
     model = arma_matrices()
     step = RiccatiMap.one_step(model)
@@ -163,22 +174,21 @@ def test_riccati_map_composition_equals_stepping():
     stepped = X
     for _ in range(37):
         stepped = step.apply(stepped)
-    np.testing.assert_allclose(step.power(37).apply(X), stepped, rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(FilterEngine(model).advance(X, 37), stepped, rtol=1e-9, atol=1e-15)
 
 
 @pytest.mark.parametrize("make_model", [conventional_matrices, arma_matrices])
 def test_covariance_stays_symmetric_psd_over_ten_million_steps(make_model):
     """10^7 steps through the engine's long-range path (the chunk-start map), then 4096 Joseph steps."""
     model = make_model()
+    engine = FilterEngine(model)
     X = model.F @ model.P0 @ model.F.T + model.state_noise
-    chunk = RiccatiMap.one_step(model).power(100_000)
     for _ in range(100):
-        X = chunk.apply(X)
+        X = engine.advance(X, 100_000)
         eigenvalues = np.linalg.eigvalsh(X)
         assert eigenvalues.min() > -1e-12 * eigenvalues.max()
     # The unobservable direction (bias sum against omega) keeps growing, but the gain has settled:
     # the gain after 10^7 steps equals the one after 10^5 steps of the batch engine.
-    engine = FilterEngine(model)
     K_late = X @ model.H.T @ np.linalg.inv(model.H @ X @ model.H.T + model.R)
     X_first = model.F @ model.P0 @ model.F.T + model.state_noise
     gains, _ = engine.riccati_pass(engine.chunk_starts(X_first, 8, 391), 256)  # 100,096 Joseph steps

@@ -177,7 +177,8 @@ class StreamingFilter:
     """The Kalman filter for live data: feed blocks as they arrive.
 
     ``update`` on consecutive blocks gives the same states as :func:`run_filter` on their concatenation,
-    however the stream is split (to rounding).
+    however the stream is split (to 1e-10 of each state's standard deviation, tested; each block decides
+    for itself where the gain has converged).
 
     Parameters
     ----------

@@ -3,7 +3,8 @@ numpy calls, and no per-step covariance once the gain has converged.
 
 A textbook filter makes ~15 small numpy calls per sample, so 90,000 samples cost seconds of interpreter
 overhead. This engine computes the same recursion (predict with F and G Q G^T, update with the Joseph
-form, see :meth:`FilterEngine._joseph`) but reorders the work so that every numpy call processes many time steps at once:
+form, see :meth:`FilterEngine._joseph`) but reorders the work so that every numpy call processes many
+time steps at once:
 
 1. A block of N samples is cut into C chunks of L steps (L a power of two, about sqrt(N) / 2).
 2. The predicted covariance at every chunk start, at every half-chunk and at the last sample comes from
@@ -82,12 +83,12 @@ def _solve_spd(S: np.ndarray, B: np.ndarray) -> np.ndarray:
     than one LAPACK call per matrix for m = 3.
     """
     m = S.shape[-1]
-    work = np.concatenate([S, B], axis=-1).transpose(1, 2, 0).copy()
+    work = np.empty((m, m + B.shape[-1], S.shape[0]))
+    work[:, :m] = S.transpose(1, 2, 0)
+    work[:, m:] = B.transpose(1, 2, 0)
     for j in range(m):
         pivot_row = work[j] / work[j, j]
-        for i in range(m):
-            if i != j:
-                work[i] -= work[i, j] * pivot_row
+        work -= work[:, j, None] * pivot_row  # clears row j too; it is put back next
         work[j] = pivot_row
     return np.ascontiguousarray(work[:, m:].transpose(2, 0, 1))
 
@@ -118,19 +119,6 @@ class RiccatiMap:
         W = later.W + later.A @ inner[:, self.A.shape[1] :] @ later.A.T
         G = self.G + self.A.T @ np.linalg.solve(eye + later.G @ self.W, later.G) @ self.A
         return RiccatiMap(A, _sym(G), _sym(W))
-
-    def power(self, steps: int) -> RiccatiMap:
-        """The map of ``steps`` >= 1 applications of ``self``, by repeated squaring."""
-        result: RiccatiMap | None = None
-        base = self
-        while True:
-            if steps & 1:
-                result = base if result is None else result.then(base)
-            steps >>= 1
-            if not steps:
-                assert result is not None
-                return result
-            base = base.then(base)
 
     def apply(self, X: np.ndarray) -> np.ndarray:
         """The image of the predicted covariance ``X`` (n x n, or a stack of them)."""
@@ -194,7 +182,7 @@ class FilterEngine:
     def _joseph(self, X: np.ndarray, HX: np.ndarray, K: np.ndarray, KT: np.ndarray) -> np.ndarray:
         """The Joseph form (I - K H) X (I - K H)^T + K R K^T, evaluated as A X - (A X H^T - K R) K^T
         with A X = X - K (H X): the same polynomial in K, so an error in K still enters only to second
-        order, in 4 stacked products instead of 6 (X is symmetric)."""
+        order, but four matrix products and no transposed copy of A (X is symmetric)."""
         AX = X - K @ HX
         return _sym(AX - (_times(AX, self._Ht) - _times(K, self.model.R)) @ KT)
 
@@ -292,16 +280,16 @@ class FilterEngine:
         (L, C, n, m) and samples (L, C, m) indexed [i, c] for step c L + i."""
         F, HF = self.model.F, self.model.H @ self.model.F
         length, chunks, n = gains.shape[:3]
-        transition = np.broadcast_to(np.eye(n), (chunks, n, n)).copy()
-        response = np.zeros((chunks, n))
+        # [transition | zero-start response] of each chunk so far, advanced by one product per step.
+        flow = np.zeros((chunks, n, n + 1))
+        flow[:, :, :n] = np.eye(n)
         for i in range(length):
-            step = F - _times(gains[i], HF)
-            transition = step @ transition
-            response = _matvec(step, response) + _matvec(gains[i], z[i])
+            flow = (F - _times(gains[i], HF)) @ flow
+            flow[:, :, n] += _matvec(gains[i], z[i])
         x = np.empty((chunks, n))
         x[0] = x_start
         for c in range(1, chunks):
-            x[c] = transition[c - 1] @ x[c - 1] + response[c - 1]
+            x[c] = flow[c - 1, :, :n] @ x[c - 1] + flow[c - 1, :, n]
         states = np.empty((length, chunks, n))
         for i in range(length):
             predicted = _times(x, self._Ft)
