@@ -11,7 +11,7 @@ import sys
 import pytest
 from allan_helpers import ANALYSIS_TIMEOUT_MS
 from fusion_helpers import RUN_TIMEOUT_MS
-from PySide6.QtGui import QImage
+from PySide6.QtGui import QImage, QKeySequence
 from PySide6.QtWidgets import QMessageBox
 
 from vgyro_gui import assets
@@ -164,6 +164,14 @@ def test_a_broken_session_gives_a_one_line_error_dialog(qtbot, main_window, tmp_
     assert "broken.vgyro line 1" in text and "not JSON" in text and "\n" not in text
     assert main_window.recording is None
     dialog.accept()
+
+
+def test_save_session_is_ctrl_s_and_needs_a_recording(main_window, tmp_path):
+    assert main_window.save_session_action.shortcut() == QKeySequence(QKeySequence.Save)
+    assert QKeySequence(QKeySequence.Save).toString() == "Ctrl+S"
+    assert not main_window.sessions.save(tmp_path / "empty.vgyro")
+    assert "open a recording file first" in main_window.error_dialog.text()
+    assert not (tmp_path / "empty.vgyro").exists()
 
 
 def test_a_session_whose_recording_is_gone_names_the_path_tried(qtbot, main_window, tmp_path):
