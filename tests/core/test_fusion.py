@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from filterpy.kalman import KalmanFilter
 from scipy.linalg import solve_discrete_lyapunov
 
+from vgyro_gui.core.arma import select_order
 from vgyro_gui.core.fusion import (
     arma_model,
     arma_state_matrices,
@@ -15,7 +18,7 @@ from vgyro_gui.core.fusion import (
     omega_var_from_std,
     rrw_covariance,
 )
-from vgyro_gui.core.fusion_pipeline import FusionOptions, fuse
+from vgyro_gui.core.fusion_pipeline import FusionOptions, estimate_terms, fuse, partial_blocks
 from vgyro_gui.core.fusion_sim import (
     PAPER_AR,
     PAPER_CORRELATION,
@@ -25,7 +28,7 @@ from vgyro_gui.core.fusion_sim import (
     simulate_paper_array,
     turntable_profile,
 )
-from vgyro_gui.core.kalman import run_filter
+from vgyro_gui.core.kalman import SEGMENT, run_filter
 from vgyro_gui.core.progress import Cancelled
 from vgyro_gui.core.simulate import PAPER_PRESET, simulate_array
 from vgyro_gui.errors import DataError
@@ -176,8 +179,13 @@ def test_defaults_hold_at_60000(seed):
 
 def test_outputs_are_the_omega_states_and_metrics_skip_the_warm_up(paper_6000):
     r = fuse(paper_6000[11], 100.0, options=FusionOptions(warmup_fraction=0.25, dynamic=False))
-    np.testing.assert_array_equal(r.vg2, run_filter(r.vg2_model, r.fused).x[:, -1])
-    np.testing.assert_array_equal(r.vg1, run_filter(r.vg1_model, r.fused).x[:, 3])
+    # the filters run in blocks of 2,000 (partial_blocks): one run_filter call over the whole record
+    # differs by the batch engine's tolerance, 1e-9 of the state's std (measured up to 8e-11 here)
+    for got, model in ((r.vg1, r.vg1_model), (r.vg2, r.vg2_model)):
+        whole = run_filter(model, r.fused).x[:, 3 if model is r.vg1_model else 5]
+        np.testing.assert_allclose(got, whole, rtol=0, atol=1e-9 * np.std(whole[1500:]))
+    assert partial_blocks(6000) == [(0, 2000), (2000, 4000), (4000, 6000)]
+    assert len(partial_blocks(90_000)) == 16 and partial_blocks(2_000_000)[0] == (0, SEGMENT)
     assert r.warmup_samples == 1500
     assert r.vg1_std == pytest.approx(np.std(r.vg1[1500:]))
     assert r.single_std[0] == pytest.approx(np.std(r.fused[1500:, 0]))
@@ -243,3 +251,111 @@ def test_fusion_needs_two_gyros_and_enough_samples():
         fuse(np.zeros((1000, 1)), 100.0)
     with pytest.raises(DataError, match="at least 200 samples"):
         fuse(np.zeros((50, 3)), 100.0)
+
+
+# --- what the Fusion tab asks of the pipeline: partial outputs, given terms and rho, ARMA by BIC -----
+
+
+@pytest.fixture(scope="module")
+def paper_terms(paper_6000):
+    return estimate_terms(paper_6000[11], 100.0)
+
+
+def test_on_partial_streams_the_outputs_and_changes_nothing_but_rounding(paper_6000, paper_terms):
+    data, opts = paper_6000[11], FusionOptions(dynamic=False)
+    plain = fuse(data, 100.0, options=opts, terms=paper_terms)
+    seen, progress = [], []
+
+    def on_partial(p):
+        vg2 = None if p.vg2 is None else p.vg2.copy()
+        seen.append((p.stage, p.vg1.copy(), vg2, p))
+
+    r = fuse(data, 100.0, options=opts, terms=paper_terms, progress=progress.append, on_partial=on_partial)
+    assert [(stage, v1.size) for stage, v1, _, _ in seen] == [("vg1", n) for n in (2000, 4000, 6000)] + [
+        ("vg2", 6000)
+    ] * 3
+    assert [v2.size for stage, _, v2, _ in seen if stage == "vg2"] == [2000, 4000, 6000]
+    # each partial is the final output's beginning (read-only, never changed later), on the same data
+    for _, v1, v2, p in seen:
+        np.testing.assert_array_equal(v1, r.vg1[: v1.size])
+        assert v2 is None or np.array_equal(v2, r.vg2[: v2.size])
+        assert p.fused is r.fused and p.warmup_samples == 600 and p.rate_hz == 100.0
+        assert not p.vg1.flags.writeable and (p.vg2 is None or not p.vg2.flags.writeable)
+    assert progress == sorted(progress) and progress[-1] == 1.0
+    # watching changes nothing: the filters run in the same blocks either way
+    for key in ("vg1", "vg2", "mean"):
+        np.testing.assert_array_equal(getattr(r, key), getattr(plain, key))
+    assert (r.vg1_std, r.vg2_std, r.ratio, r.arma.ar) == (
+        plain.vg1_std,
+        plain.vg2_std,
+        plain.ratio,
+        plain.arma.ar,
+    )
+    assert r.single_std == plain.single_std and r.mean_std == plain.mean_std
+
+
+def test_given_terms_and_correlation_are_used_as_given_and_checked(paper_6000, paper_terms):
+    data, opts = paper_6000[11], FusionOptions(dynamic=False)
+    computed = fuse(data, 100.0, options=opts, terms=paper_terms)
+    assert not computed.correlation_given
+    # the computed values handed back in give the same run, bit for bit
+    again = fuse(data, 100.0, options=opts, terms=computed.terms, correlation=computed.correlation)
+    np.testing.assert_array_equal(again.vg2, computed.vg2)
+    assert again.correlation_given and again.terms == computed.terms
+    edited = (replace(computed.terms[0], K_deg_h15=10.0, sources={"N": "fit", "K": "edited", "Q": "fit"}),)
+    r = fuse(data, 100.0, options=opts, terms=edited + computed.terms[1:], correlation=np.eye(3))
+    assert r.terms[0].K_deg_h15 == 10.0 and r.terms[0].sources["K"] == "edited"
+    np.testing.assert_array_equal(r.correlation, np.eye(3))
+    assert r.vg1_model.R[0, 1] == 0.0 and r.vg1_std != computed.vg1_std
+    not_psd = np.array([[1.0, 0.9, -0.9], [0.9, 1.0, 0.9], [-0.9, 0.9, 1.0]])
+    with pytest.raises(DataError, match="positive semi-definite"):
+        fuse(data, 100.0, options=opts, terms=computed.terms, correlation=not_psd)
+    with pytest.raises(DataError, match="3 x 3"):
+        fuse(data, 100.0, options=opts, terms=computed.terms, correlation=np.eye(2))
+    with pytest.raises(DataError, match="gyro2: N must be a finite number > 0"):
+        fuse(
+            data,
+            100.0,
+            options=opts,
+            terms=(computed.terms[0], replace(computed.terms[1], N_deg_rh=0.0), computed.terms[2]),
+        )
+    with pytest.raises(DataError, match="noise terms for 2 gyros"):
+        fuse(data, 100.0, options=opts, terms=computed.terms[:2])
+
+
+def test_arma_order_chosen_by_bic_reports_every_score(paper_6000, paper_terms):
+    r = fuse(
+        paper_6000[11], 100.0, options=FusionOptions(dynamic=False, arma_selection="bic"), terms=paper_terms
+    )
+    assert r.arma_selection == "bic" and len(r.arma_scores) == 11  # p <= 3, q <= 2, p + q >= 1
+    assert r.arma_scores[r.arma.order] == r.arma.bic and r.arma.stationary and r.arma.invertible
+    best, scores = select_order(r.vg1[r.warmup_samples :], method="ls", criterion="bic")
+    assert r.arma.order == best.order and r.arma_scores == scores  # on VG1's output after the warm-up
+    assert (
+        fuse(paper_6000[11], 100.0, options=FusionOptions(dynamic=False), terms=paper_terms).arma_scores == {}
+    )
+    with pytest.raises(DataError, match="ARMA order selection"):
+        fuse(paper_6000[11], 100.0, options=FusionOptions(arma_selection="best"), terms=paper_terms)
+
+
+def test_dynamic_trace_is_the_first_turntable_cycle_of_the_checked_run(paper_6000, paper_terms):
+    r = fuse(paper_6000[11], 100.0, terms=paper_terms)
+    trace, w = r.dynamic.trace, r.warmup_samples
+    truth = turntable_profile(r.samples, 100.0)
+    z = r.fused + truth[:, None]
+    shown = slice(w, w + 4800)  # one cycle: 8 segments of 6 s at 100 Hz
+    np.testing.assert_array_equal(trace.t, np.arange(r.samples)[shown] / 100.0)
+    np.testing.assert_array_equal(trace.truth, truth[shown])
+    np.testing.assert_array_equal(trace.mean, z.mean(axis=1)[shown])
+    np.testing.assert_array_equal(trace.vg1, run_filter(r.vg1_model, z).x[shown, -1])
+    np.testing.assert_array_equal(trace.vg2, run_filter(r.vg2_model, z).x[shown, -1])
+    assert "trace" not in r.dynamic.to_dict()
+
+
+def test_a_constant_gyro_is_named(paper_6000):
+    data = paper_6000[11].copy()
+    data[:, 1] = 0.25
+    with pytest.raises(DataError, match=r"^gyro2: the rate is constant over all 6000 samples"):
+        fuse(data, 100.0)
+    with pytest.raises(DataError, match=r"^rear: the rate is constant"):
+        estimate_terms(data, 100.0, names=["front", "rear", "side"])

@@ -100,7 +100,10 @@ def run(args: argparse.Namespace) -> int:
         warmup_fraction=args.warmup,
         quantization_in_r=not args.r_without_quantization,
     )
-    result = fuse(data, rec.rate_hz, rec.names, options, terms)
+    try:
+        result = fuse(data, rec.rate_hz, rec.names, options, terms)
+    except DataError as exc:
+        raise DataError(f"{args.file}: {exc}") from None
     if args.output is not None:
         write_recording(
             args.output,

@@ -3,7 +3,8 @@
 The static 1-sigma alone rewards lag: a filter that barely lets omega move has a tiny static 1-sigma
 and follows no real motion. Here the true rate of :func:`~vgyro_gui.core.fusion_sim.turntable_profile`
 is added to the very static noise that was fused (so the noise is real, not a model of it), the same
-two filters run over it, and each output's RMS error against the true rate is reported.
+two filters run over it, and each output's RMS error against the true rate is reported, with the
+first turntable cycle after the warm-up kept for plotting (:class:`DynamicTrace`).
 """
 
 from __future__ import annotations
@@ -18,6 +19,21 @@ from vgyro_gui.core.kalman import LinearGaussianModel, run_filter
 from vgyro_gui.core.progress import ProgressCallback, scaled
 
 
+@dataclass(frozen=True, eq=False)
+class DynamicTrace:
+    """The first turntable cycle after the warm-up, for a plot. Rates in deg/s, t in s from the start.
+
+    ``truth`` is the turntable's rate, ``mean`` the plain mean of the gyros, ``vg1`` and ``vg2`` the
+    omega states, all from the run that :class:`DynamicCheck`'s RMS values come from.
+    """
+
+    t: np.ndarray
+    truth: np.ndarray
+    mean: np.ndarray
+    vg1: np.ndarray
+    vg2: np.ndarray
+
+
 @dataclass(frozen=True)
 class DynamicCheck:
     """RMS error against the true turntable rate, deg/s, after the warm-up.
@@ -29,6 +45,7 @@ class DynamicCheck:
         mean, VG1's and VG2's omega state.
     profile : a one-line description of the turntable profile.
     samples, warmup_samples : length of the run and of the warm-up left out.
+    trace : the first turntable cycle after the warm-up (not in :meth:`to_dict`).
     """
 
     names: tuple[str, ...]
@@ -39,6 +56,7 @@ class DynamicCheck:
     profile: str
     samples: int
     warmup_samples: int
+    trace: DynamicTrace
 
     def to_dict(self) -> dict[str, object]:
         """JSON-ready form."""
@@ -98,16 +116,23 @@ def dynamic_check(
     vg1 = run_filter(vg1_model, z, progress=scaled(progress, 0.0, 0.5)).x[:, -1]
     vg2 = run_filter(vg2_model, z, progress=scaled(progress, 0.5, 1.0)).x[:, -1]
 
+    mean = z.mean(axis=1)
+
     def rms(x: np.ndarray) -> float:
         return float(np.sqrt(np.mean((x[warmup:] - truth[warmup:]) ** 2)))
 
+    cycle = int(round(len(TURNTABLE_SEGMENTS) * TURNTABLE_SEGMENT_S * rate_hz))
+    shown = slice(warmup, min(samples, warmup + cycle))
+    t = np.arange(samples) / rate_hz
+    trace = DynamicTrace(*(x[shown].copy() for x in (t, truth, mean, vg1, vg2)))
     return DynamicCheck(
         names=tuple(names),
         single_rms=tuple(rms(z[:, i]) for i in range(n)),
-        mean_rms=rms(z.mean(axis=1)),
+        mean_rms=rms(mean),
         vg1_rms=rms(vg1),
         vg2_rms=rms(vg2),
         profile=profile_description(),
         samples=samples,
         warmup_samples=warmup,
+        trace=trace,
     )

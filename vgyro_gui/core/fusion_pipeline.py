@@ -6,18 +6,21 @@ VG1 (:func:`~vgyro_gui.core.fusion.conventional_model`) -> ARMA model of VG1's o
 (:func:`~vgyro_gui.core.fusion.arma_model`) -> metrics: the 1-sigma of each gyro, of the plain mean, of
 VG1 and of VG2 after a warm-up, the ratio VG1/VG2, the Allan deviation of each output, and the dynamic
 check of :mod:`vgyro_gui.core.fusion_dynamic`. Choices and their measured effect: ``docs/fusion.md``.
+
+A caller may give the noise terms and the correlation (e.g. edited by a user), choose the ARMA order by
+AIC/BIC, and watch the outputs while the filters run (``on_partial``): the Fusion tab runs exactly this.
+The noise terms' helpers live in :mod:`vgyro_gui.core.fusion_terms` and are re-exported here.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import dataclass, field
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
 from vgyro_gui.core.allan import AllanResult, allan_deviation
-from vgyro_gui.core.analysis import AnalysisSettings, analyze_array
-from vgyro_gui.core.arma import ArmaFit, fit_arma
+from vgyro_gui.core.arma import ArmaFit, fit_arma, select_order
 from vgyro_gui.core.correlation import correlation_matrix
 from vgyro_gui.core.fusion import (
     arma_model,
@@ -27,14 +30,45 @@ from vgyro_gui.core.fusion import (
     rrw_covariance,
 )
 from vgyro_gui.core.fusion_dynamic import DynamicCheck, dynamic_check
-from vgyro_gui.core.kalman import LinearGaussianModel, run_filter
-from vgyro_gui.core.noise_terms import Coefficient, NoiseTerms
+from vgyro_gui.core.fusion_terms import (
+    GyroTermsUsed,
+    checked_terms,
+    default_names,
+    default_omega_std,
+    estimate_terms,
+    resolve_terms,
+)
+from vgyro_gui.core.kalman import SEGMENT, LinearGaussianModel, StreamingFilter
+from vgyro_gui.core.noise_terms import NoiseTerms
 from vgyro_gui.core.preprocess import detrend
 from vgyro_gui.core.progress import ProgressCallback, report, scaled
 from vgyro_gui.errors import DataError
 
+__all__ = [
+    "ARMA_SELECTIONS",
+    "MIN_PARTIAL_BLOCK",
+    "MIN_SAMPLES",
+    "PARTIALS_PER_FILTER",
+    "FusionOptions",
+    "FusionResult",
+    "GyroTermsUsed",
+    "PartialCallback",
+    "PartialFusion",
+    "default_omega_std",
+    "estimate_terms",
+    "fuse",
+    "partial_blocks",
+    "resolve_terms",
+]
+
 #: fewest samples the pipeline accepts (the noise analysis needs 100; the warm-up and the ARMA fit more)
 MIN_SAMPLES = 200
+#: the filters run in about this many blocks (``on_partial`` is called after each)
+PARTIALS_PER_FILTER = 16
+#: smallest block of the stream, samples (fewer partials on short records)
+MIN_PARTIAL_BLOCK = 2_000
+#: values of ``FusionOptions.arma_selection``
+ARMA_SELECTIONS = ("fixed", "aic", "bic")
 
 
 @dataclass(frozen=True)
@@ -48,6 +82,8 @@ class FusionOptions:
         as recorded, so that the rate random walk is not cut away.
     arma_order : (p, q) of the ARMA model of VG1's output (the paper: (2, 1)).
     arma_method : ``"ls"`` (the paper's two-stage least squares) or ``"mle"``.
+    arma_selection : ``"fixed"`` (default: ``arma_order``), or ``"aic"`` / ``"bic"``: the best order by
+        that criterion over p <= 3, q <= 2 (:func:`~vgyro_gui.core.arma.select_order`).
     omega_std : per-step standard deviation of omega's random walk, deg/s; ``None`` (default): the
         rate random walk of the quietest gyro, K_min sqrt(T) (see :func:`default_omega_std`).
     warmup_fraction : leading fraction of the samples left out of the 1-sigma and RMS metrics.
@@ -59,26 +95,37 @@ class FusionOptions:
     noise_detrend_order: int | None = None
     arma_order: tuple[int, int] = (2, 1)
     arma_method: str = "ls"
+    arma_selection: str = "fixed"
     omega_std: float | None = None
     warmup_fraction: float = 0.1
     quantization_in_r: bool = True
     dynamic: bool = True
 
 
-@dataclass(frozen=True)
-class GyroTermsUsed:
-    """The coefficients one gyro's rows of Q' and R are built from, in their customary units.
+@dataclass(frozen=True, eq=False)
+class PartialFusion:
+    """The outputs so far, handed to ``fuse(..., on_partial=...)`` while a filter runs. Rates in deg/s.
 
-    ``sources`` maps "N", "K", "Q" to how each value was obtained: "fit", "upper bound" (not
-    identified: the 2-sigma upper bound is used), "not identified" (Q left out of R), "not available"
-    (K: no value and no bound; 0 is used).
+    Attributes
+    ----------
+    stage : ``"vg1"`` or ``"vg2"``, the filter running.
+    fused : (N, n) the detrended data being fused (the very array of the result's ``fused``).
+    vg1 : (k,) VG1's omega state for the first k samples (all N once VG1 is done).
+    vg2 : (k,) VG2's omega state for the first k samples, ``None`` while VG1 runs.
+    warmup_samples, rate_hz : as in :class:`FusionResult`.
+
+    ``vg1`` and ``vg2`` are read-only views of the run's buffers; their values do not change later.
     """
 
-    name: str
-    N_deg_rh: float
-    K_deg_h15: float
-    Q_deg: float | None
-    sources: dict[str, str] = field(default_factory=dict)
+    stage: str
+    fused: np.ndarray
+    vg1: np.ndarray
+    vg2: np.ndarray | None
+    warmup_samples: int
+    rate_hz: float
+
+
+PartialCallback = Callable[[PartialFusion], None]
 
 
 @dataclass(frozen=True, eq=False)
@@ -92,9 +139,12 @@ class FusionResult:
     mean, vg1, vg2 : (N,) the plain mean of the gyros, VG1's and VG2's omega state.
     single_std, mean_std, vg1_std, vg2_std, ratio : the paper's metrics; ratio = vg1_std / vg2_std.
     arma : the ARMA fit of VG1's output used by VG2.
+    arma_selection : how its order was chosen (``FusionOptions.arma_selection``); ``arma_scores``
+        maps each (p, q) tried by automatic selection to its AIC or BIC (empty when fixed).
     omega_std : per-step std of omega's random walk used, deg/s; ``omega_std_source`` says why.
     quantization_in_r : whether R holds the identified quantization variances.
-    terms : the coefficients used per gyro; ``correlation`` the n x n rho.
+    terms : the coefficients used per gyro; ``correlation`` the n x n rho, ``correlation_given``
+        whether it was given to :func:`fuse` (else computed from the data).
     vg1_model, vg2_model : the two Kalman models.
     allan : Allan deviation (octave) of each output, keyed by gyro name, "mean", "vg1", "vg2".
     dynamic : the dynamic check, or ``None`` when not asked.
@@ -114,61 +164,18 @@ class FusionResult:
     vg2_std: float
     ratio: float
     arma: ArmaFit
+    arma_selection: str
+    arma_scores: dict[tuple[int, int], float]
     omega_std: float
     omega_std_source: str
     quantization_in_r: bool
     terms: tuple[GyroTermsUsed, ...]
     correlation: np.ndarray
+    correlation_given: bool
     vg1_model: LinearGaussianModel
     vg2_model: LinearGaussianModel
     allan: dict[str, AllanResult]
     dynamic: DynamicCheck | None
-
-
-def estimate_terms(
-    data: np.ndarray,
-    rate_hz: float,
-    detrend_order: int | None = None,
-    progress: ProgressCallback | None = None,
-) -> tuple[NoiseTerms, ...]:
-    """Each gyro's IEEE Std 952 terms from the noise-term analysis (its joint fit, as ``vgyro analyze``).
-
-    ``detrend_order`` is the analysis's own setting: ``None`` (no detrend) by default.
-    """
-    names = [f"gyro{i + 1}" for i in range(np.shape(data)[1])]
-    analysis = analyze_array(data, rate_hz, names, AnalysisSettings(detrend_order=detrend_order), progress)
-    return tuple(g.joint.terms for g in analysis.gyros)
-
-
-def resolve_terms(names: Sequence[str], terms: Sequence[NoiseTerms]) -> tuple[GyroTermsUsed, ...]:
-    """Pick the value of N, K and Q for each gyro, with the documented fallbacks.
-
-    N and K: the fitted value, else the 2-sigma upper bound; N must be one of these (a
-    :class:`DataError` otherwise), K falls back to 0. Q: only an identified value enters R.
-    """
-    used = []
-    for name, t in zip(names, terms):
-        sources = {}
-        n_value, sources["N"] = _value_or_bound(t.angle_random_walk)
-        if n_value is None:
-            raise DataError(f"{name}: the angle random walk N has neither a value nor an upper bound")
-        k_value, sources["K"] = _value_or_bound(t.rate_random_walk)
-        if k_value is None:
-            k_value, sources["K"] = 0.0, "not available"
-        q_value = t.quantization.value
-        sources["Q"] = "fit" if q_value is not None else "not identified"
-        used.append(GyroTermsUsed(name, float(n_value), float(k_value), q_value, sources))
-    return tuple(used)
-
-
-def default_omega_std(terms: Sequence[GyroTermsUsed], period: float) -> float:
-    """K_min sqrt(T) in deg/s: omega may wander as fast as the quietest gyro's bias, no faster.
-
-    The paper obtains sigma'^2 "by Allan variance" like the sigma_i^2 of Q'; on static data the true
-    rate should drift no more than the best gyro's rate random walk, so that is the step given to omega.
-    """
-    k = min(t.K_deg_h15 for t in terms) / 3600.0**1.5
-    return float(k * np.sqrt(period))
 
 
 def fuse(
@@ -176,8 +183,11 @@ def fuse(
     rate_hz: float,
     names: Sequence[str] | None = None,
     options: FusionOptions = FusionOptions(),
-    terms: Sequence[NoiseTerms] | None = None,
+    terms: Sequence[NoiseTerms | GyroTermsUsed] | None = None,
     progress: ProgressCallback | None = None,
+    *,
+    correlation: np.ndarray | None = None,
+    on_partial: PartialCallback | None = None,
 ) -> FusionResult:
     """Run the whole virtual-gyroscope pipeline on static data.
 
@@ -191,27 +201,43 @@ def fuse(
         Gyro names (default gyro1 .. gyron).
     options : FusionOptions
         Settings; the defaults are the documented ones.
-    terms : sequence of NoiseTerms, optional
-        Noise terms per gyro (e.g. from a saved ``vgyro analyze --json``); estimated when omitted.
+    terms : sequence of NoiseTerms or GyroTermsUsed, optional
+        Noise terms per gyro: :class:`NoiseTerms` (e.g. from a saved ``vgyro analyze --json``) are
+        resolved with the documented fallbacks (:func:`resolve_terms`); :class:`GyroTermsUsed` (e.g.
+        edited by the user) are used as given. Estimated from ``data`` when omitted.
     progress : callable, optional
         Called with the fraction done; raise ``Cancelled`` from it to stop.
+    correlation : (n, n) array_like, optional
+        The correlation matrix rho to build Q' and R from, instead of the one computed from the data
+        (symmetric, unit diagonal, positive semi-definite).
+    on_partial : callable, optional
+        Called from the calling thread with a :class:`PartialFusion` after each block of each filter
+        (:func:`partial_blocks`: about :data:`PARTIALS_PER_FILTER`), so that a caller can show the
+        outputs while the filters run. It changes none of the numbers (see :func:`_omega`).
 
     Returns
     -------
     FusionResult
+
+    Raises
+    ------
+    DataError
+        Data, options, terms or correlation the pipeline cannot use (the message names the gyro or
+        the parameter).
     """
     data, names = _checked(data, rate_hz, names, options)
     period = 1.0 / float(rate_hz)
     samples, n = data.shape
     report(progress, 0.0)
     if terms is None:
-        terms = estimate_terms(data, rate_hz, options.noise_detrend_order, scaled(progress, 0.0, 0.1))
-    if len(terms) != n:
-        raise DataError(f"noise terms for {len(terms)} gyros given, but the data have {n}")
-    used = resolve_terms(names, terms)
+        terms = estimate_terms(data, rate_hz, options.noise_detrend_order, scaled(progress, 0.0, 0.1), names)
+    used = checked_terms(names, terms)
     report(progress, 0.1)
     fused = detrend(data, options.detrend_order) if options.detrend_order is not None else data.copy()
-    rho = correlation_matrix(data, detrend_order=options.detrend_order)
+    if correlation is None:
+        rho = correlation_matrix(data, detrend_order=options.detrend_order)
+    else:
+        rho = _checked_correlation(correlation, n)
     q_prime = rrw_covariance([t.K_deg_h15 for t in used], rho, period)
     quant = [t.Q_deg or 0.0 for t in used] if options.quantization_in_r else None
     r = arw_covariance([t.N_deg_rh for t in used], rho, period, quant)
@@ -222,11 +248,22 @@ def fuse(
     omega_var = omega_var_from_std(omega_std, period)
     warmup = int(options.warmup_fraction * samples)
 
+    def watcher(stage: str) -> Callable[[np.ndarray], None] | None:
+        """What ``_omega`` calls after each block of ``stage``: ``on_partial`` with the outputs so far."""
+        if on_partial is None:
+            return None
+
+        def watch(so_far: np.ndarray) -> None:
+            vg1_so_far, vg2_so_far = (so_far, None) if stage == "vg1" else (_read_only(vg1), so_far)
+            on_partial(PartialFusion(stage, fused, vg1_so_far, vg2_so_far, warmup, float(rate_hz)))
+
+        return watch
+
     model1 = conventional_model(q_prime, r, omega_var, period)
-    vg1 = run_filter(model1, fused, progress=scaled(progress, 0.1, 0.4)).x[:, -1]
-    arma = fit_arma(vg1[warmup:], order=options.arma_order, method=options.arma_method)
+    vg1 = _omega(model1, fused, scaled(progress, 0.1, 0.4), watcher("vg1"))
+    arma, arma_scores = _fit_arma(vg1[warmup:], options)
     model2 = arma_model(q_prime, r, omega_var, period, arma.ar, arma.ma, arma.sigma2)
-    vg2 = run_filter(model2, fused, progress=scaled(progress, 0.4, 0.7)).x[:, -1]
+    vg2 = _omega(model2, fused, scaled(progress, 0.4, 0.7), watcher("vg2"))
     mean = fused.mean(axis=1)
 
     def std(x: np.ndarray) -> float:
@@ -256,11 +293,14 @@ def fuse(
         vg2_std=std(vg2),
         ratio=std(vg1) / std(vg2),
         arma=arma,
+        arma_selection=options.arma_selection,
+        arma_scores=arma_scores,
         omega_std=omega_std,
         omega_std_source=omega_source,
         quantization_in_r=options.quantization_in_r,
         terms=used,
         correlation=rho,
+        correlation_given=correlation is not None,
         vg1_model=model1,
         vg2_model=model2,
         allan=allan,
@@ -268,12 +308,65 @@ def fuse(
     )
 
 
-def _value_or_bound(c: Coefficient) -> tuple[float | None, str]:
-    if c.value is not None:
-        return c.value, "fit"
-    if c.upper_bound is not None:
-        return c.upper_bound, "upper bound"
-    return None, "not available"
+def _omega(
+    model: LinearGaussianModel,
+    z: np.ndarray,
+    progress: ProgressCallback | None,
+    on_block: Callable[[np.ndarray], None] | None,
+) -> np.ndarray:
+    """Omega (the last state) of ``model`` filtered over ``z``, block by block.
+
+    A :class:`~vgyro_gui.core.kalman.StreamingFilter` is fed :func:`partial_blocks` of ``z`` in turn
+    (its state carried from one to the next); ``on_block``, if given, gets the outputs so far (a
+    read-only view) after each. The blocks do not depend on ``on_block``, so watching a run changes
+    none of its numbers. Against a single :func:`~vgyro_gui.core.kalman.run_filter` call the split
+    changes only the batch engine's rounding (measured: 2e-13 to 2e-12 of the output's amplitude on
+    6,000 samples, 5e-12 on 90,000; tests/core/test_fusion.py).
+    """
+    total = z.shape[0]
+    out = np.empty(total)
+    stream = StreamingFilter(model)
+    report(progress, 0.0)
+    for start, stop in partial_blocks(total):
+        out[start:stop] = stream.update(z[start:stop])[:, -1]
+        if on_block is not None:
+            on_block(_read_only(out[:stop]))
+        report(progress, stop / total)
+    return out
+
+
+def partial_blocks(samples: int) -> list[tuple[int, int]]:
+    """The (start, stop) blocks :func:`fuse` filters ``samples`` in: about :data:`PARTIALS_PER_FILTER`
+    of them, none shorter than :data:`MIN_PARTIAL_BLOCK` (but the last) nor longer than the batch
+    engine's :data:`~vgyro_gui.core.kalman.SEGMENT` (which bounds its memory)."""
+    block = min(SEGMENT, max(MIN_PARTIAL_BLOCK, -(-samples // PARTIALS_PER_FILTER)))
+    return [(start, min(samples, start + block)) for start in range(0, samples, block)]
+
+
+def _read_only(x: np.ndarray) -> np.ndarray:
+    view = x.view()
+    view.flags.writeable = False
+    return view
+
+
+def _fit_arma(x: np.ndarray, options: FusionOptions) -> tuple[ArmaFit, dict[tuple[int, int], float]]:
+    """The ARMA model of VG1's output: the fixed order, or the best order by AIC/BIC with every score."""
+    if options.arma_selection == "fixed":
+        return fit_arma(x, order=options.arma_order, method=options.arma_method), {}
+    return select_order(x, method=options.arma_method, criterion=options.arma_selection)
+
+
+def _checked_correlation(rho: np.ndarray, n: int) -> np.ndarray:
+    m = np.array(rho, dtype=float)
+    if m.shape != (n, n):
+        raise DataError(f"the correlation matrix must be {n} x {n}, got {m.shape}")
+    if not np.all(np.isfinite(m)) or not np.allclose(m, m.T) or not np.allclose(np.diag(m), 1.0):
+        raise DataError("the correlation matrix must be symmetric with a unit diagonal")
+    if np.any(np.abs(m) > 1.0):
+        raise DataError("correlation coefficients must lie in [-1, 1]")
+    if np.min(np.linalg.eigvalsh(m)) < -1e-12:
+        raise DataError("the correlation matrix is not positive semi-definite: no gyro array has it")
+    return m
 
 
 def _checked(
@@ -292,7 +385,11 @@ def _checked(
         raise DataError(f"the warm-up fraction must be in [0, 0.9), got {options.warmup_fraction}")
     if options.omega_std is not None and not (np.isfinite(options.omega_std) and options.omega_std > 0):
         raise DataError(f"omega std must be > 0 deg/s, got {options.omega_std}")
-    names = list(names) if names is not None else [f"gyro{i + 1}" for i in range(data.shape[1])]
+    if options.arma_selection not in ARMA_SELECTIONS:
+        raise DataError(
+            f"the ARMA order selection must be one of {ARMA_SELECTIONS}, got {options.arma_selection!r}"
+        )
+    names = list(names) if names is not None else default_names(data.shape[1])
     if len(names) != data.shape[1]:
         raise DataError(f"{len(names)} names for {data.shape[1]} gyros")
     return data, names

@@ -3,13 +3,15 @@
 Left: the parameters (:mod:`~vgyro_gui.gui.fusion_params`). Right: the plots
 (:mod:`~vgyro_gui.gui.fusion_plots`, filled while the filters run) over the results
 (:mod:`~vgyro_gui.gui.fusion_results`: the ratio VG1/VG2, the 1-sigma table, the ARMA model). The run
-is :func:`~vgyro_gui.gui.fusion_job.fuse_streamed` in a :class:`~vgyro_gui.gui.workers.TaskRunner`;
-its partial outputs come back through :class:`_PartialRelay`. Live fusion of the Acquisition tab's
-stream: :meth:`FusionTab.feed_live` and :mod:`~vgyro_gui.gui.live_fusion`.
+is the core's :func:`~vgyro_gui.core.fusion_pipeline.fuse` in a
+:class:`~vgyro_gui.gui.workers.TaskRunner`; its partial outputs (``on_partial``) come back through
+:class:`_PartialRelay`. Live fusion of the Acquisition tab's stream: :meth:`FusionTab.feed_live` and
+:mod:`~vgyro_gui.gui.live_fusion`.
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -29,9 +31,9 @@ from PySide6.QtWidgets import (
 )
 
 from vgyro_gui.core.correlation import correlation_matrix
-from vgyro_gui.core.fusion_pipeline import MIN_SAMPLES, estimate_terms
+from vgyro_gui.core.fusion_pipeline import MIN_SAMPLES, PartialFusion, estimate_terms, fuse
 from vgyro_gui.errors import DataError
-from vgyro_gui.gui.fusion_job import FusionInputs, PartialFusion, TabFusion, fuse_streamed
+from vgyro_gui.gui.fusion_job import TabFusion
 from vgyro_gui.gui.fusion_params import FusionParamsPanel, terms_from_payload
 from vgyro_gui.gui.fusion_plots import FusionPlots
 from vgyro_gui.gui.fusion_report import FORMATS, export_run
@@ -179,7 +181,8 @@ class FusionTab(QWidget):
         else:
             self._show_status(f"Estimating each gyro's noise terms{note}…")
             data, rate = recording.gyros, recording.rate_hz
-            self._terms_runner.submit(lambda progress: estimate_terms(data, rate))
+            names = recording.names
+            self._terms_runner.submit(lambda progress: estimate_terms(data, rate, names=names))
 
     @Slot(object)
     def set_noise_terms(self, payload: object) -> None:
@@ -262,20 +265,18 @@ class FusionTab(QWidget):
             self.error.emit(f"Fusion parameters: {exc}")
             return
         samples, clipped = self.params.samples_to_use()
-        inputs = FusionInputs(
-            data=rec.gyros[:samples],
-            rate_hz=rec.rate_hz,
-            names=tuple(rec.names),
-            terms=settings.terms,
-            correlation=settings.correlation,
-            options=settings.options,
-            arma_selection=settings.arma_selection,
-        )
+        data, rate, names = rec.gyros[:samples], rec.rate_hz, tuple(rec.names)
+        options = replace(settings.options, arma_selection=settings.arma_selection)
+        terms, rho = settings.terms, settings.correlation
         self._run_number += 1
         number, relay = self._run_number, self._relay
 
         def job(progress):
-            return fuse_streamed(inputs, progress, lambda p: relay.partial.emit(number, p))
+            def show(partial: PartialFusion) -> None:
+                relay.partial.emit(number, partial)
+
+            result = fuse(data, rate, names, options, terms, progress, correlation=rho, on_partial=show)
+            return TabFusion(result)
 
         self._runner.submit(job)
         more = f" (asked {settings.samples:,}; the recording has {rec.samples:,})" if clipped else ""
