@@ -24,7 +24,7 @@ class TabFusion:
 
     @property
     def arma_selection(self) -> str:
-        """"fixed", "aic" or "bic" (``FusionResult.arma_selection``)."""
+        """The ARMA order choice: "fixed", "aic" or "bic" (``FusionResult.arma_selection``)."""
         return self.result.arma_selection
 
     @property
