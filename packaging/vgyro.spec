@@ -42,6 +42,9 @@ exe = EXE(
     exclude_binaries=True,
     name="vgyro",
     console=True,  # vgyro is also a command line (analyze, fuse, record): keep stdout/stderr
+    # Windows: hide the console window when started from Explorer or the Start menu (the program owns
+    # it), keep it when started from a terminal
+    hide_console="hide-early" if sys.platform == "win32" else None,
     icon=icon,
 )
 coll = COLLECT(exe, a.binaries, a.datas, name="vgyro")

@@ -5,11 +5,13 @@ Builds the real wheel offline (``pip wheel --no-deps --no-build-isolation``: hat
 
 from __future__ import annotations
 
+import importlib.util
 import struct
 import subprocess
 import sys
 import zipfile
 from pathlib import Path
+from types import ModuleType
 
 import pytest
 
@@ -128,3 +130,24 @@ def test_install_desktop_puts_entry_and_icons_in_the_user_data_dir(tmp_path: Pat
 
     subprocess.run(["bash", str(script), "--uninstall"], env=env, check=True, capture_output=True)
     assert not list(data.rglob("vgyro*"))
+
+
+def load_frozen_entry() -> ModuleType:
+    """packaging/vgyro_entry.py (a script, not a module of the package) imported from its path."""
+    spec = importlib.util.spec_from_file_location("vgyro_entry", ROOT / "packaging" / "vgyro_entry.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_frozen_entry_opens_the_window_without_arguments_or_with_a_file(tmp_path: Path) -> None:
+    frozen_argv = load_frozen_entry().frozen_argv
+    recording = tmp_path / "run.csv"
+    recording.write_text("t,gyro1\n0,0\n")
+    assert frozen_argv([]) == ["gui"]
+    assert frozen_argv(["-psn_0_1234"]) == ["gui"]
+    assert frozen_argv([str(recording), "--tab", "allan"]) == ["gui", str(recording), "--tab", "allan"]
+    assert frozen_argv(["analyze", str(recording), "--json"]) == ["analyze", str(recording), "--json"]
+    assert frozen_argv(["--version"]) == ["--version"]
+    assert frozen_argv(["analyse"]) == ["analyse"]  # a typo stays a typo: the CLI reports it
