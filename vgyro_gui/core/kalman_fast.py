@@ -42,7 +42,7 @@ if TYPE_CHECKING:
 
 #: Largest difference between the exact gain of a step and the constant gain that replaces it, relative
 #: to the largest gain of the same state. The states then differ from the exact filter by a few times
-#: this, relative to their standard deviation (measured: 5e-11 on the paper's models, bench_kalman.py).
+#: this, relative to their standard deviation (measured: 3e-11 on the paper's models, bench_kalman.py).
 GAIN_TOLERANCE = 2e-11
 
 
