@@ -81,3 +81,20 @@ def test_cli_screenshot_and_quit_after(tmp_path):
     assert proc.returncode == 0, proc.stderr
     image = QImage(str(png))
     assert image.width() >= 1000 and image.height() >= 650
+
+
+def test_live_stream_reaches_the_allan_and_fusion_tabs(qtbot, main_window):
+    """--demo wiring: the simulated array feeds live fusion and the Allan tab's live view."""
+    main_window.apply_startup(file=None, port=None, demo=True, tab="fusion")
+    fusion, allan, acquisition = main_window.fusion_tab, main_window.allan_tab, main_window.acquisition_tab
+    # the sample is fused automatically on load; live fusion uses that run's models
+    qtbot.waitUntil(lambda: fusion.last_run is not None, timeout=60000)
+    fusion.live_toggle.setChecked(True)
+    qtbot.waitUntil(lambda: fusion.live.samples_fused > 200, timeout=30000)
+    allan.follow.setChecked(True)
+    analysed = []
+    allan.noise_terms_changed.connect(lambda payload: analysed.append(allan.recording))
+    qtbot.waitUntil(lambda: any(r is not None and r.path is None for r in analysed), timeout=30000)
+    assert acquisition.session is not None
+    acquisition.disconnect_source()
+    assert acquisition.session is None

@@ -253,6 +253,11 @@ class AcquisitionTab(QWidget):
         self.record_panel.set_recording(True, recorder.path)
         return True
 
+    @property
+    def is_recording(self) -> bool:
+        """True while frames are being written to a recording file."""
+        return self.session is not None and self.session.recorder is not None
+
     def stop_recording(self) -> None:
         """Stop recording: the file and its sidecar are closed complete."""
         self._armed = False
@@ -267,10 +272,8 @@ class AcquisitionTab(QWidget):
             return None
         try:
             return make_recorder(choice, target, force=replace, port=port)
-        except DataError as exc:
+        except DataError as exc:  # cannot create or write the file (disk full...)
             self.error.emit(str(exc))
-        except OSError as exc:  # the recorder's first write to the disk (disk full...)
-            self.error.emit(f"{target}: cannot start the recording: {exc.strerror or exc}")
         return None
 
     def _close_recorder(self, session: LiveSession) -> None:

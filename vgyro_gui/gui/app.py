@@ -36,6 +36,7 @@ def run_app(args: argparse.Namespace) -> int:
     if args.quit_after is not None:
 
         def finish() -> None:
+            window.acquisition_tab.stop_recording()  # quitting on a timer never waits for a question
             if args.screenshot:
                 window.resize(*SCREENSHOT_SIZE)
                 window.grab().save(args.screenshot)

@@ -49,6 +49,8 @@ class MainWindow(QMainWindow):
         self.allan_tab.error.connect(self.show_error)
         self.fusion_tab.error.connect(self.show_error)
         self.allan_tab.noise_terms_changed.connect(self.fusion_tab.set_noise_terms)
+        self.acquisition_tab.live_recording.connect(self.allan_tab.follow_live)
+        self.acquisition_tab.frames_arrived.connect(self.fusion_tab.feed_live)
 
         self._loader = TaskRunner(self)
         self._loader.finished.connect(self.show_recording)
@@ -204,9 +206,23 @@ class MainWindow(QMainWindow):
             self.resize(1280, 800)
 
     def closeEvent(self, event: QCloseEvent) -> None:  # noqa: N802 - Qt API
+        if self.acquisition_tab.is_recording and self.isVisible() and not self._confirm_stop_recording():
+            event.ignore()
+            return
         self.settings.setValue("geometry", self.saveGeometry())
         self.shutdown()
         super().closeEvent(event)
+
+    def _confirm_stop_recording(self) -> bool:
+        """Ask before quitting stops a recording (the file is closed complete either way)."""
+        answer = QMessageBox.question(
+            self,
+            "vgyro",
+            "A recording is in progress. Stop it and quit? (What is recorded so far is kept.)",
+            QMessageBox.Yes | QMessageBox.No,
+            QMessageBox.No,
+        )
+        return answer == QMessageBox.Yes
 
     def shutdown(self) -> None:
         """Stop every thread the window started (acquisition, recording, computations)."""

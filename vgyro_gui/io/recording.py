@@ -17,6 +17,7 @@ leaves a file that :func:`vgyro_gui.io.loader.load_recording` reads (it drops a 
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import queue
@@ -121,7 +122,12 @@ class Recorder:
         self._queue: queue.SimpleQueue[Any] = queue.SimpleQueue()
         self._error: OSError | None = None
         self._closed = False
-        self._sync()
+        try:
+            self._sync()
+        except OSError as exc:  # e.g. the disk is full: no half-open file is left behind
+            with contextlib.suppress(OSError):  # closing flushes the same unwritable buffer
+                self._file.close()
+            raise DataError(f"{self.path}: cannot write the recording: {exc.strerror or exc}") from None
         self._thread = threading.Thread(target=self._run, name=f"recorder {self.path.name}", daemon=True)
         self._thread.start()
 
