@@ -2,8 +2,25 @@
 
 from __future__ import annotations
 
+import gc
+
 import pytest
 from PySide6.QtCore import QSettings
+
+from vgyro_gui.gui import gc_guard
+
+
+@pytest.fixture(autouse=True)
+def _gc_on_the_gui_thread(qapp):
+    """As in the app: no garbage collection in worker threads (it could destroy widgets there).
+
+    Each test ends with a full collection on the GUI thread, so one test's windows are gone before
+    the next one starts its workers; the non-GUI tests after it run with automatic collection again.
+    """
+    gc_guard.install(qapp)
+    yield
+    gc.collect()
+    gc.enable()
 
 
 @pytest.fixture(autouse=True)

@@ -9,6 +9,7 @@ from PySide6.QtCore import QTimer
 from PySide6.QtWidgets import QApplication
 
 from vgyro_gui import __version__
+from vgyro_gui.gui import gc_guard
 
 #: the window size used for ``--screenshot``, whatever geometry QSettings remembers (pixels)
 SCREENSHOT_SIZE = (1280, 800)
@@ -20,6 +21,7 @@ def make_application(argv: list[str] | None = None) -> QApplication:
     app.setOrganizationName("vgyro")
     app.setApplicationName("vgyro")
     app.setApplicationVersion(__version__)
+    gc_guard.install(app)
     return app
 
 
