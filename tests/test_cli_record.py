@@ -7,10 +7,10 @@ import json
 import signal
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
+from polling import poll
 
 from vgyro_gui.acquisition.simulator import SimulatedDevice
 from vgyro_gui.core.simulate import PAPER_PRESET, ArraySimulator
@@ -18,16 +18,6 @@ from vgyro_gui.io.loader import load_recording
 from vgyro_gui.io.recording import sidecar_path
 
 SEED = 99
-
-
-def poll(condition, timeout_s: float = 10.0) -> bool:
-    """Poll ``condition`` until it holds or ``timeout_s`` passes."""
-    deadline = time.monotonic() + timeout_s
-    while not condition():
-        if time.monotonic() > deadline:
-            return False
-        time.sleep(0.02)
-    return True
 
 
 def start_record(port: str, out, *args: str) -> subprocess.Popen:

@@ -11,6 +11,7 @@ import time
 
 import numpy as np
 import pytest
+from polling import poll
 
 from vgyro_gui.acquisition.ports import PortInfo, PortSettings, available_ports
 from vgyro_gui.acquisition.protocol import AsciiFormat, format_from_name
@@ -23,16 +24,6 @@ from vgyro_gui.io.recording import Recorder, sidecar_path
 
 RATE_HZ = 400.0
 SEED = 1234
-
-
-def poll(condition, timeout_s: float = 10.0) -> bool:
-    """Poll ``condition`` until it holds or ``timeout_s`` passes."""
-    deadline = time.monotonic() + timeout_s
-    while not condition():
-        if time.monotonic() > deadline:
-            return False
-        time.sleep(0.01)
-    return True
 
 
 def expected_rates(count: int, rate_hz: float = RATE_HZ) -> np.ndarray:

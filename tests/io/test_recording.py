@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import json
-import time
 
 import numpy as np
 import pytest
+from polling import poll
 
 from vgyro_gui.acquisition.ports import PortSettings
 from vgyro_gui.acquisition.ring_buffer import FrameBlock, ReconnectGap
@@ -124,21 +124,11 @@ def test_rows_reach_the_disk_within_a_second_while_recording(tmp_path):
     rec = make(path)
     try:
         rec.submit(block(range(20)))
-        assert _poll(lambda: len(read_rows(path)[2]) == 20)
-        assert _poll(lambda: json.loads(sidecar_path(path).read_text())["counters"]["frames"] == 20)
+        assert poll(lambda: len(read_rows(path)[2]) == 20)
+        assert poll(lambda: json.loads(sidecar_path(path).read_text())["counters"]["frames"] == 20)
         assert json.loads(sidecar_path(path).read_text())["complete"] is False
     finally:
         rec.close()
-
-
-def _poll(condition, timeout_s: float = 1.5) -> bool:
-    """Poll ``condition`` until it holds or ``timeout_s`` passes."""
-    deadline = time.monotonic() + timeout_s
-    while not condition():
-        if time.monotonic() > deadline:
-            return False
-        time.sleep(0.02)
-    return True
 
 
 def test_a_recording_and_its_partial_last_line_open_with_the_loader(tmp_path):
