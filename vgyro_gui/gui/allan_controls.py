@@ -1,4 +1,5 @@
-"""The Allan tab's analysis controls: sample range on a drift plot, detrend, tau grid, rate, units.
+"""The Allan tab's analysis controls: sample range on a drift plot, detrend, tau grid, rate, units,
+and what the file holds (rate, angle or delta-angle, and in which unit: a change re-reads the file).
 
 :class:`AllanControls` turns the widgets into an :class:`AnalysisRequest` (a frozen dataclass) and
 says when it changed; :func:`select_range` applies the sample range and rate to a ``Recording``.
@@ -28,12 +29,19 @@ from PySide6.QtWidgets import (
 
 from vgyro_gui.core.analysis import AnalysisSettings
 from vgyro_gui.core.correlation import PAPER_DETREND_ORDER
+from vgyro_gui.core.preprocess import ANGLE_UNITS, DATA_TYPES, RATE_UNITS, angle_unit
 from vgyro_gui.gui.widgets.allan_plot import UNIT_SCALE
 
 #: most block means drawn per gyro in the drift plot
 DRIFT_POINTS = 600
 DETREND_CHOICES = (None, 0, 1, 2, 3, 4, 5)
 DETREND_HINT = "Detrending also removes rate random walk (K) and rate ramp (R): leave it off to measure them."
+#: the rate unit an angle unit becomes when the file is said to hold rates
+RATE_UNIT_OF_ANGLE = {"deg": "deg/s", "rad": "rad/s"}
+FORMAT_HINT = (
+    "How the file's columns are read (a change reads the file again): rate as is; angle integrated "
+    "(differenced to rate); delta-angle per-sample increments (times the sample rate)"
+)
 
 
 @dataclass(frozen=True)
@@ -89,10 +97,13 @@ def drift_preview(
 
 
 class AllanControls(QWidget):
-    """Widgets that set the analysis; ``request_changed`` when it must run again, ``units_changed``."""
+    """Widgets that set the analysis; ``request_changed`` when it must run again, ``units_changed``
+    (the display unit), ``file_format_changed(units, data_type)`` when the user says the file holds
+    something else (``units`` one of RATE_UNITS for rate, ANGLE_UNITS otherwise)."""
 
     request_changed = Signal()
     units_changed = Signal(str)
+    file_format_changed = Signal(str, str)
 
     def __init__(self, parent: QWidget | None = None) -> None:
         super().__init__(parent)
@@ -140,8 +151,25 @@ class AllanControls(QWidget):
         box.addWidget(self.drift)
         box.addLayout(row)
         form = QFormLayout()
+        form.addRow("File holds", self._build_format_row())
         form.addRow("Sample rate", self.rate)
         box.addLayout(form)
+
+    def _build_format_row(self) -> QHBoxLayout:
+        self.data_type = QComboBox()
+        self.data_type.addItems(list(DATA_TYPES))
+        self.file_units = QComboBox()
+        self.file_units.addItems(list(RATE_UNITS))
+        for combo in (self.data_type, self.file_units):
+            combo.setToolTip(FORMAT_HINT)
+            combo.setEnabled(False)
+        self.data_type.currentTextChanged.connect(self._data_type_changed)
+        self.file_units.currentTextChanged.connect(self._file_units_changed)
+        row = QHBoxLayout()
+        row.addWidget(self.data_type, 1)
+        row.addWidget(QLabel("in"))
+        row.addWidget(self.file_units, 1)
+        return row
 
     def _build_allan_group(self) -> None:
         self.detrend = QComboBox()
@@ -205,7 +233,8 @@ class AllanControls(QWidget):
         return float(lo), float(hi)
 
     def set_recording(self, recording, new_file: bool, colors: list) -> None:
-        """Draw ``recording``'s drift; a new file resets the range and the rate, a grown one keeps them."""
+        """Draw ``recording``'s drift and show what it was read as; a new file resets the range and
+        the rate, a grown one keeps them."""
         t0, t1 = float(recording.t[0]), float(recording.t[-1])
         self._t_span = (t0, t1)
         if new_file:
@@ -226,6 +255,24 @@ class AllanControls(QWidget):
         self._drift_data = (t, means)
         self.drift.setLabel("left", f"rate [{self.unit}]")
         self._update_range_label()
+        self.show_file_format(recording.units, recording.data_type, recording.path is not None)
+
+    def file_format(self) -> tuple[str, str]:
+        """``(units, data_type)`` the selector shows."""
+        return self.file_units.currentText(), self.data_type.currentText()
+
+    def show_file_format(self, units: str, data_type: str, editable: bool) -> None:
+        """Show what a recording was read as (``Recording.units``, ``.data_type``), without
+        ``file_format_changed``; ``editable`` False (a live recording, no file) disables the selector."""
+        unit = units if data_type == "rate" else angle_unit(units)
+        for combo in (self.data_type, self.file_units):
+            combo.blockSignals(True)
+        self.data_type.setCurrentText(data_type)
+        self._fill_units(data_type, unit)
+        for combo in (self.data_type, self.file_units):
+            combo.blockSignals(False)
+            combo.setEnabled(editable)
+            combo.setToolTip(FORMAT_HINT if editable else "A live recording: rates in deg/s")
 
     def set_detrend(self, order: int | None) -> None:
         self.detrend.setCurrentIndex(DETREND_CHOICES.index(order))
@@ -292,6 +339,27 @@ class AllanControls(QWidget):
     def _grid_changed(self) -> None:
         self.per_decade.setEnabled(self.grid.currentData() == "log")
         self.request_changed.emit()
+
+    def _fill_units(self, data_type: str, unit: str) -> None:
+        """List the units ``data_type`` may be in, with ``unit`` chosen (signals blocked by the caller)."""
+        self.file_units.clear()
+        self.file_units.addItems(list(RATE_UNITS if data_type == "rate" else ANGLE_UNITS))
+        self.file_units.setCurrentText(unit)
+
+    def _data_type_changed(self, data_type: str) -> None:
+        """Offer the units of the new kind (deg/s <-> deg, rad/s <-> rad) and ask for a re-read."""
+        unit = self.file_units.currentText()
+        if data_type == "rate":
+            unit = RATE_UNIT_OF_ANGLE.get(unit, unit)
+        elif unit in RATE_UNITS:
+            unit = angle_unit(unit)
+        self.file_units.blockSignals(True)
+        self._fill_units(data_type, unit)
+        self.file_units.blockSignals(False)
+        self.file_format_changed.emit(*self.file_format())
+
+    def _file_units_changed(self, unit: str) -> None:
+        self.file_format_changed.emit(unit, self.data_type.currentText())
 
     def _units_changed(self, unit: str) -> None:
         if self._drift_curves:

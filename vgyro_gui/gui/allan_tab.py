@@ -61,12 +61,17 @@ class AllanTab(QWidget):
         mode a term the fit does not identify has ``value None`` and a 2-sigma ``upper_bound``.
         ``dict(payload)`` maps names to terms.
     analysis_ready(RecordingAnalysis) : a new analysis is drawn.
+    reinterpret_requested(units, data_type) : the user says the recording's file holds ``data_type``
+        ("rate", "angle", "delta-angle") in ``units`` (deg/s, rad/s, deg/h; deg or rad for angles):
+        the file should be read again that way and given to :meth:`set_recording`, or, if that
+        fails, :meth:`reset_file_format` called.
     """
 
     error = Signal(str)
     analyse_requested = Signal(object)
     noise_terms_changed = Signal(object)
     analysis_ready = Signal(object)
+    reinterpret_requested = Signal(str, str)
 
     def __init__(self, parent: QWidget | None = None) -> None:
         super().__init__(parent)
@@ -89,6 +94,7 @@ class AllanTab(QWidget):
         self._rerun.timeout.connect(lambda: self.analyse())
         self.controls.request_changed.connect(self._schedule)
         self.controls.units_changed.connect(self.plot.set_units)
+        self.controls.file_format_changed.connect(self.reinterpret_requested.emit)
         self.fit_panel.coefficients_changed.connect(self.noise_terms_changed.emit)
         self._build()
 
@@ -166,6 +172,12 @@ class AllanTab(QWidget):
         """Apply a :meth:`session_state` to the next :meth:`set_recording`: the controls before its
         analysis, the fit mode and ranges when the analysis arrives (so the table shows the saved fits)."""
         self._restoring = state
+
+    def reset_file_format(self) -> None:
+        """Show the current recording's units and data type again (after a re-read that failed)."""
+        if self.recording is not None:
+            r = self.recording
+            self.controls.show_file_format(r.units, r.data_type, r.path is not None)
 
     def follow_live(self, recording) -> None:
         """Slot for the growing recording of the Acquisition tab (call every few seconds).

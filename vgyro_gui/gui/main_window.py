@@ -55,6 +55,8 @@ class MainWindow(QMainWindow):
         self._loader = TaskRunner(self)
         self._loader.finished.connect(self.show_recording)
         self._loader.failed.connect(self.show_error)
+        self._loader.failed.connect(lambda _message: self.allan_tab.reset_file_format())
+        self.allan_tab.reinterpret_requested.connect(self.reinterpret_file)
         self.sessions = SessionController(self)
         self._build_menus()
         self.statusBar().showMessage("Ready: open a recording (Ctrl+O) or connect a source")
@@ -106,10 +108,13 @@ class MainWindow(QMainWindow):
         """Open the bundled sample recording (a few minutes at the paper's Table 1 levels)."""
         self.open_file(str(assets.resource_path(assets.SAMPLE_RECORDING)), remember=False)
 
-    def open_file(self, path: str, remember: bool = True) -> None:
+    def open_file(
+        self, path: str, remember: bool = True, *, units: str | None = None, data_type: str | None = None
+    ) -> None:
         """Load ``path`` in the background; the tabs get it when it is read, or a dialog says why not.
 
-        A ``.vgyro`` session opens its recording with the tabs set as they were saved.
+        A ``.vgyro`` session opens its recording with the tabs set as they were saved. ``units`` and
+        ``data_type`` override what the file declares (as ``load_recording``'s).
         """
         if remember:
             self.settings.setValue("last_folder", str(Path(path).resolve().parent))
@@ -118,7 +123,14 @@ class MainWindow(QMainWindow):
             self.sessions.open(path)
             return
         self.statusBar().showMessage(f"Reading {path} ...")
-        self._loader.submit(lambda progress: load_recording(path))
+        self._loader.submit(lambda progress: load_recording(path, units=units, data_type=data_type))
+
+    def reinterpret_file(self, units: str, data_type: str) -> None:
+        """Read the current recording's file again as ``data_type`` in ``units`` (the Allan tab's
+        "File holds" selector); a DataError leaves the current recording in place."""
+        if self.recording is None or self.recording.path is None:
+            return
+        self.open_file(str(self.recording.path), remember=False, units=units, data_type=data_type)
 
     def show_recording(self, recording: Recording) -> None:
         """Hand a loaded recording to the Allan and Fusion tabs."""

@@ -3,9 +3,9 @@
 :class:`SessionController` collects what the tabs show into the document of
 :mod:`vgyro_gui.io.session` (their settings through ``session_state()``, plus the coefficient table
 and the last fusion run's metrics as a record of what was seen) and restores it: it reads the
-session, loads its recording in a worker, gives each tab its saved state (``restore_session``) and
-then hands the recording to the window, so the fit regions land where they were saved when the
-analysis arrives and the table shows the same fits.
+session, loads its recording in a worker (read as it was: same units and data type), gives each
+tab its saved state (``restore_session``) and then hands the recording to the window, so the fit
+regions land where they were saved when the analysis arrives and the table shows the same fits.
 """
 
 from __future__ import annotations
@@ -104,7 +104,11 @@ class SessionController(QObject):
             else {k: v for k, v in result_to_json(run.result).items() if k != "allan"},
         }
         return {
-            "recording": {"path": str(recording.path)},
+            "recording": {
+                "path": str(recording.path),
+                "units": recording.units,
+                "data_type": recording.data_type,
+            },
             "allan": w.allan_tab.session_state(),
             "fusion": fusion,
             "results": results,
@@ -131,8 +135,9 @@ class SessionController(QObject):
             return
         self._pending = (Path(path), state)
         source = state["recording"]["resolved_path"]
+        units, data_type = state["recording"].get("units"), state["recording"].get("data_type")
         self.window.statusBar().showMessage(f"Session {Path(path).name}: reading {source} ...")
-        self._loader.submit(lambda progress: load_recording(source))
+        self._loader.submit(lambda progress: load_recording(source, units=units, data_type=data_type))
 
     def shutdown(self) -> None:
         """Wait for a recording being read (the window calls this when it closes)."""

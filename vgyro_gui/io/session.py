@@ -6,7 +6,9 @@ parameters, and the results shown (coefficients, fusion metrics) as a record of 
 document, version :data:`SESSION_VERSION`::
 
     {"vgyro_session": 1, "vgyro_version": "...", "saved": "ISO time",
-     "recording": {"path": ABSOLUTE, "relative_path": FROM THE SESSION'S FOLDER | null},
+     "recording": {"path": ABSOLUTE, "relative_path": FROM THE SESSION'S FOLDER | null,
+                   "units": "deg/s" | "rad/s" | "deg/h" | "deg" | "rad", "data_type": "rate" | "angle" |
+                   "delta-angle"},   # units, data_type: optional (read as the file declares when absent)
      "allan": {"taus", "detrend_order", "rate_hz", "units", "sample_range": {"t_start_s", "t_stop_s"} | null,
                "mode", "active_gyro", "regions": {gyro: {term: {"tau_min", "tau_max", "enabled"}}}},
      "fusion": {"terms": [{"name", "N_deg_rh", "K_deg_h15", "Q_deg", "sources"}], "correlation": n x n | null,
@@ -31,6 +33,7 @@ from pathlib import Path
 from typing import Any
 
 from vgyro_gui import __version__
+from vgyro_gui.core.preprocess import ANGLE_UNITS, DATA_TYPES, RATE_UNITS
 from vgyro_gui.errors import DataError
 
 SESSION_VERSION = 1
@@ -81,8 +84,21 @@ def _value(kind: str, nullable: bool = False) -> Check:
     return check
 
 
-def _fields(spec: Mapping[str, Check], nullable: bool = False) -> Check:
-    """A check of an object holding (at least) the keys of ``spec``."""
+def _one_of(options: tuple[str, ...]) -> Check:
+    """A check of a string that must be one of ``options``."""
+
+    def check(value: Any, where: str) -> None:
+        if value not in options:
+            raise _Invalid(where, f"should be one of {', '.join(options)}, not {_describe(value)}")
+
+    return check
+
+
+def _fields(
+    spec: Mapping[str, Check], nullable: bool = False, optional: Mapping[str, Check] | None = None
+) -> Check:
+    """A check of an object holding (at least) the keys of ``spec``, and the keys of ``optional``
+    when it has them (keys added in later versions, which older sessions lack)."""
 
     def check(value: Any, where: str) -> None:
         if nullable and value is None:
@@ -94,6 +110,9 @@ def _fields(spec: Mapping[str, Check], nullable: bool = False) -> Check:
             if key not in value:
                 raise _Invalid(inner, "is missing")
             item(value[key], inner)
+        for key, item in (optional or {}).items():
+            if key in value:
+                item(value[key], f"{where}.{key}" if where else key)
 
     return check
 
@@ -166,7 +185,10 @@ _FUSION = _fields(
 )
 _DOCUMENT = _fields(
     {
-        "recording": _fields({"path": _value("string"), "relative_path": _value("string", nullable=True)}),
+        "recording": _fields(
+            {"path": _value("string"), "relative_path": _value("string", nullable=True)},
+            optional={"units": _one_of(RATE_UNITS + ANGLE_UNITS), "data_type": _one_of(DATA_TYPES)},
+        ),
         "allan": _ALLAN,
         "fusion": _FUSION,
         "results": _fields({}),
@@ -211,6 +233,7 @@ def save_session(path: str | os.PathLike[str], state: Mapping[str, Any]) -> Path
         **_jsonable(state),
     }
     document["recording"] = {
+        **document["recording"],
         "path": str(recording),
         "relative_path": relative_recording_path(recording, target),
     }
