@@ -212,7 +212,7 @@ class AllanControls(QWidget):
         form.addRow("Detrend", detrend_row)
         form.addRow(self.detrend_note)
         form.addRow("Tau grid", grid_row)
-        form.addRow("Units", self.units)
+        form.addRow("Plot units", self.units)
         self._detrend_changed()
 
     # ------------------------------------------------------------ public API
