@@ -13,27 +13,53 @@ with two-sided PSD S(f), ``Cov(avar_i, avar_j) ~ (2 / n) sum_d C_ij(d)^2 = (2 / 
 S^2 df`` (Parseval), so the correlation is ``int G_i G_j / sqrt(int G_i^2 int G_j^2)`` with
 ``G = |H|^2 S``. The variances themselves come from Greenhall's EDF (which handles the edge effects
 at long tau); only the correlation comes from here.
+
+Quadrature. The integrals are defined as midpoint sums over ``n = max(4096, 4 m_max)`` frequencies
+on (0, 1/2). With ``k_m = |H_m|^2 / s2`` (``s2 = 4 sin^2 pi f``; ``k_m`` is a cosine polynomial of
+degree 2m - 2) the integrand of a pair of taus is ``k_i k_j s2^p`` (p = 0..4) for white PM, white FM
+and random-walk FM; with flicker FM it is ``k_i k_j s2^p / f`` (p = 1..3) or ``k_i k_j s2 (s2 / f^2)``.
+A cosine polynomial of degree d is summed exactly by any grid of more than d / 2 points, so each pair
+is summed on a grid of ``n' >= 4 m`` points for its larger m (nested powers of two), far fewer than
+``n`` for all but the longest taus. ``1/f`` and ``s2/f^2`` are not polynomials; on each coarse grid
+they are replaced by the function whose cosine sums up to degree ``n'`` are those of the fine grid
+(one DCT of the fine samples, one inverse DCT per grid), which makes the coarse sum equal to the
+fine one for any polynomial factor of degree up to ``n'``. (``s2^2/f^2`` would vanish at f = 0 and
+lose digits at long taus; ``s2/f^2`` does not.) The pairs with the longest taus, whose grids would
+not be much smaller, are summed on the fine grid itself. The result is the fine-grid sum to
+rounding (1e-13), in about half the time of summing every pair there on this machine and without
+the threaded matrix products that stall when it is loaded.
 """
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
 import numpy as np
+import scipy.fft
 
 from vgyro_gui.core.noise_terms import TERM_INFO, TERMS
 
 #: frequency points per period of the fastest filter response; 8 keeps correlations within ~1e-3
 _POINTS_PER_PERIOD = 8
 _MIN_POINTS = 4096
-_CHUNK = 1 << 14
+#: grid points handled at a time (keeps the work arrays in cache)
+_CHUNK = 1 << 13
+#: pairs whose coarse grid would have at least 1/_FINE_RATIO of the fine points are summed on the fine one
+_FINE_RATIO = 4
+#: matrix products up to this many multiply-adds run on one thread in OpenBLAS (its threshold: 65536 * 4)
+_SINGLE_THREAD_MNK = 1 << 18
+#: the stochastic terms, in the order of :data:`TERMS`
+_SHAPES = ("quantization", "angle_random_walk", "bias_instability", "rate_random_walk")
+#: power of s2 = 4 sin^2(pi f) in G / k_m of each shape (bias instability: also 1/f)
+_S2_POWER = {"quantization": 2, "angle_random_walk": 1, "bias_instability": 1, "rate_random_walk": 0}
+#: weights W_c multiplying k_i k_j: s2^0..s2^4, then s2^1..s2^3 / f, then s2 (s2 / f^2)
+_N_WEIGHTS = 9
 
 
-def _frequency_grid(m_max: int) -> tuple[np.ndarray, float]:
-    """Midpoint grid on (0, 1/2) cycles/sample fine enough for ``|H_m|^2`` up to ``m_max``."""
-    n_f = max(_MIN_POINTS, _POINTS_PER_PERIOD * int(m_max) // 2)
-    df = 0.5 / n_f
-    return (np.arange(n_f) + 0.5) * df, df
+def _fine_size(m_max: int) -> int:
+    """Points of the midpoint grid on (0, 1/2) cycles/sample that defines the integrals."""
+    return max(_MIN_POINTS, _POINTS_PER_PERIOD * int(m_max) // 2)
 
 
 def _filter_power(m: np.ndarray, f: np.ndarray) -> np.ndarray:
@@ -61,6 +87,133 @@ def _psd_shapes(f: np.ndarray) -> dict[str, np.ndarray]:
     }
 
 
+def _weight_index(a: str, b: str) -> int:
+    """Which weight W_c (see :data:`_N_WEIGHTS`) the block of shapes ``a`` and ``b`` uses."""
+    power = _S2_POWER[a] + _S2_POWER[b]
+    flicker = (a == "bias_instability") + (b == "bias_instability")
+    if flicker == 0:
+        return power  # s2^power
+    if flicker == 1:
+        return 4 + power  # s2^power / f, power = 1..3
+    return 8  # s2^2 / f^2
+
+
+def _shape_scales(m_max: float, rate_hz: float, n_fine: int) -> np.ndarray:
+    """Factor of each PSD shape making its Allan variance at a reference m its term's unit variance.
+
+    Normalised on the fine grid of ``n_fine`` points where the grid's low-frequency edge does not bias
+    the flicker level.
+    """
+    m_ref = max(1.0, m_max / 4.0)
+    df = 0.5 / n_fine
+    spectral = np.zeros(len(_SHAPES))
+    for start in range(0, n_fine, _CHUNK * 8):
+        f = (np.arange(start, min(start + _CHUNK * 8, n_fine)) + 0.5) * df
+        h2_ref = _filter_power(np.array([m_ref]), f)[0]
+        shapes = _psd_shapes(f)
+        spectral += [2.0 * np.sum(shapes[name] * h2_ref) * df for name in _SHAPES]
+    avar = [TERM_INFO[name].avar_basis(np.array([m_ref / rate_hz]))[0] for name in _SHAPES]
+    return np.array(avar) / spectral
+
+
+def _cosine_sums(samples: np.ndarray, top: int) -> np.ndarray:
+    """``D(l) = sum_k cos(2 pi l f_k) samples_k`` over the midpoint grid ``f_k``, for l = 0..top < n."""
+    return scipy.fft.dct(samples, type=2)[: top + 1] / 2.0
+
+
+class _CoarseGrid:
+    """Trapezoid grid ``f_q = q / (2 n)``, q = 0..n, with the flicker weights projected onto it.
+
+    Parameters
+    ----------
+    n : intervals on (0, 1/2), a power of two.
+    n_fine : points of the fine midpoint grid whose sums this grid reproduces.
+    d1, d2 : cosine sums (see :func:`_cosine_sums`) of ``1/f`` and ``s2/f^2`` on the fine grid.
+    """
+
+    def __init__(self, n: int, n_fine: int, d1: np.ndarray, d2: np.ndarray) -> None:
+        self.n = n
+        self._poly_factor = n_fine / n  # the fine midpoint sum of a polynomial over this grid's sum
+        # a DCT-I inverse gives the function whose cosine sums up to degree n are the fine grid's
+        self._g1 = scipy.fft.idct(2.0 * d1[: n + 1], type=1)
+        self._g2 = scipy.fft.idct(2.0 * d2[: n + 1], type=1)
+
+    def weights(self, q: np.ndarray, sin2: np.ndarray) -> np.ndarray:
+        """The weights W_c (see :data:`_N_WEIGHTS`) at points ``q`` where ``sin^2(pi f) = sin2``."""
+        s2 = 4.0 * sin2
+        poly = s2[None, :] ** np.arange(5)[:, None]
+        g1 = self._g1[q]
+        out = np.concatenate([poly * self._poly_factor, g1 * poly[1:4], (self._g2[q] * s2)[None]])
+        out[:, (q == 0) | (q == self.n)] *= 0.5  # trapezoid end points
+        return out
+
+
+class _Sin2Table:
+    """``sin^2(pi p / (2 n))`` for p = 0..n, and its every-g-th entries as small contiguous tables."""
+
+    #: sub-tables up to this size (8 MB) are copied out (they stay in cache); larger ones are read in place
+    SMALL = 1 << 20
+
+    def __init__(self, n: int) -> None:
+        self.period = 2 * n
+        self.values = np.sin(np.pi * np.arange(n + 1) / (2.0 * n)) ** 2
+        self._small: dict[int, np.ndarray] = {}
+
+    def every(self, g: int) -> tuple[np.ndarray, int]:
+        """A table of every ``g'``-th entry for some ``g'`` dividing ``g``, and ``g'``."""
+        if self.period // g > self.SMALL:
+            return self.values, 1
+        if g not in self._small:
+            self._small[g] = np.ascontiguousarray(self.values[::g])
+        return self._small[g], g
+
+
+def _kernel(m: np.ndarray, q: np.ndarray, table: _Sin2Table) -> np.ndarray:
+    """``k_m = |H_m|^2 / (4 sin^2 pi f)`` at ``f = q / (2 n)``, shape (len(m), len(q)).
+
+    The phase ``m q`` is reduced modulo ``2 n`` in integers, so ``sin^2(pi m f)`` is exact for any m.
+    With ``g = gcd(m, 2 n)`` the phase is a multiple of g, so only every g-th entry of the table is
+    read: a small table that stays in cache, for the long taus.
+    """
+    den = np.where(q == 0, 1.0, table.values[q])
+    inv_den = 0.5 / den**2
+    out = np.empty((m.size, q.size))
+    phase = np.empty(q.size, dtype=np.int64)
+    for row, mi in zip(out, m):
+        values, g = table.every(math.gcd(int(mi), table.period))
+        sub_period = table.period // g
+        np.multiply(q, int(mi) // g, out=phase)
+        if sub_period & (sub_period - 1):
+            np.remainder(phase, sub_period, out=phase)
+        else:
+            np.bitwise_and(phase, sub_period - 1, out=phase)
+        np.minimum(phase, sub_period - phase, out=phase)
+        values.take(phase, out=row, mode="clip")  # the phase is in range: skip the check
+        np.square(row, out=row)
+        row *= inv_den
+        row *= 1.0 / float(mi) ** 2
+    out[:, q == 0] = (m.astype(float) ** 2 / 2.0)[:, None]  # the limit m^2 / 2 at f = 0
+    return out
+
+
+def _accumulate(acc: np.ndarray, k: np.ndarray, weights: np.ndarray, right: np.ndarray) -> None:
+    """``acc[col, c, i] += sum_q k_i k_j W_c`` for the taus ``j = right[col]`` (rows of ``k``).
+
+    The products are cut into blocks of at most :data:`_SINGLE_THREAD_MNK` multiply-adds, which
+    OpenBLAS runs on one thread (its threaded products stall on a loaded machine).
+    """
+    v = (k[right][:, None, :] * weights[None]).reshape(-1, k.shape[1])
+    flat = acc.reshape(v.shape[0], k.shape[0])
+    step = max(16, _SINGLE_THREAD_MNK // (v.shape[0] * k.shape[0]))
+    for start in range(0, k.shape[1], step):
+        flat += v[:, start : start + step] @ k[:, start : start + step].T
+
+
+def _grid_size(m: int) -> int:
+    """Smallest power of two of at least ``4 m`` points: exact for every pair with this largest m."""
+    return 1 << max(2, int(4 * m - 1).bit_length())
+
+
 class AvarCorrelation:
     """Correlation of overlapping Allan variance estimates at fixed averaging factors ``m``.
 
@@ -71,29 +224,25 @@ class AvarCorrelation:
 
     Parameters
     ----------
-    m : averaging factors (samples), 1-D, positive.
+    m : averaging factors (samples), 1-D, positive integers.
     rate_hz : sampling rate [Hz].
     """
 
     def __init__(self, m: np.ndarray, rate_hz: float) -> None:
         self.m = np.asarray(m, dtype=float)
-        f, df = _frequency_grid(int(self.m.max()))
-        # normalise each PSD shape where the grid's low-frequency edge does not bias the flicker level
-        m_ref = max(1.0, float(self.m.max()) / 4.0)
-        h2_ref = _filter_power(np.array([m_ref]), f)[0]
-        scales = {}
-        for name, shape in _psd_shapes(f).items():
-            spectral = 2.0 * np.sum(shape * h2_ref) * df
-            scales[name] = TERM_INFO[name].avar_basis(np.array([m_ref / rate_hz]))[0] / spectral
-        self._index = [TERMS.index(name) for name in scales]
-        k, n = len(self.m), len(scales)
-        gram = np.zeros((n * k, n * k))
-        for start in range(0, len(f), _CHUNK):  # chunks of the grid keep the work arrays small
-            fc = f[start : start + _CHUNK]
-            h2 = _filter_power(self.m, fc)
-            w = np.concatenate([h2 * (scales[name] * shape) for name, shape in _psd_shapes(fc).items()])
-            gram += w @ w.T
-        self._gram = gram.reshape(n, k, n, k).transpose(0, 2, 1, 3)
+        m_int = np.rint(self.m).astype(np.int64)
+        if self.m.ndim != 1 or self.m.size == 0 or np.any(m_int < 1) or np.any(m_int != self.m):
+            raise ValueError("averaging factors must be a non-empty 1-D array of positive integers")
+        n_fine = _fine_size(int(self.m.max()))
+        scales = _shape_scales(float(self.m.max()), rate_hz, n_fine)
+        sums = _pair_sums(m_int, n_fine)
+        self._index = [TERMS.index(name) for name in _SHAPES]
+        n = len(_SHAPES)
+        gram = np.empty((n, n, m_int.size, m_int.size))
+        for a, name_a in enumerate(_SHAPES):
+            for b, name_b in enumerate(_SHAPES):
+                gram[a, b] = scales[a] * scales[b] * sums[_weight_index(name_a, name_b)]
+        self._gram = gram
 
     def matrix(self, coef2: np.ndarray) -> np.ndarray:
         """Correlation matrix (len(m), len(m)) with a unit diagonal; the identity for a null model.
@@ -121,6 +270,82 @@ class AvarCorrelation:
         coef2 = np.zeros(len(TERMS))
         coef2[TERMS.index(name)] = 1.0
         return self.matrix(coef2)
+
+
+def _pair_sums(m: np.ndarray, n_fine: int) -> np.ndarray:
+    """``sum_k k_i k_j W_c`` over the fine midpoint grid of ``n_fine`` points, shape (9, len(m), len(m)).
+
+    Each pair is summed on the coarse grid of its larger m (see the module docstring); the pairs
+    whose coarse grid would have at least 1 / :data:`_FINE_RATIO` of the fine grid's points are summed
+    on the fine grid itself (no projection, no evaluation of ``k_m`` on a second large grid). The
+    coarse grids are nested (powers of two), so ``k_m`` is evaluated once on the finest of them.
+    """
+    order = np.argsort(m, kind="stable")
+    ms = m[order]
+    sizes = np.array([_grid_size(v) for v in ms])
+    out = np.zeros((_N_WEIGHTS, m.size, m.size))
+    fine_table = _Sin2Table(2 * n_fine)  # the fine midpoints f = (2k + 1) / (4 n) are its odd points
+    coarse = np.flatnonzero(sizes * _FINE_RATIO < n_fine)
+    if coarse.size:
+        _coarse_sums(ms, sizes, coarse, fine_table, out)
+    fine = np.flatnonzero(sizes * _FINE_RATIO >= n_fine)
+    if fine.size:
+        _fine_sums(ms[: fine[-1] + 1], fine, fine_table, out)
+    out = np.triu(out) + np.transpose(np.triu(out, 1), (0, 2, 1))
+    back = np.empty_like(order)
+    back[order] = np.arange(order.size)
+    return out[:, back][:, :, back]
+
+
+def _fine_sums(ms: np.ndarray, right: np.ndarray, table: _Sin2Table, out: np.ndarray) -> None:
+    """The pairs ``(i <= j, j in right)`` summed on the fine midpoint grid, into ``out[:, i, j]``.
+
+    ``table``: sin^2 on the grid ``p / (4 n)``, whose odd points are the fine midpoints.
+    """
+    n_fine = table.period // 4
+    acc = np.zeros((right.size, _N_WEIGHTS, ms.size))
+    for start in range(0, n_fine, _CHUNK):
+        q = 2 * np.arange(start, min(start + _CHUNK, n_fine)) + 1
+        s2 = 4.0 * table.values[q]
+        poly = s2[None, :] ** np.arange(5)[:, None]
+        inv_f = 4.0 * n_fine / q
+        weights = np.concatenate([poly, inv_f * poly[1:4], (inv_f**2 * poly[2])[None]])
+        _accumulate(acc, _kernel(ms, q, table), weights, right)
+    for col, j in enumerate(right):
+        out[:, : j + 1, j] = acc[col][:, : j + 1]
+
+
+def _coarse_sums(
+    ms: np.ndarray, sizes: np.ndarray, rows: np.ndarray, fine: _Sin2Table, out: np.ndarray
+) -> None:
+    """The pairs ``(i <= j, j in rows)`` summed on the nested coarse grids, into ``out[:, i, j]``.
+
+    ``fine``: sin^2 on the grid ``p / (4 n)``, whose odd points are the fine midpoints.
+    """
+    top = int(sizes[rows].max())
+    n_fine = fine.period // 4
+    inv_f = 4.0 * n_fine / np.arange(1, 2 * n_fine, 2)
+    d1 = _cosine_sums(inv_f, top)
+    d2 = _cosine_sums(4.0 * fine.values[1::2] * inv_f**2, top)
+    del inv_f
+    table = _Sin2Table(top)
+    levels = []  # (grid, stride, the taus summed on it, accumulator)
+    for size in np.unique(sizes[rows]):
+        right = np.flatnonzero(sizes == size)
+        acc = np.zeros((right.size, _N_WEIGHTS, right[-1] + 1))
+        levels.append((_CoarseGrid(int(size), n_fine, d1, d2), top // int(size), right, acc))
+    for start in range(0, top + 1, _CHUNK):
+        q_top = np.arange(start, min(start + _CHUNK, top + 1))
+        k_all = _kernel(ms[: rows[-1] + 1], q_top, table)
+        for grid, stride, right, acc in levels:
+            first = -start % stride
+            if first < q_top.size:
+                points = slice(first, None, stride)
+                k = np.ascontiguousarray(k_all[: right[-1] + 1, points])
+                _accumulate(acc, k, grid.weights(q_top[points] // stride, table.values[q_top[points]]), right)
+    for _, _, right, acc in levels:
+        for col, j in enumerate(right):
+            out[:, : j + 1, j] = acc[col][:, : j + 1]
 
 
 @lru_cache(maxsize=16)
