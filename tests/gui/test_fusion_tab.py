@@ -82,7 +82,7 @@ def test_edited_terms_and_correlation_reach_the_filters(qtbot, tab):
     with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS) as blocker:
         tab.run()
     run = blocker.args[0]
-    assert run.correlation_edited and run.result.correlation[1, 0] == 0.5
+    assert run.result.correlation_given and run.result.correlation[1, 0] == 0.5
     assert run.result.terms[0].K_deg_h15 == 10.0 and run.result.terms[0].sources["K"] == "edited"
     assert run.result.vg1_std != before.vg1_std
 
@@ -108,9 +108,7 @@ def test_auto_arma_order_reports_the_scores(qtbot, tab):
     tab.params.arma_mode.setCurrentText("Automatic, by BIC")
     with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS) as blocker:
         tab.run()
-    run = blocker.args[0]
-    assert run.arma_selection == "bic" and len(run.arma_scores) == 11
-    assert run.arma_scores[run.result.arma.order] == min(
-        v for k, v in run.arma_scores.items() if k == run.result.arma.order
-    )
+    r = blocker.args[0].result
+    assert r.arma_selection == "bic" and len(r.arma_scores) == 11
+    assert r.arma_scores[r.arma.order] == r.arma.bic  # the chosen order's own BIC
     assert "order chosen by BIC" in tab.results.arma_label.text()

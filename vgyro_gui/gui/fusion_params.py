@@ -56,7 +56,6 @@ class FusionSettings:
 
     options: FusionOptions
     samples: int | None
-    arma_selection: str
     terms: tuple[GyroTermsUsed, ...]
     correlation: np.ndarray | None
 
@@ -323,13 +322,13 @@ class FusionParamsPanel(QWidget):
             detrend_order=self.detrend.currentData(),
             arma_order=(self.arma_p.value(), self.arma_q.value()),
             arma_method=self.arma_method.currentData(),
+            arma_selection=self.arma_mode.currentData(),
             omega_std=omega,
             warmup_fraction=self.warmup.value() / 100.0,
             dynamic=self.dynamic.isChecked(),
             quantization_in_r=self.quantization.isChecked(),
         )
-        return FusionSettings(options, self.samples_asked(), self.arma_mode.currentData(),
-                              self._edited_terms(), self._edited_rho())  # fmt: skip
+        return FusionSettings(options, self.samples_asked(), self._edited_terms(), self._edited_rho())
 
     # -------------------------------------------------------------- session
     def session_state(self) -> dict:
@@ -342,7 +341,7 @@ class FusionParamsPanel(QWidget):
             "terms": [asdict(t) for t in s.terms],  # name, N_deg_rh, K_deg_h15, Q_deg, sources
             "correlation": None if s.correlation is None else s.correlation.tolist(),
             "omega_std": o.omega_std,
-            "arma_selection": s.arma_selection,
+            "arma_selection": o.arma_selection,
             "arma_p": o.arma_order[0],
             "arma_q": o.arma_order[1],
             "arma_method": o.arma_method,

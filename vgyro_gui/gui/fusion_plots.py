@@ -11,7 +11,7 @@ import numpy as np
 import pyqtgraph as pg
 from PySide6.QtWidgets import QTabWidget, QWidget
 
-from vgyro_gui.gui.fusion_job import PartialFusion, TabFusion
+from vgyro_gui.core.fusion_pipeline import FusionResult, PartialFusion
 from vgyro_gui.gui.widgets.allan_plot import AllanPlot
 
 #: one colour per output, used by every page (and the live view)
@@ -147,9 +147,8 @@ class FusionPlots(QTabWidget):
                 curves[k].setData(t[: x.size], x)
             self._set_running(key, x, partial.warmup_samples)
 
-    def show_result(self, run: TabFusion) -> None:
+    def show_result(self, r: FusionResult) -> None:
         """Draw a finished run on every page."""
-        r = run.result
         t = np.arange(r.samples) / r.rate_hz
         if id(r.fused) != self._fused_id:
             self._start_run(r.fused, r.warmup_samples, r.rate_hz)
@@ -173,10 +172,10 @@ class FusionPlots(QTabWidget):
         self.allan.add_curve("plain mean", r.allan["mean"], MEAN_COLOR, band=False)
         self.allan.add_curve("VG1", r.allan["vg1"], VG1_COLOR, band=False)
         self.allan.add_curve("VG2", r.allan["vg2"], VG2_COLOR, band=False)
-        self._show_dynamic(run)
+        self._show_dynamic(r)
 
-    def _show_dynamic(self, run: TabFusion) -> None:
-        trace = run.trace
+    def _show_dynamic(self, r: FusionResult) -> None:
+        trace = None if r.dynamic is None else r.dynamic.trace
         for key, item in self._dynamic_curves.items():
             item.setData([], []) if trace is None else item.setData(trace.t, getattr(trace, key))
 

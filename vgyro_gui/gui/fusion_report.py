@@ -16,8 +16,8 @@ from PySide6.QtCore import QBuffer, QByteArray, QIODevice
 
 from vgyro_gui import __version__
 from vgyro_gui.commands.fuse import result_to_json
+from vgyro_gui.core.fusion_pipeline import FusionResult
 from vgyro_gui.errors import DataError
-from vgyro_gui.gui.fusion_job import TabFusion
 from vgyro_gui.gui.fusion_results import arma_text, fmt, result_rows, setup_text
 
 #: width of the exported figures, pixels
@@ -25,23 +25,22 @@ FIGURE_WIDTH = 1100
 FORMATS = {".html": "HTML report", ".htm": "HTML report", ".json": "JSON", ".csv": "CSV table"}
 
 
-def run_to_json(run: TabFusion) -> dict[str, object]:
+def run_to_json(r: FusionResult) -> dict[str, object]:
     """``vgyro fuse --json``'s document for this run, plus how the ARMA order and rho were chosen."""
-    doc = result_to_json(run.result)
+    doc = result_to_json(r)
     doc["gui"] = {
-        "arma_selection": run.arma_selection,
-        "arma_scores": [{"order": list(k), "score": v} for k, v in sorted(run.arma_scores.items())],
-        "correlation_edited": run.correlation_edited,
+        "arma_selection": r.arma_selection,
+        "arma_scores": [{"order": list(k), "score": v} for k, v in sorted(r.arma_scores.items())],
+        "correlation_edited": r.correlation_given,
         "version": __version__,
     }
     return doc
 
 
-def table_rows(run: TabFusion) -> list[list[str]]:
+def table_rows(r: FusionResult) -> list[list[str]]:
     """The CSV rows: a header, one row per output, then the ratio and the ARMA parameters."""
-    r = run.result
     rows = [["output", "std_deg_s", "std_over_mean", "dynamic_rms_deg_s"]]
-    for label, std, rms in result_rows(run):
+    for label, std, rms in result_rows(r):
         rows.append([label, repr(std), repr(std / r.mean_std), "" if rms is None else repr(rms)])
     rows.append(["ratio_vg1_over_vg2", repr(r.ratio), "", ""])
     a = r.arma
@@ -67,13 +66,12 @@ def figure_png(item: object, width: int = FIGURE_WIDTH) -> bytes:
     return bytes(data.data())
 
 
-def report_html(run: TabFusion, figures: Sequence[tuple[str, bytes]], source: str) -> str:
+def report_html(r: FusionResult, figures: Sequence[tuple[str, bytes]], source: str) -> str:
     """The HTML report: headline, table, ARMA model, parameters and the figures (PNG data URIs)."""
-    r = run.result
     esc = html.escape
     body_rows = "".join(
         f"<tr><td>{esc(label)}</td><td>{fmt(std)}</td><td>{std / r.mean_std:.3g}</td><td>{fmt(rms)}</td></tr>"
-        for label, std, rms in result_rows(run)
+        for label, std, rms in result_rows(r)
     )
     terms = "".join(
         f"<tr><td>{esc(t.name)}</td><td>{fmt(t.N_deg_rh)}</td><td>{fmt(t.K_deg_h15)}</td><td>{fmt(t.Q_deg)}</td>"
@@ -94,17 +92,17 @@ table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #ccc;paddi
 td:first-child{{text-align:left}}.ratio{{font-size:2em;font-weight:bold}}img{{max-width:100%}}
 figure{{margin:1.5em 0}}figcaption{{color:#555}}</style></head><body>
 <h1>Virtual gyroscope fusion</h1><p>{esc(source)} &middot; vgyro {__version__}</p>
-<p class="ratio">VG1 / VG2 = {fmt(r.ratio, 4)}</p><p>{esc(setup_text(run))}</p>
+<p class="ratio">VG1 / VG2 = {fmt(r.ratio, 4)}</p><p>{esc(setup_text(r))}</p>
 <table><tr><th>output</th><th>1σ (deg/s)</th><th>1σ / mean's</th><th>dynamic RMS (deg/s)</th></tr>
-{body_rows}</table><p>{arma_text(run)}</p>{dynamic}
+{body_rows}</table><p>{arma_text(r)}</p>{dynamic}
 <h2>Parameters</h2><table><tr><th>gyro</th><th>N (deg/h^0.5)</th><th>K (deg/h^1.5)</th><th>Q (deg)</th>
 <th>sources</th></tr>{terms}</table><p>Correlation between gyros:</p><table>{rho}</table>
 <h2>Figures</h2>{images}</body></html>
 """
 
 
-def export_run(path: str | Path, run: TabFusion, figures: Sequence[tuple[str, object]], source: str) -> None:
-    """Write ``run`` to ``path`` as HTML, JSON or CSV, by the file's suffix.
+def export_run(path: str | Path, r: FusionResult, figures: Sequence[tuple[str, object]], source: str) -> None:
+    """Write ``r`` to ``path`` as HTML, JSON or CSV, by the file's suffix.
 
     Raises
     ------
@@ -117,12 +115,12 @@ def export_run(path: str | Path, run: TabFusion, figures: Sequence[tuple[str, ob
         raise DataError(f"{path}: unknown export format {suffix!r}; use .html, .json or .csv")
     try:
         if suffix == ".json":
-            path.write_text(json.dumps(run_to_json(run), indent=1), encoding="utf-8")
+            path.write_text(json.dumps(run_to_json(r), indent=1), encoding="utf-8")
         elif suffix == ".csv":
             with path.open("w", newline="", encoding="utf-8") as handle:
-                csv.writer(handle).writerows(table_rows(run))
+                csv.writer(handle).writerows(table_rows(r))
         else:
             pngs = [(title, figure_png(item)) for title, item in figures]
-            path.write_text(report_html(run, pngs, source), encoding="utf-8")
+            path.write_text(report_html(r, pngs, source), encoding="utf-8")
     except OSError as exc:
         raise DataError(f"{path}: cannot write the export ({exc.strerror})") from None

@@ -1,6 +1,6 @@
 """The Fusion tab's results: the headline ratio VG1/VG2, the 1-sigma table and the ARMA model.
 
-It shows what a :class:`~vgyro_gui.gui.fusion_job.TabFusion` holds, formatted by :func:`fmt` (which
+It shows what a :class:`~vgyro_gui.core.fusion_pipeline.FusionResult` holds, formatted by :func:`fmt` (which
 the tests and the report use too, so what is shown is exactly what the core computed, to the digits
 shown).
 """
@@ -20,7 +20,7 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from vgyro_gui.gui.fusion_job import TabFusion
+from vgyro_gui.core.fusion_pipeline import FusionResult
 
 #: the paper's ratios VG1/VG2 on 6,000, 60,000 and 90,000 samples (Section 5)
 PAPER_RATIOS = {6_000: 1.4311, 60_000: 1.4230, 90_000: 1.5223}
@@ -33,21 +33,21 @@ def fmt(value: float | None, digits: int = 5) -> str:
     return "—" if value is None else f"{value:.{digits}g}"
 
 
-def result_rows(run: TabFusion) -> list[tuple[str, float, float | None]]:
+def result_rows(r: FusionResult) -> list[tuple[str, float, float | None]]:
     """(label, 1-sigma, dynamic RMS) per row: each gyro, the plain mean, VG1, VG2."""
-    r, d = run.result, run.result.dynamic
+    d = r.dynamic
     rms = [None] * (len(r.names) + 3) if d is None else [*d.single_rms, d.mean_rms, d.vg1_rms, d.vg2_rms]
     labels = [*r.names, "plain mean", "VG1 (conventional)", "VG2 (ARMA)"]
     stds = [*r.single_std, r.mean_std, r.vg1_std, r.vg2_std]
     return list(zip(labels, stds, rms))
 
 
-def arma_text(run: TabFusion) -> str:
+def arma_text(r: FusionResult) -> str:
     """The ARMA model in the paper's notation, with its checks and criteria."""
-    a = run.result.arma
+    a = r.arma
     ar = ", ".join(f"m{i + 1} = {v:.5f}" for i, v in enumerate(a.ar))
     ma = ", ".join(f"r{i + 1} = {v:.5f}" for i, v in enumerate(a.ma))
-    how = SELECTION_TEXT[run.arma_selection]
+    how = SELECTION_TEXT[r.arma_selection]
     fallback = "instead" in a.message
     checks = f"stationary {'✔' if a.stationary else '✘'}   invertible {'✔' if a.invertible else '✘'}"
     return (
@@ -57,9 +57,9 @@ def arma_text(run: TabFusion) -> str:
     )
 
 
-def why_text(run: TabFusion) -> str:
+def why_text(r: FusionResult) -> str:
     """Why the ratio is what it is, read off the run: the ARMA model's memory and the filters' lag."""
-    r, a = run.result, run.result.arma
+    a = r.arma
     notes = []
     memory = float(sum(a.ar))
     if memory > 0.98:
@@ -78,10 +78,9 @@ def why_text(run: TabFusion) -> str:
     return ("Why: " + "; ".join(notes) + ".") if notes else ""
 
 
-def setup_text(run: TabFusion) -> str:
+def setup_text(r: FusionResult) -> str:
     """Samples, warm-up, omega step and where the correlation came from."""
-    r = run.result
-    rho = "edited by you" if run.correlation_edited else "computed from the data"
+    rho = "edited by you" if r.correlation_given else "computed from the data"
     return (
         f"{r.samples:,} samples at {r.rate_hz:g} Hz; 1σ after the first {r.warmup_samples:,} (warm-up). "
         f"ω step σ' = {r.omega_std:.4g} deg/s ({r.omega_std_source}); correlation {rho}."
@@ -132,9 +131,8 @@ class FusionResults(QWidget):
         """While a run goes: keep the last numbers, say what is happening."""
         self.ratio_note.setText(message)
 
-    def show_result(self, run: TabFusion) -> None:
+    def show_result(self, r: FusionResult) -> None:
         """Fill the headline, the table and the ARMA parameters from a finished run."""
-        r = run.result
         better = "lower" if r.ratio >= 1 else "higher"
         self.ratio_label.setText(f"VG1 / VG2 = {fmt(r.ratio, 4)}")
         self.ratio_label.setStyleSheet(f"color: {'#1d6b2f' if r.ratio > 1.05 else '#8a5a00'};")
@@ -148,7 +146,7 @@ class FusionResults(QWidget):
             f"VG2's 1σ is {fmt(r.ratio, 3)}× {better} than VG1's"
             f" ({fmt(r.vg2_std, 4)} vs {fmt(r.vg1_std, 4)} deg/s); {reference}."
         )
-        rows = result_rows(run)
+        rows = result_rows(r)
         self.table.setRowCount(len(rows))
         for row, (label, std, rms) in enumerate(rows):
             cells = (label, fmt(std), f"{std / r.mean_std:.3g}" if r.mean_std > 0 else "—", fmt(rms))
@@ -160,11 +158,11 @@ class FusionResults(QWidget):
                     bold.setBold(True)
                     item.setFont(bold)
                 self.table.setItem(row, col, item)
-        self.arma_label.setText(arma_text(run))
-        self.why_label.setText(why_text(run))
+        self.arma_label.setText(arma_text(r))
+        self.why_label.setText(why_text(r))
 
     def shown_table(self) -> list[list[str]]:
-        """The table's text, row by row (for tests and the CSV export)."""
+        """The table's text, row by row, as the user reads it."""
         return [
             [self.table.item(row, col).text() for col in range(self.table.columnCount())]
             for row in range(self.table.rowCount())

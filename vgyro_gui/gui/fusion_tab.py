@@ -11,7 +11,7 @@ is the core's :func:`~vgyro_gui.core.fusion_pipeline.fuse` in a
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -31,9 +31,8 @@ from PySide6.QtWidgets import (
 )
 
 from vgyro_gui.core.correlation import correlation_matrix
-from vgyro_gui.core.fusion_pipeline import MIN_SAMPLES, PartialFusion, estimate_terms, fuse
+from vgyro_gui.core.fusion_pipeline import MIN_SAMPLES, FusionResult, PartialFusion, estimate_terms, fuse
 from vgyro_gui.errors import DataError
-from vgyro_gui.gui.fusion_job import TabFusion
 from vgyro_gui.gui.fusion_params import FusionParamsPanel, terms_from_payload
 from vgyro_gui.gui.fusion_plots import FusionPlots
 from vgyro_gui.gui.fusion_report import FORMATS, export_run
@@ -44,6 +43,17 @@ from vgyro_gui.io.loader import Recording
 
 PANEL_WIDTH = 380
 EXPORT_FILTER = "HTML report (*.html);;JSON (*.json);;CSV table (*.csv)"
+
+
+@dataclass(frozen=True, eq=False)
+class TabFusion:
+    """A finished run as the tab publishes it (:attr:`FusionTab.last_run`, ``fusion_finished``).
+
+    ``result`` is the core's :class:`~vgyro_gui.core.fusion_pipeline.FusionResult`, which the plots,
+    the results panel and the report read directly; the session code reads ``last_run.result``.
+    """
+
+    result: FusionResult
 
 
 class _PartialRelay(QObject):
@@ -235,7 +245,7 @@ class FusionTab(QWidget):
             str(self.recording.path) if self.recording is not None and self.recording.path else "live data"
         )
         try:
-            export_run(path, self.last_run, self.plots.figures(), source)
+            export_run(path, self.last_run.result, self.plots.figures(), source)
         except DataError as exc:
             self.error.emit(str(exc))
             return
@@ -266,8 +276,7 @@ class FusionTab(QWidget):
             return
         samples, clipped = self.params.samples_to_use()
         data, rate, names = rec.gyros[:samples], rec.rate_hz, tuple(rec.names)
-        options = replace(settings.options, arma_selection=settings.arma_selection)
-        terms, rho = settings.terms, settings.correlation
+        options, terms, rho = settings.options, settings.terms, settings.correlation
         self._run_number += 1
         number, relay = self._run_number, self._relay
 
@@ -275,8 +284,7 @@ class FusionTab(QWidget):
             def show(partial: PartialFusion) -> None:
                 relay.partial.emit(number, partial)
 
-            result = fuse(data, rate, names, options, terms, progress, correlation=rho, on_partial=show)
-            return TabFusion(result)
+            return fuse(data, rate, names, options, terms, progress, correlation=rho, on_partial=show)
 
         self._runner.submit(job)
         more = f" (asked {settings.samples:,}; the recording has {rec.samples:,})" if clipped else ""
@@ -291,16 +299,15 @@ class FusionTab(QWidget):
     def _on_progress(self, fraction: float) -> None:
         self.progress.setValue(int(1000 * fraction))
 
-    def _on_finished(self, run: TabFusion) -> None:
-        self.last_run = run
-        r = run.result
+    def _on_finished(self, r: FusionResult) -> None:
+        self.last_run = TabFusion(r)
         self.progress.setValue(1000)
-        self.plots.show_result(run)
-        self.results.show_result(run)
+        self.plots.show_result(r)
+        self.results.show_result(r)
         self.params.set_omega_hint(r.omega_std)
         self.live.set_models(r.vg1_model, r.vg2_model, r.rate_hz)
-        self._show_status(f"Done. {setup_text(run)}")
-        self.fusion_finished.emit(run)
+        self._show_status(f"Done. {setup_text(r)}")
+        self.fusion_finished.emit(self.last_run)
 
     def _on_failed(self, message: str) -> None:
         self.progress.setValue(0)
