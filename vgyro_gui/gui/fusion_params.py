@@ -2,16 +2,17 @@
 
 The panel holds no analysis of its own: it shows the values it is given (noise terms from the Allan tab
 or the core's estimate, the correlation the core computes), lets the user edit them, and returns the
-choice as a :class:`FusionSettings`. Edited values are marked "edited" in the terms' sources.
+choice as a :class:`FusionSettings`. Edited values are marked "edited" in the terms' sources. The two
+editable tables (terms and correlation) are :mod:`~vgyro_gui.gui.fusion_tables`.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass
 
 import numpy as np
-from PySide6.QtCore import Qt, Signal
+from PySide6.QtCore import Signal
 from PySide6.QtGui import QDoubleValidator, QFont
 from PySide6.QtWidgets import (
     QCheckBox,
@@ -19,20 +20,16 @@ from PySide6.QtWidgets import (
     QFormLayout,
     QGroupBox,
     QHBoxLayout,
-    QHeaderView,
     QLabel,
     QLineEdit,
-    QPushButton,
-    QSizePolicy,
     QSpinBox,
-    QTableWidget,
-    QTableWidgetItem,
     QVBoxLayout,
     QWidget,
 )
 
 from vgyro_gui.core.fusion_pipeline import MIN_SAMPLES, FusionOptions, GyroTermsUsed, resolve_terms
 from vgyro_gui.core.noise_terms import NoiseTerms
+from vgyro_gui.gui.fusion_tables import CorrelationBox, TermsBox
 
 #: the sample-count presets: label -> samples (None: all the recording has, 0: custom)
 SAMPLE_PRESETS: dict[str, int | None] = {
@@ -45,8 +42,6 @@ SAMPLE_PRESETS: dict[str, int | None] = {
 ARMA_MODES = {"Fixed order": "fixed", "Automatic, by AIC": "aic", "Automatic, by BIC": "bic"}
 ARMA_METHODS = {"Two-stage least squares (paper)": "ls", "Maximum likelihood (statsmodels)": "mle"}
 DETREND_CHOICES = {"Cubic (paper)": 3, "None": None, "Mean only": 0, "Linear": 1, "Quadratic": 2}
-#: columns of the terms table: (header, GyroTermsUsed field, source key)
-TERM_COLUMNS = (("N  deg/√h", "N_deg_rh", "N"), ("K  deg/h^1.5", "K_deg_h15", "K"), ("Q  deg", "Q_deg", "Q"))
 
 
 @dataclass(frozen=True)
@@ -104,34 +99,6 @@ def _index_of(combo: QComboBox, value: object) -> int:
     return next((i for i in range(combo.count()) if combo.itemData(i) == value), -1)
 
 
-def _shown(value: float | None) -> str:
-    return "—" if value is None else f"{value:.5g}"
-
-
-def _number_item(value: float | None, editable: bool = True) -> QTableWidgetItem:
-    item = QTableWidgetItem(_shown(value))
-    item.setTextAlignment(Qt.AlignRight | Qt.AlignVCenter)
-    if not editable:
-        item.setFlags(item.flags() & ~Qt.ItemIsEditable)
-    return item
-
-
-def _compact_table(rows: int, columns: int) -> QTableWidget:
-    table = QTableWidget(rows, columns)
-    table.horizontalHeader().setSectionResizeMode(QHeaderView.Stretch)
-    table.verticalHeader().setSectionResizeMode(QHeaderView.ResizeToContents)
-    table.setVerticalScrollBarPolicy(Qt.ScrollBarAlwaysOff)
-    table.setHorizontalScrollBarPolicy(Qt.ScrollBarAlwaysOff)
-    table.setSizePolicy(QSizePolicy.Preferred, QSizePolicy.Fixed)
-    return table
-
-
-def _fit_height(table: QTableWidget) -> None:
-    height = table.horizontalHeader().height() + 2 * table.frameWidth()
-    height += sum(table.rowHeight(r) for r in range(table.rowCount()))
-    table.setFixedHeight(height)
-
-
 class FusionParamsPanel(QWidget):
     """Editable fusion parameters; ``changed`` fires on every user edit."""
 
@@ -141,48 +108,25 @@ class FusionParamsPanel(QWidget):
     def __init__(self, parent: QWidget | None = None) -> None:
         super().__init__(parent)
         self._names: tuple[str, ...] = ()
-        self._base_terms: tuple[GyroTermsUsed, ...] = ()
-        self._computed_rho: np.ndarray | None = None
         self._available = 0
         self._filling = False
+        self.terms_box = TermsBox()
+        self.terms_box.edited.connect(self.changed)
+        self.terms_table = self.terms_box.table
+        self.terms_source = self.terms_box.source
+        self.rho_box = CorrelationBox()
+        self.rho_box.edited.connect(self.changed)
+        self.rho_box.recompute.connect(self.recompute_correlation)
+        self.rho_table = self.rho_box.table
         layout = QVBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
-        layout.addWidget(self._build_terms_box())
-        layout.addWidget(self._build_rho_box())
+        layout.addWidget(self.terms_box)
+        layout.addWidget(self.rho_box)
         layout.addWidget(self._build_filter_box())
         layout.addWidget(self._build_data_box())
         layout.addStretch(1)
 
     # ------------------------------------------------------------ building
-    def _build_terms_box(self) -> QGroupBox:
-        box = QGroupBox("Noise terms per gyro")
-        v = QVBoxLayout(box)
-        self.terms_source = QLabel("no recording")
-        self.terms_source.setWordWrap(True)
-        self.terms_table = _compact_table(0, len(TERM_COLUMNS))
-        self.terms_table.setHorizontalHeaderLabels([c[0] for c in TERM_COLUMNS])
-        self.terms_table.itemChanged.connect(self._on_terms_edited)
-        self.reset_terms_button = QPushButton("Reset")
-        self.reset_terms_button.clicked.connect(self._reset_terms)
-        v.addWidget(self.terms_source)
-        v.addWidget(self.terms_table)
-        v.addWidget(self.reset_terms_button, alignment=Qt.AlignRight)
-        return box
-
-    def _build_rho_box(self) -> QGroupBox:
-        box = QGroupBox("Correlation ρ between gyros")
-        v = QVBoxLayout(box)
-        self.rho_source = QLabel("computed from the detrended drift (paper Table 2)")
-        self.rho_source.setWordWrap(True)
-        self.rho_table = _compact_table(0, 0)
-        self.rho_table.itemChanged.connect(self._on_rho_edited)
-        self.recompute_button = QPushButton("Recompute")
-        self.recompute_button.clicked.connect(self.recompute_correlation)
-        v.addWidget(self.rho_source)
-        v.addWidget(self.rho_table)
-        v.addWidget(self.recompute_button, alignment=Qt.AlignRight)
-        return box
-
     def _build_filter_box(self) -> QGroupBox:
         box = QGroupBox("Filters")
         form = QFormLayout(box)
@@ -280,15 +224,11 @@ class FusionParamsPanel(QWidget):
 
     def set_terms(self, terms: Sequence[NoiseTerms], source: str) -> None:
         """Show the terms (resolved as the core does: value, else the 2-sigma bound) and their source."""
-        self._base_terms = resolve_terms(self._names, terms)
-        self.terms_source.setText(source)
-        self._fill_terms(self._base_terms)
+        self.terms_box.set_terms(resolve_terms(self._names, terms), source)
 
     def set_correlation(self, rho: np.ndarray) -> None:
         """Show the computed correlation (this discards edits)."""
-        self._computed_rho = np.array(rho, dtype=float)
-        self.rho_source.setText("computed from the detrended drift (paper Table 2)")
-        self._fill_rho(self._computed_rho)
+        self.rho_box.set_correlation(rho, self._names)
 
     def set_omega_hint(self, omega_std: float) -> None:
         """Show the default omega step in use (after a run) as the field's placeholder."""
@@ -298,11 +238,12 @@ class FusionParamsPanel(QWidget):
 
     # --------------------------------------------------------------- output
     def has_terms(self) -> bool:
-        return bool(self._base_terms)
+        """Whether noise terms are shown (a run needs them)."""
+        return self.terms_box.has_terms()
 
     def correlation_edited(self) -> bool:
         """Whether the shown correlation differs from the computed one."""
-        return self._edited_rho() is not None
+        return self.rho_box.edited_correlation() is not None
 
     def samples_to_use(self) -> tuple[int, bool]:
         """The samples the run will fuse and whether the request was clipped to what the recording has."""
@@ -312,6 +253,7 @@ class FusionParamsPanel(QWidget):
         return min(asked, self._available), asked > self._available
 
     def samples_asked(self) -> int | None:
+        """The sample count asked for (a preset or the custom value), ``None`` for all samples."""
         preset = self.samples_preset.currentData()
         return self.samples_custom.value() if preset == 0 else preset
 
@@ -328,7 +270,9 @@ class FusionParamsPanel(QWidget):
             dynamic=self.dynamic.isChecked(),
             quantization_in_r=self.quantization.isChecked(),
         )
-        return FusionSettings(options, self.samples_asked(), self._edited_terms(), self._edited_rho())
+        return FusionSettings(
+            options, self.samples_asked(), self.terms_box.edited_terms(), self.rho_box.edited_correlation()
+        )
 
     # -------------------------------------------------------------- session
     def session_state(self) -> dict:
@@ -381,21 +325,11 @@ class FusionParamsPanel(QWidget):
 
     def apply_term_edits(self, terms: Sequence[dict]) -> None:
         """Type into the terms table the values :meth:`session_state` marked "edited" (gyros by name)."""
-        rows = {t.name: row for row, t in enumerate(self._base_terms)}
-        for saved in terms:
-            row = rows.get(saved["name"])
-            for col, (_, attr, key) in enumerate(TERM_COLUMNS):
-                if row is not None and saved["sources"].get(key) == "edited":
-                    value = saved[attr]
-                    self.terms_table.item(row, col).setText("—" if value is None else f"{value:.12g}")
+        self.terms_box.apply_edits(terms)
 
     def apply_correlation(self, rho: Sequence[Sequence[float]]) -> None:
         """Type an edited correlation into the table (ignored unless it has the table's shape)."""
-        rho = np.asarray(rho, dtype=float)
-        if self._computed_rho is None or rho.shape != self._computed_rho.shape:
-            return
-        for i, j in zip(*np.triu_indices(rho.shape[0], k=1)):
-            self.rho_table.item(i, j).setText(f"{rho[i, j]:.12g}")
+        self.rho_box.apply(rho)
 
     # ------------------------------------------------------------- internals
     def _user_changed(self, *_: object) -> None:
@@ -417,88 +351,3 @@ class FusionParamsPanel(QWidget):
         else:
             text = f"{used:,} of {self._available:,} samples"
         self.samples_note.setText(text)
-
-    def _fill_terms(self, terms: Sequence[GyroTermsUsed]) -> None:
-        self._filling = True
-        table = self.terms_table
-        table.setRowCount(len(terms))
-        table.setVerticalHeaderLabels([t.name for t in terms])
-        for row, t in enumerate(terms):
-            for col, (_, attr, key) in enumerate(TERM_COLUMNS):
-                item = _number_item(getattr(t, attr))
-                item.setToolTip(f"{t.name} {key}: {t.sources.get(key, '')}")
-                if t.sources.get(key) == "upper bound":
-                    item.setForeground(Qt.darkYellow)
-                table.setItem(row, col, item)
-        _fit_height(table)
-        self._filling = False
-
-    def _fill_rho(self, rho: np.ndarray) -> None:
-        self._filling = True
-        n = rho.shape[0]
-        table = self.rho_table
-        table.setRowCount(n)
-        table.setColumnCount(n)
-        table.setHorizontalHeaderLabels(list(self._names))
-        table.setVerticalHeaderLabels(list(self._names))
-        for i in range(n):
-            for j in range(n):
-                table.setItem(i, j, _number_item(rho[i, j], editable=i != j))
-        _fit_height(table)
-        self._filling = False
-
-    def _on_terms_edited(self, item: QTableWidgetItem) -> None:
-        if self._filling:
-            return
-        font = item.font()
-        font.setBold(True)
-        self._filling = True
-        item.setFont(font)
-        self._filling = False
-        self.changed.emit()
-
-    def _on_rho_edited(self, item: QTableWidgetItem) -> None:
-        if self._filling:
-            return
-        self._filling = True
-        mirror = self.rho_table.item(item.column(), item.row())
-        if mirror is not None:
-            mirror.setText(item.text())
-        self._filling = False
-        self.rho_source.setText("edited by you (Recompute restores the data's values)")
-        self.changed.emit()
-
-    def _reset_terms(self) -> None:
-        self._fill_terms(self._base_terms)
-        self.changed.emit()
-
-    def _edited_terms(self) -> tuple[GyroTermsUsed, ...]:
-        out = []
-        for row, base in enumerate(self._base_terms):
-            values, sources = {}, dict(base.sources)
-            for col, (header, attr, key) in enumerate(TERM_COLUMNS):
-                text = self.terms_table.item(row, col).text().strip()
-                old = getattr(base, attr)
-                if text == _shown(old):  # untouched: keep the full-precision value
-                    new = old
-                elif text in ("", "—"):
-                    new = None if key == "Q" else old
-                else:
-                    new = float(text.replace(",", "."))
-                    if not np.isfinite(new) or new < 0 or (key == "N" and new <= 0):
-                        raise ValueError(f"{base.name} {header.split()[0]}: {text} must be a number > 0")
-                if new != old:
-                    sources[key] = "edited"
-                values[attr] = new
-            out.append(replace(base, **values, sources=sources))
-        return tuple(out)
-
-    def _edited_rho(self) -> np.ndarray | None:
-        if self._computed_rho is None:
-            return None
-        n = self._computed_rho.shape[0]
-        shown = np.array(
-            [[float(self.rho_table.item(i, j).text().replace(",", ".")) for j in range(n)] for i in range(n)]
-        )
-        shown_computed = np.array([[float(_shown(v)) for v in row] for row in self._computed_rho])
-        return None if np.array_equal(shown, shown_computed) else shown
