@@ -148,50 +148,69 @@ class _CoarseGrid:
         return out
 
 
-class _Sin2Table:
-    """``sin^2(pi p / (2 n))`` for p = 0..n, and its every-g-th entries as small contiguous tables."""
+class _PhaseTable:
+    """Tables of ``sin^4(pi m f) / m^2`` on the grid ``f = q / period`` for the long taus.
 
-    #: sub-tables up to this size (8 MB) are copied out (they stay in cache); larger ones are read in place
+    With ``g = gcd(m, period)`` the phase ``m q mod period`` is a multiple of g, so ``sin^4(pi m f)``
+    takes only ``period / g`` values: for the long taus a small table that stays in cache.
+    """
+
+    #: per-m tables up to this size (8 MB) are made; shorter taus call the sine
     SMALL = 1 << 20
 
-    def __init__(self, n: int) -> None:
-        self.period = 2 * n
-        self.values = np.sin(np.pi * np.arange(n + 1) / (2.0 * n)) ** 2
-        self._small: dict[int, np.ndarray] = {}
+    def __init__(self, period: int) -> None:
+        self.period = period
+        self._per_m: dict[int, tuple[np.ndarray, int] | None] = {}
 
-    def every(self, g: int) -> tuple[np.ndarray, int]:
-        """A table of every ``g'``-th entry for some ``g'`` dividing ``g``, and ``g'``."""
-        if self.period // g > self.SMALL:
-            return self.values, 1
-        if g not in self._small:
-            self._small[g] = np.ascontiguousarray(self.values[::g])
-        return self._small[g], g
+    def per_m(self, m: int) -> tuple[np.ndarray, int] | None:
+        """``(sin^4(pi r / P) / m^2 for r < P, P)``, the phase being ``(m / g) q mod P``, P = period / g.
+
+        ``None`` when P is larger than :attr:`SMALL`.
+        """
+        if m not in self._per_m:
+            sub = self.period // math.gcd(m, self.period)
+            table = np.sin(np.pi * np.arange(sub) / sub) ** 4 / float(m) ** 2 if sub <= self.SMALL else None
+            self._per_m[m] = None if table is None else (table, sub)
+        return self._per_m[m]
+
+    def sin2(self, q: np.ndarray) -> np.ndarray:
+        """``sin^2(pi q / period)``."""
+        return np.sin(q * (np.pi / self.period)) ** 2
 
 
-def _kernel(m: np.ndarray, q: np.ndarray, table: _Sin2Table) -> np.ndarray:
-    """``k_m = |H_m|^2 / (4 sin^2 pi f)`` at ``f = q / (2 n)``, shape (len(m), len(q)).
+def _reduce(phase: np.ndarray, period: int) -> None:
+    """``phase mod period`` in place (a mask when the period is a power of two)."""
+    if period & (period - 1):
+        np.remainder(phase, period, out=phase)
+    else:
+        np.bitwise_and(phase, period - 1, out=phase)
 
-    The phase ``m q`` is reduced modulo ``2 n`` in integers, so ``sin^2(pi m f)`` is exact for any m.
-    With ``g = gcd(m, 2 n)`` the phase is a multiple of g, so only every g-th entry of the table is
-    read: a small table that stays in cache, for the long taus.
+
+def _kernel(m: np.ndarray, q: np.ndarray, table: _PhaseTable, sin2: np.ndarray) -> np.ndarray:
+    """``k_m = |H_m|^2 / (4 sin^2 pi f)`` at ``f = q / period``, shape (len(m), len(q)).
+
+    ``sin2``: ``sin^2(pi f)`` at the points. The phase ``m q`` is reduced modulo the period in
+    integers, so ``sin^2(pi m f)`` is exact for any m.
     """
-    den = np.where(q == 0, 1.0, table.values[q])
-    inv_den = 0.5 / den**2
+    inv_den = 0.5 / np.where(q == 0, 1.0, sin2) ** 2
     out = np.empty((m.size, q.size))
     phase = np.empty(q.size, dtype=np.int64)
     for row, mi in zip(out, m):
-        values, g = table.every(math.gcd(int(mi), table.period))
-        sub_period = table.period // g
-        np.multiply(q, int(mi) // g, out=phase)
-        if sub_period & (sub_period - 1):
-            np.remainder(phase, sub_period, out=phase)
+        small = table.per_m(int(mi))
+        if small is not None:
+            values, sub = small
+            np.multiply(q, int(mi) * sub // table.period, out=phase)
+            _reduce(phase, sub)
+            values.take(phase, out=row, mode="clip")  # the phase is in range: skip the check
         else:
-            np.bitwise_and(phase, sub_period - 1, out=phase)
-        np.minimum(phase, sub_period - phase, out=phase)
-        values.take(phase, out=row, mode="clip")  # the phase is in range: skip the check
-        np.square(row, out=row)
+            np.multiply(q, int(mi), out=phase)
+            _reduce(phase, table.period)
+            np.multiply(phase, np.pi / table.period, out=row)
+            np.sin(row, out=row)
+            np.square(row, out=row)
+            np.square(row, out=row)
+            row *= 1.0 / float(mi) ** 2
         row *= inv_den
-        row *= 1.0 / float(mi) ** 2
     out[:, q == 0] = (m.astype(float) ** 2 / 2.0)[:, None]  # the limit m^2 / 2 at f = 0
     return out
 
@@ -284,51 +303,42 @@ def _pair_sums(m: np.ndarray, n_fine: int) -> np.ndarray:
     ms = m[order]
     sizes = np.array([_grid_size(v) for v in ms])
     out = np.zeros((_N_WEIGHTS, m.size, m.size))
-    fine_table = _Sin2Table(2 * n_fine)  # the fine midpoints f = (2k + 1) / (4 n) are its odd points
     coarse = np.flatnonzero(sizes * _FINE_RATIO < n_fine)
     if coarse.size:
-        _coarse_sums(ms, sizes, coarse, fine_table, out)
+        _coarse_sums(ms, sizes, coarse, n_fine, out)
     fine = np.flatnonzero(sizes * _FINE_RATIO >= n_fine)
     if fine.size:
-        _fine_sums(ms[: fine[-1] + 1], fine, fine_table, out)
+        _fine_sums(ms[: fine[-1] + 1], fine, n_fine, out)
     out = np.triu(out) + np.transpose(np.triu(out, 1), (0, 2, 1))
     back = np.empty_like(order)
     back[order] = np.arange(order.size)
     return out[:, back][:, :, back]
 
 
-def _fine_sums(ms: np.ndarray, right: np.ndarray, table: _Sin2Table, out: np.ndarray) -> None:
-    """The pairs ``(i <= j, j in right)`` summed on the fine midpoint grid, into ``out[:, i, j]``.
-
-    ``table``: sin^2 on the grid ``p / (4 n)``, whose odd points are the fine midpoints.
-    """
-    n_fine = table.period // 4
+def _fine_sums(ms: np.ndarray, right: np.ndarray, n_fine: int, out: np.ndarray) -> None:
+    """The pairs ``(i <= j, j in right)`` summed on the fine midpoint grid, into ``out[:, i, j]``."""
+    table = _PhaseTable(4 * n_fine)  # the midpoints f = (2k + 1) / (4 n) are its odd points
     acc = np.zeros((right.size, _N_WEIGHTS, ms.size))
     for start in range(0, n_fine, _CHUNK):
         q = 2 * np.arange(start, min(start + _CHUNK, n_fine)) + 1
-        s2 = 4.0 * table.values[q]
-        poly = s2[None, :] ** np.arange(5)[:, None]
+        sin2 = table.sin2(q)
+        poly = (4.0 * sin2)[None, :] ** np.arange(5)[:, None]
         inv_f = 4.0 * n_fine / q
         weights = np.concatenate([poly, inv_f * poly[1:4], (inv_f**2 * poly[2])[None]])
-        _accumulate(acc, _kernel(ms, q, table), weights, right)
+        _accumulate(acc, _kernel(ms, q, table, sin2), weights, right)
     for col, j in enumerate(right):
         out[:, : j + 1, j] = acc[col][:, : j + 1]
 
 
-def _coarse_sums(
-    ms: np.ndarray, sizes: np.ndarray, rows: np.ndarray, fine: _Sin2Table, out: np.ndarray
-) -> None:
-    """The pairs ``(i <= j, j in rows)`` summed on the nested coarse grids, into ``out[:, i, j]``.
-
-    ``fine``: sin^2 on the grid ``p / (4 n)``, whose odd points are the fine midpoints.
-    """
+def _coarse_sums(ms: np.ndarray, sizes: np.ndarray, rows: np.ndarray, n_fine: int, out: np.ndarray) -> None:
+    """The pairs ``(i <= j, j in rows)`` summed on the nested coarse grids, into ``out[:, i, j]``."""
     top = int(sizes[rows].max())
-    n_fine = fine.period // 4
-    inv_f = 4.0 * n_fine / np.arange(1, 2 * n_fine, 2)
+    q_fine = np.arange(1, 2 * n_fine, 2)
+    inv_f = 4.0 * n_fine / q_fine
     d1 = _cosine_sums(inv_f, top)
-    d2 = _cosine_sums(4.0 * fine.values[1::2] * inv_f**2, top)
-    del inv_f
-    table = _Sin2Table(top)
+    d2 = _cosine_sums(4.0 * _PhaseTable(4 * n_fine).sin2(q_fine) * inv_f**2, top)
+    del q_fine, inv_f
+    table = _PhaseTable(2 * top)
     levels = []  # (grid, stride, the taus summed on it, accumulator)
     for size in np.unique(sizes[rows]):
         right = np.flatnonzero(sizes == size)
@@ -336,13 +346,14 @@ def _coarse_sums(
         levels.append((_CoarseGrid(int(size), n_fine, d1, d2), top // int(size), right, acc))
     for start in range(0, top + 1, _CHUNK):
         q_top = np.arange(start, min(start + _CHUNK, top + 1))
-        k_all = _kernel(ms[: rows[-1] + 1], q_top, table)
+        sin2 = table.sin2(q_top)
+        k_all = _kernel(ms[: rows[-1] + 1], q_top, table, sin2)
         for grid, stride, right, acc in levels:
             first = -start % stride
             if first < q_top.size:
                 points = slice(first, None, stride)
                 k = np.ascontiguousarray(k_all[: right[-1] + 1, points])
-                _accumulate(acc, k, grid.weights(q_top[points] // stride, table.values[q_top[points]]), right)
+                _accumulate(acc, k, grid.weights(q_top[points] // stride, sin2[points]), right)
     for _, _, right, acc in levels:
         for col, j in enumerate(right):
             out[:, : j + 1, j] = acc[col][:, : j + 1]
