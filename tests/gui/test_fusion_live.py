@@ -34,7 +34,7 @@ def test_live_fusion_updates_when_fed_blocks(qtbot):
         z = np.concatenate(blocks)
         r = tab.last_run.result
         expected_vg2 = StreamingFilter(r.vg2_model).update(z)[:, -1]
-        drawn = tab.live._curves["vg2"]
+        drawn = tab.live.curves["vg2"]
         x, y = drawn.getOriginalDataset()
         np.testing.assert_allclose(y, expected_vg2, rtol=1e-9, atol=1e-15)
         np.testing.assert_array_equal(x, np.concatenate(times))

@@ -41,9 +41,9 @@ def test_table_shows_the_numbers_fuse_gives_for_the_same_inputs(tab):
 
 def test_results_stream_into_the_plots_while_the_filters_run(qtbot, tab):
     lengths = []
-    tab._relay.partial.connect(lambda number, p: lengths.append((p.stage, p.vg1.size, p.vg2 is not None)))
+    tab.partial_shown.connect(lambda p: lengths.append((p.stage, p.vg1.size, p.vg2 is not None)))
     drawn = []
-    vg1_curve = tab.plots._compare_curves[0]
+    vg1_curve = tab.plots.compare_curves[0]
     vg1_curve.sigPlotChanged.connect(lambda item: drawn.append(0 if item.xData is None else len(item.xData)))
     with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS):
         tab.run()
@@ -55,10 +55,11 @@ def test_results_stream_into_the_plots_while_the_filters_run(qtbot, tab):
 
 def test_cancel_stops_a_run_and_keeps_the_last_result(qtbot, tab):
     previous = tab.last_run
-    tab._relay.partial.connect(lambda number, p: tab.cancel_button.click())
-    with qtbot.waitSignal(tab._runner.cancelled, timeout=RUN_TIMEOUT_MS):
-        tab.params.warmup.setValue(20)
-        tab.run()
+    tab.partial_shown.connect(lambda p: tab.cancel_button.click())
+    tab.params.warmup.setValue(20)
+    tab.run()
+    assert tab.running
+    qtbot.waitUntil(lambda: not tab.running, timeout=RUN_TIMEOUT_MS)
     assert tab.last_run is previous
     assert "Cancelled" in tab.status.text()
     assert not tab.cancel_button.isEnabled()

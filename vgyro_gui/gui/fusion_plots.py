@@ -99,6 +99,11 @@ class FusionPlots(QTabWidget):
         self._names: tuple[str, ...] = ()
         self._fused_id = 0
 
+    @property
+    def compare_curves(self) -> tuple[pg.PlotDataItem, pg.PlotDataItem]:
+        """The VG1 and VG2 curves of the "VG1 vs VG2" page (read-only access, e.g. to watch redraws)."""
+        return self._compare_curves
+
     def _page(self, tab: str, title: str, left: str, bottom: str = "time (s)") -> pg.PlotItem:
         widget = pg.PlotWidget(background="w")
         self.addTab(widget, tab)
@@ -137,27 +142,14 @@ class FusionPlots(QTabWidget):
         if id(fused) != self._fused_id:
             self._start_run(fused, partial.warmup_samples, partial.rate_hz)
         t = np.arange(fused.shape[0]) / partial.rate_hz
-        outputs = {"vg1": partial.vg1}
-        if partial.vg2 is not None:
-            outputs["vg2"] = partial.vg2
-        for key, x in outputs.items():
-            k = 0 if key == "vg1" else 1
-            self._compare_curves[k].setData(t[: x.size], x)
-            for curves in self._drift_curves:
-                curves[k].setData(t[: x.size], x)
-            self._set_running(key, x, partial.warmup_samples)
+        self._draw_outputs(t, partial.vg1, partial.vg2, partial.warmup_samples)
 
     def show_result(self, r: FusionResult) -> None:
         """Draw a finished run on every page."""
         t = np.arange(r.samples) / r.rate_hz
         if id(r.fused) != self._fused_id:
             self._start_run(r.fused, r.warmup_samples, r.rate_hz)
-        for key, x in (("vg1", r.vg1), ("vg2", r.vg2)):
-            k = 0 if key == "vg1" else 1
-            self._compare_curves[k].setData(t, x)
-            for curves in self._drift_curves:
-                curves[k].setData(t, x)
-            self._set_running(key, x, r.warmup_samples)
+        self._draw_outputs(t, r.vg1, r.vg2, r.warmup_samples)
         self._set_running("mean", r.mean, r.warmup_samples)
         self._arma_curves[0].setData(t, r.vg1)
         self._arma_curves[1].setData(t, r.arma.one_step_prediction(r.vg1))
@@ -173,6 +165,16 @@ class FusionPlots(QTabWidget):
         self.allan.add_curve("VG1", r.allan["vg1"], VG1_COLOR, band=False)
         self.allan.add_curve("VG2", r.allan["vg2"], VG2_COLOR, band=False)
         self._show_dynamic(r)
+
+    def _draw_outputs(self, t: np.ndarray, vg1: np.ndarray, vg2: np.ndarray | None, warmup: int) -> None:
+        """VG1 and VG2 so far (``vg2`` None while VG1 runs) on the compare, drift and running pages."""
+        for k, (key, x) in enumerate((("vg1", vg1), ("vg2", vg2))):
+            if x is None:
+                continue
+            self._compare_curves[k].setData(t[: x.size], x)
+            for curves in self._drift_curves:
+                curves[k].setData(t[: x.size], x)
+            self._set_running(key, x, warmup)
 
     def _show_dynamic(self, r: FusionResult) -> None:
         trace = None if r.dynamic is None else r.dynamic.trace

@@ -68,6 +68,8 @@ class FusionTab(QWidget):
     error = Signal(str)
     #: a run finished (the TabFusion), for whoever wants the numbers (tests, the main window)
     fusion_finished = Signal(object)
+    #: the current run's outputs so far (a PartialFusion) were drawn
+    partial_shown = Signal(object)
 
     def __init__(self, parent: QWidget | None = None) -> None:
         super().__init__(parent)
@@ -153,6 +155,11 @@ class FusionTab(QWidget):
         layout = QHBoxLayout(self)
         layout.addWidget(left)
         layout.addWidget(right, 1)
+
+    @property
+    def running(self) -> bool:
+        """Whether a fusion run is in progress."""
+        return self._runner.running
 
     # -------------------------------------------------------- main window API
     def set_recording(self, recording: Recording) -> None:
@@ -295,6 +302,7 @@ class FusionTab(QWidget):
     def _on_partial(self, number: int, partial: PartialFusion) -> None:
         if number == self._run_number and self._runner.running:
             self.plots.show_partial(partial)
+            self.partial_shown.emit(partial)
 
     def _on_progress(self, fraction: float) -> None:
         self.progress.setValue(int(1000 * fraction))

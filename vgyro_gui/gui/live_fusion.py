@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import queue
 import threading
+from types import MappingProxyType
 
 import numpy as np
 import pyqtgraph as pg
@@ -78,7 +79,7 @@ class LiveFusion(QWidget):
         self._thread: threading.Thread | None = None
         self._window = _Window(1)
         self._drawn_total = 0
-        self.redraws = 0
+        self._redraws = 0
         widget = pg.PlotWidget(background="w")
         self.plot = styled_plot(widget.getPlotItem(), "Live fusion (last minute)", "rate (deg/s)")
         self._curves = {
@@ -96,8 +97,14 @@ class LiveFusion(QWidget):
         self._timer.timeout.connect(self._redraw)
 
     @property
-    def enabled(self) -> bool:
-        return self._enabled
+    def redraws(self) -> int:
+        """Redraws of the live plot so far (the timer redraws only when new outputs arrived)."""
+        return self._redraws
+
+    @property
+    def curves(self) -> MappingProxyType[str, pg.PlotDataItem]:
+        """The live curves by key: "mean", "vg1", "vg2" (read-only mapping)."""
+        return MappingProxyType(self._curves)
 
     @property
     def samples_fused(self) -> int:
@@ -196,7 +203,7 @@ class LiveFusion(QWidget):
         if total == self._drawn_total:
             return
         self._drawn_total = total
-        self.redraws += 1
+        self._redraws += 1
         t, outputs = data[0], dict(zip(("mean", "vg1", "vg2"), data[1:]))
         for key, item in self._curves.items():
             item.setData(t, outputs[key])
