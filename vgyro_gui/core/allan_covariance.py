@@ -141,7 +141,7 @@ class _CoarseGrid:
     def weights(self, q: np.ndarray, sin2: np.ndarray) -> np.ndarray:
         """The weights W_c (see :data:`_N_WEIGHTS`) at points ``q`` where ``sin^2(pi f) = sin2``."""
         s2 = 4.0 * sin2
-        poly = s2[None, :] ** np.arange(5)[:, None]
+        poly = _powers(s2)
         g1 = self._g1[q]
         out = np.concatenate([poly * self._poly_factor, g1 * poly[1:4], (self._g2[q] * s2)[None]])
         out[:, (q == 0) | (q == self.n)] *= 0.5  # trapezoid end points
@@ -226,6 +226,15 @@ def _accumulate(acc: np.ndarray, k: np.ndarray, weights: np.ndarray, right: np.n
     step = max(16, _SINGLE_THREAD_MNK // (v.shape[0] * k.shape[0]))
     for start in range(0, k.shape[1], step):
         flat += v[:, start : start + step] @ k[:, start : start + step].T
+
+
+def _powers(s2: np.ndarray) -> np.ndarray:
+    """``s2^p`` for p = 0..4, shape (5, len(s2)) (products: ``**`` with an array exponent is slow)."""
+    out = np.empty((5, s2.size))
+    out[0] = 1.0
+    for p in range(1, 5):
+        np.multiply(out[p - 1], s2, out=out[p])
+    return out
 
 
 def _grid_size(m: int) -> int:
@@ -322,7 +331,7 @@ def _fine_sums(ms: np.ndarray, right: np.ndarray, n_fine: int, out: np.ndarray) 
     for start in range(0, n_fine, _CHUNK):
         q = 2 * np.arange(start, min(start + _CHUNK, n_fine)) + 1
         sin2 = table.sin2(q)
-        poly = (4.0 * sin2)[None, :] ** np.arange(5)[:, None]
+        poly = _powers(4.0 * sin2)
         inv_f = 4.0 * n_fine / q
         weights = np.concatenate([poly, inv_f * poly[1:4], (inv_f**2 * poly[2])[None]])
         _accumulate(acc, _kernel(ms, q, table, sin2), weights, right)
