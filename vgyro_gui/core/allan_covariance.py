@@ -26,8 +26,10 @@ they are replaced by the function whose cosine sums up to degree ``n'`` are thos
 fine one for any polynomial factor of degree up to ``n'``. (``s2^2/f^2`` would vanish at f = 0 and
 lose digits at long taus; ``s2/f^2`` does not.) The pairs with the longest taus, whose grids would
 not be much smaller, are summed on the fine grid itself. The result is the fine-grid sum to
-rounding (1e-13), in about half the time of summing every pair there on this machine and without
-the threaded matrix products that stall when it is loaded.
+rounding (1e-13). For the octave grid of 10^7 samples (22 taus, 8.4 M fine points) this takes
+2.6-2.8 s where summing every pair on the fine grid took 7.8-8.1 s (this 2-core machine, load 1.4),
+and the matrix products are cut into blocks small enough for OpenBLAS to keep them on one thread
+(its threaded products stall when the machine is loaded).
 """
 
 from __future__ import annotations
