@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import pyqtgraph as pg
+from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QTabWidget, QWidget
 
 from vgyro_gui.core.fusion_pipeline import FusionResult, PartialFusion
@@ -23,6 +24,8 @@ GYRO_COLORS = ("#8fb58f", "#c2a46b", "#9b8fc4", "#7fb3c7", "#c48f9e", "#a0a0a0")
 #: points of the running 1-sigma curves
 RUNNING_POINTS = 600
 AXIS_COLOR = "#303030"
+#: the drift page's legend line above its plots, pixels
+LEGEND_WIDTH, LEGEND_HEIGHT = 330, 20
 
 
 def styled_plot(plot: pg.PlotItem, title: str, left: str, bottom: str = "time (s)") -> pg.PlotItem:
@@ -202,17 +205,24 @@ class FusionPlots(QTabWidget):
                 self._running_curves[key].setData([], [])
 
     def _build_gyro_plots(self, n: int) -> None:
+        """One plot per gyro under a one-line legend of its own (a legend inside a plot hid the drift)."""
         self._drift.clear()
         self._gyro_plots, self._drift_curves, self._warmup_regions = [], [], []
+        legend = pg.LegendItem(labelTextColor=AXIS_COLOR, colCount=3, frame=False)
+        self._drift.addItem(legend, row=0, col=0)
         for i in range(n):
-            plot = self._drift.addPlot(row=i, col=0)
+            plot = self._drift.addPlot(row=i + 1, col=0)
             styled_plot(plot, "", f"gyro{i + 1} (deg/s)", "time (s)" if i == n - 1 else "")
+            plot.setTitle(None)  # no empty title rows between the plots
+            plot.legend.setVisible(False)
             if i:
                 plot.setXLink(self._gyro_plots[0])
-                plot.legend.setVisible(False)
             raw = curve(plot, "#b9c0c8", "gyro drift (detrended)", 1.0)
             raw.setClipToView(False)  # drawn once per run; clipping it lost the x-link master's tail
             vg1, vg2 = curve(plot, VG1_COLOR, "VG1", 1.6), curve(plot, VG2_COLOR, "VG2", 1.6)
+            if not i:
+                for item in (raw, vg1, vg2):
+                    legend.addItem(item, item.name())
             region = pg.LinearRegionItem(
                 brush=pg.mkBrush(120, 120, 120, 30), pen=pg.mkPen(None), movable=False
             )
@@ -221,6 +231,9 @@ class FusionPlots(QTabWidget):
             self._gyro_plots.append(plot)
             self._drift_curves.append((vg1, vg2, raw))
             self._warmup_regions.append(region)
+        legend.setMaximumWidth(LEGEND_WIDTH)
+        self._drift.ci.layout.setRowFixedHeight(0, LEGEND_HEIGHT)
+        self._drift.ci.layout.setAlignment(legend, Qt.AlignRight)
         self._drift.ci.setSpacing(2)
 
     def set_names(self, names: tuple[str, ...]) -> None:
