@@ -32,7 +32,7 @@ def test_live_fusion_updates_when_fed_blocks(qtbot):
         assert 1 <= redraws <= 40  # redrawn by the timer, not once per block
         # the live outputs are the streaming filters of the latest run's models over the same frames
         z = np.concatenate(blocks)
-        r = tab.last_run.result
+        r = tab.last_run
         expected_vg2 = StreamingFilter(r.vg2_model).update(z)[:, -1]
         drawn = tab.live.curves["vg2"]
         x, y = drawn.getOriginalDataset()

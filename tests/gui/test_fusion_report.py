@@ -44,12 +44,12 @@ def test_html_report_opens_with_every_figure_as_a_decodable_png(tab, tmp_path):
         # a figure is not a blank page: it has many distinct colours (curves, text, grid)
         colours = {image.pixel(x, y) for x in range(0, image.width(), 7) for y in range(0, image.height(), 7)}
         assert len(colours) > 20
-    r = tab.last_run.result
+    r = tab.last_run
     assert f"VG1 / VG2 = {r.ratio:.4g}" in text and "ARMA(2, 1)" in text
 
 
 def test_json_and_csv_hold_the_runs_numbers(tab, tmp_path):
-    r = tab.last_run.result
+    r = tab.last_run
     tab.export_to(tmp_path / "fusion.json")
     doc = json.loads((tmp_path / "fusion.json").read_text())
     assert doc["ratio"] == r.ratio and doc["vg2"]["std"] == r.vg2_std and doc["samples"] == 6000

@@ -22,7 +22,7 @@ def test_table_shows_the_numbers_fuse_gives_for_the_same_inputs(tab):
     rec = sample_recording()
     terms = estimate_terms(rec.gyros, rec.rate_hz)
     expected = fuse(rec.gyros, rec.rate_hz, rec.names, FusionOptions(), terms=terms)
-    got = tab.last_run.result
+    got = tab.last_run
     stds = [*expected.single_std, expected.mean_std, expected.vg1_std, expected.vg2_std]
     # what the user reads is exactly the core's numbers to the digits shown
     assert [row[1] for row in tab.results.shown_table()] == [fmt(s) for s in stds]
@@ -71,21 +71,21 @@ def test_sample_presets_are_clipped_to_the_recording_and_said_so(qtbot, tab):
     tab.params.samples_preset.setCurrentText("6,000 (paper Fig. 7)")
     with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS) as blocker:
         tab.run()
-    assert blocker.args[0].result.samples == 6_000
+    assert blocker.args[0].samples == 6_000
     assert "1.43 on 6,000" in tab.results.ratio_note.text()
 
 
 def test_edited_terms_and_correlation_reach_the_filters(qtbot, tab):
-    before = tab.last_run.result
+    before = tab.last_run
     tab.params.terms_table.item(0, 1).setText("10")  # K of gyro1, deg/h^1.5
     tab.params.rho_table.item(0, 1).setText("0.5")
     assert tab.params.rho_table.item(1, 0).text() == "0.5"  # kept symmetric
     with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS) as blocker:
         tab.run()
     run = blocker.args[0]
-    assert run.result.correlation_given and run.result.correlation[1, 0] == 0.5
-    assert run.result.terms[0].K_deg_h15 == 10.0 and run.result.terms[0].sources["K"] == "edited"
-    assert run.result.vg1_std != before.vg1_std
+    assert run.correlation_given and run.correlation[1, 0] == 0.5
+    assert run.terms[0].K_deg_h15 == 10.0 and run.terms[0].sources["K"] == "edited"
+    assert run.vg1_std != before.vg1_std
 
 
 def test_noise_terms_from_the_allan_tab_are_used(qtbot):
@@ -98,7 +98,7 @@ def test_noise_terms_from_the_allan_tab_are_used(qtbot):
         with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS) as blocker:
             tab.set_recording(rec)
         assert "Allan tab" in tab.params.terms_source.text()
-        n_used = [t.N_deg_rh for t in blocker.args[0].result.terms]
+        n_used = [t.N_deg_rh for t in blocker.args[0].terms]
         assert n_used == [t.angle_random_walk.value for t in terms]
     finally:
         tab.shutdown()
@@ -109,7 +109,7 @@ def test_auto_arma_order_reports_the_scores(qtbot, tab):
     tab.params.arma_mode.setCurrentText("Automatic, by BIC")
     with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS) as blocker:
         tab.run()
-    r = blocker.args[0].result
+    r = blocker.args[0]
     assert r.arma_selection == "bic" and len(r.arma_scores) == 11
     assert r.arma_scores[r.arma.order] == r.arma.bic  # the chosen order's own BIC
     assert "order chosen by BIC" in tab.results.arma_label.text()

@@ -44,7 +44,7 @@ def settled(window) -> bool:
         and not allan.fit_panel.fitter.running
         and fusion.last_run is not None
         and fusion.status.text().startswith("Done.")
-        and fusion.last_run.result.terms == fusion.params.settings().terms
+        and fusion.last_run.terms == fusion.params.settings().terms
     )
 
 
@@ -93,15 +93,15 @@ def test_a_session_reopens_in_a_new_window_as_it_was_saved(qtbot, main_window, n
 
     params2 = new_window.fusion_tab.params
     assert params2.warmup.value() == 20
-    used = new_window.fusion_tab.last_run.result
+    used = new_window.fusion_tab.last_run
     assert used.terms[0].N_deg_rh == 0.5 and used.terms[0].sources["N"] == "edited"
-    assert used.terms == w.fusion_tab.last_run.result.terms
-    assert used.ratio == pytest.approx(w.fusion_tab.last_run.result.ratio, rel=1e-9)
+    assert used.terms == w.fusion_tab.last_run.terms
+    assert used.ratio == pytest.approx(w.fusion_tab.last_run.ratio, rel=1e-9)
 
     # the results record holds what the first window showed
     document = json.loads(path.read_text())
     assert document["results"]["allan"]["coefficients"]["gyro2"][N]["text"] == cells[("gyro2", N)][0]
-    assert document["results"]["fusion"]["ratio"] == pytest.approx(w.fusion_tab.last_run.result.ratio)
+    assert document["results"]["fusion"]["ratio"] == pytest.approx(w.fusion_tab.last_run.ratio)
     assert document["recording"]["path"] == str(assets.resource_path(assets.SAMPLE_RECORDING).resolve())
     assert "bench.vgyro" in new_window.windowTitle()
 
@@ -130,7 +130,7 @@ def test_controls_joint_mode_and_fusion_edits_come_back(qtbot, main_window, new_
     with qtbot.waitSignal(w.fusion_tab.fusion_finished, timeout=RUN_TIMEOUT_MS):
         w.fusion_tab.run()
     qtbot.waitUntil(lambda: settled(w), timeout=RUN_TIMEOUT_MS)
-    first = w.fusion_tab.last_run.result
+    first = w.fusion_tab.last_run
     assert first.samples == 9_000 and first.correlation[0, 1] == 0.3 and first.omega_std == 0.002
     path = tmp_path / "joint.vgyro"
     assert w.sessions.save(path)
@@ -144,7 +144,7 @@ def test_controls_joint_mode_and_fusion_edits_come_back(qtbot, main_window, new_
     assert new_window.allan_tab.analysis.samples == w.allan_tab.analysis.samples
     assert table_cells(new_window) == table_cells(w)
     assert new_window.fusion_tab.params.session_state() == params.session_state()
-    again = new_window.fusion_tab.last_run.result
+    again = new_window.fusion_tab.last_run
     assert (again.samples, again.correlation[0, 1], again.omega_std, again.arma.order) == (
         9_000,
         0.3,

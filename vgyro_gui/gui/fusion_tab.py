@@ -11,7 +11,6 @@ is the core's :func:`~vgyro_gui.core.fusion_pipeline.fuse` in a
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -45,17 +44,6 @@ PANEL_WIDTH = 380
 EXPORT_FILTER = "HTML report (*.html);;JSON (*.json);;CSV table (*.csv)"
 
 
-@dataclass(frozen=True, eq=False)
-class TabFusion:
-    """A finished run as the tab publishes it (:attr:`FusionTab.last_run`, ``fusion_finished``).
-
-    ``result`` is the core's :class:`~vgyro_gui.core.fusion_pipeline.FusionResult`, which the plots,
-    the results panel and the report read directly; the session code reads ``last_run.result``.
-    """
-
-    result: FusionResult
-
-
 class _PartialRelay(QObject):
     """Carries partial outputs from the worker thread to the GUI thread, tagged with the run number."""
 
@@ -66,7 +54,7 @@ class FusionTab(QWidget):
     """Run VG1 and VG2 on the loaded recording, show why the ratio is what it is, fuse live data."""
 
     error = Signal(str)
-    #: a run finished (the TabFusion), for whoever wants the numbers (tests, the main window)
+    #: a run finished (its FusionResult), for whoever wants the numbers (tests, the main window)
     fusion_finished = Signal(object)
     #: the current run's outputs so far (a PartialFusion) were drawn
     partial_shown = Signal(object)
@@ -74,7 +62,7 @@ class FusionTab(QWidget):
     def __init__(self, parent: QWidget | None = None) -> None:
         super().__init__(parent)
         self.recording: Recording | None = None
-        self.last_run: TabFusion | None = None
+        self.last_run: FusionResult | None = None
         self._run_number = 0
         self._allan_payload: object = None
         self._run_when_ready = False
@@ -252,7 +240,7 @@ class FusionTab(QWidget):
             str(self.recording.path) if self.recording is not None and self.recording.path else "live data"
         )
         try:
-            export_run(path, self.last_run.result, self.plots.figures(), source)
+            export_run(path, self.last_run, self.plots.figures(), source)
         except DataError as exc:
             self.error.emit(str(exc))
             return
@@ -308,7 +296,7 @@ class FusionTab(QWidget):
         self.progress.setValue(int(1000 * fraction))
 
     def _on_finished(self, r: FusionResult) -> None:
-        self.last_run = TabFusion(r)
+        self.last_run = r
         self.progress.setValue(1000)
         self.plots.show_result(r)
         self.results.show_result(r)

@@ -99,9 +99,7 @@ class SessionController(QObject):
                 "fit_mode": w.allan_tab.fit_panel.mode,
                 "coefficients": coefficients_record(w.allan_tab.fit_panel),
             },
-            "fusion": None
-            if run is None
-            else {k: v for k, v in result_to_json(run.result).items() if k != "allan"},
+            "fusion": None if run is None else {k: v for k, v in result_to_json(run).items() if k != "allan"},
         }
         return {
             "recording": {
