@@ -31,9 +31,7 @@ def _private_settings(tmp_path):
     yield
 
 
-@pytest.fixture
-def main_window(qtbot):
-    """A shown MainWindow; closed at the end so every thread it started is stopped."""
+def _shown_window(qtbot):
     from vgyro_gui.gui.app import make_application
     from vgyro_gui.gui.main_window import MainWindow
 
@@ -42,5 +40,20 @@ def main_window(qtbot):
     qtbot.addWidget(window)
     window.show()
     qtbot.waitExposed(window)
+    return window
+
+
+@pytest.fixture
+def main_window(qtbot):
+    """A shown MainWindow; closed at the end so every thread it started is stopped."""
+    window = _shown_window(qtbot)
+    yield window
+    window.close()
+
+
+@pytest.fixture
+def new_window(qtbot):
+    """A second shown MainWindow (as a second start of the program would make), closed at the end."""
+    window = _shown_window(qtbot)
     yield window
     window.close()

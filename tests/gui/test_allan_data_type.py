@@ -152,19 +152,6 @@ def test_a_live_recording_disables_the_selector(qtbot, rates):
         assert tab.controls.file_format() == ("rad", "angle") and tab.controls.data_type.isEnabled()
 
 
-@pytest.fixture
-def new_window(qtbot):
-    """A second shown MainWindow, closed at the end."""
-    from vgyro_gui.gui.main_window import MainWindow
-
-    window = MainWindow()
-    qtbot.addWidget(window)
-    window.show()
-    qtbot.waitExposed(window)
-    yield window
-    window.close()
-
-
 def test_a_session_reads_the_file_the_same_way(qtbot, main_window, new_window, delta_file, rates, tmp_path):
     w = main_window
     open_and_settle(qtbot, w, delta_file)

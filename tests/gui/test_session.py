@@ -22,19 +22,6 @@ N = "angle_random_walk"
 B = "bias_instability"
 
 
-@pytest.fixture
-def new_window(qtbot):
-    """Another shown MainWindow (as a second start of the program would make), closed at the end."""
-    from vgyro_gui.gui.main_window import MainWindow
-
-    window = MainWindow()
-    qtbot.addWidget(window)
-    window.show()
-    qtbot.waitExposed(window)
-    yield window
-    window.close()
-
-
 def settled(window) -> bool:
     """Allan analysis and fits done, and the last fusion run used exactly the parameters shown."""
     allan, fusion = window.allan_tab, window.fusion_tab
