@@ -5,6 +5,9 @@ the joint fit's error distribution per term and how often the truth lies within 
 for the GLS fit (correlation between taus) and for the naive weighted fit that treats the taus as
 independent (the reference it improves on), with the time per fit of each.
 
+Then the terms identified on pure white noise, white noise + rate random walk, and flicker alone
+(false detections), SEEDS / 2 records each.
+
 Part 2: the range fit (N on white noise; K on rate random walk over the last three octave points, as
 on the 180 s sample recording; K on the paper's first gyro): coverage of its 2-sigma interval with
 the correlation between taus and naive, its bias, and how often its line lies within the points.
@@ -108,6 +111,24 @@ def joint_study(seeds: int) -> None:
     print(f"\nGLS / naive time per fit: {ratio:.1f}x")
 
 
+def identification_checks(runs: int) -> None:
+    """Terms the joint fit identifies on single noise types (false detections), ``runs`` records each."""
+    cases = {
+        "white noise (N 0.3)": GyroNoise(N=0.3),
+        "white + rate random walk (N 0.3, K 60)": GyroNoise(N=0.3, K=60.0),
+        "flicker only (B 9)": GyroNoise(B=9.0),
+    }
+    print(f"\njoint fit on single noise types, 2 h at 100 Hz, {runs} records each: terms identified")
+    for label, noise in cases.items():
+        counts = dict.fromkeys(TERMS, 0)
+        for seed in range(runs):
+            data = simulate_array([noise], SAMPLES, RATE_HZ, seed=500 + seed)[:, 0]
+            fit = fit_joint(allan_deviation(data, RATE_HZ, taus="octave"))
+            for name in TERMS:
+                counts[name] += fit.terms[name].identified
+        print(f"  {label}: " + ", ".join(f"{TERM_INFO[n].symbol} {counts[n]}/{runs}" for n in TERMS))
+
+
 def range_case(label: str, noise: GyroNoise, term: str, truth: float, samples: int, span, runs: int) -> None:
     """Coverage of the range fit's 2-sigma interval over ``runs`` simulated records, and whether its
     line lies within the points (their implied coefficients, bias-corrected as the fit corrects them)."""
@@ -166,6 +187,7 @@ def main() -> None:
     print("terms:", ", ".join(TERMS))
     if "--range-only" not in sys.argv:
         joint_study(seeds)
+        identification_checks(max(1, seeds // 2))
     range_study(seeds)
 
 

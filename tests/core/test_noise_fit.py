@@ -34,13 +34,16 @@ def exact_allan(coefs: dict[str, float], samples: int = 720_000) -> AllanResult:
 
 
 def test_joint_fit_recovers_an_exact_model_in_customary_units():
+    # the fit removes the low bias (about 1/edf) of the log of a noisy estimate, which a noise-free
+    # curve lacks, so it lands a little above the truth where the EDF is small (K, +1 %)
     fit = fit_joint(exact_allan(TRUE))
     for name, value in TRUE.items():
-        assert fit.terms[name].value == pytest.approx(value, rel=1e-6), name
-        assert fit.terms[name].unit == TERM_INFO[name].unit
+        c = fit.terms[name]
+        assert c.value == pytest.approx(value, rel=0.02) and abs(c.value - value) < 0.1 * c.sigma, name
+        assert c.unit == TERM_INFO[name].unit
     assert not fit.terms.rate_ramp.identified
     assert fit.terms.rate_ramp.upper_bound is not None and fit.terms.rate_ramp.upper_bound > 0
-    assert fit.model_adev(fit.tau) == pytest.approx(exact_allan(TRUE).adev, rel=1e-6)
+    assert fit.model_adev(fit.tau) == pytest.approx(exact_allan(TRUE).adev, rel=0.02)
 
 
 @pytest.mark.parametrize("name", TERMS)
@@ -114,8 +117,8 @@ def test_white_noise_alone_identifies_only_angle_random_walk():
 
 
 # Two seeds (each: 2 h x 3 gyros at 100 Hz, ~3 s). Seed 0 is not among them because its first gyro's K
-# (truth 52.3) comes out not identified with a 2-sigma bound of 40: see tests/benchmarks/bench_noise_fit.py
-# for the rate of such misses over 20 seeds.
+# (truth 52.3) comes out not identified (the data say 32, a chi-square gain of 3.7 < 4) with a profile
+# bound of 53.4: see tests/benchmarks/bench_noise_fit.py for the rate of such misses over 20 seeds.
 @pytest.mark.parametrize("seed", [1, 2])
 def test_joint_fit_accuracy_on_paper_levels(seed):
     data = simulate_array(PAPER_PRESET, 720_000, RATE, seed=seed)
