@@ -130,3 +130,15 @@ def test_joint_fit_accuracy_on_paper_levels(seed):
         k = t.rate_random_walk
         assert k.identified, f"gyro {g}: K not identified"
         assert abs(k.value - truth.K) <= 0.5 * truth.K or abs(k.value - truth.K) <= 3 * k.sigma
+
+
+def test_a_subset_whose_random_walk_fits_to_zero_is_not_taken_for_ramp_alone():
+    """Regression: on this record the best subset's K came out at exactly zero beside a non-zero R,
+    i.e. the excluded R-without-K model; fit_joint then failed with a KeyError."""
+    from vgyro_gui.core.fusion_sim import simulate_paper_array
+
+    gyro = simulate_paper_array(60_000, seed=1)[:, 1]
+    fit = fit_joint(allan_deviation(gyro, 100.0))
+    ramp, rrw = fit.terms.rate_ramp, fit.terms.rate_random_walk
+    assert not (ramp.value is not None and rrw.value is None)
+    assert fit.terms.angle_random_walk.value is not None

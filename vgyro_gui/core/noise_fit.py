@@ -233,8 +233,15 @@ def _select(problem: _LogProblem, detection_chi2: float) -> tuple[list[int], dic
             if _RAMP in subset and _RRW not in subset:
                 continue
             fits[subset] = problem.fit(list(subset))
-    best = min(fits, key=lambda s: fits[s][1] + detection_chi2 * int(np.count_nonzero(fits[s][0])))
-    return [k for k in best if fits[best][0][k] > 0], fits
+
+    def support(subset: tuple[int, ...]) -> tuple[int, ...]:
+        """The terms a subset's non-negative fit really uses (some may come out at zero)."""
+        return tuple(k for k in subset if fits[subset][0][k] > 0)
+
+    # a fit whose rate random walk came out at zero while the ramp did not is the excluded R-alone model
+    allowed = [s for s in fits if _RAMP not in support(s) or _RRW in support(s)]
+    best = min(allowed, key=lambda s: fits[s][1] + detection_chi2 * len(support(s)))
+    return list(support(best)), fits
 
 
 def _profile_bound(problem: _LogProblem, active: list[int], k: int, free: tuple, sigma_k: float) -> float:
