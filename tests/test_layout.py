@@ -1,5 +1,6 @@
 """The layout rule: everything outside vgyro_gui/gui imports without Qt or pyqtgraph."""
 
+import os
 import pkgutil
 import subprocess
 import sys
@@ -45,3 +46,16 @@ def test_cli_help_lists_every_command():
     assert proc.returncode == 0
     for command in ("gui", "simulate", "analyze", "fuse", "record", "serve-sim"):
         assert command in proc.stdout
+
+
+def test_gui_without_a_display_is_a_one_line_error():
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY", "QT_QPA_PLATFORM")}
+    proc = subprocess.run(
+        [sys.executable, "-m", "vgyro_gui", "gui", "--quit-after", "1"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env=env,
+    )
+    assert proc.returncode == 2
+    assert proc.stderr.startswith("error: no display") and proc.stderr.count("\n") == 1

@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import os
+import sys
+
+from vgyro_gui.errors import VgyroError
 
 TABS = ("acquisition", "allan", "fusion")
 
@@ -32,7 +36,19 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
     p.set_defaults(run=run)
 
 
+def _check_display() -> None:
+    """On Linux, say plainly when there is no display instead of letting Qt abort."""
+    if not sys.platform.startswith("linux") or os.environ.get("QT_QPA_PLATFORM"):
+        return
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise VgyroError(
+            "no display (DISPLAY is not set): run vgyro gui on a desktop, or headless with "
+            "xvfb-run -a vgyro gui ... or QT_QPA_PLATFORM=offscreen"
+        )
+
+
 def run(args: argparse.Namespace) -> int:
+    _check_display()
     from vgyro_gui.gui.app import run_app  # Qt is imported only here
 
     return run_app(args)
