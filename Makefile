@@ -27,6 +27,7 @@ run: $(STAMP) syslibs
 test: $(STAMP) syslibs
 	xvfb-run -a -s "-screen 0 1600x1200x24" $(BIN)/python -m pytest -q -p no:cacheprovider
 	$(BIN)/ruff check vgyro_gui tests
+	$(BIN)/ruff format --check vgyro_gui tests
 
 lint: $(STAMP)
 	$(BIN)/ruff check vgyro_gui tests

@@ -59,3 +59,17 @@ def test_gui_without_a_display_is_a_one_line_error():
     )
     assert proc.returncode == 2
     assert proc.stderr.startswith("error: no display") and proc.stderr.count("\n") == 1
+
+
+def test_layers_hold():
+    """import-linter's contracts in pyproject.toml: core < io < acquisition < gui < commands (a lower
+    layer never imports a higher one, even inside a function)."""
+    lint = os.path.join(os.path.dirname(sys.executable), "lint-imports")
+    proc = subprocess.run(
+        [lint, "--no-cache"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=os.path.dirname(vgyro_gui.__path__[0]),
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr

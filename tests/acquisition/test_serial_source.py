@@ -15,12 +15,12 @@ from polling import poll
 
 from vgyro_gui.acquisition.ports import PortInfo, PortSettings, available_ports
 from vgyro_gui.acquisition.protocol import AsciiFormat, format_from_name
+from vgyro_gui.acquisition.recorder import Recorder, sidecar_path
 from vgyro_gui.acquisition.ring_buffer import FrameBlock
 from vgyro_gui.acquisition.serial_source import SerialSource
-from vgyro_gui.acquisition.simulator import SimulatedDevice
-from vgyro_gui.core.simulate import PAPER_PRESET, ArraySimulator
+from vgyro_gui.acquisition.simulated_device import SimulatedDevice
+from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, ArraySimulator
 from vgyro_gui.errors import DataError, DeviceError
-from vgyro_gui.io.recording import Recorder, sidecar_path
 
 RATE_HZ = 400.0
 SEED = 1234

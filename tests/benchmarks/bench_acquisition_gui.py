@@ -27,9 +27,9 @@ from PySide6.QtTest import QTest
 
 from vgyro_gui.acquisition.ring_buffer import RingBuffer
 from vgyro_gui.core.analysis import AnalysisSettings, analyze_recording
-from vgyro_gui.core.simulate import PAPER_PRESET, simulate_array
-from vgyro_gui.gui import acquisition_tab as acquisition_module
-from vgyro_gui.gui.acquisition_tab import AcquisitionTab
+from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, simulate_array
+from vgyro_gui.gui.acquisition import tab as acquisition_module
+from vgyro_gui.gui.acquisition.tab import AcquisitionTab
 from vgyro_gui.gui.app import make_application
 from vgyro_gui.gui.workers import TaskRunner
 

@@ -14,7 +14,7 @@ import time
 import allantools
 import numpy as np
 
-from vgyro_gui.core.allan import allan_deviation
+from vgyro_gui.core.allan.deviation import allan_deviation
 
 SAMPLES = 10**7
 RATE_HZ = 100.0

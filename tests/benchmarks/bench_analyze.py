@@ -19,7 +19,7 @@ import allantools
 import numpy as np
 
 from vgyro_gui.core.analysis import analyze_recording
-from vgyro_gui.core.simulate import PAPER_PRESET, simulate_array
+from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, simulate_array
 from vgyro_gui.io.loader import load_recording
 
 RATE_HZ = 100.0

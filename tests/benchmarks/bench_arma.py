@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import time
 
-from vgyro_gui.core.arma import ArmaFit, fit_ls, fit_mle
+from vgyro_gui.core.fusion.arma import ArmaFit, fit_ls, fit_mle
 
 REPEATS = 10
 PAPER = ArmaFit((0.66177, 0.32011), (0.62258,), 2.60829e-8, "given", (2, 1), 0.0, 0.0, True, True, "")

@@ -26,8 +26,8 @@ import numpy as np
 from filterpy.kalman import KalmanFilter
 
 from vgyro_gui.cli import main as cli_main
-from vgyro_gui.core.fusion_pipeline import estimate_terms, fuse
-from vgyro_gui.core.fusion_sim import simulate_paper_array
+from vgyro_gui.core.fusion.pipeline import estimate_terms, fuse
+from vgyro_gui.core.simulation.paper_array import simulate_paper_array
 from vgyro_gui.io.writer import write_recording
 
 SAMPLES = 90_000

@@ -23,8 +23,8 @@ from test_kalman import (  # noqa: E402
     relative_difference,
 )
 
-from vgyro_gui.core.kalman import SEGMENT, run_filter  # noqa: E402
-from vgyro_gui.core.kalman_fast import FilterEngine  # noqa: E402
+from vgyro_gui.core.kalman.fast import FilterEngine  # noqa: E402
+from vgyro_gui.core.kalman.filter import SEGMENT, run_filter  # noqa: E402
 
 SAMPLES = 90_000
 REPEATS = 5  # run_filter only (filterpy runs once): this machine is shared, single timings vary 2x

@@ -22,10 +22,10 @@ import time
 
 import numpy as np
 
-from vgyro_gui.core.allan import allan_deviation
-from vgyro_gui.core.noise_fit import fit_joint, fit_range
-from vgyro_gui.core.noise_terms import TERM_INFO, TERMS
-from vgyro_gui.core.simulate import PAPER_PRESET, GyroNoise, simulate_array
+from vgyro_gui.core.allan.deviation import allan_deviation
+from vgyro_gui.core.noise.fit import fit_joint, fit_range
+from vgyro_gui.core.noise.terms import TERM_INFO, TERMS
+from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, GyroNoise, simulate_array
 
 RATE_HZ = 100.0
 SAMPLES = 720_000

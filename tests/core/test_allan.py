@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from vgyro_gui.core.allan import allan_deviation, tau_grid
+from vgyro_gui.core.allan.deviation import allan_deviation, tau_grid
 from vgyro_gui.core.progress import Cancelled
 from vgyro_gui.errors import DataError
 

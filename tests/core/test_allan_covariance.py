@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vgyro_gui.core.allan_covariance import AvarCorrelation, correlation_for
-from vgyro_gui.core.noise_terms import TERM_INFO, TERMS
+from vgyro_gui.core.allan.covariance import AvarCorrelation, correlation_for
+from vgyro_gui.core.noise.terms import TERM_INFO, TERMS
 
 RATE = 100.0
 #: squared coefficients (second units) of mixtures: the paper's Table 1 levels, and each pair of terms

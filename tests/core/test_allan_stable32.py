@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vgyro_gui.core.allan import AllanResult, allan_deviation
+from vgyro_gui.core.allan.deviation import AllanResult, allan_deviation
 
 # name: (data file, Stable32 result file, data type)
 SETS = {

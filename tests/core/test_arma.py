@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.signal import lfilter
 
-from vgyro_gui.core.arma import ArmaFit, fit_arma, fit_ls, fit_mle, select_order
+from vgyro_gui.core.fusion.arma import ArmaFit, fit_arma, fit_ls, fit_mle, select_order
 from vgyro_gui.errors import DataError
 
 PAPER = ArmaFit((0.66177, 0.32011), (0.62258,), 2.60829e-8, "given", (2, 1), 0.0, 0.0, True, True, "")

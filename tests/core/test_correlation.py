@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from vgyro_gui.core.correlation import (
-    arw_covariance,
+    arw_covariance_per_sample,
     correlation_matrix,
     covariance_from_correlation,
-    rrw_covariance,
+    rrw_covariance_per_step,
 )
 from vgyro_gui.errors import DataError
 
@@ -34,8 +34,8 @@ def test_covariance_and_per_sample_conversions():
     rho = np.array([[1.0, 0.5], [0.5, 1.0]])
     assert covariance_from_correlation(np.array([2.0, 3.0]), rho).tolist() == [[4.0, 3.0], [3.0, 9.0]]
     # ARW N = 0.6 deg/h^0.5 at 100 Hz: sigma per sample = 0.01 deg/s^0.5 * sqrt(100) = 0.1 deg/s
-    assert arw_covariance(np.array([0.6, 0.6]), 100.0, rho)[0, 0] == pytest.approx(0.01)
+    assert arw_covariance_per_sample(np.array([0.6, 0.6]), 100.0, rho)[0, 0] == pytest.approx(0.01)
     # RRW K = 3600^1.5 deg/h^1.5 = 1 deg/s^1.5: increment variance 1 * T = 0.01 (deg/s)^2
-    assert rrw_covariance(np.array([3600.0**1.5] * 2), 100.0, rho)[0, 1] == pytest.approx(0.005)
+    assert rrw_covariance_per_step(np.array([3600.0**1.5] * 2), 100.0, rho)[0, 1] == pytest.approx(0.005)
     with pytest.raises(DataError):
         covariance_from_correlation(np.array([1.0]), rho)

@@ -9,8 +9,8 @@ import pytest
 from filterpy.kalman import KalmanFilter
 from scipy.linalg import solve_discrete_lyapunov
 
-from vgyro_gui.core.arma import select_order
-from vgyro_gui.core.fusion import (
+from vgyro_gui.core.fusion.arma import select_order
+from vgyro_gui.core.fusion.models import (
     arma_model,
     arma_state_matrices,
     arw_covariance,
@@ -18,8 +18,11 @@ from vgyro_gui.core.fusion import (
     omega_var_from_std,
     rrw_covariance,
 )
-from vgyro_gui.core.fusion_pipeline import FusionOptions, estimate_terms, fuse, partial_blocks
-from vgyro_gui.core.fusion_sim import (
+from vgyro_gui.core.fusion.pipeline import FusionOptions, estimate_terms, fuse, partial_blocks
+from vgyro_gui.core.kalman.filter import SEGMENT, run_filter
+from vgyro_gui.core.progress import Cancelled
+from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, simulate_array
+from vgyro_gui.core.simulation.paper_array import (
     PAPER_AR,
     PAPER_CORRELATION,
     PAPER_MA,
@@ -28,9 +31,6 @@ from vgyro_gui.core.fusion_sim import (
     simulate_paper_array,
     turntable_profile,
 )
-from vgyro_gui.core.kalman import SEGMENT, run_filter
-from vgyro_gui.core.progress import Cancelled
-from vgyro_gui.core.simulate import PAPER_PRESET, simulate_array
 from vgyro_gui.errors import DataError
 
 T = 0.01

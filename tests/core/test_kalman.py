@@ -8,8 +8,8 @@ import pytest
 from filterpy.kalman import KalmanFilter
 from scipy.linalg import block_diag
 
-from vgyro_gui.core.kalman import LinearGaussianModel, StreamingFilter, run_filter
-from vgyro_gui.core.kalman_fast import GAIN_TOLERANCE, FilterEngine, RiccatiMap
+from vgyro_gui.core.kalman.fast import GAIN_TOLERANCE, FilterEngine, RiccatiMap
+from vgyro_gui.core.kalman.filter import LinearGaussianModel, StreamingFilter, run_filter
 
 PERIOD = 0.01  # s
 # The paper's ARMA(2,1) in the contract's sign convention.

@@ -7,12 +7,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vgyro_gui.core.allan import AllanResult, allan_deviation
-from vgyro_gui.core.allan_covariance import AvarCorrelation
-from vgyro_gui.core.noise_fit import fit_joint, fit_range
-from vgyro_gui.core.noise_terms import TERM_INFO, TERMS
-from vgyro_gui.core.segments import suggest_segments
-from vgyro_gui.core.simulate import PAPER_PRESET, GyroNoise, simulate_array
+from vgyro_gui.core.allan.covariance import AvarCorrelation
+from vgyro_gui.core.allan.deviation import AllanResult, allan_deviation
+from vgyro_gui.core.noise.fit import fit_joint, fit_range
+from vgyro_gui.core.noise.segments import suggest_segments
+from vgyro_gui.core.noise.terms import TERM_INFO, TERMS
+from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, GyroNoise, simulate_array
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.loader import load_recording
 
@@ -135,7 +135,7 @@ def test_joint_fit_accuracy_on_paper_levels(seed):
 def test_a_subset_whose_random_walk_fits_to_zero_is_not_taken_for_ramp_alone():
     """Regression: on this record the best subset's K came out at exactly zero beside a non-zero R,
     i.e. the excluded R-without-K model; fit_joint then failed with a KeyError."""
-    from vgyro_gui.core.fusion_sim import simulate_paper_array
+    from vgyro_gui.core.simulation.paper_array import simulate_paper_array
 
     gyro = simulate_paper_array(60_000, seed=1)[:, 1]
     fit = fit_joint(allan_deviation(gyro, 100.0))

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from vgyro_gui import assets
-from vgyro_gui.gui.fusion_tab import FusionTab
+from vgyro_gui.gui.fusion.tab import FusionTab
 from vgyro_gui.io.loader import Recording, load_recording
 
 #: a run on the whole sample (18,000 samples x 3 gyros) takes a few seconds on a loaded machine

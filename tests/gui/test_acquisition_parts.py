@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from vgyro_gui.acquisition.live_session import LiveHistory, SourceChoice
 from vgyro_gui.acquisition.ports import PortSettings
 from vgyro_gui.acquisition.ring_buffer import RingBuffer
-from vgyro_gui.gui.acquisition_session import LiveHistory, SourceChoice
 
 
 def write(ring: RingBuffer, start: int, count: int) -> None:
@@ -52,7 +52,7 @@ def test_history_catches_up_after_falling_more_than_a_capacity_behind():
 
 
 def test_visible_stats_are_those_of_the_frames_shown(qtbot):
-    from vgyro_gui.gui.live_plots import visible_stats
+    from vgyro_gui.gui.acquisition.live_plots import visible_stats
 
     ring = RingBuffer(capacity=1000, n_channels=3)
     history = LiveHistory(1000, 3)
@@ -72,7 +72,7 @@ def test_visible_stats_are_those_of_the_frames_shown(qtbot):
 
 
 def test_source_panel_remembers_the_port_settings_and_format(qtbot):
-    from vgyro_gui.gui.acquisition_source import SourcePanel
+    from vgyro_gui.gui.acquisition.source_panel import SourcePanel
 
     panel = SourcePanel()
     qtbot.addWidget(panel)
@@ -92,7 +92,7 @@ def test_source_panel_remembers_the_port_settings_and_format(qtbot):
 
 
 def test_plots_freeze_markers_and_clear(qtbot):
-    from vgyro_gui.gui.live_plots import LivePlots
+    from vgyro_gui.gui.acquisition.live_plots import LivePlots
 
     plots = LivePlots(window_s=1.0)
     qtbot.addWidget(plots)

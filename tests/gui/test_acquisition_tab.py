@@ -14,9 +14,9 @@ from PySide6.QtCore import QPoint, QPointF, Qt, QTimer
 from PySide6.QtGui import QWheelEvent
 from PySide6.QtWidgets import QApplication, QMessageBox
 
-from vgyro_gui.gui import acquisition_tab as acquisition_module
+from vgyro_gui.acquisition.recorder import sidecar_path
+from vgyro_gui.gui.acquisition import tab as acquisition_module
 from vgyro_gui.io.loader import load_recording
-from vgyro_gui.io.recording import sidecar_path
 
 THREAD_PREFIXES = ("serial ", "vgyro-sim", "recorder ")
 
@@ -27,7 +27,7 @@ def acquisition_threads() -> list[str]:
 
 @pytest.fixture
 def tab(qtbot):
-    from vgyro_gui.gui.acquisition_tab import AcquisitionTab
+    from vgyro_gui.gui.acquisition.tab import AcquisitionTab
     from vgyro_gui.gui.app import make_application
 
     make_application()

@@ -7,8 +7,8 @@ import pytest
 from allan_helpers import ANALYSIS_TIMEOUT_MS, analyse, sample_recording, shown_tab, wait_fits
 
 from vgyro_gui.core.analysis import DETREND_NOTE
-from vgyro_gui.core.noise_terms import Coefficient
-from vgyro_gui.gui.allan_controls import drift_preview, select_range
+from vgyro_gui.core.noise.terms import Coefficient
+from vgyro_gui.gui.allan.controls import drift_preview, select_range
 from vgyro_gui.gui.widgets.coefficient_table import format_coefficient
 from vgyro_gui.io.gaps import Gap
 from vgyro_gui.io.loader import Recording

@@ -10,8 +10,8 @@ import pytest
 from allan_helpers import analyse, sample_recording, shown_tab
 from PySide6.QtGui import QImage
 
-from vgyro_gui.core.noise_terms import TERMS, Coefficient
-from vgyro_gui.gui.allan_export import (
+from vgyro_gui.core.noise.terms import TERMS, Coefficient
+from vgyro_gui.io.results import (
     KALIBR_NOISE_DENSITY_FACTOR,
     KALIBR_RANDOM_WALK_FACTOR,
     kalibr_yaml,
@@ -85,7 +85,7 @@ def test_the_joint_yaml_uses_k_or_its_bound(tmp_path, qtbot, loaded):
 
 
 def test_an_unidentified_term_is_written_as_its_upper_bound():
-    from vgyro_gui.core.noise_terms import NoiseTerms
+    from vgyro_gui.core.noise.terms import NoiseTerms
 
     empty = {t: Coefficient(None, None, None, "u") for t in TERMS}
     terms = NoiseTerms(

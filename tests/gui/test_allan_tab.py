@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from allan_helpers import ANALYSIS_TIMEOUT_MS, analyse, sample_recording, shown_tab, wait_fits
 
-from vgyro_gui.core.noise_fit import fit_range
-from vgyro_gui.core.noise_terms import TERMS
+from vgyro_gui.core.noise.fit import fit_range
+from vgyro_gui.core.noise.terms import TERMS
 from vgyro_gui.gui.widgets.coefficient_table import format_coefficient
 from vgyro_gui.io.loader import Recording
 

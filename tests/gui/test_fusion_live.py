@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 from fusion_helpers import RUN_TIMEOUT_MS, fused_tab
 
-from vgyro_gui.core.kalman import StreamingFilter
-from vgyro_gui.core.simulate import PAPER_PRESET, ArraySimulator
+from vgyro_gui.core.kalman.filter import StreamingFilter
+from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, ArraySimulator
 
 RATE_HZ = 100.0
 

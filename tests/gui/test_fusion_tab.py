@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from fusion_helpers import RUN_TIMEOUT_MS, fused_tab, sample_recording
 
-from vgyro_gui.core.fusion_pipeline import FusionOptions, estimate_terms, fuse
-from vgyro_gui.gui.fusion_results import fmt
-from vgyro_gui.gui.fusion_tab import FusionTab
+from vgyro_gui.core.fusion.pipeline import FusionOptions, estimate_terms, fuse
+from vgyro_gui.gui.fusion.results import fmt
+from vgyro_gui.gui.fusion.tab import FusionTab
 
 
 @pytest.fixture

@@ -15,7 +15,7 @@ from PySide6.QtGui import QImage, QKeySequence
 from PySide6.QtWidgets import QMessageBox
 
 from vgyro_gui import assets
-from vgyro_gui.core.noise_terms import TERMS
+from vgyro_gui.core.noise.terms import TERMS
 from vgyro_gui.io.session import save_session
 
 N = "angle_random_walk"

@@ -10,10 +10,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 
-from vgyro_gui.core.noise_terms import TERM_INFO, TERMS
+from vgyro_gui.core.noise.terms import TERM_INFO, TERMS
 
 
 def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
@@ -32,45 +31,6 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
     p.add_argument("--taus", choices=("octave", "decade", "log", "all"), default="octave", help="tau grid")
     p.add_argument("--json", action="store_true", help="print JSON instead of tables")
     p.set_defaults(run=run)
-
-
-def _num(x: float) -> float | None:
-    x = float(x)
-    return x if math.isfinite(x) else None
-
-
-def _nums(values) -> list[float | None] | None:
-    return None if values is None else [_num(v) for v in values]
-
-
-def to_json(result) -> dict[str, object]:
-    """The ``--json`` document of a ``RecordingAnalysis``."""
-    gyros = []
-    for g in result.gyros:
-        gyros.append(
-            {
-                "name": g.name,
-                "allan": {
-                    "tau_s": _nums(g.allan.tau),
-                    "adev": _nums(g.allan.adev),
-                    "lo": _nums(g.allan.lo),
-                    "hi": _nums(g.allan.hi),
-                    "n": [int(v) for v in g.allan.n],
-                },
-                "coefficients": g.joint.terms.to_dict(),
-                "joint_fit": {"tau_s": _nums(g.joint.tau), "chi2": _num(g.joint.chi2), "dof": g.joint.dof},
-                "segments": [s.to_dict() for s in g.segments],
-                "range_fits": [f.to_dict() for f in g.range_fits],
-            }
-        )
-    return {
-        "rate_hz": result.rate_hz,
-        "samples": result.samples,
-        "gyros": gyros,
-        "correlation": [_nums(row) for row in result.correlation],
-        "settings": result.settings.to_dict(),
-        "notes": list(result.notes),
-    }
 
 
 def _coefficient_text(c) -> str:
@@ -120,6 +80,7 @@ def format_table(result) -> str:
 def run(args: argparse.Namespace) -> int:
     from vgyro_gui.core.analysis import MIN_SAMPLES, AnalysisSettings, analyze_recording
     from vgyro_gui.io.loader import load_recording
+    from vgyro_gui.io.results import analysis_to_json
 
     recording = load_recording(
         args.file, units=args.units, data_type=args.data, rate_hz=args.rate, min_samples=MIN_SAMPLES
@@ -129,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
     for note in result.notes:
         sys.stderr.write(f"note: {note}\n")
     if args.json:
-        sys.stdout.write(json.dumps(to_json(result), allow_nan=False) + "\n")
+        sys.stdout.write(json.dumps(analysis_to_json(result), allow_nan=False) + "\n")
     else:
         sys.stdout.write(format_table(result) + "\n")
     return 0

@@ -9,16 +9,15 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from vgyro_gui.core.fusion_pipeline import MIN_SAMPLES, FusionOptions, FusionResult, fuse
-from vgyro_gui.core.noise_terms import TERMS, Coefficient, NoiseTerms, term
-from vgyro_gui.errors import DataError
+from vgyro_gui.core.analysis import fuse_input, fusion_input
+from vgyro_gui.core.fusion.pipeline import MIN_SAMPLES, FusionOptions, FusionResult
 from vgyro_gui.io.loader import load_recording
+from vgyro_gui.io.results import fusion_to_json, read_analysis_terms
 from vgyro_gui.io.writer import write_recording
 
 
@@ -76,21 +75,10 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
 
 def run(args: argparse.Namespace) -> int:
     rec = load_recording(args.file, min_samples=MIN_SAMPLES)
-    if rec.gaps:
-        rec = rec.longest_segment()
-    for warning in rec.warnings:
+    given = fusion_input(rec, args.samples)
+    for warning in given.warnings:
         sys.stderr.write(f"warning: {args.file}: {warning}\n")
-    if rec.n_gyros < 2:
-        raise DataError(f"{args.file}: fusion needs at least 2 gyro columns, the file has {rec.n_gyros}")
-    data, t = rec.gyros, rec.t
-    if args.samples is not None:
-        if not MIN_SAMPLES <= args.samples <= rec.samples:
-            raise DataError(
-                f"{args.file}: --samples {args.samples}: must be {MIN_SAMPLES} to {rec.samples}"
-                " (the samples in the file)"
-            )
-        data, t = data[: args.samples], t[: args.samples]
-    terms = load_params(args.params, rec.names) if args.params is not None else None
+    terms = read_analysis_terms(args.params, rec.names) if args.params is not None else None
     options = FusionOptions(
         detrend_order=args.detrend,
         noise_detrend_order=args.noise_detrend,
@@ -100,14 +88,11 @@ def run(args: argparse.Namespace) -> int:
         warmup_fraction=args.warmup,
         quantization_in_r=not args.r_without_quantization,
     )
-    try:
-        result = fuse(data, rec.rate_hz, rec.names, options, terms)
-    except DataError as exc:
-        raise DataError(f"{args.file}: {exc}") from None
+    result = fuse_input(given, options, terms)
     if args.output is not None:
         write_recording(
             args.output,
-            t,
+            given.t,
             np.column_stack([result.fused, result.vg1, result.vg2]),
             names=[*result.names, "vg1", "vg2"],
             comments=(
@@ -117,102 +102,11 @@ def run(args: argparse.Namespace) -> int:
             rate_hz=result.rate_hz,
         )
     if args.json:
-        json.dump(result_to_json(result), sys.stdout, indent=1)
+        json.dump(fusion_to_json(result), sys.stdout, indent=1)
         sys.stdout.write("\n")
     else:
         sys.stdout.write(result_to_text(result))
     return 0
-
-
-def load_params(path: Path, names: tuple[str, ...]) -> tuple[NoiseTerms, ...]:
-    """The noise terms of each gyro from a saved ``vgyro analyze --json``.
-
-    Raises
-    ------
-    DataError
-        Naming the file and the missing or bad key, or a gyro count that does not match the recording.
-    """
-    try:
-        doc = json.loads(Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise DataError(f"{path}: no such file") from None
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise DataError(f"{path}: not a JSON file from 'vgyro analyze --json' ({exc})") from None
-    gyros = _key(doc, "gyros", path, "")
-    if not isinstance(gyros, list):
-        raise DataError(f"{path}: 'gyros' must be a list")
-    if len(gyros) != len(names):
-        raise DataError(f"{path}: noise terms for {len(gyros)} gyros, but the recording has {len(names)}")
-    out = []
-    for i, gyro in enumerate(gyros):
-        where = f"gyros[{i}]"
-        _key(gyro, "name", path, where)
-        coefficients = _key(gyro, "coefficients", path, where)
-        out.append(NoiseTerms(**{name: _coefficient(coefficients, name, path, where) for name in TERMS}))
-    return tuple(out)
-
-
-def _coefficient(coefficients: object, name: str, path: Path, where: str) -> Coefficient:
-    entry = _key(coefficients, name, path, f"{where}.coefficients")
-    here = f"{where}.coefficients.{name}"
-    values = {}
-    for field in ("value", "sigma", "upper_bound"):
-        v = _key(entry, field, path, here)
-        if v is not None and not (isinstance(v, int | float) and math.isfinite(v) and v >= 0):
-            raise DataError(f"{path}: '{here}.{field}' must be a number >= 0 or null, got {v!r}")
-        values[field] = None if v is None else float(v)
-    unit = term(name).unit
-    if isinstance(entry, dict) and entry.get("unit", unit) != unit:
-        raise DataError(f"{path}: '{here}.unit' is {entry['unit']!r}, expected {unit!r}")
-    return Coefficient(values["value"], values["sigma"], values["upper_bound"], unit)
-
-
-def _key(doc: object, key: str, path: Path, where: str) -> object:
-    if not isinstance(doc, dict) or key not in doc:
-        full = f"{where}.{key}" if where else key
-        raise DataError(f"{path}: missing key '{full}' (expected the output of 'vgyro analyze --json')")
-    return doc[key]
-
-
-def result_to_json(result: FusionResult) -> dict[str, object]:
-    """The ``--json`` document: the issue's keys, plus the parameters, warm-up, Allan deviations and
-    the dynamic check."""
-    arma = result.arma
-    return {
-        "samples": result.samples,
-        "rate_hz": result.rate_hz,
-        "single": [{"name": n, "std": s} for n, s in zip(result.names, result.single_std)],
-        "mean": {"std": result.mean_std},
-        "vg1": {"std": result.vg1_std},
-        "vg2": {
-            "std": result.vg2_std,
-            "arma": {
-                "ar": list(map(float, arma.ar)),
-                "ma": list(map(float, arma.ma)),
-                "sigma2": float(arma.sigma2),
-                "order": list(arma.order),
-                "method": arma.method,
-                "stationary": bool(arma.stationary),
-                "invertible": bool(arma.invertible),
-                "message": arma.message,
-            },
-        },
-        "ratio": result.ratio,
-        "warmup": {"fraction": result.warmup_samples / result.samples, "samples": result.warmup_samples},
-        "parameters": {
-            "omega_std": result.omega_std,
-            "omega_std_source": result.omega_std_source,
-            "quantization_in_r": result.quantization_in_r,
-            "terms": [
-                {"name": t.name, "N": t.N_deg_rh, "K": t.K_deg_h15, "Q": t.Q_deg, "sources": t.sources}
-                for t in result.terms
-            ],
-            "units": {"N": "deg/h^0.5", "K": "deg/h^1.5", "Q": "deg", "omega_std": "deg/s"},
-            "correlation": result.correlation.tolist(),
-        },
-        "allan": {key: {"tau_s": a.tau.tolist(), "adev": a.adev.tolist()} for key, a in result.allan.items()},
-        "dynamic": None if result.dynamic is None else result.dynamic.to_dict(),
-    }
 
 
 def result_to_text(result: FusionResult) -> str:

@@ -15,18 +15,14 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
     p = sub.add_parser(name, help="start the application window")
     p.add_argument("file", nargs="?", help="a recording (or a .vgyro session) to open")
     source = p.add_mutually_exclusive_group()
-    source.add_argument(
-        "--port", metavar="PATH", help="connect the Acquisition tab to this serial port"
-    )
+    source.add_argument("--port", metavar="PATH", help="connect the Acquisition tab to this serial port")
     source.add_argument(
         "--demo",
         action="store_true",
         help="connect to the built-in simulated array and analyse the bundled sample recording",
     )
     p.add_argument("--tab", choices=TABS, default=None, help="tab to show first")
-    p.add_argument(
-        "--screenshot", metavar="PNG", help="save the main window to PNG before quitting"
-    )
+    p.add_argument("--screenshot", metavar="PNG", help="save the main window to PNG before quitting")
     p.add_argument(
         "--quit-after",
         type=float,

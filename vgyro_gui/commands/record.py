@@ -22,10 +22,10 @@ from types import FrameType
 
 from vgyro_gui.acquisition.ports import PortSettings
 from vgyro_gui.acquisition.protocol import format_from_name
+from vgyro_gui.acquisition.recorder import Recorder, sidecar_path
 from vgyro_gui.acquisition.ring_buffer import FrameBlock, RingBuffer
 from vgyro_gui.acquisition.serial_source import SerialSource
 from vgyro_gui.errors import DataError, DeviceError
-from vgyro_gui.io.recording import Recorder, sidecar_path
 
 #: seconds between progress lines on stderr
 PROGRESS_INTERVAL_S = 5.0

@@ -13,7 +13,7 @@ import threading
 from types import FrameType
 
 from vgyro_gui.acquisition.protocol import FORMATS, AsciiFormat, BinaryFormat, WireFormat
-from vgyro_gui.acquisition.simulator import SimulatedDevice
+from vgyro_gui.acquisition.simulated_device import SimulatedDevice
 from vgyro_gui.errors import DataError
 
 

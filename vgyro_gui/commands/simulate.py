@@ -3,7 +3,7 @@
 ``vgyro simulate [--preset paper] [--samples N | --seconds S] [--rate HZ] [--seed S]
 [--units deg/s|rad/s|deg/h] [--digits D] -o FILE [--force]``; the format follows FILE's extension
 (``.csv``, ``.tsv``, ``.npz``; see :mod:`vgyro_gui.io.writer`). The paper preset is three gyros at
-the levels of the paper's Table 1 (see :data:`vgyro_gui.core.simulate.PAPER_PRESET`). The file's
+the levels of the paper's Table 1 (see :data:`vgyro_gui.core.simulation.gyro_array.PAPER_PRESET`). The file's
 comments give the preset, the seed (drawn fresh, and written, when none is given) and every
 gyro's coefficients, so that the file can be regenerated and its analysis checked.
 """
@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from vgyro_gui.core.preprocess import RATE_UNITS, to_deg_per_s
-from vgyro_gui.core.simulate import PAPER_PRESET, GyroNoise, simulate_array
+from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, GyroNoise, simulate_array
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.writer import FORMATS, write_recording
 

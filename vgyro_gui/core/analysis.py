@@ -1,7 +1,7 @@
 """The per-recording noise analysis shared by ``vgyro analyze`` and the Allan tab.
 
 For each gyro: the Allan deviation on the display grid, the joint five-term fit (always on the
-octave grid, see :mod:`vgyro_gui.core.noise_fit`), the suggested segments and a range fit over each;
+octave grid, see :mod:`vgyro_gui.core.noise.fit`), the suggested segments and a range fit over each;
 for the array: the correlation of the detrended drift. Long work reports progress and can be
 cancelled (raise :class:`~vgyro_gui.core.progress.Cancelled` from the callback).
 """
@@ -13,12 +13,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vgyro_gui.core.allan import allan_deviation
+from vgyro_gui.core.allan.deviation import allan_deviation
 from vgyro_gui.core.correlation import PAPER_DETREND_ORDER, correlation_matrix
-from vgyro_gui.core.noise_fit import JointFit, RangeFit, fit_joint, fit_range
+from vgyro_gui.core.noise.fit import JointFit, RangeFit, fit_joint, fit_range
+from vgyro_gui.core.noise.segments import TauRange, suggest_segments
 from vgyro_gui.core.preprocess import detrend
 from vgyro_gui.core.progress import ProgressCallback, report, scaled
-from vgyro_gui.core.segments import Segment, suggest_segments
 from vgyro_gui.errors import DataError
 
 #: fewest samples a noise analysis accepts (a 10 s recording at 100 Hz has 1000)
@@ -62,7 +62,7 @@ class GyroAnalysis:
     name: str
     allan: object
     joint: JointFit
-    segments: tuple[Segment, ...]
+    segments: tuple[TauRange, ...]
     range_fits: tuple[RangeFit, ...]
 
 
@@ -162,3 +162,106 @@ def analyze_recording(
     return RecordingAnalysis(
         result.rate_hz, result.samples, result.gyros, result.correlation, settings, (*notes, *result.notes)
     )
+
+
+@dataclass(frozen=True)
+class FusionInput:
+    """What a fusion runs on, cut from a ``Recording`` by :func:`fusion_input`.
+
+    ``data`` (N, n) deg/s, ``t`` (N,) s, ``names``, ``rate_hz``, ``path`` (the file or None);
+    ``note`` says what was left out (empty when the whole recording is used); ``warnings`` are the
+    recording's, with the segment's own.
+    """
+
+    data: np.ndarray
+    t: np.ndarray
+    names: tuple[str, ...]
+    rate_hz: float
+    path: object = None
+    note: str = ""
+    warnings: tuple[str, ...] = ()
+
+    @property
+    def samples(self) -> int:
+        return int(self.data.shape[0])
+
+
+def fusion_input(recording, samples: int | None = None) -> FusionInput:
+    """The recording → fusion policy, shared by ``vgyro fuse`` and the Fusion tab: at least 2 gyros,
+    the longest gap-free segment, at least ``fusion.pipeline.MIN_SAMPLES`` samples, then the first
+    ``samples`` of them when given.
+
+    Raises
+    ------
+    DataError
+        Naming the file: too few gyros, too few samples, or ``samples`` out of range.
+    """
+    from vgyro_gui.core.fusion.pipeline import MIN_SAMPLES as FUSION_MIN_SAMPLES
+
+    where = f"{recording.path}: " if recording.path is not None else ""
+    if recording.n_gyros < 2:
+        raise DataError(f"{where}fusion needs at least 2 gyro columns, the file has {recording.n_gyros}")
+    note = ""
+    if recording.gaps:
+        whole = recording.samples
+        recording = recording.longest_segment()
+        note = f"the longest gap-free segment, {recording.samples:,} of {whole:,} samples"
+    if recording.samples < FUSION_MIN_SAMPLES:
+        raise DataError(
+            f"{where}fusion needs at least {FUSION_MIN_SAMPLES} samples, "
+            f"{'this segment' if note else 'the file'} has {recording.samples}"
+        )
+    data, t = recording.gyros, recording.t
+    if samples is not None:
+        if not FUSION_MIN_SAMPLES <= samples <= recording.samples:
+            raise DataError(
+                f"{where}--samples {samples}: must be {FUSION_MIN_SAMPLES} to {recording.samples}"
+                " (the samples in the file)"
+            )
+        data, t = data[:samples], t[:samples]
+    return FusionInput(
+        data,
+        t,
+        tuple(recording.names),
+        float(recording.rate_hz),
+        recording.path,
+        note,
+        tuple(recording.warnings),
+    )
+
+
+def fuse_input(
+    given: FusionInput,
+    options=None,
+    terms=None,
+    progress: ProgressCallback | None = None,
+    *,
+    correlation: np.ndarray | None = None,
+    on_partial=None,
+):
+    """:func:`~vgyro_gui.core.fusion.pipeline.fuse` on a :class:`FusionInput` -> ``FusionResult``; a
+    ``DataError`` from the fusion is prefixed with the file's path."""
+    from vgyro_gui.core.fusion.pipeline import FusionOptions, fuse
+
+    try:
+        return fuse(
+            given.data,
+            given.rate_hz,
+            given.names,
+            FusionOptions() if options is None else options,
+            terms,
+            progress,
+            correlation=correlation,
+            on_partial=on_partial,
+        )
+    except DataError as exc:
+        if given.path is None:
+            raise
+        raise DataError(f"{given.path}: {exc}") from None
+
+
+def fuse_recording(
+    recording, options=None, terms=None, progress: ProgressCallback | None = None, *, samples=None
+):
+    """Fuse a ``Recording``: :func:`fusion_input` then :func:`fuse_input` -> ``FusionResult``."""
+    return fuse_input(fusion_input(recording, samples), options, terms, progress)

@@ -74,13 +74,15 @@ def covariance_from_correlation(scales: np.ndarray, correlation: np.ndarray) -> 
     return rho * np.outer(c, c)
 
 
-def arw_covariance(n_deg_per_sqrt_h: np.ndarray, rate_hz: float, correlation: np.ndarray) -> np.ndarray:
+def arw_covariance_per_sample(
+    n_deg_per_sqrt_h: np.ndarray, rate_hz: float, correlation: np.ndarray
+) -> np.ndarray:
     """Per-sample covariance [(deg/s)^2] of the gyros' white rate noise from their N [deg/h^0.5]."""
     sd = np.asarray(n_deg_per_sqrt_h, dtype=float) / 60.0 * np.sqrt(rate_hz)
     return covariance_from_correlation(sd, correlation)
 
 
-def rrw_covariance(k_deg_per_h15: np.ndarray, rate_hz: float, correlation: np.ndarray) -> np.ndarray:
+def rrw_covariance_per_step(k_deg_per_h15: np.ndarray, rate_hz: float, correlation: np.ndarray) -> np.ndarray:
     """Per-sample covariance [(deg/s)^2] of the bias random-walk increments from K [deg/h^1.5]."""
     sd = np.asarray(k_deg_per_h15, dtype=float) / 3600.0**1.5 / np.sqrt(rate_hz)
     return covariance_from_correlation(sd, correlation)

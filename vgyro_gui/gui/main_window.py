@@ -10,9 +10,9 @@ from PySide6.QtWidgets import QFileDialog, QMainWindow, QMessageBox, QTabWidget
 
 from vgyro_gui import assets
 from vgyro_gui.gui.about import about_text
-from vgyro_gui.gui.acquisition_tab import AcquisitionTab
-from vgyro_gui.gui.allan_tab import AllanTab
-from vgyro_gui.gui.fusion_tab import FusionTab
+from vgyro_gui.gui.acquisition.tab import AcquisitionTab
+from vgyro_gui.gui.allan.tab import AllanTab
+from vgyro_gui.gui.fusion.tab import FusionTab
 from vgyro_gui.gui.session_io import SessionController, is_session
 from vgyro_gui.gui.workers import TaskRunner
 from vgyro_gui.io.loader import Recording, load_recording

@@ -15,11 +15,11 @@ from pathlib import Path
 from PySide6.QtCore import QObject, Signal
 from PySide6.QtWidgets import QFileDialog
 
-from vgyro_gui.commands.fuse import result_to_json
-from vgyro_gui.core.noise_terms import TERMS
+from vgyro_gui.core.noise.terms import TERMS
 from vgyro_gui.errors import DataError
 from vgyro_gui.gui.workers import TaskRunner
 from vgyro_gui.io.loader import Recording, load_recording
+from vgyro_gui.io.results import fusion_to_json
 from vgyro_gui.io.session import SESSION_SUFFIX, load_session, save_session
 
 SESSION_FILTER = f"vgyro sessions (*{SESSION_SUFFIX});;All files (*)"
@@ -99,7 +99,7 @@ class SessionController(QObject):
                 "fit_mode": w.allan_tab.fit_panel.mode,
                 "coefficients": coefficients_record(w.allan_tab.fit_panel),
             },
-            "fusion": None if run is None else {k: v for k, v in result_to_json(run).items() if k != "allan"},
+            "fusion": None if run is None else {k: v for k, v in fusion_to_json(run).items() if k != "allan"},
         }
         return {
             "recording": {

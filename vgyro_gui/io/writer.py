@@ -5,7 +5,7 @@ CSV (``.csv``, comma) and TSV (``.tsv``/``.tab``/``.txt``, tab): ``#`` comment l
 ``units``, ``data`` and ``rate_hz``, the header ``t[,host_t][,seq],gyro1,...``, one row per sample
 (t to 1 ns, host_t to 1 us, gyros to 12 significant digits). ``.npz``: the arrays exactly.
 Files are written to a temporary name and renamed, so a reader never sees half a file. Live,
-crash-safe recording is :mod:`vgyro_gui.io.recording`'s job.
+crash-safe recording is :mod:`vgyro_gui.acquisition.recorder`'s job.
 """
 
 from __future__ import annotations

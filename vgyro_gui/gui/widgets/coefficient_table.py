@@ -8,7 +8,7 @@ from PySide6.QtCore import Qt
 from PySide6.QtGui import QColor, QFont
 from PySide6.QtWidgets import QAbstractItemView, QHeaderView, QTableWidget, QTableWidgetItem
 
-from vgyro_gui.core.noise_terms import TERM_INFO, TERMS, Coefficient
+from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient
 
 #: how the customary units read in a header
 PRETTY_UNIT = {

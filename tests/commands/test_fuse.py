@@ -1,0 +1,133 @@
+"""``vgyro fuse`` end to end on real files: JSON shape, --params, --output, errors."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from vgyro_gui.cli import main
+from vgyro_gui.core.fusion.pipeline import estimate_terms
+from vgyro_gui.core.simulation.paper_array import simulate_paper_array
+from vgyro_gui.io.loader import load_recording
+from vgyro_gui.io.writer import write_recording
+
+RATE = 100.0
+
+
+@pytest.fixture(scope="module")
+def data():
+    return simulate_paper_array(6000, seed=31)
+
+
+@pytest.fixture
+def recording(tmp_path, data):
+    path = tmp_path / "static.csv"
+    write_recording(path, np.arange(len(data)) / RATE, data, rate_hz=RATE)
+    return path
+
+
+def _run(capsys, *argv):
+    status = main(["fuse", *map(str, argv)])
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def test_json_has_the_issue_keys(capsys, recording):
+    status, out, err = _run(capsys, recording, "--json")
+    assert status == 0, err
+    doc = json.loads(out)
+    assert doc["samples"] == 6000 and doc["rate_hz"] == pytest.approx(RATE)
+    assert [s["name"] for s in doc["single"]] == ["gyro1", "gyro2", "gyro3"]
+    assert doc["vg1"]["std"] < doc["mean"]["std"] < min(s["std"] for s in doc["single"])
+    arma = doc["vg2"]["arma"]
+    assert len(arma["ar"]) == 2 and len(arma["ma"]) == 1 and arma["sigma2"] > 0
+    assert doc["ratio"] == pytest.approx(doc["vg1"]["std"] / doc["vg2"]["std"])
+    assert doc["warmup"] == {"fraction": 0.1, "samples": 600}
+    assert doc["parameters"]["omega_std_source"].endswith("(default)")
+    assert doc["dynamic"]["vg1"]["rms"] > 0 and len(doc["dynamic"]["single"]) == 3
+    assert set(doc["allan"]) == {"gyro1", "gyro2", "gyro3", "mean", "vg1", "vg2"}
+
+
+def test_options_reach_the_pipeline(capsys, recording):
+    status, out, err = _run(
+        capsys, recording, "--json", "--samples", 3000, "--arma", "1,1", "--omega-std", 1e-3,
+        "--warmup", 0.2, "--detrend", 1,
+    )  # fmt: skip
+    assert status == 0, err
+    doc = json.loads(out)
+    assert doc["samples"] == 3000 and doc["warmup"]["samples"] == 600
+    assert len(doc["vg2"]["arma"]["ar"]) == 1 and len(doc["vg2"]["arma"]["ma"]) == 1
+    assert doc["parameters"]["omega_std"] == 1e-3 and doc["parameters"]["quantization_in_r"]
+
+
+def test_params_from_a_saved_analysis(capsys, tmp_path, recording, data):
+    terms = estimate_terms(data, RATE)
+    analysis = {
+        "rate_hz": RATE,
+        "samples": len(data),
+        "gyros": [{"name": f"gyro{i + 1}", "coefficients": t.to_dict()} for i, t in enumerate(terms)],
+        "correlation": np.eye(3).tolist(),
+    }
+    # the saved N of gyro1 doubled: the filter must use it
+    analysis["gyros"][0]["coefficients"]["angle_random_walk"]["value"] *= 2
+    params = tmp_path / "analysis.json"
+    params.write_text(json.dumps(analysis))
+    status, out, err = _run(capsys, recording, "--json", "--params", params)
+    assert status == 0, err
+    used = json.loads(out)["parameters"]["terms"]
+    assert used[0]["N"] == pytest.approx(2 * terms[0].angle_random_walk.value)
+    assert used[1]["N"] == pytest.approx(terms[1].angle_random_walk.value)
+
+    del analysis["gyros"][1]["coefficients"]["rate_random_walk"]
+    params.write_text(json.dumps(analysis))
+    status, _, err = _run(capsys, recording, "--params", params)
+    assert status == 2
+    assert str(params) in err and "gyros[1].coefficients.rate_random_walk" in err
+    assert err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_output_writes_t_the_gyros_vg1_and_vg2(capsys, tmp_path, recording):
+    fused = tmp_path / "fused.csv"
+    status, out, err = _run(capsys, recording, "--output", fused)
+    assert status == 0, err
+    assert "ratio VG1/VG2" in out
+    rec = load_recording(fused)
+    assert rec.names == ("gyro1", "gyro2", "gyro3", "vg1", "vg2") and rec.samples == 6000
+    assert rec.rate_hz == pytest.approx(RATE)
+    assert np.std(rec.gyro("vg1")[600:]) < np.std(rec.gyro("gyro1")[600:]) / 10
+
+
+def test_one_gyro_is_an_error(capsys, tmp_path, data):
+    path = tmp_path / "one.csv"
+    write_recording(path, np.arange(len(data)) / RATE, data[:, :1], rate_hz=RATE)
+    status, _, err = _run(capsys, path)
+    assert status == 2 and "at least 2 gyro" in err and str(path) in err
+
+
+def test_too_many_samples_asked_is_an_error(capsys, recording):
+    status, _, err = _run(capsys, recording, "--samples", 10**6)
+    assert status == 2 and "--samples" in err
+
+
+def test_r_without_quantization_changes_r(capsys, recording):
+    docs = []
+    for extra in ((), ("--r-without-quantization",)):
+        status, out, err = _run(capsys, recording, "--json", *extra)
+        assert status == 0, err
+        docs.append(json.loads(out))
+    assert docs[0]["parameters"]["quantization_in_r"] and not docs[1]["parameters"]["quantization_in_r"]
+    # a smaller R lets the filter follow the data more closely: a larger static 1-sigma
+    assert docs[1]["vg1"]["std"] > docs[0]["vg1"]["std"]
+
+
+def test_a_recording_with_a_gap_fuses_its_longest_segment(capsys, tmp_path, data):
+    t = np.arange(len(data)) / RATE
+    t[4000:] += 5.0  # 5 s of frames lost after row 4000
+    path = tmp_path / "gap.csv"
+    write_recording(path, t, data, rate_hz=RATE)
+    status, out, err = _run(capsys, path, "--json")
+    assert status == 0, err
+    assert json.loads(out)["samples"] == 4000
+    assert "longest gap-free segment" in err

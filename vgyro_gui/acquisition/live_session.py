@@ -1,0 +1,263 @@
+"""One live acquisition: the reader thread, the optional simulated device, the recorder, the history.
+
+No Qt here: :class:`LiveSession` owns the threads (``SimulatedDevice``, ``SerialSource``,
+``Recorder``) and starts and stops them; :class:`LiveHistory` is the GUI thread's own contiguous copy
+of the frames (appended from the ring buffer at each redraw, so the plots get array views, never a
+full copy of the ring per frame drawn).
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from vgyro_gui.acquisition.ports import PortSettings
+from vgyro_gui.acquisition.protocol import WireFormat, format_from_name
+from vgyro_gui.acquisition.recorder import Recorder
+from vgyro_gui.acquisition.ring_buffer import DEFAULT_CAPACITY, FrameBlock, RingBuffer
+from vgyro_gui.acquisition.serial_source import SerialSource, SourceStats
+from vgyro_gui.acquisition.simulated_device import SimulatedDevice
+from vgyro_gui.errors import DeviceError
+from vgyro_gui.io.gaps import find_gaps
+from vgyro_gui.io.loader import Recording
+
+#: wire-format choices offered to the operator: key -> (label, format name, options)
+WIRE_FORMATS: dict[str, tuple[str, str, dict[str, bool]]] = {
+    "ascii": ("ASCII  seq,g1,g2,g3", "ascii", {}),
+    "ascii-checksum": ("ASCII with *hh checksum", "ascii", {"checksum": True}),
+    "binary": ("Binary frames, CRC-16", "binary", {}),
+}
+
+
+@dataclass(frozen=True)
+class SourceChoice:
+    """What to connect to.
+
+    Attributes
+    ----------
+    port : str or None
+        A serial device path; None for the built-in simulated array.
+    settings : PortSettings
+        How to open the port.
+    wire_format : str
+        A key of :data:`WIRE_FORMATS`.
+    rate_hz : float
+        Nominal frame rate, Hz (the simulated array streams at it).
+    """
+
+    port: str | None
+    settings: PortSettings = PortSettings()
+    wire_format: str = "ascii"
+    rate_hz: float = 100.0
+
+    def make_format(self) -> WireFormat:
+        """The wire format object for :attr:`wire_format`."""
+        _, name, options = WIRE_FORMATS[self.wire_format]
+        return format_from_name(name, **options)
+
+    @property
+    def format_name(self) -> str:
+        """The protocol's name ("ascii" or "binary"), as a recording's sidecar stores it."""
+        return WIRE_FORMATS[self.wire_format][1]
+
+
+class LiveSession:
+    """A connected source: started by :meth:`start`, every thread stopped by :meth:`stop`.
+
+    Parameters
+    ----------
+    choice : SourceChoice
+        The port (or the simulated array) and how to read it.
+    ring : RingBuffer, optional
+        Where the frames go; a new one-hour buffer when None (benchmarks pass a pre-filled one).
+    """
+
+    def __init__(self, choice: SourceChoice, ring: RingBuffer | None = None) -> None:
+        self.choice = choice
+        self.fmt = choice.make_format()
+        self.ring = ring if ring is not None else RingBuffer(DEFAULT_CAPACITY, self.fmt.n_gyros)
+        self.device: SimulatedDevice | None = None
+        self.source: SerialSource | None = None
+        self._recorder: Recorder | None = None
+        self._recorded_frames = 0
+        self._lock = threading.Lock()  # a block goes to the recorder whole, or not at all
+
+    @property
+    def port(self) -> str:
+        """The path being read (the simulated device's pseudo-terminal link for the simulated array)."""
+        if self.device is not None:
+            return self.device.port
+        return self.choice.port or ""
+
+    def start(self, recorder: Recorder | None = None) -> None:
+        """Start the simulated device (if any) and the reader; frames go to ``recorder`` from the first.
+
+        Raises
+        ------
+        DeviceError
+            When the port cannot be opened; nothing is left running.
+        """
+        self._recorder = recorder
+        if self.choice.port is None:
+            self.device = SimulatedDevice(self.fmt, rate_hz=self.choice.rate_hz).start()
+        self.source = SerialSource(
+            self.port, self.choice.settings, self.fmt, self.ring, self._dispatch, rate_hz=self.choice.rate_hz
+        )
+        try:
+            self.source.start()
+        except DeviceError:
+            self.source = None
+            self.stop()
+            raise
+
+    def stop(self) -> None:
+        """Stop the reader, then the device; the recorder is closed by :meth:`stop_recording`."""
+        if self.source is not None:
+            self.source.stop()
+        if self.device is not None:
+            self.device.stop()
+
+    def stats(self) -> SourceStats | None:
+        """The reader's counters (None before it started)."""
+        return None if self.source is None else self.source.stats
+
+    # -- recording ------------------------------------------------------------------------------
+
+    @property
+    def recorder(self) -> Recorder | None:
+        """The recorder the frames go to, if any."""
+        return self._recorder
+
+    @property
+    def recorded_frames(self) -> int:
+        """Frames handed to the current (or last) recorder."""
+        return self._recorded_frames
+
+    def new_recorder(self, path: str | Path, force: bool) -> Recorder:
+        """A :class:`Recorder` for this source's format and settings (raises ``DataError``)."""
+        return make_recorder(self.choice, path, force, self.port)
+
+    def attach(self, recorder: Recorder) -> None:
+        """Send every block from now on to ``recorder`` as well."""
+        with self._lock:
+            self._recorder = recorder
+            self._recorded_frames = 0
+
+    def detach(self) -> Recorder | None:
+        """Stop sending blocks to the recorder and return it (closing it is the caller's job)."""
+        self.update_recorder_counters()
+        with self._lock:
+            recorder, self._recorder = self._recorder, None
+        return recorder
+
+    def update_recorder_counters(self) -> None:
+        """Store the reader's error and reconnection counters in the recording's sidecar."""
+        recorder = self._recorder
+        if recorder is not None and self.source is not None:
+            stats = self.source.stats
+            recorder.update_counters(
+                parse_errors=stats.parse_errors,
+                checksum_errors=stats.checksum_errors,
+                reconnects=stats.reconnects,
+            )
+
+    def _dispatch(self, block: FrameBlock) -> None:
+        """Reader thread: hand a block to the recorder (a queue put; never blocks on the disk)."""
+        with self._lock:
+            if self._recorder is not None:
+                self._recorder.submit(block)
+                self._recorded_frames += len(block)
+
+    def recording_from_ring(self) -> Recording | None:
+        """The frames held in the ring buffer as a :class:`Recording` (None with fewer than 2)."""
+        span = self.ring.snapshot()
+        if len(span.t) < 2:
+            return None
+        names = tuple(f"gyro{i + 1}" for i in range(self.ring.n_channels))
+        return Recording(
+            None, span.t, span.rates, names, self.choice.rate_hz, span.host_t, span.seq,
+            find_gaps(span.t, span.seq),
+        )  # fmt: skip
+
+
+def make_recorder(choice: SourceChoice, path: str | Path, force: bool, port: str | None) -> Recorder:
+    """A recorder for ``choice`` writing ``path`` (``force``: replace an existing file)."""
+    fmt = choice.make_format()
+    return Recorder(
+        path, fmt.n_gyros, choice.rate_hz, choice.format_name, choice.settings, force=force, port=port
+    )
+
+
+class LiveHistory:
+    """The frames the GUI shows: contiguous arrays, appended at the end, the oldest dropped.
+
+    Parameters
+    ----------
+    capacity : int
+        Frames kept (the ring buffer's capacity).
+    n_channels : int
+        Gyros.
+
+    Notes
+    -----
+    Storage is twice the capacity, so appending is a copy of the new frames only and the held
+    frames are always one slice; when the end is reached the last ``capacity`` frames move to
+    the front (once per ``capacity`` frames).
+    """
+
+    def __init__(self, capacity: int, n_channels: int) -> None:
+        self.capacity = int(capacity)
+        self._t = np.empty(2 * self.capacity)
+        self._host_t = np.empty(2 * self.capacity)
+        self._rates = np.empty((2 * self.capacity, n_channels))
+        self._start = 0
+        self._stop = 0
+        self.next_index = 0  # the ring buffer's total index of the next frame to pull
+
+    def __len__(self) -> int:
+        return self._stop - self._start
+
+    def clear(self) -> None:
+        """Forget the frames held (the ring buffer and any recording keep theirs)."""
+        self._start = self._stop = 0
+
+    def pull(self, ring: RingBuffer) -> tuple[np.ndarray, np.ndarray]:
+        """Append the frames written to ``ring`` since the last pull; returns them (t, rates)."""
+        chunk = ring.since(self.next_index)
+        self.next_index = chunk.stop
+        t, host_t, rates = chunk.span.t, chunk.span.host_t, chunk.span.rates
+        k = min(len(t), self.capacity)
+        if k:
+            if self._stop + k > len(self._t):
+                keep = min(len(self), self.capacity - k)
+                for a in (self._t, self._host_t, self._rates):
+                    a[:keep] = a[self._stop - keep : self._stop]
+                self._start, self._stop = 0, keep
+            for a, new in ((self._t, t), (self._host_t, host_t), (self._rates, rates)):
+                a[self._stop : self._stop + k] = new[len(t) - k :]
+            self._stop += k
+            self._start = max(self._start, self._stop - self.capacity)
+        return t, rates
+
+    @property
+    def t(self) -> np.ndarray:
+        """Times, s (a view: valid until the next :meth:`pull`)."""
+        return self._t[self._start : self._stop]
+
+    @property
+    def host_t(self) -> np.ndarray:
+        """Host arrival times, s (a view)."""
+        return self._host_t[self._start : self._stop]
+
+    @property
+    def rates(self) -> np.ndarray:
+        """Rates, deg/s, shape (N, n) (a view)."""
+        return self._rates[self._start : self._stop]
+
+    def window(self, t0: float, t1: float) -> slice:
+        """The slice of the held frames with ``t0 <= t <= t1``."""
+        t = self.t
+        return slice(int(np.searchsorted(t, t0, "left")), int(np.searchsorted(t, t1, "right")))

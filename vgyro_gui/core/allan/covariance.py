@@ -1,0 +1,380 @@
+"""Correlation between overlapping Allan variance estimates at different averaging factors.
+
+Overlapping Allan variances at neighbouring taus are computed from the same samples, so their errors
+are strongly correlated (about 0.6 between octave neighbours for white rate noise, more for random
+walk). A least-squares fit that treats them as independent underestimates its uncertainty. This
+module gives the correlation matrix of the estimates for a power-law noise model, so that the fits
+can use generalised least squares.
+
+Method (large-N limit). The overlapping estimate at averaging factor m is a quadratic form
+``avar_m = mean_k z_m(k)^2`` of the filtered rate ``z_m = h_m * y`` with
+``|H_m(f)|^2 = 2 sin^4(pi m f) / (m^2 sin^2(pi f))`` (f in cycles per sample). For a Gaussian process
+with two-sided PSD S(f), ``Cov(avar_i, avar_j) ~ (2 / n) sum_d C_ij(d)^2 = (2 / n) int |H_i|^2 |H_j|^2
+S^2 df`` (Parseval), so the correlation is ``int G_i G_j / sqrt(int G_i^2 int G_j^2)`` with
+``G = |H|^2 S``. The variances themselves come from Greenhall's EDF (which handles the edge effects
+at long tau); only the correlation comes from here.
+
+Quadrature. The integrals are defined as midpoint sums over ``n = max(4096, 4 m_max)`` frequencies
+on (0, 1/2). With ``k_m = |H_m|^2 / s2`` (``s2 = 4 sin^2 pi f``; ``k_m`` is a cosine polynomial of
+degree 2m - 2) the integrand of a pair of taus is ``k_i k_j s2^p`` (p = 0..4) for white PM, white FM
+and random-walk FM; with flicker FM it is ``k_i k_j s2^p / f`` (p = 1..3) or ``k_i k_j s2 (s2 / f^2)``.
+A cosine polynomial of degree d is summed exactly by any grid of more than d / 2 points, so each pair
+is summed on a grid of ``n' >= 4 m`` points for its larger m (nested powers of two), far fewer than
+``n`` for all but the longest taus. ``1/f`` and ``s2/f^2`` are not polynomials; on each coarse grid
+they are replaced by the function whose cosine sums up to degree ``n'`` are those of the fine grid
+(one DCT of the fine samples, one inverse DCT per grid), which makes the coarse sum equal to the
+fine one for any polynomial factor of degree up to ``n'``. (``s2^2/f^2`` would vanish at f = 0 and
+lose digits at long taus; ``s2/f^2`` does not.) The pairs with the longest taus, whose grids would
+not be much smaller, are summed on the fine grid itself. The result is the fine-grid sum to
+rounding (1e-13). For the octave grid of 10^7 samples (22 taus, 8.4 M fine points) this takes
+2.6-2.8 s where summing every pair on the fine grid took 7.8-8.1 s (this 2-core machine, load 1.4),
+and the matrix products are cut into blocks small enough for OpenBLAS to keep them on one thread
+(its threaded products stall when the machine is loaded).
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+import scipy.fft
+
+from vgyro_gui.core.noise.terms import TERM_INFO, TERMS
+
+#: frequency points per period of the fastest filter response; 8 keeps correlations within ~1e-3
+_POINTS_PER_PERIOD = 8
+_MIN_POINTS = 4096
+#: grid points handled at a time (keeps the work arrays in cache)
+_CHUNK = 1 << 13
+#: pairs whose coarse grid would have at least 1/_FINE_RATIO of the fine points are summed on the fine one
+_FINE_RATIO = 4
+#: matrix products up to this many multiply-adds run on one thread in OpenBLAS (its threshold: 65536 * 4)
+_SINGLE_THREAD_MNK = 1 << 18
+#: the stochastic terms, in the order of :data:`TERMS`
+_SHAPES = ("quantization", "angle_random_walk", "bias_instability", "rate_random_walk")
+#: power of s2 = 4 sin^2(pi f) in G / k_m of each shape (bias instability: also 1/f)
+_S2_POWER = {"quantization": 2, "angle_random_walk": 1, "bias_instability": 1, "rate_random_walk": 0}
+#: weights W_c multiplying k_i k_j: s2^0..s2^4, then s2^1..s2^3 / f, then s2 (s2 / f^2)
+_N_WEIGHTS = 9
+
+
+def _fine_size(m_max: int) -> int:
+    """Points of the midpoint grid on (0, 1/2) cycles/sample that defines the integrals."""
+    return max(_MIN_POINTS, _POINTS_PER_PERIOD * int(m_max) // 2)
+
+
+def _filter_power(m: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """``|H_m(f)|^2`` of the overlapping Allan variance filter, shape (len(m), len(f))."""
+    out = np.empty((len(m), len(f)))
+    denom = np.sin(np.pi * f) ** 2
+    for row, mi in zip(out, np.asarray(m, dtype=float)):
+        np.multiply(f, np.pi * mi, out=row)
+        np.sin(row, out=row)
+        np.square(row, out=row)
+        np.square(row, out=row)
+        row /= denom
+        row *= 2.0 / mi**2
+    return out
+
+
+def _psd_shapes(f: np.ndarray) -> dict[str, np.ndarray]:
+    """Rate PSD shapes (two-sided, per sample) of the four stochastic terms, unnormalised."""
+    s2 = (2.0 * np.sin(np.pi * f)) ** 2
+    return {
+        "quantization": s2,  # white phase (angle) noise
+        "angle_random_walk": np.ones_like(f),  # white rate noise
+        "bias_instability": 1.0 / f,  # flicker rate noise
+        "rate_random_walk": 1.0 / s2,  # random-walk rate noise
+    }
+
+
+def _weight_index(a: str, b: str) -> int:
+    """Which weight W_c (see :data:`_N_WEIGHTS`) the block of shapes ``a`` and ``b`` uses."""
+    power = _S2_POWER[a] + _S2_POWER[b]
+    flicker = (a == "bias_instability") + (b == "bias_instability")
+    if flicker == 0:
+        return power  # s2^power
+    if flicker == 1:
+        return 4 + power  # s2^power / f, power = 1..3
+    return 8  # s2^2 / f^2
+
+
+def _shape_scales(m_max: float, rate_hz: float, n_fine: int) -> np.ndarray:
+    """Factor of each PSD shape making its Allan variance at a reference m its term's unit variance.
+
+    Normalised on the fine grid of ``n_fine`` points where the grid's low-frequency edge does not bias
+    the flicker level.
+    """
+    m_ref = max(1.0, m_max / 4.0)
+    df = 0.5 / n_fine
+    spectral = np.zeros(len(_SHAPES))
+    for start in range(0, n_fine, _CHUNK * 8):
+        f = (np.arange(start, min(start + _CHUNK * 8, n_fine)) + 0.5) * df
+        h2_ref = _filter_power(np.array([m_ref]), f)[0]
+        shapes = _psd_shapes(f)
+        spectral += [2.0 * np.sum(shapes[name] * h2_ref) * df for name in _SHAPES]
+    avar = [TERM_INFO[name].avar_basis(np.array([m_ref / rate_hz]))[0] for name in _SHAPES]
+    return np.array(avar) / spectral
+
+
+def _cosine_sums(samples: np.ndarray, top: int) -> np.ndarray:
+    """``D(l) = sum_k cos(2 pi l f_k) samples_k`` over the midpoint grid ``f_k``, for l = 0..top < n."""
+    return scipy.fft.dct(samples, type=2)[: top + 1] / 2.0
+
+
+class _CoarseGrid:
+    """Trapezoid grid ``f_q = q / (2 n)``, q = 0..n, with the flicker weights projected onto it.
+
+    Parameters
+    ----------
+    n : intervals on (0, 1/2), a power of two.
+    n_fine : points of the fine midpoint grid whose sums this grid reproduces.
+    d1, d2 : cosine sums (see :func:`_cosine_sums`) of ``1/f`` and ``s2/f^2`` on the fine grid.
+    """
+
+    def __init__(self, n: int, n_fine: int, d1: np.ndarray, d2: np.ndarray) -> None:
+        self.n = n
+        self._poly_factor = n_fine / n  # the fine midpoint sum of a polynomial over this grid's sum
+        # a DCT-I inverse gives the function whose cosine sums up to degree n are the fine grid's
+        self._g1 = scipy.fft.idct(2.0 * d1[: n + 1], type=1)
+        self._g2 = scipy.fft.idct(2.0 * d2[: n + 1], type=1)
+
+    def weights(self, q: np.ndarray, sin2: np.ndarray) -> np.ndarray:
+        """The weights W_c (see :data:`_N_WEIGHTS`) at points ``q`` where ``sin^2(pi f) = sin2``."""
+        s2 = 4.0 * sin2
+        poly = _powers(s2)
+        g1 = self._g1[q]
+        out = np.concatenate([poly * self._poly_factor, g1 * poly[1:4], (self._g2[q] * s2)[None]])
+        out[:, (q == 0) | (q == self.n)] *= 0.5  # trapezoid end points
+        return out
+
+
+class _PhaseTable:
+    """Tables of ``sin^4(pi m f) / m^2`` on the grid ``f = q / period`` for the long taus.
+
+    With ``g = gcd(m, period)`` the phase ``m q mod period`` is a multiple of g, so ``sin^4(pi m f)``
+    takes only ``period / g`` values: for the long taus a small table that stays in cache.
+    """
+
+    #: per-m tables up to this size (8 MB) are made; shorter taus call the sine
+    SMALL = 1 << 20
+
+    def __init__(self, period: int) -> None:
+        self.period = period
+        self._per_m: dict[int, tuple[np.ndarray, int] | None] = {}
+
+    def per_m(self, m: int) -> tuple[np.ndarray, int] | None:
+        """``(sin^4(pi r / P) / m^2 for r < P, P)``, the phase being ``(m / g) q mod P``, P = period / g.
+
+        ``None`` when P is larger than :attr:`SMALL`.
+        """
+        if m not in self._per_m:
+            sub = self.period // math.gcd(m, self.period)
+            table = np.sin(np.pi * np.arange(sub) / sub) ** 4 / float(m) ** 2 if sub <= self.SMALL else None
+            self._per_m[m] = None if table is None else (table, sub)
+        return self._per_m[m]
+
+    def sin2(self, q: np.ndarray) -> np.ndarray:
+        """``sin^2(pi q / period)``."""
+        return np.sin(q * (np.pi / self.period)) ** 2
+
+
+def _reduce(phase: np.ndarray, period: int) -> None:
+    """``phase mod period`` in place (a mask when the period is a power of two)."""
+    if period & (period - 1):
+        np.remainder(phase, period, out=phase)
+    else:
+        np.bitwise_and(phase, period - 1, out=phase)
+
+
+def _kernel(m: np.ndarray, q: np.ndarray, table: _PhaseTable, sin2: np.ndarray) -> np.ndarray:
+    """``k_m = |H_m|^2 / (4 sin^2 pi f)`` at ``f = q / period``, shape (len(m), len(q)).
+
+    ``sin2``: ``sin^2(pi f)`` at the points. The phase ``m q`` is reduced modulo the period in
+    integers, so ``sin^2(pi m f)`` is exact for any m.
+    """
+    inv_den = 0.5 / np.where(q == 0, 1.0, sin2) ** 2
+    out = np.empty((m.size, q.size))
+    phase = np.empty(q.size, dtype=np.int64)
+    for row, mi in zip(out, m):
+        small = table.per_m(int(mi))
+        if small is not None:
+            values, sub = small
+            np.multiply(q, int(mi) * sub // table.period, out=phase)
+            _reduce(phase, sub)
+            values.take(phase, out=row, mode="clip")  # the phase is in range: skip the check
+        else:
+            np.multiply(q, int(mi), out=phase)
+            _reduce(phase, table.period)
+            np.multiply(phase, np.pi / table.period, out=row)
+            np.sin(row, out=row)
+            np.square(row, out=row)
+            np.square(row, out=row)
+            row *= 1.0 / float(mi) ** 2
+        row *= inv_den
+    out[:, q == 0] = (m.astype(float) ** 2 / 2.0)[:, None]  # the limit m^2 / 2 at f = 0
+    return out
+
+
+def _accumulate(acc: np.ndarray, k: np.ndarray, weights: np.ndarray, right: np.ndarray) -> None:
+    """``acc[col, c, i] += sum_q k_i k_j W_c`` for the taus ``j = right[col]`` (rows of ``k``).
+
+    The products are cut into blocks of at most :data:`_SINGLE_THREAD_MNK` multiply-adds, which
+    OpenBLAS runs on one thread (its threaded products stall on a loaded machine).
+    """
+    v = (k[right][:, None, :] * weights[None]).reshape(-1, k.shape[1])
+    flat = acc.reshape(v.shape[0], k.shape[0])
+    step = max(16, _SINGLE_THREAD_MNK // (v.shape[0] * k.shape[0]))
+    for start in range(0, k.shape[1], step):
+        flat += v[:, start : start + step] @ k[:, start : start + step].T
+
+
+def _powers(s2: np.ndarray) -> np.ndarray:
+    """``s2^p`` for p = 0..4, shape (5, len(s2)) (products: ``**`` with an array exponent is slow)."""
+    out = np.empty((5, s2.size))
+    out[0] = 1.0
+    for p in range(1, 5):
+        np.multiply(out[p - 1], s2, out=out[p])
+    return out
+
+
+def _grid_size(m: int) -> int:
+    """Smallest power of two of at least ``4 m`` points: exact for every pair with this largest m."""
+    return 1 << max(2, int(4 * m - 1).bit_length())
+
+
+class AvarCorrelation:
+    """Correlation of overlapping Allan variance estimates at fixed averaging factors ``m``.
+
+    ``S^2`` is a quadratic form in the model's squared coefficients, so the Gram matrix
+    ``int G_i G_j df`` is ``sum_ab c_a c_b M_ab`` with ``M_ab = int |H_i|^2 |H_j|^2 s_a s_b df`` for
+    the PSD shapes ``s_a``. The ten ``M_ab`` are computed once (the costly part); a fit that iterates
+    over noise models, or several gyros sampled alike, then gets each matrix almost for free.
+
+    Parameters
+    ----------
+    m : averaging factors (samples), 1-D, positive integers.
+    rate_hz : sampling rate [Hz].
+    """
+
+    def __init__(self, m: np.ndarray, rate_hz: float) -> None:
+        self.m = np.asarray(m, dtype=float)
+        m_int = np.rint(self.m).astype(np.int64)
+        if self.m.ndim != 1 or self.m.size == 0 or np.any(m_int < 1) or np.any(m_int != self.m):
+            raise ValueError("averaging factors must be a non-empty 1-D array of positive integers")
+        n_fine = _fine_size(int(self.m.max()))
+        scales = _shape_scales(float(self.m.max()), rate_hz, n_fine)
+        sums = _pair_sums(m_int, n_fine)
+        self._index = [TERMS.index(name) for name in _SHAPES]
+        n = len(_SHAPES)
+        gram = np.empty((n, n, m_int.size, m_int.size))
+        for a, name_a in enumerate(_SHAPES):
+            for b, name_b in enumerate(_SHAPES):
+                gram[a, b] = scales[a] * scales[b] * sums[_weight_index(name_a, name_b)]
+        self._gram = gram
+
+    def matrix(self, coef2: np.ndarray) -> np.ndarray:
+        """Correlation matrix (len(m), len(m)) with a unit diagonal; the identity for a null model.
+
+        ``coef2``: squared coefficients in second units, in :data:`TERMS` order (Q^2 [deg^2], N^2
+        [(deg/s)^2 s], B^2 [(deg/s)^2], K^2 [(deg/s)^2 / s], R^2). The rate ramp is deterministic and
+        adds no estimation noise, so it is left out.
+        """
+        c = np.maximum(np.asarray(coef2, dtype=float)[self._index], 0.0)
+        gram = np.einsum("a,b,abij->ij", c, c, self._gram)
+        d = np.sqrt(np.diag(gram))
+        if not np.all(d > 0):
+            return np.eye(len(self.m))
+        corr = gram / np.outer(d, d)
+        np.fill_diagonal(corr, 1.0)
+        return corr
+
+    def pure_term(self, name: str) -> np.ndarray:
+        """Correlation matrix when only the term ``name`` is present.
+
+        The rate ramp (deterministic) is treated like rate random walk, its nearest stochastic neighbour.
+        """
+        if name == "rate_ramp":
+            name = "rate_random_walk"
+        coef2 = np.zeros(len(TERMS))
+        coef2[TERMS.index(name)] = 1.0
+        return self.matrix(coef2)
+
+
+def _pair_sums(m: np.ndarray, n_fine: int) -> np.ndarray:
+    """``sum_k k_i k_j W_c`` over the fine midpoint grid of ``n_fine`` points, shape (9, len(m), len(m)).
+
+    Each pair is summed on the coarse grid of its larger m (see the module docstring); the pairs
+    whose coarse grid would have at least 1 / :data:`_FINE_RATIO` of the fine grid's points are summed
+    on the fine grid itself (no projection, no evaluation of ``k_m`` on a second large grid). The
+    coarse grids are nested (powers of two), so ``k_m`` is evaluated once on the finest of them.
+    """
+    order = np.argsort(m, kind="stable")
+    ms = m[order]
+    sizes = np.array([_grid_size(v) for v in ms])
+    out = np.zeros((_N_WEIGHTS, m.size, m.size))
+    coarse = np.flatnonzero(sizes * _FINE_RATIO < n_fine)
+    if coarse.size:
+        _coarse_sums(ms, sizes, coarse, n_fine, out)
+    fine = np.flatnonzero(sizes * _FINE_RATIO >= n_fine)
+    if fine.size:
+        _fine_sums(ms[: fine[-1] + 1], fine, n_fine, out)
+    out = np.triu(out) + np.transpose(np.triu(out, 1), (0, 2, 1))
+    back = np.empty_like(order)
+    back[order] = np.arange(order.size)
+    return out[:, back][:, :, back]
+
+
+def _fine_sums(ms: np.ndarray, right: np.ndarray, n_fine: int, out: np.ndarray) -> None:
+    """The pairs ``(i <= j, j in right)`` summed on the fine midpoint grid, into ``out[:, i, j]``."""
+    table = _PhaseTable(4 * n_fine)  # the midpoints f = (2k + 1) / (4 n) are its odd points
+    acc = np.zeros((right.size, _N_WEIGHTS, ms.size))
+    for start in range(0, n_fine, _CHUNK):
+        q = 2 * np.arange(start, min(start + _CHUNK, n_fine)) + 1
+        sin2 = table.sin2(q)
+        poly = _powers(4.0 * sin2)
+        inv_f = 4.0 * n_fine / q
+        weights = np.concatenate([poly, inv_f * poly[1:4], (inv_f**2 * poly[2])[None]])
+        _accumulate(acc, _kernel(ms, q, table, sin2), weights, right)
+    for col, j in enumerate(right):
+        out[:, : j + 1, j] = acc[col][:, : j + 1]
+
+
+def _coarse_sums(ms: np.ndarray, sizes: np.ndarray, rows: np.ndarray, n_fine: int, out: np.ndarray) -> None:
+    """The pairs ``(i <= j, j in rows)`` summed on the nested coarse grids, into ``out[:, i, j]``."""
+    top = int(sizes[rows].max())
+    q_fine = np.arange(1, 2 * n_fine, 2)
+    inv_f = 4.0 * n_fine / q_fine
+    d1 = _cosine_sums(inv_f, top)
+    d2 = _cosine_sums(4.0 * _PhaseTable(4 * n_fine).sin2(q_fine) * inv_f**2, top)
+    del q_fine, inv_f
+    table = _PhaseTable(2 * top)
+    levels = []  # (grid, stride, the taus summed on it, accumulator)
+    for size in np.unique(sizes[rows]):
+        right = np.flatnonzero(sizes == size)
+        acc = np.zeros((right.size, _N_WEIGHTS, right[-1] + 1))
+        levels.append((_CoarseGrid(int(size), n_fine, d1, d2), top // int(size), right, acc))
+    for start in range(0, top + 1, _CHUNK):
+        q_top = np.arange(start, min(start + _CHUNK, top + 1))
+        sin2 = table.sin2(q_top)
+        k_all = _kernel(ms[: rows[-1] + 1], q_top, table, sin2)
+        for grid, stride, right, acc in levels:
+            first = -start % stride
+            if first < q_top.size:
+                points = slice(first, None, stride)
+                k = np.ascontiguousarray(k_all[: right[-1] + 1, points])
+                _accumulate(acc, k, grid.weights(q_top[points] // stride, sin2[points]), right)
+    for _, _, right, acc in levels:
+        for col, j in enumerate(right):
+            out[:, : j + 1, j] = acc[col][:, : j + 1]
+
+
+@lru_cache(maxsize=16)
+def _cached(m: tuple[float, ...], rate_hz: float) -> AvarCorrelation:
+    return AvarCorrelation(np.array(m), rate_hz)
+
+
+def correlation_for(m: np.ndarray, rate_hz: float) -> AvarCorrelation:
+    """A shared :class:`AvarCorrelation` for ``m`` and ``rate_hz`` (the gyros of a recording share one)."""
+    return _cached(tuple(float(v) for v in np.asarray(m)), float(rate_hz))

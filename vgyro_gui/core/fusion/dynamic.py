@@ -1,0 +1,139 @@
+"""The dynamic check (beyond the paper): a turntable profile through the virtual gyroscopes.
+
+The static 1-sigma alone rewards lag: a filter that barely lets omega move has a tiny static 1-sigma
+and follows no real motion. Here the true rate of
+:func:`~vgyro_gui.core.simulation.paper_array.turntable_profile`
+is added to the very static noise that was fused (so the noise is real, not a model of it), the same
+two filters run over it, and each output's RMS error against the true rate is reported, with the
+first turntable cycle after the warm-up kept for plotting (:class:`DynamicTrace`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from vgyro_gui.core.kalman.filter import LinearGaussianModel, run_filter
+from vgyro_gui.core.progress import ProgressCallback, scaled
+from vgyro_gui.core.simulation.paper_array import TURNTABLE_SEGMENT_S, TURNTABLE_SEGMENTS, turntable_profile
+
+
+@dataclass(frozen=True, eq=False)
+class DynamicTrace:
+    """The first turntable cycle after the warm-up, for a plot. Rates in deg/s, t in s from the start.
+
+    ``truth`` is the turntable's rate, ``mean`` the plain mean of the gyros, ``vg1`` and ``vg2`` the
+    omega states, all from the run that :class:`DynamicCheck`'s RMS values come from.
+    """
+
+    t: np.ndarray
+    truth: np.ndarray
+    mean: np.ndarray
+    vg1: np.ndarray
+    vg2: np.ndarray
+
+
+@dataclass(frozen=True)
+class DynamicCheck:
+    """RMS error against the true turntable rate, deg/s, after the warm-up.
+
+    Attributes
+    ----------
+    names : gyro names, in the order of ``single_rms``.
+    single_rms, mean_rms, vg1_rms, vg2_rms : RMS of (output - true rate) of each gyro, the plain
+        mean, VG1's and VG2's omega state.
+    profile : a one-line description of the turntable profile.
+    samples, warmup_samples : length of the run and of the warm-up left out.
+    trace : the first turntable cycle after the warm-up (not in :meth:`to_dict`).
+    """
+
+    names: tuple[str, ...]
+    single_rms: tuple[float, ...]
+    mean_rms: float
+    vg1_rms: float
+    vg2_rms: float
+    profile: str
+    samples: int
+    warmup_samples: int
+    trace: DynamicTrace
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON-ready form."""
+        return {
+            "profile": self.profile,
+            "samples": self.samples,
+            "warmup_samples": self.warmup_samples,
+            "single": [{"name": n, "rms": r} for n, r in zip(self.names, self.single_rms)],
+            "mean": {"rms": self.mean_rms},
+            "vg1": {"rms": self.vg1_rms},
+            "vg2": {"rms": self.vg2_rms},
+        }
+
+
+def profile_description() -> str:
+    """The turntable profile in words."""
+    parts = []
+    for kind, amplitude, freq in TURNTABLE_SEGMENTS:
+        if kind == "sine":
+            parts.append(f"sine {amplitude:g} deg/s at {freq:g} Hz")
+        elif kind == "step":
+            parts.append(f"step to {amplitude:+g} deg/s")
+        else:
+            parts.append("rest")
+    return f"{TURNTABLE_SEGMENT_S:g} s each, repeated: " + ", ".join(parts)
+
+
+def dynamic_check(
+    static: np.ndarray,
+    rate_hz: float,
+    names: Sequence[str],
+    vg1_model: LinearGaussianModel,
+    vg2_model: LinearGaussianModel,
+    warmup: int,
+    progress: ProgressCallback | None = None,
+) -> DynamicCheck:
+    """Run both virtual gyroscopes over static noise plus the turntable profile.
+
+    Parameters
+    ----------
+    static : (N, n) ndarray
+        The static data that were fused, deg/s (their noise is the gyros' noise during the run).
+    rate_hz : float
+        Sample rate in Hz.
+    names : sequence of str
+        Gyro names.
+    vg1_model, vg2_model : LinearGaussianModel
+        The conventional and ARMA models; omega is the last state of both.
+    warmup : int
+        Leading samples left out of the RMS.
+    progress : callable, optional
+        Called with the fraction done; raise ``Cancelled`` from it to stop.
+    """
+    samples, n = static.shape
+    truth = turntable_profile(samples, rate_hz)
+    z = static + truth[:, None]
+    vg1 = run_filter(vg1_model, z, progress=scaled(progress, 0.0, 0.5)).x[:, -1]
+    vg2 = run_filter(vg2_model, z, progress=scaled(progress, 0.5, 1.0)).x[:, -1]
+
+    mean = z.mean(axis=1)
+
+    def rms(x: np.ndarray) -> float:
+        return float(np.sqrt(np.mean((x[warmup:] - truth[warmup:]) ** 2)))
+
+    cycle = int(round(len(TURNTABLE_SEGMENTS) * TURNTABLE_SEGMENT_S * rate_hz))
+    shown = slice(warmup, min(samples, warmup + cycle))
+    t = np.arange(samples) / rate_hz
+    trace = DynamicTrace(*(x[shown].copy() for x in (t, truth, mean, vg1, vg2)))
+    return DynamicCheck(
+        names=tuple(names),
+        single_rms=tuple(rms(z[:, i]) for i in range(n)),
+        mean_rms=rms(mean),
+        vg1_rms=rms(vg1),
+        vg2_rms=rms(vg2),
+        profile=profile_description(),
+        samples=samples,
+        warmup_samples=warmup,
+        trace=trace,
+    )

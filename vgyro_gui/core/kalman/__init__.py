@@ -1,0 +1,15 @@
+"""Linear Gaussian models and their Kalman filter: batch (``run_filter``) and live
+(``StreamingFilter``) give the same numbers; :mod:`.fast` holds the steady-state/segment kernels.
+
+The public contracts ``LinearGaussianModel``, ``run_filter`` and ``StreamingFilter`` are re-exported.
+"""
+
+from vgyro_gui.core.kalman.filter import (
+    SEGMENT,
+    FilterResult,
+    LinearGaussianModel,
+    StreamingFilter,
+    run_filter,
+)
+
+__all__ = ["SEGMENT", "FilterResult", "LinearGaussianModel", "StreamingFilter", "run_filter"]

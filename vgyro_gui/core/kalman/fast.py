@@ -1,0 +1,333 @@
+"""The batch engine behind :func:`vgyro_gui.core.kalman.filter.run_filter`: the Kalman filter with O(sqrt N)
+numpy calls, and no per-step covariance once the gain has converged.
+
+A textbook filter makes ~15 small numpy calls per sample, so 90,000 samples cost seconds of interpreter
+overhead. This engine computes the same recursion (predict with F and G Q G^T, update with the Joseph
+form, see :meth:`FilterEngine._joseph`) but reorders the work so that every numpy call processes many
+time steps at once:
+
+1. A block of N samples is cut into C chunks of L steps (L a power of two, about sqrt(N) / 2).
+2. The predicted covariance at every chunk start, at every half-chunk and at the last sample comes from
+   the Riccati map of 2^j steps, ``X -> W + A X (I + G X)^-1 A^T``, composed by repeated squaring (the
+   doubling algorithm; no Hamiltonian matrix powers, so no exponential growth). The maps depend on the
+   model only and are computed once per filter.
+3. The gain never depends on the data, and in the paper's models it converges although the covariance
+   does not (the sum of the biases against omega is unobservable, so that part of P grows without
+   bound). Where the exact gains at all checkpoints from a chunk start to the block's end agree with the
+   gain of the last sample to :data:`GAIN_TOLERANCE`, the rest of the block runs with that constant gain
+   as a linear time-invariant recursion (zero-start responses per chunk, chunk starts chained with A^L,
+   then x = A^(i+1) x_start + response in one product). Between checkpoints the gain is assumed to stay
+   within the same tolerance: a converging gain changes over thousands of steps, and checkpoints are
+   sqrt(N) / 4 steps apart (64 for run_filter's segments). Measured on the paper's models: the gain
+   settles after ~45,000 samples at 100 Hz, so a 90,000-sample record runs half of it time-invariant.
+4. Before that, the covariance recursion runs L steps vectorised across the C chunks, giving each
+   sample its own gain, and the linear state recursion x_k = (F - K_k H F) x_{k-1} + K_k z_k runs in
+   the same two-level way: one pass gives each chunk's transition matrix and zero-start response, C
+   cheap steps chain the chunk start states, and a last pass runs the recursion from those.
+
+The filtered variances are only computed when asked (:meth:`FilterEngine.variances`, the exact
+recursion over every step). tests/core/test_kalman.py compares the states with filterpy to 1e-9 of each
+state's standard deviation, on records that do and do not reach the constant gain.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from vgyro_gui.core.kalman.filter import LinearGaussianModel
+
+#: Largest difference between the exact gain of a step and the constant gain that replaces it, relative
+#: to the largest gain of the same state. The states then differ from the exact filter by a few times
+#: this, relative to their standard deviation (measured: 3e-11 on the paper's models, bench_kalman.py).
+GAIN_TOLERANCE = 2e-11
+
+
+def _sym(P: np.ndarray) -> np.ndarray:
+    return 0.5 * (P + np.swapaxes(P, -1, -2))
+
+
+def _matvec(M: np.ndarray, v: np.ndarray) -> np.ndarray:
+    return (M @ v[..., None])[..., 0]
+
+
+def _transpose(M: np.ndarray) -> np.ndarray:
+    """The transpose of a matrix or of each matrix in a stack, as a C-contiguous copy (numpy's matmul
+    takes a slow path for transposed views: 3-20x slower on these small stacks)."""
+    return np.ascontiguousarray(np.swapaxes(M, -1, -2))
+
+
+def _times(stack: np.ndarray, M: np.ndarray) -> np.ndarray:
+    """``stack @ M`` for an array (..., b) and a matrix M (b, c).
+
+    As one 2-D product while OpenBLAS runs it single-threaded (rows x b x c <= 2^18): twice as fast as
+    numpy's loop over small matrices. Larger 2-D products go multi-threaded, and those stall 15-40x on
+    a loaded machine, so larger ones go through numpy's loop over rows or small matrices instead.
+    """
+    rows = stack.size // stack.shape[-1]
+    if rows * M.size <= 1 << 18:
+        return (stack.reshape(rows, -1) @ M).reshape(*stack.shape[:-1], M.shape[-1])
+    if stack.ndim > 2:
+        return stack @ M
+    return (stack[:, None, :] @ M)[:, 0]
+
+
+def _solve_spd(S: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """``S^-1 B`` for a stack of small symmetric positive definite S (C, m, m) and B (C, m, k).
+
+    Gauss-Jordan elimination (no pivoting needed for SPD matrices) on the stack laid out as (m, m + k, C),
+    so that each row operation is one elementwise numpy call on contiguous rows of C values: 3-4x faster
+    than one LAPACK call per matrix for m = 3.
+    """
+    m = S.shape[-1]
+    work = np.empty((m, m + B.shape[-1], S.shape[0]))
+    work[:, :m] = S.transpose(1, 2, 0)
+    work[:, m:] = B.transpose(1, 2, 0)
+    for j in range(m):
+        pivot_row = work[j] / work[j, j]
+        work -= work[:, j, None] * pivot_row  # clears row j too; it is put back next
+        work[j] = pivot_row
+    return np.ascontiguousarray(work[:, m:].transpose(2, 0, 1))
+
+
+@dataclass(frozen=True)
+class RiccatiMap:
+    """The predicted-covariance map ``X -> W + A X (I + G X)^-1 A^T`` of one or more filter steps.
+
+    One step of the filter is ``A = F``, ``G = H^T R^-1 H``, ``W = G_noise Q G_noise^T``; composing maps gives
+    the map of several steps in the same form, with ``G`` and ``W`` symmetric positive semi-definite.
+    """
+
+    A: np.ndarray
+    G: np.ndarray
+    W: np.ndarray
+
+    @classmethod
+    def one_step(cls, model: LinearGaussianModel) -> RiccatiMap:
+        """The map from the predicted covariance before sample k to the one before sample k + 1."""
+        HtRinv = np.linalg.solve(model.R, model.H).T
+        return cls(model.F, _sym(HtRinv @ model.H), model.state_noise)
+
+    def then(self, later: RiccatiMap) -> RiccatiMap:
+        """The map that applies ``self`` first, then ``later``."""
+        eye = np.eye(self.A.shape[0])
+        inner = np.linalg.solve(eye + self.W @ later.G, np.hstack([self.A, self.W]))
+        A = later.A @ inner[:, : self.A.shape[1]]
+        W = later.W + later.A @ inner[:, self.A.shape[1] :] @ later.A.T
+        G = self.G + self.A.T @ np.linalg.solve(eye + later.G @ self.W, later.G) @ self.A
+        return RiccatiMap(A, _sym(G), _sym(W))
+
+    def apply(self, X: np.ndarray) -> np.ndarray:
+        """The image of the predicted covariance ``X`` (n x n, or a stack of them)."""
+        eye = np.eye(X.shape[-1])
+        right = np.linalg.solve(eye + self.G @ X, np.broadcast_to(self.A.T, X.shape))
+        return _sym(self.W + self.A @ X @ right)
+
+
+@dataclass(frozen=True)
+class BlockResult:
+    """The filter over one block of samples (see :meth:`FilterEngine.block`)."""
+
+    x: np.ndarray  # (N, n) filtered states
+    innovations: np.ndarray  # (N, m)
+    P: np.ndarray  # (n, n) filtered covariance after the last sample
+    exact_steps: int  # samples filtered with their own gain; the rest used the converged gain
+
+
+class FilterEngine:
+    """The batch filter of one model; keeps the model's 2^j-step Riccati maps between blocks.
+
+    Parameters
+    ----------
+    model : LinearGaussianModel
+        The model (its ``x0``, ``P0`` are not used: every call gives its own start).
+    """
+
+    def __init__(self, model: LinearGaussianModel) -> None:
+        self.model = model
+        self._maps = [RiccatiMap.one_step(model)]
+        self._Ht = _transpose(model.H)
+        self._Ft = _transpose(model.F)
+        self._HFt = _transpose(model.H @ model.F)
+
+    def doubling_map(self, j: int) -> RiccatiMap:
+        """The Riccati map of 2^j steps."""
+        while len(self._maps) <= j:
+            self._maps.append(self._maps[-1].then(self._maps[-1]))
+        return self._maps[j]
+
+    def advance(self, X: np.ndarray, steps: int) -> np.ndarray:
+        """The predicted covariance ``steps`` >= 0 steps after ``X``."""
+        for j in range(steps.bit_length()):
+            if steps >> j & 1:
+                X = self.doubling_map(j).apply(X)
+        return X
+
+    def _gains_t(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Transposed gains K^T = S^-1 H X (C, m, n) of predicted covariances X (C, n, n), and H X."""
+        HX = self.model.H @ X
+        return _solve_spd(_times(HX, self._Ht) + self.model.R, HX), HX
+
+    def gains(self, X: np.ndarray) -> np.ndarray:
+        """Kalman gains (C, n, m) of a stack of predicted covariances X (C, n, n)."""
+        return _transpose(self._gains_t(X)[0])
+
+    def joseph(self, X: np.ndarray, K: np.ndarray) -> np.ndarray:
+        """Filtered covariance(s) from predicted X (C, n, n) and gain K (C, n, m), by the Joseph form."""
+        return self._joseph(X, self.model.H @ X, K, _transpose(K))
+
+    def _joseph(self, X: np.ndarray, HX: np.ndarray, K: np.ndarray, KT: np.ndarray) -> np.ndarray:
+        """The Joseph form (I - K H) X (I - K H)^T + K R K^T, evaluated as A X - (A X H^T - K R) K^T
+        with A X = X - K (H X): the same polynomial in K, so an error in K still enters only to second
+        order, but four matrix products and no transposed copy of A (X is symmetric)."""
+        AX = X - K @ HX
+        return _sym(AX - (_times(AX, self._Ht) - _times(K, self.model.R)) @ KT)
+
+    def chunk_starts(self, X_first: np.ndarray, log2_length: int, chunks: int) -> np.ndarray:
+        """Predicted covariances (chunks, n, n) at steps 0, L, 2L, ... (L = 2^log2_length) after
+        ``X_first``, batched as a binary tree (about log2(chunks) stacked map applications)."""
+        starts = np.empty((chunks, *X_first.shape))
+        starts[0] = X_first
+        filled, j = 1, log2_length
+        while filled < chunks:
+            take = min(filled, chunks - filled)
+            starts[filled : filled + take] = self.doubling_map(j).apply(starts[:take])
+            filled, j = filled + take, j + 1
+        return starts
+
+    def riccati_pass(
+        self, starts: np.ndarray, length: int, variances: bool = False
+    ) -> tuple[np.ndarray, np.ndarray | None]:
+        """Gains (L, C, n, m) of ``length`` steps from each predicted covariance in ``starts`` (C, n, n),
+        and the filtered variances (L, C, n) if ``variances`` (step-major: [i, c] is step c L + i)."""
+        F, W = self.model.F, self.model.state_noise
+        chunks, n = starts.shape[:2]
+        gains = np.empty((length, chunks, n, self.model.n_obs))
+        p_diag = np.empty((length, chunks, n)) if variances else None
+        X = starts
+        for i in range(length):
+            KT, HX = self._gains_t(X)
+            K = _transpose(KT)
+            P = self._joseph(X, HX, K, KT)
+            gains[i] = K
+            if p_diag is not None:
+                p_diag[i] = np.diagonal(P, axis1=-2, axis2=-1)
+            X = _times(F @ P, self._Ft) + W
+        return gains, p_diag
+
+    def _chunking(self, steps: int) -> tuple[int, int]:
+        log2_length = max(0, (steps - 1).bit_length() // 2 - 1)
+        return log2_length, -(-steps // (1 << log2_length))
+
+    def _predicted(self, P: np.ndarray) -> np.ndarray:
+        return _sym(self.model.F @ P @ self.model.F.T + self.model.state_noise)
+
+    def variances(self, P_start: np.ndarray, steps: int) -> np.ndarray:
+        """Filtered variances (steps, n) of ``steps`` >= 1 samples from the filtered ``P_start``, by the
+        exact recursion over every step."""
+        log2_length, chunks = self._chunking(steps)
+        starts = self.chunk_starts(self._predicted(P_start), log2_length, chunks)
+        _, p_diag = self.riccati_pass(starts, 1 << log2_length, variances=True)
+        assert p_diag is not None
+        return _chunk_order(p_diag)[:steps]
+
+    def _converged_from(self, starts: np.ndarray, log2_length: int, steps: int, K_last: np.ndarray) -> int:
+        """The first chunk from which every checkpoint gain (chunk starts and half-chunks) up to the
+        block's end is within :data:`GAIN_TOLERANCE` of ``K_last``; ``len(starts)`` if none."""
+        checkpoints = [starts]
+        if log2_length:
+            checkpoints.append(self.doubling_map(log2_length - 1).apply(starts))
+        scale = np.abs(K_last).max(axis=1, keepdims=True)
+        scale = np.where(scale > 0, scale, np.abs(K_last).max() or 1.0)
+        deviation = np.stack([(np.abs(self.gains(X) - K_last) / scale).max(axis=(1, 2)) for X in checkpoints])
+        if log2_length:  # a half-chunk point past the last sample does not count
+            offsets = np.arange(len(starts)) * (1 << log2_length) + (1 << (log2_length - 1))
+            deviation[1, offsets >= steps] = 0.0
+        bad = np.flatnonzero((deviation > GAIN_TOLERANCE).any(axis=0))
+        return int(bad[-1]) + 1 if bad.size else 0
+
+    def block(self, x_start: np.ndarray, P_start: np.ndarray, Z: np.ndarray) -> BlockResult:
+        """Filter the samples ``Z`` (N x m, N >= 1) from the filtered ``x_start`` and ``P_start``."""
+        F, H = self.model.F, self.model.H
+        steps = Z.shape[0]
+        log2_length, chunks = self._chunking(steps)
+        length = 1 << log2_length
+        starts = self.chunk_starts(self._predicted(P_start), log2_length, chunks)
+        X_last = self.advance(starts[-1], steps - 1 - (chunks - 1) * length)
+        K_last = self.gains(X_last[None])[0]
+        exact_chunks = self._converged_from(starts, log2_length, steps, K_last)
+        exact = min(steps, exact_chunks * length)
+        states = np.empty((steps, self.model.n_states))
+        if exact:
+            gains, _ = self.riccati_pass(starts[:exact_chunks], length)
+            z = np.zeros((exact_chunks * length, self.model.n_obs))
+            z[:exact] = Z[:exact]
+            z = np.ascontiguousarray(z.reshape(exact_chunks, length, -1).swapaxes(0, 1))
+            states[:exact] = self._time_varying_states(gains, z, x_start)[:exact]
+        if exact < steps:
+            x_from = states[exact - 1] if exact else x_start
+            A = F - K_last @ H @ F
+            states[exact:] = _time_invariant_states(A, _times(Z[exact:], _transpose(K_last)), x_from)
+        previous = np.vstack([x_start[None], states[:-1]])
+        innovations = Z - _times(previous, self._HFt)
+        return BlockResult(states, innovations, self.joseph(X_last, K_last), exact)
+
+    def _time_varying_states(self, gains: np.ndarray, z: np.ndarray, x_start: np.ndarray) -> np.ndarray:
+        """States (C L, n) of x_k = F x_{k-1} + K_k (z_k - H F x_{k-1}) from x_start, for gains
+        (L, C, n, m) and samples (L, C, m) indexed [i, c] for step c L + i."""
+        F, HF = self.model.F, self.model.H @ self.model.F
+        length, chunks, n = gains.shape[:3]
+        # [transition | zero-start response] of each chunk so far, advanced by one product per step.
+        flow = np.zeros((chunks, n, n + 1))
+        flow[:, :, :n] = np.eye(n)
+        for i in range(length):
+            flow = (F - _times(gains[i], HF)) @ flow
+            flow[:, :, n] += _matvec(gains[i], z[i])
+        x = np.empty((chunks, n))
+        x[0] = x_start
+        for c in range(1, chunks):
+            x[c] = flow[c - 1, :, :n] @ x[c - 1] + flow[c - 1, :, n]
+        states = np.empty((length, chunks, n))
+        for i in range(length):
+            predicted = _times(x, self._Ft)
+            x = predicted + _matvec(gains[i], z[i] - _times(predicted, self._Ht))
+            states[i] = x
+        return _chunk_order(states)
+
+
+def _chunk_order(steps_major: np.ndarray) -> np.ndarray:
+    """(L, C, ...) arrays indexed [i, c] for step c L + i, as (C L, ...) in step order."""
+    return steps_major.swapaxes(0, 1).reshape(-1, *steps_major.shape[2:])
+
+
+def _time_invariant_states(A: np.ndarray, inputs: np.ndarray, x_start: np.ndarray) -> np.ndarray:
+    """States of x_k = A x_{k-1} + u_k for u (N, n) from x_start: zero-start responses of chunks of L
+    steps (vectorised across chunks), chunk starts chained with A^L, then x = A^(i+1) x_start + response."""
+    steps, n = inputs.shape
+    length = 1 << max(0, (steps - 1).bit_length() // 2)
+    chunks = -(-steps // length)
+    u = np.zeros((chunks * length, n))
+    u[:steps] = inputs
+    u = u.reshape(chunks, length, n)
+    powers = np.empty((length, n, n))  # powers[i] = A^(i+1)
+    powers[0] = A
+    filled = 1
+    while filled < length:
+        take = min(filled, length - filled)
+        powers[filled : filled + take] = powers[:take] @ powers[filled - 1]
+        filled += take
+    At = _transpose(A)
+    responses = np.empty((chunks, length, n))
+    r = np.zeros((chunks, n))
+    for i in range(length):
+        r = r @ At + u[:, i]
+        responses[:, i] = r
+    x = np.empty((chunks, n))
+    x[0] = x_start
+    for c in range(1, chunks):
+        x[c] = powers[-1] @ x[c - 1] + responses[c - 1, -1]
+    free = _times(x, powers.transpose(2, 0, 1).reshape(n, length * n)).reshape(chunks, length, n)
+    return (free + responses).reshape(-1, n)[:steps]

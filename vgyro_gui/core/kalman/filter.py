@@ -1,0 +1,268 @@
+"""Linear Gaussian state-space models and their Kalman filter: batch (:func:`run_filter`) and live
+(:class:`StreamingFilter`).
+
+Model (the paper's Eq. 9-10 and 22-23)::
+
+    x_k = F x_{k-1} + G w_{k-1},   w ~ N(0, Q)      (state noise covariance G Q G^T, the paper's Gamma W)
+    z_k = H x_k + v_k,             v ~ N(0, R)
+
+Step convention (the contract): ``x0``, ``P0`` describe the state before the first sample; each step
+predicts with F and G Q G^T, then updates with ``Z[k]``, as filterpy's ``predict()`` then ``update()``
+do. A library that treats its initial state as the prior of ``Z[0]`` must be started from ``F x0`` and
+``F P0 F^T + G Q G^T``. The update uses the Joseph form, and covariances are kept symmetric, so they stay
+positive semi-definite over long runs (tested over 10^7 steps).
+
+The batch engine lives in :mod:`vgyro_gui.core.kalman.fast`; it gives the same numbers as a textbook
+step-by-step filter (to 1e-9 of each state's standard deviation, tested; measured a few 1e-11), with
+O(sqrt N) numpy calls instead of O(N), and runs the converged part of a record with the constant gain.
+The filtered variances of every step (:attr:`FilterResult.P_diag`) are computed on first access only.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from vgyro_gui.core.kalman.fast import FilterEngine
+from vgyro_gui.core.progress import ProgressCallback, report
+
+#: Samples per call of the batch engine: bounds memory (about 0.5 kB per sample for 6 states) and sets
+#: the progress steps.
+SEGMENT = 65_536
+
+
+def _frozen(name: str, value: object, shape: tuple[int, ...]) -> np.ndarray:
+    array = np.array(value, dtype=float)
+    if array.shape != shape:
+        raise ValueError(f"{name} must have shape {shape}, got {array.shape}")
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} contains NaN or infinite values")
+    array.setflags(write=False)
+    return array
+
+
+def _check_symmetric(name: str, M: np.ndarray) -> None:
+    if not np.allclose(M, M.T, rtol=1e-10, atol=0.0):
+        raise ValueError(f"{name} must be symmetric")
+
+
+@dataclass(frozen=True, eq=False)
+class LinearGaussianModel:
+    """A time-invariant linear Gaussian state-space model.
+
+    Parameters
+    ----------
+    F : (n, n) array_like
+        State transition (the paper's Phi).
+    G : (n, r) array_like
+        Noise input matrix (the paper's Gamma).
+    Q : (r, r) array_like
+        Covariance of the driving noise w (symmetric positive semi-definite).
+    H : (m, n) array_like
+        Measurement matrix.
+    R : (m, m) array_like
+        Measurement noise covariance, symmetric positive definite (units of the measurements squared,
+        e.g. (deg/s)^2).
+    x0 : (n,) array_like
+        State before the first sample.
+    P0 : (n, n) array_like
+        Covariance of ``x0`` (symmetric positive semi-definite).
+
+    Raises
+    ------
+    ValueError
+        When a matrix has the wrong shape, is not finite, or is not symmetric (R: not positive definite).
+    """
+
+    F: np.ndarray
+    G: np.ndarray
+    Q: np.ndarray
+    H: np.ndarray
+    R: np.ndarray
+    x0: np.ndarray
+    P0: np.ndarray
+    state_noise: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        F = np.asarray(self.F, dtype=float)
+        if F.ndim != 2 or F.shape[0] != F.shape[1]:
+            raise ValueError(f"F must be a square matrix, got shape {F.shape}")
+        n = F.shape[0]
+        G = np.asarray(self.G, dtype=float)
+        if G.ndim != 2 or G.shape[0] != n:
+            raise ValueError(f"G must have shape ({n}, r), got {G.shape}")
+        H = np.asarray(self.H, dtype=float)
+        if H.ndim != 2 or H.shape[1] != n:
+            raise ValueError(f"H must have shape (m, {n}), got {H.shape}")
+        m, r = H.shape[0], G.shape[1]
+        values = {
+            "F": _frozen("F", F, (n, n)),
+            "G": _frozen("G", G, (n, r)),
+            "Q": _frozen("Q", self.Q, (r, r)),
+            "H": _frozen("H", H, (m, n)),
+            "R": _frozen("R", self.R, (m, m)),
+            "x0": _frozen("x0", self.x0, (n,)),
+            "P0": _frozen("P0", self.P0, (n, n)),
+        }
+        for name in ("Q", "R", "P0"):
+            _check_symmetric(name, values[name])
+        try:
+            np.linalg.cholesky(values["R"])
+        except np.linalg.LinAlgError:
+            raise ValueError("R must be positive definite") from None
+        for name, value in values.items():
+            object.__setattr__(self, name, value)
+        W = values["G"] @ values["Q"] @ values["G"].T
+        W = 0.5 * (W + W.T)
+        W.setflags(write=False)
+        object.__setattr__(self, "state_noise", W)
+
+    @property
+    def n_states(self) -> int:
+        """Number of states n."""
+        return self.F.shape[0]
+
+    @property
+    def n_obs(self) -> int:
+        """Number of measurements per sample m."""
+        return self.H.shape[0]
+
+
+@dataclass(frozen=True, eq=False)
+class FilterResult:
+    """A filtered record.
+
+    Attributes
+    ----------
+    x : (N, n) ndarray
+        Filtered states, ``x[k]`` after the update with ``Z[k]`` (units of the states).
+    P : (n, n) ndarray
+        Filtered covariance after the last sample.
+    innovations : (N, m) ndarray
+        ``Z[k] - H F x[k-1]``, the measurement minus its prediction.
+    P_diag : (N, n) ndarray
+        Filtered variance of each state after each sample (the diagonal of the covariance), in the
+        states' units squared. Computed on first access (the exact covariance recursion over every
+        sample, which the filter itself skips once the gain has converged).
+    variances : callable
+        Returns ``P_diag``; called once, on the first access to it.
+    """
+
+    x: np.ndarray
+    P: np.ndarray
+    innovations: np.ndarray
+    variances: Callable[[], np.ndarray] = field(repr=False)
+
+    @cached_property
+    def P_diag(self) -> np.ndarray:  # noqa: N802 - the contract's name
+        """Filtered variance of each state after each sample (N, n); see the class docstring."""
+        return self.variances()
+
+
+def _as_samples(model: LinearGaussianModel, Z: np.ndarray) -> np.ndarray:
+    samples = np.asarray(Z, dtype=float)
+    if samples.ndim == 1 and model.n_obs == 1:
+        samples = samples[:, None]
+    if samples.ndim != 2 or samples.shape[1] != model.n_obs:
+        raise ValueError(f"Z must have shape (N, {model.n_obs}), got {samples.shape}")
+    if not np.all(np.isfinite(samples)):
+        raise ValueError("Z contains NaN or infinite values")
+    return samples
+
+
+class StreamingFilter:
+    """The Kalman filter for live data: feed blocks as they arrive.
+
+    ``update`` on consecutive blocks gives the same states as :func:`run_filter` on their concatenation,
+    however the stream is split (to 1e-10 of each state's standard deviation, tested; each block decides
+    for itself where the gain has converged).
+
+    Parameters
+    ----------
+    model : LinearGaussianModel
+        The model; filtering starts from its ``x0``, ``P0``.
+    """
+
+    def __init__(self, model: LinearGaussianModel) -> None:
+        self.model = model
+        self._engine = FilterEngine(model)
+        self._x = model.x0.copy()
+        self._P = model.P0.copy()
+        self._samples = 0
+
+    @property
+    def x(self) -> np.ndarray:
+        """The current filtered state (n,), a copy."""
+        return self._x.copy()
+
+    @property
+    def P(self) -> np.ndarray:
+        """The current filtered covariance (n, n), a copy."""
+        return self._P.copy()
+
+    @property
+    def samples(self) -> int:
+        """Number of samples filtered so far."""
+        return self._samples
+
+    def update_full(self, block: np.ndarray) -> FilterResult:
+        """Filter a block (k x m, k may be 0) and return states, innovations and variances."""
+        samples = _as_samples(self.model, block)
+        n, m = self.model.n_states, self.model.n_obs
+        if samples.shape[0] == 0:
+            return FilterResult(np.empty((0, n)), self.P, np.empty((0, m)), lambda: np.empty((0, n)))
+        P_start = self._P
+        result = self._engine.block(self._x, P_start, samples)
+        self._x = result.x[-1].copy()
+        self._P = result.P
+        self._samples += samples.shape[0]
+
+        def variances() -> np.ndarray:
+            return self._engine.variances(P_start, samples.shape[0])
+
+        return FilterResult(result.x, result.P.copy(), result.innovations, variances)
+
+    def update(self, block: np.ndarray) -> np.ndarray:
+        """Filter a block of samples (k x m) and return its filtered states (k x n)."""
+        return self.update_full(block).x
+
+
+def run_filter(
+    model: LinearGaussianModel, Z: np.ndarray, progress: ProgressCallback | None = None
+) -> FilterResult:
+    """Run the Kalman filter over a whole record.
+
+    Parameters
+    ----------
+    model : LinearGaussianModel
+        The model, with its initial state.
+    Z : (N, m) array_like
+        The measurements, one row per sample (e.g. deg/s for gyro rates).
+    progress : callable, optional
+        Called with the fraction done; raise :class:`~vgyro_gui.core.progress.Cancelled` from it to stop.
+
+    Returns
+    -------
+    FilterResult
+        Filtered states, final covariance, innovations and filtered variances.
+    """
+    samples = _as_samples(model, Z)
+    stream = StreamingFilter(model)
+    total = samples.shape[0]
+    parts = []
+    report(progress, 0.0)
+    for start in range(0, total, SEGMENT):
+        parts.append(stream.update_full(samples[start : start + SEGMENT]))
+        report(progress, min(total, start + SEGMENT) / total)
+    n, m = model.n_states, model.n_obs
+    if not parts:
+        return FilterResult(np.empty((0, n)), model.P0.copy(), np.empty((0, m)), lambda: np.empty((0, n)))
+    return FilterResult(
+        x=np.concatenate([p.x for p in parts]),
+        P=stream.P,
+        innovations=np.concatenate([p.innovations for p in parts]),
+        variances=lambda: np.concatenate([p.P_diag for p in parts]),
+    )

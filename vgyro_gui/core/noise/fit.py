@@ -1,0 +1,440 @@
+"""IEEE Std 952 noise coefficients from an Allan deviation: the joint fit and the range fit.
+
+Joint fit
+    ``sigma^2(tau) = 3 Q^2/tau^2 + N^2/tau + (2 ln 2/pi) B^2 + K^2 tau/3 + R^2 tau^2/2`` with
+    non-negative squared coefficients, fitted in log space. An overlapping Allan variance estimate is
+    about ``sigma^2 chi^2_edf / edf``, so its log has a variance ``psi'(edf/2)`` (about ``2/edf``) that
+    does not depend on the model's level, and a bias ``psi(edf/2) - ln(edf/2)`` (about ``-1/edf``)
+    that is removed. The EDF is Greenhall's for the *model's* noise mix (each term's EDF weighted by
+    its share of the variance), not for the noise type identified point by point, which is noisy at
+    long tau: a white-noise point at 164 s read as flicker PM got an EDF of 932 instead of 64, and
+    the fit then "found" bias instability. The correlation between the log estimates at different
+    taus is that of the estimates, from :mod:`vgyro_gui.core.allan.covariance`. The fit minimises the
+    generalised chi-square of the log residuals (Gauss-Newton, each step a non-negative least
+    squares), which is ``-2 ln L`` of that Gaussian model up to a constant.
+
+    The covariance (EDF and correlation) is refreshed from the fit of all five terms until it
+    settles, then every subset of the terms is fitted with that *same* covariance, so chi-square
+    differences are likelihood ratios. The model chosen minimises ``chi2 + 4 * terms`` (a term must
+    gain 4, a one-sided 2-sigma detection for a coefficient bounded at 0). Rate ramp enters only
+    alongside rate random walk: on the last octaves the two are nearly collinear, and a rising tail
+    that either explains is rate random walk unless the ramp adds to it. The coefficients'
+    covariance is the inverse of the Gauss-Newton normal matrix of the chosen terms. A term left out
+    is *not identified*: its value is null and its upper bound is the profile bound, the value at
+    which the best fit with the term held there has a chi-square 4 above the minimum with the term
+    free (it accounts for the terms it trades off against, as rate random walk does with bias
+    instability and rate ramp).
+
+    Grid: use the octave grid. Denser grids (log, all) add points that are almost perfectly
+    correlated with their neighbours, so they carry almost no new information; their covariance
+    matrix is close to singular, and their cost grows with the number of points.
+
+Range fit
+    A line of fixed slope through the Allan deviation in log-log over a chosen tau range, read at the
+    IEEE point of the term. The level is the mean of the points' levels ``ln adev + 1/(2 edf) - slope
+    ln tau`` weighted by ``1/var(ln adev) = 2 edf``, so the line always lies within the points it
+    was fitted to. (The GLS mean with the full covariance would be a little more efficient, but with
+    points correlated at 0.9 it extrapolates: a K fit over three octaves of the sample recording
+    landed at 276 when the points said 146 to 245.) The correlation of that pure noise type between
+    the taus gives the level's variance, ``w^T C w``, which therefore does not shrink as points are
+    added at ever closer taus, and the chi-square that tests the slope (GLS, ``n - 1`` dof).
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+import scipy.linalg
+import scipy.optimize
+import scipy.special
+
+from vgyro_gui.core.allan.confidence import greenhall_edf
+from vgyro_gui.core.allan.covariance import correlation_for
+from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient, NoiseTerms, term
+from vgyro_gui.errors import DataError
+
+#: at most this many refreshes of the covariance from the full model (it settles in 2-3)
+_PASSES = 5
+#: the chi-square (-2 ln L) a term must gain to enter the model
+_DETECTION_CHI2 = 4.0
+#: a not-identified term's upper bound: where the profile chi-square is this much above its minimum
+_BOUND_CHI2 = 4.0
+#: Gauss-Newton steps per fit, and the relative chi-square change that ends them
+_GN_STEPS = 40
+_GN_TOL = 1e-10
+_RRW, _RAMP = TERMS.index("rate_random_walk"), TERMS.index("rate_ramp")
+#: at most this many points enter a range fit (denser grids are thinned log-uniformly)
+_MAX_RANGE_POINTS = 48
+
+
+def _usable(allan) -> np.ndarray:
+    """Indices of the points with a finite positive deviation and an EDF."""
+    if allan.edf is None:
+        raise ValueError("noise fits need the EDF: call allan_deviation(..., confidence=True)")
+    ok = np.isfinite(allan.adev) & (allan.adev > 0) & np.isfinite(allan.edf) & (allan.edf > 0)
+    return np.flatnonzero(ok)
+
+
+def _rate_hz(allan) -> float:
+    return float(allan.m[0] / allan.tau[0])
+
+
+def _design(tau: np.ndarray) -> np.ndarray:
+    """Allan variance basis of the five terms with unit coefficients, shape (len(tau), 5)."""
+    return np.column_stack([TERM_INFO[name].avar_basis(tau) for name in TERMS])
+
+
+def _nnls_scaled(a: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """NNLS with unit-norm columns (the basis spans many decades); zero columns give zero."""
+    norms = np.linalg.norm(a, axis=0)
+    keep = norms > 0
+    x = np.zeros(a.shape[1])
+    if keep.any():
+        sol, _ = scipy.optimize.nnls(a[:, keep] / norms[keep], y, maxiter=50 * a.shape[1])
+        x[keep] = sol / norms[keep]
+    return x
+
+
+def _scaled_inverse(f: np.ndarray) -> np.ndarray | None:
+    """Inverse of a normal matrix after diagonal scaling; ``None`` when singular."""
+    d = np.sqrt(np.diag(f))
+    if not np.all(d > 0):
+        return None
+    g = f / np.outer(d, d)
+    if np.linalg.cond(g) > 1e12:
+        return None
+    return np.linalg.inv(g) / np.outer(d, d)
+
+
+@dataclass(frozen=True)
+class JointFit:
+    """Result of :func:`fit_joint`.
+
+    Attributes
+    ----------
+    terms : the coefficients in customary units, with 1-sigma or upper bounds.
+    coef2 : fitted squared coefficients in second units (:data:`TERMS` order; 0 for a term left out).
+    coef2_sigma : 1-sigma of ``coef2``; for a term left out, its sigma were it freed alongside the
+        chosen ones (NaN where the data give none).
+    tau : taus [s] used by the fit; ``rate_hz`` the sampling rate [Hz].
+    chi2, dof : generalised chi-square of the log residuals and its degrees of freedom (points -
+        chosen terms).
+    """
+
+    terms: NoiseTerms
+    coef2: np.ndarray
+    coef2_sigma: np.ndarray
+    tau: np.ndarray
+    rate_hz: float
+    chi2: float
+    dof: int
+
+    def contributions(self, tau: np.ndarray) -> dict[str, np.ndarray]:
+        """Allan deviation [deg/s] of each fitted term alone at ``tau`` [s]."""
+        tau = np.asarray(tau, dtype=float)
+        return {n: np.sqrt(self.coef2[i] * TERM_INFO[n].avar_basis(tau)) for i, n in enumerate(TERMS)}
+
+    def model_adev(self, tau: np.ndarray) -> np.ndarray:
+        """Allan deviation [deg/s] of the fitted model at ``tau`` [s]."""
+        return np.sqrt(_design(np.atleast_1d(np.asarray(tau, dtype=float))) @ self.coef2)
+
+
+@dataclass(frozen=True)
+class _LogProblem:
+    """The log-space fit over fixed points: design ``a``, bias-corrected log estimates ``ln_y`` and
+    the lower Cholesky factor ``chol`` of their covariance."""
+
+    a: np.ndarray
+    ln_y: np.ndarray
+    chol: np.ndarray
+
+    def whiten(self, x: np.ndarray) -> np.ndarray:
+        return scipy.linalg.solve_triangular(self.chol, x, lower=True)
+
+    def chi2(self, mu: np.ndarray) -> float:
+        if not np.all(mu > 0):
+            return np.inf
+        r = self.whiten(self.ln_y - np.log(mu))
+        return float(r @ r)
+
+    def fit(self, active: list[int], fixed: np.ndarray | None = None) -> tuple[np.ndarray, float]:
+        """Squared coefficients (all five) minimising the chi-square over the ``active`` terms,
+        the others zero or held at ``fixed``; returns them and the chi-square.
+
+        Gauss-Newton on ``ln(a c)``: each step is the NNLS of the model linearised about the current
+        one (the first about the estimates themselves), shortened while it does not lower the chi-square.
+        """
+        base = np.zeros(self.a.shape[1]) if fixed is None else fixed.copy()
+        base[active] = 0.0
+        offset = self.a @ base
+        a_s = self.a[:, active]
+        mu = np.exp(self.ln_y)  # the first linearisation point: the points themselves
+        c = np.zeros(len(active))
+        chi = np.inf
+        for _ in range(_GN_STEPS):
+            target = self.ln_y - np.log(mu) + (mu - offset) / mu
+            step_c = _nnls_scaled(self.whiten(a_s / mu[:, None]), self.whiten(target))
+            for shrink in (1.0, 0.5, 0.25, 0.125, 0.0625):
+                trial = c + shrink * (step_c - c) if np.isfinite(chi) else step_c
+                mu_t = offset + a_s @ trial
+                chi_t = self.chi2(mu_t)
+                if chi_t <= chi:
+                    break
+            if not chi_t <= chi or not np.isfinite(chi_t):
+                break
+            done = chi - chi_t <= _GN_TOL * max(chi_t, 1.0)
+            c, mu, chi = trial, mu_t, chi_t
+            if done:
+                break
+        out = base
+        out[active] = c
+        return out, chi
+
+    def normal(self, coef2: np.ndarray, terms: list[int]) -> np.ndarray:
+        """Gauss-Newton normal matrix of ``terms`` about the model ``coef2``."""
+        jw = self.whiten(self.a[:, terms] / (self.a @ coef2)[:, None])
+        return jw.T @ jw
+
+
+@lru_cache(maxsize=64)
+def _pure_edf(m: tuple[int, ...], n_phase: tuple[int, ...]) -> np.ndarray:
+    """Greenhall's EDF of each term alone at each averaging factor, shape (len(m), 5)."""
+    alphas = [-2 if TERM_INFO[n].alpha is None else TERM_INFO[n].alpha for n in TERMS]
+    return np.array([[greenhall_edf(al, mi, ni) for al in alphas] for mi, ni in zip(m, n_phase)])
+
+
+def _model_edf(pure_edf: np.ndarray, a: np.ndarray, coef2: np.ndarray) -> np.ndarray:
+    """EDF of the estimates under the model ``coef2``: the terms' EDFs mixed by their share of the
+    variance, as if their estimation errors were fully correlated, ``1/sqrt(edf) = sum share/sqrt(edf)``."""
+    parts = a * np.maximum(coef2, 0.0)
+    total = parts.sum(axis=1)
+    if not np.all(total > 0):
+        return pure_edf[:, TERMS.index("angle_random_walk")]
+    return 1.0 / ((parts / total[:, None]) / np.sqrt(pure_edf)).sum(axis=1) ** 2
+
+
+def _problem(corr, a: np.ndarray, y: np.ndarray, edf: np.ndarray, coef2: np.ndarray) -> _LogProblem:
+    """The log-space problem with the EDF ``edf`` and the correlation of the model ``coef2``."""
+    ln_y = np.log(y) - (scipy.special.digamma(edf / 2) - np.log(edf / 2))
+    sd = np.sqrt(scipy.special.polygamma(1, edf / 2))
+    cov = (np.eye(len(y)) if corr is None else corr.matrix(coef2)) * np.outer(sd, sd)
+    chol = scipy.linalg.cholesky(cov + np.diag(1e-10 * sd**2), lower=True)
+    return _LogProblem(a, ln_y, chol)
+
+
+def _select(problem: _LogProblem, detection_chi2: float) -> tuple[list[int], dict[tuple[int, ...], tuple]]:
+    """The subset of terms minimising ``chi2 + detection_chi2 * size``, and every subset's fit."""
+    fits = {}
+    for size in range(1, len(TERMS) + 1):
+        for subset in itertools.combinations(range(len(TERMS)), size):
+            if _RAMP in subset and _RRW not in subset:
+                continue
+            fits[subset] = problem.fit(list(subset))
+
+    def support(subset: tuple[int, ...]) -> tuple[int, ...]:
+        """The terms a subset's non-negative fit really uses (some may come out at zero)."""
+        return tuple(k for k in subset if fits[subset][0][k] > 0)
+
+    # a fit whose rate random walk came out at zero while the ramp did not is the excluded R-alone model
+    allowed = [s for s in fits if _RAMP not in support(s) or _RRW in support(s)]
+    best = min(allowed, key=lambda s: fits[s][1] + detection_chi2 * len(support(s)))
+    return list(support(best)), fits
+
+
+def _profile_bound(problem: _LogProblem, active: list[int], k: int, free: tuple, sigma_k: float) -> float:
+    """Squared coefficient of term ``k`` where the best fit of ``active`` with ``k`` held there has a
+    chi-square :data:`_BOUND_CHI2` above the minimum over ``k`` freed (``free``: that fit)."""
+    c_free, chi_min = free
+    start = float(c_free[k])
+    target = chi_min + _BOUND_CHI2
+
+    def excess(v: float) -> float:
+        fixed = np.zeros(len(TERMS))
+        fixed[k] = v
+        return problem.fit(active, fixed)[1] - target
+
+    step = sigma_k if np.isfinite(sigma_k) and sigma_k > 0 else max(start, 1e-30)
+    lo, hi = start, start + 2.0 * step
+    for _ in range(200):
+        if excess(hi) > 0:
+            return float(scipy.optimize.brentq(excess, lo, hi, rtol=1e-4))
+        lo, hi = hi, start + 2.0 * (hi - start)
+    return np.inf
+
+
+def _coefficient(name: str, c: float, sigma_c: float, bound_c: float | None) -> Coefficient:
+    """A customary-unit coefficient from a squared coefficient ``c`` and its 1-sigma, or (for a term
+    left out) from the upper bound ``bound_c`` of its square."""
+    t = TERM_INFO[name]
+    if bound_c is None:
+        if not (c > 0 and np.isfinite(sigma_c)):
+            return Coefficient(None, None, None, t.unit)
+        root = np.sqrt(c)
+        return Coefficient(
+            float(root * t.to_customary), float(sigma_c / (2 * root) * t.to_customary), None, t.unit
+        )
+    if not np.isfinite(bound_c):
+        return Coefficient(None, None, None, t.unit)
+    return Coefficient(None, None, float(np.sqrt(max(bound_c, 0.0)) * t.to_customary), t.unit)
+
+
+def fit_joint(allan, *, detection_chi2: float = _DETECTION_CHI2, correlated: bool = True) -> JointFit:
+    """Fit the five-term Allan variance model to an Allan deviation of a rate in deg/s.
+
+    The subsets of the terms are fitted in log space with one covariance (that of the full model);
+    the chosen one minimises ``chi2 + detection_chi2 * terms`` (see the module docstring).
+
+    Parameters
+    ----------
+    allan : an ``AllanResult`` with confidence intervals (``edf`` not ``None``), best on the octave grid.
+    detection_chi2 : the chi-square a term must gain to enter the model.
+    correlated : use the correlation between taus (``False``: the naive weighted fit that treats the
+        points as independent, kept to show how much it underestimates the uncertainties).
+
+    Returns
+    -------
+    JointFit
+        The coefficients; a term the data cannot resolve is not identified (value ``None``) with its
+        profile upper bound.
+    """
+    idx = _usable(allan)
+    if idx.size == 0:
+        raise DataError("no usable Allan deviation point to fit the noise terms")
+    tau, m, edf = allan.tau[idx], allan.m[idx], allan.edf[idx]
+    y = allan.adev[idx] ** 2
+    a = _design(tau)
+    rate_hz = _rate_hz(allan)
+    corr = correlation_for(m, rate_hz) if correlated else None
+    pure_edf = _pure_edf(tuple(int(v) for v in m), tuple(int(v) for v in allan.n[idx] + 2 * m))
+    coef2 = _problem(None, a, y, edf, np.zeros(len(TERMS))).fit(list(range(len(TERMS))))[0]
+    everything = list(range(len(TERMS)))
+    for _ in range(_PASSES):
+        problem = _problem(corr, a, y, _model_edf(pure_edf, a, coef2), coef2)
+        full, _ = problem.fit(everything)
+        settled = np.allclose(full, coef2, rtol=1e-3, atol=0.0)
+        coef2 = full
+        if settled:
+            break
+    active, fits = _select(problem, detection_chi2)
+    coef2, chi2 = fits[tuple(active)]
+    sigma = np.full(len(TERMS), np.nan)
+    bounds: dict[int, float | None] = dict.fromkeys(active)
+    inv = _scaled_inverse(problem.normal(coef2, active))
+    if inv is not None:
+        sigma[active] = np.sqrt(np.diag(inv))
+    for k in sorted(set(range(len(TERMS))) - set(active)):
+        sub = sorted([*active, k])
+        free = fits[tuple(sub)] if tuple(sub) in fits else problem.fit(sub)
+        inv_k = _scaled_inverse(problem.normal(free[0], sub))
+        if inv_k is not None:
+            sigma[k] = np.sqrt(inv_k[sub.index(k), sub.index(k)])
+        bounds[k] = _profile_bound(problem, active, k, free, sigma[k])
+    terms = NoiseTerms(**{n: _coefficient(n, coef2[i], sigma[i], bounds[i]) for i, n in enumerate(TERMS)})
+    return JointFit(terms, coef2, sigma, tau, rate_hz, chi2, int(idx.size - len(active)))
+
+
+@dataclass(frozen=True)
+class RangeFit:
+    """Result of :func:`fit_range`: a fixed-slope line through the Allan deviation.
+
+    Attributes
+    ----------
+    term : the term's name; ``tau_min``, ``tau_max`` : the range asked [s].
+    coefficient : the term's coefficient (customary units) with its 1-sigma.
+    level : the line is ``adev = level * tau^slope`` (adev in deg/s, tau in s).
+    n_points : points used; ``chi2`` : GLS chi-square of the log residuals about the best level
+        (about ``n_points - 1`` when the slope fits the data).
+    line_tau, line_adev : two points [s], [deg/s] that draw the line over the range.
+    """
+
+    term: str
+    tau_min: float
+    tau_max: float
+    coefficient: Coefficient
+    level: float
+    n_points: int
+    chi2: float
+    line_tau: np.ndarray
+    line_adev: np.ndarray
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON-ready summary."""
+        return {
+            "term": self.term,
+            "tau_min_s": self.tau_min,
+            "tau_max_s": self.tau_max,
+            "n_points": self.n_points,
+            "chi2": self.chi2,
+            "coefficient": self.coefficient.to_dict(),
+        }
+
+
+def _thin(idx: np.ndarray, limit: int) -> np.ndarray:
+    """At most ``limit`` of the indices, evenly spread in position (log-spaced taus stay log-spaced)."""
+    if idx.size <= limit:
+        return idx
+    return idx[np.unique(np.round(np.linspace(0, idx.size - 1, limit)).astype(int))]
+
+
+def fit_range(allan, term_name: str, tau_min: float, tau_max: float, *, correlated: bool = True) -> RangeFit:
+    """Fit the line of ``term_name``'s slope to the points with ``tau_min <= tau <= tau_max``.
+
+    Parameters
+    ----------
+    allan : an ``AllanResult`` of a rate in deg/s, with confidence intervals.
+    term_name : one of :data:`TERMS`.
+    tau_min, tau_max : the range [s], inclusive.
+    correlated : use the correlation between taus (``False``: the naive weighted mean).
+
+    Raises
+    ------
+    DataError
+        When no usable point lies in the range.
+    """
+    t = term(term_name)
+    lo_tau, hi_tau = sorted((float(tau_min), float(tau_max)))
+    usable = _usable(allan)
+    inside = (allan.tau[usable] >= lo_tau * (1 - 1e-9)) & (allan.tau[usable] <= hi_tau * (1 + 1e-9))
+    sel = _thin(np.flatnonzero(inside), _MAX_RANGE_POINTS)
+    idx = usable[sel]
+    if idx.size == 0:
+        raise DataError(f"no Allan deviation point between tau = {lo_tau:g} s and {hi_tau:g} s")
+    tau, edf = allan.tau[idx], allan.edf[idx]
+    # ln of a chi-square estimate is biased low by about 1/edf (variance), 1/(2 edf) (deviation)
+    y = np.log(allan.adev[idx]) + 1.0 / (2.0 * edf) - t.slope * np.log(tau)
+    sd = np.sqrt(1.0 / (2.0 * edf))
+    rate_hz = _rate_hz(allan)
+    if correlated:  # computed on all usable points (shared with the joint fit and other ranges)
+        corr = correlation_for(allan.m[usable], rate_hz).pure_term(term_name)[np.ix_(sel, sel)]
+    else:
+        corr = np.eye(idx.size)
+    cov = corr * np.outer(sd, sd) + np.diag(1e-10 * sd**2)
+    # the level: the EDF-weighted mean of the points' own levels, so the line lies among the points
+    # (a GLS mean of strongly correlated points can land outside them); its variance: w^T C w
+    w = 1.0 / sd**2
+    w /= w.sum()
+    ln_level = float(w @ y)
+    var = float(w @ cov @ w)
+    # goodness of fit of the slope: the GLS chi-square (minimised over the level, n - 1 dof)
+    ones = np.ones(idx.size)
+    gls = np.linalg.solve(cov, ones)
+    resid = y - float(gls @ y) / float(gls.sum())
+    chi2 = float(resid @ np.linalg.solve(cov, resid))
+    level = float(np.exp(ln_level))
+    value = t.coefficient_from_line(level)
+    coefficient = Coefficient(value, value * np.sqrt(var), None, t.unit)
+    line_tau = np.array([tau[0], tau[-1]])
+    return RangeFit(
+        term_name,
+        lo_tau,
+        hi_tau,
+        coefficient,
+        level,
+        int(idx.size),
+        chi2,
+        line_tau,
+        level * line_tau**t.slope,
+    )

@@ -1,0 +1,269 @@
+"""Three linked live plots, one per gyro: x in seconds, peak-downsampled and clipped to the view.
+
+The plots follow the newest data (the last ``window_s`` seconds) until the operator zooms or pans
+with the mouse; then they stay where they were put while the data keeps coming, and
+:meth:`LivePlots.follow` (the "Follow live" button) brings them back. Freezing stops the redraws
+only: acquisition and recording go on, and the view catches up when unfrozen.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pyqtgraph as pg
+from PySide6.QtCore import Signal
+from PySide6.QtGui import QColor
+
+from vgyro_gui.acquisition.live_session import LiveHistory
+
+#: one colour per gyro (colour-blind safe: Okabe-Ito blue, vermillion, bluish green)
+GYRO_COLOURS = ("#0072B2", "#D55E00", "#009E73")
+MARKER_COLOUR = "#7a4fb0"
+
+
+class LivePlots(pg.GraphicsLayoutWidget):
+    """Stacked plots of the gyros' rates (deg/s) against time (s), x axes linked.
+
+    Parameters
+    ----------
+    n_gyros : int
+        Plots to show.
+    window_s : float
+        The time span shown while following the live data, s.
+
+    Signals
+    -------
+    following_changed(bool)
+        False when the operator took over the view (zoom, pan), True when it follows again.
+    """
+
+    following_changed = Signal(bool)
+
+    def __init__(self, n_gyros: int = 3, window_s: float = 60.0, parent=None) -> None:
+        super().__init__(parent)
+        self.setBackground("w")
+        self.window_s = float(window_s)
+        self.frozen = False
+        self._following = True
+        self._history: LiveHistory | None = None
+        self._frozen_data: tuple[np.ndarray, np.ndarray] | None = None
+        self._drawn_to = -np.inf  # t of the newest frame drawn while following
+        self._markers: list[tuple[float, str]] = []
+        self.plots: list[pg.PlotItem] = []
+        self.curves: list[pg.PlotDataItem] = []
+        for i in range(n_gyros):
+            plot = self.addPlot(row=i, col=0)
+            plot.showGrid(x=True, y=True, alpha=0.25)
+            plot.setLabel("left", f"gyro{i + 1}", units="deg/s")
+            plot.getAxis("left").setWidth(72)
+            plot.getAxis("left").enableAutoSIPrefix(False)
+            plot.setDownsampling(auto=True, mode="peak")
+            plot.setClipToView(True)
+            plot.setMenuEnabled(False)
+            plot.getViewBox().disableAutoRange()
+            plot.getViewBox().sigRangeChangedManually.connect(self._taken_over)
+            curve = plot.plot(pen=pg.mkPen(GYRO_COLOURS[i % len(GYRO_COLOURS)], width=1))
+            curve.setSkipFiniteCheck(True)
+            curve.setDynamicRangeLimit(None)
+            # peak mode draws 2 points per bin: bins of ~1 pixel keep the envelope at a fifth of the
+            # points of pyqtgraph's default (5 samples per pixel); there is no setter for it
+            curve.opts["autoDownsampleFactor"] = 1.0
+            if i:
+                plot.setXLink(self.plots[0])
+            if i < n_gyros - 1:
+                plot.getAxis("bottom").setStyle(showValues=False)
+            self.plots.append(plot)
+            self.curves.append(curve)
+        self.plots[-1].setLabel("bottom", "time", units="s")
+        self.plots[0].getViewBox().sigXRangeChanged.connect(self._x_range_changed)
+        self._status = pg.TextItem("", color="#555", anchor=(0.5, 0.5))
+        self.plots[0].addItem(self._status, ignoreBounds=True)
+        self.show_message("No data yet: connect a source")
+
+    # -- data ------------------------------------------------------------------------------------
+
+    def set_history(self, history: LiveHistory | None) -> None:
+        """Draw from ``history`` (None: nothing); markers are cleared."""
+        self._history = history
+        self.frozen = False
+        self._frozen_data = None
+        self.clear_markers()
+        self.redraw()
+
+    @property
+    def following(self) -> bool:
+        """Whether the x range follows the newest data."""
+        return self._following
+
+    def follow(self) -> None:
+        """Follow the newest data again (last ``window_s`` s) with the y axes autoscaled."""
+        self._drawn_to = -np.inf
+        self._set_following(True)
+        self.redraw()
+
+    def set_window(self, seconds: float) -> None:
+        """Show the last ``seconds`` while following (y axes refitted)."""
+        self.window_s = float(seconds)
+        self.follow()
+
+    def set_frozen(self, frozen: bool) -> None:
+        """Stop (True) or resume (False) redrawing; the data keeps arriving meanwhile.
+
+        While frozen the view shows a copy of the frames held at the moment of freezing, and can
+        still be zoomed and panned over all of it.
+        """
+        self.frozen = bool(frozen)
+        history = self._history
+        if frozen and history is not None:
+            self._frozen_data = (history.t.copy(), history.rates.copy())
+        else:
+            self._frozen_data = None
+        self._draw()
+
+    def redraw(self) -> None:
+        """Move the view to the newest data (when following) and redraw (GUI thread, ~30 Hz).
+
+        A no-op while frozen, and while following when the newest frame is less than a pixel's
+        worth of time newer than the last one drawn (the picture would not change).
+        """
+        if self.frozen:
+            return
+        history = self._history
+        if self._following and history is not None and len(history):
+            pixel_s = self.window_s / max(1.0, self.plots[0].getViewBox().width())
+            newest = float(history.t[-1])
+            if self._drawn_to <= newest < self._drawn_to + pixel_s:
+                return
+            self._drawn_to = newest
+        self._draw()
+
+    def refresh(self) -> None:
+        """Redraw now, even if less than a pixel's worth of new data came (unless frozen)."""
+        self._drawn_to = -np.inf
+        self.redraw()
+
+    def _draw(self) -> None:
+        """Give the curves the frames around the view: the view itself plus one view width either
+        side, so the work per redraw depends on what is shown, not on the hour held."""
+        if self._frozen_data is not None:
+            t, rates = self._frozen_data
+        elif self._history is not None:
+            t, rates = self._history.t, self._history.rates
+        else:
+            return
+        if len(t) == 0:
+            for curve in self.curves:
+                curve.setData([], [])
+            self.show_message("Waiting for data...")
+            return
+        self.show_message("")
+        if self._following and not self.frozen:
+            x1 = float(t[-1])
+            self.plots[0].setXRange(max(float(t[0]), x1 - self.window_s), x1, padding=0.0)
+        x0, x1 = self.visible_range()
+        lo = int(np.searchsorted(t, x0 - (x1 - x0), "left"))
+        hi = int(np.searchsorted(t, x1 + (x1 - x0), "right"))
+        for i, curve in enumerate(self.curves):
+            curve.setData(t[lo:hi], rates[lo:hi, i])
+        if self._following:
+            shown = slice(int(np.searchsorted(t, x0, "left")), int(np.searchsorted(t, x1, "right")))
+            self._scale_y(rates[shown])
+
+    def _scale_y(self, shown: np.ndarray) -> None:
+        """Fit each y axis to the data shown, with hysteresis (the axes are redrawn only when the
+        data leaves the range or fills less than half of it)."""
+        if len(shown) == 0:
+            return
+        lows, highs = shown.min(axis=0), shown.max(axis=0)
+        for plot, low, high in zip(self.plots, lows, highs):
+            y0, y1 = plot.getViewBox().viewRange()[1]
+            if low < y0 or high > y1 or (high - low) < 0.5 * (y1 - y0):
+                pad = 0.08 * ((high - low) or abs(high) or 1.0)
+                plot.setYRange(low - pad, high + pad, padding=0.0)
+
+    def _x_range_changed(self, *args: object) -> None:
+        if self.frozen:  # zoom and pan over the frozen copy
+            self._draw()
+
+    def visible_range(self) -> tuple[float, float]:
+        """The x range shown, s."""
+        x0, x1 = self.plots[0].getViewBox().viewRange()[0]
+        return float(x0), float(x1)
+
+    def curve_lengths(self) -> list[int]:
+        """Samples given to each curve (the view and one view width either side; before pyqtgraph's
+        clipping and downsampling)."""
+        lengths = []
+        for curve in self.curves:
+            x, _ = curve.getOriginalDataset()
+            lengths.append(0 if x is None else len(x))
+        return lengths
+
+    # -- markers and messages ----------------------------------------------------------------------
+
+    def add_marker(self, t: float, label: str) -> None:
+        """Draw an operator event marker at time ``t`` (s) on every plot, labelled on the top one."""
+        self._markers.append((t, label))
+        pen = pg.mkPen(MARKER_COLOUR, width=1.5, style=pg.QtCore.Qt.DashLine)
+        label_opts = {"position": 0.9, "color": MARKER_COLOUR, "fill": pg.mkBrush(QColor(255, 255, 255, 220))}
+        for i, plot in enumerate(self.plots):
+            line = pg.InfiniteLine(
+                pos=t, angle=90, movable=False, pen=pen, label=label if i == 0 else None, labelOpts=label_opts
+            )
+            plot.addItem(line, ignoreBounds=True)
+
+    @property
+    def markers(self) -> list[tuple[float, str]]:
+        """The markers drawn: (t in s, label)."""
+        return list(self._markers)
+
+    def marker_lines(self) -> list[pg.InfiniteLine]:
+        """The marker lines on the top plot (one per marker)."""
+        return [item for item in self.plots[0].items if isinstance(item, pg.InfiniteLine)]
+
+    def clear_markers(self) -> None:
+        """Remove every marker line."""
+        self._markers.clear()
+        for plot in self.plots:
+            for item in list(plot.items):
+                if isinstance(item, pg.InfiniteLine):
+                    plot.removeItem(item)
+
+    def show_message(self, text: str) -> None:
+        """A grey note in the middle of the top plot (empty string hides it)."""
+        self._status.setText(text)
+        self._status.setVisible(bool(text))
+        if text:
+            (x0, x1), (y0, y1) = self.plots[0].getViewBox().viewRange()
+            self._status.setPos((x0 + x1) / 2, (y0 + y1) / 2)
+
+    # -- interaction -------------------------------------------------------------------------------
+
+    def _taken_over(self, *args: object) -> None:
+        self._set_following(False)
+
+    def _set_following(self, following: bool) -> None:
+        if following != self._following:
+            self._following = following
+            self.following_changed.emit(following)
+
+
+def visible_stats(history: LiveHistory, x0: float, x1: float) -> list[tuple[int, float, float, float]]:
+    """Per gyro, over the frames with ``x0 <= t <= x1``: (samples, rate Hz, mean, 1-sigma) in deg/s.
+
+    The rate is measured from the host arrival times (frames - 1 over their span); NaN when fewer
+    than 2 frames are in view.
+    """
+    window = history.window(x0, x1)
+    rates = history.rates[window]
+    host_t = history.host_t[window]
+    n = len(rates)
+    span = float(host_t[-1] - host_t[0]) if n >= 2 else 0.0
+    rate_hz = (n - 1) / span if span > 0 else float("nan")
+    out = []
+    for i in range(history.rates.shape[1]):
+        column = rates[:, i]
+        if n >= 2:
+            out.append((n, rate_hz, float(np.mean(column)), float(np.std(column, ddof=1))))
+        else:
+            out.append((n, rate_hz, float("nan"), float("nan")))
+    return out

@@ -1,0 +1,248 @@
+"""The source picker: a serial port (refreshable list, with descriptions) or the simulated array.
+
+The operator chooses the port, its settings (baud, data bits, parity, stop bits, flow control), the
+wire format and the nominal frame rate, then presses Connect. The choice is kept in QSettings
+(``acquisition/...``) when a connection is made and restored at start-up.
+"""
+
+from __future__ import annotations
+
+from PySide6.QtCore import QSettings, Signal
+from PySide6.QtWidgets import (
+    QComboBox,
+    QDoubleSpinBox,
+    QGridLayout,
+    QGroupBox,
+    QHBoxLayout,
+    QLabel,
+    QPushButton,
+    QSizePolicy,
+    QToolButton,
+    QWidget,
+)
+
+from vgyro_gui.acquisition.live_session import WIRE_FORMATS, SourceChoice
+from vgyro_gui.acquisition.ports import BYTESIZES, PARITIES, STOPBITS, PortSettings, available_ports
+from vgyro_gui.errors import DataError
+
+SIMULATED_LABEL = "Simulated array (built-in, 3 gyros on a pseudo-terminal)"
+BAUD_RATES = (9600, 19200, 38400, 57600, 115200, 230400, 460800, 921600)
+FLOW_CONTROL = {"none": (False, False), "RTS/CTS": (True, False), "XON/XOFF": (False, True)}
+SETTINGS_GROUP = "acquisition"
+CONNECT_STYLE = "QPushButton { background: #2e7d32; color: white; font-weight: bold; }"
+
+
+class SourcePanel(QGroupBox):
+    """Port or simulated array, port settings, wire format, rate, and the Connect button.
+
+    Signals
+    -------
+    connect_clicked()
+        Connect was pressed (read the choice with :meth:`choice`).
+    disconnect_clicked()
+        Disconnect was pressed.
+    """
+
+    connect_clicked = Signal()
+    disconnect_clicked = Signal()
+
+    def __init__(self, parent: QWidget | None = None) -> None:
+        super().__init__("Source", parent)
+        self._connected = False
+        self.port_box = QComboBox()
+        self.port_box.setEditable(True)
+        self.port_box.setInsertPolicy(QComboBox.NoInsert)
+        self.port_box.setSizePolicy(QSizePolicy.Expanding, QSizePolicy.Fixed)
+        self.port_box.setMinimumContentsLength(28)
+        self.port_box.setToolTip("A serial port of this machine, a path typed in, or the simulated array")
+        self.port_box.currentIndexChanged.connect(self._update_enabled)
+        self.port_box.editTextChanged.connect(self._update_enabled)
+        self.refresh_button = QToolButton()
+        self.refresh_button.setText("Refresh")
+        self.refresh_button.setToolTip("List the serial ports again (after plugging a device in)")
+        self.refresh_button.clicked.connect(self.refresh_ports)
+
+        self.format_box = QComboBox()
+        for key, (label, _, _) in WIRE_FORMATS.items():
+            self.format_box.addItem(label, key)
+        self.rate_box = QDoubleSpinBox()
+        self.rate_box.setRange(1.0, 10000.0)
+        self.rate_box.setDecimals(1)
+        self.rate_box.setSuffix(" Hz")
+        self.rate_box.setValue(100.0)
+        self.rate_box.setToolTip("Nominal frame rate: times are sequence number / rate")
+
+        self.baud_box = QComboBox()
+        self.baud_box.setEditable(True)
+        for baud in BAUD_RATES:
+            self.baud_box.addItem(str(baud))
+        self.bytesize_box = _combo([str(b) for b in BYTESIZES])
+        self.parity_box = _combo(list(PARITIES))
+        self.stopbits_box = _combo([f"{s:g}" for s in STOPBITS])
+        self.flow_box = _combo(list(FLOW_CONTROL))
+
+        self.connect_button = QPushButton("Connect")
+        self.connect_button.setMinimumWidth(130)
+        self.connect_button.setMinimumHeight(34)
+        self.connect_button.setDefault(True)
+        self.connect_button.clicked.connect(self._clicked)
+
+        grid = QGridLayout(self)
+        grid.setHorizontalSpacing(8)
+        grid.addWidget(QLabel("Port"), 0, 0)
+        grid.addWidget(self.port_box, 0, 1)
+        grid.addWidget(self.refresh_button, 0, 2)
+        grid.addWidget(QLabel("Format"), 0, 3)
+        grid.addWidget(self.format_box, 0, 4)
+        grid.addWidget(QLabel("Rate"), 0, 5)
+        grid.addWidget(self.rate_box, 0, 6)
+        row = QHBoxLayout()
+        self._port_widgets: list[QWidget] = []
+        for text, box in (
+            ("Baud", self.baud_box), ("Data bits", self.bytesize_box), ("Parity", self.parity_box),
+            ("Stop bits", self.stopbits_box), ("Flow control", self.flow_box),
+        ):  # fmt: skip
+            label = QLabel(text)
+            row.addWidget(label)
+            row.addWidget(box)
+            row.addSpacing(10)
+            self._port_widgets += [label, box]
+        row.addStretch(1)
+        grid.addWidget(QLabel("Serial"), 1, 0)
+        grid.addLayout(row, 1, 1, 1, 6)
+        grid.addWidget(self.connect_button, 0, 7, 2, 1)
+        grid.setColumnStretch(1, 1)
+        self.refresh_ports()
+        self.restore()
+        self.set_connected(False)
+
+    # -- the choice ---------------------------------------------------------------------------------
+
+    def refresh_ports(self) -> None:
+        """List the serial ports again, keeping the current selection when it is still there."""
+        current = self.current_port()
+        self.port_box.blockSignals(True)
+        self.port_box.clear()
+        self.port_box.addItem(SIMULATED_LABEL, None)
+        for info in available_ports():
+            self.port_box.addItem(info.label, info.device)
+            self.port_box.setItemData(self.port_box.count() - 1, info.hwid, 3)  # Qt.ToolTipRole
+        self.port_box.blockSignals(False)
+        self.select_port(current)
+
+    def select_port(self, port: str | None) -> None:
+        """Select ``port`` (a path; listed or not) or the simulated array (None)."""
+        index = self.port_box.findData(port) if port else 0
+        if index >= 0:
+            self.port_box.setCurrentIndex(index)
+        else:
+            self.port_box.setEditText(port or "")
+        self._update_enabled()
+
+    def current_port(self) -> str | None:
+        """The chosen device path, or None for the simulated array."""
+        text = self.port_box.currentText().strip()
+        index = self.port_box.currentIndex()
+        if index >= 0 and text == self.port_box.itemText(index):
+            return self.port_box.itemData(index)
+        return text or None
+
+    def choice(self) -> SourceChoice:
+        """What the operator chose (raises ``DataError`` for a baud rate that is not a number)."""
+        baud_text = self.baud_box.currentText().strip()
+        if not baud_text.isdigit():
+            raise DataError(f"port settings: baud rate {baud_text!r} is not a whole number")
+        rtscts, xonxoff = FLOW_CONTROL[self.flow_box.currentText()]
+        settings = PortSettings(
+            baud=int(baud_text),
+            bytesize=int(self.bytesize_box.currentText()),
+            parity=self.parity_box.currentText(),
+            stopbits=float(self.stopbits_box.currentText()),
+            rtscts=rtscts,
+            xonxoff=xonxoff,
+        )
+        return SourceChoice(
+            self.current_port(), settings, self.format_box.currentData(), self.rate_box.value()
+        )
+
+    def set_choice(self, choice: SourceChoice) -> None:
+        """Show ``choice`` in the widgets."""
+        self.select_port(choice.port)
+        self.format_box.setCurrentIndex(max(0, self.format_box.findData(choice.wire_format)))
+        self.rate_box.setValue(choice.rate_hz)
+        s = choice.settings
+        self.baud_box.setEditText(str(s.baud))
+        self.bytesize_box.setCurrentText(str(s.bytesize))
+        self.parity_box.setCurrentText(s.parity)
+        self.stopbits_box.setCurrentText(f"{s.stopbits:g}")
+        flow = next((k for k, v in FLOW_CONTROL.items() if v == (s.rtscts, s.xonxoff)), "none")
+        self.flow_box.setCurrentText(flow)
+
+    # -- state ---------------------------------------------------------------------------------------
+
+    def set_connected(self, connected: bool) -> None:
+        """Lock the choice while connected; the button becomes Disconnect."""
+        self._connected = connected
+        self.connect_button.setText("Disconnect" if connected else "Connect")
+        self.connect_button.setStyleSheet("" if connected else CONNECT_STYLE)
+        for widget in (self.port_box, self.refresh_button, self.format_box, self.rate_box):
+            widget.setEnabled(not connected)
+        self._update_enabled()
+
+    def _update_enabled(self, *args: object) -> None:
+        serial_port = self.current_port() is not None
+        for widget in self._port_widgets:
+            widget.setEnabled(serial_port and not self._connected)
+
+    def _clicked(self) -> None:
+        (self.disconnect_clicked if self._connected else self.connect_clicked).emit()
+
+    # -- settings --------------------------------------------------------------------------------------
+
+    def save(self, choice: SourceChoice) -> None:
+        """Remember ``choice`` in QSettings."""
+        settings = QSettings()
+        settings.beginGroup(SETTINGS_GROUP)
+        settings.setValue("port", choice.port or "")
+        settings.setValue("wire_format", choice.wire_format)
+        settings.setValue("rate_hz", choice.rate_hz)
+        for key, value in choice.settings.to_dict().items():
+            settings.setValue(key, value)
+        settings.endGroup()
+
+    def restore(self) -> None:
+        """Show the choice remembered in QSettings (defaults when there is none or it is unusable)."""
+        settings = QSettings()
+        settings.beginGroup(SETTINGS_GROUP)
+        try:
+            port_settings = PortSettings(
+                baud=int(settings.value("baud", PortSettings.baud)),
+                bytesize=int(settings.value("bytesize", PortSettings.bytesize)),
+                parity=str(settings.value("parity", PortSettings.parity)),
+                stopbits=float(settings.value("stopbits", PortSettings.stopbits)),
+                rtscts=_bool(settings.value("rtscts", False)),
+                xonxoff=_bool(settings.value("xonxoff", False)),
+            )
+            wire_format = str(settings.value("wire_format", "ascii"))
+            choice = SourceChoice(
+                str(settings.value("port", "")) or None,
+                port_settings,
+                wire_format if wire_format in WIRE_FORMATS else "ascii",
+                float(settings.value("rate_hz", 100.0)),
+            )
+        except (DataError, ValueError, TypeError):
+            choice = SourceChoice(None)
+        finally:
+            settings.endGroup()
+        self.set_choice(choice)
+
+
+def _combo(items: list[str]) -> QComboBox:
+    box = QComboBox()
+    box.addItems(items)
+    return box
+
+
+def _bool(value: object) -> bool:
+    """QSettings' INI files give booleans back as strings."""
+    return value is True or str(value).lower() in ("true", "1")

@@ -1,0 +1,412 @@
+"""The Acquisition tab: connect a serial gyro array (or the simulated one), watch it live, record it.
+
+Threads: the reader (``SerialSource``), the simulated device and the recorder run on their own
+threads (see :mod:`vgyro_gui.acquisition.live_session`); this tab only reads the ring buffer from a
+~30 Hz ``QTimer``, so a slow display can never cost recorded data.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+
+from PySide6.QtCore import QMetaMethod, Qt, QTimer, Signal
+from PySide6.QtGui import QKeySequence, QShortcut
+from PySide6.QtWidgets import (
+    QComboBox,
+    QFileDialog,
+    QHBoxLayout,
+    QLabel,
+    QPushButton,
+    QVBoxLayout,
+    QWidget,
+)
+
+from vgyro_gui.acquisition.live_session import LiveHistory, LiveSession, SourceChoice, make_recorder
+from vgyro_gui.acquisition.ring_buffer import RingBuffer
+from vgyro_gui.errors import DataError, DeviceError
+from vgyro_gui.gui.acquisition.live_plots import LivePlots, visible_stats
+from vgyro_gui.gui.acquisition.record_panel import RecordPanel
+from vgyro_gui.gui.acquisition.source_panel import SourcePanel
+from vgyro_gui.gui.acquisition.status_panel import StatusPanel
+from vgyro_gui.gui.workers import TaskRunner
+from vgyro_gui.io.loader import load_recording
+from vgyro_gui.io.writer import write_recording
+
+#: the plots are redrawn this often, ms (~30 Hz)
+REDRAW_INTERVAL_MS = 33
+#: the numbers are refreshed every this many redraws (~5 Hz)
+STATS_EVERY = 6
+#: ``live_recording`` is emitted this often, s
+LIVE_RECORDING_INTERVAL_S = 5.0
+#: fewer frames than this are not worth a live recording (the Allan tab needs 100)
+MIN_LIVE_SAMPLES = 100
+#: time spans offered for the live view: label -> seconds
+WINDOWS = {"10 s": 10.0, "60 s": 60.0, "5 min": 300.0, "15 min": 900.0, "1 h": 3600.0}
+EXPORT_FILTER = "CSV (*.csv);;Tab-separated (*.tsv);;NumPy (*.npz)"
+
+
+class AcquisitionTab(QWidget):
+    """Live acquisition: source, three linked plots, live numbers, recording with event markers.
+
+    Signals
+    -------
+    error(str)
+        A message for the operator (port cannot be opened, disk full...); the main window shows
+        a dialog. Acquisition goes on where it can, and nothing already recorded is lost.
+    analyse_requested(object)
+        A :class:`~vgyro_gui.io.loader.Recording` for the Allan and Fusion tabs ("Analyse this
+        recording"): the file being or last recorded, else the ring buffer's frames.
+    live_recording(object)
+        Every ~5 s while streaming: a ``Recording`` of the frames held in the ring buffer (up to the
+        last hour; ``path`` None), for a live Allan view. Not built when nothing is connected to it.
+    frames_arrived(object, object, float)
+        From the redraw timer, only the new frames: ``t`` (k,) in s, rates (k, n) in deg/s, and the
+        nominal frame rate in Hz (for live fusion).
+    """
+
+    error = Signal(str)
+    analyse_requested = Signal(object)
+    live_recording = Signal(object)
+    frames_arrived = Signal(object, object, float)
+
+    def __init__(self, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self.session: LiveSession | None = None
+        self.history: LiveHistory | None = None
+        self._armed = False  # Record pressed while disconnected: the recording starts on connect
+        self._last_file: Path | None = None
+        self._ticks = 0
+        self._last_live = 0.0
+        self._markers = 0
+        self._loader = TaskRunner(self)
+        self._loader.finished.connect(self.analyse_requested)
+        self._loader.failed.connect(self.error)
+
+        self.source_panel = SourcePanel()
+        self.source_panel.connect_clicked.connect(self._connect_clicked)
+        self.source_panel.disconnect_clicked.connect(self.disconnect_source)
+        self.plots = LivePlots()
+        self.plots.following_changed.connect(lambda following: self.follow_button.setEnabled(not following))
+        self.status_panel = StatusPanel()
+        self.record_panel = RecordPanel()
+        self.record_panel.record_clicked.connect(self._record_clicked)
+        self.record_panel.mark_clicked.connect(self.add_marker)
+
+        self.window_box = QComboBox()
+        self.window_box.addItems(list(WINDOWS))
+        self.window_box.setCurrentText("60 s")
+        self.window_box.currentTextChanged.connect(lambda text: self.plots.set_window(WINDOWS[text]))
+        self.follow_button = QPushButton("Follow live")
+        self.follow_button.setToolTip("Back to the newest data after zooming or panning with the mouse")
+        self.follow_button.setEnabled(False)
+        self.follow_button.clicked.connect(self.plots.follow)
+        self.freeze_button = QPushButton("Freeze view")
+        self.freeze_button.setCheckable(True)
+        self.freeze_button.setToolTip("Stop redrawing (acquisition and recording go on)")
+        self.freeze_button.toggled.connect(self._freeze_toggled)
+        self.clear_button = QPushButton("Clear view")
+        self.clear_button.setToolTip("Forget the frames drawn (the recording and the buffer keep them)")
+        self.clear_button.clicked.connect(self.clear_view)
+        self.analyse_button = QPushButton("Analyse this recording")
+        self.analyse_button.setToolTip(
+            "Hand the data to the Allan and Fusion tabs: the file being (or last) recorded, "
+            "else the last hour held in memory"
+        )
+        self.analyse_button.clicked.connect(self.analyse)
+
+        view_bar = QHBoxLayout()
+        view_bar.addWidget(QLabel("Show last"))
+        view_bar.addWidget(self.window_box)
+        for button in (self.follow_button, self.freeze_button, self.clear_button):
+            view_bar.addWidget(button)
+        view_bar.addStretch(1)
+        view_bar.addWidget(QLabel("<span style='color:#555'>wheel: zoom, drag: pan</span>"))
+        view_bar.addSpacing(12)
+        view_bar.addWidget(self.analyse_button)
+        left = QVBoxLayout()
+        left.addLayout(view_bar)
+        left.addWidget(self.plots, 1)
+        side = QWidget()
+        side.setFixedWidth(330)
+        side_layout = QVBoxLayout(side)
+        side_layout.setContentsMargins(0, 0, 0, 0)
+        side_layout.addWidget(self.status_panel)
+        side_layout.addWidget(self.record_panel)
+        side_layout.addStretch(1)
+        middle = QHBoxLayout()
+        middle.addLayout(left, 1)
+        middle.addWidget(side)
+        layout = QVBoxLayout(self)
+        layout.addWidget(self.source_panel)
+        layout.addLayout(middle, 1)
+
+        for keys, context in (("M", Qt.WidgetWithChildrenShortcut), ("Ctrl+M", Qt.WindowShortcut)):
+            shortcut = QShortcut(QKeySequence(keys), self, context=context)
+            shortcut.activated.connect(self.add_marker)
+        self.timer = QTimer(self)
+        self.timer.setInterval(REDRAW_INTERVAL_MS)
+        self.timer.timeout.connect(self._tick)
+
+    # -- connecting ------------------------------------------------------------------------------
+
+    def connect_simulated(self, *, ring: RingBuffer | None = None) -> bool:
+        """Start the built-in simulated array on a pseudo-terminal and read it like a real port."""
+        self.source_panel.select_port(None)
+        return self._connect_panel_choice(ring)
+
+    def connect_port(self, path: str, *, ring: RingBuffer | None = None) -> bool:
+        """Connect to the serial port ``path`` with the settings shown; False (and ``error``) if it fails."""
+        self.source_panel.select_port(path)
+        return self._connect_panel_choice(ring)
+
+    def connect_source(self, choice: SourceChoice, ring: RingBuffer | None = None) -> bool:
+        """Connect to ``choice``, streaming into ``ring`` (a new one-hour buffer when None).
+
+        Returns False, and emits ``error``, when the port cannot be opened.
+        """
+        self.disconnect_source()
+        recorder = None
+        if self._armed:
+            recorder = self._new_recorder(choice, choice.port or "simulated array")
+            if recorder is None:
+                self._armed = False
+                self.record_panel.set_recording(False)
+        session = LiveSession(choice, ring)
+        try:
+            session.start(recorder)
+        except DeviceError as exc:
+            if recorder is not None:
+                _discard(recorder)
+            self._armed = False
+            self.record_panel.set_recording(False)
+            self.status_panel.set_state("disconnected")
+            self.error.emit(str(exc))
+            return False
+        self.session = session
+        self._armed = False
+        self.history = LiveHistory(session.ring.capacity, session.ring.n_channels)
+        self.plots.set_history(self.history)
+        self.plots.follow()
+        self.freeze_button.setChecked(False)
+        self.source_panel.set_connected(True)
+        self.source_panel.save(choice)
+        self.status_panel.set_state("connected", session.port)
+        self._markers = 0
+        self._last_live = time.monotonic()
+        if recorder is not None:
+            self._last_file = recorder.path
+            self.record_panel.set_recording(True, recorder.path)
+        else:
+            self._last_file = None
+        self.timer.start()
+        return True
+
+    def disconnect_source(self) -> None:
+        """Stop reading (and recording: the file is closed complete); the data drawn stays."""
+        session, self.session = self.session, None
+        if session is None:
+            return
+        self.timer.stop()
+        session.stop()
+        if self.history is not None:
+            self.history.pull(session.ring)
+            self.plots.refresh()
+        self._close_recorder(session)
+        self.source_panel.set_connected(False)
+        self.status_panel.set_state("disconnected", f"last: {session.port}")
+        self.status_panel.set_counters(session.stats())
+
+    def _connect_panel_choice(self, ring: RingBuffer | None) -> bool:
+        try:
+            choice = self.source_panel.choice()
+        except DataError as exc:
+            self.error.emit(str(exc))
+            return False
+        return self.connect_source(choice, ring)
+
+    def _connect_clicked(self) -> None:
+        self._connect_panel_choice(None)
+
+    # -- recording -------------------------------------------------------------------------------
+
+    def start_recording(self, path: str | Path | None = None) -> bool:
+        """Record to ``path`` (default: the panel's file); while disconnected, from the next connect."""
+        if path is not None:
+            self.record_panel.set_target(path)
+        target = self.record_panel.target()
+        if self.session is None:
+            if self.record_panel.confirm_path(target) is None:
+                return False
+            self._armed = True
+            self.record_panel.set_recording(True, target)
+            self.record_panel.set_idle_text("Armed: recording starts with the first frame after Connect")
+            return True
+        if self.session.recorder is not None:
+            return True
+        recorder = self._new_recorder(self.session.choice, self.session.port)
+        if recorder is None:
+            return False
+        self.session.attach(recorder)
+        self._last_file = recorder.path
+        self.record_panel.set_recording(True, recorder.path)
+        return True
+
+    @property
+    def is_recording(self) -> bool:
+        """True while frames are being written to a recording file."""
+        return self.session is not None and self.session.recorder is not None
+
+    def stop_recording(self) -> None:
+        """Stop recording: the file and its sidecar are closed complete."""
+        self._armed = False
+        if self.session is not None:
+            self._close_recorder(self.session)
+        self.record_panel.set_recording(False)
+
+    def _new_recorder(self, choice: SourceChoice, port: str):
+        target = self.record_panel.target()
+        replace = self.record_panel.confirm_path(target)
+        if replace is None:
+            return None
+        try:
+            return make_recorder(choice, target, force=replace, port=port)
+        except DataError as exc:  # cannot create or write the file (disk full...)
+            self.error.emit(str(exc))
+        return None
+
+    def _close_recorder(self, session: LiveSession) -> None:
+        recorder = session.detach()
+        if recorder is None:
+            return
+        self.record_panel.set_recording(False)
+        self.record_panel.recording_finished()
+        try:
+            recorder.close()
+        except DataError as exc:
+            self.error.emit(f"{exc}. The frames recorded before it are kept; acquisition goes on.")
+        self.record_panel.set_idle_text(f"Saved {recorder.frames:,} frames ({recorder.seconds:,.1f} s)")
+
+    def _record_clicked(self, start: bool) -> None:
+        if start:
+            self.start_recording()
+        else:
+            self.stop_recording()
+
+    def add_marker(self, label: str = "") -> None:
+        """An operator event marker now: drawn on the plots, stored in the recording if one runs."""
+        if self.session is None or self.history is None or len(self.history) == 0:
+            return
+        self._markers += 1
+        label = label or f"M{self._markers}"
+        self.plots.add_marker(float(self.history.t[-1]), label)
+        if self.session.recorder is not None:
+            self.session.recorder.mark(label)
+
+    # -- view ---------------------------------------------------------------------------------------
+
+    def clear_view(self) -> None:
+        """Forget the frames drawn and the markers (the ring buffer and the recording keep theirs)."""
+        if self.history is not None:
+            self.history.clear()
+        self.plots.clear_markers()
+        self.plots.refresh()
+
+    def _freeze_toggled(self, frozen: bool) -> None:
+        self.plots.set_frozen(frozen)
+        self.freeze_button.setText("Unfreeze view" if frozen else "Freeze view")
+
+    def _tick(self) -> None:
+        session, history = self.session, self.history
+        if session is None or history is None:
+            return
+        t, rates = history.pull(session.ring)
+        if len(t):
+            self.frames_arrived.emit(t, rates, session.choice.rate_hz)
+        if self.isVisible():
+            self.plots.redraw()
+        self._ticks += 1
+        if self._ticks % STATS_EVERY == 0:
+            self._update_numbers(session, history)
+        now = time.monotonic()
+        if now - self._last_live >= LIVE_RECORDING_INTERVAL_S:
+            self._last_live = now
+            if self.isSignalConnected(QMetaMethod.fromSignal(self.live_recording)):
+                recording = session.recording_from_ring()
+                if recording is not None and recording.samples >= MIN_LIVE_SAMPLES:
+                    self.live_recording.emit(recording)
+
+    def _update_numbers(self, session: LiveSession, history: LiveHistory) -> None:
+        stats = session.stats()
+        if stats is not None:
+            self.status_panel.set_state(stats.state, session.port)
+            self.status_panel.set_counters(stats)
+        silence = time.monotonic() - float(history.host_t[-1]) if len(history) else None
+        self.status_panel.set_silence(session.port, silence)
+        x0, x1 = self.plots.visible_range()
+        self.status_panel.set_gyro_stats(visible_stats(history, x0, x1), x1 - x0)
+        recorder = session.recorder
+        if recorder is None:
+            return
+        if recorder.error is not None:
+            self._close_recorder(session)
+            return
+        if self._ticks % (STATS_EVERY * 5) == 0 and stats is not None:
+            recorder.update_counters(
+                parse_errors=stats.parse_errors,
+                checksum_errors=stats.checksum_errors,
+                reconnects=stats.reconnects,
+            )
+        try:
+            size = os.path.getsize(recorder.path)
+        except OSError:
+            size = 0
+        self.record_panel.set_progress(recorder.seconds, size, recorder.frames)
+
+    # -- hand-over, export, shutdown ------------------------------------------------------------------
+
+    def analyse(self) -> None:
+        """Emit ``analyse_requested`` with the recording's file (read in the background) or the buffer."""
+        if self._last_file is not None:
+            path = self._last_file
+            self._loader.submit(lambda progress: load_recording(path))
+            return
+        recording = self.session.recording_from_ring() if self.session is not None else None
+        if recording is None:
+            self.error.emit("nothing to analyse yet: connect a source and let some frames arrive")
+            return
+        self.analyse_requested.emit(recording)
+
+    def export(self) -> None:
+        """Save the frames held in memory (up to the last hour) to a file the operator chooses."""
+        recording = self.session.recording_from_ring() if self.session is not None else None
+        if recording is None:
+            self.error.emit("nothing to export: connect a source and let some frames arrive")
+            return
+        path, _ = QFileDialog.getSaveFileName(self, "Export the buffered frames", "", EXPORT_FILTER)
+        if not path:
+            return
+        try:
+            write_recording(
+                path, recording.t, recording.gyros, recording.names, rate_hz=recording.rate_hz,
+                host_t=recording.host_t, seq=recording.seq,
+            )  # fmt: skip
+        except DataError as exc:
+            self.error.emit(str(exc))
+
+    def shutdown(self) -> None:
+        """Stop every thread this tab started: recorder (file closed complete), reader, device, loader."""
+        self.timer.stop()
+        self.disconnect_source()
+        self._loader.shutdown()
+
+
+def _discard(recorder) -> None:
+    """Close and delete a recording that never received a frame (its port would not open)."""
+    try:
+        recorder.close()
+    except DataError:
+        pass  # nothing was written: the files go anyway
+    for path in (recorder.path, recorder.sidecar):
+        Path(path).unlink(missing_ok=True)

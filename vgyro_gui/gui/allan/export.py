@@ -1,0 +1,80 @@
+"""Export of the Allan tab: the plot as PNG/SVG, and the coefficient files of :mod:`vgyro_gui.io.results`
+(CSV, JSON, Kalibr ``imu.yaml``), chosen by the file's suffix.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from pyqtgraph import exporters
+from PySide6.QtCore import QRectF
+from PySide6.QtGui import QColor, QPainter
+from PySide6.QtSvg import QSvgGenerator
+
+from vgyro_gui.errors import DataError
+from vgyro_gui.io.results import (
+    CoefficientExport,
+    write_coefficients_csv,
+    write_coefficients_json,
+    write_kalibr_yaml,
+)
+
+EXPORT_FILTERS = {
+    "Coefficients, CSV (*.csv)": ".csv",
+    "Coefficients, JSON (*.json)": ".json",
+    "Kalibr IMU noise model, selected gyro (*.yaml)": ".yaml",
+    "Plot, PNG image (*.png)": ".png",
+    "Plot, SVG drawing (*.svg)": ".svg",
+}
+
+
+def _export_svg(item, path: str | Path) -> None:
+    """Render ``item``'s part of its scene into an SVG drawing.
+
+    Qt's own generator, not pyqtgraph's ``SVGExporter``: pyqtgraph 0.14's exporter fails on the
+    closed paths the confidence bands make (``ValueError`` in ``correctCoordinates``, pyqtgraph
+    issue #3495).
+    """
+    source = item.sceneBoundingRect()
+    generator = QSvgGenerator()
+    generator.setFileName(str(path))
+    generator.setSize(source.size().toSize())
+    generator.setViewBox(QRectF(0, 0, source.width(), source.height()))
+    generator.setTitle("vgyro Allan deviation")
+    painter = QPainter(generator)
+    try:
+        painter.fillRect(QRectF(0, 0, source.width(), source.height()), QColor("white"))
+        item.scene().render(painter, QRectF(0, 0, source.width(), source.height()), source)
+    finally:
+        painter.end()
+    if not Path(path).is_file():
+        raise OSError(f"the SVG generator wrote nothing to {path}")
+
+
+def export_plot(item, path: str | Path, width_px: int = 1600) -> None:
+    """Save a pyqtgraph item (a plot or a whole layout) as PNG (``width_px`` wide) or SVG, by suffix."""
+    suffix = Path(path).suffix.lower()
+    if suffix == ".svg":
+        _export_svg(item, path)
+    elif suffix == ".png":
+        exporter = exporters.ImageExporter(item)
+        exporter.parameters()["width"] = width_px
+        exporter.parameters()["background"] = QColor("white")
+        exporter.export(str(path))
+        if not Path(path).is_file():
+            raise OSError(f"the image could not be saved to {path}")
+    else:
+        raise DataError(f"{path}: a plot is saved as .png or .svg, not {suffix or 'no suffix'}")
+
+
+def export_file(path: str | Path, export: CoefficientExport, gyro: str, plot_item) -> None:
+    """Write whatever ``path``'s suffix asks for: .csv, .json, .yaml, .png or .svg."""
+    suffix = Path(path).suffix.lower()
+    if suffix == ".csv":
+        write_coefficients_csv(path, export)
+    elif suffix == ".json":
+        write_coefficients_json(path, export)
+    elif suffix in (".yaml", ".yml"):
+        write_kalibr_yaml(path, export, gyro)
+    else:
+        export_plot(plot_item, path)

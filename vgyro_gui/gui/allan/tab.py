@@ -1,0 +1,339 @@
+"""The Allan tab: Allan deviation of each gyro with confidence bands and an interactive noise-term fit.
+
+Layout: the log-log plot (a :class:`~vgyro_gui.gui.widgets.allan_plot.AllanPlot`) with the
+coefficient table under it on the left; on the right the analysis controls
+(:mod:`vgyro_gui.gui.allan.controls`) and the fit panel (:mod:`vgyro_gui.gui.allan.fit_panel`). Every
+analysis runs in a :class:`~vgyro_gui.gui.workers.TaskRunner`; the latest request wins.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from PySide6.QtCore import Qt, QTimer, Signal
+from PySide6.QtWidgets import (
+    QCheckBox,
+    QFileDialog,
+    QGroupBox,
+    QHBoxLayout,
+    QLabel,
+    QProgressBar,
+    QPushButton,
+    QScrollArea,
+    QSizePolicy,
+    QSplitter,
+    QVBoxLayout,
+    QWidget,
+)
+
+from vgyro_gui.core.analysis import analyze_recording
+from vgyro_gui.errors import DataError
+from vgyro_gui.gui.allan.controls import AllanControls, AnalysisRequest, select_range
+from vgyro_gui.gui.allan.export import EXPORT_FILTERS, export_file
+from vgyro_gui.gui.allan.fit_panel import FitPanel
+from vgyro_gui.gui.widgets.allan_plot import AllanPlot
+from vgyro_gui.gui.workers import TaskRunner
+from vgyro_gui.io.results import CoefficientExport
+
+GYRO_COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#17becf")
+#: a change of the controls re-runs the analysis after this quiet time (ms)
+RERUN_DELAY_MS = 250
+
+
+def run_analysis(recording, request: AnalysisRequest, progress=None):
+    """The tab's worker job: ``analyze_recording`` of the requested range at the requested rate."""
+    part = select_range(recording, request.t_start, request.t_stop, request.rate_hz)
+    return analyze_recording(part, request.settings(), progress)
+
+
+class AllanTab(QWidget):
+    """Allan deviation, slope fits and joint fit of a recording's gyros.
+
+    Signals
+    -------
+    error(str) : a message for the error dialog.
+    noise_terms_changed(payload) : the coefficients in the table changed (a finished drag, a mode
+        switch, a new analysis). ``payload`` is a tuple with one ``(name, NoiseTerms)`` pair per gyro,
+        in the recording's column order: ``name`` the gyro's column name, ``NoiseTerms`` its five
+        :class:`~vgyro_gui.core.noise.terms.Coefficient` in IEEE Std 952 customary units (Q deg,
+        N deg/h^0.5, B deg/h, K deg/h^1.5, R deg/h^2) with 1-sigma. In slope-fit mode a term whose
+        box is not ticked (or whose range holds no point) has ``value None`` and no bound; in joint
+        mode a term the fit does not identify has ``value None`` and a 2-sigma ``upper_bound``.
+        ``dict(payload)`` maps names to terms.
+    analysis_ready(RecordingAnalysis) : a new analysis is drawn.
+    reinterpret_requested(units, data_type) : the user says the recording's file holds ``data_type``
+        ("rate", "angle", "delta-angle") in ``units`` (deg/s, rad/s, deg/h; deg or rad for angles):
+        the file should be read again that way and given to :meth:`set_recording`, or, if that
+        fails, :meth:`reset_file_format` called.
+    """
+
+    error = Signal(str)
+    analyse_requested = Signal(object)
+    noise_terms_changed = Signal(object)
+    analysis_ready = Signal(object)
+    reinterpret_requested = Signal(str, str)
+
+    def __init__(self, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self.recording = None
+        self.analysis = None
+        self._pending_live = None
+        self._restoring: dict | None = None
+        self._live_job = False
+        self._started = 0.0
+        self.plot = AllanPlot()
+        self.controls = AllanControls()
+        self.fit_panel = FitPanel(self.plot)
+        self.runner = TaskRunner(self)
+        self.runner.progress.connect(lambda f: self.progress.setValue(int(1000 * f)))
+        self.runner.finished.connect(self._analysis_done)
+        self.runner.failed.connect(self._analysis_failed)
+        self.runner.cancelled.connect(self._analysis_cancelled)
+        self.runner.running_changed.connect(self._running_changed)
+        self._rerun = QTimer(self, singleShot=True, interval=RERUN_DELAY_MS)
+        self._rerun.timeout.connect(lambda: self.analyse())
+        self.controls.request_changed.connect(self._schedule)
+        self.controls.units_changed.connect(self.plot.set_units)
+        self.controls.file_format_changed.connect(self.reinterpret_requested.emit)
+        self.fit_panel.coefficients_changed.connect(self.noise_terms_changed.emit)
+        self._build()
+
+    def _build(self) -> None:
+        self.show_row = QHBoxLayout()
+        self.show_row.addWidget(QLabel("Show:"))
+        self._show_boxes: dict[str, QCheckBox] = {}
+        self.progress = QProgressBar(minimum=0, maximum=1000, textVisible=False)
+        self.progress.setMaximumWidth(160)
+        self.cancel_button = QPushButton("Cancel")
+        self.cancel_button.clicked.connect(self.cancel)
+        self.follow = QCheckBox("Follow live recording")
+        self.follow.setToolTip(
+            "Re-analyse the recording of the Acquisition tab every few seconds as it grows"
+        )
+        self.export_button = QPushButton("Export...")
+        self.export_button.clicked.connect(self.export)
+        top = QHBoxLayout()
+        top.addLayout(self.show_row)
+        top.addStretch(1)
+        for w in (self.progress, self.cancel_button, self.follow, self.export_button):
+            top.addWidget(w)
+        self._running_changed(False)
+        self.status = QLabel("Open a recording (File > Open) to see its Allan deviation")
+        self.status.setWordWrap(True)
+        self.status.setSizePolicy(QSizePolicy.Ignored, QSizePolicy.Preferred)
+        self.status.setStyleSheet("color: #444444;")
+        left = QWidget()
+        left_layout = QVBoxLayout(left)
+        left_layout.setContentsMargins(0, 0, 0, 0)
+        left_layout.addLayout(top)
+        left_layout.addWidget(self.plot, 1)
+        left_layout.addWidget(self.fit_panel.table)
+        left_layout.addWidget(self.status)
+        fit_group = QGroupBox("Noise terms (IEEE Std 952)")
+        QVBoxLayout(fit_group).addWidget(self.fit_panel)
+        side = QWidget()
+        side_layout = QVBoxLayout(side)
+        side_layout.setContentsMargins(4, 0, 4, 0)
+        side_layout.addWidget(self.controls)
+        side_layout.addWidget(fit_group)
+        side_layout.addStretch(1)
+        scroll = QScrollArea()
+        scroll.setWidget(side)
+        scroll.setWidgetResizable(True)
+        scroll.setHorizontalScrollBarPolicy(Qt.ScrollBarAlwaysOff)
+        scroll.setMinimumWidth(
+            side.minimumSizeHint().width() + scroll.verticalScrollBar().sizeHint().width() + 4
+        )
+        splitter = QSplitter(Qt.Horizontal)
+        splitter.addWidget(left)
+        splitter.addWidget(scroll)
+        splitter.setStretchFactor(0, 1)
+        splitter.setSizes([880, 390])
+        layout = QVBoxLayout(self)
+        layout.addWidget(splitter)
+
+    # ------------------------------------------------------------ public API
+    def set_recording(self, recording) -> None:
+        """Analyse a newly opened recording (ranges and fits start from the suggestions, or from the
+        session given to :meth:`restore_session` just before)."""
+        self._pending_live = None
+        state, self._restoring = self._restoring, None
+        self._show(recording, new_file=True)
+        if state is not None:
+            self.controls.restore_session(state)
+        self.fit_panel.restore_session(state)
+        self.analyse()
+
+    def session_state(self) -> dict:
+        """The controls' settings and the fit panel's mode and ranges, JSON-ready (for a session)."""
+        return {**self.controls.session_state(), **self.fit_panel.session_state()}
+
+    def restore_session(self, state: dict) -> None:
+        """Apply a :meth:`session_state` to the next :meth:`set_recording`: the controls before its
+        analysis, the fit mode and ranges when the analysis arrives (so the table shows the saved fits)."""
+        self._restoring = state
+
+    def reset_file_format(self) -> None:
+        """Show the current recording's units and data type again (after a re-read that failed)."""
+        if self.recording is not None:
+            r = self.recording
+            self.controls.show_file_format(r.units, r.data_type, r.path is not None)
+
+    def follow_live(self, recording) -> None:
+        """Slot for the growing recording of the Acquisition tab (call every few seconds).
+
+        Ignored unless 'Follow live recording' is ticked. While an analysis runs, the newest
+        recording waits and older waiting ones are dropped, so a long analysis is never starved.
+        """
+        if not self.follow.isChecked():
+            return
+        if self.runner.running:
+            self._pending_live = recording
+            return
+        same = self.recording is not None and tuple(self.recording.names) == tuple(recording.names)
+        self._show(recording, new_file=not same)
+        self.analyse(live=True)
+
+    def analyse(self, live: bool = False) -> None:
+        """Run the analysis the controls ask for on the current recording (superseding a running one).
+
+        ``live``: the request comes from :meth:`follow_live`; its failures (a recording still too
+        short, say) go to the status line instead of a dialog.
+        """
+        self._rerun.stop()
+        self._live_job = live
+        if self.recording is None:
+            return
+        recording, request = self.recording, self.controls.request()
+        self._started = time.perf_counter()
+        self.status.setText(f"Analysing {recording.samples} samples...")
+        self.runner.submit(lambda progress: run_analysis(recording, request, progress))
+
+    def cancel(self) -> None:
+        """Stop the running analysis (the plot keeps the previous one)."""
+        self._pending_live = None
+        self.runner.cancel()
+
+    def export(self) -> None:
+        """Ask for a file and export coefficients (CSV, JSON, Kalibr YAML) or the plot (PNG, SVG)."""
+        if self.analysis is None:
+            self.error.emit("nothing to export yet: open a recording and let the analysis finish")
+            return
+        path, chosen = QFileDialog.getSaveFileName(
+            self, "Export Allan results", str(Path.home() / "allan.csv"), ";;".join(EXPORT_FILTERS)
+        )
+        if path:
+            if not Path(path).suffix:
+                path += EXPORT_FILTERS.get(chosen, ".csv")
+            self.export_to(path)
+
+    def export_to(self, path: str | Path) -> None:
+        """Export to ``path`` by its suffix; a failure goes to the ``error`` signal."""
+        try:
+            export_file(path, self.coefficient_export(), self.fit_panel.active_gyro, self.plot.graphics.ci)
+        except OSError as exc:
+            self.error.emit(f"{path}: cannot write: {exc.strerror or exc}")
+        except DataError as exc:
+            self.error.emit(str(exc))
+        else:
+            self.status.setText(f"Exported {path}")
+
+    def coefficient_export(self) -> CoefficientExport:
+        """The coefficients shown, with what was analysed (for the export files)."""
+        a, panel = self.analysis, self.fit_panel
+        ranges = {
+            name: {
+                t: (r.tau_min, r.tau_max)
+                for t in terms.to_dict()
+                if (r := panel.tau_range(t, name)) and r.enabled
+            }
+            for name, terms in panel.payload()
+        }
+        source = None if self.recording is None or self.recording.path is None else str(self.recording.path)
+        request = self.controls.request()
+        settings = {**a.settings.to_dict(), "t_start_s": request.t_start, "t_stop_s": request.t_stop}
+        return CoefficientExport(
+            panel.payload(), panel.mode, a.rate_hz, a.samples, source, ranges, settings, a.notes
+        )
+
+    def shutdown(self) -> None:
+        """Stop the timers and wait for the workers (the main window calls this when it closes)."""
+        self._rerun.stop()
+        self._pending_live = None
+        self.runner.shutdown()
+        self.fit_panel.shutdown()
+
+    # ------------------------------------------------------------- internals
+    def _show(self, recording, new_file: bool) -> None:
+        self.recording = recording
+        self.controls.set_recording(recording, new_file, self._colors(recording.n_gyros))
+
+    @staticmethod
+    def _colors(n: int) -> list[str]:
+        return [GYRO_COLORS[i % len(GYRO_COLORS)] for i in range(n)]
+
+    def _schedule(self) -> None:
+        if self.recording is not None:
+            self._rerun.start()
+
+    def _running_changed(self, running: bool) -> None:
+        self.progress.setVisible(running)
+        self.cancel_button.setVisible(running)
+        if running:
+            self.progress.setValue(0)
+
+    def _analysis_done(self, analysis) -> None:
+        self.analysis = analysis
+        names = [g.name for g in analysis.gyros]
+        for name in self.plot.curve_names():
+            if name not in names:
+                self.plot.remove_curve(name)
+        for g, color in zip(analysis.gyros, self._colors(len(names))):
+            self.plot.add_curve(g.name, g.allan, color, band=True)
+        self._rebuild_show_boxes(names)
+        for name, box in self._show_boxes.items():
+            self.plot.set_curve_visible(name, box.isChecked())
+        self.fit_panel.set_analysis(analysis)
+        seconds = time.perf_counter() - self._started
+        duration = analysis.samples / analysis.rate_hz
+        summary = (
+            f"{analysis.samples} samples at {analysis.rate_hz:g} Hz ({duration:g} s) analysed in "
+            f"{seconds:.1f} s. Bands: 68 % confidence."
+        )
+        self.status.setText(" ".join([summary, *analysis.notes]))
+        self.analysis_ready.emit(analysis)
+        self._next_live()
+
+    def _analysis_failed(self, message: str) -> None:
+        if self._live_job:
+            self.status.setText(f"Live analysis: {message}")
+        else:
+            self.status.setText(message)
+            self.error.emit(message)
+        self._next_live()
+
+    def _analysis_cancelled(self) -> None:
+        self.status.setText(
+            "Analysis cancelled" + ("; the plot shows the previous one" if self.analysis else "")
+        )
+        self._next_live()
+
+    def _next_live(self) -> None:
+        pending, self._pending_live = self._pending_live, None
+        if pending is not None:
+            self.follow_live(pending)
+
+    def _rebuild_show_boxes(self, names: list[str]) -> None:
+        if list(self._show_boxes) == names:
+            return
+        for box in self._show_boxes.values():
+            self.show_row.removeWidget(box)
+            box.deleteLater()
+        self._show_boxes = {}
+        for name, color in zip(names, self._colors(len(names))):
+            box = QCheckBox(name, checked=True)
+            box.setStyleSheet(f"QCheckBox {{ color: {color}; font-weight: bold; }}")
+            box.toggled.connect(lambda on, n=name: self.plot.set_curve_visible(n, on))
+            self.show_row.addWidget(box)
+            self._show_boxes[name] = box

@@ -1,0 +1,219 @@
+"""Live fusion: the Acquisition tab's stream through both virtual gyroscopes, drawn at ~20 Hz.
+
+Blocks arrive on the GUI thread (:meth:`LiveFusion.feed`, new frames only) and go into a queue; a filter
+thread runs them through two :class:`~vgyro_gui.core.kalman.filter.StreamingFilter` (the models of the latest
+fusion run: the current parameters) and writes the outputs into a preallocated window; a ``QTimer``
+snapshots the window and redraws, so the display never runs per frame and a slow display never holds up
+the filters.
+"""
+
+from __future__ import annotations
+
+import queue
+import threading
+from types import MappingProxyType
+
+import numpy as np
+import pyqtgraph as pg
+from PySide6.QtCore import QTimer, Signal
+from PySide6.QtWidgets import QLabel, QVBoxLayout, QWidget
+
+from vgyro_gui.core.kalman.filter import LinearGaussianModel, StreamingFilter
+from vgyro_gui.gui.fusion.plots import MEAN_COLOR, VG1_COLOR, VG2_COLOR, curve, styled_plot
+
+#: seconds of live output kept and drawn
+WINDOW_S = 60.0
+#: redraw period of the live plot, ms (20 Hz)
+REDRAW_MS = 50
+#: seconds after (re)starting the filters left out of the live 1-sigma (their start-up transient)
+LIVE_WARMUP_S = 5.0
+#: the rate of the stream may differ from the models' by this fraction
+RATE_TOLERANCE = 0.01
+
+
+class _Window:
+    """The last ``capacity`` samples of t, mean, VG1, VG2 (single writer, readers copy under a lock)."""
+
+    def __init__(self, capacity: int) -> None:
+        self.capacity = capacity
+        self.data = np.zeros((4, capacity))
+        self.total = 0
+        self.lock = threading.Lock()
+
+    def write(self, rows: np.ndarray) -> None:
+        """Append rows (4, k): t, mean, vg1, vg2."""
+        rows = rows[:, -self.capacity :]
+        k = rows.shape[1]
+        with self.lock:
+            start = self.total % self.capacity
+            first = min(k, self.capacity - start)
+            self.data[:, start : start + first] = rows[:, :first]
+            self.data[:, : k - first] = rows[:, first:]
+            self.total += k
+
+    def snapshot(self) -> tuple[np.ndarray, int]:
+        """(4, held) oldest first, and the total written."""
+        with self.lock:
+            held = min(self.total, self.capacity)
+            start = (self.total - held) % self.capacity
+            out = np.roll(self.data, -start, axis=1)[:, :held].copy()
+            return out, self.total
+
+
+class LiveFusion(QWidget):
+    """The live page: mean, VG1 and VG2 of the last minute and their 1-sigma, fused as the data arrive.
+
+    Signals
+    -------
+    status(str) : a one-line description of the live state (shown by the tab).
+    """
+
+    status = Signal(str)
+
+    def __init__(self, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self._models: tuple[LinearGaussianModel, LinearGaussianModel] | None = None
+        self._rate_hz = 0.0
+        self._enabled = False
+        self._queue: queue.Queue[tuple[np.ndarray, np.ndarray] | None] = queue.Queue()
+        self._thread: threading.Thread | None = None
+        self._window = _Window(1)
+        self._drawn_total = 0
+        self._redraws = 0
+        widget = pg.PlotWidget(background="w")
+        self.plot = styled_plot(widget.getPlotItem(), "Live fusion (last minute)", "rate (deg/s)")
+        self._curves = {
+            "mean": curve(self.plot, MEAN_COLOR, "plain mean", 1.0),
+            "vg1": curve(self.plot, VG1_COLOR, "VG1", 1.6),
+            "vg2": curve(self.plot, VG2_COLOR, "VG2", 1.6),
+        }
+        self.stats = QLabel("Live fusion is off. Turn on 'Live fusion' while the Acquisition tab streams.")
+        self.stats.setWordWrap(True)
+        layout = QVBoxLayout(self)
+        layout.addWidget(widget, 1)
+        layout.addWidget(self.stats)
+        self._timer = QTimer(self)
+        self._timer.setInterval(REDRAW_MS)
+        self._timer.timeout.connect(self._redraw)
+
+    @property
+    def redraws(self) -> int:
+        """Redraws of the live plot so far (the timer redraws only when new outputs arrived)."""
+        return self._redraws
+
+    @property
+    def curves(self) -> MappingProxyType[str, pg.PlotDataItem]:
+        """The live curves by key: "mean", "vg1", "vg2" (read-only mapping)."""
+        return MappingProxyType(self._curves)
+
+    @property
+    def samples_fused(self) -> int:
+        """Samples through both filters since the last (re)start."""
+        return self._window.total
+
+    def set_models(self, vg1: LinearGaussianModel, vg2: LinearGaussianModel, rate_hz: float) -> None:
+        """Use these models (the latest run's parameters); restarts the live filters if on."""
+        self._models, self._rate_hz = (vg1, vg2), float(rate_hz)
+        if self._enabled:
+            self._restart()
+
+    def set_enabled(self, on: bool) -> None:
+        """Start or stop live fusion."""
+        if on == self._enabled:
+            return
+        self._enabled = on
+        if on:
+            self._restart()
+        else:
+            self._stop_thread()
+            self._timer.stop()
+            self.status.emit("Live fusion off")
+
+    def feed(self, t: np.ndarray, block: np.ndarray, rate_hz: float) -> None:
+        """New frames: ``t`` (k,) in s, ``block`` (k, n) in deg/s at ``rate_hz``."""
+        if not self._enabled or self._models is None:
+            return
+        block = np.asarray(block, dtype=float)
+        n = self._models[0].n_obs
+        if block.ndim != 2 or block.shape[1] != n:
+            self.status.emit(f"Live fusion paused: the stream has {block.shape[-1]} gyros, the models {n}")
+            return
+        if abs(rate_hz - self._rate_hz) > RATE_TOLERANCE * self._rate_hz:
+            self.status.emit(
+                f"Live fusion paused: the stream runs at {rate_hz:g} Hz but the models were built for "
+                f"{self._rate_hz:g} Hz (run the fusion on data at this rate)"
+            )
+            return
+        if block.shape[0]:
+            self._queue.put((np.array(t, dtype=float), block.copy()))
+
+    def shutdown(self) -> None:
+        """Stop the filter thread (and wait for it)."""
+        self._timer.stop()
+        self._stop_thread()
+
+    # ------------------------------------------------------------ internals
+    def _restart(self) -> None:
+        self._stop_thread()
+        if self._models is None:
+            self.status.emit("Live fusion waits for models: run the fusion once on a static recording")
+            self.stats.setText("No models yet: run the fusion on a static recording, then stream.")
+            return
+        self._window = _Window(max(2, int(WINDOW_S * self._rate_hz)))
+        self._drawn_total = 0
+        self._queue = queue.Queue()
+        filters = (StreamingFilter(self._models[0]), StreamingFilter(self._models[1]))
+        self._thread = threading.Thread(
+            target=self._run, args=(self._queue, filters, self._window), name="vgyro-live-fusion", daemon=True
+        )
+        self._thread.start()
+        self._timer.start()
+        self.status.emit("Live fusion on: fusing the stream with the latest run's parameters")
+
+    def _stop_thread(self) -> None:
+        if self._thread is not None:
+            self._queue.put(None)
+            self._thread.join(timeout=10)
+            self._thread = None
+
+    @staticmethod
+    def _run(jobs: queue.Queue, filters: tuple[StreamingFilter, StreamingFilter], window: _Window) -> None:
+        """Filter thread: take every pending block, filter them together, write the outputs."""
+        while True:
+            item = jobs.get()
+            items = [item]
+            while item is not None:
+                try:
+                    item = jobs.get_nowait()
+                except queue.Empty:
+                    break
+                items.append(item)
+            blocks = [i for i in items if i is not None]
+            if blocks:
+                t = np.concatenate([b[0] for b in blocks])
+                z = np.concatenate([b[1] for b in blocks])
+                vg1 = filters[0].update(z)[:, -1]
+                vg2 = filters[1].update(z)[:, -1]
+                window.write(np.vstack([t, z.mean(axis=1), vg1, vg2]))
+            if items[-1] is None:
+                return
+
+    def _redraw(self) -> None:
+        data, total = self._window.snapshot()
+        if total == self._drawn_total:
+            return
+        self._drawn_total = total
+        self._redraws += 1
+        t, outputs = data[0], dict(zip(("mean", "vg1", "vg2"), data[1:]))
+        for key, item in self._curves.items():
+            item.setData(t, outputs[key])
+        skip = max(0, int(LIVE_WARMUP_S * self._rate_hz) - (total - data.shape[1]))
+        if data.shape[1] - skip < 10:
+            self.stats.setText(f"{total:,} samples fused; 1σ after the first {LIVE_WARMUP_S:g} s")
+            return
+        std = {key: float(np.std(x[skip:])) for key, x in outputs.items()}
+        ratio = std["vg1"] / std["vg2"] if std["vg2"] > 0 else float("nan")
+        self.stats.setText(
+            f"{total:,} samples fused. 1σ over the window (deg/s): plain mean {std['mean']:.4g}, "
+            f"VG1 {std['vg1']:.4g}, VG2 {std['vg2']:.4g};  VG1 / VG2 = {ratio:.3g}"
+        )

@@ -1,0 +1,126 @@
+"""Export a fusion run: JSON (``vgyro fuse --json``'s document plus the tab's extras), a CSV of the
+results table, and a self-contained HTML report with the figures embedded as PNG data URIs
+(exported with pyqtgraph's ``ImageExporter``)."""
+
+from __future__ import annotations
+
+import base64
+import csv
+import html
+import json
+from collections.abc import Sequence
+from pathlib import Path
+
+from pyqtgraph.exporters import ImageExporter
+from PySide6.QtCore import QBuffer, QByteArray, QIODevice
+
+from vgyro_gui import __version__
+from vgyro_gui.core.fusion.pipeline import FusionResult
+from vgyro_gui.errors import DataError
+from vgyro_gui.gui.fusion.results import arma_text, fmt, result_rows, setup_text
+from vgyro_gui.io.results import fusion_to_json
+
+#: width of the exported figures, pixels
+FIGURE_WIDTH = 1100
+FORMATS = {".html": "HTML report", ".htm": "HTML report", ".json": "JSON", ".csv": "CSV table"}
+
+
+def run_to_json(r: FusionResult) -> dict[str, object]:
+    """``vgyro fuse --json``'s document for this run, plus how the ARMA order and rho were chosen."""
+    doc = fusion_to_json(r)
+    doc["gui"] = {
+        "arma_selection": r.arma_selection,
+        "arma_scores": [{"order": list(k), "score": v} for k, v in sorted(r.arma_scores.items())],
+        "correlation_edited": r.correlation_given,
+        "version": __version__,
+    }
+    return doc
+
+
+def table_rows(r: FusionResult) -> list[list[str]]:
+    """The CSV rows: a header, one row per output, then the ratio and the ARMA parameters."""
+    rows = [["output", "std_deg_s", "std_over_mean", "dynamic_rms_deg_s"]]
+    for label, std, rms in result_rows(r):
+        rows.append([label, repr(std), repr(std / r.mean_std), "" if rms is None else repr(rms)])
+    rows.append(["ratio_vg1_over_vg2", repr(r.ratio), "", ""])
+    a = r.arma
+    for name, values in (("ar", a.ar), ("ma", a.ma)):
+        for i, v in enumerate(values):
+            rows.append([f"arma_{name}{i + 1}", repr(v), "", ""])
+    rows.append(["arma_sigma2_deg2_s2", repr(a.sigma2), "", ""])
+    rows.append(["arma_stationary", str(a.stationary), "", ""])
+    rows.append(["arma_invertible", str(a.invertible), "", ""])
+    return rows
+
+
+def figure_png(item: object, width: int = FIGURE_WIDTH) -> bytes:
+    """A pyqtgraph item (PlotItem, GraphicsLayout) rendered to PNG bytes at ``width`` pixels."""
+    exporter = ImageExporter(item)
+    exporter.parameters()["width"] = width
+    image = exporter.export(toBytes=True)
+    data = QByteArray()
+    buffer = QBuffer(data)
+    buffer.open(QIODevice.WriteOnly)
+    image.save(buffer, "PNG")
+    buffer.close()
+    return bytes(data.data())
+
+
+def report_html(r: FusionResult, figures: Sequence[tuple[str, bytes]], source: str) -> str:
+    """The HTML report: headline, table, ARMA model, parameters and the figures (PNG data URIs)."""
+    esc = html.escape
+    body_rows = "".join(
+        f"<tr><td>{esc(label)}</td><td>{fmt(std)}</td><td>{std / r.mean_std:.3g}</td><td>{fmt(rms)}</td></tr>"
+        for label, std, rms in result_rows(r)
+    )
+    terms = "".join(
+        f"<tr><td>{esc(t.name)}</td><td>{fmt(t.N_deg_rh)}</td><td>{fmt(t.K_deg_h15)}</td><td>{fmt(t.Q_deg)}</td>"
+        f"<td>{esc(', '.join(f'{k}: {v}' for k, v in t.sources.items()))}</td></tr>"
+        for t in r.terms
+    )
+    rho = "".join("<tr>" + "".join(f"<td>{v:.5g}</td>" for v in row) + "</tr>" for row in r.correlation)
+    images = "".join(
+        f"<figure><img alt='{esc(title)}' src='data:image/png;base64,{base64.b64encode(png).decode()}'>"
+        f"<figcaption>{esc(title)}</figcaption></figure>"
+        for title, png in figures
+    )
+    dynamic = "" if r.dynamic is None else f"<p>Dynamic check: {esc(r.dynamic.profile)}.</p>"
+    return f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>vgyro fusion report</title>
+<style>body{{font-family:sans-serif;max-width:1150px;margin:2em auto;color:#222}}
+table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #ccc;padding:4px 10px;text-align:right}}
+td:first-child{{text-align:left}}.ratio{{font-size:2em;font-weight:bold}}img{{max-width:100%}}
+figure{{margin:1.5em 0}}figcaption{{color:#555}}</style></head><body>
+<h1>Virtual gyroscope fusion</h1><p>{esc(source)} &middot; vgyro {__version__}</p>
+<p class="ratio">VG1 / VG2 = {fmt(r.ratio, 4)}</p><p>{esc(setup_text(r))}</p>
+<table><tr><th>output</th><th>1σ (deg/s)</th><th>1σ / mean's</th><th>dynamic RMS (deg/s)</th></tr>
+{body_rows}</table><p>{arma_text(r)}</p>{dynamic}
+<h2>Parameters</h2><table><tr><th>gyro</th><th>N (deg/h^0.5)</th><th>K (deg/h^1.5)</th><th>Q (deg)</th>
+<th>sources</th></tr>{terms}</table><p>Correlation between gyros:</p><table>{rho}</table>
+<h2>Figures</h2>{images}</body></html>
+"""
+
+
+def export_run(path: str | Path, r: FusionResult, figures: Sequence[tuple[str, object]], source: str) -> None:
+    """Write ``r`` to ``path`` as HTML, JSON or CSV, by the file's suffix.
+
+    Raises
+    ------
+    DataError
+        An unknown suffix, or a file that cannot be written.
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in FORMATS:
+        raise DataError(f"{path}: unknown export format {suffix!r}; use .html, .json or .csv")
+    try:
+        if suffix == ".json":
+            path.write_text(json.dumps(run_to_json(r), indent=1), encoding="utf-8")
+        elif suffix == ".csv":
+            with path.open("w", newline="", encoding="utf-8") as handle:
+                csv.writer(handle).writerows(table_rows(r))
+        else:
+            pngs = [(title, figure_png(item)) for title, item in figures]
+            path.write_text(report_html(r, pngs, source), encoding="utf-8")
+    except OSError as exc:
+        raise DataError(f"{path}: cannot write the export ({exc.strerror})") from None

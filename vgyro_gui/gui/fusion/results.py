@@ -1,0 +1,169 @@
+"""The Fusion tab's results: the headline ratio VG1/VG2, the 1-sigma table and the ARMA model.
+
+It shows what a :class:`~vgyro_gui.core.fusion.pipeline.FusionResult` holds, formatted by :func:`fmt` (which
+the tests and the report use too, so what is shown is exactly what the core computed, to the digits
+shown).
+"""
+
+from __future__ import annotations
+
+from PySide6.QtCore import Qt
+from PySide6.QtGui import QFont
+from PySide6.QtWidgets import (
+    QFrame,
+    QHBoxLayout,
+    QHeaderView,
+    QLabel,
+    QTableWidget,
+    QTableWidgetItem,
+    QVBoxLayout,
+    QWidget,
+)
+
+from vgyro_gui.core.fusion.pipeline import FusionResult
+
+#: the paper's ratios VG1/VG2 on 6,000, 60,000 and 90,000 samples (Section 5)
+PAPER_RATIOS = {6_000: 1.4311, 60_000: 1.4230, 90_000: 1.5223}
+SELECTION_TEXT = {"fixed": "fixed order", "aic": "order chosen by AIC", "bic": "order chosen by BIC"}
+COLUMNS = ("output", "1σ (deg/s)", "1σ / mean's", "turntable RMS")
+
+
+def fmt(value: float | None, digits: int = 5) -> str:
+    """A number as the tab shows it (``digits`` significant digits), "—" for None."""
+    return "—" if value is None else f"{value:.{digits}g}"
+
+
+def result_rows(r: FusionResult) -> list[tuple[str, float, float | None]]:
+    """(label, 1-sigma, dynamic RMS) per row: each gyro, the plain mean, VG1, VG2."""
+    d = r.dynamic
+    rms = [None] * (len(r.names) + 3) if d is None else [*d.single_rms, d.mean_rms, d.vg1_rms, d.vg2_rms]
+    labels = [*r.names, "plain mean", "VG1 (conventional)", "VG2 (ARMA)"]
+    stds = [*r.single_std, r.mean_std, r.vg1_std, r.vg2_std]
+    return list(zip(labels, stds, rms))
+
+
+def arma_text(r: FusionResult) -> str:
+    """The ARMA model in the paper's notation, with its checks and criteria."""
+    a = r.arma
+    ar = ", ".join(f"m{i + 1} = {v:.5f}" for i, v in enumerate(a.ar))
+    ma = ", ".join(f"r{i + 1} = {v:.5f}" for i, v in enumerate(a.ma))
+    how = SELECTION_TEXT[r.arma_selection]
+    fallback = "instead" in a.message
+    checks = f"stationary {'✔' if a.stationary else '✘'}   invertible {'✔' if a.invertible else '✘'}"
+    return (
+        f"<b>ARMA({a.order[0]}, {a.order[1]})</b> of VG1's output ({how}, {a.method.upper()}):"
+        f" {', '.join(x for x in (ar, ma) if x)}, σ² = {a.sigma2:.5g} (deg/s)²<br>"
+        f"{checks}   AIC {a.aic:.1f}   BIC {a.bic:.1f}" + (f"<br><i>{a.message}</i>" if fallback else "")
+    )
+
+
+def why_text(r: FusionResult) -> str:
+    """Why the ratio is what it is, read off the run: the ARMA model's memory and the filters' lag."""
+    a = r.arma
+    notes = []
+    memory = float(sum(a.ar))
+    if memory > 0.98:
+        notes.append(
+            f"VG1's output is nearly a random walk (Σm = {memory:.3f}): the ARMA states add little memory"
+            " that the conventional filter's ω state did not already have"
+        )
+    elif r.ratio > 1.05:
+        notes.append(f"VG1's residual is coloured (Σm = {memory:.3f}) and VG2 models it")
+    d = r.dynamic
+    if d is not None and min(d.single_rms) > 0 and d.vg1_rms > 3 * min(d.single_rms):
+        notes.append(
+            f"on the turntable both lag: RMS {fmt(d.vg1_rms, 3)} deg/s against {fmt(min(d.single_rms), 3)}"
+            " for the best gyro (a larger σ' follows motion, at the cost of static 1σ)"
+        )
+    return ("Why: " + "; ".join(notes) + ".") if notes else ""
+
+
+def setup_text(r: FusionResult) -> str:
+    """Samples, warm-up, omega step and where the correlation came from."""
+    rho = "edited by you" if r.correlation_given else "computed from the data"
+    return (
+        f"{r.samples:,} samples at {r.rate_hz:g} Hz; 1σ after the first {r.warmup_samples:,} (warm-up). "
+        f"ω step σ' = {r.omega_std:.4g} deg/s ({r.omega_std_source}); correlation {rho}."
+    )
+
+
+class FusionResults(QWidget):
+    """Headline ratio, the results table and the ARMA parameters."""
+
+    def __init__(self, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self.ratio_label = QLabel("VG1 / VG2 = —")
+        font = QFont(self.ratio_label.font())
+        font.setPointSizeF(font.pointSizeF() * 1.9)
+        font.setBold(True)
+        self.ratio_label.setFont(font)
+        self.ratio_note = QLabel("Run the fusion to compare the two virtual gyroscopes.")
+        self.ratio_note.setWordWrap(True)
+        headline = QFrame()
+        headline.setFrameShape(QFrame.StyledPanel)
+        headline.setStyleSheet("QFrame { background: #f3f6fa; border-radius: 4px; }")
+        h = QVBoxLayout(headline)
+        h.addWidget(self.ratio_label)
+        h.addWidget(self.ratio_note)
+        self.arma_label = QLabel("")
+        self.arma_label.setWordWrap(True)
+        self.arma_label.setTextFormat(Qt.RichText)
+        self.why_label = QLabel("")
+        self.why_label.setWordWrap(True)
+        left = QVBoxLayout()
+        left.addWidget(headline)
+        left.addWidget(self.arma_label)
+        left.addWidget(self.why_label)
+        left.addStretch(1)
+        self.table = QTableWidget(0, len(COLUMNS))
+        self.table.setHorizontalHeaderLabels(COLUMNS)
+        self.table.verticalHeader().setVisible(False)
+        self.table.verticalHeader().setDefaultSectionSize(24)
+        self.table.setEditTriggers(QTableWidget.NoEditTriggers)
+        self.table.horizontalHeader().setSectionResizeMode(QHeaderView.Stretch)
+        self.table.horizontalHeader().setSectionResizeMode(0, QHeaderView.ResizeToContents)
+        layout = QHBoxLayout(self)
+        layout.setContentsMargins(0, 0, 0, 0)
+        layout.addLayout(left, 5)
+        layout.addWidget(self.table, 6)
+
+    def show_running(self, message: str) -> None:
+        """While a run goes: keep the last numbers, say what is happening."""
+        self.ratio_note.setText(message)
+
+    def show_result(self, r: FusionResult) -> None:
+        """Fill the headline, the table and the ARMA parameters from a finished run."""
+        better = "lower" if r.ratio >= 1 else "higher"
+        self.ratio_label.setText(f"VG1 / VG2 = {fmt(r.ratio, 4)}")
+        self.ratio_label.setStyleSheet(f"color: {'#1d6b2f' if r.ratio > 1.05 else '#8a5a00'};")
+        paper = PAPER_RATIOS.get(r.samples)
+        reference = (
+            f"the paper reports {paper:.2f} on {r.samples:,} samples"
+            if paper
+            else "the paper reports 1.43, 1.42 and 1.52 on 6,000, 60,000 and 90,000 samples"
+        )
+        self.ratio_note.setText(
+            f"VG2's 1σ is {fmt(r.ratio, 3)}× {better} than VG1's"
+            f" ({fmt(r.vg2_std, 4)} vs {fmt(r.vg1_std, 4)} deg/s); {reference}."
+        )
+        rows = result_rows(r)
+        self.table.setRowCount(len(rows))
+        for row, (label, std, rms) in enumerate(rows):
+            cells = (label, fmt(std), f"{std / r.mean_std:.3g}" if r.mean_std > 0 else "—", fmt(rms))
+            for col, text in enumerate(cells):
+                item = QTableWidgetItem(text)
+                item.setTextAlignment((Qt.AlignLeft if col == 0 else Qt.AlignRight) | Qt.AlignVCenter)
+                if label.startswith("VG"):
+                    bold = item.font()
+                    bold.setBold(True)
+                    item.setFont(bold)
+                self.table.setItem(row, col, item)
+        self.arma_label.setText(arma_text(r))
+        self.why_label.setText(why_text(r))
+
+    def shown_table(self) -> list[list[str]]:
+        """The table's text, row by row, as the user reads it."""
+        return [
+            [self.table.item(row, col).text() for col in range(self.table.columnCount())]
+            for row in range(self.table.rowCount())
+        ]

@@ -1,0 +1,352 @@
+"""The Fusion tab: the paper's two virtual gyroscopes side by side on the user's data.
+
+Left: the parameters (:mod:`~vgyro_gui.gui.fusion.params`). Right: the plots
+(:mod:`~vgyro_gui.gui.fusion.plots`, filled while the filters run) over the results
+(:mod:`~vgyro_gui.gui.fusion.results`: the ratio VG1/VG2, the 1-sigma table, the ARMA model). The run
+is the core's :func:`~vgyro_gui.core.fusion.pipeline.fuse` in a
+:class:`~vgyro_gui.gui.workers.TaskRunner`; its partial outputs (``on_partial``) come back through
+:class:`_PartialRelay`. Live fusion of the Acquisition tab's stream: :meth:`FusionTab.feed_live` and
+:mod:`~vgyro_gui.gui.fusion.live`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from PySide6.QtCore import QObject, Qt, Signal, Slot
+from PySide6.QtGui import QKeySequence, QShortcut
+from PySide6.QtWidgets import (
+    QCheckBox,
+    QFileDialog,
+    QHBoxLayout,
+    QLabel,
+    QProgressBar,
+    QPushButton,
+    QScrollArea,
+    QSplitter,
+    QVBoxLayout,
+    QWidget,
+)
+
+from vgyro_gui.core.correlation import correlation_matrix
+from vgyro_gui.core.fusion.pipeline import MIN_SAMPLES, FusionResult, PartialFusion, estimate_terms, fuse
+from vgyro_gui.errors import DataError
+from vgyro_gui.gui.fusion.live import LiveFusion
+from vgyro_gui.gui.fusion.params import FusionParamsPanel, terms_from_payload
+from vgyro_gui.gui.fusion.plots import FusionPlots
+from vgyro_gui.gui.fusion.report import FORMATS, export_run
+from vgyro_gui.gui.fusion.results import FusionResults, setup_text
+from vgyro_gui.gui.workers import TaskRunner
+from vgyro_gui.io.loader import Recording
+
+PANEL_WIDTH = 380
+EXPORT_FILTER = "HTML report (*.html);;JSON (*.json);;CSV table (*.csv)"
+
+
+class _PartialRelay(QObject):
+    """Carries partial outputs from the worker thread to the GUI thread, tagged with the run number."""
+
+    partial = Signal(int, object)
+
+
+class FusionTab(QWidget):
+    """Run VG1 and VG2 on the loaded recording, show why the ratio is what it is, fuse live data."""
+
+    error = Signal(str)
+    #: a run finished (its FusionResult), for whoever wants the numbers (tests, the main window)
+    fusion_finished = Signal(object)
+    #: the current run's outputs so far (a PartialFusion) were drawn
+    partial_shown = Signal(object)
+
+    def __init__(self, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self.recording: Recording | None = None
+        self.last_run: FusionResult | None = None
+        self._run_number = 0
+        self._allan_payload: object = None
+        self._run_when_ready = False
+        self._restoring: dict | None = None
+        self._term_edits: list[dict] | None = None
+        self._runner = TaskRunner(self)
+        self._runner.progress.connect(self._on_progress)
+        self._runner.finished.connect(self._on_finished)
+        self._runner.failed.connect(self._on_failed)
+        self._runner.cancelled.connect(self._on_cancelled)
+        self._runner.running_changed.connect(self._sync_buttons)
+        self._terms_runner = TaskRunner(self)
+        self._terms_runner.finished.connect(self._on_terms_estimated)
+        self._terms_runner.failed.connect(self.error)
+        self._relay = _PartialRelay(self)
+        self._relay.partial.connect(self._on_partial)
+
+        self.params = FusionParamsPanel()
+        self.params.changed.connect(self._on_params_changed)
+        self.params.recompute_correlation.connect(self._refresh_correlation)
+        self.plots = FusionPlots()
+        self.live = LiveFusion()
+        self.plots.addTab(self.live, "Live")
+        self.live.status.connect(self._show_status)
+        self.results = FusionResults()
+        self._build_layout()
+        self._sync_buttons(False)
+
+    def _build_layout(self) -> None:
+        self.run_button = QPushButton("Run VG1 + VG2")
+        self.run_button.setToolTip("Run both virtual gyroscopes with these parameters (Ctrl+R)")
+        self.run_button.clicked.connect(self.run)
+        QShortcut(QKeySequence("Ctrl+R"), self, self.run)
+        self.cancel_button = QPushButton("Cancel")
+        self.cancel_button.clicked.connect(self._runner.cancel)
+        self.progress = QProgressBar()
+        self.progress.setRange(0, 1000)
+        self.progress.setTextVisible(False)
+        self.progress.setMaximumHeight(10)
+        self.status = QLabel("Open a static recording to fuse its gyros.")
+        self.status.setWordWrap(True)
+        self.live_toggle = QCheckBox("Live fusion")
+        self.live_toggle.setToolTip("Fuse the Acquisition tab's stream with the latest run's parameters")
+        self.live_toggle.toggled.connect(self._on_live_toggled)
+        self.export_button = QPushButton("Export…")
+        self.export_button.clicked.connect(self.export)
+
+        controls = QVBoxLayout()
+        buttons = QHBoxLayout()
+        buttons.addWidget(self.run_button, 1)
+        buttons.addWidget(self.cancel_button)
+        controls.addLayout(buttons)
+        controls.addWidget(self.progress)
+        controls.addWidget(self.status)
+        scroll = QScrollArea()
+        scroll.setWidgetResizable(True)
+        scroll.setWidget(self.params)
+        scroll.setFrameShape(QScrollArea.NoFrame)
+        scroll.setHorizontalScrollBarPolicy(Qt.ScrollBarAlwaysOff)
+        left = QWidget()
+        left.setFixedWidth(PANEL_WIDTH)
+        left_layout = QVBoxLayout(left)
+        left_layout.setContentsMargins(0, 0, 4, 0)
+        left_layout.addLayout(controls)
+        left_layout.addWidget(scroll, 1)
+        corner = QWidget()
+        corner_layout = QHBoxLayout(corner)
+        corner_layout.setContentsMargins(0, 0, 0, 0)
+        corner_layout.addWidget(self.live_toggle)
+        corner_layout.addWidget(self.export_button)
+        self.plots.setCornerWidget(corner, Qt.TopRightCorner)
+        right = QSplitter(Qt.Vertical)
+        right.addWidget(self.plots)
+        right.addWidget(self.results)
+        right.setStretchFactor(0, 3)
+        right.setStretchFactor(1, 1)
+        right.setSizes([470, 280])
+        layout = QHBoxLayout(self)
+        layout.addWidget(left)
+        layout.addWidget(right, 1)
+
+    @property
+    def running(self) -> bool:
+        """Whether a fusion run is in progress."""
+        return self._runner.running
+
+    # -------------------------------------------------------- main window API
+    def set_recording(self, recording: Recording) -> None:
+        """A new recording: show its shape, estimate its noise terms (unless the Allan tab gave them)
+        and run the fusion once they are known."""
+        self._runner.cancel()
+        self.last_run = None
+        self.plots.clear_results()
+        state, self._restoring = self._restoring, None
+        self._term_edits = None if state is None else state["terms"]
+        if recording.n_gyros < 2:
+            self.recording = None
+            self._show_status(f"Fusion needs at least 2 gyros; this recording has {recording.n_gyros}.")
+            return
+        note = ""
+        if recording.gaps:
+            recording = recording.longest_segment()
+            note = f" (the longest gap-free segment, {recording.samples:,} samples)"
+        if recording.samples < MIN_SAMPLES:
+            self.recording = None
+            self._show_status(f"Fusion needs at least {MIN_SAMPLES} samples; this has {recording.samples}.")
+            return
+        self.recording = recording
+        self.params.set_recording_shape(recording.names, recording.samples)
+        if state is not None:
+            self.params.restore_session(state)
+        self.plots.set_names(recording.names)
+        self._refresh_correlation()
+        if state is not None and state["correlation"] is not None:
+            self.params.apply_correlation(state["correlation"])
+        self._run_when_ready = True
+        terms = terms_from_payload(self._allan_payload, recording.names)
+        if terms is not None:
+            self._show_terms(terms, "From the Allan tab (edit to override).")
+            self.run()
+        else:
+            self._show_status(f"Estimating each gyro's noise terms{note}…")
+            data, rate = recording.gyros, recording.rate_hz
+            names = recording.names
+            self._terms_runner.submit(lambda progress: estimate_terms(data, rate, names=names))
+
+    @Slot(object)
+    def set_noise_terms(self, payload: object) -> None:
+        """Noise terms from the Allan tab (see :func:`~vgyro_gui.gui.fusion.params.terms_from_payload`)."""
+        self._allan_payload = payload
+        if self.recording is None:
+            return
+        terms = terms_from_payload(payload, self.recording.names)
+        if terms is None:
+            return
+        self._terms_runner.cancel()
+        restoring = self._term_edits is not None
+        self._show_terms(terms, "From the Allan tab (edit to override).")
+        self._term_edits = None
+        if self._run_when_ready or restoring:
+            self.run()
+        else:
+            self._show_status("Noise terms updated from the Allan tab: Run to apply them.")
+
+    def session_state(self) -> dict:
+        """The parameters as edited, JSON-ready (see :meth:`FusionParamsPanel.session_state`)."""
+        return self.params.session_state()
+
+    def restore_session(self, state: dict) -> None:
+        """Apply a :meth:`session_state` to the next :meth:`set_recording`: the widgets and an edited
+        correlation at once, the edited terms over each set of terms shown until the Allan tab's
+        arrive (then the tab runs with them)."""
+        self._restoring = state
+
+    @Slot(object, object, float)
+    def feed_live(self, t: np.ndarray, block: np.ndarray, rate_hz: float) -> None:
+        """New live frames (block: k x n deg/s, new frames only) from the Acquisition tab's stream."""
+        self.live.feed(t, block, rate_hz)
+
+    def export(self) -> None:
+        """Ask for a file and export the last run as HTML (with figures), JSON or CSV."""
+        if self.last_run is None:
+            self.error.emit("Nothing to export yet: run the fusion first.")
+            return
+        path, _ = QFileDialog.getSaveFileName(self, "Export fusion", "fusion_report.html", EXPORT_FILTER)
+        if path:
+            self.export_to(path)
+
+    def export_to(self, path: str | Path) -> None:
+        """Export the last run to ``path`` (format from the suffix: .html, .json or .csv)."""
+        if self.last_run is None:
+            self.error.emit("Nothing to export yet: run the fusion first.")
+            return
+        source = (
+            str(self.recording.path) if self.recording is not None and self.recording.path else "live data"
+        )
+        try:
+            export_run(path, self.last_run, self.plots.figures(), source)
+        except DataError as exc:
+            self.error.emit(str(exc))
+            return
+        self._show_status(f"Exported {FORMATS[Path(path).suffix.lower()]} to {path}")
+
+    def shutdown(self) -> None:
+        """Cancel and wait for every worker and the live filter thread."""
+        self.live.shutdown()
+        self._runner.shutdown()
+        self._terms_runner.shutdown()
+
+    # --------------------------------------------------------------- running
+    @Slot()
+    def run(self) -> None:
+        """Run VG1 and VG2 with the current parameters (a run in progress is superseded)."""
+        rec = self.recording
+        if rec is None:
+            self.error.emit("Open a static recording first (File > Open, or the sample recording).")
+            return
+        if not self.params.has_terms():
+            self._run_when_ready = True
+            return
+        self._run_when_ready = False
+        try:
+            settings = self.params.settings()
+        except ValueError as exc:
+            self.error.emit(f"Fusion parameters: {exc}")
+            return
+        samples, clipped = self.params.samples_to_use()
+        data, rate, names = rec.gyros[:samples], rec.rate_hz, tuple(rec.names)
+        options, terms, rho = settings.options, settings.terms, settings.correlation
+        self._run_number += 1
+        number, relay = self._run_number, self._relay
+
+        def job(progress):
+            def show(partial: PartialFusion) -> None:
+                relay.partial.emit(number, partial)
+
+            return fuse(data, rate, names, options, terms, progress, correlation=rho, on_partial=show)
+
+        self._runner.submit(job)
+        more = f" (asked {settings.samples:,}; the recording has {rec.samples:,})" if clipped else ""
+        self._show_status(f"Running VG1 then VG2 on {samples:,} samples{more}…")
+        self.results.show_running("Running…")
+
+    @Slot(int, object)
+    def _on_partial(self, number: int, partial: PartialFusion) -> None:
+        if number == self._run_number and self._runner.running:
+            self.plots.show_partial(partial)
+            self.partial_shown.emit(partial)
+
+    def _on_progress(self, fraction: float) -> None:
+        self.progress.setValue(int(1000 * fraction))
+
+    def _on_finished(self, r: FusionResult) -> None:
+        self.last_run = r
+        self.progress.setValue(1000)
+        self.plots.show_result(r)
+        self.results.show_result(r)
+        self.params.set_omega_hint(r.omega_std)
+        self.live.set_models(r.vg1_model, r.vg2_model, r.rate_hz)
+        self._show_status(f"Done. {setup_text(r)}")
+        self.fusion_finished.emit(self.last_run)
+
+    def _on_failed(self, message: str) -> None:
+        self.progress.setValue(0)
+        self._show_status(f"Fusion failed: {message}")
+        self.error.emit(message)
+
+    def _on_cancelled(self) -> None:
+        self.progress.setValue(0)
+        self._show_status("Cancelled. The plots show what was filtered before the cancel.")
+
+    def _on_terms_estimated(self, terms) -> None:
+        if self.recording is None:
+            return
+        self._show_terms(terms, "Estimated from the whole recording (joint Allan fit); edit to override.")
+        if self._run_when_ready:
+            self.run()
+
+    def _show_terms(self, terms, source: str) -> None:
+        self.params.set_terms(terms, source)
+        if self._term_edits is not None:
+            self.params.apply_term_edits(self._term_edits)
+
+    def _on_params_changed(self) -> None:
+        if not self.params.correlation_edited():
+            self._refresh_correlation()
+        if self.last_run is not None and not self._runner.running:
+            self._show_status("Parameters changed: Run (Ctrl+R) to update the results.")
+
+    def _refresh_correlation(self) -> None:
+        if self.recording is None:
+            return
+        samples, _ = self.params.samples_to_use()
+        order = self.params.detrend.currentData()
+        self.params.set_correlation(correlation_matrix(self.recording.gyros[:samples], detrend_order=order))
+
+    def _on_live_toggled(self, on: bool) -> None:
+        self.live.set_enabled(on)
+        if on:
+            self.plots.setCurrentWidget(self.live)
+
+    def _sync_buttons(self, running: bool) -> None:
+        self.cancel_button.setEnabled(running)
+        self.run_button.setText("Restart" if running else "Run VG1 + VG2")
+
+    def _show_status(self, message: str) -> None:
+        self.status.setText(message)

@@ -1,0 +1,307 @@
+"""Result documents, written and read: one module for every file vgyro makes of its results.
+
+- the analysis JSON of ``vgyro analyze --json`` (:func:`analysis_to_json`) and its reader, the noise
+  terms of ``vgyro fuse --params`` (:func:`read_analysis_terms`);
+- the fusion JSON of ``vgyro fuse --json``, the report and the sessions (:func:`fusion_to_json`);
+- the Allan tab's coefficient exports: CSV, JSON and a Kalibr ``imu.yaml``
+  (:class:`CoefficientExport`).
+
+The Kalibr file gives the continuous-time white-noise densities in SI units, converted from the
+IEEE Std 952 coefficients (customary units) as
+
+    gyroscope_noise_density [rad/s/sqrt(Hz)] = N [deg/h^0.5] * pi/180 / 60
+    gyroscope_random_walk [rad/s^2/sqrt(Hz)] = K [deg/h^1.5] * pi/180 / 3600^1.5
+
+(1 deg/h^0.5 = 1/60 deg/s^0.5 and deg/s^0.5 = deg/s/sqrt(Hz); 1 deg/h^1.5 = 3600^-1.5 deg/s^1.5).
+The conversion is written into the file as comments, with the values it started from.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient, NoiseTerms, term
+from vgyro_gui.errors import DataError
+
+#: N [deg/h^0.5] -> gyroscope_noise_density [rad/s/sqrt(Hz)]
+KALIBR_NOISE_DENSITY_FACTOR = math.pi / 180.0 / 60.0
+#: K [deg/h^1.5] -> gyroscope_random_walk [rad/s^2/sqrt(Hz)]
+KALIBR_RANDOM_WALK_FACTOR = math.pi / 180.0 / 3600.0**1.5
+CSV_COLUMNS = (
+    "gyro",
+    "term",
+    "symbol",
+    "value",
+    "sigma",
+    "upper_bound",
+    "unit",
+    "method",
+    "tau_min_s",
+    "tau_max_s",
+)
+
+
+@dataclass(frozen=True)
+class CoefficientExport:
+    """What the coefficient files hold.
+
+    Attributes
+    ----------
+    gyros : ``((name, NoiseTerms), ...)``, the coefficients shown (customary units, 1-sigma).
+    mode : "range" (slope fits) or "joint".
+    ranges : gyro -> term -> ``(tau_min, tau_max)`` [s] of each slope fit (range mode).
+    rate_hz, samples, source : the data analysed (source: the file, or ``None``).
+    settings : the analysis settings (JSON-ready).
+    notes : what the user was told about the analysis.
+    """
+
+    gyros: tuple[tuple[str, NoiseTerms], ...]
+    mode: str
+    rate_hz: float
+    samples: int
+    source: str | None = None
+    ranges: dict[str, dict[str, tuple[float, float]]] = field(default_factory=dict)
+    settings: dict[str, object] = field(default_factory=dict)
+    notes: tuple[str, ...] = ()
+
+
+def coefficient_rows(export: CoefficientExport) -> list[dict[str, object]]:
+    """One row per gyro and term with the :data:`CSV_COLUMNS` (``None`` where there is no value)."""
+    rows = []
+    for name, terms in export.gyros:
+        for t in TERMS:
+            c = terms[t]
+            tau = export.ranges.get(name, {}).get(t) if export.mode == "range" else None
+            rows.append(
+                {
+                    "gyro": name,
+                    "term": t,
+                    "symbol": TERM_INFO[t].symbol,
+                    "value": c.value,
+                    "sigma": c.sigma,
+                    "upper_bound": c.upper_bound,
+                    "unit": c.unit,
+                    "method": "slope fit" if export.mode == "range" else "joint fit",
+                    "tau_min_s": None if tau is None else tau[0],
+                    "tau_max_s": None if tau is None else tau[1],
+                }
+            )
+    return rows
+
+
+def write_coefficients_csv(path: str | Path, export: CoefficientExport) -> None:
+    """Coefficients as CSV (empty cells for no value); the source and settings as ``#`` comments."""
+    with open(path, "w", newline="", encoding="utf-8") as handle:
+        handle.write(
+            f"# vgyro Allan coefficients ({export.mode} fit), IEEE Std 952 customary units, 1-sigma\n"
+        )
+        source = export.source or "live recording"
+        handle.write(f"# source: {source}; {export.samples} samples at {export.rate_hz:g} Hz\n")
+        writer = csv.DictWriter(handle, fieldnames=CSV_COLUMNS)
+        writer.writeheader()
+        for row in coefficient_rows(export):
+            writer.writerow({k: "" if v is None else v for k, v in row.items()})
+
+
+def write_coefficients_json(path: str | Path, export: CoefficientExport) -> None:
+    """Coefficients as JSON: ``{"mode", "source", "rate_hz", "samples", "settings", "notes", "gyros"}``."""
+    document = {
+        "mode": export.mode,
+        "source": export.source,
+        "rate_hz": export.rate_hz,
+        "samples": export.samples,
+        "settings": export.settings,
+        "notes": list(export.notes),
+        "gyros": [
+            {
+                "name": name,
+                "terms": terms.to_dict(),
+                "ranges_s": {t: list(r) for t, r in export.ranges.get(name, {}).items()}
+                if export.mode == "range"
+                else {},
+            }
+            for name, terms in export.gyros
+        ],
+    }
+    Path(path).write_text(json.dumps(document, indent=2) + "\n", encoding="utf-8")
+
+
+def _kalibr_value(c: Coefficient, factor: float, key: str, unit: str) -> tuple[str, list[str]]:
+    """The YAML value of one Kalibr key and the comment lines that explain it."""
+    symbol = "N" if key == "gyroscope_noise_density" else "K"
+    if c.value is not None:
+        si = c.value * factor
+        return f"{si:.6e}", [f"#   {symbol} = {c.value:.6g} ± {c.sigma:.2g} {c.unit} -> {si:.6e} {unit}"]
+    if c.upper_bound is not None:
+        si = c.upper_bound * factor
+        return f"{si:.6e}", [
+            f"#   {symbol} not identified: its 2-sigma upper bound {c.upper_bound:.6g} {c.unit} is used "
+            f"-> {si:.6e} {unit}"
+        ]
+    return "null", [f"#   {symbol} not identified and no bound: fill in {key} by hand"]
+
+
+def kalibr_yaml(name: str, terms: NoiseTerms, rate_hz: float, mode: str) -> str:
+    """A Kalibr-style ``imu.yaml`` for one gyro, the conversion from IEEE units written as comments."""
+    nd, nd_notes = _kalibr_value(
+        terms.angle_random_walk, KALIBR_NOISE_DENSITY_FACTOR, "gyroscope_noise_density", "rad/s/sqrt(Hz)"
+    )
+    rw, rw_notes = _kalibr_value(
+        terms.rate_random_walk, KALIBR_RANDOM_WALK_FACTOR, "gyroscope_random_walk", "rad/s^2/sqrt(Hz)"
+    )
+    lines = [
+        f"# Kalibr-style IMU noise model of {name}, from the vgyro Allan analysis ({mode} fit)",
+        "# gyroscope_noise_density [rad/s/sqrt(Hz)] = N [deg/h^0.5] * pi/180 / 60",
+        *nd_notes,
+        "# gyroscope_random_walk [rad/s^2/sqrt(Hz)] = K [deg/h^1.5] * pi/180 / 3600^1.5",
+        *rw_notes,
+        "# accelerometer_noise_density and accelerometer_random_walk are not measured by vgyro",
+        "# (gyroscopes only): add them before using this file with Kalibr.",
+        "rostopic: /imu0",
+        f"update_rate: {rate_hz:g}  # Hz",
+        f"gyroscope_noise_density: {nd}  # rad/s/sqrt(Hz)",
+        f"gyroscope_random_walk: {rw}  # rad/s^2/sqrt(Hz)",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def write_kalibr_yaml(path: str | Path, export: CoefficientExport, gyro: str) -> None:
+    """Write :func:`kalibr_yaml` of ``gyro`` to ``path``."""
+    terms = dict(export.gyros).get(gyro)
+    if terms is None:
+        raise DataError(f"{path}: no gyro named {gyro!r} to export")
+    Path(path).write_text(kalibr_yaml(gyro, terms, export.rate_hz, export.mode), encoding="utf-8")
+
+
+def _num(x: float) -> float | None:
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def _nums(values) -> list[float | None] | None:
+    return None if values is None else [_num(v) for v in values]
+
+
+def analysis_to_json(result) -> dict[str, object]:
+    """The ``--json`` document of a ``RecordingAnalysis``."""
+    gyros = []
+    for g in result.gyros:
+        gyros.append(
+            {
+                "name": g.name,
+                "allan": {
+                    "tau_s": _nums(g.allan.tau),
+                    "adev": _nums(g.allan.adev),
+                    "lo": _nums(g.allan.lo),
+                    "hi": _nums(g.allan.hi),
+                    "n": [int(v) for v in g.allan.n],
+                },
+                "coefficients": g.joint.terms.to_dict(),
+                "joint_fit": {"tau_s": _nums(g.joint.tau), "chi2": _num(g.joint.chi2), "dof": g.joint.dof},
+                "segments": [s.to_dict() for s in g.segments],
+                "range_fits": [f.to_dict() for f in g.range_fits],
+            }
+        )
+    return {
+        "rate_hz": result.rate_hz,
+        "samples": result.samples,
+        "gyros": gyros,
+        "correlation": [_nums(row) for row in result.correlation],
+        "settings": result.settings.to_dict(),
+        "notes": list(result.notes),
+    }
+
+
+def read_analysis_terms(path: Path, names: tuple[str, ...]) -> tuple[NoiseTerms, ...]:
+    """The noise terms of each gyro from a saved ``vgyro analyze --json``.
+
+    Raises
+    ------
+    DataError
+        Naming the file and the missing or bad key, or a gyro count that does not match the recording.
+    """
+    try:
+        doc = json.loads(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise DataError(f"{path}: no such file") from None
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise DataError(f"{path}: not a JSON file from 'vgyro analyze --json' ({exc})") from None
+    gyros = _key(doc, "gyros", path, "")
+    if not isinstance(gyros, list):
+        raise DataError(f"{path}: 'gyros' must be a list")
+    if len(gyros) != len(names):
+        raise DataError(f"{path}: noise terms for {len(gyros)} gyros, but the recording has {len(names)}")
+    out = []
+    for i, gyro in enumerate(gyros):
+        where = f"gyros[{i}]"
+        _key(gyro, "name", path, where)
+        coefficients = _key(gyro, "coefficients", path, where)
+        out.append(NoiseTerms(**{name: _coefficient(coefficients, name, path, where) for name in TERMS}))
+    return tuple(out)
+
+
+def _coefficient(coefficients: object, name: str, path: Path, where: str) -> Coefficient:
+    entry = _key(coefficients, name, path, f"{where}.coefficients")
+    here = f"{where}.coefficients.{name}"
+    values = {}
+    for key in ("value", "sigma", "upper_bound"):
+        v = _key(entry, key, path, here)
+        if v is not None and not (isinstance(v, int | float) and math.isfinite(v) and v >= 0):
+            raise DataError(f"{path}: '{here}.{key}' must be a number >= 0 or null, got {v!r}")
+        values[key] = None if v is None else float(v)
+    unit = term(name).unit
+    if isinstance(entry, dict) and entry.get("unit", unit) != unit:
+        raise DataError(f"{path}: '{here}.unit' is {entry['unit']!r}, expected {unit!r}")
+    return Coefficient(values["value"], values["sigma"], values["upper_bound"], unit)
+
+
+def _key(doc: object, key: str, path: Path, where: str) -> object:
+    if not isinstance(doc, dict) or key not in doc:
+        full = f"{where}.{key}" if where else key
+        raise DataError(f"{path}: missing key '{full}' (expected the output of 'vgyro analyze --json')")
+    return doc[key]
+
+
+def fusion_to_json(result) -> dict[str, object]:
+    """The ``--json`` document: the issue's keys, plus the parameters, warm-up, Allan deviations and
+    the dynamic check."""
+    arma = result.arma
+    return {
+        "samples": result.samples,
+        "rate_hz": result.rate_hz,
+        "single": [{"name": n, "std": s} for n, s in zip(result.names, result.single_std)],
+        "mean": {"std": result.mean_std},
+        "vg1": {"std": result.vg1_std},
+        "vg2": {
+            "std": result.vg2_std,
+            "arma": {
+                "ar": list(map(float, arma.ar)),
+                "ma": list(map(float, arma.ma)),
+                "sigma2": float(arma.sigma2),
+                "order": list(arma.order),
+                "method": arma.method,
+                "stationary": bool(arma.stationary),
+                "invertible": bool(arma.invertible),
+                "message": arma.message,
+            },
+        },
+        "ratio": result.ratio,
+        "warmup": {"fraction": result.warmup_samples / result.samples, "samples": result.warmup_samples},
+        "parameters": {
+            "omega_std": result.omega_std,
+            "omega_std_source": result.omega_std_source,
+            "quantization_in_r": result.quantization_in_r,
+            "terms": [
+                {"name": t.name, "N": t.N_deg_rh, "K": t.K_deg_h15, "Q": t.Q_deg, "sources": t.sources}
+                for t in result.terms
+            ],
+            "units": {"N": "deg/h^0.5", "K": "deg/h^1.5", "Q": "deg", "omega_std": "deg/s"},
+            "correlation": result.correlation.tolist(),
+        },
+        "allan": {key: {"tau_s": a.tau.tolist(), "adev": a.adev.tolist()} for key, a in result.allan.items()},
+        "dynamic": None if result.dynamic is None else result.dynamic.to_dict(),
+    }
