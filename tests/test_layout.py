@@ -62,8 +62,8 @@ def test_gui_without_a_display_is_a_one_line_error():
 
 
 def test_layers_hold():
-    """import-linter's contracts in pyproject.toml: core < io < acquisition < gui < commands (a lower
-    layer never imports a higher one, even inside a function)."""
+    """import-linter's contracts in pyproject.toml: core < io < acquisition < workspace < gui <
+    commands (a lower layer never imports a higher one, even inside a function)."""
     lint = os.path.join(os.path.dirname(sys.executable), "lint-imports")
     proc = subprocess.run(
         [lint, "--no-cache"],

@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from fusion_helpers import RUN_TIMEOUT_MS, fused_tab, sample_recording
 
-from vgyro_gui.core.fusion.pipeline import FusionOptions, estimate_terms, fuse
+from vgyro_gui.core.analysis import analyze_recording
+from vgyro_gui.core.fusion.pipeline import FusionOptions, fuse
 from vgyro_gui.gui.fusion.results import fmt
 from vgyro_gui.gui.fusion.tab import FusionTab
+from vgyro_gui.workspace.terms import term_set_from
 
 
 @pytest.fixture
@@ -20,8 +24,12 @@ def tab(qtbot):
 
 def test_table_shows_the_numbers_fuse_gives_for_the_same_inputs(tab):
     rec = sample_recording()
-    terms = estimate_terms(rec.gyros, rec.rate_hz)
-    expected = fuse(rec.gyros, rec.rate_hz, rec.names, FusionOptions(), terms=terms)
+    # alone, the tab asks the workspace for the analysis and fuses with its terms as the Allan tab
+    # would first show them (slope fits over the seeded ranges, the joint fit where none)
+    expected_terms = term_set_from(analyze_recording(rec), "range", recording=rec).terms
+    assert tab.workspace.noise_terms.terms == expected_terms
+    assert tab.params.terms_source.text().startswith("From the Allan tab's slope fits")
+    expected = fuse(rec.gyros, rec.rate_hz, rec.names, FusionOptions(), terms=expected_terms)
     got = tab.last_run
     stds = [*expected.single_std, expected.mean_std, expected.vg1_std, expected.vg2_std]
     # what the user reads is exactly the core's numbers to the digits shown
@@ -88,18 +96,27 @@ def test_edited_terms_and_correlation_reach_the_filters(qtbot, tab):
     assert run.vg1_std != before.vg1_std
 
 
-def test_noise_terms_from_the_allan_tab_are_used(qtbot):
+def test_terms_of_another_recording_are_shown_as_such_and_not_used(qtbot):
     rec = sample_recording()
-    terms = estimate_terms(rec.gyros[:6000], rec.rate_hz)
+    other = replace(rec, gyros=rec.gyros[:6000], t=rec.t[:6000])
+    analysis = analyze_recording(other)
     tab = FusionTab()
     qtbot.addWidget(tab)
-    tab.set_noise_terms({"terms": list(terms)})  # before the recording: kept for it
     try:
-        with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS) as blocker:
+        with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS):
             tab.set_recording(rec)
-        assert "Allan tab" in tab.params.terms_source.text()
+        before = tab.last_run
+        tab.workspace.set_noise_terms(term_set_from(analysis, "joint", recording=other))
+        assert "not of this recording: not used" in tab.status.text()
+        assert tab.last_run is before and not tab.running
+        mine = term_set_from(analysis, "joint", recording=rec)  # claimed for this recording: used
+        with qtbot.waitSignal(tab.params.changed, timeout=5000, raising=False):
+            tab.workspace.set_noise_terms(mine)
+        assert "Run to apply" in tab.status.text() and "joint fit" in tab.params.terms_source.text()
+        with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS) as blocker:
+            tab.run()
         n_used = [t.N_deg_rh for t in blocker.args[0].terms]
-        assert n_used == [t.angle_random_walk.value for t in terms]
+        assert n_used == [g.joint.terms.angle_random_walk.value for g in analysis.gyros]
     finally:
         tab.shutdown()
 

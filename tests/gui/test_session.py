@@ -87,7 +87,9 @@ def test_a_session_reopens_in_a_new_window_as_it_was_saved(qtbot, main_window, n
 
     # the results record holds what the first window showed
     document = json.loads(path.read_text())
-    assert document["results"]["allan"]["coefficients"]["gyro2"][N]["text"] == cells[("gyro2", N)][0]
+    record = document["results"]["allan"]
+    assert record["terms_source"] == "range fits"  # the workspace's terms, as the fusion used them
+    assert cells[("gyro2", N)][0] == record["coefficients"]["gyro2"][N]["text"] + " ⚠"  # cell: + its warning
     assert document["results"]["fusion"]["ratio"] == pytest.approx(w.fusion_tab.last_run.ratio)
     assert document["recording"]["path"] == str(assets.resource_path(assets.SAMPLE_RECORDING).resolve())
     assert "bench.vgyro" in new_window.windowTitle()

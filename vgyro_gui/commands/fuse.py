@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from vgyro_gui.core.analysis import fuse_input, fusion_input
+from vgyro_gui.core.fusion.diagnosis import why_text
 from vgyro_gui.core.fusion.pipeline import MIN_SAMPLES, FusionOptions, FusionResult
 from vgyro_gui.io.loader import load_recording
 from vgyro_gui.io.results import fusion_to_json, read_analysis_terms
@@ -131,6 +132,9 @@ def result_to_text(result: FusionResult) -> str:
         f"ARMA model of VG1: ar={[round(float(v), 5) for v in a.ar]} "
         f"ma={[round(float(v), 5) for v in a.ma]} sigma2={a.sigma2:.5g} ({a.message})"
     )
+    why = why_text(result)
+    if why:
+        lines.append(why)
     for t in result.terms:
         fallbacks = [k for k, s in t.sources.items() if s != "fit"]
         if fallbacks:

@@ -1,4 +1,9 @@
-"""The main window: the Acquisition, Allan and Fusion tabs, menus, status bar and settings."""
+"""The main window: the Acquisition, Allan and Fusion tabs, menus, status bar and settings.
+
+The window owns the :class:`~vgyro_gui.workspace.model.Workspace` the tabs are views of, and the
+one :class:`~vgyro_gui.gui.analysis_service.AnalysisService` that analyses its recording. Opening a
+file reads it in a worker (progress and Cancel in the status bar), then puts it in the workspace.
+"""
 
 from __future__ import annotations
 
@@ -6,16 +11,18 @@ from pathlib import Path
 
 from PySide6.QtCore import QSettings, Qt
 from PySide6.QtGui import QAction, QCloseEvent, QDragEnterEvent, QDropEvent, QIcon, QKeySequence
-from PySide6.QtWidgets import QFileDialog, QMainWindow, QMessageBox, QTabWidget
+from PySide6.QtWidgets import QFileDialog, QMainWindow, QMessageBox, QProgressBar, QPushButton, QTabWidget
 
 from vgyro_gui import assets
 from vgyro_gui.gui.about import about_text
 from vgyro_gui.gui.acquisition.tab import AcquisitionTab
 from vgyro_gui.gui.allan.tab import AllanTab
+from vgyro_gui.gui.analysis_service import AnalysisService
 from vgyro_gui.gui.fusion.tab import FusionTab
 from vgyro_gui.gui.session_io import SessionController, is_session
 from vgyro_gui.gui.workers import TaskRunner
 from vgyro_gui.io.loader import Recording, load_recording
+from vgyro_gui.workspace.model import Workspace
 
 TAB_TITLES = {"acquisition": "Acquisition", "allan": "Allan", "fusion": "Fusion"}
 RECORDING_FILTER = "Recordings and sessions (*.csv *.tsv *.txt *.npz *.vgyro);;All files (*)"
@@ -31,12 +38,13 @@ class MainWindow(QMainWindow):
         self.setWindowIcon(QIcon(str(assets.resource_path(assets.ICON_SVG))))
         self.setAcceptDrops(True)
         self.settings = QSettings()
-        self.recording: Recording | None = None
         self.error_dialog: QMessageBox | None = None
+        self.workspace = Workspace()
+        self.analyses = AnalysisService(self.workspace, self)
 
         self.acquisition_tab = AcquisitionTab(self)
-        self.allan_tab = AllanTab(self)
-        self.fusion_tab = FusionTab(self)
+        self.allan_tab = AllanTab(self, self.workspace, self.analyses)
+        self.fusion_tab = FusionTab(self, self.workspace, self.analyses)
         self.tabs = QTabWidget()
         self._tab_index = {
             "acquisition": self.tabs.addTab(self.acquisition_tab, TAB_TITLES["acquisition"]),
@@ -48,19 +56,55 @@ class MainWindow(QMainWindow):
         self.acquisition_tab.error.connect(self.show_error)
         self.allan_tab.error.connect(self.show_error)
         self.fusion_tab.error.connect(self.show_error)
-        self.allan_tab.noise_terms_changed.connect(self.fusion_tab.set_noise_terms)
-        self.acquisition_tab.live_recording.connect(self.allan_tab.follow_live)
+        self.acquisition_tab.live_recording.connect(self.workspace.set_live_recording)
         self.acquisition_tab.frames_arrived.connect(self.fusion_tab.feed_live)
 
         self._loader = TaskRunner(self)
         self._loader.finished.connect(self.show_recording)
         self._loader.failed.connect(self.show_error)
         self._loader.failed.connect(lambda _message: self.allan_tab.reset_file_format())
+        self._loader.cancelled.connect(lambda: self.statusBar().showMessage("Reading cancelled"))
+        self._build_busy_indicator()
         self.allan_tab.reinterpret_requested.connect(self.reinterpret_file)
         self.sessions = SessionController(self)
         self._build_menus()
         self.statusBar().showMessage("Ready: open a recording (Ctrl+O) or connect a source")
         self._restore_settings()
+
+    @property
+    def recording(self) -> Recording | None:
+        """The workspace's open recording."""
+        return self.workspace.recording
+
+    def _build_busy_indicator(self) -> None:
+        """A progress bar and Cancel in the status bar while a file is read or analysed."""
+        self.busy = QProgressBar(minimum=0, maximum=1000, textVisible=False)
+        self.busy.setMaximumWidth(180)
+        self.busy_cancel = QPushButton("Cancel")
+        self.busy_cancel.setToolTip("Stop reading or analysing the file (what is open stays open)")
+        self.busy_cancel.clicked.connect(self.cancel_loading)
+        for w in (self.busy, self.busy_cancel):
+            self.statusBar().addPermanentWidget(w)
+            w.hide()
+        self._loader.running_changed.connect(lambda running: self._show_busy(running, reading=True))
+        self.analyses.running_changed.connect(lambda running: self._show_busy(running, reading=False))
+        self.analyses.progress.connect(lambda f: self.busy.setValue(int(1000 * f)))
+
+    def _show_busy(self, running: bool, reading: bool) -> None:
+        if not running and (self._loader.running or self.analyses.running):
+            return
+        if running and reading:
+            self.busy.setRange(0, 0)  # reading: no fraction to show, a busy bar
+        elif running:
+            self.busy.setRange(0, 1000)
+            self.busy.setValue(0)
+        self.busy.setVisible(running)
+        self.busy_cancel.setVisible(running)
+
+    def cancel_loading(self) -> None:
+        """Cancel the file being read and the analysis running (the open recording stays)."""
+        self._loader.cancel()
+        self.analyses.cancel()
 
     # ----------------------------------------------------------------- menus
     def _build_menus(self) -> None:
@@ -133,10 +177,8 @@ class MainWindow(QMainWindow):
         self.open_file(str(self.recording.path), remember=False, units=units, data_type=data_type)
 
     def show_recording(self, recording: Recording) -> None:
-        """Hand a loaded recording to the Allan and Fusion tabs."""
-        self.recording = recording
-        self.allan_tab.set_recording(recording)
-        self.fusion_tab.set_recording(recording)
+        """Open a loaded recording in the workspace (the Allan and Fusion tabs follow)."""
+        self.workspace.set_recording(recording)
         name = Path(recording.path).name if recording.path else "live recording"
         self.setWindowTitle(f"vgyro - {name}")
         self.statusBar().showMessage(
@@ -239,6 +281,7 @@ class MainWindow(QMainWindow):
     def shutdown(self) -> None:
         """Stop every thread the window started (acquisition, recording, computations)."""
         self._loader.shutdown()
+        self.analyses.shutdown()
         self.sessions.shutdown()
         for tab in (self.acquisition_tab, self.allan_tab, self.fusion_tab):
             tab.shutdown()

@@ -1,11 +1,10 @@
 """Sessions in the main window: File > Save session... / Open session..., and ``vgyro gui FILE.vgyro``.
 
-:class:`SessionController` collects what the tabs show into the document of
-:mod:`vgyro_gui.io.session` (their settings through ``session_state()``, plus the coefficient table
-and the last fusion run's metrics as a record of what was seen) and restores it: it reads the
-session, loads its recording in a worker (read as it was: same units and data type), gives each
-tab its saved state (``restore_session``) and then hands the recording to the window, so the fit
-regions land where they were saved when the analysis arrives and the table shows the same fits.
+:class:`SessionController` writes the window's workspace as the document of
+:mod:`vgyro_gui.io.session` (:mod:`vgyro_gui.workspace.session`) and restores it: it reads the
+session, loads its recording in a worker (read as it was: same units and data type), puts the saved
+tab settings in the workspace and then opens the recording, so the fit regions land where they were
+saved when the analysis arrives and the table shows the same fits.
 """
 
 from __future__ import annotations
@@ -15,12 +14,11 @@ from pathlib import Path
 from PySide6.QtCore import QObject, Signal
 from PySide6.QtWidgets import QFileDialog
 
-from vgyro_gui.core.noise.terms import TERMS
 from vgyro_gui.errors import DataError
 from vgyro_gui.gui.workers import TaskRunner
 from vgyro_gui.io.loader import Recording, load_recording
-from vgyro_gui.io.results import fusion_to_json
 from vgyro_gui.io.session import SESSION_SUFFIX, load_session, save_session
+from vgyro_gui.workspace.session import restore, session_document
 
 SESSION_FILTER = f"vgyro sessions (*{SESSION_SUFFIX});;All files (*)"
 
@@ -28,14 +26,6 @@ SESSION_FILTER = f"vgyro sessions (*{SESSION_SUFFIX});;All files (*)"
 def is_session(path: str | Path) -> bool:
     """Whether ``path`` names a session file (by its extension)."""
     return Path(path).suffix.lower() == SESSION_SUFFIX
-
-
-def coefficients_record(fit_panel) -> dict:
-    """The coefficient table as shown: ``{gyro: {term: {value, sigma, upper_bound, unit, text}}}``."""
-    return {
-        name: {t: {**terms[t].to_dict(), "text": fit_panel.table.text(name, t)} for t in TERMS}
-        for name, terms in fit_panel.payload()
-    }
 
 
 class SessionController(QObject):
@@ -78,39 +68,9 @@ class SessionController(QObject):
 
     # ------------------------------------------------------------- saving
     def collect(self) -> dict:
-        """The session of what the window shows (the keys :func:`~vgyro_gui.io.session.save_session`
-        takes). Raises DataError when there is nothing to save or a fusion parameter is unreadable."""
-        w = self.window
-        recording: Recording | None = w.recording
-        if recording is None or recording.path is None:
-            raise DataError("nothing to save yet: open a recording file first (a session names its file)")
-        try:
-            fusion = w.fusion_tab.session_state()
-        except ValueError as exc:
-            raise DataError(f"cannot save the session: Fusion parameters: {exc}") from None
-        run = w.fusion_tab.last_run
-        analysis = w.allan_tab.analysis
-        results = {
-            "allan": None
-            if analysis is None
-            else {
-                "samples": analysis.samples,
-                "rate_hz": analysis.rate_hz,
-                "fit_mode": w.allan_tab.fit_panel.mode,
-                "coefficients": coefficients_record(w.allan_tab.fit_panel),
-            },
-            "fusion": None if run is None else {k: v for k, v in fusion_to_json(run).items() if k != "allan"},
-        }
-        return {
-            "recording": {
-                "path": str(recording.path),
-                "units": recording.units,
-                "data_type": recording.data_type,
-            },
-            "allan": w.allan_tab.session_state(),
-            "fusion": fusion,
-            "results": results,
-        }
+        """The session of the window's workspace (:func:`~vgyro_gui.workspace.session.session_document`).
+        Raises DataError when there is nothing to save or a fusion parameter is unreadable."""
+        return session_document(self.window.workspace)
 
     def save(self, path: str | Path) -> bool:
         """Save the session to ``path``; a failure goes to the window's error dialog (False)."""
@@ -147,8 +107,7 @@ class SessionController(QObject):
             return
         (path, state), self._pending = self._pending, None
         w = self.window
-        w.allan_tab.restore_session(state["allan"])
-        w.fusion_tab.restore_session(state["fusion"])
+        restore(w.workspace, state)
         w.show_recording(recording)
         w.setWindowTitle(f"vgyro - {path.name} ({Path(recording.path).name})")
         self.restored.emit(str(path))

@@ -4,7 +4,7 @@
   terms of ``vgyro fuse --params`` (:func:`read_analysis_terms`);
 - the fusion JSON of ``vgyro fuse --json``, the report and the sessions (:func:`fusion_to_json`);
 - the Allan tab's coefficient exports: CSV, JSON and a Kalibr ``imu.yaml``
-  (:class:`CoefficientExport`).
+  (:class:`CoefficientExport`), and how a coefficient reads (:func:`format_coefficient`).
 
 The Kalibr file gives the continuous-time white-noise densities in SI units, converted from the
 IEEE Std 952 coefficients (customary units) as
@@ -128,6 +128,29 @@ def write_coefficients_json(path: str | Path, export: CoefficientExport) -> None
         ],
     }
     Path(path).write_text(json.dumps(document, indent=2) + "\n", encoding="utf-8")
+
+
+def format_coefficient(c: Coefficient | None) -> str:
+    """``"0.3546 ± 0.0093"``, ``"(9.96 ± 0.07)e-4"``, ``"< 156 (2σ)"``, or ``"—"`` (nothing fitted).
+
+    The value is rounded where its 1-sigma has two significant digits.
+    """
+    if c is None or (c.value is None and c.upper_bound is None):
+        return "—"
+    if c.value is None:
+        return f"< {c.upper_bound:.3g} (2σ)"
+    value, sigma = c.value, c.sigma if c.sigma is not None and math.isfinite(c.sigma) else None
+    exponent = 0
+    if value != 0 and not 1e-2 <= abs(value) < 1e5:
+        exponent = math.floor(math.log10(abs(value)))
+        value /= 10.0**exponent
+        sigma = None if sigma is None else sigma / 10.0**exponent
+    if sigma is None or sigma <= 0:
+        text = f"{value:.4g}"
+    else:
+        decimals = max(0, 1 - math.floor(math.log10(sigma)))
+        text = f"{value:.{decimals}f} ± {sigma:.{decimals}f}"
+    return f"({text})e{exponent}" if exponent else text
 
 
 def _kalibr_value(c: Coefficient, factor: float, key: str, unit: str) -> tuple[str, list[str]]:

@@ -1,15 +1,13 @@
 """The Allan tab's analysis controls: sample range on a drift plot, detrend, tau grid, rate, units,
 and what the file holds (rate, angle or delta-angle, and in which unit: a change re-reads the file).
 
-:class:`AllanControls` turns the widgets into an :class:`AnalysisRequest` (a frozen dataclass) and
-says when it changed; :func:`select_range` applies the sample range and rate to a ``Recording``.
+:class:`AllanControls` turns the widgets into a :class:`~vgyro_gui.workspace.selection.AnalysisRequest`
+(a frozen dataclass) and says when it changed.
 The drift plot draws block means only (at most :data:`DRIFT_POINTS` per gyro), so a 10^7-sample
 file costs one reshape and a mean, never a 10^7-point curve.
 """
 
 from __future__ import annotations
-
-from dataclasses import dataclass, replace
 
 import numpy as np
 import pyqtgraph as pg
@@ -27,10 +25,10 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from vgyro_gui.core.analysis import AnalysisSettings
 from vgyro_gui.core.correlation import PAPER_DETREND_ORDER
 from vgyro_gui.core.preprocess import ANGLE_UNITS, DATA_TYPES, RATE_UNITS, angle_unit
 from vgyro_gui.gui.widgets.allan_plot import UNIT_SCALE
+from vgyro_gui.workspace.selection import AnalysisRequest
 
 #: most block means drawn per gyro in the drift plot
 DRIFT_POINTS = 600
@@ -42,46 +40,6 @@ FORMAT_HINT = (
     "How the file's columns are read (a change reads the file again): rate as is; angle integrated "
     "(differenced to rate); delta-angle per-sample increments (times the sample rate)"
 )
-
-
-@dataclass(frozen=True)
-class AnalysisRequest:
-    """What the Allan tab asks the core for.
-
-    Attributes
-    ----------
-    taus : tau grid, "octave", "decade" or "log:N" (N points per decade).
-    detrend_order : polynomial order removed first, ``None`` for none (the default).
-    rate_hz : sample rate [Hz] to analyse with, ``None`` for the recording's.
-    t_start, t_stop : sample range [s of the recording's t], ``None`` for its ends.
-    """
-
-    taus: str = "octave"
-    detrend_order: int | None = None
-    rate_hz: float | None = None
-    t_start: float | None = None
-    t_stop: float | None = None
-
-    def settings(self) -> AnalysisSettings:
-        """The core's settings for this request."""
-        return AnalysisSettings(taus=self.taus, detrend_order=self.detrend_order)
-
-
-def select_range(recording, t_start: float | None, t_stop: float | None, rate_hz: float | None = None):
-    """The part of ``recording`` with ``t_start <= t <= t_stop`` [s], its gaps re-indexed, at ``rate_hz``."""
-    t = recording.t
-    i0 = 0 if t_start is None else int(np.searchsorted(t, t_start, side="left"))
-    i1 = recording.samples if t_stop is None else int(np.searchsorted(t, t_stop, side="right"))
-    part = slice(i0, i1)
-    return replace(
-        recording,
-        t=t[part],
-        gyros=recording.gyros[part],
-        host_t=None if recording.host_t is None else recording.host_t[part],
-        seq=None if recording.seq is None else recording.seq[part],
-        gaps=tuple(replace(g, index=g.index - i0) for g in recording.gaps if i0 < g.index < i1),
-        rate_hz=float(rate_hz or recording.rate_hz),
-    )
 
 
 def drift_preview(

@@ -30,10 +30,11 @@ from PySide6.QtWidgets import (
 )
 
 from vgyro_gui.core.noise.fit import RangeFit
+from vgyro_gui.core.noise.seeding import seeded_ranges
 from vgyro_gui.core.noise.segments import TauRange
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient, NoiseTerms
 from vgyro_gui.gui.allan.fit_overlays import draw_joint, draw_range_lines, range_note, slope_warning
-from vgyro_gui.gui.allan.fit_ranges import fit_jobs, seeded_ranges
+from vgyro_gui.gui.allan.fit_ranges import fit_jobs
 from vgyro_gui.gui.widgets.allan_plot import AllanPlot
 from vgyro_gui.gui.widgets.coefficient_table import CoefficientTable
 from vgyro_gui.gui.workers import TaskRunner

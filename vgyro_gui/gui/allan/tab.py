@@ -27,28 +27,25 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from vgyro_gui.core.analysis import analyze_recording
 from vgyro_gui.errors import DataError
-from vgyro_gui.gui.allan.controls import AllanControls, AnalysisRequest, select_range
+from vgyro_gui.gui.allan.controls import AllanControls
 from vgyro_gui.gui.allan.export import EXPORT_FILTERS, export_file
 from vgyro_gui.gui.allan.fit_panel import FitPanel
+from vgyro_gui.gui.analysis_service import AnalysisService
 from vgyro_gui.gui.widgets.allan_plot import AllanPlot
-from vgyro_gui.gui.workers import TaskRunner
 from vgyro_gui.io.results import CoefficientExport
+from vgyro_gui.workspace.model import Workspace
+from vgyro_gui.workspace.terms import term_set_from
 
 GYRO_COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#17becf")
 #: a change of the controls re-runs the analysis after this quiet time (ms)
 RERUN_DELAY_MS = 250
 
 
-def run_analysis(recording, request: AnalysisRequest, progress=None):
-    """The tab's worker job: ``analyze_recording`` of the requested range at the requested rate."""
-    part = select_range(recording, request.t_start, request.t_stop, request.rate_hz)
-    return analyze_recording(part, request.settings(), progress)
-
-
 class AllanTab(QWidget):
-    """Allan deviation, slope fits and joint fit of a recording's gyros.
+    """Allan deviation, slope fits and joint fit of a recording's gyros: a view of the workspace's
+    recording and analysis, which publishes the noise terms it shows to the workspace
+    (:class:`~vgyro_gui.workspace.terms.TermSet`, with their source and recording).
 
     Signals
     -------
@@ -74,29 +71,37 @@ class AllanTab(QWidget):
     analysis_ready = Signal(object)
     reinterpret_requested = Signal(str, str)
 
-    def __init__(self, parent: QWidget | None = None) -> None:
+    def __init__(
+        self,
+        parent: QWidget | None = None,
+        workspace: Workspace | None = None,
+        service: AnalysisService | None = None,
+    ) -> None:
         super().__init__(parent)
+        self.workspace = workspace if workspace is not None else Workspace()
         self.recording = None
-        self.analysis = None
         self._pending_live = None
-        self._restoring: dict | None = None
-        self._live_job = False
         self._started = 0.0
         self.plot = AllanPlot()
         self.controls = AllanControls()
         self.fit_panel = FitPanel(self.plot)
-        self.runner = TaskRunner(self)
+        #: the workspace's analysis runner (shared with the Fusion tab in the main window)
+        self.runner = service if service is not None else AnalysisService(self.workspace, self)
         self.runner.progress.connect(lambda f: self.progress.setValue(int(1000 * f)))
-        self.runner.finished.connect(self._analysis_done)
         self.runner.failed.connect(self._analysis_failed)
         self.runner.cancelled.connect(self._analysis_cancelled)
         self.runner.running_changed.connect(self._running_changed)
+        self.workspace.terms_publisher = True
+        self.workspace.recording_changed.connect(self._open)
+        self.workspace.analysis_changed.connect(self._analysis_done)
+        self.workspace.live_recording_changed.connect(self.follow_live)
         self._rerun = QTimer(self, singleShot=True, interval=RERUN_DELAY_MS)
         self._rerun.timeout.connect(lambda: self.analyse())
         self.controls.request_changed.connect(self._schedule)
         self.controls.units_changed.connect(self.plot.set_units)
         self.controls.file_format_changed.connect(self.reinterpret_requested.emit)
-        self.fit_panel.coefficients_changed.connect(self.noise_terms_changed.emit)
+        self.fit_panel.coefficients_changed.connect(self._publish_terms)
+        self.fit_panel.gyro_combo.currentTextChanged.connect(lambda _name: self._store_state())
         self._build()
 
     def _build(self) -> None:
@@ -154,11 +159,21 @@ class AllanTab(QWidget):
         layout.addWidget(splitter)
 
     # ------------------------------------------------------------ public API
+    @property
+    def analysis(self):
+        """The workspace's analysis (the one drawn), or None."""
+        return self.workspace.analysis
+
     def set_recording(self, recording) -> None:
-        """Analyse a newly opened recording (ranges and fits start from the suggestions, or from the
-        session given to :meth:`restore_session` just before)."""
+        """Open ``recording`` in the workspace (every view follows; this tab analyses it: ranges and
+        fits start from the suggestions, or from the session given to :meth:`restore_session`)."""
+        self.workspace.set_recording(recording)
+
+    def _open(self, recording) -> None:
         self._pending_live = None
-        state, self._restoring = self._restoring, None
+        state, self.workspace.restored_allan = self.workspace.restored_allan, None
+        if state is not None:
+            self.workspace.fit_mode = state.get("mode", "range")
         self._show(recording, new_file=True)
         if state is not None:
             self.controls.restore_session(state)
@@ -172,7 +187,7 @@ class AllanTab(QWidget):
     def restore_session(self, state: dict) -> None:
         """Apply a :meth:`session_state` to the next :meth:`set_recording`: the controls before its
         analysis, the fit mode and ranges when the analysis arrives (so the table shows the saved fits)."""
-        self._restoring = state
+        self.workspace.restored_allan = state
 
     def reset_file_format(self) -> None:
         """Show the current recording's units and data type again (after a re-read that failed)."""
@@ -191,6 +206,7 @@ class AllanTab(QWidget):
         if self.runner.running:
             self._pending_live = recording
             return
+        self._pending_live = None
         same = self.recording is not None and tuple(self.recording.names) == tuple(recording.names)
         self._show(recording, new_file=not same)
         self.analyse(live=True)
@@ -202,13 +218,13 @@ class AllanTab(QWidget):
         short, say) go to the status line instead of a dialog.
         """
         self._rerun.stop()
-        self._live_job = live
         if self.recording is None:
             return
         recording, request = self.recording, self.controls.request()
         self._started = time.perf_counter()
         self.status.setText(f"Analysing {recording.samples} samples...")
-        self.runner.submit(lambda progress: run_analysis(recording, request, progress))
+        self.workspace.set_allan_state(self.session_state())
+        self.runner.request(recording, request, live=live)
 
     def cancel(self) -> None:
         """Stop the running analysis (the plot keeps the previous one)."""
@@ -284,7 +300,6 @@ class AllanTab(QWidget):
             self.progress.setValue(0)
 
     def _analysis_done(self, analysis) -> None:
-        self.analysis = analysis
         names = [g.name for g in analysis.gyros]
         for name in self.plot.curve_names():
             if name not in names:
@@ -305,8 +320,8 @@ class AllanTab(QWidget):
         self.analysis_ready.emit(analysis)
         self._next_live()
 
-    def _analysis_failed(self, message: str) -> None:
-        if self._live_job:
+    def _analysis_failed(self, message: str, live: bool) -> None:
+        if live:
             self.status.setText(f"Live analysis: {message}")
         else:
             self.status.setText(message)
@@ -337,3 +352,19 @@ class AllanTab(QWidget):
             box.toggled.connect(lambda on, n=name: self.plot.set_curve_visible(n, on))
             self.show_row.addWidget(box)
             self._show_boxes[name] = box
+
+    def _publish_terms(self, payload) -> None:
+        """The table's coefficients changed: hand them to the workspace as a TermSet (with the joint
+        fit's N, K or Q where a slope fit gives none) and to the ``noise_terms_changed`` signal."""
+        if self.analysis is not None and self.recording is not None:
+            mode = self.fit_panel.mode
+            self.workspace.fit_mode = mode
+            detail = self.workspace.request.describe()
+            shown = dict(payload)
+            self.workspace.set_noise_terms(term_set_from(self.analysis, mode, shown, self.recording, detail))
+        self._store_state()
+        self.noise_terms_changed.emit(payload)
+
+    def _store_state(self) -> None:
+        if self.analysis is not None:
+            self.workspace.set_allan_state(self.session_state())

@@ -55,45 +55,6 @@ class FusionSettings:
     correlation: np.ndarray | None
 
 
-def terms_from_payload(payload: object, names: Sequence[str]) -> tuple[NoiseTerms, ...] | None:
-    """Per-gyro :class:`NoiseTerms` in the order of ``names`` from what the Allan tab sends, or None.
-
-    Accepted (defensively, as the Allan tab's payload may be any of these): a sequence of NoiseTerms;
-    a mapping name -> NoiseTerms; objects with ``.terms`` (a JointFit) or ``.joint.terms`` (a
-    GyroAnalysis), named by ``.name``; a RecordingAnalysis (``.gyros``); a mapping with key "terms".
-    ``None`` when the payload does not give one NoiseTerms per gyro of ``names``.
-    """
-    if isinstance(payload, Mapping) and "terms" in payload:
-        return terms_from_payload(payload["terms"], names)
-    if hasattr(payload, "gyros") and not isinstance(payload, np.ndarray):
-        return terms_from_payload(payload.gyros, names)
-    if isinstance(payload, Mapping):
-        by_name = {str(k): _as_terms(v) for k, v in payload.items()}
-    elif isinstance(payload, Sequence) and not isinstance(payload, str):
-        items = [(getattr(p, "name", None), _as_terms(p)) for p in payload]
-        if all(name is not None for name, _ in items):
-            by_name = {str(name): t for name, t in items}
-        elif len(items) == len(names):
-            by_name = {name: t for name, (_, t) in zip(names, items)}
-        else:
-            return None
-    else:
-        return None
-    found = tuple(by_name.get(name) for name in names)
-    return None if any(t is None for t in found) else found  # type: ignore[return-value]
-
-
-def _as_terms(item: object) -> NoiseTerms | None:
-    for candidate in (
-        item,
-        getattr(item, "terms", None),
-        getattr(getattr(item, "joint", None), "terms", None),
-    ):
-        if isinstance(candidate, NoiseTerms):
-            return candidate
-    return None
-
-
 def _index_of(combo: QComboBox, value: object) -> int:
     """The index of the item whose data is ``value`` (None included), -1 when there is none."""
     return next((i for i in range(combo.count()) if combo.itemData(i) == value), -1)

@@ -20,6 +20,7 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
+from vgyro_gui.core.fusion.diagnosis import why_text
 from vgyro_gui.core.fusion.pipeline import FusionResult
 
 #: the paper's ratios VG1/VG2 on 6,000, 60,000 and 90,000 samples (Section 5)
@@ -55,27 +56,6 @@ def arma_text(r: FusionResult) -> str:
         f" {', '.join(x for x in (ar, ma) if x)}, σ² = {a.sigma2:.5g} (deg/s)²<br>"
         f"{checks}   AIC {a.aic:.1f}   BIC {a.bic:.1f}" + (f"<br><i>{a.message}</i>" if fallback else "")
     )
-
-
-def why_text(r: FusionResult) -> str:
-    """Why the ratio is what it is, read off the run: the ARMA model's memory and the filters' lag."""
-    a = r.arma
-    notes = []
-    memory = float(sum(a.ar))
-    if memory > 0.98:
-        notes.append(
-            f"VG1's output is nearly a random walk (Σm = {memory:.3f}): the ARMA states add little memory"
-            " that the conventional filter's ω state did not already have"
-        )
-    elif r.ratio > 1.05:
-        notes.append(f"VG1's residual is coloured (Σm = {memory:.3f}) and VG2 models it")
-    d = r.dynamic
-    if d is not None and min(d.single_rms) > 0 and d.vg1_rms > 3 * min(d.single_rms):
-        notes.append(
-            f"on the turntable both lag: RMS {fmt(d.vg1_rms, 3)} deg/s against {fmt(min(d.single_rms), 3)}"
-            " for the best gyro (a larger σ' follows motion, at the cost of static 1σ)"
-        )
-    return ("Why: " + "; ".join(notes) + ".") if notes else ""
 
 
 def setup_text(r: FusionResult) -> str:

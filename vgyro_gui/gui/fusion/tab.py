@@ -2,9 +2,13 @@
 
 Left: the parameters (:mod:`~vgyro_gui.gui.fusion.params`). Right: the plots
 (:mod:`~vgyro_gui.gui.fusion.plots`, filled while the filters run) over the results
-(:mod:`~vgyro_gui.gui.fusion.results`: the ratio VG1/VG2, the 1-sigma table, the ARMA model). The run
-is the core's :func:`~vgyro_gui.core.fusion.pipeline.fuse` in a
-:class:`~vgyro_gui.gui.workers.TaskRunner`; its partial outputs (``on_partial``) come back through
+(:mod:`~vgyro_gui.gui.fusion.results`: the ratio VG1/VG2, the 1-sigma table, the ARMA model). The tab is a
+view of the workspace: it fuses the workspace's recording (cut by
+:func:`~vgyro_gui.core.analysis.fusion_input`, the policy ``vgyro fuse`` uses) with the noise terms
+the workspace holds for it (the Allan tab's, with their source shown; terms of another recording are
+never used), and stores the result there. The run is the core's
+:func:`~vgyro_gui.core.analysis.fuse_input` in a :class:`~vgyro_gui.gui.workers.TaskRunner`; its
+partial outputs (``on_partial``) come back through
 :class:`_PartialRelay`. Live fusion of the Acquisition tab's stream: :meth:`FusionTab.feed_live` and
 :mod:`~vgyro_gui.gui.fusion.live`.
 """
@@ -29,16 +33,20 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
+from vgyro_gui.core.analysis import FusionInput, fuse_input, fusion_input
 from vgyro_gui.core.correlation import correlation_matrix
-from vgyro_gui.core.fusion.pipeline import MIN_SAMPLES, FusionResult, PartialFusion, estimate_terms, fuse
+from vgyro_gui.core.fusion.pipeline import FusionResult, PartialFusion
 from vgyro_gui.errors import DataError
+from vgyro_gui.gui.analysis_service import AnalysisService
 from vgyro_gui.gui.fusion.live import LiveFusion
-from vgyro_gui.gui.fusion.params import FusionParamsPanel, terms_from_payload
+from vgyro_gui.gui.fusion.params import FusionParamsPanel
 from vgyro_gui.gui.fusion.plots import FusionPlots
 from vgyro_gui.gui.fusion.report import FORMATS, export_run
 from vgyro_gui.gui.fusion.results import FusionResults, setup_text
 from vgyro_gui.gui.workers import TaskRunner
 from vgyro_gui.io.loader import Recording
+from vgyro_gui.workspace.model import Workspace
+from vgyro_gui.workspace.terms import TermSet
 
 PANEL_WIDTH = 380
 EXPORT_FILTER = "HTML report (*.html);;JSON (*.json);;CSV table (*.csv)"
@@ -59,14 +67,21 @@ class FusionTab(QWidget):
     #: the current run's outputs so far (a PartialFusion) were drawn
     partial_shown = Signal(object)
 
-    def __init__(self, parent: QWidget | None = None) -> None:
+    def __init__(
+        self,
+        parent: QWidget | None = None,
+        workspace: Workspace | None = None,
+        service: AnalysisService | None = None,
+    ) -> None:
         super().__init__(parent)
+        self.workspace = workspace if workspace is not None else Workspace()
+        self._analyses = service if service is not None else AnalysisService(self.workspace, self)
+        self._analyses.failed.connect(self._on_analysis_failed)
         self.recording: Recording | None = None
-        self.last_run: FusionResult | None = None
+        self._input: FusionInput | None = None
+        self._pending_rho: list | None = None
         self._run_number = 0
-        self._allan_payload: object = None
         self._run_when_ready = False
-        self._restoring: dict | None = None
         self._term_edits: list[dict] | None = None
         self._runner = TaskRunner(self)
         self._runner.progress.connect(self._on_progress)
@@ -74,9 +89,8 @@ class FusionTab(QWidget):
         self._runner.failed.connect(self._on_failed)
         self._runner.cancelled.connect(self._on_cancelled)
         self._runner.running_changed.connect(self._sync_buttons)
-        self._terms_runner = TaskRunner(self)
-        self._terms_runner.finished.connect(self._on_terms_estimated)
-        self._terms_runner.failed.connect(self.error)
+        self._correlation_runner = TaskRunner(self)
+        self._correlation_runner.finished.connect(self._on_correlation)
         self._relay = _PartialRelay(self)
         self._relay.partial.connect(self._on_partial)
 
@@ -90,6 +104,8 @@ class FusionTab(QWidget):
         self.results = FusionResults()
         self._build_layout()
         self._sync_buttons(False)
+        self.workspace.recording_changed.connect(self._open)
+        self.workspace.noise_terms_changed.connect(self._on_terms)
 
     def _build_layout(self) -> None:
         self.run_button = QPushButton("Run VG1 + VG2")
@@ -149,63 +165,72 @@ class FusionTab(QWidget):
         """Whether a fusion run is in progress."""
         return self._runner.running
 
+    @property
+    def last_run(self) -> FusionResult | None:
+        """The workspace's latest fusion result (the one the plots, table and report show)."""
+        return self.workspace.fusion_result
+
     # -------------------------------------------------------- main window API
     def set_recording(self, recording: Recording) -> None:
-        """A new recording: show its shape, estimate its noise terms (unless the Allan tab gave them)
-        and run the fusion once they are known."""
+        """Open ``recording`` in the workspace (every view follows; this tab fuses it once its noise
+        terms are known)."""
+        self.workspace.set_recording(recording)
+
+    def _open(self, recording: Recording) -> None:
         self._runner.cancel()
-        self.last_run = None
         self.plots.clear_results()
-        state, self._restoring = self._restoring, None
+        state, self.workspace.restored_fusion = self.workspace.restored_fusion, None
         self._term_edits = None if state is None else state["terms"]
-        if recording.n_gyros < 2:
-            self.recording = None
-            self._show_status(f"Fusion needs at least 2 gyros; this recording has {recording.n_gyros}.")
+        self.recording, self._input = None, None
+        try:
+            given = fusion_input(recording)
+        except DataError as exc:
+            self._show_status(f"Fusion: {exc}")
             return
-        note = ""
-        if recording.gaps:
-            recording = recording.longest_segment()
-            note = f" (the longest gap-free segment, {recording.samples:,} samples)"
-        if recording.samples < MIN_SAMPLES:
-            self.recording = None
-            self._show_status(f"Fusion needs at least {MIN_SAMPLES} samples; this has {recording.samples}.")
-            return
-        self.recording = recording
-        self.params.set_recording_shape(recording.names, recording.samples)
+        self.recording, self._input = recording, given
+        self.params.set_recording_shape(given.names, given.samples)
         if state is not None:
             self.params.restore_session(state)
-        self.plots.set_names(recording.names)
+        self.plots.set_names(given.names)
+        self._pending_rho = None if state is None else state["correlation"]
         self._refresh_correlation()
-        if state is not None and state["correlation"] is not None:
-            self.params.apply_correlation(state["correlation"])
         self._run_when_ready = True
-        terms = terms_from_payload(self._allan_payload, recording.names)
+        self._store_state()
+        terms = self.workspace.terms_for_fusion()
         if terms is not None:
-            self._show_terms(terms, "From the Allan tab (edit to override).")
-            self.run()
-        else:
-            self._show_status(f"Estimating each gyro's noise terms{note}…")
-            data, rate = recording.gyros, recording.rate_hz
-            names = recording.names
-            self._terms_runner.submit(lambda progress: estimate_terms(data, rate, names=names))
+            self._on_terms(terms)
+            return
+        note = f" ({given.note})" if given.note else ""
+        self._show_status(f"Waiting for the noise terms of this recording (its Allan analysis){note}…")
+        if not self._analyses.running_for(recording):
+            self._analyses.request(recording, self.workspace.request)
 
-    @Slot(object)
-    def set_noise_terms(self, payload: object) -> None:
-        """Noise terms from the Allan tab (see :func:`~vgyro_gui.gui.fusion.params.terms_from_payload`)."""
-        self._allan_payload = payload
-        if self.recording is None:
+    def _on_terms(self, terms: TermSet | None) -> None:
+        """The workspace's noise terms changed: use them if they are of this recording."""
+        rec = self.recording
+        if terms is None or rec is None:
             return
-        terms = terms_from_payload(payload, self.recording.names)
-        if terms is None:
+        if not terms.belongs_to(rec):
+            where = "another recording" if terms.recording is None else terms.recording.label()
+            self._show_status(f"The Allan tab's noise terms are of {where}, not of this recording: not used.")
             return
-        self._terms_runner.cancel()
+        try:
+            values = terms.for_names(self._input.names)
+        except DataError as exc:
+            self._show_status(f"Noise terms not used: {exc}")
+            return
         restoring = self._term_edits is not None
-        self._show_terms(terms, "From the Allan tab (edit to override).")
+        self._show_terms(values, f"{terms.describe()}; edit to override.")
         self._term_edits = None
+        self._store_state()
         if self._run_when_ready or restoring:
             self.run()
         else:
-            self._show_status("Noise terms updated from the Allan tab: Run to apply them.")
+            self._show_status(f"Noise terms updated ({terms.describe()}): Run to apply them.")
+
+    def _on_analysis_failed(self, message: str, live: bool) -> None:
+        if not live and self.recording is not None and not self.params.has_terms():
+            self._show_status(f"No noise terms to fuse with: the Allan analysis failed ({message}).")
 
     def session_state(self) -> dict:
         """The parameters as edited, JSON-ready (see :meth:`FusionParamsPanel.session_state`)."""
@@ -215,7 +240,7 @@ class FusionTab(QWidget):
         """Apply a :meth:`session_state` to the next :meth:`set_recording`: the widgets and an edited
         correlation at once, the edited terms over each set of terms shown until the Allan tab's
         arrive (then the tab runs with them)."""
-        self._restoring = state
+        self.workspace.restored_fusion = state
 
     @Slot(object, object, float)
     def feed_live(self, t: np.ndarray, block: np.ndarray, rate_hz: float) -> None:
@@ -250,18 +275,19 @@ class FusionTab(QWidget):
         """Cancel and wait for every worker and the live filter thread."""
         self.live.shutdown()
         self._runner.shutdown()
-        self._terms_runner.shutdown()
+        self._correlation_runner.shutdown()
+        self._analyses.shutdown()
 
     # --------------------------------------------------------------- running
     @Slot()
     def run(self) -> None:
         """Run VG1 and VG2 with the current parameters (a run in progress is superseded)."""
-        rec = self.recording
-        if rec is None:
+        rec, given = self.recording, self._input
+        if rec is None or given is None:
             self.error.emit("Open a static recording first (File > Open, or the sample recording).")
             return
-        if not self.params.has_terms():
-            self._run_when_ready = True
+        if not self.params.has_terms() or self._pending_rho is not None:
+            self._run_when_ready = True  # runs when the terms, or the session's edited correlation, arrive
             return
         self._run_when_ready = False
         try:
@@ -270,7 +296,7 @@ class FusionTab(QWidget):
             self.error.emit(f"Fusion parameters: {exc}")
             return
         samples, clipped = self.params.samples_to_use()
-        data, rate, names = rec.gyros[:samples], rec.rate_hz, tuple(rec.names)
+        part = FusionInput(given.data[:samples], given.t[:samples], given.names, given.rate_hz, given.path)
         options, terms, rho = settings.options, settings.terms, settings.correlation
         self._run_number += 1
         number, relay = self._run_number, self._relay
@@ -279,10 +305,10 @@ class FusionTab(QWidget):
             def show(partial: PartialFusion) -> None:
                 relay.partial.emit(number, partial)
 
-            return fuse(data, rate, names, options, terms, progress, correlation=rho, on_partial=show)
+            return fuse_input(part, options, terms, progress, correlation=rho, on_partial=show)
 
         self._runner.submit(job)
-        more = f" (asked {settings.samples:,}; the recording has {rec.samples:,})" if clipped else ""
+        more = f" (asked {settings.samples:,}; the recording has {given.samples:,})" if clipped else ""
         self._show_status(f"Running VG1 then VG2 on {samples:,} samples{more}…")
         self.results.show_running("Running…")
 
@@ -296,7 +322,7 @@ class FusionTab(QWidget):
         self.progress.setValue(int(1000 * fraction))
 
     def _on_finished(self, r: FusionResult) -> None:
-        self.last_run = r
+        self.workspace.set_fusion_result(r)
         self.progress.setValue(1000)
         self.plots.show_result(r)
         self.results.show_result(r)
@@ -314,30 +340,45 @@ class FusionTab(QWidget):
         self.progress.setValue(0)
         self._show_status("Cancelled. The plots show what was filtered before the cancel.")
 
-    def _on_terms_estimated(self, terms) -> None:
-        if self.recording is None:
-            return
-        self._show_terms(terms, "Estimated from the whole recording (joint Allan fit); edit to override.")
-        if self._run_when_ready:
-            self.run()
-
     def _show_terms(self, terms, source: str) -> None:
         self.params.set_terms(terms, source)
         if self._term_edits is not None:
             self.params.apply_term_edits(self._term_edits)
 
+    def _store_state(self) -> None:
+        """Keep the parameters' session form in the workspace (or why they cannot be read)."""
+        try:
+            self.workspace.set_fusion_state(self.params.session_state())
+        except ValueError as exc:
+            self.workspace.set_fusion_state(None, str(exc))
+
     def _on_params_changed(self) -> None:
+        self._store_state()
         if not self.params.correlation_edited():
             self._refresh_correlation()
         if self.last_run is not None and not self._runner.running:
             self._show_status("Parameters changed: Run (Ctrl+R) to update the results.")
 
     def _refresh_correlation(self) -> None:
-        if self.recording is None:
+        """Compute the correlation shown in the parameters, in a worker (it reads every sample)."""
+        if self._input is None:
             return
         samples, _ = self.params.samples_to_use()
         order = self.params.detrend.currentData()
-        self.params.set_correlation(correlation_matrix(self.recording.gyros[:samples], detrend_order=order))
+        data = self._input.data[:samples]
+        self._correlation_runner.submit(lambda progress: correlation_matrix(data, detrend_order=order))
+
+    def _on_correlation(self, rho: np.ndarray) -> None:
+        if self._input is None or rho.shape != (len(self._input.names),) * 2:
+            return
+        if not self.params.correlation_edited():
+            self.params.set_correlation(rho)
+        pending, self._pending_rho = self._pending_rho, None
+        if pending is not None:
+            self.params.apply_correlation(pending)
+            self._store_state()
+        if self._run_when_ready and self.params.has_terms():
+            self.run()
 
     def _on_live_toggled(self, on: bool) -> None:
         self.live.set_enabled(on)

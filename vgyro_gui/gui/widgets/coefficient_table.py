@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import math
-
 from PySide6.QtCore import Qt
 from PySide6.QtGui import QColor, QFont
 from PySide6.QtWidgets import QAbstractItemView, QHeaderView, QTableWidget, QTableWidgetItem
 
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient
+from vgyro_gui.io.results import format_coefficient
 
 #: how the customary units read in a header
 PRETTY_UNIT = {
@@ -22,29 +21,6 @@ PRETTY_UNIT = {
 WARNING_MARK = "⚠"
 #: the role under which each cell keeps its Coefficient
 COEFFICIENT_ROLE = Qt.UserRole + 1
-
-
-def format_coefficient(c: Coefficient | None) -> str:
-    """``"0.3546 ± 0.0093"``, ``"(9.96 ± 0.07)e-4"``, ``"< 156 (2σ)"``, or ``"—"`` (nothing fitted).
-
-    The value is rounded where its 1-sigma has two significant digits.
-    """
-    if c is None or (c.value is None and c.upper_bound is None):
-        return "—"
-    if c.value is None:
-        return f"< {c.upper_bound:.3g} (2σ)"
-    value, sigma = c.value, c.sigma if c.sigma is not None and math.isfinite(c.sigma) else None
-    exponent = 0
-    if value != 0 and not 1e-2 <= abs(value) < 1e5:
-        exponent = math.floor(math.log10(abs(value)))
-        value /= 10.0**exponent
-        sigma = None if sigma is None else sigma / 10.0**exponent
-    if sigma is None or sigma <= 0:
-        text = f"{value:.4g}"
-    else:
-        decimals = max(0, 1 - math.floor(math.log10(sigma)))
-        text = f"{value:.{decimals}f} ± {sigma:.{decimals}f}"
-    return f"({text})e{exponent}" if exponent else text
 
 
 class CoefficientTable(QTableWidget):

@@ -1,0 +1,87 @@
+"""The one Allan analysis of the workspace's recording, run in a worker for whichever tab asks first.
+
+The Allan tab asks with its controls' request; the Fusion tab asks only when no analysis of the open
+recording is stored or running (it needs the noise terms), with the workspace's current request. A
+request equal to the stored analysis' or to the running one starts nothing, so opening a recording
+analyses it once. The result goes to :meth:`Workspace.set_analysis`, whose events the tabs follow.
+"""
+
+from __future__ import annotations
+
+from PySide6.QtCore import QObject, Signal
+
+from vgyro_gui.core.analysis import analyze_recording
+from vgyro_gui.gui.workers import TaskRunner
+from vgyro_gui.workspace.model import Workspace
+from vgyro_gui.workspace.selection import AnalysisRequest, select_range
+
+
+def analysis_job(recording, request: AnalysisRequest):
+    """The worker job: ``analyze_recording`` of the requested range at the requested rate."""
+
+    def run(progress):
+        part = select_range(recording, request.t_start, request.t_stop, request.rate_hz)
+        return analyze_recording(part, request.settings(), progress)
+
+    return run
+
+
+class AnalysisService(QObject):
+    """Runs the workspace's analyses (see the module docstring).
+
+    Signals
+    -------
+    progress(float), running_changed(bool), cancelled() : of the running analysis.
+    failed(str, bool) : the message, and whether the request was a live one (its failures are quiet).
+    """
+
+    progress = Signal(float)
+    running_changed = Signal(bool)
+    failed = Signal(str, bool)
+    cancelled = Signal()
+
+    def __init__(self, workspace: Workspace, parent: QObject | None = None) -> None:
+        super().__init__(parent)
+        self.workspace = workspace
+        self._job: tuple[object, AnalysisRequest, bool] | None = None
+        self._runner = TaskRunner(self)
+        self._runner.progress.connect(self.progress)
+        self._runner.running_changed.connect(self.running_changed)
+        self._runner.finished.connect(self._done)
+        self._runner.failed.connect(lambda message: self.failed.emit(message, self._job_live()))
+        self._runner.cancelled.connect(self.cancelled)
+
+    @property
+    def running(self) -> bool:
+        return self._runner.running
+
+    def running_for(self, recording) -> bool:
+        """Whether an analysis of ``recording`` is running."""
+        return self.running and self._job is not None and self._job[0] is recording
+
+    def request(self, recording, request: AnalysisRequest, live: bool = False) -> bool:
+        """Analyse ``recording`` with ``request`` unless that analysis is stored or running; True when
+        a job was started. A stored one is handed to the workspace again (its views redraw)."""
+        stored = self.workspace.analysis_for(recording, request)
+        if stored is not None:
+            self.workspace.analysis_changed.emit(stored)
+            return False
+        if self.running and self._job is not None and self._job[:2] == (recording, request):
+            return False
+        self.workspace.request = request
+        self._job = (recording, request, live)
+        self._runner.submit(analysis_job(recording, request))
+        return True
+
+    def cancel(self) -> None:
+        self._runner.cancel()
+
+    def shutdown(self) -> None:
+        self._runner.shutdown()
+
+    def _job_live(self) -> bool:
+        return bool(self._job and self._job[2])
+
+    def _done(self, analysis) -> None:
+        recording, request, _ = self._job
+        self.workspace.set_analysis(recording, request, analysis)
