@@ -1,0 +1,98 @@
+"""Open -> all results in the GUI for a long recording, against the same steps run serially in core.
+
+The window reads the file in a worker, analyses it once (the Allan tab and the Fusion tab share the
+workspace's analysis) and fuses it with the Allan tab's terms. The reference is the same three
+steps called one after the other without the GUI, measured in the same run (the ratio is the GUI's
+overhead; the old window analysed twice).
+
+    xvfb-run -a .venv/bin/python tests/benchmarks/bench_open_to_results.py [--hours 8]
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+
+def make_recording(hours: float, folder: Path) -> Path:
+    from vgyro_gui.commands.simulate import write_simulation
+
+    path = folder / f"bench_{hours:g}h.csv"
+    write_simulation(path, "paper", int(hours * 3600 * 100), 100.0, 8, "deg/s", 8)
+    return path
+
+
+def serial_core(path: Path) -> dict[str, float]:
+    from vgyro_gui.core.analysis import analyze_recording, fuse_input, fusion_input
+    from vgyro_gui.io.loader import load_recording
+    from vgyro_gui.workspace.terms import term_set_from
+
+    t0 = time.perf_counter()
+    rec = load_recording(path)
+    t1 = time.perf_counter()
+    analysis = analyze_recording(rec)
+    t2 = time.perf_counter()
+    terms = term_set_from(analysis, "range", recording=rec).terms
+    fuse_input(fusion_input(rec), terms=terms)
+    t3 = time.perf_counter()
+    return {"read": t1 - t0, "analysis": t2 - t1, "fusion": t3 - t2, "total": t3 - t0}
+
+
+def gui(path: Path) -> dict[str, float]:
+    from PySide6.QtCore import QEventLoop, QTimer
+
+    from vgyro_gui.gui.app import make_application
+    from vgyro_gui.gui.main_window import MainWindow
+
+    app = make_application()
+    window = MainWindow()
+    window.show()
+    marks: dict[str, float] = {}
+    loop = QEventLoop()
+    window.workspace.recording_changed.connect(lambda _r: marks.setdefault("read", time.perf_counter()))
+    window.workspace.analysis_changed.connect(lambda _a: marks.setdefault("analysis", time.perf_counter()))
+    window.fusion_tab.fusion_finished.connect(
+        lambda _r: (marks.setdefault("fusion", time.perf_counter()), loop.quit())
+    )
+    progress_seen = []
+    window.analyses.progress.connect(progress_seen.append)
+    start = time.perf_counter()
+    window.open_file(str(path), remember=False)
+    QTimer.singleShot(600_000, loop.quit)
+    loop.exec()
+    window.close()
+    app.processEvents()
+    return {
+        "read": marks["read"] - start,
+        "analysis": marks["analysis"] - marks["read"],
+        "fusion": marks["fusion"] - marks["analysis"],
+        "total": marks["fusion"] - start,
+        "progress_reports": float(len(progress_seen)),
+        "analyses": float(window.workspace.analyses),
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--hours", type=float, default=8.0)
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as folder:
+        path = make_recording(args.hours, Path(folder))
+        print(f"{args.hours:g} h x 3 gyros at 100 Hz: {path.stat().st_size / 1e6:.0f} MB")
+        core = serial_core(path)
+        window = gui(path)
+    for key in ("read", "analysis", "fusion", "total"):
+        print(f"{key:>9}: GUI {window[key]:7.2f} s   core serially {core[key]:7.2f} s")
+    print(
+        f"analyses run by the window: {window['analyses']:.0f}; progress reports: {window['progress_reports']:.0f}"
+    )
+    print(f"ratio GUI / core serially (total): {window['total'] / core['total']:.2f}")
+    assert np.isfinite(window["total"])
+
+
+if __name__ == "__main__":
+    main()
