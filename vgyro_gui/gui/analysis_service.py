@@ -66,7 +66,8 @@ class AnalysisService(QObject):
         if stored is not None:
             self.workspace.analysis_changed.emit(stored)
             return False
-        if self.running and self._job is not None and self._job[:2] == (recording, request):
+        job = self._job
+        if self.running and job is not None and job[0] is recording and job[1] == request:
             return False
         self.workspace.request = request
         self._job = (recording, request, live)
