@@ -63,6 +63,13 @@ def test_slope_fit_terms_borrow_the_joint_fit_where_no_range_gives_one(recording
     terms = term_set_from(analysis, "range", shown, recording, "whole recording")
     assert terms.terms[0].angle_random_walk == gyro1.joint.terms.angle_random_walk
     assert terms.detail == "whole recording; N of gyro1 from the joint fit (no slope fit)"
+    every = term_set_from(
+        analysis,
+        "range",
+        {g.name: replace(g.joint.terms, angle_random_walk=empty) for g in analysis.gyros},
+        recording,
+    )
+    assert every.detail == "N of every gyro from the joint fit (no slope fit)"
     assert terms.describe().startswith("From the Allan tab's slope fits (whole recording; N of gyro1")
 
 

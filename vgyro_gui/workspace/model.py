@@ -112,7 +112,9 @@ class Workspace:
         self._analysis_key = self._key(recording, request)
         self.analyses += 1
         if not self.terms_publisher:
-            self.set_noise_terms(term_set_from(analysis, self.fit_mode, None, recording, request.describe()))
+            self.set_noise_terms(
+                term_set_from(analysis, self.fit_mode, None, recording, request.describe(recording.rate_hz))
+            )
         self.analysis_changed.emit(analysis)
 
     @staticmethod

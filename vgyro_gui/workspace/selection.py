@@ -31,8 +31,9 @@ class AnalysisRequest:
         """The core's settings for this request."""
         return AnalysisSettings(taus=self.taus, detrend_order=self.detrend_order)
 
-    def describe(self) -> str:
-        """A short account for labels: the range, detrend and rate when they are not the defaults."""
+    def describe(self, recording_rate_hz: float | None = None) -> str:
+        """A short account for labels: the range, detrend, and the rate when it is not the
+        recording's (``recording_rate_hz``)."""
         parts = []
         if self.t_start is not None or self.t_stop is not None:
             lo = "start" if self.t_start is None else f"{self.t_start:g} s"
@@ -40,7 +41,7 @@ class AnalysisRequest:
             parts.append(f"{lo} to {hi}")
         if self.detrend_order is not None:
             parts.append(f"detrend order {self.detrend_order}")
-        if self.rate_hz is not None:
+        if self.rate_hz is not None and self.rate_hz != recording_rate_hz:
             parts.append(f"at {self.rate_hz:g} Hz")
         return ", ".join(parts) or "whole recording"
 

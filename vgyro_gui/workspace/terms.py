@@ -121,7 +121,7 @@ def term_set_from(analysis, mode: str, shown=None, recording=None, request_detai
     ref = None if recording is None else RecordingRef.of(recording)
     if mode == "joint":
         return TermSet(names, tuple(g.joint.terms for g in analysis.gyros), "joint fit", ref, request_detail)
-    out, borrowed = [], []
+    out, borrowed = [], {}
     for g in analysis.gyros:
         if shown is not None:
             terms = shown[g.name]
@@ -133,11 +133,15 @@ def term_set_from(analysis, mode: str, shown=None, recording=None, request_detai
             c = terms[t]
             if c.value is None and c.upper_bound is None:
                 fill[t] = g.joint.terms[t]
-                borrowed.append(f"{TERM_INFO[t].symbol} of {g.name}")
+                borrowed.setdefault(TERM_INFO[t].symbol, []).append(g.name)
         out.append(replace(terms, **fill) if fill else terms)
     detail = request_detail
     if borrowed:
-        joint = f"{', '.join(borrowed)} from the joint fit (no slope fit)"
+        which = [
+            f"{symbol} of {'every gyro' if len(gyros) == len(names) else ', '.join(gyros)}"
+            for symbol, gyros in borrowed.items()
+        ]
+        joint = f"{'; '.join(which)} from the joint fit (no slope fit)"
         detail = f"{detail}; {joint}" if detail else joint
     return TermSet(names, tuple(out), "range fits", ref, detail)
 

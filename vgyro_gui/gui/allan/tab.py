@@ -359,7 +359,7 @@ class AllanTab(QWidget):
         if self.analysis is not None and self.recording is not None:
             mode = self.fit_panel.mode
             self.workspace.fit_mode = mode
-            detail = self.workspace.request.describe()
+            detail = self.workspace.request.describe(self.recording.rate_hz)
             shown = dict(payload)
             self.workspace.set_noise_terms(term_set_from(self.analysis, mode, shown, self.recording, detail))
         self._store_state()
