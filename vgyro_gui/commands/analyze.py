@@ -10,9 +10,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS
+from vgyro_gui.errors import DataError
 
 
 def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
@@ -29,8 +31,33 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
         help="remove a polynomial of ORDER 0..5 first (default: none; it lowers K and R)",
     )
     p.add_argument("--taus", choices=("octave", "decade", "log", "all"), default="octave", help="tau grid")
+    p.add_argument(
+        "--tau-range",
+        metavar="MIN:MAX",
+        help="fit the noise terms only over taus MIN..MAX s (default: automatic, the short taus bent by "
+        "the sensor's bandwidth left out)",
+    )
     p.add_argument("--json", action="store_true", help="print JSON instead of tables")
     p.set_defaults(run=run)
+
+
+def parse_tau_range(text: str | None) -> tuple[float, float] | None:
+    """``"MIN:MAX"`` [s] -> ``(MIN, MAX)``; ``DataError`` naming the option otherwise."""
+    if text is None:
+        return None
+    lo, sep, hi = text.partition(":")
+    try:
+        values = (float(lo), float(hi))
+    except ValueError:
+        values = None
+    if (
+        not sep
+        or values is None
+        or not all(math.isfinite(v) and v > 0 for v in values)
+        or values[0] >= values[1]
+    ):
+        raise DataError(f"--tau-range {text}: expected MIN:MAX in seconds with 0 < MIN < MAX, e.g. 0.1:1000")
+    return values
 
 
 def _coefficient_text(c) -> str:
@@ -53,6 +80,12 @@ def format_table(result) -> str:
         for name in TERMS:
             t = TERM_INFO[name]
             lines.append(f"  {name:18s} {t.symbol:2s} {_coefficient_text(g.joint.terms[name])}  {t.unit}")
+        j = g.joint
+        lines.append(
+            f"  fit over tau {j.tau[0]:.4g} .. {j.tau[-1]:.4g} s: chi2 = {j.chi2:.4g} for {j.dof} dof, "
+            f"p = {j.p_value:.3g}" + ("  (rejected)" if j.rejected else "")
+        )
+        lines += [f"  note: {note}" for note in g.notes]
         if g.range_fits:
             lines.append("  suggested segments (range fit):")
             for f in g.range_fits:
@@ -85,7 +118,8 @@ def run(args: argparse.Namespace) -> int:
     recording = load_recording(
         args.file, units=args.units, data_type=args.data, rate_hz=args.rate, min_samples=MIN_SAMPLES
     )
-    settings = AnalysisSettings(taus=args.taus, detrend_order=args.detrend)
+    tau_range = parse_tau_range(args.tau_range)
+    settings = AnalysisSettings(taus=args.taus, detrend_order=args.detrend, fit_tau_range=tau_range)
     result = analyze_recording(recording, settings)
     for note in result.notes:
         sys.stderr.write(f"note: {note}\n")

@@ -39,11 +39,14 @@ class AnalysisSettings:
     taus : the display grid of the Allan deviation ("octave", "decade", "log", "all").
     detrend_order : polynomial order removed before the noise analysis (None: no detrend, the default).
     correlation_detrend_order : order removed before the correlation (3, as in the paper).
+    fit_tau_range : ``(tau_min, tau_max)`` [s] of the joint fit, set by hand (None: automatic, the
+        short taus bent by the sensor's bandwidth left out; see :mod:`vgyro_gui.core.noise.quality`).
     """
 
     taus: str = "octave"
     detrend_order: int | None = None
     correlation_detrend_order: int | None = PAPER_DETREND_ORDER
+    fit_tau_range: tuple[float, float] | None = None
 
     def to_dict(self) -> dict[str, object]:
         """JSON-ready form."""
@@ -52,18 +55,23 @@ class AnalysisSettings:
             "detrend_order": self.detrend_order,
             "correlation_detrend_order": self.correlation_detrend_order,
             "joint_fit_taus": "octave",
+            "fit_tau_range_s": None if self.fit_tau_range is None else list(self.fit_tau_range),
         }
 
 
 @dataclass(frozen=True)
 class GyroAnalysis:
-    """One gyro's analysis: ``allan`` on the display grid, ``joint`` fitted on the octave grid."""
+    """One gyro's analysis: ``allan`` on the display grid, ``joint`` fitted on ``octave`` (the octave
+    grid's AllanResult, the same object as ``allan`` on that grid); ``notes`` about its fit (the
+    bandwidth cut, a poor fit)."""
 
     name: str
     allan: object
     joint: JointFit
     segments: tuple[TauRange, ...]
     range_fits: tuple[RangeFit, ...]
+    octave: object = None
+    notes: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -84,8 +92,10 @@ def analyze_gyro(
     name: str,
     taus: str = "octave",
     progress: ProgressCallback | None = None,
+    fit_tau_range: tuple[float, float] | None = None,
 ) -> GyroAnalysis:
-    """Analyse one gyro's rate [deg/s] sampled at ``rate_hz`` [Hz].
+    """Analyse one gyro's rate [deg/s] sampled at ``rate_hz`` [Hz]; ``fit_tau_range`` [s]: the joint
+    fit's taus set by hand (see :class:`AnalysisSettings`).
 
     Raises
     ------
@@ -102,12 +112,20 @@ def analyze_gyro(
         else allan_deviation(x, rate_hz, taus, progress=scaled(progress, 0.45, 0.8))
     )
     report(progress, 0.8)
-    joint = fit_joint(octave)
+    joint = fit_joint(octave, tau_range=fit_tau_range)
     report(progress, 0.95)
-    segments = tuple(suggest_segments(allan))
+    segments = tuple(suggest_segments(allan, tau_min=None if joint.cut is None else joint.cut.tau_s))
     fits = tuple(fit_range(allan, s.term, s.tau_min, s.tau_max) for s in segments)
+    notes = [joint.cut.note(name)] if joint.cut is not None else []
+    if fit_tau_range is not None:
+        notes.append(
+            f"{name}: joint fit over tau = {joint.tau[0]:.3g} to {joint.tau[-1]:.3g} s (set by hand)"
+        )
+    quality = joint.quality_note(name)
+    if quality is not None:
+        notes.append(quality)
     report(progress, 1.0)
-    return GyroAnalysis(name, allan, joint, segments, fits)
+    return GyroAnalysis(name, allan, joint, segments, fits, octave, tuple(notes))
 
 
 def analyze_array(
@@ -130,10 +148,16 @@ def analyze_array(
     n = data.shape[1]
     results = tuple(
         analyze_gyro(
-            data[:, i], rate_hz, names[i], settings.taus, scaled(progress, i / n, (i + 1) / n * 0.98)
+            data[:, i],
+            rate_hz,
+            names[i],
+            settings.taus,
+            scaled(progress, i / n, (i + 1) / n * 0.98),
+            settings.fit_tau_range,
         )
         for i in range(n)
     )
+    notes += [note for g in results for note in g.notes]
     corr = correlation_matrix(data, settings.correlation_detrend_order)
     report(progress, 1.0)
     return RecordingAnalysis(float(rate_hz), int(data.shape[0]), results, corr, settings, tuple(notes))

@@ -24,6 +24,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from vgyro_gui.core.noise.quality import P_REJECT
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient, NoiseTerms, term
 from vgyro_gui.errors import DataError
 
@@ -209,6 +210,28 @@ def _nums(values) -> list[float | None] | None:
     return None if values is None else [_num(v) for v in values]
 
 
+def joint_fit_json(joint) -> dict[str, object]:
+    """The ``joint_fit`` entry: taus used, the model's Allan deviation there [deg/s], goodness of fit
+    (chi2, dof, p_value, rejected at ``p_value < p_reject``), the sigma scale, which points lie in the
+    curve's 99.9 % band, the tau range the model describes, the bandwidth cut and terms left out."""
+    lo, hi = joint.claimed_tau
+    return {
+        "tau_s": _nums(joint.tau),
+        "chi2": _num(joint.chi2),
+        "dof": joint.dof,
+        "model_adev": _nums(joint.model_adev(joint.tau)),
+        "p_value": _num(joint.p_value),
+        "p_reject": P_REJECT,
+        "rejected": joint.rejected,
+        "sigma_scale": _num(joint.scale),
+        "in_band": None if joint.in_band is None else [bool(v) for v in joint.in_band],
+        "described_tau_s": [_num(lo), _num(hi)],
+        "bandwidth_cut_tau_s": None if joint.cut is None else joint.cut.tau_s,
+        "tau_range_set_s": None if joint.tau_range is None else list(joint.tau_range),
+        "terms_left_out": list(joint.dropped),
+    }
+
+
 def analysis_to_json(result) -> dict[str, object]:
     """The ``--json`` document of a ``RecordingAnalysis``."""
     gyros = []
@@ -224,7 +247,7 @@ def analysis_to_json(result) -> dict[str, object]:
                     "n": [int(v) for v in g.allan.n],
                 },
                 "coefficients": g.joint.terms.to_dict(),
-                "joint_fit": {"tau_s": _nums(g.joint.tau), "chi2": _num(g.joint.chi2), "dof": g.joint.dof},
+                "joint_fit": joint_fit_json(g.joint),
                 "segments": [s.to_dict() for s in g.segments],
                 "range_fits": [f.to_dict() for f in g.range_fits],
             }

@@ -290,6 +290,15 @@ class AvarCorrelation:
         np.fill_diagonal(corr, 1.0)
         return corr
 
+    def subset(self, keep: np.ndarray) -> AvarCorrelation:
+        """The same correlation restricted to the averaging factors ``m[keep]`` (no recomputation)."""
+        keep = np.asarray(keep, dtype=int)
+        out = object.__new__(AvarCorrelation)
+        out.m = self.m[keep]
+        out._index = self._index
+        out._gram = self._gram[:, :, keep][:, :, :, keep]
+        return out
+
     def pure_term(self, name: str) -> np.ndarray:
         """Correlation matrix when only the term ``name`` is present.
 

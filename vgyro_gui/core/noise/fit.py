@@ -25,6 +25,15 @@ Joint fit
     free (it accounts for the terms it trades off against, as rate random walk does with bias
     instability and rate ramp).
 
+    Goodness of fit and its consequences (see :mod:`vgyro_gui.core.noise.quality`): the chi-square's
+    p-value; below ``P_REJECT`` = 0.001 the fit is rejected, the selection is redone with the
+    detection and bound thresholds scaled by ``chi2 / dof`` of the chosen model (quasi-likelihood),
+    the sigmas are scaled by its square root, and an identified term whose own contribution rises
+    above the curve's 99.9 % band where it dominates is left out (its bound is then the band's
+    limit). By default the short taus bent by the sensor's output filter are left out first
+    (``quality.bandwidth_cut``); a ``tau_range`` set by hand replaces that. The fitted model's
+    residuals are kept in sigmas (``residual_z``) with ``in_band``: which points lie within the band.
+
     Grid: use the octave grid. Denser grids (log, all) add points that are almost perfectly
     correlated with their neighbours, so they carry almost no new information; their covariance
     matrix is close to singular, and their cost grows with the number of points.
@@ -43,7 +52,7 @@ Range fit
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 
 import numpy as np
@@ -53,6 +62,15 @@ import scipy.special
 
 from vgyro_gui.core.allan.confidence import greenhall_edf
 from vgyro_gui.core.allan.covariance import correlation_for
+from vgyro_gui.core.noise.quality import (
+    P_REJECT,
+    Z_BAND,
+    BandwidthCut,
+    bandwidth_cut,
+    dispersion,
+    longest_run,
+    p_value,
+)
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient, NoiseTerms, term
 from vgyro_gui.errors import DataError
 
@@ -122,6 +140,13 @@ class JointFit:
     tau : taus [s] used by the fit; ``rate_hz`` the sampling rate [Hz].
     chi2, dof : generalised chi-square of the log residuals and its degrees of freedom (points -
         chosen terms).
+    p_value : upper-tail probability of ``chi2``; ``rejected`` when below ``quality.P_REJECT``.
+    scale : factor the sigmas were multiplied by (``sqrt(chi2 / dof)`` when rejected, else 1).
+    residual_z : log residual of each point at ``tau`` against the model, in its sigmas.
+    in_band : whether each point lies within the curve's 99.9 % band of the model.
+    cut : the short taus left out for the sensor's bandwidth (None: nothing cut).
+    tau_range : the range set by hand [s] (None: automatic).
+    dropped : terms left out because their contribution rose above the curve.
     """
 
     terms: NoiseTerms
@@ -131,6 +156,57 @@ class JointFit:
     rate_hz: float
     chi2: float
     dof: int
+    p_value: float = float("nan")
+    scale: float = 1.0
+    residual_z: np.ndarray | None = None
+    in_band: np.ndarray | None = None
+    cut: BandwidthCut | None = None
+    tau_range: tuple[float, float] | None = None
+    dropped: tuple[str, ...] = ()
+
+    @property
+    def rejected(self) -> bool:
+        """Whether the model is rejected (p-value below ``quality.P_REJECT``)."""
+        return bool(np.isfinite(self.p_value) and self.p_value < P_REJECT)
+
+    @property
+    def claimed_tau(self) -> tuple[float, float]:
+        """The tau range [s] over which the model stays within the curve's band: the longest run of
+        fitted points inside it (the whole fitted range for a model that describes the data)."""
+        if self.in_band is None:
+            return float(self.tau[0]), float(self.tau[-1])
+        run = longest_run(self.in_band)
+        if run is None:
+            return float("nan"), float("nan")
+        return float(self.tau[run[0]]), float(self.tau[run[1]])
+
+    def quality_note(self, name: str) -> str | None:
+        """The "poor fit" note naming gyro ``name`` when the model is rejected or misses the curve."""
+        outside = self.tau[~self.in_band] if self.in_band is not None else np.empty(0)
+        if not self.rejected and outside.size == 0:
+            return None
+        parts = []
+        if self.rejected:
+            parts.append(
+                f"{name}: poor fit: the noise model is rejected (chi2 = {self.chi2:.4g} for {self.dof} dof, "
+                f"p = {self.p_value:.2g} < {P_REJECT:g}); the uncertainties are scaled by {self.scale:.3g}"
+            )
+        else:
+            parts.append(f"{name}: poor fit: the model leaves the curve's 99.9 % band")
+        if self.dropped:
+            parts.append(
+                "left out because alone they rise above the curve: "
+                + ", ".join(TERM_INFO[n].symbol for n in self.dropped)
+            )
+        if outside.size:
+            lo, hi = self.claimed_tau
+            parts.append(
+                "the model leaves the curve's 99.9 % band at tau = "
+                + ", ".join(f"{t:.3g}" for t in outside)
+                + " s"
+                + (f"; it describes the curve only from {lo:.3g} to {hi:.3g} s" if np.isfinite(lo) else "")
+            )
+        return "; ".join(parts)
 
     def contributions(self, tau: np.ndarray) -> dict[str, np.ndarray]:
         """Allan deviation [deg/s] of each fitted term alone at ``tau`` [s]."""
@@ -150,6 +226,7 @@ class _LogProblem:
     a: np.ndarray
     ln_y: np.ndarray
     chol: np.ndarray
+    sd: np.ndarray
 
     def whiten(self, x: np.ndarray) -> np.ndarray:
         return scipy.linalg.solve_triangular(self.chol, x, lower=True)
@@ -222,34 +299,88 @@ def _problem(corr, a: np.ndarray, y: np.ndarray, edf: np.ndarray, coef2: np.ndar
     sd = np.sqrt(scipy.special.polygamma(1, edf / 2))
     cov = (np.eye(len(y)) if corr is None else corr.matrix(coef2)) * np.outer(sd, sd)
     chol = scipy.linalg.cholesky(cov + np.diag(1e-10 * sd**2), lower=True)
-    return _LogProblem(a, ln_y, chol)
+    return _LogProblem(a, ln_y, chol, sd)
 
 
-def _select(problem: _LogProblem, detection_chi2: float) -> tuple[list[int], dict[tuple[int, ...], tuple]]:
-    """The subset of terms minimising ``chi2 + detection_chi2 * size``, and every subset's fit."""
+def _subset_fits(problem: _LogProblem) -> dict[tuple[int, ...], tuple]:
+    """Every allowed subset of the terms (rate ramp only with rate random walk) fitted."""
     fits = {}
     for size in range(1, len(TERMS) + 1):
         for subset in itertools.combinations(range(len(TERMS)), size):
             if _RAMP in subset and _RRW not in subset:
                 continue
             fits[subset] = problem.fit(list(subset))
+    return fits
+
+
+def _choose(fits: dict[tuple[int, ...], tuple], detection_chi2: float, banned=frozenset()) -> list[int]:
+    """The terms of the subset minimising ``chi2 + detection_chi2 * size``, among the subsets
+    without a ``banned`` term."""
 
     def support(subset: tuple[int, ...]) -> tuple[int, ...]:
         """The terms a subset's non-negative fit really uses (some may come out at zero)."""
         return tuple(k for k in subset if fits[subset][0][k] > 0)
 
     # a fit whose rate random walk came out at zero while the ramp did not is the excluded R-alone model
-    allowed = [s for s in fits if _RAMP not in support(s) or _RRW in support(s)]
+    allowed = [
+        s for s in fits if (_RAMP not in support(s) or _RRW in support(s)) and not set(s) & set(banned)
+    ]
+    if not allowed:
+        return []
     best = min(allowed, key=lambda s: fits[s][1] + detection_chi2 * len(support(s)))
-    return list(support(best)), fits
+    return list(support(best))
 
 
-def _profile_bound(problem: _LogProblem, active: list[int], k: int, free: tuple, sigma_k: float) -> float:
+def _outside(problem: _LogProblem, coef2: np.ndarray) -> np.ndarray:
+    """Whether each point lies outside the curve's band of the model ``coef2``."""
+    return np.abs(problem.ln_y - np.log(problem.a @ coef2)) > Z_BAND * problem.sd
+
+
+def _above_band(
+    problem: _LogProblem, fits: dict, active: list[int], detection_chi2: float, banned: dict
+) -> int | None:
+    """The identified term that makes the model miss the curve, or None.
+
+    A candidate's own contribution rises above the curve's band at a point where the model lies above
+    the band; it is the culprit when the model chosen without it leaves the band at fewer points
+    (the term bought a level the data do not have instead of describing them): fewer points out. Of several, the one
+    with the largest share of the model where it rises above the curve.
+    """
+    coef2 = fits[tuple(active)][0]
+    mu = problem.a @ coef2
+    above = (np.log(mu) - problem.ln_y) > Z_BAND * problem.sd
+    misses = int(_outside(problem, coef2).sum())
+    worst, where = None, 0.0
+    for k in active:
+        own = problem.a[:, k] * coef2[k]
+        over = above & (np.log(np.maximum(own, 1e-300)) > problem.ln_y + Z_BAND * problem.sd)
+        if not over.any():
+            continue
+        without = _choose(fits, detection_chi2, banned={*banned, k})
+        if not without or int(_outside(problem, fits[tuple(without)][0]).sum()) >= misses:
+            continue
+        share = float(np.max(own[over] / mu[over]))
+        if share > where:
+            worst, where = k, share
+    return worst
+
+
+def _band_bound(problem: _LogProblem, k: int) -> float:
+    """The largest squared coefficient of term ``k`` whose contribution stays within the curve's
+    band at every point."""
+    upper = np.exp(problem.ln_y + Z_BAND * problem.sd)
+    basis = problem.a[:, k]
+    return float(np.min(upper[basis > 0] / basis[basis > 0]))
+
+
+def _profile_bound(
+    problem: _LogProblem, active: list[int], k: int, free: tuple, sigma_k: float, bound_chi2: float
+) -> float:
     """Squared coefficient of term ``k`` where the best fit of ``active`` with ``k`` held there has a
-    chi-square :data:`_BOUND_CHI2` above the minimum over ``k`` freed (``free``: that fit)."""
+    chi-square ``bound_chi2`` above the minimum over ``k`` freed (``free``: that fit)."""
     c_free, chi_min = free
     start = float(c_free[k])
-    target = chi_min + _BOUND_CHI2
+    target = chi_min + bound_chi2
 
     def excess(v: float) -> float:
         fixed = np.zeros(len(TERMS))
@@ -281,7 +412,28 @@ def _coefficient(name: str, c: float, sigma_c: float, bound_c: float | None) -> 
     return Coefficient(None, None, float(np.sqrt(max(bound_c, 0.0)) * t.to_customary), t.unit)
 
 
-def fit_joint(allan, *, detection_chi2: float = _DETECTION_CHI2, correlated: bool = True) -> JointFit:
+def _fitted_points(allan, tau_range: tuple[float, float] | None) -> np.ndarray:
+    """Indices of the usable points, inside ``tau_range`` [s] when one is given."""
+    idx = _usable(allan)
+    if idx.size == 0:
+        raise DataError("no usable Allan deviation point to fit the noise terms")
+    if tau_range is not None:
+        lo, hi = sorted(float(v) for v in tau_range)
+        inside = (allan.tau[idx] >= lo * (1 - 1e-9)) & (allan.tau[idx] <= hi * (1 + 1e-9))
+        if inside.sum() < 2:
+            raise DataError(f"fewer than 2 Allan deviation points between tau = {lo:g} s and {hi:g} s to fit")
+        return idx[inside]
+    return idx
+
+
+def fit_joint(
+    allan,
+    *,
+    detection_chi2: float = _DETECTION_CHI2,
+    correlated: bool = True,
+    tau_range: tuple[float, float] | None = None,
+    auto_bandwidth: bool = True,
+) -> JointFit:
     """Fit the five-term Allan variance model to an Allan deviation of a rate in deg/s.
 
     The subsets of the terms are fitted in log space with one covariance (that of the full model);
@@ -293,21 +445,56 @@ def fit_joint(allan, *, detection_chi2: float = _DETECTION_CHI2, correlated: boo
     detection_chi2 : the chi-square a term must gain to enter the model.
     correlated : use the correlation between taus (``False``: the naive weighted fit that treats the
         points as independent, kept to show how much it underestimates the uncertainties).
+    tau_range : ``(tau_min, tau_max)`` [s]: fit only these taus (set by hand; no automatic cut).
+    auto_bandwidth : without ``tau_range``, leave out the short taus bent by the sensor's output
+        filter (see :mod:`vgyro_gui.core.noise.quality`).
 
     Returns
     -------
     JointFit
         The coefficients; a term the data cannot resolve is not identified (value ``None``) with its
         profile upper bound.
+
+    Raises
+    ------
+    DataError
+        No usable point, or fewer than 2 in ``tau_range``.
     """
-    idx = _usable(allan)
-    if idx.size == 0:
-        raise DataError("no usable Allan deviation point to fit the noise terms")
+    idx = _fitted_points(allan, tau_range)
+    rate_hz = _rate_hz(allan)
+    corr = correlation_for(allan.m[idx], rate_hz) if correlated else None
+    if tau_range is not None or not auto_bandwidth:
+        fit = _fit_points(allan, idx, corr, detection_chi2)
+        return replace(fit, tau_range=None if tau_range is None else tuple(sorted(map(float, tau_range))))
+    cut = bandwidth_cut(allan)
+    first = 0 if cut is None else int(np.searchsorted(idx, cut.first))
+    fit = _fit_points(allan, idx[first:], _sub(corr, first, idx.size), detection_chi2)
+    # a filter's missing power reaches past the slope test: the shortest taus left out one by one
+    # while the fit is rejected, at least half of the points kept; kept only if the fit then passes
+    more = first
+    while fit.rejected and 2 * (idx.size - more - 1) >= idx.size:
+        more += 1
+        trial = _fit_points(allan, idx[more:], _sub(corr, more, idx.size), detection_chi2)
+        if not trial.rejected:
+            reason = (
+                f"the fit from {allan.tau[idx[first]]:.3g} s was rejected, the fit from "
+                f"{allan.tau[idx[more]]:.3g} s is not"
+            )
+            return replace(trial, cut=BandwidthCut(int(idx[more]), float(allan.tau[idx[more]]), reason))
+    return replace(fit, cut=cut)
+
+
+def _sub(corr, start: int, stop: int):
+    """The correlation of the points ``start:stop`` (None stays None)."""
+    return None if corr is None else corr.subset(np.arange(start, stop))
+
+
+def _fit_points(allan, idx: np.ndarray, corr, detection_chi2: float) -> JointFit:
+    """The joint fit over the points ``idx`` with the correlation ``corr`` of their estimates."""
     tau, m, edf = allan.tau[idx], allan.m[idx], allan.edf[idx]
     y = allan.adev[idx] ** 2
     a = _design(tau)
     rate_hz = _rate_hz(allan)
-    corr = correlation_for(m, rate_hz) if correlated else None
     pure_edf = _pure_edf(tuple(int(v) for v in m), tuple(int(v) for v in allan.n[idx] + 2 * m))
     coef2 = _problem(None, a, y, edf, np.zeros(len(TERMS))).fit(list(range(len(TERMS))))[0]
     everything = list(range(len(TERMS)))
@@ -318,7 +505,15 @@ def fit_joint(allan, *, detection_chi2: float = _DETECTION_CHI2, correlated: boo
         coef2 = full
         if settled:
             break
-    active, fits = _select(problem, detection_chi2)
+    fits = _subset_fits(problem)
+    active = _choose(fits, detection_chi2)
+    phi = dispersion(fits[tuple(active)][1], int(idx.size - len(active)))
+    dropped: dict[int, float] = {}
+    if phi > 1.0:  # rejected: a term must gain phi times as much, and none may rise above the curve
+        active = _choose(fits, detection_chi2 * phi)
+        while (k := _above_band(problem, fits, active, detection_chi2 * phi, dropped)) is not None:
+            dropped[k] = _band_bound(problem, k)
+            active = _choose(fits, detection_chi2 * phi, banned=dropped)
     coef2, chi2 = fits[tuple(active)]
     sigma = np.full(len(TERMS), np.nan)
     bounds: dict[int, float | None] = dict.fromkeys(active)
@@ -331,9 +526,27 @@ def fit_joint(allan, *, detection_chi2: float = _DETECTION_CHI2, correlated: boo
         inv_k = _scaled_inverse(problem.normal(free[0], sub))
         if inv_k is not None:
             sigma[k] = np.sqrt(inv_k[sub.index(k), sub.index(k)])
-        bounds[k] = _profile_bound(problem, active, k, free, sigma[k])
+        bound = _profile_bound(problem, active, k, free, sigma[k], _BOUND_CHI2 * phi)
+        bounds[k] = min(bound, dropped[k]) if k in dropped else bound
+    dof = int(idx.size - len(active))
+    phi = max(phi, dispersion(chi2, dof))
+    sigma *= np.sqrt(phi)
     terms = NoiseTerms(**{n: _coefficient(n, coef2[i], sigma[i], bounds[i]) for i, n in enumerate(TERMS)})
-    return JointFit(terms, coef2, sigma, tau, rate_hz, chi2, int(idx.size - len(active)))
+    z = (problem.ln_y - np.log(a @ coef2)) / problem.sd
+    return JointFit(
+        terms,
+        coef2,
+        sigma,
+        tau,
+        rate_hz,
+        chi2,
+        dof,
+        p_value(chi2, dof),
+        float(np.sqrt(phi)),
+        z,
+        np.abs(z) <= Z_BAND,
+        dropped=tuple(TERMS[k] for k in sorted(dropped)),
+    )
 
 
 @dataclass(frozen=True)
@@ -348,6 +561,8 @@ class RangeFit:
     n_points : points used; ``chi2`` : GLS chi-square of the log residuals about the best level
         (about ``n_points - 1`` when the slope fits the data).
     line_tau, line_adev : two points [s], [deg/s] that draw the line over the range.
+    p_value : upper-tail probability of ``chi2`` for ``n_points - 1`` dof; below ``quality.P_REJECT``
+        the slope is rejected (:attr:`rejected`) and the sigma is scaled by ``sqrt(chi2 / dof)``.
     """
 
     term: str
@@ -359,6 +574,16 @@ class RangeFit:
     chi2: float
     line_tau: np.ndarray
     line_adev: np.ndarray
+    p_value: float = float("nan")
+
+    @property
+    def dof(self) -> int:
+        return self.n_points - 1
+
+    @property
+    def rejected(self) -> bool:
+        """Whether the data reject the term's slope over the range (p below ``quality.P_REJECT``)."""
+        return bool(np.isfinite(self.p_value) and self.p_value < P_REJECT)
 
     def to_dict(self) -> dict[str, object]:
         """JSON-ready summary."""
@@ -368,6 +593,9 @@ class RangeFit:
             "tau_max_s": self.tau_max,
             "n_points": self.n_points,
             "chi2": self.chi2,
+            "dof": self.dof,
+            "p_value": self.p_value if np.isfinite(self.p_value) else None,
+            "rejected": self.rejected,
             "coefficient": self.coefficient.to_dict(),
         }
 
@@ -425,7 +653,8 @@ def fit_range(allan, term_name: str, tau_min: float, tau_max: float, *, correlat
     chi2 = float(resid @ np.linalg.solve(cov, resid))
     level = float(np.exp(ln_level))
     value = t.coefficient_from_line(level)
-    coefficient = Coefficient(value, value * np.sqrt(var), None, t.unit)
+    scale = np.sqrt(dispersion(chi2, int(idx.size) - 1))
+    coefficient = Coefficient(value, value * np.sqrt(var) * scale, None, t.unit)
     line_tau = np.array([tau[0], tau[-1]])
     return RangeFit(
         term_name,
@@ -437,4 +666,5 @@ def fit_range(allan, term_name: str, tau_min: float, tau_max: float, *, correlat
         chi2,
         line_tau,
         level * line_tau**t.slope,
+        p_value(chi2, int(idx.size) - 1),
     )

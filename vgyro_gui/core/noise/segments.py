@@ -80,12 +80,13 @@ def local_slopes(allan) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
     return ok, slopes, sigmas
 
 
-def suggest_segments(allan) -> list[TauRange]:
+def suggest_segments(allan, tau_min: float | None = None) -> list[TauRange]:
     """Tau ranges where the local slope stays within its band of one term's slope, in tau order.
 
     Parameters
     ----------
     allan : an ``AllanResult`` of a rate, with confidence intervals.
+    tau_min : only taus from this one [s] (the joint fit's first, past the sensor's bandwidth).
 
     Returns
     -------
@@ -97,7 +98,8 @@ def suggest_segments(allan) -> list[TauRange]:
     for k, slope in enumerate(slopes):
         z = {name: abs(slope - TERM_INFO[name].slope) / max(sigmas[name][k], 1e-12) for name in TERMS}
         best = min(z, key=z.get)
-        labels.append(best if z[best] <= BAND_SIGMAS else None)
+        early = tau_min is not None and allan.tau[idx[k]] < tau_min * (1 - 1e-9)
+        labels.append(best if z[best] <= BAND_SIGMAS and not early else None)
     segments = []
     start = 0
     for k in range(1, len(labels) + 1):

@@ -40,6 +40,7 @@ from vgyro_gui.core.simulation.noise_sources import (
     WhiteAngleNoise,
     WhiteRateNoise,
 )
+from vgyro_gui.core.simulation.sensor_effects import EffectsChain, SensorEffects
 from vgyro_gui.errors import DataError
 
 CommonMode = Callable[[np.ndarray], np.ndarray] | np.ndarray
@@ -133,6 +134,10 @@ class ArraySimulator:
         A signal in deg/s added to every gyro: either ``f(t)`` taking the sample times in s
         (sample k at ``k / rate_hz``) and returning one value per time, or a 1-D array of
         values for samples 0, 1, ... (the stream raises :class:`DataError` past its end).
+    effects : SensorEffects, optional
+        What the sensor does to its output (Markov noise, drift, output filter, ADC rounding; see
+        :mod:`vgyro_gui.core.simulation.sensor_effects`), applied to every gyro after the terms and
+        the common mode. Default: none (the IEEE terms exactly).
 
     Notes
     -----
@@ -147,6 +152,7 @@ class ArraySimulator:
         seed: int | None = None,
         correlation: np.ndarray | Sequence[Sequence[float]] | None = None,
         common_mode: CommonMode | None = None,
+        effects: SensorEffects | None = None,
     ) -> None:
         noises = tuple(noises)
         if not noises or not all(isinstance(g, GyroNoise) for g in noises):
@@ -178,6 +184,11 @@ class ArraySimulator:
             if common_mode.ndim != 1:
                 raise DataError(f"common_mode: a 1-D array is needed, got shape {common_mode.shape}")
         self._common_mode = common_mode
+        self._effects = None
+        if effects is not None and effects.any:  # its own child seed: the terms' numbers stay the same
+            self._effects = EffectsChain(
+                effects, self._n, self._rate_hz, np.random.default_rng(seeds.spawn(1)[0])
+            )
         self._done = 0
 
     @property
@@ -216,6 +227,8 @@ class ArraySimulator:
             out += source.next_block(count)
         if self._common_mode is not None:
             out += self._common_values(count)[:, None]
+        if self._effects is not None:
+            out = self._effects.apply(out)
         self._done += count
         return out
 
@@ -244,6 +257,7 @@ def simulate_array(
     seed: int | None = None,
     correlation: np.ndarray | Sequence[Sequence[float]] | None = None,
     common_mode: CommonMode | None = None,
+    effects: SensorEffects | None = None,
 ) -> np.ndarray:
     """Simulate ``samples`` samples of a gyro array: :class:`ArraySimulator` run once.
 
@@ -256,7 +270,9 @@ def simulate_array(
     """
     if not isinstance(samples, int | np.integer) or samples < 0:
         raise DataError(f"samples: {samples!r}, expected a whole number >= 0")
-    sim = ArraySimulator(noises, rate_hz, seed=seed, correlation=correlation, common_mode=common_mode)
+    sim = ArraySimulator(
+        noises, rate_hz, seed=seed, correlation=correlation, common_mode=common_mode, effects=effects
+    )
     out = np.empty((int(samples), sim.n_gyros))
     for start in range(0, int(samples), _CHUNK):
         stop = min(start + _CHUNK, int(samples))
