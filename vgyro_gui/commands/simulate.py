@@ -6,6 +6,11 @@
 the levels of the paper's Table 1 (see :data:`vgyro_gui.core.simulation.gyro_array.PAPER_PRESET`). The file's
 comments give the preset, the seed (drawn fresh, and written, when none is given) and every
 gyro's coefficients, so that the file can be regenerated and its analysis checked.
+
+``--params ANALYSIS.json`` simulates instead the gyros of a saved ``vgyro analyze --json``, from
+their identified coefficients (a term not identified is left out), at that analysis' rate and
+length unless ``--rate`` / ``--samples`` / ``--seconds`` say otherwise: its analysis should give the
+same curve as the measured one wherever the model describes the data.
 """
 
 from __future__ import annotations
@@ -17,8 +22,10 @@ from pathlib import Path
 import numpy as np
 
 from vgyro_gui.core.preprocess import RATE_UNITS, to_deg_per_s
+from vgyro_gui.core.simulation.from_terms import noise_from_terms
 from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, GyroNoise, simulate_array
 from vgyro_gui.errors import DataError
+from vgyro_gui.io.results import read_analysis
 from vgyro_gui.io.writer import FORMATS, write_recording
 
 PRESETS: dict[str, tuple[GyroNoise, ...]] = {"paper": PAPER_PRESET}
@@ -32,10 +39,18 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
     """Register ``vgyro simulate``."""
     p = sub.add_parser(name, help="write a simulated gyro-array recording", description=__doc__)
     p.add_argument("--preset", default="paper", choices=sorted(PRESETS), help="noise levels (default paper)")
+    p.add_argument(
+        "--params",
+        type=Path,
+        metavar="ANALYSIS.json",
+        help="simulate the gyros of a saved 'vgyro analyze --json' from its coefficients (instead of --preset)",
+    )
     length = p.add_mutually_exclusive_group()
     length.add_argument("--samples", type=int, help="number of samples per gyro")
     length.add_argument("--seconds", type=float, help=f"record length in s (default {DEFAULT_SECONDS:g})")
-    p.add_argument("--rate", type=float, default=100.0, help="sample rate in Hz (default %(default)s)")
+    p.add_argument(
+        "--rate", type=float, help="sample rate in Hz (default 100, or the analysis' with --params)"
+    )
     p.add_argument("--seed", type=int, help="random seed (default: fresh, written in the file)")
     p.add_argument("--units", default="deg/s", choices=RATE_UNITS, help="rate units (default deg/s)")
     p.add_argument("--digits", type=int, help="round the rates to D significant digits (default: all)")
@@ -93,6 +108,8 @@ def write_simulation(
     seed: int,
     units: str = "deg/s",
     digits: int | None = None,
+    noises: tuple[GyroNoise, ...] | None = None,
+    names: tuple[str, ...] | None = None,
 ) -> None:
     """Simulate ``samples`` samples of ``preset`` and write them to ``path`` (replacing it).
 
@@ -112,14 +129,17 @@ def write_simulation(
         Rate units of the file: deg/s, rad/s or deg/h.
     digits : int, optional
         Round the rates to this many significant digits (text formats print at most 12).
+    noises, names : optional
+        The gyros to simulate instead of the preset's (``preset`` then names their source), and
+        their column names.
     """
-    noises = PRESETS[preset]
+    noises = PRESETS[preset] if noises is None else noises
     gyros = simulate_array(noises, samples, rate_hz, seed=seed) / to_deg_per_s(1.0, units)
     if digits is not None:
         gyros = round_significant(gyros, digits)
     t = np.arange(samples) / rate_hz
     comments = describe(preset, seed, noises)
-    write_recording(path, t, gyros, units=units, comments=comments, rate_hz=rate_hz)
+    write_recording(path, t, gyros, names=names, units=units, comments=comments, rate_hz=rate_hz)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -129,13 +149,24 @@ def run(args: argparse.Namespace) -> int:
         raise DataError(f"{path}: unknown recording format '{path.suffix}' (use {', '.join(FORMATS)})")
     if path.exists() and not args.force:
         raise DataError(f"{path}: the file exists (use --force to overwrite it)")
-    samples = sample_count(args.samples, args.seconds, args.rate)
+    preset, noises, names, rate = args.preset, None, None, args.rate
+    if args.params is not None:
+        saved = read_analysis(args.params)
+        noises = tuple(noise_from_terms(terms) for _, terms in saved.gyros)
+        names = tuple(name for name, _ in saved.gyros)
+        preset = f"terms of {args.params}"
+        rate = rate if rate is not None else saved.rate_hz
+        if args.samples is None and args.seconds is None and saved.samples is not None:
+            args.samples = saved.samples
+    rate = 100.0 if rate is None else rate
+    samples = sample_count(args.samples, args.seconds, rate)
     if args.digits is not None and not 1 <= args.digits <= MAX_DIGITS:
         raise DataError(f"--digits {args.digits}: use 1 to {MAX_DIGITS} significant digits")
     if args.seed is not None and args.seed < 0:
         raise DataError(f"--seed {args.seed}: the seed must be a whole number >= 0")
     seed = int(np.random.SeedSequence().entropy) if args.seed is None else args.seed
-    write_simulation(path, args.preset, samples, args.rate, seed, args.units, args.digits)
-    shape = f"{samples} samples x {len(PRESETS[args.preset])} gyros at {args.rate:g} Hz ({args.units})"
+    write_simulation(path, preset, samples, rate, seed, args.units, args.digits, noises, names)
+    count = len(PRESETS[args.preset] if noises is None else noises)
+    shape = f"{samples} samples x {count} gyros at {rate:g} Hz ({args.units})"
     print(f"wrote {path}: {shape}, seed {seed}")
     return 0

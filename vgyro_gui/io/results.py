@@ -270,6 +270,30 @@ def read_analysis_terms(path: Path, names: tuple[str, ...]) -> tuple[NoiseTerms,
     DataError
         Naming the file and the missing or bad key, or a gyro count that does not match the recording.
     """
+    gyros = read_analysis(path).gyros
+    if len(gyros) != len(names):
+        raise DataError(f"{path}: noise terms for {len(gyros)} gyros, but the recording has {len(names)}")
+    return tuple(terms for _, terms in gyros)
+
+
+@dataclass(frozen=True)
+class SavedAnalysis:
+    """What :func:`read_analysis` takes from a ``vgyro analyze --json``: ``gyros`` ((name,
+    NoiseTerms), ...), ``rate_hz`` [Hz] and ``samples`` (None when the file lacks them)."""
+
+    gyros: tuple[tuple[str, NoiseTerms], ...]
+    rate_hz: float | None
+    samples: int | None
+
+
+def read_analysis(path: Path) -> SavedAnalysis:
+    """Each gyro's name and noise terms, the rate and the length of a saved ``vgyro analyze --json``.
+
+    Raises
+    ------
+    DataError
+        Naming the file and the missing or bad key.
+    """
     try:
         doc = json.loads(Path(path).read_text(encoding="utf-8"))
     except FileNotFoundError:
@@ -277,17 +301,19 @@ def read_analysis_terms(path: Path, names: tuple[str, ...]) -> tuple[NoiseTerms,
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise DataError(f"{path}: not a JSON file from 'vgyro analyze --json' ({exc})") from None
     gyros = _key(doc, "gyros", path, "")
-    if not isinstance(gyros, list):
-        raise DataError(f"{path}: 'gyros' must be a list")
-    if len(gyros) != len(names):
-        raise DataError(f"{path}: noise terms for {len(gyros)} gyros, but the recording has {len(names)}")
+    if not isinstance(gyros, list) or not gyros:
+        raise DataError(f"{path}: 'gyros' must be a non-empty list")
     out = []
     for i, gyro in enumerate(gyros):
         where = f"gyros[{i}]"
-        _key(gyro, "name", path, where)
+        name = _key(gyro, "name", path, where)
         coefficients = _key(gyro, "coefficients", path, where)
-        out.append(NoiseTerms(**{name: _coefficient(coefficients, name, path, where) for name in TERMS}))
-    return tuple(out)
+        terms = NoiseTerms(**{n: _coefficient(coefficients, n, path, where) for n in TERMS})
+        out.append((str(name), terms))
+    rate, samples = doc.get("rate_hz"), doc.get("samples")
+    rate = float(rate) if isinstance(rate, int | float) and math.isfinite(rate) and rate > 0 else None
+    samples = int(samples) if isinstance(samples, int) and samples > 0 else None
+    return SavedAnalysis(tuple(out), rate, samples)
 
 
 def _coefficient(coefficients: object, name: str, path: Path, where: str) -> Coefficient:
