@@ -43,7 +43,7 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
         "--params",
         type=Path,
         metavar="ANALYSIS.json",
-        help="simulate the gyros of a saved 'vgyro analyze --json' from its coefficients (instead of --preset)",
+        help="simulate the gyros of a saved 'vgyro analyze --json' from their coefficients (not --preset)",
     )
     length = p.add_mutually_exclusive_group()
     length.add_argument("--samples", type=int, help="number of samples per gyro")

@@ -343,7 +343,7 @@ def _above_band(
 
     A candidate's own contribution rises above the curve's band at a point where the model lies above
     the band; it is the culprit when the model chosen without it leaves the band at fewer points
-    (the term bought a level the data do not have instead of describing them): fewer points out. Of several, the one
+    (the term bought a level the data do not have instead of describing them). Of several, the one
     with the largest share of the model where it rises above the curve.
     """
     coef2 = fits[tuple(active)][0]

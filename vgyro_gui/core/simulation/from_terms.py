@@ -8,8 +8,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-import numpy as np
-
 from vgyro_gui.core.allan.deviation import allan_deviation
 from vgyro_gui.core.noise.terms import TERMS, NoiseTerms
 from vgyro_gui.core.progress import ProgressCallback, scaled

@@ -1,4 +1,6 @@
-"""What the fit panel draws on an :class:`AllanPlot`: range-fit lines, the joint model, its residuals."""
+"""What the fit panel draws on an :class:`AllanPlot`: range-fit lines, the joint model over the taus it
+was fitted on (dashed beyond them), every gyro's residuals, and the curves simulated from the terms;
+and the warnings of the table: a slope the points reject, a term that does not dominate its range."""
 
 from __future__ import annotations
 
@@ -8,17 +10,22 @@ import scipy.stats
 from PySide6.QtCore import Qt
 
 from vgyro_gui.core.noise.fit import RangeFit
+from vgyro_gui.core.noise.quality import P_REJECT
 from vgyro_gui.core.noise.terms import TERM_INFO
 from vgyro_gui.gui.widgets.allan_plot import AllanPlot
 
 #: the dashed continuation of a range-fit line beyond its range, as a factor in tau each side
 LINE_EXTENSION = 2.5
 #: a range fit whose chi-square p-value is below this is flagged: the slope does not fit its points
-SLOPE_P_VALUE = 0.01
+#: (the program's one rejection level, :data:`vgyro_gui.core.noise.quality.P_REJECT`)
+SLOPE_P_VALUE = P_REJECT
+#: a range whose term carries less than this share of the joint model's variance is flagged
+DOMINANT_SHARE = 0.5
 #: a term's contribution is drawn where it is at least this fraction of the model deviation
 CONTRIBUTION_FLOOR = 0.1
 RANGE_PREFIX = "range:"
 JOINT_PREFIX = "joint:"
+SIMULATED_PREFIX = "simulated:"
 
 
 def range_note(fit: RangeFit) -> str:
@@ -42,6 +49,40 @@ def slope_warning(fit: RangeFit) -> str | None:
         f"the points do not follow slope {TERM_INFO[fit.term].slope:+g} over this range "
         f"(χ² = {fit.chi2:.1f} for {fit.n_points - 1} dof, p = {p:.1g}): another term contributes here"
     )
+
+
+def share_warning(fit: RangeFit, joint) -> str | None:
+    """A warning when the joint model says the term does not dominate the range: a line of its slope
+    then reads the other terms' share too (B read on the floor that rate random walk lifts)."""
+    tau = joint.tau[(joint.tau >= fit.tau_min * (1 - 1e-9)) & (joint.tau <= fit.tau_max * (1 + 1e-9))]
+    if tau.size == 0:
+        return None
+    share = float(np.mean(joint.contributions(tau)[fit.term] ** 2 / joint.model_adev(tau) ** 2))
+    if share >= DOMINANT_SHARE:
+        return None
+    c = joint.terms[fit.term]
+    said = f"{c.value:.4g} ± {c.sigma:.2g}" if c.identified else "not identified"
+    return (
+        f"the joint model puts only {share:.0%} of the variance over this range in "
+        f"{TERM_INFO[fit.term].symbol}: the other terms lift the line (the joint fit says {said} {c.unit})"
+    )
+
+
+def draw_simulated(plot: AllanPlot, analysis, curves: list | None) -> None:
+    """Overlay each gyro's Allan deviation simulated from its terms (``None`` clears)."""
+    plot.remove_overlays(SIMULATED_PREFIX)
+    if analysis is None or curves is None:
+        return
+    for k, (g, allan) in enumerate(zip(analysis.gyros, curves)):
+        color = plot.curve_color(g.name)
+        plot.set_overlay(
+            f"{SIMULATED_PREFIX}{g.name}",
+            allan.tau,
+            allan.adev,
+            pg.mkPen(color.lighter(130), width=2, style=Qt.DashDotLine),
+            owner=g.name,
+            legend="simulated from these terms" if k == 0 else None,
+        )
 
 
 def draw_range_lines(plot: AllanPlot, owner: str, fits: list[RangeFit], colors: dict[str, str]) -> None:
@@ -72,38 +113,58 @@ def draw_range_lines(plot: AllanPlot, owner: str, fits: list[RangeFit], colors: 
         plot.set_overlay_z(f"{RANGE_PREFIX}{fit.term}", -1)
 
 
-def model_residuals(gyro) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """``(tau [s], residual, lo, hi)`` of a gyro's deviation against its joint model, in % of the model."""
+def model_residuals(gyro, joint=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(tau [s], residual, lo, hi)`` of a gyro's deviation against its joint model (``joint``, else
+    the analysis' own) in % of the model, over the taus the model was fitted on."""
+    joint = gyro.joint if joint is None else joint
     allan = gyro.allan
-    model = gyro.joint.model_adev(allan.tau)
+    fitted = (allan.tau >= joint.tau[0] * (1 - 1e-9)) & (allan.tau <= joint.tau[-1] * (1 + 1e-9))
+    model = joint.model_adev(allan.tau[fitted])
     with np.errstate(divide="ignore", invalid="ignore"):
         return tuple(
-            [allan.tau]
-            + [100.0 * (np.asarray(v, float) / model - 1.0) for v in (allan.adev, allan.lo, allan.hi)]
+            [allan.tau[fitted]]
+            + [100.0 * (np.asarray(v, float)[fitted] / model - 1.0) for v in (allan.adev, allan.lo, allan.hi)]
         )
 
 
-def draw_joint(plot: AllanPlot, analysis, active, colors: dict[str, str] | None = None) -> None:
-    """Draw the joint model of every gyro, ``active``'s term contributions and residuals; ``None`` clears."""
+def draw_joint(plot: AllanPlot, analysis, active, colors: dict[str, str] | None = None, joints=None) -> None:
+    """Draw the joint model of every gyro (solid over its fitted taus, dashed beyond), ``active``'s term
+    contributions and every gyro's residuals; ``None`` clears. ``joints``: gyro -> JointFit replacing
+    the analysis' (a range set by hand)."""
     plot.remove_overlays(JOINT_PREFIX)
     if analysis is None:
         plot.set_residuals([])
         plot.show_residuals(False)
         return
+    joints = joints or {}
+    residuals = []
     for g in analysis.gyros:
-        tau = np.geomspace(g.allan.tau[0], g.allan.tau[-1], 120)
+        joint = joints.get(g.name, g.joint)
         color = plot.curve_color(g.name)
+        tau = np.geomspace(g.allan.tau[0], g.allan.tau[-1], 120)
+        inside = (tau >= joint.tau[0]) & (tau <= joint.tau[-1])
+        model = joint.model_adev(tau)
         plot.set_overlay(
             f"{JOINT_PREFIX}model:{g.name}",
             tau,
-            g.joint.model_adev(tau),
-            pg.mkPen(color.darker(150), width=2, style=Qt.DashLine),
+            np.where(inside, model, np.nan),
+            pg.mkPen(color.darker(150), width=2.5),
             owner=g.name,
-            legend="joint model" if g is active else None,
+            legend="joint model (fitted taus)" if g is active else None,
         )
+        plot.set_overlay(
+            f"{JOINT_PREFIX}beyond:{g.name}",
+            tau,
+            model,
+            pg.mkPen(color.darker(150), width=1, style=Qt.DashLine),
+            owner=g.name,
+        )
+        if plot.is_curve_visible(g.name):
+            residuals.append((g.name, *model_residuals(g, joint), color))
+    joint = joints.get(active.name, active.joint)
     tau = np.geomspace(active.allan.tau[0], active.allan.tau[-1], 120)
-    model = active.joint.model_adev(tau)
-    for name, adev in active.joint.contributions(tau).items():
+    model = joint.model_adev(tau)
+    for name, adev in joint.contributions(tau).items():
         near = adev >= CONTRIBUTION_FLOOR * model  # drawn where it matters, not decades below the data
         if np.any(near & (adev > 0)):
             plot.set_overlay(
@@ -114,5 +175,5 @@ def draw_joint(plot: AllanPlot, analysis, active, colors: dict[str, str] | None 
                 owner=active.name,
                 legend=f"{TERM_INFO[name].symbol} contribution",
             )
-    plot.set_residuals([(active.name, *model_residuals(active), plot.curve_color(active.name))])
+    plot.set_residuals(residuals)
     plot.show_residuals(True)

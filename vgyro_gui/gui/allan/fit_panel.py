@@ -6,8 +6,11 @@ chosen in the panel (each gyro keeps its own ranges). The core's ``fit_range`` r
 a drag finishes (and, throttled to one fit per :data:`PREVIEW_MS`, while dragging); the term's line
 of fixed slope is drawn through the fit and the coefficient shown in the table.
 
-Joint fit: the weighted five-term fit of the core, its model curve for every gyro, the contribution
-of each term and the residuals of the chosen gyro.
+Joint fit: the weighted five-term fit of the core, its model curve for every gyro (solid over the
+taus fitted), the contribution of each term of the chosen gyro and every gyro's residuals; its tau
+range can be set by hand, and "Simulate from these terms" overlays the Allan deviation of a recording
+simulated from the coefficients shown (:mod:`.joint_controls`). A rejected model ("poor fit") is
+flagged in the table and in a warning line under the panel, in both modes.
 """
 
 from __future__ import annotations
@@ -29,12 +32,21 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from vgyro_gui.core.noise.fit import RangeFit
+from vgyro_gui.core.noise.fit import RangeFit, fit_joint
 from vgyro_gui.core.noise.seeding import seeded_ranges
 from vgyro_gui.core.noise.segments import TauRange
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient, NoiseTerms
-from vgyro_gui.gui.allan.fit_overlays import draw_joint, draw_range_lines, range_note, slope_warning
+from vgyro_gui.core.simulation.from_terms import simulated_allan
+from vgyro_gui.gui.allan.fit_overlays import (
+    draw_joint,
+    draw_range_lines,
+    draw_simulated,
+    range_note,
+    share_warning,
+    slope_warning,
+)
 from vgyro_gui.gui.allan.fit_ranges import fit_jobs
+from vgyro_gui.gui.allan.joint_controls import JointControls
 from vgyro_gui.gui.widgets.allan_plot import AllanPlot
 from vgyro_gui.gui.widgets.coefficient_table import CoefficientTable
 from vgyro_gui.gui.workers import TaskRunner
@@ -76,6 +88,12 @@ class FitPanel(QWidget):
         self._fitter = TaskRunner(self)
         self._fitter.finished.connect(self._fits_arrived)
         self._fitter.failed.connect(lambda message: self.table.setToolTip(message))
+        self._joints: dict = {}  # gyro -> JointFit over the range set by hand
+        self._joint_range: tuple[float, float] | None = None
+        self._simulated: list | None = None
+        self._checker = TaskRunner(self)  # joint refits and simulations
+        self._checker.finished.connect(self._check_arrived)
+        self._checker.failed.connect(lambda message: self.joint_controls.set_warnings([message]))
         self._preview = QTimer(self, singleShot=True, interval=PREVIEW_MS)
         self._preview.timeout.connect(lambda: self._submit(final=False))
         self._build()
@@ -125,6 +143,12 @@ class FitPanel(QWidget):
         layout.addLayout(form)
         layout.addLayout(terms)
         layout.addWidget(self.reset_button)
+        self.joint_controls = JointControls()
+        self.joint_controls.range_edited.connect(self.set_joint_range)
+        self.joint_controls.simulate_requested.connect(self.simulate_from_terms)
+        self.joint_controls.apply_all_requested.connect(self.apply_range_to_all)
+        self.joint_controls.show_mode(self._mode)
+        layout.addWidget(self.joint_controls)
 
     def _make_region(self, name: str) -> pg.LinearRegionItem:
         fill = QColor(TERM_COLORS[name])
@@ -166,6 +190,8 @@ class FitPanel(QWidget):
         same = self._analysis is not None and names == [g.name for g in self._analysis.gyros]
         self._analysis = analysis
         self._fits = {}
+        self._joints, self._simulated = {}, None
+        draw_simulated(self.plot, None, None)
         restored, self._restored = self._restored, None
         if restored is not None:
             self._seed_from_suggestions()
@@ -184,6 +210,8 @@ class FitPanel(QWidget):
             self._restore_view(restored["mode"], restored["active_gyro"])
         self._place_regions()
         self._submit(final=True, gyros=names)
+        if self._joint_range is not None:
+            self.set_joint_range(self._joint_range)
 
     def set_mode(self, mode: str) -> None:
         """Switch between ``"range"`` and ``"joint"``."""
@@ -242,9 +270,67 @@ class FitPanel(QWidget):
             for g in self._analysis.gyros
         )
 
+    @property
+    def checker(self) -> TaskRunner:
+        """The worker running joint refits and simulations (tests wait on it)."""
+        return self._checker
+
+    def joint(self, gyro: str):
+        """The ``JointFit`` shown for ``gyro``: over the range set by hand, else the analysis' own."""
+        return self._joints.get(gyro, self._gyro(gyro).joint)
+
+    def set_joint_range(self, tau_range: tuple[float, float] | None) -> None:
+        """Refit every gyro's joint model over ``tau_range`` [s] (None: back to the automatic range)."""
+        self._joint_range = tau_range
+        if self._analysis is None:
+            return
+        if tau_range is None:
+            self._joints = {}
+            self._refresh()
+            self._emit()
+            return
+        analysis = self._analysis
+
+        def job(progress):
+            out = {}
+            for k, g in enumerate(analysis.gyros):
+                out[g.name] = fit_joint(g.octave if g.octave is not None else g.allan, tau_range=tau_range)
+                progress((k + 1) / len(analysis.gyros))
+            return analysis, "joints", out
+
+        self._checker.submit(job)
+
+    def simulate_from_terms(self) -> None:
+        """Simulate a recording from the joint coefficients shown and overlay its Allan deviations."""
+        if self._analysis is None:
+            return
+        analysis = self._analysis
+        terms = [self.joint(g.name).terms for g in analysis.gyros]
+        taus = analysis.settings.taus
+
+        def job(progress):
+            return (
+                analysis,
+                "simulated",
+                simulated_allan(terms, analysis.samples, analysis.rate_hz, taus, 0, progress),
+            )
+
+        self._checker.submit(job)
+
+    def apply_range_to_all(self) -> None:
+        """Give every gyro the active gyro's ranges and ticked terms, and fit them."""
+        if self._analysis is None:
+            return
+        source = dict(self._ranges[self.active_gyro])
+        for name in self._ranges:
+            self._ranges[name] = dict(source)
+        self._edited = True
+        self._submit(final=True, gyros=list(self._ranges))
+
     def shutdown(self) -> None:
         self._preview.stop()
         self._fitter.shutdown()
+        self._checker.shutdown()
 
     # ------------------------------------------------------------- internals
     @staticmethod
@@ -283,6 +369,7 @@ class FitPanel(QWidget):
 
     def _show_mode(self, mode: str) -> None:
         self._mode = mode
+        self.joint_controls.show_mode(mode)
         self.joint_button.blockSignals(True)
         (self.joint_button if mode == "joint" else self.range_button).setChecked(True)
         self.joint_button.blockSignals(False)
@@ -364,6 +451,19 @@ class FitPanel(QWidget):
         job = fit_jobs(jobs)
         self._fitter.submit(lambda progress: (analysis, final, job(progress)))
 
+    def _check_arrived(self, result) -> None:
+        analysis, kind, value = result
+        if analysis is not self._analysis:
+            return
+        if kind == "joints":
+            self._joints = value
+            self._simulated = None
+            draw_simulated(self.plot, None, None)
+        else:
+            self._simulated = value
+        self._refresh()
+        self._emit()
+
     def _fits_arrived(self, result) -> None:
         analysis, final, fits = result
         if analysis is not self._analysis:
@@ -377,9 +477,14 @@ class FitPanel(QWidget):
     def _shown(self, gyro, term: str) -> tuple[Coefficient | None, str, bool, str | None]:
         """What the table shows for one cell: (coefficient, tooltip, fitted, warning)."""
         if self._mode == "joint":
-            c = gyro.joint.terms[term]
-            note = f"joint weighted fit (octave grid), χ² = {gyro.joint.chi2:.1f} for {gyro.joint.dof} dof"
-            return c, note if c.identified else f"not identified by the {note}", c.identified, None
+            joint = self.joint(gyro.name)
+            c = joint.terms[term]
+            note = (
+                f"joint weighted fit (octave grid) over τ = {joint.tau[0]:.3g} to {joint.tau[-1]:.3g} s, "
+                f"χ² = {joint.chi2:.1f} for {joint.dof} dof, p = {joint.p_value:.2g}"
+            )
+            warning = joint.quality_note(gyro.name) if c.identified else None
+            return c, note if c.identified else f"not identified by the {note}", c.identified, warning
         r = self._ranges[gyro.name][term]
         if not r.enabled:
             return None, "not fitted: tick the term and drag its range on the plot", False, None
@@ -388,7 +493,8 @@ class FitPanel(QWidget):
             return None, fit, False, None
         if fit is None:
             return None, "fitting...", False, None
-        return fit.coefficient, range_note(fit), True, slope_warning(fit)
+        warning = slope_warning(fit) or share_warning(fit, self.joint(gyro.name))
+        return fit.coefficient, range_note(fit), True, warning
 
     def _refresh(self) -> None:
         if self._analysis is None:
@@ -397,6 +503,9 @@ class FitPanel(QWidget):
             for t in TERMS:
                 self.table.set_cell(g.name, t, *self._shown(g, t))
         active = self._gyro(self.active_gyro)
+        notes = [self.joint(g.name).quality_note(g.name) for g in self._analysis.gyros]
+        self.joint_controls.set_warnings([n for n in notes if n])
+        draw_simulated(self.plot, self._analysis, self._simulated if self._mode == "joint" else None)
         if self._mode == "range":
             draw_joint(self.plot, None, active)
             fits = [
@@ -407,7 +516,7 @@ class FitPanel(QWidget):
             )
         else:
             draw_range_lines(self.plot, active.name, [], TERM_COLORS)
-            draw_joint(self.plot, self._analysis, active, TERM_COLORS)
+            draw_joint(self.plot, self._analysis, active, TERM_COLORS, self._joints)
 
     def _emit(self) -> None:
         if self._analysis is not None:
