@@ -45,7 +45,12 @@ def test_json_has_the_issue_shape(tmp_path, capsys, rates):
     for g in doc["gyros"]:
         assert set(g["allan"]) >= {"tau_s", "adev", "lo", "hi"}
         assert len(g["allan"]["tau_s"]) == len(g["allan"]["adev"]) == len(g["allan"]["lo"])
-        assert list(g["coefficients"]) == list(TERMS)
+        # the five IEEE terms, then the sensor's output-filter time constant (issue 12)
+        assert list(g["coefficients"]) == [*TERMS, "output_filter_time_constant"]
+        assert g["coefficients"]["output_filter_time_constant"]["unit"] == "s"
+        joint = g["joint_fit"]
+        assert len(joint["model_adev"]) == len(joint["tau_s"]) and joint["dof"] > 0
+        assert 0.0 <= joint["p_value"] <= 1.0 and joint["rejected"] == (joint["p_value"] < joint["p_reject"])
         for c in g["coefficients"].values():
             assert set(c) == {"value", "sigma", "upper_bound", "unit"}
             assert (c["value"] is None) == (c["sigma"] is None)

@@ -117,6 +117,12 @@ def analyze_gyro(
     segments = tuple(suggest_segments(allan, tau_min=None if joint.cut is None else joint.cut.tau_s))
     fits = tuple(fit_range(allan, s.term, s.tau_min, s.tau_max) for s in segments)
     notes = [joint.cut.note(name)] if joint.cut is not None else []
+    if joint.output_filter.identified:
+        tc = joint.output_filter
+        notes.append(
+            f"{name}: the sensor's output filter shapes the Allan deviation past the taus left out: the model "
+            f"includes its tail, -3 N^2 Tc / (2 tau^2), with Tc = {tc.value:.3g} ± {tc.sigma:.2g} s"
+        )
     if fit_tau_range is not None:
         notes.append(
             f"{name}: joint fit over tau = {joint.tau[0]:.3g} to {joint.tau[-1]:.3g} s (set by hand)"

@@ -24,6 +24,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from vgyro_gui.core.noise.fit import FILTER_KEY
 from vgyro_gui.core.noise.quality import P_REJECT
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient, NoiseTerms, term
 from vgyro_gui.errors import DataError
@@ -246,7 +247,7 @@ def analysis_to_json(result) -> dict[str, object]:
                     "hi": _nums(g.allan.hi),
                     "n": [int(v) for v in g.allan.n],
                 },
-                "coefficients": g.joint.terms.to_dict(),
+                "coefficients": {**g.joint.terms.to_dict(), FILTER_KEY: g.joint.output_filter.to_dict()},
                 "joint_fit": joint_fit_json(g.joint),
                 "segments": [s.to_dict() for s in g.segments],
                 "range_fits": [f.to_dict() for f in g.range_fits],

@@ -84,6 +84,15 @@ _BOUND_CHI2 = 4.0
 _GN_STEPS = 40
 _GN_TOL = 1e-10
 _RRW, _RAMP = TERMS.index("rate_random_walk"), TERMS.index("rate_ramp")
+_Q, _N = TERMS.index("quantization"), TERMS.index("angle_random_walk")
+#: the sensor's output filter: white noise through a filter of time constant Tc has, well past Tc,
+#: the Allan variance N^2/tau - F/tau^2 with F = 3 N^2 Tc / 2 (IEEE's Markov term expanded); the
+#: sixth column of the fit, after the five TERMS, entering only with N and never with Q (the same
+#: tau^-2 with the other sign: only their difference shows)
+_FILTER = len(TERMS)
+_COLUMNS = len(TERMS) + 1
+#: the key and unit of the filter's time constant among the coefficients
+FILTER_KEY, FILTER_UNIT = "output_filter_time_constant", "s"
 #: at most this many points enter a range fit (denser grids are thinned log-uniformly)
 _MAX_RANGE_POINTS = 48
 
@@ -101,8 +110,9 @@ def _rate_hz(allan) -> float:
 
 
 def _design(tau: np.ndarray) -> np.ndarray:
-    """Allan variance basis of the five terms with unit coefficients, shape (len(tau), 5)."""
-    return np.column_stack([TERM_INFO[name].avar_basis(tau) for name in TERMS])
+    """Allan variance basis of the five terms and the filter's tail with unit coefficients, shape
+    (len(tau), 6)."""
+    return np.column_stack([*(TERM_INFO[name].avar_basis(tau) for name in TERMS), -(np.asarray(tau) ** -2.0)])
 
 
 def _nnls_scaled(a: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -147,6 +157,8 @@ class JointFit:
     cut : the short taus left out for the sensor's bandwidth (None: nothing cut).
     tau_range : the range set by hand [s] (None: automatic).
     dropped : terms left out because their contribution rose above the curve.
+    output_filter : the sensor's output-filter time constant [s] (``-3 N^2 Tc / (2 tau^2)`` in the
+        Allan variance), value and sigma when identified, else its upper bound.
     """
 
     terms: NoiseTerms
@@ -163,6 +175,7 @@ class JointFit:
     cut: BandwidthCut | None = None
     tau_range: tuple[float, float] | None = None
     dropped: tuple[str, ...] = ()
+    output_filter: Coefficient = Coefficient(None, None, None, FILTER_UNIT)
 
     @property
     def rejected(self) -> bool:
@@ -213,6 +226,10 @@ class JointFit:
         tau = np.asarray(tau, dtype=float)
         return {n: np.sqrt(self.coef2[i] * TERM_INFO[n].avar_basis(tau)) for i, n in enumerate(TERMS)}
 
+    def filter_reduction(self, tau: np.ndarray) -> np.ndarray:
+        """The Allan variance [(deg/s)^2] the output filter removes at ``tau`` [s] (0 when not fitted)."""
+        return self.coef2[_FILTER] * np.asarray(tau, dtype=float) ** -2.0
+
     def model_adev(self, tau: np.ndarray) -> np.ndarray:
         """Allan deviation [deg/s] of the fitted model at ``tau`` [s]."""
         return np.sqrt(_design(np.atleast_1d(np.asarray(tau, dtype=float))) @ self.coef2)
@@ -258,7 +275,7 @@ class _LogProblem:
                 trial = c + shrink * (step_c - c) if np.isfinite(chi) else step_c
                 mu_t = offset + a_s @ trial
                 chi_t = self.chi2(mu_t)
-                if chi_t <= chi:
+                if chi_t <= chi and np.isfinite(chi_t):
                     break
             if not chi_t <= chi or not np.isfinite(chi_t):
                 break
@@ -286,7 +303,7 @@ def _pure_edf(m: tuple[int, ...], n_phase: tuple[int, ...]) -> np.ndarray:
 def _model_edf(pure_edf: np.ndarray, a: np.ndarray, coef2: np.ndarray) -> np.ndarray:
     """EDF of the estimates under the model ``coef2``: the terms' EDFs mixed by their share of the
     variance, as if their estimation errors were fully correlated, ``1/sqrt(edf) = sum share/sqrt(edf)``."""
-    parts = a * np.maximum(coef2, 0.0)
+    parts = a[:, : len(TERMS)] * np.maximum(coef2[: len(TERMS)], 0.0)
     total = parts.sum(axis=1)
     if not np.all(total > 0):
         return pure_edf[:, TERMS.index("angle_random_walk")]
@@ -305,9 +322,11 @@ def _problem(corr, a: np.ndarray, y: np.ndarray, edf: np.ndarray, coef2: np.ndar
 def _subset_fits(problem: _LogProblem) -> dict[tuple[int, ...], tuple]:
     """Every allowed subset of the terms (rate ramp only with rate random walk) fitted."""
     fits = {}
-    for size in range(1, len(TERMS) + 1):
-        for subset in itertools.combinations(range(len(TERMS)), size):
-            if _RAMP in subset and _RRW not in subset:
+    for size in range(1, _COLUMNS + 1):
+        for subset in itertools.combinations(range(_COLUMNS), size):
+            if (_RAMP in subset and _RRW not in subset) or (
+                _FILTER in subset and (_N not in subset or _Q in subset)
+            ):
                 continue
             fits[subset] = problem.fit(list(subset))
     return fits
@@ -322,9 +341,11 @@ def _choose(fits: dict[tuple[int, ...], tuple], detection_chi2: float, banned=fr
         return tuple(k for k in subset if fits[subset][0][k] > 0)
 
     # a fit whose rate random walk came out at zero while the ramp did not is the excluded R-alone model
-    allowed = [
-        s for s in fits if (_RAMP not in support(s) or _RRW in support(s)) and not set(s) & set(banned)
-    ]
+    def valid(subset: tuple[int, ...]) -> bool:
+        used = support(subset)
+        return (_RAMP not in used or _RRW in used) and (_FILTER not in used or _N in used)
+
+    allowed = [s for s in fits if valid(s) and not set(s) & set(banned)]
     if not allowed:
         return []
     best = min(allowed, key=lambda s: fits[s][1] + detection_chi2 * len(support(s)))
@@ -383,7 +404,7 @@ def _profile_bound(
     target = chi_min + bound_chi2
 
     def excess(v: float) -> float:
-        fixed = np.zeros(len(TERMS))
+        fixed = np.zeros(_COLUMNS)
         fixed[k] = v
         return problem.fit(active, fixed)[1] - target
 
@@ -410,6 +431,22 @@ def _coefficient(name: str, c: float, sigma_c: float, bound_c: float | None) -> 
     if not np.isfinite(bound_c):
         return Coefficient(None, None, None, t.unit)
     return Coefficient(None, None, float(np.sqrt(max(bound_c, 0.0)) * t.to_customary), t.unit)
+
+
+def _filter_coefficient(coef2: np.ndarray, sigma: np.ndarray, bound: float | None) -> Coefficient:
+    """The output filter's time constant ``Tc = 2 F / (3 N^2)`` [s] from the fitted F and N^2."""
+    n2 = coef2[_N]
+    if not n2 > 0:
+        return Coefficient(None, None, None, FILTER_UNIT)
+    if bound is None:
+        if not (coef2[_FILTER] > 0 and np.isfinite(sigma[_FILTER])):
+            return Coefficient(None, None, None, FILTER_UNIT)
+        tc = 2.0 * coef2[_FILTER] / (3.0 * n2)
+        rel = np.hypot(sigma[_FILTER] / coef2[_FILTER], np.nan_to_num(sigma[_N] / n2))
+        return Coefficient(float(tc), float(tc * rel), None, FILTER_UNIT)
+    if not np.isfinite(bound):
+        return Coefficient(None, None, None, FILTER_UNIT)
+    return Coefficient(None, None, float(2.0 * max(bound, 0.0) / (3.0 * n2)), FILTER_UNIT)
 
 
 def _fitted_points(allan, tau_range: tuple[float, float] | None) -> np.ndarray:
@@ -496,8 +533,8 @@ def _fit_points(allan, idx: np.ndarray, corr, detection_chi2: float) -> JointFit
     a = _design(tau)
     rate_hz = _rate_hz(allan)
     pure_edf = _pure_edf(tuple(int(v) for v in m), tuple(int(v) for v in allan.n[idx] + 2 * m))
-    coef2 = _problem(None, a, y, edf, np.zeros(len(TERMS))).fit(list(range(len(TERMS))))[0]
-    everything = list(range(len(TERMS)))
+    everything = [k for k in range(_COLUMNS) if k != _FILTER]
+    coef2 = _problem(None, a, y, edf, np.zeros(_COLUMNS)).fit(everything)[0]
     for _ in range(_PASSES):
         problem = _problem(corr, a, y, _model_edf(pure_edf, a, coef2), coef2)
         full, _ = problem.fit(everything)
@@ -515,12 +552,12 @@ def _fit_points(allan, idx: np.ndarray, corr, detection_chi2: float) -> JointFit
             dropped[k] = _band_bound(problem, k)
             active = _choose(fits, detection_chi2 * phi, banned=dropped)
     coef2, chi2 = fits[tuple(active)]
-    sigma = np.full(len(TERMS), np.nan)
+    sigma = np.full(_COLUMNS, np.nan)
     bounds: dict[int, float | None] = dict.fromkeys(active)
     inv = _scaled_inverse(problem.normal(coef2, active))
     if inv is not None:
         sigma[active] = np.sqrt(np.diag(inv))
-    for k in sorted(set(range(len(TERMS))) - set(active)):
+    for k in sorted(set(range(_COLUMNS)) - set(active)):
         sub = sorted([*active, k])
         free = fits[tuple(sub)] if tuple(sub) in fits else problem.fit(sub)
         inv_k = _scaled_inverse(problem.normal(free[0], sub))
@@ -546,6 +583,7 @@ def _fit_points(allan, idx: np.ndarray, corr, detection_chi2: float) -> JointFit
         z,
         np.abs(z) <= Z_BAND,
         dropped=tuple(TERMS[k] for k in sorted(dropped)),
+        output_filter=_filter_coefficient(coef2, sigma, bounds[_FILTER]),
     )
 
 
