@@ -12,7 +12,17 @@ Part 2: the range fit (N on white noise; K on rate random walk over the last thr
 on the 180 s sample recording; K on the paper's first gyro): coverage of its 2-sigma interval with
 the correlation between taus and naive, its bias, and how often its line lies within the points.
 
-Run: .venv/bin/python tests/benchmarks/bench_noise_fit.py [SEEDS] [--range-only]
+Part 3 (issue 12): real sensor effects, 2 h at 100 Hz, the paper's N, B, K without Q: a 10 Hz
+one-pole output filter, a 4-sample moving average, a 20 Hz filter with Markov noise (sigma 0.02 deg/s,
+Tc 0.05 s), each with ADC rounding to 0.02 deg/s. The truth for N is the white-noise level the
+recording has past the filter: N^2 + LSB^2 / (12 rate) (+ 2 sigma^2 Tc for the Markov noise, white
+well past Tc). Per term: identified, error, and how often the truth lies within 1 and 2 reported
+sigmas; how often the fit is rejected, where the bandwidth cut falls. On the presets: how often
+anything is cut or the output filter is "found" (it should not be). Model rejection: the paper
+preset plus a Markov bump (sigma 0.003 deg/s, Tc 20 s) the model has no term for: rejected fits,
+and identified terms whose own curve rises above the measured curve's 99.9 % band in the fitted range.
+
+Run: .venv/bin/python tests/benchmarks/bench_noise_fit.py [SEEDS] [--range-only | --effects-only]
 """
 
 from __future__ import annotations
@@ -26,6 +36,7 @@ from vgyro_gui.core.allan.deviation import allan_deviation
 from vgyro_gui.core.noise.fit import fit_joint, fit_range
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS
 from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, GyroNoise, simulate_array
+from vgyro_gui.core.simulation.sensor_effects import SensorEffects
 
 RATE_HZ = 100.0
 SAMPLES = 720_000
@@ -181,14 +192,118 @@ def range_study(seeds: int) -> None:
     )
 
 
+LSB = 0.02
+EFFECT_CASES = {
+    "10 Hz one-pole + LSB 0.02": (SensorEffects(lowpass_hz=10.0, lsb=LSB), 0.0),
+    "4-sample moving average + LSB 0.02": (SensorEffects(moving_average=4, lsb=LSB), 0.0),
+    "20 Hz one-pole + Markov (0.02 deg/s, 0.05 s) + LSB 0.02": (
+        SensorEffects(lowpass_hz=20.0, lsb=LSB, markov_sigma=0.02, markov_tau_s=0.05),
+        2.0 * 0.02**2 * 0.05,
+    ),
+}
+
+
+def effect_truth(noise: GyroNoise, extra_white: float) -> dict[str, float]:
+    """N, B, K the band-limited recording should give: N with the rounding's (and Markov's) white level."""
+    n2 = (noise.N / 60.0) ** 2 + LSB**2 / (12.0 * RATE_HZ) + extra_white  # deg^2/s
+    return {"angle_random_walk": np.sqrt(n2) * 60.0, "bias_instability": noise.B, "rate_random_walk": noise.K}
+
+
+def effects_study(seeds: int) -> None:
+    gyros = [GyroNoise(N=g.N, B=g.B, K=g.K) for g in PAPER_PRESET]
+    print(f"\nreal sensor effects ({seeds} seeds x 3 gyros, 2 h at 100 Hz, paper N, B, K without Q):")
+    for label, (effects, extra) in EFFECT_CASES.items():
+        rows = {name: [] for name in ("angle_random_walk", "bias_instability", "rate_random_walk")}
+        rejected, cuts, times = 0, [], []
+        for seed in range(seeds):
+            data = simulate_array(gyros, SAMPLES, RATE_HZ, seed=2000 + seed, effects=effects)
+            for g, noise in enumerate(gyros):
+                allan = allan_deviation(data[:, g], RATE_HZ, taus="octave")
+                t0 = time.perf_counter()
+                fit = fit_joint(allan)
+                times.append(time.perf_counter() - t0)
+                rejected += fit.rejected
+                cuts.append(fit.tau[0])
+                for name, true in effect_truth(noise, extra).items():
+                    c = fit.terms[name]
+                    if c.identified:
+                        z = abs(c.value - true) / c.sigma
+                        rows[name].append(((c.value - true) / true, z <= 1.0, z <= 2.0))
+                    else:
+                        rows[name].append(
+                            (np.nan, False, c.upper_bound is not None and c.upper_bound >= true)
+                        )
+        fits = 3 * seeds
+        print(
+            f"  {label}: rejected {rejected}/{fits}; fitted from tau = {np.median(cuts):.3g} s (median, "
+            f"range {min(cuts):.3g}..{max(cuts):.3g}); {np.mean(times):.2f} s per fit"
+        )
+        for name, values in rows.items():
+            err = np.array([e for e, _, _ in values])
+            ident = np.isfinite(err)
+            one = np.array([a for _, a, _ in values])[ident]
+            two = np.array([b for _, _, b in values])[ident]
+            e = np.abs(err[ident])
+            print(
+                f"    {name:18s} identified {ident.sum():3d}/{fits}  median|err| {np.median(e):6.1%}  "
+                f"p90 {np.percentile(e, 90):6.1%}  max {e.max():6.1%}  bias {np.mean(err[ident]):+6.1%}  "
+                f"in 1 sigma {one.mean():4.0%}  in 2 sigma {two.mean():4.0%}"
+            )
+
+
+def preset_cut_check(seeds: int) -> None:
+    """On the simulator's presets nothing is cut and no output filter is found."""
+    cut = filt = rejected = 0
+    for seed in range(seeds):
+        data = simulate_array(PAPER_PRESET, SAMPLES, RATE_HZ, seed=seed)
+        for g in range(3):
+            fit = fit_joint(allan_deviation(data[:, g], RATE_HZ, taus="octave"))
+            cut += fit.cut is not None
+            filt += fit.output_filter.identified
+            rejected += fit.rejected
+    print(
+        f"\npaper preset, {seeds} seeds x 3 gyros: bandwidth cut in {cut}/{3 * seeds}, output filter "
+        f"identified in {filt}/{3 * seeds}, fit rejected in {rejected}/{3 * seeds}"
+    )
+
+
+def rejection_study(seeds: int) -> None:
+    """The paper preset plus a Markov bump the model has no term for."""
+    effects = SensorEffects(markov_sigma=0.003, markov_tau_s=20.0)
+    rejected = noted = missing = 0
+    for seed in range(seeds):
+        data = simulate_array(PAPER_PRESET, SAMPLES, RATE_HZ, seed=3000 + seed, effects=effects)
+        for g in range(3):
+            allan = allan_deviation(data[:, g], RATE_HZ, taus="octave")
+            fit = fit_joint(allan)
+            rejected += fit.rejected
+            noted += fit.quality_note("g") is not None and "poor fit" in fit.quality_note("g")
+            lo, hi = fit.claimed_tau
+            inside = (fit.tau >= lo) & (fit.tau <= hi)
+            upper = fit.curve_band()[1][inside]
+            for name, adev in fit.contributions(fit.tau[inside]).items():
+                missing += fit.terms[name].identified and bool(np.any(adev > upper))
+    print(
+        f"\nmodel rejection (paper preset + Markov 0.003 deg/s, Tc 20 s), {seeds} seeds x 3 gyros: rejected "
+        f"{rejected}/{3 * seeds}, 'poor fit' note {noted}/{3 * seeds}; identified terms rising above the "
+        f"curve's 99.9 % band: {missing}"
+    )
+
+
 def main() -> None:
     numbers = [a for a in sys.argv[1:] if a.isdigit()]
     seeds = int(numbers[0]) if numbers else 20
     print("terms:", ", ".join(TERMS))
-    if "--range-only" not in sys.argv:
-        joint_study(seeds)
-        identification_checks(max(1, seeds // 2))
-    range_study(seeds)
+    if "--effects-only" not in sys.argv:
+        if "--range-only" not in sys.argv:
+            joint_study(seeds)
+            identification_checks(max(1, seeds // 2))
+        range_study(seeds)
+        if "--range-only" in sys.argv:
+            return
+    effects_study(max(1, seeds // 2))
+    preset_cut_check(max(1, seeds // 2))
+    rejection_study(max(1, seeds // 4))
 
 
 if __name__ == "__main__":

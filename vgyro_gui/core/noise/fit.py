@@ -153,6 +153,7 @@ class JointFit:
     p_value : upper-tail probability of ``chi2``; ``rejected`` when below ``quality.P_REJECT``.
     scale : factor the sigmas were multiplied by (``sqrt(chi2 / dof)`` when rejected, else 1).
     residual_z : log residual of each point at ``tau`` against the model, in its sigmas.
+    log_sigma : sigma of the log Allan variance of each point (under the model's noise mix).
     in_band : whether each point lies within the curve's 99.9 % band of the model.
     cut : the short taus left out for the sensor's bandwidth (None: nothing cut).
     tau_range : the range set by hand [s] (None: automatic).
@@ -176,6 +177,13 @@ class JointFit:
     tau_range: tuple[float, float] | None = None
     dropped: tuple[str, ...] = ()
     output_filter: Coefficient = Coefficient(None, None, None, FILTER_UNIT)
+    log_sigma: np.ndarray | None = None
+
+    def curve_band(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(lower, upper)`` Allan deviation [deg/s] of the measured curve's 99.9 % band at :attr:`tau`
+        (the bias-corrected points, each with the sigma of its log under the model's noise mix)."""
+        ln_var = np.log(self.model_adev(self.tau) ** 2) + self.residual_z * self.log_sigma
+        return np.exp((ln_var - Z_BAND * self.log_sigma) / 2), np.exp((ln_var + Z_BAND * self.log_sigma) / 2)
 
     @property
     def rejected(self) -> bool:
@@ -237,16 +245,21 @@ class JointFit:
 
 @dataclass(frozen=True)
 class _LogProblem:
-    """The log-space fit over fixed points: design ``a``, bias-corrected log estimates ``ln_y`` and
-    the lower Cholesky factor ``chol`` of their covariance."""
+    """The log-space fit over fixed points: design ``a``, bias-corrected log estimates ``ln_y``, the
+    inverse ``white`` of the lower Cholesky factor of their covariance and their sigmas ``sd``.
+
+    Whitening is a product with the (small) inverse factor done by ``einsum``, which never calls the
+    threaded BLAS: on a loaded machine OpenBLAS' triangular solves of these 20 x 20 systems stalled
+    for 10 ms each, thousands of times per fit.
+    """
 
     a: np.ndarray
     ln_y: np.ndarray
-    chol: np.ndarray
+    white: np.ndarray
     sd: np.ndarray
 
     def whiten(self, x: np.ndarray) -> np.ndarray:
-        return scipy.linalg.solve_triangular(self.chol, x, lower=True)
+        return np.einsum("ij,j...->i...", self.white, x)
 
     def chi2(self, mu: np.ndarray) -> float:
         if not np.all(mu > 0):
@@ -316,7 +329,8 @@ def _problem(corr, a: np.ndarray, y: np.ndarray, edf: np.ndarray, coef2: np.ndar
     sd = np.sqrt(scipy.special.polygamma(1, edf / 2))
     cov = (np.eye(len(y)) if corr is None else corr.matrix(coef2)) * np.outer(sd, sd)
     chol = scipy.linalg.cholesky(cov + np.diag(1e-10 * sd**2), lower=True)
-    return _LogProblem(a, ln_y, chol, sd)
+    white = scipy.linalg.solve_triangular(chol, np.eye(len(y)), lower=True)
+    return _LogProblem(a, ln_y, white, sd)
 
 
 def _subset_fits(problem: _LogProblem) -> dict[tuple[int, ...], tuple]:
@@ -507,9 +521,10 @@ def fit_joint(
     first = 0 if cut is None else int(np.searchsorted(idx, cut.first))
     fit = _fit_points(allan, idx[first:], _sub(corr, first, idx.size), detection_chi2)
     # a filter's missing power reaches past the slope test: the shortest taus left out one by one
-    # while the fit is rejected, at least half of the points kept; kept only if the fit then passes
-    more = first
-    while fit.rejected and 2 * (idx.size - more - 1) >= idx.size:
+    # while the fit is rejected with the shortest below the model's band, at least half of the points
+    # kept; kept only if the fit then passes
+    more, trial = first, fit
+    while trial.rejected and trial.residual_z[0] < -Z_BAND and 2 * (idx.size - more - 1) >= idx.size:
         more += 1
         trial = _fit_points(allan, idx[more:], _sub(corr, more, idx.size), detection_chi2)
         if not trial.rejected:
@@ -584,6 +599,7 @@ def _fit_points(allan, idx: np.ndarray, corr, detection_chi2: float) -> JointFit
         np.abs(z) <= Z_BAND,
         dropped=tuple(TERMS[k] for k in sorted(dropped)),
         output_filter=_filter_coefficient(coef2, sigma, bounds[_FILTER]),
+        log_sigma=problem.sd,
     )
 
 

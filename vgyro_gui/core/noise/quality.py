@@ -25,8 +25,10 @@ Sensor bandwidth
     than :data:`Z_SLOPE` sigmas (a slope that decreases: impossible for the IEEE model) ends the
     bent region, and the taus up to it are left out of the joint fit. A filter also removes power
     well past its time constant (filtered white noise is ``N^2/tau (1 - 3 Tc / (2 tau))`` there,
-    IEEE's Markov term, a slope that creeps down to -1/2), so when the fit is still rejected the
-    shortest tau is left out too, one at a time, while at least half of the points remain; if that
+    IEEE's Markov term, a slope that creeps down to -1/2): the joint fit models that tail
+    (``output_filter_time_constant``), and when the fit is still rejected with its shortest tau
+    *below* the model's band (missing power, as a filter makes; never above), that tau is left out
+    too, one at a time, while at least half of the points remain; if that
     never makes the fit acceptable, only the slope test's cut is kept (the misfit is then not the
     filter's, and the note says the fit is poor). Curves without filtering (the simulator's
     presets, quantization included: its slope -1 rises to -1/2, as the model's may) fit, and
