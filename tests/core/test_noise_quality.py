@@ -6,11 +6,11 @@ import math
 
 import numpy as np
 import pytest
-
 from mimu4444 import GYRO_LSB_DEG_S, MIMU_DIR, RATE_HZ, gyro_counts, static_segments
+
 from vgyro_gui.core.allan.deviation import AllanResult, allan_deviation
 from vgyro_gui.core.noise.fit import fit_joint
-from vgyro_gui.core.noise.quality import P_REJECT, Z_BAND, bandwidth_cut, longest_run, p_value
+from vgyro_gui.core.noise.quality import P_REJECT, bandwidth_cut, longest_run, p_value
 from vgyro_gui.core.noise.terms import TERM_INFO
 from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, GyroNoise, simulate_array
 from vgyro_gui.core.simulation.sensor_effects import SensorEffects

@@ -120,8 +120,8 @@ def analyze_gyro(
     if joint.output_filter.identified:
         tc = joint.output_filter
         notes.append(
-            f"{name}: the sensor's output filter shapes the Allan deviation past the taus left out: the model "
-            f"includes its tail, -3 N^2 Tc / (2 tau^2), with Tc = {tc.value:.3g} ± {tc.sigma:.2g} s"
+            f"{name}: the sensor's output filter shapes the Allan deviation past the taus left out: the "
+            f"model includes its tail, -3 N^2 Tc / (2 tau^2), with Tc = {tc.value:.3g} ± {tc.sigma:.2g} s"
         )
     if fit_tau_range is not None:
         notes.append(
