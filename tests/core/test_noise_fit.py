@@ -123,7 +123,11 @@ def test_white_noise_alone_identifies_only_angle_random_walk():
 def test_joint_fit_accuracy_on_paper_levels(seed):
     data = simulate_array(PAPER_PRESET, 720_000, RATE, seed=seed)
     for g, truth in enumerate(PAPER_PRESET):
-        t = fit_joint(allan_deviation(data[:, g], RATE)).terms
+        fit = fit_joint(allan_deviation(data[:, g], RATE))
+        t = fit.terms
+        # no sensor filtering in the simulator's presets: nothing is cut, no filter found, the model fits
+        assert fit.cut is None and not fit.output_filter.identified and not fit.rejected
+        assert fit.tau[0] == pytest.approx(0.01) and fit.in_band.all()
         assert t.angle_random_walk.value == pytest.approx(truth.N, rel=0.10)
         assert t.quantization.value == pytest.approx(truth.Q, rel=0.20)
         assert t.bias_instability.value == pytest.approx(truth.B, rel=0.40)
