@@ -68,7 +68,8 @@ def test_markov_noise_follows_ieee_952():
     allan = allan_deviation(y[:, 0], RATE)
     x = allan.tau / tc
     avar = sigma**2 * 2 / x * (1 - (3 - 4 * np.exp(-x) + np.exp(-2 * x)) / (2 * x))
-    good = allan.tau < 30  # where the estimates are good to a few per cent
+    # the continuous-time formula; at m = 1, 2 the sampled process differs (point samples, not averages)
+    good = (allan.tau >= 0.04) & (allan.tau < 30)
     np.testing.assert_allclose(allan.adev[good], np.sqrt(avar[good]), rtol=0.1)
 
 
