@@ -239,8 +239,10 @@ class JointFit:
         return self.coef2[_FILTER] * np.asarray(tau, dtype=float) ** -2.0
 
     def model_adev(self, tau: np.ndarray) -> np.ndarray:
-        """Allan deviation [deg/s] of the fitted model at ``tau`` [s]."""
-        return np.sqrt(_design(np.atleast_1d(np.asarray(tau, dtype=float))) @ self.coef2)
+        """Allan deviation [deg/s] of the fitted model at ``tau`` [s]; NaN where the output filter's
+        tail (an expansion valid past the taus fitted) would make the variance non-positive."""
+        avar = _design(np.atleast_1d(np.asarray(tau, dtype=float))) @ self.coef2
+        return np.sqrt(np.where(avar > 0, avar, np.nan))
 
 
 @dataclass(frozen=True)
