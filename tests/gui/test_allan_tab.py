@@ -10,6 +10,7 @@ from allan_helpers import ANALYSIS_TIMEOUT_MS, analyse, sample_recording, shown_
 
 from vgyro_gui.core.noise.fit import fit_range
 from vgyro_gui.core.noise.terms import TERMS
+from vgyro_gui.gui.widgets.coefficient_table import WARNING_MARK
 from vgyro_gui.io.loader import Recording
 from vgyro_gui.io.results import format_coefficient
 
@@ -56,7 +57,9 @@ def test_moving_a_region_refits_with_the_core_value(qtbot, loaded):
     shown = panel.table.coefficient("gyro1", N)
     assert shown.value == pytest.approx(expected.coefficient.value, rel=1e-12)
     assert shown.sigma == pytest.approx(expected.coefficient.sigma, rel=1e-12)
-    assert abs(shown.value - before) > 3 * shown.sigma  # the short-tau range really gives another value
+    assert abs(shown.value - before) > 0.1 * before  # the short-tau range really gives another value
+    # ... where quantization bends the curve: the slope is rejected, its sigma scaled, the cell flagged
+    assert expected.rejected and panel.table.text("gyro1", N).endswith(WARNING_MARK)
     payload = dict(blocker.args[0])
     assert payload["gyro1"].angle_random_walk.value == pytest.approx(expected.coefficient.value, rel=1e-12)
     # the reference line goes through the fit: slope -1/2 at the fitted level, over the range
