@@ -19,7 +19,7 @@ recording has past the filter: N^2 + LSB^2 / (12 rate) (+ 2 sigma^2 Tc for the M
 well past Tc). Per term: identified, error, and how often the truth lies within 1 and 2 reported
 sigmas; how often the fit is rejected, where the bandwidth cut falls. On the presets: how often
 anything is cut or the output filter is "found" (it should not be). Model rejection: the paper
-preset plus a Markov bump (sigma 0.003 deg/s, Tc 20 s) the model has no term for: rejected fits,
+preset plus a Markov bump (sigma 0.006 deg/s, Tc 20 s) the model has no term for: rejected fits,
 and identified terms whose own curve rises above the measured curve's 99.9 % band in the fitted range.
 
 Run: .venv/bin/python tests/benchmarks/bench_noise_fit.py [SEEDS] [--range-only | --effects-only]
@@ -269,7 +269,7 @@ def preset_cut_check(seeds: int) -> None:
 
 def rejection_study(seeds: int) -> None:
     """The paper preset plus a Markov bump the model has no term for."""
-    effects = SensorEffects(markov_sigma=0.003, markov_tau_s=20.0)
+    effects = SensorEffects(markov_sigma=0.006, markov_tau_s=20.0)
     rejected = noted = missing = 0
     for seed in range(seeds):
         data = simulate_array(PAPER_PRESET, SAMPLES, RATE_HZ, seed=3000 + seed, effects=effects)
@@ -284,7 +284,7 @@ def rejection_study(seeds: int) -> None:
             for name, adev in fit.contributions(fit.tau[inside]).items():
                 missing += fit.terms[name].identified and bool(np.any(adev > upper))
     print(
-        f"\nmodel rejection (paper preset + Markov 0.003 deg/s, Tc 20 s), {seeds} seeds x 3 gyros: rejected "
+        f"\nmodel rejection (paper preset + Markov 0.006 deg/s, Tc 20 s), {seeds} seeds x 3 gyros: rejected "
         f"{rejected}/{3 * seeds}, 'poor fit' note {noted}/{3 * seeds}; identified terms rising above the "
         f"curve's 99.9 % band: {missing}"
     )

@@ -39,14 +39,7 @@ Joint fit
     matrix is close to singular, and their cost grows with the number of points.
 
 Range fit
-    A line of fixed slope through the Allan deviation in log-log over a chosen tau range, read at the
-    IEEE point of the term. The level is the mean of the points' levels ``ln adev + 1/(2 edf) - slope
-    ln tau`` weighted by ``1/var(ln adev) = 2 edf``, so the line always lies within the points it
-    was fitted to. (The GLS mean with the full covariance would be a little more efficient, but with
-    points correlated at 0.9 it extrapolates: a K fit over three octaves of the sample recording
-    landed at 276 when the points said 146 to 245.) The correlation of that pure noise type between
-    the taus gives the level's variance, ``w^T C w``, which therefore does not shrink as points are
-    added at ever closer taus, and the chi-square that tests the slope (GLS, ``n - 1`` dof).
+    :mod:`vgyro_gui.core.noise.range_fit` (re-exported here).
 """
 
 from __future__ import annotations
@@ -62,17 +55,26 @@ import scipy.special
 
 from vgyro_gui.core.allan.confidence import greenhall_edf
 from vgyro_gui.core.allan.covariance import correlation_for
+from vgyro_gui.core.noise.joint_model import (
+    FILTER_COLUMN,
+    FILTER_KEY,
+    FILTER_UNIT,
+    N_COLUMNS,
+    JointFit,
+    design,
+)
 from vgyro_gui.core.noise.quality import (
-    P_REJECT,
     Z_BAND,
     BandwidthCut,
     bandwidth_cut,
     dispersion,
-    longest_run,
     p_value,
 )
-from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient, NoiseTerms, term
+from vgyro_gui.core.noise.range_fit import RangeFit, fit_range, sampling_rate, usable_points
+from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient, NoiseTerms
 from vgyro_gui.errors import DataError
+
+__all__ = ["FILTER_KEY", "FILTER_UNIT", "JointFit", "RangeFit", "fit_joint", "fit_range"]
 
 #: at most this many refreshes of the covariance from the full model (it settles in 2-3)
 _PASSES = 5
@@ -85,34 +87,6 @@ _GN_STEPS = 40
 _GN_TOL = 1e-10
 _RRW, _RAMP = TERMS.index("rate_random_walk"), TERMS.index("rate_ramp")
 _Q, _N = TERMS.index("quantization"), TERMS.index("angle_random_walk")
-#: the sensor's output filter: white noise through a filter of time constant Tc has, well past Tc,
-#: the Allan variance N^2/tau - F/tau^2 with F = 3 N^2 Tc / 2 (IEEE's Markov term expanded); the
-#: sixth column of the fit, after the five TERMS, entering only with N and never with Q (the same
-#: tau^-2 with the other sign: only their difference shows)
-_FILTER = len(TERMS)
-_COLUMNS = len(TERMS) + 1
-#: the key and unit of the filter's time constant among the coefficients
-FILTER_KEY, FILTER_UNIT = "output_filter_time_constant", "s"
-#: at most this many points enter a range fit (denser grids are thinned log-uniformly)
-_MAX_RANGE_POINTS = 48
-
-
-def _usable(allan) -> np.ndarray:
-    """Indices of the points with a finite positive deviation and an EDF."""
-    if allan.edf is None:
-        raise ValueError("noise fits need the EDF: call allan_deviation(..., confidence=True)")
-    ok = np.isfinite(allan.adev) & (allan.adev > 0) & np.isfinite(allan.edf) & (allan.edf > 0)
-    return np.flatnonzero(ok)
-
-
-def _rate_hz(allan) -> float:
-    return float(allan.m[0] / allan.tau[0])
-
-
-def _design(tau: np.ndarray) -> np.ndarray:
-    """Allan variance basis of the five terms and the filter's tail with unit coefficients, shape
-    (len(tau), 6)."""
-    return np.column_stack([*(TERM_INFO[name].avar_basis(tau) for name in TERMS), -(np.asarray(tau) ** -2.0)])
 
 
 def _nnls_scaled(a: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -135,114 +109,6 @@ def _scaled_inverse(f: np.ndarray) -> np.ndarray | None:
     if np.linalg.cond(g) > 1e12:
         return None
     return np.linalg.inv(g) / np.outer(d, d)
-
-
-@dataclass(frozen=True)
-class JointFit:
-    """Result of :func:`fit_joint`.
-
-    Attributes
-    ----------
-    terms : the coefficients in customary units, with 1-sigma or upper bounds.
-    coef2 : fitted squared coefficients in second units (:data:`TERMS` order; 0 for a term left out).
-    coef2_sigma : 1-sigma of ``coef2``; for a term left out, its sigma were it freed alongside the
-        chosen ones (NaN where the data give none).
-    tau : taus [s] used by the fit; ``rate_hz`` the sampling rate [Hz].
-    chi2, dof : generalised chi-square of the log residuals and its degrees of freedom (points -
-        chosen terms).
-    p_value : upper-tail probability of ``chi2``; ``rejected`` when below ``quality.P_REJECT``.
-    scale : factor the sigmas were multiplied by (``sqrt(chi2 / dof)`` when rejected, else 1).
-    residual_z : log residual of each point at ``tau`` against the model, in its sigmas.
-    log_sigma : sigma of the log Allan variance of each point (under the model's noise mix).
-    in_band : whether each point lies within the curve's 99.9 % band of the model.
-    cut : the short taus left out for the sensor's bandwidth (None: nothing cut).
-    tau_range : the range set by hand [s] (None: automatic).
-    dropped : terms left out because their contribution rose above the curve.
-    output_filter : the sensor's output-filter time constant [s] (``-3 N^2 Tc / (2 tau^2)`` in the
-        Allan variance), value and sigma when identified, else its upper bound.
-    """
-
-    terms: NoiseTerms
-    coef2: np.ndarray
-    coef2_sigma: np.ndarray
-    tau: np.ndarray
-    rate_hz: float
-    chi2: float
-    dof: int
-    p_value: float = float("nan")
-    scale: float = 1.0
-    residual_z: np.ndarray | None = None
-    in_band: np.ndarray | None = None
-    cut: BandwidthCut | None = None
-    tau_range: tuple[float, float] | None = None
-    dropped: tuple[str, ...] = ()
-    output_filter: Coefficient = Coefficient(None, None, None, FILTER_UNIT)
-    log_sigma: np.ndarray | None = None
-
-    def curve_band(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(lower, upper)`` Allan deviation [deg/s] of the measured curve's 99.9 % band at :attr:`tau`
-        (the bias-corrected points, each with the sigma of its log under the model's noise mix)."""
-        ln_var = np.log(self.model_adev(self.tau) ** 2) + self.residual_z * self.log_sigma
-        return np.exp((ln_var - Z_BAND * self.log_sigma) / 2), np.exp((ln_var + Z_BAND * self.log_sigma) / 2)
-
-    @property
-    def rejected(self) -> bool:
-        """Whether the model is rejected (p-value below ``quality.P_REJECT``)."""
-        return bool(np.isfinite(self.p_value) and self.p_value < P_REJECT)
-
-    @property
-    def claimed_tau(self) -> tuple[float, float]:
-        """The tau range [s] over which the model stays within the curve's band: the longest run of
-        fitted points inside it (the whole fitted range for a model that describes the data)."""
-        if self.in_band is None:
-            return float(self.tau[0]), float(self.tau[-1])
-        run = longest_run(self.in_band)
-        if run is None:
-            return float("nan"), float("nan")
-        return float(self.tau[run[0]]), float(self.tau[run[1]])
-
-    def quality_note(self, name: str) -> str | None:
-        """The "poor fit" note naming gyro ``name`` when the model is rejected or misses the curve."""
-        outside = self.tau[~self.in_band] if self.in_band is not None else np.empty(0)
-        if not self.rejected and outside.size == 0:
-            return None
-        parts = []
-        if self.rejected:
-            parts.append(
-                f"{name}: poor fit: the noise model is rejected (chi2 = {self.chi2:.4g} for {self.dof} dof, "
-                f"p = {self.p_value:.2g} < {P_REJECT:g}); the uncertainties are scaled by {self.scale:.3g}"
-            )
-        else:
-            parts.append(f"{name}: poor fit: the model leaves the curve's 99.9 % band")
-        if self.dropped:
-            parts.append(
-                "left out because alone they rise above the curve: "
-                + ", ".join(TERM_INFO[n].symbol for n in self.dropped)
-            )
-        if outside.size:
-            lo, hi = self.claimed_tau
-            parts.append(
-                "the model leaves the curve's 99.9 % band at tau = "
-                + ", ".join(f"{t:.3g}" for t in outside)
-                + " s"
-                + (f"; it describes the curve only from {lo:.3g} to {hi:.3g} s" if np.isfinite(lo) else "")
-            )
-        return "; ".join(parts)
-
-    def contributions(self, tau: np.ndarray) -> dict[str, np.ndarray]:
-        """Allan deviation [deg/s] of each fitted term alone at ``tau`` [s]."""
-        tau = np.asarray(tau, dtype=float)
-        return {n: np.sqrt(self.coef2[i] * TERM_INFO[n].avar_basis(tau)) for i, n in enumerate(TERMS)}
-
-    def filter_reduction(self, tau: np.ndarray) -> np.ndarray:
-        """The Allan variance [(deg/s)^2] the output filter removes at ``tau`` [s] (0 when not fitted)."""
-        return self.coef2[_FILTER] * np.asarray(tau, dtype=float) ** -2.0
-
-    def model_adev(self, tau: np.ndarray) -> np.ndarray:
-        """Allan deviation [deg/s] of the fitted model at ``tau`` [s]; NaN where the output filter's
-        tail (an expansion valid past the taus fitted) would make the variance non-positive."""
-        avar = _design(np.atleast_1d(np.asarray(tau, dtype=float))) @ self.coef2
-        return np.sqrt(np.where(avar > 0, avar, np.nan))
 
 
 @dataclass(frozen=True)
@@ -338,10 +204,10 @@ def _problem(corr, a: np.ndarray, y: np.ndarray, edf: np.ndarray, coef2: np.ndar
 def _subset_fits(problem: _LogProblem) -> dict[tuple[int, ...], tuple]:
     """Every allowed subset of the terms (rate ramp only with rate random walk) fitted."""
     fits = {}
-    for size in range(1, _COLUMNS + 1):
-        for subset in itertools.combinations(range(_COLUMNS), size):
+    for size in range(1, N_COLUMNS + 1):
+        for subset in itertools.combinations(range(N_COLUMNS), size):
             if (_RAMP in subset and _RRW not in subset) or (
-                _FILTER in subset and (_N not in subset or _Q in subset)
+                FILTER_COLUMN in subset and (_N not in subset or _Q in subset)
             ):
                 continue
             fits[subset] = problem.fit(list(subset))
@@ -359,7 +225,7 @@ def _choose(fits: dict[tuple[int, ...], tuple], detection_chi2: float, banned=fr
     # a fit whose rate random walk came out at zero while the ramp did not is the excluded R-alone model
     def valid(subset: tuple[int, ...]) -> bool:
         used = support(subset)
-        return (_RAMP not in used or _RRW in used) and (_FILTER not in used or _N in used)
+        return (_RAMP not in used or _RRW in used) and (FILTER_COLUMN not in used or _N in used)
 
     allowed = [s for s in fits if valid(s) and not set(s) & set(banned)]
     if not allowed:
@@ -420,7 +286,7 @@ def _profile_bound(
     target = chi_min + bound_chi2
 
     def excess(v: float) -> float:
-        fixed = np.zeros(_COLUMNS)
+        fixed = np.zeros(N_COLUMNS)
         fixed[k] = v
         return problem.fit(active, fixed)[1] - target
 
@@ -455,10 +321,10 @@ def _filter_coefficient(coef2: np.ndarray, sigma: np.ndarray, bound: float | Non
     if not n2 > 0:
         return Coefficient(None, None, None, FILTER_UNIT)
     if bound is None:
-        if not (coef2[_FILTER] > 0 and np.isfinite(sigma[_FILTER])):
+        if not (coef2[FILTER_COLUMN] > 0 and np.isfinite(sigma[FILTER_COLUMN])):
             return Coefficient(None, None, None, FILTER_UNIT)
-        tc = 2.0 * coef2[_FILTER] / (3.0 * n2)
-        rel = np.hypot(sigma[_FILTER] / coef2[_FILTER], np.nan_to_num(sigma[_N] / n2))
+        tc = 2.0 * coef2[FILTER_COLUMN] / (3.0 * n2)
+        rel = np.hypot(sigma[FILTER_COLUMN] / coef2[FILTER_COLUMN], np.nan_to_num(sigma[_N] / n2))
         return Coefficient(float(tc), float(tc * rel), None, FILTER_UNIT)
     if not np.isfinite(bound):
         return Coefficient(None, None, None, FILTER_UNIT)
@@ -467,7 +333,7 @@ def _filter_coefficient(coef2: np.ndarray, sigma: np.ndarray, bound: float | Non
 
 def _fitted_points(allan, tau_range: tuple[float, float] | None) -> np.ndarray:
     """Indices of the usable points, inside ``tau_range`` [s] when one is given."""
-    idx = _usable(allan)
+    idx = usable_points(allan)
     if idx.size == 0:
         raise DataError("no usable Allan deviation point to fit the noise terms")
     if tau_range is not None:
@@ -514,7 +380,7 @@ def fit_joint(
         No usable point, or fewer than 2 in ``tau_range``.
     """
     idx = _fitted_points(allan, tau_range)
-    rate_hz = _rate_hz(allan)
+    rate_hz = sampling_rate(allan)
     corr = correlation_for(allan.m[idx], rate_hz) if correlated else None
     if tau_range is not None or not auto_bandwidth:
         fit = _fit_points(allan, idx, corr, detection_chi2)
@@ -547,11 +413,11 @@ def _fit_points(allan, idx: np.ndarray, corr, detection_chi2: float) -> JointFit
     """The joint fit over the points ``idx`` with the correlation ``corr`` of their estimates."""
     tau, m, edf = allan.tau[idx], allan.m[idx], allan.edf[idx]
     y = allan.adev[idx] ** 2
-    a = _design(tau)
-    rate_hz = _rate_hz(allan)
+    a = design(tau)
+    rate_hz = sampling_rate(allan)
     pure_edf = _pure_edf(tuple(int(v) for v in m), tuple(int(v) for v in allan.n[idx] + 2 * m))
-    everything = [k for k in range(_COLUMNS) if k != _FILTER]
-    coef2 = _problem(None, a, y, edf, np.zeros(_COLUMNS)).fit(everything)[0]
+    everything = [k for k in range(N_COLUMNS) if k != FILTER_COLUMN]
+    coef2 = _problem(None, a, y, edf, np.zeros(N_COLUMNS)).fit(everything)[0]
     for _ in range(_PASSES):
         problem = _problem(corr, a, y, _model_edf(pure_edf, a, coef2), coef2)
         full, _ = problem.fit(everything)
@@ -569,12 +435,12 @@ def _fit_points(allan, idx: np.ndarray, corr, detection_chi2: float) -> JointFit
             dropped[k] = _band_bound(problem, k)
             active = _choose(fits, detection_chi2 * phi, banned=dropped)
     coef2, chi2 = fits[tuple(active)]
-    sigma = np.full(_COLUMNS, np.nan)
+    sigma = np.full(N_COLUMNS, np.nan)
     bounds: dict[int, float | None] = dict.fromkeys(active)
     inv = _scaled_inverse(problem.normal(coef2, active))
     if inv is not None:
         sigma[active] = np.sqrt(np.diag(inv))
-    for k in sorted(set(range(_COLUMNS)) - set(active)):
+    for k in sorted(set(range(N_COLUMNS)) - set(active)):
         sub = sorted([*active, k])
         free = fits[tuple(sub)] if tuple(sub) in fits else problem.fit(sub)
         inv_k = _scaled_inverse(problem.normal(free[0], sub))
@@ -600,127 +466,6 @@ def _fit_points(allan, idx: np.ndarray, corr, detection_chi2: float) -> JointFit
         z,
         np.abs(z) <= Z_BAND,
         dropped=tuple(TERMS[k] for k in sorted(dropped)),
-        output_filter=_filter_coefficient(coef2, sigma, bounds[_FILTER]),
+        output_filter=_filter_coefficient(coef2, sigma, bounds[FILTER_COLUMN]),
         log_sigma=problem.sd,
-    )
-
-
-@dataclass(frozen=True)
-class RangeFit:
-    """Result of :func:`fit_range`: a fixed-slope line through the Allan deviation.
-
-    Attributes
-    ----------
-    term : the term's name; ``tau_min``, ``tau_max`` : the range asked [s].
-    coefficient : the term's coefficient (customary units) with its 1-sigma.
-    level : the line is ``adev = level * tau^slope`` (adev in deg/s, tau in s).
-    n_points : points used; ``chi2`` : GLS chi-square of the log residuals about the best level
-        (about ``n_points - 1`` when the slope fits the data).
-    line_tau, line_adev : two points [s], [deg/s] that draw the line over the range.
-    p_value : upper-tail probability of ``chi2`` for ``n_points - 1`` dof; below ``quality.P_REJECT``
-        the slope is rejected (:attr:`rejected`) and the sigma is scaled by ``sqrt(chi2 / dof)``.
-    """
-
-    term: str
-    tau_min: float
-    tau_max: float
-    coefficient: Coefficient
-    level: float
-    n_points: int
-    chi2: float
-    line_tau: np.ndarray
-    line_adev: np.ndarray
-    p_value: float = float("nan")
-
-    @property
-    def dof(self) -> int:
-        return self.n_points - 1
-
-    @property
-    def rejected(self) -> bool:
-        """Whether the data reject the term's slope over the range (p below ``quality.P_REJECT``)."""
-        return bool(np.isfinite(self.p_value) and self.p_value < P_REJECT)
-
-    def to_dict(self) -> dict[str, object]:
-        """JSON-ready summary."""
-        return {
-            "term": self.term,
-            "tau_min_s": self.tau_min,
-            "tau_max_s": self.tau_max,
-            "n_points": self.n_points,
-            "chi2": self.chi2,
-            "dof": self.dof,
-            "p_value": self.p_value if np.isfinite(self.p_value) else None,
-            "rejected": self.rejected,
-            "coefficient": self.coefficient.to_dict(),
-        }
-
-
-def _thin(idx: np.ndarray, limit: int) -> np.ndarray:
-    """At most ``limit`` of the indices, evenly spread in position (log-spaced taus stay log-spaced)."""
-    if idx.size <= limit:
-        return idx
-    return idx[np.unique(np.round(np.linspace(0, idx.size - 1, limit)).astype(int))]
-
-
-def fit_range(allan, term_name: str, tau_min: float, tau_max: float, *, correlated: bool = True) -> RangeFit:
-    """Fit the line of ``term_name``'s slope to the points with ``tau_min <= tau <= tau_max``.
-
-    Parameters
-    ----------
-    allan : an ``AllanResult`` of a rate in deg/s, with confidence intervals.
-    term_name : one of :data:`TERMS`.
-    tau_min, tau_max : the range [s], inclusive.
-    correlated : use the correlation between taus (``False``: the naive weighted mean).
-
-    Raises
-    ------
-    DataError
-        When no usable point lies in the range.
-    """
-    t = term(term_name)
-    lo_tau, hi_tau = sorted((float(tau_min), float(tau_max)))
-    usable = _usable(allan)
-    inside = (allan.tau[usable] >= lo_tau * (1 - 1e-9)) & (allan.tau[usable] <= hi_tau * (1 + 1e-9))
-    sel = _thin(np.flatnonzero(inside), _MAX_RANGE_POINTS)
-    idx = usable[sel]
-    if idx.size == 0:
-        raise DataError(f"no Allan deviation point between tau = {lo_tau:g} s and {hi_tau:g} s")
-    tau, edf = allan.tau[idx], allan.edf[idx]
-    # ln of a chi-square estimate is biased low by about 1/edf (variance), 1/(2 edf) (deviation)
-    y = np.log(allan.adev[idx]) + 1.0 / (2.0 * edf) - t.slope * np.log(tau)
-    sd = np.sqrt(1.0 / (2.0 * edf))
-    rate_hz = _rate_hz(allan)
-    if correlated:  # computed on all usable points (shared with the joint fit and other ranges)
-        corr = correlation_for(allan.m[usable], rate_hz).pure_term(term_name)[np.ix_(sel, sel)]
-    else:
-        corr = np.eye(idx.size)
-    cov = corr * np.outer(sd, sd) + np.diag(1e-10 * sd**2)
-    # the level: the EDF-weighted mean of the points' own levels, so the line lies among the points
-    # (a GLS mean of strongly correlated points can land outside them); its variance: w^T C w
-    w = 1.0 / sd**2
-    w /= w.sum()
-    ln_level = float(w @ y)
-    var = float(w @ cov @ w)
-    # goodness of fit of the slope: the GLS chi-square (minimised over the level, n - 1 dof)
-    ones = np.ones(idx.size)
-    gls = np.linalg.solve(cov, ones)
-    resid = y - float(gls @ y) / float(gls.sum())
-    chi2 = float(resid @ np.linalg.solve(cov, resid))
-    level = float(np.exp(ln_level))
-    value = t.coefficient_from_line(level)
-    scale = np.sqrt(dispersion(chi2, int(idx.size) - 1))
-    coefficient = Coefficient(value, value * np.sqrt(var) * scale, None, t.unit)
-    line_tau = np.array([tau[0], tau[-1]])
-    return RangeFit(
-        term_name,
-        lo_tau,
-        hi_tau,
-        coefficient,
-        level,
-        int(idx.size),
-        chi2,
-        line_tau,
-        level * line_tau**t.slope,
-        p_value(chi2, int(idx.size) - 1),
     )

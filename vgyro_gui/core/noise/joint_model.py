@@ -1,0 +1,140 @@
+"""The joint fit's model and result: the five IEEE Std 952 terms plus the sensor's output-filter tail.
+
+The Allan variance model is ``sum_k c_k basis_k(tau)`` over the five :data:`TERMS` (see
+:mod:`vgyro_gui.core.noise.terms`) and a sixth column, ``-F / tau^2``: white noise through a filter of
+time constant Tc has, well past Tc, the Allan variance ``N^2/tau - 3 N^2 Tc / (2 tau^2)`` (IEEE Std
+952's exponentially correlated term, expanded), so ``F = 3 N^2 Tc / 2``. :class:`JointFit` is what
+:func:`~vgyro_gui.core.noise.fit.fit_joint` returns.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from vgyro_gui.core.noise.quality import P_REJECT, Z_BAND, BandwidthCut, longest_run
+from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient, NoiseTerms
+
+#: the sensor's output filter: white noise through a filter of time constant Tc has, well past Tc,
+#: the Allan variance N^2/tau - F/tau^2 with F = 3 N^2 Tc / 2 (IEEE's Markov term expanded); the
+#: sixth column of the fit, after the five TERMS, entering only with N and never with Q (the same
+#: tau^-2 with the other sign: only their difference shows)
+FILTER_COLUMN = len(TERMS)
+N_COLUMNS = len(TERMS) + 1
+#: the key and unit of the filter's time constant among the coefficients
+FILTER_KEY, FILTER_UNIT = "output_filter_time_constant", "s"
+
+
+def design(tau: np.ndarray) -> np.ndarray:
+    """Allan variance basis of the five terms and the filter's tail with unit coefficients, shape
+    (len(tau), 6)."""
+    return np.column_stack([*(TERM_INFO[name].avar_basis(tau) for name in TERMS), -(np.asarray(tau) ** -2.0)])
+
+
+@dataclass(frozen=True)
+class JointFit:
+    """Result of :func:`fit_joint`.
+
+    Attributes
+    ----------
+    terms : the coefficients in customary units, with 1-sigma or upper bounds.
+    coef2 : fitted squared coefficients in second units (:data:`TERMS` order; 0 for a term left out).
+    coef2_sigma : 1-sigma of ``coef2``; for a term left out, its sigma were it freed alongside the
+        chosen ones (NaN where the data give none).
+    tau : taus [s] used by the fit; ``rate_hz`` the sampling rate [Hz].
+    chi2, dof : generalised chi-square of the log residuals and its degrees of freedom (points -
+        chosen terms).
+    p_value : upper-tail probability of ``chi2``; ``rejected`` when below ``quality.P_REJECT``.
+    scale : factor the sigmas were multiplied by (``sqrt(chi2 / dof)`` when rejected, else 1).
+    residual_z : log residual of each point at ``tau`` against the model, in its sigmas.
+    log_sigma : sigma of the log Allan variance of each point (under the model's noise mix).
+    in_band : whether each point lies within the curve's 99.9 % band of the model.
+    cut : the short taus left out for the sensor's bandwidth (None: nothing cut).
+    tau_range : the range set by hand [s] (None: automatic).
+    dropped : terms left out because their contribution rose above the curve.
+    output_filter : the sensor's output-filter time constant [s] (``-3 N^2 Tc / (2 tau^2)`` in the
+        Allan variance), value and sigma when identified, else its upper bound.
+    """
+
+    terms: NoiseTerms
+    coef2: np.ndarray
+    coef2_sigma: np.ndarray
+    tau: np.ndarray
+    rate_hz: float
+    chi2: float
+    dof: int
+    p_value: float = float("nan")
+    scale: float = 1.0
+    residual_z: np.ndarray | None = None
+    in_band: np.ndarray | None = None
+    cut: BandwidthCut | None = None
+    tau_range: tuple[float, float] | None = None
+    dropped: tuple[str, ...] = ()
+    output_filter: Coefficient = Coefficient(None, None, None, FILTER_UNIT)
+    log_sigma: np.ndarray | None = None
+
+    def curve_band(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(lower, upper)`` Allan deviation [deg/s] of the measured curve's 99.9 % band at :attr:`tau`
+        (the bias-corrected points, each with the sigma of its log under the model's noise mix)."""
+        ln_var = np.log(self.model_adev(self.tau) ** 2) + self.residual_z * self.log_sigma
+        return np.exp((ln_var - Z_BAND * self.log_sigma) / 2), np.exp((ln_var + Z_BAND * self.log_sigma) / 2)
+
+    @property
+    def rejected(self) -> bool:
+        """Whether the model is rejected (p-value below ``quality.P_REJECT``)."""
+        return bool(np.isfinite(self.p_value) and self.p_value < P_REJECT)
+
+    @property
+    def claimed_tau(self) -> tuple[float, float]:
+        """The tau range [s] over which the model stays within the curve's band: the longest run of
+        fitted points inside it (the whole fitted range for a model that describes the data)."""
+        if self.in_band is None:
+            return float(self.tau[0]), float(self.tau[-1])
+        run = longest_run(self.in_band)
+        if run is None:
+            return float("nan"), float("nan")
+        return float(self.tau[run[0]]), float(self.tau[run[1]])
+
+    def quality_note(self, name: str) -> str | None:
+        """The "poor fit" note naming gyro ``name`` when the model is rejected or misses the curve."""
+        outside = self.tau[~self.in_band] if self.in_band is not None else np.empty(0)
+        if not self.rejected and outside.size == 0:
+            return None
+        parts = []
+        if self.rejected:
+            parts.append(
+                f"{name}: poor fit: the noise model is rejected (chi2 = {self.chi2:.4g} for {self.dof} dof, "
+                f"p = {self.p_value:.2g} < {P_REJECT:g}); the uncertainties are scaled by {self.scale:.3g}"
+            )
+        else:
+            parts.append(f"{name}: poor fit: the model leaves the curve's 99.9 % band")
+        if self.dropped:
+            parts.append(
+                "left out because alone they rise above the curve: "
+                + ", ".join(TERM_INFO[n].symbol for n in self.dropped)
+            )
+        if outside.size:
+            lo, hi = self.claimed_tau
+            parts.append(
+                "the model leaves the curve's 99.9 % band at tau = "
+                + ", ".join(f"{t:.3g}" for t in outside)
+                + " s"
+                + (f"; it describes the curve only from {lo:.3g} to {hi:.3g} s" if np.isfinite(lo) else "")
+            )
+        return "; ".join(parts)
+
+    def contributions(self, tau: np.ndarray) -> dict[str, np.ndarray]:
+        """Allan deviation [deg/s] of each fitted term alone at ``tau`` [s]."""
+        tau = np.asarray(tau, dtype=float)
+        return {n: np.sqrt(self.coef2[i] * TERM_INFO[n].avar_basis(tau)) for i, n in enumerate(TERMS)}
+
+    def filter_reduction(self, tau: np.ndarray) -> np.ndarray:
+        """The Allan variance [(deg/s)^2] the output filter removes at ``tau`` [s] (0 when not fitted)."""
+        return self.coef2[FILTER_COLUMN] * np.asarray(tau, dtype=float) ** -2.0
+
+    def model_adev(self, tau: np.ndarray) -> np.ndarray:
+        """Allan deviation [deg/s] of the fitted model at ``tau`` [s]; NaN where the output filter's
+        tail (an expansion valid past the taus fitted) would make the variance non-positive."""
+        avar = design(np.atleast_1d(np.asarray(tau, dtype=float))) @ self.coef2
+        return np.sqrt(np.where(avar > 0, avar, np.nan))
