@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import numpy as np
 import pyqtgraph as pg
-import scipy.stats
 from PySide6.QtCore import Qt
 
 from vgyro_gui.core.noise.fit import RangeFit
@@ -33,21 +32,19 @@ def range_note(fit: RangeFit) -> str:
     info = TERM_INFO[fit.term]
     return (
         f"{fit.term.replace('_', ' ')}: slope {info.slope:+g} line over τ = {fit.tau_min:.3g} to "
-        f"{fit.tau_max:.3g} s, {fit.n_points} points, χ² = {fit.chi2:.1f} (about {fit.n_points - 1} "
-        f"if the slope fits), read at τ = {info.read_tau_s:.3g} s"
+        f"{fit.tau_max:.3g} s, {fit.n_points} points, χ² = {fit.chi2:.1f} for {fit.dof} dof "
+        f"(p = {fit.p_value:.2g}), read at τ = {info.read_tau_s:.3g} s"
     )
 
 
 def slope_warning(fit: RangeFit) -> str | None:
     """A warning when the points reject the term's slope (chi-square p-value below :data:`SLOPE_P_VALUE`)."""
-    if fit.n_points < 2:
-        return None
-    p = float(scipy.stats.chi2.sf(fit.chi2, fit.n_points - 1))
-    if p >= SLOPE_P_VALUE:
+    if fit.n_points < 2 or not fit.p_value < SLOPE_P_VALUE:
         return None
     return (
         f"the points do not follow slope {TERM_INFO[fit.term].slope:+g} over this range "
-        f"(χ² = {fit.chi2:.1f} for {fit.n_points - 1} dof, p = {p:.1g}): another term contributes here"
+        f"(χ² = {fit.chi2:.1f} for {fit.dof} dof, p = {fit.p_value:.1g} < {SLOPE_P_VALUE:g}): another "
+        f"term contributes here; the sigma is scaled by √(χ²/dof)"
     )
 
 
