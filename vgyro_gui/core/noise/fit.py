@@ -315,6 +315,10 @@ def _coefficient(name: str, c: float, sigma_c: float, bound_c: float | None) -> 
     return Coefficient(None, None, float(np.sqrt(max(bound_c, 0.0)) * t.to_customary), t.unit)
 
 
+#: the term sharing each one's tau^-2 basis with the other sign
+_PARTNER = {_Q: FILTER_COLUMN, FILTER_COLUMN: _Q}
+
+
 def _filter_coefficient(coef2: np.ndarray, sigma: np.ndarray, bound: float | None) -> Coefficient:
     """The output filter's time constant ``Tc = 2 F / (3 N^2)`` [s] from the fitted F and N^2."""
     n2 = coef2[_N]
@@ -446,6 +450,9 @@ def _fit_points(allan, idx: np.ndarray, corr, detection_chi2: float) -> JointFit
         inv_k = _scaled_inverse(problem.normal(free[0], sub))
         if inv_k is not None:
             sigma[k] = np.sqrt(inv_k[sub.index(k), sub.index(k)])
+        if {k, _PARTNER.get(k)} & set(active) == {_PARTNER.get(k)}:
+            bounds[k] = np.inf  # Q and the filter tail share tau^-2: only their difference is measured
+            continue
         bound = _profile_bound(problem, active, k, free, sigma[k], _BOUND_CHI2 * phi)
         bounds[k] = min(bound, dropped[k]) if k in dropped else bound
     dof = int(idx.size - len(active))

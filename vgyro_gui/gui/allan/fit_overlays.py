@@ -149,10 +149,12 @@ def draw_joint(plot: AllanPlot, analysis, active, colors: dict[str, str] | None 
             owner=g.name,
             legend="joint model (fitted taus)" if g is active else None,
         )
+        # the filter tail is an expansion for taus past the filter: no dashed model below the fitted taus
+        beyond = np.where(tau >= joint.tau[0], model, np.nan) if joint.output_filter.identified else model
         plot.set_overlay(
             f"{JOINT_PREFIX}beyond:{g.name}",
             tau,
-            model,
+            beyond,
             pg.mkPen(color.darker(150), width=1, style=Qt.DashLine),
             owner=g.name,
         )
