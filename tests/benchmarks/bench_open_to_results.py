@@ -88,7 +88,8 @@ def main() -> None:
     for key in ("read", "analysis", "fusion", "total"):
         print(f"{key:>9}: GUI {window[key]:7.2f} s   core serially {core[key]:7.2f} s")
     print(
-        f"analyses run by the window: {window['analyses']:.0f}; progress reports: {window['progress_reports']:.0f}"
+        f"analyses run by the window: {window['analyses']:.0f}; "
+        f"progress reports: {window['progress_reports']:.0f}"
     )
     print(f"ratio GUI / core serially (total): {window['total'] / core['total']:.2f}")
     assert np.isfinite(window["total"])
