@@ -103,9 +103,10 @@ class JointFit:
             return None
         parts = []
         if self.rejected:
+            p_text = "p < 1e-300" if self.p_value == 0 else f"p = {self.p_value:.2g}"
             parts.append(
                 f"{name}: poor fit: the noise model is rejected (chi2 = {self.chi2:.4g} for {self.dof} dof, "
-                f"p = {self.p_value:.2g} < {P_REJECT:g}); the uncertainties are scaled by {self.scale:.3g}"
+                f"{p_text} < {P_REJECT:g}); the uncertainties are scaled by {self.scale:.3g}"
             )
         else:
             parts.append(f"{name}: poor fit: the model leaves the curve's 99.9 % band")
