@@ -24,6 +24,8 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from vgyro_gui.core.noise.fit import FILTER_KEY
+from vgyro_gui.core.noise.quality import P_REJECT
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient, NoiseTerms, term
 from vgyro_gui.errors import DataError
 
@@ -209,6 +211,28 @@ def _nums(values) -> list[float | None] | None:
     return None if values is None else [_num(v) for v in values]
 
 
+def joint_fit_json(joint) -> dict[str, object]:
+    """The ``joint_fit`` entry: taus used, the model's Allan deviation there [deg/s], goodness of fit
+    (chi2, dof, p_value, rejected at ``p_value < p_reject``), the sigma scale, which points lie in the
+    curve's 99.9 % band, the tau range the model describes, the bandwidth cut and terms left out."""
+    lo, hi = joint.claimed_tau
+    return {
+        "tau_s": _nums(joint.tau),
+        "chi2": _num(joint.chi2),
+        "dof": joint.dof,
+        "model_adev": _nums(joint.model_adev(joint.tau)),
+        "p_value": _num(joint.p_value),
+        "p_reject": P_REJECT,
+        "rejected": joint.rejected,
+        "sigma_scale": _num(joint.scale),
+        "in_band": None if joint.in_band is None else [bool(v) for v in joint.in_band],
+        "described_tau_s": [_num(lo), _num(hi)],
+        "bandwidth_cut_tau_s": None if joint.cut is None else joint.cut.tau_s,
+        "tau_range_set_s": None if joint.tau_range is None else list(joint.tau_range),
+        "terms_left_out": list(joint.dropped),
+    }
+
+
 def analysis_to_json(result) -> dict[str, object]:
     """The ``--json`` document of a ``RecordingAnalysis``."""
     gyros = []
@@ -223,8 +247,8 @@ def analysis_to_json(result) -> dict[str, object]:
                     "hi": _nums(g.allan.hi),
                     "n": [int(v) for v in g.allan.n],
                 },
-                "coefficients": g.joint.terms.to_dict(),
-                "joint_fit": {"tau_s": _nums(g.joint.tau), "chi2": _num(g.joint.chi2), "dof": g.joint.dof},
+                "coefficients": {**g.joint.terms.to_dict(), FILTER_KEY: g.joint.output_filter.to_dict()},
+                "joint_fit": joint_fit_json(g.joint),
                 "segments": [s.to_dict() for s in g.segments],
                 "range_fits": [f.to_dict() for f in g.range_fits],
             }
@@ -247,6 +271,30 @@ def read_analysis_terms(path: Path, names: tuple[str, ...]) -> tuple[NoiseTerms,
     DataError
         Naming the file and the missing or bad key, or a gyro count that does not match the recording.
     """
+    gyros = read_analysis(path).gyros
+    if len(gyros) != len(names):
+        raise DataError(f"{path}: noise terms for {len(gyros)} gyros, but the recording has {len(names)}")
+    return tuple(terms for _, terms in gyros)
+
+
+@dataclass(frozen=True)
+class SavedAnalysis:
+    """What :func:`read_analysis` takes from a ``vgyro analyze --json``: ``gyros`` ((name,
+    NoiseTerms), ...), ``rate_hz`` [Hz] and ``samples`` (None when the file lacks them)."""
+
+    gyros: tuple[tuple[str, NoiseTerms], ...]
+    rate_hz: float | None
+    samples: int | None
+
+
+def read_analysis(path: Path) -> SavedAnalysis:
+    """Each gyro's name and noise terms, the rate and the length of a saved ``vgyro analyze --json``.
+
+    Raises
+    ------
+    DataError
+        Naming the file and the missing or bad key.
+    """
     try:
         doc = json.loads(Path(path).read_text(encoding="utf-8"))
     except FileNotFoundError:
@@ -254,17 +302,19 @@ def read_analysis_terms(path: Path, names: tuple[str, ...]) -> tuple[NoiseTerms,
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise DataError(f"{path}: not a JSON file from 'vgyro analyze --json' ({exc})") from None
     gyros = _key(doc, "gyros", path, "")
-    if not isinstance(gyros, list):
-        raise DataError(f"{path}: 'gyros' must be a list")
-    if len(gyros) != len(names):
-        raise DataError(f"{path}: noise terms for {len(gyros)} gyros, but the recording has {len(names)}")
+    if not isinstance(gyros, list) or not gyros:
+        raise DataError(f"{path}: 'gyros' must be a non-empty list")
     out = []
     for i, gyro in enumerate(gyros):
         where = f"gyros[{i}]"
-        _key(gyro, "name", path, where)
+        name = _key(gyro, "name", path, where)
         coefficients = _key(gyro, "coefficients", path, where)
-        out.append(NoiseTerms(**{name: _coefficient(coefficients, name, path, where) for name in TERMS}))
-    return tuple(out)
+        terms = NoiseTerms(**{n: _coefficient(coefficients, n, path, where) for n in TERMS})
+        out.append((str(name), terms))
+    rate, samples = doc.get("rate_hz"), doc.get("samples")
+    rate = float(rate) if isinstance(rate, int | float) and math.isfinite(rate) and rate > 0 else None
+    samples = int(samples) if isinstance(samples, int) and samples > 0 else None
+    return SavedAnalysis(tuple(out), rate, samples)
 
 
 def _coefficient(coefficients: object, name: str, path: Path, where: str) -> Coefficient:
