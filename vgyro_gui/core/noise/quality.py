@@ -126,3 +126,16 @@ def bandwidth_cut(allan) -> BandwidthCut | None:
         f"the Allan deviation's slope falls from {slopes[last]:+.2f} to {slopes[last + 1]:+.2f} at "
         f"{allan.tau[idx[last + 1]]:.3g} s, shallower than white noise's -1/2 before it",
     )
+
+
+def model_residuals(allan, joint) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(tau [s], residual, lo, hi)``: an Allan deviation (``AllanResult``) and its bounds against a
+    joint model (``JointFit``), in % of the model, over the taus the model was fitted on (the Allan
+    tab draws them under the plot)."""
+    fitted = (allan.tau >= joint.tau[0] * (1 - 1e-9)) & (allan.tau <= joint.tau[-1] * (1 + 1e-9))
+    model = joint.model_adev(allan.tau[fitted])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return tuple(
+            [allan.tau[fitted]]
+            + [100.0 * (np.asarray(v, float)[fitted] / model - 1.0) for v in (allan.adev, allan.lo, allan.hi)]
+        )

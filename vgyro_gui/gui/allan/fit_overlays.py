@@ -9,7 +9,7 @@ import pyqtgraph as pg
 from PySide6.QtCore import Qt
 
 from vgyro_gui.core.noise.fit import RangeFit
-from vgyro_gui.core.noise.quality import P_REJECT
+from vgyro_gui.core.noise.quality import P_REJECT, model_residuals
 from vgyro_gui.core.noise.terms import TERM_INFO
 from vgyro_gui.gui.widgets.allan_plot import AllanPlot
 
@@ -110,20 +110,6 @@ def draw_range_lines(plot: AllanPlot, owner: str, fits: list[RangeFit], colors: 
         plot.set_overlay_z(f"{RANGE_PREFIX}{fit.term}", -1)
 
 
-def model_residuals(gyro, joint=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """``(tau [s], residual, lo, hi)`` of a gyro's deviation against its joint model (``joint``, else
-    the analysis' own) in % of the model, over the taus the model was fitted on."""
-    joint = gyro.joint if joint is None else joint
-    allan = gyro.allan
-    fitted = (allan.tau >= joint.tau[0] * (1 - 1e-9)) & (allan.tau <= joint.tau[-1] * (1 + 1e-9))
-    model = joint.model_adev(allan.tau[fitted])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return tuple(
-            [allan.tau[fitted]]
-            + [100.0 * (np.asarray(v, float)[fitted] / model - 1.0) for v in (allan.adev, allan.lo, allan.hi)]
-        )
-
-
 def draw_joint(plot: AllanPlot, analysis, active, colors: dict[str, str] | None = None, joints=None) -> None:
     """Draw the joint model of every gyro (solid over its fitted taus, dashed beyond), ``active``'s term
     contributions and every gyro's residuals; ``None`` clears. ``joints``: gyro -> JointFit replacing
@@ -159,7 +145,7 @@ def draw_joint(plot: AllanPlot, analysis, active, colors: dict[str, str] | None 
             owner=g.name,
         )
         if plot.is_curve_visible(g.name):
-            residuals.append((g.name, *model_residuals(g, joint), color))
+            residuals.append((g.name, *model_residuals(g.allan, g.joint if joint is None else joint), color))
     joint = joints.get(active.name, active.joint)
     tau = np.geomspace(active.allan.tau[0], active.allan.tau[-1], 120)
     model = joint.model_adev(tau)
