@@ -277,7 +277,7 @@ def test_broken_sidecar_is_ignored_with_a_warning(tmp_path):
     (tmp_path / "k.json").write_text('{"units": "rad/s",\n "rate_hz": ')
     recording = load_recording(path)
     assert recording.units == "deg/s"
-    assert any("k.json line 2: sidecar ignored, not valid JSON" in w for w in recording.warnings)
+    assert any("sidecar ignored: " in w and "k.json line 2 column" in w for w in recording.warnings)
 
 
 def test_declared_rate_that_t_contradicts_is_kept_with_a_warning(tmp_path):

@@ -179,7 +179,7 @@ def test_an_unknown_version_is_refused(saved):
 
 
 def test_a_missing_session_file(tmp_path):
-    with pytest.raises(DataError, match=r"nowhere\.vgyro: cannot read"):
+    with pytest.raises(DataError, match=r"nowhere\.vgyro: no such file"):
         load_session(tmp_path / "nowhere.vgyro")
 
 

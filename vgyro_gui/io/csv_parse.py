@@ -218,6 +218,27 @@ def _parse_precisely(
     return values
 
 
+def _check_ascii_cells(
+    rows: list[str], lines: NDArray[np.int64], delimiter: str | None, names: tuple[str, ...], source: str
+) -> None:
+    """Refuse the first data cell with a non-ASCII character: Python reads full-width or Arabic-Indic
+    digits as numbers, but no instrument writes them, so such a cell is a mistake worth naming."""
+    for index, row in enumerate(rows):
+        if row.isascii():
+            continue
+        cells = _split(row, delimiter)
+        column, cell = next(
+            ((n, c) for n, c in zip(names, cells) if not c.isascii()),
+            (None, next(c for c in cells if not c.isascii())),
+        )
+        shown = cell.strip()[:_LONGEST_CELL]
+        where = "" if column is None else f", column '{column}'"
+        raise DataError(
+            f"{source} line {lines[index]}{where}: {shown!r} is not a number (non-ASCII characters; "
+            "write digits 0-9)"
+        )
+
+
 def _header_names(header: str, delimiter: str | None, source: str, line: int) -> tuple[str, ...]:
     names = tuple(cell.strip().strip("\"'").strip() for cell in _split(header, delimiter))
     if all(_is_number(name) for name in names):
@@ -228,8 +249,10 @@ def _header_names(header: str, delimiter: str | None, source: str, line: int) ->
     for position, name in enumerate(names, start=1):
         if not name:
             raise DataError(f"{source} line {line}: column {position} of the header has no name")
-        if names.index(name) != position - 1:
-            raise DataError(f"{source} line {line}: the column name '{name}' appears twice")
+        first = [n.lower() for n in names].index(name.lower())
+        if first != position - 1:
+            same = "" if names[first] == name else f" (as '{names[first]}': case is ignored)"
+            raise DataError(f"{source} line {line}: the column name '{name}' appears twice{same}")
     return names
 
 
@@ -303,6 +326,8 @@ def parse_table(text: str, source: str, *, filtered: bool = False) -> Table:
                 raise DataError(
                     f"{source}: header only (line {header_line}); its one data line is incomplete"
                 ) from None
+    if not text.isascii():
+        _check_ascii_cells(rows, lines, delimiter, names, source)
     hint = None
     try:
         with warnings_module.catch_warnings():

@@ -31,8 +31,17 @@ from vgyro_gui.core.preprocess import (
 )
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.csv_parse import decode_text, parse_table
+from vgyro_gui.io.files import read_bounded, recording_byte_limit
 from vgyro_gui.io.gaps import Gap, find_gaps, seq_positions
-from vgyro_gui.io.readers import Sidecar, Source, read_npz, read_sidecar, source_from_table
+from vgyro_gui.io.readers import (
+    Sidecar,
+    Source,
+    check_rate_hz,
+    check_rates,
+    read_npz,
+    read_sidecar,
+    source_from_table,
+)
 
 #: columns that are not gyros
 SPECIAL_COLUMNS = ("t", "host_t", "seq")
@@ -187,14 +196,7 @@ def load_recording(
     name = str(path)
     if min_samples < 1:
         raise ValueError(f"min_samples must be at least 1, not {min_samples}")
-    if file.is_dir():
-        raise DataError(f"{name}: is a directory, not a recording file")
-    try:
-        data = file.read_bytes()
-    except FileNotFoundError:
-        raise DataError(f"{name}: no such file") from None
-    except PermissionError:
-        raise DataError(f"{name}: permission denied") from None
+    data = read_bounded(file, recording_byte_limit(), "recording")
     if file.suffix.lower() == ".npz":
         source = read_npz(data, name)
     else:
@@ -275,7 +277,7 @@ def _rate(value: str | float, where: str) -> float:
         rate = math.nan
     if not (math.isfinite(rate) and rate > 0):
         raise DataError(f"{where}: the sample rate must be a positive number of Hz, not {value!r}")
-    return rate
+    return check_rate_hz(rate, where)
 
 
 def _build(
@@ -308,7 +310,7 @@ def _build(
                     f"{name}: the rate is {rate:g} Hz from {where}, t shows {measured:g} Hz"
                 )
     elif t is not None and len(t) > 1:
-        rate = 1.0 / float(np.median(np.diff(t)))
+        rate = check_rate_hz(1.0 / float(np.median(np.diff(t))), f"{name}: t (in s)")
     else:
         rate = DEFAULT_RATE_HZ
         source.warnings.append(
@@ -331,6 +333,8 @@ def _build(
         raise DataError(
             f"{name}: {_count(len(values), 'rate sample')}, the analysis needs at least {min_samples}"
         )
+    locate = source.locate if kind != "angle" else lambda row: source.locate(int(keep[row]))
+    check_rates(name, values, source.names, locate)
     return Recording(
         path=file,
         t=t,

@@ -8,7 +8,6 @@ happen here, with messages naming the file and the line (CSV) or row (``.npz``).
 from __future__ import annotations
 
 import io
-import json
 import zipfile
 import zlib
 from collections.abc import Callable
@@ -20,6 +19,7 @@ from numpy.typing import NDArray
 
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.csv_parse import Table
+from vgyro_gui.io.files import read_json
 
 #: spellings of the metadata keys, in comments, .npz arrays and sidecars
 _KEYS = {
@@ -35,6 +35,24 @@ _KEYS = {
 
 #: gyro column names that look like a time column under another name
 _TIME_LIKE = ("t_s", "t(s)", "t [s]", "timestamp", "seconds")
+
+#: a rate beyond this, deg/s, is outside physical sense (rate tables turn at ~1e4 deg/s at most;
+#: MEMS gyros saturate below 1e4 deg/s): a unit mistake, a corrupt cell or a sensor's overflow marker
+MAX_RATE_DEG_S = 1e6
+#: a gyro whose every non-zero rate is below this, deg/s, is refused: no gyro resolves it (the best
+#: fibre-optic gyros drift 3e-8 deg/s), so the units are wrong. The analysis itself keeps full
+#: precision down to about 1e-70 deg/s (x^4 in the covariance nears the smallest double, 2e-308)
+MIN_PEAK_DEG_S = 1e-30
+#: the sample rates that make physical sense for a gyro recording, Hz
+RATE_RANGE_HZ = (1e-3, 1e6)
+#: any cell beyond this magnitude is refused before units are applied (converting it could overflow)
+MAX_CELL = 1e100
+#: |t| or |host_t| beyond this, s (3e12 years), cannot be a time in s, ms, us or ns since any epoch
+MAX_TIME = 1e20
+#: every integer up to 2**53 is exact in float64; a sequence number beyond it cannot be a frame counter
+MAX_SEQ = 2**53
+#: the largest float32 (3.4e38): devices write it as an overflow or "no data" marker
+FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 
 @dataclass
@@ -124,30 +142,103 @@ def source_from_table(table: Table, name: str, special: tuple[str, ...], warning
     return source
 
 
+def _marker(value: float) -> str:
+    """An explanation of a value that is float32's largest (a device's overflow marker)."""
+    return (
+        " (float32's largest value: a sensor's overflow or no-data marker?)"
+        if (abs(abs(value) / FLOAT32_MAX - 1.0) < 1e-6)
+        else ""
+    )
+
+
 def check_finite(source: Source, values: NDArray[np.float64], names: tuple[str, ...]) -> None:
-    """Raise a DataError at the first NaN or infinity (row-major order)."""
-    bad = ~np.isfinite(values)
+    """Raise a DataError at the first NaN, infinity or cell beyond :data:`MAX_CELL` (row-major)."""
+    bad = ~(np.abs(values) <= MAX_CELL)
     if bad.any():
         row, col = np.argwhere(bad)[0]
+        value = values[row, col]
+        problem = (
+            "is not a finite number"
+            if not np.isfinite(value)
+            else f"is outside physical sense (|value| above {MAX_CELL:g})"
+        )
         raise DataError(
-            f"{source.name} {source.locate(row)}, column '{names[col]}': "
-            f"{values[row, col]} is not a finite number"
+            f"{source.name} {source.locate(row)}, column '{names[col]}': {value:g} {problem}{_marker(value)}"
         )
 
 
 def integer_column(source: Source, values: NDArray[np.float64], name: str) -> NDArray[np.int64]:
-    """A column that must hold whole numbers (the sequence counter)."""
+    """A column that must hold whole numbers below 2**53 in magnitude (the sequence counter)."""
+    big = np.flatnonzero(np.abs(values) > MAX_SEQ)
+    if len(big):
+        row = big[0]
+        raise DataError(
+            f"{source.name} {source.locate(row)}, column '{name}': {values[row]:g} is beyond 2^53, "
+            "which no frame counter reaches (float64 no longer holds every whole number there)"
+        )
     fraction = np.flatnonzero(values != np.rint(values))
     if len(fraction):
         row = fraction[0]
         raise DataError(
             f"{source.name} {source.locate(row)}, column '{name}': {values[row]} is not a whole number"
         )
-    return values.astype(np.int64)
+    seq = values.astype(np.int64)
+    repeated = np.flatnonzero(np.diff(seq) == 0)
+    if len(repeated):
+        row = int(repeated[0]) + 1
+        raise DataError(
+            f"{source.name} {source.locate(row)}, column '{name}': {seq[row]} repeats the sequence "
+            f"number of {source.locate(row - 1)} (a frame recorded twice?)"
+        )
+    return seq
+
+
+def check_rate_hz(rate: float, where: str) -> float:
+    """``rate`` if it is a sample rate within :data:`RATE_RANGE_HZ`; a DataError saying so otherwise."""
+    low, high = RATE_RANGE_HZ
+    if not low <= rate <= high:
+        raise DataError(
+            f"{where}: a sample rate of {rate:g} Hz is outside physical sense "
+            f"({low:g} to {high:g} Hz expected)"
+        )
+    return rate
+
+
+def check_rates(
+    name: str, rates: NDArray[np.float64], names: tuple[str, ...], locate: Callable[[int], str]
+) -> None:
+    """Refuse rates (deg/s) outside physical sense: beyond :data:`MAX_RATE_DEG_S`, or a gyro whose every
+    non-zero value is below :data:`MIN_PEAK_DEG_S`.
+
+    ``locate(row)`` names the file line or row of rate ``row``.
+    """
+    if rates.size == 0:
+        return
+    peak = np.max(np.abs(rates), axis=0)
+    for col in np.flatnonzero(peak > MAX_RATE_DEG_S):
+        row = int(np.argmax(np.abs(rates[:, col]) > MAX_RATE_DEG_S))
+        value = float(rates[row, col])
+        raise DataError(
+            f"{name} {locate(row)}, column '{names[col]}': {value:g} deg/s is outside physical sense "
+            f"(|rate| up to {MAX_RATE_DEG_S:g} deg/s expected; check the units and data type){_marker(value)}"
+        )
+    for col in np.flatnonzero((peak > 0) & (peak < MIN_PEAK_DEG_S)):
+        raise DataError(
+            f"{name}, column '{names[col]}': every rate is below {MIN_PEAK_DEG_S:g} deg/s in magnitude "
+            f"(the largest is {peak[col]:g}), finer than any gyro resolves: check the units"
+        )
 
 
 def check_time(source: Source, unterminated_last: bool = False) -> None:
     """t must increase strictly; a bad last row without a newline is dropped with a warning."""
+    for key in ("t", "host_t"):
+        column = getattr(source, key)
+        huge = np.flatnonzero(np.abs(column) > MAX_TIME) if column is not None else ()
+        if len(huge):
+            raise DataError(
+                f"{source.name} {source.locate(huge[0])}, column '{key}': {column[huge[0]]:g} is not a "
+                f"time (|{key}| up to {MAX_TIME:g} s expected)"
+            )
     if source.t is None or len(source.t) < 2:
         return
     bad = np.flatnonzero(np.diff(source.t) <= 0)
@@ -188,6 +279,9 @@ def read_npz(data: bytes, name: str) -> Source:
         raise DataError(
             f"{name}: no 'gyros' array (the archive holds {', '.join(sorted(arrays)) or 'nothing'})"
         )
+    for key, array in arrays.items():
+        if np.iscomplexobj(array):
+            raise DataError(f"{name}: '{key}' holds complex numbers; a recording holds real values")
     gyros = arrays["gyros"]
     if gyros.ndim == 1:
         gyros = gyros[:, None]
@@ -199,6 +293,10 @@ def read_npz(data: bytes, name: str) -> Source:
         names = tuple(f"gyro{i + 1}" for i in range(gyros.shape[1]))
     if len(names) != gyros.shape[1]:
         raise DataError(f"{name}: 'names' has {len(names)} entries for {gyros.shape[1]} gyro columns")
+    lowered = [gyro.lower() for gyro in names]
+    for gyro in names:
+        if lowered.count(gyro.lower()) > 1 or gyro.lower() in ("t", "host_t", "seq"):
+            raise DataError(f"{name}: 'names' holds '{gyro}' twice or as a reserved name (case ignored)")
     source = Source(
         name=name,
         names=names,
@@ -237,17 +335,12 @@ def read_sidecar(path: Path, source: Source) -> Sidecar | None:
     A sidecar that is not valid JSON (a recorder killed while writing it) is ignored with a warning
     in ``source.warnings``: the recording itself still loads. Unknown keys are ignored.
     """
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        return None
-    except (OSError, UnicodeDecodeError) as exc:
-        source.warnings.append(f"{path}: sidecar ignored ({exc})")
+    if not path.exists():
         return None
     try:
-        content = json.loads(text)
-    except json.JSONDecodeError as exc:
-        source.warnings.append(f"{path} line {exc.lineno}: sidecar ignored, not valid JSON ({exc.msg})")
+        content = read_json(path, "sidecar")
+    except DataError as exc:
+        source.warnings.append(f"sidecar ignored: {exc}")
         return None
     if not isinstance(content, dict):
         source.warnings.append(f"{path}: sidecar ignored, not a JSON object")

@@ -28,6 +28,7 @@ from vgyro_gui.core.noise.fit import FILTER_KEY
 from vgyro_gui.core.noise.quality import P_REJECT
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient, NoiseTerms, term
 from vgyro_gui.errors import DataError
+from vgyro_gui.io.files import read_json
 
 #: N [deg/h^0.5] -> gyroscope_noise_density [rad/s/sqrt(Hz)]
 KALIBR_NOISE_DENSITY_FACTOR = math.pi / 180.0 / 60.0
@@ -295,12 +296,7 @@ def read_analysis(path: Path) -> SavedAnalysis:
     DataError
         Naming the file and the missing or bad key.
     """
-    try:
-        doc = json.loads(Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise DataError(f"{path}: no such file") from None
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise DataError(f"{path}: not a JSON file from 'vgyro analyze --json' ({exc})") from None
+    doc = read_json(path, "--params (vgyro analyze --json)")
     gyros = _key(doc, "gyros", path, "")
     if not isinstance(gyros, list) or not gyros:
         raise DataError(f"{path}: 'gyros' must be a non-empty list")

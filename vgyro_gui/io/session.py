@@ -35,6 +35,7 @@ from typing import Any
 from vgyro_gui import __version__
 from vgyro_gui.core.preprocess import ANGLE_UNITS, DATA_TYPES, RATE_UNITS
 from vgyro_gui.errors import DataError
+from vgyro_gui.io.files import read_json
 
 SESSION_VERSION = 1
 SESSION_SUFFIX = ".vgyro"
@@ -269,16 +270,7 @@ def load_session(path: str | os.PathLike[str]) -> dict[str, Any]:
         dotted path), or a recording found at neither path (both are named).
     """
     source = Path(path)
-    try:
-        text = source.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise DataError(f"{source}: cannot read: {exc.strerror or exc}") from None
-    except UnicodeDecodeError:
-        raise DataError(f"{source}: not a vgyro session (not a UTF-8 text file)") from None
-    try:
-        document = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise DataError(f"{source} line {exc.lineno} column {exc.colno}: not JSON: {exc.msg}") from None
+    document = read_json(source, "vgyro session")
     if not isinstance(document, dict) or "vgyro_session" not in document:
         raise DataError(f"{source}: not a vgyro session (no 'vgyro_session' key at the top)")
     version = document["vgyro_session"]

@@ -1,0 +1,198 @@
+"""Reading input files safely: only regular files, bounded in size, never blocking; JSON with limits.
+
+Every file vgyro reads (recordings, ``--params`` documents, sessions, sidecars) comes through here:
+
+- :func:`check_readable` refuses what is not a regular file (a FIFO would block forever, a character
+  device such as ``/dev/zero`` or ``/dev/urandom`` never ends, a socket cannot be read as a file)
+  before anything is opened, with a one-line :class:`~vgyro_gui.errors.DataError`. A directory is
+  accepted only where the caller reads directories (a ROS 2 bag: ``metadata.yaml`` inside).
+- :func:`read_bounded` reads at most ``limit`` bytes, and refuses a file that is larger up front.
+  The file is opened with ``O_NONBLOCK`` so that a FIFO swapped in after the check cannot hang it.
+- :func:`read_json` accepts a UTF-8 byte-order mark, and refuses documents larger than
+  :data:`JSON_MAX_BYTES` or nested deeper than :data:`JSON_MAX_DEPTH` (Python's parser would
+  otherwise die of a ``RecursionError`` on 100,000 brackets).
+- :func:`recording_byte_limit` is the largest recording file this machine can load: the loader
+  keeps about 2 float64 copies of the data, and a text cell takes at least 2 bytes ("0,"), so a file
+  of ``S`` bytes may need up to ``8 S`` bytes of memory; it must fit in the memory available.
+"""
+
+from __future__ import annotations
+
+import errno
+import json
+import os
+import re
+import stat
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vgyro_gui.errors import DataError
+
+#: the largest --params, session or sidecar document read, bytes (real ones are a few hundred kB)
+JSON_MAX_BYTES = 64 * 1024 * 1024
+#: the deepest nesting of objects and lists accepted in a JSON document (vgyro writes 5 levels)
+JSON_MAX_DEPTH = 64
+#: memory a recording file of S bytes may need while it is loaded, as a multiple of S (see module doc)
+LOAD_MEMORY_FACTOR = 8
+#: a JSON string, escapes included
+_STRING = re.compile(r'"(?:[^"\\]|\\.)*"', re.DOTALL)
+#: everything but brackets
+_NOT_BRACKET = re.compile(r"[^\[\]{}]+")
+#: memory assumed when the system does not say how much is available, bytes
+_FALLBACK_AVAILABLE = 2 * 1024**3
+
+
+def _kind(mode: int) -> str:
+    if stat.S_ISFIFO(mode):
+        return "a FIFO (named pipe)"
+    if stat.S_ISCHR(mode):
+        return "a character device"
+    if stat.S_ISBLK(mode):
+        return "a block device"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    return "not a regular file"
+
+
+def is_ros2_bag(path: Path) -> bool:
+    """Whether ``path`` is a directory holding a ROS 2 bag (its ``metadata.yaml``)."""
+    return path.is_dir() and (path / "metadata.yaml").is_file()
+
+
+def check_readable(
+    path: str | os.PathLike[str], what: str = "file", *, bag_ok: bool = False
+) -> os.stat_result:
+    """The ``stat`` of ``path`` if vgyro may read it; a one-line DataError otherwise.
+
+    Parameters
+    ----------
+    path : path-like
+        The file named by the user.
+    what : str
+        What the file should be, for the message ("recording", "session"...).
+    bag_ok : bool
+        Accept a directory that is a ROS 2 bag.
+    """
+    name = str(path)
+    try:
+        info = os.stat(path)
+    except FileNotFoundError:
+        raise DataError(f"{name}: no such file") from None
+    except PermissionError:
+        raise DataError(f"{name}: permission denied") from None
+    except OSError as exc:
+        raise DataError(f"{name}: cannot read: {exc.strerror or exc}") from None
+    if stat.S_ISREG(info.st_mode):
+        return info
+    if stat.S_ISDIR(info.st_mode):
+        if bag_ok and is_ros2_bag(Path(path)):
+            return info
+        raise DataError(f"{name}: is a directory, not a {what} file")
+    raise DataError(f"{name}: is {_kind(info.st_mode)}, not a {what} file (only regular files are read)")
+
+
+def _megabytes(size: int) -> str:
+    return f"{size / 1e6:.4g} MB"
+
+
+def read_bounded(path: str | os.PathLike[str], limit: int, what: str = "file") -> bytes:
+    """The bytes of the regular file ``path``, refused up front when it holds more than ``limit``.
+
+    Raises
+    ------
+    DataError
+        For a missing, unreadable or non-regular file, or one larger than ``limit`` bytes (also if
+        it grows past ``limit`` while being read).
+    """
+    name = str(path)
+    info = check_readable(path, what)
+    if info.st_size > limit:
+        raise DataError(
+            f"{name}: {_megabytes(info.st_size)}, more than the {_megabytes(limit)} a {what} may have here"
+        )
+    try:
+        descriptor = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    except PermissionError:
+        raise DataError(f"{name}: permission denied") from None
+    except OSError as exc:
+        raise DataError(f"{name}: cannot read: {exc.strerror or exc}") from None
+    with os.fdopen(descriptor, "rb") as stream:
+        if not stat.S_ISREG(os.fstat(stream.fileno()).st_mode):  # replaced since the check
+            raise DataError(f"{name}: not a regular {what} file (only regular files are read)")
+        try:
+            data = stream.read(limit + 1)
+        except OSError as exc:
+            if exc.errno == errno.EAGAIN:
+                raise DataError(f"{name}: not a regular {what} file (it would block)") from None
+            raise DataError(f"{name}: cannot read: {exc.strerror or exc}") from None
+    if len(data) > limit:
+        raise DataError(f"{name}: grew past {_megabytes(limit)} while being read")
+    return data
+
+
+def available_memory() -> int:
+    """Bytes of memory available to a new allocation (``MemAvailable`` on Linux), best effort."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as meminfo:
+            for line in meminfo:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return int(os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
+    except (ValueError, OSError, AttributeError):
+        return _FALLBACK_AVAILABLE
+
+
+def recording_byte_limit() -> int:
+    """The largest recording file that can be loaded with the memory available now, bytes."""
+    return max(1, available_memory() // LOAD_MEMORY_FACTOR)
+
+
+def _depth(text: str) -> int:
+    """The deepest nesting of ``[`` and ``{`` in a JSON text, outside strings (an upper bound)."""
+    brackets = np.frombuffer(_NOT_BRACKET.sub("", _STRING.sub("", text)).encode("ascii"), dtype=np.uint8)
+    if not len(brackets):
+        return 0
+    steps = np.where((brackets == ord("[")) | (brackets == ord("{")), 1, -1)
+    return int(np.cumsum(steps).max())
+
+
+def read_json(
+    path: str | os.PathLike[str],
+    what: str = "JSON",
+    *,
+    max_bytes: int = JSON_MAX_BYTES,
+    max_depth: int = JSON_MAX_DEPTH,
+) -> Any:
+    """The JSON document in the file ``path``, read with :func:`read_bounded` and checked.
+
+    A UTF-8 byte-order mark is accepted. ``NaN`` and ``Infinity`` (not JSON) are refused.
+
+    Raises
+    ------
+    DataError
+        One line naming the file: not a regular file, too large, not UTF-8, nested deeper than
+        ``max_depth``, or not JSON (with the line and column).
+    """
+    name = str(path)
+    data = read_bounded(path, max_bytes, what)
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        raise DataError(f"{name}: not a {what} file (not UTF-8 text)") from None
+    if _depth(text) > max_depth:
+        raise DataError(f"{name}: nested more than {max_depth} levels deep, not a {what} file")
+
+    def refuse(constant: str) -> None:
+        raise ValueError(f"{constant} is not a JSON number")
+
+    try:
+        return json.loads(text, parse_constant=refuse)
+    except json.JSONDecodeError as exc:
+        raise DataError(f"{name} line {exc.lineno} column {exc.colno}: not JSON: {exc.msg}") from None
+    except (ValueError, RecursionError) as exc:
+        raise DataError(f"{name}: not a {what} file ({exc})") from None
