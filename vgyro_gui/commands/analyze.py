@@ -111,6 +111,9 @@ def format_table(result) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    from vgyro_gui.io.files import check_readable
+
+    check_readable(args.file, "recording")  # before the numerical imports: a bad file fails at once
     from vgyro_gui.core.analysis import MIN_SAMPLES, AnalysisSettings, analyze_recording
     from vgyro_gui.io.loader import load_recording
     from vgyro_gui.io.results import analysis_to_json

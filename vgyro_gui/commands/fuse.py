@@ -11,15 +11,17 @@ import argparse
 import json
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import numpy as np
+from vgyro_gui.errors import DataError
+from vgyro_gui.io.files import check_output, check_readable
 
-from vgyro_gui.core.analysis import fuse_input, fusion_input
-from vgyro_gui.core.fusion.diagnosis import why_text
-from vgyro_gui.core.fusion.pipeline import MIN_SAMPLES, FusionOptions, FusionResult
-from vgyro_gui.io.loader import load_recording
-from vgyro_gui.io.results import fusion_to_json, read_analysis_terms
-from vgyro_gui.io.writer import write_recording
+if TYPE_CHECKING:
+    from vgyro_gui.core.fusion.pipeline import FusionResult
+
+#: the largest --omega-std accepted, deg/s: a per-step random walk beyond the 1e6 deg/s of physical
+#: sense (see vgyro_gui.io.readers.MAX_RATE_DEG_S)
+MAX_OMEGA_STD = 1e6
 
 
 def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
@@ -69,17 +71,51 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
     p.add_argument(
         "--params", type=Path, metavar="ANALYSIS.json", help="noise terms from a saved 'vgyro analyze --json'"
     )
+    p.add_argument(
+        "--params-by-order",
+        action="store_true",
+        help="pair the --params gyros with the recording's by position, not by name",
+    )
     p.add_argument("--output", type=Path, metavar="FUSED.csv", help="write t, the gyros, VG1, VG2")
+    p.add_argument("--force", action="store_true", help="overwrite an existing --output file")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.set_defaults(run=run)
 
 
+def _check_options(args: argparse.Namespace) -> None:
+    """Every file and number checked before any work (nothing written over an input or without --force)."""
+    check_readable(args.file, "recording")
+    if args.params is not None:
+        check_readable(args.params, "--params")
+    if args.output is not None:
+        check_output(args.output, force=args.force, inputs=(args.file, args.params))
+    if args.omega_std is not None and not 0 < args.omega_std <= MAX_OMEGA_STD:
+        raise DataError(
+            f"--omega-std {args.omega_std:g}: expected a number of deg/s above 0, up to {MAX_OMEGA_STD:g}"
+        )
+    if not 0 <= args.warmup < 1:
+        raise DataError(f"--warmup {args.warmup:g}: expected a fraction from 0 to below 1")
+    if args.samples is not None and args.samples < 1:
+        raise DataError(f"--samples {args.samples}: expected a positive number of samples")
+
+
 def run(args: argparse.Namespace) -> int:
+    _check_options(args)
+    import numpy as np
+
+    from vgyro_gui.core.analysis import fuse_input, fusion_input
+    from vgyro_gui.core.fusion.pipeline import MIN_SAMPLES, FusionOptions
+    from vgyro_gui.io.loader import load_recording
+    from vgyro_gui.io.results import fusion_to_json, read_analysis_terms
+    from vgyro_gui.io.writer import write_recording
+
     rec = load_recording(args.file, min_samples=MIN_SAMPLES)
     given = fusion_input(rec, args.samples)
     for warning in given.warnings:
         sys.stderr.write(f"warning: {args.file}: {warning}\n")
-    terms = read_analysis_terms(args.params, rec.names) if args.params is not None else None
+    terms = None
+    if args.params is not None:
+        terms = read_analysis_terms(args.params, rec.names, by_order=args.params_by_order)
     options = FusionOptions(
         detrend_order=args.detrend,
         noise_detrend_order=args.noise_detrend,
@@ -132,6 +168,8 @@ def result_to_text(result: FusionResult) -> str:
         f"ARMA model of VG1: ar={[round(float(v), 5) for v in a.ar]} "
         f"ma={[round(float(v), 5) for v in a.ma]} sigma2={a.sigma2:.5g} ({a.message})"
     )
+    from vgyro_gui.core.fusion.diagnosis import why_text
+
     why = why_text(result)
     if why:
         lines.append(why)

@@ -25,6 +25,7 @@ from vgyro_gui.core.preprocess import RATE_UNITS, to_deg_per_s
 from vgyro_gui.core.simulation.from_terms import noise_from_terms
 from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, GyroNoise, simulate_array
 from vgyro_gui.errors import DataError
+from vgyro_gui.io.files import check_output
 from vgyro_gui.io.results import read_analysis
 from vgyro_gui.io.writer import FORMATS, write_recording
 
@@ -147,8 +148,7 @@ def run(args: argparse.Namespace) -> int:
     path: Path = args.output
     if path.suffix.lower() not in FORMATS:
         raise DataError(f"{path}: unknown recording format '{path.suffix}' (use {', '.join(FORMATS)})")
-    if path.exists() and not args.force:
-        raise DataError(f"{path}: the file exists (use --force to overwrite it)")
+    check_output(path, force=args.force, inputs=(args.params,))
     preset, noises, names, rate = args.preset, None, None, args.rate
     if args.params is not None:
         saved = read_analysis(args.params)

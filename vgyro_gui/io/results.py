@@ -28,7 +28,8 @@ from vgyro_gui.core.noise.fit import FILTER_KEY
 from vgyro_gui.core.noise.quality import P_REJECT
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient, NoiseTerms, term
 from vgyro_gui.errors import DataError
-from vgyro_gui.io.files import read_json
+from vgyro_gui.io.files import check_output, read_json, write_atomically
+from vgyro_gui.io.readers import MIN_PEAK_DEG_S, RATE_RANGE_HZ
 
 #: N [deg/h^0.5] -> gyroscope_noise_density [rad/s/sqrt(Hz)]
 KALIBR_NOISE_DENSITY_FACTOR = math.pi / 180.0 / 60.0
@@ -98,16 +99,19 @@ def coefficient_rows(export: CoefficientExport) -> list[dict[str, object]]:
 
 def write_coefficients_csv(path: str | Path, export: CoefficientExport) -> None:
     """Coefficients as CSV (empty cells for no value); the source and settings as ``#`` comments."""
-    with open(path, "w", newline="", encoding="utf-8") as handle:
+
+    def write(handle) -> None:
         handle.write(
             f"# vgyro Allan coefficients ({export.mode} fit), IEEE Std 952 customary units, 1-sigma\n"
         )
         source = export.source or "live recording"
         handle.write(f"# source: {source}; {export.samples} samples at {export.rate_hz:g} Hz\n")
-        writer = csv.DictWriter(handle, fieldnames=CSV_COLUMNS)
+        writer = csv.DictWriter(handle, fieldnames=CSV_COLUMNS, lineterminator="\r\n")
         writer.writeheader()
         for row in coefficient_rows(export):
             writer.writerow({k: "" if v is None else v for k, v in row.items()})
+
+    _export(path, export.source, write)
 
 
 def write_coefficients_json(path: str | Path, export: CoefficientExport) -> None:
@@ -130,7 +134,8 @@ def write_coefficients_json(path: str | Path, export: CoefficientExport) -> None
             for name, terms in export.gyros
         ],
     }
-    Path(path).write_text(json.dumps(document, indent=2) + "\n", encoding="utf-8")
+    text = json.dumps(document, indent=2) + "\n"
+    _export(path, export.source, lambda handle: handle.write(text))
 
 
 def format_coefficient(c: Coefficient | None) -> str:
@@ -200,7 +205,14 @@ def write_kalibr_yaml(path: str | Path, export: CoefficientExport, gyro: str) ->
     terms = dict(export.gyros).get(gyro)
     if terms is None:
         raise DataError(f"{path}: no gyro named {gyro!r} to export")
-    Path(path).write_text(kalibr_yaml(gyro, terms, export.rate_hz, export.mode), encoding="utf-8")
+    text = kalibr_yaml(gyro, terms, export.rate_hz, export.mode)
+    _export(path, export.source, lambda handle: handle.write(text))
+
+
+def _export(path: str | Path, source: str | None, write) -> None:
+    """Write an export atomically, never over the recording it describes."""
+    check_output(path, force=True, inputs=(source,), option="export file")
+    write_atomically(path, write, what="export")
 
 
 def _num(x: float) -> float | None:
@@ -264,18 +276,47 @@ def analysis_to_json(result) -> dict[str, object]:
     }
 
 
-def read_analysis_terms(path: Path, names: tuple[str, ...]) -> tuple[NoiseTerms, ...]:
-    """The noise terms of each gyro from a saved ``vgyro analyze --json``.
+#: the largest coefficient accepted in customary units: any IEEE term alone this large gives an Allan
+#: deviation above the 1e6 deg/s of physical sense within the first hour (Q, N, B, K and R alike)
+MAX_COEFFICIENT = 1e12
+#: the smallest N (deg/h^0.5) accepted: its white noise at the fastest sample rate (1e6 Hz) is
+#: 1e-30 deg/s, the finest rate a recording may hold (see vgyro_gui.io.readers)
+MIN_ANGLE_RANDOM_WALK = 60.0 * MIN_PEAK_DEG_S / math.sqrt(RATE_RANGE_HZ[1])
+
+
+def read_analysis_terms(path: Path, names: tuple[str, ...], by_order: bool = False) -> tuple[NoiseTerms, ...]:
+    """The noise terms of each gyro from a saved ``vgyro analyze --json``, in the order of ``names``.
+
+    Parameters
+    ----------
+    path : Path
+        The document (read with :func:`vgyro_gui.io.files.read_json`: regular file, size and depth
+        limits, BOM accepted).
+    names : tuple of str
+        The recording's gyro names. The document's gyros are matched to them by name.
+    by_order : bool
+        Pair the document's gyros with ``names`` by position instead (``--params-by-order``), for a
+        recording whose columns were renamed.
 
     Raises
     ------
     DataError
-        Naming the file and the missing or bad key, or a gyro count that does not match the recording.
+        Naming the file and the missing or bad key: a gyro count or names that do not match the
+        recording, a coefficient that is not a number (``true`` is not 1), negative, beyond
+        :data:`MAX_COEFFICIENT`, or an N below :data:`MIN_ANGLE_RANDOM_WALK` (0 included).
     """
     gyros = read_analysis(path).gyros
     if len(gyros) != len(names):
         raise DataError(f"{path}: noise terms for {len(gyros)} gyros, but the recording has {len(names)}")
-    return tuple(terms for _, terms in gyros)
+    if by_order:
+        return tuple(terms for _, terms in gyros)
+    found = dict(gyros)
+    if set(found) != set(names):
+        raise DataError(
+            f"{path}: its gyros ({', '.join(found)}) are not the recording's ({', '.join(names)}); "
+            "rename them, or pass --params-by-order to pair them by position"
+        )
+    return tuple(found[name] for name in names)
 
 
 @dataclass(frozen=True)
@@ -289,27 +330,36 @@ class SavedAnalysis:
 
 
 def read_analysis(path: Path) -> SavedAnalysis:
-    """Each gyro's name and noise terms, the rate and the length of a saved ``vgyro analyze --json``.
+    """Each gyro's name and noise terms, the rate and the length of a saved ``vgyro analyze --json``
+    (read with :func:`vgyro_gui.io.files.read_json`: regular file, size and depth limits, BOM).
 
     Raises
     ------
     DataError
-        Naming the file and the missing or bad key.
+        Naming the file and the missing or bad key: a name that is not a string or repeats, a
+        coefficient out of range (see :func:`read_analysis_terms`).
     """
     doc = read_json(path, "--params (vgyro analyze --json)")
     gyros = _key(doc, "gyros", path, "")
     if not isinstance(gyros, list) or not gyros:
         raise DataError(f"{path}: 'gyros' must be a non-empty list")
-    out = []
+    out: list[tuple[str, NoiseTerms]] = []
     for i, gyro in enumerate(gyros):
         where = f"gyros[{i}]"
         name = _key(gyro, "name", path, where)
+        if not isinstance(name, str):
+            raise DataError(f"{path}: '{where}.name' must be a string, got {name!r}")
+        if name in dict(out):
+            raise DataError(f"{path}: '{where}.name' repeats the gyro name {name!r}")
         coefficients = _key(gyro, "coefficients", path, where)
         terms = NoiseTerms(**{n: _coefficient(coefficients, n, path, where) for n in TERMS})
-        out.append((str(name), terms))
+        out.append((name, terms))
     rate, samples = doc.get("rate_hz"), doc.get("samples")
-    rate = float(rate) if isinstance(rate, int | float) and math.isfinite(rate) and rate > 0 else None
-    samples = int(samples) if isinstance(samples, int) and samples > 0 else None
+    number = isinstance(rate, int | float) and not isinstance(rate, bool)
+    rate = float(rate) if number and math.isfinite(rate) and rate > 0 else None
+    samples = (
+        int(samples) if isinstance(samples, int) and not isinstance(samples, bool) and samples > 0 else None
+    )
     return SavedAnalysis(tuple(out), rate, samples)
 
 
@@ -319,9 +369,19 @@ def _coefficient(coefficients: object, name: str, path: Path, where: str) -> Coe
     values = {}
     for key in ("value", "sigma", "upper_bound"):
         v = _key(entry, key, path, here)
-        if v is not None and not (isinstance(v, int | float) and math.isfinite(v) and v >= 0):
-            raise DataError(f"{path}: '{here}.{key}' must be a number >= 0 or null, got {v!r}")
+        number = isinstance(v, int | float) and not isinstance(v, bool)
+        if v is not None and not (number and math.isfinite(v) and 0 <= v <= MAX_COEFFICIENT):
+            raise DataError(
+                f"{path}: '{here}.{key}' must be a number from 0 to {MAX_COEFFICIENT:g} or null, got {v!r}"
+            )
         values[key] = None if v is None else float(v)
+    if name == "angle_random_walk":
+        for key in ("value", "upper_bound"):
+            if values[key] is not None and values[key] < MIN_ANGLE_RANDOM_WALK:
+                raise DataError(
+                    f"{path}: '{here}.{key}' is {values[key]:g} deg/h^0.5: no white noise at all, "
+                    f"which the Kalman filter cannot use (at least {MIN_ANGLE_RANDOM_WALK:.3g} expected)"
+                )
     unit = term(name).unit
     if isinstance(entry, dict) and entry.get("unit", unit) != unit:
         raise DataError(f"{path}: '{here}.unit' is {entry['unit']!r}, expected {unit!r}")

@@ -35,7 +35,7 @@ from typing import Any
 from vgyro_gui import __version__
 from vgyro_gui.core.preprocess import ANGLE_UNITS, DATA_TYPES, RATE_UNITS
 from vgyro_gui.errors import DataError
-from vgyro_gui.io.files import read_json
+from vgyro_gui.io.files import check_output, read_json, write_atomically
 
 SESSION_VERSION = 1
 SESSION_SUFFIX = ".vgyro"
@@ -243,17 +243,8 @@ def save_session(path: str | os.PathLike[str], state: Mapping[str, Any]) -> Path
     except _Invalid as exc:
         raise DataError(f"{target}: cannot save the session: {exc}") from None
     text = json.dumps(document, indent=1, allow_nan=False) + "\n"
-    temporary = target.with_name(f".{target.name}.{os.getpid()}.tmp")
-    try:
-        with open(temporary, "w", encoding="utf-8") as stream:
-            stream.write(text)
-            stream.flush()
-            os.fsync(stream.fileno())
-        os.replace(temporary, target)
-    except OSError as exc:
-        temporary.unlink(missing_ok=True)
-        raise DataError(f"{target}: cannot write: {exc.strerror or exc}") from None
-    return target
+    check_output(target, force=True, inputs=(recording,), option="session file")
+    return write_atomically(target, lambda stream: stream.write(text), what="session")
 
 
 def load_session(path: str | os.PathLike[str]) -> dict[str, Any]:

@@ -21,6 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from vgyro_gui.core.preprocess import normalize_data_type, normalize_units
 from vgyro_gui.errors import DataError
+from vgyro_gui.io.files import write_atomically
 from vgyro_gui.io.loader import sidecar_path
 
 #: file extension -> delimiter (None: a NumPy .npz archive)
@@ -149,16 +150,7 @@ def write_recording(
 
 def _atomic(target: Path, write: Any, binary: bool = False) -> None:
     """Call ``write(file)`` on a temporary file beside ``target``, then rename it into place."""
-    temporary = target.with_name(f".{target.name}.{os.getpid()}.tmp")
-    try:
-        with open(
-            temporary, "wb" if binary else "w", **({} if binary else {"encoding": "utf-8", "newline": "\n"})
-        ) as out:
-            write(out)
-        os.replace(temporary, target)
-    except OSError as exc:
-        temporary.unlink(missing_ok=True)
-        raise DataError(f"{target}: cannot write the recording ({exc.strerror or exc})") from None
+    write_atomically(target, write, binary=binary, what="recording")
 
 
 def _write_text(

@@ -151,13 +151,18 @@ def _regression(target: np.ndarray, columns: list[np.ndarray]) -> tuple[np.ndarr
     return theta, _dot(residual, residual) / residual.size
 
 
+def arma_samples_needed(p: int, q: int) -> int:
+    """Fewest samples an ARMA(p, q) fit accepts: 10 per coefficient of the long AR model and the fit."""
+    return 10 * (LONG_AR_ORDER + p + q)
+
+
 def _prepare(x: np.ndarray, p: int, q: int) -> tuple[np.ndarray, float]:
     series = np.asarray(x, dtype=float).ravel()
     if not np.all(np.isfinite(series)):
         raise DataError("ARMA fit: the series contains NaN or infinite values")
     if p < 0 or q < 0 or p + q == 0:
         raise ValueError(f"ARMA order must have p, q >= 0 and p + q >= 1, got ({p}, {q})")
-    if series.size < 10 * (LONG_AR_ORDER + p + q):
+    if series.size < arma_samples_needed(p, q):
         raise DataError(f"ARMA fit: {series.size} samples are too few for ARMA({p}, {q})")
     mean = float(series.mean())
     return series - mean, mean

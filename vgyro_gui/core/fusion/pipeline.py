@@ -14,6 +14,7 @@ The noise terms' helpers live in :mod:`vgyro_gui.core.fusion.terms` and are re-e
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -21,7 +22,7 @@ import numpy as np
 
 from vgyro_gui.core.allan.deviation import AllanResult, allan_deviation
 from vgyro_gui.core.correlation import correlation_matrix
-from vgyro_gui.core.fusion.arma import ArmaFit, fit_arma, select_order
+from vgyro_gui.core.fusion.arma import ArmaFit, arma_samples_needed, fit_arma, select_order
 from vgyro_gui.core.fusion.dynamic import DynamicCheck, dynamic_check
 from vgyro_gui.core.fusion.models import (
     arma_model,
@@ -61,8 +62,11 @@ __all__ = [
     "resolve_terms",
 ]
 
-#: fewest samples the pipeline accepts (the noise analysis needs 100; the warm-up and the ARMA fit more)
-MIN_SAMPLES = 200
+#: fewest samples the pipeline accepts with the default options: the ARMA(2, 1) fit of VG1 needs
+#: 10 (LONG_AR_ORDER + p + q) = 230 samples after the 10 % warm-up, so 256 in all (see samples_needed)
+MIN_SAMPLES = 256
+#: the largest order ``arma_selection`` "aic" / "bic" tries (select_order's max_p, max_q)
+SELECTION_MAX_ORDER = (3, 2)
 #: the filters run in about this many blocks (``on_partial`` is called after each)
 PARTIALS_PER_FILTER = 16
 #: smallest block of the stream, samples (fewer partials on short records)
@@ -356,6 +360,22 @@ def _fit_arma(x: np.ndarray, options: FusionOptions) -> tuple[ArmaFit, dict[tupl
     return select_order(x, method=options.arma_method, criterion=options.arma_selection)
 
 
+def _largest_order(options: FusionOptions) -> tuple[int, int]:
+    """The largest ARMA order the options fit: the fixed one, or the largest one selection tries."""
+    return options.arma_order if options.arma_selection == "fixed" else SELECTION_MAX_ORDER
+
+
+def samples_needed(options: FusionOptions) -> int:
+    """Fewest samples :func:`fuse` accepts with ``options``: enough that the ARMA fit of VG1 after the
+    warm-up gets the :func:`~vgyro_gui.core.fusion.arma.arma_samples_needed` of its largest order."""
+    arma = arma_samples_needed(*_largest_order(options))
+    fraction = min(max(options.warmup_fraction, 0.0), 0.9)
+    samples = math.ceil(arma / (1.0 - fraction))
+    while samples - int(fraction * samples) < arma:
+        samples += 1
+    return samples
+
+
 def _checked_correlation(rho: np.ndarray, n: int) -> np.ndarray:
     m = np.array(rho, dtype=float)
     if m.shape != (n, n):
@@ -375,8 +395,13 @@ def _checked(
     data = np.asarray(data, dtype=float)
     if data.ndim != 2 or data.shape[1] < 2:
         raise DataError(f"fusion needs at least 2 gyros, got data of shape {data.shape}")
-    if data.shape[0] < MIN_SAMPLES:
-        raise DataError(f"fusion needs at least {MIN_SAMPLES} samples, got {data.shape[0]}")
+    needed = samples_needed(options)
+    if data.shape[0] < needed:
+        raise DataError(
+            f"fusion needs at least {needed} samples, got {data.shape[0]} (the ARMA fit of VG1 needs "
+            f"{arma_samples_needed(*_largest_order(options))} after the "
+            f"{options.warmup_fraction:.0%} warm-up)"
+        )
     if not np.all(np.isfinite(data)):
         raise DataError("the data to fuse contain NaN or infinite values")
     if not np.isfinite(rate_hz) or rate_hz <= 0:

@@ -18,6 +18,7 @@ from vgyro_gui import __version__
 from vgyro_gui.core.fusion.pipeline import FusionResult
 from vgyro_gui.errors import DataError
 from vgyro_gui.gui.fusion.results import arma_text, fmt, result_rows, setup_text
+from vgyro_gui.io.files import check_output, write_atomically
 from vgyro_gui.io.results import fusion_to_json
 
 #: width of the exported figures, pixels
@@ -113,14 +114,15 @@ def export_run(path: str | Path, r: FusionResult, figures: Sequence[tuple[str, o
     suffix = path.suffix.lower()
     if suffix not in FORMATS:
         raise DataError(f"{path}: unknown export format {suffix!r}; use .html, .json or .csv")
-    try:
-        if suffix == ".json":
-            path.write_text(json.dumps(run_to_json(r), indent=1), encoding="utf-8")
-        elif suffix == ".csv":
-            with path.open("w", newline="", encoding="utf-8") as handle:
-                csv.writer(handle).writerows(table_rows(r))
-        else:
-            pngs = [(title, figure_png(item)) for title, item in figures]
-            path.write_text(report_html(r, pngs, source), encoding="utf-8")
-    except OSError as exc:
-        raise DataError(f"{path}: cannot write the export ({exc.strerror})") from None
+    check_output(path, force=True, inputs=(None if source == "live data" else source,), option="export file")
+    if suffix == ".json":
+        text = json.dumps(run_to_json(r), indent=1)
+        write_atomically(path, lambda handle: handle.write(text), what="export")
+    elif suffix == ".csv":
+        rows = table_rows(r)
+        write_atomically(
+            path, lambda handle: csv.writer(handle, lineterminator="\r\n").writerows(rows), what="export"
+        )
+    else:
+        text = report_html(r, [(title, figure_png(item)) for title, item in figures], source)
+        write_atomically(path, lambda handle: handle.write(text), what="export")
