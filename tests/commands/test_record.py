@@ -14,6 +14,7 @@ from polling import poll
 
 from vgyro_gui.acquisition.recorder import sidecar_path
 from vgyro_gui.acquisition.simulated_device import SimulatedDevice
+from vgyro_gui.commands.record import EXIT_INCOMPLETE
 from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, ArraySimulator
 from vgyro_gui.io.loader import load_recording
 
@@ -88,7 +89,10 @@ def test_junk_and_corruption_every_intact_frame_recorded_the_rest_counted_as_dro
         sent = device.counters()
     finally:
         device.stop()
-    assert code == 0, stderr
+    # the window ends at sequence number 399: if that frame was corrupted, the device fell silent
+    # before the window filled, and the recording says it is incomplete (exit 3)
+    assert code in (0, EXIT_INCOMPLETE), stderr
+    assert json.loads(sidecar_path(out).read_text())["complete"] is (code == 0)
     summary = json.loads(stdout)
     assert sent.sequence_numbers == frames and sent.corrupted > 5 and sent.overflowed == sent.offline == 0
     recording = load_recording(out)
@@ -130,12 +134,13 @@ def test_sigterm_stops_cleanly_and_keeps_the_recording(tmp_path):
         assert poll(lambda: rows_in(out) >= 50)
         proc.send_signal(signal.SIGTERM)
         code, stdout, stderr = finish(proc)
-    assert code == 0, stderr
-    assert "SIGTERM: stopped after" in stderr
+    assert code == EXIT_INCOMPLETE, stderr  # stopped before the 60 s asked for
+    assert "SIGTERM: stopped after" in stderr and "complete: false" in stderr
     summary = json.loads(stdout)
     recording = load_recording(out)
     assert summary["frames"] == recording.samples >= 50 and summary["dropped"] == 0
-    assert json.loads(sidecar_path(out).read_text())["complete"] is True
+    meta = json.loads(sidecar_path(out).read_text())
+    assert meta["complete"] is False and meta["note"].startswith("SIGTERM: stopped after")
 
 
 def test_an_existing_file_is_kept_without_force(tmp_path):

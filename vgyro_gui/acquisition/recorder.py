@@ -119,14 +119,17 @@ class Recorder:
         self._file.write(",".join(self._meta["columns"]) + "\n")
         self._first: tuple[int, float, float | None] | None = None  # seq, host_t, device_t
         self._last: tuple[int, float, float] | None = None  # seq, t, host_t (relative)
+        self._host_rate = (0, 0.0)  # rows after a gap-free step, host seconds those steps took
         self._queue: queue.SimpleQueue[Any] = queue.SimpleQueue()
         self._error: OSError | None = None
         self._closed = False
         try:
             self._sync()
-        except OSError as exc:  # e.g. the disk is full: no half-open file is left behind
+        except OSError as exc:  # e.g. the disk is full: no empty or half-open file is left behind
             with contextlib.suppress(OSError):  # closing flushes the same unwritable buffer
                 self._file.close()
+            for leftover in (self.path, self.sidecar.with_name(self.sidecar.name + ".tmp")):
+                leftover.unlink(missing_ok=True)
             raise DataError(f"{self.path}: cannot write the recording: {exc.strerror or exc}") from None
         self._thread = threading.Thread(target=self._run, name=f"recorder {self.path.name}", daemon=True)
         self._thread.start()
@@ -161,23 +164,62 @@ class Recorder:
         return float(self._meta["seconds"])
 
     @property
+    def measured_rate_hz(self) -> float | None:
+        """Frames per second of host time over the gap-free stretches, or None before 1 s of them.
+
+        The host time of a frame is when its read returned (to about ``READ_TIMEOUT_S``), so over
+        1 s or more it measures the device's rate to about 5 %.
+        """
+        frames, span = self._host_rate
+        return frames / span if span >= 1.0 else None
+
+    @property
     def error(self) -> OSError | None:
         """The write error that stopped the recording, if any."""
         return self._error
 
-    def close(self) -> None:
-        """Write what is queued, mark the sidecar complete, fsync both and stop the thread."""
+    def close(self, complete: bool = True, note: str | None = None) -> None:
+        """Write what is queued, fsync both files and stop the thread.
+
+        Parameters
+        ----------
+        complete : bool
+            Whether the recording holds what was asked for: the sidecar's ``complete`` (False when it
+            stopped early: the device fell silent, a signal, a full disk).
+        note : str, optional
+            Why it stopped early, stored as the sidecar's ``note``. A recording with no frame is always
+            incomplete, with a note saying so.
+
+        Raises
+        ------
+        DataError
+            After a write error (disk full...), naming the file, the error and the counters; every row
+            written before it stays in the file.
+        """
         if self._closed:
             return
         self._closed = True
         self._queue.put(_STOP)
         self._thread.join()
-        if self._error is None:
-            self._meta["complete"] = True
-            self._guarded(self._sync)
-        self._file.close()
+        if self.frames == 0:
+            complete, note = False, note or "no frame was recorded: the file holds its header only"
+        self._meta["complete"] = bool(complete and self._error is None)
+        if note is not None:
+            self._meta["note"] = note
         if self._error is not None:
-            raise DataError(f"{self.path}: recording stopped: {self._error.strerror or self._error}")
+            self._meta["note"] = f"recording stopped: {self._error.strerror or self._error}"
+            with contextlib.suppress(OSError):  # the CSV cannot take more; the small sidecar may
+                self._write_sidecar()
+        else:
+            self._guarded(self._sync)
+        with contextlib.suppress(OSError):  # a full disk: what reached it stays, the rest is lost
+            self._file.close()
+        if self._error is not None:
+            counters = self._meta["counters"]
+            raise DataError(
+                f"{self.path}: recording stopped: {self._error.strerror or self._error} "
+                f"({counters['frames']} frames, {self.seconds:.2f} s written; {counters['dropped']} dropped)"
+            )
 
     def __enter__(self) -> Recorder:
         return self
@@ -254,6 +296,7 @@ class Recorder:
         if block.gap_before is not None and self._last is not None:
             long_gap[0] = True
         for i in np.flatnonzero(long_gap):
+            reason = block.gap_before.reason if i == 0 and block.gap_before is not None else "lost"
             self._meta["gaps"].append(
                 {
                     "t_before": float(prev_t[i]),
@@ -263,12 +306,19 @@ class Recorder:
                     "seq_before": int(prev_seq[i]),
                     "seq_after": int(seq[i]),
                     "missing": int(missing[i]),
-                    "reconnect": bool(i == 0 and block.gap_before is not None),
+                    "reconnect": reason == "reconnect",
+                    "reason": reason,
                 }
             )
         self._file.writelines(
             self._row_format % (t[i], host_t[i], seq[i], *rates[i]) for i in range(len(seq))
         )
+        # the rate by the host clock, from steps of at most 1 s between rows (no gap, no silence),
+        # after the first half second (frames queued while the port was closed come in a burst)
+        steps = host_t - prev_host
+        usable = (steps >= 0) & (steps <= 1.0) & (missing == 0) & (host_t >= 0.5)
+        frames, span = self._host_rate
+        self._host_rate = (frames + int(np.count_nonzero(usable)), span + float(np.sum(steps[usable])))
         counters["frames"] += len(seq)
         self._last = (int(seq[-1]), float(t[-1]), float(host_t[-1]))
         self._meta["seconds"] = float(t[-1])
@@ -277,6 +327,10 @@ class Recorder:
         """Flush and fsync the CSV, then replace the sidecar atomically."""
         self._file.flush()
         os.fsync(self._file.fileno())
+        self._write_sidecar()
+
+    def _write_sidecar(self) -> None:
+        """Replace the sidecar atomically (a temporary file renamed)."""
         tmp = self.sidecar.with_name(self.sidecar.name + ".tmp")
         with open(tmp, "w", encoding="utf-8") as out:
             json.dump(self._meta, out, indent=1)

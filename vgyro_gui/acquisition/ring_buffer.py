@@ -48,7 +48,7 @@ class FrameBlock:
 
 @dataclass(frozen=True)
 class ReconnectGap:
-    """An interruption of the port: the last frame before it and the first frame after it.
+    """An interruption of the stream: the last frame before it and the first frame after it.
 
     Attributes
     ----------
@@ -56,12 +56,18 @@ class ReconnectGap:
         Monotonic host times of the two frames, s.
     seq_before, seq_after : int
         Their unwrapped sequence numbers; ``seq_after - seq_before - 1`` frames never arrived.
+    reason : str
+        ``"reconnect"`` (the port vanished and came back), ``"restart"`` (the device's counter
+        started again), ``"silence"`` (no frame for longer than the counter shows) or ``"lost"``
+        (more frames lost than the counter can tell). In every case the step in the unwrapped
+        numbers follows the host time elapsed.
     """
 
     host_t_before: float
     host_t_after: float
     seq_before: int
     seq_after: int
+    reason: str = "reconnect"
 
     @property
     def missing(self) -> int:

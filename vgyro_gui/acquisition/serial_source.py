@@ -31,6 +31,14 @@ from vgyro_gui.errors import DeviceError
 READ_TIMEOUT_S = 0.05
 #: window over which the frame rate is measured, s
 RATE_WINDOW_S = 2.0
+#: host time between two frames this much longer than their sequence numbers show, s, is a silence
+#: (the device stopped sending and its counter paused): the frames after it are placed by host time.
+#: Reads are stamped to READ_TIMEOUT_S, and a busy machine delays a read by a few tenths of a second,
+#: so a shorter silence of a paused counter is not told apart from a late read.
+SILENCE_S = 1.0
+#: how far (s) the step congruent with the counter may be from the host time elapsed and still be
+#: taken as frames lost (the counter kept counting) rather than a restart of the counter
+CONGRUENT_TOLERANCE_S = 0.3
 
 STATES = ("connecting", "connected", "reconnecting", "stopped")
 
@@ -126,6 +134,7 @@ class SerialSource:
         self._reconnects = 0
         self._gaps: list[ReconnectGap] = []
         self._last: tuple[float, int] | None = None  # host_t, unwrapped index of the last frame
+        self._previous: tuple[float, int] | None = None  # estimated arrival, index of the last frame
         self._pending_gap = False
         self._first: tuple[int, float | None] | None = None  # index, device_t of the first frame
         self._reads: deque[tuple[float, int]] = deque()
@@ -240,16 +249,22 @@ class SerialSource:
             self._reads.popleft()
         if not frames:
             return
-        index = np.empty(len(frames), dtype=np.int64)
-        gap = None
+        count = len(frames)
+        index = np.empty(count, dtype=np.int64)
+        breaks: dict[int, ReconnectGap] = {}
         for i, frame in enumerate(frames):
+            arrival = host_t - (count - 1 - i) / self.rate_hz  # the frames of one read came at the rate
             if i == 0 and self._pending_gap and self._last is not None:
-                gap = self._bridge_outage(frame.seq, host_t)
-            else:
-                if self._counter.last_seq is None:
-                    self._index_offset = frame.seq  # unwrapped numbers start at the device's
+                breaks[0] = self._bridge_outage(frame.seq, host_t)
+            elif self._counter.last_seq is None:
+                self._index_offset = frame.seq  # unwrapped numbers start at the device's
                 self._counter.update(frame.seq)
+            else:
+                gap = self._discontinuity(frame, arrival)
+                if gap is not None:
+                    breaks[i] = gap
             index[i] = self._counter.index + self._index_offset
+            self._previous = (arrival, int(index[i]))
         rates = np.array([frame.rates for frame in frames], dtype=float)
         with_device_t = all(f.device_t is not None for f in frames)
         device_t = np.array([f.device_t for f in frames], dtype=float) if with_device_t else None
@@ -260,22 +275,63 @@ class SerialSource:
             t = device_t - first_device_t
         else:
             t = (index - first_index) / self.rate_hz
-        host = np.full(len(frames), host_t)
+        host = np.full(count, host_t)
         self.ring.write(t, host, index, rates)
         self._last = (host_t, int(index[-1]))
         if self.on_frames is not None:
-            self.on_frames(FrameBlock(host, index, rates, device_t, gap))
+            bounds = [0, *(i for i in sorted(breaks) if i > 0), count]
+            for start, stop in zip(bounds[:-1], bounds[1:]):
+                part = slice(start, stop)
+                self.on_frames(
+                    FrameBlock(
+                        host[part], index[part], rates[part],
+                        None if device_t is None else device_t[part], breaks.get(start),
+                    )
+                )  # fmt: skip
+
+    def _discontinuity(self, frame: Frame, arrival: float) -> ReconnectGap | None:
+        """Count ``frame``; when its counter restarted, jumped further than it can tell, or came after a
+        silence, step the unwrapped numbers by the host time elapsed instead, and return the gap."""
+        assert self._previous is not None and self._counter.last_seq is not None
+        previous_arrival, previous_index = self._previous
+        restarts, last_seq = self._counter.restarts, self._counter.last_seq
+        self._counter.update(frame.seq)
+        counted = self._counter.index + self._index_offset - previous_index
+        elapsed = (arrival - previous_arrival) * self.rate_hz  # frames due in the host time elapsed
+        if self._counter.restarts > restarts:
+            modulus = self._counter.modulus
+            d = (frame.seq - last_seq) % modulus
+            congruent = d + modulus * round((elapsed - d) / modulus)
+            if congruent >= 1 and abs(congruent - elapsed) <= CONGRUENT_TOLERANCE_S * self.rate_hz:
+                step, reason = congruent, "lost"
+            else:
+                step, reason = max(1, round(elapsed)), "restart"
+        elif frame.device_t is None and elapsed - counted > SILENCE_S * self.rate_hz:
+            step, reason = round(elapsed), "silence"
+        else:
+            return None
+        self._index_offset += step - counted
+        self._extra_dropped += step - counted
+        gap = ReconnectGap(
+            previous_arrival, arrival, previous_index, self._counter.index + self._index_offset, reason
+        )
+        self._gaps.append(gap)
+        return gap
 
     def _bridge_outage(self, seq: int, host_t: float) -> ReconnectGap:
         """Count the first frame after an interruption, choosing the counter step (the one congruent
-        with the sequence numbers) that best matches the host time elapsed; record the gap."""
+        with the sequence numbers) that best matches the host time elapsed; record the gap. A device
+        that restarted meanwhile (no congruent step near the host time) is placed by host time."""
         assert self._last is not None and self._counter.last_seq is not None
         last_host_t, last_index = self._last
         modulus = self._counter.modulus
         d = (seq - self._counter.last_seq) % modulus
         self._counter.update(seq)
         counted = self._counter.index + self._index_offset - last_index
-        step = d + modulus * round(((host_t - last_host_t) * self.rate_hz - d) / modulus)
+        elapsed = (host_t - last_host_t) * self.rate_hz
+        step = d + modulus * round((elapsed - d) / modulus)
+        if step < 1 or abs(step - elapsed) > CONGRUENT_TOLERANCE_S * self.rate_hz:
+            step = max(1, round(elapsed))
         if step > counted:
             self._index_offset += step - counted
             self._extra_dropped += step - counted

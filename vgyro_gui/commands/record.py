@@ -7,6 +7,15 @@ frames whose sequence time ``t`` is below S. Progress goes to stderr every few s
 numbers between the first and last row that never arrived intact), ``parse_errors``,
 ``checksum_errors``, ``reconnects`` and ``seconds`` (time covered: the last ``t`` plus one period).
 SIGINT and SIGTERM stop the recording cleanly, keeping everything received.
+
+Exit status: 0 when the file holds the ``--seconds`` asked for (its sidecar says ``complete: true``);
+:data:`EXIT_INCOMPLETE` (3) when the recording stopped before (a signal, or the device fell silent for
+longer than :data:`OVERRUN_S`): the file is valid up to there and the sidecar says ``complete: false``
+with a ``note``; 2 for an error (a port that does not open, no frame received, a full disk: the
+message names the file and the counters, and every row written stays). A restart of the device's
+counter, a silence or a reconnection is a gap in ``t`` placed by host time and listed in the
+sidecar's ``gaps`` (never spliced). A frame rate measured more than :data:`RATE_TOLERANCE` away
+from ``--rate`` gives a warning: ``t`` is computed from ``--rate``.
 """
 
 from __future__ import annotations
@@ -26,11 +35,18 @@ from vgyro_gui.acquisition.recorder import Recorder, sidecar_path
 from vgyro_gui.acquisition.ring_buffer import FrameBlock, RingBuffer
 from vgyro_gui.acquisition.serial_source import SerialSource
 from vgyro_gui.errors import DataError, DeviceError
+from vgyro_gui.io.readers import check_rate_hz
 
 #: seconds between progress lines on stderr
 PROGRESS_INTERVAL_S = 5.0
 #: once the first frame is in, stop anyway this long after ``--seconds`` if frames stopped coming
 OVERRUN_S = 5.0
+#: the exit status of a recording that stopped before ``--seconds``
+EXIT_INCOMPLETE = 3
+#: the longest recording asked for, s (a year: beyond it ``--seconds`` is a typing mistake)
+MAX_SECONDS = 366 * 86400.0
+#: a measured frame rate further than this (relative) from ``--rate`` earns a warning
+RATE_TOLERANCE = 0.1
 
 
 def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
@@ -38,6 +54,7 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
     p = sub.add_parser(name, help="record a serial gyro array to CSV (headless)", description=__doc__)
     p.add_argument("--port", required=True, help="serial port path (e.g. /dev/ttyACM0, or serve-sim's)")
     p.add_argument("--format", default="ascii", choices=("ascii", "binary"), help="wire format")
+    p.add_argument("--checksum", action="store_true", help="ASCII lines end in an NMEA-style *hh checksum")
     p.add_argument("--baud", type=int, default=PortSettings.baud, help="baud rate (default %(default)s)")
     p.add_argument("--rate", type=float, default=100.0, help="nominal frame rate, Hz (default 100)")
     p.add_argument("--seconds", type=float, required=True, help="duration from the first frame, s")
@@ -81,12 +98,21 @@ class _Window:
             self.full.set()
 
 
+def _check_options(args: argparse.Namespace) -> None:
+    if not (math.isfinite(args.seconds) and 0 < args.seconds <= MAX_SECONDS):
+        raise DataError(f"--seconds {args.seconds:g}: expected a duration above 0, up to {MAX_SECONDS:g} s")
+    check_rate_hz(args.rate, f"--rate {args.rate:g}")
+    if not (math.isfinite(args.wait) and args.wait > 0):
+        raise DataError(f"--wait {args.wait:g}: expected a positive number of seconds")
+
+
 def run(args: argparse.Namespace) -> int:
-    """Record, then print the summary; returns the exit status."""
-    if not args.seconds > 0:
-        raise DataError(f"--seconds must be positive, got {args.seconds}")
+    """Record, then print the summary; returns the exit status (see the module's doc)."""
+    _check_options(args)
     settings = PortSettings(baud=args.baud)
-    fmt = format_from_name(args.format)
+    if args.checksum and args.format != "ascii":
+        raise DataError("--checksum is for the ascii format (binary frames always carry a CRC-16)")
+    fmt = format_from_name(args.format, **({"checksum": True} if args.checksum else {}))
     recorder = Recorder(
         args.output, fmt.n_gyros, args.rate, args.format, settings, force=args.force, port=args.port
     )
@@ -98,22 +124,27 @@ def run(args: argparse.Namespace) -> int:
     try:
         source.start()
     except DeviceError:
-        recorder.close()
-        recorder.path.unlink()
-        sidecar_path(recorder.path).unlink()
+        _discard(recorder)
         raise
     sys.stderr.write(f"{args.port} open: recording {args.seconds:g} s to {args.output}\n")
     sys.stderr.flush()
-    stopped_by = _wait(args, source, recorder, window)
+    try:
+        stopped_by = _wait(args, source, recorder, window)
+    except DeviceError:
+        source.stop()
+        _discard(recorder)
+        raise
     source.stop()
     stats = source.stats
     recorder.update_counters(
         parse_errors=stats.parse_errors, checksum_errors=stats.checksum_errors, reconnects=stats.reconnects
     )
-    recorder.close()
+    complete = window.full.is_set() and not stopped_by
     seconds = recorder.seconds + 1.0 / args.rate if recorder.frames else 0.0
-    if stopped_by:
-        sys.stderr.write(f"{stopped_by}: stopped after {seconds:.2f} s; {args.output} is complete to there\n")
+    note = None
+    if not complete:
+        why = stopped_by or f"no frame for {OVERRUN_S:g} s past the end (the device stopped sending)"
+        note = f"{why}: stopped after {seconds:.2f} s of the {args.seconds:g} s asked for"
     summary = {
         "frames": recorder.frames,
         "dropped": recorder.dropped,
@@ -122,15 +153,47 @@ def run(args: argparse.Namespace) -> int:
         "reconnects": stats.reconnects,
         "seconds": round(seconds, 6),
     }
-    sys.stderr.write(
+    line = (
         f"recorded {summary['frames']} frames ({seconds:.2f} s) to {args.output}: "
         f"{summary['dropped']} dropped, {stats.parse_errors} parse errors, "
-        f"{stats.checksum_errors} checksum errors, {stats.reconnects} reconnects\n"
+        f"{stats.checksum_errors} checksum errors, {stats.reconnects} reconnects"
     )
+    try:
+        recorder.close(complete=complete, note=note)
+    except DataError:
+        sys.stderr.write(line + "\n")
+        raise
+    if note is not None:
+        sys.stderr.write(f"{note}; {args.output} is complete to there (sidecar: complete: false)\n")
+    if len(stats.gaps):
+        sys.stderr.write(
+            f"{len(stats.gaps)} gap(s) in t (" + ", ".join(sorted({g.reason for g in stats.gaps})) + "): "
+            f"listed in {sidecar_path(recorder.path).name}\n"
+        )
+    _warn_about_rate(args, recorder)
+    sys.stderr.write(line + "\n")
     if args.json:
         sys.stdout.write(json.dumps(summary) + "\n")
         sys.stdout.flush()
-    return 0
+    return 0 if complete else EXIT_INCOMPLETE
+
+
+def _discard(recorder: Recorder) -> None:
+    """Close ``recorder`` and remove its header-only file and sidecar (nothing was recorded)."""
+    recorder.close(complete=False)
+    recorder.path.unlink(missing_ok=True)
+    sidecar_path(recorder.path).unlink(missing_ok=True)
+
+
+def _warn_about_rate(args: argparse.Namespace, recorder: Recorder) -> None:
+    """Warn when the frames came at a rate far from ``--rate`` (``t`` assumes ``--rate``)."""
+    measured = recorder.measured_rate_hz
+    if measured is not None and abs(measured / args.rate - 1.0) > RATE_TOLERANCE:
+        sys.stderr.write(
+            f"warning: {args.port}: frames came at {measured:.4g} Hz by the host clock, not the "
+            f"{args.rate:g} Hz of --rate; t is wrong by that factor "
+            f"(record again with --rate {measured:.4g})\n"
+        )
 
 
 def _wait(args: argparse.Namespace, source: SerialSource, recorder: Recorder, window: _Window) -> str:
@@ -152,7 +215,8 @@ def _wait(args: argparse.Namespace, source: SerialSource, recorder: Recorder, wi
             if window.first_host_t is None and now - started > args.wait:
                 raise DeviceError(
                     f"{args.port}: no {args.format} frame received in {args.wait:g} s "
-                    f"(check --format and --baud; {source.stats.parse_errors} unreadable lines or blocks)"
+                    f"(check --format and --baud; {source.stats.parse_errors} unreadable lines or blocks); "
+                    f"nothing recorded, {args.output} removed"
                 )
             if window.first_host_t is not None and now - window.first_host_t > args.seconds + OVERRUN_S:
                 break  # the device stopped sending before the end

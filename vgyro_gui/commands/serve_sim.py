@@ -16,6 +16,10 @@ from vgyro_gui.acquisition.protocol import FORMATS, AsciiFormat, BinaryFormat, W
 from vgyro_gui.acquisition.simulated_device import SimulatedDevice
 from vgyro_gui.errors import DataError
 
+#: the frame rates served, Hz: above 1e5 frames/s a pseudo-terminal and the Python writer fall
+#: behind, so the frames would only pile up in memory
+RATE_RANGE_HZ = (1e-3, 1e5)
+
 
 def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
     p = sub.add_parser(
@@ -43,6 +47,9 @@ def wire_format(args: argparse.Namespace) -> WireFormat:
 
 
 def run(args: argparse.Namespace) -> int:
+    low, high = RATE_RANGE_HZ
+    if not low <= args.rate <= high:
+        raise DataError(f"--rate {args.rate:g}: expected {low:g} to {high:g} frames per second")
     stop = threading.Event()
 
     def on_signal(signum: int, frame: FrameType | None) -> None:
