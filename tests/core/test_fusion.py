@@ -249,7 +249,7 @@ def test_progress_and_cancellation(paper_6000):
 def test_fusion_needs_two_gyros_and_enough_samples():
     with pytest.raises(DataError, match="at least 2 gyros"):
         fuse(np.zeros((1000, 1)), 100.0)
-    with pytest.raises(DataError, match="at least 200 samples"):
+    with pytest.raises(DataError, match="at least 256 samples"):
         fuse(np.zeros((50, 3)), 100.0)
 
 
@@ -359,3 +359,18 @@ def test_a_constant_gyro_is_named(paper_6000):
         fuse(data, 100.0)
     with pytest.raises(DataError, match=r"^rear: the rate is constant"):
         estimate_terms(data, 100.0, names=["front", "rear", "side"])
+
+
+def test_the_size_check_covers_the_arma_fit():
+    # a recording that passes the check must not fail inside the ARMA fit (issue 19: 200-250 samples)
+    from vgyro_gui.core.fusion.pipeline import MIN_SAMPLES, FusionOptions, samples_needed
+
+    assert MIN_SAMPLES == samples_needed(FusionOptions())
+    rng = np.random.default_rng(3)
+    for options in (FusionOptions(), FusionOptions(arma_order=(4, 3), warmup_fraction=0.5)):
+        needed = samples_needed(options)
+        data = rng.standard_normal((needed, 3)) * 0.01
+        result = fuse(data, 100.0, options=options)
+        assert result.samples == needed
+        with pytest.raises(DataError, match=f"at least {needed} samples"):
+            fuse(data[:-1], 100.0, options=options)

@@ -36,9 +36,19 @@ from vgyro_gui import __version__
 from vgyro_gui.core.preprocess import ANGLE_UNITS, DATA_TYPES, RATE_UNITS
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.files import check_output, read_json, write_atomically
+from vgyro_gui.io.readers import MAX_RATE_DEG_S, MAX_TIME, RATE_RANGE_HZ
+from vgyro_gui.io.results import MAX_COEFFICIENT
 
 SESSION_VERSION = 1
 SESSION_SUFFIX = ".vgyro"
+#: the longest fit range kept, s (300 years: beyond any recording at the slowest 1e-3 Hz)
+MAX_TAU_S = 1e10
+#: the highest ARMA order p or q read (as ``vgyro fuse --arma``)
+MAX_ARMA_ORDER = 10
+#: the most samples a session may ask the fusion to use (a 32-bit count, as the window's controls)
+MAX_SAMPLES = 2**31 - 1
+#: the largest omega step read, deg/s (rates beyond 1e6 deg/s are outside physical sense)
+MAX_OMEGA_STD = MAX_RATE_DEG_S
 
 
 class _Invalid(Exception):
@@ -81,6 +91,22 @@ def _value(kind: str, nullable: bool = False) -> Check:
             raise _Invalid(
                 where, f"should be {wanted}{' or null' if nullable else ''}, not {_describe(value)}"
             )
+
+    return check
+
+
+def _ranged(kind: str, low: float, high: float, nullable: bool = False, low_open: bool = False) -> Check:
+    """A check of an "integer" or "number" from ``low`` to ``high`` (above ``low`` when ``low_open``)."""
+    positive = kind == "number" and (low > 0 or (low == 0 and low_open))
+    scalar = _value("positive" if positive else kind, nullable)
+
+    def check(value: Any, where: str) -> None:
+        scalar(value, where)
+        if value is None:
+            return
+        if not ((low < value) if low_open else (low <= value)) or value > high:
+            bound = f"above {low:g}" if low_open else f"from {low:g}"
+            raise _Invalid(where, f"should be {bound} up to {high:g}, not {_describe(value)}")
 
     return check
 
@@ -145,45 +171,74 @@ def _keyed(item: Check) -> Check:
 
 
 _TAU_RANGE = _fields(
-    {"tau_min": _value("positive"), "tau_max": _value("positive"), "enabled": _value("bool")}
+    {
+        "tau_min": _ranged("number", 0.0, MAX_TAU_S, low_open=True),
+        "tau_max": _ranged("number", 0.0, MAX_TAU_S, low_open=True),
+        "enabled": _value("bool"),
+    }
 )
+_DETREND = _ranged("integer", 0, 5, nullable=True)
+_TIME = _ranged("number", -MAX_TIME, MAX_TIME)
 _ALLAN = _fields(
     {
         "taus": _value("string"),
-        "detrend_order": _value("integer", nullable=True),
-        "rate_hz": _value("positive"),
+        "detrend_order": _DETREND,
+        "rate_hz": _ranged("number", *RATE_RANGE_HZ),
         "units": _value("string"),
-        "sample_range": _fields({"t_start_s": _value("number"), "t_stop_s": _value("number")}, nullable=True),
+        "sample_range": _fields({"t_start_s": _TIME, "t_stop_s": _TIME}, nullable=True),
         "mode": _value("string"),
         "active_gyro": _value("string", nullable=True),
         "regions": _keyed(_keyed(_TAU_RANGE)),
     }
 )
+_COEFFICIENT = _ranged("number", 0.0, MAX_COEFFICIENT)
 _GYRO_TERMS = _fields(
     {
         "name": _value("string"),
-        "N_deg_rh": _value("number"),
-        "K_deg_h15": _value("number"),
-        "Q_deg": _value("number", nullable=True),
+        "N_deg_rh": _COEFFICIENT,
+        "K_deg_h15": _COEFFICIENT,
+        "Q_deg": _ranged("number", 0.0, MAX_COEFFICIENT, nullable=True),
         "sources": _keyed(_value("string")),
     }
 )
 _FUSION = _fields(
     {
         "terms": _each(_GYRO_TERMS),
-        "correlation": _each(_each(_value("number")), nullable=True),
-        "omega_std": _value("positive", nullable=True),
+        "correlation": _each(_each(_ranged("number", -1.0, 1.0)), nullable=True),
+        "omega_std": _ranged("number", 0.0, MAX_OMEGA_STD, nullable=True, low_open=True),
         "arma_selection": _value("string"),
-        "arma_p": _value("integer"),
-        "arma_q": _value("integer"),
+        "arma_p": _ranged("integer", 0, MAX_ARMA_ORDER),
+        "arma_q": _ranged("integer", 0, MAX_ARMA_ORDER),
         "arma_method": _value("string"),
-        "samples": _value("integer", nullable=True),
-        "warmup_percent": _value("integer"),
-        "detrend_order": _value("integer", nullable=True),
+        "samples": _ranged("integer", 0, MAX_SAMPLES, nullable=True),
+        "warmup_percent": _ranged("integer", 0, 89),
+        "detrend_order": _DETREND,
         "quantization_in_r": _value("bool"),
         "dynamic": _value("bool"),
     }
 )
+
+
+def _consistent(document: Mapping[str, Any]) -> None:
+    """Checks across keys: a square correlation table, ranges in order."""
+    fusion, allan = document["fusion"], document["allan"]
+    rho = fusion["correlation"]
+    if rho is not None:
+        size = len(rho)
+        if any(len(row) != size for row in rho):
+            lengths = ", ".join(str(len(row)) for row in rho[:10])
+            raise _Invalid(
+                "fusion.correlation", f"should be {size} x {size} (one row per gyro), not rows of {lengths}"
+            )
+    span = allan["sample_range"]
+    if span is not None and not span["t_start_s"] < span["t_stop_s"]:
+        raise _Invalid("allan.sample_range", "should start before it stops")
+    for gyro, ranges in allan["regions"].items():
+        for term, tau in ranges.items():
+            if not tau["tau_min"] < tau["tau_max"]:
+                raise _Invalid(f"allan.regions.{gyro}.{term}", "should have tau_min below tau_max")
+
+
 _DOCUMENT = _fields(
     {
         "recording": _fields(
@@ -272,6 +327,7 @@ def load_session(path: str | os.PathLike[str]) -> dict[str, Any]:
         )
     try:
         _DOCUMENT(document, "")
+        _consistent(document)
     except _Invalid as exc:
         raise DataError(f"{source}: {exc}") from None
     document["recording"]["resolved_path"] = str(_find_recording(source, document["recording"]))
