@@ -7,21 +7,10 @@ the whole float range (NaN, infinities, subnormals, float32's largest), odd time
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
-from hypothesis import HealthCheck, given, settings
+from fuzzing import FUZZ, run_cli
+from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from vgyro_gui.cli import main
-
-#: the CLI's runs are a few tenths of a second each: this keeps each test near 15 s
-FUZZ = settings(
-    max_examples=20,
-    deadline=None,
-    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
-    derandomize=True,
-)
 
 #: the fusion runs take about a second each
 FUZZ_FUSE = settings(FUZZ, max_examples=12)
@@ -97,19 +86,6 @@ def _text(column: np.ndarray) -> list[str]:
     if column.dtype.kind in "iu":
         return [str(int(v)) for v in column]
     return [repr(float(v)) for v in column]
-
-
-def run_cli(args: list[str], capsys) -> int:
-    """``vgyro`` in process; a numpy warning raises (and fails the test) instead of printing."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        with np.errstate(all="warn", under="ignore"):
-            code = main(args)
-    out, err = capsys.readouterr()
-    assert code in (0, 2), err
-    if code == 2:
-        assert err.startswith("error: ") and err.count("\n") == 1, err
-    return code
 
 
 @FUZZ

@@ -1,0 +1,88 @@
+"""Shared by the fuzz tests: the in-process CLI runner that turns every warning into a failure, and
+hostile JSON documents (a valid document with one part replaced by anything JSON can hold: booleans,
+huge or tiny numbers, NaN, deep nesting, ragged lists, strings; or deleted; or behind a UTF-8 BOM)."""
+
+from __future__ import annotations
+
+import copy
+import json
+import warnings
+
+import numpy as np
+from hypothesis import HealthCheck, settings
+from hypothesis import strategies as st
+
+from vgyro_gui.cli import main
+
+#: the settings of every fuzz test (examples chosen per test to stay near 15 s)
+FUZZ = settings(
+    max_examples=20,
+    deadline=None,
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+    derandomize=True,
+)
+
+
+def run_cli(args: list[str], capsys) -> int:
+    """``vgyro`` in process: exit 0, or 2 with one ``error:`` line; any warning raises instead."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with np.errstate(all="warn", under="ignore"):
+            code = main(args)
+    out, err = capsys.readouterr()
+    assert code in (0, 2), err
+    if code == 2:
+        assert err.startswith("error: ") and err.count("\n") == 1, err
+    return code
+
+
+#: numbers a hand-edited or corrupted file may hold where a small one belongs
+ODD_NUMBERS = [0, -1, 1e-300, 5e-324, 2**31, 2**40, 2**62, 10**30, 1e300, 1e308, -1e308, 0.5, True, False]
+
+json_values = st.recursive(
+    st.one_of(
+        st.none(),
+        st.sampled_from(ODD_NUMBERS),
+        st.floats(allow_nan=True, allow_infinity=True),
+        st.integers(),
+        st.text(max_size=8),
+    ),
+    lambda inner: st.one_of(
+        st.lists(inner, max_size=4), st.dictionaries(st.text(max_size=6), inner, max_size=4)
+    ),
+    max_leaves=12,
+)
+
+
+def _paths(document, prefix=()):
+    """Every (path, value) in a JSON document, containers included."""
+    yield prefix, document
+    if isinstance(document, dict):
+        for key, value in document.items():
+            yield from _paths(value, (*prefix, key))
+    elif isinstance(document, list):
+        for index, value in enumerate(document):
+            yield from _paths(value, (*prefix, index))
+
+
+@st.composite
+def hostile_text(draw, valid: dict) -> bytes:
+    """The bytes of ``valid`` with one hostile change (or none)."""
+    document = copy.deepcopy(valid)
+    paths = [path for path, _ in _paths(document) if path]
+    change = draw(st.sampled_from(["replace", "replace", "replace", "delete", "deep", "none", "bom"]))
+    if change in ("replace", "delete"):
+        path = draw(st.sampled_from(paths))
+        parent = document
+        for key in path[:-1]:
+            parent = parent[key]
+        if change == "delete":
+            del parent[path[-1]]
+        else:
+            parent[path[-1]] = draw(json_values)
+    text = json.dumps(document)  # NaN and Infinity appear as such: not JSON, must be refused
+    if change == "deep":
+        depth = draw(st.sampled_from([70, 1000, 100_000]))
+        text = text[:-1] + ', "deep": ' + "[" * depth + "]" * depth + "}"
+    data = text.encode("utf-8")
+    return b"\xef\xbb\xbf" + data if change == "bom" else data
