@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import json
+import re
 import shutil
 
 import numpy as np
@@ -193,3 +194,34 @@ def test_save_refuses_an_incomplete_state_and_an_unwritable_folder(tmp_path):
     assert not (tmp_path / "s.vgyro").exists()
     with pytest.raises(DataError, match="cannot write"):
         save_session(tmp_path / "no" / "such" / "s.vgyro", state)
+
+
+def test_a_session_is_never_saved_over_its_recording(tmp_path):
+    recording = make_recording(tmp_path / "rec.csv")
+    before = recording.read_bytes()
+    with pytest.raises(DataError, match="is this command's input; choose another session file"):
+        save_session(recording, make_state(recording))
+    assert recording.read_bytes() == before
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (lambda d: d["fusion"].update(samples=2**31), "key 'fusion.samples' should be from 0 up to"),
+        (lambda d: d["fusion"].update(samples=10**30), "key 'fusion.samples' should be from 0 up to"),
+        (lambda d: d["fusion"].update(arma_p=2**40), "key 'fusion.arma_p' should be from 0 up to 10"),
+        (
+            lambda d: d["allan"]["regions"]["gyro1"]["angle_random_walk"].update(tau_max=1e300),
+            "tau_max' should be above 0 up to 1e+10",
+        ),
+        (lambda d: d["fusion"].update(correlation=[[1.0, 0.2], [0.2]]), "should be 2 x 2 (one row per gyro)"),
+        (lambda d: d["fusion"]["terms"][0].update(K_deg_h15=1e300), "should be from 0 up to 1e+12"),
+    ],
+)
+def test_absurd_numbers_are_named(saved, edit, message):
+    path, _ = saved
+    document = json.loads(path.read_text())
+    edit(document)
+    path.write_text(json.dumps(document))
+    with pytest.raises(DataError, match=re.escape(message)):
+        load_session(path)
