@@ -104,8 +104,8 @@ def read_bounded(path: str | os.PathLike[str], limit: int, what: str = "file") -
     Raises
     ------
     DataError
-        For a missing, unreadable or non-regular file, or one larger than ``limit`` bytes (also if
-        it grows past ``limit`` while being read).
+        For a missing, unreadable or non-regular file, or one larger than ``limit`` bytes. A file
+        that grows while it is read (a recording still being written) is read as it was at the start.
     """
     name = str(path)
     info = check_readable(path, what)
@@ -123,13 +123,15 @@ def read_bounded(path: str | os.PathLike[str], limit: int, what: str = "file") -
         if not stat.S_ISREG(os.fstat(stream.fileno()).st_mode):  # replaced since the check
             raise DataError(f"{name}: not a regular {what} file (only regular files are read)")
         try:
-            data = stream.read(limit + 1)
+            data = stream.read(info.st_size)  # a file still growing (being recorded) is read as it was
+        except MemoryError:
+            raise DataError(
+                f"{name}: {_megabytes(info.st_size)}, more than the memory free to read it"
+            ) from None
         except OSError as exc:
             if exc.errno == errno.EAGAIN:
                 raise DataError(f"{name}: not a regular {what} file (it would block)") from None
             raise DataError(f"{name}: cannot read: {exc.strerror or exc}") from None
-    if len(data) > limit:
-        raise DataError(f"{name}: grew past {_megabytes(limit)} while being read")
     return data
 
 

@@ -197,11 +197,15 @@ def load_recording(
     if min_samples < 1:
         raise ValueError(f"min_samples must be at least 1, not {min_samples}")
     data = read_bounded(file, recording_byte_limit(), "recording")
-    if file.suffix.lower() == ".npz":
-        source = read_npz(data, name)
-    else:
-        text, warnings = decode_text(data, name)
-        source = source_from_table(parse_table(text, name), name, SPECIAL_COLUMNS, warnings)
+    try:
+        if file.suffix.lower() == ".npz":
+            source = read_npz(data, name)
+        else:
+            text, warnings = decode_text(data, name)
+            del data  # the text replaces the bytes: one copy less while parsing
+            source = source_from_table(parse_table(text, name), name, SPECIAL_COLUMNS, warnings)
+    except MemoryError:
+        raise DataError(f"{name}: not enough memory to load this recording") from None
     sidecar = None
     for candidate in sidecar_candidates(file):
         sidecar = read_sidecar(candidate, source)
