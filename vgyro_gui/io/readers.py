@@ -146,7 +146,7 @@ def _marker(value: float) -> str:
     """An explanation of a value that is float32's largest (a device's overflow marker)."""
     return (
         " (float32's largest value: a sensor's overflow or no-data marker?)"
-        if (abs(abs(value) / FLOAT32_MAX - 1.0) < 1e-6)
+        if (abs(abs(value) / FLOAT32_MAX - 1.0) < 1e-3)
         else ""
     )
 

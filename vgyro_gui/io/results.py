@@ -379,8 +379,9 @@ def _coefficient(coefficients: object, name: str, path: Path, where: str) -> Coe
         for key in ("value", "upper_bound"):
             if values[key] is not None and values[key] < MIN_ANGLE_RANDOM_WALK:
                 raise DataError(
-                    f"{path}: '{here}.{key}' is {values[key]:g} deg/h^0.5: no white noise at all, "
-                    f"which the Kalman filter cannot use (at least {MIN_ANGLE_RANDOM_WALK:.3g} expected)"
+                    f"{path}: '{here}.{key}' is {values[key]:g} deg/h^0.5, below the "
+                    f"{MIN_ANGLE_RANDOM_WALK:.3g} a gyro's white noise can be (N = 0 would leave the "
+                    "Kalman filter no measurement noise)"
                 )
     unit = term(name).unit
     if isinstance(entry, dict) and entry.get("unit", unit) != unit:
