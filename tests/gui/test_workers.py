@@ -67,3 +67,17 @@ def test_user_errors_arrive_as_failed_with_their_message(qtbot):
         runner.submit(bad)
     assert blocker.args == ["rec.csv, line 3: column gyro2: 'abc' is not a number"]
     assert runner.wait(5)
+
+
+def test_numeric_failures_are_not_shown_as_internal_errors(qtbot):
+    import numpy as np
+
+    def singular(progress):
+        return np.linalg.inv(np.zeros((2, 2)))
+
+    runner = TaskRunner()
+    for job in (singular, lambda progress: 1 / 0):
+        with qtbot.waitSignal(runner.failed, timeout=5000) as blocker:
+            runner.submit(job)
+        message = blocker.args[0]
+        assert message.startswith("the computation failed on these numbers (") and "internal" not in message

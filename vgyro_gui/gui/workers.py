@@ -15,6 +15,7 @@ import traceback
 from collections.abc import Callable
 from typing import Any
 
+import numpy as np
 from PySide6.QtCore import QObject, QRunnable, QThreadPool, Signal
 
 from vgyro_gui.core.progress import Cancelled, ProgressCallback
@@ -59,6 +60,13 @@ class _JobRunnable(QRunnable):
             self._signals.cancelled.emit(self._id)
         except VgyroError as exc:
             self._signals.failed.emit(self._id, str(exc))
+        except (ArithmeticError, np.linalg.LinAlgError) as exc:  # the numbers, not the program
+            traceback.print_exc(file=sys.stderr)
+            self._signals.failed.emit(
+                self._id,
+                f"the computation failed on these numbers ({exc}): the data may be constant, too short "
+                "or outside the range the analysis handles",
+            )
         except Exception as exc:  # a bug: shown to the user and printed in full, never swallowed
             traceback.print_exc(file=sys.stderr)
             self._signals.failed.emit(self._id, f"internal error: {exc!r} (details on stderr)")
