@@ -225,3 +225,12 @@ def test_absurd_numbers_are_named(saved, edit, message):
     path.write_text(json.dumps(document))
     with pytest.raises(DataError, match=re.escape(message)):
         load_session(path)
+
+
+def test_a_session_nested_100000_levels_deep_is_one_error(tmp_path):
+    path = tmp_path / "deep.vgyro"
+    path.write_text('{"vgyro_session": 1, "x": ' + "[" * 100_000 + "]" * 100_000 + "}")
+    with pytest.raises(
+        DataError, match="deep.vgyro: nested more than 64 levels deep, not a vgyro session file"
+    ):
+        load_session(path)
