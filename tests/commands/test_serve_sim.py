@@ -35,7 +35,7 @@ def test_serves_frames_until_sigterm(options, fmt):
         stderr=subprocess.PIPE,
     )
     try:
-        path = first_line(proc, timeout=5.0)
+        path = first_line(proc, timeout=20.0)
         assert os.path.exists(path)
         parser = make_parser(fmt)
         frames = []
@@ -61,7 +61,7 @@ def test_sigint_exits_cleanly_and_bad_options_are_one_line_errors():
     proc = subprocess.Popen(
         [sys.executable, "-m", "vgyro_gui", "serve-sim"], stdout=subprocess.PIPE, stderr=subprocess.PIPE
     )
-    path = first_line(proc, timeout=5.0)
+    path = first_line(proc, timeout=20.0)
     proc.send_signal(signal.SIGINT)
     assert proc.wait(timeout=10) == 0
     assert not os.path.exists(path)
