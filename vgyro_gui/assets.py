@@ -15,12 +15,12 @@ ICON_SVG = "vgyro.svg"
 
 
 def resource(name: str) -> Traversable:
-    """The bundled resource ``name``; raises FileNotFoundError naming where it looked."""
+    """The bundled resource ``name`` (a file or a folder); raises FileNotFoundError naming where it looked."""
     packaged = resources.files("vgyro_gui") / "resources" / name
-    if packaged.is_file():
+    if packaged.is_file() or packaged.is_dir():
         return packaged
     checkout = Path(__file__).resolve().parent.parent / "resources" / name
-    if checkout.is_file():
+    if checkout.is_file() or checkout.is_dir():
         return checkout
     raise FileNotFoundError(f"bundled resource {name!r} not found in the package or at {checkout}")
 

@@ -135,4 +135,4 @@ def test_rejects_bad_options():
     with pytest.raises(DataError, match="rate"):
         SimulatedDevice(rate_hz=0)
     with pytest.raises(DataError, match="4 gyros"):
-        SimulatedDevice(BinaryFormat(n_gyros=4))
+        SimulatedDevice(BinaryFormat(n_gyros=4), noises=PAPER_PRESET)

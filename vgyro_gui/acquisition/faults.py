@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import random
 
-from vgyro_gui.acquisition.protocol import AsciiFormat, WireFormat
+from vgyro_gui.acquisition.protocol import AsciiFormat, SpecFormat, WireFormat
 from vgyro_gui.acquisition.protocol_ascii import NUMERIC_BYTES
 
 #: mean length of a junk run, bytes (ASCII runs end in a newline, which counts)
@@ -34,11 +34,18 @@ class FaultInjector:
         self.fmt = fmt
         self.rng = rng
         self._junk_ratio = garbage / (1.0 - garbage)  # junk bytes per frame byte
-        self._ascii = fmt if isinstance(fmt, AsciiFormat) else None
-        if isinstance(fmt, AsciiFormat):
-            forbidden = set(NUMERIC_BYTES + fmt.delimiter.encode("ascii") + b"*\r\n")
+        ascii_fmt = fmt.ascii if isinstance(fmt, SpecFormat) else fmt
+        self._ascii = ascii_fmt if isinstance(ascii_fmt, AsciiFormat) else None
+        if self._ascii is not None:
+            forbidden = set(NUMERIC_BYTES + self._ascii.delimiter.encode("ascii") + b"*\r\n")
             self._junk_alphabet = bytes(b for b in range(256) if b not in forbidden)
-            self._used_columns = [i for i, c in enumerate(fmt.columns) if c is not None]
+            self._used_columns = [i for i, c in enumerate(self._ascii.columns) if c is not None]
+        self._checked = _checked_bytes(fmt)
+
+    @property
+    def can_corrupt(self) -> bool:
+        """Whether a damaged frame is always detectable (not for a binary description without checksum)."""
+        return self._checked is not None
 
     def junk_before(self, frame_bytes: int) -> bytes:
         """A junk run to send before a frame of ``frame_bytes`` bytes (often empty).
@@ -62,15 +69,18 @@ class FaultInjector:
     def corrupt(self, frame: bytes) -> bytes:
         """``frame`` with one byte changed so that the parser rejects it.
 
-        Binary: a byte after the sync word is XORed with a random non-zero value (CRC-16 detects
-        every single-byte error). ASCII: a byte of a used field becomes a junk byte (with ``*hh`` the
+        Binary: a byte after the sync word (a description: a byte its checksum covers) is XORed
+        with a random non-zero value (every checksum offered detects any single-byte error). ASCII: a byte of a used field becomes a junk byte (with ``*hh`` the
         checksum then fails; without it, the field is no longer a number).
         """
         data = bytearray(frame)
         rng = self.rng
         fmt = self._ascii
         if fmt is None:
-            data[rng.randrange(2, len(data))] ^= rng.randrange(1, 256)
+            if self._checked is None:
+                raise ValueError(f"{self.fmt!r}: without a checksum a damaged frame cannot be detected")
+            first, stop = self._checked
+            data[rng.randrange(first, stop)] ^= rng.randrange(1, 256)
             return bytes(data)
         body_end = data.index(b"*") if fmt.checksum else len(data.rstrip(b"\r\n"))
         delim = fmt.delimiter.encode("ascii")
@@ -82,3 +92,13 @@ class FaultInjector:
         column = rng.choice(self._used_columns)
         data[rng.randrange(starts[column], ends[column])] = rng.choice(self._junk_alphabet)
         return bytes(data)
+
+
+def _checked_bytes(fmt: WireFormat) -> tuple[int, int] | None:
+    """Binary: the byte range whose damage the checksum detects (first, stop); None when none is."""
+    if not isinstance(fmt, SpecFormat):
+        return (2, fmt.frame_size) if not isinstance(fmt, AsciiFormat) else (0, 0)
+    if fmt.ascii is not None:
+        return (0, 0)
+    checksum = fmt.spec.checksum
+    return None if checksum is None else (checksum.first, checksum.last + 1)

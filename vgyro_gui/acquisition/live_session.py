@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from vgyro_gui.acquisition.ports import PortSettings
-from vgyro_gui.acquisition.protocol import WireFormat, format_from_name
+from vgyro_gui.acquisition.protocol import WireFormat, format_from_name, format_from_spec, gyro_names
 from vgyro_gui.acquisition.recorder import Recorder
 from vgyro_gui.acquisition.ring_buffer import DEFAULT_CAPACITY, FrameBlock, RingBuffer
 from vgyro_gui.acquisition.serial_source import SerialSource, SourceStats
@@ -43,24 +43,31 @@ class SourceChoice:
     settings : PortSettings
         How to open the port.
     wire_format : str
-        A key of :data:`WIRE_FORMATS`.
+        A key of :data:`WIRE_FORMATS` (ignored when ``frame_spec`` is given).
     rate_hz : float
         Nominal frame rate, Hz (the simulated array streams at it).
+    frame_spec : str or None
+        A frame description file (TOML or JSON) to read the stream with, instead of a built-in format.
     """
 
     port: str | None
     settings: PortSettings = PortSettings()
     wire_format: str = "ascii"
     rate_hz: float = 100.0
+    frame_spec: str | None = None
 
     def make_format(self) -> WireFormat:
-        """The wire format object for :attr:`wire_format`."""
+        """The wire format object (DataError naming the file and key for a bad description)."""
+        if self.frame_spec:
+            return format_from_spec(self.frame_spec)
         _, name, options = WIRE_FORMATS[self.wire_format]
         return format_from_name(name, **options)
 
     @property
     def format_name(self) -> str:
-        """The protocol's name ("ascii" or "binary"), as a recording's sidecar stores it."""
+        """The protocol's name ("ascii", "binary" or "spec:NAME"), as a recording's sidecar stores it."""
+        if self.frame_spec:
+            return self.make_format().name
         return WIRE_FORMATS[self.wire_format][1]
 
 
@@ -176,7 +183,7 @@ class LiveSession:
         span = self.ring.snapshot()
         if len(span.t) < 2:
             return None
-        names = tuple(f"gyro{i + 1}" for i in range(self.ring.n_channels))
+        names = gyro_names(self.fmt)
         return Recording(
             None, span.t, span.rates, names, self.choice.rate_hz, span.host_t, span.seq,
             find_gaps(span.t, span.seq),
@@ -187,8 +194,9 @@ def make_recorder(choice: SourceChoice, path: str | Path, force: bool, port: str
     """A recorder for ``choice`` writing ``path`` (``force``: replace an existing file)."""
     fmt = choice.make_format()
     return Recorder(
-        path, fmt.n_gyros, choice.rate_hz, choice.format_name, choice.settings, force=force, port=port
-    )
+        path, fmt.n_gyros, choice.rate_hz, fmt.name, choice.settings, force=force, port=port,
+        gyro_names=gyro_names(fmt), aux_names=getattr(fmt, "aux_names", ()),
+    )  # fmt: skip
 
 
 class LiveHistory:

@@ -11,7 +11,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import reduce
 
-from vgyro_gui.acquisition.protocol_common import RATE_UNITS, Frame, Parser
+from vgyro_gui.acquisition.protocol_common import RATE_UNITS, Frame, Parser, TickUnwrapper
 from vgyro_gui.errors import DataError
 
 #: factors that convert a device timestamp to s
@@ -20,6 +20,8 @@ TIME_UNITS: dict[str, float] = {"s": 1.0, "ms": 1e-3, "us": 1e-6}
 #: bytes a numeric field may contain: digits, sign, decimal point, exponent, spaces around it
 NUMERIC_BYTES = b"0123456789+-.eE "
 _HEX_BYTES = b"0123456789abcdefABCDEF"
+#: columns that are other channels, not gyros (as the recorder and the loader name them)
+AUX_PREFIXES = ("acc", "temp", "mag")
 
 
 def xor_checksum(body: bytes) -> int:
@@ -55,6 +57,13 @@ class AsciiFormat:
         The device's sequence counter wraps at this value.
     max_line : int
         Longer lines are junk (bytes, without the line end).
+    scales : sequence of (column, factor, offset)
+        Per gyro or other channel: recorded value = field * factor + offset (for a gyro this
+        replaces ``units``). Other channels are columns named ``acc*``, ``temp*`` or ``mag*``.
+    tick_hz : float or None
+        Device time in ticks of this rate (replaces ``time_units``).
+    time_wrap : int or None
+        The device time wraps at this many ticks (or ``time_units``); it is unwrapped.
 
     Notes
     -----
@@ -74,6 +83,9 @@ class AsciiFormat:
     precision: int | None = None
     seq_modulus: int = 65536
     max_line: int = 1024
+    scales: Sequence[tuple[str, float, float]] = ()
+    tick_hz: float | None = None
+    time_wrap: int | None = None
 
     name = "ascii"
 
@@ -95,14 +107,37 @@ class AsciiFormat:
             if self.device_time and "t" not in columns:
                 raise DataError(f"ascii format: device_time needs a 't' column in {columns}")
         used = [c for c in columns if c is not None]
-        expected = {"seq", *gyros} | ({"t"} if "t" in used else set())
+        aux = tuple(c for c in used if c.startswith(AUX_PREFIXES))
+        expected = {"seq", *gyros, *aux} | ({"t"} if "t" in used else set())
         if sorted(used) != sorted(expected):
             raise DataError(
                 f"ascii format: columns {columns} must name seq, {', '.join(gyros)}"
-                " and optionally t, each once (None to skip a field)"
+                " and optionally t and acc*/temp*/mag* channels, each once (None to skip a field)"
             )
+        scales = tuple((str(c), float(k), float(o)) for c, k, o in self.scales)
+        unknown = [c for c, _, _ in scales if c not in (*gyros, *aux)]
+        if unknown:
+            raise DataError(f"ascii format: scales name {unknown}, not a gyro or channel column")
         object.__setattr__(self, "columns", columns)
         object.__setattr__(self, "device_time", "t" in used)
+        object.__setattr__(self, "scales", scales)
+
+    @property
+    def aux_columns(self) -> tuple[str, ...]:
+        """The other channels' columns (acc*, temp*, mag*), in line order."""
+        return tuple(c for c in self.columns if c is not None and c.startswith(AUX_PREFIXES))
+
+    def scale_of(self, column: str) -> tuple[float, float]:
+        """(factor, offset) of a gyro or channel column: recorded value = field * factor + offset."""
+        for name, factor, offset in self.scales:
+            if name == column:
+                return factor, offset
+        return (self.rate_factor, 0.0) if column.startswith("g") else (1.0, 0.0)
+
+    @property
+    def time_factor(self) -> float:
+        """s per unit of the device time field."""
+        return 1.0 / self.tick_hz if self.tick_hz else TIME_UNITS[self.time_units]
 
     @property
     def rate_factor(self) -> float:
@@ -110,16 +145,20 @@ class AsciiFormat:
         return RATE_UNITS[self.units]
 
     def encode(self, frame: Frame) -> bytes:
-        """The line for ``frame`` (rates in deg/s), ending in ``\\r\\n``; ignored fields are ``0``."""
-        k = self.rate_factor
+        """The line for ``frame`` (rates in deg/s), ending in ``\\r\\n``; ignored fields are ``0``
+        (and other channels too when the frame carries none)."""
         number = repr if self.precision is None else f"{{:.{self.precision}f}}".format
         values: dict[str | None, str] = {"seq": str(frame.seq % self.seq_modulus), None: "0"}
-        for i, rate in enumerate(frame.rates):
-            values[f"g{i + 1}"] = number(float(rate) / k)
+        channels = [*(f"g{i + 1}" for i in range(self.n_gyros)), *self.aux_columns]
+        readings = [*frame.rates, *(frame.aux or [0.0] * len(self.aux_columns))]
+        for column, value in zip(channels, readings):
+            factor, offset = self.scale_of(column)
+            values[column] = number((float(value) - offset) / factor)
         if self.device_time:
             if frame.device_t is None:
                 raise ValueError("ascii format with device_time: the frame has no device_t")
-            values["t"] = number(float(frame.device_t) / TIME_UNITS[self.time_units])
+            ticks = float(frame.device_t) / self.time_factor
+            values["t"] = number(ticks % self.time_wrap if self.time_wrap else ticks)
         body = self.delimiter.join(values[c] for c in self.columns).encode("ascii")
         if self.checksum:
             body += b"*%02X" % xor_checksum(body)
@@ -148,7 +187,14 @@ class AsciiParser(Parser):
         self._n_fields = len(columns)
         self._seq_at = columns.index("seq")
         self._t_at = columns.index("t") if fmt.device_time else None
-        self._gyros = _getter(tuple(columns.index(f"g{i + 1}") for i in range(fmt.n_gyros)))
+        gyro_names = [f"g{i + 1}" for i in range(fmt.n_gyros)]
+        self._gyros = _getter(tuple(columns.index(g) for g in gyro_names))
+        factors = [fmt.scale_of(g) for g in gyro_names]
+        self._k = factors[0][0] if all(f == (factors[0][0], 0.0) for f in factors) else None
+        self._factors = tuple(f for f, _ in factors)
+        self._offsets = tuple(o for _, o in factors)
+        self._aux = tuple((columns.index(c), *fmt.scale_of(c)) for c in fmt.aux_columns)
+        self._clock = TickUnwrapper(fmt.time_wrap)
         self._used = tuple(i for i, c in enumerate(columns) if c is not None)
         self._delim = fmt.delimiter.encode("ascii")
         # with no ignored field, one translate over the whole line checks every field's bytes
@@ -188,8 +234,9 @@ class AsciiParser(Parser):
         make = Frame._make
         checksum = self.fmt.checksum
         max_line = self.fmt.max_line
-        k = self.fmt.rate_factor
-        tk = TIME_UNITS[self.fmt.time_units]
+        k, factors, offsets, aux_plan = self._k, self._factors, self._offsets, self._aux
+        tk = self.fmt.time_factor
+        wraps = self.fmt.time_wrap is not None
         delim, n_fields, seq_at, t_at = self._delim, self._n_fields, self._seq_at, self._t_at
         gyros, used, whole_line, numeric_delim = (
             self._gyros,
@@ -233,18 +280,27 @@ class AsciiParser(Parser):
                 continue
             try:
                 rates = tuple(map(float, gyros(fields)))
-                t = None if t_at is None else float(fields[t_at]) * tk
+                t = None if t_at is None else float(fields[t_at])
+                aux = tuple([float(fields[i]) * f + o for i, f, o in aux_plan]) if aux_plan else ()
             except ValueError:
                 bad += 1
                 discarded += len(line) + 1
                 continue
-            if not all(map(isfinite, rates)) or (t is not None and not isfinite(t)):
+            if (
+                not all(map(isfinite, rates))
+                or (t is not None and not isfinite(t))
+                or (aux and not all(map(isfinite, aux)))
+            ):
                 bad += 1
                 discarded += len(line) + 1
                 continue
-            if k != 1.0:
+            if k is None:
+                rates = tuple([r * f + o for r, f, o in zip(rates, factors, offsets)])
+            elif k != 1.0:
                 rates = tuple([r * k for r in rates])
-            append(make((int(fields[seq_at]), rates, t)))
+            if t is not None:
+                t = (self._clock.unwrap(t) if wraps else t) * tk
+            append(make((int(fields[seq_at]), rates, t, aux)))
         self._parse_errors += bad
         self._checksum_errors += bad_sum
         self._bytes_discarded += discarded

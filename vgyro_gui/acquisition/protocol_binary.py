@@ -155,7 +155,7 @@ class BinaryParser(Parser):
             rates = values[1:-1]
             if to_float:
                 rates = tuple([v * scale for v in rates])
-            append(make((values[0], rates, None)))
+            append(make((values[0], rates, None, ())))
             self._in_junk = False
             p += size
         self._buf = buf[p:]

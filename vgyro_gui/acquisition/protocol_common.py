@@ -11,6 +11,8 @@ from collections.abc import Iterable
 from dataclasses import asdict, dataclass
 from typing import NamedTuple
 
+import numpy as np
+
 #: factors that convert a device's rate units to deg/s
 RATE_UNITS: dict[str, float] = {"deg/s": 1.0, "rad/s": 180.0 / math.pi, "deg/h": 1.0 / 3600.0}
 
@@ -25,12 +27,17 @@ class Frame(NamedTuple):
     rates : tuple of float
         One angular rate per gyro, in deg/s (already converted from the device's units).
     device_t : float or None
-        The device's own timestamp in s, when the format carries one.
+        The device's own timestamp in s, when the format carries one (unwrapped: it keeps counting
+        past the device clock's wrap-around).
+    aux : tuple of float
+        The other channels a frame description names (acc in m/s^2, temp in degC, mag in uT), in
+        frame order; empty for the built-in formats.
     """
 
     seq: int
     rates: tuple[float, ...]
     device_t: float | None = None
+    aux: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -140,8 +147,60 @@ class SequenceCounter:
         return 0
 
     def update_many(self, seqs: Iterable[int]) -> int:
-        """:meth:`update` for each of ``seqs`` in turn; returns the total missing."""
+        """:meth:`update` for each of ``seqs`` in turn; returns the total missing.
+
+        A run that steps by exactly 1 throughout (the usual case) is counted at once.
+        """
+        seqs = list(seqs)
+        if len(seqs) > 8 and self.last_seq is not None:
+            steps = np.diff(np.asarray([self.last_seq, *seqs], dtype=np.int64)) % self.modulus
+            if bool(np.all(steps == 1)):
+                self.frames += len(seqs)
+                self.index += len(seqs)
+                self.last_seq = seqs[-1]
+                return 0
         return sum(self.update(seq) for seq in seqs)
+
+
+class TickUnwrapper:
+    """Unwraps a device clock that counts ticks modulo ``wrap``: each step is ``(ticks - last) mod wrap``.
+
+    The first value is taken as is. A silence longer than one wrap period cannot be seen in the ticks
+    (the host time can: see the reader); it shortens the unwrapped time by whole periods.
+
+    Parameters
+    ----------
+    wrap : int or None
+        The clock goes from ``wrap - 1`` to 0; None: it never wraps (values are used as they come).
+    """
+
+    __slots__ = ("wrap", "last", "total")
+
+    def __init__(self, wrap: int | None) -> None:
+        self.wrap = wrap
+        self.last: int | None = None
+        self.total = 0
+
+    def unwrap_many(self, ticks: np.ndarray) -> np.ndarray:
+        """:meth:`unwrap` of each of ``ticks`` (int64) in turn, at once."""
+        if self.wrap is None or len(ticks) == 0:
+            return ticks
+        start = ticks[0] if self.last is None else self.last
+        steps = np.diff(ticks, prepend=start) % self.wrap
+        out = (ticks[0] if self.last is None else self.total) + np.cumsum(steps)
+        self.last, self.total = int(ticks[-1]), int(out[-1])
+        return out
+
+    def unwrap(self, ticks: int) -> int:
+        """The unwrapped tick count of the next value ``ticks``."""
+        if self.wrap is None:
+            return ticks
+        if self.last is None:
+            self.total = ticks
+        else:
+            self.total += (ticks - self.last) % self.wrap
+        self.last = ticks
+        return self.total
 
 
 class Parser(ABC):

@@ -23,7 +23,7 @@ import os
 import queue
 import threading
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any, TextIO
@@ -61,6 +61,11 @@ class Recorder:
         Replace an existing ``path``; without it, an existing file raises :class:`DataError`.
     port : str, optional
         The port's path, for the sidecar.
+    gyro_names : sequence of str, optional
+        The gyro columns' names (a frame description's); default ``gyro1`` .. ``gyroN``.
+    aux_names : sequence of str
+        Other channels (names starting ``acc``, ``temp``, ``mag``), written after the gyros from each
+        block's ``aux``: acc in m/s^2, temp in degC, mag in uT.
 
     Notes
     -----
@@ -79,9 +84,13 @@ class Recorder:
         units: str = "deg/s",
         force: bool = False,
         port: str | None = None,
+        gyro_names: Sequence[str] | None = None,
+        aux_names: Sequence[str] = (),
     ) -> None:
         if n_gyros < 1 or not rate_hz > 0:
             raise DataError(f"{path}: a recording needs n_gyros >= 1 and rate_hz > 0")
+        names = _channel_names(path, n_gyros, gyro_names, aux_names)
+        self.aux_names = tuple(aux_names)
         self.path = Path(path)
         self.sidecar = sidecar_path(self.path)
         self.n_gyros = int(n_gyros)
@@ -93,14 +102,14 @@ class Recorder:
             raise DataError(f"{self.path}: file already exists (use --force to overwrite it)") from None
         except OSError as exc:
             raise DataError(f"{self.path}: cannot create the recording: {exc.strerror or exc}") from None
-        self._row_format = "%.9f,%.6f,%d" + ",%.9g" * self.n_gyros + "\n"
+        self._row_format = "%.9f,%.6f,%d" + ",%.9g" * (self.n_gyros + len(self.aux_names)) + "\n"
         self._meta: dict[str, Any] = {
             "file": self.path.name,
             "data_type": "rate",
             "units": units,
             "rate_hz": self.rate_hz,
             "n_gyros": self.n_gyros,
-            "columns": ["t", "host_t", "seq", *(f"gyro{i + 1}" for i in range(self.n_gyros))],
+            "columns": ["t", "host_t", "seq", *names],
             "wire_format": fmt_name,
             "port": port,
             "port_settings": settings,
@@ -114,6 +123,9 @@ class Recorder:
             "markers": [],
             "counters": {"frames": 0, "dropped": 0, "rejected": 0},
         }
+        if self.aux_names:
+            self._meta["aux_columns"] = list(self.aux_names)
+            self._meta["aux_units"] = dict(AUX_UNITS)
         self._file.write(f"# vgyro recording; metadata in {self.sidecar.name}\n")
         self._file.write(f"# units: {units}\n# data: rate\n")
         self._file.write(",".join(self._meta["columns"]) + "\n")
@@ -241,6 +253,8 @@ class Recorder:
         counters = self._meta["counters"]
         counters["rejected"] += int(len(block) - np.count_nonzero(keep))
         seq, t, host_t, rates = block.seq[keep], t[keep], host_t[keep], block.rates[keep]
+        if self.aux_names:
+            rates = np.hstack([rates, _aux_of(block, len(self.aux_names))[keep]])
         if len(seq) == 0:
             return
         before = self._last or (int(seq[0]) - 1, float(t[0]), float(host_t[0]))
@@ -284,6 +298,32 @@ class Recorder:
             out.flush()
             os.fsync(out.fileno())
         os.replace(tmp, self.sidecar)
+
+
+#: units of the other channels as recorded, by column-name prefix
+AUX_UNITS = {"acc": "m/s^2", "temp": "degC", "mag": "uT"}
+
+
+def _channel_names(
+    path: str | os.PathLike[str], n_gyros: int, gyro_names: Sequence[str] | None, aux_names: Sequence[str]
+) -> list[str]:
+    """The channel columns: gyros then the other channels (DataError if they clash or are misnamed)."""
+    gyros = [f"gyro{i + 1}" for i in range(n_gyros)] if gyro_names is None else list(gyro_names)
+    names = [*gyros, *aux_names]
+    if len(gyros) != n_gyros or len(set(names)) != len(names) or {"t", "host_t", "seq"} & set(names):
+        raise DataError(f"{path}: the channel names {names} repeat or clash with t, host_t, seq")
+    if any(name.startswith(tuple(AUX_UNITS)) for name in gyros) or not all(
+        name.startswith(tuple(AUX_UNITS)) for name in aux_names
+    ):
+        raise DataError(f"{path}: gyro columns must not start with acc/temp/mag, other channels must")
+    return names
+
+
+def _aux_of(block: FrameBlock, width: int) -> np.ndarray:
+    """The block's other channels (NaN where a block carries none)."""
+    if block.aux is None or block.aux.shape[1:] != (width,):
+        return np.full((len(block), width), np.nan)
+    return np.asarray(block.aux, dtype=float)
 
 
 def _strictly_after(seq: np.ndarray, t: np.ndarray, last: tuple[int, float, float] | None) -> np.ndarray:

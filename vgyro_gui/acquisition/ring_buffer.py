@@ -34,6 +34,8 @@ class FrameBlock:
         The device's own time stamps, s, when the wire format carries them.
     gap_before : ReconnectGap or None
         Set on the first block after the port came back: the interruption before this block.
+    aux : ndarray (k, m) or None
+        The other channels of a frame description (acc m/s^2, temp degC, mag uT), when it has any.
     """
 
     host_t: np.ndarray
@@ -41,6 +43,7 @@ class FrameBlock:
     rates: np.ndarray
     device_t: np.ndarray | None = None
     gap_before: ReconnectGap | None = None
+    aux: np.ndarray | None = None
 
     def __len__(self) -> int:
         return int(self.seq.shape[0])

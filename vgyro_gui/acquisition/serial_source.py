@@ -31,6 +31,10 @@ from vgyro_gui.errors import DeviceError
 READ_TIMEOUT_S = 0.05
 #: window over which the frame rate is measured, s
 RATE_WINDOW_S = 2.0
+#: bytes arriving with no valid frame for this long means a wrong format or baud rate, s
+NO_FRAMES_S = 2.0
+#: the raw tap keeps the last this many bytes received
+TAP_BYTES = 4096
 
 STATES = ("connecting", "connected", "reconnecting", "stopped")
 
@@ -67,6 +71,29 @@ class SourceStats:
     gaps: tuple[ReconnectGap, ...]
 
 
+@dataclass(frozen=True)
+class LinkDiagnosis:
+    """Whether the bytes that arrive are frames: for "connected, but nothing valid" (wrong format/baud).
+
+    Attributes
+    ----------
+    bytes_received : int
+        Bytes read from the port since the start.
+    parsed_share : float or None
+        Fraction of the bytes the parsers consumed that were part of a valid frame (None before any).
+    since_bytes_s, since_frame_s : float or None
+        Seconds since the last bytes and since the last valid frame arrived (None: never).
+    no_valid_frames : bool
+        Bytes arrived in the last :data:`NO_FRAMES_S` but no valid frame for that long.
+    """
+
+    bytes_received: int
+    parsed_share: float | None
+    since_bytes_s: float | None
+    since_frame_s: float | None
+    no_valid_frames: bool
+
+
 class SerialSource:
     """Reads frames from ``port`` on a background thread.
 
@@ -77,7 +104,7 @@ class SerialSource:
     settings : PortSettings
         Baud rate, framing and flow control.
     fmt : wire format
-        An ``AsciiFormat`` or ``BinaryFormat`` from :mod:`vgyro_gui.acquisition.protocol`.
+        An ``AsciiFormat``, ``BinaryFormat`` or ``SpecFormat`` from :mod:`vgyro_gui.acquisition.protocol`.
     ring : RingBuffer, optional
         Where frames go; one of a default capacity (one hour at 100 Hz) is made when None.
     on_frames : callable, optional
@@ -129,6 +156,14 @@ class SerialSource:
         self._pending_gap = False
         self._first: tuple[int, float | None] | None = None  # index, device_t of the first frame
         self._reads: deque[tuple[float, int]] = deque()
+        # diagnosis: bytes in, when bytes and frames last came, the raw tap (see diagnosis, raw_tail)
+        self._bytes_received = 0
+        self._closed_discarded = 0
+        self._first_bytes_t: float | None = None
+        self._last_bytes_t: float | None = None
+        self._last_frame_t: float | None = None
+        self._tap = bytearray()
+        self._tap_lock = threading.Lock()
 
     # -- control ------------------------------------------------------------------------------------
 
@@ -177,6 +212,45 @@ class SerialSource:
             gaps=tuple(self._gaps),
         )
 
+    def diagnosis(self, now: float | None = None) -> LinkDiagnosis:
+        """Bytes versus valid frames (``now``: ``time.monotonic()`` by default); any thread."""
+        now = time.monotonic() if now is None else now
+        parser = self._parser
+        consumed = self._bytes_received - parser.pending
+        discarded = self._closed_discarded + parser.stats.bytes_discarded
+        share = None if consumed <= 0 else max(0.0, 1.0 - discarded / consumed)
+        last_bytes, last_frame = self._last_bytes_t, self._last_frame_t
+        since_bytes = None if last_bytes is None else now - last_bytes
+        since_frame = None if last_frame is None else now - last_frame
+        reference = last_frame if last_frame is not None else self._first_bytes_t
+        silent_frames = reference is not None and now - reference >= NO_FRAMES_S
+        junk = since_bytes is not None and since_bytes < NO_FRAMES_S and silent_frames
+        return LinkDiagnosis(self._bytes_received, share, since_bytes, since_frame, junk)
+
+    def raw_tail(self) -> tuple[bytes, int]:
+        """The last :data:`TAP_BYTES` bytes received, and the total received (to spot what is new)."""
+        with self._tap_lock:
+            return bytes(self._tap), self._bytes_received
+
+    def send(self, data: bytes) -> None:
+        """Write ``data`` to the device (a start command...); DeviceError if the port is not open."""
+        port = self._serial
+        if port is None:
+            raise DeviceError(f"{self.port}: not connected: nothing was sent")
+        try:
+            port.write(data)
+        except (serial.SerialException, OSError) as exc:
+            raise DeviceError(f"{self.port}: cannot write to the device: {_reason(exc)}") from None
+
+    def _note_bytes(self, data: bytes, host_t: float) -> None:
+        self._bytes_received += len(data)
+        if self._first_bytes_t is None:
+            self._first_bytes_t = host_t
+        self._last_bytes_t = host_t
+        with self._tap_lock:
+            self._tap += data
+            del self._tap[:-TAP_BYTES]
+
     # -- the reader thread ------------------------------------------------------------------------------
 
     def _open(self) -> serial.Serial:
@@ -218,6 +292,7 @@ class SerialSource:
         self._state = "reconnecting"
         self._pending_gap = self._last is not None
         old, self._parser = self._parser, make_parser(self.fmt)  # bytes cut off by the loss are not a frame
+        self._closed_discarded += old.stats.bytes_discarded + old.pending
         closed_parse, closed_checksum = self._closed_parsers_stats
         self._closed_parsers_stats = (
             closed_parse + old.stats.parse_errors,
@@ -234,12 +309,14 @@ class SerialSource:
         return True
 
     def _handle(self, data: bytes, host_t: float) -> None:
+        self._note_bytes(data, host_t)
         frames: list[Frame] = self._parser.feed(data)
         self._reads.append((host_t, len(frames)))
         while self._reads and self._reads[0][0] < host_t - RATE_WINDOW_S:
             self._reads.popleft()
         if not frames:
             return
+        self._last_frame_t = host_t
         index = np.empty(len(frames), dtype=np.int64)
         gap = None
         for i, frame in enumerate(frames):
@@ -264,7 +341,8 @@ class SerialSource:
         self.ring.write(t, host, index, rates)
         self._last = (host_t, int(index[-1]))
         if self.on_frames is not None:
-            self.on_frames(FrameBlock(host, index, rates, device_t, gap))
+            aux = np.array([frame.aux for frame in frames], dtype=float) if frames[0].aux else None
+            self.on_frames(FrameBlock(host, index, rates, device_t, gap, aux))
 
     def _bridge_outage(self, seq: int, host_t: float) -> ReconnectGap:
         """Count the first frame after an interruption, choosing the counter step (the one congruent

@@ -34,6 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
+from vgyro_gui.acquisition.aux_channels import AuxChannels
 from vgyro_gui.acquisition.faults import FaultInjector
 from vgyro_gui.acquisition.protocol import Frame, WireFormat, format_from_name
 from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, ArraySimulator, GyroNoise
@@ -102,8 +103,9 @@ class SimulatedDevice:
 
     Parameters
     ----------
-    fmt : str or AsciiFormat or BinaryFormat
-        The wire format, or its name ("ascii", "binary").
+    fmt : str or AsciiFormat or BinaryFormat or SpecFormat
+        The wire format, or its name ("ascii", "binary"); a frame description's other channels
+        (acc, temp, mag) are sent as :class:`AuxChannels` readings.
     rate_hz : float
         Frames per second.
     garbage : float
@@ -114,8 +116,9 @@ class SimulatedDevice:
         Fraction of frames left out (their sequence numbers skipped), in [0, 1).
     seed : int, optional
         Seeds both the noise and the faults; None for fresh entropy.
-    noises : sequence of GyroNoise
-        One per gyro; default the paper's Table 1 levels (``PAPER_PRESET``).
+    noises : sequence of GyroNoise, optional
+        One per gyro; default the paper's Table 1 levels (``PAPER_PRESET``), repeated for as many
+        gyros as the format carries.
     queue_limit : int
         Bytes the device queues while the pty is full before it counts frames as overflowed.
     frames : int, optional
@@ -146,11 +149,15 @@ class SimulatedDevice:
         corrupt: float = 0.0,
         drop: float = 0.0,
         seed: int | None = None,
-        noises: Sequence[GyroNoise] = PAPER_PRESET,
+        noises: Sequence[GyroNoise] | None = None,
         queue_limit: int = QUEUE_LIMIT,
         frames: int | None = None,
     ) -> None:
-        self.fmt: WireFormat = format_from_name(fmt, n_gyros=len(noises)) if isinstance(fmt, str) else fmt
+        if isinstance(fmt, str):
+            fmt = format_from_name(fmt, n_gyros=len(PAPER_PRESET if noises is None else noises))
+        self.fmt: WireFormat = fmt
+        if noises is None:  # the paper's three gyros, repeated for a wider array
+            noises = [PAPER_PRESET[i % len(PAPER_PRESET)] for i in range(fmt.n_gyros)]
         if self.fmt.n_gyros != len(noises):
             raise DataError(f"simulator: the format carries {self.fmt.n_gyros} gyros, noises {len(noises)}")
         if not (math.isfinite(rate_hz) and rate_hz > 0):
@@ -162,6 +169,11 @@ class SimulatedDevice:
         self._noise = ArraySimulator(noises, self.rate_hz, seed=seed)
         self._rng = random.Random(self._noise.seed)
         self._faults = FaultInjector(self.fmt, self.garbage, self._rng)
+        if self.corrupt and not self._faults.can_corrupt:
+            raise DataError(
+                f"corrupt: {self.fmt!r} has no checksum, so a damaged frame would not be detected"
+            )
+        self._aux = AuxChannels(getattr(self.fmt, "aux_names", ()), self._noise.seed)
         self._queue_limit = queue_limit
         self._frames = frames
         self._block = np.empty((0, len(noises)))
@@ -305,7 +317,7 @@ class SimulatedDevice:
         if self.drop and self._rng.random() < self.drop:
             counts["dropped"] += 1
             return
-        data = self.fmt.encode(Frame(slot, rates, slot / self.rate_hz))
+        data = self.fmt.encode(Frame(slot, rates, slot / self.rate_hz, self._aux.next()))
         junk = self._faults.junk_before(len(data))
         if self._queued_bytes + len(junk) + len(data) > self._queue_limit:
             counts["overflowed"] += 1

@@ -1,7 +1,9 @@
 """``vgyro record``: record a serial gyro array to a crash-safe CSV, headless (overnight runs).
 
-``vgyro record --port PATH [--format ascii|binary] [--baud B] [--rate HZ] --seconds S -o FILE
-[--force] [--json]``. ``--seconds`` counts from the first frame received; the recording holds the
+``vgyro record --port PATH [--format ascii|binary [format options] | --frame-spec FILE] [--baud B]
+[--rate HZ] --seconds S -o FILE [--force] [--json]``. With ``--frame-spec`` the CSV has the
+description's gyro columns, then its other channels (acc*, temp*, mag*), and ``t`` comes from the
+device timestamp when the description has one. ``--seconds`` counts from the first frame received; the recording holds the
 frames whose sequence time ``t`` is below S. Progress goes to stderr every few seconds. With
 ``--json``, stdout gets one object at the end: ``frames`` (rows written), ``dropped`` (sequence
 numbers between the first and last row that never arrived intact), ``parse_errors``,
@@ -21,10 +23,16 @@ import time
 from types import FrameType
 
 from vgyro_gui.acquisition.ports import PortSettings
-from vgyro_gui.acquisition.protocol import format_from_name
 from vgyro_gui.acquisition.recorder import Recorder, sidecar_path
 from vgyro_gui.acquisition.ring_buffer import FrameBlock, RingBuffer
 from vgyro_gui.acquisition.serial_source import SerialSource
+from vgyro_gui.commands.wire_options import (
+    add_format_options,
+    describe_link,
+    format_from_args,
+    nominal_rate,
+    recorder_channels,
+)
 from vgyro_gui.errors import DataError, DeviceError
 
 #: seconds between progress lines on stderr
@@ -37,9 +45,9 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
     """Register ``vgyro record``."""
     p = sub.add_parser(name, help="record a serial gyro array to CSV (headless)", description=__doc__)
     p.add_argument("--port", required=True, help="serial port path (e.g. /dev/ttyACM0, or serve-sim's)")
-    p.add_argument("--format", default="ascii", choices=("ascii", "binary"), help="wire format")
+    add_format_options(p)
     p.add_argument("--baud", type=int, default=PortSettings.baud, help="baud rate (default %(default)s)")
-    p.add_argument("--rate", type=float, default=100.0, help="nominal frame rate, Hz (default 100)")
+    p.add_argument("--rate", type=float, help="nominal frame rate, Hz (default: the description's, else 100)")
     p.add_argument("--seconds", type=float, required=True, help="duration from the first frame, s")
     p.add_argument("-o", "--output", required=True, help="CSV file to write (FILE.json beside it)")
     p.add_argument("--force", action="store_true", help="overwrite FILE if it exists")
@@ -86,10 +94,12 @@ def run(args: argparse.Namespace) -> int:
     if not args.seconds > 0:
         raise DataError(f"--seconds must be positive, got {args.seconds}")
     settings = PortSettings(baud=args.baud)
-    fmt = format_from_name(args.format)
+    fmt = format_from_args(args)
+    args.rate = nominal_rate(args.rate, fmt)
     recorder = Recorder(
-        args.output, fmt.n_gyros, args.rate, args.format, settings, force=args.force, port=args.port
-    )
+        args.output, fmt.n_gyros, args.rate, fmt.name, settings, force=args.force, port=args.port,
+        **recorder_channels(fmt),
+    )  # fmt: skip
     window = _Window(recorder, args.rate, args.seconds)
     source = SerialSource(
         args.port, settings, fmt, ring=RingBuffer(capacity=1024, n_channels=fmt.n_gyros),
@@ -151,8 +161,9 @@ def _wait(args: argparse.Namespace, source: SerialSource, recorder: Recorder, wi
                 break  # close() raises it
             if window.first_host_t is None and now - started > args.wait:
                 raise DeviceError(
-                    f"{args.port}: no {args.format} frame received in {args.wait:g} s "
-                    f"(check --format and --baud; {source.stats.parse_errors} unreadable lines or blocks)"
+                    f"{args.port}: no {source.fmt.name} frame received in {args.wait:g} s "
+                    f"(check --format/--frame-spec and --baud; {source.stats.parse_errors} unreadable lines "
+                    f"or blocks; {describe_link(source.diagnosis())})"
                 )
             if window.first_host_t is not None and now - window.first_host_t > args.seconds + OVERRUN_S:
                 break  # the device stopped sending before the end

@@ -1,6 +1,8 @@
 """``vgyro serve-sim``: serve a simulated gyro array on a pseudo-terminal until SIGTERM or SIGINT.
 
-The first line on stdout is the port's path (flushed at once), for ``vgyro record --port`` or the
+``--format ascii|binary`` (with its options) or ``--frame-spec FILE`` (any frame description: the
+simulated array then has that many gyros and sends its other channels too). The first line on
+stdout is the port's path (flushed at once), for ``vgyro record --port`` or the
 GUI. At the end, one summary line of what was sent goes to stderr.
 """
 
@@ -12,9 +14,8 @@ import sys
 import threading
 from types import FrameType
 
-from vgyro_gui.acquisition.protocol import FORMATS, AsciiFormat, BinaryFormat, WireFormat
 from vgyro_gui.acquisition.simulated_device import SimulatedDevice
-from vgyro_gui.errors import DataError
+from vgyro_gui.commands.wire_options import add_format_options, format_from_args, nominal_rate
 
 
 def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
@@ -23,8 +24,10 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
         help="serve a simulated gyro array on a pseudo-terminal",
         description=__doc__.splitlines()[0],
     )
-    p.add_argument("--format", choices=sorted(FORMATS), default="ascii", help="wire format (default ascii)")
-    p.add_argument("--rate", type=float, default=100.0, metavar="HZ", help="frames per second (default 100)")
+    add_format_options(p)
+    p.add_argument(
+        "--rate", type=float, metavar="HZ", help="frames per second (default: the description's, else 100)"
+    )
     p.add_argument("--garbage", type=float, default=0.0, metavar="F", help="fraction of junk bytes, [0, 1)")
     p.add_argument("--corrupt", type=float, default=0.0, metavar="F", help="fraction of corrupted frames")
     p.add_argument("--drop", type=float, default=0.0, metavar="F", help="fraction of frames left out")
@@ -33,24 +36,16 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
     p.set_defaults(run=run)
 
 
-def wire_format(args: argparse.Namespace) -> WireFormat:
-    """The format the options ask for."""
-    if args.format == "binary":
-        if args.checksum:
-            raise DataError("--checksum is for the ascii format (binary frames always carry a CRC-16)")
-        return BinaryFormat()
-    return AsciiFormat(checksum=args.checksum)
-
-
 def run(args: argparse.Namespace) -> int:
     stop = threading.Event()
 
     def on_signal(signum: int, frame: FrameType | None) -> None:
         stop.set()
 
+    fmt = format_from_args(args, checksum=args.checksum)
     device = SimulatedDevice(
-        wire_format(args),
-        rate_hz=args.rate,
+        fmt,
+        rate_hz=nominal_rate(args.rate, fmt),
         garbage=args.garbage,
         corrupt=args.corrupt,
         drop=args.drop,
