@@ -25,7 +25,11 @@ _LINE = re.compile(rb"( *[0-9]+ *)," + rb",".join([rb"(" + _NUM + rb")"] * 3))
 
 rates = st.floats(-500.0, 500.0, allow_nan=False, allow_subnormal=False)
 frames = st.builds(
-    Frame, st.integers(0, 65535), st.tuples(rates, rates, rates), st.floats(0, 1e6, allow_nan=False), st.just(())
+    Frame,
+    st.integers(0, 65535),
+    st.tuples(rates, rates, rates),
+    st.floats(0, 1e6, allow_nan=False),
+    st.just(()),
 )
 near_numeric = st.binary(max_size=40).map(lambda b: bytes(b"0123456789+-.eE ,\r*x"[c % 20] for c in b))
 with_sync_word = st.tuples(st.binary(max_size=30), st.binary(max_size=30)).map(

@@ -70,7 +70,8 @@ class FaultInjector:
         """``frame`` with one byte changed so that the parser rejects it.
 
         Binary: a byte after the sync word (a description: a byte its checksum covers) is XORed
-        with a random non-zero value (every checksum offered detects any single-byte error). ASCII: a byte of a used field becomes a junk byte (with ``*hh`` the
+        with a random non-zero value (every checksum offered detects any single-byte error).
+        ASCII: a byte of a used field becomes a junk byte (with ``*hh`` the
         checksum then fails; without it, the field is no longer a number).
         """
         data = bytearray(frame)

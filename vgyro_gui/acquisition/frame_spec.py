@@ -16,15 +16,16 @@ from __future__ import annotations
 
 import json
 import math
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import tomllib
+
 from vgyro_gui.acquisition.checksums import CHECKSUMS
-from vgyro_gui.assets import resource_path
 from vgyro_gui.acquisition.protocol_common import RATE_UNITS
+from vgyro_gui.assets import resource_path
 from vgyro_gui.errors import DataError
 
 #: binary field types -> (numpy/struct code, bytes, integer)
@@ -54,6 +55,7 @@ _TOP_KEYS = {
     "kind",
     "header",
     "byte_order",
+    "size",
     "rate_hz",
     "delimiter",
     "checksum",
@@ -116,7 +118,7 @@ class FieldSpec:
 
 @dataclass(frozen=True)
 class ChecksumSpec:
-    """A binary frame's checksum: ``algorithm`` over bytes ``first..last`` (inclusive), stored in ``field``."""
+    """A binary frame's checksum: ``algorithm`` over bytes ``first..last`` (inclusive), kept in ``field``."""
 
     algorithm: str
     first: int
@@ -337,7 +339,7 @@ def _role_options(
     }[role] | {"name", "type", "byte_order", "role"}  # fmt: skip
     for key in entry:
         if key not in allowed:
-            raise ctx.error(f"{where}.{key}", f"not a key of a {role} field")
+            raise ctx.error(f"{where}.{key}", f"not a key of a field with role = {role!r}")
     options: dict[str, Any] = {}
     if role in CHANNEL_UNITS:
         units = ctx.choice(
@@ -388,11 +390,20 @@ def _binary(
         )
     order = ctx.choice(data, "byte_order", tuple(BYTE_ORDERS), "", default="little")
     if "delimiter" in data or "checksum" in data:
-        raise ctx.error("delimiter" if "delimiter" in data else "checksum",
-                        "an ASCII key; a binary frame's checksum is a field with role = \"checksum\"")  # fmt: skip
+        key = "delimiter" if "delimiter" in data else "checksum"
+        raise ctx.error(key, 'an ASCII key; a binary frame\'s checksum is a field with role = "checksum"')
     fields = _fields(ctx, entries, True, order)
     fields = [f.__class__(**{**f.__dict__, "at": f.at + len(header_bytes)}) for f in fields]
     size = len(header_bytes) + sum(f.size for f in fields)
+    declared = data.get("size", size)
+    if not isinstance(declared, int) or isinstance(declared, bool) or declared < 1:
+        raise ctx.error("size", f"{declared!r} is not a whole number of bytes")
+    for (where, _), field in zip(entries, fields):
+        if field.at + field.size > declared:
+            raise ctx.error(
+                where, f"{field.name!r} ends at byte {field.at + field.size}, past the {declared}-byte frame"
+            )
+    size = declared  # bytes after the last field are padding
     checksum = None
     sums = [(i, f) for i, f in enumerate(fields) if f.role == "checksum"]
     if len(sums) > 1:
@@ -424,9 +435,9 @@ def _binary(
 
 
 def _ascii(ctx: _Context, data: Mapping[str, Any], name: str, entries: list, rate: float | None) -> FrameSpec:
-    for key in ("header", "byte_order"):
+    for key in ("header", "byte_order", "size"):
         if key in data:
-            raise ctx.error(key, "a binary key: ASCII lines have no header or byte order")
+            raise ctx.error(key, "a binary key: ASCII lines have no header, byte order or size")
     delimiter = data.get("delimiter", ",")
     if not isinstance(delimiter, str) or len(delimiter) != 1 or delimiter in "0123456789+-.eE *\r\n":
         raise ctx.error("delimiter", f"{delimiter!r} must be one character that no number contains")

@@ -297,7 +297,8 @@ class _Gather:
             dtype, index, _, _, _ = self._groups[0]
             return rows.take(index, axis=1).view(dtype)
         out = np.empty((len(rows), self.width))
-        for dtype, index, columns, factors, offsets in self._groups:
-            values = rows.take(index, axis=1).view(dtype)
-            out[:, columns] = values if self.raw else values * factors + offsets
+        with np.errstate(all="ignore"):  # float fields may hold inf or NaN: passed on as sent
+            for dtype, index, columns, factors, offsets in self._groups:
+                values = rows.take(index, axis=1).view(dtype)
+                out[:, columns] = values if self.raw else values * factors + offsets
         return out

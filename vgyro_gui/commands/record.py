@@ -3,8 +3,10 @@
 ``vgyro record --port PATH [--format ascii|binary [format options] | --frame-spec FILE] [--baud B]
 [--rate HZ] --seconds S -o FILE [--force] [--json]``. With ``--frame-spec`` the CSV has the
 description's gyro columns, then its other channels (acc*, temp*, mag*), and ``t`` comes from the
-device timestamp when the description has one. ``--seconds`` counts from the first frame received; the recording holds the
-frames whose sequence time ``t`` is below S. Progress goes to stderr every few seconds. With
+device timestamp when the description has one.
+
+``--seconds`` counts from the first frame received; the recording holds the frames whose sequence
+time ``t`` is below S. Progress goes to stderr every few seconds. With
 ``--json``, stdout gets one object at the end: ``frames`` (rows written), ``dropped`` (sequence
 numbers between the first and last row that never arrived intact), ``parse_errors``,
 ``checksum_errors``, ``reconnects`` and ``seconds`` (time covered: the last ``t`` plus one period).

@@ -18,9 +18,9 @@ from vgyro_gui.acquisition.protocol import (
     format_from_spec,
     gyro_names,
 )
-from vgyro_gui.acquisition.serial_source import LinkDiagnosis
 from vgyro_gui.acquisition.protocol_ascii import TIME_UNITS
 from vgyro_gui.acquisition.protocol_binary import ENCODINGS
+from vgyro_gui.acquisition.serial_source import LinkDiagnosis
 from vgyro_gui.errors import DataError
 
 #: option dest -> (format it belongs to, the format's keyword)
