@@ -57,7 +57,7 @@ def descriptions(draw, algorithms=STRONG + WEAK):
 def frames_for(fmt: SpecFormat, values: list[int]) -> list[Frame]:
     """Frames whose rates stay inside every field's range (small counts times the scale)."""
     out = []
-    for i, v in enumerate(values):
+    for _i, v in enumerate(values):
         rates = tuple((v % 100 - (0 if f.type.startswith("u") else 50)) * f.factor for f in fmt.spec.gyros)
         aux = tuple(0.1 * (v % 7) for _ in fmt.spec.aux)
         out.append(Frame(v, rates, (v % 1000) * 1e-3, aux))
@@ -122,7 +122,7 @@ def test_frames_round_trip_through_junk_and_damage(fmt, items, cuts):
             intact.append(decoded)
         stream += junk + bytes(data)
     got = feed_all(make_parser(fmt), split(stream, cuts))
-    if strong and not fmt.spec.seq is None:
+    if strong and fmt.spec.seq is not None:
         assert [(f.seq, f.rates, f.aux) for f in got] == [(f.seq, f.rates, f.aux) for f in intact]
     elif strong:  # no counter: frames are numbered as they come, compare the values
         assert [(f.rates, f.aux) for f in got] == [(f.rates, f.aux) for f in intact]
