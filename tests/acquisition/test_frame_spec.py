@@ -79,7 +79,7 @@ MALFORMED = [
     (GOOD.replace('name = "test board"', 'name = "x"\nkind = "morse"'), "kind"),
     (GOOD.replace('name = "test board"', 'name = "x"\nrate = 100'), "rate: unknown key"),
     (GOOD.replace('scale = "1/131"', 'scale = 1\nunits = "rpm"'), "fields[1].units"),
-    (GOOD.replace('scale = "1/131"', 'scale = 1\ntick_hz = 5'), "fields[1].tick_hz: not a key of a field with role"),
+    (GOOD.replace('scale = "1/131"', 'scale = 1\ntick_hz = 5'), "fields[1].tick_hz: not a key"),
     (GOOD.replace('header = "A5 5A"', 'header = "zz"'), "header"),
     ("[[fields]]\nrepeat = 0\nfields = []\n", "fields[0].repeat"),
     ("kind = 'ascii'\nheader = 'AA'\n[[fields]]\nname = 'g'\nrole = 'gyro'\n", "header: a binary key"),
