@@ -1,12 +1,16 @@
-"""Three linked live plots, one per gyro: x in seconds, peak-downsampled and clipped to the view.
+"""Live plots of the chosen gyros: one plot per gyro up to a few, overlaid in one plot beyond.
 
-The plots follow the newest data (the last ``window_s`` seconds) until the operator zooms or pans
-with the mouse; then they stay where they were put while the data keeps coming, and
-:meth:`LivePlots.follow` (the "Follow live" button) brings them back. Freezing stops the redraws
-only: acquisition and recording go on, and the view catches up when unfrozen.
+x in seconds, peak-downsampled and clipped to the view. The plots follow the newest data (the last
+``window_s`` seconds) until the operator zooms or pans with the mouse; then they stay where they
+were put while the data keeps coming, and :meth:`LivePlots.follow` (the "Follow live" button)
+brings them back. Freezing stops the redraws only: acquisition and recording go on, and the view
+catches up when unfrozen. Which gyros are drawn is :meth:`LivePlots.set_selected` (the channel
+picker); the work per redraw grows with the gyros drawn, not with those the device sends.
 """
 
 from __future__ import annotations
+
+from collections.abc import Sequence
 
 import numpy as np
 import pyqtgraph as pg
@@ -15,18 +19,28 @@ from PySide6.QtGui import QColor
 
 from vgyro_gui.acquisition.live_session import LiveHistory
 
-#: one colour per gyro (colour-blind safe: Okabe-Ito blue, vermillion, bluish green)
-GYRO_COLOURS = ("#0072B2", "#D55E00", "#009E73")
+#: one colour per gyro, cycled (colour-blind safe: Okabe-Ito first, then Tol's muted scheme)
+GYRO_COLOURS = (
+    "#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000", "#F0E442",
+    "#332288", "#882255", "#117733", "#999933", "#AA4499", "#44AA99", "#88CCEE", "#DDCC77",
+)  # fmt: skip
 MARKER_COLOUR = "#7a4fb0"
+#: up to this many gyros get a plot each; more are overlaid in one plot
+STACK_MAX = 4
+
+
+def gyro_colour(i: int) -> str:
+    """The colour of gyro ``i`` (0-based), the same in the plots, the picker and the status panel."""
+    return GYRO_COLOURS[i % len(GYRO_COLOURS)]
 
 
 class LivePlots(pg.GraphicsLayoutWidget):
-    """Stacked plots of the gyros' rates (deg/s) against time (s), x axes linked.
+    """Plots of the chosen gyros' rates (deg/s) against time (s), x axes linked.
 
     Parameters
     ----------
     n_gyros : int
-        Plots to show.
+        Gyros, named gyro1.. until :meth:`set_channels` names them.
     window_s : float
         The time span shown while following the live data, s.
 
@@ -48,12 +62,44 @@ class LivePlots(pg.GraphicsLayoutWidget):
         self._frozen_data: tuple[np.ndarray, np.ndarray] | None = None
         self._drawn_to = -np.inf  # t of the newest frame drawn while following
         self._markers: list[tuple[float, str]] = []
+        self.names = [f"gyro{i + 1}" for i in range(n_gyros)]
+        self.selected = list(range(n_gyros))
         self.plots: list[pg.PlotItem] = []
         self.curves: list[pg.PlotDataItem] = []
-        for i in range(n_gyros):
-            plot = self.addPlot(row=i, col=0)
+        self._columns: list[int] = []  # the history column each curve draws
+        self._message = "No data yet: connect a source"
+        self._build()
+
+    def set_channels(self, names: Sequence[str], selected: Sequence[int] | None = None) -> None:
+        """Gyros called ``names``; draw those of ``selected`` (indices; all when None)."""
+        self.names = list(names)
+        self.selected = list(range(len(self.names))) if selected is None else [int(i) for i in selected]
+        self._build()
+
+    def set_selected(self, selected: Sequence[int]) -> None:
+        """Draw the gyros with indices ``selected`` (one plot each up to :data:`STACK_MAX`, else overlaid)."""
+        chosen = sorted({int(i) for i in selected if 0 <= int(i) < len(self.names)})
+        if chosen != self.selected:
+            self.selected = chosen
+            self._build()
+            self.refresh()
+
+    @property
+    def overlaid(self) -> bool:
+        """Whether the chosen gyros share one plot."""
+        return len(self.selected) > STACK_MAX
+
+    def _build(self) -> None:
+        """(Re)make the plots for the chosen gyros; the x range and the markers carry over."""
+        x_range = self.plots[0].getViewBox().viewRange()[0] if self.plots else None
+        self.clear()
+        self.plots, self.curves, self._columns = [], [], []
+        groups = [self.selected] if self.overlaid or not self.selected else [[i] for i in self.selected]
+        for row, group in enumerate(groups):
+            plot = self.addPlot(row=row, col=0)
             plot.showGrid(x=True, y=True, alpha=0.25)
-            plot.setLabel("left", f"gyro{i + 1}", units="deg/s")
+            label = self.names[group[0]] if len(group) == 1 else f"{len(group)} gyros"
+            plot.setLabel("left", label if group else "no gyro chosen", units="deg/s")
             plot.getAxis("left").setWidth(72)
             plot.getAxis("left").enableAutoSIPrefix(False)
             plot.setDownsampling(auto=True, mode="peak")
@@ -61,23 +107,32 @@ class LivePlots(pg.GraphicsLayoutWidget):
             plot.setMenuEnabled(False)
             plot.getViewBox().disableAutoRange()
             plot.getViewBox().sigRangeChangedManually.connect(self._taken_over)
-            curve = plot.plot(pen=pg.mkPen(GYRO_COLOURS[i % len(GYRO_COLOURS)], width=1))
-            curve.setSkipFiniteCheck(True)
-            curve.setDynamicRangeLimit(None)
-            # peak mode draws 2 points per bin: bins of ~1 pixel keep the envelope at a fifth of the
-            # points of pyqtgraph's default (5 samples per pixel); there is no setter for it
-            curve.opts["autoDownsampleFactor"] = 1.0
-            if i:
+            if len(group) > 1:
+                legend = plot.addLegend(offset=(4, 4), labelTextSize="7pt", colCount=max(1, len(group) // 6))
+                legend.setBrush(pg.mkBrush(QColor(255, 255, 255, 200)))
+            for i in group:
+                curve = plot.plot(pen=pg.mkPen(gyro_colour(i), width=1), name=self.names[i] if len(group) > 1 else None)
+                curve.setSkipFiniteCheck(True)
+                curve.setDynamicRangeLimit(None)
+                # peak mode draws 2 points per bin: bins of ~1 pixel keep the envelope at a fifth of the
+                # points of pyqtgraph's default (5 samples per pixel); there is no setter for it
+                curve.opts["autoDownsampleFactor"] = 1.0
+                self.curves.append(curve)
+                self._columns.append(i)
+            if self.plots:
                 plot.setXLink(self.plots[0])
-            if i < n_gyros - 1:
-                plot.getAxis("bottom").setStyle(showValues=False)
+                self.plots[-1].getAxis("bottom").setStyle(showValues=False)
             self.plots.append(plot)
-            self.curves.append(curve)
         self.plots[-1].setLabel("bottom", "time", units="s")
         self.plots[0].getViewBox().sigXRangeChanged.connect(self._x_range_changed)
+        if x_range is not None:
+            self.plots[0].setXRange(*x_range, padding=0.0)
         self._status = pg.TextItem("", color="#555", anchor=(0.5, 0.5))
         self.plots[0].addItem(self._status, ignoreBounds=True)
-        self.show_message("No data yet: connect a source")
+        markers, self._markers = self._markers, []
+        for t, label in markers:
+            self.add_marker(t, label)
+        self.show_message(self._message)
 
     # -- data ------------------------------------------------------------------------------------
 
@@ -155,25 +210,28 @@ class LivePlots(pg.GraphicsLayoutWidget):
                 curve.setData([], [])
             self.show_message("Waiting for data...")
             return
-        self.show_message("")
+        self.show_message("" if self.selected else "No gyro chosen: pick some with Channels")
         if self._following and not self.frozen:
             x1 = float(t[-1])
             self.plots[0].setXRange(max(float(t[0]), x1 - self.window_s), x1, padding=0.0)
         x0, x1 = self.visible_range()
         lo = int(np.searchsorted(t, x0 - (x1 - x0), "left"))
         hi = int(np.searchsorted(t, x1 + (x1 - x0), "right"))
-        for i, curve in enumerate(self.curves):
-            curve.setData(t[lo:hi], rates[lo:hi, i])
-        if self._following:
+        for column, curve in zip(self._columns, self.curves):
+            curve.setData(t[lo:hi], rates[lo:hi, column])
+        if self._following and self._columns:
             shown = slice(int(np.searchsorted(t, x0, "left")), int(np.searchsorted(t, x1, "right")))
-            self._scale_y(rates[shown])
+            self._scale_y(rates[shown][:, self.selected])
 
     def _scale_y(self, shown: np.ndarray) -> None:
-        """Fit each y axis to the data shown, with hysteresis (the axes are redrawn only when the
-        data leaves the range or fills less than half of it)."""
+        """Fit each y axis to the chosen gyros shown (one range for all when overlaid), with
+        hysteresis (the axes are redrawn only when the data leaves the range or fills less than half
+        of it)."""
         if len(shown) == 0:
             return
         lows, highs = shown.min(axis=0), shown.max(axis=0)
+        if self.overlaid:
+            lows, highs = lows.min(keepdims=True), highs.max(keepdims=True)
         for plot, low, high in zip(self.plots, lows, highs):
             y0, y1 = plot.getViewBox().viewRange()[1]
             if low < y0 or high > y1 or (high - low) < 0.5 * (y1 - y0):
@@ -230,6 +288,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
 
     def show_message(self, text: str) -> None:
         """A grey note in the middle of the top plot (empty string hides it)."""
+        self._message = text
         self._status.setText(text)
         self._status.setVisible(bool(text))
         if text:

@@ -1,16 +1,22 @@
 """The source picker: a serial port (refreshable list, with descriptions) or the simulated array.
 
 The operator chooses the port, its settings (baud, data bits, parity, stop bits, flow control), the
-wire format and the nominal frame rate, then presses Connect. The choice is kept in QSettings
-(``acquisition/...``) when a connection is made and restored at start-up.
+wire format and the nominal frame rate, then presses Connect. The format list holds the built-in
+formats, the frame descriptions shipped with vgyro (``resources/frames``), those loaded before, and
+"Load description…" (a TOML or JSON file, see docs/wire_formats.md). The simulated array speaks
+whichever is chosen. The choice is kept in QSettings (``acquisition/...``) when a connection is made
+and restored at start-up.
 """
 
 from __future__ import annotations
+
+from pathlib import Path
 
 from PySide6.QtCore import QSettings, Signal
 from PySide6.QtWidgets import (
     QComboBox,
     QDoubleSpinBox,
+    QFileDialog,
     QGridLayout,
     QGroupBox,
     QHBoxLayout,
@@ -21,11 +27,14 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
+from vgyro_gui.acquisition.frame_spec import load_frame_spec, shipped_descriptions
 from vgyro_gui.acquisition.live_session import WIRE_FORMATS, SourceChoice
 from vgyro_gui.acquisition.ports import BYTESIZES, PARITIES, STOPBITS, PortSettings, available_ports
 from vgyro_gui.errors import DataError
 
-SIMULATED_LABEL = "Simulated array (built-in, 3 gyros on a pseudo-terminal)"
+SIMULATED_LABEL = "Simulated array (built-in, on a pseudo-terminal, in the chosen format)"
+LOAD_LABEL = "Load description…"
+DESCRIPTION_FILTER = "Frame descriptions (*.toml *.json);;All files (*)"
 BAUD_RATES = (9600, 19200, 38400, 57600, 115200, 230400, 460800, 921600)
 FLOW_CONTROL = {"none": (False, False), "RTS/CTS": (True, False), "XON/XOFF": (False, True)}
 SETTINGS_GROUP = "acquisition"
@@ -41,10 +50,13 @@ class SourcePanel(QGroupBox):
         Connect was pressed (read the choice with :meth:`choice`).
     disconnect_clicked()
         Disconnect was pressed.
+    error(str)
+        A frame description could not be loaded (the message names the file and the key).
     """
 
     connect_clicked = Signal()
     disconnect_clicked = Signal()
+    error = Signal(str)
 
     def __init__(self, parent: QWidget | None = None) -> None:
         super().__init__("Source", parent)
@@ -63,8 +75,15 @@ class SourcePanel(QGroupBox):
         self.refresh_button.clicked.connect(self.refresh_ports)
 
         self.format_box = QComboBox()
+        self.format_box.setToolTip("A built-in format, a frame description, or Load description… for a TOML/JSON file")
         for key, (label, _, _) in WIRE_FORMATS.items():
             self.format_box.addItem(label, key)
+        self.format_box.insertSeparator(self.format_box.count())
+        for path in shipped_descriptions():
+            self._add_description(str(path))
+        self.format_box.addItem(LOAD_LABEL, LOAD_LABEL)
+        self._format_index = 0
+        self.format_box.activated.connect(self._format_activated)
         self.rate_box = QDoubleSpinBox()
         self.rate_box.setRange(1.0, 10000.0)
         self.rate_box.setDecimals(1)
@@ -161,14 +180,65 @@ class SourcePanel(QGroupBox):
             rtscts=rtscts,
             xonxoff=xonxoff,
         )
-        return SourceChoice(
-            self.current_port(), settings, self.format_box.currentData(), self.rate_box.value()
-        )
+        data = self.format_box.currentData()
+        key, spec = (data, None) if data in WIRE_FORMATS else ("ascii", data)
+        return SourceChoice(self.current_port(), settings, key, self.rate_box.value(), spec)
+
+    # -- frame descriptions ----------------------------------------------------------------------
+
+    def load_description(self, path: str) -> bool:
+        """Check the description ``path``, list it and choose it (its ``rate_hz`` fills the rate);
+        False (and ``error``) if it is malformed: the choice does not change."""
+        try:
+            spec = load_frame_spec(path)
+        except DataError as exc:
+            self.error.emit(str(exc))
+            self.format_box.setCurrentIndex(self._format_index)
+            return False
+        index = self.format_box.findData(path)
+        if index < 0:
+            index = self._add_description(path, spec.name)
+        self._select_format(index)
+        if spec.rate_hz:
+            self.rate_box.setValue(spec.rate_hz)
+        return True
+
+    def _add_description(self, path: str, name: str | None = None) -> int:
+        """List the description ``path`` above "Load description…"; returns its index."""
+        if name is None:
+            try:
+                name = load_frame_spec(path).name
+            except DataError:
+                name = "(unreadable)"
+        index = self.format_box.findData(LOAD_LABEL)
+        index = self.format_box.count() if index < 0 else index
+        self.format_box.insertItem(index, f"{name}  [{Path(path).name}]", path)
+        self.format_box.setItemData(index, path, 3)  # Qt.ToolTipRole: the full path
+        return index
+
+    def _select_format(self, index: int) -> None:
+        self.format_box.setCurrentIndex(index)
+        self._format_index = index
+
+    def _format_activated(self, index: int) -> None:
+        data = self.format_box.itemData(index)
+        if data == LOAD_LABEL:
+            path, _ = QFileDialog.getOpenFileName(self, "Load a frame description", "", DESCRIPTION_FILTER)
+            if not path or not self.load_description(path):
+                self.format_box.setCurrentIndex(self._format_index)
+        elif data in WIRE_FORMATS:
+            self._select_format(index)
+        else:
+            self.load_description(data)  # checked again: the file may have changed
 
     def set_choice(self, choice: SourceChoice) -> None:
         """Show ``choice`` in the widgets."""
         self.select_port(choice.port)
-        self.format_box.setCurrentIndex(max(0, self.format_box.findData(choice.wire_format)))
+        if choice.frame_spec:
+            index = self.format_box.findData(choice.frame_spec)
+            self._select_format(index if index >= 0 else self._add_description(choice.frame_spec))
+        else:
+            self._select_format(max(0, self.format_box.findData(choice.wire_format)))
         self.rate_box.setValue(choice.rate_hz)
         s = choice.settings
         self.baud_box.setEditText(str(s.baud))
@@ -205,6 +275,7 @@ class SourcePanel(QGroupBox):
         settings.beginGroup(SETTINGS_GROUP)
         settings.setValue("port", choice.port or "")
         settings.setValue("wire_format", choice.wire_format)
+        settings.setValue("frame_spec", choice.frame_spec or "")
         settings.setValue("rate_hz", choice.rate_hz)
         for key, value in choice.settings.to_dict().items():
             settings.setValue(key, value)
@@ -229,6 +300,7 @@ class SourcePanel(QGroupBox):
                 port_settings,
                 wire_format if wire_format in WIRE_FORMATS else "ascii",
                 float(settings.value("rate_hz", 100.0)),
+                str(settings.value("frame_spec", "")) or None,
             )
         except (DataError, ValueError, TypeError):
             choice = SourceChoice(None)

@@ -1,5 +1,9 @@
 """The Acquisition tab: connect a serial gyro array (or the simulated one), watch it live, record it.
 
+Any number of gyros: the channel picker chooses which are drawn (one plot each up to a few, overlaid
+beyond). When bytes arrive but no valid frame does, the status badge turns amber and the raw
+console shows what the port delivers (and sends start commands).
+
 Threads: the reader (``SerialSource``), the simulated device and the recorder run on their own
 threads (see :mod:`vgyro_gui.acquisition.live_session`); this tab only reads the ring buffer from a
 ~30 Hz ``QTimer``, so a slow display can never cost recorded data.
@@ -24,12 +28,15 @@ from PySide6.QtWidgets import (
 )
 
 from vgyro_gui.acquisition.live_session import LiveHistory, LiveSession, SourceChoice, make_recorder
+from vgyro_gui.acquisition.protocol import gyro_names
 from vgyro_gui.acquisition.ring_buffer import RingBuffer
 from vgyro_gui.errors import DataError, DeviceError
-from vgyro_gui.gui.acquisition.live_plots import LivePlots, visible_stats
+from vgyro_gui.gui.acquisition.live_plots import LivePlots, gyro_colour, visible_stats
+from vgyro_gui.gui.acquisition.raw_console import RawConsole
 from vgyro_gui.gui.acquisition.record_panel import RecordPanel
 from vgyro_gui.gui.acquisition.source_panel import SourcePanel
 from vgyro_gui.gui.acquisition.status_panel import StatusPanel
+from vgyro_gui.gui.widgets.channel_picker import ChannelPicker
 from vgyro_gui.gui.workers import TaskRunner
 from vgyro_gui.io.loader import load_recording
 from vgyro_gui.io.writer import write_recording
@@ -87,9 +94,22 @@ class AcquisitionTab(QWidget):
         self.source_panel = SourcePanel()
         self.source_panel.connect_clicked.connect(self._connect_clicked)
         self.source_panel.disconnect_clicked.connect(self.disconnect_source)
+        self.source_panel.error.connect(self.error)
+        self.channel_picker = ChannelPicker("Channels")
+        self.channel_picker.setToolTip("Which gyros to draw: one plot each up to 4, overlaid beyond")
+        self.raw_console = RawConsole()
+        self.raw_console.setVisible(False)
+        self.raw_console.send_requested.connect(self.send_to_device)
+        self.raw_console.error.connect(self.error)
+        self.console_button = QPushButton("Raw console")
+        self.console_button.setCheckable(True)
+        self.console_button.setToolTip("The bytes the port delivers (hex and text), and a line to send")
+        self.console_button.toggled.connect(self._console_toggled)
         self.plots = LivePlots()
         self.plots.following_changed.connect(lambda following: self.follow_button.setEnabled(not following))
+        self.channel_picker.selection_changed.connect(self.plots.set_selected)
         self.status_panel = StatusPanel()
+        self._set_channels(self.plots.names)
         self.record_panel = RecordPanel()
         self.record_panel.record_clicked.connect(self._record_clicked)
         self.record_panel.mark_clicked.connect(self.add_marker)
@@ -119,15 +139,17 @@ class AcquisitionTab(QWidget):
         view_bar = QHBoxLayout()
         view_bar.addWidget(QLabel("Show last"))
         view_bar.addWidget(self.window_box)
-        for button in (self.follow_button, self.freeze_button, self.clear_button):
+        for button in (self.follow_button, self.freeze_button, self.clear_button, self.channel_picker):
             view_bar.addWidget(button)
+        view_bar.addWidget(self.console_button)
         view_bar.addStretch(1)
         view_bar.addWidget(QLabel("<span style='color:#555'>wheel: zoom, drag: pan</span>"))
         view_bar.addSpacing(12)
         view_bar.addWidget(self.analyse_button)
         left = QVBoxLayout()
         left.addLayout(view_bar)
-        left.addWidget(self.plots, 1)
+        left.addWidget(self.plots, 3)
+        left.addWidget(self.raw_console, 2)
         side = QWidget()
         side.setFixedWidth(330)
         side_layout = QVBoxLayout(side)
@@ -173,10 +195,10 @@ class AcquisitionTab(QWidget):
             if recorder is None:
                 self._armed = False
                 self.record_panel.set_recording(False)
-        session = LiveSession(choice, ring)
         try:
+            session = LiveSession(choice, ring)
             session.start(recorder)
-        except DeviceError as exc:
+        except (DeviceError, DataError) as exc:  # a port that will not open, a bad description
             if recorder is not None:
                 _discard(recorder)
             self._armed = False
@@ -187,6 +209,8 @@ class AcquisitionTab(QWidget):
         self.session = session
         self._armed = False
         self.history = LiveHistory(session.ring.capacity, session.ring.n_channels)
+        self._set_channels(gyro_names(session.fmt))
+        self.raw_console.clear()
         self.plots.set_history(self.history)
         self.plots.follow()
         self.freeze_button.setChecked(False)
@@ -215,8 +239,32 @@ class AcquisitionTab(QWidget):
             self.plots.refresh()
         self._close_recorder(session)
         self.source_panel.set_connected(False)
+        self.status_panel.set_diagnosis(None)
         self.status_panel.set_state("disconnected", f"last: {session.port}")
         self.status_panel.set_counters(session.stats())
+
+    def _set_channels(self, names: tuple[str, ...] | list[str]) -> None:
+        """Plots, picker and statistics for gyros called ``names`` (all drawn, the picker shows them)."""
+        names = list(names)
+        if names != self.plots.names or not self.channel_picker.names:
+            self.plots.set_channels(names)
+            self.channel_picker.set_names(names, colours=gyro_colour)
+            self.status_panel.set_channels(names)
+
+    def send_to_device(self, data: bytes) -> None:
+        """Write ``data`` to the connected device (the raw console's Send); ``error`` if it cannot be."""
+        source = self.session.source if self.session is not None else None
+        try:
+            if source is None:
+                raise DeviceError("not connected: connect a source before sending to it")
+            source.send(data)
+        except DeviceError as exc:
+            self.error.emit(str(exc))
+
+    def _console_toggled(self, shown: bool) -> None:
+        self.raw_console.setVisible(shown)
+        if shown and self.session is not None and self.session.source is not None:
+            self.raw_console.show_bytes(*self.session.source.raw_tail())
 
     def _connect_panel_choice(self, ring: RingBuffer | None) -> bool:
         try:
@@ -339,6 +387,11 @@ class AcquisitionTab(QWidget):
 
     def _update_numbers(self, session: LiveSession, history: LiveHistory) -> None:
         stats = session.stats()
+        source = session.source
+        if source is not None:
+            self.status_panel.set_diagnosis(source.diagnosis(), session.port)
+            if self.raw_console.isVisible():
+                self.raw_console.show_bytes(*source.raw_tail())
         if stats is not None:
             self.status_panel.set_state(stats.state, session.port)
             self.status_panel.set_counters(stats)
