@@ -4,8 +4,11 @@ description-driven parser it checks."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
-from conftest import PROJECT_ROOT
+
+PROJECT_ROOT = Path(__file__).resolve().parent.parent
 
 DATA = PROJECT_ROOT.parent / "shared" / "realdata" / "mimu4444" / "exp_1_data.bin"
 SPEC = PROJECT_ROOT / "resources" / "frames" / "mimu4444.toml"

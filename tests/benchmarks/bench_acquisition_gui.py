@@ -1,6 +1,11 @@
 """Benchmark of the live Acquisition tab under Xvfb (a script, not collected by pytest).
 
     xvfb-run -a .venv/bin/python tests/benchmarks/bench_acquisition_gui.py [--minutes 10] [--cpu-seconds 20]
+        [--gyros N [--shown K]]
+
+``--gyros N`` (default 3) streams N int16 gyros from a frame description (the MIMU4444 layout when
+N = 24, its 24 accelerometer channels too) and draws the first K of them (default all: overlaid in
+one plot beyond 4).
 
 1. Redraw with one hour held: the ring buffer is pre-filled with 360,000 x 3 frames (t from -3600 s),
    then the simulated array streams into it. One redraw = the tab's timer tick (pull the new frames,
@@ -25,6 +30,7 @@ import numpy as np
 import psutil
 from PySide6.QtTest import QTest
 
+from vgyro_gui.acquisition.live_session import SourceChoice
 from vgyro_gui.acquisition.ring_buffer import RingBuffer
 from vgyro_gui.core.analysis import AnalysisSettings, analyze_recording
 from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, simulate_array
@@ -35,6 +41,20 @@ from vgyro_gui.gui.workers import TaskRunner
 
 HOUR = 360_000
 RATE_HZ = 100.0
+#: (gyros, gyros drawn), set by the command line
+CHANNELS = {"gyros": 3, "shown": None}
+DESCRIPTION = "resources/frames/mimu4444.toml"
+
+
+def connect(tab: AcquisitionTab, ring: RingBuffer | None = None) -> bool:
+    """The simulated array: the built-in 3 gyros, or the 24-gyro description; then the picker."""
+    if CHANNELS["gyros"] == 3:
+        ok = tab.connect_simulated(ring=ring)
+    else:
+        ok = tab.connect_source(SourceChoice(None, rate_hz=RATE_HZ, frame_spec=DESCRIPTION), ring)
+    if CHANNELS["shown"] is not None:
+        tab.channel_picker.set_selected(range(CHANNELS["shown"]))
+    return ok
 
 
 def make_tab() -> AcquisitionTab:
@@ -54,8 +74,9 @@ def wait_until(condition, timeout_s: float) -> None:
 
 
 def prefilled_ring() -> RingBuffer:
-    ring = RingBuffer(HOUR, 3)
-    rates = simulate_array(PAPER_PRESET, HOUR, RATE_HZ, seed=1)
+    n = CHANNELS["gyros"]
+    ring = RingBuffer(HOUR, n)
+    rates = simulate_array([PAPER_PRESET[i % 3] for i in range(n)], HOUR, RATE_HZ, seed=1)
     t = (np.arange(HOUR) - HOUR) / RATE_HZ
     ring.write(t, time.monotonic() + t, np.arange(HOUR) - HOUR, rates)
     return ring
@@ -68,7 +89,7 @@ def whole_hour_tick(tab: AcquisitionTab) -> None:
     history.pull(tab.session.ring)
     x1 = float(history.t[-1])
     plots.plots[0].setXRange(x1 - plots.window_s, x1, padding=0.0)
-    for i, curve in enumerate(plots.curves):
+    for i, curve in zip(plots.columns, plots.curves):
         curve.setData(history.t, history.rates[:, i])
 
 
@@ -92,12 +113,15 @@ def summary(times: list[float]) -> str:
 def bench_redraw_and_cpu(cpu_seconds: float) -> None:
     tab = make_tab()
     tab.timer.setInterval(10_000)  # the loop below drives the redraws
-    assert tab.connect_simulated(ring=prefilled_ring())
+    assert connect(tab, prefilled_ring())
     wait_until(lambda: tab.session.ring.total_written > HOUR + 100, 20)
     tab._tick()
     held = len(tab.history)
     x0, x1 = tab.plots.visible_range()
-    print(f"held {held:,} frames x 3 ({held / RATE_HZ / 60:.1f} min), view {x1 - x0:.1f} s")
+    print(
+        f"held {held:,} frames x {CHANNELS['gyros']} ({held / RATE_HZ / 60:.1f} min), view {x1 - x0:.1f} s, "
+        f"{len(tab.plots.curves)} curves in {len(tab.plots.plots)} plot(s)"
+    )
 
     def tab_redraw() -> None:  # the tab's timer tick, made to draw every time
         tab.history.pull(tab.session.ring)
@@ -151,7 +175,7 @@ def bench_long_run(minutes: float) -> bool:
     tab.live_recording.connect(analyse)
     ticks = []
     tab.timer.timeout.connect(lambda: ticks.append(time.perf_counter()))
-    assert tab.connect_simulated()
+    assert connect(tab)
     session = tab.session
     start = time.monotonic()
     end = start + minutes * 60
@@ -190,7 +214,10 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--minutes", type=float, default=10.0, help="length of the long run (default 10)")
     parser.add_argument("--cpu-seconds", type=float, default=20.0, help="CPU measurement length, s")
+    parser.add_argument("--gyros", type=int, choices=(3, 24), default=3, help="gyros streamed")
+    parser.add_argument("--shown", type=int, default=None, help="gyros drawn (default all)")
     args = parser.parse_args()
+    CHANNELS.update(gyros=args.gyros, shown=args.shown)
     make_application()
     bench_redraw_and_cpu(args.cpu_seconds)
     ok = bench_long_run(args.minutes)

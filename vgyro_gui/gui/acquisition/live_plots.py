@@ -1,4 +1,4 @@
-"""Live plots of the chosen gyros: one plot per gyro up to a few, overlaid in one plot beyond.
+"""Live plots of the chosen gyros: one plot per gyro up to four, overlaid four plots beyond.
 
 x in seconds, peak-downsampled and clipped to the view. The plots follow the newest data (the last
 ``window_s`` seconds) until the operator zooms or pans with the mouse; then they stay where they
@@ -25,8 +25,21 @@ GYRO_COLOURS = (
     "#332288", "#882255", "#117733", "#999933", "#AA4499", "#44AA99", "#88CCEE", "#DDCC77",
 )  # fmt: skip
 MARKER_COLOUR = "#7a4fb0"
-#: up to this many gyros get a plot each; more are overlaid in one plot
+#: up to this many gyros get a plot each; more are overlaid, in this many plots
 STACK_MAX = 4
+#: pyqtgraph's samples per pixel for overlaid curves (1.0 for a curve alone: bins of about one
+#: pixel; overlaid noisy curves cost their pixels' worth of painting, so bins of two)
+OVERLAID_DOWNSAMPLE = 0.5
+
+
+def plot_groups(selected: Sequence[int]) -> list[list[int]]:
+    """The gyros of each plot: one each up to :data:`STACK_MAX`, else the chosen ones in order, split
+    into :data:`STACK_MAX` near-equal overlaid groups (painting cost grows with each curve's height,
+    so 24 gyros in 4 plots cost a quarter of 24 in one); one empty plot when none is chosen."""
+    chosen = list(selected)
+    if len(chosen) <= STACK_MAX:
+        return [[i] for i in chosen] or [[]]
+    return [list(map(int, part)) for part in np.array_split(chosen, STACK_MAX)]
 
 
 def gyro_colour(i: int) -> str:
@@ -85,8 +98,13 @@ class LivePlots(pg.GraphicsLayoutWidget):
             self.refresh()
 
     @property
+    def columns(self) -> list[int]:
+        """The history column (gyro index) each of :attr:`curves` draws."""
+        return list(self._columns)
+
+    @property
     def overlaid(self) -> bool:
-        """Whether the chosen gyros share one plot."""
+        """Whether the chosen gyros share plots (more than :data:`STACK_MAX` of them)."""
         return len(self.selected) > STACK_MAX
 
     def _build(self) -> None:
@@ -94,11 +112,16 @@ class LivePlots(pg.GraphicsLayoutWidget):
         x_range = self.plots[0].getViewBox().viewRange()[0] if self.plots else None
         self.clear()
         self.plots, self.curves, self._columns = [], [], []
-        groups = [self.selected] if self.overlaid or not self.selected else [[i] for i in self.selected]
+        groups = plot_groups(self.selected)
+        self._groups = groups
         for row, group in enumerate(groups):
             plot = self.addPlot(row=row, col=0)
             plot.showGrid(x=True, y=True, alpha=0.25)
-            label = self.names[group[0]] if len(group) == 1 else f"{len(group)} gyros"
+            label = (
+                self.names[group[0]]
+                if len(group) == 1
+                else f"{self.names[group[0]]} … {self.names[group[-1]]}"
+            )
             plot.setLabel("left", label if group else "no gyro chosen", units="deg/s")
             plot.getAxis("left").setWidth(72)
             plot.getAxis("left").enableAutoSIPrefix(False)
@@ -111,12 +134,14 @@ class LivePlots(pg.GraphicsLayoutWidget):
                 legend = plot.addLegend(offset=(4, 4), labelTextSize="7pt", colCount=max(1, len(group) // 6))
                 legend.setBrush(pg.mkBrush(QColor(255, 255, 255, 200)))
             for i in group:
-                curve = plot.plot(pen=pg.mkPen(gyro_colour(i), width=1), name=self.names[i] if len(group) > 1 else None)
+                curve = plot.plot(
+                    pen=pg.mkPen(gyro_colour(i), width=1), name=self.names[i] if len(group) > 1 else None
+                )
                 curve.setSkipFiniteCheck(True)
                 curve.setDynamicRangeLimit(None)
                 # peak mode draws 2 points per bin: bins of ~1 pixel keep the envelope at a fifth of the
                 # points of pyqtgraph's default (5 samples per pixel); there is no setter for it
-                curve.opts["autoDownsampleFactor"] = 1.0
+                curve.opts["autoDownsampleFactor"] = 1.0 if len(group) == 1 else OVERLAID_DOWNSAMPLE
                 self.curves.append(curve)
                 self._columns.append(i)
             if self.plots:
@@ -221,17 +246,16 @@ class LivePlots(pg.GraphicsLayoutWidget):
             curve.setData(t[lo:hi], rates[lo:hi, column])
         if self._following and self._columns:
             shown = slice(int(np.searchsorted(t, x0, "left")), int(np.searchsorted(t, x1, "right")))
-            self._scale_y(rates[shown][:, self.selected])
+            self._scale_y(rates[shown])
 
     def _scale_y(self, shown: np.ndarray) -> None:
-        """Fit each y axis to the chosen gyros shown (one range for all when overlaid), with
-        hysteresis (the axes are redrawn only when the data leaves the range or fills less than half
-        of it)."""
+        """Fit each y axis to its gyros shown, with hysteresis (the axes are redrawn only when the
+        data leaves the range or fills less than half of it)."""
         if len(shown) == 0:
             return
         lows, highs = shown.min(axis=0), shown.max(axis=0)
-        if self.overlaid:
-            lows, highs = lows.min(keepdims=True), highs.max(keepdims=True)
+        lows = [lows[group].min() for group in self._groups]
+        highs = [highs[group].max() for group in self._groups]
         for plot, low, high in zip(self.plots, lows, highs):
             y0, y1 = plot.getViewBox().viewRange()[1]
             if low < y0 or high > y1 or (high - low) < 0.5 * (y1 - y0):

@@ -75,7 +75,9 @@ class SourcePanel(QGroupBox):
         self.refresh_button.clicked.connect(self.refresh_ports)
 
         self.format_box = QComboBox()
-        self.format_box.setToolTip("A built-in format, a frame description, or Load description… for a TOML/JSON file")
+        self.format_box.setToolTip(
+            "A built-in format, a frame description, or Load description… for a TOML/JSON file"
+        )
         for key, (label, _, _) in WIRE_FORMATS.items():
             self.format_box.addItem(label, key)
         self.format_box.insertSeparator(self.format_box.count())

@@ -38,6 +38,7 @@ from vgyro_gui.core.correlation import correlation_matrix
 from vgyro_gui.core.fusion.pipeline import FusionResult, PartialFusion
 from vgyro_gui.errors import DataError
 from vgyro_gui.gui.analysis_service import AnalysisService
+from vgyro_gui.gui.fusion.channels import FusionChannels
 from vgyro_gui.gui.fusion.live import LiveFusion
 from vgyro_gui.gui.fusion.params import FusionParamsPanel
 from vgyro_gui.gui.fusion.plots import FusionPlots
@@ -130,6 +131,11 @@ class FusionTab(QWidget):
         buttons = QHBoxLayout()
         buttons.addWidget(self.run_button, 1)
         buttons.addWidget(self.cancel_button)
+        self.channels = FusionChannels()
+        self.channels.selection_changed.connect(
+            lambda _: self.recording is not None and self._open(self.recording)
+        )
+        buttons.addWidget(self.channels)
         controls.addLayout(buttons)
         controls.addWidget(self.progress)
         controls.addWidget(self.status)
@@ -183,7 +189,7 @@ class FusionTab(QWidget):
         self._term_edits = None if state is None else state["terms"]
         self.recording, self._input = None, None
         try:
-            given = fusion_input(recording)
+            given = self.channels.narrow(recording, fusion_input(recording))  # the gyros ticked
         except DataError as exc:
             self._show_status(f"Fusion: {exc}")
             return
