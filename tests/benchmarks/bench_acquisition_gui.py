@@ -48,10 +48,8 @@ DESCRIPTION = "resources/frames/mimu4444.toml"
 
 def connect(tab: AcquisitionTab, ring: RingBuffer | None = None) -> bool:
     """The simulated array: the built-in 3 gyros, or the 24-gyro description; then the picker."""
-    if CHANNELS["gyros"] == 3:
-        ok = tab.connect_simulated(ring=ring)
-    else:
-        ok = tab.connect_source(SourceChoice(None, rate_hz=RATE_HZ, frame_spec=DESCRIPTION), ring)
+    description = None if CHANNELS["gyros"] == 3 else DESCRIPTION  # not the choice kept in QSettings
+    ok = tab.connect_source(SourceChoice(None, rate_hz=RATE_HZ, frame_spec=description), ring)
     if CHANNELS["shown"] is not None:
         tab.channel_picker.set_selected(range(CHANNELS["shown"]))
     return ok

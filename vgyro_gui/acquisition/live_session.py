@@ -20,7 +20,7 @@ from vgyro_gui.acquisition.recorder import Recorder
 from vgyro_gui.acquisition.ring_buffer import DEFAULT_CAPACITY, FrameBlock, RingBuffer
 from vgyro_gui.acquisition.serial_source import SerialSource, SourceStats
 from vgyro_gui.acquisition.simulated_device import SimulatedDevice
-from vgyro_gui.errors import DeviceError
+from vgyro_gui.errors import DataError, DeviceError
 from vgyro_gui.io.gaps import find_gaps
 from vgyro_gui.io.loader import Recording
 
@@ -79,12 +79,17 @@ class LiveSession:
     choice : SourceChoice
         The port (or the simulated array) and how to read it.
     ring : RingBuffer, optional
-        Where the frames go; a new one-hour buffer when None (benchmarks pass a pre-filled one).
+        Where the frames go; a new one-hour buffer when None (benchmarks pass a pre-filled one, of
+        as many channels as the format has gyros: else DataError).
     """
 
     def __init__(self, choice: SourceChoice, ring: RingBuffer | None = None) -> None:
         self.choice = choice
         self.fmt = choice.make_format()
+        if ring is not None and ring.n_channels != self.fmt.n_gyros:
+            raise DataError(
+                f"{self.fmt.name}: {self.fmt.n_gyros} gyros per frame, the buffer given {ring.n_channels}"
+            )
         self.ring = ring if ring is not None else RingBuffer(DEFAULT_CAPACITY, self.fmt.n_gyros)
         self.device: SimulatedDevice | None = None
         self.source: SerialSource | None = None

@@ -137,6 +137,10 @@ class SerialSource:
         self.settings = settings
         self.fmt = fmt
         self.ring = ring if ring is not None else RingBuffer(n_channels=fmt.n_gyros)
+        if self.ring.n_channels != fmt.n_gyros:  # the reader thread could not write a frame
+            raise ValueError(
+                f"the ring buffer holds {self.ring.n_channels} channels, {fmt.name} frames {fmt.n_gyros}"
+            )
         self.on_frames = on_frames
         self.rate_hz = float(rate_hz)
         self.retry_interval_s = float(retry_interval_s)
