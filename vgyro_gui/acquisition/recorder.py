@@ -1,13 +1,15 @@
 """The crash-safe recorder: an append-only CSV and a JSON sidecar, written by their own thread.
 
-``FILE`` gets comment lines, the header ``t,host_t,seq,gyro1..gyroN`` and one row per frame:
+``FILE`` gets comment lines, the header ``t,host_t,seq,gyro1..gyroN`` (a frame description's gyro
+names instead, then its other channels, ``acc*``, ``temp*``, ``mag*``) and one row per frame:
 
 - ``t``: s since the first frame, from the unwrapped sequence counter and the nominal rate (or from
   the device's own time stamps when the wire format carries them); strictly increasing, so a gap
   in the data shows as a jump;
 - ``host_t``: monotonic host time of arrival, s since the first frame's;
 - ``seq``: the unwrapped sequence number;
-- ``gyro1``.. : rates in ``units``.
+- ``gyro1``.. : rates in ``units``;
+- the other channels, if any: acc in m/s^2, temp in degC, mag in uT.
 
 ``FILE.json`` (port settings, wire format, start time, units, gaps, counters, operator markers) is
 rewritten atomically (a temporary file, then ``os.replace``). Both are flushed and fsync'ed every
