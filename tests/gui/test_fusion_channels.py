@@ -1,0 +1,61 @@
+"""The Fusion tab's "Fuse n/N" picker: the user chooses which gyros to fuse (at least 2)."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from fusion_helpers import RUN_TIMEOUT_MS, sample_recording
+
+from vgyro_gui.core.noise.terms import Coefficient, NoiseTerms
+from vgyro_gui.gui.fusion.channels import only_gyros
+from vgyro_gui.gui.fusion.tab import FusionTab
+from vgyro_gui.gui.widgets.channel_picker import ChannelPicker
+
+
+def test_only_gyros_narrows_a_recording():
+    rec = sample_recording()
+    two = only_gyros(rec, [2, 0])
+    assert two.names == (rec.names[2], rec.names[0]) and two.gyros.shape == (rec.samples, 2)
+    assert (two.gyros[:, 0] == rec.gyros[:, 2]).all() and (two.t == rec.t).all()
+    assert only_gyros(rec, range(rec.n_gyros)) is rec
+
+
+def test_the_user_fuses_the_gyros_ticked(qtbot):
+    tab = FusionTab()
+    qtbot.addWidget(tab)
+    tab.resize(1280, 760)
+    tab.show()
+    full = sample_recording()
+    rec = replace(full, t=full.t[:1500], gyros=full.gyros[:1500], host_t=None, seq=None)  # a quick run
+    # the sample's own noise levels (its comments), as the Allan tab would send them: no estimation
+    values = {"quantization": (0.001, "deg"), "angle_random_walk": (0.315, "deg/h^0.5"),
+              "bias_instability": (7.8, "deg/h"), "rate_random_walk": (100.0, "deg/h^1.5"),
+              "rate_ramp": (None, "deg/h^2")}  # fmt: skip
+    terms = NoiseTerms(
+        **{k: Coefficient(v, None if v is None else 0.0, None, u) for k, (v, u) in values.items()}
+    )
+    tab.set_noise_terms({name: terms for name in rec.names})
+    with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS):
+        tab.set_recording(rec)
+    assert tab.channels.text() == "Fuse 3/3" and tab.last_run.names == rec.names
+    with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS):
+        tab.channels.set_selected([0, 2])
+    assert tab.channels.text() == "Fuse 2/3"
+    assert tab.recording.names == (rec.names[0], rec.names[2])
+    assert tab.last_run.names == (rec.names[0], rec.names[2]) and len(tab.last_run.single_std) == 2
+    tab.shutdown()
+
+
+def test_the_picker_keeps_its_minimum_and_filters(qtbot):
+    picker = ChannelPicker("Fuse", minimum=2)
+    qtbot.addWidget(picker)
+    picker.set_names([f"gyro{i}_{a}" for i in (1, 2) for a in "xyz"])
+    changes = []
+    picker.selection_changed.connect(changes.append)
+    picker.set_selected([4])
+    assert picker.selected() == [0, 1, 4] and changes[-1] == [0, 1, 4]  # never fewer than 2
+    picker.filter.setText("_z")
+    assert [picker.list.item(i).isHidden() for i in range(6)] == [True, True, False, True, True, False]
+    picker.set_selected([0, 1])
+    picker._set_visible_checked(True)  # "All" ticks the gyros shown by the filter, keeps the others
+    assert picker.selected() == [0, 1, 2, 5] and picker.text() == "Fuse 4/6"
