@@ -11,6 +11,7 @@ import math
 import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from test_protocol_fuzz import feed_all, split
 
 from vgyro_gui.acquisition.checksums import CHECKSUMS
 from vgyro_gui.acquisition.frame_spec import TYPES, parse_frame_spec
@@ -61,18 +62,6 @@ def frames_for(fmt: SpecFormat, values: list[int]) -> list[Frame]:
         rates = tuple((v % 100 - (0 if f.type.startswith("u") else 50)) * f.factor for f in fmt.spec.gyros)
         aux = tuple(0.1 * (v % 7) for _ in fmt.spec.aux)
         out.append(Frame(v, rates, (v % 1000) * 1e-3, aux))
-    return out
-
-
-def split(data: bytes, cuts: list[int]) -> list[bytes]:
-    points = sorted({c % (len(data) + 1) for c in cuts})
-    return [data[a:b] for a, b in zip([0, *points], [*points, len(data)])]
-
-
-def feed_all(parser, chunks: list[bytes]) -> list[Frame]:
-    out: list[Frame] = []
-    for chunk in chunks:
-        out += parser.feed(chunk)
     return out
 
 

@@ -13,24 +13,13 @@ import tty
 import numpy as np
 import pytest
 from mimu_decode import DATA, SPEC, independent_decode
+from test_record import start_record
 
 from vgyro_gui.acquisition.aux_channels import AuxChannels
 from vgyro_gui.acquisition.protocol import format_from_spec
 from vgyro_gui.acquisition.recorder import sidecar_path
 from vgyro_gui.acquisition.simulated_device import SimulatedDevice
 from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, ArraySimulator
-
-
-def record(port: str, out, *args: str) -> subprocess.Popen:
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "vgyro_gui", "record", "--port", port, "-o", str(out), "--json", *args],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    first = proc.stderr.readline()
-    assert "open: recording" in first, first + proc.stderr.read()
-    return proc
 
 
 def read_csv(path) -> tuple[list[str], np.ndarray]:
@@ -48,7 +37,9 @@ def test_the_sample_board_replayed_on_a_pty_records_24_gyro_columns_equal_to_the
     out = tmp_path / "board.csv"
     try:
         # 599.01 s at the description's 62.5 Hz: the window ends with the 37,439th packet
-        proc = record(os.ttyname(slave), out, "--frame-spec", str(SPEC), "--seconds", "599.01")
+        proc = start_record(
+            os.ttyname(slave), out, "--json", "--frame-spec", str(SPEC), "--seconds", "599.01"
+        )
         writer = threading.Thread(target=lambda: os.write(master, stream) and None, daemon=True)
         writer.start()  # as fast as the pty takes it: the reader must keep up
         stdout, stderr = proc.communicate(timeout=120)
@@ -75,7 +66,7 @@ def test_a_simulated_24_gyro_board_streams_through_a_pty_into_a_recording(tmp_pa
     fmt = format_from_spec(SPEC)
     out = tmp_path / "sim.csv"
     with SimulatedDevice(fmt, rate_hz=62.5, seed=5) as device:
-        proc = record(device.port, out, "--frame-spec", str(SPEC), "--seconds", "2")
+        proc = start_record(device.port, out, "--json", "--frame-spec", str(SPEC), "--seconds", "2")
         stdout, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 0, stderr
     assert json.loads(stdout)["frames"] == 125

@@ -9,7 +9,7 @@ import binascii
 import struct
 from dataclasses import dataclass
 
-from vgyro_gui.acquisition.protocol_common import Frame, Parser
+from vgyro_gui.acquisition.protocol_common import Frame, ResyncParser
 from vgyro_gui.errors import DataError
 
 #: encoding name -> (struct code, smallest value, largest value); None bounds for floats
@@ -94,7 +94,7 @@ class BinaryFormat:
         return BinaryParser(self)
 
 
-class BinaryParser(Parser):
+class BinaryParser(ResyncParser):
     """Incremental parser of :class:`BinaryFormat` frames; see :class:`Parser`.
 
     Resynchronisation: bytes that do not start the sync word are skipped; at a sync word the parser
@@ -105,18 +105,6 @@ class BinaryParser(Parser):
     def __init__(self, fmt: BinaryFormat) -> None:
         super().__init__(fmt.seq_modulus)
         self.fmt = fmt
-        self._buf = b""
-        self._in_junk = False  # skipping since the last good frame (a junk run counts once)
-
-    @property
-    def pending(self) -> int:
-        return len(self._buf)
-
-    def _skip(self, n: int) -> None:
-        self._bytes_discarded += n
-        if not self._in_junk:
-            self._parse_errors += 1
-            self._in_junk = True
 
     def _parse(self, data: bytes) -> list[Frame]:
         buf = self._buf + data if self._buf else data

@@ -251,3 +251,26 @@ class Parser(ABC):
     @abstractmethod
     def _parse(self, data: bytes) -> list[Frame]:
         """The frames completed by ``data``; counts errors and discarded bytes."""
+
+
+class ResyncParser(Parser):
+    """Base of the binary parsers: a byte buffer, and junk runs counted once each.
+
+    Subclasses keep the start of an incomplete frame in ``_buf`` and call :meth:`_skip` for the bytes
+    they skip while searching for the next frame; ``_in_junk`` is cleared at each good frame.
+    """
+
+    def __init__(self, seq_modulus: int) -> None:
+        super().__init__(seq_modulus)
+        self._buf = b""
+        self._in_junk = False  # skipping since the last good frame (a junk run counts once)
+
+    @property
+    def pending(self) -> int:
+        return len(self._buf)
+
+    def _skip(self, n: int) -> None:
+        self._bytes_discarded += n
+        if not self._in_junk:
+            self._parse_errors += 1
+            self._in_junk = True

@@ -18,7 +18,7 @@ import numpy as np
 from vgyro_gui.acquisition.checksums import CHECKSUMS
 from vgyro_gui.acquisition.frame_spec import TYPES, FieldSpec, FrameSpec, load_frame_spec
 from vgyro_gui.acquisition.protocol_ascii import AsciiFormat
-from vgyro_gui.acquisition.protocol_common import Frame, Parser, TickUnwrapper
+from vgyro_gui.acquisition.protocol_common import Frame, Parser, ResyncParser, TickUnwrapper
 from vgyro_gui.errors import DataError
 
 #: frames checked at once by the fast path at first (the run doubles while it stays intact)
@@ -153,7 +153,7 @@ def _ascii_format(spec: FrameSpec) -> AsciiFormat:
     )  # fmt: skip
 
 
-class SpecBinaryParser(Parser):
+class SpecBinaryParser(ResyncParser):
     """Incremental parser of a binary :class:`FrameSpec`; see :class:`Parser`.
 
     Resynchronisation as for the built-in binary format: bytes that do not start the header are
@@ -167,8 +167,6 @@ class SpecBinaryParser(Parser):
         seq = spec.seq
         super().__init__(seq.wrap if seq is not None and seq.wrap else NO_COUNTER_MODULUS)
         self.spec = spec
-        self._buf = b""
-        self._in_junk = False
         self._channels = _Gather(spec.gyros + spec.aux)
         self._n_gyros = len(spec.gyros)
         self._seq = None if seq is None else (_Gather((seq,)), seq.wrap)
@@ -184,16 +182,6 @@ class SpecBinaryParser(Parser):
             rows_sum = CHECKSUMS[checksum.algorithm].rows
             self._sum = (rows_sum, checksum.first, checksum.last + 1, _Gather((field,), raw=True))
         self._header = np.frombuffer(spec.header, dtype=np.uint8)
-
-    @property
-    def pending(self) -> int:
-        return len(self._buf)
-
-    def _skip(self, n: int) -> None:
-        self._bytes_discarded += n
-        if not self._in_junk:
-            self._parse_errors += 1
-            self._in_junk = True
 
     def _intact(self, rows: np.ndarray) -> np.ndarray:
         """Which candidate frames (uint8 rows) have the header and the checksum right."""
