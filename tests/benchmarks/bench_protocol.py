@@ -28,13 +28,13 @@ TARGET = 100_000.0
 CHUNK = 4096
 
 
-def best_of(repeat: int, fn) -> float:
-    """The shortest of ``repeat`` wall times of ``fn()``, s."""
+def best_of(repeat: int, fn, clock=time.perf_counter) -> float:
+    """The shortest of ``repeat`` times of ``fn()`` on ``clock`` (wall by default), s."""
     times = []
     for _ in range(repeat):
-        start = time.perf_counter()
+        start = clock()
         fn()
-        times.append(time.perf_counter() - start)
+        times.append(clock() - start)
     return min(times)
 
 
@@ -95,9 +95,10 @@ def main(frames: int) -> None:
     if real.is_file():
         stream = real.read_bytes()
         rate = 37439 / best_of(3, lambda: parse_all(mimu, stream, 37439))
+        cpu = 37439 / best_of(3, lambda: parse_all(mimu, stream, 37439), time.process_time)
         print(
             f"the sample board's exp_1_data.bin (37,439 packets): {rate:,.0f} frames/s "
-            f"({rate / TARGET:.2f} x target)"
+            f"({rate / TARGET:.2f} x target); on CPU time (this process's own): {cpu:,.0f} frames/s"
         )
 
 

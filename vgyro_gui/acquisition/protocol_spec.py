@@ -185,7 +185,8 @@ class SpecBinaryParser(ResyncParser):
 
     def _intact(self, rows: np.ndarray) -> np.ndarray:
         """Which candidate frames (uint8 rows) have the header and the checksum right."""
-        ok = np.all(rows[:, : len(self._header)] == self._header, axis=1)
+        header = self._header
+        ok = rows[:, 0] == header[0] if len(header) == 1 else np.all(rows[:, : len(header)] == header, axis=1)
         if self._sum is not None:
             rows_sum, first, stop, stored = self._sum
             ok &= rows_sum(rows[:, first:stop]) == stored(rows)[:, 0]
@@ -281,9 +282,13 @@ class _Gather:
             self._groups.append((np.dtype(dtype), index, np.array(columns), factors, offsets))
 
     def __call__(self, rows: np.ndarray) -> np.ndarray:
-        if len(self._groups) == 1 and self.raw:
-            dtype, index, _, _, _ = self._groups[0]
-            return rows.take(index, axis=1).view(dtype)
+        if len(self._groups) == 1:  # one type (the usual case): no assembly
+            dtype, index, _, factors, offsets = self._groups[0]
+            values = rows.take(index, axis=1).view(dtype)
+            if self.raw:
+                return values
+            with np.errstate(all="ignore"):
+                return values * factors + offsets
         out = np.empty((len(rows), self.width))
         with np.errstate(all="ignore"):  # float fields may hold inf or NaN: passed on as sent
             for dtype, index, columns, factors, offsets in self._groups:
