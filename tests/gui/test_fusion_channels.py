@@ -6,18 +6,20 @@ from dataclasses import replace
 
 from fusion_helpers import RUN_TIMEOUT_MS, sample_recording
 
+from vgyro_gui.core.analysis import fusion_input
 from vgyro_gui.core.noise.terms import Coefficient, NoiseTerms
 from vgyro_gui.gui.fusion.channels import only_gyros
 from vgyro_gui.gui.fusion.tab import FusionTab
 from vgyro_gui.gui.widgets.channel_picker import ChannelPicker
+from vgyro_gui.workspace.terms import RecordingRef, TermSet
 
 
-def test_only_gyros_narrows_a_recording():
-    rec = sample_recording()
-    two = only_gyros(rec, [2, 0])
-    assert two.names == (rec.names[2], rec.names[0]) and two.gyros.shape == (rec.samples, 2)
-    assert (two.gyros[:, 0] == rec.gyros[:, 2]).all() and (two.t == rec.t).all()
-    assert only_gyros(rec, range(rec.n_gyros)) is rec
+def test_only_gyros_narrows_a_fusion_input():
+    given = fusion_input(sample_recording())
+    two = only_gyros(given, [2, 0])
+    assert two.names == (given.names[2], given.names[0]) and two.data.shape == (given.samples, 2)
+    assert (two.data[:, 0] == given.data[:, 2]).all() and two.t is given.t
+    assert only_gyros(given, range(3)) is given
 
 
 def test_the_user_fuses_the_gyros_ticked(qtbot):
@@ -34,14 +36,14 @@ def test_the_user_fuses_the_gyros_ticked(qtbot):
     terms = NoiseTerms(
         **{k: Coefficient(v, None if v is None else 0.0, None, u) for k, (v, u) in values.items()}
     )
-    tab.set_noise_terms({name: terms for name in rec.names})
+    # as the Allan tab would publish them for this recording: the tab runs at once
+    tab.workspace.set_noise_terms(TermSet(rec.names, (terms,) * 3, "file", RecordingRef.of(rec)))
     with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS):
         tab.set_recording(rec)
     assert tab.channels.text() == "Fuse 3/3" and tab.last_run.names == rec.names
     with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS):
         tab.channels.set_selected([0, 2])
     assert tab.channels.text() == "Fuse 2/3"
-    assert tab.recording.names == (rec.names[0], rec.names[2])
     assert tab.last_run.names == (rec.names[0], rec.names[2]) and len(tab.last_run.single_std) == 2
     tab.shutdown()
 

@@ -78,9 +78,10 @@ class TermSet:
         return self.recording is not None and self.recording == RecordingRef.of(recording)
 
     def for_names(self, names) -> tuple[NoiseTerms, ...]:
-        """The terms in the order of ``names``; ``DataError`` when the gyro names do not match."""
+        """The terms in the order of ``names`` (all or some of :attr:`names`: the gyros picked to
+        fuse); ``DataError`` when a gyro name is not among them (or repeats)."""
         names = tuple(names)
-        if set(names) != set(self.names) or len(names) != len(self.names):
+        if not set(names) <= set(self.names) or len(set(names)) != len(names):
             raise DataError(
                 f"noise terms for gyros {', '.join(self.names)}, but the recording has {', '.join(names)}"
             )
