@@ -22,6 +22,12 @@ from vgyro_gui.acquisition.simulated_device import SimulatedDevice
 from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, ArraySimulator
 
 
+def write_all(fd: int, data: bytes) -> None:
+    view = memoryview(data)
+    while view:
+        view = view[os.write(fd, view) :]
+
+
 def read_csv(path) -> tuple[list[str], np.ndarray]:
     lines = [line for line in path.read_text().splitlines() if not line.startswith("#")]
     return lines[0].split(","), np.array([[float(v) for v in line.split(",")] for line in lines[1:]])
@@ -40,7 +46,7 @@ def test_the_sample_board_replayed_on_a_pty_records_24_gyro_columns_equal_to_the
         proc = start_record(
             os.ttyname(slave), out, "--json", "--frame-spec", str(SPEC), "--seconds", "599.01"
         )
-        writer = threading.Thread(target=lambda: os.write(master, stream) and None, daemon=True)
+        writer = threading.Thread(target=write_all, args=(master, stream), daemon=True)
         writer.start()  # as fast as the pty takes it: the reader must keep up
         stdout, stderr = proc.communicate(timeout=120)
     finally:

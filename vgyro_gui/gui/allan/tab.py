@@ -33,6 +33,7 @@ from vgyro_gui.gui.allan.export import EXPORT_FILTERS, export_file
 from vgyro_gui.gui.allan.fit_panel import FitPanel
 from vgyro_gui.gui.analysis_service import AnalysisService
 from vgyro_gui.gui.widgets.allan_plot import AllanPlot
+from vgyro_gui.gui.widgets.scroll_row import scroll_row
 from vgyro_gui.io.results import CoefficientExport
 from vgyro_gui.workspace.model import Workspace
 from vgyro_gui.workspace.terms import term_set_from
@@ -119,8 +120,8 @@ class AllanTab(QWidget):
         self.export_button = QPushButton("Export...")
         self.export_button.clicked.connect(self.export)
         top = QHBoxLayout()
-        top.addLayout(self.show_row)
-        top.addStretch(1)
+        self.show_row.addStretch(1)
+        top.addWidget(scroll_row(self.show_row), 1)  # many gyros scroll, not widen the window
         for w in (self.progress, self.cancel_button, self.follow, self.export_button):
             top.addWidget(w)
         self._running_changed(False)
@@ -350,7 +351,7 @@ class AllanTab(QWidget):
             box = QCheckBox(name, checked=True)
             box.setStyleSheet(f"QCheckBox {{ color: {color}; font-weight: bold; }}")
             box.toggled.connect(lambda on, n=name: self.plot.set_curve_visible(n, on))
-            self.show_row.addWidget(box)
+            self.show_row.insertWidget(self.show_row.count() - 1, box)  # before the stretch
             self._show_boxes[name] = box
 
     def _publish_terms(self, payload) -> None:
