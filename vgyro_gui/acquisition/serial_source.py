@@ -39,6 +39,10 @@ SILENCE_S = 1.0
 #: how far (s) the step congruent with the counter may be from the host time elapsed and still be
 #: taken as frames lost (the counter kept counting) rather than a restart of the counter
 CONGRUENT_TOLERANCE_S = 0.3
+#: bytes arriving with no valid frame for this long means a wrong format or baud rate, s
+NO_FRAMES_S = 2.0
+#: the raw tap keeps the last this many bytes received
+TAP_BYTES = 4096
 
 STATES = ("connecting", "connected", "reconnecting", "stopped")
 
@@ -75,6 +79,29 @@ class SourceStats:
     gaps: tuple[ReconnectGap, ...]
 
 
+@dataclass(frozen=True)
+class LinkDiagnosis:
+    """Whether the bytes that arrive are frames: for "connected, but nothing valid" (wrong format/baud).
+
+    Attributes
+    ----------
+    bytes_received : int
+        Bytes read from the port since the start.
+    parsed_share : float or None
+        Fraction of the bytes the parsers consumed that were part of a valid frame (None before any).
+    since_bytes_s, since_frame_s : float or None
+        Seconds since the last bytes and since the last valid frame arrived (None: never).
+    no_valid_frames : bool
+        Bytes arrived in the last :data:`NO_FRAMES_S` but no valid frame for that long.
+    """
+
+    bytes_received: int
+    parsed_share: float | None
+    since_bytes_s: float | None
+    since_frame_s: float | None
+    no_valid_frames: bool
+
+
 class SerialSource:
     """Reads frames from ``port`` on a background thread.
 
@@ -85,7 +112,7 @@ class SerialSource:
     settings : PortSettings
         Baud rate, framing and flow control.
     fmt : wire format
-        An ``AsciiFormat`` or ``BinaryFormat`` from :mod:`vgyro_gui.acquisition.protocol`.
+        An ``AsciiFormat``, ``BinaryFormat`` or ``SpecFormat`` from :mod:`vgyro_gui.acquisition.protocol`.
     ring : RingBuffer, optional
         Where frames go; one of a default capacity (one hour at 100 Hz) is made when None.
     on_frames : callable, optional
@@ -118,6 +145,10 @@ class SerialSource:
         self.settings = settings
         self.fmt = fmt
         self.ring = ring if ring is not None else RingBuffer(n_channels=fmt.n_gyros)
+        if self.ring.n_channels != fmt.n_gyros:  # the reader thread could not write a frame
+            raise ValueError(
+                f"the ring buffer holds {self.ring.n_channels} channels, {fmt.name} frames {fmt.n_gyros}"
+            )
         self.on_frames = on_frames
         self.rate_hz = float(rate_hz)
         self.retry_interval_s = float(retry_interval_s)
@@ -138,6 +169,14 @@ class SerialSource:
         self._pending_gap = False
         self._first: tuple[int, float | None] | None = None  # index, device_t of the first frame
         self._reads: deque[tuple[float, int]] = deque()
+        # diagnosis: bytes in, when bytes and frames last came, the raw tap (see diagnosis, raw_tail)
+        self._bytes_received = 0
+        self._closed_discarded = 0
+        self._first_bytes_t: float | None = None
+        self._last_bytes_t: float | None = None
+        self._last_frame_t: float | None = None
+        self._tap = bytearray()
+        self._tap_lock = threading.Lock()
 
     # -- control ------------------------------------------------------------------------------------
 
@@ -186,6 +225,45 @@ class SerialSource:
             gaps=tuple(self._gaps),
         )
 
+    def diagnosis(self, now: float | None = None) -> LinkDiagnosis:
+        """Bytes versus valid frames (``now``: ``time.monotonic()`` by default); any thread."""
+        now = time.monotonic() if now is None else now
+        parser = self._parser
+        consumed = self._bytes_received - parser.pending
+        discarded = self._closed_discarded + parser.stats.bytes_discarded
+        share = None if consumed <= 0 else max(0.0, 1.0 - discarded / consumed)
+        last_bytes, last_frame = self._last_bytes_t, self._last_frame_t
+        since_bytes = None if last_bytes is None else now - last_bytes
+        since_frame = None if last_frame is None else now - last_frame
+        reference = last_frame if last_frame is not None else self._first_bytes_t
+        silent_frames = reference is not None and now - reference >= NO_FRAMES_S
+        junk = since_bytes is not None and since_bytes < NO_FRAMES_S and silent_frames
+        return LinkDiagnosis(self._bytes_received, share, since_bytes, since_frame, junk)
+
+    def raw_tail(self) -> tuple[bytes, int]:
+        """The last :data:`TAP_BYTES` bytes received, and the total received (to spot what is new)."""
+        with self._tap_lock:
+            return bytes(self._tap), self._bytes_received
+
+    def send(self, data: bytes) -> None:
+        """Write ``data`` to the device (a start command...); DeviceError if the port is not open."""
+        port = self._serial
+        if port is None:
+            raise DeviceError(f"{self.port}: not connected: nothing was sent")
+        try:
+            port.write(data)
+        except (serial.SerialException, OSError) as exc:
+            raise DeviceError(f"{self.port}: cannot write to the device: {_reason(exc)}") from None
+
+    def _note_bytes(self, data: bytes, host_t: float) -> None:
+        self._bytes_received += len(data)
+        if self._first_bytes_t is None:
+            self._first_bytes_t = host_t
+        self._last_bytes_t = host_t
+        with self._tap_lock:
+            self._tap += data
+            del self._tap[:-TAP_BYTES]
+
     # -- the reader thread ------------------------------------------------------------------------------
 
     def _open(self) -> serial.Serial:
@@ -227,6 +305,7 @@ class SerialSource:
         self._state = "reconnecting"
         self._pending_gap = self._last is not None
         old, self._parser = self._parser, make_parser(self.fmt)  # bytes cut off by the loss are not a frame
+        self._closed_discarded += old.stats.bytes_discarded + old.pending
         closed_parse, closed_checksum = self._closed_parsers_stats
         self._closed_parsers_stats = (
             closed_parse + old.stats.parse_errors,
@@ -243,12 +322,14 @@ class SerialSource:
         return True
 
     def _handle(self, data: bytes, host_t: float) -> None:
+        self._note_bytes(data, host_t)
         frames: list[Frame] = self._parser.feed(data)
         self._reads.append((host_t, len(frames)))
         while self._reads and self._reads[0][0] < host_t - RATE_WINDOW_S:
             self._reads.popleft()
         if not frames:
             return
+        self._last_frame_t = host_t
         count = len(frames)
         index = np.empty(count, dtype=np.int64)
         breaks: dict[int, ReconnectGap] = {}
@@ -279,6 +360,7 @@ class SerialSource:
         self.ring.write(t, host, index, rates)
         self._last = (host_t, int(index[-1]))
         if self.on_frames is not None:
+            aux = np.array([frame.aux for frame in frames], dtype=float) if frames[0].aux else None
             bounds = [0, *(i for i in sorted(breaks) if i > 0), count]
             for start, stop in zip(bounds[:-1], bounds[1:]):
                 part = slice(start, stop)
@@ -286,6 +368,7 @@ class SerialSource:
                     FrameBlock(
                         host[part], index[part], rates[part],
                         None if device_t is None else device_t[part], breaks.get(start),
+                        None if aux is None else aux[part],
                     )
                 )  # fmt: skip
 
