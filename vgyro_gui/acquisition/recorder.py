@@ -178,6 +178,11 @@ class Recorder:
         return float(self._meta["seconds"])
 
     @property
+    def time_source(self) -> str | None:
+        """Where ``t`` comes from: "sequence", "device" (the frames' own clock), or None before a frame."""
+        return self._meta["time_source"]
+
+    @property
     def measured_rate_hz(self) -> float | None:
         """Frames per second of host time over the gap-free stretches, or None before 1 s of them.
 

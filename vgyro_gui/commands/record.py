@@ -150,29 +150,16 @@ def run(args: argparse.Namespace) -> int:
         parse_errors=stats.parse_errors, checksum_errors=stats.checksum_errors, reconnects=stats.reconnects
     )
     complete = window.full.is_set() and not stopped_by
-    seconds = recorder.seconds + 1.0 / args.rate if recorder.frames else 0.0
     note = None
     if not complete:
         why = stopped_by or f"no frame for {OVERRUN_S:g} s past the end (the device stopped sending)"
-        note = f"{why}: stopped after {seconds:.2f} s of the {args.seconds:g} s asked for"
-    summary = {
-        "frames": recorder.frames,
-        "dropped": recorder.dropped,
-        "parse_errors": stats.parse_errors,
-        "checksum_errors": stats.checksum_errors,
-        "reconnects": stats.reconnects,
-        "seconds": round(seconds, 6),
-    }
-    line = (
-        f"recorded {summary['frames']} frames ({seconds:.2f} s) to {args.output}: "
-        f"{summary['dropped']} dropped, {stats.parse_errors} parse errors, "
-        f"{stats.checksum_errors} checksum errors, {stats.reconnects} reconnects"
-    )
+        note = f"{why}: stopped after {_seconds(args, recorder):.2f} s of the {args.seconds:g} s asked for"
     try:
         recorder.close(complete=complete, note=note)
     except DataError:
-        sys.stderr.write(line + "\n")
+        sys.stderr.write(_summary(args, recorder, stats)[1] + "\n")  # the counters of what was written
         raise
+    summary, line = _summary(args, recorder, stats)  # after close: every frame drained
     if note is not None:
         sys.stderr.write(f"{note}; {args.output} is complete to there (sidecar: complete: false)\n")
     if len(stats.gaps):
@@ -188,6 +175,30 @@ def run(args: argparse.Namespace) -> int:
     return 0 if complete else EXIT_INCOMPLETE
 
 
+def _seconds(args: argparse.Namespace, recorder: Recorder) -> float:
+    """The duration recorded so far, s (the last t plus one frame period)."""
+    return recorder.seconds + 1.0 / args.rate if recorder.frames else 0.0
+
+
+def _summary(args: argparse.Namespace, recorder: Recorder, stats) -> tuple[dict, str]:
+    """The ``--json`` summary and the closing line of stderr, from the recorder's counters."""
+    seconds = _seconds(args, recorder)
+    summary = {
+        "frames": recorder.frames,
+        "dropped": recorder.dropped,
+        "parse_errors": stats.parse_errors,
+        "checksum_errors": stats.checksum_errors,
+        "reconnects": stats.reconnects,
+        "seconds": round(seconds, 6),
+    }
+    line = (
+        f"recorded {summary['frames']} frames ({seconds:.2f} s) to {args.output}: "
+        f"{summary['dropped']} dropped, {stats.parse_errors} parse errors, "
+        f"{stats.checksum_errors} checksum errors, {stats.reconnects} reconnects"
+    )
+    return summary, line
+
+
 def _discard(recorder: Recorder) -> None:
     """Close ``recorder`` and remove its header-only file and sidecar (nothing was recorded)."""
     recorder.close(complete=False)
@@ -196,9 +207,12 @@ def _discard(recorder: Recorder) -> None:
 
 
 def _warn_about_rate(args: argparse.Namespace, recorder: Recorder) -> None:
-    """Warn when the frames came at a rate far from ``--rate`` (``t`` assumes ``--rate``)."""
+    """Warn when the frames came at a rate far from ``--rate`` (``t`` assumes ``--rate``; not said when
+    t comes from the device's own clock)."""
     measured = recorder.measured_rate_hz
-    if measured is not None and abs(measured / args.rate - 1.0) > RATE_TOLERANCE:
+    if recorder.time_source == "device" or measured is None:
+        return
+    if abs(measured / args.rate - 1.0) > RATE_TOLERANCE:
         sys.stderr.write(
             f"warning: {args.port}: frames came at {measured:.4g} Hz by the host clock, not the "
             f"{args.rate:g} Hz of --rate; t is wrong by that factor "
