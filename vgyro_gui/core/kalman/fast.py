@@ -135,6 +135,7 @@ class BlockResult:
     innovations: np.ndarray  # (N, m)
     P: np.ndarray  # (n, n) filtered covariance after the last sample
     exact_steps: int  # samples filtered with their own gain; the rest used the converged gain
+    gain: np.ndarray  # (n, m) the gain of the last sample
 
 
 class FilterEngine:
@@ -199,40 +200,54 @@ class FilterEngine:
         return starts
 
     def riccati_pass(
-        self, starts: np.ndarray, length: int, variances: bool = False
+        self, starts: np.ndarray, length: int, variances: bool = False, full: bool = False
     ) -> tuple[np.ndarray, np.ndarray | None]:
         """Gains (L, C, n, m) of ``length`` steps from each predicted covariance in ``starts`` (C, n, n),
-        and the filtered variances (L, C, n) if ``variances`` (step-major: [i, c] is step c L + i)."""
+        and the filtered variances (L, C, n) if ``variances``, or the whole filtered covariances
+        (L, C, n, n) if ``full`` (step-major: [i, c] is step c L + i)."""
         F, W = self.model.F, self.model.state_noise
         chunks, n = starts.shape[:2]
         gains = np.empty((length, chunks, n, self.model.n_obs))
-        p_diag = np.empty((length, chunks, n)) if variances else None
+        kept = None
+        if full:
+            kept = np.empty((length, chunks, n, n))
+        elif variances:
+            kept = np.empty((length, chunks, n))
         X = starts
         for i in range(length):
             KT, HX = self._gains_t(X)
             K = _transpose(KT)
             P = self._joseph(X, HX, K, KT)
             gains[i] = K
-            if p_diag is not None:
-                p_diag[i] = np.diagonal(P, axis1=-2, axis2=-1)
+            if kept is not None:
+                kept[i] = P if full else np.diagonal(P, axis1=-2, axis2=-1)
             X = _times(F @ P, self._Ft) + W
-        return gains, p_diag
+        return gains, kept
 
     def _chunking(self, steps: int) -> tuple[int, int]:
         log2_length = max(0, (steps - 1).bit_length() // 2 - 1)
         return log2_length, -(-steps // (1 << log2_length))
 
-    def _predicted(self, P: np.ndarray) -> np.ndarray:
+    def predicted(self, P: np.ndarray) -> np.ndarray:
+        """The predicted covariance F P F^T + G Q G^T one step after the filtered ``P``."""
         return _sym(self.model.F @ P @ self.model.F.T + self.model.state_noise)
 
     def variances(self, P_start: np.ndarray, steps: int) -> np.ndarray:
         """Filtered variances (steps, n) of ``steps`` >= 1 samples from the filtered ``P_start``, by the
         exact recursion over every step."""
         log2_length, chunks = self._chunking(steps)
-        starts = self.chunk_starts(self._predicted(P_start), log2_length, chunks)
+        starts = self.chunk_starts(self.predicted(P_start), log2_length, chunks)
         _, p_diag = self.riccati_pass(starts, 1 << log2_length, variances=True)
         assert p_diag is not None
         return _chunk_order(p_diag)[:steps]
+
+    def covariances(self, P_start: np.ndarray, steps: int) -> np.ndarray:
+        """Filtered covariances (steps, n, n) of ``steps`` >= 1 samples from the filtered ``P_start``."""
+        log2_length, chunks = self._chunking(steps)
+        starts = self.chunk_starts(self.predicted(P_start), log2_length, chunks)
+        _, P = self.riccati_pass(starts, 1 << log2_length, full=True)
+        assert P is not None
+        return _chunk_order(P)[:steps]
 
     def _converged_from(self, starts: np.ndarray, log2_length: int, steps: int, K_last: np.ndarray) -> int:
         """The first chunk from which every checkpoint gain (chunk starts and half-chunks) up to the
@@ -251,11 +266,10 @@ class FilterEngine:
 
     def block(self, x_start: np.ndarray, P_start: np.ndarray, Z: np.ndarray) -> BlockResult:
         """Filter the samples ``Z`` (N x m, N >= 1) from the filtered ``x_start`` and ``P_start``."""
-        F, H = self.model.F, self.model.H
         steps = Z.shape[0]
         log2_length, chunks = self._chunking(steps)
         length = 1 << log2_length
-        starts = self.chunk_starts(self._predicted(P_start), log2_length, chunks)
+        starts = self.chunk_starts(self.predicted(P_start), log2_length, chunks)
         X_last = self.advance(starts[-1], steps - 1 - (chunks - 1) * length)
         K_last = self.gains(X_last[None])[0]
         exact_chunks = self._converged_from(starts, log2_length, steps, K_last)
@@ -269,11 +283,24 @@ class FilterEngine:
             states[:exact] = self._time_varying_states(gains, z, x_start)[:exact]
         if exact < steps:
             x_from = states[exact - 1] if exact else x_start
-            A = F - K_last @ H @ F
-            states[exact:] = _time_invariant_states(A, _times(Z[exact:], _transpose(K_last)), x_from)
+            states[exact:] = self._steady_states(K_last, Z[exact:], x_from)
         previous = np.vstack([x_start[None], states[:-1]])
         innovations = Z - _times(previous, self._HFt)
-        return BlockResult(states, innovations, self.joseph(X_last, K_last), exact)
+        return BlockResult(states, innovations, self.joseph(X_last, K_last), exact, K_last)
+
+    def steady_block(self, x_start: np.ndarray, P_start: np.ndarray, Z: np.ndarray, K: np.ndarray) -> BlockResult:
+        """Filter ``Z`` (N x m, N >= 1) with the constant gain ``K`` of a filter that has converged
+        (:class:`~vgyro_gui.core.kalman.filter.StreamingFilter` keeps it once a block reached it). The
+        covariance is still carried (by the doubling maps) for what follows, e.g. a gap."""
+        states = self._steady_states(K, Z, x_start)
+        previous = np.vstack([x_start[None], states[:-1]])
+        innovations = Z - _times(previous, self._HFt)
+        X_last = self.advance(self.predicted(P_start), Z.shape[0] - 1)
+        return BlockResult(states, innovations, self.joseph(X_last, K), 0, K)
+
+    def _steady_states(self, K: np.ndarray, Z: np.ndarray, x_from: np.ndarray) -> np.ndarray:
+        A = self.model.F - K @ self.model.H @ self.model.F
+        return _time_invariant_states(A, _times(Z, _transpose(K)), x_from)
 
     def _time_varying_states(self, gains: np.ndarray, z: np.ndarray, x_start: np.ndarray) -> np.ndarray:
         """States (C L, n) of x_k = F x_{k-1} + K_k (z_k - H F x_{k-1}) from x_start, for gains

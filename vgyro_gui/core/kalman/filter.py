@@ -16,6 +16,12 @@ The batch engine lives in :mod:`vgyro_gui.core.kalman.fast`; it gives the same n
 step-by-step filter (to 1e-9 of each state's standard deviation, tested; measured a few 1e-11), with
 O(sqrt N) numpy calls instead of O(N), and runs the converged part of a record with the constant gain.
 The filtered variances of every step (:attr:`FilterResult.P_diag`) are computed on first access only.
+
+Missing measurements (NaN): a row with NaN in every column is a sample the filter only predicts over;
+a row with some NaN updates with the measurements present (the rows of H and R that remain). The state
+after such a step is still the filter's estimate (a prediction where nothing was measured): whether to
+show it is the caller's choice. Rows without NaN run through the fast engine exactly as before; the
+rows with NaN run one exact step each (:func:`_exact_step`).
 """
 
 from __future__ import annotations
@@ -32,6 +38,9 @@ from vgyro_gui.core.progress import ProgressCallback, report
 #: Samples per call of the batch engine: bounds memory (about 0.5 kB per sample for 6 states) and sets
 #: the progress steps.
 SEGMENT = 65_536
+#: a block whose last this many samples (or more) ran with the converged gain passes it on to the next
+#: blocks of a :class:`StreamingFilter` (the gain agreed with it at every checkpoint over that span)
+LATCH_STEPS = 4096
 
 
 def _frozen(name: str, value: object, shape: tuple[int, ...]) -> np.ndarray:
@@ -168,17 +177,52 @@ def _as_samples(model: LinearGaussianModel, Z: np.ndarray) -> np.ndarray:
         samples = samples[:, None]
     if samples.ndim != 2 or samples.shape[1] != model.n_obs:
         raise ValueError(f"Z must have shape (N, {model.n_obs}), got {samples.shape}")
-    if not np.all(np.isfinite(samples)):
-        raise ValueError("Z contains NaN or infinite values")
+    if np.any(np.isinf(samples)):
+        raise ValueError("Z contains infinite values")
     return samples
+
+
+def _exact_step(
+    model: LinearGaussianModel, x: np.ndarray, P: np.ndarray, z: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One predict + update with the measurements of ``z`` that are not NaN (none: predict only).
+
+    Returns the filtered state, its covariance (Joseph form, symmetrised) and the innovation (NaN where
+    ``z`` is NaN)."""
+    F = model.F
+    x_pred = F @ x
+    X = F @ P @ F.T + model.state_noise
+    X = 0.5 * (X + X.T)
+    present = np.isfinite(z)
+    innovation = np.full(z.shape, np.nan)
+    if not present.any():
+        return x_pred, X, innovation
+    H, R = model.H[present], model.R[np.ix_(present, present)]
+    nu = z[present] - H @ x_pred
+    S = H @ X @ H.T + R
+    K = np.linalg.solve(S, H @ X).T
+    A = np.eye(model.n_states) - K @ H
+    P_new = A @ X @ A.T + K @ R @ K.T
+    innovation[present] = nu
+    return x_pred + K @ nu, 0.5 * (P_new + P_new.T), innovation
+
+
+def _runs(complete: np.ndarray) -> list[tuple[int, int, bool]]:
+    """(start, stop, complete) of the maximal runs of equal values in the boolean array ``complete``."""
+    edges = np.flatnonzero(np.diff(complete.astype(np.int8))) + 1
+    bounds = np.r_[0, edges, complete.size]
+    return [(int(a), int(b), bool(complete[a])) for a, b in zip(bounds[:-1], bounds[1:])]
 
 
 class StreamingFilter:
     """The Kalman filter for live data: feed blocks as they arrive.
 
     ``update`` on consecutive blocks gives the same states as :func:`run_filter` on their concatenation,
-    however the stream is split (to 1e-10 of each state's standard deviation, tested; each block decides
-    for itself where the gain has converged).
+    however the stream is split (to 1e-10 of each state's standard deviation, tested). Once a block has
+    reached the converged gain, the blocks after it run with that gain (until a gap): over long records
+    the exact covariance's rounding grows with its unobservable part, and its gain would otherwise wobble
+    around the converged one by more than the engine's tolerance and send every block down the slow
+    time-varying path.
 
     Parameters
     ----------
@@ -192,6 +236,7 @@ class StreamingFilter:
         self._x = model.x0.copy()
         self._P = model.P0.copy()
         self._samples = 0
+        self._gain: np.ndarray | None = None  # the converged gain, once a block has reached it
 
     @property
     def x(self) -> np.ndarray:
@@ -209,13 +254,48 @@ class StreamingFilter:
         return self._samples
 
     def update_full(self, block: np.ndarray) -> FilterResult:
-        """Filter a block (k x m, k may be 0) and return states, innovations and variances."""
+        """Filter a block (k x m, k may be 0; NaN = not measured, see the module docstring) and return
+        states, innovations and variances."""
         samples = _as_samples(self.model, block)
         n, m = self.model.n_states, self.model.n_obs
         if samples.shape[0] == 0:
             return FilterResult(np.empty((0, n)), self.P, np.empty((0, m)), lambda: np.empty((0, n)))
+        complete = ~np.isnan(samples).any(axis=1)
+        if not complete.all():
+            return self._update_with_gaps(samples, complete)
+        return self._update_complete(samples)
+
+    def _update_with_gaps(self, samples: np.ndarray, complete: np.ndarray) -> FilterResult:
+        """A block with NaN: complete runs through the fast engine, the other rows one exact step each."""
+        parts: list[FilterResult] = []
+        for start, stop, whole in _runs(complete):
+            if whole:
+                parts.append(self._update_complete(samples[start:stop]))
+                continue
+            x = np.empty((stop - start, self.model.n_states))
+            innovations = np.empty((stop - start, self.model.n_obs))
+            p_diag = np.empty_like(x)
+            self._gain = None  # a gap moves the covariance away from the converged one
+            for i, z in enumerate(samples[start:stop]):
+                self._x, self._P, innovations[i] = _exact_step(self.model, self._x, self._P, z)
+                x[i], p_diag[i] = self._x, np.diag(self._P)
+            self._samples += stop - start
+            parts.append(FilterResult(x, self.P, innovations, lambda d=p_diag: d))
+        return FilterResult(
+            x=np.concatenate([p.x for p in parts]),
+            P=self.P,
+            innovations=np.concatenate([p.innovations for p in parts]),
+            variances=lambda: np.concatenate([p.P_diag for p in parts]),
+        )
+
+    def _update_complete(self, samples: np.ndarray) -> FilterResult:
         P_start = self._P
-        result = self._engine.block(self._x, P_start, samples)
+        if self._gain is not None:
+            result = self._engine.steady_block(self._x, P_start, samples, self._gain)
+        else:
+            result = self._engine.block(self._x, P_start, samples)
+            if samples.shape[0] - result.exact_steps >= LATCH_STEPS:
+                self._gain = result.gain
         self._x = result.x[-1].copy()
         self._P = result.P
         self._samples += samples.shape[0]

@@ -1,0 +1,107 @@
+"""The figures every fusion output is judged by: 1-sigma, the Allan deviation with its ARW and
+bias-instability levels, the dynamic RMS and the bandwidth.
+
+Levels read from an output's Allan deviation (octave grid), in the customary units:
+
+- **ARW level** N (deg/h^0.5): sigma(tau) sqrt(tau) at the first tau of the grid at or above
+  max(1 s, 1 / bandwidth). A low-pass of bandwidth f_c leaves white noise as N / sqrt(tau) for
+  tau >> 1 / (2 pi f_c); from tau = 1 / f_c on, the first-order low-pass's curve is within a few per
+  cent of it. For an output with no bandwidth (a raw gyro, the plain mean) it is read at 1 s, as
+  IEEE Std 952 reads N.
+- **Bias-instability level** B (deg/h): the lowest point of the Allan deviation divided by
+  sqrt(2 ln 2 / pi) = 0.664 (the flicker floor's level). On an output whose curve still falls at the
+  longest tau this is an upper bound on the floor (the curve has not reached it), not a measured B.
+
+Missing samples (NaN, gaps) are left out of the 1-sigma; the Allan deviation gets the series with its
+NaN (the gap-tolerant estimate of :func:`~vgyro_gui.core.allan.deviation.allan_deviation`); where it
+gives no finite value, the samples present are used as one series.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from vgyro_gui.core.allan.deviation import AllanResult, allan_deviation
+from vgyro_gui.core.noise.terms import FLICKER_FACTOR
+
+
+@dataclass(frozen=True)
+class OutputMetrics:
+    """One output's figures. Rates in deg/s.
+
+    Attributes
+    ----------
+    std : 1-sigma after the warm-up, over the samples present, deg/s.
+    arw_deg_rh, arw_tau_s : the ARW level N (deg/h^0.5) and the tau it was read at (s).
+    bi_deg_h, bi_tau_s : the bias-instability level B (deg/h) and the tau of the curve's minimum (s).
+    bandwidth_hz : -3 dB bandwidth of the output (``None`` for an unfiltered one).
+    dynamic_rms : RMS error on the turntable profile, deg/s (``None`` without the dynamic check).
+    """
+
+    std: float
+    arw_deg_rh: float | None
+    arw_tau_s: float | None
+    bi_deg_h: float | None
+    bi_tau_s: float | None
+    bandwidth_hz: float | None = None
+    dynamic_rms: float | None = None
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON-ready form, units in the keys."""
+        return {
+            "std": self.std,
+            "arw_deg_rh": self.arw_deg_rh,
+            "arw_tau_s": self.arw_tau_s,
+            "bi_deg_h": self.bi_deg_h,
+            "bi_tau_s": self.bi_tau_s,
+            "bandwidth_hz": self.bandwidth_hz,
+            "dynamic_rms": self.dynamic_rms,
+        }
+
+
+def present_std(x: np.ndarray) -> float:
+    """Standard deviation over the finite samples (NaN when none)."""
+    values = x[np.isfinite(x)]
+    return float(np.std(values)) if values.size else math.nan
+
+
+def output_allan(x: np.ndarray, rate_hz: float) -> AllanResult:
+    """The octave Allan deviation of one output (see the module docstring for gaps)."""
+    if np.all(np.isfinite(x)):
+        return allan_deviation(x, rate_hz, confidence=False)
+    result = allan_deviation(x, rate_hz, confidence=False)
+    if np.any(np.isfinite(result.adev)):
+        return result
+    return allan_deviation(x[np.isfinite(x)], rate_hz, confidence=False)
+
+
+def levels(allan: AllanResult, bandwidth_hz: float | None) -> tuple[float | None, ...]:
+    """(N deg/h^0.5, its tau s, B deg/h, its tau s) read from ``allan`` (module docstring)."""
+    tau, adev = np.asarray(allan.tau), np.asarray(allan.adev)
+    ok = np.isfinite(adev) & (adev > 0)
+    tau, adev = tau[ok], adev[ok]
+    if tau.size == 0:
+        return None, None, None, None
+    read_at = max(1.0, 1.0 / bandwidth_hz) if bandwidth_hz else 1.0
+    later = np.flatnonzero(tau >= read_at * (1 - 1e-9))
+    n_level = n_tau = None
+    if later.size:
+        i = int(later[0])
+        n_level, n_tau = float(adev[i] * math.sqrt(tau[i]) * 60.0), float(tau[i])
+    j = int(np.argmin(adev))
+    return n_level, n_tau, float(adev[j] / FLICKER_FACTOR * 3600.0), float(tau[j])
+
+
+def output_metrics(
+    x: np.ndarray,
+    rate_hz: float,
+    warmup: int,
+    bandwidth_hz: float | None = None,
+    dynamic_rms: float | None = None,
+) -> tuple[OutputMetrics, AllanResult]:
+    """The :class:`OutputMetrics` of output ``x`` and its Allan deviation."""
+    allan = output_allan(x, rate_hz)
+    return OutputMetrics(present_std(x[warmup:]), *levels(allan, bandwidth_hz), bandwidth_hz, dynamic_rms), allan
