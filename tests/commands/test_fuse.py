@@ -47,7 +47,7 @@ def test_json_has_the_issue_keys(capsys, recording):
     assert doc["warmup"] == {"fraction": 0.1, "samples": 600}
     assert doc["parameters"]["omega_std_source"].endswith("(default)")
     assert doc["dynamic"]["vg1"]["rms"] > 0 and len(doc["dynamic"]["single"]) == 3
-    assert set(doc["allan"]) == {"gyro1", "gyro2", "gyro3", "mean", "vg1", "vg2"}
+    assert {"gyro1", "gyro2", "gyro3", "mean", "vg1", "vg2"} <= set(doc["allan"])  # + the comparison's
 
 
 def test_options_reach_the_pipeline(capsys, recording):

@@ -98,7 +98,7 @@ def test_model_helpers():
 def test_bad_input():
     with pytest.raises(DataError, match="too few"):
         fit_ls(np.zeros(50))
-    with pytest.raises(DataError, match="NaN"):
-        fit_ls(np.r_[np.zeros(5000), np.nan])
+    with pytest.raises(DataError, match="infinite"):
+        fit_ls(np.r_[np.zeros(5000), np.inf])  # NaN are gaps (tests/core/test_fusion_gaps.py); inf is not
     with pytest.raises(ValueError, match="method"):
         fit_arma(np.zeros(5000), method="yule")

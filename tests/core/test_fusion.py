@@ -189,7 +189,8 @@ def test_outputs_are_the_omega_states_and_metrics_skip_the_warm_up(paper_6000):
     assert r.warmup_samples == 1500
     assert r.vg1_std == pytest.approx(np.std(r.vg1[1500:]))
     assert r.single_std[0] == pytest.approx(np.std(r.fused[1500:, 0]))
-    assert set(r.allan) == {"gyro1", "gyro2", "gyro3", "mean", "vg1", "vg2"}
+    assert set(r.allan) == {"gyro1", "gyro2", "gyro3", "mean", "vg1", "vg2", *r.outputs}
+    assert set(r.outputs) == {"mean_lowpass", "weighted_mean_lowpass", "full_model"}  # no --smooth
 
 
 def test_unidentified_terms_fall_back_to_their_upper_bound(paper_6000):

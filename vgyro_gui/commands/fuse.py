@@ -1,8 +1,12 @@
 """``vgyro fuse``: the two virtual gyroscopes of a static recording, their 1-sigma and the dynamic check.
 
-``vgyro fuse FILE [--samples N] [--arma P,Q] [--method ls|mle] [--omega-std X] [--detrend ORDER]
-[--noise-detrend ORDER] [--r-without-quantization] [--warmup FRACTION] [--params ANALYSIS.json]
-[--output FUSED.csv] [--json]``
+``vgyro fuse FILE [--samples N] [--arma P,Q] [--method ls|mle] [--omega-std X | --bandwidth HZ]
+[--smooth] [--detrend ORDER] [--noise-detrend ORDER] [--r-without-quantization] [--warmup FRACTION]
+[--params ANALYSIS.json] [--output FUSED.csv] [--json]``
+
+Beside VG1 and VG2 it reports the comparison at equal bandwidth (the low-passed plain and weighted
+means, the full-noise-model VG), each output's ARW and bias-instability levels, and with ``--smooth``
+the RTS-smoothed VGs. ``--output`` is written as the filters run.
 """
 
 from __future__ import annotations
@@ -17,9 +21,10 @@ import numpy as np
 from vgyro_gui.core.analysis import fuse_input, fusion_input
 from vgyro_gui.core.fusion.diagnosis import why_text
 from vgyro_gui.core.fusion.pipeline import MIN_SAMPLES, FusionOptions, FusionResult
+from vgyro_gui.errors import DataError
 from vgyro_gui.io.loader import load_recording
+from vgyro_gui.io.recording_stream import RecordingStream
 from vgyro_gui.io.results import fusion_to_json, read_analysis_terms
-from vgyro_gui.io.writer import write_recording
 
 
 def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
@@ -39,6 +44,17 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
         type=float,
         metavar="X",
         help="per-step std of omega's random walk, deg/s (default: K_min sqrt(T) of the gyros)",
+    )
+    p.add_argument(
+        "--bandwidth",
+        type=float,
+        metavar="HZ",
+        help="tune each virtual gyroscope's omega step to this -3 dB bandwidth, Hz (instead of --omega-std)",
+    )
+    p.add_argument(
+        "--smooth",
+        action="store_true",
+        help="also report the Rauch-Tung-Striebel smoothed VG1 and VG2 (offline, the whole record)",
     )
     p.add_argument(
         "--detrend",
@@ -80,6 +96,8 @@ def run(args: argparse.Namespace) -> int:
     for warning in given.warnings:
         sys.stderr.write(f"warning: {args.file}: {warning}\n")
     terms = read_analysis_terms(args.params, rec.names) if args.params is not None else None
+    if args.bandwidth is not None and args.omega_std is not None:
+        raise DataError("--bandwidth and --omega-std both set the omega step: give one")
     options = FusionOptions(
         detrend_order=args.detrend,
         noise_detrend_order=args.noise_detrend,
@@ -88,20 +106,34 @@ def run(args: argparse.Namespace) -> int:
         omega_std=args.omega_std,
         warmup_fraction=args.warmup,
         quantization_in_r=not args.r_without_quantization,
+        bandwidth_hz=args.bandwidth,
+        smooth=args.smooth,
     )
-    result = fuse_input(given, options, terms)
+    stream = None
     if args.output is not None:
-        write_recording(
+        stream = RecordingStream(
             args.output,
-            given.t,
-            np.column_stack([result.fused, result.vg1, result.vg2]),
-            names=[*result.names, "vg1", "vg2"],
-            comments=(
+            [*given.names, "vg1", "vg2"],
+            (
                 f"vgyro fuse {args.file}: gyro columns as fused (detrend order {args.detrend})",
                 "vg1, vg2: omega state of the conventional and the ARMA virtual gyroscope",
             ),
-            rate_hz=result.rate_hz,
+            given.rate_hz,
         )
+
+    def on_rows(start: int, columns: dict[str, np.ndarray]) -> None:
+        rows = slice(start, start + len(columns["vg1"]))
+        block = np.column_stack([columns["fused"], columns["vg1"], columns["vg2"]])
+        stream.write(given.t[rows], block)
+
+    try:
+        result = fuse_input(given, options, terms, on_rows=on_rows if stream is not None else None)
+    except BaseException:
+        if stream is not None:
+            stream.abort()
+        raise
+    if stream is not None:
+        stream.close()
     if args.json:
         json.dump(fusion_to_json(result), sys.stdout, indent=1)
         sys.stdout.write("\n")
@@ -139,7 +171,34 @@ def result_to_text(result: FusionResult) -> str:
         fallbacks = [k for k, s in t.sources.items() if s != "fit"]
         if fallbacks:
             lines.append(f"{t.name}: " + ", ".join(f"{k} {t.sources[k]}" for k in fallbacks))
+    lines += comparison_lines(result)
     return "\n".join(lines) + "\n"
+
+
+def comparison_lines(result: FusionResult) -> list[str]:
+    """Bandwidths, and every output's 1-sigma, ARW and bias-instability levels, dynamic RMS."""
+    lines = [
+        f"bandwidth (-3 dB, a rate common to all gyros): VG1 {result.vg1_bandwidth_hz:.4g} Hz, "
+        f"VG2 {result.vg2_bandwidth_hz:.4g} Hz (omega step {result.vg2_omega_std:.3g} deg/s); "
+        f"comparison at {result.bandwidth_hz:.4g} Hz",
+        f"{'output':<24}{'1-sigma deg/s':>14}{'ARW deg/h^0.5':>15}{'BI level deg/h':>16}"
+        f"{'dynamic RMS':>13}{'bandwidth Hz':>14}",
+    ]
+
+    def num(value: float | None, spec: str) -> str:
+        return "-" if value is None else format(value, spec)
+
+    for key, m in result.metrics.items():
+        lines.append(
+            f"{key:<24}{m.std:>14.4e}{num(m.arw_deg_rh, '.4g'):>15}{num(m.bi_deg_h, '.4g'):>16}"
+            f"{num(m.dynamic_rms, '.4g'):>13}{num(m.bandwidth_hz, '.4g'):>14}"
+        )
+    if result.missing_rows or result.missing_cells:
+        lines.append(
+            f"gaps: {result.missing_rows} rows without any gyro (outputs NaN there), "
+            f"{result.missing_cells} single missing values (the VGs update with the other gyros)"
+        )
+    return lines
 
 
 def _arma_order(text: str) -> tuple[int, int]:

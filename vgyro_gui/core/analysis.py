@@ -268,6 +268,7 @@ def fuse_input(
     *,
     correlation: np.ndarray | None = None,
     on_partial=None,
+    on_rows=None,
 ):
     """:func:`~vgyro_gui.core.fusion.pipeline.fuse` on a :class:`FusionInput` -> ``FusionResult``; a
     ``DataError`` from the fusion is prefixed with the file's path."""
@@ -283,6 +284,7 @@ def fuse_input(
             progress,
             correlation=correlation,
             on_partial=on_partial,
+            on_rows=on_rows,
         )
     except DataError as exc:
         if given.path is None:

@@ -341,16 +341,26 @@ def _key(doc: object, key: str, path: Path, where: str) -> object:
 
 def fusion_to_json(result) -> dict[str, object]:
     """The ``--json`` document: the issue's keys, plus the parameters, warm-up, Allan deviations and
-    the dynamic check."""
+    the dynamic check; ``vg1``/``vg2`` carry their ``bandwidth_hz`` and ``omega_std``; ``bandwidth_hz``
+    is the comparison's, ``comparison`` how its methods were built, ``outputs`` every output's figures
+    (``std``, ``arw_deg_rh``, ``bi_deg_h``, ``dynamic_rms``, ``bandwidth_hz``, keyed "mean", "vg1",
+    "vg2", "mean_lowpass", "weighted_mean_lowpass", "full_model", "vg1_smoothed", "vg2_smoothed"),
+    ``gaps`` the missing rows and single missing values."""
     arma = result.arma
     return {
         "samples": result.samples,
         "rate_hz": result.rate_hz,
         "single": [{"name": n, "std": s} for n, s in zip(result.names, result.single_std)],
         "mean": {"std": result.mean_std},
-        "vg1": {"std": result.vg1_std},
+        "vg1": {
+            "std": result.vg1_std,
+            "bandwidth_hz": result.vg1_bandwidth_hz,
+            "omega_std": result.omega_std,
+        },
         "vg2": {
             "std": result.vg2_std,
+            "bandwidth_hz": result.vg2_bandwidth_hz,
+            "omega_std": result.vg2_omega_std,
             "arma": {
                 "ar": list(map(float, arma.ar)),
                 "ma": list(map(float, arma.ma)),
@@ -377,4 +387,8 @@ def fusion_to_json(result) -> dict[str, object]:
         },
         "allan": {key: {"tau_s": a.tau.tolist(), "adev": a.adev.tolist()} for key, a in result.allan.items()},
         "dynamic": None if result.dynamic is None else result.dynamic.to_dict(),
+        "bandwidth_hz": result.bandwidth_hz,
+        "comparison": None if result.comparison is None else result.comparison.to_dict(),
+        "outputs": {key: m.to_dict() for key, m in result.metrics.items()},
+        "gaps": {"missing_rows": result.missing_rows, "missing_cells": result.missing_cells},
     }

@@ -170,15 +170,32 @@ def _write_text(
     meta: dict[str, Any],
     notes: list[str],
 ) -> None:
+    row_format = text_header(out, delimiter, list(columns), names, meta, notes)
+    text_rows(out, row_format, np.column_stack([*columns.values(), values]))
+
+
+def text_header(
+    out: IO[str],
+    delimiter: str,
+    keys: list[str],
+    names: Sequence[str],
+    meta: dict[str, Any],
+    notes: list[str],
+) -> str:
+    """Write a text recording's comment lines and header (columns ``keys`` then ``names``); returns the
+    row format for :func:`text_rows`."""
     out.write("# vgyro recording\n")
     out.write(f"# units: {meta['units']}\n# data: {meta['data_type']}\n")
     if "rate_hz" in meta:
         out.write(f"# rate_hz: {meta['rate_hz']:.17g}\n")
     out.writelines(f"# {note}\n" for note in notes)
-    out.write(delimiter.join([*columns, *names]) + "\n")
+    out.write(delimiter.join([*keys, *names]) + "\n")
     formats = {"t": "%.9f", "host_t": "%.6f", "seq": "%d"}
-    row_format = delimiter.join([*(formats[key] for key in columns), *["%.12g"] * len(names)]) + "\n"
-    table = np.column_stack([*columns.values(), values])
+    return delimiter.join([*(formats[key] for key in keys), *["%.12g"] * len(names)]) + "\n"
+
+
+def text_rows(out: IO[str], row_format: str, table: NDArray[np.float64]) -> None:
+    """Write the rows of ``table`` in ``row_format`` (from :func:`text_header`)."""
     for start in range(0, len(table), _ROWS_PER_CHUNK):
         chunk = table[start : start + _ROWS_PER_CHUNK]
         out.write((row_format * len(chunk)) % tuple(chunk.ravel().tolist()))  # one % per chunk: fast

@@ -11,6 +11,14 @@ in :attr:`ArmaFit.mean` for predictions.
 Fallback (documented behaviour): when the least-squares estimate is not stationary (an AR root on or
 inside the unit circle) or not invertible, :func:`fit_arma` falls back to the maximum-likelihood fit,
 which statsmodels constrains to the stationary and invertible region, and says so in ``message``.
+
+Gaps and long records: the series may hold NaN (gaps); the least-squares sums are taken over its
+gap-free stretches, each on its own (no lagged product spans a gap). A series longer than
+:data:`LS_MAX_SAMPLES` is fitted on a bounded sample of it, :data:`SAMPLE_BLOCKS` evenly spaced blocks
+(:func:`bounded_sample`), so the fit's cost does not grow with the record; the maximum-likelihood fit
+(statsmodels' Kalman filter, which predicts over NaN) takes at most :data:`MLE_MAX_SAMPLES` from the
+middle of the series, reports its progress per optimizer iteration, and stops when the progress
+callback raises ``Cancelled``.
 """
 
 from __future__ import annotations
@@ -22,11 +30,20 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.signal import lfilter
 
+from vgyro_gui.core.progress import ProgressCallback, report
 from vgyro_gui.errors import DataError
 
 #: Order of the long AR model whose residuals stand in for eps in the least-squares fit.
 LONG_AR_ORDER = 20
 METHODS = ("ls", "mle")
+#: the least-squares fit uses at most this many samples (2^20, ~2.9 h at 100 Hz) ...
+LS_MAX_SAMPLES = 1 << 20
+#: ... as this many evenly spaced blocks of a longer series
+SAMPLE_BLOCKS = 16
+#: the maximum-likelihood fit uses at most this many samples, from the middle of the series
+MLE_MAX_SAMPLES = 1 << 17
+#: iterations of statsmodels' optimizer (its default), for the progress of the maximum-likelihood fit
+MLE_MAX_ITERATIONS = 50
 
 
 @dataclass(frozen=True)
@@ -116,27 +133,32 @@ def _dot(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.einsum("i,i->", a, b))
 
 
-def _long_ar(series: np.ndarray, order: int) -> np.ndarray:
-    """Least-squares AR(order) coefficients a (x_t ~ sum_j a_j x_{t-j}, t = order..N-1).
+def _long_ar(segments: list[np.ndarray], order: int) -> np.ndarray:
+    """Least-squares AR(order) coefficients a (x_t ~ sum_j a_j x_{t-j}, t = order..N-1 of each segment).
 
     The covariance-method normal equations: entry (j, k) sums x_{t-j} x_{t-k} over the fitted t, i.e.
-    the lag |j - k| product summed over the whole series minus fewer than ``order`` terms at each end,
-    so the 20 x 20 system costs order + 1 passes over the data (no N x order matrix, no BLAS).
+    the lag |j - k| product summed over the whole segment minus fewer than ``order`` terms at each end,
+    so the 20 x 20 system costs order + 1 passes over the data (no N x order matrix, no BLAS). The sums
+    of the gap-free segments add up.
     """
-    n, h = series.size, order
-    gram = np.empty((h, h))
-    rhs = np.empty(h)
-    for d in range(h + 1):
-        products = series[: n - d] * series[d:]  # x_s x_{s+d}, s = 0..n-d-1
-        total = float(np.add.reduce(products))
-        head = np.concatenate([[0.0], np.cumsum(products[:h])])  # head[c]: the first c terms
-        tail = np.concatenate([[0.0], np.cumsum(products[::-1][:h])])  # tail[c]: the last c terms
-        # Pair (j, k = j + d), 1 <= j, k <= h: s runs over [h - k, n - k), so h - k head, j tail terms drop.
-        for j in range(1, h - d + 1):
-            k = j + d
-            gram[j - 1, k - 1] = gram[k - 1, j - 1] = total - head[h - k] - tail[j]
-        if d:  # sum of x_t x_{t-d} over t = h..n-1: s = t - d runs over [h - d, n - d)
-            rhs[d - 1] = total - head[h - d]
+    h = order
+    gram = np.zeros((h, h))
+    rhs = np.zeros(h)
+    for series in segments:
+        n = series.size
+        for d in range(h + 1):
+            products = series[: n - d] * series[d:]  # x_s x_{s+d}, s = 0..n-d-1
+            total = float(np.add.reduce(products))
+            head = np.concatenate([[0.0], np.cumsum(products[:h])])  # head[c]: the first c terms
+            tail = np.concatenate([[0.0], np.cumsum(products[::-1][:h])])  # tail[c]: the last c terms
+            # Pair (j, k = j + d), 1 <= j, k <= h: s runs over [h - k, n - k), so h - k head, j tail drop.
+            for j in range(1, h - d + 1):
+                k = j + d
+                gram[j - 1, k - 1] += total - head[h - k] - tail[j]
+                if d:
+                    gram[k - 1, j - 1] = gram[j - 1, k - 1]
+            if d:  # sum of x_t x_{t-d} over t = h..n-1: s = t - d runs over [h - d, n - d)
+                rhs[d - 1] += total - head[h - d]
     return np.linalg.solve(gram, rhs)
 
 
@@ -151,28 +173,65 @@ def _regression(target: np.ndarray, columns: list[np.ndarray]) -> tuple[np.ndarr
     return theta, _dot(residual, residual) / residual.size
 
 
-def _prepare(x: np.ndarray, p: int, q: int) -> tuple[np.ndarray, float]:
+def bounded_sample(
+    x: np.ndarray, max_samples: int = LS_MAX_SAMPLES, blocks: int = SAMPLE_BLOCKS
+) -> np.ndarray:
+    """``x`` itself when it has at most ``max_samples`` samples, else ``blocks`` evenly spaced blocks of
+    ``max_samples // blocks`` samples each, joined with a NaN between them (so that no fit treats two
+    blocks as one stretch)."""
+    x = np.asarray(x, dtype=float).ravel()
+    if x.size <= max_samples:
+        return x
+    size = max_samples // blocks
+    starts = np.linspace(0, x.size - size, blocks).astype(int)
+    out = np.full(blocks * (size + 1) - 1, np.nan)
+    for i, a in enumerate(starts):
+        out[i * (size + 1) : i * (size + 1) + size] = x[a : a + size]
+    return out
+
+
+def _segments(series: np.ndarray, shortest: int) -> list[np.ndarray]:
+    """The gap-free stretches of ``series`` (split at NaN) of at least ``shortest`` samples."""
+    finite = np.isfinite(series)
+    if finite.all():
+        return [series]
+    edges = np.flatnonzero(np.diff(np.r_[0, finite.astype(np.int8), 0]))
+    return [series[a:b] for a, b in zip(edges[::2], edges[1::2]) if b - a >= shortest]
+
+
+def _prepare(x: np.ndarray, p: int, q: int) -> tuple[list[np.ndarray], float]:
+    """The demeaned gap-free stretches of ``x`` long enough to fit on, and the mean removed."""
     series = np.asarray(x, dtype=float).ravel()
-    if not np.all(np.isfinite(series)):
-        raise DataError("ARMA fit: the series contains NaN or infinite values")
+    if np.any(np.isinf(series)):
+        raise DataError("ARMA fit: the series contains infinite values")
     if p < 0 or q < 0 or p + q == 0:
         raise ValueError(f"ARMA order must have p, q >= 0 and p + q >= 1, got ({p}, {q})")
-    if series.size < 10 * (LONG_AR_ORDER + p + q):
-        raise DataError(f"ARMA fit: {series.size} samples are too few for ARMA({p}, {q})")
-    mean = float(series.mean())
-    return series - mean, mean
+    needed = 10 * (LONG_AR_ORDER + p + q)
+    segments = _segments(series, 4 * (LONG_AR_ORDER + p + q))
+    samples = sum(s.size for s in segments)
+    if samples < needed:
+        raise DataError(f"ARMA fit: {samples} samples without gaps are too few for ARMA({p}, {q})")
+    mean = float(np.concatenate(segments).mean()) if len(segments) > 1 else float(segments[0].mean())
+    return [s - mean for s in segments], mean
 
 
-def _finish(ar, ma, x: np.ndarray, mean: float, method: str, sigma2: float, loglik=None) -> ArmaFit:
+def _finish(
+    ar, ma, segments: list[np.ndarray], mean: float, method: str, sigma2: float, loglik=None
+) -> ArmaFit:
     ar, ma = tuple(float(v) for v in ar), tuple(float(v) for v in ma)
     stationary = _roots_outside_unit_circle(np.r_[1.0, -np.asarray(ar)])
     invertible = _roots_outside_unit_circle(np.r_[1.0, np.asarray(ma)])
+    samples = sum(x.size for x in segments)
     if loglik is None:
         if invertible:  # the exact ARMA residuals (skipping the start-up); else keep the regression's
-            eps = lfilter(np.r_[1.0, -np.asarray(ar)], np.r_[1.0, np.asarray(ma)], x)[LONG_AR_ORDER:]
-            sigma2 = float(np.mean(eps**2))
-        loglik = -0.5 * x.size * (math.log(2 * math.pi * sigma2) + 1)
-    aic, bic = _criteria(loglik, len(ar) + len(ma) + 1, x.size)
+            a_poly, m_poly = np.r_[1.0, -np.asarray(ar)], np.r_[1.0, np.asarray(ma)]
+            eps = [lfilter(a_poly, m_poly, x)[LONG_AR_ORDER:] for x in segments]
+            if len(eps) == 1:
+                sigma2 = float(np.mean(eps[0] ** 2))
+            else:
+                sigma2 = sum(_dot(e, e) for e in eps) / sum(e.size for e in eps)
+        loglik = -0.5 * samples * (math.log(2 * math.pi * sigma2) + 1)
+    aic, bic = _criteria(loglik, len(ar) + len(ma) + 1, samples)
     problems = [w for w, ok in (("not stationary", stationary), ("not invertible", invertible)) if not ok]
     message = f"ARMA({len(ar)}, {len(ma)}) by {method}: " + (
         " and ".join(problems) if problems else "stationary and invertible"
@@ -197,42 +256,74 @@ def fit_ls(x: np.ndarray, p: int = 2, q: int = 1) -> ArmaFit:
     p, q : int
         The order.
     """
-    series, mean = _prepare(x, p, q)
-    h, n = LONG_AR_ORDER, series.size
-    eps = lfilter(np.r_[1.0, -_long_ar(series, h)], [1.0], series)
-    eps[:h] = 0.0  # no residual before the long AR model has its h past values
+    segments, mean = _prepare(bounded_sample(x), p, q)
+    h = LONG_AR_ORDER
+    a_long = np.r_[1.0, -_long_ar(segments, h)]
     start = h + max(p, q)
-    columns = [series[start - j : n - j] for j in range(1, p + 1)]
-    columns += [eps[start - j : n - j] for j in range(1, q + 1)]
-    theta, regression_sigma2 = _regression(series[start:], columns)
-    return _finish(theta[:p], theta[p:], series, mean, "ls", sigma2=regression_sigma2)
+    targets, columns = [], [[] for _ in range(p + q)]
+    for series in segments:
+        n = series.size
+        eps = lfilter(a_long, [1.0], series)
+        eps[:h] = 0.0  # no residual before the long AR model has its h past values
+        targets.append(series[start:])
+        for j in range(1, p + 1):
+            columns[j - 1].append(series[start - j : n - j])
+        for j in range(1, q + 1):
+            columns[p + j - 1].append(eps[start - j : n - j])
+    join = (lambda parts: parts[0]) if len(segments) == 1 else np.concatenate
+    theta, regression_sigma2 = _regression(join(targets), [join(c) for c in columns])
+    return _finish(theta[:p], theta[p:], segments, mean, "ls", sigma2=regression_sigma2)
 
 
-def fit_mle(x: np.ndarray, p: int = 2, q: int = 1) -> ArmaFit:
-    """Exact maximum likelihood through statsmodels' ARIMA(p, 0, q) (stationary, invertible by design)."""
+def fit_mle(x: np.ndarray, p: int = 2, q: int = 1, progress: ProgressCallback | None = None) -> ArmaFit:
+    """Exact maximum likelihood through statsmodels' ARIMA(p, 0, q) (stationary, invertible by design),
+    on at most :data:`MLE_MAX_SAMPLES` from the middle of ``x`` (NaN: missing, predicted over).
+
+    ``progress`` gets the fraction of :data:`MLE_MAX_ITERATIONS` done after each optimizer iteration;
+    raising ``Cancelled`` from it stops the fit."""
     from statsmodels.tools.sm_exceptions import ConvergenceWarning, EstimationWarning
     from statsmodels.tsa.arima.model import ARIMA
 
-    series, mean = _prepare(x, p, q)
+    series = np.asarray(x, dtype=float).ravel()
+    if series.size > MLE_MAX_SAMPLES:
+        start = (series.size - MLE_MAX_SAMPLES) // 2
+        series = series[start : start + MLE_MAX_SAMPLES]
+    segments, mean = _prepare(series, p, q)
+    series = series - mean
+    iterations = [0]
+
+    def step(_params: np.ndarray) -> None:
+        iterations[0] += 1
+        report(progress, min(1.0, iterations[0] / MLE_MAX_ITERATIONS))
+
+    report(progress, 0.0)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)  # the result is checked below
         warnings.simplefilter("ignore", EstimationWarning)  # non-invertible start values: reset to 0
-        result = ARIMA(series, order=(p, 0, q), trend="n").fit()
+        kwargs = {"callback": step, "maxiter": MLE_MAX_ITERATIONS}
+        result = ARIMA(series, order=(p, 0, q), trend="n").fit(method_kwargs=kwargs)
+    report(progress, 1.0)
     sigma2 = float(result.params[-1])
-    return _finish(result.arparams, result.maparams, series, mean, "mle", sigma2, float(result.llf))
+    return _finish(result.arparams, result.maparams, segments, mean, "mle", sigma2, float(result.llf))
 
 
-def fit_arma(x: np.ndarray, order: tuple[int, int] = (2, 1), method: str = "ls") -> ArmaFit:
-    """Fit ARMA(p, q) with ``method`` "ls" or "mle"; an unstable LS fit falls back to MLE (see module)."""
+def fit_arma(
+    x: np.ndarray,
+    order: tuple[int, int] = (2, 1),
+    method: str = "ls",
+    progress: ProgressCallback | None = None,
+) -> ArmaFit:
+    """Fit ARMA(p, q) with ``method`` "ls" or "mle"; an unstable LS fit falls back to MLE (see module).
+    ``progress``: the maximum-likelihood fit's progress (see :func:`fit_mle`)."""
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
     p, q = order
     if method == "mle":
-        return fit_mle(x, p, q)
+        return fit_mle(x, p, q, progress)
     fit = fit_ls(x, p, q)
     if fit.stationary and fit.invertible:
         return fit
-    fallback = fit_mle(x, p, q)
+    fallback = fit_mle(x, p, q, progress)
     note = f"{fit.message}, so the maximum-likelihood fit is used instead ({fallback.message})"
     return replace(fallback, message=note)
 

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from vgyro_gui.core.fusion.bandwidth import LowPass
-from vgyro_gui.core.kalman.filter import LinearGaussianModel, StreamingFilter
+from vgyro_gui.core.kalman.filter import SEGMENT, LinearGaussianModel, StreamingFilter
 
 
 class KalmanChannel:
@@ -47,3 +47,12 @@ class MeanChannel:
         else:
             mean = block @ self.weights
         return mean if self.lowpass is None else self.lowpass.update(mean)
+
+
+def run_channel(channel: KalmanChannel | MeanChannel, data: np.ndarray) -> np.ndarray:
+    """A channel's output (N,) over a whole record (N, n), fed in blocks of
+    :data:`~vgyro_gui.core.kalman.filter.SEGMENT` (which bounds the batch engine's memory)."""
+    out = np.empty(data.shape[0])
+    for start in range(0, data.shape[0], SEGMENT):
+        out[start : start + SEGMENT] = channel.update(data[start : start + SEGMENT])
+    return out

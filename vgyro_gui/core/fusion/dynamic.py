@@ -6,18 +6,27 @@ and follows no real motion. Here the true rate of
 is added to the very static noise that was fused (so the noise is real, not a model of it), the same
 two filters run over it, and each output's RMS error against the true rate is reported, with the
 first turntable cycle after the warm-up kept for plotting (:class:`DynamicTrace`).
+
+Further outputs (the comparison at equal bandwidth) run through the same profile as channels
+(:mod:`~vgyro_gui.core.fusion.channels`). A record longer than :data:`DYNAMIC_MAX_SAMPLES` is checked on
+its first :data:`DYNAMIC_MAX_SAMPLES` samples (175 turntable cycles at 100 Hz): the RMS is a statistic
+over cycles, and the check's cost stays bounded. Gaps (NaN) are left out of the RMS.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from vgyro_gui.core.fusion.channels import KalmanChannel, MeanChannel, run_channel
 from vgyro_gui.core.kalman.filter import LinearGaussianModel, run_filter
-from vgyro_gui.core.progress import ProgressCallback, scaled
+from vgyro_gui.core.progress import ProgressCallback, report, scaled
 from vgyro_gui.core.simulation.paper_array import TURNTABLE_SEGMENT_S, TURNTABLE_SEGMENTS, turntable_profile
+
+#: the dynamic check runs over at most this many samples from the start of a record
+DYNAMIC_MAX_SAMPLES = 1 << 20
 
 
 @dataclass(frozen=True, eq=False)
@@ -47,6 +56,7 @@ class DynamicCheck:
     profile : a one-line description of the turntable profile.
     samples, warmup_samples : length of the run and of the warm-up left out.
     trace : the first turntable cycle after the warm-up (not in :meth:`to_dict`).
+    extra_rms : RMS error of further outputs (the comparison methods), by key.
     """
 
     names: tuple[str, ...]
@@ -58,6 +68,7 @@ class DynamicCheck:
     samples: int
     warmup_samples: int
     trace: DynamicTrace
+    extra_rms: dict[str, float] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, object]:
         """JSON-ready form."""
@@ -69,6 +80,7 @@ class DynamicCheck:
             "mean": {"rms": self.mean_rms},
             "vg1": {"rms": self.vg1_rms},
             "vg2": {"rms": self.vg2_rms},
+            **{key: {"rms": rms} for key, rms in self.extra_rms.items()},
         }
 
 
@@ -93,6 +105,7 @@ def dynamic_check(
     vg2_model: LinearGaussianModel,
     warmup: int,
     progress: ProgressCallback | None = None,
+    extra: Mapping[str, Callable[[], KalmanChannel | MeanChannel]] | None = None,
 ) -> DynamicCheck:
     """Run both virtual gyroscopes over static noise plus the turntable profile.
 
@@ -110,17 +123,27 @@ def dynamic_check(
         Leading samples left out of the RMS.
     progress : callable, optional
         Called with the fraction done; raise ``Cancelled`` from it to stop.
+    extra : mapping of str to callable, optional
+        Further outputs: each value makes a fresh channel (``update(block) -> output``).
     """
+    static = static[:DYNAMIC_MAX_SAMPLES]
     samples, n = static.shape
     truth = turntable_profile(samples, rate_hz)
     z = static + truth[:, None]
-    vg1 = run_filter(vg1_model, z, progress=scaled(progress, 0.0, 0.5)).x[:, -1]
-    vg2 = run_filter(vg2_model, z, progress=scaled(progress, 0.5, 1.0)).x[:, -1]
+    share = 1.0 / (2 + len(extra or {}))
+    vg1 = _omega(run_filter(vg1_model, z, progress=scaled(progress, 0.0, share)).x, z)
+    vg2 = _omega(run_filter(vg2_model, z, progress=scaled(progress, share, 2 * share)).x, z)
+    extra_rms = {}
 
     mean = z.mean(axis=1)
 
     def rms(x: np.ndarray) -> float:
-        return float(np.sqrt(np.mean((x[warmup:] - truth[warmup:]) ** 2)))
+        error = x[warmup:] - truth[warmup:]
+        return float(np.sqrt(np.mean(error[np.isfinite(error)] ** 2)))
+
+    for i, (key, make) in enumerate((extra or {}).items()):
+        extra_rms[key] = rms(run_channel(make(), z))
+        report(progress, (3 + i) * share)
 
     cycle = int(round(len(TURNTABLE_SEGMENTS) * TURNTABLE_SEGMENT_S * rate_hz))
     shown = slice(warmup, min(samples, warmup + cycle))
@@ -136,4 +159,12 @@ def dynamic_check(
         samples=samples,
         warmup_samples=warmup,
         trace=trace,
+        extra_rms=extra_rms,
     )
+
+
+def _omega(states: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """The omega state, NaN where no gyro was measured."""
+    omega = states[:, -1]
+    omega[np.isnan(z).all(axis=1)] = np.nan
+    return omega

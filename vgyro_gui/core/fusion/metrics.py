@@ -104,4 +104,6 @@ def output_metrics(
 ) -> tuple[OutputMetrics, AllanResult]:
     """The :class:`OutputMetrics` of output ``x`` and its Allan deviation."""
     allan = output_allan(x, rate_hz)
-    return OutputMetrics(present_std(x[warmup:]), *levels(allan, bandwidth_hz), bandwidth_hz, dynamic_rms), allan
+    return OutputMetrics(
+        present_std(x[warmup:]), *levels(allan, bandwidth_hz), bandwidth_hz, dynamic_rms
+    ), allan

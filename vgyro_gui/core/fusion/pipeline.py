@@ -15,20 +15,34 @@ The noise terms' helpers live in :mod:`vgyro_gui.core.fusion.terms` and are re-e
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import replace
 
 import numpy as np
 
-from vgyro_gui.core.allan.deviation import AllanResult, allan_deviation
 from vgyro_gui.core.correlation import correlation_matrix
 from vgyro_gui.core.fusion.arma import ArmaFit, fit_arma, select_order
-from vgyro_gui.core.fusion.dynamic import DynamicCheck, dynamic_check
+from vgyro_gui.core.fusion.bandwidth import check_bandwidth, omega_std_for_bandwidth
+from vgyro_gui.core.fusion.channels import KalmanChannel
+from vgyro_gui.core.fusion.comparison import COMPARISON_KEYS, build_comparison
+from vgyro_gui.core.fusion.dynamic import DYNAMIC_MAX_SAMPLES, dynamic_check
+from vgyro_gui.core.fusion.full_model import gauss_markov_fit
+from vgyro_gui.core.fusion.metrics import output_metrics
 from vgyro_gui.core.fusion.models import (
     arma_model,
     arw_covariance,
     conventional_model,
     omega_var_from_std,
     rrw_covariance,
+)
+from vgyro_gui.core.fusion.options import (
+    ARMA_SELECTIONS,
+    MIN_PARTIAL_BLOCK,
+    MIN_SAMPLES,
+    PARTIALS_PER_FILTER,
+    FusionOptions,
+    FusionResult,
+    PartialCallback,
+    PartialFusion,
 )
 from vgyro_gui.core.fusion.terms import (
     GyroTermsUsed,
@@ -38,7 +52,9 @@ from vgyro_gui.core.fusion.terms import (
     estimate_terms,
     resolve_terms,
 )
-from vgyro_gui.core.kalman.filter import SEGMENT, LinearGaussianModel, StreamingFilter
+from vgyro_gui.core.kalman.filter import SEGMENT, LinearGaussianModel
+from vgyro_gui.core.kalman.response import filter_bandwidth_hz
+from vgyro_gui.core.kalman.smoother import rts_smooth
 from vgyro_gui.core.noise.terms import NoiseTerms
 from vgyro_gui.core.preprocess import detrend
 from vgyro_gui.core.progress import ProgressCallback, report, scaled
@@ -61,140 +77,33 @@ __all__ = [
     "resolve_terms",
 ]
 
-#: fewest samples the pipeline accepts (the noise analysis needs 100; the warm-up and the ARMA fit more)
-MIN_SAMPLES = 200
-#: the filters run in about this many blocks (``on_partial`` is called after each)
-PARTIALS_PER_FILTER = 16
-#: smallest block of the stream, samples (fewer partials on short records)
-MIN_PARTIAL_BLOCK = 2_000
-#: values of ``FusionOptions.arma_selection``
-ARMA_SELECTIONS = ("fixed", "aic", "bic")
-
-
-@dataclass(frozen=True)
-class FusionOptions:
-    """Settings of :func:`fuse`.
-
-    Attributes
-    ----------
-    detrend_order : polynomial order removed from the data to fuse (the paper: 3); ``None`` keeps it.
-    noise_detrend_order : order removed before the noise analysis; ``None`` (default) keeps the data
-        as recorded, so that the rate random walk is not cut away.
-    arma_order : (p, q) of the ARMA model of VG1's output (the paper: (2, 1)).
-    arma_method : ``"ls"`` (the paper's two-stage least squares) or ``"mle"``.
-    arma_selection : ``"fixed"`` (default: ``arma_order``), or ``"aic"`` / ``"bic"``: the best order by
-        that criterion over p <= 3, q <= 2 (:func:`~vgyro_gui.core.fusion.arma.select_order`).
-    omega_std : per-step standard deviation of omega's random walk, deg/s; ``None`` (default): the
-        rate random walk of the quietest gyro, K_min sqrt(T) (see :func:`default_omega_std`).
-    warmup_fraction : leading fraction of the samples left out of the 1-sigma and RMS metrics.
-    quantization_in_r : add each gyro's identified quantization variance 2 Q^2 / T^2 to R.
-    dynamic : also run the dynamic check (a turntable profile through the same filters).
-    """
-
-    detrend_order: int | None = 3
-    noise_detrend_order: int | None = None
-    arma_order: tuple[int, int] = (2, 1)
-    arma_method: str = "ls"
-    arma_selection: str = "fixed"
-    omega_std: float | None = None
-    warmup_fraction: float = 0.1
-    quantization_in_r: bool = True
-    dynamic: bool = True
-
-
-@dataclass(frozen=True, eq=False)
-class PartialFusion:
-    """The outputs so far, handed to ``fuse(..., on_partial=...)`` while a filter runs. Rates in deg/s.
-
-    Attributes
-    ----------
-    stage : ``"vg1"`` or ``"vg2"``, the filter running.
-    fused : (N, n) the detrended data being fused (the very array of the result's ``fused``).
-    vg1 : (k,) VG1's omega state for the first k samples (all N once VG1 is done).
-    vg2 : (k,) VG2's omega state for the first k samples, ``None`` while VG1 runs.
-    warmup_samples, rate_hz : as in :class:`FusionResult`.
-
-    ``vg1`` and ``vg2`` are read-only views of the run's buffers; their values do not change later.
-    """
-
-    stage: str
-    fused: np.ndarray
-    vg1: np.ndarray
-    vg2: np.ndarray | None
-    warmup_samples: int
-    rate_hz: float
-
-
-PartialCallback = Callable[[PartialFusion], None]
-
-
-@dataclass(frozen=True, eq=False)
-class FusionResult:
-    """Everything :func:`fuse` computed. Rates in deg/s, 1-sigma after the warm-up.
-
-    Attributes
-    ----------
-    names, rate_hz, samples, warmup_samples : the inputs and the warm-up length.
-    fused : (N, n) the detrended data that were fused.
-    mean, vg1, vg2 : (N,) the plain mean of the gyros, VG1's and VG2's omega state.
-    single_std, mean_std, vg1_std, vg2_std, ratio : the paper's metrics; ratio = vg1_std / vg2_std.
-    arma : the ARMA fit of VG1's output used by VG2.
-    arma_selection : how its order was chosen (``FusionOptions.arma_selection``); ``arma_scores``
-        maps each (p, q) tried by automatic selection to its AIC or BIC (empty when fixed).
-    omega_std : per-step std of omega's random walk used, deg/s; ``omega_std_source`` says why.
-    quantization_in_r : whether R holds the identified quantization variances.
-    terms : the coefficients used per gyro; ``correlation`` the n x n rho, ``correlation_given``
-        whether it was given to :func:`fuse` (else computed from the data).
-    vg1_model, vg2_model : the two Kalman models.
-    allan : Allan deviation (octave) of each output, keyed by gyro name, "mean", "vg1", "vg2".
-    dynamic : the dynamic check, or ``None`` when not asked.
-    """
-
-    names: tuple[str, ...]
-    rate_hz: float
-    samples: int
-    warmup_samples: int
-    fused: np.ndarray
-    mean: np.ndarray
-    vg1: np.ndarray
-    vg2: np.ndarray
-    single_std: tuple[float, ...]
-    mean_std: float
-    vg1_std: float
-    vg2_std: float
-    ratio: float
-    arma: ArmaFit
-    arma_selection: str
-    arma_scores: dict[tuple[int, int], float]
-    omega_std: float
-    omega_std_source: str
-    quantization_in_r: bool
-    terms: tuple[GyroTermsUsed, ...]
-    correlation: np.ndarray
-    correlation_given: bool
-    vg1_model: LinearGaussianModel
-    vg2_model: LinearGaussianModel
-    allan: dict[str, AllanResult]
-    dynamic: DynamicCheck | None
+#: the stages' shares of the progress bar: noise terms, VG1, ARMA, the second pass, smoothing, Allan
+#: and metrics, dynamic check
+_STAGES = (0.1, 0.3, 0.35, 0.6, 0.7, 0.8, 1.0)
+#: the output sink of :func:`fuse`: ``on_rows(start, columns)`` with the block's columns by name
+RowsCallback = Callable[[int, dict[str, np.ndarray]], None]
 
 
 def fuse(
     data: np.ndarray,
     rate_hz: float,
     names: Sequence[str] | None = None,
-    options: FusionOptions = FusionOptions(),
+    options: FusionOptions = FusionOptions(),  # noqa: B008 - frozen, immutable
     terms: Sequence[NoiseTerms | GyroTermsUsed] | None = None,
     progress: ProgressCallback | None = None,
     *,
     correlation: np.ndarray | None = None,
     on_partial: PartialCallback | None = None,
+    on_rows: RowsCallback | None = None,
 ) -> FusionResult:
     """Run the whole virtual-gyroscope pipeline on static data.
 
     Parameters
     ----------
     data : (N, n) array_like
-        Static rates in deg/s, n >= 2 gyros.
+        Static rates in deg/s, n >= 2 gyros, on a regular grid; NaN where a sample is missing (a row of
+        NaN: no gyro measured; a NaN cell: that gyro only). The filters predict over the missing rows
+        and update with the gyros present; every output is NaN where no gyro was measured.
     rate_hz : float
         Sample rate in Hz.
     names : sequence of str, optional
@@ -214,6 +123,9 @@ def fuse(
         Called from the calling thread with a :class:`PartialFusion` after each block of each filter
         (:func:`partial_blocks`: about :data:`PARTIALS_PER_FILTER`), so that a caller can show the
         outputs while the filters run. It changes none of the numbers (see :func:`_omega`).
+    on_rows : callable, optional
+        ``on_rows(start, columns)`` with each block of the second pass (``columns``: "fused" (k, n), "vg1",
+        "vg2" (k,)), in order: how ``vgyro fuse --output`` writes its file as it goes.
 
     Returns
     -------
@@ -228,25 +140,42 @@ def fuse(
     data, names = _checked(data, rate_hz, names, options)
     period = 1.0 / float(rate_hz)
     samples, n = data.shape
+    missing = np.isnan(data)
+    complete = ~missing.any(axis=1)
+    gaps = not complete.all()
     report(progress, 0.0)
-    if terms is None:
-        terms = estimate_terms(data, rate_hz, options.noise_detrend_order, scaled(progress, 0.0, 0.1), names)
+    if terms is None:  # with gaps: on the complete rows, joined (see docs/fusion.md)
+        measured = data[complete] if gaps else data
+        terms = estimate_terms(
+            measured, rate_hz, options.noise_detrend_order, scaled(progress, 0.0, 0.1), names
+        )
     used = checked_terms(names, terms)
-    report(progress, 0.1)
-    fused = detrend(data, options.detrend_order) if options.detrend_order is not None else data.copy()
-    if correlation is None:
-        rho = correlation_matrix(data, detrend_order=options.detrend_order)
-    else:
+    report(progress, _STAGES[0])
+    fused = _detrended(data, options.detrend_order, complete)
+    if correlation is not None:
         rho = _checked_correlation(correlation, n)
+    elif gaps:
+        rho = correlation_matrix(fused[complete], detrend_order=None)
+    else:
+        rho = correlation_matrix(data, detrend_order=options.detrend_order)
     q_prime = rrw_covariance([t.K_deg_h15 for t in used], rho, period)
     quant = [t.Q_deg or 0.0 for t in used] if options.quantization_in_r else None
     r = arw_covariance([t.N_deg_rh for t in used], rho, period, quant)
-    if options.omega_std is None:
+    warmup = int(options.warmup_fraction * samples)
+
+    def vg1_at(omega_std: float) -> LinearGaussianModel:
+        return conventional_model(q_prime, r, omega_var_from_std(omega_std, period), period)
+
+    if options.bandwidth_hz is not None:
+        omega_std, vg1_bw = omega_std_for_bandwidth(vg1_at, options.bandwidth_hz, rate_hz)
+        omega_source = f"tuned to {options.bandwidth_hz:g} Hz"
+    elif options.omega_std is None:
         omega_std, omega_source = default_omega_std(used, period), "K_min sqrt(T) (default)"
     else:
         omega_std, omega_source = float(options.omega_std), "given"
-    omega_var = omega_var_from_std(omega_std, period)
-    warmup = int(options.warmup_fraction * samples)
+    model1 = vg1_at(omega_std)
+    if options.bandwidth_hz is None:
+        vg1_bw = filter_bandwidth_hz(model1, rate_hz)
 
     def watcher(stage: str) -> Callable[[np.ndarray], None] | None:
         """What ``_omega`` calls after each block of ``stage``: ``on_partial`` with the outputs so far."""
@@ -259,25 +188,63 @@ def fuse(
 
         return watch
 
-    model1 = conventional_model(q_prime, r, omega_var, period)
-    vg1 = _omega(model1, fused, scaled(progress, 0.1, 0.4), watcher("vg1"))
-    arma, arma_scores = _fit_arma(vg1[warmup:], options)
-    model2 = arma_model(q_prime, r, omega_var, period, arma.ar, arma.ma, arma.sigma2)
-    vg2 = _omega(model2, fused, scaled(progress, 0.4, 0.7), watcher("vg2"))
+    vg1 = _omega(model1, fused, scaled(progress, _STAGES[0], _STAGES[1]), watcher("vg1"))
+    arma, arma_scores = _fit_arma(vg1[warmup:], options, scaled(progress, _STAGES[1], _STAGES[2]))
+
+    def vg2_at(omega: float) -> LinearGaussianModel:
+        return arma_model(
+            q_prime, r, omega_var_from_std(omega, period), period, arma.ar, arma.ma, arma.sigma2
+        )
+
+    if options.bandwidth_hz is not None:
+        vg2_omega_std, vg2_bw = omega_std_for_bandwidth(vg2_at, options.bandwidth_hz, rate_hz)
+        model2 = vg2_at(vg2_omega_std)
+    else:
+        vg2_omega_std = omega_std
+        model2 = vg2_at(omega_std)
+        vg2_bw = filter_bandwidth_hz(model2, rate_hz)
+    bandwidth = options.bandwidth_hz if options.bandwidth_hz is not None else vg1_bw
+    gyro_allan = {name: output_metrics(fused[:, i], rate_hz, warmup)[1] for i, name in enumerate(names)}
+    comparison = None
+    if options.compare:
+        white = arw_covariance([t.N_deg_rh for t in used], rho, period)
+        states = [gauss_markov_fit(t.name, t.B_deg_h, _floor_tau(gyro_allan[t.name])) for t in used]
+        comparison = build_comparison(bandwidth, rate_hz, q_prime, r, white, rho, states)
+    channels = {"vg2": KalmanChannel(model2), **(comparison.channels() if comparison else {})}
+    columns = _second_pass(
+        fused, vg1, channels, on_rows, watcher("vg2"), scaled(progress, _STAGES[2], _STAGES[3])
+    )
+    vg2 = columns.pop("vg2")
+    if options.smooth:
+        for i, (key, model) in enumerate((("vg1_smoothed", model1), ("vg2_smoothed", model2))):
+            done = scaled(progress, _STAGES[3] + i * 0.05, _STAGES[3] + (i + 1) * 0.05)
+            smoothed = rts_smooth(model, fused, [-1], progress=done)[:, 0]
+            smoothed[~np.isfinite(data).any(axis=1)] = np.nan
+            columns[key] = smoothed
     mean = fused.mean(axis=1)
-
-    def std(x: np.ndarray) -> float:
-        return float(np.std(x[warmup:]))
-
-    outputs = {**{name: fused[:, i] for i, name in enumerate(names)}, "mean": mean, "vg1": vg1, "vg2": vg2}
-    allan = {key: allan_deviation(x, rate_hz, confidence=False) for key, x in outputs.items()}
-    report(progress, 0.75)
+    report(progress, _STAGES[4])
+    bandwidths = {"vg1": vg1_bw, "vg2": vg2_bw, "vg1_smoothed": None, "vg2_smoothed": None}
+    bandwidths.update({key: bandwidth for key in COMPARISON_KEYS})
+    named = {"mean": mean, "vg1": vg1, "vg2": vg2, **columns}
+    metrics, allan = {}, dict(gyro_allan)
+    for key, x in named.items():
+        metrics[key], allan[key] = output_metrics(x, rate_hz, warmup, bandwidths.get(key))
+    report(progress, _STAGES[5])
     dynamic = None
     if options.dynamic:
-        dynamic = dynamic_check(
-            fused, rate_hz, names, model1, model2, warmup, progress=scaled(progress, 0.75, 1.0)
+        dyn_warmup = (
+            warmup if samples <= DYNAMIC_MAX_SAMPLES else int(options.warmup_fraction * DYNAMIC_MAX_SAMPLES)
         )
+        extra = (
+            {} if comparison is None else {k: (lambda k=k: comparison.channels()[k]) for k in COMPARISON_KEYS}
+        )
+        dynamic = dynamic_check(
+            fused, rate_hz, names, model1, model2, dyn_warmup, scaled(progress, _STAGES[5], 1.0), extra
+        )
+        rms = {"mean": dynamic.mean_rms, "vg1": dynamic.vg1_rms, "vg2": dynamic.vg2_rms, **dynamic.extra_rms}
+        metrics = {k: replace(m, dynamic_rms=rms.get(k)) for k, m in metrics.items()}
     report(progress, 1.0)
+    std = {key: m.std for key, m in metrics.items()}
     return FusionResult(
         names=tuple(names),
         rate_hz=float(rate_hz),
@@ -287,11 +254,11 @@ def fuse(
         mean=mean,
         vg1=vg1,
         vg2=vg2,
-        single_std=tuple(std(fused[:, i]) for i in range(n)),
-        mean_std=std(mean),
-        vg1_std=std(vg1),
-        vg2_std=std(vg2),
-        ratio=std(vg1) / std(vg2),
+        single_std=tuple(float(np.nanstd(fused[warmup:, i])) for i in range(n)),
+        mean_std=std["mean"],
+        vg1_std=std["vg1"],
+        vg2_std=std["vg2"],
+        ratio=std["vg1"] / std["vg2"],
         arma=arma,
         arma_selection=options.arma_selection,
         arma_scores=arma_scores,
@@ -305,7 +272,65 @@ def fuse(
         vg2_model=model2,
         allan=allan,
         dynamic=dynamic,
+        vg1_bandwidth_hz=vg1_bw,
+        vg2_bandwidth_hz=vg2_bw,
+        vg2_omega_std=vg2_omega_std,
+        bandwidth_hz=bandwidth,
+        outputs=columns,
+        metrics=metrics,
+        comparison=comparison,
+        missing_rows=int(missing.all(axis=1).sum()),
+        missing_cells=int(missing[~missing.all(axis=1)].sum()),
     )
+
+
+def _floor_tau(allan) -> float:
+    """The tau (s) where a gyro's Allan deviation is lowest: where its flicker floor lies."""
+    adev = np.where(np.isfinite(allan.adev), allan.adev, np.inf)
+    return float(allan.tau[int(np.argmin(adev))])
+
+
+def _second_pass(
+    fused: np.ndarray,
+    vg1: np.ndarray,
+    channels: dict,
+    on_rows: RowsCallback | None,
+    on_vg2: Callable[[np.ndarray], None] | None,
+    progress: ProgressCallback | None,
+) -> dict[str, np.ndarray]:
+    """Every channel over ``fused`` in the blocks of :func:`partial_blocks`, the rows handed to ``on_rows``
+    as they come (the gyros as fused, VG1, VG2); ``on_vg2`` gets VG2 so far after each block."""
+    total = fused.shape[0]
+    out = {key: np.empty(total) for key in channels}
+    report(progress, 0.0)
+    for start, stop in partial_blocks(total):
+        block = fused[start:stop]
+        for key, channel in channels.items():
+            out[key][start:stop] = channel.update(block)
+        if on_rows is not None:
+            on_rows(start, {"fused": block, "vg1": vg1[start:stop], "vg2": out["vg2"][start:stop]})
+        if on_vg2 is not None:
+            on_vg2(_read_only(out["vg2"][:stop]))
+        report(progress, stop / total)
+    return out
+
+
+def _detrended(data: np.ndarray, order: int | None, complete: np.ndarray) -> np.ndarray:
+    """The data to fuse: ``order``'s polynomial removed from each gyro, fitted on its samples present
+    (at their own times, so a gap shifts nothing); NaN stay NaN."""
+    if order is None:
+        return data.copy()
+    if complete.all():
+        return detrend(data, order)
+    out = np.full(data.shape, np.nan)
+    index = np.arange(data.shape[0], dtype=float)
+    scale = max(1.0, index[-1])
+    for j in range(data.shape[1]):
+        present = np.isfinite(data[:, j])
+        x = 2 * index[present] / scale - 1
+        fit = np.polynomial.legendre.Legendre.fit(x, data[present, j], order, domain=[-1, 1])
+        out[present, j] = data[present, j] - fit(x)
+    return out
 
 
 def _omega(
@@ -316,19 +341,20 @@ def _omega(
 ) -> np.ndarray:
     """Omega (the last state) of ``model`` filtered over ``z``, block by block.
 
-    A :class:`~vgyro_gui.core.kalman.filter.StreamingFilter` is fed :func:`partial_blocks` of ``z`` in turn
-    (its state carried from one to the next); ``on_block``, if given, gets the outputs so far (a
-    read-only view) after each. The blocks do not depend on ``on_block``, so watching a run changes
-    none of its numbers. Against a single :func:`~vgyro_gui.core.kalman.filter.run_filter` call the split
-    changes only the batch engine's rounding (measured: 2e-13 to 2e-12 of the output's amplitude on
-    6,000 samples, 5e-12 on 90,000; tests/core/test_fusion.py).
+    A :class:`~vgyro_gui.core.fusion.channels.KalmanChannel` is fed :func:`partial_blocks` of ``z`` in
+    turn (its state carried from one to the next; NaN where no gyro was measured); ``on_block``, if
+    given, gets the outputs so far (a read-only view) after each. The blocks do not depend on
+    ``on_block``, so watching a run changes none of its numbers. Against a single
+    :func:`~vgyro_gui.core.kalman.filter.run_filter` call the split changes only the batch engine's
+    rounding (measured: 2e-13 to 2e-12 of the output's amplitude on 6,000 samples, 5e-12 on 90,000;
+    tests/core/test_fusion.py).
     """
     total = z.shape[0]
     out = np.empty(total)
-    stream = StreamingFilter(model)
+    stream = KalmanChannel(model)
     report(progress, 0.0)
     for start, stop in partial_blocks(total):
-        out[start:stop] = stream.update(z[start:stop])[:, -1]
+        out[start:stop] = stream.update(z[start:stop])
         if on_block is not None:
             on_block(_read_only(out[:stop]))
         report(progress, stop / total)
@@ -349,10 +375,12 @@ def _read_only(x: np.ndarray) -> np.ndarray:
     return view
 
 
-def _fit_arma(x: np.ndarray, options: FusionOptions) -> tuple[ArmaFit, dict[tuple[int, int], float]]:
+def _fit_arma(
+    x: np.ndarray, options: FusionOptions, progress: ProgressCallback | None = None
+) -> tuple[ArmaFit, dict[tuple[int, int], float]]:
     """The ARMA model of VG1's output: the fixed order, or the best order by AIC/BIC with every score."""
     if options.arma_selection == "fixed":
-        return fit_arma(x, order=options.arma_order, method=options.arma_method), {}
+        return fit_arma(x, order=options.arma_order, method=options.arma_method, progress=progress), {}
     return select_order(x, method=options.arma_method, criterion=options.arma_selection)
 
 
@@ -377,12 +405,19 @@ def _checked(
         raise DataError(f"fusion needs at least 2 gyros, got data of shape {data.shape}")
     if data.shape[0] < MIN_SAMPLES:
         raise DataError(f"fusion needs at least {MIN_SAMPLES} samples, got {data.shape[0]}")
-    if not np.all(np.isfinite(data)):
-        raise DataError("the data to fuse contain NaN or infinite values")
+    if np.any(np.isinf(data)):
+        raise DataError("the data to fuse contain infinite values")
+    complete = int(np.isfinite(data).all(axis=1).sum())
+    if complete < MIN_SAMPLES:
+        raise DataError(f"fusion needs at least {MIN_SAMPLES} samples of every gyro, got {complete}")
     if not np.isfinite(rate_hz) or rate_hz <= 0:
         raise DataError(f"the sample rate must be > 0 Hz, got {rate_hz}")
     if not 0.0 <= options.warmup_fraction < 0.9:
         raise DataError(f"the warm-up fraction must be in [0, 0.9), got {options.warmup_fraction}")
+    if options.bandwidth_hz is not None:
+        if options.omega_std is not None:
+            raise DataError("give either the omega step or the bandwidth, not both")
+        check_bandwidth(options.bandwidth_hz, rate_hz)
     if options.omega_std is not None and not (np.isfinite(options.omega_std) and options.omega_std > 0):
         raise DataError(f"omega std must be > 0 deg/s, got {options.omega_std}")
     if options.arma_selection not in ARMA_SELECTIONS:

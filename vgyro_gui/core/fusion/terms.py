@@ -27,6 +27,7 @@ class GyroTermsUsed:
     ``sources`` maps "N", "K", "Q" to how each value was obtained: "fit", "upper bound" (not
     identified: the 2-sigma upper bound is used), "not identified" (Q left out of R), "not available"
     (K: no value and no bound; 0 is used), or whatever a caller that edits them says ("edited").
+    ``B_deg_h`` is the bias instability (deg/h) when identified, for the full-noise-model VG only.
     """
 
     name: str
@@ -34,6 +35,7 @@ class GyroTermsUsed:
     K_deg_h15: float
     Q_deg: float | None
     sources: dict[str, str] = field(default_factory=dict)
+    B_deg_h: float | None = None
 
 
 def default_names(n: int) -> list[str]:
@@ -97,7 +99,8 @@ def resolve_terms(names: Sequence[str], terms: Sequence[NoiseTerms]) -> tuple[Gy
             k_value, sources["K"] = 0.0, "not available"
         q_value = t.quantization.value
         sources["Q"] = "fit" if q_value is not None else "not identified"
-        used.append(GyroTermsUsed(name, float(n_value), float(k_value), q_value, sources))
+        b_value = t.bias_instability.value
+        used.append(GyroTermsUsed(name, float(n_value), float(k_value), q_value, sources, b_value))
     return tuple(used)
 
 

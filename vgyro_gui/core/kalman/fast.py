@@ -288,7 +288,9 @@ class FilterEngine:
         innovations = Z - _times(previous, self._HFt)
         return BlockResult(states, innovations, self.joseph(X_last, K_last), exact, K_last)
 
-    def steady_block(self, x_start: np.ndarray, P_start: np.ndarray, Z: np.ndarray, K: np.ndarray) -> BlockResult:
+    def steady_block(
+        self, x_start: np.ndarray, P_start: np.ndarray, Z: np.ndarray, K: np.ndarray
+    ) -> BlockResult:
         """Filter ``Z`` (N x m, N >= 1) with the constant gain ``K`` of a filter that has converged
         (:class:`~vgyro_gui.core.kalman.filter.StreamingFilter` keeps it once a block reached it). The
         covariance is still carried (by the doubling maps) for what follows, e.g. a gap."""
