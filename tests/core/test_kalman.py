@@ -226,3 +226,69 @@ def test_invalid_shapes_are_named():
         run_filter(model, np.zeros((10, 2)))
     with pytest.raises(ValueError, match="read-only"):
         model.F[0, 0] = 2.0
+
+
+def _filterpy_with_gaps(model: LinearGaussianModel, Z: np.ndarray):
+    """filterpy's loop where NaN rows only predict and NaN cells update with the rows of H, R left."""
+    kf = KalmanFilter(dim_x=model.n_states, dim_z=model.n_obs)
+    kf.F, kf.Q, kf.H, kf.R = model.F.copy(), model.state_noise.copy(), model.H.copy(), model.R.copy()
+    kf.x, kf.P = model.x0.copy(), model.P0.copy()
+    xs, Ps = [], []
+    for z in Z:
+        kf.predict()
+        present = np.isfinite(z)
+        if present.all():
+            kf.update(z)
+        elif present.any():
+            kf.update(z[present], R=model.R[np.ix_(present, present)], H=model.H[present])
+        xs.append(kf.x.copy())
+        Ps.append(kf.P.copy())
+    return kf, np.array(xs), np.array(Ps)
+
+
+def _with_gaps(Z: np.ndarray) -> np.ndarray:
+    Z = Z.copy()
+    Z[400:460] = np.nan  # no gyro
+    Z[900] = np.nan
+    Z[1200, 1] = Z[1500, 0] = Z[1501, 2] = np.nan  # one gyro
+    Z[-1] = np.nan
+    return Z
+
+
+@pytest.mark.parametrize("make_model", [conventional_matrices, arma_matrices])
+def test_missing_measurements_predict_or_update_with_the_gyros_present(make_model):
+    model = make_model()
+    Z = _with_gaps(gyro_data(3000, seed=4))
+    _, expected, _ = _filterpy_with_gaps(model, Z)
+    stream = StreamingFilter(model)
+    got = np.concatenate([stream.update(Z[a : a + 700]) for a in range(0, 3000, 700)])
+    assert relative_difference(got, expected) < 1e-9
+    assert relative_difference(run_filter(model, Z).x, expected) < 1e-9
+
+
+@pytest.mark.parametrize("gaps", [False, True])
+def test_rts_smoother_equals_filterpy(gaps, monkeypatch):
+    from vgyro_gui.core.kalman import smoother
+
+    model = conventional_matrices()
+    Z = gyro_data(3000, seed=6)
+    Z = _with_gaps(Z) if gaps else Z
+    kf, xs, Ps = _filterpy_with_gaps(model, Z)
+    expected, _, _, _ = kf.rts_smoother(xs, Ps)
+    monkeypatch.setattr(smoother, "SEGMENT", 700)  # several blocks, backward across their edges
+    got = smoother.rts_smooth(model, Z)
+    assert relative_difference(got, expected) < 1e-9
+    np.testing.assert_array_equal(smoother.rts_smooth(model, Z, [-1])[:, 0], got[:, -1])
+
+
+def test_converged_gain_is_the_gain_of_a_long_run():
+    from vgyro_gui.core.kalman.response import common_input_response, converged_gain, filter_bandwidth_hz
+
+    model = conventional_matrices(process_scale=1e4)
+    K = converged_gain(model)
+    X = FilterEngine(model).advance(FilterEngine(model).predicted(model.P0), 1 << 16)
+    np.testing.assert_allclose(FilterEngine(model).gains(X[None])[0], K, rtol=0, atol=1e-9 * np.abs(K).max())
+    # the response from a common rate: unity-ish at DC for this fast filter, and a -3 dB point
+    bw = filter_bandwidth_hz(model, 1 / PERIOD)
+    gains = np.abs(common_input_response(model, np.array([0.0, bw]), 1 / PERIOD))
+    assert gains[1] / gains[0] == pytest.approx(2**-0.5, rel=1e-6)

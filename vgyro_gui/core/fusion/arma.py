@@ -173,12 +173,12 @@ def _regression(target: np.ndarray, columns: list[np.ndarray]) -> tuple[np.ndarr
     return theta, _dot(residual, residual) / residual.size
 
 
-def bounded_sample(
-    x: np.ndarray, max_samples: int = LS_MAX_SAMPLES, blocks: int = SAMPLE_BLOCKS
-) -> np.ndarray:
-    """``x`` itself when it has at most ``max_samples`` samples, else ``blocks`` evenly spaced blocks of
-    ``max_samples // blocks`` samples each, joined with a NaN between them (so that no fit treats two
-    blocks as one stretch)."""
+def bounded_sample(x: np.ndarray, max_samples: int | None = None, blocks: int | None = None) -> np.ndarray:
+    """``x`` itself when it has at most ``max_samples`` (default :data:`LS_MAX_SAMPLES`) samples, else
+    ``blocks`` (default :data:`SAMPLE_BLOCKS`) evenly spaced blocks of ``max_samples // blocks`` samples
+    each, joined with a NaN between them (so that no fit treats two blocks as one stretch)."""
+    max_samples = LS_MAX_SAMPLES if max_samples is None else max_samples
+    blocks = SAMPLE_BLOCKS if blocks is None else blocks
     x = np.asarray(x, dtype=float).ravel()
     if x.size <= max_samples:
         return x

@@ -87,11 +87,11 @@ def lowpass_alpha(hz: float, rate_hz: float) -> float:
     """alpha of the first-order low-pass whose gain is 1/sqrt(2) of its DC gain (1) at ``hz``.
 
     |H|^2 = alpha^2 / (1 - 2 beta cos w + beta^2) with beta = 1 - alpha and w = 2 pi hz / rate; setting it
-    to 1/2 gives beta^2 - (4 - 2 cos w) beta + 1 = 0, whose root below 1 is taken.
+    to 1/2 gives beta^2 - (4 - 2 cos w) beta + 1 = 0, whose root below 1 is taken. With
+    d = 1 - cos w = 2 sin^2(w / 2) that is alpha = sqrt(2 d + d^2) - d (no cancellation at small w).
     """
-    c = math.cos(2 * math.pi * check_bandwidth(hz, rate_hz) / rate_hz)
-    beta = (2 - c) - math.sqrt((2 - c) ** 2 - 1)
-    return 1.0 - beta
+    d = 2 * math.sin(math.pi * check_bandwidth(hz, rate_hz) / rate_hz) ** 2
+    return math.sqrt(2 * d + d * d) - d
 
 
 class LowPass:

@@ -13,8 +13,9 @@ Levels read from an output's Allan deviation (octave grid), in the customary uni
   longest tau this is an upper bound on the floor (the curve has not reached it), not a measured B.
 
 Missing samples (NaN, gaps) are left out of the 1-sigma; the Allan deviation gets the series with its
-NaN (the gap-tolerant estimate of :func:`~vgyro_gui.core.allan.deviation.allan_deviation`); where it
-gives no finite value, the samples present are used as one series.
+NaN (the gap-tolerant estimate of :func:`~vgyro_gui.core.allan.deviation.allan_deviation`, issue 13);
+where it refuses NaN or gives no finite value, the samples present are joined into one series (an
+approximation: each gap then shortens the time axis).
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ import numpy as np
 
 from vgyro_gui.core.allan.deviation import AllanResult, allan_deviation
 from vgyro_gui.core.noise.terms import FLICKER_FACTOR
+from vgyro_gui.errors import DataError
 
 
 @dataclass(frozen=True)
@@ -72,8 +74,11 @@ def output_allan(x: np.ndarray, rate_hz: float) -> AllanResult:
     """The octave Allan deviation of one output (see the module docstring for gaps)."""
     if np.all(np.isfinite(x)):
         return allan_deviation(x, rate_hz, confidence=False)
-    result = allan_deviation(x, rate_hz, confidence=False)
-    if np.any(np.isfinite(result.adev)):
+    try:
+        result = allan_deviation(x, rate_hz, confidence=False)
+    except DataError:  # an Allan deviation that does not take gaps
+        result = None
+    if result is not None and np.any(np.isfinite(result.adev)):
         return result
     return allan_deviation(x[np.isfinite(x)], rate_hz, confidence=False)
 

@@ -44,6 +44,12 @@ if TYPE_CHECKING:
 #: to the largest gain of the same state. The states then differ from the exact filter by a few times
 #: this, relative to their standard deviation (measured: 3e-11 on the paper's models, bench_kalman.py).
 GAIN_TOLERANCE = 2e-11
+#: relative change of the gain per doubling below which :meth:`FilterEngine.converged_gain` may stop
+CONVERGENCE = 1e-10
+#: largest relative change per doubling still accepted as converged
+CONVERGENCE_LIMIT = 1e-7
+#: most doublings tried (2^50 steps)
+MAX_DOUBLINGS = 50
 
 
 def _sym(P: np.ndarray) -> np.ndarray:
@@ -248,6 +254,36 @@ class FilterEngine:
         _, P = self.riccati_pass(starts, 1 << log2_length, full=True)
         assert P is not None
         return _chunk_order(P)[:steps]
+
+    def converged_gain(self, P_start: np.ndarray) -> np.ndarray:
+        """The gain (n, m) the filter converges to from the filtered covariance ``P_start``.
+
+        Found by doubling: the predicted covariance 2^(j+1) - 1 steps on, j = 0, 1, ...; the gain kept is
+        the one that changes least (relative to its largest entry) from one doubling to the next. The
+        doubling stops once that change has fallen below :data:`CONVERGENCE` and starts to grow again:
+        the covariance itself need not converge (the paper's models have an unobservable direction that
+        grows without bound), and its rounding error grows with it.
+
+        Raises
+        ------
+        ValueError
+            When the gain changes by more than :data:`CONVERGENCE_LIMIT` between all doublings tried.
+        """
+        X = self.predicted(P_start)
+        K = self.gains(X[None])[0]
+        best, best_change = K, np.inf
+        for j in range(MAX_DOUBLINGS):
+            X = self.doubling_map(j).apply(X)
+            K_next = self.gains(X[None])[0]
+            change = float(np.abs(K_next - K).max()) / (float(np.abs(K_next).max()) or 1.0)
+            if change < best_change:
+                best, best_change = K_next, change
+            elif best_change < CONVERGENCE:
+                break
+            K = K_next
+        if best_change > CONVERGENCE_LIMIT:
+            raise ValueError(f"the Kalman gain does not converge (changes by {best_change:.1e} per doubling)")
+        return best
 
     def _converged_from(self, starts: np.ndarray, log2_length: int, steps: int, K_last: np.ndarray) -> int:
         """The first chunk from which every checkpoint gain (chunk starts and half-chunks) up to the

@@ -41,6 +41,10 @@ SEGMENT = 65_536
 #: a block whose last this many samples (or more) ran with the converged gain passes it on to the next
 #: blocks of a :class:`StreamingFilter` (the gain agreed with it at every checkpoint over that span)
 LATCH_STEPS = 4096
+#: ... and so does a block (of at least LATCH_STEPS) that ends with a gain within this (relative to the
+#: largest entry) of the converged gain found by doubling: on slow filters the exact gain creeps towards
+#: it over millions of samples, and its rounding then keeps it outside the engine's GAIN_TOLERANCE
+LATCH_TOLERANCE = 1e-10
 
 
 def _frozen(name: str, value: object, shape: tuple[int, ...]) -> np.ndarray:
@@ -237,6 +241,7 @@ class StreamingFilter:
         self._P = model.P0.copy()
         self._samples = 0
         self._gain: np.ndarray | None = None  # the converged gain, once a block has reached it
+        self._converged: np.ndarray | None = None  # the converged gain by doubling, when first needed
 
     @property
     def x(self) -> np.ndarray:
@@ -288,6 +293,19 @@ class StreamingFilter:
             variances=lambda: np.concatenate([p.P_diag for p in parts]),
         )
 
+    def _reached_converged_gain(self, gain: np.ndarray) -> np.ndarray | None:
+        """The converged gain (by doubling, computed once) if ``gain`` is within :data:`LATCH_TOLERANCE`
+        of it, else ``None``."""
+        if self._converged is None:
+            try:
+                self._converged = self._engine.converged_gain(self.model.P0)
+            except ValueError:
+                self._converged = np.full_like(gain, np.nan)
+        scale = float(np.abs(self._converged).max())
+        if float(np.abs(gain - self._converged).max()) <= LATCH_TOLERANCE * scale:
+            return self._converged
+        return None
+
     def _update_complete(self, samples: np.ndarray) -> FilterResult:
         P_start = self._P
         if self._gain is not None:
@@ -296,6 +314,8 @@ class StreamingFilter:
             result = self._engine.block(self._x, P_start, samples)
             if samples.shape[0] - result.exact_steps >= LATCH_STEPS:
                 self._gain = result.gain
+            elif samples.shape[0] >= LATCH_STEPS:
+                self._gain = self._reached_converged_gain(result.gain)
         self._x = result.x[-1].copy()
         self._P = result.P
         self._samples += samples.shape[0]

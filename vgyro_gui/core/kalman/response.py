@@ -22,12 +22,6 @@ from scipy.optimize import brentq
 from vgyro_gui.core.kalman.fast import FilterEngine
 from vgyro_gui.core.kalman.filter import LinearGaussianModel
 
-#: relative change of the gain per doubling below which the doubling may stop
-CONVERGENCE = 1e-10
-#: largest relative change per doubling still accepted as converged
-CONVERGENCE_LIMIT = 1e-7
-#: most doublings tried (2^50 steps)
-MAX_DOUBLINGS = 50
 #: the frequency, as a fraction of Nyquist, at which the gain "at DC" is evaluated
 DC_FRACTION = 1e-9
 #: points of the log grid that brackets the -3 dB frequency
@@ -36,35 +30,15 @@ HALF_POWER = 1.0 / np.sqrt(2.0)
 
 
 def converged_gain(model: LinearGaussianModel, engine: FilterEngine | None = None) -> np.ndarray:
-    """The Kalman gain (n, m) the filter of ``model`` converges to from its ``P0``.
-
-    Found by doubling: the predicted covariance 2^(j+1) - 1 steps after the first, j = 0, 1, ...; the
-    gain kept is the one that changes least (relative to its largest entry) from one doubling to the
-    next. The doubling stops once that change has fallen below :data:`CONVERGENCE` and starts to grow
-    again: the covariance itself need not converge (the unobservable direction grows without bound), and
-    its rounding error grows with it.
+    """The Kalman gain (n, m) the filter of ``model`` converges to from its ``P0``
+    (:meth:`~vgyro_gui.core.kalman.fast.FilterEngine.converged_gain`).
 
     Raises
     ------
     ValueError
-        When the gain changes by more than :data:`CONVERGENCE_LIMIT` between all doublings tried.
+        When the gain does not converge.
     """
-    engine = engine or FilterEngine(model)
-    X = engine.predicted(model.P0)
-    K = engine.gains(X[None])[0]
-    best, best_change = K, np.inf
-    for j in range(MAX_DOUBLINGS):
-        X = engine.doubling_map(j).apply(X)
-        K_next = engine.gains(X[None])[0]
-        change = float(np.abs(K_next - K).max()) / (float(np.abs(K_next).max()) or 1.0)
-        if change < best_change:
-            best, best_change = K_next, change
-        elif best_change < CONVERGENCE:
-            break
-        K = K_next
-    if best_change > CONVERGENCE_LIMIT:
-        raise ValueError(f"the Kalman gain does not converge (changes by {best_change:.1e} per doubling)")
-    return best
+    return (engine or FilterEngine(model)).converged_gain(model.P0)
 
 
 def common_input_response(
