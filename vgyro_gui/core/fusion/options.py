@@ -14,6 +14,7 @@ from vgyro_gui.core.fusion.comparison import Comparison
 from vgyro_gui.core.fusion.dynamic import DynamicCheck
 from vgyro_gui.core.fusion.metrics import OutputMetrics
 from vgyro_gui.core.fusion.terms import GyroTermsUsed
+from vgyro_gui.core.fusion.tradeoff import Tradeoff
 from vgyro_gui.core.kalman.filter import LinearGaussianModel
 
 #: fewest samples the pipeline accepts (the noise analysis needs 100; the warm-up and the ARMA fit more)
@@ -51,6 +52,8 @@ class FusionOptions:
     compare : also compute the comparison at equal bandwidth (low-passed plain and weighted means, the
         full-noise-model VG; :mod:`~vgyro_gui.core.fusion.comparison`).
     smooth : also compute the RTS-smoothed VG1 and VG2 (the whole record; never instead of the filters).
+    tradeoff : also compute the trade-off sweep (each method's 1-sigma over a sweep of bandwidths,
+        :mod:`~vgyro_gui.core.fusion.tradeoff`).
     """
 
     detrend_order: int | None = 3
@@ -65,6 +68,7 @@ class FusionOptions:
     bandwidth_hz: float | None = None
     compare: bool = True
     smooth: bool = False
+    tradeoff: bool = False
 
 
 @dataclass(frozen=True, eq=False)
@@ -126,6 +130,7 @@ class FusionResult:
         ``None`` without ``compare``.
     missing_rows, missing_cells : rows with no gyro measured, and single missing values in rows with
         some (gaps, NaN in ``fused``).
+    tradeoff : the trade-off sweep (with ``FusionOptions.tradeoff``), else ``None``.
     """
 
     names: tuple[str, ...]
@@ -163,3 +168,4 @@ class FusionResult:
     comparison: Comparison | None = None
     missing_rows: int = 0
     missing_cells: int = 0
+    tradeoff: Tradeoff | None = None

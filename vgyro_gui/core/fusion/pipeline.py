@@ -52,6 +52,7 @@ from vgyro_gui.core.fusion.terms import (
     estimate_terms,
     resolve_terms,
 )
+from vgyro_gui.core.fusion.tradeoff import tradeoff_sweep
 from vgyro_gui.core.kalman.filter import SEGMENT, LinearGaussianModel
 from vgyro_gui.core.kalman.response import filter_bandwidth_hz
 from vgyro_gui.core.kalman.smoother import rts_smooth
@@ -138,6 +139,10 @@ def fuse(
         the parameter).
     """
     data, names = _checked(data, rate_hz, names, options)
+    if options.tradeoff:
+        run = fuse(data, rate_hz, names, replace(options, tradeoff=False), terms, scaled(progress, 0.0, 0.7),
+                   correlation=correlation, on_partial=on_partial, on_rows=on_rows)  # fmt: skip
+        return replace(run, tradeoff=tradeoff_sweep(run, data, scaled(progress, 0.7, 1.0)))
     period = 1.0 / float(rate_hz)
     samples, n = data.shape
     missing = np.isnan(data)

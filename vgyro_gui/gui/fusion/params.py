@@ -29,6 +29,7 @@ from PySide6.QtWidgets import (
 
 from vgyro_gui.core.fusion.pipeline import MIN_SAMPLES, FusionOptions, GyroTermsUsed, resolve_terms
 from vgyro_gui.core.noise.terms import NoiseTerms
+from vgyro_gui.gui.fusion.bandwidth_field import BandwidthField
 from vgyro_gui.gui.fusion.tables import CorrelationBox, TermsBox
 
 #: the sample-count presets: label -> samples (None: all the recording has, 0: custom)
@@ -108,6 +109,8 @@ class FusionParamsPanel(QWidget):
         omega_row.addWidget(self.omega_edit, 1)
         omega_row.addWidget(self.omega_default)
         form.addRow("ω step σ' (deg/s)", omega_row)
+        self.bandwidth = BandwidthField(self.omega_default, self.omega_edit, self._user_changed)
+        form.addRow("Bandwidth (Hz)", self.bandwidth)
         self.arma_mode = self._combo(ARMA_MODES)
         self.arma_p, self.arma_q = QSpinBox(), QSpinBox()
         for spin, value, top in ((self.arma_p, 2, 4), (self.arma_q, 1, 3)):
@@ -220,13 +223,16 @@ class FusionParamsPanel(QWidget):
 
     def settings(self) -> FusionSettings:
         """The current choice (raises ValueError on an unreadable edited number)."""
+        bandwidth = self.bandwidth.value()
         omega = None if self.omega_default.isChecked() else float(self.omega_edit.text().replace(",", "."))
         options = FusionOptions(
+            bandwidth_hz=bandwidth,
+            tradeoff=True,
             detrend_order=self.detrend.currentData(),
             arma_order=(self.arma_p.value(), self.arma_q.value()),
             arma_method=self.arma_method.currentData(),
             arma_selection=self.arma_mode.currentData(),
-            omega_std=omega,
+            omega_std=None if bandwidth is not None else omega,
             warmup_fraction=self.warmup.value() / 100.0,
             dynamic=self.dynamic.isChecked(),
             quantization_in_r=self.quantization.isChecked(),

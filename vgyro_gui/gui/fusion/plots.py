@@ -1,4 +1,5 @@
-"""The Fusion tab's plots: the paper's Figures 5-9, the running 1-sigma, Allan deviations, dynamic check.
+"""The Fusion tab's plots: the paper's Figures 5-9, the running 1-sigma, Allan deviations, dynamic check,
+and the bandwidth pages (:mod:`~vgyro_gui.gui.fusion.bandwidth_plots`: frequency response, trade-off).
 
 Each page draws core results (and partial outputs while the filters run); nothing here computes more
 than what a plot needs (the running 1-sigma, the ARMA model's one-step prediction). Long curves use
@@ -13,7 +14,8 @@ from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QTabWidget, QWidget
 
 from vgyro_gui.core.fusion.pipeline import FusionResult, PartialFusion
-from vgyro_gui.gui.widgets.allan_plot import AllanPlot
+from vgyro_gui.gui.fusion.bandwidth_plots import METHOD_STYLE, ResponsePage, TradeoffPage
+from vgyro_gui.gui.widgets.allan_plot import AllanPlot, LogAxis
 
 #: one colour per output, used by every page (and the live view)
 VG1_COLOR = "#1f6fb4"
@@ -81,6 +83,14 @@ class FusionPlots(QTabWidget):
         self.allan = AllanPlot(units="deg/s")
         self.addTab(self.allan, "Allan")
         self.dynamic = self._page("Dynamic", "Turntable profile through the filters", "rate (deg/s)")
+        self.response = ResponsePage(
+            self._log_page("Response", "Frequency response", "gain relative to DC", "f (Hz)")
+        )
+        self.tradeoff = TradeoffPage(
+            self._log_page(
+                "Trade-off", "Trade-off: static 1σ against bandwidth", "1σ (deg/s)", "bandwidth (Hz)"
+            )
+        )
         self._gyro_plots: list[pg.PlotItem] = []
         self._drift_curves: list[tuple[pg.PlotDataItem, pg.PlotDataItem, pg.PlotDataItem]] = []
         self._warmup_regions: list[pg.LinearRegionItem] = []
@@ -112,6 +122,16 @@ class FusionPlots(QTabWidget):
         self.addTab(widget, tab)
         return styled_plot(widget.getPlotItem(), title, left, bottom)
 
+    def _log_page(self, tab: str, title: str, left: str, bottom: str) -> pg.PlotItem:
+        widget = pg.PlotWidget(
+            background="w", axisItems={"left": LogAxis("left"), "bottom": LogAxis("bottom")}
+        )
+        self.addTab(widget, tab)
+        plot = styled_plot(widget.getPlotItem(), title, left, bottom)
+        plot.setLogMode(x=True, y=True)
+        plot.legend.setColumnCount(1)
+        return plot
+
     # ------------------------------------------------------------- figures
     def figures(self) -> list[tuple[str, object]]:
         """(title, pyqtgraph item) of every page with data, for the report's PNG export."""
@@ -124,6 +144,10 @@ class FusionPlots(QTabWidget):
         ]
         if self._dynamic_curves["truth"].xData is not None and len(self._dynamic_curves["truth"].xData):
             pages.append(("Dynamic check: turntable profile", self.dynamic))
+        if self.response.curves:
+            pages.append(("Frequency response of each output", self.response.plot))
+        if self.tradeoff.marks:
+            pages.append(("Trade-off: static 1σ against bandwidth", self.tradeoff.plot))
         return pages
 
     # ------------------------------------------------------------- drawing
@@ -138,6 +162,8 @@ class FusionPlots(QTabWidget):
         for item in self._running_curves.values():
             item.setData([], [])
         self.allan.clear()
+        self.response.clear()
+        self.tradeoff.clear()
 
     def show_partial(self, partial: PartialFusion) -> None:
         """Draw the outputs filtered so far (called while the filters run)."""
@@ -167,7 +193,12 @@ class FusionPlots(QTabWidget):
         self.allan.add_curve("plain mean", r.allan["mean"], MEAN_COLOR, band=False)
         self.allan.add_curve("VG1", r.allan["vg1"], VG1_COLOR, band=False)
         self.allan.add_curve("VG2", r.allan["vg2"], VG2_COLOR, band=False)
+        for key in r.outputs:  # the comparison at equal bandwidth, the smoothed VGs
+            label, color, _ = METHOD_STYLE.get(key, (key.replace("_", " "), "#444444", None))
+            self.allan.add_curve(label, r.allan[key], color, band=False)
         self._show_dynamic(r)
+        self.response.show_result(r)
+        self.tradeoff.show_result(r, r.tradeoff)
 
     def _draw_outputs(self, t: np.ndarray, vg1: np.ndarray, vg2: np.ndarray | None, warmup: int) -> None:
         """VG1 and VG2 so far (``vg2`` None while VG1 runs) on the compare, drift and running pages."""

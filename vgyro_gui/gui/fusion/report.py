@@ -17,6 +17,8 @@ from PySide6.QtCore import QBuffer, QByteArray, QIODevice
 from vgyro_gui import __version__
 from vgyro_gui.core.fusion.pipeline import FusionResult
 from vgyro_gui.errors import DataError
+from vgyro_gui.gui.fusion.comparison_table import COLUMNS as COMPARISON_COLUMNS
+from vgyro_gui.gui.fusion.comparison_table import comparison_rows
 from vgyro_gui.gui.fusion.results import arma_text, fmt, result_rows, setup_text
 from vgyro_gui.io.results import fusion_to_json
 
@@ -85,6 +87,9 @@ def report_html(r: FusionResult, figures: Sequence[tuple[str, bytes]], source: s
         for title, png in figures
     )
     dynamic = "" if r.dynamic is None else f"<p>Dynamic check: {esc(r.dynamic.profile)}.</p>"
+    comparison = "".join(
+        "<tr>" + "".join(f"<td>{esc(cell)}</td>" for cell in row) + "</tr>" for row in comparison_rows(r)
+    )
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>vgyro fusion report</title>
 <style>body{{font-family:sans-serif;max-width:1150px;margin:2em auto;color:#222}}
@@ -95,6 +100,8 @@ figure{{margin:1.5em 0}}figcaption{{color:#555}}</style></head><body>
 <p class="ratio">VG1 / VG2 = {fmt(r.ratio, 4)}</p><p>{esc(setup_text(r))}</p>
 <table><tr><th>output</th><th>1σ (deg/s)</th><th>1σ / mean's</th><th>dynamic RMS (deg/s)</th></tr>
 {body_rows}</table><p>{arma_text(r)}</p>{dynamic}
+<h2>At equal bandwidth</h2><table><tr>{"".join(f"<th>{esc(c)}</th>" for c in COMPARISON_COLUMNS)}</tr>
+{comparison}</table>
 <h2>Parameters</h2><table><tr><th>gyro</th><th>N (deg/h^0.5)</th><th>K (deg/h^1.5)</th><th>Q (deg)</th>
 <th>sources</th></tr>{terms}</table><p>Correlation between gyros:</p><table>{rho}</table>
 <h2>Figures</h2>{images}</body></html>

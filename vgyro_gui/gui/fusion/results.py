@@ -22,6 +22,7 @@ from PySide6.QtWidgets import (
 
 from vgyro_gui.core.fusion.diagnosis import why_text
 from vgyro_gui.core.fusion.pipeline import FusionResult
+from vgyro_gui.gui.fusion.comparison_table import ComparisonTable
 
 #: the paper's ratios VG1/VG2 on 6,000, 60,000 and 90,000 samples (Section 5)
 PAPER_RATIOS = {6_000: 1.4311, 60_000: 1.4230, 90_000: 1.5223}
@@ -59,11 +60,12 @@ def arma_text(r: FusionResult) -> str:
 
 
 def setup_text(r: FusionResult) -> str:
-    """Samples, warm-up, omega step and where the correlation came from."""
+    """Samples, warm-up, omega step, bandwidths and where the correlation came from."""
     rho = "edited by you" if r.correlation_given else "computed from the data"
     return (
         f"{r.samples:,} samples at {r.rate_hz:g} Hz; 1σ after the first {r.warmup_samples:,} (warm-up). "
-        f"ω step σ' = {r.omega_std:.4g} deg/s ({r.omega_std_source}); correlation {rho}."
+        f"ω step σ' = {r.omega_std:.4g} deg/s ({r.omega_std_source}); bandwidth VG1 "
+        f"{r.vg1_bandwidth_hz:.3g} Hz, VG2 {r.vg2_bandwidth_hz:.3g} Hz; correlation {rho}."
     )
 
 
@@ -102,10 +104,15 @@ class FusionResults(QWidget):
         self.table.setEditTriggers(QTableWidget.NoEditTriggers)
         self.table.horizontalHeader().setSectionResizeMode(QHeaderView.Stretch)
         self.table.horizontalHeader().setSectionResizeMode(0, QHeaderView.ResizeToContents)
+        self.comparison = ComparisonTable()
+        right = QVBoxLayout()
+        right.addWidget(self.table, 1)
+        right.addWidget(QLabel("At equal bandwidth (the comparison; docs/fusion.md):"))
+        right.addWidget(self.comparison, 1)
         layout = QHBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
         layout.addLayout(left, 5)
-        layout.addWidget(self.table, 6)
+        layout.addLayout(right, 6)
 
     def show_running(self, message: str) -> None:
         """While a run goes: keep the last numbers, say what is happening."""
@@ -140,6 +147,7 @@ class FusionResults(QWidget):
                 self.table.setItem(row, col, item)
         self.arma_label.setText(arma_text(r))
         self.why_label.setText(why_text(r))
+        self.comparison.show_result(r)
 
     def shown_table(self) -> list[list[str]]:
         """The table's text, row by row, as the user reads it."""

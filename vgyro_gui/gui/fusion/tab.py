@@ -327,6 +327,7 @@ class FusionTab(QWidget):
         self.plots.show_result(r)
         self.results.show_result(r)
         self.params.set_omega_hint(r.omega_std)
+        self.params.bandwidth.show_result(r)
         self.live.set_models(r.vg1_model, r.vg2_model, r.rate_hz)
         self._show_status(f"Done. {setup_text(r)}")
         self.fusion_finished.emit(self.last_run)

@@ -1,0 +1,75 @@
+"""The trade-off: each method's static 1-sigma against its bandwidth, over a sweep of bandwidths.
+
+:func:`tradeoff_sweep` reruns :func:`~vgyro_gui.core.fusion.pipeline.fuse` at each bandwidth of the
+sweep with the run's own noise terms and correlation (so only the bandwidth changes), on the first
+:data:`SWEEP_MAX_SAMPLES` samples of the record (328 s at 100 Hz; the filters settle within
+1 / (2 pi f) = 16 s at the sweep's lowest bandwidth, 0.01 Hz), so that its cost stays bounded on long
+records. The paper's VG1 and VG2 (the run's own omega step) are the points
+``(vg1_bandwidth_hz, vg1_std)`` and ``(vg2_bandwidth_hz, vg2_std)`` of the run itself.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from vgyro_gui.core.progress import ProgressCallback, report, scaled
+
+#: the sweep uses at most this many samples from the start of the record
+SWEEP_MAX_SAMPLES = 1 << 15
+#: the sweep's bandwidths, Hz (those up to 0.4 x Nyquist are used)
+SWEEP_HZ = (0.01, 0.03, 0.1, 0.3, 1.0, 3.0, 10.0, 20.0, 30.0)
+#: the methods on the trade-off plot, keyed as in ``FusionResult.metrics``
+SWEEP_KEYS = ("vg1", "vg2", "mean_lowpass", "weighted_mean_lowpass", "full_model")
+
+
+@dataclass(frozen=True, eq=False)
+class Tradeoff:
+    """1-sigma (deg/s) of each method (:data:`SWEEP_KEYS`) at each bandwidth (Hz) of ``bandwidths_hz``,
+    over the first ``samples`` samples."""
+
+    bandwidths_hz: np.ndarray
+    std: dict[str, np.ndarray]
+    samples: int
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON-ready form."""
+        return {
+            "bandwidths_hz": self.bandwidths_hz.tolist(),
+            "std": {key: values.tolist() for key, values in self.std.items()},
+            "samples": self.samples,
+        }
+
+
+def sweep_bandwidths(rate_hz: float) -> np.ndarray:
+    """The bandwidths of :data:`SWEEP_HZ` up to 0.4 x Nyquist."""
+    return np.array([hz for hz in SWEEP_HZ if hz <= 0.2 * rate_hz])
+
+
+def tradeoff_sweep(result, data: np.ndarray, progress: ProgressCallback | None = None) -> Tradeoff:
+    """Each method's 1-sigma at each bandwidth of :func:`sweep_bandwidths`, for the run ``result``
+    (a ``FusionResult``) of ``data`` (the data it was given, before detrending)."""
+    from vgyro_gui.core.fusion.options import FusionOptions
+    from vgyro_gui.core.fusion.pipeline import fuse
+
+    part = np.asarray(data)[:SWEEP_MAX_SAMPLES]
+    bandwidths = sweep_bandwidths(result.rate_hz)
+    std = {key: np.full(bandwidths.size, np.nan) for key in SWEEP_KEYS}
+    base = FusionOptions(warmup_fraction=result.warmup_samples / result.samples, dynamic=False)
+    base = replace(base, quantization_in_r=result.quantization_in_r)
+    report(progress, 0.0)
+    for i, hz in enumerate(bandwidths):
+        run = fuse(
+            part,
+            result.rate_hz,
+            result.names,
+            replace(base, bandwidth_hz=float(hz)),
+            result.terms,
+            scaled(progress, i / bandwidths.size, (i + 1) / bandwidths.size),
+            correlation=result.correlation,
+        )
+        for key in SWEEP_KEYS:
+            std[key][i] = run.metrics[key].std
+    report(progress, 1.0)
+    return Tradeoff(bandwidths, std, int(part.shape[0]))

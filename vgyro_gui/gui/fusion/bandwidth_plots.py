@@ -1,0 +1,108 @@
+"""The Fusion tab's bandwidth pages: each output's frequency response, and the trade-off plot.
+
+- :class:`ResponsePage`: |gain| from a rate common to all gyros to each output, relative to its gain at
+  DC, against frequency (log-log), with each VG's -3 dB bandwidth marked: what the filters pass.
+- :class:`TradeoffPage`: the static 1-sigma of each method against its bandwidth over the sweep of
+  :mod:`vgyro_gui.core.fusion.tradeoff`, with the paper's VG1 and VG2 (the run's own omega step) marked:
+  the operator picks a bandwidth and reads what each method gives there.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pyqtgraph as pg
+from PySide6.QtCore import Qt
+
+from vgyro_gui.core.fusion.comparison import frequency_responses
+from vgyro_gui.core.fusion.pipeline import FusionResult
+from vgyro_gui.core.fusion.tradeoff import Tradeoff
+
+#: how each method is drawn: label, colour, pen style
+METHOD_STYLE = {
+    "vg1": ("VG1 (conventional)", "#1f6fb4", Qt.SolidLine),
+    "vg2": ("VG2 (ARMA)", "#d6402b", Qt.SolidLine),
+    "mean_lowpass": ("plain mean, low-passed", "#6b6b6b", Qt.DashLine),
+    "weighted_mean_lowpass": ("weighted mean, low-passed", "#2a9d4b", Qt.DashLine),
+    "full_model": ("full-model VG (Gauss-Markov)", "#8a4fbf", Qt.DashDotLine),
+}
+AXIS_COLOR = "#303030"  # as plots.AXIS_COLOR
+#: points of the frequency-response curves
+RESPONSE_POINTS = 400
+
+
+def _pen(key: str, width: float = 1.8) -> pg.QtGui.QPen:
+    _, color, style = METHOD_STYLE[key]
+    return pg.mkPen(color, width=width, style=style)
+
+
+class ResponsePage:
+    """|H(f)| / |H(0)| of each output of a run, drawn on ``plot`` (a styled, log-log plot item)."""
+
+    def __init__(self, plot: pg.PlotItem) -> None:
+        self.plot = plot
+        self.curves: dict[str, pg.PlotDataItem] = {}
+
+    def clear(self) -> None:
+        """Forget the last run."""
+        self.plot.clear()
+        self.curves = {}
+
+    def show_result(self, r: FusionResult) -> None:
+        """Draw the responses of ``r``'s outputs up to Nyquist, a marker at each VG's bandwidth."""
+        self.plot.clear()
+        self.curves = {}
+        low = min(r.vg1_bandwidth_hz, r.vg2_bandwidth_hz, r.bandwidth_hz) / 100
+        freqs = np.geomspace(max(low, r.rate_hz * 1e-9), r.rate_hz / 2, RESPONSE_POINTS)
+        dc = frequency_responses(r, np.array([0.0]))
+        for key, gain in frequency_responses(r, freqs).items():
+            if key == "weighted_mean_lowpass":  # the same low-pass as the plain mean's
+                continue
+            label = METHOD_STYLE[key][0] if key != "mean_lowpass" else "means, low-passed"
+            self.curves[key] = self.plot.plot(freqs, gain / dc[key][0], pen=_pen(key), name=label)
+        marker = pg.mkPen("#999999", style=Qt.DashLine)
+        for hz in (r.vg1_bandwidth_hz, r.vg2_bandwidth_hz):
+            self.plot.addItem(pg.InfiniteLine(np.log10(hz), angle=90, pen=marker))
+        half_power = pg.mkPen("#bbbbbb", style=Qt.DotLine)
+        self.plot.addItem(pg.InfiniteLine(np.log10(2**-0.5), angle=0, pen=half_power))
+        self.plot.setTitle(
+            f"Frequency response from a common rate: VG1 {r.vg1_bandwidth_hz:.3g} Hz, VG2 "
+            f"{r.vg2_bandwidth_hz:.3g} Hz at -3 dB",
+            color=AXIS_COLOR,
+            size="10pt",
+        )
+
+
+class TradeoffPage:
+    """1-sigma against bandwidth per method over the sweep, the paper's VG1 and VG2 marked, drawn on
+    ``plot`` (a styled, log-log plot item)."""
+
+    def __init__(self, plot: pg.PlotItem) -> None:
+        self.plot = plot
+        self.curves: dict[str, pg.PlotDataItem] = {}
+        self.marks: dict[str, tuple[float, float]] = {}
+
+    def clear(self) -> None:
+        """Forget the last run."""
+        self.plot.clear()
+        self.curves, self.marks = {}, {}
+
+    def show_result(self, r: FusionResult, tradeoff: Tradeoff | None) -> None:
+        """Draw the sweep (if computed) and the run's own VG1 and VG2 as the paper's points."""
+        self.plot.clear()
+        self.curves, self.marks = {}, {}
+        if tradeoff is not None:
+            for key, std in tradeoff.std.items():
+                label = METHOD_STYLE[key][0]
+                self.curves[key] = self.plot.plot(
+                    tradeoff.bandwidths_hz, std, pen=_pen(key), name=label, symbol="o", symbolSize=6,
+                    symbolBrush=METHOD_STYLE[key][1], symbolPen=None,
+                )  # fmt: skip
+        for key, hz, std in (("vg1", r.vg1_bandwidth_hz, r.vg1_std), ("vg2", r.vg2_bandwidth_hz, r.vg2_std)):
+            self.marks[key] = (hz, std)
+            color = METHOD_STYLE[key][1]
+            self.plot.plot(
+                [hz], [std], pen=None, symbol="star", symbolSize=16, symbolBrush=color, symbolPen=AXIS_COLOR,
+                name=f"paper's {key.upper()} (this run): {hz:.3g} Hz, 1σ {std:.3g}",
+            )  # fmt: skip
+        samples = f" (sweep on the first {tradeoff.samples:,} samples)" if tradeoff is not None else ""
+        self.plot.setTitle(f"Trade-off: static 1σ against bandwidth{samples}", color=AXIS_COLOR, size="10pt")
