@@ -108,6 +108,7 @@ def run(args: argparse.Namespace) -> int:
         quantization_in_r=not args.r_without_quantization,
         bandwidth_hz=args.bandwidth,
         smooth=args.smooth,
+        keep_outputs=False,  # their metrics are all the CLI reports: memory stays bounded
     )
     stream = None
     if args.output is not None:

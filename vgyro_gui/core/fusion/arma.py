@@ -17,8 +17,8 @@ gap-free stretches, each on its own (no lagged product spans a gap). A series lo
 :data:`LS_MAX_SAMPLES` is fitted on a bounded sample of it, :data:`SAMPLE_BLOCKS` evenly spaced blocks
 (:func:`bounded_sample`), so the fit's cost does not grow with the record; the maximum-likelihood fit
 (statsmodels' Kalman filter, which predicts over NaN) takes at most :data:`MLE_MAX_SAMPLES` from the
-middle of the series, reports its progress per optimizer iteration, and stops when the progress
-callback raises ``Cancelled``.
+middle of the series (:data:`MLE_FALLBACK_SAMPLES` when it is the fallback), reports its progress per
+likelihood evaluation, and stops when the progress callback raises ``Cancelled``.
 """
 
 from __future__ import annotations
@@ -40,10 +40,15 @@ METHODS = ("ls", "mle")
 LS_MAX_SAMPLES = 1 << 20
 #: ... as this many evenly spaced blocks of a longer series
 SAMPLE_BLOCKS = 16
-#: the maximum-likelihood fit uses at most this many samples, from the middle of the series
+#: the maximum-likelihood fit uses at most this many samples, from the middle of the series ...
 MLE_MAX_SAMPLES = 1 << 17
-#: iterations of statsmodels' optimizer (its default), for the progress of the maximum-likelihood fit
+#: ... and the fallback from an unstable least-squares fit at most this many (each of its ~200
+#: likelihood evaluations is a Kalman filter pass: 0.05-0.15 s per 8,192 samples on this machine)
+MLE_FALLBACK_SAMPLES = 1 << 14
+#: iterations of statsmodels' optimizer (its default)
 MLE_MAX_ITERATIONS = 50
+#: likelihood evaluations the progress of the maximum-likelihood fit counts to (a typical fit: 100-250)
+MLE_EVALUATIONS = 200
 
 
 @dataclass(frozen=True)
@@ -275,33 +280,42 @@ def fit_ls(x: np.ndarray, p: int = 2, q: int = 1) -> ArmaFit:
     return _finish(theta[:p], theta[p:], segments, mean, "ls", sigma2=regression_sigma2)
 
 
-def fit_mle(x: np.ndarray, p: int = 2, q: int = 1, progress: ProgressCallback | None = None) -> ArmaFit:
+def fit_mle(
+    x: np.ndarray,
+    p: int = 2,
+    q: int = 1,
+    progress: ProgressCallback | None = None,
+    max_samples: int | None = None,
+) -> ArmaFit:
     """Exact maximum likelihood through statsmodels' ARIMA(p, 0, q) (stationary, invertible by design),
-    on at most :data:`MLE_MAX_SAMPLES` from the middle of ``x`` (NaN: missing, predicted over).
+    on at most ``max_samples`` (default :data:`MLE_MAX_SAMPLES`) from the middle of ``x`` (NaN:
+    missing, predicted over).
 
-    ``progress`` gets the fraction of :data:`MLE_MAX_ITERATIONS` done after each optimizer iteration;
-    raising ``Cancelled`` from it stops the fit."""
+    ``progress`` gets the fraction of :data:`MLE_EVALUATIONS` likelihood evaluations done after each
+    (each is one Kalman filter pass over the sample); raising ``Cancelled`` from it stops the fit."""
     from statsmodels.tools.sm_exceptions import ConvergenceWarning, EstimationWarning
     from statsmodels.tsa.arima.model import ARIMA
 
+    limit = MLE_MAX_SAMPLES if max_samples is None else max_samples
     series = np.asarray(x, dtype=float).ravel()
-    if series.size > MLE_MAX_SAMPLES:
-        start = (series.size - MLE_MAX_SAMPLES) // 2
-        series = series[start : start + MLE_MAX_SAMPLES]
+    if series.size > limit:
+        start = (series.size - limit) // 2
+        series = series[start : start + limit]
     segments, mean = _prepare(series, p, q)
-    series = series - mean
-    iterations = [0]
+    model = ARIMA(series - mean, order=(p, 0, q), trend="n")
+    likelihood, evaluations = model.loglike, [0]
 
-    def step(_params: np.ndarray) -> None:
-        iterations[0] += 1
-        report(progress, min(1.0, iterations[0] / MLE_MAX_ITERATIONS))
+    def counted(*args, **kwargs):
+        evaluations[0] += 1
+        report(progress, min(0.99, evaluations[0] / MLE_EVALUATIONS))
+        return likelihood(*args, **kwargs)
 
+    model.loglike = counted
     report(progress, 0.0)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)  # the result is checked below
         warnings.simplefilter("ignore", EstimationWarning)  # non-invertible start values: reset to 0
-        kwargs = {"callback": step, "maxiter": MLE_MAX_ITERATIONS}
-        result = ARIMA(series, order=(p, 0, q), trend="n").fit(method_kwargs=kwargs)
+        result = model.fit(method_kwargs={"maxiter": MLE_MAX_ITERATIONS}, cov_type="none")
     report(progress, 1.0)
     sigma2 = float(result.params[-1])
     return _finish(result.arparams, result.maparams, segments, mean, "mle", sigma2, float(result.llf))
@@ -323,7 +337,7 @@ def fit_arma(
     fit = fit_ls(x, p, q)
     if fit.stationary and fit.invertible:
         return fit
-    fallback = fit_mle(x, p, q, progress)
+    fallback = fit_mle(x, p, q, progress, MLE_FALLBACK_SAMPLES)
     note = f"{fit.message}, so the maximum-likelihood fit is used instead ({fallback.message})"
     return replace(fallback, message=note)
 

@@ -52,6 +52,8 @@ class FusionOptions:
     compare : also compute the comparison at equal bandwidth (low-passed plain and weighted means, the
         full-noise-model VG; :mod:`~vgyro_gui.core.fusion.comparison`).
     smooth : also compute the RTS-smoothed VG1 and VG2 (the whole record; never instead of the filters).
+    keep_outputs : keep the further outputs' series in ``FusionResult.outputs`` (the GUI plots them);
+        ``False`` keeps only their metrics, which bounds memory on long records (``vgyro fuse``).
     tradeoff : also compute the trade-off sweep (each method's 1-sigma over a sweep of bandwidths,
         :mod:`~vgyro_gui.core.fusion.tradeoff`).
     """
@@ -68,6 +70,7 @@ class FusionOptions:
     bandwidth_hz: float | None = None
     compare: bool = True
     smooth: bool = False
+    keep_outputs: bool = True
     tradeoff: bool = False
 
 
@@ -123,7 +126,8 @@ class FusionResult:
         VG1's; they differ when tuned to a bandwidth).
     bandwidth_hz : the bandwidth of the comparison (``FusionOptions.bandwidth_hz``, else VG1's).
     outputs : the further outputs (N,), keyed "mean_lowpass", "weighted_mean_lowpass", "full_model"
-        (with ``compare``) and "vg1_smoothed", "vg2_smoothed" (with ``smooth``); NaN in gaps.
+        (with ``compare``) and "vg1_smoothed", "vg2_smoothed" (with ``smooth``); NaN in gaps; empty
+        without ``keep_outputs``.
     metrics : :class:`~vgyro_gui.core.fusion.metrics.OutputMetrics` of "mean", "vg1", "vg2" and every key
         of ``outputs``.
     comparison : how the comparison methods were built (weights, Gauss-Markov states, models), or

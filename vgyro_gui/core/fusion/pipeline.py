@@ -22,7 +22,7 @@ import numpy as np
 from vgyro_gui.core.correlation import correlation_matrix
 from vgyro_gui.core.fusion.arma import ArmaFit, fit_arma, select_order
 from vgyro_gui.core.fusion.bandwidth import check_bandwidth, omega_std_for_bandwidth
-from vgyro_gui.core.fusion.channels import KalmanChannel
+from vgyro_gui.core.fusion.channels import KalmanChannel, run_channel
 from vgyro_gui.core.fusion.comparison import COMPARISON_KEYS, build_comparison
 from vgyro_gui.core.fusion.dynamic import DYNAMIC_MAX_SAMPLES, dynamic_check
 from vgyro_gui.core.fusion.full_model import gauss_markov_fit
@@ -78,9 +78,9 @@ __all__ = [
     "resolve_terms",
 ]
 
-#: the stages' shares of the progress bar: noise terms, VG1, ARMA, the second pass, smoothing, Allan
-#: and metrics, dynamic check
-_STAGES = (0.1, 0.3, 0.35, 0.6, 0.7, 0.8, 1.0)
+#: the stages' shares of the progress bar: noise terms, VG1, ARMA, VG2, the further outputs with every
+#: output's metrics, (the dynamic check to the end)
+_STAGES = (0.1, 0.3, 0.35, 0.5, 0.8)
 #: the output sink of :func:`fuse`: ``on_rows(start, columns)`` with the block's columns by name
 RowsCallback = Callable[[int, dict[str, np.ndarray]], None]
 
@@ -215,26 +215,31 @@ def fuse(
         white = arw_covariance([t.N_deg_rh for t in used], rho, period)
         states = [gauss_markov_fit(t.name, t.B_deg_h, _floor_tau(gyro_allan[t.name])) for t in used]
         comparison = build_comparison(bandwidth, rate_hz, q_prime, r, white, rho, states)
-    channels = {"vg2": KalmanChannel(model2), **(comparison.channels() if comparison else {})}
-    columns = _second_pass(
-        fused, vg1, channels, on_rows, watcher("vg2"), scaled(progress, _STAGES[2], _STAGES[3])
+    vg2 = _second_pass(
+        fused, vg1, KalmanChannel(model2), on_rows, watcher("vg2"), scaled(progress, _STAGES[2], _STAGES[3])
     )
-    vg2 = columns.pop("vg2")
-    if options.smooth:
-        for i, (key, model) in enumerate((("vg1_smoothed", model1), ("vg2_smoothed", model2))):
-            done = scaled(progress, _STAGES[3] + i * 0.05, _STAGES[3] + (i + 1) * 0.05)
-            smoothed = rts_smooth(model, fused, [-1], progress=done)[:, 0]
-            smoothed[~np.isfinite(data).any(axis=1)] = np.nan
-            columns[key] = smoothed
     mean = fused.mean(axis=1)
-    report(progress, _STAGES[4])
-    bandwidths = {"vg1": vg1_bw, "vg2": vg2_bw, "vg1_smoothed": None, "vg2_smoothed": None}
-    bandwidths.update({key: bandwidth for key in COMPARISON_KEYS})
-    named = {"mean": mean, "vg1": vg1, "vg2": vg2, **columns}
-    metrics, allan = {}, dict(gyro_allan)
-    for key, x in named.items():
+    bandwidths = {"vg1": vg1_bw, "vg2": vg2_bw, **{key: bandwidth for key in COMPARISON_KEYS}}
+    metrics, allan, columns = {}, dict(gyro_allan), {}
+    for key, x in (("mean", mean), ("vg1", vg1), ("vg2", vg2)):
         metrics[key], allan[key] = output_metrics(x, rate_hz, warmup, bandwidths.get(key))
-    report(progress, _STAGES[5])
+    # the further outputs one at a time, each dropped after its metrics unless kept: bounded memory
+    further = (
+        {}
+        if comparison is None
+        else {k: (lambda c=c: run_channel(c, fused)) for k, c in comparison.channels().items()}
+    )
+    if options.smooth:
+        for key, model in (("vg1_smoothed", model1), ("vg2_smoothed", model2)):
+            further[key] = lambda model=model: _smoothed(model, fused)
+    for i, (key, compute) in enumerate(further.items()):
+        x = compute()
+        read_at = {"vg1_smoothed": vg1_bw, "vg2_smoothed": vg2_bw}.get(key)
+        metrics[key], allan[key] = output_metrics(x, rate_hz, warmup, bandwidths.get(key), read_at_hz=read_at)
+        if options.keep_outputs:
+            columns[key] = x
+        report(progress, _STAGES[3] + (_STAGES[4] - _STAGES[3]) * (i + 1) / len(further))
+    report(progress, _STAGES[4])
     dynamic = None
     if options.dynamic:
         dyn_warmup = (
@@ -244,7 +249,7 @@ def fuse(
             {} if comparison is None else {k: (lambda k=k: comparison.channels()[k]) for k in COMPARISON_KEYS}
         )
         dynamic = dynamic_check(
-            fused, rate_hz, names, model1, model2, dyn_warmup, scaled(progress, _STAGES[5], 1.0), extra
+            fused, rate_hz, names, model1, model2, dyn_warmup, scaled(progress, _STAGES[4], 1.0), extra
         )
         rms = {"mean": dynamic.mean_rms, "vg1": dynamic.vg1_rms, "vg2": dynamic.vg2_rms, **dynamic.extra_rms}
         metrics = {k: replace(m, dynamic_rms=rms.get(k)) for k, m in metrics.items()}
@@ -298,26 +303,32 @@ def _floor_tau(allan) -> float:
 def _second_pass(
     fused: np.ndarray,
     vg1: np.ndarray,
-    channels: dict,
+    channel: KalmanChannel,
     on_rows: RowsCallback | None,
     on_vg2: Callable[[np.ndarray], None] | None,
     progress: ProgressCallback | None,
-) -> dict[str, np.ndarray]:
-    """Every channel over ``fused`` in the blocks of :func:`partial_blocks`, the rows handed to ``on_rows``
-    as they come (the gyros as fused, VG1, VG2); ``on_vg2`` gets VG2 so far after each block."""
+) -> np.ndarray:
+    """VG2 over ``fused`` in the blocks of :func:`partial_blocks`, the rows handed to ``on_rows`` as they
+    come (the gyros as fused, VG1, VG2); ``on_vg2`` gets VG2 so far after each block."""
     total = fused.shape[0]
-    out = {key: np.empty(total) for key in channels}
+    vg2 = np.empty(total)
     report(progress, 0.0)
     for start, stop in partial_blocks(total):
         block = fused[start:stop]
-        for key, channel in channels.items():
-            out[key][start:stop] = channel.update(block)
+        vg2[start:stop] = channel.update(block)
         if on_rows is not None:
-            on_rows(start, {"fused": block, "vg1": vg1[start:stop], "vg2": out["vg2"][start:stop]})
+            on_rows(start, {"fused": block, "vg1": vg1[start:stop], "vg2": vg2[start:stop]})
         if on_vg2 is not None:
-            on_vg2(_read_only(out["vg2"][:stop]))
+            on_vg2(_read_only(vg2[:stop]))
         report(progress, stop / total)
-    return out
+    return vg2
+
+
+def _smoothed(model: LinearGaussianModel, fused: np.ndarray) -> np.ndarray:
+    """The RTS-smoothed omega of ``model`` over ``fused``, NaN where no gyro was measured."""
+    smoothed = rts_smooth(model, fused, [-1])[:, 0]
+    smoothed[np.isnan(fused).all(axis=1)] = np.nan
+    return smoothed
 
 
 def _detrended(data: np.ndarray, order: int | None, complete: np.ndarray) -> np.ndarray:
