@@ -8,14 +8,21 @@ CSV, then times, in the same run:
 - the reference: filterpy's step-by-step ``predict()``/``update()`` loop over the same two models
   (VG1 and VG2) on the same data, i.e. only the two filters a textbook implementation would run.
 
-Run: ``.venv/bin/python tests/benchmarks/bench_fuse.py``
+With ``--big N`` (e.g. 10000000): the scale check of issue 18 instead. A simulated N x 3 recording
+(``.npz``) goes through ``vgyro fuse FILE --json`` under ``/usr/bin/time -v`` (wall and CPU time, peak
+memory; limits 60 s and 1.5 GB); the reference is filterpy's loop over VG1 alone, timed on 20,000
+samples and scaled to N (it is linear), against the whole pipeline.
+
+Run: ``.venv/bin/python tests/benchmarks/bench_fuse.py [--big N]``
 """
 
 from __future__ import annotations
 
+import argparse
 import contextlib
 import io
 import json
+import re
 import subprocess
 import sys
 import tempfile
@@ -26,7 +33,7 @@ import numpy as np
 from filterpy.kalman import KalmanFilter
 
 from vgyro_gui.cli import main as cli_main
-from vgyro_gui.core.fusion.pipeline import estimate_terms, fuse
+from vgyro_gui.core.fusion.pipeline import FusionOptions, estimate_terms, fuse
 from vgyro_gui.core.simulation.paper_array import simulate_paper_array
 from vgyro_gui.io.writer import write_recording
 
@@ -48,7 +55,54 @@ def filterpy_omega(model, z: np.ndarray) -> np.ndarray:
     return out
 
 
+BIG_LIMIT_S, BIG_LIMIT_MB = 60.0, 1536.0
+
+
+def big(samples: int) -> int:
+    """``vgyro fuse`` on ``samples`` x 3 under /usr/bin/time -v, against filterpy's VG1 scaled to it."""
+    data = simulate_paper_array(samples, seed=7)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "big.npz"
+        write_recording(path, np.arange(samples) / RATE_HZ, data, rate_hz=RATE_HZ)
+        del data
+        command = ["/usr/bin/time", "-v", sys.executable, "-m", "vgyro_gui", "fuse", str(path), "--json"]
+        proc = subprocess.run(command, capture_output=True, text=True)
+    if proc.returncode != 0:
+        print(proc.stderr)
+        return 1
+
+    def field(name: str) -> str:
+        return re.search(rf"{re.escape(name)}: (.+)", proc.stderr).group(1).strip()
+
+    wall = field("Elapsed (wall clock) time (h:mm:ss or m:ss)").split(":")
+    wall_s = sum(float(v) * 60**i for i, v in enumerate(reversed(wall)))
+    cpu_s = float(field("User time (seconds)")) + float(field("System time (seconds)"))
+    peak_mb = float(field("Maximum resident set size (kbytes)")) / 1024
+    doc = json.loads(proc.stdout)
+    probe = simulate_paper_array(20_000, seed=8)
+    result = fuse(probe, RATE_HZ, options=FusionOptions(dynamic=False, compare=False))
+    start = time.perf_counter()
+    filterpy_omega(result.vg1_model, result.fused)
+    filterpy_s = (time.perf_counter() - start) * samples / 20_000
+    print(
+        f"vgyro fuse on {samples:,} x 3 samples (ratio VG1/VG2 {doc['ratio']:.4f}; "
+        f"{doc['vg2']['arma']['message']})"
+    )
+    print(f"  wall {wall_s:7.1f} s (limit {BIG_LIMIT_S:.0f} s)   CPU {cpu_s:7.1f} s   peak {peak_mb:7.0f} MB "
+          f"(limit {BIG_LIMIT_MB:.0f} MB)")  # fmt: skip
+    print(
+        f"  filterpy's loop over VG1 alone, scaled from 20,000 samples: {filterpy_s:7.1f} s "
+        f"({filterpy_s / cpu_s:.1f}x the whole pipeline's CPU time)"
+    )
+    return 0 if wall_s <= BIG_LIMIT_S and peak_mb <= BIG_LIMIT_MB else 1
+
+
 def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--big", type=int, metavar="N", help="the scale check on N x 3 samples")
+    args = parser.parse_args()
+    if args.big:
+        return big(args.big)
     data = simulate_paper_array(SAMPLES, seed=2024)
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "static.csv"
