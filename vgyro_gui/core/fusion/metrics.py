@@ -106,9 +106,10 @@ def output_metrics(
     warmup: int,
     bandwidth_hz: float | None = None,
     dynamic_rms: float | None = None,
+    read_at_hz: float | None = None,
 ) -> tuple[OutputMetrics, AllanResult]:
-    """The :class:`OutputMetrics` of output ``x`` and its Allan deviation."""
+    """The :class:`OutputMetrics` of output ``x`` and its Allan deviation; the ARW level is read for
+    ``read_at_hz`` when given (a smoothed VG: its filter's bandwidth), else for ``bandwidth_hz``."""
     allan = output_allan(x, rate_hz)
-    return OutputMetrics(
-        present_std(x[warmup:]), *levels(allan, bandwidth_hz), bandwidth_hz, dynamic_rms
-    ), allan
+    found = levels(allan, read_at_hz if read_at_hz is not None else bandwidth_hz)
+    return OutputMetrics(present_std(x[warmup:]), *found, bandwidth_hz, dynamic_rms), allan
