@@ -131,3 +131,34 @@ def test_a_recording_with_a_gap_fuses_its_longest_segment(capsys, tmp_path, data
     assert status == 0, err
     assert json.loads(out)["samples"] == 4000
     assert "longest gap-free segment" in err
+
+
+def test_bandwidth_and_smooth_reach_the_json(capsys, recording):
+    status, out, err = _run(capsys, recording, "--json", "--bandwidth", 5, "--smooth")
+    assert status == 0, err
+    doc = json.loads(out)
+    assert doc["vg1"]["bandwidth_hz"] == pytest.approx(5.0, rel=1e-4)
+    assert doc["vg2"]["bandwidth_hz"] == pytest.approx(5.0, rel=1e-4)
+    assert doc["bandwidth_hz"] == 5.0 and doc["comparison"]["full_model"]["bandwidth_hz"] == pytest.approx(
+        5.0
+    )
+    keys = {"mean", "vg1", "vg2", "mean_lowpass", "weighted_mean_lowpass", "full_model", "vg1_smoothed"}
+    assert keys <= set(doc["outputs"])
+    assert doc["outputs"]["vg1"]["std"] == doc["vg1"]["std"]
+    assert doc["outputs"]["mean"]["std"] == doc["mean"]["std"]  # mean.std stays the unfiltered mean
+    assert doc["outputs"]["vg1_smoothed"]["std"] < doc["vg1"]["std"]
+    assert doc["dynamic"]["full_model"]["rms"] > 0
+
+
+def test_bandwidth_and_omega_step_together_is_an_error(capsys, recording):
+    status, out, err = _run(capsys, recording, "--bandwidth", 5, "--omega-std", 1e-3)
+    assert status == 2 and err.startswith("error:") and "--bandwidth" in err
+    status, out, err = _run(capsys, recording, "--bandwidth", 80)
+    assert status == 2 and "Nyquist" in err
+
+
+def test_text_output_reports_the_bandwidths_and_the_comparison(capsys, recording):
+    status, out, err = _run(capsys, recording)
+    assert status == 0, err
+    assert "bandwidth (-3 dB, a rate common to all gyros): VG1" in out
+    assert "weighted_mean_lowpass" in out and "full_model" in out

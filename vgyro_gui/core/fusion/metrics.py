@@ -8,8 +8,9 @@ Levels read from an output's Allan deviation (octave grid), in the customary uni
   tau >> 1 / (2 pi f_c); from tau = 1 / f_c on, the first-order low-pass's curve is within a few per
   cent of it. For an output with no bandwidth (a raw gyro, the plain mean) it is read at 1 s, as
   IEEE Std 952 reads N.
-- **Bias-instability level** B (deg/h): the lowest point of the Allan deviation divided by
-  sqrt(2 ln 2 / pi) = 0.664 (the flicker floor's level). On an output whose curve still falls at the
+- **Bias-instability level** B (deg/h): the lowest point of the Allan deviation from that same tau on,
+  divided by sqrt(2 ln 2 / pi) = 0.664 (the flicker floor's level); below 1 / bandwidth the curve shows
+  the filter's smoothing, not the noise. On an output whose curve still falls at the
   longest tau this is an upper bound on the floor (the curve has not reached it), not a measured B.
 
 Missing samples (NaN, gaps) are left out of the 1-sigma; the Allan deviation gets the series with its
@@ -92,11 +93,11 @@ def levels(allan: AllanResult, bandwidth_hz: float | None) -> tuple[float | None
         return None, None, None, None
     read_at = max(1.0, 1.0 / bandwidth_hz) if bandwidth_hz else 1.0
     later = np.flatnonzero(tau >= read_at * (1 - 1e-9))
-    n_level = n_tau = None
-    if later.size:
-        i = int(later[0])
-        n_level, n_tau = float(adev[i] * math.sqrt(tau[i]) * 60.0), float(tau[i])
-    j = int(np.argmin(adev))
+    if later.size == 0:
+        return None, None, None, None
+    i = int(later[0])
+    j = i + int(np.argmin(adev[i:]))  # below 1 / bandwidth the curve is the filter's, not the noise's
+    n_level, n_tau = float(adev[i] * math.sqrt(tau[i]) * 60.0), float(tau[i])
     return n_level, n_tau, float(adev[j] / FLICKER_FACTOR * 3600.0), float(tau[j])
 
 
