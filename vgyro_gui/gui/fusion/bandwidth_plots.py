@@ -3,19 +3,22 @@
 - :class:`ResponsePage`: |gain| from a rate common to all gyros to each output, relative to its gain at
   DC, against frequency (log-log), with each VG's -3 dB bandwidth marked: what the filters pass.
 - :class:`TradeoffPage`: the static 1-sigma of each method against its bandwidth over the sweep of
-  :mod:`vgyro_gui.core.fusion.tradeoff`, with the paper's VG1 and VG2 (the run's own omega step) marked:
-  the operator picks a bandwidth and reads what each method gives there.
+  :mod:`vgyro_gui.core.fusion.tradeoff` (computed in the background after each run, on the run's
+  data as fused), with the paper's VG1 and VG2 (the run's own omega step) marked: the operator picks a
+  bandwidth and reads what each method gives there.
 """
 
 from __future__ import annotations
 
 import numpy as np
 import pyqtgraph as pg
+import shiboken6
 from PySide6.QtCore import Qt
 
 from vgyro_gui.core.fusion.comparison import frequency_responses
 from vgyro_gui.core.fusion.pipeline import FusionResult
-from vgyro_gui.core.fusion.tradeoff import Tradeoff
+from vgyro_gui.core.fusion.tradeoff import Tradeoff, tradeoff_sweep
+from vgyro_gui.gui.workers import TaskRunner
 
 #: how each method is drawn: label, colour, pen style
 METHOD_STYLE = {
@@ -74,29 +77,34 @@ class ResponsePage:
 
 class TradeoffPage:
     """1-sigma against bandwidth per method over the sweep, the paper's VG1 and VG2 marked, drawn on
-    ``plot`` (a styled, log-log plot item)."""
+    ``plot`` (a styled, log-log plot item). The sweep runs in the background after each run (its own
+    :class:`~vgyro_gui.gui.workers.TaskRunner`; a new run supersedes it), its progress in the title."""
 
     def __init__(self, plot: pg.PlotItem) -> None:
         self.plot = plot
         self.curves: dict[str, pg.PlotDataItem] = {}
         self.marks: dict[str, tuple[float, float]] = {}
+        self.runner = TaskRunner(plot.scene())  # dies with the page's view
+        self.runner.progress.connect(self._on_progress)
+        self.runner.finished.connect(self._on_sweep)
+        self.runner.failed.connect(self._on_failed)
+        self._run: FusionResult | None = None
 
     def clear(self) -> None:
-        """Forget the last run."""
+        """Forget the last run (and stop its sweep)."""
+        self.runner.cancel()
         self.plot.clear()
-        self.curves, self.marks = {}, {}
+        self.curves, self.marks, self._run = {}, {}, None
 
-    def show_result(self, r: FusionResult, tradeoff: Tradeoff | None) -> None:
-        """Draw the sweep (if computed) and the run's own VG1 and VG2 as the paper's points."""
+    def shutdown(self) -> None:
+        """Cancel and wait for the sweep."""
+        self.runner.shutdown()
+
+    def show_result(self, r: FusionResult, tradeoff: Tradeoff | None = None) -> None:
+        """Draw the run's own VG1 and VG2 as the paper's points, and the sweep: ``tradeoff`` if given
+        (or computed with the run), else computed now in the background on the run's data."""
         self.plot.clear()
-        self.curves, self.marks = {}, {}
-        if tradeoff is not None:
-            for key, std in tradeoff.std.items():
-                label = METHOD_STYLE[key][0]
-                self.curves[key] = self.plot.plot(
-                    tradeoff.bandwidths_hz, std, pen=_pen(key), name=label, symbol="o", symbolSize=6,
-                    symbolBrush=METHOD_STYLE[key][1], symbolPen=None,
-                )  # fmt: skip
+        self.curves, self.marks, self._run = {}, {}, r
         for key, hz, std in (("vg1", r.vg1_bandwidth_hz, r.vg1_std), ("vg2", r.vg2_bandwidth_hz, r.vg2_std)):
             self.marks[key] = (hz, std)
             color = METHOD_STYLE[key][1]
@@ -104,5 +112,32 @@ class TradeoffPage:
                 [hz], [std], pen=None, symbol="star", symbolSize=16, symbolBrush=color, symbolPen=AXIS_COLOR,
                 name=f"paper's {key.upper()} (this run): {hz:.3g} Hz, 1σ {std:.3g}",
             )  # fmt: skip
-        samples = f" (sweep on the first {tradeoff.samples:,} samples)" if tradeoff is not None else ""
-        self.plot.setTitle(f"Trade-off: static 1σ against bandwidth{samples}", color=AXIS_COLOR, size="10pt")
+        tradeoff = tradeoff if tradeoff is not None else r.tradeoff
+        if tradeoff is not None:
+            self._draw(tradeoff)
+        else:
+            self._title("computing the sweep…")
+            self.runner.submit(lambda progress: tradeoff_sweep(r, r.fused, progress))
+
+    def _on_progress(self, fraction: float) -> None:
+        self._title(f"computing the sweep… {fraction:.0%}")
+
+    def _on_failed(self, message: str) -> None:
+        self._title(f"no sweep: {message}")
+
+    def _on_sweep(self, tradeoff: Tradeoff) -> None:
+        if self._run is not None and shiboken6.isValid(self.plot):
+            self._draw(tradeoff)
+
+    def _draw(self, tradeoff: Tradeoff) -> None:
+        for key, std in tradeoff.std.items():
+            self.curves[key] = self.plot.plot(
+                tradeoff.bandwidths_hz, std, pen=_pen(key), name=METHOD_STYLE[key][0], symbol="o",
+                symbolSize=6, symbolBrush=METHOD_STYLE[key][1], symbolPen=None,
+            )  # fmt: skip
+        self._title(f"sweep on the first {tradeoff.samples:,} samples")
+
+    def _title(self, note: str) -> None:
+        if self._run is None or not shiboken6.isValid(self.plot):
+            return  # the page was cleared or closed while the sweep ran
+        self.plot.setTitle(f"Trade-off: static 1σ against bandwidth ({note})", color=AXIS_COLOR, size="10pt")

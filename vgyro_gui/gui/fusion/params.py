@@ -227,7 +227,6 @@ class FusionParamsPanel(QWidget):
         omega = None if self.omega_default.isChecked() else float(self.omega_edit.text().replace(",", "."))
         options = FusionOptions(
             bandwidth_hz=bandwidth,
-            tradeoff=True,
             detrend_order=self.detrend.currentData(),
             arma_order=(self.arma_p.value(), self.arma_q.value()),
             arma_method=self.arma_method.currentData(),

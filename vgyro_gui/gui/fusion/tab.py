@@ -274,6 +274,7 @@ class FusionTab(QWidget):
     def shutdown(self) -> None:
         """Cancel and wait for every worker and the live filter thread."""
         self.live.shutdown()
+        self.plots.tradeoff.shutdown()
         self._runner.shutdown()
         self._correlation_runner.shutdown()
         self._analyses.shutdown()
