@@ -35,7 +35,8 @@ def test_html_report_opens_with_every_figure_as_a_decodable_png(tab, tmp_path):
     text = path.read_text(encoding="utf-8")
     parser = _Images()
     parser.feed(text)
-    assert len(parser.sources) == 6  # drift, VG1 vs VG2, ARMA, running 1-sigma, Allan, dynamic
+    # drift, VG1 vs VG2, ARMA, running 1-sigma, Allan, dynamic, frequency response, trade-off
+    assert len(parser.sources) == 8
     for src in parser.sources:
         prefix = "data:image/png;base64,"
         assert src.startswith(prefix)
