@@ -280,6 +280,7 @@ class FusionTab(QWidget):
     def shutdown(self) -> None:
         """Cancel and wait for every worker and the live filter thread."""
         self.live.shutdown()
+        self.plots.tradeoff.shutdown()
         self._runner.shutdown()
         self._correlation_runner.shutdown()
         self._analyses.shutdown()
@@ -333,6 +334,7 @@ class FusionTab(QWidget):
         self.plots.show_result(r)
         self.results.show_result(r)
         self.params.set_omega_hint(r.omega_std)
+        self.params.bandwidth.show_result(r)
         self.live.set_models(r.vg1_model, r.vg2_model, r.rate_hz)
         self._show_status(f"Done. {setup_text(r)}")
         self.fusion_finished.emit(self.last_run)
