@@ -142,7 +142,9 @@ def test_progress_is_reported_per_tau_and_cancels(white):
     [
         ({"data": [0.1, 0.2, 0.3]}, "at least 4 rate samples, got 3"),
         ({"data": [0.0, 0.1, 0.2, 0.3], "data_type": "angle"}, "at least 5 angle samples, got 4"),
-        ({"data": [0.1, 0.2, np.nan, 0.3, 0.4, 0.5]}, "sample 2 is nan"),
+        ({"data": [0.1, 0.2, np.inf, 0.3, 0.4, 0.5]}, "sample 2 is inf"),
+        ({"data": [0.1, np.nan, 0.2, 0.3, 0.4], "data_type": "angle"}, "sample 1 is nan"),
+        ({"data": [0.1, 0.2, np.nan, np.nan, 0.5]}, "got 3 .and 2 missing"),
         ({"data": [0.1, np.inf, 0.3, 0.4, 0.5]}, "sample 1 is inf"),
         ({"data": np.zeros((10, 2))}, "1-D"),
         ({"rate": 0.0}, "sample rate must be a positive number"),

@@ -8,6 +8,13 @@ for averaging factor ``m`` and phase ``x`` of N points,
 with ``N - 2m`` terms (Stable32's ``#`` column). The mean rate is removed before the sum (it leaves the
 second differences unchanged) so that long series keep float64 precision, and the sum of squares runs
 over cache-sized chunks, O(N) per tau.
+
+Missing samples: rate data may hold NaN for samples missing from the regular grid (a recording's
+gaps, see ``io.loader.Recording.on_grid``). Then each term averages its two windows over the
+samples present and terms with a window less than half full are skipped
+(:mod:`vgyro_gui.core.allan.gapped` documents the rule and its bias); ``n`` counts the terms used,
+the EDF is Greenhall's for a gap-free record with that many terms (``n + 2m`` phase points), and a
+tau with no usable term is left out. Data without NaN take the ordinary path, unchanged.
 """
 
 from __future__ import annotations
@@ -19,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vgyro_gui.core.allan.confidence import chi2_bounds, greenhall_edf
+from vgyro_gui.core.allan.gapped import GappedPhase
 from vgyro_gui.core.allan.noise_id import identify_noise
 from vgyro_gui.core.progress import ProgressCallback, report
 from vgyro_gui.errors import DataError
@@ -125,8 +133,11 @@ def tau_grid(n_samples: int, rate: float, taus: str | np.ndarray = "octave") -> 
     return m
 
 
-def _phase(data: np.ndarray, rate: float, data_type: str) -> np.ndarray:
-    """Validated cumulative phase in units of rate x samples, without its linear trend."""
+def _phase(data: np.ndarray, rate: float, data_type: str) -> np.ndarray | GappedPhase:
+    """Validated cumulative phase in units of rate x samples, without its linear trend.
+
+    Rate data with NaN (missing samples) give a :class:`GappedPhase` instead.
+    """
     if data_type not in DATA_TYPES:
         raise DataError(f"unknown data type {data_type!r}: use 'rate' or 'angle'")
     if not (isinstance(rate, int | float | np.number) and math.isfinite(rate) and rate > 0):
@@ -136,7 +147,7 @@ def _phase(data: np.ndarray, rate: float, data_type: str) -> np.ndarray:
         raise DataError(
             f"the Allan deviation takes one gyro (1-D data), got an array of shape {values.shape}"
         )
-    bad = np.flatnonzero(~np.isfinite(values))
+    bad = np.flatnonzero(~np.isfinite(values) if data_type == "angle" else np.isinf(values))
     if bad.size:
         raise DataError(f"sample {bad[0]} is {values[bad[0]]} ({bad.size} samples are not finite numbers)")
     n_rate = values.size - (data_type == "angle")
@@ -145,6 +156,14 @@ def _phase(data: np.ndarray, rate: float, data_type: str) -> np.ndarray:
             f"the Allan deviation needs at least {MIN_RATE_SAMPLES + (data_type == 'angle')} "
             f"{data_type} samples, got {values.size}"
         )
+    if data_type == "rate" and np.isnan(values).any():
+        gapped = GappedPhase(values)
+        if gapped.present < MIN_RATE_SAMPLES:
+            raise DataError(
+                f"the Allan deviation needs at least {MIN_RATE_SAMPLES} rate samples, "
+                f"got {gapped.present} (and {values.size - gapped.present} missing)"
+            )
+        return gapped
     phase = np.empty(n_rate + 1)
     phase[0] = 0.0
     if data_type == "rate":
@@ -214,6 +233,9 @@ def allan_deviation(
     use Greenhall's EDF for that alpha and the chi-square distribution at 68.3 %.
     """
     phase = _phase(data, rate, data_type)
+    gapped = phase if isinstance(phase, GappedPhase) else None
+    if gapped is not None:
+        phase = gapped.phase
     m = tau_grid(phase.size - 1, rate, taus)
     n = phase.size - 2 * m
     adev = np.empty(m.size)
@@ -222,13 +244,22 @@ def allan_deviation(
     first, second = np.empty(min(_CHUNK, int(n[0]))), np.empty(min(_CHUNK, int(n[0])))
     previous_alpha = 0  # white FM where no method applies before any tau was identified
     for i, mi in enumerate(m.tolist()):
-        avar = _sum_of_squares(phase, mi, first, second) / (2.0 * mi * mi * n[i])
+        if gapped is None:
+            total = _sum_of_squares(phase, mi, first, second)
+        else:
+            total, n[i] = gapped.sum_of_squares(mi)
+        avar = total / (2.0 * mi * mi * n[i]) if n[i] else math.nan
         adev[i] = math.sqrt(avar)
-        if confidence:
+        if confidence and n[i]:
             identified = identify_noise(phase, mi, avar, data_type)
             previous_alpha = alpha[i] = previous_alpha if identified is None else identified
-            edf[i] = greenhall_edf(int(alpha[i]), mi, phase.size)
+            edf[i] = greenhall_edf(int(alpha[i]), mi, int(n[i]) + 2 * mi)
         report(progress, (i + 1) / m.size)
+    keep = n > 0  # with gaps, a tau may have no usable term
+    if not keep.all():
+        m, n, adev, alpha, edf = m[keep], n[keep], adev[keep], alpha[keep], edf[keep]
+        if m.size == 0:
+            raise DataError("the Allan deviation has no usable term: the data are more gap than samples")
     tau = m / float(rate)
     if not confidence:
         return AllanResult(tau=tau, m=m, adev=adev, n=n)
