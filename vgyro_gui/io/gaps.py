@@ -60,7 +60,7 @@ def seq_positions(seq: ArrayLike) -> np.ndarray:
     return np.concatenate([[0], np.cumsum(np.where(steps >= 1, steps, 1))])
 
 
-def find_gaps(t: ArrayLike, seq: ArrayLike | None = None) -> tuple[Gap, ...]:
+def find_gaps(t: ArrayLike, seq: ArrayLike | None = None, period: float | None = None) -> tuple[Gap, ...]:
     """Gaps in a recording.
 
     Parameters
@@ -71,6 +71,9 @@ def find_gaps(t: ArrayLike, seq: ArrayLike | None = None) -> tuple[Gap, ...]:
     seq : array_like of int, shape (N,), optional
         Frame sequence numbers: a step other than +1 (after unwrapping at 2^8, 2^16 or 2^32) is a
         gap.
+    period : float, optional
+        The mean sample period [s] to count the missing samples of a gap with (``rint(step /
+        period) - 1``); the median step when not given. Gaps are found against the median step.
 
     Returns
     -------
@@ -81,8 +84,9 @@ def find_gaps(t: ArrayLike, seq: ArrayLike | None = None) -> tuple[Gap, ...]:
     if len(times) < 2:
         return ()
     dt = np.diff(times)
-    period = float(np.median(dt))
-    missing = np.where(dt > GAP_PERIODS * period, np.maximum(np.rint(dt / period) - 1, 1), 0).astype(np.int64)
+    median = float(np.median(dt))
+    period = median if period is None else float(period)
+    missing = np.where(dt > GAP_PERIODS * median, np.maximum(np.rint(dt / period) - 1, 1), 0).astype(np.int64)
     jumps = missing > 0
     if seq is not None:
         steps = _seq_steps(np.asarray(seq))
@@ -91,3 +95,24 @@ def find_gaps(t: ArrayLike, seq: ArrayLike | None = None) -> tuple[Gap, ...]:
     return tuple(
         Gap(int(i) + 1, float(times[i]), float(times[i + 1]), int(missing[i])) for i in np.flatnonzero(jumps)
     )
+
+
+def grid_positions(samples: int, gaps: tuple[Gap, ...]) -> np.ndarray:
+    """Each sample's index on the regular sample grid: its row plus the samples missing before it.
+
+    Parameters
+    ----------
+    samples : int
+        Rows of the recording.
+    gaps : tuple of Gap
+        Its gaps (``missing`` samples lost before row ``index``).
+
+    Returns
+    -------
+    ndarray of int64, shape (samples,)
+        Strictly increasing, starting at 0; the grid has ``positions[-1] + 1`` slots.
+    """
+    shift = np.zeros(samples, dtype=np.int64)
+    for gap in gaps:
+        shift[gap.index] += gap.missing
+    return np.arange(samples, dtype=np.int64) + np.cumsum(shift)

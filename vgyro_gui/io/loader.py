@@ -31,8 +31,9 @@ from vgyro_gui.core.preprocess import (
 )
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.csv_parse import decode_text, parse_table
+from vgyro_gui.io.clock import TIME_UNITS, Clock, clock_notes, measure_clock
 from vgyro_gui.io.files import read_bounded, recording_byte_limit
-from vgyro_gui.io.gaps import Gap, find_gaps, seq_positions
+from vgyro_gui.io.gaps import Gap, find_gaps, grid_positions, seq_positions
 from vgyro_gui.io.readers import (
     Sidecar,
     Source,
@@ -87,6 +88,8 @@ class Recording:
         The file's ``#`` comment lines.
     warnings : tuple of str
         What a user should know about how the file was read.
+    clock : Clock or None
+        What the time column says (mean rate over gap-free stretches, jitter); None without ``t``.
     """
 
     path: Path | None
@@ -101,6 +104,7 @@ class Recording:
     data_type: str = "rate"
     comments: tuple[str, ...] = ()
     warnings: tuple[str, ...] = ()
+    clock: Clock | None = None
 
     def __post_init__(self) -> None:
         gyros = np.asarray(self.gyros, dtype=np.float64)
@@ -133,6 +137,36 @@ class Recording:
                 raise DataError(f"no gyro named '{which}' (the gyros are {', '.join(self.names)})")
             which = self.names.index(which)
         return self.gyros[:, which]
+
+    def on_grid(self) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+        """The recording on its regular sample grid, NaN where samples are missing.
+
+        Returns
+        -------
+        t_grid : ndarray (M,)
+            ``t[0] + k / rate_hz`` [s], M = rows + samples missing in the gaps.
+        data : ndarray (M, n)
+            Rates in deg/s; NaN rows for the missing samples (NaN cells already in ``gyros``, e.g.
+            one gyro's despiked sample, stay NaN).
+        present : ndarray of bool (M,)
+            True where the recording has the sample.
+
+        Without gaps: ``t_grid`` is ``t`` and ``data`` is ``gyros`` itself (no copy).
+        """
+        if not self.gaps:
+            return self.t, self.gyros, np.ones(self.samples, dtype=bool)
+        positions = grid_positions(self.samples, self.gaps)
+        size = int(positions[-1]) + 1
+        data = np.full((size, self.n_gyros), np.nan)
+        data[positions] = self.gyros
+        present = np.zeros(size, dtype=bool)
+        present[positions] = True
+        return float(self.t[0]) + np.arange(size) / self.rate_hz, data, present
+
+    @property
+    def missing(self) -> int:
+        """Samples missing in the gaps (the grid has ``samples + missing`` slots)."""
+        return int(sum(gap.missing for gap in self.gaps))
 
     def longest_segment(self) -> Recording:
         """The longest gap-free part (the first of equal ones), or this recording if it has no gap.
@@ -169,6 +203,7 @@ def load_recording(
     data_type: str | None = None,
     rate_hz: float | None = None,
     min_samples: int = 2,
+    time_unit: str | None = None,
 ) -> Recording:
     """Read and validate a recording.
 
@@ -183,9 +218,12 @@ def load_recording(
         (per-sample increments; rate = delta * rate_hz); overrides the file.
     rate_hz : float, optional
         Sample rate in Hz; overrides the file. Otherwise a ``# rate_hz:`` comment, the sidecar,
-        1 / median(diff(t)), else 100 Hz with a warning.
+        the mean rate over the gap-free stretches of t (:mod:`vgyro_gui.io.clock`), else 100 Hz
+        with a warning.
     min_samples : int
         Fewest rate samples the caller's analysis can use.
+    time_unit : {"s", "ms", "us"}, optional
+        The unit of the ``t`` column (seconds when not given).
 
     Raises
     ------
@@ -211,7 +249,40 @@ def load_recording(
         sidecar = read_sidecar(candidate, source)
         if sidecar is not None:
             break
+    if time_unit is not None:
+        source = _scaled_time(source, time_unit, name)
     return _build(file, name, source, sidecar, units, data_type, rate_hz, min_samples)
+
+
+def _scaled_time(source: Source, time_unit: str, name: str) -> Source:
+    """``source`` with its ``t`` column converted from ``time_unit`` to seconds."""
+    if time_unit not in TIME_UNITS:
+        raise DataError(f"{name}: unknown time unit {time_unit!r}: use one of {', '.join(TIME_UNITS)}")
+    if source.t is None:
+        raise DataError(f"{name}: a time unit was given but the file has no t column")
+    return replace(source, t=np.asarray(source.t, dtype=np.float64) * TIME_UNITS[time_unit])
+
+
+def _sample_rate(
+    name: str, t: NDArray | None, value: str | float | None, where: str, warnings: list[str]
+) -> tuple[float, Clock | None]:
+    """The sample rate [Hz] from a declared ``value`` or else the clock of ``t``, and that clock.
+
+    Appends to ``warnings``: a declared rate more than 1 % off the clock's, strong jitter, a clock
+    so slow that t is probably not in seconds, or no rate at all (100 Hz assumed).
+    """
+    clock = measure_clock(t) if t is not None else None
+    if clock is not None:
+        warnings.extend(clock_notes(name, clock, declared=value is not None))
+    if value is not None:
+        rate = _rate(value, where)
+        if clock is not None and abs(clock.rate_hz / rate - 1.0) > _RATE_MISMATCH:
+            warnings.append(f"{name}: the rate is {rate:g} Hz from {where}, t shows {clock.rate_hz:.6g} Hz")
+        return rate, clock
+    if clock is not None:
+        return check_rate_hz(clock.rate_hz, f"{name}: t (in s)"), clock
+    warnings.append(f"{name}: no sample rate given and no t column to measure it: assuming {DEFAULT_RATE_HZ:g} Hz")
+    return DEFAULT_RATE_HZ, None
 
 
 def sidecar_path(path: str | os.PathLike[str]) -> Path:
@@ -305,24 +376,10 @@ def _build(
         raise DataError(f"{name}: {_count(rows, 'data row')}, the analysis needs at least {needed}")
     t = source.t
     value, where = _choose("rate_hz", rate_hz, source, sidecar)
-    if value is not None:
-        rate = _rate(value, where)
-        if t is not None and len(t) > 1:
-            measured = 1.0 / float(np.median(np.diff(t)))
-            if abs(measured / rate - 1.0) > _RATE_MISMATCH:
-                source.warnings.append(
-                    f"{name}: the rate is {rate:g} Hz from {where}, t shows {measured:g} Hz"
-                )
-    elif t is not None and len(t) > 1:
-        rate = check_rate_hz(1.0 / float(np.median(np.diff(t))), f"{name}: t (in s)")
-    else:
-        rate = DEFAULT_RATE_HZ
-        source.warnings.append(
-            f"{name}: no sample rate given and no t column to measure it: assuming {rate:g} Hz"
-        )
+    rate, clock = _sample_rate(name, t, value, where, source.warnings)
     if t is None:
         t = (np.arange(rows) if source.seq is None else seq_positions(source.seq)) / rate
-    gaps = find_gaps(t, source.seq)
+    gaps = find_gaps(t, source.seq, 1.0 / rate)
     values = to_deg_per_s(source.gyros, scale_unit)
     host_t, seq = source.host_t, source.seq
     if kind == "delta-angle":
@@ -332,7 +389,7 @@ def _build(
         t = t[keep]
         host_t = None if host_t is None else host_t[keep]
         seq = None if seq is None else seq[keep]
-        gaps = find_gaps(t, seq)  # in rate rows: each gap also lost the interval across it
+        gaps = find_gaps(t, seq, 1.0 / rate)  # in rate rows: each gap also lost the interval across it
     if len(values) < min_samples:
         raise DataError(
             f"{name}: {_count(len(values), 'rate sample')}, the analysis needs at least {min_samples}"
@@ -352,6 +409,7 @@ def _build(
         data_type=kind,
         comments=source.comments,
         warnings=tuple(source.warnings),
+        clock=clock,
     )
 
 

@@ -1,0 +1,147 @@
+"""Isolated outliers (spikes) in gyro rates: found with a robust rule, reported, removed on request.
+
+Rule: a sample is a spike when it deviates from the running median of the :data:`WINDOW` - 1 samples
+around it (itself left out, so that residual is Gaussian for Gaussian noise: the sample and the
+median of its neighbours are independent; with the sample in, the residual's centre is squeezed
+and its MAD underestimates its tails, 15 false spikes per 10^6 instead of 0.6) by more than :data:`K_SIGMA` robust sigmas. The robust sigma of a sample is the largest of
+
+- the recording's: 1.4826 x the median absolute residual (the standard deviation for Gaussian noise,
+  untouched by a few spikes),
+- its block's: the same over the :data:`BLOCK` samples around it (so motion or a noisier stretch
+  raises the bar locally instead of being flagged), and
+- the quantum: the smallest step between the values the gyro takes (for quantized output whose
+  residuals are mostly 0, where the median absolute residual is 0 or one step).
+
+Why k = 5: for Gaussian residuals ``P(|z| > 5) = 5.7e-7``, so about 0.6 false spikes per 10^6
+clean samples (k = 4.89 would give exactly 1e-6, the margin covers the spread of the sigma
+estimates). The window of 11 samples lets runs of up to 5 outlying samples stand out; longer
+excursions move the median and are not spikes. Nothing here was tuned on a recording.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.ndimage import rank_filter
+
+K_SIGMA = 5.0
+WINDOW = 11
+BLOCK = 1024
+_MAD_TO_SIGMA = 1.4826
+#: times listed in a note at most
+NOTE_TIMES = 5
+
+
+@dataclass(frozen=True)
+class Spikes:
+    """The spikes of an array of gyros.
+
+    Attributes
+    ----------
+    rows : ndarray of int (S,)
+        Row (sample index) of each spike, in row order (a row may appear once per gyro).
+    gyros : ndarray of int (S,)
+        Gyro column of each.
+    deviations : ndarray (S,)
+        Deviation from the running median, deg/s.
+    threshold : ndarray (S,)
+        The ``K_SIGMA`` robust sigmas it exceeded, deg/s.
+    """
+
+    rows: np.ndarray
+    gyros: np.ndarray
+    deviations: np.ndarray
+    threshold: np.ndarray
+
+    @property
+    def count(self) -> int:
+        return int(self.rows.size)
+
+    def mask(self, shape: tuple[int, int]) -> np.ndarray:
+        """Boolean (N, n) array, True at the spikes."""
+        out = np.zeros(shape, dtype=bool)
+        out[self.rows, self.gyros] = True
+        return out
+
+    def note(self, t: np.ndarray, names: tuple[str, ...], removed: bool) -> str:
+        """'3 spikes ...: largest 50 deg/s (g1 at t = 12.3 s); at t = ...' for the user."""
+        if not self.count:
+            return ""
+        big = int(np.argmax(np.abs(self.deviations)))
+        order = np.argsort(-np.abs(self.deviations))[:NOTE_TIMES]
+        times = ", ".join(f"{t[self.rows[i]]:.3f} s ({names[self.gyros[i]]})" for i in sorted(order))
+        what = (
+            "removed as gaps (--despike)"
+            if removed
+            else "kept as recorded (--despike removes them)"
+        )
+        return (
+            f"{self.count} spike{'s' if self.count > 1 else ''} (more than {K_SIGMA:g} robust sigmas off "
+            f"the median of the {WINDOW - 1} samples around): largest {self.deviations[big]:+.4g} deg/s "
+            f"({names[self.gyros[big]]} at t = {t[self.rows[big]]:.3f} s); "
+            f"{'largest ' if self.count > NOTE_TIMES else ''}at t = {times}; {what}"
+        )
+
+
+def _quantum(x: np.ndarray) -> float:
+    """Smallest positive step between the distinct values of ``x`` (0 with fewer than 2)."""
+    values = np.unique(x)
+    steps = np.diff(values)
+    return float(steps.min()) if steps.size else 0.0
+
+
+def neighbour_median(x: np.ndarray) -> np.ndarray:
+    """Median of the ``WINDOW - 1`` samples around each sample, itself left out (ends: repeated).
+
+    From the ranks h-1, h, h+1 of the full window (h = WINDOW // 2): a sample below the window's
+    median leaves ranks h and h+1 as its neighbours' middle pair, one above it ranks h-1 and h.
+    """
+    h = WINDOW // 2
+    lower, middle, upper = (rank_filter(x, r, size=WINDOW, mode="nearest") for r in (h - 1, h, h + 1))
+    return np.where(x < middle, middle + upper, np.where(x > middle, lower + middle, lower + upper)) / 2.0
+
+
+def _robust_sigma(residual: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Per-sample robust sigma: the largest of the recording's, the block's and the quantum."""
+    absolute = np.abs(residual)
+    overall = _MAD_TO_SIGMA * float(np.median(absolute))
+    blocks = -(-absolute.size // BLOCK)
+    padded = np.full(blocks * BLOCK, np.nan)
+    padded[: absolute.size] = absolute
+    local = _MAD_TO_SIGMA * np.nanmedian(padded.reshape(blocks, BLOCK), axis=1)
+    sigma = np.repeat(np.maximum(local, overall), BLOCK)[: absolute.size]
+    return np.maximum(sigma, _quantum(x))
+
+
+def find_spikes(data: np.ndarray) -> Spikes:
+    """Spikes in rates ``data`` (N,) or (N, n), deg/s, sampled evenly (rows without NaN).
+
+    Returns
+    -------
+    Spikes
+        Empty when nothing exceeds the threshold, or with fewer than :data:`WINDOW` samples.
+    """
+    x = np.asarray(data, dtype=np.float64)
+    x = x.reshape(len(x), -1)
+    rows, gyros, deviations, thresholds = [], [], [], []
+    if len(x) >= WINDOW:
+        for g in range(x.shape[1]):
+            column = x[:, g]
+            residual = column - neighbour_median(column)
+            limit = K_SIGMA * _robust_sigma(residual, column)
+            hit = np.flatnonzero(np.abs(residual) > limit)
+            rows.append(hit)
+            gyros.append(np.full(hit.size, g))
+            deviations.append(residual[hit])
+            thresholds.append(limit[hit])
+    if not rows:
+        empty = np.zeros(0)
+        return Spikes(empty.astype(np.int64), empty.astype(np.int64), empty, empty)
+    order = np.argsort(np.concatenate(rows), kind="stable")
+    return Spikes(
+        np.concatenate(rows)[order].astype(np.int64),
+        np.concatenate(gyros)[order].astype(np.int64),
+        np.concatenate(deviations)[order],
+        np.concatenate(thresholds)[order],
+    )
