@@ -94,12 +94,36 @@ def test_ten_second_recording_and_the_100_sample_floor(tmp_path, capsys, rates):
     assert err.startswith("error: ") and "tiny.csv" in err and err.count("\n") == 1
 
 
-def test_longest_gap_free_segment_is_used_and_said(tmp_path, capsys, rates):
+def test_all_samples_are_used_across_a_gap_and_said(tmp_path, capsys, rates):
     t = np.arange(len(rates)) / RATE
     t[4000:] += 5.0  # a 5 s gap after 40 s
-    doc, err = run_json(capsys, write_csv(tmp_path / "gap.csv", rates, t))
-    assert doc["samples"] == 4000
+    path = write_csv(tmp_path / "gap.csv", rates, t)
+    doc, err = run_json(capsys, path)
+    assert doc["samples"] == 6000
+    quality = doc["data_quality"]
+    assert (quality["gaps"], quality["missing_samples"], quality["longest_gap_samples"]) == (1, 500, 500)
+    assert quality["samples_used"] == 6000 and quality["span_samples"] == 6500
+    assert "note: gaps: 6,000 samples used of a 6,500-sample span; 1 gap" in err
+    assert main(["analyze", path]) == 0
+    assert "6,000 samples used of a 6,500-sample span; 1 gap (500 samples missing), longest 500" in (
+        capsys.readouterr().out
+    )
+
+
+def test_segment_longest_keeps_the_gap_free_segment(tmp_path, capsys, rates):
+    t = np.arange(len(rates)) / RATE
+    t[4000:] += 5.0
+    doc, err = run_json(capsys, write_csv(tmp_path / "gap.csv", rates, t), "--segment", "longest")
+    assert doc["samples"] == 4000 and doc["data_quality"]["gaps"] == 0
     assert "note:" in err and "longest gap-free segment" in err
+
+
+def test_more_gap_than_data_is_an_error(tmp_path, capsys, rates):
+    t = np.arange(len(rates)) / RATE
+    t[3000:] += 70.0  # 7,000 samples missing against 6,000 present
+    assert main(["analyze", write_csv(tmp_path / "holey.csv", rates, t)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and "holey.csv" in err and "more gap than data" in err
 
 
 def test_log_grid_keeps_the_joint_fit_on_octaves(tmp_path, capsys, rates):

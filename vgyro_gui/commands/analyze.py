@@ -13,6 +13,7 @@ import json
 import math
 import sys
 
+from vgyro_gui.commands.data_quality import add_data_quality_options
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS
 from vgyro_gui.errors import DataError
 
@@ -37,6 +38,7 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
         help="fit the noise terms only over taus MIN..MAX s (default: automatic, the short taus bent by "
         "the sensor's bandwidth left out)",
     )
+    add_data_quality_options(p)
     p.add_argument("--json", action="store_true", help="print JSON instead of tables")
     p.set_defaults(run=run)
 
@@ -71,6 +73,8 @@ def _coefficient_text(c) -> str:
 def format_table(result) -> str:
     """The default human-readable report of a ``RecordingAnalysis``."""
     lines = [f"{result.samples} samples at {result.rate_hz:g} Hz ({result.samples / result.rate_hz:g} s)"]
+    if result.quality is not None:
+        lines.append(result.quality.summary())
     for g in result.gyros:
         lines += [
             "",
@@ -119,10 +123,21 @@ def run(args: argparse.Namespace) -> int:
     from vgyro_gui.io.results import analysis_to_json
 
     recording = load_recording(
-        args.file, units=args.units, data_type=args.data, rate_hz=args.rate, min_samples=MIN_SAMPLES
+        args.file,
+        units=args.units,
+        data_type=args.data,
+        rate_hz=args.rate,
+        min_samples=MIN_SAMPLES,
+        time_unit=args.time_unit,
     )
     tau_range = parse_tau_range(args.tau_range)
-    settings = AnalysisSettings(taus=args.taus, detrend_order=args.detrend, fit_tau_range=tau_range)
+    settings = AnalysisSettings(
+        taus=args.taus,
+        detrend_order=args.detrend,
+        fit_tau_range=tau_range,
+        segment=args.segment,
+        despike=args.despike,
+    )
     result = analyze_recording(recording, settings)
     for note in result.notes:
         sys.stderr.write(f"note: {note}\n")

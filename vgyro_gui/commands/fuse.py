@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from vgyro_gui.errors import DataError
+from vgyro_gui.commands.data_quality import add_data_quality_options
 from vgyro_gui.io.files import check_output, check_readable
 
 if TYPE_CHECKING:
@@ -78,6 +79,7 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
     )
     p.add_argument("--output", type=Path, metavar="FUSED.csv", help="write t, the gyros, VG1, VG2")
     p.add_argument("--force", action="store_true", help="overwrite an existing --output file")
+    add_data_quality_options(p)
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.set_defaults(run=run)
 
@@ -109,10 +111,14 @@ def run(args: argparse.Namespace) -> int:
     from vgyro_gui.io.results import fusion_to_json, read_analysis_terms
     from vgyro_gui.io.writer import write_recording
 
-    rec = load_recording(args.file, min_samples=MIN_SAMPLES)
-    given = fusion_input(rec, args.samples)
+    rec = load_recording(args.file, min_samples=MIN_SAMPLES, time_unit=args.time_unit)
+    given = fusion_input(rec, args.samples, segment=args.segment, despike=args.despike)
     for warning in given.warnings:
         sys.stderr.write(f"warning: {args.file}: {warning}\n")
+    if given.note:
+        sys.stderr.write(f"note: {given.note}\n")
+    if given.quality is not None and (given.quality.gaps or given.quality.spike_count):
+        sys.stderr.write(f"note: {given.quality.summary()}\n")
     terms = None
     if args.params is not None:
         terms = read_analysis_terms(args.params, rec.names, by_order=args.params_by_order)

@@ -15,6 +15,7 @@ import numpy as np
 
 from vgyro_gui.core.allan.deviation import allan_deviation
 from vgyro_gui.core.correlation import PAPER_DETREND_ORDER, correlation_matrix
+from vgyro_gui.core.gridded import DataQuality, prepare
 from vgyro_gui.core.noise.fit import JointFit, RangeFit, fit_joint, fit_range
 from vgyro_gui.core.noise.segments import TauRange, suggest_segments
 from vgyro_gui.core.preprocess import detrend
@@ -41,12 +42,17 @@ class AnalysisSettings:
     correlation_detrend_order : order removed before the correlation (3, as in the paper).
     fit_tau_range : ``(tau_min, tau_max)`` [s] of the joint fit, set by hand (None: automatic, the
         short taus bent by the sensor's bandwidth left out; see :mod:`vgyro_gui.core.noise.quality`).
+    segment : "all" (every sample, gaps as missing samples; the default) or "longest" (the longest
+        gap-free segment only).
+    despike : remove the spikes found as gaps (they are reported either way).
     """
 
     taus: str = "octave"
     detrend_order: int | None = None
     correlation_detrend_order: int | None = PAPER_DETREND_ORDER
     fit_tau_range: tuple[float, float] | None = None
+    segment: str = "all"
+    despike: bool = False
 
     def to_dict(self) -> dict[str, object]:
         """JSON-ready form."""
@@ -56,6 +62,8 @@ class AnalysisSettings:
             "correlation_detrend_order": self.correlation_detrend_order,
             "joint_fit_taus": "octave",
             "fit_tau_range_s": None if self.fit_tau_range is None else list(self.fit_tau_range),
+            "segment": self.segment,
+            "despike": self.despike,
         }
 
 
@@ -76,7 +84,8 @@ class GyroAnalysis:
 
 @dataclass(frozen=True)
 class RecordingAnalysis:
-    """A whole recording's analysis; ``notes`` are the things a user should be told."""
+    """A whole recording's analysis; ``notes`` are the things a user should be told; ``samples`` is
+    the number used; ``quality`` the gaps and spikes (None from :func:`analyze_array`)."""
 
     rate_hz: float
     samples: int
@@ -84,6 +93,7 @@ class RecordingAnalysis:
     correlation: np.ndarray
     settings: AnalysisSettings
     notes: tuple[str, ...]
+    quality: DataQuality | None = None
 
 
 def analyze_gyro(
@@ -94,17 +104,18 @@ def analyze_gyro(
     progress: ProgressCallback | None = None,
     fit_tau_range: tuple[float, float] | None = None,
 ) -> GyroAnalysis:
-    """Analyse one gyro's rate [deg/s] sampled at ``rate_hz`` [Hz]; ``fit_tau_range`` [s]: the joint
-    fit's taus set by hand (see :class:`AnalysisSettings`).
+    """Analyse one gyro's rate [deg/s] sampled at ``rate_hz`` [Hz]; NaN marks a missing sample;
+    ``fit_tau_range`` [s]: the joint fit's taus set by hand (see :class:`AnalysisSettings`).
 
     Raises
     ------
     DataError
-        With fewer than :data:`MIN_SAMPLES` samples.
+        With fewer than :data:`MIN_SAMPLES` samples present.
     """
     x = np.asarray(rate_deg_s, dtype=float)
-    if x.size < MIN_SAMPLES:
-        raise DataError(f"gyro {name}: {x.size} samples, the noise analysis needs at least {MIN_SAMPLES}")
+    present = int(np.count_nonzero(~np.isnan(x)))
+    if present < MIN_SAMPLES:
+        raise DataError(f"gyro {name}: {present} samples, the noise analysis needs at least {MIN_SAMPLES}")
     octave = allan_deviation(x, rate_hz, taus="octave", progress=scaled(progress, 0.0, 0.45))
     allan = (
         octave
@@ -141,15 +152,19 @@ def analyze_array(
     settings: AnalysisSettings = AnalysisSettings(),
     progress: ProgressCallback | None = None,
 ) -> RecordingAnalysis:
-    """Analyse gyros sampled together: ``gyros`` (N, n) in deg/s at ``rate_hz`` [Hz]."""
+    """Analyse gyros sampled together: ``gyros`` (N, n) in deg/s at ``rate_hz`` [Hz], on a regular
+    grid; NaN marks missing samples (each gyro's statistics skip its own; the correlation uses the
+    rows every gyro has; a detrend is fitted over the rows present, taken as evenly spaced)."""
     data = np.asarray(gyros, dtype=float)
     if data.ndim == 1:
         data = data[:, None]
-    if data.shape[0] < MIN_SAMPLES:
-        raise DataError(f"{data.shape[0]} samples, the noise analysis needs at least {MIN_SAMPLES}")
+    complete = ~np.isnan(data).any(axis=1)
+    rows = int(np.count_nonzero(complete))
+    if rows < MIN_SAMPLES:
+        raise DataError(f"{rows} samples, the noise analysis needs at least {MIN_SAMPLES}")
     notes = []
     if settings.detrend_order is not None:
-        data = detrend(data, settings.detrend_order)
+        data = _detrend_present(data, settings.detrend_order)
         notes.append(f"detrended with a polynomial of order {settings.detrend_order}: {DETREND_NOTE}")
     n = data.shape[1]
     results = tuple(
@@ -164,9 +179,21 @@ def analyze_array(
         for i in range(n)
     )
     notes += [note for g in results for note in g.notes]
-    corr = correlation_matrix(data, settings.correlation_detrend_order)
+    corr = correlation_matrix(data[complete], settings.correlation_detrend_order)
     report(progress, 1.0)
-    return RecordingAnalysis(float(rate_hz), int(data.shape[0]), results, corr, settings, tuple(notes))
+    return RecordingAnalysis(float(rate_hz), rows, results, corr, settings, tuple(notes))
+
+
+def _detrend_present(data: np.ndarray, order: int) -> np.ndarray:
+    """:func:`~vgyro_gui.core.preprocess.detrend` over each gyro's present samples (NaN stay NaN)."""
+    missing = np.isnan(data)
+    if not missing.any():
+        return detrend(data, order)
+    out = np.full_like(data, np.nan)
+    for g in range(data.shape[1]):
+        keep = ~missing[:, g]
+        out[keep, g] = detrend(data[keep, g][:, None], order)[:, 0]
+    return out
 
 
 def analyze_recording(
@@ -174,23 +201,32 @@ def analyze_recording(
     settings: AnalysisSettings = AnalysisSettings(),
     progress: ProgressCallback | None = None,
 ) -> RecordingAnalysis:
-    """Analyse a ``Recording``'s longest gap-free segment (the whole of it when there is no gap)."""
-    notes = list(recording.warnings)
-    segment = recording
-    if recording.gaps:
-        segment = recording.longest_segment()
-        notes.append(
-            f"{len(recording.gaps)} gap(s) in the recording: analysing the longest gap-free segment, "
-            f"{segment.samples} of {recording.samples} samples (t = {segment.t[0]:g} to {segment.t[-1]:g} s)"
-        )
-    if segment.samples < MIN_SAMPLES:
+    """Analyse a ``Recording``: every sample (gaps as missing samples), or with
+    ``settings.segment == "longest"`` its longest gap-free segment; spikes reported, removed with
+    ``settings.despike`` (see :mod:`vgyro_gui.core.gridded`).
+
+    Raises
+    ------
+    DataError
+        Naming the file: more gap than data, or too few samples.
+    """
+    prepared = prepare(recording, settings.segment, settings.despike)
+    notes = [*recording.warnings, *prepared.notes]
+    if prepared.quality.samples_used < MIN_SAMPLES:
         where = f"{recording.path}: " if recording.path is not None else ""
+        what = " (gap-free)" if settings.segment == "longest" else ""
         raise DataError(
-            f"{where}{segment.samples} samples (gap-free), the noise analysis needs at least {MIN_SAMPLES}"
+            f"{where}{prepared.quality.samples_used} samples{what}, the noise analysis needs at least {MIN_SAMPLES}"
         )
-    result = analyze_array(segment.gyros, segment.rate_hz, segment.names, settings, progress)
+    result = analyze_array(prepared.data, prepared.recording.rate_hz, recording.names, settings, progress)
     return RecordingAnalysis(
-        result.rate_hz, result.samples, result.gyros, result.correlation, settings, (*notes, *result.notes)
+        result.rate_hz,
+        prepared.quality.samples_used,
+        result.gyros,
+        result.correlation,
+        settings,
+        (*notes, *result.notes),
+        prepared.quality,
     )
 
 
@@ -199,8 +235,9 @@ class FusionInput:
     """What a fusion runs on, cut from a ``Recording`` by :func:`fusion_input`.
 
     ``data`` (N, n) deg/s, ``t`` (N,) s, ``names``, ``rate_hz``, ``path`` (the file or None);
-    ``note`` says what was left out (empty when the whole recording is used); ``warnings`` are the
-    recording's, with the segment's own.
+    ``note`` says what the policy did (gaps, spikes, the segment; empty for a clean recording);
+    ``warnings`` are the recording's, with the segment's own; ``quality`` the gaps and spikes. With
+    gaps, ``data`` has NaN rows (and cells, despiked) on the regular grid ``t``.
     """
 
     data: np.ndarray
@@ -210,53 +247,57 @@ class FusionInput:
     path: object = None
     note: str = ""
     warnings: tuple[str, ...] = ()
+    quality: DataQuality | None = None
 
     @property
     def samples(self) -> int:
         return int(self.data.shape[0])
 
 
-def fusion_input(recording, samples: int | None = None) -> FusionInput:
-    """The recording → fusion policy, shared by ``vgyro fuse`` and the Fusion tab: at least 2 gyros,
-    the longest gap-free segment, at least ``fusion.pipeline.MIN_SAMPLES`` samples, then the first
-    ``samples`` of them when given.
+def fusion_input(
+    recording, samples: int | None = None, *, segment: str = "all", despike: bool = False
+) -> FusionInput:
+    """The recording → fusion policy, shared by ``vgyro fuse`` and the Fusion tab: at least 2 gyros;
+    every sample on the regular grid with NaN rows for the missing ones (``segment="longest"``: the
+    longest gap-free segment); spikes removed as NaN cells with ``despike``; at least
+    ``fusion.pipeline.MIN_SAMPLES`` samples present, then the first ``samples`` grid rows when given.
 
     Raises
     ------
     DataError
-        Naming the file: too few gyros, too few samples, or ``samples`` out of range.
+        Naming the file: too few gyros, too few samples, more gap than data, or ``samples`` out of
+        range.
     """
     from vgyro_gui.core.fusion.pipeline import MIN_SAMPLES as FUSION_MIN_SAMPLES
 
     where = f"{recording.path}: " if recording.path is not None else ""
     if recording.n_gyros < 2:
         raise DataError(f"{where}fusion needs at least 2 gyro columns, the file has {recording.n_gyros}")
-    note = ""
-    if recording.gaps:
-        whole = recording.samples
-        recording = recording.longest_segment()
-        note = f"the longest gap-free segment, {recording.samples:,} of {whole:,} samples"
-    if recording.samples < FUSION_MIN_SAMPLES:
+    prepared = prepare(recording, segment, despike)
+    used = prepared.recording
+    note = "; ".join(prepared.notes)
+    if used.samples < FUSION_MIN_SAMPLES:
         raise DataError(
             f"{where}fusion needs at least {FUSION_MIN_SAMPLES} samples, "
-            f"{'this segment' if note else 'the file'} has {recording.samples}"
+            f"{'this segment' if segment == 'longest' and recording.gaps else 'the file'} has {used.samples}"
         )
-    data, t = recording.gyros, recording.t
+    data, t = prepared.data, prepared.t
     if samples is not None:
-        if not FUSION_MIN_SAMPLES <= samples <= recording.samples:
+        if not FUSION_MIN_SAMPLES <= samples <= len(data):
             raise DataError(
-                f"{where}--samples {samples}: must be {FUSION_MIN_SAMPLES} to {recording.samples}"
-                " (the samples in the file)"
+                f"{where}--samples {samples}: must be {FUSION_MIN_SAMPLES} to {len(data)}"
+                " (the samples in the file, gaps included)"
             )
         data, t = data[:samples], t[:samples]
     return FusionInput(
         data,
         t,
-        tuple(recording.names),
-        float(recording.rate_hz),
-        recording.path,
+        tuple(used.names),
+        float(used.rate_hz),
+        used.path,
         note,
-        tuple(recording.warnings),
+        tuple(used.warnings),
+        prepared.quality,
     )
 
 
@@ -291,7 +332,14 @@ def fuse_input(
 
 
 def fuse_recording(
-    recording, options=None, terms=None, progress: ProgressCallback | None = None, *, samples=None
+    recording,
+    options=None,
+    terms=None,
+    progress: ProgressCallback | None = None,
+    *,
+    samples=None,
+    segment: str = "all",
+    despike: bool = False,
 ):
     """Fuse a ``Recording``: :func:`fusion_input` then :func:`fuse_input` -> ``FusionResult``."""
-    return fuse_input(fusion_input(recording, samples), options, terms, progress)
+    return fuse_input(fusion_input(recording, samples, segment=segment, despike=despike), options, terms, progress)

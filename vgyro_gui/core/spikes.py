@@ -3,14 +3,19 @@
 Rule: a sample is a spike when it deviates from the running median of the :data:`WINDOW` - 1 samples
 around it (itself left out, so that residual is Gaussian for Gaussian noise: the sample and the
 median of its neighbours are independent; with the sample in, the residual's centre is squeezed
-and its MAD underestimates its tails, 15 false spikes per 10^6 instead of 0.6) by more than :data:`K_SIGMA` robust sigmas. The robust sigma of a sample is the largest of
+and its MAD underestimates its tails,
+15 false spikes per 10^6 instead of 0.6) by more than :data:`K_SIGMA` robust sigmas. The robust sigma of a sample is the largest of
 
 - the recording's: 1.4826 x the median absolute residual (the standard deviation for Gaussian noise,
   untouched by a few spikes),
-- its block's: the same over the :data:`BLOCK` samples around it (so motion or a noisier stretch
-  raises the bar locally instead of being flagged), and
-- the quantum: the smallest step between the values the gyro takes (for quantized output whose
-  residuals are mostly 0, where the median absolute residual is 0 or one step).
+- its neighbourhood's: the same over the :data:`WINDOW` residuals around it (so motion, whose
+  residuals are all large, raises the bar locally instead of being flagged; one spike does not
+  move that median), and
+- the quantum ``q``: the smallest step between the values the gyro takes (for quantized output
+  whose residuals are mostly 0, where the median absolute residual is 0).
+
+The threshold is ``K_SIGMA`` of those sigmas plus one quantum: rounding the sample and the median
+each move a residual by up to ``q / 2`` (for unquantized data ``q`` is negligible).
 
 Why k = 5: for Gaussian residuals ``P(|z| > 5) = 5.7e-7``, so about 0.6 false spikes per 10^6
 clean samples (k = 4.89 would give exactly 1e-6, the margin covers the spread of the sigma
@@ -23,11 +28,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.ndimage import rank_filter
+from scipy.ndimage import median_filter, rank_filter
 
 K_SIGMA = 5.0
 WINDOW = 11
-BLOCK = 1024
 _MAD_TO_SIGMA = 1.4826
 #: times listed in a note at most
 NOTE_TIMES = 5
@@ -102,16 +106,12 @@ def neighbour_median(x: np.ndarray) -> np.ndarray:
     return np.where(x < middle, middle + upper, np.where(x > middle, lower + middle, lower + upper)) / 2.0
 
 
-def _robust_sigma(residual: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Per-sample robust sigma: the largest of the recording's, the block's and the quantum."""
+def _robust_sigma(residual: np.ndarray, quantum: float) -> np.ndarray:
+    """Per-sample robust sigma: the largest of the recording's, the neighbourhood's and the quantum."""
     absolute = np.abs(residual)
     overall = _MAD_TO_SIGMA * float(np.median(absolute))
-    blocks = -(-absolute.size // BLOCK)
-    padded = np.full(blocks * BLOCK, np.nan)
-    padded[: absolute.size] = absolute
-    local = _MAD_TO_SIGMA * np.nanmedian(padded.reshape(blocks, BLOCK), axis=1)
-    sigma = np.repeat(np.maximum(local, overall), BLOCK)[: absolute.size]
-    return np.maximum(sigma, _quantum(x))
+    local = _MAD_TO_SIGMA * median_filter(absolute, size=WINDOW, mode="nearest")
+    return np.maximum(np.maximum(local, overall), quantum)
 
 
 def find_spikes(data: np.ndarray) -> Spikes:
@@ -129,7 +129,8 @@ def find_spikes(data: np.ndarray) -> Spikes:
         for g in range(x.shape[1]):
             column = x[:, g]
             residual = column - neighbour_median(column)
-            limit = K_SIGMA * _robust_sigma(residual, column)
+            quantum = _quantum(column)
+            limit = K_SIGMA * _robust_sigma(residual, quantum) + quantum
             hit = np.flatnonzero(np.abs(residual) > limit)
             rows.append(hit)
             gyros.append(np.full(hit.size, g))

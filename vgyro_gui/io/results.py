@@ -266,7 +266,7 @@ def analysis_to_json(result) -> dict[str, object]:
                 "range_fits": [f.to_dict() for f in g.range_fits],
             }
         )
-    return {
+    document = {
         "rate_hz": result.rate_hz,
         "samples": result.samples,
         "gyros": gyros,
@@ -274,6 +274,10 @@ def analysis_to_json(result) -> dict[str, object]:
         "settings": result.settings.to_dict(),
         "notes": list(result.notes),
     }
+    quality = getattr(result, "quality", None)
+    if quality is not None:  # samples used, gaps, spikes (core.gridded.DataQuality)
+        document["data_quality"] = quality.to_dict()
+    return document
 
 
 #: the largest coefficient accepted in customary units: any IEEE term alone this large gives an Allan

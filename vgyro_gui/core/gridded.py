@@ -1,0 +1,161 @@
+"""What an analysis runs on when a recording has gaps or spikes: the policy, and what to tell the user.
+
+By default every sample is used: the recording goes on its regular sample grid with NaN for the
+missing samples (``Recording.on_grid``), and the statistics skip or average over them (see
+:mod:`vgyro_gui.core.allan.gapped`). ``segment="longest"`` keeps the older behaviour, the longest
+gap-free segment. A recording with fewer than :data:`MIN_PRESENT_FRACTION` of its span present is
+more gap than data and is refused. Spikes (:mod:`vgyro_gui.core.spikes`) are always looked for and
+reported; with ``despike`` they become missing cells of their gyro.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from vgyro_gui.core.spikes import Spikes, find_spikes
+from vgyro_gui.errors import DataError
+
+#: fewest samples present over a recording's span, as a fraction, for it to be analysed
+MIN_PRESENT_FRACTION = 0.5
+SEGMENTS = ("all", "longest")
+
+
+@dataclass(frozen=True)
+class DataQuality:
+    """Gaps and spikes of the data an analysis used.
+
+    Attributes
+    ----------
+    segment : "all" or "longest"
+    samples_used : int
+        Samples (rows) analysed.
+    span_samples : int
+        Slots on the sample grid they span (used + missing).
+    gaps, missing, longest_gap : int
+        Number of gaps in the part used, samples missing in them, and in the longest one.
+    rate_hz : float
+        Sample rate [Hz] (for the longest gap in s).
+    spikes : Spikes or None
+        The spikes found (rows of the part used).
+    despiked : bool
+        Whether the spikes were removed as gaps.
+    clock : io.clock.Clock or None
+        What the time column said (mean rate, jitter), when there was one.
+    """
+
+    segment: str
+    samples_used: int
+    span_samples: int
+    gaps: int
+    missing: int
+    longest_gap: int
+    rate_hz: float
+    spikes: Spikes | None = None
+    despiked: bool = False
+    clock: object = None
+
+    @property
+    def spike_count(self) -> int:
+        return 0 if self.spikes is None else self.spikes.count
+
+    def summary(self) -> str:
+        """'347,000 samples used of a 360,000-sample span; 104 gaps, longest 100 samples (1 s)'."""
+        text = f"{self.samples_used:,} samples used"
+        if self.gaps:
+            text += (
+                f" of a {self.span_samples:,}-sample span; {self.gaps:,} gap{'s' if self.gaps > 1 else ''}"
+                f" ({self.missing:,} samples missing), longest {self.longest_gap:,} samples "
+                f"({self.longest_gap / self.rate_hz:.4g} s)"
+            )
+        else:
+            text += "; no gaps"
+        if self.clock is not None:
+            text += f"; {self.clock.summary()}"
+        if self.spike_count:
+            text += f"; {self.spike_count} spike{'s' if self.spike_count > 1 else ''}"
+            text += " removed" if self.despiked else " kept"
+        return text
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON-ready form (key ``data_quality`` of the analysis JSON)."""
+        spikes = self.spikes
+        return {
+            "segment": self.segment,
+            "samples_used": self.samples_used,
+            "span_samples": self.span_samples,
+            "gaps": self.gaps,
+            "missing_samples": self.missing,
+            "longest_gap_samples": self.longest_gap,
+            "longest_gap_s": self.longest_gap / self.rate_hz,
+            "clock_rate_hz": None if self.clock is None else self.clock.rate_hz,
+            "clock_jitter_s": None if self.clock is None else self.clock.jitter_s,
+            "spikes": self.spike_count,
+            "spikes_removed": self.despiked,
+            "spike_rows": [] if spikes is None else spikes.rows.tolist(),
+            "spike_gyros": [] if spikes is None else spikes.gyros.tolist(),
+            "spike_deviations": [] if spikes is None else spikes.deviations.tolist(),
+        }
+
+
+@dataclass(frozen=True)
+class Prepared:
+    """A recording made ready for an analysis: ``data`` (M, n) deg/s on the grid ``t`` (M,) s,
+    NaN where missing (or despiked); the ``recording`` used (the longest segment, or the whole);
+    ``quality``; ``notes`` for the user."""
+
+    t: np.ndarray
+    data: np.ndarray
+    recording: object
+    quality: DataQuality
+    notes: tuple[str, ...]
+
+
+def prepare(recording, segment: str = "all", despike: bool = False) -> Prepared:
+    """Apply the gap and spike policy to a ``Recording`` (see the module docstring).
+
+    Raises
+    ------
+    DataError
+        Naming the file: an unknown ``segment``, or less than half the span present.
+    """
+    where = f"{recording.path}: " if recording.path is not None else ""
+    if segment not in SEGMENTS:
+        raise DataError(f"unknown segment policy {segment!r}: use one of {', '.join(SEGMENTS)}")
+    notes: list[str] = []
+    if segment == "longest" and recording.gaps:
+        whole = recording.samples
+        recording = recording.longest_segment()
+        notes.append(
+            f"--segment longest: analysing the longest gap-free segment, {recording.samples:,} of "
+            f"{whole:,} samples (t = {recording.t[0]:g} to {recording.t[-1]:g} s)"
+        )
+    t, data, present = recording.on_grid()
+    span = int(present.size)
+    if recording.samples < MIN_PRESENT_FRACTION * span:
+        raise DataError(
+            f"{where}more gap than data: {recording.samples:,} samples present over a span of "
+            f"{span:,} ({recording.samples / span:.0%}; at least {MIN_PRESENT_FRACTION:.0%} needed)"
+        )
+    spikes = find_spikes(recording.gyros)
+    if spikes.count:
+        notes.append(spikes.note(recording.t, recording.names, removed=despike))
+        if despike:
+            data = np.array(data, dtype=np.float64)  # on_grid may return the recording's own array
+            data[np.flatnonzero(present)[spikes.rows], spikes.gyros] = np.nan
+    quality = DataQuality(
+        segment=segment,
+        samples_used=recording.samples,
+        span_samples=span,
+        gaps=len(recording.gaps),
+        missing=recording.missing,
+        longest_gap=max((gap.missing for gap in recording.gaps), default=0),
+        rate_hz=float(recording.rate_hz),
+        spikes=spikes,
+        despiked=despike and spikes.count > 0,
+        clock=recording.clock,
+    )
+    if recording.gaps:
+        notes.append(f"gaps: {quality.summary()}; the statistics skip the missing samples")
+    return Prepared(t, data, recording, quality, tuple(notes))
