@@ -122,12 +122,12 @@ def test_r_without_quantization_changes_r(capsys, recording):
     assert docs[1]["vg1"]["std"] > docs[0]["vg1"]["std"]
 
 
-def test_a_recording_with_a_gap_fuses_its_longest_segment(capsys, tmp_path, data):
+def test_segment_longest_fuses_the_longest_gap_free_segment(capsys, tmp_path, data):
     t = np.arange(len(data)) / RATE
     t[4000:] += 5.0  # 5 s of frames lost after row 4000
     path = tmp_path / "gap.csv"
     write_recording(path, t, data, rate_hz=RATE)
-    status, out, err = _run(capsys, path, "--json")
+    status, out, err = _run(capsys, path, "--json", "--segment", "longest")
     assert status == 0, err
     assert json.loads(out)["samples"] == 4000
     assert "longest gap-free segment" in err

@@ -14,13 +14,13 @@ ordinary path there, so the numbers are identical.
 Bias. A window with ``c < m`` present samples averages white noise over ``c`` samples, so its term's
 expectation is ``sigma**2 (1/c1 + 1/c2) / 2`` instead of ``sigma**2 / m``: for white rate noise the
 variance is biased up by the mean of ``(m/2)(1/c1 + 1/c2) - 1`` over the used terms, about the
-fraction of samples missing from the windows (0.1 % loss: +0.1 % in AVAR, +0.05 % in ADEV; a term
-whose windows are half empty counts at most 1.5x). For the slow noises (bias instability, rate
-random walk) a missing stretch moves a window's centre by at most a quarter of its length; with
-scattered losses this averages out. Terms whose windows are less than half full are skipped rather
-than averaged (the 1/2 bounds the white-noise factor above at 1.5 and keeps a term's two windows
-centred within m/4 of their nominal place); at ``m = 1`` a term is used exactly when both samples are
-present, i.e. exactly the differences touching a gap are skipped.
+fraction of samples missing from the windows (0.1 % loss: +0.1 % in AVAR, +0.05 % in ADEV). Terms
+with a window less than 90 % full are skipped rather than averaged: that bounds the white-noise
+factor of any used term at (1/0.9 + 1)/2 = 1.056 and keeps each window's centre within m/20 of its
+nominal place (which bounds the error for the slow noises, bias instability and rate random walk).
+With 0.5 instead, 1 s bursts of loss biased the ADEV by +2.5 % at taus of 1-5 s; with 0.9 the
+bias there is below the noise (0.1-0.2 %). At ``m = 1`` (and any m below 10) a term is used exactly
+when its windows are complete, i.e. exactly the differences touching a gap are skipped.
 
 Work: a chunk of terms whose whole span holds no missing sample takes the gap-free formula on the
 zero-filled phase (the same few passes as without gaps); only chunks touching a gap take the
@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import numpy as np
 
-MIN_PRESENT = 0.5
+MIN_PRESENT = 0.9
 """Fewest samples present in each of a term's two windows, as a fraction of ``m``, for the term to count."""
 
 _CHUNK = 1 << 15
