@@ -480,3 +480,30 @@ def test_any_file_gives_a_recording_or_a_data_error(tmp_path, pieces, raw, as_by
     else:
         assert recording.samples >= 1 and np.all(np.isfinite(recording.gyros))
         assert np.all(np.diff(recording.t) > 0)
+
+
+def test_a_jittered_clock_is_read_as_its_mean_rate(tmp_path):
+    """A logger stamping every 23 or 24 ms (mean 23.23 ms, 43.05 Hz): the median would say 43.48 Hz."""
+    rng = np.random.default_rng(4)
+    steps = np.where(rng.random(20_000) < 0.77, 0.023, 0.024)
+    t = np.concatenate([[0.0], np.cumsum(steps)])
+    t[10_000:] += 2.0  # and a gap, left out of the mean
+    path = tmp_path / "mpu.csv"
+    path.write_text("t,g\n" + "\n".join(f"{v:.6f},{i % 7}" for i, v in enumerate(t)) + "\n")
+    rec = load_recording(path)
+    expected = 1.0 / steps[np.arange(steps.size) != 9_999].mean()
+    assert rec.rate_hz == pytest.approx(expected, rel=1e-3) and abs(rec.rate_hz - 43.48) > 0.3
+    assert rec.clock.jitter_s == pytest.approx(0.00042, rel=0.1) and len(rec.gaps) == 1
+    assert load_recording(path, rate_hz=50.0).rate_hz == 50.0  # --rate overrides
+
+
+def test_strong_jitter_and_a_millisecond_clock_get_notes(tmp_path):
+    rng = np.random.default_rng(5)
+    t = np.cumsum(0.01 * (1.0 + 0.35 * rng.uniform(-1.0, 1.0, 2_000)))
+    path = tmp_path / "jitter.csv"
+    path.write_text("t,g\n" + "\n".join(f"{v:.6f},{i % 5}" for i, v in enumerate(t)) + "\n")
+    assert any("jitter by 20 %" in w for w in load_recording(path).warnings)
+    ms = tmp_path / "ms.csv"
+    ms.write_text("t,g\n" + "\n".join(f"{10 * i},{i % 5}" for i in range(2_000)) + "\n")
+    assert any("--time-unit ms" in w for w in load_recording(ms).warnings)
+    assert load_recording(ms, time_unit="ms").rate_hz == pytest.approx(100.0)

@@ -1,0 +1,63 @@
+"""Benchmark: the gap-tolerant overlapping Allan deviation against the gap-free one, same run.
+
+10**7 rate samples at 100 Hz (white noise plus a random-walk bias), 22 octave taus. Three cases,
+each timed with and without the confidence intervals (noise ID, EDF): no gaps (the ordinary path);
+3 % of the samples missing (2.8 % as 1 s bursts, 0.2 % single); 1 % missing as single samples
+(the worst case: at m >= 100 every window touches a gap). Prints each time and its ratio to the
+gap-free one; the target is <= 1.5x. The reference for allantools is ``bench_allan.py``
+(allantools cannot treat gaps in rate data: its cumulative sum turns everything after the first
+into NaN).
+
+Run: ``.venv/bin/python tests/benchmarks/bench_allan_gaps.py`` (about a minute; ~1.5 GB of memory).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from vgyro_gui.core.allan.deviation import allan_deviation
+
+SAMPLES = 10**7
+RATE_HZ = 100.0
+
+
+def cases() -> dict[str, np.ndarray]:
+    rng = np.random.default_rng(1)
+    clean = 0.02 + rng.normal(0.0, 0.01, SAMPLES) + np.cumsum(rng.normal(0.0, 1e-6, SAMPLES))
+    bursts = clean.copy()
+    for start in rng.integers(0, SAMPLES - 100, int(0.028 * SAMPLES / 100)):
+        bursts[start : start + 100] = np.nan
+    bursts[rng.random(SAMPLES) < 0.002] = np.nan
+    single = clean.copy()
+    single[rng.random(SAMPLES) < 0.01] = np.nan
+    return {"no gaps": clean, "3 % (bursts)": bursts, "1 % (single)": single}
+
+
+def best_of(repeats: int, data: np.ndarray, confidence: bool) -> float:
+    """Shortest of ``repeats`` runs, in s (the machine is shared)."""
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        allan_deviation(data, RATE_HZ, taus="octave", confidence=confidence)
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def main() -> None:
+    data = cases()
+    ok = True
+    for confidence in (True, False):
+        base = best_of(3, data["no gaps"], confidence)
+        print(f"confidence={confidence}: no gaps {base:.3f} s")
+        for name in ("3 % (bursts)", "1 % (single)"):
+            seconds = best_of(3, data[name], confidence)
+            ratio = seconds / base
+            ok &= ratio <= 1.5 or not confidence
+            print(f"  {name:14s} {seconds:.3f} s, {ratio:.2f}x the gap-free time")
+    print("PASS (with confidence, as the analysis runs it)" if ok else "FAIL")
+
+
+if __name__ == "__main__":
+    main()
