@@ -90,3 +90,17 @@ def test_a_tau_without_a_usable_term_is_left_out():
     data[100:900] = np.nan  # 80 % missing: windows of m = 128 and up are never half full in pairs
     result = allan_deviation(data, RATE_HZ, taus="octave", confidence=False)
     assert result.m.max() < 128 and np.all(result.n > 0) and np.all(np.isfinite(result.adev))
+
+
+@pytest.mark.parametrize("chunk", [8, 64])
+def test_both_walks_through_the_windows_give_the_direct_estimate(gyro, monkeypatch, chunk):
+    """Chunks shorter than m (walked in steps of m) and longer (contiguous), as on long records."""
+    import vgyro_gui.core.allan.gapped as gapped
+
+    monkeypatch.setattr(gapped, "_CHUNK", chunk)
+    data = _lose(gyro[:5_000], 0.02)
+    data[1_000:1_150] = np.nan
+    result = allan_deviation(data, RATE_HZ, taus="octave", confidence=False)
+    for m, n, adev in zip(result.m.tolist(), result.n, result.adev):
+        expected, terms = _direct(data, m)
+        assert n == terms and adev == pytest.approx(expected, rel=1e-10)

@@ -43,6 +43,8 @@ class DataQuality:
         Whether the spikes were removed as gaps.
     clock : io.clock.Clock or None
         What the time column said (mean rate, jitter), when there was one.
+    spike_t, spike_values : ndarray or None
+        Time [s] and recorded rate [deg/s] of each spike (for marks on a plot).
     """
 
     segment: str
@@ -55,6 +57,8 @@ class DataQuality:
     spikes: Spikes | None = None
     despiked: bool = False
     clock: object = None
+    spike_t: np.ndarray | None = None
+    spike_values: np.ndarray | None = None
 
     @property
     def spike_count(self) -> int:
@@ -96,6 +100,7 @@ class DataQuality:
             "spike_rows": [] if spikes is None else spikes.rows.tolist(),
             "spike_gyros": [] if spikes is None else spikes.gyros.tolist(),
             "spike_deviations": [] if spikes is None else spikes.deviations.tolist(),
+            "spike_t_s": [] if self.spike_t is None else self.spike_t.tolist(),
         }
 
 
@@ -155,6 +160,8 @@ def prepare(recording, segment: str = "all", despike: bool = False) -> Prepared:
         spikes=spikes,
         despiked=despike and spikes.count > 0,
         clock=recording.clock,
+        spike_t=recording.t[spikes.rows],
+        spike_values=recording.gyros[spikes.rows, spikes.gyros],
     )
     if recording.gaps:
         notes.append(f"gaps: {quality.summary()}; the statistics skip the missing samples")

@@ -19,6 +19,7 @@ class AnalysisRequest:
     detrend_order : polynomial order removed first, ``None`` for none (the default).
     rate_hz : sample rate [Hz] to analyse with, ``None`` for the recording's.
     t_start, t_stop : sample range [s of the recording's t], ``None`` for its ends.
+    despike : remove the spikes found as missing samples (they are marked either way).
     """
 
     taus: str = "octave"
@@ -26,10 +27,11 @@ class AnalysisRequest:
     rate_hz: float | None = None
     t_start: float | None = None
     t_stop: float | None = None
+    despike: bool = False
 
     def settings(self) -> AnalysisSettings:
-        """The core's settings for this request."""
-        return AnalysisSettings(taus=self.taus, detrend_order=self.detrend_order)
+        """The core's settings for this request (every sample; gaps are missing samples)."""
+        return AnalysisSettings(taus=self.taus, detrend_order=self.detrend_order, despike=self.despike)
 
     def describe(self, recording_rate_hz: float | None = None) -> str:
         """A short account for labels: the range, detrend, and the rate when it is not the
@@ -43,6 +45,8 @@ class AnalysisRequest:
             parts.append(f"detrend order {self.detrend_order}")
         if self.rate_hz is not None and self.rate_hz != recording_rate_hz:
             parts.append(f"at {self.rate_hz:g} Hz")
+        if self.despike:
+            parts.append("spikes removed")
         return ", ".join(parts) or "whole recording"
 
 

@@ -61,45 +61,97 @@ class GappedPhase:
         self.count = np.empty(values.size + 1)
         self.count[0] = 0.0
         np.cumsum(~missing, out=self.count[1:])
-        self._buffers = [np.empty(min(_CHUNK, values.size)) for _ in range(4)]
+        self._fast = [np.empty(min(_CHUNK, values.size)) for _ in range(2)]
+        self._halves = [np.empty(2 * _CHUNK) for _ in range(4)]  # (means, counts) x 2
 
     def sum_of_squares(self, m: int) -> tuple[float, int]:
         """``(sum of (ybar2 - ybar1)**2 * m**2 over the used terms, number of used terms)`` at ``m``.
 
         The factor ``m**2`` makes the sum comparable with the gap-free ``sum((x2 - 2 x1 + x0)**2)``.
+        Each window mean ``ybar`` (over ``[j, j + m)``) is computed once: for ``m`` below the chunk
+        length the means of a chunk's terms and of the chunk ``m`` further on are one contiguous
+        block; for longer ``m`` the chunks are walked in steps of ``m``, so a chunk's second windows
+        are the next one's first.
         """
+        terms = self.phase.size - 2 * m
+        if m < _CHUNK:
+            return self._contiguous(m, terms)
+        return self._strided(m, terms)
+
+    def _means(self, start: int, stop: int, m: int, means: np.ndarray, counts: np.ndarray) -> float:
+        """Window means and counts for windows ``[j, j + m)``, j in [start, stop), into the buffers;
+        returns the smallest count."""
         x, c = self.phase, self.count
-        terms = x.size - 2 * m
+        size = stop - start
+        u, n = means[:size], counts[:size]
+        np.subtract(x[start + m : stop + m], x[start:stop], out=u)
+        np.subtract(c[start + m : stop + m], c[start:stop], out=n)
+        with np.errstate(divide="ignore", invalid="ignore"):  # empty windows: never used
+            np.divide(u, n, out=u)
+        return float(n.min())
+
+    def _terms(self, first, second, n1, n2, low: float, need: float) -> tuple[float, int]:
+        """Sum of ``(second - first)**2`` over the terms whose windows both hold ``need`` samples
+        (``low``: the smallest count among them)."""
+        d = self._fast[0][: first.size]
+        np.subtract(second, first, out=d)
+        np.multiply(d, d, out=d)
+        if low >= need:  # every term of the block counts
+            return float(np.add.reduce(d)), int(d.size)
+        ok = (n1 >= need) & (n2 >= need)
+        return float(np.add.reduce(d, where=ok)), int(np.count_nonzero(ok))
+
+    def _clean(self, start: int, stop: int, m: int) -> bool:
+        """Whether no sample is missing in the span of terms start..stop-1."""
+        return self.count[stop - 1 + 2 * m] - self.count[start] == stop - 1 + 2 * m - start
+
+    def _contiguous(self, m: int, terms: int) -> tuple[float, int]:
+        x = self.phase
         need = MIN_PRESENT * m
         total, used = 0.0, 0
-        a, b, ca, cb = self._buffers
+        means, counts = self._halves[0], self._halves[1]
+        a, b = self._fast
         for start in range(0, terms, _CHUNK):
             stop = min(start + _CHUNK, terms)
             size = stop - start
-            if c[stop - 1 + 2 * m] - c[start] == stop - 1 + 2 * m - start:  # no gap in this chunk's span
+            if self._clean(start, stop, m):  # the gap-free formula, as allan_deviation's
                 u, v = a[:size], b[:size]
                 np.subtract(x[start + 2 * m : stop + 2 * m], x[start + m : stop + m], out=u)
                 np.subtract(x[start + m : stop + m], x[start:stop], out=v)
                 np.subtract(u, v, out=u)
                 np.multiply(u, u, out=u)
-                total += float(np.add.reduce(u))
+                total += float(np.add.reduce(u)) / (m * m)
                 used += size
                 continue
-            u, v, cu, cv = a[:size], b[:size], ca[:size], cb[:size]
-            np.subtract(x[start + m : stop + m], x[start:stop], out=u)
-            np.subtract(x[start + 2 * m : stop + 2 * m], x[start + m : stop + m], out=v)
-            np.subtract(c[start + m : stop + m], c[start:stop], out=cu)
-            np.subtract(c[start + 2 * m : stop + 2 * m], c[start + m : stop + m], out=cv)
-            with np.errstate(divide="ignore", invalid="ignore"):  # empty windows: skipped below
-                np.divide(u, cu, out=u)
-                np.divide(v, cv, out=v)
-            np.subtract(v, u, out=v)
-            np.multiply(v, v, out=v)
-            if min(float(cu.min()), float(cv.min())) >= need:  # every term of the chunk counts
-                total += float(np.add.reduce(v)) * m * m
-                used += size
-                continue
-            ok = np.minimum(cu, cv, out=cu) >= need  # both windows at least MIN_PRESENT full
-            total += float(np.add.reduce(v, where=ok)) * m * m
-            used += int(np.count_nonzero(ok))
-        return total, used
+            low = self._means(start, stop + m, m, means, counts)
+            part, count = self._terms(
+                means[:size], means[m : m + size], counts[:size], counts[m : m + size], low, need
+            )
+            total += part
+            used += count
+        return total * m * m, used
+
+    def _strided(self, m: int, terms: int) -> tuple[float, int]:
+        need = MIN_PRESENT * m
+        total, used = 0.0, 0
+        for offset in range(0, m, _CHUNK):
+            length = min(_CHUNK, m - offset)
+            first = self._halves[0], self._halves[1]
+            second = self._halves[2], self._halves[3]
+            start = offset
+            if start >= terms:
+                break
+            low1 = self._means(start, min(start + length, terms), m, *first)
+            while start < terms:
+                size = min(start + length, terms) - start
+                low2 = self._means(start + m, start + m + size, m, *second)
+                part, count = self._terms(
+                    first[0][:size], second[0][:size], first[1][:size], second[1][:size],
+                    min(low1, low2), need,
+                )  # fmt: skip
+                total += part
+                used += count
+                first, second = second, first  # the second windows are the next terms' first
+                low1 = low2
+                start += m
+        return total * m * m, used

@@ -13,6 +13,7 @@ import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import Signal
 from PySide6.QtWidgets import (
+    QCheckBox,
     QComboBox,
     QDoubleSpinBox,
     QFormLayout,
@@ -27,6 +28,7 @@ from PySide6.QtWidgets import (
 
 from vgyro_gui.core.correlation import PAPER_DETREND_ORDER
 from vgyro_gui.core.preprocess import ANGLE_UNITS, DATA_TYPES, RATE_UNITS, angle_unit
+from vgyro_gui.gui.allan.spike_marks import SpikeMarks
 from vgyro_gui.gui.widgets.allan_plot import UNIT_SCALE
 from vgyro_gui.workspace.selection import AnalysisRequest
 
@@ -92,7 +94,7 @@ class AllanControls(QWidget):
         self._drift_curves: list[pg.PlotDataItem] = []
         self.range_label = QLabel("no recording")
         self.whole_button = QPushButton("Whole record")
-        self.whole_button.setToolTip("Analyse every sample (the longest gap-free part if there are gaps)")
+        self.whole_button.setToolTip("Analyse every sample (gaps are skipped as missing samples)")
         self.whole_button.clicked.connect(self.use_whole_record)
         row = QHBoxLayout()
         row.addWidget(self.range_label, 1)
@@ -107,6 +109,11 @@ class AllanControls(QWidget):
         hint.setStyleSheet("color: #666666; font-size: 11px;")
         box.addWidget(hint)
         box.addWidget(self.drift)
+        self.spike_marks = SpikeMarks(self.drift)
+        self.despike = QCheckBox("Remove spikes")
+        self.despike.setToolTip("Treat the spikes found (red marks) as missing samples of their gyro")
+        self.despike.toggled.connect(self.request_changed.emit)
+        row.insertWidget(1, self.despike)
         box.addLayout(row)
         form = QFormLayout()
         form.addRow("File holds", self._build_format_row())
@@ -179,7 +186,9 @@ class AllanControls(QWidget):
         grid = self.grid.currentData()
         taus = f"log:{self.per_decade.value()}" if grid == "log" else grid
         start, stop = (None, None) if self._whole else self.sample_range()
-        return AnalysisRequest(taus, self.detrend.currentData(), self.rate.value(), start, stop)
+        return AnalysisRequest(
+            taus, self.detrend.currentData(), self.rate.value(), start, stop, self.despike.isChecked()
+        )
 
     @property
     def unit(self) -> str:
@@ -325,4 +334,5 @@ class AllanControls(QWidget):
             for i, item in enumerate(self._drift_curves):
                 item.setData(t, means[:, i] * UNIT_SCALE[unit])
             self.drift.setLabel("left", f"rate [{unit}]")
+        self.spike_marks.set_scale(UNIT_SCALE[unit])
         self.units_changed.emit(unit)
