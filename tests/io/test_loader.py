@@ -507,3 +507,18 @@ def test_strong_jitter_and_a_millisecond_clock_get_notes(tmp_path):
     ms.write_text("t,g\n" + "\n".join(f"{10 * i},{i % 5}" for i in range(2_000)) + "\n")
     assert any("--time-unit ms" in w for w in load_recording(ms).warnings)
     assert load_recording(ms, time_unit="ms").rate_hz == pytest.approx(100.0)
+
+
+def test_dropped_frames_become_nan_rows_on_the_grid():
+    from vgyro_gui.io.gaps import fill_missing_rows
+
+    t = np.array([0.0, 0.01, 0.04, 0.05, 0.0601])  # 2 frames lost, then a little jitter
+    values = np.arange(10.0).reshape(5, 2)
+    grid_t, grid = fill_missing_rows(t, values, 100.0)
+    assert grid.shape == (7, 2) and np.isnan(grid[2:4]).all()
+    np.testing.assert_array_equal(grid[[0, 1, 4, 5, 6]], values)
+    np.testing.assert_allclose(grid_t, [0.0, 0.01, 0.02, 0.03, 0.04, 0.05, 0.0601])
+    # a drop just before the block, seen from the last frame fed
+    grid_t, grid = fill_missing_rows([0.1, 0.11], [[1.0], [2.0]], 100.0, previous_t=0.07)
+    assert grid.shape == (4, 1) and np.isnan(grid[:2]).all()
+    np.testing.assert_allclose(grid_t, [0.08, 0.09, 0.1, 0.11])

@@ -191,7 +191,7 @@ class LiveSession:
         names = gyro_names(self.fmt)
         return Recording(
             None, span.t, span.rates, names, self.choice.rate_hz, span.host_t, span.seq,
-            find_gaps(span.t, span.seq),
+            find_gaps(span.t, span.seq, 1.0 / self.choice.rate_hz),
         )  # fmt: skip
 
 

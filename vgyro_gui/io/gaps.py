@@ -116,3 +116,47 @@ def grid_positions(samples: int, gaps: tuple[Gap, ...]) -> np.ndarray:
     for gap in gaps:
         shift[gap.index] += gap.missing
     return np.arange(samples, dtype=np.int64) + np.cumsum(shift)
+
+
+def fill_missing_rows(
+    t: ArrayLike, values: ArrayLike, rate_hz: float, previous_t: float | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """A block of frames on the regular sample grid: NaN rows where frames were dropped.
+
+    Parameters
+    ----------
+    t : array_like (k,)
+        Times of the frames received [s], increasing.
+    values : array_like (k, n)
+        Their rates.
+    rate_hz : float
+        The nominal sample rate [Hz].
+    previous_t : float, optional
+        Time of the last frame before this block [s] (a drop right before the block also counts).
+
+    Returns
+    -------
+    t_grid, values_grid : ndarray
+        With ``rint(step * rate_hz) - 1`` NaN rows inserted for every step over
+        :data:`GAP_PERIODS` periods (their times on the grid).
+    """
+    times = np.asarray(t, dtype=np.float64)
+    rows = np.asarray(values, dtype=np.float64).reshape(len(times), -1)
+    if times.size == 0:
+        return times, rows
+    start = times[0] if previous_t is None else float(previous_t)
+    steps = np.diff(np.concatenate([[start], times]))
+    missing = np.where(steps > GAP_PERIODS / rate_hz, np.maximum(np.rint(steps * rate_hz) - 1, 1), 0)
+    if previous_t is None:
+        missing[0] = 0
+    if not missing.any():
+        return times, rows
+    positions = np.arange(times.size) + np.cumsum(missing.astype(np.int64))
+    size = int(positions[-1]) + 1
+    grid = np.full((size, rows.shape[1]), np.nan)
+    grid[positions] = rows
+    offset = int(missing[0])
+    first = times[0] - offset / rate_hz
+    grid_t = first + np.arange(size) / rate_hz
+    grid_t[positions] = times  # the frames keep their own times
+    return grid_t, grid

@@ -19,6 +19,7 @@ from PySide6.QtCore import QTimer, Signal
 from PySide6.QtWidgets import QLabel, QVBoxLayout, QWidget
 
 from vgyro_gui.core.kalman.filter import LinearGaussianModel, StreamingFilter
+from vgyro_gui.io.gaps import fill_missing_rows
 from vgyro_gui.gui.fusion.plots import MEAN_COLOR, VG1_COLOR, VG2_COLOR, curve, styled_plot
 
 #: seconds of live output kept and drawn
@@ -79,6 +80,7 @@ class LiveFusion(QWidget):
         self._thread: threading.Thread | None = None
         self._window = _Window(1)
         self._drawn_total = 0
+        self._last_t: float | None = None  # the last frame fed, to see a drop between blocks
         self._redraws = 0
         widget = pg.PlotWidget(background="w")
         self.plot = styled_plot(widget.getPlotItem(), "Live fusion (last minute)", "rate (deg/s)")
@@ -144,8 +146,10 @@ class LiveFusion(QWidget):
                 f"{self._rate_hz:g} Hz (run the fusion on data at this rate)"
             )
             return
-        if block.shape[0]:
-            self._queue.put((np.array(t, dtype=float), block.copy()))
+        if block.shape[0]:  # dropped frames become NaN rows: the filters predict over them
+            grid_t, grid = fill_missing_rows(t, block, self._rate_hz, self._last_t)
+            self._last_t = float(np.asarray(t)[-1])
+            self._queue.put((grid_t, grid))
 
     def shutdown(self) -> None:
         """Stop the filter thread (and wait for it)."""
@@ -161,6 +165,7 @@ class LiveFusion(QWidget):
             return
         self._window = _Window(max(2, int(WINDOW_S * self._rate_hz)))
         self._drawn_total = 0
+        self._last_t = None
         self._queue = queue.Queue()
         filters = (StreamingFilter(self._models[0]), StreamingFilter(self._models[1]))
         self._thread = threading.Thread(
@@ -211,7 +216,7 @@ class LiveFusion(QWidget):
         if data.shape[1] - skip < 10:
             self.stats.setText(f"{total:,} samples fused; 1σ after the first {LIVE_WARMUP_S:g} s")
             return
-        std = {key: float(np.std(x[skip:])) for key, x in outputs.items()}
+        std = {key: float(np.nanstd(x[skip:])) for key, x in outputs.items()}  # NaN: dropped frames
         ratio = std["vg1"] / std["vg2"] if std["vg2"] > 0 else float("nan")
         self.stats.setText(
             f"{total:,} samples fused. 1σ over the window (deg/s): plain mean {std['mean']:.4g}, "
