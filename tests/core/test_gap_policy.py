@@ -67,8 +67,10 @@ def test_spikes_are_reported_and_harmless_with_despike():
     assert spikes.count == 8 and set(spikes.rows) == set(rows) and set(spikes.gyros) == {0}
     assert any("8 spikes" in n and "kept as recorded" in n for n in kept.notes)
     assert any("removed as gaps" in n for n in removed.notes)
-    n_of = {name: r.gyros[0].joint.terms["angle_random_walk"].value for name, r in
-            (("truth", truth), ("kept", kept), ("removed", removed))}
+    n_of = {
+        name: r.gyros[0].joint.terms["angle_random_walk"].value
+        for name, r in (("truth", truth), ("kept", kept), ("removed", removed))
+    }
     assert n_of["kept"] > 1.5 * n_of["truth"]  # the spikes wreck N as recorded
     assert n_of["removed"] == pytest.approx(n_of["truth"], rel=0.01)
     assert removed.gyros[1].allan.adev.tolist() == truth.gyros[1].allan.adev.tolist()

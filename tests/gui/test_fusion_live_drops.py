@@ -18,7 +18,9 @@ def _filters_predict_over_nan() -> bool:
 
     eye = np.eye(2)
     try:
-        StreamingFilter(conventional_model(eye * 1e-8, eye * 1e-4, 1e-6, 0.01)).update(np.full((1, 2), np.nan))
+        StreamingFilter(conventional_model(eye * 1e-8, eye * 1e-4, 1e-6, 0.01)).update(
+            np.full((1, 2), np.nan)
+        )
     except ValueError:
         return False
     return True

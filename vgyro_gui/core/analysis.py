@@ -342,4 +342,6 @@ def fuse_recording(
     despike: bool = False,
 ):
     """Fuse a ``Recording``: :func:`fusion_input` then :func:`fuse_input` -> ``FusionResult``."""
-    return fuse_input(fusion_input(recording, samples, segment=segment, despike=despike), options, terms, progress)
+    return fuse_input(
+        fusion_input(recording, samples, segment=segment, despike=despike), options, terms, progress
+    )

@@ -75,11 +75,7 @@ class Spikes:
         big = int(np.argmax(np.abs(self.deviations)))
         order = np.argsort(-np.abs(self.deviations))[:NOTE_TIMES]
         times = ", ".join(f"{t[self.rows[i]]:.3f} s ({names[self.gyros[i]]})" for i in sorted(order))
-        what = (
-            "removed as gaps (--despike)"
-            if removed
-            else "kept as recorded (--despike removes them)"
-        )
+        what = "removed as gaps (--despike)" if removed else "kept as recorded (--despike removes them)"
         return (
             f"{self.count} spike{'s' if self.count > 1 else ''} (more than {K_SIGMA:g} robust sigmas off "
             f"the median of the {WINDOW - 1} samples around): largest {self.deviations[big]:+.4g} deg/s "

@@ -281,7 +281,9 @@ def _sample_rate(
         return rate, clock
     if clock is not None:
         return check_rate_hz(clock.rate_hz, f"{name}: t (in s)"), clock
-    warnings.append(f"{name}: no sample rate given and no t column to measure it: assuming {DEFAULT_RATE_HZ:g} Hz")
+    warnings.append(
+        f"{name}: no sample rate given and no t column to measure it: assuming {DEFAULT_RATE_HZ:g} Hz"
+    )
     return DEFAULT_RATE_HZ, None
 
 

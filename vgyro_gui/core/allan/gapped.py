@@ -52,15 +52,22 @@ class GappedPhase:
 
     def __init__(self, values: np.ndarray) -> None:
         missing = np.isnan(values)
-        self.present = int(values.size - np.count_nonzero(missing))
-        mean = float(np.mean(values[~missing])) if self.present else 0.0
-        filled = np.where(missing, 0.0, values - mean)
+        gaps = np.flatnonzero(missing)
+        self.present = int(values.size - gaps.size)
+        filled = values.copy()
+        filled[gaps] = 0.0
+        mean = float(np.add.reduce(filled)) / self.present if self.present else 0.0
+        np.subtract(filled, mean, out=filled)
+        filled[gaps] = 0.0
         self.phase = np.empty(values.size + 1)
         self.phase[0] = 0.0
         np.cumsum(filled, out=self.phase[1:])
-        self.count = np.empty(values.size + 1)
-        self.count[0] = 0.0
-        np.cumsum(~missing, out=self.count[1:])
+        # count[k] = k - (missing samples before k): a step function, written by repeat (no cumsum)
+        lost_before = np.repeat(
+            np.arange(gaps.size + 1), np.diff(np.concatenate([[0], gaps + 1, [values.size + 1]]))
+        )
+        self.count = np.arange(values.size + 1, dtype=np.float64)
+        np.subtract(self.count, lost_before, out=self.count)
         self._fast = [np.empty(min(_CHUNK, values.size)) for _ in range(2)]
         self._halves = [np.empty(2 * _CHUNK) for _ in range(4)]  # (means, counts) x 2
 
@@ -78,9 +85,11 @@ class GappedPhase:
             return self._contiguous(m, terms)
         return self._strided(m, terms)
 
-    def _means(self, start: int, stop: int, m: int, means: np.ndarray, counts: np.ndarray) -> float:
+    def _means(
+        self, start: int, stop: int, m: int, means: np.ndarray, counts: np.ndarray
+    ) -> np.ndarray | None:
         """Window means and counts for windows ``[j, j + m)``, j in [start, stop), into the buffers;
-        returns the smallest count."""
+        returns a boolean mask of the windows under :data:`MIN_PRESENT` full (None: there are none)."""
         x, c = self.phase, self.count
         size = stop - start
         u, n = means[:size], counts[:size]
@@ -88,18 +97,25 @@ class GappedPhase:
         np.subtract(c[start + m : stop + m], c[start:stop], out=n)
         with np.errstate(divide="ignore", invalid="ignore"):  # empty windows: never used
             np.divide(u, n, out=u)
-        return float(n.min())
+        need = MIN_PRESENT * m
+        if float(n.min()) >= need:
+            return None
+        return n < need
 
-    def _terms(self, first, second, n1, n2, low: float, need: float) -> tuple[float, int]:
-        """Sum of ``(second - first)**2`` over the terms whose windows both hold ``need`` samples
-        (``low``: the smallest count among them)."""
+    def _terms(
+        self, first: np.ndarray, second: np.ndarray, bad1: np.ndarray | None, bad2: np.ndarray | None
+    ) -> tuple[float, int]:
+        """Sum of ``(second - first)**2`` over the terms whose windows are both full enough (``bad1``,
+        ``bad2``: masks of the first and second windows under MIN_PRESENT, None for none), and their
+        number."""
         d = self._fast[0][: first.size]
         np.subtract(second, first, out=d)
         np.multiply(d, d, out=d)
-        if low >= need:  # every term of the block counts
+        if bad1 is None and bad2 is None:
             return float(np.add.reduce(d)), int(d.size)
-        ok = (n1 >= need) & (n2 >= need)
-        return float(np.add.reduce(d, where=ok)), int(np.count_nonzero(ok))
+        bad = bad1 if bad2 is None else bad2 if bad1 is None else np.logical_or(bad1, bad2)
+        np.copyto(d, 0.0, where=bad)
+        return float(np.add.reduce(d)), int(d.size - np.count_nonzero(bad))
 
     def _clean(self, start: int, stop: int, m: int) -> bool:
         """Whether no sample is missing in the span of terms start..stop-1."""
@@ -123,35 +139,37 @@ class GappedPhase:
                 total += float(np.add.reduce(u)) / (m * m)
                 used += size
                 continue
-            low = self._means(start, stop + m, m, means, counts)
+            bad = self._means(start, stop + m, m, means, counts)
             part, count = self._terms(
-                means[:size], means[m : m + size], counts[:size], counts[m : m + size], low, need
+                means[:size],
+                means[m : m + size],
+                None if bad is None else bad[:size],
+                None if bad is None else bad[m : m + size],
             )
             total += part
             used += count
         return total * m * m, used
 
     def _strided(self, m: int, terms: int) -> tuple[float, int]:
-        need = MIN_PRESENT * m
         total, used = 0.0, 0
-        for offset in range(0, m, _CHUNK):
+        for offset in range(0, min(m, terms), _CHUNK):
             length = min(_CHUNK, m - offset)
             first = self._halves[0], self._halves[1]
             second = self._halves[2], self._halves[3]
             start = offset
-            if start >= terms:
-                break
-            low1 = self._means(start, min(start + length, terms), m, *first)
+            bad1 = self._means(start, min(start + length, terms), m, *first)
             while start < terms:
                 size = min(start + length, terms) - start
-                low2 = self._means(start + m, start + m + size, m, *second)
+                bad2 = self._means(start + m, start + m + size, m, *second)
                 part, count = self._terms(
-                    first[0][:size], second[0][:size], first[1][:size], second[1][:size],
-                    min(low1, low2), need,
-                )  # fmt: skip
+                    first[0][:size],
+                    second[0][:size],
+                    None if bad1 is None else bad1[:size],
+                    None if bad2 is None else bad2[:size],
+                )
                 total += part
                 used += count
                 first, second = second, first  # the second windows are the next terms' first
-                low1 = low2
+                bad1 = bad2
                 start += m
         return total * m * m, used

@@ -13,7 +13,9 @@ class SpikeMarks:
     """Red crosses at each spike's time and recorded rate on ``plot``, in the plot's unit."""
 
     def __init__(self, plot: pg.PlotWidget) -> None:
-        self.item = pg.ScatterPlotItem(symbol="x", size=9, pen=pg.mkPen("#d62728", width=2), brush=pg.mkBrush("#d62728"))
+        self.item = pg.ScatterPlotItem(
+            symbol="x", size=9, pen=pg.mkPen("#d62728", width=2), brush=pg.mkBrush("#d62728")
+        )
         self.item.setZValue(20)
         plot.addItem(self.item)
         self._points = (np.zeros(0), np.zeros(0))
