@@ -216,7 +216,8 @@ def analyze_recording(
         where = f"{recording.path}: " if recording.path is not None else ""
         what = " (gap-free)" if settings.segment == "longest" else ""
         raise DataError(
-            f"{where}{prepared.quality.samples_used} samples{what}, the noise analysis needs at least {MIN_SAMPLES}"
+            f"{where}{prepared.quality.samples_used} samples{what}, "
+            f"the noise analysis needs at least {MIN_SAMPLES}"
         )
     result = analyze_array(prepared.data, prepared.recording.rate_hz, recording.names, settings, progress)
     return RecordingAnalysis(

@@ -3,8 +3,8 @@
 Rule: a sample is a spike when it deviates from the running median of the :data:`WINDOW` - 1 samples
 around it (itself left out, so that residual is Gaussian for Gaussian noise: the sample and the
 median of its neighbours are independent; with the sample in, the residual's centre is squeezed
-and its MAD underestimates its tails,
-15 false spikes per 10^6 instead of 0.6) by more than :data:`K_SIGMA` robust sigmas. The robust sigma of a sample is the largest of
+and its MAD underestimates its tails, 15 false spikes per 10^6 instead of 0.6) by more than
+:data:`K_SIGMA` robust sigmas. The robust sigma of a sample is the largest of
 
 - the recording's: 1.4826 x the median absolute residual (the standard deviation for Gaussian noise,
   untouched by a few spikes),
@@ -20,7 +20,9 @@ each move a residual by up to ``q / 2`` (for unquantized data ``q`` is negligibl
 Why k = 5: for Gaussian residuals ``P(|z| > 5) = 5.7e-7``, so about 0.6 false spikes per 10^6
 clean samples (k = 4.89 would give exactly 1e-6, the margin covers the spread of the sigma
 estimates). The window of 11 samples lets runs of up to 5 outlying samples stand out; longer
-excursions move the median and are not spikes. Nothing here was tuned on a recording.
+excursions move the median and are not spikes. Motion is not noise: fast manoeuvres can still be
+flagged (the note says where); the analysis is meant for static stretches. Nothing here was
+tuned on a recording (tests/core/test_spikes.py checks it on the real MIMU4444 static stretches).
 """
 
 from __future__ import annotations

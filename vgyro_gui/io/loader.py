@@ -30,8 +30,8 @@ from vgyro_gui.core.preprocess import (
     to_deg_per_s,
 )
 from vgyro_gui.errors import DataError
-from vgyro_gui.io.csv_parse import decode_text, parse_table
 from vgyro_gui.io.clock import TIME_UNITS, Clock, clock_notes, measure_clock
+from vgyro_gui.io.csv_parse import decode_text, parse_table
 from vgyro_gui.io.files import read_bounded, recording_byte_limit
 from vgyro_gui.io.gaps import Gap, find_gaps, grid_positions, seq_positions
 from vgyro_gui.io.readers import (

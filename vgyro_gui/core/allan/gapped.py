@@ -123,7 +123,6 @@ class GappedPhase:
 
     def _contiguous(self, m: int, terms: int) -> tuple[float, int]:
         x = self.phase
-        need = MIN_PRESENT * m
         total, used = 0.0, 0
         means, counts = self._halves[0], self._halves[1]
         a, b = self._fast

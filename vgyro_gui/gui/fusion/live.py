@@ -19,8 +19,8 @@ from PySide6.QtCore import QTimer, Signal
 from PySide6.QtWidgets import QLabel, QVBoxLayout, QWidget
 
 from vgyro_gui.core.kalman.filter import LinearGaussianModel, StreamingFilter
-from vgyro_gui.io.gaps import fill_missing_rows
 from vgyro_gui.gui.fusion.plots import MEAN_COLOR, VG1_COLOR, VG2_COLOR, curve, styled_plot
+from vgyro_gui.io.gaps import fill_missing_rows
 
 #: seconds of live output kept and drawn
 WINDOW_S = 60.0

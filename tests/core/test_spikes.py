@@ -1,0 +1,73 @@
+"""The spike detector: finds isolated outliers, quiet on Gaussian noise and on real quantized data."""
+
+from __future__ import annotations
+
+import csv
+
+import numpy as np
+import pytest
+from conftest import PROJECT_ROOT
+from scipy.signal import lfilter
+
+from vgyro_gui.core.spikes import find_spikes, neighbour_median
+
+MIMU = PROJECT_ROOT.parent / "shared" / "realdata" / "mimu4444"
+PACKET = 106  # MIMU4444 frame: 0xAA, counter, size, time, 8 x 6 int16 big-endian, byte-sum checksum
+
+
+def test_neighbour_median_leaves_the_sample_out():
+    x = np.random.default_rng(0).normal(size=200)
+    windows = np.lib.stride_tricks.sliding_window_view(x, 11)
+    expected = np.median(np.delete(windows, 5, axis=1), axis=1)
+    np.testing.assert_allclose(neighbour_median(x)[5:-5], expected)
+
+
+def test_about_one_false_spike_per_million_gaussian_samples():
+    rng = np.random.default_rng(21)
+    false = find_spikes(rng.normal(0.0, 0.05, (2_000_000, 1))).count
+    assert false <= 4, f"{false} false spikes in 2e6 Gaussian samples"
+
+
+def test_quiet_on_quantized_band_limited_noise():
+    rng = np.random.default_rng(3)
+    for sigma_lsb in (0.4, 1.0, 3.0):  # from mostly-constant output to a few steps of noise
+        smooth = lfilter(np.ones(5) / 5**0.5, [1.0], rng.normal(0.0, sigma_lsb, 300_000))
+        assert find_spikes(np.round(smooth)[:, None]).count == 0
+
+
+def test_isolated_spikes_are_found_with_their_size_and_gyro():
+    rng = np.random.default_rng(4)
+    data = rng.normal(0.0, 0.06, (100_000, 2))
+    rows = rng.choice(100_000, 12, replace=False)
+    data[rows, 1] += rng.choice([-1, 1], 12) * rng.uniform(2.0, 50.0, 12)
+    spikes = find_spikes(data)
+    assert spikes.count == 12 and set(spikes.rows) == set(rows) and set(spikes.gyros) == {1}
+    note = spikes.note(np.arange(100_000) / 100.0, ("a", "b"), removed=False)
+    assert note.startswith("12 spikes") and "largest" in note and "kept as recorded" in note
+
+
+def _mimu_gyros() -> np.ndarray:
+    """The 24 gyro channels (deg/s) of the MIMU4444 stream, frames found by header and checksum."""
+    raw = np.frombuffer((MIMU / "exp_1_data.bin").read_bytes(), dtype=np.uint8)
+    sums = np.concatenate([[0], np.cumsum(raw, dtype=np.int64)])
+    starts, i = [], 0
+    while i + PACKET <= raw.size:
+        total = (sums[i + 104] - sums[i]) % 65536
+        if raw[i] == 0xAA and total == (int(raw[i + 104]) << 8 | int(raw[i + 105])):
+            starts.append(i)
+            i += PACKET
+        else:
+            i += 1
+    frames = np.stack([raw[s + 8 : s + 104] for s in starts]).view(">i2").reshape(len(starts), 8, 6)
+    return frames[:, :, 3:6].reshape(len(starts), 24).astype(float) / 16.4
+
+
+def test_quiet_on_the_real_static_stretches_of_eight_mpu9150():
+    if not MIMU.is_dir():
+        pytest.skip(f"real data not found at {MIMU}")
+    gyros = _mimu_gyros()
+    with open(MIMU / "exp_1_static_segments.csv") as handle:
+        segments = [(int(r["i_start"]), int(r["i_end"])) for r in csv.DictReader(handle)]
+    flagged = sum(find_spikes(gyros[a:b]).count for a, b in segments)
+    cells = sum((b - a) * 24 for a, b in segments)
+    assert cells > 600_000 and flagged == 0
