@@ -68,6 +68,7 @@ class AllanControls(QWidget):
     def __init__(self, parent: QWidget | None = None) -> None:
         super().__init__(parent)
         self._t_span: tuple[float, float] | None = None
+        self._drift_data: tuple[np.ndarray, np.ndarray] | None = None
         self._whole = True
         self._build_data_group()
         self._build_allan_group()
@@ -112,7 +113,7 @@ class AllanControls(QWidget):
         self.spike_marks = SpikeMarks(self.drift)
         self.despike = QCheckBox("Remove spikes")
         self.despike.setToolTip("Treat the spikes found (red marks) as missing samples of their gyro")
-        self.despike.toggled.connect(self.request_changed.emit)
+        self.despike.toggled.connect(lambda _on: self.request_changed.emit())
         row.insertWidget(1, self.despike)
         box.addLayout(row)
         form = QFormLayout()
@@ -223,6 +224,11 @@ class AllanControls(QWidget):
         self.drift.setLabel("left", f"rate [{self.unit}]")
         self._update_range_label()
         self.show_file_format(recording.units, recording.data_type, recording.path is not None)
+
+    def show_spikes(self, quality) -> None:
+        """Mark the spikes of an analysis' ``DataQuality`` on the drift plot (None: clear)."""
+        self.spike_marks.set_scale(UNIT_SCALE[self.unit])
+        self.spike_marks.show(quality, self._drift_data)
 
     def file_format(self) -> tuple[str, str]:
         """``(units, data_type)`` the selector shows."""

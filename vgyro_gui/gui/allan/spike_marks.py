@@ -10,7 +10,7 @@ MAX_MARKS = 500
 
 
 class SpikeMarks:
-    """Red crosses at each spike's time and recorded rate on ``plot``, in the plot's unit."""
+    """Red crosses on ``plot``'s drift curves at each spike's time, in the plot's unit."""
 
     def __init__(self, plot: pg.PlotWidget) -> None:
         self.item = pg.ScatterPlotItem(
@@ -26,13 +26,18 @@ class SpikeMarks:
         """Number of marks drawn."""
         return int(self._points[0].size)
 
-    def show(self, quality) -> None:
-        """Mark the spikes of a ``DataQuality`` (None or no spikes: clear the marks)."""
-        if quality is None or quality.spike_t is None or not quality.spike_count:
+    def show(self, quality, drift: tuple[np.ndarray, np.ndarray] | None) -> None:
+        """Mark the spikes of a ``DataQuality`` (None or no spikes: clear the marks) on the drift
+        curves ``drift = (t [s], block means (k, n) [deg/s])``, at each spike's time on its gyro's
+        curve (the recorded value may be far off the curves' scale; the note gives it)."""
+        if quality is None or quality.spike_t is None or not quality.spike_count or drift is None:
             self._points = (np.zeros(0), np.zeros(0))
         else:
             biggest = np.argsort(-np.abs(quality.spikes.deviations))[:MAX_MARKS]
-            self._points = (quality.spike_t[biggest], quality.spike_values[biggest])
+            times, gyros = quality.spike_t[biggest], quality.spikes.gyros[biggest]
+            t, means = drift
+            level = np.array([np.interp(ti, t, means[:, g]) for ti, g in zip(times, gyros)])
+            self._points = (times, level)
         self._draw()
 
     def set_scale(self, scale: float) -> None:

@@ -311,7 +311,7 @@ class AllanTab(QWidget):
         for name, box in self._show_boxes.items():
             self.plot.set_curve_visible(name, box.isChecked())
         self.fit_panel.set_analysis(analysis)
-        self.controls.spike_marks.show(analysis.quality)
+        self.controls.show_spikes(analysis.quality)
         seconds = time.perf_counter() - self._started
         duration = analysis.samples / analysis.rate_hz
         summary = (
