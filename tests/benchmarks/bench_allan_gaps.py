@@ -8,7 +8,7 @@ gap-free one; the target is <= 1.5x. The reference for allantools is ``bench_all
 (allantools cannot treat gaps in rate data: its cumulative sum turns everything after the first
 into NaN).
 
-Run: ``.venv/bin/python tests/benchmarks/bench_allan_gaps.py`` (about a minute; ~1.5 GB of memory).
+Run: ``.venv/bin/python tests/benchmarks/bench_allan_gaps.py`` (a few minutes; ~1.5 GB of memory).
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ from vgyro_gui.core.allan.deviation import allan_deviation
 
 SAMPLES = 10**7
 RATE_HZ = 100.0
+ROUNDS = 5
 
 
 def cases() -> dict[str, np.ndarray]:
@@ -35,27 +36,27 @@ def cases() -> dict[str, np.ndarray]:
     return {"no gaps": clean, "3 % (bursts)": bursts, "1 % (single)": single}
 
 
-def best_of(repeats: int, data: np.ndarray, confidence: bool) -> float:
-    """Shortest of ``repeats`` runs, in s (the machine is shared)."""
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        allan_deviation(data, RATE_HZ, taus="octave", confidence=confidence)
-        times.append(time.perf_counter() - start)
-    return min(times)
+def timed(data: np.ndarray, confidence: bool) -> float:
+    start = time.perf_counter()
+    allan_deviation(data, RATE_HZ, taus="octave", confidence=confidence)
+    return time.perf_counter() - start
 
 
 def main() -> None:
     data = cases()
     ok = True
     for confidence in (True, False):
-        base = best_of(3, data["no gaps"], confidence)
-        print(f"confidence={confidence}: no gaps {base:.3f} s")
+        # rounds interleave the cases, and each case keeps its fastest round: the machine is shared
+        best = {name: timed(x, confidence) for name, x in data.items()}
+        for _ in range(ROUNDS - 1):
+            for name, x in data.items():
+                best[name] = min(best[name], timed(x, confidence))
+        base = best["no gaps"]
+        print(f"confidence={confidence}: no gaps {base:.3f} s (fastest of {ROUNDS})")
         for name in ("3 % (bursts)", "1 % (single)"):
-            seconds = best_of(3, data[name], confidence)
-            ratio = seconds / base
+            ratio = best[name] / base
             ok &= ratio <= 1.5 or not confidence
-            print(f"  {name:14s} {seconds:.3f} s, {ratio:.2f}x the gap-free time")
+            print(f"  {name:14s} {best[name]:.3f} s, {ratio:.2f}x the gap-free time")
     print("PASS (with confidence, as the analysis runs it)" if ok else "FAIL")
 
 
