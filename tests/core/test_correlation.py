@@ -39,3 +39,15 @@ def test_covariance_and_per_sample_conversions():
     assert rrw_covariance_per_step(np.array([3600.0**1.5] * 2), 100.0, rho)[0, 1] == pytest.approx(0.005)
     with pytest.raises(DataError):
         covariance_from_correlation(np.array([1.0]), rho)
+
+
+def test_the_correlation_uses_the_samples_every_gyro_has():
+    rng = np.random.default_rng(9)
+    common = rng.normal(size=20_000)
+    data = np.column_stack([common + rng.normal(size=20_000), common + rng.normal(size=20_000)])
+    holey = data.copy()
+    holey[100:400, 0] = np.nan  # one gyro's gap
+    holey[5_000, 1] = np.nan
+    keep = ~np.isnan(holey).any(axis=1)
+    np.testing.assert_allclose(correlation_matrix(holey), correlation_matrix(data[keep]))
+    assert correlation_matrix(holey)[0, 1] == pytest.approx(0.5, abs=0.02)

@@ -179,7 +179,7 @@ def analyze_array(
         for i in range(n)
     )
     notes += [note for g in results for note in g.notes]
-    corr = correlation_matrix(data[complete], settings.correlation_detrend_order)
+    corr = correlation_matrix(data, settings.correlation_detrend_order)  # rows every gyro has
     report(progress, 1.0)
     return RecordingAnalysis(float(rate_hz), rows, results, corr, settings, tuple(notes))
 

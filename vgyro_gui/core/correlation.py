@@ -29,7 +29,8 @@ def correlation_matrix(data: np.ndarray, detrend_order: int | None = PAPER_DETRE
     Parameters
     ----------
     data : array (N, n)
-        Rates of ``n`` gyros sampled together (any common unit).
+        Rates of ``n`` gyros sampled together (any common unit); rows with NaN (a gyro's missing or
+        despiked sample) are left out: the correlation uses the samples every gyro has.
     detrend_order : int or None
         Polynomial order removed from each gyro first (0..5; 3 as in the paper); ``None`` for none.
 
@@ -41,6 +42,8 @@ def correlation_matrix(data: np.ndarray, detrend_order: int | None = PAPER_DETRE
     x = np.asarray(data, dtype=float)
     if x.ndim == 1:
         x = x[:, None]
+    if x.ndim == 2 and np.isnan(x).any():
+        x = x[~np.isnan(x).any(axis=1)]
     if x.ndim != 2 or x.shape[0] < 2:
         raise DataError(f"correlation needs at least 2 samples of each gyro, got shape {x.shape}")
     x = detrend(x, detrend_order) if detrend_order is not None else x - x.mean(axis=0)
