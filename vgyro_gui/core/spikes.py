@@ -11,8 +11,8 @@ and its MAD underestimates its tails, 15 false spikes per 10^6 instead of 0.6) b
 - its neighbourhood's: the same over the :data:`WINDOW` residuals around it (so motion, whose
   residuals are all large, raises the bar locally instead of being flagged; one spike does not
   move that median), and
-- the quantum ``q``: the smallest step between the values the gyro takes (for quantized output
-  whose residuals are mostly 0, where the median absolute residual is 0).
+- the quantum ``q``: the smallest step between consecutive samples (for quantized output whose
+  residuals are mostly 0, where the median absolute residual is 0).
 
 The threshold is ``K_SIGMA`` of those sigmas plus one quantum: rounding the sample and the median
 each move a residual by up to ``q / 2`` (for unquantized data ``q`` is negligible).
@@ -87,10 +87,12 @@ class Spikes:
 
 
 def _quantum(x: np.ndarray) -> float:
-    """Smallest positive step between the distinct values of ``x`` (0 with fewer than 2)."""
-    values = np.unique(x)
-    steps = np.diff(values)
-    return float(steps.min()) if steps.size else 0.0
+    """Smallest positive step between consecutive samples of ``x`` (0 if it never changes): the
+    quantum of quantized output (a one-step change is all but certain in any real record), a
+    negligible number for unquantized data; O(N), no sort."""
+    steps = np.abs(np.diff(x))
+    moved = steps[steps > 0]
+    return float(moved.min()) if moved.size else 0.0
 
 
 def neighbour_median(x: np.ndarray) -> np.ndarray:
