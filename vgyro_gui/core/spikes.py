@@ -30,7 +30,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.ndimage import median_filter, rank_filter
+from scipy.ndimage import rank_filter
 
 K_SIGMA = 5.0
 WINDOW = 11
@@ -106,12 +106,20 @@ def neighbour_median(x: np.ndarray) -> np.ndarray:
     return np.where(x < middle, middle + upper, np.where(x > middle, lower + middle, lower + upper)) / 2.0
 
 
-def _robust_sigma(residual: np.ndarray, quantum: float) -> np.ndarray:
-    """Per-sample robust sigma: the largest of the recording's, the neighbourhood's and the quantum."""
+def _over_threshold(residual: np.ndarray, quantum: float) -> tuple[np.ndarray, np.ndarray]:
+    """Rows whose residual exceeds ``K_SIGMA`` robust sigmas plus a quantum, and those limits.
+
+    The sigma is the largest of the recording's, the neighbourhood's and the quantum; as the
+    neighbourhood's only raises it, it is computed only where the others are exceeded (few rows).
+    """
     absolute = np.abs(residual)
-    overall = _MAD_TO_SIGMA * float(np.median(absolute))
-    local = _MAD_TO_SIGMA * median_filter(absolute, size=WINDOW, mode="nearest")
-    return np.maximum(np.maximum(local, overall), quantum)
+    floor = max(_MAD_TO_SIGMA * float(np.median(absolute)), quantum)
+    rows = np.flatnonzero(absolute > K_SIGMA * floor + quantum)
+    around = np.clip(rows[:, None] + np.arange(-(WINDOW // 2), WINDOW // 2 + 1), 0, absolute.size - 1)
+    local = _MAD_TO_SIGMA * np.median(absolute[around], axis=1)
+    limit = K_SIGMA * np.maximum(local, floor) + quantum
+    keep = absolute[rows] > limit
+    return rows[keep], limit[keep]
 
 
 def find_spikes(data: np.ndarray) -> Spikes:
@@ -129,13 +137,11 @@ def find_spikes(data: np.ndarray) -> Spikes:
         for g in range(x.shape[1]):
             column = x[:, g]
             residual = column - neighbour_median(column)
-            quantum = _quantum(column)
-            limit = K_SIGMA * _robust_sigma(residual, quantum) + quantum
-            hit = np.flatnonzero(np.abs(residual) > limit)
+            hit, limit = _over_threshold(residual, _quantum(column))
             rows.append(hit)
             gyros.append(np.full(hit.size, g))
             deviations.append(residual[hit])
-            thresholds.append(limit[hit])
+            thresholds.append(limit)
     if not rows:
         empty = np.zeros(0)
         return Spikes(empty.astype(np.int64), empty.astype(np.int64), empty, empty)
