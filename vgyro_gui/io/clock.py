@@ -48,10 +48,9 @@ class Clock:
 
     def summary(self) -> str:
         """One line: 'clock 43.05 Hz (mean over gap-free stretches), step jitter 2.1 % rms'."""
-        return (
-            f"clock {self.rate_hz:.6g} Hz (mean over gap-free stretches), "
-            f"step jitter {100.0 * self.relative_jitter:.2g} % rms"
-        )
+        percent = 100.0 * self.relative_jitter
+        jitter = "< 0.01 %" if percent < 0.01 else f"{percent:.2g} %"
+        return f"clock {self.rate_hz:.6g} Hz (mean over gap-free stretches), step jitter {jitter} rms"
 
 
 def measure_clock(t: np.ndarray) -> Clock | None:
