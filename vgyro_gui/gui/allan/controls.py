@@ -265,7 +265,8 @@ class AllanControls(QWidget):
             self.range_region.setRegion(self._t_span)
 
     def session_state(self) -> dict:
-        """The settings, JSON-ready: taus, detrend_order, rate_hz [Hz], units, sample_range [s] or None."""
+        """The settings, JSON-ready: taus, detrend_order, rate_hz [Hz], units, sample_range [s] or None,
+        despike."""
         r = self.request()
         whole = r.t_start is None
         return {
@@ -274,6 +275,7 @@ class AllanControls(QWidget):
             "rate_hz": r.rate_hz,
             "units": self.unit,
             "sample_range": None if whole else {"t_start_s": r.t_start, "t_stop_s": r.t_stop},
+            "despike": r.despike,
         }
 
     def restore_session(self, state: dict) -> None:
@@ -287,6 +289,7 @@ class AllanControls(QWidget):
         self.rate.setValue(state["rate_hz"])
         if self.units.findText(state["units"]) >= 0:
             self.units.setCurrentText(state["units"])
+        self.despike.setChecked(bool(state.get("despike", False)))  # absent in older sessions
         if state["sample_range"] is not None:
             self.set_sample_range(state["sample_range"]["t_start_s"], state["sample_range"]["t_stop_s"])
 
