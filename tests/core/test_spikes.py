@@ -3,15 +3,15 @@
 from __future__ import annotations
 
 import csv
+from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import PROJECT_ROOT
 from scipy.signal import lfilter
 
 from vgyro_gui.core.spikes import find_spikes, neighbour_median
 
-MIMU = PROJECT_ROOT.parent / "shared" / "realdata" / "mimu4444"
+MIMU = Path(__file__).resolve().parents[2].parent / "shared" / "realdata" / "mimu4444"
 PACKET = 106  # MIMU4444 frame: 0xAA, counter, size, time, 8 x 6 int16 big-endian, byte-sum checksum
 
 
