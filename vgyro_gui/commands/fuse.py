@@ -13,8 +13,8 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from vgyro_gui.errors import DataError
 from vgyro_gui.commands.data_quality import add_data_quality_options
+from vgyro_gui.errors import DataError
 from vgyro_gui.io.files import check_output, check_readable
 
 if TYPE_CHECKING:
