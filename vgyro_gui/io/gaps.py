@@ -60,7 +60,7 @@ def seq_positions(seq: ArrayLike) -> np.ndarray:
     return np.concatenate([[0], np.cumsum(np.where(steps >= 1, steps, 1))])
 
 
-def find_gaps(t: ArrayLike, seq: ArrayLike | None = None) -> tuple[Gap, ...]:
+def find_gaps(t: ArrayLike, seq: ArrayLike | None = None, period: float | None = None) -> tuple[Gap, ...]:
     """Gaps in a recording.
 
     Parameters
@@ -71,6 +71,9 @@ def find_gaps(t: ArrayLike, seq: ArrayLike | None = None) -> tuple[Gap, ...]:
     seq : array_like of int, shape (N,), optional
         Frame sequence numbers: a step other than +1 (after unwrapping at 2^8, 2^16 or 2^32) is a
         gap.
+    period : float, optional
+        The mean sample period [s] to count the missing samples of a gap with (``rint(step /
+        period) - 1``); the median step when not given. Gaps are found against the median step.
 
     Returns
     -------
@@ -81,8 +84,9 @@ def find_gaps(t: ArrayLike, seq: ArrayLike | None = None) -> tuple[Gap, ...]:
     if len(times) < 2:
         return ()
     dt = np.diff(times)
-    period = float(np.median(dt))
-    missing = np.where(dt > GAP_PERIODS * period, np.maximum(np.rint(dt / period) - 1, 1), 0).astype(np.int64)
+    median = float(np.median(dt))
+    period = median if period is None else float(period)
+    missing = np.where(dt > GAP_PERIODS * median, np.maximum(np.rint(dt / period) - 1, 1), 0).astype(np.int64)
     jumps = missing > 0
     if seq is not None:
         steps = _seq_steps(np.asarray(seq))
@@ -91,3 +95,68 @@ def find_gaps(t: ArrayLike, seq: ArrayLike | None = None) -> tuple[Gap, ...]:
     return tuple(
         Gap(int(i) + 1, float(times[i]), float(times[i + 1]), int(missing[i])) for i in np.flatnonzero(jumps)
     )
+
+
+def grid_positions(samples: int, gaps: tuple[Gap, ...]) -> np.ndarray:
+    """Each sample's index on the regular sample grid: its row plus the samples missing before it.
+
+    Parameters
+    ----------
+    samples : int
+        Rows of the recording.
+    gaps : tuple of Gap
+        Its gaps (``missing`` samples lost before row ``index``).
+
+    Returns
+    -------
+    ndarray of int64, shape (samples,)
+        Strictly increasing, starting at 0; the grid has ``positions[-1] + 1`` slots.
+    """
+    shift = np.zeros(samples, dtype=np.int64)
+    for gap in gaps:
+        shift[gap.index] += gap.missing
+    return np.arange(samples, dtype=np.int64) + np.cumsum(shift)
+
+
+def fill_missing_rows(
+    t: ArrayLike, values: ArrayLike, rate_hz: float, previous_t: float | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """A block of frames on the regular sample grid: NaN rows where frames were dropped.
+
+    Parameters
+    ----------
+    t : array_like (k,)
+        Times of the frames received [s], increasing.
+    values : array_like (k, n)
+        Their rates.
+    rate_hz : float
+        The nominal sample rate [Hz].
+    previous_t : float, optional
+        Time of the last frame before this block [s] (a drop right before the block also counts).
+
+    Returns
+    -------
+    t_grid, values_grid : ndarray
+        With ``rint(step * rate_hz) - 1`` NaN rows inserted for every step over
+        :data:`GAP_PERIODS` periods (their times on the grid).
+    """
+    times = np.asarray(t, dtype=np.float64)
+    rows = np.asarray(values, dtype=np.float64).reshape(len(times), -1)
+    if times.size == 0:
+        return times, rows
+    start = times[0] if previous_t is None else float(previous_t)
+    steps = np.diff(np.concatenate([[start], times]))
+    missing = np.where(steps > GAP_PERIODS / rate_hz, np.maximum(np.rint(steps * rate_hz) - 1, 1), 0)
+    if previous_t is None:
+        missing[0] = 0
+    if not missing.any():
+        return times, rows
+    positions = np.arange(times.size) + np.cumsum(missing.astype(np.int64))
+    size = int(positions[-1]) + 1
+    grid = np.full((size, rows.shape[1]), np.nan)
+    grid[positions] = rows
+    offset = int(missing[0])
+    first = times[0] - offset / rate_hz
+    grid_t = first + np.arange(size) / rate_hz
+    grid_t[positions] = times  # the frames keep their own times
+    return grid_t, grid

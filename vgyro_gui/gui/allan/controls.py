@@ -13,6 +13,7 @@ import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import Signal
 from PySide6.QtWidgets import (
+    QCheckBox,
     QComboBox,
     QDoubleSpinBox,
     QFormLayout,
@@ -27,6 +28,7 @@ from PySide6.QtWidgets import (
 
 from vgyro_gui.core.correlation import PAPER_DETREND_ORDER
 from vgyro_gui.core.preprocess import ANGLE_UNITS, DATA_TYPES, RATE_UNITS, angle_unit
+from vgyro_gui.gui.allan.spike_marks import SpikeMarks
 from vgyro_gui.gui.widgets.allan_plot import UNIT_SCALE
 from vgyro_gui.workspace.selection import AnalysisRequest
 
@@ -66,6 +68,7 @@ class AllanControls(QWidget):
     def __init__(self, parent: QWidget | None = None) -> None:
         super().__init__(parent)
         self._t_span: tuple[float, float] | None = None
+        self._drift_data: tuple[np.ndarray, np.ndarray] | None = None
         self._whole = True
         self._build_data_group()
         self._build_allan_group()
@@ -92,7 +95,7 @@ class AllanControls(QWidget):
         self._drift_curves: list[pg.PlotDataItem] = []
         self.range_label = QLabel("no recording")
         self.whole_button = QPushButton("Whole record")
-        self.whole_button.setToolTip("Analyse every sample (the longest gap-free part if there are gaps)")
+        self.whole_button.setToolTip("Analyse every sample (gaps are skipped as missing samples)")
         self.whole_button.clicked.connect(self.use_whole_record)
         row = QHBoxLayout()
         row.addWidget(self.range_label, 1)
@@ -107,6 +110,11 @@ class AllanControls(QWidget):
         hint.setStyleSheet("color: #666666; font-size: 11px;")
         box.addWidget(hint)
         box.addWidget(self.drift)
+        self.spike_marks = SpikeMarks(self.drift)
+        self.despike = QCheckBox("Remove spikes")
+        self.despike.setToolTip("Treat the spikes found (red marks) as missing samples of their gyro")
+        self.despike.toggled.connect(lambda _on: self.request_changed.emit())
+        row.insertWidget(1, self.despike)
         box.addLayout(row)
         form = QFormLayout()
         form.addRow("File holds", self._build_format_row())
@@ -179,7 +187,9 @@ class AllanControls(QWidget):
         grid = self.grid.currentData()
         taus = f"log:{self.per_decade.value()}" if grid == "log" else grid
         start, stop = (None, None) if self._whole else self.sample_range()
-        return AnalysisRequest(taus, self.detrend.currentData(), self.rate.value(), start, stop)
+        return AnalysisRequest(
+            taus, self.detrend.currentData(), self.rate.value(), start, stop, self.despike.isChecked()
+        )
 
     @property
     def unit(self) -> str:
@@ -214,6 +224,11 @@ class AllanControls(QWidget):
         self.drift.setLabel("left", f"rate [{self.unit}]")
         self._update_range_label()
         self.show_file_format(recording.units, recording.data_type, recording.path is not None)
+
+    def show_spikes(self, quality) -> None:
+        """Mark the spikes of an analysis' ``DataQuality`` on the drift plot (None: clear)."""
+        self.spike_marks.set_scale(UNIT_SCALE[self.unit])
+        self.spike_marks.show(quality, self._drift_data)
 
     def file_format(self) -> tuple[str, str]:
         """``(units, data_type)`` the selector shows."""
@@ -250,7 +265,8 @@ class AllanControls(QWidget):
             self.range_region.setRegion(self._t_span)
 
     def session_state(self) -> dict:
-        """The settings, JSON-ready: taus, detrend_order, rate_hz [Hz], units, sample_range [s] or None."""
+        """The settings, JSON-ready: taus, detrend_order, rate_hz [Hz], units, sample_range [s] or None,
+        despike."""
         r = self.request()
         whole = r.t_start is None
         return {
@@ -259,6 +275,7 @@ class AllanControls(QWidget):
             "rate_hz": r.rate_hz,
             "units": self.unit,
             "sample_range": None if whole else {"t_start_s": r.t_start, "t_stop_s": r.t_stop},
+            "despike": r.despike,
         }
 
     def restore_session(self, state: dict) -> None:
@@ -272,6 +289,7 @@ class AllanControls(QWidget):
         self.rate.setValue(state["rate_hz"])
         if self.units.findText(state["units"]) >= 0:
             self.units.setCurrentText(state["units"])
+        self.despike.setChecked(bool(state.get("despike", False)))  # absent in older sessions
         if state["sample_range"] is not None:
             self.set_sample_range(state["sample_range"]["t_start_s"], state["sample_range"]["t_stop_s"])
 
@@ -325,4 +343,5 @@ class AllanControls(QWidget):
             for i, item in enumerate(self._drift_curves):
                 item.setData(t, means[:, i] * UNIT_SCALE[unit])
             self.drift.setLabel("left", f"rate [{unit}]")
+        self.spike_marks.set_scale(UNIT_SCALE[unit])
         self.units_changed.emit(unit)
