@@ -52,6 +52,9 @@ class AllanResult:
         68.3 % confidence bounds of ``adev``, same units.
     edf : ndarray or None
         Equivalent degrees of freedom behind the bounds.
+    kind : str
+        Which deviation ``adev`` holds: "adev" here; "mdev", "hdev" or "totdev" from
+        :func:`vgyro_gui.core.allan.deviations.deviation`.
     """
 
     tau: np.ndarray
@@ -62,6 +65,7 @@ class AllanResult:
     lo: np.ndarray | None = None
     hi: np.ndarray | None = None
     edf: np.ndarray | None = None
+    kind: str = "adev"
 
 
 def _grid_points(name: str, largest: int) -> np.ndarray:
@@ -85,7 +89,9 @@ def _grid_points(name: str, largest: int) -> np.ndarray:
     return points[points <= largest]
 
 
-def tau_grid(n_samples: int, rate: float, taus: str | np.ndarray = "octave") -> np.ndarray:
+def tau_grid(
+    n_samples: int, rate: float, taus: str | np.ndarray = "octave", largest: int | None = None
+) -> np.ndarray:
     """Averaging factors ``m`` for a record of ``n_samples`` rate samples at ``rate`` Hz.
 
     Parameters
@@ -99,6 +105,9 @@ def tau_grid(n_samples: int, rate: float, taus: str | np.ndarray = "octave") -> 
         10 points per decade; "log:N" for N per decade), all up to ``n_samples // 4`` as in Stable32;
         or averaging times in s, rounded to the nearest m, which may go up to ``n_samples // 2``
         (the largest m with one term in the sum).
+    largest : int, optional
+        The largest m of a named grid instead of ``n_samples // 4`` (the total deviation's grids
+        reach ``n_samples // 2``, as in Stable32).
 
     Returns
     -------
@@ -110,7 +119,8 @@ def tau_grid(n_samples: int, rate: float, taus: str | np.ndarray = "octave") -> 
             f"the Allan deviation needs at least {MIN_RATE_SAMPLES} rate samples, got {n_samples}"
         )
     if isinstance(taus, str):
-        return _grid_points(taus, int(n_samples) // 4).astype(np.int64)
+        top = int(n_samples) // 4 if largest is None else int(largest)
+        return _grid_points(taus, top).astype(np.int64)
     seconds = np.asarray(taus, dtype=float).ravel()
     if seconds.size == 0 or not np.all(np.isfinite(seconds)):
         raise DataError("the averaging times must be a non-empty list of finite numbers of seconds")

@@ -38,16 +38,16 @@ def _dot(a: np.ndarray, b: np.ndarray) -> float:
 def _detrend(z: np.ndarray, degree: int) -> np.ndarray:
     """``z`` minus its least-squares polynomial of ``degree`` (1 or 2) in the sample index.
 
-    Normal equations on the abscissa scaled to [-1, 1] (well conditioned for these degrees), a few
-    vectorised passes instead of a least-squares solve over an N x 3 matrix.
+    On the abscissa scaled to [-1, 1] the basis 1, t, t**2 - mean(t**2) is orthogonal (the grid is
+    symmetric), so each coefficient is one projection: a few vectorised passes, no solve.
     """
     t = np.linspace(-1.0, 1.0, z.size)
-    powers = [np.ones_like(t), t] + ([t * t] if degree == 2 else [])
-    gram = np.array([[_dot(p, q) for q in powers] for p in powers])
-    coefficients = np.linalg.solve(gram, np.array([_dot(p, z) for p in powers]))
-    residual = z - coefficients[0]
-    for c, p in zip(coefficients[1:], powers[1:]):
-        residual -= c * p
+    residual = z - z.mean()
+    basis = [t] + ([t * t - _dot(t, t) / z.size] if degree == 2 else [])
+    for p in basis:
+        norm = _dot(p, p)
+        if norm > 0.0:
+            residual -= (_dot(p, z) / norm) * p
     return residual
 
 
