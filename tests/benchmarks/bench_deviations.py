@@ -52,7 +52,8 @@ def main() -> None:
             reference, rate, rate=RATE_HZ, data_type="freq", taus=taus_s
         )
         with_ci_s, _ = timed(deviation, rate, RATE_HZ, kind, taus=taus_s, confidence=True)
-        assert np.allclose(taus, ours.tau) and np.array_equal(counts, ours.n), f"{kind}: taus or counts differ"
+        same_grid = np.allclose(taus, ours.tau) and np.array_equal(counts, ours.n)
+        assert same_grid, f"{kind}: taus or counts differ"
         max_rel = float(np.max(np.abs(ours.adev / devs - 1.0)))
         ratio = theirs_s / ours_s
         ratio_ci = theirs_s / with_ci_s

@@ -63,7 +63,8 @@ def test_deviation_and_term_count(reference_dir, name, kind):
     np.testing.assert_array_equal(ours.m, table[:, AF].astype(int))
     np.testing.assert_array_equal(ours.n, table[:, TERMS].astype(int))
     relative = np.abs(ours.adev / table[:, SIGMA] - 1.0)
-    print(f"{name} {kind}: worst relative difference {relative.max():.2e} at AF {table[relative.argmax(), AF]:.0f}")
+    worst_af = table[relative.argmax(), AF]
+    print(f"{name} {kind}: worst relative difference {relative.max():.2e} at AF {worst_af:.0f}")
     assert relative.max() <= VALUE_RTOL
 
 
@@ -85,5 +86,6 @@ def test_noise_type_and_bounds(reference_dir, name, kind):
     assert with_bounds.sum() >= 0.75 * same.size
     for ours_bound, column in ((ours.lo, MIN_SIGMA), (ours.hi, MAX_SIGMA)):
         relative = np.abs(ours_bound[with_bounds] / table[with_bounds, column] - 1.0)
-        print(f"  {'min' if column == MIN_SIGMA else 'max'} sigma: worst relative difference {relative.max():.2e}")
+        label = "min" if column == MIN_SIGMA else "max"
+        print(f"  {label} sigma: worst relative difference {relative.max():.2e}")
         assert relative.max() <= BOUND_RTOL

@@ -53,7 +53,7 @@ from vgyro_gui.core.progress import ProgressCallback, report
 from vgyro_gui.errors import DataError
 
 DEVIATIONS = ("adev", "mdev", "hdev", "totdev")
-"""The deviations :func:`deviation` computes (overlapping Allan, modified Allan, overlapping Hadamard, total)."""
+"""What :func:`deviation` computes: overlapping Allan, modified Allan, overlapping Hadamard, total."""
 
 LABELS = {
     "adev": "Allan deviation (overlapping)",
