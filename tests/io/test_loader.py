@@ -182,9 +182,9 @@ def test_bad_units_name_where_they_came_from(tmp_path):
 
 def test_bad_rate_in_sidecar_names_the_sidecar(tmp_path):
     path = put(tmp_path, "s.csv", "gyro1\n1\n2\n3\n")
-    (tmp_path / "s.json").write_text(json.dumps({"rate_hz": "fast"}))
+    (tmp_path / "s.csv.json").write_text(json.dumps({"rate_hz": "fast"}))
     with pytest.raises(
-        DataError, match=r"s\.json: the sample rate must be a positive number of Hz, not 'fast'"
+        DataError, match=r"s\.csv\.json: the sample rate must be a positive number of Hz, not 'fast'"
     ):
         load_recording(path)
 
@@ -253,7 +253,7 @@ def test_rate_from_comment_sidecar_argument_and_t(tmp_path):
     body = "gyro1\n1\n2\n3\n"
     assert load_recording(put(tmp_path, "c.csv", "# rate_hz: 50\n" + body)).rate_hz == 50.0
     side = put(tmp_path, "s.csv", body)
-    (tmp_path / "s.json").write_text(json.dumps({"rate_hz": 20, "units": "deg/h", "operator": "kim"}))
+    (tmp_path / "s.csv.json").write_text(json.dumps({"rate_hz": 20, "units": "deg/h", "operator": "kim"}))
     from_sidecar = load_recording(side)
     assert from_sidecar.rate_hz == 20.0 and from_sidecar.units == "deg/h" and not from_sidecar.warnings
     np.testing.assert_allclose(from_sidecar.t, [0.0, 0.05, 0.1])
@@ -274,10 +274,10 @@ def test_recorder_style_sidecar_beside_the_full_name(tmp_path):
 
 def test_broken_sidecar_is_ignored_with_a_warning(tmp_path):
     path = put(tmp_path, "k.csv", GOOD)
-    (tmp_path / "k.json").write_text('{"units": "rad/s",\n "rate_hz": ')
+    (tmp_path / "k.csv.json").write_text('{"units": "rad/s",\n "rate_hz": ')
     recording = load_recording(path)
     assert recording.units == "deg/s"
-    assert any("sidecar ignored: " in w and "k.json line 2 column" in w for w in recording.warnings)
+    assert any("sidecar ignored: " in w and "k.csv.json line 2 column" in w for w in recording.warnings)
 
 
 def test_declared_rate_that_t_contradicts_is_kept_with_a_warning(tmp_path):
@@ -452,7 +452,7 @@ def test_angle_units_for_rate_data_are_refused(tmp_path):
 
 def test_file_and_sidecar_that_disagree_earn_a_warning(tmp_path):
     path = put(tmp_path, "w.csv", "# units: deg/s\n# rate_hz: 100\n" + GOOD)
-    (tmp_path / "w.json").write_text(json.dumps({"units": "rad/s", "rate_hz": 100.0}))
+    (tmp_path / "w.csv.json").write_text(json.dumps({"units": "rad/s", "rate_hz": 100.0}))
     recording = load_recording(path)
     assert recording.units == "deg/s"
     assert [w for w in recording.warnings if "sidecar" in w] == [

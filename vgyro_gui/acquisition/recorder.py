@@ -35,7 +35,7 @@ import numpy as np
 from vgyro_gui.acquisition.ports import PortSettings
 from vgyro_gui.acquisition.ring_buffer import FrameBlock
 from vgyro_gui.errors import DataError
-from vgyro_gui.io.loader import sidecar_path
+from vgyro_gui.io.loader import SIDECAR_MARKER, sidecar_path
 
 #: the CSV and the sidecar reach the disk at least this often, s
 SYNC_INTERVAL_S = 0.5
@@ -106,6 +106,7 @@ class Recorder:
             raise DataError(f"{self.path}: cannot create the recording: {exc.strerror or exc}") from None
         self._row_format = "%.9f,%.6f,%d" + ",%.9g" * (self.n_gyros + len(self.aux_names)) + "\n"
         self._meta: dict[str, Any] = {
+            SIDECAR_MARKER: 1,
             "file": self.path.name,
             "data_type": "rate",
             "units": units,

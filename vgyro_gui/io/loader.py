@@ -4,16 +4,26 @@ Format (see GUIDE, "Recordings"): a header row, optional ``#`` comment lines, an
 column ``t`` (s since the first frame, strictly increasing; a gap shows as a jump), optional
 ``host_t`` and ``seq``, and every other column is a gyro. Units and data type come from the
 arguments, else ``# units: rad/s`` / ``# data: angle`` / ``# rate_hz: 100`` comments, else the
-JSON sidecar (``FILE.csv.json`` as the recorder writes it, or ``FILE.json``), else deg/s rate.
-A :class:`Recording` always holds rates in deg/s. DEVELOPERS.md ("io.loader") has the details.
+JSON sidecar, else deg/s rate. A :class:`Recording` always holds rates in deg/s.
+
+Sidecars: one name, ``FILE.csv.json`` (as the recorder and the writer make it). A ``FILE.json``
+beside ``FILE.csv`` is read only when it holds the sidecar's marker key :data:`SIDECAR_MARKER`
+(older vgyro sidecars under that name did not have it: rename them, or add the key); any other
+``FILE.json``, valid JSON or not (``vgyro analyze FILE.csv --json > FILE.json``), is never read.
+
+Auxiliary channels: columns whose names start with ``acc``, ``temp`` or ``mag`` (any case) are
+accelerometer (m/s^2), temperature (degC) and magnetometer (uT) channels, kept as read in
+``Recording.aux``, never counted as gyros; the file's units and data type apply to the gyros only.
+DEVELOPERS.md ("io.loader") has the details.
 """
 
 from __future__ import annotations
 
+import json
 import math
 import os
-from collections.abc import Callable
-from dataclasses import dataclass, replace
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -45,12 +55,16 @@ from vgyro_gui.io.readers import (
 
 #: columns that are not gyros
 SPECIAL_COLUMNS = ("t", "host_t", "seq")
+#: a vgyro sidecar's own key (value: the sidecar format version); a FILE.json is read only with it
+SIDECAR_MARKER = "vgyro_sidecar"
+#: name prefixes (lower case) of auxiliary columns -> their unit: accelerometer, temperature, magnetometer
+AUX_PREFIXES = {"acc": "m/s^2", "temp": "degC", "mag": "uT"}
 #: the sample rate assumed when nothing gives one
 DEFAULT_RATE_HZ = 100.0
 #: a declared rate further than this (relative) from the one t shows earns a warning
 _RATE_MISMATCH = 0.01
 
-__all__ = ["DEFAULT_RATE_HZ", "Gap", "Recording", "load_recording"]
+__all__ = ["AUX_PREFIXES", "DEFAULT_RATE_HZ", "SIDECAR_MARKER", "Gap", "Recording", "load_recording"]
 
 
 def _frozen(array: NDArray | None, dtype: type) -> NDArray | None:
@@ -87,6 +101,9 @@ class Recording:
         The file's ``#`` comment lines.
     warnings : tuple of str
         What a user should know about how the file was read.
+    aux : mapping of str to ndarray
+        Auxiliary channels by column name, shape (N,), as read: accelerometer (``acc*``, m/s^2),
+        temperature (``temp*``, degC), magnetometer (``mag*``, uT); see :func:`aux_unit`.
     """
 
     path: Path | None
@@ -101,6 +118,7 @@ class Recording:
     data_type: str = "rate"
     comments: tuple[str, ...] = ()
     warnings: tuple[str, ...] = ()
+    aux: Mapping[str, NDArray[np.float64]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         gyros = np.asarray(self.gyros, dtype=np.float64)
@@ -112,7 +130,9 @@ class Recording:
         object.__setattr__(self, "names", tuple(self.names))
         if len(self.names) != gyros.shape[1]:
             raise ValueError(f"{len(self.names)} names for {gyros.shape[1]} gyro columns")
-        for extra in (self.t, self.host_t, self.seq):
+        aux = {str(k): _frozen(v, np.float64) for k, v in self.aux.items()}
+        object.__setattr__(self, "aux", aux)
+        for extra in (self.t, self.host_t, self.seq, *aux.values()):
             if extra is not None and extra.shape != (len(gyros),):
                 raise ValueError(f"a column of shape {extra.shape} for {len(gyros)} samples")
 
@@ -157,6 +177,7 @@ class Recording:
             gyros=self.gyros[start:stop],
             host_t=None if self.host_t is None else self.host_t[start:stop],
             seq=None if self.seq is None else self.seq[start:stop],
+            aux={k: v[start:stop] for k, v in self.aux.items()},
             gaps=(),
             warnings=(*self.warnings, note),
         )
@@ -206,12 +227,9 @@ def load_recording(
             source = source_from_table(parse_table(text, name), name, SPECIAL_COLUMNS, warnings)
     except MemoryError:
         raise DataError(f"{name}: not enough memory to load this recording") from None
-    sidecar = None
-    for candidate in sidecar_candidates(file):
-        sidecar = read_sidecar(candidate, source)
-        if sidecar is not None:
-            break
-    return _build(file, name, source, sidecar, units, data_type, rate_hz, min_samples)
+    aux = split_aux(source)
+    sidecar = _find_sidecar(file, source)
+    return _build(file, name, source, sidecar, units, data_type, rate_hz, min_samples, aux)
 
 
 def sidecar_path(path: str | os.PathLike[str]) -> Path:
@@ -221,10 +239,53 @@ def sidecar_path(path: str | os.PathLike[str]) -> Path:
 
 
 def sidecar_candidates(path: Path) -> tuple[Path, ...]:
-    """Where a recording's JSON sidecar may be: ``FILE.csv.json`` (vgyro's), then ``FILE.json``."""
+    """Where a recording's JSON sidecar may be: ``FILE.csv.json``, then ``FILE.json`` (with the marker)."""
     if path.suffix.lower() == ".json":
         return ()
     return (sidecar_path(path), path.with_suffix(".json"))
+
+
+def _find_sidecar(file: Path, source: Source) -> Sidecar | None:
+    """``FILE.csv.json`` if there is one, else ``FILE.json`` when it holds :data:`SIDECAR_MARKER`."""
+    own, other = sidecar_candidates(file) or (None, None)
+    if own is None:
+        return None
+    sidecar = read_sidecar(own, source)
+    if sidecar is None and _has_marker(other):
+        sidecar = read_sidecar(other, source)
+    return sidecar
+
+
+def _has_marker(path: Path) -> bool:
+    """Whether ``path`` is a JSON object with the sidecar marker; anything else is quietly not a sidecar."""
+    try:
+        content = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError):
+        return False
+    return isinstance(content, dict) and SIDECAR_MARKER in content
+
+
+def aux_unit(name: str) -> str | None:
+    """The unit of an auxiliary column by its name's prefix (:data:`AUX_PREFIXES`), None for a gyro."""
+    lowered = name.lower()
+    return next((unit for prefix, unit in AUX_PREFIXES.items() if lowered.startswith(prefix)), None)
+
+
+def split_aux(source: Source) -> dict[str, NDArray[np.float64]]:
+    """Take the auxiliary columns out of ``source``'s gyros; DataError if no gyro column is left."""
+    is_aux = [aux_unit(n) is not None for n in source.names]
+    if not any(is_aux):
+        return {}
+    aux = {n: source.gyros[:, i] for i, n in enumerate(source.names) if is_aux[i]}
+    keep = [i for i, flag in enumerate(is_aux) if not flag]
+    if not keep:
+        raise DataError(
+            f"{source.name}: no gyro column (the columns {', '.join(aux)} are accelerometer, "
+            "temperature or magnetometer channels)"
+        )
+    source.names = tuple(source.names[i] for i in keep)
+    source.gyros = source.gyros[:, keep]
+    return aux
 
 
 def _choose(
@@ -293,6 +354,7 @@ def _build(
     data_type: str | None,
     rate_hz: float | None,
     min_samples: int,
+    aux: dict[str, NDArray[np.float64]],
 ) -> Recording:
     value, units_where = _choose("units", units, source, sidecar)
     unit = _parsed(units_where, normalize_units, value or "deg/s")
@@ -332,6 +394,7 @@ def _build(
         t = t[keep]
         host_t = None if host_t is None else host_t[keep]
         seq = None if seq is None else seq[keep]
+        aux = {k: v[keep] for k, v in aux.items()}  # the channel at the end of each interval
         gaps = find_gaps(t, seq)  # in rate rows: each gap also lost the interval across it
     if len(values) < min_samples:
         raise DataError(
@@ -352,6 +415,7 @@ def _build(
         data_type=kind,
         comments=source.comments,
         warnings=tuple(source.warnings),
+        aux=aux,
     )
 
 

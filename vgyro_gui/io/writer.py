@@ -22,7 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 from vgyro_gui.core.preprocess import normalize_data_type, normalize_units
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.files import write_atomically
-from vgyro_gui.io.loader import sidecar_path
+from vgyro_gui.io.loader import SIDECAR_MARKER, sidecar_path
 
 #: file extension -> delimiter (None: a NumPy .npz archive)
 FORMATS: dict[str, str | None] = {".csv": ",", ".tsv": "\t", ".tab": "\t", ".txt": "\t", ".npz": None}
@@ -143,7 +143,7 @@ def write_recording(
     else:
         _atomic(target, lambda out: _write_text(out, delimiter, columns, values, gyro_names, meta, notes))
     if sidecar is not None:
-        text = json.dumps(dict(sidecar), indent=1) + "\n"
+        text = json.dumps({SIDECAR_MARKER: 1, **sidecar}, indent=1) + "\n"
         _atomic(sidecar_path(target), lambda out: out.write(text))
     return target
 
