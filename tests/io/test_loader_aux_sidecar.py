@@ -11,7 +11,10 @@ from vgyro_gui.errors import DataError
 from vgyro_gui.io.loader import SIDECAR_MARKER, aux_unit, load_recording, sidecar_path
 from vgyro_gui.io.writer import write_recording
 
-ROWS = "t,gyro_x,acc_x,Temp_board,gyro_y,MagZ\n0,1,9.8,25.0,2,40\n0.01,1.5,9.81,25.1,2.5,41\n0.02,2,9.79,25.2,3,42\n"
+ROWS = (
+    "t,gyro_x,acc_x,Temp_board,gyro_y,MagZ\n"
+    "0,1,9.8,25.0,2,40\n0.01,1.5,9.81,25.1,2.5,41\n0.02,2,9.79,25.2,3,42\n"
+)
 
 
 def test_aux_columns_are_kept_and_never_gyros(tmp_path):
@@ -29,7 +32,8 @@ def test_aux_columns_are_kept_and_never_gyros(tmp_path):
 
 def test_aux_follows_angle_differencing_and_segments(tmp_path):
     path = tmp_path / "a.csv"
-    path.write_text("# data: angle\nt,angle,acc_z\n0,0,1\n0.01,0.01,2\n0.02,0.02,3\n1.00,1.0,4\n1.01,1.01,5\n")
+    rows = "0,0,1\n0.01,0.01,2\n0.02,0.02,3\n1.00,1.0,4\n1.01,1.01,5\n"
+    path.write_text("# data: angle\nt,angle,acc_z\n" + rows)
     recording = load_recording(path)
     assert recording.samples == 3 and recording.gaps  # the interval across the gap is dropped
     np.testing.assert_array_equal(recording.aux["acc_z"], [2, 3, 5])

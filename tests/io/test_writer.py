@@ -79,7 +79,8 @@ def test_angle_recording_round_trip_gives_rates(tmp_path):
 def test_sidecar_is_written_beside_the_file(tmp_path):
     t, gyros = sample(10, 1)
     write_recording(tmp_path / "s.csv", t, gyros, sidecar={"operator": "kim", "gaps": []})
-    assert json.loads((tmp_path / "s.csv.json").read_text()) == {"vgyro_sidecar": 1, "operator": "kim", "gaps": []}
+    expected = {"vgyro_sidecar": 1, "operator": "kim", "gaps": []}
+    assert json.loads((tmp_path / "s.csv.json").read_text()) == expected
     assert load_recording(tmp_path / "s.csv").warnings == ()
 
 
