@@ -1,0 +1,43 @@
+"""Open any recording a user can point vgyro at: a ROS bag (:mod:`.rosbag`) or a recording file
+(:mod:`.loader`), by the path. One entry point for ``vgyro analyze``, ``vgyro fuse`` and the GUI.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+from vgyro_gui.errors import DataError
+from vgyro_gui.io.loader import Recording, load_recording
+
+
+def open_recording(
+    path: str | Path,
+    *,
+    topic: str | Sequence[str] | None = None,
+    units: str | None = None,
+    data_type: str | None = None,
+    rate_hz: float | None = None,
+    min_samples: int = 2,
+) -> Recording:
+    """A :class:`Recording` from a ROS bag (``.bag``, ``.mcap``, ``.db3``, a ROS 2 bag folder) or a file.
+
+    ``topic`` picks the Imu topic(s) of a bag (all by default) and is refused for other files;
+    ``units`` and ``data_type`` are refused for bags (an Imu message holds rad/s rates).
+
+    Raises
+    ------
+    DataError
+        Naming the file and the problem.
+    """
+    from vgyro_gui.io.rosbag import is_bag  # cheap: rosbags itself is imported only to read a bag
+
+    if is_bag(path):
+        if units is not None or data_type is not None:
+            raise DataError(f"{path}: a ROS bag's Imu messages hold rates in rad/s; --units/--data do not apply")
+        from vgyro_gui.io.rosbag import read_bag
+
+        return read_bag(path, topic, rate_hz=rate_hz, min_samples=min_samples)
+    if topic is not None:
+        raise DataError(f"{path}: --topic applies to ROS bags (.bag, .mcap, .db3 or a ROS 2 bag folder) only")
+    return load_recording(path, units=units, data_type=data_type, rate_hz=rate_hz, min_samples=min_samples)
