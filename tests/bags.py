@@ -50,7 +50,8 @@ def write_ros2_bag(path: Path, topics: dict[str, tuple], storage: str = "sqlite3
     with Writer(path, version=9, storage_plugin=plugin) as writer:
         if extra_topic:
             conn = writer.add_connection("/chatter", "std_msgs/msg/String", typestore=store)
-            writer.write(conn, 1, store.serialize_cdr(store.types["std_msgs/msg/String"](data="hi"), conn.msgtype))
+            text = store.types["std_msgs/msg/String"](data="hi")
+            writer.write(conn, 1, store.serialize_cdr(text, conn.msgtype))
         for name, (rates, accel, stamps) in topics.items():
             conn = writer.add_connection(name, IMU, typestore=store)
             for msg, s in zip(imu_messages(store, rates, accel, stamps), stamps):

@@ -63,7 +63,8 @@ def test_topics_are_picked_and_aligned_by_stamps(tmp_path, imu):
 def test_different_rates_are_refused(tmp_path, imu):
     rates, accel, stamps = imu
     path = write_ros2_bag(tmp_path / "rates", {"/a": imu, "/b": (rates[::2], accel[::2], stamps[::2])})
-    with pytest.raises(DataError, match=r"rates: topics /a \(200 Hz\) and /b \(100 Hz\) have different rates"):
+    message = r"rates: topics /a \(200 Hz\) and /b \(100 Hz\) have different rates"
+    with pytest.raises(DataError, match=message):
         read_bag(path)
     assert read_bag(path, ["/b"]).rate_hz == pytest.approx(100.0)
 

@@ -87,7 +87,9 @@ def _chosen(path: Path, reader, topic: str | Sequence[str] | None) -> list[str]:
     wanted = imu if topic is None else [topic] if isinstance(topic, str) else list(topic)
     for name in wanted:
         if name not in imu:
-            kind = f"is {topics[name].msgtype}, not sensor_msgs/Imu" if name in topics else "is not in the bag"
+            kind = "is not in the bag"
+            if name in topics:
+                kind = f"is {topics[name].msgtype}, not sensor_msgs/Imu"
             raise DataError(f"{path}: topic {name} {kind} (the Imu topics are {', '.join(imu)})")
     return wanted
 
@@ -113,7 +115,7 @@ def _read_topics(path: Path, reader, topics: list[str]) -> dict[str, tuple[NDArr
 
 
 def _timed(path: Path, name: str, stamps: NDArray, values: NDArray, warnings: list[str]):
-    """(stamps (M,) int ns, values) sorted by stamp, repeats dropped; receive stamps where headers are unset."""
+    """(stamps (M,) int ns, values) sorted by stamp, repeats dropped; receive stamps if headers are unset."""
     ns = stamps[:, 0]
     if len(ns) and not np.any(ns):
         warnings.append(f"{path}: {name} has no header stamps (all zero): timed by the bag's receive stamps")

@@ -34,7 +34,7 @@ def open_recording(
 
     if is_bag(path):
         if units is not None or data_type is not None:
-            raise DataError(f"{path}: a ROS bag's Imu messages hold rates in rad/s; --units/--data do not apply")
+            raise DataError(f"{path}: a ROS bag's Imu messages hold rad/s rates; --units/--data do not apply")
         from vgyro_gui.io.rosbag import read_bag
 
         return read_bag(path, topic, rate_hz=rate_hz, min_samples=min_samples)
