@@ -4,6 +4,12 @@ A readable table by default; ``--json`` prints the issue's shape (``rate_hz``, `
 ``gyros[{name, allan, coefficients}]``, ``correlation``) plus ``settings``, ``notes``, and per gyro
 ``segments``, ``range_fits`` and ``joint_fit``. Non-finite numbers are written as ``null``. Notes
 (gaps, detrending, loader warnings) go to stderr.
+
+FILE may be a ROS bag (``.bag``, ``.mcap``, ``.db3`` or a ROS 2 bag folder; ``--topic``). Exports,
+beside the printed output: ``--csv`` the coefficients (as the Allan tab's CSV), ``--allan-csv`` the
+curves of every deviation with bounds, ``--kalibr`` a Kalibr ``imu.yaml``. ``--deviation`` shows the
+modified Allan, Hadamard or total deviation instead of the Allan deviation in the table (and adds a
+``deviation`` object per gyro to the JSON); the noise-term fit is always on the Allan variance.
 """
 
 from __future__ import annotations
@@ -15,6 +21,9 @@ import sys
 
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS
 from vgyro_gui.errors import DataError
+
+#: ``--deviation`` choices: ``core.allan.deviations.DEVIATIONS`` (not imported here: it loads SciPy)
+DEVIATION_CHOICES = ("adev", "mdev", "hdev", "totdev")
 
 
 def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
@@ -38,6 +47,40 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
         "the sensor's bandwidth left out)",
     )
     p.add_argument("--json", action="store_true", help="print JSON instead of tables")
+    p.add_argument(
+        "--deviation",
+        choices=DEVIATION_CHOICES,
+        help="the deviation shown: adev (overlapping Allan, default), mdev (modified), hdev "
+        "(overlapping Hadamard), totdev (total); the noise fit stays on the Allan variance",
+    )
+    p.add_argument(
+        "--topic",
+        action="append",
+        metavar="TOPIC",
+        help="ROS bag: the sensor_msgs/Imu topic to read (repeat for several; default: all, aligned)",
+    )
+    p.add_argument("--csv", metavar="COEFFS.csv", help="write the noise coefficients as CSV")
+    p.add_argument(
+        "--allan-csv",
+        metavar="CURVE.csv",
+        help="write every deviation's curve (tau, value, bounds, n) as CSV",
+    )
+    p.add_argument("--kalibr", metavar="imu.yaml", help="write a Kalibr IMU noise model")
+    p.add_argument(
+        "--gyro", metavar="NAME", help="the gyro for --kalibr (default: the largest N and K over the gyros)"
+    )
+    p.add_argument(
+        "--accel-noise-density",
+        type=float,
+        metavar="X",
+        help="--kalibr accelerometer_noise_density in m/s^2/sqrt(Hz) (default: from the acc* columns)",
+    )
+    p.add_argument(
+        "--accel-random-walk",
+        type=float,
+        metavar="Y",
+        help="--kalibr accelerometer_random_walk in m/s^3/sqrt(Hz) (default: from the acc* columns)",
+    )
     p.set_defaults(run=run)
 
 
@@ -68,8 +111,11 @@ def _coefficient_text(c) -> str:
     return f"{'n/i':>12s}  {'':>10s}"
 
 
-def format_table(result) -> str:
-    """The default human-readable report of a ``RecordingAnalysis``."""
+def format_table(result, shown: dict | None = None) -> str:
+    """The default human-readable report of a ``RecordingAnalysis``; ``shown`` (gyro -> AllanResult)
+    replaces each gyro's Allan deviation in it (``--deviation``)."""
+    from vgyro_gui.core.allan.deviations import LABELS
+
     lines = [f"{result.samples} samples at {result.rate_hz:g} Hz ({result.samples / result.rate_hz:g} s)"]
     for g in result.gyros:
         lines += [
@@ -94,9 +140,10 @@ def format_table(result) -> str:
                     f"    {f.term:18s} tau {f.tau_min:9.4g} .. {f.tau_max:<9.4g} s  "
                     f"{TERM_INFO[f.term].symbol} = {c.value:.5g} +- {c.sigma:.3g} {c.unit}"
                 )
-        lines.append(f"  Allan deviation ({result.settings.taus} taus):")
-        lines.append(f"    {'tau [s]':>12s} {'adev [deg/s]':>14s} {'lo':>12s} {'hi':>12s} {'n':>9s}")
-        a = g.allan
+        a = g.allan if shown is None else shown[g.name]
+        label = "Allan deviation" if a.kind == "adev" else LABELS[a.kind][0].upper() + LABELS[a.kind][1:]
+        lines.append(f"  {label} ({result.settings.taus} taus):")
+        lines.append(f"    {'tau [s]':>12s} {a.kind + ' [deg/s]':>14s} {'lo':>12s} {'hi':>12s} {'n':>9s}")
         for k in range(len(a.tau)):
             lo = f"{a.lo[k]:12.5g}" if a.lo is not None else f"{'':12s}"
             hi = f"{a.hi[k]:12.5g}" if a.hi is not None else f"{'':12s}"
@@ -110,24 +157,130 @@ def format_table(result) -> str:
     return "\n".join(lines)
 
 
+def _deviation_json(r) -> dict[str, object]:
+    def nums(values):
+        return None if values is None else [float(v) for v in values]
+
+    return {
+        "kind": r.kind,
+        "tau_s": nums(r.tau),
+        "value": nums(r.adev),
+        "lo": nums(r.lo),
+        "hi": nums(r.hi),
+        "n": [int(v) for v in r.n],
+        "alpha": None if r.alpha is None else [int(v) for v in r.alpha],
+        "edf": nums(r.edf),
+    }
+
+
+def _curves(recording, settings, kinds) -> tuple[tuple[str, dict], ...]:
+    """Each gyro's deviations ``kinds`` on the data the analysis used (gap-free segment, detrended)."""
+    from vgyro_gui.core.allan.deviations import deviation_curves
+    from vgyro_gui.core.analysis import analysed_gyros
+
+    data, rate = analysed_gyros(recording, settings)
+    return tuple(
+        (name, deviation_curves(data[:, i], rate, kinds, settings.taus))
+        for i, name in enumerate(recording.names)
+    )
+
+
+def _accelerometer_names(recording, args) -> list[str]:
+    """The acc* channels the Kalibr file takes its accelerometer values from (none when given);
+    DataError when it cannot be written (no accelerometer values, an unknown --gyro)."""
+    from vgyro_gui.io.kalibr import check_accelerometer
+    from vgyro_gui.io.loader import aux_unit
+
+    names = [n for n in recording.aux if aux_unit(n) == "m/s^2"]
+    try:
+        if args.gyro is not None:
+            recording.gyro(args.gyro)
+        given = check_accelerometer(bool(names), args.accel_noise_density, args.accel_random_walk)
+    except DataError as exc:
+        raise DataError(f"{args.kalibr}: {exc}") from None
+    return [] if given else names
+
+
+def _accelerometers(recording, settings, args):
+    """The analysis of the acc* channels when the Kalibr file takes its accelerometer values from them."""
+    from vgyro_gui.core.analysis import analyze_channels
+
+    names = _accelerometer_names(recording, args)
+    return analyze_channels(recording, names, settings) if names else None
+
+
+def _export(args, recording, result, settings) -> None:
+    from vgyro_gui.io.kalibr import write_kalibr_yaml
+    from vgyro_gui.io.results import coefficient_export, write_allan_curve_csv, write_coefficients_csv
+    from vgyro_gui.io.rosbag import rostopic_of
+
+    accels = _accelerometers(recording, settings, args) if args.kalibr else None
+    export = coefficient_export(result, str(recording.path), accels, rostopic_of(recording, args.gyro))
+    written = []
+    if args.csv:
+        _write(args.csv, write_coefficients_csv, export)
+        written.append(args.csv)
+    if args.allan_csv:
+        curves = _curves(recording, settings, DEVIATION_CHOICES)
+        _write(args.allan_csv, write_allan_curve_csv, curves, result.rate_hz, result.samples, export.source)
+        written.append(args.allan_csv)
+    if args.kalibr:
+        for note in _write(
+            args.kalibr,
+            write_kalibr_yaml,
+            export,
+            args.gyro,
+            args.accel_noise_density,
+            args.accel_random_walk,
+        ):
+            sys.stderr.write(f"warning: {args.kalibr}: {note}\n")
+        written.append(args.kalibr)
+    for path in written:
+        sys.stderr.write(f"note: wrote {path}\n")
+
+
+def _write(path, writer, *arguments):
+    try:
+        return writer(path, *arguments)
+    except OSError as exc:
+        raise DataError(f"{path}: cannot write: {exc.strerror or exc}") from None
+
+
 def run(args: argparse.Namespace) -> int:
     from vgyro_gui.io.files import check_readable
 
     check_readable(args.file, "recording")  # before the numerical imports: a bad file fails at once
     from vgyro_gui.core.analysis import MIN_SAMPLES, AnalysisSettings, analyze_recording
-    from vgyro_gui.io.loader import load_recording
     from vgyro_gui.io.results import analysis_to_json
+    from vgyro_gui.io.sources import open_recording
 
-    recording = load_recording(
-        args.file, units=args.units, data_type=args.data, rate_hz=args.rate, min_samples=MIN_SAMPLES
+    recording = open_recording(
+        args.file,
+        topic=args.topic,
+        units=args.units,
+        data_type=args.data,
+        rate_hz=args.rate,
+        min_samples=MIN_SAMPLES,
     )
     tau_range = parse_tau_range(args.tau_range)
     settings = AnalysisSettings(taus=args.taus, detrend_order=args.detrend, fit_tau_range=tau_range)
+    if args.kalibr:  # refuse before a long analysis
+        _accelerometer_names(recording, args)
     result = analyze_recording(recording, settings)
     for note in result.notes:
         sys.stderr.write(f"note: {note}\n")
+    shown = None
+    if args.deviation is not None:
+        shown = {
+            name: curves[args.deviation] for name, curves in _curves(recording, settings, (args.deviation,))
+        }
     if args.json:
-        sys.stdout.write(json.dumps(analysis_to_json(result), allow_nan=False) + "\n")
+        document = analysis_to_json(result)
+        if shown is not None:
+            for gyro in document["gyros"]:
+                gyro["deviation"] = _deviation_json(shown[gyro["name"]])
+        sys.stdout.write(json.dumps(document, allow_nan=False) + "\n")
     else:
-        sys.stdout.write(format_table(result) + "\n")
+        sys.stdout.write(format_table(result, shown) + "\n")
+    _export(args, recording, result, settings)
     return 0

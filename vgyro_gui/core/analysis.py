@@ -194,6 +194,30 @@ def analyze_recording(
     )
 
 
+def analysed_gyros(recording, settings: AnalysisSettings = AnalysisSettings()) -> tuple[np.ndarray, float]:
+    """``(data (N, n) deg/s, rate_hz)``: the gyro samples :func:`analyze_recording` analyses (the
+    longest gap-free segment, detrended as ``settings`` say), for other deviations of the same data."""
+    segment = recording.longest_segment()
+    data = np.asarray(segment.gyros, dtype=float)
+    if settings.detrend_order is not None:
+        data = detrend(data, settings.detrend_order)
+    return data, float(segment.rate_hz)
+
+
+def analyze_channels(
+    recording,
+    names: Sequence[str],
+    settings: AnalysisSettings = AnalysisSettings(),
+    progress: ProgressCallback | None = None,
+) -> RecordingAnalysis:
+    """The same analysis of a ``Recording``'s auxiliary channels ``names`` (e.g. accelerometer axes
+    in m/s^2: the coefficients then come in m/s^2-based units, N a velocity random walk), on the
+    longest gap-free segment."""
+    segment = recording.longest_segment()
+    data = np.column_stack([np.asarray(segment.aux[name], dtype=float) for name in names])
+    return analyze_array(data, segment.rate_hz, tuple(names), settings, progress)
+
+
 @dataclass(frozen=True)
 class FusionInput:
     """What a fusion runs on, cut from a ``Recording`` by :func:`fusion_input`.

@@ -3,17 +3,12 @@
 - the analysis JSON of ``vgyro analyze --json`` (:func:`analysis_to_json`) and its reader, the noise
   terms of ``vgyro fuse --params`` (:func:`read_analysis_terms`);
 - the fusion JSON of ``vgyro fuse --json``, the report and the sessions (:func:`fusion_to_json`);
-- the Allan tab's coefficient exports: CSV, JSON and a Kalibr ``imu.yaml``
-  (:class:`CoefficientExport`), and how a coefficient reads (:func:`format_coefficient`).
+- the coefficient exports of the Allan tab and ``vgyro analyze``: CSV, JSON (and the Kalibr
+  ``imu.yaml`` of :mod:`.kalibr`), all from a :class:`CoefficientExport`, and how a coefficient
+  reads (:func:`format_coefficient`);
+- the Allan curve CSV (:func:`write_allan_curve_csv`).
 
-The Kalibr file gives the continuous-time white-noise densities in SI units, converted from the
-IEEE Std 952 coefficients (customary units) as
-
-    gyroscope_noise_density [rad/s/sqrt(Hz)] = N [deg/h^0.5] * pi/180 / 60
-    gyroscope_random_walk [rad/s^2/sqrt(Hz)] = K [deg/h^1.5] * pi/180 / 3600^1.5
-
-(1 deg/h^0.5 = 1/60 deg/s^0.5 and deg/s^0.5 = deg/s/sqrt(Hz); 1 deg/h^1.5 = 3600^-1.5 deg/s^1.5).
-The conversion is written into the file as comments, with the values it started from.
+The Kalibr ``imu.yaml`` is written by :mod:`.kalibr` (from a :class:`CoefficientExport`).
 """
 
 from __future__ import annotations
@@ -21,6 +16,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -31,10 +27,6 @@ from vgyro_gui.errors import DataError
 from vgyro_gui.io.files import check_output, read_json, write_atomically
 from vgyro_gui.io.readers import MIN_PEAK_DEG_S, RATE_RANGE_HZ
 
-#: N [deg/h^0.5] -> gyroscope_noise_density [rad/s/sqrt(Hz)]
-KALIBR_NOISE_DENSITY_FACTOR = math.pi / 180.0 / 60.0
-#: K [deg/h^1.5] -> gyroscope_random_walk [rad/s^2/sqrt(Hz)]
-KALIBR_RANDOM_WALK_FACTOR = math.pi / 180.0 / 3600.0**1.5
 CSV_COLUMNS = (
     "gyro",
     "term",
@@ -61,6 +53,11 @@ class CoefficientExport:
     rate_hz, samples, source : the data analysed (source: the file, or ``None``).
     settings : the analysis settings (JSON-ready).
     notes : what the user was told about the analysis.
+    joint_gyros : ``((name, NoiseTerms), ...)`` of the joint fit, where the Kalibr file takes a term
+        the slope fits left without value (range mode).
+    accels : ``((name, NoiseTerms), ...)``: joint fits of the accelerometer channels (rates in m/s^2
+        analysed as the gyros are), for the Kalibr file.
+    rostopic : the ROS topic the gyros came from (Kalibr's ``rostopic``), None for "/imu0".
     """
 
     gyros: tuple[tuple[str, NoiseTerms], ...]
@@ -71,6 +68,9 @@ class CoefficientExport:
     ranges: dict[str, dict[str, tuple[float, float]]] = field(default_factory=dict)
     settings: dict[str, object] = field(default_factory=dict)
     notes: tuple[str, ...] = ()
+    joint_gyros: tuple[tuple[str, NoiseTerms], ...] = ()
+    accels: tuple[tuple[str, NoiseTerms], ...] = ()
+    rostopic: str | None = None
 
 
 def coefficient_rows(export: CoefficientExport) -> list[dict[str, object]]:
@@ -111,7 +111,7 @@ def write_coefficients_csv(path: str | Path, export: CoefficientExport) -> None:
         for row in coefficient_rows(export):
             writer.writerow({k: "" if v is None else v for k, v in row.items()})
 
-    _export(path, export.source, write)
+    export_file_atomically(path, export.source, write)
 
 
 def write_coefficients_json(path: str | Path, export: CoefficientExport) -> None:
@@ -135,7 +135,7 @@ def write_coefficients_json(path: str | Path, export: CoefficientExport) -> None
         ],
     }
     text = json.dumps(document, indent=2) + "\n"
-    _export(path, export.source, lambda handle: handle.write(text))
+    export_file_atomically(path, export.source, lambda handle: handle.write(text))
 
 
 def format_coefficient(c: Coefficient | None) -> str:
@@ -161,55 +161,68 @@ def format_coefficient(c: Coefficient | None) -> str:
     return f"({text})e{exponent}" if exponent else text
 
 
-def _kalibr_value(c: Coefficient, factor: float, key: str, unit: str) -> tuple[str, list[str]]:
-    """The YAML value of one Kalibr key and the comment lines that explain it."""
-    symbol = "N" if key == "gyroscope_noise_density" else "K"
-    if c.value is not None:
-        si = c.value * factor
-        return f"{si:.6e}", [f"#   {symbol} = {c.value:.6g} ± {c.sigma:.2g} {c.unit} -> {si:.6e} {unit}"]
-    if c.upper_bound is not None:
-        si = c.upper_bound * factor
-        return f"{si:.6e}", [
-            f"#   {symbol} not identified: its 2-sigma upper bound {c.upper_bound:.6g} {c.unit} is used "
-            f"-> {si:.6e} {unit}"
-        ]
-    return "null", [f"#   {symbol} not identified and no bound: fill in {key} by hand"]
+#: the Allan curve CSV: one row per gyro, deviation and tau
+CURVE_COLUMNS = ("gyro", "deviation", "tau_s", "m", "value", "lo", "hi", "n", "alpha", "edf")
 
 
-def kalibr_yaml(name: str, terms: NoiseTerms, rate_hz: float, mode: str) -> str:
-    """A Kalibr-style ``imu.yaml`` for one gyro, the conversion from IEEE units written as comments."""
-    nd, nd_notes = _kalibr_value(
-        terms.angle_random_walk, KALIBR_NOISE_DENSITY_FACTOR, "gyroscope_noise_density", "rad/s/sqrt(Hz)"
-    )
-    rw, rw_notes = _kalibr_value(
-        terms.rate_random_walk, KALIBR_RANDOM_WALK_FACTOR, "gyroscope_random_walk", "rad/s^2/sqrt(Hz)"
-    )
+def write_allan_curve_csv(
+    path: str | Path,
+    curves: Sequence[tuple[str, Mapping[str, object]]],
+    rate_hz: float,
+    samples: int,
+    source: str | None = None,
+) -> None:
+    """The Allan curves as CSV: ``curves`` is ``((gyro, {deviation: AllanResult}), ...)``.
+
+    Columns :data:`CURVE_COLUMNS`: ``deviation`` adev, mdev, hdev or totdev; ``value``, ``lo``,
+    ``hi`` (68.3 % bounds) in deg/s; ``n`` terms in the sum; ``alpha`` the noise type and ``edf``
+    the degrees of freedom behind the bounds (empty cells where there are none).
+    """
     lines = [
-        f"# Kalibr-style IMU noise model of {name}, from the vgyro Allan analysis ({mode} fit)",
-        "# gyroscope_noise_density [rad/s/sqrt(Hz)] = N [deg/h^0.5] * pi/180 / 60",
-        *nd_notes,
-        "# gyroscope_random_walk [rad/s^2/sqrt(Hz)] = K [deg/h^1.5] * pi/180 / 3600^1.5",
-        *rw_notes,
-        "# accelerometer_noise_density and accelerometer_random_walk are not measured by vgyro",
-        "# (gyroscopes only): add them before using this file with Kalibr.",
-        "rostopic: /imu0",
-        f"update_rate: {rate_hz:g}  # Hz",
-        f"gyroscope_noise_density: {nd}  # rad/s/sqrt(Hz)",
-        f"gyroscope_random_walk: {rw}  # rad/s^2/sqrt(Hz)",
+        "# vgyro Allan curves: deviations of each gyro's rate, value/lo/hi in deg/s (68.3 % bounds)",
+        "# adev: overlapping Allan, mdev: modified Allan, hdev: overlapping Hadamard, totdev: total",
+        f"# source: {source or 'live recording'}; {samples} samples at {rate_hz:g} Hz",
+        ",".join(CURVE_COLUMNS),
     ]
-    return "\n".join(lines) + "\n"
+    for name, by_kind in curves:
+        for kind, r in by_kind.items():
+            for k in range(len(r.tau)):
+                cells = [f"{r.tau[k]:.10g}", str(int(r.m[k])), f"{r.adev[k]:.10g}"]
+                for column in (r.lo, r.hi):
+                    cells.append("" if column is None else f"{column[k]:.10g}")
+                cells.append(str(int(r.n[k])))
+                cells.append("" if r.alpha is None else str(int(r.alpha[k])))
+                cells.append("" if r.edf is None else f"{r.edf[k]:.6g}")
+                lines.append(",".join([_csv_cell(name), kind, *cells]))
+    text = "\n".join(lines) + "\n"
+    export_file_atomically(path, source, lambda handle: handle.write(text))
 
 
-def write_kalibr_yaml(path: str | Path, export: CoefficientExport, gyro: str) -> None:
-    """Write :func:`kalibr_yaml` of ``gyro`` to ``path``."""
-    terms = dict(export.gyros).get(gyro)
-    if terms is None:
-        raise DataError(f"{path}: no gyro named {gyro!r} to export")
-    text = kalibr_yaml(gyro, terms, export.rate_hz, export.mode)
-    _export(path, export.source, lambda handle: handle.write(text))
+def _csv_cell(text: str) -> str:
+    return f'"{text}"' if any(c in text for c in ',"\n') else text
 
 
-def _export(path: str | Path, source: str | None, write) -> None:
+def coefficient_export(
+    result, source: str | None = None, accels=None, rostopic: str | None = None
+) -> CoefficientExport:
+    """The joint-fit coefficients of a ``RecordingAnalysis`` (``vgyro analyze``), with the joint fits
+    of its accelerometer channels (``accels``, a ``RecordingAnalysis`` too) for the Kalibr file."""
+    gyros = tuple((g.name, g.joint.terms) for g in result.gyros)
+    return CoefficientExport(
+        gyros=gyros,
+        mode="joint",
+        rate_hz=result.rate_hz,
+        samples=result.samples,
+        source=source,
+        settings=result.settings.to_dict(),
+        notes=tuple(result.notes),
+        joint_gyros=gyros,
+        accels=() if accels is None else tuple((g.name, g.joint.terms) for g in accels.gyros),
+        rostopic=rostopic,
+    )
+
+
+def export_file_atomically(path: str | Path, source: str | None, write) -> None:
     """Write an export atomically, never over the recording it describes."""
     check_output(path, force=True, inputs=(source,), option="export file")
     write_atomically(path, write, what="export")

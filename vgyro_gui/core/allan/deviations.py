@@ -49,7 +49,7 @@ from vgyro_gui.core.allan.deviation import (
     tau_grid,
 )
 from vgyro_gui.core.allan.noise_id import MIN_POINTS_ACF, identify_noise
-from vgyro_gui.core.progress import ProgressCallback, report
+from vgyro_gui.core.progress import ProgressCallback, report, scaled
 from vgyro_gui.errors import DataError
 
 DEVIATIONS = ("adev", "mdev", "hdev", "totdev")
@@ -231,3 +231,19 @@ def deviation(
         return AllanResult(tau=tau, m=m, adev=values, n=n, kind=kind)
     lo, hi = chi2_bounds(values, edf)
     return AllanResult(tau=tau, m=m, adev=values, n=n, alpha=alpha, lo=lo, hi=hi, edf=edf, kind=kind)
+
+
+def deviation_curves(
+    data: np.ndarray,
+    rate: float,
+    kinds: tuple[str, ...] = DEVIATIONS,
+    taus: str | np.ndarray = "octave",
+    progress: ProgressCallback | None = None,
+) -> dict[str, AllanResult]:
+    """Each of ``kinds`` of one gyro's rate ``data`` (deg/s) at ``rate`` Hz, with bounds: kind -> result."""
+    curves = {}
+    for i, kind in enumerate(kinds):
+        curves[kind] = deviation(
+            data, rate, kind, taus, progress=scaled(progress, i / len(kinds), (i + 1) / len(kinds))
+        )
+    return curves
