@@ -36,7 +36,8 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
         "recording: 1-sigma of each gyro, the plain mean, VG1 and VG2 after a warm-up, the ratio "
         "VG1/VG2, and a dynamic check (RMS error on a simulated turntable profile). Rates in deg/s.",
     )
-    p.add_argument("file", help="recording (CSV/TSV/.npz), at least 2 gyro columns")
+    p.add_argument("file", help="recording (CSV/TSV/.npz, or a ROS bag), at least 2 gyro columns")
+    p.add_argument("--topic", action="append", metavar="TOPIC", help="ROS bag: Imu topic(s) (default: all)")
     p.add_argument("--samples", type=int, metavar="N", help="use the first N samples (default: all)")
     p.add_argument("--arma", type=_arma_order, default=(2, 1), metavar="P,Q", help="ARMA order (2,1)")
     p.add_argument("--method", choices=("ls", "mle"), default="ls", help="ARMA fit (default ls)")
@@ -99,7 +100,7 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
 
 def _check_options(args: argparse.Namespace) -> None:
     """Every file and number checked before any work (nothing written over an input or without --force)."""
-    check_readable(args.file, "recording")
+    check_readable(args.file, "recording", bag_ok=True)
     if args.params is not None:
         check_readable(args.params, "--params")
     if args.output is not None:
@@ -122,11 +123,11 @@ def run(args: argparse.Namespace) -> int:
 
     from vgyro_gui.core.analysis import fuse_input, fusion_input
     from vgyro_gui.core.fusion.pipeline import MIN_SAMPLES, FusionOptions
-    from vgyro_gui.io.loader import load_recording
     from vgyro_gui.io.recording_stream import RecordingStream
     from vgyro_gui.io.results import fusion_to_json, read_analysis_terms
+    from vgyro_gui.io.sources import open_recording
 
-    rec = load_recording(args.file, min_samples=MIN_SAMPLES)
+    rec = open_recording(args.file, topic=args.topic, min_samples=MIN_SAMPLES)
     given = fusion_input(rec, args.samples)
     for warning in given.warnings:
         sys.stderr.write(f"warning: {args.file}: {warning}\n")

@@ -13,7 +13,10 @@ TABS = ("acquisition", "allan", "fusion")
 
 def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
     p = sub.add_parser(name, help="start the application window")
-    p.add_argument("file", nargs="?", help="a recording (or a .vgyro session) to open")
+    p.add_argument("file", nargs="?", help="a recording, a ROS bag (or a .vgyro session) to open")
+    p.add_argument(
+        "--topic", action="append", metavar="TOPIC", help="ROS bag: the Imu topic(s) to open (default: ask)"
+    )
     source = p.add_mutually_exclusive_group()
     source.add_argument("--port", metavar="PATH", help="connect the Acquisition tab to this serial port")
     source.add_argument(

@@ -34,7 +34,7 @@ def run_app(args: argparse.Namespace) -> int:
     if args.screenshot:
         window.resize(*SCREENSHOT_SIZE)
     window.show()
-    window.apply_startup(file=args.file, port=args.port, demo=args.demo, tab=args.tab)
+    window.apply_startup(file=args.file, port=args.port, demo=args.demo, tab=args.tab, topic=args.topic)
     if args.quit_after is not None:
 
         def finish() -> None:

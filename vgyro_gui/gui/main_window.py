@@ -20,12 +20,16 @@ from vgyro_gui.gui.allan.tab import AllanTab
 from vgyro_gui.gui.analysis_service import AnalysisService
 from vgyro_gui.gui.fusion.tab import FusionTab
 from vgyro_gui.gui.session_io import SessionController, is_session
+from vgyro_gui.gui.topic_dialog import CANCELLED, ask_topic
 from vgyro_gui.gui.workers import TaskRunner
-from vgyro_gui.io.loader import Recording, load_recording
+from vgyro_gui.io.loader import Recording
+from vgyro_gui.io.sources import open_recording
 from vgyro_gui.workspace.model import Workspace
 
 TAB_TITLES = {"acquisition": "Acquisition", "allan": "Allan", "fusion": "Fusion"}
-RECORDING_FILTER = "Recordings and sessions (*.csv *.tsv *.txt *.npz *.vgyro);;All files (*)"
+RECORDING_FILTER = (
+    "Recordings and sessions (*.csv *.tsv *.txt *.npz *.vgyro);;ROS bags (*.bag *.mcap *.db3);;All files (*)"
+)
 MAX_RECENT = 8
 
 
@@ -153,12 +157,19 @@ class MainWindow(QMainWindow):
         self.open_file(str(assets.resource_path(assets.SAMPLE_RECORDING)), remember=False)
 
     def open_file(
-        self, path: str, remember: bool = True, *, units: str | None = None, data_type: str | None = None
+        self,
+        path: str,
+        remember: bool = True,
+        *,
+        units: str | None = None,
+        data_type: str | None = None,
+        topic: str | list[str] | None = None,
     ) -> None:
         """Load ``path`` in the background; the tabs get it when it is read, or a dialog says why not.
 
         A ``.vgyro`` session opens its recording with the tabs set as they were saved. ``units`` and
-        ``data_type`` override what the file declares (as ``load_recording``'s).
+        ``data_type`` override what the file declares (as ``load_recording``'s). A ROS bag opens
+        ``topic`` (the user is asked when it has several Imu topics and none is given).
         """
         if remember:
             self.settings.setValue("last_folder", str(Path(path).resolve().parent))
@@ -166,8 +177,11 @@ class MainWindow(QMainWindow):
         if is_session(path):
             self.sessions.open(path)
             return
+        topic = ask_topic(self, path) if topic is None else topic
+        if topic is CANCELLED:
+            return
         self.statusBar().showMessage(f"Reading {path} ...")
-        self._loader.submit(lambda progress: load_recording(path, units=units, data_type=data_type))
+        self._loader.submit(lambda _: open_recording(path, topic=topic, units=units, data_type=data_type))
 
     def reinterpret_file(self, units: str, data_type: str) -> None:
         """Read the current recording's file again as ``data_type`` in ``units`` (the Allan tab's
@@ -238,7 +252,9 @@ class MainWindow(QMainWindow):
         QMessageBox.about(self, "About vgyro", about_text())
 
     # -------------------------------------------------------------- start-up
-    def apply_startup(self, file: str | None, port: str | None, demo: bool, tab: str | None) -> None:
+    def apply_startup(
+        self, file: str | None, port: str | None, demo: bool, tab: str | None, topic: list[str] | None = None
+    ) -> None:
         """Apply the ``vgyro gui`` options once the window is shown."""
         if demo:
             self.acquisition_tab.connect_simulated()
@@ -247,7 +263,7 @@ class MainWindow(QMainWindow):
         if port:
             self.acquisition_tab.connect_port(port)
         if file:
-            self.open_file(file)
+            self.open_file(file, topic=topic)
         if tab:
             self.show_tab(tab)
 
