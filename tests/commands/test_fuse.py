@@ -162,3 +162,16 @@ def test_text_output_reports_the_bandwidths_and_the_comparison(capsys, recording
     assert status == 0, err
     assert "bandwidth (-3 dB, a rate common to all gyros): VG1" in out
     assert "weighted_mean_lowpass" in out and "full_model" in out
+
+
+def test_a_ros_bag_is_fused(capsys, tmp_path):
+    from bags import simulated_imu, write_ros1_bag
+
+    bag = write_ros1_bag(tmp_path / "imu.bag", {"/imu": simulated_imu(3000, 100.0, seed=2)})
+    status, out, _ = _run(capsys, bag, "--topic", "/imu", "--json")
+    doc = json.loads(out)
+    assert (
+        status == 0
+        and [s["name"] for s in doc["single"]] == ["gyro_x", "gyro_y", "gyro_z"]
+        and doc["samples"] == 3000
+    )

@@ -1,4 +1,4 @@
-"""Allan tab export: coefficient CSV/JSON, the Kalibr imu.yaml conversion, plot PNG/SVG; all read back."""
+"""Allan tab export: coefficient CSV/JSON, the Kalibr imu.yaml, plot PNG/SVG; all read back."""
 
 from __future__ import annotations
 
@@ -10,12 +10,8 @@ import pytest
 from allan_helpers import analyse, sample_recording, shown_tab
 from PySide6.QtGui import QImage
 
-from vgyro_gui.core.noise.terms import TERMS, Coefficient
-from vgyro_gui.io.results import (
-    KALIBR_NOISE_DENSITY_FACTOR,
-    KALIBR_RANDOM_WALK_FACTOR,
-    kalibr_yaml,
-)
+from vgyro_gui.core.noise.terms import TERMS
+from vgyro_gui.gui.allan.kalibr_export import AccelerometerDialog
 
 N, K = "angle_random_walk", "rate_random_walk"
 
@@ -37,15 +33,30 @@ def _yaml_values(text: str) -> dict[str, str]:
     return values
 
 
-def test_the_kalibr_factors_are_the_unit_conversions():
-    # 1 deg/h^0.5 = (pi/180 rad) / sqrt(3600 s) = pi/180/60 rad/s^0.5
-    assert KALIBR_NOISE_DENSITY_FACTOR == pytest.approx(math.radians(1.0) / math.sqrt(3600.0), rel=1e-15)
-    # 1 deg/h^1.5 = (pi/180 rad) / 3600^1.5 s^1.5
-    assert KALIBR_RANDOM_WALK_FACTOR == pytest.approx(math.radians(1.0) / 3600.0**1.5, rel=1e-15)
+def answer_accelerometer(values: tuple[str, str] | None) -> None:
+    """Fill in (or cancel) the accelerometer dialog the Kalibr export opens."""
+    from PySide6.QtCore import QTimer
+    from PySide6.QtWidgets import QApplication
+
+    def act():
+        dialog = QApplication.activeModalWidget()
+        if not isinstance(dialog, AccelerometerDialog):
+            QTimer.singleShot(50, act)
+            return
+        if values is None:
+            dialog.reject()
+            return
+        dialog.noise_density.setText(values[0])
+        dialog.random_walk.setText(values[1])
+        dialog.buttons.accepted.emit()
+
+    QTimer.singleShot(50, act)
 
 
 def test_csv_json_and_yaml_load_back_with_the_table_values(tmp_path, loaded):
     for suffix in ("csv", "json", "yaml"):
+        if suffix == "yaml":
+            answer_accelerometer(("2.5e-3", "4e-4"))
         loaded.export_to(tmp_path / f"allan.{suffix}")
     shown = dict(loaded.fit_panel.payload())
 
@@ -64,14 +75,20 @@ def test_csv_json_and_yaml_load_back_with_the_table_values(tmp_path, loaded):
 
     values = _yaml_values((tmp_path / "allan.yaml").read_text())
     n = shown["gyro1"].angle_random_walk.value
-    assert float(values["gyroscope_noise_density"]) == pytest.approx(n * math.pi / 180 / 60, rel=1e-6)
-    assert values["gyroscope_random_walk"] == "null"  # K is not fitted in the suggested slope fits
+    assert float(values["gyroscope_noise_density"]) == pytest.approx(n * math.pi / 180 / 60, rel=1e-9)
+    k = loaded.analysis.gyros[0].joint.terms.rate_random_walk  # K has no slope fit: the joint fit's
+    assert float(values["gyroscope_random_walk"]) == pytest.approx(
+        (k.value if k.identified else k.upper_bound) * math.pi / 180 / 3600**1.5, rel=1e-9
+    )
     assert float(values["update_rate"]) == 100.0
+    assert float(values["accelerometer_noise_density"]) == 2.5e-3
+    assert float(values["accelerometer_random_walk"]) == 4e-4
 
 
 def test_the_joint_yaml_uses_k_or_its_bound(tmp_path, qtbot, loaded):
     loaded.fit_panel.set_mode("joint")
     loaded.fit_panel.set_active_gyro("gyro2")
+    answer_accelerometer(("1e-3", "1e-4"))
     loaded.export_to(tmp_path / "imu.yaml")
     text = (tmp_path / "imu.yaml").read_text()
     k = loaded.analysis.gyros[1].joint.terms.rate_random_walk
@@ -80,26 +97,11 @@ def test_the_joint_yaml_uses_k_or_its_bound(tmp_path, qtbot, loaded):
     assert float(values["gyroscope_random_walk"]) == pytest.approx(
         k.value * math.pi / 180 / 3600**1.5, rel=1e-6
     )
-    assert "K [deg/h^1.5] * pi/180 / 3600^1.5" in text  # the conversion is written out
-    assert "gyro2" in text.splitlines()[0]
-
-
-def test_an_unidentified_term_is_written_as_its_upper_bound():
-    from vgyro_gui.core.noise.terms import NoiseTerms
-
-    empty = {t: Coefficient(None, None, None, "u") for t in TERMS}
-    terms = NoiseTerms(
-        **{
-            **empty,
-            N: Coefficient(0.3, 0.01, None, "deg/h^0.5"),
-            K: Coefficient(None, None, 40.0, "deg/h^1.5"),
-        }
-    )
-    values = _yaml_values(kalibr_yaml("g", terms, 200.0, "joint"))
-    assert float(values["gyroscope_random_walk"]) == pytest.approx(40.0 * KALIBR_RANDOM_WALK_FACTOR, rel=1e-6)
-    assert float(values["gyroscope_noise_density"]) == pytest.approx(
-        0.3 * KALIBR_NOISE_DENSITY_FACTOR, rel=1e-6
-    )
+    assert "1 deg/h^1.5 =" in text and "of gyro2 (joint fit)" in text  # the conversion and the origin
+    answer_accelerometer(None)
+    (tmp_path / "imu.yaml").unlink()
+    loaded.export_to(tmp_path / "imu.yaml")
+    assert loaded.status.text() == "Export cancelled" and not (tmp_path / "imu.yaml").exists()
 
 
 def test_the_plot_exports_as_png_and_svg(tmp_path, loaded):

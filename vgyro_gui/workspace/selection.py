@@ -58,6 +58,7 @@ def select_range(recording, t_start: float | None, t_stop: float | None, rate_hz
         gyros=recording.gyros[part],
         host_t=None if recording.host_t is None else recording.host_t[part],
         seq=None if recording.seq is None else recording.seq[part],
+        aux={name: values[part] for name, values in recording.aux.items()},
         gaps=tuple(replace(g, index=g.index - i0) for g in recording.gaps if i0 < g.index < i1),
         rate_hz=float(rate_hz or recording.rate_hz),
     )

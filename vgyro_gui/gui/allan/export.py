@@ -1,5 +1,6 @@
-"""Export of the Allan tab: the plot as PNG/SVG, and the coefficient files of :mod:`vgyro_gui.io.results`
-(CSV, JSON, Kalibr ``imu.yaml``), chosen by the file's suffix.
+"""Export of the Allan tab: the plot as PNG/SVG, the coefficient files of :mod:`vgyro_gui.io.results`
+(CSV, JSON), the Kalibr ``imu.yaml`` (:mod:`.kalibr_export`) and the Allan curves of every deviation
+(``*.allan.csv``), chosen by the file's name.
 """
 
 from __future__ import annotations
@@ -12,17 +13,14 @@ from PySide6.QtGui import QColor, QPainter
 from PySide6.QtSvg import QSvgGenerator
 
 from vgyro_gui.errors import DataError
-from vgyro_gui.io.results import (
-    CoefficientExport,
-    write_coefficients_csv,
-    write_coefficients_json,
-    write_kalibr_yaml,
-)
+from vgyro_gui.io.results import write_coefficients_csv, write_coefficients_json
 
+CURVE_SUFFIX = ".allan.csv"
 EXPORT_FILTERS = {
     "Coefficients, CSV (*.csv)": ".csv",
     "Coefficients, JSON (*.json)": ".json",
     "Kalibr IMU noise model, selected gyro (*.yaml)": ".yaml",
+    "Allan curves: every deviation with bounds, CSV (*.allan.csv)": CURVE_SUFFIX,
     "Plot, PNG image (*.png)": ".png",
     "Plot, SVG drawing (*.svg)": ".svg",
 }
@@ -67,14 +65,22 @@ def export_plot(item, path: str | Path, width_px: int = 1600) -> None:
         raise DataError(f"{path}: a plot is saved as .png or .svg, not {suffix or 'no suffix'}")
 
 
-def export_file(path: str | Path, export: CoefficientExport, gyro: str, plot_item) -> None:
-    """Write whatever ``path``'s suffix asks for: .csv, .json, .yaml, .png or .svg."""
+def export_file(path: str | Path, tab) -> tuple[str, ...]:
+    """Write what ``path``'s name asks for from an ``AllanTab``: ``.allan.csv`` (curves), ``.csv``,
+    ``.json``, ``.yaml`` (Kalibr), ``.png`` or ``.svg``. Returns notes for the user (Kalibr bounds);
+    ``None`` when the user cancelled a question on the way."""
+    from vgyro_gui.gui.allan.kalibr_export import export_curves, export_kalibr
+
+    name = Path(path).name.lower()
     suffix = Path(path).suffix.lower()
-    if suffix == ".csv":
-        write_coefficients_csv(path, export)
+    if name.endswith(CURVE_SUFFIX):
+        export_curves(tab, path)
+    elif suffix == ".csv":
+        write_coefficients_csv(path, tab.coefficient_export())
     elif suffix == ".json":
-        write_coefficients_json(path, export)
+        write_coefficients_json(path, tab.coefficient_export())
     elif suffix in (".yaml", ".yml"):
-        write_kalibr_yaml(path, export, gyro)
+        return export_kalibr(tab, path)
     else:
-        export_plot(plot_item, path)
+        export_plot(tab.plot.graphics.ci, path)
+    return ()

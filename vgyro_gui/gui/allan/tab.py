@@ -29,6 +29,7 @@ from PySide6.QtWidgets import (
 
 from vgyro_gui.errors import DataError
 from vgyro_gui.gui.allan.controls import AllanControls
+from vgyro_gui.gui.allan.deviation_panel import DeviationPanel
 from vgyro_gui.gui.allan.export import EXPORT_FILTERS, export_file
 from vgyro_gui.gui.allan.fit_panel import FitPanel
 from vgyro_gui.gui.analysis_service import AnalysisService
@@ -103,6 +104,7 @@ class AllanTab(QWidget):
         self.controls.file_format_changed.connect(self.reinterpret_requested.emit)
         self.fit_panel.coefficients_changed.connect(self._publish_terms)
         self.fit_panel.gyro_combo.currentTextChanged.connect(lambda _name: self._store_state())
+        self.deviations = DeviationPanel(self)
         self._build()
 
     def _build(self) -> None:
@@ -142,6 +144,7 @@ class AllanTab(QWidget):
         side_layout = QVBoxLayout(side)
         side_layout.setContentsMargins(4, 0, 4, 0)
         side_layout.addWidget(self.controls)
+        side_layout.addWidget(self.deviations)
         side_layout.addWidget(fit_group)
         side_layout.addStretch(1)
         scroll = QScrollArea()
@@ -248,13 +251,15 @@ class AllanTab(QWidget):
     def export_to(self, path: str | Path) -> None:
         """Export to ``path`` by its suffix; a failure goes to the ``error`` signal."""
         try:
-            export_file(path, self.coefficient_export(), self.fit_panel.active_gyro, self.plot.graphics.ci)
+            notes = export_file(path, self)
         except OSError as exc:
             self.error.emit(f"{path}: cannot write: {exc.strerror or exc}")
         except DataError as exc:
             self.error.emit(str(exc))
         else:
-            self.status.setText(f"Exported {path}")
+            self.status.setText(
+                "Export cancelled" if notes is None else " ".join([f"Exported {path}.", *notes])
+            )
 
     def coefficient_export(self) -> CoefficientExport:
         """The coefficients shown, with what was analysed (for the export files)."""
@@ -279,6 +284,7 @@ class AllanTab(QWidget):
         self._rerun.stop()
         self._pending_live = None
         self.runner.shutdown()
+        self.deviations.shutdown()
         self.fit_panel.shutdown()
 
     # ------------------------------------------------------------- internals

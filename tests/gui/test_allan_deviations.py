@@ -1,0 +1,56 @@
+"""The Allan tab's other deviations (drawn beside ADEV) and the Allan-curve and Kalibr exports."""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import replace
+
+import numpy as np
+import yaml
+from allan_helpers import ANALYSIS_TIMEOUT_MS, analyse, sample_recording, shown_tab
+
+from vgyro_gui.core.allan.deviations import deviation
+
+
+def test_the_selected_deviation_is_drawn_beside_the_allan_deviation(qtbot):
+    with shown_tab(qtbot) as tab:
+        analyse(qtbot, tab, sample_recording())
+        panel = tab.deviations
+        with qtbot.waitSignal(panel.runner.finished, timeout=ANALYSIS_TIMEOUT_MS):
+            panel.kind.setCurrentIndex(panel.kind.findData("mdev"))
+        names = tab.plot.curve_names()
+        assert {"gyro1", "gyro1 MDEV", "gyro3 MDEV"} <= set(names)
+        expected = deviation(sample_recording().gyro("gyro2"), 100.0, "mdev")
+        item = tab.plot.curve_item("gyro2 MDEV")
+        x, y = item.xData, item.yData  # as given (getData is in the log axes)
+        np.testing.assert_allclose(x, expected.tau)
+        np.testing.assert_allclose(y / tab.plot.scale, expected.adev, rtol=1e-12)
+        panel.kind.setCurrentIndex(panel.kind.findData("adev"))
+        assert not any(n.endswith("MDEV") for n in tab.plot.curve_names())
+
+
+def test_the_allan_curves_export_every_deviation(qtbot, tmp_path):
+    with shown_tab(qtbot) as tab:
+        analyse(qtbot, tab, sample_recording())
+        tab.export_to(tmp_path / "curves.allan.csv")
+        rows = list(csv.DictReader(line for line in open(tmp_path / "curves.allan.csv") if line[0] != "#"))
+    assert {(r["gyro"], r["deviation"]) for r in rows} == {
+        (g, d) for g in ("gyro1", "gyro2", "gyro3") for d in ("adev", "mdev", "hdev", "totdev")
+    }
+    totdev = [r for r in rows if r["gyro"] == "gyro1" and r["deviation"] == "totdev"]
+    expected = deviation(sample_recording().gyro("gyro1"), 100.0, "totdev")
+    np.testing.assert_allclose([float(r["lo"]) for r in totdev], expected.lo, rtol=1e-9)
+    assert [int(r["n"]) for r in totdev] == expected.n.tolist()
+
+
+def test_kalibr_from_a_recording_with_accelerometer_columns_asks_nothing(qtbot, tmp_path):
+    base = sample_recording()
+    rng = np.random.default_rng(0)
+    aux = {f"acc_{a}": rng.normal(0.0, 0.02, base.samples) for a in "xyz"}
+    with shown_tab(qtbot) as tab:
+        analyse(qtbot, tab, replace(base, aux=aux))
+        tab.export_to(tmp_path / "imu.yaml")
+        data = yaml.safe_load((tmp_path / "imu.yaml").read_text())
+    # white noise 0.02 m/s^2 at 100 Hz: 0.002 m/s^2/sqrt(Hz)
+    assert abs(data["accelerometer_noise_density"] / 2e-3 - 1) < 0.1
+    assert isinstance(data["accelerometer_random_walk"], float) and data["accelerometer_random_walk"] > 0

@@ -1,0 +1,61 @@
+"""The main window opens ROS bags; with several Imu topics it asks which (a real dialog, answered)."""
+
+from __future__ import annotations
+
+from bags import simulated_imu, write_ros2_bag
+from PySide6.QtCore import QTimer
+from PySide6.QtWidgets import QApplication
+
+from vgyro_gui.gui.topic_dialog import TopicDialog
+
+
+def _answer(row: int | None) -> None:
+    """Pick ``row`` in the topic dialog when it shows (None: cancel)."""
+
+    def act():
+        dialog = QApplication.activeModalWidget()
+        if not isinstance(dialog, TopicDialog):
+            QTimer.singleShot(50, act)
+            return
+        if row is None:
+            dialog.reject()
+        else:
+            dialog.choices.setCurrentRow(row)
+            dialog.accept()
+
+    QTimer.singleShot(50, act)
+
+
+def test_a_bag_with_two_topics_asks_and_opens_the_choice(qtbot, tmp_path, main_window):
+    imu = simulated_imu(2000, 100.0, seed=4)
+    bag = write_ros2_bag(tmp_path / "bag", {"/imu/a": imu, "/imu/b": imu}, storage="mcap")
+    _answer(2)  # the second topic
+    main_window.open_file(str(bag))
+    qtbot.waitUntil(lambda: main_window.recording is not None, timeout=20000)
+    recording = main_window.recording
+    assert recording.names == ("gyro_x", "gyro_y", "gyro_z") and "rostopic: /imu/b" in recording.comments
+    qtbot.waitUntil(lambda: main_window.allan_tab.analysis is not None, timeout=30000)
+
+    main_window.recording = None
+    _answer(0)  # all topics, aligned
+    main_window.open_file(str(bag))
+    qtbot.waitUntil(lambda: main_window.recording is not None, timeout=20000)
+    assert main_window.recording.n_gyros == 6
+
+    main_window.recording = None
+    _answer(None)  # cancelled: nothing is read
+    main_window.open_file(str(bag))
+    qtbot.wait(300)
+    assert main_window.recording is None
+
+
+def test_a_single_topic_bag_opens_without_asking_and_a_corrupt_one_says_why(qtbot, tmp_path, main_window):
+    bag = write_ros2_bag(tmp_path / "one", {"/imu": simulated_imu(500, 100.0)})
+    main_window.open_file(str(bag))
+    qtbot.waitUntil(lambda: main_window.recording is not None, timeout=20000)
+    assert main_window.recording.n_gyros == 3
+    junk = tmp_path / "junk.bag"
+    junk.write_bytes(b"#ROSBAG V2.0\n" + b"\x01" * 64)
+    main_window.open_file(str(junk))
+    qtbot.waitUntil(lambda: main_window.error_dialog is not None, timeout=10000)
+    assert "junk.bag: not a readable ROS bag" in main_window.error_dialog.text()
