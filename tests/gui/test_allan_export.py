@@ -8,6 +8,7 @@ import math
 
 import pytest
 from allan_helpers import analyse, sample_recording, shown_tab
+from dialogs import when_shown
 from PySide6.QtGui import QImage
 
 from vgyro_gui.core.noise.terms import TERMS
@@ -35,14 +36,8 @@ def _yaml_values(text: str) -> dict[str, str]:
 
 def answer_accelerometer(values: tuple[str, str] | None) -> None:
     """Fill in (or cancel) the accelerometer dialog the Kalibr export opens."""
-    from PySide6.QtCore import QTimer
-    from PySide6.QtWidgets import QApplication
 
-    def act():
-        dialog = QApplication.activeModalWidget()
-        if not isinstance(dialog, AccelerometerDialog):
-            QTimer.singleShot(50, act)
-            return
+    def act(dialog):
         if values is None:
             dialog.reject()
             return
@@ -50,7 +45,7 @@ def answer_accelerometer(values: tuple[str, str] | None) -> None:
         dialog.random_walk.setText(values[1])
         dialog.buttons.accepted.emit()
 
-    QTimer.singleShot(50, act)
+    when_shown(AccelerometerDialog, act)
 
 
 def test_csv_json_and_yaml_load_back_with_the_table_values(tmp_path, loaded):

@@ -3,8 +3,7 @@
 from __future__ import annotations
 
 from bags import simulated_imu, write_ros2_bag
-from PySide6.QtCore import QTimer
-from PySide6.QtWidgets import QApplication
+from dialogs import when_shown
 
 from vgyro_gui.gui.topic_dialog import TopicDialog
 
@@ -12,18 +11,14 @@ from vgyro_gui.gui.topic_dialog import TopicDialog
 def _answer(row: int | None) -> None:
     """Pick ``row`` in the topic dialog when it shows (None: cancel)."""
 
-    def act():
-        dialog = QApplication.activeModalWidget()
-        if not isinstance(dialog, TopicDialog):
-            QTimer.singleShot(50, act)
-            return
+    def act(dialog):
         if row is None:
             dialog.reject()
         else:
             dialog.choices.setCurrentRow(row)
             dialog.accept()
 
-    QTimer.singleShot(50, act)
+    when_shown(TopicDialog, act)
 
 
 def test_a_bag_with_two_topics_asks_and_opens_the_choice(qtbot, tmp_path, main_window):
