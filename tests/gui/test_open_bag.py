@@ -44,13 +44,14 @@ def test_a_bag_with_two_topics_asks_and_opens_the_choice(qtbot, tmp_path, main_w
     assert main_window.recording is None
 
 
-def test_a_single_topic_bag_opens_without_asking_and_a_corrupt_one_says_why(qtbot, tmp_path, main_window):
+def test_a_corrupt_bag_says_why_and_a_single_topic_bag_opens_without_asking(qtbot, tmp_path, main_window):
+    junk = tmp_path / "junk.bag"
+    junk.write_bytes(b"#ROSBAG V2.0\n" + b"\x01" * 64)
+    main_window.open_file(str(junk))  # first: the worker pool is free (no analysis queued before it)
+    qtbot.waitUntil(lambda: main_window.error_dialog is not None, timeout=20000)
+    assert "junk.bag: not a readable ROS bag" in main_window.error_dialog.text()
+    main_window.error_dialog.accept()
     bag = write_ros2_bag(tmp_path / "one", {"/imu": simulated_imu(500, 100.0)})
     main_window.open_file(str(bag))
     qtbot.waitUntil(lambda: main_window.recording is not None, timeout=20000)
     assert main_window.recording.n_gyros == 3
-    junk = tmp_path / "junk.bag"
-    junk.write_bytes(b"#ROSBAG V2.0\n" + b"\x01" * 64)
-    main_window.open_file(str(junk))
-    qtbot.waitUntil(lambda: main_window.error_dialog is not None, timeout=10000)
-    assert "junk.bag: not a readable ROS bag" in main_window.error_dialog.text()
