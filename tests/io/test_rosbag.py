@@ -115,3 +115,30 @@ def test_open_recording_dispatches_and_refuses_what_does_not_apply(tmp_path, imu
     assert open_recording(csv).samples == 3
     with pytest.raises(DataError, match=r"r\.csv: --topic applies to ROS bags"):
         open_recording(csv, topic="/imu0")
+
+
+def test_bulk_decoding_equals_rosbags_message_by_message(tmp_path, imu, monkeypatch):
+    from vgyro_gui.io import imu_decode
+
+    bags = [write_ros1_bag(tmp_path / "a.bag", {"/imu": imu}), write_ros2_bag(tmp_path / "b", {"/imu": imu})]
+    bulk = [read_bag(p) for p in bags]
+    monkeypatch.setattr(imu_decode, "decode_block", lambda *args: None)  # rosbags for every message
+    for path, fast in zip(bags, bulk):
+        slow = read_bag(path)
+        np.testing.assert_array_equal(fast.gyros, slow.gyros)
+        np.testing.assert_array_equal(fast.t, slow.t)
+        np.testing.assert_array_equal(fast.aux["acc_y"], slow.aux["acc_y"])
+
+
+def test_frame_ids_of_different_lengths_are_decoded_too(tmp_path, imu):
+    from bags import IMU, _typestore, imu_messages
+    from rosbags.rosbag2 import Writer
+
+    store = _typestore()
+    rates, accel, stamps = imu
+    with Writer(tmp_path / "mixed", version=9) as writer:
+        conn = writer.add_connection("/imu", IMU, typestore=store)
+        for k, (msg, s) in enumerate(zip(imu_messages(store, rates, accel, stamps), stamps)):
+            msg.header.frame_id = "imu" + "x" * (k % 5)  # the layout changes from message to message
+            writer.write(conn, int(s), store.serialize_cdr(msg, IMU))
+    _check(read_bag(tmp_path / "mixed"), imu)

@@ -12,6 +12,8 @@ What a bag becomes (a :class:`~vgyro_gui.io.loader.Recording`):
   (a step over 1.5 x the median) is a :class:`~vgyro_gui.io.gaps.Gap`, as in any recording;
 - ``comments`` hold ``rostopic: /topic`` per topic read.
 
+Messages are decoded in blocks by :mod:`.imu_decode` (checked against rosbags' decoder).
+
 Several Imu topics (all of them unless ``topic`` picks some) become one array, channels named
 ``gyro_x:/topic`` (``acc_x:/topic``), aligned by stamps with this policy: the first topic (in the
 bag's sorted topic order, or as given) is the clock; each of its messages is matched with the
@@ -94,23 +96,57 @@ def _chosen(path: Path, reader, topic: str | Sequence[str] | None) -> list[str]:
     return wanted
 
 
+_BLOCK = 65_536  # messages decoded at a time (about 20 MB of raw messages)
+
+
+def _decoded(reader, raws: list[bytes], msgtype: str) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+    """Stamps (int ns) and the six values of a block: in bulk (:mod:`.imu_decode`), else one by one."""
+    from vgyro_gui.io.imu_decode import decode_block
+
+    def deserialize(raw: bytes):
+        return reader.deserialize(raw, msgtype)
+
+    fast = decode_block(raws, reader.is2, deserialize)
+    if fast is not None:
+        return fast
+    stamps, values = [], []
+    for raw in raws:
+        msg = deserialize(raw)
+        w, a, stamp = msg.angular_velocity, msg.linear_acceleration, msg.header.stamp
+        stamps.append(stamp.sec * 1_000_000_000 + stamp.nanosec)
+        values.append((w.x, w.y, w.z, a.x, a.y, a.z))
+    return np.array(stamps, dtype=np.int64), np.array(values, dtype=np.float64).reshape(-1, 6)
+
+
 def _read_topics(path: Path, reader, topics: list[str]) -> dict[str, tuple[NDArray, NDArray]]:
     """Per topic: (stamps, values): header and receive stamps (M, 2) in int ns, and (M, 6) angular
     velocity (rad/s) then linear acceleration (m/s^2)."""
-    stamps: dict[str, list[tuple[int, int]]] = {name: [] for name in topics}
-    values: dict[str, list[tuple[float, ...]]] = {name: [] for name in topics}
-    connections = [c for c in reader.connections if c.topic in stamps]
+    pending: dict[str, tuple[list[bytes], list[int], str]] = {}
+    done: dict[str, list[tuple[NDArray, NDArray]]] = {name: [] for name in topics}
+
+    def flush(name: str) -> None:
+        raws, received, msgtype = pending.pop(name)
+        stamps, values = _decoded(reader, raws, msgtype)
+        done[name].append((np.column_stack([stamps, np.array(received, dtype=np.int64)]), values))
+
+    connections = [c for c in reader.connections if c.topic in done]
     try:
         for connection, received, raw in reader.messages(connections=connections):
-            msg = reader.deserialize(raw, connection.msgtype)
-            w, a, stamp = msg.angular_velocity, msg.linear_acceleration, msg.header.stamp
-            stamps[connection.topic].append((stamp.sec * 1_000_000_000 + stamp.nanosec, received))
-            values[connection.topic].append((w.x, w.y, w.z, a.x, a.y, a.z))
+            raws, times, _ = pending.setdefault(connection.topic, ([], [], connection.msgtype))
+            raws.append(bytes(raw))
+            times.append(received)
+            if len(raws) >= _BLOCK:
+                flush(connection.topic)
+        for name in list(pending):
+            flush(name)
     except Exception as exc:  # a truncated chunk or a bad message, deep inside rosbags
         raise DataError(f"{path}: corrupt ROS bag, reading stopped ({exc or type(exc).__name__})") from None
     return {
-        name: (np.array(stamps[name], dtype=np.int64).reshape(-1, 2), np.array(values[name]).reshape(-1, 6))
-        for name in topics
+        name: (
+            np.concatenate([b[0] for b in blocks]) if blocks else np.zeros((0, 2), np.int64),
+            np.concatenate([b[1] for b in blocks]) if blocks else np.zeros((0, 6)),
+        )
+        for name, blocks in done.items()
     }
 
 
