@@ -31,17 +31,16 @@ def test_a_bag_with_two_topics_asks_and_opens_the_choice(qtbot, tmp_path, main_w
     assert recording.names == ("gyro_x", "gyro_y", "gyro_z") and "rostopic: /imu/b" in recording.comments
     qtbot.waitUntil(lambda: main_window.allan_tab.analysis is not None, timeout=30000)
 
-    main_window.recording = None
     _answer(0)  # all topics, aligned
     main_window.open_file(str(bag))
-    qtbot.waitUntil(lambda: main_window.recording is not None, timeout=20000)
-    assert main_window.recording.n_gyros == 6
+    qtbot.waitUntil(lambda: main_window.recording is not recording, timeout=20000)
+    both = main_window.recording
+    assert both.n_gyros == 6
 
-    main_window.recording = None
     _answer(None)  # cancelled: nothing is read
     main_window.open_file(str(bag))
     qtbot.wait(300)
-    assert main_window.recording is None
+    assert main_window.recording is both
 
 
 def test_a_corrupt_bag_says_why_and_a_single_topic_bag_opens_without_asking(qtbot, tmp_path, main_window):
