@@ -74,6 +74,8 @@ def test_every_key_in_si_with_ten_digits():
         0.31234567891 * KALIBR_NOISE_DENSITY_FACTOR, rel=1e-9
     )
     assert load_as_kalibr(picked)["rostopic"] == "/imu0"
+    bag = [("gyro_x:/imu/a", terms(0.2, 3.0)), ("gyro_x:/imu/b", terms(0.4, 2.0))]  # two topics of a bag
+    assert load_as_kalibr(kalibr_yaml(export(bag, accels))[0])["rostopic"] == "/imu/b"  # N's gyro
 
 
 def test_a_term_not_identified_is_its_bound_said_in_a_comment_and_a_note():

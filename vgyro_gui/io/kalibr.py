@@ -225,7 +225,8 @@ def kalibr_yaml(
             notes.append(
                 f"{v.key} is the 2-sigma upper bound of a term the fit did not identify ({v.channel})"
             )
-    topic = export.rostopic or "/imu0"
+    channel = values[2].channel  # the gyro N came from: "gyro_x:/topic" for a bag with several topics
+    topic = export.rostopic or (channel.split(":", 1)[1] if ":" in channel else "/imu0")
     lines += [f"{v.key}: {v.si:.9e}  # {KALIBR_UNITS[v.key]}" for v in values]
     lines += [f"rostopic: {json.dumps(topic)}", f"update_rate: {_yaml_float(export.rate_hz)}  # Hz"]
     return "\n".join(lines) + "\n", tuple(notes)
