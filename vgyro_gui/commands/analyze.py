@@ -249,7 +249,7 @@ def _write(path, writer, *arguments):
 def run(args: argparse.Namespace) -> int:
     from vgyro_gui.io.files import check_readable
 
-    check_readable(args.file, "recording")  # before the numerical imports: a bad file fails at once
+    check_readable(args.file, "recording", bag_ok=True)  # before the numerical imports: fails at once
     from vgyro_gui.core.analysis import MIN_SAMPLES, AnalysisSettings, analyze_recording
     from vgyro_gui.io.results import analysis_to_json
     from vgyro_gui.io.sources import open_recording
