@@ -94,6 +94,7 @@ class AllanControls(QWidget):
         self.drift.addItem(self.range_region)
         self._drift_curves: list[pg.PlotDataItem] = []
         self.range_label = QLabel("no recording")
+        self.range_label.setWordWrap(True)
         self.whole_button = QPushButton("Whole record")
         self.whole_button.setToolTip("Analyse every sample (gaps are skipped as missing samples)")
         self.whole_button.clicked.connect(self.use_whole_record)
@@ -114,8 +115,8 @@ class AllanControls(QWidget):
         self.despike = QCheckBox("Remove spikes")
         self.despike.setToolTip("Treat the spikes found (red marks) as missing samples of their gyro")
         self.despike.toggled.connect(lambda _on: self.request_changed.emit())
-        row.insertWidget(1, self.despike)
         box.addLayout(row)
+        box.addWidget(self.despike)  # its own row: beside the range it pushed "Whole record" out of view
         form = QFormLayout()
         form.addRow("File holds", self._build_format_row())
         form.addRow("Sample rate", self.rate)

@@ -44,8 +44,9 @@ class ComparisonTable(QTableWidget):
         self.verticalHeader().setVisible(False)
         self.verticalHeader().setDefaultSectionSize(22)
         self.setEditTriggers(QTableWidget.NoEditTriggers)
-        self.horizontalHeader().setSectionResizeMode(QHeaderView.Stretch)
-        self.horizontalHeader().setSectionResizeMode(0, QHeaderView.ResizeToContents)
+        # columns as wide as their numbers (a horizontal scroll bar when the pane is narrow), never elided
+        self.horizontalHeader().setSectionResizeMode(QHeaderView.ResizeToContents)
+        self.horizontalHeader().setStretchLastSection(True)
         self.setToolTip(
             "ARW level: σ(τ)√τ at τ ≥ max(1 s, 1/bandwidth); BI level: the curve's minimum / 0.664\n"
             "(an upper bound where the curve still falls). See docs/fusion.md."

@@ -16,6 +16,7 @@ from PySide6.QtWidgets import (
     QLabel,
     QTableWidget,
     QTableWidgetItem,
+    QTabWidget,
     QVBoxLayout,
     QWidget,
 )
@@ -105,14 +106,16 @@ class FusionResults(QWidget):
         self.table.horizontalHeader().setSectionResizeMode(QHeaderView.Stretch)
         self.table.horizontalHeader().setSectionResizeMode(0, QHeaderView.ResizeToContents)
         self.comparison = ComparisonTable()
-        right = QVBoxLayout()
-        right.addWidget(self.table, 1)
-        right.addWidget(QLabel("At equal bandwidth (the comparison; docs/fusion.md):"))
-        right.addWidget(self.comparison, 1)
+        # two pages, so that each table gets the whole height: squeezed one above the other, the VG
+        # rows of the 1-sigma table fell behind a scroll bar and the comparison's numbers were elided
+        self.tables = QTabWidget()
+        self.tables.addTab(self.table, "1σ per output")
+        self.tables.addTab(self.comparison, "At equal bandwidth")
+        self.tables.setTabToolTip(1, "Every method at the run's bandwidth (see docs/fusion.md)")
         layout = QHBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
         layout.addLayout(left, 5)
-        layout.addLayout(right, 6)
+        layout.addWidget(self.tables, 6)
 
     def show_running(self, message: str) -> None:
         """While a run goes: keep the last numbers, say what is happening."""
