@@ -22,9 +22,10 @@ from dataclasses import replace
 
 import numpy as np
 
-from vgyro_gui.core.fusion.models import arma_model
 from vgyro_gui.core.fusion.dynamic import dynamic_check
+from vgyro_gui.core.fusion.models import arma_model
 from vgyro_gui.core.fusion.pipeline import FusionOptions, FusionResult, fuse
+from vgyro_gui.core.kalman.filter import run_filter
 from vgyro_gui.core.simulation.paper_array import (
     PAPER_AR,
     PAPER_MA,
@@ -32,7 +33,6 @@ from vgyro_gui.core.simulation.paper_array import (
     PAPER_SIGMA2,
     simulate_paper_array,
 )
-from vgyro_gui.core.kalman.filter import run_filter
 
 #: the paper's Section 5: samples -> (VG1 1-sigma, VG2 1-sigma, ratio), deg/s
 PAPER = {

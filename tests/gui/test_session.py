@@ -10,6 +10,7 @@ import sys
 
 import pytest
 from allan_helpers import ANALYSIS_TIMEOUT_MS
+from bags import simulated_imu, write_ros2_bag
 from fusion_helpers import RUN_TIMEOUT_MS
 from PySide6.QtGui import QImage, QKeySequence
 from PySide6.QtWidgets import QMessageBox
@@ -219,3 +220,33 @@ def test_vgyro_gui_opens_a_session_from_the_command_line(tmp_path):
     assert "Traceback" not in proc.stderr and "internal error" not in proc.stderr
     image = QImage(str(png))
     assert image.width() >= 1000 and image.height() >= 650
+
+
+def test_a_session_on_a_ros_bag_keeps_its_topic_bandwidth_and_deviation(
+    qtbot, main_window, new_window, tmp_path
+):
+    imu = simulated_imu(4000, 100.0, seed=7)
+    bag = write_ros2_bag(tmp_path / "bench_bag", {"/imu/left": imu, "/imu/right": imu})
+    w = main_window
+    w.open_file(str(bag), topic=["/imu/right"])
+    qtbot.waitUntil(lambda: settled(w), timeout=RUN_TIMEOUT_MS)
+    w.allan_tab.deviations.select("mdev")
+    w.fusion_tab.params.bandwidth.set_value(5.0)
+    with qtbot.waitSignal(w.fusion_tab.fusion_finished, timeout=RUN_TIMEOUT_MS):
+        w.fusion_tab.run()
+    qtbot.waitUntil(lambda: settled(w), timeout=RUN_TIMEOUT_MS)
+    assert w.fusion_tab.last_run.vg1_bandwidth_hz == pytest.approx(5.0, rel=0.05)
+    path = tmp_path / "bag.vgyro"
+    assert w.sessions.save(path)
+    recording = json.loads(path.read_text())["recording"]
+    assert recording["topics"] == ["/imu/right"] and "units" not in recording  # a bag is read as a bag
+
+    new_window.open_file(str(path))
+    qtbot.waitUntil(lambda: settled(new_window), timeout=RUN_TIMEOUT_MS)
+    assert "rostopic: /imu/right" in new_window.recording.comments
+    assert new_window.recording.n_gyros == 3  # the one topic saved, not both
+    assert new_window.allan_tab.deviations.selected == "mdev"
+    assert new_window.fusion_tab.params.bandwidth.value() == 5.0
+    assert new_window.fusion_tab.last_run.vg1_bandwidth_hz == pytest.approx(
+        w.fusion_tab.last_run.vg1_bandwidth_hz, rel=1e-9
+    )

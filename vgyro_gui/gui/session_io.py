@@ -2,7 +2,8 @@
 
 :class:`SessionController` writes the window's workspace as the document of
 :mod:`vgyro_gui.io.session` (:mod:`vgyro_gui.workspace.session`) and restores it: it reads the
-session, loads its recording in a worker (read as it was: same units and data type), puts the saved
+session, loads its recording in a worker (read as it was: same units and data type, or the same
+topics of a ROS bag), puts the saved
 tab settings in the workspace and then opens the recording, so the fit regions land where they were
 saved when the analysis arrives and the table shows the same fits.
 """
@@ -16,8 +17,9 @@ from PySide6.QtWidgets import QFileDialog
 
 from vgyro_gui.errors import DataError
 from vgyro_gui.gui.workers import TaskRunner
-from vgyro_gui.io.loader import Recording, load_recording
+from vgyro_gui.io.loader import Recording
 from vgyro_gui.io.session import SESSION_SUFFIX, load_session, save_session
+from vgyro_gui.io.sources import open_recording
 from vgyro_gui.workspace.session import restore, session_document
 
 SESSION_FILTER = f"vgyro sessions (*{SESSION_SUFFIX});;All files (*)"
@@ -92,10 +94,13 @@ class SessionController(QObject):
             self.window.show_error(str(exc))
             return
         self._pending = (Path(path), state)
-        source = state["recording"]["resolved_path"]
-        units, data_type = state["recording"].get("units"), state["recording"].get("data_type")
+        read_as = state["recording"]
+        source, topics = read_as["resolved_path"], read_as.get("topics")
+        units, data_type = read_as.get("units"), read_as.get("data_type")
         self.window.statusBar().showMessage(f"Session {Path(path).name}: reading {source} ...")
-        self._loader.submit(lambda progress: load_recording(source, units=units, data_type=data_type))
+        self._loader.submit(
+            lambda progress: open_recording(source, topic=topics, units=units, data_type=data_type)
+        )
 
     def shutdown(self) -> None:
         """Wait for a recording being read (the window calls this when it closes)."""

@@ -270,5 +270,10 @@ def rostopic_of(recording: Recording, gyro: str | None = None) -> str | None:
     """The ROS topic a recording's gyro came from (its ``:topic`` suffix, else the only topic), or None."""
     if gyro is not None and ":" in gyro:
         return gyro.split(":", 1)[1]
-    topics = [c.split(":", 1)[1].strip() for c in recording.comments if c.startswith("rostopic:")]
+    topics = rostopics_of(recording)
     return topics[0] if len(topics) == 1 else None
+
+
+def rostopics_of(recording: Recording) -> tuple[str, ...]:
+    """The ROS topics a recording read from a bag holds (its ``rostopic:`` comments); () for a file."""
+    return tuple(c.split(":", 1)[1].strip() for c in recording.comments if c.startswith("rostopic:"))

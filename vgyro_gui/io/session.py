@@ -8,18 +8,23 @@ document, version :data:`SESSION_VERSION`::
     {"vgyro_session": 1, "vgyro_version": "...", "saved": "ISO time",
      "recording": {"path": ABSOLUTE, "relative_path": FROM THE SESSION'S FOLDER | null,
                    "units": "deg/s" | "rad/s" | "deg/h" | "deg" | "rad", "data_type": "rate" | "angle" |
-                   "delta-angle"},   # units, data_type: optional (read as the file declares when absent)
+                   "delta-angle",
+                   "topics": [ROS TOPIC, ...]},   # units, data_type: optional (read as the file declares
+                                                   # when absent); topics: a ROS bag's Imu topics read
      "allan": {"taus", "detrend_order", "rate_hz", "units", "sample_range": {"t_start_s", "t_stop_s"} | null,
-               "mode", "active_gyro", "regions": {gyro: {term: {"tau_min", "tau_max", "enabled"}}}},
+               "mode", "active_gyro", "regions": {gyro: {term: {"tau_min", "tau_max", "enabled"}}},
+               "despike", "deviation": "adev" | "mdev" | "hdev" | "totdev"},   # the last two optional
      "fusion": {"terms": [{"name", "N_deg_rh", "K_deg_h15", "Q_deg", "sources"}], "correlation": n x n | null,
                 "omega_std", "arma_selection", "arma_p", "arma_q", "arma_method", "samples",
-                "warmup_percent", "detrend_order", "quantization_in_r", "dynamic"},
+                "warmup_percent", "detrend_order", "quantization_in_r", "dynamic",
+                "bandwidth_hz": HZ | null},   # optional (sessions before it: the omega step rules)
      "results": {...}}
 
-Times in s, taus in s, rates in Hz, omega_std in deg/s, terms in customary units (N deg/h^0.5,
-K deg/h^1.5, Q deg). :func:`load_session` checks every key the tabs read (type and presence) and
-raises :class:`~vgyro_gui.errors.DataError` with a one-line message naming the file and the problem.
-No Qt here.
+Keys marked optional were added after version 1 was first written; a session without them opens as
+before. Times in s, taus in s, rates in Hz, bandwidth_hz in Hz, omega_std in deg/s, terms in customary
+units (N deg/h^0.5, K deg/h^1.5, Q deg). :func:`load_session` checks every key the tabs read (type and
+presence) and raises :class:`~vgyro_gui.errors.DataError` with a one-line message naming the file and
+the problem. No Qt here.
 """
 
 from __future__ import annotations
@@ -38,6 +43,7 @@ from vgyro_gui.errors import DataError
 from vgyro_gui.io.files import check_output, read_json, write_atomically
 from vgyro_gui.io.readers import MAX_RATE_DEG_S, MAX_TIME, RATE_RANGE_HZ
 from vgyro_gui.io.results import MAX_COEFFICIENT
+from vgyro_gui.io.rosbag import is_bag
 
 SESSION_VERSION = 1
 SESSION_SUFFIX = ".vgyro"
@@ -47,6 +53,8 @@ MAX_TAU_S = 1e10
 MAX_ARMA_ORDER = 10
 #: the most samples a session may ask the fusion to use (a 32-bit count, as the window's controls)
 MAX_SAMPLES = 2**31 - 1
+#: the highest VG bandwidth read, Hz (the highest sample rate read, :data:`RATE_RANGE_HZ`)
+MAX_BANDWIDTH_HZ = RATE_RANGE_HZ[1]
 #: the largest omega step read, deg/s (rates beyond 1e6 deg/s are outside physical sense)
 MAX_OMEGA_STD = MAX_RATE_DEG_S
 
@@ -189,7 +197,8 @@ _ALLAN = _fields(
         "mode": _value("string"),
         "active_gyro": _value("string", nullable=True),
         "regions": _keyed(_keyed(_TAU_RANGE)),
-    }
+    },
+    optional={"despike": _value("bool"), "deviation": _value("string")},
 )
 _COEFFICIENT = _ranged("number", 0.0, MAX_COEFFICIENT)
 _GYRO_TERMS = _fields(
@@ -215,7 +224,8 @@ _FUSION = _fields(
         "detrend_order": _DETREND,
         "quantization_in_r": _value("bool"),
         "dynamic": _value("bool"),
-    }
+    },
+    optional={"bandwidth_hz": _ranged("number", 0.0, MAX_BANDWIDTH_HZ, nullable=True, low_open=True)},
 )
 
 
@@ -243,7 +253,11 @@ _DOCUMENT = _fields(
     {
         "recording": _fields(
             {"path": _value("string"), "relative_path": _value("string", nullable=True)},
-            optional={"units": _one_of(RATE_UNITS + ANGLE_UNITS), "data_type": _one_of(DATA_TYPES)},
+            optional={
+                "units": _one_of(RATE_UNITS + ANGLE_UNITS),
+                "data_type": _one_of(DATA_TYPES),
+                "topics": _each(_value("string")),
+            },
         ),
         "allan": _ALLAN,
         "fusion": _FUSION,
@@ -334,17 +348,22 @@ def load_session(path: str | os.PathLike[str]) -> dict[str, Any]:
     return document
 
 
+def _is_recording(path: Path) -> bool:
+    """Whether ``path`` is there to be read: a file, or a ROS 2 bag's folder."""
+    return path.is_file() or (path.is_dir() and is_bag(path))
+
+
 def _find_recording(session: Path, recording: Mapping[str, str | None]) -> Path:
     tried = []
     relative = recording["relative_path"]
     if relative is not None:
         candidate = (session.resolve().parent / relative).resolve()
         tried.append(str(candidate))
-        if candidate.is_file():
+        if _is_recording(candidate):
             return candidate
     absolute = Path(str(recording["path"]))
     if str(absolute) not in tried:
         tried.append(str(absolute))
-    if absolute.is_file():
+    if _is_recording(absolute):
         return absolute
     raise DataError(f"{session}: the recording it names is missing: tried {' and '.join(tried)}")

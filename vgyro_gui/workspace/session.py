@@ -1,10 +1,10 @@
 """Sessions from and into the workspace (the document is :mod:`vgyro_gui.io.session`'s).
 
-:func:`session_document` writes what the workspace holds: the recording (path, units, data type as
-read), the Allan tab's and the Fusion tab's settings in session form (kept in the workspace as the
-tabs change them), and the results as a record of what was seen (the analysis' size, the noise terms
-with their source, the last fusion's metrics). :func:`restore` puts a session's settings in the
-workspace for the tabs to apply when its recording opens.
+:func:`session_document` writes what the workspace holds: the recording (path, units and data type as
+read, or a ROS bag's topics), the Allan tab's and the Fusion tab's settings in session form (kept in the
+workspace as the tabs change them), and the results as a record of what was seen (the analysis' size,
+the noise terms with their source, the last fusion's metrics). :func:`restore` puts a session's settings
+in the workspace for the tabs to apply when its recording opens.
 """
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ from __future__ import annotations
 from vgyro_gui.core.noise.terms import TERMS
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.results import format_coefficient, fusion_to_json
+from vgyro_gui.io.rosbag import rostopics_of
 
 
 def session_document(workspace) -> dict:
@@ -49,12 +50,12 @@ def session_document(workspace) -> dict:
         if ws.fusion_result is None
         else {k: v for k, v in fusion_to_json(ws.fusion_result).items() if k != "allan"},
     }
+    topics = rostopics_of(recording)
+    read_as = (
+        {"topics": list(topics)} if topics else {"units": recording.units, "data_type": recording.data_type}
+    )
     return {
-        "recording": {
-            "path": str(recording.path),
-            "units": recording.units,
-            "data_type": recording.data_type,
-        },
+        "recording": {"path": str(recording.path), **read_as},
         "allan": ws.allan_state,
         "fusion": ws.fusion_state,
         "results": results,

@@ -55,6 +55,7 @@ class DeviationPanel(QGroupBox):
             self.kind.addItem(label, kind)
         self.kind.setToolTip("Draw another deviation beside the Allan deviation, as Stable32 computes it")
         self.kind.currentIndexChanged.connect(self.refresh)
+        self.kind.currentIndexChanged.connect(lambda _index: tab.store_state())  # sessions keep the choice
         self.note = QLabel(
             "Drawn dashed with its 68 % band; the noise-term fit stays on the Allan deviation."
         )
@@ -77,6 +78,12 @@ class DeviationPanel(QGroupBox):
     @property
     def selected(self) -> str:
         return self.kind.currentData()
+
+    def select(self, kind: str) -> None:
+        """Choose the deviation drawn (``"adev"``, ``"mdev"``, ...); a kind this version lacks is ignored."""
+        index = self.kind.findData(kind)
+        if index >= 0:
+            self.kind.setCurrentIndex(index)
 
     def curve_name(self, gyro: str) -> str:
         return f"{gyro} {SHORT[self.selected]}"

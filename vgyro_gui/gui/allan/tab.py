@@ -103,7 +103,7 @@ class AllanTab(QWidget):
         self.controls.units_changed.connect(self.plot.set_units)
         self.controls.file_format_changed.connect(self.reinterpret_requested.emit)
         self.fit_panel.coefficients_changed.connect(self._publish_terms)
-        self.fit_panel.gyro_combo.currentTextChanged.connect(lambda _name: self._store_state())
+        self.fit_panel.gyro_combo.currentTextChanged.connect(lambda _name: self.store_state())
         self.deviations = DeviationPanel(self)
         self._build()
 
@@ -181,12 +181,18 @@ class AllanTab(QWidget):
         self._show(recording, new_file=True)
         if state is not None:
             self.controls.restore_session(state)
+            self.deviations.select(state.get("deviation", "adev"))  # absent in older sessions
         self.fit_panel.restore_session(state)
         self.analyse()
 
     def session_state(self) -> dict:
-        """The controls' settings and the fit panel's mode and ranges, JSON-ready (for a session)."""
-        return {**self.controls.session_state(), **self.fit_panel.session_state()}
+        """The controls' settings, the fit panel's mode and ranges and the deviation compared, JSON-ready
+        (for a session)."""
+        return {
+            **self.controls.session_state(),
+            **self.fit_panel.session_state(),
+            "deviation": self.deviations.selected,
+        }
 
     def restore_session(self, state: dict) -> None:
         """Apply a :meth:`session_state` to the next :meth:`set_recording`: the controls before its
@@ -370,9 +376,10 @@ class AllanTab(QWidget):
             detail = self.workspace.request.describe(self.recording.rate_hz)
             shown = dict(payload)
             self.workspace.set_noise_terms(term_set_from(self.analysis, mode, shown, self.recording, detail))
-        self._store_state()
+        self.store_state()
         self.noise_terms_changed.emit(payload)
 
-    def _store_state(self) -> None:
+    def store_state(self) -> None:
+        """Keep the settings shown in the workspace (for a session), once an analysis is shown."""
         if self.analysis is not None:
             self.workspace.set_allan_state(self.session_state())

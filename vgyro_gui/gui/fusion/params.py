@@ -224,14 +224,15 @@ class FusionParamsPanel(QWidget):
     def settings(self) -> FusionSettings:
         """The current choice (raises ValueError on an unreadable edited number)."""
         bandwidth = self.bandwidth.value()
-        omega = None if self.omega_default.isChecked() else float(self.omega_edit.text().replace(",", "."))
+        tuned = bandwidth is not None or self.omega_default.isChecked()  # the omega field is not read
+        omega = None if tuned else float(self.omega_edit.text().replace(",", "."))
         options = FusionOptions(
             bandwidth_hz=bandwidth,
             detrend_order=self.detrend.currentData(),
             arma_order=(self.arma_p.value(), self.arma_q.value()),
             arma_method=self.arma_method.currentData(),
             arma_selection=self.arma_mode.currentData(),
-            omega_std=None if bandwidth is not None else omega,
+            omega_std=omega,
             warmup_fraction=self.warmup.value() / 100.0,
             dynamic=self.dynamic.isChecked(),
             quantization_in_r=self.quantization.isChecked(),
@@ -244,7 +245,8 @@ class FusionParamsPanel(QWidget):
     def session_state(self) -> dict:
         """The parameters as edited, JSON-ready: terms as the run would use them, the edited correlation
         (``None`` when the computed one stands), omega step [deg/s] (``None``: default), ARMA, samples
-        asked, warm-up [%], detrend. Raises ValueError on an unreadable edited number, as :meth:`settings`."""
+        asked, warm-up [%], detrend, bandwidth [Hz] (``None``: the omega step rules). Raises ValueError
+        on an unreadable edited number, as :meth:`settings`."""
         s = self.settings()
         o = s.options
         return {
@@ -260,6 +262,7 @@ class FusionParamsPanel(QWidget):
             "detrend_order": o.detrend_order,
             "quantization_in_r": o.quantization_in_r,
             "dynamic": o.dynamic,
+            "bandwidth_hz": o.bandwidth_hz,
         }
 
     def restore_session(self, state: dict) -> None:
@@ -287,6 +290,7 @@ class FusionParamsPanel(QWidget):
         self.samples_preset.setCurrentIndex(preset)
         self.warmup.setValue(state["warmup_percent"])
         self.dynamic.setChecked(state["dynamic"])
+        self.bandwidth.set_value(state.get("bandwidth_hz"))  # absent in older sessions
         self._filling = False
 
     def apply_term_edits(self, terms: Sequence[dict]) -> None:
