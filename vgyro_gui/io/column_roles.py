@@ -1,0 +1,239 @@
+"""Column roles: which column of a recording file is time, host time, sequence, a gyro, another channel
+or not a channel at all, and the units its header declares.
+
+vgyro's own files name their columns ``t``, ``host_t``, ``seq``, then the gyros (and ``acc*``,
+``temp*``, ``mag*`` channels). Logs written by other tools follow their own naming; the conventions
+read here are general patterns, not one file's names:
+
+- **Units in a name**, in brackets, parentheses or as a suffix: ``w_RS_S_x [rad s^-1]`` (the ASL/EuRoC
+  and TUM-VI datasets), ``Gyroscope x (rad/s)`` (phyphox), ``gyro_rad[0]`` (PX4 log CSVs),
+  ``gx_dps``, ``#timestamp [ns]``, ``Time (s)``, ``time_us``. A unit that is declared is used; one that
+  is not stays the file's (or ``--units``').
+- **Time columns**: ``t`` first, else a name such as ``time``, ``timestamp``, ``stamp`` or ``seconds``
+  (with any unit).
+- **Sequence counters**: ``seq``, ``PacketCounter``, ``packet_counter``, ``sample_counter``.
+- **Not channels**: a vector's magnitude (``Absolute (rad/s)``, ``norm``), integration intervals
+  (``*_integral_dt``), clipping counters (``*_clipping``), time columns other than the one read as
+  ``t`` (``SampleTimeFine``, ``seconds_elapsed``): left out, with a note.
+- **Other channels**: accelerometer, temperature, magnetometer, as :func:`vgyro_gui.io.loader.aux_unit`
+  reads them, plus accelerometer names of the ``a_RS_S_x`` kind.
+- Every other column is a gyro, as in vgyro's own files.
+
+A user can say which columns are which (``--time-column``, ``--gyro-columns``), and what the user
+says wins over every pattern. No Qt and no file access here: names in, roles out.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+#: a time unit in a column name -> its canonical spelling (as ``TIME_UNITS`` of :mod:`.clock`)
+_TIME_UNIT_WORDS = {
+    "s": "s",
+    "sec": "s",
+    "secs": "s",
+    "seconds": "s",
+    "ms": "ms",
+    "msec": "ms",
+    "us": "us",
+    "µs": "us",
+    "usec": "us",
+    "ns": "ns",
+    "nsec": "ns",
+}
+#: a rate unit in a column name (spaces removed, lower case) -> vgyro's spelling
+_RATE_UNIT_WORDS = {
+    "rad/s": "rad/s",
+    "rads^-1": "rad/s",
+    "rad*s^-1": "rad/s",
+    "rad.s^-1": "rad/s",
+    "rad/sec": "rad/s",
+    "rps": "rad/s",
+    "rad": "rad/s",  # PX4's gyro_rad[i]: a rate in rad/s
+    "deg/s": "deg/s",
+    "degs^-1": "deg/s",
+    "°/s": "deg/s",
+    "dps": "deg/s",
+    "deg/sec": "deg/s",
+    "deg/h": "deg/h",
+    "°/h": "deg/h",
+    "deg/hr": "deg/h",
+    "dph": "deg/h",
+}
+_TIME_NAMES = ("time", "timestamp", "stamp", "seconds", "sec", "secs")
+_SEQ_NAMES = ("seq", "sequence", "packetcounter", "packet_counter", "sample_counter", "counter")
+#: substrings of a lower-case name that mark a column that is not a channel (why, for the note)
+_NOT_CHANNELS = {
+    "integral_dt": "an integration interval",
+    "timestamp_relative": "a relative timestamp",
+    "clipping": "a clipping counter",
+}
+_MAGNITUDES = ("absolute", "norm", "magnitude", "abs")
+#: accelerometer names beside the ``acc*`` prefix: ``a_RS_S_x`` (ASL/EuRoC), ``a_x``
+_ACCEL = re.compile(r"^a_(?:[a-z]+_)*[xyz]$")
+_UNIT_GROUP = re.compile(r"\s*[\[(]([^\])]*)[\])]\s*$")
+
+
+@dataclass(frozen=True)
+class Column:
+    """One column's name split into what it names and the unit it declares."""
+
+    name: str
+    base: str  # lower case, unit and a leading '#' removed, e.g. "w_rs_s_x", "time"
+    unit: str | None  # the unit as written, e.g. "rad s^-1", "ns"; None when none is declared
+
+
+@dataclass
+class ColumnRoles:
+    """What each column of a file is (indices into the header's names).
+
+    Attributes
+    ----------
+    time, host_time, seq : int or None
+        The time column, the host arrival time column and the frame counter.
+    time_unit : str or None
+        The unit the time column's name declares (``"s"``, ``"ms"``, ``"us"``, ``"ns"``), else None.
+    gyros : list of int
+        The gyro columns, in file order.
+    rate_units : str or None
+        The unit every gyro column's name declares (``"deg/s"``, ``"rad/s"``, ``"deg/h"``), else None.
+    aux : list of int
+        Accelerometer, temperature and magnetometer columns.
+    ignored : list of int
+        Columns that are no channel (a magnitude, an integration interval, a second time).
+    notes : list of str
+        What a user should know about the roles (a column left out, a unit read from the header).
+    """
+
+    time: int | None = None
+    host_time: int | None = None
+    seq: int | None = None
+    time_unit: str | None = None
+    gyros: list[int] = field(default_factory=list)
+    rate_units: str | None = None
+    aux: list[int] = field(default_factory=list)
+    ignored: list[int] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+
+
+def split_name(name: str) -> Column:
+    """``name``'s base and declared unit: ``"w_RS_S_x [rad s^-1]"`` -> ``("w_rs_s_x", "rad s^-1")``."""
+    text = name.strip().lstrip("#").strip()
+    unit = None
+    bracket = _UNIT_GROUP.search(text)
+    if bracket:
+        inner = bracket.group(1).strip()
+        if text[: bracket.start()].strip():  # "gyro_rad[0]" holds an index, not a unit
+            if not inner.isdigit():
+                unit, text = inner, text[: bracket.start()]
+            else:
+                text = text[: bracket.start()]
+    base = text.strip().lower()
+    if unit is None:
+        head, _, tail = base.rpartition("_")
+        if head and (tail in _TIME_UNIT_WORDS or tail in _RATE_UNIT_WORDS):
+            base, unit = head, tail
+    return Column(name, base, unit)
+
+
+def rate_unit(unit: str | None) -> str | None:
+    """vgyro's spelling of a declared rate unit (``"rad s^-1"`` -> ``"rad/s"``), None if it is none."""
+    if unit is None:
+        return None
+    key = re.sub(r"\s+", "", unit.lower())
+    return _RATE_UNIT_WORDS.get(key) or _RATE_UNIT_WORDS.get(key.replace("sec", "s"))
+
+
+def time_unit(unit: str | None) -> str | None:
+    """The canonical time unit a declared unit names (``"[ns]"`` -> ``"ns"``), None if it is none."""
+    return None if unit is None else _TIME_UNIT_WORDS.get(unit.strip().lower())
+
+
+def _is_time(column: Column) -> bool:
+    return column.base in _TIME_NAMES or (column.base == "t" and column.unit is not None)
+
+
+def assign_roles(
+    names: Sequence[str],
+    *,
+    is_aux=lambda name: False,
+    time_column: str | None = None,
+    gyro_columns: Sequence[str] | None = None,
+) -> ColumnRoles:
+    """The role of each of ``names`` (a header row), by vgyro's names, the conventions above, or as told.
+
+    Parameters
+    ----------
+    names : sequence of str
+        The header's column names, in file order.
+    is_aux : callable
+        Whether a name is an auxiliary channel by vgyro's prefixes (``acc``, ``temp``, ``mag``).
+    time_column : str, optional
+        The time column's name, as the user says (case-insensitive; ``"none"`` for no time column).
+    gyro_columns : sequence of str, optional
+        The gyro columns' names, as the user says; every other column is then left out (auxiliary
+        channels excepted).
+
+    Raises
+    ------
+    KeyError
+        A name the user gave is not in ``names`` (the message lists those that are).
+    """
+    columns = [split_name(n) for n in names]
+    lowered = [n.strip().lower() for n in names]
+    roles = ColumnRoles()
+
+    def find(wanted: str, what: str) -> int:
+        key = wanted.strip().lower()
+        if key in lowered:
+            return lowered.index(key)
+        bases = [c.base for c in columns]
+        if key in bases:
+            return bases.index(key)
+        raise KeyError(f"no column {wanted!r} for {what} (the columns are {', '.join(names)})")
+
+    if time_column is not None:
+        roles.time = None if time_column.strip().lower() == "none" else find(time_column, "--time-column")
+    elif "t" in lowered:
+        roles.time = lowered.index("t")
+    else:
+        roles.time = next((i for i, c in enumerate(columns) if _is_time(c)), None)
+    roles.host_time = lowered.index("host_t") if "host_t" in lowered else None
+    roles.seq = next((i for i, c in enumerate(columns) if c.base in _SEQ_NAMES), None)
+    if roles.time is not None:
+        roles.time_unit = time_unit(columns[roles.time].unit)
+    taken = {i for i in (roles.time, roles.host_time, roles.seq) if i is not None}
+    chosen = None if gyro_columns is None else [find(g, "--gyro-columns") for g in gyro_columns]
+    for i, column in enumerate(columns):
+        if i in taken:
+            continue
+        why = None if chosen is not None and i in chosen else _not_a_channel(column)
+        if why is None and (is_aux(column.name) or _ACCEL.match(column.base)):
+            roles.aux.append(i)
+        elif why is None and chosen is not None and i not in chosen:
+            why = "not in --gyro-columns"
+        if why is not None:
+            roles.ignored.append(i)
+            roles.notes.append(f"column '{column.name}' is left out ({why})")
+        elif i not in roles.aux:
+            roles.gyros.append(i)
+    if chosen is not None:
+        roles.gyros = [i for i in chosen if i not in taken]
+    units = {rate_unit(columns[i].unit) for i in roles.gyros}
+    if len(units) == 1 and None not in units:
+        roles.rate_units = units.pop()
+    return roles
+
+
+def _not_a_channel(column: Column) -> str | None:
+    """Why ``column`` (not the time column) is no channel: a magnitude, an interval, a time, or None."""
+    for part, why in _NOT_CHANNELS.items():
+        if part in column.base:
+            return why
+    if column.base in _MAGNITUDES:
+        return "a magnitude"
+    if _is_time(column) or "time" in column.base or column.base.endswith("_elapsed"):
+        return "a time column not read as t; name it with --time-column"
+    return None
