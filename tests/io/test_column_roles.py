@@ -4,13 +4,12 @@ from __future__ import annotations
 
 import pytest
 
-from vgyro_gui.io.column_roles import assign_roles, rate_unit, split_name
-from vgyro_gui.io.loader import aux_unit
+from vgyro_gui.io.column_roles import assign_roles, aux_unit, rate_unit, split_name
 
 
 def roles(header: str, **kwargs):
     names = [cell.strip().strip('"') for cell in header.split(",")]
-    found = assign_roles(names, is_aux=lambda name: aux_unit(name) is not None, **kwargs)
+    found = assign_roles(names, **kwargs)
     pick = lambda indices: [names[i] for i in indices]  # noqa: E731
     return found, pick
 
@@ -102,3 +101,8 @@ def test_names_split_into_base_and_unit(name, base, unit):
 )
 def test_rate_units_are_read(unit, expected):
     assert rate_unit(unit) == expected
+
+
+def test_auxiliary_channels_by_name():
+    names = ("acc_x", "Temp_board", "MagZ", "a_RS_S_y [m s^-2]", "gyro_x", "a_rate")
+    assert [aux_unit(n) for n in names] == ["m/s^2", "degC", "uT", "m/s^2", None, None]

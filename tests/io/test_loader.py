@@ -315,8 +315,8 @@ def test_other_column_names_are_gyros_and_keep_their_names(tmp_path):
     recording = load_recording(put(tmp_path, "n.csv", "T,x_rate,Y rate\n0,1,2\n0.01,1,2\n"))
     assert recording.names == ("x_rate", "Y rate") and recording.warnings == ()
     timed = load_recording(put(tmp_path, "time.csv", "time,gyro1\n0,1\n0.01,1\n"))
-    assert timed.names == ("time", "gyro1")
-    assert any("column 'time' is read as a gyro; call the time column 't'" in w for w in timed.warnings)
+    assert timed.names == ("gyro1",)  # a column named time is the time (io.column_roles)
+    np.testing.assert_allclose(timed.t, [0.0, 0.01])
 
 
 def test_comments_and_metadata(tmp_path):

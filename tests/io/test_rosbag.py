@@ -108,7 +108,7 @@ def test_unset_header_stamps_use_the_receive_times(tmp_path, imu):
 def test_open_recording_dispatches_and_refuses_what_does_not_apply(tmp_path, imu):
     path = write_ros2_bag(tmp_path / "b", {"/imu0": imu})
     assert open_recording(path, topic="/imu0").samples == 400
-    with pytest.raises(DataError, match="--units/--data/--time-unit do not apply"):
+    with pytest.raises(DataError, match="--time-unit/--time-column/--gyro-columns do not apply"):
         open_recording(path, units="deg/s")
     csv = tmp_path / "r.csv"
     csv.write_text("gyro1\n1\n2\n3\n")

@@ -19,7 +19,7 @@ import json
 import math
 import sys
 
-from vgyro_gui.commands.data_quality import add_data_quality_options
+from vgyro_gui.commands.data_quality import add_data_quality_options, reading_options
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS
 from vgyro_gui.errors import DataError
 
@@ -265,7 +265,7 @@ def run(args: argparse.Namespace) -> int:
         data_type=args.data,
         rate_hz=args.rate,
         min_samples=MIN_SAMPLES,
-        time_unit=args.time_unit,
+        **reading_options(args),
     )
     tau_range = parse_tau_range(args.tau_range)
     settings = AnalysisSettings(

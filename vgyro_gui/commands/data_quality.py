@@ -1,12 +1,17 @@
-"""The options ``vgyro analyze`` and ``vgyro fuse`` share about gaps, spikes and the clock."""
+"""The options ``vgyro analyze`` and ``vgyro fuse`` share about gaps, spikes, the clock and the columns."""
 
 from __future__ import annotations
 
 import argparse
 
+#: ``--time-unit``'s choices: the keys of ``vgyro_gui.io.clock.TIME_UNITS`` (not imported: NumPy would
+#: slow down ``--help``; a test checks they agree)
+TIME_UNIT_CHOICES = ("s", "ms", "us", "ns")
+
 
 def add_data_quality_options(p: argparse.ArgumentParser) -> None:
-    """``--segment {all,longest}``, ``--despike``, ``--time-unit {s,ms,us}``."""
+    """``--segment {all,longest}``, ``--despike``, ``--time-unit {s,ms,us,ns}``, ``--time-column``,
+    ``--gyro-columns``."""
     p.add_argument(
         "--segment",
         choices=("all", "longest"),
@@ -21,6 +26,31 @@ def add_data_quality_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--time-unit",
-        choices=("s", "ms", "us"),
-        help="unit of the file's t column (default: seconds)",
+        choices=TIME_UNIT_CHOICES,
+        help="unit of the file's time column (default: as its name says, e.g. 'timestamp [ns]', else s)",
     )
+    p.add_argument(
+        "--time-column",
+        metavar="NAME",
+        help="the time column (default: t, else a column named time, timestamp, ...; 'none': no time)",
+    )
+    p.add_argument(
+        "--gyro-columns",
+        metavar="A,B,...",
+        type=_names,
+        help="the gyro columns, in this order (default: every column that is not time, a counter, "
+        "an acc/temp/mag channel or a magnitude)",
+    )
+
+
+def _names(text: str) -> list[str]:
+    """``--gyro-columns a,b,c`` as names (an empty name is refused)."""
+    names = [name.strip() for name in text.split(",")]
+    if not all(names):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected column names separated by commas")
+    return names
+
+
+def reading_options(args: argparse.Namespace) -> dict:
+    """The keywords of :func:`~vgyro_gui.io.sources.open_recording` these options set."""
+    return {"time_unit": args.time_unit, "time_column": args.time_column, "gyro_columns": args.gyro_columns}

@@ -17,7 +17,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from vgyro_gui.commands.data_quality import add_data_quality_options
+from vgyro_gui.commands.data_quality import add_data_quality_options, reading_options
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.files import check_output, check_readable
 
@@ -129,7 +129,7 @@ def run(args: argparse.Namespace) -> int:
     from vgyro_gui.io.results import fusion_to_json, read_analysis_terms
     from vgyro_gui.io.sources import open_recording
 
-    rec = open_recording(args.file, topic=args.topic, min_samples=MIN_SAMPLES, time_unit=args.time_unit)
+    rec = open_recording(args.file, topic=args.topic, min_samples=MIN_SAMPLES, **reading_options(args))
     given = fusion_input(rec, args.samples, segment=args.segment, despike=args.despike)
     for warning in given.warnings:
         sys.stderr.write(f"warning: {args.file}: {warning}\n")

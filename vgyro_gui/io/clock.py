@@ -16,7 +16,7 @@ import numpy as np
 from vgyro_gui.io.gaps import GAP_PERIODS
 
 #: what a ``--time-unit`` names, in seconds
-TIME_UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6}
+TIME_UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "ns": 1e-9}
 #: jitter (rms step spread over the mean step) above which a recording gets a note
 JITTER_NOTE = 0.10
 #: a rate from t below this [Hz] suggests a t column in ms or us (gyros sample faster)
@@ -75,6 +75,6 @@ def clock_notes(name: str, clock: Clock, declared: bool) -> list[str]:
         step = 1.0 / clock.rate_hz
         notes.append(
             f"{name}: t steps by {step:g} on average, a {clock.rate_hz:g} Hz gyro: if t is in "
-            "milliseconds or microseconds, give --time-unit ms (or us), or --rate"
+            "milliseconds, microseconds or nanoseconds, give --time-unit ms (or us, ns), or --rate"
         )
     return notes

@@ -15,8 +15,8 @@ read here are general patterns, not one file's names:
 - **Not channels**: a vector's magnitude (``Absolute (rad/s)``, ``norm``), integration intervals
   (``*_integral_dt``), clipping counters (``*_clipping``), time columns other than the one read as
   ``t`` (``SampleTimeFine``, ``seconds_elapsed``): left out, with a note.
-- **Other channels**: accelerometer, temperature, magnetometer, as :func:`vgyro_gui.io.loader.aux_unit`
-  reads them, plus accelerometer names of the ``a_RS_S_x`` kind.
+- **Other channels** (:func:`aux_unit`): accelerometer (``acc*``, and ``a_RS_S_x``-like names),
+  temperature (``temp*``), magnetometer (``mag*``), in m/s^2, degC and uT.
 - Every other column is a gyro, as in vgyro's own files.
 
 A user can say which columns are which (``--time-column``, ``--gyro-columns``), and what the user
@@ -73,6 +73,8 @@ _NOT_CHANNELS = {
 _MAGNITUDES = ("absolute", "norm", "magnitude", "abs")
 #: accelerometer names beside the ``acc*`` prefix: ``a_RS_S_x`` (ASL/EuRoC), ``a_x``
 _ACCEL = re.compile(r"^a_(?:[a-z]+_)*[xyz]$")
+#: name prefixes (lower case) of auxiliary columns -> their unit: accelerometer, temperature, magnetometer
+AUX_PREFIXES = {"acc": "m/s^2", "temp": "degC", "mag": "uT"}
 _UNIT_GROUP = re.compile(r"\s*[\[(]([^\])]*)[\])]\s*$")
 
 
@@ -151,6 +153,14 @@ def time_unit(unit: str | None) -> str | None:
     return None if unit is None else _TIME_UNIT_WORDS.get(unit.strip().lower())
 
 
+def aux_unit(name: str) -> str | None:
+    """The unit of an auxiliary column by its name (:data:`AUX_PREFIXES`, or ``a_RS_S_x``-like names:
+    m/s^2), None for a gyro."""
+    lowered = name.strip().lower()
+    unit = next((unit for prefix, unit in AUX_PREFIXES.items() if lowered.startswith(prefix)), None)
+    return unit or ("m/s^2" if _ACCEL.match(split_name(name).base) else None)
+
+
 def _is_time(column: Column) -> bool:
     return column.base in _TIME_NAMES or (column.base == "t" and column.unit is not None)
 
@@ -158,7 +168,6 @@ def _is_time(column: Column) -> bool:
 def assign_roles(
     names: Sequence[str],
     *,
-    is_aux=lambda name: False,
     time_column: str | None = None,
     gyro_columns: Sequence[str] | None = None,
 ) -> ColumnRoles:
@@ -168,8 +177,6 @@ def assign_roles(
     ----------
     names : sequence of str
         The header's column names, in file order.
-    is_aux : callable
-        Whether a name is an auxiliary channel by vgyro's prefixes (``acc``, ``temp``, ``mag``).
     time_column : str, optional
         The time column's name, as the user says (case-insensitive; ``"none"`` for no time column).
     gyro_columns : sequence of str, optional
@@ -210,7 +217,7 @@ def assign_roles(
         if i in taken:
             continue
         why = None if chosen is not None and i in chosen else _not_a_channel(column)
-        if why is None and (is_aux(column.name) or _ACCEL.match(column.base)):
+        if why is None and aux_unit(column.name) is not None:
             roles.aux.append(i)
         elif why is None and chosen is not None and i not in chosen:
             why = "not in --gyro-columns"

@@ -256,9 +256,40 @@ def _header_names(header: str, delimiter: str | None, source: str, line: int) ->
     return names
 
 
-def _is_data(line: str) -> bool:
+#: what starts a comment line: ``#``, and ``//`` and ``%`` as other tools' logs write their preambles
+COMMENT_MARKS = ("#", "//", "%")
+
+
+def _is_comment(line: str) -> bool:
+    return line.lstrip().startswith(COMMENT_MARKS)
+
+
+def _comment_text(line: str) -> str:
+    """A comment line without its mark and the spaces around."""
     stripped = line.strip()
-    return bool(stripped) and not stripped.startswith("#")
+    mark = next(m for m in COMMENT_MARKS if stripped.startswith(m))
+    return stripped[len(mark) :].strip()
+
+
+def _is_data(line: str) -> bool:
+    return bool(line.strip()) and not _is_comment(line)
+
+
+def _commented_header(physical: list[str], first_row: int) -> int | None:
+    """The index of a comment line that is the header, as in ``#timestamp [ns],w_x [rad s^-1],...``
+    (ASL/EuRoC datasets): the last comment line above a first row of numbers, when it splits into as
+    many names as that row has fields. None when there is none."""
+    row = physical[first_row]
+    if not all(_is_number(cell.strip()) for cell in _split(row, sniff_delimiter(row, row))):
+        return None
+    above = next((i for i in range(first_row - 1, -1, -1) if physical[i].strip()), None)
+    if above is None or not _is_comment(physical[above]):
+        return None
+    names = _comment_text(physical[above])
+    delimiter = sniff_delimiter(names, row)
+    cells = [cell.strip() for cell in _split(names, delimiter)]
+    fits = len(cells) == len(_split(row, delimiter)) > 1
+    return above if fits and not any(_is_number(cell) for cell in cells) and all(cells) else None
 
 
 def _data_rows(
@@ -272,7 +303,7 @@ def _data_rows(
         rows = physical[start:]
         return rows, np.arange(start + 1, start + 1 + len(rows), dtype=np.int64), []
     keep = [i for i in range(start, len(physical)) if _is_data(physical[i])]
-    comments = [i for i in range(start, len(physical)) if physical[i].lstrip().startswith("#")]
+    comments = [i for i in range(start, len(physical)) if _is_comment(physical[i])]
     return [physical[i] for i in keep], np.asarray(keep, dtype=np.int64) + 1, comments
 
 
@@ -302,15 +333,20 @@ def parse_table(text: str, source: str, *, filtered: bool = False) -> Table:
     header_index = next((i for i, line in enumerate(physical) if _is_data(line)), None)
     if header_index is None:
         raise DataError(f"{source}: no header and no data, only comment lines")
+    first_row = header_index + 1
+    commented = _commented_header(physical, header_index)
+    if commented is not None:  # the names in a comment line, the numbers start at once
+        header_index, first_row = commented, header_index
+    header_text = physical[header_index] if commented is None else _comment_text(physical[header_index])
     header_line = header_index + 1
     if not filtered:
-        body_offset = sum(len(physical[i]) + 1 for i in range(header_line)) - 1  # at the header's \n
+        body_offset = sum(len(physical[i]) + 1 for i in range(first_row)) - 1  # at the header's \n
         filtered = text.find("#", body_offset) >= 0 or text.find("\n\n", body_offset) >= 0
-    rows, lines, body_comments = _data_rows(physical, header_line, filtered)
+    rows, lines, body_comments = _data_rows(physical, first_row, filtered)
     if not rows:
         raise DataError(f"{source}: header only (line {header_line}), no data rows")
-    delimiter = sniff_delimiter(physical[header_index], rows[0])
-    names = _header_names(physical[header_index], delimiter, source, header_line)
+    delimiter = sniff_delimiter(header_text, rows[0])
+    names = _header_names(header_text, delimiter, source, header_line)
     if delimiter != "," and "," in rows[0]:
         rows = [row.replace(",", ".") for row in rows]  # decimal commas
     warnings = []
@@ -349,7 +385,7 @@ def parse_table(text: str, source: str, *, filtered: bool = False) -> Table:
         values=values,
         lines=lines,
         header_line=header_line,
-        comments=tuple(physical[i].strip()[1:].strip() for i in comment_lines),
+        comments=tuple(_comment_text(physical[i]) for i in comment_lines),
         metadata=_metadata(physical, comment_lines),
         warnings=tuple(warnings),
         unterminated_last=unterminated and lines[-1] == len(physical),
@@ -360,7 +396,7 @@ def _metadata(physical: list[str], comment_lines: list[int]) -> dict[str, tuple[
     """``# key: value`` pairs of the comment lines; the first of a key wins."""
     found: dict[str, tuple[str, int]] = {}
     for index in comment_lines:
-        match = _KEY_VALUE.match(physical[index].strip()[1:])
+        match = _KEY_VALUE.match(_comment_text(physical[index]))
         if match:
             key = match.group(1).strip().lower().replace(" ", "_").replace("-", "_")
             found.setdefault(key, (match.group(2), index + 1))

@@ -22,7 +22,7 @@ from __future__ import annotations
 import json
 import math
 import os
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -40,7 +40,8 @@ from vgyro_gui.core.preprocess import (
     to_deg_per_s,
 )
 from vgyro_gui.errors import DataError
-from vgyro_gui.io.clock import TIME_UNITS, Clock, clock_notes, measure_clock
+from vgyro_gui.io.clock import SLOW_CLOCK_HZ, TIME_UNITS, Clock, clock_notes, measure_clock
+from vgyro_gui.io.column_roles import AUX_PREFIXES, aux_unit
 from vgyro_gui.io.csv_parse import decode_text, parse_table
 from vgyro_gui.io.files import read_bounded, recording_byte_limit
 from vgyro_gui.io.gaps import Gap, find_gaps, grid_positions, seq_positions
@@ -55,17 +56,24 @@ from vgyro_gui.io.readers import (
 )
 
 #: columns that are not gyros
-SPECIAL_COLUMNS = ("t", "host_t", "seq")
 #: a vgyro sidecar's own key (value: the sidecar format version); a FILE.json is read only with it
 SIDECAR_MARKER = "vgyro_sidecar"
-#: name prefixes (lower case) of auxiliary columns -> their unit: accelerometer, temperature, magnetometer
-AUX_PREFIXES = {"acc": "m/s^2", "temp": "degC", "mag": "uT"}
 #: the sample rate assumed when nothing gives one
 DEFAULT_RATE_HZ = 100.0
 #: a declared rate further than this (relative) from the one t shows earns a warning
 _RATE_MISMATCH = 0.01
+#: what a too slow clock in s suggests
+_TIME_UNIT_HINT = "; if it is in ms, us or ns, give --time-unit"
 
-__all__ = ["AUX_PREFIXES", "DEFAULT_RATE_HZ", "SIDECAR_MARKER", "Gap", "Recording", "load_recording"]
+__all__ = [
+    "AUX_PREFIXES",
+    "DEFAULT_RATE_HZ",
+    "SIDECAR_MARKER",
+    "Gap",
+    "Recording",
+    "aux_unit",
+    "load_recording",
+]
 
 
 def _frozen(array: NDArray | None, dtype: type) -> NDArray | None:
@@ -225,6 +233,8 @@ def load_recording(
     rate_hz: float | None = None,
     min_samples: int = 2,
     time_unit: str | None = None,
+    time_column: str | None = None,
+    gyro_columns: Sequence[str] | None = None,
 ) -> Recording:
     """Read and validate a recording.
 
@@ -243,8 +253,12 @@ def load_recording(
         with a warning.
     min_samples : int
         Fewest rate samples the caller's analysis can use.
-    time_unit : {"s", "ms", "us"}, optional
-        The unit of the ``t`` column (seconds when not given).
+    time_unit : {"s", "ms", "us", "ns"}, optional
+        The unit of the time column (when not given: as its name declares, e.g. ``timestamp [ns]``,
+        else seconds).
+    time_column, gyro_columns : optional
+        Which column is the time (``"none"``: none) and which are the gyros, by name; by default
+        they are found by their names (:mod:`vgyro_gui.io.column_roles`). CSV/TSV files only.
 
     Raises
     ------
@@ -258,15 +272,21 @@ def load_recording(
     data = read_bounded(file, recording_byte_limit(), "recording")
     try:
         if file.suffix.lower() == ".npz":
+            if time_column is not None or gyro_columns is not None:
+                raise DataError(f"{name}: an .npz names its arrays; --time-column/--gyro-columns are for CSV")
             source = read_npz(data, name)
         else:
             text, warnings = decode_text(data, name)
             del data  # the text replaces the bytes: one copy less while parsing
-            source = source_from_table(parse_table(text, name), name, SPECIAL_COLUMNS, warnings)
+            table = parse_table(text, name)
+            source = source_from_table(
+                table, name, warnings, time_column=time_column, gyro_columns=gyro_columns
+            )
     except MemoryError:
         raise DataError(f"{name}: not enough memory to load this recording") from None
     aux = split_aux(source)
     sidecar = _find_sidecar(file, source)
+    time_unit = time_unit or source.time_unit  # as given, else as the time column's name says
     if time_unit is not None:
         source = _scaled_time(source, time_unit, name)
     return _build(file, name, source, sidecar, units, data_type, rate_hz, min_samples, aux)
@@ -298,7 +318,8 @@ def _sample_rate(
             warnings.append(f"{name}: the rate is {rate:g} Hz from {where}, t shows {clock.rate_hz:.6g} Hz")
         return rate, clock
     if clock is not None:
-        return check_rate_hz(clock.rate_hz, f"{name}: t (in s)"), clock
+        where = f"{name}: t (in s{'' if clock.rate_hz >= SLOW_CLOCK_HZ else _TIME_UNIT_HINT})"
+        return check_rate_hz(clock.rate_hz, where), clock
     warnings.append(
         f"{name}: no sample rate given and no t column to measure it: assuming {DEFAULT_RATE_HZ:g} Hz"
     )
@@ -336,12 +357,6 @@ def _has_marker(path: Path) -> bool:
     except (OSError, UnicodeDecodeError, ValueError):
         return False
     return isinstance(content, dict) and SIDECAR_MARKER in content
-
-
-def aux_unit(name: str) -> str | None:
-    """The unit of an auxiliary column by its name's prefix (:data:`AUX_PREFIXES`), None for a gyro."""
-    lowered = name.lower()
-    return next((unit for prefix, unit in AUX_PREFIXES.items() if lowered.startswith(prefix)), None)
 
 
 def split_aux(source: Source) -> dict[str, NDArray[np.float64]]:

@@ -10,7 +10,7 @@ from __future__ import annotations
 import io
 import zipfile
 import zlib
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vgyro_gui.errors import DataError
+from vgyro_gui.io.column_roles import assign_roles
 from vgyro_gui.io.csv_parse import Table
 from vgyro_gui.io.files import read_json
 
@@ -34,7 +35,6 @@ _KEYS = {
 
 
 #: gyro column names that look like a time column under another name
-_TIME_LIKE = ("t_s", "t(s)", "t [s]", "timestamp", "seconds")
 
 #: a rate beyond this, deg/s, is outside physical sense (rate tables turn at ~1e4 deg/s at most;
 #: MEMS gyros saturate below 1e4 deg/s): a unit mistake, a corrupt cell or a sensor's overflow marker
@@ -70,6 +70,8 @@ class Source:
     metadata: dict[str, tuple[str, str]] = field(default_factory=dict)
     comments: tuple[str, ...] = ()
     warnings: list[str] = field(default_factory=list)
+    #: the unit the time column's name declares ("s", "ms", "us", "ns"), None when it declares none
+    time_unit: str | None = None
 
 
 @dataclass(frozen=True)
@@ -88,8 +90,16 @@ def _canonical(metadata: dict[str, tuple[str, str]]) -> dict[str, tuple[str, str
     return found
 
 
-def source_from_table(table: Table, name: str, special: tuple[str, ...], warnings: list[str]) -> Source:
-    """Give the columns of a parsed CSV their roles and validate them.
+def source_from_table(
+    table: Table,
+    name: str,
+    warnings: list[str],
+    *,
+    time_column: str | None = None,
+    gyro_columns: Sequence[str] | None = None,
+) -> Source:
+    """Give the columns of a parsed CSV their roles (:func:`~vgyro_gui.io.column_roles.assign_roles`)
+    and validate them.
 
     Parameters
     ----------
@@ -97,47 +107,55 @@ def source_from_table(table: Table, name: str, special: tuple[str, ...], warning
         From :func:`vgyro_gui.io.csv_parse.parse_table`.
     name : str
         The file name, for messages.
-    special : tuple of str
-        The names of the time, host-time and sequence columns (in that order), matched
-        case-insensitively; every other column is a gyro.
     warnings : list of str
-        Warnings so far (from decoding); the table's are added.
+        Warnings so far (from decoding); the table's and the roles' notes are added.
+    time_column, gyro_columns : optional
+        The time column's name (``"none"``: no time column) and the gyro columns' names, as the user
+        says; by default the roles come from the names.
     """
-    lowered = [column.lower() for column in table.names]
-    roles = {role: lowered.index(role) if role in lowered else None for role in special}
-    gyro_columns = [i for i, column in enumerate(lowered) if column not in special]
-    if not gyro_columns:
+    where = f"{name} line {table.header_line}"
+    try:
+        roles = assign_roles(table.names, time_column=time_column, gyro_columns=gyro_columns)
+    except KeyError as exc:
+        raise DataError(f"{where}: {exc.args[0]}") from None
+    channels = sorted(roles.gyros + roles.aux) if gyro_columns is None else roles.gyros + roles.aux
+    if not channels:  # auxiliary channels alone: io.loader.split_aux says so
         raise DataError(
-            f"{name} line {table.header_line}: no gyro column (the columns are "
-            f"{', '.join(table.names)}; every column but {', '.join(special)} is a gyro)"
+            f"{where}: no gyro column (the columns are {', '.join(table.names)}; every column but "
+            "the time, host_t and seq columns and the accelerometer, temperature or magnetometer "
+            "channels is a gyro)"
         )
 
-    def column(role: str) -> NDArray[np.float64] | None:
-        index = roles[role]
+    def column(index: int | None) -> NDArray[np.float64] | None:
         return None if index is None else table.values[:, index]
 
-    t_name, host_name, seq_name = special
+    metadata = _canonical({k: (v, f"line {line}") for k, (v, line) in table.metadata.items()})
     source = Source(
         name=name,
-        names=tuple(table.names[i] for i in gyro_columns),
-        gyros=table.values[:, gyro_columns],
+        names=tuple(table.names[i] for i in channels),
+        gyros=table.values[:, channels],
         locate=lambda row: f"line {table.lines[row]}",
-        t=column(t_name),
-        host_t=column(host_name),
-        metadata=_canonical({k: (v, f"line {line}") for k, (v, line) in table.metadata.items()}),
+        t=column(roles.time),
+        host_t=column(roles.host_time),
+        metadata=metadata,
         comments=table.comments,
-        warnings=[*warnings, *table.warnings],
+        warnings=[*warnings, *table.warnings, *(f"{where}: {note}" for note in roles.notes)],
+        time_unit=roles.time_unit,
     )
-    for gyro in source.names:
-        if gyro.lower().startswith("time") or gyro.lower() in _TIME_LIKE:
+    if roles.rate_units is not None:
+        declared = metadata.setdefault(
+            "units", (roles.rate_units, f"line {table.header_line} (column names)")
+        )
+        if declared[0] != roles.rate_units:
             source.warnings.append(
-                f"{name} line {table.header_line}: column '{gyro}' is read as a gyro; "
-                "call the time column 't' (seconds) to use it as time"
+                f"{name}: the units are {declared[0]} by {declared[1]}; "
+                f"the column names say {roles.rate_units}"
             )
-    check_finite(source, table.values, table.names)
-    seq = column(seq_name)
-    if seq is not None:
-        source.seq = integer_column(source, seq, table.names[roles[seq_name]])
+    read = [i for i in range(len(table.names)) if i not in roles.ignored]  # a left-out column may hold NaN
+    values = table.values if not roles.ignored else table.values[:, read]
+    check_finite(source, values, tuple(table.names[i] for i in read))
+    if roles.seq is not None:
+        source.seq = integer_column(source, table.values[:, roles.seq], table.names[roles.seq])
     check_time(source, table.unterminated_last)
     return source
 

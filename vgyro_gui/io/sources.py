@@ -20,11 +20,14 @@ def open_recording(
     rate_hz: float | None = None,
     min_samples: int = 2,
     time_unit: str | None = None,
+    time_column: str | None = None,
+    gyro_columns: Sequence[str] | None = None,
 ) -> Recording:
     """A :class:`Recording` from a ROS bag (``.bag``, ``.mcap``, ``.db3``, a ROS 2 bag folder) or a file.
 
     ``topic`` picks the Imu topic(s) of a bag (all by default) and is refused for other files;
-    ``units``, ``data_type`` and ``time_unit`` are refused for bags (an Imu message holds rad/s rates
+    ``units``, ``data_type``, ``time_unit``, ``time_column`` and ``gyro_columns`` (see
+    :func:`~vgyro_gui.io.loader.load_recording`) are refused for bags (an Imu message holds rad/s rates
     and nanosecond stamps).
 
     Raises
@@ -35,10 +38,10 @@ def open_recording(
     from vgyro_gui.io.rosbag import is_bag  # cheap: rosbags itself is imported only to read a bag
 
     if is_bag(path):
-        if units is not None or data_type is not None or time_unit is not None:
+        if any(v is not None for v in (units, data_type, time_unit, time_column, gyro_columns)):
             raise DataError(
                 f"{path}: a ROS bag's Imu messages hold rad/s rates with ns stamps; "
-                "--units/--data/--time-unit do not apply"
+                "--units/--data/--time-unit/--time-column/--gyro-columns do not apply"
             )
         from vgyro_gui.io.rosbag import read_bag
 
@@ -46,5 +49,12 @@ def open_recording(
     if topic is not None:
         raise DataError(f"{path}: --topic applies to ROS bags (.bag, .mcap, .db3 or a ROS 2 bag folder) only")
     return load_recording(
-        path, units=units, data_type=data_type, rate_hz=rate_hz, min_samples=min_samples, time_unit=time_unit
+        path,
+        units=units,
+        data_type=data_type,
+        rate_hz=rate_hz,
+        min_samples=min_samples,
+        time_unit=time_unit,
+        time_column=time_column,
+        gyro_columns=gyro_columns,
     )

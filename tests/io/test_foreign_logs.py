@@ -1,0 +1,150 @@
+"""Logs written by other tools read as they are: their headers' time and rate units, their counters,
+their comment styles, and the columns that are not channels left out with a note.
+
+The headers are those the tools write (ASL/EuRoC and TUM-VI datasets, phyphox, PX4 log CSVs, Xsens MT
+Manager exports, the Android Sensor Logger app); the numbers are simulated white noise, so the angle
+random walk each file must give is known: N = sigma [deg/s] / sqrt(rate) * 60.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from vgyro_gui.commands.data_quality import TIME_UNIT_CHOICES
+from vgyro_gui.core.analysis import AnalysisSettings, analyze_recording
+from vgyro_gui.errors import DataError
+from vgyro_gui.io.clock import TIME_UNITS
+from vgyro_gui.io.loader import load_recording
+
+SIGMA_RAD_S = 0.004
+ROWS = 4000
+
+
+def white(columns: int, seed: int = 3) -> np.ndarray:
+    return np.random.default_rng(seed).normal(0.0, SIGMA_RAD_S, (ROWS, columns))
+
+
+def write(path, header: str, rows, preamble: str = "") -> str:
+    path.write_text(preamble + header + "\n" + "\n".join(",".join(map(str, r)) for r in rows) + "\n")
+    return str(path)
+
+
+def expected_n(rate_hz: float, sigma_deg_s: float) -> float:
+    return sigma_deg_s / math.sqrt(rate_hz) * 60.0
+
+
+def test_an_asl_euroc_imu_csv_reads_ns_stamps_and_rad_per_s(tmp_path):
+    w, a = white(3), white(3, seed=4) + [9.81, 0.0, 0.0]
+    stamps = 1403636579758555392 + np.arange(ROWS, dtype=np.int64) * 5_000_000  # 200 Hz, ns since 1970
+    header = (
+        "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],"
+        "a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]"
+    )
+    rows = [[s, *(f"{x:.17g}" for x in (*wi, *ai))] for s, wi, ai in zip(stamps, w, a)]
+    recording = load_recording(write(tmp_path / "data.csv", header, rows))
+    assert recording.n_gyros == 3 and recording.units == "rad/s"
+    assert recording.rate_hz == pytest.approx(200.0, rel=1e-6)
+    np.testing.assert_allclose(recording.gyros, np.degrees(w), rtol=1e-12)
+    assert sorted(recording.aux) == [f"a_RS_S_{axis} [m s^-2]" for axis in "xyz"]
+    analysis = analyze_recording(recording, AnalysisSettings())
+    n = analysis.gyros[0].joint.terms["angle_random_walk"].value
+    assert n == pytest.approx(expected_n(200.0, math.degrees(SIGMA_RAD_S)), rel=0.05)
+
+
+def test_phyphox_time_in_s_rates_in_rad_per_s_and_its_magnitude_left_out(tmp_path):
+    w = white(3)
+    header = '"Time (s)","Gyroscope x (rad/s)","Gyroscope y (rad/s)","Gyroscope z (rad/s)","Absolute (rad/s)"'
+    rows = [
+        [f"{k * 0.01:.9E}", *(f"{x:.9E}" for x in wi), f"{np.linalg.norm(wi):.9E}"] for k, wi in enumerate(w)
+    ]
+    recording = load_recording(write(tmp_path / "Raw Data.csv", header, rows))
+    assert recording.names == ("Gyroscope x (rad/s)", "Gyroscope y (rad/s)", "Gyroscope z (rad/s)")
+    assert recording.units == "rad/s" and recording.rate_hz == pytest.approx(100.0)
+    assert any("'Absolute (rad/s)' is left out (a magnitude)" in note for note in recording.warnings)
+
+
+def test_a_px4_log_needs_its_microseconds_said_and_leaves_its_intervals_out(tmp_path):
+    w = white(3)
+    header = (
+        "timestamp,gyro_rad[0],gyro_rad[1],gyro_rad[2],gyro_integral_dt,"
+        "accelerometer_timestamp_relative,accelerometer_m_s2[0],accelerometer_m_s2[1],accelerometer_m_s2[2]"
+    )
+    rows = [[1_000_000 + 4000 * k, *wi, 4000, 0, 0.1, 0.2, -9.8] for k, wi in enumerate(w)]
+    path = write(tmp_path / "log_sensor_combined_0.csv", header, rows)
+    with pytest.raises(DataError, match=r"t \(in s; if it is in ms, us or ns, give --time-unit\)"):
+        load_recording(path)
+    recording = load_recording(path, time_unit="us")
+    assert recording.rate_hz == pytest.approx(250.0) and recording.units == "rad/s"
+    assert recording.names == ("gyro_rad[0]", "gyro_rad[1]", "gyro_rad[2]") and len(recording.aux) == 3
+
+
+def test_an_xsens_export_with_slash_comments_and_a_packet_counter(tmp_path):
+    w = white(3)
+    preamble = "// General information:\n//  MT Manager version: 2022.0.0\n"
+    rows = [["\t".join(map(str, [k, 100 * k, *wi]))] for k, wi in enumerate(w)]
+    path = tmp_path / "MT_export.txt"
+    path.write_text(
+        preamble + "PacketCounter\tSampleTimeFine\tGyr_X\tGyr_Y\tGyr_Z\n" + "\n".join(r[0] for r in rows)
+    )
+    recording = load_recording(path, rate_hz=100.0, units="rad/s")
+    assert recording.names == ("Gyr_X", "Gyr_Y", "Gyr_Z") and recording.seq is not None
+    assert recording.comments[1] == "MT Manager version: 2022.0.0"
+    np.testing.assert_allclose(recording.gyros, np.degrees(w), rtol=1e-9)
+    assert any("'SampleTimeFine' is left out" in note for note in recording.warnings)
+    timed = load_recording(path, time_column="SampleTimeFine", time_unit="us", units="rad/s")  # 100 us ticks
+    assert timed.rate_hz == pytest.approx(1e4)  # as told: the user's columns win
+
+
+def test_the_user_names_the_gyro_columns_and_the_time(tmp_path):
+    w = white(3)
+    rows = [[1690000000000000000 + 10_000_000 * k, 0.01 * k, *wi] for k, wi in enumerate(w)]
+    path = write(tmp_path / "Gyroscope.csv", "time,seconds_elapsed,z,y,x", rows)
+    recording = load_recording(path, time_unit="ns", units="rad/s")
+    assert recording.names == ("z", "y", "x") and recording.rate_hz == pytest.approx(100.0, rel=1e-6)
+    picked = load_recording(path, time_column="seconds_elapsed", gyro_columns=["x", "z"])
+    assert picked.names == ("x", "z") and picked.rate_hz == pytest.approx(100.0)
+    np.testing.assert_array_equal(picked.gyro("x"), w[:, 2])
+    with pytest.raises(DataError, match=r"Gyroscope\.csv line 1: no column 'w' for --gyro-columns"):
+        load_recording(path, gyro_columns=["w"])
+
+
+def test_a_header_unit_against_a_units_comment_is_a_warning(tmp_path):
+    path = write(
+        tmp_path / "u.csv", "t,gx_dps,gy_dps", [[0.01 * k, 0.1, 0.2] for k in range(300)], "# units: rad/s\n"
+    )
+    recording = load_recording(path)
+    assert recording.units == "rad/s"  # the file's own declaration stands
+    assert any("the column names say deg/s" in note for note in recording.warnings)
+
+
+def test_the_cli_time_unit_choices_are_the_loaders():
+    assert TIME_UNIT_CHOICES == tuple(TIME_UNITS)
+
+
+def test_the_cli_takes_the_columns_and_fuses_a_foreign_log(tmp_path, capsys):
+    from vgyro_gui.cli import main
+
+    w = white(3)
+    rows = [[1690000000000000000 + 10_000_000 * k, 0.01 * k, *wi] for k, wi in enumerate(w)]
+    path = write(tmp_path / "Gyroscope.csv", "time,seconds_elapsed,z,y,x", rows)
+    assert (
+        main(["analyze", path, "--time-unit", "ns", "--units", "rad/s", "--gyro-columns", "x,y", "--json"])
+        == 0
+    )
+    document = json.loads(capsys.readouterr().out)
+    assert [g["name"] for g in document["gyros"]] == ["x", "y"] and document["rate_hz"] == pytest.approx(
+        100.0
+    )
+    assert main(["fuse", path, "--time-column", "seconds_elapsed", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["samples"] == ROWS
+    with pytest.raises(SystemExit) as usage:  # argparse's own error: one line, exit 2
+        main(["analyze", path, "--gyro-columns", "x,,y"])
+    assert usage.value.code == 2
+    assert "expected column names separated by commas" in capsys.readouterr().err
+    assert main(["analyze", path, "--time-column", "clock"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and "no column 'clock' for --time-column" in err and err.count("\n") == 1
