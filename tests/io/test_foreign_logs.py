@@ -49,7 +49,9 @@ def test_an_asl_euroc_imu_csv_reads_ns_stamps_and_rad_per_s(tmp_path):
     assert recording.n_gyros == 3 and recording.units == "rad/s"
     assert recording.rate_hz == pytest.approx(200.0, rel=1e-6)
     np.testing.assert_allclose(recording.gyros, np.degrees(w), rtol=1e-12)
-    assert sorted(recording.aux) == [f"a_RS_S_{axis} [m s^-2]" for axis in "xyz"]
+    assert recording.names == ("w_RS_S_x", "w_RS_S_y", "w_RS_S_z")  # deg/s now: the unit left the name
+    assert sorted(recording.aux) == [f"a_RS_S_{axis}" for axis in "xyz"]
+    assert recording.t[0] == 0.0 and "first stamp: 1403636579.758555" in recording.comments[-1]
     analysis = analyze_recording(recording, AnalysisSettings())
     n = analysis.gyros[0].joint.terms["angle_random_walk"].value
     assert n == pytest.approx(expected_n(200.0, math.degrees(SIGMA_RAD_S)), rel=0.05)
@@ -62,7 +64,7 @@ def test_phyphox_time_in_s_rates_in_rad_per_s_and_its_magnitude_left_out(tmp_pat
         [f"{k * 0.01:.9E}", *(f"{x:.9E}" for x in wi), f"{np.linalg.norm(wi):.9E}"] for k, wi in enumerate(w)
     ]
     recording = load_recording(write(tmp_path / "Raw Data.csv", header, rows))
-    assert recording.names == ("Gyroscope x (rad/s)", "Gyroscope y (rad/s)", "Gyroscope z (rad/s)")
+    assert recording.names == ("Gyroscope x", "Gyroscope y", "Gyroscope z")
     assert recording.units == "rad/s" and recording.rate_hz == pytest.approx(100.0)
     assert any("'Absolute (rad/s)' is left out (a magnitude)" in note for note in recording.warnings)
 

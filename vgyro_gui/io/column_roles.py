@@ -85,6 +85,7 @@ class Column:
     name: str
     base: str  # lower case, unit and a leading '#' removed, e.g. "w_rs_s_x", "time"
     unit: str | None  # the unit as written, e.g. "rad s^-1", "ns"; None when none is declared
+    stem: str  # the name without a bracketed unit, as written: "w_RS_S_x", "Gyroscope x", "gyro_rad[0]"
 
 
 @dataclass
@@ -98,7 +99,11 @@ class ColumnRoles:
     time_unit : str or None
         The unit the time column's name declares (``"s"``, ``"ms"``, ``"us"``, ``"ns"``), else None.
     gyros : list of int
-        The gyro columns, in file order.
+        The gyro columns, in file order (or the user's).
+    names : list of str
+        The name of each column, without the bracketed unit the values no longer carry once read
+        (``"w_RS_S_x [rad s^-1]"`` -> ``"w_RS_S_x"``) when every gyro's unit is read from its name and
+        the names stay distinct; else as in the header.
     rate_units : str or None
         The unit every gyro column's name declares (``"deg/s"``, ``"rad/s"``, ``"deg/h"``), else None.
     aux : list of int
@@ -114,6 +119,7 @@ class ColumnRoles:
     seq: int | None = None
     time_unit: str | None = None
     gyros: list[int] = field(default_factory=list)
+    names: list[str] = field(default_factory=list)
     rate_units: str | None = None
     aux: list[int] = field(default_factory=list)
     ignored: list[int] = field(default_factory=list)
@@ -122,22 +128,19 @@ class ColumnRoles:
 
 def split_name(name: str) -> Column:
     """``name``'s base and declared unit: ``"w_RS_S_x [rad s^-1]"`` -> ``("w_rs_s_x", "rad s^-1")``."""
-    text = name.strip().lstrip("#").strip()
+    text = stem = name.strip().lstrip("#").strip()
     unit = None
     bracket = _UNIT_GROUP.search(text)
-    if bracket:
-        inner = bracket.group(1).strip()
-        if text[: bracket.start()].strip():  # "gyro_rad[0]" holds an index, not a unit
-            if not inner.isdigit():
-                unit, text = inner, text[: bracket.start()]
-            else:
-                text = text[: bracket.start()]
+    if bracket and text[: bracket.start()].strip():
+        text = text[: bracket.start()]
+        if not bracket.group(1).strip().isdigit():  # "gyro_rad[0]" holds an index, not a unit
+            unit, stem = bracket.group(1).strip(), text.strip()
     base = text.strip().lower()
     if unit is None:
         head, _, tail = base.rpartition("_")
         if head and (tail in _TIME_UNIT_WORDS or tail in _RATE_UNIT_WORDS):
             base, unit = head, tail
-    return Column(name, base, unit)
+    return Column(name, base, unit, stem)
 
 
 def rate_unit(unit: str | None) -> str | None:
@@ -231,6 +234,9 @@ def assign_roles(
     units = {rate_unit(columns[i].unit) for i in roles.gyros}
     if len(units) == 1 and None not in units:
         roles.rate_units = units.pop()
+    stems = [c.stem for c in columns]
+    distinct = len({stem.lower() for stem in stems}) == len(stems)
+    roles.names = stems if roles.rate_units is not None and distinct else list(names)
     return roles
 
 

@@ -289,6 +289,8 @@ def load_recording(
     time_unit = time_unit or source.time_unit  # as given, else as the time column's name says
     if time_unit is not None:
         source = _scaled_time(source, time_unit, name)
+    if source.foreign_time:
+        source = _from_first_stamp(source)
     return _build(file, name, source, sidecar, units, data_type, rate_hz, min_samples, aux)
 
 
@@ -299,6 +301,12 @@ def _scaled_time(source: Source, time_unit: str, name: str) -> Source:
     if source.t is None:
         raise DataError(f"{name}: a time unit was given but the file has no t column")
     return replace(source, t=np.asarray(source.t, dtype=np.float64) * TIME_UNITS[time_unit])
+
+
+def _from_first_stamp(source: Source) -> Source:
+    """``source`` with t counted from its first sample (as vgyro's ``t``), the first stamp in a comment."""
+    first = float(source.t[0])
+    return replace(source, t=source.t - first, comments=(*source.comments, f"first stamp: {first:.9f} s"))
 
 
 def _sample_rate(

@@ -72,6 +72,8 @@ class Source:
     warnings: list[str] = field(default_factory=list)
     #: the unit the time column's name declares ("s", "ms", "us", "ns"), None when it declares none
     time_unit: str | None = None
+    #: another tool's time column (not vgyro's ``t``): stamps since an epoch, made to start at 0
+    foreign_time: bool = False
 
 
 @dataclass(frozen=True)
@@ -132,7 +134,7 @@ def source_from_table(
     metadata = _canonical({k: (v, f"line {line}") for k, (v, line) in table.metadata.items()})
     source = Source(
         name=name,
-        names=tuple(table.names[i] for i in channels),
+        names=tuple(roles.names[i] for i in channels),
         gyros=table.values[:, channels],
         locate=lambda row: f"line {table.lines[row]}",
         t=column(roles.time),
@@ -141,6 +143,7 @@ def source_from_table(
         comments=table.comments,
         warnings=[*warnings, *table.warnings, *(f"{where}: {note}" for note in roles.notes)],
         time_unit=roles.time_unit,
+        foreign_time=roles.time is not None and table.names[roles.time].strip().lower() != "t",
     )
     if roles.rate_units is not None:
         declared = metadata.setdefault(
