@@ -69,7 +69,7 @@ def test_phyphox_time_in_s_rates_in_rad_per_s_and_its_magnitude_left_out(tmp_pat
     assert any("'Absolute (rad/s)' is left out (a magnitude)" in note for note in recording.warnings)
 
 
-def test_a_px4_log_needs_its_microseconds_said_and_leaves_its_intervals_out(tmp_path):
+def test_a_px4_log_is_read_in_microseconds_and_leaves_its_intervals_out(tmp_path):
     w = white(3)
     header = (
         "timestamp,gyro_rad[0],gyro_rad[1],gyro_rad[2],gyro_integral_dt,"
@@ -77,8 +77,9 @@ def test_a_px4_log_needs_its_microseconds_said_and_leaves_its_intervals_out(tmp_
     )
     rows = [[1_000_000 + 4000 * k, *wi, 4000, 0, 0.1, 0.2, -9.8] for k, wi in enumerate(w)]
     path = write(tmp_path / "log_sensor_combined_0.csv", header, rows)
-    with pytest.raises(DataError, match=r"t \(in s; if it is in ms, us or ns, give --time-unit\)"):
-        load_recording(path)
+    implied = load_recording(path)  # in s, 0.00025 Hz: no gyro's; in us (alone of ms, us, ns) 250 Hz
+    assert implied.rate_hz == pytest.approx(250.0)
+    assert any("t read in us, the one unit that gives a gyro's rate" in note for note in implied.warnings)
     recording = load_recording(path, time_unit="us")
     assert recording.rate_hz == pytest.approx(250.0) and recording.units == "rad/s"
     assert recording.names == ("gyro_rad[0]", "gyro_rad[1]", "gyro_rad[2]") and len(recording.aux) == 3
@@ -150,3 +151,27 @@ def test_the_cli_takes_the_columns_and_fuses_a_foreign_log(tmp_path, capsys):
     assert main(["analyze", path, "--time-column", "clock"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("error: ") and "no column 'clock' for --time-column" in err and err.count("\n") == 1
+
+
+@pytest.mark.parametrize(
+    ("step", "unit"),
+    [(4000, "us"), (10_000_000, "ns"), (2000, "us"), (20.0, None), (0.01, None), (1e5, None)],
+)
+def test_a_time_unit_is_implied_only_when_seconds_are_impossible_and_one_unit_fits(tmp_path, step, unit):
+    """4000 (PX4, us: 250 Hz), 1e7 (Android, ns: 100 Hz), 2000 (us: 500 Hz) each fit one unit; a step
+    of 20 is 0.05 Hz in s (possible: kept, with the slow-clock note); 1e5 is 10 Hz in us and 10 kHz in
+    ns: no telling, so seconds stay and say why. (ms is never implied: seconds are impossible only
+    beyond steps of 1000, which in ms are slower than any gyro.)"""
+    rows = [[step * k, *wi] for k, wi in enumerate(white(2)[:600])]
+    path = write(tmp_path / "clock.csv", "timestamp,a,b", rows)
+    if step == 1e5:
+        with pytest.raises(DataError, match="if it is in ms, us or ns, give --time-unit"):
+            load_recording(path)
+        return
+    recording = load_recording(path)
+    implied = [w for w in recording.warnings if "t read in" in w]
+    if unit is None:
+        assert not implied and recording.rate_hz == pytest.approx(1.0 / step)
+    else:
+        assert f"t read in {unit}" in implied[0]
+        assert recording.rate_hz == pytest.approx(1.0 / (step * TIME_UNITS[unit]))

@@ -21,6 +21,11 @@ TIME_UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "ns": 1e-9}
 JITTER_NOTE = 0.10
 #: a rate from t below this [Hz] suggests a t column in ms or us (gyros sample faster)
 SLOW_CLOCK_HZ = 1.0
+#: the sample rates of gyros [Hz]: MEMS output data rates run from ~1 Hz to 32 kHz (1 Hz to 50 kHz
+#: here). :func:`implied_time_unit` reads t in the one unit that puts its rate in this span.
+GYRO_RATES_HZ = (1.0, 5e4)
+#: a rate from t in s below this [Hz] (one sample in ~17 min) cannot be a gyro's: t is in another unit
+IMPOSSIBLE_HZ = 1e-3
 
 
 @dataclass(frozen=True)
@@ -78,3 +83,20 @@ def clock_notes(name: str, clock: Clock, declared: bool) -> list[str]:
             "milliseconds, microseconds or nanoseconds, give --time-unit ms (or us, ns), or --rate"
         )
     return notes
+
+
+def implied_time_unit(clock: Clock) -> str | None:
+    """The unit a time column must be in when, read in seconds, its ``clock`` is no gyro's.
+
+    Only when seconds are impossible (a rate below :data:`IMPOSSIBLE_HZ`) and exactly one of ms, us
+    and ns gives a rate within :data:`GYRO_RATES_HZ`; None otherwise (seconds, or no telling: the user
+    says with ``--time-unit``). With units 1000x apart two candidates fit only where the span's ends
+    overlap (steps of 2e4 to 1e6: us or ns), and then none is chosen. In practice this reads the us
+    stamps of PX4 logs and the ns stamps of Android and ROS exports; ms is never implied (seconds are
+    impossible only beyond steps of 1000, which in ms are slower than any gyro).
+    """
+    if clock.rate_hz >= IMPOSSIBLE_HZ:
+        return None
+    low, high = GYRO_RATES_HZ
+    fits = [u for u in ("ms", "us", "ns") if low <= clock.rate_hz / TIME_UNITS[u] <= high]
+    return fits[0] if len(fits) == 1 else None

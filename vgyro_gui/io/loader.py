@@ -40,7 +40,14 @@ from vgyro_gui.core.preprocess import (
     to_deg_per_s,
 )
 from vgyro_gui.errors import DataError
-from vgyro_gui.io.clock import SLOW_CLOCK_HZ, TIME_UNITS, Clock, clock_notes, measure_clock
+from vgyro_gui.io.clock import (
+    SLOW_CLOCK_HZ,
+    TIME_UNITS,
+    Clock,
+    clock_notes,
+    implied_time_unit,
+    measure_clock,
+)
 from vgyro_gui.io.column_roles import AUX_PREFIXES, aux_unit
 from vgyro_gui.io.csv_parse import decode_text, parse_table
 from vgyro_gui.io.files import read_bounded, recording_byte_limit
@@ -286,7 +293,7 @@ def load_recording(
         raise DataError(f"{name}: not enough memory to load this recording") from None
     aux = split_aux(source)
     sidecar = _find_sidecar(file, source)
-    time_unit = time_unit or source.time_unit  # as given, else as the time column's name says
+    time_unit = time_unit or source.time_unit or _implied_time_unit(source)  # as given, declared, implied
     if time_unit is not None:
         source = _scaled_time(source, time_unit, name)
     if source.foreign_time:
@@ -301,6 +308,20 @@ def _scaled_time(source: Source, time_unit: str, name: str) -> Source:
     if source.t is None:
         raise DataError(f"{name}: a time unit was given but the file has no t column")
     return replace(source, t=np.asarray(source.t, dtype=np.float64) * TIME_UNITS[time_unit])
+
+
+def _implied_time_unit(source: Source) -> str | None:
+    """The unit t must be in when seconds give no gyro's rate (:func:`~vgyro_gui.io.clock.implied_time_unit`),
+    with a note; None (seconds) otherwise."""
+    clock = None if source.t is None else measure_clock(source.t)
+    implied = None if clock is None else implied_time_unit(clock)
+    if implied is not None:
+        rate = clock.rate_hz / TIME_UNITS[implied]
+        source.warnings.append(
+            f"{source.name}: t read in {implied}, the one unit that gives a gyro's rate ({rate:.6g} Hz; "
+            f"in s, {clock.rate_hz:.3g} Hz): give --time-unit if it is another"
+        )
+    return implied
 
 
 def _from_first_stamp(source: Source) -> Source:
