@@ -88,6 +88,7 @@ class AllanControls(QWidget):
         for name in ("left", "bottom"):
             self.drift.getAxis(name).setTextPen("#222222")
             self.drift.getAxis(name).setPen("#333333")
+            self.drift.getAxis(name).enableAutoSIPrefix(False)  # "(x0.001)" read as a wrong scale
         self.range_region = pg.LinearRegionItem((0.0, 1.0), brush=(70, 130, 180, 35))
         self.range_region.setZValue(10)
         self.range_region.sigRegionChangeFinished.connect(self._range_moved)

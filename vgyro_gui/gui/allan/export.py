@@ -1,6 +1,10 @@
 """Export of the Allan tab: the plot as PNG/SVG, the coefficient files of :mod:`vgyro_gui.io.results`
 (CSV, JSON), the Kalibr ``imu.yaml`` (:mod:`.kalibr_export`) and the Allan curves of every deviation
 (``*.allan.csv``), chosen by the file's name.
+
+The save dialog opens where the last Allan export went (QSettings :data:`EXPORT_FOLDER_KEY`), else
+in the recording's folder, else in the folder files were last opened from, else the home folder
+(:func:`default_export_path`).
 """
 
 from __future__ import annotations
@@ -8,14 +12,19 @@ from __future__ import annotations
 from pathlib import Path
 
 from pyqtgraph import exporters
-from PySide6.QtCore import QRectF
+from PySide6.QtCore import QRectF, QSettings
 from PySide6.QtGui import QColor, QPainter
 from PySide6.QtSvg import QSvgGenerator
 
 from vgyro_gui.errors import DataError
+from vgyro_gui.gui.widgets.allan_plot import export_ready
 from vgyro_gui.io.results import write_coefficients_csv, write_coefficients_json
 
 CURVE_SUFFIX = ".allan.csv"
+#: QSettings key of the folder the last Allan export was written to
+EXPORT_FOLDER_KEY = "allan/export_folder"
+#: QSettings key of the folder files were last opened from (the main window's)
+OPEN_FOLDER_KEY = "last_folder"
 EXPORT_FILTERS = {
     "Coefficients, CSV (*.csv)": ".csv",
     "Coefficients, JSON (*.json)": ".json",
@@ -24,6 +33,26 @@ EXPORT_FILTERS = {
     "Plot, PNG image (*.png)": ".png",
     "Plot, SVG drawing (*.svg)": ".svg",
 }
+
+
+def default_export_path(recording) -> Path:
+    """Where the export dialog starts: ``<recording stem>_allan.csv`` (``allan.csv`` without a file) in
+    the last export folder, else the recording's folder, else the last opened folder, else home; a
+    remembered folder that no longer exists is passed over."""
+    settings = QSettings()
+    source = None if recording is None else getattr(recording, "path", None)
+    candidates = [
+        settings.value(EXPORT_FOLDER_KEY),
+        None if source is None else Path(source).resolve().parent,
+        settings.value(OPEN_FOLDER_KEY),
+    ]
+    folder = next((Path(str(c)) for c in candidates if c and Path(str(c)).is_dir()), Path.home())
+    return folder / (f"{Path(source).stem}_allan.csv" if source is not None else "allan.csv")
+
+
+def remember_export_folder(path: str | Path) -> None:
+    """Keep ``path``'s folder as the next export's starting folder."""
+    QSettings().setValue(EXPORT_FOLDER_KEY, str(Path(path).resolve().parent))
 
 
 def _export_svg(item, path: str | Path) -> None:
@@ -52,17 +81,18 @@ def _export_svg(item, path: str | Path) -> None:
 def export_plot(item, path: str | Path, width_px: int = 1600) -> None:
     """Save a pyqtgraph item (a plot or a whole layout) as PNG (``width_px`` wide) or SVG, by suffix."""
     suffix = Path(path).suffix.lower()
-    if suffix == ".svg":
-        _export_svg(item, path)
-    elif suffix == ".png":
-        exporter = exporters.ImageExporter(item)
-        exporter.parameters()["width"] = width_px
-        exporter.parameters()["background"] = QColor("white")
-        exporter.export(str(path))
-        if not Path(path).is_file():
-            raise OSError(f"the image could not be saved to {path}")
-    else:
+    if suffix not in (".svg", ".png"):
         raise DataError(f"{path}: a plot is saved as .png or .svg, not {suffix or 'no suffix'}")
+    with export_ready(item.scene()):  # no crosshair in the file
+        if suffix == ".svg":
+            _export_svg(item, path)
+        else:
+            exporter = exporters.ImageExporter(item)
+            exporter.parameters()["width"] = width_px
+            exporter.parameters()["background"] = QColor("white")
+            exporter.export(str(path))
+    if not Path(path).is_file():
+        raise OSError(f"the image could not be saved to {path}")
 
 
 def export_file(path: str | Path, tab) -> tuple[str, ...]:

@@ -30,16 +30,21 @@ from PySide6.QtWidgets import (
 from vgyro_gui.errors import DataError
 from vgyro_gui.gui.allan.controls import AllanControls
 from vgyro_gui.gui.allan.deviation_panel import DeviationPanel
-from vgyro_gui.gui.allan.export import EXPORT_FILTERS, export_file
+from vgyro_gui.gui.allan.export import (
+    EXPORT_FILTERS,
+    default_export_path,
+    export_file,
+    remember_export_folder,
+)
 from vgyro_gui.gui.allan.fit_panel import FitPanel
 from vgyro_gui.gui.analysis_service import AnalysisService
 from vgyro_gui.gui.widgets.allan_plot import AllanPlot
+from vgyro_gui.gui.widgets.palette import gyro_colours
 from vgyro_gui.gui.widgets.scroll_row import scroll_row
 from vgyro_gui.io.results import CoefficientExport
 from vgyro_gui.workspace.model import Workspace
 from vgyro_gui.workspace.terms import term_set_from
 
-GYRO_COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#17becf")
 #: a change of the controls re-runs the analysis after this quiet time (ms)
 RERUN_DELAY_MS = 250
 
@@ -101,6 +106,7 @@ class AllanTab(QWidget):
         self._rerun.timeout.connect(lambda: self.analyse())
         self.controls.request_changed.connect(self._schedule)
         self.controls.units_changed.connect(self.plot.set_units)
+        self.controls.units_changed.connect(self.fit_panel.table.set_units)
         self.controls.file_format_changed.connect(self.reinterpret_requested.emit)
         self.fit_panel.coefficients_changed.connect(self._publish_terms)
         self.fit_panel.gyro_combo.currentTextChanged.connect(lambda _name: self._store_state())
@@ -241,7 +247,7 @@ class AllanTab(QWidget):
             self.error.emit("nothing to export yet: open a recording and let the analysis finish")
             return
         path, chosen = QFileDialog.getSaveFileName(
-            self, "Export Allan results", str(Path.home() / "allan.csv"), ";;".join(EXPORT_FILTERS)
+            self, "Export Allan results", str(default_export_path(self.recording)), ";;".join(EXPORT_FILTERS)
         )
         if path:
             if not Path(path).suffix:
@@ -257,6 +263,8 @@ class AllanTab(QWidget):
         except DataError as exc:
             self.error.emit(str(exc))
         else:
+            if notes is not None:
+                remember_export_folder(path)
             self.status.setText(
                 "Export cancelled" if notes is None else " ".join([f"Exported {path}.", *notes])
             )
@@ -290,11 +298,7 @@ class AllanTab(QWidget):
     # ------------------------------------------------------------- internals
     def _show(self, recording, new_file: bool) -> None:
         self.recording = recording
-        self.controls.set_recording(recording, new_file, self._colors(recording.n_gyros))
-
-    @staticmethod
-    def _colors(n: int) -> list[str]:
-        return [GYRO_COLORS[i % len(GYRO_COLORS)] for i in range(n)]
+        self.controls.set_recording(recording, new_file, gyro_colours(recording.n_gyros))
 
     def _schedule(self) -> None:
         if self.recording is not None:
@@ -311,7 +315,7 @@ class AllanTab(QWidget):
         for name in self.plot.curve_names():
             if name not in names:
                 self.plot.remove_curve(name)
-        for g, color in zip(analysis.gyros, self._colors(len(names))):
+        for g, color in zip(analysis.gyros, gyro_colours(len(names))):
             self.plot.add_curve(g.name, g.allan, color, band=True)
         self._rebuild_show_boxes(names)
         for name, box in self._show_boxes.items():
@@ -354,7 +358,7 @@ class AllanTab(QWidget):
             self.show_row.removeWidget(box)
             box.deleteLater()
         self._show_boxes = {}
-        for name, color in zip(names, self._colors(len(names))):
+        for name, color in zip(names, gyro_colours(len(names))):
             box = QCheckBox(name, checked=True)
             box.setStyleSheet(f"QCheckBox {{ color: {color}; font-weight: bold; }}")
             box.toggled.connect(lambda on, n=name: self.plot.set_curve_visible(n, on))

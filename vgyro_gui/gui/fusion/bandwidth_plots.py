@@ -18,13 +18,14 @@ from PySide6.QtCore import Qt
 from vgyro_gui.core.fusion.comparison import frequency_responses
 from vgyro_gui.core.fusion.pipeline import FusionResult
 from vgyro_gui.core.fusion.tradeoff import Tradeoff, tradeoff_sweep
+from vgyro_gui.gui.widgets.palette import OUTPUT_COLOURS
 from vgyro_gui.gui.workers import TaskRunner
 
 #: how each method is drawn: label, colour, pen style
 METHOD_STYLE = {
-    "vg1": ("VG1 (conventional)", "#1f6fb4", Qt.SolidLine),
-    "vg2": ("VG2 (ARMA)", "#d6402b", Qt.SolidLine),
-    "mean_lowpass": ("plain mean, low-passed", "#6b6b6b", Qt.DashLine),
+    "vg1": ("VG1 (conventional)", OUTPUT_COLOURS["vg1"], Qt.SolidLine),
+    "vg2": ("VG2 (ARMA)", OUTPUT_COLOURS["vg2"], Qt.SolidLine),
+    "mean_lowpass": ("plain mean, low-passed", OUTPUT_COLOURS["mean"], Qt.DashLine),
     "weighted_mean_lowpass": ("weighted mean, low-passed", "#2a9d4b", Qt.DashLine),
     "full_model": ("full-model VG (Gauss-Markov)", "#8a4fbf", Qt.DashDotLine),
 }

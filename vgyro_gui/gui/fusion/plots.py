@@ -4,6 +4,12 @@ and the bandwidth pages (:mod:`~vgyro_gui.gui.fusion.bandwidth_plots`: frequency
 Each page draws core results (and partial outputs while the filters run); nothing here computes more
 than what a plot needs (the running 1-sigma, the ARMA model's one-step prediction). Long curves use
 pyqtgraph's peak downsampling and clip-to-view, so 90,000-sample records redraw quickly.
+
+Colours come from :mod:`vgyro_gui.gui.widgets.palette` (a gyro has its Allan tab colour). VG1 is drawn
+narrow on top of a broad, translucent VG2, so both show where they coincide. The y range of the
+VG1 vs VG2 page ignores the filters' warm-up (their start-up transient), which stays drawn, shaded,
+and clipped. The time-domain pages carry their legend in a row above the plot, on a white ground,
+never over the data; so do the report's figures of them.
 """
 
 from __future__ import annotations
@@ -16,13 +22,18 @@ from PySide6.QtWidgets import QTabWidget, QWidget
 from vgyro_gui.core.fusion.pipeline import FusionResult, PartialFusion
 from vgyro_gui.gui.fusion.bandwidth_plots import METHOD_STYLE, ResponsePage, TradeoffPage
 from vgyro_gui.gui.widgets.allan_plot import AllanPlot, LogAxis
+from vgyro_gui.gui.widgets.palette import OUTPUT_COLOURS, gyro_colour, output_pen, output_z
 
-#: one colour per output, used by every page (and the live view)
-VG1_COLOR = "#1f6fb4"
-VG2_COLOR = "#d6402b"
-MEAN_COLOR = "#6b6b6b"
-TRUTH_COLOR = "#111111"
-GYRO_COLORS = ("#8fb58f", "#c2a46b", "#9b8fc4", "#7fb3c7", "#c48f9e", "#a0a0a0")
+#: one colour per output, used by every page (and the live view): the palette's
+VG1_COLOR = OUTPUT_COLOURS["vg1"]
+VG2_COLOR = OUTPUT_COLOURS["vg2"]
+MEAN_COLOR = OUTPUT_COLOURS["mean"]
+TRUTH_COLOR = OUTPUT_COLOURS["truth"]
+#: the legends' ground and frame
+LEGEND_BRUSH = (255, 255, 255, 225)
+LEGEND_PEN = "#c8c8c8"
+#: the VG1 vs VG2 page's y range: the outputs after the warm-up, plus this fraction on each side
+Y_MARGIN = 0.08
 #: points of the running 1-sigma curves
 RUNNING_POINTS = 600
 AXIS_COLOR = "#303030"
@@ -40,16 +51,51 @@ def styled_plot(plot: pg.PlotItem, title: str, left: str, bottom: str = "time (s
         axis.enableAutoSIPrefix(False)
         plot.setLabel(side, label, color=AXIS_COLOR)
     plot.showGrid(x=True, y=True, alpha=0.25)
-    plot.addLegend(offset=(-10, 4), labelTextColor=AXIS_COLOR, colCount=4, frame=False)
+    plot.addLegend(offset=(-10, 4), labelTextColor=AXIS_COLOR, colCount=4, brush=LEGEND_BRUSH, pen=LEGEND_PEN)
     return plot
+
+
+def legend_above(layout: pg.GraphicsLayout, plot: pg.PlotItem, columns: int = 4) -> pg.LegendItem:
+    """Move ``plot``'s legend out of its data into a row of ``layout`` above it (row 0; the plot is
+    in row 1), right-aligned; the curves named later join it."""
+    plot.legend.scene().removeItem(plot.legend)
+    legend = pg.LegendItem(labelTextColor=AXIS_COLOR, colCount=columns, brush=LEGEND_BRUSH, pen=LEGEND_PEN)
+    layout.addItem(legend, row=0, col=0)
+    layout.layout.setRowFixedHeight(0, LEGEND_HEIGHT + 4)
+    layout.layout.setAlignment(legend, Qt.AlignRight)
+    plot.legend = legend  # pyqtgraph adds a named item to plot.legend
+    return legend
 
 
 def curve(plot: pg.PlotItem, color: str, name: str | None, width: float = 1.2) -> pg.PlotDataItem:
     """A peak-downsampled, clip-to-view line."""
-    item = plot.plot([], [], pen=pg.mkPen(color, width=width), name=name)
+    return _downsampled(plot.plot([], [], pen=pg.mkPen(color, width=width), name=name))
+
+
+def output_curve(plot: pg.PlotItem, key: str, name: str | None, width: float = 1.6) -> pg.PlotDataItem:
+    """A fused output's line (``key`` "vg1", "vg2", "mean", "truth") with its palette pen and stacking."""
+    item = _downsampled(plot.plot([], [], pen=output_pen(key, width), name=name))
+    item.setZValue(output_z(key))
+    return item
+
+
+def _downsampled(item: pg.PlotDataItem) -> pg.PlotDataItem:
     item.setDownsampling(auto=True, method="peak")
     item.setClipToView(True)
     return item
+
+
+def robust_range(series: list[np.ndarray], start: int) -> tuple[float, float] | None:
+    """``(lo, hi)`` of the finite values of ``series`` from sample ``start`` on (past the filters'
+    warm-up), widened by :data:`Y_MARGIN` of the span on each side; None when there is none."""
+    tails = [np.asarray(x[start:], dtype=float) for x in series if x is not None and len(x) > start]
+    values = np.concatenate(tails) if tails else np.empty(0)
+    values = values[np.isfinite(values)]
+    if not values.size:
+        return None
+    lo, hi = float(values.min()), float(values.max())
+    pad = Y_MARGIN * (hi - lo) if hi > lo else max(abs(hi), 1e-12) * Y_MARGIN
+    return lo - pad, hi + pad
 
 
 def running_std(x: np.ndarray, start: int, points: int = RUNNING_POINTS) -> tuple[np.ndarray, np.ndarray]:
@@ -74,6 +120,7 @@ class FusionPlots(QTabWidget):
         self._drift = pg.GraphicsLayoutWidget()
         self._drift.setBackground("w")
         self.addTab(self._drift, "Drift (Fig. 5)")
+        self._layouts: dict[int, pg.GraphicsLayout] = {}  # id(plot) -> its page's layout (with legend)
         self.compare = self._page("VG1 vs VG2 (Fig. 7-9)", "Virtual gyroscope outputs", "rate (deg/s)")
         self.arma = self._page("ARMA (Fig. 6)", "VG1 output and the ARMA model", "rate (deg/s)")
         self.running = self._page(
@@ -94,19 +141,23 @@ class FusionPlots(QTabWidget):
         self._gyro_plots: list[pg.PlotItem] = []
         self._drift_curves: list[tuple[pg.PlotDataItem, pg.PlotDataItem, pg.PlotDataItem]] = []
         self._warmup_regions: list[pg.LinearRegionItem] = []
-        self._compare_curves = (curve(self.compare, VG1_COLOR, "VG1"), curve(self.compare, VG2_COLOR, "VG2"))
+        self._compare_curves = (
+            output_curve(self.compare, "vg1", "VG1"),
+            output_curve(self.compare, "vg2", "VG2"),
+        )
+        self._compare_warmup = self._warmup_region(self.compare)
         self._arma_curves = (
             curve(self.arma, VG1_COLOR, "VG1 output", 1.4),
-            curve(self.arma, "#2a9d4b", "ARMA one-step prediction", 1.4),
+            curve(self.arma, "#009E73", "ARMA one-step prediction", 1.4),
         )
         self._running_curves: dict[str, pg.PlotDataItem] = {}
         self._dynamic_curves = {
-            key: curve(self.dynamic, color, label, width)
-            for key, color, label, width in (
-                ("truth", TRUTH_COLOR, "true rate", 2.0),
-                ("mean", MEAN_COLOR, "plain mean", 1.0),
-                ("vg1", VG1_COLOR, "VG1", 1.6),
-                ("vg2", VG2_COLOR, "VG2", 1.6),
+            key: output_curve(self.dynamic, key, label, width)
+            for key, label, width in (
+                ("truth", "true rate", 2.0),
+                ("mean", "plain mean", 1.0),
+                ("vg1", "VG1", 1.6),
+                ("vg2", "VG2", 1.6),
             )
         }
         self._names: tuple[str, ...] = ()
@@ -118,9 +169,22 @@ class FusionPlots(QTabWidget):
         return self._compare_curves
 
     def _page(self, tab: str, title: str, left: str, bottom: str = "time (s)") -> pg.PlotItem:
-        widget = pg.PlotWidget(background="w")
+        """A time-domain page: a plot under its legend row."""
+        widget = pg.GraphicsLayoutWidget()
+        widget.setBackground("w")
         self.addTab(widget, tab)
-        return styled_plot(widget.getPlotItem(), title, left, bottom)
+        plot = styled_plot(widget.ci.addPlot(row=1, col=0), title, left, bottom)
+        legend_above(widget.ci, plot)
+        self._layouts[id(plot)] = widget.ci
+        return plot
+
+    @staticmethod
+    def _warmup_region(plot: pg.PlotItem) -> pg.LinearRegionItem:
+        """The shaded warm-up (left out of the metrics) at the start of ``plot``."""
+        region = pg.LinearRegionItem(brush=pg.mkBrush(120, 120, 120, 30), pen=pg.mkPen(None), movable=False)
+        region.setZValue(-10)
+        plot.addItem(region, ignoreBounds=True)
+        return region
 
     def _log_page(self, tab: str, title: str, left: str, bottom: str) -> pg.PlotItem:
         widget = pg.PlotWidget(
@@ -135,15 +199,16 @@ class FusionPlots(QTabWidget):
     # ------------------------------------------------------------- figures
     def figures(self) -> list[tuple[str, object]]:
         """(title, pyqtgraph item) of every page with data, for the report's PNG export."""
+        page = self._layouts.get
         pages = [
             ("Each gyro's drift with both virtual gyroscopes", self._drift.ci),
-            ("VG1 against VG2", self.compare),
-            ("ARMA model against VG1's output", self.arma),
-            ("Running 1σ of each output", self.running),
+            ("VG1 against VG2", page(id(self.compare))),
+            ("ARMA model against VG1's output", page(id(self.arma))),
+            ("Running 1σ of each output", page(id(self.running))),
             ("Allan deviation of VG1 and VG2 against the single gyros", self.allan.plot),
         ]
         if self._dynamic_curves["truth"].xData is not None and len(self._dynamic_curves["truth"].xData):
-            pages.append(("Dynamic check: turntable profile", self.dynamic))
+            pages.append(("Dynamic check: turntable profile", page(id(self.dynamic))))
         if self.response.curves:
             pages.append(("Frequency response of each output", self.response.plot))
         if self.tradeoff.marks:
@@ -187,21 +252,27 @@ class FusionPlots(QTabWidget):
         self.arma.setXRange(t[r.warmup_samples], t[window - 1], padding=0.02)
         self.arma.enableAutoRange(axis="y")
         self.arma.setAutoVisible(y=True)
-        self.allan.clear()
-        for i, name in enumerate(r.names):
-            self.allan.add_curve(name, r.allan[name], GYRO_COLORS[i % len(GYRO_COLORS)], band=False)
-        self.allan.add_curve("plain mean", r.allan["mean"], MEAN_COLOR, band=False)
-        self.allan.add_curve("VG1", r.allan["vg1"], VG1_COLOR, band=False)
-        self.allan.add_curve("VG2", r.allan["vg2"], VG2_COLOR, band=False)
-        for key in r.outputs:  # the comparison at equal bandwidth, the smoothed VGs
-            label, color, _ = METHOD_STYLE.get(key, (key.replace("_", " "), "#444444", None))
-            self.allan.add_curve(label, r.allan[key], color, band=False)
+        self._show_allan(r)
         self._show_dynamic(r)
         self.response.show_result(r)
         self.tradeoff.show_result(r, r.tradeoff)
 
+    def _show_allan(self, r: FusionResult) -> None:
+        """The single gyros (their Allan tab colours), the mean, VG2 broad under VG1, the comparisons."""
+        self.allan.clear()
+        for i, name in enumerate(r.names):
+            self.allan.add_curve(name, r.allan[name], gyro_colour(i), band=False, width=1.4)
+        for key, label in (("mean", "plain mean"), ("vg2", "VG2"), ("vg1", "VG1")):
+            pen = output_pen(key, 2.0)
+            self.allan.add_curve(label, r.allan[key], pen.color(), band=False, width=pen.widthF())
+            self.allan.curve_item(label).setZValue(output_z(key))
+        for key in r.outputs:  # the comparison at equal bandwidth, the smoothed VGs
+            label, color, _ = METHOD_STYLE.get(key, (key.replace("_", " "), "#444444", None))
+            self.allan.add_curve(label, r.allan[key], color, band=False)
+
     def _draw_outputs(self, t: np.ndarray, vg1: np.ndarray, vg2: np.ndarray | None, warmup: int) -> None:
-        """VG1 and VG2 so far (``vg2`` None while VG1 runs) on the compare, drift and running pages."""
+        """VG1 and VG2 so far (``vg2`` None while VG1 runs) on the compare, drift and running pages;
+        the compare page's y range from the outputs after the warm-up."""
         for k, (key, x) in enumerate((("vg1", vg1), ("vg2", vg2))):
             if x is None:
                 continue
@@ -209,6 +280,9 @@ class FusionPlots(QTabWidget):
             for curves in self._drift_curves:
                 curves[k].setData(t[: x.size], x)
             self._set_running(key, x, warmup)
+        y_range = robust_range([vg1, vg2], warmup)
+        if y_range is not None:
+            self.compare.setYRange(*y_range, padding=0)
 
     def _show_dynamic(self, r: FusionResult) -> None:
         trace = None if r.dynamic is None else r.dynamic.trace
@@ -227,7 +301,7 @@ class FusionPlots(QTabWidget):
             vg1.setData([], [])
             vg2.setData([], [])
             self._set_running(f"gyro{i}", fused[:, i], warmup)
-        for region in self._warmup_regions:
+        for region in [*self._warmup_regions, self._compare_warmup]:
             region.setRegion((0.0, warmup / rate_hz))
         for item in [*self._compare_curves, *self._arma_curves]:
             item.setData([], [])
@@ -239,7 +313,7 @@ class FusionPlots(QTabWidget):
         """One plot per gyro under a one-line legend of its own (a legend inside a plot hid the drift)."""
         self._drift.clear()
         self._gyro_plots, self._drift_curves, self._warmup_regions = [], [], []
-        legend = pg.LegendItem(labelTextColor=AXIS_COLOR, colCount=3, frame=False)
+        legend = pg.LegendItem(labelTextColor=AXIS_COLOR, colCount=3, brush=LEGEND_BRUSH, pen=LEGEND_PEN)
         self._drift.addItem(legend, row=0, col=0)
         for i in range(n):
             plot = self._drift.addPlot(row=i + 1, col=0)
@@ -250,7 +324,7 @@ class FusionPlots(QTabWidget):
                 plot.setXLink(self._gyro_plots[0])
             raw = curve(plot, "#b9c0c8", "gyro drift (detrended)", 1.0)
             raw.setClipToView(False)  # drawn once per run; clipping it lost the x-link master's tail
-            vg1, vg2 = curve(plot, VG1_COLOR, "VG1", 1.6), curve(plot, VG2_COLOR, "VG2", 1.6)
+            vg1, vg2 = output_curve(plot, "vg1", "VG1"), output_curve(plot, "vg2", "VG2")
             if not i:
                 for item in (raw, vg1, vg2):
                     legend.addItem(item, item.name())
@@ -279,11 +353,9 @@ class FusionPlots(QTabWidget):
             if key.startswith("gyro"):
                 i = int(key[4:])
                 label = self._names[i] if i < len(self._names) else f"gyro{i + 1}"
-                color, width = GYRO_COLORS[i % len(GYRO_COLORS)], 1.0
+                self._running_curves[key] = curve(self.running, gyro_colour(i), label, 1.0)
             else:
                 label = {"mean": "plain mean", "vg1": "VG1", "vg2": "VG2"}[key]
-                color = {"mean": MEAN_COLOR, "vg1": VG1_COLOR, "vg2": VG2_COLOR}[key]
-                width = 1.8
-            self._running_curves[key] = curve(self.running, color, label, width)
+                self._running_curves[key] = output_curve(self.running, key, label, 1.8)
         k, s = running_std(x, warmup)
         self._running_curves[key].setData(k, s)

@@ -16,6 +16,8 @@ coordinates, which are ``log10(tau [s])`` along x and ``log10(sigma)`` along y.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,8 +26,12 @@ from PySide6.QtCore import QPointF, Qt, Signal
 from PySide6.QtGui import QColor
 from PySide6.QtWidgets import QLabel, QSizePolicy, QVBoxLayout, QWidget
 
-#: display units and their factor from deg/s
-UNIT_SCALE = {"deg/h": 3600.0, "deg/s": 1.0}
+from vgyro_gui.core.display_units import RATE_SCALE
+
+#: display units and their factor from deg/s (deg/s, deg/h, rad/s)
+UNIT_SCALE = RATE_SCALE
+#: the attribute that marks an item as interaction state, hidden in exports (:func:`export_ready`)
+TRANSIENT = "vgyro_transient"
 _BAND_ALPHA = 45
 
 
@@ -62,6 +68,20 @@ class LogAxis(pg.AxisItem):
             f"{10.0**v * scale:g}" if abs(v - round(v)) < 1e-6 or span < 1.5 else ""
             for v in np.asarray(values, float)
         ]
+
+
+@contextmanager
+def export_ready(scene) -> Iterator[None]:
+    """Hide the interaction items of ``scene`` (a crosshair: items with :data:`TRANSIENT` set) while
+    the block renders it to a file; each is shown again afterwards as it was."""
+    hidden = [item for item in scene.items() if getattr(item, TRANSIENT, False) and item.isVisible()]
+    for item in hidden:
+        item.hide()
+    try:
+        yield
+    finally:
+        for item in hidden:
+            item.show()
 
 
 def _positive(values: np.ndarray | None) -> np.ndarray | None:
@@ -104,6 +124,7 @@ class AllanPlot(QWidget):
         self._hline = pg.InfiniteLine(angle=0, movable=False, pen=cross_pen)
         for line in (self._vline, self._hline):
             line.setZValue(50)
+            setattr(line, TRANSIENT, True)
             self.plot.addItem(line, ignoreBounds=True)
             line.hide()
         self.readout = QLabel("Move the mouse over the plot to read τ and σ")
@@ -119,6 +140,7 @@ class AllanPlot(QWidget):
         layout.addWidget(self.readout)
         self._curves: dict[str, _Curve] = {}
         self._overlays: dict[str, _Overlay] = {}
+        self._cursor: tuple[float, float] | None = None  # crosshair (tau [s], sigma [deg/s])
         self.units = units
         self.set_units(units)
 
@@ -128,6 +150,7 @@ class AllanPlot(QWidget):
             axis = plot.getAxis(name)
             axis.setPen(pg.mkPen("#333333"))
             axis.setTextPen(pg.mkPen("#222222"))
+            axis.enableAutoSIPrefix(False)  # a "(x0.001)" on a log axis read as a factor-1000 error
         plot.showGrid(x=True, y=True, alpha=0.25)
         plot.getViewBox().setMenuEnabled(True)
 
@@ -304,7 +327,8 @@ class AllanPlot(QWidget):
         return UNIT_SCALE[self.units]
 
     def set_units(self, units: str) -> None:
-        """Display the deviation in ``"deg/h"`` or ``"deg/s"`` (curves, bands and overlays rescale)."""
+        """Display the deviation in ``"deg/h"``, ``"deg/s"`` or ``"rad/s"`` (curves, bands, overlays,
+        the crosshair and its read-out follow)."""
         if units not in UNIT_SCALE:
             raise ValueError(f"unknown unit {units!r}: use one of {', '.join(UNIT_SCALE)}")
         self.units = units
@@ -313,6 +337,9 @@ class AllanPlot(QWidget):
             self._redraw_curve(name)
         for key in self._overlays:
             self._redraw_overlay(key)
+        if self._cursor is not None:
+            tau_s, sigma_deg_s = self._cursor
+            self.move_crosshair(tau_s, sigma_deg_s * self.scale)
 
     def _redraw_curve(self, name: str) -> None:
         c = self._curves[name]
@@ -337,6 +364,7 @@ class AllanPlot(QWidget):
 
     def move_crosshair(self, tau_s: float, sigma: float) -> None:
         """Put the crosshair at ``tau_s`` [s], ``sigma`` [display unit] and update the read-out."""
+        self._cursor = (tau_s, sigma / self.scale)
         self._vline.setPos(QPointF(np.log10(tau_s), 0))
         self._hline.setPos(QPointF(0, np.log10(sigma)))
         self._vline.show()

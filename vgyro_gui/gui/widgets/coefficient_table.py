@@ -1,4 +1,11 @@
-"""A table of IEEE Std 952 coefficients: one row per gyro, one column per term, value ± 1-sigma."""
+"""A table of IEEE Std 952 coefficients: one row per gyro, one column per term, value ± 1-sigma.
+
+The cells keep the coefficients in their customary units (Q deg, N deg/h^0.5, B deg/h, K deg/h^1.5,
+R deg/h^2) and show them in those, or in SI (rad, rad/s^0.5, ...) when the display unit is rad/s
+(:meth:`CoefficientTable.set_units`, :mod:`vgyro_gui.core.display_units`). The table is as high as
+its rows, whatever they hold and whenever they change (a row with a ⚠ may grow), so no gyro hides
+behind a scroll bar.
+"""
 
 from __future__ import annotations
 
@@ -6,42 +13,54 @@ from PySide6.QtCore import Qt
 from PySide6.QtGui import QColor, QFont
 from PySide6.QtWidgets import QAbstractItemView, QHeaderView, QTableWidget, QTableWidgetItem
 
+from vgyro_gui.core.display_units import coefficient_unit, display_coefficient
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient
 from vgyro_gui.io.results import format_coefficient
 
-#: how the customary units read in a header
+#: how the units read in a header
 PRETTY_UNIT = {
     "deg": "deg",
     "deg/h^0.5": "deg/√h",
     "deg/h": "deg/h",
     "deg/h^1.5": "deg/h^1.5",
     "deg/h^2": "deg/h²",
+    "rad": "rad",
+    "rad/s^0.5": "rad/√s",
+    "rad/s": "rad/s",
+    "rad/s^1.5": "rad/s^1.5",
+    "rad/s^2": "rad/s²",
 }
 #: appended to a coefficient whose fit is doubtful
 WARNING_MARK = "⚠"
-#: the role under which each cell keeps its Coefficient
+#: the role under which each cell keeps its Coefficient (customary unit)
 COEFFICIENT_ROLE = Qt.UserRole + 1
+#: the role under which each cell keeps its warning (or None)
+_WARNING_ROLE = Qt.UserRole + 2
 
 
 class CoefficientTable(QTableWidget):
-    """Coefficients of each gyro; each cell keeps its :class:`Coefficient` under :data:`COEFFICIENT_ROLE`."""
+    """Coefficients of each gyro; each cell keeps its :class:`Coefficient` under :data:`COEFFICIENT_ROLE`.
 
-    def __init__(self, parent=None) -> None:
+    Parameters
+    ----------
+    units : the display unit, ``"deg/s"`` or ``"deg/h"`` (customary coefficient units) or ``"rad/s"`` (SI).
+    """
+
+    def __init__(self, parent=None, units: str = "deg/h") -> None:
         super().__init__(0, len(TERMS), parent)
-        self.setHorizontalHeaderLabels(
-            [
-                f"{TERM_INFO[t].symbol} [{PRETTY_UNIT.get(TERM_INFO[t].unit, TERM_INFO[t].unit)}]"
-                for t in TERMS
-            ]
-        )
         for col, name in enumerate(TERMS):
+            self.setHorizontalHeaderItem(col, QTableWidgetItem())
             self.horizontalHeaderItem(col).setToolTip(name.replace("_", " "))
         self.horizontalHeader().setSectionResizeMode(QHeaderView.Stretch)
         self.verticalHeader().setSectionResizeMode(QHeaderView.ResizeToContents)
+        self.verticalHeader().sectionResized.connect(lambda *_: self._fit_height())
         self.setEditTriggers(QAbstractItemView.NoEditTriggers)
         self.setSelectionMode(QAbstractItemView.ContiguousSelection)
         self.setAlternatingRowColors(True)
         self._names: list[str] = []
+        self._fitting = False  # _fit_height resizes rows, which signals sectionResized again
+        self.units = units
+        self.set_units(units)
 
     def set_gyros(self, names: list[str] | tuple[str, ...]) -> None:
         """One empty row per gyro."""
@@ -51,11 +70,49 @@ class CoefficientTable(QTableWidget):
         for row in range(len(self._names)):
             for col in range(len(TERMS)):
                 self.setItem(row, col, QTableWidgetItem("—"))
-        self.setFixedHeight(self._fitting_height())
+        self._fit_height()
 
-    def _fitting_height(self) -> int:
+    def set_units(self, units: str) -> None:
+        """Show the coefficients in the units of the display unit ``units`` (headers and cells)."""
+        self.units = units
+        for col, term in enumerate(TERMS):
+            info = TERM_INFO[term]
+            unit, _ = coefficient_unit(term, units, info.unit)
+            self.horizontalHeaderItem(col).setText(f"{info.symbol} [{PRETTY_UNIT.get(unit, unit)}]")
+        for row in range(self.rowCount()):
+            for col in range(len(TERMS)):
+                if (item := self.item(row, col)) is not None:
+                    self._render(item, TERMS[col])
+        self._fit_height()
+
+    def _render(self, item: QTableWidgetItem, term: str) -> None:
+        coefficient = item.data(COEFFICIENT_ROLE)
+        shown = None if coefficient is None else display_coefficient(term, coefficient, self.units)
+        text = format_coefficient(shown)
+        item.setText(f"{text} {WARNING_MARK}" if item.data(_WARNING_ROLE) else text)
+
+    def fitting_height(self) -> int:
+        """Pixels that show every row and the header without a scroll bar."""
+        self.resizeRowsToContents()
         rows = sum(self.rowHeight(r) for r in range(self.rowCount())) or 24
-        return rows + self.horizontalHeader().height() + 2 * self.frameWidth() + 4
+        header = max(self.horizontalHeader().height(), self.horizontalHeader().sizeHint().height())
+        return rows + header + 2 * self.frameWidth() + 4
+
+    def _fit_height(self) -> None:
+        if self._fitting:
+            return
+        self._fitting = True
+        try:
+            height = self.fitting_height()
+            if height != self.minimumHeight() or height != self.maximumHeight():
+                self.setFixedHeight(height)
+        finally:
+            self._fitting = False
+
+    def showEvent(self, event) -> None:  # noqa: N802 - Qt API
+        """Rows laid out while hidden are measured again now that the table shows."""
+        super().showEvent(event)
+        self._fit_height()
 
     def set_cell(
         self,
@@ -66,23 +123,23 @@ class CoefficientTable(QTableWidget):
         fitted: bool,
         warning: str | None = None,
     ) -> None:
-        """Show one coefficient; ``note`` becomes the tooltip, ``fitted`` False greys the cell.
-
-        A ``warning`` marks the cell with :data:`WARNING_MARK` and heads the tooltip.
+        """Show one coefficient (in its customary unit); ``note`` becomes the tooltip, ``fitted``
+        False greys the cell. A ``warning`` marks the cell with :data:`WARNING_MARK` and heads the tooltip.
         """
         item = self.item(self._names.index(gyro), TERMS.index(term))
-        text = format_coefficient(coefficient)
-        item.setText(f"{text} {WARNING_MARK}" if warning else text)
         item.setData(COEFFICIENT_ROLE, coefficient)
+        item.setData(_WARNING_ROLE, warning)
+        self._render(item, term)
         item.setToolTip(f"{warning}\n{note}" if warning else note)
         item.setTextAlignment(Qt.AlignCenter)
         font = QFont(item.font())
         font.setItalic(not fitted)
         item.setFont(font)
         item.setForeground(QColor("#b35c00" if warning else "#202020" if fitted else "#8a8a8a"))
+        self._fit_height()
 
     def coefficient(self, gyro: str, term: str) -> Coefficient | None:
-        """The coefficient shown for ``gyro`` and ``term`` (``None`` when nothing is fitted)."""
+        """The coefficient of ``gyro`` and ``term`` in its customary unit (``None``: nothing fitted)."""
         return self.item(self._names.index(gyro), TERMS.index(term)).data(COEFFICIENT_ROLE)
 
     def text(self, gyro: str, term: str) -> str:

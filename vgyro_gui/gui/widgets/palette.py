@@ -1,0 +1,60 @@
+"""The one colour palette of the app: each gyro and each fused output has the same colour in every tab.
+
+Gyros take :data:`GYRO_COLOURS` in column order: the Okabe-Ito colours first (safe for the common
+colour-vision deficiencies), then Paul Tol's muted scheme, 16 in all. Beyond 16 gyros the colours
+cycle: gyro ``i`` and gyro ``i + 16`` share a colour and are told apart by their names (legends,
+check boxes, the channel picker). Ask :func:`gyro_colour` rather than indexing.
+
+The fused outputs (VG1, VG2, the plain mean, the turntable's true rate) have colours of their own in
+:data:`OUTPUT_COLOURS`: VG1 indigo and VG2 rose from Tol's muted scheme (a dark blue against a light
+red: apart for every common colour-vision type), neither among the first eight gyro colours, so a
+virtual gyroscope is not taken for a gyro of a usual array. VG1 and VG2 often coincide (a ratio near
+1), so they also differ in their pens (:func:`output_pen`, :func:`output_z`): VG2 broad and
+translucent underneath, VG1 narrow and opaque on top; where they overlap, both show.
+"""
+
+from __future__ import annotations
+
+import pyqtgraph as pg
+from PySide6.QtGui import QColor, QPen
+
+#: one colour per gyro, cycled (Okabe-Ito first, then Tol's muted scheme)
+GYRO_COLOURS = (
+    "#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000", "#F0E442",
+    "#332288", "#882255", "#117733", "#999933", "#AA4499", "#44AA99", "#88CCEE", "#DDCC77",
+)  # fmt: skip
+#: the fused outputs' colours, keyed as in FusionResult (``"vg1"``, ``"vg2"``, ``"mean"``, ``"truth"``)
+OUTPUT_COLOURS = {"vg1": "#332288", "vg2": "#CC6677", "mean": "#6B6B6B", "truth": "#111111"}
+#: VG2's pen: this many times the width asked for, and this opacity (0-255)
+_VG2_WIDTH, _VG2_ALPHA = 2.2, 150
+#: stacking of the outputs' curves (others 0)
+_OUTPUT_Z = {"vg1": 3.0, "vg2": 2.0}
+
+
+def gyro_colour(i: int) -> str:
+    """The colour of gyro ``i`` (0-based column index), ``"#RRGGBB"``; cycles after 16 gyros."""
+    return GYRO_COLOURS[i % len(GYRO_COLOURS)]
+
+
+def gyro_colours(n: int) -> list[str]:
+    """The colours of gyros 0..n-1."""
+    return [gyro_colour(i) for i in range(n)]
+
+
+def output_colour(key: str) -> str:
+    """The colour of a fused output: ``"vg1"``, ``"vg2"``, ``"mean"`` or ``"truth"``."""
+    return OUTPUT_COLOURS[key]
+
+
+def output_pen(key: str, width: float = 1.6) -> QPen:
+    """The pen of a fused output: VG2 broad (x2.2) and translucent, the others ``width`` px, opaque."""
+    if key != "vg2":
+        return pg.mkPen(OUTPUT_COLOURS[key], width=width)
+    colour = QColor(OUTPUT_COLOURS[key])
+    colour.setAlpha(_VG2_ALPHA)
+    return pg.mkPen(colour, width=width * _VG2_WIDTH)
+
+
+def output_z(key: str) -> float:
+    """The z value of a fused output's curve: VG1 above VG2 above everything else (0)."""
+    return _OUTPUT_Z.get(key, 0.0)
