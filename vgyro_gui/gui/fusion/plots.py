@@ -55,14 +55,21 @@ def styled_plot(plot: pg.PlotItem, title: str, left: str, bottom: str = "time (s
     return plot
 
 
-def legend_above(layout: pg.GraphicsLayout, plot: pg.PlotItem, columns: int = 4) -> pg.LegendItem:
-    """Move ``plot``'s legend out of its data into a row of ``layout`` above it (row 0; the plot is
-    in row 1), right-aligned; the curves named later join it."""
+def legend_above(layout: pg.GraphicsLayout, plot: pg.PlotItem, columns: int = 6) -> pg.LegendItem:
+    """Move ``plot``'s legend out of its data to a row of ``layout`` above it (row 0; the plot is in
+    row 1), at the right; the row grows with the legend, and the curves named later join it."""
     plot.legend.scene().removeItem(plot.legend)
+    spacer = layout.addLabel("", row=0, col=0)
     legend = pg.LegendItem(labelTextColor=AXIS_COLOR, colCount=columns, brush=LEGEND_BRUSH, pen=LEGEND_PEN)
-    layout.addItem(legend, row=0, col=0)
-    layout.layout.setRowFixedHeight(0, LEGEND_HEIGHT + 4)
-    layout.layout.setAlignment(legend, Qt.AlignRight)
+    legend.setParentItem(layout)
+    legend.anchor(itemPos=(1, 0), parentPos=(1, 0), offset=(-8, 2))
+
+    def fit_row() -> None:
+        layout.layout.setRowFixedHeight(0, max(LEGEND_HEIGHT, legend.height()) + 4)
+
+    legend.geometryChanged.connect(fit_row)
+    fit_row()
+    spacer.setMaximumHeight(1)
     plot.legend = legend  # pyqtgraph adds a named item to plot.legend
     return legend
 

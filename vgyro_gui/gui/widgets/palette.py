@@ -25,8 +25,9 @@ GYRO_COLOURS = (
 )  # fmt: skip
 #: the fused outputs' colours, keyed as in FusionResult (``"vg1"``, ``"vg2"``, ``"mean"``, ``"truth"``)
 OUTPUT_COLOURS = {"vg1": "#332288", "vg2": "#CC6677", "mean": "#6B6B6B", "truth": "#111111"}
-#: VG2's pen: this many times the width asked for, and this opacity (0-255)
-_VG2_WIDTH, _VG2_ALPHA = 2.2, 150
+#: VG2's pen: this many times the width asked for, and this opacity (0-255); VG1's: this fraction
+#: of the width, opaque (VG1's line runs inside VG2's broad one, which shows on both sides)
+_VG2_WIDTH, _VG2_ALPHA, _VG1_WIDTH = 2.5, 200, 0.7
 #: stacking of the outputs' curves (others 0)
 _OUTPUT_Z = {"vg1": 3.0, "vg2": 2.0}
 
@@ -47,9 +48,10 @@ def output_colour(key: str) -> str:
 
 
 def output_pen(key: str, width: float = 1.6) -> QPen:
-    """The pen of a fused output: VG2 broad (x2.2) and translucent, the others ``width`` px, opaque."""
+    """The pen of a fused output for a line of ``width`` px: VG2 broad (x2.5) and translucent, VG1
+    narrow (x0.7), the others ``width``; VG1 and the others opaque."""
     if key != "vg2":
-        return pg.mkPen(OUTPUT_COLOURS[key], width=width)
+        return pg.mkPen(OUTPUT_COLOURS[key], width=width * (_VG1_WIDTH if key == "vg1" else 1.0))
     colour = QColor(OUTPUT_COLOURS[key])
     colour.setAlpha(_VG2_ALPHA)
     return pg.mkPen(colour, width=width * _VG2_WIDTH)
