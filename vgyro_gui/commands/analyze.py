@@ -10,6 +10,8 @@ beside the printed output: ``--csv`` the coefficients (as the Allan tab's CSV), 
 curves of every deviation with bounds, ``--kalibr`` a Kalibr ``imu.yaml``. ``--deviation`` shows the
 modified Allan, Hadamard or total deviation instead of the Allan deviation in the table (and adds a
 ``deviation`` object per gyro to the JSON); the noise-term fit is always on the Allan variance.
+``--display-units`` (deg/s, deg/h or rad/s) sets the units of the table only: with rad/s the
+coefficients read in SI (:mod:`vgyro_gui.core.display_units`); the JSON keeps its documented units.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import math
 import sys
 
 from vgyro_gui.commands.data_quality import add_data_quality_options
+from vgyro_gui.core.display_units import DISPLAY_UNITS, display_coefficient, rate_scale
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS
 from vgyro_gui.errors import DataError
 
@@ -49,6 +52,7 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
     )
     add_data_quality_options(p)
     p.add_argument("--json", action="store_true", help="print JSON instead of tables")
+    add_display_units_option(p)
     p.add_argument(
         "--deviation",
         choices=DEVIATION_CHOICES,
@@ -86,6 +90,19 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
     p.set_defaults(run=run)
 
 
+def add_display_units_option(p: argparse.ArgumentParser) -> None:
+    """``--display-units`` (alias ``--plot-units``): the units of the printed text, not of the JSON."""
+    p.add_argument(
+        "--display-units",
+        "--plot-units",
+        dest="display_units",
+        choices=DISPLAY_UNITS,
+        default="deg/s",
+        help="units of the printed tables (default deg/s); with rad/s the noise coefficients are in SI "
+        "(Q rad, N rad/s^0.5, B rad/s, K rad/s^1.5, R rad/s^2); --json keeps deg/s and the IEEE units",
+    )
+
+
 def parse_tau_range(text: str | None) -> tuple[float, float] | None:
     """``"MIN:MAX"`` [s] -> ``(MIN, MAX)``; ``DataError`` naming the option otherwise."""
     if text is None:
@@ -113,10 +130,13 @@ def _coefficient_text(c) -> str:
     return f"{'n/i':>12s}  {'':>10s}"
 
 
-def format_table(result, shown: dict | None = None) -> str:
+def format_table(result, shown: dict | None = None, units: str = "deg/s") -> str:
     """The default human-readable report of a ``RecordingAnalysis``; ``shown`` (gyro -> AllanResult)
-    replaces each gyro's Allan deviation in it (``--deviation``)."""
+    replaces each gyro's Allan deviation in it (``--deviation``); ``units`` is the display unit of
+    the deviations and, through it, of the coefficients (:mod:`vgyro_gui.core.display_units`)."""
     from vgyro_gui.core.allan.deviations import LABELS
+
+    scale = rate_scale(units)
 
     lines = [f"{result.samples} samples at {result.rate_hz:g} Hz ({result.samples / result.rate_hz:g} s)"]
     if result.quality is not None:
@@ -128,8 +148,8 @@ def format_table(result, shown: dict | None = None) -> str:
         ]
         lines.append(f"  {'term':18s} {'':2s} {'value':>12s}  {'1-sigma':>10s}  unit")
         for name in TERMS:
-            t = TERM_INFO[name]
-            lines.append(f"  {name:18s} {t.symbol:2s} {_coefficient_text(g.joint.terms[name])}  {t.unit}")
+            c = display_coefficient(name, g.joint.terms[name], units)
+            lines.append(f"  {name:18s} {TERM_INFO[name].symbol:2s} {_coefficient_text(c)}  {c.unit}")
         j = g.joint
         lines.append(
             f"  fit over tau {j.tau[0]:.4g} .. {j.tau[-1]:.4g} s: chi2 = {j.chi2:.4g} for {j.dof} dof, "
@@ -139,7 +159,7 @@ def format_table(result, shown: dict | None = None) -> str:
         if g.range_fits:
             lines.append("  suggested segments (range fit):")
             for f in g.range_fits:
-                c = f.coefficient
+                c = display_coefficient(f.term, f.coefficient, units)
                 lines.append(
                     f"    {f.term:18s} tau {f.tau_min:9.4g} .. {f.tau_max:<9.4g} s  "
                     f"{TERM_INFO[f.term].symbol} = {c.value:.5g} +- {c.sigma:.3g} {c.unit}"
@@ -147,11 +167,11 @@ def format_table(result, shown: dict | None = None) -> str:
         a = g.allan if shown is None else shown[g.name]
         label = "Allan deviation" if a.kind == "adev" else LABELS[a.kind][0].upper() + LABELS[a.kind][1:]
         lines.append(f"  {label} ({result.settings.taus} taus):")
-        lines.append(f"    {'tau [s]':>12s} {a.kind + ' [deg/s]':>14s} {'lo':>12s} {'hi':>12s} {'n':>9s}")
+        lines.append(f"    {'tau [s]':>12s} {a.kind + f' [{units}]':>14s} {'lo':>12s} {'hi':>12s} {'n':>9s}")
         for k in range(len(a.tau)):
-            lo = f"{a.lo[k]:12.5g}" if a.lo is not None else f"{'':12s}"
-            hi = f"{a.hi[k]:12.5g}" if a.hi is not None else f"{'':12s}"
-            lines.append(f"    {a.tau[k]:12.5g} {a.adev[k]:14.6g} {lo} {hi} {int(a.n[k]):9d}")
+            lo = f"{a.lo[k] * scale:12.5g}" if a.lo is not None else f"{'':12s}"
+            hi = f"{a.hi[k] * scale:12.5g}" if a.hi is not None else f"{'':12s}"
+            lines.append(f"    {a.tau[k]:12.5g} {a.adev[k] * scale:14.6g} {lo} {hi} {int(a.n[k]):9d}")
     names = [g.name for g in result.gyros]
     order = result.settings.correlation_detrend_order
     lines += ["", f"correlation of the drift (detrend order {order}):"]
@@ -292,6 +312,6 @@ def run(args: argparse.Namespace) -> int:
                 gyro["deviation"] = _deviation_json(shown[gyro["name"]])
         sys.stdout.write(json.dumps(document, allow_nan=False) + "\n")
     else:
-        sys.stdout.write(format_table(result, shown) + "\n")
+        sys.stdout.write(format_table(result, shown, args.display_units) + "\n")
     _export(args, recording, result, settings)
     return 0

@@ -6,7 +6,8 @@
 
 Beside VG1 and VG2 it reports the comparison at equal bandwidth (the low-passed plain and weighted
 means, the full-noise-model VG), each output's ARW and bias-instability levels, and with ``--smooth``
-the RTS-smoothed VGs. ``--output`` is written as the filters run.
+the RTS-smoothed VGs. ``--output`` is written as the filters run. ``--display-units`` sets the units of
+the printed text (rates; ARW and bias-instability levels in SI with rad/s), never of ``--json``.
 """
 
 from __future__ import annotations
@@ -17,7 +18,9 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from vgyro_gui.commands.analyze import add_display_units_option
 from vgyro_gui.commands.data_quality import add_data_quality_options
+from vgyro_gui.core.display_units import coefficient_unit, rate_scale
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.files import check_output, check_readable
 
@@ -97,6 +100,7 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
     p.add_argument("--force", action="store_true", help="overwrite an existing --output file")
     add_data_quality_options(p)
     p.add_argument("--json", action="store_true", help="print the results as JSON")
+    add_display_units_option(p)
     p.set_defaults(run=run)
 
 
@@ -181,12 +185,14 @@ def run(args: argparse.Namespace) -> int:
         json.dump(fusion_to_json(result), sys.stdout, indent=1)
         sys.stdout.write("\n")
     else:
-        sys.stdout.write(result_to_text(result))
+        sys.stdout.write(result_to_text(result, args.display_units))
     return 0
 
 
-def result_to_text(result: FusionResult) -> str:
-    """A readable summary: the 1-sigma table, the ARMA model and the dynamic check."""
+def result_to_text(result: FusionResult, units: str = "deg/s") -> str:
+    """A readable summary: the 1-sigma table, the ARMA model and the dynamic check; rates in the
+    display unit ``units`` (``sigma2``, the ARMA model's innovation variance, stays in (deg/s)^2)."""
+    scale = rate_scale(units)
     dyn = result.dynamic
     rms = {} if dyn is None else {**dict(zip(dyn.names, dyn.single_rms)), "mean": dyn.mean_rms}
     if dyn is not None:
@@ -195,12 +201,12 @@ def result_to_text(result: FusionResult) -> str:
     rows += [("vg1", result.vg1_std), ("vg2", result.vg2_std)]
     lines = [
         f"{result.samples} samples at {result.rate_hz:g} Hz, 1-sigma after the first "
-        f"{result.warmup_samples} (warm-up); omega step {result.omega_std:.3g} deg/s "
+        f"{result.warmup_samples} (warm-up); omega step {result.omega_std * scale:.3g} {units} "
         f"({result.omega_std_source})",
-        f"{'output':<12}{'1-sigma deg/s':>16}{'dynamic RMS deg/s':>20}",
+        f"{'output':<12}{'1-sigma ' + units:>16}{'dynamic RMS ' + units:>20}",
     ]
     for name, std in rows:
-        lines.append(f"{name:<12}{std:>16.4e}{rms.get(name, float('nan')):>20.4e}")
+        lines.append(f"{name:<12}{std * scale:>16.4e}{rms.get(name, float('nan')) * scale:>20.4e}")
     a = result.arma
     lines.append(f"ratio VG1/VG2: {result.ratio:.4f}")
     lines.append(
@@ -216,27 +222,32 @@ def result_to_text(result: FusionResult) -> str:
         fallbacks = [k for k, s in t.sources.items() if s != "fit"]
         if fallbacks:
             lines.append(f"{t.name}: " + ", ".join(f"{k} {t.sources[k]}" for k in fallbacks))
-    lines += comparison_lines(result)
+    lines += comparison_lines(result, units)
     return "\n".join(lines) + "\n"
 
 
-def comparison_lines(result: FusionResult) -> list[str]:
-    """Bandwidths, and every output's 1-sigma, ARW and bias-instability levels, dynamic RMS."""
+def comparison_lines(result: FusionResult, units: str = "deg/s") -> list[str]:
+    """Bandwidths, and every output's 1-sigma, ARW and bias-instability levels, dynamic RMS, in the
+    display unit ``units`` (the levels in the IEEE units, or in SI with rad/s)."""
+    scale = rate_scale(units)
+    arw_unit, arw_scale = coefficient_unit("angle_random_walk", units, "deg/h^0.5")
+    bi_unit, bi_scale = coefficient_unit("bias_instability", units, "deg/h")
     lines = [
         f"bandwidth (-3 dB, a rate common to all gyros): VG1 {result.vg1_bandwidth_hz:.4g} Hz, "
-        f"VG2 {result.vg2_bandwidth_hz:.4g} Hz (omega step {result.vg2_omega_std:.3g} deg/s); "
+        f"VG2 {result.vg2_bandwidth_hz:.4g} Hz (omega step {result.vg2_omega_std * scale:.3g} {units}); "
         f"comparison at {result.bandwidth_hz:.4g} Hz",
-        f"{'output':<24}{'1-sigma deg/s':>14}{'ARW deg/h^0.5':>15}{'BI level deg/h':>16}"
+        f"{'output':<24}{'1-sigma ' + units:>14}{'ARW ' + arw_unit:>15}{'BI level ' + bi_unit:>16}"
         f"{'dynamic RMS':>13}{'bandwidth Hz':>14}",
     ]
 
-    def num(value: float | None, spec: str) -> str:
-        return "-" if value is None else format(value, spec)
+    def num(value: float | None, spec: str, factor: float = 1.0) -> str:
+        return "-" if value is None else format(value * factor, spec)
 
     for key, m in result.metrics.items():
         lines.append(
-            f"{key:<24}{m.std:>14.4e}{num(m.arw_deg_rh, '.4g'):>15}{num(m.bi_deg_h, '.4g'):>16}"
-            f"{num(m.dynamic_rms, '.4g'):>13}{num(m.bandwidth_hz, '.4g'):>14}"
+            f"{key:<24}{m.std * scale:>14.4e}{num(m.arw_deg_rh, '.4g', arw_scale):>15}"
+            f"{num(m.bi_deg_h, '.4g', bi_scale):>16}{num(m.dynamic_rms, '.4g', scale):>13}"
+            f"{num(m.bandwidth_hz, '.4g'):>14}"
         )
     if result.missing_rows or result.missing_cells:
         lines.append(

@@ -27,8 +27,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from typing import TYPE_CHECKING
 
-from vgyro_gui.core.noise.terms import Coefficient
+if TYPE_CHECKING:  # no numpy for the CLI's parser
+    from vgyro_gui.core.noise.terms import Coefficient
 
 _DEG = math.pi / 180.0
 _HOUR = 3600.0
