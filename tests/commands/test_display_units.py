@@ -1,0 +1,90 @@
+"""`--display-units`: the printed tables of `vgyro analyze` and `vgyro fuse` in deg/s, deg/h or rad/s."""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+
+import numpy as np
+import pytest
+
+from vgyro_gui.cli import main
+from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, simulate_array
+
+RATE = 100.0
+DEG = math.pi / 180
+
+
+@pytest.fixture(scope="module")
+def recording(tmp_path_factory):
+    values = simulate_array(PAPER_PRESET, 3000, RATE, seed=5)
+    path = tmp_path_factory.mktemp("units") / "static.csv"
+    t = np.arange(len(values)) / RATE
+    names = ",".join(f"gyro{i + 1}" for i in range(values.shape[1]))
+    np.savetxt(
+        path, np.column_stack([t, values]), delimiter=",", header=f"t,{names}", comments="", fmt="%.17g"
+    )
+    return str(path)
+
+
+def _out(capsys, *argv) -> str:
+    assert main(list(argv)) == 0
+    return capsys.readouterr().out
+
+
+def _coefficient(text: str, symbol: str) -> tuple[float, str]:
+    """The first gyro's joint-fit value and unit of ``symbol`` in `vgyro analyze`'s table."""
+    match = re.search(rf"^  \w+ +{symbol} +([-+.\deE]+) +\S+ +(\S+)$", text, re.M)
+    return float(match.group(1)), match.group(2)
+
+
+def _allan_row(text: str) -> list[float]:
+    """The first gyro's first Allan deviation row: tau, adev, lo, hi."""
+    lines = text.splitlines()
+    start = next(i for i, line in enumerate(lines) if "tau [s]" in line)
+    return [float(v) for v in lines[start + 1].split()[:4]]
+
+
+def test_analyze_rad_s_converts_the_table_and_not_the_json(capsys, recording):
+    default = _out(capsys, "analyze", recording)
+    assert default == _out(capsys, "analyze", recording, "--display-units", "deg/s")
+    si = _out(capsys, "analyze", recording, "--display-units", "rad/s")
+    hours = _out(capsys, "analyze", recording, "--plot-units", "deg/h")
+    n_deg, unit = _coefficient(default, "N")
+    n_rad, unit_rad = _coefficient(si, "N")
+    assert (unit, unit_rad) == ("deg/h^0.5", "rad/s^0.5")
+    assert n_rad == pytest.approx(n_deg * DEG / 60, rel=1e-4)
+    assert _coefficient(hours, "N") == (n_deg, unit)  # deg/h keeps the IEEE units
+    assert "adev [rad/s]" in si and "adev [deg/h]" in hours
+    row, row_rad, row_h = _allan_row(default), _allan_row(si), _allan_row(hours)
+    assert row_rad[0] == row[0]
+    assert row_rad[1:] == pytest.approx([v * DEG for v in row[1:]], rel=1e-4)
+    assert row_h[1:] == pytest.approx([v * 3600 for v in row[1:]], rel=1e-4)
+    plain = json.loads(_out(capsys, "analyze", recording, "--json"))
+    assert json.loads(_out(capsys, "analyze", recording, "--json", "--display-units", "rad/s")) == plain
+
+
+def test_fuse_rad_s_converts_the_rates_and_the_levels(capsys, recording):
+    default = _out(capsys, "fuse", recording)
+    si = _out(capsys, "fuse", recording, "--display-units", "rad/s")
+
+    def std(text, name):
+        return float(re.search(rf"^{name} +([-+.\deE]+)", text, re.M).group(1))
+
+    assert "1-sigma deg/s" in default and "1-sigma rad/s" in si and "ARW rad/s^0.5" in si
+    for name in ("gyro1", "mean", "vg1", "vg2"):
+        assert std(si, name) == pytest.approx(std(default, name) * DEG, rel=1e-3)
+
+    def arw(text):  # the comparison table's ARW column, row "mean"
+        table = text[text.index("ARW ") :]
+        return float(re.search(r"^mean +\S+ +(\S+)", table, re.M).group(1))
+
+    assert arw(si) == pytest.approx(arw(default) * DEG / 60, rel=1e-3)
+
+
+def test_unknown_display_unit_is_refused(capsys, recording):
+    with pytest.raises(SystemExit) as exc:
+        main(["analyze", recording, "--display-units", "mrad/s"])
+    assert exc.value.code == 2
+    assert "--display-units" in capsys.readouterr().err
