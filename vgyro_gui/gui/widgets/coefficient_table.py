@@ -9,7 +9,7 @@ behind a scroll bar.
 
 from __future__ import annotations
 
-from PySide6.QtCore import Qt
+from PySide6.QtCore import Qt, QTimer
 from PySide6.QtGui import QColor, QFont
 from PySide6.QtWidgets import QAbstractItemView, QHeaderView, QTableWidget, QTableWidgetItem
 
@@ -113,6 +113,12 @@ class CoefficientTable(QTableWidget):
         """Rows laid out while hidden are measured again now that the table shows."""
         super().showEvent(event)
         self._fit_height()
+
+    def resizeEvent(self, event) -> None:  # noqa: N802 - Qt API
+        """A new width wraps the cells anew: measure the rows once the columns have their width."""
+        super().resizeEvent(event)
+        if event.size().width() != event.oldSize().width():
+            QTimer.singleShot(0, self, self._fit_height)
 
     def set_cell(
         self,
