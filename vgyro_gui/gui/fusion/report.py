@@ -20,6 +20,7 @@ from vgyro_gui.errors import DataError
 from vgyro_gui.gui.fusion.comparison_table import COLUMNS as COMPARISON_COLUMNS
 from vgyro_gui.gui.fusion.comparison_table import comparison_rows
 from vgyro_gui.gui.fusion.results import arma_text, fmt, result_rows, setup_text
+from vgyro_gui.gui.widgets.allan_plot import export_ready
 from vgyro_gui.io.files import check_output, write_atomically
 from vgyro_gui.io.results import fusion_to_json
 
@@ -57,10 +58,12 @@ def table_rows(r: FusionResult) -> list[list[str]]:
 
 
 def figure_png(item: object, width: int = FIGURE_WIDTH) -> bytes:
-    """A pyqtgraph item (PlotItem, GraphicsLayout) rendered to PNG bytes at ``width`` pixels."""
+    """A pyqtgraph item (PlotItem, GraphicsLayout) rendered to PNG bytes at ``width`` pixels, without
+    the crosshair."""
     exporter = ImageExporter(item)
     exporter.parameters()["width"] = width
-    image = exporter.export(toBytes=True)
+    with export_ready(item.scene()):
+        image = exporter.export(toBytes=True)
     data = QByteArray()
     buffer = QBuffer(data)
     buffer.open(QIODevice.WriteOnly)
