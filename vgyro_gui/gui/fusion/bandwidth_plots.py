@@ -21,13 +21,14 @@ from vgyro_gui.core.fusion.tradeoff import Tradeoff, tradeoff_sweep
 from vgyro_gui.gui.widgets.palette import OUTPUT_COLOURS
 from vgyro_gui.gui.workers import TaskRunner
 
-#: how each method is drawn: label, colour, pen style
+#: how each method is drawn: label, colour, pen style (the comparisons in Tol's muted olive and purple,
+#: dashed: apart from the first eight gyro colours of :mod:`~vgyro_gui.gui.widgets.palette`)
 METHOD_STYLE = {
     "vg1": ("VG1 (conventional)", OUTPUT_COLOURS["vg1"], Qt.SolidLine),
     "vg2": ("VG2 (ARMA)", OUTPUT_COLOURS["vg2"], Qt.SolidLine),
     "mean_lowpass": ("plain mean, low-passed", OUTPUT_COLOURS["mean"], Qt.DashLine),
-    "weighted_mean_lowpass": ("weighted mean, low-passed", "#2a9d4b", Qt.DashLine),
-    "full_model": ("full-model VG (Gauss-Markov)", "#8a4fbf", Qt.DashDotLine),
+    "weighted_mean_lowpass": ("weighted mean, low-passed", "#999933", Qt.DashLine),
+    "full_model": ("full-model VG (Gauss-Markov)", "#AA4499", Qt.DashDotLine),
 }
 AXIS_COLOR = "#303030"  # as plots.AXIS_COLOR
 #: points of the frequency-response curves

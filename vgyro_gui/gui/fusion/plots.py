@@ -135,6 +135,7 @@ class FusionPlots(QTabWidget):
         )
         self.running.setLogMode(x=True, y=True)
         self.allan = AllanPlot(units="deg/s")
+        self.allan.legend.setColumnCount(2)  # shorter: in the top right, above the curves there
         self.addTab(self.allan, "Allan")
         self.dynamic = self._page("Dynamic", "Turntable profile through the filters", "rate (deg/s)")
         self.response = ResponsePage(
@@ -273,9 +274,10 @@ class FusionPlots(QTabWidget):
             pen = output_pen(key, 2.0)
             self.allan.add_curve(label, r.allan[key], pen.color(), band=False, width=pen.widthF())
             self.allan.curve_item(label).setZValue(output_z(key))
-        for key in r.outputs:  # the comparison at equal bandwidth, the smoothed VGs
-            label, color, _ = METHOD_STYLE.get(key, (key.replace("_", " "), "#444444", None))
-            self.allan.add_curve(label, r.allan[key], color, band=False)
+        for key in r.outputs:  # the comparison at equal bandwidth (dashed), the smoothed VGs
+            label, color, style = METHOD_STYLE.get(key, (key.replace("_", " "), "#444444", Qt.SolidLine))
+            self.allan.add_curve(label, r.allan[key], color, band=False, width=1.4)
+            self.allan.curve_item(label).setPen(pg.mkPen(color, width=1.4, style=style))
 
     def _draw_outputs(self, t: np.ndarray, vg1: np.ndarray, vg2: np.ndarray | None, warmup: int) -> None:
         """VG1 and VG2 so far (``vg2`` None while VG1 runs) on the compare, drift and running pages;
