@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 import pyqtgraph as pg
+import shiboken6
 from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QTabWidget, QWidget
 
@@ -65,7 +66,8 @@ def legend_above(layout: pg.GraphicsLayout, plot: pg.PlotItem, columns: int = 6)
     legend.anchor(itemPos=(1, 0), parentPos=(1, 0), offset=(-8, 2))
 
     def fit_row() -> None:
-        layout.layout.setRowFixedHeight(0, max(LEGEND_HEIGHT, legend.height()) + 4)
+        if shiboken6.isValid(layout) and shiboken6.isValid(legend):  # not while the page is destroyed
+            layout.layout.setRowFixedHeight(0, max(LEGEND_HEIGHT, legend.height()) + 4)
 
     legend.geometryChanged.connect(fit_row)
     fit_row()
