@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.signal import lfilter
 
-from vgyro_gui.core.fusion.arma import ArmaFit, fit_arma, fit_ls, fit_mle, select_order
+from vgyro_gui.core.fusion.arma import ArmaFit, fit_arma, fit_ls, fit_mle, reflect_roots, select_order
 from vgyro_gui.errors import DataError
 
 PAPER = ArmaFit((0.66177, 0.32011), (0.62258,), 2.60829e-8, "given", (2, 1), 0.0, 0.0, True, True, "")
@@ -82,6 +82,40 @@ def test_non_stationary_least_squares_falls_back_to_likelihood():
     assert not ls.stationary and "not stationary" in ls.message
     assert fit.method == "mle" and fit.stationary and fit.invertible
     assert "maximum-likelihood fit is used instead" in fit.message
+
+
+def _unit_root_walk(seed: int) -> np.ndarray:
+    """A random walk with an MA(1) step: the LS AR root lands on either side of the unit circle."""
+    return lfilter([1.0, -0.5], [1.0, -1.0], np.random.default_rng(seed).normal(size=5000))
+
+
+def test_reflect_roots_moves_only_roots_inside_and_keeps_the_ma_autocovariance():
+    poly, moved = reflect_roots(np.array([1.0, -2.5, 1.0]))  # roots 0.5 and 2
+    np.testing.assert_allclose(sorted(np.abs(np.roots(poly[::-1]))), [2.0, 2.0])
+    np.testing.assert_allclose(moved, [0.5])
+    same, none = reflect_roots(np.array([1.0, -0.5]))
+    np.testing.assert_array_equal(same, [1.0, -0.5])
+    assert none.size == 0
+    # MA(1) with theta = 2 and sigma2 = 1 has the autocovariance of theta = 1/2 with sigma2 = 4
+    flipped, _ = reflect_roots(np.array([1.0, 2.0]))
+    np.testing.assert_allclose(flipped, [1.0, 0.5])
+
+
+def test_a_unit_root_ls_fit_is_reflected_when_that_fits_as_well():
+    """Seed 5: the LS root is 2e-5 inside the unit circle; reflected it fits as well (LR test)."""
+    x = _unit_root_walk(5)
+    assert not fit_ls(x, 2, 1).stationary
+    fit = fit_arma(x, (2, 1), "ls")
+    assert fit.method == "ls" and fit.stationary and fit.invertible
+    assert "reflected outside the unit circle" in fit.message and "kept" in fit.message
+    assert sum(fit.ar) < 1.0
+
+
+def test_a_reflection_that_fits_worse_falls_back_to_likelihood():
+    """Seed 28: the reflected root fits significantly worse (LR 8.4 > 3.84): the MLE is used."""
+    fit = fit_arma(_unit_root_walk(28), (2, 1), "ls")
+    assert fit.method == "mle" and fit.stationary and fit.invertible
+    assert "rejected" in fit.message and "maximum-likelihood fit is used instead" in fit.message
 
 
 def test_model_helpers():

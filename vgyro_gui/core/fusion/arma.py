@@ -8,9 +8,17 @@ Sign convention (the contract; the paper's Eq. 19, not Eq. 13)::
 with ``ar = (m1, ..., mp)`` and ``ma = (r1, ..., rq)``. Fits work on the demeaned series; the mean is kept
 in :attr:`ArmaFit.mean` for predictions.
 
-Fallback (documented behaviour): when the least-squares estimate is not stationary (an AR root on or
-inside the unit circle) or not invertible, :func:`fit_arma` falls back to the maximum-likelihood fit,
-which statsmodels constrains to the stationary and invertible region, and says so in ``message``.
+When the least-squares estimate is not stationary (an AR root on or inside the unit circle) or not
+invertible (an MA root so), :func:`fit_arma` first reflects those roots into the admissible region
+(z -> 1 / conj(z), :func:`reflect_roots`): for the MA polynomial this gives the same autocovariance
+(the classic result), for the AR polynomial the same spectral shape. VG1's output is close to a random
+walk, so its LS AR root often lands a hair inside the unit circle (measured: |z| = 0.9999983 on an 8 h
+record); reflected it lies as far outside. The reflected model is kept (method ``"ls"``, the
+reflection said in ``message``) unless it describes the data significantly worse than the LS estimate:
+a likelihood-ratio test, ``n log(sigma2_reflected / sigma2_ls)`` against the chi-square 95 % point with
+one degree of freedom per reflected root (n residuals; both variances of the exact residuals). Only then
+does :func:`fit_arma` fall back to the maximum-likelihood fit, which statsmodels constrains to the
+stationary and invertible region, started from the reflected model; ``message`` says so.
 
 Gaps and long records: the series may hold NaN (gaps); the least-squares sums are taken over its
 gap-free stretches, each on its own (no lagged product spans a gap). A series longer than
@@ -267,6 +275,11 @@ def fit_ls(x: np.ndarray, p: int = 2, q: int = 1) -> ArmaFit:
         The order.
     """
     segments, mean = _prepare(bounded_sample(x), p, q)
+    return _fit_ls(segments, mean, p, q)
+
+
+def _fit_ls(segments: list[np.ndarray], mean: float, p: int, q: int) -> ArmaFit:
+    """:func:`fit_ls` on the demeaned gap-free stretches ``segments``."""
     h = LONG_AR_ORDER
     a_long = np.r_[1.0, -_long_ar(segments, h)]
     start = h + max(p, q)
@@ -285,19 +298,71 @@ def fit_ls(x: np.ndarray, p: int = 2, q: int = 1) -> ArmaFit:
     return _finish(theta[:p], theta[p:], segments, mean, "ls", sigma2=regression_sigma2)
 
 
+def reflect_roots(polynomial: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``polynomial`` (coefficients of L^0, L^1, ..., L^0's = 1) with every root on or inside the unit
+    circle replaced by 1 / conj(root); returns the new polynomial (L^0's = 1) and the moduli of the
+    roots that were moved (empty: none). A root on the unit circle stays on it."""
+    polynomial = np.asarray(polynomial, dtype=float)
+    if len(polynomial) < 2 or not np.any(polynomial[1:]):
+        return polynomial, np.empty(0)
+    roots = np.roots(polynomial[::-1])
+    inside = np.abs(roots) <= 1.0 + 1e-12
+    if not inside.any():
+        return polynomial, np.empty(0)
+    moved = np.where(inside, 1.0 / np.conj(roots), roots)
+    # prod(L - root) up to scale: real, since the roots come in conjugate pairs and reflection keeps them so
+    reflected = np.real(np.poly(moved))[::-1]
+    return reflected / reflected[0], np.abs(roots[inside])
+
+
+#: significance of the likelihood-ratio test that accepts a reflected least-squares fit
+REFLECTION_SIGNIFICANCE = 0.05
+
+
+def _reflected_fit(fit: ArmaFit, segments: list[np.ndarray]) -> tuple[ArmaFit | None, bool]:
+    """The LS ``fit`` with its inadmissible AR and MA roots reflected (see the module docstring), and
+    whether the likelihood-ratio test accepts it; (None, False) when a root lies on the unit circle."""
+    from scipy.stats import chi2
+
+    ar_poly, ar_moved = reflect_roots(fit.ar_polynomial)
+    ma_poly, ma_moved = reflect_roots(fit.ma_polynomial)
+    reflected = _finish(-ar_poly[1:], ma_poly[1:], segments, fit.mean, "ls", fit.sigma2)
+    if not (reflected.stationary and reflected.invertible):
+        return None, False
+    residuals = sum(max(0, s.size - LONG_AR_ORDER) for s in segments)
+    statistic = residuals * math.log(reflected.sigma2 / fit.sigma2)
+    limit = float(chi2.ppf(1.0 - REFLECTION_SIGNIFICANCE, ar_moved.size + ma_moved.size))
+    accepted = statistic <= limit
+    moduli = ", ".join(
+        f"{what} root |z| = {m:.7g} -> {1 / m:.7g}"
+        for what, values in (("AR", ar_moved), ("MA", ma_moved))
+        for m in values
+    )
+    verdict = "kept" if accepted else "rejected"
+    note = (
+        f"{fit.message}; reflected outside the unit circle ({moduli}): likelihood ratio "
+        f"{statistic:.3g} {'<=' if accepted else '>'} {limit:.3g} (chi-square "
+        f"{1 - REFLECTION_SIGNIFICANCE:.0%}), {verdict} ({reflected.message})"
+    )
+    return replace(reflected, message=note), accepted
+
+
 def fit_mle(
     x: np.ndarray,
     p: int = 2,
     q: int = 1,
     progress: ProgressCallback | None = None,
     max_samples: int | None = None,
+    start: ArmaFit | None = None,
 ) -> ArmaFit:
     """Exact maximum likelihood through statsmodels' ARIMA(p, 0, q) (stationary, invertible by design),
     on at most ``max_samples`` (default :data:`MLE_MAX_SAMPLES`) from the middle of ``x`` (NaN:
     missing, predicted over).
 
     ``progress`` gets the fraction of :data:`MLE_EVALUATIONS` likelihood evaluations done after each
-    (each is one Kalman filter pass over the sample); raising ``Cancelled`` from it stops the fit."""
+    (each is one Kalman filter pass over the sample); raising ``Cancelled`` from it stops the fit.
+    ``start``: a stationary, invertible fit of the same order to start the optimizer from (default:
+    statsmodels' own start values)."""
     from statsmodels.tools.sm_exceptions import ConvergenceWarning, EstimationWarning
     from statsmodels.tsa.arima.model import ARIMA
 
@@ -320,7 +385,8 @@ def fit_mle(
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)  # the result is checked below
         warnings.simplefilter("ignore", EstimationWarning)  # non-invertible start values: reset to 0
-        result = model.fit(method_kwargs={"maxiter": MLE_MAX_ITERATIONS}, cov_type="none")
+        start_params = None if start is None else [*start.ar, *start.ma, start.sigma2]
+        result = model.fit(start_params, method_kwargs={"maxiter": MLE_MAX_ITERATIONS}, cov_type="none")
     report(progress, 1.0)
     sigma2 = float(result.params[-1])
     return _finish(result.arparams, result.maparams, segments, mean, "mle", sigma2, float(result.llf))
@@ -332,18 +398,24 @@ def fit_arma(
     method: str = "ls",
     progress: ProgressCallback | None = None,
 ) -> ArmaFit:
-    """Fit ARMA(p, q) with ``method`` "ls" or "mle"; an unstable LS fit falls back to MLE (see module).
+    """Fit ARMA(p, q) with ``method`` "ls" or "mle"; an LS fit that is not stationary or not invertible
+    has its roots reflected, and falls back to MLE when that fits significantly worse (see the module).
     ``progress``: the maximum-likelihood fit's progress (see :func:`fit_mle`)."""
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
     p, q = order
     if method == "mle":
         return fit_mle(x, p, q, progress)
-    fit = fit_ls(x, p, q)
+    segments, mean = _prepare(bounded_sample(x), p, q)
+    fit = _fit_ls(segments, mean, p, q)
     if fit.stationary and fit.invertible:
         return fit
-    fallback = fit_mle(x, p, q, progress, MLE_FALLBACK_SAMPLES)
-    note = f"{fit.message}, so the maximum-likelihood fit is used instead ({fallback.message})"
+    reflected, accepted = _reflected_fit(fit, segments)
+    if accepted:
+        return reflected
+    fallback = fit_mle(x, p, q, progress, MLE_FALLBACK_SAMPLES, start=reflected)
+    tried = fit.message if reflected is None else reflected.message
+    note = f"{tried}, so the maximum-likelihood fit is used instead ({fallback.message})"
     return replace(fallback, message=note)
 
 
