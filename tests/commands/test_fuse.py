@@ -99,6 +99,34 @@ def test_output_writes_t_the_gyros_vg1_and_vg2(capsys, tmp_path, recording):
     assert np.std(rec.gyro("vg1")[600:]) < np.std(rec.gyro("gyro1")[600:]) / 10
 
 
+@pytest.mark.parametrize("suffix", [".npz", ".csv"])
+def test_output_holds_nan_where_a_gyro_is_missing(capsys, tmp_path, data, suffix):
+    """A spike removed (--despike) leaves a NaN cell: written as NaN, the VGs have values there; the
+    rows of a time gap (outputs NaN) are not written, as in any recording."""
+    spiky = data.copy()
+    spiky[2000, 1] += 50.0
+    keep = np.r_[0:3000, 3005 : len(data)]  # a 5-sample gap in time
+    source = tmp_path / "gapped.csv"
+    write_recording(source, keep / RATE, spiky[keep], rate_hz=RATE)
+    fused = tmp_path / f"fused{suffix}"
+    status, _, err = _run(capsys, source, "--despike", "--output", fused)
+    assert status == 0, err
+    if suffix == ".npz":
+        with np.load(fused) as archive:
+            t, table = archive["t"], archive["gyros"]
+            assert list(archive["names"]) == ["gyro1", "gyro2", "gyro3", "vg1", "vg2"]
+    else:
+        lines = [line for line in fused.read_text().splitlines() if not line.startswith("#")]
+        assert lines[0] == "t,gyro1,gyro2,gyro3,vg1,vg2"
+        columns = np.loadtxt(lines[1:], delimiter=",")
+        t, table = columns[:, 0], columns[:, 1:]
+    rows = np.round(t * RATE).astype(int)
+    np.testing.assert_array_equal(rows, keep)
+    spike = rows == 2000
+    assert np.isnan(table[spike, 1]).all() and np.isfinite(table[spike][:, [0, 2, 3, 4]]).all()
+    assert np.isnan(table).sum() == 1
+
+
 def test_one_gyro_is_an_error(capsys, tmp_path, data):
     path = tmp_path / "one.csv"
     write_recording(path, np.arange(len(data)) / RATE, data[:, :1], rate_hz=RATE)

@@ -78,6 +78,7 @@ class RecordingStream:
                 names=self.names,
                 comments=self.comments,
                 rate_hz=self.rate_hz,
+                missing=True,
             )
             return self.path
         self._out.close()

@@ -70,6 +70,7 @@ def write_recording(
     rate_hz: float | None = None,
     host_t: ArrayLike | None = None,
     seq: ArrayLike | None = None,
+    missing: bool = False,
 ) -> Path:
     """Write a recording to CSV, TSV or ``.npz``, chosen by the extension of ``path``.
 
@@ -96,6 +97,9 @@ def write_recording(
         Nominal sample rate in Hz, stored as ``# rate_hz:`` (or an array in ``.npz``).
     host_t, seq : array_like, shape (N,), optional
         Host arrival times (s) and frame sequence numbers.
+    missing : bool
+        Allow NaN in ``gyros`` (a value not measured, e.g. ``vgyro fuse --output`` in a gap; CSV
+        ``nan``); infinite values are refused either way.
 
     Returns
     -------
@@ -129,7 +133,8 @@ def write_recording(
         if column is not None
     }
     for key, column in (("gyros", values), *columns.items()):
-        if not np.all(np.isfinite(column)):
+        bad = np.isinf(column) if missing and key == "gyros" else ~np.isfinite(column)
+        if np.any(bad):
             raise ValueError(f"{key} holds NaN or infinite values, which a recording cannot")
     if "t" in columns and np.any(np.diff(columns["t"]) <= 0):
         raise ValueError("t must increase strictly")
