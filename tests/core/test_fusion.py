@@ -9,6 +9,7 @@ import pytest
 from filterpy.kalman import KalmanFilter
 from scipy.linalg import solve_discrete_lyapunov
 
+from vgyro_gui.core.correlation import correlation_matrix
 from vgyro_gui.core.fusion.arma import select_order
 from vgyro_gui.core.fusion.models import (
     arma_model,
@@ -299,6 +300,8 @@ def test_given_terms_and_correlation_are_used_as_given_and_checked(paper_6000, p
     data, opts = paper_6000[11], FusionOptions(dynamic=False)
     computed = fuse(data, 100.0, options=opts, terms=paper_terms)
     assert not computed.correlation_given
+    # the paper's rho: the drift after the cubic detrend (computed once, from the data as fused)
+    np.testing.assert_allclose(computed.correlation, correlation_matrix(data, 3), rtol=0, atol=1e-14)
     # the computed values handed back in give the same run, bit for bit
     again = fuse(data, 100.0, options=opts, terms=computed.terms, correlation=computed.correlation)
     np.testing.assert_array_equal(again.vg2, computed.vg2)

@@ -161,10 +161,8 @@ def fuse(
     fused = _detrended(data, options.detrend_order, complete)
     if correlation is not None:
         rho = _checked_correlation(correlation, n)
-    elif gaps:
-        rho = correlation_matrix(fused[complete], detrend_order=None)
-    else:
-        rho = correlation_matrix(data, detrend_order=options.detrend_order)
+    else:  # of the data as fused (already detrended: not a second time), on the rows every gyro has
+        rho = correlation_matrix(fused, detrend_order=None)
     q_prime = rrw_covariance([t.K_deg_h15 for t in used], rho, period)
     quant = [t.Q_deg or 0.0 for t in used] if options.quantization_in_r else None
     r = arw_covariance([t.N_deg_rh for t in used], rho, period, quant)
