@@ -69,16 +69,19 @@ def _transpose(M: np.ndarray) -> np.ndarray:
 def _times(stack: np.ndarray, M: np.ndarray) -> np.ndarray:
     """``stack @ M`` for an array (..., b) and a matrix M (b, c).
 
-    As one 2-D product while OpenBLAS runs it single-threaded (rows x b x c <= 2^18): twice as fast as
-    numpy's loop over small matrices. Larger 2-D products go multi-threaded, and those stall 15-40x on
-    a loaded machine, so larger ones go through numpy's loop over rows or small matrices instead.
+    As 2-D products of at most 2^18 / (b c) rows each, which OpenBLAS runs single-threaded: 3-6x
+    faster than numpy's loop over the rows as small matrices (measured on (65,536, 7) @ (7, 3)), and
+    no larger 2-D product, as those go multi-threaded and stall 15-40x on a loaded machine.
     """
     rows = stack.size // stack.shape[-1]
-    if rows * M.size <= 1 << 18:
-        return (stack.reshape(rows, -1) @ M).reshape(*stack.shape[:-1], M.shape[-1])
-    if stack.ndim > 2:
-        return stack @ M
-    return (stack[:, None, :] @ M)[:, 0]
+    flat = stack.reshape(rows, stack.shape[-1])
+    step = max(1, (1 << 18) // M.size)
+    if rows <= step:
+        return (flat @ M).reshape(*stack.shape[:-1], M.shape[1])
+    out = np.empty((rows, M.shape[1]))
+    for start in range(0, rows, step):
+        np.matmul(flat[start : start + step], M, out=out[start : start + step])
+    return out.reshape(*stack.shape[:-1], M.shape[1])
 
 
 def _solve_spd(S: np.ndarray, B: np.ndarray) -> np.ndarray:
@@ -138,7 +141,6 @@ class BlockResult:
     """The filter over one block of samples (see :meth:`FilterEngine.block`)."""
 
     x: np.ndarray  # (N, n) filtered states
-    innovations: np.ndarray  # (N, m)
     P: np.ndarray  # (n, n) filtered covariance after the last sample
     exact_steps: int  # samples filtered with their own gain; the rest used the converged gain
     gain: np.ndarray  # (n, m) the gain of the last sample
@@ -320,9 +322,7 @@ class FilterEngine:
         if exact < steps:
             x_from = states[exact - 1] if exact else x_start
             states[exact:] = self._steady_states(K_last, Z[exact:], x_from)
-        previous = np.vstack([x_start[None], states[:-1]])
-        innovations = Z - _times(previous, self._HFt)
-        return BlockResult(states, innovations, self.joseph(X_last, K_last), exact, K_last)
+        return BlockResult(states, self.joseph(X_last, K_last), exact, K_last)
 
     def steady_block(
         self, x_start: np.ndarray, P_start: np.ndarray, Z: np.ndarray, K: np.ndarray
@@ -331,10 +331,13 @@ class FilterEngine:
         (:class:`~vgyro_gui.core.kalman.filter.StreamingFilter` keeps it once a block reached it). The
         covariance is still carried (by the doubling maps) for what follows, e.g. a gap."""
         states = self._steady_states(K, Z, x_start)
-        previous = np.vstack([x_start[None], states[:-1]])
-        innovations = Z - _times(previous, self._HFt)
         X_last = self.advance(self.predicted(P_start), Z.shape[0] - 1)
-        return BlockResult(states, innovations, self.joseph(X_last, K), 0, K)
+        return BlockResult(states, self.joseph(X_last, K), 0, K)
+
+    def innovations(self, x_start: np.ndarray, states: np.ndarray, Z: np.ndarray) -> np.ndarray:
+        """``Z[k] - H F x[k-1]`` (N, m) of the states (N, n) filtered over ``Z`` from ``x_start``."""
+        previous = np.vstack([x_start[None], states[:-1]])
+        return Z - _times(previous, self._HFt)
 
     def _steady_states(self, K: np.ndarray, Z: np.ndarray, x_from: np.ndarray) -> np.ndarray:
         A = self.model.F - K @ self.model.H @ self.model.F

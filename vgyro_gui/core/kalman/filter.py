@@ -155,19 +155,27 @@ class FilterResult:
     P : (n, n) ndarray
         Filtered covariance after the last sample.
     innovations : (N, m) ndarray
-        ``Z[k] - H F x[k-1]``, the measurement minus its prediction.
+        ``Z[k] - H F x[k-1]``, the measurement minus its prediction (NaN where not measured). Computed
+        on first access (a virtual gyroscope's output needs only ``x``).
     P_diag : (N, n) ndarray
         Filtered variance of each state after each sample (the diagonal of the covariance), in the
         states' units squared. Computed on first access (the exact covariance recursion over every
         sample, which the filter itself skips once the gain has converged).
     variances : callable
         Returns ``P_diag``; called once, on the first access to it.
+    residuals : callable
+        Returns ``innovations``; called once, on the first access to it.
     """
 
     x: np.ndarray
     P: np.ndarray
-    innovations: np.ndarray
+    residuals: Callable[[], np.ndarray] = field(repr=False)
     variances: Callable[[], np.ndarray] = field(repr=False)
+
+    @cached_property
+    def innovations(self) -> np.ndarray:
+        """The measurements minus their predictions (N, m); see the class docstring."""
+        return self.residuals()
 
     @cached_property
     def P_diag(self) -> np.ndarray:  # noqa: N802 - the contract's name
@@ -264,7 +272,7 @@ class StreamingFilter:
         samples = _as_samples(self.model, block)
         n, m = self.model.n_states, self.model.n_obs
         if samples.shape[0] == 0:
-            return FilterResult(np.empty((0, n)), self.P, np.empty((0, m)), lambda: np.empty((0, n)))
+            return _empty_result(self.P, n, m)
         complete = ~np.isnan(samples).any(axis=1)
         if not complete.all():
             return self._update_with_gaps(samples, complete)
@@ -285,13 +293,8 @@ class StreamingFilter:
                 self._x, self._P, innovations[i] = _exact_step(self.model, self._x, self._P, z)
                 x[i], p_diag[i] = self._x, np.diag(self._P)
             self._samples += stop - start
-            parts.append(FilterResult(x, self.P, innovations, lambda d=p_diag: d))
-        return FilterResult(
-            x=np.concatenate([p.x for p in parts]),
-            P=self.P,
-            innovations=np.concatenate([p.innovations for p in parts]),
-            variances=lambda: np.concatenate([p.P_diag for p in parts]),
-        )
+            parts.append(FilterResult(x, self.P, lambda i=innovations: i, lambda d=p_diag: d))
+        return _joined(parts, self.P)
 
     def _reached_converged_gain(self, gain: np.ndarray) -> np.ndarray | None:
         """The converged gain (by doubling, computed once) if ``gain`` is within :data:`LATCH_TOLERANCE`
@@ -307,7 +310,7 @@ class StreamingFilter:
         return None
 
     def _update_complete(self, samples: np.ndarray) -> FilterResult:
-        P_start = self._P
+        P_start, x_start = self._P, self._x
         if self._gain is not None:
             result = self._engine.steady_block(self._x, P_start, samples, self._gain)
         else:
@@ -323,7 +326,10 @@ class StreamingFilter:
         def variances() -> np.ndarray:
             return self._engine.variances(P_start, samples.shape[0])
 
-        return FilterResult(result.x, result.P.copy(), result.innovations, variances)
+        def innovations() -> np.ndarray:
+            return self._engine.innovations(x_start, result.x, samples)
+
+        return FilterResult(result.x, result.P.copy(), innovations, variances)
 
     def update(self, block: np.ndarray) -> np.ndarray:
         """Filter a block of samples (k x m) and return its filtered states (k x n)."""
@@ -357,12 +363,20 @@ def run_filter(
     for start in range(0, total, SEGMENT):
         parts.append(stream.update_full(samples[start : start + SEGMENT]))
         report(progress, min(total, start + SEGMENT) / total)
-    n, m = model.n_states, model.n_obs
     if not parts:
-        return FilterResult(np.empty((0, n)), model.P0.copy(), np.empty((0, m)), lambda: np.empty((0, n)))
+        return _empty_result(model.P0.copy(), model.n_states, model.n_obs)
+    return _joined(parts, stream.P)
+
+
+def _empty_result(P: np.ndarray, n: int, m: int) -> FilterResult:
+    return FilterResult(np.empty((0, n)), P, lambda: np.empty((0, m)), lambda: np.empty((0, n)))
+
+
+def _joined(parts: list[FilterResult], P: np.ndarray) -> FilterResult:
+    """The results of consecutive blocks as one (their innovations and variances joined when asked)."""
     return FilterResult(
         x=np.concatenate([p.x for p in parts]),
-        P=stream.P,
-        innovations=np.concatenate([p.innovations for p in parts]),
+        P=P,
+        residuals=lambda: np.concatenate([p.innovations for p in parts]),
         variances=lambda: np.concatenate([p.P_diag for p in parts]),
     )
