@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from scipy.signal import lfilter
 
+from vgyro_gui.core.fusion import arma
 from vgyro_gui.core.fusion.arma import ArmaFit, fit_arma, fit_ls, fit_mle, reflect_roots, select_order
 from vgyro_gui.errors import DataError
 
@@ -111,8 +112,10 @@ def test_a_unit_root_ls_fit_is_reflected_when_that_fits_as_well():
     assert sum(fit.ar) < 1.0
 
 
-def test_a_reflection_that_fits_worse_falls_back_to_likelihood():
-    """Seed 28: the reflected root fits significantly worse (LR 8.4 > 3.84): the MLE is used."""
+def test_a_reflection_that_fits_worse_falls_back_to_likelihood(monkeypatch):
+    """Seed 28: the reflected root fits significantly worse (LR 8.4 > 3.84): the MLE is used, on the
+    middle of the series when it is longer than the fallback's sample (made shorter here)."""
+    monkeypatch.setattr(arma, "MLE_FALLBACK_SAMPLES", 4096)
     fit = fit_arma(_unit_root_walk(28), (2, 1), "ls")
     assert fit.method == "mle" and fit.stationary and fit.invertible
     assert "rejected" in fit.message and "maximum-likelihood fit is used instead" in fit.message

@@ -353,7 +353,7 @@ def fit_mle(
     q: int = 1,
     progress: ProgressCallback | None = None,
     max_samples: int | None = None,
-    start: ArmaFit | None = None,
+    start_from: ArmaFit | None = None,
 ) -> ArmaFit:
     """Exact maximum likelihood through statsmodels' ARIMA(p, 0, q) (stationary, invertible by design),
     on at most ``max_samples`` (default :data:`MLE_MAX_SAMPLES`) from the middle of ``x`` (NaN:
@@ -361,7 +361,7 @@ def fit_mle(
 
     ``progress`` gets the fraction of :data:`MLE_EVALUATIONS` likelihood evaluations done after each
     (each is one Kalman filter pass over the sample); raising ``Cancelled`` from it stops the fit.
-    ``start``: a stationary, invertible fit of the same order to start the optimizer from (default:
+    ``start_from``: a stationary, invertible fit of the same order to start the optimizer from (default:
     statsmodels' own start values)."""
     from statsmodels.tools.sm_exceptions import ConvergenceWarning, EstimationWarning
     from statsmodels.tsa.arima.model import ARIMA
@@ -385,7 +385,7 @@ def fit_mle(
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)  # the result is checked below
         warnings.simplefilter("ignore", EstimationWarning)  # non-invertible start values: reset to 0
-        start_params = None if start is None else [*start.ar, *start.ma, start.sigma2]
+        start_params = None if start_from is None else [*start_from.ar, *start_from.ma, start_from.sigma2]
         result = model.fit(start_params, method_kwargs={"maxiter": MLE_MAX_ITERATIONS}, cov_type="none")
     report(progress, 1.0)
     sigma2 = float(result.params[-1])
@@ -413,7 +413,7 @@ def fit_arma(
     reflected, accepted = _reflected_fit(fit, segments)
     if accepted:
         return reflected
-    fallback = fit_mle(x, p, q, progress, MLE_FALLBACK_SAMPLES, start=reflected)
+    fallback = fit_mle(x, p, q, progress, MLE_FALLBACK_SAMPLES, start_from=reflected)
     tried = fit.message if reflected is None else reflected.message
     note = f"{tried}, so the maximum-likelihood fit is used instead ({fallback.message})"
     return replace(fallback, message=note)
