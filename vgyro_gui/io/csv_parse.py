@@ -1,8 +1,9 @@
-"""Reading the text of a recording: encoding checks, comments, header, delimiter, the numeric block.
+"""The pieces of a recording's text: encoding checks, header, delimiter, numeric rows, :class:`Table`.
 
-The numeric block is parsed by ``np.loadtxt`` (fast). When that fails, a precise row-by-row parser
-finds the first bad line and says what is wrong with it. Line numbers in messages are the 1-based
-physical lines of the file. No knowledge of what the columns mean: that is :mod:`.loader`'s job.
+A block of data rows is parsed by ``np.loadtxt`` (fast, :func:`parse_rows`). When that fails, a
+precise row-by-row parser finds the first bad line and says what is wrong with it. Line numbers in
+messages are the 1-based physical lines of the file. :mod:`.csv_stream` reads a file block by block
+with these; what the columns mean is :mod:`.loader`'s job.
 """
 
 from __future__ import annotations
@@ -39,6 +40,55 @@ _LONGEST_CELL = 40
 _FAST_PARSER_ROW = re.compile(r"at row (\d+)")
 
 
+class LineMap:
+    """The 1-based file line of each data row, stored as runs of consecutive lines (16 bytes a run).
+
+    A file without comment or blank lines among its rows is one run, whatever its length.
+    """
+
+    def __init__(self) -> None:
+        self._rows: list[int] = []  # first row of each run
+        self._lines: list[int] = []  # its line
+        self._count = 0
+        self._arrays: tuple[NDArray[np.int64], NDArray[np.int64]] | None = None
+
+    def append(self, lines: NDArray[np.int64]) -> None:
+        """Add the lines of the next rows (increasing)."""
+        if not len(lines):
+            return
+        breaks = np.flatnonzero(np.diff(lines) != 1) + 1
+        starts = np.concatenate(([0], breaks))
+        if self._count and self[self._count - 1] + 1 == lines[0]:
+            starts = starts[1:]  # continues the last run
+        self._rows.extend((starts + self._count).tolist())
+        self._lines.extend(lines[starts].tolist())
+        self._count += len(lines)
+        self._arrays = None
+
+    def drop_last(self) -> None:
+        """Forget the last row."""
+        self._count -= 1
+        if self._rows and self._rows[-1] == self._count:
+            self._rows.pop()
+            self._lines.pop()
+        self._arrays = None
+
+    def __len__(self) -> int:
+        return self._count
+
+    def __getitem__(self, row: int) -> int:
+        row = int(row)
+        if row < 0:
+            row += self._count
+        if not 0 <= row < self._count:
+            raise IndexError(f"row {row} of {self._count}")
+        if self._arrays is None:
+            self._arrays = (np.asarray(self._rows, np.int64), np.asarray(self._lines, np.int64))
+        rows, lines = self._arrays
+        run = int(np.searchsorted(rows, row, side="right")) - 1
+        return int(lines[run] + row - rows[run])
+
+
 @dataclass(frozen=True, eq=False)
 class Table:
     """The numeric content of a recording file, before any meaning is given to its columns.
@@ -49,8 +99,8 @@ class Table:
         Column names from the header row, in file order.
     values : ndarray, shape (rows, columns)
         Every data cell as float64 (NaN and inf are kept; the loader rejects them).
-    lines : ndarray of int64, shape (rows,)
-        The 1-based physical line of each row.
+    lines : LineMap
+        The 1-based physical line of each row (``lines[row]``).
     header_line : int
         The 1-based line of the header row.
     comments : tuple of str
@@ -66,7 +116,7 @@ class Table:
 
     names: tuple[str, ...]
     values: NDArray[np.float64]
-    lines: NDArray[np.int64]
+    lines: LineMap
     header_line: int
     comments: tuple[str, ...] = ()
     metadata: dict[str, tuple[str, int]] = field(default_factory=dict)
@@ -74,7 +124,7 @@ class Table:
     unterminated_last: bool = False
 
 
-class _RowError(Exception):
+class RowError(Exception):
     """A data line that does not parse; :meth:`at` adds the file and line."""
 
     def __init__(self, problem: str, column: str | None = None) -> None:
@@ -88,48 +138,23 @@ class _RowError(Exception):
         return f"{source} line {line}{column}: {self.problem}"
 
 
-def decode_text(data: bytes, source: str) -> tuple[str, list[str]]:
-    """The text of a recording file, newlines normalised to ``\\n``.
-
-    Parameters
-    ----------
-    data : bytes
-        The whole file.
-    source : str
-        The file name, for messages.
-
-    Returns
-    -------
-    text : str
-    warnings : list of str
-
-    Raises
-    ------
-    DataError
-        For an empty file, UTF-16/UTF-32 text, a known binary format or control bytes.
-    """
-    if not data or data.isspace():
-        raise DataError(f"{source}: the file is empty")
+def check_head(head: bytes, source: str) -> None:
+    """Refuse a file whose first bytes show a known binary format or UTF-16/UTF-32 text."""
     for signature, what in _SIGNATURES:
-        if data.startswith(signature):
+        if head.startswith(signature):
             raise DataError(f"{source}: this is {what}, not a text recording")
-    if data.startswith(_UTF16_BOMS) or (b"\x00" in data[:4096] and _looks_utf16(data[:4096])):
+    if head.startswith(_UTF16_BOMS) or (b"\x00" in head[:4096] and _looks_utf16(head[:4096])):
         raise DataError(f"{source}: the file is UTF-16 (or UTF-32) text; save it as UTF-8 or ASCII")
-    junk = _CONTROL.search(data) if data.translate(None, _NOT_CONTROL) else None
+
+
+def check_control(block: bytes, source: str, first_line: int) -> None:
+    """Refuse control bytes (binary data) in ``block``, whose first line is ``first_line``."""
+    junk = _CONTROL.search(block) if block.translate(None, _NOT_CONTROL) else None
     if junk:
-        line = data.count(b"\n", 0, junk.start()) + 1
-        byte = data[junk.start()]
-        raise DataError(f"{source} line {line}: binary data (byte 0x{byte:02x}), not a text recording")
-    warnings = []
-    try:
-        text = data.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        line = data.count(b"\n", 0, exc.start) + 1
-        warnings.append(f"{source} is not UTF-8 (line {line}, byte 0x{data[exc.start]:02x}): read as Latin-1")
-        text = data.decode("latin-1")
-    if "\n" not in text:
-        text = text.replace("\r", "\n")  # classic Mac line ends
-    return (text.replace("\r\n", "\n") if "\r" in text else text), warnings
+        line = first_line + block.count(b"\n", 0, junk.start())
+        raise DataError(
+            f"{source} line {line}: binary data (byte 0x{block[junk.start()]:02x}), not a text recording"
+        )
 
 
 def _looks_utf16(head: bytes) -> bool:
@@ -170,28 +195,28 @@ def _is_number(text: str) -> bool:
     return "_" not in text
 
 
-def _parse_row(line: str, delimiter: str | None, names: tuple[str, ...]) -> list[float]:
-    """The numbers of one data line; raises :class:`_RowError` saying what is wrong."""
+def parse_row(line: str, delimiter: str | None, names: tuple[str, ...]) -> list[float]:
+    """The numbers of one data line; raises :class:`RowError` saying what is wrong."""
     cells = _split(line, delimiter)
     if len(cells) != len(names):
-        raise _RowError(f"{len(cells)} fields where the header has {len(names)}")
+        raise RowError(f"{len(cells)} fields where the header has {len(names)}")
     row = []
     for name, cell in zip(names, cells):
         text = cell.strip()
         if len(text) > 1 and text[0] == text[-1] == '"':
             text = text[1:-1].strip()  # exporters that quote every cell
         if not text:
-            raise _RowError("empty cell", name)
+            raise RowError("empty cell", name)
         if not _is_number(text):
             shown = text if len(text) <= _LONGEST_CELL else text[:_LONGEST_CELL] + "..."
-            raise _RowError(f"{shown!r} is not a number", name)
+            raise RowError(f"{shown!r} is not a number", name)
         row.append(float(text))
     return row
 
 
 def _parse_precisely(
     rows: list[str],
-    lines: NDArray[np.int64],
+    lines: list[int],
     delimiter: str | None,
     names: tuple[str, ...],
     source: str,
@@ -206,20 +231,20 @@ def _parse_precisely(
     if hint is not None:
         for index in range(max(0, hint - 1), min(len(rows), hint + 2)):
             try:
-                _parse_row(rows[index], delimiter, names)
-            except _RowError as exc:
+                parse_row(rows[index], delimiter, names)
+            except RowError as exc:
                 raise DataError(exc.at(source, lines[index])) from None
     values = np.empty((len(rows), len(names)))
     for index, line in enumerate(rows):
         try:
-            values[index] = _parse_row(line, delimiter, names)
-        except _RowError as exc:
+            values[index] = parse_row(line, delimiter, names)
+        except RowError as exc:
             raise DataError(exc.at(source, lines[index])) from None
     return values
 
 
-def _check_ascii_cells(
-    rows: list[str], lines: NDArray[np.int64], delimiter: str | None, names: tuple[str, ...], source: str
+def check_ascii_cells(
+    rows: list[str], lines: list[int], delimiter: str | None, names: tuple[str, ...], source: str
 ) -> None:
     """Refuse the first data cell with a non-ASCII character: Python reads full-width or Arabic-Indic
     digits as numbers, but no instrument writes them, so such a cell is a mistake worth naming."""
@@ -239,7 +264,7 @@ def _check_ascii_cells(
         )
 
 
-def _header_names(header: str, delimiter: str | None, source: str, line: int) -> tuple[str, ...]:
+def header_names(header: str, delimiter: str | None, source: str, line: int) -> tuple[str, ...]:
     names = tuple(cell.strip().strip("\"'").strip() for cell in _split(header, delimiter))
     if all(_is_number(name) for name in names):
         raise DataError(
@@ -256,78 +281,23 @@ def _header_names(header: str, delimiter: str | None, source: str, line: int) ->
     return names
 
 
-def _is_data(line: str) -> bool:
+def is_data(line: str) -> bool:
     stripped = line.strip()
     return bool(stripped) and not stripped.startswith("#")
 
 
-def _data_rows(
-    physical: list[str], start: int, filtered: bool
-) -> tuple[list[str], NDArray[np.int64], list[int]]:
-    """Data lines from index ``start`` on: (their text, their 1-based lines, comment line indices).
+def parse_rows(
+    rows: list[str], lines: list[int], delimiter: str | None, names: tuple[str, ...], source: str
+) -> NDArray[np.float64] | None:
+    """The numbers of data ``rows`` (at file ``lines``), shape (len(rows), len(names)).
 
-    Unfiltered (a body known to hold no ``#`` and no empty line) is the fast case for long files.
-    """
-    if not filtered:
-        rows = physical[start:]
-        return rows, np.arange(start + 1, start + 1 + len(rows), dtype=np.int64), []
-    keep = [i for i in range(start, len(physical)) if _is_data(physical[i])]
-    comments = [i for i in range(start, len(physical)) if physical[i].lstrip().startswith("#")]
-    return [physical[i] for i in keep], np.asarray(keep, dtype=np.int64) + 1, comments
-
-
-def parse_table(text: str, source: str, *, filtered: bool = False) -> Table:
-    """Parse the text of a recording (see :func:`decode_text`) into a :class:`Table`.
-
-    Parameters
-    ----------
-    text : str
-        The file's text, newlines normalised.
-    source : str
-        The file name, for messages.
-    filtered : bool
-        Look at every line for comments and blank lines. Without it, a body with no ``#`` and no
-        empty line is taken whole (fast); if that fails to parse, the parse is redone filtered.
+    Returns None when a row is blank (only spaces): the caller filters the rows and tries again.
 
     Raises
     ------
     DataError
-        Naming the file and line: no header, header only, ragged rows, empty or non-numeric cells.
-        A partial last line without a newline is dropped with a warning instead.
+        At the first bad row: ragged, empty or non-numeric cells.
     """
-    physical = text.split("\n")
-    unterminated = not text.endswith("\n")
-    if not unterminated:
-        physical.pop()  # the empty string after the final newline
-    header_index = next((i for i, line in enumerate(physical) if _is_data(line)), None)
-    if header_index is None:
-        raise DataError(f"{source}: no header and no data, only comment lines")
-    header_line = header_index + 1
-    if not filtered:
-        body_offset = sum(len(physical[i]) + 1 for i in range(header_line)) - 1  # at the header's \n
-        filtered = text.find("#", body_offset) >= 0 or text.find("\n\n", body_offset) >= 0
-    rows, lines, body_comments = _data_rows(physical, header_line, filtered)
-    if not rows:
-        raise DataError(f"{source}: header only (line {header_line}), no data rows")
-    delimiter = sniff_delimiter(physical[header_index], rows[0])
-    names = _header_names(physical[header_index], delimiter, source, header_line)
-    if delimiter != "," and "," in rows[0]:
-        rows = [row.replace(",", ".") for row in rows]  # decimal commas
-    warnings = []
-    if unterminated and lines[-1] == len(physical):
-        try:
-            _parse_row(rows[-1], delimiter, names)
-        except _RowError as exc:
-            detail = exc.problem if exc.column is None else f"column '{exc.column}': {exc.problem}"
-            warnings.append(f"{source} line {lines[-1]}: incomplete last line dropped ({detail})")
-            rows.pop()
-            lines = lines[:-1]
-            if not rows:
-                raise DataError(
-                    f"{source}: header only (line {header_line}); its one data line is incomplete"
-                ) from None
-    if not text.isascii():
-        _check_ascii_cells(rows, lines, delimiter, names, source)
     hint = None
     try:
         with warnings_module.catch_warnings():
@@ -335,33 +305,22 @@ def parse_table(text: str, source: str, *, filtered: bool = False) -> Table:
             values = np.loadtxt(
                 rows, delimiter=delimiter, dtype=np.float64, ndmin=2, comments=None, quotechar='"'
             )
+        if values.shape == (len(rows), len(names)):
+            return values
     except (ValueError, UserWarning) as exc:
-        values = None
         found = _FAST_PARSER_ROW.search(str(exc))
         hint = int(found.group(1)) if found else None
-    if values is None or values.shape != (len(rows), len(names)):
-        if not filtered and "" in map(str.strip, rows):  # lines of blanks: look at every line
-            return parse_table(text, source, filtered=True)
-        values = _parse_precisely(rows, lines, delimiter, names, source, hint)
-    comment_lines = [i for i in range(header_index) if physical[i].strip()] + body_comments
-    return Table(
-        names=names,
-        values=values,
-        lines=lines,
-        header_line=header_line,
-        comments=tuple(physical[i].strip()[1:].strip() for i in comment_lines),
-        metadata=_metadata(physical, comment_lines),
-        warnings=tuple(warnings),
-        unterminated_last=unterminated and lines[-1] == len(physical),
-    )
+    if "" in map(str.strip, rows):
+        return None
+    return _parse_precisely(rows, lines, delimiter, names, source, hint)
 
 
-def _metadata(physical: list[str], comment_lines: list[int]) -> dict[str, tuple[str, int]]:
-    """``# key: value`` pairs of the comment lines; the first of a key wins."""
+def metadata(comments: list[tuple[int, str]]) -> dict[str, tuple[str, int]]:
+    """``# key: value`` pairs of the comment lines ``(line, text)``; the first of a key wins."""
     found: dict[str, tuple[str, int]] = {}
-    for index in comment_lines:
-        match = _KEY_VALUE.match(physical[index].strip()[1:])
+    for line, text in comments:
+        match = _KEY_VALUE.match(text.strip()[1:])
         if match:
             key = match.group(1).strip().lower().replace(" ", "_").replace("-", "_")
-            found.setdefault(key, (match.group(2), index + 1))
+            found.setdefault(key, (match.group(2), line))
     return found

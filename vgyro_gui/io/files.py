@@ -11,9 +11,12 @@ Every file vgyro reads (recordings, ``--params`` documents, sessions, sidecars) 
 - :func:`read_json` accepts a UTF-8 byte-order mark, and refuses documents larger than
   :data:`JSON_MAX_BYTES` or nested deeper than :data:`JSON_MAX_DEPTH` (Python's parser would
   otherwise die of a ``RecursionError`` on 100,000 brackets).
-- :func:`recording_byte_limit` is the largest recording file this machine can load: the loader
-  keeps about 2 float64 copies of the data, and a text cell takes at least 2 bytes ("0,"), so a file
-  of ``S`` bytes may need up to ``8 S`` bytes of memory; it must fit in the memory available.
+- :func:`open_regular` opens a regular file without blocking, for readers that stream
+  (:mod:`.csv_stream`); :func:`available_memory` is what they may fill (``MemAvailable``, and the
+  room under ``ulimit -v`` or a cgroup limit).
+- :func:`recording_byte_limit` is the largest ``.npz`` recording this machine can load: its bytes
+  and arrays are held together, a compressed archive may expand, so a file of ``S`` bytes may
+  need up to ``8 S`` bytes of memory; it must fit in the memory available.
 """
 
 from __future__ import annotations
@@ -23,9 +26,10 @@ import json
 import os
 import re
 import stat
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, Any, BinaryIO
 
 import numpy as np
 
@@ -35,7 +39,7 @@ from vgyro_gui.errors import DataError
 JSON_MAX_BYTES = 64 * 1024 * 1024
 #: the deepest nesting of objects and lists accepted in a JSON document (vgyro writes 5 levels)
 JSON_MAX_DEPTH = 64
-#: memory a recording file of S bytes may need while it is loaded, as a multiple of S (see module doc)
+#: memory an .npz recording of S bytes may need while it is loaded, as a multiple of S (see module doc)
 LOAD_MEMORY_FACTOR = 8
 #: a JSON string, escapes included
 _STRING = re.compile(r'"(?:[^"\\]|\\.)*"', re.DOTALL)
@@ -94,8 +98,41 @@ def check_readable(
     raise DataError(f"{name}: is {_kind(info.st_mode)}, not a {what} file (only regular files are read)")
 
 
-def _megabytes(size: int) -> str:
+def megabytes(size: int) -> str:
+    """``size`` bytes as text, e.g. ``'412.3 MB'``."""
     return f"{size / 1e6:.4g} MB"
+
+
+@contextmanager
+def open_regular(path: str | os.PathLike[str], what: str = "file") -> Iterator[tuple[BinaryIO, int]]:
+    """Open the regular file ``path`` for reading, without blocking: ``(stream, size in bytes)``.
+
+    The size is the file's when it was opened; a reader reads no more than that (a recording still
+    being written is read as it was).
+
+    Raises
+    ------
+    DataError
+        For a missing, unreadable or non-regular file (see :func:`check_readable`); a FIFO swapped
+        in after the check cannot hang it (``O_NONBLOCK``).
+    """
+    name = str(path)
+    info = check_readable(path, what)
+    try:
+        descriptor = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    except PermissionError:
+        raise DataError(f"{name}: permission denied") from None
+    except OSError as exc:
+        raise DataError(f"{name}: cannot read: {exc.strerror or exc}") from None
+    with os.fdopen(descriptor, "rb") as stream:
+        if not stat.S_ISREG(os.fstat(stream.fileno()).st_mode):  # replaced since the check
+            raise DataError(f"{name}: not a regular {what} file (only regular files are read)")
+        try:
+            yield stream, info.st_size
+        except OSError as exc:
+            if exc.errno == errno.EAGAIN:
+                raise DataError(f"{name}: not a regular {what} file (it would block)") from None
+            raise DataError(f"{name}: cannot read: {exc.strerror or exc}") from None
 
 
 def read_bounded(path: str | os.PathLike[str], limit: int, what: str = "file") -> bytes:
@@ -111,32 +148,35 @@ def read_bounded(path: str | os.PathLike[str], limit: int, what: str = "file") -
     info = check_readable(path, what)
     if info.st_size > limit:
         raise DataError(
-            f"{name}: {_megabytes(info.st_size)}, more than the {_megabytes(limit)} a {what} may have here"
+            f"{name}: {megabytes(info.st_size)}, more than the {megabytes(limit)} a {what} may have here"
         )
-    try:
-        descriptor = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
-    except PermissionError:
-        raise DataError(f"{name}: permission denied") from None
-    except OSError as exc:
-        raise DataError(f"{name}: cannot read: {exc.strerror or exc}") from None
-    with os.fdopen(descriptor, "rb") as stream:
-        if not stat.S_ISREG(os.fstat(stream.fileno()).st_mode):  # replaced since the check
-            raise DataError(f"{name}: not a regular {what} file (only regular files are read)")
+    with open_regular(path, what) as (stream, size):
         try:
-            data = stream.read(info.st_size)  # a file still growing (being recorded) is read as it was
+            return stream.read(size)
         except MemoryError:
-            raise DataError(
-                f"{name}: {_megabytes(info.st_size)}, more than the memory free to read it"
-            ) from None
-        except OSError as exc:
-            if exc.errno == errno.EAGAIN:
-                raise DataError(f"{name}: not a regular {what} file (it would block)") from None
-            raise DataError(f"{name}: cannot read: {exc.strerror or exc}") from None
-    return data
+            raise DataError(f"{name}: {megabytes(size)}, more than the memory free to read it") from None
 
 
 def available_memory() -> int:
-    """Bytes of memory available to a new allocation (``MemAvailable`` on Linux), best effort."""
+    """Bytes of memory a new allocation can have now, best effort.
+
+    The least of: ``MemAvailable`` (Linux, else the free pages), the room left under the address
+    space limit (``ulimit -v``, ``RLIMIT_AS``) and under a cgroup v2 memory limit (containers).
+    """
+    room = [_meminfo_available()]
+    try:
+        import resource
+
+        limit = resource.getrlimit(resource.RLIMIT_AS)[0]
+        if limit != resource.RLIM_INFINITY:
+            room.append(max(0, limit - _status_bytes("VmSize")))
+    except (ImportError, OSError, ValueError):
+        pass
+    room.append(_cgroup_room())
+    return min(r for r in room if r is not None)
+
+
+def _meminfo_available() -> int:
     try:
         with open("/proc/meminfo", encoding="ascii") as meminfo:
             for line in meminfo:
@@ -150,8 +190,34 @@ def available_memory() -> int:
         return _FALLBACK_AVAILABLE
 
 
+def _status_bytes(key: str) -> int:
+    """A ``kB`` figure of ``/proc/self/status`` in bytes (0 when unknown)."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as status:
+            for line in status:
+                if line.startswith(key + ":"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    return 0
+
+
+def _cgroup_room() -> int | None:
+    """Bytes left under this process's cgroup v2 ``memory.max``, or None without a limit."""
+    try:
+        with open("/proc/self/cgroup", encoding="ascii") as cgroup:
+            relative = next(line.split(":", 2)[2].strip() for line in cgroup if line.startswith("0::"))
+        folder = Path("/sys/fs/cgroup") / relative.lstrip("/")
+        limit = (folder / "memory.max").read_text().strip()
+        if limit == "max":
+            return None
+        return max(0, int(limit) - int((folder / "memory.current").read_text()))
+    except (OSError, ValueError, StopIteration):
+        return None
+
+
 def recording_byte_limit() -> int:
-    """The largest recording file that can be loaded with the memory available now, bytes."""
+    """The largest ``.npz`` recording that can be read with the memory available now, bytes."""
     return max(1, available_memory() // LOAD_MEMORY_FACTOR)
 
 

@@ -39,9 +39,10 @@ from vgyro_gui.core.preprocess import (
     normalize_units,
     to_deg_per_s,
 )
+from vgyro_gui.core.progress import ProgressCallback
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.clock import TIME_UNITS, Clock, clock_notes, measure_clock
-from vgyro_gui.io.csv_parse import decode_text, parse_table
+from vgyro_gui.io.csv_stream import read_table
 from vgyro_gui.io.files import read_bounded, recording_byte_limit
 from vgyro_gui.io.gaps import Gap, find_gaps, grid_positions, seq_positions
 from vgyro_gui.io.readers import (
@@ -225,6 +226,7 @@ def load_recording(
     rate_hz: float | None = None,
     min_samples: int = 2,
     time_unit: str | None = None,
+    progress: ProgressCallback | None = None,
 ) -> Recording:
     """Read and validate a recording.
 
@@ -245,6 +247,12 @@ def load_recording(
         Fewest rate samples the caller's analysis can use.
     time_unit : {"s", "ms", "us"}, optional
         The unit of the ``t`` column (seconds when not given).
+    progress : callable, optional
+        Called with the fraction of a CSV file's bytes read; it cancels the load by raising
+        :class:`~vgyro_gui.core.progress.Cancelled` or returning ``False`` (see
+        :func:`vgyro_gui.io.csv_stream.read_table`). A CSV is read in blocks, its numbers held once
+        (about their float64 size, ~2x at the peak); one too large for the memory available is
+        refused up front.
 
     Raises
     ------
@@ -255,14 +263,13 @@ def load_recording(
     name = str(path)
     if min_samples < 1:
         raise ValueError(f"min_samples must be at least 1, not {min_samples}")
-    data = read_bounded(file, recording_byte_limit(), "recording")
     try:
         if file.suffix.lower() == ".npz":
-            source = read_npz(data, name)
+            source = read_npz(read_bounded(file, recording_byte_limit(), "recording"), name)
         else:
-            text, warnings = decode_text(data, name)
-            del data  # the text replaces the bytes: one copy less while parsing
-            source = source_from_table(parse_table(text, name), name, SPECIAL_COLUMNS, warnings)
+            table = read_table(file, progress=progress)
+            source = source_from_table(table, name, SPECIAL_COLUMNS, list(table.warnings))
+            del table  # its values are the source's columns (views), not copies
     except MemoryError:
         raise DataError(f"{name}: not enough memory to load this recording") from None
     aux = split_aux(source)
@@ -444,7 +451,7 @@ def _build(
     if t is None:
         t = (np.arange(rows) if source.seq is None else seq_positions(source.seq)) / rate
     gaps = find_gaps(t, source.seq, 1.0 / rate)
-    values = to_deg_per_s(source.gyros, scale_unit)
+    values = _in_deg_per_s(source.gyros, scale_unit)
     host_t, seq = source.host_t, source.seq
     if kind == "delta-angle":
         values = delta_angle_to_rate(values, rate)
@@ -477,6 +484,14 @@ def _build(
         clock=clock,
         aux=aux,
     )
+
+
+def _in_deg_per_s(values: NDArray[np.float64], units: str) -> NDArray[np.float64]:
+    """``values`` (the loader's own array) converted to deg/s or deg in place: no second copy."""
+    scale = float(to_deg_per_s(np.ones(1), units)[0])
+    if scale != 1.0:
+        values *= scale  # the same products as to_deg_per_s's values * scale
+    return values
 
 
 def _angle_rates(

@@ -51,6 +51,8 @@ MAX_CELL = 1e100
 MAX_TIME = 1e20
 #: every integer up to 2**53 is exact in float64; a sequence number beyond it cannot be a frame counter
 MAX_SEQ = 2**53
+#: rows per block in the checks of large arrays (their temporaries stay a few MB)
+_CHECK_ROWS = 1 << 16
 #: the largest float32 (3.4e38): devices write it as an overflow or "no data" marker
 FLOAT32_MAX = float(np.finfo(np.float32).max)
 
@@ -120,7 +122,7 @@ def source_from_table(table: Table, name: str, special: tuple[str, ...], warning
     source = Source(
         name=name,
         names=tuple(table.names[i] for i in gyro_columns),
-        gyros=table.values[:, gyro_columns],
+        gyros=table.values[:, _columns(gyro_columns)],
         locate=lambda row: f"line {table.lines[row]}",
         t=column(t_name),
         host_t=column(host_name),
@@ -142,6 +144,18 @@ def source_from_table(table: Table, name: str, special: tuple[str, ...], warning
     return source
 
 
+def _columns(indices: list[int]) -> slice | list[int]:
+    """A slice for consecutive column ``indices`` (so that taking them is a view, not a copy)."""
+    if indices == list(range(indices[0], indices[-1] + 1)):
+        return slice(indices[0], indices[-1] + 1)
+    return indices
+
+
+def _row_blocks(rows: int) -> range:
+    """Starts of the row blocks the checks of large arrays go through (bounded temporaries)."""
+    return range(0, rows, _CHECK_ROWS)
+
+
 def _marker(value: float) -> str:
     """An explanation of a value that is float32's largest (a device's overflow marker)."""
     return (
@@ -153,18 +167,22 @@ def _marker(value: float) -> str:
 
 def check_finite(source: Source, values: NDArray[np.float64], names: tuple[str, ...]) -> None:
     """Raise a DataError at the first NaN, infinity or cell beyond :data:`MAX_CELL` (row-major)."""
-    bad = ~(np.abs(values) <= MAX_CELL)
-    if bad.any():
-        row, col = np.argwhere(bad)[0]
-        value = values[row, col]
-        problem = (
-            "is not a finite number"
-            if not np.isfinite(value)
-            else f"is outside physical sense (|value| above {MAX_CELL:g})"
-        )
-        raise DataError(
-            f"{source.name} {source.locate(row)}, column '{names[col]}': {value:g} {problem}{_marker(value)}"
-        )
+    for start in _row_blocks(len(values)):
+        bad = ~(np.abs(values[start : start + _CHECK_ROWS]) <= MAX_CELL)
+        if bad.any():
+            row, col = np.argwhere(bad)[0]
+            _refuse_cell(source, values[start + row, col], start + row, names[col])
+
+
+def _refuse_cell(source: Source, value: float, row: int, name: str) -> None:
+    problem = (
+        "is not a finite number"
+        if not np.isfinite(value)
+        else f"is outside physical sense (|value| above {MAX_CELL:g})"
+    )
+    raise DataError(
+        f"{source.name} {source.locate(row)}, column '{name}': {value:g} {problem}{_marker(value)}"
+    )
 
 
 def integer_column(source: Source, values: NDArray[np.float64], name: str) -> NDArray[np.int64]:
@@ -214,7 +232,10 @@ def check_rates(
     """
     if rates.size == 0:
         return
-    peak = np.max(np.abs(rates), axis=0)
+    peak = np.max(
+        [np.max(np.abs(rates[start : start + _CHECK_ROWS]), axis=0) for start in _row_blocks(len(rates))],
+        axis=0,
+    )
     for col in np.flatnonzero(peak > MAX_RATE_DEG_S):
         row = int(np.argmax(np.abs(rates[:, col]) > MAX_RATE_DEG_S))
         value = float(rates[row, col])

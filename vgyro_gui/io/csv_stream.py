@@ -1,0 +1,281 @@
+"""Reading a CSV recording block by block: bounded memory and line length, progress and Cancel.
+
+The file is read in blocks of :data:`BLOCK_BYTES` cut at line ends. Each block is checked (binary
+bytes, line length, non-ASCII cells), decoded and parsed by ``np.loadtxt`` into float64 rows that
+are appended to one array, sized from the first block's rows per byte. So the numbers take their
+memory once and the text only a block at a time: loading a file needs about its data's float64
+size, not a multiple of the file's. Before that array is made, a file whose numbers will not fit in
+the memory available (:func:`vgyro_gui.io.files.available_memory`, which honours ``ulimit -v`` and
+a cgroup limit) is refused with one line. A line longer than :data:`MAX_LINE_BYTES` is refused as
+soon as it is seen, also in a file with no line end at all. Only the bytes the file held when the
+read began are read (a recording still being written). The pieces come from :mod:`.csv_parse`.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterator
+from typing import BinaryIO
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vgyro_gui.core.progress import Cancelled, ProgressCallback
+from vgyro_gui.errors import DataError
+from vgyro_gui.io.csv_parse import (
+    LineMap,
+    RowError,
+    Table,
+    check_ascii_cells,
+    check_control,
+    check_head,
+    header_names,
+    is_data,
+    metadata,
+    parse_row,
+    parse_rows,
+    sniff_delimiter,
+)
+from vgyro_gui.io.files import available_memory, megabytes, open_regular
+
+#: bytes read at a time (a block's text, lines and rows cost a few times this; ~20 ms to parse)
+BLOCK_BYTES = 1 << 20
+#: a line longer than this is refused: no recording has such a line, and it could fill memory
+MAX_LINE_BYTES = 1 << 20
+#: memory a load may need, as a multiple of the numbers' float64 size (the table, plus the column
+#: copies and temporaries of the checks that follow); a file needing more than is available is refused
+PEAK_FACTOR = 2.0
+#: the rows-per-byte estimate of the first block is stretched by this before the array is made
+_ROOM = 1.05
+
+
+def read_table(path: str | os.PathLike[str], *, progress: ProgressCallback | None = None) -> Table:
+    """Read the CSV/TSV recording at ``path`` into a :class:`~vgyro_gui.io.csv_parse.Table`.
+
+    Parameters
+    ----------
+    path : path-like
+        A regular file (see :func:`vgyro_gui.io.files.open_regular`).
+    progress : callable, optional
+        Called with the fraction of the file's bytes read (0 to 1) after each block. It cancels the
+        read by raising :class:`~vgyro_gui.core.progress.Cancelled` or by returning ``False``
+        (then ``Cancelled`` is raised here); nothing is kept of a cancelled read.
+
+    Raises
+    ------
+    DataError
+        One line naming the file (and the line and column, where there is one): empty, binary or
+        UTF-16, no header, header only, a line longer than 1 MB, ragged rows, bad cells, too large
+        for the memory available.
+    """
+    name = str(path)
+    with open_regular(path, "recording") as (stream, size):
+        builder = _TableBuilder(name, size)
+        for text, first_line, done in _blocks(stream, size, name, builder.warnings):
+            builder.add(text, first_line)
+            if progress is not None and progress(done / max(1, size)) is False:
+                raise Cancelled()
+        return builder.table()
+
+
+def _blocks(stream: BinaryIO, size: int, name: str, warnings: list[str]) -> Iterator[tuple[str, int, int]]:
+    """The file's text in blocks ending at a line end (the last may not): (text, first line, bytes read).
+
+    Newlines are normalised to ``\\n`` (``\\r\\n``, and classic Mac ``\\r`` when the first block has
+    no ``\\n``). A block that is not UTF-8 is read as Latin-1 from there on, with a warning.
+    """
+    carry, line, done = b"", 1, 0
+    mac = latin = False
+    while True:
+        data = stream.read(min(BLOCK_BYTES, size - done)) if done < size else b""
+        if not done:
+            if not data:
+                raise DataError(f"{name}: the file is empty")
+            check_head(data, name)
+            mac = b"\n" not in data and b"\r" in data
+        done += len(data)
+        if mac:
+            data = data.replace(b"\r", b"\n")
+        buffer = carry + data if carry else data
+        if not buffer:
+            return
+        cut = len(buffer) if not data else buffer.rfind(b"\n") + 1
+        if not cut:
+            if len(buffer) > MAX_LINE_BYTES:
+                raise DataError(f"{name} line {line}: longer than 1 MB; not a recording")
+            carry = buffer
+            continue
+        block, carry = (buffer, b"") if cut == len(buffer) else (buffer[:cut], buffer[cut:])
+        check_control(block, name, line)
+        if not latin:
+            try:
+                text = block.decode("utf-8-sig" if line == 1 else "utf-8")
+            except UnicodeDecodeError as exc:
+                where = line + block.count(b"\n", 0, exc.start)
+                warnings.append(
+                    f"{name} is not UTF-8 (line {where}, byte 0x{block[exc.start]:02x}): read as Latin-1"
+                )
+                latin = True
+        if latin:
+            text = block.decode("latin-1")
+        if "\r" in text:
+            text = text.replace("\r\n", "\n")
+        yield text, line, done
+        line += block.count(b"\n")
+        if not data:
+            return
+
+
+class _TableBuilder:
+    """Collects the header, comments and numeric rows of the blocks of one file."""
+
+    def __init__(self, name: str, size: int) -> None:
+        self.name, self.size = name, size
+        self.warnings: list[str] = []
+        self.comments: list[tuple[int, str]] = []  # (line, text) of every comment line
+        self.header: tuple[int, str] | None = None
+        self.names: tuple[str, ...] = ()
+        self.delimiter: str | None = None
+        self.decimal_comma = False
+        self.values: NDArray[np.float64] | None = None
+        self.rows = 0
+        self.lines = LineMap()
+        self.unterminated = False  # the last row has no line end (and parsed)
+        self.dropped_last = False  # the last line had no line end and did not parse: dropped
+        self.bytes_seen = 0
+
+    def add(self, text: str, first_line: int) -> None:
+        """Take in one block (``text`` starting at file line ``first_line``)."""
+        physical = text.split("\n")
+        self.unterminated = not text.endswith("\n")
+        if not self.unterminated:
+            physical.pop()  # the empty string after the final newline
+        longest = max(map(len, physical), default=0)
+        if longest > MAX_LINE_BYTES:
+            index = next(i for i, row in enumerate(physical) if len(row) == longest)
+            raise DataError(f"{self.name} line {first_line + index}: longer than 1 MB; not a recording")
+        self.bytes_seen += len(text)
+        start = 0 if self.names else self._find_header(physical, first_line)
+        if start is None:
+            return
+        body = physical[start:] if start else physical
+        if start or "#" in text or "\n\n" in text or text.startswith("\n"):
+            rows, lines = self._filtered(body, first_line + start)
+        else:
+            rows, lines = body, list(range(first_line, first_line + len(body)))
+        self._add_rows(rows, lines, text, physical, first_line)
+
+    def _find_header(self, physical: list[str], first_line: int) -> int | None:
+        """Read comments up to the header and its first data row; the index of the body, or None
+        when this block holds no data row yet."""
+        index = 0
+        if self.header is None:
+            for index, row in enumerate(physical):
+                if is_data(row):
+                    self.header = (first_line + index, row)
+                    index += 1
+                    break
+                if row.strip():
+                    self.comments.append((first_line + index, row))
+            else:
+                return None
+        for offset, row in enumerate(physical[index:], start=index):
+            if is_data(row):
+                line, header = self.header
+                self.delimiter = sniff_delimiter(header, row)
+                self.names = header_names(header, self.delimiter, self.name, line)
+                self.decimal_comma = self.delimiter != "," and "," in row
+                return offset
+            if row.strip():
+                self.comments.append((first_line + offset, row))
+        return None
+
+    def _filtered(self, body: list[str], first_line: int) -> tuple[list[str], list[int]]:
+        """The data rows of ``body`` and their lines; its comment lines are kept in ``comments``."""
+        keep = [i for i, row in enumerate(body) if is_data(row)]
+        self.comments.extend(
+            (first_line + i, row) for i, row in enumerate(body) if row.lstrip().startswith("#")
+        )
+        return [body[i] for i in keep], [first_line + i for i in keep]
+
+    def _add_rows(
+        self, rows: list[str], lines: list[int], text: str, physical: list[str], first: int
+    ) -> None:
+        if self.unterminated and rows and lines[-1] == first + len(physical) - 1:
+            try:
+                parse_row(
+                    rows[-1].replace(",", ".") if self.decimal_comma else rows[-1], self.delimiter, self.names
+                )
+            except RowError as exc:
+                detail = exc.problem if exc.column is None else f"column '{exc.column}': {exc.problem}"
+                self.warnings.append(f"{self.name} line {lines[-1]}: incomplete last line dropped ({detail})")
+                rows, lines = rows[:-1], lines[:-1]
+                self.unterminated, self.dropped_last = False, True
+        else:
+            self.unterminated = False
+        if not rows:
+            return
+        if self.decimal_comma:
+            rows = [row.replace(",", ".") for row in rows]
+        if not text.isascii():
+            check_ascii_cells(rows, lines, self.delimiter, self.names, self.name)
+        values = parse_rows(rows, lines, self.delimiter, self.names, self.name)
+        if values is None:  # rows of blanks among them: leave those out
+            keep = [i for i, row in enumerate(rows) if row.strip()]
+            if not keep:
+                return
+            rows, lines = [rows[i] for i in keep], [lines[i] for i in keep]
+            values = parse_rows(rows, lines, self.delimiter, self.names, self.name)
+        self._append(values)
+        self.lines.append(np.asarray(lines, dtype=np.int64))
+
+    def _append(self, block: NDArray[np.float64]) -> None:
+        """Copy ``block`` after the rows so far, growing the array by the rows per byte seen."""
+        needed = self.rows + len(block)
+        if self.values is None or needed > len(self.values):
+            per_byte = needed / max(1, self.bytes_seen)
+            estimate = int(needed + per_byte * max(0, self.size - self.bytes_seen) * _ROOM) + 16
+            self._check_memory(estimate)
+            if self.values is None:
+                self.values = np.empty((estimate, len(self.names)))
+            else:
+                self.values.resize((estimate, len(self.names)), refcheck=False)
+        self.values[self.rows : needed] = block
+        self.rows = needed
+
+    def _check_memory(self, rows: int) -> None:
+        """Refuse up front a file whose numbers (``rows`` estimated) will not fit in memory."""
+        numbers = rows * len(self.names) * 8
+        have = available_memory() + (0 if self.values is None else self.values.nbytes)
+        if numbers * PEAK_FACTOR > have:
+            raise DataError(
+                f"{self.name}: {megabytes(self.size)} holding about {rows:.3g} rows x {len(self.names)} "
+                f"columns needs about {megabytes(int(numbers * PEAK_FACTOR))} of memory to load, and "
+                f"{megabytes(have)} is available"
+            )
+
+    def table(self) -> Table:
+        """The :class:`Table` of every block taken in."""
+        if self.header is None:
+            if not self.comments:
+                raise DataError(f"{self.name}: the file is empty")
+            raise DataError(f"{self.name}: no header and no data, only comment lines")
+        header_line = self.header[0]
+        if not self.rows:
+            if self.dropped_last:
+                raise DataError(
+                    f"{self.name}: header only (line {header_line}); its one data line is incomplete"
+                )
+            raise DataError(f"{self.name}: header only (line {header_line}), no data rows")
+        self.values.resize((self.rows, len(self.names)), refcheck=False)
+        self.comments.sort()
+        return Table(
+            names=self.names,
+            values=self.values,
+            lines=self.lines,
+            header_line=header_line,
+            comments=tuple(text.strip()[1:].strip() for _, text in self.comments),
+            metadata=metadata(self.comments),
+            warnings=tuple(self.warnings),
+            unterminated_last=self.unterminated,
+        )
