@@ -271,12 +271,13 @@ def header_names(header: str, delimiter: str | None, source: str, line: int) -> 
             f"{source} line {line}: numbers where the header row should be; "
             "add a header such as 't,gyro1,gyro2,gyro3'"
         )
+    seen: dict[str, str] = {}  # lower case -> the name as first written
     for position, name in enumerate(names, start=1):
         if not name:
             raise DataError(f"{source} line {line}: column {position} of the header has no name")
-        first = [n.lower() for n in names].index(name.lower())
-        if first != position - 1:
-            same = "" if names[first] == name else f" (as '{names[first]}': case is ignored)"
+        first = seen.setdefault(name.lower(), name)
+        if first is not name:
+            same = "" if first == name else f" (as '{first}': case is ignored)"
             raise DataError(f"{source} line {line}: the column name '{name}' appears twice{same}")
     return names
 
