@@ -90,16 +90,15 @@ class MainWindow(QMainWindow):
         for w in (self.busy, self.busy_cancel):
             self.statusBar().addPermanentWidget(w)
             w.hide()
-        self._loader.running_changed.connect(lambda running: self._show_busy(running, reading=True))
-        self.analyses.running_changed.connect(lambda running: self._show_busy(running, reading=False))
+        self._loader.running_changed.connect(self._show_busy)
+        self.analyses.running_changed.connect(self._show_busy)
         self.analyses.progress.connect(lambda f: self.busy.setValue(int(1000 * f)))
+        self._loader.progress.connect(lambda f: self.busy.setValue(int(1000 * f)))  # bytes read
 
-    def _show_busy(self, running: bool, reading: bool) -> None:
+    def _show_busy(self, running: bool) -> None:
         if not running and (self._loader.running or self.analyses.running):
             return
-        if running and reading:
-            self.busy.setRange(0, 0)  # reading: no fraction to show, a busy bar
-        elif running:
+        if running:
             self.busy.setRange(0, 1000)
             self.busy.setValue(0)
         self.busy.setVisible(running)
@@ -181,7 +180,11 @@ class MainWindow(QMainWindow):
         if topic is CANCELLED:
             return
         self.statusBar().showMessage(f"Reading {path} ...")
-        self._loader.submit(lambda _: open_recording(path, topic=topic, units=units, data_type=data_type))
+        self._loader.submit(
+            lambda progress: open_recording(
+                path, topic=topic, units=units, data_type=data_type, progress=progress
+            )
+        )
 
     def reinterpret_file(self, units: str, data_type: str) -> None:
         """Read the current recording's file again as ``data_type`` in ``units`` (the Allan tab's

@@ -95,7 +95,9 @@ class SessionController(QObject):
         source = state["recording"]["resolved_path"]
         units, data_type = state["recording"].get("units"), state["recording"].get("data_type")
         self.window.statusBar().showMessage(f"Session {Path(path).name}: reading {source} ...")
-        self._loader.submit(lambda progress: load_recording(source, units=units, data_type=data_type))
+        self._loader.submit(
+            lambda progress: load_recording(source, units=units, data_type=data_type, progress=progress)
+        )
 
     def shutdown(self) -> None:
         """Wait for a recording being read (the window calls this when it closes)."""

@@ -7,6 +7,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
+from vgyro_gui.core.progress import ProgressCallback
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.loader import Recording, load_recording
 
@@ -20,12 +21,14 @@ def open_recording(
     rate_hz: float | None = None,
     min_samples: int = 2,
     time_unit: str | None = None,
+    progress: ProgressCallback | None = None,
 ) -> Recording:
     """A :class:`Recording` from a ROS bag (``.bag``, ``.mcap``, ``.db3``, a ROS 2 bag folder) or a file.
 
     ``topic`` picks the Imu topic(s) of a bag (all by default) and is refused for other files;
     ``units``, ``data_type`` and ``time_unit`` are refused for bags (an Imu message holds rad/s rates
-    and nanosecond stamps).
+    and nanosecond stamps). ``progress`` gets the fraction of a CSV's bytes read and may cancel the
+    read (see :func:`~vgyro_gui.io.loader.load_recording`); a bag or ``.npz`` is read without reports.
 
     Raises
     ------
@@ -46,5 +49,11 @@ def open_recording(
     if topic is not None:
         raise DataError(f"{path}: --topic applies to ROS bags (.bag, .mcap, .db3 or a ROS 2 bag folder) only")
     return load_recording(
-        path, units=units, data_type=data_type, rate_hz=rate_hz, min_samples=min_samples, time_unit=time_unit
+        path,
+        units=units,
+        data_type=data_type,
+        rate_hz=rate_hz,
+        min_samples=min_samples,
+        time_unit=time_unit,
+        progress=progress,
     )
