@@ -25,6 +25,11 @@ FUZZ = settings(
 
 def run_cli(args: list[str], capsys) -> int:
     """``vgyro`` in process: exit 0, or 2 with one ``error:`` line; any warning raises instead."""
+    return run_cli_output(args, capsys)[0]
+
+
+def run_cli_output(args: list[str], capsys) -> tuple[int, str]:
+    """:func:`run_cli`'s exit code, and what it wrote to stderr."""
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         with np.errstate(all="warn", under="ignore"):
@@ -33,7 +38,7 @@ def run_cli(args: list[str], capsys) -> int:
     assert code in (0, 2), err
     if code == 2:
         assert err.startswith("error: ") and err.count("\n") == 1, err
-    return code
+    return code, err
 
 
 #: numbers a hand-edited or corrupted file may hold where a small one belongs
