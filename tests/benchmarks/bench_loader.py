@@ -5,11 +5,17 @@ metadata, no gap detection). Prints the write time (CSV and .npz), the load time
 ``load_recording``, the bare loadtxt time and their ratio, and the slow-path time when a bad cell
 sits on the last line (the precise row-by-row parser finds it).
 
-Run: ``.venv/bin/python tests/benchmarks/bench_loader.py`` (about 15 s; ~50 MB in a temporary folder).
+Memory: each reader runs in a fresh child process; its peak RSS less the child's RSS just before
+the read (Linux: /proc/self/status), over the float64 size of the file's numbers (rows x columns x 8 bytes), is printed for
+``load_recording`` (target: about 2) and for bare ``np.loadtxt``, and their ratio.
+
+Run: ``.venv/bin/python tests/benchmarks/bench_loader.py`` (about 30 s; ~50 MB in a temporary folder).
 """
 
 from __future__ import annotations
 
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -28,6 +34,29 @@ def timed(function, *args, **kwargs):
     start = time.perf_counter()
     result = function(*args, **kwargs)
     return result, time.perf_counter() - start
+
+
+#: run in a child: peak RSS growth of one read, bytes ("load" = load_recording, "loadtxt" = bare)
+_CHILD = """
+import resource, sys
+import numpy as np
+from vgyro_gui.io.loader import load_recording
+path, how, skip = sys.argv[1], sys.argv[2], int(sys.argv[3])
+before = next(int(x.split()[1]) for x in open("/proc/self/status") if x.startswith("VmRSS:"))
+if how == "load":
+    load_recording(path)
+else:
+    np.loadtxt(path, delimiter=",", skiprows=skip)
+print((resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before) * 1024)
+"""
+
+
+def peak_growth(path: Path, how: str, skip: int) -> int:
+    """Peak RSS growth, bytes, of reading ``path`` the ``how`` way in a fresh process."""
+    done = subprocess.run(
+        [sys.executable, "-c", _CHILD, str(path), how, str(skip)], capture_output=True, text=True, check=True
+    )
+    return int(done.stdout)
 
 
 def main() -> None:
@@ -51,6 +80,14 @@ def main() -> None:
         print(
             f"np.loadtxt (bare)    {reference:6.2f} s   "
             f"ratio load_recording / loadtxt = {load_csv / reference:.2f}"
+        )
+
+        numbers = ROWS * 4 * 8
+        load_peak, bare_peak = peak_growth(csv, "load", skip), peak_growth(csv, "loadtxt", skip)
+        print(
+            f"peak memory over the numbers' float64 size ({numbers / 1e6:.0f} MB): "
+            f"load_recording {load_peak / numbers:.2f}, np.loadtxt {bare_peak / numbers:.2f}, "
+            f"ratio {load_peak / bare_peak:.2f}"
         )
 
         text = csv.read_text()

@@ -20,6 +20,7 @@ leaves a file that :func:`vgyro_gui.io.loader.load_recording` reads (it drops a 
 from __future__ import annotations
 
 import contextlib
+import errno
 import json
 import os
 import queue
@@ -238,8 +239,17 @@ class Recorder:
             counters = self._meta["counters"]
             raise DataError(
                 f"{self.path}: recording stopped: {self._error.strerror or self._error} "
-                f"({counters['frames']} frames, {self.seconds:.2f} s written; {counters['dropped']} dropped)"
+                f"({self._rows_in_file()} frames in the file, of {counters['frames']} received up to "
+                f"t = {self.seconds:.2f} s; {counters['dropped']} dropped)"
             )
+
+    def _rows_in_file(self) -> int:
+        """The complete data rows that reached the file (after a write error: buffered ones are lost)."""
+        lines = 0
+        with contextlib.suppress(OSError), open(self.path, "rb") as stream:
+            for block in iter(lambda: stream.read(1 << 20), b""):
+                lines += block.count(b"\n")
+        return max(0, lines - _HEADER_LINES)
 
     def __enter__(self) -> Recorder:
         return self
@@ -352,16 +362,28 @@ class Recorder:
         self._write_sidecar()
 
     def _write_sidecar(self) -> None:
-        """Replace the sidecar atomically (a temporary file renamed)."""
+        """Replace the sidecar atomically (a temporary file renamed); on a full disk, where the
+        temporary file finds no room, rewrite it in place (its own blocks are room enough)."""
         tmp = self.sidecar.with_name(self.sidecar.name + ".tmp")
-        with open(tmp, "w", encoding="utf-8") as out:
-            json.dump(self._meta, out, indent=1)
-            out.write("\n")
-            out.flush()
-            os.fsync(out.fileno())
-        os.replace(tmp, self.sidecar)
+        text = json.dumps(self._meta, indent=1) + "\n"
+        try:
+            with open(tmp, "w", encoding="utf-8") as out:
+                out.write(text)
+                out.flush()
+                os.fsync(out.fileno())
+            os.replace(tmp, self.sidecar)
+        except OSError as exc:
+            tmp.unlink(missing_ok=True)
+            if exc.errno != errno.ENOSPC or not self.sidecar.exists():
+                raise
+            with open(self.sidecar, "w", encoding="utf-8") as out:
+                out.write(text)
+                out.flush()
+                os.fsync(out.fileno())
 
 
+#: lines before the first data row: two comment lines, the units and data type, the column names
+_HEADER_LINES = 4
 #: units of the other channels as recorded, by column-name prefix
 AUX_UNITS = {"acc": "m/s^2", "temp": "degC", "mag": "uT"}
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import re
 import warnings as warnings_module
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -52,10 +53,18 @@ class LineMap:
         self._count = 0
         self._arrays: tuple[NDArray[np.int64], NDArray[np.int64]] | None = None
 
-    def append(self, lines: NDArray[np.int64]) -> None:
-        """Add the lines of the next rows (increasing)."""
+    def append(self, lines: Sequence[int]) -> None:
+        """Add the lines of the next rows (increasing; a ``range`` is one run)."""
         if not len(lines):
             return
+        if isinstance(lines, range) and lines.step == 1:
+            if not (self._count and self[self._count - 1] + 1 == lines[0]):
+                self._rows.append(self._count)
+                self._lines.append(lines[0])
+            self._count += len(lines)
+            self._arrays = None
+            return
+        lines = np.asarray(lines, dtype=np.int64)
         breaks = np.flatnonzero(np.diff(lines) != 1) + 1
         starts = np.concatenate(([0], breaks))
         if self._count and self[self._count - 1] + 1 == lines[0]:

@@ -162,7 +162,7 @@ class _TableBuilder:
         if start or "#" in text or "\n\n" in text or text.startswith("\n"):
             rows, lines = self._filtered(body, first_line + start)
         else:
-            rows, lines = body, list(range(first_line, first_line + len(body)))
+            rows, lines = body, range(first_line, first_line + len(body))
         self._add_rows(rows, lines, text, physical, first_line)
 
     def _find_header(self, physical: list[str], first_line: int) -> int | None:
@@ -199,7 +199,7 @@ class _TableBuilder:
         return [body[i] for i in keep], [first_line + i for i in keep]
 
     def _add_rows(
-        self, rows: list[str], lines: list[int], text: str, physical: list[str], first: int
+        self, rows: list[str], lines: list[int] | range, text: str, physical: list[str], first: int
     ) -> None:
         if self.unterminated and rows and lines[-1] == first + len(physical) - 1:
             try:
@@ -227,7 +227,7 @@ class _TableBuilder:
             rows, lines = [rows[i] for i in keep], [lines[i] for i in keep]
             values = parse_rows(rows, lines, self.delimiter, self.names, self.name)
         self._append(values)
-        self.lines.append(np.asarray(lines, dtype=np.int64))
+        self.lines.append(lines)
 
     def _append(self, block: NDArray[np.float64]) -> None:
         """Copy ``block`` after the rows so far, growing the array by the rows per byte seen."""
