@@ -6,8 +6,9 @@ metadata, no gap detection). Prints the write time (CSV and .npz), the load time
 sits on the last line (the precise row-by-row parser finds it).
 
 Memory: each reader runs in a fresh child process; its peak RSS less the child's RSS just before
-the read (Linux: /proc/self/status), over the float64 size of the file's numbers (rows x columns x 8 bytes), is printed for
-``load_recording`` (target: about 2) and for bare ``np.loadtxt``, and their ratio.
+the read (Linux: /proc/self/status), over the float64 size of the file's numbers (rows x columns x
+8 bytes), is printed for ``load_recording`` (target: about 2) and for bare ``np.loadtxt``, and
+their ratio.
 
 Run: ``.venv/bin/python tests/benchmarks/bench_loader.py`` (about 30 s; ~50 MB in a temporary folder).
 """

@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pytest
 from fuzzing import FUZZ, hostile_text, run_cli, run_cli_output
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from vgyro_gui.cli import main
@@ -70,17 +70,28 @@ def refused_why(name: str, key: str, value: object) -> str | None:
 
 
 @settings(FUZZ, max_examples=30)
-@given(data=st.data())
-def test_every_coefficient_outside_its_bounds_is_refused_by_name(saved, tmp_path, capsys, data):
+@given(
+    index=st.integers(0, 2),
+    name=st.sampled_from(TERMS),
+    key=st.sampled_from(["value", "sigma", "upper_bound"]),
+    value=COEFFICIENT_VALUES,
+)
+# one case of every kind of bound, always run (each would otherwise come up in a few % of the runs):
+@example(index=0, name="bias_instability", key="value", value=1e13)  # beyond 1e12
+@example(index=1, name="rate_random_walk", key="sigma", value=-1.0)  # negative
+@example(index=2, name="quantization", key="upper_bound", value=True)  # a JSON boolean
+@example(index=0, name="rate_ramp", key="value", value=math.nan)  # not finite
+@example(index=1, name="angle_random_walk", key="value", value=0.0)  # N = 0
+@example(index=2, name="angle_random_walk", key="upper_bound", value=MIN_ANGLE_RANDOM_WALK * 0.999)
+@example(index=0, name="rate_random_walk", key="value", value="1.0")  # a string
+def test_every_coefficient_outside_its_bounds_is_refused_by_name(
+    saved, tmp_path, capsys, index, name, key, value
+):
     """One coefficient field set to a value on either side of its bounds: beyond them the run ends in
     an error naming that field (so removing any bound of the reader fails this test), within them
     in a result or an error line."""
     recording, valid = saved
     document = copy.deepcopy(valid)
-    index = data.draw(st.integers(0, len(document["gyros"]) - 1))
-    name = data.draw(st.sampled_from(TERMS))
-    key = data.draw(st.sampled_from(["value", "sigma", "upper_bound"]))
-    value = data.draw(COEFFICIENT_VALUES)
     document["gyros"][index]["coefficients"][name][key] = value
     params = tmp_path / "params.json"
     params.write_text(json.dumps(document))
