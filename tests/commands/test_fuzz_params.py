@@ -60,7 +60,9 @@ def refused_why(name: str, key: str, value: object) -> str | None:
     """Why the reader must refuse ``value`` as a coefficient's ``key`` (None: it may be accepted)."""
     if value is None:
         return None
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+    if isinstance(value, float) and not math.isfinite(value):
+        return "not JSON"  # json.dumps writes NaN / Infinity, which the JSON reader refuses
+    if isinstance(value, bool) or not isinstance(value, int | float):
         return "not a number"
     if not 0 <= value <= MAX_COEFFICIENT:
         return "out of range"
@@ -99,4 +101,5 @@ def test_every_coefficient_outside_its_bounds_is_refused_by_name(
     why = refused_why(name, key, value)
     if why is not None:
         assert code == 2, f"{name}.{key} = {value!r} accepted ({why})"
-        assert f"'gyros[{index}].coefficients.{name}.{key}'" in err, err
+        named = "is not a JSON number" if why == "not JSON" else f"'gyros[{index}].coefficients.{name}.{key}'"
+        assert named in err, err
