@@ -5,10 +5,10 @@ metadata, no gap detection). Prints the write time (CSV and .npz), the load time
 ``load_recording``, the bare loadtxt time and their ratio, and the slow-path time when a bad cell
 sits on the last line (the precise row-by-row parser finds it).
 
-Memory: each reader runs in a fresh child process; its peak RSS less the child's RSS just before
-the read (Linux: /proc/self/status), over the float64 size of the file's numbers (rows x columns x
-8 bytes), is printed for ``load_recording`` (target: about 2) and for bare ``np.loadtxt``, and
-their ratio.
+Memory: each reader runs in a fresh child process; its peak RSS (VmHWM, reset after the imports
+through /proc/self/clear_refs; Linux only) less its RSS just before the read, over the float64
+size of the file's numbers (rows x columns x 8 bytes), is printed for ``load_recording`` (target:
+about 2) and for bare ``np.loadtxt``, and their ratio.
 
 Run: ``.venv/bin/python tests/benchmarks/bench_loader.py`` (about 30 s; ~50 MB in a temporary folder).
 """
@@ -39,16 +39,20 @@ def timed(function, *args, **kwargs):
 
 #: run in a child: peak RSS growth of one read, bytes ("load" = load_recording, "loadtxt" = bare)
 _CHILD = """
-import resource, sys
+import sys
 import numpy as np
 from vgyro_gui.io.loader import load_recording
+def status(key):
+    return next(int(x.split()[1]) * 1024 for x in open("/proc/self/status") if x.startswith(key + ":"))
 path, how, skip = sys.argv[1], sys.argv[2], int(sys.argv[3])
-before = next(int(x.split()[1]) for x in open("/proc/self/status") if x.startswith("VmRSS:"))
+with open("/proc/self/clear_refs", "w") as refs:
+    refs.write("5")  # resets VmHWM (the peak RSS) to the RSS now: the imports' peak is forgotten
+before = status("VmRSS")
 if how == "load":
     load_recording(path)
 else:
     np.loadtxt(path, delimiter=",", skiprows=skip)
-print((resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before) * 1024)
+print(status("VmHWM") - before)
 """
 
 
