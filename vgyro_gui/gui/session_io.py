@@ -99,7 +99,9 @@ class SessionController(QObject):
         units, data_type = read_as.get("units"), read_as.get("data_type")
         self.window.statusBar().showMessage(f"Session {Path(path).name}: reading {source} ...")
         self._loader.submit(
-            lambda progress: open_recording(source, topic=topics, units=units, data_type=data_type)
+            lambda progress: open_recording(
+                source, topic=topics, units=units, data_type=data_type, progress=progress
+            )
         )
 
     def shutdown(self) -> None:

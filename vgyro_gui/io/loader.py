@@ -39,6 +39,7 @@ from vgyro_gui.core.preprocess import (
     normalize_units,
     to_deg_per_s,
 )
+from vgyro_gui.core.progress import ProgressCallback
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.clock import (
     SLOW_CLOCK_HZ,
@@ -49,7 +50,7 @@ from vgyro_gui.io.clock import (
     measure_clock,
 )
 from vgyro_gui.io.column_roles import AUX_PREFIXES, aux_unit
-from vgyro_gui.io.csv_parse import decode_text, parse_table
+from vgyro_gui.io.csv_stream import read_table
 from vgyro_gui.io.files import read_bounded, recording_byte_limit
 from vgyro_gui.io.gaps import Gap, find_gaps, grid_positions, seq_positions
 from vgyro_gui.io.readers import (
@@ -242,6 +243,7 @@ def load_recording(
     time_unit: str | None = None,
     time_column: str | None = None,
     gyro_columns: Sequence[str] | None = None,
+    progress: ProgressCallback | None = None,
 ) -> Recording:
     """Read and validate a recording.
 
@@ -262,10 +264,16 @@ def load_recording(
         Fewest rate samples the caller's analysis can use.
     time_unit : {"s", "ms", "us", "ns"}, optional
         The unit of the time column (when not given: as its name declares, e.g. ``timestamp [ns]``,
-        else seconds).
+        else seconds, else the unit seconds cannot be, :func:`~vgyro_gui.io.clock.implied_time_unit`).
     time_column, gyro_columns : optional
         Which column is the time (``"none"``: none) and which are the gyros, by name; by default
         they are found by their names (:mod:`vgyro_gui.io.column_roles`). CSV/TSV files only.
+    progress : callable, optional
+        Called with the fraction of a CSV file's bytes read; it cancels the load by raising
+        :class:`~vgyro_gui.core.progress.Cancelled` or returning ``False`` (see
+        :func:`vgyro_gui.io.csv_stream.read_table`). A CSV is read in blocks, its numbers held once
+        (about their float64 size, ~2x at the peak); one too large for the memory available is
+        refused up front.
 
     Raises
     ------
@@ -276,19 +284,17 @@ def load_recording(
     name = str(path)
     if min_samples < 1:
         raise ValueError(f"min_samples must be at least 1, not {min_samples}")
-    data = read_bounded(file, recording_byte_limit(), "recording")
     try:
         if file.suffix.lower() == ".npz":
             if time_column is not None or gyro_columns is not None:
                 raise DataError(f"{name}: an .npz names its arrays; --time-column/--gyro-columns are for CSV")
-            source = read_npz(data, name)
+            source = read_npz(read_bounded(file, recording_byte_limit(), "recording"), name)
         else:
-            text, warnings = decode_text(data, name)
-            del data  # the text replaces the bytes: one copy less while parsing
-            table = parse_table(text, name)
+            table = read_table(file, progress=progress)
             source = source_from_table(
-                table, name, warnings, time_column=time_column, gyro_columns=gyro_columns
+                table, name, list(table.warnings), time_column=time_column, gyro_columns=gyro_columns
             )
+            del table  # its values are the source's columns (views), not copies
     except MemoryError:
         raise DataError(f"{name}: not enough memory to load this recording") from None
     aux = split_aux(source)
@@ -488,7 +494,7 @@ def _build(
     if t is None:
         t = (np.arange(rows) if source.seq is None else seq_positions(source.seq)) / rate
     gaps = find_gaps(t, source.seq, 1.0 / rate)
-    values = to_deg_per_s(source.gyros, scale_unit)
+    values = _in_deg_per_s(source.gyros, scale_unit)
     host_t, seq = source.host_t, source.seq
     if kind == "delta-angle":
         values = delta_angle_to_rate(values, rate)
@@ -521,6 +527,14 @@ def _build(
         clock=clock,
         aux=aux,
     )
+
+
+def _in_deg_per_s(values: NDArray[np.float64], units: str) -> NDArray[np.float64]:
+    """``values`` (the loader's own array) converted to deg/s or deg in place: no second copy."""
+    scale = float(to_deg_per_s(np.ones(1), units)[0])
+    if scale != 1.0:
+        values *= scale  # the same products as to_deg_per_s's values * scale
+    return values
 
 
 def _angle_rates(

@@ -7,6 +7,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
+from vgyro_gui.core.progress import ProgressCallback
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.loader import Recording, load_recording
 
@@ -22,6 +23,7 @@ def open_recording(
     time_unit: str | None = None,
     time_column: str | None = None,
     gyro_columns: Sequence[str] | None = None,
+    progress: ProgressCallback | None = None,
 ) -> Recording:
     """A :class:`Recording` from a ROS bag (``.bag``, ``.mcap``, ``.db3``, a ROS 2 bag folder) or a file.
 
@@ -29,6 +31,8 @@ def open_recording(
     ``units``, ``data_type``, ``time_unit``, ``time_column`` and ``gyro_columns`` (see
     :func:`~vgyro_gui.io.loader.load_recording`) are refused for bags (an Imu message holds rad/s rates
     and nanosecond stamps).
+    ``progress`` gets the fraction of a CSV's bytes read and may cancel the read (see
+    :func:`~vgyro_gui.io.loader.load_recording`); a bag or ``.npz`` is read without reports.
 
     Raises
     ------
@@ -57,4 +61,5 @@ def open_recording(
         time_unit=time_unit,
         time_column=time_column,
         gyro_columns=gyro_columns,
+        progress=progress,
     )
