@@ -63,10 +63,11 @@ class MainWindow(QMainWindow):
         self.acquisition_tab.live_recording.connect(self.workspace.set_live_recording)
         self.acquisition_tab.frames_arrived.connect(self.fusion_tab.feed_live)
 
+        self._closed = False
+        self._opening: str | None = None  # the recent file being read (dropped from the list if it fails)
         self._loader = TaskRunner(self)
-        self._loader.finished.connect(self.show_recording)
-        self._loader.failed.connect(self.show_error)
-        self._loader.failed.connect(lambda _message: self.allan_tab.reset_file_format())
+        self._loader.finished.connect(self._file_read)
+        self._loader.failed.connect(self._file_failed)
         self._loader.cancelled.connect(lambda: self.statusBar().showMessage("Reading cancelled"))
         self._build_busy_indicator()
         self.allan_tab.reinterpret_requested.connect(self.reinterpret_file)
@@ -174,6 +175,7 @@ class MainWindow(QMainWindow):
         if remember:
             self.settings.setValue("last_folder", str(Path(path).resolve().parent))
             self._add_recent(path)
+        self._opening = str(Path(path).resolve()) if remember else None
         if is_session(path):
             self.sessions.open(path)
             return
@@ -190,8 +192,23 @@ class MainWindow(QMainWindow):
             return
         self.open_file(str(self.recording.path), remember=False, units=units, data_type=data_type)
 
+    def _file_read(self, recording: Recording) -> None:
+        self._opening = None
+        self.show_recording(recording)
+
+    def _file_failed(self, message: str) -> None:
+        """A file that could not be read: the dialog says why, and it leaves the recent files."""
+        if self._opening is not None:
+            self.forget_recent(self._opening)
+            self._opening = None
+        self.show_error(message)
+        self.allan_tab.reset_file_format()
+
     def show_recording(self, recording: Recording) -> None:
-        """Open a loaded recording in the workspace (the Allan and Fusion tabs follow)."""
+        """Open a loaded recording in the workspace (the Allan and Fusion tabs follow); nothing once
+        the window has shut down (a recording read while it closed)."""
+        if self._closed:
+            return
         self.workspace.set_recording(recording)
         name = Path(recording.path).name if recording.path else "live recording"
         self.setWindowTitle(f"vgyro - {name}")
@@ -222,6 +239,12 @@ class MainWindow(QMainWindow):
         path = str(Path(path).resolve())
         recent = [path, *[p for p in self.recent_files() if p != path]][:MAX_RECENT]
         self.settings.setValue("recent_files", recent)
+        self._refresh_recent_menu()
+
+    def forget_recent(self, path: str) -> None:
+        """Drop ``path`` from the recent files (it failed to open)."""
+        path = str(Path(path).resolve())
+        self.settings.setValue("recent_files", [p for p in self.recent_files() if p != path])
         self._refresh_recent_menu()
 
     def _refresh_recent_menu(self) -> None:
@@ -295,7 +318,9 @@ class MainWindow(QMainWindow):
         return answer == QMessageBox.Yes
 
     def shutdown(self) -> None:
-        """Stop every thread the window started (acquisition, recording, computations)."""
+        """Stop every thread the window started (acquisition, recording, computations); from then on
+        nothing read or computed reaches the tabs."""
+        self._closed = True
         self._loader.shutdown()
         self.analyses.shutdown()
         self.sessions.shutdown()

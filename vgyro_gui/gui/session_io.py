@@ -89,6 +89,7 @@ class SessionController(QObject):
         try:
             state = load_session(path)
         except DataError as exc:
+            self.window.forget_recent(str(path))
             self.window.show_error(str(exc))
             return
         self._pending = (Path(path), state)
@@ -113,5 +114,7 @@ class SessionController(QObject):
         self.restored.emit(str(path))
 
     def _recording_failed(self, message: str) -> None:
+        if self._pending is not None:
+            self.window.forget_recent(str(self._pending[0]))
         self._pending = None
         self.window.show_error(message)

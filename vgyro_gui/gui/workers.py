@@ -5,6 +5,10 @@ A :class:`TaskRunner` runs one kind of computation (an Allan sweep, a filter run
 runner forwards progress and the result of the current job only, so a superseded job's result is
 dropped. ``fn`` receives a progress callback (see :mod:`vgyro_gui.core.progress`) that raises
 ``Cancelled`` once the job is cancelled or superseded.
+
+After :meth:`TaskRunner.shutdown` (the window closing) a runner starts no job and reports nothing: a job
+still running finishes on its own, and its result is dropped. Nothing a job reports once the runner's
+Qt objects are gone raises (a closed window has no one to tell).
 """
 
 from __future__ import annotations
@@ -49,7 +53,15 @@ class _JobRunnable(QRunnable):
     def _progress(self, fraction: float) -> None:
         if self._cancel.is_set():
             raise Cancelled()
-        self._signals.progress.emit(self._id, fraction)
+        self._emit(self._signals.progress, fraction)
+
+    def _emit(self, signal, *args) -> None:
+        """Emit ``signal(job id, *args)``; nothing when the runner's signal object is already deleted
+        (the window closed while this job ran: the result has no one to go to)."""
+        try:
+            signal.emit(self._id, *args)
+        except RuntimeError:  # "Signal source has been deleted"
+            self._cancel.set()
 
     def run(self) -> None:
         try:
@@ -57,21 +69,21 @@ class _JobRunnable(QRunnable):
                 raise Cancelled()
             result = self._fn(self._progress)
         except Cancelled:
-            self._signals.cancelled.emit(self._id)
+            self._emit(self._signals.cancelled)
         except VgyroError as exc:
-            self._signals.failed.emit(self._id, str(exc))
+            self._emit(self._signals.failed, str(exc))
         except (ArithmeticError, np.linalg.LinAlgError) as exc:  # the numbers, not the program
             traceback.print_exc(file=sys.stderr)
-            self._signals.failed.emit(
-                self._id,
+            self._emit(
+                self._signals.failed,
                 f"the computation failed on these numbers ({exc}): the data may be constant, too short "
                 "or outside the range the analysis handles",
             )
         except Exception as exc:  # a bug: shown to the user and printed in full, never swallowed
             traceback.print_exc(file=sys.stderr)
-            self._signals.failed.emit(self._id, f"internal error: {exc!r} (details on stderr)")
+            self._emit(self._signals.failed, f"internal error: {exc!r} (details on stderr)")
         else:
-            self._signals.finished.emit(self._id, result)
+            self._emit(self._signals.finished, result)
         finally:
             self._done()
 
@@ -100,6 +112,7 @@ class TaskRunner(QObject):
         self._current = 0
         self._cancel_current = threading.Event()
         self._running = False
+        self._closed = False
         self._active = 0
         self._idle = threading.Condition()
 
@@ -109,7 +122,12 @@ class TaskRunner(QObject):
         return self._running
 
     def submit(self, fn: Job) -> int:
-        """Start ``fn(progress)`` in the pool, superseding (cancelling) the current job."""
+        """Start ``fn(progress)`` in the pool, superseding (cancelling) the current job.
+
+        Returns the job's number, or 0 (nothing started) once the runner is shut down.
+        """
+        if self._closed:
+            return 0
         self._cancel_current.set()
         self._current += 1
         self._cancel_current = threading.Event()
@@ -130,7 +148,9 @@ class TaskRunner(QObject):
             return self._idle.wait_for(lambda: self._active == 0, timeout=timeout_s)
 
     def shutdown(self, timeout_s: float = 30.0) -> bool:
-        """Cancel and wait for this runner's jobs (call before the window closes)."""
+        """Cancel and wait for this runner's jobs (call before the window closes); from then on the
+        runner starts nothing and reports nothing."""
+        self._closed = True
         self.cancel()
         return self.wait(timeout_s)
 
@@ -144,21 +164,24 @@ class TaskRunner(QObject):
             self._running = running
             self.running_changed.emit(running)
 
+    def _is_current(self, job_id: int) -> bool:
+        return job_id == self._current and not self._closed
+
     def _on_progress(self, job_id: int, fraction: float) -> None:
-        if job_id == self._current:
+        if self._is_current(job_id):
             self.progress.emit(fraction)
 
     def _on_finished(self, job_id: int, result: object) -> None:
-        if job_id == self._current:
+        if self._is_current(job_id):
             self._set_running(False)
             self.finished.emit(result)
 
     def _on_failed(self, job_id: int, message: str) -> None:
-        if job_id == self._current:
+        if self._is_current(job_id):
             self._set_running(False)
             self.failed.emit(message)
 
     def _on_cancelled(self, job_id: int) -> None:
-        if job_id == self._current:
+        if self._is_current(job_id):
             self._set_running(False)
             self.cancelled.emit()
