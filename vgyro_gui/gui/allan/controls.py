@@ -144,11 +144,14 @@ class AllanControls(QWidget):
             label = (
                 "none"
                 if order is None
-                else f"order {order}" + (" (paper)" if order == PAPER_DETREND_ORDER else "")
+                else f"order {order}" + (": cubic (paper)" if order == PAPER_DETREND_ORDER else "")
             )
             self.detrend.addItem(label, order)
         self.detrend.currentIndexChanged.connect(self._detrend_changed)
-        self.paper_button = QPushButton(f"Paper ({PAPER_DETREND_ORDER})")
+        self.detrend.setToolTip(
+            "Polynomial removed from each gyro before the Allan deviation (none by default)"
+        )
+        self.paper_button = QPushButton("Cubic (paper)")
         self.paper_button.setToolTip("Remove a 3rd-order polynomial first, as the paper does")
         self.paper_button.clicked.connect(lambda: self.set_detrend(PAPER_DETREND_ORDER))
         detrend_row = QHBoxLayout()
@@ -163,6 +166,10 @@ class AllanControls(QWidget):
             ("log", "log"),
         ):
             self.grid.addItem(label, key)
+        self.grid.setToolTip(
+            "The averaging times τ: octave (τ doubles), decade (1, 2, 4 x 10^k) or a log grid with\n"
+            "a chosen number of points per decade"
+        )
         self.per_decade = QSpinBox(minimum=2, maximum=50, value=10, suffix=" /dec")
         self.per_decade.setToolTip("Points per decade of the log grid")
         self.per_decade.setEnabled(False)
@@ -174,6 +181,7 @@ class AllanControls(QWidget):
         self.units = QComboBox()
         self.units.addItems(list(UNIT_SCALE))
         self.units.currentTextChanged.connect(self._units_changed)
+        self.units.setToolTip("Unit of the σ axis and of the plot's read-out (the coefficients keep theirs)")
         self.allan_group = QGroupBox("Allan deviation")
         form = QFormLayout(self.allan_group)
         form.addRow("Detrend", detrend_row)

@@ -11,6 +11,7 @@ from PySide6.QtCore import Qt
 from vgyro_gui.core.noise.fit import RangeFit
 from vgyro_gui.core.noise.quality import P_REJECT, model_residuals
 from vgyro_gui.core.noise.terms import TERM_INFO
+from vgyro_gui.gui.allan.term_help import reading_text
 from vgyro_gui.gui.widgets.allan_plot import AllanPlot
 
 #: the dashed continuation of a range-fit line beyond its range, as a factor in tau each side
@@ -33,7 +34,7 @@ def range_note(fit: RangeFit) -> str:
     return (
         f"{fit.term.replace('_', ' ')}: slope {info.slope:+g} line over τ = {fit.tau_min:.3g} to "
         f"{fit.tau_max:.3g} s, {fit.n_points} points, χ² = {fit.chi2:.1f} for {fit.dof} dof "
-        f"(p = {fit.p_value:.2g}), read at τ = {info.read_tau_s:.3g} s"
+        f"(p = {fit.p_value:.2g}).\n{reading_text(fit.term)}"
     )
 
 

@@ -47,6 +47,7 @@ from vgyro_gui.gui.allan.fit_overlays import (
 )
 from vgyro_gui.gui.allan.fit_ranges import fit_jobs
 from vgyro_gui.gui.allan.joint_controls import JointControls
+from vgyro_gui.gui.allan.term_help import few_points_warning, term_tooltip
 from vgyro_gui.gui.widgets.allan_plot import AllanPlot
 from vgyro_gui.gui.widgets.coefficient_table import CoefficientTable
 from vgyro_gui.gui.workers import TaskRunner
@@ -79,6 +80,8 @@ class FitPanel(QWidget):
         super().__init__(parent)
         self.plot = plot
         self.table = CoefficientTable()
+        for col, name in enumerate(TERMS):
+            self.table.horizontalHeaderItem(col).setToolTip(term_tooltip(name))
         self._analysis = None
         self._ranges: dict[str, dict[str, TauRange]] = {}
         self._fits: dict[tuple[str, str], RangeFit | str] = {}
@@ -134,6 +137,7 @@ class FitPanel(QWidget):
             box.setStyleSheet(
                 f"QCheckBox {{ border-left: 6px solid {TERM_COLORS[name]}; padding-left: 4px; }}"
             )
+            box.setToolTip(term_tooltip(name))
             box.toggled.connect(lambda on, n=name: self._check_toggled(n, on))
             self.checks[name] = box
             terms.addWidget(box)
@@ -493,7 +497,7 @@ class FitPanel(QWidget):
             return None, fit, False, None
         if fit is None:
             return None, "fitting...", False, None
-        warning = slope_warning(fit) or share_warning(fit, self.joint(gyro.name))
+        warning = few_points_warning(fit) or slope_warning(fit) or share_warning(fit, self.joint(gyro.name))
         return fit.coefficient, range_note(fit), True, warning
 
     def _refresh(self) -> None:

@@ -114,12 +114,16 @@ class AllanTab(QWidget):
         self.progress = QProgressBar(minimum=0, maximum=1000, textVisible=False)
         self.progress.setMaximumWidth(160)
         self.cancel_button = QPushButton("Cancel")
+        self.cancel_button.setToolTip("Stop the analysis running (the last results stay)")
         self.cancel_button.clicked.connect(self.cancel)
         self.follow = QCheckBox("Follow live recording")
         self.follow.setToolTip(
             "Re-analyse the recording of the Acquisition tab every few seconds as it grows"
         )
         self.export_button = QPushButton("Export...")
+        self.export_button.setToolTip(
+            "Save the coefficients (CSV, JSON, Kalibr imu.yaml) or the plot (PNG, SVG)"
+        )
         self.export_button.clicked.connect(self.export)
         top = QHBoxLayout()
         self.show_row.addStretch(1)

@@ -94,7 +94,8 @@ class FusionParamsPanel(QWidget):
         form = QFormLayout(box)
         self.omega_default = QCheckBox("default")
         self.omega_default.setToolTip(
-            "The core's default: K_min √T, the quietest gyro's rate random walk per step"
+            "Default: the quietest gyro's rate random walk over one sample step\n"
+            "(K_min √T, K the rate random walk and T the sample period: the paper's choice)"
         )
         self.omega_default.setChecked(True)
         self.omega_edit = QLineEdit()
@@ -124,14 +125,32 @@ class FusionParamsPanel(QWidget):
         order.addWidget(QLabel("q"))
         order.addWidget(self.arma_q)
         order.addStretch(1)
+        self.arma_mode.setToolTip(
+            "Order of the ARMA model of VG1's output that VG2 uses: fixed (p, q below; the paper's\n"
+            "ARMA(2, 1)), or chosen by the AIC or BIC information criterion"
+        )
+        self.arma_p.setToolTip("p: number of autoregressive coefficients (m1, m2, ...)")
+        self.arma_q.setToolTip("q: number of moving-average coefficients (r1, ...)")
         form.addRow("ARMA order", self.arma_mode)
         form.addRow("", order)
         self.arma_method = self._combo(ARMA_METHODS)
+        self.arma_method.setToolTip(
+            "How the ARMA coefficients are estimated: two-stage least squares as in the paper,\n"
+            "or exact maximum likelihood (slower; statsmodels)"
+        )
         form.addRow("ARMA fit", self.arma_method)
         self.detrend = self._combo(DETREND_CHOICES)
+        self.detrend.setToolTip(
+            "Polynomial removed from each gyro before the correlation and the filters\n"
+            "(the paper removes a cubic)"
+        )
         form.addRow("Detrend", self.detrend)
         self.quantization = QCheckBox("with quantization 2Q²/T²")
         self.quantization.setChecked(True)
+        self.quantization.setToolTip(
+            "Add the quantization noise 2Q²/T² (Q the quantization coefficient, T the sample period)\n"
+            "to each gyro's measurement noise R"
+        )
         self.quantization.toggled.connect(self._user_changed)
         form.addRow("R", self.quantization)
         for widget in (self.omega_default, self.omega_edit):
@@ -151,6 +170,11 @@ class FusionParamsPanel(QWidget):
         self.samples_custom.setGroupSeparatorShown(True)
         self.samples_custom.valueChanged.connect(self._user_changed)
         self.samples_preset.currentIndexChanged.connect(self._sync_samples)
+        self.samples_preset.setToolTip(
+            "How many samples from the start of the recording are fused; the presets are the paper's\n"
+            "runs of 6,000, 60,000 and 90,000 samples at 100 Hz (1, 10 and 15 minutes; Figs. 7-9)"
+        )
+        self.samples_custom.setToolTip("Number of samples to fuse (with Samples set to Custom)")
         self.samples_note = QLabel("")
         self.samples_note.setWordWrap(True)
         note_font = QFont(self.samples_note.font())
@@ -163,10 +187,18 @@ class FusionParamsPanel(QWidget):
         self.warmup.setRange(0, 80)
         self.warmup.setValue(10)
         self.warmup.setSuffix(" % left out")
+        self.warmup.setToolTip(
+            "Share of the run left out at the start before the 1σ is taken: the filters' start-up\n"
+            "transient, not noise"
+        )
         self.warmup.valueChanged.connect(self._user_changed)
         form.addRow("Warm-up", self.warmup)
         self.dynamic = QCheckBox("turntable check")
         self.dynamic.setChecked(True)
+        self.dynamic.setToolTip(
+            "Also run the filters over a simulated turntable rate added to this noise, and report each\n"
+            "output's RMS error against the true rate: a filter that smooths by lagging shows here"
+        )
         self.dynamic.toggled.connect(self._user_changed)
         form.addRow("Dynamic", self.dynamic)
         self._sync_samples()

@@ -60,12 +60,20 @@ def arma_text(r: FusionResult) -> str:
     )
 
 
+#: the core's names for where the omega step came from, as the tab says them
+OMEGA_SOURCE_TEXT = {
+    "K_min sqrt(T) (default)": "default: the quietest gyro's rate random walk per step, K_min √T",
+    "given": "typed in",
+}
+
+
 def setup_text(r: FusionResult) -> str:
     """Samples, warm-up, omega step, bandwidths and where the correlation came from."""
     rho = "edited by you" if r.correlation_given else "computed from the data"
+    source = OMEGA_SOURCE_TEXT.get(r.omega_std_source, r.omega_std_source)
     return (
         f"{r.samples:,} samples at {r.rate_hz:g} Hz; 1σ after the first {r.warmup_samples:,} (warm-up). "
-        f"ω step σ' = {r.omega_std:.4g} deg/s ({r.omega_std_source}); bandwidth VG1 "
+        f"ω step σ' = {r.omega_std:.4g} deg/s ({source}); bandwidth VG1 "
         f"{r.vg1_bandwidth_hz:.3g} Hz, VG2 {r.vg2_bandwidth_hz:.3g} Hz; correlation {rho}."
     )
 

@@ -114,6 +114,7 @@ class FusionTab(QWidget):
         self.run_button.clicked.connect(self.run)
         QShortcut(QKeySequence("Ctrl+R"), self, self.run)
         self.cancel_button = QPushButton("Cancel")
+        self.cancel_button.setToolTip("Stop the run (the last results stay)")
         self.cancel_button.clicked.connect(self._runner.cancel)
         self.progress = QProgressBar()
         self.progress.setRange(0, 1000)
@@ -125,6 +126,7 @@ class FusionTab(QWidget):
         self.live_toggle.setToolTip("Fuse the Acquisition tab's stream with the latest run's parameters")
         self.live_toggle.toggled.connect(self._on_live_toggled)
         self.export_button = QPushButton("Export…")
+        self.export_button.setToolTip("Save the last run: an HTML report with its plots, JSON, or CSV")
         self.export_button.clicked.connect(self.export)
 
         controls = QVBoxLayout()

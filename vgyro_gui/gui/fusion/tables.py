@@ -28,7 +28,7 @@ from vgyro_gui.core.fusion.pipeline import GyroTermsUsed
 
 #: columns of the terms table: (header, GyroTermsUsed field, source key)
 TERM_COLUMNS = (("N  deg/√h", "N_deg_rh", "N"), ("K  deg/h^1.5", "K_deg_h15", "K"), ("Q  deg", "Q_deg", "Q"))
-RHO_COMPUTED = "computed from the detrended drift (paper Table 2)"
+RHO_COMPUTED = "computed from the detrended drift (as in the paper's Table 2)"
 RHO_EDITED = "edited by you (Recompute restores the data's values)"
 
 
@@ -53,7 +53,9 @@ class _TableBox(QGroupBox):
 
     edited = Signal()
 
-    def __init__(self, title: str, source: str, button: str, parent: QWidget | None = None) -> None:
+    def __init__(
+        self, title: str, source: str, button: str, button_tip: str, parent: QWidget | None = None
+    ) -> None:
         super().__init__(title, parent)
         self.source = QLabel(source)
         self.source.setWordWrap(True)
@@ -65,6 +67,7 @@ class _TableBox(QGroupBox):
         self.table.setSizePolicy(QSizePolicy.Preferred, QSizePolicy.Fixed)
         self.table.itemChanged.connect(self._on_item_changed)
         self.button = QPushButton(button)
+        self.button.setToolTip(button_tip)
         self._filling = False
         layout = QVBoxLayout(self)
         layout.addWidget(self.source)
@@ -102,7 +105,17 @@ class TermsBox(_TableBox):
     """Each gyro's N, K, Q as the run will use them; Reset puts back the values given."""
 
     def __init__(self, parent: QWidget | None = None) -> None:
-        super().__init__("Noise terms per gyro", "no recording", "Reset", parent)
+        super().__init__(
+            "Noise terms per gyro",
+            "no recording",
+            "Reset",
+            "Put back the terms given (from the Allan tab, or estimated): your edits are discarded",
+            parent,
+        )
+        self.table.setToolTip(
+            "N angle random walk, K rate random walk, Q quantization of each gyro, as the filters use\n"
+            "them; double-click a cell to edit it (edited cells are bold)"
+        )
         self._base: tuple[GyroTermsUsed, ...] = ()
         self.table.setColumnCount(len(TERM_COLUMNS))
         self.table.setHorizontalHeaderLabels([c[0] for c in TERM_COLUMNS])
@@ -180,7 +193,14 @@ class CorrelationBox(_TableBox):
     recompute = Signal()
 
     def __init__(self, parent: QWidget | None = None) -> None:
-        super().__init__("Correlation ρ between gyros", RHO_COMPUTED, "Recompute", parent)
+        super().__init__(
+            "Correlation ρ between gyros",
+            RHO_COMPUTED,
+            "Recompute",
+            "Compute the correlation from the data again (your edits are discarded)",
+            parent,
+        )
+        self.table.setToolTip("Correlation coefficient between each pair of gyros; edit a cell to change it")
         self._computed: np.ndarray | None = None
         self.button.clicked.connect(self.recompute)
 
