@@ -139,26 +139,29 @@ def write_coefficients_json(path: str | Path, export: CoefficientExport) -> None
 
 
 def format_coefficient(c: Coefficient | None) -> str:
-    """``"0.3546 ± 0.0093"``, ``"(9.96 ± 0.07)e-4"``, ``"< 156 (2σ)"``, or ``"—"`` (nothing fitted).
+    """``"0.3546 ± 0.0093"``, ``"0.0009964 ± 0.0000074"``, ``"< 156 (2σ)"``, or ``"—"`` (nothing fitted).
 
-    The value is rounded where its 1-sigma has two significant digits.
+    The value is rounded where its 1-sigma has two significant digits, written as a plain decimal number
+    (no shared exponent, which read as a different unit); only past :data:`MAX_DECIMALS` decimals, or
+    at 10^7 and above, each number gets its own exponent (``"3.00e-09 ± 1.0e-10"``).
     """
     if c is None or (c.value is None and c.upper_bound is None):
         return "—"
     if c.value is None:
         return f"< {c.upper_bound:.3g} (2σ)"
     value, sigma = c.value, c.sigma if c.sigma is not None and math.isfinite(c.sigma) else None
-    exponent = 0
-    if value != 0 and not 1e-2 <= abs(value) < 1e5:
-        exponent = math.floor(math.log10(abs(value)))
-        value /= 10.0**exponent
-        sigma = None if sigma is None else sigma / 10.0**exponent
     if sigma is None or sigma <= 0:
-        text = f"{value:.4g}"
-    else:
-        decimals = max(0, 1 - math.floor(math.log10(sigma)))
-        text = f"{value:.{decimals}f} ± {sigma:.{decimals}f}"
-    return f"({text})e{exponent}" if exponent else text
+        return f"{value:.4g}"
+    decimals = max(0, 1 - math.floor(math.log10(sigma)))
+    if decimals <= MAX_DECIMALS and abs(value) < 1e7:
+        return f"{value:.{decimals}f} ± {sigma:.{decimals}f}"
+    magnitude = math.floor(math.log10(abs(value))) if value != 0 else math.floor(math.log10(sigma))
+    digits = max(0, magnitude - math.floor(math.log10(sigma)) + 1)
+    return f"{value:.{digits}e} ± {sigma:.1e}"
+
+
+#: the most decimals :func:`format_coefficient` writes before it turns to exponents
+MAX_DECIMALS = 8
 
 
 #: the Allan curve CSV: one row per gyro, deviation and tau

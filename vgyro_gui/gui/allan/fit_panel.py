@@ -50,6 +50,7 @@ from vgyro_gui.gui.allan.joint_controls import JointControls
 from vgyro_gui.gui.allan.term_help import few_points_warning, term_tooltip
 from vgyro_gui.gui.widgets.allan_plot import AllanPlot
 from vgyro_gui.gui.widgets.coefficient_table import CoefficientTable
+from vgyro_gui.gui.widgets.table_copy import install_copy
 from vgyro_gui.gui.workers import TaskRunner
 
 #: region colour of each term
@@ -82,6 +83,7 @@ class FitPanel(QWidget):
         self.table = CoefficientTable()
         for col, name in enumerate(TERMS):
             self.table.horizontalHeaderItem(col).setToolTip(term_tooltip(name))
+        install_copy(self.table)
         self._analysis = None
         self._ranges: dict[str, dict[str, TauRange]] = {}
         self._fits: dict[tuple[str, str], RangeFit | str] = {}

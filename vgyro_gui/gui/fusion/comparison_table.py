@@ -8,7 +8,8 @@ from PySide6.QtWidgets import QHeaderView, QTableWidget, QTableWidgetItem
 
 from vgyro_gui.core.fusion.pipeline import FusionResult
 
-COLUMNS = ("output", "1σ (deg/s)", "ARW (deg/√h)", "BI level (deg/h)", "turntable RMS", "bandwidth (Hz)")
+COLUMNS = ("output", "1σ (deg/s)", "ARW (deg/√h)", "BI level (deg/h)", "turntable RMS (deg/s)",
+           "bandwidth (Hz)")  # fmt: skip
 #: row labels of the metrics' keys
 LABELS = {
     "mean": "plain mean (unfiltered)",

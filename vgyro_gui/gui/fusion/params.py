@@ -31,6 +31,7 @@ from vgyro_gui.core.fusion.pipeline import MIN_SAMPLES, FusionOptions, GyroTerms
 from vgyro_gui.core.noise.terms import NoiseTerms
 from vgyro_gui.gui.fusion.bandwidth_field import BandwidthField
 from vgyro_gui.gui.fusion.tables import CorrelationBox, TermsBox
+from vgyro_gui.gui.widgets.table_copy import install_copy
 
 #: the sample-count presets: label -> samples (None: all the recording has, 0: custom)
 SAMPLE_PRESETS: dict[str, int | None] = {
@@ -80,6 +81,8 @@ class FusionParamsPanel(QWidget):
         self.rho_box.edited.connect(self.changed)
         self.rho_box.recompute.connect(self.recompute_correlation)
         self.rho_table = self.rho_box.table
+        for table in (self.terms_table, self.rho_table):
+            install_copy(table)
         layout = QVBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
         layout.addWidget(self.terms_box)

@@ -8,7 +8,7 @@ shown).
 from __future__ import annotations
 
 from PySide6.QtCore import Qt
-from PySide6.QtGui import QFont
+from PySide6.QtGui import QColor, QFont
 from PySide6.QtWidgets import (
     QFrame,
     QHBoxLayout,
@@ -21,14 +21,17 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from vgyro_gui.core.fusion.diagnosis import why_text
+from vgyro_gui.core.fusion.diagnosis import LAG_FACTOR, why_text
 from vgyro_gui.core.fusion.pipeline import FusionResult
 from vgyro_gui.gui.fusion.comparison_table import ComparisonTable
+from vgyro_gui.gui.widgets.table_copy import install_copy
 
 #: the paper's ratios VG1/VG2 on 6,000, 60,000 and 90,000 samples (Section 5)
 PAPER_RATIOS = {6_000: 1.4311, 60_000: 1.4230, 90_000: 1.5223}
 SELECTION_TEXT = {"fixed": "fixed order", "aic": "order chosen by AIC", "bic": "order chosen by BIC"}
-COLUMNS = ("output", "1σ (deg/s)", "1σ / mean's", "turntable RMS")
+COLUMNS = ("output", "1σ (deg/s)", "1σ / mean's", "turntable RMS (deg/s)")
+#: background of a turntable RMS the fusion made worse than a single gyro (amber, as the Allan warnings)
+LAG_BACKGROUND = "#fff1c2"
 
 
 def fmt(value: float | None, digits: int = 5) -> str:
@@ -43,6 +46,20 @@ def result_rows(r: FusionResult) -> list[tuple[str, float, float | None]]:
     labels = [*r.names, "plain mean", "VG1 (conventional)", "VG2 (ARMA)"]
     stds = [*r.single_std, r.mean_std, r.vg1_std, r.vg2_std]
     return list(zip(labels, stds, rms))
+
+
+def lag_warning(r: FusionResult, rms: float | None) -> str | None:
+    """Why a virtual gyroscope's turntable RMS is flagged: more than the core's ``LAG_FACTOR`` times the
+    best single gyro's (the filter smooths by lagging behind the motion), or ``None``."""
+    d = r.dynamic
+    if d is None or rms is None or not min(d.single_rms) > 0 or not rms > LAG_FACTOR * min(d.single_rms):
+        return None
+    best = min(d.single_rms)
+    return (
+        f"⚠ {rms:.3g} deg/s under motion, {rms / best:.0f}× the best single gyro's {best:.3g}: the filter\n"
+        "lags behind the turntable (its small ω step buys a low static 1σ with lag).\n"
+        "Raise the bandwidth (or the ω step σ') to follow motion, at the cost of static 1σ."
+    )
 
 
 def arma_text(r: FusionResult) -> str:
@@ -114,6 +131,8 @@ class FusionResults(QWidget):
         self.table.horizontalHeader().setSectionResizeMode(QHeaderView.Stretch)
         self.table.horizontalHeader().setSectionResizeMode(0, QHeaderView.ResizeToContents)
         self.comparison = ComparisonTable()
+        for table in (self.table, self.comparison):
+            install_copy(table)
         # two pages, so that each table gets the whole height: squeezed one above the other, the VG
         # rows of the 1-sigma table fell behind a scroll bar and the comparison's numbers were elided
         self.tables = QTabWidget()
@@ -147,9 +166,18 @@ class FusionResults(QWidget):
         rows = result_rows(r)
         self.table.setRowCount(len(rows))
         for row, (label, std, rms) in enumerate(rows):
-            cells = (label, fmt(std), f"{std / r.mean_std:.3g}" if r.mean_std > 0 else "—", fmt(rms))
+            lag = lag_warning(r, rms) if label.startswith("VG") else None
+            cells = (
+                label,
+                fmt(std),
+                f"{std / r.mean_std:.3g}" if r.mean_std > 0 else "—",
+                fmt(rms) + (" ⚠" if lag else ""),
+            )
             for col, text in enumerate(cells):
                 item = QTableWidgetItem(text)
+                if lag and col == len(cells) - 1:
+                    item.setBackground(QColor(LAG_BACKGROUND))
+                    item.setToolTip(lag)
                 item.setTextAlignment((Qt.AlignLeft if col == 0 else Qt.AlignRight) | Qt.AlignVCenter)
                 if label.startswith("VG"):
                     bold = item.font()
