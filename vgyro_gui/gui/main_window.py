@@ -11,7 +11,15 @@ from pathlib import Path
 
 from PySide6.QtCore import QSettings, Qt
 from PySide6.QtGui import QAction, QCloseEvent, QDragEnterEvent, QDropEvent, QIcon, QKeySequence
-from PySide6.QtWidgets import QFileDialog, QMainWindow, QMessageBox, QProgressBar, QPushButton, QTabWidget
+from PySide6.QtWidgets import (
+    QDialog,
+    QFileDialog,
+    QMainWindow,
+    QMessageBox,
+    QProgressBar,
+    QPushButton,
+    QTabWidget,
+)
 
 from vgyro_gui import assets
 from vgyro_gui.gui.about import about_text
@@ -19,6 +27,7 @@ from vgyro_gui.gui.acquisition.tab import AcquisitionTab
 from vgyro_gui.gui.allan.tab import AllanTab
 from vgyro_gui.gui.analysis_service import AnalysisService
 from vgyro_gui.gui.fusion.tab import FusionTab
+from vgyro_gui.gui.help import shortcuts_dialog, user_guide_dialog
 from vgyro_gui.gui.session_io import SessionController, is_session
 from vgyro_gui.gui.topic_dialog import CANCELLED, ask_topic
 from vgyro_gui.gui.workers import TaskRunner
@@ -43,6 +52,8 @@ class MainWindow(QMainWindow):
         self.setAcceptDrops(True)
         self.settings = QSettings()
         self.error_dialog: QMessageBox | None = None
+        self.guide_window: QDialog | None = None
+        self.shortcuts_window: QDialog | None = None
         self.workspace = Workspace()
         self.analyses = AnalysisService(self.workspace, self)
 
@@ -133,7 +144,13 @@ class MainWindow(QMainWindow):
         for number, key in enumerate(TAB_TITLES, start=1):
             self._action(view_menu, TAB_TITLES[key], f"Ctrl+{number}", lambda k=key: self.show_tab(k))
 
+        analysis_menu = self.menuBar().addMenu("&Analysis")
+        self.run_fusion_action = self._action(analysis_menu, "&Run VG1 + VG2", "Ctrl+R", self.run_fusion)
+
         help_menu = self.menuBar().addMenu("&Help")
+        self._action(help_menu, "&User guide", QKeySequence.HelpContents, self.show_user_guide)
+        self._action(help_menu, "&Keyboard shortcuts", None, self.show_shortcuts)
+        help_menu.addSeparator()
         self._action(help_menu, "&About vgyro", None, self.show_about)
         self._refresh_recent_menu()
 
@@ -270,6 +287,23 @@ class MainWindow(QMainWindow):
                 self.open_file(url.toLocalFile())
                 event.acceptProposedAction()
                 return
+
+    def run_fusion(self) -> None:
+        """Analysis > Run VG1 + VG2 (Ctrl+R): bring the Fusion tab to the front and run it."""
+        self.show_tab("fusion")
+        self.fusion_tab.run()
+
+    def show_user_guide(self) -> None:
+        """Help > User guide (F1): the bundled guide in its own window (offline)."""
+        if self.guide_window is None:
+            self.guide_window = user_guide_dialog(self)
+        self.guide_window.show()
+        self.guide_window.raise_()
+
+    def show_shortcuts(self) -> None:
+        """Help > Keyboard shortcuts: every key, read off the menus."""
+        self.shortcuts_window = shortcuts_dialog(self)
+        self.shortcuts_window.show()
 
     def show_about(self) -> None:
         QMessageBox.about(self, "About vgyro", about_text())

@@ -19,7 +19,6 @@ from pathlib import Path
 
 import numpy as np
 from PySide6.QtCore import QObject, Qt, Signal, Slot
-from PySide6.QtGui import QKeySequence, QShortcut
 from PySide6.QtWidgets import (
     QCheckBox,
     QFileDialog,
@@ -112,7 +111,6 @@ class FusionTab(QWidget):
         self.run_button = QPushButton("Run VG1 + VG2")
         self.run_button.setToolTip("Run both virtual gyroscopes with these parameters (Ctrl+R)")
         self.run_button.clicked.connect(self.run)
-        QShortcut(QKeySequence("Ctrl+R"), self, self.run)
         self.cancel_button = QPushButton("Cancel")
         self.cancel_button.setToolTip("Stop the run (the last results stay)")
         self.cancel_button.clicked.connect(self._runner.cancel)
