@@ -25,6 +25,17 @@ COMMANDS = {
 }
 
 EXIT_USAGE = 2
+#: the end of ``vgyro --help``
+EPILOG = """\
+examples:
+  vgyro gui --demo                       the window, on the built-in simulated array
+  vgyro analyze rec.csv                  noise coefficients Q, N, B, K, R of each gyro
+  vgyro fuse rec.csv --samples 90000     the virtual gyroscopes VG1 and VG2
+  vgyro record --port /dev/ttyUSB0 --seconds 7200 -o overnight.csv
+
+'vgyro COMMAND --help' lists a command's options. Errors are one line
+'error: ...' on stderr, with exit status 2.
+"""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -44,6 +55,8 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     parser = _Parser(
         prog="vgyro",
         description="Analyse and fuse arrays of MEMS gyroscopes.",
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"vgyro {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)

@@ -27,8 +27,32 @@ from vgyro_gui.errors import DataError
 DEVIATION_CHOICES = ("adev", "mdev", "hdev", "totdev")
 
 
+#: ``vgyro analyze --help``, written for a terminal
+ANALYZE_HELP = """\
+Allan deviation and the five IEEE Std 952 noise coefficients of each gyro
+(Q quantization, N angle random walk, B bias instability, K rate random walk,
+R rate ramp), each with its 1-sigma, and the correlation between gyros.
+
+  vgyro analyze two_hours.csv
+  vgyro analyze two_hours.csv --json > terms.json
+  vgyro analyze imu.mcap --topic /imu/data --kalibr imu.yaml --csv coeffs.csv
+
+A table by default; --json prints one JSON object instead (numbers that are not
+finite are null). Notes (gaps, detrending, the loader's warnings) go to stderr.
+FILE may be a CSV/TSV, .npz or a ROS bag (.bag, .mcap, .db3, or a ROS 2 bag
+folder; --topic). --deviation shows the modified Allan, Hadamard or total
+deviation in the table instead; the noise-term fit is always on the Allan
+variance.
+"""
+
+
 def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
-    p = sub.add_parser(name, help="Allan deviation and noise coefficients of a recording")
+    p = sub.add_parser(
+        name,
+        help="Allan deviation and noise coefficients of a recording",
+        description=ANALYZE_HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument("file", metavar="FILE", help="recording (CSV/TSV or .npz)")
     p.add_argument("--rate", type=float, metavar="HZ", help="sample rate in Hz (default: from the file)")
     p.add_argument("--units", choices=("deg/s", "rad/s", "deg/h"), help="units of the file's columns")

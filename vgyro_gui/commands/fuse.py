@@ -29,13 +29,29 @@ if TYPE_CHECKING:
 MAX_OMEGA_STD = 1e6
 
 
+#: ``vgyro fuse --help``, written for a terminal
+FUSE_HELP = """\
+The conventional (VG1) and ARMA-improved (VG2) virtual gyroscopes of a static
+recording: the 1-sigma of each gyro, of their plain mean, of VG1 and of VG2
+after a warm-up, the ratio VG1/VG2, and a dynamic check (the RMS error on a
+simulated turntable profile). Rates in deg/s.
+
+  vgyro fuse two_hours.csv --samples 90000
+  vgyro fuse two_hours.csv --params terms.json --output fused.csv --json
+
+Beside VG1 and VG2 it reports the comparison at equal bandwidth (the low-passed
+plain and weighted means, the full-noise-model VG), each output's ARW and
+bias-instability levels, and with --smooth the RTS-smoothed VGs. --output is
+written as the filters run.
+"""
+
+
 def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
     p = sub.add_parser(
         name,
         help="fuse a static recording into the paper's two virtual gyroscopes",
-        description="Conventional (VG1) and ARMA-improved (VG2) virtual gyroscopes of a static "
-        "recording: 1-sigma of each gyro, the plain mean, VG1 and VG2 after a warm-up, the ratio "
-        "VG1/VG2, and a dynamic check (RMS error on a simulated turntable profile). Rates in deg/s.",
+        description=FUSE_HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("file", help="recording (CSV/TSV/.npz, or a ROS bag), at least 2 gyro columns")
     p.add_argument("--topic", action="append", metavar="TOPIC", help="ROS bag: Imu topic(s) (default: all)")

@@ -11,8 +11,25 @@ from vgyro_gui.errors import VgyroError
 TABS = ("acquisition", "allan", "fusion")
 
 
+#: ``vgyro gui --help``, written for a terminal
+GUI_HELP = """\
+Start the application window: the Acquisition, Allan and Fusion tabs.
+
+  vgyro gui recording.csv
+  vgyro gui --port /dev/ttyUSB0
+  vgyro gui --demo --tab fusion
+
+The user guide is in the window's Help menu (F1).
+"""
+
+
 def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
-    p = sub.add_parser(name, help="start the application window")
+    p = sub.add_parser(
+        name,
+        help="start the application window",
+        description=GUI_HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument("file", nargs="?", help="a recording, a ROS bag (or a .vgyro session) to open")
     p.add_argument(
         "--topic", action="append", metavar="TOPIC", help="ROS bag: the Imu topic(s) to open (default: ask)"

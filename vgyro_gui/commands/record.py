@@ -57,11 +57,43 @@ EXIT_INCOMPLETE = 3
 MAX_SECONDS = 366 * 86400.0
 #: a measured frame rate further than this (relative) from ``--rate`` earns a warning
 RATE_TOLERANCE = 0.1
+#: ``vgyro record --help``: the docstring above, written for a terminal
+RECORD_HELP = f"""\
+Record a serial gyro array to a crash-safe CSV file, headless (overnight runs).
+
+  vgyro record --port /dev/ttyUSB0 --seconds 7200 -o overnight.csv --json
+
+--seconds counts from the first frame received. Progress goes to stderr every
+few seconds; Ctrl+C (SIGINT) or SIGTERM stops the recording cleanly, keeping
+everything received. With --frame-spec the CSV has the description's gyro
+columns, then its other channels (acc*, temp*, mag*).
+
+With --json, stdout gets one JSON object at the end: frames (rows written),
+dropped (sequence numbers that never arrived intact), parse_errors,
+checksum_errors, reconnects and seconds (time covered).
+
+A restart of the device's counter, a silence or a reconnection is a gap in t,
+never spliced, listed in the JSON sidecar beside the file (overnight.csv.json).
+A frame rate more than {RATE_TOLERANCE:.0%} away from --rate gives a warning (t is
+computed from --rate).
+
+exit status:
+  0  the file holds the --seconds asked for (sidecar: complete: true)
+  {EXIT_INCOMPLETE}  stopped early (a signal, or the device silent for over {OVERRUN_S:g} s): the
+     file is valid up to there (sidecar: complete: false, with a note)
+  2  an error (the port does not open, no frame, a full disk): the message
+     names the file and the counters; every row written stays
+"""
 
 
 def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
     """Register ``vgyro record``."""
-    p = sub.add_parser(name, help="record a serial gyro array to CSV (headless)", description=__doc__)
+    p = sub.add_parser(
+        name,
+        help="record a serial gyro array to CSV (headless)",
+        description=RECORD_HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument("--port", required=True, help="serial port path (e.g. /dev/ttyACM0, or serve-sim's)")
     add_format_options(p)
     p.add_argument("--checksum", action="store_true", help="ASCII lines end in an NMEA-style *hh checksum")

@@ -23,11 +23,27 @@ from vgyro_gui.errors import DataError
 RATE_RANGE_HZ = (1e-3, 1e5)
 
 
+#: ``vgyro serve-sim --help``, written for a terminal
+SERVE_SIM_HELP = """\
+Serve a simulated gyro array on a pseudo-terminal until Ctrl+C or SIGTERM.
+
+  vgyro serve-sim --format ascii
+  vgyro record --port /dev/pts/5 --seconds 60 -o test.csv   (in another shell)
+
+The first line on stdout is the port's path, to open like a real serial port
+(vgyro record --port, or the Acquisition tab). --frame-spec FILE serves any
+frame description (that many gyros, and its other channels). --garbage,
+--corrupt and --drop inject faults. At the end one summary line of what was
+sent goes to stderr.
+"""
+
+
 def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
     p = sub.add_parser(
         name,
         help="serve a simulated gyro array on a pseudo-terminal",
-        description=__doc__.splitlines()[0],
+        description=SERVE_SIM_HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     add_format_options(p)
     p.add_argument(

@@ -36,9 +36,34 @@ DEFAULT_SECONDS = 450.0
 MAX_DIGITS = 17
 
 
+#: ``vgyro simulate --help``, written for a terminal
+SIMULATE_HELP = """\
+Write a simulated gyro-array recording with known noise coefficients.
+
+  vgyro simulate --preset paper --samples 720000 --rate 100 --seed 1 -o two_hours.csv
+  vgyro simulate --params terms.json -o like_mine.csv
+
+The format follows the output's extension: .csv, .tsv or .npz. The paper
+preset is three gyros at the levels of the paper's Table 1. The file's comment
+lines give the preset, the seed (drawn fresh, and written, when none is given)
+and every gyro's coefficients, so the file can be made again and its analysis
+checked.
+
+--params ANALYSIS.json simulates instead the gyros of a saved
+'vgyro analyze --json', from their identified coefficients (a term not
+identified is left out), at that analysis' rate and length unless --rate,
+--samples or --seconds say otherwise.
+"""
+
+
 def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
     """Register ``vgyro simulate``."""
-    p = sub.add_parser(name, help="write a simulated gyro-array recording", description=__doc__)
+    p = sub.add_parser(
+        name,
+        help="write a simulated gyro-array recording",
+        description=SIMULATE_HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument("--preset", default="paper", choices=sorted(PRESETS), help="noise levels (default paper)")
     p.add_argument(
         "--params",
