@@ -47,7 +47,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
-    """The parser; only ``command``'s module is imported (all of them when ``command`` is None).
+    """The parser; only ``command``'s module is imported (none when ``command`` is None).
 
     Importing one subcommand's module keeps start-up quick (``serve-sim`` and ``record`` need no
     Kalman filter) and lets each command run even if another one's dependencies are broken.
@@ -61,9 +61,9 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"vgyro {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name, (module, help_text) in COMMANDS.items():
-        if command in (None, name):
+        if command == name:
             importlib.import_module(f"vgyro_gui.commands.{module}").add_parser(sub, name)
-        else:
+        else:  # "vgyro --help" lists the commands: none of them is imported
             sub.add_parser(name, help=help_text)
     return parser
 

@@ -48,4 +48,4 @@ def test_shortcuts_are_listed_and_ctrl_r_is_in_a_menu(qtbot, main_window):
     qtbot.waitUntil(lambda: main_window.recording is not None, timeout=20000)
     with qtbot.waitSignal(main_window.fusion_tab.fusion_finished, timeout=60000):
         main_window.run_fusion_action.trigger()
-    assert main_window.tabs.currentWidget() is main_window.fusion_tab
+    assert main_window.current_tab() is main_window.fusion_tab

@@ -17,7 +17,7 @@ def test_three_tabs_in_order(main_window):
     titles = [main_window.tabs.tabText(i) for i in range(main_window.tabs.count())]
     assert titles == list(TAB_TITLES.values()) == ["Acquisition", "Allan", "Fusion"]
     main_window.show_tab("fusion")
-    assert main_window.tabs.currentWidget() is main_window.fusion_tab
+    assert main_window.current_tab() is main_window.fusion_tab
 
 
 def test_opening_the_sample_hands_it_to_the_tabs(qtbot, main_window):

@@ -30,7 +30,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.ndimage import rank_filter
 
 K_SIGMA = 5.0
 WINDOW = 11
@@ -101,6 +100,8 @@ def neighbour_median(x: np.ndarray) -> np.ndarray:
     From the ranks h-1, h, h+1 of the full window (h = WINDOW // 2): a sample below the window's
     median leaves ranks h and h+1 as its neighbours' middle pair, one above it ranks h-1 and h.
     """
+    from scipy.ndimage import rank_filter
+
     h = WINDOW // 2
     lower, middle, upper = (rank_filter(x, r, size=WINDOW, mode="nearest") for r in (h - 1, h, h + 1))
     return np.where(x < middle, middle + upper, np.where(x > middle, lower + middle, lower + upper)) / 2.0

@@ -11,8 +11,15 @@ from PySide6.QtWidgets import QApplication
 from vgyro_gui import __version__
 from vgyro_gui.gui import gc_guard
 
-#: the window size used for ``--screenshot``, whatever geometry QSettings remembers (pixels)
+#: the window size used for ``--screenshot``, whatever geometry QSettings remembers (pixels); a smaller
+#: screen gets a window as large as it (e.g. ``xvfb-run -s "-screen 0 1024x700x24"``)
 SCREENSHOT_SIZE = (1280, 800)
+
+
+def screenshot_size(window) -> tuple[int, int]:
+    """:data:`SCREENSHOT_SIZE`, or the screen's available size where that is smaller (pixels)."""
+    screen = window.screen().availableGeometry()
+    return min(SCREENSHOT_SIZE[0], screen.width()), min(SCREENSHOT_SIZE[1], screen.height())
 
 
 def make_application(argv: list[str] | None = None) -> QApplication:
@@ -32,7 +39,7 @@ def run_app(args: argparse.Namespace) -> int:
     app = make_application()
     window = MainWindow()
     if args.screenshot:
-        window.resize(*SCREENSHOT_SIZE)
+        window.resize(*screenshot_size(window))
     window.show()
     window.apply_startup(file=args.file, port=args.port, demo=args.demo, tab=args.tab, topic=args.topic)
     if args.quit_after is not None:
@@ -40,7 +47,7 @@ def run_app(args: argparse.Namespace) -> int:
         def finish() -> None:
             window.acquisition_tab.stop_recording()  # quitting on a timer never waits for a question
             if args.screenshot:
-                window.resize(*SCREENSHOT_SIZE)
+                window.resize(*screenshot_size(window))
                 window.grab().save(args.screenshot)
             window.close()
             app.quit()

@@ -14,11 +14,14 @@ from PySide6.QtGui import QAction, QCloseEvent, QDragEnterEvent, QDropEvent, QIc
 from PySide6.QtWidgets import (
     QDialog,
     QFileDialog,
+    QFrame,
     QMainWindow,
     QMessageBox,
     QProgressBar,
     QPushButton,
+    QScrollArea,
     QTabWidget,
+    QWidget,
 )
 
 from vgyro_gui import assets
@@ -40,6 +43,38 @@ RECORDING_FILTER = (
     "Recordings and sessions (*.csv *.tsv *.txt *.npz *.vgyro);;ROS bags (*.bag *.mcap *.db3);;All files (*)"
 )
 MAX_RECENT = 8
+#: the smallest window (pixels): a 1024 x 700 screen holds it; the tabs scroll inside when they need more
+MINIMUM_SIZE = (800, 560)
+
+
+class _TabHolder(QWidget):
+    """Holds one tab at its own size, down to the tab's minimum size, without the tab's height-for-width
+    (word-wrapped labels): a scroll area asks a layout for its height at the width given and scrolled
+    tabs that fit."""
+
+    def __init__(self, tab: QWidget) -> None:
+        super().__init__()
+        self.tab = tab
+        tab.setParent(self)
+
+    def minimumSizeHint(self):  # noqa: N802 - Qt API
+        return self.tab.minimumSizeHint()
+
+    def sizeHint(self):  # noqa: N802 - Qt API
+        return self.tab.sizeHint()
+
+    def resizeEvent(self, event) -> None:  # noqa: N802 - Qt API
+        self.tab.setGeometry(self.rect())
+
+
+def _scrolled(tab: QWidget) -> QScrollArea:
+    """``tab`` in a frameless scroll area: on a screen smaller than the tab's minimum (1024 x 700) it
+    scrolls instead of widening the window past the screen or cutting its widgets."""
+    area = QScrollArea()
+    area.setWidget(_TabHolder(tab))
+    area.setWidgetResizable(True)
+    area.setFrameShape(QFrame.NoFrame)
+    return area
 
 
 class MainWindow(QMainWindow):
@@ -62,11 +97,12 @@ class MainWindow(QMainWindow):
         self.fusion_tab = FusionTab(self, self.workspace, self.analyses)
         self.tabs = QTabWidget()
         self._tab_index = {
-            "acquisition": self.tabs.addTab(self.acquisition_tab, TAB_TITLES["acquisition"]),
-            "allan": self.tabs.addTab(self.allan_tab, TAB_TITLES["allan"]),
-            "fusion": self.tabs.addTab(self.fusion_tab, TAB_TITLES["fusion"]),
+            "acquisition": self.tabs.addTab(_scrolled(self.acquisition_tab), TAB_TITLES["acquisition"]),
+            "allan": self.tabs.addTab(_scrolled(self.allan_tab), TAB_TITLES["allan"]),
+            "fusion": self.tabs.addTab(_scrolled(self.fusion_tab), TAB_TITLES["fusion"]),
         }
         self.setCentralWidget(self.tabs)
+        self.setMinimumSize(*MINIMUM_SIZE)
         self.acquisition_tab.analyse_requested.connect(self.show_recording)
         self.acquisition_tab.error.connect(self.show_error)
         self.allan_tab.error.connect(self.show_error)
@@ -243,7 +279,7 @@ class MainWindow(QMainWindow):
 
     def export_current(self) -> None:
         """Export from the tab in front (each tab offers what it shows)."""
-        self.tabs.currentWidget().export()
+        self.current_tab().export()
 
     # ---------------------------------------------------------- recent files
     def recent_files(self) -> list[str]:
@@ -273,6 +309,10 @@ class MainWindow(QMainWindow):
         self.recent_menu.setEnabled(bool(recent))
 
     # ------------------------------------------------------------- tabs, dnd
+    def current_tab(self) -> QWidget:
+        """The tab in front (its widget, inside the scroll area that holds it)."""
+        return self.tabs.currentWidget().widget().tab
+
     def show_tab(self, key: str) -> None:
         """Bring the tab named ``key`` (acquisition, allan, fusion) to the front."""
         self.tabs.setCurrentIndex(self._tab_index[key])

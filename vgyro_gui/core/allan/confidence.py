@@ -12,7 +12,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import special, stats
 
 CONFIDENCE = 0.683
 """Two-sided confidence level of the bounds (Stable32's "Confidence Factor")."""
@@ -35,7 +34,7 @@ _TABLE2 = {
 # Table 3 (unmodified, alpha = 1): d -> (b0, b1)
 _TABLE3 = {2: (15.23, 12.0), 3: (47.8, 40.0)}
 # the binomial weights of the d-th difference, centre first: d = 2 -> (6, -4, 1), d = 3 -> (20, -15, 6, -1)
-_WEIGHTS = {d: [(-1) ** k * special.comb(2 * d, d + k, exact=True) for k in range(d + 1)] for d in (2, 3)}
+_WEIGHTS = {d: [(-1) ** k * math.comb(2 * d, d + k) for k in range(d + 1)] for d in (2, 3)}
 
 
 def _sw(t: np.ndarray, alpha: int) -> np.ndarray:
@@ -75,6 +74,8 @@ def _basic_sum(j: int, big_m: float, s: float, f: float, alpha: int, d: int) -> 
 
 def _inverse_edf_white_pm(big_m: float, r: float, d: int) -> float:
     """1/EDF for alpha = 2, unmodified, where the sums of Eq. 10 reduce to binomial coefficients (case 4)."""
+    from scipy import special
+
     k_max = min(math.ceil(r) - 1, d)
     centre = special.comb(2 * d, d)
     total = sum(
@@ -153,6 +154,8 @@ def chi2_bounds(
     adev: np.ndarray, edf: np.ndarray, confidence: float = CONFIDENCE
 ) -> tuple[np.ndarray, np.ndarray]:
     """Lower and upper bounds of ``adev`` (any units) for ``edf`` degrees of freedom at ``confidence``."""
+    from scipy import stats
+
     tail = (1.0 - confidence) / 2.0
     lower = adev * np.sqrt(edf / stats.chi2.ppf(1.0 - tail, edf))
     upper = adev * np.sqrt(edf / stats.chi2.ppf(tail, edf))

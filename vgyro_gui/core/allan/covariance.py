@@ -38,7 +38,6 @@ import math
 from functools import lru_cache
 
 import numpy as np
-import scipy.fft
 
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS
 
@@ -120,6 +119,8 @@ def _shape_scales(m_max: float, rate_hz: float, n_fine: int) -> np.ndarray:
 
 def _cosine_sums(samples: np.ndarray, top: int) -> np.ndarray:
     """``D(l) = sum_k cos(2 pi l f_k) samples_k`` over the midpoint grid ``f_k``, for l = 0..top < n."""
+    import scipy.fft
+
     return scipy.fft.dct(samples, type=2)[: top + 1] / 2.0
 
 
@@ -134,6 +135,8 @@ class _CoarseGrid:
     """
 
     def __init__(self, n: int, n_fine: int, d1: np.ndarray, d2: np.ndarray) -> None:
+        import scipy.fft
+
         self.n = n
         self._poly_factor = n_fine / n  # the fine midpoint sum of a polynomial over this grid's sum
         # a DCT-I inverse gives the function whose cosine sums up to degree n are the fine grid's

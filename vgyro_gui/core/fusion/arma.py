@@ -28,7 +28,6 @@ import warnings
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.signal import lfilter
 
 from vgyro_gui.core.progress import ProgressCallback, report
 from vgyro_gui.errors import DataError
@@ -99,6 +98,8 @@ class ArmaFit:
 
     def residuals(self, x: np.ndarray) -> np.ndarray:
         """The innovations eps_t of the series ``x`` under this model (started from zero past)."""
+        from scipy.signal import lfilter
+
         return lfilter(self.ar_polynomial, self.ma_polynomial, np.asarray(x, dtype=float) - self.mean)
 
     def one_step_prediction(self, x: np.ndarray) -> np.ndarray:
@@ -114,6 +115,8 @@ class ArmaFit:
 
     def simulate(self, samples: int, seed: int | None = None) -> np.ndarray:
         """A simulated series of ``samples`` values (with :attr:`mean` added), after a burn-in."""
+        from scipy.signal import lfilter
+
         if not self.stationary:
             raise ValueError("cannot simulate a non-stationary ARMA model")
         slowest = max((abs(1 / z) for z in np.roots(self.ar_polynomial[::-1])), default=0.0)
@@ -228,6 +231,8 @@ def _prepare(x: np.ndarray, p: int, q: int) -> tuple[list[np.ndarray], float]:
 def _finish(
     ar, ma, segments: list[np.ndarray], mean: float, method: str, sigma2: float, loglik=None
 ) -> ArmaFit:
+    from scipy.signal import lfilter
+
     ar, ma = tuple(float(v) for v in ar), tuple(float(v) for v in ma)
     stationary = _roots_outside_unit_circle(np.r_[1.0, -np.asarray(ar)])
     invertible = _roots_outside_unit_circle(np.r_[1.0, np.asarray(ma)])
@@ -266,6 +271,8 @@ def fit_ls(x: np.ndarray, p: int = 2, q: int = 1) -> ArmaFit:
     p, q : int
         The order.
     """
+    from scipy.signal import lfilter
+
     segments, mean = _prepare(bounded_sample(x), p, q)
     h = LONG_AR_ORDER
     a_long = np.r_[1.0, -_long_ar(segments, h)]

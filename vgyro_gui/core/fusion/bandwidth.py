@@ -17,8 +17,6 @@ import math
 from collections.abc import Callable
 
 import numpy as np
-from scipy.optimize import brentq
-from scipy.signal import lfilter
 
 from vgyro_gui.core.kalman.filter import LinearGaussianModel
 from vgyro_gui.core.kalman.response import filter_bandwidth_hz
@@ -63,6 +61,8 @@ def omega_std_for_bandwidth(
     DataError
         When no omega step in :data:`OMEGA_STD_RANGE` reaches ``hz``.
     """
+    from scipy.optimize import brentq
+
     hz = check_bandwidth(hz, rate_hz)
 
     def log_excess(log_std: float) -> float:
@@ -118,6 +118,8 @@ class LowPass:
 
     def update(self, x: np.ndarray) -> np.ndarray:
         """Filter the next block of samples (1-D) and return it filtered."""
+        from scipy.signal import lfilter
+
         x = np.asarray(x, dtype=float)
         out = np.full(x.shape, np.nan)
         present = np.isfinite(x)

@@ -29,7 +29,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import block_diag
 
 from vgyro_gui.core.kalman.filter import LinearGaussianModel
 from vgyro_gui.core.noise.terms import FLICKER_FACTOR
@@ -97,6 +96,8 @@ def full_model(
     correlation : (n, n) ndarray
         rho between the gyros, for the Gauss-Markov driving noises too.
     """
+    from scipy.linalg import block_diag
+
     n = arw_cov.shape[0]
     t = float(period)
     phi = np.array([math.exp(-t / s.tc_s) for s in states])

@@ -24,7 +24,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from scipy.linalg import block_diag, solve_discrete_lyapunov
 
 from vgyro_gui.core.correlation import arw_covariance_per_sample, rrw_covariance_per_step
 from vgyro_gui.core.kalman.filter import LinearGaussianModel
@@ -144,6 +143,8 @@ def conventional_model(
     LinearGaussianModel
         State [b_1 .. b_n, omega], x0 = 0.
     """
+    from scipy.linalg import block_diag
+
     q_prime, r, t = _checked_inputs(rrw_cov, arw_cov, omega_var, period)
     n = r.shape[0]
     f = np.eye(n + 1)
@@ -182,6 +183,8 @@ def arma_model(
     LinearGaussianModel
         State [b_1 .. b_n, x_t, x_t-1 (.. the other ARMA states), omega], x0 = 0.
     """
+    from scipy.linalg import block_diag
+
     q_prime, r, t = _checked_inputs(rrw_cov, arw_cov, omega_var, period)
     if not np.isfinite(sigma2) or sigma2 < 0:
         raise DataError(f"the ARMA residual variance must be >= 0, got {sigma2}")
@@ -206,6 +209,8 @@ def default_p0(arw_cov: np.ndarray, arma: tuple[np.ndarray, np.ndarray, float] |
     more), the ARMA states with their stationary covariance (sigma^2 I_r when the ARMA part is not
     stationary). Warm-up (see the pipeline) hides the start-up transient from the metrics.
     """
+    from scipy.linalg import block_diag, solve_discrete_lyapunov
+
     n = arw_cov.shape[0]
     start = float(np.max(np.diag(arw_cov)))
     blocks = [start * np.eye(n)]

@@ -17,7 +17,6 @@ to the gain at DC), found by a bracketing root find on a log grid of frequencies
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import brentq
 
 from vgyro_gui.core.kalman.fast import FilterEngine
 from vgyro_gui.core.kalman.filter import LinearGaussianModel
@@ -72,6 +71,8 @@ def bandwidth_hz(response, rate_hz: float) -> float:
         The lowest frequency of the log grid's first crossing of 1/sqrt(2) of the DC gain, refined by
         Brent's method; ``rate_hz / 2`` (Nyquist) when the gain never falls that far.
     """
+    from scipy.optimize import brentq
+
     nyquist = rate_hz / 2
     dc = abs(response(np.array([0.0]))[0])
     if dc == 0:

@@ -49,9 +49,6 @@ from dataclasses import dataclass, replace
 from functools import lru_cache
 
 import numpy as np
-import scipy.linalg
-import scipy.optimize
-import scipy.special
 
 from vgyro_gui.core.allan.confidence import greenhall_edf
 from vgyro_gui.core.allan.covariance import correlation_for
@@ -91,6 +88,10 @@ _Q, _N = TERMS.index("quantization"), TERMS.index("angle_random_walk")
 
 def _nnls_scaled(a: np.ndarray, y: np.ndarray) -> np.ndarray:
     """NNLS with unit-norm columns (the basis spans many decades); zero columns give zero."""
+    import scipy.linalg
+    import scipy.optimize
+    import scipy.special
+
     norms = np.linalg.norm(a, axis=0)
     keep = norms > 0
     x = np.zeros(a.shape[1])
@@ -193,6 +194,10 @@ def _model_edf(pure_edf: np.ndarray, a: np.ndarray, coef2: np.ndarray) -> np.nda
 
 def _problem(corr, a: np.ndarray, y: np.ndarray, edf: np.ndarray, coef2: np.ndarray) -> _LogProblem:
     """The log-space problem with the EDF ``edf`` and the correlation of the model ``coef2``."""
+    import scipy.linalg
+    import scipy.optimize
+    import scipy.special
+
     ln_y = np.log(y) - (scipy.special.digamma(edf / 2) - np.log(edf / 2))
     sd = np.sqrt(scipy.special.polygamma(1, edf / 2))
     cov = (np.eye(len(y)) if corr is None else corr.matrix(coef2)) * np.outer(sd, sd)
@@ -281,6 +286,10 @@ def _profile_bound(
 ) -> float:
     """Squared coefficient of term ``k`` where the best fit of ``active`` with ``k`` held there has a
     chi-square ``bound_chi2`` above the minimum over ``k`` freed (``free``: that fit)."""
+    import scipy.linalg
+    import scipy.optimize
+    import scipy.special
+
     c_free, chi_min = free
     start = float(c_free[k])
     target = chi_min + bound_chi2

@@ -38,23 +38,25 @@ Sensor bandwidth
 from __future__ import annotations
 
 from dataclasses import dataclass
+from statistics import NormalDist
 
 import numpy as np
-import scipy.stats
 
 from vgyro_gui.core.noise.segments import local_slopes
 
 #: a model whose chi-square has a p-value below this is rejected
 P_REJECT = 1e-3
 #: the curve's band: each point's two-sided (1 - P_REJECT) limits, in sigmas of its log
-Z_BAND = float(scipy.stats.norm.isf(P_REJECT / 2.0))
+Z_BAND = NormalDist().inv_cdf(1.0 - P_REJECT / 2.0)  # the standard library: no scipy at import
 #: one-sided test of a local slope against the white-noise slope, in sigmas
-Z_SLOPE = float(scipy.stats.norm.isf(P_REJECT))
+Z_SLOPE = NormalDist().inv_cdf(1.0 - P_REJECT)
 _WHITE_SLOPE = -0.5
 
 
 def p_value(chi2: float, dof: int) -> float:
     """Upper-tail probability of ``chi2`` for ``dof`` degrees of freedom (NaN without dof)."""
+    import scipy.stats
+
     if dof <= 0 or not np.isfinite(chi2):
         return float("nan")
     return float(scipy.stats.chi2.sf(chi2, dof))

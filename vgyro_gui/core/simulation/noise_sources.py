@@ -21,8 +21,6 @@ from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
-from scipy.optimize import nnls
-from scipy.signal import lfilter
 
 #: Allan deviation of flicker rate noise of coefficient B, over B: sqrt(2 ln 2 / pi) ~ 0.664.
 FLICKER_ADEV_FACTOR = math.sqrt(2.0 * math.log(2.0) / math.pi)
@@ -111,6 +109,8 @@ def flicker_bank() -> FlickerBank:
     lo, hi = FLICKER_FLAT_M
     m = np.unique(np.round(np.logspace(np.log10(lo), np.log10(hi), 400)))
     columns = np.array([ar1_allan_variance(float(xk), m) for xk in x]).T
+    from scipy.optimize import nnls  # imported here: a hardware session never simulates
+
     weights, _ = nnls(columns, np.ones(m.size))
     return FlickerBank(x=x, weights=weights)
 
@@ -205,6 +205,8 @@ class FlickerRateNoise:
         self._state = (self._a[:, None] * start)[:, None, :]  # (processes, 1, n)
 
     def next_block(self, count: int) -> np.ndarray:
+        from scipy.signal import lfilter  # imported here: a hardware session never simulates
+
         n = self._scale.shape[1]
         z = self._rng.standard_normal((count, self._a.size, n))
         total = np.zeros((count, n))

@@ -13,7 +13,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from scipy.signal import lfilter
 
 from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, simulate_array
 
@@ -74,6 +73,8 @@ def arma_residual(
     burn_in : int
         Samples generated and dropped first, so the series starts in its stationary regime.
     """
+    from scipy.signal import lfilter
+
     eps = rng.standard_normal(samples + burn_in) * np.sqrt(sigma2)
     b = np.concatenate([[1.0], np.asarray(ma, dtype=float)])
     a = np.concatenate([[1.0], -np.asarray(ar, dtype=float)])

@@ -22,7 +22,6 @@ import math
 from dataclasses import dataclass, fields
 
 import numpy as np
-from scipy.signal import lfilter
 
 from vgyro_gui.errors import DataError
 
@@ -97,6 +96,8 @@ class EffectsChain:
 
     def apply(self, block: np.ndarray) -> np.ndarray:
         """The block (count, n) [deg/s] as the sensor outputs it."""
+        from scipy.signal import lfilter
+
         e = self.effects
         out = np.array(block, dtype=float)
         count = out.shape[0]

@@ -124,7 +124,7 @@ class FusionResults(QWidget):
         left.addWidget(self.why_label)
         left.addStretch(1)
         self.table = QTableWidget(0, len(COLUMNS))
-        self.table.setHorizontalHeaderLabels(COLUMNS)
+        self.table.setHorizontalHeaderLabels([c.replace(" (", "\n(") for c in COLUMNS])  # units below
         self.table.verticalHeader().setVisible(False)
         self.table.verticalHeader().setDefaultSectionSize(24)
         self.table.setEditTriggers(QTableWidget.NoEditTriggers)
