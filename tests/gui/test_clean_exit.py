@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import gc
+import threading
 import time
 
 import numpy as np
@@ -14,7 +15,7 @@ from vgyro_gui.io.writer import write_recording
 
 @pytest.fixture(scope="module")
 def large_recording(tmp_path_factory):
-    """A CSV of 400 000 samples x 3 gyros (about 25 MB: a second or more to read)."""
+    """A CSV of 400 000 samples x 3 gyros (about 25 MB)."""
     path = tmp_path_factory.mktemp("large") / "large.csv"
     rng = np.random.default_rng(17)
     write_recording(path, None, rng.normal(0.0, 0.05, size=(400_000, 3)), rate_hz=100.0)
@@ -28,18 +29,28 @@ def _process_events_for(qapp, seconds: float) -> None:
         time.sleep(0.02)
 
 
-def test_closing_during_a_file_load_prints_no_traceback(qtbot, qapp, capfd, large_recording):
+def test_closing_during_a_file_load_prints_no_traceback(qtbot, qapp, capfd, large_recording, monkeypatch):
+    from vgyro_gui.gui import main_window as main_window_module
     from vgyro_gui.gui.app import make_application
-    from vgyro_gui.gui.main_window import MainWindow
 
+    # the real read, held until the window is closing (a fast disk would otherwise finish first)
+    started, go_on = threading.Event(), threading.Event()
+    real_open = main_window_module.open_recording
+
+    def held_open(*args, **kwargs):
+        started.set()
+        go_on.wait(20)
+        return real_open(*args, **kwargs)
+
+    monkeypatch.setattr(main_window_module, "open_recording", held_open)
     make_application()
-    window = MainWindow()
+    window = main_window_module.MainWindow()
     window.show()
     qtbot.waitExposed(window)
     capfd.readouterr()
     window.open_file(str(large_recording))
-    qtbot.wait(300)  # the read has started (before it starts, a close cancels it)
-    assert window._loader.running
+    assert started.wait(20) and window._loader.running
+    threading.Timer(0.3, go_on.set).start()
     window.close()  # waits for the read, whose result must go nowhere
     _process_events_for(qapp, 1.5)
     assert window.recording is None
