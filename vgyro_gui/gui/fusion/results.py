@@ -14,6 +14,7 @@ from PySide6.QtWidgets import (
     QHBoxLayout,
     QHeaderView,
     QLabel,
+    QScrollArea,
     QTableWidget,
     QTableWidgetItem,
     QTabWidget,
@@ -118,18 +119,27 @@ class FusionResults(QWidget):
         self.arma_label.setTextFormat(Qt.RichText)
         self.why_label = QLabel("")
         self.why_label.setWordWrap(True)
-        left = QVBoxLayout()
+        texts = QWidget()
+        left = QVBoxLayout(texts)
+        left.setContentsMargins(0, 0, 0, 0)
         left.addWidget(headline)
         left.addWidget(self.arma_label)
         left.addWidget(self.why_label)
         left.addStretch(1)
+        # a short pane (a 700 px screen) scrolls the text instead of drawing its lines over each other
+        text_area = QScrollArea()
+        text_area.setWidget(texts)
+        text_area.setWidgetResizable(True)
+        text_area.setFrameShape(QFrame.NoFrame)
+        text_area.setHorizontalScrollBarPolicy(Qt.ScrollBarAlwaysOff)
         self.table = QTableWidget(0, len(COLUMNS))
         self.table.setHorizontalHeaderLabels([c.replace(" (", "\n(") for c in COLUMNS])  # units below
         self.table.verticalHeader().setVisible(False)
         self.table.verticalHeader().setDefaultSectionSize(24)
         self.table.setEditTriggers(QTableWidget.NoEditTriggers)
-        self.table.horizontalHeader().setSectionResizeMode(QHeaderView.Stretch)
-        self.table.horizontalHeader().setSectionResizeMode(0, QHeaderView.ResizeToContents)
+        # columns as wide as their numbers (a scroll bar when the pane is narrow), never elided
+        self.table.horizontalHeader().setSectionResizeMode(QHeaderView.ResizeToContents)
+        self.table.horizontalHeader().setStretchLastSection(True)
         self.comparison = ComparisonTable()
         for table in (self.table, self.comparison):
             install_copy(table)
@@ -141,7 +151,7 @@ class FusionResults(QWidget):
         self.tables.setTabToolTip(1, "Every method at the run's bandwidth (see docs/fusion.md)")
         layout = QHBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
-        layout.addLayout(left, 5)
+        layout.addWidget(text_area, 5)
         layout.addWidget(self.tables, 6)
 
     def show_running(self, message: str) -> None:
