@@ -25,6 +25,17 @@ COMMANDS = {
 }
 
 EXIT_USAGE = 2
+#: the end of ``vgyro --help``
+EPILOG = """\
+examples:
+  vgyro gui --demo                       the window, on the built-in simulated array
+  vgyro analyze rec.csv                  noise coefficients Q, N, B, K, R of each gyro
+  vgyro fuse rec.csv --samples 90000     the virtual gyroscopes VG1 and VG2
+  vgyro record --port /dev/ttyUSB0 --seconds 7200 -o overnight.csv
+
+'vgyro COMMAND --help' lists a command's options. Errors are one line
+'error: ...' on stderr, with exit status 2.
+"""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -36,7 +47,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
-    """The parser; only ``command``'s module is imported (all of them when ``command`` is None).
+    """The parser; only ``command``'s module is imported (none when ``command`` is None).
 
     Importing one subcommand's module keeps start-up quick (``serve-sim`` and ``record`` need no
     Kalman filter) and lets each command run even if another one's dependencies are broken.
@@ -44,13 +55,15 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     parser = _Parser(
         prog="vgyro",
         description="Analyse and fuse arrays of MEMS gyroscopes.",
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"vgyro {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name, (module, help_text) in COMMANDS.items():
-        if command in (None, name):
+        if command == name:
             importlib.import_module(f"vgyro_gui.commands.{module}").add_parser(sub, name)
-        else:
+        else:  # "vgyro --help" lists the commands: none of them is imported
             sub.add_parser(name, help=help_text)
     return parser
 

@@ -11,7 +11,18 @@ from pathlib import Path
 
 from PySide6.QtCore import QSettings, Qt
 from PySide6.QtGui import QAction, QCloseEvent, QDragEnterEvent, QDropEvent, QIcon, QKeySequence
-from PySide6.QtWidgets import QFileDialog, QMainWindow, QMessageBox, QProgressBar, QPushButton, QTabWidget
+from PySide6.QtWidgets import (
+    QDialog,
+    QFileDialog,
+    QFrame,
+    QMainWindow,
+    QMessageBox,
+    QProgressBar,
+    QPushButton,
+    QScrollArea,
+    QTabWidget,
+    QWidget,
+)
 
 from vgyro_gui import assets
 from vgyro_gui.gui.about import about_text
@@ -19,6 +30,7 @@ from vgyro_gui.gui.acquisition.tab import AcquisitionTab
 from vgyro_gui.gui.allan.tab import AllanTab
 from vgyro_gui.gui.analysis_service import AnalysisService
 from vgyro_gui.gui.fusion.tab import FusionTab
+from vgyro_gui.gui.help import shortcuts_dialog, user_guide_dialog
 from vgyro_gui.gui.session_io import SessionController, is_session
 from vgyro_gui.gui.topic_dialog import CANCELLED, ask_topic
 from vgyro_gui.gui.workers import TaskRunner
@@ -31,6 +43,38 @@ RECORDING_FILTER = (
     "Recordings and sessions (*.csv *.tsv *.txt *.npz *.vgyro);;ROS bags (*.bag *.mcap *.db3);;All files (*)"
 )
 MAX_RECENT = 8
+#: the smallest window (pixels): a 1024 x 700 screen holds it; the tabs scroll inside when they need more
+MINIMUM_SIZE = (800, 560)
+
+
+class _TabHolder(QWidget):
+    """Holds one tab at its own size, down to the tab's minimum size, without the tab's height-for-width
+    (word-wrapped labels): a scroll area asks a layout for its height at the width given and scrolled
+    tabs that fit."""
+
+    def __init__(self, tab: QWidget) -> None:
+        super().__init__()
+        self.tab = tab
+        tab.setParent(self)
+
+    def minimumSizeHint(self):  # noqa: N802 - Qt API
+        return self.tab.minimumSizeHint()
+
+    def sizeHint(self):  # noqa: N802 - Qt API
+        return self.tab.sizeHint()
+
+    def resizeEvent(self, event) -> None:  # noqa: N802 - Qt API
+        self.tab.setGeometry(self.rect())
+
+
+def _scrolled(tab: QWidget) -> QScrollArea:
+    """``tab`` in a frameless scroll area: on a screen smaller than the tab's minimum (1024 x 700) it
+    scrolls instead of widening the window past the screen or cutting its widgets."""
+    area = QScrollArea()
+    area.setWidget(_TabHolder(tab))
+    area.setWidgetResizable(True)
+    area.setFrameShape(QFrame.NoFrame)
+    return area
 
 
 class MainWindow(QMainWindow):
@@ -43,6 +87,8 @@ class MainWindow(QMainWindow):
         self.setAcceptDrops(True)
         self.settings = QSettings()
         self.error_dialog: QMessageBox | None = None
+        self.guide_window: QDialog | None = None
+        self.shortcuts_window: QDialog | None = None
         self.workspace = Workspace()
         self.analyses = AnalysisService(self.workspace, self)
 
@@ -51,11 +97,12 @@ class MainWindow(QMainWindow):
         self.fusion_tab = FusionTab(self, self.workspace, self.analyses)
         self.tabs = QTabWidget()
         self._tab_index = {
-            "acquisition": self.tabs.addTab(self.acquisition_tab, TAB_TITLES["acquisition"]),
-            "allan": self.tabs.addTab(self.allan_tab, TAB_TITLES["allan"]),
-            "fusion": self.tabs.addTab(self.fusion_tab, TAB_TITLES["fusion"]),
+            "acquisition": self.tabs.addTab(_scrolled(self.acquisition_tab), TAB_TITLES["acquisition"]),
+            "allan": self.tabs.addTab(_scrolled(self.allan_tab), TAB_TITLES["allan"]),
+            "fusion": self.tabs.addTab(_scrolled(self.fusion_tab), TAB_TITLES["fusion"]),
         }
         self.setCentralWidget(self.tabs)
+        self.setMinimumSize(*MINIMUM_SIZE)
         self.acquisition_tab.analyse_requested.connect(self.show_recording)
         self.acquisition_tab.error.connect(self.show_error)
         self.allan_tab.error.connect(self.show_error)
@@ -63,10 +110,11 @@ class MainWindow(QMainWindow):
         self.acquisition_tab.live_recording.connect(self.workspace.set_live_recording)
         self.acquisition_tab.frames_arrived.connect(self.fusion_tab.feed_live)
 
+        self._closed = False
+        self._opening: str | None = None  # the recent file being read (dropped from the list if it fails)
         self._loader = TaskRunner(self)
-        self._loader.finished.connect(self.show_recording)
-        self._loader.failed.connect(self.show_error)
-        self._loader.failed.connect(lambda _message: self.allan_tab.reset_file_format())
+        self._loader.finished.connect(self._file_read)
+        self._loader.failed.connect(self._file_failed)
         self._loader.cancelled.connect(lambda: self.statusBar().showMessage("Reading cancelled"))
         self._build_busy_indicator()
         self.allan_tab.reinterpret_requested.connect(self.reinterpret_file)
@@ -131,7 +179,13 @@ class MainWindow(QMainWindow):
         for number, key in enumerate(TAB_TITLES, start=1):
             self._action(view_menu, TAB_TITLES[key], f"Ctrl+{number}", lambda k=key: self.show_tab(k))
 
+        analysis_menu = self.menuBar().addMenu("&Analysis")
+        self.run_fusion_action = self._action(analysis_menu, "&Run VG1 + VG2", "Ctrl+R", self.run_fusion)
+
         help_menu = self.menuBar().addMenu("&Help")
+        self._action(help_menu, "&User guide", QKeySequence.HelpContents, self.show_user_guide)
+        self._action(help_menu, "&Keyboard shortcuts", None, self.show_shortcuts)
+        help_menu.addSeparator()
         self._action(help_menu, "&About vgyro", None, self.show_about)
         self._refresh_recent_menu()
 
@@ -173,6 +227,7 @@ class MainWindow(QMainWindow):
         if remember:
             self.settings.setValue("last_folder", str(Path(path).resolve().parent))
             self._add_recent(path)
+        self._opening = str(Path(path).resolve()) if remember else None
         if is_session(path):
             self.sessions.open(path)
             return
@@ -193,8 +248,23 @@ class MainWindow(QMainWindow):
             return
         self.open_file(str(self.recording.path), remember=False, units=units, data_type=data_type)
 
+    def _file_read(self, recording: Recording) -> None:
+        self._opening = None
+        self.show_recording(recording)
+
+    def _file_failed(self, message: str) -> None:
+        """A file that could not be read: the dialog says why, and it leaves the recent files."""
+        if self._opening is not None:
+            self.forget_recent(self._opening)
+            self._opening = None
+        self.show_error(message)
+        self.allan_tab.reset_file_format()
+
     def show_recording(self, recording: Recording) -> None:
-        """Open a loaded recording in the workspace (the Allan and Fusion tabs follow)."""
+        """Open a loaded recording in the workspace (the Allan and Fusion tabs follow); nothing once
+        the window has shut down (a recording read while it closed)."""
+        if self._closed:
+            return
         self.workspace.set_recording(recording)
         name = Path(recording.path).name if recording.path else "live recording"
         self.setWindowTitle(f"vgyro - {name}")
@@ -212,7 +282,7 @@ class MainWindow(QMainWindow):
 
     def export_current(self) -> None:
         """Export from the tab in front (each tab offers what it shows)."""
-        self.tabs.currentWidget().export()
+        self.current_tab().export()
 
     # ---------------------------------------------------------- recent files
     def recent_files(self) -> list[str]:
@@ -227,6 +297,12 @@ class MainWindow(QMainWindow):
         self.settings.setValue("recent_files", recent)
         self._refresh_recent_menu()
 
+    def forget_recent(self, path: str) -> None:
+        """Drop ``path`` from the recent files (it failed to open)."""
+        path = str(Path(path).resolve())
+        self.settings.setValue("recent_files", [p for p in self.recent_files() if p != path])
+        self._refresh_recent_menu()
+
     def _refresh_recent_menu(self) -> None:
         self.recent_menu.clear()
         recent = self.recent_files()
@@ -236,6 +312,10 @@ class MainWindow(QMainWindow):
         self.recent_menu.setEnabled(bool(recent))
 
     # ------------------------------------------------------------- tabs, dnd
+    def current_tab(self) -> QWidget:
+        """The tab in front (its widget, inside the scroll area that holds it)."""
+        return self.tabs.currentWidget().widget().tab
+
     def show_tab(self, key: str) -> None:
         """Bring the tab named ``key`` (acquisition, allan, fusion) to the front."""
         self.tabs.setCurrentIndex(self._tab_index[key])
@@ -250,6 +330,23 @@ class MainWindow(QMainWindow):
                 self.open_file(url.toLocalFile())
                 event.acceptProposedAction()
                 return
+
+    def run_fusion(self) -> None:
+        """Analysis > Run VG1 + VG2 (Ctrl+R): bring the Fusion tab to the front and run it."""
+        self.show_tab("fusion")
+        self.fusion_tab.run()
+
+    def show_user_guide(self) -> None:
+        """Help > User guide (F1): the bundled guide in its own window (offline)."""
+        if self.guide_window is None:
+            self.guide_window = user_guide_dialog(self)
+        self.guide_window.show()
+        self.guide_window.raise_()
+
+    def show_shortcuts(self) -> None:
+        """Help > Keyboard shortcuts: every key, read off the menus."""
+        self.shortcuts_window = shortcuts_dialog(self)
+        self.shortcuts_window.show()
 
     def show_about(self) -> None:
         QMessageBox.about(self, "About vgyro", about_text())
@@ -298,7 +395,9 @@ class MainWindow(QMainWindow):
         return answer == QMessageBox.Yes
 
     def shutdown(self) -> None:
-        """Stop every thread the window started (acquisition, recording, computations)."""
+        """Stop every thread the window started (acquisition, recording, computations); from then on
+        nothing read or computed reaches the tabs."""
+        self._closed = True
         self._loader.shutdown()
         self.analyses.shutdown()
         self.sessions.shutdown()

@@ -8,12 +8,13 @@ shown).
 from __future__ import annotations
 
 from PySide6.QtCore import Qt
-from PySide6.QtGui import QFont
+from PySide6.QtGui import QColor, QFont
 from PySide6.QtWidgets import (
     QFrame,
     QHBoxLayout,
     QHeaderView,
     QLabel,
+    QScrollArea,
     QTableWidget,
     QTableWidgetItem,
     QTabWidget,
@@ -21,14 +22,17 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from vgyro_gui.core.fusion.diagnosis import why_text
+from vgyro_gui.core.fusion.diagnosis import LAG_FACTOR, why_text
 from vgyro_gui.core.fusion.pipeline import FusionResult
 from vgyro_gui.gui.fusion.comparison_table import ComparisonTable
+from vgyro_gui.gui.widgets.table_copy import install_copy
 
 #: the paper's ratios VG1/VG2 on 6,000, 60,000 and 90,000 samples (Section 5)
 PAPER_RATIOS = {6_000: 1.4311, 60_000: 1.4230, 90_000: 1.5223}
 SELECTION_TEXT = {"fixed": "fixed order", "aic": "order chosen by AIC", "bic": "order chosen by BIC"}
-COLUMNS = ("output", "1σ (deg/s)", "1σ / mean's", "turntable RMS")
+COLUMNS = ("output", "1σ (deg/s)", "1σ / mean's", "turntable RMS (deg/s)")
+#: background of a turntable RMS the fusion made worse than a single gyro (amber, as the Allan warnings)
+LAG_BACKGROUND = "#fff1c2"
 
 
 def fmt(value: float | None, digits: int = 5) -> str:
@@ -43,6 +47,20 @@ def result_rows(r: FusionResult) -> list[tuple[str, float, float | None]]:
     labels = [*r.names, "plain mean", "VG1 (conventional)", "VG2 (ARMA)"]
     stds = [*r.single_std, r.mean_std, r.vg1_std, r.vg2_std]
     return list(zip(labels, stds, rms))
+
+
+def lag_warning(r: FusionResult, rms: float | None) -> str | None:
+    """Why a virtual gyroscope's turntable RMS is flagged: more than the core's ``LAG_FACTOR`` times the
+    best single gyro's (the filter smooths by lagging behind the motion), or ``None``."""
+    d = r.dynamic
+    if d is None or rms is None or not min(d.single_rms) > 0 or not rms > LAG_FACTOR * min(d.single_rms):
+        return None
+    best = min(d.single_rms)
+    return (
+        f"⚠ {rms:.3g} deg/s under motion, {rms / best:.0f}× the best single gyro's {best:.3g}: the filter\n"
+        "lags behind the turntable (its small ω step buys a low static 1σ with lag).\n"
+        "Raise the bandwidth (or the ω step σ') to follow motion, at the cost of static 1σ."
+    )
 
 
 def arma_text(r: FusionResult) -> str:
@@ -60,12 +78,20 @@ def arma_text(r: FusionResult) -> str:
     )
 
 
+#: the core's names for where the omega step came from, as the tab says them
+OMEGA_SOURCE_TEXT = {
+    "K_min sqrt(T) (default)": "default: the quietest gyro's rate random walk per step, K_min √T",
+    "given": "typed in",
+}
+
+
 def setup_text(r: FusionResult) -> str:
     """Samples, warm-up, omega step, bandwidths and where the correlation came from."""
     rho = "edited by you" if r.correlation_given else "computed from the data"
+    source = OMEGA_SOURCE_TEXT.get(r.omega_std_source, r.omega_std_source)
     return (
         f"{r.samples:,} samples at {r.rate_hz:g} Hz; 1σ after the first {r.warmup_samples:,} (warm-up). "
-        f"ω step σ' = {r.omega_std:.4g} deg/s ({r.omega_std_source}); bandwidth VG1 "
+        f"ω step σ' = {r.omega_std:.4g} deg/s ({source}); bandwidth VG1 "
         f"{r.vg1_bandwidth_hz:.3g} Hz, VG2 {r.vg2_bandwidth_hz:.3g} Hz; correlation {rho}."
     )
 
@@ -93,19 +119,30 @@ class FusionResults(QWidget):
         self.arma_label.setTextFormat(Qt.RichText)
         self.why_label = QLabel("")
         self.why_label.setWordWrap(True)
-        left = QVBoxLayout()
+        texts = QWidget()
+        left = QVBoxLayout(texts)
+        left.setContentsMargins(0, 0, 0, 0)
         left.addWidget(headline)
         left.addWidget(self.arma_label)
         left.addWidget(self.why_label)
         left.addStretch(1)
+        # a short pane (a 700 px screen) scrolls the text instead of drawing its lines over each other
+        text_area = QScrollArea()
+        text_area.setWidget(texts)
+        text_area.setWidgetResizable(True)
+        text_area.setFrameShape(QFrame.NoFrame)
+        text_area.setHorizontalScrollBarPolicy(Qt.ScrollBarAlwaysOff)
         self.table = QTableWidget(0, len(COLUMNS))
-        self.table.setHorizontalHeaderLabels(COLUMNS)
+        self.table.setHorizontalHeaderLabels([c.replace(" (", "\n(") for c in COLUMNS])  # units below
         self.table.verticalHeader().setVisible(False)
         self.table.verticalHeader().setDefaultSectionSize(24)
         self.table.setEditTriggers(QTableWidget.NoEditTriggers)
-        self.table.horizontalHeader().setSectionResizeMode(QHeaderView.Stretch)
-        self.table.horizontalHeader().setSectionResizeMode(0, QHeaderView.ResizeToContents)
+        # columns as wide as their numbers (a scroll bar when the pane is narrow), never elided
+        self.table.horizontalHeader().setSectionResizeMode(QHeaderView.ResizeToContents)
+        self.table.horizontalHeader().setStretchLastSection(True)
         self.comparison = ComparisonTable()
+        for table in (self.table, self.comparison):
+            install_copy(table)
         # two pages, so that each table gets the whole height: squeezed one above the other, the VG
         # rows of the 1-sigma table fell behind a scroll bar and the comparison's numbers were elided
         self.tables = QTabWidget()
@@ -114,7 +151,7 @@ class FusionResults(QWidget):
         self.tables.setTabToolTip(1, "Every method at the run's bandwidth (see docs/fusion.md)")
         layout = QHBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
-        layout.addLayout(left, 5)
+        layout.addWidget(text_area, 5)
         layout.addWidget(self.tables, 6)
 
     def show_running(self, message: str) -> None:
@@ -139,9 +176,18 @@ class FusionResults(QWidget):
         rows = result_rows(r)
         self.table.setRowCount(len(rows))
         for row, (label, std, rms) in enumerate(rows):
-            cells = (label, fmt(std), f"{std / r.mean_std:.3g}" if r.mean_std > 0 else "—", fmt(rms))
+            lag = lag_warning(r, rms) if label.startswith("VG") else None
+            cells = (
+                label,
+                fmt(std),
+                f"{std / r.mean_std:.3g}" if r.mean_std > 0 else "—",
+                fmt(rms) + (" ⚠" if lag else ""),
+            )
             for col, text in enumerate(cells):
                 item = QTableWidgetItem(text)
+                if lag and col == len(cells) - 1:
+                    item.setBackground(QColor(LAG_BACKGROUND))
+                    item.setToolTip(lag)
                 item.setTextAlignment((Qt.AlignLeft if col == 0 else Qt.AlignRight) | Qt.AlignVCenter)
                 if label.startswith("VG"):
                     bold = item.font()

@@ -19,7 +19,6 @@ from pathlib import Path
 
 import numpy as np
 from PySide6.QtCore import QObject, Qt, Signal, Slot
-from PySide6.QtGui import QKeySequence, QShortcut
 from PySide6.QtWidgets import (
     QCheckBox,
     QFileDialog,
@@ -112,8 +111,8 @@ class FusionTab(QWidget):
         self.run_button = QPushButton("Run VG1 + VG2")
         self.run_button.setToolTip("Run both virtual gyroscopes with these parameters (Ctrl+R)")
         self.run_button.clicked.connect(self.run)
-        QShortcut(QKeySequence("Ctrl+R"), self, self.run)
         self.cancel_button = QPushButton("Cancel")
+        self.cancel_button.setToolTip("Stop the run (the last results stay)")
         self.cancel_button.clicked.connect(self._runner.cancel)
         self.progress = QProgressBar()
         self.progress.setRange(0, 1000)
@@ -125,6 +124,7 @@ class FusionTab(QWidget):
         self.live_toggle.setToolTip("Fuse the Acquisition tab's stream with the latest run's parameters")
         self.live_toggle.toggled.connect(self._on_live_toggled)
         self.export_button = QPushButton("Export…")
+        self.export_button.setToolTip("Save the last run: an HTML report with its plots, JSON, or CSV")
         self.export_button.clicked.connect(self.export)
 
         controls = QVBoxLayout()
@@ -137,6 +137,13 @@ class FusionTab(QWidget):
         )
         buttons.addWidget(self.channels)
         controls.addLayout(buttons)
+        # here, not in the plot tabs' corner: there they took the width the page tabs need (the
+        # Response and Trade-off pages were out of reach at 1280 px)
+        more = QHBoxLayout()
+        more.addWidget(self.live_toggle)
+        more.addStretch(1)
+        more.addWidget(self.export_button)
+        controls.addLayout(more)
         controls.addWidget(self.progress)
         controls.addWidget(self.status)
         scroll = QScrollArea()
@@ -150,12 +157,8 @@ class FusionTab(QWidget):
         left_layout.setContentsMargins(0, 0, 4, 0)
         left_layout.addLayout(controls)
         left_layout.addWidget(scroll, 1)
-        corner = QWidget()
-        corner_layout = QHBoxLayout(corner)
-        corner_layout.setContentsMargins(0, 0, 0, 0)
-        corner_layout.addWidget(self.live_toggle)
-        corner_layout.addWidget(self.export_button)
-        self.plots.setCornerWidget(corner, Qt.TopRightCorner)
+        self.plots.setUsesScrollButtons(True)  # pages that do not fit are reached by the arrows
+        self.plots.setElideMode(Qt.ElideNone)
         right = QSplitter(Qt.Vertical)
         right.addWidget(self.plots)
         right.addWidget(self.results)
