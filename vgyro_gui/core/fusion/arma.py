@@ -279,14 +279,14 @@ def fit_ls(x: np.ndarray, p: int = 2, q: int = 1) -> ArmaFit:
     p, q : int
         The order.
     """
-    from scipy.signal import lfilter
-
     segments, mean = _prepare(bounded_sample(x), p, q)
     return _fit_ls(segments, mean, p, q)
 
 
 def _fit_ls(segments: list[np.ndarray], mean: float, p: int, q: int) -> ArmaFit:
     """:func:`fit_ls` on the demeaned gap-free stretches ``segments``."""
+    from scipy.signal import lfilter
+
     h = LONG_AR_ORDER
     a_long = np.r_[1.0, -_long_ar(segments, h)]
     start = h + max(p, q)
