@@ -24,7 +24,11 @@ when its windows are complete, i.e. exactly the differences touching a gap are s
 
 Work: a chunk of terms whose whole span holds no missing sample takes the gap-free formula on the
 zero-filled phase (the same few passes as without gaps); only chunks touching a gap take the
-average-over-present route.
+average-over-present route, which costs three passes for the window means and two for the terms.
+The skipped terms are not found by testing every window: they follow from the sorted list of
+missing samples (runs of gaps closer than ``m``), in O(missing samples) per tau, and are zeroed as
+ranges. Both cumulative sums are built in place: on a busy machine the page faults of a fresh
+80 MB array (10**7 samples) cost more than the arithmetic on it.
 """
 
 from __future__ import annotations
@@ -35,6 +39,16 @@ MIN_PRESENT = 0.9
 """Fewest samples present in each of a term's two windows, as a fraction of ``m``, for the term to count."""
 
 _CHUNK = 1 << 15
+_FEW_RANGES = 16  # skipped ranges in a chunk up to which slices are cheaper than an index array
+
+
+def _merged(low: np.ndarray, high: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Half-open ranges ``[low, high)`` sorted by both ends, joined where they overlap or touch."""
+    if low.size == 0:
+        return low, high
+    heads = np.flatnonzero(np.concatenate([[True], low[1:] > high[:-1]]))
+    tails = np.concatenate([heads[1:] - 1, [low.size - 1]])
+    return low[heads], high[tails]
 
 
 class GappedPhase:
@@ -51,23 +65,27 @@ class GappedPhase:
     """
 
     def __init__(self, values: np.ndarray) -> None:
+        # Both sums are built in place in their own arrays: a fresh 80 MB array costs more in page
+        # faults than the arithmetic on it, so no other array of the record's length is allocated.
         missing = np.isnan(values)
+        self.count = np.empty(values.size + 1)
+        self.count[0] = 0.0
+        present = self.count[1:]
+        np.logical_not(missing, out=present)  # 1.0 where present
         gaps = np.flatnonzero(missing)
+        del missing
         self.present = int(values.size - gaps.size)
-        filled = values.copy()
+        self.phase = np.empty(values.size + 1)
+        self.phase[0] = 0.0
+        filled = self.phase[1:]
+        np.copyto(filled, values)
         filled[gaps] = 0.0
         mean = float(np.add.reduce(filled)) / self.present if self.present else 0.0
         np.subtract(filled, mean, out=filled)
         filled[gaps] = 0.0
-        self.phase = np.empty(values.size + 1)
-        self.phase[0] = 0.0
-        np.cumsum(filled, out=self.phase[1:])
-        # count[k] = k - (missing samples before k): a step function, written by repeat (no cumsum)
-        lost_before = np.repeat(
-            np.arange(gaps.size + 1), np.diff(np.concatenate([[0], gaps + 1, [values.size + 1]]))
-        )
-        self.count = np.arange(values.size + 1, dtype=np.float64)
-        np.subtract(self.count, lost_before, out=self.count)
+        np.cumsum(filled, out=filled)
+        np.cumsum(present, out=present)  # exact: integers below 2**53
+        self.gaps = gaps
         self._fast = [np.empty(min(_CHUNK, values.size)) for _ in range(2)]
         self._halves = [np.empty(2 * _CHUNK) for _ in range(4)]  # (means, counts) x 2
 
@@ -78,52 +96,85 @@ class GappedPhase:
         Each window mean ``ybar`` (over ``[j, j + m)``) is computed once: for ``m`` below the chunk
         length the means of a chunk's terms and of the chunk ``m`` further on are one contiguous
         block; for longer ``m`` the chunks are walked in steps of ``m``, so a chunk's second windows
-        are the next one's first.
+        are the next one's first. The unused terms are found from the list of missing samples
+        (:meth:`unused_terms`), not by testing every window.
         """
         terms = self.phase.size - 2 * m
-        if m < _CHUNK:
-            return self._contiguous(m, terms)
-        return self._strided(m, terms)
+        skip = self.unused_terms(m)
+        used = terms - int(np.sum(skip[1] - skip[0]))
+        with np.errstate(divide="ignore", invalid="ignore"):  # empty windows: never used
+            walk = self._contiguous if m < _CHUNK else self._strided
+            return walk(m, terms, skip), used
 
-    def _means(
-        self, start: int, stop: int, m: int, means: np.ndarray, counts: np.ndarray
-    ) -> np.ndarray | None:
-        """Window means and counts for windows ``[j, j + m)``, j in [start, stop), into the buffers;
-        returns a boolean mask of the windows under :data:`MIN_PRESENT` full (None: there are none)."""
+    def allowed_missing(self, m: int) -> int:
+        """Most samples a window of ``m`` may miss and still count (at least :data:`MIN_PRESENT` full)."""
+        need = MIN_PRESENT * m
+        k = max(0, int(m - need) - 1)
+        while float(m - (k + 1)) >= need:
+            k += 1
+        return k
+
+    def unused_terms(self, m: int) -> tuple[np.ndarray, np.ndarray]:
+        """Sorted, disjoint half-open ranges ``[start, stop)`` of the terms skipped at ``m``.
+
+        A window ``[j, j + m)`` is under-filled when it holds ``t = allowed_missing(m) + 1`` missing
+        samples, i.e. when for some run of ``t`` consecutive gaps ``g[i] .. g[i + t - 1]`` spanning
+        less than ``m`` samples, ``g[i + t - 1] - m < j <= g[i]``. Term ``k`` uses windows ``k`` and
+        ``k + m``: it is skipped when either is under-filled. Work: O(number of missing samples).
+        """
+        terms = self.phase.size - 2 * m
+        g = self.gaps
+        t = self.allowed_missing(m) + 1
+        if g.size < t:
+            return np.empty(0, np.int64), np.empty(0, np.int64)
+        last, first = g[t - 1 :], g[: g.size - t + 1]
+        close = last - first < m
+        windows = _merged(last[close] - m + 1, first[close] + 1)  # windows j in [low, high)
+        low = np.concatenate([windows[0], windows[0] - m])  # as the first window, and as the second
+        high = np.concatenate([windows[1], windows[1] - m])
+        np.clip(low, 0, terms, out=low)
+        np.clip(high, 0, terms, out=high)
+        keep = high > low
+        order = np.argsort(low[keep], kind="stable")  # two sorted runs: a merge
+        return _merged(low[keep][order], np.maximum.accumulate(high[keep][order]))
+
+    def _means(self, start: int, stop: int, m: int, means: np.ndarray, counts: np.ndarray) -> None:
+        """Means over the present samples of the windows ``[j, j + m)``, j in [start, stop), into
+        ``means`` (``counts`` is work space); an empty window's mean is not finite (never used)."""
         x, c = self.phase, self.count
         size = stop - start
         u, n = means[:size], counts[:size]
         np.subtract(x[start + m : stop + m], x[start:stop], out=u)
         np.subtract(c[start + m : stop + m], c[start:stop], out=n)
-        with np.errstate(divide="ignore", invalid="ignore"):  # empty windows: never used
-            np.divide(u, n, out=u)
-        need = MIN_PRESENT * m
-        if float(n.min()) >= need:
-            return None
-        return n < need
+        np.divide(u, n, out=u)
 
     def _terms(
-        self, first: np.ndarray, second: np.ndarray, bad1: np.ndarray | None, bad2: np.ndarray | None
-    ) -> tuple[float, int]:
-        """Sum of ``(second - first)**2`` over the terms whose windows are both full enough (``bad1``,
-        ``bad2``: masks of the first and second windows under MIN_PRESENT, None for none), and their
-        number."""
+        self, first: np.ndarray, second: np.ndarray, start: int, skip: tuple[np.ndarray, np.ndarray]
+    ) -> float:
+        """Sum of ``(second - first)**2`` over the terms ``start .. start + first.size - 1`` outside
+        the ranges ``skip`` (see :meth:`unused_terms`)."""
         d = self._fast[0][: first.size]
         np.subtract(second, first, out=d)
-        np.multiply(d, d, out=d)
-        if bad1 is None and bad2 is None:
-            return float(np.add.reduce(d)), int(d.size)
-        bad = bad1 if bad2 is None else bad2 if bad1 is None else np.logical_or(bad1, bad2)
-        np.copyto(d, 0.0, where=bad)
-        return float(np.add.reduce(d)), int(d.size - np.count_nonzero(bad))
+        starts, stops = skip
+        stop = start + d.size
+        i0, i1 = np.searchsorted(stops, start, "right"), np.searchsorted(starts, stop, "left")
+        if i1 - i0 > _FEW_RANGES:  # their indices without a loop: each run counts up from its start
+            low = np.maximum(starts[i0:i1], start) - start
+            lengths = np.minimum(stops[i0:i1], stop) - start - low
+            offsets = np.repeat(low - np.cumsum(lengths) + lengths, lengths)
+            d[offsets + np.arange(int(lengths.sum()))] = 0.0
+        else:
+            for low, high in zip(starts[i0:i1].tolist(), stops[i0:i1].tolist()):
+                d[max(low, start) - start : min(high, stop) - start] = 0.0
+        return float(np.einsum("i,i->", d, d))
 
     def _clean(self, start: int, stop: int, m: int) -> bool:
         """Whether no sample is missing in the span of terms start..stop-1."""
         return self.count[stop - 1 + 2 * m] - self.count[start] == stop - 1 + 2 * m - start
 
-    def _contiguous(self, m: int, terms: int) -> tuple[float, int]:
+    def _contiguous(self, m: int, terms: int, skip: tuple[np.ndarray, np.ndarray]) -> float:
         x = self.phase
-        total, used = 0.0, 0
+        total = 0.0
         means, counts = self._halves[0], self._halves[1]
         a, b = self._fast
         for start in range(0, terms, _CHUNK):
@@ -136,39 +187,23 @@ class GappedPhase:
                 np.subtract(u, v, out=u)
                 np.multiply(u, u, out=u)
                 total += float(np.add.reduce(u)) / (m * m)
-                used += size
                 continue
-            bad = self._means(start, stop + m, m, means, counts)
-            part, count = self._terms(
-                means[:size],
-                means[m : m + size],
-                None if bad is None else bad[:size],
-                None if bad is None else bad[m : m + size],
-            )
-            total += part
-            used += count
-        return total * m * m, used
+            self._means(start, stop + m, m, means, counts)
+            total += self._terms(means[:size], means[m : m + size], start, skip)
+        return total * m * m
 
-    def _strided(self, m: int, terms: int) -> tuple[float, int]:
-        total, used = 0.0, 0
+    def _strided(self, m: int, terms: int, skip: tuple[np.ndarray, np.ndarray]) -> float:
+        total = 0.0
         for offset in range(0, min(m, terms), _CHUNK):
             length = min(_CHUNK, m - offset)
             first = self._halves[0], self._halves[1]
             second = self._halves[2], self._halves[3]
             start = offset
-            bad1 = self._means(start, min(start + length, terms), m, *first)
+            self._means(start, min(start + length, terms), m, *first)
             while start < terms:
                 size = min(start + length, terms) - start
-                bad2 = self._means(start + m, start + m + size, m, *second)
-                part, count = self._terms(
-                    first[0][:size],
-                    second[0][:size],
-                    None if bad1 is None else bad1[:size],
-                    None if bad2 is None else bad2[:size],
-                )
-                total += part
-                used += count
+                self._means(start + m, start + m + size, m, *second)
+                total += self._terms(first[0][:size], second[0][:size], start, skip)
                 first, second = second, first  # the second windows are the next terms' first
-                bad1 = bad2
                 start += m
-        return total * m * m, used
+        return total * m * m
