@@ -3,13 +3,22 @@
 from __future__ import annotations
 
 import csv
+import itertools
 from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy.ndimage import rank_filter
 from scipy.signal import lfilter
 
-from vgyro_gui.core.spikes import find_spikes, neighbour_median
+from vgyro_gui.core.spikes import (
+    WINDOW,
+    find_spikes,
+    median,
+    middle_pair,
+    neighbour_median,
+    sort_five,
+)
 
 MIMU = Path(__file__).resolve().parents[2].parent / "shared" / "realdata" / "mimu4444"
 PACKET = 106  # MIMU4444 frame: 0xAA, counter, size, time, 8 x 6 int16 big-endian, byte-sum checksum
@@ -20,6 +29,44 @@ def test_neighbour_median_leaves_the_sample_out():
     windows = np.lib.stride_tricks.sliding_window_view(x, 11)
     expected = np.median(np.delete(windows, 5, axis=1), axis=1)
     np.testing.assert_allclose(neighbour_median(x)[5:-5], expected)
+
+
+def test_the_min_max_network_picks_the_middle_pair_of_any_ten_values():
+    """The 0-1 principle: a network of minima and maxima that gives the 5th + 6th smallest for every
+    input of 0s and 1s (all 1024) does so for every input."""
+    bits = np.array(list(itertools.product((0.0, 1.0), repeat=10))).T.copy()  # 10 lines x 1024
+    ranked = np.sort(bits, axis=0)
+    halves = [list(bits[:5]), list(bits[5:])]  # worked on in place
+    for half in halves:
+        sort_five(half, np.empty(bits.shape[1]))
+    out = np.empty(bits.shape[1])
+    middle_pair(halves[0], halves[1], out, np.empty(bits.shape[1]))
+    assert np.array_equal(out, ranked[4] + ranked[5])
+
+
+def test_neighbour_median_equals_the_rank_filter_version_bit_for_bit():
+    """The same numbers as from three rank filters of the full window (ranks h-1, h, h+1), with
+    ties (quantized data), at the ends and across chunk boundaries."""
+    rng = np.random.default_rng(5)
+    h = WINDOW // 2
+    for x in (rng.normal(size=20_000), np.round(rng.normal(size=20_000) * 0.7), rng.normal(size=12)):
+        low, mid, high = (rank_filter(x, r, size=WINDOW, mode="nearest") for r in (h - 1, h, h + 1))
+        expected = np.where(x < mid, mid + high, np.where(x > mid, low + mid, low + high)) / 2.0
+        assert np.array_equal(neighbour_median(x), expected)
+
+
+def test_the_bracketed_median_is_numpys():
+    rng = np.random.default_rng(6)
+    cases = (
+        np.abs(rng.normal(size=200_000)),  # even
+        np.abs(rng.normal(size=200_001)),  # odd
+        np.round(np.abs(rng.normal(size=100_001)) * 2),  # ties: quantized residuals
+        np.sort(rng.normal(size=100_000))[::-1].copy(),  # ordered: the subsample still brackets
+        np.zeros(50_000),
+        np.abs(rng.normal(size=999)),  # short: numpy's own
+    )
+    for values in cases:
+        assert median(values) == float(np.median(values))
 
 
 def test_about_one_false_spike_per_million_gaussian_samples():

@@ -30,7 +30,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.ndimage import rank_filter
 
 K_SIGMA = 5.0
 WINDOW = 11
@@ -90,20 +89,93 @@ def _quantum(x: np.ndarray) -> float:
     """Smallest positive step between consecutive samples of ``x`` (0 if it never changes): the
     quantum of quantized output (a one-step change is all but certain in any real record), a
     negligible number for unquantized data; O(N), no sort."""
-    steps = np.abs(np.diff(x))
-    moved = steps[steps > 0]
-    return float(moved.min()) if moved.size else 0.0
+    steps = np.diff(x)
+    np.abs(steps, out=steps)
+    smallest = float(np.min(steps, where=steps > 0, initial=np.inf))
+    return smallest if np.isfinite(smallest) else 0.0
+
+
+_SORT_FIVE = ((0, 1), (3, 4), (2, 4), (2, 3), (0, 3), (0, 2), (1, 4), (1, 3), (1, 2))
+"""A sorting network of 5 lines: (i, j) puts the min on line i, the max on line j."""
+_CHUNK = 8192  # samples per pass: the work lines stay in cache
+
+
+def sort_five(lines: list[np.ndarray], spare: np.ndarray) -> None:
+    """Sort 5 equal arrays element-wise in place by :data:`_SORT_FIVE` (``spare``: one more array of
+    that size; the list's arrays are swapped with it on the way, so read them from the list)."""
+    for i, j in _SORT_FIVE:
+        np.minimum(lines[i], lines[j], out=spare)
+        np.maximum(lines[i], lines[j], out=lines[j])
+        lines[i], spare = spare, lines[i]
+
+
+def middle_pair(a: list[np.ndarray], b: list[np.ndarray], out: np.ndarray, work: np.ndarray) -> None:
+    """``out`` = 5th + 6th smallest of the union of two element-wise sorted 5-lists ``a`` and ``b``.
+
+    The k-th smallest of two sorted lists is the least, over how many ``j`` come from ``a``, of
+    ``max(a[j - 1], b[k - j - 1])``: for k = 5, ``min(b4, a4, max(a0, b3), ..., max(a3, b0))``; for
+    k = 6, ``min(max(a0, b4), ..., max(a4, b0))``. ``work``: one more array of that size.
+    """
+    fifth = out
+    np.minimum(a[4], b[4], out=fifth)
+    for j in range(4):
+        np.maximum(a[j], b[3 - j], out=work)
+        np.minimum(fifth, work, out=fifth)
+    sixth = np.maximum(a[0], b[4])
+    for j in range(1, 5):
+        np.maximum(a[j], b[4 - j], out=work)
+        np.minimum(sixth, work, out=sixth)
+    np.add(fifth, sixth, out=out)
 
 
 def neighbour_median(x: np.ndarray) -> np.ndarray:
     """Median of the ``WINDOW - 1`` samples around each sample, itself left out (ends: repeated).
 
-    From the ranks h-1, h, h+1 of the full window (h = WINDOW // 2): a sample below the window's
-    median leaves ranks h and h+1 as its neighbours' middle pair, one above it ranks h-1 and h.
+    The mean of the 5th and 6th smallest of the 10 neighbours: each run of 5 samples is sorted once
+    by a network of minima and maxima (it is the left half of one sample's neighbours and the right
+    half of another's), then the two sorted halves give the middle pair by :func:`middle_pair`;
+    about 40 vectorised passes over cache-sized chunks, no sort, the very values a rank filter
+    gives. (Written for :data:`WINDOW` = 11: two halves of 5.)
     """
     h = WINDOW // 2
-    lower, middle, upper = (rank_filter(x, r, size=WINDOW, mode="nearest") for r in (h - 1, h, h + 1))
-    return np.where(x < middle, middle + upper, np.where(x > middle, lower + middle, lower + upper)) / 2.0
+    padded = np.pad(x, h, mode="edge")
+    out = np.empty(x.size)
+    span = min(_CHUNK, x.size) + h + 1
+    work = np.empty((h + 2, span))
+    for start in range(0, x.size, _CHUNK):
+        size = min(_CHUNK, x.size - start)
+        lines = [row[: size + h + 1] for row in work[:h]]
+        for r, line in enumerate(lines):  # runs of 5 starting at start .. start + size + 5
+            np.copyto(line, padded[start + r : start + r + size + h + 1])
+        sort_five(lines, work[h][: size + h + 1])
+        left = [line[:size] for line in lines]  # samples i - 5 .. i - 1
+        right = [line[h + 1 : h + 1 + size] for line in lines]  # samples i + 1 .. i + 5
+        middle_pair(left, right, out[start : start + size], work[h + 1][:size])
+    np.divide(out, 2.0, out=out)
+    return out
+
+
+def median(values: np.ndarray) -> float:
+    """``np.median`` of 1-D finite ``values``, the same number, without a partition of all of them.
+
+    The two middle order statistics are bracketed by quantiles of an evenly strided subsample
+    (``values[::stride]``, about 10**4 points, +-3 % in rank: some 6 sampling sigmas); when the
+    bracket holds them (counted exactly), only the values inside it are partitioned. Otherwise (a
+    pathological order of the values) it falls back to ``np.median``.
+    """
+    size = values.size
+    stride = size // 10_000
+    if stride < 4:
+        return float(np.median(values))
+    sample = np.sort(values[::stride])
+    low, high = sample[int(0.47 * sample.size)], sample[int(0.53 * sample.size)]
+    below = int(np.count_nonzero(values < low))
+    inside = values[(values >= low) & (values <= high)]
+    first, second = (size - 1) // 2 - below, size // 2 - below
+    if first < 0 or second >= inside.size:
+        return float(np.median(values))
+    middle = np.partition(inside, (first, second))
+    return float(middle[first]) if first == second else float((middle[first] + middle[second]) / 2.0)
 
 
 def _over_threshold(residual: np.ndarray, quantum: float) -> tuple[np.ndarray, np.ndarray]:
@@ -113,7 +185,7 @@ def _over_threshold(residual: np.ndarray, quantum: float) -> tuple[np.ndarray, n
     neighbourhood's only raises it, it is computed only where the others are exceeded (few rows).
     """
     absolute = np.abs(residual)
-    floor = max(_MAD_TO_SIGMA * float(np.median(absolute)), quantum)
+    floor = max(_MAD_TO_SIGMA * median(absolute), quantum)
     rows = np.flatnonzero(absolute > K_SIGMA * floor + quantum)
     around = np.clip(rows[:, None] + np.arange(-(WINDOW // 2), WINDOW // 2 + 1), 0, absolute.size - 1)
     local = _MAD_TO_SIGMA * np.median(absolute[around], axis=1)
