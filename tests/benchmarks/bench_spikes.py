@@ -38,7 +38,8 @@ def main() -> None:
         seconds, spikes = timed(find_spikes, rate)
         spikes_s = min(spikes_s, seconds)
         analysis_s = min(analysis_s, timed(analyze_gyro, rate, RATE_HZ, "g")[0])
-    print(f"samples {SAMPLES}: find_spikes {spikes_s:.3f} s, analyze_gyro {analysis_s:.3f} s (fastest of {ROUNDS})")
+    print(f"samples {SAMPLES}: find_spikes {spikes_s:.3f} s, analyze_gyro {analysis_s:.3f} s", end=" ")
+    print(f"(fastest of {ROUNDS})")
     print(f"the spike search adds {spikes_s / analysis_s:.0%} to a gyro's analysis")
     print(f"false spikes on this Gaussian noise: {spikes.count}")
 
