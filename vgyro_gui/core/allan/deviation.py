@@ -63,6 +63,9 @@ class AllanResult:
     kind : str
         Which deviation ``adev`` holds: "adev" here; "mdev", "hdev" or "totdev" from
         :func:`vgyro_gui.core.allan.deviations.deviation`.
+    note : str
+        What the user should know about how it was computed ("" if nothing), e.g. that a total
+        deviation of data with gaps used only their longest gap-free stretch.
     """
 
     tau: np.ndarray
@@ -74,6 +77,7 @@ class AllanResult:
     hi: np.ndarray | None = None
     edf: np.ndarray | None = None
     kind: str = "adev"
+    note: str = ""
 
 
 def _grid_points(name: str, largest: int) -> np.ndarray:

@@ -31,11 +31,23 @@ overlapping-ADEV EDFs of SP 1065 Table 5 (white PM ``(N+1)(N-2m) / (2(N-m))``, f
 EDFs at small m on PHASE.DAT come out up to 1.6 % above ``b T/tau`` (a bound difference of about
 1e-4 relative); the published formula is kept.
 TOTDEV is not bias-corrected for FFM and RWFM (Stable32 does not correct it either).
+
+Missing samples (NaN in rate data, a recording's gaps on its grid), as for the Allan deviation
+(:mod:`.gapped`): MDEV and HDEV average each window over the samples present and skip every term
+that touches a window under :data:`.gapped.MIN_PRESENT` full (HDEV: its 3 windows; MDEV: the 2m
+windows of its double average, i.e. any of its 3m samples' windows). ``n`` counts the terms used;
+the EDF is Greenhall's for a gap-free record with that many terms (``n + 3m - 1`` phase points for
+MDEV, ``n + 3m`` for HDEV), as for the ADEV; the noise type is identified on the zero-filled
+phase, as for the ADEV. On data without a missing sample they take the ordinary path, unchanged.
+The total deviation is not defined with gaps (its reflection about the ends assumes one contiguous
+record, and an average over the present samples would change its degrees of freedom, Table 7):
+it is computed on the longest gap-free stretch and says so in ``AllanResult.note``.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -48,6 +60,7 @@ from vgyro_gui.core.allan.deviation import (
     allan_deviation,
     tau_grid,
 )
+from vgyro_gui.core.allan.gapped import GappedPhase, ranges_mask
 from vgyro_gui.core.allan.noise_id import MIN_POINTS_ACF, identify_noise
 from vgyro_gui.core.progress import ProgressCallback, report, scaled
 from vgyro_gui.errors import DataError
@@ -102,6 +115,46 @@ def _hvar_sum(phase: np.ndarray, m: int) -> float:
         h = _third_difference(phase, m, start, min(start + _CHUNK, terms))
         total += float(np.add.reduce(h * h))
     return total
+
+
+def _gapped_mvar_sum(gapped: GappedPhase, m: int) -> tuple[float, int]:
+    """``(sum_j S_j**2 over the used terms, their number)`` with gaps: ``S_j`` the sum over
+    ``i = j .. j+m-1`` of ``ybar(i+m) - ybar(i)``, window means over the samples present, by the same
+    carried running sum as :func:`_mvar_sum` (differences touching an under-filled window are set to
+    0 first: only skipped terms contain them). Comparable with :func:`_mvar_sum` / m**2."""
+    n_phase = gapped.phase.size
+    terms = n_phase - 3 * m + 1
+    means = gapped.window_means(m)
+    d = means[m:] - means[:-m]  # i = 0 .. N - 2m
+    unusable = ranges_mask(gapped.bad_windows(m), means.size)
+    d[unusable[m:] | unusable[:-m]] = 0.0
+    s = np.empty(terms)
+    s[0] = float(np.add.reduce(d[:m]))
+    np.subtract(d[m : m + terms - 1], d[: terms - 1], out=s[1:])
+    np.cumsum(s, out=s)  # S_j = S_{j-1} + d(j+m-1) - d(j-1)
+    skipped = ranges_mask(gapped.unused_terms(m, ((0, 2 * m - 1),), terms), terms)
+    s[skipped] = 0.0
+    return float(np.einsum("i,i->", s, s)), terms - int(np.count_nonzero(skipped))
+
+
+def _gapped_hvar_sum(gapped: GappedPhase, m: int) -> tuple[float, int]:
+    """``(sum of (ybar(i+2m) - 2 ybar(i+m) + ybar(i))**2 over the used terms, their number)`` with
+    gaps (window means over the samples present); comparable with :func:`_hvar_sum` / m**2."""
+    terms = gapped.phase.size - 3 * m
+    means = gapped.window_means(m)
+    t = means[2 * m :] - 2.0 * means[m:-m]
+    t += means[: -2 * m]
+    skipped = ranges_mask(gapped.unused_terms(m, ((0, 0), (m, m), (2 * m, 2 * m)), terms), terms)
+    t[skipped] = 0.0
+    return float(np.einsum("i,i->", t, t)), terms - int(np.count_nonzero(skipped))
+
+
+def _longest_run(values: np.ndarray) -> tuple[int, int]:
+    """``(start, stop)`` of the longest run of non-NaN ``values``."""
+    edges = np.flatnonzero(np.diff(np.concatenate([[1], np.isnan(values).astype(np.int8), [1]])))
+    starts, stops = edges[::2], edges[1::2]  # present runs: a fall to 0, then a rise to 1
+    longest = int(np.argmax(stops - starts))
+    return int(starts[longest]), int(stops[longest])
 
 
 def _reflected(phase: np.ndarray) -> np.ndarray:
@@ -186,6 +239,13 @@ def deviation(
     if kind == "adev":
         return allan_deviation(data, rate, taus, data_type, confidence, progress)
     phase = _phase(data, rate, data_type)
+    gapped = phase if isinstance(phase, GappedPhase) else None
+    if gapped is not None:
+        if kind == "totdev":
+            return _totdev_of_longest_run(
+                np.asarray(data, dtype=np.float64), rate, taus, confidence, progress
+            )
+        phase = gapped.phase
     n_samples, n_phase = phase.size - 1, phase.size
     largest = _largest_m(kind, n_samples)
     m = tau_grid(n_samples, rate, taus, largest=n_samples // 2 if kind == "totdev" else None)
@@ -203,34 +263,69 @@ def deviation(
     buffers = np.empty(min(_CHUNK, n_samples)), np.empty(min(_CHUNK, n_samples))
     for i, mi in enumerate(m.tolist()):
         if kind == "mdev":
-            n[i] = n_phase - 3 * mi + 1
-            var = _mvar_sum(phase, mi) / (2.0 * mi**4 * n[i])
+            if gapped is None:
+                n[i] = n_phase - 3 * mi + 1
+                var = _mvar_sum(phase, mi) / (2.0 * mi**4 * n[i])
+            else:
+                total, n[i] = _gapped_mvar_sum(gapped, mi)
+                var = total / (2.0 * mi * mi * n[i]) if n[i] else math.nan
         elif kind == "hdev":
-            n[i] = n_phase - 3 * mi
-            var = _hvar_sum(phase, mi) / (6.0 * mi * mi * n[i])
+            if gapped is None:
+                n[i] = n_phase - 3 * mi
+                var = _hvar_sum(phase, mi) / (6.0 * mi * mi * n[i])
+            else:
+                total, n[i] = _gapped_hvar_sum(gapped, mi)
+                var = total / (6.0 * n[i]) if n[i] else math.nan
         else:
             n[i] = n_phase - 2
             var = _totvar_sum(extended, n_phase, mi) / (2.0 * mi * mi * n[i])
         values[i] = math.sqrt(var)
-        if confidence:
+        if confidence and n[i]:
             avar = 0.0  # the B1 ratio needs the Allan variance: only where the ACF method does not apply
             if n_samples // mi < MIN_POINTS_ACF:
-                avar = _sum_of_squares(phase, mi, *buffers) / (2.0 * mi * mi * (n_phase - 2 * mi))
+                if gapped is None:
+                    avar = _sum_of_squares(phase, mi, *buffers) / (2.0 * mi * mi * (n_phase - 2 * mi))
+                else:
+                    squares, used = gapped.sum_of_squares(mi)
+                    avar = squares / (2.0 * mi * mi * used) if used else 0.0
             identified = identify_noise(phase, mi, avar, data_type)
             previous_alpha = alpha[i] = previous_alpha if identified is None else identified
             a = int(alpha[i])
-            if kind == "mdev":
-                edf[i] = greenhall_edf(a, mi, n_phase, d=2, modified=True)
+            if kind == "mdev":  # with gaps: a gap-free record with as many terms
+                edf[i] = greenhall_edf(a, mi, int(n[i]) + 3 * mi - 1, d=2, modified=True)
             elif kind == "hdev":
-                edf[i] = greenhall_edf(a, mi, n_phase, d=3)
+                edf[i] = greenhall_edf(a, mi, int(n[i]) + 3 * mi, d=3)
             else:
                 edf[i] = _totdev_edf(a, mi, n_phase)
         report(progress, (i + 1) / m.size)
+    keep = n > 0  # with gaps, a tau may have no usable term
+    if not keep.all():
+        m, n, values, alpha, edf = m[keep], n[keep], values[keep], alpha[keep], edf[keep]
+        if m.size == 0:
+            raise DataError(f"the {LABELS[kind]} has no usable term: the data are more gap than samples")
     tau = m / float(rate)
     if not confidence:
         return AllanResult(tau=tau, m=m, adev=values, n=n, kind=kind)
     lo, hi = chi2_bounds(values, edf)
     return AllanResult(tau=tau, m=m, adev=values, n=n, alpha=alpha, lo=lo, hi=hi, edf=edf, kind=kind)
+
+
+def _totdev_of_longest_run(
+    values: np.ndarray,
+    rate: float,
+    taus: str | np.ndarray,
+    confidence: bool,
+    progress: ProgressCallback | None,
+) -> AllanResult:
+    """TOTDEV of rate ``values`` with NaN: of their longest gap-free stretch, with a note saying so."""
+    start, stop = _longest_run(values)
+    result = deviation(values[start:stop], rate, "totdev", taus, "rate", confidence, progress)
+    present = int(np.count_nonzero(~np.isnan(values)))
+    note = (
+        f"total deviation of the longest gap-free stretch only: {stop - start:,} of {present:,} samples "
+        f"(t = {start / rate:g} to {stop / rate:g} s from the start); it is not defined across gaps"
+    )
+    return replace(result, note=note)
 
 
 def deviation_curves(

@@ -51,6 +51,23 @@ def _merged(low: np.ndarray, high: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return low[heads], high[tails]
 
 
+def _clipped_union(low: np.ndarray, high: np.ndarray, size: int) -> tuple[np.ndarray, np.ndarray]:
+    """The union of half-open ranges ``[low, high)`` within ``[0, size)``, as :func:`_merged` gives."""
+    np.clip(low, 0, size, out=low)
+    np.clip(high, 0, size, out=high)
+    keep = high > low
+    order = np.argsort(low[keep], kind="stable")  # a few sorted runs: a merge
+    return _merged(low[keep][order], np.maximum.accumulate(high[keep][order]))
+
+
+def ranges_mask(ranges: tuple[np.ndarray, np.ndarray], size: int) -> np.ndarray:
+    """Boolean array of ``size``, True inside the disjoint, non-touching ranges ``[start, stop)``."""
+    marks = np.zeros(size + 1, dtype=np.int8)
+    marks[ranges[0]] = 1
+    marks[ranges[1]] -= 1
+    return np.cumsum(marks[:-1], dtype=np.int8).astype(bool)
+
+
 class GappedPhase:
     """Zero-filled cumulative sums of rate samples with NaN for missing ones.
 
@@ -114,29 +131,47 @@ class GappedPhase:
             k += 1
         return k
 
-    def unused_terms(self, m: int) -> tuple[np.ndarray, np.ndarray]:
-        """Sorted, disjoint half-open ranges ``[start, stop)`` of the terms skipped at ``m``.
+    def bad_windows(self, m: int) -> tuple[np.ndarray, np.ndarray]:
+        """Sorted, disjoint half-open ranges ``[start, stop)`` of the under-filled windows of ``m``.
 
         A window ``[j, j + m)`` is under-filled when it holds ``t = allowed_missing(m) + 1`` missing
         samples, i.e. when for some run of ``t`` consecutive gaps ``g[i] .. g[i + t - 1]`` spanning
-        less than ``m`` samples, ``g[i + t - 1] - m < j <= g[i]``. Term ``k`` uses windows ``k`` and
-        ``k + m``: it is skipped when either is under-filled. Work: O(number of missing samples).
+        less than ``m`` samples, ``g[i + t - 1] - m < j <= g[i]``. Work: O(number of missing samples).
         """
-        terms = self.phase.size - 2 * m
         g = self.gaps
         t = self.allowed_missing(m) + 1
         if g.size < t:
             return np.empty(0, np.int64), np.empty(0, np.int64)
         last, first = g[t - 1 :], g[: g.size - t + 1]
         close = last - first < m
-        windows = _merged(last[close] - m + 1, first[close] + 1)  # windows j in [low, high)
-        low = np.concatenate([windows[0], windows[0] - m])  # as the first window, and as the second
-        high = np.concatenate([windows[1], windows[1] - m])
-        np.clip(low, 0, terms, out=low)
-        np.clip(high, 0, terms, out=high)
-        keep = high > low
-        order = np.argsort(low[keep], kind="stable")  # two sorted runs: a merge
-        return _merged(low[keep][order], np.maximum.accumulate(high[keep][order]))
+        return _merged(last[close] - m + 1, first[close] + 1)
+
+    def unused_terms(
+        self, m: int, bands: tuple[tuple[int, int], ...] | None = None, terms: int | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Ranges ``[start, stop)`` (as :meth:`bad_windows`) of the terms skipped at ``m``.
+
+        Term ``k`` uses the windows ``k + o`` for ``o`` in each band ``(first, last)`` (inclusive);
+        it is skipped when one of them is under-filled. Default: the Allan variance's two windows,
+        ``((0, 0), (m, m))``, and its ``N + 1 - 2m`` terms (``terms`` clips the ranges).
+        """
+        if bands is None:
+            bands = ((0, 0), (m, m))
+        if terms is None:
+            terms = self.phase.size - 2 * m
+        low, high = self.bad_windows(m)
+        starts = np.concatenate([low - last for _, last in bands])
+        stops = np.concatenate([high - first for first, _ in bands])
+        return _clipped_union(starts, stops, terms)
+
+    def window_means(self, m: int) -> np.ndarray:
+        """Means over the present samples of every window ``[j, j + m)``, j = 0 .. N - m (a new
+        array; an empty window's mean is not finite)."""
+        x, c = self.phase, self.count
+        means = x[m:] - x[:-m]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            np.divide(means, c[m:] - c[:-m], out=means)
+        return means
 
     def _means(self, start: int, stop: int, m: int, means: np.ndarray, counts: np.ndarray) -> None:
         """Means over the present samples of the windows ``[j, j + m)``, j in [start, stop), into
