@@ -147,6 +147,8 @@ def format_table(result, shown: dict | None = None) -> str:
         a = g.allan if shown is None else shown[g.name]
         label = "Allan deviation" if a.kind == "adev" else LABELS[a.kind][0].upper() + LABELS[a.kind][1:]
         lines.append(f"  {label} ({result.settings.taus} taus):")
+        if a.note:
+            lines.append(f"    note: {a.note}")
         lines.append(f"    {'tau [s]':>12s} {a.kind + ' [deg/s]':>14s} {'lo':>12s} {'hi':>12s} {'n':>9s}")
         for k in range(len(a.tau)):
             lo = f"{a.lo[k]:12.5g}" if a.lo is not None else f"{'':12s}"
@@ -174,11 +176,12 @@ def _deviation_json(r) -> dict[str, object]:
         "n": [int(v) for v in r.n],
         "alpha": None if r.alpha is None else [int(v) for v in r.alpha],
         "edf": nums(r.edf),
+        "note": r.note,
     }
 
 
 def _curves(recording, settings, kinds) -> tuple[tuple[str, dict], ...]:
-    """Each gyro's deviations ``kinds`` on the data the analysis used (gap-free segment, detrended)."""
+    """Each gyro's deviations ``kinds`` on the data the analysis used (gaps as NaN, detrended)."""
     from vgyro_gui.core.allan.deviations import deviation_curves
     from vgyro_gui.core.analysis import analysed_gyros
 

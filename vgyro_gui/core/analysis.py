@@ -232,14 +232,16 @@ def analyze_recording(
 
 
 def analysed_gyros(recording, settings: AnalysisSettings = AnalysisSettings()) -> tuple[np.ndarray, float]:
-    """``(data (N, n) deg/s, rate_hz)``: the gyro samples the other deviations (MDEV, HDEV, TOTDEV)
-    are computed on: the longest gap-free segment (their estimators take no missing samples, unlike
-    the gap-tolerant ADEV of :func:`analyze_recording`), detrended as ``settings`` say."""
-    segment = recording.longest_segment()
-    data = np.asarray(segment.gyros, dtype=float)
+    """``(data (M, n) deg/s, rate_hz)``: the gyro samples the other deviations (MDEV, HDEV, TOTDEV)
+    are computed on, as the Allan deviation of :func:`analyze_recording`: every sample on the
+    regular grid with NaN for the missing ones (or the longest gap-free segment with
+    ``settings.segment == "longest"``; despiked with ``settings.despike``), detrended as
+    ``settings`` say over the samples present."""
+    prepared = prepare(recording, settings.segment, settings.despike)
+    data = np.asarray(prepared.data, dtype=float)
     if settings.detrend_order is not None:
-        data = detrend(data, settings.detrend_order)
-    return data, float(segment.rate_hz)
+        data = _detrend_present(data, settings.detrend_order)
+    return data, float(prepared.recording.rate_hz)
 
 
 def analyze_channels(
