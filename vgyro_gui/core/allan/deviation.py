@@ -11,7 +11,7 @@ over cache-sized chunks, O(N) per tau.
 
 Missing samples: rate data may hold NaN for samples missing from the regular grid (a recording's
 gaps, see ``io.loader.Recording.on_grid``). Then each term averages its two windows over the
-samples present and terms with a window less than half full are skipped
+samples present and terms with a window less than 90 % full are skipped
 (:mod:`vgyro_gui.core.allan.gapped` documents the rule and its bias); ``n`` counts the terms used,
 the EDF is Greenhall's for a gap-free record with that many terms (``n + 2m`` phase points), and a
 tau with no usable term is left out. Data without NaN take the ordinary path, unchanged.
