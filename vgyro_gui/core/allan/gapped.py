@@ -79,6 +79,8 @@ class GappedPhase:
         ``cumsum`` of the presence (float64, exact below 2**53).
     present : int
         Number of present samples.
+    gaps : ndarray of int
+        Indices of the missing samples, sorted.
     """
 
     def __init__(self, values: np.ndarray) -> None:
