@@ -9,8 +9,9 @@ one plot beyond 4).
 
 1. Redraw with one hour held: the ring buffer is pre-filled with 360,000 x 3 frames (t from -3600 s),
    then the simulated array streams into it. One redraw = the tab's timer tick (pull the new frames,
-   setData, follow the newest 60 s) plus a synchronous repaint of the plots. Anchor, same run: the
-   same curves without clip-to-view and downsampling (pyqtgraph drawing all 360,000 points).
+   the frames in view peak-decimated to the plot's pixels, setData, follow the newest 60 s) plus a
+   synchronous repaint of the plots. Anchor, same run: the whole hour handed to the same curves
+   with pyqtgraph's own clip-to-view and peak downsampling on.
    Target: under 20 ms.
 2. CPU of the whole process (GUI, reader, simulated device) at steady state in that default view,
    psutil over ``--cpu-seconds``. Target: under 25 % of one core.
@@ -80,6 +81,14 @@ def prefilled_ring() -> RingBuffer:
     return ring
 
 
+def pyqtgraph_reduces(tab: AcquisitionTab, on: bool) -> None:
+    """Turn pyqtgraph's own clip-to-view and peak downsampling on (for the anchor) or off (the tab
+    decimates the frames in view itself)."""
+    for curve in tab.plots.curves:
+        curve.setClipToView(on)
+        curve.setDownsampling(auto=on, method="peak")
+
+
 def whole_hour_tick(tab: AcquisitionTab) -> None:
     """The anchor: the same redraw, but the whole hour handed to pyqtgraph (its own clip-to-view and
     peak downsampling do the rest), as a plain ``setData`` per timer tick would."""
@@ -126,8 +135,10 @@ def bench_redraw_and_cpu(cpu_seconds: float) -> None:
         tab.plots.refresh()
 
     ours = time_redraws(tab, 150, tab_redraw)
-    print(f"redraw, the tab (view +- 1 width given)  : {summary(ours)}   (target < 20 ms)")
+    print(f"redraw, the tab (view decimated to px)   : {summary(ours)}   (target < 20 ms)")
+    pyqtgraph_reduces(tab, True)
     anchor = time_redraws(tab, 50, lambda: whole_hour_tick(tab))
+    pyqtgraph_reduces(tab, False)
     print(f"redraw, anchor: whole hour to setData    : {summary(anchor)}")
     ratio = statistics.median(anchor) / statistics.median(ours)
     print(f"ratio anchor / tab (median)              : {ratio:.1f}x")
@@ -149,7 +160,7 @@ def bench_redraw_and_cpu(cpu_seconds: float) -> None:
     print(
         f"CPU at steady state (1 h held, last 60 s shown) over {wall:.1f} s: {cpu:.1f} % of one core "
         f"(target < 25 %); timer {len(ticks) / wall:.1f} Hz, redraws {len(draws) / wall:.1f} Hz "
-        f"(one per pixel of new data); frames {stats.frames:,}, dropped {stats.dropped}"
+        f"(one per bin of new data); frames {stats.frames:,}, dropped {stats.dropped}"
     )
     tab.shutdown()
     tab.close()

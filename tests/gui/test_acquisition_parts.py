@@ -126,3 +126,26 @@ def test_plots_freeze_markers_and_clear(qtbot):
     assert sum(len(p.items) for p in plots.plots) >= 6
     plots.clear_markers()
     assert plots.markers == [] and plots.marker_lines() == []
+
+
+def test_peak_decimation_keeps_every_bins_extremes_on_a_grid_fixed_in_the_stream():
+    from vgyro_gui.gui.acquisition.live_plots import peak_decimate
+
+    rng = np.random.default_rng(3)
+    t = np.arange(10_000) / 100.0
+    rates = rng.normal(size=(10_000, 5))
+    x, y = peak_decimate(t[37:], rates[37:], bins=500, first_index=37)
+    per = -(-(10_000 - 37) // 500)  # 20 frames a bin
+    edges = [37, *range(40, 10_000, per)]  # a partial bin, then bins starting at multiples of 20
+    for k, start in enumerate(edges):
+        stop = edges[k + 1] if k + 1 < len(edges) else 10_000
+        np.testing.assert_array_equal(y[2 * k], rates[start:stop].min(axis=0))
+        np.testing.assert_array_equal(y[2 * k + 1], rates[start:stop].max(axis=0))
+        assert x[2 * k] == x[2 * k + 1] == t[start]
+    assert len(x) == 2 * len(edges) <= 2 * 500 + 2
+    # one frame later, the same bins (no shimmer while scrolling)
+    x2, y2 = peak_decimate(t[38:], rates[38:], bins=500, first_index=38)
+    np.testing.assert_array_equal(y2[2:], y[2:])
+    # fewer frames than twice the bins: given as they are
+    x3, y3 = peak_decimate(t[:900], rates[:900], bins=500)
+    assert x3 is not None and len(x3) == 900 and np.array_equal(y3, rates[:900])

@@ -1,6 +1,9 @@
 """Live plots of the chosen gyros: one plot per gyro up to four, overlaid four plots beyond.
 
-x in seconds, peak-downsampled and clipped to the view. The plots follow the newest data (the last
+x in seconds. Each redraw hands the curves only the frames in view, peak-decimated here (min and
+max per bin of one pixel, two when overlaid; :func:`peak_decimate`, all gyros at once in numpy)
+when there are more frames than bins, so the cost per redraw follows the plot's width, not the
+frames held or the window shown. The plots follow the newest data (the last
 ``window_s`` seconds) until the operator zooms or pans with the mouse; then they stay where they
 were put while the data keeps coming, and :meth:`LivePlots.follow` (the "Follow live" button)
 brings them back. Freezing stops the redraws only: acquisition and recording go on, and the view
@@ -27,9 +30,10 @@ GYRO_COLOURS = (
 MARKER_COLOUR = "#7a4fb0"
 #: up to this many gyros get a plot each; more are overlaid, in this many plots
 STACK_MAX = 4
-#: pyqtgraph's samples per pixel for overlaid curves (1.0 for a curve alone: bins of about one
-#: pixel; overlaid noisy curves cost their pixels' worth of painting, so bins of two)
-OVERLAID_DOWNSAMPLE = 0.5
+#: pixels per decimation bin: a curve alone gets bins of one pixel; overlaid noisy curves cost
+#: their pixels' worth of painting each, so bins of two (and a redraw per two pixels of new data)
+SINGLE_BIN_PX = 1.0
+OVERLAID_BIN_PX = 2.0
 
 
 def plot_groups(selected: Sequence[int]) -> list[list[int]]:
@@ -40,6 +44,44 @@ def plot_groups(selected: Sequence[int]) -> list[list[int]]:
     if len(chosen) <= STACK_MAX:
         return [[i] for i in chosen] or [[]]
     return [list(map(int, part)) for part in np.array_split(chosen, STACK_MAX)]
+
+
+def peak_decimate(
+    t: np.ndarray, rates: np.ndarray, bins: int, first_index: int = 0
+) -> tuple[np.ndarray, np.ndarray]:
+    """``t`` (N,) and ``rates`` (N, k) reduced to the min and the max of each bin, for drawing.
+
+    Parameters
+    ----------
+    t : ndarray
+        Times, s, increasing.
+    rates : ndarray
+        Rates (N, k), deg/s.
+    bins : int
+        About this many bins (the pixels across the plot); nothing is reduced when ``N <= 2 * bins``.
+    first_index : int
+        The stream index of ``t[0]``: bins start at multiples of their length in the stream, so a
+        bin holds the same frames from one redraw to the next (no shimmer while scrolling).
+
+    Returns
+    -------
+    x, y : ndarray
+        Two points per bin, (2 B,) and (2 B, k): the bin's first t, with its min then its max
+        (drawn as a vertical stroke, as pyqtgraph's "peak" mode does).
+    """
+    n = len(t)
+    if n <= 2 * max(1, bins):
+        return t, rates
+    per = -(-n // max(1, bins))
+    head = (-first_index) % per  # frames before the first whole bin
+    edges = np.arange(head, n, per)
+    if head:
+        edges = np.concatenate([[0], edges])
+    low = np.minimum.reduceat(rates, edges, axis=0)
+    high = np.maximum.reduceat(rates, edges, axis=0)
+    y = np.empty((2 * len(edges), rates.shape[1]))
+    y[0::2], y[1::2] = low, high
+    return np.repeat(t[edges], 2), y
 
 
 def gyro_colour(i: int) -> str:
@@ -74,6 +116,8 @@ class LivePlots(pg.GraphicsLayoutWidget):
         self._history: LiveHistory | None = None
         self._frozen_data: tuple[np.ndarray, np.ndarray] | None = None
         self._drawn_to = -np.inf  # t of the newest frame drawn while following
+        self._drawing = False  # True while _draw moves the view itself
+        self._bin_px = SINGLE_BIN_PX
         self._markers: list[tuple[float, str]] = []
         self.names = [f"gyro{i + 1}" for i in range(n_gyros)]
         self.selected = list(range(n_gyros))
@@ -114,6 +158,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
         self.plots, self.curves, self._columns = [], [], []
         groups = plot_groups(self.selected)
         self._groups = groups
+        self._bin_px = SINGLE_BIN_PX if len(self.selected) <= STACK_MAX else OVERLAID_BIN_PX
         for row, group in enumerate(groups):
             plot = self.addPlot(row=row, col=0)
             plot.showGrid(x=True, y=True, alpha=0.25)
@@ -125,8 +170,6 @@ class LivePlots(pg.GraphicsLayoutWidget):
             plot.setLabel("left", label if group else "no gyro chosen", units="deg/s")
             plot.getAxis("left").setWidth(72)
             plot.getAxis("left").enableAutoSIPrefix(False)
-            plot.setDownsampling(auto=True, mode="peak")
-            plot.setClipToView(True)
             plot.setMenuEnabled(False)
             plot.getViewBox().disableAutoRange()
             plot.getViewBox().sigRangeChangedManually.connect(self._taken_over)
@@ -137,11 +180,8 @@ class LivePlots(pg.GraphicsLayoutWidget):
                 curve = plot.plot(
                     pen=pg.mkPen(gyro_colour(i), width=1), name=self.names[i] if len(group) > 1 else None
                 )
-                curve.setSkipFiniteCheck(True)
+                curve.setSkipFiniteCheck(True)  # the frames are finite (gaps are jumps in t, not NaN)
                 curve.setDynamicRangeLimit(None)
-                # peak mode draws 2 points per bin: bins of ~1 pixel keep the envelope at a fifth of the
-                # points of pyqtgraph's default (5 samples per pixel); there is no setter for it
-                curve.opts["autoDownsampleFactor"] = 1.0 if len(group) == 1 else OVERLAID_DOWNSAMPLE
                 self.curves.append(curve)
                 self._columns.append(i)
             if self.plots:
@@ -202,32 +242,35 @@ class LivePlots(pg.GraphicsLayoutWidget):
     def redraw(self) -> None:
         """Move the view to the newest data (when following) and redraw (GUI thread, ~30 Hz).
 
-        A no-op while frozen, and while following when the newest frame is less than a pixel's
-        worth of time newer than the last one drawn (the picture would not change).
+        A no-op while frozen, and while following when the newest frame is less than a bin's worth
+        of time (one pixel, two when overlaid) newer than the last one drawn: the picture would not
+        change.
         """
         if self.frozen:
             return
         history = self._history
         if self._following and history is not None and len(history):
-            pixel_s = self.window_s / max(1.0, self.plots[0].getViewBox().width())
+            bin_s = self._bin_px * self.window_s / max(1.0, self.plots[0].getViewBox().width())
             newest = float(history.t[-1])
-            if self._drawn_to <= newest < self._drawn_to + pixel_s:
+            if self._drawn_to <= newest < self._drawn_to + bin_s:
                 return
             self._drawn_to = newest
         self._draw()
 
     def refresh(self) -> None:
-        """Redraw now, even if less than a pixel's worth of new data came (unless frozen)."""
+        """Redraw now, even if less than a bin's worth of new data came (unless frozen)."""
         self._drawn_to = -np.inf
         self.redraw()
 
     def _draw(self) -> None:
-        """Give the curves the frames around the view: the view itself plus one view width either
-        side, so the work per redraw depends on what is shown, not on the hour held."""
+        """Give the curves the frames in view (and one bin and one frame either side), peak-decimated to the
+        plot's width: the work per redraw depends on the pixels, not on the hour held."""
         if self._frozen_data is not None:
             t, rates = self._frozen_data
+            base = 0
         elif self._history is not None:
             t, rates = self._history.t, self._history.rates
+            base = self._history.next_index - len(t)
         else:
             return
         if len(t) == 0:
@@ -238,32 +281,41 @@ class LivePlots(pg.GraphicsLayoutWidget):
         self.show_message("" if self.selected else "No gyro chosen: pick some with Channels")
         if self._following and not self.frozen:
             x1 = float(t[-1])
+            self._drawing = True  # the range change below is ours, not a pan to draw for
             self.plots[0].setXRange(max(float(t[0]), x1 - self.window_s), x1, padding=0.0)
+            self._drawing = False
         x0, x1 = self.visible_range()
-        lo = int(np.searchsorted(t, x0 - (x1 - x0), "left"))
-        hi = int(np.searchsorted(t, x1 + (x1 - x0), "right"))
-        for column, curve in zip(self._columns, self.curves):
-            curve.setData(t[lo:hi], rates[lo:hi, column])
-        if self._following and self._columns:
-            shown = slice(int(np.searchsorted(t, x0, "left")), int(np.searchsorted(t, x1, "right")))
-            self._scale_y(rates[shown])
-
-    def _scale_y(self, shown: np.ndarray) -> None:
-        """Fit each y axis to its gyros shown, with hysteresis (the axes are redrawn only when the
-        data leaves the range or fills less than half of it)."""
-        if len(shown) == 0:
+        bins = max(1, int(self.plots[0].getViewBox().width() / self._bin_px))
+        margin = (x1 - x0) / bins
+        # one frame beyond each edge too, so the lines run to the plot's borders
+        lo = max(0, int(np.searchsorted(t, x0 - margin, "left")) - 1)
+        hi = min(len(t), int(np.searchsorted(t, x1 + margin, "right")) + 1)
+        if not self._columns:
             return
-        lows, highs = shown.min(axis=0), shown.max(axis=0)
-        lows = [lows[group].min() for group in self._groups]
-        highs = [highs[group].max() for group in self._groups]
-        for plot, low, high in zip(self.plots, lows, highs):
+        x, y = peak_decimate(t[lo:hi], rates[lo:hi][:, self._columns], bins, base + lo)
+        for k, curve in enumerate(self.curves):
+            curve.setData(x, y[:, k])
+        if self._following and len(y):
+            self._scale_y(y.min(axis=0), y.max(axis=0))
+
+    def _scale_y(self, lows: np.ndarray, highs: np.ndarray) -> None:
+        """Fit each y axis to its gyros shown (``lows``, ``highs``: per curve), with hysteresis (the
+        axes are redrawn only when the data leaves the range or fills less than half of it)."""
+        start = 0
+        for plot, group in zip(self.plots, self._groups):
+            low, high = (
+                float(lows[start : start + len(group)].min()),
+                float(highs[start : start + len(group)].max()),
+            )
+            start += len(group)
             y0, y1 = plot.getViewBox().viewRange()[1]
             if low < y0 or high > y1 or (high - low) < 0.5 * (y1 - y0):
                 pad = 0.08 * ((high - low) or abs(high) or 1.0)
                 plot.setYRange(low - pad, high + pad, padding=0.0)
 
     def _x_range_changed(self, *args: object) -> None:
-        if self.frozen:  # zoom and pan over the frozen copy
+        """Zoom and pan: draw what the new view shows (the curves hold the old view's frames only)."""
+        if not self._drawing and (self.frozen or not self._following):
             self._draw()
 
     def visible_range(self) -> tuple[float, float]:
@@ -272,8 +324,8 @@ class LivePlots(pg.GraphicsLayoutWidget):
         return float(x0), float(x1)
 
     def curve_lengths(self) -> list[int]:
-        """Samples given to each curve (the view and one view width either side; before pyqtgraph's
-        clipping and downsampling)."""
+        """Points given to each curve (the frames in view and one bin either side, or two per bin
+        when there are more frames than bins)."""
         lengths = []
         for curve in self.curves:
             x, _ = curve.getOriginalDataset()
@@ -323,6 +375,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
 
     def _taken_over(self, *args: object) -> None:
         self._set_following(False)
+        self._draw()
 
     def _set_following(self, following: bool) -> None:
         if following != self._following:
