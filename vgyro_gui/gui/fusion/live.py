@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import queue
 import threading
+from collections.abc import Sequence
 from types import MappingProxyType
 
 import numpy as np
@@ -74,6 +75,8 @@ class LiveFusion(QWidget):
     def __init__(self, parent: QWidget | None = None) -> None:
         super().__init__(parent)
         self._models: tuple[LinearGaussianModel, LinearGaussianModel] | None = None
+        self._columns: list[int] = []  # the stream's gyros the models fuse
+        self._stream_gyros = 0  # gyros of the stream the models were picked from
         self._rate_hz = 0.0
         self._enabled = False
         self._queue: queue.Queue[tuple[np.ndarray, np.ndarray] | None] = queue.Queue()
@@ -113,9 +116,35 @@ class LiveFusion(QWidget):
         """Samples through both filters since the last (re)start."""
         return self._window.total
 
-    def set_models(self, vg1: LinearGaussianModel, vg2: LinearGaussianModel, rate_hz: float) -> None:
-        """Use these models (the latest run's parameters); restarts the live filters if on."""
+    def set_models(
+        self,
+        vg1: LinearGaussianModel,
+        vg2: LinearGaussianModel,
+        rate_hz: float,
+        columns: Sequence[int] | None = None,
+        of: int | None = None,
+    ) -> None:
+        """Use these models (the latest run's parameters); restarts the live filters if on.
+
+        Parameters
+        ----------
+        vg1, vg2 : LinearGaussianModel
+            The two virtual gyroscopes, of ``n`` gyros each.
+        rate_hz : float
+            The rate they were built for, Hz.
+        columns : sequence of int, optional
+            The stream's gyros (0-based) the models fuse, in the models' order: the channels picked
+            for the run (default: the first ``n``, all of a stream of ``n``).
+        of : int, optional
+            Gyros of the recording the run picked them from; a stream of that many gyros is fused
+            on ``columns`` (default: ``n``).
+        """
+        n = vg1.n_obs
+        columns = list(range(n)) if columns is None else [int(i) for i in columns]
+        if len(columns) != n:
+            raise ValueError(f"{len(columns)} columns given for models of {n} gyros")
         self._models, self._rate_hz = (vg1, vg2), float(rate_hz)
+        self._columns, self._stream_gyros = columns, int(of if of is not None else n)
         if self._enabled:
             self._restart()
 
@@ -136,10 +165,13 @@ class LiveFusion(QWidget):
         if not self._enabled or self._models is None:
             return
         block = np.asarray(block, dtype=float)
-        n = self._models[0].n_obs
-        if block.ndim != 2 or block.shape[1] != n:
-            self.status.emit(f"Live fusion paused: the stream has {block.shape[-1]} gyros, the models {n}")
+        if block.ndim != 2 or block.shape[1] != self._stream_gyros:
+            self.status.emit(
+                f"Live fusion paused: the stream has {block.shape[-1]} gyros, the fusion run was on a "
+                f"recording of {self._stream_gyros} (run the fusion on a recording of this device)"
+            )
             return
+        block = block[:, self._columns]  # the gyros picked for the run, in its order
         if abs(rate_hz - self._rate_hz) > RATE_TOLERANCE * self._rate_hz:
             self.status.emit(
                 f"Live fusion paused: the stream runs at {rate_hz:g} Hz but the models were built for "
@@ -173,7 +205,12 @@ class LiveFusion(QWidget):
         )
         self._thread.start()
         self._timer.start()
-        self.status.emit("Live fusion on: fusing the stream with the latest run's parameters")
+        picked = (
+            ""
+            if self._columns == list(range(self._stream_gyros))
+            else (f" on the {len(self._columns)} gyros of the run (of {self._stream_gyros})")
+        )
+        self.status.emit(f"Live fusion on: fusing the stream{picked} with the latest run's parameters")
 
     def _stop_thread(self) -> None:
         if self._thread is not None:

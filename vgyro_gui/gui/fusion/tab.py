@@ -335,7 +335,10 @@ class FusionTab(QWidget):
         self.results.show_result(r)
         self.params.set_omega_hint(r.omega_std)
         self.params.bandwidth.show_result(r)
-        self.live.set_models(r.vg1_model, r.vg2_model, r.rate_hz)
+        columns = self.channels.indices_of(r.names)  # live fusion fuses the stream's same gyros
+        self.live.set_models(
+            r.vg1_model, r.vg2_model, r.rate_hz, columns, columns and len(self.channels.names)
+        )
         self._show_status(f"Done. {setup_text(r)}")
         self.fusion_finished.emit(self.last_run)
 

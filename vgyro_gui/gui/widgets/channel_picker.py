@@ -97,6 +97,13 @@ class ChannelPicker(QToolButton):
         """The channels offered."""
         return [self.list.item(i).text() for i in range(self.list.count())]
 
+    def indices_of(self, names: Sequence[str]) -> list[int] | None:
+        """The positions of ``names`` among the channels offered (None when one is not offered)."""
+        offered = {name: i for i, name in enumerate(self.names)}
+        if not all(name in offered for name in names):
+            return None
+        return [offered[name] for name in names]
+
     def selected(self) -> list[int]:
         """Indices of the ticked channels, in order."""
         return [i for i in range(self.list.count()) if self.list.item(i).checkState() == Qt.Checked]
