@@ -168,6 +168,10 @@ class SerialSource:
         self._previous: tuple[float, int] | None = None  # estimated arrival, index of the last frame
         self._pending_gap = False
         self._first: tuple[int, float | None] | None = None  # index, device_t of the first frame
+        # the device time continued across reconnections: raw + offset; the last frame's, and its arrival
+        self._device_offset = 0.0
+        self._last_device_t: float | None = None
+        self._last_device_host_t = 0.0
         self._reads: deque[tuple[float, int]] = deque()
         # diagnosis: bytes in, when bytes and frames last came, the raw tap (see diagnosis, raw_tail)
         self._bytes_received = 0
@@ -348,7 +352,7 @@ class SerialSource:
             self._previous = (arrival, int(index[i]))
         rates = np.array([frame.rates for frame in frames], dtype=float)
         with_device_t = all(f.device_t is not None for f in frames)
-        device_t = np.array([f.device_t for f in frames], dtype=float) if with_device_t else None
+        device_t = self._device_time(frames, host_t, 0 in breaks) if with_device_t else None
         if self._first is None:
             self._first = (int(index[0]), None if device_t is None else float(device_t[0]))
         first_index, first_device_t = self._first
@@ -371,6 +375,31 @@ class SerialSource:
                         None if aux is None else aux[part],
                     )
                 )  # fmt: skip
+
+    def _device_time(self, frames: list[Frame], host_t: float, after_outage: bool) -> np.ndarray:
+        """The frames' device times, s, continued across interruptions by the host clock.
+
+        A new parser after a reconnection unwraps the device clock from scratch, and a device that
+        restarted counts from zero: either way the clock's own value no longer continues the time
+        before. So after a reconnection, and wherever the device time steps back, the time goes on
+        from the last frame's by the host time elapsed (a gap in ``t``, as for a silence; the
+        reconnection's gap is in :attr:`SourceStats.gaps`); never restarted, never spliced.
+        """
+        raw = np.array([f.device_t for f in frames], dtype=float)
+        count = len(raw)
+        arrival = host_t - (count - 1 - np.arange(count)) / self.rate_hz  # as for the sequence slots
+        out = raw + self._device_offset
+        resumed = [0] if after_outage and self._last_device_t is not None else []
+        previous = self._last_device_t
+        steps_back = np.flatnonzero(np.diff(out, prepend=-np.inf if previous is None else previous) < 0)
+        for i in sorted({*resumed, *steps_back.tolist()}):
+            before_t, before_host = (
+                (out[i - 1], arrival[i - 1]) if i else (previous, self._last_device_host_t)
+            )
+            self._device_offset = before_t + max(arrival[i] - before_host, 1.0 / self.rate_hz) - raw[i]
+            out[i:] = raw[i:] + self._device_offset
+        self._last_device_t, self._last_device_host_t = float(out[-1]), float(arrival[-1])
+        return out
 
     def _discontinuity(self, frame: Frame, arrival: float) -> ReconnectGap | None:
         """Count ``frame``; when its counter restarted, jumped further than it can tell, or came after a
