@@ -9,20 +9,25 @@ full copy of the ring per frame drawn).
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from vgyro_gui.acquisition.format_options import build_format
 from vgyro_gui.acquisition.ports import PortSettings
-from vgyro_gui.acquisition.protocol import WireFormat, format_from_name, format_from_spec, gyro_names
+from vgyro_gui.acquisition.protocol import WireFormat, format_from_spec, gyro_names
 from vgyro_gui.acquisition.recorder import Recorder
 from vgyro_gui.acquisition.ring_buffer import DEFAULT_CAPACITY, FrameBlock, RingBuffer
 from vgyro_gui.acquisition.serial_source import SerialSource, SourceStats
-from vgyro_gui.acquisition.simulated_device import SimulatedDevice
 from vgyro_gui.errors import DataError, DeviceError
 from vgyro_gui.io.gaps import find_gaps
 from vgyro_gui.io.loader import Recording
+
+if TYPE_CHECKING:
+    from vgyro_gui.acquisition.simulated_device import SimulatedDevice
 
 #: wire-format choices offered to the operator: key -> (label, format name, options)
 WIRE_FORMATS: dict[str, tuple[str, str, dict[str, bool]]] = {
@@ -48,6 +53,9 @@ class SourceChoice:
         Nominal frame rate, Hz (the simulated array streams at it).
     frame_spec : str or None
         A frame description file (TOML or JSON) to read the stream with, instead of a built-in format.
+    format_options : tuple of (str, value)
+        The built-in format's options (:data:`~vgyro_gui.acquisition.format_options.OPTIONS`:
+        gyros, columns, scale...), as ``vgyro record`` takes them; ignored with ``frame_spec``.
     """
 
     port: str | None
@@ -55,13 +63,15 @@ class SourceChoice:
     wire_format: str = "ascii"
     rate_hz: float = 100.0
     frame_spec: str | None = None
+    format_options: tuple[tuple[str, Any], ...] = ()
 
     def make_format(self) -> WireFormat:
-        """The wire format object (DataError naming the file and key for a bad description)."""
+        """The wire format object (DataError naming the file and key for a bad description, or the
+        option for a bad option)."""
         if self.frame_spec:
             return format_from_spec(self.frame_spec)
-        _, name, options = WIRE_FORMATS[self.wire_format]
-        return format_from_name(name, **options)
+        _, name, extra = WIRE_FORMATS[self.wire_format]
+        return build_format(name, dict(self.format_options), extra=extra)
 
     @property
     def format_name(self) -> str:
@@ -79,23 +89,28 @@ class LiveSession:
     choice : SourceChoice
         The port (or the simulated array) and how to read it.
     ring : RingBuffer, optional
-        Where the frames go; a new one-hour buffer when None (benchmarks pass a pre-filled one, of
-        as many channels as the format has gyros: else DataError).
+        Where the frames go; a new buffer of ``capacity`` frames when None (benchmarks pass a
+        pre-filled one, of as many channels as the format has gyros: else DataError).
+    capacity : int
+        Frames of a new ring buffer (default one hour at 100 Hz; ``vgyro record`` needs few).
     """
 
-    def __init__(self, choice: SourceChoice, ring: RingBuffer | None = None) -> None:
+    def __init__(
+        self, choice: SourceChoice, ring: RingBuffer | None = None, capacity: int = DEFAULT_CAPACITY
+    ) -> None:
         self.choice = choice
         self.fmt = choice.make_format()
         if ring is not None and ring.n_channels != self.fmt.n_gyros:
             raise DataError(
                 f"{self.fmt.name}: {self.fmt.n_gyros} gyros per frame, the buffer given {ring.n_channels}"
             )
-        self.ring = ring if ring is not None else RingBuffer(DEFAULT_CAPACITY, self.fmt.n_gyros)
+        self.ring = ring if ring is not None else RingBuffer(capacity, self.fmt.n_gyros)
         self.device: SimulatedDevice | None = None
         self.source: SerialSource | None = None
         self._recorder: Recorder | None = None
         self._recorded_frames = 0
         self._lock = threading.Lock()  # a block goes to the recorder whole, or not at all
+        self._gate: Callable[[FrameBlock], FrameBlock | None] | None = None
 
     @property
     def port(self) -> str:
@@ -104,16 +119,26 @@ class LiveSession:
             return self.device.port
         return self.choice.port or ""
 
-    def start(self, recorder: Recorder | None = None) -> None:
+    def start(
+        self,
+        recorder: Recorder | None = None,
+        gate: Callable[[FrameBlock], FrameBlock | None] | None = None,
+    ) -> None:
         """Start the simulated device (if any) and the reader; frames go to ``recorder`` from the first.
+
+        ``gate`` (reader thread) gives the part of each block to record, or None for nothing
+        (``vgyro record`` keeps the frames of its ``--seconds`` with it).
 
         Raises
         ------
         DeviceError
             When the port cannot be opened; nothing is left running.
         """
-        self._recorder = recorder
+        self._recorder, self._gate = recorder, gate
         if self.choice.port is None:
+            # imported here: the simulator's numerics (scipy.signal) would slow ``vgyro record``'s start
+            from vgyro_gui.acquisition.simulated_device import SimulatedDevice
+
             self.device = SimulatedDevice(self.fmt, rate_hz=self.choice.rate_hz).start()
         self.source = SerialSource(
             self.port, self.choice.settings, self.fmt, self.ring, self._dispatch, rate_hz=self.choice.rate_hz
@@ -180,6 +205,8 @@ class LiveSession:
         """Reader thread: hand a block to the recorder (a queue put; never blocks on the disk)."""
         with self._lock:
             if self._recorder is not None:
+                if self._gate is not None and (block := self._gate(block)) is None:
+                    return
                 self._recorder.submit(block)
                 self._recorded_frames += len(block)
 

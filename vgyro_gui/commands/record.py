@@ -33,16 +33,17 @@ import threading
 import time
 from types import FrameType
 
+from vgyro_gui.acquisition.live_session import LiveSession, SourceChoice, make_recorder
 from vgyro_gui.acquisition.ports import PortSettings
 from vgyro_gui.acquisition.recorder import Recorder, sidecar_path
-from vgyro_gui.acquisition.ring_buffer import FrameBlock, RingBuffer
+from vgyro_gui.acquisition.ring_buffer import FrameBlock
 from vgyro_gui.acquisition.serial_source import SerialSource
 from vgyro_gui.commands.wire_options import (
     add_format_options,
     describe_link,
     format_from_args,
+    format_options_of,
     nominal_rate,
-    recorder_channels,
 )
 from vgyro_gui.errors import DataError, DeviceError
 from vgyro_gui.io.readers import check_rate_hz
@@ -57,6 +58,8 @@ EXIT_INCOMPLETE = 3
 MAX_SECONDS = 366 * 86400.0
 #: a measured frame rate further than this (relative) from ``--rate`` earns a warning
 RATE_TOLERANCE = 0.1
+#: frames the live session's ring buffer holds (record writes every block; nothing reads the ring)
+RING_FRAMES = 1024
 
 
 def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
@@ -76,22 +79,22 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
 
 
 class _Window:
-    """Forwards frames to the recorder until the one due ``seconds`` after the first frame.
+    """The gate of the recording (see :meth:`LiveSession.start`): the frames until the one due
+    ``seconds`` after the first frame.
 
     The window holds ``ceil(seconds * rate_hz)`` sequence numbers from the first one received; it is
     full when its last one (or any later one) has come.
     """
 
-    def __init__(self, recorder: Recorder, rate_hz: float, seconds: float) -> None:
-        self.recorder = recorder
+    def __init__(self, rate_hz: float, seconds: float) -> None:
         self.slots = max(1, math.ceil(seconds * rate_hz - 1e-9))
         self.first_index: int | None = None
         self.first_host_t: float | None = None
         self.full = threading.Event()
 
-    def __call__(self, block: FrameBlock) -> None:
+    def __call__(self, block: FrameBlock) -> FrameBlock | None:
         if self.full.is_set() or len(block) == 0:
-            return
+            return None
         if self.first_index is None:
             self.first_index, self.first_host_t = int(block.seq[0]), float(block.host_t[0])
         inside = (block.seq - self.first_index) < self.slots
@@ -102,10 +105,11 @@ class _Window:
                 block.rates[inside],
                 None if block.device_t is None else block.device_t[inside],
                 block.gap_before,
+                None if block.aux is None else block.aux[inside],
             )
-        self.recorder.submit(block)
         if not inside.all() or (len(block) and block.seq[-1] - self.first_index >= self.slots - 1):
             self.full.set()
+        return block
 
 
 def _check_options(args: argparse.Namespace) -> None:
@@ -118,37 +122,34 @@ def _check_options(args: argparse.Namespace) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Record, then print the summary; returns the exit status (see the module's doc)."""
-    settings = PortSettings(baud=args.baud)
-    fmt = format_from_args(args, checksum=args.checksum)
+    fmt = format_from_args(args, checksum=args.checksum)  # the options checked, as the CLI words them
     args.rate = nominal_rate(args.rate, fmt)
     _check_options(args)
-    recorder = Recorder(
-        args.output, fmt.n_gyros, args.rate, fmt.name, settings, force=args.force, port=args.port,
-        **recorder_channels(fmt),
+    choice = SourceChoice(
+        args.port, PortSettings(baud=args.baud), "ascii-checksum" if args.checksum else args.format,
+        args.rate, args.frame_spec, format_options_of(args),
     )  # fmt: skip
-    window = _Window(recorder, args.rate, args.seconds)
-    source = SerialSource(
-        args.port, settings, fmt, ring=RingBuffer(capacity=1024, n_channels=fmt.n_gyros),
-        on_frames=window, rate_hz=args.rate,
-    )  # fmt: skip
+    session = LiveSession(choice, capacity=RING_FRAMES)  # the GUI's assembly of reader and recorder
+    recorder = make_recorder(choice, args.output, args.force, args.port)
+    window = _Window(args.rate, args.seconds)
     try:
-        source.start()
+        session.start(recorder, gate=window)
     except DeviceError:
         _discard(recorder)
         raise
+    source = session.source
+    assert source is not None
     sys.stderr.write(f"{args.port} open: recording {args.seconds:g} s to {args.output}\n")
     sys.stderr.flush()
     try:
         stopped_by = _wait(args, source, recorder, window)
     except DeviceError:
-        source.stop()
+        session.stop()
         _discard(recorder)
         raise
-    source.stop()
+    session.stop()
     stats = source.stats
-    recorder.update_counters(
-        parse_errors=stats.parse_errors, checksum_errors=stats.checksum_errors, reconnects=stats.reconnects
-    )
+    session.update_recorder_counters()
     complete = window.full.is_set() and not stopped_by
     note = None
     if not complete:

@@ -10,29 +10,11 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from vgyro_gui.acquisition.protocol import (
-    FORMATS,
-    RATE_UNITS,
-    WireFormat,
-    format_from_name,
-    format_from_spec,
-    gyro_names,
-)
+from vgyro_gui.acquisition.format_options import OPTIONS, build_format
+from vgyro_gui.acquisition.protocol import FORMATS, RATE_UNITS, WireFormat
 from vgyro_gui.acquisition.protocol_ascii import TIME_UNITS
 from vgyro_gui.acquisition.protocol_binary import ENCODINGS
 from vgyro_gui.acquisition.serial_source import LinkDiagnosis
-from vgyro_gui.errors import DataError
-
-#: option dest -> (format it belongs to, the format's keyword)
-OPTIONS = {
-    "gyros": (None, "n_gyros"),
-    "units": ("ascii", "units"),
-    "columns": ("ascii", "columns"),
-    "delimiter": ("ascii", "delimiter"),
-    "time_units": ("ascii", "time_units"),
-    "encoding": ("binary", "encoding"),
-    "scale": ("binary", "scale"),
-}
 
 
 def add_format_options(p: argparse.ArgumentParser) -> None:
@@ -56,32 +38,21 @@ def add_format_options(p: argparse.ArgumentParser) -> None:
 
 
 def format_from_args(args: argparse.Namespace, **extra: Any) -> WireFormat:
-    """The wire format the options ask for (``extra``: more keywords, e.g. ``checksum``).
+    """The wire format the options ask for (``extra``: more keywords, e.g. ``checksum``); see
+    :func:`~vgyro_gui.acquisition.format_options.build_format` (the GUI's policy too).
 
     Raises
     ------
     DataError
         An option that does not belong to the chosen format, or a bad description file.
     """
-    given = {dest: getattr(args, dest) for dest in OPTIONS if getattr(args, dest, None) is not None}
-    if args.frame_spec:
-        if given or any(extra.values()):
-            names = ", ".join(
-                "--" + k.replace("_", "-") for k in [*given, *(k for k, v in extra.items() if v)]
-            )
-            raise DataError(f"{names}: not for --frame-spec (the description says how frames look)")
-        return format_from_spec(args.frame_spec)
-    options: dict[str, Any] = {k: v for k, v in extra.items() if v}
-    for dest, value in given.items():
-        owner, keyword = OPTIONS[dest]
-        if owner not in (None, args.format):
-            raise DataError(
-                f"--{dest.replace('_', '-')} is an option of the {owner} format, not {args.format}"
-            )
-        options[keyword] = value
-    if args.format == "binary" and options.pop("checksum", False):
-        raise DataError("--checksum is for the ascii format (binary frames always carry a CRC-16)")
-    return format_from_name(args.format, **options)
+    given = {dest: getattr(args, dest, None) for dest in OPTIONS}
+    return build_format(args.format, given, args.frame_spec, extra)
+
+
+def format_options_of(args: argparse.Namespace) -> tuple[tuple[str, Any], ...]:
+    """The built-in format options given on the command line, as ``SourceChoice.format_options``."""
+    return tuple((dest, getattr(args, dest)) for dest in OPTIONS if getattr(args, dest, None) is not None)
 
 
 def nominal_rate(rate_hz: float | None, fmt: WireFormat) -> float:
@@ -90,11 +61,6 @@ def nominal_rate(rate_hz: float | None, fmt: WireFormat) -> float:
         return rate_hz
     spec = getattr(fmt, "spec", None)
     return spec.rate_hz if spec is not None and spec.rate_hz else 100.0
-
-
-def recorder_channels(fmt: WireFormat) -> dict[str, tuple[str, ...]]:
-    """The Recorder's ``gyro_names`` and ``aux_names`` for ``fmt``."""
-    return {"gyro_names": gyro_names(fmt), "aux_names": tuple(getattr(fmt, "aux_names", ()))}
 
 
 def describe_link(diagnosis: LinkDiagnosis) -> str:
