@@ -1,7 +1,8 @@
 """The source picker: a serial port (refreshable list, with descriptions) or the simulated array.
 
 The operator chooses the port, its settings (baud, data bits, parity, stop bits, flow control), the
-wire format and the nominal frame rate, then presses Connect. The format list holds the built-in
+wire format (a built-in one's options, as ``vgyro record`` takes them, with "Options…") and the
+nominal frame rate, then presses Connect. The format list holds the built-in
 formats, the frame descriptions shipped with vgyro (``resources/frames``), those loaded before, and
 "Load description…" (a TOML or JSON file, see docs/wire_formats.md). The simulated array speaks
 whichever is chosen. The choice is kept in QSettings (``acquisition/...``) when a connection is made
@@ -10,7 +11,9 @@ and restored at start-up.
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
+from typing import Any
 
 from PySide6.QtCore import QSettings, Signal
 from PySide6.QtWidgets import (
@@ -31,6 +34,7 @@ from vgyro_gui.acquisition.frame_spec import load_frame_spec, shipped_descriptio
 from vgyro_gui.acquisition.live_session import WIRE_FORMATS, SourceChoice
 from vgyro_gui.acquisition.ports import BYTESIZES, PARITIES, STOPBITS, PortSettings, available_ports
 from vgyro_gui.errors import DataError
+from vgyro_gui.gui.acquisition.format_dialog import FormatOptionsDialog, describe_options
 
 SIMULATED_LABEL = "Simulated array (built-in, on a pseudo-terminal, in the chosen format)"
 LOAD_LABEL = "Load description…"
@@ -86,6 +90,11 @@ class SourcePanel(QGroupBox):
         self.format_box.addItem(LOAD_LABEL, LOAD_LABEL)
         self._format_index = 0
         self.format_box.activated.connect(self._format_activated)
+        self.format_box.currentIndexChanged.connect(self._update_options_button)
+        self._format_options: dict[str, dict[str, Any]] = {}  # per built-in format: "ascii", "binary"
+        self.options_button = QToolButton()
+        self.options_button.setText("Options…")
+        self.options_button.clicked.connect(self.edit_format_options)
         self.rate_box = QDoubleSpinBox()
         self.rate_box.setRange(1.0, 10000.0)
         self.rate_box.setDecimals(1)
@@ -114,7 +123,10 @@ class SourcePanel(QGroupBox):
         grid.addWidget(self.port_box, 0, 1)
         grid.addWidget(self.refresh_button, 0, 2)
         grid.addWidget(QLabel("Format"), 0, 3)
-        grid.addWidget(self.format_box, 0, 4)
+        format_row = QHBoxLayout()
+        format_row.addWidget(self.format_box, 1)
+        format_row.addWidget(self.options_button)
+        grid.addLayout(format_row, 0, 4)
         grid.addWidget(QLabel("Rate"), 0, 5)
         grid.addWidget(self.rate_box, 0, 6)
         row = QHBoxLayout()
@@ -184,7 +196,43 @@ class SourcePanel(QGroupBox):
         )
         data = self.format_box.currentData()
         key, spec = (data, None) if data in WIRE_FORMATS else ("ascii", data)
-        return SourceChoice(self.current_port(), settings, key, self.rate_box.value(), spec)
+        options = () if spec else tuple(self.format_options(key).items())
+        return SourceChoice(self.current_port(), settings, key, self.rate_box.value(), spec, options)
+
+    # -- built-in format options -------------------------------------------------------------------
+
+    def format_options(self, key: str | None = None) -> dict[str, Any]:
+        """The options set for the built-in format ``key`` (default: the one chosen); {} for none."""
+        key = self.format_box.currentData() if key is None else key
+        if key not in WIRE_FORMATS:
+            return {}
+        return dict(self._format_options.get(WIRE_FORMATS[key][1], {}))
+
+    def set_format_options(self, key: str, options: dict[str, Any]) -> None:
+        """Use ``options`` for the built-in format ``key`` (and its variants: ASCII with *hh)."""
+        self._format_options[WIRE_FORMATS[key][1]] = dict(options)
+        self._update_options_button()
+
+    def edit_format_options(self) -> None:
+        """The Options… dialog of the chosen built-in format."""
+        key = self.format_box.currentData()
+        if key not in WIRE_FORMATS:
+            return
+        _, name, extra = WIRE_FORMATS[key]
+        dialog = FormatOptionsDialog(name, self.format_options(key), extra, self)
+        if dialog.exec():
+            self.set_format_options(key, dialog.options)
+
+    def _update_options_button(self, *args: object) -> None:
+        key = self.format_box.currentData()
+        builtin = key in WIRE_FORMATS
+        self.options_button.setEnabled(builtin and not self._connected)
+        self.options_button.setToolTip(
+            f"Options of the {WIRE_FORMATS[key][1]} format (as vgyro record takes them): "
+            f"{describe_options(self.format_options(key))}"
+            if builtin
+            else "A frame description says how its frames look: no options"
+        )
 
     # -- frame descriptions ----------------------------------------------------------------------
 
@@ -241,6 +289,7 @@ class SourcePanel(QGroupBox):
             self._select_format(index if index >= 0 else self._add_description(choice.frame_spec))
         else:
             self._select_format(max(0, self.format_box.findData(choice.wire_format)))
+            self.set_format_options(choice.wire_format, dict(choice.format_options))
         self.rate_box.setValue(choice.rate_hz)
         s = choice.settings
         self.baud_box.setEditText(str(s.baud))
@@ -260,6 +309,7 @@ class SourcePanel(QGroupBox):
         for widget in (self.port_box, self.refresh_button, self.format_box, self.rate_box):
             widget.setEnabled(not connected)
         self._update_enabled()
+        self._update_options_button()
 
     def _update_enabled(self, *args: object) -> None:
         serial_port = self.current_port() is not None
@@ -278,6 +328,7 @@ class SourcePanel(QGroupBox):
         settings.setValue("port", choice.port or "")
         settings.setValue("wire_format", choice.wire_format)
         settings.setValue("frame_spec", choice.frame_spec or "")
+        settings.setValue("format_options", json.dumps(dict(choice.format_options)))
         settings.setValue("rate_hz", choice.rate_hz)
         for key, value in choice.settings.to_dict().items():
             settings.setValue(key, value)
@@ -303,8 +354,9 @@ class SourcePanel(QGroupBox):
                 wire_format if wire_format in WIRE_FORMATS else "ascii",
                 float(settings.value("rate_hz", 100.0)),
                 str(settings.value("frame_spec", "")) or None,
+                tuple(json.loads(str(settings.value("format_options", "{}")) or "{}").items()),
             )
-        except (DataError, ValueError, TypeError):
+        except (DataError, ValueError, TypeError, AttributeError):
             choice = SourceChoice(None)
         finally:
             settings.endGroup()
