@@ -162,11 +162,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
         for row, group in enumerate(groups):
             plot = self.addPlot(row=row, col=0)
             plot.showGrid(x=True, y=True, alpha=0.25)
-            label = (
-                self.names[group[0]]
-                if len(group) == 1
-                else f"{self.names[group[0]]} … {self.names[group[-1]]}"
-            )
+            label = self.names[group[0]] if len(group) == 1 else "rate"  # overlaid: the legend names them
             plot.setLabel("left", label if group else "no gyro chosen", units="deg/s")
             plot.getAxis("left").setWidth(72)
             plot.getAxis("left").enableAutoSIPrefix(False)
@@ -174,7 +170,9 @@ class LivePlots(pg.GraphicsLayoutWidget):
             plot.getViewBox().disableAutoRange()
             plot.getViewBox().sigRangeChangedManually.connect(self._taken_over)
             if len(group) > 1:
-                legend = plot.addLegend(offset=(4, 4), labelTextSize="7pt", colCount=max(1, len(group) // 6))
+                # one strip along the top (two rows beyond 8 gyros), so the legend fits a short plot
+                columns = len(group) if len(group) <= 8 else -(-len(group) // 2)
+                legend = plot.addLegend(offset=(4, 2), labelTextSize="7pt", colCount=columns)
                 legend.setBrush(pg.mkBrush(QColor(255, 255, 255, 200)))
             for i in group:
                 curve = plot.plot(

@@ -36,7 +36,8 @@ from vgyro_gui.acquisition.ports import BYTESIZES, PARITIES, STOPBITS, PortSetti
 from vgyro_gui.errors import DataError
 from vgyro_gui.gui.acquisition.format_dialog import FormatOptionsDialog, describe_options
 
-SIMULATED_LABEL = "Simulated array (built-in, on a pseudo-terminal, in the chosen format)"
+SIMULATED_LABEL = "Simulated array (built-in)"
+SIMULATED_TIP = "The built-in simulated array, read through a pseudo-terminal, speaking the chosen format"
 LOAD_LABEL = "Load description…"
 DESCRIPTION_FILTER = "Frame descriptions (*.toml *.json);;All files (*)"
 BAUD_RATES = (9600, 19200, 38400, 57600, 115200, 230400, 460800, 921600)
@@ -69,7 +70,7 @@ class SourcePanel(QGroupBox):
         self.port_box.setEditable(True)
         self.port_box.setInsertPolicy(QComboBox.NoInsert)
         self.port_box.setSizePolicy(QSizePolicy.Expanding, QSizePolicy.Fixed)
-        self.port_box.setMinimumContentsLength(28)
+        self.port_box.setMinimumContentsLength(24)
         self.port_box.setToolTip("A serial port of this machine, a path typed in, or the simulated array")
         self.port_box.currentIndexChanged.connect(self._update_enabled)
         self.port_box.editTextChanged.connect(self._update_enabled)
@@ -79,6 +80,10 @@ class SourcePanel(QGroupBox):
         self.refresh_button.clicked.connect(self.refresh_ports)
 
         self.format_box = QComboBox()
+        # as narrow as 24 characters (longer names elided) so the panel fits a 1024-px window
+        self.format_box.setSizeAdjustPolicy(QComboBox.AdjustToMinimumContentsLengthWithIcon)
+        self.format_box.setMinimumContentsLength(24)
+        self.format_box.setSizePolicy(QSizePolicy.Expanding, QSizePolicy.Fixed)
         self.format_box.setToolTip(
             "A built-in format, a frame description, or Load description… for a TOML/JSON file"
         )
@@ -117,18 +122,16 @@ class SourcePanel(QGroupBox):
         self.connect_button.setDefault(True)
         self.connect_button.clicked.connect(self._clicked)
 
-        grid = QGridLayout(self)
-        grid.setHorizontalSpacing(8)
-        grid.addWidget(QLabel("Port"), 0, 0)
-        grid.addWidget(self.port_box, 0, 1)
-        grid.addWidget(self.refresh_button, 0, 2)
-        grid.addWidget(QLabel("Format"), 0, 3)
+        # three rows (port; format and rate; serial settings) so the panel fits a 1024-px window
+        port_row = QHBoxLayout()
+        port_row.addWidget(self.port_box, 1)
+        port_row.addWidget(self.refresh_button)
         format_row = QHBoxLayout()
         format_row.addWidget(self.format_box, 1)
         format_row.addWidget(self.options_button)
-        grid.addLayout(format_row, 0, 4)
-        grid.addWidget(QLabel("Rate"), 0, 5)
-        grid.addWidget(self.rate_box, 0, 6)
+        format_row.addSpacing(12)
+        format_row.addWidget(QLabel("Rate"))
+        format_row.addWidget(self.rate_box)
         row = QHBoxLayout()
         self._port_widgets: list[QWidget] = []
         for text, box in (
@@ -141,9 +144,13 @@ class SourcePanel(QGroupBox):
             row.addSpacing(10)
             self._port_widgets += [label, box]
         row.addStretch(1)
-        grid.addWidget(QLabel("Serial"), 1, 0)
-        grid.addLayout(row, 1, 1, 1, 6)
-        grid.addWidget(self.connect_button, 0, 7, 2, 1)
+        grid = QGridLayout(self)
+        grid.setHorizontalSpacing(8)
+        grid.setVerticalSpacing(4)
+        for i, (text, layout) in enumerate((("Port", port_row), ("Format", format_row), ("Serial", row))):
+            grid.addWidget(QLabel(text), i, 0)
+            grid.addLayout(layout, i, 1)
+        grid.addWidget(self.connect_button, 0, 2, 3, 1)
         grid.setColumnStretch(1, 1)
         self.refresh_ports()
         self.restore()
@@ -157,6 +164,7 @@ class SourcePanel(QGroupBox):
         self.port_box.blockSignals(True)
         self.port_box.clear()
         self.port_box.addItem(SIMULATED_LABEL, None)
+        self.port_box.setItemData(0, SIMULATED_TIP, 3)  # Qt.ToolTipRole
         for info in available_ports():
             self.port_box.addItem(info.label, info.device)
             self.port_box.setItemData(self.port_box.count() - 1, info.hwid, 3)  # Qt.ToolTipRole
@@ -170,6 +178,7 @@ class SourcePanel(QGroupBox):
             self.port_box.setCurrentIndex(index)
         else:
             self.port_box.setEditText(port or "")
+        self.port_box.lineEdit().setCursorPosition(0)  # a long name shows its start, not its end
         self._update_enabled()
 
     def current_port(self) -> str | None:

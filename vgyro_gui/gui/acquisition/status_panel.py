@@ -33,7 +33,7 @@ COUNTERS = (
 #: the link diagnosis rows: key -> label
 LINK_ROWS = (("bytes", "Bytes received"), ("share", "Bytes that parse"))
 #: height of the per-gyro table before it scrolls, px
-GYRO_TABLE_HEIGHT = 250
+GYRO_TABLE_HEIGHT = 170
 #: counters shown in red once they are not zero
 ALARMING = ("dropped", "parse_errors", "checksum_errors", "reconnects")
 

@@ -20,9 +20,11 @@ from PySide6.QtGui import QKeySequence, QShortcut
 from PySide6.QtWidgets import (
     QComboBox,
     QFileDialog,
+    QFrame,
     QHBoxLayout,
     QLabel,
     QPushButton,
+    QScrollArea,
     QVBoxLayout,
     QWidget,
 )
@@ -51,6 +53,8 @@ LIVE_RECORDING_INTERVAL_S = 5.0
 MIN_LIVE_SAMPLES = 100
 #: time spans offered for the live view: label -> seconds
 WINDOWS = {"10 s": 10.0, "60 s": 60.0, "5 min": 300.0, "15 min": 900.0, "1 h": 3600.0}
+#: width of the status and recording column, px
+SIDE_WIDTH_PX = 330
 EXPORT_FILTER = "CSV (*.csv);;Tab-separated (*.tsv);;NumPy (*.npz)"
 
 
@@ -136,6 +140,7 @@ class AcquisitionTab(QWidget):
         )
         self.analyse_button.clicked.connect(self.analyse)
 
+        self.plots.setToolTip("Mouse wheel: zoom; drag: pan (Follow live comes back)")
         view_bar = QHBoxLayout()
         view_bar.addWidget(QLabel("Show last"))
         view_bar.addWidget(self.window_box)
@@ -143,26 +148,40 @@ class AcquisitionTab(QWidget):
             view_bar.addWidget(button)
         view_bar.addWidget(self.console_button)
         view_bar.addStretch(1)
-        view_bar.addWidget(QLabel("<span style='color:#555'>wheel: zoom, drag: pan</span>"))
-        view_bar.addSpacing(12)
-        view_bar.addWidget(self.analyse_button)
         left = QVBoxLayout()
         left.addLayout(view_bar)
         left.addWidget(self.plots, 3)
         left.addWidget(self.raw_console, 2)
         side = QWidget()
-        side.setFixedWidth(330)
         side_layout = QVBoxLayout(side)
-        side_layout.setContentsMargins(0, 0, 0, 0)
+        side_layout.setContentsMargins(0, 0, 4, 0)
         side_layout.addWidget(self.status_panel)
         side_layout.addWidget(self.record_panel)
+        side_layout.addWidget(self.analyse_button)
         side_layout.addStretch(1)
+        # the side scrolls on a short screen (24 gyros' statistics, a 700-px window), never cut
+        side_scroll = QScrollArea()
+        side_scroll.setWidget(side)
+        side_scroll.setWidgetResizable(True)
+        side_scroll.setFrameShape(QFrame.NoFrame)
+        side_scroll.setHorizontalScrollBarPolicy(Qt.ScrollBarAlwaysOff)
+        side_scroll.setFixedWidth(SIDE_WIDTH_PX + side_scroll.verticalScrollBar().sizeHint().width())
+        side.setFixedWidth(SIDE_WIDTH_PX)
         middle = QHBoxLayout()
         middle.addLayout(left, 1)
-        middle.addWidget(side)
-        layout = QVBoxLayout(self)
+        middle.addWidget(side_scroll)
+        content = QWidget()
+        layout = QVBoxLayout(content)
         layout.addWidget(self.source_panel)
         layout.addLayout(middle, 1)
+        # below the tab's minimum size (a 1024 x 700 window) it scrolls instead of cutting widgets
+        page = QScrollArea()
+        page.setWidget(content)
+        page.setWidgetResizable(True)
+        page.setFrameShape(QFrame.NoFrame)
+        outer = QVBoxLayout(self)
+        outer.setContentsMargins(0, 0, 0, 0)
+        outer.addWidget(page)
 
         for keys, context in (("M", Qt.WidgetWithChildrenShortcut), ("Ctrl+M", Qt.WindowShortcut)):
             shortcut = QShortcut(QKeySequence(keys), self, context=context)
