@@ -4,7 +4,6 @@ that shows every gyro even when its analysis arrived while the Allan tab was hid
 from __future__ import annotations
 
 import pyqtgraph as pg
-import pytest
 from allan_helpers import ANALYSIS_TIMEOUT_MS, sample_recording
 from fusion_helpers import RUN_TIMEOUT_MS
 from PySide6.QtGui import QColor
@@ -81,11 +80,6 @@ def test_one_palette_and_no_si_prefix_on_the_allan_and_fusion_axes(qtbot, main_w
     assert vg1 not in [QColor(gyro_colour(i)) for i in range(8)]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="gui/acquisition/live_plots.py (not this branch's to edit): the time axis, label units 's', "
-    "keeps pyqtgraph's auto SI prefix; fixed by getAxis('bottom').enableAutoSIPrefix(False)",
-)
 def test_no_si_prefix_on_the_acquisition_axes(qtbot, main_window):
     _shown_in_rad_s(qtbot, main_window)
     _assert_no_si_prefix(main_window, main_window.acquisition_tab)

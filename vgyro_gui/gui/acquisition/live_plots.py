@@ -21,12 +21,8 @@ from PySide6.QtCore import Signal
 from PySide6.QtGui import QColor
 
 from vgyro_gui.acquisition.live_session import LiveHistory
+from vgyro_gui.gui.widgets.palette import gyro_colour
 
-#: one colour per gyro, cycled (colour-blind safe: Okabe-Ito first, then Tol's muted scheme)
-GYRO_COLOURS = (
-    "#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000", "#F0E442",
-    "#332288", "#882255", "#117733", "#999933", "#AA4499", "#44AA99", "#88CCEE", "#DDCC77",
-)  # fmt: skip
 MARKER_COLOUR = "#7a4fb0"
 #: up to this many gyros get a plot each; more are overlaid, in this many plots
 STACK_MAX = 4
@@ -82,11 +78,6 @@ def peak_decimate(
     y = np.empty((2 * len(edges), rates.shape[1]))
     y[0::2], y[1::2] = low, high
     return np.repeat(t[edges], 2), y
-
-
-def gyro_colour(i: int) -> str:
-    """The colour of gyro ``i`` (0-based), the same in the plots, the picker and the status panel."""
-    return GYRO_COLOURS[i % len(GYRO_COLOURS)]
 
 
 class LivePlots(pg.GraphicsLayoutWidget):
@@ -165,7 +156,8 @@ class LivePlots(pg.GraphicsLayoutWidget):
             label = self.names[group[0]] if len(group) == 1 else "rate"  # overlaid: the legend names them
             plot.setLabel("left", label if group else "no gyro chosen", units="deg/s")
             plot.getAxis("left").setWidth(72)
-            plot.getAxis("left").enableAutoSIPrefix(False)
+            for side in ("left", "bottom"):  # "(x0.001)" on an axis misreads as a scale of the data
+                plot.getAxis(side).enableAutoSIPrefix(False)
             plot.setMenuEnabled(False)
             plot.getViewBox().disableAutoRange()
             plot.getViewBox().sigRangeChangedManually.connect(self._taken_over)

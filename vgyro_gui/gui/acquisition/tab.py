@@ -33,12 +33,13 @@ from vgyro_gui.acquisition.live_session import LiveHistory, LiveSession, SourceC
 from vgyro_gui.acquisition.protocol import gyro_names
 from vgyro_gui.acquisition.ring_buffer import RingBuffer
 from vgyro_gui.errors import DataError, DeviceError
-from vgyro_gui.gui.acquisition.live_plots import LivePlots, gyro_colour, visible_stats
+from vgyro_gui.gui.acquisition.live_plots import LivePlots, visible_stats
 from vgyro_gui.gui.acquisition.raw_console import RawConsole
 from vgyro_gui.gui.acquisition.record_panel import RecordPanel
 from vgyro_gui.gui.acquisition.source_panel import SourcePanel
 from vgyro_gui.gui.acquisition.status_panel import StatusPanel
 from vgyro_gui.gui.widgets.channel_picker import ChannelPicker
+from vgyro_gui.gui.widgets.palette import gyro_colour
 from vgyro_gui.gui.workers import TaskRunner
 from vgyro_gui.io.loader import load_recording
 from vgyro_gui.io.writer import write_recording
