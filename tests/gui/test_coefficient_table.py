@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
 import pytest
 from PySide6.QtWidgets import QVBoxLayout, QWidget
 
@@ -64,11 +62,8 @@ def test_rad_s_shows_si_coefficients_and_keeps_the_customary_ones(qtbot, holder)
     assert [table.horizontalHeaderItem(c).text() for c in range(5)] == [
         "Q [rad]", "N [rad/√s]", "B [rad/s]", "K [rad/s^1.5]", "R [rad/s²]",
     ]  # fmt: skip
-    si = 0.408 * math.pi / 180 / 60  # 1.187e-4 rad/s^0.5
-    assert (
-        table.text("gyro1", "angle_random_walk")
-        == f"({si * 1e4:.3f} ± {0.010 * math.pi / 180 / 60 * 1e4:.3f})e-4"
-    )
+    # 0.408 deg/h^0.5 x (pi/180)/60 = 1.1868e-4 rad/s^0.5; 0.010 -> 2.909e-6 (plain digits, no "(...)e-4")
+    assert table.text("gyro1", "angle_random_walk") == "0.0001187 ± 0.0000029"
     assert table.coefficient("gyro1", "angle_random_walk") is n  # kept in the customary unit
     table.set_units("deg/s")
     assert table.text("gyro1", "angle_random_walk") == "0.408 ± 0.010"
