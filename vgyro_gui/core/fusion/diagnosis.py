@@ -9,6 +9,8 @@ single gyro's: a small omega step buys static 1-sigma with lag).
 
 from __future__ import annotations
 
+from vgyro_gui.core.display_units import rate_scale
+
 #: Σm above which VG1's output counts as nearly a random walk
 RANDOM_WALK_MEMORY = 0.98
 #: VG1/VG2 above which VG2 counts as having gained from a coloured residual
@@ -17,9 +19,10 @@ GAIN_RATIO = 1.05
 LAG_FACTOR = 3.0
 
 
-def diagnosis(result) -> list[str]:
-    """The reasons, as plain sentences (empty when nothing stands out), for a ``FusionResult``."""
-    a = result.arma
+def diagnosis(result, units: str = "deg/s") -> list[str]:
+    """The reasons, as plain sentences (empty when nothing stands out), for a ``FusionResult``; rates
+    in the display unit ``units``."""
+    a, scale = result.arma, rate_scale(units)
     notes = []
     memory = float(sum(a.ar))
     if memory > RANDOM_WALK_MEMORY:
@@ -32,13 +35,14 @@ def diagnosis(result) -> list[str]:
     d = result.dynamic
     if d is not None and min(d.single_rms) > 0 and d.vg1_rms > LAG_FACTOR * min(d.single_rms):
         notes.append(
-            f"on the turntable both lag: RMS {d.vg1_rms:.3g} deg/s against {min(d.single_rms):.3g}"
+            f"on the turntable both lag: RMS {d.vg1_rms * scale:.3g} {units} against"
+            f" {min(d.single_rms) * scale:.3g}"
             " for the best gyro (a larger σ' follows motion, at the cost of static 1σ)"
         )
     return notes
 
 
-def why_text(result) -> str:
-    """``"Why: ..."`` from :func:`diagnosis`, or "" when nothing stands out."""
-    notes = diagnosis(result)
+def why_text(result, units: str = "deg/s") -> str:
+    """``"Why: ..."`` from :func:`diagnosis` (rates in ``units``), or "" when nothing stands out."""
+    notes = diagnosis(result, units)
     return ("Why: " + "; ".join(notes) + ".") if notes else ""

@@ -15,6 +15,7 @@ import pyqtgraph as pg
 import shiboken6
 from PySide6.QtCore import Qt
 
+from vgyro_gui.core.display_units import rate_scale
 from vgyro_gui.core.fusion.comparison import frequency_responses
 from vgyro_gui.core.fusion.pipeline import FusionResult
 from vgyro_gui.core.fusion.tradeoff import Tradeoff, tradeoff_sweep
@@ -80,7 +81,8 @@ class ResponsePage:
 class TradeoffPage:
     """1-sigma against bandwidth per method over the sweep, the paper's VG1 and VG2 marked, drawn on
     ``plot`` (a styled, log-log plot item). The sweep runs in the background after each run (its own
-    :class:`~vgyro_gui.gui.workers.TaskRunner`; a new run supersedes it), its progress in the title."""
+    :class:`~vgyro_gui.gui.workers.TaskRunner`; a new run supersedes it), its progress in the title.
+    The 1-sigma show in the display unit of :meth:`set_units` (the sweep stays in deg/s)."""
 
     def __init__(self, plot: pg.PlotItem) -> None:
         self.plot = plot
@@ -91,12 +93,22 @@ class TradeoffPage:
         self.runner.finished.connect(self._on_sweep)
         self.runner.failed.connect(self._on_failed)
         self._run: FusionResult | None = None
+        self._sweep: Tradeoff | None = None
+        self.units, self._scale = "deg/s", 1.0
+
+    def set_units(self, units: str) -> None:
+        """Redraw the marks and the sweep with 1-sigma in ``units`` (a running sweep goes on)."""
+        self.units, self._scale = units, rate_scale(units)
+        if self._run is not None:
+            self._draw_marks()
+            if self._sweep is not None:
+                self._draw(self._sweep)
 
     def clear(self) -> None:
         """Forget the last run (and stop its sweep)."""
         self.runner.cancel()
         self.plot.clear()
-        self.curves, self.marks, self._run = {}, {}, None
+        self.curves, self.marks, self._run, self._sweep = {}, {}, None, None
 
     def shutdown(self) -> None:
         """Cancel and wait for the sweep."""
@@ -105,21 +117,26 @@ class TradeoffPage:
     def show_result(self, r: FusionResult, tradeoff: Tradeoff | None = None) -> None:
         """Draw the run's own VG1 and VG2 as the paper's points, and the sweep: ``tradeoff`` if given
         (or computed with the run), else computed now in the background on the run's data."""
-        self.plot.clear()
-        self.curves, self.marks, self._run = {}, {}, r
-        for key, hz, std in (("vg1", r.vg1_bandwidth_hz, r.vg1_std), ("vg2", r.vg2_bandwidth_hz, r.vg2_std)):
-            self.marks[key] = (hz, std)
-            color = METHOD_STYLE[key][1]
-            self.plot.plot(
-                [hz], [std], pen=None, symbol="star", symbolSize=16, symbolBrush=color, symbolPen=AXIS_COLOR,
-                name=f"paper's {key.upper()} (this run): {hz:.3g} Hz, 1σ {std:.3g}",
-            )  # fmt: skip
+        self._run, self._sweep = r, None
+        self._draw_marks()
         tradeoff = tradeoff if tradeoff is not None else r.tradeoff
         if tradeoff is not None:
             self._draw(tradeoff)
         else:
             self._title("computing the sweep…")
             self.runner.submit(lambda progress: tradeoff_sweep(r, r.fused, progress))
+
+    def _draw_marks(self) -> None:
+        """The run's VG1 and VG2 (``marks``: bandwidth [Hz], 1-sigma [deg/s]) on a cleared plot."""
+        r = self._run
+        self.plot.clear()
+        self.curves, self.marks = {}, {}
+        for key, hz, std in (("vg1", r.vg1_bandwidth_hz, r.vg1_std), ("vg2", r.vg2_bandwidth_hz, r.vg2_std)):
+            self.marks[key] = (hz, std)
+            color, shown = METHOD_STYLE[key][1], std * self._scale
+            name = f"paper's {key.upper()} (this run): {hz:.3g} Hz, 1σ {shown:.3g} {self.units}"
+            star = {"symbol": "star", "symbolSize": 16, "symbolBrush": color, "symbolPen": AXIS_COLOR}
+            self.plot.plot([hz], [shown], pen=None, name=name, **star)
 
     def _on_progress(self, fraction: float) -> None:
         self._title(f"computing the sweep… {fraction:.0%}")
@@ -132,10 +149,12 @@ class TradeoffPage:
             self._draw(tradeoff)
 
     def _draw(self, tradeoff: Tradeoff) -> None:
+        self._sweep = tradeoff
         for key, std in tradeoff.std.items():
             self.curves[key] = self.plot.plot(
-                tradeoff.bandwidths_hz, std, pen=_pen(key), name=METHOD_STYLE[key][0], symbol="o",
-                symbolSize=6, symbolBrush=METHOD_STYLE[key][1], symbolPen=None,
+                tradeoff.bandwidths_hz, np.asarray(std) * self._scale, pen=_pen(key),
+                name=METHOD_STYLE[key][0], symbol="o", symbolSize=6, symbolBrush=METHOD_STYLE[key][1],
+                symbolPen=None,
             )  # fmt: skip
         self._title(f"sweep on the first {tradeoff.samples:,} samples")
 

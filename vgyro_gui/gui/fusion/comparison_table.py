@@ -1,15 +1,15 @@
 """The Fusion tab's comparison at equal bandwidth: every output's 1-sigma, ARW and bias-instability
-levels, turntable RMS and bandwidth (``FusionResult.metrics``), as the core computed them."""
+levels, turntable RMS and bandwidth (``FusionResult.metrics``), as the core computed them, shown in the
+display unit of :meth:`ComparisonTable.set_units` (the levels in SI with rad/s)."""
 
 from __future__ import annotations
 
 from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QHeaderView, QTableWidget, QTableWidgetItem
 
+from vgyro_gui.core.display_units import coefficient_unit, rate_scale
 from vgyro_gui.core.fusion.pipeline import FusionResult
 
-COLUMNS = ("output", "1σ (deg/s)", "ARW (deg/√h)", "BI level (deg/h)", "turntable RMS (deg/s)",
-           "bandwidth (Hz)")  # fmt: skip
 #: row labels of the metrics' keys
 LABELS = {
     "mean": "plain mean (unfiltered)",
@@ -23,15 +23,34 @@ LABELS = {
 }
 
 
-def _fmt(value: float | None, digits: int = 4) -> str:
-    return "—" if value is None else f"{value:.{digits}g}"
+def _fmt(value: float | None, digits: int = 4, factor: float = 1.0) -> str:
+    return "—" if value is None else f"{value * factor:.{digits}g}"
 
 
-def comparison_rows(r: FusionResult) -> list[list[str]]:
-    """The table's text, row by row."""
+def _factors(units: str) -> tuple[tuple[str, str, str], tuple[float, float, float]]:
+    """``((rate, ARW, BI) units, their factors from deg/s, deg/√h, deg/h)`` for the display unit."""
+    arw_unit, arw = coefficient_unit("angle_random_walk", units, "deg/√h")
+    bi_unit, bi = coefficient_unit("bias_instability", units, "deg/h")
+    return (units, arw_unit, bi_unit), (rate_scale(units), arw, bi)
+
+
+def columns(units: str = "deg/s") -> tuple[str, ...]:
+    """The headers with the display unit ``units``."""
+    (rate, arw, bi), _ = _factors(units)
+    return ("output", f"1σ ({rate})", f"ARW ({arw})", f"BI level ({bi})", f"turntable RMS ({rate})",
+            "bandwidth (Hz)")  # fmt: skip
+
+
+#: the headers in deg/s (the report's)
+COLUMNS = columns()
+
+
+def comparison_rows(r: FusionResult, units: str = "deg/s") -> list[list[str]]:
+    """The table's text, row by row, in the display unit ``units``."""
+    _, (rate, arw, bi) = _factors(units)
     return [
-        [LABELS.get(key, key), _fmt(m.std, 5), _fmt(m.arw_deg_rh), _fmt(m.bi_deg_h), _fmt(m.dynamic_rms),
-         _fmt(m.bandwidth_hz)]
+        [LABELS.get(key, key), _fmt(m.std, 5, rate), _fmt(m.arw_deg_rh, 4, arw), _fmt(m.bi_deg_h, 4, bi),
+         _fmt(m.dynamic_rms, 4, rate), _fmt(m.bandwidth_hz)]
         for key, m in r.metrics.items()
     ]  # fmt: skip
 
@@ -48,14 +67,24 @@ class ComparisonTable(QTableWidget):
         # columns as wide as their numbers (a horizontal scroll bar when the pane is narrow), never elided
         self.horizontalHeader().setSectionResizeMode(QHeaderView.ResizeToContents)
         self.horizontalHeader().setStretchLastSection(True)
+        self.units = "deg/s"
+        self._result: FusionResult | None = None
         self.setToolTip(
             "ARW level: σ(τ)√τ at τ ≥ max(1 s, 1/bandwidth); BI level: the curve's minimum / 0.664\n"
             "(an upper bound where the curve still falls). See docs/fusion.md."
         )
 
+    def set_units(self, units: str) -> None:
+        """Show the headers and the last run's numbers in the display unit ``units``."""
+        self.units = units
+        self.setHorizontalHeaderLabels(columns(units))
+        if self._result is not None:
+            self.show_result(self._result)
+
     def show_result(self, r: FusionResult) -> None:
         """Fill the table from a finished run."""
-        rows = comparison_rows(r)
+        self._result = r
+        rows = comparison_rows(r, self.units)
         self.setRowCount(len(rows))
         for row, cells in enumerate(rows):
             for col, text in enumerate(cells):

@@ -4,7 +4,7 @@ Blocks arrive on the GUI thread (:meth:`LiveFusion.feed`, new frames only) and g
 thread runs them through two :class:`~vgyro_gui.core.kalman.filter.StreamingFilter` (the models of the latest
 fusion run: the current parameters) and writes the outputs into a preallocated window; a ``QTimer``
 snapshots the window and redraws, so the display never runs per frame and a slow display never holds up
-the filters.
+the filters. The plot and the 1-sigma line show the Fusion tab's display unit (:meth:`LiveFusion.set_units`).
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ from PySide6.QtWidgets import QLabel, QVBoxLayout, QWidget
 
 from vgyro_gui.core.kalman.filter import LinearGaussianModel, StreamingFilter
 from vgyro_gui.gui.fusion.plots import MEAN_COLOR, VG1_COLOR, VG2_COLOR, curve, styled_plot
+from vgyro_gui.gui.fusion.units import ShownRates
 from vgyro_gui.io.gaps import fill_missing_rows
 
 #: seconds of live output kept and drawn
@@ -87,6 +88,8 @@ class LiveFusion(QWidget):
         self._redraws = 0
         widget = pg.PlotWidget(background="w")
         self.plot = styled_plot(widget.getPlotItem(), "Live fusion (last minute)", "rate (deg/s)")
+        self._shown = ShownRates()
+        self._shown.label(self.plot, "left", "rate ({unit})")
         self._curves = {
             "mean": curve(self.plot, MEAN_COLOR, "plain mean", 1.0),
             "vg1": curve(self.plot, VG1_COLOR, "VG1", 1.6),
@@ -147,6 +150,13 @@ class LiveFusion(QWidget):
         self._columns, self._stream_gyros = columns, int(of if of is not None else n)
         if self._enabled:
             self._restart()
+
+    def set_units(self, units: str) -> None:
+        """Show the live curves and 1-sigma in the display unit ``units``."""
+        self._shown.set_units(units)
+        if self._drawn_total:
+            self._drawn_total = -1  # the 1-sigma line again, in the new unit
+            self._redraw()
 
     def set_enabled(self, on: bool) -> None:
         """Start or stop live fusion."""
@@ -248,14 +258,16 @@ class LiveFusion(QWidget):
         self._redraws += 1
         t, outputs = data[0], dict(zip(("mean", "vg1", "vg2"), data[1:]))
         for key, item in self._curves.items():
-            item.setData(t, outputs[key])
+            self._shown.set_data(item, t, outputs[key])
         skip = max(0, int(LIVE_WARMUP_S * self._rate_hz) - (total - data.shape[1]))
         if data.shape[1] - skip < 10:
             self.stats.setText(f"{total:,} samples fused; 1σ after the first {LIVE_WARMUP_S:g} s")
             return
         std = {key: float(np.nanstd(x[skip:])) for key, x in outputs.items()}  # NaN: dropped frames
         ratio = std["vg1"] / std["vg2"] if std["vg2"] > 0 else float("nan")
+        std = {key: value * self._shown.scale for key, value in std.items()}
         self.stats.setText(
-            f"{total:,} samples fused. 1σ over the window (deg/s): plain mean {std['mean']:.4g}, "
+            f"{total:,} samples fused. 1σ over the window ({self._shown.units}): "
+            f"plain mean {std['mean']:.4g}, "
             f"VG1 {std['vg1']:.4g}, VG2 {std['vg2']:.4g};  VG1 / VG2 = {ratio:.3g}"
         )

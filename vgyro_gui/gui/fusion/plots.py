@@ -22,6 +22,7 @@ from PySide6.QtWidgets import QTabWidget, QWidget
 
 from vgyro_gui.core.fusion.pipeline import FusionResult, PartialFusion
 from vgyro_gui.gui.fusion.bandwidth_plots import METHOD_STYLE, ResponsePage, TradeoffPage
+from vgyro_gui.gui.fusion.units import ShownRates
 from vgyro_gui.gui.widgets.allan_plot import AllanPlot, LogAxis
 from vgyro_gui.gui.widgets.palette import OUTPUT_COLOURS, gyro_colour, output_pen, output_z
 
@@ -126,26 +127,27 @@ class FusionPlots(QTabWidget):
     def __init__(self, parent: QWidget | None = None) -> None:
         super().__init__(parent)
         self.setDocumentMode(True)
+        self.shown = ShownRates()  # every rate curve and rate axis label, in the display unit
         self._drift = pg.GraphicsLayoutWidget()
         self._drift.setBackground("w")
         self.addTab(self._drift, "Drift (Fig. 5)")
         self._layouts: dict[int, pg.GraphicsLayout] = {}  # id(plot) -> its page's layout (with legend)
-        self.compare = self._page("VG1 vs VG2 (Fig. 7-9)", "Virtual gyroscope outputs", "rate (deg/s)")
-        self.arma = self._page("ARMA (Fig. 6)", "VG1 output and the ARMA model", "rate (deg/s)")
+        self.compare = self._page("VG1 vs VG2 (Fig. 7-9)", "Virtual gyroscope outputs", "rate ({unit})")
+        self.arma = self._page("ARMA (Fig. 6)", "VG1 output and the ARMA model", "rate ({unit})")
         self.running = self._page(
-            "Running 1σ", "1σ of each output from the end of the warm-up", "1σ (deg/s)", "samples"
+            "Running 1σ", "1σ of each output from the end of the warm-up", "1σ ({unit})", "samples"
         )
         self.running.setLogMode(x=True, y=True)
         self.allan = AllanPlot(units="deg/s")
         self.allan.legend.setColumnCount(2)  # shorter: in the top right, above the curves there
         self.addTab(self.allan, "Allan")
-        self.dynamic = self._page("Dynamic", "Turntable profile through the filters", "rate (deg/s)")
+        self.dynamic = self._page("Dynamic", "Turntable profile through the filters", "rate ({unit})")
         self.response = ResponsePage(
             self._log_page("Response", "Frequency response", "gain relative to DC", "f (Hz)")
         )
         self.tradeoff = TradeoffPage(
             self._log_page(
-                "Trade-off", "Trade-off: static 1σ against bandwidth", "1σ (deg/s)", "bandwidth (Hz)"
+                "Trade-off", "Trade-off: static 1σ against bandwidth", "1σ ({unit})", "bandwidth (Hz)"
             )
         )
         self._gyro_plots: list[pg.PlotItem] = []
@@ -172,6 +174,7 @@ class FusionPlots(QTabWidget):
         }
         self._names: tuple[str, ...] = ()
         self._fused_id = 0
+        self._compare_range: tuple[float, float] | None = None  # deg/s
 
     @property
     def compare_curves(self) -> tuple[pg.PlotDataItem, pg.PlotDataItem]:
@@ -184,6 +187,7 @@ class FusionPlots(QTabWidget):
         widget.setBackground("w")
         self.addTab(widget, tab)
         plot = styled_plot(widget.ci.addPlot(row=1, col=0), title, left, bottom)
+        self.shown.label(plot, "left", left)
         legend_above(widget.ci, plot)
         self._layouts[id(plot)] = widget.ci
         return plot
@@ -202,6 +206,7 @@ class FusionPlots(QTabWidget):
         )
         self.addTab(widget, tab)
         plot = styled_plot(widget.getPlotItem(), title, left, bottom)
+        self.shown.label(plot, "left", left)
         plot.setLogMode(x=True, y=True)
         plot.legend.setColumnCount(1)
         return plot
@@ -229,13 +234,11 @@ class FusionPlots(QTabWidget):
     def clear_results(self) -> None:
         """Forget the last run (a new recording)."""
         self._fused_id = 0
-        for item in [*self._compare_curves, *self._arma_curves, *self._dynamic_curves.values()]:
-            item.setData([], [])
-        for vg1, vg2, raw in self._drift_curves:
-            for item in (vg1, vg2, raw):
-                item.setData([], [])
-        for item in self._running_curves.values():
-            item.setData([], [])
+        self._compare_range = None
+        drift = [item for curves in self._drift_curves for item in curves]
+        for item in [*self._compare_curves, *self._arma_curves, *self._dynamic_curves.values(), *drift,
+                     *self._running_curves.values()]:  # fmt: skip
+            self.shown.set_data(item, [], [])
         self.allan.clear()
         self.response.clear()
         self.tradeoff.clear()
@@ -255,8 +258,8 @@ class FusionPlots(QTabWidget):
             self._start_run(r.fused, r.warmup_samples, r.rate_hz)
         self._draw_outputs(t, r.vg1, r.vg2, r.warmup_samples)
         self._set_running("mean", r.mean, r.warmup_samples)
-        self._arma_curves[0].setData(t, r.vg1)
-        self._arma_curves[1].setData(t, r.arma.one_step_prediction(r.vg1))
+        self.shown.set_data(self._arma_curves[0], t, r.vg1)
+        self.shown.set_data(self._arma_curves[1], t, r.arma.one_step_prediction(r.vg1))
         self.arma.setTitle(f"VG1 output and its {r.arma.message}", color=AXIS_COLOR, size="10pt")
         window = min(r.samples, r.warmup_samples + int(30 * r.rate_hz))
         self.arma.setXRange(t[r.warmup_samples], t[window - 1], padding=0.02)
@@ -287,18 +290,22 @@ class FusionPlots(QTabWidget):
         for k, (key, x) in enumerate((("vg1", vg1), ("vg2", vg2))):
             if x is None:
                 continue
-            self._compare_curves[k].setData(t[: x.size], x)
+            self.shown.set_data(self._compare_curves[k], t[: x.size], x)
             for curves in self._drift_curves:
-                curves[k].setData(t[: x.size], x)
+                self.shown.set_data(curves[k], t[: x.size], x)
             self._set_running(key, x, warmup)
-        y_range = robust_range([vg1, vg2], warmup)
-        if y_range is not None:
-            self.compare.setYRange(*y_range, padding=0)
+        self._compare_range = robust_range([vg1, vg2], warmup)  # deg/s
+        self._show_compare_range()
+
+    def _show_compare_range(self) -> None:
+        if self._compare_range is not None:
+            lo, hi = self._compare_range
+            self.compare.setYRange(lo * self.shown.scale, hi * self.shown.scale, padding=0)
 
     def _show_dynamic(self, r: FusionResult) -> None:
         trace = None if r.dynamic is None else r.dynamic.trace
         for key, item in self._dynamic_curves.items():
-            item.setData([], []) if trace is None else item.setData(trace.t, getattr(trace, key))
+            self.shown.set_data(item, *(([], []) if trace is None else (trace.t, getattr(trace, key))))
 
     def _start_run(self, fused: np.ndarray, warmup: int, rate_hz: float) -> None:
         """New data: (re)build one plot per gyro and draw the raw drift once."""
@@ -308,27 +315,30 @@ class FusionPlots(QTabWidget):
             self._build_gyro_plots(n)
         t = np.arange(fused.shape[0]) / rate_hz
         for i, (vg1, vg2, raw) in enumerate(self._drift_curves):
-            raw.setData(t, fused[:, i])
-            vg1.setData([], [])
-            vg2.setData([], [])
+            self.shown.set_data(raw, t, fused[:, i])
+            self.shown.set_data(vg1, [], [])
+            self.shown.set_data(vg2, [], [])
             self._set_running(f"gyro{i}", fused[:, i], warmup)
         for region in [*self._warmup_regions, self._compare_warmup]:
             region.setRegion((0.0, warmup / rate_hz))
         for item in [*self._compare_curves, *self._arma_curves]:
-            item.setData([], [])
+            self.shown.set_data(item, [], [])
         for key in ("vg1", "vg2", "mean"):
             if key in self._running_curves:
-                self._running_curves[key].setData([], [])
+                self.shown.set_data(self._running_curves[key], [], [])
 
     def _build_gyro_plots(self, n: int) -> None:
         """One plot per gyro under a one-line legend of its own (a legend inside a plot hid the drift)."""
+        self.shown.forget([*self._gyro_plots, *(item for curves in self._drift_curves for item in curves)])
         self._drift.clear()
         self._gyro_plots, self._drift_curves, self._warmup_regions = [], [], []
         legend = pg.LegendItem(labelTextColor=AXIS_COLOR, colCount=3, brush=LEGEND_BRUSH, pen=LEGEND_PEN)
         self._drift.addItem(legend, row=0, col=0)
         for i in range(n):
             plot = self._drift.addPlot(row=i + 1, col=0)
-            styled_plot(plot, "", f"gyro{i + 1} (deg/s)", "time (s)" if i == n - 1 else "")
+            name = self._names[i] if i < len(self._names) else f"gyro{i + 1}"
+            styled_plot(plot, "", "", "time (s)" if i == n - 1 else "")
+            self.shown.label(plot, "left", f"{name} ({{unit}})")
             plot.setTitle(None)  # no empty title rows between the plots
             plot.legend.setVisible(False)
             if i:
@@ -357,7 +367,7 @@ class FusionPlots(QTabWidget):
         self._names = names
         for i, plot in enumerate(self._gyro_plots):
             if i < len(names):
-                plot.setLabel("left", f"{names[i]} (deg/s)", color=AXIS_COLOR)
+                self.shown.label(plot, "left", f"{names[i]} ({{unit}})")
 
     def _set_running(self, key: str, x: np.ndarray, warmup: int) -> None:
         if key not in self._running_curves:
@@ -369,4 +379,12 @@ class FusionPlots(QTabWidget):
                 label = {"mean": "plain mean", "vg1": "VG1", "vg2": "VG2"}[key]
                 self._running_curves[key] = output_curve(self.running, key, label, 1.8)
         k, s = running_std(x, warmup)
-        self._running_curves[key].setData(k, s)
+        self.shown.set_data(self._running_curves[key], k, s)
+
+    def set_units(self, units: str) -> None:
+        """Show every page's rates in ``units`` (one of ``core.display_units.DISPLAY_UNITS``): the curves,
+        the axis labels, the Allan page and the trade-off (the run's data stay in deg/s)."""
+        self.shown.set_units(units)
+        self._show_compare_range()
+        self.allan.set_units(units)
+        self.tradeoff.set_units(units)

@@ -2,7 +2,8 @@
 
 It shows what a :class:`~vgyro_gui.core.fusion.pipeline.FusionResult` holds, formatted by :func:`fmt` (which
 the tests and the report use too, so what is shown is exactly what the core computed, to the digits
-shown).
+shown). Rates show in the display unit of :meth:`FusionResults.set_units` (the result stays in deg/s;
+the report's texts are in deg/s, the functions' default).
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
+from vgyro_gui.core.display_units import rate_scale
 from vgyro_gui.core.fusion.diagnosis import LAG_FACTOR, why_text
 from vgyro_gui.core.fusion.pipeline import FusionResult
 from vgyro_gui.gui.fusion.comparison_table import ComparisonTable
@@ -30,6 +32,7 @@ from vgyro_gui.gui.widgets.table_copy import install_copy
 #: the paper's ratios VG1/VG2 on 6,000, 60,000 and 90,000 samples (Section 5)
 PAPER_RATIOS = {6_000: 1.4311, 60_000: 1.4230, 90_000: 1.5223}
 SELECTION_TEXT = {"fixed": "fixed order", "aic": "order chosen by AIC", "bic": "order chosen by BIC"}
+#: the table's headers in deg/s (:func:`columns` for another display unit)
 COLUMNS = ("output", "1σ (deg/s)", "1σ / mean's", "turntable RMS (deg/s)")
 #: background of a turntable RMS the fusion made worse than a single gyro (amber, as the Allan warnings)
 LAG_BACKGROUND = "#fff1c2"
@@ -38,6 +41,11 @@ LAG_BACKGROUND = "#fff1c2"
 def fmt(value: float | None, digits: int = 5) -> str:
     """A number as the tab shows it (``digits`` significant digits), "—" for None."""
     return "—" if value is None else f"{value:.{digits}g}"
+
+
+def columns(units: str = "deg/s") -> tuple[str, ...]:
+    """The table's headers with the display unit ``units``."""
+    return tuple(c.replace("deg/s", units) for c in COLUMNS)
 
 
 def result_rows(r: FusionResult) -> list[tuple[str, float, float | None]]:
@@ -49,22 +57,24 @@ def result_rows(r: FusionResult) -> list[tuple[str, float, float | None]]:
     return list(zip(labels, stds, rms))
 
 
-def lag_warning(r: FusionResult, rms: float | None) -> str | None:
-    """Why a virtual gyroscope's turntable RMS is flagged: more than the core's ``LAG_FACTOR`` times the
-    best single gyro's (the filter smooths by lagging behind the motion), or ``None``."""
+def lag_warning(r: FusionResult, rms: float | None, units: str = "deg/s") -> str | None:
+    """Why a virtual gyroscope's turntable RMS [deg/s] is flagged: more than the core's ``LAG_FACTOR``
+    times the best single gyro's (the filter smooths by lagging behind the motion), or ``None``; the
+    rates said in ``units``."""
     d = r.dynamic
     if d is None or rms is None or not min(d.single_rms) > 0 or not rms > LAG_FACTOR * min(d.single_rms):
         return None
-    best = min(d.single_rms)
+    best, scale = min(d.single_rms), rate_scale(units)
     return (
-        f"⚠ {rms:.3g} deg/s under motion, {rms / best:.0f}× the best single gyro's {best:.3g}: the filter\n"
+        f"⚠ {rms * scale:.3g} {units} under motion, {rms / best:.0f}× the best single gyro's"
+        f" {best * scale:.3g}: the filter\n"
         "lags behind the turntable (its small ω step buys a low static 1σ with lag).\n"
         "Raise the bandwidth (or the ω step σ') to follow motion, at the cost of static 1σ."
     )
 
 
-def arma_text(r: FusionResult) -> str:
-    """The ARMA model in the paper's notation, with its checks and criteria."""
+def arma_text(r: FusionResult, units: str = "deg/s") -> str:
+    """The ARMA model in the paper's notation, with its checks and criteria (σ² in ``units`` squared)."""
     a = r.arma
     ar = ", ".join(f"m{i + 1} = {v:.5f}" for i, v in enumerate(a.ar))
     ma = ", ".join(f"r{i + 1} = {v:.5f}" for i, v in enumerate(a.ma))
@@ -73,7 +83,7 @@ def arma_text(r: FusionResult) -> str:
     checks = f"stationary {'✔' if a.stationary else '✘'}   invertible {'✔' if a.invertible else '✘'}"
     return (
         f"<b>ARMA({a.order[0]}, {a.order[1]})</b> of VG1's output ({how}, {a.method.upper()}):"
-        f" {', '.join(x for x in (ar, ma) if x)}, σ² = {a.sigma2:.5g} (deg/s)²<br>"
+        f" {', '.join(x for x in (ar, ma) if x)}, σ² = {a.sigma2 * rate_scale(units) ** 2:.5g} ({units})²<br>"
         f"{checks}   AIC {a.aic:.1f}   BIC {a.bic:.1f}" + (f"<br><i>{a.message}</i>" if fallback else "")
     )
 
@@ -85,13 +95,13 @@ OMEGA_SOURCE_TEXT = {
 }
 
 
-def setup_text(r: FusionResult) -> str:
-    """Samples, warm-up, omega step, bandwidths and where the correlation came from."""
+def setup_text(r: FusionResult, units: str = "deg/s") -> str:
+    """Samples, warm-up, omega step (in ``units``), bandwidths and where the correlation came from."""
     rho = "edited by you" if r.correlation_given else "computed from the data"
     source = OMEGA_SOURCE_TEXT.get(r.omega_std_source, r.omega_std_source)
     return (
         f"{r.samples:,} samples at {r.rate_hz:g} Hz; 1σ after the first {r.warmup_samples:,} (warm-up). "
-        f"ω step σ' = {r.omega_std:.4g} deg/s ({source}); bandwidth VG1 "
+        f"ω step σ' = {r.omega_std * rate_scale(units):.4g} {units} ({source}); bandwidth VG1 "
         f"{r.vg1_bandwidth_hz:.3g} Hz, VG2 {r.vg2_bandwidth_hz:.3g} Hz; correlation {rho}."
     )
 
@@ -101,6 +111,8 @@ class FusionResults(QWidget):
 
     def __init__(self, parent: QWidget | None = None) -> None:
         super().__init__(parent)
+        self.units = "deg/s"
+        self._result: FusionResult | None = None
         self.ratio_label = QLabel("VG1 / VG2 = —")
         font = QFont(self.ratio_label.font())
         font.setPointSizeF(font.pointSizeF() * 1.9)
@@ -158,8 +170,17 @@ class FusionResults(QWidget):
         """While a run goes: keep the last numbers, say what is happening."""
         self.ratio_note.setText(message)
 
+    def set_units(self, units: str) -> None:
+        """Show the rates (headers, cells, texts) of the last run, and of the next ones, in ``units``."""
+        self.units = units
+        self.table.setHorizontalHeaderLabels([c.replace(" (", "\n(") for c in columns(units)])
+        self.comparison.set_units(units)
+        if self._result is not None:
+            self.show_result(self._result)
+
     def show_result(self, r: FusionResult) -> None:
         """Fill the headline, the table and the ARMA parameters from a finished run."""
+        self._result, units, scale = r, self.units, rate_scale(self.units)
         better = "lower" if r.ratio >= 1 else "higher"
         self.ratio_label.setText(f"VG1 / VG2 = {fmt(r.ratio, 4)}")
         self.ratio_label.setStyleSheet(f"color: {'#1d6b2f' if r.ratio > 1.05 else '#8a5a00'};")
@@ -171,17 +192,17 @@ class FusionResults(QWidget):
         )
         self.ratio_note.setText(
             f"VG2's 1σ is {fmt(r.ratio, 3)}× {better} than VG1's"
-            f" ({fmt(r.vg2_std, 4)} vs {fmt(r.vg1_std, 4)} deg/s); {reference}."
+            f" ({fmt(r.vg2_std * scale, 4)} vs {fmt(r.vg1_std * scale, 4)} {units}); {reference}."
         )
         rows = result_rows(r)
         self.table.setRowCount(len(rows))
         for row, (label, std, rms) in enumerate(rows):
-            lag = lag_warning(r, rms) if label.startswith("VG") else None
+            lag = lag_warning(r, rms, units) if label.startswith("VG") else None
             cells = (
                 label,
-                fmt(std),
+                fmt(std * scale),
                 f"{std / r.mean_std:.3g}" if r.mean_std > 0 else "—",
-                fmt(rms) + (" ⚠" if lag else ""),
+                fmt(None if rms is None else rms * scale) + (" ⚠" if lag else ""),
             )
             for col, text in enumerate(cells):
                 item = QTableWidgetItem(text)
@@ -194,8 +215,8 @@ class FusionResults(QWidget):
                     bold.setBold(True)
                     item.setFont(bold)
                 self.table.setItem(row, col, item)
-        self.arma_label.setText(arma_text(r))
-        self.why_label.setText(why_text(r))
+        self.arma_label.setText(arma_text(r, units))
+        self.why_label.setText(why_text(r, units))
         self.comparison.show_result(r)
 
     def shown_table(self) -> list[list[str]]:

@@ -10,7 +10,8 @@ never used), and stores the result there. The run is the core's
 :func:`~vgyro_gui.core.analysis.fuse_input` in a :class:`~vgyro_gui.gui.workers.TaskRunner`; its
 partial outputs (``on_partial``) come back through
 :class:`_PartialRelay`. Live fusion of the Acquisition tab's stream: :meth:`FusionTab.feed_live` and
-:mod:`~vgyro_gui.gui.fusion.live`.
+:mod:`~vgyro_gui.gui.fusion.live`. The "Units" combo (:mod:`~vgyro_gui.gui.fusion.units`) sets the
+display unit of every plot, table and text of the results; the run itself stays in deg/s.
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ from PySide6.QtWidgets import (
 
 from vgyro_gui.core.analysis import FusionInput, fuse_input, fusion_input
 from vgyro_gui.core.correlation import correlation_matrix
+from vgyro_gui.core.display_units import check_display_unit
 from vgyro_gui.core.fusion.pipeline import FusionResult, PartialFusion
 from vgyro_gui.errors import DataError
 from vgyro_gui.gui.analysis_service import AnalysisService
@@ -43,6 +45,7 @@ from vgyro_gui.gui.fusion.params import FusionParamsPanel
 from vgyro_gui.gui.fusion.plots import FusionPlots
 from vgyro_gui.gui.fusion.report import FORMATS, export_run
 from vgyro_gui.gui.fusion.results import FusionResults, setup_text
+from vgyro_gui.gui.fusion.units import remember_units, units_combo
 from vgyro_gui.gui.workers import TaskRunner
 from vgyro_gui.io.loader import Recording
 from vgyro_gui.workspace.model import Workspace
@@ -102,7 +105,9 @@ class FusionTab(QWidget):
         self.plots.addTab(self.live, "Live")
         self.live.status.connect(self._show_status)
         self.results = FusionResults()
+        self._done_text: str | None = None  # the status line of the last run, while it is shown
         self._build_layout()
+        self.set_units(self.units.currentText())
         self._sync_buttons(False)
         self.workspace.recording_changed.connect(self._open)
         self.workspace.noise_terms_changed.connect(self._on_terms)
@@ -126,6 +131,10 @@ class FusionTab(QWidget):
         self.export_button = QPushButton("Export…")
         self.export_button.setToolTip("Save the last run: an HTML report with its plots, JSON, or CSV")
         self.export_button.clicked.connect(self.export)
+        self.units = units_combo()
+        self.units.currentTextChanged.connect(self._on_units_chosen)
+        units_label = QLabel("Units")
+        units_label.setToolTip(self.units.toolTip())
 
         controls = QVBoxLayout()
         buttons = QHBoxLayout()
@@ -142,6 +151,8 @@ class FusionTab(QWidget):
         more = QHBoxLayout()
         more.addWidget(self.live_toggle)
         more.addStretch(1)
+        more.addWidget(units_label)
+        more.addWidget(self.units)
         more.addWidget(self.export_button)
         controls.addLayout(more)
         controls.addWidget(self.progress)
@@ -288,6 +299,27 @@ class FusionTab(QWidget):
         self._correlation_runner.shutdown()
         self._analyses.shutdown()
 
+    def set_units(self, units: str) -> None:
+        """Show the plots, the results and the live view in the display unit ``units`` (one of
+        ``core.display_units.DISPLAY_UNITS``), for the last run and the next ones, without running again."""
+        check_display_unit(units)
+        if self.units.currentText() != units:
+            self.units.setCurrentText(units)  # comes back here through _on_units_chosen
+            return
+        self.plots.set_units(units)
+        self.results.set_units(units)
+        self.live.set_units(units)
+        if self.last_run is not None and self.status.text() == self._done_text:  # still shown
+            self._show_done(self.last_run)
+
+    def _on_units_chosen(self, units: str) -> None:
+        remember_units(units)
+        self.set_units(units)
+
+    def _show_done(self, r: FusionResult) -> None:
+        self._show_status(f"Done. {setup_text(r, self.units.currentText())}")
+        self._done_text = self.status.text()
+
     # --------------------------------------------------------------- running
     @Slot()
     def run(self) -> None:
@@ -342,7 +374,7 @@ class FusionTab(QWidget):
         self.live.set_models(
             r.vg1_model, r.vg2_model, r.rate_hz, columns, columns and len(self.channels.names)
         )
-        self._show_status(f"Done. {setup_text(r)}")
+        self._show_done(r)
         self.fusion_finished.emit(self.last_run)
 
     def _on_failed(self, message: str) -> None:

@@ -28,6 +28,11 @@ from vgyro_gui.core.fusion.pipeline import GyroTermsUsed
 
 #: columns of the terms table: (header, GyroTermsUsed field, source key)
 TERM_COLUMNS = (("N  deg/√h", "N_deg_rh", "N"), ("K  deg/h^1.5", "K_deg_h15", "K"), ("Q  deg", "Q_deg", "Q"))
+#: the terms table's header tooltip: an input, in the customary units whatever the display unit
+TERMS_UNITS_TIP = (
+    "The filters' input, in the customary IEEE Std 952 units (N deg/√h, K deg/h^1.5, Q deg)\n"
+    "whatever the tab's Units choice (that one only changes the results shown)"
+)
 RHO_COMPUTED = "computed from the detrended drift (as in the paper's Table 2)"
 RHO_EDITED = "edited by you (Recompute restores the data's values)"
 
@@ -119,6 +124,8 @@ class TermsBox(_TableBox):
         self._base: tuple[GyroTermsUsed, ...] = ()
         self.table.setColumnCount(len(TERM_COLUMNS))
         self.table.setHorizontalHeaderLabels([c[0] for c in TERM_COLUMNS])
+        for col in range(len(TERM_COLUMNS)):
+            self.table.horizontalHeaderItem(col).setToolTip(TERMS_UNITS_TIP)
         self.button.clicked.connect(self._reset)
 
     def set_terms(self, terms: Sequence[GyroTermsUsed], source: str) -> None:
@@ -176,6 +183,8 @@ class TermsBox(_TableBox):
                 row.append(item)
             items.append(row)
         self._fill([t.name for t in self._base], [c[0] for c in TERM_COLUMNS], items)
+        for col in range(self.table.columnCount()):
+            self.table.horizontalHeaderItem(col).setToolTip(TERMS_UNITS_TIP)
 
     def _mark_edit(self, item: QTableWidgetItem) -> None:
         font = item.font()

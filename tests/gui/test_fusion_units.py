@@ -1,0 +1,129 @@
+"""The Fusion tab's "Units" combo: a switch rescales every plot curve, axis label, table cell and header
+of the run shown (and of the next runs) without running again; a switch back shows exactly the same."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from fusion_helpers import RUN_TIMEOUT_MS, fused_tab
+from PySide6.QtCore import QSettings
+
+from vgyro_gui.gui.fusion.results import fmt
+from vgyro_gui.gui.fusion.tab import FusionTab
+from vgyro_gui.gui.fusion.tables import TERMS_UNITS_TIP
+from vgyro_gui.gui.fusion.units import UNITS_KEY
+
+RAD = math.pi / 180
+
+
+@pytest.fixture
+def tab(qtbot):
+    tab = fused_tab(qtbot, preset="6,000 (paper Fig. 7)")
+    yield tab
+    tab.shutdown()
+
+
+def _headers(table) -> list[str]:
+    return [table.horizontalHeaderItem(c).text() for c in range(table.columnCount())]
+
+
+def _labels(tab) -> list[str]:
+    p = tab.plots
+    plots = [p.compare, p.arma, p.running, p.dynamic, p.tradeoff.plot, p.allan.plot, tab.live.plot]
+    return [plot.getAxis("left").labelText for plot in [*plots, *p._gyro_plots]]
+
+
+def _curves(tab) -> list:
+    p = tab.plots
+    items = [*p.compare_curves, *p._arma_curves, *p._running_curves.values(), *p._dynamic_curves.values()]
+    items += [item for curves in p._drift_curves for item in curves]
+    items += [p.allan.curve_item("VG1"), *p.tradeoff.plot.listDataItems()]
+    return items
+
+
+def _shown(tab) -> dict:
+    """Everything the switch changes, as drawn and read."""
+    return {
+        "table": tab.results.shown_table(),
+        "comparison": tab.results.comparison.shown_rows(),
+        "headers": _headers(tab.results.table) + _headers(tab.results.comparison),
+        "texts": [tab.results.ratio_note.text(), tab.results.arma_label.text(), tab.status.text()],
+        "labels": _labels(tab),
+        "y": [np.array(item.yData, copy=True) for item in _curves(tab)],
+        "compare_range": tab.plots.compare.viewRange()[1],
+    }
+
+
+def test_rad_s_rescales_every_table_and_plot_and_deg_s_comes_back_exactly(qtbot, tab):
+    r = tab.last_run
+    before = _shown(tab)
+    assert all("deg/s" in label for label in before["labels"][:5])
+
+    tab.units.setCurrentText("rad/s")  # as the user picks it
+    assert QSettings().value(UNITS_KEY) == "rad/s"
+    after = _shown(tab)
+    assert tab.last_run is r  # no new run: the same result, shown in another unit
+    # tables: each rate cell is the deg/s value x pi/180 (to the digits shown), headers name rad/s
+    for old, new in zip(before["table"], after["table"]):
+        assert float(new[1]) == pytest.approx(float(old[1]) * RAD, rel=1e-4)
+        assert new[2] == old[2]  # 1σ / mean's has no unit
+    assert after["table"][-1][1] == fmt(r.vg2_std * RAD)
+    assert after["headers"][1] == "1σ\n(rad/s)" and after["headers"][3] == "turntable RMS\n(rad/s)"
+    levels = 0
+    for row, m in zip(after["comparison"], r.metrics.values()):
+        assert float(row[1]) == pytest.approx(m.std * RAD, rel=1e-4)
+        if m.arw_deg_rh is not None and m.bi_deg_h is not None:
+            levels += 1
+            assert float(row[2]) == pytest.approx(m.arw_deg_rh * RAD / 60, rel=1e-3)  # deg/√h -> rad/s^0.5
+            assert float(row[3]) == pytest.approx(m.bi_deg_h * RAD / 3600, rel=1e-3)  # deg/h -> rad/s
+    assert levels  # at least one row shows both levels
+    si = ["1σ (rad/s)", "ARW (rad/s^0.5)", "BI level (rad/s)", "turntable RMS (rad/s)"]
+    assert after["headers"][5:9] == si
+    ratio_note, arma, status = after["texts"]
+    assert f"{fmt(r.vg2_std * RAD, 4)} vs {fmt(r.vg1_std * RAD, 4)} rad/s" in ratio_note
+    assert f"σ² = {r.arma.sigma2 * RAD**2:.5g} (rad/s)²" in arma
+    assert f"ω step σ' = {r.omega_std * RAD:.4g} rad/s" in status
+    # plots: every curve's y data x pi/180, every rate axis names rad/s
+    for old, new in zip(before["y"], after["y"]):
+        np.testing.assert_allclose(new, old * RAD, rtol=1e-12)
+    np.testing.assert_array_equal(tab.plots.compare_curves[0].yData, r.vg1 * RAD)
+    np.testing.assert_allclose(after["compare_range"], np.array(before["compare_range"]) * RAD, rtol=1e-9)
+    assert all("rad/s" in label and "deg" not in label for label in after["labels"]), after["labels"]
+    # the input table keeps its customary units, and says so
+    terms = tab.params.terms_table
+    assert _headers(terms)[0].startswith("N  deg/√h")
+    assert terms.horizontalHeaderItem(0).toolTip() == TERMS_UNITS_TIP
+
+    tab.units.setCurrentText("deg/s")
+    back = _shown(tab)
+    for key in ("table", "comparison", "headers", "texts", "labels"):
+        assert back[key] == before[key], key
+    for old, new in zip(before["y"], back["y"]):
+        np.testing.assert_array_equal(new, old)
+
+
+def test_the_next_run_shows_in_the_chosen_unit(qtbot, tab):
+    tab.set_units("deg/h")
+    with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS):
+        tab.run()
+    r = tab.last_run
+    assert tab.results.shown_table()[-2][1] == fmt(r.vg1_std * 3600)
+    np.testing.assert_array_equal(tab.plots.compare_curves[1].yData, r.vg2 * 3600)
+    assert tab.plots.compare.getAxis("left").labelText == "rate (deg/h)"
+    with pytest.raises(ValueError, match="unknown display unit"):
+        tab.set_units("rpm")
+
+
+def test_the_choice_is_remembered_and_deg_s_is_the_default(qtbot):
+    first = FusionTab()
+    qtbot.addWidget(first)
+    assert first.units.currentText() == "deg/s" and first.units.toolTip()
+    first.units.setCurrentText("rad/s")
+    second = FusionTab()
+    qtbot.addWidget(second)
+    assert second.units.currentText() == "rad/s"
+    assert second.plots.compare.getAxis("left").labelText == "rate (rad/s)"
+    for tab in (first, second):
+        tab.shutdown()
