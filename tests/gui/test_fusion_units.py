@@ -127,3 +127,21 @@ def test_the_choice_is_remembered_and_deg_s_is_the_default(qtbot):
     assert second.plots.compare.getAxis("left").labelText == "rate (rad/s)"
     for tab in (first, second):
         tab.shutdown()
+
+
+def test_the_report_is_in_deg_s_whatever_the_display_unit(qtbot, tab, tmp_path, monkeypatch):
+    from vgyro_gui.gui.fusion import tab as tab_module
+
+    seen = []
+    real_export = tab_module.export_run
+
+    def export_run(path, r, figures, source):  # the real export, noting the labels it drew
+        seen.append(_labels(tab)[:6])
+        real_export(path, r, figures, source)
+
+    monkeypatch.setattr(tab_module, "export_run", export_run)
+    tab.set_units("rad/s")
+    tab.export_to(tmp_path / "report.html")
+    assert seen and all("deg/s" in label for label in seen[0]), seen
+    assert "<th>1σ (deg/s)</th>" in (tmp_path / "report.html").read_text(encoding="utf-8")
+    assert all("rad/s" in label for label in _labels(tab))  # shown again as chosen

@@ -277,18 +277,23 @@ class FusionTab(QWidget):
             self.export_to(path)
 
     def export_to(self, path: str | Path) -> None:
-        """Export the last run to ``path`` (format from the suffix: .html, .json or .csv)."""
+        """Export the last run to ``path`` (format from the suffix: .html, .json or .csv), in deg/s
+        whatever the display unit (the report's figures are drawn in deg/s for it)."""
         if self.last_run is None:
             self.error.emit("Nothing to export yet: run the fusion first.")
             return
         source = (
             str(self.recording.path) if self.recording is not None and self.recording.path else "live data"
         )
+        shown = self.units.currentText()
+        self.plots.set_units("deg/s")  # the report is in deg/s throughout, its figures too
         try:
             export_run(path, self.last_run, self.plots.figures(), source)
         except DataError as exc:
             self.error.emit(str(exc))
             return
+        finally:
+            self.plots.set_units(shown)
         self._show_status(f"Exported {FORMATS[Path(path).suffix.lower()]} to {path}")
 
     def shutdown(self) -> None:

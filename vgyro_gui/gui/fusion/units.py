@@ -23,7 +23,7 @@ AXIS_COLOR = "#303030"  # as plots.AXIS_COLOR
 UNITS_TIP = (
     "Unit of the rates shown in the Fusion plots and results tables (deg/s, deg/h, rad/s); with rad/s the\n"
     "ARW and BI levels show in SI too. The run is kept in deg/s: switching redraws, it does not run again.\n"
-    "The noise-terms table, the ω step and the exports keep their own units."
+    "The noise-terms table and the ω step keep their units; the exports (report, JSON, CSV) are in deg/s."
 )
 
 
