@@ -37,7 +37,8 @@ def timed(function, *args, **kwargs):
     return result, time.perf_counter() - start
 
 
-#: run in a child: peak RSS growth of one read, bytes ("load" = load_recording, "loadtxt" = bare)
+#: run in a child: peak RSS growth of one read, bytes ("load" = load_recording; bare: "loadtxt" for a
+#: CSV, "npload" for an .npz)
 _CHILD = """
 import sys
 import numpy as np
@@ -50,6 +51,9 @@ with open("/proc/self/clear_refs", "w") as refs:
 before = status("VmRSS")
 if how == "load":
     load_recording(path)
+elif how == "npload":
+    archive = np.load(path)
+    arrays = [archive[key] for key in archive.files]
 else:
     np.loadtxt(path, delimiter=",", skiprows=skip)
 print(status("VmHWM") - before)
@@ -93,6 +97,11 @@ def main() -> None:
             f"peak memory over the numbers' float64 size ({numbers / 1e6:.0f} MB): "
             f"load_recording {load_peak / numbers:.2f}, np.loadtxt {bare_peak / numbers:.2f}, "
             f"ratio {load_peak / bare_peak:.2f}"
+        )
+        npz_peak, bare_npz_peak = peak_growth(npz, "load", 0), peak_growth(npz, "npload", 0)
+        print(
+            f"  .npz: load_recording {npz_peak / numbers:.2f}, np.load of every array "
+            f"{bare_npz_peak / numbers:.2f}, ratio {npz_peak / bare_npz_peak:.2f}"
         )
 
         text = csv.read_text()

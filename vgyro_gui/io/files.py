@@ -135,6 +135,25 @@ def open_regular(path: str | os.PathLike[str], what: str = "file") -> Iterator[t
             raise DataError(f"{name}: cannot read: {exc.strerror or exc}") from None
 
 
+@contextmanager
+def open_bounded(path: str | os.PathLike[str], limit: int, what: str = "file") -> Iterator[BinaryIO]:
+    """Open the regular file ``path`` for reading (:func:`open_regular`), refused up front when it
+    holds more than ``limit`` bytes.
+
+    Raises
+    ------
+    DataError
+        For a missing, unreadable or non-regular file, or one larger than ``limit`` bytes.
+    """
+    info = check_readable(path, what)
+    if info.st_size > limit:
+        raise DataError(
+            f"{path}: {megabytes(info.st_size)}, more than the {megabytes(limit)} a {what} may have here"
+        )
+    with open_regular(path, what) as (stream, _size):
+        yield stream
+
+
 def read_bounded(path: str | os.PathLike[str], limit: int, what: str = "file") -> bytes:
     """The bytes of the regular file ``path``, refused up front when it holds more than ``limit``.
 
@@ -144,17 +163,12 @@ def read_bounded(path: str | os.PathLike[str], limit: int, what: str = "file") -
         For a missing, unreadable or non-regular file, or one larger than ``limit`` bytes. A file
         that grows while it is read (a recording still being written) is read as it was at the start.
     """
-    name = str(path)
-    info = check_readable(path, what)
-    if info.st_size > limit:
-        raise DataError(
-            f"{name}: {megabytes(info.st_size)}, more than the {megabytes(limit)} a {what} may have here"
-        )
-    with open_regular(path, what) as (stream, size):
+    with open_bounded(path, limit, what) as stream:
+        size = os.fstat(stream.fileno()).st_size
         try:
-            return stream.read(size)
+            return stream.read(min(size, limit))
         except MemoryError:
-            raise DataError(f"{name}: {megabytes(size)}, more than the memory free to read it") from None
+            raise DataError(f"{path}: {megabytes(size)}, more than the memory free to read it") from None
 
 
 def available_memory() -> int:

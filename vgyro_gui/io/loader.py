@@ -51,7 +51,7 @@ from vgyro_gui.io.clock import (
 )
 from vgyro_gui.io.column_roles import AUX_PREFIXES, aux_unit
 from vgyro_gui.io.csv_stream import read_table
-from vgyro_gui.io.files import read_bounded, recording_byte_limit
+from vgyro_gui.io.files import open_bounded, recording_byte_limit
 from vgyro_gui.io.gaps import Gap, find_gaps, grid_positions, seq_positions
 from vgyro_gui.io.readers import (
     Sidecar,
@@ -288,7 +288,8 @@ def load_recording(
         if file.suffix.lower() == ".npz":
             if time_column is not None or gyro_columns is not None:
                 raise DataError(f"{name}: an .npz names its arrays; --time-column/--gyro-columns are for CSV")
-            source = read_npz(read_bounded(file, recording_byte_limit(), "recording"), name)
+            with open_bounded(file, recording_byte_limit(), "recording") as stream:
+                source = read_npz(stream, name)
         else:
             table = read_table(file, progress=progress)
             source = source_from_table(

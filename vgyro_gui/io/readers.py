@@ -13,6 +13,7 @@ import zlib
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import BinaryIO
 
 import numpy as np
 from numpy.typing import NDArray
@@ -310,11 +311,12 @@ def _npz_text(array: np.ndarray) -> str:
     return str(array.item() if array.ndim == 0 else array.tolist())
 
 
-def read_npz(data: bytes, name: str) -> Source:
-    """A :class:`Source` from the bytes of an ``.npz``: arrays ``gyros`` (N x n or N), optional
-    ``t``, ``host_t``, ``seq``, ``names``, ``units``, ``data_type``, ``rate_hz``, ``comments``."""
+def read_npz(data: bytes | BinaryIO, name: str) -> Source:
+    """A :class:`Source` from an ``.npz`` (its bytes, or the open file: its arrays are then read from
+    the file one by one, not through a copy of the whole file): arrays ``gyros`` (N x n or N),
+    optional ``t``, ``host_t``, ``seq``, ``names``, ``units``, ``data_type``, ``rate_hz``, ``comments``."""
     try:
-        archive = np.load(io.BytesIO(data), allow_pickle=False)
+        archive = np.load(io.BytesIO(data) if isinstance(data, bytes) else data, allow_pickle=False)
         if not isinstance(archive, np.lib.npyio.NpzFile):
             raise DataError(f"{name}: a single NumPy array, not an .npz archive with a 'gyros' array")
         with archive:
@@ -333,7 +335,7 @@ def read_npz(data: bytes, name: str) -> Source:
         gyros = gyros[:, None]
     if gyros.ndim != 2 or gyros.shape[1] == 0 or not np.issubdtype(gyros.dtype, np.number):
         raise DataError(f"{name}: 'gyros' must be an N x n array of numbers, not {gyros.dtype} {gyros.shape}")
-    gyros = gyros.astype(np.float64)
+    gyros = gyros.astype(np.float64, copy=False)
     names = tuple(str(v) for v in arrays["names"].ravel()) if "names" in arrays else ()
     if not names:
         names = tuple(f"gyro{i + 1}" for i in range(gyros.shape[1]))
