@@ -82,6 +82,12 @@ def test_fuse_rad_s_converts_the_rates_and_the_levels(capsys, recording):
 
     assert arw(si) == pytest.approx(arw(default) * DEG / 60, rel=1e-3)
 
+    def sigma2(text):  # the ARMA model's innovation variance, in the display unit squared
+        return float(re.search(r"sigma2=(\S+) \(([^)]+)\)\^2", text).group(1))
+
+    assert "(rad/s)^2" in si and "(deg/s)^2" in default
+    assert sigma2(si) == pytest.approx(sigma2(default) * DEG**2, rel=1e-3)
+
 
 def test_unknown_display_unit_is_refused(capsys, recording):
     with pytest.raises(SystemExit) as exc:

@@ -207,7 +207,7 @@ def run(args: argparse.Namespace) -> int:
 
 def result_to_text(result: FusionResult, units: str = "deg/s") -> str:
     """A readable summary: the 1-sigma table, the ARMA model and the dynamic check; rates in the
-    display unit ``units`` (``sigma2``, the ARMA model's innovation variance, stays in (deg/s)^2)."""
+    display unit ``units`` (``sigma2``, the ARMA model's innovation variance, in units^2)."""
     scale = rate_scale(units)
     dyn = result.dynamic
     rms = {} if dyn is None else {**dict(zip(dyn.names, dyn.single_rms)), "mean": dyn.mean_rms}
@@ -227,11 +227,11 @@ def result_to_text(result: FusionResult, units: str = "deg/s") -> str:
     lines.append(f"ratio VG1/VG2: {result.ratio:.4f}")
     lines.append(
         f"ARMA model of VG1: ar={[round(float(v), 5) for v in a.ar]} "
-        f"ma={[round(float(v), 5) for v in a.ma]} sigma2={a.sigma2:.5g} ({a.message})"
+        f"ma={[round(float(v), 5) for v in a.ma]} sigma2={a.sigma2 * scale**2:.5g} ({units})^2 ({a.message})"
     )
     from vgyro_gui.core.fusion.diagnosis import why_text
 
-    why = why_text(result)
+    why = why_text(result, units)
     if why:
         lines.append(why)
     for t in result.terms:
