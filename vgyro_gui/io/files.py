@@ -6,17 +6,20 @@ Every file vgyro reads (recordings, ``--params`` documents, sessions, sidecars) 
   device such as ``/dev/zero`` or ``/dev/urandom`` never ends, a socket cannot be read as a file)
   before anything is opened, with a one-line :class:`~vgyro_gui.errors.DataError`. A directory is
   accepted only where the caller reads directories (a ROS 2 bag: ``metadata.yaml`` inside).
-- :func:`read_bounded` reads at most ``limit`` bytes, and refuses a file that is larger up front.
-  The file is opened with ``O_NONBLOCK`` so that a FIFO swapped in after the check cannot hang it.
+- :func:`read_bounded` reads at most ``limit`` bytes, and refuses a file that is larger up front;
+  :func:`open_bounded` is the same check for a reader that takes the open file (the ``.npz``
+  reader: its arrays are read from the file, not from a copy of it). The file is opened with
+  ``O_NONBLOCK`` so that a FIFO swapped in after the check cannot hang it.
 - :func:`read_json` accepts a UTF-8 byte-order mark, and refuses documents larger than
   :data:`JSON_MAX_BYTES` or nested deeper than :data:`JSON_MAX_DEPTH` (Python's parser would
   otherwise die of a ``RecursionError`` on 100,000 brackets).
 - :func:`open_regular` opens a regular file without blocking, for readers that stream
   (:mod:`.csv_stream`); :func:`available_memory` is what they may fill (``MemAvailable``, and the
   room under ``ulimit -v`` or a cgroup limit).
-- :func:`recording_byte_limit` is the largest ``.npz`` recording this machine can load: its bytes
-  and arrays are held together, a compressed archive may expand, so a file of ``S`` bytes may
-  need up to ``8 S`` bytes of memory; it must fit in the memory available.
+- :func:`recording_byte_limit` is the largest ``.npz`` recording this machine can load: read from
+  the open file an uncompressed archive peaks at ~1.75x its arrays' float64 size (1e7 x 3 measured),
+  but a compressed one may expand, so a file of ``S`` bytes is allowed up to ``8 S`` bytes of
+  memory; it must fit in the memory available.
 """
 
 from __future__ import annotations
