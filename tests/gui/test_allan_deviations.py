@@ -54,3 +54,25 @@ def test_kalibr_from_a_recording_with_accelerometer_columns_asks_nothing(qtbot, 
     # white noise 0.02 m/s^2 at 100 Hz: 0.002 m/s^2/sqrt(Hz)
     assert abs(data["accelerometer_noise_density"] / 2e-3 - 1) < 0.1
     assert isinstance(data["accelerometer_random_walk"], float) and data["accelerometer_random_walk"] > 0
+
+
+def test_a_gapped_recording_says_where_totdev_comes_from_and_exports_the_samples_used(qtbot, tmp_path):
+    from vgyro_gui.io.loader import load_recording
+    from vgyro_gui.io.writer import write_recording
+
+    base = sample_recording()
+    keep = np.r_[0:6000, 6500 : base.samples]  # 5 s lost: TOTDEV is not defined across a gap
+    path = write_recording(tmp_path / "gap.csv", base.t[keep], base.gyros[keep], names=base.names)
+    recording = load_recording(path)
+    with shown_tab(qtbot) as tab:
+        analyse(qtbot, tab, recording)
+        panel = tab.deviations
+        with qtbot.waitSignal(panel.runner.finished, timeout=ANALYSIS_TIMEOUT_MS):
+            panel.select("totdev")
+        assert "gyro1: total deviation of the longest gap-free stretch only" in panel.note.text()
+        with qtbot.waitSignal(panel.runner.finished, timeout=ANALYSIS_TIMEOUT_MS):
+            panel.select("mdev")  # gap-tolerant: no note
+        assert "longest" not in panel.note.text()
+        tab.export_to(tmp_path / "gap.allan.csv")
+        header = (tmp_path / "gap.allan.csv").read_text().splitlines()[2]
+    assert f"; {len(keep)} samples at 100 Hz" in header  # the samples used, not the span (18,000 rows)

@@ -44,6 +44,10 @@ def compute(recording, request, kind: str, progress=None) -> tuple:
     return tuple(curves)
 
 
+#: what the panel says under the selector (and each curve's own note, when it has one)
+NOTE = "Drawn dashed with its 68 % band; the noise-term fit stays on the Allan deviation."
+
+
 class DeviationPanel(QGroupBox):
     """The selector and the curve export of an ``AllanTab`` (which it watches: ``analysis_ready``)."""
 
@@ -56,9 +60,7 @@ class DeviationPanel(QGroupBox):
         self.kind.setToolTip("Draw another deviation beside the Allan deviation, as Stable32 computes it")
         self.kind.currentIndexChanged.connect(self.refresh)
         self.kind.currentIndexChanged.connect(lambda _index: tab.store_state())  # sessions keep the choice
-        self.note = QLabel(
-            "Drawn dashed with its 68 % band; the noise-term fit stays on the Allan deviation."
-        )
+        self.note = QLabel(NOTE)
         self.note.setWordWrap(True)
         self.export_button = QPushButton("Export curves...")
         self.export_button.setToolTip("Every deviation of every gyro: tau, value, 68 % bounds, n (CSV)")
@@ -93,6 +95,7 @@ class DeviationPanel(QGroupBox):
         for name in [n for n in self.tab.plot.curve_names() if n.rsplit(" ", 1)[-1] in SHORT.values()]:
             self.tab.plot.remove_curve(name)
         self.shown = ()
+        self.note.setText(NOTE)
         if self.selected == "adev" or self.tab.recording is None or self.tab.analysis is None:
             self.runner.cancel()
             return
@@ -104,6 +107,8 @@ class DeviationPanel(QGroupBox):
         if kind != self.selected:
             return
         self.shown = curves
+        notes = [f"{name}: {result.note}" for name, result in curves if result.note]
+        self.note.setText("\n".join([NOTE, *notes]))  # e.g. the total deviation on the longest stretch
         for name, result in curves:
             color = self.tab.plot.curve_color(name) if name in self.tab.plot.curve_names() else "#555555"
             self.tab.plot.add_curve(self.curve_name(name), result, color, band=True, width=1.5)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import numpy as np
 from PySide6.QtCore import Qt
 from PySide6.QtGui import QDoubleValidator
 from PySide6.QtWidgets import (
@@ -127,4 +128,5 @@ def export_curves(tab, path) -> None:
     source = None if tab.recording.path is None else str(tab.recording.path)
     if not curves:
         raise DataError(f"{path}: nothing to export")
-    write_allan_curve_csv(path, curves, rate, len(data), source)
+    used = tab.analysis.samples if tab.analysis is not None else int(np.isfinite(data).any(axis=1).sum())
+    write_allan_curve_csv(path, curves, rate, used, source)  # samples used, not the span with its gaps
