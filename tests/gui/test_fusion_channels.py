@@ -2,16 +2,11 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
-
-from fusion_helpers import RUN_TIMEOUT_MS, sample_recording
+from fusion_helpers import RUN_TIMEOUT_MS, quick_tab, sample_recording
 
 from vgyro_gui.core.analysis import fusion_input
-from vgyro_gui.core.noise.terms import Coefficient, NoiseTerms
 from vgyro_gui.gui.fusion.channels import only_gyros
-from vgyro_gui.gui.fusion.tab import FusionTab
 from vgyro_gui.gui.widgets.channel_picker import ChannelPicker
-from vgyro_gui.workspace.terms import RecordingRef, TermSet
 
 
 def test_only_gyros_narrows_a_fusion_input():
@@ -23,23 +18,7 @@ def test_only_gyros_narrows_a_fusion_input():
 
 
 def test_the_user_fuses_the_gyros_ticked(qtbot):
-    tab = FusionTab()
-    qtbot.addWidget(tab)
-    tab.resize(1280, 760)
-    tab.show()
-    full = sample_recording()
-    rec = replace(full, t=full.t[:1500], gyros=full.gyros[:1500], host_t=None, seq=None)  # a quick run
-    # the sample's own noise levels (its comments), as the Allan tab would send them: no estimation
-    values = {"quantization": (0.001, "deg"), "angle_random_walk": (0.315, "deg/h^0.5"),
-              "bias_instability": (7.8, "deg/h"), "rate_random_walk": (100.0, "deg/h^1.5"),
-              "rate_ramp": (None, "deg/h^2")}  # fmt: skip
-    terms = NoiseTerms(
-        **{k: Coefficient(v, None if v is None else 0.0, None, u) for k, (v, u) in values.items()}
-    )
-    # as the Allan tab would publish them for this recording: the tab runs at once
-    tab.workspace.set_noise_terms(TermSet(rec.names, (terms,) * 3, "file", RecordingRef.of(rec)))
-    with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS):
-        tab.set_recording(rec)
+    tab, rec = quick_tab(qtbot)
     assert tab.channels.text() == "Fuse 3/3" and tab.last_run.names == rec.names
     with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS):
         tab.channels.set_selected([0, 2])

@@ -3,37 +3,19 @@ picked ones (in the run's order), without pausing; a stream of another device is
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
-from fusion_helpers import RUN_TIMEOUT_MS, sample_recording
+from fusion_helpers import RUN_TIMEOUT_MS, quick_tab
 
 from vgyro_gui.core.kalman.filter import StreamingFilter
-from vgyro_gui.core.noise.terms import Coefficient, NoiseTerms
 from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, ArraySimulator
 from vgyro_gui.gui.fusion.tab import FusionTab
-from vgyro_gui.workspace.terms import RecordingRef, TermSet
 
 RATE_HZ = 100.0
 
 
 def quick_picked_run(qtbot) -> FusionTab:
     """A FusionTab that ran on a short part of the sample recording, then on its gyros 1 and 3."""
-    tab = FusionTab()
-    qtbot.addWidget(tab)
-    tab.resize(1280, 760)
-    tab.show()
-    full = sample_recording()
-    rec = replace(full, t=full.t[:1500], gyros=full.gyros[:1500], host_t=None, seq=None)
-    values = {"quantization": (0.001, "deg"), "angle_random_walk": (0.315, "deg/h^0.5"),
-              "bias_instability": (7.8, "deg/h"), "rate_random_walk": (100.0, "deg/h^1.5"),
-              "rate_ramp": (None, "deg/h^2")}  # fmt: skip
-    terms = NoiseTerms(
-        **{k: Coefficient(v, None if v is None else 0.0, None, u) for k, (v, u) in values.items()}
-    )
-    tab.workspace.set_noise_terms(TermSet(rec.names, (terms,) * 3, "file", RecordingRef.of(rec)))
-    with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS):
-        tab.set_recording(rec)
+    tab, rec = quick_tab(qtbot)
     with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS):
         tab.channels.set_selected([2, 0])
     assert tab.last_run.names == (rec.names[0], rec.names[2])
