@@ -9,6 +9,7 @@ from PySide6.QtWidgets import QTableWidgetSelectionRange
 
 from tests.gui.fusion_helpers import fused_tab
 from vgyro_gui.core.fusion.diagnosis import LAG_FACTOR
+from vgyro_gui.gui.fusion.comparison_table import RMS_COLUMN
 from vgyro_gui.gui.fusion.results import COLUMNS
 
 
@@ -29,6 +30,13 @@ def test_a_lagging_vg_is_flagged_and_the_tables_copy(qtbot):
             assert item.background().color().name() == "#fff1c2"
         else:
             assert "⚠" not in item.text() and not item.toolTip()
+    comparison = tab.results.comparison  # at equal bandwidth: every filtered output may lag too
+    for row, (key, m) in enumerate(tab.last_run.metrics.items()):
+        item = comparison.item(row, RMS_COLUMN)
+        lags = key != "mean" and m.dynamic_rms is not None and m.dynamic_rms > LAG_FACTOR * best
+        assert item.text().endswith("⚠") == lags and ("lags" in item.toolTip()) == lags
+    assert comparison.item(0, RMS_COLUMN).toolTip() == ""  # the plain mean (unfiltered) does not lag
+    assert any(comparison.item(r, RMS_COLUMN).text().endswith("⚠") for r in range(comparison.rowCount()))
 
     QGuiApplication.clipboard().clear()
     tab.activateWindow()

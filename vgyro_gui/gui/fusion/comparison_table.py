@@ -5,10 +5,12 @@ display unit of :meth:`ComparisonTable.set_units` (the levels in SI with rad/s).
 from __future__ import annotations
 
 from PySide6.QtCore import Qt
+from PySide6.QtGui import QColor
 from PySide6.QtWidgets import QHeaderView, QTableWidget, QTableWidgetItem
 
 from vgyro_gui.core.display_units import coefficient_unit, rate_scale
 from vgyro_gui.core.fusion.pipeline import FusionResult
+from vgyro_gui.gui.fusion.lag import LAG_BACKGROUND, lag_warning
 
 #: row labels of the metrics' keys
 LABELS = {
@@ -43,6 +45,8 @@ def columns(units: str = "deg/s") -> tuple[str, ...]:
 
 #: the headers in deg/s (the report's)
 COLUMNS = columns()
+#: the column of the turntable RMS (flagged when the output lags, :mod:`.lag`)
+RMS_COLUMN = 4
 
 
 def comparison_rows(r: FusionResult, units: str = "deg/s") -> list[list[str]]:
@@ -86,9 +90,14 @@ class ComparisonTable(QTableWidget):
         self._result = r
         rows = comparison_rows(r, self.units)
         self.setRowCount(len(rows))
-        for row, cells in enumerate(rows):
+        for row, (key, cells) in enumerate(zip(r.metrics, rows)):
+            # every output here but the plain mean is filtered to the bandwidth: it may lag
+            lag = None if key == "mean" else lag_warning(r, r.metrics[key].dynamic_rms, self.units)
             for col, text in enumerate(cells):
-                item = QTableWidgetItem(text)
+                item = QTableWidgetItem(text + (" ⚠" if lag and col == RMS_COLUMN else ""))
+                if lag and col == RMS_COLUMN:
+                    item.setBackground(QColor(LAG_BACKGROUND))
+                    item.setToolTip(lag)
                 item.setTextAlignment((Qt.AlignLeft if col == 0 else Qt.AlignRight) | Qt.AlignVCenter)
                 self.setItem(row, col, item)
 

@@ -24,9 +24,10 @@ from PySide6.QtWidgets import (
 )
 
 from vgyro_gui.core.display_units import rate_scale
-from vgyro_gui.core.fusion.diagnosis import LAG_FACTOR, why_text
+from vgyro_gui.core.fusion.diagnosis import why_text
 from vgyro_gui.core.fusion.pipeline import FusionResult
 from vgyro_gui.gui.fusion.comparison_table import ComparisonTable
+from vgyro_gui.gui.fusion.lag import LAG_BACKGROUND, lag_warning
 from vgyro_gui.gui.widgets.table_copy import install_copy
 
 #: the paper's ratios VG1/VG2 on 6,000, 60,000 and 90,000 samples (Section 5)
@@ -34,8 +35,6 @@ PAPER_RATIOS = {6_000: 1.4311, 60_000: 1.4230, 90_000: 1.5223}
 SELECTION_TEXT = {"fixed": "fixed order", "aic": "order chosen by AIC", "bic": "order chosen by BIC"}
 #: the table's headers in deg/s (:func:`columns` for another display unit)
 COLUMNS = ("output", "1σ (deg/s)", "1σ / mean's", "turntable RMS (deg/s)")
-#: background of a turntable RMS the fusion made worse than a single gyro (amber, as the Allan warnings)
-LAG_BACKGROUND = "#fff1c2"
 
 
 def fmt(value: float | None, digits: int = 5) -> str:
@@ -55,22 +54,6 @@ def result_rows(r: FusionResult) -> list[tuple[str, float, float | None]]:
     labels = [*r.names, "plain mean", "VG1 (conventional)", "VG2 (ARMA)"]
     stds = [*r.single_std, r.mean_std, r.vg1_std, r.vg2_std]
     return list(zip(labels, stds, rms))
-
-
-def lag_warning(r: FusionResult, rms: float | None, units: str = "deg/s") -> str | None:
-    """Why a virtual gyroscope's turntable RMS [deg/s] is flagged: more than the core's ``LAG_FACTOR``
-    times the best single gyro's (the filter smooths by lagging behind the motion), or ``None``; the
-    rates said in ``units``."""
-    d = r.dynamic
-    if d is None or rms is None or not min(d.single_rms) > 0 or not rms > LAG_FACTOR * min(d.single_rms):
-        return None
-    best, scale = min(d.single_rms), rate_scale(units)
-    return (
-        f"⚠ {rms * scale:.3g} {units} under motion, {rms / best:.0f}× the best single gyro's"
-        f" {best * scale:.3g}: the filter\n"
-        "lags behind the turntable (its small ω step buys a low static 1σ with lag).\n"
-        "Raise the bandwidth (or the ω step σ') to follow motion, at the cost of static 1σ."
-    )
 
 
 def arma_text(r: FusionResult, units: str = "deg/s") -> str:
