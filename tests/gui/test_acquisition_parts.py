@@ -91,6 +91,31 @@ def test_source_panel_remembers_the_port_settings_and_format(qtbot):
         again.choice()
 
 
+def test_a_remembered_description_is_kept_by_its_full_path_and_dropped_once_gone(
+    qtbot, tmp_path, monkeypatch
+):
+    import shutil
+
+    from vgyro_gui import assets
+    from vgyro_gui.gui.acquisition.source_panel import SourcePanel
+
+    shutil.copy(assets.resource_path("frames/mimu4444.toml"), tmp_path / "board.toml")
+    monkeypatch.chdir(tmp_path)
+    panel = SourcePanel()
+    qtbot.addWidget(panel)
+    panel.save(SourceChoice(None, frame_spec="board.toml"))  # as `vgyro record --frame-spec board.toml`
+    monkeypatch.chdir("/")  # the app started from another folder finds it all the same
+    again = SourcePanel()
+    qtbot.addWidget(again)
+    assert again.choice().frame_spec == str(tmp_path / "board.toml")
+    (tmp_path / "board.toml").unlink()  # moved away since: the built-in format, no "(unreadable)"
+    gone = SourcePanel()
+    qtbot.addWidget(gone)
+    assert gone.choice().frame_spec is None and gone.choice().wire_format == "ascii"
+    texts = [gone.format_box.itemText(i) for i in range(gone.format_box.count())]
+    assert not any("unreadable" in text or "board.toml" in text for text in texts)
+
+
 def test_plots_freeze_markers_and_clear(qtbot):
     from vgyro_gui.gui.acquisition.live_plots import LivePlots
 

@@ -12,6 +12,7 @@ and restored at start-up.
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -336,7 +337,8 @@ class SourcePanel(QGroupBox):
         settings.beginGroup(SETTINGS_GROUP)
         settings.setValue("port", choice.port or "")
         settings.setValue("wire_format", choice.wire_format)
-        settings.setValue("frame_spec", choice.frame_spec or "")
+        # absolute: a path relative to the folder the app was started in is not found from another
+        settings.setValue("frame_spec", str(Path(choice.frame_spec).resolve()) if choice.frame_spec else "")
         settings.setValue("format_options", json.dumps(dict(choice.format_options)))
         settings.setValue("rate_hz", choice.rate_hz)
         for key, value in choice.settings.to_dict().items():
@@ -369,6 +371,8 @@ class SourcePanel(QGroupBox):
             choice = SourceChoice(None)
         finally:
             settings.endGroup()
+        if choice.frame_spec and not _loads(choice.frame_spec):  # moved or broken since: the built-in
+            choice = replace(choice, frame_spec=None, wire_format="ascii", format_options=())
         self.set_choice(choice)
 
 
@@ -376,6 +380,15 @@ def _combo(items: list[str]) -> QComboBox:
     box = QComboBox()
     box.addItems(items)
     return box
+
+
+def _loads(path: str) -> bool:
+    """Whether the frame description at ``path`` is there and reads."""
+    try:
+        load_frame_spec(path)
+    except DataError:
+        return False
+    return True
 
 
 def _bool(value: object) -> bool:
