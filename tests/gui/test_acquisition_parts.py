@@ -69,6 +69,14 @@ def test_visible_stats_are_those_of_the_frames_shown(qtbot):
         assert mean == pytest.approx(shown[:, i].mean())
         assert sigma == pytest.approx(shown[:, i].std(ddof=1))
     assert all(np.isnan(s[2]) for s in visible_stats(history, 50.0, 60.0))
+    burst = RingBuffer(capacity=1000, n_channels=3)  # 100 frames queued while the port opened
+    host = np.where(np.arange(1000) < 100, 0.01, t)
+    burst.write(t, host, np.arange(1000), rates)
+    queued = LiveHistory(1000, 3)
+    queued.pull(burst)
+    # frames over the host-time span said 111 Hz; the slope is 2.5 % off (the queued frames did
+    # arrive late: no host-time rate can place them)
+    assert visible_stats(queued, 0.0, 10.0)[0][1] == pytest.approx(100.0, rel=0.03)
 
 
 def test_source_panel_remembers_the_port_settings_and_format(qtbot):

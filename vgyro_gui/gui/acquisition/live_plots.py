@@ -376,15 +376,20 @@ class LivePlots(pg.GraphicsLayoutWidget):
 def visible_stats(history: LiveHistory, x0: float, x1: float) -> list[tuple[int, float, float, float]]:
     """Per gyro, over the frames with ``x0 <= t <= x1``: (samples, rate Hz, mean, 1-sigma) in deg/s.
 
-    The rate is measured from the host arrival times (frames - 1 over their span); NaN when fewer
-    than 2 frames are in view.
+    The rate is measured from the host arrival times: one over the least-squares slope of arrival time
+    against frame number, so a burst of frames that queued while the port opened (or any late frame
+    at either end of the view) does not set it, as it would frames over the span; NaN when fewer than
+    2 frames are in view.
     """
     window = history.window(x0, x1)
     rates = history.rates[window]
     host_t = history.host_t[window]
     n = len(rates)
-    span = float(host_t[-1] - host_t[0]) if n >= 2 else 0.0
-    rate_hz = (n - 1) / span if span > 0 else float("nan")
+    rate_hz = float("nan")
+    if n >= 2:
+        k = np.arange(n) - (n - 1) / 2.0
+        slope = float(np.dot(k, host_t - host_t.mean()) / np.dot(k, k))  # s per frame
+        rate_hz = 1.0 / slope if slope > 0 else float("nan")
     out = []
     for i in range(history.rates.shape[1]):
         column = rates[:, i]
