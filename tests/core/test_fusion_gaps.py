@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from filterpy.kalman import KalmanFilter
+from filterpy_reference import filterpy_with_gaps
 from scipy.signal import lfilter
 
 from vgyro_gui.core.fusion import arma as arma_module
@@ -70,24 +70,8 @@ def test_a_gap_only_predicts_and_a_missing_gyro_updates_with_the_others(clean):
     gapped, rows, cells = _with_gaps(clean)
     r = _fuse(gapped)
     model = r.vg1_model
-    kf = KalmanFilter(dim_x=model.n_states, dim_z=3)
-    kf.x, kf.P, kf.F, kf.H, kf.R, kf.Q = (
-        model.x0.copy(),
-        model.P0.copy(),
-        model.F,
-        model.H,
-        model.R,
-        model.state_noise,
-    )
-    expected = np.empty(len(gapped))
-    for k, z in enumerate(r.fused):
-        kf.predict()
-        present = np.isfinite(z)
-        if present.all():
-            kf.update(z)
-        elif present.any():
-            kf.update(z[present], R=model.R[np.ix_(present, present)], H=model.H[present])
-        expected[k] = np.nan if not present.any() else kf.x[-1]
+    _, states, _ = filterpy_with_gaps(model, r.fused)
+    expected = np.where(np.isfinite(r.fused).any(axis=1), states[:, -1], np.nan)
     scale = np.nanstd(expected[1000:])
     np.testing.assert_allclose(r.vg1, expected, rtol=0, atol=1e-9 * scale)
 
@@ -119,14 +103,7 @@ def test_streaming_fusion_equals_the_batch_computation(clean, monkeypatch):
         x, y = get(small, key), get(r, key)
         assert np.max(np.abs(x - y)) <= 1e-9 * np.std(y[1200:]), key
     # the batch references: filterpy's textbook loop for a VG, one lfilter call for the low-pass
-    kf = KalmanFilter(dim_x=r.vg2_model.n_states, dim_z=3)
-    m = r.vg2_model
-    kf.x, kf.P, kf.F, kf.H, kf.R, kf.Q = m.x0.copy(), m.P0.copy(), m.F, m.H, m.R, m.state_noise
-    batch = np.empty(len(clean))
-    for k, z in enumerate(r.fused):
-        kf.predict()
-        kf.update(z)
-        batch[k] = kf.x[-1]
+    batch = filterpy_with_gaps(r.vg2_model, r.fused)[1][:, -1]  # no gaps here: the plain loop
     assert np.max(np.abs(small.vg2 - batch)) <= 1e-9 * np.std(batch[1200:])
     a = r.comparison.lowpass_alpha
     mean = r.fused.mean(axis=1)

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from filterpy.kalman import KalmanFilter
+from filterpy_reference import filterpy_with_gaps
 from scipy.linalg import block_diag
 
 from vgyro_gui.core.kalman.fast import GAIN_TOLERANCE, FilterEngine, RiccatiMap
@@ -228,24 +229,6 @@ def test_invalid_shapes_are_named():
         model.F[0, 0] = 2.0
 
 
-def _filterpy_with_gaps(model: LinearGaussianModel, Z: np.ndarray):
-    """filterpy's loop where NaN rows only predict and NaN cells update with the rows of H, R left."""
-    kf = KalmanFilter(dim_x=model.n_states, dim_z=model.n_obs)
-    kf.F, kf.Q, kf.H, kf.R = model.F.copy(), model.state_noise.copy(), model.H.copy(), model.R.copy()
-    kf.x, kf.P = model.x0.copy(), model.P0.copy()
-    xs, Ps = [], []
-    for z in Z:
-        kf.predict()
-        present = np.isfinite(z)
-        if present.all():
-            kf.update(z)
-        elif present.any():
-            kf.update(z[present], R=model.R[np.ix_(present, present)], H=model.H[present])
-        xs.append(kf.x.copy())
-        Ps.append(kf.P.copy())
-    return kf, np.array(xs), np.array(Ps)
-
-
 def _with_gaps(Z: np.ndarray) -> np.ndarray:
     Z = Z.copy()
     Z[400:460] = np.nan  # no gyro
@@ -259,7 +242,7 @@ def _with_gaps(Z: np.ndarray) -> np.ndarray:
 def test_missing_measurements_predict_or_update_with_the_gyros_present(make_model):
     model = make_model()
     Z = _with_gaps(gyro_data(3000, seed=4))
-    _, expected, _ = _filterpy_with_gaps(model, Z)
+    _, expected, _ = filterpy_with_gaps(model, Z)
     stream = StreamingFilter(model)
     got = np.concatenate([stream.update(Z[a : a + 700]) for a in range(0, 3000, 700)])
     assert relative_difference(got, expected) < 1e-9
@@ -273,7 +256,7 @@ def test_rts_smoother_equals_filterpy(gaps, monkeypatch):
     model = conventional_matrices()
     Z = gyro_data(3000, seed=6)
     Z = _with_gaps(Z) if gaps else Z
-    kf, xs, Ps = _filterpy_with_gaps(model, Z)
+    kf, xs, Ps = filterpy_with_gaps(model, Z)
     expected, _, _, _ = kf.rts_smoother(xs, Ps)
     monkeypatch.setattr(smoother, "SEGMENT", 700)  # several blocks, backward across their edges
     got = smoother.rts_smooth(model, Z)
