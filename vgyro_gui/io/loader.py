@@ -42,6 +42,7 @@ from vgyro_gui.core.preprocess import (
 from vgyro_gui.core.progress import ProgressCallback
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.clock import (
+    IMPOSSIBLE_HZ,
     SLOW_CLOCK_HZ,
     TIME_UNITS,
     Clock,
@@ -319,8 +320,14 @@ def _scaled_time(source: Source, time_unit: str, name: str) -> Source:
 
 def _implied_time_unit(source: Source) -> str | None:
     """The unit t must be in when seconds give no gyro's rate (:func:`~vgyro_gui.io.clock.implied_time_unit`),
-    with a note; None (seconds) otherwise."""
-    clock = None if source.t is None else measure_clock(source.t)
+    with a note; None (seconds) otherwise.
+
+    The clock is measured only when the overall rate (gaps included, so never above the gap-free one)
+    is no gyro's in seconds: a file in seconds is not walked twice (:func:`_sample_rate` measures it)."""
+    t = source.t
+    if t is None or len(t) < 2 or (len(t) - 1) / float(t[-1] - t[0]) >= IMPOSSIBLE_HZ:
+        return None
+    clock = measure_clock(t)
     implied = None if clock is None else implied_time_unit(clock)
     if implied is not None:
         rate = clock.rate_hz / TIME_UNITS[implied]
