@@ -3,7 +3,9 @@
 The window reads the file in a worker, analyses it once (the Allan tab and the Fusion tab share the
 workspace's analysis) and fuses it with the Allan tab's terms. The reference is the same three
 steps called one after the other without the GUI, measured in the same run (the ratio is the GUI's
-overhead; the old window analysed twice).
+overhead; the old window analysed twice). The CPU time of the process (all threads) for the fusion and
+the whole is printed too: on a shared machine it varies less than the wall time, and the GUI's own
+work while the filters run shows in it.
 
     xvfb-run -a .venv/bin/python tests/benchmarks/bench_open_to_results.py [--hours 8]
 """
@@ -31,15 +33,16 @@ def serial_core(path: Path) -> dict[str, float]:
     from vgyro_gui.io.loader import load_recording
     from vgyro_gui.workspace.terms import term_set_from
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     rec = load_recording(path)
     t1 = time.perf_counter()
     analysis = analyze_recording(rec)
-    t2 = time.perf_counter()
+    t2, c2 = time.perf_counter(), time.process_time()
     terms = term_set_from(analysis, "range", recording=rec).terms
     fuse_input(fusion_input(rec), terms=terms)
-    t3 = time.perf_counter()
-    return {"read": t1 - t0, "analysis": t2 - t1, "fusion": t3 - t2, "total": t3 - t0}
+    t3, c3 = time.perf_counter(), time.process_time()
+    return {"read": t1 - t0, "analysis": t2 - t1, "fusion": t3 - t2, "total": t3 - t0,
+            "fusion_cpu": c3 - c2, "total_cpu": c3 - c0}  # fmt: skip
 
 
 def gui(path: Path) -> dict[str, float]:
@@ -54,13 +57,16 @@ def gui(path: Path) -> dict[str, float]:
     marks: dict[str, float] = {}
     loop = QEventLoop()
     window.workspace.recording_changed.connect(lambda _r: marks.setdefault("read", time.perf_counter()))
-    window.workspace.analysis_changed.connect(lambda _a: marks.setdefault("analysis", time.perf_counter()))
-    window.fusion_tab.fusion_finished.connect(
-        lambda _r: (marks.setdefault("fusion", time.perf_counter()), loop.quit())
-    )
+
+    def mark(key: str) -> None:
+        marks.setdefault(key, time.perf_counter())
+        marks.setdefault(f"{key}_cpu", time.process_time())
+
+    window.workspace.analysis_changed.connect(lambda _a: mark("analysis"))
+    window.fusion_tab.fusion_finished.connect(lambda _r: (mark("fusion"), loop.quit()))
     progress_seen = []
     window.analyses.progress.connect(progress_seen.append)
-    start = time.perf_counter()
+    start, cpu0 = time.perf_counter(), time.process_time()
     window.open_file(str(path), remember=False)
     QTimer.singleShot(600_000, loop.quit)
     loop.exec()
@@ -71,6 +77,8 @@ def gui(path: Path) -> dict[str, float]:
         "analysis": marks["analysis"] - marks["read"],
         "fusion": marks["fusion"] - marks["analysis"],
         "total": marks["fusion"] - start,
+        "fusion_cpu": marks["fusion_cpu"] - marks["analysis_cpu"],
+        "total_cpu": marks["fusion_cpu"] - cpu0,
         "progress_reports": float(len(progress_seen)),
         "analyses": float(window.workspace.analyses),
     }
@@ -87,6 +95,8 @@ def main() -> None:
         window = gui(path)
     for key in ("read", "analysis", "fusion", "total"):
         print(f"{key:>9}: GUI {window[key]:7.2f} s   core serially {core[key]:7.2f} s")
+    for key in ("fusion_cpu", "total_cpu"):
+        print(f"{key:>9}: GUI {window[key]:7.2f} s   core serially {core[key]:7.2f} s   (CPU of the process)")
     print(
         f"analyses run by the window: {window['analyses']:.0f}; "
         f"progress reports: {window['progress_reports']:.0f}"

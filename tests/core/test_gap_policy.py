@@ -93,3 +93,21 @@ def test_three_percent_of_rows_lost_keeps_n_and_b():
         n0, n1 = (g.joint.terms["angle_random_walk"].value for g in (before, after))
         b0, b1 = (g.joint.terms["bias_instability"].value for g in (before, after))
         assert n1 == pytest.approx(n0, rel=0.03) and b1 == pytest.approx(b0, rel=0.20)
+
+
+def test_a_recordings_spikes_are_found_once_for_its_analysis_and_its_fusion(monkeypatch):
+    from vgyro_gui.core import gridded
+
+    calls = []
+    real = gridded.find_spikes
+    monkeypatch.setattr(gridded, "find_spikes", lambda gyros: calls.append(gyros.shape) or real(gyros))
+    data = simulate_array([GyroNoise(N=0.5)] * 2, 3000, RATE, seed=2)
+    data[1500, 1] += 50.0
+    keep = np.ones(3000, dtype=bool)
+    rec = _recording(data, keep)
+    analysis = analyze_recording(rec)
+    given = fusion_input(rec)
+    assert calls == [(3000, 2)]
+    assert analysis.quality.spike_count == given.quality.spike_count == 1
+    fusion_input(_recording(data, keep))  # another recording of the same data: its own search
+    assert len(calls) == 2

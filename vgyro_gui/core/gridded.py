@@ -5,11 +5,14 @@ missing samples (``Recording.on_grid``), and the statistics skip or average over
 :mod:`vgyro_gui.core.allan.gapped`). ``segment="longest"`` keeps the older behaviour, the longest
 gap-free segment. A recording with fewer than :data:`MIN_PRESENT_FRACTION` of its span present is
 more gap than data and is refused. Spikes (:mod:`vgyro_gui.core.spikes`) are always looked for and
-reported; with ``despike`` they become missing cells of their gyro.
+reported; with ``despike`` they become missing cells of their gyro. A recording's spikes are found
+once (:func:`spikes_of`): its analysis, its fusion and its other deviations all ask for them.
 """
 
 from __future__ import annotations
 
+import threading
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,6 +23,20 @@ from vgyro_gui.errors import DataError
 #: fewest samples present over a recording's span, as a fraction, for it to be analysed
 MIN_PRESENT_FRACTION = 0.5
 SEGMENTS = ("all", "longest")
+#: the spikes found in each recording still in use (recordings are immutable), see :func:`spikes_of`
+_SPIKES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+_SPIKES_LOCK = threading.Lock()  # a second thread asking for the same spikes waits for the first
+
+
+def spikes_of(recording) -> Spikes:
+    """:func:`~vgyro_gui.core.spikes.find_spikes` of ``recording.gyros``, computed once per recording
+    (an 8 h, 3-gyro record takes about a second; the analysis, the fusion and the other deviations
+    each prepare the same recording, some of them on the GUI thread)."""
+    with _SPIKES_LOCK:
+        found = _SPIKES.get(recording)
+        if found is None:
+            found = _SPIKES[recording] = find_spikes(recording.gyros)
+        return found
 
 
 @dataclass(frozen=True)
@@ -143,7 +160,7 @@ def prepare(recording, segment: str = "all", despike: bool = False) -> Prepared:
             f"{where}more gap than data: {recording.samples:,} samples present over a span of "
             f"{span:,} ({recording.samples / span:.0%}; at least {MIN_PRESENT_FRACTION:.0%} needed)"
         )
-    spikes = find_spikes(recording.gyros)
+    spikes = spikes_of(recording)
     if spikes.count:
         notes.append(spikes.note(recording.t, recording.names, removed=despike))
         if despike:

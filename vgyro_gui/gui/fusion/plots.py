@@ -22,6 +22,7 @@ from PySide6.QtWidgets import QTabWidget, QWidget
 
 from vgyro_gui.core.fusion.pipeline import FusionResult, PartialFusion
 from vgyro_gui.gui.fusion.bandwidth_plots import METHOD_STYLE, ResponsePage, TradeoffPage
+from vgyro_gui.gui.fusion.preview import OutputPreview, running_std
 from vgyro_gui.gui.fusion.units import ShownRates
 from vgyro_gui.gui.widgets.allan_plot import AllanPlot, LogAxis
 from vgyro_gui.gui.widgets.palette import OUTPUT_COLOURS, gyro_colour, output_pen, output_z
@@ -36,8 +37,6 @@ LEGEND_BRUSH = (255, 255, 255, 225)
 LEGEND_PEN = "#c8c8c8"
 #: the VG1 vs VG2 page's y range: the outputs after the warm-up, plus this fraction on each side
 Y_MARGIN = 0.08
-#: points of the running 1-sigma curves
-RUNNING_POINTS = 600
 AXIS_COLOR = "#303030"
 #: the drift page's legend line above its plots, pixels
 LEGEND_WIDTH, LEGEND_HEIGHT = 330, 20
@@ -101,24 +100,13 @@ def robust_range(series: list[np.ndarray], start: int) -> tuple[float, float] | 
     tails = [np.asarray(x[start:], dtype=float) for x in series if x is not None and len(x) > start]
     values = np.concatenate(tails) if tails else np.empty(0)
     values = values[np.isfinite(values)]
-    if not values.size:
-        return None
-    lo, hi = float(values.min()), float(values.max())
+    return padded_range(float(values.min()), float(values.max())) if values.size else None
+
+
+def padded_range(lo: float, hi: float) -> tuple[float, float]:
+    """``(lo, hi)`` widened by :data:`Y_MARGIN` of the span on each side (of the value when no span)."""
     pad = Y_MARGIN * (hi - lo) if hi > lo else max(abs(hi), 1e-12) * Y_MARGIN
     return lo - pad, hi + pad
-
-
-def running_std(x: np.ndarray, start: int, points: int = RUNNING_POINTS) -> tuple[np.ndarray, np.ndarray]:
-    """The 1-sigma of ``x[start:k]`` at ~``points`` values of k (k - start >= 2): (k, std)."""
-    tail = np.asarray(x[start:], dtype=float)
-    if tail.size < 3:
-        return np.empty(0), np.empty(0)
-    centred = tail - tail[: min(tail.size, 1000)].mean()
-    count = np.arange(1, tail.size + 1)
-    mean = np.cumsum(centred) / count
-    var = np.maximum(np.cumsum(centred**2) / count - mean**2, 0.0)
-    pick = np.unique(np.geomspace(2, tail.size, points).astype(int)) - 1
-    return start + pick + 1, np.sqrt(var[pick])
 
 
 class FusionPlots(QTabWidget):
@@ -174,6 +162,7 @@ class FusionPlots(QTabWidget):
         }
         self._names: tuple[str, ...] = ()
         self._fused_id = 0
+        self._previews: dict[str, OutputPreview] = {}  # of the run being drawn, by output key
         self._compare_range: tuple[float, float] | None = None  # deg/s
 
     @property
@@ -244,12 +233,29 @@ class FusionPlots(QTabWidget):
         self.tradeoff.clear()
 
     def show_partial(self, partial: PartialFusion) -> None:
-        """Draw the outputs filtered so far (called while the filters run)."""
+        """Draw the outputs filtered so far (called while the filters run), as previews that cost only
+        the samples new since the last call (:mod:`~vgyro_gui.gui.fusion.preview`)."""
         fused = partial.fused
         if id(fused) != self._fused_id:
             self._start_run(fused, partial.warmup_samples, partial.rate_hz)
-        t = np.arange(fused.shape[0]) / partial.rate_hz
-        self._draw_outputs(t, partial.vg1, partial.vg2, partial.warmup_samples)
+        ranges = []
+        for k, (key, x) in enumerate((("vg1", partial.vg1), ("vg2", partial.vg2))):
+            if x is None:
+                continue
+            if key not in self._previews:
+                self._previews[key] = OutputPreview(fused.shape[0], partial.rate_hz, partial.warmup_samples)
+            preview = self._previews[key]
+            preview.extend(x)
+            t, y = preview.curve()
+            self.shown.set_data(self._compare_curves[k], t, y)
+            for curves in self._drift_curves:
+                self.shown.set_data(curves[k], t, y)
+            self._show_running(key, *preview.running.curve())
+            ranges.append(preview.range_after())
+        ranges = [r for r in ranges if r is not None]
+        if ranges:
+            self._compare_range = padded_range(min(r[0] for r in ranges), max(r[1] for r in ranges))
+            self._show_compare_range()
 
     def show_result(self, r: FusionResult) -> None:
         """Draw a finished run on every page."""
@@ -310,6 +316,7 @@ class FusionPlots(QTabWidget):
     def _start_run(self, fused: np.ndarray, warmup: int, rate_hz: float) -> None:
         """New data: (re)build one plot per gyro and draw the raw drift once."""
         self._fused_id = id(fused)
+        self._previews = {}
         n = fused.shape[1]
         if len(self._gyro_plots) != n:
             self._build_gyro_plots(n)
@@ -370,6 +377,10 @@ class FusionPlots(QTabWidget):
                 self.shown.label(plot, "left", f"{names[i]} ({{unit}})")
 
     def _set_running(self, key: str, x: np.ndarray, warmup: int) -> None:
+        self._show_running(key, *running_std(x, warmup))
+
+    def _show_running(self, key: str, k: np.ndarray, sigma: np.ndarray) -> None:
+        """Draw the running 1-sigma ``sigma`` [deg/s] at sample counts ``k`` of output or gyro ``key``."""
         if key not in self._running_curves:
             if key.startswith("gyro"):
                 i = int(key[4:])
@@ -378,8 +389,7 @@ class FusionPlots(QTabWidget):
             else:
                 label = {"mean": "plain mean", "vg1": "VG1", "vg2": "VG2"}[key]
                 self._running_curves[key] = output_curve(self.running, key, label, 1.8)
-        k, s = running_std(x, warmup)
-        self.shown.set_data(self._running_curves[key], k, s)
+        self.shown.set_data(self._running_curves[key], k, sigma)
 
     def set_units(self, units: str) -> None:
         """Show every page's rates in ``units`` (one of ``core.display_units.DISPLAY_UNITS``): the curves,

@@ -1,0 +1,66 @@
+"""The Fusion tab's previews while the filters run: the same running 1-sigma as the finished output,
+a peak-decimated curve that keeps every bin's extremes, and no sample read twice."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from vgyro_gui.gui.fusion.preview import PREVIEW_BINS, OutputPreview, RunningSums, running_std
+
+
+def _series(samples: int = 100_000, seed: int = 3) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    return 2.0 + np.cumsum(rng.normal(0, 1e-3, samples)) + rng.normal(0, 0.05, samples)
+
+
+def test_running_std_is_the_std_of_the_samples_so_far_without_the_missing_ones():
+    x = _series(20_000)
+    x[5_000:5_300] = np.nan  # a gap in the output
+    k, sigma = running_std(x, 400)
+    assert k[0] == 402 and np.all(np.diff(k) > 0) and k[-1] == x.size
+    for i in (0, 10, len(k) // 2, len(k) - 1):
+        expected = np.nanstd(x[400 : k[i]])
+        assert sigma[i] == pytest.approx(expected, rel=1e-9)
+
+
+def test_running_sums_fed_block_by_block_equal_the_finished_output():
+    x = _series()
+    whole = running_std(x, 1_000)
+    sums = RunningSums(x.size, 1_000)
+    for end in range(0, x.size, 6_553):  # like the filters' blocks: the output so far, growing
+        sums.extend(x[:end])
+    sums.extend(x)
+    k, sigma = sums.curve()
+    np.testing.assert_array_equal(k, whole[0])
+    np.testing.assert_allclose(sigma, whole[1], rtol=1e-12)
+
+
+def test_the_preview_keeps_each_bins_extremes_and_reads_each_sample_once():
+    x = _series(250_000)
+    x[123_456] = 40.0  # a spike must stay visible in the preview
+    preview = OutputPreview(x.size, 100.0, warmup=2_000)
+    for end in range(0, x.size + 1, 10_000):
+        preview.extend(x[:end])
+    t, y = preview.curve()
+    assert preview.bin == -(-x.size // PREVIEW_BINS)
+    assert y.size <= 2 * PREVIEW_BINS and t.size == y.size and np.all(np.diff(t) > 0)
+    bins = x[: (x.size // preview.bin) * preview.bin].reshape(-1, preview.bin)
+    np.testing.assert_array_equal(y[0::2], bins.min(axis=1))
+    np.testing.assert_array_equal(y[1::2], bins.max(axis=1))
+    assert y.max() == 40.0
+    lo, hi = preview.range_after()
+    after = bins[-(-2_000 // preview.bin) :]
+    assert (lo, hi) == (after.min(), after.max())
+    preview.extend(x)  # nothing new: nothing changes
+    assert preview.curve()[1].size == y.size
+
+
+def test_a_short_output_is_previewed_sample_for_sample():
+    x = _series(3_000)
+    preview = OutputPreview(x.size, 50.0, warmup=100)
+    preview.extend(x[:1_500])
+    preview.extend(x)
+    t, y = preview.curve()
+    np.testing.assert_array_equal(y, x)
+    np.testing.assert_allclose(t, np.arange(x.size) / 50.0)
