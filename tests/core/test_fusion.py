@@ -378,3 +378,26 @@ def test_the_size_check_covers_the_arma_fit():
         assert result.samples == needed
         with pytest.raises(DataError, match=f"at least {needed} samples"):
             fuse(data[:-1], 100.0, options=options)
+
+
+def test_a_fusion_that_estimates_its_terms_computes_the_correlation_once(monkeypatch):
+    from vgyro_gui.core import analysis as analysis_module
+    from vgyro_gui.core.fusion import pipeline
+    from vgyro_gui.core.preprocess import detrend
+
+    calls = []
+
+    def counted(module):
+        real = module.correlation_matrix
+        monkeypatch.setattr(module, "correlation_matrix", lambda *a, **k: calls.append(1) or real(*a, **k))
+
+    counted(analysis_module)
+    counted(pipeline)
+    data = simulate_array(PAPER_PRESET, 20_000, 100.0, seed=5)
+    run = fuse(data, 100.0, options=FusionOptions(dynamic=False, compare=False))
+    assert len(calls) == 1  # the noise analysis's, of the same detrended data
+    expected = correlation_matrix(detrend(data, 3), None)
+    np.testing.assert_allclose(run.correlation, expected, rtol=0, atol=1e-12)
+    calls.clear()
+    fuse(data, 100.0, options=FusionOptions(dynamic=False, compare=False, detrend_order=2))
+    assert len(calls) == 2  # another detrend for the fusion: its own correlation

@@ -53,6 +53,7 @@ from vgyro_gui.core.fusion.terms import (
     default_omega_std,
     estimate_terms,
     resolve_terms,
+    terms_analysis,
 )
 from vgyro_gui.core.fusion.tradeoff import tradeoff_sweep
 from vgyro_gui.core.kalman.filter import SEGMENT, LinearGaussianModel
@@ -151,17 +152,19 @@ def fuse(
     complete = ~missing.any(axis=1)
     gaps = not complete.all()
     report(progress, 0.0)
+    rho = None if correlation is None else _checked_correlation(correlation, n)
     if terms is None:  # with gaps: on the complete rows, joined (see docs/fusion.md)
         measured = data[complete] if gaps else data
-        terms = estimate_terms(
+        analysis = terms_analysis(
             measured, rate_hz, options.noise_detrend_order, scaled(progress, 0.0, 0.1), names
         )
+        terms = tuple(g.joint.terms for g in analysis.gyros)
+        if rho is None and not gaps and _same_detrend(options, analysis.settings.correlation_detrend_order):
+            rho = analysis.correlation  # that of the data as fused: not computed a second time
     used = checked_terms(names, terms)
     report(progress, _STAGES[0])
     fused = _detrended(data, options.detrend_order, complete)
-    if correlation is not None:
-        rho = _checked_correlation(correlation, n)
-    else:  # of the data as fused (already detrended: not a second time), on the rows every gyro has
+    if rho is None:  # of the data as fused (already detrended: not a second time), on the rows every gyro has
         rho = correlation_matrix(fused, detrend_order=None)
     q_prime = rrw_covariance([t.K_deg_h15 for t in used], rho, period)
     quant = [t.Q_deg or 0.0 for t in used] if options.quantization_in_r else None
@@ -329,6 +332,15 @@ def _smoothed(model: LinearGaussianModel, fused: np.ndarray) -> np.ndarray:
     smoothed = rts_smooth(model, fused, [-1])[:, 0]
     smoothed[np.isnan(fused).all(axis=1)] = np.nan
     return smoothed
+
+
+def _same_detrend(options: FusionOptions, correlation_order: int | None) -> bool:
+    """Whether the noise analysis's correlation (of its data detrended at ``correlation_order``) is
+    that of the data as fused: the same order, after a noise detrend of that order or lower (a
+    polynomial of lower order is inside the higher one's fit)."""
+    noise = options.noise_detrend_order
+    order = options.detrend_order
+    return order is not None and order == correlation_order and (noise is None or noise <= order)
 
 
 def _detrended(data: np.ndarray, order: int | None, complete: np.ndarray) -> np.ndarray:

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from vgyro_gui.core.analysis import AnalysisSettings, analyze_array
+from vgyro_gui.core.analysis import AnalysisSettings, RecordingAnalysis, analyze_array
 from vgyro_gui.core.noise.terms import Coefficient, NoiseTerms
 from vgyro_gui.core.progress import ProgressCallback
 from vgyro_gui.errors import DataError
@@ -70,6 +70,19 @@ def estimate_terms(
     DataError
         A gyro whose rate is constant (no noise to fit), naming it; or too few samples.
     """
+    analysis = terms_analysis(data, rate_hz, detrend_order, progress, names)
+    return tuple(g.joint.terms for g in analysis.gyros)
+
+
+def terms_analysis(
+    data: np.ndarray,
+    rate_hz: float,
+    detrend_order: int | None = None,
+    progress: ProgressCallback | None = None,
+    names: Sequence[str] | None = None,
+) -> RecordingAnalysis:
+    """The noise-term analysis :func:`estimate_terms` reads the terms from (with the array's
+    correlation, of the data detrended at the paper's order 3); same parameters and errors."""
     data = np.asarray(data, dtype=float)
     names = list(names) if names is not None else default_names(data.shape[1])
     flat = [name for name, column in zip(names, data.T) if np.ptp(column) == 0]
@@ -78,8 +91,7 @@ def estimate_terms(
             f"{', '.join(flat)}: the rate is constant over all {data.shape[0]} samples: "
             "there is no noise to fit the noise terms to"
         )
-    analysis = analyze_array(data, rate_hz, names, AnalysisSettings(detrend_order=detrend_order), progress)
-    return tuple(g.joint.terms for g in analysis.gyros)
+    return analyze_array(data, rate_hz, names, AnalysisSettings(detrend_order=detrend_order), progress)
 
 
 def resolve_terms(names: Sequence[str], terms: Sequence[NoiseTerms]) -> tuple[GyroTermsUsed, ...]:
