@@ -96,6 +96,28 @@ def test_edited_terms_and_correlation_reach_the_filters(qtbot, tab):
     assert run.vg1_std != before.vg1_std
 
 
+def test_a_run_reuses_the_correlation_the_tab_shows_instead_of_computing_it_again(qtbot, tab, monkeypatch):
+    from vgyro_gui.core.fusion import pipeline
+
+    calls = []
+    real = pipeline.correlation_matrix
+    monkeypatch.setattr(pipeline, "correlation_matrix", lambda *a, **k: calls.append(1) or real(*a, **k))
+    with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS) as blocker:
+        tab.run()
+    run = blocker.args[0]
+    assert calls == [] and not run.correlation_given  # the shown one, still "computed from the data"
+    np.testing.assert_array_equal(run.correlation, pipeline.fusion_correlation(tab._input.data, 3))
+    calls.clear()  # (the line above called it)
+    tab.params.detrend.setCurrentIndex(tab.params.detrend.findData(1))  # another detrend: recomputed
+    qtbot.waitUntil(lambda: tab._computed_rho[0][2] == 1, timeout=RUN_TIMEOUT_MS)
+    assert calls == [1]  # the tab's, to show it
+    with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS) as blocker:
+        tab.run()
+    assert calls == [1]  # and the run took that one
+    linear = pipeline.fusion_correlation(tab._input.data, 1)
+    np.testing.assert_array_equal(blocker.args[0].correlation, linear)
+
+
 def test_terms_of_another_recording_are_shown_as_such_and_not_used(qtbot):
     rec = sample_recording()
     other = replace(rec, gyros=rec.gyros[:6000], t=rec.t[:6000])

@@ -336,6 +336,7 @@ def fuse_input(
     progress: ProgressCallback | None = None,
     *,
     correlation: np.ndarray | None = None,
+    computed_correlation: np.ndarray | None = None,
     on_partial=None,
     on_rows=None,
 ):
@@ -352,6 +353,7 @@ def fuse_input(
             terms,
             progress,
             correlation=correlation,
+            computed_correlation=computed_correlation,
             on_partial=on_partial,
             on_rows=on_rows,
         )

@@ -77,6 +77,7 @@ __all__ = [
     "default_omega_std",
     "estimate_terms",
     "fuse",
+    "fusion_correlation",
     "partial_blocks",
     "resolve_terms",
 ]
@@ -97,6 +98,7 @@ def fuse(
     progress: ProgressCallback | None = None,
     *,
     correlation: np.ndarray | None = None,
+    computed_correlation: np.ndarray | None = None,
     on_partial: PartialCallback | None = None,
     on_rows: RowsCallback | None = None,
 ) -> FusionResult:
@@ -123,6 +125,10 @@ def fuse(
     correlation : (n, n) array_like, optional
         The correlation matrix rho to build Q' and R from, instead of the one computed from the data
         (symmetric, unit diagonal, positive semi-definite).
+    computed_correlation : (n, n) array_like, optional
+        :func:`fusion_correlation` of ``data`` and ``options.detrend_order``, already computed by the
+        caller (the Fusion tab shows it before a run): used instead of computing it again, and not
+        reported as given. Ignored when ``correlation`` is given.
     on_partial : callable, optional
         Called from the calling thread with a :class:`PartialFusion` after each block of each filter
         (:func:`partial_blocks`: about :data:`PARTIALS_PER_FILTER`), so that a caller can show the
@@ -144,7 +150,8 @@ def fuse(
     data, names = _checked(data, rate_hz, names, options)
     if options.tradeoff:
         run = fuse(data, rate_hz, names, replace(options, tradeoff=False), terms, scaled(progress, 0.0, 0.7),
-                   correlation=correlation, on_partial=on_partial, on_rows=on_rows)  # fmt: skip
+                   correlation=correlation, computed_correlation=computed_correlation, on_partial=on_partial,
+                   on_rows=on_rows)  # fmt: skip
         return replace(run, tradeoff=tradeoff_sweep(run, data, scaled(progress, 0.7, 1.0)))
     period = 1.0 / float(rate_hz)
     samples, n = data.shape
@@ -153,6 +160,8 @@ def fuse(
     gaps = not complete.all()
     report(progress, 0.0)
     rho = None if correlation is None else _checked_correlation(correlation, n)
+    if rho is None and computed_correlation is not None:
+        rho = _checked_correlation(computed_correlation, n)
     if terms is None:  # with gaps: on the complete rows, joined (see docs/fusion.md)
         measured = data[complete] if gaps else data
         analysis = terms_analysis(
@@ -332,6 +341,15 @@ def _smoothed(model: LinearGaussianModel, fused: np.ndarray) -> np.ndarray:
     smoothed = rts_smooth(model, fused, [-1])[:, 0]
     smoothed[np.isnan(fused).all(axis=1)] = np.nan
     return smoothed
+
+
+def fusion_correlation(data: np.ndarray, detrend_order: int | None) -> np.ndarray:
+    """The correlation (n, n) :func:`fuse` computes from ``data`` (N, n) when none is given: of the
+    data as fused (each gyro detrended at ``detrend_order`` over its samples present), on the rows
+    every gyro has. The same operations as in :func:`fuse`, so the same numbers to the last bit."""
+    data = np.asarray(data, dtype=float)
+    fused = _detrended(data, detrend_order, ~np.isnan(data).any(axis=1))
+    return correlation_matrix(fused, detrend_order=None)
 
 
 def _same_detrend(options: FusionOptions, correlation_order: int | None) -> bool:

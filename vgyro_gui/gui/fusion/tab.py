@@ -34,9 +34,8 @@ from PySide6.QtWidgets import (
 )
 
 from vgyro_gui.core.analysis import FusionInput, fuse_input, fusion_input
-from vgyro_gui.core.correlation import correlation_matrix
 from vgyro_gui.core.display_units import check_display_unit
-from vgyro_gui.core.fusion.pipeline import FusionResult, PartialFusion
+from vgyro_gui.core.fusion.pipeline import FusionResult, PartialFusion, fusion_correlation
 from vgyro_gui.errors import DataError
 from vgyro_gui.gui.analysis_service import AnalysisService
 from vgyro_gui.gui.fusion.channels import FusionChannels
@@ -83,6 +82,8 @@ class FusionTab(QWidget):
         self.recording: Recording | None = None
         self._input: FusionInput | None = None
         self._pending_rho: list | None = None
+        # the last computed correlation: ((input, samples, detrend order) it is of, rho)
+        self._computed_rho: tuple[tuple, np.ndarray | None] = ((None, 0, None), None)
         self._run_number = 0
         self._run_when_ready = False
         self._term_edits: list[dict] | None = None
@@ -345,6 +346,8 @@ class FusionTab(QWidget):
         samples, clipped = self.params.samples_to_use()
         part = FusionInput(given.data[:samples], given.t[:samples], given.names, given.rate_hz, given.path)
         options, terms, rho = settings.options, settings.terms, settings.correlation
+        (of, rows, order), computed = self._computed_rho
+        computed = computed if of is given and (rows, order) == (samples, options.detrend_order) else None
         self._run_number += 1
         number, relay = self._run_number, self._relay
 
@@ -352,7 +355,8 @@ class FusionTab(QWidget):
             def show(partial: PartialFusion) -> None:
                 relay.partial.emit(number, partial)
 
-            return fuse_input(part, options, terms, progress, correlation=rho, on_partial=show)
+            known = {"correlation": rho, "computed_correlation": computed}
+            return fuse_input(part, options, terms, progress, on_partial=show, **known)
 
         self._runner.submit(job)
         more = f" (asked {settings.samples:,}; the recording has {given.samples:,})" if clipped else ""
@@ -417,11 +421,14 @@ class FusionTab(QWidget):
         samples, _ = self.params.samples_to_use()
         order = self.params.detrend.currentData()
         data = self._input.data[:samples]
-        self._correlation_runner.submit(lambda progress: correlation_matrix(data, detrend_order=order))
+        key = (self._input, samples, order)
+        self._correlation_runner.submit(lambda progress: (key, fusion_correlation(data, order)))
 
-    def _on_correlation(self, rho: np.ndarray) -> None:
+    def _on_correlation(self, computed: tuple[tuple, np.ndarray]) -> None:
+        key, rho = computed
         if self._input is None or rho.shape != (len(self._input.names),) * 2:
             return
+        self._computed_rho = (key, rho)  # what a run on the same samples and detrend reuses
         if not self.params.correlation_edited():
             self.params.set_correlation(rho)
         pending, self._pending_rho = self._pending_rho, None
