@@ -2,21 +2,31 @@
 
 CSV/TSV rows go to a temporary file beside the target as they come and the file is renamed into place
 on :meth:`RecordingStream.close` (so a run that fails or is cancelled leaves no half file behind, and
-memory holds one block). ``.npz`` cannot be appended to: its blocks are kept and written on close.
-Rows in which every gyro value is NaN (a gap) are not written: a gap is a missing row, as in any
-recording; a single NaN value (one gyro missing) is written as ``nan``.
+memory holds one block). An ``.npz`` (a zip of ``.npy`` arrays, whose headers give the row count)
+cannot be appended to: its ``t`` and value columns go, as raw float64, to two temporary files beside
+the target as they come, and :meth:`close` copies them into the archive in chunks behind their
+headers (memory again one block; the disk briefly holds the data twice). The archive has the arrays
+``write_recording`` gives an ``.npz`` (``t``, ``gyros``, ``names``, ``units``, ``data_type``,
+``rate_hz``, ``comments``). Rows in which every gyro value is NaN (a gap) are not written: a gap is a
+missing row, as in any recording; a single NaN value (one gyro missing) is written as ``nan``
+(``NaN`` in an ``.npz``).
 """
 
 from __future__ import annotations
 
 import os
+import shutil
+import zipfile
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
 from vgyro_gui.errors import DataError
-from vgyro_gui.io.writer import FORMATS, text_header, text_rows, write_recording
+from vgyro_gui.io.writer import FORMATS, text_header, text_rows
+
+#: bytes copied at a time from a raw column file into the archive
+_COPY_CHUNK = 1 << 24
 
 
 class RecordingStream:
@@ -25,7 +35,7 @@ class RecordingStream:
     Parameters
     ----------
     path : str or PathLike
-        ``.csv``/``.tsv`` (streamed) or ``.npz`` (kept until :meth:`close`).
+        ``.csv``/``.tsv`` or ``.npz``, both streamed (see the module docstring).
     names : sequence of str
         Column names after ``t``.
     comments : sequence of str
@@ -41,52 +51,91 @@ class RecordingStream:
             raise DataError(f"{self.path}: unknown recording format '{suffix}' (use {', '.join(FORMATS)})")
         self.names, self.comments, self.rate_hz = tuple(names), tuple(comments), float(rate_hz)
         self._delimiter = FORMATS[suffix]
-        self._blocks: list[np.ndarray] = []
         self._temporary = self.path.with_name(f".{self.path.name}.{os.getpid()}.tmp")
-        self._out = None
-        if self._delimiter is not None:
-            try:
-                self._out = open(self._temporary, "w", encoding="utf-8", newline="\n")
-            except OSError as exc:
-                raise DataError(f"{self.path}: cannot write the recording ({exc.strerror or exc})") from None
-            meta = {"units": "deg/s", "data_type": "rate", "rate_hz": self.rate_hz}
-            self._format = text_header(
-                self._out, self._delimiter, ["t"], self.names, meta, list(self.comments)
-            )
-
-    def write(self, t: np.ndarray, columns: np.ndarray) -> None:
-        """Append rows: times ``t`` (k,) in s and ``columns`` (k, len(names))."""
-        table = np.column_stack([t, columns])
-        table = table[~np.isnan(columns).all(axis=1)]
-        if self._out is None:
-            self._blocks.append(table)
-            return
+        self._meta = {"units": "deg/s", "data_type": "rate", "rate_hz": self.rate_hz}
+        self._raw = {key: self._temporary.with_suffix(f".{key}.tmp") for key in ("t", "gyros")}
+        self._notes = [line for comment in self.comments for line in str(comment).splitlines()]
+        self._rows, self._last_t = 0, -np.inf
+        self._out: dict | object | None = None  # the raw column files (.npz), or the text file
         try:
-            text_rows(self._out, self._format, table)
+            if self._delimiter is None:
+                self._out = {}
+                for key, raw in self._raw.items():
+                    self._out[key] = open(raw, "wb")
+            else:
+                self._out = open(self._temporary, "w", encoding="utf-8", newline="\n")
+                header = (self._delimiter, ["t"], self.names, self._meta, self._notes)
+                self._format = text_header(self._out, *header)
         except OSError as exc:
             self.abort()
             raise DataError(f"{self.path}: cannot write the recording ({exc.strerror or exc})") from None
 
+    def write(self, t: np.ndarray, columns: np.ndarray) -> None:
+        """Append rows: times ``t`` (k,) in s, increasing, and ``columns`` (k, len(names))."""
+        table = np.column_stack([t, columns])
+        table = table[~np.isnan(columns).all(axis=1)]
+        if np.isinf(table[:, 1:]).any() or not np.isfinite(table[:, 0]).all():
+            raise ValueError("a recording cannot hold infinite values or a time that is not finite")
+        if table.size and (table[0, 0] <= self._last_t or np.any(np.diff(table[:, 0]) <= 0)):
+            raise ValueError("t must increase strictly")
+        try:
+            if isinstance(self._out, dict):
+                self._out["t"].write(np.ascontiguousarray(table[:, 0]).tobytes())
+                self._out["gyros"].write(np.ascontiguousarray(table[:, 1:]).tobytes())
+            else:
+                text_rows(self._out, self._format, table)
+        except OSError as exc:
+            self.abort()
+            raise DataError(f"{self.path}: cannot write the recording ({exc.strerror or exc})") from None
+        if table.size:
+            self._rows += len(table)
+            self._last_t = float(table[-1, 0])
+
     def close(self) -> Path:
         """Finish the file and put it in place."""
-        if self._out is None:
-            table = np.vstack(self._blocks) if self._blocks else np.empty((0, len(self.names) + 1))
-            write_recording(
-                self.path,
-                table[:, 0],
-                table[:, 1:],
-                names=self.names,
-                comments=self.comments,
-                rate_hz=self.rate_hz,
-                missing=True,
-            )
-            return self.path
-        self._out.close()
-        os.replace(self._temporary, self.path)
+        try:
+            if isinstance(self._out, dict):
+                for out in self._out.values():
+                    out.close()
+                self._write_npz()
+            else:
+                self._out.flush()
+                os.fsync(self._out.fileno())
+                self._out.close()
+            os.replace(self._temporary, self.path)
+        except OSError as exc:
+            self.abort()
+            raise DataError(f"{self.path}: cannot write the recording ({exc.strerror or exc})") from None
+        self._remove_raw()
         return self.path
+
+    def _write_npz(self) -> None:
+        """The archive, from the raw column files, at the temporary path."""
+        shapes = {"t": (self._rows,), "gyros": (self._rows, len(self.names))}
+        small = {"names": np.array(self.names, dtype=str), **{k: np.array(v) for k, v in self._meta.items()}}
+        if self._notes:
+            small["comments"] = np.array(self._notes, dtype=str)
+        with zipfile.ZipFile(self._temporary, "w", zipfile.ZIP_STORED, allowZip64=True) as archive:
+            for key, raw in self._raw.items():
+                with archive.open(f"{key}.npy", "w", force_zip64=True) as entry, open(raw, "rb") as data:
+                    header = {"descr": "<f8", "fortran_order": False, "shape": shapes[key]}
+                    np.lib.format.write_array_header_2_0(entry, header)
+                    shutil.copyfileobj(data, entry, _COPY_CHUNK)
+            for key, value in small.items():
+                with archive.open(f"{key}.npy", "w") as entry:
+                    np.lib.format.write_array(entry, value, allow_pickle=False)
+        with open(self._temporary, "rb+") as done:
+            os.fsync(done.fileno())
 
     def abort(self) -> None:
         """Drop the file being written (the target is left as it was)."""
-        if self._out is not None:
-            self._out.close()
-            self._temporary.unlink(missing_ok=True)
+        outs = self._out.values() if isinstance(self._out, dict) else [self._out]
+        for out in outs:
+            if out is not None:
+                out.close()
+        self._temporary.unlink(missing_ok=True)
+        self._remove_raw()
+
+    def _remove_raw(self) -> None:
+        for raw in self._raw.values():
+            raw.unlink(missing_ok=True)
