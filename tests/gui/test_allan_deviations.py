@@ -32,8 +32,11 @@ def test_the_selected_deviation_is_drawn_beside_the_allan_deviation(qtbot):
 def test_the_allan_curves_export_every_deviation(qtbot, tmp_path):
     with shown_tab(qtbot) as tab:
         analyse(qtbot, tab, sample_recording())
-        tab.export_to(tmp_path / "curves.allan.csv")
+        with qtbot.waitSignal(tab.exported, timeout=ANALYSIS_TIMEOUT_MS):
+            tab.export_to(tmp_path / "curves.allan.csv")  # in a worker: the window stays responsive
+            assert tab.status.text().startswith("Exporting")
         rows = list(csv.DictReader(line for line in open(tmp_path / "curves.allan.csv") if line[0] != "#"))
+    assert tab.status.text() == f"Exported {tmp_path / 'curves.allan.csv'}."
     assert {(r["gyro"], r["deviation"]) for r in rows} == {
         (g, d) for g in ("gyro1", "gyro2", "gyro3") for d in ("adev", "mdev", "hdev", "totdev")
     }
@@ -49,7 +52,8 @@ def test_kalibr_from_a_recording_with_accelerometer_columns_asks_nothing(qtbot, 
     aux = {f"acc_{a}": rng.normal(0.0, 0.02, base.samples) for a in "xyz"}
     with shown_tab(qtbot) as tab:
         analyse(qtbot, tab, replace(base, aux=aux))
-        tab.export_to(tmp_path / "imu.yaml")
+        with qtbot.waitSignal(tab.exported, timeout=ANALYSIS_TIMEOUT_MS):
+            tab.export_to(tmp_path / "imu.yaml")
         data = yaml.safe_load((tmp_path / "imu.yaml").read_text())
     # white noise 0.02 m/s^2 at 100 Hz: 0.002 m/s^2/sqrt(Hz)
     assert abs(data["accelerometer_noise_density"] / 2e-3 - 1) < 0.1
@@ -73,6 +77,7 @@ def test_a_gapped_recording_says_where_totdev_comes_from_and_exports_the_samples
         with qtbot.waitSignal(panel.runner.finished, timeout=ANALYSIS_TIMEOUT_MS):
             panel.select("mdev")  # gap-tolerant: no note
         assert "longest" not in panel.note.text()
-        tab.export_to(tmp_path / "gap.allan.csv")
+        with qtbot.waitSignal(tab.exported, timeout=ANALYSIS_TIMEOUT_MS):
+            tab.export_to(tmp_path / "gap.allan.csv")
         header = (tmp_path / "gap.allan.csv").read_text().splitlines()[2]
     assert f"; {len(keep)} samples at 100 Hz" in header  # the samples used, not the span (18,000 rows)

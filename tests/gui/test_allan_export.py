@@ -48,11 +48,12 @@ def answer_accelerometer(values: tuple[str, str] | None) -> None:
     when_shown(AccelerometerDialog, act)
 
 
-def test_csv_json_and_yaml_load_back_with_the_table_values(tmp_path, loaded):
+def test_csv_json_and_yaml_load_back_with_the_table_values(tmp_path, qtbot, loaded):
     for suffix in ("csv", "json", "yaml"):
         if suffix == "yaml":
             answer_accelerometer(("2.5e-3", "4e-4"))
-        loaded.export_to(tmp_path / f"allan.{suffix}")
+        with qtbot.waitSignal(loaded.exported, timeout=10_000):  # the yaml: from a worker
+            loaded.export_to(tmp_path / f"allan.{suffix}")
     shown = dict(loaded.fit_panel.payload())
 
     with open(tmp_path / "allan.csv", newline="") as handle:
@@ -84,7 +85,8 @@ def test_the_joint_yaml_uses_k_or_its_bound(tmp_path, qtbot, loaded):
     loaded.fit_panel.set_mode("joint")
     loaded.fit_panel.set_active_gyro("gyro2")
     answer_accelerometer(("1e-3", "1e-4"))
-    loaded.export_to(tmp_path / "imu.yaml")
+    with qtbot.waitSignal(loaded.exported, timeout=10_000):
+        loaded.export_to(tmp_path / "imu.yaml")
     text = (tmp_path / "imu.yaml").read_text()
     k = loaded.analysis.gyros[1].joint.terms.rate_random_walk
     assert k.identified

@@ -95,17 +95,21 @@ def export_plot(item, path: str | Path, width_px: int = 1600) -> None:
         raise OSError(f"the image could not be saved to {path}")
 
 
-def export_file(path: str | Path, tab) -> tuple[str, ...]:
+def export_file(path: str | Path, tab):
     """Write what ``path``'s name asks for from an ``AllanTab``: ``.allan.csv`` (curves), ``.csv``,
-    ``.json``, ``.yaml`` (Kalibr), ``.png`` or ``.svg``. Returns notes for the user (Kalibr bounds);
-    ``None`` when the user cancelled a question on the way."""
+    ``.json``, ``.yaml`` (Kalibr), ``.png`` or ``.svg``.
+
+    Returns the notes for the user (a tuple) when written here; for the curves and the Kalibr file,
+    which read every sample, a job (:data:`.kalibr_export.ExportJob`) for a worker, which writes the
+    file and returns the notes; ``None`` when the user cancelled a question on the way.
+    """
     from vgyro_gui.gui.allan.kalibr_export import export_curves, export_kalibr
 
     name = Path(path).name.lower()
     suffix = Path(path).suffix.lower()
     if name.endswith(CURVE_SUFFIX):
-        export_curves(tab, path)
-    elif suffix == ".csv":
+        return export_curves(tab, path)
+    if suffix == ".csv":
         write_coefficients_csv(path, tab.coefficient_export())
     elif suffix == ".json":
         write_coefficients_json(path, tab.coefficient_export())

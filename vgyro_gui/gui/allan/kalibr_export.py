@@ -3,17 +3,20 @@
 The Kalibr file takes the selected gyro's N and K (the slope fits where they have a value, else the
 joint fit), the accelerometer values from the recording's ``acc*`` channels (the same analysis of
 the same sample range, in m/s^2) or, when it has none, from :class:`AccelerometerDialog`.
+
+Both read every sample (the accelerometers' analysis; all four deviations of every gyro), so each is
+prepared on the GUI thread (what the tab shows, the dialog) and returned as a job, ``job(progress)
+-> notes``, that the tab runs in a worker: the window stays responsive on a long recording.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import replace
 
 import numpy as np
-from PySide6.QtCore import Qt
 from PySide6.QtGui import QDoubleValidator
 from PySide6.QtWidgets import (
-    QApplication,
     QDialog,
     QDialogButtonBox,
     QFormLayout,
@@ -22,7 +25,11 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
+from vgyro_gui.core.progress import ProgressCallback, report
 from vgyro_gui.errors import DataError
+
+#: an export prepared on the GUI thread: ``job(progress)`` computes and writes, returns the notes
+ExportJob = Callable[[ProgressCallback], tuple[str, ...]]
 
 
 class AccelerometerDialog(QDialog):
@@ -74,8 +81,8 @@ def _part(tab):
     return select_range(tab.recording, request.t_start, request.t_stop, request.rate_hz), request
 
 
-def export_kalibr(tab, path) -> tuple[str, ...] | None:
-    """Write the Kalibr file of the tab's active gyro; its notes, or None when the user cancelled."""
+def export_kalibr(tab, path) -> ExportJob | None:
+    """The job writing the Kalibr file of the tab's active gyro, or None when the user cancelled."""
     from vgyro_gui.core.analysis import analyze_channels
     from vgyro_gui.io.kalibr import write_kalibr_yaml
     from vgyro_gui.io.loader import aux_unit
@@ -85,16 +92,7 @@ def export_kalibr(tab, path) -> tuple[str, ...] | None:
     gyro = tab.fit_panel.active_gyro
     names = [n for n in part.aux if aux_unit(n) == "m/s^2"]
     given: tuple[float | None, float | None] = (None, None)
-    accels = ()
-    if names:
-        QApplication.setOverrideCursor(Qt.WaitCursor)
-        try:
-            accels = tuple(
-                (g.name, g.joint.terms) for g in analyze_channels(part, names, request.settings()).gyros
-            )
-        finally:
-            QApplication.restoreOverrideCursor()
-    else:
+    if not names:
         dialog = AccelerometerDialog(tab)
         if dialog.exec() != QDialog.Accepted or dialog.values() is None:
             return None
@@ -102,31 +100,42 @@ def export_kalibr(tab, path) -> tuple[str, ...] | None:
     export = replace(
         tab.coefficient_export(),
         joint_gyros=tuple((g.name, g.joint.terms) for g in tab.analysis.gyros),
-        accels=accels,
         rostopic=rostopic_of(tab.recording, gyro),
     )
-    return write_kalibr_yaml(path, export, gyro, *given)
+    settings = request.settings()
+
+    def job(progress: ProgressCallback) -> tuple[str, ...]:
+        accels = ()
+        if names:
+            analysis = analyze_channels(part, names, settings, progress)
+            accels = tuple((g.name, g.joint.terms) for g in analysis.gyros)
+        return write_kalibr_yaml(path, replace(export, accels=accels), gyro, *given)
+
+    return job
 
 
-def export_curves(tab, path) -> None:
-    """Write every deviation of every gyro, with bounds, on the tab's range, grid and detrending."""
+def export_curves(tab, path) -> ExportJob:
+    """The job writing every deviation of every gyro, with bounds, on the tab's range, grid and
+    detrending."""
     from vgyro_gui.core.allan.deviations import deviation_curves
     from vgyro_gui.core.analysis import analysed_gyros
     from vgyro_gui.io.results import write_allan_curve_csv
 
     part, request = _part(tab)
     settings = request.settings()
-    QApplication.setOverrideCursor(Qt.WaitCursor)
-    try:
-        data, rate = analysed_gyros(part, settings)
-        curves = tuple(
-            (name, deviation_curves(data[:, i], rate, taus=settings.taus))
-            for i, name in enumerate(part.names)
-        )
-    finally:
-        QApplication.restoreOverrideCursor()
     source = None if tab.recording.path is None else str(tab.recording.path)
-    if not curves:
-        raise DataError(f"{path}: nothing to export")
-    used = tab.analysis.samples if tab.analysis is not None else int(np.isfinite(data).any(axis=1).sum())
-    write_allan_curve_csv(path, curves, rate, used, source)  # samples used, not the span with its gaps
+    analysed = tab.analysis.samples if tab.analysis is not None else None
+
+    def job(progress: ProgressCallback) -> tuple[str, ...]:
+        data, rate = analysed_gyros(part, settings)
+        curves = []
+        for i, name in enumerate(part.names):
+            report(progress, i / len(part.names))
+            curves.append((name, deviation_curves(data[:, i], rate, taus=settings.taus)))
+        if not curves:
+            raise DataError(f"{path}: nothing to export")
+        used = analysed if analysed is not None else int(np.isfinite(data).any(axis=1).sum())
+        write_allan_curve_csv(path, tuple(curves), rate, used, source)  # samples used, not the span
+        return ()
+
+    return job

@@ -41,6 +41,7 @@ from vgyro_gui.gui.analysis_service import AnalysisService
 from vgyro_gui.gui.widgets.allan_plot import AllanPlot
 from vgyro_gui.gui.widgets.palette import gyro_colours
 from vgyro_gui.gui.widgets.scroll_row import scroll_row
+from vgyro_gui.gui.workers import TaskRunner
 from vgyro_gui.io.results import CoefficientExport
 from vgyro_gui.workspace.model import Workspace
 from vgyro_gui.workspace.terms import term_set_from
@@ -77,6 +78,8 @@ class AllanTab(QWidget):
     noise_terms_changed = Signal(object)
     analysis_ready = Signal(object)
     reinterpret_requested = Signal(str, str)
+    #: the path of an export written (curves and the Kalibr file: once their worker is done)
+    exported = Signal(str)
 
     def __init__(
         self,
@@ -98,6 +101,9 @@ class AllanTab(QWidget):
         self.runner.failed.connect(self._analysis_failed)
         self.runner.cancelled.connect(self._analysis_cancelled)
         self.runner.running_changed.connect(self._running_changed)
+        self._exports = TaskRunner(self)  # the exports that read every sample (curves, Kalibr)
+        self._exports.finished.connect(lambda done: self._exported(*done))
+        self._exports.failed.connect(self.error.emit)
         self.workspace.terms_publisher = True
         self.workspace.recording_changed.connect(self._open)
         self.workspace.analysis_changed.connect(self._analysis_done)
@@ -265,19 +271,28 @@ class AllanTab(QWidget):
             self.export_to(path)
 
     def export_to(self, path: str | Path) -> None:
-        """Export to ``path`` by its suffix; a failure goes to the ``error`` signal."""
+        """Export to ``path`` by its suffix (the curves and the Kalibr file in a worker); ``exported``
+        says when it is written, a failure goes to the ``error`` signal."""
         try:
-            notes = export_file(path, self)
+            done = export_file(path, self)
         except OSError as exc:
             self.error.emit(f"{path}: cannot write: {exc.strerror or exc}")
+            return
         except DataError as exc:
             self.error.emit(str(exc))
+            return
+        if done is None:
+            self.status.setText("Export cancelled")
+        elif callable(done):
+            self.status.setText(f"Exporting {path}…")
+            self._exports.submit(lambda progress: (path, _written(path, done, progress)))
         else:
-            if notes is not None:
-                remember_export_folder(path)
-            self.status.setText(
-                "Export cancelled" if notes is None else " ".join([f"Exported {path}.", *notes])
-            )
+            self._exported(path, done)
+
+    def _exported(self, path: str | Path, notes: tuple[str, ...]) -> None:
+        remember_export_folder(path)
+        self.status.setText(" ".join([f"Exported {path}.", *notes]))
+        self.exported.emit(str(path))
 
     def coefficient_export(self) -> CoefficientExport:
         """The coefficients shown, with what was analysed (for the export files)."""
@@ -302,6 +317,7 @@ class AllanTab(QWidget):
         self._rerun.stop()
         self._pending_live = None
         self.runner.shutdown()
+        self._exports.shutdown()
         self.deviations.shutdown()
         self.fit_panel.shutdown()
 
@@ -391,3 +407,11 @@ class AllanTab(QWidget):
         """Keep the settings shown in the workspace (for a session), once an analysis is shown."""
         if self.analysis is not None:
             self.workspace.set_allan_state(self.session_state())
+
+
+def _written(path, job, progress) -> tuple[str, ...]:
+    """Run an export ``job`` (in a worker); a file that cannot be written is a DataError naming it."""
+    try:
+        return job(progress)
+    except OSError as exc:
+        raise DataError(f"{path}: cannot write: {exc.strerror or exc}") from None
