@@ -125,6 +125,11 @@ def test_output_holds_nan_where_a_gyro_is_missing(capsys, tmp_path, data, suffix
     spike = rows == 2000
     assert np.isnan(table[spike, 1]).all() and np.isfinite(table[spike][:, [0, 2, 3, 4]]).all()
     assert np.isnan(table).sum() == 1
+    back = load_recording(fused)  # the file declares its NaN cell: it reads back, and analyses
+    assert np.isnan(back.gyros).sum() == 1 and any("1 gyro value not measured" in w for w in back.warnings)
+    status = main(["analyze", str(fused)])
+    out, err = capsys.readouterr()
+    assert status == 0 and "N " in out and "not measured" in err, err
 
 
 def test_one_gyro_is_an_error(capsys, tmp_path, data):

@@ -522,3 +522,20 @@ def test_dropped_frames_become_nan_rows_on_the_grid():
     grid_t, grid = fill_missing_rows([0.1, 0.11], [[1.0], [2.0]], 100.0, previous_t=0.07)
     assert grid.shape == (4, 1) and np.isnan(grid[:2]).all()
     np.testing.assert_allclose(grid_t, [0.08, 0.09, 0.1, 0.11])
+
+
+def test_nan_gyro_cells_are_read_only_when_the_file_declares_them(tmp_path):
+    body = "t,g1,g2\n" + "".join(f"{k / 100:.2f},{0.1 * k},{'nan' if k == 3 else 0.2}\n" for k in range(10))
+    plain = tmp_path / "plain.csv"
+    plain.write_text(body)
+    with pytest.raises(DataError, match=r"plain.csv line 5, column 'g2': nan is not a finite number"):
+        load_recording(plain)
+    declared = tmp_path / "declared.csv"
+    declared.write_text("# missing: nan\n" + body)
+    rec = load_recording(declared)
+    assert np.isnan(rec.gyros[3, 1]) and np.isnan(rec.gyros).sum() == 1
+    assert any("1 gyro value not measured" in w for w in rec.warnings)
+    empty = tmp_path / "empty.csv"
+    empty.write_text("# missing: nan\n" + body.replace("0.30000000000000004,nan", "nan,nan"))
+    with pytest.raises(DataError, match=r"empty.csv line 6: no gyro has a value"):
+        load_recording(empty)

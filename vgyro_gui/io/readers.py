@@ -32,7 +32,11 @@ _KEYS = {
     "rate_hz": "rate_hz",
     "rate": "rate_hz",
     "sample_rate": "rate_hz",
+    "missing": "missing",
 }
+#: the one value of the ``missing`` key: gyro cells that are NaN were not measured (vgyro writes it,
+#: ``vgyro fuse --output`` with a gyro despiked); without it a NaN cell is refused as a corrupt value
+MISSING_NAN = "nan"
 
 
 #: gyro column names that look like a time column under another name
@@ -158,7 +162,12 @@ def source_from_table(
                 f"the column names say {roles.rate_units}"
             )
     read = [i for i in range(len(table.names)) if i not in roles.ignored]  # a left-out column may hold NaN
-    check_finite(source, table.values, table.names, columns=None if not roles.ignored else read)
+    if declares_missing(source):
+        gyros = list(roles.gyros)
+        check_finite(source, table.values, table.names, columns=[i for i in read if i not in gyros])
+        check_missing(source, table.values, table.names, gyros)
+    else:
+        check_finite(source, table.values, table.names, columns=None if not roles.ignored else read)
     if roles.seq is not None:
         source.seq = integer_column(source, table.values[:, roles.seq], table.names[roles.seq])
     check_time(source, table.unterminated_last)
@@ -184,6 +193,39 @@ def _marker(value: float) -> str:
         if (abs(abs(value) / FLOAT32_MAX - 1.0) < 1e-3)
         else ""
     )
+
+
+def declares_missing(source: Source) -> bool:
+    """Whether the file declares NaN gyro cells as values not measured (``missing: nan``)."""
+    declared = source.metadata.get("missing")
+    return declared is not None and declared[0].strip().lower() == MISSING_NAN
+
+
+def check_missing(
+    source: Source, values: NDArray[np.float64], names: tuple[str, ...], columns: list[int]
+) -> None:
+    """The gyro ``columns`` (indices) of a file that declares missing values: NaN cells allowed (with a
+    note), but not a row without any gyro (a gap is a row left out), nor infinities or huge cells."""
+    nan_cells = 0
+    for start in _row_blocks(len(values)):
+        block = values[start : start + _CHECK_ROWS][:, _columns(columns)]
+        missing = np.isnan(block)
+        bad = ~(np.abs(block) <= MAX_CELL) & ~missing
+        if bad.any():
+            row, col = np.argwhere(bad)[0]
+            _refuse_cell(source, block[row, col], start + row, names[columns[col]])
+        empty = np.flatnonzero(missing.all(axis=1))
+        if empty.size:
+            raise DataError(
+                f"{source.name} {source.locate(start + int(empty[0]))}: no gyro has a value (nan in every "
+                "gyro column): a sample not measured at all is a row left out"
+            )
+        nan_cells += int(missing.sum())
+    if nan_cells:
+        source.warnings.append(
+            f"{source.name}: {nan_cells:,} gyro value{'s' if nan_cells > 1 else ''} not measured "
+            f"(nan, as the file declares by 'missing: nan'): the statistics skip them"
+        )
 
 
 def check_finite(
@@ -352,7 +394,7 @@ def read_npz(data: bytes | BinaryIO, name: str) -> Source:
         locate=lambda row: f"row {row + 1}",
         metadata={
             _KEYS[key]: (_npz_text(arrays[key]), f"array '{key}'")
-            for key in ("units", "data_type", "rate_hz")
+            for key in ("units", "data_type", "rate_hz", "missing")
             if key in arrays
         },
         comments=tuple(str(v) for v in arrays["comments"].ravel()) if "comments" in arrays else (),
@@ -366,7 +408,10 @@ def read_npz(data: bytes | BinaryIO, name: str) -> Source:
                     f"{name}: '{key}' must be {len(gyros)} numbers, not {column.dtype} {column.shape}"
                 )
             columns[key] = column.astype(np.float64)
-    check_finite(source, gyros, names)
+    if declares_missing(source):
+        check_missing(source, gyros, names, list(range(gyros.shape[1])))
+    else:
+        check_finite(source, gyros, names)
     for key, column in columns.items():
         check_finite(source, column[:, None], (key,))
     source.t = columns.get("t")

@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from vgyro_gui.errors import DataError
+from vgyro_gui.io.readers import MISSING_NAN
 from vgyro_gui.io.writer import FORMATS, text_header, text_rows
 
 #: bytes copied at a time from a raw column file into the archive
@@ -52,7 +53,8 @@ class RecordingStream:
         self.names, self.comments, self.rate_hz = tuple(names), tuple(comments), float(rate_hz)
         self._delimiter = FORMATS[suffix]
         self._temporary = self.path.with_name(f".{self.path.name}.{os.getpid()}.tmp")
-        self._meta = {"units": "deg/s", "data_type": "rate", "rate_hz": self.rate_hz}
+        # NaN cells (a gyro not measured) are declared, so that the loader reads the file back
+        self._meta = {"units": "deg/s", "data_type": "rate", "rate_hz": self.rate_hz, "missing": MISSING_NAN}
         self._raw = {key: self._temporary.with_suffix(f".{key}.tmp") for key in ("t", "gyros")}
         self._notes = [line for comment in self.comments for line in str(comment).splitlines()]
         self._rows, self._last_t = 0, -np.inf

@@ -23,6 +23,7 @@ from vgyro_gui.core.preprocess import normalize_data_type, normalize_units
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.files import write_atomically
 from vgyro_gui.io.loader import SIDECAR_MARKER, sidecar_path
+from vgyro_gui.io.readers import MISSING_NAN
 
 #: file extension -> delimiter (None: a NumPy .npz archive)
 FORMATS: dict[str, str | None] = {".csv": ",", ".tsv": "\t", ".tab": "\t", ".txt": "\t", ".npz": None}
@@ -98,8 +99,9 @@ def write_recording(
     host_t, seq : array_like, shape (N,), optional
         Host arrival times (s) and frame sequence numbers.
     missing : bool
-        Allow NaN in ``gyros`` (a value not measured, e.g. ``vgyro fuse --output`` in a gap; CSV
-        ``nan``); infinite values are refused either way.
+        Allow NaN in ``gyros`` (a value not measured, e.g. a despiked gyro in ``vgyro fuse --output``;
+        CSV ``nan``), declared in the file when there are any (``# missing: nan``, an ``.npz``'s
+        ``missing`` array) so that the loader reads them back; infinite values are refused either way.
 
     Returns
     -------
@@ -141,6 +143,8 @@ def write_recording(
     meta = {"units": normalize_units(units), "data_type": normalize_data_type(data_type)}
     if rate_hz is not None:
         meta["rate_hz"] = float(rate_hz)
+    if missing and np.isnan(values).any():
+        meta["missing"] = MISSING_NAN
     gyro_names = _gyro_names(names, values.shape[1], delimiter)
     notes = [line for comment in comments for line in str(comment).splitlines()]
     if delimiter is None:
@@ -185,6 +189,8 @@ def text_header(
     out.write(f"# units: {meta['units']}\n# data: {meta['data_type']}\n")
     if "rate_hz" in meta:
         out.write(f"# rate_hz: {meta['rate_hz']:.17g}\n")
+    if "missing" in meta:
+        out.write(f"# missing: {meta['missing']}\n")
     out.writelines(f"# {note}\n" for note in notes)
     out.write(delimiter.join([*keys, *names]) + "\n")
     formats = {"t": "%.9f", "host_t": "%.6f", "seq": "%d"}
