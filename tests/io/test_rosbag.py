@@ -142,3 +142,29 @@ def test_frame_ids_of_different_lengths_are_decoded_too(tmp_path, imu):
             msg.header.frame_id = "imu" + "x" * (k % 5)  # the layout changes from message to message
             writer.write(conn, int(s), store.serialize_cdr(msg, IMU))
     _check(read_bag(tmp_path / "mixed"), imu)
+
+
+@pytest.mark.parametrize("kind", ["ros1", "mcap-folder"])
+def test_a_bag_reports_its_progress_and_can_be_cancelled(tmp_path, kind, monkeypatch):
+    from vgyro_gui.core.progress import Cancelled
+    from vgyro_gui.io import rosbag
+
+    monkeypatch.setattr(rosbag, "_REPORT_EVERY", 100)
+    data = simulated_imu(1000, RATE, seed=6)
+    if kind == "ros1":
+        path = write_ros1_bag(tmp_path / "imu.bag", {"/a": data, "/b": data})
+    else:
+        path = write_ros2_bag(tmp_path / "bag", {"/a": data, "/b": data}, storage="mcap")
+    seen = []
+    recording = open_recording(path, progress=seen.append)
+    assert recording.samples == 1000
+    assert seen == [k / 20 for k in range(1, 21)]  # 2,000 messages of the two topics, every 100
+
+    def stop(fraction):
+        if fraction >= 0.5:
+            raise Cancelled()
+
+    with pytest.raises(Cancelled):
+        open_recording(path, progress=stop)
+    with pytest.raises(Cancelled):  # returning False cancels too, as for a CSV
+        open_recording(path, progress=lambda fraction: fraction < 0.25)

@@ -36,6 +36,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from vgyro_gui.core.progress import Cancelled, ProgressCallback
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.gaps import find_gaps
 from vgyro_gui.io.loader import Recording
@@ -97,6 +98,7 @@ def _chosen(path: Path, reader, topic: str | Sequence[str] | None) -> list[str]:
 
 
 _BLOCK = 65_536  # messages decoded at a time (about 20 MB of raw messages)
+_REPORT_EVERY = 4096  # messages between two progress reports
 
 
 def _decoded(reader, raws: list[bytes], msgtype: str) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
@@ -118,9 +120,13 @@ def _decoded(reader, raws: list[bytes], msgtype: str) -> tuple[NDArray[np.int64]
     return np.array(stamps, dtype=np.int64), np.array(values, dtype=np.float64).reshape(-1, 6)
 
 
-def _read_topics(path: Path, reader, topics: list[str]) -> dict[str, tuple[NDArray, NDArray]]:
+def _read_topics(
+    path: Path, reader, topics: list[str], progress: ProgressCallback | None = None
+) -> dict[str, tuple[NDArray, NDArray]]:
     """Per topic: (stamps, values): header and receive stamps (M, 2) in int ns, and (M, 6) angular
-    velocity (rad/s) then linear acceleration (m/s^2)."""
+    velocity (rad/s) then linear acceleration (m/s^2). ``progress`` gets the fraction of the topics'
+    messages read every :data:`_REPORT_EVERY` (their count is in the bag's index); raising ``Cancelled`` or
+    returning ``False`` stops the read, as for a CSV."""
     pending: dict[str, tuple[list[bytes], list[int], str]] = {}
     done: dict[str, list[tuple[NDArray, NDArray]]] = {name: [] for name in topics}
 
@@ -130,15 +136,20 @@ def _read_topics(path: Path, reader, topics: list[str]) -> dict[str, tuple[NDArr
         done[name].append((np.column_stack([stamps, np.array(received, dtype=np.int64)]), values))
 
     connections = [c for c in reader.connections if c.topic in done]
+    total = max(1, sum(int(getattr(c, "msgcount", 0) or 0) for c in connections))
     try:
-        for connection, received, raw in reader.messages(connections=connections):
+        for count, (connection, received, raw) in enumerate(reader.messages(connections=connections), 1):
             raws, times, _ = pending.setdefault(connection.topic, ([], [], connection.msgtype))
             raws.append(bytes(raw))
             times.append(received)
             if len(raws) >= _BLOCK:
                 flush(connection.topic)
+            if progress is not None and not count % _REPORT_EVERY and progress(count / total) is False:
+                raise Cancelled()
         for name in list(pending):
             flush(name)
+    except Cancelled:
+        raise
     except Exception as exc:  # a truncated chunk or a bad message, deep inside rosbags
         raise DataError(f"{path}: corrupt ROS bag, reading stopped ({exc or type(exc).__name__})") from None
     return {
@@ -205,6 +216,7 @@ def read_bag(
     *,
     rate_hz: float | None = None,
     min_samples: int = 2,
+    progress: ProgressCallback | None = None,
 ) -> Recording:
     """Read the Imu topic(s) of a ROS bag into a :class:`Recording` (see the module docstring).
 
@@ -218,6 +230,9 @@ def read_bag(
         Nominal sample rate in Hz; by default 1 / median step of the stamps.
     min_samples : int
         Fewest samples the caller's analysis can use.
+    progress : callable, optional
+        Called with the fraction of the messages read; raise ``core.progress.Cancelled`` from it to
+        stop the read (the bag is closed, nothing is returned).
 
     Raises
     ------
@@ -228,7 +243,7 @@ def read_bag(
     reader = _open(path)
     try:
         topics = _chosen(path, reader, topic)
-        raw = _read_topics(path, reader, topics)
+        raw = _read_topics(path, reader, topics, progress)
     finally:
         reader.close()
     warnings: list[str] = []

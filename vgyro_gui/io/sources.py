@@ -32,7 +32,8 @@ def open_recording(
     :func:`~vgyro_gui.io.loader.load_recording`) are refused for bags (an Imu message holds rad/s rates
     and nanosecond stamps).
     ``progress`` gets the fraction of a CSV's bytes read and may cancel the read (see
-    :func:`~vgyro_gui.io.loader.load_recording`); a bag or ``.npz`` is read without reports.
+    :func:`~vgyro_gui.io.loader.load_recording`), or of a bag's messages (raising ``Cancelled``
+    stops it); an ``.npz`` is read without reports.
 
     Raises
     ------
@@ -49,7 +50,7 @@ def open_recording(
             )
         from vgyro_gui.io.rosbag import read_bag
 
-        return read_bag(path, topic, rate_hz=rate_hz, min_samples=min_samples)
+        return read_bag(path, topic, rate_hz=rate_hz, min_samples=min_samples, progress=progress)
     if topic is not None:
         raise DataError(f"{path}: --topic applies to ROS bags (.bag, .mcap, .db3 or a ROS 2 bag folder) only")
     return load_recording(
