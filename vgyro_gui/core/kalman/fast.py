@@ -37,6 +37,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from vgyro_gui.core.kalman.gain_interpolation import MIN_LOG2_LENGTH, interpolated_gains, node_covariances
+
 if TYPE_CHECKING:
     from vgyro_gui.core.kalman.filter import LinearGaussianModel
 
@@ -144,6 +146,8 @@ class BlockResult:
     P: np.ndarray  # (n, n) filtered covariance after the last sample
     exact_steps: int  # samples filtered with their own gain; the rest used the converged gain
     gain: np.ndarray  # (n, m) the gain of the last sample
+    riccati_steps: int  # of exact_steps, those whose gain came from the per-step Riccati recursion (the
+    # others: interpolated between exact checkpoint gains, see gain_interpolation)
 
 
 class FilterEngine:
@@ -153,10 +157,15 @@ class FilterEngine:
     ----------
     model : LinearGaussianModel
         The model (its ``x0``, ``P0`` are not used: every call gives its own start).
+    interpolate : bool
+        Interpolate the gains of slowly varying chunks between exact checkpoints where they pass the check
+        of :mod:`~vgyro_gui.core.kalman.gain_interpolation` (default); ``False``: the per-step Riccati
+        recursion for every chunk that has not converged (the reference the tests and benchmark compare with).
     """
 
-    def __init__(self, model: LinearGaussianModel) -> None:
+    def __init__(self, model: LinearGaussianModel, interpolate: bool = True) -> None:
         self.model = model
+        self.interpolate = interpolate
         self._maps = [RiccatiMap.one_step(model)]
         self._Ht = _transpose(model.H)
         self._Ft = _transpose(model.F)
@@ -287,12 +296,12 @@ class FilterEngine:
             raise ValueError(f"the Kalman gain does not converge (changes by {best_change:.1e} per doubling)")
         return best
 
-    def _converged_from(self, starts: np.ndarray, log2_length: int, steps: int, K_last: np.ndarray) -> int:
-        """The first chunk from which every checkpoint gain (chunk starts and half-chunks) up to the
-        block's end is within :data:`GAIN_TOLERANCE` of ``K_last``; ``len(starts)`` if none."""
-        checkpoints = [starts]
-        if log2_length:
-            checkpoints.append(self.doubling_map(log2_length - 1).apply(starts))
+    def _converged_from(
+        self, starts: np.ndarray, half: np.ndarray | None, log2_length: int, steps: int, K_last: np.ndarray
+    ) -> int:
+        """The first chunk from which every checkpoint gain (chunk starts (C, n, n) and half-chunks
+        ``half``) up to the block's end is within :data:`GAIN_TOLERANCE` of ``K_last``; C if none."""
+        checkpoints = [starts] if half is None else [starts, half]
         scale = np.abs(K_last).max(axis=1, keepdims=True)
         scale = np.where(scale > 0, scale, np.abs(K_last).max() or 1.0)
         deviation = np.stack([(np.abs(self.gains(X) - K_last) / scale).max(axis=(1, 2)) for X in checkpoints])
@@ -302,19 +311,40 @@ class FilterEngine:
         bad = np.flatnonzero((deviation > GAIN_TOLERANCE).any(axis=0))
         return int(bad[-1]) + 1 if bad.size else 0
 
+    def _per_step_gains(
+        self, starts: np.ndarray, half: np.ndarray | None, log2_length: int, chunks: int, steps: int
+    ) -> tuple[np.ndarray, int]:
+        """Gains (L, C, n, m) of the first ``chunks`` chunks of a block of ``steps`` (step-major, as
+        :meth:`riccati_pass`), interpolated where they pass the check of
+        :mod:`~vgyro_gui.core.kalman.gain_interpolation`, and how many chunks ran the per-step
+        recursion. ``starts`` (chunks + 1 or more, n, n) and ``half`` are the predicted covariances at
+        the chunk starts and half-chunks."""
+        length = 1 << log2_length
+        if not self.interpolate or half is None or log2_length < MIN_LOG2_LENGTH:
+            return self.riccati_pass(starts[:chunks], length)[0], chunks
+        nodes = node_covariances(self, starts[: chunks + 1], half[:chunks], log2_length)
+        gains, smooth = interpolated_gains(self, nodes, self.gains(nodes), log2_length, steps)
+        rough = np.flatnonzero(~smooth)
+        if rough.size:
+            gains[:, rough] = self.riccati_pass(starts[rough], length)[0]
+        return gains, int(rough.size)
+
     def block(self, x_start: np.ndarray, P_start: np.ndarray, Z: np.ndarray) -> BlockResult:
         """Filter the samples ``Z`` (N x m, N >= 1) from the filtered ``x_start`` and ``P_start``."""
         steps = Z.shape[0]
         log2_length, chunks = self._chunking(steps)
         length = 1 << log2_length
-        starts = self.chunk_starts(self.predicted(P_start), log2_length, chunks)
-        X_last = self.advance(starts[-1], steps - 1 - (chunks - 1) * length)
+        starts = self.chunk_starts(self.predicted(P_start), log2_length, chunks + 1)
+        half = self.doubling_map(log2_length - 1).apply(starts[:chunks]) if log2_length else None
+        X_last = self.advance(starts[chunks - 1], steps - 1 - (chunks - 1) * length)
         K_last = self.gains(X_last[None])[0]
-        exact_chunks = self._converged_from(starts, log2_length, steps, K_last)
+        exact_chunks = self._converged_from(starts[:chunks], half, log2_length, steps, K_last)
         exact = min(steps, exact_chunks * length)
         states = np.empty((steps, self.model.n_states))
+        riccati = 0
         if exact:
-            gains, _ = self.riccati_pass(starts[:exact_chunks], length)
+            gains, riccati_chunks = self._per_step_gains(starts, half, log2_length, exact_chunks, steps)
+            riccati = min(exact, riccati_chunks * length)
             z = np.zeros((exact_chunks * length, self.model.n_obs))
             z[:exact] = Z[:exact]
             z = np.ascontiguousarray(z.reshape(exact_chunks, length, -1).swapaxes(0, 1))
@@ -322,7 +352,7 @@ class FilterEngine:
         if exact < steps:
             x_from = states[exact - 1] if exact else x_start
             states[exact:] = self._steady_states(K_last, Z[exact:], x_from)
-        return BlockResult(states, self.joseph(X_last, K_last), exact, K_last)
+        return BlockResult(states, self.joseph(X_last, K_last), exact, K_last, riccati)
 
     def steady_block(
         self, x_start: np.ndarray, P_start: np.ndarray, Z: np.ndarray, K: np.ndarray
@@ -332,7 +362,7 @@ class FilterEngine:
         covariance is still carried (by the doubling maps) for what follows, e.g. a gap."""
         states = self._steady_states(K, Z, x_start)
         X_last = self.advance(self.predicted(P_start), Z.shape[0] - 1)
-        return BlockResult(states, self.joseph(X_last, K), 0, K)
+        return BlockResult(states, self.joseph(X_last, K), 0, K, 0)
 
     def innovations(self, x_start: np.ndarray, states: np.ndarray, Z: np.ndarray) -> np.ndarray:
         """``Z[k] - H F x[k-1]`` (N, m) of the states (N, n) filtered over ``Z`` from ``x_start``."""

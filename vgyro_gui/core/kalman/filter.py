@@ -240,11 +240,14 @@ class StreamingFilter:
     ----------
     model : LinearGaussianModel
         The model; filtering starts from its ``x0``, ``P0``.
+    interpolate : bool
+        ``False``: no interpolated gains, the per-step Riccati recursion wherever the gain has not
+        converged (the exact reference of the tests and benchmarks; see :class:`FilterEngine`).
     """
 
-    def __init__(self, model: LinearGaussianModel) -> None:
+    def __init__(self, model: LinearGaussianModel, interpolate: bool = True) -> None:
         self.model = model
-        self._engine = FilterEngine(model)
+        self._engine = FilterEngine(model, interpolate)
         self._x = model.x0.copy()
         self._P = model.P0.copy()
         self._samples = 0
