@@ -37,7 +37,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from vgyro_gui.core.kalman.gain_interpolation import MIN_LOG2_LENGTH, interpolated_gains, node_covariances
+from vgyro_gui.core.kalman.gain_interpolation import MIN_LOG2_LENGTH, interpolated_gains
+from vgyro_gui.core.kalman.products import solve_spd, symmetric, times, transposed
 
 if TYPE_CHECKING:
     from vgyro_gui.core.kalman.filter import LinearGaussianModel
@@ -52,56 +53,6 @@ CONVERGENCE = 1e-10
 CONVERGENCE_LIMIT = 1e-7
 #: most doublings tried (2^50 steps)
 MAX_DOUBLINGS = 50
-
-
-def _sym(P: np.ndarray) -> np.ndarray:
-    return 0.5 * (P + np.swapaxes(P, -1, -2))
-
-
-def _matvec(M: np.ndarray, v: np.ndarray) -> np.ndarray:
-    return (M @ v[..., None])[..., 0]
-
-
-def _transpose(M: np.ndarray) -> np.ndarray:
-    """The transpose of a matrix or of each matrix in a stack, as a C-contiguous copy (numpy's matmul
-    takes a slow path for transposed views: 3-20x slower on these small stacks)."""
-    return np.ascontiguousarray(np.swapaxes(M, -1, -2))
-
-
-def _times(stack: np.ndarray, M: np.ndarray) -> np.ndarray:
-    """``stack @ M`` for an array (..., b) and a matrix M (b, c).
-
-    As 2-D products of at most 2^18 / (b c) rows each, which OpenBLAS runs single-threaded: 3-6x
-    faster than numpy's loop over the rows as small matrices (measured on (65,536, 7) @ (7, 3)), and
-    no larger 2-D product, as those go multi-threaded and stall 15-40x on a loaded machine.
-    """
-    rows = stack.size // stack.shape[-1]
-    flat = stack.reshape(rows, stack.shape[-1])
-    step = max(1, (1 << 18) // M.size)
-    if rows <= step:
-        return (flat @ M).reshape(*stack.shape[:-1], M.shape[1])
-    out = np.empty((rows, M.shape[1]))
-    for start in range(0, rows, step):
-        np.matmul(flat[start : start + step], M, out=out[start : start + step])
-    return out.reshape(*stack.shape[:-1], M.shape[1])
-
-
-def _solve_spd(S: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """``S^-1 B`` for a stack of small symmetric positive definite S (C, m, m) and B (C, m, k).
-
-    Gauss-Jordan elimination (no pivoting needed for SPD matrices) on the stack laid out as (m, m + k, C),
-    so that each row operation is one elementwise numpy call on contiguous rows of C values: 3-4x faster
-    than one LAPACK call per matrix for m = 3.
-    """
-    m = S.shape[-1]
-    work = np.empty((m, m + B.shape[-1], S.shape[0]))
-    work[:, :m] = S.transpose(1, 2, 0)
-    work[:, m:] = B.transpose(1, 2, 0)
-    for j in range(m):
-        pivot_row = work[j] / work[j, j]
-        work -= work[:, j, None] * pivot_row  # clears row j too; it is put back next
-        work[j] = pivot_row
-    return np.ascontiguousarray(work[:, m:].transpose(2, 0, 1))
 
 
 @dataclass(frozen=True)
@@ -120,7 +71,7 @@ class RiccatiMap:
     def one_step(cls, model: LinearGaussianModel) -> RiccatiMap:
         """The map from the predicted covariance before sample k to the one before sample k + 1."""
         HtRinv = np.linalg.solve(model.R, model.H).T
-        return cls(model.F, _sym(HtRinv @ model.H), model.state_noise)
+        return cls(model.F, symmetric(HtRinv @ model.H), model.state_noise)
 
     def then(self, later: RiccatiMap) -> RiccatiMap:
         """The map that applies ``self`` first, then ``later``."""
@@ -129,13 +80,13 @@ class RiccatiMap:
         A = later.A @ inner[:, : self.A.shape[1]]
         W = later.W + later.A @ inner[:, self.A.shape[1] :] @ later.A.T
         G = self.G + self.A.T @ np.linalg.solve(eye + later.G @ self.W, later.G) @ self.A
-        return RiccatiMap(A, _sym(G), _sym(W))
+        return RiccatiMap(A, symmetric(G), symmetric(W))
 
     def apply(self, X: np.ndarray) -> np.ndarray:
         """The image of the predicted covariance ``X`` (n x n, or a stack of them)."""
         eye = np.eye(X.shape[-1])
         right = np.linalg.solve(eye + self.G @ X, np.broadcast_to(self.A.T, X.shape))
-        return _sym(self.W + self.A @ X @ right)
+        return symmetric(self.W + self.A @ X @ right)
 
 
 @dataclass(frozen=True)
@@ -167,9 +118,9 @@ class FilterEngine:
         self.model = model
         self.interpolate = interpolate
         self._maps = [RiccatiMap.one_step(model)]
-        self._Ht = _transpose(model.H)
-        self._Ft = _transpose(model.F)
-        self._HFt = _transpose(model.H @ model.F)
+        self._Ht = transposed(model.H)
+        self._Ft = transposed(model.F)
+        self._HFt = transposed(model.H @ model.F)
 
     def doubling_map(self, j: int) -> RiccatiMap:
         """The Riccati map of 2^j steps."""
@@ -187,22 +138,22 @@ class FilterEngine:
     def _gains_t(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Transposed gains K^T = S^-1 H X (C, m, n) of predicted covariances X (C, n, n), and H X."""
         HX = self.model.H @ X
-        return _solve_spd(_times(HX, self._Ht) + self.model.R, HX), HX
+        return solve_spd(times(HX, self._Ht) + self.model.R, HX), HX
 
     def gains(self, X: np.ndarray) -> np.ndarray:
         """Kalman gains (C, n, m) of a stack of predicted covariances X (C, n, n)."""
-        return _transpose(self._gains_t(X)[0])
+        return transposed(self._gains_t(X)[0])
 
     def joseph(self, X: np.ndarray, K: np.ndarray) -> np.ndarray:
         """Filtered covariance(s) from predicted X (C, n, n) and gain K (C, n, m), by the Joseph form."""
-        return self._joseph(X, self.model.H @ X, K, _transpose(K))
+        return self._joseph(X, self.model.H @ X, K, transposed(K))
 
     def _joseph(self, X: np.ndarray, HX: np.ndarray, K: np.ndarray, KT: np.ndarray) -> np.ndarray:
         """The Joseph form (I - K H) X (I - K H)^T + K R K^T, evaluated as A X - (A X H^T - K R) K^T
         with A X = X - K (H X): the same polynomial in K, so an error in K still enters only to second
         order, but four matrix products and no transposed copy of A (X is symmetric)."""
         AX = X - K @ HX
-        return _sym(AX - (_times(AX, self._Ht) - _times(K, self.model.R)) @ KT)
+        return symmetric(AX - (times(AX, self._Ht) - times(K, self.model.R)) @ KT)
 
     def chunk_starts(self, X_first: np.ndarray, log2_length: int, chunks: int) -> np.ndarray:
         """Predicted covariances (chunks, n, n) at steps 0, L, 2L, ... (L = 2^log2_length) after
@@ -233,12 +184,12 @@ class FilterEngine:
         X = starts
         for i in range(length):
             KT, HX = self._gains_t(X)
-            K = _transpose(KT)
+            K = transposed(KT)
             P = self._joseph(X, HX, K, KT)
             gains[i] = K
             if kept is not None:
                 kept[i] = P if full else np.diagonal(P, axis1=-2, axis2=-1)
-            X = _times(F @ P, self._Ft) + W
+            X = times(F @ P, self._Ft) + W
         return gains, kept
 
     def _chunking(self, steps: int) -> tuple[int, int]:
@@ -247,7 +198,7 @@ class FilterEngine:
 
     def predicted(self, P: np.ndarray) -> np.ndarray:
         """The predicted covariance F P F^T + G Q G^T one step after the filtered ``P``."""
-        return _sym(self.model.F @ P @ self.model.F.T + self.model.state_noise)
+        return symmetric(self.model.F @ P @ self.model.F.T + self.model.state_noise)
 
     def variances(self, P_start: np.ndarray, steps: int) -> np.ndarray:
         """Filtered variances (steps, n) of ``steps`` >= 1 samples from the filtered ``P_start``, by the
@@ -312,18 +263,16 @@ class FilterEngine:
         return int(bad[-1]) + 1 if bad.size else 0
 
     def _per_step_gains(
-        self, starts: np.ndarray, half: np.ndarray | None, log2_length: int, chunks: int, steps: int
+        self, starts: np.ndarray, half: np.ndarray | None, log2_length: int, chunks: int
     ) -> tuple[np.ndarray, int]:
-        """Gains (L, C, n, m) of the first ``chunks`` chunks of a block of ``steps`` (step-major, as
-        :meth:`riccati_pass`), interpolated where they pass the check of
-        :mod:`~vgyro_gui.core.kalman.gain_interpolation`, and how many chunks ran the per-step
-        recursion. ``starts`` (chunks + 1 or more, n, n) and ``half`` are the predicted covariances at
-        the chunk starts and half-chunks."""
+        """Gains (L, C, n, m) of the first ``chunks`` chunks (step-major, as :meth:`riccati_pass`),
+        interpolated where they pass the check of :mod:`~vgyro_gui.core.kalman.gain_interpolation`, and
+        how many chunks ran the per-step recursion. ``starts`` and ``half`` are the predicted covariances
+        at the chunk starts and half-chunks."""
         length = 1 << log2_length
         if not self.interpolate or half is None or log2_length < MIN_LOG2_LENGTH:
             return self.riccati_pass(starts[:chunks], length)[0], chunks
-        nodes = node_covariances(self, starts[: chunks + 1], half[:chunks], log2_length)
-        gains, smooth = interpolated_gains(self, nodes, self.gains(nodes), log2_length, steps)
+        gains, smooth = interpolated_gains(self, starts[:chunks], half[:chunks], log2_length)
         rough = np.flatnonzero(~smooth)
         if rough.size:
             gains[:, rough] = self.riccati_pass(starts[rough], length)[0]
@@ -334,16 +283,16 @@ class FilterEngine:
         steps = Z.shape[0]
         log2_length, chunks = self._chunking(steps)
         length = 1 << log2_length
-        starts = self.chunk_starts(self.predicted(P_start), log2_length, chunks + 1)
-        half = self.doubling_map(log2_length - 1).apply(starts[:chunks]) if log2_length else None
+        starts = self.chunk_starts(self.predicted(P_start), log2_length, chunks)
+        half = self.doubling_map(log2_length - 1).apply(starts) if log2_length else None
         X_last = self.advance(starts[chunks - 1], steps - 1 - (chunks - 1) * length)
         K_last = self.gains(X_last[None])[0]
-        exact_chunks = self._converged_from(starts[:chunks], half, log2_length, steps, K_last)
+        exact_chunks = self._converged_from(starts, half, log2_length, steps, K_last)
         exact = min(steps, exact_chunks * length)
         states = np.empty((steps, self.model.n_states))
         riccati = 0
         if exact:
-            gains, riccati_chunks = self._per_step_gains(starts, half, log2_length, exact_chunks, steps)
+            gains, riccati_chunks = self._per_step_gains(starts, half, log2_length, exact_chunks)
             riccati = min(exact, riccati_chunks * length)
             z = np.zeros((exact_chunks * length, self.model.n_obs))
             z[:exact] = Z[:exact]
@@ -367,11 +316,11 @@ class FilterEngine:
     def innovations(self, x_start: np.ndarray, states: np.ndarray, Z: np.ndarray) -> np.ndarray:
         """``Z[k] - H F x[k-1]`` (N, m) of the states (N, n) filtered over ``Z`` from ``x_start``."""
         previous = np.vstack([x_start[None], states[:-1]])
-        return Z - _times(previous, self._HFt)
+        return Z - times(previous, self._HFt)
 
     def _steady_states(self, K: np.ndarray, Z: np.ndarray, x_from: np.ndarray) -> np.ndarray:
         A = self.model.F - K @ self.model.H @ self.model.F
-        return _time_invariant_states(A, _times(Z, _transpose(K)), x_from)
+        return _time_invariant_states(A, times(Z, transposed(K)), x_from)
 
     def _time_varying_states(self, gains: np.ndarray, z: np.ndarray, x_start: np.ndarray) -> np.ndarray:
         """States (C L, n) of x_k = F x_{k-1} + K_k (z_k - H F x_{k-1}) from x_start, for gains
@@ -382,18 +331,23 @@ class FilterEngine:
         flow = np.zeros((chunks, n, n + 1))
         flow[:, :, :n] = np.eye(n)
         for i in range(length):
-            flow = (F - _times(gains[i], HF)) @ flow
-            flow[:, :, n] += _matvec(gains[i], z[i])
+            flow = (F - times(gains[i], HF)) @ flow
+            flow[:, :, n] += _gain_times(gains[i], z[i])
         x = np.empty((chunks, n))
         x[0] = x_start
         for c in range(1, chunks):
             x[c] = flow[c - 1, :, :n] @ x[c - 1] + flow[c - 1, :, n]
         states = np.empty((length, chunks, n))
         for i in range(length):
-            predicted = _times(x, self._Ft)
-            x = predicted + _matvec(gains[i], z[i] - _times(predicted, self._Ht))
+            predicted = times(x, self._Ft)
+            x = predicted + _gain_times(gains[i], z[i] - times(predicted, self._Ht))
             states[i] = x
         return _chunk_order(states)
+
+
+def _gain_times(K: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """``K[c] @ v[c]`` (C, n) for gains (C, n, m) and vectors (C, m)."""
+    return np.einsum("cnm,cm->cn", K, v)
 
 
 def _chunk_order(steps_major: np.ndarray) -> np.ndarray:
@@ -417,7 +371,7 @@ def _time_invariant_states(A: np.ndarray, inputs: np.ndarray, x_start: np.ndarra
         take = min(filled, length - filled)
         powers[filled : filled + take] = powers[:take] @ powers[filled - 1]
         filled += take
-    At = _transpose(A)
+    At = transposed(A)
     responses = np.empty((chunks, length, n))
     r = np.zeros((chunks, n))
     for i in range(length):
@@ -427,5 +381,5 @@ def _time_invariant_states(A: np.ndarray, inputs: np.ndarray, x_start: np.ndarra
     x[0] = x_start
     for c in range(1, chunks):
         x[c] = powers[-1] @ x[c - 1] + responses[c - 1, -1]
-    free = _times(x, powers.transpose(2, 0, 1).reshape(n, length * n)).reshape(chunks, length, n)
+    free = times(x, powers.transpose(2, 0, 1).reshape(n, length * n)).reshape(chunks, length, n)
     return (free + responses).reshape(-1, n)[:steps]

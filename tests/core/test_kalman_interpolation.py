@@ -1,0 +1,118 @@
+"""The batch engine's interpolated gains (core.kalman.gain_interpolation) on a slowly converging model
+like VG2: used where the gain is smooth, within their tolerance of the exact per-step gains at every
+step, and the states equal to the exact per-step path and to filterpy."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.linalg import block_diag
+from test_kalman import _noise, arma_matrices, filterpy_filter, gyro_data, relative_difference
+
+from vgyro_gui.core.kalman.fast import FilterEngine
+from vgyro_gui.core.kalman.filter import SEGMENT, LinearGaussianModel, StreamingFilter, run_filter
+from vgyro_gui.core.kalman.gain_interpolation import INTERPOLATION_TOLERANCE, interpolated_gains
+
+PERIOD = 0.01  # s
+
+
+def slow_arma_matrices() -> LinearGaussianModel:
+    """A 6-state ARMA(2,1) model like the 8 h VG2's: the AR root 1.8e-6 inside the unit circle (a time
+    constant of ~5.6e5 samples), so the gain still changes after millions of samples."""
+    rrw, arw, omega_var = _noise()
+    slow, fast = 1.0 - 1.8e-6, -0.0011
+    F = np.eye(6)
+    F[3:, 3:] = [[slow + fast, 1, 0], [-slow * fast, 0, 0], [0, 0, 1]]
+    G = np.zeros((6, 6))
+    G[:3, :3] = PERIOD * np.eye(3)
+    G[3:, 3:] = [[1, 0, 0], [-0.5678, 0, 0], [0, 0, PERIOD]]
+    return LinearGaussianModel(
+        F=F,
+        G=G,
+        Q=block_diag(rrw, 2.3e-10, 2.3e-10, omega_var),
+        H=np.hstack([np.eye(3), np.tile([1.0, 0.0, 1.0], (3, 1))]),
+        R=arw,
+        x0=np.zeros(6),
+        P0=1e-4 * np.eye(6),
+    )
+
+
+def _streamed(model: LinearGaussianModel, Z: np.ndarray, interpolate: bool) -> tuple[np.ndarray, int, int]:
+    """States over ``Z`` in SEGMENT blocks, and the samples with their own gain and with a per-step
+    Riccati gain."""
+    stream = StreamingFilter(model, interpolate)
+    engine = stream._engine
+    counts = [0, 0]
+    block = engine.block
+
+    def counted(x, P, z):
+        result = block(x, P, z)
+        counts[0] += result.exact_steps
+        counts[1] += result.riccati_steps
+        return result
+
+    engine.block = counted
+    states = np.concatenate([stream.update(Z[a : a + SEGMENT]) for a in range(0, Z.shape[0], SEGMENT)])
+    return states, counts[0], counts[1]
+
+
+def test_slow_model_runs_interpolated_and_equals_the_exact_per_step_path():
+    model, Z = slow_arma_matrices(), gyro_data(4 * SEGMENT, seed=21)
+    states, own, riccati = _streamed(model, Z, interpolate=True)
+    exact, own_exact, riccati_exact = _streamed(model, Z, interpolate=False)
+    assert own == own_exact == Z.shape[0]  # the gain never converges: every sample has its own gain
+    assert riccati_exact == Z.shape[0]
+    assert riccati < 0.05 * Z.shape[0]  # ... and all but the transient's are interpolated
+    assert relative_difference(states, exact) < 1e-10
+
+
+def test_slow_model_equals_filterpy():
+    model, Z = slow_arma_matrices(), gyro_data(40_000, seed=22)
+    result = run_filter(model, Z)
+    states, P, variances = filterpy_filter(model, Z)
+    assert relative_difference(result.x, states) < 1e-9
+    np.testing.assert_allclose(result.P, P, rtol=1e-9, atol=1e-12 * np.abs(P).max())
+    np.testing.assert_allclose(result.P_diag, variances, rtol=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("make_model", "transient"),
+    [(slow_arma_matrices, False), (lambda: arma_matrices(P0_scale=1.0, process_scale=1e4), True)],
+)
+def test_accepted_interpolated_gains_are_within_tolerance_at_every_step(make_model, transient):
+    """Against the per-step Riccati recursion, at every step of every chunk the check accepted; a fast
+    transient (large P0 and process noise) must be rejected where the gain moves quickly.
+
+    The per-step recursion has rounding of its own: after many Joseph steps from the chunk start it
+    drifts from the doubling maps' checkpoints (up to ~1.3e-11 of the largest gain at a node, in the
+    converged tail of the second model). So the bound is the tolerance plus twice the recursion's own
+    largest drift at the four nodes inside the chunk, where the interpolation equals the checkpoints.
+    """
+    model = make_model()
+    engine = FilterEngine(model)
+    X_first = engine.advance(engine.predicted(model.P0), 0 if transient else 20_000)
+    log2_length, chunks = engine._chunking(SEGMENT)
+    starts = engine.chunk_starts(X_first, log2_length, chunks)
+    half = engine.doubling_map(log2_length - 1).apply(starts)
+    gains, smooth = interpolated_gains(engine, starts, half, log2_length)
+    exact, _ = engine.riccati_pass(starts, 1 << log2_length)
+    scale = np.abs(exact).max(axis=(0, 2, 3))  # the largest entry of each chunk's gains
+    error = np.abs(gains - exact).max(axis=(2, 3)) / scale  # (L, C)
+    node_drift = error[:: 1 << (log2_length - 2)].max(axis=0)
+    assert smooth.any()
+    assert np.all(error.max(axis=0)[smooth] <= INTERPOLATION_TOLERANCE + 2 * node_drift[smooth])
+    if transient:
+        assert not smooth[:4].any()  # the first chunks' gains change fast
+        assert error[:, ~smooth].max() > 1e3 * INTERPOLATION_TOLERANCE
+    else:
+        assert smooth.all()
+        assert error.max() <= INTERPOLATION_TOLERANCE
+
+
+def test_streaming_equals_batch_for_any_split_of_a_slow_model():
+    model, Z = slow_arma_matrices(), gyro_data(150_000, seed=23)
+    batch = run_filter(model, Z).x
+    cuts = np.sort(np.random.default_rng(24).choice(np.arange(1, 150_000), size=7, replace=False))
+    stream = StreamingFilter(model)
+    streamed = np.concatenate([stream.update(part) for part in np.split(Z, cuts)])
+    assert relative_difference(streamed, batch) < 1e-10
