@@ -37,29 +37,23 @@ def slow_arma_matrices() -> LinearGaussianModel:
     )
 
 
-def _streamed(model: LinearGaussianModel, Z: np.ndarray, interpolate: bool) -> tuple[np.ndarray, int, int]:
-    """States over ``Z`` in SEGMENT blocks, and the samples with their own gain and with a per-step
-    Riccati gain."""
-    stream = StreamingFilter(model, interpolate)
-    engine = stream._engine
-    counts = [0, 0]
-    block = engine.block
-
-    def counted(x, P, z):
-        result = block(x, P, z)
-        counts[0] += result.exact_steps
-        counts[1] += result.riccati_steps
-        return result
-
-    engine.block = counted
-    states = np.concatenate([stream.update(Z[a : a + SEGMENT]) for a in range(0, Z.shape[0], SEGMENT)])
-    return states, counts[0], counts[1]
+def _blocks(model: LinearGaussianModel, Z: np.ndarray, interpolate: bool) -> tuple[np.ndarray, int, int]:
+    """States over ``Z`` in SEGMENT blocks through the engine (as StreamingFilter while the gain has not
+    converged), and how many samples had their own gain and how many a per-step Riccati gain."""
+    engine = FilterEngine(model, interpolate)
+    x, P, own, riccati, states = model.x0, model.P0, 0, 0, []
+    for start in range(0, Z.shape[0], SEGMENT):
+        result = engine.block(x, P, Z[start : start + SEGMENT])
+        x, P = result.x[-1], result.P
+        own, riccati = own + result.exact_steps, riccati + result.riccati_steps
+        states.append(result.x)
+    return np.concatenate(states), own, riccati
 
 
 def test_slow_model_runs_interpolated_and_equals_the_exact_per_step_path():
     model, Z = slow_arma_matrices(), gyro_data(4 * SEGMENT, seed=21)
-    states, own, riccati = _streamed(model, Z, interpolate=True)
-    exact, own_exact, riccati_exact = _streamed(model, Z, interpolate=False)
+    states, own, riccati = _blocks(model, Z, interpolate=True)
+    exact, own_exact, riccati_exact = _blocks(model, Z, interpolate=False)
     assert own == own_exact == Z.shape[0]  # the gain never converges: every sample has its own gain
     assert riccati_exact == Z.shape[0]
     assert riccati < 0.05 * Z.shape[0]  # ... and all but the transient's are interpolated
@@ -68,6 +62,7 @@ def test_slow_model_runs_interpolated_and_equals_the_exact_per_step_path():
 
 def test_slow_model_equals_filterpy():
     model, Z = slow_arma_matrices(), gyro_data(40_000, seed=22)
+    assert _blocks(model, Z, interpolate=True)[2] < 4000  # mostly interpolated
     result = run_filter(model, Z)
     states, P, variances = filterpy_filter(model, Z)
     assert relative_difference(result.x, states) < 1e-9
