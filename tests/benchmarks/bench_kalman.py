@@ -1,8 +1,15 @@
-"""Benchmark: run_filter against filterpy's per-step loop on 90,000 x 3 samples of the paper's 6-state
-ARMA model (and the 4-state conventional one), same run, same data. Prints times (run_filter's first
-call and its best of a few), ratios, the largest difference over each state's standard deviation (the
-issue's 1e-9 criterion), and how many samples the engine filtered with their own gain before switching
-to the converged one.
+"""Benchmark: the batch Kalman engine against filterpy's per-step loop, same run, same data.
+
+1. run_filter on 90,000 x 3 samples of the paper's 6-state ARMA model and the 4-state conventional one:
+   times (first call and best of a few), ratio to filterpy, the largest difference over each state's
+   standard deviation (the issue's 1e-9 criterion), and how many samples had their own gain before the
+   converged one took over.
+2. A slowly converging 6-state model like the 8 h VG2 (AR root 1.8e-6 inside the unit circle: the gain
+   never converges within the record) over SLOW_SAMPLES samples in SEGMENT blocks: the engine with
+   interpolated gains (core.kalman.gain_interpolation) against the exact per-step Riccati path
+   (``interpolate=False``) in the same run, their largest difference over each state's standard
+   deviation, the share of samples that still ran the per-step recursion, and filterpy's time on the
+   first FILTERPY_SAMPLES samples scaled to the whole record (its cost per sample is constant).
 
     .venv/bin/python tests/benchmarks/bench_kalman.py
 """
@@ -22,15 +29,18 @@ from test_kalman import (  # noqa: E402
     gyro_data,
     relative_difference,
 )
+from test_kalman_interpolation import _blocks, slow_arma_matrices  # noqa: E402
 
 from vgyro_gui.core.kalman.fast import FilterEngine  # noqa: E402
 from vgyro_gui.core.kalman.filter import SEGMENT, run_filter  # noqa: E402
 
 SAMPLES = 90_000
 REPEATS = 5  # run_filter only (filterpy runs once): this machine is shared, single timings vary 2x
+SLOW_SAMPLES = 2_880_000  # 8 h at 100 Hz
+FILTERPY_SAMPLES = 30_000
 
 
-def main() -> None:
+def paper_models() -> None:
     Z = gyro_data(SAMPLES, seed=11)
     for name, make in (("ARMA 6-state", arma_matrices), ("conventional 4-state", conventional_matrices)):
         model = make()
@@ -52,5 +62,29 @@ def main() -> None:
         print(f"  own gain for the first {exact} samples, then the converged gain")
 
 
+def slow_model() -> None:
+    model, Z = slow_arma_matrices(), gyro_data(SLOW_SAMPLES, seed=12)
+    timed = {}
+    for interpolate in (True, False):
+        start = time.perf_counter()
+        states, own, riccati = _blocks(model, Z, interpolate)
+        timed[interpolate] = (time.perf_counter() - start, states, riccati)
+    start = time.perf_counter()
+    filterpy_filter(model, Z[:FILTERPY_SAMPLES])
+    theirs = (time.perf_counter() - start) * SLOW_SAMPLES / FILTERPY_SAMPLES
+    new, exact = timed[True], timed[False]
+    print(
+        f"slow VG2-like 6-state, {SLOW_SAMPLES} samples: interpolated gains {new[0]:.2f} s, exact per-step "
+        f"path {exact[0]:.2f} s (ratio {exact[0] / new[0]:.1f}x), filterpy ~{theirs:.0f} s scaled from "
+        f"{FILTERPY_SAMPLES} samples (ratio {theirs / new[0]:.0f}x)"
+    )
+    print(
+        f"  max |diff| / std against the exact path {relative_difference(new[1], exact[1]):.2e}; "
+        f"per-step Riccati gains for {new[2]} samples ({100 * new[2] / SLOW_SAMPLES:.2f} %), "
+        f"the rest interpolated"
+    )
+
+
 if __name__ == "__main__":
-    main()
+    paper_models()
+    slow_model()

@@ -1,5 +1,6 @@
 """Linear Gaussian models and their Kalman filter: batch (``run_filter``) and live
-(``StreamingFilter``) give the same numbers; :mod:`.fast` holds the steady-state/segment kernels.
+(``StreamingFilter``) give the same numbers; :mod:`.fast` is the batch engine (:mod:`.gain_interpolation`,
+:mod:`.products` its parts).
 
 The public contracts ``LinearGaussianModel``, ``run_filter`` and ``StreamingFilter`` are re-exported.
 """

@@ -20,14 +20,21 @@ time steps at once:
    within the same tolerance: a converging gain changes over thousands of steps, and checkpoints are
    sqrt(N) / 4 steps apart (64 for run_filter's segments). Measured on the paper's models: the gain
    settles after ~45,000 samples at 100 Hz, so a 90,000-sample record runs half of it time-invariant.
-4. Before that, the covariance recursion runs L steps vectorised across the C chunks, giving each
-   sample its own gain, and the linear state recursion x_k = (F - K_k H F) x_{k-1} + K_k z_k runs in
-   the same two-level way: one pass gives each chunk's transition matrix and zero-start response, C
-   cheap steps chain the chunk start states, and a last pass runs the recursion from those.
+4. Before that, each sample has its own gain. Where the gain changes slowly (the ARMA model fitted
+   to real data keeps it changing for hours), the gains of a chunk are interpolated between exact
+   checkpoint gains and checked against further exact ones
+   (:mod:`~vgyro_gui.core.kalman.gain_interpolation`; 2x-2.4x faster per block on the 8 h VG2 and
+   7-state comparison filters). The chunks that fail the check, e.g. in the first thousands of samples
+   from P0, run the covariance recursion L steps vectorised across the chunks. The linear state
+   recursion x_k = (F - K_k H F) x_{k-1} + K_k z_k runs in the same two-level way: one pass gives each
+   chunk's transition matrix and zero-start response, C cheap steps chain the chunk start states, and
+   a last pass runs the recursion from those.
 
 The filtered variances are only computed when asked (:meth:`FilterEngine.variances`, the exact
 recursion over every step). tests/core/test_kalman.py compares the states with filterpy to 1e-9 of each
-state's standard deviation, on records that do and do not reach the constant gain.
+state's standard deviation, on records that do and do not reach the constant gain;
+tests/core/test_kalman_interpolation.py does so on a slowly converging model, and compares it with the
+per-step path (``interpolate=False``) to 1e-10.
 """
 
 from __future__ import annotations

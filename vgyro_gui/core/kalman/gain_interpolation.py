@@ -24,9 +24,18 @@ steps (time constant ~h) makes the midpoint error of that mode larger than the m
 so it passes only once it has decayed below the tolerance. The quantity checked is the
 difference from the exact gain relative to the largest entry of the chunk's node gains.
 
-The states then differ from those of the per-step recursion by a few times the tolerance relative to
-each state's standard deviation (tests/core/test_kalman_interpolation.py; measured in
-tests/benchmarks/bench_kalman.py).
+The tolerance is half the engine's GAIN_TOLERANCE (the bound it already accepts for replacing gains by
+the converged one), so an interpolated chunk is held closer to the exact gains than a time-invariant
+tail is. What that means for the states, measured (tests/core/test_kalman_interpolation.py asserts the
+first two; tests/benchmarks/bench_kalman.py prints the third):
+
+- streaming equals batch on a slow VG2-like model to 4.8e-11 of each state's standard deviation
+  (1.1e-11 with the per-step path everywhere); filterpy to 1e-9 (tested);
+- the states differ from the per-step path by 9.6e-11 of each state's standard deviation over 2.9e6
+  samples of that model, and by 2.2e-10 on the 8 h VG2 filter, whose per-step path itself changes by
+  1.4e-9 when its blocks are cut elsewhere (rounding of a covariance that grows without bound);
+- against an extended-precision (80-bit) filter on 300,000 samples of the 8 h VG2 model: 4.2e-9 with
+  interpolated gains, 4.1e-9 for the per-step engine, 2.3e-9 for filterpy.
 """
 
 from __future__ import annotations
@@ -43,7 +52,7 @@ if TYPE_CHECKING:
 #: nodes per chunk: offsets 0, 1, 2, 3, 4 times L / 4
 NODES = 5
 #: largest difference between an interpolated and the exact gain anywhere in a chunk, relative to the
-#: largest entry of its node gains (the engine's :data:`~vgyro_gui.core.kalman.fast.GAIN_TOLERANCE`)
+#: largest entry of its node gains: half the engine's :data:`~vgyro_gui.core.kalman.fast.GAIN_TOLERANCE`
 INTERPOLATION_TOLERANCE = 1e-11
 #: largest |w| of an interval over |w| at its midpoint (outer intervals; the module docstring)
 MIDPOINT_MARGIN = 1.11
