@@ -35,7 +35,8 @@ first two; tests/benchmarks/bench_kalman.py prints the third):
   samples of that model, and by 2.2e-10 on the 8 h VG2 filter, whose per-step path itself changes by
   1.4e-9 when its blocks are cut elsewhere (rounding of a covariance that grows without bound);
 - against an extended-precision (80-bit) filter on 300,000 samples of the 8 h VG2 model: 4.2e-9 with
-  interpolated gains, 4.1e-9 for the per-step engine, 2.3e-9 for filterpy.
+  interpolated gains, 4.1e-9 for the per-step engine, 2.3e-9 for filterpy (the 7-state comparison
+  model: 7.4e-9, 7.3e-9, 2.2e-9). The engine's own rounding dominates, not the interpolation.
 """
 
 from __future__ import annotations
