@@ -29,7 +29,7 @@ from test_kalman import (  # noqa: E402
     gyro_data,
     relative_difference,
 )
-from test_kalman_interpolation import _blocks, slow_arma_matrices  # noqa: E402
+from test_kalman_interpolation import engine_blocks, slow_arma_matrices  # noqa: E402
 
 from vgyro_gui.core.kalman.fast import FilterEngine  # noqa: E402
 from vgyro_gui.core.kalman.filter import SEGMENT, run_filter  # noqa: E402
@@ -67,7 +67,7 @@ def slow_model() -> None:
     timed = {}
     for interpolate in (True, False):
         start = time.perf_counter()
-        states, own, riccati = _blocks(model, Z, interpolate)
+        states, own, riccati = engine_blocks(model, Z, interpolate)
         timed[interpolate] = (time.perf_counter() - start, states, riccati)
     start = time.perf_counter()
     filterpy_filter(model, Z[:FILTERPY_SAMPLES])

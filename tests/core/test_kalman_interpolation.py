@@ -37,7 +37,7 @@ def slow_arma_matrices() -> LinearGaussianModel:
     )
 
 
-def _blocks(model: LinearGaussianModel, Z: np.ndarray, interpolate: bool) -> tuple[np.ndarray, int, int]:
+def engine_blocks(model: LinearGaussianModel, Z: np.ndarray, interpolate: bool) -> tuple[np.ndarray, int, int]:
     """States over ``Z`` in SEGMENT blocks through the engine (as StreamingFilter while the gain has not
     converged), and how many samples had their own gain and how many a per-step Riccati gain."""
     engine = FilterEngine(model, interpolate)
@@ -52,8 +52,8 @@ def _blocks(model: LinearGaussianModel, Z: np.ndarray, interpolate: bool) -> tup
 
 def test_slow_model_runs_interpolated_and_equals_the_exact_per_step_path():
     model, Z = slow_arma_matrices(), gyro_data(4 * SEGMENT, seed=21)
-    states, own, riccati = _blocks(model, Z, interpolate=True)
-    exact, own_exact, riccati_exact = _blocks(model, Z, interpolate=False)
+    states, own, riccati = engine_blocks(model, Z, interpolate=True)
+    exact, own_exact, riccati_exact = engine_blocks(model, Z, interpolate=False)
     assert own == own_exact == Z.shape[0]  # the gain never converges: every sample has its own gain
     assert riccati_exact == Z.shape[0]
     assert riccati < 0.05 * Z.shape[0]  # ... and all but the transient's are interpolated
@@ -62,7 +62,7 @@ def test_slow_model_runs_interpolated_and_equals_the_exact_per_step_path():
 
 def test_slow_model_equals_filterpy():
     model, Z = slow_arma_matrices(), gyro_data(40_000, seed=22)
-    assert _blocks(model, Z, interpolate=True)[2] < 6000  # interpolated after the ~4,400-sample transient
+    assert engine_blocks(model, Z, interpolate=True)[2] < 6000  # interpolated after the ~4,400-sample transient
     result = run_filter(model, Z)
     states, P, variances = filterpy_filter(model, Z)
     assert relative_difference(result.x, states) < 1e-9
