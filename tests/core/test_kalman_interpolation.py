@@ -37,7 +37,9 @@ def slow_arma_matrices() -> LinearGaussianModel:
     )
 
 
-def engine_blocks(model: LinearGaussianModel, Z: np.ndarray, interpolate: bool) -> tuple[np.ndarray, int, int]:
+def engine_blocks(
+    model: LinearGaussianModel, Z: np.ndarray, interpolate: bool
+) -> tuple[np.ndarray, int, int]:
     """States over ``Z`` in SEGMENT blocks through the engine (as StreamingFilter while the gain has not
     converged), and how many samples had their own gain and how many a per-step Riccati gain."""
     engine = FilterEngine(model, interpolate)
@@ -62,7 +64,8 @@ def test_slow_model_runs_interpolated_and_equals_the_exact_per_step_path():
 
 def test_slow_model_equals_filterpy():
     model, Z = slow_arma_matrices(), gyro_data(40_000, seed=22)
-    assert engine_blocks(model, Z, interpolate=True)[2] < 6000  # interpolated after the ~4,400-sample transient
+    # interpolated after the transient from P0 (~4,400 samples)
+    assert engine_blocks(model, Z, interpolate=True)[2] < 6000
     result = run_filter(model, Z)
     states, P, variances = filterpy_filter(model, Z)
     assert relative_difference(result.x, states) < 1e-9
