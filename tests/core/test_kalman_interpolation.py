@@ -62,6 +62,48 @@ def test_slow_model_runs_interpolated_and_equals_the_exact_per_step_path():
     assert relative_difference(states, exact) < 1e-10
 
 
+def extended_precision_filter(model: LinearGaussianModel, Z: np.ndarray) -> np.ndarray:
+    """The textbook filter (predict, then update in the Joseph form) in numpy's long double (80-bit
+    on x86-64: 11 more bits than double), the reference with rounding well below the engine's."""
+    wide = np.longdouble
+    F, W, H, R = (np.asarray(a, dtype=wide) for a in (model.F, model.state_noise, model.H, model.R))
+    x, P = np.asarray(model.x0, dtype=wide), np.asarray(model.P0, dtype=wide)
+    eye, states = np.eye(model.n_states, dtype=wide), np.empty((Z.shape[0], model.n_states))
+    for k, z in enumerate(np.asarray(Z, dtype=wide)):
+        x, P = F @ x, F @ P @ F.T + W
+        K = _solve(H @ P @ H.T + R, H @ P).T
+        x = x + K @ (z - H @ x)
+        A = eye - K @ H
+        P = A @ P @ A.T + K @ R @ K.T
+        P = (P + P.T) / 2
+        states[k] = x
+    return states
+
+
+def _solve(S: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """S^-1 B by Gauss-Jordan elimination (S symmetric positive definite: no pivoting needed), in the
+    dtype of S (numpy's linalg has no long double)."""
+    work = np.concatenate([S, B], axis=1)
+    for j in range(S.shape[0]):
+        work[j] /= work[j, j]
+        for i in range(S.shape[0]):
+            if i != j:
+                work[i] -= work[i, j] * work[j]
+    return work[:, S.shape[0] :]
+
+
+def test_slow_model_equals_an_extended_precision_filter():
+    """As close to the 80-bit filter as the per-step path is, to a few 1e-11 of each state's std."""
+    assert np.finfo(np.longdouble).nmant > np.finfo(np.float64).nmant
+    model, Z = slow_arma_matrices(), gyro_data(20_000, seed=25)
+    reference = extended_precision_filter(model, Z)
+    interpolated, _, riccati = engine_blocks(model, Z, interpolate=True)
+    exact, _, _ = engine_blocks(model, Z, interpolate=False)
+    assert riccati < 6000
+    assert relative_difference(interpolated, reference) < 1e-10
+    assert relative_difference(interpolated, reference) < 2 * relative_difference(exact, reference) + 2e-11
+
+
 def test_slow_model_equals_filterpy():
     model, Z = slow_arma_matrices(), gyro_data(40_000, seed=22)
     # interpolated after the transient from P0 (~4,400 samples)

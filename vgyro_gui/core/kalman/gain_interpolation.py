@@ -26,15 +26,16 @@ difference from the exact gain relative to the largest entry of the chunk's node
 
 The tolerance is half the engine's GAIN_TOLERANCE (the bound it already accepts for replacing gains by
 the converged one), so an interpolated chunk is held closer to the exact gains than a time-invariant
-tail is. What that means for the states, measured (tests/core/test_kalman_interpolation.py asserts the
-first two; tests/benchmarks/bench_kalman.py prints the third):
+tail is. What that means for the states, measured (tests/core/test_kalman_interpolation.py asserts
+bounds on the first and third, tests/benchmarks/bench_kalman.py prints the second on 2.9e6 samples):
 
 - streaming equals batch on a slow VG2-like model to 4.8e-11 of each state's standard deviation
   (1.1e-11 with the per-step path everywhere); filterpy to 1e-9 (tested);
 - the states differ from the per-step path by 9.6e-11 of each state's standard deviation over 2.9e6
   samples of that model, and by 2.2e-10 on the 8 h VG2 filter, whose per-step path itself changes by
   1.4e-9 when its blocks are cut elsewhere (rounding of a covariance that grows without bound);
-- against an extended-precision (80-bit) filter on 300,000 samples of the 8 h VG2 model: 4.2e-9 with
+- against an extended-precision (80-bit) filter: 4.0e-11 on 20,000 samples of the slow model (the
+  per-step path 2.3e-11, filterpy 1.6e-11); on 300,000 samples of the 8 h VG2 model: 4.2e-9 with
   interpolated gains, 4.1e-9 for the per-step engine, 2.3e-9 for filterpy (the 7-state comparison
   model: 7.4e-9, 7.3e-9, 2.2e-9). The engine's own rounding dominates, not the interpolation.
 """
