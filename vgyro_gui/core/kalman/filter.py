@@ -14,7 +14,9 @@ positive semi-definite over long runs (tested over 10^7 steps).
 
 The batch engine lives in :mod:`vgyro_gui.core.kalman.fast`; it gives the same numbers as a textbook
 step-by-step filter (to 1e-9 of each state's standard deviation, tested; measured a few 1e-11), with
-O(sqrt N) numpy calls instead of O(N), and runs the converged part of a record with the constant gain.
+O(sqrt N) numpy calls instead of O(N), runs the converged part of a record with the constant gain, and
+interpolates a slowly changing gain between exact checkpoints where that is verified to the engine's
+tolerance.
 The filtered variances of every step (:attr:`FilterResult.P_diag`) are computed on first access only.
 
 Missing measurements (NaN): a row with NaN in every column is a sample the filter only predicts over;
@@ -240,11 +242,14 @@ class StreamingFilter:
     ----------
     model : LinearGaussianModel
         The model; filtering starts from its ``x0``, ``P0``.
+    interpolate : bool
+        ``False``: no interpolated gains, the per-step Riccati recursion wherever the gain has not
+        converged (the exact reference of the tests and benchmarks; see :class:`FilterEngine`).
     """
 
-    def __init__(self, model: LinearGaussianModel) -> None:
+    def __init__(self, model: LinearGaussianModel, interpolate: bool = True) -> None:
         self.model = model
-        self._engine = FilterEngine(model)
+        self._engine = FilterEngine(model, interpolate)
         self._x = model.x0.copy()
         self._P = model.P0.copy()
         self._samples = 0
