@@ -29,6 +29,7 @@ import time
 
 import numpy as np
 import psutil
+import pyqtgraph as pg
 from PySide6.QtTest import QTest
 
 from vgyro_gui.acquisition.live_session import SourceChoice
@@ -81,22 +82,31 @@ def prefilled_ring() -> RingBuffer:
     return ring
 
 
-def pyqtgraph_reduces(tab: AcquisitionTab, on: bool) -> None:
-    """Turn pyqtgraph's own clip-to-view and peak downsampling on (for the anchor) or off (the tab
-    decimates the frames in view itself)."""
-    for curve in tab.plots.curves:
-        curve.setClipToView(on)
-        curve.setDownsampling(auto=on, method="peak")
+def anchor_curves(tab: AcquisitionTab, on: bool) -> list[pg.PlotDataItem]:
+    """The anchor's curves (``on``): a ``PlotDataItem`` per gyro drawn, in the tab's plots and with
+    its pens, pyqtgraph's own clip-to-view and peak downsampling on; the tab's curves hidden
+    meanwhile. ``on`` False: the anchor's curves removed, the tab's shown again."""
+    curves = []
+    for plot, bundle in zip(tab.plots.plots, tab.plots.bundles):
+        bundle.setVisible(not on)
+        for item in [item for item in plot.items if isinstance(item, pg.PlotDataItem)]:
+            plot.removeItem(item)
+        for pen in bundle.pens if on else ():
+            curve = plot.plot(pen=pen)
+            curve.setClipToView(True)
+            curve.setDownsampling(auto=True, method="peak")
+            curves.append(curve)
+    return curves
 
 
-def whole_hour_tick(tab: AcquisitionTab) -> None:
+def whole_hour_tick(tab: AcquisitionTab, curves: list[pg.PlotDataItem]) -> None:
     """The anchor: the same redraw, but the whole hour handed to pyqtgraph (its own clip-to-view and
-    peak downsampling do the rest), as a plain ``setData`` per timer tick would."""
+    peak downsampling do the rest), as a plain ``setData`` per curve and timer tick would."""
     history, plots = tab.history, tab.plots
     history.pull(tab.session.ring)
     x1 = float(history.t[-1])
     plots.plots[0].setXRange(x1 - plots.window_s, x1, padding=0.0)
-    for i, curve in zip(plots.columns, plots.curves):
+    for i, curve in zip(plots.columns, curves):
         curve.setData(history.t, history.rates[:, i])
 
 
@@ -136,9 +146,9 @@ def bench_redraw_and_cpu(cpu_seconds: float) -> None:
 
     ours = time_redraws(tab, 150, tab_redraw)
     print(f"redraw, the tab (view decimated to px)   : {summary(ours)}   (target < 20 ms)")
-    pyqtgraph_reduces(tab, True)
-    anchor = time_redraws(tab, 50, lambda: whole_hour_tick(tab))
-    pyqtgraph_reduces(tab, False)
+    curves = anchor_curves(tab, True)
+    anchor = time_redraws(tab, 50, lambda: whole_hour_tick(tab, curves))
+    anchor_curves(tab, False)
     print(f"redraw, anchor: whole hour to setData    : {summary(anchor)}")
     ratio = statistics.median(anchor) / statistics.median(ours)
     print(f"ratio anchor / tab (median)              : {ratio:.1f}x")
@@ -147,8 +157,7 @@ def bench_redraw_and_cpu(cpu_seconds: float) -> None:
     tab.timer.setInterval(acquisition_module.REDRAW_INTERVAL_MS)
     process = psutil.Process()
     QTest.qWait(2000)
-    draws = []
-    tab.plots.curves[0].sigPlotChanged.connect(lambda *args: draws.append(1))
+    draws = tab.plots.draws
     ticks = []
     tab.timer.timeout.connect(lambda: ticks.append(1))
     process.cpu_percent(None)
@@ -159,7 +168,7 @@ def bench_redraw_and_cpu(cpu_seconds: float) -> None:
     stats = tab.session.stats()
     print(
         f"CPU at steady state (1 h held, last 60 s shown) over {wall:.1f} s: {cpu:.1f} % of one core "
-        f"(target < 25 %); timer {len(ticks) / wall:.1f} Hz, redraws {len(draws) / wall:.1f} Hz "
+        f"(target < 25 %); timer {len(ticks) / wall:.1f} Hz, redraws {(tab.plots.draws - draws) / wall:.1f} Hz "
         f"(one per bin of new data); frames {stats.frames:,}, dropped {stats.dropped}"
     )
     tab.shutdown()

@@ -21,6 +21,7 @@ from PySide6.QtCore import Signal
 from PySide6.QtGui import QColor
 
 from vgyro_gui.acquisition.live_session import LiveHistory
+from vgyro_gui.gui.acquisition.curve_bundle import BundledCurve, CurveBundle, grid_pens
 from vgyro_gui.gui.widgets.palette import gyro_colour
 
 MARKER_COLOUR = "#7a4fb0"
@@ -113,7 +114,9 @@ class LivePlots(pg.GraphicsLayoutWidget):
         self.names = [f"gyro{i + 1}" for i in range(n_gyros)]
         self.selected = list(range(n_gyros))
         self.plots: list[pg.PlotItem] = []
-        self.curves: list[pg.PlotDataItem] = []
+        self.bundles: list[CurveBundle] = []  # the curves of each plot, drawn by one item
+        self.curves: list[BundledCurve] = []  # every curve, in the order of :attr:`columns`
+        self.draws = 0  # redraws done (frames handed to the curves)
         self._columns: list[int] = []  # the history column each curve draws
         self._message = "No data yet: connect a source"
         self._build()
@@ -146,7 +149,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
         """(Re)make the plots for the chosen gyros; the x range and the markers carry over."""
         x_range = self.plots[0].getViewBox().viewRange()[0] if self.plots else None
         self.clear()
-        self.plots, self.curves, self._columns = [], [], []
+        self.plots, self.bundles, self.curves, self._columns = [], [], [], []
         groups = plot_groups(self.selected)
         self._groups = groups
         self._bin_px = SINGLE_BIN_PX if len(self.selected) <= STACK_MAX else OVERLAID_BIN_PX
@@ -166,19 +169,21 @@ class LivePlots(pg.GraphicsLayoutWidget):
                 columns = len(group) if len(group) <= 8 else -(-len(group) // 2)
                 legend = plot.addLegend(offset=(4, 2), labelTextSize="7pt", colCount=columns)
                 legend.setBrush(pg.mkBrush(QColor(255, 255, 255, 200)))
-            for i in group:
-                curve = plot.plot(
-                    pen=pg.mkPen(gyro_colour(i), width=1), name=self.names[i] if len(group) > 1 else None
-                )
-                curve.setSkipFiniteCheck(True)  # the frames are finite (gaps are jumps in t, not NaN)
-                curve.setDynamicRangeLimit(None)
+            bundle = CurveBundle([gyro_colour(i) for i in group])
+            plot.addItem(bundle)
+            for i, curve in zip(group, bundle.curves):
+                if len(group) > 1:
+                    legend.addItem(curve, self.names[i])
                 self.curves.append(curve)
                 self._columns.append(i)
+            self.bundles.append(bundle)
             if self.plots:
                 plot.setXLink(self.plots[0])
-                self.plots[-1].getAxis("bottom").setStyle(showValues=False)
+                self.plots[-1].hideAxis("bottom")  # its time grid is drawn by its bundle
+                self.plots[-1].getViewBox().sigYRangeChanged.connect(self._draw_x_grid)
             self.plots.append(plot)
         self.plots[-1].setLabel("bottom", "time", units="s")
+        self.plots[-1].getViewBox().sigResized.connect(self._draw_x_grid)
         self.plots[0].getViewBox().sigXRangeChanged.connect(self._x_range_changed)
         if x_range is not None:
             self.plots[0].setXRange(*x_range, padding=0.0)
@@ -264,9 +269,10 @@ class LivePlots(pg.GraphicsLayoutWidget):
         else:
             return
         if len(t) == 0:
-            for curve in self.curves:
-                curve.setData([], [])
+            for bundle in self.bundles:
+                bundle.set_data(t[:0], rates[:0, : len(bundle.curves)])
             self.show_message("Waiting for data...")
+            self._draw_x_grid()
             return
         self.show_message("" if self.selected else "No gyro chosen: pick some with Channels")
         if self._following and not self.frozen:
@@ -281,12 +287,28 @@ class LivePlots(pg.GraphicsLayoutWidget):
         lo = max(0, int(np.searchsorted(t, x0 - margin, "left")) - 1)
         hi = min(len(t), int(np.searchsorted(t, x1 + margin, "right")) + 1)
         if not self._columns:
+            self._draw_x_grid()
             return
         x, y = peak_decimate(t[lo:hi], rates[lo:hi][:, self._columns], bins, base + lo)
-        for k, curve in enumerate(self.curves):
-            curve.setData(x, y[:, k])
+        start = 0
+        for bundle in self.bundles:
+            bundle.set_data(x, y[:, start : start + len(bundle.curves)])
+            start += len(bundle.curves)
+        self.draws += 1
         if self._following and len(y):
             self._scale_y(y.min(axis=0), y.max(axis=0))
+        self._draw_x_grid()
+
+    def _draw_x_grid(self, *args: object) -> None:
+        """The time grid of the plots above the bottom one: the bottom axis's ticks, in its pens."""
+        axis = self.plots[-1].getAxis("bottom")
+        width = self.plots[-1].getViewBox().width()
+        x0, x1 = self.visible_range()
+        levels = axis.tickValues(x0, x1, width) if width > 0 and x1 > x0 else []
+        pens = grid_pens(axis, levels, width)
+        for plot, bundle in zip(self.plots[:-1], self.bundles):
+            y0, y1 = plot.getViewBox().viewRange()[1]
+            bundle.set_x_grid([(pen, values) for pen, (_, values) in zip(pens, levels)], y0, y1)
 
     def _scale_y(self, lows: np.ndarray, highs: np.ndarray) -> None:
         """Fit each y axis to its gyros shown (``lows``, ``highs``: per curve), with hysteresis (the

@@ -1,0 +1,157 @@
+"""The curves of one live plot drawn by a single graphics item: one path per gyro, one paint call.
+
+A :class:`~pyqtgraph.PlotDataItem` per gyro costs, at every redraw, its own ``setData`` (copies,
+signals, bounds of the data recomputed, a geometry change and an update each) and its own paint
+(checks, pixel vectors). With 24 gyros that bookkeeping cost more than the painting itself.
+:class:`CurveBundle` takes the frames of all its gyros at once (already clipped to the view and
+peak-decimated by :mod:`~vgyro_gui.gui.acquisition.live_plots`), builds one path per gyro, knows
+its bounds from the same numbers, and paints every path in one call with cosmetic one-pixel pens,
+without antialiasing (two points per pixel column: antialiasing would only blur the vertical
+strokes). Each gyro has a :class:`BundledCurve` handle for the legend (its sample and its
+click-to-hide) and for the tests (:meth:`BundledCurve.getOriginalDataset`).
+
+The bundle also draws its plot's vertical grid lines when told where (:meth:`CurveBundle.set_x_grid`):
+the stacked plots above the bottom one share its time ticks, so they need no time axis of their own
+(one axis laid out per scroll, not one per plot).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import pyqtgraph as pg
+from PySide6.QtCore import QLineF, QRectF
+from PySide6.QtGui import QColor, QPainter, QPainterPath, QPen
+
+
+class BundledCurve:
+    """One gyro's curve in a :class:`CurveBundle`: what a legend entry and a test need of it.
+
+    Parameters
+    ----------
+    bundle : CurveBundle
+        The item that draws it.
+    index : int
+        Its place in the bundle.
+    """
+
+    def __init__(self, bundle: CurveBundle, index: int) -> None:
+        self._bundle = bundle
+        self._index = index
+
+    @property
+    def opts(self) -> dict:
+        """Its pen under ``"pen"`` (read by pyqtgraph's legend to draw the sample)."""
+        return {"pen": self._bundle.pens[self._index]}
+
+    def isVisible(self) -> bool:  # noqa: N802 (the name pyqtgraph's legend calls)
+        """Whether it is drawn."""
+        return self._bundle.visible[self._index]
+
+    def setVisible(self, visible: bool) -> None:  # noqa: N802 (the name pyqtgraph's legend calls)
+        """Draw it (True) or not (False): the legend's sample toggles this when clicked."""
+        self._bundle.visible[self._index] = bool(visible)
+        self._bundle.update()
+
+    def getOriginalDataset(self) -> tuple[np.ndarray | None, np.ndarray | None]:  # noqa: N802 (as PlotDataItem)
+        """The points last given to it: x (s) and y (deg/s); (None, None) before any."""
+        x, y = self._bundle.data
+        if x is None:
+            return None, None
+        return x, y[:, self._index]
+
+
+class CurveBundle(pg.GraphicsObject):
+    """The curves of one plot, all given and painted at once.
+
+    Parameters
+    ----------
+    colours : sequence of str
+        One colour per curve (``"#RRGGBB"``); each is drawn with a cosmetic pen one pixel wide.
+    """
+
+    def __init__(self, colours: Sequence[str]) -> None:
+        super().__init__()
+        self.pens = [pg.mkPen(colour, width=1) for colour in colours]
+        self.visible = [True] * len(self.pens)
+        self.curves = [BundledCurve(self, k) for k in range(len(self.pens))]
+        self.data: tuple[np.ndarray | None, np.ndarray | None] = (None, None)
+        self._paths: list[QPainterPath] = []
+        self._grid: list[tuple[QPen, list[QLineF]]] = []
+        self._data_rect = QRectF()
+        self._grid_rect = QRectF()
+        self._bounds = QRectF()
+
+    def set_data(self, x: np.ndarray, ys: np.ndarray) -> None:
+        """Draw ``ys[:, k]`` (deg/s) against ``x`` (s) as curve ``k``; ``x`` (M,) increasing, finite."""
+        ys = np.asarray(ys, dtype=float).reshape(len(x), len(self.pens))
+        self.data = (x, ys)
+        self._paths = [pg.arrayToQPath(x, ys[:, k], connect="all", finiteCheck=False) for k in range(ys.shape[1])]
+        self._data_rect = QRectF()
+        if ys.size:
+            self._data_rect = _rect(float(x[0]), float(x[-1]), float(ys.min()), float(ys.max()))
+        self._set_bounds()
+
+    def set_x_grid(self, levels: Sequence[tuple[QPen, Sequence[float]]], y0: float, y1: float) -> None:
+        """Draw vertical grid lines from ``y0`` to ``y1`` (deg/s): for each level, its pen and its times (s)."""
+        self._grid = [(pen, [QLineF(x, y0, x, y1) for x in xs]) for pen, xs in levels]
+        xs = [x for _, values in levels for x in values]
+        self._grid_rect = _rect(min(xs), max(xs), y0, y1) if xs else QRectF()
+        self._set_bounds()
+
+    def _set_bounds(self) -> None:
+        bounds = self._data_rect.united(self._grid_rect)
+        if bounds != self._bounds:
+            self.prepareGeometryChange()
+            self._bounds = bounds
+        self.update()
+
+    def boundingRect(self) -> QRectF:  # noqa: N802 (Qt's name)
+        """The data's extent, in data coordinates (s, deg/s)."""
+        return QRectF(self._bounds)
+
+    def dataBounds(self, ax: int, frac: float = 1.0, orthoRange=None) -> tuple[float, float] | tuple[None, None]:  # noqa: N802 (pyqtgraph's name)
+        """The data's extent along x (``ax`` 0, s) or y (1, deg/s), for the view box's "view all"."""
+        if self._bounds.isNull():
+            return None, None
+        if ax == 0:
+            return self._bounds.left(), self._bounds.right()
+        return self._bounds.top(), self._bounds.bottom()
+
+    def paint(self, painter: QPainter, *args: object) -> None:
+        """The grid lines, then every visible curve in order (the later ones over the earlier)."""
+        painter.setRenderHint(QPainter.RenderHint.Antialiasing, False)
+        for pen, lines in self._grid:
+            painter.setPen(pen)
+            painter.drawLines(lines)
+        for pen, path, visible in zip(self.pens, self._paths, self.visible):
+            if visible:
+                painter.setPen(pen)
+                painter.drawPath(path)
+
+
+def grid_pens(axis: pg.AxisItem, levels: Sequence[tuple[float, Sequence[float]]], length_px: float) -> list[QPen]:
+    """The pens pyqtgraph's ``axis`` would draw its grid lines of ``levels`` with (its
+    ``tickValues``, over an axis ``length_px`` pixels long): its tick colour, fainter for the finer
+    levels and for denser ticks, as :meth:`pyqtgraph.AxisItem.generateDrawSpecs` does."""
+    pens = []
+    for i, (_, values) in enumerate(levels):
+        density = min(1.0, max(0.0, 0.05 * length_px / (len(values) + 1)))
+        colour = QColor(axis.tickPen().color())
+        colour.setAlpha(int(255 / (i + 1) * (axis.grid or 0) / 255.0 * density))
+        pens.append(pg.mkPen(colour, width=1))
+    return pens
+
+
+def _rect(x0: float, x1: float, y0: float, y1: float) -> QRectF:
+    """The box from ``(x0, y0)`` to ``(x1, y1)``, widened a little where flat (an empty box is skipped)."""
+    (x0, x1), (y0, y1) = _widened(*sorted((x0, x1))), _widened(*sorted((y0, y1)))
+    return QRectF(x0, y0, x1 - x0, y1 - y0)
+
+
+def _widened(low: float, high: float) -> tuple[float, float]:
+    if high > low:
+        return low, high
+    pad = max(1e-9, 1e-6 * abs(low))
+    return low - pad, high + pad
