@@ -157,7 +157,7 @@ def bench_redraw_and_cpu(cpu_seconds: float) -> None:
     tab.timer.setInterval(acquisition_module.REDRAW_INTERVAL_MS)
     process = psutil.Process()
     QTest.qWait(2000)
-    draws = tab.plots.draws
+    draws_before = tab.plots.draws
     ticks = []
     tab.timer.timeout.connect(lambda: ticks.append(1))
     process.cpu_percent(None)
@@ -165,10 +165,11 @@ def bench_redraw_and_cpu(cpu_seconds: float) -> None:
     QTest.qWait(int(cpu_seconds * 1000))
     cpu = process.cpu_percent(None)
     wall = time.perf_counter() - start
+    draws = tab.plots.draws - draws_before
     stats = tab.session.stats()
     print(
         f"CPU at steady state (1 h held, last 60 s shown) over {wall:.1f} s: {cpu:.1f} % of one core "
-        f"(target < 25 %); timer {len(ticks) / wall:.1f} Hz, redraws {(tab.plots.draws - draws) / wall:.1f} Hz "
+        f"(target < 25 %); timer {len(ticks) / wall:.1f} Hz, redraws {draws / wall:.1f} Hz "
         f"(one per bin of new data); frames {stats.frames:,}, dropped {stats.dropped}"
     )
     tab.shutdown()

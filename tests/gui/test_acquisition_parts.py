@@ -161,24 +161,28 @@ def test_plots_freeze_markers_and_clear(qtbot):
     assert plots.markers == [] and plots.marker_lines() == []
 
 
-def test_peak_decimation_keeps_every_bins_extremes_on_a_grid_fixed_in_the_stream():
+def test_peak_decimation_keeps_every_bins_extremes_on_a_grid_fixed_in_time():
     from vgyro_gui.gui.acquisition.live_plots import peak_decimate
 
     rng = np.random.default_rng(3)
     t = np.arange(10_000) / 100.0
     rates = rng.normal(size=(10_000, 5))
-    x, y = peak_decimate(t[37:], rates[37:], bins=500, first_index=37)
-    per = -(-(10_000 - 37) // 500)  # 20 frames a bin
-    edges = [37, *range(40, 10_000, per)]  # a partial bin, then bins starting at multiples of 20
-    for k, start in enumerate(edges):
-        stop = edges[k + 1] if k + 1 < len(edges) else 10_000
+    bin_s = 0.146  # 14.6 frames a bin: bins of 14 and of 15 frames
+    x, y = peak_decimate(t[37:], rates[37:], bin_s)
+    bin_of = np.floor(t / bin_s)
+    starts = [37, *np.flatnonzero(np.diff(bin_of[37:])) + 38]
+    assert set(np.diff(starts[1:])) == {14, 15}  # after a partial first bin
+    for k, start in enumerate(starts):
+        stop = starts[k + 1] if k + 1 < len(starts) else 10_000
         np.testing.assert_array_equal(y[2 * k], rates[start:stop].min(axis=0))
         np.testing.assert_array_equal(y[2 * k + 1], rates[start:stop].max(axis=0))
-        assert x[2 * k] == x[2 * k + 1] == t[start]
-    assert len(x) == 2 * len(edges) <= 2 * 500 + 2
+        assert x[2 * k] == x[2 * k + 1] == pytest.approx(bin_of[start] * bin_s)  # the bin's start
+    # the strokes are evenly spaced (a whole number of pixels apart on screen), not frame-aligned
+    np.testing.assert_allclose(np.diff(x[2::2]), bin_s)
     # one frame later, the same bins (no shimmer while scrolling)
-    x2, y2 = peak_decimate(t[38:], rates[38:], bins=500, first_index=38)
+    x2, y2 = peak_decimate(t[38:], rates[38:], bin_s)
     np.testing.assert_array_equal(y2[2:], y[2:])
-    # fewer frames than twice the bins: given as they are
-    x3, y3 = peak_decimate(t[:900], rates[:900], bins=500)
-    assert x3 is not None and len(x3) == 900 and np.array_equal(y3, rates[:900])
+    np.testing.assert_array_equal(x2, x)
+    # fewer than two frames a bin: given as they are
+    x3, y3 = peak_decimate(t[:900], rates[:900], bin_s=0.015)
+    assert len(x3) == 900 and np.array_equal(y3, rates[:900])

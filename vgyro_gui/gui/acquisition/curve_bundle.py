@@ -87,14 +87,14 @@ class CurveBundle(pg.GraphicsObject):
         """Draw ``ys[:, k]`` (deg/s) against ``x`` (s) as curve ``k``; ``x`` (M,) increasing, finite."""
         ys = np.asarray(ys, dtype=float).reshape(len(x), len(self.pens))
         self.data = (x, ys)
-        self._paths = [pg.arrayToQPath(x, ys[:, k], connect="all", finiteCheck=False) for k in range(ys.shape[1])]
+        self._paths = [pg.arrayToQPath(x, y, connect="all", finiteCheck=False) for y in ys.T]
         self._data_rect = QRectF()
         if ys.size:
             self._data_rect = _rect(float(x[0]), float(x[-1]), float(ys.min()), float(ys.max()))
         self._set_bounds()
 
     def set_x_grid(self, levels: Sequence[tuple[QPen, Sequence[float]]], y0: float, y1: float) -> None:
-        """Draw vertical grid lines from ``y0`` to ``y1`` (deg/s): for each level, its pen and its times (s)."""
+        """Vertical grid lines from ``y0`` to ``y1`` (deg/s): per level, its pen and its times (s)."""
         self._grid = [(pen, [QLineF(x, y0, x, y1) for x in xs]) for pen, xs in levels]
         xs = [x for _, values in levels for x in values]
         self._grid_rect = _rect(min(xs), max(xs), y0, y1) if xs else QRectF()
@@ -111,13 +111,13 @@ class CurveBundle(pg.GraphicsObject):
         """The data's extent, in data coordinates (s, deg/s)."""
         return QRectF(self._bounds)
 
-    def dataBounds(self, ax: int, frac: float = 1.0, orthoRange=None) -> tuple[float, float] | tuple[None, None]:  # noqa: N802 (pyqtgraph's name)
-        """The data's extent along x (``ax`` 0, s) or y (1, deg/s), for the view box's "view all"."""
-        if self._bounds.isNull():
+    def dataBounds(self, ax: int, frac: float = 1.0, orthoRange=None) -> tuple:  # noqa: N802 (pyqtgraph's name)
+        """The data's extent along x (``ax`` 0, s) or y (1, deg/s), for the plot's auto-range button
+        (the grid lines left out); (None, None) without data."""
+        rect = self._data_rect
+        if rect.isNull():
             return None, None
-        if ax == 0:
-            return self._bounds.left(), self._bounds.right()
-        return self._bounds.top(), self._bounds.bottom()
+        return (rect.left(), rect.right()) if ax == 0 else (rect.top(), rect.bottom())
 
     def paint(self, painter: QPainter, *args: object) -> None:
         """The grid lines, then every visible curve in order (the later ones over the earlier)."""
@@ -131,7 +131,7 @@ class CurveBundle(pg.GraphicsObject):
                 painter.drawPath(path)
 
 
-def grid_pens(axis: pg.AxisItem, levels: Sequence[tuple[float, Sequence[float]]], length_px: float) -> list[QPen]:
+def grid_pens(axis: pg.AxisItem, levels: Sequence[tuple[float, Sequence]], length_px: float) -> list[QPen]:
     """The pens pyqtgraph's ``axis`` would draw its grid lines of ``levels`` with (its
     ``tickValues``, over an axis ``length_px`` pixels long): its tick colour, fainter for the finer
     levels and for denser ticks, as :meth:`pyqtgraph.AxisItem.generateDrawSpecs` does."""

@@ -31,6 +31,8 @@ STACK_MAX = 4
 #: their pixels' worth of painting each, so bins of two (and a redraw per two pixels of new data)
 SINGLE_BIN_PX = 1.0
 OVERLAID_BIN_PX = 2.0
+#: static text (legends, axis titles) is painted once into a pixmap, then copied at each redraw
+_CACHED = pg.QtWidgets.QGraphicsItem.CacheMode.DeviceCoordinateCache
 
 
 def plot_groups(selected: Sequence[int]) -> list[list[int]]:
@@ -43,10 +45,13 @@ def plot_groups(selected: Sequence[int]) -> list[list[int]]:
     return [list(map(int, part)) for part in np.array_split(chosen, STACK_MAX)]
 
 
-def peak_decimate(
-    t: np.ndarray, rates: np.ndarray, bins: int, first_index: int = 0
-) -> tuple[np.ndarray, np.ndarray]:
-    """``t`` (N,) and ``rates`` (N, k) reduced to the min and the max of each bin, for drawing.
+def peak_decimate(t: np.ndarray, rates: np.ndarray, bin_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """``t`` (N,) and ``rates`` (N, k) reduced to the min and the max of each bin of time, for drawing.
+
+    The bins are ``[j * bin_s, (j + 1) * bin_s)`` for whole ``j``: fixed in time, so a bin holds the
+    same frames from one redraw to the next (no shimmer while scrolling), and all of the same
+    width on screen (bins of a whole number of pixels, drawn that many pixels apart: bins of a
+    whole number of frames, 14.6 frames a bin, would land 2 and 3 pixels apart in a beat pattern).
 
     Parameters
     ----------
@@ -54,31 +59,26 @@ def peak_decimate(
         Times, s, increasing.
     rates : ndarray
         Rates (N, k), deg/s.
-    bins : int
-        About this many bins (the pixels across the plot); nothing is reduced when ``N <= 2 * bins``.
-    first_index : int
-        The stream index of ``t[0]``: bins start at multiples of their length in the stream, so a
-        bin holds the same frames from one redraw to the next (no shimmer while scrolling).
+    bin_s : float
+        The bin length, s (a whole number of pixels of the plot); nothing is reduced when the
+        frames are fewer than two per bin on average.
 
     Returns
     -------
     x, y : ndarray
-        Two points per bin, (2 B,) and (2 B, k): the bin's first t, with its min then its max
-        (drawn as a vertical stroke, as pyqtgraph's "peak" mode does).
+        Two points per bin holding frames, (2 B,) and (2 B, k): the bin's start ``j * bin_s``, with
+        its min then its max (drawn as a vertical stroke, as pyqtgraph's "peak" mode does).
     """
     n = len(t)
-    if n <= 2 * max(1, bins):
+    if n < 2 or not bin_s > 0 or n <= 2 * (t[-1] - t[0]) / bin_s:
         return t, rates
-    per = -(-n // max(1, bins))
-    head = (-first_index) % per  # frames before the first whole bin
-    edges = np.arange(head, n, per)
-    if head:
-        edges = np.concatenate([[0], edges])
+    bin_of = np.floor(t / bin_s)
+    edges = np.concatenate([[0], np.flatnonzero(np.diff(bin_of)) + 1])
     low = np.minimum.reduceat(rates, edges, axis=0)
     high = np.maximum.reduceat(rates, edges, axis=0)
     y = np.empty((2 * len(edges), rates.shape[1]))
     y[0::2], y[1::2] = low, high
-    return np.repeat(t[edges], 2), y
+    return np.repeat(bin_of[edges] * bin_s, 2), y
 
 
 class LivePlots(pg.GraphicsLayoutWidget):
@@ -159,8 +159,10 @@ class LivePlots(pg.GraphicsLayoutWidget):
             label = self.names[group[0]] if len(group) == 1 else "rate"  # overlaid: the legend names them
             plot.setLabel("left", label if group else "no gyro chosen", units="deg/s")
             plot.getAxis("left").setWidth(72)
+            plot.getAxis("left").setCacheMode(_CACHED)  # its labels and grid change with the y range only
             for side in ("left", "bottom"):  # "(x0.001)" on an axis misreads as a scale of the data
                 plot.getAxis(side).enableAutoSIPrefix(False)
+                plot.getAxis(side).label.setCacheMode(_CACHED)  # text: drawn once, then a pixmap
             plot.setMenuEnabled(False)
             plot.getViewBox().disableAutoRange()
             plot.getViewBox().sigRangeChangedManually.connect(self._taken_over)
@@ -169,6 +171,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
                 columns = len(group) if len(group) <= 8 else -(-len(group) // 2)
                 legend = plot.addLegend(offset=(4, 2), labelTextSize="7pt", colCount=columns)
                 legend.setBrush(pg.mkBrush(QColor(255, 255, 255, 200)))
+                legend.setCacheMode(_CACHED)
             bundle = CurveBundle([gyro_colour(i) for i in group])
             plot.addItem(bundle)
             for i, curve in zip(group, bundle.curves):
@@ -245,7 +248,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
             return
         history = self._history
         if self._following and history is not None and len(history):
-            bin_s = self._bin_px * self.window_s / max(1.0, self.plots[0].getViewBox().width())
+            bin_s = self._bin_seconds(self.window_s)
             newest = float(history.t[-1])
             if self._drawn_to <= newest < self._drawn_to + bin_s:
                 return
@@ -262,10 +265,8 @@ class LivePlots(pg.GraphicsLayoutWidget):
         plot's width: the work per redraw depends on the pixels, not on the hour held."""
         if self._frozen_data is not None:
             t, rates = self._frozen_data
-            base = 0
         elif self._history is not None:
             t, rates = self._history.t, self._history.rates
-            base = self._history.next_index - len(t)
         else:
             return
         if len(t) == 0:
@@ -281,15 +282,14 @@ class LivePlots(pg.GraphicsLayoutWidget):
             self.plots[0].setXRange(max(float(t[0]), x1 - self.window_s), x1, padding=0.0)
             self._drawing = False
         x0, x1 = self.visible_range()
-        bins = max(1, int(self.plots[0].getViewBox().width() / self._bin_px))
-        margin = (x1 - x0) / bins
-        # one frame beyond each edge too, so the lines run to the plot's borders
-        lo = max(0, int(np.searchsorted(t, x0 - margin, "left")) - 1)
-        hi = min(len(t), int(np.searchsorted(t, x1 + margin, "right")) + 1)
+        bin_s = self._bin_seconds(x1 - x0)
+        # one bin and one frame beyond each edge too, so the lines run to the plot's borders
+        lo = max(0, int(np.searchsorted(t, x0 - bin_s, "left")) - 1)
+        hi = min(len(t), int(np.searchsorted(t, x1 + bin_s, "right")) + 1)
         if not self._columns:
             self._draw_x_grid()
             return
-        x, y = peak_decimate(t[lo:hi], rates[lo:hi][:, self._columns], bins, base + lo)
+        x, y = peak_decimate(t[lo:hi], rates[lo:hi][:, self._columns], bin_s)
         start = 0
         for bundle in self.bundles:
             bundle.set_data(x, y[:, start : start + len(bundle.curves)])
@@ -298,6 +298,10 @@ class LivePlots(pg.GraphicsLayoutWidget):
         if self._following and len(y):
             self._scale_y(y.min(axis=0), y.max(axis=0))
         self._draw_x_grid()
+
+    def _bin_seconds(self, span_s: float) -> float:
+        """The decimation bin, s, for a view ``span_s`` seconds wide: one pixel, two when overlaid."""
+        return self._bin_px * span_s / max(1.0, self.plots[0].getViewBox().width())
 
     def _draw_x_grid(self, *args: object) -> None:
         """The time grid of the plots above the bottom one: the bottom axis's ticks, in its pens."""
@@ -376,6 +380,8 @@ class LivePlots(pg.GraphicsLayoutWidget):
 
     def show_message(self, text: str) -> None:
         """A grey note in the middle of the top plot (empty string hides it)."""
+        if text == self._message and not text and not self._status.isVisible():
+            return  # hidden already (the common case, at every redraw)
         self._message = text
         self._status.setText(text)
         self._status.setVisible(bool(text))
