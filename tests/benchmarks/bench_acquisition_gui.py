@@ -93,6 +93,8 @@ def anchor_curves(tab: AcquisitionTab, on: bool) -> list[pg.PlotDataItem]:
             plot.removeItem(item)
         for pen in bundle.pens if on else ():
             curve = plot.plot(pen=pen)
+            curve.setSkipFiniteCheck(True)  # as the tab's own curves were before
+            curve.setDynamicRangeLimit(None)
             curve.setClipToView(True)
             curve.setDownsampling(auto=True, method="peak")
             curves.append(curve)

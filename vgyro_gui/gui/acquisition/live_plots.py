@@ -171,7 +171,6 @@ class LivePlots(pg.GraphicsLayoutWidget):
                 columns = len(group) if len(group) <= 8 else -(-len(group) // 2)
                 legend = plot.addLegend(offset=(4, 2), labelTextSize="7pt", colCount=columns)
                 legend.setBrush(pg.mkBrush(QColor(255, 255, 255, 200)))
-                legend.setCacheMode(_CACHED)
             bundle = CurveBundle([gyro_colour(i) for i in group])
             plot.addItem(bundle)
             for i, curve in zip(group, bundle.curves):
@@ -179,6 +178,11 @@ class LivePlots(pg.GraphicsLayoutWidget):
                     legend.addItem(curve, self.names[i])
                 self.curves.append(curve)
                 self._columns.append(i)
+            if len(group) > 1:
+                legend.setCacheMode(_CACHED)
+                for sample, name in legend.items:
+                    sample.setCacheMode(_CACHED)
+                    name.item.setCacheMode(_CACHED)  # the text item inside the label
             self.bundles.append(bundle)
             if self.plots:
                 plot.setXLink(self.plots[0])
@@ -298,6 +302,8 @@ class LivePlots(pg.GraphicsLayoutWidget):
         if self._following and len(y):
             self._scale_y(y.min(axis=0), y.max(axis=0))
         self._draw_x_grid()
+        for plot in self.plots:  # the new ranges now: pyqtgraph would apply them at the start of the
+            plot.getViewBox().updateMatrix()  # paint, which schedules a second paint of every plot
 
     def _bin_seconds(self, span_s: float) -> float:
         """The decimation bin, s, for a view ``span_s`` seconds wide: one pixel, two when overlaid."""
@@ -418,11 +424,7 @@ def visible_stats(history: LiveHistory, x0: float, x1: float) -> list[tuple[int,
         k = np.arange(n) - (n - 1) / 2.0
         slope = float(np.dot(k, host_t - host_t.mean()) / np.dot(k, k))  # s per frame
         rate_hz = 1.0 / slope if slope > 0 else float("nan")
-    out = []
-    for i in range(history.rates.shape[1]):
-        column = rates[:, i]
-        if n >= 2:
-            out.append((n, rate_hz, float(np.mean(column)), float(np.std(column, ddof=1))))
-        else:
-            out.append((n, rate_hz, float("nan"), float("nan")))
-    return out
+    if n < 2:
+        return [(n, rate_hz, float("nan"), float("nan"))] * history.rates.shape[1]
+    means, sigmas = rates.mean(axis=0), rates.std(axis=0, ddof=1)  # all gyros at once
+    return [(n, rate_hz, float(m), float(s)) for m, s in zip(means, sigmas)]
