@@ -162,7 +162,7 @@ def test_plots_freeze_markers_and_clear(qtbot):
 
 
 def test_peak_decimation_keeps_every_bins_extremes_on_a_grid_fixed_in_time():
-    from vgyro_gui.gui.acquisition.live_plots import peak_decimate
+    from vgyro_gui.gui.acquisition.curve_bundle import peak_decimate
 
     rng = np.random.default_rng(3)
     t = np.arange(10_000) / 100.0

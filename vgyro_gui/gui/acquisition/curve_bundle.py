@@ -1,10 +1,11 @@
-"""The curves of one live plot drawn by a single graphics item: one path per gyro, one paint call.
+"""The curves of one live plot: the frames peak-decimated (:func:`peak_decimate`), then drawn by a
+single graphics item, one path per gyro, one paint call.
 
 A :class:`~pyqtgraph.PlotDataItem` per gyro costs, at every redraw, its own ``setData`` (copies,
 signals, bounds of the data recomputed, a geometry change and an update each) and its own paint
-(checks, pixel vectors). With 24 gyros that bookkeeping cost more than the painting itself.
-:class:`CurveBundle` takes the frames of all its gyros at once (already clipped to the view and
-peak-decimated by :mod:`~vgyro_gui.gui.acquisition.live_plots`), builds one path per gyro, knows
+(checks, pixel vectors). With 24 gyros that bookkeeping cost almost as much as the painting.
+:class:`CurveBundle` takes the frames of all its gyros at once (clipped to the view by
+:mod:`~vgyro_gui.gui.acquisition.live_plots`, then peak-decimated), builds one path per gyro, knows
 its bounds from the same numbers, and paints every path in one call with cosmetic one-pixel pens,
 without antialiasing (two points per pixel column: antialiasing would only blur the vertical
 strokes). Each gyro has a :class:`BundledCurve` handle for the legend (its sample and its
@@ -23,6 +24,42 @@ import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import QLineF, QRectF
 from PySide6.QtGui import QColor, QPainter, QPainterPath, QPen
+
+
+def peak_decimate(t: np.ndarray, rates: np.ndarray, bin_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """``t`` (N,) and ``rates`` (N, k) reduced to the min and the max of each bin of time, for drawing.
+
+    The bins are ``[j * bin_s, (j + 1) * bin_s)`` for whole ``j``: fixed in time, so a bin holds the
+    same frames from one redraw to the next (no shimmer while scrolling), and all of the same
+    width on screen (bins of a whole number of pixels, drawn that many pixels apart: bins of a
+    whole number of frames, 14.6 frames a bin, would land 2 and 3 pixels apart in a beat pattern).
+
+    Parameters
+    ----------
+    t : ndarray
+        Times, s, increasing.
+    rates : ndarray
+        Rates (N, k), deg/s.
+    bin_s : float
+        The bin length, s (a whole number of pixels of the plot); nothing is reduced when the
+        frames are fewer than two per bin on average.
+
+    Returns
+    -------
+    x, y : ndarray
+        Two points per bin holding frames, (2 B,) and (2 B, k): the bin's start ``j * bin_s``, with
+        its min then its max (drawn as a vertical stroke, as pyqtgraph's "peak" mode does).
+    """
+    n = len(t)
+    if n < 2 or not bin_s > 0 or n <= 2 * (t[-1] - t[0]) / bin_s:
+        return t, rates
+    bin_of = np.floor(t / bin_s)
+    edges = np.concatenate([[0], np.flatnonzero(np.diff(bin_of)) + 1])
+    low = np.minimum.reduceat(rates, edges, axis=0)
+    high = np.maximum.reduceat(rates, edges, axis=0)
+    y = np.empty((2 * len(edges), rates.shape[1]))
+    y[0::2], y[1::2] = low, high
+    return np.repeat(bin_of[edges] * bin_s, 2), y
 
 
 class BundledCurve:

@@ -1,9 +1,10 @@
 """Live plots of the chosen gyros: one plot per gyro up to four, overlaid four plots beyond.
 
 x in seconds. Each redraw hands the curves only the frames in view, peak-decimated here (min and
-max per bin of one pixel, two when overlaid; :func:`peak_decimate`, all gyros at once in numpy)
+max per bin of one pixel, two when overlaid; :func:`.curve_bundle.peak_decimate`, all gyros at once)
 when there are more frames than bins, so the cost per redraw follows the plot's width, not the
-frames held or the window shown. The plots follow the newest data (the last
+frames held or the window shown; each plot's curves are one
+:class:`~vgyro_gui.gui.acquisition.curve_bundle.CurveBundle`, and a redraw is one paint. The plots follow the newest data (the last
 ``window_s`` seconds) until the operator zooms or pans with the mouse; then they stay where they
 were put while the data keeps coming, and :meth:`LivePlots.follow` (the "Follow live" button)
 brings them back. Freezing stops the redraws only: acquisition and recording go on, and the view
@@ -21,7 +22,7 @@ from PySide6.QtCore import Signal
 from PySide6.QtGui import QColor
 
 from vgyro_gui.acquisition.live_session import LiveHistory
-from vgyro_gui.gui.acquisition.curve_bundle import BundledCurve, CurveBundle, grid_pens
+from vgyro_gui.gui.acquisition.curve_bundle import BundledCurve, CurveBundle, grid_pens, peak_decimate
 from vgyro_gui.gui.widgets.palette import gyro_colour
 
 MARKER_COLOUR = "#7a4fb0"
@@ -43,42 +44,6 @@ def plot_groups(selected: Sequence[int]) -> list[list[int]]:
     if len(chosen) <= STACK_MAX:
         return [[i] for i in chosen] or [[]]
     return [list(map(int, part)) for part in np.array_split(chosen, STACK_MAX)]
-
-
-def peak_decimate(t: np.ndarray, rates: np.ndarray, bin_s: float) -> tuple[np.ndarray, np.ndarray]:
-    """``t`` (N,) and ``rates`` (N, k) reduced to the min and the max of each bin of time, for drawing.
-
-    The bins are ``[j * bin_s, (j + 1) * bin_s)`` for whole ``j``: fixed in time, so a bin holds the
-    same frames from one redraw to the next (no shimmer while scrolling), and all of the same
-    width on screen (bins of a whole number of pixels, drawn that many pixels apart: bins of a
-    whole number of frames, 14.6 frames a bin, would land 2 and 3 pixels apart in a beat pattern).
-
-    Parameters
-    ----------
-    t : ndarray
-        Times, s, increasing.
-    rates : ndarray
-        Rates (N, k), deg/s.
-    bin_s : float
-        The bin length, s (a whole number of pixels of the plot); nothing is reduced when the
-        frames are fewer than two per bin on average.
-
-    Returns
-    -------
-    x, y : ndarray
-        Two points per bin holding frames, (2 B,) and (2 B, k): the bin's start ``j * bin_s``, with
-        its min then its max (drawn as a vertical stroke, as pyqtgraph's "peak" mode does).
-    """
-    n = len(t)
-    if n < 2 or not bin_s > 0 or n <= 2 * (t[-1] - t[0]) / bin_s:
-        return t, rates
-    bin_of = np.floor(t / bin_s)
-    edges = np.concatenate([[0], np.flatnonzero(np.diff(bin_of)) + 1])
-    low = np.minimum.reduceat(rates, edges, axis=0)
-    high = np.maximum.reduceat(rates, edges, axis=0)
-    y = np.empty((2 * len(edges), rates.shape[1]))
-    y[0::2], y[1::2] = low, high
-    return np.repeat(bin_of[edges] * bin_s, 2), y
 
 
 class LivePlots(pg.GraphicsLayoutWidget):
