@@ -1,15 +1,16 @@
 """Live plots of the chosen gyros: one plot per gyro up to four, overlaid four plots beyond.
 
-x in seconds. Each redraw hands the curves only the frames in view, peak-decimated here (min and
-max per bin of one pixel, two when overlaid; :func:`.curve_bundle.peak_decimate`, all gyros at once)
+x in seconds. Each redraw hands the curves only the frames in view, peak-decimated (min and max
+per bin of one pixel, two when overlaid; :func:`.curve_bundle.peak_decimate`, all gyros at once)
 when there are more frames than bins, so the cost per redraw follows the plot's width, not the
 frames held or the window shown; each plot's curves are one
-:class:`~vgyro_gui.gui.acquisition.curve_bundle.CurveBundle`, and a redraw is one paint. The plots follow the newest data (the last
-``window_s`` seconds) until the operator zooms or pans with the mouse; then they stay where they
-were put while the data keeps coming, and :meth:`LivePlots.follow` (the "Follow live" button)
-brings them back. Freezing stops the redraws only: acquisition and recording go on, and the view
-catches up when unfrozen. Which gyros are drawn is :meth:`LivePlots.set_selected` (the channel
-picker); the work per redraw grows with the gyros drawn, not with those the device sends.
+:class:`~vgyro_gui.gui.acquisition.curve_bundle.CurveBundle`, and a redraw is one paint. The
+plots follow the newest data (the last ``window_s`` seconds) until the operator zooms or pans
+with the mouse; then they stay where they were put while the data keeps coming, and
+:meth:`LivePlots.follow` (the "Follow live" button) brings them back. Freezing stops the redraws
+only: acquisition and recording go on, and the view catches up when unfrozen. Which gyros are
+drawn is :meth:`LivePlots.set_selected` (the channel picker); the work per redraw grows with the
+gyros drawn, not with those the device sends.
 """
 
 from __future__ import annotations
