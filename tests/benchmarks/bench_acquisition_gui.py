@@ -10,8 +10,9 @@ one plot beyond 4).
 1. Redraw with one hour held: the ring buffer is pre-filled with 360,000 x 3 frames (t from -3600 s),
    then the simulated array streams into it. One redraw = the tab's timer tick (pull the new frames,
    the frames in view peak-decimated to the plot's pixels, setData, follow the newest 60 s) plus a
-   synchronous repaint of the plots. Anchor, same run: the whole hour handed to the same curves
-   with pyqtgraph's own clip-to-view and peak downsampling on.
+   synchronous repaint of the plots. Anchor, same run: the whole hour handed to a pyqtgraph
+   ``PlotDataItem`` per gyro, in the same plots and pens, with pyqtgraph's own clip-to-view and
+   peak downsampling on.
    Target: under 20 ms.
 2. CPU of the whole process (GUI, reader, simulated device) at steady state in that default view,
    psutil over ``--cpu-seconds``. Target: under 25 % of one core.
