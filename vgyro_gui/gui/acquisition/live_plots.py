@@ -1,14 +1,16 @@
 """Live plots of the chosen gyros: one plot per gyro up to four, overlaid four plots beyond.
 
-x in seconds. Each redraw hands the curves only the frames in view, peak-decimated here (min and
-max per bin of one pixel, two when overlaid; :func:`peak_decimate`, all gyros at once in numpy)
+x in seconds. Each redraw hands the curves only the frames in view, peak-decimated (min and max
+per bin of one pixel, two when overlaid; :func:`.curve_bundle.peak_decimate`, all gyros at once)
 when there are more frames than bins, so the cost per redraw follows the plot's width, not the
-frames held or the window shown. The plots follow the newest data (the last
-``window_s`` seconds) until the operator zooms or pans with the mouse; then they stay where they
-were put while the data keeps coming, and :meth:`LivePlots.follow` (the "Follow live" button)
-brings them back. Freezing stops the redraws only: acquisition and recording go on, and the view
-catches up when unfrozen. Which gyros are drawn is :meth:`LivePlots.set_selected` (the channel
-picker); the work per redraw grows with the gyros drawn, not with those the device sends.
+frames held or the window shown; each plot's curves are one
+:class:`~vgyro_gui.gui.acquisition.curve_bundle.CurveBundle`, and a redraw is one paint. The
+plots follow the newest data (the last ``window_s`` seconds) until the operator zooms or pans
+with the mouse; then they stay where they were put while the data keeps coming, and
+:meth:`LivePlots.follow` (the "Follow live" button) brings them back. Freezing stops the redraws
+only: acquisition and recording go on, and the view catches up when unfrozen. Which gyros are
+drawn is :meth:`LivePlots.set_selected` (the channel picker); the work per redraw grows with the
+gyros drawn, not with those the device sends.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from PySide6.QtCore import Signal
 from PySide6.QtGui import QColor
 
 from vgyro_gui.acquisition.live_session import LiveHistory
+from vgyro_gui.gui.acquisition.curve_bundle import BundledCurve, CurveBundle, grid_pens, peak_decimate
 from vgyro_gui.gui.widgets.palette import gyro_colour
 
 MARKER_COLOUR = "#7a4fb0"
@@ -30,6 +33,8 @@ STACK_MAX = 4
 #: their pixels' worth of painting each, so bins of two (and a redraw per two pixels of new data)
 SINGLE_BIN_PX = 1.0
 OVERLAID_BIN_PX = 2.0
+#: static text (legends, axis titles) is painted once into a pixmap, then copied at each redraw
+_CACHED = pg.QtWidgets.QGraphicsItem.CacheMode.DeviceCoordinateCache
 
 
 def plot_groups(selected: Sequence[int]) -> list[list[int]]:
@@ -40,44 +45,6 @@ def plot_groups(selected: Sequence[int]) -> list[list[int]]:
     if len(chosen) <= STACK_MAX:
         return [[i] for i in chosen] or [[]]
     return [list(map(int, part)) for part in np.array_split(chosen, STACK_MAX)]
-
-
-def peak_decimate(
-    t: np.ndarray, rates: np.ndarray, bins: int, first_index: int = 0
-) -> tuple[np.ndarray, np.ndarray]:
-    """``t`` (N,) and ``rates`` (N, k) reduced to the min and the max of each bin, for drawing.
-
-    Parameters
-    ----------
-    t : ndarray
-        Times, s, increasing.
-    rates : ndarray
-        Rates (N, k), deg/s.
-    bins : int
-        About this many bins (the pixels across the plot); nothing is reduced when ``N <= 2 * bins``.
-    first_index : int
-        The stream index of ``t[0]``: bins start at multiples of their length in the stream, so a
-        bin holds the same frames from one redraw to the next (no shimmer while scrolling).
-
-    Returns
-    -------
-    x, y : ndarray
-        Two points per bin, (2 B,) and (2 B, k): the bin's first t, with its min then its max
-        (drawn as a vertical stroke, as pyqtgraph's "peak" mode does).
-    """
-    n = len(t)
-    if n <= 2 * max(1, bins):
-        return t, rates
-    per = -(-n // max(1, bins))
-    head = (-first_index) % per  # frames before the first whole bin
-    edges = np.arange(head, n, per)
-    if head:
-        edges = np.concatenate([[0], edges])
-    low = np.minimum.reduceat(rates, edges, axis=0)
-    high = np.maximum.reduceat(rates, edges, axis=0)
-    y = np.empty((2 * len(edges), rates.shape[1]))
-    y[0::2], y[1::2] = low, high
-    return np.repeat(t[edges], 2), y
 
 
 class LivePlots(pg.GraphicsLayoutWidget):
@@ -113,7 +80,9 @@ class LivePlots(pg.GraphicsLayoutWidget):
         self.names = [f"gyro{i + 1}" for i in range(n_gyros)]
         self.selected = list(range(n_gyros))
         self.plots: list[pg.PlotItem] = []
-        self.curves: list[pg.PlotDataItem] = []
+        self.bundles: list[CurveBundle] = []  # the curves of each plot, drawn by one item
+        self.curves: list[BundledCurve] = []  # every curve, in the order of :attr:`columns`
+        self.draws = 0  # redraws done (frames handed to the curves)
         self._columns: list[int] = []  # the history column each curve draws
         self._message = "No data yet: connect a source"
         self._build()
@@ -146,7 +115,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
         """(Re)make the plots for the chosen gyros; the x range and the markers carry over."""
         x_range = self.plots[0].getViewBox().viewRange()[0] if self.plots else None
         self.clear()
-        self.plots, self.curves, self._columns = [], [], []
+        self.plots, self.bundles, self.curves, self._columns = [], [], [], []
         groups = plot_groups(self.selected)
         self._groups = groups
         self._bin_px = SINGLE_BIN_PX if len(self.selected) <= STACK_MAX else OVERLAID_BIN_PX
@@ -156,8 +125,10 @@ class LivePlots(pg.GraphicsLayoutWidget):
             label = self.names[group[0]] if len(group) == 1 else "rate"  # overlaid: the legend names them
             plot.setLabel("left", label if group else "no gyro chosen", units="deg/s")
             plot.getAxis("left").setWidth(72)
+            plot.getAxis("left").setCacheMode(_CACHED)  # its labels and grid change with the y range only
             for side in ("left", "bottom"):  # "(x0.001)" on an axis misreads as a scale of the data
                 plot.getAxis(side).enableAutoSIPrefix(False)
+                plot.getAxis(side).label.setCacheMode(_CACHED)  # text: drawn once, then a pixmap
             plot.setMenuEnabled(False)
             plot.getViewBox().disableAutoRange()
             plot.getViewBox().sigRangeChangedManually.connect(self._taken_over)
@@ -166,19 +137,26 @@ class LivePlots(pg.GraphicsLayoutWidget):
                 columns = len(group) if len(group) <= 8 else -(-len(group) // 2)
                 legend = plot.addLegend(offset=(4, 2), labelTextSize="7pt", colCount=columns)
                 legend.setBrush(pg.mkBrush(QColor(255, 255, 255, 200)))
-            for i in group:
-                curve = plot.plot(
-                    pen=pg.mkPen(gyro_colour(i), width=1), name=self.names[i] if len(group) > 1 else None
-                )
-                curve.setSkipFiniteCheck(True)  # the frames are finite (gaps are jumps in t, not NaN)
-                curve.setDynamicRangeLimit(None)
+            bundle = CurveBundle([gyro_colour(i) for i in group])
+            plot.addItem(bundle)
+            for i, curve in zip(group, bundle.curves):
+                if len(group) > 1:
+                    legend.addItem(curve, self.names[i])
                 self.curves.append(curve)
                 self._columns.append(i)
+            if len(group) > 1:
+                legend.setCacheMode(_CACHED)
+                for sample, name in legend.items:
+                    sample.setCacheMode(_CACHED)
+                    name.item.setCacheMode(_CACHED)  # the text item inside the label
+            self.bundles.append(bundle)
             if self.plots:
                 plot.setXLink(self.plots[0])
-                self.plots[-1].getAxis("bottom").setStyle(showValues=False)
+                self.plots[-1].hideAxis("bottom")  # its time grid is drawn by its bundle
+                self.plots[-1].getViewBox().sigYRangeChanged.connect(self._draw_x_grid)
             self.plots.append(plot)
         self.plots[-1].setLabel("bottom", "time", units="s")
+        self.plots[-1].getViewBox().sigResized.connect(self._draw_x_grid)
         self.plots[0].getViewBox().sigXRangeChanged.connect(self._x_range_changed)
         if x_range is not None:
             self.plots[0].setXRange(*x_range, padding=0.0)
@@ -240,7 +218,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
             return
         history = self._history
         if self._following and history is not None and len(history):
-            bin_s = self._bin_px * self.window_s / max(1.0, self.plots[0].getViewBox().width())
+            bin_s = self._bin_seconds(self.window_s)
             newest = float(history.t[-1])
             if self._drawn_to <= newest < self._drawn_to + bin_s:
                 return
@@ -257,16 +235,15 @@ class LivePlots(pg.GraphicsLayoutWidget):
         plot's width: the work per redraw depends on the pixels, not on the hour held."""
         if self._frozen_data is not None:
             t, rates = self._frozen_data
-            base = 0
         elif self._history is not None:
             t, rates = self._history.t, self._history.rates
-            base = self._history.next_index - len(t)
         else:
             return
         if len(t) == 0:
-            for curve in self.curves:
-                curve.setData([], [])
+            for bundle in self.bundles:
+                bundle.set_data(t[:0], rates[:0, : len(bundle.curves)])
             self.show_message("Waiting for data...")
+            self._draw_x_grid()
             return
         self.show_message("" if self.selected else "No gyro chosen: pick some with Channels")
         if self._following and not self.frozen:
@@ -275,18 +252,39 @@ class LivePlots(pg.GraphicsLayoutWidget):
             self.plots[0].setXRange(max(float(t[0]), x1 - self.window_s), x1, padding=0.0)
             self._drawing = False
         x0, x1 = self.visible_range()
-        bins = max(1, int(self.plots[0].getViewBox().width() / self._bin_px))
-        margin = (x1 - x0) / bins
-        # one frame beyond each edge too, so the lines run to the plot's borders
-        lo = max(0, int(np.searchsorted(t, x0 - margin, "left")) - 1)
-        hi = min(len(t), int(np.searchsorted(t, x1 + margin, "right")) + 1)
+        bin_s = self._bin_seconds(x1 - x0)
+        # one bin and one frame beyond each edge too, so the lines run to the plot's borders
+        lo = max(0, int(np.searchsorted(t, x0 - bin_s, "left")) - 1)
+        hi = min(len(t), int(np.searchsorted(t, x1 + bin_s, "right")) + 1)
         if not self._columns:
+            self._draw_x_grid()
             return
-        x, y = peak_decimate(t[lo:hi], rates[lo:hi][:, self._columns], bins, base + lo)
-        for k, curve in enumerate(self.curves):
-            curve.setData(x, y[:, k])
+        x, y = peak_decimate(t[lo:hi], rates[lo:hi][:, self._columns], bin_s)
+        start = 0
+        for bundle in self.bundles:
+            bundle.set_data(x, y[:, start : start + len(bundle.curves)])
+            start += len(bundle.curves)
+        self.draws += 1
         if self._following and len(y):
             self._scale_y(y.min(axis=0), y.max(axis=0))
+        self._draw_x_grid()
+        for plot in self.plots:  # the new ranges now: pyqtgraph would apply them at the start of the
+            plot.getViewBox().updateMatrix()  # paint, which schedules a second paint of every plot
+
+    def _bin_seconds(self, span_s: float) -> float:
+        """The decimation bin, s, for a view ``span_s`` seconds wide: one pixel, two when overlaid."""
+        return self._bin_px * span_s / max(1.0, self.plots[0].getViewBox().width())
+
+    def _draw_x_grid(self, *args: object) -> None:
+        """The time grid of the plots above the bottom one: the bottom axis's ticks, in its pens."""
+        axis = self.plots[-1].getAxis("bottom")
+        width = self.plots[-1].getViewBox().width()
+        x0, x1 = self.visible_range()
+        levels = axis.tickValues(x0, x1, width) if width > 0 and x1 > x0 else []
+        pens = grid_pens(axis, levels, width)
+        for plot, bundle in zip(self.plots[:-1], self.bundles):
+            y0, y1 = plot.getViewBox().viewRange()[1]
+            bundle.set_x_grid([(pen, values) for pen, (_, values) in zip(pens, levels)], y0, y1)
 
     def _scale_y(self, lows: np.ndarray, highs: np.ndarray) -> None:
         """Fit each y axis to its gyros shown (``lows``, ``highs``: per curve), with hysteresis (the
@@ -354,6 +352,8 @@ class LivePlots(pg.GraphicsLayoutWidget):
 
     def show_message(self, text: str) -> None:
         """A grey note in the middle of the top plot (empty string hides it)."""
+        if text == self._message and not text and not self._status.isVisible():
+            return  # hidden already (the common case, at every redraw)
         self._message = text
         self._status.setText(text)
         self._status.setVisible(bool(text))
@@ -390,11 +390,7 @@ def visible_stats(history: LiveHistory, x0: float, x1: float) -> list[tuple[int,
         k = np.arange(n) - (n - 1) / 2.0
         slope = float(np.dot(k, host_t - host_t.mean()) / np.dot(k, k))  # s per frame
         rate_hz = 1.0 / slope if slope > 0 else float("nan")
-    out = []
-    for i in range(history.rates.shape[1]):
-        column = rates[:, i]
-        if n >= 2:
-            out.append((n, rate_hz, float(np.mean(column)), float(np.std(column, ddof=1))))
-        else:
-            out.append((n, rate_hz, float("nan"), float("nan")))
-    return out
+    if n < 2:
+        return [(n, rate_hz, float("nan"), float("nan"))] * history.rates.shape[1]
+    means, sigmas = rates.mean(axis=0), rates.std(axis=0, ddof=1)  # all gyros at once
+    return [(n, rate_hz, float(m), float(s)) for m, s in zip(means, sigmas)]
