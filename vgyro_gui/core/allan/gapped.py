@@ -33,13 +33,15 @@ ranges. Both cumulative sums are built in place: on a busy machine the page faul
 
 from __future__ import annotations
 
+import bisect
+
 import numpy as np
 
 MIN_PRESENT = 0.9
 """Fewest samples present in each of a term's two windows, as a fraction of ``m``, for the term to count."""
 
 _CHUNK = 1 << 15
-_FEW_RANGES = 16  # skipped ranges in a chunk up to which slices are cheaper than an index array
+_FEW_RANGES = 16  # skipped ranges per chunk up to which slices are cheaper than an index array
 
 
 def _merged(low: np.ndarray, high: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -76,7 +78,7 @@ class GappedPhase:
     phase : ndarray (N + 1,)
         ``cumsum`` of the rate minus the mean of the present samples, 0 where missing (rate x samples).
     count : ndarray (N + 1,)
-        ``cumsum`` of the presence (float64, exact below 2**53).
+        ``cumsum`` of the presence (int32; int64 from 2**31 samples on).
     present : int
         Number of present samples.
     gaps : ndarray of int
@@ -87,43 +89,42 @@ class GappedPhase:
         # Both sums are built in place in their own arrays: a fresh 80 MB array costs more in page
         # faults than the arithmetic on it, so no other array of the record's length is allocated.
         missing = np.isnan(values)
-        self.count = np.empty(values.size + 1)
-        self.count[0] = 0.0
-        present = self.count[1:]
-        np.logical_not(missing, out=present)  # 1.0 where present
+        self.count = np.empty(values.size + 1, np.int32 if values.size < 2**31 else np.int64)
+        self.count[0] = 0
+        np.logical_not(missing, out=self.count[1:])  # 1 where present
+        np.cumsum(self.count[1:], out=self.count[1:])
         gaps = np.flatnonzero(missing)
-        del missing
         self.present = int(values.size - gaps.size)
+        mean = float(np.add.reduce(values, where=~missing)) / self.present if self.present else 0.0
+        del missing
         self.phase = np.empty(values.size + 1)
         self.phase[0] = 0.0
         filled = self.phase[1:]
-        np.copyto(filled, values)
-        filled[gaps] = 0.0
-        mean = float(np.add.reduce(filled)) / self.present if self.present else 0.0
-        np.subtract(filled, mean, out=filled)
+        np.subtract(values, mean, out=filled)
         filled[gaps] = 0.0
         np.cumsum(filled, out=filled)
-        np.cumsum(present, out=present)  # exact: integers below 2**53
         self.gaps = gaps
-        self._fast = [np.empty(min(_CHUNK, values.size)) for _ in range(2)]
-        self._halves = [np.empty(2 * _CHUNK) for _ in range(4)]  # (means, counts) x 2
+        self._windows = np.empty(min(2 * _CHUNK, values.size))  # work space of sum_of_squares
+        self._counts, self._difference = (
+            np.empty(min(_CHUNK, values.size)),
+            np.empty(min(_CHUNK, values.size)),
+        )
 
     def sum_of_squares(self, m: int) -> tuple[float, int]:
         """``(sum of (ybar2 - ybar1)**2 * m**2 over the used terms, number of used terms)`` at ``m``.
 
         The factor ``m**2`` makes the sum comparable with the gap-free ``sum((x2 - 2 x1 + x0)**2)``.
-        Each window mean ``ybar`` (over ``[j, j + m)``) is computed once: for ``m`` below the chunk
-        length the means of a chunk's terms and of the chunk ``m`` further on are one contiguous
-        block; for longer ``m`` the chunks are walked in steps of ``m``, so a chunk's second windows
-        are the next one's first. The unused terms are found from the list of missing samples
-        (:meth:`unused_terms`), not by testing every window.
+        Each window mean ``ybar`` (over ``[j, j + m)``) is computed once, in blocks of at most
+        :data:`_CHUNK` windows: for ``m`` below the chunk length a chunk's second windows are kept
+        for the next chunk's first (:meth:`_rolling`); for longer ``m`` the chunks are walked in
+        steps of ``m`` (:meth:`_strided`). The unused terms are found from the list of missing
+        samples (:meth:`unused_terms`), not by testing every window, and set to 0 before squaring.
         """
         terms = self.phase.size - 2 * m
-        skip = self.unused_terms(m)
-        used = terms - int(np.sum(skip[1] - skip[0]))
+        skipped = _SkippedTerms(self.unused_terms(m), terms)
         with np.errstate(divide="ignore", invalid="ignore"):  # empty windows: never used
-            walk = self._contiguous if m < _CHUNK else self._strided
-            return walk(m, terms, skip), used
+            walk = self._rolling if m < _CHUNK else self._strided
+            return walk(m, terms, skipped), terms - skipped.total
 
     def allowed_missing(self, m: int) -> int:
         """Most samples a window of ``m`` may miss and still count (at least :data:`MIN_PRESENT` full)."""
@@ -175,72 +176,87 @@ class GappedPhase:
             np.divide(means, c[m:] - c[:-m], out=means)
         return means
 
-    def _means(self, start: int, stop: int, m: int, means: np.ndarray, counts: np.ndarray) -> None:
-        """Means over the present samples of the windows ``[j, j + m)``, j in [start, stop), into
-        ``means`` (``counts`` is work space); an empty window's mean is not finite (never used)."""
+    def _window_block(self, low: int, high: int, m: int, out: np.ndarray, divide: bool) -> None:
+        """Window sums of ``[j, j + m)``, j in [low, high), into ``out``; with ``divide``, means over
+        the samples present (not finite for an empty window, never used). Without it the sums stay
+        sums: right where ``allowed_missing(m)`` is 0, since a window missing a sample is then only
+        in skipped terms (and m ybar = sum in the others)."""
         x, c = self.phase, self.count
-        size = stop - start
-        u, n = means[:size], counts[:size]
-        np.subtract(x[start + m : stop + m], x[start:stop], out=u)
-        np.subtract(c[start + m : stop + m], c[start:stop], out=n)
-        np.divide(u, n, out=u)
+        np.subtract(x[low + m : high + m], x[low:high], out=out)
+        if not divide:
+            return
+        if c[high - 1 + m] - c[low] == high - 1 + m - low:  # every window full: no count needed
+            np.multiply(out, 1.0 / m, out=out)
+            return
+        counts = self._counts[: high - low]
+        np.subtract(c[low + m : high + m], c[low:high], out=counts)
+        np.divide(out, counts, out=out)
 
-    def _terms(
-        self, first: np.ndarray, second: np.ndarray, start: int, skip: tuple[np.ndarray, np.ndarray]
-    ) -> float:
-        """Sum of ``(second - first)**2`` over the terms ``start .. start + first.size - 1`` outside
-        the ranges ``skip`` (see :meth:`unused_terms`)."""
-        d = self._fast[0][: first.size]
+    def _square_sum(self, first: np.ndarray, second: np.ndarray, start: int, skipped: _SkippedTerms) -> float:
+        """Sum of ``(second - first)**2`` over the terms ``start .. start + first.size - 1`` not skipped."""
+        d = self._difference[: first.size]
         np.subtract(second, first, out=d)
-        starts, stops = skip
-        stop = start + d.size
-        i0, i1 = np.searchsorted(stops, start, "right"), np.searchsorted(starts, stop, "left")
-        if i1 - i0 > _FEW_RANGES:  # their indices without a loop: each run counts up from its start
-            low = np.maximum(starts[i0:i1], start) - start
-            lengths = np.minimum(stops[i0:i1], stop) - start - low
-            offsets = np.repeat(low - np.cumsum(lengths) + lengths, lengths)
-            d[offsets + np.arange(int(lengths.sum()))] = 0.0
-        else:
-            for low, high in zip(starts[i0:i1].tolist(), stops[i0:i1].tolist()):
-                d[max(low, start) - start : min(high, stop) - start] = 0.0
+        skipped.zero(d, start)
         return float(np.einsum("i,i->", d, d))
 
-    def _clean(self, start: int, stop: int, m: int) -> bool:
-        """Whether no sample is missing in the span of terms start..stop-1."""
-        return self.count[stop - 1 + 2 * m] - self.count[start] == stop - 1 + 2 * m - start
-
-    def _contiguous(self, m: int, terms: int, skip: tuple[np.ndarray, np.ndarray]) -> float:
-        x = self.phase
+    def _rolling(self, m: int, terms: int, skipped: _SkippedTerms) -> float:
+        """The sum for ``m`` below the chunk length: chunk ``[s, s + size)`` of terms uses the windows
+        ``[s, s + m + size)``; the last ``m`` of them are the next chunk's first ones, carried over."""
+        divide = self.allowed_missing(m) > 0
+        means = self._windows[: _CHUNK + m]
+        self._window_block(0, m, m, means[:m], divide)
         total = 0.0
-        means, counts = self._halves[0], self._halves[1]
-        a, b = self._fast
         for start in range(0, terms, _CHUNK):
-            stop = min(start + _CHUNK, terms)
-            size = stop - start
-            if self._clean(start, stop, m):  # the gap-free formula, as allan_deviation's
-                u, v = a[:size], b[:size]
-                np.subtract(x[start + 2 * m : stop + 2 * m], x[start + m : stop + m], out=u)
-                np.subtract(x[start + m : stop + m], x[start:stop], out=v)
-                np.subtract(u, v, out=u)
-                np.multiply(u, u, out=u)
-                total += float(np.add.reduce(u)) / (m * m)
-                continue
-            self._means(start, stop + m, m, means, counts)
-            total += self._terms(means[:size], means[m : m + size], start, skip)
-        return total * m * m
+            size = min(_CHUNK, terms - start)
+            if start:  # the previous chunk was a full one, longer than m: no overlap
+                np.copyto(means[:m], means[_CHUNK : _CHUNK + m])
+            self._window_block(start + m, start + m + size, m, means[m : m + size], divide)
+            total += self._square_sum(means[:size], means[m : m + size], start, skipped)
+        return total * m * m if divide else total
 
-    def _strided(self, m: int, terms: int, skip: tuple[np.ndarray, np.ndarray]) -> float:
+    def _strided(self, m: int, terms: int, skipped: _SkippedTerms) -> float:
+        """The sum for ``m`` of at least the chunk length: chunks of terms ``m`` apart, so that one
+        chunk's second windows are the next one's first."""
         total = 0.0
         for offset in range(0, min(m, terms), _CHUNK):
             length = min(_CHUNK, m - offset)
-            first = self._halves[0], self._halves[1]
-            second = self._halves[2], self._halves[3]
+            first, second = self._windows[:_CHUNK], self._windows[_CHUNK:]
             start = offset
-            self._means(start, min(start + length, terms), m, *first)
+            self._window_block(
+                start, min(start + length, terms), m, first[: min(length, terms - start)], True
+            )
             while start < terms:
                 size = min(start + length, terms) - start
-                self._means(start + m, start + m + size, m, *second)
-                total += self._terms(first[0][:size], second[0][:size], start, skip)
+                self._window_block(start + m, start + m + size, m, second[:size], True)
+                total += self._square_sum(first[:size], second[:size], start, skipped)
                 first, second = second, first  # the second windows are the next terms' first
                 start += m
         return total * m * m
+
+
+class _SkippedTerms:
+    """The terms skipped at one ``m`` (ranges ``[start, stop)`` as from ``unused_terms``), to set to
+    0 chunk by chunk: range by range where there are few per chunk (long ranges: bursts of loss),
+    else by their indices (many short ranges: scattered single losses), found once per ``m``."""
+
+    def __init__(self, ranges: tuple[np.ndarray, np.ndarray], terms: int) -> None:
+        starts, stops = ranges
+        lengths = stops - starts
+        self.total = int(np.sum(lengths))
+        self._index = self._starts = self._stops = None
+        if lengths.size > _FEW_RANGES * (terms // _CHUNK + 1):  # each range counts up from its start
+            self._index = np.repeat(starts - np.cumsum(lengths) + lengths, lengths)
+            self._index += np.arange(self.total)
+        else:
+            self._starts, self._stops = starts.tolist(), stops.tolist()
+
+    def zero(self, d: np.ndarray, start: int) -> None:
+        """Set to 0 the skipped ones among the terms ``start .. start + d.size - 1``, held in ``d``."""
+        stop = start + d.size
+        if self._index is not None:
+            low, high = np.searchsorted(self._index, (start, stop)).tolist()
+            d[self._index[low:high] - start] = 0.0
+            return
+        first, last = bisect.bisect_right(self._stops, start), bisect.bisect_left(self._starts, stop)
+        for low, high in zip(self._starts[first:last], self._stops[first:last]):
+            d[max(low, start) - start : min(high, stop) - start] = 0.0
