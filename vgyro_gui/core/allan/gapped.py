@@ -105,10 +105,7 @@ class GappedPhase:
         np.cumsum(filled, out=filled)
         self.gaps = gaps
         self._windows = np.empty(min(2 * _CHUNK, values.size))  # work space of sum_of_squares
-        self._counts, self._difference = (
-            np.empty(min(_CHUNK, values.size)),
-            np.empty(min(_CHUNK, values.size)),
-        )
+        self._work = np.empty(min(_CHUNK, values.size))  # the counts of a block, then the differences
 
     def sum_of_squares(self, m: int) -> tuple[float, int]:
         """``(sum of (ybar2 - ybar1)**2 * m**2 over the used terms, number of used terms)`` at ``m``.
@@ -188,13 +185,13 @@ class GappedPhase:
         if c[high - 1 + m] - c[low] == high - 1 + m - low:  # every window full: no count needed
             np.multiply(out, 1.0 / m, out=out)
             return
-        counts = self._counts[: high - low]
+        counts = self._work[: high - low]
         np.subtract(c[low + m : high + m], c[low:high], out=counts)
         np.divide(out, counts, out=out)
 
     def _square_sum(self, first: np.ndarray, second: np.ndarray, start: int, skipped: _SkippedTerms) -> float:
         """Sum of ``(second - first)**2`` over the terms ``start .. start + first.size - 1`` not skipped."""
-        d = self._difference[: first.size]
+        d = self._work[: first.size]
         np.subtract(second, first, out=d)
         skipped.zero(d, start)
         return float(np.einsum("i,i->", d, d))
