@@ -170,8 +170,9 @@ def _phase(data: np.ndarray, rate: float, data_type: str) -> np.ndarray | Gapped
             f"the Allan deviation needs at least {MIN_RATE_SAMPLES + (data_type == 'angle')} "
             f"{data_type} samples, got {values.size}"
         )
-    if data_type == "rate" and np.isnan(values).any():
-        gapped = GappedPhase(values)
+    missing = np.isnan(values) if data_type == "rate" else None
+    if missing is not None and missing.any():
+        gapped = GappedPhase(values, missing)
         if gapped.present < MIN_RATE_SAMPLES:
             raise DataError(
                 f"the Allan deviation needs at least {MIN_RATE_SAMPLES} rate samples, "

@@ -73,6 +73,13 @@ def ranges_mask(ranges: tuple[np.ndarray, np.ndarray], size: int) -> np.ndarray:
 class GappedPhase:
     """Zero-filled cumulative sums of rate samples with NaN for missing ones.
 
+    Parameters
+    ----------
+    values : ndarray (N,)
+        Rate samples, NaN where missing (no infinities).
+    missing : ndarray of bool (N,), optional
+        ``np.isnan(values)``, if the caller has it already.
+
     Attributes
     ----------
     phase : ndarray (N + 1,)
@@ -85,10 +92,11 @@ class GappedPhase:
         Indices of the missing samples, sorted.
     """
 
-    def __init__(self, values: np.ndarray) -> None:
+    def __init__(self, values: np.ndarray, missing: np.ndarray | None = None) -> None:
         # Both sums are built in place in their own arrays: a fresh 80 MB array costs more in page
         # faults than the arithmetic on it, so no other array of the record's length is allocated.
-        missing = np.isnan(values)
+        if missing is None:
+            missing = np.isnan(values)
         self.count = np.empty(values.size + 1, np.int32 if values.size < 2**31 else np.int64)
         self.count[0] = 0
         np.logical_not(missing, out=self.count[1:])  # 1 where present
@@ -104,6 +112,9 @@ class GappedPhase:
         filled[gaps] = 0.0
         np.cumsum(filled, out=filled)
         self.gaps = gaps
+        heads = np.flatnonzero(np.diff(gaps, prepend=-2) > 1)  # runs of consecutive missing samples
+        tails = np.append(heads[1:], gaps.size)[: heads.size] - 1
+        self._runs = gaps[heads], gaps[tails] + 1
         self._windows = np.empty(min(2 * _CHUNK, values.size))  # work space of sum_of_squares
         self._work = np.empty(min(_CHUNK, values.size))  # the counts of a block, then the differences
 
@@ -142,6 +153,8 @@ class GappedPhase:
         t = self.allowed_missing(m) + 1
         if g.size < t:
             return np.empty(0, np.int64), np.empty(0, np.int64)
+        if t == 1:  # any missing sample: the same ranges from the runs of consecutive gaps, fewer
+            return _merged(self._runs[0] - m + 1, self._runs[1])
         last, first = g[t - 1 :], g[: g.size - t + 1]
         close = last - first < m
         return _merged(last[close] - m + 1, first[close] + 1)
