@@ -22,13 +22,18 @@ With 0.5 instead, 1 s bursts of loss biased the ADEV by +2.5 % at taus of 1-5 s;
 bias there is below the noise (0.1-0.2 %). At ``m = 1`` (and any m below 10) a term is used exactly
 when its windows are complete, i.e. exactly the differences touching a gap are skipped.
 
-Work: a chunk of terms whose whole span holds no missing sample takes the gap-free formula on the
-zero-filled phase (the same few passes as without gaps); only chunks touching a gap take the
-average-over-present route, which costs three passes for the window means and two for the terms.
+Work, per tau, in blocks of cache-sized chunks: each window's sum is one subtraction of the
+zero-filled phase, computed once (a chunk's second windows are the next chunk's first); below
+``m = 10``, where a window missing any sample is only ever in skipped terms, the sums are used as
+they are (no division: m ybar = sum in every used term); from 10 on, a block whose windows are all
+full is scaled by 1/m and any other is divided by the windows' counts (one more subtraction, of the
+int32 cumulative presence, and the division). Then one subtraction for the terms, the skipped ones
+set to 0, and a fused sum of squares: about the passes of the gap-free formula, plus the division.
 The skipped terms are not found by testing every window: they follow from the sorted list of
-missing samples (runs of gaps closer than ``m``), in O(missing samples) per tau, and are zeroed as
-ranges. Both cumulative sums are built in place: on a busy machine the page faults of a fresh
-80 MB array (10**7 samples) cost more than the arithmetic on it.
+missing samples (runs of gaps closer than ``m``), in O(missing samples) per tau. Both cumulative
+sums are built in place: on a busy machine the page faults of a fresh 80 MB array (10**7 samples)
+cost more than the arithmetic on it. ``tests/benchmarks/bench_allan_gaps.py`` times it against
+the gap-free path.
 """
 
 from __future__ import annotations
