@@ -260,9 +260,8 @@ class _SkippedTerms:
         self.total = int(np.sum(lengths))
         self._index = self._starts = self._stops = None
         if lengths.size > _FEW_RANGES * (terms // _CHUNK + 1):  # each range counts up from its start
-            kind = np.int32 if terms < 2**31 else np.int64  # half the memory traffic of int64
-            self._index = np.repeat((starts - np.cumsum(lengths) + lengths).astype(kind), lengths)
-            self._index += np.arange(self.total, dtype=kind)
+            self._index = np.repeat(starts - np.cumsum(lengths) + lengths, lengths)
+            self._index += np.arange(self.total)
         else:
             self._starts, self._stops = starts.tolist(), stops.tolist()
 
