@@ -84,6 +84,24 @@ def test_matches_a_direct_estimate_and_its_counts(gyro, kind):
         assert value == pytest.approx(expected, rel=1e-10)
 
 
+@pytest.mark.parametrize("kind", ["mdev", "hdev"])
+@pytest.mark.parametrize("chunk", [8, 64])
+def test_chunk_by_chunk_gives_the_direct_estimate(gyro, monkeypatch, kind, chunk):
+    """Chunks shorter and longer than m, as on long records: the carried running sum (MDEV) and
+    the blocks of window means meet at the chunk edges without a seam."""
+    import vgyro_gui.core.allan.deviations as deviations
+    import vgyro_gui.core.allan.gapped as gapped
+
+    monkeypatch.setattr(deviations, "_CHUNK", chunk)
+    monkeypatch.setattr(gapped, "_CHUNK", chunk)
+    data = _lose(gyro[:4_000], 0.02)
+    data[1_000:1_150] = np.nan
+    result = deviation(data, RATE_HZ, kind, confidence=False)
+    for m, n, value in zip(result.m.tolist(), result.n, result.adev):
+        expected, terms = _direct(data, m, kind)
+        assert n == terms and value == pytest.approx(expected, rel=1e-10)
+
+
 def test_edf_follows_the_terms_used(gyro):
     data = gyro.copy()
     data[50_000:80_000] = np.nan  # 15 % missing in one burst

@@ -60,7 +60,7 @@ from vgyro_gui.core.allan.deviation import (
     allan_deviation,
     tau_grid,
 )
-from vgyro_gui.core.allan.gapped import GappedPhase, ranges_mask
+from vgyro_gui.core.allan.gapped import GappedPhase
 from vgyro_gui.core.allan.noise_id import MIN_POINTS_ACF, identify_noise
 from vgyro_gui.core.progress import ProgressCallback, report, scaled
 from vgyro_gui.errors import DataError
@@ -119,34 +119,60 @@ def _hvar_sum(phase: np.ndarray, m: int) -> float:
 
 def _gapped_mvar_sum(gapped: GappedPhase, m: int) -> tuple[float, int]:
     """``(sum_j S_j**2 over the used terms, their number)`` with gaps: ``S_j`` the sum over
-    ``i = j .. j+m-1`` of ``ybar(i+m) - ybar(i)``, window means over the samples present, by the same
-    carried running sum as :func:`_mvar_sum` (differences touching an under-filled window are set to
-    0 first: only skipped terms contain them). Comparable with :func:`_mvar_sum` / m**2."""
-    n_phase = gapped.phase.size
-    terms = n_phase - 3 * m + 1
-    means = gapped.window_means(m)
-    d = means[m:] - means[:-m]  # i = 0 .. N - 2m
-    unusable = ranges_mask(gapped.bad_windows(m), means.size)
-    d[unusable[m:] | unusable[:-m]] = 0.0
-    s = np.empty(terms)
-    s[0] = float(np.add.reduce(d[:m]))
-    np.subtract(d[m : m + terms - 1], d[: terms - 1], out=s[1:])
-    np.cumsum(s, out=s)  # S_j = S_{j-1} + d(j+m-1) - d(j-1)
-    skipped = ranges_mask(gapped.unused_terms(m, ((0, 2 * m - 1),), terms), terms)
-    s[skipped] = 0.0
-    return float(np.einsum("i,i->", s, s)), terms - int(np.count_nonzero(skipped))
+    ``i = j .. j+m-1`` of ``d_i = ybar(i+m) - ybar(i)``, window means over the samples present, by the
+    same carried running sum as :func:`_mvar_sum` (``d_i`` touching an under-filled window, i.e. an
+    Allan term skipped, is set to 0 first: only skipped terms contain it). Chunk by chunk, three
+    blocks of window means each (``j - 1``, ``j - 1 + m``, ``j - 1 + 2m``): no array of the record's
+    length. Comparable with :func:`_mvar_sum` / m**2."""
+    terms = gapped.phase.size - 3 * m + 1
+    differences = gapped.skipped_terms(m)  # d_i = 0 where the Allan term i is skipped
+    skipped = gapped.skipped_terms(m, ((0, 2 * m - 1),), terms)
+    first, middle, last = (np.empty(min(_CHUNK, max(terms, m))) for _ in range(3))
+    carry = 0.0  # S_0 = sum(d_0 .. d_m-1)
+    for start in range(0, m, _CHUNK):
+        stop = min(start + _CHUNK, m)
+        d = gapped.window_means(m, start, stop, first)
+        np.subtract(gapped.window_means(m, start + m, stop + m, middle), d, out=d)
+        differences.zero(d, start)
+        carry += float(np.add.reduce(d))
+    head = np.array([carry])
+    skipped.zero(head, 0)
+    total = float(head[0]) ** 2
+    for start in range(1, terms, _CHUNK):  # S_j = S_{j-1} + d_{j+m-1} - d_{j-1}
+        stop = min(start + _CHUNK, terms)
+        low = gapped.window_means(m, start - 1, stop - 1, first)
+        high = gapped.window_means(m, start - 1 + 2 * m, stop - 1 + 2 * m, last)
+        mid = gapped.window_means(m, start - 1 + m, stop - 1 + m, middle)
+        np.subtract(mid, low, out=low)  # d_{j-1}
+        differences.zero(low, start - 1)
+        np.subtract(high, mid, out=high)  # d_{j+m-1}
+        differences.zero(high, start - 1 + m)
+        np.subtract(high, low, out=high)
+        np.cumsum(high, out=high)
+        high += carry
+        carry = float(high[-1])
+        skipped.zero(high, start)
+        total += float(np.einsum("i,i->", high, high))
+    return total, terms - skipped.total
 
 
 def _gapped_hvar_sum(gapped: GappedPhase, m: int) -> tuple[float, int]:
     """``(sum of (ybar(i+2m) - 2 ybar(i+m) + ybar(i))**2 over the used terms, their number)`` with
-    gaps (window means over the samples present); comparable with :func:`_hvar_sum` / m**2."""
+    gaps (window means over the samples present), chunk by chunk; comparable with
+    :func:`_hvar_sum` / m**2."""
     terms = gapped.phase.size - 3 * m
-    means = gapped.window_means(m)
-    t = means[2 * m :] - 2.0 * means[m:-m]
-    t += means[: -2 * m]
-    skipped = ranges_mask(gapped.unused_terms(m, ((0, 0), (m, m), (2 * m, 2 * m)), terms), terms)
-    t[skipped] = 0.0
-    return float(np.einsum("i,i->", t, t)), terms - int(np.count_nonzero(skipped))
+    skipped = gapped.skipped_terms(m, ((0, 0), (m, m), (2 * m, 2 * m)), terms)
+    first, middle, last = (np.empty(min(_CHUNK, terms)) for _ in range(3))
+    total = 0.0
+    for start in range(0, terms, _CHUNK):
+        stop = min(start + _CHUNK, terms)
+        t = gapped.window_means(m, start + m, stop + m, middle)
+        t *= -2.0
+        t += gapped.window_means(m, start + 2 * m, stop + 2 * m, last)
+        t += gapped.window_means(m, start, stop, first)
+        skipped.zero(t, start)
+        total += float(np.einsum("i,i->", t, t))
+    return total, terms - skipped.total
 
 
 def _longest_run(values: np.ndarray) -> tuple[int, int]:

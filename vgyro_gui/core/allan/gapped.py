@@ -67,14 +67,6 @@ def _clipped_union(low: np.ndarray, high: np.ndarray, size: int) -> tuple[np.nda
     return _merged(low[keep][order], np.maximum.accumulate(high[keep][order]))
 
 
-def ranges_mask(ranges: tuple[np.ndarray, np.ndarray], size: int) -> np.ndarray:
-    """Boolean array of ``size``, True inside the disjoint, non-touching ranges ``[start, stop)``."""
-    marks = np.zeros(size + 1, dtype=np.int8)
-    marks[ranges[0]] = 1
-    marks[ranges[1]] -= 1
-    return np.cumsum(marks[:-1], dtype=np.int8).astype(bool)
-
-
 class GappedPhase:
     """Zero-filled cumulative sums of rate samples with NaN for missing ones.
 
@@ -134,7 +126,7 @@ class GappedPhase:
         samples (:meth:`unused_terms`), not by testing every window, and set to 0 before squaring.
         """
         terms = self.phase.size - 2 * m
-        skipped = _SkippedTerms(self.unused_terms(m), terms)
+        skipped = self.skipped_terms(m)
         with np.errstate(divide="ignore", invalid="ignore"):  # empty windows: never used
             walk = self._rolling if m < _CHUNK else self._strided
             return walk(m, terms, skipped), terms - skipped.total
@@ -182,14 +174,21 @@ class GappedPhase:
         stops = np.concatenate([high - first for first, _ in bands])
         return _clipped_union(starts, stops, terms)
 
-    def window_means(self, m: int) -> np.ndarray:
-        """Means over the present samples of every window ``[j, j + m)``, j = 0 .. N - m (a new
-        array; an empty window's mean is not finite)."""
-        x, c = self.phase, self.count
-        means = x[m:] - x[:-m]
+    def skipped_terms(
+        self, m: int, bands: tuple[tuple[int, int], ...] | None = None, terms: int | None = None
+    ) -> SkippedTerms:
+        """The terms skipped at ``m`` (those of :meth:`unused_terms`), to set to 0 chunk by chunk."""
+        if terms is None:
+            terms = self.phase.size - 2 * m
+        return SkippedTerms(self.unused_terms(m, bands, terms), terms)
+
+    def window_means(self, m: int, low: int, high: int, out: np.ndarray) -> np.ndarray:
+        """Means over the present samples of the windows ``[j, j + m)``, j in [low, high), into
+        ``out[: high - low]``, returned (an empty window's mean is not finite)."""
+        block = out[: high - low]
         with np.errstate(divide="ignore", invalid="ignore"):
-            np.divide(means, c[m:] - c[:-m], out=means)
-        return means
+            self._window_block(low, high, m, block, True)
+        return block
 
     def _window_block(self, low: int, high: int, m: int, out: np.ndarray, divide: bool) -> None:
         """Window sums of ``[j, j + m)``, j in [low, high), into ``out``; with ``divide``, means over
@@ -203,18 +202,18 @@ class GappedPhase:
         if c[high - 1 + m] - c[low] == high - 1 + m - low:  # every window full: no count needed
             np.multiply(out, 1.0 / m, out=out)
             return
-        counts = self._work[: high - low]
+        counts = self._work[: high - low] if high - low <= self._work.size else np.empty(high - low)
         np.subtract(c[low + m : high + m], c[low:high], out=counts)
         np.divide(out, counts, out=out)
 
-    def _square_sum(self, first: np.ndarray, second: np.ndarray, start: int, skipped: _SkippedTerms) -> float:
+    def _square_sum(self, first: np.ndarray, second: np.ndarray, start: int, skipped: SkippedTerms) -> float:
         """Sum of ``(second - first)**2`` over the terms ``start .. start + first.size - 1`` not skipped."""
         d = self._work[: first.size]
         np.subtract(second, first, out=d)
         skipped.zero(d, start)
         return float(np.einsum("i,i->", d, d))
 
-    def _rolling(self, m: int, terms: int, skipped: _SkippedTerms) -> float:
+    def _rolling(self, m: int, terms: int, skipped: SkippedTerms) -> float:
         """The sum for ``m`` below the chunk length: chunk ``[s, s + size)`` of terms uses the windows
         ``[s, s + m + size)``; the last ``m`` of them are the next chunk's first ones, carried over."""
         divide = self.allowed_missing(m) > 0
@@ -229,7 +228,7 @@ class GappedPhase:
             total += self._square_sum(means[:size], means[m : m + size], start, skipped)
         return total * m * m if divide else total
 
-    def _strided(self, m: int, terms: int, skipped: _SkippedTerms) -> float:
+    def _strided(self, m: int, terms: int, skipped: SkippedTerms) -> float:
         """The sum for ``m`` of at least the chunk length: chunks of terms ``m`` apart, so that one
         chunk's second windows are the next one's first."""
         total = 0.0
@@ -249,9 +248,10 @@ class GappedPhase:
         return total * m * m
 
 
-class _SkippedTerms:
-    """The terms skipped at one ``m`` (ranges ``[start, stop)`` as from ``unused_terms``), to set to
-    0 chunk by chunk: range by range where there are few per chunk (long ranges: bursts of loss),
+class SkippedTerms:
+    """The terms skipped at one ``m`` (ranges ``[start, stop)`` from :meth:`GappedPhase.unused_terms`
+    for ``terms`` terms), to set to 0 chunk by chunk with :meth:`zero`; ``total`` is their number. Set
+    to 0: range by range where there are few per chunk (long ranges: bursts of loss),
     else by their indices (many short ranges: scattered single losses), found once per ``m``."""
 
     def __init__(self, ranges: tuple[np.ndarray, np.ndarray], terms: int) -> None:
