@@ -35,19 +35,23 @@ def _dot(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.einsum("i,i->", a, b))
 
 
-def _detrend(z: np.ndarray, degree: int) -> np.ndarray:
+def _detrend(z: np.ndarray, degree: int, overwrite: bool = False) -> np.ndarray:
     """``z`` minus its least-squares polynomial of ``degree`` (1 or 2) in the sample index.
 
     On the abscissa scaled to [-1, 1] the basis 1, t, t**2 - mean(t**2) is orthogonal (the grid is
-    symmetric), so each coefficient is one projection: a few vectorised passes, no solve.
+    symmetric), so each coefficient is one projection: a few vectorised passes, no solve. With
+    ``overwrite`` the result is written into ``z`` (same numbers, one long array fewer: on long
+    records a fresh array costs more in page faults than the arithmetic on it).
     """
     t = np.linspace(-1.0, 1.0, z.size)
-    residual = z - z.mean()
     basis = [t] + ([t * t - _dot(t, t) / z.size] if degree == 2 else [])
-    for p in basis:
-        norm = _dot(p, p)
+    norms = [_dot(p, p) for p in basis]
+    coefficients = [_dot(p, z) / norm if norm > 0.0 else 0.0 for p, norm in zip(basis, norms)]
+    mean = z.mean()
+    residual = np.subtract(z, mean, out=z if overwrite else None)
+    for p, norm, coefficient in zip(basis, norms, coefficients):
         if norm > 0.0:
-            residual -= (_dot(p, z) / norm) * p
+            residual -= np.multiply(p, coefficient, out=p)  # each basis vector is used once
     return residual
 
 
@@ -80,7 +84,9 @@ def acf_noise_id(phase: np.ndarray, m: int, data_type: str) -> int:
         Alpha rounded to an integer and clipped to [-2, 2].
     """
     if data_type == "rate":
-        z = _detrend(np.diff(phase[::m]) / m, 1)
+        z = np.diff(phase[::m])
+        z /= m
+        z = _detrend(z, 1, overwrite=True)
         offset = 0
     else:
         z = _detrend(phase[::m], 2)
@@ -127,7 +133,8 @@ def b1_noise_id(phase: np.ndarray, m: int, avar: float) -> int | None:
     points = (phase.size - 1) / m
     if points < 3.0 or avar <= 0.0:
         return None
-    averages = (phase[m:] - phase[:-m]) / m
+    averages = phase[m:] - phase[:-m]
+    averages /= m
     observed = float(np.var(averages, ddof=1)) / avar
     alpha = 0
     while alpha > ALPHA_MIN:
