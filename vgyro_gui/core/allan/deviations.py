@@ -121,34 +121,30 @@ def _gapped_mvar_sum(gapped: GappedPhase, m: int) -> tuple[float, int]:
     """``(sum_j S_j**2 over the used terms, their number)`` with gaps: ``S_j`` the sum over
     ``i = j .. j+m-1`` of ``d_i = ybar(i+m) - ybar(i)``, window means over the samples present, by the
     same carried running sum as :func:`_mvar_sum` (``d_i`` touching an under-filled window, i.e. an
-    Allan term skipped, is set to 0 first: only skipped terms contain it). Chunk by chunk, three
-    blocks of window means each (``j - 1``, ``j - 1 + m``, ``j - 1 + 2m``): no array of the record's
-    length. Comparable with :func:`_mvar_sum` / m**2."""
+    Allan term skipped, is set to 0 first: only skipped terms contain it). Chunk by chunk from the
+    window means at ``j - 1``, ``j - 1 + m`` and ``j - 1 + 2m`` (``GappedPhase.lagged_means``): no
+    array of the record's length. Comparable with :func:`_mvar_sum` / m**2."""
     terms = gapped.phase.size - 3 * m + 1
     differences = gapped.skipped_terms(m)  # d_i = 0 where the Allan term i is skipped
     skipped = gapped.skipped_terms(m, ((0, 2 * m - 1),), terms)
-    first, middle, last = (np.empty(min(_CHUNK, max(terms, m))) for _ in range(3))
+    first, second = (np.empty(min(_CHUNK, max(terms, m))) for _ in range(2))
     carry = 0.0  # S_0 = sum(d_0 .. d_m-1)
     for start in range(0, m, _CHUNK):
         stop = min(start + _CHUNK, m)
         d = gapped.window_means(m, start, stop, first)
-        np.subtract(gapped.window_means(m, start + m, stop + m, middle), d, out=d)
+        np.subtract(gapped.window_means(m, start + m, stop + m, second), d, out=d)
         differences.zero(d, start)
         carry += float(np.add.reduce(d))
     head = np.array([carry])
     skipped.zero(head, 0)
     total = float(head[0]) ** 2
-    for start in range(1, terms, _CHUNK):  # S_j = S_{j-1} + d_{j+m-1} - d_{j-1}
-        stop = min(start + _CHUNK, terms)
-        low = gapped.window_means(m, start - 1, stop - 1, first)
-        high = gapped.window_means(m, start - 1 + 2 * m, stop - 1 + 2 * m, last)
-        mid = gapped.window_means(m, start - 1 + m, stop - 1 + m, middle)
-        np.subtract(mid, low, out=low)  # d_{j-1}
+    for start, (w0, w1, w2) in gapped.lagged_means(m, 1, terms, offset=-1):
+        low = np.subtract(w1, w0, out=first[: w0.size])  # d_{j-1}
         differences.zero(low, start - 1)
-        np.subtract(high, mid, out=high)  # d_{j+m-1}
+        high = np.subtract(w2, w1, out=second[: w0.size])  # d_{j+m-1}
         differences.zero(high, start - 1 + m)
         np.subtract(high, low, out=high)
-        np.cumsum(high, out=high)
+        np.cumsum(high, out=high)  # S_j = S_{j-1} + d_{j+m-1} - d_{j-1}
         high += carry
         carry = float(high[-1])
         skipped.zero(high, start)
@@ -158,18 +154,16 @@ def _gapped_mvar_sum(gapped: GappedPhase, m: int) -> tuple[float, int]:
 
 def _gapped_hvar_sum(gapped: GappedPhase, m: int) -> tuple[float, int]:
     """``(sum of (ybar(i+2m) - 2 ybar(i+m) + ybar(i))**2 over the used terms, their number)`` with
-    gaps (window means over the samples present), chunk by chunk; comparable with
-    :func:`_hvar_sum` / m**2."""
+    gaps (window means over the samples present), chunk by chunk (``GappedPhase.lagged_means``);
+    comparable with :func:`_hvar_sum` / m**2."""
     terms = gapped.phase.size - 3 * m
     skipped = gapped.skipped_terms(m, ((0, 0), (m, m), (2 * m, 2 * m)), terms)
-    first, middle, last = (np.empty(min(_CHUNK, terms)) for _ in range(3))
+    work = np.empty(min(_CHUNK, terms))
     total = 0.0
-    for start in range(0, terms, _CHUNK):
-        stop = min(start + _CHUNK, terms)
-        t = gapped.window_means(m, start + m, stop + m, middle)
-        t *= -2.0
-        t += gapped.window_means(m, start + 2 * m, stop + 2 * m, last)
-        t += gapped.window_means(m, start, stop, first)
+    for start, (w0, w1, w2) in gapped.lagged_means(m, 0, terms):
+        t = np.multiply(w1, -2.0, out=work[: w0.size])
+        t += w2
+        t += w0
         skipped.zero(t, start)
         total += float(np.einsum("i,i->", t, t))
     return total, terms - skipped.total

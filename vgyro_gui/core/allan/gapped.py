@@ -39,6 +39,7 @@ the gap-free path.
 from __future__ import annotations
 
 import bisect
+from collections.abc import Iterator
 
 import numpy as np
 
@@ -189,6 +190,37 @@ class GappedPhase:
         with np.errstate(divide="ignore", invalid="ignore"):
             self._window_block(low, high, m, block, True)
         return block
+
+    def lagged_means(
+        self, m: int, begin: int, end: int, offset: int = 0
+    ) -> Iterator[tuple[int, tuple[np.ndarray, np.ndarray, np.ndarray]]]:
+        """The window means at three lags, chunk by chunk over the terms ``begin .. end - 1``.
+
+        Yields ``(start, (w0, w1, w2))``: ``wk[i]`` is the mean over the present samples of the
+        window ``[j, j + m)``, ``j = start + offset + k m + i``, for at most :data:`_CHUNK` terms;
+        views of work space, to be read only, valid until the next step. With ``2m`` up to the chunk
+        length each window is computed once (a chunk's last 2m carried to the next); with longer
+        ones each chunk takes three blocks of windows.
+        """
+        span = 2 * m
+        if span <= _CHUNK:
+            means = np.empty(min(_CHUNK, end - begin) + span)
+            for start in range(begin, end, _CHUNK):
+                size, low = min(_CHUNK, end - start), start + offset
+                if start == begin:
+                    self.window_means(m, low, low + size + span, means)
+                else:  # the previous chunk was a full one, at least 2m long: no overlap
+                    np.copyto(means[:span], means[_CHUNK : _CHUNK + span])
+                    self.window_means(m, low + span, low + span + size, means[span:])
+                yield start, (means[:size], means[m : m + size], means[span : span + size])
+            return
+        blocks = [np.empty(min(_CHUNK, end - begin)) for _ in range(3)]
+        for start in range(begin, end, _CHUNK):
+            size, low = min(_CHUNK, end - start), start + offset
+            w0, w1, w2 = (
+                self.window_means(m, low + k * m, low + k * m + size, b) for k, b in enumerate(blocks)
+            )
+            yield start, (w0, w1, w2)
 
     def _window_block(self, low: int, high: int, m: int, out: np.ndarray, divide: bool) -> None:
         """Window sums of ``[j, j + m)``, j in [low, high), into ``out``; with ``divide``, means over
