@@ -55,6 +55,15 @@ def _detrend(z: np.ndarray, degree: int, overwrite: bool = False) -> np.ndarray:
     return residual
 
 
+def _variance_in_place(z: np.ndarray) -> float:
+    """``np.var(z, ddof=1)``, the same operations in the same order, with ``z`` as its work space
+    (overwritten): no second array of its length."""
+    mean = np.add.reduce(z, keepdims=True) / z.size
+    z -= mean
+    np.multiply(z, z, out=z)
+    return float(np.add.reduce(z)) / (z.size - 1)
+
+
 def lag1_autocorrelation(z: np.ndarray) -> float:
     """Lag-1 autocorrelation of ``z`` (Riley and Greenhall 2004, Eq. 2); 0 for a constant series."""
     centred = z - z.mean()
@@ -135,7 +144,7 @@ def b1_noise_id(phase: np.ndarray, m: int, avar: float) -> int | None:
         return None
     averages = phase[m:] - phase[:-m]
     averages /= m
-    observed = float(np.var(averages, ddof=1)) / avar
+    observed = _variance_in_place(averages) / avar
     alpha = 0
     while alpha > ALPHA_MIN:
         boundary = math.sqrt(b1_theory(points, -alpha - 1) * b1_theory(points, -alpha))
