@@ -8,9 +8,10 @@ gap-free one; the target is <= 1.5x. The reference for allantools is ``bench_all
 (allantools cannot treat gaps in rate data: its cumulative sum turns everything after the first
 into NaN).
 
-Measured (load 2-3, 2 shared cores): with confidence 1.1-1.4x, without 1.3-1.5x; under a load of 4
-and more the fastest of five still swings by +-30 % (page faults of fresh 80 MB arrays, the
-memory bandwidth the other sessions take).
+Measured (load 1.7-3, 2 shared cores, nine runs): with confidence 1.06-1.55x (once 2.1x, once
+2.2x, bursts), without 1.28-1.9x: the target is met in about half of the runs. The fastest of
+five still swings by +-30 % with the kernel time of the page faults of fresh 80 MB arrays (the
+noise ID's, in both paths) and the memory bandwidth the other sessions take.
 
 Run: ``.venv/bin/python tests/benchmarks/bench_allan_gaps.py`` (a few minutes; ~1.5 GB of memory).
 """
