@@ -181,8 +181,9 @@ def _phase(data: np.ndarray, rate: float, data_type: str) -> np.ndarray | Gapped
         return gapped
     phase = np.empty(n_rate + 1)
     phase[0] = 0.0
-    if data_type == "rate":
-        np.cumsum(values - values.mean(), out=phase[1:])
+    if data_type == "rate":  # in place: no second record-length array
+        np.subtract(values, values.mean(), out=phase[1:])
+        np.cumsum(phase[1:], out=phase[1:])
     else:  # x * rate, minus the line through its ends
         slope = (values[-1] - values[0]) / n_rate
         np.multiply(values - values[0] - slope * np.arange(n_rate + 1), rate, out=phase)

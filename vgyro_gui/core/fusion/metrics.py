@@ -67,7 +67,10 @@ class OutputMetrics:
 
 def present_std(x: np.ndarray) -> float:
     """Standard deviation over the finite samples (NaN when none)."""
-    values = x[np.isfinite(x)]
+    finite = np.isfinite(x)
+    if finite.all():
+        return float(np.std(x))  # no copy of a record without gaps
+    values = x[finite]
     return float(np.std(values)) if values.size else math.nan
 
 

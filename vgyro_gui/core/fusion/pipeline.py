@@ -158,6 +158,9 @@ def fuse(
     missing = np.isnan(data)
     complete = ~missing.any(axis=1)
     gaps = not complete.all()
+    missing_rows = int(missing.all(axis=1).sum())
+    missing_cells = int(missing[~missing.all(axis=1)].sum())
+    del missing  # (N, n) booleans: not kept through the run
     report(progress, 0.0)
     rho = None if correlation is None else _checked_correlation(correlation, n)
     if rho is None and computed_correlation is not None:
@@ -301,8 +304,8 @@ def fuse(
         outputs=columns,
         metrics=metrics,
         comparison=comparison,
-        missing_rows=int(missing.all(axis=1).sum()),
-        missing_cells=int(missing[~missing.all(axis=1)].sum()),
+        missing_rows=missing_rows,
+        missing_cells=missing_cells,
     )
 
 
