@@ -74,9 +74,14 @@ def test_visible_stats_are_those_of_the_frames_shown(qtbot):
     burst.write(t, host, np.arange(1000), rates)
     queued = LiveHistory(1000, 3)
     queued.pull(burst)
-    # frames over the host-time span said 111 Hz; the slope is 2.5 % off (the queued frames did
-    # arrive late: no host-time rate can place them)
-    assert visible_stats(queued, 0.0, 10.0)[0][1] == pytest.approx(100.0, rel=0.03)
+    # frames over the host-time span said 111 Hz, a least-squares slope 2.5 % off; the median of
+    # the differences at half the view is not moved by the 10 % that queued
+    assert visible_stats(queued, 0.0, 10.0)[0][1] == pytest.approx(100.0, rel=1e-9)
+    jittered = RingBuffer(capacity=1000, n_channels=3)  # reads of 10 frames at once, 100.5 Hz device
+    jittered.write(t, np.floor(np.arange(1000) / 10) * 10 / 100.5 + 0.1, np.arange(1000), rates)
+    read = LiveHistory(1000, 3)
+    read.pull(jittered)
+    assert visible_stats(read, 0.0, 10.0)[0][1] == pytest.approx(100.5, rel=1e-3)
 
 
 def test_source_panel_remembers_the_port_settings_and_format(qtbot):

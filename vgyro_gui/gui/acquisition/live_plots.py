@@ -376,9 +376,10 @@ class LivePlots(pg.GraphicsLayoutWidget):
 def visible_stats(history: LiveHistory, x0: float, x1: float) -> list[tuple[int, float, float, float]]:
     """Per gyro, over the frames with ``x0 <= t <= x1``: (samples, rate Hz, mean, 1-sigma) in deg/s.
 
-    The rate is measured from the host arrival times: one over the least-squares slope of arrival time
-    against frame number, so a burst of frames that queued while the port opened (or any late frame
-    at either end of the view) does not set it, as it would frames over the span; NaN when fewer than
+    The rate is measured from the host arrival times, robustly: ``h`` over the median of
+    ``host_t[i + h] - host_t[i]`` with ``h`` half the frames in view. Frames that queued while the
+    port opened (up to half the view) or arrived late in a burst do not move the median; a
+    least-squares slope read 103.7 Hz for a 100 Hz device 10 s after connecting. NaN when fewer than
     2 frames are in view.
     """
     window = history.window(x0, x1)
@@ -387,8 +388,8 @@ def visible_stats(history: LiveHistory, x0: float, x1: float) -> list[tuple[int,
     n = len(rates)
     rate_hz = float("nan")
     if n >= 2:
-        k = np.arange(n) - (n - 1) / 2.0
-        slope = float(np.dot(k, host_t - host_t.mean()) / np.dot(k, k))  # s per frame
+        lag = n // 2
+        slope = float(np.median(host_t[lag:] - host_t[:-lag])) / lag  # s per frame
         rate_hz = 1.0 / slope if slope > 0 else float("nan")
     if n < 2:
         return [(n, rate_hz, float("nan"), float("nan"))] * history.rates.shape[1]
