@@ -46,6 +46,8 @@ from vgyro_gui.io.results import CoefficientExport
 from vgyro_gui.workspace.model import Workspace
 from vgyro_gui.workspace.terms import term_set_from
 
+#: lines of the status and notes under the table before they scroll
+STATUS_LINES = 5
 #: a change of the controls re-runs the analysis after this quiet time (ms)
 RERUN_DELAY_MS = 250
 
@@ -147,13 +149,20 @@ class AllanTab(QWidget):
         self.status.setWordWrap(True)
         self.status.setSizePolicy(QSizePolicy.Ignored, QSizePolicy.Preferred)
         self.status.setStyleSheet("color: #444444;")
+        self.status.setTextInteractionFlags(Qt.TextSelectableByMouse)
+        status_box = QScrollArea()  # many gyros' notes scroll here; they never squeeze the plot
+        status_box.setWidget(self.status)
+        status_box.setWidgetResizable(True)
+        status_box.setFrameShape(QScrollArea.NoFrame)
+        status_box.setHorizontalScrollBarPolicy(Qt.ScrollBarAlwaysOff)
+        status_box.setMaximumHeight(STATUS_LINES * self.status.fontMetrics().lineSpacing() + 6)
         left = QWidget()
         left_layout = QVBoxLayout(left)
         left_layout.setContentsMargins(0, 0, 0, 0)
         left_layout.addLayout(top)
         left_layout.addWidget(self.plot, 1)
         left_layout.addWidget(self.fit_panel.table)
-        left_layout.addWidget(self.status)
+        left_layout.addWidget(status_box)
         fit_group = QGroupBox("Noise terms (IEEE Std 952)")
         QVBoxLayout(fit_group).addWidget(self.fit_panel)
         side = QWidget()
@@ -354,7 +363,7 @@ class AllanTab(QWidget):
             f"{analysis.samples} samples at {analysis.rate_hz:g} Hz ({duration:g} s) analysed in "
             f"{seconds:.1f} s. Bands: 68 % confidence."
         )
-        self.status.setText(" ".join([summary, *analysis.notes]))
+        self.status.setText("\n".join([summary, *analysis.notes]))  # a note a line
         self.analysis_ready.emit(analysis)
         self._next_live()
 

@@ -18,7 +18,7 @@ import numpy as np
 import pyqtgraph as pg
 import shiboken6
 from PySide6.QtCore import Qt
-from PySide6.QtWidgets import QTabWidget, QWidget
+from PySide6.QtWidgets import QScrollArea, QTabWidget, QWidget
 
 from vgyro_gui.core.fusion.pipeline import FusionResult, PartialFusion
 from vgyro_gui.gui.fusion.bandwidth_plots import METHOD_STYLE, ResponsePage, TradeoffPage
@@ -40,6 +40,8 @@ Y_MARGIN = 0.08
 AXIS_COLOR = "#303030"
 #: the drift page's legend line above its plots, pixels
 LEGEND_WIDTH, LEGEND_HEIGHT = 330, 20
+#: the least height of each gyro's drift plot, pixels (its axis label fits; more gyros scroll)
+GYRO_PLOT_MIN_HEIGHT = 125
 
 
 def styled_plot(plot: pg.PlotItem, title: str, left: str, bottom: str = "time (s)") -> pg.PlotItem:
@@ -118,7 +120,11 @@ class FusionPlots(QTabWidget):
         self.shown = ShownRates()  # every rate curve and rate axis label, in the display unit
         self._drift = pg.GraphicsLayoutWidget()
         self._drift.setBackground("w")
-        self.addTab(self._drift, "Drift (Fig. 5)")
+        drift_page = QScrollArea()  # one plot per gyro: many gyros scroll, each keeps a readable height
+        drift_page.setWidget(self._drift)
+        drift_page.setWidgetResizable(True)
+        drift_page.setHorizontalScrollBarPolicy(Qt.ScrollBarAlwaysOff)
+        self.addTab(drift_page, "Drift (Fig. 5)")
         self._layouts: dict[int, pg.GraphicsLayout] = {}  # id(plot) -> its page's layout (with legend)
         self.compare = self._page("VG1 vs VG2 (Fig. 7-9)", "Virtual gyroscope outputs", "rate ({unit})")
         self.arma = self._page("ARMA (Fig. 6)", "VG1 output and the ARMA model", "rate ({unit})")
@@ -365,6 +371,7 @@ class FusionPlots(QTabWidget):
             self._drift_curves.append((vg1, vg2, raw))
             self._warmup_regions.append(region)
         legend.setMaximumWidth(LEGEND_WIDTH)
+        self._drift.setMinimumHeight(LEGEND_HEIGHT + n * GYRO_PLOT_MIN_HEIGHT)
         self._drift.ci.layout.setRowFixedHeight(0, LEGEND_HEIGHT)
         self._drift.ci.layout.setAlignment(legend, Qt.AlignRight)
         self._drift.ci.setSpacing(2)
