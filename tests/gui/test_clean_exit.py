@@ -35,14 +35,14 @@ def test_closing_during_a_file_load_prints_no_traceback(qtbot, qapp, capfd, larg
 
     # the real read, held until the window is closing (a fast disk would otherwise finish first)
     started, go_on = threading.Event(), threading.Event()
-    real_open = main_window_module.open_recording
+    real_open = main_window_module.read_recording
 
     def held_open(*args, **kwargs):
         started.set()
         go_on.wait(20)
         return real_open(*args, **kwargs)
 
-    monkeypatch.setattr(main_window_module, "open_recording", held_open)
+    monkeypatch.setattr(main_window_module, "read_recording", held_open)
     make_application()
     window = main_window_module.MainWindow()
     window.show()

@@ -28,6 +28,27 @@ def test_opening_the_sample_hands_it_to_the_tabs(qtbot, main_window):
     assert "samples" in main_window.statusBar().currentMessage()
 
 
+def test_a_recordings_spikes_are_found_in_the_loading_worker_not_on_the_gui_thread(
+    qtbot, main_window, monkeypatch
+):
+    import threading
+
+    from vgyro_gui.core import gridded
+
+    threads = []
+    real = gridded.find_spikes
+
+    def found(gyros):
+        threads.append(threading.current_thread())
+        return real(gyros)
+
+    monkeypatch.setattr(gridded, "find_spikes", found)
+    main_window.open_sample()
+    qtbot.waitUntil(lambda: main_window.recording is not None and main_window.workspace.analysis is not None,
+                    timeout=30000)  # fmt: skip
+    assert len(threads) == 1 and threads[0] is not threading.main_thread()  # once, for every view
+
+
 def test_a_bad_file_gives_a_dialog_with_the_data_error(qtbot, main_window, tmp_path):
     bad = tmp_path / "bad.csv"
     bad.write_text("t,gyro1\n0.00,0.1\n0.01,abc\n")

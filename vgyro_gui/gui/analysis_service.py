@@ -11,9 +11,21 @@ from __future__ import annotations
 from PySide6.QtCore import QObject, Signal
 
 from vgyro_gui.core.analysis import analyze_recording
+from vgyro_gui.core.gridded import spikes_of
 from vgyro_gui.gui.workers import TaskRunner
 from vgyro_gui.workspace.model import Workspace
 from vgyro_gui.workspace.selection import AnalysisRequest, select_range
+
+
+def read_recording(path, progress=None, **how):
+    """``io.sources.open_recording(path, progress=progress, **how)`` for a loading worker, with the
+    recording's spikes found there too: the Fusion tab's input and the analysis both ask for them
+    first, and the Fusion tab asks on the GUI thread (about 1 s for 8 h x 3 gyros)."""
+    from vgyro_gui.io.sources import open_recording
+
+    recording = open_recording(path, progress=progress, **how)
+    spikes_of(recording)
+    return recording
 
 
 def analysis_job(recording, request: AnalysisRequest):

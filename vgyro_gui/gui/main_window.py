@@ -28,14 +28,13 @@ from vgyro_gui import assets
 from vgyro_gui.gui.about import about_text
 from vgyro_gui.gui.acquisition.tab import AcquisitionTab
 from vgyro_gui.gui.allan.tab import AllanTab
-from vgyro_gui.gui.analysis_service import AnalysisService
+from vgyro_gui.gui.analysis_service import AnalysisService, read_recording
 from vgyro_gui.gui.fusion.tab import FusionTab
 from vgyro_gui.gui.help import shortcuts_dialog, user_guide_dialog
 from vgyro_gui.gui.session_io import SessionController, is_session
 from vgyro_gui.gui.topic_dialog import CANCELLED, ask_topic
 from vgyro_gui.gui.workers import TaskRunner
 from vgyro_gui.io.loader import Recording
-from vgyro_gui.io.sources import open_recording
 from vgyro_gui.workspace.model import Workspace
 
 TAB_TITLES = {"acquisition": "Acquisition", "allan": "Allan", "fusion": "Fusion"}
@@ -236,9 +235,7 @@ class MainWindow(QMainWindow):
             return
         self.statusBar().showMessage(f"Reading {path} ...")
         self._loader.submit(
-            lambda progress: open_recording(
-                path, topic=topic, units=units, data_type=data_type, progress=progress
-            )
+            lambda progress: read_recording(path, progress, topic=topic, units=units, data_type=data_type)
         )
 
     def reinterpret_file(self, units: str, data_type: str) -> None:

@@ -16,10 +16,10 @@ from PySide6.QtCore import QObject, Signal
 from PySide6.QtWidgets import QFileDialog
 
 from vgyro_gui.errors import DataError
+from vgyro_gui.gui.analysis_service import read_recording
 from vgyro_gui.gui.workers import TaskRunner
 from vgyro_gui.io.loader import Recording
 from vgyro_gui.io.session import SESSION_SUFFIX, load_session, save_session
-from vgyro_gui.io.sources import open_recording
 from vgyro_gui.workspace.session import restore, session_document
 
 SESSION_FILTER = f"vgyro sessions (*{SESSION_SUFFIX});;All files (*)"
@@ -100,9 +100,7 @@ class SessionController(QObject):
         units, data_type = read_as.get("units"), read_as.get("data_type")
         self.window.statusBar().showMessage(f"Session {Path(path).name}: reading {source} ...")
         self._loader.submit(
-            lambda progress: open_recording(
-                source, topic=topics, units=units, data_type=data_type, progress=progress
-            )
+            lambda progress: read_recording(source, progress, topic=topics, units=units, data_type=data_type)
         )
 
     def shutdown(self) -> None:

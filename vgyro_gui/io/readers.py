@@ -165,7 +165,7 @@ def source_from_table(
     if declares_missing(source):
         gyros = list(roles.gyros)
         check_finite(source, table.values, table.names, columns=[i for i in read if i not in gyros])
-        check_missing(source, table.values, table.names, gyros)
+        check_finite(source, table.values, table.names, gyros, missing_ok=True)
     else:
         check_finite(source, table.values, table.names, columns=None if not roles.ignored else read)
     if roles.seq is not None:
@@ -201,45 +201,43 @@ def declares_missing(source: Source) -> bool:
     return declared is not None and declared[0].strip().lower() == MISSING_NAN
 
 
-def check_missing(
-    source: Source, values: NDArray[np.float64], names: tuple[str, ...], columns: list[int]
+def check_finite(
+    source: Source,
+    values: NDArray[np.float64],
+    names: tuple[str, ...],
+    columns: list[int] | None = None,
+    *,
+    missing_ok: bool = False,
 ) -> None:
-    """The gyro ``columns`` (indices) of a file that declares missing values: NaN cells allowed (with a
-    note), but not a row without any gyro (a gap is a row left out), nor infinities or huge cells."""
+    """Raise a DataError at the first NaN, infinity or cell beyond :data:`MAX_CELL` (row-major), in
+    every column or in ``columns`` only (indices).
+
+    With ``missing_ok`` (the gyro columns of a file that declares ``missing: nan``) a NaN cell is a
+    value not measured, counted in a note, but a row with no value at all is refused (a gap is a row
+    left out)."""
+    columns = list(range(values.shape[1])) if columns is None else columns
     nan_cells = 0
     for start in _row_blocks(len(values)):
         block = values[start : start + _CHECK_ROWS][:, _columns(columns)]
-        missing = np.isnan(block)
-        bad = ~(np.abs(block) <= MAX_CELL) & ~missing
+        bad = ~(np.abs(block) <= MAX_CELL)
+        if missing_ok:
+            missing = np.isnan(block)
+            bad &= ~missing
+            empty = np.flatnonzero(missing.all(axis=1))
+            if empty.size and not bad[: empty[0] + 1].any():
+                raise DataError(
+                    f"{source.name} {source.locate(start + int(empty[0]))}: no gyro has a value (nan in "
+                    "every gyro column): a sample not measured at all is a row left out"
+                )
+            nan_cells += int(missing.sum())
         if bad.any():
             row, col = np.argwhere(bad)[0]
             _refuse_cell(source, block[row, col], start + row, names[columns[col]])
-        empty = np.flatnonzero(missing.all(axis=1))
-        if empty.size:
-            raise DataError(
-                f"{source.name} {source.locate(start + int(empty[0]))}: no gyro has a value (nan in every "
-                "gyro column): a sample not measured at all is a row left out"
-            )
-        nan_cells += int(missing.sum())
     if nan_cells:
         source.warnings.append(
             f"{source.name}: {nan_cells:,} gyro value{'s' if nan_cells > 1 else ''} not measured "
             f"(nan, as the file declares by 'missing: nan'): the statistics skip them"
         )
-
-
-def check_finite(
-    source: Source, values: NDArray[np.float64], names: tuple[str, ...], columns: list[int] | None = None
-) -> None:
-    """Raise a DataError at the first NaN, infinity or cell beyond :data:`MAX_CELL` (row-major), in
-    every column or in ``columns`` only (indices)."""
-    columns = list(range(values.shape[1])) if columns is None else columns
-    for start in _row_blocks(len(values)):
-        block = values[start : start + _CHECK_ROWS][:, _columns(columns)]
-        bad = ~(np.abs(block) <= MAX_CELL)
-        if bad.any():
-            row, col = np.argwhere(bad)[0]
-            _refuse_cell(source, block[row, col], start + row, names[columns[col]])
 
 
 def _refuse_cell(source: Source, value: float, row: int, name: str) -> None:
@@ -409,7 +407,7 @@ def read_npz(data: bytes | BinaryIO, name: str) -> Source:
                 )
             columns[key] = column.astype(np.float64)
     if declares_missing(source):
-        check_missing(source, gyros, names, list(range(gyros.shape[1])))
+        check_finite(source, gyros, names, missing_ok=True)
     else:
         check_finite(source, gyros, names)
     for key, column in columns.items():

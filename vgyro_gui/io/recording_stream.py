@@ -24,7 +24,7 @@ import numpy as np
 
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.readers import MISSING_NAN
-from vgyro_gui.io.writer import FORMATS, text_header, text_rows
+from vgyro_gui.io.writer import FORMATS, npz_metadata, text_header, text_rows
 
 #: bytes copied at a time from a raw column file into the archive
 _COPY_CHUNK = 1 << 24
@@ -114,9 +114,7 @@ class RecordingStream:
     def _write_npz(self) -> None:
         """The archive, from the raw column files, at the temporary path."""
         shapes = {"t": (self._rows,), "gyros": (self._rows, len(self.names))}
-        small = {"names": np.array(self.names, dtype=str), **{k: np.array(v) for k, v in self._meta.items()}}
-        if self._notes:
-            small["comments"] = np.array(self._notes, dtype=str)
+        small = npz_metadata(self.names, self._meta, self._notes)
         with zipfile.ZipFile(self._temporary, "w", zipfile.ZIP_STORED, allowZip64=True) as archive:
             for key, raw in self._raw.items():
                 with archive.open(f"{key}.npy", "w", force_zip64=True) as entry, open(raw, "rb") as data:

@@ -216,8 +216,13 @@ def _write_npz(
     if "seq" in arrays:
         arrays["seq"] = arrays["seq"].astype(np.int64)
     arrays["gyros"] = values
-    arrays["names"] = np.array(names, dtype=str)
-    arrays.update({key: np.array(value) for key, value in meta.items()})
+    np.savez(out, **arrays, **npz_metadata(names, meta, notes))
+
+
+def npz_metadata(names: Sequence[str], meta: dict[str, Any], notes: list[str]) -> dict[str, np.ndarray]:
+    """The small arrays of a recording's ``.npz`` beside its columns: ``names``, the ``meta`` keys
+    (units, data_type, rate_hz, missing) and ``comments`` when there are notes."""
+    arrays = {"names": np.array(names, dtype=str), **{key: np.array(value) for key, value in meta.items()}}
     if notes:
         arrays["comments"] = np.array(notes, dtype=str)
-    np.savez(out, **arrays)
+    return arrays

@@ -51,10 +51,14 @@ class AnalysisRequest:
 
 
 def select_range(recording, t_start: float | None, t_stop: float | None, rate_hz: float | None = None):
-    """The part of ``recording`` with ``t_start <= t <= t_stop`` [s], its gaps re-indexed, at ``rate_hz``."""
+    """The part of ``recording`` with ``t_start <= t <= t_stop`` [s], its gaps re-indexed, at ``rate_hz``;
+    the recording itself when that is all of it (what is computed once per recording, such as its
+    spikes, is then not computed again for the copy)."""
     t = recording.t
     i0 = 0 if t_start is None else int(np.searchsorted(t, t_start, side="left"))
     i1 = recording.samples if t_stop is None else int(np.searchsorted(t, t_stop, side="right"))
+    if i0 == 0 and i1 == recording.samples and float(rate_hz or recording.rate_hz) == recording.rate_hz:
+        return recording
     part = slice(i0, i1)
     return replace(
         recording,
