@@ -146,3 +146,8 @@ def test_a_recording_and_its_partial_last_line_open_with_the_loader(tmp_path):
     path.write_text(text[: len(text) - 20])  # what a kill in the middle of a write leaves
     cut = load_recording(path)
     assert cut.samples == 299 and "incomplete last line" in cut.warnings[0]
+    path.write_text(text[:-3])  # cut after a digit: the last row parses, as a wrong value
+    cut = load_recording(path)
+    assert cut.samples == 299 and "was cut short" in cut.warnings[0]
+    path.with_name("rec.csv.json").unlink()  # another tool's file may end without a newline: kept
+    assert load_recording(path).samples == 300

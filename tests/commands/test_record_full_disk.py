@@ -54,6 +54,7 @@ def test_recording_until_the_disk_is_full_keeps_every_row_and_says_why(small_fil
     assert any(line.startswith(f"recorded {received} frames") and " dropped, " in line for line in lines)
     text = out.read_bytes()
     assert len(text) > 40_000  # the disk filled: 64 kB less the sidecar's block
+    assert text.endswith(b"\n")  # a row the error cut short is not left to parse as a wrong value
     recording = load_recording(out)  # every complete row that reached the disk is there
     assert recording.samples == in_file <= received
     assert recording.seq[-1] - recording.seq[0] == in_file - 1  # no row lost inside the file

@@ -65,7 +65,8 @@ def test_a_line_of_just_under_1_mb_is_read(tmp_path):
 
 @st.composite
 def messy_files(draw):
-    """Recording text with comments and blank lines among the rows, CRLF or LF, and a partial last line."""
+    """Recording text with comments and blank lines among the rows, LF, CRLF or classic Mac CR, and a
+    partial last line."""
     lines = ["# units: deg/s", "t;gyro1;gyro2"]
     for k in range(draw(st.integers(1, 60))):
         kind = draw(st.sampled_from(["row", "row", "row", "comment", "blank", "spaces"]))
@@ -76,7 +77,7 @@ def messy_files(draw):
             lines.append(f"# note {k}: x")
         else:
             lines.append("" if kind == "blank" else "   ")
-    newline = draw(st.sampled_from(["\n", "\r\n"]))
+    newline = draw(st.sampled_from(["\n", "\r\n", "\r"]))
     text = newline.join(lines) + newline
     if draw(st.booleans()):
         text += "9.99;1"  # a partial last line, dropped with a warning
@@ -92,12 +93,13 @@ def test_the_table_does_not_depend_on_the_block_size(tmp_path, monkeypatch, text
         whole = read_table(path)
     except DataError as exc:
         whole = str(exc)
-    monkeypatch.setattr(csv_stream, "BLOCK_BYTES", block)
-    try:
-        blocks = read_table(path)
-    except DataError as exc:
-        assert str(exc) == whole
-        return
+    with monkeypatch.context() as patch:  # undone before the next example reads its whole file
+        patch.setattr(csv_stream, "BLOCK_BYTES", block)
+        try:
+            blocks = read_table(path)
+        except DataError as exc:
+            assert str(exc) == whole
+            return
     assert np.array_equal(blocks.values, whole.values)
     assert [blocks.lines[i] for i in range(len(blocks.lines))] == [
         whole.lines[i] for i in range(len(whole.lines))

@@ -239,16 +239,23 @@ class Recorder:
             counters = self._meta["counters"]
             raise DataError(
                 f"{self.path}: recording stopped: {self._error.strerror or self._error} "
-                f"({self._rows_in_file()} frames in the file, of {counters['frames']} received up to "
+                f"({self._trim_to_whole_rows()} frames in the file, of {counters['frames']} received up to "
                 f"t = {self.seconds:.2f} s; {counters['dropped']} dropped)"
             )
 
-    def _rows_in_file(self) -> int:
-        """The complete data rows that reached the file (after a write error: buffered ones are lost)."""
-        lines = 0
-        with contextlib.suppress(OSError), open(self.path, "rb") as stream:
+    def _trim_to_whole_rows(self) -> int:
+        """Cut a row the write error left half-written, and count the whole data rows in the file.
+
+        A row cut after a digit still parses, as a wrong number: truncating the file at its last newline
+        (which frees space, so it works on a full disk) leaves only the rows that reached it whole.
+        """
+        lines, end = 0, 0
+        with contextlib.suppress(OSError), open(self.path, "r+b") as stream:
             for block in iter(lambda: stream.read(1 << 20), b""):
+                if b"\n" in block:
+                    end = stream.tell() - len(block) + block.rindex(b"\n") + 1
                 lines += block.count(b"\n")
+            stream.truncate(end)
         return max(0, lines - _HEADER_LINES)
 
     def __enter__(self) -> Recorder:

@@ -89,18 +89,20 @@ def _blocks(stream: BinaryIO, size: int, name: str, warnings: list[str]) -> Iter
     no ``\\n``). A block that is not UTF-8 is read as Latin-1 from there on, with a warning.
     """
     carry, line, done = b"", 1, 0
-    mac = latin = False
+    latin = False
+    mac: bool | None = None  # undecided while the text holds no line end but a "\r" that may precede "\n"
     while True:
         data = stream.read(min(BLOCK_BYTES, size - done)) if done < size else b""
         if not done:
             if not data:
                 raise DataError(f"{name}: the file is empty")
             check_head(data, name)
-            mac = b"\n" not in data and b"\r" in data
         done += len(data)
-        if mac:
-            data = data.replace(b"\r", b"\n")
         buffer = carry + data if carry else data
+        if mac is None and (b"\n" in buffer or b"\r" in buffer[:-1] or not data):
+            mac = b"\n" not in buffer and b"\r" in buffer
+        if mac:
+            buffer = buffer.replace(b"\r", b"\n")
         if not buffer:
             return
         cut = len(buffer) if not data else buffer.rfind(b"\n") + 1

@@ -59,6 +59,7 @@ from vgyro_gui.io.readers import (
     Source,
     check_rate_hz,
     check_rates,
+    drop_last_row,
     read_npz,
     read_sidecar,
     source_from_table,
@@ -137,6 +138,7 @@ def load_recording(
     name = str(path)
     if min_samples < 1:
         raise ValueError(f"min_samples must be at least 1, not {min_samples}")
+    cut = False  # the last CSV row has no newline and is still in
     try:
         if file.suffix.lower() == ".npz":
             if time_column is not None or gyro_columns is not None:
@@ -148,11 +150,14 @@ def load_recording(
             source = source_from_table(
                 table, name, list(table.warnings), time_column=time_column, gyro_columns=gyro_columns
             )
+            cut = table.unterminated_last and len(source.gyros) == len(table.values)  # not yet dropped
             del table  # its values are the source's columns (views), not copies
     except MemoryError:
         raise DataError(f"{name}: not enough memory to load this recording") from None
-    aux = split_aux(source)
     sidecar = _find_sidecar(file, source)
+    if cut and sidecar is not None and len(source.gyros) > 1:
+        drop_last_row(source, "vgyro ends every row it writes with a newline: this one was cut short")
+    aux = split_aux(source)
     time_unit = time_unit or source.time_unit or _implied_time_unit(source)  # as given, declared, implied
     if time_unit is not None:
         source = _scaled_time(source, time_unit, name)

@@ -316,6 +316,17 @@ def check_rates(
         )
 
 
+def drop_last_row(source: Source, why: str) -> None:
+    """Drop ``source``'s last row, an incomplete last line, with a warning saying ``why``."""
+    source.warnings.append(
+        f"{source.name} {source.locate(len(source.gyros) - 1)}: incomplete last line dropped ({why})"
+    )
+    for attribute in ("t", "host_t", "seq", "gyros"):
+        value = getattr(source, attribute)
+        if value is not None:
+            setattr(source, attribute, value[:-1])
+
+
 def check_time(source: Source, unterminated_last: bool = False) -> None:
     """t must increase strictly; a bad last row without a newline is dropped with a warning."""
     for key in ("t", "host_t"):
@@ -333,13 +344,7 @@ def check_time(source: Source, unterminated_last: bool = False) -> None:
         return
     row = int(bad[0]) + 1
     if unterminated_last and row == len(source.t) - 1:
-        source.warnings.append(
-            f"{source.name} {source.locate(row)}: incomplete last line dropped (its t does not increase)"
-        )
-        for attribute in ("t", "host_t", "seq", "gyros"):
-            value = getattr(source, attribute)
-            if value is not None:
-                setattr(source, attribute, value[:-1])
+        drop_last_row(source, "its t does not increase")
         return
     raise DataError(
         f"{source.name} {source.locate(row)}: t = {source.t[row]:g} s is not after "
