@@ -106,9 +106,11 @@ def test_no_frame_leaves_no_header_only_file(tmp_path):
 def test_checksummed_lines_are_read_with_checksum_and_a_rate_far_from_rate_is_warned(tmp_path):
     out = tmp_path / "fast.csv"
     device = SimulatedDevice(AsciiFormat(checksum=True), rate_hz=300.0, seed=SEED)
-    code, stdout, stderr = record_from_start(device, out, "--checksum", "--rate", "100", "--seconds", "6")
+    # 15 s of t at --rate 100: 1,500 frames, 5 s of host time at 300 Hz (the rate is judged on 1 s or
+    # more after the first 0.5 s, and a loaded machine may deliver the first second in one burst)
+    code, stdout, stderr = record_from_start(device, out, "--checksum", "--rate", "100", "--seconds", "15")
     assert code == 0, stderr
-    assert load_recording(out).samples == 600
+    assert load_recording(out).samples == 1500
     assert "0 parse errors, 0 checksum errors" in stderr
     assert "frames came at 3" in stderr and "not the 100 Hz of --rate" in stderr
 
