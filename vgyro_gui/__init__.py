@@ -6,3 +6,7 @@ The analysis lives in :mod:`vgyro_gui.core` (numpy/scipy/statsmodels only), file
 """
 
 __version__ = "0.1.0"
+
+from vgyro_gui.hugepages import avoid_compaction_stalls
+
+avoid_compaction_stalls()
