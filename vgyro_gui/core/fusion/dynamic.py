@@ -15,14 +15,14 @@ over cycles, and the check's cost stays bounded. Gaps (NaN) are left out of the 
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from vgyro_gui.core.fusion.channels import KalmanChannel, MeanChannel, run_channel
 from vgyro_gui.core.kalman.filter import LinearGaussianModel, run_filter
-from vgyro_gui.core.progress import ProgressCallback, report, scaled
+from vgyro_gui.core.progress import ProgressCallback, scaled
 from vgyro_gui.core.simulation.paper_array import TURNTABLE_SEGMENT_S, TURNTABLE_SEGMENTS, turntable_profile
 
 #: the dynamic check runs over at most this many samples from the start of a record
@@ -105,7 +105,7 @@ def dynamic_check(
     vg2_model: LinearGaussianModel,
     warmup: int,
     progress: ProgressCallback | None = None,
-    extra: Mapping[str, Callable[[], KalmanChannel | MeanChannel]] | None = None,
+    extra_rms: Mapping[str, float] | None = None,
 ) -> DynamicCheck:
     """Run both virtual gyroscopes over static noise plus the turntable profile.
 
@@ -123,27 +123,17 @@ def dynamic_check(
         Leading samples left out of the RMS.
     progress : callable, optional
         Called with the fraction done; raise ``Cancelled`` from it to stop.
-    extra : mapping of str to callable, optional
-        Further outputs: each value makes a fresh channel (``update(block) -> output``).
+    extra_rms : mapping of str to float, optional
+        The RMS of further outputs over the same run (:func:`channel_rms`), by key.
     """
-    static = static[:DYNAMIC_MAX_SAMPLES]
-    samples, n = static.shape
-    truth = turntable_profile(samples, rate_hz)
-    z = static + truth[:, None]
-    share = 1.0 / (2 + len(extra or {}))
-    vg1 = _omega(run_filter(vg1_model, z, progress=scaled(progress, 0.0, share)).x, z)
-    vg2 = _omega(run_filter(vg2_model, z, progress=scaled(progress, share, 2 * share)).x, z)
-    extra_rms = {}
-
+    truth, z = _turntable_run(static, rate_hz)
+    samples, n = z.shape
+    vg1 = _omega(run_filter(vg1_model, z, progress=scaled(progress, 0.0, 0.5)).x, z)
+    vg2 = _omega(run_filter(vg2_model, z, progress=scaled(progress, 0.5, 1.0)).x, z)
     mean = z.mean(axis=1)
 
     def rms(x: np.ndarray) -> float:
-        error = x[warmup:] - truth[warmup:]
-        return float(np.sqrt(np.mean(error[np.isfinite(error)] ** 2)))
-
-    for i, (key, make) in enumerate((extra or {}).items()):
-        extra_rms[key] = rms(run_channel(make(), z))
-        report(progress, (3 + i) * share)
+        return _rms(x, truth, warmup)
 
     cycle = int(round(len(TURNTABLE_SEGMENTS) * TURNTABLE_SEGMENT_S * rate_hz))
     shown = slice(warmup, min(samples, warmup + cycle))
@@ -159,8 +149,30 @@ def dynamic_check(
         samples=samples,
         warmup_samples=warmup,
         trace=trace,
-        extra_rms=extra_rms,
+        extra_rms=dict(extra_rms or {}),
     )
+
+
+def channel_rms(
+    static: np.ndarray, rate_hz: float, warmup: int, channels: Mapping[str, KalmanChannel | MeanChannel]
+) -> dict[str, float]:
+    """The RMS error (deg/s) of fresh ``channels`` over the run of :func:`dynamic_check`, by key."""
+    truth, z = _turntable_run(static, rate_hz)
+    return {key: _rms(run_channel(channel, z), truth, warmup) for key, channel in channels.items()}
+
+
+def _turntable_run(static: np.ndarray, rate_hz: float) -> tuple[np.ndarray, np.ndarray]:
+    """The true rate (N,) and what the gyros read (N, n): the first :data:`DYNAMIC_MAX_SAMPLES` of
+    ``static`` plus the turntable profile."""
+    static = static[:DYNAMIC_MAX_SAMPLES]
+    truth = turntable_profile(static.shape[0], rate_hz)
+    return truth, static + truth[:, None]
+
+
+def _rms(x: np.ndarray, truth: np.ndarray, warmup: int) -> float:
+    """RMS of ``x - truth`` after ``warmup`` samples, over the finite differences."""
+    error = x[warmup:] - truth[warmup:]
+    return float(np.sqrt(np.mean(error[np.isfinite(error)] ** 2)))
 
 
 def _omega(states: np.ndarray, z: np.ndarray) -> np.ndarray:

@@ -23,10 +23,9 @@ import numpy as np
 from vgyro_gui.core.correlation import correlation_matrix
 from vgyro_gui.core.fusion.arma import ArmaFit, arma_samples_needed, fit_arma, select_order
 from vgyro_gui.core.fusion.bandwidth import check_bandwidth, omega_std_for_bandwidth
-from vgyro_gui.core.fusion.channels import KalmanChannel, run_channel
-from vgyro_gui.core.fusion.comparison import COMPARISON_KEYS, build_comparison
+from vgyro_gui.core.fusion.channels import KalmanChannel
+from vgyro_gui.core.fusion.comparison_job import ComparisonJob, run_comparison_job
 from vgyro_gui.core.fusion.dynamic import DYNAMIC_MAX_SAMPLES, dynamic_check
-from vgyro_gui.core.fusion.full_model import gauss_markov_fit
 from vgyro_gui.core.fusion.metrics import output_metrics
 from vgyro_gui.core.fusion.models import (
     arma_model,
@@ -196,6 +195,14 @@ def fuse(
     model1 = vg1_at(omega_std)
     if options.bandwidth_hz is None:
         vg1_bw = filter_bandwidth_hz(model1, rate_hz)
+    bandwidth = options.bandwidth_hz if options.bandwidth_hz is not None else vg1_bw
+    dyn_warmup = (
+        warmup if samples <= DYNAMIC_MAX_SAMPLES else int(options.warmup_fraction * DYNAMIC_MAX_SAMPLES)
+    )
+    job = ComparisonJob(
+        fused, float(rate_hz), warmup, tuple(used), rho, q_prime, r, bandwidth,
+        options.compare, options.keep_outputs, dyn_warmup if options.dynamic else None,
+    )  # fmt: skip
 
     def watcher(stage: str) -> Callable[[np.ndarray], None] | None:
         """What ``_omega`` calls after each block of ``stage``: ``on_partial`` with the outputs so far."""
@@ -223,49 +230,30 @@ def fuse(
         vg2_omega_std = omega_std
         model2 = vg2_at(omega_std)
         vg2_bw = filter_bandwidth_hz(model2, rate_hz)
-    bandwidth = options.bandwidth_hz if options.bandwidth_hz is not None else vg1_bw
-    gyro_allan = {name: output_metrics(fused[:, i], rate_hz, warmup)[1] for i, name in enumerate(names)}
-    comparison = None
-    if options.compare:
-        white = arw_covariance([t.N_deg_rh for t in used], rho, period)
-        states = [gauss_markov_fit(t.name, t.B_deg_h, _floor_tau(gyro_allan[t.name])) for t in used]
-        comparison = build_comparison(bandwidth, rate_hz, q_prime, r, white, rho, states)
     vg2 = _second_pass(
         fused, vg1, KalmanChannel(model2), on_rows, watcher("vg2"), scaled(progress, _STAGES[2], _STAGES[3])
     )
     mean = fused.mean(axis=1)
-    bandwidths = {"vg1": vg1_bw, "vg2": vg2_bw, **{key: bandwidth for key in COMPARISON_KEYS}}
-    metrics, allan, columns = {}, dict(gyro_allan), {}
-    for key, x in (("mean", mean), ("vg1", vg1), ("vg2", vg2)):
-        metrics[key], allan[key] = output_metrics(x, rate_hz, warmup, bandwidths.get(key))
-    # the further outputs one at a time, each dropped after its metrics unless kept: bounded memory
-    further = (
-        {}
-        if comparison is None
-        else {k: (lambda c=c: run_channel(c, fused)) for k, c in comparison.channels().items()}
-    )
-    if options.smooth:
-        for key, model in (("vg1_smoothed", model1), ("vg2_smoothed", model2)):
-            further[key] = lambda model=model: _smoothed(model, fused)
-    for i, (key, compute) in enumerate(further.items()):
-        x = compute()
-        read_at = {"vg1_smoothed": vg1_bw, "vg2_smoothed": vg2_bw}.get(key)
-        metrics[key], allan[key] = output_metrics(x, rate_hz, warmup, bandwidths.get(key), read_at_hz=read_at)
-        if options.keep_outputs:
-            columns[key] = x
-        report(progress, _STAGES[3] + (_STAGES[4] - _STAGES[3]) * (i + 1) / len(further))
-    report(progress, _STAGES[4])
+    metrics, allan, columns = {}, {}, {}
+    for key, x, bw in (("mean", mean, None), ("vg1", vg1, vg1_bw), ("vg2", vg2, vg2_bw)):
+        metrics[key], allan[key] = output_metrics(x, rate_hz, warmup, bw)
     dynamic = None
     if options.dynamic:
-        dyn_warmup = (
-            warmup if samples <= DYNAMIC_MAX_SAMPLES else int(options.warmup_fraction * DYNAMIC_MAX_SAMPLES)
-        )
-        extra = (
-            {} if comparison is None else {k: (lambda k=k: comparison.channels()[k]) for k in COMPARISON_KEYS}
-        )
-        dynamic = dynamic_check(
-            fused, rate_hz, names, model1, model2, dyn_warmup, scaled(progress, _STAGES[4], 1.0), extra
-        )
+        stage = scaled(progress, _STAGES[3], _STAGES[4])
+        dynamic = dynamic_check(fused, rate_hz, names, model1, model2, dyn_warmup, stage)
+    side = run_comparison_job(job, scaled(progress, _STAGES[4], 1.0))
+    allan = {**side.gyro_allan, **allan, **side.allan}
+    metrics.update(side.metrics)
+    columns.update(side.columns)
+    if options.smooth:  # each dropped after its metrics unless kept: bounded memory
+        for key, model, bw in (("vg1_smoothed", model1, vg1_bw), ("vg2_smoothed", model2, vg2_bw)):
+            x = _smoothed(model, fused)
+            metrics[key], allan[key] = output_metrics(x, rate_hz, warmup, read_at_hz=bw)
+            if options.keep_outputs:
+                columns[key] = x
+    comparison = side.comparison
+    if dynamic is not None:
+        dynamic = replace(dynamic, extra_rms=side.dynamic_rms)
         rms = {"mean": dynamic.mean_rms, "vg1": dynamic.vg1_rms, "vg2": dynamic.vg2_rms, **dynamic.extra_rms}
         metrics = {k: replace(m, dynamic_rms=rms.get(k)) for k, m in metrics.items()}
     report(progress, 1.0)
@@ -307,12 +295,6 @@ def fuse(
         missing_rows=missing_rows,
         missing_cells=missing_cells,
     )
-
-
-def _floor_tau(allan) -> float:
-    """The tau (s) where a gyro's Allan deviation is lowest: where its flicker floor lies."""
-    adev = np.where(np.isfinite(allan.adev), allan.adev, np.inf)
-    return float(allan.tau[int(np.argmin(adev))])
 
 
 def _second_pass(
