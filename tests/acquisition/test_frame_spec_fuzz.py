@@ -17,7 +17,10 @@ from vgyro_gui.acquisition.checksums import CHECKSUMS
 from vgyro_gui.acquisition.frame_spec import TYPES, parse_frame_spec
 from vgyro_gui.acquisition.protocol import Frame, SpecFormat, make_parser
 
-FUZZ = settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# derandomized: the same examples every run (see test_protocol_fuzz.py)
+FUZZ = settings(
+    max_examples=120, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
 STRONG = ("byte-sum-16", "crc-16/ccitt-false", "crc-32")
 WEAK = ("none", "xor-8", "byte-sum-8")
 CHECK_TYPE = {8: "uint8", 16: "uint16", 32: "uint32"}

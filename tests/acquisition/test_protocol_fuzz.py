@@ -11,7 +11,11 @@ from hypothesis import strategies as st
 
 from vgyro_gui.acquisition.protocol import AsciiFormat, BinaryFormat, Frame, make_parser
 
-FUZZ = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# derandomized: the same examples every run (a junk run whose sync word and CRC happen to check is a
+# real, rare frame, not a failure worth a red CI run at random)
+FUZZ = settings(
+    max_examples=150, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
 FORMATS = [
     AsciiFormat(),
     AsciiFormat(checksum=True, device_time=True),

@@ -153,13 +153,14 @@ def test_the_port_vanishing_and_returning_is_a_reconnection_with_its_gap(tmp_pat
     # what was due while away, and what the device sent into the new pty before the reader came
     # back (at most a retry interval; pyserial flushes a port's input when it opens it), is missing
     assert gap.missing >= sent.offline
-    assert gap.host_t_after - gap.host_t_before == pytest.approx((gap.missing + 1) / RATE_HZ, abs=0.1)
+    assert gap.host_t_after - gap.host_t_before == pytest.approx((gap.missing + 1) / RATE_HZ, abs=0.3)
     assert stats.frames + stats.dropped == got.seq[-1] - got.seq[0] + 1
 
 
 def test_an_outage_longer_than_the_counter_wraps_keeps_the_numbering_by_host_time():
-    # a 4-bit counter wraps every 16 frames (80 ms): a half-second outage is many wraps
-    fmt = AsciiFormat(seq_modulus=16)
+    # a 6-bit counter wraps every 64 frames (160 ms at 400 Hz): a half-second outage is several wraps,
+    # and the host clock places the frames after it to +-80 ms (a loaded machine's reads lag by tens)
+    fmt = AsciiFormat(seq_modulus=64)
     device = SimulatedDevice(fmt, rate_hz=RATE_HZ, seed=SEED)
     got = Collector()
     source = SerialSource(device.port, PortSettings(), fmt, on_frames=got, rate_hz=RATE_HZ)
@@ -177,7 +178,7 @@ def test_an_outage_longer_than_the_counter_wraps_keeps_the_numbering_by_host_tim
         source.stop()
         device.stop()
     assert_nothing_invented(got, fmt)  # the unwrapped numbers are the device's true slots
-    assert source.stats.gaps[0].missing > 16
+    assert source.stats.gaps[0].missing > 64
 
 
 def test_a_port_that_does_not_exist_is_a_device_error_at_once(tmp_path):

@@ -8,10 +8,11 @@ gap-free one; the target is <= 1.5x. The reference for allantools is ``bench_all
 (allantools cannot treat gaps in rate data: its cumulative sum turns everything after the first
 into NaN).
 
-Measured (load 1.7-3, 2 shared cores, nine runs): with confidence 1.06-1.55x (once 2.1x, once
-2.2x, bursts), without 1.28-1.9x: the target is met in about half of the runs. The fastest of
-five still swings by +-30 % with the kernel time of the page faults of fresh 80 MB arrays (the
-noise ID's, in both paths) and the memory bandwidth the other sessions take.
+Measured (round 5, load ~1, three runs, after numpy's hugepage advice was turned off where the kernel
+compacts for it, :mod:`vgyro_gui.hugepages`): with confidence 1.21-1.28x in every run (bursts / single:
+1.23 / 1.24, 1.24 / 1.27, 1.28 / 1.21), without 1.42-1.59x (1.49 / 1.50, 1.48 / 1.53, 1.59 / 1.42).
+Before that fix, with confidence 1.06-2.2x: the fastest of five swung by +-30 % with the kernel time of
+the page faults of fresh 80 MB arrays (the noise ID's, in both paths).
 
 Run: ``.venv/bin/python tests/benchmarks/bench_allan_gaps.py`` (a few minutes; ~1.5 GB of memory).
 """

@@ -50,3 +50,9 @@ def quick_tab(qtbot) -> tuple[FusionTab, Recording]:
     with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS):
         tab.set_recording(rec)
     return tab, rec
+
+
+def drawn_points(curve) -> int:
+    """The points a live curve shows (0 before its first redraw: the timer draws after the filters ran)."""
+    x, _ = curve.getOriginalDataset()
+    return 0 if x is None else len(x)

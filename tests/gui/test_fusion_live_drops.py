@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from fusion_helpers import RUN_TIMEOUT_MS, fused_tab
+from fusion_helpers import RUN_TIMEOUT_MS, drawn_points, fused_tab
 
 from vgyro_gui.core.kalman.filter import StreamingFilter
 from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, ArraySimulator
@@ -41,6 +41,7 @@ def test_live_fusion_predicts_over_dropped_frames(qtbot):
             rows = np.flatnonzero(keep[start : start + 50]) + start
             tab.feed_live(t[rows], frames[rows], RATE_HZ)
         qtbot.waitUntil(lambda: tab.live.samples_fused == 600, timeout=RUN_TIMEOUT_MS)
+        qtbot.waitUntil(lambda: drawn_points(tab.live.curves["vg2"]) == 600, timeout=5000)  # the redraw
         x, y = tab.live.curves["vg2"].getOriginalDataset()
         np.testing.assert_allclose(x, t, atol=1e-12)  # the grid, gaps included
         z = np.where(keep[:, None], frames, np.nan)

@@ -4,7 +4,7 @@ picked ones (in the run's order), without pausing; a stream of another device is
 from __future__ import annotations
 
 import numpy as np
-from fusion_helpers import RUN_TIMEOUT_MS, quick_tab
+from fusion_helpers import RUN_TIMEOUT_MS, drawn_points, quick_tab
 
 from vgyro_gui.core.kalman.filter import StreamingFilter
 from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, ArraySimulator
@@ -37,7 +37,7 @@ def test_live_fusion_runs_on_the_gyros_picked(qtbot):
         assert "paused" not in tab.status.text()
         z = np.concatenate(blocks)[:, [0, 2]]  # the picked gyros, in the run's order
         expected = StreamingFilter(tab.last_run.vg1_model).update(z)[:, -1]
-        qtbot.waitUntil(lambda: len(tab.live.curves["vg1"].getOriginalDataset()[1]) == 500, timeout=5000)
+        qtbot.waitUntil(lambda: drawn_points(tab.live.curves["vg1"]) == 500, timeout=5000)
         np.testing.assert_allclose(tab.live.curves["vg1"].getOriginalDataset()[1], expected, rtol=1e-9)
         np.testing.assert_allclose(tab.live.curves["mean"].getOriginalDataset()[1], z.mean(axis=1))
 

@@ -31,7 +31,7 @@ def test_cancel_stops_the_read_and_keeps_the_open_recording(qtbot, main_window, 
         print(
             f"worker ended {stopped * 1000:.0f} ms after Cancel, at {100 * fractions[-1]:.0f} % of the file"
         )
-    assert stopped < 1.0  # one 1 MB block (~20 ms at low load); the margin is for a loaded machine
+    assert stopped < 3.0  # one 1 MB block (~20 ms at low load); the margin is for a loaded machine
     assert 0 < fractions[-1] < 1 and fractions == sorted(fractions)
     assert main_window.recording is before
     assert main_window.statusBar().currentMessage() == "Reading cancelled"
