@@ -32,7 +32,9 @@ def test_cancel_stops_the_read_and_keeps_the_open_recording(qtbot, main_window, 
             f"worker ended {stopped * 1000:.0f} ms after Cancel, at {100 * fractions[-1]:.0f} % of the file"
         )
     assert stopped < 3.0  # one 1 MB block (~20 ms at low load); the margin is for a loaded machine
-    assert 0 < fractions[-1] < 1 and fractions == sorted(fractions)
+    # the cancel lands mid-file, or (a loaded machine: the click queued behind the read) in the
+    # checks after the last byte; the open recording stays either way
+    assert 0 < fractions[-1] <= 1 and fractions == sorted(fractions)
     assert main_window.recording is before
     assert main_window.statusBar().currentMessage() == "Reading cancelled"
     assert main_window.error_dialog is None

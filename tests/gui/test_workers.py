@@ -57,6 +57,28 @@ def test_cancel_stops_a_running_job(qtbot):
     assert not runner.running
 
 
+def test_a_job_cancelled_after_its_last_progress_report_is_still_cancelled(qtbot):
+    runner = TaskRunner()
+    results = []
+    runner.finished.connect(results.append)
+    started, gate = threading.Event(), threading.Event()
+
+    def last_step_without_a_report(progress):  # e.g. the checks after a file's last byte
+        progress(1.0)
+        started.set()
+        gate.wait(10)
+        return "result"
+
+    with qtbot.waitSignal(runner.cancelled, timeout=5000):
+        runner.submit(last_step_without_a_report)
+        assert started.wait(5)
+        runner.cancel()
+        gate.set()
+    assert runner.wait(5)
+    qtbot.wait(50)
+    assert results == [] and not runner.running
+
+
 def test_user_errors_arrive_as_failed_with_their_message(qtbot):
     runner = TaskRunner()
 

@@ -12,6 +12,7 @@ from PySide6.QtCore import QObject, Signal
 
 from vgyro_gui.core.analysis import analyze_recording
 from vgyro_gui.core.gridded import spikes_of
+from vgyro_gui.core.progress import report
 from vgyro_gui.gui.workers import TaskRunner
 from vgyro_gui.workspace.model import Workspace
 from vgyro_gui.workspace.selection import AnalysisRequest, select_range
@@ -24,6 +25,7 @@ def read_recording(path, progress=None, **how):
     from vgyro_gui.io.sources import open_recording
 
     recording = open_recording(path, progress=progress, **how)
+    report(progress, 1.0)  # a Cancel during the checks after the last byte stops here
     spikes_of(recording)
     return recording
 

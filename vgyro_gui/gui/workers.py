@@ -4,7 +4,8 @@ A :class:`TaskRunner` runs one kind of computation (an Allan sweep, a filter run
 ``submit(fn)`` cancels the job it supersedes and starts ``fn(progress)`` on the thread pool; the
 runner forwards progress and the result of the current job only, so a superseded job's result is
 dropped. ``fn`` receives a progress callback (see :mod:`vgyro_gui.core.progress`) that raises
-``Cancelled`` once the job is cancelled or superseded.
+``Cancelled`` once the job is cancelled or superseded; a job that returns after its cancel (its last
+step made no progress report) is reported as cancelled, its result dropped.
 
 After :meth:`TaskRunner.shutdown` (the window closing) a runner starts no job and reports nothing: a job
 still running finishes on its own, and its result is dropped. Nothing a job reports once the runner's
@@ -83,7 +84,10 @@ class _JobRunnable(QRunnable):
             traceback.print_exc(file=sys.stderr)
             self._emit(self._signals.failed, f"internal error: {exc!r} (details on stderr)")
         else:
-            self._emit(self._signals.finished, result)
+            if self._cancel.is_set():  # cancelled after its last progress report: still cancelled
+                self._emit(self._signals.cancelled)
+            else:
+                self._emit(self._signals.finished, result)
         finally:
             self._done()
 
