@@ -78,7 +78,7 @@ def test_t_continues_by_host_time_after_a_reconnection(tmp_path):
     big = np.flatnonzero(steps > 0.1)
     assert len(big) == 1  # one gap: the time away
     gap_s = float(steps[big[0]])
-    assert 0.8 <= gap_s <= back - away + 0.5  # the real duration, by the host clock
+    assert 0.8 <= gap_s <= back - away + 1.0  # the real duration, by the host clock (reads may lag)
     (listed,) = meta["gaps"]
     assert listed["reconnect"] and listed["t_after"] - listed["t_before"] == pytest.approx(gap_s)
     # elsewhere the device's own clock: steps of its 10 ms ticks

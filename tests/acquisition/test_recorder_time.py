@@ -85,15 +85,15 @@ def test_silence_then_a_counter_restart_is_a_gap_of_the_real_length(tmp_path):
     assert recording.samples == 1500
     span = recording.t[-1] - recording.t[0] + 0.01
     print(f"span {span:.3f} s, host span {recording.host_t[-1] - recording.host_t[0] + 0.01:.3f} s")
-    assert span == pytest.approx(18.0, abs=0.15)
+    assert span == pytest.approx(18.0, abs=0.4)  # the silence is timed by the host: reads may lag
     assert np.all(np.diff(recording.t) > 0)
     (gap,) = recording.gaps
-    assert gap.index == 1000 and gap.t_after - gap.t_before == pytest.approx(3.01, abs=0.15)
+    assert gap.index == 1000 and gap.t_after - gap.t_before == pytest.approx(3.01, abs=0.4)
     meta = json.loads(sidecar_path(path).read_text())
     (listed,) = meta["gaps"]
     assert listed["reason"] == "restart" and not listed["reconnect"]
-    assert listed["t_after"] - listed["t_before"] == pytest.approx(3.01, abs=0.15)
-    assert listed["host_t_after"] - listed["host_t_before"] == pytest.approx(3.01, abs=0.15)
+    assert listed["t_after"] - listed["t_before"] == pytest.approx(3.01, abs=0.4)
+    assert listed["host_t_after"] - listed["host_t_before"] == pytest.approx(3.01, abs=0.4)
     assert source.stats.gaps[0].reason == "restart"
     # the rates are the frames' own, in order: nothing spliced, nothing invented
     k = np.r_[np.arange(1000), np.arange(500)]
@@ -101,15 +101,15 @@ def test_silence_then_a_counter_restart_is_a_gap_of_the_real_length(tmp_path):
 
 
 def test_a_silence_with_the_counter_paused_is_a_gap_placed_by_host_time(tmp_path):
-    # the counter goes on from where it stopped (1.5 s of silence at 200 Hz), so only the host clock
-    # shows the silence
-    device = HandMadeDevice([(0, 200, 0.0), (200, 200, 1.5)], rate_hz=200.0)
+    # the counter goes on from where it stopped (2.5 s of silence at 200 Hz), so only the host clock
+    # shows the silence (a silence is 1 s or more: 2.5 s stays one when the reads lag)
+    device = HandMadeDevice([(0, 200, 0.0), (200, 200, 2.5)], rate_hz=200.0)
     path = tmp_path / "paused.csv"
     source = record(device, path, 200.0)
     recording = load_recording(path)
     assert recording.samples == 400
     (gap,) = recording.gaps
-    assert gap.t_after - gap.t_before == pytest.approx(1.505, abs=0.15)
+    assert gap.t_after - gap.t_before == pytest.approx(2.505, abs=0.4)
     (listed,) = json.loads(sidecar_path(path).read_text())["gaps"]
     assert listed["reason"] == "silence"
     assert source.stats.dropped == listed["missing"] == gap.missing

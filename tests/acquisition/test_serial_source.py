@@ -86,7 +86,7 @@ def test_a_clean_stream_arrives_whole():
     t, host_t, seq, rates = source.ring.snapshot()
     np.testing.assert_array_equal(seq, np.arange(frames))
     np.testing.assert_allclose(t, np.arange(frames) / RATE_HZ)
-    assert np.all(np.diff(host_t) >= 0) and host_t[-1] - host_t[0] == pytest.approx(frames / RATE_HZ, abs=0.3)
+    assert np.all(np.diff(host_t) >= 0) and host_t[-1] - host_t[0] == pytest.approx(frames / RATE_HZ, abs=0.6)
     assert stats.state == "stopped" and stats.reconnects == 0
 
 

@@ -13,14 +13,17 @@ from vgyro_gui.gui.acquisition.source_panel import SIMULATED_LABEL
 def test_at_1024_by_700_no_control_is_cut_and_the_side_scrolls(qtbot, tab):  # noqa: F811
     tab.resize(1000, 620)  # a 1024 x 700 window less its frame, menu, tab bar and status bar
     qtbot.waitUntil(lambda: tab.width() == 1000, timeout=5000)
-    qtbot.wait(50)
     page = tab.findChild(QScrollArea)
     assert page.widget().minimumSizeHint().width() <= 1000  # no horizontal scrolling needed
     controls = [*tab.source_panel.findChildren(QComboBox), *tab.source_panel.findChildren(QAbstractButton)]
     controls += [tab.window_box, tab.follow_button, tab.freeze_button, tab.channel_picker, tab.console_button]
-    for widget in controls:
-        assert widget.width() >= widget.minimumSizeHint().width(), widget
-        assert widget.mapTo(tab, widget.rect().bottomRight()).x() <= tab.width()
+
+    def nothing_cut() -> None:  # once the layout has settled (waited for, not a fixed 50 ms)
+        for widget in controls:
+            assert widget.width() >= widget.minimumSizeHint().width(), widget
+            assert widget.mapTo(tab, widget.rect().bottomRight()).x() <= tab.width()
+
+    qtbot.waitUntil(nothing_cut, timeout=5000)
     # the side column (status, recording) scrolls when it is taller than the window
     side = tab.record_panel.parentWidget().parentWidget().parentWidget()
     assert isinstance(side, QScrollArea) and side.widget().minimumSizeHint().height() > side.height()

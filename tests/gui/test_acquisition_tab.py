@@ -87,7 +87,8 @@ def test_record_from_connect_keeps_every_frame_and_the_markers(qtbot, tab, tmp_p
     assert not path.exists()
     assert tab.connect_simulated()
     session = tab.session
-    qtbot.waitUntil(lambda: len(tab.history) >= 120, timeout=10000)
+    # the recorder's own count (the history is filled before the recorder gets the same block)
+    qtbot.waitUntil(lambda: session.recorder.frames >= 120, timeout=10000)
     tab.add_marker("door opened")
     qtbot.waitUntil(lambda: len(tab.history) >= 220, timeout=10000)
     tab.activateWindow()

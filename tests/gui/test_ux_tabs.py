@@ -29,16 +29,17 @@ def test_table_shows_every_row_after_an_analysis_made_behind_another_tab(qtbot, 
     )  # rows that grow
     main_window.show_tab("allan")
     qtbot.waitExposed(table)
-    qtbot.wait(50)
-    assert not table.verticalScrollBar().isVisible()
-    bottom = table.viewport().height()
-    for row in range(table.rowCount()):
-        assert table.rowViewportPosition(row) >= 0
-        assert table.rowViewportPosition(row) + table.rowHeight(row) <= bottom, f"row {row} clipped"
+
+    def every_row_shown() -> None:  # the height fit runs after the layout settles: waited for
+        assert not table.verticalScrollBar().isVisible()
+        bottom = table.viewport().height()
+        for row in range(table.rowCount()):
+            assert table.rowViewportPosition(row) >= 0
+            assert table.rowViewportPosition(row) + table.rowHeight(row) <= bottom, f"row {row} clipped"
+
+    qtbot.waitUntil(every_row_shown, timeout=5000)
     main_window.allan_tab.controls.units.setCurrentText("rad/s")  # longer texts: still every row
-    qtbot.wait(50)
-    last = table.rowCount() - 1
-    assert table.rowViewportPosition(last) + table.rowHeight(last) <= table.viewport().height()
+    qtbot.waitUntil(every_row_shown, timeout=5000)
 
 
 def _axes(window, tab) -> list[pg.AxisItem]:
