@@ -6,7 +6,9 @@
 - :mod:`.terms`: the noise terms a fusion uses, estimated or given;
 - :mod:`.pipeline`: ``fuse()``, the whole VG1 + VG2 run with its metrics (the CLI and the GUI both
   use it);
-- :mod:`.dynamic`: the turntable check under motion.
+- :mod:`.dynamic`: the turntable check under motion;
+- :mod:`.comparison` and :mod:`.comparison_job`: the outputs at equal bandwidth (issue 18), and the job
+  that runs them with the gyros' Allan deviations and their dynamic RMS.
 
 The public contracts ``conventional_model`` and ``arma_model`` are re-exported here.
 """
