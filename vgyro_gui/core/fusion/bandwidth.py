@@ -58,8 +58,8 @@ def omega_std_for_bandwidth(
 
     Raises
     ------
-    DataError
-        When no omega step in :data:`OMEGA_STD_RANGE` reaches ``hz``.
+    UnreachableBandwidth
+        When no omega step in :data:`OMEGA_STD_RANGE` reaches ``hz`` (a ``DataError``).
     """
     from scipy.optimize import brentq
 
@@ -76,7 +76,7 @@ def omega_std_for_bandwidth(
             log_std = brentq(log_excess, grid[i - 1], grid[i], rtol=BANDWIDTH_RTOL, xtol=1e-9)
             std = math.exp(log_std)
             return std, filter_bandwidth_hz(build(std), rate_hz)
-    raise DataError(
+    raise UnreachableBandwidth(
         f"no omega step gives a bandwidth of {hz:g} Hz (from {math.exp(values[0]) * hz:.3g} to "
         f"{math.exp(values[-1]) * hz:.3g} Hz over omega steps {OMEGA_STD_RANGE[0]:g} to "
         f"{OMEGA_STD_RANGE[1]:g} deg/s)"
@@ -92,6 +92,10 @@ def lowpass_alpha(hz: float, rate_hz: float) -> float:
     """
     d = 2 * math.sin(math.pi * check_bandwidth(hz, rate_hz) / rate_hz) ** 2
     return math.sqrt(2 * d + d * d) - d
+
+
+class UnreachableBandwidth(DataError):
+    """No omega step gives the bandwidth asked for (the gyros' noise terms set the filter's range)."""
 
 
 class LowPass:

@@ -4,8 +4,10 @@
 sweep with the run's own noise terms and correlation (so only the bandwidth changes), on the first
 :data:`SWEEP_MAX_SAMPLES` samples of the record (328 s at 100 Hz; the filters settle within
 1 / (2 pi f) = 16 s at the sweep's lowest bandwidth, 0.01 Hz), so that its cost stays bounded on long
-records. The paper's VG1 and VG2 (the run's own omega step) are the points
-``(vg1_bandwidth_hz, vg1_std)`` and ``(vg2_bandwidth_hz, vg2_std)`` of the run itself.
+records. A bandwidth that no omega step reaches for these gyros (a large rate random walk K makes
+even the smallest step fast) is left out and listed; the others are still drawn. The paper's VG1 and
+VG2 (the run's own omega step) are the points ``(vg1_bandwidth_hz, vg1_std)`` and
+``(vg2_bandwidth_hz, vg2_std)`` of the run itself.
 """
 
 from __future__ import annotations
@@ -14,7 +16,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from vgyro_gui.core.fusion.bandwidth import UnreachableBandwidth
 from vgyro_gui.core.progress import ProgressCallback, report, scaled
+from vgyro_gui.errors import DataError
 
 #: the sweep uses at most this many samples from the start of the record
 SWEEP_MAX_SAMPLES = 1 << 15
@@ -27,11 +31,12 @@ SWEEP_KEYS = ("vg1", "vg2", "mean_lowpass", "weighted_mean_lowpass", "full_model
 @dataclass(frozen=True, eq=False)
 class Tradeoff:
     """1-sigma (deg/s) of each method (:data:`SWEEP_KEYS`) at each bandwidth (Hz) of ``bandwidths_hz``,
-    over the first ``samples`` samples."""
+    over the first ``samples`` samples; ``unreachable_hz``: the sweep's bandwidths no omega step reaches."""
 
     bandwidths_hz: np.ndarray
     std: dict[str, np.ndarray]
     samples: int
+    unreachable_hz: tuple[float, ...] = ()
 
     def to_dict(self) -> dict[str, object]:
         """JSON-ready form."""
@@ -39,6 +44,7 @@ class Tradeoff:
             "bandwidths_hz": self.bandwidths_hz.tolist(),
             "std": {key: values.tolist() for key, values in self.std.items()},
             "samples": self.samples,
+            "unreachable_hz": list(self.unreachable_hz),
         }
 
 
@@ -49,7 +55,13 @@ def sweep_bandwidths(rate_hz: float) -> np.ndarray:
 
 def tradeoff_sweep(result, data: np.ndarray, progress: ProgressCallback | None = None) -> Tradeoff:
     """Each method's 1-sigma at each bandwidth of :func:`sweep_bandwidths`, for the run ``result``
-    (a ``FusionResult``) of ``data`` (the data it was given, before detrending)."""
+    (a ``FusionResult``) of ``data`` (the data it was given, before detrending).
+
+    Raises
+    ------
+    DataError
+        When no bandwidth of the sweep is reachable (the message of the first one's).
+    """
     from vgyro_gui.core.fusion.options import FusionOptions
     from vgyro_gui.core.fusion.pipeline import fuse
 
@@ -58,18 +70,29 @@ def tradeoff_sweep(result, data: np.ndarray, progress: ProgressCallback | None =
     std = {key: np.full(bandwidths.size, np.nan) for key in SWEEP_KEYS}
     base = FusionOptions(warmup_fraction=result.warmup_samples / result.samples, dynamic=False)
     base = replace(base, quantization_in_r=result.quantization_in_r)
+    reached = np.zeros(bandwidths.size, dtype=bool)
+    first_refusal: DataError | None = None
     report(progress, 0.0)
     for i, hz in enumerate(bandwidths):
-        run = fuse(
-            part,
-            result.rate_hz,
-            result.names,
-            replace(base, bandwidth_hz=float(hz)),
-            result.terms,
-            scaled(progress, i / bandwidths.size, (i + 1) / bandwidths.size),
-            correlation=result.correlation,
-        )
+        try:
+            run = fuse(
+                part,
+                result.rate_hz,
+                result.names,
+                replace(base, bandwidth_hz=float(hz)),
+                result.terms,
+                scaled(progress, i / bandwidths.size, (i + 1) / bandwidths.size),
+                correlation=result.correlation,
+            )
+        except UnreachableBandwidth as exc:
+            first_refusal = first_refusal or exc
+            continue
+        reached[i] = True
         for key in SWEEP_KEYS:
             std[key][i] = run.metrics[key].std
     report(progress, 1.0)
-    return Tradeoff(bandwidths, std, int(part.shape[0]))
+    if not reached.any() and first_refusal is not None:
+        raise DataError(f"no bandwidth of the sweep is reachable: {first_refusal}")
+    unreachable = tuple(float(hz) for hz in bandwidths[~reached])
+    kept = {key: values[reached] for key, values in std.items()}
+    return Tradeoff(bandwidths[reached], kept, int(part.shape[0]), unreachable)

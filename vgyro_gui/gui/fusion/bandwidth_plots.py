@@ -10,6 +10,8 @@
 
 from __future__ import annotations
 
+import textwrap
+
 import numpy as np
 import pyqtgraph as pg
 import shiboken6
@@ -22,6 +24,8 @@ from vgyro_gui.core.fusion.tradeoff import Tradeoff, tradeoff_sweep
 from vgyro_gui.gui.widgets.palette import OUTPUT_COLOURS
 from vgyro_gui.gui.workers import TaskRunner
 
+#: characters per line of the trade-off page's title note (10 pt, the page's narrowest usual width)
+TITLE_CHARS = 100
 #: how each method is drawn: label, colour, pen style (the comparisons in Tol's muted olive and purple,
 #: dashed: apart from the first eight gyro colours of :mod:`~vgyro_gui.gui.widgets.palette`)
 METHOD_STYLE = {
@@ -156,9 +160,14 @@ class TradeoffPage:
                 name=METHOD_STYLE[key][0], symbol="o", symbolSize=6, symbolBrush=METHOD_STYLE[key][1],
                 symbolPen=None,
             )  # fmt: skip
-        self._title(f"sweep on the first {tradeoff.samples:,} samples")
+        out_of_reach = ", ".join(f"{hz:g}" for hz in tradeoff.unreachable_hz)
+        beyond = f"; {out_of_reach} Hz: no omega step reaches it with these gyros" if out_of_reach else ""
+        self._title(f"sweep on the first {tradeoff.samples:,} samples{beyond}")
 
     def _title(self, note: str) -> None:
         if self._run is None or not shiboken6.isValid(self.plot):
             return  # the page was cleared or closed while the sweep ran
-        self.plot.setTitle(f"Trade-off: static 1σ against bandwidth ({note})", color=AXIS_COLOR, size="10pt")
+        # a title wider than the view widens the plot past it (the legend went off the page): wrapped
+        lines = "<br>".join(textwrap.wrap(f"({note})", TITLE_CHARS))
+        title = f"Trade-off: static 1σ against bandwidth<br>{lines}"
+        self.plot.setTitle(title, color=AXIS_COLOR, size="10pt")

@@ -1,0 +1,42 @@
+"""The trade-off sweep: a bandwidth the gyros cannot reach is left out and listed, not the whole sweep."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from vgyro_gui.core.fusion.pipeline import FusionOptions, fuse
+from vgyro_gui.core.fusion.tradeoff import sweep_bandwidths, tradeoff_sweep
+from vgyro_gui.core.simulation.paper_array import simulate_paper_array
+from vgyro_gui.errors import DataError
+
+
+@pytest.fixture(scope="module")
+def run():
+    data = simulate_paper_array(6000, seed=3)
+    return fuse(data, 100.0, options=FusionOptions(dynamic=False)), data
+
+
+def test_a_bandwidth_out_of_reach_is_left_out_and_listed(run):
+    result, data = run
+    # 60 s of the paper's array give K of 430-770 deg/h^1.5 (the slope fit of so short a record): even
+    # the smallest omega step is faster than 0.01 Hz, and the sweep used to fail as a whole for it
+    sweep = tradeoff_sweep(result, data)
+    assert sweep.unreachable_hz == (0.01,)
+    np.testing.assert_array_equal(sweep.bandwidths_hz, sweep_bandwidths(100.0)[1:])
+    assert all(v.shape == sweep.bandwidths_hz.shape and np.isfinite(v).all() for v in sweep.std.values())
+    assert sweep.to_dict()["unreachable_hz"] == [0.01]
+    # a rate random walk 100 x larger: only the fast end of the sweep is in reach
+    fast = replace(result, terms=tuple(replace(t, K_deg_h15=t.K_deg_h15 * 100) for t in result.terms))
+    faster = tradeoff_sweep(fast, data)
+    assert faster.bandwidths_hz.min() > 1.0 and len(faster.unreachable_hz) == 5
+    assert sorted([*faster.unreachable_hz, *faster.bandwidths_hz]) == sorted(sweep_bandwidths(100.0))
+
+
+def test_no_bandwidth_in_reach_is_an_error_saying_so(run):
+    result, data = run
+    hopeless = replace(result, terms=tuple(replace(t, K_deg_h15=t.K_deg_h15 * 1e12) for t in result.terms))
+    with pytest.raises(DataError, match="no bandwidth of the sweep is reachable"):
+        tradeoff_sweep(hopeless, data)
