@@ -237,23 +237,25 @@ def fuse(
     metrics, allan, columns = {}, {}, {}
     for key, x, bw in (("mean", mean, None), ("vg1", vg1, vg1_bw), ("vg2", vg2, vg2_bw)):
         metrics[key], allan[key] = output_metrics(x, rate_hz, warmup, bw)
-    dynamic = None
-    if options.dynamic:
-        stage = scaled(progress, _STAGES[3], _STAGES[4])
-        dynamic = dynamic_check(fused, rate_hz, names, model1, model2, dyn_warmup, stage)
-    side = run_comparison_job(job, scaled(progress, _STAGES[4], 1.0))
+    further = scaled(progress, _STAGES[3], _STAGES[4])
+    side = run_comparison_job(job, scaled(further, 0.0, 0.8 if options.smooth else 1.0))
     allan = {**side.gyro_allan, **allan, **side.allan}
     metrics.update(side.metrics)
     columns.update(side.columns)
     if options.smooth:  # each dropped after its metrics unless kept: bounded memory
-        for key, model, bw in (("vg1_smoothed", model1, vg1_bw), ("vg2_smoothed", model2, vg2_bw)):
+        for i, (key, model, bw) in enumerate(
+            (("vg1_smoothed", model1, vg1_bw), ("vg2_smoothed", model2, vg2_bw))
+        ):
             x = _smoothed(model, fused)
             metrics[key], allan[key] = output_metrics(x, rate_hz, warmup, read_at_hz=bw)
             if options.keep_outputs:
                 columns[key] = x
+            report(further, 0.9 + 0.1 * i)
     comparison = side.comparison
-    if dynamic is not None:
-        dynamic = replace(dynamic, extra_rms=side.dynamic_rms)
+    dynamic = None
+    if options.dynamic:
+        stage = scaled(progress, _STAGES[4], 1.0)
+        dynamic = dynamic_check(fused, rate_hz, names, model1, model2, dyn_warmup, stage, side.dynamic_rms)
         rms = {"mean": dynamic.mean_rms, "vg1": dynamic.vg1_rms, "vg2": dynamic.vg2_rms, **dynamic.extra_rms}
         metrics = {k: replace(m, dynamic_rms=rms.get(k)) for k, m in metrics.items()}
     report(progress, 1.0)
