@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
-from vgyro_gui.hugepages import active_policy, avoid_compaction_stalls
+from vgyro_gui.hugepages import STALLING_POLICIES, active_policy, avoid_compaction_stalls
 
 SWITCH = np._core.multiarray._set_madvise_hugepage  # returns the previous setting
 
@@ -42,3 +46,14 @@ def test_numpys_own_switch_still_decides(tmp_path, monkeypatch):
         assert SWITCH(True) is True
     finally:
         SWITCH(before)
+
+
+def test_importing_vgyro_first_sets_numpys_variable_and_numpy_follows_it():
+    code = (
+        "import sys, vgyro_gui, os; assert 'numpy' not in sys.modules; import numpy; "
+        "print(os.environ.get('NUMPY_MADVISE_HUGEPAGE'), numpy._core.multiarray._set_madvise_hugepage(True))"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "NUMPY_MADVISE_HUGEPAGE"}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    stalls = active_policy() in STALLING_POLICIES
+    assert out.stdout.split() == (["0", "False"] if stalls else ["None", "True"])

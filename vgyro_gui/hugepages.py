@@ -9,16 +9,17 @@ arrays of tens of MB (filter blocks, Allan phases, outputs), so those stalls add
 and 10.1-10.7 s without the advice, with the same user time and sys time down from 2.4 s to 0.24 s
 (``tests/benchmarks/bench_hugepages.py``).
 
-:func:`avoid_compaction_stalls` turns the advice off in such cases, at the import of :mod:`vgyro_gui`.
-The ``NUMPY_MADVISE_HUGEPAGE`` environment variable, numpy's own switch, still decides when it is set.
+:func:`avoid_compaction_stalls` turns the advice off in such cases, at the import of :mod:`vgyro_gui`,
+without importing numpy (``vgyro --help`` stays light): before numpy's import it sets numpy's own
+switch, the ``NUMPY_MADVISE_HUGEPAGE`` environment variable (so processes started from this one follow
+too); after it, it calls the setter numpy reads that variable into. A variable the user set decides.
 """
 
 from __future__ import annotations
 
 import os
+import sys
 from pathlib import Path
-
-import numpy as np
 
 #: the kernel's THP defrag policy (the bracketed word is the active one)
 DEFRAG_POLICY = Path("/sys/kernel/mm/transparent_hugepage/defrag")
@@ -41,11 +42,16 @@ def active_policy(path: Path = DEFRAG_POLICY) -> str | None:
 def avoid_compaction_stalls(path: Path = DEFRAG_POLICY) -> bool:
     """Turn numpy's hugepage advice off where the kernel would compact synchronously for it.
 
-    Returns whether the advice was turned off. Nothing changes when ``NUMPY_MADVISE_HUGEPAGE`` is set,
-    when the policy cannot be read (not Linux), or when this numpy has no switch for it.
+    Returns whether the advice was turned off (or will be, at numpy's import). Nothing changes when
+    ``NUMPY_MADVISE_HUGEPAGE`` is set, when the policy cannot be read (not Linux), or when this numpy
+    has no switch for it.
     """
     if "NUMPY_MADVISE_HUGEPAGE" in os.environ or active_policy(path) not in STALLING_POLICIES:
         return False
+    np = sys.modules.get("numpy")
+    if np is None:  # numpy reads the variable when it is imported
+        os.environ["NUMPY_MADVISE_HUGEPAGE"] = "0"
+        return True
     core = getattr(np, "_core", None) or getattr(np, "core", None)
     switch = getattr(getattr(core, "multiarray", None), "_set_madvise_hugepage", None)
     if switch is None:
