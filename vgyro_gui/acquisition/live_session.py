@@ -256,6 +256,9 @@ class LiveHistory:
         self._start = 0
         self._stop = 0
         self.next_index = 0  # the ring buffer's total index of the next frame to pull
+        self.appended = 0
+        """Frames appended since the history was made (a clear does not reset it): the frames held
+        are numbered ``appended - len(self)`` .. ``appended - 1``, oldest first, for good."""
 
     def __len__(self) -> int:
         return self._stop - self._start
@@ -280,6 +283,7 @@ class LiveHistory:
                 a[self._stop : self._stop + k] = new[len(t) - k :]
             self._stop += k
             self._start = max(self._start, self._stop - self.capacity)
+            self.appended += k
         return t, rates
 
     @property

@@ -291,9 +291,14 @@ class SimulatedDevice:
             self._stop.wait(max(0.0, wait))
 
     def _rates(self) -> np.ndarray:
-        """The next row of simulated rates (deg/s), generated a tenth of a second at a time."""
+        """The next row of simulated rates (deg/s), generated a second at a time.
+
+        A block costs about the same whatever its length (the flicker bank's 19 filters are called
+        once per block and gyro set: 3.9 ms for 10 frames of 24 gyros, 1.9 ms for 100), so tenths
+        of a second cost 4 % of a core at 100 Hz and seconds 0.2 %.
+        """
         if self._block_at == len(self._block):
-            self._block = self._noise.next_block(max(1, round(self.rate_hz / 10)))
+            self._block = self._noise.next_block(max(1, round(self.rate_hz)))
             self._block_at = 0
         row = self._block[self._block_at]
         self._block_at += 1

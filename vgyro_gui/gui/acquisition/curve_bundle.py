@@ -42,7 +42,7 @@ def peak_decimate(t: np.ndarray, rates: np.ndarray, bin_s: float) -> tuple[np.nd
         Rates (N, k), deg/s.
     bin_s : float
         The bin length, s (a whole number of pixels of the plot); nothing is reduced when the
-        frames are fewer than two per bin on average.
+        frames are fewer than two per bin on average (:func:`too_few_to_reduce`).
 
     Returns
     -------
@@ -50,16 +50,35 @@ def peak_decimate(t: np.ndarray, rates: np.ndarray, bin_s: float) -> tuple[np.nd
         Two points per bin holding frames, (2 B,) and (2 B, k): the bin's start ``j * bin_s``, with
         its min then its max (drawn as a vertical stroke, as pyqtgraph's "peak" mode does).
     """
-    n = len(t)
-    if n < 2 or not bin_s > 0 or n <= 2 * (t[-1] - t[0]) / bin_s:
+    if too_few_to_reduce(t, bin_s):
         return t, rates
+    bins, _, low, high = peak_bins(t, rates, bin_s)
+    return interleaved(bins, low, high, bin_s)
+
+
+def too_few_to_reduce(t: np.ndarray, bin_s: float) -> bool:
+    """Whether the frames at times ``t`` (s) are fewer than two per bin of ``bin_s`` on average
+    (then drawn as they are)."""
+    n = len(t)
+    return n < 2 or not bin_s > 0 or n <= 2 * (t[-1] - t[0]) / bin_s
+
+
+def peak_bins(t: np.ndarray, rates: np.ndarray, bin_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The bins of :func:`peak_decimate` holding frames: their numbers ``j`` (B,), the index of each
+    one's first frame in ``t`` (B,), and the min and the max of ``rates`` over each (B, k)."""
     bin_of = np.floor(t / bin_s)
     edges = np.concatenate([[0], np.flatnonzero(np.diff(bin_of)) + 1])
     low = np.minimum.reduceat(rates, edges, axis=0)
     high = np.maximum.reduceat(rates, edges, axis=0)
-    y = np.empty((2 * len(edges), rates.shape[1]))
+    return bin_of[edges].astype(np.int64), edges, low, high
+
+
+def interleaved(bins: np.ndarray, low: np.ndarray, high: np.ndarray, bin_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """The points of :func:`peak_decimate` for bins numbered ``bins`` (B,) of ``bin_s`` seconds,
+    with their min ``low`` and max ``high`` (B, k)."""
+    y = np.empty((2 * len(bins), low.shape[1]))
     y[0::2], y[1::2] = low, high
-    return np.repeat(bin_of[edges] * bin_s, 2), y
+    return np.repeat(bins * bin_s, 2), y
 
 
 class BundledCurve:

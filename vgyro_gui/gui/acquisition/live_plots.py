@@ -1,8 +1,9 @@
 """Live plots of the chosen gyros: one plot per gyro up to four, overlaid four plots beyond.
 
 x in seconds. Each redraw hands the curves only the frames in view, peak-decimated (min and max
-per bin of one pixel, two when overlaid; :func:`.curve_bundle.peak_decimate`, all gyros at once)
-when there are more frames than bins, so the cost per redraw follows the plot's width, not the
+per bin of one pixel, two when overlaid; :func:`.curve_bundle.peak_decimate`, all gyros at once,
+the complete bins kept from one redraw to the next by :class:`.peak_cache.PeakCache`) when there
+are more frames than bins, so the cost per redraw follows the plot's width, not the
 frames held or the window shown; each plot's curves are one
 :class:`~vgyro_gui.gui.acquisition.curve_bundle.CurveBundle`, and a redraw is one paint. The
 plots follow the newest data (the last ``window_s`` seconds) until the operator zooms or pans
@@ -24,6 +25,7 @@ from PySide6.QtGui import QColor
 
 from vgyro_gui.acquisition.live_session import LiveHistory
 from vgyro_gui.gui.acquisition.curve_bundle import BundledCurve, CurveBundle, grid_pens, peak_decimate
+from vgyro_gui.gui.acquisition.peak_cache import PeakCache
 from vgyro_gui.gui.widgets.palette import gyro_colour
 
 MARKER_COLOUR = "#7a4fb0"
@@ -72,6 +74,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
         self.frozen = False
         self._following = True
         self._history: LiveHistory | None = None
+        self._peaks = PeakCache()  # the history's decimated bins, from one redraw to the next
         self._frozen_data: tuple[np.ndarray, np.ndarray] | None = None
         self._drawn_to = -np.inf  # t of the newest frame drawn while following
         self._drawing = False  # True while _draw moves the view itself
@@ -126,8 +129,11 @@ class LivePlots(pg.GraphicsLayoutWidget):
             plot.setLabel("left", label if group else "no gyro chosen", units="deg/s")
             plot.getAxis("left").setWidth(72)
             plot.getAxis("left").setCacheMode(_CACHED)  # its labels and grid change with the y range only
-            for side in ("left", "bottom"):  # "(x0.001)" on an axis misreads as a scale of the data
+            # "(x0.001)" on an axis misreads as a scale of the data; the hidden top and right axes
+            # too, or each would re-typeset its (unseen) title at every scroll (~1.7 ms a redraw)
+            for side in ("left", "bottom", "top", "right"):
                 plot.getAxis(side).enableAutoSIPrefix(False)
+            for side in ("left", "bottom"):
                 plot.getAxis(side).label.setCacheMode(_CACHED)  # text: drawn once, then a pixmap
             plot.setMenuEnabled(False)
             plot.getViewBox().disableAutoRange()
@@ -172,6 +178,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
     def set_history(self, history: LiveHistory | None) -> None:
         """Draw from ``history`` (None: nothing); markers are cleared."""
         self._history = history
+        self._peaks.clear()
         self.frozen = False
         self._frozen_data = None
         self.clear_markers()
@@ -259,7 +266,11 @@ class LivePlots(pg.GraphicsLayoutWidget):
         if not self._columns:
             self._draw_x_grid()
             return
-        x, y = peak_decimate(t[lo:hi], rates[lo:hi][:, self._columns], bin_s)
+        if self._frozen_data is None:  # the history: its complete bins are kept from redraw to redraw
+            first = self._history.appended - len(t)
+            x, y = self._peaks.decimate(t, rates, self._columns, bin_s, lo, hi, first)
+        else:
+            x, y = peak_decimate(t[lo:hi], rates[lo:hi][:, self._columns], bin_s)
         start = 0
         for bundle in self.bundles:
             bundle.set_data(x, y[:, start : start + len(bundle.curves)])
