@@ -58,14 +58,15 @@ def test_every_overlaid_gyro_is_drawn_in_its_colour_and_the_legend_hides_one(qtb
     width = plots.plots[0].getViewBox().width()
     assert width - 4 <= len(x) <= width + 6 < 1000
     assert y.min() == pytest.approx(plots.history.rates[-1000:, 4].min(), abs=0.3)
-    # a click on a legend sample hides that gyro, as on any pyqtgraph legend
-    legend = plots.plots[0].legend
-    sample, _ = legend.items[1]
-    assert sample.item is plots.curves[1]
-    where = plots.mapFromScene(sample.mapToScene(sample.boundingRect().center()))
+    # a click on a legend entry hides that gyro, a second one shows it again
+    legend = plots.legends[0]
+    assert legend.curves[1] is plots.curves[1] and legend.names == ["gyro1", "gyro2", "gyro3"]
+    where = plots.mapFromScene(legend.mapToScene(legend.entry_rect(1).center()))
     qtbot.mouseClick(plots.viewport(), Qt.MouseButton.LeftButton, pos=where)
     assert not plots.curves[1].isVisible() and plots.curves[0].isVisible()
     assert gyro_colour(1).upper() not in colours_on_screen(plots)
+    qtbot.mouseClick(plots.viewport(), Qt.MouseButton.LeftButton, pos=where)
+    assert plots.curves[1].isVisible() and gyro_colour(1).upper() in colours_on_screen(plots)
 
 
 def test_the_stacked_plots_share_the_bottom_time_axis_and_its_grid(plots):

@@ -25,6 +25,7 @@ from PySide6.QtGui import QColor
 
 from vgyro_gui.acquisition.live_session import LiveHistory
 from vgyro_gui.gui.acquisition.curve_bundle import BundledCurve, CurveBundle, grid_pens, peak_decimate
+from vgyro_gui.gui.acquisition.legend_strip import LegendStrip
 from vgyro_gui.gui.acquisition.peak_cache import PeakCache
 from vgyro_gui.gui.widgets.palette import gyro_colour
 
@@ -35,7 +36,7 @@ STACK_MAX = 4
 #: their pixels' worth of painting each, so bins of two (and a redraw per two pixels of new data)
 SINGLE_BIN_PX = 1.0
 OVERLAID_BIN_PX = 2.0
-#: static text (legends, axis titles) is painted once into a pixmap, then copied at each redraw
+#: static text (axis titles) is painted once into a pixmap, then copied at each redraw
 _CACHED = pg.QtWidgets.QGraphicsItem.CacheMode.DeviceCoordinateCache
 
 
@@ -119,6 +120,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
         x_range = self.plots[0].getViewBox().viewRange()[0] if self.plots else None
         self.clear()
         self.plots, self.bundles, self.curves, self._columns = [], [], [], []
+        self.legends: list[LegendStrip] = []  # the overlaid plots' legends, top to bottom
         groups = plot_groups(self.selected)
         self._groups = groups
         self._bin_px = SINGLE_BIN_PX if len(self.selected) <= STACK_MAX else OVERLAID_BIN_PX
@@ -138,23 +140,14 @@ class LivePlots(pg.GraphicsLayoutWidget):
             plot.setMenuEnabled(False)
             plot.getViewBox().disableAutoRange()
             plot.getViewBox().sigRangeChangedManually.connect(self._taken_over)
-            if len(group) > 1:
-                # one strip along the top (two rows beyond 8 gyros), so the legend fits a short plot
-                columns = len(group) if len(group) <= 8 else -(-len(group) // 2)
-                legend = plot.addLegend(offset=(4, 2), labelTextSize="7pt", colCount=columns)
-                legend.setBrush(pg.mkBrush(QColor(255, 255, 255, 200)))
             bundle = CurveBundle([gyro_colour(i) for i in group])
             plot.addItem(bundle)
-            for i, curve in zip(group, bundle.curves):
-                if len(group) > 1:
-                    legend.addItem(curve, self.names[i])
-                self.curves.append(curve)
-                self._columns.append(i)
-            if len(group) > 1:
-                legend.setCacheMode(_CACHED)
-                for sample, name in legend.items:
-                    sample.setCacheMode(_CACHED)
-                    name.item.setCacheMode(_CACHED)  # the text item inside the label
+            self.curves.extend(bundle.curves)
+            self._columns.extend(group)
+            if len(group) > 1:  # one strip along the top (two rows beyond 8 gyros), to fit a short plot
+                legend = LegendStrip(bundle.curves, [self.names[i] for i in group])
+                legend.setParentItem(plot.getViewBox())
+                self.legends.append(legend)
             self.bundles.append(bundle)
             if self.plots:
                 plot.setXLink(self.plots[0])
