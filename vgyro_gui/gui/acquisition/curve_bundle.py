@@ -135,6 +135,7 @@ class CurveBundle(pg.GraphicsObject):
         self.data: tuple[np.ndarray | None, np.ndarray | None] = (None, None)
         self._paths: list[QPainterPath] = []
         self._grid: list[tuple[QPen, list[QLineF]]] = []
+        self._grid_key: tuple = ()
         self._data_rect = QRectF()
         self._grid_rect = QRectF()
         self._bounds = QRectF()
@@ -150,7 +151,14 @@ class CurveBundle(pg.GraphicsObject):
         self._set_bounds()
 
     def set_x_grid(self, levels: Sequence[tuple[QPen, Sequence[float]]], y0: float, y1: float) -> None:
-        """Vertical grid lines from ``y0`` to ``y1`` (deg/s): per level, its pen and its times (s)."""
+        """Vertical grid lines from ``y0`` to ``y1`` (deg/s): per level, its pen and its times (s).
+
+        The same lines again (the ticks are fixed in time: they change every few seconds of
+        scrolling, not at every redraw) are a no-op."""
+        key = (tuple((pen.color().rgba(), tuple(xs)) for pen, xs in levels), y0, y1)
+        if key == self._grid_key:
+            return
+        self._grid_key = key
         self._grid = [(pen, [QLineF(x, y0, x, y1) for x in xs]) for pen, xs in levels]
         xs = [x for _, values in levels for x in values]
         self._grid_rect = _rect(min(xs), max(xs), y0, y1) if xs else QRectF()
