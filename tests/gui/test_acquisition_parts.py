@@ -143,7 +143,9 @@ def test_plots_freeze_markers_and_clear(qtbot):
     history.pull(ring)
     plots.refresh()
     x0, x1 = plots.visible_range()
-    assert (x0, x1) == pytest.approx((1.99, 2.99))  # the last second
+    pixel_s = 1.0 / plots.plots[0].getViewBox().width()
+    assert x1 - x0 == pytest.approx(1.0)  # the last second, to just after the newest frame's bin
+    assert 2.99 < x1 <= 2.99 + pixel_s + 1e-9
     assert min(plots.curve_lengths()) >= 100  # the view and a view width before it
     (y0, y1) = plots.plots[2].getViewBox().viewRange()[1]
     assert y0 <= 2 * 199 and y1 >= 2 * 299  # fitted to the data shown
@@ -155,7 +157,7 @@ def test_plots_freeze_markers_and_clear(qtbot):
     assert plots.visible_range() == pytest.approx((x0, x1))
     plots.set_frozen(False)
     plots.redraw()
-    assert plots.visible_range()[1] == pytest.approx(4.99)
+    assert 4.99 < plots.visible_range()[1] <= 4.99 + pixel_s + 1e-9
 
     plots.add_marker(4.5, "door")
     plots.add_marker(4.9, "M2")

@@ -51,9 +51,11 @@ def colours_on_screen(plots: LivePlots) -> set[str]:
 def test_every_overlaid_gyro_is_drawn_in_its_colour_and_the_legend_hides_one(qtbot, plots):
     assert plots.overlaid and [len(b.curves) for b in plots.bundles] == [3, 3, 2, 2]
     plots.refresh()
-    assert plots.visible_range() == pytest.approx((19.99, 29.99))
+    x0, x1 = plots.visible_range()
+    bin_s = 2 * 10.0 / plots.plots[0].getViewBox().width()  # two pixels: overlaid
+    assert x1 - x0 == pytest.approx(10.0) and 29.99 < x1 <= 29.99 + bin_s + 1e-9
     assert set(map(str.upper, (gyro_colour(i) for i in range(GYROS)))) <= colours_on_screen(plots)
-    # the newest 10 s (1000 frames), decimated: two points per bin of two pixels (and a bin either side)
+    # the newest 10 s (1000 frames), decimated: two points per bin of two pixels (a bin or two either side)
     x, y = plots.curves[4].getOriginalDataset()
     width = plots.plots[0].getViewBox().width()
     assert width - 4 <= len(x) <= width + 6 < 1000

@@ -6,8 +6,8 @@ import numpy as np
 
 from vgyro_gui.acquisition.live_session import LiveHistory
 from vgyro_gui.acquisition.ring_buffer import RingBuffer
-from vgyro_gui.gui.acquisition.curve_bundle import peak_decimate
 from vgyro_gui.gui.acquisition import peak_cache
+from vgyro_gui.gui.acquisition.curve_bundle import peak_decimate
 from vgyro_gui.gui.acquisition.peak_cache import PeakCache
 
 RATE_HZ = 100.0
@@ -41,7 +41,9 @@ def decimate(cache: PeakCache, history: LiveHistory, lo: int, hi: int, bin_s: fl
     return cache.decimate(history.t, history.rates, COLUMNS, bin_s, lo, hi, first)
 
 
-def test_following_the_stream_gives_what_a_fresh_reduction_gives_while_reducing_only_the_new_bins(monkeypatch):
+def test_following_the_stream_gives_what_a_fresh_reduction_gives_while_reducing_only_the_new_bins(
+    monkeypatch,
+):
     rng = np.random.default_rng(5)
     ring, history, cache = RingBuffer(3_000, 4), LiveHistory(3_000, 4), PeakCache()
     sent = 0

@@ -25,6 +25,8 @@ import pyqtgraph as pg
 from PySide6.QtCore import QLineF, QRectF
 from PySide6.QtGui import QColor, QPainter, QPainterPath, QPen
 
+from vgyro_gui.gui.acquisition.curve_image import CurveImage
+
 
 def peak_decimate(t: np.ndarray, rates: np.ndarray, bin_s: float) -> tuple[np.ndarray, np.ndarray]:
     """``t`` (N,) and ``rates`` (N, k) reduced to the min and the max of each bin of time, for drawing.
@@ -63,7 +65,9 @@ def too_few_to_reduce(t: np.ndarray, bin_s: float) -> bool:
     return n < 2 or not bin_s > 0 or n <= 2 * (t[-1] - t[0]) / bin_s
 
 
-def peak_bins(t: np.ndarray, rates: np.ndarray, bin_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def peak_bins(
+    t: np.ndarray, rates: np.ndarray, bin_s: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The bins of :func:`peak_decimate` holding frames: their numbers ``j`` (B,), the index of each
     one's first frame in ``t`` (B,), and the min and the max of ``rates`` over each (B, k)."""
     bin_of = np.floor(t / bin_s)
@@ -73,7 +77,9 @@ def peak_bins(t: np.ndarray, rates: np.ndarray, bin_s: float) -> tuple[np.ndarra
     return bin_of[edges].astype(np.int64), edges, low, high
 
 
-def interleaved(bins: np.ndarray, low: np.ndarray, high: np.ndarray, bin_s: float) -> tuple[np.ndarray, np.ndarray]:
+def interleaved(
+    bins: np.ndarray, low: np.ndarray, high: np.ndarray, bin_s: float
+) -> tuple[np.ndarray, np.ndarray]:
     """The points of :func:`peak_decimate` for bins numbered ``bins`` (B,) of ``bin_s`` seconds,
     with their min ``low`` and max ``high`` (B, k)."""
     y = np.empty((2 * len(bins), low.shape[1]))
@@ -136,6 +142,7 @@ class CurveBundle(pg.GraphicsObject):
         self._paths: list[QPainterPath] = []
         self._grid: list[tuple[QPen, list[QLineF]]] = []
         self._grid_key: tuple = ()
+        self.image = CurveImage()  # the curves as drawn on screen last, in device pixels
         self._data_rect = QRectF()
         self._grid_rect = QRectF()
         self._bounds = QRectF()
@@ -189,6 +196,15 @@ class CurveBundle(pg.GraphicsObject):
         for pen, lines in self._grid:
             painter.setPen(pen)
             painter.drawLines(lines)
+        x, ys = self.data
+        box = self.getViewBox()
+        view = box.viewRect() if isinstance(box, pg.ViewBox) else None
+        if (
+            x is not None
+            and view is not None
+            and self.image.draw(painter, view, self.pens, self.visible, x, ys, self._paths)
+        ):
+            return  # on screen: through the image of the curves, scrolled where it can be
         for pen, path, visible in zip(self.pens, self._paths, self.visible):
             if visible:
                 painter.setPen(pen)

@@ -41,7 +41,9 @@ class LegendStrip(pg.GraphicsObject):
         Their names.
     """
 
-    def __init__(self, curves: Sequence[BundledCurve], names: Sequence[str], offset: tuple[float, float] = (4.0, 2.0)):
+    def __init__(
+        self, curves: Sequence[BundledCurve], names: Sequence[str], offset: tuple[float, float] = (4.0, 2.0)
+    ):
         super().__init__()
         self.curves = list(curves)
         self.names = list(names)

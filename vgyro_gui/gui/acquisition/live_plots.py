@@ -16,6 +16,7 @@ gyros drawn, not with those the device sends.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -231,7 +232,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
         self.redraw()
 
     def _draw(self) -> None:
-        """Give the curves the frames in view (and one bin and one frame either side), peak-decimated to the
+        """Give the curves the frames in view (two bins before, one after, and a frame), peak-decimated to the
         plot's width: the work per redraw depends on the pixels, not on the hour held."""
         if self._frozen_data is not None:
             t, rates = self._frozen_data
@@ -247,14 +248,19 @@ class LivePlots(pg.GraphicsLayoutWidget):
             return
         self.show_message("" if self.selected else "No gyro chosen: pick some with Channels")
         if self._following and not self.frozen:
-            x1 = float(t[-1])
+            # the right edge just after the newest frame's bin, on the bins' grid: a redraw then
+            # scrolls by whole bins (pixels), and the curves' image is shifted, not painted again
+            bin_s = self._bin_seconds(self.window_s)
+            x1 = (math.floor(float(t[-1]) / bin_s) + 1) * bin_s
             self._drawing = True  # the range change below is ours, not a pan to draw for
             self.plots[0].setXRange(max(float(t[0]), x1 - self.window_s), x1, padding=0.0)
             self._drawing = False
         x0, x1 = self.visible_range()
         bin_s = self._bin_seconds(x1 - x0)
-        # one bin and one frame beyond each edge too, so the lines run to the plot's borders
-        lo = max(0, int(np.searchsorted(t, x0 - bin_s, "left")) - 1)
+        # a frame and a bin or two beyond each edge too, so the lines run to the plot's borders; two
+        # on the left, so that the curves' image scrolled holds no line the view could show that the
+        # new points lack (curve_image: the view's clip can take a pixel beyond its edge)
+        lo = max(0, int(np.searchsorted(t, x0 - 2 * bin_s, "left")) - 1)
         hi = min(len(t), int(np.searchsorted(t, x1 + bin_s, "right")) + 1)
         if not self._columns:
             self._draw_x_grid()
@@ -316,7 +322,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
         return float(x0), float(x1)
 
     def curve_lengths(self) -> list[int]:
-        """Points given to each curve (the frames in view and one bin either side, or two per bin
+        """Points given to each curve (the frames in view and a bin or two either side, or two per bin
         when there are more frames than bins)."""
         lengths = []
         for curve in self.curves:

@@ -36,7 +36,14 @@ class PeakCache:
         self._done = 0  # serial number of the first frame after the kept bins
 
     def decimate(
-        self, t: np.ndarray, rates: np.ndarray, columns: Sequence[int], bin_s: float, lo: int, hi: int, first: int
+        self,
+        t: np.ndarray,
+        rates: np.ndarray,
+        columns: Sequence[int],
+        bin_s: float,
+        lo: int,
+        hi: int,
+        first: int,
     ) -> tuple[np.ndarray, np.ndarray]:
         """``peak_decimate(t[a:hi], rates[a:hi][:, columns], bin_s)``, ``a`` the first frame held of
         the bin of frame ``lo``, from the bins kept where they still hold; ``first`` is the serial

@@ -1,0 +1,97 @@
+"""The live plots' curves scrolled as an image: pixel for pixel what painting them all gives."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from vgyro_gui.acquisition.live_session import LiveHistory
+from vgyro_gui.acquisition.ring_buffer import RingBuffer
+from vgyro_gui.gui.acquisition.live_plots import LivePlots
+
+RATE_HZ = 100.0
+
+
+def stream(ring: RingBuffer, start: int, count: int, gyros: int) -> int:
+    """Noisy gyros with spikes and steps, so that lines cross the plot in every direction."""
+    index = np.arange(start, start + count)
+    rng = np.random.default_rng(start)
+    rates = rng.normal(scale=0.1, size=(count, gyros)) + np.sin(index / 150.0)[:, None]
+    rates[rng.random(count) < 0.01] += 2.0
+    ring.write(index / RATE_HZ, index / RATE_HZ, index, rates)
+    return start + count
+
+
+@pytest.mark.parametrize("gyros", [2, 12])
+def test_a_minute_of_scrolling_gives_the_pixels_of_a_full_paint(qtbot, gyros):
+    plots = LivePlots(n_gyros=gyros, window_s=10.0)
+    qtbot.addWidget(plots)
+    plots.resize(900, 600)
+    plots.show()
+    qtbot.waitExposed(plots)
+    ring, history = RingBuffer(20_000, gyros), LiveHistory(20_000, gyros)
+    sent = stream(ring, 0, 1_500, gyros)
+    history.pull(ring)
+    plots.set_history(history)
+    scrolled = differing = 0
+    for step in range(60):  # a second of frames a step, in uneven blocks
+        sent = stream(ring, sent, 40 + 37 * (step % 3), gyros)
+        history.pull(ring)
+        plots.refresh()
+        before = [bundle.image.full_paints for bundle in plots.bundles]
+        cached = plots.grab().toImage()
+        scrolled += sum(b.image.full_paints == n for b, n in zip(plots.bundles, before))
+        for bundle in plots.bundles:
+            bundle.image.reset()
+        full = plots.grab().toImage()
+        a = np.frombuffer(cached.constBits(), np.uint8)
+        b = np.frombuffer(full.constBits(), np.uint8)
+        differing += int(np.count_nonzero(a != b))
+    assert differing == 0
+    assert scrolled >= 0.8 * 60 * len(plots.bundles)  # most redraws scrolled the image
+
+
+def _mask(image, colour: str) -> np.ndarray:
+    """Where ``image`` (RGB32) has ``colour``."""
+    pixels = np.frombuffer(image.constBits(), np.uint32).reshape(image.height(), image.bytesPerLine() // 4)
+    return (pixels[:, : image.width()] & 0xFFFFFF) == int(colour.lstrip("#"), 16)
+
+
+def _grown(mask: np.ndarray) -> np.ndarray:
+    """``mask`` and its pixels' 8 neighbours."""
+    padded = np.pad(mask, 1)
+    h, w = mask.shape
+    return np.any(
+        [padded[1 + dy : 1 + dy + h, 1 + dx : 1 + dx + w] for dy in (-1, 0, 1) for dx in (-1, 0, 1)], axis=0
+    )
+
+
+def test_the_image_lands_where_the_curves_are_drawn_directly_in_a_window_within_a_window(qtbot, monkeypatch):
+    from PySide6.QtWidgets import QVBoxLayout, QWidget
+
+    from vgyro_gui.gui.acquisition.curve_image import CurveImage
+    from vgyro_gui.gui.widgets.palette import gyro_colour
+
+    gyros = 6
+    window = QWidget()
+    layout = QVBoxLayout(window)
+    layout.setContentsMargins(37, 53, 11, 5)  # the plots away from the grabbed window's corner
+    plots = LivePlots(n_gyros=gyros, window_s=10.0)
+    layout.addWidget(plots)
+    qtbot.addWidget(window)
+    window.resize(950, 660)
+    window.show()
+    qtbot.waitExposed(window)
+    ring, history = RingBuffer(5_000, gyros), LiveHistory(5_000, gyros)
+    stream(ring, 0, 2_000, gyros)
+    history.pull(ring)
+    plots.set_history(history)
+    through_image = window.grab().toImage()
+    monkeypatch.setattr(CurveImage, "draw", lambda self, *args: False)  # the bundles draw them themselves
+    plots.refresh()
+    direct = window.grab().toImage()
+    for i in range(gyros):
+        ours, theirs = _mask(through_image, gyro_colour(i)), _mask(direct, gyro_colour(i))
+        assert theirs.sum() > 1_000
+        # the same lines, give or take the half pixel the image moves them by
+        assert np.mean(_grown(ours)[theirs]) > 0.9 and np.mean(_grown(theirs)[ours]) > 0.9

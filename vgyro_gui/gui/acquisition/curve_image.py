@@ -1,0 +1,194 @@
+"""A live plot's curves as an image in device pixels, scrolled instead of painted again.
+
+Painting 24 noisy curves is two thirds of a 24-gyro redraw (8 of 12 ms: every pixel of their
+bands, at every redraw), yet while the plots follow the live data a redraw only moves the
+picture left by a whole number of bins (the view's right edge sits on the bins' grid, see
+:mod:`~vgyro_gui.gui.acquisition.live_plots`) and adds a bin or two at the right. So
+:class:`CurveImage` keeps the curves drawn into an image of the plot's pixels. When the view moved
+only sideways, by a whole number of pixels, with the same points up to some point, it shifts
+the image and paints again only the columns from the first changed segment on: every segment
+that reaches them is drawn, unclipped, into a scratch image, and those columns are copied over.
+A line is rasterised the same wherever it is moved by whole pixels, and each column then holds
+what a painting of all the curves would hold there, pixel for pixel
+(``tests/gui/test_curve_image.py`` compares the two over a minute of scrolling).
+
+The image reaches :data:`MARGIN_PX` beyond the view on the left, so that the lines entering the
+view from the left are drawn whole, not clipped at its edge: a clipped line is rasterised from
+its clipped end, and would differ by a pixel from the same line drawn before the scroll. Any
+other change (a zoom, the y range, a resize, a curve hidden) paints the whole image again. A
+painter that does not paint pixels (an SVG export, a printer) or does at a device pixel ratio
+other than 1 gets the curves drawn directly.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+import pyqtgraph as pg
+from PySide6.QtCore import QPointF, QRect, QRectF
+from PySide6.QtGui import QImage, QPainter, QPainterPath, QPen, QPixmap, QTransform
+from PySide6.QtWidgets import QWidget
+
+MARGIN_PX = 8
+_SCROLL_TOLERANCE_PX = 1e-6
+
+
+class CurveImage:
+    """The last picture of a bundle's curves, and what it was drawn from."""
+
+    def __init__(self) -> None:
+        self.reset()
+        self.full_paints = 0  # whole images painted (the others were scrolled)
+
+    def reset(self) -> None:
+        """Paint the whole image at the next :meth:`draw`."""
+        self._image: QImage | None = None
+        self._key: tuple | None = None
+        self._scales = np.full(3, np.nan)  # the transform's x and y scales and its y offset
+        self._dx = 0.0
+        self._x = np.empty(0)
+        self._ys = np.empty((0, 0))
+
+    def draw(
+        self,
+        painter: QPainter,
+        view: QRectF,
+        pens: Sequence[QPen],
+        visible: Sequence[bool],
+        x: np.ndarray,
+        ys: np.ndarray,
+        paths: Sequence[QPainterPath],
+    ) -> bool:
+        """Draw the curves ``paths`` (of the points ``x`` (M,), ``ys`` (M, k)) through the image of the
+        plot's ``view`` (its data rectangle, s and deg/s: the image is of that, whatever part of the
+        screen is painted now);
+        False when ``painter`` does not paint pixels at a device pixel ratio of 1 (an SVG export, a
+        printer: the caller then draws them itself)."""
+        device = painter.device()
+        transform = painter.deviceTransform()
+        if (
+            not isinstance(device, QWidget | QImage | QPixmap)  # raster: not an SVG or a printer
+            or device.devicePixelRatioF() != 1.0
+            or not transform.isAffine()
+            or transform.m12() != 0.0
+            or transform.m21() != 0.0
+        ):
+            return False
+        shown = transform.mapRect(view)  # device pixels: whole ones, give or take the rounding
+        area = QRect(
+            round(shown.left()) - MARGIN_PX,
+            round(shown.top()),
+            round(shown.width()) + MARGIN_PX,
+            round(shown.height()),
+        )
+        if area.isEmpty():
+            return True
+        key = (area.getRect(), tuple(visible))
+        scales = np.array([transform.m11(), transform.m22(), transform.dy()])
+        moved = self._dx - transform.dx()  # device pixels the curves moved left since the last image
+        whole = round(moved)
+        if (
+            self._image is None
+            or key != self._key
+            or not np.allclose(scales, self._scales, rtol=1e-12, atol=0.0)  # the same scales and y place
+            or abs(moved - whole) > _SCROLL_TOLERANCE_PX
+            or not 0 <= whole < area.width()
+            or not self._scroll(whole, x, ys, transform, area, pens, visible)
+        ):
+            self._image = QImage(area.size(), QImage.Format.Format_ARGB32_Premultiplied)
+            _paint(self._image, pens, visible, paths, _to_image(transform, area))
+            self.full_paints += 1
+        self._key, self._scales, self._dx, self._x, self._ys = key, scales, transform.dx(), x, ys
+        painter.save()
+        painter.resetTransform()
+        rest = painter.deviceTransform()  # what is left: where a widget painted into a parent's image sits
+        painter.drawImage(QPointF(area.left() - rest.dx(), area.top() - rest.dy()), self._image)
+        painter.restore()
+        return True
+
+    def _scroll(
+        self,
+        whole: int,
+        x: np.ndarray,
+        ys: np.ndarray,
+        transform: QTransform,
+        area: QRect,
+        pens: Sequence[QPen],
+        visible: Sequence[bool],
+    ) -> bool:
+        """Shift the image ``whole`` pixels left and paint again the columns from the first changed
+        segment on; False when too much changed for that (then the whole image is painted)."""
+        changed = _first_change(self._x, self._ys, x, ys)
+        if changed < 1:
+            return False
+        to_image = _to_image(transform, area)
+        columns = x * to_image.m11() + to_image.dx()
+        width = area.width()
+        start = min(width - whole, max(MARGIN_PX, math.floor(columns[changed - 1]) - 1))
+        if start <= MARGIN_PX:  # the change reaches the view's left edge: paint it all
+            return False
+        pixels = _pixels(self._image)
+        if whole:
+            pixels[:, : width - whole] = pixels[:, whole:].copy()
+        # every segment with a pixel from column `start` on, drawn whole into a scratch image
+        first = max(0, int(np.searchsorted(columns, start - 2)) - 1)
+        tails = [pg.arrayToQPath(x[first:], y, connect="all", finiteCheck=False) for y in ys[first:].T]
+        scratch = QImage(area.size(), QImage.Format.Format_ARGB32_Premultiplied)
+        _paint(scratch, pens, visible, tails, to_image)
+        pixels[:, start:] = _pixels(scratch)[:, start:]
+        return True
+
+
+def _first_change(old_x: np.ndarray, old_ys: np.ndarray, x: np.ndarray, ys: np.ndarray) -> int:
+    """The index in ``x`` of the first point not among the old points in the same place (the old
+    ones may start earlier: the view scrolled); 0 when the first is already new."""
+    if not len(x) or not len(old_x) or old_ys.shape[1:] != ys.shape[1:]:
+        return 0
+    offset = int(np.searchsorted(old_x, x[0]))
+    common = min(len(x), len(old_x) - offset)
+    if common <= 0:
+        return 0
+    same = (old_x[offset : offset + common] == x[:common]) & np.all(
+        old_ys[offset : offset + common] == ys[:common], axis=1
+    )
+    differ = np.flatnonzero(~same)
+    return int(differ[0]) if differ.size else common
+
+
+def _to_image(transform: QTransform, area: QRect) -> QTransform:
+    """The bundle's coordinates (s, deg/s) to the image's pixels, the curves moved right by half a
+    pixel (less the view's rounding, 1e-13 px).
+
+    The bins are a whole number of pixels apart and the view ends on a bin, so without this they
+    would lie on the pixels' edges, give or take that rounding, where an aliased line's pixel is
+    decided by it: the same line would be drawn a pixel to one side before a scroll and to the
+    other after it. On the pixels' centres it is drawn the same wherever it is moved."""
+    x_offset = round(transform.dx() - area.left()) + 0.5
+    return QTransform(transform.m11(), 0.0, 0.0, transform.m22(), x_offset, transform.dy() - area.top())
+
+
+def _paint(
+    image: QImage,
+    pens: Sequence[QPen],
+    visible: Sequence[bool],
+    paths: Sequence[QPainterPath],
+    transform: QTransform,
+) -> None:
+    """``image`` cleared, then each visible path in its pen, in order, as the bundle paints them."""
+    image.fill(0)
+    painter = QPainter(image)
+    painter.setRenderHint(QPainter.RenderHint.Antialiasing, False)
+    painter.setTransform(transform)
+    for pen, path, shown in zip(pens, paths, visible):
+        if shown:
+            painter.setPen(pen)
+            painter.drawPath(path)
+    painter.end()
+
+
+def _pixels(image: QImage) -> np.ndarray:
+    """The pixels of an ARGB32 ``image`` as a writable (height, width) uint32 array (a view)."""
+    rows = np.frombuffer(image.bits(), np.uint32).reshape(image.height(), image.bytesPerLine() // 4)
+    return rows[:, : image.width()]
