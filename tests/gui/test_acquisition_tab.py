@@ -205,7 +205,8 @@ def test_freeze_zoom_follow_and_clear(qtbot, tab):
     assert x[0] <= max(zoomed[0], tab.history.t[0]) and x[-1] >= min(zoomed[1], tab.history.t[-1])
     tab.follow_button.click()
     assert tab.plots.following and not tab.follow_button.isEnabled()
-    assert tab.plots.visible_range()[1] == pytest.approx(float(tab.history.t[-1]), abs=0.05)
+    pixel_s = tab.plots.window_s / tab.plots.plots[0].getViewBox().width()  # a bin: a gyro a plot
+    assert 0 < tab.plots.visible_range()[1] - float(tab.history.t[-1]) <= pixel_s + 1e-9  # on the newest bin
 
     tab.clear_view()
     assert len(tab.history) < 10
