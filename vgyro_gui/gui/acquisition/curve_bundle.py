@@ -149,7 +149,7 @@ class CurveBundle(pg.GraphicsObject):
 
     def set_data(self, x: np.ndarray, ys: np.ndarray) -> None:
         """Draw ``ys[:, k]`` (deg/s) against ``x`` (s) as curve ``k``; ``x`` (M,) increasing, finite."""
-        ys = np.asarray(ys, dtype=float).reshape(len(x), len(self.pens))
+        ys = np.ascontiguousarray(ys, dtype=float).reshape(len(x), len(self.pens))  # compared at the next
         self.data = (x, ys)
         self._paths = [pg.arrayToQPath(x, y, connect="all", finiteCheck=False) for y in ys.T]
         self._data_rect = QRectF()

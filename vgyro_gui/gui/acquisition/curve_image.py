@@ -22,6 +22,7 @@ other than 1 gets the curves drawn directly.
 
 from __future__ import annotations
 
+import ctypes
 import math
 from collections.abc import Sequence
 
@@ -130,14 +131,17 @@ class CurveImage:
         if start <= MARGIN_PX:  # the change reaches the view's left edge: paint it all
             return False
         pixels = _pixels(self._image)
-        if whole:
-            pixels[:, : width - whole] = pixels[:, whole:].copy()
-        # every segment with a pixel from column `start` on, drawn whole into a scratch image
+        if whole:  # every row left by `whole` pixels: one move of the buffer (ARGB32 rows have no padding;
+            # each row's last `whole` pixels, from the next row's start, are painted again below)
+            ctypes.memmove(pixels.ctypes.data, pixels.ctypes.data + 4 * whole, pixels.nbytes - 4 * whole)
+        # every segment with a pixel from column `start` on, drawn whole into a scratch strip from
+        # two pixels before the first segment's start (moved by whole pixels: drawn the same)
         first = max(0, int(np.searchsorted(columns, start - 2)) - 1)
+        left = max(0, min(start, math.floor(columns[first]) - 2))
         tails = [pg.arrayToQPath(x[first:], y, connect="all", finiteCheck=False) for y in ys[first:].T]
-        scratch = QImage(area.size(), QImage.Format.Format_ARGB32_Premultiplied)
-        _paint(scratch, pens, visible, tails, to_image)
-        pixels[:, start:] = _pixels(scratch)[:, start:]
+        strip = QImage(width - left, area.height(), QImage.Format.Format_ARGB32_Premultiplied)
+        _paint(strip, pens, visible, tails, to_image * QTransform.fromTranslate(-left, 0.0))
+        pixels[:, start:] = _pixels(strip)[:, start - left :]
         return True
 
 
@@ -150,11 +154,10 @@ def _first_change(old_x: np.ndarray, old_ys: np.ndarray, x: np.ndarray, ys: np.n
     common = min(len(x), len(old_x) - offset)
     if common <= 0:
         return 0
-    same = (old_x[offset : offset + common] == x[:common]) & np.all(
-        old_ys[offset : offset + common] == ys[:common], axis=1
-    )
-    differ = np.flatnonzero(~same)
-    return int(differ[0]) if differ.size else common
+    k = ys.shape[1]
+    differ_x = np.flatnonzero(old_x[offset : offset + common] != x[:common])
+    differ_y = np.flatnonzero(old_ys[offset : offset + common].ravel() != ys[:common].ravel())  # row-major
+    return min([common, *differ_x[:1].tolist(), *(differ_y[:1] // k).tolist()])
 
 
 def _to_image(transform: QTransform, area: QRect) -> QTransform:

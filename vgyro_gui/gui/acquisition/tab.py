@@ -46,8 +46,9 @@ from vgyro_gui.io.writer import write_recording
 
 #: the plots are redrawn this often, ms (~30 Hz)
 REDRAW_INTERVAL_MS = 33
-#: the numbers are refreshed every this many redraws (~5 Hz)
-STATS_EVERY = 6
+#: the numbers are refreshed every this many timer ticks (~2.5 Hz: as fast as they can be read; at
+#: 5 Hz, 24 gyros' statistics cost 2.6 % of a core)
+STATS_EVERY = 12
 #: ``live_recording`` is emitted this often, s
 LIVE_RECORDING_INTERVAL_S = 5.0
 #: fewer frames than this are not worth a live recording (the Allan tab needs 100)
@@ -425,7 +426,7 @@ class AcquisitionTab(QWidget):
         if recorder.error is not None:
             self._close_recorder(session)
             return
-        if self._ticks % (STATS_EVERY * 5) == 0 and stats is not None:
+        if self._ticks % (STATS_EVERY * 3) == 0 and stats is not None:  # about every second
             recorder.update_counters(
                 parse_errors=stats.parse_errors,
                 checksum_errors=stats.checksum_errors,
