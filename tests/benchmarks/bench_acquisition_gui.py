@@ -19,6 +19,12 @@ one plot beyond 4).
 3. ``--minutes`` at 100 Hz from the simulated array, through its pseudo-terminal, while the analysis
    the Allan tab runs (``core.analysis.analyze_recording``: Allan deviation + noise fit) is computed
    again and again on the tab's ``live_recording``. Target: zero dropped frames.
+
+Measured (round 6, ``--gyros 24 --minutes 0.05 --cpu-seconds 15``, one run after another on a
+machine whose speed drifted by half during the session): redraw median 21.2-22.6 ms before the
+curves' image (``gui.acquisition.curve_image``), then 12.4, 12.6, 17.3, 16.4, 16.8 ms, the anchor
+7.6-10.2 times slower in the same runs (4.2-5.4 before); CPU 19.7-26.2 %, 23.5 % in the last two
+(with the numbers refreshed at 2.5 Hz). Three gyros: 13.3-13.6 ms, CPU 19.8-23.9 %.
 """
 
 from __future__ import annotations

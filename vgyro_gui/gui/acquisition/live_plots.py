@@ -6,7 +6,8 @@ the complete bins kept from one redraw to the next by :class:`.peak_cache.PeakCa
 are more frames than bins, so the cost per redraw follows the plot's width, not the
 frames held or the window shown; each plot's curves are one
 :class:`~vgyro_gui.gui.acquisition.curve_bundle.CurveBundle`, and a redraw is one paint. The
-plots follow the newest data (the last ``window_s`` seconds) until the operator zooms or pans
+plots follow the newest data (the last ``window_s`` seconds, the right edge on the bins' grid so
+that a redraw scrolls the curves' image by whole pixels, :mod:`.curve_image`) until the operator zooms or pans
 with the mouse; then they stay where they were put while the data keeps coming, and
 :meth:`LivePlots.follow` (the "Follow live" button) brings them back. Freezing stops the redraws
 only: acquisition and recording go on, and the view catches up when unfrozen. Which gyros are
