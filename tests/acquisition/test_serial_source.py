@@ -217,3 +217,32 @@ def test_full_port_settings_open_a_real_pty():
             assert source._serial.parity == "O" and source._serial.xonxoff
         finally:
             source.stop()
+
+
+def test_a_reader_that_falls_behind_invents_no_silence():
+    # the reader stalls for 1.5 s (a busy machine) while the device streams at 400 Hz: the backlog,
+    # 600 frames, is more than one read takes, so the reads after the stall are back-dated from
+    # their own arrival; the device was never silent, and no frame may be counted as missing
+    device = SimulatedDevice("ascii", rate_hz=RATE_HZ, seed=SEED, frames=2_000)
+    got = Collector()
+    source = SerialSource(device.port, PortSettings(), device.fmt, on_frames=got, rate_hz=RATE_HZ)
+    handle, stalled = source._handle, []
+
+    def stalling(data: bytes, host_t: float) -> None:
+        handle(data, host_t)
+        if not stalled and source.stats.frames >= 400:
+            stalled.append(len(data))
+            time.sleep(1.5)
+
+    source._handle = stalling
+    source.start()
+    device.start()
+    try:
+        assert poll(lambda: device.finished, timeout_s=20)
+        assert poll(lambda: source.stats.frames == device.counters().intact)
+    finally:
+        source.stop()
+        device.stop()
+    assert stalled and max(len(b.seq) for b in got.blocks) < 600  # the backlog took several reads
+    assert source.stats.gaps == () and source.stats.dropped == 0
+    np.testing.assert_array_equal(got.seq, np.arange(2_000))

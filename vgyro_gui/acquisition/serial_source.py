@@ -34,7 +34,11 @@ RATE_WINDOW_S = 2.0
 #: host time between two frames this much longer than their sequence numbers show, s, is a silence
 #: (the device stopped sending and its counter paused): the frames after it are placed by host time.
 #: Reads are stamped to READ_TIMEOUT_S, and a busy machine delays a read by a few tenths of a second,
-#: so a shorter silence of a paused counter is not told apart from a late read.
+#: so a shorter silence of a paused counter is not told apart from a late read. A silence also needs
+#: a read that found the line quiet (timed out empty) since the frame before: a reader that fell
+#: behind (a stalled thread, with more backlog than one read takes) stamps its next reads late, but
+#: finds bytes waiting at every read, and counting that as a silence would insert frames that were
+#: never missing.
 SILENCE_S = 1.0
 #: how far (s) the step congruent with the counter may be from the host time elapsed and still be
 #: taken as frames lost (the counter kept counting) rather than a restart of the counter
@@ -167,6 +171,7 @@ class SerialSource:
         self._last: tuple[float, int] | None = None  # host_t, unwrapped index of the last frame
         self._previous: tuple[float, int] | None = None  # estimated arrival, index of the last frame
         self._pending_gap = False
+        self._quiet = False  # a read timed out empty since the last frames (see SILENCE_S)
         self._first: tuple[int, float | None] | None = None  # index, device_t of the first frame
         # the device time continued across reconnections: raw + offset; the last frame's, and its arrival
         self._device_offset = 0.0
@@ -300,7 +305,9 @@ class SerialSource:
             host_t = time.monotonic()
             if data:
                 self._handle(data, host_t)
-            elif self.port.startswith("/") and not os.path.exists(self.port):
+                continue
+            self._quiet = True
+            if self.port.startswith("/") and not os.path.exists(self.port):
                 self._lost()
 
     def _lost(self) -> None:
@@ -350,6 +357,7 @@ class SerialSource:
                     breaks[i] = gap
             index[i] = self._counter.index + self._index_offset
             self._previous = (arrival, int(index[i]))
+        self._quiet = False
         rates = np.array([frame.rates for frame in frames], dtype=float)
         with_device_t = all(f.device_t is not None for f in frames)
         device_t = self._device_time(frames, host_t, 0 in breaks) if with_device_t else None
@@ -403,7 +411,8 @@ class SerialSource:
 
     def _discontinuity(self, frame: Frame, arrival: float) -> ReconnectGap | None:
         """Count ``frame``; when its counter restarted, jumped further than it can tell, or came after a
-        silence, step the unwrapped numbers by the host time elapsed instead, and return the gap."""
+        silence (:data:`SILENCE_S`), step the unwrapped numbers by the host time elapsed instead, and
+        return the gap."""
         assert self._previous is not None and self._counter.last_seq is not None
         previous_arrival, previous_index = self._previous
         restarts, last_seq = self._counter.restarts, self._counter.last_seq
@@ -418,7 +427,7 @@ class SerialSource:
                 step, reason = congruent, "lost"
             else:
                 step, reason = max(1, round(elapsed)), "restart"
-        elif frame.device_t is None and elapsed - counted > SILENCE_S * self.rate_hz:
+        elif frame.device_t is None and self._quiet and elapsed - counted > SILENCE_S * self.rate_hz:
             step, reason = round(elapsed), "silence"
         else:
             return None
