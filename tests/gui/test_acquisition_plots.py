@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from live_plots_helpers import shown_plots
 from PySide6.QtCore import QEvent, QObject, Qt
 from PySide6.QtGui import QColor
 
-from vgyro_gui.acquisition.live_session import LiveHistory
 from vgyro_gui.acquisition.ring_buffer import RingBuffer
 from vgyro_gui.gui.acquisition.live_plots import LivePlots
 from vgyro_gui.gui.widgets.palette import gyro_colour
@@ -25,12 +25,7 @@ def stream(ring: RingBuffer, start: int, count: int) -> None:
 
 @pytest.fixture
 def plots(qtbot):
-    plots = LivePlots(n_gyros=GYROS, window_s=10.0)
-    qtbot.addWidget(plots)
-    plots.resize(900, 700)
-    plots.show()
-    qtbot.waitExposed(plots)
-    ring, history = RingBuffer(10_000, GYROS), LiveHistory(10_000, GYROS)
+    plots, ring, history = shown_plots(qtbot, GYROS, 700, 10_000)
     stream(ring, 0, 3000)
     history.pull(ring)
     plots.set_history(history)

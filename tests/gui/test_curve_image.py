@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from live_plots_helpers import shown_plots
 
 from vgyro_gui.acquisition.live_session import LiveHistory
 from vgyro_gui.acquisition.ring_buffer import RingBuffer
@@ -24,12 +25,7 @@ def stream(ring: RingBuffer, start: int, count: int, gyros: int) -> int:
 
 @pytest.mark.parametrize("gyros", [2, 12])
 def test_a_minute_of_scrolling_gives_the_pixels_of_a_full_paint(qtbot, gyros):
-    plots = LivePlots(n_gyros=gyros, window_s=10.0)
-    qtbot.addWidget(plots)
-    plots.resize(900, 600)
-    plots.show()
-    qtbot.waitExposed(plots)
-    ring, history = RingBuffer(20_000, gyros), LiveHistory(20_000, gyros)
+    plots, ring, history = shown_plots(qtbot, gyros, 600, 20_000)
     sent = stream(ring, 0, 1_500, gyros)
     history.pull(ring)
     plots.set_history(history)
