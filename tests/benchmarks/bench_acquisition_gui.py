@@ -22,9 +22,10 @@ one plot beyond 4).
 
 Measured (round 6, ``--gyros 24 --minutes 0.05 --cpu-seconds 15``, one run after another on a
 machine whose speed drifted by half during the session): redraw median 21.2-22.6 ms before the
-curves' image (``gui.acquisition.curve_image``), then 12.4, 12.6, 17.3, 16.4, 16.8 ms, the anchor
-7.6-10.2 times slower in the same runs (4.2-5.4 before); CPU 19.7-26.2 %, 23.5 % in the last two
-(with the numbers refreshed at 2.5 Hz). Three gyros: 13.3-13.6 ms, CPU 19.8-23.9 %.
+curves' image (``gui.acquisition.curve_image``), then 12.4, 12.6, 17.3, 16.4, 16.8 ms, and on the
+final code, the machine quieter, 10.6 and 11.7 ms (p95 16-17.5); the anchor 7.6-10.2 times slower in
+the same runs (4.2-5.4 before); CPU 19.7-26.2 %, then 23.5 % twice and 15.3-15.5 % on the final code
+(the numbers refreshed at 2.5 Hz). Three gyros: 13.3-13.6 ms, CPU 19.8-23.9 %.
 """
 
 from __future__ import annotations
