@@ -282,6 +282,9 @@ class SimulatedDevice:
 
     def _run(self) -> None:
         period = 1.0 / self.rate_hz
+        with self._lock:  # the first block before the clock starts: its first call imports scipy
+            # (0.3-0.6 s), which would otherwise let that many frames fall due and go out in a burst
+            self._refill()
         start = time.monotonic()
         last = math.inf if self._frames is None else self._frames
         while not self._stop.is_set():
@@ -297,12 +300,16 @@ class SimulatedDevice:
         once per block and gyro set: 3.9 ms for 10 frames of 24 gyros, 1.9 ms for 100), so tenths
         of a second cost 4 % of a core at 100 Hz and seconds 0.2 %.
         """
-        if self._block_at == len(self._block):
-            self._block = self._noise.next_block(max(1, round(self.rate_hz)))
-            self._block_at = 0
+        self._refill()
         row = self._block[self._block_at]
         self._block_at += 1
         return row
+
+    def _refill(self) -> None:
+        """The next second of rates, once the last block is used up."""
+        if self._block_at == len(self._block):
+            self._block = self._noise.next_block(max(1, round(self.rate_hz)))
+            self._block_at = 0
 
     def _emit(self, count: int) -> None:
         """Emit the next ``count`` frames (possibly none) and write what the pty takes."""
