@@ -5,8 +5,10 @@ A :class:`~pyqtgraph.PlotDataItem` per gyro costs, at every redraw, its own ``se
 signals, bounds of the data recomputed, a geometry change and an update each) and its own paint
 (checks, pixel vectors). With 24 gyros that bookkeeping cost almost as much as the painting.
 :class:`CurveBundle` takes the frames of all its gyros at once (clipped to the view by
-:mod:`~vgyro_gui.gui.acquisition.live_plots`, then peak-decimated), builds one path per gyro, knows
-its bounds from the same numbers, and paints every path in one call with cosmetic one-pixel pens,
+:mod:`~vgyro_gui.gui.acquisition.live_plots`, then peak-decimated), knows its bounds from the same
+numbers, and paints a path per gyro in one call with cosmetic one-pixel pens (on screen through
+:class:`~vgyro_gui.gui.acquisition.curve_image.CurveImage`, which builds the paths only for what it
+paints again),
 without antialiasing (two points per pixel column: antialiasing would only blur the vertical
 strokes). Each gyro has a :class:`BundledCurve` handle for the legend (its sample and its
 click-to-hide) and for the tests (:meth:`BundledCurve.getOriginalDataset`).
@@ -23,9 +25,9 @@ from collections.abc import Sequence
 import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import QLineF, QRectF
-from PySide6.QtGui import QColor, QPainter, QPainterPath, QPen
+from PySide6.QtGui import QColor, QPainter, QPen
 
-from vgyro_gui.gui.acquisition.curve_image import CurveImage
+from vgyro_gui.gui.acquisition.curve_image import CurveImage, curve_paths
 
 
 def peak_decimate(t: np.ndarray, rates: np.ndarray, bin_s: float) -> tuple[np.ndarray, np.ndarray]:
@@ -139,7 +141,6 @@ class CurveBundle(pg.GraphicsObject):
         self.visible = [True] * len(self.pens)
         self.curves = [BundledCurve(self, k) for k in range(len(self.pens))]
         self.data: tuple[np.ndarray | None, np.ndarray | None] = (None, None)
-        self._paths: list[QPainterPath] = []
         self._grid: list[tuple[QPen, list[QLineF]]] = []
         self._grid_key: tuple = ()
         self.image = CurveImage()  # the curves as drawn on screen last, in device pixels
@@ -151,7 +152,6 @@ class CurveBundle(pg.GraphicsObject):
         """Draw ``ys[:, k]`` (deg/s) against ``x`` (s) as curve ``k``; ``x`` (M,) increasing, finite."""
         ys = np.ascontiguousarray(ys, dtype=float).reshape(len(x), len(self.pens))  # compared at the next
         self.data = (x, ys)
-        self._paths = [pg.arrayToQPath(x, y, connect="all", finiteCheck=False) for y in ys.T]
         self._data_rect = QRectF()
         if ys.size:
             self._data_rect = _rect(float(x[0]), float(x[-1]), float(ys.min()), float(ys.max()))
@@ -202,10 +202,10 @@ class CurveBundle(pg.GraphicsObject):
         if (
             x is not None
             and view is not None
-            and self.image.draw(painter, view, self.pens, self.visible, x, ys, self._paths)
+            and self.image.draw(painter, view, self.pens, self.visible, x, ys)
         ):
             return  # on screen: through the image of the curves, scrolled where it can be
-        for pen, path, visible in zip(self.pens, self._paths, self.visible):
+        for pen, path, visible in zip(self.pens, curve_paths(x, ys) if x is not None else [], self.visible):
             if visible:
                 painter.setPen(pen)
                 painter.drawPath(path)

@@ -60,9 +60,8 @@ class CurveImage:
         visible: Sequence[bool],
         x: np.ndarray,
         ys: np.ndarray,
-        paths: Sequence[QPainterPath],
     ) -> bool:
-        """Draw the curves ``paths`` (of the points ``x`` (M,), ``ys`` (M, k)) through the image of the
+        """Draw the curves of the points ``x`` (M,), ``ys`` (M, k) through the image of the
         plot's ``view`` (its data rectangle, s and deg/s: the image is of that, whatever part of the
         screen is painted now);
         False when ``painter`` does not paint pixels at a device pixel ratio of 1 (an SVG export, a
@@ -99,7 +98,7 @@ class CurveImage:
             or not self._scroll(whole, x, ys, transform, area, pens, visible)
         ):
             self._image = QImage(area.size(), QImage.Format.Format_ARGB32_Premultiplied)
-            _paint(self._image, pens, visible, paths, _to_image(transform, area))
+            _paint(self._image, pens, visible, curve_paths(x, ys), _to_image(transform, area))
             self.full_paints += 1
         self._key, self._scales, self._dx, self._x, self._ys = key, scales, transform.dx(), x, ys
         painter.save()
@@ -138,11 +137,17 @@ class CurveImage:
         # two pixels before the first segment's start (moved by whole pixels: drawn the same)
         first = max(0, int(np.searchsorted(columns, start - 2)) - 1)
         left = max(0, min(start, math.floor(columns[first]) - 2))
-        tails = [pg.arrayToQPath(x[first:], y, connect="all", finiteCheck=False) for y in ys[first:].T]
+        tails = curve_paths(x[first:], ys[first:])
         strip = QImage(width - left, area.height(), QImage.Format.Format_ARGB32_Premultiplied)
         _paint(strip, pens, visible, tails, to_image * QTransform.fromTranslate(-left, 0.0))
         pixels[:, start:] = _pixels(strip)[:, start - left :]
         return True
+
+
+def curve_paths(x: np.ndarray, ys: np.ndarray) -> list[QPainterPath]:
+    """One path per column of ``ys`` (M, k) against ``x`` (M,), as the bundle draws its curves (the
+    points finite: no check)."""
+    return [pg.arrayToQPath(x, y, connect="all", finiteCheck=False) for y in ys.T]
 
 
 def _first_change(old_x: np.ndarray, old_ys: np.ndarray, x: np.ndarray, ys: np.ndarray) -> int:
