@@ -6,7 +6,6 @@ from __future__ import annotations
 import os
 import tty
 
-import numpy as np
 from mimu_decode import SPEC
 from test_acquisition_tab import acquisition_threads, tab  # noqa: F401 (the fixture)
 
@@ -24,8 +23,8 @@ def test_a_24_gyro_board_is_drawn_overlaid_then_as_picked_and_recorded(qtbot, ta
     assert tab.channel_picker.text() == "Channels 2/24"
     assert len(tab.plots.plots) == 2 and tab.plots.columns == [0, 5]
     tab.plots.refresh()
-    t, y = tab.plots.curves[1].getOriginalDataset()
-    np.testing.assert_array_equal(y, tab.history.rates[-len(y) :, 5][: len(y)] if len(y) else y)
+    t, y = tab.plots.curves[1].getOriginalDataset()  # gyro 6's frames, peak-decimated to the pixels
+    assert (y.min(), y.max()) == (tab.history.rates[:, 5].min(), tab.history.rates[:, 5].max())
     out = tmp_path / "board.csv"
     assert tab.start_recording(out)
     start = tab.session.recorded_frames

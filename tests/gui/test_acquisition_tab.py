@@ -43,10 +43,15 @@ def tab(qtbot):
 
 
 def frames_drawn(tab) -> int:
-    return min(tab.plots.curve_lengths())
+    """Frames of the history up to the newest point every curve reaches (where the curves are
+    peak-decimated, a bin's points are at its start: up to a bin's frames fewer)."""
+    ends = [curve.getOriginalDataset()[0] for curve in tab.plots.curves]
+    newest = min((x[-1] if x is not None and len(x) else -np.inf) for x in ends)
+    return int(np.searchsorted(tab.history.t, newest, "right"))
 
 
 def test_simulated_array_reaches_the_plots_and_disconnects(qtbot, tab):
+    tab.window_box.setCurrentText("10 s")  # fewer frames than pixels: each drawn as it is
     assert tab.connect_simulated()
     assert tab.session.device is not None  # the simulated device, read through its pty
     assert tab.session.port == tab.session.device.port
@@ -56,10 +61,13 @@ def test_simulated_array_reaches_the_plots_and_disconnects(qtbot, tab):
     first = frames_drawn(tab)
     qtbot.waitUntil(lambda: frames_drawn(tab) >= first + 30, timeout=10000)  # still growing
     t, y = tab.plots.curves[0].getOriginalDataset()
-    assert np.all(np.diff(t) > 0) and np.all(np.isfinite(y))
+    assert np.all(np.diff(t) >= 0) and np.all(np.isfinite(y))  # in time order (a bin: min, max at one t)
     assert tab.status_panel.state == "connected"
     assert tab.source_panel.connect_button.text() == "Disconnect"
     qtbot.waitUntil(lambda: tab.status_panel.counter_labels["frames"].text() not in ("-", "0"), timeout=5000)
+    qtbot.waitUntil(lambda: "frames)" in tab.status_panel.window_label.text(), timeout=5000)
+    span_s = float(tab.status_panel.window_label.text().split()[2])  # "over the 1.3 s shown (131 frames)"
+    assert 0 < span_s <= float(tab.history.t[-1] - tab.history.t[0]) < 10  # the frames' time, not the axis'
 
     session = tab.session
     tab.disconnect_source()
@@ -205,8 +213,8 @@ def test_freeze_zoom_follow_and_clear(qtbot, tab):
     assert x[0] <= max(zoomed[0], tab.history.t[0]) and x[-1] >= min(zoomed[1], tab.history.t[-1])
     tab.follow_button.click()
     assert tab.plots.following and not tab.follow_button.isEnabled()
-    pixel_s = tab.plots.window_s / tab.plots.plots[0].getViewBox().width()  # a bin: a gyro a plot
-    assert 0 < tab.plots.visible_range()[1] - float(tab.history.t[-1]) <= pixel_s + 1e-9  # on the newest bin
+    first = float(tab.history.t[0])  # still in the first window: from the first frame on
+    assert tab.plots.visible_range() == (first, first + tab.plots.window_s)
 
     tab.clear_view()
     assert len(tab.history) < 10

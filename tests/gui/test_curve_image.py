@@ -91,3 +91,34 @@ def test_the_image_lands_where_the_curves_are_drawn_directly_in_a_window_within_
         assert theirs.sum() > 1_000
         # the same lines, give or take the half pixel the image moves them by
         assert np.mean(_grown(ours)[theirs]) > 0.9 and np.mean(_grown(theirs)[ours]) > 0.9
+
+
+def test_the_first_window_fills_from_the_left_on_a_fixed_axis_without_painting_it_again(qtbot):
+    plots, ring, history = shown_plots(qtbot, 3, 500, 20_000)
+    plots.set_history(history)
+    rng = np.random.default_rng(5)
+    rates = rng.normal(scale=0.1, size=(1_150, 3)) + [0.5, -0.2, 0.0]  # gyros at rest: noise on a bias
+    sent, steps, full_paints = 0, 0, 0
+    while sent < 900:  # 9 s of the 10 s window, in blocks of 0.3 s
+        index = np.arange(sent, sent + 30)
+        ring.write(index / RATE_HZ, index / RATE_HZ, index, rates[index])
+        sent += 30
+        history.pull(ring)
+        before = sum(bundle.image.full_paints for bundle in plots.bundles)
+        plots.refresh()
+        cached = plots.grab().toImage()
+        full_paints += sum(bundle.image.full_paints for bundle in plots.bundles) - before
+        steps += 1
+        assert plots.visible_range() == (0.0, 10.0)  # from the first frame on, not stretched
+        for bundle in plots.bundles:
+            bundle.image.reset()
+        assert cached == plots.grab().toImage()  # what painting it all gives, pixel for pixel
+    # painted whole only where a y axis was refitted to a new extreme, not at every redraw
+    assert full_paints <= 0.25 * steps * len(plots.bundles)
+    index = np.arange(sent, sent + 250)  # past the window: it follows the newest data
+    ring.write(index / RATE_HZ, index / RATE_HZ, index, rates[index])
+    history.pull(ring)
+    plots.refresh()
+    x0, x1 = plots.visible_range()
+    bin_s = plots._bin_seconds(10.0)
+    assert x1 - x0 == pytest.approx(10.0) and 11.49 < x1 <= 11.49 + bin_s + 1e-9

@@ -7,7 +7,9 @@ are more frames than bins, so the cost per redraw follows the plot's width, not 
 frames held or the window shown; each plot's curves are one
 :class:`~vgyro_gui.gui.acquisition.curve_bundle.CurveBundle`, and a redraw is one paint. The
 plots follow the newest data (the last ``window_s`` seconds, the right edge on the bins' grid so
-that a redraw scrolls the curves' image by whole pixels, :mod:`.curve_image`) until the operator zooms or pans
+that a redraw scrolls the curves' image by whole pixels, :mod:`.curve_image`; during the first
+window after the start or a clear, the axis stays on ``window_s`` seconds from the first frame and
+fills from the left, so that it does not stretch at every redraw) until the operator zooms or pans
 with the mouse; then they stay where they were put while the data keeps coming, and
 :meth:`LivePlots.follow` (the "Follow live" button) brings them back. Freezing stops the redraws
 only: acquisition and recording go on, and the view catches up when unfrozen. Which gyros are
@@ -253,8 +255,13 @@ class LivePlots(pg.GraphicsLayoutWidget):
             # scrolls by whole bins (pixels), and the curves' image is shifted, not painted again
             bin_s = self._bin_seconds(self.window_s)
             x1 = (math.floor(float(t[-1]) / bin_s) + 1) * bin_s
+            x0 = x1 - self.window_s
+            if x0 < t[0] and len(self._history) < self._history.capacity:
+                # the first window since the start (or a clear): a fixed time axis from the first frame
+                # on, filled from the left, as on a strip chart (the same bins and pixels all along)
+                x0, x1 = float(t[0]), float(t[0]) + self.window_s
             self._drawing = True  # the range change below is ours, not a pan to draw for
-            self.plots[0].setXRange(max(float(t[0]), x1 - self.window_s), x1, padding=0.0)
+            self.plots[0].setXRange(x0, x1, padding=0.0)
             self._drawing = False
         x0, x1 = self.visible_range()
         bin_s = self._bin_seconds(x1 - x0)

@@ -419,7 +419,10 @@ class AcquisitionTab(QWidget):
         silence = time.monotonic() - float(history.host_t[-1]) if len(history) else None
         self.status_panel.set_silence(session.port, silence)
         x0, x1 = self.plots.visible_range()
-        self.status_panel.set_gyro_stats(visible_stats(history, x0, x1), x1 - x0)
+        stats_in_view = visible_stats(history, x0, x1)
+        if len(history):  # the time the frames shown cover (the first window is not full yet)
+            x0, x1 = max(x0, float(history.t[0])), min(x1, float(history.t[-1]))
+        self.status_panel.set_gyro_stats(stats_in_view, max(0.0, x1 - x0))
         recorder = session.recorder
         if recorder is None:
             return
