@@ -20,6 +20,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from vgyro_gui.core.fusion.diagnosis import diagnosis
 from vgyro_gui.core.noise.fit import FILTER_KEY
 from vgyro_gui.core.noise.quality import P_REJECT
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient, NoiseTerms, term
@@ -422,7 +423,9 @@ def fusion_to_json(result) -> dict[str, object]:
     is the comparison's, ``comparison`` how its methods were built, ``outputs`` every output's figures
     (``std``, ``arw_deg_rh``, ``bi_deg_h``, ``dynamic_rms``, ``bandwidth_hz``, keyed "mean", "vg1",
     "vg2", "mean_lowpass", "weighted_mean_lowpass", "full_model", "vg1_smoothed", "vg2_smoothed"),
-    ``gaps`` the missing rows and single missing values."""
+    ``gaps`` the missing rows and single missing values; ``outputs`` also carry ``independent_samples``
+    and ``std_rel_error`` (how sure each 1-sigma is), and ``notes`` are the "Why:" line's sentences
+    (:func:`vgyro_gui.core.fusion.diagnosis.diagnosis`, in deg/s)."""
     arma = result.arma
     return {
         "samples": result.samples,
@@ -468,4 +471,5 @@ def fusion_to_json(result) -> dict[str, object]:
         "comparison": None if result.comparison is None else result.comparison.to_dict(),
         "outputs": {key: m.to_dict() for key, m in result.metrics.items()},
         "gaps": {"missing_rows": result.missing_rows, "missing_cells": result.missing_cells},
+        "notes": diagnosis(result),
     }

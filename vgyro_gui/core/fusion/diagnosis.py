@@ -4,12 +4,17 @@
 Two effects decide it: how much memory the ARMA model of VG1's output has beyond a random walk
 (the sum of its AR coefficients, Σm; above 0.98 the ARMA states add little that VG1's omega state did
 not already have), and whether the filters lag under motion (turntable RMS more than 3x the best
-single gyro's: a small omega step buys static 1-sigma with lag).
+single gyro's: a small omega step buys static 1-sigma with lag). A third says how far to trust the
+two 1-sigma at all: a record short for the VGs' bandwidth leaves few independent samples behind each
+(:mod:`.metrics`), and the note names the length that would make them good to 10 %.
 """
 
 from __future__ import annotations
 
+import math
+
 from vgyro_gui.core.display_units import rate_scale
+from vgyro_gui.core.fusion.metrics import DOUBTFUL_STD_ERROR
 
 #: Σm above which VG1's output counts as nearly a random walk
 RANDOM_WALK_MEMORY = 0.98
@@ -39,7 +44,37 @@ def diagnosis(result, units: str = "deg/s") -> list[str]:
             f" {min(d.single_rms) * scale:.3g}"
             " for the best gyro (a larger σ' follows motion, at the cost of static 1σ)"
         )
+    short = short_record_note(result)
+    if short:
+        notes.append(short)
     return notes
+
+
+def short_record_note(result) -> str:
+    """Why VG1's and VG2's 1-sigma are doubtful, when one of them is (:data:`DOUBTFUL_STD_ERROR`): the
+    independent samples behind each, and about how long a record (after the warm-up) would make both
+    good to that error; "" when both are sure enough."""
+    vgs = [(label, result.metrics.get(key)) for label, key in (("VG1", "vg1"), ("VG2", "vg2"))]
+    vgs = [(label, m) for label, m in vgs if m is not None]
+    if not any(m.doubtful for _, m in vgs):
+        return ""
+    behind = ", ".join(f"{name}'s on {m.independent_samples:.0f} (±{m.std_rel_error:.0%})" for name, m in vgs)
+    if len(vgs) == 2:
+        behind += "; VG2's ARMA model, fitted to the same record, adds to its spread"
+    note = f"the record is short for the VGs' bandwidth: their 1σ rest on few independent samples, {behind}"
+    bandwidths = [m.bandwidth_hz for _, m in vgs if m.bandwidth_hz]
+    if bandwidths:  # N_eff = 2 pi f_c T, and 1 / sqrt(2 (N_eff - 1)) = e at N_eff = 1 + 1 / (2 e^2)
+        seconds = (1.0 + 0.5 / DOUBTFUL_STD_ERROR**2) / (2 * math.pi * min(bandwidths))
+        note += f"; ±{DOUBTFUL_STD_ERROR:.0%} takes about {_duration(seconds)} after the warm-up"
+        note += ", or a wider bandwidth"
+    return note
+
+
+def _duration(seconds: float) -> str:
+    """``seconds`` as "40 s", "7.6 min" or "2.1 h"."""
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    return f"{seconds / 60:.1f} min" if seconds < 7200 else f"{seconds / 3600:.1f} h"
 
 
 def why_text(result, units: str = "deg/s") -> str:

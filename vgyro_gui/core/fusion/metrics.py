@@ -13,6 +13,16 @@ Levels read from an output's Allan deviation (octave grid), in the customary uni
   the filter's smoothing, not the noise. On an output whose curve still falls at the
   longest tau this is an upper bound on the floor (the curve has not reached it), not a measured B.
 
+How sure a 1-sigma is: a filtered output's samples are not independent. A first-order low-pass of
+bandwidth f_c turns white noise into a sequence of correlation time 1 / (2 pi f_c), and the sample
+variance of such a sequence over T seconds varies as that of about ``N_eff = 2 pi f_c T`` independent
+samples (Bartlett: var(s^2) = 2 sigma^4 sum_k rho_k^2 / N, and sum_k rho_k^2 = rate / (2 pi f_c) for
+that correlation); an unfiltered output's are its N samples. The 1-sigma's relative standard error is
+then ``1 / sqrt(2 (N_eff - 1))`` (:func:`std_rel_error`). VG1's omega is exactly such a low-pass once
+its gain has converged (:mod:`.bandwidth`); for VG2 and the full-model VG, of higher order, the figure
+uses their -3 dB bandwidth the same way, an approximation. Beyond :data:`DOUBTFUL_STD_ERROR` the
+1-sigma is reported as doubtful (:mod:`.diagnosis`): the record is short for the bandwidth.
+
 Missing samples (NaN, gaps) are left out of the 1-sigma; the Allan deviation gets the series with its
 NaN (the gap-tolerant estimate of :func:`~vgyro_gui.core.allan.deviation.allan_deviation`, issue 13);
 where it refuses NaN or gives no finite value, the samples present are joined into one series (an
@@ -30,6 +40,11 @@ from vgyro_gui.core.allan.deviation import AllanResult, allan_deviation
 from vgyro_gui.core.noise.terms import FLICKER_FACTOR
 from vgyro_gui.errors import DataError
 
+DOUBTFUL_STD_ERROR = 0.10
+"""Relative standard error of a 1-sigma beyond which it is doubtful: it is then not known to two
+digits, and cannot tell VG1 from VG2 apart at the ratios the paper reports (1.42-1.52 hardly, less
+than 1.1 not at all)."""
+
 
 @dataclass(frozen=True)
 class OutputMetrics:
@@ -42,6 +57,7 @@ class OutputMetrics:
     bi_deg_h, bi_tau_s : the bias-instability level B (deg/h) and the tau of the curve's minimum (s).
     bandwidth_hz : -3 dB bandwidth of the output (``None`` for an unfiltered one).
     dynamic_rms : RMS error on the turntable profile, deg/s (``None`` without the dynamic check).
+    independent_samples : about how many independent samples ``std`` rests on (:func:`independent_samples`).
     """
 
     std: float
@@ -51,11 +67,24 @@ class OutputMetrics:
     bi_tau_s: float | None
     bandwidth_hz: float | None = None
     dynamic_rms: float | None = None
+    independent_samples: float = math.nan
+
+    @property
+    def std_rel_error(self) -> float:
+        """Relative standard error of ``std`` (:func:`std_rel_error`)."""
+        return std_rel_error(self.independent_samples)
+
+    @property
+    def doubtful(self) -> bool:
+        """Whether ``std`` is less sure than :data:`DOUBTFUL_STD_ERROR` (NaN counts as sure: unknown)."""
+        return bool(self.std_rel_error > DOUBTFUL_STD_ERROR)
 
     def to_dict(self) -> dict[str, object]:
         """JSON-ready form, units in the keys."""
         return {
             "std": self.std,
+            "independent_samples": self.independent_samples,
+            "std_rel_error": self.std_rel_error if math.isfinite(self.std_rel_error) else None,
             "arw_deg_rh": self.arw_deg_rh,
             "arw_tau_s": self.arw_tau_s,
             "bi_deg_h": self.bi_deg_h,
@@ -72,6 +101,23 @@ def present_std(x: np.ndarray) -> float:
         return float(np.std(x))  # no copy of a record without gaps
     values = x[finite]
     return float(np.std(values)) if values.size else math.nan
+
+
+def independent_samples(present: int, rate_hz: float, bandwidth_hz: float | None) -> float:
+    """About how many independent samples a 1-sigma over ``present`` samples at ``rate_hz`` rests on:
+    ``2 pi f_c T`` for an output of -3 dB bandwidth ``bandwidth_hz`` = f_c over T = present / rate s, at
+    most ``present``; ``present`` for an unfiltered output (``bandwidth_hz`` None). See the module notes."""
+    if not bandwidth_hz:
+        return float(present)
+    return float(min(present, 2.0 * math.pi * bandwidth_hz * present / rate_hz))
+
+
+def std_rel_error(n_eff: float) -> float:
+    """Relative standard error of the standard deviation of ``n_eff`` independent normal samples,
+    ``1 / sqrt(2 (n_eff - 1))`` (inf for 1 or fewer, NaN for NaN)."""
+    if math.isnan(n_eff):
+        return math.nan
+    return 1.0 / math.sqrt(2.0 * (n_eff - 1.0)) if n_eff > 1.0 else math.inf
 
 
 def output_allan(x: np.ndarray, rate_hz: float) -> AllanResult:
@@ -115,5 +161,8 @@ def output_metrics(
     """The :class:`OutputMetrics` of output ``x`` and its Allan deviation; the ARW level is read for
     ``read_at_hz`` when given (a smoothed VG: its filter's bandwidth), else for ``bandwidth_hz``."""
     allan = output_allan(x, rate_hz)
-    found = levels(allan, read_at_hz if read_at_hz is not None else bandwidth_hz)
-    return OutputMetrics(present_std(x[warmup:]), *found, bandwidth_hz, dynamic_rms), allan
+    filtered_hz = read_at_hz if read_at_hz is not None else bandwidth_hz
+    found = levels(allan, filtered_hz)
+    used = x[warmup:]
+    n_eff = independent_samples(int(np.count_nonzero(np.isfinite(used))), rate_hz, filtered_hz)
+    return OutputMetrics(present_std(used), *found, bandwidth_hz, dynamic_rms, n_eff), allan

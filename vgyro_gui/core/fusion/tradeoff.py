@@ -4,10 +4,11 @@
 sweep with the run's own noise terms and correlation (so only the bandwidth changes), on the first
 :data:`SWEEP_MAX_SAMPLES` samples of the record (328 s at 100 Hz; the filters settle within
 1 / (2 pi f) = 16 s at the sweep's lowest bandwidth, 0.01 Hz), so that its cost stays bounded on long
-records. A bandwidth that no omega step reaches for these gyros (a large rate random walk K makes
-even the smallest step fast) is left out and listed; the others are still drawn. The paper's VG1 and
-VG2 (the run's own omega step) are the points ``(vg1_bandwidth_hz, vg1_std)`` and
-``(vg2_bandwidth_hz, vg2_std)`` of the run itself.
+records. At a bandwidth where that part is short for it, the 1-sigma rest on few independent samples
+(:mod:`.metrics`): those bandwidths are listed as doubtful. A bandwidth that no omega step reaches
+for these gyros (a large rate random walk K makes even the smallest step fast) is left out and
+listed; the others are still drawn. The paper's VG1 and VG2 (the run's own omega step) are the
+points ``(vg1_bandwidth_hz, vg1_std)`` and ``(vg2_bandwidth_hz, vg2_std)`` of the run itself.
 """
 
 from __future__ import annotations
@@ -31,12 +32,15 @@ SWEEP_KEYS = ("vg1", "vg2", "mean_lowpass", "weighted_mean_lowpass", "full_model
 @dataclass(frozen=True, eq=False)
 class Tradeoff:
     """1-sigma (deg/s) of each method (:data:`SWEEP_KEYS`) at each bandwidth (Hz) of ``bandwidths_hz``,
-    over the first ``samples`` samples; ``unreachable_hz``: the sweep's bandwidths no omega step reaches."""
+    over the first ``samples`` samples; ``unreachable_hz``: the sweep's bandwidths no omega step reaches;
+    ``doubtful_hz``: those of ``bandwidths_hz`` where a method's 1-sigma is doubtful
+    (``OutputMetrics.doubtful``: too few independent samples for the bandwidth)."""
 
     bandwidths_hz: np.ndarray
     std: dict[str, np.ndarray]
     samples: int
     unreachable_hz: tuple[float, ...] = ()
+    doubtful_hz: tuple[float, ...] = ()
 
     def to_dict(self) -> dict[str, object]:
         """JSON-ready form."""
@@ -45,6 +49,7 @@ class Tradeoff:
             "std": {key: values.tolist() for key, values in self.std.items()},
             "samples": self.samples,
             "unreachable_hz": list(self.unreachable_hz),
+            "doubtful_hz": list(self.doubtful_hz),
         }
 
 
@@ -71,6 +76,7 @@ def tradeoff_sweep(result, data: np.ndarray, progress: ProgressCallback | None =
     base = FusionOptions(warmup_fraction=result.warmup_samples / result.samples, dynamic=False)
     base = replace(base, quantization_in_r=result.quantization_in_r)
     reached = np.zeros(bandwidths.size, dtype=bool)
+    doubtful = []
     first_refusal: DataError | None = None
     report(progress, 0.0)
     for i, hz in enumerate(bandwidths):
@@ -90,9 +96,11 @@ def tradeoff_sweep(result, data: np.ndarray, progress: ProgressCallback | None =
         reached[i] = True
         for key in SWEEP_KEYS:
             std[key][i] = run.metrics[key].std
+        if any(run.metrics[key].doubtful for key in SWEEP_KEYS):
+            doubtful.append(float(hz))
     report(progress, 1.0)
     if not reached.any() and first_refusal is not None:
         raise DataError(f"no bandwidth of the sweep is reachable: {first_refusal}")
     unreachable = tuple(float(hz) for hz in bandwidths[~reached])
     kept = {key: values[reached] for key, values in std.items()}
-    return Tradeoff(bandwidths[reached], kept, int(part.shape[0]), unreachable)
+    return Tradeoff(bandwidths[reached], kept, int(part.shape[0]), unreachable, tuple(doubtful))

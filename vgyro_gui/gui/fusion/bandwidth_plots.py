@@ -19,6 +19,7 @@ from PySide6.QtCore import Qt
 
 from vgyro_gui.core.display_units import rate_scale
 from vgyro_gui.core.fusion.comparison import frequency_responses
+from vgyro_gui.core.fusion.metrics import DOUBTFUL_STD_ERROR
 from vgyro_gui.core.fusion.pipeline import FusionResult
 from vgyro_gui.core.fusion.tradeoff import Tradeoff, tradeoff_sweep
 from vgyro_gui.gui.widgets.palette import OUTPUT_COLOURS
@@ -154,15 +155,26 @@ class TradeoffPage:
 
     def _draw(self, tradeoff: Tradeoff) -> None:
         self._sweep = tradeoff
+        doubtful = np.isin(tradeoff.bandwidths_hz, tradeoff.doubtful_hz)
         for key, std in tradeoff.std.items():
+            colour = METHOD_STYLE[key][1]
+            # a doubtful 1-sigma (few independent samples at that bandwidth) is a hollow point
             self.curves[key] = self.plot.plot(
                 tradeoff.bandwidths_hz, np.asarray(std) * self._scale, pen=_pen(key),
-                name=METHOD_STYLE[key][0], symbol="o", symbolSize=6, symbolBrush=METHOD_STYLE[key][1],
-                symbolPen=None,
+                name=METHOD_STYLE[key][0], symbol="o", symbolSize=7,
+                symbolBrush=[pg.mkBrush("w" if d else colour) for d in doubtful],
+                symbolPen=[pg.mkPen(colour, width=1.5) if d else pg.mkPen(None) for d in doubtful],
             )  # fmt: skip
         out_of_reach = ", ".join(f"{hz:g}" for hz in tradeoff.unreachable_hz)
         beyond = f"; {out_of_reach} Hz: no omega step reaches it with these gyros" if out_of_reach else ""
-        self._title(f"sweep on the first {tradeoff.samples:,} samples{beyond}")
+        short = ", ".join(f"{hz:g}" for hz in tradeoff.doubtful_hz)
+        doubt = (
+            f"; hollow, {short} Hz: the record is short for that bandwidth, the 1σ rest on few independent"
+            f" samples (more than ±{DOUBTFUL_STD_ERROR:.0%})"
+            if short
+            else ""
+        )
+        self._title(f"sweep on the first {tradeoff.samples:,} samples{beyond}{doubt}")
 
     def _title(self, note: str) -> None:
         if self._run is None or not shiboken6.isValid(self.plot):

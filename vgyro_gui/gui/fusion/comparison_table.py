@@ -5,12 +5,11 @@ display unit of :meth:`ComparisonTable.set_units` (the levels in SI with rad/s).
 from __future__ import annotations
 
 from PySide6.QtCore import Qt
-from PySide6.QtGui import QColor
-from PySide6.QtWidgets import QHeaderView, QTableWidget, QTableWidgetItem
+from PySide6.QtWidgets import QHeaderView, QTableWidget
 
 from vgyro_gui.core.display_units import coefficient_unit, rate_scale
 from vgyro_gui.core.fusion.pipeline import FusionResult
-from vgyro_gui.gui.fusion.lag import LAG_BACKGROUND, lag_warning
+from vgyro_gui.gui.fusion.cell_warnings import doubt_warning, lag_warning, table_item
 
 #: row labels of the metrics' keys
 LABELS = {
@@ -45,8 +44,9 @@ def columns(units: str = "deg/s") -> tuple[str, ...]:
 
 #: the headers in deg/s (the report's)
 COLUMNS = columns()
-#: the column of the turntable RMS (flagged when the output lags, :mod:`.lag`)
-RMS_COLUMN = 4
+#: the columns of the 1-sigma (flagged when doubtful) and of the turntable RMS (flagged when the
+#: output lags), :mod:`.cell_warnings`
+STD_COLUMN, RMS_COLUMN = 1, 4
 
 
 def comparison_rows(r: FusionResult, units: str = "deg/s") -> list[list[str]]:
@@ -92,12 +92,13 @@ class ComparisonTable(QTableWidget):
         self.setRowCount(len(rows))
         for row, (key, cells) in enumerate(zip(r.metrics, rows)):
             # every output here but the plain mean is filtered to the bandwidth: it may lag
-            lag = None if key == "mean" else lag_warning(r, r.metrics[key].dynamic_rms, self.units)
+            m = r.metrics[key]
+            warnings = {
+                STD_COLUMN: doubt_warning(m),
+                RMS_COLUMN: None if key == "mean" else lag_warning(r, m.dynamic_rms, self.units),
+            }
             for col, text in enumerate(cells):
-                item = QTableWidgetItem(text + (" ⚠" if lag and col == RMS_COLUMN else ""))
-                if lag and col == RMS_COLUMN:
-                    item.setBackground(QColor(LAG_BACKGROUND))
-                    item.setToolTip(lag)
+                item = table_item(text, warnings.get(col))
                 item.setTextAlignment((Qt.AlignLeft if col == 0 else Qt.AlignRight) | Qt.AlignVCenter)
                 self.setItem(row, col, item)
 

@@ -9,7 +9,7 @@ the report's texts are in deg/s, the functions' default).
 from __future__ import annotations
 
 from PySide6.QtCore import Qt
-from PySide6.QtGui import QColor, QFont
+from PySide6.QtGui import QFont
 from PySide6.QtWidgets import (
     QFrame,
     QHBoxLayout,
@@ -17,7 +17,6 @@ from PySide6.QtWidgets import (
     QLabel,
     QScrollArea,
     QTableWidget,
-    QTableWidgetItem,
     QTabWidget,
     QVBoxLayout,
     QWidget,
@@ -26,8 +25,8 @@ from PySide6.QtWidgets import (
 from vgyro_gui.core.display_units import rate_scale
 from vgyro_gui.core.fusion.diagnosis import why_text
 from vgyro_gui.core.fusion.pipeline import FusionResult
+from vgyro_gui.gui.fusion.cell_warnings import doubt_warning, lag_warning, table_item
 from vgyro_gui.gui.fusion.comparison_table import ComparisonTable
-from vgyro_gui.gui.fusion.lag import LAG_BACKGROUND, lag_warning
 from vgyro_gui.gui.widgets.table_copy import install_copy
 
 #: the paper's ratios VG1/VG2 on 6,000, 60,000 and 90,000 samples (Section 5)
@@ -180,20 +179,18 @@ class FusionResults(QWidget):
         rows = result_rows(r)
         self.table.setRowCount(len(rows))
         for row, (label, std, rms) in enumerate(rows):
-            lag = lag_warning(r, rms, units) if label.startswith("VG") else None
+            vg = label.startswith("VG")
+            doubt = doubt_warning(r.metrics.get(label[:3].lower())) if vg else None
             cells = (
-                label,
-                fmt(std * scale),
-                f"{std / r.mean_std:.3g}" if r.mean_std > 0 else "—",
-                fmt(None if rms is None else rms * scale) + (" ⚠" if lag else ""),
+                (label, None),
+                (fmt(std * scale), doubt),
+                (f"{std / r.mean_std:.3g}" if r.mean_std > 0 else "—", None),
+                (fmt(None if rms is None else rms * scale), lag_warning(r, rms, units) if vg else None),
             )
-            for col, text in enumerate(cells):
-                item = QTableWidgetItem(text)
-                if lag and col == len(cells) - 1:
-                    item.setBackground(QColor(LAG_BACKGROUND))
-                    item.setToolTip(lag)
+            for col, (text, warning) in enumerate(cells):
+                item = table_item(text, warning)
                 item.setTextAlignment((Qt.AlignLeft if col == 0 else Qt.AlignRight) | Qt.AlignVCenter)
-                if label.startswith("VG"):
+                if vg:
                     bold = item.font()
                     bold.setBold(True)
                     item.setFont(bold)
