@@ -175,3 +175,50 @@ def test_a_time_unit_is_implied_only_when_seconds_are_impossible_and_one_unit_fi
     else:
         assert f"t read in {unit}" in implied[0]
         assert recording.rate_hz == pytest.approx(1.0 / (step * TIME_UNITS[unit]))
+
+
+def test_a_header_in_another_language_gives_its_time_by_its_unit_and_its_rates_by_theirs(tmp_path):
+    w = white(3)
+    header = "Zeit [s],Drehrate X [rad/s],Drehrate Y [rad/s],Drehrate Z [rad/s]"
+    rows = [[f"{k * 0.01:.2f}", *(f"{x:.17g}" for x in wi)] for k, wi in enumerate(w)]
+    recording = load_recording(write(tmp_path / "messung.csv", header, rows))
+    assert recording.names == ("Drehrate X", "Drehrate Y", "Drehrate Z")  # the time is no gyro
+    assert recording.units == "rad/s" and recording.rate_hz == pytest.approx(100.0)
+    np.testing.assert_allclose(recording.gyros, np.degrees(w), rtol=1e-12)
+
+
+def test_gyro_columns_in_different_units_are_each_read_in_their_own(tmp_path):
+    w = white(3)
+    header = "t,gx [rad/s],gy [deg/s],gz [deg/h]"
+    scaled = w * [1.0, math.degrees(1.0), 3600 * math.degrees(1.0)]  # all the same rates, three units
+    rows = [[f"{k * 0.01:.2f}", *(f"{x:.17g}" for x in wi)] for k, wi in enumerate(scaled)]
+    recording = load_recording(write(tmp_path / "mixed.csv", header, rows))
+    np.testing.assert_allclose(recording.gyros, np.degrees(w), rtol=1e-12)
+    assert recording.names == ("gx", "gy", "gz") and recording.units == "deg/s"
+    assert any("'gx [rad/s]' in rad/s, 'gy [deg/s]' in deg/s" in note for note in recording.warnings)
+
+
+def test_a_gyro_column_without_the_unit_the_others_declare_is_refused(tmp_path):
+    rows = [[f"{k * 0.01:.2f}", *wi] for k, wi in enumerate(white(3))]
+    with pytest.raises(DataError, match=r"mixed.csv line 1: the gyro columns 'gx \[rad/s\]', 'gy \[rad/s\]'"):
+        load_recording(write(tmp_path / "mixed.csv", "t,gx [rad/s],gy [rad/s],gz", rows))
+
+
+def test_a_gyro_column_that_rises_at_every_row_is_said_to_look_like_a_clock(tmp_path):
+    rows = [[f"{k * 0.01:.2f}", *wi] for k, wi in enumerate(white(3))]
+    recording = load_recording(write(tmp_path / "log.csv", "ts,gx,gy,gz", rows))
+    assert any(
+        "column 'ts' rises at every row" in note and "--time-column 'ts'" in note
+        for note in recording.warnings
+    )
+    assert not any(
+        "rises at every row" in note
+        for note in load_recording(write(tmp_path / "b.csv", "t,gx,gy,gz", rows)).warnings
+    )
+
+
+def test_units_given_against_the_header_s_are_used_and_said(tmp_path):
+    rows = [[f"{k * 0.01:.2f}", *wi] for k, wi in enumerate(white(2))]
+    recording = load_recording(write(tmp_path / "r.csv", "t,gx [rad/s],gy [rad/s]", rows), units="deg/s")
+    assert recording.units == "deg/s"
+    assert "r.csv: units deg/s as given, not rad/s as line 1 (column names) says" in recording.warnings

@@ -10,7 +10,11 @@ read here are general patterns, not one file's names:
   ``gx_dps``, ``#timestamp [ns]``, ``Time (s)``, ``time_us``. A unit that is declared is used; one that
   is not stays the file's (or ``--units``').
 - **Time columns**: ``t`` first, else a name such as ``time``, ``timestamp``, ``stamp`` or ``seconds``
-  (with any unit).
+  (with any unit), else the first name declaring a time unit, in whatever language (``Zeit [s]``,
+  ``tiempo (s)``): a column in seconds is never a rate, nor a temperature.
+- **Units per gyro column**: columns may declare different units, each then read in its own; a gyro
+  column without a unit beside others that declare one is refused (:mod:`.readers`), since reading it
+  in the wrong one is off by 57.3.
 - **Sequence counters**: ``seq``, ``PacketCounter``, ``packet_counter``, ``sample_counter``.
 - **Not channels**: a vector's magnitude (``Absolute (rad/s)``, ``norm``), integration intervals
   (``*_integral_dt``), clipping counters (``*_clipping``), time columns other than the one read as
@@ -106,6 +110,8 @@ class ColumnRoles:
         the names stay distinct; else as in the header.
     rate_units : str or None
         The unit every gyro column's name declares (``"deg/s"``, ``"rad/s"``, ``"deg/h"``), else None.
+    gyro_units : list of (str or None)
+        The unit each gyro column's name declares (None where it declares none), as ``gyros``.
     aux : list of int
         Accelerometer, temperature and magnetometer columns.
     ignored : list of int
@@ -121,6 +127,7 @@ class ColumnRoles:
     gyros: list[int] = field(default_factory=list)
     names: list[str] = field(default_factory=list)
     rate_units: str | None = None
+    gyro_units: list[str | None] = field(default_factory=list)
     aux: list[int] = field(default_factory=list)
     ignored: list[int] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
@@ -168,6 +175,12 @@ def _is_time(column: Column) -> bool:
     return column.base in _TIME_NAMES or (column.base == "t" and column.unit is not None)
 
 
+def _has_time_unit(column: Column) -> bool:
+    """Whether ``column``'s name declares a time unit (``Zeit [s]``, ``Elapsed (s)``): a clock, in
+    whatever language it is named, never a rate."""
+    return time_unit(column.unit) is not None
+
+
 def assign_roles(
     names: Sequence[str],
     *,
@@ -210,6 +223,8 @@ def assign_roles(
         roles.time = lowered.index("t")
     else:
         roles.time = next((i for i, c in enumerate(columns) if _is_time(c)), None)
+        if roles.time is None:
+            roles.time = next((i for i, c in enumerate(columns) if _has_time_unit(c)), None)
     roles.host_time = lowered.index("host_t") if "host_t" in lowered else None
     roles.seq = next((i for i, c in enumerate(columns) if c.base in _SEQ_NAMES), None)
     if roles.time is not None:
@@ -220,7 +235,7 @@ def assign_roles(
         if i in taken:
             continue
         why = None if chosen is not None and i in chosen else _not_a_channel(column)
-        if why is None and aux_unit(column.name) is not None:
+        if why is None and aux_unit(column.name) is not None and not _has_time_unit(column):
             roles.aux.append(i)
         elif why is None and chosen is not None and i not in chosen:
             why = "not in --gyro-columns"
@@ -231,12 +246,14 @@ def assign_roles(
             roles.gyros.append(i)
     if chosen is not None:
         roles.gyros = [i for i in chosen if i not in taken]
-    units = {rate_unit(columns[i].unit) for i in roles.gyros}
+    roles.gyro_units = [rate_unit(columns[i].unit) for i in roles.gyros]
+    units = set(roles.gyro_units)
     if len(units) == 1 and None not in units:
         roles.rate_units = units.pop()
     stems = [c.stem for c in columns]
     distinct = len({stem.lower() for stem in stems}) == len(stems)
-    roles.names = stems if roles.rate_units is not None and distinct else list(names)
+    every_unit_said = bool(roles.gyro_units) and None not in roles.gyro_units  # the unit then leaves the name
+    roles.names = stems if every_unit_said and distinct else list(names)
     return roles
 
 
@@ -247,6 +264,7 @@ def _not_a_channel(column: Column) -> str | None:
             return why
     if column.base in _MAGNITUDES:
         return "a magnitude"
-    if _is_time(column) or "time" in column.base or column.base.endswith("_elapsed"):
+    clock = _is_time(column) or _has_time_unit(column)
+    if clock or "time" in column.base or column.base.endswith("_elapsed"):
         return "a time column not read as t; name it with --time-column"
     return None

@@ -283,6 +283,9 @@ def _choose(
     in_file = source.metadata.get(key)
     in_sidecar = None if sidecar is None else sidecar.values.get(key)
     if argument is not None:
+        if in_file is not None and not _same(argument, in_file[0]):
+            said = f"{in_file[0]} as {in_file[1]} says"
+            source.warnings.append(f"{source.name}: {key} {argument} as given, not {said}")
         return argument, f"{source.name} ({key} given)"
     if in_file is not None:
         if in_sidecar is not None and not _same(in_sidecar, in_file[0]):

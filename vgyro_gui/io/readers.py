@@ -152,6 +152,8 @@ def source_from_table(
         time_unit=roles.time_unit,
         foreign_time=roles.time is not None and table.names[roles.time].strip().lower() != "t",
     )
+    if roles.rate_units is None and any(roles.gyro_units):
+        _each_in_its_unit(table, roles, where, source.warnings)
     if roles.rate_units is not None:
         declared = metadata.setdefault(
             "units", (roles.rate_units, f"line {table.header_line} (column names)")
@@ -171,7 +173,48 @@ def source_from_table(
     if roles.seq is not None:
         source.seq = integer_column(source, table.values[:, roles.seq], table.names[roles.seq])
     check_time(source, table.unterminated_last)
+    _warn_of_clocks(source, table.names, roles.gyros, table.values)
     return source
+
+
+def _each_in_its_unit(table: Table, roles, where: str, warnings: list[str]) -> None:
+    """Gyro columns whose names declare different rate units: each converted to deg/s in place (and
+    ``roles.rate_units`` set to it); a DataError when some declare a unit and others none (a column
+    read in the wrong unit is off by 57.3)."""
+    from vgyro_gui.core.preprocess import to_deg_per_s
+
+    names = [table.names[i] for i in roles.gyros]
+    bare = [n for n, u in zip(names, roles.gyro_units) if u is None]
+    if bare:
+        declared = ", ".join(f"'{n}'" for n, u in zip(names, roles.gyro_units) if u is not None)
+        raise DataError(
+            f"{where}: the gyro columns {declared} declare their units but {', '.join(map(repr, bare))} "
+            "not: say each gyro column's unit in its name (e.g. 'gz [deg/s]'), or choose the columns "
+            "with --gyro-columns"
+        )
+    for i, unit in zip(roles.gyros, roles.gyro_units):
+        table.values[:, i] = to_deg_per_s(table.values[:, i], unit)
+    roles.rate_units = "deg/s"
+    said = ", ".join(f"'{n}' in {u}" for n, u in zip(names, roles.gyro_units))
+    warnings.append(f"{where}: the gyro columns declare different units ({said}): each converted to deg/s")
+
+
+#: rows from which a gyro column rising at every row is taken for a clock (a static rate does not)
+CLOCK_ROWS = 100
+
+
+def _warn_of_clocks(source: Source, names: tuple[str, ...], gyros: list[int], values: NDArray) -> None:
+    """A warning for each gyro column that rises at every one of its (at least :data:`CLOCK_ROWS`)
+    rows: a time or a counter named in a way vgyro does not know, not a rate."""
+    if len(values) < CLOCK_ROWS:
+        return
+    for i in gyros:
+        column = values[:, i]
+        if np.all(column[1:] > column[:-1]):
+            source.warnings.append(
+                f"{source.name}: column '{names[i]}' rises at every row, as a clock or a counter does, "
+                f"yet is read as a gyro: if it is the time, say --time-column '{names[i]}'"
+            )
 
 
 def _columns(indices: list[int]) -> slice | list[int]:
