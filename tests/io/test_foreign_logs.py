@@ -221,4 +221,6 @@ def test_units_given_against_the_header_s_are_used_and_said(tmp_path):
     rows = [[f"{k * 0.01:.2f}", *wi] for k, wi in enumerate(white(2))]
     recording = load_recording(write(tmp_path / "r.csv", "t,gx [rad/s],gy [rad/s]", rows), units="deg/s")
     assert recording.units == "deg/s"
-    assert "r.csv: units deg/s as given, not rad/s as line 1 (column names) says" in recording.warnings
+    assert recording.warnings == (
+        f"{tmp_path / 'r.csv'}: units deg/s as given, not rad/s as line 1 (column names) says",
+    )
