@@ -224,3 +224,21 @@ def test_units_given_against_the_header_s_are_used_and_said(tmp_path):
     assert recording.warnings == (
         f"{tmp_path / 'r.csv'}: units deg/s as given, not rad/s as line 1 (column names) says",
     )
+
+
+def test_accelerometer_columns_in_g_are_converted_and_a_triad_in_g_unsaid_is_warned_of(tmp_path):
+    w, a = white(3), white(3, seed=4) * 0.01 + [0.0, 0.0, 1.0]  # at rest, z up, in g
+    rows = [[f"{k * 0.01:.2f}", *wi, *ai] for k, (wi, ai) in enumerate(zip(w, a))]
+    said = load_recording(write(tmp_path / "g.csv", "t,gx,gy,gz,acc_x [g],acc_y [g],acc_z [g]", rows))
+    assert sorted(said.aux) == ["acc_x", "acc_y", "acc_z"]
+    np.testing.assert_allclose(said.aux["acc_z"], a[:, 2] * 9.80665, rtol=1e-12)
+    assert not any("are they in g?" in note for note in said.warnings)
+    unsaid = load_recording(write(tmp_path / "u.csv", "t,gx,gy,gz,acc_x,acc_y,acc_z", rows))
+    assert any(
+        "the accelerometer averages 1 in m/s^2" in note and "are they in g?" in note
+        for note in unsaid.warnings
+    )
+    with pytest.raises(
+        DataError, match=r"unit 'furlong' of column 'acc_x \[furlong\]' is not one of m/s\^2, g, mg"
+    ):
+        load_recording(write(tmp_path / "f.csv", "t,gx,gy,gz,acc_x [furlong],acc_y,acc_z", rows))

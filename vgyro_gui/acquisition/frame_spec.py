@@ -27,6 +27,7 @@ from vgyro_gui.acquisition.checksums import CHECKSUMS
 from vgyro_gui.acquisition.protocol_common import RATE_UNITS
 from vgyro_gui.assets import resource_path
 from vgyro_gui.errors import DataError
+from vgyro_gui.io.column_roles import AUX_UNIT_FACTORS
 
 #: binary field types -> (numpy/struct code, bytes, integer)
 TYPES: dict[str, tuple[str, int, bool]] = {
@@ -37,12 +38,7 @@ TYPES: dict[str, tuple[str, int, bool]] = {
 }  # fmt: skip
 BYTE_ORDERS = {"little": "<", "big": ">"}
 #: channel roles -> the units their scale may be given in, as factors to the recorded unit
-CHANNEL_UNITS: dict[str, dict[str, float]] = {
-    "gyro": RATE_UNITS,
-    "acc": {"m/s^2": 1.0, "g": 9.80665, "mg": 9.80665e-3},
-    "temp": {"degC": 1.0},
-    "mag": {"uT": 1.0, "nT": 1e-3, "mG": 0.1, "gauss": 100.0},
-}
+CHANNEL_UNITS: dict[str, dict[str, float]] = {"gyro": RATE_UNITS, **AUX_UNIT_FACTORS}
 #: the other roles: the counter, the timestamp, the checksum, a constant, a field to skip
 ROLES = (*CHANNEL_UNITS, "seq", "time", "checksum", "ignore")
 AUX_ROLES = ("acc", "temp", "mag")

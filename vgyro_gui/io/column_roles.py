@@ -79,6 +79,12 @@ _MAGNITUDES = ("absolute", "norm", "magnitude", "abs")
 _ACCEL = re.compile(r"^a_(?:[a-z]+_)*[xyz]$")
 #: name prefixes (lower case) of auxiliary columns -> their unit: accelerometer, temperature, magnetometer
 AUX_PREFIXES = {"acc": "m/s^2", "temp": "degC", "mag": "uT"}
+#: per auxiliary channel, the units it may come in -> the factor to its unit of :data:`AUX_PREFIXES`
+AUX_UNIT_FACTORS: dict[str, dict[str, float]] = {
+    "acc": {"m/s^2": 1.0, "g": 9.80665, "mg": 9.80665e-3},
+    "temp": {"degC": 1.0, "°C": 1.0, "C": 1.0},
+    "mag": {"uT": 1.0, "µT": 1.0, "nT": 1e-3, "mG": 0.1, "gauss": 100.0},
+}
 _UNIT_GROUP = re.compile(r"\s*[\[(]([^\])]*)[\])]\s*$")
 
 
@@ -169,6 +175,25 @@ def aux_unit(name: str) -> str | None:
     lowered = name.strip().lower()
     unit = next((unit for prefix, unit in AUX_PREFIXES.items() if lowered.startswith(prefix)), None)
     return unit or ("m/s^2" if _ACCEL.match(split_name(name).base) else None)
+
+
+def aux_factor(name: str) -> tuple[float, str | None]:
+    """``(factor, unit)``: what the auxiliary column called ``name`` is multiplied by to be in its
+    channel's unit (:data:`AUX_PREFIXES`), and the unit its name declares (``"acc_x [g]"`` ->
+    ``(9.80665, "g")``); ``(1.0, None)`` when it declares none. ValueError for a unit not known for it."""
+    unit = split_name(name).unit
+    channel = aux_unit(name)
+    if unit is None or channel is None:
+        return 1.0, None
+    role = next(role for role, u in AUX_PREFIXES.items() if u == channel)
+    factors = {key.lower().replace(" ", ""): value for key, value in AUX_UNIT_FACTORS[role].items()}
+    spelled = unit.replace(" ", "").replace("²", "^2").replace("s2", "s^2").replace("s^-2", "/s^2")
+    factor = factors.get(spelled.lower()) or factors.get(spelled.lower().replace("m/s/s", "m/s^2"))
+    if factor is None:
+        raise ValueError(
+            f"unit {unit!r} of column {name!r} is not one of {', '.join(AUX_UNIT_FACTORS[role])}"
+        )
+    return factor, unit
 
 
 def _is_time(column: Column) -> bool:

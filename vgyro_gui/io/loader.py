@@ -50,7 +50,7 @@ from vgyro_gui.io.clock import (
     implied_time_unit,
     measure_clock,
 )
-from vgyro_gui.io.column_roles import AUX_PREFIXES, aux_unit
+from vgyro_gui.io.column_roles import AUX_PREFIXES, AUX_UNIT_FACTORS, aux_factor, aux_unit, split_name
 from vgyro_gui.io.csv_stream import read_table
 from vgyro_gui.io.files import open_bounded, recording_byte_limit
 from vgyro_gui.io.gaps import Gap, find_gaps, seq_positions
@@ -264,7 +264,25 @@ def split_aux(source: Source) -> dict[str, NDArray[np.float64]]:
     is_aux = [aux_unit(n) is not None for n in source.names]
     if not any(is_aux):
         return {}
-    aux = {n: source.gyros[:, i] for i, n in enumerate(source.names) if is_aux[i]}
+    aux = {}
+    for i, name in enumerate(source.names):
+        if not is_aux[i]:
+            continue
+        try:
+            factor, unit = aux_factor(name)
+        except ValueError as exc:
+            raise DataError(f"{source.name}: {exc}") from None
+        if unit is None:
+            aux[name] = source.gyros[:, i]
+            continue
+        aux[split_name(name).stem] = (
+            source.gyros[:, i] * factor
+        )  # in its channel's unit: the unit leaves the name
+        if factor != 1.0:
+            source.warnings.append(
+                f"{source.name}: column '{name}' converted from {unit} to {aux_unit(name)}"
+            )
+    _check_gravity(source, aux)
     keep = [i for i, flag in enumerate(is_aux) if not flag]
     if not keep:
         raise DataError(
@@ -274,6 +292,20 @@ def split_aux(source: Source) -> dict[str, NDArray[np.float64]]:
     source.names = tuple(source.names[i] for i in keep)
     source.gyros = source.gyros[:, keep]
     return aux
+
+
+def _check_gravity(source: Source, aux: dict[str, NDArray[np.float64]]) -> None:
+    """A warning when an accelerometer triad (m/s^2) averages about 1 instead of 9.81: at rest it
+    measures gravity, so it is in g (a 9.8x error in its noise terms) unless its name says so."""
+    triad = [values for name, values in aux.items() if aux_unit(name) == "m/s^2"][:3]
+    if len(triad) < 3 or not len(triad[0]):
+        return
+    magnitude = float(np.linalg.norm([np.nanmean(values) for values in triad]))
+    if 0.5 < magnitude < 2.0:
+        source.warnings.append(
+            f"{source.name}: the accelerometer averages {magnitude:.3g} in m/s^2, where gravity alone is "
+            f"{AUX_UNIT_FACTORS['acc']['g']}: are they in g? Say it in their names (e.g. 'acc_x [g]')"
+        )
 
 
 def _choose(

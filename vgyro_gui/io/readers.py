@@ -173,7 +173,8 @@ def source_from_table(
     if roles.seq is not None:
         source.seq = integer_column(source, table.values[:, roles.seq], table.names[roles.seq])
     check_time(source, table.unterminated_last)
-    _warn_of_clocks(source, table.names, roles.gyros, table.values)
+    if roles.time is None:  # a time under a name vgyro does not know is then likely among the "gyros"
+        _warn_of_clocks(source, table.names, roles.gyros, table.values)
     return source
 
 
