@@ -242,3 +242,13 @@ def test_accelerometer_columns_in_g_are_converted_and_a_triad_in_g_unsaid_is_war
         DataError, match=r"unit 'furlong' of column 'acc_x \[furlong\]' is not one of m/s\^2, g, mg"
     ):
         load_recording(write(tmp_path / "f.csv", "t,gx,gy,gz,acc_x [furlong],acc_y,acc_z", rows))
+
+
+def test_a_wrapping_millisecond_counter_is_refused_in_its_unit_with_the_way_round(tmp_path):
+    stamps = (np.arange(ROWS) * 10) % 32768  # a 15-bit ms counter at 100 Hz wraps after 3277 rows
+    rows = [[s, *wi] for s, wi in zip(stamps, white(3))]
+    with pytest.raises(DataError) as refused:
+        load_recording(write(tmp_path / "w.csv", "timestamp_ms,gx,gy,gz", rows))
+    message = str(refused.value)
+    assert "w.csv line 3279: t = 2 ms is not after t = 32760 ms on line 3278" in message
+    assert "--time-column none --rate HZ" in message

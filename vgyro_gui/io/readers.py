@@ -390,9 +390,11 @@ def check_time(source: Source, unterminated_last: bool = False) -> None:
     if unterminated_last and row == len(source.t) - 1:
         drop_last_row(source, "its t does not increase")
         return
+    unit = source.time_unit or "s"  # the column's own unit: the values are still as written
     raise DataError(
-        f"{source.name} {source.locate(row)}: t = {source.t[row]:g} s is not after "
-        f"t = {source.t[row - 1]:g} s on {source.locate(row - 1)} (t must increase strictly)"
+        f"{source.name} {source.locate(row)}: t = {source.t[row]:g} {unit} is not after "
+        f"t = {source.t[row - 1]:g} {unit} on {source.locate(row - 1)} (t must increase strictly; a clock "
+        "that wraps, jumps back or repeats can be left out with --time-column none --rate HZ)"
     )
 
 
