@@ -17,5 +17,8 @@ def test_a_constant_gyro_names_the_file_and_the_gyro(capsys, tmp_path):
     status = main(["fuse", str(path)])
     _, err = capsys.readouterr()
     assert status == 2
-    gyro = "gyro3: the rate is constant over all 1000 samples: there is no noise to fit the noise terms to"
-    assert err == f"error: {path}: {gyro}\n"
+    gyro = (
+        "gyro3: the rate is constant over all 1000 samples: there is no noise to fit the noise terms to "
+        "(a stuck or dead channel? leave it out with --gyro-columns)"
+    )
+    assert err.endswith(f"\nerror: {path}: {gyro}\n") and err.startswith("note: gyro3 is stuck: one value")

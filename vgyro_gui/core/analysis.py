@@ -162,6 +162,12 @@ def analyze_array(
     rows = int(np.count_nonzero(complete))
     if rows < MIN_SAMPLES:
         raise DataError(f"{rows} samples, the noise analysis needs at least {MIN_SAMPLES}")
+    flat = [name for name, column in zip(names, data.T) if np.nanmin(column) == np.nanmax(column)]
+    if flat:
+        raise DataError(
+            f"{', '.join(flat)}: the rate is constant over all {data.shape[0]} samples: there is no noise "
+            "to fit the noise terms to (a stuck or dead channel? leave it out with --gyro-columns)"
+        )
     notes = []
     if settings.detrend_order is not None:
         data = _detrend_present(data, settings.detrend_order)
@@ -219,7 +225,12 @@ def analyze_recording(
             f"{where}{prepared.quality.samples_used} samples{what}, "
             f"the noise analysis needs at least {MIN_SAMPLES}"
         )
-    result = analyze_array(prepared.data, prepared.recording.rate_hz, recording.names, settings, progress)
+    try:
+        result = analyze_array(prepared.data, prepared.recording.rate_hz, recording.names, settings, progress)
+    except DataError as exc:
+        if recording.path is None:
+            raise
+        raise DataError(f"{recording.path}: {exc}") from None
     return RecordingAnalysis(
         result.rate_hz,
         prepared.quality.samples_used,

@@ -5,7 +5,8 @@ missing samples (``Recording.on_grid``), and the statistics skip or average over
 :mod:`vgyro_gui.core.allan.gapped`). ``segment="longest"`` keeps the older behaviour, the longest
 gap-free segment. A recording with fewer than :data:`MIN_PRESENT_FRACTION` of its span present is
 more gap than data and is refused. Spikes (:mod:`vgyro_gui.core.spikes`) are always looked for and
-reported; with ``despike`` they become missing cells of their gyro. A recording's spikes are found
+reported; with ``despike`` they become missing cells of their gyro. Stuck and clipped samples
+(:mod:`vgyro_gui.core.stuck`) are looked for and reported too, and kept. A recording's spikes are found
 once (:func:`spikes_of`): its analysis, its fusion and its other deviations all ask for them.
 """
 
@@ -18,25 +19,36 @@ from dataclasses import dataclass
 import numpy as np
 
 from vgyro_gui.core.spikes import Spikes, find_spikes
+from vgyro_gui.core.stuck import StuckSamples, find_stuck
 from vgyro_gui.errors import DataError
 
 #: fewest samples present over a recording's span, as a fraction, for it to be analysed
 MIN_PRESENT_FRACTION = 0.5
 SEGMENTS = ("all", "longest")
-#: the spikes found in each recording still in use (recordings are immutable), see :func:`spikes_of`
-_SPIKES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
-_SPIKES_LOCK = threading.Lock()  # a second thread asking for the same spikes waits for the first
+#: what was found in each recording still in use (recordings are immutable), see :func:`_found`
+_FOUND: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+_FOUND_LOCK = threading.Lock()  # a second thread asking for the same finding waits for the first
+
+
+def _found(recording, find):
+    """``find(recording.gyros)``, computed once per recording and ``find`` (an 8 h, 3-gyro record
+    takes about a second for the spikes; the analysis, the fusion and the other deviations each
+    prepare the same recording, some of them on the GUI thread)."""
+    with _FOUND_LOCK:
+        mine = _FOUND.setdefault(recording, {})
+        if find not in mine:
+            mine[find] = find(recording.gyros)
+        return mine[find]
 
 
 def spikes_of(recording) -> Spikes:
-    """:func:`~vgyro_gui.core.spikes.find_spikes` of ``recording.gyros``, computed once per recording
-    (an 8 h, 3-gyro record takes about a second; the analysis, the fusion and the other deviations
-    each prepare the same recording, some of them on the GUI thread)."""
-    with _SPIKES_LOCK:
-        found = _SPIKES.get(recording)
-        if found is None:
-            found = _SPIKES[recording] = find_spikes(recording.gyros)
-        return found
+    """:func:`~vgyro_gui.core.spikes.find_spikes` of ``recording.gyros``, once per recording."""
+    return _found(recording, find_spikes)
+
+
+def stuck_of(recording) -> StuckSamples:
+    """:func:`~vgyro_gui.core.stuck.find_stuck` of ``recording.gyros``, once per recording."""
+    return _found(recording, find_stuck)
 
 
 @dataclass(frozen=True)
@@ -62,6 +74,8 @@ class DataQuality:
         What the time column said (mean rate, jitter), when there was one.
     spike_t, spike_values : ndarray or None
         Time [s] and recorded rate [deg/s] of each spike (for marks on a plot).
+    stuck : StuckSamples or None
+        Stuck runs, rails and constant gyros (:mod:`vgyro_gui.core.stuck`), kept as recorded.
     """
 
     segment: str
@@ -76,6 +90,7 @@ class DataQuality:
     clock: object = None
     spike_t: np.ndarray | None = None
     spike_values: np.ndarray | None = None
+    stuck: StuckSamples | None = None
 
     @property
     def spike_count(self) -> int:
@@ -118,6 +133,9 @@ class DataQuality:
             "spike_gyros": [] if spikes is None else spikes.gyros.tolist(),
             "spike_deviations": [] if spikes is None else spikes.deviations.tolist(),
             "spike_t_s": [] if self.spike_t is None else self.spike_t.tolist(),
+            "stuck_runs": [vars(run) for run in self.stuck.runs] if self.stuck is not None else [],
+            "rails": [vars(rail) for rail in self.stuck.rails] if self.stuck is not None else [],
+            "constant_gyros": list(self.stuck.constant) if self.stuck is not None else [],
         }
 
 
@@ -166,6 +184,9 @@ def prepare(recording, segment: str = "all", despike: bool = False) -> Prepared:
         if despike:
             data = np.array(data, dtype=np.float64)  # on_grid may return the recording's own array
             data[np.flatnonzero(present)[spikes.rows], spikes.gyros] = np.nan
+    stuck = stuck_of(recording)
+    if stuck.count:
+        notes.append(stuck.note(recording.t, recording.names))
     quality = DataQuality(
         segment=segment,
         samples_used=recording.samples,
@@ -179,6 +200,7 @@ def prepare(recording, segment: str = "all", despike: bool = False) -> Prepared:
         clock=recording.clock,
         spike_t=recording.t[spikes.rows],
         spike_values=recording.gyros[spikes.rows, spikes.gyros],
+        stuck=stuck,
     )
     if recording.gaps:
         notes.append(f"gaps: {quality.summary()}; the statistics skip the missing samples")

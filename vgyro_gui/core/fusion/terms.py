@@ -85,12 +85,6 @@ def terms_analysis(
     correlation, of the data detrended at the paper's order 3); same parameters and errors."""
     data = np.asarray(data, dtype=float)
     names = list(names) if names is not None else default_names(data.shape[1])
-    flat = [name for name, column in zip(names, data.T) if np.ptp(column) == 0]
-    if flat:
-        raise DataError(
-            f"{', '.join(flat)}: the rate is constant over all {data.shape[0]} samples: "
-            "there is no noise to fit the noise terms to"
-        )
     return analyze_array(data, rate_hz, names, AnalysisSettings(detrend_order=detrend_order), progress)
 
 
