@@ -40,3 +40,11 @@ def test_no_bandwidth_in_reach_is_an_error_saying_so(run):
     hopeless = replace(result, terms=tuple(replace(t, K_deg_h15=t.K_deg_h15 * 1e12) for t in result.terms))
     with pytest.raises(DataError, match="no bandwidth of the sweep is reachable"):
         tradeoff_sweep(hopeless, data)
+
+
+def test_the_bandwidths_a_60_s_record_is_short_for_are_listed_as_doubtful(run):
+    result, data = run
+    sweep = tradeoff_sweep(result, data)
+    # 54 s after the warm-up hold 2 pi f T independent samples: fewer than 51 (±10 %) below 0.15 Hz
+    assert sweep.doubtful_hz == (0.03, 0.1)
+    assert sweep.to_dict()["doubtful_hz"] == [0.03, 0.1]

@@ -102,3 +102,16 @@ def test_coefficient_exports_never_replace_their_recording(tmp_path, writer):
     out.write_text("old\n")
     writer(out, export_of(str(recording)))  # the dialog asked before replacing: written and renamed
     assert out.read_text() != "old\n" and not list(tmp_path.glob(".*.tmp"))
+
+
+def test_the_coefficient_csv_carries_the_analysis_notes_as_comments(tmp_path):
+    from dataclasses import replace
+
+    export = replace(
+        export_of("rec.csv"), notes=("gyro1: poor fit: the noise model is rejected\n(chi2 = 9)",)
+    )
+    out = tmp_path / "c.csv"
+    write_coefficients_csv(out, export)
+    lines = out.read_text().splitlines()
+    assert "# note: gyro1: poor fit: the noise model is rejected (chi2 = 9)" in lines
+    assert next(line for line in lines if not line.startswith("#")).startswith("gyro,term,symbol")

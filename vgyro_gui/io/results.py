@@ -99,7 +99,8 @@ def coefficient_rows(export: CoefficientExport) -> list[dict[str, object]]:
 
 
 def write_coefficients_csv(path: str | Path, export: CoefficientExport) -> None:
-    """Coefficients as CSV (empty cells for no value); the source and settings as ``#`` comments."""
+    """Coefficients as CSV (empty cells for no value); the source, settings and the analysis's notes
+    (a rejected fit, spikes, stuck samples) as ``#`` comments."""
 
     def write(handle) -> None:
         handle.write(
@@ -107,6 +108,8 @@ def write_coefficients_csv(path: str | Path, export: CoefficientExport) -> None:
         )
         source = export.source or "live recording"
         handle.write(f"# source: {source}; {export.samples} samples at {export.rate_hz:g} Hz\n")
+        for note in export.notes:  # a rejected fit, spikes, stuck samples: they travel with the numbers
+            handle.write(f"# note: {' '.join(note.splitlines())}\n")
         writer = csv.DictWriter(handle, fieldnames=CSV_COLUMNS, lineterminator="\r\n")
         writer.writeheader()
         for row in coefficient_rows(export):
@@ -459,7 +462,14 @@ def fusion_to_json(result) -> dict[str, object]:
             "omega_std_source": result.omega_std_source,
             "quantization_in_r": result.quantization_in_r,
             "terms": [
-                {"name": t.name, "N": t.N_deg_rh, "K": t.K_deg_h15, "Q": t.Q_deg, "sources": t.sources}
+                {
+                    "name": t.name,
+                    "N": t.N_deg_rh,
+                    "K": t.K_deg_h15,
+                    "Q": t.Q_deg,
+                    "sources": t.sources,
+                    "fit_rejected": t.fit_rejected,
+                }
                 for t in result.terms
             ],
             "units": {"N": "deg/h^0.5", "K": "deg/h^1.5", "Q": "deg", "omega_std": "deg/s"},

@@ -44,6 +44,13 @@ def diagnosis(result, units: str = "deg/s") -> list[str]:
             f" {min(d.single_rms) * scale:.3g}"
             " for the best gyro (a larger σ' follows motion, at the cost of static 1σ)"
         )
+    rejected = [t.name for t in result.terms if t.fit_rejected]
+    if rejected:
+        notes.append(
+            f"the noise model of {', '.join(rejected)} was rejected (its joint fit does not describe its "
+            "Allan deviation): VG1 and VG2 are built on terms that may be wrong; give terms you trust (--params, "
+            "or the Fusion tab's terms)"
+        )
     short = short_record_note(result)
     if short:
         notes.append(short)

@@ -164,6 +164,7 @@ def fuse(
     rho = None if correlation is None else _checked_correlation(correlation, n)
     if rho is None and computed_correlation is not None:
         rho = _checked_correlation(computed_correlation, n)
+    analysis = None  # the noise-term analysis, when the terms are estimated here
     if terms is None:  # with gaps: on the complete rows, joined (see docs/fusion.md)
         measured = data[complete] if gaps else data
         analysis = terms_analysis(
@@ -173,6 +174,8 @@ def fuse(
         if rho is None and not gaps and _same_detrend(options, analysis.settings.correlation_detrend_order):
             rho = analysis.correlation  # that of the data as fused: not computed a second time
     used = checked_terms(names, terms)
+    if analysis is not None:
+        used = tuple(replace(u, fit_rejected=g.joint.rejected) for u, g in zip(used, analysis.gyros))
     report(progress, _STAGES[0])
     fused = _detrended(data, options.detrend_order, complete)
     if rho is None:  # of the data as fused (already detrended: not a second time), on the rows every gyro has

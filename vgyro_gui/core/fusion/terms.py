@@ -28,6 +28,8 @@ class GyroTermsUsed:
     identified: the 2-sigma upper bound is used), "not identified" (Q left out of R), "not available"
     (K: no value and no bound; 0 is used), or whatever a caller that edits them says ("edited").
     ``B_deg_h`` is the bias instability (deg/h) when identified, for the full-noise-model VG only.
+    ``fit_rejected``: the values come from a joint fit whose noise model was rejected (its chi-square
+    says it does not describe the gyro's Allan deviation), so the filters built on them are doubtful.
     """
 
     name: str
@@ -36,6 +38,7 @@ class GyroTermsUsed:
     Q_deg: float | None
     sources: dict[str, str] = field(default_factory=dict)
     B_deg_h: float | None = None
+    fit_rejected: bool = False
 
 
 def default_names(n: int) -> list[str]:
