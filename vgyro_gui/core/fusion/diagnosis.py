@@ -48,8 +48,8 @@ def diagnosis(result, units: str = "deg/s") -> list[str]:
     if rejected:
         notes.append(
             f"the noise model of {', '.join(rejected)} was rejected (its joint fit does not describe its "
-            "Allan deviation): VG1 and VG2 are built on terms that may be wrong; give terms you trust (--params, "
-            "or the Fusion tab's terms)"
+            "Allan deviation): VG1 and VG2 are built on terms that may be wrong; give terms you trust "
+            "(--params, or the Fusion tab's terms)"
         )
     short = short_record_note(result)
     if short:
