@@ -33,7 +33,12 @@ def test_table_shows_the_numbers_fuse_gives_for_the_same_inputs(tab):
     got = tab.last_run
     stds = [*expected.single_std, expected.mean_std, expected.vg1_std, expected.vg2_std]
     # what the user reads is exactly the core's numbers to the digits shown
-    assert [row[1] for row in tab.results.shown_table()] == [fmt(s) for s in stds]
+    table = tab.results.shown_table()
+    assert [row[1].removesuffix(" ⚠") for row in table] == [fmt(s) for s in stds]
+    # a VG's 1σ on too few independent samples for its bandwidth is flagged, with why in its tooltip
+    doubtful = [expected.metrics[key].doubtful for key in ("vg1", "vg2")]
+    assert [row[1].endswith(" ⚠") for row in table[-2:]] == doubtful and any(doubtful)
+    assert "independent samples" in tab.results.table.item(len(table) - 1, 1).toolTip()
     assert tab.results.ratio_label.text() == f"VG1 / VG2 = {fmt(expected.ratio, 4)}"
     # the streamed filters differ from run_filter's single call only in the last bits
     assert got.single_std == expected.single_std and got.mean_std == expected.mean_std

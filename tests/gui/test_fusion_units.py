@@ -43,6 +43,11 @@ def _curves(tab) -> list:
     return items
 
 
+def number(cell: str) -> str:
+    """A table cell's number, without the warning mark a flagged cell carries."""
+    return cell.removesuffix(" ⚠")
+
+
 def _shown(tab) -> dict:
     """Everything the switch changes, as drawn and read."""
     return {
@@ -67,13 +72,14 @@ def test_rad_s_rescales_every_table_and_plot_and_deg_s_comes_back_exactly(qtbot,
     assert tab.last_run is r  # no new run: the same result, shown in another unit
     # tables: each rate cell is the deg/s value x pi/180 (to the digits shown), headers name rad/s
     for old, new in zip(before["table"], after["table"]):
-        assert float(new[1]) == pytest.approx(float(old[1]) * RAD, rel=1e-4)
+        assert float(number(new[1])) == pytest.approx(float(number(old[1])) * RAD, rel=1e-4)
         assert new[2] == old[2]  # 1σ / mean's has no unit
-    assert after["table"][-1][1] == fmt(r.vg2_std * RAD)
+    assert number(after["table"][-1][1]) == fmt(r.vg2_std * RAD)
     assert after["headers"][1] == "1σ\n(rad/s)" and after["headers"][3] == "turntable RMS\n(rad/s)"
     levels = 0
     for row, m in zip(after["comparison"], r.metrics.values()):
-        assert float(row[1]) == pytest.approx(m.std * RAD, rel=1e-4)
+        assert float(number(row[1])) == pytest.approx(m.std * RAD, rel=1e-4)
+        assert row[1].endswith(" ⚠") == m.doubtful  # a 1σ on too few independent samples is flagged
         if m.arw_deg_rh is not None and m.bi_deg_h is not None:
             levels += 1
             assert float(row[2]) == pytest.approx(m.arw_deg_rh * RAD / 60, rel=1e-3)  # deg/√h -> rad/s^0.5
@@ -109,7 +115,7 @@ def test_the_next_run_shows_in_the_chosen_unit(qtbot, tab):
     with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS):
         tab.run()
     r = tab.last_run
-    assert tab.results.shown_table()[-2][1] == fmt(r.vg1_std * 3600)
+    assert number(tab.results.shown_table()[-2][1]) == fmt(r.vg1_std * 3600)
     np.testing.assert_array_equal(tab.plots.compare_curves[1].yData, r.vg2 * 3600)
     assert tab.plots.compare.getAxis("left").labelText == "rate (deg/h)"
     with pytest.raises(ValueError, match="unknown display unit"):
