@@ -151,12 +151,11 @@ def run(args: argparse.Namespace) -> int:
 
     rec = open_recording(args.file, topic=args.topic, min_samples=MIN_SAMPLES, **reading_options(args))
     given = fusion_input(rec, args.samples, segment=args.segment, despike=args.despike)
-    for warning in given.warnings:
-        sys.stderr.write(f"warning: {args.file}: {warning}\n")
-    if given.note:
+    for warning in given.warnings:  # the loader's name their file already
+        named = warning.startswith(f"{args.file}")
+        sys.stderr.write(f"warning: {warning}\n" if named else f"warning: {args.file}: {warning}\n")
+    if given.note:  # the gaps, spikes and stuck samples, as the analysis says them
         sys.stderr.write(f"note: {given.note}\n")
-    if given.quality is not None and (given.quality.gaps or given.quality.spike_count):
-        sys.stderr.write(f"note: {given.quality.summary()}\n")
     terms = None
     if args.params is not None:
         terms = read_analysis_terms(args.params, rec.names, by_order=args.params_by_order)
