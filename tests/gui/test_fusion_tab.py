@@ -39,6 +39,8 @@ def test_table_shows_the_numbers_fuse_gives_for_the_same_inputs(tab):
     doubtful = [expected.metrics[key].doubtful for key in ("vg1", "vg2")]
     assert [row[1].endswith(" ⚠") for row in table[-2:]] == doubtful and any(doubtful)
     assert "independent samples" in tab.results.table.item(len(table) - 1, 1).toolTip()
+    worst = max(expected.metrics[key].std_rel_error for key in ("vg1", "vg2"))
+    assert f"⚠ Each 1σ is uncertain by up to ±{worst:.0%} on this record" in tab.results.ratio_note.text()
     assert tab.results.ratio_label.text() == f"VG1 / VG2 = {fmt(expected.ratio, 4)}"
     # the streamed filters differ from run_filter's single call only in the last bits
     assert got.single_std == expected.single_std and got.mean_std == expected.mean_std

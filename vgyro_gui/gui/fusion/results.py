@@ -172,9 +172,14 @@ class FusionResults(QWidget):
             if paper
             else "the paper reports 1.43, 1.42 and 1.52 on 6,000, 60,000 and 90,000 samples"
         )
+        doubt = max(
+            (m.std_rel_error for key, m in r.metrics.items() if key in ("vg1", "vg2") and m.doubtful),
+            default=None,
+        )
         self.ratio_note.setText(
             f"VG2's 1σ is {fmt(r.ratio, 3)}× {better} than VG1's"
             f" ({fmt(r.vg2_std * scale, 4)} vs {fmt(r.vg1_std * scale, 4)} {units}); {reference}."
+            + (f" ⚠ Each 1σ is uncertain by up to ±{doubt:.0%} on this record (see Why)." if doubt else "")
         )
         rows = result_rows(r)
         self.table.setRowCount(len(rows))
