@@ -12,9 +12,11 @@ def when_shown(kind: type[QDialog], act: Callable[[QDialog], None]) -> None:
     """Call ``act(dialog)`` as soon as a modal dialog of type ``kind`` is up (polling every 50 ms)."""
 
     def poll() -> None:
-        dialog = QApplication.activeModalWidget()
-        if isinstance(dialog, kind):
-            act(dialog)
+        # among every window shown, not only the active modal one: another dialog (an error from a
+        # background job) may have opened on top of it, and the dialog waited for would then never come
+        shown = [w for w in QApplication.topLevelWidgets() if isinstance(w, kind) and w.isVisible()]
+        if shown:
+            act(shown[-1])
         else:
             QTimer.singleShot(50, poll)
 

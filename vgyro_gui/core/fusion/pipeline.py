@@ -183,6 +183,7 @@ def fuse(
     q_prime = rrw_covariance([t.K_deg_h15 for t in used], rho, period)
     quant = [t.Q_deg or 0.0 for t in used] if options.quantization_in_r else None
     r = arw_covariance([t.N_deg_rh for t in used], rho, period, quant)
+    _check_distinct(r, rho, names)
     warmup = int(options.warmup_fraction * samples)
 
     def vg1_at(omega_std: float) -> LinearGaussianModel:
@@ -434,6 +435,21 @@ def samples_needed(options: FusionOptions) -> int:
     while samples - int(fraction * samples) < arma:
         samples += 1
     return samples
+
+
+def _check_distinct(r: np.ndarray, rho: np.ndarray, names: Sequence[str]) -> None:
+    """A DataError naming the most correlated pair when the white noises' covariance ``r`` is
+    singular (two gyros with the same noise: one sensor recorded twice), which no filter can weigh."""
+    try:
+        np.linalg.cholesky(r)
+    except np.linalg.LinAlgError:
+        off = np.abs(rho - np.eye(len(rho)))
+        i, j = np.unravel_index(int(np.argmax(off)), off.shape)
+        raise DataError(
+            f"{names[i]} and {names[j]} have the same noise (correlation {rho[i, j]:+.4f}): one sensor "
+            "recorded twice? The filters cannot weigh them apart; fuse distinct gyros (--gyro-columns, "
+            "or one ROS topic with --topic)"
+        ) from None
 
 
 def _checked_correlation(rho: np.ndarray, n: int) -> np.ndarray:

@@ -1,0 +1,20 @@
+"""Two copies of one sensor are refused with a line naming them (their noise covariance is singular)."""
+
+from __future__ import annotations
+
+from bags import simulated_imu, write_ros2_bag
+
+from vgyro_gui.cli import main
+
+
+def test_a_bag_with_one_imu_under_two_topics_names_the_pair(capsys, tmp_path):
+    imu = simulated_imu(2000, 100.0, seed=4)
+    bag = write_ros2_bag(tmp_path / "bag", {"/imu/a": imu, "/imu/b": imu}, storage="mcap")
+    assert main(["fuse", str(bag)]) == 2
+    _, err = capsys.readouterr()
+    assert "Traceback" not in err
+    assert err.strip().splitlines()[-1] == (
+        f"error: {bag}: gyro_x:/imu/a and gyro_x:/imu/b have the same noise (correlation +1.0000): one "
+        "sensor recorded twice? The filters cannot weigh them apart; fuse distinct gyros (--gyro-columns, "
+        "or one ROS topic with --topic)"
+    )
