@@ -87,3 +87,10 @@ def test_the_analysis_says_so_and_its_json_lists_them(tmp_path):
     [run] = analysis.quality.to_dict()["stuck_runs"]
     assert (run["gyro"], run["start"], run["length"]) == (0, 10_000, 10_000)
     assert run["value"] == pytest.approx(x[10_000, 0], rel=1e-9)
+
+
+def test_the_gyros_with_stuck_or_clipped_samples_are_named_by_index():
+    x = np.random.default_rng(6).normal(size=(5_000, 3))
+    x[1_000:1_050, 1] = 2.0
+    x[:, 2] = 0.5
+    assert find_stuck(x).gyros == {1, 2}

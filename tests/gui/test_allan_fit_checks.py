@@ -128,3 +128,19 @@ def test_unsuggested_ranges_start_on_the_data_past_the_bandwidth_cut(qtbot, tab)
         assert g.allan.tau[0] <= r.tau_min < r.tau_max <= g.allan.tau[-1]
         if not r.enabled:
             assert r.tau_min >= g.joint.tau[0] * (1 - 1e-9)
+
+
+def test_a_gyro_stuck_for_half_its_record_has_every_fitted_term_flagged(qtbot, tmp_path):
+    x = simulate_array([GyroNoise(N=0.3), GyroNoise(N=0.3)], 20_000, RATE, seed=6)
+    x[10_000:, 1] = x[10_000, 1]
+    path = tmp_path / "stuck.csv"
+    write_recording(path, np.arange(20_000) / RATE, x, names=["good", "stuck"], rate_hz=RATE)
+    with shown_tab(qtbot) as tab:
+        analyse(qtbot, tab, load_recording(path))
+        panel = tab.fit_panel
+        wait_fits(qtbot, tab)
+        for mode in ("range", "joint"):
+            panel.set_mode(mode)
+            assert panel.table.text("stuck", "angle_random_walk").endswith(WARNING_MARK), mode
+            assert "stuck or clipped samples" in panel.table.item(1, 1).toolTip()
+            assert not panel.table.text("good", "angle_random_walk").endswith(WARNING_MARK)

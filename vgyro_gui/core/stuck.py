@@ -121,6 +121,11 @@ class StuckSamples:
     def count(self) -> int:
         return len(self.runs) + len(self.rails) + len(self.constant)
 
+    @property
+    def gyros(self) -> set[int]:
+        """The gyros with stuck runs, rails or a single value: their results are doubtful."""
+        return {r.gyro for r in self.runs} | {r.gyro for r in self.rails} | set(self.constant)
+
     def note(self, t: np.ndarray, names: tuple[str, ...]) -> str:
         """One sentence for the user (empty when nothing was found); ``t`` the rows' times, s."""
         parts = [f"{names[g]} is stuck: one value over the whole record" for g in self.constant]

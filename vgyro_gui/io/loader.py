@@ -275,9 +275,8 @@ def split_aux(source: Source) -> dict[str, NDArray[np.float64]]:
         if unit is None:
             aux[name] = source.gyros[:, i]
             continue
-        aux[split_name(name).stem] = (
-            source.gyros[:, i] * factor
-        )  # in its channel's unit: the unit leaves the name
+        # in its channel's unit now: the unit leaves the name
+        aux[split_name(name).stem] = source.gyros[:, i] * factor
         if factor != 1.0:
             source.warnings.append(
                 f"{source.name}: column '{name}' converted from {unit} to {aux_unit(name)}"

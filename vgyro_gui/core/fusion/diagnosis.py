@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 
 from vgyro_gui.core.display_units import rate_scale
-from vgyro_gui.core.fusion.metrics import DOUBTFUL_STD_ERROR
+from vgyro_gui.core.fusion.metrics import DOUBTFUL_STD_ERROR, samples_for
 
 #: Σm above which VG1's output counts as nearly a random walk
 RANDOM_WALK_MEMORY = 0.98
@@ -70,8 +70,8 @@ def short_record_note(result) -> str:
         behind += "; VG2's ARMA model, fitted to the same record, adds to its spread"
     note = f"the record is short for the VGs' bandwidth: their 1σ rest on few independent samples, {behind}"
     bandwidths = [m.bandwidth_hz for _, m in vgs if m.bandwidth_hz]
-    if bandwidths:  # N_eff = 2 pi f_c T, and 1 / sqrt(2 (N_eff - 1)) = e at N_eff = 1 + 1 / (2 e^2)
-        seconds = (1.0 + 0.5 / DOUBTFUL_STD_ERROR**2) / (2 * math.pi * min(bandwidths))
+    if bandwidths:  # N_eff = 2 pi f_c T
+        seconds = samples_for(DOUBTFUL_STD_ERROR) / (2 * math.pi * min(bandwidths))
         note += f"; ±{DOUBTFUL_STD_ERROR:.0%} takes about {_duration(seconds)} after the warm-up"
         note += ", or a wider bandwidth"
     return note

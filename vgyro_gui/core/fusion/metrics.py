@@ -120,6 +120,12 @@ def std_rel_error(n_eff: float) -> float:
     return 1.0 / math.sqrt(2.0 * (n_eff - 1.0)) if n_eff > 1.0 else math.inf
 
 
+def samples_for(rel_error: float) -> float:
+    """The independent samples that give a 1-sigma the relative standard error ``rel_error`` (the
+    inverse of :func:`std_rel_error`)."""
+    return 1.0 + 0.5 / rel_error**2
+
+
 def output_allan(x: np.ndarray, rate_hz: float) -> AllanResult:
     """The octave Allan deviation of one output (see the module docstring for gaps)."""
     if np.all(np.isfinite(x)):

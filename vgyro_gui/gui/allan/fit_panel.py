@@ -481,7 +481,19 @@ class FitPanel(QWidget):
             self._emit()
 
     def _shown(self, gyro, term: str) -> tuple[Coefficient | None, str, bool, str | None]:
-        """What the table shows for one cell: (coefficient, tooltip, fitted, warning)."""
+        """What the table shows for one cell: (coefficient, tooltip, fitted, warning); a gyro with
+        stuck or clipped samples has every fitted cell flagged first."""
+        coefficient, note, fitted, warning = self._fitted_cell(gyro, term)
+        return coefficient, note, fitted, (self._data_warning(gyro) if fitted else None) or warning
+
+    def _data_warning(self, gyro) -> str | None:
+        quality = self._analysis.quality
+        stuck = None if quality is None else quality.stuck
+        if stuck is None or self._analysis.gyros.index(gyro) not in stuck.gyros:
+            return None
+        return f"{gyro.name} has stuck or clipped samples (the note below says where): its terms are doubtful"
+
+    def _fitted_cell(self, gyro, term: str) -> tuple[Coefficient | None, str, bool, str | None]:
         if self._mode == "joint":
             joint = self.joint(gyro.name)
             c = joint.terms[term]

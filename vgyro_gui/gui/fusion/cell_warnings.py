@@ -16,6 +16,7 @@ from vgyro_gui.core.display_units import rate_scale
 from vgyro_gui.core.fusion.diagnosis import LAG_FACTOR
 from vgyro_gui.core.fusion.metrics import DOUBTFUL_STD_ERROR, OutputMetrics
 from vgyro_gui.core.fusion.pipeline import FusionResult
+from vgyro_gui.gui.widgets.coefficient_table import WARNING_MARK
 
 #: background of a flagged cell (amber, as the Allan warnings)
 WARNING_BACKGROUND = "#fff1c2"
@@ -43,7 +44,8 @@ def doubt_warning(m: OutputMetrics | None) -> str | None:
     if m is None or not m.doubtful:
         return None
     return (
-        f"⚠ ±{m.std_rel_error:.0%}: this 1σ rests on about {m.independent_samples:.0f} independent samples"
+        f"{WARNING_MARK} ±{m.std_rel_error:.0%}: this 1σ rests on about {m.independent_samples:.0f}"
+        " independent samples"
         f" (2π × bandwidth × record).\n"
         f"The record is short for this bandwidth; see the Why line for the length that gives"
         f" ±{DOUBTFUL_STD_ERROR:.0%}."
@@ -51,8 +53,9 @@ def doubt_warning(m: OutputMetrics | None) -> str | None:
 
 
 def table_item(text: str, warning: str | None) -> QTableWidgetItem:
-    """A cell of ``text``, flagged (" ⚠", amber, the ``warning`` as its tooltip) when there is one."""
-    item = QTableWidgetItem(text + (" ⚠" if warning else ""))
+    """A cell of ``text``, flagged (:data:`WARNING_MARK`, amber, the ``warning`` as its tooltip) when
+    there is one."""
+    item = QTableWidgetItem(text + (f" {WARNING_MARK}" if warning else ""))
     if warning:
         item.setBackground(QColor(WARNING_BACKGROUND))
         item.setToolTip(warning)
