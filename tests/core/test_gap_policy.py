@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from vgyro_gui.core.analysis import AnalysisSettings, analyze_recording, fusion_input
+from vgyro_gui.core.recording import Recording
 from vgyro_gui.core.simulation.gyro_array import GyroNoise, simulate_array
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.gaps import find_gaps
-from vgyro_gui.io.loader import Recording
 
 RATE = 100.0
 

@@ -7,8 +7,9 @@ from contextlib import contextmanager
 from functools import lru_cache
 
 from vgyro_gui import assets
+from vgyro_gui.core.recording import Recording
 from vgyro_gui.gui.allan.tab import AllanTab
-from vgyro_gui.io.loader import Recording, load_recording
+from vgyro_gui.io.loader import load_recording
 
 #: an analysis of the sample (18,000 samples x 3 gyros) takes about a second on a loaded machine
 ANALYSIS_TIMEOUT_MS = 30_000

@@ -6,8 +6,9 @@ from dataclasses import replace
 
 from vgyro_gui import assets
 from vgyro_gui.core.noise.terms import Coefficient, NoiseTerms
+from vgyro_gui.core.recording import Recording
 from vgyro_gui.gui.fusion.tab import FusionTab
-from vgyro_gui.io.loader import Recording, load_recording
+from vgyro_gui.io.loader import load_recording
 from vgyro_gui.workspace.terms import RecordingRef, TermSet
 
 #: a run on the whole sample (18,000 samples x 3 gyros) takes a few seconds on a loaded machine

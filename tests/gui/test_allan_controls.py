@@ -8,9 +8,8 @@ from allan_helpers import ANALYSIS_TIMEOUT_MS, analyse, sample_recording, shown_
 
 from vgyro_gui.core.analysis import DETREND_NOTE
 from vgyro_gui.core.noise.terms import Coefficient
+from vgyro_gui.core.recording import Gap, Recording
 from vgyro_gui.gui.allan.controls import drift_preview
-from vgyro_gui.io.gaps import Gap
-from vgyro_gui.io.loader import Recording
 from vgyro_gui.io.results import format_coefficient
 from vgyro_gui.workspace.selection import select_range
 

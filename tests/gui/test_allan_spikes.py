@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 from allan_helpers import ANALYSIS_TIMEOUT_MS, analyse, shown_tab
 
+from vgyro_gui.core.recording import Recording
 from vgyro_gui.core.simulation.gyro_array import GyroNoise, simulate_array
 from vgyro_gui.io.gaps import find_gaps
-from vgyro_gui.io.loader import Recording
 
 
 def test_spikes_are_marked_and_removed_on_request_across_gaps(qtbot):

@@ -10,8 +10,8 @@ from allan_helpers import ANALYSIS_TIMEOUT_MS, analyse, sample_recording, shown_
 
 from vgyro_gui.core.noise.fit import fit_range
 from vgyro_gui.core.noise.terms import TERMS
+from vgyro_gui.core.recording import Recording
 from vgyro_gui.gui.widgets.coefficient_table import WARNING_MARK
-from vgyro_gui.io.loader import Recording
 from vgyro_gui.io.results import format_coefficient
 
 N = "angle_random_walk"

@@ -10,8 +10,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from vgyro_gui.core.recording import Recording
 from vgyro_gui.errors import DataError
-from vgyro_gui.io.loader import DEFAULT_RATE_HZ, Recording, load_recording
+from vgyro_gui.io.loader import DEFAULT_RATE_HZ, load_recording
 
 
 def put(tmp_path, name: str, content: str | bytes):

@@ -22,9 +22,9 @@ from vgyro_gui.acquisition.protocol import WireFormat, format_from_spec, gyro_na
 from vgyro_gui.acquisition.recorder import Recorder
 from vgyro_gui.acquisition.ring_buffer import DEFAULT_CAPACITY, FrameBlock, RingBuffer
 from vgyro_gui.acquisition.serial_source import SerialSource, SourceStats
+from vgyro_gui.core.recording import Recording
 from vgyro_gui.errors import DataError, DeviceError
 from vgyro_gui.io.gaps import find_gaps
-from vgyro_gui.io.loader import Recording
 
 if TYPE_CHECKING:
     from vgyro_gui.acquisition.simulated_device import SimulatedDevice

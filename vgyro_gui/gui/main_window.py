@@ -25,6 +25,7 @@ from PySide6.QtWidgets import (
 )
 
 from vgyro_gui import assets
+from vgyro_gui.core.recording import Recording
 from vgyro_gui.gui.about import about_text
 from vgyro_gui.gui.acquisition.tab import AcquisitionTab
 from vgyro_gui.gui.allan.tab import AllanTab
@@ -34,7 +35,6 @@ from vgyro_gui.gui.help import shortcuts_dialog, user_guide_dialog
 from vgyro_gui.gui.session_io import SessionController, is_session
 from vgyro_gui.gui.topic_dialog import CANCELLED, ask_topic
 from vgyro_gui.gui.workers import TaskRunner
-from vgyro_gui.io.loader import Recording
 from vgyro_gui.workspace.model import Workspace
 
 TAB_TITLES = {"acquisition": "Acquisition", "allan": "Allan", "fusion": "Fusion"}

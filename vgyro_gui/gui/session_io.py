@@ -15,10 +15,10 @@ from pathlib import Path
 from PySide6.QtCore import QObject, Signal
 from PySide6.QtWidgets import QFileDialog
 
+from vgyro_gui.core.recording import Recording
 from vgyro_gui.errors import DataError
 from vgyro_gui.gui.analysis_service import read_recording
 from vgyro_gui.gui.workers import TaskRunner
-from vgyro_gui.io.loader import Recording
 from vgyro_gui.io.session import SESSION_SUFFIX, load_session, save_session
 from vgyro_gui.workspace.session import restore, session_document
 

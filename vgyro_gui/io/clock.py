@@ -9,10 +9,9 @@ the steps inside those stretches.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
+from vgyro_gui.core.recording import Clock
 from vgyro_gui.io.gaps import GAP_PERIODS
 
 #: what a ``--time-unit`` names, in seconds
@@ -26,36 +25,6 @@ SLOW_CLOCK_HZ = 1.0
 GYRO_RATES_HZ = (1.0, 5e4)
 #: a rate from t in s below this [Hz] (one sample in ~17 min) cannot be a gyro's: t is in another unit
 IMPOSSIBLE_HZ = 1e-3
-
-
-@dataclass(frozen=True)
-class Clock:
-    """What the time column says.
-
-    Attributes
-    ----------
-    rate_hz : float
-        Mean sample rate over the gap-free stretches [Hz].
-    jitter_s : float
-        Standard deviation of the steps inside them [s] (0 for a perfect clock).
-    steps : int
-        Number of steps the mean uses.
-    """
-
-    rate_hz: float
-    jitter_s: float
-    steps: int
-
-    @property
-    def relative_jitter(self) -> float:
-        """Jitter as a fraction of the mean step."""
-        return self.jitter_s * self.rate_hz
-
-    def summary(self) -> str:
-        """One line: 'clock 43.05 Hz (mean over gap-free stretches), step jitter 2.1 % rms'."""
-        percent = 100.0 * self.relative_jitter
-        jitter = "< 0.01 %" if percent < 0.01 else f"{percent:.2g} %"
-        return f"clock {self.rate_hz:.6g} Hz (mean over gap-free stretches), step jitter {jitter} rms"
 
 
 def measure_clock(t: np.ndarray) -> Clock | None:

@@ -2,36 +2,15 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 from numpy.typing import ArrayLike
+
+from vgyro_gui.core.recording import Gap
 
 #: a step in t longer than this many nominal periods is a gap
 GAP_PERIODS = 1.5
 #: counter widths a sequence number may wrap around at
 _SEQ_MODULI = (1 << 8, 1 << 16, 1 << 32)
-
-
-@dataclass(frozen=True)
-class Gap:
-    """A jump in ``t`` or ``seq`` between rows ``index - 1`` and ``index``.
-
-    Attributes
-    ----------
-    index : int
-        Row of the first sample after the gap.
-    t_before, t_after : float
-        Times of the samples either side, in s.
-    missing : int
-        Estimated number of samples lost (0 when the sequence counter restarted without a jump
-        in time).
-    """
-
-    index: int
-    t_before: float
-    t_after: float
-    missing: int
 
 
 def _seq_steps(seq: np.ndarray) -> np.ndarray:
@@ -95,27 +74,6 @@ def find_gaps(t: ArrayLike, seq: ArrayLike | None = None, period: float | None =
     return tuple(
         Gap(int(i) + 1, float(times[i]), float(times[i + 1]), int(missing[i])) for i in np.flatnonzero(jumps)
     )
-
-
-def grid_positions(samples: int, gaps: tuple[Gap, ...]) -> np.ndarray:
-    """Each sample's index on the regular sample grid: its row plus the samples missing before it.
-
-    Parameters
-    ----------
-    samples : int
-        Rows of the recording.
-    gaps : tuple of Gap
-        Its gaps (``missing`` samples lost before row ``index``).
-
-    Returns
-    -------
-    ndarray of int64, shape (samples,)
-        Strictly increasing, starting at 0; the grid has ``positions[-1] + 1`` slots.
-    """
-    shift = np.zeros(samples, dtype=np.int64)
-    for gap in gaps:
-        shift[gap.index] += gap.missing
-    return np.arange(samples, dtype=np.int64) + np.cumsum(shift)
 
 
 def fill_missing_rows(

@@ -40,12 +40,12 @@ from vgyro_gui.core.preprocess import (
     to_deg_per_s,
 )
 from vgyro_gui.core.progress import ProgressCallback
+from vgyro_gui.core.recording import Clock, Gap, Recording
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.clock import (
     IMPOSSIBLE_HZ,
     SLOW_CLOCK_HZ,
     TIME_UNITS,
-    Clock,
     clock_notes,
     implied_time_unit,
     measure_clock,
@@ -53,7 +53,7 @@ from vgyro_gui.io.clock import (
 from vgyro_gui.io.column_roles import AUX_PREFIXES, AUX_UNIT_FACTORS, aux_factor, aux_unit, split_name
 from vgyro_gui.io.csv_stream import read_table
 from vgyro_gui.io.files import open_bounded, recording_byte_limit
-from vgyro_gui.io.gaps import Gap, find_gaps, seq_positions
+from vgyro_gui.io.gaps import find_gaps, seq_positions
 from vgyro_gui.io.readers import (
     Sidecar,
     Source,
@@ -64,7 +64,6 @@ from vgyro_gui.io.readers import (
     read_sidecar,
     source_from_table,
 )
-from vgyro_gui.io.recording import Recording
 
 #: columns that are not gyros
 #: a vgyro sidecar's own key (value: the sidecar format version); a FILE.json is read only with it
@@ -80,8 +79,7 @@ __all__ = [
     "AUX_PREFIXES",
     "DEFAULT_RATE_HZ",
     "SIDECAR_MARKER",
-    "Gap",
-    "Recording",
+    "Recording",  # re-exported: GUIDE documents load_recording -> Recording here
     "aux_unit",
     "load_recording",
 ]

@@ -1,7 +1,7 @@
 """ROS bags in: ``sensor_msgs/Imu`` topics of ROS 1 ``.bag`` files, ROS 2 bag folders and ``.mcap``
 (or ``.db3``) files, read with the pure-Python ``rosbags`` library (no ROS install), imported here only.
 
-What a bag becomes (a :class:`~vgyro_gui.io.loader.Recording`):
+What a bag becomes (a :class:`~vgyro_gui.core.recording.Recording`):
 
 - each Imu message's ``angular_velocity`` (rad/s) gives three gyro channels in deg/s, ``gyro_x``,
   ``gyro_y``, ``gyro_z``; its ``linear_acceleration`` (m/s^2) three auxiliary channels ``acc_x``,
@@ -37,9 +37,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vgyro_gui.core.progress import Cancelled, ProgressCallback
+from vgyro_gui.core.recording import Recording
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.gaps import find_gaps
-from vgyro_gui.io.loader import Recording
 
 IMU_TYPE = "sensor_msgs/msg/Imu"
 """The message type read (``sensor_msgs/Imu`` in ROS 1; rosbags names both this way)."""

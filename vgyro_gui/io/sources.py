@@ -8,8 +8,9 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from vgyro_gui.core.progress import ProgressCallback
+from vgyro_gui.core.recording import Recording
 from vgyro_gui.errors import DataError
-from vgyro_gui.io.loader import Recording, load_recording
+from vgyro_gui.io.loader import load_recording
 
 
 def open_recording(

@@ -1,7 +1,7 @@
 """The overlapping Allan variance of rate data with missing samples (NaN), as Stable32 treats gaps.
 
 A recording with gaps is put on its regular sample grid with NaN for the missing samples (see
-``io.loader.Recording.on_grid``). Each overlapping term compares the rate averaged over two adjacent
+``core.recording.Recording.on_grid``). Each overlapping term compares the rate averaged over two adjacent
 windows of ``m`` grid samples; with gaps, each window's average is taken **over the samples present
 in it**, and a term is used when both windows have at least :data:`MIN_PRESENT` of their samples::
 

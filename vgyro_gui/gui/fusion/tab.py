@@ -36,6 +36,7 @@ from PySide6.QtWidgets import (
 from vgyro_gui.core.analysis import FusionInput, fuse_input, fusion_input
 from vgyro_gui.core.display_units import check_display_unit
 from vgyro_gui.core.fusion.pipeline import FusionResult, PartialFusion, fusion_correlation
+from vgyro_gui.core.recording import Recording
 from vgyro_gui.errors import DataError
 from vgyro_gui.gui.analysis_service import AnalysisService
 from vgyro_gui.gui.fusion.channels import FusionChannels
@@ -46,7 +47,6 @@ from vgyro_gui.gui.fusion.report import FORMATS, export_run
 from vgyro_gui.gui.fusion.results import FusionResults, setup_text
 from vgyro_gui.gui.fusion.units import remember_units, units_combo
 from vgyro_gui.gui.workers import TaskRunner
-from vgyro_gui.io.loader import Recording
 from vgyro_gui.workspace.model import Workspace
 from vgyro_gui.workspace.terms import TermSet
 

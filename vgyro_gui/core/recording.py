@@ -1,8 +1,10 @@
-"""The :class:`Recording`: a gyro-array recording, validated, as rates in deg/s.
+"""The data types of a recording: :class:`Recording`, its :class:`Gap` s and its :class:`Clock`.
 
-Made by :func:`vgyro_gui.io.loader.load_recording` (and re-exported there, where GUIDE documents it),
-by :func:`vgyro_gui.io.sources.open_recording` for bags, and by the Acquisition tab for the live
-stream. Its arrays are read-only views; an analysis or a fusion never changes it, which is what lets
+These are core's types (every analysis takes a :class:`Recording`); :mod:`vgyro_gui.io` builds them:
+:func:`vgyro_gui.io.loader.load_recording` (which re-exports :class:`Recording`, where GUIDE documents
+it), :func:`vgyro_gui.io.sources.open_recording` for bags, :func:`vgyro_gui.io.gaps.find_gaps` and
+:func:`vgyro_gui.io.clock.measure_clock`, and the live session for the live stream. A Recording's
+arrays are read-only views; an analysis or a fusion never changes it, which is what lets
 :func:`vgyro_gui.core.gridded.spikes_of` remember each recording's spikes.
 """
 
@@ -16,10 +18,80 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vgyro_gui.errors import DataError
-from vgyro_gui.io.clock import Clock
-from vgyro_gui.io.gaps import Gap, grid_positions
 
-__all__ = ["Recording"]
+__all__ = ["Clock", "Gap", "Recording", "grid_positions"]
+
+
+@dataclass(frozen=True)
+class Gap:
+    """A jump in ``t`` or ``seq`` between rows ``index - 1`` and ``index``.
+
+    Attributes
+    ----------
+    index : int
+        Row of the first sample after the gap.
+    t_before, t_after : float
+        Times of the samples either side, in s.
+    missing : int
+        Estimated number of samples lost (0 when the sequence counter restarted without a jump
+        in time).
+    """
+
+    index: int
+    t_before: float
+    t_after: float
+    missing: int
+
+
+def grid_positions(samples: int, gaps: tuple[Gap, ...]) -> np.ndarray:
+    """Each sample's index on the regular sample grid: its row plus the samples missing before it.
+
+    Parameters
+    ----------
+    samples : int
+        Rows of the recording.
+    gaps : tuple of Gap
+        Its gaps (``missing`` samples lost before row ``index``).
+
+    Returns
+    -------
+    ndarray of int64, shape (samples,)
+        Strictly increasing, starting at 0; the grid has ``positions[-1] + 1`` slots.
+    """
+    shift = np.zeros(samples, dtype=np.int64)
+    for gap in gaps:
+        shift[gap.index] += gap.missing
+    return np.arange(samples, dtype=np.int64) + np.cumsum(shift)
+
+
+@dataclass(frozen=True)
+class Clock:
+    """What the time column says.
+
+    Attributes
+    ----------
+    rate_hz : float
+        Mean sample rate over the gap-free stretches [Hz].
+    jitter_s : float
+        Standard deviation of the steps inside them [s] (0 for a perfect clock).
+    steps : int
+        Number of steps the mean uses.
+    """
+
+    rate_hz: float
+    jitter_s: float
+    steps: int
+
+    @property
+    def relative_jitter(self) -> float:
+        """Jitter as a fraction of the mean step."""
+        return self.jitter_s * self.rate_hz
+
+    def summary(self) -> str:
+        """One line: 'clock 43.05 Hz (mean over gap-free stretches), step jitter 2.1 % rms'."""
+        percent = 100.0 * self.relative_jitter
+        jitter = "< 0.01 %" if percent < 0.01 else f"{percent:.2g} %"
+        return f"clock {self.rate_hz:.6g} Hz (mean over gap-free stretches), step jitter {jitter} rms"
 
 
 def _frozen(array: NDArray | None, dtype: type) -> NDArray | None:
