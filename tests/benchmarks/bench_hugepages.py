@@ -20,7 +20,8 @@ from pathlib import Path
 
 FUSE_ONLY = """
 import json, resource, sys, time
-from vgyro_gui.core.analysis import analyze_recording, fuse_input, fusion_input
+from vgyro_gui.core.analysis import analyze_recording
+from vgyro_gui.core.fusion.recording_input import fuse_input, fusion_input
 from vgyro_gui.hugepages import active_policy
 from vgyro_gui.io.loader import load_recording
 from vgyro_gui.workspace.terms import term_set_from

@@ -29,7 +29,8 @@ def make_recording(hours: float, folder: Path) -> Path:
 
 
 def serial_core(path: Path) -> dict[str, float]:
-    from vgyro_gui.core.analysis import analyze_recording, fuse_input, fusion_input
+    from vgyro_gui.core.analysis import analyze_recording
+    from vgyro_gui.core.fusion.recording_input import fuse_input, fusion_input
     from vgyro_gui.io.loader import load_recording
     from vgyro_gui.workspace.terms import term_set_from
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from vgyro_gui.cli import main
-from vgyro_gui.core.analysis import fusion_input
+from vgyro_gui.core.fusion.recording_input import fusion_input
 from vgyro_gui.io.loader import load_recording
 
 

@@ -7,8 +7,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from vgyro_gui.core.fusion.pipeline import FusionOptions, fuse
-from vgyro_gui.core.fusion.tradeoff import sweep_bandwidths, tradeoff_sweep
+from vgyro_gui.core.fusion.pipeline import FusionOptions, fuse, tradeoff_sweep
+from vgyro_gui.core.fusion.tradeoff import sweep_bandwidths
 from vgyro_gui.core.simulation.paper_array import simulate_paper_array
 from vgyro_gui.errors import DataError
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vgyro_gui.core.analysis import AnalysisSettings, analyze_recording, fusion_input
+from vgyro_gui.core.analysis import AnalysisSettings, analyze_recording
+from vgyro_gui.core.fusion.recording_input import fusion_input
 from vgyro_gui.core.recording import Recording
 from vgyro_gui.core.simulation.gyro_array import GyroNoise, simulate_array
 from vgyro_gui.errors import DataError

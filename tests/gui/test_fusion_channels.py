@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from fusion_helpers import RUN_TIMEOUT_MS, quick_tab, sample_recording
 
-from vgyro_gui.core.analysis import fusion_input
+from vgyro_gui.core.fusion.recording_input import fusion_input
 from vgyro_gui.gui.fusion.channels import only_gyros
 from vgyro_gui.gui.widgets.channel_picker import ChannelPicker
 

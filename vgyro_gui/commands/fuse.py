@@ -143,8 +143,8 @@ def run(args: argparse.Namespace) -> int:
     _check_options(args)
     import numpy as np
 
-    from vgyro_gui.core.analysis import fuse_input, fusion_input
     from vgyro_gui.core.fusion.pipeline import MIN_SAMPLES, FusionOptions
+    from vgyro_gui.core.fusion.recording_input import fuse_input, fusion_input
     from vgyro_gui.io.recording_stream import RecordingStream
     from vgyro_gui.io.results import fusion_to_json, read_analysis_terms
     from vgyro_gui.io.sources import open_recording

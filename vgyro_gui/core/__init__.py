@@ -32,7 +32,7 @@ _PUBLIC = {
     "AnalysisSettings": "vgyro_gui.core.analysis",
     "analyze_recording": "vgyro_gui.core.analysis",
     "analyze_array": "vgyro_gui.core.analysis",
-    "fuse_recording": "vgyro_gui.core.analysis",
+    "fuse_recording": "vgyro_gui.core.fusion.recording_input",
     "LinearGaussianModel": "vgyro_gui.core.kalman",
     "run_filter": "vgyro_gui.core.kalman",
     "StreamingFilter": "vgyro_gui.core.kalman",

@@ -19,7 +19,7 @@ from vgyro_gui.core.kalman.filter import LinearGaussianModel
 
 #: fewest samples the pipeline accepts with the default options: the ARMA(2, 1) fit of VG1 needs
 #: 10 (LONG_AR_ORDER + p + q) = 230 samples after the 10 % warm-up, so 256 in all (see
-#: pipeline.samples_needed)
+#: checks.samples_needed)
 MIN_SAMPLES = 256
 #: the largest order ``arma_selection`` "aic" / "bic" tries (select_order's max_p, max_q)
 SELECTION_MAX_ORDER = (3, 2)

@@ -14,19 +14,20 @@ The noise terms' helpers live in :mod:`vgyro_gui.core.fusion.terms` and are re-e
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
+from vgyro_gui.core.allan.deviation import AllanResult
 from vgyro_gui.core.correlation import correlation_matrix
-from vgyro_gui.core.fusion.arma import ArmaFit, arma_samples_needed, fit_arma, select_order
-from vgyro_gui.core.fusion.bandwidth import check_bandwidth, omega_std_for_bandwidth
+from vgyro_gui.core.fusion.arma import ArmaFit, fit_arma, select_order
+from vgyro_gui.core.fusion.bandwidth import UnreachableBandwidth, omega_std_for_bandwidth
 from vgyro_gui.core.fusion.channels import KalmanChannel
-from vgyro_gui.core.fusion.comparison_job import ComparisonJob, run_comparison_job
-from vgyro_gui.core.fusion.dynamic import DYNAMIC_MAX_SAMPLES, dynamic_check
-from vgyro_gui.core.fusion.metrics import output_metrics
+from vgyro_gui.core.fusion.checks import check_distinct, checked_correlation, checked_input, samples_needed
+from vgyro_gui.core.fusion.comparison_job import ComparisonJob, ComparisonOutputs, run_comparison_job
+from vgyro_gui.core.fusion.dynamic import DYNAMIC_MAX_SAMPLES, DynamicCheck, dynamic_check
+from vgyro_gui.core.fusion.metrics import OutputMetrics, output_metrics
 from vgyro_gui.core.fusion.models import (
     arma_model,
     arw_covariance,
@@ -39,7 +40,6 @@ from vgyro_gui.core.fusion.options import (
     MIN_PARTIAL_BLOCK,
     MIN_SAMPLES,
     PARTIALS_PER_FILTER,
-    SELECTION_MAX_ORDER,
     FusionOptions,
     FusionResult,
     PartialCallback,
@@ -48,13 +48,12 @@ from vgyro_gui.core.fusion.options import (
 from vgyro_gui.core.fusion.terms import (
     GyroTermsUsed,
     checked_terms,
-    default_names,
     default_omega_std,
     estimate_terms,
     resolve_terms,
     terms_analysis,
 )
-from vgyro_gui.core.fusion.tradeoff import tradeoff_sweep
+from vgyro_gui.core.fusion.tradeoff import SWEEP_KEYS, SWEEP_MAX_SAMPLES, Tradeoff, sweep_bandwidths
 from vgyro_gui.core.kalman.filter import SEGMENT, LinearGaussianModel
 from vgyro_gui.core.kalman.response import filter_bandwidth_hz
 from vgyro_gui.core.kalman.smoother import rts_smooth
@@ -79,6 +78,8 @@ __all__ = [
     "fusion_correlation",
     "partial_blocks",
     "resolve_terms",
+    "samples_needed",
+    "tradeoff_sweep",
 ]
 
 #: the stages' shares of the progress bar: noise terms, VG1, ARMA, VG2, the further outputs with every
@@ -146,161 +147,303 @@ def fuse(
         Data, options, terms or correlation the pipeline cannot use (the message names the gyro or
         the parameter).
     """
-    data, names = _checked(data, rate_hz, names, options)
+    data, names = checked_input(data, rate_hz, names, options)
     if options.tradeoff:
         run = fuse(data, rate_hz, names, replace(options, tradeoff=False), terms, scaled(progress, 0.0, 0.7),
                    correlation=correlation, computed_correlation=computed_correlation, on_partial=on_partial,
                    on_rows=on_rows)  # fmt: skip
         return replace(run, tradeoff=tradeoff_sweep(run, data, scaled(progress, 0.7, 1.0)))
-    period = 1.0 / float(rate_hz)
-    samples, n = data.shape
-    missing = np.isnan(data)
-    complete = ~missing.any(axis=1)
-    gaps = not complete.all()
-    missing_rows = int(missing.all(axis=1).sum())
-    missing_cells = int(missing[~missing.all(axis=1)].sum())
-    del missing  # (N, n) booleans: not kept through the run
+    samples = data.shape[0]
+    holes = _holes(data)
     report(progress, 0.0)
-    rho = None if correlation is None else _checked_correlation(correlation, n)
-    if rho is None and computed_correlation is not None:
-        rho = _checked_correlation(computed_correlation, n)
-    analysis = None  # the noise-term analysis, when the terms are estimated here
-    if terms is None:  # with gaps: on the complete rows, joined (see docs/fusion.md)
-        measured = data[complete] if gaps else data
-        analysis = terms_analysis(
-            measured, rate_hz, options.noise_detrend_order, scaled(progress, 0.0, 0.1), names
-        )
-        terms = tuple(g.joint.terms for g in analysis.gyros)
-        if rho is None and not gaps and _same_detrend(options, analysis.settings.correlation_detrend_order):
-            rho = analysis.correlation  # that of the data as fused: not computed a second time
-    used = checked_terms(names, terms)
-    if analysis is not None:
-        used = tuple(replace(u, fit_rejected=g.joint.rejected) for u, g in zip(used, analysis.gyros))
-    report(progress, _STAGES[0])
-    fused = _detrended(data, options.detrend_order, complete)
-    if rho is None:  # of the data as fused (already detrended: not a second time), on the rows every gyro has
-        rho = correlation_matrix(fused, detrend_order=None)
-    q_prime = rrw_covariance([t.K_deg_h15 for t in used], rho, period)
-    quant = [t.Q_deg or 0.0 for t in used] if options.quantization_in_r else None
-    r = arw_covariance([t.N_deg_rh for t in used], rho, period, quant)
-    _check_distinct(r, rho, names)
-    warmup = int(options.warmup_fraction * samples)
-
-    def vg1_at(omega_std: float) -> LinearGaussianModel:
-        return conventional_model(q_prime, r, omega_var_from_std(omega_std, period), period)
-
-    if options.bandwidth_hz is not None:
-        omega_std, vg1_bw = omega_std_for_bandwidth(vg1_at, options.bandwidth_hz, rate_hz)
-        omega_source = f"tuned to {options.bandwidth_hz:g} Hz"
-    elif options.omega_std is None:
-        omega_std, omega_source = default_omega_std(used, period), "K_min sqrt(T) (default)"
-    else:
-        omega_std, omega_source = float(options.omega_std), "given"
-    model1 = vg1_at(omega_std)
-    if options.bandwidth_hz is None:
-        vg1_bw = filter_bandwidth_hz(model1, rate_hz)
-    bandwidth = options.bandwidth_hz if options.bandwidth_hz is not None else vg1_bw
-    dyn_warmup = (
-        warmup if samples <= DYNAMIC_MAX_SAMPLES else int(options.warmup_fraction * DYNAMIC_MAX_SAMPLES)
+    rho = _given_correlation(correlation, computed_correlation, data.shape[1])
+    used, rho = _terms_used(
+        data, rate_hz, names, options, terms, rho, holes, scaled(progress, 0.0, _STAGES[0])
     )
+    report(progress, _STAGES[0])
+    fused = _detrended(data, options.detrend_order, holes.complete)
+    noise = _noise_model(fused, used, rho, options, rate_hz, names)
+    warmup = int(options.warmup_fraction * samples)
+    filter1, omega_source = _vg1_filter(noise, options, rate_hz)
+    dyn_warmup = _dynamic_warmup(samples, warmup, options)
+    bandwidth = options.bandwidth_hz if options.bandwidth_hz is not None else filter1.bandwidth_hz
     job = ComparisonJob(
-        fused, float(rate_hz), warmup, tuple(used), rho, q_prime, r, bandwidth,
+        fused, float(rate_hz), warmup, noise.used, noise.rho, noise.q_prime, noise.r, bandwidth,
         options.compare, options.keep_outputs, dyn_warmup if options.dynamic else None,
     )  # fmt: skip
-
-    def watcher(stage: str) -> Callable[[np.ndarray], None] | None:
-        """What ``_omega`` calls after each block of ``stage``: ``on_partial`` with the outputs so far."""
-        if on_partial is None:
-            return None
-
-        def watch(so_far: np.ndarray) -> None:
-            vg1_so_far, vg2_so_far = (so_far, None) if stage == "vg1" else (_read_only(vg1), so_far)
-            on_partial(PartialFusion(stage, fused, vg1_so_far, vg2_so_far, warmup, float(rate_hz)))
-
-        return watch
-
-    vg1 = _omega(model1, fused, scaled(progress, _STAGES[0], _STAGES[1]), watcher("vg1"))
+    watch = _Watcher(on_partial, fused, warmup, float(rate_hz))
+    vg1 = _omega(filter1.model, fused, scaled(progress, _STAGES[0], _STAGES[1]), watch.vg1)
     arma, arma_scores = _fit_arma(vg1[warmup:], options, scaled(progress, _STAGES[1], _STAGES[2]))
-
-    def vg2_at(omega: float) -> LinearGaussianModel:
-        return arma_model(
-            q_prime, r, omega_var_from_std(omega, period), period, arma.ar, arma.ma, arma.sigma2
-        )
-
-    if options.bandwidth_hz is not None:
-        vg2_omega_std, vg2_bw = omega_std_for_bandwidth(vg2_at, options.bandwidth_hz, rate_hz)
-        model2 = vg2_at(vg2_omega_std)
-    else:
-        vg2_omega_std = omega_std
-        model2 = vg2_at(omega_std)
-        vg2_bw = filter_bandwidth_hz(model2, rate_hz)
+    filter2 = _vg2_filter(noise, arma, filter1, options, rate_hz)
+    watch.first = vg1
     vg2 = _second_pass(
-        fused, vg1, KalmanChannel(model2), on_rows, watcher("vg2"), scaled(progress, _STAGES[2], _STAGES[3])
+        fused, vg1, KalmanChannel(filter2.model), on_rows, watch.vg2, scaled(progress, _STAGES[2], _STAGES[3])
     )
-    mean = fused.mean(axis=1)
-    metrics, allan, columns = {}, {}, {}
-    for key, x, bw in (("mean", mean, None), ("vg1", vg1, vg1_bw), ("vg2", vg2, vg2_bw)):
-        metrics[key], allan[key] = output_metrics(x, rate_hz, warmup, bw)
-    further = scaled(progress, _STAGES[3], _STAGES[4])
-    side = run_comparison_job(job, scaled(further, 0.0, 0.8 if options.smooth else 1.0))
-    allan = {**side.gyro_allan, **allan, **side.allan}
-    metrics.update(side.metrics)
-    columns.update(side.columns)
-    if options.smooth:  # each dropped after its metrics unless kept: bounded memory
-        for i, (key, model, bw) in enumerate(
-            (("vg1_smoothed", model1, vg1_bw), ("vg2_smoothed", model2, vg2_bw))
-        ):
-            x = _smoothed(model, fused)
-            metrics[key], allan[key] = output_metrics(x, rate_hz, warmup, read_at_hz=bw)
-            if options.keep_outputs:
-                columns[key] = x
-            report(further, 0.9 + 0.1 * i)
-    comparison = side.comparison
+    outputs = _Outputs(fused, fused.mean(axis=1), vg1, vg2, filter1, filter2, warmup, float(rate_hz))
+    metrics, allan, columns, side = _metrics(outputs, job, options, scaled(progress, _STAGES[3], _STAGES[4]))
     dynamic = None
     if options.dynamic:
-        stage = scaled(progress, _STAGES[4], 1.0)
-        dynamic = dynamic_check(fused, rate_hz, names, model1, model2, dyn_warmup, stage, side.dynamic_rms)
-        rms = {"mean": dynamic.mean_rms, "vg1": dynamic.vg1_rms, "vg2": dynamic.vg2_rms, **dynamic.extra_rms}
-        metrics = {k: replace(m, dynamic_rms=rms.get(k)) for k, m in metrics.items()}
+        dynamic = dynamic_check(fused, rate_hz, names, filter1.model, filter2.model, dyn_warmup,
+                                scaled(progress, _STAGES[4], 1.0), side.dynamic_rms)  # fmt: skip
+        metrics = _with_dynamic_rms(metrics, dynamic)
     report(progress, 1.0)
-    std = {key: m.std for key, m in metrics.items()}
     return FusionResult(
         names=tuple(names),
         rate_hz=float(rate_hz),
         samples=samples,
         warmup_samples=warmup,
         fused=fused,
-        mean=mean,
+        mean=outputs.mean,
         vg1=vg1,
         vg2=vg2,
-        single_std=tuple(float(np.nanstd(fused[warmup:, i])) for i in range(n)),
-        mean_std=std["mean"],
-        vg1_std=std["vg1"],
-        vg2_std=std["vg2"],
-        ratio=std["vg1"] / std["vg2"],
+        single_std=tuple(float(np.nanstd(fused[warmup:, i])) for i in range(fused.shape[1])),
+        mean_std=metrics["mean"].std,
+        vg1_std=metrics["vg1"].std,
+        vg2_std=metrics["vg2"].std,
+        ratio=metrics["vg1"].std / metrics["vg2"].std,
         arma=arma,
         arma_selection=options.arma_selection,
         arma_scores=arma_scores,
-        omega_std=omega_std,
+        omega_std=filter1.omega_std,
         omega_std_source=omega_source,
         quantization_in_r=options.quantization_in_r,
-        terms=used,
-        correlation=rho,
+        terms=noise.used,
+        correlation=noise.rho,
         correlation_given=correlation is not None,
-        vg1_model=model1,
-        vg2_model=model2,
+        vg1_model=filter1.model,
+        vg2_model=filter2.model,
         allan=allan,
         dynamic=dynamic,
-        vg1_bandwidth_hz=vg1_bw,
-        vg2_bandwidth_hz=vg2_bw,
-        vg2_omega_std=vg2_omega_std,
+        vg1_bandwidth_hz=filter1.bandwidth_hz,
+        vg2_bandwidth_hz=filter2.bandwidth_hz,
+        vg2_omega_std=filter2.omega_std,
         bandwidth_hz=bandwidth,
         outputs=columns,
         metrics=metrics,
-        comparison=comparison,
-        missing_rows=missing_rows,
-        missing_cells=missing_cells,
+        comparison=side.comparison,
+        missing_rows=holes.missing_rows,
+        missing_cells=holes.missing_cells,
     )
+
+
+@dataclass(frozen=True)
+class _Holes:
+    """Where the data to fuse have no sample: ``complete`` (N,) rows where every gyro has one; the
+    rows where none has one, and the missing cells of the other rows."""
+
+    complete: np.ndarray
+    missing_rows: int
+    missing_cells: int
+
+    @property
+    def gaps(self) -> bool:
+        """Whether any sample is missing."""
+        return not self.complete.all()
+
+
+def _holes(data: np.ndarray) -> _Holes:
+    """The :class:`_Holes` of ``data`` (N, n) (NaN where a sample is missing); the (N, n) booleans
+    are not kept through the run."""
+    missing = np.isnan(data)
+    empty = missing.all(axis=1)
+    return _Holes(~missing.any(axis=1), int(empty.sum()), int(missing[~empty].sum()))
+
+
+def _given_correlation(
+    correlation: np.ndarray | None, computed_correlation: np.ndarray | None, n: int
+) -> np.ndarray | None:
+    """Stage 0: the correlation a caller gave (checked), else the one it computed, else None."""
+    if correlation is not None:
+        return checked_correlation(correlation, n)
+    if computed_correlation is not None:
+        return checked_correlation(computed_correlation, n)
+    return None
+
+
+def _terms_used(
+    data: np.ndarray,
+    rate_hz: float,
+    names: Sequence[str],
+    options: FusionOptions,
+    terms: Sequence[NoiseTerms | GyroTermsUsed] | None,
+    rho: np.ndarray | None,
+    holes: _Holes,
+    progress: ProgressCallback | None,
+) -> tuple[tuple[GyroTermsUsed, ...], np.ndarray | None]:
+    """Stage 1, the noise terms: those given, checked, or estimated by the noise-term analysis of
+    ``data`` (with gaps: on its complete rows, joined; see docs/fusion.md), whose correlation is
+    then taken for ``rho`` when it is that of the data as fused. Returns the terms used and ``rho``
+    (still None when it is to be computed from the data as fused)."""
+    if terms is not None:
+        return checked_terms(names, terms), rho
+    measured = data[holes.complete] if holes.gaps else data
+    analysis = terms_analysis(measured, rate_hz, options.noise_detrend_order, progress, names)
+    found = tuple(g.joint.terms for g in analysis.gyros)
+    if rho is None and not holes.gaps and _same_detrend(options, analysis.settings.correlation_detrend_order):
+        rho = analysis.correlation  # that of the data as fused: not computed a second time
+    used = checked_terms(names, found)
+    return tuple(replace(u, fit_rejected=g.joint.rejected) for u, g in zip(used, analysis.gyros)), rho
+
+
+@dataclass(frozen=True)
+class _NoiseModel:
+    """What every filter is built from: the terms used, the correlation rho, the rate random walks'
+    covariance Q' and the white noises' R (both in the filter's units), the sample period [s]."""
+
+    used: tuple[GyroTermsUsed, ...]
+    rho: np.ndarray
+    q_prime: np.ndarray
+    r: np.ndarray
+    period: float
+
+
+def _noise_model(
+    fused: np.ndarray,
+    used: tuple[GyroTermsUsed, ...],
+    rho: np.ndarray | None,
+    options: FusionOptions,
+    rate_hz: float,
+    names: Sequence[str],
+) -> _NoiseModel:
+    """Stage 2: Q' and R from the terms and rho (rho computed from ``fused``, the data as fused, on
+    the rows every gyro has, when not known yet); a DataError when two gyros cannot be told apart."""
+    period = 1.0 / float(rate_hz)
+    if rho is None:  # of the data as fused (already detrended: not a second time)
+        rho = correlation_matrix(fused, detrend_order=None)
+    q_prime = rrw_covariance([t.K_deg_h15 for t in used], rho, period)
+    quant = [t.Q_deg or 0.0 for t in used] if options.quantization_in_r else None
+    r = arw_covariance([t.N_deg_rh for t in used], rho, period, quant)
+    check_distinct(r, rho, names)
+    return _NoiseModel(tuple(used), rho, q_prime, r, period)
+
+
+@dataclass(frozen=True)
+class _Filter:
+    """One virtual gyroscope: its model, its omega step [deg/s] and its bandwidth [Hz]."""
+
+    model: LinearGaussianModel
+    omega_std: float
+    bandwidth_hz: float
+
+
+def _vg1_filter(noise: _NoiseModel, options: FusionOptions, rate_hz: float) -> tuple[_Filter, str]:
+    """Stage 3: VG1, the conventional model (Eq. 7-12), with the omega step tuned to the options'
+    bandwidth, given, or the default K_min sqrt(T); and where that step came from."""
+    period = noise.period
+
+    def vg1_at(omega_std: float) -> LinearGaussianModel:
+        return conventional_model(noise.q_prime, noise.r, omega_var_from_std(omega_std, period), period)
+
+    if options.bandwidth_hz is not None:
+        omega_std, bandwidth = omega_std_for_bandwidth(vg1_at, options.bandwidth_hz, rate_hz)
+        return _Filter(vg1_at(omega_std), omega_std, bandwidth), f"tuned to {options.bandwidth_hz:g} Hz"
+    if options.omega_std is None:
+        omega_std, source = default_omega_std(noise.used, period), "K_min sqrt(T) (default)"
+    else:
+        omega_std, source = float(options.omega_std), "given"
+    model = vg1_at(omega_std)
+    return _Filter(model, omega_std, filter_bandwidth_hz(model, rate_hz)), source
+
+
+def _vg2_filter(
+    noise: _NoiseModel, arma: ArmaFit, vg1: _Filter, options: FusionOptions, rate_hz: float
+) -> _Filter:
+    """Stage 5: VG2, the ARMA model (Eq. 20-25) with VG1's ARMA fit, at the options' bandwidth, else
+    with VG1's omega step."""
+    period = noise.period
+
+    def vg2_at(omega: float) -> LinearGaussianModel:
+        return arma_model(
+            noise.q_prime, noise.r, omega_var_from_std(omega, period), period, arma.ar, arma.ma, arma.sigma2
+        )
+
+    if options.bandwidth_hz is not None:
+        omega_std, bandwidth = omega_std_for_bandwidth(vg2_at, options.bandwidth_hz, rate_hz)
+        return _Filter(vg2_at(omega_std), omega_std, bandwidth)
+    model = vg2_at(vg1.omega_std)
+    return _Filter(model, vg1.omega_std, filter_bandwidth_hz(model, rate_hz))
+
+
+def _dynamic_warmup(samples: int, warmup: int, options: FusionOptions) -> int:
+    """The dynamic check's warm-up [samples]: the run's, or that fraction of the check's own length."""
+    return warmup if samples <= DYNAMIC_MAX_SAMPLES else int(options.warmup_fraction * DYNAMIC_MAX_SAMPLES)
+
+
+class _Watcher:
+    """What :func:`_omega` calls after each block of a filter: ``on_partial`` with the outputs so far
+    (``vg1`` during VG1; ``vg2`` during VG2, with VG1's whole output, ``first``, once it is set)."""
+
+    def __init__(self, on_partial: PartialCallback | None, fused: np.ndarray, warmup: int, rate_hz: float):
+        self.on_partial, self.fused, self.warmup, self.rate_hz = on_partial, fused, warmup, rate_hz
+        self.first: np.ndarray | None = None
+
+    @property
+    def vg1(self) -> Callable[[np.ndarray], None] | None:
+        return None if self.on_partial is None else self._vg1
+
+    @property
+    def vg2(self) -> Callable[[np.ndarray], None] | None:
+        return None if self.on_partial is None else self._vg2
+
+    def _vg1(self, so_far: np.ndarray) -> None:
+        assert self.on_partial is not None
+        self.on_partial(PartialFusion("vg1", self.fused, so_far, None, self.warmup, self.rate_hz))
+
+    def _vg2(self, so_far: np.ndarray) -> None:
+        assert self.on_partial is not None and self.first is not None
+        first = _read_only(self.first)
+        self.on_partial(PartialFusion("vg2", self.fused, first, so_far, self.warmup, self.rate_hz))
+
+
+@dataclass(frozen=True)
+class _Outputs:
+    """The data as fused (N, n), their plain mean, VG1's and VG2's outputs (N,), all deg/s; the two
+    filters, the warm-up [samples] and the sample rate [Hz]."""
+
+    fused: np.ndarray
+    mean: np.ndarray
+    vg1: np.ndarray
+    vg2: np.ndarray
+    filter1: _Filter
+    filter2: _Filter
+    warmup: int
+    rate_hz: float
+
+
+def _metrics(
+    outputs: _Outputs, job: ComparisonJob, options: FusionOptions, progress: ProgressCallback | None
+) -> tuple[dict[str, OutputMetrics], dict[str, AllanResult], dict[str, np.ndarray], ComparisonOutputs]:
+    """Stage 6: the metrics and Allan deviation of every output (the mean, VG1, VG2; the comparison
+    job's outputs and the gyros' own deviations; the smoothed VG1 and VG2 with ``options.smooth``,
+    each dropped after its metrics unless kept: bounded memory). Returns the metrics, the
+    deviations and the kept series by key, and the comparison job's outputs."""
+    rate_hz, warmup = outputs.rate_hz, outputs.warmup
+    metrics, allan, columns = {}, {}, {}
+    for key, x, bw in (
+        ("mean", outputs.mean, None),
+        ("vg1", outputs.vg1, outputs.filter1.bandwidth_hz),
+        ("vg2", outputs.vg2, outputs.filter2.bandwidth_hz),
+    ):
+        metrics[key], allan[key] = output_metrics(x, rate_hz, warmup, bw)
+    side = run_comparison_job(job, scaled(progress, 0.0, 0.8 if options.smooth else 1.0))
+    allan = {**side.gyro_allan, **allan, **side.allan}
+    metrics.update(side.metrics)
+    columns.update(side.columns)
+    if options.smooth:
+        smoothed = (("vg1_smoothed", outputs.filter1), ("vg2_smoothed", outputs.filter2))
+        for i, (key, fil) in enumerate(smoothed):
+            x = _smoothed(fil.model, outputs.fused)
+            metrics[key], allan[key] = output_metrics(x, rate_hz, warmup, read_at_hz=fil.bandwidth_hz)
+            if options.keep_outputs:
+                columns[key] = x
+            report(progress, 0.9 + 0.1 * i)
+    return metrics, allan, columns, side
+
+
+def _with_dynamic_rms(metrics: dict[str, OutputMetrics], dynamic: DynamicCheck) -> dict[str, OutputMetrics]:
+    """Stage 7: each output's metrics with its RMS error under the dynamic check's motion."""
+    rms = {"mean": dynamic.mean_rms, "vg1": dynamic.vg1_rms, "vg2": dynamic.vg2_rms, **dynamic.extra_rms}
+    return {k: replace(m, dynamic_rms=rms.get(k)) for k, m in metrics.items()}
 
 
 def _second_pass(
@@ -421,83 +564,48 @@ def _fit_arma(
     return select_order(x, method=options.arma_method, criterion=options.arma_selection)
 
 
-def _largest_order(options: FusionOptions) -> tuple[int, int]:
-    """The largest ARMA order the options fit: the fixed one, or the largest one selection tries."""
-    return options.arma_order if options.arma_selection == "fixed" else SELECTION_MAX_ORDER
+def tradeoff_sweep(
+    result: FusionResult, data: np.ndarray, progress: ProgressCallback | None = None
+) -> Tradeoff:
+    """Each method's 1-sigma at each bandwidth of :func:`~.tradeoff.sweep_bandwidths`, for the run
+    ``result`` of ``data`` (the data it was given, before detrending).
 
-
-def samples_needed(options: FusionOptions) -> int:
-    """Fewest samples :func:`fuse` accepts with ``options``: enough that the ARMA fit of VG1 after the
-    warm-up gets the :func:`~vgyro_gui.core.fusion.arma.arma_samples_needed` of its largest order."""
-    arma = arma_samples_needed(*_largest_order(options))
-    fraction = min(max(options.warmup_fraction, 0.0), 0.9)
-    samples = math.ceil(arma / (1.0 - fraction))
-    while samples - int(fraction * samples) < arma:
-        samples += 1
-    return samples
-
-
-def _check_distinct(r: np.ndarray, rho: np.ndarray, names: Sequence[str]) -> None:
-    """A DataError naming the most correlated pair when the white noises' covariance ``r`` is
-    singular (two gyros with the same noise: one sensor recorded twice), which no filter can weigh."""
-    try:
-        np.linalg.cholesky(r)
-    except np.linalg.LinAlgError:
-        off = np.abs(rho - np.eye(len(rho)))
-        i, j = np.unravel_index(int(np.argmax(off)), off.shape)
-        raise DataError(
-            f"{names[i]} and {names[j]} have the same noise (correlation {rho[i, j]:+.4f}): one sensor "
-            "recorded twice? The filters cannot weigh them apart; fuse distinct gyros (--gyro-columns, "
-            "or one ROS topic with --topic)"
-        ) from None
-
-
-def _checked_correlation(rho: np.ndarray, n: int) -> np.ndarray:
-    m = np.array(rho, dtype=float)
-    if m.shape != (n, n):
-        raise DataError(f"the correlation matrix must be {n} x {n}, got {m.shape}")
-    if not np.all(np.isfinite(m)) or not np.allclose(m, m.T) or not np.allclose(np.diag(m), 1.0):
-        raise DataError("the correlation matrix must be symmetric with a unit diagonal")
-    if np.any(np.abs(m) > 1.0):
-        raise DataError("correlation coefficients must lie in [-1, 1]")
-    if np.min(np.linalg.eigvalsh(m)) < -1e-12:
-        raise DataError("the correlation matrix is not positive semi-definite: no gyro array has it")
-    return m
-
-
-def _checked(
-    data: np.ndarray, rate_hz: float, names: Sequence[str] | None, options: FusionOptions
-) -> tuple[np.ndarray, list[str]]:
-    data = np.asarray(data, dtype=float)
-    if data.ndim != 2 or data.shape[1] < 2:
-        raise DataError(f"fusion needs at least 2 gyros, got data of shape {data.shape}")
-    needed = samples_needed(options)
-    if data.shape[0] < needed:
-        raise DataError(
-            f"fusion needs at least {needed} samples, got {data.shape[0]} (the ARMA fit of VG1 needs "
-            f"{arma_samples_needed(*_largest_order(options))} after the "
-            f"{options.warmup_fraction:.0%} warm-up)"
-        )
-    if np.any(np.isinf(data)):
-        raise DataError("the data to fuse contain infinite values")
-    complete = int(np.isfinite(data).all(axis=1).sum())
-    if complete < needed:
-        raise DataError(f"fusion needs at least {needed} samples of every gyro, got {complete}")
-    if not np.isfinite(rate_hz) or rate_hz <= 0:
-        raise DataError(f"the sample rate must be > 0 Hz, got {rate_hz}")
-    if not 0.0 <= options.warmup_fraction < 0.9:
-        raise DataError(f"the warm-up fraction must be in [0, 0.9), got {options.warmup_fraction}")
-    if options.bandwidth_hz is not None:
-        if options.omega_std is not None:
-            raise DataError("give either the omega step or the bandwidth, not both")
-        check_bandwidth(options.bandwidth_hz, rate_hz)
-    if options.omega_std is not None and not (np.isfinite(options.omega_std) and options.omega_std > 0):
-        raise DataError(f"omega std must be > 0 deg/s, got {options.omega_std}")
-    if options.arma_selection not in ARMA_SELECTIONS:
-        raise DataError(
-            f"the ARMA order selection must be one of {ARMA_SELECTIONS}, got {options.arma_selection!r}"
-        )
-    names = list(names) if names is not None else default_names(data.shape[1])
-    if len(names) != data.shape[1]:
-        raise DataError(f"{len(names)} names for {data.shape[1]} gyros")
-    return data, names
+    Raises
+    ------
+    DataError
+        When no bandwidth of the sweep is reachable (the message of the first one's).
+    """
+    part = np.asarray(data)[:SWEEP_MAX_SAMPLES]
+    bandwidths = sweep_bandwidths(result.rate_hz)
+    std = {key: np.full(bandwidths.size, np.nan) for key in SWEEP_KEYS}
+    base = FusionOptions(warmup_fraction=result.warmup_samples / result.samples, dynamic=False)
+    base = replace(base, quantization_in_r=result.quantization_in_r)
+    reached = np.zeros(bandwidths.size, dtype=bool)
+    doubtful = []
+    first_refusal: DataError | None = None
+    report(progress, 0.0)
+    for i, hz in enumerate(bandwidths):
+        try:
+            run = fuse(
+                part,
+                result.rate_hz,
+                result.names,
+                replace(base, bandwidth_hz=float(hz)),
+                result.terms,
+                scaled(progress, i / bandwidths.size, (i + 1) / bandwidths.size),
+                correlation=result.correlation,
+            )
+        except UnreachableBandwidth as exc:
+            first_refusal = first_refusal or exc
+            continue
+        reached[i] = True
+        for key in SWEEP_KEYS:
+            std[key][i] = run.metrics[key].std
+        if any(run.metrics[key].doubtful for key in SWEEP_KEYS):
+            doubtful.append(float(hz))
+    report(progress, 1.0)
+    if not reached.any() and first_refusal is not None:
+        raise DataError(f"no bandwidth of the sweep is reachable: {first_refusal}")
+    unreachable = tuple(float(hz) for hz in bandwidths[~reached])
+    kept = {key: values[reached] for key, values in std.items()}
+    return Tradeoff(bandwidths[reached], kept, int(part.shape[0]), unreachable, tuple(doubtful))

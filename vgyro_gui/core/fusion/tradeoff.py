@@ -1,25 +1,23 @@
 """The trade-off: each method's static 1-sigma against its bandwidth, over a sweep of bandwidths.
 
-:func:`tradeoff_sweep` reruns :func:`~vgyro_gui.core.fusion.pipeline.fuse` at each bandwidth of the
-sweep with the run's own noise terms and correlation (so only the bandwidth changes), on the first
-:data:`SWEEP_MAX_SAMPLES` samples of the record (328 s at 100 Hz; the filters settle within
+This module holds what the sweep gives (:class:`Tradeoff`) and its bandwidths; the sweep itself is
+:func:`vgyro_gui.core.fusion.pipeline.tradeoff_sweep` (it runs the pipeline, which runs it when
+``FusionOptions.tradeoff`` is set). It reruns :func:`~vgyro_gui.core.fusion.pipeline.fuse` at each
+bandwidth of the sweep with the run's own noise terms and correlation (so only the bandwidth changes),
+on the first :data:`SWEEP_MAX_SAMPLES` samples of the record (328 s at 100 Hz; the filters settle within
 1 / (2 pi f) = 16 s at the sweep's lowest bandwidth, 0.01 Hz), so that its cost stays bounded on long
 records. At a bandwidth where that part is short for it, the 1-sigma rest on few independent samples
-(:mod:`.metrics`): those bandwidths are listed as doubtful. A bandwidth that no omega step reaches
-for these gyros (a large rate random walk K makes even the smallest step fast) is left out and
-listed; the others are still drawn. The paper's VG1 and VG2 (the run's own omega step) are the
-points ``(vg1_bandwidth_hz, vg1_std)`` and ``(vg2_bandwidth_hz, vg2_std)`` of the run itself.
+(:mod:`.metrics`): those bandwidths are listed as doubtful. A bandwidth that no omega step reaches for
+these gyros (a large rate random walk K makes even the smallest step fast) is left out and listed; the
+others are still drawn. The paper's VG1 and VG2 (the run's own omega step) are the points
+``(vg1_bandwidth_hz, vg1_std)`` and ``(vg2_bandwidth_hz, vg2_std)`` of the run itself.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
-
-from vgyro_gui.core.fusion.bandwidth import UnreachableBandwidth
-from vgyro_gui.core.progress import ProgressCallback, report, scaled
-from vgyro_gui.errors import DataError
 
 #: the sweep uses at most this many samples from the start of the record
 SWEEP_MAX_SAMPLES = 1 << 15
@@ -56,51 +54,3 @@ class Tradeoff:
 def sweep_bandwidths(rate_hz: float) -> np.ndarray:
     """The bandwidths of :data:`SWEEP_HZ` up to 0.4 x Nyquist."""
     return np.array([hz for hz in SWEEP_HZ if hz <= 0.2 * rate_hz])
-
-
-def tradeoff_sweep(result, data: np.ndarray, progress: ProgressCallback | None = None) -> Tradeoff:
-    """Each method's 1-sigma at each bandwidth of :func:`sweep_bandwidths`, for the run ``result``
-    (a ``FusionResult``) of ``data`` (the data it was given, before detrending).
-
-    Raises
-    ------
-    DataError
-        When no bandwidth of the sweep is reachable (the message of the first one's).
-    """
-    from vgyro_gui.core.fusion.options import FusionOptions
-    from vgyro_gui.core.fusion.pipeline import fuse
-
-    part = np.asarray(data)[:SWEEP_MAX_SAMPLES]
-    bandwidths = sweep_bandwidths(result.rate_hz)
-    std = {key: np.full(bandwidths.size, np.nan) for key in SWEEP_KEYS}
-    base = FusionOptions(warmup_fraction=result.warmup_samples / result.samples, dynamic=False)
-    base = replace(base, quantization_in_r=result.quantization_in_r)
-    reached = np.zeros(bandwidths.size, dtype=bool)
-    doubtful = []
-    first_refusal: DataError | None = None
-    report(progress, 0.0)
-    for i, hz in enumerate(bandwidths):
-        try:
-            run = fuse(
-                part,
-                result.rate_hz,
-                result.names,
-                replace(base, bandwidth_hz=float(hz)),
-                result.terms,
-                scaled(progress, i / bandwidths.size, (i + 1) / bandwidths.size),
-                correlation=result.correlation,
-            )
-        except UnreachableBandwidth as exc:
-            first_refusal = first_refusal or exc
-            continue
-        reached[i] = True
-        for key in SWEEP_KEYS:
-            std[key][i] = run.metrics[key].std
-        if any(run.metrics[key].doubtful for key in SWEEP_KEYS):
-            doubtful.append(float(hz))
-    report(progress, 1.0)
-    if not reached.any() and first_refusal is not None:
-        raise DataError(f"no bandwidth of the sweep is reachable: {first_refusal}")
-    unreachable = tuple(float(hz) for hz in bandwidths[~reached])
-    kept = {key: values[reached] for key, values in std.items()}
-    return Tradeoff(bandwidths[reached], kept, int(part.shape[0]), unreachable, tuple(doubtful))

@@ -48,7 +48,7 @@ from vgyro_gui.core.kalman.gain_interpolation import MIN_LOG2_LENGTH, interpolat
 from vgyro_gui.core.kalman.products import solve_spd, symmetric, times, transposed
 
 if TYPE_CHECKING:
-    from vgyro_gui.core.kalman.filter import LinearGaussianModel
+    from vgyro_gui.core.kalman.model import LinearGaussianModel
 
 #: Largest difference between the exact gain of a step and the constant gain that replaces it, relative
 #: to the largest gain of the same state. The states then differ from the exact filter by a few times

@@ -42,14 +42,11 @@ bounds on the first and third, tests/benchmarks/bench_kalman.py prints the secon
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 
 from vgyro_gui.core.kalman.products import times
-
-if TYPE_CHECKING:
-    from vgyro_gui.core.kalman.fast import FilterEngine
 
 #: nodes per chunk: offsets 0, 1, 2, 3, 4 times L / 4
 NODES = 5
@@ -62,6 +59,27 @@ MIDPOINT_MARGIN = 1.11
 MIN_LOG2_LENGTH = 3
 
 
+class CovarianceMap(Protocol):
+    """A map of predicted covariances over a number of steps (``fast.RiccatiMap``)."""
+
+    def apply(self, X: np.ndarray) -> np.ndarray:
+        """The stack of covariances ``X`` (k, n, n) carried over the map's steps."""
+        ...
+
+
+class GainEngine(Protocol):
+    """What :func:`interpolated_gains` needs of the batch engine (``fast.FilterEngine``, which imports
+    this module: a protocol, not that class, so that neither module imports the other)."""
+
+    def doubling_map(self, j: int) -> CovarianceMap:
+        """The map over 2^j steps."""
+        ...
+
+    def gains(self, X: np.ndarray) -> np.ndarray:
+        """The Kalman gains of the predicted covariances ``X`` (k, n, n)."""
+        ...
+
+
 def lagrange_weights(offsets: np.ndarray) -> np.ndarray:
     """Weights (len(offsets), 5) of the quartic through nodes at 0 .. 4, evaluated at ``offsets``."""
     weights = np.ones((offsets.size, NODES))
@@ -72,13 +90,13 @@ def lagrange_weights(offsets: np.ndarray) -> np.ndarray:
     return weights
 
 
-def interpolated_gains(engine: FilterEngine, starts: np.ndarray, half: np.ndarray, log2_length: int):
+def interpolated_gains(engine: GainEngine, starts: np.ndarray, half: np.ndarray, log2_length: int):
     """Interpolated gains of chunks of L = 2^log2_length steps, and which chunks passed the check (see
     the module docstring).
 
     Parameters
     ----------
-    engine : FilterEngine
+    engine : GainEngine
         The filter (its doubling maps and gains).
     starts, half : (C, n, n) ndarray
         Predicted covariances at the chunk starts and L / 2 steps on.

@@ -20,8 +20,8 @@ from PySide6.QtCore import Qt
 from vgyro_gui.core.display_units import rate_scale
 from vgyro_gui.core.fusion.comparison import frequency_responses
 from vgyro_gui.core.fusion.metrics import DOUBTFUL_STD_ERROR
-from vgyro_gui.core.fusion.pipeline import FusionResult
-from vgyro_gui.core.fusion.tradeoff import Tradeoff, tradeoff_sweep
+from vgyro_gui.core.fusion.pipeline import FusionResult, tradeoff_sweep
+from vgyro_gui.core.fusion.tradeoff import Tradeoff
 from vgyro_gui.gui.widgets.palette import OUTPUT_COLOURS
 from vgyro_gui.gui.workers import TaskRunner
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import replace
 
-from vgyro_gui.core.analysis import FusionInput
+from vgyro_gui.core.fusion.recording_input import FusionInput
 from vgyro_gui.gui.widgets.channel_picker import ChannelPicker
 
 #: the virtual gyroscope needs at least this many gyros

@@ -33,9 +33,9 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from vgyro_gui.core.analysis import FusionInput, fuse_input, fusion_input
 from vgyro_gui.core.display_units import check_display_unit
 from vgyro_gui.core.fusion.pipeline import FusionResult, PartialFusion, fusion_correlation
+from vgyro_gui.core.fusion.recording_input import FusionInput, fuse_input, fusion_input
 from vgyro_gui.core.recording import Recording
 from vgyro_gui.errors import DataError
 from vgyro_gui.gui.analysis_service import AnalysisService

@@ -1,0 +1,104 @@
+"""The checks of what :func:`~vgyro_gui.core.fusion.pipeline.fuse` is given: the data, the options,
+the correlation, and whether the gyros' white noises can be told apart; and the fewest samples a
+fusion needs (:func:`samples_needed`)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from vgyro_gui.core.fusion.arma import arma_samples_needed
+from vgyro_gui.core.fusion.bandwidth import check_bandwidth
+from vgyro_gui.core.fusion.options import ARMA_SELECTIONS, SELECTION_MAX_ORDER, FusionOptions
+from vgyro_gui.core.fusion.terms import default_names
+from vgyro_gui.errors import DataError
+
+__all__ = ["check_distinct", "checked_correlation", "checked_input", "samples_needed"]
+
+
+def _largest_order(options: FusionOptions) -> tuple[int, int]:
+    """The largest ARMA order the options fit: the fixed one, or the largest one selection tries."""
+    return options.arma_order if options.arma_selection == "fixed" else SELECTION_MAX_ORDER
+
+
+def samples_needed(options: FusionOptions) -> int:
+    """Fewest samples :func:`fuse` accepts with ``options``: enough that the ARMA fit of VG1 after the
+    warm-up gets the :func:`~vgyro_gui.core.fusion.arma.arma_samples_needed` of its largest order."""
+    arma = arma_samples_needed(*_largest_order(options))
+    fraction = min(max(options.warmup_fraction, 0.0), 0.9)
+    samples = math.ceil(arma / (1.0 - fraction))
+    while samples - int(fraction * samples) < arma:
+        samples += 1
+    return samples
+
+
+def check_distinct(r: np.ndarray, rho: np.ndarray, names: Sequence[str]) -> None:
+    """A DataError naming the most correlated pair when the white noises' covariance ``r`` is
+    singular (two gyros with the same noise: one sensor recorded twice), which no filter can weigh."""
+    try:
+        np.linalg.cholesky(r)
+    except np.linalg.LinAlgError:
+        off = np.abs(rho - np.eye(len(rho)))
+        i, j = np.unravel_index(int(np.argmax(off)), off.shape)
+        raise DataError(
+            f"{names[i]} and {names[j]} have the same noise (correlation {rho[i, j]:+.4f}): one sensor "
+            "recorded twice? The filters cannot weigh them apart; fuse distinct gyros (--gyro-columns, "
+            "or one ROS topic with --topic)"
+        ) from None
+
+
+def checked_correlation(rho: np.ndarray, n: int) -> np.ndarray:
+    """``rho`` as an (n, n) float array, once checked to be a correlation matrix (a DataError
+    otherwise)."""
+    m = np.array(rho, dtype=float)
+    if m.shape != (n, n):
+        raise DataError(f"the correlation matrix must be {n} x {n}, got {m.shape}")
+    if not np.all(np.isfinite(m)) or not np.allclose(m, m.T) or not np.allclose(np.diag(m), 1.0):
+        raise DataError("the correlation matrix must be symmetric with a unit diagonal")
+    if np.any(np.abs(m) > 1.0):
+        raise DataError("correlation coefficients must lie in [-1, 1]")
+    if np.min(np.linalg.eigvalsh(m)) < -1e-12:
+        raise DataError("the correlation matrix is not positive semi-definite: no gyro array has it")
+    return m
+
+
+def checked_input(
+    data: np.ndarray, rate_hz: float, names: Sequence[str] | None, options: FusionOptions
+) -> tuple[np.ndarray, list[str]]:
+    """``data`` as a float array and the gyro names (gyro1 .. gyron when not given), once checked
+    against ``options``; a DataError naming the parameter otherwise."""
+    data = np.asarray(data, dtype=float)
+    if data.ndim != 2 or data.shape[1] < 2:
+        raise DataError(f"fusion needs at least 2 gyros, got data of shape {data.shape}")
+    needed = samples_needed(options)
+    if data.shape[0] < needed:
+        raise DataError(
+            f"fusion needs at least {needed} samples, got {data.shape[0]} (the ARMA fit of VG1 needs "
+            f"{arma_samples_needed(*_largest_order(options))} after the "
+            f"{options.warmup_fraction:.0%} warm-up)"
+        )
+    if np.any(np.isinf(data)):
+        raise DataError("the data to fuse contain infinite values")
+    complete = int(np.isfinite(data).all(axis=1).sum())
+    if complete < needed:
+        raise DataError(f"fusion needs at least {needed} samples of every gyro, got {complete}")
+    if not np.isfinite(rate_hz) or rate_hz <= 0:
+        raise DataError(f"the sample rate must be > 0 Hz, got {rate_hz}")
+    if not 0.0 <= options.warmup_fraction < 0.9:
+        raise DataError(f"the warm-up fraction must be in [0, 0.9), got {options.warmup_fraction}")
+    if options.bandwidth_hz is not None:
+        if options.omega_std is not None:
+            raise DataError("give either the omega step or the bandwidth, not both")
+        check_bandwidth(options.bandwidth_hz, rate_hz)
+    if options.omega_std is not None and not (np.isfinite(options.omega_std) and options.omega_std > 0):
+        raise DataError(f"omega std must be > 0 deg/s, got {options.omega_std}")
+    if options.arma_selection not in ARMA_SELECTIONS:
+        raise DataError(
+            f"the ARMA order selection must be one of {ARMA_SELECTIONS}, got {options.arma_selection!r}"
+        )
+    names = list(names) if names is not None else default_names(data.shape[1])
+    if len(names) != data.shape[1]:
+        raise DataError(f"{len(names)} names for {data.shape[1]} gyros")
+    return data, names

@@ -1,0 +1,144 @@
+"""The one recording -> fusion policy, shared by ``vgyro fuse`` and the Fusion tab.
+
+:func:`fusion_input` cuts a :class:`FusionInput` from a :class:`~vgyro_gui.core.recording.Recording`
+(the regular grid with NaN for the missing samples, the segment, the spikes; the gaps and spikes
+policy is :mod:`vgyro_gui.core.gridded`'s, as for the analysis); :func:`fuse_input` runs
+:func:`~vgyro_gui.core.fusion.pipeline.fuse` on it; :func:`fuse_recording` does both.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from vgyro_gui.core.fusion.options import MIN_SAMPLES, FusionOptions, FusionResult, PartialCallback
+from vgyro_gui.core.fusion.pipeline import RowsCallback, fuse
+from vgyro_gui.core.fusion.terms import GyroTermsUsed
+from vgyro_gui.core.gridded import DataQuality, prepare
+from vgyro_gui.core.noise.terms import NoiseTerms
+from vgyro_gui.core.progress import ProgressCallback
+from vgyro_gui.core.recording import Recording
+from vgyro_gui.errors import DataError
+
+__all__ = ["FusionInput", "fuse_input", "fuse_recording", "fusion_input"]
+
+
+@dataclass(frozen=True)
+class FusionInput:
+    """What a fusion runs on, cut from a ``Recording`` by :func:`fusion_input`.
+
+    ``data`` (N, n) deg/s, ``t`` (N,) s, ``names``, ``rate_hz``, ``path`` (the file or None);
+    ``note`` says what the policy did (gaps, spikes, the segment; empty for a clean recording);
+    ``warnings`` are the recording's, with the segment's own; ``quality`` the gaps and spikes. With
+    gaps, ``data`` has NaN rows (and cells, despiked) on the regular grid ``t``.
+    """
+
+    data: np.ndarray
+    t: np.ndarray
+    names: tuple[str, ...]
+    rate_hz: float
+    path: Path | None = None
+    note: str = ""
+    warnings: tuple[str, ...] = ()
+    quality: DataQuality | None = None
+
+    @property
+    def samples(self) -> int:
+        return int(self.data.shape[0])
+
+
+def fusion_input(
+    recording: Recording, samples: int | None = None, *, segment: str = "all", despike: bool = False
+) -> FusionInput:
+    """The recording → fusion policy, shared by ``vgyro fuse`` and the Fusion tab: at least 2 gyros;
+    every sample on the regular grid with NaN rows for the missing ones (``segment="longest"``: the
+    longest gap-free segment); spikes removed as NaN cells with ``despike``; at least
+    :data:`~vgyro_gui.core.fusion.options.MIN_SAMPLES` samples present, then the first ``samples``
+    grid rows when given.
+
+    Raises
+    ------
+    DataError
+        Naming the file: too few gyros, too few samples, more gap than data, or ``samples`` out of
+        range.
+    """
+    where = f"{recording.path}: " if recording.path is not None else ""
+    if recording.n_gyros < 2:
+        raise DataError(f"{where}fusion needs at least 2 gyro columns, the file has {recording.n_gyros}")
+    prepared = prepare(recording, segment, despike)
+    used = prepared.recording
+    note = "; ".join(prepared.notes)
+    if used.samples < MIN_SAMPLES:
+        raise DataError(
+            f"{where}fusion needs at least {MIN_SAMPLES} samples, "
+            f"{'this segment' if segment == 'longest' and recording.gaps else 'the file'} has {used.samples}"
+        )
+    data, t = prepared.data, prepared.t
+    if samples is not None:
+        if not MIN_SAMPLES <= samples <= len(data):
+            raise DataError(
+                f"{where}--samples {samples}: must be {MIN_SAMPLES} to {len(data)}"
+                " (the samples in the file, gaps included)"
+            )
+        data, t = data[:samples], t[:samples]
+    return FusionInput(
+        data,
+        t,
+        tuple(used.names),
+        float(used.rate_hz),
+        used.path,
+        note,
+        tuple(used.warnings),
+        prepared.quality,
+    )
+
+
+def fuse_input(
+    given: FusionInput,
+    options: FusionOptions | None = None,
+    terms: Sequence[NoiseTerms | GyroTermsUsed] | None = None,
+    progress: ProgressCallback | None = None,
+    *,
+    correlation: np.ndarray | None = None,
+    computed_correlation: np.ndarray | None = None,
+    on_partial: PartialCallback | None = None,
+    on_rows: RowsCallback | None = None,
+) -> FusionResult:
+    """:func:`~vgyro_gui.core.fusion.pipeline.fuse` on a :class:`FusionInput` -> ``FusionResult``; a
+    ``DataError`` from the fusion is prefixed with the file's path."""
+    try:
+        return fuse(
+            given.data,
+            given.rate_hz,
+            given.names,
+            FusionOptions() if options is None else options,
+            terms,
+            progress,
+            correlation=correlation,
+            computed_correlation=computed_correlation,
+            on_partial=on_partial,
+            on_rows=on_rows,
+        )
+    except DataError as exc:
+        if given.path is None:
+            raise
+        raise DataError(f"{given.path}: {exc}") from None
+
+
+def fuse_recording(
+    recording: Recording,
+    options: FusionOptions | None = None,
+    terms: Sequence[NoiseTerms | GyroTermsUsed] | None = None,
+    progress: ProgressCallback | None = None,
+    *,
+    samples: int | None = None,
+    segment: str = "all",
+    despike: bool = False,
+) -> FusionResult:
+    """Fuse a ``Recording``: :func:`fusion_input` then :func:`fuse_input` -> ``FusionResult``."""
+    return fuse_input(
+        fusion_input(recording, samples, segment=segment, despike=despike), options, terms, progress
+    )
