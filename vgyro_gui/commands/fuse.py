@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING
 from vgyro_gui.commands.analyze import add_display_units_option
 from vgyro_gui.commands.data_quality import add_data_quality_options, reading_options
 from vgyro_gui.core.display_units import coefficient_unit, rate_scale
+from vgyro_gui.core.noise.terms import TERM_INFO
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.files import check_output, check_readable
 
@@ -245,7 +246,7 @@ def comparison_lines(result: FusionResult, units: str = "deg/s") -> list[str]:
     """Bandwidths, and every output's 1-sigma, ARW and bias-instability levels, dynamic RMS, in the
     display unit ``units`` (the levels in the IEEE units, or in SI with rad/s)."""
     scale = rate_scale(units)
-    arw_unit, arw_scale = coefficient_unit("angle_random_walk", units, "deg/h^0.5")
+    arw_unit, arw_scale = coefficient_unit("angle_random_walk", units, TERM_INFO["angle_random_walk"].unit)
     bi_unit, bi_scale = coefficient_unit("bias_instability", units, "deg/h")
     lines = [
         f"bandwidth (-3 dB, a rate common to all gyros): VG1 {result.vg1_bandwidth_hz:.4g} Hz, "

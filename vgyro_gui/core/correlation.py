@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from vgyro_gui.core.noise.terms import TERM_INFO
 from vgyro_gui.core.preprocess import detrend
 from vgyro_gui.errors import DataError
 
@@ -81,11 +82,17 @@ def arw_covariance_per_sample(
     n_deg_per_sqrt_h: np.ndarray, rate_hz: float, correlation: np.ndarray
 ) -> np.ndarray:
     """Per-sample covariance [(deg/s)^2] of the gyros' white rate noise from their N [deg/h^0.5]."""
-    sd = np.asarray(n_deg_per_sqrt_h, dtype=float) / 60.0 * np.sqrt(rate_hz)
+    sd = (
+        np.asarray(n_deg_per_sqrt_h, dtype=float)
+        / TERM_INFO["angle_random_walk"].to_customary
+        * np.sqrt(rate_hz)
+    )
     return covariance_from_correlation(sd, correlation)
 
 
 def rrw_covariance_per_step(k_deg_per_h15: np.ndarray, rate_hz: float, correlation: np.ndarray) -> np.ndarray:
     """Per-sample covariance [(deg/s)^2] of the bias random-walk increments from K [deg/h^1.5]."""
-    sd = np.asarray(k_deg_per_h15, dtype=float) / 3600.0**1.5 / np.sqrt(rate_hz)
+    sd = (
+        np.asarray(k_deg_per_h15, dtype=float) / TERM_INFO["rate_random_walk"].to_customary / np.sqrt(rate_hz)
+    )
     return covariance_from_correlation(sd, correlation)

@@ -27,10 +27,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from typing import TYPE_CHECKING
 
-if TYPE_CHECKING:  # no numpy for the CLI's parser
-    from vgyro_gui.core.noise.terms import Coefficient
+from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient
 
 _DEG = math.pi / 180.0
 _HOUR = 3600.0
@@ -38,12 +36,10 @@ _HOUR = 3600.0
 RATE_SCALE = {"deg/h": _HOUR, "deg/s": 1.0, "rad/s": _DEG}
 DISPLAY_UNITS = tuple(RATE_SCALE)
 #: the coefficients' units shown with the rad/s display, and their factor from the customary units
+#: (the customary unit's hours turned into seconds by the term's own factor, :data:`TERM_INFO`)
 SI_COEFFICIENTS = {
-    "quantization": ("rad", _DEG),
-    "angle_random_walk": ("rad/s^0.5", _DEG / _HOUR**0.5),
-    "bias_instability": ("rad/s", _DEG / _HOUR),
-    "rate_random_walk": ("rad/s^1.5", _DEG / _HOUR**1.5),
-    "rate_ramp": ("rad/s^2", _DEG / _HOUR**2),
+    t: (TERM_INFO[t].unit.replace("deg", "rad").replace("/h", "/s"), _DEG / TERM_INFO[t].to_customary)
+    for t in TERMS
 }
 
 

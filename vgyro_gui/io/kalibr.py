@@ -20,14 +20,16 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from vgyro_gui.core.display_units import SI_COEFFICIENTS
 from vgyro_gui.core.noise.terms import TERM_INFO
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.results import CoefficientExport, export_file_atomically
 
+_ARW, _RRW = TERM_INFO["angle_random_walk"], TERM_INFO["rate_random_walk"]
 #: N [deg/h^0.5] -> gyroscope_noise_density [rad/s/sqrt(Hz)]
-KALIBR_NOISE_DENSITY_FACTOR = math.pi / 180.0 / 60.0
+KALIBR_NOISE_DENSITY_FACTOR = SI_COEFFICIENTS["angle_random_walk"][1]
 #: K [deg/h^1.5] -> gyroscope_random_walk [rad/s^2/sqrt(Hz)]
-KALIBR_RANDOM_WALK_FACTOR = math.pi / 180.0 / 3600.0**1.5
+KALIBR_RANDOM_WALK_FACTOR = SI_COEFFICIENTS["rate_random_walk"][1]
 #: every key Kalibr's ImuParameters reads, in the order written
 KALIBR_KEYS = (
     "accelerometer_noise_density",
@@ -47,10 +49,18 @@ KALIBR_UNITS = {
 # is analysed as a gyro in deg/s would be: its "N" is a velocity random walk in m/s/h^0.5 and its
 # "K" in m/s/h^1.5, so the factors are the gyro's without pi/180.
 _KALIBR_SOURCES = {
-    "accelerometer_noise_density": ("angle_random_walk", 1.0 / 60.0, "m/s/h^0.5"),
-    "accelerometer_random_walk": ("rate_random_walk", 3600.0**-1.5, "m/s/h^1.5"),
-    "gyroscope_noise_density": ("angle_random_walk", KALIBR_NOISE_DENSITY_FACTOR, "deg/h^0.5"),
-    "gyroscope_random_walk": ("rate_random_walk", KALIBR_RANDOM_WALK_FACTOR, "deg/h^1.5"),
+    "accelerometer_noise_density": (
+        "angle_random_walk",
+        1.0 / _ARW.to_customary,
+        _ARW.unit.replace("deg", "m/s"),
+    ),
+    "accelerometer_random_walk": (
+        "rate_random_walk",
+        1.0 / _RRW.to_customary,
+        _RRW.unit.replace("deg", "m/s"),
+    ),
+    "gyroscope_noise_density": ("angle_random_walk", KALIBR_NOISE_DENSITY_FACTOR, _ARW.unit),
+    "gyroscope_random_walk": ("rate_random_walk", KALIBR_RANDOM_WALK_FACTOR, _RRW.unit),
 }
 
 

@@ -305,7 +305,9 @@ def analysis_to_json(result) -> dict[str, object]:
 MAX_COEFFICIENT = 1e12
 #: the smallest N (deg/h^0.5) accepted: its white noise at the fastest sample rate (1e6 Hz) is
 #: 1e-30 deg/s, the finest rate a recording may hold (see vgyro_gui.io.readers)
-MIN_ANGLE_RANDOM_WALK = 60.0 * MIN_PEAK_DEG_S / math.sqrt(RATE_RANGE_HZ[1])
+MIN_ANGLE_RANDOM_WALK = (
+    TERM_INFO["angle_random_walk"].to_customary * MIN_PEAK_DEG_S / math.sqrt(RATE_RANGE_HZ[1])
+)
 
 
 def read_analysis_terms(path: Path, names: tuple[str, ...], by_order: bool = False) -> tuple[NoiseTerms, ...]:
@@ -403,7 +405,7 @@ def _coefficient(coefficients: object, name: str, path: Path, where: str) -> Coe
         for key in ("value", "upper_bound"):
             if values[key] is not None and values[key] < MIN_ANGLE_RANDOM_WALK:
                 raise DataError(
-                    f"{path}: '{here}.{key}' is {values[key]:g} deg/h^0.5, below the "
+                    f"{path}: '{here}.{key}' is {values[key]:g} {TERM_INFO[name].unit}, below the "
                     f"{MIN_ANGLE_RANDOM_WALK:.3g} a gyro's white noise can be (N = 0 would leave the "
                     "Kalman filter no measurement noise)"
                 )
@@ -418,6 +420,12 @@ def _key(doc: object, key: str, path: Path, where: str) -> object:
         full = f"{where}.{key}" if where else key
         raise DataError(f"{path}: missing key '{full}' (expected the output of 'vgyro analyze --json')")
     return doc[key]
+
+
+#: the units of the fusion document's terms, by symbol: {"N": "deg/h^0.5", "K": "deg/h^1.5", "Q": "deg"}
+_FUSION_UNITS = {
+    TERM_INFO[t].symbol: TERM_INFO[t].unit for t in ("angle_random_walk", "rate_random_walk", "quantization")
+}
 
 
 def fusion_to_json(result) -> dict[str, object]:
@@ -472,7 +480,7 @@ def fusion_to_json(result) -> dict[str, object]:
                 }
                 for t in result.terms
             ],
-            "units": {"N": "deg/h^0.5", "K": "deg/h^1.5", "Q": "deg", "omega_std": "deg/s"},
+            "units": {**_FUSION_UNITS, "omega_std": "deg/s"},
             "correlation": result.correlation.tolist(),
         },
         "allan": {key: {"tau_s": a.tau.tolist(), "adev": a.adev.tolist()} for key, a in result.allan.items()},

@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vgyro_gui.core.allan.deviation import AllanResult, allan_deviation
-from vgyro_gui.core.noise.terms import FLICKER_FACTOR
+from vgyro_gui.core.noise.terms import FLICKER_FACTOR, TERM_INFO
 from vgyro_gui.errors import DataError
 
 DOUBTFUL_STD_ERROR = 0.10
@@ -152,8 +152,9 @@ def levels(allan: AllanResult, bandwidth_hz: float | None) -> tuple[float | None
         return None, None, None, None
     i = int(later[0])
     j = i + int(np.argmin(adev[i:]))  # below 1 / bandwidth the curve is the filter's, not the noise's
-    n_level, n_tau = float(adev[i] * math.sqrt(tau[i]) * 60.0), float(tau[i])
-    return n_level, n_tau, float(adev[j] / FLICKER_FACTOR * 3600.0), float(tau[j])
+    n_level = float(adev[i] * math.sqrt(tau[i]) * TERM_INFO["angle_random_walk"].to_customary)
+    b_level = float(adev[j] / FLICKER_FACTOR * TERM_INFO["bias_instability"].to_customary)
+    return n_level, float(tau[i]), b_level, float(tau[j])
 
 
 def output_metrics(

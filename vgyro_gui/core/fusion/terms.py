@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from vgyro_gui.core.analysis import AnalysisSettings, RecordingAnalysis, analyze_array
-from vgyro_gui.core.noise.terms import Coefficient, NoiseTerms
+from vgyro_gui.core.noise.terms import TERM_INFO, Coefficient, NoiseTerms
 from vgyro_gui.core.progress import ProgressCallback
 from vgyro_gui.errors import DataError
 
@@ -132,9 +132,9 @@ def checked_terms(
             used.extend(resolve_terms([name], [t]))
             continue
         for symbol, value, low_ok in (
-            ("N", t.N_deg_rh, False),
-            ("K", t.K_deg_h15, True),
-            ("Q", t.Q_deg, True),
+            (TERM_INFO["angle_random_walk"].symbol, t.N_deg_rh, False),
+            (TERM_INFO["rate_random_walk"].symbol, t.K_deg_h15, True),
+            (TERM_INFO["quantization"].symbol, t.Q_deg, True),
         ):
             if value is not None and not (math.isfinite(value) and (value > 0 or (low_ok and value == 0))):
                 bound = ">= 0" if low_ok else "> 0"
@@ -149,7 +149,7 @@ def default_omega_std(terms: Sequence[GyroTermsUsed], period: float) -> float:
     The paper obtains sigma'^2 "by Allan variance" like the sigma_i^2 of Q'; on static data the true
     rate should drift no more than the best gyro's rate random walk, so that is the step given to omega.
     """
-    k = min(t.K_deg_h15 for t in terms) / 3600.0**1.5
+    k = min(t.K_deg_h15 for t in terms) / TERM_INFO["rate_random_walk"].to_customary
     return float(k * np.sqrt(period))
 
 

@@ -32,6 +32,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from vgyro_gui.core.noise.terms import TERM_INFO
 from vgyro_gui.core.simulation.noise_sources import (
     FlickerRateNoise,
     NoiseSource,
@@ -45,7 +46,6 @@ from vgyro_gui.errors import DataError
 
 CommonMode = Callable[[np.ndarray], np.ndarray] | np.ndarray
 
-_HOUR_S = 3600.0
 #: simulate_array generates in blocks of this many samples, bounding its working memory
 _CHUNK = 1 << 16
 
@@ -84,10 +84,10 @@ class GyroNoise:
         """The coefficients in second-based units: Q deg, N deg/s^0.5, B deg/s, K deg/s^1.5, R deg/s^2."""
         return {
             "Q": self.Q,
-            "N": self.N / _HOUR_S**0.5,
-            "B": self.B / _HOUR_S,
-            "K": self.K / _HOUR_S**1.5,
-            "R": self.R / _HOUR_S**2,
+            "N": self.N / TERM_INFO["angle_random_walk"].to_customary,
+            "B": self.B / TERM_INFO["bias_instability"].to_customary,
+            "K": self.K / TERM_INFO["rate_random_walk"].to_customary,
+            "R": self.R / TERM_INFO["rate_ramp"].to_customary,
         }
 
 
