@@ -9,7 +9,9 @@ Subpackages by topic:
 - :mod:`.simulation`: simulated gyros and the paper's data;
 
 and, at this level, :mod:`.preprocess` (units, detrending), :mod:`.correlation`, :mod:`.analysis`
-(the per-recording analysis and fusion that the CLI and the GUI share) and :mod:`.progress`.
+(the per-recording analysis that the CLI and the GUI share; the fusion's is
+:mod:`.fusion.recording_input`), :mod:`.recording` (the :class:`~.recording.Recording`, its gaps
+and clock: core's data types, which :mod:`vgyro_gui.io` builds) and :mod:`.progress`.
 
 The names below are the curated public API, importable as ``from vgyro_gui.core import X``. They are
 loaded on first use, so ``import vgyro_gui.core.progress`` stays cheap.
@@ -46,6 +48,7 @@ _PUBLIC = {
     "correlation_matrix": "vgyro_gui.core.correlation",
     "detrend": "vgyro_gui.core.preprocess",
     "Cancelled": "vgyro_gui.core.progress",
+    "Recording": "vgyro_gui.core.recording",
 }
 
 __all__ = sorted(_PUBLIC)

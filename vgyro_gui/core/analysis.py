@@ -20,6 +20,7 @@ from vgyro_gui.core.noise.fit import JointFit, RangeFit, fit_joint, fit_range
 from vgyro_gui.core.noise.segments import TauRange, suggest_segments
 from vgyro_gui.core.preprocess import detrend
 from vgyro_gui.core.progress import ProgressCallback, report, scaled
+from vgyro_gui.core.recording import Recording
 from vgyro_gui.errors import DataError
 
 #: fewest samples a noise analysis accepts (a 10 s recording at 100 Hz has 1000)
@@ -203,7 +204,7 @@ def _detrend_present(data: np.ndarray, order: int) -> np.ndarray:
 
 
 def analyze_recording(
-    recording,
+    recording: Recording,
     settings: AnalysisSettings = AnalysisSettings(),
     progress: ProgressCallback | None = None,
 ) -> RecordingAnalysis:
@@ -242,7 +243,9 @@ def analyze_recording(
     )
 
 
-def analysed_gyros(recording, settings: AnalysisSettings = AnalysisSettings()) -> tuple[np.ndarray, float]:
+def analysed_gyros(
+    recording: Recording, settings: AnalysisSettings = AnalysisSettings()
+) -> tuple[np.ndarray, float]:
     """``(data (M, n) deg/s, rate_hz)``: the gyro samples the other deviations (MDEV, HDEV, TOTDEV)
     are computed on, as the Allan deviation of :func:`analyze_recording`: every sample on the
     regular grid with NaN for the missing ones (or the longest gap-free segment with
@@ -256,7 +259,7 @@ def analysed_gyros(recording, settings: AnalysisSettings = AnalysisSettings()) -
 
 
 def analyze_channels(
-    recording,
+    recording: Recording,
     names: Sequence[str],
     settings: AnalysisSettings = AnalysisSettings(),
     progress: ProgressCallback | None = None,

@@ -15,6 +15,7 @@ Per-sample conversion of the IEEE coefficients (sample period ``T = 1 / rate_hz`
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from vgyro_gui.core.noise.terms import TERM_INFO
 from vgyro_gui.core.preprocess import detrend
@@ -79,7 +80,7 @@ def covariance_from_correlation(scales: np.ndarray, correlation: np.ndarray) -> 
 
 
 def arw_covariance_per_sample(
-    n_deg_per_sqrt_h: np.ndarray, rate_hz: float, correlation: np.ndarray
+    n_deg_per_sqrt_h: ArrayLike, rate_hz: float, correlation: np.ndarray
 ) -> np.ndarray:
     """Per-sample covariance [(deg/s)^2] of the gyros' white rate noise from their N [deg/h^0.5]."""
     sd = (
@@ -90,7 +91,7 @@ def arw_covariance_per_sample(
     return covariance_from_correlation(sd, correlation)
 
 
-def rrw_covariance_per_step(k_deg_per_h15: np.ndarray, rate_hz: float, correlation: np.ndarray) -> np.ndarray:
+def rrw_covariance_per_step(k_deg_per_h15: ArrayLike, rate_hz: float, correlation: np.ndarray) -> np.ndarray:
     """Per-sample covariance [(deg/s)^2] of the bias random-walk increments from K [deg/h^1.5]."""
     sd = (
         np.asarray(k_deg_per_h15, dtype=float) / TERM_INFO["rate_random_walk"].to_customary / np.sqrt(rate_hz)

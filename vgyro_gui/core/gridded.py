@@ -14,10 +14,13 @@ from __future__ import annotations
 
 import threading
 import weakref
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TypeVar
 
 import numpy as np
 
+from vgyro_gui.core.recording import Clock, Recording
 from vgyro_gui.core.spikes import Spikes, find_spikes
 from vgyro_gui.core.stuck import StuckSamples, find_stuck
 from vgyro_gui.errors import DataError
@@ -26,11 +29,14 @@ from vgyro_gui.errors import DataError
 MIN_PRESENT_FRACTION = 0.5
 SEGMENTS = ("all", "longest")
 #: what was found in each recording still in use (recordings are immutable), see :func:`_found`
-_FOUND: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+_FOUND: weakref.WeakKeyDictionary[Recording, dict[object, object]] = weakref.WeakKeyDictionary()
 _FOUND_LOCK = threading.Lock()  # a second thread asking for the same finding waits for the first
 
 
-def _found(recording, find):
+_Finding = TypeVar("_Finding")
+
+
+def _found(recording: Recording, find: Callable[[np.ndarray], _Finding]) -> _Finding:
     """``find(recording.gyros)``, computed once per recording and ``find`` (an 8 h, 3-gyro record
     takes about a second for the spikes; the analysis, the fusion and the other deviations each
     prepare the same recording, some of them on the GUI thread)."""
@@ -38,15 +44,15 @@ def _found(recording, find):
         mine = _FOUND.setdefault(recording, {})
         if find not in mine:
             mine[find] = find(recording.gyros)
-        return mine[find]
+        return mine[find]  # type: ignore[return-value]  # stored by this very find
 
 
-def spikes_of(recording) -> Spikes:
+def spikes_of(recording: Recording) -> Spikes:
     """:func:`~vgyro_gui.core.spikes.find_spikes` of ``recording.gyros``, once per recording."""
     return _found(recording, find_spikes)
 
 
-def stuck_of(recording) -> StuckSamples:
+def stuck_of(recording: Recording) -> StuckSamples:
     """:func:`~vgyro_gui.core.stuck.find_stuck` of ``recording.gyros``, once per recording."""
     return _found(recording, find_stuck)
 
@@ -70,7 +76,7 @@ class DataQuality:
         The spikes found (rows of the part used).
     despiked : bool
         Whether the spikes were removed as gaps.
-    clock : io.clock.Clock or None
+    clock : Clock or None
         What the time column said (mean rate, jitter), when there was one.
     spike_t, spike_values : ndarray or None
         Time [s] and recorded rate [deg/s] of each spike (for marks on a plot).
@@ -87,7 +93,7 @@ class DataQuality:
     rate_hz: float
     spikes: Spikes | None = None
     despiked: bool = False
-    clock: object = None
+    clock: Clock | None = None
     spike_t: np.ndarray | None = None
     spike_values: np.ndarray | None = None
     stuck: StuckSamples | None = None
@@ -147,12 +153,12 @@ class Prepared:
 
     t: np.ndarray
     data: np.ndarray
-    recording: object
+    recording: Recording
     quality: DataQuality
     notes: tuple[str, ...]
 
 
-def prepare(recording, segment: str = "all", despike: bool = False) -> Prepared:
+def prepare(recording: Recording, segment: str = "all", despike: bool = False) -> Prepared:
     """Apply the gap and spike policy to a ``Recording`` (see the module docstring).
 
     Raises

@@ -169,7 +169,8 @@ def _legendre_basis(start: int, stop: int, n: int, order: int) -> NDArray[np.flo
     Nearly orthogonal on that grid, so the normal equations stay well conditioned (condition number
     about 2 * order + 1) whatever the record length.
     """
-    return np.polynomial.legendre.legvander(np.arange(start, stop) * (2.0 / (n - 1)) - 1.0, order)
+    x = np.arange(start, stop) * (2.0 / (n - 1)) - 1.0
+    return np.asarray(np.polynomial.legendre.legvander(x, order), dtype=np.float64)
 
 
 def detrend(data: ArrayLike, order: int) -> NDArray[np.float64]:

@@ -248,10 +248,9 @@ def allan_deviation(
     where neither applies, the alpha of the next shorter tau is used (0 if there is none). The bounds
     use Greenhall's EDF for that alpha and the chi-square distribution at 68.3 %.
     """
-    phase = _phase(data, rate, data_type)
-    gapped = phase if isinstance(phase, GappedPhase) else None
-    if gapped is not None:
-        phase = gapped.phase
+    read = _phase(data, rate, data_type)
+    gapped = read if isinstance(read, GappedPhase) else None
+    phase = read.phase if isinstance(read, GappedPhase) else read
     m = tau_grid(phase.size - 1, rate, taus)
     n = phase.size - 2 * m
     adev = np.empty(m.size)

@@ -258,14 +258,11 @@ def deviation(
         raise DataError(f"unknown deviation {kind!r}: use one of {', '.join(DEVIATIONS)}")
     if kind == "adev":
         return allan_deviation(data, rate, taus, data_type, confidence, progress)
-    phase = _phase(data, rate, data_type)
-    gapped = phase if isinstance(phase, GappedPhase) else None
-    if gapped is not None:
-        if kind == "totdev":
-            return _totdev_of_longest_run(
-                np.asarray(data, dtype=np.float64), rate, taus, confidence, progress
-            )
-        phase = gapped.phase
+    read = _phase(data, rate, data_type)
+    gapped = read if isinstance(read, GappedPhase) else None
+    if gapped is not None and kind == "totdev":
+        return _totdev_of_longest_run(np.asarray(data, dtype=np.float64), rate, taus, confidence, progress)
+    phase = read.phase if isinstance(read, GappedPhase) else read
     n_samples, n_phase = phase.size - 1, phase.size
     largest = _largest_m(kind, n_samples)
     m = tau_grid(n_samples, rate, taus, largest=n_samples // 2 if kind == "totdev" else None)
@@ -274,7 +271,7 @@ def deviation(
             f"averaging time {m[-1] / rate:g} s is too long for the {LABELS[kind]} "
             f"({largest / rate:g} s at most for {n_samples} samples)"
         )
-    extended = _reflected(phase) if kind == "totdev" else None
+    extended = _reflected(phase) if kind == "totdev" else phase  # (read for "totdev" only)
     values = np.empty(m.size)
     n = np.empty(m.size, dtype=np.int64)
     alpha = np.zeros(m.size, dtype=np.int64)

@@ -304,6 +304,7 @@ class SkippedTerms:
             low, high = np.searchsorted(self._index, (start, stop)).tolist()
             d[self._index[low:high] - start] = 0.0
             return
+        assert self._starts is not None and self._stops is not None  # set whenever _index is None
         first, last = bisect.bisect_right(self._stops, start), bisect.bisect_left(self._starts, stop)
         for low, high in zip(self._starts[first:last], self._stops[first:last]):
             d[max(low, start) - start : min(high, stop) - start] = 0.0

@@ -290,7 +290,8 @@ def _fit_ls(segments: list[np.ndarray], mean: float, p: int, q: int) -> ArmaFit:
     h = LONG_AR_ORDER
     a_long = np.r_[1.0, -_long_ar(segments, h)]
     start = h + max(p, q)
-    targets, columns = [], [[] for _ in range(p + q)]
+    targets: list[np.ndarray] = []
+    columns: list[list[np.ndarray]] = [[] for _ in range(p + q)]
     for series in segments:
         n = series.size
         eps = lfilter(a_long, [1.0], series)
@@ -418,7 +419,7 @@ def fit_arma(
     if fit.stationary and fit.invertible:
         return fit
     reflected, accepted = _reflected_fit(fit, segments)
-    if accepted:
+    if accepted and reflected is not None:  # (accepted implies a reflected fit)
         return reflected
     fallback = fit_mle(x, p, q, progress, MLE_FALLBACK_SAMPLES, start_from=reflected)
     tried = fit.message if reflected is None else reflected.message

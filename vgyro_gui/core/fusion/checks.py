@@ -41,7 +41,7 @@ def check_distinct(r: np.ndarray, rho: np.ndarray, names: Sequence[str]) -> None
         np.linalg.cholesky(r)
     except np.linalg.LinAlgError:
         off = np.abs(rho - np.eye(len(rho)))
-        i, j = np.unravel_index(int(np.argmax(off)), off.shape)
+        i, j = (int(k) for k in np.unravel_index(int(np.argmax(off)), off.shape))
         raise DataError(
             f"{names[i]} and {names[j]} have the same noise (correlation {rho[i, j]:+.4f}): one sensor "
             "recorded twice? The filters cannot weigh them apart; fuse distinct gyros (--gyro-columns, "

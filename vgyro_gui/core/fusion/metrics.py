@@ -139,7 +139,9 @@ def output_allan(x: np.ndarray, rate_hz: float) -> AllanResult:
     return allan_deviation(x[np.isfinite(x)], rate_hz, confidence=False)
 
 
-def levels(allan: AllanResult, bandwidth_hz: float | None) -> tuple[float | None, ...]:
+def levels(
+    allan: AllanResult, bandwidth_hz: float | None
+) -> tuple[float | None, float | None, float | None, float | None]:
     """(N deg/h^0.5, its tau s, B deg/h, its tau s) read from ``allan`` (module docstring)."""
     tau, adev = np.asarray(allan.tau), np.asarray(allan.adev)
     ok = np.isfinite(adev) & (adev > 0)

@@ -102,14 +102,14 @@ def arma_state_matrices(ar: Sequence[float], ma: Sequence[float]) -> tuple[np.nd
     g_a : ndarray, shape (r,)
         How eps_t enters the state: (1, r_1 .. r_r-1), zero-padded. x_t is the first state.
     """
-    ar = np.atleast_1d(np.asarray(ar, dtype=float))
-    ma = np.atleast_1d(np.asarray(ma, dtype=float))
-    r = max(ar.size, ma.size + 1, 1)
+    m = np.atleast_1d(np.asarray(ar, dtype=float))
+    r_ma = np.atleast_1d(np.asarray(ma, dtype=float))
+    r = max(m.size, r_ma.size + 1, 1)
     f_a = np.eye(r, k=1)
-    f_a[: ar.size, 0] = ar
+    f_a[: m.size, 0] = m
     g_a = np.zeros(r)
     g_a[0] = 1.0
-    g_a[1 : ma.size + 1] = ma
+    g_a[1 : r_ma.size + 1] = r_ma
     return f_a, g_a
 
 
@@ -220,7 +220,7 @@ def default_p0(arw_cov: np.ndarray, arma: tuple[np.ndarray, np.ndarray, float] |
             blocks.append(solve_discrete_lyapunov(f_a, sigma2 * np.outer(g_a, g_a)))
         else:
             blocks.append(sigma2 * np.eye(f_a.shape[0]))
-    blocks.append([[start]])
+    blocks.append(np.array([[start]]))
     return block_diag(*blocks)
 
 

@@ -126,7 +126,7 @@ def checked_terms(
     """
     if len(terms) != len(names):
         raise DataError(f"noise terms for {len(terms)} gyros given, but the data have {len(names)}")
-    used = []
+    used: list[GyroTermsUsed] = []
     for name, t in zip(names, terms):
         if isinstance(t, NoiseTerms):
             used.extend(resolve_terms([name], [t]))

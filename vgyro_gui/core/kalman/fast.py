@@ -183,7 +183,7 @@ class FilterEngine:
         F, W = self.model.F, self.model.state_noise
         chunks, n = starts.shape[:2]
         gains = np.empty((length, chunks, n, self.model.n_obs))
-        kept = None
+        kept: np.ndarray | None = None
         if full:
             kept = np.empty((length, chunks, n, n))
         elif variances:

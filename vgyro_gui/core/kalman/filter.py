@@ -125,6 +125,11 @@ def _exact_step(
     return x_pred + K @ nu, 0.5 * (P_new + P_new.T), innovation
 
 
+def _constant(value: np.ndarray) -> Callable[[], np.ndarray]:
+    """A callable that returns ``value`` (the lazily computed fields of a :class:`FilterResult`)."""
+    return lambda: value
+
+
 def _runs(complete: np.ndarray) -> list[tuple[int, int, bool]]:
     """(start, stop, complete) of the maximal runs of equal values in the boolean array ``complete``."""
     edges = np.flatnonzero(np.diff(complete.astype(np.int8))) + 1
@@ -202,7 +207,7 @@ class StreamingFilter:
                 self._x, self._P, innovations[i] = _exact_step(self.model, self._x, self._P, z)
                 x[i], p_diag[i] = self._x, np.diag(self._P)
             self._samples += stop - start
-            parts.append(FilterResult(x, self.P, lambda i=innovations: i, lambda d=p_diag: d))
+            parts.append(FilterResult(x, self.P, _constant(innovations), _constant(p_diag)))
         return _joined(parts, self.P)
 
     def _reached_converged_gain(self, gain: np.ndarray) -> np.ndarray | None:

@@ -119,7 +119,7 @@ def rts_smooth(
     blocks = [(a, min(total, a + SEGMENT)) for a in range(0, total, SEGMENT)]
     with tempfile.TemporaryFile() as spill:
         if total * n * 8 > IN_MEMORY_BYTES:
-            filtered = np.memmap(spill, dtype=float, mode="w+", shape=(total, n))
+            filtered: np.ndarray = np.memmap(spill, dtype=float, mode="w+", shape=(total, n))
         else:
             filtered = np.empty((total, n))
         stream = StreamingFilter(model)

@@ -178,7 +178,7 @@ class _LogProblem:
 @lru_cache(maxsize=64)
 def _pure_edf(m: tuple[int, ...], n_phase: tuple[int, ...]) -> np.ndarray:
     """Greenhall's EDF of each term alone at each averaging factor, shape (len(m), 5)."""
-    alphas = [-2 if TERM_INFO[n].alpha is None else TERM_INFO[n].alpha for n in TERMS]
+    alphas = [-2 if (a := TERM_INFO[n].alpha) is None else a for n in TERMS]
     return np.array([[greenhall_edf(al, mi, ni) for al in alphas] for mi, ni in zip(m, n_phase)])
 
 
@@ -397,7 +397,8 @@ def fit_joint(
     corr = correlation_for(allan.m[idx], rate_hz) if correlated else None
     if tau_range is not None or not auto_bandwidth:
         fit = _fit_points(allan, idx, corr, detection_chi2)
-        return replace(fit, tau_range=None if tau_range is None else tuple(sorted(map(float, tau_range))))
+        low, high = (None, None) if tau_range is None else sorted(map(float, tau_range))
+        return replace(fit, tau_range=None if low is None or high is None else (low, high))
     cut = bandwidth_cut(allan)
     first = 0 if cut is None else int(np.searchsorted(idx, cut.first))
     fit = _fit_points(allan, idx[first:], _sub(corr, first, idx.size), detection_chi2)
@@ -405,7 +406,7 @@ def fit_joint(
     # while the fit is rejected with the shortest below the model's band, at least half of the points
     # kept; kept only if the fit then passes
     more, trial = first, fit
-    while trial.rejected and trial.residual_z[0] < -Z_BAND and 2 * (idx.size - more - 1) >= idx.size:
+    while trial.rejected and trial.residual_z[0] < -Z_BAND and 2 * (idx.size - more - 1) >= idx.size:  # type: ignore[index]
         more += 1
         trial = _fit_points(allan, idx[more:], _sub(corr, more, idx.size), detection_chi2)
         if not trial.rejected:

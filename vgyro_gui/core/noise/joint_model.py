@@ -77,8 +77,10 @@ class JointFit:
     def curve_band(self) -> tuple[np.ndarray, np.ndarray]:
         """``(lower, upper)`` Allan deviation [deg/s] of the measured curve's 99.9 % band at :attr:`tau`
         (the bias-corrected points, each with the sigma of its log under the model's noise mix)."""
-        ln_var = np.log(self.model_adev(self.tau) ** 2) + self.residual_z * self.log_sigma
-        return np.exp((ln_var - Z_BAND * self.log_sigma) / 2), np.exp((ln_var + Z_BAND * self.log_sigma) / 2)
+        sigma = self.log_sigma
+        assert sigma is not None  # every fit sets it
+        ln_var = np.log(self.model_adev(self.tau) ** 2) + self.residual_z * sigma
+        return np.exp((ln_var - Z_BAND * sigma) / 2), np.exp((ln_var + Z_BAND * sigma) / 2)
 
     @property
     def rejected(self) -> bool:

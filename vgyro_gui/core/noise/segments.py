@@ -97,16 +97,15 @@ def suggest_segments(allan, tau_min: float | None = None) -> list[TauRange]:
     labels: list[str | None] = []
     for k, slope in enumerate(slopes):
         z = {name: abs(slope - TERM_INFO[name].slope) / max(sigmas[name][k], 1e-12) for name in TERMS}
-        best = min(z, key=z.get)
+        best = min(z, key=z.__getitem__)
         early = tau_min is not None and allan.tau[idx[k]] < tau_min * (1 - 1e-9)
         labels.append(best if z[best] <= BAND_SIGMAS and not early else None)
     segments = []
     start = 0
     for k in range(1, len(labels) + 1):
         if k == len(labels) or labels[k] != labels[start]:
-            if labels[start] is not None and k - start >= MIN_PAIRS:
-                segments.append(
-                    TauRange(labels[start], float(allan.tau[idx[start]]), float(allan.tau[idx[k]]))
-                )
+            label = labels[start]
+            if label is not None and k - start >= MIN_PAIRS:
+                segments.append(TauRange(label, float(allan.tau[idx[start]]), float(allan.tau[idx[k]])))
             start = k
     return segments

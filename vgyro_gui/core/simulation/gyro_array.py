@@ -29,6 +29,7 @@ import math
 import numbers
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, fields
+from typing import cast
 
 import numpy as np
 
@@ -77,7 +78,7 @@ class GyroNoise:
     def __post_init__(self) -> None:
         for f in fields(self):
             value = getattr(self, f.name)
-            if not (isinstance(value, numbers.Real) and math.isfinite(value) and value >= 0):
+            if not (isinstance(value, numbers.Real) and math.isfinite(value) and float(value) >= 0):
                 raise DataError(f"noise coefficient {f.name} = {value!r}: must be a finite number >= 0")
 
     def in_seconds(self) -> dict[str, float]:
@@ -164,7 +165,7 @@ class ArraySimulator:
         if seed is not None and not (isinstance(seed, int | np.integer) and seed >= 0):
             raise DataError(f"seed: {seed!r}, expected a whole number >= 0")
         seeds = np.random.SeedSequence(seed)
-        self._seed = int(seeds.entropy)
+        self._seed = int(cast(int, seeds.entropy))  # an int: drawn, or the seed given
         rng_q, rng_n, rng_b, rng_k = (np.random.default_rng(s) for s in seeds.spawn(4))
         coef = {key: np.array([g.in_seconds()[key] for g in noises]) for key in "QNBKR"}
         cholesky = None if correlation is None else _cholesky(correlation, self._n)
@@ -239,6 +240,7 @@ class ArraySimulator:
             if values.shape != (count,):
                 raise DataError(f"common_mode: returned shape {values.shape} for {count} sample times")
         else:
+            assert self._common_mode is not None  # called only with a common mode
             if start + count > self._common_mode.size:
                 raise DataError(
                     f"common_mode: the array has {self._common_mode.size} samples, "

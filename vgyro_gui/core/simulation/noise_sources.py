@@ -18,7 +18,7 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Protocol, cast
 
 import numpy as np
 
@@ -88,7 +88,8 @@ class FlickerBank:
 
     def allan_variance(self, m: np.ndarray) -> np.ndarray:
         """Exact Allan variance of the bank's sum at averaging factors ``m`` (flat level 1)."""
-        return sum(w * ar1_allan_variance(float(xk), m) for xk, w in zip(self.x, self.weights))
+        terms = (w * ar1_allan_variance(float(xk), m) for xk, w in zip(self.x, self.weights))
+        return cast(np.ndarray, sum(terms))  # the bank has at least one process
 
 
 @functools.cache
