@@ -26,10 +26,12 @@ run: $(STAMP) syslibs
 
 test: $(STAMP) syslibs
 	xvfb-run -a -s "-screen 0 1600x1200x24" $(BIN)/python -m pytest -q -p no:cacheprovider
+	$(BIN)/mypy
 	$(BIN)/ruff check vgyro_gui tests scripts
 	$(BIN)/ruff format --check vgyro_gui tests scripts
 
 lint: $(STAMP)
+	$(BIN)/mypy
 	$(BIN)/ruff check vgyro_gui tests scripts
 	$(BIN)/ruff format --check vgyro_gui tests scripts
 
@@ -37,4 +39,4 @@ bench: $(STAMP) syslibs
 	for b in tests/benchmarks/bench_*.py; do xvfb-run -a $(BIN)/python $$b || exit 1; done
 
 clean:
-	rm -rf $(VENV) build dist .pytest_cache .ruff_cache
+	rm -rf $(VENV) build dist .pytest_cache .ruff_cache .mypy_cache

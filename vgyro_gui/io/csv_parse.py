@@ -64,14 +64,14 @@ class LineMap:
             self._count += len(lines)
             self._arrays = None
             return
-        lines = np.asarray(lines, dtype=np.int64)
-        breaks = np.flatnonzero(np.diff(lines) != 1) + 1
+        runs = np.asarray(lines, dtype=np.int64)
+        breaks = np.flatnonzero(np.diff(runs) != 1) + 1
         starts = np.concatenate(([0], breaks))
-        if self._count and self[self._count - 1] + 1 == lines[0]:
+        if self._count and self[self._count - 1] + 1 == runs[0]:
             starts = starts[1:]  # continues the last run
         self._rows.extend((starts + self._count).tolist())
-        self._lines.extend(lines[starts].tolist())
-        self._count += len(lines)
+        self._lines.extend(runs[starts].tolist())
+        self._count += len(runs)
         self._arrays = None
 
     def drop_last(self) -> None:
@@ -225,7 +225,7 @@ def parse_row(line: str, delimiter: str | None, names: tuple[str, ...]) -> list[
 
 def _parse_precisely(
     rows: list[str],
-    lines: list[int],
+    lines: Sequence[int],
     delimiter: str | None,
     names: tuple[str, ...],
     source: str,
@@ -253,7 +253,7 @@ def _parse_precisely(
 
 
 def check_ascii_cells(
-    rows: list[str], lines: list[int], delimiter: str | None, names: tuple[str, ...], source: str
+    rows: list[str], lines: Sequence[int], delimiter: str | None, names: tuple[str, ...], source: str
 ) -> None:
     """Refuse the first data cell with a non-ASCII character: Python reads full-width or Arabic-Indic
     digits as numbers, but no instrument writes them, so such a cell is a mistake worth naming."""
@@ -324,7 +324,7 @@ def commented_header(comment: str, first_row: str) -> str | None:
 
 
 def parse_rows(
-    rows: list[str], lines: list[int], delimiter: str | None, names: tuple[str, ...], source: str
+    rows: list[str], lines: Sequence[int], delimiter: str | None, names: tuple[str, ...], source: str
 ) -> NDArray[np.float64] | None:
     """The numbers of data ``rows`` (at file ``lines``), shape (len(rows), len(names)).
 

@@ -14,7 +14,7 @@ read began are read (a recording still being written). The pieces come from :mod
 from __future__ import annotations
 
 import os
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from typing import BinaryIO
 
 import numpy as np
@@ -165,6 +165,7 @@ class _TableBuilder:
         if start is None:
             return
         body = physical[start:] if start else physical
+        lines: Sequence[int]
         if start or any(m in text for m in COMMENT_MARKS) or "\n\n" in text or text.startswith("\n"):
             rows, lines = self._filtered(body, first_line + start)
         else:
@@ -207,7 +208,7 @@ class _TableBuilder:
         return [body[i] for i in keep], [first_line + i for i in keep]
 
     def _add_rows(
-        self, rows: list[str], lines: list[int] | range, text: str, physical: list[str], first: int
+        self, rows: list[str], lines: Sequence[int], text: str, physical: list[str], first: int
     ) -> None:
         if self.unterminated and rows and lines[-1] == first + len(physical) - 1:
             try:
@@ -234,7 +235,7 @@ class _TableBuilder:
                 return
             rows, lines = [rows[i] for i in keep], [lines[i] for i in keep]
             values = parse_rows(rows, lines, self.delimiter, self.names, self.name)
-        self._append(values)
+        self._append(values)  # type: ignore[arg-type]  # the rows left are not blank: parsed
         self.lines.append(lines)
 
     def _append(self, block: NDArray[np.float64]) -> None:
@@ -275,6 +276,7 @@ class _TableBuilder:
                     f"{self.name}: header only (line {header_line}); its one data line is incomplete"
                 )
             raise DataError(f"{self.name}: header only (line {header_line}), no data rows")
+        assert self.values is not None  # set by the first rows
         self.values.resize((self.rows, len(self.names)), refcheck=False)
         self.comments.sort()
         return Table(

@@ -180,7 +180,7 @@ def available_memory() -> int:
     The least of: ``MemAvailable`` (Linux, else the free pages), the room left under the address
     space limit (``ulimit -v``, ``RLIMIT_AS``) and under a cgroup v2 memory limit (containers).
     """
-    room = [_meminfo_available()]
+    room: list[int | None] = [_meminfo_available()]
     try:
         import resource
 

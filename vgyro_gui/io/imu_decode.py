@@ -17,6 +17,7 @@ sizes add up, and its first and last messages decode to exactly what ``rosbags``
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -67,7 +68,7 @@ def decode_block(
     a = _column(block, start + 8 * (_DOUBLES_BEFORE_W + 12), "<f8", 3)
     values = np.hstack([w, a])
     for k in {0, len(raws) - 1}:
-        msg = deserialize(raws[k])
+        msg: Any = deserialize(raws[k])  # a rosbags sensor_msgs/Imu
         mw, ma, ms = msg.angular_velocity, msg.linear_acceleration, msg.header.stamp
         if stamps[k] != ms.sec * 1_000_000_000 + ms.nanosec or values[k].tolist() != [
             mw.x,

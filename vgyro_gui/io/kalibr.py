@@ -168,7 +168,9 @@ def kalibr_values(
     values = [_pick(key, shown, export, joint, "gyro") for key in KALIBR_KEYS[2:4]]
     if check_accelerometer(bool(export.accels), accel_noise_density, accel_random_walk):
         given = (accel_noise_density, accel_random_walk)
-        accel = [KalibrValue(k, float(v), "", "given") for k, v in zip(KALIBR_KEYS[:2], given)]
+        accel = [
+            KalibrValue(k, float(v), "", "given") for k, v in zip(KALIBR_KEYS[:2], given) if v is not None
+        ]
     else:
         accels = dict(export.accels)
         accel = [_pick(key, accels, export, accels, "accelerometer") for key in KALIBR_KEYS[:2]]

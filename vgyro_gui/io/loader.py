@@ -184,7 +184,7 @@ def _implied_time_unit(source: Source) -> str | None:
         return None
     clock = measure_clock(t)
     implied = None if clock is None else implied_time_unit(clock)
-    if implied is not None:
+    if clock is not None and implied is not None:
         rate = clock.rate_hz / TIME_UNITS[implied]
         source.warnings.append(
             f"{source.name}: t read in {implied}, the one unit that gives a gyro's rate ({rate:.6g} Hz; "
@@ -195,8 +195,10 @@ def _implied_time_unit(source: Source) -> str | None:
 
 def _from_first_stamp(source: Source) -> Source:
     """``source`` with t counted from its first sample (as vgyro's ``t``), the first stamp in a comment."""
-    first = float(source.t[0])
-    return replace(source, t=source.t - first, comments=(*source.comments, f"first stamp: {first:.9f} s"))
+    t = source.t
+    assert t is not None  # only sources with a time column
+    first = float(t[0])
+    return replace(source, t=t - first, comments=(*source.comments, f"first stamp: {first:.9f} s"))
 
 
 def _sample_rate(
@@ -243,7 +245,7 @@ def _find_sidecar(file: Path, source: Source) -> Sidecar | None:
     if own is None:
         return None
     sidecar = read_sidecar(own, source)
-    if sidecar is None and _has_marker(other):
+    if sidecar is None and other is not None and _has_marker(other):
         sidecar = read_sidecar(other, source)
     return sidecar
 
@@ -322,8 +324,8 @@ def _choose(
                 f"{source.name}: {key} is {in_file[0]} in the file, {in_sidecar} in the sidecar"
             )
         return in_file[0], f"{source.name} {in_file[1]}"
-    if in_sidecar is not None:
-        return in_sidecar, sidecar.path
+    if sidecar is not None and in_sidecar is not None:
+        return in_sidecar, sidecar.path  # type: ignore[return-value]  # a sidecar value is a str or number
     return None, ""
 
 
@@ -341,7 +343,7 @@ def _same(first: object, second: object) -> bool:
 
 def _parsed(where: str, parse: Callable[[str], str], value: object) -> str:
     try:
-        return parse(value)
+        return parse(str(value))
     except DataError as exc:
         raise DataError(f"{where}: {exc}") from None
 

@@ -375,7 +375,9 @@ def check_time(source: Source, unterminated_last: bool = False) -> None:
     """t must increase strictly; a bad last row without a newline is dropped with a warning."""
     for key in ("t", "host_t"):
         column = getattr(source, key)
-        huge = np.flatnonzero(np.abs(column) > MAX_TIME) if column is not None else ()
+        if column is None:
+            continue
+        huge = np.flatnonzero(np.abs(column) > MAX_TIME)
         if len(huge):
             raise DataError(
                 f"{source.name} {source.locate(huge[0])}, column '{key}': {column[huge[0]]:g} is not a "

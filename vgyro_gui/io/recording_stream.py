@@ -19,6 +19,7 @@ import shutil
 import zipfile
 from collections.abc import Sequence
 from pathlib import Path
+from typing import IO, BinaryIO, TextIO
 
 import numpy as np
 
@@ -58,12 +59,13 @@ class RecordingStream:
         self._raw = {key: self._temporary.with_suffix(f".{key}.tmp") for key in ("t", "gyros")}
         self._notes = [line for comment in self.comments for line in str(comment).splitlines()]
         self._rows, self._last_t = 0, -np.inf
-        self._out: dict | object | None = None  # the raw column files (.npz), or the text file
+        self._out: dict[str, BinaryIO] | TextIO | None = None  # the raw column files (.npz), or the text file
         try:
             if self._delimiter is None:
-                self._out = {}
+                columns: dict[str, BinaryIO] = {}
+                self._out = columns
                 for key, raw in self._raw.items():
-                    self._out[key] = open(raw, "wb")
+                    columns[key] = open(raw, "wb")
             else:
                 self._out = open(self._temporary, "w", encoding="utf-8", newline="\n")
                 header = (self._delimiter, ["t"], self.names, self._meta, self._notes)
@@ -84,7 +86,7 @@ class RecordingStream:
             if isinstance(self._out, dict):
                 self._out["t"].write(np.ascontiguousarray(table[:, 0]).tobytes())
                 self._out["gyros"].write(np.ascontiguousarray(table[:, 1:]).tobytes())
-            else:
+            elif self._out is not None:
                 text_rows(self._out, self._format, table)
         except OSError as exc:
             self.abort()
@@ -100,7 +102,7 @@ class RecordingStream:
                 for out in self._out.values():
                     out.close()
                 self._write_npz()
-            else:
+            elif self._out is not None:
                 self._out.flush()
                 os.fsync(self._out.fileno())
                 self._out.close()
@@ -129,7 +131,7 @@ class RecordingStream:
 
     def abort(self) -> None:
         """Drop the file being written (the target is left as it was)."""
-        outs = self._out.values() if isinstance(self._out, dict) else [self._out]
+        outs: list[IO | None] = [*self._out.values()] if isinstance(self._out, dict) else [self._out]
         for out in outs:
             if out is not None:
                 out.close()

@@ -19,7 +19,9 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TypeGuard
 
+from vgyro_gui.core.allan.deviation import AllanResult
 from vgyro_gui.core.fusion.diagnosis import diagnosis
 from vgyro_gui.core.noise.fit import FILTER_KEY
 from vgyro_gui.core.noise.quality import P_REJECT
@@ -76,7 +78,7 @@ class CoefficientExport:
 
 def coefficient_rows(export: CoefficientExport) -> list[dict[str, object]]:
     """One row per gyro and term with the :data:`CSV_COLUMNS` (``None`` where there is no value)."""
-    rows = []
+    rows: list[dict[str, object]] = []
     for name, terms in export.gyros:
         for t in TERMS:
             c = terms[t]
@@ -174,7 +176,7 @@ CURVE_COLUMNS = ("gyro", "deviation", "tau_s", "m", "value", "lo", "hi", "n", "a
 
 def write_allan_curve_csv(
     path: str | Path,
-    curves: Sequence[tuple[str, Mapping[str, object]]],
+    curves: Sequence[tuple[str, Mapping[str, AllanResult]]],
     rate_hz: float,
     samples: int,
     source: str | None = None,
@@ -392,20 +394,20 @@ def read_analysis(path: Path) -> SavedAnalysis:
 def _coefficient(coefficients: object, name: str, path: Path, where: str) -> Coefficient:
     entry = _key(coefficients, name, path, f"{where}.coefficients")
     here = f"{where}.coefficients.{name}"
-    values = {}
+    values: dict[str, float | None] = {}
     for key in ("value", "sigma", "upper_bound"):
         v = _key(entry, key, path, here)
-        number = isinstance(v, int | float) and not isinstance(v, bool)
-        if v is not None and not (number and math.isfinite(v) and 0 <= v <= MAX_COEFFICIENT):
+        if v is not None and not (_is_number(v) and math.isfinite(v) and 0 <= v <= MAX_COEFFICIENT):
             raise DataError(
                 f"{path}: '{here}.{key}' must be a number from 0 to {MAX_COEFFICIENT:g} or null, got {v!r}"
             )
         values[key] = None if v is None else float(v)
     if name == "angle_random_walk":
         for key in ("value", "upper_bound"):
-            if values[key] is not None and values[key] < MIN_ANGLE_RANDOM_WALK:
+            found = values[key]
+            if found is not None and found < MIN_ANGLE_RANDOM_WALK:
                 raise DataError(
-                    f"{path}: '{here}.{key}' is {values[key]:g} {TERM_INFO[name].unit}, below the "
+                    f"{path}: '{here}.{key}' is {found:g} {TERM_INFO[name].unit}, below the "
                     f"{MIN_ANGLE_RANDOM_WALK:.3g} a gyro's white noise can be (N = 0 would leave the "
                     "Kalman filter no measurement noise)"
                 )
@@ -413,6 +415,11 @@ def _coefficient(coefficients: object, name: str, path: Path, where: str) -> Coe
     if isinstance(entry, dict) and entry.get("unit", unit) != unit:
         raise DataError(f"{path}: '{here}.unit' is {entry['unit']!r}, expected {unit!r}")
     return Coefficient(values["value"], values["sigma"], values["upper_bound"], unit)
+
+
+def _is_number(v: object) -> TypeGuard[float]:
+    """Whether ``v`` (read from JSON) is a number (an int or a float, not a bool)."""
+    return isinstance(v, int | float) and not isinstance(v, bool)
 
 
 def _key(doc: object, key: str, path: Path, where: str) -> object:

@@ -140,7 +140,7 @@ def write_recording(
             raise ValueError(f"{key} holds NaN or infinite values, which a recording cannot")
     if "t" in columns and np.any(np.diff(columns["t"]) <= 0):
         raise ValueError("t must increase strictly")
-    meta = {"units": normalize_units(units), "data_type": normalize_data_type(data_type)}
+    meta: dict[str, Any] = {"units": normalize_units(units), "data_type": normalize_data_type(data_type)}
     if rate_hz is not None:
         meta["rate_hz"] = float(rate_hz)
     if missing and np.isnan(values).any():
@@ -216,7 +216,7 @@ def _write_npz(
     if "seq" in arrays:
         arrays["seq"] = arrays["seq"].astype(np.int64)
     arrays["gyros"] = values
-    np.savez(out, **arrays, **npz_metadata(names, meta, notes))
+    np.savez(out, **arrays, **npz_metadata(names, meta, notes))  # type: ignore[arg-type]  # numpy stub: savez(**arrays)
 
 
 def npz_metadata(names: Sequence[str], meta: dict[str, Any], notes: list[str]) -> dict[str, np.ndarray]:
