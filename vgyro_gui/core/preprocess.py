@@ -19,6 +19,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from vgyro_gui.core.display_units import RATE_SCALE
 from vgyro_gui.errors import DataError
 
 #: rate units a recording may be in; the program works in deg/s.
@@ -32,7 +33,13 @@ MAX_DETREND_ORDER = 5
 
 _DEG_PER_RAD = 180.0 / math.pi
 #: factor from each unit to deg/s (rates) or deg (angles)
-_SCALE = {"deg/s": 1.0, "rad/s": _DEG_PER_RAD, "deg/h": 1.0 / 3600.0, "deg": 1.0, "rad": _DEG_PER_RAD}
+_SCALE = {
+    "deg/s": 1.0,
+    "rad/s": _DEG_PER_RAD,
+    "deg/h": 1.0 / RATE_SCALE["deg/h"],
+    "deg": 1.0,
+    "rad": _DEG_PER_RAD,
+}
 _UNIT_ALIASES = {
     "dps": "deg/s",
     "deg/sec": "deg/s",

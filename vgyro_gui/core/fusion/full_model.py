@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vgyro_gui.core.kalman.filter import LinearGaussianModel
-from vgyro_gui.core.noise.terms import FLICKER_FACTOR
+from vgyro_gui.core.noise.terms import FLICKER_FACTOR, TERM_INFO
 
 #: tau / Tc at the peak of a first-order Gauss-Markov process's Allan deviation
 GM_PEAK_X = 1.892617680884225
@@ -73,7 +73,8 @@ def gauss_markov_fit(name: str, b_deg_h: float | None, tau_floor_s: float) -> Ga
     tc = float(tau_floor_s) / GM_PEAK_X
     if b_deg_h is None or not math.isfinite(b_deg_h) or b_deg_h <= 0:
         return GaussMarkovState(name, 0.0, tc, None, float(tau_floor_s))
-    sigma = FLICKER_FACTOR * (float(b_deg_h) / 3600.0) / GM_PEAK_ADEV
+    b_deg_s = float(b_deg_h) / TERM_INFO["bias_instability"].to_customary
+    sigma = FLICKER_FACTOR * b_deg_s / GM_PEAK_ADEV
     return GaussMarkovState(name, sigma, tc, float(b_deg_h), float(tau_floor_s))
 
 
