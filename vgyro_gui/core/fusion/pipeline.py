@@ -25,6 +25,7 @@ from vgyro_gui.core.fusion.arma import ArmaFit, fit_arma, select_order
 from vgyro_gui.core.fusion.bandwidth import UnreachableBandwidth, omega_std_for_bandwidth
 from vgyro_gui.core.fusion.channels import KalmanChannel
 from vgyro_gui.core.fusion.checks import check_distinct, checked_correlation, checked_input, samples_needed
+from vgyro_gui.core.fusion.comparison import Comparison
 from vgyro_gui.core.fusion.comparison_job import ComparisonJob, ComparisonOutputs, run_comparison_job
 from vgyro_gui.core.fusion.dynamic import DYNAMIC_MAX_SAMPLES, DynamicCheck, dynamic_check
 from vgyro_gui.core.fusion.metrics import OutputMetrics, output_metrics
@@ -103,6 +104,14 @@ def fuse(
     on_rows: RowsCallback | None = None,
 ) -> FusionResult:
     """Run the whole virtual-gyroscope pipeline on static data.
+
+    Its stages, in order: the checks (:func:`~.checks.checked_input`), the correlation given
+    (:func:`_given_correlation`), the noise terms (:func:`_terms_used`), the detrend
+    (:func:`_detrended`), Q' and R (:func:`_noise_model`), VG1's model (:func:`_vg1_filter`) and
+    run (:func:`_omega`), the ARMA model of its output (:func:`_fit_arma`), VG2's model
+    (:func:`_vg2_filter`) and run (:func:`_second_pass`), every output's metrics (:func:`_metrics`),
+    the dynamic check (:func:`_with_dynamic_rms`), the result (:func:`_result`); with
+    ``options.tradeoff``, the sweep after (:func:`tradeoff_sweep`).
 
     Parameters
     ----------
@@ -187,15 +196,41 @@ def fuse(
                                 scaled(progress, _STAGES[4], 1.0), side.dynamic_rms)  # fmt: skip
         metrics = _with_dynamic_rms(metrics, dynamic)
     report(progress, 1.0)
+    return _result(
+        outputs, names, options, noise, holes, (arma, arma_scores), omega_source, correlation is not None,
+        (metrics, allan, columns, side.comparison), dynamic, bandwidth,
+    )  # fmt: skip
+
+
+def _result(
+    outputs: _Outputs,
+    names: Sequence[str],
+    options: FusionOptions,
+    noise: _NoiseModel,
+    holes: _Holes,
+    arma_fit: tuple[ArmaFit, dict[tuple[int, int], float]],
+    omega_source: str,
+    correlation_given: bool,
+    found: tuple[dict[str, OutputMetrics], dict[str, AllanResult], dict[str, np.ndarray], Comparison | None],
+    dynamic: DynamicCheck | None,
+    bandwidth: float,
+) -> FusionResult:
+    """The last stage: the :class:`FusionResult` of the run (``arma_fit``: the ARMA model and the
+    scores of the orders tried; ``found``: the metrics, deviations and kept series by key, and the
+    comparison)."""
+    fused, warmup = outputs.fused, outputs.warmup
+    filter1, filter2 = outputs.filter1, outputs.filter2
+    arma, arma_scores = arma_fit
+    metrics, allan, columns, comparison = found
     return FusionResult(
         names=tuple(names),
-        rate_hz=float(rate_hz),
-        samples=samples,
+        rate_hz=outputs.rate_hz,
+        samples=fused.shape[0],
         warmup_samples=warmup,
         fused=fused,
         mean=outputs.mean,
-        vg1=vg1,
-        vg2=vg2,
+        vg1=outputs.vg1,
+        vg2=outputs.vg2,
         single_std=tuple(float(np.nanstd(fused[warmup:, i])) for i in range(fused.shape[1])),
         mean_std=metrics["mean"].std,
         vg1_std=metrics["vg1"].std,
@@ -209,7 +244,7 @@ def fuse(
         quantization_in_r=options.quantization_in_r,
         terms=noise.used,
         correlation=noise.rho,
-        correlation_given=correlation is not None,
+        correlation_given=correlation_given,
         vg1_model=filter1.model,
         vg2_model=filter2.model,
         allan=allan,
@@ -220,7 +255,7 @@ def fuse(
         bandwidth_hz=bandwidth,
         outputs=columns,
         metrics=metrics,
-        comparison=side.comparison,
+        comparison=comparison,
         missing_rows=holes.missing_rows,
         missing_cells=holes.missing_cells,
     )
@@ -252,7 +287,7 @@ def _holes(data: np.ndarray) -> _Holes:
 def _given_correlation(
     correlation: np.ndarray | None, computed_correlation: np.ndarray | None, n: int
 ) -> np.ndarray | None:
-    """Stage 0: the correlation a caller gave (checked), else the one it computed, else None."""
+    """The correlation a caller gave (checked), else the one it computed, else None."""
     if correlation is not None:
         return checked_correlation(correlation, n)
     if computed_correlation is not None:
@@ -270,7 +305,7 @@ def _terms_used(
     holes: _Holes,
     progress: ProgressCallback | None,
 ) -> tuple[tuple[GyroTermsUsed, ...], np.ndarray | None]:
-    """Stage 1, the noise terms: those given, checked, or estimated by the noise-term analysis of
+    """The noise terms: those given, checked, or estimated by the noise-term analysis of
     ``data`` (with gaps: on its complete rows, joined; see docs/fusion.md), whose correlation is
     then taken for ``rho`` when it is that of the data as fused. Returns the terms used and ``rho``
     (still None when it is to be computed from the data as fused)."""
@@ -305,7 +340,7 @@ def _noise_model(
     rate_hz: float,
     names: Sequence[str],
 ) -> _NoiseModel:
-    """Stage 2: Q' and R from the terms and rho (rho computed from ``fused``, the data as fused, on
+    """Q' and R from the terms and rho (rho computed from ``fused``, the data as fused, on
     the rows every gyro has, when not known yet); a DataError when two gyros cannot be told apart."""
     period = 1.0 / float(rate_hz)
     if rho is None:  # of the data as fused (already detrended: not a second time)
@@ -327,7 +362,7 @@ class _Filter:
 
 
 def _vg1_filter(noise: _NoiseModel, options: FusionOptions, rate_hz: float) -> tuple[_Filter, str]:
-    """Stage 3: VG1, the conventional model (Eq. 7-12), with the omega step tuned to the options'
+    """VG1, the conventional model (Eq. 7-12), with the omega step tuned to the options'
     bandwidth, given, or the default K_min sqrt(T); and where that step came from."""
     period = noise.period
 
@@ -348,7 +383,7 @@ def _vg1_filter(noise: _NoiseModel, options: FusionOptions, rate_hz: float) -> t
 def _vg2_filter(
     noise: _NoiseModel, arma: ArmaFit, vg1: _Filter, options: FusionOptions, rate_hz: float
 ) -> _Filter:
-    """Stage 5: VG2, the ARMA model (Eq. 20-25) with VG1's ARMA fit, at the options' bandwidth, else
+    """VG2, the ARMA model (Eq. 20-25) with VG1's ARMA fit, at the options' bandwidth, else
     with VG1's omega step."""
     period = noise.period
 
@@ -413,7 +448,7 @@ class _Outputs:
 def _metrics(
     outputs: _Outputs, job: ComparisonJob, options: FusionOptions, progress: ProgressCallback | None
 ) -> tuple[dict[str, OutputMetrics], dict[str, AllanResult], dict[str, np.ndarray], ComparisonOutputs]:
-    """Stage 6: the metrics and Allan deviation of every output (the mean, VG1, VG2; the comparison
+    """The metrics and Allan deviation of every output (the mean, VG1, VG2; the comparison
     job's outputs and the gyros' own deviations; the smoothed VG1 and VG2 with ``options.smooth``,
     each dropped after its metrics unless kept: bounded memory). Returns the metrics, the
     deviations and the kept series by key, and the comparison job's outputs."""
@@ -441,7 +476,7 @@ def _metrics(
 
 
 def _with_dynamic_rms(metrics: dict[str, OutputMetrics], dynamic: DynamicCheck) -> dict[str, OutputMetrics]:
-    """Stage 7: each output's metrics with its RMS error under the dynamic check's motion."""
+    """Each output's metrics with its RMS error under the dynamic check's motion."""
     rms = {"mean": dynamic.mean_rms, "vg1": dynamic.vg1_rms, "vg2": dynamic.vg2_rms, **dynamic.extra_rms}
     return {k: replace(m, dynamic_rms=rms.get(k)) for k, m in metrics.items()}
 
