@@ -15,6 +15,7 @@ import math
 
 from vgyro_gui.core.display_units import rate_scale
 from vgyro_gui.core.fusion.metrics import DOUBTFUL_STD_ERROR, samples_for
+from vgyro_gui.core.fusion.options import FusionResult
 
 #: Σm above which VG1's output counts as nearly a random walk
 RANDOM_WALK_MEMORY = 0.98
@@ -24,7 +25,7 @@ GAIN_RATIO = 1.05
 LAG_FACTOR = 3.0
 
 
-def diagnosis(result, units: str = "deg/s") -> list[str]:
+def diagnosis(result: FusionResult, units: str = "deg/s") -> list[str]:
     """The reasons, as plain sentences (empty when nothing stands out), for a ``FusionResult``; rates
     in the display unit ``units``."""
     a, scale = result.arma, rate_scale(units)
@@ -57,12 +58,12 @@ def diagnosis(result, units: str = "deg/s") -> list[str]:
     return notes
 
 
-def short_record_note(result) -> str:
+def short_record_note(result: FusionResult) -> str:
     """Why VG1's and VG2's 1-sigma are doubtful, when one of them is (:data:`DOUBTFUL_STD_ERROR`): the
     independent samples behind each, and about how long a record (after the warm-up) would make both
     good to that error; "" when both are sure enough."""
-    vgs = [(label, result.metrics.get(key)) for label, key in (("VG1", "vg1"), ("VG2", "vg2"))]
-    vgs = [(label, m) for label, m in vgs if m is not None]
+    labels = (("VG1", "vg1"), ("VG2", "vg2"))
+    vgs = [(label, result.metrics[key]) for label, key in labels if key in result.metrics]
     if not any(m.doubtful for _, m in vgs):
         return ""
     behind = ", ".join(f"{name}'s on {m.independent_samples:.0f} (±{m.std_rel_error:.0%})" for name, m in vgs)
@@ -84,7 +85,7 @@ def _duration(seconds: float) -> str:
     return f"{seconds / 60:.1f} min" if seconds < 7200 else f"{seconds / 3600:.1f} h"
 
 
-def why_text(result, units: str = "deg/s") -> str:
+def why_text(result: FusionResult, units: str = "deg/s") -> str:
     """``"Why: ..."`` from :func:`diagnosis` (rates in ``units``), or "" when nothing stands out."""
     notes = diagnosis(result, units)
     return ("Why: " + "; ".join(notes) + ".") if notes else ""
