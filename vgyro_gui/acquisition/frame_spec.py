@@ -17,7 +17,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -26,7 +26,9 @@ import tomllib
 from vgyro_gui.acquisition.checksums import CHECKSUMS
 from vgyro_gui.acquisition.protocol_common import RATE_UNITS
 from vgyro_gui.assets import resource_path
+from vgyro_gui.core.array.board import Board
 from vgyro_gui.errors import DataError
+from vgyro_gui.io.array_description import parse_imus
 from vgyro_gui.io.column_roles import AUX_UNIT_FACTORS
 
 #: binary field types -> (numpy/struct code, bytes, integer)
@@ -57,6 +59,7 @@ _TOP_KEYS = {
     "checksum",
     "fields",
     "description",
+    "imus",
 }
 _FIELD_KEYS = {"name", "type", "byte_order", "role", "scale", "units", "offset", "wrap", "tick_hz", "value",
                "algorithm", "over"}  # fmt: skip
@@ -146,6 +149,8 @@ class FrameSpec:
         ASCII: lines end in ``*hh`` (XOR-8 of the bytes before ``*``).
     rate_hz : float or None
         The device's nominal frame rate, when the description gives it.
+    imus : Board or None
+        An array board's ``[[imus]]`` (:mod:`vgyro_gui.io.array_description`), when given.
     """
 
     name: str
@@ -158,6 +163,7 @@ class FrameSpec:
     delimiter: str = ","
     star_checksum: bool = False
     rate_hz: float | None = None
+    imus: Board | None = None
 
     def role(self, role: str) -> tuple[FieldSpec, ...]:
         """The fields with ``role``, in frame order."""
@@ -231,9 +237,15 @@ def parse_frame_spec(data: Any, source: str) -> FrameSpec:
     if rate is not None and not (_is_number(rate) and math.isfinite(rate) and rate > 0):
         raise ctx.error("rate_hz", f"{rate!r} is not a positive frame rate in Hz")
     entries = _expand(ctx, data.get("fields"), "fields")
-    if kind == "binary":
-        return _binary(ctx, data, name, entries, rate)
-    return _ascii(ctx, data, name, entries, rate)
+    spec = (
+        _binary(ctx, data, name, entries, rate)
+        if kind == "binary"
+        else _ascii(ctx, data, name, entries, rate)
+    )
+    if "imus" in data:  # an array board: io.array_description owns the key
+        gyros, accels = [f.name for f in spec.gyros], [f.name for f in spec.role("acc")]
+        spec = replace(spec, imus=parse_imus(data["imus"], source, gyros, accels))
+    return spec
 
 
 class _Context:

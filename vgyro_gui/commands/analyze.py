@@ -21,6 +21,7 @@ import json
 import math
 import sys
 
+from vgyro_gui.commands.array_analyze import ArraySummary, add_array_options, read_board
 from vgyro_gui.commands.data_quality import add_data_quality_options, reading_options
 from vgyro_gui.core.display_units import DISPLAY_UNITS, display_coefficient, rate_scale
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS
@@ -111,6 +112,7 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
         metavar="Y",
         help="--kalibr accelerometer_random_walk in m/s^3/sqrt(Hz) (default: from the acc* columns)",
     )
+    add_array_options(p)
     p.set_defaults(run=run)
 
 
@@ -324,7 +326,9 @@ def run(args: argparse.Namespace) -> int:
     )
     if args.kalibr:  # refuse before a long analysis
         _accelerometer_names(recording, args)
+    board = read_board(args, recording)
     result = analyze_recording(recording, settings)
+    array = None if board is None else ArraySummary.of(board, recording, result, settings)
     for note in result.notes:
         sys.stderr.write(f"note: {note}\n")
     shown = None
@@ -337,8 +341,14 @@ def run(args: argparse.Namespace) -> int:
         if shown is not None:
             for gyro in document["gyros"]:
                 gyro["deviation"] = _deviation_json(shown[gyro["name"]])
+        if array is not None:
+            document["array"] = array.json()
         sys.stdout.write(json.dumps(document, allow_nan=False) + "\n")
     else:
         sys.stdout.write(format_table(result, shown, args.display_units) + "\n")
+        if array is not None:
+            sys.stdout.write(array.text(args.display_units))
     _export(args, recording, result, settings)
+    if array is not None:
+        array.export(args.array_csv)
     return 0

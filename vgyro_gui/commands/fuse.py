@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from vgyro_gui.commands.analyze import add_display_units_option
+from vgyro_gui.commands.array_fuse import add_array_option
 from vgyro_gui.commands.data_quality import add_data_quality_options, reading_options
 from vgyro_gui.core.display_units import coefficient_unit, rate_scale
 from vgyro_gui.errors import DataError
@@ -115,6 +116,7 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
     p.add_argument("--output", type=Path, metavar="FUSED.csv", help="write t, the gyros, VG1, VG2")
     p.add_argument("--force", action="store_true", help="overwrite an existing --output file")
     add_data_quality_options(p)
+    add_array_option(p, "fuse once per board axis")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     add_display_units_option(p)
     p.set_defaults(run=run)
@@ -125,8 +127,10 @@ def _check_options(args: argparse.Namespace) -> None:
     check_readable(args.file, "recording", bag_ok=True)
     if args.params is not None:
         check_readable(args.params, "--params")
+    if args.array is not None:
+        check_readable(args.array, "array description")
     if args.output is not None:
-        check_output(args.output, force=args.force, inputs=(args.file, args.params))
+        check_output(args.output, force=args.force, inputs=(args.file, args.params, args.array))
     if args.omega_std is not None and not 0 < args.omega_std <= MAX_OMEGA_STD:
         raise DataError(
             f"--omega-std {args.omega_std:g}: expected a number of deg/s above 0, up to {MAX_OMEGA_STD:g}"
@@ -144,7 +148,7 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from vgyro_gui.core.analysis import fuse_input, fusion_input
-    from vgyro_gui.core.fusion.pipeline import MIN_SAMPLES, FusionOptions
+    from vgyro_gui.core.fusion.pipeline import MIN_SAMPLES
     from vgyro_gui.io.recording_stream import RecordingStream
     from vgyro_gui.io.results import fusion_to_json, read_analysis_terms
     from vgyro_gui.io.sources import open_recording
@@ -156,21 +160,14 @@ def run(args: argparse.Namespace) -> int:
         sys.stderr.write(f"warning: {warning}\n" if named else f"warning: {args.file}: {warning}\n")
     if given.note:  # the gaps, spikes and stuck samples, as the analysis says them
         sys.stderr.write(f"note: {given.note}\n")
+    if args.array is not None:  # one fusion per board axis
+        from vgyro_gui.commands.array_fuse import run_array
+
+        return run_array(args, given, fusion_options(args))
     terms = None
     if args.params is not None:
         terms = read_analysis_terms(args.params, rec.names, by_order=args.params_by_order)
-    options = FusionOptions(
-        detrend_order=args.detrend,
-        noise_detrend_order=args.noise_detrend,
-        arma_order=args.arma,
-        arma_method=args.method,
-        omega_std=args.omega_std,
-        warmup_fraction=args.warmup,
-        quantization_in_r=not args.r_without_quantization,
-        bandwidth_hz=args.bandwidth,
-        smooth=args.smooth,
-        keep_outputs=False,  # their metrics are all the CLI reports: memory stays bounded
-    )
+    options = fusion_options(args)
     stream = None
     if args.output is not None:
         stream = RecordingStream(
@@ -202,6 +199,24 @@ def run(args: argparse.Namespace) -> int:
     else:
         sys.stdout.write(result_to_text(result, args.display_units))
     return 0
+
+
+def fusion_options(args: argparse.Namespace):
+    """The ``FusionOptions`` of the command line."""
+    from vgyro_gui.core.fusion.pipeline import FusionOptions
+
+    return FusionOptions(
+        detrend_order=args.detrend,
+        noise_detrend_order=args.noise_detrend,
+        arma_order=args.arma,
+        arma_method=args.method,
+        omega_std=args.omega_std,
+        warmup_fraction=args.warmup,
+        quantization_in_r=not args.r_without_quantization,
+        bandwidth_hz=args.bandwidth,
+        smooth=args.smooth,
+        keep_outputs=False,  # their metrics are all the CLI reports: memory stays bounded
+    )
 
 
 def result_to_text(result: FusionResult, units: str = "deg/s") -> str:
