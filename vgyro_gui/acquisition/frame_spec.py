@@ -237,15 +237,17 @@ def parse_frame_spec(data: Any, source: str) -> FrameSpec:
     if rate is not None and not (_is_number(rate) and math.isfinite(rate) and rate > 0):
         raise ctx.error("rate_hz", f"{rate!r} is not a positive frame rate in Hz")
     entries = _expand(ctx, data.get("fields"), "fields")
-    spec = (
-        _binary(ctx, data, name, entries, rate)
-        if kind == "binary"
-        else _ascii(ctx, data, name, entries, rate)
-    )
-    if "imus" in data:  # an array board: io.array_description owns the key
-        gyros, accels = [f.name for f in spec.gyros], [f.name for f in spec.role("acc")]
-        spec = replace(spec, imus=parse_imus(data["imus"], source, gyros, accels))
-    return spec
+    if kind == "binary":
+        return _with_imus(_binary(ctx, data, name, entries, rate), data)
+    return _with_imus(_ascii(ctx, data, name, entries, rate), data)
+
+
+def _with_imus(spec: FrameSpec, data: Mapping[str, Any]) -> FrameSpec:
+    """``spec`` with an array board's ``imus`` (:mod:`vgyro_gui.io.array_description` owns the key)."""
+    if "imus" not in data:
+        return spec
+    gyros, accels = [f.name for f in spec.gyros], [f.name for f in spec.role("acc")]
+    return replace(spec, imus=parse_imus(data["imus"], spec.source, gyros, accels))
 
 
 class _Context:

@@ -87,7 +87,8 @@ def single_lowpass_line(done, units: str) -> str:
         return "one IMU at the comparison's bandwidth: not known"
     best = int(np.nanargmin(stds))
     return (
-        f"one IMU at the comparison's bandwidth ({r.bandwidth_hz:.4g} Hz): 1-sigma {np.nanmin(stds) * scale:.4e} "
+        f"one IMU at the comparison's bandwidth ({r.bandwidth_hz:.4g} Hz): "
+        f"1-sigma {np.nanmin(stds) * scale:.4e} "
         f"(best, {done.channels.labels[best]}) to {np.nanmax(stds) * scale:.4e} {units}; "
         f"VG1 {r.vg1_std * scale:.4e}, VG2 {r.vg2_std * scale:.4e}"
     )

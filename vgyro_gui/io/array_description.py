@@ -20,12 +20,12 @@ from __future__ import annotations
 
 import json
 import math
-import tomllib
 from collections.abc import Collection, Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import tomllib
 
 from vgyro_gui.core.array.axis_map import parse_axis_map
 from vgyro_gui.core.array.board import Board, Imu

@@ -122,11 +122,11 @@ def fuse_board(
         A channel of the board missing from ``given``, saved terms that do not map (see
         :func:`axis_noise`), or the fusion's own.
     """
-    axes = board.axes(given.names, where or (str(given.path) if given.path is not None else "the recording"))
     if len(board.imus) < 2:
         raise DataError(
             f"{board.source}: imus: fusion needs at least 2 IMUs, the board has {len(board.imus)}"
         )
+    axes = board.axes(given.names, where or (str(given.path) if given.path is not None else "the recording"))
     out = []
     for k, channels in enumerate(axes):
         terms, correlation = (None, None) if noise is None else axis_noise(channels, noise)

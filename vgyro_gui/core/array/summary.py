@@ -70,10 +70,10 @@ def spread(term: str, values: list[float | None]) -> Spread:
 
 
 def board_summary(
-    recording, board: Board, analysis, settings: AnalysisSettings = AnalysisSettings()
+    recording, board: Board, analysis, settings: AnalysisSettings | None = None
 ) -> tuple[AxisSummary, ...]:
     """The summary per board axis of ``analysis`` (the ``RecordingAnalysis`` of ``recording``'s
-    gyros with ``settings``).
+    gyros with ``settings``, default ``AnalysisSettings()``).
 
     Raises
     ------
@@ -81,6 +81,7 @@ def board_summary(
         A channel of the board that is not a gyro of the recording.
     """
     axes = board.axes(tuple(recording.names), str(recording.path) if recording.path else "the recording")
+    settings = AnalysisSettings() if settings is None else settings
     by_name = {g.name: g for g in analysis.gyros}
     data, rate_hz = analysed_gyros(recording, settings)
     out = []
