@@ -65,7 +65,8 @@ def test_the_board_frame_is_the_first_imus_and_a_nan_spreads_only_where_used():
     data[1, 5] = np.nan  # g2_z missing: only the z axis loses IMU 2's value
     assert np.array_equal(x.rates(data), [[0.0, -4.0], [6.0, -10.0]])
     assert np.isnan(z.rates(data)[1, 1]) and np.isfinite(y.rates(data)).all()
-    with pytest.raises(DataError, match=r"^b\.toml: imus\[1\]\.gyros: 'g2_z' is not a gyro column of rec\.csv"):
+    missing = r"^b\.toml: imus\[1\]\.gyros: 'g2_z' is not a gyro column of rec\.csv"
+    with pytest.raises(DataError, match=missing):
         board.axes(names[:5], "rec.csv")
 
 

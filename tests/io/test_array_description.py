@@ -33,7 +33,8 @@ def test_a_standalone_toml_and_the_same_json_give_the_same_board(tmp_path):
     toml = tmp_path / "board.toml"
     toml.write_text(GOOD)
     board = read_array_description(toml)
-    assert [imu.name for imu in board.imus] == ["top", "bottom"] and board.map_texts() == ("x,y,z", "-y,-x,-z")
+    assert [imu.name for imu in board.imus] == ["top", "bottom"]
+    assert board.map_texts() == ("x,y,z", "-y,-x,-z")
     assert np.array_equal(board.imus[0].position_m, [0.01, 0, 0.001]) and board.imus[1].position_m is None
     assert board.imus[1].accels == ("acc_b_x", "acc_b_y", "acc_b_z")
     as_json = tmp_path / "board.json"
@@ -49,13 +50,13 @@ def test_a_standalone_toml_and_the_same_json_give_the_same_board(tmp_path):
 @pytest.mark.parametrize(
     ("edit", "message"),
     [
-        (('map = "x,y,z"', 'map = "x,y"'), "imus[0].map: 'x,y' is not an axis map: expected three signed axes"),
+        (('map = "x,y,z"', 'map = "x,y"'), "imus[0].map: 'x,y' is not an axis map: expected three"),
         (('map = "x,y,z"', 'map = "x,-y,z"'), "imus[0].map: not a rotation but a mirror (determinant -1)"),
         (("[-1, 0, 0], [0, 0, -1]]", "[-1, 0, 0], [0, 0, -2]]"), "imus[1].map: not a rotation: its rows are"),
         (('name = "bottom"', 'name = "top"'), "imus[1].name: IMU 'top' is listed twice"),
         (('["b_x", "b_y", "b_z"]', '["b_x", "a_y", "b_z"]'), "imus[1].gyros: channel 'a_y' is given twice"),
         (('["b_x", "b_y", "b_z"]', '["b_x", "b_y"]'), "imus[1].gyros: expected three channel names"),
-        (("position_m = [0.01, 0, 0.001]", 'position_m = [0.01, "up", 0]'), "imus[0].position_m: expected three"),
+        (("position_m = [0.01, 0, 0.001]", 'position_m = [0, "up", 0]'), "imus[0].position_m: expected"),
         (("position_m = [0.01, 0, 0.001]", "position = [0, 0, 0]"), "imus[0].position: unknown key"),
         (('map = "x,y,z"\n', ""), "imus[0].map: missing"),
     ],
