@@ -84,9 +84,9 @@ def test_a_file_without_imus_or_not_toml_says_so(tmp_path):
 
 
 def test_in_a_frame_description_every_channel_must_be_one_of_its_fields():
-    fields = [
-        {"name": f"gyro{i}_{a}", "type": "int16", "role": "gyro"} for i in (1, 2) for a in "xyz"
-    ] + [{"name": "acc1_x", "type": "int16", "role": "acc"}]
+    fields = [{"name": f"gyro{i}_{a}", "type": "int16", "role": "gyro"} for i in (1, 2) for a in "xyz"] + [
+        {"name": "acc1_x", "type": "int16", "role": "acc"}
+    ]
     imus = [
         {"name": "1", "gyros": ["gyro1_x", "gyro1_y", "gyro1_z"], "map": "x,y,z"},
         {"name": "2", "gyros": ["gyro2_x", "gyro2_y", "gyro9_z"], "map": "-y,-x,-z"},
