@@ -1,4 +1,6 @@
 """One module per ``vgyro`` subcommand, each with ``add_parser(subparsers)`` and ``run(args) -> int``.
 
-No module here imports Qt at import time: ``vgyro gui`` imports the GUI inside its ``run``.
+No module here imports Qt at import time: ``vgyro gui`` imports the GUI inside its ``run``. Helpers
+of several subcommands: ``data_quality``, ``wire_options``, ``array_fuse`` and ``array_analyze`` (the
+``--array`` of ``fuse`` and ``analyze``).
 """

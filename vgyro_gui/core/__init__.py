@@ -7,6 +7,7 @@ Subpackages by topic:
 - :mod:`.kalman`: linear Gaussian models and the Kalman filter;
 - :mod:`.fusion`: the virtual gyroscopes (models, ARMA, pipeline, dynamic check);
 - :mod:`.simulation`: simulated gyros and the paper's data;
+- :mod:`.array`: array boards of several IMUs (axis maps, fusion and summary per board axis);
 
 and, at this level, :mod:`.preprocess` (units, detrending), :mod:`.correlation`, :mod:`.analysis`
 (the per-recording analysis and fusion that the CLI and the GUI share) and :mod:`.progress`.
