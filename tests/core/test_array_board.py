@@ -100,3 +100,26 @@ def test_saved_noise_maps_onto_an_axis_with_the_signs_of_its_channels():
     mixed = Board((_imu("1", np.eye(3)), _imu("2", np.array([[c, -c, 0], [c, c, 0], [0, 0, 1]]))))
     with pytest.raises(DataError, match="IMU 2 mixes its gyros"):
         axis_noise(mixed.axes(names[:6])[0], noise)
+
+
+def test_fuse_board_fuses_each_axis_with_the_gaps_of_its_channels():
+    from vgyro_gui.core.analysis import FusionInput
+    from vgyro_gui.core.array.fusion import fuse_board
+    from vgyro_gui.core.fusion.pipeline import FusionOptions
+    from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, simulate_array
+
+    samples, rate_hz = 400, 100.0
+    data = simulate_array(PAPER_PRESET[:2] * 3, samples, rate_hz, seed=5)  # columns g1_x..g1_z, g2_x..g2_z
+    data[100:110] = np.nan  # a gap: ten rows without any gyro
+    data[200, 5] = np.nan  # g2_z alone missing once: only the z axis has a missing cell
+    names = ("g1_x", "g1_y", "g1_z", "g2_x", "g2_y", "g2_z")
+    given = FusionInput(data, np.arange(samples) / rate_hz, names, rate_hz)
+    board = Board((_imu("1", np.eye(3)), _imu("2", BOTTOM)))
+    done = []
+    axes = fuse_board(given, board, FusionOptions(dynamic=False), on_axis=done.append)
+    assert [a.axis for a in axes] == ["x", "y", "z"] and done == list(axes)
+    assert [a.result.missing_rows for a in axes] == [10, 10, 10]
+    assert [a.result.missing_cells for a in axes] == [0, 0, 1]
+    assert axes[0].result.names == ("g1_x", "-g2_y")
+    with pytest.raises(DataError, match="fusion needs at least 2 IMUs"):
+        fuse_board(given, Board((_imu("1", np.eye(3)),), "one.toml"))
