@@ -123,3 +123,27 @@ def test_fuse_board_fuses_each_axis_with_the_gaps_of_its_channels():
     assert axes[0].result.names == ("g1_x", "-g2_y")
     with pytest.raises(DataError, match="fusion needs at least 2 IMUs"):
         fuse_board(given, Board((_imu("1", np.eye(3)),), "one.toml"))
+
+
+def test_the_summary_reuses_a_signed_channels_analysis_and_analyses_a_mixed_axis(tmp_path):
+    from vgyro_gui.core.analysis import analyze_recording
+    from vgyro_gui.core.array.summary import board_summary
+    from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, simulate_array
+    from vgyro_gui.io.loader import load_recording
+    from vgyro_gui.io.writer import write_recording
+
+    names = ["g1_x", "g1_y", "g1_z", "g2_x", "g2_y", "g2_z"]
+    path = tmp_path / "rest.csv"
+    write_recording(path, np.arange(600) / 100.0, simulate_array(PAPER_PRESET * 2, 600, 100.0, seed=8), names)
+    recording = load_recording(path)
+    analysis = analyze_recording(recording)
+    turned = parse_axis_map([[np.sqrt(0.5), -np.sqrt(0.5), 0], [np.sqrt(0.5), np.sqrt(0.5), 0], [0, 0, 1]])
+    x, _, z = board_summary(recording, Board((_imu("1", np.eye(3)), _imu("2", turned))), analysis)
+    n_of = {g.name: g.joint.terms.angle_random_walk.value for g in analysis.gyros}
+    assert z.channels.labels == ("g1_z", "g2_z") and z.spreads[0].values == (n_of["g1_z"], n_of["g2_z"])
+    assert x.channels.labels == ("g1_x", "2:x")
+    mixed = x.spreads[0].values[1]  # IMU 2's x: (g2_x - g2_y) / sqrt 2, analysed as mapped
+    assert mixed is not None and mixed not in n_of.values()
+    # two independent gyros of N1, N2 mixed half and half: N = sqrt((N1^2 + N2^2) / 2)
+    assert mixed == pytest.approx(np.sqrt((n_of["g2_x"] ** 2 + n_of["g2_y"] ** 2) / 2), rel=0.15)
+    assert x.spreads[0].minimum == min(n_of["g1_x"], mixed) and x.correlation.shape == (2, 2)
