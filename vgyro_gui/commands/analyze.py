@@ -12,6 +12,7 @@ modified Allan, Hadamard or total deviation instead of the Allan deviation in th
 ``deviation`` object per gyro to the JSON); the noise-term fit is always on the Allan variance.
 ``--display-units`` (deg/s, deg/h or rad/s) sets the units of the table only: with rad/s the
 coefficients read in SI (:mod:`vgyro_gui.core.display_units`); the JSON keeps its documented units.
+``--array DESC`` adds an array board's summary per board axis (:mod:`vgyro_gui.commands.array_analyze`).
 """
 
 from __future__ import annotations

@@ -27,19 +27,18 @@ def add_array_option(p: argparse.ArgumentParser, what: str) -> None:
     )
 
 
-def run_array(args: argparse.Namespace, given, options) -> int:
-    """Fuse ``given`` (the recording's gyros, as ``vgyro fuse`` cut them) per board axis."""
+def run_array(args: argparse.Namespace, given, board, options) -> int:
+    """Fuse ``given`` (the recording's gyros, as ``vgyro fuse`` cut them) per axis of ``board`` (a
+    ``core.array.board.Board``) with ``options`` (``FusionOptions``)."""
     import numpy as np
 
     from vgyro_gui.commands.fuse import result_to_text
     from vgyro_gui.core.array.axis_map import AXES
     from vgyro_gui.core.array.fusion import fuse_board
-    from vgyro_gui.io.array_description import read_array_description
     from vgyro_gui.io.array_results import board_fusion_to_json
     from vgyro_gui.io.recording_stream import RecordingStream
     from vgyro_gui.io.saved_noise import read_channel_noise
 
-    board = read_array_description(args.array)
     noise = None
     if args.params is not None:
         noise = read_channel_noise(args.params, given.names, by_order=args.params_by_order)

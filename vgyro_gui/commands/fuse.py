@@ -2,12 +2,13 @@
 
 ``vgyro fuse FILE [--samples N] [--arma P,Q] [--method ls|mle] [--omega-std X | --bandwidth HZ]
 [--smooth] [--detrend ORDER] [--noise-detrend ORDER] [--r-without-quantization] [--warmup FRACTION]
-[--params ANALYSIS.json] [--output FUSED.csv] [--json]``
+[--params ANALYSIS.json] [--output FUSED.csv] [--array DESC] [--json]``
 
 Beside VG1 and VG2 it reports the comparison at equal bandwidth (the low-passed plain and weighted
 means, the full-noise-model VG), each output's ARW and bias-instability levels, and with ``--smooth``
 the RTS-smoothed VGs. ``--output`` is written as the filters run. ``--display-units`` sets the units of
 the printed text (rates; ARW and bias-instability levels in SI with rad/s), never of ``--json``.
+``--array DESC`` fuses an array board once per board axis (:mod:`vgyro_gui.commands.array_fuse`).
 """
 
 from __future__ import annotations
@@ -153,6 +154,11 @@ def run(args: argparse.Namespace) -> int:
     from vgyro_gui.io.results import fusion_to_json, read_analysis_terms
     from vgyro_gui.io.sources import open_recording
 
+    board = None
+    if args.array is not None:  # before the recording: a bad description fails at once
+        from vgyro_gui.io.array_description import read_array_description
+
+        board = read_array_description(args.array)
     rec = open_recording(args.file, topic=args.topic, min_samples=MIN_SAMPLES, **reading_options(args))
     given = fusion_input(rec, args.samples, segment=args.segment, despike=args.despike)
     for warning in given.warnings:  # the loader's name their file already
@@ -160,10 +166,10 @@ def run(args: argparse.Namespace) -> int:
         sys.stderr.write(f"warning: {warning}\n" if named else f"warning: {args.file}: {warning}\n")
     if given.note:  # the gaps, spikes and stuck samples, as the analysis says them
         sys.stderr.write(f"note: {given.note}\n")
-    if args.array is not None:  # one fusion per board axis
+    if board is not None:  # one fusion per board axis
         from vgyro_gui.commands.array_fuse import run_array
 
-        return run_array(args, given, fusion_options(args))
+        return run_array(args, given, board, fusion_options(args))
     terms = None
     if args.params is not None:
         terms = read_analysis_terms(args.params, rec.names, by_order=args.params_by_order)
