@@ -12,6 +12,7 @@ modified Allan, Hadamard or total deviation instead of the Allan deviation in th
 ``deviation`` object per gyro to the JSON); the noise-term fit is always on the Allan variance.
 ``--display-units`` (deg/s, deg/h or rad/s) sets the units of the table only: with rad/s the
 coefficients read in SI (:mod:`vgyro_gui.core.display_units`); the JSON keeps its documented units.
+``--array DESC`` adds an array board's summary per board axis (:mod:`vgyro_gui.commands.array_analyze`).
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ import json
 import math
 import sys
 
+from vgyro_gui.commands.array_analyze import ArraySummary, add_array_options, read_board
 from vgyro_gui.commands.data_quality import add_data_quality_options, reading_options
 from vgyro_gui.core.display_units import DISPLAY_UNITS, display_coefficient, rate_scale
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS
@@ -111,6 +113,7 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
         metavar="Y",
         help="--kalibr accelerometer_random_walk in m/s^3/sqrt(Hz) (default: from the acc* columns)",
     )
+    add_array_options(p)
     p.set_defaults(run=run)
 
 
@@ -324,7 +327,9 @@ def run(args: argparse.Namespace) -> int:
     )
     if args.kalibr:  # refuse before a long analysis
         _accelerometer_names(recording, args)
+    board = read_board(args, recording)
     result = analyze_recording(recording, settings)
+    array = None if board is None else ArraySummary.of(board, recording, result, settings)
     for note in result.notes:
         sys.stderr.write(f"note: {note}\n")
     shown = None
@@ -337,8 +342,14 @@ def run(args: argparse.Namespace) -> int:
         if shown is not None:
             for gyro in document["gyros"]:
                 gyro["deviation"] = _deviation_json(shown[gyro["name"]])
+        if array is not None:
+            document["array"] = array.json()
         sys.stdout.write(json.dumps(document, allow_nan=False) + "\n")
     else:
         sys.stdout.write(format_table(result, shown, args.display_units) + "\n")
+        if array is not None:
+            sys.stdout.write(array.text(args.display_units))
     _export(args, recording, result, settings)
+    if array is not None:
+        array.export(args.array_csv)
     return 0
