@@ -10,14 +10,15 @@ TIME_UNIT_CHOICES = ("s", "ms", "us", "ns")
 
 
 def add_data_quality_options(p: argparse.ArgumentParser) -> None:
-    """``--segment {all,longest}``, ``--despike``, ``--time-unit {s,ms,us,ns}``, ``--time-column``,
+    """``--segment {all,longest,static}``, ``--despike``, ``--time-unit {s,ms,us,ns}``, ``--time-column``,
     ``--gyro-columns``."""
     p.add_argument(
         "--segment",
-        choices=("all", "longest"),
+        choices=("all", "longest", "static"),
         default="all",
         help="all: every sample, gaps skipped as missing samples (default); "
-        "longest: only the longest gap-free segment",
+        "longest: only the longest gap-free segment; "
+        "static: only the stretches at rest (the motion found left out as gaps, each stretch's mean removed)",
     )
     p.add_argument(
         "--despike",

@@ -15,6 +15,7 @@ import numpy as np
 
 from vgyro_gui.core.allan.deviation import allan_deviation
 from vgyro_gui.core.correlation import PAPER_DETREND_ORDER, correlation_matrix
+from vgyro_gui.core.duplicates import check_distinct
 from vgyro_gui.core.gridded import DataQuality, prepare
 from vgyro_gui.core.noise.fit import JointFit, RangeFit, fit_joint, fit_range
 from vgyro_gui.core.noise.segments import TauRange, suggest_segments
@@ -42,8 +43,9 @@ class AnalysisSettings:
     correlation_detrend_order : order removed before the correlation (3, as in the paper).
     fit_tau_range : ``(tau_min, tau_max)`` [s] of the joint fit, set by hand (None: automatic, the
         short taus bent by the sensor's bandwidth left out; see :mod:`vgyro_gui.core.noise.quality`).
-    segment : "all" (every sample, gaps as missing samples; the default) or "longest" (the longest
-        gap-free segment only).
+    segment : "all" (every sample, gaps as missing samples; the default), "longest" (the longest
+        gap-free segment only) or "static" (the static stretches only, motion as gaps, see
+        :mod:`vgyro_gui.core.gridded`).
     despike : remove the spikes found as gaps (they are reported either way).
     """
 
@@ -220,7 +222,7 @@ def analyze_recording(
     notes = [*recording.warnings, *prepared.notes]
     if prepared.quality.samples_used < MIN_SAMPLES:
         where = f"{recording.path}: " if recording.path is not None else ""
-        what = " (gap-free)" if settings.segment == "longest" else ""
+        what = {"longest": " (gap-free)", "static": " at rest"}.get(settings.segment, "")
         raise DataError(
             f"{where}{prepared.quality.samples_used} samples{what}, "
             f"the noise analysis needs at least {MIN_SAMPLES}"
@@ -298,14 +300,15 @@ def fusion_input(
 ) -> FusionInput:
     """The recording → fusion policy, shared by ``vgyro fuse`` and the Fusion tab: at least 2 gyros;
     every sample on the regular grid with NaN rows for the missing ones (``segment="longest"``: the
-    longest gap-free segment); spikes removed as NaN cells with ``despike``; at least
+    longest gap-free segment; ``"static"``: the static stretches); spikes removed as NaN cells with
+    ``despike``; no two columns the same sensor (:mod:`vgyro_gui.core.duplicates`); at least
     ``fusion.pipeline.MIN_SAMPLES`` samples present, then the first ``samples`` grid rows when given.
 
     Raises
     ------
     DataError
-        Naming the file: too few gyros, too few samples, more gap than data, or ``samples`` out of
-        range.
+        Naming the file: too few gyros, too few samples, more gap than data, one sensor recorded
+        twice, or ``samples`` out of range.
     """
     from vgyro_gui.core.fusion.pipeline import MIN_SAMPLES as FUSION_MIN_SAMPLES
 
@@ -315,12 +318,20 @@ def fusion_input(
     prepared = prepare(recording, segment, despike)
     used = prepared.recording
     note = "; ".join(prepared.notes)
-    if used.samples < FUSION_MIN_SAMPLES:
+    if prepared.quality.samples_used < FUSION_MIN_SAMPLES:
+        part = "the file"
+        if segment == "longest" and recording.gaps:
+            part = "this segment"
+        elif segment == "static":
+            part = "its static stretches"
         raise DataError(
-            f"{where}fusion needs at least {FUSION_MIN_SAMPLES} samples, "
-            f"{'this segment' if segment == 'longest' and recording.gaps else 'the file'} has {used.samples}"
+            f"{where}fusion needs at least {FUSION_MIN_SAMPLES} samples, {part} have {prepared.quality.samples_used}"
         )
     data, t = prepared.data, prepared.t
+    try:
+        check_distinct(data, used.names, at_rest=~prepared.moving)
+    except DataError as exc:
+        raise DataError(f"{where}{exc}") from None
     if samples is not None:
         if not FUSION_MIN_SAMPLES <= samples <= len(data):
             raise DataError(

@@ -3,10 +3,14 @@
 By default every sample is used: the recording goes on its regular sample grid with NaN for the
 missing samples (``Recording.on_grid``), and the statistics skip or average over them (see
 :mod:`vgyro_gui.core.allan.gapped`). ``segment="longest"`` keeps the older behaviour, the longest
-gap-free segment. A recording with fewer than :data:`MIN_PRESENT_FRACTION` of its span present is
+gap-free segment. ``segment="static"`` keeps the static stretches only: the motion found by
+:mod:`vgyro_gui.core.motion` becomes missing rows (the project's gaps), and each static stretch has its
+own mean removed (a board turned between orientations rests at a slightly different rate in each: the
+g-sensitivity, the Earth's rate), so the stretches join without steps. A recording with fewer than :data:`MIN_PRESENT_FRACTION` of its span present is
 more gap than data and is refused. Spikes (:mod:`vgyro_gui.core.spikes`) are always looked for and
 reported; with ``despike`` they become missing cells of their gyro. Stuck and clipped samples
-(:mod:`vgyro_gui.core.stuck`) are looked for and reported too, and kept. A recording's spikes are found
+(:mod:`vgyro_gui.core.stuck`) are looked for and reported too, and kept, and so is motion
+(:mod:`vgyro_gui.core.motion`, ``data_quality.motion``). A recording's spikes are found
 once (:func:`spikes_of`): its analysis, its fusion and its other deviations all ask for them.
 """
 
@@ -18,13 +22,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vgyro_gui.core.motion import Motion, find_motion
 from vgyro_gui.core.spikes import Spikes, find_spikes
 from vgyro_gui.core.stuck import StuckSamples, find_stuck
 from vgyro_gui.errors import DataError
 
 #: fewest samples present over a recording's span, as a fraction, for it to be analysed
 MIN_PRESENT_FRACTION = 0.5
-SEGMENTS = ("all", "longest")
+SEGMENTS = ("all", "longest", "static")
 #: what was found in each recording still in use (recordings are immutable), see :func:`_found`
 _FOUND: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 _FOUND_LOCK = threading.Lock()  # a second thread asking for the same finding waits for the first
@@ -46,6 +51,23 @@ def spikes_of(recording) -> Spikes:
     return _found(recording, find_spikes)
 
 
+def motion_of(recording) -> Motion:
+    """:func:`~vgyro_gui.core.motion.find_motion` of ``recording.gyros``, once per recording."""
+    return _found(recording, _find_motion_at(float(recording.rate_hz)))
+
+
+_MOTION_FINDERS: dict[float, object] = {}
+
+
+def _find_motion_at(rate_hz: float):
+    """One ``find(gyros)`` per sample rate (the cache's key), :func:`find_motion` at ``rate_hz``."""
+
+    def find(gyros: np.ndarray) -> Motion:
+        return find_motion(gyros, rate_hz)
+
+    return _MOTION_FINDERS.setdefault(rate_hz, find)
+
+
 def stuck_of(recording) -> StuckSamples:
     """:func:`~vgyro_gui.core.stuck.find_stuck` of ``recording.gyros``, once per recording."""
     return _found(recording, find_stuck)
@@ -57,7 +79,7 @@ class DataQuality:
 
     Attributes
     ----------
-    segment : "all" or "longest"
+    segment : "all", "longest" or "static"
     samples_used : int
         Samples (rows) analysed.
     span_samples : int
@@ -76,6 +98,13 @@ class DataQuality:
         Time [s] and recorded rate [deg/s] of each spike (for marks on a plot).
     stuck : StuckSamples or None
         Stuck runs, rails and constant gyros (:mod:`vgyro_gui.core.stuck`), kept as recorded.
+    motion : Motion or None
+        The motion stretches (rows of the part used, :mod:`vgyro_gui.core.motion`); with segment
+        "static" they are missing rows.
+    motion_t : ndarray or None
+        Time [s] of each row of the part used (for the motion stretches' times).
+    motion_names : tuple of str
+        The gyros' names (for the motion stretches' peaks).
     """
 
     segment: str
@@ -91,6 +120,16 @@ class DataQuality:
     spike_t: np.ndarray | None = None
     spike_values: np.ndarray | None = None
     stuck: StuckSamples | None = None
+    motion: Motion | None = None
+    motion_t: np.ndarray | None = None
+    motion_names: tuple[str, ...] = ()
+
+    @property
+    def motion_list(self) -> list[dict[str, object]]:
+        """The motion stretches as ``[{t_start_s, t_end_s, peak_deg_s, peak_gyro}]`` (empty if none)."""
+        if self.motion is None or self.motion_t is None:
+            return []
+        return self.motion.to_list(self.motion_t, self.motion_names)
 
     @property
     def spike_count(self) -> int:
@@ -112,6 +151,9 @@ class DataQuality:
         if self.spike_count:
             text += f"; {self.spike_count} spike{'s' if self.spike_count > 1 else ''}"
             text += " removed" if self.despiked else " kept"
+        if self.motion is not None and self.motion.count:
+            text += f"; {self.motion.count} motion stretch{'es' if self.motion.count > 1 else ''}"
+            text += " left out" if self.segment == "static" else " kept"
         return text
 
     def to_dict(self) -> dict[str, object]:
@@ -136,6 +178,7 @@ class DataQuality:
             "stuck_runs": [vars(run) for run in self.stuck.runs] if self.stuck is not None else [],
             "rails": [vars(rail) for rail in self.stuck.rails] if self.stuck is not None else [],
             "constant_gyros": list(self.stuck.constant) if self.stuck is not None else [],
+            "motion": self.motion_list,
         }
 
 
@@ -143,13 +186,27 @@ class DataQuality:
 class Prepared:
     """A recording made ready for an analysis: ``data`` (M, n) deg/s on the grid ``t`` (M,) s,
     NaN where missing (or despiked); the ``recording`` used (the longest segment, or the whole);
-    ``quality``; ``notes`` for the user."""
+    ``quality``; ``notes`` for the user; ``moving`` (M,) True on the grid rows in motion."""
 
     t: np.ndarray
     data: np.ndarray
     recording: object
     quality: DataQuality
     notes: tuple[str, ...]
+    moving: np.ndarray | None = None
+
+
+def static_only(data: np.ndarray, positions: np.ndarray, motion: Motion) -> np.ndarray:
+    """A copy of grid ``data`` (M, n) with the rows of ``motion`` (recording rows, at grid rows
+    ``positions``) missing and each static stretch's own mean (per gyro, over its present samples)
+    removed."""
+    out = np.array(data, dtype=np.float64)
+    out[positions[motion.moving()]] = np.nan
+    for a, b in motion.static_stretches():
+        stretch = out[int(positions[a]) : int(positions[b - 1]) + 1]  # a view
+        present = np.isfinite(stretch)
+        stretch -= np.where(present, stretch, 0.0).sum(axis=0) / np.maximum(present.sum(axis=0), 1)
+    return out
 
 
 def prepare(recording, segment: str = "all", despike: bool = False) -> Prepared:
@@ -187,9 +244,20 @@ def prepare(recording, segment: str = "all", despike: bool = False) -> Prepared:
     stuck = stuck_of(recording)
     if stuck.count:
         notes.append(stuck.note(recording.t, recording.names))
+    motion = motion_of(recording)
+    used = recording.samples
+    if motion.count:
+        notes.append(motion.note(recording.t, recording.names, static_only=segment == "static"))
+    if segment == "static":
+        data = static_only(data, np.flatnonzero(present), motion)
+        used -= motion.moving_rows
+        notes.append(
+            f"--segment static: analysing the {len(motion.static_stretches())} static stretches, "
+            f"{used:,} of {recording.samples:,} samples, each with its own mean removed, joined as gaps"
+        )
     quality = DataQuality(
         segment=segment,
-        samples_used=recording.samples,
+        samples_used=used,
         span_samples=span,
         gaps=len(recording.gaps),
         missing=recording.missing,
@@ -201,7 +269,12 @@ def prepare(recording, segment: str = "all", despike: bool = False) -> Prepared:
         spike_t=recording.t[spikes.rows],
         spike_values=recording.gyros[spikes.rows, spikes.gyros],
         stuck=stuck,
+        motion=motion,
+        motion_t=recording.t,
+        motion_names=tuple(recording.names),
     )
     if recording.gaps:
         notes.append(f"gaps: {quality.summary()}; the statistics skip the missing samples")
-    return Prepared(t, data, recording, quality, tuple(notes))
+    moving = np.zeros(span, dtype=bool)
+    moving[np.flatnonzero(present)[motion.moving()]] = True
+    return Prepared(t, data, recording, quality, tuple(notes), moving)

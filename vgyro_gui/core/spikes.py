@@ -85,7 +85,7 @@ class Spikes:
         )
 
 
-def _quantum(x: np.ndarray) -> float:
+def quantum(x: np.ndarray) -> float:
     """Smallest positive step between consecutive samples of ``x`` (0 if it never changes): the
     quantum of quantized output (a one-step change is all but certain in any real record), a
     negligible number for unquantized data; O(N), no sort."""
@@ -209,7 +209,7 @@ def find_spikes(data: np.ndarray) -> Spikes:
         for g in range(x.shape[1]):
             column = x[:, g]
             residual = column - neighbour_median(column)
-            hit, limit = _over_threshold(residual, _quantum(column))
+            hit, limit = _over_threshold(residual, quantum(column))
             rows.append(hit)
             gyros.append(np.full(hit.size, g))
             deviations.append(residual[hit])

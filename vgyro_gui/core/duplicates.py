@@ -1,0 +1,109 @@
+"""One sensor recorded twice: gyro columns that are the same sensor, found before a fusion.
+
+A fusion weighs gyros by their independent noise; two copies of one sensor (a bag's IMU under two
+topics, a phone's raw and bias-compensated streams) have none apart, and a filter fed both reports
+the difference of two copies as a rate, or fails. Two columns are taken as one sensor when, on the
+samples at rest (:mod:`vgyro_gui.core.motion`'s stretches left out: distinct IMUs of one board turn
+together and correlate at 0.98-0.99 while it turns, not at rest), either
+
+- their high-frequency parts are near-identical: the sample-to-sample differences correlate at
+  :data:`SAME_DIFFERENCES` or more. Differences of two distinct sensors are their own white noise and
+  quantization, independent; a common part (vibration, supply ripple) correlating them at 0.95 would
+  have 19 times the variance of each sensor's own noise (rho = c / (c + e)), too little independent
+  noise to fuse; or
+- most of their samples are equal: where either column changes from its previous sample, both hold
+  the same value in at least :data:`SAME_VALUES` of the rows (only changes count, so two quantized
+  sensors mostly at one level are not taken for copies; a copy matches every change).
+
+Both figures are measured on the rows where both columns are present, at rest, and (for the
+differences) follow one another. :func:`check_distinct` raises one ``DataError`` naming every pair.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from vgyro_gui.errors import DataError
+
+#: correlation of the sample-to-sample differences at rest from which two columns are one sensor
+SAME_DIFFERENCES = 0.95
+#: fraction of equal values (where either changes) from which two columns are one sensor
+SAME_VALUES = 0.5
+#: fewest rows a pair is judged on (fewer: not judged)
+MIN_ROWS = 20
+
+
+@dataclass(frozen=True)
+class SameSensor:
+    """Two columns ``first`` < ``second`` that look like one sensor: ``diff_correlation`` of their
+    sample-to-sample differences at rest, ``equal_fraction`` of equal values where either changes."""
+
+    first: int
+    second: int
+    diff_correlation: float
+    equal_fraction: float
+
+
+def _pair(a: np.ndarray, b: np.ndarray, follows: np.ndarray) -> tuple[float, float]:
+    """(difference correlation, equal fraction) of two columns on rows kept; ``follows`` marks the
+    rows whose previous row is kept too."""
+    da, db = np.diff(a)[follows[1:]], np.diff(b)[follows[1:]]
+    rho = np.nan
+    if da.size >= MIN_ROWS and np.std(da) > 0 and np.std(db) > 0:
+        rho = float(np.corrcoef(da, db)[0, 1])
+    changes = (da != 0) | (db != 0)
+    moved = int(np.count_nonzero(changes))
+    equal = float(np.count_nonzero(a[1:][follows[1:]][changes] == b[1:][follows[1:]][changes]))
+    return rho, (equal / moved if moved >= MIN_ROWS else np.nan)
+
+
+def same_sensor_pairs(data: np.ndarray, at_rest: np.ndarray | None = None) -> list[SameSensor]:
+    """The pairs of columns of ``data`` (N, n), deg/s, that look like one sensor on the rows
+    ``at_rest`` (boolean (N,); None: all rows), NaN cells left out. See the module docstring."""
+    x = np.asarray(data, dtype=np.float64)
+    rest = np.ones(len(x), dtype=bool) if at_rest is None else np.asarray(at_rest, dtype=bool)
+    found = []
+    for i in range(x.shape[1]):
+        for j in range(i + 1, x.shape[1]):
+            kept = rest & np.isfinite(x[:, i]) & np.isfinite(x[:, j])
+            rows = np.flatnonzero(kept)
+            if rows.size < MIN_ROWS:
+                continue
+            follows = np.concatenate([[False], np.diff(rows) == 1])
+            rho, equal = _pair(x[rows, i], x[rows, j], follows)
+            if rho >= SAME_DIFFERENCES or equal >= SAME_VALUES:
+                found.append(SameSensor(i, j, rho, equal))
+    return found
+
+
+def same_sensor_message(pairs: Sequence[SameSensor], names: Sequence[str]) -> str:
+    """'a and b look like the same sensor recorded twice (...): ...' naming every pair, with its
+    figures at rest."""
+
+    def figures(p: SameSensor) -> str:
+        return f"{p.diff_correlation:+.4f}, {p.equal_fraction:.1%}"
+
+    if len(pairs) == 1:
+        p = pairs[0]
+        named = f"{names[p.first]} and {names[p.second]}"
+        why = (
+            f"at rest, their sample-to-sample differences correlate at {p.diff_correlation:+.4f} and "
+            f"{p.equal_fraction:.1%} of the changing samples are equal"
+        )
+    else:
+        named = ", ".join(f"{names[p.first]} and {names[p.second]} ({figures(p)})" for p in pairs)
+        why = "in brackets, at rest: the correlation of the sample-to-sample differences, the equal changing samples"
+    return (
+        f"{named} look like the same sensor recorded twice ({why}): the filters cannot weigh them "
+        "apart; fuse distinct gyros (--gyro-columns, or one ROS topic with --topic)"
+    )
+
+
+def check_distinct(data: np.ndarray, names: Sequence[str], at_rest: np.ndarray | None = None) -> None:
+    """Raise a ``DataError`` naming every pair of :func:`same_sensor_pairs`; nothing when there is none."""
+    pairs = same_sensor_pairs(data, at_rest)
+    if pairs:
+        raise DataError(same_sensor_message(pairs, names))
