@@ -118,3 +118,22 @@ def test_quiet_on_the_real_static_stretches_of_eight_mpu9150():
     flagged = sum(find_spikes(gyros[a:b]).count for a, b in segments)
     cells = sum((b - a) * 24 for a, b in segments)
     assert cells > 600_000 and flagged == 0
+
+
+def test_quiet_on_band_limited_noise_and_still_finds_the_spikes_in_it():
+    """A decimated or filtered output (a phone's gyro): the median of a smooth signal cuts its tops,
+    the linear residual keeps the rule quiet; spikes of 1 to 3 samples are still found (runs of 4-5
+    raise the neighbourhood's sigma, with or without the linear residual)."""
+    from scipy.signal import butter, sosfilt
+
+    rng = np.random.default_rng(8)
+    sos = butter(4, 5.0, fs=100.0, output="sos")  # a 5 Hz output filter at 100 Hz
+    data = np.round(sosfilt(sos, rng.normal(0.0, 1.0, (400_000, 3)), axis=0) / 0.02) * 0.02
+    assert find_spikes(data).count <= 1e-4 * data.size
+    rows = rng.choice(np.arange(100, 399_000, 1000), 30, replace=False)
+    sigma = float(np.std(data))
+    for k, row in enumerate(rows):
+        data[row : row + 1 + k % 3, k % 3] += (15 + k) * sigma * (-1) ** k
+    found = find_spikes(data)
+    assert {int(r) for r in rows} <= set(found.rows.tolist())
+    assert found.count <= sum(1 + k % 3 for k in range(30)) + 1e-4 * data.size

@@ -17,12 +17,27 @@ and its MAD underestimates its tails, 15 false spikes per 10^6 instead of 0.6) b
 The threshold is ``K_SIGMA`` of those sigmas plus one quantum: rounding the sample and the median
 each move a residual by up to ``q / 2`` (for unquantized data ``q`` is negligible).
 
+A band-limited output (a decimated or filtered one: a phone's gyro, a sensor's own low-pass) needs a
+second condition. The median is not a linear filter: on a smooth signal it follows the slopes
+exactly (residual 0) and cuts the tops of the wiggles, so the residuals are mostly tiny with heavy
+tails and their MAD says nothing about those tails (a 5 Hz low-pass of a 100 Hz ADIS16405 record
+had 2 % of its samples flagged). So a spike must also stand out from the *mean* of the same
+neighbours by ``K_SIGMA`` robust sigmas of that linear residual (plus a quantum), measured over the
+recording. The linear residual is a fixed filter of the noise, so for Gaussian noise of any
+spectrum, whatever the output filter, it is Gaussian and its MAD gives its sigma: at most 5.7e-7 false
+spikes per sample, as for white noise. A real spike of a run of ``k <= 5`` samples stands out of
+that mean by at least ``(1 - (k - 1) / 10)`` of its size; the median keeps the rule blind to the
+neighbours' own spikes and to motion.
+
 Why k = 5: for Gaussian residuals ``P(|z| > 5) = 5.7e-7``, so about 0.6 false spikes per 10^6
 clean samples (k = 4.89 would give exactly 1e-6, the margin covers the spread of the sigma
 estimates). The window of 11 samples lets runs of up to 5 outlying samples stand out; longer
 excursions move the median and are not spikes. Motion is not noise: fast manoeuvres can still be
-flagged (the note says where); the analysis is meant for static stretches. Nothing here was
-tuned on a recording (tests/core/test_spikes.py checks it on the real MIMU4444 static stretches).
+flagged (the note says where); the analysis is meant for static stretches
+(:mod:`vgyro_gui.core.motion` reports the motion). Nothing here was tuned on a recording
+(tests/core/test_spikes.py checks it on the real MIMU4444 static stretches; measured for issue 27:
+none in 648,120 MIMU4444 static samples, 0 to 1e-6 per sample on six 3 h ADIS16405 records, 7e-7 on
+one of them low-passed to 5 Hz).
 """
 
 from __future__ import annotations
@@ -178,8 +193,16 @@ def median(values: np.ndarray) -> float:
     return float(middle[first]) if first == second else float((middle[first] + middle[second]) / 2.0)
 
 
-def _over_threshold(residual: np.ndarray, quantum: float) -> tuple[np.ndarray, np.ndarray]:
-    """Rows whose residual exceeds ``K_SIGMA`` robust sigmas plus a quantum, and those limits.
+def neighbour_mean(x: np.ndarray) -> np.ndarray:
+    """Mean of the ``WINDOW - 1`` samples around each sample, itself left out (ends: repeated)."""
+    h = WINDOW // 2
+    sums = np.concatenate([[0.0], np.cumsum(np.pad(x, h, mode="edge"))])
+    return (sums[WINDOW:] - sums[:-WINDOW] - x) / (WINDOW - 1)
+
+
+def _over_threshold(residual: np.ndarray, linear: np.ndarray, quantum: float) -> tuple[np.ndarray, np.ndarray]:
+    """Rows whose residual exceeds ``K_SIGMA`` robust sigmas plus a quantum, and those limits, where
+    the linear residual does too (module docstring).
 
     The sigma is the largest of the recording's, the neighbourhood's and the quantum; as the
     neighbourhood's only raises it, it is computed only where the others are exceeded (few rows).
@@ -190,7 +213,9 @@ def _over_threshold(residual: np.ndarray, quantum: float) -> tuple[np.ndarray, n
     around = np.clip(rows[:, None] + np.arange(-(WINDOW // 2), WINDOW // 2 + 1), 0, absolute.size - 1)
     local = _MAD_TO_SIGMA * np.median(absolute[around], axis=1)
     limit = K_SIGMA * np.maximum(local, floor) + quantum
-    keep = absolute[rows] > limit
+    off = np.abs(linear)
+    linear_limit = K_SIGMA * max(_MAD_TO_SIGMA * median(off), quantum) + quantum
+    keep = (absolute[rows] > limit) & (off[rows] > linear_limit)
     return rows[keep], limit[keep]
 
 
@@ -209,7 +234,7 @@ def find_spikes(data: np.ndarray) -> Spikes:
         for g in range(x.shape[1]):
             column = x[:, g]
             residual = column - neighbour_median(column)
-            hit, limit = _over_threshold(residual, quantum(column))
+            hit, limit = _over_threshold(residual, column - neighbour_mean(column), quantum(column))
             rows.append(hit)
             gyros.append(np.full(hit.size, g))
             deviations.append(residual[hit])
