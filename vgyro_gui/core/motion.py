@@ -14,7 +14,7 @@ Rule, per gyro, from the record itself (no sensor data sheet):
 - a row's excursion ``z``: the largest ``|x - b| / s`` over the gyros.
 
 A motion stretch is a run of rows with ``z >`` :data:`EDGE_SIGMAS` (its edges: where the rate leaves and
-rejoins its rest level's noise) holding at least :data:`MIN_MOVING` rows with ``z >``
+rejoins its rest level's noise; dips below it shorter than :data:`BRIDGE_S` bridged) holding at least :data:`MIN_MOVING` rows with ``z >``
 :data:`MOTION_SIGMAS` (sustained: the spike rule of :mod:`vgyro_gui.core.spikes` takes runs of up to
 ``WINDOW // 2`` = 5 outlying samples as spikes, so a longer one is motion). Stretches less than
 :data:`MIN_STATIC_S` apart are one (a turn reversing through zero rate is not a rest).
@@ -23,7 +23,9 @@ Why these numbers: for Gaussian noise ``P(|z| > 10) = 1.5e-23`` per sample, so a
 motion even with heavy tails and several dozen gyros; real static records seen (ADIS16405, 3 h at
 100 Hz; the MIMU4444's static stretches) stay below 6. The edge at 3 sigmas is where a sample of one
 gyro stops being all but surely noise (0.27 % of static samples exceed it; isolated ones do not
-join a stretch). A rest shorter than 1 s between two motions leaves too little to analyse (an
+join a stretch). A turn that reverses or rings passes through zero rate within a few samples
+(0.1 s: at 62.5 Hz, 6 samples; static samples beyond the edge come one in 370 per gyro, so a bridge
+rarely carries a stretch's edge more than a few samples into a rest). A rest shorter than 1 s between two motions leaves too little to analyse (an
 Allan deviation needs taus of seconds). Nothing here was tuned on a recording
 (tests/core/test_motion.py checks it on the MIMU4444 and on simulated turns).
 """
@@ -42,6 +44,8 @@ MOTION_SIGMAS = 10.0
 EDGE_SIGMAS = 3.0
 #: fewest samples beyond MOTION_SIGMAS in a motion stretch (longer than the spike rule's runs)
 MIN_MOVING = WINDOW // 2 + 1
+#: longest dip below the edge inside a motion stretch, s (a turn passing through zero rate)
+BRIDGE_S = 0.1
 #: shortest rest between two motion stretches, s (shorter: one stretch)
 MIN_STATIC_S = 1.0
 _MAD_TO_SIGMA = 1.4826
@@ -166,7 +170,13 @@ def find_motion(data: np.ndarray, rate_hz: float) -> Motion:
     dev = np.abs(x[:, used] - rest[used]) / spread[used]
     dev = np.nan_to_num(dev, nan=0.0)
     z = dev.max(axis=1)
-    starts, stops = _runs(z > EDGE_SIGMAS)
+    beyond = z > EDGE_SIGMAS
+    bridge = max(2, int(round(BRIDGE_S * rate_hz)))
+    starts, stops = _runs(beyond)
+    if starts.size > 1:  # a turn passing through zero rate dips below the edge for a moment
+        close = starts[1:] - stops[:-1] < bridge
+        starts = starts[np.concatenate([[True], ~close])]
+        stops = stops[np.concatenate([~close, [True]])]
     strong = np.concatenate([[0], np.cumsum(z > MOTION_SIGMAS)])
     keep = strong[stops] - strong[starts] >= MIN_MOVING
     starts, stops = starts[keep], stops[keep]

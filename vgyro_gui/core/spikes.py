@@ -200,7 +200,9 @@ def neighbour_mean(x: np.ndarray) -> np.ndarray:
     return (sums[WINDOW:] - sums[:-WINDOW] - x) / (WINDOW - 1)
 
 
-def _over_threshold(residual: np.ndarray, linear: np.ndarray, quantum: float) -> tuple[np.ndarray, np.ndarray]:
+def _over_threshold(
+    residual: np.ndarray, linear: np.ndarray, quantum: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Rows whose residual exceeds ``K_SIGMA`` robust sigmas plus a quantum, and those limits, where
     the linear residual does too (module docstring).
 
