@@ -51,7 +51,7 @@ def test_static_n_is_the_n_of_the_static_stretches_and_motion_is_listed(board, t
     moving = find_motion(board[:, [0, 2]], RATE_HZ).moving()
     assert quality["samples_used"] == int(np.count_nonzero(~moving))
     assert "motion: " in out.err and "--segment static: analysing the" in out.err
-    # the Allan deviation of the static stretches as the data set gives them (trimmed, each mean removed, NaN between)
+    # the Allan deviation of the static stretches the data set lists (trimmed, each mean removed, NaN between)
     ref = np.full(len(board), np.nan)
     for first, last in static_segments():
         ref[first : last + 1] = board[first : last + 1, 0] - board[first : last + 1, 0].mean()

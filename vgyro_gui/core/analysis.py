@@ -319,13 +319,14 @@ def fusion_input(
     used = prepared.recording
     note = "; ".join(prepared.notes)
     if prepared.quality.samples_used < FUSION_MIN_SAMPLES:
-        part = "the file"
+        part = "the file has"
         if segment == "longest" and recording.gaps:
-            part = "this segment"
+            part = "this segment has"
         elif segment == "static":
-            part = "its static stretches"
+            part = "its static stretches have"
         raise DataError(
-            f"{where}fusion needs at least {FUSION_MIN_SAMPLES} samples, {part} have {prepared.quality.samples_used}"
+            f"{where}fusion needs at least {FUSION_MIN_SAMPLES} samples, "
+            f"{part} {prepared.quality.samples_used}"
         )
     data, t = prepared.data, prepared.t
     try:

@@ -95,7 +95,10 @@ def same_sensor_message(pairs: Sequence[SameSensor], names: Sequence[str]) -> st
         )
     else:
         named = ", ".join(f"{names[p.first]} and {names[p.second]} ({figures(p)})" for p in pairs)
-        why = "in brackets, at rest: the correlation of the sample-to-sample differences, the equal changing samples"
+        why = (
+            "in brackets, at rest: the correlation of the sample-to-sample differences, "
+            "the equal changing samples"
+        )
     return (
         f"{named} look like the same sensor recorded twice ({why}): the filters cannot weigh them "
         "apart; fuse distinct gyros (--gyro-columns, or one ROS topic with --topic)"

@@ -1,18 +1,18 @@
 """What an analysis runs on when a recording has gaps or spikes: the policy, and what to tell the user.
 
-By default every sample is used: the recording goes on its regular sample grid with NaN for the
-missing samples (``Recording.on_grid``), and the statistics skip or average over them (see
+By default every sample is used: the recording goes on its regular sample grid with NaN for the missing
+samples (``Recording.on_grid``), and the statistics skip or average over them (see
 :mod:`vgyro_gui.core.allan.gapped`). ``segment="longest"`` keeps the older behaviour, the longest
 gap-free segment. ``segment="static"`` keeps the static stretches only: the motion found by
 :mod:`vgyro_gui.core.motion` becomes missing rows (the project's gaps), and each static stretch has its
 own mean removed (a board turned between orientations rests at a slightly different rate in each: the
-g-sensitivity, the Earth's rate), so the stretches join without steps. A recording with fewer than :data:`MIN_PRESENT_FRACTION` of its span present is
-more gap than data and is refused. Spikes (:mod:`vgyro_gui.core.spikes`) are always looked for and
-reported; with ``despike`` they become missing cells of their gyro. Stuck and clipped samples
-(:mod:`vgyro_gui.core.stuck`) are looked for and reported too, and kept, and so is motion
-(:mod:`vgyro_gui.core.motion`, ``data_quality.motion``). A recording's spikes are found
-once (:func:`spikes_of`): its analysis, its fusion and its other deviations all ask for them.
-"""
+g-sensitivity, the Earth's rate), so the stretches join without steps. A recording with fewer than
+:data:`MIN_PRESENT_FRACTION` of its span present is more gap than data and is refused. Spikes
+(:mod:`vgyro_gui.core.spikes`) are always looked for and reported; with ``despike`` they become missing
+cells of their gyro. Stuck and clipped samples (:mod:`vgyro_gui.core.stuck`) are looked for and reported
+too, and kept, and so is motion (:mod:`vgyro_gui.core.motion`, ``data_quality.motion``). A recording's
+spikes are found once (:func:`spikes_of`): its analysis, its fusion and its other deviations all ask for
+them."""
 
 from __future__ import annotations
 

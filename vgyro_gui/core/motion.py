@@ -13,21 +13,24 @@ Rule, per gyro, from the record itself (no sensor data sheet):
   output mostly constant has a MAD of 0);
 - a row's excursion ``z``: the largest ``|x - b| / s`` over the gyros.
 
-A motion stretch is a run of rows with ``z >`` :data:`EDGE_SIGMAS` (its edges: where the rate leaves and
-rejoins its rest level's noise; dips below it shorter than :data:`BRIDGE_S` bridged) holding at least :data:`MIN_MOVING` rows with ``z >``
-:data:`MOTION_SIGMAS` (sustained: the spike rule of :mod:`vgyro_gui.core.spikes` takes runs of up to
-``WINDOW // 2`` = 5 outlying samples as spikes, so a longer one is motion). Stretches less than
-:data:`MIN_STATIC_S` apart are one (a turn reversing through zero rate is not a rest).
+A motion stretch is a run of rows with ``z >`` :data:`EDGE_SIGMAS` (its edges: where the rate leaves
+and rejoins its rest level's noise; dips below it shorter than :data:`BRIDGE_S` are bridged) holding
+at least :data:`MIN_MOVING` rows with ``z >`` :data:`MOTION_SIGMAS` (sustained: the spike rule of
+:mod:`vgyro_gui.core.spikes` takes runs of up to ``WINDOW // 2`` = 5 outlying samples as spikes, so a
+longer one is motion). Stretches less than :data:`MIN_STATIC_S` apart are one.
 
 Why these numbers: for Gaussian noise ``P(|z| > 10) = 1.5e-23`` per sample, so a static record has no
-motion even with heavy tails and several dozen gyros; real static records seen (ADIS16405, 3 h at
-100 Hz; the MIMU4444's static stretches) stay below 6. The edge at 3 sigmas is where a sample of one
-gyro stops being all but surely noise (0.27 % of static samples exceed it; isolated ones do not
-join a stretch). A turn that reverses or rings passes through zero rate within a few samples
-(0.1 s: at 62.5 Hz, 6 samples; static samples beyond the edge come one in 370 per gyro, so a bridge
-rarely carries a stretch's edge more than a few samples into a rest). A rest shorter than 1 s between two motions leaves too little to analyse (an
-Allan deviation needs taus of seconds). Nothing here was tuned on a recording
-(tests/core/test_motion.py checks it on the MIMU4444 and on simulated turns).
+motion even with heavy tails and several dozen gyros; real static records seen (six ADIS16405 records
+of 3 h at 100 Hz; the MIMU4444's static stretches) stay below 6, while a knock of one ADIS16405
+(17 deg/s, 0.1 s) reaches 47. The edge at 3 sigmas is where a sample of one gyro stops being all but
+surely noise (0.27 % of static samples exceed it; isolated ones do not join a stretch). A turn that
+reverses or rings passes through zero rate within a few samples (0.1 s: at 62.5 Hz, 6 samples;
+static samples beyond the edge come one in 370 per gyro, so a bridge rarely carries a stretch's edge
+more than a few samples into a rest). A rest shorter than 1 s between two motions leaves too little
+to analyse (an Allan deviation needs taus of seconds). The rule assumes the record is mostly at rest
+(more than half of each gyro's samples); a record mostly in motion has no static noise to measure
+it by. Nothing here was tuned on a recording (tests/core/test_motion.py checks it on the MIMU4444
+and on simulated turns).
 """
 
 from __future__ import annotations
