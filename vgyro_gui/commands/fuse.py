@@ -264,6 +264,9 @@ def comparison_lines(result: FusionResult, units: str = "deg/s") -> list[str]:
             f"{num(m.bi_deg_h, '.4g', bi_scale):>16}{num(m.dynamic_rms, '.4g', scale):>13}"
             f"{num(m.bandwidth_hz, '.4g'):>14}"
         )
+    for key, m in result.metrics.items():
+        if m.note:
+            lines.append(f"{key}: {m.note}")
     if result.missing_rows or result.missing_cells:
         lines.append(
             f"gaps: {result.missing_rows} rows without any gyro (outputs NaN there), "

@@ -3,15 +3,21 @@ bias-instability levels, the dynamic RMS and the bandwidth.
 
 Levels read from an output's Allan deviation (octave grid), in the customary units:
 
-- **ARW level** N (deg/h^0.5): sigma(tau) sqrt(tau) at the first tau of the grid at or above
-  max(1 s, 1 / bandwidth). A low-pass of bandwidth f_c leaves white noise as N / sqrt(tau) for
+- **ARW level** N (deg/h^0.5): sigma(tau) sqrt(tau) at the shortest tau of the grid at or above
+  max(1 s, 1 / bandwidth) where the output's own curve is white: its local slope is -1/2 +-
+  :data:`WHITE_SLOPE_TOLERANCE` over the octave on either side (both neighbouring points of the
+  octave grid). A low-pass of bandwidth f_c leaves white noise as N / sqrt(tau) for
   tau >> 1 / (2 pi f_c); from tau = 1 / f_c on, the first-order low-pass's curve is within a few per
-  cent of it. For an output with no bandwidth (a raw gyro, the plain mean) it is read at 1 s, as
-  IEEE Std 952 reads N.
-- **Bias-instability level** B (deg/h): the lowest point of the Allan deviation from that same tau on,
-  divided by sqrt(2 ln 2 / pi) = 0.664 (the flicker floor's level); below 1 / bandwidth the curve shows
-  the filter's smoothing, not the noise. On an output whose curve still falls at the
-  longest tau this is an upper bound on the floor (the curve has not reached it), not a measured B.
+  cent of it. For an output with no bandwidth (a raw gyro, the plain mean) the search starts at 1 s,
+  as IEEE Std 952 reads N. Where no tau from there on is white (the curve is drift, bias instability
+  or the filter's smoothing there), N is None and the output's ``note`` says why: a level read off a
+  curve that is not white is not an angle random walk (read at 1 / bandwidth, it showed every VG
+  worse than the plain mean).
+- **Bias-instability level** B (deg/h): the lowest point of the Allan deviation from that same
+  max(1 s, 1 / bandwidth) on, divided by sqrt(2 ln 2 / pi) = 0.664 (the flicker floor's level), only
+  when it is a real minimum: the curve falls to it and rises after it. Below 1 / bandwidth the curve
+  shows the filter's smoothing, not the noise. On an output whose curve still falls at the longest
+  tau (or only rises from the first tau read) B is None and the ``note`` says so.
 
 How sure a 1-sigma is: a filtered output's samples are not independent. A first-order low-pass of
 bandwidth f_c turns white noise into a sequence of correlation time 1 / (2 pi f_c), and the sample
@@ -40,6 +46,10 @@ from vgyro_gui.core.allan.deviation import AllanResult, allan_deviation
 from vgyro_gui.core.noise.terms import FLICKER_FACTOR
 from vgyro_gui.errors import DataError
 
+#: how far from -1/2 a white stretch's local slope may be (the issue's +-0.1: the octave estimates'
+#: own scatter at a few thousand terms is some 0.02; a bias-instability floor's -0.3 is not white)
+WHITE_SLOPE_TOLERANCE = 0.1
+
 DOUBTFUL_STD_ERROR = 0.10
 """Relative standard error of a 1-sigma beyond which it is doubtful: it is then not known to two
 digits, and cannot tell VG1 from VG2 apart at the ratios the paper reports (1.42-1.52 hardly, less
@@ -58,6 +68,7 @@ class OutputMetrics:
     bandwidth_hz : -3 dB bandwidth of the output (``None`` for an unfiltered one).
     dynamic_rms : RMS error on the turntable profile, deg/s (``None`` without the dynamic check).
     independent_samples : about how many independent samples ``std`` rests on (:func:`independent_samples`).
+    note : why a level is None ("" when both were read).
     """
 
     std: float
@@ -68,6 +79,7 @@ class OutputMetrics:
     bandwidth_hz: float | None = None
     dynamic_rms: float | None = None
     independent_samples: float = math.nan
+    note: str = ""
 
     @property
     def std_rel_error(self) -> float:
@@ -91,6 +103,7 @@ class OutputMetrics:
             "bi_tau_s": self.bi_tau_s,
             "bandwidth_hz": self.bandwidth_hz,
             "dynamic_rms": self.dynamic_rms,
+            "note": self.note,
         }
 
 
@@ -139,21 +152,55 @@ def output_allan(x: np.ndarray, rate_hz: float) -> AllanResult:
     return allan_deviation(x[np.isfinite(x)], rate_hz, confidence=False)
 
 
-def levels(allan: AllanResult, bandwidth_hz: float | None) -> tuple[float | None, ...]:
-    """(N deg/h^0.5, its tau s, B deg/h, its tau s) read from ``allan`` (module docstring)."""
+def _white_at(log_tau: np.ndarray, log_adev: np.ndarray, i: int) -> bool:
+    """Whether the curve's slope is -1/2 within the tolerance from point ``i - 1`` to ``i`` and ``i``
+    to ``i + 1`` (an octave either side on the octave grid)."""
+    if i < 1 or i + 1 >= log_tau.size:
+        return False
+    slopes = np.diff(log_adev[i - 1 : i + 2]) / np.diff(log_tau[i - 1 : i + 2])
+    return bool(np.all(np.abs(slopes + 0.5) <= WHITE_SLOPE_TOLERANCE))
+
+
+def levels(
+    allan: AllanResult, bandwidth_hz: float | None
+) -> tuple[float | None, float | None, float | None, float | None, str]:
+    """(N deg/h^0.5, its tau s, B deg/h, its tau s, note) read from ``allan`` (module docstring); a
+    level not read is None and ``note`` says why ("" when both were read)."""
     tau, adev = np.asarray(allan.tau), np.asarray(allan.adev)
     ok = np.isfinite(adev) & (adev > 0)
     tau, adev = tau[ok], adev[ok]
-    if tau.size == 0:
-        return None, None, None, None
     read_at = max(1.0, 1.0 / bandwidth_hz) if bandwidth_hz else 1.0
     later = np.flatnonzero(tau >= read_at * (1 - 1e-9))
     if later.size == 0:
-        return None, None, None, None
-    i = int(later[0])
-    j = i + int(np.argmin(adev[i:]))  # below 1 / bandwidth the curve is the filter's, not the noise's
-    n_level, n_tau = float(adev[i] * math.sqrt(tau[i]) * 60.0), float(tau[i])
-    return n_level, n_tau, float(adev[j] / FLICKER_FACTOR * 3600.0), float(tau[j])
+        return None, None, None, None, f"no Allan deviation from tau = {read_at:.3g} s on: no levels"
+    log_tau, log_adev = np.log(tau), np.log(adev)
+    notes = []
+    white = [i for i in later if _white_at(log_tau, log_adev, int(i))]
+    n_level = n_tau = None
+    if white:
+        i = int(white[0])
+        n_level, n_tau = float(adev[i] * math.sqrt(tau[i]) * 60.0), float(tau[i])
+    else:
+        notes.append(
+            f"no ARW level: its Allan deviation is nowhere white from tau = {read_at:.3g} s on (no local "
+            f"slope of -1/2 +- {WHITE_SLOPE_TOLERANCE:g} over an octave either side)"
+        )
+    first = int(later[0])
+    j = first + int(np.argmin(adev[first:]))  # below 1 / bandwidth the curve is the filter's, not the noise's
+    b_level = b_tau = None
+    if first < j < tau.size - 1:
+        b_level, b_tau = float(adev[j] / FLICKER_FACTOR * 3600.0), float(tau[j])
+    elif j == tau.size - 1:
+        notes.append(
+            f"no bias-instability level: its Allan deviation still falls at the longest tau, "
+            f"{tau[j]:.3g} s (no minimum reached)"
+        )
+    else:
+        notes.append(
+            f"no bias-instability level: its Allan deviation rises from tau = {read_at:.3g} s on "
+            "(its minimum, if any, lies below where the output's filter lets it be read)"
+        )
+    return n_level, n_tau, b_level, b_tau, "; ".join(notes)
 
 
 def output_metrics(
@@ -168,7 +215,7 @@ def output_metrics(
     ``read_at_hz`` when given (a smoothed VG: its filter's bandwidth), else for ``bandwidth_hz``."""
     allan = output_allan(x, rate_hz)
     filtered_hz = read_at_hz if read_at_hz is not None else bandwidth_hz
-    found = levels(allan, filtered_hz)
+    *found, note = levels(allan, filtered_hz)
     used = x[warmup:]
     n_eff = independent_samples(int(np.count_nonzero(np.isfinite(used))), rate_hz, filtered_hz)
-    return OutputMetrics(present_std(used), *found, bandwidth_hz, dynamic_rms, n_eff), allan
+    return OutputMetrics(present_std(used), *found, bandwidth_hz, dynamic_rms, n_eff, note), allan
