@@ -10,15 +10,13 @@ import numpy as np
 import pytest
 
 from vgyro_gui.cli import main
-from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, simulate_array
+from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, GyroNoise, simulate_array
 
 RATE = 100.0
 DEG = math.pi / 180
 
 
-@pytest.fixture(scope="module")
-def recording(tmp_path_factory):
-    values = simulate_array(PAPER_PRESET, 3000, RATE, seed=5)
+def _write(tmp_path_factory, values):
     path = tmp_path_factory.mktemp("units") / "static.csv"
     t = np.arange(len(values)) / RATE
     names = ",".join(f"gyro{i + 1}" for i in range(values.shape[1]))
@@ -26,6 +24,17 @@ def recording(tmp_path_factory):
         path, np.column_stack([t, values]), delimiter=",", header=f"t,{names}", comments="", fmt="%.17g"
     )
     return str(path)
+
+
+@pytest.fixture(scope="module")
+def recording(tmp_path_factory):
+    return _write(tmp_path_factory, simulate_array(PAPER_PRESET, 3000, RATE, seed=5))
+
+
+@pytest.fixture(scope="module")
+def white(tmp_path_factory):
+    """Gyros whose noise is white at 1 s (the paper's are quantization there: no ARW level to read)."""
+    return _write(tmp_path_factory, simulate_array([GyroNoise(N=0.5, K=0.05)] * 3, 12_000, RATE, seed=5))
 
 
 def _out(capsys, *argv) -> str:
@@ -65,9 +74,9 @@ def test_analyze_rad_s_converts_the_table_and_not_the_json(capsys, recording):
     assert json.loads(_out(capsys, "analyze", recording, "--json", "--display-units", "rad/s")) == plain
 
 
-def test_fuse_rad_s_converts_the_rates_and_the_levels(capsys, recording):
-    default = _out(capsys, "fuse", recording)
-    si = _out(capsys, "fuse", recording, "--display-units", "rad/s")
+def test_fuse_rad_s_converts_the_rates_and_the_levels(capsys, white):
+    default = _out(capsys, "fuse", white)
+    si = _out(capsys, "fuse", white, "--display-units", "rad/s")
 
     def std(text, name):
         return float(re.search(rf"^{name} +([-+.\deE]+)", text, re.M).group(1))

@@ -62,7 +62,8 @@ def test_outputs_are_nan_exactly_in_the_gap_rows_and_metrics_use_the_rest(clean)
     whole = _fuse(clean)
     for key in ("vg1", "vg2", "mean", "mean_lowpass", "weighted_mean_lowpass", "full_model"):
         m = r.metrics[key]
-        assert np.isfinite(m.std) and np.isfinite(m.arw_deg_rh), key
+        assert np.isfinite(m.std), key
+        assert ("no ARW level" in m.note) if m.arw_deg_rh is None else np.isfinite(m.arw_deg_rh), key
         assert m.std == pytest.approx(whole.metrics[key].std, rel=0.1), key
 
 
@@ -107,7 +108,8 @@ def test_streaming_fusion_equals_the_batch_computation(clean, monkeypatch):
     assert np.max(np.abs(small.vg2 - batch)) <= 1e-9 * np.std(batch[1200:])
     a = r.comparison.lowpass_alpha
     mean = r.fused.mean(axis=1)
-    lowpassed = lfilter([a], [1, a - 1], mean, zi=[(1 - a) * mean[0]])[0]
+    start = mean[: round((2 - a) / a)].mean()  # the steady state: SteadyLowPass
+    lowpassed = lfilter([a], [1, a - 1], mean, zi=[(1 - a) * start])[0]
     assert np.max(np.abs(small.outputs["mean_lowpass"] - lowpassed)) <= 1e-9 * np.std(lowpassed[1200:])
 
 

@@ -1,6 +1,9 @@
 """The fair comparison: beside VG1 and VG2, three outputs at the same -3 dB bandwidth, on the same data.
 
-- ``mean_lowpass``: the plain mean of the gyros through the first-order low-pass of that bandwidth;
+- ``mean_lowpass``: the plain mean of the gyros through the first-order low-pass of that bandwidth,
+  started in its steady state (:class:`SteadyLowPass`; started from the first raw sample, its output
+  kept the raw sample's spread for a time constant, and on a short record showed VG1 5-10x better
+  than the mean where the steady comparison gives about 1.4x);
 - ``weighted_mean_lowpass``: the inverse-variance weighted mean (weights R^-1 1 / 1^T R^-1 1, R from
   each gyro's N and the correlation) through the same low-pass;
 - ``full_model``: the Kalman VG with the full noise model of the Allan analysis
@@ -26,6 +29,26 @@ from vgyro_gui.core.kalman.response import common_input_response
 
 #: the comparison outputs, in the order they are shown
 COMPARISON_KEYS = ("mean_lowpass", "weighted_mean_lowpass", "full_model")
+
+
+class SteadyLowPass(LowPass):
+    """The first-order :class:`~vgyro_gui.core.fusion.bandwidth.LowPass`, started in its steady state.
+
+    Its state before the first sample is the mean of the first ``m = (2 - alpha) / alpha`` samples
+    present in the first block (about two time constants): for white input of variance s^2 that mean
+    has the variance s^2 / m = s^2 alpha / (2 - alpha) of the filter's own steady output, so the
+    output's spread is the steady one from the first sample on (it looks ahead; the comparison is
+    offline). Later blocks are filtered as by ``LowPass``.
+    """
+
+    def update(self, x: np.ndarray) -> np.ndarray:
+        if self._y is None:
+            values = np.asarray(x, dtype=float)
+            values = values[np.isfinite(values)]
+            if values.size:
+                m = max(1, int(round((2.0 - self.alpha) / self.alpha)))
+                self._y = float(np.mean(values[:m]))
+        return super().update(x)
 
 
 @dataclass(frozen=True, eq=False)
@@ -56,8 +79,8 @@ class Comparison:
         """Fresh channels of the three outputs (:data:`COMPARISON_KEYS`), to stream a record through."""
         n = self.weights.size
         return {
-            "mean_lowpass": MeanChannel(np.full(n, 1.0 / n), LowPass(self.bandwidth_hz, self.rate_hz)),
-            "weighted_mean_lowpass": MeanChannel(self.weights, LowPass(self.bandwidth_hz, self.rate_hz)),
+            "mean_lowpass": MeanChannel(np.full(n, 1.0 / n), SteadyLowPass(self.bandwidth_hz, self.rate_hz)),
+            "weighted_mean_lowpass": MeanChannel(self.weights, SteadyLowPass(self.bandwidth_hz, self.rate_hz)),
             "full_model": KalmanChannel(self.full_model),
         }
 

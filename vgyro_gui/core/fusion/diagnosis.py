@@ -6,7 +6,10 @@ Two effects decide it: how much memory the ARMA model of VG1's output has beyond
 not already have), and whether the filters lag under motion (turntable RMS more than 3x the best
 single gyro's: a small omega step buys static 1-sigma with lag). A third says how far to trust the
 two 1-sigma at all: a record short for the VGs' bandwidth leaves few independent samples behind each
-(:mod:`.metrics`), and the note names the length that would make them good to 10 %.
+(:mod:`.metrics`), and the note names the length that would make them good to 10 %. A fourth says
+when the warm-up left out of the 1-sigma is shorter than :data:`WARMUP_TIME_CONSTANTS` time constants
+``1 / (2 pi f_c)`` of an output of bandwidth f_c: its start (a filter's transient, e^-3 = 5 % of it
+left after three) is then in its 1-sigma.
 """
 
 from __future__ import annotations
@@ -22,6 +25,8 @@ RANDOM_WALK_MEMORY = 0.98
 GAIN_RATIO = 1.05
 #: turntable RMS over the best gyro's beyond which the filters count as lagging
 LAG_FACTOR = 3.0
+#: time constants of an output a warm-up should cover (its start's transient down to e^-3 = 5 %)
+WARMUP_TIME_CONSTANTS = 3.0
 
 
 def diagnosis(result, units: str = "deg/s") -> list[str]:
@@ -54,7 +59,28 @@ def diagnosis(result, units: str = "deg/s") -> list[str]:
     short = short_record_note(result)
     if short:
         notes.append(short)
+    warm = warmup_note(result)
+    if warm:
+        notes.append(warm)
     return notes
+
+
+def warmup_note(result) -> str:
+    """Which outputs' time constants the warm-up does not cover :data:`WARMUP_TIME_CONSTANTS` times
+    ("" when it covers all)."""
+    warmup_s = result.warmup_samples / result.rate_hz
+    short = {
+        key: 1.0 / (2.0 * math.pi * m.bandwidth_hz)
+        for key, m in result.metrics.items()
+        if m.bandwidth_hz and warmup_s < WARMUP_TIME_CONSTANTS / (2.0 * math.pi * m.bandwidth_hz)
+    }
+    if not short:
+        return ""
+    named = ", ".join(f"{key} ({tc:.3g} s)" for key, tc in short.items())
+    return (
+        f"the warm-up ({warmup_s:.3g} s) is shorter than {WARMUP_TIME_CONSTANTS:g} time constants of "
+        f"{named}: their start is in their 1σ (a longer record or --warmup, or a wider bandwidth)"
+    )
 
 
 def short_record_note(result) -> str:

@@ -152,13 +152,12 @@ def output_allan(x: np.ndarray, rate_hz: float) -> AllanResult:
     return allan_deviation(x[np.isfinite(x)], rate_hz, confidence=False)
 
 
-def _white_at(log_tau: np.ndarray, log_adev: np.ndarray, i: int) -> bool:
-    """Whether the curve's slope is -1/2 within the tolerance from point ``i - 1`` to ``i`` and ``i``
-    to ``i + 1`` (an octave either side on the octave grid)."""
+def _slope_at(log_tau: np.ndarray, log_adev: np.ndarray, i: int) -> float:
+    """The curve's log-log slope from point ``i - 1`` to ``i + 1`` (an octave either side of tau on
+    the octave grid); NaN at the ends."""
     if i < 1 or i + 1 >= log_tau.size:
-        return False
-    slopes = np.diff(log_adev[i - 1 : i + 2]) / np.diff(log_tau[i - 1 : i + 2])
-    return bool(np.all(np.abs(slopes + 0.5) <= WHITE_SLOPE_TOLERANCE))
+        return math.nan
+    return float((log_adev[i + 1] - log_adev[i - 1]) / (log_tau[i + 1] - log_tau[i - 1]))
 
 
 def levels(
@@ -175,15 +174,18 @@ def levels(
         return None, None, None, None, f"no Allan deviation from tau = {read_at:.3g} s on: no levels"
     log_tau, log_adev = np.log(tau), np.log(adev)
     notes = []
-    white = [i for i in later if _white_at(log_tau, log_adev, int(i))]
+    slopes = np.array([_slope_at(log_tau, log_adev, int(i)) for i in later])
+    white = later[np.abs(slopes + 0.5) <= WHITE_SLOPE_TOLERANCE]
     n_level = n_tau = None
-    if white:
+    if white.size:
         i = int(white[0])
         n_level, n_tau = float(adev[i] * math.sqrt(tau[i]) * 60.0), float(tau[i])
     else:
+        shown = ", ".join(f"{s:+.2f} at {t:.3g} s" for s, t in zip(slopes, tau[later]) if np.isfinite(s))
         notes.append(
-            f"no ARW level: its Allan deviation is nowhere white from tau = {read_at:.3g} s on (no local "
-            f"slope of -1/2 +- {WHITE_SLOPE_TOLERANCE:g} over an octave either side)"
+            f"no ARW level: its Allan deviation is not white from tau = {read_at:.3g} s on (local slope "
+            f"-1/2 +- {WHITE_SLOPE_TOLERANCE:g} over an octave either side; "
+            f"{shown or 'too few taus there to tell'})"
         )
     first = int(later[0])
     j = first + int(np.argmin(adev[first:]))  # below 1 / bandwidth the curve is the filter's, not the noise's
