@@ -63,7 +63,7 @@ def test_outputs_are_nan_exactly_in_the_gap_rows_and_metrics_use_the_rest(clean)
     for key in ("vg1", "vg2", "mean", "mean_lowpass", "weighted_mean_lowpass", "full_model"):
         m = r.metrics[key]
         assert np.isfinite(m.std), key
-        assert ("no ARW level" in m.note) if m.arw_deg_rh is None else np.isfinite(m.arw_deg_rh), key
+        assert m.note.startswith("no ARW") if m.arw_deg_rh is None else np.isfinite(m.arw_deg_rh), key
         assert m.std == pytest.approx(whole.metrics[key].std, rel=0.1), key
 
 

@@ -80,7 +80,9 @@ class Comparison:
         n = self.weights.size
         return {
             "mean_lowpass": MeanChannel(np.full(n, 1.0 / n), SteadyLowPass(self.bandwidth_hz, self.rate_hz)),
-            "weighted_mean_lowpass": MeanChannel(self.weights, SteadyLowPass(self.bandwidth_hz, self.rate_hz)),
+            "weighted_mean_lowpass": MeanChannel(
+                self.weights, SteadyLowPass(self.bandwidth_hz, self.rate_hz)
+            ),
             "full_model": KalmanChannel(self.full_model),
         }
 

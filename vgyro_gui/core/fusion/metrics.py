@@ -171,7 +171,14 @@ def levels(
     read_at = max(1.0, 1.0 / bandwidth_hz) if bandwidth_hz else 1.0
     later = np.flatnonzero(tau >= read_at * (1 - 1e-9))
     if later.size == 0:
-        return None, None, None, None, f"no Allan deviation from tau = {read_at:.3g} s on: no levels"
+        return (
+            None,
+            None,
+            None,
+            None,
+            f"no ARW or bias-instability level: the record is too short for an Allan deviation from "
+            f"tau = {read_at:.3g} s on",
+        )
     log_tau, log_adev = np.log(tau), np.log(adev)
     notes = []
     slopes = np.array([_slope_at(log_tau, log_adev, int(i)) for i in later])
