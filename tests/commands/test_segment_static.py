@@ -13,7 +13,7 @@ from mimu4444 import MIMU_DIR, RATE_HZ, gyro_counts, static_segments
 from vgyro_gui.cli import main
 from vgyro_gui.core.allan.deviation import allan_deviation
 from vgyro_gui.core.analysis import fusion_input
-from vgyro_gui.core.duplicates import same_sensor_pairs
+from vgyro_gui.core.duplicates import check_distinct, same_sensor_pairs
 from vgyro_gui.core.motion import find_motion
 from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, simulate_array
 from vgyro_gui.io.sources import open_recording
@@ -79,7 +79,9 @@ def test_the_boards_distinct_imus_are_accepted_at_rest_though_they_correlate_in_
     assert same_sensor_pairs(board, ~motion.moving()) == []
     assert same_sensor_pairs(board)  # every sample: the turns make them look alike
     path = _write(tmp_path / "mimu.csv", board, [f"imu{i + 1}_z" for i in range(8)], RATE_HZ)
-    assert fusion_input(open_recording(path)).data.shape == board.shape  # not refused
+    given = fusion_input(open_recording(path))
+    assert np.count_nonzero(~given.at_rest) == np.count_nonzero(motion.moving())
+    check_distinct(given.data, given.names, given.at_rest)  # fuse_input's check: not refused
 
 
 def test_one_sensor_recorded_twice_is_refused_naming_every_pair(board, tmp_path, capsys):

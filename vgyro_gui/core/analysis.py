@@ -278,7 +278,8 @@ class FusionInput:
     ``data`` (N, n) deg/s, ``t`` (N,) s, ``names``, ``rate_hz``, ``path`` (the file or None);
     ``note`` says what the policy did (gaps, spikes, the segment; empty for a clean recording);
     ``warnings`` are the recording's, with the segment's own; ``quality`` the gaps and spikes. With
-    gaps, ``data`` has NaN rows (and cells, despiked) on the regular grid ``t``.
+    gaps, ``data`` has NaN rows (and cells, despiked) on the regular grid ``t``. ``at_rest`` (N,) is
+    True on the rows outside the motion found (None: all).
     """
 
     data: np.ndarray
@@ -289,6 +290,7 @@ class FusionInput:
     note: str = ""
     warnings: tuple[str, ...] = ()
     quality: DataQuality | None = None
+    at_rest: np.ndarray | None = None
 
     @property
     def samples(self) -> int:
@@ -301,14 +303,14 @@ def fusion_input(
     """The recording → fusion policy, shared by ``vgyro fuse`` and the Fusion tab: at least 2 gyros;
     every sample on the regular grid with NaN rows for the missing ones (``segment="longest"``: the
     longest gap-free segment; ``"static"``: the static stretches); spikes removed as NaN cells with
-    ``despike``; no two columns the same sensor (:mod:`vgyro_gui.core.duplicates`); at least
+    ``despike``; at least
     ``fusion.pipeline.MIN_SAMPLES`` samples present, then the first ``samples`` grid rows when given.
 
     Raises
     ------
     DataError
-        Naming the file: too few gyros, too few samples, more gap than data, one sensor recorded
-        twice, or ``samples`` out of range.
+        Naming the file: too few gyros, too few samples, more gap than data, or ``samples`` out of
+        range.
     """
     from vgyro_gui.core.fusion.pipeline import MIN_SAMPLES as FUSION_MIN_SAMPLES
 
@@ -328,18 +330,14 @@ def fusion_input(
             f"{where}fusion needs at least {FUSION_MIN_SAMPLES} samples, "
             f"{part} {prepared.quality.samples_used}"
         )
-    data, t = prepared.data, prepared.t
-    try:
-        check_distinct(data, used.names, at_rest=~prepared.moving)
-    except DataError as exc:
-        raise DataError(f"{where}{exc}") from None
+    data, t, at_rest = prepared.data, prepared.t, ~prepared.moving
     if samples is not None:
         if not FUSION_MIN_SAMPLES <= samples <= len(data):
             raise DataError(
                 f"{where}--samples {samples}: must be {FUSION_MIN_SAMPLES} to {len(data)}"
                 " (the samples in the file, gaps included)"
             )
-        data, t = data[:samples], t[:samples]
+        data, t, at_rest = data[:samples], t[:samples], at_rest[:samples]
     return FusionInput(
         data,
         t,
@@ -349,6 +347,7 @@ def fusion_input(
         note,
         tuple(used.warnings),
         prepared.quality,
+        at_rest,
     )
 
 
@@ -363,11 +362,14 @@ def fuse_input(
     on_partial=None,
     on_rows=None,
 ):
-    """:func:`~vgyro_gui.core.fusion.pipeline.fuse` on a :class:`FusionInput` -> ``FusionResult``; a
-    ``DataError`` from the fusion is prefixed with the file's path."""
+    """:func:`~vgyro_gui.core.fusion.pipeline.fuse` on a :class:`FusionInput` -> ``FusionResult``,
+    after refusing two of its gyros that are one sensor recorded twice
+    (:func:`~vgyro_gui.core.duplicates.check_distinct`, on its rows at rest); a ``DataError`` from
+    either is prefixed with the file's path."""
     from vgyro_gui.core.fusion.pipeline import FusionOptions, fuse
 
     try:
+        check_distinct(given.data, given.names, given.at_rest)
         return fuse(
             given.data,
             given.rate_hz,
