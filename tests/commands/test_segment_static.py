@@ -41,14 +41,14 @@ def board():
 
 
 def test_static_n_is_the_n_of_the_static_stretches_and_motion_is_listed(board, tmp_path, capsys):
-    path = _write(tmp_path / "mimu.csv", board[:, [0, 2]], ["imu1_z", "imu3_z"], RATE_HZ)
+    path = _write(tmp_path / "mimu.csv", board[:, [0]], ["imu1_z"], RATE_HZ)
     assert main(["analyze", path, "--segment", "static", "--json"]) == 0
     out = capsys.readouterr()
     result = json.loads(out.out)
     quality = result["data_quality"]
     assert quality["segment"] == "static" and len(quality["motion"]) >= 20
     assert all(m["peak_deg_s"] > 10.0 and m["t_end_s"] > m["t_start_s"] for m in quality["motion"])
-    moving = find_motion(board[:, [0, 2]], RATE_HZ).moving()
+    moving = find_motion(board[:, [0]], RATE_HZ).moving()
     assert quality["samples_used"] == int(np.count_nonzero(~moving))
     assert "motion: " in out.err and "--segment static: analysing the" in out.err
     # the Allan deviation of the static stretches the data set lists (trimmed, each mean removed, NaN between)
@@ -97,3 +97,13 @@ def test_one_sensor_recorded_twice_is_refused_naming_every_pair(board, tmp_path,
     line = err[-1]
     assert line.startswith(f"error: {path}: meas_y and out_y (") and "meas_z and out_z (" in line
     assert "look like the same sensor recorded twice" in line and "other" not in line.split("look like")[0]
+
+
+def test_fusion_input_of_the_static_stretches_has_the_motion_as_gap_rows(board, tmp_path):
+    path = _write(tmp_path / "mimu.csv", board[:, [0, 2]], ["imu1_z", "imu3_z"], RATE_HZ)
+    given = fusion_input(open_recording(path), segment="static")
+    motion = find_motion(board[:, [0, 2]], RATE_HZ)
+    assert np.array_equal(np.isnan(given.data).all(axis=1), motion.moving())
+    assert given.quality.samples_used == len(board) - motion.moving_rows and not given.at_rest.all()
+    for a, b in motion.static_stretches():  # each rest without its own mean
+        np.testing.assert_allclose(given.data[a:b].mean(axis=0), 0.0, atol=1e-9)

@@ -197,7 +197,10 @@ def run(args: argparse.Namespace) -> int:
     if stream is not None:
         stream.close()
     if args.json:
-        json.dump(fusion_to_json(result), sys.stdout, indent=1)
+        document = fusion_to_json(result)
+        if given.quality is not None:  # the gaps, spikes, stuck samples and motion, as the analysis has them
+            document["data_quality"] = given.quality.to_dict()
+        json.dump(document, sys.stdout, indent=1)
         sys.stdout.write("\n")
     else:
         sys.stdout.write(result_to_text(result, args.display_units))
