@@ -107,3 +107,14 @@ def test_fusion_input_of_the_static_stretches_has_the_motion_as_gap_rows(board, 
     assert given.quality.samples_used == len(board) - motion.moving_rows and not given.at_rest.all()
     for a, b in motion.static_stretches():  # each rest without its own mean
         np.testing.assert_allclose(given.data[a:b].mean(axis=0), 0.0, atol=1e-9)
+
+
+def test_distinct_coarsely_quantized_sensors_are_not_copies_and_a_near_copy_is():
+    rng = np.random.default_rng(1)
+    a, b = (np.round(rng.normal(0.0, 0.2, 50_000)) for _ in range(2))  # mostly at 0: half the changes match
+    assert same_sensor_pairs(np.column_stack([a, b])) == []
+    c = np.round(rng.normal(0.0, 3.0, 50_000))  # noise of a few quanta
+    near = c + 0.05 * np.arange(c.size) / c.size  # a copy less a slow bias: no sample equal
+    near[::300] = np.round(near[::300] + 1.0)
+    (pair,) = same_sensor_pairs(np.column_stack([c, near]))
+    assert pair.diff_correlation > 0.95 and pair.equal_fraction < 0.01

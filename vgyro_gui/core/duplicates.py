@@ -12,8 +12,11 @@ together and correlate at 0.98-0.99 while it turns, not at rest), either
   have 19 times the variance of each sensor's own noise (rho = c / (c + e)), too little independent
   noise to fuse; or
 - most of their samples are equal: where either column changes from its previous sample, both hold
-  the same value in at least :data:`SAME_VALUES` of the rows (only changes count, so two quantized
-  sensors mostly at one level are not taken for copies; a copy matches every change).
+  the same value in at least :data:`SAME_VALUES` of the rows. Only changes count, so two quantized
+  sensors mostly at one level are not taken for copies; even so, each excursion of one sensor from a
+  level the other holds ends in a match, so distinct sensors of coarse quantization reach up to half
+  (measured: 0.50 for independent noise of 0.2 quanta, 0.26 at 1 quantum); a copy matches every
+  change (a phone's raw and compensated axis: 99.6 %).
 
 Both figures are measured on the rows where both columns are present, at rest, and (for the
 differences) follow one another. :func:`check_distinct` raises one ``DataError`` naming every pair.
@@ -31,7 +34,7 @@ from vgyro_gui.errors import DataError
 #: correlation of the sample-to-sample differences at rest from which two columns are one sensor
 SAME_DIFFERENCES = 0.95
 #: fraction of equal values (where either changes) from which two columns are one sensor
-SAME_VALUES = 0.5
+SAME_VALUES = 0.9
 #: fewest rows a pair is judged on (fewer: not judged)
 MIN_ROWS = 20
 
