@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from vgyro_gui.core.fusion.bandwidth import LowPass, inverse_variance_weights, lowpass_alpha
-from vgyro_gui.core.fusion.comparison import frequency_responses
+from vgyro_gui.core.fusion.comparison import SteadyLowPass, frequency_responses
 from vgyro_gui.core.fusion.full_model import GM_PEAK_ADEV, GM_PEAK_X, gauss_markov_fit, gm_adev
 from vgyro_gui.core.fusion.pipeline import FusionOptions, GyroTermsUsed, fuse
 from vgyro_gui.core.kalman.filter import run_filter
@@ -80,10 +80,10 @@ def test_the_low_passed_means_have_the_requested_bandwidth(tuned):
     assert np.max(np.abs(out[10_000:])) == pytest.approx(2**-0.5, rel=0.01)
     for key in ("mean_lowpass", "weighted_mean_lowpass", "full_model"):
         assert r.metrics[key].bandwidth_hz == pytest.approx(hz)
-    # the outputs are those filters applied to the (weighted) mean
-    plain = LowPass(hz, RATE).update(r.fused.mean(axis=1))
+    # the outputs are those filters applied to the (weighted) mean, started in their steady state
+    plain = SteadyLowPass(hz, RATE).update(r.fused.mean(axis=1))
     np.testing.assert_allclose(r.outputs["mean_lowpass"], plain, rtol=0, atol=1e-12)
-    weighted = LowPass(hz, RATE).update(r.fused @ c.weights)
+    weighted = SteadyLowPass(hz, RATE).update(r.fused @ c.weights)
     np.testing.assert_allclose(r.outputs["weighted_mean_lowpass"], weighted, rtol=0, atol=1e-12)
     responses = frequency_responses(r, np.array([hz]))
     assert responses["mean_lowpass"][0] == pytest.approx(2**-0.5)
