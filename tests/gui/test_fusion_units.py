@@ -76,15 +76,13 @@ def test_rad_s_rescales_every_table_and_plot_and_deg_s_comes_back_exactly(qtbot,
         assert new[2] == old[2]  # 1σ / mean's has no unit
     assert number(after["table"][-1][1]) == fmt(r.vg2_std * RAD)
     assert after["headers"][1] == "1σ\n(rad/s)" and after["headers"][3] == "turntable RMS\n(rad/s)"
-    levels = 0
     for row, m in zip(after["comparison"], r.metrics.values()):
         assert float(number(row[1])) == pytest.approx(m.std * RAD, rel=1e-4)
         assert row[1].endswith(" ⚠") == m.doubtful  # a 1σ on too few independent samples is flagged
-        if m.arw_deg_rh is not None and m.bi_deg_h is not None:
-            levels += 1
-            assert float(row[2]) == pytest.approx(m.arw_deg_rh * RAD / 60, rel=1e-3)  # deg/√h -> rad/s^0.5
-            assert float(row[3]) == pytest.approx(m.bi_deg_h * RAD / 3600, rel=1e-3)  # deg/h -> rad/s
-    assert levels  # at least one row shows both levels
+        # deg/√h -> rad/s^0.5, deg/h -> rad/s; a level not read (its curve not white, no real minimum:
+        # on 60 s of the paper's gyros, most) shows as a dash
+        for cell, level, factor in ((row[2], m.arw_deg_rh, RAD / 60), (row[3], m.bi_deg_h, RAD / 3600)):
+            assert cell == "—" if level is None else float(cell) == pytest.approx(level * factor, rel=1e-3)
     si = ["1σ (rad/s)", "ARW (rad/s^0.5)", "BI level (rad/s)", "turntable RMS (rad/s)"]
     assert after["headers"][5:9] == si
     ratio_note, arma, status = after["texts"]
