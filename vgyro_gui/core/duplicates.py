@@ -18,8 +18,8 @@ together and correlate at 0.98-0.99 while it turns, not at rest), either
   (measured: 0.50 for independent noise of 0.2 quanta, 0.26 at 1 quantum); a copy matches every
   change (a phone's raw and compensated axis: 99.6 %).
 
-Both figures are measured on the rows where both columns are present, at rest, and (for the
-differences) follow one another. :func:`check_distinct` raises one ``DataError`` naming every pair.
+Both figures are measured on the consecutive rows at rest where every column is present (the
+values: at the second row of each such pair). :func:`check_distinct` raises one ``DataError`` naming every pair.
 """
 
 from __future__ import annotations
@@ -50,33 +50,35 @@ class SameSensor:
     equal_fraction: float
 
 
-def _pair(a: np.ndarray, b: np.ndarray, follows: np.ndarray) -> tuple[float, float]:
-    """(difference correlation, equal fraction) of two columns on rows kept; ``follows`` marks the
-    rows whose previous row is kept too."""
-    da, db = np.diff(a)[follows[1:]], np.diff(b)[follows[1:]]
+def _pair(da: np.ndarray, db: np.ndarray, a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
+    """(difference correlation, equal fraction) of two columns from their differences ``da``, ``db``
+    and the values ``a``, ``b`` each difference ends at."""
     rho = np.nan
     if da.size >= MIN_ROWS and np.std(da) > 0 and np.std(db) > 0:
         rho = float(np.corrcoef(da, db)[0, 1])
     changes = (da != 0) | (db != 0)
     moved = int(np.count_nonzero(changes))
-    equal = float(np.count_nonzero(a[1:][follows[1:]][changes] == b[1:][follows[1:]][changes]))
+    equal = float(np.count_nonzero(a[changes] == b[changes]))
     return rho, (equal / moved if moved >= MIN_ROWS else np.nan)
 
 
 def same_sensor_pairs(data: np.ndarray, at_rest: np.ndarray | None = None) -> list[SameSensor]:
     """The pairs of columns of ``data`` (N, n), deg/s, that look like one sensor on the rows
-    ``at_rest`` (boolean (N,); None: all rows), NaN cells left out. See the module docstring."""
+    ``at_rest`` (boolean (N,); None: all rows) where every column is present. See the module
+    docstring."""
     x = np.asarray(data, dtype=np.float64)
-    rest = np.ones(len(x), dtype=bool) if at_rest is None else np.asarray(at_rest, dtype=bool)
+    kept = np.isfinite(x).all(axis=1)
+    if at_rest is not None:
+        kept &= np.asarray(at_rest, dtype=bool)
+    follows = kept[1:] & kept[:-1]  # differences between consecutive rows both kept
+    if np.count_nonzero(follows) < MIN_ROWS:
+        return []
+    ends = x[1:][follows]  # the value each difference ends at
+    steps = ends - x[:-1][follows]
     found = []
     for i in range(x.shape[1]):
         for j in range(i + 1, x.shape[1]):
-            kept = rest & np.isfinite(x[:, i]) & np.isfinite(x[:, j])
-            rows = np.flatnonzero(kept)
-            if rows.size < MIN_ROWS:
-                continue
-            follows = np.concatenate([[False], np.diff(rows) == 1])
-            rho, equal = _pair(x[rows, i], x[rows, j], follows)
+            rho, equal = _pair(steps[:, i], steps[:, j], ends[:, i], ends[:, j])
             if rho >= SAME_DIFFERENCES or equal >= SAME_VALUES:
                 found.append(SameSensor(i, j, rho, equal))
     return found

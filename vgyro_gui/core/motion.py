@@ -39,7 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vgyro_gui.core.spikes import WINDOW, quantum
+from vgyro_gui.core.spikes import WINDOW, median, quantum
 
 #: excursion (static sigmas) a moving sample exceeds
 MOTION_SIGMAS = 10.0
@@ -154,8 +154,8 @@ def _rest_and_spread(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         column = x[:, g][np.isfinite(x[:, g])]
         if column.size < 2 or column.min() == column.max():
             continue
-        rest[g] = np.median(column)
-        spread[g] = max(_MAD_TO_SIGMA * float(np.median(np.abs(column - rest[g]))), quantum(column))
+        rest[g] = median(column)
+        spread[g] = max(_MAD_TO_SIGMA * median(np.abs(column - rest[g])), quantum(column))
     return rest, spread
 
 
@@ -170,9 +170,10 @@ def find_motion(data: np.ndarray, rate_hz: float) -> Motion:
     if not used.any() or rows == 0:
         empty = np.zeros(0, dtype=np.int64)
         return Motion(empty, empty, np.zeros(0), empty, rest, spread, rows)
-    dev = np.abs(x[:, used] - rest[used]) / spread[used]
-    dev = np.nan_to_num(dev, nan=0.0)
-    z = dev.max(axis=1)
+    dev = x[:, used] - rest[used]
+    np.abs(dev, out=dev)
+    dev /= spread[used]
+    z = np.fmax.reduce(dev, axis=1)  # NaN cells left out (a row of NaN only: NaN, not beyond)
     beyond = z > EDGE_SIGMAS
     bridge = max(2, int(round(BRIDGE_S * rate_hz)))
     starts, stops = _runs(beyond)
