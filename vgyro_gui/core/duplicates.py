@@ -19,7 +19,8 @@ together and correlate at 0.98-0.99 while it turns, not at rest), either
   change (a phone's raw and compensated axis: 99.6 %).
 
 Both figures are measured on the consecutive rows at rest where every column is present (the
-values: at the second row of each such pair). :func:`check_distinct` raises one ``DataError`` naming every pair.
+values: at the second row of each such pair). :func:`check_distinct` raises one ``DataError``
+naming every pair.
 """
 
 from __future__ import annotations
