@@ -251,9 +251,11 @@ def prepare(recording, segment: str = "all", despike: bool = False) -> Prepared:
     if segment == "static":
         data = static_only(data, np.flatnonzero(present), motion)
         used -= motion.moving_rows
+        rests = len(motion.static_stretches())
         notes.append(
-            f"--segment static: analysing the {len(motion.static_stretches())} static stretches, "
-            f"{used:,} of {recording.samples:,} samples, each with its own mean removed, joined as gaps"
+            f"--segment static: analysing the {rests} static stretch{'es' if rests != 1 else ''}, "
+            f"{used:,} of {recording.samples:,} samples, "
+            + ("each with its own mean removed, joined as gaps" if rests > 1 else "its mean removed")
         )
     quality = DataQuality(
         segment=segment,
