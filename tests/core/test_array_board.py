@@ -103,9 +103,9 @@ def test_saved_noise_maps_onto_an_axis_with_the_signs_of_its_channels():
 
 
 def test_fuse_board_fuses_each_axis_with_the_gaps_of_its_channels():
-    from vgyro_gui.core.fusion.recording_input import FusionInput
     from vgyro_gui.core.array.fusion import fuse_board
     from vgyro_gui.core.fusion.pipeline import FusionOptions
+    from vgyro_gui.core.fusion.recording_input import FusionInput
     from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, simulate_array
 
     samples, rate_hz = 400, 100.0

@@ -201,7 +201,10 @@ def run(args: argparse.Namespace) -> int:
     if stream is not None:
         stream.close()
     if args.json:
-        json.dump(fusion_to_json(result), sys.stdout, indent=1)
+        document = fusion_to_json(result)
+        if given.quality is not None:  # the gaps, spikes, stuck samples and motion, as the analysis has them
+            document["data_quality"] = given.quality.to_dict()
+        json.dump(document, sys.stdout, indent=1)
         sys.stdout.write("\n")
     else:
         sys.stdout.write(result_to_text(result, args.display_units))
@@ -286,6 +289,9 @@ def comparison_lines(result: FusionResult, units: str = "deg/s") -> list[str]:
             f"{num(m.bi_deg_h, '.4g', bi_scale):>16}{num(m.dynamic_rms, '.4g', scale):>13}"
             f"{num(m.bandwidth_hz, '.4g'):>14}"
         )
+    for key, m in result.metrics.items():
+        if m.note:
+            lines.append(f"{key}: {m.note}")
     if result.missing_rows or result.missing_cells:
         lines.append(
             f"gaps: {result.missing_rows} rows without any gyro (outputs NaN there), "

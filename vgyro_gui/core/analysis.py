@@ -43,8 +43,9 @@ class AnalysisSettings:
     correlation_detrend_order : order removed before the correlation (3, as in the paper).
     fit_tau_range : ``(tau_min, tau_max)`` [s] of the joint fit, set by hand (None: automatic, the
         short taus bent by the sensor's bandwidth left out; see :mod:`vgyro_gui.core.noise.quality`).
-    segment : "all" (every sample, gaps as missing samples; the default) or "longest" (the longest
-        gap-free segment only).
+    segment : "all" (every sample, gaps as missing samples; the default), "longest" (the longest
+        gap-free segment only) or "static" (the static stretches only, motion as gaps, see
+        :mod:`vgyro_gui.core.gridded`).
     despike : remove the spikes found as gaps (they are reported either way).
     """
 
@@ -221,7 +222,7 @@ def analyze_recording(
     notes = [*recording.warnings, *prepared.notes]
     if prepared.quality.samples_used < MIN_SAMPLES:
         where = f"{recording.path}: " if recording.path is not None else ""
-        what = " (gap-free)" if settings.segment == "longest" else ""
+        what = {"longest": " (gap-free)", "static": " at rest"}.get(settings.segment, "")
         raise DataError(
             f"{where}{prepared.quality.samples_used} samples{what}, "
             f"the noise analysis needs at least {MIN_SAMPLES}"

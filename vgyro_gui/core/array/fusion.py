@@ -14,9 +14,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from vgyro_gui.core.fusion.recording_input import FusionInput, fuse_input
 from vgyro_gui.core.array.board import AxisChannels, Board
 from vgyro_gui.core.fusion.bandwidth import LowPass
+from vgyro_gui.core.fusion.recording_input import FusionInput, fuse_input
 from vgyro_gui.core.noise.terms import NoiseTerms
 from vgyro_gui.core.progress import ProgressCallback, scaled
 from vgyro_gui.errors import DataError

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from vgyro_gui.core.duplicates import check_distinct
 from vgyro_gui.core.fusion.options import MIN_SAMPLES, FusionOptions, FusionResult, PartialCallback
 from vgyro_gui.core.fusion.pipeline import RowsCallback, fuse
 from vgyro_gui.core.fusion.terms import GyroTermsUsed
@@ -33,7 +34,8 @@ class FusionInput:
     ``data`` (N, n) deg/s, ``t`` (N,) s, ``names``, ``rate_hz``, ``path`` (the file or None);
     ``note`` says what the policy did (gaps, spikes, the segment; empty for a clean recording);
     ``warnings`` are the recording's, with the segment's own; ``quality`` the gaps and spikes. With
-    gaps, ``data`` has NaN rows (and cells, despiked) on the regular grid ``t``.
+    gaps, ``data`` has NaN rows (and cells, despiked) on the regular grid ``t``. ``at_rest`` (N,) is
+    True on the rows outside the motion found (None: all).
     """
 
     data: np.ndarray
@@ -44,6 +46,7 @@ class FusionInput:
     note: str = ""
     warnings: tuple[str, ...] = ()
     quality: DataQuality | None = None
+    at_rest: np.ndarray | None = None
 
     @property
     def samples(self) -> int:
@@ -55,7 +58,8 @@ def fusion_input(
 ) -> FusionInput:
     """The recording → fusion policy, shared by ``vgyro fuse`` and the Fusion tab: at least 2 gyros;
     every sample on the regular grid with NaN rows for the missing ones (``segment="longest"``: the
-    longest gap-free segment); spikes removed as NaN cells with ``despike``; at least
+    longest gap-free segment; ``"static"``: the static stretches); spikes removed as NaN cells with
+    ``despike``; at least
     :data:`~vgyro_gui.core.fusion.options.MIN_SAMPLES` samples present, then the first ``samples``
     grid rows when given.
 
@@ -71,12 +75,17 @@ def fusion_input(
     prepared = prepare(recording, segment, despike)
     used = prepared.recording
     note = "; ".join(prepared.notes)
-    if used.samples < MIN_SAMPLES:
+    if prepared.quality.samples_used < MIN_SAMPLES:
+        part = "the file has"
+        if segment == "longest" and recording.gaps:
+            part = "this segment has"
+        elif segment == "static":
+            part = "its static stretches have"
         raise DataError(
-            f"{where}fusion needs at least {MIN_SAMPLES} samples, "
-            f"{'this segment' if segment == 'longest' and recording.gaps else 'the file'} has {used.samples}"
+            f"{where}fusion needs at least {MIN_SAMPLES} samples, {part} {prepared.quality.samples_used}"
         )
     data, t = prepared.data, prepared.t
+    at_rest = None if prepared.moving is None else ~prepared.moving
     if samples is not None:
         if not MIN_SAMPLES <= samples <= len(data):
             raise DataError(
@@ -84,6 +93,7 @@ def fusion_input(
                 " (the samples in the file, gaps included)"
             )
         data, t = data[:samples], t[:samples]
+        at_rest = None if at_rest is None else at_rest[:samples]
     return FusionInput(
         data,
         t,
@@ -93,6 +103,7 @@ def fusion_input(
         note,
         tuple(used.warnings),
         prepared.quality,
+        at_rest,
     )
 
 
@@ -107,9 +118,12 @@ def fuse_input(
     on_partial: PartialCallback | None = None,
     on_rows: RowsCallback | None = None,
 ) -> FusionResult:
-    """:func:`~vgyro_gui.core.fusion.pipeline.fuse` on a :class:`FusionInput` -> ``FusionResult``; a
-    ``DataError`` from the fusion is prefixed with the file's path."""
+    """:func:`~vgyro_gui.core.fusion.pipeline.fuse` on a :class:`FusionInput` -> ``FusionResult``,
+    after refusing two of its gyros that are one sensor recorded twice
+    (:func:`~vgyro_gui.core.duplicates.check_distinct`, on its rows at rest); a ``DataError`` from
+    either is prefixed with the file's path."""
     try:
+        check_distinct(given.data, given.names, given.at_rest)
         return fuse(
             given.data,
             given.rate_hz,
