@@ -12,8 +12,8 @@ from mimu4444 import MIMU_DIR, RATE_HZ, gyro_counts, static_segments
 
 from vgyro_gui.cli import main
 from vgyro_gui.core.allan.deviation import allan_deviation
-from vgyro_gui.core.fusion.recording_input import fusion_input
 from vgyro_gui.core.duplicates import check_distinct, same_sensor_pairs
+from vgyro_gui.core.fusion.recording_input import fusion_input
 from vgyro_gui.core.motion import find_motion
 from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, simulate_array
 from vgyro_gui.io.sources import open_recording
