@@ -139,8 +139,7 @@ def test_terms_of_another_recording_are_shown_as_such_and_not_used(qtbot):
         assert "not of this recording: not used" in tab.status.text()
         assert tab.last_run is before and not tab.running
         mine = term_set_from(analysis, "joint", recording=rec)  # claimed for this recording: used
-        with qtbot.waitSignal(tab.params.changed, timeout=5000, raising=False):
-            tab.workspace.set_noise_terms(mine)
+        tab.workspace.set_noise_terms(mine)  # into the tab's state at once
         assert "Run to apply" in tab.status.text() and "joint fit" in tab.params.terms_source.text()
         with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS) as blocker:
             tab.run()

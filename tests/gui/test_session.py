@@ -7,6 +7,7 @@ import math
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 from allan_helpers import ANALYSIS_TIMEOUT_MS
@@ -17,7 +18,6 @@ from PySide6.QtWidgets import QMessageBox
 
 from vgyro_gui import assets
 from vgyro_gui.core.noise.terms import TERMS
-from vgyro_gui.io.session import save_session
 
 N = "angle_random_walk"
 B = "bias_instability"
@@ -32,7 +32,7 @@ def settled(window) -> bool:
         and not allan.fit_panel.fitter.running
         and fusion.last_run is not None
         and fusion.status.text().startswith("Done.")
-        and fusion.last_run.terms == fusion.params.settings().terms
+        and fusion.last_run.terms == fusion.state.terms
     )
 
 
@@ -133,7 +133,7 @@ def test_controls_joint_mode_and_fusion_edits_come_back(qtbot, main_window, new_
     assert new_window.allan_tab.fit_panel.mode == "joint"
     assert new_window.allan_tab.analysis.samples == w.allan_tab.analysis.samples
     assert table_cells(new_window) == table_cells(w)
-    assert new_window.fusion_tab.params.session_state() == params.session_state()
+    assert new_window.fusion_tab.session_state() == w.fusion_tab.session_state()
     again = new_window.fusion_tab.last_run
     assert (again.samples, again.correlation[0, 1], again.omega_std, again.arma.order) == (
         9_000,
@@ -166,7 +166,7 @@ def test_save_session_is_ctrl_s_and_needs_a_recording(main_window, tmp_path):
 
 def test_a_session_whose_recording_is_gone_names_the_path_tried(qtbot, main_window, tmp_path):
     recording = shutil.copy(assets.resource_path(assets.SAMPLE_RECORDING), tmp_path / "run.csv")
-    path = save_session(tmp_path / "run.vgyro", session_state(recording))
+    path = version_1_session(tmp_path / "run.vgyro", session_state(recording))
     (tmp_path / "run.csv").unlink()
     main_window.open_file(str(path))
     text = main_window.error_dialog.text()
@@ -174,8 +174,17 @@ def test_a_session_whose_recording_is_gone_names_the_path_tried(qtbot, main_wind
     assert "\n" not in text
 
 
+def version_1_session(path: Path, state: dict) -> Path:
+    """``state`` written as vgyro wrote sessions before the workspace's per-tab states (version 1:
+    no ``despike``, ``deviation`` or ``bandwidth_hz``): such files still open."""
+    document = {"vgyro_session": 1, "vgyro_version": "0.1.0", "saved": "2026-01-01T00:00:00+00:00", **state}
+    document["recording"] = {"path": str(Path(state["recording"]["path"]).resolve()), "relative_path": None}
+    path.write_text(json.dumps(document, indent=1) + "\n")
+    return path
+
+
 def session_state(recording) -> dict:
-    """A session as the GUI writes it: gyro1's N range moved, 20 % warm-up, nothing edited."""
+    """A version 1 session as the GUI wrote it: gyro1's N range moved, 20 % warm-up, nothing edited."""
     return {
         "recording": {"path": str(recording)},
         "allan": {
@@ -208,7 +217,7 @@ def session_state(recording) -> dict:
 
 def test_vgyro_gui_opens_a_session_from_the_command_line(tmp_path):
     recording = shutil.copy(assets.resource_path(assets.SAMPLE_RECORDING), tmp_path / "run.csv")
-    path = save_session(tmp_path / "run.vgyro", session_state(recording))
+    path = version_1_session(tmp_path / "run.vgyro", session_state(recording))
     png = tmp_path / "shot.png"
     proc = subprocess.run(
         [sys.executable, "-m", "vgyro_gui", "gui", str(path), "--quit-after", "5", "--screenshot", str(png)],

@@ -33,6 +33,8 @@ def valid_session(folder) -> dict:
             "mode": "range",
             "active_gyro": "gyro1",
             "regions": {"gyro1": {"angle_random_walk": REGION}},
+            "despike": False,
+            "deviation": "adev",
         },
         "fusion": {
             "terms": [{"name": "gyro1", "N_deg_rh": 0.3, "K_deg_h15": 0.0, "Q_deg": None, "sources": {}}],
@@ -47,6 +49,7 @@ def valid_session(folder) -> dict:
             "detrend_order": 3,
             "quantization_in_r": True,
             "dynamic": False,
+            "bandwidth_hz": None,
         },
         "results": {},
     }

@@ -34,6 +34,8 @@ def make_state(recording) -> dict:
             "mode": "range",
             "active_gyro": "gyro1",
             "regions": {"gyro1": {"angle_random_walk": region}, "gyro2": {}},
+            "despike": False,
+            "deviation": "adev",
         },
         "fusion": {
             "terms": [
@@ -56,6 +58,7 @@ def make_state(recording) -> dict:
             "detrend_order": 3,
             "quantization_in_r": True,
             "dynamic": False,
+            "bandwidth_hz": None,
         },
         "results": {"coefficients": {"gyro1": {"angle_random_walk": {"value": 0.3, "text": "0.30 ± 0.01"}}}},
     }
@@ -170,12 +173,33 @@ def test_other_files_are_not_sessions(tmp_path, content):
         load_session(path)
 
 
+def test_a_version_1_session_without_the_later_keys_opens(saved):
+    """Version 1 as the first GUI wrote it: no despike, deviation or bandwidth_hz."""
+    path, _ = saved
+    document = json.loads(path.read_text())
+    document["vgyro_session"] = 1
+    for section, key in (("allan", "despike"), ("allan", "deviation"), ("fusion", "bandwidth_hz")):
+        del document[section][key]
+    path.write_text(json.dumps(document))
+    loaded = load_session(path)
+    assert loaded["vgyro_session"] == 1 and "bandwidth_hz" not in loaded["fusion"]
+
+
+def test_a_version_2_session_needs_every_key(saved):
+    path, _ = saved
+    document = json.loads(path.read_text())
+    del document["fusion"]["bandwidth_hz"]
+    path.write_text(json.dumps(document))
+    with pytest.raises(DataError, match="key 'fusion.bandwidth_hz' is missing"):
+        load_session(path)
+
+
 def test_an_unknown_version_is_refused(saved):
     path, _ = saved
     document = json.loads(path.read_text())
-    document["vgyro_session"] = 2
+    document["vgyro_session"] = 3
     path.write_text(json.dumps(document))
-    with pytest.raises(DataError, match="session version 2 is not readable .* reads version 1"):
+    with pytest.raises(DataError, match="session version 3 is not readable .* reads versions 1, 2"):
         load_session(path)
 
 

@@ -13,6 +13,7 @@ from vgyro_gui.errors import DataError
 from vgyro_gui.io.loader import load_recording
 from vgyro_gui.io.writer import write_recording
 from vgyro_gui.workspace.events import Event
+from vgyro_gui.workspace.fusion_state import FusionSettings
 from vgyro_gui.workspace.model import Workspace
 from vgyro_gui.workspace.selection import AnalysisRequest
 from vgyro_gui.workspace.session import session_document
@@ -95,14 +96,13 @@ def test_a_session_is_written_from_the_workspace(recording, analysis):
     with pytest.raises(DataError, match="wait until the recording is analysed"):
         session_document(ws)
     ws.set_analysis(recording, AnalysisRequest(), analysis)
-    ws.set_allan_state({"mode": "range"})
-    ws.set_fusion_state(None, "gyro1 N: 'abc' is not a number")
-    with pytest.raises(DataError, match="cannot save the session: Fusion parameters: gyro1 N"):
-        session_document(ws)
-    ws.set_fusion_state({"warmup_percent": 10})
+    ws.allan.settings = {"mode": "range"}
+    ws.fusion.set(warmup_percent=20)
     doc = session_document(ws)
     assert doc["recording"] == {"path": str(recording.path), "units": "deg/s", "data_type": "rate"}
-    assert doc["allan"] == {"mode": "range"} and doc["fusion"] == {"warmup_percent": 10}
+    assert doc["allan"] == {"mode": "range"}
+    settings = FusionSettings(warmup_percent=20).to_session()
+    assert doc["fusion"] == {"terms": [], "correlation": None, **settings}
     coefficients = doc["results"]["allan"]["coefficients"]
     assert set(coefficients) == {"gyro1", "gyro2", "gyro3"}
     assert doc["results"]["allan"]["terms_source"] == "range fits" and doc["results"]["fusion"] is None

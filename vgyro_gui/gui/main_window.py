@@ -91,7 +91,7 @@ class MainWindow(QMainWindow):
         self.workspace = Workspace()
         self.analyses = AnalysisService(self.workspace, self)
 
-        self.acquisition_tab = AcquisitionTab(self)
+        self.acquisition_tab = AcquisitionTab(self, self.workspace)
         self.allan_tab = AllanTab(self, self.workspace, self.analyses)
         self.fusion_tab = FusionTab(self, self.workspace, self.analyses)
         self.tabs = QTabWidget()
@@ -106,8 +106,6 @@ class MainWindow(QMainWindow):
         self.acquisition_tab.error.connect(self.show_error)
         self.allan_tab.error.connect(self.show_error)
         self.fusion_tab.error.connect(self.show_error)
-        self.acquisition_tab.live_recording.connect(self.workspace.set_live_recording)
-        self.acquisition_tab.frames_arrived.connect(self.fusion_tab.feed_live)
 
         self._closed = False
         self._opening: str | None = None  # the recent file being read (dropped from the list if it fails)

@@ -5,7 +5,7 @@ moved with both in it still opens), the Allan tab's settings and fit regions, th
 parameters, and the results shown (coefficients, fusion metrics) as a record of what was seen. The
 document, version :data:`SESSION_VERSION`::
 
-    {"vgyro_session": 1, "vgyro_version": "...", "saved": "ISO time",
+    {"vgyro_session": 2, "vgyro_version": "...", "saved": "ISO time",
      "recording": {"path": ABSOLUTE, "relative_path": FROM THE SESSION'S FOLDER | null,
                    "units": "deg/s" | "rad/s" | "deg/h" | "deg" | "rad", "data_type": "rate" | "angle" |
                    "delta-angle",
@@ -20,9 +20,13 @@ document, version :data:`SESSION_VERSION`::
                 "bandwidth_hz": HZ | null},   # optional (sessions before it: the omega step rules)
      "results": {...}}
 
-Keys marked optional were added after version 1 was first written; a session without them opens as
-before. Times in s, taus in s, rates in Hz, bandwidth_hz in Hz, omega_std in deg/s, terms in customary
-units (N deg/h^0.5, K deg/h^1.5, Q deg). :func:`load_session` checks every key the tabs read (type and
+``vgyro_session`` is the document's version. Version 2 (the workspace's per-tab states serialised:
+``workspace.fusion_state.FusionState.to_session``, the Allan tab's settings) has every key above;
+version 1 sessions lack the keys marked optional, which were added to it later, and still open (the
+tabs take their defaults). :data:`READABLE_VERSIONS` lists what opens.
+
+Times in s, taus in s, rates in Hz, bandwidth_hz in Hz, omega_std in deg/s, terms in customary units
+(N deg/h^0.5, K deg/h^1.5, Q deg). :func:`load_session` checks every key the tabs read (type and
 presence) and raises :class:`~vgyro_gui.errors.DataError` with a one-line message naming the file and
 the problem. No Qt here.
 """
@@ -45,7 +49,11 @@ from vgyro_gui.io.readers import MAX_RATE_DEG_S, MAX_TIME, RATE_RANGE_HZ
 from vgyro_gui.io.results import MAX_COEFFICIENT
 from vgyro_gui.io.rosbag import is_bag
 
-SESSION_VERSION = 1
+SESSION_VERSION = 2
+#: the versions :func:`load_session` opens (version 1: the optional keys may be absent)
+READABLE_VERSIONS = (1, 2)
+#: keys optional in version 1 that version 2 always writes (dotted paths)
+REQUIRED_SINCE_2 = ("allan.despike", "allan.deviation", "fusion.bandwidth_hz")
 SESSION_SUFFIX = ".vgyro"
 #: the longest fit range kept, s (300 years: beyond any recording at the slowest 1e-3 Hz)
 MAX_TAU_S = 1e10
@@ -229,6 +237,14 @@ _FUSION = _fields(
 )
 
 
+def _has_keys(document: Mapping[str, Any], paths: tuple[str, ...]) -> None:
+    """Each dotted path of ``paths`` is in ``document`` (its type was checked with the schema)."""
+    for path in paths:
+        section, key = path.split(".")
+        if key not in document[section]:
+            raise _Invalid(path, "is missing")
+
+
 def _consistent(document: Mapping[str, Any]) -> None:
     """Checks across keys: a square correlation table, ranges in order."""
     fusion, allan = document["fusion"], document["allan"]
@@ -309,6 +325,7 @@ def save_session(path: str | os.PathLike[str], state: Mapping[str, Any]) -> Path
     }
     try:
         _DOCUMENT(document, "")
+        _has_keys(document, REQUIRED_SINCE_2)
     except _Invalid as exc:
         raise DataError(f"{target}: cannot save the session: {exc}") from None
     text = json.dumps(document, indent=1, allow_nan=False) + "\n"
@@ -334,13 +351,16 @@ def load_session(path: str | os.PathLike[str]) -> dict[str, Any]:
     if not isinstance(document, dict) or "vgyro_session" not in document:
         raise DataError(f"{source}: not a vgyro session (no 'vgyro_session' key at the top)")
     version = document["vgyro_session"]
-    if version != SESSION_VERSION or isinstance(version, bool):
+    if version not in READABLE_VERSIONS or isinstance(version, bool):
+        readable = ", ".join(str(v) for v in READABLE_VERSIONS)
         raise DataError(
             f"{source}: session version {_describe(version)} is not readable by vgyro {__version__} "
-            f"(it reads version {SESSION_VERSION})"
+            f"(it reads versions {readable})"
         )
     try:
         _DOCUMENT(document, "")
+        if version >= 2:
+            _has_keys(document, REQUIRED_SINCE_2)
         _consistent(document)
     except _Invalid as exc:
         raise DataError(f"{source}: {exc}") from None

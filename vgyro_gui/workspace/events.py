@@ -27,6 +27,11 @@ class Event:
         if callback in self._callbacks:
             self._callbacks.remove(callback)
 
+    @property
+    def connected(self) -> bool:
+        """Whether any callback is connected (a costly payload need not be built otherwise)."""
+        return bool(self._callbacks)
+
     def emit(self, *args: object) -> None:
         """Call each connected callback with ``args``."""
         for callback in list(self._callbacks):

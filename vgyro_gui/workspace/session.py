@@ -1,35 +1,39 @@
 """Sessions from and into the workspace (the document is :mod:`vgyro_gui.io.session`'s).
 
 :func:`session_document` writes what the workspace holds: the recording (path, units and data type as
-read, or a ROS bag's topics), the Allan tab's and the Fusion tab's settings in session form (kept in the
-workspace as the tabs change them), and the results as a record of what was seen (the analysis' size,
-the noise terms with their source, the last fusion's metrics). :func:`restore` puts a session's settings
-in the workspace for the tabs to apply when its recording opens.
+read, or a ROS bag's topics), the per-tab states (the Allan tab's settings in session form,
+:class:`~.fusion_state.FusionState`'s settings, terms and correlation), and the results as a record of
+what was seen (the analysis' size, the noise terms with their source, the last fusion's metrics).
+:func:`restore` puts a session's states in the workspace; the tabs apply them when its recording opens.
 """
 
 from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
 
 from vgyro_gui.core.noise.terms import TERMS
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.results import format_coefficient, fusion_to_json
 from vgyro_gui.io.rosbag import rostopics_of
 
+if TYPE_CHECKING:
+    from vgyro_gui.workspace.model import Workspace
 
-def session_document(workspace) -> dict:
+
+def session_document(workspace: Workspace) -> dict[str, Any]:
     """The session document of ``workspace`` (``io.session.save_session`` validates and writes it).
 
     Raises
     ------
     DataError
-        Nothing to save (no recording file open), or Fusion parameters that cannot be read.
+        Nothing to save: no recording file open, or not analysed yet.
     """
     ws = workspace
     recording = ws.recording
     if recording is None or recording.path is None:
         raise DataError("nothing to save yet: open a recording file first (a session names its file)")
-    if ws.fusion_problem is not None:
-        raise DataError(f"cannot save the session: Fusion parameters: {ws.fusion_problem}")
-    if ws.allan_state is None or ws.fusion_state is None:
+    if ws.allan.settings is None:
         raise DataError("nothing to save yet: wait until the recording is analysed")
     terms = ws.noise_terms if ws.noise_terms is not None and ws.noise_terms.belongs_to(recording) else None
     results = {
@@ -38,7 +42,7 @@ def session_document(workspace) -> dict:
         else {
             "samples": ws.analysis.samples,
             "rate_hz": ws.analysis.rate_hz,
-            "fit_mode": ws.fit_mode,
+            "fit_mode": ws.allan.fit_mode,
             "terms_source": terms.source,
             "terms_detail": terms.detail,
             "coefficients": {
@@ -56,13 +60,14 @@ def session_document(workspace) -> dict:
     )
     return {
         "recording": {"path": str(recording.path), **read_as},
-        "allan": ws.allan_state,
-        "fusion": ws.fusion_state,
+        "allan": ws.allan.settings,
+        "fusion": ws.fusion.to_session(),
         "results": results,
     }
 
 
-def restore(workspace, state: dict) -> None:
-    """Hold a loaded session's tab settings in ``workspace`` until its recording opens."""
-    workspace.restored_allan = state["allan"]
-    workspace.restored_fusion = state["fusion"]
+def restore(workspace: Workspace, state: Mapping[str, Any]) -> None:
+    """Put a loaded session's tab states in ``workspace``: the Fusion settings at once, the Allan
+    settings and the edited terms and correlation when its recording opens."""
+    workspace.allan.restored = state["allan"]
+    workspace.fusion.restore(state["fusion"])

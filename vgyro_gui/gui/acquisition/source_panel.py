@@ -7,6 +7,11 @@ formats, the frame descriptions shipped with vgyro (``resources/frames``), those
 "Load description…" (a TOML or JSON file, see docs/wire_formats.md). The simulated array speaks
 whichever is chosen. The choice is kept in QSettings (``acquisition/...``) when a connection is made
 and restored at start-up.
+
+The rate belongs to the source: choosing a format sets the rate to the format's (a description's
+``rate_hz``, else :data:`~vgyro_gui.workspace.live_state.DEFAULT_RATE_HZ`, as ``vgyro record``), and
+choosing another port does the same, so a rate typed for one device never carries over to the next
+(a 100 Hz device read at a 62.5 Hz board's rate had every time, and coefficient, off by 1.6).
 """
 
 from __future__ import annotations
@@ -36,6 +41,7 @@ from vgyro_gui.acquisition.live_session import WIRE_FORMATS, SourceChoice
 from vgyro_gui.acquisition.ports import BYTESIZES, PARITIES, STOPBITS, PortSettings, available_ports
 from vgyro_gui.errors import DataError
 from vgyro_gui.gui.acquisition.format_dialog import FormatOptionsDialog, describe_options
+from vgyro_gui.workspace.live_state import DEFAULT_RATE_HZ
 
 SIMULATED_LABEL = "Simulated array (built-in)"
 SIMULATED_TIP = "The built-in simulated array, read through a pseudo-terminal, speaking the chosen format"
@@ -75,6 +81,9 @@ class SourcePanel(QGroupBox):
         self.port_box.setToolTip("A serial port of this machine, a path typed in, or the simulated array")
         self.port_box.currentIndexChanged.connect(self._update_enabled)
         self.port_box.editTextChanged.connect(self._update_enabled)
+        self._rate_port: str | None = None  # the port the rate shown was set for
+        self.port_box.currentIndexChanged.connect(self._port_changed)
+        self.port_box.editTextChanged.connect(self._port_changed)
         self.refresh_button = QToolButton()
         self.refresh_button.setText("Refresh")
         self.refresh_button.setToolTip("List the serial ports again (after plugging a device in)")
@@ -105,7 +114,7 @@ class SourcePanel(QGroupBox):
         self.rate_box.setRange(1.0, 10000.0)
         self.rate_box.setDecimals(1)
         self.rate_box.setSuffix(" Hz")
-        self.rate_box.setValue(100.0)
+        self.rate_box.setValue(DEFAULT_RATE_HZ)
         self.rate_box.setToolTip("Nominal frame rate: times are sequence number / rate")
 
         self.baud_box = QComboBox()
@@ -259,8 +268,7 @@ class SourcePanel(QGroupBox):
         if index < 0:
             index = self._add_description(path, spec.name)
         self._select_format(index)
-        if spec.rate_hz:
-            self.rate_box.setValue(spec.rate_hz)
+        self.rate_box.setValue(spec.rate_hz or DEFAULT_RATE_HZ)
         return True
 
     def _add_description(self, path: str, name: str | None = None) -> int:
@@ -288,6 +296,7 @@ class SourcePanel(QGroupBox):
                 self.format_box.setCurrentIndex(self._format_index)
         elif data in WIRE_FORMATS:
             self._select_format(index)
+            self.rate_box.setValue(DEFAULT_RATE_HZ)
         else:
             self.load_description(data)  # checked again: the file may have changed
 
@@ -320,6 +329,23 @@ class SourcePanel(QGroupBox):
             widget.setEnabled(not connected)
         self._update_enabled()
         self._update_options_button()
+
+    def format_rate(self) -> float:
+        """The nominal rate of the format chosen, Hz: a description's ``rate_hz``, else the default."""
+        data = self.format_box.currentData()
+        if data in WIRE_FORMATS or data == LOAD_LABEL:
+            return DEFAULT_RATE_HZ
+        try:
+            return load_frame_spec(data).rate_hz or DEFAULT_RATE_HZ
+        except DataError:
+            return DEFAULT_RATE_HZ
+
+    def _port_changed(self, *args: object) -> None:
+        """Another port: its rate is its format's until the operator types another."""
+        port = self.current_port()
+        if port != self._rate_port:
+            self._rate_port = port
+            self.rate_box.setValue(self.format_rate())
 
     def _update_enabled(self, *args: object) -> None:
         serial_port = self.current_port() is not None

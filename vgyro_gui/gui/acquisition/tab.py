@@ -7,6 +7,11 @@ console shows what the port delivers (and sends start commands).
 Threads: the reader (``SerialSource``), the simulated device and the recorder run on their own
 threads (see :mod:`vgyro_gui.acquisition.live_session`); this tab only reads the ring buffer from a
 ~30 Hz ``QTimer``, so a slow display can never cost recorded data.
+
+The stream goes to the other tabs through the workspace's
+:class:`~vgyro_gui.workspace.live_state.LiveState`: the source (name, format, rate) on connect, the
+new frames from each timer tick, the growing recording every few seconds, and the host-clock check
+(a warning under the status when the clock disagrees with the rate, as ``vgyro record`` gives).
 """
 
 from __future__ import annotations
@@ -15,7 +20,7 @@ import os
 import time
 from pathlib import Path
 
-from PySide6.QtCore import QMetaMethod, Qt, QTimer, Signal
+from PySide6.QtCore import Qt, QTimer, Signal
 from PySide6.QtGui import QKeySequence, QShortcut
 from PySide6.QtWidgets import (
     QComboBox,
@@ -43,6 +48,8 @@ from vgyro_gui.gui.widgets.palette import gyro_colour
 from vgyro_gui.gui.workers import TaskRunner
 from vgyro_gui.io.loader import load_recording
 from vgyro_gui.io.writer import write_recording
+from vgyro_gui.workspace.live_state import LiveSource
+from vgyro_gui.workspace.model import Workspace
 
 #: the plots are redrawn this often, ms (~30 Hz)
 REDRAW_INTERVAL_MS = 33
@@ -71,21 +78,19 @@ class AcquisitionTab(QWidget):
     analyse_requested(object)
         A :class:`~vgyro_gui.io.loader.Recording` for the Allan and Fusion tabs ("Analyse this
         recording"): the file being or last recorded, else the ring buffer's frames.
-    live_recording(object)
-        Every ~5 s while streaming: a ``Recording`` of the frames held in the ring buffer (up to the
-        last hour; ``path`` None), for a live Allan view. Not built when nothing is connected to it.
-    frames_arrived(object, object, float)
-        From the redraw timer, only the new frames: ``t`` (k,) in s, rates (k, n) in deg/s, and the
-        nominal frame rate in Hz (for live fusion).
+
+    The workspace's ``live`` state gets, from the redraw timer, only the new frames
+    (``push_frames``), and every ~5 s while streaming a ``Recording`` of the frames held in the ring
+    buffer (up to the last hour; ``path`` None; not built when nothing follows it).
     """
 
     error = Signal(str)
     analyse_requested = Signal(object)
-    live_recording = Signal(object)
-    frames_arrived = Signal(object, object, float)
 
-    def __init__(self, parent: QWidget | None = None) -> None:
+    def __init__(self, parent: QWidget | None = None, workspace: Workspace | None = None) -> None:
         super().__init__(parent)
+        self.workspace = workspace if workspace is not None else Workspace()
+        self.live = self.workspace.live
         self.session: LiveSession | None = None
         self.history: LiveHistory | None = None
         self._armed = False  # Record pressed while disconnected: the recording starts on connect
@@ -115,6 +120,11 @@ class AcquisitionTab(QWidget):
         self.plots.following_changed.connect(lambda following: self.follow_button.setEnabled(not following))
         self.channel_picker.selection_changed.connect(self.plots.set_selected)
         self.status_panel = StatusPanel()
+        self.clock_warning = QLabel("")
+        self.clock_warning.setWordWrap(True)
+        self.clock_warning.setStyleSheet("color: #b00020;")
+        self.clock_warning.setVisible(False)
+        self.live.clock_changed.connect(self._show_clock_warning)
         self._set_channels(self.plots.names)
         self.record_panel = RecordPanel()
         self.record_panel.record_clicked.connect(self._record_clicked)
@@ -158,6 +168,7 @@ class AcquisitionTab(QWidget):
         side_layout = QVBoxLayout(side)
         side_layout.setContentsMargins(0, 0, 4, 0)
         side_layout.addWidget(self.status_panel)
+        side_layout.addWidget(self.clock_warning)
         side_layout.addWidget(self.record_panel)
         side_layout.addWidget(self.analyse_button)
         side_layout.addStretch(1)
@@ -237,6 +248,7 @@ class AcquisitionTab(QWidget):
         self.freeze_button.setChecked(False)
         self.source_panel.set_connected(True)
         self.source_panel.save(choice)
+        self.live.set_source(LiveSource(session.port, choice.format_name, choice.rate_hz))
         self.status_panel.set_state("connected", session.port)
         self._markers = 0
         self._last_live = time.monotonic()
@@ -255,6 +267,7 @@ class AcquisitionTab(QWidget):
             return
         self.timer.stop()
         session.stop()
+        self.live.set_source(None)
         if self.history is not None:
             self.history.pull(session.ring)
             self.plots.refresh()
@@ -263,6 +276,10 @@ class AcquisitionTab(QWidget):
         self.status_panel.set_diagnosis(None)
         self.status_panel.set_state("disconnected", f"last: {session.port}")
         self.status_panel.set_counters(session.stats())
+
+    def _show_clock_warning(self, warning: str | None) -> None:
+        self.clock_warning.setText(f"⚠ {warning}" if warning else "")
+        self.clock_warning.setVisible(bool(warning))
 
     def _set_channels(self, names: tuple[str, ...] | list[str]) -> None:
         """Plots, picker and statistics for gyros called ``names`` (all drawn, the picker shows them)."""
@@ -391,8 +408,7 @@ class AcquisitionTab(QWidget):
         if session is None or history is None:
             return
         t, rates = history.pull(session.ring)
-        if len(t):
-            self.frames_arrived.emit(t, rates, session.choice.rate_hz)
+        self.live.push_frames(t, rates)
         if self.isVisible():
             self.plots.redraw()
         self._ticks += 1
@@ -401,10 +417,10 @@ class AcquisitionTab(QWidget):
         now = time.monotonic()
         if now - self._last_live >= LIVE_RECORDING_INTERVAL_S:
             self._last_live = now
-            if self.isSignalConnected(QMetaMethod.fromSignal(self.live_recording)):
+            if self.live.recording_changed.connected:
                 recording = session.recording_from_ring()
                 if recording is not None and recording.samples >= MIN_LIVE_SAMPLES:
-                    self.live_recording.emit(recording)
+                    self.live.set_recording(recording)
 
     def _update_numbers(self, session: LiveSession, history: LiveHistory) -> None:
         stats = session.stats()
@@ -418,6 +434,7 @@ class AcquisitionTab(QWidget):
             self.status_panel.set_counters(stats)
         silence = time.monotonic() - float(history.host_t[-1]) if len(history) else None
         self.status_panel.set_silence(session.port, silence)
+        self.live.check_clock(history.t, history.host_t)
         x0, x1 = self.plots.visible_range()
         stats_in_view = visible_stats(history, x0, x1)
         if len(history):  # the time the frames shown cover (the first window is not full yet)

@@ -219,6 +219,18 @@ class FitPanel(QWidget):
         if self._joint_range is not None:
             self.set_joint_range(self._joint_range)
 
+    def clear(self) -> None:
+        """A new recording: nothing of the previous one's analysis (fits, ranges, rows, lines) stays;
+        a fit still running for it is dropped when it arrives (it names its analysis)."""
+        self._preview.stop()
+        self._analysis, self._fits, self._ranges, self._edited = None, {}, {}, False
+        self._joints, self._simulated = {}, None
+        self.gyro_combo.blockSignals(True)
+        self.gyro_combo.clear()
+        self.gyro_combo.blockSignals(False)
+        self.table.set_gyros([])
+        self._place_regions()
+
     def set_mode(self, mode: str) -> None:
         """Switch between ``"range"`` and ``"joint"``."""
         if mode not in MODES:

@@ -76,7 +76,6 @@ class AllanTab(QWidget):
     """
 
     error = Signal(str)
-    analyse_requested = Signal(object)
     noise_terms_changed = Signal(object)
     analysis_ready = Signal(object)
     reinterpret_requested = Signal(str, str)
@@ -106,10 +105,10 @@ class AllanTab(QWidget):
         self._exports = TaskRunner(self)  # the exports that read every sample (curves, Kalibr)
         self._exports.finished.connect(lambda done: self._exported(*done))
         self._exports.failed.connect(self.error.emit)
-        self.workspace.terms_publisher = True
+        self.workspace.allan.terms_publisher = True
         self.workspace.recording_changed.connect(self._open)
         self.workspace.analysis_changed.connect(self._analysis_done)
-        self.workspace.live_recording_changed.connect(self.follow_live)
+        self.workspace.live.recording_changed.connect(self.follow_live)
         self._rerun = QTimer(self, singleShot=True, interval=RERUN_DELAY_MS)
         self._rerun.timeout.connect(lambda: self.analyse())
         self.controls.request_changed.connect(self._schedule)
@@ -200,9 +199,9 @@ class AllanTab(QWidget):
 
     def _open(self, recording) -> None:
         self._pending_live = None
-        state, self.workspace.restored_allan = self.workspace.restored_allan, None
-        if state is not None:
-            self.workspace.fit_mode = state.get("mode", "range")
+        state = self.workspace.allan.take_restored()
+        self.plot.clear()  # nothing of the previous recording stays on screen
+        self.fit_panel.clear()
         self._show(recording, new_file=True)
         if state is not None:
             self.controls.restore_session(state)
@@ -222,7 +221,7 @@ class AllanTab(QWidget):
     def restore_session(self, state: dict) -> None:
         """Apply a :meth:`session_state` to the next :meth:`set_recording`: the controls before its
         analysis, the fit mode and ranges when the analysis arrives (so the table shows the saved fits)."""
-        self.workspace.restored_allan = state
+        self.workspace.allan.restored = state
 
     def reset_file_format(self) -> None:
         """Show the current recording's units and data type again (after a re-read that failed)."""
@@ -236,7 +235,7 @@ class AllanTab(QWidget):
         Ignored unless 'Follow live recording' is ticked. While an analysis runs, the newest
         recording waits and older waiting ones are dropped, so a long analysis is never starved.
         """
-        if not self.follow.isChecked():
+        if recording is None or not self.follow.isChecked():
             return
         if self.runner.running:
             self._pending_live = recording
@@ -258,7 +257,7 @@ class AllanTab(QWidget):
         recording, request = self.recording, self.controls.request()
         self._started = time.perf_counter()
         self.status.setText(f"Analysing {recording.samples} samples...")
-        self.workspace.set_allan_state(self.session_state())
+        self.workspace.allan.settings = self.session_state()
         self.runner.request(recording, request, live=live)
 
     def cancel(self) -> None:
@@ -405,7 +404,7 @@ class AllanTab(QWidget):
         fit's N, K or Q where a slope fit gives none) and to the ``noise_terms_changed`` signal."""
         if self.analysis is not None and self.recording is not None:
             mode = self.fit_panel.mode
-            self.workspace.fit_mode = mode
+            self.workspace.allan.fit_mode = mode
             detail = self.workspace.request.describe(self.recording.rate_hz)
             shown = dict(payload)
             self.workspace.set_noise_terms(term_set_from(self.analysis, mode, shown, self.recording, detail))
@@ -415,7 +414,7 @@ class AllanTab(QWidget):
     def store_state(self) -> None:
         """Keep the settings shown in the workspace (for a session), once an analysis is shown."""
         if self.analysis is not None:
-            self.workspace.set_allan_state(self.session_state())
+            self.workspace.allan.settings = self.session_state()
 
 
 def _written(path, job, progress) -> tuple[str, ...]:

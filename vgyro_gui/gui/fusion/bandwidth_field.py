@@ -39,7 +39,7 @@ class BandwidthField(QLineEdit):
             "Set it and each VG's omega step is found for it (and the comparison methods use it);\n"
             "leave it empty to set the omega step instead."
         )
-        self.editingFinished.connect(lambda: (self._sync(), changed()))
+        self.editingFinished.connect(lambda: (self.sync(), changed()))
         omega_edit.textEdited.connect(lambda _text: self.clear_bandwidth())
         omega_default.clicked.connect(lambda _on: self.clear_bandwidth())
 
@@ -52,12 +52,12 @@ class BandwidthField(QLineEdit):
         """The user set the omega step: the bandwidth no longer applies."""
         if self.text():
             self.clear()
-            self._sync()
+            self.sync()
 
     def set_value(self, hz: float | None) -> None:
         """Set the field (e.g. from a session), ``None`` to clear it."""
         self.setText("" if hz is None else f"{hz:.6g}")
-        self._sync()
+        self.sync()
 
     def show_result(self, r: FusionResult) -> None:
         """After a run: VG1's bandwidth as the placeholder, or the tuned omega step in its field."""
@@ -65,7 +65,8 @@ class BandwidthField(QLineEdit):
         if self.text():
             self._omega_edit.setText(f"{r.omega_std:.4g}")
 
-    def _sync(self) -> None:
+    def sync(self) -> None:
+        """Enable the omega step widgets as the bandwidth allows."""
         tuned = bool(self.text())
         if tuned:
             self._omega_default.setChecked(False)

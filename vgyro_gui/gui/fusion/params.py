@@ -1,15 +1,17 @@
 """The Fusion tab's parameter panel: noise terms, correlation, omega's driving noise, ARMA, samples.
 
-The panel holds no analysis of its own: it shows the values it is given (noise terms from the Allan tab
-or the core's estimate, the correlation the core computes), lets the user edit them, and returns the
-choice as a :class:`FusionSettings`. Edited values are marked "edited" in the terms' sources. The two
-editable tables (terms and correlation) are :mod:`~vgyro_gui.gui.fusion.tables`.
+The panel is a view of the workspace's :class:`~vgyro_gui.workspace.fusion_state.FusionState`, bound
+both ways: each setting of :data:`~vgyro_gui.workspace.fusion_state.SETTINGS` has one entry in the
+panel's binding table (``_bindings``: how its widgets read and show it); a user's change writes the
+settings into the state, and a change of the state (a session restored) shows in the widgets. Edited
+terms are marked "edited" in their sources. The two editable tables (terms and correlation) are
+:mod:`~vgyro_gui.gui.fusion.tables`.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from dataclasses import asdict, dataclass
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 from PySide6.QtCore import Signal
@@ -27,11 +29,12 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from vgyro_gui.core.fusion.pipeline import MIN_SAMPLES, FusionOptions, GyroTermsUsed, resolve_terms
+from vgyro_gui.core.fusion.pipeline import MIN_SAMPLES, resolve_terms
 from vgyro_gui.core.noise.terms import NoiseTerms
 from vgyro_gui.gui.fusion.bandwidth_field import BandwidthField
 from vgyro_gui.gui.fusion.tables import CorrelationBox, TermsBox
 from vgyro_gui.gui.widgets.table_copy import install_copy
+from vgyro_gui.workspace.fusion_state import SETTINGS, FusionSettings, FusionState
 
 #: the sample-count presets: label -> samples (None: all the recording has, 0: custom)
 SAMPLE_PRESETS: dict[str, int | None] = {
@@ -46,39 +49,39 @@ ARMA_METHODS = {"Two-stage least squares (paper)": "ls", "Maximum likelihood (st
 DETREND_CHOICES = {"Cubic (paper)": 3, "None": None, "Mean only": 0, "Linear": 1, "Quadratic": 2}
 
 
-@dataclass(frozen=True)
-class FusionSettings:
-    """The panel's choice. ``samples`` is what was asked (None: all); ``correlation`` is the edited
-    matrix, or ``None`` when the computed one stands."""
-
-    options: FusionOptions
-    samples: int | None
-    terms: tuple[GyroTermsUsed, ...]
-    correlation: np.ndarray | None
-
-
 def _index_of(combo: QComboBox, value: object) -> int:
     """The index of the item whose data is ``value`` (None included), -1 when there is none."""
     return next((i for i in range(combo.count()) if combo.itemData(i) == value), -1)
 
 
-class FusionParamsPanel(QWidget):
-    """Editable fusion parameters; ``changed`` fires on every user edit."""
+def _combo_binding(combo: QComboBox) -> tuple[Callable[[], Any], Callable[[Any], None]]:
+    """Read and show a setting that is a combo's item data (a value it lacks leaves it as it is)."""
 
-    changed = Signal()
+    def show(value: Any) -> None:
+        if _index_of(combo, value) >= 0:
+            combo.setCurrentIndex(_index_of(combo, value))
+
+    return combo.currentData, show
+
+
+class FusionParamsPanel(QWidget):
+    """Editable fusion parameters, a view of ``state``; ``invalid(str)`` says why an edit was refused."""
+
+    invalid = Signal(str)
     recompute_correlation = Signal()
 
-    def __init__(self, parent: QWidget | None = None) -> None:
+    def __init__(self, state: FusionState | None = None, parent: QWidget | None = None) -> None:
         super().__init__(parent)
+        self.state = state if state is not None else FusionState()
         self._names: tuple[str, ...] = ()
         self._available = 0
         self._filling = False
-        self.terms_box = TermsBox()
-        self.terms_box.edited.connect(self.changed)
+        self.terms_box = TermsBox(self.state)
+        self.terms_box.invalid.connect(self.invalid)
         self.terms_table = self.terms_box.table
         self.terms_source = self.terms_box.source
-        self.rho_box = CorrelationBox()
-        self.rho_box.edited.connect(self.changed)
+        self.rho_box = CorrelationBox(self.state)
+        self.rho_box.invalid.connect(self.invalid)
         self.rho_box.recompute.connect(self.recompute_correlation)
         self.rho_table = self.rho_box.table
         for table in (self.terms_table, self.rho_table):
@@ -90,6 +93,27 @@ class FusionParamsPanel(QWidget):
         layout.addWidget(self._build_filter_box())
         layout.addWidget(self._build_data_box())
         layout.addStretch(1)
+        self._bindings = self._bind()
+        self._show_settings(self.state.settings)
+        self.state.settings_changed.connect(self._show_settings)
+
+    def _bind(self) -> dict[str, tuple[Callable[[], Any], Callable[[Any], None]]]:
+        """Each setting's (read from the widgets, show in the widgets): the one binding table."""
+        bindings = {
+            "omega_std": (self._read_omega, self._show_omega),
+            "arma_selection": _combo_binding(self.arma_mode),
+            "arma_p": (self.arma_p.value, self.arma_p.setValue),
+            "arma_q": (self.arma_q.value, self.arma_q.setValue),
+            "arma_method": _combo_binding(self.arma_method),
+            "samples": (self.samples_asked, self._show_samples),
+            "warmup_percent": (self.warmup.value, self.warmup.setValue),
+            "detrend_order": _combo_binding(self.detrend),
+            "quantization_in_r": (self.quantization.isChecked, self.quantization.setChecked),
+            "dynamic": (self.dynamic.isChecked, self.dynamic.setChecked),
+            "bandwidth_hz": (self.bandwidth.value, self.bandwidth.set_value),
+        }
+        assert tuple(bindings) == SETTINGS, "every fusion setting has one binding"
+        return bindings
 
     # ------------------------------------------------------------ building
     def _build_filter_box(self) -> QGroupBox:
@@ -219,14 +243,16 @@ class FusionParamsPanel(QWidget):
     def set_recording_shape(self, names: Sequence[str], available: int) -> None:
         """A new recording: its gyro names and the samples it has (for clipping the sample count)."""
         self._names, self._available = tuple(names), int(available)
+        self.rho_box.set_correlation(None, self._names)
         self._sync_samples()
 
     def set_terms(self, terms: Sequence[NoiseTerms], source: str) -> None:
-        """Show the terms (resolved as the core does: value, else the 2-sigma bound) and their source."""
-        self.terms_box.set_terms(resolve_terms(self._names, terms), source)
+        """The recording's terms (resolved as the core does: value, else the 2-sigma bound) and their
+        source, into the state (a session's edited ones over them)."""
+        self.state.set_terms(resolve_terms(self._names, terms), source)
 
-    def set_correlation(self, rho: np.ndarray) -> None:
-        """Show the computed correlation (this discards edits)."""
+    def set_correlation(self, rho: np.ndarray | None) -> None:
+        """Show the computed correlation (None: not computed yet)."""
         self.rho_box.set_correlation(rho, self._names)
 
     def set_omega_hint(self, omega_std: float) -> None:
@@ -237,109 +263,65 @@ class FusionParamsPanel(QWidget):
 
     # --------------------------------------------------------------- output
     def has_terms(self) -> bool:
-        """Whether noise terms are shown (a run needs them)."""
-        return self.terms_box.has_terms()
-
-    def correlation_edited(self) -> bool:
-        """Whether the shown correlation differs from the computed one."""
-        return self.rho_box.edited_correlation() is not None
+        """Whether noise terms for the recording's gyros are known (a run needs them)."""
+        return bool(self.state.terms) and tuple(t.name for t in self.state.terms) == self._names
 
     def samples_to_use(self) -> tuple[int, bool]:
         """The samples the run will fuse and whether the request was clipped to what the recording has."""
-        asked = self.samples_asked()
+        asked = self.state.settings.samples
         if asked is None:
             return self._available, False
         return min(asked, self._available), asked > self._available
 
     def samples_asked(self) -> int | None:
-        """The sample count asked for (a preset or the custom value), ``None`` for all samples."""
+        """The sample count the widgets ask for (a preset or the custom value), ``None`` for all."""
         preset = self.samples_preset.currentData()
         return self.samples_custom.value() if preset == 0 else preset
 
-    def settings(self) -> FusionSettings:
-        """The current choice (raises ValueError on an unreadable edited number)."""
-        bandwidth = self.bandwidth.value()
-        tuned = bandwidth is not None or self.omega_default.isChecked()  # the omega field is not read
-        omega = None if tuned else float(self.omega_edit.text().replace(",", "."))
-        options = FusionOptions(
-            bandwidth_hz=bandwidth,
-            detrend_order=self.detrend.currentData(),
-            arma_order=(self.arma_p.value(), self.arma_q.value()),
-            arma_method=self.arma_method.currentData(),
-            arma_selection=self.arma_mode.currentData(),
-            omega_std=omega,
-            warmup_fraction=self.warmup.value() / 100.0,
-            dynamic=self.dynamic.isChecked(),
-            quantization_in_r=self.quantization.isChecked(),
-        )
-        return FusionSettings(
-            options, self.samples_asked(), self.terms_box.edited_terms(), self.rho_box.edited_correlation()
-        )
+    # ------------------------------------------------------------- binding
+    def _read_omega(self) -> float | None:
+        text = self.omega_edit.text().strip().replace(",", ".")
+        if self.omega_default.isChecked() or not text or self.bandwidth.text():
+            return None  # the default, or tuned to the bandwidth (the field shows the tuned step)
+        try:
+            return float(text)
+        except ValueError:  # the validator lets intermediate text through: the last value stands
+            return self.state.settings.omega_std
 
-    # -------------------------------------------------------------- session
-    def session_state(self) -> dict:
-        """The parameters as edited, JSON-ready: terms as the run would use them, the edited correlation
-        (``None`` when the computed one stands), omega step [deg/s] (``None``: default), ARMA, samples
-        asked, warm-up [%], detrend, bandwidth [Hz] (``None``: the omega step rules). Raises ValueError
-        on an unreadable edited number, as :meth:`settings`."""
-        s = self.settings()
-        o = s.options
-        return {
-            "terms": [asdict(t) for t in s.terms],  # name, N_deg_rh, K_deg_h15, Q_deg, sources
-            "correlation": None if s.correlation is None else s.correlation.tolist(),
-            "omega_std": o.omega_std,
-            "arma_selection": o.arma_selection,
-            "arma_p": o.arma_order[0],
-            "arma_q": o.arma_order[1],
-            "arma_method": o.arma_method,
-            "samples": s.samples,
-            "warmup_percent": self.warmup.value(),
-            "detrend_order": o.detrend_order,
-            "quantization_in_r": o.quantization_in_r,
-            "dynamic": o.dynamic,
-            "bandwidth_hz": o.bandwidth_hz,
-        }
+    def _show_omega(self, omega: float | None) -> None:
+        self.omega_default.setChecked(omega is None)
+        if omega is not None:
+            self.omega_edit.setText(f"{omega:.12g}")
+        self.bandwidth.sync()
 
-    def restore_session(self, state: dict) -> None:
-        """Set the filter and data widgets from :meth:`session_state` (no ``changed``); the terms and the
-        correlation go in with :meth:`apply_term_edits` and :meth:`apply_correlation` once they are shown."""
-        self._filling = True
-        self.omega_default.setChecked(state["omega_std"] is None)
-        if state["omega_std"] is not None:
-            self.omega_edit.setText(f"{state['omega_std']:.12g}")
-        for combo, value in (
-            (self.arma_mode, state["arma_selection"]),
-            (self.arma_method, state["arma_method"]),
-            (self.detrend, state["detrend_order"]),
-        ):
-            if _index_of(combo, value) >= 0:
-                combo.setCurrentIndex(_index_of(combo, value))
-        self.arma_p.setValue(state["arma_p"])
-        self.arma_q.setValue(state["arma_q"])
-        self.quantization.setChecked(state["quantization_in_r"])
-        samples = state["samples"]
+    def _show_samples(self, samples: int | None) -> None:
         preset = _index_of(self.samples_preset, samples) if samples != 0 else -1
         if preset < 0:
-            self.samples_custom.setValue(samples)
+            self.samples_custom.setValue(int(samples or MIN_SAMPLES))
             preset = _index_of(self.samples_preset, 0)
         self.samples_preset.setCurrentIndex(preset)
-        self.warmup.setValue(state["warmup_percent"])
-        self.dynamic.setChecked(state["dynamic"])
-        self.bandwidth.set_value(state.get("bandwidth_hz"))  # absent in older sessions
+
+    def _show_settings(self, settings: FusionSettings) -> None:
+        """Show ``settings`` in the widgets (no write back)."""
+        self._filling = True
+        for name, (read, show) in self._bindings.items():
+            value = getattr(settings, name)
+            if read() != value:
+                show(value)
         self._filling = False
-
-    def apply_term_edits(self, terms: Sequence[dict]) -> None:
-        """Type into the terms table the values :meth:`session_state` marked "edited" (gyros by name)."""
-        self.terms_box.apply_edits(terms)
-
-    def apply_correlation(self, rho: Sequence[Sequence[float]]) -> None:
-        """Type an edited correlation into the table (ignored unless it has the table's shape)."""
-        self.rho_box.apply(rho)
+        self._sync_samples()
+        self._sync_arma_enabled()
 
     # ------------------------------------------------------------- internals
     def _user_changed(self, *_: object) -> None:
-        if not self._filling:
-            self.changed.emit()
+        if self._filling or not hasattr(self, "_bindings"):
+            return
+        try:
+            values = {name: read() for name, (read, _) in self._bindings.items()}
+        except ValueError as exc:  # a bandwidth being typed
+            self.invalid.emit(f"Fusion parameters: {exc}")
+            return
+        self.state.set(**values)
 
     def _sync_arma_enabled(self) -> None:
         fixed = self.arma_mode.currentData() == "fixed"

@@ -88,6 +88,10 @@ def setup_text(r: FusionResult, units: str = "deg/s") -> str:
     )
 
 
+NO_RATIO = "VG1 / VG2 = —"
+NO_RUN = "Run the fusion to compare the two virtual gyroscopes."
+
+
 class FusionResults(QWidget):
     """Headline ratio, the results table and the ARMA parameters."""
 
@@ -95,12 +99,12 @@ class FusionResults(QWidget):
         super().__init__(parent)
         self.units = "deg/s"
         self._result: FusionResult | None = None
-        self.ratio_label = QLabel("VG1 / VG2 = —")
+        self.ratio_label = QLabel(NO_RATIO)
         font = QFont(self.ratio_label.font())
         font.setPointSizeF(font.pointSizeF() * 1.9)
         font.setBold(True)
         self.ratio_label.setFont(font)
-        self.ratio_note = QLabel("Run the fusion to compare the two virtual gyroscopes.")
+        self.ratio_note = QLabel(NO_RUN)
         self.ratio_note.setWordWrap(True)
         headline = QFrame()
         headline.setFrameShape(QFrame.StyledPanel)
@@ -147,6 +151,17 @@ class FusionResults(QWidget):
         layout.setContentsMargins(0, 0, 0, 0)
         layout.addWidget(text_area, 5)
         layout.addWidget(self.tables, 6)
+
+    def clear(self) -> None:
+        """Forget the last run (a new recording): no ratio, no rows, no model."""
+        self._result = None
+        self.ratio_label.setText(NO_RATIO)
+        self.ratio_label.setStyleSheet("")
+        self.ratio_note.setText(NO_RUN)
+        self.table.setRowCount(0)
+        self.comparison.setRowCount(0)
+        self.arma_label.setText("")
+        self.why_label.setText("")
 
     def show_running(self, message: str) -> None:
         """While a run goes: keep the last numbers, say what is happening."""

@@ -4,14 +4,18 @@ Left: the parameters (:mod:`~vgyro_gui.gui.fusion.params`). Right: the plots
 (:mod:`~vgyro_gui.gui.fusion.plots`, filled while the filters run) over the results
 (:mod:`~vgyro_gui.gui.fusion.results`: the ratio VG1/VG2, the 1-sigma table, the ARMA model). The tab is a
 view of the workspace: it fuses the workspace's recording (cut by
-:func:`~vgyro_gui.core.analysis.fusion_input`, the policy ``vgyro fuse`` uses) with the noise terms
-the workspace holds for it (the Allan tab's, with their source shown; terms of another recording are
-never used), and stores the result there. The run is the core's
+:func:`~vgyro_gui.core.analysis.fusion_input`, the policy ``vgyro fuse`` uses) with the settings,
+terms and correlation of the workspace's :class:`~vgyro_gui.workspace.fusion_state.FusionState` (the
+terms are the Allan tab's, with their source shown, and the user's edits; terms of another recording
+are never used), and stores the result there. A new recording clears what was shown of the previous
+one (rows, 1-sigma, plots) and a run still going for it is cancelled; its result, should it come, is
+dropped (the run carries the workspace's generation). The run is the core's
 :func:`~vgyro_gui.core.analysis.fuse_input` in a :class:`~vgyro_gui.gui.workers.TaskRunner`; its
 partial outputs (``on_partial``) come back through
-:class:`_PartialRelay`. Live fusion of the Acquisition tab's stream: :meth:`FusionTab.feed_live` and
-:mod:`~vgyro_gui.gui.fusion.live`. The "Units" combo (:mod:`~vgyro_gui.gui.fusion.units`) sets the
-display unit of every plot, table and text of the results; the run itself stays in deg/s.
+:class:`_PartialRelay`. Live fusion of the stream: the workspace's ``live.frames`` event
+(:meth:`FusionTab.feed_live`) and :mod:`~vgyro_gui.gui.fusion.live`. The "Units" combo
+(:mod:`~vgyro_gui.gui.fusion.units`) sets the display unit of every plot, table and text of the
+results; the run itself stays in deg/s.
 """
 
 from __future__ import annotations
@@ -79,14 +83,13 @@ class FusionTab(QWidget):
         self.workspace = workspace if workspace is not None else Workspace()
         self._analyses = service if service is not None else AnalysisService(self.workspace, self)
         self._analyses.failed.connect(self._on_analysis_failed)
+        self.state = self.workspace.fusion
         self.recording: Recording | None = None
         self._input: FusionInput | None = None
-        self._pending_rho: list | None = None
         # the last computed correlation: ((input, samples, detrend order) it is of, rho)
         self._computed_rho: tuple[tuple, np.ndarray | None] = ((None, 0, None), None)
         self._run_number = 0
         self._run_when_ready = False
-        self._term_edits: list[dict] | None = None
         self._runner = TaskRunner(self)
         self._runner.progress.connect(self._on_progress)
         self._runner.finished.connect(self._on_finished)
@@ -98,8 +101,11 @@ class FusionTab(QWidget):
         self._relay = _PartialRelay(self)
         self._relay.partial.connect(self._on_partial)
 
-        self.params = FusionParamsPanel()
-        self.params.changed.connect(self._on_params_changed)
+        self.params = FusionParamsPanel(self.state)
+        self.params.invalid.connect(lambda message: self._show_status(f"Not used: {message}"))
+        self.state.settings_changed.connect(lambda _settings: self._on_params_changed())
+        self.state.terms_changed.connect(lambda _terms: self._on_params_changed(refresh=False))
+        self.state.correlation_changed.connect(lambda _rho: self._on_params_changed(refresh=False))
         self.params.recompute_correlation.connect(self._refresh_correlation)
         self.plots = FusionPlots()
         self.live = LiveFusion()
@@ -112,6 +118,8 @@ class FusionTab(QWidget):
         self._sync_buttons(False)
         self.workspace.recording_changed.connect(self._open)
         self.workspace.noise_terms_changed.connect(self._on_terms)
+        self.workspace.fusion_changed.connect(self._on_fusion_changed)
+        self.workspace.live.frames.connect(self.feed_live)
 
     def _build_layout(self) -> None:
         self.run_button = QPushButton("Run VG1 + VG2")
@@ -198,11 +206,15 @@ class FusionTab(QWidget):
         self.workspace.set_recording(recording)
 
     def _open(self, recording: Recording) -> None:
+        """The workspace opened ``recording`` (its state for the old one is already forgotten): show
+        nothing of the previous one, then fuse this one once its terms are known."""
         self._runner.cancel()
+        self._run_number += 1  # the old run's partial outputs are not drawn
+        self.progress.setValue(0)
         self.plots.clear_results()
-        state, self.workspace.restored_fusion = self.workspace.restored_fusion, None
-        self._term_edits = None if state is None else state["terms"]
+        self.results.clear()
         self.recording, self._input = None, None
+        self.params.set_recording_shape((), 0)
         try:
             given = self.channels.narrow(recording, fusion_input(recording))  # the gyros ticked
         except DataError as exc:
@@ -210,13 +222,9 @@ class FusionTab(QWidget):
             return
         self.recording, self._input = recording, given
         self.params.set_recording_shape(given.names, given.samples)
-        if state is not None:
-            self.params.restore_session(state)
         self.plots.set_names(given.names)
-        self._pending_rho = None if state is None else state["correlation"]
         self._refresh_correlation()
         self._run_when_ready = True
-        self._store_state()
         terms = self.workspace.terms_for_fusion()
         if terms is not None:
             self._on_terms(terms)
@@ -228,44 +236,46 @@ class FusionTab(QWidget):
 
     def _on_terms(self, terms: TermSet | None) -> None:
         """The workspace's noise terms changed: use them if they are of this recording."""
-        rec = self.recording
-        if terms is None or rec is None:
+        rec, given = self.recording, self._input
+        if terms is None or rec is None or given is None:
             return
         if not terms.belongs_to(rec):
             where = "another recording" if terms.recording is None else terms.recording.label()
             self._show_status(f"The Allan tab's noise terms are of {where}, not of this recording: not used.")
             return
         try:
-            values = terms.for_names(self._input.names)
+            values = terms.for_names(given.names)
         except DataError as exc:
             self._show_status(f"Noise terms not used: {exc}")
             return
-        restoring = self._term_edits is not None
-        self._show_terms(values, f"{terms.describe()}; edit to override.")
-        self._term_edits = None
-        self._store_state()
+        restoring = self.state.pending_terms is not None
+        self.params.set_terms(values, f"{terms.describe()}; edit to override.")
         if self._run_when_ready or restoring:
             self.run()
         else:
             self._show_status(f"Noise terms updated ({terms.describe()}): Run to apply them.")
+
+    def _on_fusion_changed(self, result: FusionResult | None) -> None:
+        if result is None:  # forgotten with its recording
+            self.plots.clear_results()
+            self.results.clear()
 
     def _on_analysis_failed(self, message: str, live: bool) -> None:
         if not live and self.recording is not None and not self.params.has_terms():
             self._show_status(f"No noise terms to fuse with: the Allan analysis failed ({message}).")
 
     def session_state(self) -> dict:
-        """The parameters as edited, JSON-ready (see :meth:`FusionParamsPanel.session_state`)."""
-        return self.params.session_state()
+        """The parameters, terms and edited correlation, JSON-ready (:meth:`FusionState.to_session`)."""
+        return self.state.to_session()
 
     def restore_session(self, state: dict) -> None:
-        """Apply a :meth:`session_state` to the next :meth:`set_recording`: the widgets and an edited
-        correlation at once, the edited terms over each set of terms shown until the Allan tab's
-        arrive (then the tab runs with them)."""
-        self.workspace.restored_fusion = state
+        """Apply a :meth:`session_state`: the settings at once, the edited terms and correlation over
+        the next recording's (then the tab runs with them)."""
+        self.state.restore(state)
 
     @Slot(object, object, float)
     def feed_live(self, t: np.ndarray, block: np.ndarray, rate_hz: float) -> None:
-        """New live frames (block: k x n deg/s, new frames only) from the Acquisition tab's stream."""
+        """New live frames (block: k x n deg/s, new frames only) of the workspace's live source."""
         self.live.feed(t, block, rate_hz)
 
     def export(self) -> None:
@@ -334,29 +344,25 @@ class FusionTab(QWidget):
         if rec is None or given is None:
             self.error.emit("Open a static recording first (File > Open, or the sample recording).")
             return
-        if not self.params.has_terms() or self._pending_rho is not None:
+        if not self.params.has_terms() or self.state.pending_correlation is not None:
             self._run_when_ready = True  # runs when the terms, or the session's edited correlation, arrive
             return
         self._run_when_ready = False
-        try:
-            settings = self.params.settings()
-        except ValueError as exc:
-            self.error.emit(f"Fusion parameters: {exc}")
-            return
+        settings = self.state.settings
         samples, clipped = self.params.samples_to_use()
         part = FusionInput(given.data[:samples], given.t[:samples], given.names, given.rate_hz, given.path)
-        options, terms, rho = settings.options, settings.terms, settings.correlation
+        options, terms, rho = settings.options(), self.state.terms, self.params.rho_box.edited()
         (of, rows, order), computed = self._computed_rho
         computed = computed if of is given and (rows, order) == (samples, options.detrend_order) else None
         self._run_number += 1
-        number, relay = self._run_number, self._relay
+        number, relay, generation = self._run_number, self._relay, self.workspace.generation
 
         def job(progress):
             def show(partial: PartialFusion) -> None:
                 relay.partial.emit(number, partial)
 
             known = {"correlation": rho, "computed_correlation": computed}
-            return fuse_input(part, options, terms, progress, on_partial=show, **known)
+            return generation, fuse_input(part, options, terms, progress, on_partial=show, **known)
 
         self._runner.submit(job)
         more = f" (asked {settings.samples:,}; the recording has {given.samples:,})" if clipped else ""
@@ -372,7 +378,10 @@ class FusionTab(QWidget):
     def _on_progress(self, fraction: float) -> None:
         self.progress.setValue(int(1000 * fraction))
 
-    def _on_finished(self, r: FusionResult) -> None:
+    def _on_finished(self, done: tuple[int, FusionResult]) -> None:
+        generation, r = done
+        if not self.workspace.is_current(generation):  # a run for a recording closed since
+            return
         self.workspace.set_fusion_result(r)
         self.progress.setValue(1000)
         self.plots.show_result(r)
@@ -395,22 +404,9 @@ class FusionTab(QWidget):
         self.progress.setValue(0)
         self._show_status("Cancelled. The plots show what was filtered before the cancel.")
 
-    def _show_terms(self, terms, source: str) -> None:
-        self.params.set_terms(terms, source)
-        if self._term_edits is not None:
-            self.params.apply_term_edits(self._term_edits)
-
-    def _store_state(self) -> None:
-        """Keep the parameters' session form in the workspace (or why they cannot be read)."""
-        try:
-            self.workspace.set_fusion_state(self.params.session_state())
-        except ValueError as exc:
-            self.workspace.set_fusion_state(None, str(exc))
-
-    def _on_params_changed(self) -> None:
-        self._store_state()
-        if not self.params.correlation_edited():
-            self._refresh_correlation()
+    def _on_params_changed(self, refresh: bool = True) -> None:
+        if refresh and self.state.correlation is None:
+            self._refresh_correlation()  # the samples or the detrend may have changed
         if self.last_run is not None and not self._runner.running:
             self._show_status("Parameters changed: Run (Ctrl+R) to update the results.")
 
@@ -419,22 +415,20 @@ class FusionTab(QWidget):
         if self._input is None:
             return
         samples, _ = self.params.samples_to_use()
-        order = self.params.detrend.currentData()
+        order = self.state.settings.detrend_order
         data = self._input.data[:samples]
         key = (self._input, samples, order)
         self._correlation_runner.submit(lambda progress: (key, fusion_correlation(data, order)))
 
     def _on_correlation(self, computed: tuple[tuple, np.ndarray]) -> None:
         key, rho = computed
-        if self._input is None or rho.shape != (len(self._input.names),) * 2:
+        if self._input is None or key[0] is not self._input or rho.shape != (len(self._input.names),) * 2:
             return
         self._computed_rho = (key, rho)  # what a run on the same samples and detrend reuses
-        if not self.params.correlation_edited():
-            self.params.set_correlation(rho)
-        pending, self._pending_rho = self._pending_rho, None
+        self.params.set_correlation(rho)
+        pending = self.state.take_pending_correlation(len(self._input.names))
         if pending is not None:
-            self.params.apply_correlation(pending)
-            self._store_state()
+            self.state.set_correlation(pending)
         if self._run_when_ready and self.params.has_terms():
             self.run()
 

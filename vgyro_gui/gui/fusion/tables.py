@@ -1,14 +1,15 @@
 """The Fusion tab's two editable tables: each gyro's noise terms and the correlation rho between gyros.
 
 Each is a group box with a line saying where the values came from, the table, and one button (Reset
-the terms, Recompute rho). The boxes show the values they are given and return them as edited; the
-numbers are shown to :func:`shown` digits, and an untouched cell gives back the full-precision value.
+the terms, Recompute rho). The numbers live in the workspace's
+:class:`~vgyro_gui.workspace.fusion_state.FusionState`: the boxes show them (to :func:`shown` digits)
+and write a cell the user edits into it as a number (a cell that does not read is refused with
+``invalid`` and shows the state's value again); nothing reads the cells' text back.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import replace
 
 import numpy as np
 from PySide6.QtCore import Qt, Signal
@@ -24,10 +25,12 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from vgyro_gui.core.fusion.pipeline import GyroTermsUsed
+from vgyro_gui.core.fusion.terms import GyroTermsUsed
+from vgyro_gui.errors import DataError
+from vgyro_gui.workspace.fusion_state import TERM_FIELDS, FusionState, parse_term
 
-#: columns of the terms table: (header, GyroTermsUsed field, source key)
-TERM_COLUMNS = (("N  deg/√h", "N_deg_rh", "N"), ("K  deg/h^1.5", "K_deg_h15", "K"), ("Q  deg", "Q_deg", "Q"))
+#: headers of the terms table's columns, by GyroTermsUsed field (the state's :data:`TERM_FIELDS`)
+TERM_HEADERS = {"N_deg_rh": "N  deg/√h", "K_deg_h15": "K  deg/h^1.5", "Q_deg": "Q  deg"}
 #: the terms table's header tooltip: an input, in the customary units whatever the display unit
 TERMS_UNITS_TIP = (
     "The filters' input, in the customary IEEE Std 952 units (N deg/√h, K deg/h^1.5, Q deg)\n"
@@ -50,13 +53,28 @@ def _number_item(value: float | None, editable: bool = True) -> QTableWidgetItem
     return item
 
 
+def _put(table: QTableWidget, row: int, column: int, item: QTableWidgetItem) -> None:
+    """Show ``item`` at (row, column): into the item there when there is one (the cell may be the one
+    whose edit is being handled: it must not be deleted under its own signal)."""
+    old = table.item(row, column)
+    if old is None:
+        table.setItem(row, column, item)
+        return
+    old.setText(item.text())
+    old.setFlags(item.flags())
+    old.setFont(item.font())
+    old.setForeground(item.foreground())
+    old.setToolTip(item.toolTip())
+    old.setTextAlignment(Qt.Alignment(item.textAlignment()))
+
+
 class _TableBox(QGroupBox):
     """A titled box: the source line, a table as tall as its rows, a button at the right.
 
-    ``edited`` fires when the user changes a cell (not while the box fills the table itself).
+    ``invalid(str)`` says why a cell the user typed was refused.
     """
 
-    edited = Signal()
+    invalid = Signal(str)
 
     def __init__(
         self, title: str, source: str, button: str, button_tip: str, parent: QWidget | None = None
@@ -89,7 +107,7 @@ class _TableBox(QGroupBox):
         table.setVerticalHeaderLabels(list(rows))
         for r, row in enumerate(items):
             for c, item in enumerate(row):
-                table.setItem(r, c, item)
+                _put(table, r, c, item)
         height = table.horizontalHeader().height() + 2 * table.frameWidth()
         table.setFixedHeight(height + sum(table.rowHeight(r) for r in range(table.rowCount())))
         self._filling = False
@@ -97,111 +115,78 @@ class _TableBox(QGroupBox):
     def _on_item_changed(self, item: QTableWidgetItem) -> None:
         if self._filling:
             return
-        self._filling = True
-        self._mark_edit(item)
-        self._filling = False
-        self.edited.emit()
+        try:
+            self._write(item.row(), item.column(), item.text())
+        except DataError as exc:
+            self.invalid.emit(str(exc))
+            self._show_state()
 
-    def _mark_edit(self, item: QTableWidgetItem) -> None:
-        """Show that ``item`` was edited (called with the box filling, so it may change cells)."""
+    def _write(self, row: int, column: int, text: str) -> None:
+        """Write the user's ``text`` of a cell into the state (DataError when it does not read)."""
+        raise NotImplementedError
+
+    def _show_state(self) -> None:
+        """Show the state's numbers again."""
+        raise NotImplementedError
 
 
 class TermsBox(_TableBox):
-    """Each gyro's N, K, Q as the run will use them; Reset puts back the values given."""
+    """Each gyro's N, K, Q as the run will use them (``state.terms``); Reset puts back the values given."""
 
-    def __init__(self, parent: QWidget | None = None) -> None:
+    def __init__(self, state: FusionState, parent: QWidget | None = None) -> None:
         super().__init__(
             "Noise terms per gyro",
-            "no recording",
+            state.source,
             "Reset",
             "Put back the terms given (from the Allan tab, or estimated): your edits are discarded",
             parent,
         )
+        self.state = state
         self.table.setToolTip(
             "N angle random walk, K rate random walk, Q quantization of each gyro, as the filters use\n"
             "them; double-click a cell to edit it (edited cells are bold)"
         )
-        self._base: tuple[GyroTermsUsed, ...] = ()
-        self.table.setColumnCount(len(TERM_COLUMNS))
-        self.table.setHorizontalHeaderLabels([c[0] for c in TERM_COLUMNS])
-        for col in range(len(TERM_COLUMNS)):
-            self.table.horizontalHeaderItem(col).setToolTip(TERMS_UNITS_TIP)
-        self.button.clicked.connect(self._reset)
+        self._show_state()
+        self.button.clicked.connect(state.reset_terms)
+        state.terms_changed.connect(lambda _terms: self._show_state())
 
-    def set_terms(self, terms: Sequence[GyroTermsUsed], source: str) -> None:
-        """Show ``terms`` (this discards edits) and where they came from."""
-        self._base = tuple(terms)
-        self.source.setText(source)
-        self._show_base()
+    def _write(self, row: int, column: int, text: str) -> None:
+        field = list(TERM_FIELDS)[column]
+        terms = self.state.terms[row]
+        if text.strip() == shown(getattr(terms, field)):
+            return  # the value shown, to its digits: the full-precision one stays
+        self.state.edit_term(row, field, parse_term(text, terms.name, TERM_FIELDS[field]))
 
-    def has_terms(self) -> bool:
-        return bool(self._base)
-
-    def edited_terms(self) -> tuple[GyroTermsUsed, ...]:
-        """The terms as shown; a changed value's source becomes "edited". Raises ValueError on a cell
-        that is not a number (> 0 for N, >= 0 for K and Q)."""
-        out = []
-        for row, base in enumerate(self._base):
-            values, sources = {}, dict(base.sources)
-            for col, (header, attr, key) in enumerate(TERM_COLUMNS):
-                text = self.table.item(row, col).text().strip()
-                old = getattr(base, attr)
-                if text == shown(old):  # untouched: keep the full-precision value
-                    new = old
-                elif text in ("", "—"):
-                    new = None if key == "Q" else old
-                else:
-                    new = float(text.replace(",", "."))
-                    if not np.isfinite(new) or new < 0 or (key == "N" and new <= 0):
-                        raise ValueError(f"{base.name} {header.split()[0]}: {text} must be a number > 0")
-                if new != old:
-                    sources[key] = "edited"
-                values[attr] = new
-            out.append(replace(base, **values, sources=sources))
-        return tuple(out)
-
-    def apply_edits(self, terms: Sequence[dict]) -> None:
-        """Type in the values a saved session marked "edited" (dicts of :class:`GyroTermsUsed`'s fields,
-        gyros by name)."""
-        rows = {t.name: row for row, t in enumerate(self._base)}
-        for saved in terms:
-            row = rows.get(saved["name"])
-            for col, (_, attr, key) in enumerate(TERM_COLUMNS):
-                if row is not None and saved["sources"].get(key) == "edited":
-                    value = saved[attr]
-                    self.table.item(row, col).setText("—" if value is None else f"{value:.12g}")
-
-    def _show_base(self) -> None:
+    def _show_state(self) -> None:
+        self.source.setText(self.state.source)
+        terms: tuple[GyroTermsUsed, ...] = self.state.terms
         items = []
-        for t in self._base:
+        for t in terms:
             row = []
-            for _, attr, key in TERM_COLUMNS:
-                item = _number_item(getattr(t, attr))
-                item.setToolTip(f"{t.name} {key}: {t.sources.get(key, '')}")
-                if t.sources.get(key) == "upper bound":
+            for field, key in TERM_FIELDS.items():
+                item = _number_item(getattr(t, field))
+                source = t.sources.get(key, "")
+                item.setToolTip(f"{t.name} {key}: {source}")
+                if source == "upper bound":
                     item.setForeground(Qt.darkYellow)
+                if source == "edited":
+                    font = item.font()
+                    font.setBold(True)
+                    item.setFont(font)
                 row.append(item)
             items.append(row)
-        self._fill([t.name for t in self._base], [c[0] for c in TERM_COLUMNS], items)
+        self._fill([t.name for t in terms], list(TERM_HEADERS.values()), items)
         for col in range(self.table.columnCount()):
             self.table.horizontalHeaderItem(col).setToolTip(TERMS_UNITS_TIP)
 
-    def _mark_edit(self, item: QTableWidgetItem) -> None:
-        font = item.font()
-        font.setBold(True)
-        item.setFont(font)
-
-    def _reset(self) -> None:
-        self._show_base()
-        self.edited.emit()
-
 
 class CorrelationBox(_TableBox):
-    """The n x n correlation rho, kept symmetric as the user edits it; ``recompute`` asks for the data's."""
+    """The n x n correlation rho: the computed one, or the state's edited one, kept symmetric;
+    ``recompute`` asks for the data's."""
 
     recompute = Signal()
 
-    def __init__(self, parent: QWidget | None = None) -> None:
+    def __init__(self, state: FusionState, parent: QWidget | None = None) -> None:
         super().__init__(
             "Correlation ρ between gyros",
             RHO_COMPUTED,
@@ -209,38 +194,56 @@ class CorrelationBox(_TableBox):
             "Compute the correlation from the data again (your edits are discarded)",
             parent,
         )
+        self.state = state
         self.table.setToolTip("Correlation coefficient between each pair of gyros; edit a cell to change it")
         self._computed: np.ndarray | None = None
-        self.button.clicked.connect(self.recompute)
+        self._names: tuple[str, ...] = ()
+        self.button.clicked.connect(self._recompute)
+        state.correlation_changed.connect(lambda _rho: self._show_state())
 
-    def set_correlation(self, rho: np.ndarray, names: Sequence[str]) -> None:
-        """Show the computed correlation (this discards edits)."""
-        self._computed = np.array(rho, dtype=float)
-        self.source.setText(RHO_COMPUTED)
-        n = self._computed.shape[0]
-        items = [[_number_item(self._computed[i, j], editable=i != j) for j in range(n)] for i in range(n)]
-        self._fill(names, names, items)
+    def set_correlation(self, rho: np.ndarray | None, names: Sequence[str]) -> None:
+        """The computed correlation of the gyros ``names`` (None: not computed yet)."""
+        self._computed = None if rho is None else np.array(rho, dtype=float)
+        self._names = tuple(names)
+        self._show_state()
 
-    def edited_correlation(self) -> np.ndarray | None:
-        """The matrix as shown, or ``None`` when it is the computed one (to the digits shown). Raises
-        ValueError on a cell that is not a number."""
-        if self._computed is None:
-            return None
-        n = self._computed.shape[0]
-        cells = [[float(self.table.item(i, j).text().replace(",", ".")) for j in range(n)] for i in range(n)]
-        shown_computed = np.array([[float(shown(v)) for v in row] for row in self._computed])
-        return None if np.array_equal(np.array(cells), shown_computed) else np.array(cells)
+    def shown_matrix(self) -> np.ndarray | None:
+        """The matrix shown: the edited one, else the computed one."""
+        edited = self.state.correlation
+        if edited is not None and self._computed is not None and edited.shape == self._computed.shape:
+            return edited
+        return self._computed
 
-    def apply(self, rho: Sequence[Sequence[float]]) -> None:
-        """Type an edited correlation into the table (ignored unless it has the table's shape)."""
-        rho = np.asarray(rho, dtype=float)
-        if self._computed is None or rho.shape != self._computed.shape:
+    def edited(self) -> np.ndarray | None:
+        """The user's correlation when it is the one shown, else None (the computed one stands)."""
+        rho = self.shown_matrix()
+        return rho if rho is not None and rho is self.state.correlation else None
+
+    def _write(self, row: int, column: int, text: str) -> None:
+        rho = self.shown_matrix()
+        if rho is None or text.strip() == shown(rho[row, column]):
             return
-        for i, j in zip(*np.triu_indices(rho.shape[0], k=1)):
-            self.table.item(i, j).setText(f"{rho[i, j]:.12g}")
+        try:
+            value = float(text.strip().replace(",", "."))
+        except ValueError:
+            value = np.nan
+        if not -1.0 <= value <= 1.0:
+            pair = f"{self._names[row]}-{self._names[column]}"
+            raise DataError(f"ρ {pair}: {text.strip()!r} must be a number from -1 to 1")
+        rho = rho.copy()
+        rho[row, column] = rho[column, row] = value
+        self.state.set_correlation(rho)
 
-    def _mark_edit(self, item: QTableWidgetItem) -> None:
-        mirror = self.table.item(item.column(), item.row())
-        if mirror is not None:
-            mirror.setText(item.text())
-        self.source.setText(RHO_EDITED)
+    def _recompute(self) -> None:
+        self.state.set_correlation(None)
+        self.recompute.emit()
+
+    def _show_state(self) -> None:
+        rho = self.shown_matrix()
+        self.source.setText(RHO_COMPUTED if self.edited() is None else RHO_EDITED)
+        if rho is None:
+            self._fill([], [], [])
+            return
+        n = rho.shape[0]
+        items = [[_number_item(rho[i, j], editable=i != j) for j in range(n)] for i in range(n)]
+        self._fill(self._names, self._names, items)
