@@ -18,7 +18,7 @@ one plot beyond 4).
    psutil over ``--cpu-seconds``. Target: under 25 % of one core.
 3. ``--minutes`` at 100 Hz from the simulated array, through its pseudo-terminal, while the analysis
    the Allan tab runs (``core.analysis.analyze_recording``: Allan deviation + noise fit) is computed
-   again and again on the tab's ``live_recording``. Target: zero dropped frames.
+   again and again on the workspace's live recording. Target: zero dropped frames.
 
 Measured (round 6, ``--gyros 24 --minutes 0.05 --cpu-seconds 15``, one run after another on a
 machine whose speed drifted by half during the session): redraw median 21.2-22.6 ms before the
@@ -201,7 +201,7 @@ def bench_long_run(minutes: float) -> bool:
                 lambda progress, rec=recording: analyze_recording(rec, AnalysisSettings(), progress)
             )
 
-    tab.live_recording.connect(analyse)
+    tab.workspace.live.recording_changed.connect(analyse)
     ticks = []
     tab.timer.timeout.connect(lambda: ticks.append(time.perf_counter()))
     assert connect(tab)

@@ -222,12 +222,12 @@ def test_freeze_zoom_follow_and_clear(qtbot, tab):
     assert tab.session.ring.total_written > frames_drawn(tab) + 50  # the buffer keeps everything
 
 
-def test_new_frames_and_live_recordings_are_signalled(qtbot, tab, monkeypatch):
+def test_new_frames_and_live_recordings_reach_the_workspace(qtbot, tab, monkeypatch):
     monkeypatch.setattr(acquisition_module, "LIVE_RECORDING_INTERVAL_S", 1.0)
     blocks = []
-    tab.frames_arrived.connect(lambda t, rates, rate_hz: blocks.append((t, rates, rate_hz)))
+    tab.workspace.live.frames.connect(lambda t, rates, rate_hz: blocks.append((t, rates, rate_hz)))
     live = []
-    tab.live_recording.connect(live.append)
+    tab.workspace.live.recording_changed.connect(live.append)
     assert tab.connect_simulated()
     qtbot.waitUntil(lambda: len(live) >= 1 and sum(len(b[0]) for b in blocks) >= 150, timeout=10000)
     t = np.concatenate([b[0] for b in blocks])
