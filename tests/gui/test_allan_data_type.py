@@ -182,6 +182,8 @@ def test_session_recording_units_are_optional_and_checked(tmp_path, delta_file):
             "mode": "slopes",
             "active_gyro": None,
             "regions": {},
+            "despike": False,
+            "deviation": "adev",
         },
         "fusion": {
             "terms": [],
@@ -196,6 +198,7 @@ def test_session_recording_units_are_optional_and_checked(tmp_path, delta_file):
             "detrend_order": 3,
             "quantization_in_r": True,
             "dynamic": True,
+            "bandwidth_hz": None,
         },
         "results": {},
     }

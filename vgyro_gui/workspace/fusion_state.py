@@ -149,7 +149,8 @@ class FusionState:
         key = TERM_FIELDS[field_name]
         sources = {**old.sources, key: "edited"}
         terms = list(self.terms)
-        terms[row] = replace(old, **{field_name: value}, sources=sources)
+        changes: dict[str, Any] = {field_name: value, "sources": sources}
+        terms[row] = replace(old, **changes)
         self.terms = tuple(terms)
         self.terms_changed.emit(self.terms)
 

@@ -79,10 +79,6 @@ class LiveState:
         self.recording_changed = Event("recording_changed")
         self.clock_changed = Event("clock_changed")
 
-    @property
-    def streaming(self) -> bool:
-        return self.source is not None
-
     def set_source(self, source: LiveSource | None) -> None:
         """A source connected (or ``None``: it went): what belonged to the previous one is forgotten."""
         self.source = source

@@ -79,9 +79,6 @@ class Workspace:
         """Whether a job started at ``generation`` is still of the open recording."""
         return generation == self.generation
 
-    def recording_ref(self) -> RecordingRef | None:
-        return None if self.recording is None else RecordingRef.of(self.recording)
-
     # ------------------------------------------------------------- analysis
     def analysis_for(self, recording: Any, request: AnalysisRequest) -> Any:
         """The stored analysis if it is of ``recording`` with ``request``, else None."""

@@ -122,7 +122,8 @@ def term_set_from(analysis, mode: str, shown=None, recording=None, request_detai
     ref = None if recording is None else RecordingRef.of(recording)
     if mode == "joint":
         return TermSet(names, tuple(g.joint.terms for g in analysis.gyros), "joint fit", ref, request_detail)
-    out, borrowed = [], {}
+    out: list[NoiseTerms] = []
+    borrowed: dict[str, list[str]] = {}
     for g in analysis.gyros:
         if shown is not None:
             terms = shown[g.name]

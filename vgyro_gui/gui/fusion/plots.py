@@ -31,7 +31,6 @@ from vgyro_gui.gui.widgets.palette import OUTPUT_COLOURS, gyro_colour, output_pe
 VG1_COLOR = OUTPUT_COLOURS["vg1"]
 VG2_COLOR = OUTPUT_COLOURS["vg2"]
 MEAN_COLOR = OUTPUT_COLOURS["mean"]
-TRUTH_COLOR = OUTPUT_COLOURS["truth"]
 #: the legends' ground and frame
 LEGEND_BRUSH = (255, 255, 255, 225)
 LEGEND_PEN = "#c8c8c8"
