@@ -91,3 +91,23 @@ def test_every_tab_shows_only_the_current_recording(qtbot, qtlog, main_window, r
     assert w.error_dialog is None
     assert tracebacks == []
     assert not [m.message for m in qtlog.records if m.type in (QtMsgType.QtCriticalMsg, QtMsgType.QtFatalMsg)]
+
+
+def test_an_analysis_of_a_recording_closed_since_is_dropped(qtbot, recordings):
+    from vgyro_gui.gui.analysis_service import AnalysisService
+    from vgyro_gui.io.loader import load_recording
+    from vgyro_gui.workspace.model import Workspace
+    from vgyro_gui.workspace.selection import AnalysisRequest
+
+    ws = Workspace()
+    service = AnalysisService(ws)
+    first, second = (load_recording(p) for p in recordings[:2])
+    ws.set_recording(first)
+    seen = []
+    ws.analysis_changed.connect(seen.append)
+    with qtbot.waitSignal(service.running_changed, timeout=RUN_TIMEOUT_MS, check_params_cb=lambda r: not r):
+        assert service.request(first, AnalysisRequest())
+        ws.set_recording(second)  # while the first one's analysis runs
+    qtbot.wait(100)  # (its finished signal follows running_changed)
+    service.shutdown()
+    assert seen == [] and ws.analysis is None

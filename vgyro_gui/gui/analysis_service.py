@@ -3,7 +3,8 @@
 The Allan tab asks with its controls' request; the Fusion tab asks only when no analysis of the open
 recording is stored or running (it needs the noise terms), with the workspace's current request. A
 request equal to the stored analysis' or to the running one starts nothing, so opening a recording
-analyses it once. The result goes to :meth:`Workspace.set_analysis`, whose events the tabs follow.
+analyses it once. The result goes to :meth:`Workspace.set_analysis`, whose events the tabs follow;
+the result of a job started for a recording closed since (an older workspace generation) is dropped.
 """
 
 from __future__ import annotations
@@ -57,7 +58,8 @@ class AnalysisService(QObject):
     def __init__(self, workspace: Workspace, parent: QObject | None = None) -> None:
         super().__init__(parent)
         self.workspace = workspace
-        self._job: tuple[object, AnalysisRequest, bool] | None = None
+        #: the running job: (recording, request, live, the workspace's generation when it started)
+        self._job: tuple[object, AnalysisRequest, bool, int] | None = None
         self._runner = TaskRunner(self)
         self._runner.progress.connect(self.progress)
         self._runner.running_changed.connect(self.running_changed)
@@ -84,7 +86,7 @@ class AnalysisService(QObject):
         if self.running and job is not None and job[0] is recording and job[1] == request:
             return False
         self.workspace.request = request
-        self._job = (recording, request, live)
+        self._job = (recording, request, live, self.workspace.generation)
         self._runner.submit(analysis_job(recording, request))
         return True
 
@@ -98,5 +100,7 @@ class AnalysisService(QObject):
         return bool(self._job and self._job[2])
 
     def _done(self, analysis) -> None:
-        recording, request, _ = self._job
+        recording, request, live, generation = self._job
+        if not live and not self.workspace.is_current(generation):
+            return  # of a recording closed since: dropped (the live one follows the stream instead)
         self.workspace.set_analysis(recording, request, analysis)
