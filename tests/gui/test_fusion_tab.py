@@ -103,6 +103,23 @@ def test_edited_terms_and_correlation_reach_the_filters(qtbot, tab):
     assert run.vg1_std != before.vg1_std
 
 
+def test_the_terms_table_writes_numbers_into_the_state_and_refuses_text_that_is_not_one(tab):
+    """The state holds the numbers a run uses; the table shows them and writes edits into it."""
+    state, cell = tab.state, tab.params.terms_table.item(1, 0)  # N of gyro2
+    full = state.terms[1].N_deg_rh
+    cell.setText(cell.text())  # the value as shown: the full-precision one stays
+    assert state.terms[1].N_deg_rh == full and "N" not in {
+        k for k, v in state.terms[1].sources.items() if v == "edited"
+    }
+    cell.setText("abc")
+    assert state.terms[1].N_deg_rh == full and cell.text() == f"{full:.5g}"  # refused, shown again
+    assert "Not used: gyro2 N: 'abc' must be a number > 0" in tab.status.text()
+    cell.setText("0.25")
+    assert state.terms[1].N_deg_rh == 0.25 and state.terms[1].sources["N"] == "edited" and cell.font().bold()
+    tab.params.terms_box.button.click()  # Reset
+    assert state.terms[1].N_deg_rh == full and not tab.params.terms_table.item(1, 0).font().bold()
+
+
 def test_a_run_reuses_the_correlation_the_tab_shows_instead_of_computing_it_again(qtbot, tab, monkeypatch):
     from vgyro_gui.core.fusion import pipeline
 

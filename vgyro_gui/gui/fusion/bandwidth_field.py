@@ -39,6 +39,7 @@ class BandwidthField(QLineEdit):
             "Set it and each VG's omega step is found for it (and the comparison methods use it);\n"
             "leave it empty to set the omega step instead."
         )
+        self._changed = changed
         self.editingFinished.connect(lambda: (self.sync(), changed()))
         omega_edit.textEdited.connect(lambda _text: self.clear_bandwidth())
         omega_default.clicked.connect(lambda _on: self.clear_bandwidth())
@@ -53,6 +54,7 @@ class BandwidthField(QLineEdit):
         if self.text():
             self.clear()
             self.sync()
+            self._changed()
 
     def set_value(self, hz: float | None) -> None:
         """Set the field (e.g. from a session), ``None`` to clear it."""
