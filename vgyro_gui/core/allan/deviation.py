@@ -161,33 +161,48 @@ def _phase(data: np.ndarray, rate: float, data_type: str) -> np.ndarray | Gapped
         raise DataError(
             f"the Allan deviation takes one gyro (1-D data), got an array of shape {values.shape}"
         )
-    bad = np.flatnonzero(~np.isfinite(values) if data_type == "angle" else np.isinf(values))
-    if bad.size:
-        raise DataError(f"sample {bad[0]} is {values[bad[0]]} ({bad.size} samples are not finite numbers)")
     n_rate = values.size - (data_type == "angle")
     if n_rate < MIN_RATE_SAMPLES:
         raise DataError(
             f"the Allan deviation needs at least {MIN_RATE_SAMPLES + (data_type == 'angle')} "
             f"{data_type} samples, got {values.size}"
         )
-    missing = np.isnan(values) if data_type == "rate" else None
-    if missing is not None and missing.any():
-        gapped = GappedPhase(values, missing)
-        if gapped.present < MIN_RATE_SAMPLES:
-            raise DataError(
-                f"the Allan deviation needs at least {MIN_RATE_SAMPLES} rate samples, "
-                f"got {gapped.present} (and {values.size - gapped.present} missing)"
-            )
-        return gapped
+    # One pass finds data without NaN or infinity (their sum is finite) and gives the mean: the
+    # checks for gaps and bad samples cost nothing more on clean data.
+    total = float(np.add.reduce(values))
+    if not math.isfinite(total):
+        gapped = _unclean(values, data_type)
+        if gapped is not None:
+            return gapped
     phase = np.empty(n_rate + 1)
     phase[0] = 0.0
     if data_type == "rate":  # in place: no second record-length array
-        np.subtract(values, values.mean(), out=phase[1:])
+        mean = total / values.size if math.isfinite(total) else float(values.mean())
+        np.subtract(values, mean, out=phase[1:])
         np.cumsum(phase[1:], out=phase[1:])
     else:  # x * rate, minus the line through its ends
         slope = (values[-1] - values[0]) / n_rate
         np.multiply(values - values[0] - slope * np.arange(n_rate + 1), rate, out=phase)
     return phase
+
+
+def _unclean(values: np.ndarray, data_type: str) -> GappedPhase | None:
+    """The checks of data whose sum is not finite: a :class:`DataError` for infinite samples (and NaN
+    in angle data), the :class:`GappedPhase` of rate data with NaN, ``None`` for finite samples whose
+    sum overflowed."""
+    bad = np.flatnonzero(~np.isfinite(values) if data_type == "angle" else np.isinf(values))
+    if bad.size:
+        raise DataError(f"sample {bad[0]} is {values[bad[0]]} ({bad.size} samples are not finite numbers)")
+    missing = np.isnan(values) if data_type == "rate" else None
+    if missing is None or not missing.any():
+        return None
+    gapped = GappedPhase(values, missing)
+    if gapped.present < MIN_RATE_SAMPLES:
+        raise DataError(
+            f"the Allan deviation needs at least {MIN_RATE_SAMPLES} rate samples, "
+            f"got {gapped.present} (and {values.size - gapped.present} missing)"
+        )
+    return gapped
 
 
 def _sum_of_squares(phase: np.ndarray, m: int, first: np.ndarray, second: np.ndarray) -> float:
