@@ -164,5 +164,6 @@ def test_bad_input_raises_data_error(kwargs, message):
 
 def test_finite_samples_whose_sum_overflows_are_not_taken_for_gaps():
     # the gap check starts from the sum of the samples (not finite with a NaN or an infinity)
-    result = allan_deviation(np.full(16, 1e308), RATE_HZ, confidence=False)
+    with np.errstate(over="ignore", invalid="ignore"):  # the mean overflows too
+        result = allan_deviation(np.full(16, 1e308), RATE_HZ, confidence=False)
     assert np.array_equal(result.n, 17 - 2 * result.m)

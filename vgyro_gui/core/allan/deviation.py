@@ -169,7 +169,8 @@ def _phase(data: np.ndarray, rate: float, data_type: str) -> np.ndarray | Gapped
         )
     # One pass finds data without NaN or infinity (their sum is finite) and gives the mean: the
     # checks for gaps and bad samples cost nothing more on clean data.
-    total = float(np.add.reduce(values))
+    with np.errstate(over="ignore"):  # an overflow is checked for below
+        total = float(np.add.reduce(values))
     if not math.isfinite(total):
         gapped = _unclean(values, data_type)
         if gapped is not None:
