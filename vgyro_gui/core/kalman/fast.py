@@ -81,18 +81,23 @@ class RiccatiMap:
         return cls(model.F, symmetric(HtRinv @ model.H), model.state_noise)
 
     def then(self, later: RiccatiMap) -> RiccatiMap:
-        """The map that applies ``self`` first, then ``later``."""
-        eye = np.eye(self.A.shape[0])
-        inner = np.linalg.solve(eye + self.W @ later.G, np.hstack([self.A, self.W]))
-        A = later.A @ inner[:, : self.A.shape[1]]
-        W = later.W + later.A @ inner[:, self.A.shape[1] :] @ later.A.T
-        G = self.G + self.A.T @ np.linalg.solve(eye + later.G @ self.W, later.G) @ self.A
+        """The map that applies ``self`` first, then ``later`` (either may be a stack of maps, (C, n, n)
+        each matrix: the maps composed pairwise)."""
+        n = self.A.shape[-1]
+        eye = np.eye(n)
+        A, W = np.broadcast_arrays(self.A, self.W)
+        inner = np.linalg.solve(eye + self.W @ later.G, np.concatenate([A, W], axis=-1))
+        later_At = np.swapaxes(later.A, -1, -2)
+        A = later.A @ inner[..., :n]
+        W = later.W + later.A @ inner[..., n:] @ later_At
+        G = self.G + np.swapaxes(self.A, -1, -2) @ np.linalg.solve(eye + later.G @ self.W, later.G) @ self.A
         return RiccatiMap(A, symmetric(G), symmetric(W))
 
     def apply(self, X: np.ndarray) -> np.ndarray:
-        """The image of the predicted covariance ``X`` (n x n, or a stack of them)."""
+        """The image of the predicted covariance ``X`` (n x n, or a stack of them; the map may be a
+        stack of as many maps)."""
         eye = np.eye(X.shape[-1])
-        right = np.linalg.solve(eye + self.G @ X, np.broadcast_to(self.A.T, X.shape))
+        right = np.linalg.solve(eye + self.G @ X, np.broadcast_to(np.swapaxes(self.A, -1, -2), X.shape))
         return symmetric(self.W + self.A @ X @ right)
 
 
@@ -210,8 +215,13 @@ class FilterEngine:
     def variances(self, P_start: np.ndarray, steps: int) -> np.ndarray:
         """Filtered variances (steps, n) of ``steps`` >= 1 samples from the filtered ``P_start``, by the
         exact recursion over every step."""
+        return self.variances_from(self.predicted(P_start), steps)
+
+    def variances_from(self, X_first: np.ndarray, steps: int) -> np.ndarray:
+        """Filtered variances (steps, n) of ``steps`` >= 1 samples from the predicted covariance
+        ``X_first`` before the first of them."""
         log2_length, chunks = self._chunking(steps)
-        starts = self.chunk_starts(self.predicted(P_start), log2_length, chunks)
+        starts = self.chunk_starts(X_first, log2_length, chunks)
         _, p_diag = self.riccati_pass(starts, 1 << log2_length, variances=True)
         assert p_diag is not None
         return _chunk_order(p_diag)[:steps]

@@ -22,8 +22,10 @@ The filtered variances of every step (:attr:`FilterResult.P_diag`) are computed 
 Missing measurements (NaN): a row with NaN in every column is a sample the filter only predicts over;
 a row with some NaN updates with the measurements present (the rows of H and R that remain). The state
 after such a step is still the filter's estimate (a prediction where nothing was measured): whether to
-show it is the caller's choice. Rows without NaN run through the fast engine exactly as before; the
-rows with NaN run one exact step each (:func:`_exact_step`).
+show it is the caller's choice. A block without NaN runs through the fast engine; a block with NaN
+through its gap engine (:mod:`vgyro_gui.core.kalman.gaps`), which carries the covariance exactly across
+the gaps without stepping row by row. :func:`_exact_step` is the rule both follow, one row at a time
+(the smoother's reference).
 """
 
 from __future__ import annotations
@@ -34,7 +36,8 @@ from functools import cached_property
 
 import numpy as np
 
-from vgyro_gui.core.kalman.fast import FilterEngine
+from vgyro_gui.core.kalman.fast import BlockResult, FilterEngine
+from vgyro_gui.core.kalman.gaps import GapEngine
 from vgyro_gui.core.progress import ProgressCallback, report
 
 #: Samples per call of the batch engine: bounds memory (about 0.5 kB per sample for 6 states) and sets
@@ -250,6 +253,7 @@ class StreamingFilter:
     def __init__(self, model: LinearGaussianModel, interpolate: bool = True) -> None:
         self.model = model
         self._engine = FilterEngine(model, interpolate)
+        self._gaps = GapEngine(self._engine)
         self._x = model.x0.copy()
         self._P = model.P0.copy()
         self._samples = 0
@@ -278,28 +282,15 @@ class StreamingFilter:
         n, m = self.model.n_states, self.model.n_obs
         if samples.shape[0] == 0:
             return _empty_result(self.P, n, m)
-        complete = ~np.isnan(samples).any(axis=1)
-        if not complete.all():
-            return self._update_with_gaps(samples, complete)
+        if np.isnan(samples).any():
+            return self._update_with_gaps(samples)
         return self._update_complete(samples)
 
-    def _update_with_gaps(self, samples: np.ndarray, complete: np.ndarray) -> FilterResult:
-        """A block with NaN: complete runs through the fast engine, the other rows one exact step each."""
-        parts: list[FilterResult] = []
-        for start, stop, whole in _runs(complete):
-            if whole:
-                parts.append(self._update_complete(samples[start:stop]))
-                continue
-            x = np.empty((stop - start, self.model.n_states))
-            innovations = np.empty((stop - start, self.model.n_obs))
-            p_diag = np.empty_like(x)
-            self._gain = None  # a gap moves the covariance away from the converged one
-            for i, z in enumerate(samples[start:stop]):
-                self._x, self._P, innovations[i] = _exact_step(self.model, self._x, self._P, z)
-                x[i], p_diag[i] = self._x, np.diag(self._P)
-            self._samples += stop - start
-            parts.append(FilterResult(x, self.P, lambda i=innovations: i, lambda d=p_diag: d))
-        return _joined(parts, self.P)
+    def _update_with_gaps(self, samples: np.ndarray) -> FilterResult:
+        """A block with NaN, through the gap engine (:mod:`~vgyro_gui.core.kalman.gaps`)."""
+        self._gain = None  # a gap moves the covariance away from the converged one
+        result, starts = self._gaps.block(self._x, self._P, samples)
+        return self._advanced(result, samples, lambda: self._gaps.variances(starts, samples))
 
     def _reached_converged_gain(self, gain: np.ndarray) -> np.ndarray | None:
         """The converged gain (by doubling, computed once) if ``gain`` is within :data:`LATCH_TOLERANCE`
@@ -315,7 +306,7 @@ class StreamingFilter:
         return None
 
     def _update_complete(self, samples: np.ndarray) -> FilterResult:
-        P_start, x_start = self._P, self._x
+        P_start = self._P
         if self._gain is not None:
             result = self._engine.steady_block(self._x, P_start, samples, self._gain)
         else:
@@ -324,12 +315,16 @@ class StreamingFilter:
                 self._gain = result.gain
             elif samples.shape[0] >= LATCH_STEPS:
                 self._gain = self._reached_converged_gain(result.gain)
+        return self._advanced(result, samples, lambda: self._engine.variances(P_start, samples.shape[0]))
+
+    def _advanced(
+        self, result: BlockResult, samples: np.ndarray, variances: Callable[[], np.ndarray]
+    ) -> FilterResult:
+        """Move the stream past a filtered block; its result, with the block's ``variances``."""
+        x_start = self._x
         self._x = result.x[-1].copy()
         self._P = result.P
         self._samples += samples.shape[0]
-
-        def variances() -> np.ndarray:
-            return self._engine.variances(P_start, samples.shape[0])
 
         def innovations() -> np.ndarray:
             return self._engine.innovations(x_start, result.x, samples)

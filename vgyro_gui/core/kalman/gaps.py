@@ -1,0 +1,264 @@
+"""The batch engine across missing rows: a block with NaN filtered in O(log N + sqrt N) numpy calls,
+exactly as the row-by-row filter, however many gaps it has and however close together they are.
+
+A missing row (NaN in every column) only predicts; a row with NaN cells updates with the rows of H
+and R that are left (:func:`vgyro_gui.core.kalman.filter._exact_step` is the rule). After a gap the
+gain does not return to its converged value for a long time (on the fusion's models it is still 1e-9
+away from it 30,000 samples after a one-row gap), so with 1 % of the rows missing the gain never
+settles, and gain sequences precomputed for each gap length from the steady state would not apply:
+each gap starts from the perturbation the previous ones left. The covariances are therefore carried
+exactly through every gap, by the Riccati maps of :mod:`~vgyro_gui.core.kalman.fast`:
+
+1. The block is cut into items: the runs of complete rows and the events (runs of incomplete rows).
+   Each item's map is composed from the 2^j-step maps, by the bits of its length, batched across
+   items: the update map for a run, the prediction-only map (``G = 0``) for a gap of missing rows
+   (so one gap map per length, the cache the doubling gives); events with NaN cells compose their
+   rows' maps one by one.
+2. The predicted covariance at every item start from the maps' prefix compositions (a scan: about
+   log2(items) batched compositions), applied to the block's start.
+3. The gains inside the runs: each run is cut into pieces of :data:`PIECE` steps, whose starts come
+   from the run's start by the doubling maps (batched by bit); the gains of every piece are
+   interpolated between exact checkpoint gains where they pass the check of
+   :mod:`~vgyro_gui.core.kalman.gain_interpolation`, the others run the per-step Riccati recursion
+   (batched across those pieces). A missing row's gain is 0; a row with NaN cells has its own gain,
+   from the covariance its event's rows carry to it.
+4. The states: the linear recursion x_k = F x_{k-1} + K_k (z_k - H F x_{k-1}) with those gains, in
+   the engine's two-level way (:meth:`FilterEngine._time_varying_states`; a NaN sample enters as 0
+   with a zero gain column).
+
+tests/core/test_kalman_gaps.py compares the states with filterpy's row-by-row loop (single missing
+rows, bursts, gaps back to back, at the start and the end, NaN cells) to 1e-9 of each state's
+standard deviation; tests/benchmarks/bench_fuse.py ``--gaps`` times ``fuse`` with 1 % of the rows
+missing against the same record without gaps.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from vgyro_gui.core.kalman.fast import BlockResult, FilterEngine, RiccatiMap
+from vgyro_gui.core.kalman.gain_interpolation import interpolated_gains
+from vgyro_gui.core.kalman.products import solve_spd, symmetric, transposed
+
+#: steps per piece of a run (a power of two, at least 2^MIN_LOG2_LENGTH for the interpolation): the gains
+#: of a piece are interpolated as one chunk, and runs are cut into pieces, so the per-step passes take
+#: this many batched steps
+LOG2_PIECE = 6
+PIECE = 1 << LOG2_PIECE
+
+
+@dataclass(frozen=True)
+class _Items:
+    """The runs of complete rows and the events of a block, in row order."""
+
+    start: np.ndarray  # (I,) first row of each item
+    length: np.ndarray  # (I,) rows of each item
+    complete: np.ndarray  # (I,) bool: a run of complete rows (else an event)
+    gap: np.ndarray  # (I,) bool: an event of missing rows only
+
+    @classmethod
+    def of(cls, present: np.ndarray) -> _Items:
+        """The items of a block from its ``present`` cells (N, m)."""
+        complete = present.all(axis=1)
+        edges = np.flatnonzero(complete[1:] != complete[:-1]) + 1
+        start = np.r_[0, edges]
+        length = np.diff(np.r_[start, complete.size])
+        missing = ~present.any(axis=1)
+        whole_gap = np.add.reduceat(missing.astype(np.int64), start) == length
+        return cls(start, length, complete[start], whole_gap & ~complete[start])
+
+
+class GapEngine:
+    """The filter of one model across missing rows; keeps its gap maps between blocks.
+
+    Parameters
+    ----------
+    engine : FilterEngine
+        The model's batch engine (its doubling maps, gains and state recursion).
+    """
+
+    def __init__(self, engine: FilterEngine) -> None:
+        self.engine = engine
+        model = engine.model
+        self._predict_maps = [RiccatiMap(model.F, np.zeros_like(model.F), model.state_noise)]
+        self._row_maps: dict[bytes, RiccatiMap] = {}
+
+    def _predict_map(self, j: int) -> RiccatiMap:
+        """The map of 2^j prediction-only steps (missing rows)."""
+        while len(self._predict_maps) <= j:
+            self._predict_maps.append(self._predict_maps[-1].then(self._predict_maps[-1]))
+        return self._predict_maps[j]
+
+    def _row_map(self, present: np.ndarray) -> RiccatiMap:
+        """The one-step map of a row with the measurements ``present`` (m,) bool."""
+        key = present.tobytes()
+        if key not in self._row_maps:
+            model = self.engine.model
+            H, R = model.H[present], model.R[np.ix_(present, present)]
+            G = np.linalg.solve(R, H).T @ H if present.any() else np.zeros_like(model.F)
+            self._row_maps[key] = RiccatiMap(model.F, symmetric(G), model.state_noise)
+        return self._row_maps[key]
+
+    def _item_maps(self, items: _Items, present: np.ndarray) -> RiccatiMap:
+        """The maps (I stacked) of the items, composed by the bits of their lengths."""
+        n = self.engine.model.n_states
+        count = items.start.size
+        A = np.broadcast_to(np.eye(n), (count, n, n)).copy()
+        G, W = np.zeros((count, n, n)), np.zeros((count, n, n))
+        for kind, doubling in ((items.complete, self.engine.doubling_map), (items.gap, self._predict_map)):
+            for j in range(int(items.length[kind].max(initial=0)).bit_length()):
+                chosen = np.flatnonzero(kind & (items.length >> j & 1).astype(bool))
+                if chosen.size:
+                    both = RiccatiMap(A[chosen], G[chosen], W[chosen]).then(doubling(j))
+                    A[chosen], G[chosen], W[chosen] = both.A, both.G, both.W
+        for i in np.flatnonzero(~items.complete & ~items.gap):  # events with NaN cells: row by row
+            composed = RiccatiMap(A[i], G[i], W[i])
+            for row in range(items.start[i], items.start[i] + items.length[i]):
+                composed = composed.then(self._row_map(present[row]))
+            A[i], G[i], W[i] = composed.A, composed.G, composed.W
+        return RiccatiMap(A, G, W)
+
+    def block(
+        self, x_start: np.ndarray, P_start: np.ndarray, Z: np.ndarray
+    ) -> tuple[BlockResult, np.ndarray]:
+        """Filter ``Z`` (N x m, N >= 1, NaN = not measured) from the filtered ``x_start``, ``P_start``.
+
+        Returns the block's result (``exact_steps`` = N: no step used the converged gain) and the
+        predicted covariance at each item start (for :meth:`variances`)."""
+        engine, model = self.engine, self.engine.model
+        present = ~np.isnan(Z)
+        items = _Items.of(present)
+        X0 = engine.predicted(P_start)
+        starts = _prefix_images(self._item_maps(items, present), X0)  # (I + 1, n, n): item starts, end
+        gains = np.zeros((Z.shape[0], model.n_states, model.n_obs))
+        riccati = self._run_gains(items, starts[:-1], gains)
+        X_last = self._event_gains(items, starts[:-1], present, gains)
+        z = np.where(present, Z, 0.0)
+        states = self._states(gains, z, x_start)
+        last = Z.shape[0] - 1
+        if X_last is None:  # the last row is in a run: the covariance one step before its end
+            X_last = engine.advance(starts[-2], int(items.length[-1]) - 1)
+        K_last = gains[last]
+        P = engine.joseph(X_last, K_last) if present[last].any() else X_last
+        return BlockResult(states, P, Z.shape[0], K_last, riccati), starts
+
+    def _run_gains(self, items: _Items, starts: np.ndarray, gains: np.ndarray) -> int:
+        """Fill the gains of the runs' rows; the number of rows whose gains came from the per-step
+        Riccati recursion."""
+        engine = self.engine
+        runs = np.flatnonzero(items.complete)
+        if runs.size == 0:
+            return 0
+        pieces = -(-items.length[runs] // PIECE)
+        owner = np.repeat(np.arange(runs.size), pieces)
+        index = np.arange(owner.size) - np.repeat(np.cumsum(pieces) - pieces, pieces)  # piece within its run
+        X = starts[runs][owner]
+        for j in range(int(index.max()).bit_length()):
+            chosen = np.flatnonzero(index >> j & 1)
+            X[chosen] = engine.doubling_map(LOG2_PIECE + j).apply(X[chosen])
+        if engine.interpolate:
+            half = engine.doubling_map(LOG2_PIECE - 1).apply(X)
+            piece_gains, smooth = interpolated_gains(engine, X, half, LOG2_PIECE)
+            rough = np.flatnonzero(~smooth)
+            if rough.size:
+                piece_gains[:, rough] = engine.riccati_pass(X[rough], PIECE)[0]
+        else:
+            piece_gains, _ = engine.riccati_pass(X, PIECE)
+            rough = np.arange(owner.size)
+        first = items.start[runs][owner] + index * PIECE
+        steps = np.minimum(PIECE, items.start[runs][owner] + items.length[runs][owner] - first)
+        valid = np.arange(PIECE)[None, :] < steps[:, None]
+        gains[(first[:, None] + np.arange(PIECE))[valid]] = piece_gains.swapaxes(0, 1)[valid]
+        return int(steps[rough].sum())
+
+    def _event_gains(
+        self, items: _Items, starts: np.ndarray, present: np.ndarray, gains: np.ndarray
+    ) -> np.ndarray | None:
+        """Fill the gains of the rows with NaN cells (missing rows keep 0); the predicted covariance
+        before the block's last row if that row is in an event, else ``None``."""
+        engine = self.engine
+        X_last = None
+        for i in np.flatnonzero(~items.complete):
+            start, length = int(items.start[i]), int(items.length[i])
+            last_item = i == items.start.size - 1
+            if items.gap[i]:
+                if last_item:
+                    X_last = self._predicted_over(starts[i], length - 1)
+                continue
+            X = starts[i]
+            for row in range(start, start + length):
+                if present[row].any():
+                    gains[row][:, present[row]] = _partial_gain(engine.model, X, present[row])
+                if row == start + length - 1 and last_item:
+                    X_last = X
+                X = self._row_map(present[row]).apply(X)
+        return X_last
+
+    def _predicted_over(self, X: np.ndarray, steps: int) -> np.ndarray:
+        """The predicted covariance after ``steps`` missing rows from the predicted ``X``."""
+        for j in range(steps.bit_length()):
+            if steps >> j & 1:
+                X = self._predict_map(j).apply(X)
+        return X
+
+    def _states(self, gains: np.ndarray, z: np.ndarray, x_start: np.ndarray) -> np.ndarray:
+        """States (N, n) of the recursion with per-row gains (N, n, m) and samples z (N, m, 0 where
+        not measured), in the engine's chunked layout."""
+        engine = self.engine
+        steps = z.shape[0]
+        log2_length, chunks = engine._chunking(steps)
+        length = 1 << log2_length
+        padded = chunks * length
+        K = np.zeros((padded, *gains.shape[1:]))
+        K[:steps] = gains
+        zz = np.zeros((padded, z.shape[1]))
+        zz[:steps] = z
+        K = np.ascontiguousarray(K.reshape(chunks, length, *gains.shape[1:]).swapaxes(0, 1))
+        zz = np.ascontiguousarray(zz.reshape(chunks, length, -1).swapaxes(0, 1))
+        return engine._time_varying_states(K, zz, x_start)[:steps]
+
+    def variances(self, starts: np.ndarray, Z: np.ndarray) -> np.ndarray:
+        """Filtered variances (N, n) of the block whose item starts :meth:`block` returned, by the exact
+        recursion over every row."""
+        engine = self.engine
+        present = ~np.isnan(Z)
+        items = _Items.of(present)
+        out = np.empty((Z.shape[0], engine.model.n_states))
+        for i, (start, length) in enumerate(zip(items.start.tolist(), items.length.tolist())):
+            if items.complete[i]:
+                out[start : start + length] = engine.variances_from(starts[i], length)
+                continue
+            X = starts[i]
+            for row in range(start, start + length):
+                if present[row].any():
+                    K = np.zeros((engine.model.n_states, engine.model.n_obs))
+                    K[:, present[row]] = _partial_gain(engine.model, X, present[row])
+                    out[row] = np.diagonal(engine.joseph(X, K))
+                else:
+                    out[row] = np.diagonal(X)
+                X = self._row_map(present[row]).apply(X)
+        return out
+
+
+def _partial_gain(model, X: np.ndarray, present: np.ndarray) -> np.ndarray:
+    """The gain (n, p) of the ``present`` measurements (p of them) from the predicted ``X``."""
+    H, R = model.H[present], model.R[np.ix_(present, present)]
+    HX = H @ X
+    return transposed(solve_spd((HX @ H.T + R)[None], HX[None])[0])
+
+
+def _prefix_images(maps: RiccatiMap, X0: np.ndarray) -> np.ndarray:
+    """X0 and its images (I + 1, n, n) under the compositions of the first 1, 2, ..., I stacked maps
+    (an inclusive scan of the compositions, log2(I) batched steps)."""
+    A, G, W = maps.A.copy(), maps.G.copy(), maps.W.copy()
+    step = 1
+    while step < A.shape[0]:
+        both = RiccatiMap(A[:-step], G[:-step], W[:-step]).then(RiccatiMap(A[step:], G[step:], W[step:]))
+        A[step:], G[step:], W[step:] = both.A, both.G, both.W
+        step *= 2
+    images = np.empty((A.shape[0] + 1, *X0.shape))
+    images[0] = X0
+    images[1:] = RiccatiMap(A, G, W).apply(np.broadcast_to(X0, A.shape).copy())
+    return images
