@@ -8,12 +8,17 @@ CSV, then times, in the same run:
 - the reference: filterpy's step-by-step ``predict()``/``update()`` loop over the same two models
   (VG1 and VG2) on the same data, i.e. only the two filters a textbook implementation would run.
 
+With ``--gaps``: issue 32's gap check instead. ``fuse`` (terms estimated from the data, as ``vgyro fuse``
+does) on 1 h x 3 at 100 Hz with 1 % of the rows missing (0.5 % as single rows, 0.5 % as 1 s bursts)
+against the same record without gaps, alternating, best of GAP_REPEATS each; prints both and their ratio
+(target at most 1.5x).
+
 With ``--big N`` (e.g. 10000000): the scale check of issue 18 instead. A simulated N x 3 recording
 (``.npz``) goes through ``vgyro fuse FILE --json`` under ``/usr/bin/time -v`` (wall and CPU time, peak
 memory; limits 60 s and 1.5 GB); the reference is filterpy's loop over VG1 alone, timed on 20,000
 samples and scaled to N (it is linear), against the whole pipeline.
 
-Run: ``.venv/bin/python tests/benchmarks/bench_fuse.py [--big N]``
+Run: ``.venv/bin/python tests/benchmarks/bench_fuse.py [--big N | --gaps]``
 """
 
 from __future__ import annotations
@@ -97,10 +102,50 @@ def big(samples: int) -> int:
     return 0 if wall_s <= BIG_LIMIT_S and peak_mb <= BIG_LIMIT_MB else 1
 
 
+GAP_SAMPLES, GAP_REPEATS, GAP_TARGET = 360_000, 2, 1.5
+
+
+def with_gaps(data: np.ndarray, seed: int = 5) -> np.ndarray:
+    """``data`` with 0.5 % of its rows missing as single rows and 0.5 % as 1 s bursts (NaN rows)."""
+    rng = np.random.default_rng(seed)
+    rows = len(data)
+    missing = np.zeros(rows, bool)
+    burst = int(RATE_HZ)
+    starts = rng.choice(rows // burst, rows // 200 // burst, replace=False) * burst
+    missing[(starts[:, None] + np.arange(burst)).ravel()] = True
+    missing[rng.choice(np.flatnonzero(~missing), rows // 200, replace=False)] = True
+    gapped = data.copy()
+    gapped[missing] = np.nan
+    return gapped
+
+
+def gaps() -> int:
+    """``fuse`` with 1 % of the rows missing against the same record without gaps, same run."""
+    clean = simulate_paper_array(GAP_SAMPLES, seed=2024)
+    gapped = with_gaps(clean)
+    timed: dict[str, list[float]] = {"clean": [], "gapped": []}
+    for _ in range(GAP_REPEATS):
+        for name, data in (("clean", clean), ("gapped", gapped)):
+            start = time.perf_counter()
+            fuse(data, RATE_HZ)
+            timed[name].append(time.perf_counter() - start)
+    best = {name: min(values) for name, values in timed.items()}
+    ratio = best["gapped"] / best["clean"]
+    print(f"fuse on {GAP_SAMPLES:,} x 3 samples (1 h at 100 Hz), best of {GAP_REPEATS}")
+    print(f"  without gaps                          {best['clean']:7.2f} s")
+    share = 100 * np.isnan(gapped[:, 0]).mean()
+    print(f"  {share:.2f} % of the rows missing             {best['gapped']:7.2f} s")
+    print(f"  ratio {ratio:.2f}x (target at most {GAP_TARGET}x)")
+    return 0 if ratio <= GAP_TARGET else 1
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--big", type=int, metavar="N", help="the scale check on N x 3 samples")
+    parser.add_argument("--gaps", action="store_true", help="fuse with 1 % of the rows missing against none")
     args = parser.parse_args()
+    if args.gaps:
+        return gaps()
     if args.big:
         return big(args.big)
     data = simulate_paper_array(SAMPLES, seed=2024)
