@@ -14,8 +14,8 @@ exactly through every gap, by the Riccati maps of :mod:`~vgyro_gui.core.kalman.f
    items: the update map for a run, the prediction-only map (``G = 0``) for a gap of missing rows
    (so one gap map per length, the cache the doubling gives); events with NaN cells compose their
    rows' maps one by one.
-2. The predicted covariance at every item start: the items' maps applied in turn from the block's
-   start (one small apply per item).
+2. The predicted covariance at every item start: the items' maps composed in pairs and applied in
+   turn from the block's start (one small apply per pair), then the pairs' first maps (batched).
 3. The gains inside the runs: the first :data:`HEAD` steps of each run by the per-step Riccati
    recursion (batched across the runs), the rest cut into pieces of :data:`PIECE` steps, whose starts come
    from the run's start by the doubling maps (batched by bit); the gains of every piece are
@@ -257,9 +257,10 @@ class GapEngine:
 
 
 def _scatter(gains: np.ndarray, first: np.ndarray, steps: np.ndarray, chunk_gains: np.ndarray) -> None:
-    """Put the first ``steps`` (C,) gains of each chunk (L, C, n, m, step-major) at rows ``first`` (C,) on."""
-    valid = np.arange(chunk_gains.shape[0])[None, :] < steps[:, None]
-    gains[(first[:, None] + np.arange(chunk_gains.shape[0]))[valid]] = chunk_gains.swapaxes(0, 1)[valid]
+    """Put the first ``steps`` (C,) gains of each chunk (L, C, n, m, step-major) at rows ``first`` (C,) on
+    (one slice copy per chunk: cheaper than a fancy index over every row)."""
+    for c, (row, count) in enumerate(zip(first.tolist(), steps.tolist())):
+        gains[row : row + count] = chunk_gains[:count, c]
 
 
 def _partial_gain(model, X: np.ndarray, present: np.ndarray) -> np.ndarray:
@@ -270,16 +271,34 @@ def _partial_gain(model, X: np.ndarray, present: np.ndarray) -> np.ndarray:
 
 
 def _images(maps: RiccatiMap, X0: np.ndarray) -> np.ndarray:
-    """X0 and its images (I + 1, n, n) under the first 1, 2, ..., I of the stacked maps, applied in turn
-    (one small apply each: cheaper than a scan of batched compositions for the few hundred items of a
-    block, and each image is the map of one item applied to the exact image before it)."""
-    images = np.empty((maps.A.shape[0] + 1, *X0.shape))
-    images[0] = X = X0
+    """X0 and its images (I + 1, n, n) under the first 1, 2, ..., I of the stacked maps.
+
+    The maps are composed in pairs (one batched composition), the pairs applied in turn from X0 (one
+    small apply each: the block's only long loop, half as long as one per item), then the first map of
+    each pair applied to the image before it (one batched apply)."""
+    count = maps.A.shape[0]
+    pairs = count // 2
+    images = np.empty((count + 1, *X0.shape))
+    images[0] = X0
+    if pairs:
+        even = RiccatiMap(maps.A[0 : 2 * pairs : 2], maps.G[0 : 2 * pairs : 2], maps.W[0 : 2 * pairs : 2])
+        odd = RiccatiMap(maps.A[1 : 2 * pairs : 2], maps.G[1 : 2 * pairs : 2], maps.W[1 : 2 * pairs : 2])
+        _chain(even.then(odd), images[0 : 2 * pairs + 1 : 2])
+        images[1 : 2 * pairs : 2] = even.apply(images[0 : 2 * pairs - 1 : 2])
+    if count % 2:
+        last = RiccatiMap(maps.A[-1], maps.G[-1], maps.W[-1])
+        images[-1] = last.apply(images[-2])
+    return images
+
+
+def _chain(maps: RiccatiMap, images: np.ndarray) -> None:
+    """``images[i + 1]`` = the i-th of the stacked ``maps`` applied to ``images[i]``, in turn from
+    ``images[0]`` (RiccatiMap.apply, lean)."""
+    X = images[0]
     At = transposed(maps.A)
-    diagonal = np.arange(X0.shape[0])
-    for i in range(maps.A.shape[0]):  # RiccatiMap.apply, lean: this loop is the block's only long one
+    diagonal = np.arange(X.shape[0])
+    for i in range(maps.A.shape[0]):
         inner = maps.G[i] @ X
         inner[diagonal, diagonal] += 1.0
         X = maps.A[i] @ X @ np.linalg.solve(inner, At[i]) + maps.W[i]
         images[i + 1] = X = 0.5 * (X + X.T)
-    return images
