@@ -36,12 +36,16 @@ missing against the same record without gaps.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from vgyro_gui.core.kalman.fast import BlockResult, FilterEngine, RiccatiMap
 from vgyro_gui.core.kalman.gain_interpolation import interpolated_gains
 from vgyro_gui.core.kalman.products import solve_spd, symmetric, transposed
+
+if TYPE_CHECKING:
+    from vgyro_gui.core.kalman.filter import LinearGaussianModel
 
 #: steps per piece of a run (a power of two, at least 2^MIN_LOG2_LENGTH for the interpolation): the gains
 #: of a piece are interpolated as one chunk, and runs are cut into pieces, so the per-step passes take
@@ -263,7 +267,7 @@ def _scatter(gains: np.ndarray, first: np.ndarray, steps: np.ndarray, chunk_gain
         gains[row : row + count] = chunk_gains[:count, c]
 
 
-def _partial_gain(model, X: np.ndarray, present: np.ndarray) -> np.ndarray:
+def _partial_gain(model: LinearGaussianModel, X: np.ndarray, present: np.ndarray) -> np.ndarray:
     """The gain (n, p) of the ``present`` measurements (p of them) from the predicted ``X``."""
     H, R = model.H[present], model.R[np.ix_(present, present)]
     HX = H @ X
