@@ -10,8 +10,8 @@ CSV, then times, in the same run:
 
 With ``--gaps``: issue 32's gap check instead. ``fuse`` (terms estimated from the data, as ``vgyro fuse``
 does) on 1 h x 3 at 100 Hz with 1 % of the rows missing (0.5 % as single rows, 0.5 % as 1 s bursts)
-against the same record without gaps, alternating, best of GAP_REPEATS each; prints both and their ratio
-(target at most 1.5x).
+against the same record without gaps, alternating, best of GAP_REPEATS each; prints both (wall and CPU
+time) and their ratio (target at most 1.5x).
 
 With ``--big N`` (e.g. 10000000): the scale check of issue 18 instead. A simulated N x 3 recording
 (``.npz``) goes through ``vgyro fuse FILE --json`` under ``/usr/bin/time -v`` (wall and CPU time, peak
@@ -120,22 +120,26 @@ def with_gaps(data: np.ndarray, seed: int = 5) -> np.ndarray:
 
 
 def gaps() -> int:
-    """``fuse`` with 1 % of the rows missing against the same record without gaps, same run."""
+    """``fuse`` with 1 % of the rows missing against the same record without gaps, same run: wall and
+    CPU time of the process (on a shared machine the CPU time varies less)."""
     clean = simulate_paper_array(GAP_SAMPLES, seed=2024)
     gapped = with_gaps(clean)
-    timed: dict[str, list[float]] = {"clean": [], "gapped": []}
+    timed: dict[str, list[tuple[float, float]]] = {"clean": [], "gapped": []}
     for _ in range(GAP_REPEATS):
         for name, data in (("clean", clean), ("gapped", gapped)):
-            start = time.perf_counter()
+            start, cpu = time.perf_counter(), time.process_time()
             fuse(data, RATE_HZ)
-            timed[name].append(time.perf_counter() - start)
-    best = {name: min(values) for name, values in timed.items()}
-    ratio = best["gapped"] / best["clean"]
-    print(f"fuse on {GAP_SAMPLES:,} x 3 samples (1 h at 100 Hz), best of {GAP_REPEATS}")
-    print(f"  without gaps                          {best['clean']:7.2f} s")
+            timed[name].append((time.perf_counter() - start, time.process_time() - cpu))
+    wall = {name: min(t[0] for t in values) for name, values in timed.items()}
+    cpu = {name: min(t[1] for t in values) for name, values in timed.items()}
+    ratio = wall["gapped"] / wall["clean"]
     share = 100 * np.isnan(gapped[:, 0]).mean()
-    print(f"  {share:.2f} % of the rows missing             {best['gapped']:7.2f} s")
-    print(f"  ratio {ratio:.2f}x (target at most {GAP_TARGET}x)")
+    print(f"fuse on {GAP_SAMPLES:,} x 3 samples (1 h at 100 Hz), best of {GAP_REPEATS}")
+    print(f"  without gaps                 wall {wall['clean']:7.2f} s   CPU {cpu['clean']:7.2f} s")
+    print(f"  {share:.2f} % of the rows missing    wall {wall['gapped']:7.2f} s   CPU {cpu['gapped']:7.2f} s")
+    print(
+        f"  ratio {ratio:.2f}x wall, {cpu['gapped'] / cpu['clean']:.2f}x CPU (target at most {GAP_TARGET}x)"
+    )
     return 0 if ratio <= GAP_TARGET else 1
 
 
