@@ -16,12 +16,11 @@ from __future__ import annotations
 
 import json
 import math
+import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
-
-import tomllib
 
 from vgyro_gui.acquisition.checksums import CHECKSUMS
 from vgyro_gui.acquisition.protocol_common import RATE_UNITS

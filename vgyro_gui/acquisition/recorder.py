@@ -27,7 +27,7 @@ import queue
 import threading
 import time
 from collections.abc import Mapping, Sequence
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -431,5 +431,5 @@ def _strictly_after(seq: np.ndarray, t: np.ndarray, last: tuple[int, float, floa
 
 def _now_iso(timestamp: float | None = None) -> str:
     """Local wall time with its UTC offset, ISO 8601 to the millisecond."""
-    moment = datetime.fromtimestamp(time.time() if timestamp is None else timestamp, tz=timezone.utc)
+    moment = datetime.fromtimestamp(time.time() if timestamp is None else timestamp, tz=UTC)
     return moment.astimezone().isoformat(timespec="milliseconds")

@@ -68,7 +68,7 @@ def same_sensor_pairs(data: np.ndarray, at_rest: np.ndarray | None = None) -> li
     ``at_rest`` (boolean (N,); None: all rows) where every column is present. See the module
     docstring."""
     x = np.asarray(data, dtype=np.float64)
-    kept = np.isfinite(x).all(axis=1)
+    kept = np.asarray(np.isfinite(x).all(axis=1))
     if at_rest is not None:
         kept &= np.asarray(at_rest, dtype=bool)
     follows = kept[1:] & kept[:-1]  # differences between consecutive rows both kept

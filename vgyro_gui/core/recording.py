@@ -97,7 +97,7 @@ class Clock:
 def _frozen(array: NDArray | None, dtype: type) -> NDArray | None:
     if array is None:
         return None
-    view = np.asarray(array, dtype=dtype).view()
+    view: NDArray = np.asarray(array, dtype=dtype).view()
     view.flags.writeable = False
     return view
 

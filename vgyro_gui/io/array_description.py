@@ -20,12 +20,12 @@ from __future__ import annotations
 
 import json
 import math
+import tomllib
 from collections.abc import Collection, Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import tomllib
 
 from vgyro_gui.core.array.axis_map import parse_axis_map
 from vgyro_gui.core.array.board import Board, Imu
@@ -81,7 +81,9 @@ def parse_imus(
         raise DataError(f"{source}: imus: expected a list of [[imus]] tables (name, gyros, map...)")
     if len(entries) > MAX_IMUS:
         raise DataError(f"{source}: imus: {len(entries)} IMUs, at most {MAX_IMUS} on one board")
-    imus, names, channels = [], set(), set()
+    imus: list[Imu] = []
+    names: set[str] = set()
+    channels: set[str] = set()
     for i, entry in enumerate(entries):
         where = f"{source}: imus[{i}]"
         for key in entry:
@@ -100,7 +102,7 @@ def parse_imus(
             raise DataError(f"{where}.name: IMU {name!r} is listed twice")
         names.add(name)
         gyros = _channels(entry["gyros"], f"{where}.gyros", gyro_channels, channels)
-        accels = ()
+        accels: tuple[str, ...] = ()
         if "accels" in entry:
             accels = _channels(entry["accels"], f"{where}.accels", accel_channels, channels)
         try:

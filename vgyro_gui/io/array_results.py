@@ -15,7 +15,7 @@ from pathlib import Path
 
 from vgyro_gui.core.array.board import Board
 from vgyro_gui.io.files import write_atomically
-from vgyro_gui.io.results import _nums, fusion_to_json
+from vgyro_gui.io.results import fusion_to_json, numbers
 
 #: the columns of the array summary CSV
 SUMMARY_COLUMNS = ("axis", "imu", "gyro", "term", "value", "unit", "minimum", "median", "maximum")
@@ -27,7 +27,7 @@ def board_fusion_to_json(board: Board, axes) -> dict[str, object]:
     for done in axes:
         document = fusion_to_json(done.result)
         document["single_lowpass"] = [
-            {"name": n, "std": s} for n, s in zip(done.channels.labels, _nums(done.single_lowpass_std))
+            {"name": n, "std": s} for n, s in zip(done.channels.labels, numbers(done.single_lowpass_std))
         ]
         document["imus"] = [imu.name for imu in board.imus]
         out[done.axis] = document
@@ -52,8 +52,8 @@ def summary_to_json(board: Board, summaries) -> dict[str, object]:
                 }
                 for sp in s.spreads
             },
-            "correlation": [_nums(row) for row in s.correlation],
-            "mean_correlation": _nums([s.mean_correlation])[0],
+            "correlation": [numbers(row) for row in s.correlation],
+            "mean_correlation": numbers([s.mean_correlation])[0],
         }
     return {**board.to_dict(), "axes": axes}
 

@@ -243,7 +243,12 @@ def _num(x: float) -> float | None:
 
 
 def _nums(values) -> list[float | None] | None:
-    return None if values is None else [_num(v) for v in values]
+    return None if values is None else numbers(values)
+
+
+def numbers(values) -> list[float | None]:
+    """``values`` as JSON numbers (non-finite ones as None)."""
+    return [_num(v) for v in values]
 
 
 def joint_fit_json(joint) -> dict[str, object]:

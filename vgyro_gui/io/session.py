@@ -37,7 +37,7 @@ import json
 import math
 import os
 from collections.abc import Callable, Mapping
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
@@ -315,7 +315,7 @@ def save_session(path: str | os.PathLike[str], state: Mapping[str, Any]) -> Path
     document = {
         "vgyro_session": SESSION_VERSION,
         "vgyro_version": __version__,
-        "saved": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "saved": datetime.now(UTC).isoformat(timespec="seconds"),
         **_jsonable(state),
     }
     document["recording"] = {

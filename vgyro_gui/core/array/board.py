@@ -101,7 +101,9 @@ class Board:
                     )
         out = []
         for a, axis in enumerate(AXES):
-            labels, columns, signed = [], [], []
+            labels: list[str] = []
+            columns: list[tuple[tuple[int, float], ...]] = []
+            signed: list[tuple[str, float] | None] = []
             for i, imu in enumerate(self.imus):
                 row = self.rotation(i)[a]
                 picked = signed_axis(row)

@@ -52,7 +52,9 @@ def axis_input(given: FusionInput, channels: AxisChannels) -> FusionInput:
     return replace(given, data=channels.rates(given.data), names=channels.labels)
 
 
-def axis_noise(channels: AxisChannels, noise: ChannelNoise, source: str = "--params") -> tuple[tuple, object]:
+def axis_noise(
+    channels: AxisChannels, noise: ChannelNoise, source: str = "--params"
+) -> tuple[tuple, np.ndarray | None]:
     """``(terms per IMU, correlation (n_imus, n_imus) or None)`` of one axis from ``noise``.
 
     Raises

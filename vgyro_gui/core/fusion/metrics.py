@@ -230,7 +230,10 @@ def output_metrics(
     ``read_at_hz`` when given (a smoothed VG: its filter's bandwidth), else for ``bandwidth_hz``."""
     allan = output_allan(x, rate_hz)
     filtered_hz = read_at_hz if read_at_hz is not None else bandwidth_hz
-    *found, note = levels(allan, filtered_hz)
+    arw, arw_tau, bi, bi_tau, note = levels(allan, filtered_hz)
     used = x[warmup:]
     n_eff = independent_samples(int(np.count_nonzero(np.isfinite(used))), rate_hz, filtered_hz)
-    return OutputMetrics(present_std(used), *found, bandwidth_hz, dynamic_rms, n_eff, note), allan
+    metrics = OutputMetrics(
+        present_std(used), arw, arw_tau, bi, bi_tau, bandwidth_hz, dynamic_rms, n_eff, note
+    )
+    return metrics, allan

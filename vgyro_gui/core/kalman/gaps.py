@@ -69,11 +69,11 @@ class _Items:
     @classmethod
     def of(cls, present: np.ndarray) -> _Items:
         """The items of a block from its ``present`` cells (N, m)."""
-        complete = present.all(axis=1)
+        complete = np.asarray(present.all(axis=1))
         edges = np.flatnonzero(complete[1:] != complete[:-1]) + 1
         start = np.r_[0, edges]
         length = np.diff(np.r_[start, complete.size])
-        missing = ~present.any(axis=1)
+        missing = ~np.asarray(present.any(axis=1))
         whole_gap = np.add.reduceat(missing.astype(np.int64), start) == length
         return cls(start, length, complete[start], whole_gap & ~complete[start])
 
