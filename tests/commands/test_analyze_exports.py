@@ -80,7 +80,7 @@ def test_kalibr_without_accelerometer_refuses_in_one_line_or_takes_the_options(t
     if "upper bound" in imu.read_text():  # 50 s cannot identify K: the output says so
         assert "warning: " in err and "2-sigma upper bound" in err
     code, _, err = analyze(capsys, path, "--kalibr", imu, "--gyro", "nope", "--accel-noise-density", "1",
-                           "--accel-random-walk", "1")  # fmt: skip
+                           "--accel-random-walk", "1", "--force")  # fmt: skip
     assert code == 2 and "no gyro named 'nope'" in err
 
 

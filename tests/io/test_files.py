@@ -10,7 +10,8 @@ import pytest
 
 from vgyro_gui.core.noise.terms import TERMS, Coefficient, NoiseTerms, term
 from vgyro_gui.errors import DataError
-from vgyro_gui.io.files import check_output, read_bounded, read_json, write_atomically
+from vgyro_gui.io.files import read_bounded, read_json
+from vgyro_gui.io.outputs import check_output, write_output
 from vgyro_gui.io.results import CoefficientExport, write_coefficients_csv, write_coefficients_json
 from vgyro_gui.io.writer import write_recording
 
@@ -72,7 +73,7 @@ def test_a_failed_replacement_leaves_the_old_file_and_no_temporary(tmp_path):
         raise OSError(28, "No space left on device")
 
     with pytest.raises(DataError, match="out.json: cannot write the export: No space left on device"):
-        write_atomically(target, half_then_fail, what="export")
+        write_output(target, half_then_fail, what="export")
     assert target.read_text() == "old\n" and sorted(p.name for p in tmp_path.iterdir()) == ["out.json"]
 
 

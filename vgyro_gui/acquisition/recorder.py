@@ -37,6 +37,7 @@ from vgyro_gui.acquisition.ports import PortSettings
 from vgyro_gui.acquisition.ring_buffer import FrameBlock
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.loader import SIDECAR_MARKER, sidecar_path
+from vgyro_gui.io.outputs import check_recording_target
 
 #: the CSV and the sidecar reach the disk at least this often, s
 SYNC_INTERVAL_S = 0.5
@@ -94,8 +95,8 @@ class Recorder:
             raise DataError(f"{path}: a recording needs n_gyros >= 1 and rate_hz > 0")
         names = _channel_names(path, n_gyros, gyro_names, aux_names)
         self.aux_names = tuple(aux_names)
-        self.path = Path(path)
-        self.sidecar = sidecar_path(self.path)
+        self.path = check_recording_target(path, force=force)
+        self.sidecar = Path(os.path.realpath(check_recording_target(sidecar_path(self.path), force=True)))
         self.n_gyros = int(n_gyros)
         self.rate_hz = float(rate_hz)
         settings = port_settings.to_dict() if isinstance(port_settings, PortSettings) else dict(port_settings)

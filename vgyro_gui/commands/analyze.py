@@ -97,6 +97,9 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
     )
     p.add_argument("--kalibr", metavar="imu.yaml", help="write a Kalibr IMU noise model")
     p.add_argument(
+        "--force", action="store_true", help="overwrite existing --csv, --allan-csv, --kalibr files"
+    )
+    p.add_argument(
         "--gyro", metavar="NAME", help="the gyro for --kalibr (default: the largest N and K over the gyros)"
     )
     p.add_argument(
@@ -299,8 +302,11 @@ def _write(path, writer, *arguments):
 
 def run(args: argparse.Namespace) -> int:
     from vgyro_gui.io.files import check_readable
+    from vgyro_gui.io.outputs import check_outputs
 
     check_readable(args.file, "recording", bag_ok=True)  # before the numerical imports: fails at once
+    outputs = {"--csv": args.csv, "--allan-csv": args.allan_csv, "--kalibr": args.kalibr}
+    check_outputs(outputs, force=args.force, inputs=(args.file,))
     from vgyro_gui.core.analysis import MIN_SAMPLES, AnalysisSettings, analyze_recording
     from vgyro_gui.io.results import analysis_to_json
     from vgyro_gui.io.sources import open_recording

@@ -22,7 +22,8 @@ from vgyro_gui.commands.analyze import add_display_units_option
 from vgyro_gui.commands.data_quality import add_data_quality_options, reading_options
 from vgyro_gui.core.display_units import coefficient_unit, rate_scale
 from vgyro_gui.errors import DataError
-from vgyro_gui.io.files import check_output, check_readable
+from vgyro_gui.io.files import check_readable
+from vgyro_gui.io.outputs import check_outputs
 
 if TYPE_CHECKING:
     from vgyro_gui.core.fusion.pipeline import FusionResult
@@ -126,7 +127,7 @@ def _check_options(args: argparse.Namespace) -> None:
     if args.params is not None:
         check_readable(args.params, "--params")
     if args.output is not None:
-        check_output(args.output, force=args.force, inputs=(args.file, args.params))
+        check_outputs({"--output": args.output}, force=args.force, inputs=(args.file, args.params))
     if args.omega_std is not None and not 0 < args.omega_std <= MAX_OMEGA_STD:
         raise DataError(
             f"--omega-std {args.omega_std:g}: expected a number of deg/s above 0, up to {MAX_OMEGA_STD:g}"

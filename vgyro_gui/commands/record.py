@@ -46,6 +46,7 @@ from vgyro_gui.commands.wire_options import (
     nominal_rate,
 )
 from vgyro_gui.errors import DataError, DeviceError
+from vgyro_gui.io.outputs import check_output
 from vgyro_gui.io.readers import check_rate_hz
 
 #: seconds between progress lines on stderr
@@ -150,6 +151,7 @@ def _check_options(args: argparse.Namespace) -> None:
     check_rate_hz(args.rate, f"--rate {args.rate:g}")
     if not (math.isfinite(args.wait) and args.wait > 0):
         raise DataError(f"--wait {args.wait:g}: expected a positive number of seconds")
+    check_output(args.output, force=True, inputs=(args.frame_spec, args.port), option="-o")
 
 
 def run(args: argparse.Namespace) -> int:

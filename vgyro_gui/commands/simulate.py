@@ -25,7 +25,7 @@ from vgyro_gui.core.preprocess import RATE_UNITS, to_deg_per_s
 from vgyro_gui.core.simulation.from_terms import noise_from_terms
 from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, GyroNoise, simulate_array
 from vgyro_gui.errors import DataError
-from vgyro_gui.io.files import check_output
+from vgyro_gui.io.outputs import check_output
 from vgyro_gui.io.results import read_analysis
 from vgyro_gui.io.writer import FORMATS, write_recording
 

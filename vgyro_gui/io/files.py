@@ -29,10 +29,10 @@ import json
 import os
 import re
 import stat
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import IO, Any, BinaryIO
+from typing import Any, BinaryIO
 
 import numpy as np
 
@@ -282,68 +282,3 @@ def read_json(
         raise DataError(f"{name} line {exc.lineno} column {exc.colno}: not JSON: {exc.msg}") from None
     except (ValueError, RecursionError) as exc:
         raise DataError(f"{name}: not a {what} file ({exc})") from None
-
-
-def same_file(first: str | os.PathLike[str], second: str | os.PathLike[str]) -> bool:
-    """Whether two paths name the same file (the same inode when both exist, else the same path)."""
-    try:
-        return os.path.samefile(first, second)
-    except OSError:
-        return Path(first).resolve() == Path(second).resolve()
-
-
-def check_output(
-    target: str | os.PathLike[str],
-    *,
-    force: bool = False,
-    inputs: tuple[str | os.PathLike[str] | None, ...] = (),
-    option: str = "--output",
-) -> Path:
-    """``target`` if a command may write it: not one of its ``inputs``, not a directory, and not an
-    existing file unless ``force``.
-
-    Raises
-    ------
-    DataError
-        Naming the file and what to do instead.
-    """
-    path = Path(target)
-    for source in inputs:
-        if source is not None and same_file(path, source):
-            raise DataError(f"{path}: is this command's input; choose another {option}")
-    if path.is_dir():
-        raise DataError(f"{path}: is a directory; {option} names the file to write")
-    if (path.exists() or path.is_symlink()) and not force:
-        raise DataError(f"{path}: the file exists (use --force to overwrite it)")
-    return path
-
-
-def write_atomically(
-    target: str | os.PathLike[str],
-    write: Callable[[IO[Any]], object],
-    *,
-    binary: bool = False,
-    what: str = "file",
-) -> Path:
-    """Call ``write(stream)`` on a temporary file beside ``target``, fsync it and rename it into place.
-
-    A reader never sees half a file, and a failure (a full disk) leaves ``target`` as it was.
-
-    Raises
-    ------
-    DataError
-        Naming ``target`` and the reason, when it cannot be written.
-    """
-    path = Path(target)
-    temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    options: dict[str, Any] = {} if binary else {"encoding": "utf-8", "newline": "\n"}
-    try:
-        with open(temporary, "wb" if binary else "w", **options) as stream:
-            write(stream)
-            stream.flush()
-            os.fsync(stream.fileno())
-        os.replace(temporary, path)
-    except OSError as exc:
-        temporary.unlink(missing_ok=True)
-        raise DataError(f"{path}: cannot write the {what}: {exc.strerror or exc}") from None
-    return path

@@ -25,7 +25,8 @@ from vgyro_gui.core.noise.fit import FILTER_KEY
 from vgyro_gui.core.noise.quality import P_REJECT
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient, NoiseTerms, term
 from vgyro_gui.errors import DataError
-from vgyro_gui.io.files import check_output, read_json, write_atomically
+from vgyro_gui.io.files import read_json
+from vgyro_gui.io.outputs import check_output, write_output
 from vgyro_gui.io.readers import MIN_PEAK_DEG_S, RATE_RANGE_HZ
 
 CSV_COLUMNS = (
@@ -232,7 +233,7 @@ def coefficient_export(
 def export_file_atomically(path: str | Path, source: str | None, write) -> None:
     """Write an export atomically, never over the recording it describes."""
     check_output(path, force=True, inputs=(source,), option="export file")
-    write_atomically(path, write, what="export")
+    write_output(path, write, what="export")
 
 
 def _num(x: float) -> float | None:

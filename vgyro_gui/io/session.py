@@ -40,7 +40,8 @@ from typing import Any
 from vgyro_gui import __version__
 from vgyro_gui.core.preprocess import ANGLE_UNITS, DATA_TYPES, RATE_UNITS
 from vgyro_gui.errors import DataError
-from vgyro_gui.io.files import check_output, read_json, write_atomically
+from vgyro_gui.io.files import read_json
+from vgyro_gui.io.outputs import check_output, write_output
 from vgyro_gui.io.readers import MAX_RATE_DEG_S, MAX_TIME, RATE_RANGE_HZ
 from vgyro_gui.io.results import MAX_COEFFICIENT
 from vgyro_gui.io.rosbag import is_bag
@@ -313,7 +314,7 @@ def save_session(path: str | os.PathLike[str], state: Mapping[str, Any]) -> Path
         raise DataError(f"{target}: cannot save the session: {exc}") from None
     text = json.dumps(document, indent=1, allow_nan=False) + "\n"
     check_output(target, force=True, inputs=(recording,), option="session file")
-    return write_atomically(target, lambda stream: stream.write(text), what="session")
+    return write_output(target, lambda stream: stream.write(text), what="session")
 
 
 def load_session(path: str | os.PathLike[str]) -> dict[str, Any]:

@@ -4,7 +4,8 @@
 CSV (``.csv``, comma) and TSV (``.tsv``/``.tab``/``.txt``, tab): ``#`` comment lines with
 ``units``, ``data`` and ``rate_hz``, the header ``t[,host_t][,seq],gyro1,...``, one row per sample
 (t to 1 ns, host_t to 1 us, gyros to 12 significant digits). ``.npz``: the arrays exactly.
-Files are written to a temporary name and renamed, so a reader never sees half a file. Live,
+Files are written through :mod:`vgyro_gui.io.outputs` (a temporary name renamed into place, so a
+reader never sees half a file; a stream written through). Live,
 crash-safe recording is :mod:`vgyro_gui.acquisition.recorder`'s job.
 """
 
@@ -21,8 +22,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from vgyro_gui.core.preprocess import normalize_data_type, normalize_units
 from vgyro_gui.errors import DataError
-from vgyro_gui.io.files import write_atomically
 from vgyro_gui.io.loader import SIDECAR_MARKER, sidecar_path
+from vgyro_gui.io.outputs import own_descriptor, write_output
 from vgyro_gui.io.readers import MISSING_NAN
 
 #: file extension -> delimiter (None: a NumPy .npz archive)
@@ -116,10 +117,7 @@ def write_recording(
         For inconsistent arrays or unusable column names.
     """
     target = Path(path)
-    suffix = target.suffix.lower()
-    if suffix not in FORMATS:
-        raise DataError(f"{target}: unknown recording format '{suffix}' (use {', '.join(FORMATS)})")
-    delimiter = FORMATS[suffix]
+    delimiter = recording_delimiter(target)
     values = np.asarray(gyros, dtype=np.float64)
     values = values.reshape(len(values), -1) if values.ndim == 1 else values
     if values.ndim != 2 or values.shape[1] == 0:
@@ -151,15 +149,30 @@ def write_recording(
         _atomic(target, lambda out: _write_npz(out, columns, values, gyro_names, meta, notes), binary=True)
     else:
         _atomic(target, lambda out: _write_text(out, delimiter, columns, values, gyro_names, meta, notes))
-    if sidecar is not None:
+    if sidecar is not None and own_descriptor(target) is None:  # stdout has no file beside it
         text = json.dumps({SIDECAR_MARKER: 1, **sidecar}, indent=1) + "\n"
         _atomic(sidecar_path(target), lambda out: out.write(text))
     return target
 
 
+def recording_delimiter(path: Path) -> str | None:
+    """The column delimiter of the recording format ``path``'s extension names (None: ``.npz``);
+    ``-`` (stdout) is CSV.
+
+    Raises
+    ------
+    DataError
+        For an extension that is not a recording format.
+    """
+    suffix = ".csv" if str(path) == "-" else path.suffix.lower()
+    if suffix not in FORMATS:
+        raise DataError(f"{path}: unknown recording format '{suffix}' (use {', '.join(FORMATS)})")
+    return FORMATS[suffix]
+
+
 def _atomic(target: Path, write: Any, binary: bool = False) -> None:
-    """Call ``write(file)`` on a temporary file beside ``target``, then rename it into place."""
-    write_atomically(target, write, binary=binary, what="recording")
+    """Call ``write(file)`` on the output ``target`` (:func:`~vgyro_gui.io.outputs.write_output`)."""
+    write_output(target, write, binary=binary, what="recording")
 
 
 def _write_text(

@@ -21,7 +21,7 @@ from vgyro_gui.gui.fusion.comparison_table import COLUMNS as COMPARISON_COLUMNS
 from vgyro_gui.gui.fusion.comparison_table import comparison_rows
 from vgyro_gui.gui.fusion.results import arma_text, fmt, result_rows, setup_text
 from vgyro_gui.gui.widgets.allan_plot import export_ready
-from vgyro_gui.io.files import check_output, write_atomically
+from vgyro_gui.io.outputs import check_output, write_output
 from vgyro_gui.io.results import fusion_to_json
 
 #: width of the exported figures, pixels
@@ -127,12 +127,12 @@ def export_run(path: str | Path, r: FusionResult, figures: Sequence[tuple[str, o
     check_output(path, force=True, inputs=(None if source == "live data" else source,), option="export file")
     if suffix == ".json":
         text = json.dumps(run_to_json(r), indent=1)
-        write_atomically(path, lambda handle: handle.write(text), what="export")
+        write_output(path, lambda handle: handle.write(text), what="export")
     elif suffix == ".csv":
         rows = table_rows(r)
-        write_atomically(
+        write_output(
             path, lambda handle: csv.writer(handle, lineterminator="\r\n").writerows(rows), what="export"
         )
     else:
         text = report_html(r, [(title, figure_png(item)) for title, item in figures], source)
-        write_atomically(path, lambda handle: handle.write(text), what="export")
+        write_output(path, lambda handle: handle.write(text), what="export")
