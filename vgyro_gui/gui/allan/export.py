@@ -12,12 +12,13 @@ from __future__ import annotations
 from pathlib import Path
 
 from pyqtgraph import exporters
-from PySide6.QtCore import QRectF, QSettings
+from PySide6.QtCore import QBuffer, QByteArray, QIODevice, QRectF, QSettings
 from PySide6.QtGui import QColor, QPainter
 from PySide6.QtSvg import QSvgGenerator
 
 from vgyro_gui.errors import DataError
 from vgyro_gui.gui.widgets.allan_plot import export_ready
+from vgyro_gui.io.outputs import write_output
 from vgyro_gui.io.results import write_coefficients_csv, write_coefficients_json
 
 CURVE_SUFFIX = ".allan.csv"
@@ -55,8 +56,8 @@ def remember_export_folder(path: str | Path) -> None:
     QSettings().setValue(EXPORT_FOLDER_KEY, str(Path(path).resolve().parent))
 
 
-def _export_svg(item, path: str | Path) -> None:
-    """Render ``item``'s part of its scene into an SVG drawing.
+def _svg_bytes(item) -> bytes:
+    """Render ``item``'s part of its scene into an SVG drawing, its bytes.
 
     Qt's own generator, not pyqtgraph's ``SVGExporter``: pyqtgraph 0.14's exporter fails on the
     closed paths the confidence bands make (``ValueError`` in ``correctCoordinates``, pyqtgraph
@@ -64,7 +65,10 @@ def _export_svg(item, path: str | Path) -> None:
     """
     source = item.sceneBoundingRect()
     generator = QSvgGenerator()
-    generator.setFileName(str(path))
+    data = QByteArray()
+    buffer = QBuffer(data)
+    buffer.open(QIODevice.WriteOnly)
+    generator.setOutputDevice(buffer)
     generator.setSize(source.size().toSize())
     generator.setViewBox(QRectF(0, 0, source.width(), source.height()))
     generator.setTitle("vgyro Allan deviation")
@@ -74,8 +78,18 @@ def _export_svg(item, path: str | Path) -> None:
         item.scene().render(painter, QRectF(0, 0, source.width(), source.height()), source)
     finally:
         painter.end()
-    if not Path(path).is_file():
-        raise OSError(f"the SVG generator wrote nothing to {path}")
+    buffer.close()
+    return bytes(data.data())
+
+
+def _png_bytes(image) -> bytes:
+    """A QImage as PNG bytes."""
+    data = QByteArray()
+    buffer = QBuffer(data)
+    buffer.open(QIODevice.WriteOnly)
+    image.save(buffer, "PNG")
+    buffer.close()
+    return bytes(data.data())
 
 
 def export_plot(item, path: str | Path, width_px: int = 1600) -> None:
@@ -85,14 +99,15 @@ def export_plot(item, path: str | Path, width_px: int = 1600) -> None:
         raise DataError(f"{path}: a plot is saved as .png or .svg, not {suffix or 'no suffix'}")
     with export_ready(item.scene()):  # no crosshair in the file
         if suffix == ".svg":
-            _export_svg(item, path)
+            data = _svg_bytes(item)
         else:
             exporter = exporters.ImageExporter(item)
             exporter.parameters()["width"] = width_px
             exporter.parameters()["background"] = QColor("white")
-            exporter.export(str(path))
-    if not Path(path).is_file():
-        raise OSError(f"the image could not be saved to {path}")
+            data = _png_bytes(exporter.export(toBytes=True))
+    if not data:
+        raise OSError(f"the image could not be made for {path}")
+    write_output(path, lambda stream: stream.write(data), binary=True, what="plot")  # io.outputs' policy
 
 
 def export_file(path: str | Path, tab):
