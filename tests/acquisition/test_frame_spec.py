@@ -101,9 +101,9 @@ def test_a_malformed_description_is_a_data_error_naming_the_file_and_the_key(tmp
 
 
 def test_unreadable_and_json_errors_name_the_file(tmp_path):
-    with pytest.raises(DataError, match="missing.toml: cannot read"):
+    with pytest.raises(DataError, match="missing.toml: no such file"):
         load_frame_spec(tmp_path / "missing.toml")
-    with pytest.raises(DataError, match=r"bad.json: not a valid json"):
+    with pytest.raises(DataError, match=r"bad.json line 1 column 2: not JSON"):
         load_frame_spec(write(tmp_path, "{", "bad.json"))
     with pytest.raises(DataError, match=r"list.json: a frame description is a table"):
         load_frame_spec(write(tmp_path, "[]", "list.json"))

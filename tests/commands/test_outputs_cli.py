@@ -69,7 +69,9 @@ def test_record_on_a_device_node_is_refused_and_the_node_kept(tmp_path, capsys):
     node = tmp_path / "ptmx-like"
     os.mknod(node, stat.S_IFCHR | 0o666, os.makedev(1, 3))
     for args in (["-o", str(node)], ["-o", str(node), "--force"]):
-        code, err = run_cli_output(["record", "--port", str(tmp_path / "none"), "--seconds", "1", *args], capsys)
+        code, err = run_cli_output(
+            ["record", "--port", str(tmp_path / "none"), "--seconds", "1", *args], capsys
+        )
         assert code == 2 and "a recording is written to a regular file" in err
     assert stat.S_ISCHR(os.stat(node).st_mode)
     sidecar_node = tmp_path / "r.csv.json"

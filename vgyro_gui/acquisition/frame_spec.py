@@ -14,20 +14,18 @@ sample board's description is ``resources/frames/mimu4444.toml``.
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import tomllib
-
 from vgyro_gui.acquisition.checksums import CHECKSUMS
 from vgyro_gui.acquisition.protocol_common import RATE_UNITS
 from vgyro_gui.assets import resource_path
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.column_roles import AUX_UNIT_FACTORS
+from vgyro_gui.io.files import read_document
 
 #: binary field types -> (numpy/struct code, bytes, integer)
 TYPES: dict[str, tuple[str, int, bool]] = {
@@ -46,6 +44,11 @@ AUX_ROLES = ("acc", "temp", "mag")
 SHIPPED_FOLDER = "frames"
 #: column names the recorder writes itself
 RESERVED = ("t", "host_t", "seq")
+#: the most fields a frame may have, ``repeat`` groups unrolled (a 64-IMU array with 9 channels each,
+#: a counter and a time stamp has under 600); refused before the unrolling allocates them
+MAX_FIELDS = 4096
+#: the largest description file read, bytes (the shipped ones are under 5 kB)
+MAX_BYTES = 1024 * 1024
 _TOP_KEYS = {
     "name",
     "kind",
@@ -204,18 +207,8 @@ def load_frame_spec(path: str | Path) -> FrameSpec:
         The file cannot be read or parsed, or the description is malformed or inconsistent: the
         message names the file and the key.
     """
-    path = Path(path)
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise DataError(f"{path}: cannot read the frame description: {exc.strerror or exc}") from None
-    try:
-        text = raw.decode("utf-8-sig")
-        data = json.loads(text) if path.suffix.lower() == ".json" else tomllib.loads(text)
-    except (UnicodeDecodeError, json.JSONDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise DataError(
-            f"{path}: not a valid {path.suffix.lstrip('.') or 'TOML'} frame description: {exc}"
-        ) from None
+    path = Path(path)  # bounded: size, depth, values; a FIFO or a device refused (io.files)
+    data = read_document(path, "frame description", max_bytes=MAX_BYTES, max_values=MAX_FIELDS * 16)
     return parse_frame_spec(data, str(path))
 
 
@@ -276,12 +269,18 @@ def _expand(ctx: _Context, entries: Any, key: str) -> list[tuple[str, Mapping[st
             if not isinstance(count, int) or isinstance(count, bool) or not 1 <= count <= 1024:
                 raise ctx.error(f"{where}.repeat", f"{count!r} is not a whole number of repeats in 1..1024")
             inner = _expand(ctx, entry.get("fields"), f"{where}.fields")
+            if len(out) + count * len(inner) > MAX_FIELDS:  # before the unrolling allocates them
+                raise ctx.error(
+                    f"{where}.repeat", f"{count} x {len(inner)} fields: a frame has at most {MAX_FIELDS}"
+                )
             for n in range(1, count + 1):
                 for inner_where, field in inner:
                     name = str(field.get("name", ""))
                     out.append((inner_where, {**field, "name": name.replace("{i}", str(n))}))
         else:
             out.append((where, entry))
+        if len(out) > MAX_FIELDS:
+            raise ctx.error(where, f"more than {MAX_FIELDS} fields in a frame")
     return out
 
 
@@ -352,9 +351,9 @@ def _role_options(
         unsigned = bits is not None and ftype.startswith("u")
         wrap = entry.get("wrap", 2**bits if unsigned else (65536 if bits is None and role == "seq" else None))
         if wrap is not None:
-            limit = 2**bits if bits else 2**63
-            if not isinstance(wrap, int) or isinstance(wrap, bool) or not 2 <= wrap <= limit:
-                raise ctx.error(f"{where}.wrap", f"{wrap!r} is not a whole number in 2..{limit}")
+            limit, low = 2**bits if bits else 2**63, 3 if role == "seq" else 2  # 2 values: no gap to see
+            if not isinstance(wrap, int) or isinstance(wrap, bool) or not low <= wrap <= limit:
+                raise ctx.error(f"{where}.wrap", f"{wrap!r} is not a whole number in {low}..{limit}")
         if role == "seq" and wrap is None:
             raise ctx.error(f"{where}.wrap", "a signed counter needs its wrap (e.g. 32768)")
         options["wrap"] = wrap

@@ -10,9 +10,11 @@ Every file vgyro reads (recordings, ``--params`` documents, sessions, sidecars) 
   :func:`open_bounded` is the same check for a reader that takes the open file (the ``.npz``
   reader: its arrays are read from the file, not from a copy of it). The file is opened with
   ``O_NONBLOCK`` so that a FIFO swapped in after the check cannot hang it.
-- :func:`read_json` accepts a UTF-8 byte-order mark, and refuses documents larger than
-  :data:`JSON_MAX_BYTES` or nested deeper than :data:`JSON_MAX_DEPTH` (Python's parser would
-  otherwise die of a ``RecursionError`` on 100,000 brackets).
+- :func:`read_json` and :func:`read_toml` (:func:`read_document` picks by suffix) accept a UTF-8
+  byte-order mark, and refuse documents larger than :data:`JSON_MAX_BYTES` (or the caller's limit),
+  nested deeper than :data:`JSON_MAX_DEPTH` (Python's parsers would otherwise die of a
+  ``RecursionError`` on 100,000 brackets) or holding more than :data:`DOCUMENT_MAX_VALUES` values
+  (:func:`check_shape`, which names the key where the limit was passed).
 - :func:`open_regular` opens a regular file without blocking, for readers that stream
   (:mod:`.csv_stream`); :func:`available_memory` is what they may fill (``MemAvailable``, and the
   room under ``ulimit -v`` or a cgroup limit).
@@ -35,6 +37,7 @@ from pathlib import Path
 from typing import Any, BinaryIO
 
 import numpy as np
+import tomllib
 
 from vgyro_gui.errors import DataError
 
@@ -42,10 +45,17 @@ from vgyro_gui.errors import DataError
 JSON_MAX_BYTES = 64 * 1024 * 1024
 #: the deepest nesting of objects and lists accepted in a JSON document (vgyro writes 5 levels)
 JSON_MAX_DEPTH = 64
+#: the most values (numbers, strings, lists, tables) in a document: a sidecar of a day's recording with
+#: a gap every 10 s holds ~50,000; a session or an analysis with every curve far fewer
+DOCUMENT_MAX_VALUES = 2_000_000
 #: memory an .npz recording of S bytes may need while it is loaded, as a multiple of S (see module doc)
 LOAD_MEMORY_FACTOR = 8
 #: a JSON string, escapes included
 _STRING = re.compile(r'"(?:[^"\\]|\\.)*"', re.DOTALL)
+#: a TOML string (basic, literal, multi-line) or comment: brackets inside do not nest
+_TOML_QUOTED = re.compile(
+    r'"""(?:[^\\]|\\.)*?"""|\'\'\'.*?\'\'\'|"(?:[^"\\\n]|\\.)*"|\'[^\'\n]*\'|#[^\n]*', re.DOTALL
+)
 #: everything but brackets
 _NOT_BRACKET = re.compile(r"[^\[\]{}]+")
 #: memory assumed when the system does not say how much is available, bytes
@@ -247,12 +257,66 @@ def _depth(text: str) -> int:
     return int(np.cumsum(steps).max())
 
 
+def _decoded(path: str | os.PathLike[str], what: str, max_bytes: int) -> str:
+    """The UTF-8 text (a byte-order mark accepted) of the regular file ``path``, read bounded."""
+    data = read_bounded(path, max_bytes, what)
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        raise DataError(f"{path}: not a {what} file (not UTF-8 text)") from None
+
+
+def _key_text(key: object) -> str:
+    """A key for a message: a list index as ``[3]``, a table key as ``.name`` (long ones cut)."""
+    if isinstance(key, int):
+        return f"[{key}]"
+    text = str(key)
+    return "." + (text if len(text) <= 40 else text[:37] + "...")
+
+
+def check_shape(
+    document: Any,
+    source: str | os.PathLike[str],
+    what: str = "document",
+    *,
+    max_depth: int = JSON_MAX_DEPTH,
+    max_values: int = DOCUMENT_MAX_VALUES,
+) -> Any:
+    """``document`` (parsed JSON or TOML) if it is nested at most ``max_depth`` deep and holds at
+    most ``max_values`` values (containers included); walked without recursion.
+
+    Raises
+    ------
+    DataError
+        One line naming ``source`` and the key where a limit was passed (``fields[3].name``).
+    """
+    stack: list[tuple[Any, str, int]] = [(document, "", 0)]
+    count = 0
+    while stack:
+        value, where, depth = stack.pop()
+        count += 1
+        if count > max_values:
+            raise DataError(
+                f"{source}: {where.lstrip('.') or 'top'}: more than {max_values} values, not a {what}"
+            )
+        if depth > max_depth:
+            raise DataError(
+                f"{source}: {where.lstrip('.')}: nested more than {max_depth} levels deep, not a {what}"
+            )
+        if isinstance(value, dict):
+            stack.extend((item, where + _key_text(key), depth + 1) for key, item in value.items())
+        elif isinstance(value, list):
+            stack.extend((item, where + _key_text(index), depth + 1) for index, item in enumerate(value))
+    return document
+
+
 def read_json(
     path: str | os.PathLike[str],
     what: str = "JSON",
     *,
     max_bytes: int = JSON_MAX_BYTES,
     max_depth: int = JSON_MAX_DEPTH,
+    max_values: int = DOCUMENT_MAX_VALUES,
 ) -> Any:
     """The JSON document in the file ``path``, read with :func:`read_bounded` and checked.
 
@@ -262,14 +326,11 @@ def read_json(
     ------
     DataError
         One line naming the file: not a regular file, too large, not UTF-8, nested deeper than
-        ``max_depth``, or not JSON (with the line and column).
+        ``max_depth``, more than ``max_values`` values (:func:`check_shape`), or not JSON (with the
+        line and column).
     """
     name = str(path)
-    data = read_bounded(path, max_bytes, what)
-    try:
-        text = data.decode("utf-8-sig")
-    except UnicodeDecodeError:
-        raise DataError(f"{name}: not a {what} file (not UTF-8 text)") from None
+    text = _decoded(path, what, max_bytes)
     if _depth(text) > max_depth:
         raise DataError(f"{name}: nested more than {max_depth} levels deep, not a {what} file")
 
@@ -277,8 +338,51 @@ def read_json(
         raise ValueError(f"{constant} is not a JSON number")
 
     try:
-        return json.loads(text, parse_constant=refuse)
+        document = json.loads(text, parse_constant=refuse)
     except json.JSONDecodeError as exc:
         raise DataError(f"{name} line {exc.lineno} column {exc.colno}: not JSON: {exc.msg}") from None
     except (ValueError, RecursionError) as exc:
         raise DataError(f"{name}: not a {what} file ({exc})") from None
+    return check_shape(document, name, what, max_depth=max_depth, max_values=max_values)
+
+
+def read_toml(
+    path: str | os.PathLike[str],
+    what: str = "TOML",
+    *,
+    max_bytes: int = JSON_MAX_BYTES,
+    max_depth: int = JSON_MAX_DEPTH,
+    max_values: int = DOCUMENT_MAX_VALUES,
+) -> dict[str, Any]:
+    """The TOML document in the file ``path``, read with :func:`read_bounded` and checked as
+    :func:`read_json` does (``tomllib`` has no depth limit of its own: brackets are counted before
+    it parses, dotted keys after, by :func:`check_shape`).
+
+    Raises
+    ------
+    DataError
+        One line naming the file: as :func:`read_json`, or not TOML (with the parser's line and column).
+    """
+    name = str(path)
+    text = _decoded(path, what, max_bytes)
+    if _depth(_TOML_QUOTED.sub("", text)) > max_depth:
+        raise DataError(f"{name}: nested more than {max_depth} levels deep, not a {what} file")
+    try:
+        document = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise DataError(f"{name}: not a valid TOML {what}: {exc}") from None
+    except RecursionError:
+        raise DataError(f"{name}: nested too deep, not a {what} file") from None
+    return check_shape(document, name, what, max_depth=max_depth, max_values=max_values)
+
+
+def read_document(
+    path: str | os.PathLike[str],
+    what: str,
+    *,
+    max_bytes: int = JSON_MAX_BYTES,
+    max_values: int = DOCUMENT_MAX_VALUES,
+) -> Any:
+    """:func:`read_json` for a ``.json`` file, else :func:`read_toml`."""
+    reader = read_json if Path(path).suffix.lower() == ".json" else read_toml
+    return reader(path, what, max_bytes=max_bytes, max_values=max_values)

@@ -19,7 +19,6 @@ DEVELOPERS.md ("io.loader") has the details.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from collections.abc import Callable, Sequence
@@ -52,7 +51,7 @@ from vgyro_gui.io.clock import (
 )
 from vgyro_gui.io.column_roles import AUX_PREFIXES, AUX_UNIT_FACTORS, aux_factor, aux_unit, split_name
 from vgyro_gui.io.csv_stream import read_table
-from vgyro_gui.io.files import open_bounded, recording_byte_limit
+from vgyro_gui.io.files import open_bounded, read_json, recording_byte_limit
 from vgyro_gui.io.gaps import Gap, find_gaps, seq_positions
 from vgyro_gui.io.readers import (
     Sidecar,
@@ -252,9 +251,9 @@ def _find_sidecar(file: Path, source: Source) -> Sidecar | None:
 
 def _has_marker(path: Path) -> bool:
     """Whether ``path`` is a JSON object with the sidecar marker; anything else is quietly not a sidecar."""
-    try:
-        content = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, ValueError):
+    try:  # bounded: a FIFO or a device beside the recording is not read (io.files)
+        content = read_json(path, "sidecar")
+    except DataError:
         return False
     return isinstance(content, dict) and SIDECAR_MARKER in content
 
