@@ -64,6 +64,7 @@ from vgyro_gui.io.readers import (
     source_from_table,
 )
 from vgyro_gui.io.recording import Recording
+from vgyro_gui.io.shape_limits import check_grid, check_gyro_columns
 
 #: columns that are not gyros
 #: a vgyro sidecar's own key (value: the sidecar format version); a FILE.json is read only with it
@@ -383,6 +384,7 @@ def _build(
     kind = _parsed(where, normalize_data_type, value or "rate")
     scale_unit = _units_for(kind, unit, units_where or name)
     rows = len(source.gyros)
+    check_gyro_columns(len(source.names), name)
     needed = min_samples + (1 if kind == "angle" else 0)
     if rows < needed:
         raise DataError(f"{name}: {_count(rows, 'data row')}, the analysis needs at least {needed}")
@@ -392,6 +394,7 @@ def _build(
     if t is None:
         t = (np.arange(rows) if source.seq is None else seq_positions(source.seq)) / rate
     gaps = find_gaps(t, source.seq, 1.0 / rate)
+    check_grid(rows, gaps, rate, name, source.locate)  # a clock or counter jump: refused before any grid
     values = _in_deg_per_s(source.gyros, scale_unit)
     host_t, seq = source.host_t, source.seq
     if kind == "delta-angle":

@@ -40,6 +40,7 @@ from vgyro_gui.core.progress import Cancelled, ProgressCallback
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.gaps import find_gaps
 from vgyro_gui.io.loader import Recording
+from vgyro_gui.io.shape_limits import check_grid
 
 IMU_TYPE = "sensor_msgs/msg/Imu"
 """The message type read (``sensor_msgs/Imu`` in ROS 1; rosbags names both this way)."""
@@ -266,13 +267,15 @@ def read_bag(
             raise DataError(f"{path}: the sample rate must be a positive number of Hz, not {rate_hz!r}")
         if abs(measured / rate_hz - 1.0) > _RATE_TOLERANCE:
             warnings.append(f"{path}: the rate is {rate_hz:g} Hz as given, the stamps show {measured:g} Hz")
+    gaps = find_gaps(t)
+    check_grid(len(t), gaps, measured, str(path), lambda row: f"message {row + 1} of {topics[0]}")
     return Recording(
         path=path,
         t=t,
         gyros=np.hstack(gyros),
         names=tuple(names),
         rate_hz=float(rate_hz or measured),
-        gaps=find_gaps(t),
+        gaps=gaps,
         units="rad/s",
         data_type="rate",
         comments=(*(f"rostopic: {name}" for name in topics), f"first stamp: {stamps[0] * 1e-9:.9f} s"),
