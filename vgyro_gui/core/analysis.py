@@ -15,6 +15,7 @@ import numpy as np
 
 from vgyro_gui.core.allan.deviation import allan_deviation
 from vgyro_gui.core.correlation import PAPER_DETREND_ORDER, correlation_matrix
+from vgyro_gui.core.failures import computing
 from vgyro_gui.core.gridded import DataQuality, prepare
 from vgyro_gui.core.noise.fit import JointFit, RangeFit, fit_joint, fit_range
 from vgyro_gui.core.noise.segments import TauRange, suggest_segments
@@ -226,7 +227,10 @@ def analyze_recording(
             f"the noise analysis needs at least {MIN_SAMPLES}"
         )
     try:
-        result = analyze_array(prepared.data, prepared.recording.rate_hz, recording.names, settings, progress)
+        with computing("the noise analysis"):  # a failure of the fits: one line, not a traceback
+            result = analyze_array(
+                prepared.data, prepared.recording.rate_hz, recording.names, settings, progress
+            )
     except DataError as exc:
         if recording.path is None:
             raise
@@ -356,18 +360,19 @@ def fuse_input(
     from vgyro_gui.core.fusion.pipeline import FusionOptions, fuse
 
     try:
-        return fuse(
-            given.data,
-            given.rate_hz,
-            given.names,
-            FusionOptions() if options is None else options,
-            terms,
-            progress,
-            correlation=correlation,
-            computed_correlation=computed_correlation,
-            on_partial=on_partial,
-            on_rows=on_rows,
-        )
+        with computing("the fusion"):  # the Kalman filter's or the ARMA fit's failure: one line
+            return fuse(
+                given.data,
+                given.rate_hz,
+                given.names,
+                FusionOptions() if options is None else options,
+                terms,
+                progress,
+                correlation=correlation,
+                computed_correlation=computed_correlation,
+                on_partial=on_partial,
+                on_rows=on_rows,
+            )
     except DataError as exc:
         if given.path is None:
             raise
