@@ -1,12 +1,18 @@
-"""Shared by the fuzz tests: the in-process CLI runner that turns every warning into a failure, and
-hostile JSON documents (a valid document with one part replaced by anything JSON can hold: booleans,
-huge or tiny numbers, NaN, deep nesting, ragged lists, strings; or deleted; or behind a UTF-8 BOM)."""
+"""Shared by the fuzz tests: the in-process CLI runner that turns every warning into a failure and
+every run longer than :data:`HANG_S` into a hang, hostile JSON documents (a valid document with one
+part replaced by anything JSON can hold: booleans, huge or tiny numbers, NaN, deep nesting, ragged
+lists, strings; or deleted; or behind a UTF-8 BOM), and :data:`OUTCOMES`, the tally of every case
+run (ok, clean error, traceback, hang, data lost) that the reliability report quotes."""
 
 from __future__ import annotations
 
 import copy
 import json
+import signal
 import warnings
+from collections import Counter
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 import numpy as np
 from hypothesis import HealthCheck, settings
@@ -23,6 +29,53 @@ FUZZ = settings(
 )
 
 
+#: every fuzz case's outcome: "ok", "clean error", "traceback", "hang", "data lost"
+OUTCOMES: Counter[str] = Counter()
+#: a case that runs longer than this is a hang, s (the slowest fuzz case takes about 2 s)
+HANG_S = 60.0
+
+
+class Hang(BaseException):
+    """Raised in a case that ran longer than :data:`HANG_S` (a BaseException: no handler swallows it)."""
+
+
+@contextmanager
+def time_limit(seconds: float = HANG_S) -> Iterator[None]:
+    """Raise :class:`Hang` in the block when it runs longer than ``seconds`` (SIGALRM, main thread)."""
+
+    def expire(signum, frame):
+        raise Hang(f"ran longer than {seconds:g} s")
+
+    previous = signal.signal(signal.SIGALRM, expire)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+@contextmanager
+def tallied() -> Iterator[None]:
+    """Count the block's outcome in :data:`OUTCOMES`: a DataError is a clean error, any other
+    exception a traceback, :class:`Hang` a hang (all re-raised: the test fails)."""
+    from vgyro_gui.errors import VgyroError
+
+    try:
+        with time_limit():
+            yield
+    except VgyroError:
+        OUTCOMES["clean error"] += 1
+        raise
+    except Hang:
+        OUTCOMES["hang"] += 1
+        raise
+    except Exception:
+        OUTCOMES["traceback"] += 1
+        raise
+    OUTCOMES["ok"] += 1
+
+
 def run_cli(args: list[str], capsys) -> int:
     """``vgyro`` in process: exit 0, or 2 with one ``error:`` line; any warning raises instead."""
     return run_cli_output(args, capsys)[0]
@@ -30,11 +83,20 @@ def run_cli(args: list[str], capsys) -> int:
 
 def run_cli_output(args: list[str], capsys) -> tuple[int, str]:
     """:func:`run_cli`'s exit code, and what it wrote to stderr."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        with np.errstate(all="warn", under="ignore"):
-            code = main(args)
+    try:
+        with time_limit(), warnings.catch_warnings():
+            warnings.simplefilter("error")
+            with np.errstate(all="warn", under="ignore"):
+                code = main(args)
+    except Hang:
+        OUTCOMES["hang"] += 1
+        raise
+    except BaseException:
+        OUTCOMES["traceback"] += 1
+        raise
     out, err = capsys.readouterr()
+    clean = code == 0 or (code == 2 and err.startswith("error: ") and err.count("\n") == 1)
+    OUTCOMES[("ok" if code == 0 else "clean error") if clean else "traceback"] += 1
     assert code in (0, 2), err
     if code == 2:
         assert err.startswith("error: ") and err.count("\n") == 1, err

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from fuzzing import run_cli_output
 
-from tests.fuzzing import run_cli_output
 from vgyro_gui.core.failures import computing, numerical_failure
 from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, simulate_array
 from vgyro_gui.errors import DataError
@@ -14,10 +14,10 @@ from vgyro_gui.io.writer import write_recording
 
 
 def test_one_sensor_recorded_twice_is_one_line(tmp_path, capsys):
-    gyro = simulate_array(PAPER_PRESET[:1], 20000, 100.0, seed=1)
+    gyro = simulate_array(PAPER_PRESET[:1], 6000, 100.0, seed=1)
     twin = gyro + 1e-9 * np.random.default_rng(1).normal(size=gyro.shape)
     path = tmp_path / "twice.csv"
-    write_recording(path, np.arange(20000) / 100.0, np.hstack([gyro, gyro, twin]))
+    write_recording(path, np.arange(6000) / 100.0, np.hstack([gyro, gyro, twin]))
     code, err = run_cli_output(["fuse", str(path)], capsys)
     assert code == 2 and err.startswith(f"error: {path}: the fusion could not be computed: ")
     assert "one sensor recorded twice?" in err or "same noise" in err

@@ -10,8 +10,8 @@ import threading
 
 import numpy as np
 import pytest
+from fuzzing import run_cli_output
 
-from tests.fuzzing import run_cli_output
 from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, simulate_array
 from vgyro_gui.io.writer import write_recording
 
