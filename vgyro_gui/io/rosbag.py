@@ -88,7 +88,7 @@ def _chosen(path: Path, reader, topic: str | Sequence[str] | None) -> list[str]:
     if not imu:
         present = ", ".join(f"{n} ({i.msgtype})" for n, i in sorted(topics.items())) or "none"
         raise DataError(f"{path}: no sensor_msgs/Imu topic (the topics are: {present})")
-    wanted = imu if topic is None else [topic] if isinstance(topic, str) else list(topic)
+    wanted = imu if topic is None else [topic] if isinstance(topic, str) else list(dict.fromkeys(topic))
     for name in wanted:
         if name not in imu:
             kind = "is not in the bag"
