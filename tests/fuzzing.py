@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import copy
 import json
+import os
 import signal
 import warnings
 from collections import Counter
@@ -20,13 +21,20 @@ from hypothesis import strategies as st
 
 from vgyro_gui.cli import main
 
+#: VGYRO_FUZZ_SCALE=k runs k times the examples (a deeper sweep by hand; the suite runs 1)
+SCALE = max(1, int(os.environ.get("VGYRO_FUZZ_SCALE", "1")))
 #: the settings of every fuzz test (examples chosen per test to stay near 15 s)
 FUZZ = settings(
-    max_examples=20,
+    max_examples=20 * SCALE,
     deadline=None,
     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
     derandomize=True,
 )
+
+
+def fuzz_settings(examples: int) -> settings:
+    """:data:`FUZZ` with ``examples`` examples (times :data:`SCALE`)."""
+    return settings(FUZZ, max_examples=examples * SCALE)
 
 
 #: every fuzz case's outcome: "ok", "clean error", "traceback", "hang", "data lost"

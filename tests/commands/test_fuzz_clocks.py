@@ -6,13 +6,13 @@ that jump by up to 2^62, and files wider than the gyro limit. Each run ends in a
 from __future__ import annotations
 
 import numpy as np
-from fuzzing import FUZZ, run_cli_output
-from hypothesis import given, settings
+from fuzzing import fuzz_settings, run_cli_output
+from hypothesis import given
 from hypothesis import strategies as st
 
 from vgyro_gui.io.shape_limits import MAX_GYROS
 
-FUZZ_CLOCKS = settings(FUZZ, max_examples=8)  # analyses of about a second each
+FUZZ_CLOCKS = fuzz_settings(8)  # analyses of about a second each
 JUMPS = [1.7e9, 2e6, 3000.0, 0.5, -5.0, 1e300]
 SEQ_JUMPS = [2**8, 2**16, 2**32 - 1, 2**40, 2**52, 2**62]
 

@@ -13,14 +13,14 @@ import stat
 
 import numpy as np
 import pytest
-from fuzzing import FUZZ, OUTCOMES, run_cli_output
-from hypothesis import given, settings
+from fuzzing import OUTCOMES, fuzz_settings, run_cli_output
+from hypothesis import given
 from hypothesis import strategies as st
 
 from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, simulate_array
 from vgyro_gui.io.writer import write_recording
 
-FUZZ_OUT = settings(FUZZ, max_examples=15)
+FUZZ_OUT = fuzz_settings(15)
 KINDS = ["new", "file", "link", "dangling", "directory", "input", "sidecar", "other-sidecar", "stdout"]
 KINDS += ["device"] if os.geteuid() == 0 else []
 

@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import json
 
-from fuzzing import FUZZ, ODD_NUMBERS, hostile_text, tallied
-from hypothesis import given, settings
+from fuzzing import FUZZ, ODD_NUMBERS, fuzz_settings, hostile_text, tallied
+from hypothesis import given
 from hypothesis import strategies as st
 
 from vgyro_gui.acquisition.frame_spec import load_frame_spec
@@ -16,7 +16,7 @@ from vgyro_gui.errors import DataError
 from vgyro_gui.io.results import read_analysis
 from vgyro_gui.io.session import load_session
 
-FUZZ_DOCS = settings(FUZZ, max_examples=40)
+FUZZ_DOCS = fuzz_settings(40)
 
 VALID_JSON = {
     "name": "board",
