@@ -62,7 +62,8 @@ _NOT_BRACKET = re.compile(r"[^\[\]{}]+")
 _FALLBACK_AVAILABLE = 2 * 1024**3
 
 
-def _kind(mode: int) -> str:
+def kind_of(mode: int) -> str:
+    """What a file that is not regular is, for messages (``'a FIFO (named pipe)'``...)."""
     if stat.S_ISFIFO(mode):
         return "a FIFO (named pipe)"
     if stat.S_ISCHR(mode):
@@ -108,7 +109,7 @@ def check_readable(
         if bag_ok and is_ros2_bag(Path(path)):
             return info
         raise DataError(f"{name}: is a directory, not a {what} file")
-    raise DataError(f"{name}: is {_kind(info.st_mode)}, not a {what} file (only regular files are read)")
+    raise DataError(f"{name}: is {kind_of(info.st_mode)}, not a {what} file (only regular files are read)")
 
 
 def megabytes(size: int) -> str:

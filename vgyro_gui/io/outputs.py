@@ -33,6 +33,7 @@ from types import TracebackType
 from typing import IO, Any
 
 from vgyro_gui.errors import DataError
+from vgyro_gui.io.files import kind_of
 
 #: what :func:`output_kind` returns
 NEW, FILE, STREAM = "new", "file", "stream"
@@ -40,16 +41,6 @@ NEW, FILE, STREAM = "new", "file", "stream"
 _MAX_LINKS = 40
 #: a path naming a descriptor of a process: /proc/self/fd/N, /proc/PID/fd/N, /dev/fd/N
 _DESCRIPTOR = re.compile(r"^/(?:proc/(self|\d+)|dev)/fd/(\d+)$")
-
-
-def _kind_name(mode: int) -> str:
-    if stat.S_ISDIR(mode):
-        return "a directory"
-    if stat.S_ISBLK(mode):
-        return "a block device"
-    if stat.S_ISSOCK(mode):
-        return "a socket"
-    return "a special file"
 
 
 def own_descriptor(target: str | os.PathLike[str]) -> int | None:
@@ -92,7 +83,7 @@ def output_kind(target: str | os.PathLike[str], option: str = "--output") -> str
         return STREAM
     if stat.S_ISDIR(info.st_mode):
         raise DataError(f"{target}: is a directory; {option} names the file to write")
-    raise DataError(f"{target}: is {_kind_name(info.st_mode)}, which vgyro does not write to")
+    raise DataError(f"{target}: is {kind_of(info.st_mode)}, which vgyro does not write to")
 
 
 def same_file(first: str | os.PathLike[str], second: str | os.PathLike[str]) -> bool:

@@ -18,6 +18,7 @@ from PySide6.QtSvg import QSvgGenerator
 
 from vgyro_gui.errors import DataError
 from vgyro_gui.gui.widgets.allan_plot import export_ready
+from vgyro_gui.gui.widgets.image_bytes import png_bytes
 from vgyro_gui.io.outputs import write_output
 from vgyro_gui.io.results import write_coefficients_csv, write_coefficients_json
 
@@ -82,16 +83,6 @@ def _svg_bytes(item) -> bytes:
     return bytes(data.data())
 
 
-def _png_bytes(image) -> bytes:
-    """A QImage as PNG bytes."""
-    data = QByteArray()
-    buffer = QBuffer(data)
-    buffer.open(QIODevice.WriteOnly)
-    image.save(buffer, "PNG")
-    buffer.close()
-    return bytes(data.data())
-
-
 def export_plot(item, path: str | Path, width_px: int = 1600) -> None:
     """Save a pyqtgraph item (a plot or a whole layout) as PNG (``width_px`` wide) or SVG, by suffix."""
     suffix = Path(path).suffix.lower()
@@ -104,7 +95,7 @@ def export_plot(item, path: str | Path, width_px: int = 1600) -> None:
             exporter = exporters.ImageExporter(item)
             exporter.parameters()["width"] = width_px
             exporter.parameters()["background"] = QColor("white")
-            data = _png_bytes(exporter.export(toBytes=True))
+            data = png_bytes(exporter.export(toBytes=True))
     if not data:
         raise OSError(f"the image could not be made for {path}")
     write_output(path, lambda stream: stream.write(data), binary=True, what="plot")  # io.outputs' policy

@@ -12,7 +12,6 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from pyqtgraph.exporters import ImageExporter
-from PySide6.QtCore import QBuffer, QByteArray, QIODevice
 
 from vgyro_gui import __version__
 from vgyro_gui.core.fusion.pipeline import FusionResult
@@ -21,6 +20,7 @@ from vgyro_gui.gui.fusion.comparison_table import COLUMNS as COMPARISON_COLUMNS
 from vgyro_gui.gui.fusion.comparison_table import comparison_rows
 from vgyro_gui.gui.fusion.results import arma_text, fmt, result_rows, setup_text
 from vgyro_gui.gui.widgets.allan_plot import export_ready
+from vgyro_gui.gui.widgets.image_bytes import png_bytes
 from vgyro_gui.io.outputs import check_output, write_output
 from vgyro_gui.io.results import fusion_to_json
 
@@ -64,12 +64,7 @@ def figure_png(item: object, width: int = FIGURE_WIDTH) -> bytes:
     exporter.parameters()["width"] = width
     with export_ready(item.scene()):
         image = exporter.export(toBytes=True)
-    data = QByteArray()
-    buffer = QBuffer(data)
-    buffer.open(QIODevice.WriteOnly)
-    image.save(buffer, "PNG")
-    buffer.close()
-    return bytes(data.data())
+    return png_bytes(image)
 
 
 def report_html(r: FusionResult, figures: Sequence[tuple[str, bytes]], source: str) -> str:
