@@ -97,14 +97,13 @@ def test_outputs_never_lose_data(tmp_path_factory, recording, capsys, kind, opti
             args += ["--accel-noise-density", "1e-3", "--accel-random-walk", "1e-4"]
     code, err = run_cli_output([*args, *(["--force"] if force else [])], capsys)
     written = {os.path.basename(final)} if final is not None else set()
+    inputs = {"REC.csv", "REC.csv.json", "REC.json"} if option != "simulate" else set()  # simulate reads none
     try:
-        assert_nothing_lost(
-            before, snapshot(folder), written - {"REC.csv", "REC.csv.json", "REC.json"}, force
-        )
+        assert_nothing_lost(before, snapshot(folder), written - inputs, force)
     except AssertionError:
         OUTCOMES["data lost"] += 1
         raise
-    if kind in ("input", "sidecar", "other-sidecar", "directory"):
+    if (kind in ("input", "sidecar", "other-sidecar") and inputs) or kind == "directory":
         assert code == 2, (kind, option)
     if kind == "file" and not force:
         assert code == 2 and "use --force" in err

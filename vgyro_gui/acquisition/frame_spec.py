@@ -236,7 +236,8 @@ class _Context:
         self.source = source
 
     def error(self, key: str, problem: str) -> DataError:
-        return DataError(f"{self.source}: {key + ': ' if key else ''}{problem}")
+        message = f"{self.source}: {key + ': ' if key else ''}{problem}"
+        return DataError(message.replace("\r", "\\r").replace("\n", "\\n"))  # one line, whatever the keys
 
     def unknown_keys(self, table: Mapping[str, Any], allowed: set[str], where: str) -> None:
         for key in table:
