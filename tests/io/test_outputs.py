@@ -193,3 +193,25 @@ def test_a_recording_and_its_sidecar_to_stdout(capsysbinary):
     write_recording("-", np.arange(2) / 10.0, np.zeros((2, 1)), sidecar={"note": 1})
     out = capsysbinary.readouterr().out.decode()
     assert out.startswith("# vgyro recording") and out.endswith("0.100000000,0\n")
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".npz"])
+def test_a_streamed_recording_goes_through_a_fifo(tmp_path, suffix):
+    import io
+
+    from vgyro_gui.io.recording_stream import RecordingStream
+
+    fifo = tmp_path / f"fused{suffix}"
+    os.mkfifo(fifo)
+    got: list[bytes] = []
+    reader = read_fifo(fifo, got)
+    stream = RecordingStream(fifo, ["gyro1", "VG1"], ["fused"], 100.0)
+    stream.write(np.arange(3) / 100.0, np.ones((3, 2)))
+    stream.close()
+    reader.join(5)
+    assert stat.S_ISFIFO(os.stat(fifo).st_mode) and sorted(p.name for p in tmp_path.iterdir()) == [fifo.name]
+    if suffix == ".csv":
+        assert got[0].decode().splitlines()[-1] == "0.020000000,1,1"
+    else:
+        with np.load(io.BytesIO(got[0])) as archive:
+            assert archive["gyros"].shape == (3, 2) and list(archive["t"]) == [0.0, 0.01, 0.02]
