@@ -126,7 +126,7 @@ def test_toml_and_json_readers_refuse_what_the_parsers_would_die_on(tmp_path):
     path.write_text('a = "[[[[[[[[" # ' + "[" * 100 + "\nb = [[1], [2]]\n")
     assert read_toml(path) == {"a": "[[[[[[[[", "b": [[1], [2]]}  # brackets in strings do not nest
     path.write_text("this is = = not toml")
-    with pytest.raises(DataError, match="not a valid TOML"):
+    with pytest.raises(DataError, match="not a valid toml"):
         read_toml(path)
     big = tmp_path / "many.json"
     big.write_text(json.dumps([0] * 30))

@@ -371,7 +371,8 @@ def read_toml(
     try:
         document = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise DataError(f"{name}: not a valid TOML {what}: {exc}") from None
+        label = Path(path).suffix.lstrip(".") or "TOML"  # "not a valid toml frame description", as before
+        raise DataError(f"{name}: not a valid {label} {what}: {exc}") from None
     except RecursionError:
         raise DataError(f"{name}: nested too deep, not a {what} file") from None
     return check_shape(document, name, what, max_depth=max_depth, max_values=max_values)
