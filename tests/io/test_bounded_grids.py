@@ -12,7 +12,7 @@ import pytest
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.gaps import Gap
 from vgyro_gui.io.loader import load_recording
-from vgyro_gui.io.shape_limits import GRID_EXTRA, GRID_FACTOR, MAX_GYROS, check_grid, grid_limit
+from vgyro_gui.io.shape_limits import GRID_EXTRA, GRID_FACTOR, MAX_COLUMNS, MAX_GYROS, check_grid, grid_limit
 
 
 def csv(path, header, rows):
@@ -70,3 +70,15 @@ def test_a_very_wide_file_is_refused_quickly(tmp_path):
     with pytest.raises(DataError, match=f"wide.csv: {MAX_GYROS + 1} gyro columns, more than the {MAX_GYROS}"):
         load_recording(path)
     assert time.perf_counter() - started < 10
+
+
+def test_twenty_thousand_columns_are_refused_at_the_header(tmp_path):
+    path = tmp_path / "wider.csv"
+    row = ",".join(["0.001"] * 20_000)
+    path.write_text("t," + ",".join(f"gyro{i}" for i in range(20_000)) + "\n")
+    with path.open("a") as out:
+        out.writelines(f"{k / 100:.2f},{row}\n" for k in range(300))
+    started = time.perf_counter()
+    with pytest.raises(DataError, match=f"wider.csv line 1: 20001 columns, more than the {MAX_COLUMNS}"):
+        load_recording(path)
+    assert time.perf_counter() - started < 3

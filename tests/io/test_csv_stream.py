@@ -56,11 +56,11 @@ def test_a_file_without_line_ends_is_refused_after_reading_1_mb(tmp_path):
 
 def test_a_line_of_just_under_1_mb_is_read(tmp_path):
     path = tmp_path / "wide.csv"
-    header = ",".join(f"g{i}" for i in range(100_000))
-    row = ",".join(["1.5"] * 100_000)  # 400 kB lines
+    header = ",".join(f"g{i}" for i in range(1000))  # more columns are refused at the header
+    row = ",".join(["1.5" + "0" * 996] * 1000)  # 1 MB lines of 1000 long cells
     path.write_text(f"{header}\n{row}\n{row}\n")
     table = read_table(path)
-    assert table.values.shape == (2, 100_000) and np.all(table.values == 1.5)
+    assert table.values.shape == (2, 1000) and np.all(table.values == 1.5)
 
 
 @st.composite

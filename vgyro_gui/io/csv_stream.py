@@ -41,6 +41,7 @@ from vgyro_gui.io.csv_parse import (
     sniff_delimiter,
 )
 from vgyro_gui.io.files import available_memory, megabytes, open_regular
+from vgyro_gui.io.shape_limits import check_columns
 
 #: bytes read at a time (a block's text, lines and rows cost a few times this; ~20 ms to parse)
 BLOCK_BYTES = 1 << 20
@@ -194,6 +195,7 @@ class _TableBuilder:
                 line, header = self.header
                 self.delimiter = sniff_delimiter(header, row)
                 self.names = header_names(header, self.delimiter, self.name, line)
+                check_columns(len(self.names), self.name, line)  # before any row is parsed
                 self.decimal_comma = self.delimiter != "," and "," in row
                 return offset
             if row.strip():

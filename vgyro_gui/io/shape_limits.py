@@ -21,6 +21,9 @@ that of the file's columns).
 checks: 0.1-0.4 s each on a short file, measured) and the fusion's Kalman filter carries an n x n
 covariance: a file of 20,000 columns would run for hours. At most :data:`MAX_GYROS` gyro columns
 are read (a 64-IMU array's 192 axes fit); :func:`check_gyro_columns` refuses more in one line.
+A text file's header is refused before its rows are parsed when it has more than
+:data:`MAX_COLUMNS` columns (:func:`check_columns`): four per gyro (a 9-axis IMU brings 3.3 channels
+per gyro axis: acc, mag and temp) and ``t``, ``host_t``, ``seq``; 20,000 columns are refused at once.
 """
 
 from __future__ import annotations
@@ -32,6 +35,8 @@ from vgyro_gui.io.gaps import Gap
 
 #: the most gyro columns a recording may have (see the module docstring)
 MAX_GYROS = 256
+#: the most columns of a text recording (see the module docstring)
+MAX_COLUMNS = 4 * MAX_GYROS + 3
 #: the grid may have this many times the samples present ...
 GRID_FACTOR = 10
 #: ... plus this many slots
@@ -90,4 +95,13 @@ def check_gyro_columns(count: int, name: str) -> None:
         raise DataError(
             f"{name}: {count} gyro columns, more than the {MAX_GYROS} vgyro analyses in one run; "
             "split the file, or name the other columns acc*, temp* or mag* if they are not gyros"
+        )
+
+
+def check_columns(count: int, name: str, line: int) -> None:
+    """Refuse a header of more than :data:`MAX_COLUMNS` columns (one line naming the file and line)."""
+    if count > MAX_COLUMNS:
+        raise DataError(
+            f"{name} line {line}: {count} columns, more than the {MAX_COLUMNS} a recording of at most "
+            f"{MAX_GYROS} gyros may have; split the file"
         )
