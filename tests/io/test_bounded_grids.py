@@ -82,3 +82,12 @@ def test_twenty_thousand_columns_are_refused_at_the_header(tmp_path):
     with pytest.raises(DataError, match=f"wider.csv line 1: 20001 columns, more than the {MAX_COLUMNS}"):
         load_recording(path)
     assert time.perf_counter() - started < 3
+
+
+def test_a_fusion_of_more_gyros_than_the_filter_handles_is_refused_at_once():
+    from vgyro_gui.core.fusion.pipeline import MAX_FUSED_GYROS, fuse
+
+    started = time.perf_counter()
+    with pytest.raises(DataError, match=f"fusion of {MAX_FUSED_GYROS + 1} gyros: at most {MAX_FUSED_GYROS}"):
+        fuse(np.zeros((100, MAX_FUSED_GYROS + 1)), 100.0)
+    assert time.perf_counter() - started < 1

@@ -81,6 +81,9 @@ __all__ = [
     "resolve_terms",
 ]
 
+#: the most gyros fused in one run: the Kalman filter's state and covariance grow with them and its
+#: work as their cube (3,000 samples, measured on 2 loaded cores: 16 gyros 41 s, 64 over 300 s)
+MAX_FUSED_GYROS = 32
 #: the stages' shares of the progress bar: noise terms, VG1, ARMA, VG2, the further outputs with every
 #: output's metrics, (the dynamic check to the end)
 _STAGES = (0.1, 0.3, 0.35, 0.5, 0.8)
@@ -471,6 +474,11 @@ def _checked(
     data = np.asarray(data, dtype=float)
     if data.ndim != 2 or data.shape[1] < 2:
         raise DataError(f"fusion needs at least 2 gyros, got data of shape {data.shape}")
+    if data.shape[1] > MAX_FUSED_GYROS:
+        raise DataError(
+            f"fusion of {data.shape[1]} gyros: at most {MAX_FUSED_GYROS} are fused in one run (the filter's "
+            "work grows as the cube of their number); fuse a subset"
+        )
     needed = samples_needed(options)
     if data.shape[0] < needed:
         raise DataError(
