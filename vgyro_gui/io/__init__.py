@@ -1,1 +1,2 @@
-"""Files: reading and validating recordings, the crash-safe recorder, sessions."""
+"""Files: reading and validating recordings (bounded by :mod:`.files` and :mod:`.shape_limits`),
+sessions and results; every file written goes through :mod:`.outputs`."""
