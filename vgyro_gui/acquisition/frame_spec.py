@@ -14,9 +14,7 @@ sample board's description is ``resources/frames/mimu4444.toml``.
 
 from __future__ import annotations
 
-import json
 import math
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -29,6 +27,7 @@ from vgyro_gui.core.array.board import Board
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.array_description import parse_imus
 from vgyro_gui.io.column_roles import AUX_UNIT_FACTORS
+from vgyro_gui.io.files import read_document
 
 #: binary field types -> (numpy/struct code, bytes, integer)
 TYPES: dict[str, tuple[str, int, bool]] = {
@@ -47,6 +46,11 @@ AUX_ROLES = ("acc", "temp", "mag")
 SHIPPED_FOLDER = "frames"
 #: column names the recorder writes itself
 RESERVED = ("t", "host_t", "seq")
+#: the most fields a frame may have, ``repeat`` groups unrolled (a 64-IMU array with 9 channels each,
+#: a counter and a time stamp has under 600); refused before the unrolling allocates them
+MAX_FIELDS = 4096
+#: the largest description file read, bytes (the shipped ones are under 5 kB)
+MAX_BYTES = 1024 * 1024
 _TOP_KEYS = {
     "name",
     "kind",
@@ -209,18 +213,8 @@ def load_frame_spec(path: str | Path) -> FrameSpec:
         The file cannot be read or parsed, or the description is malformed or inconsistent: the
         message names the file and the key.
     """
-    path = Path(path)
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise DataError(f"{path}: cannot read the frame description: {exc.strerror or exc}") from None
-    try:
-        text = raw.decode("utf-8-sig")
-        data = json.loads(text) if path.suffix.lower() == ".json" else tomllib.loads(text)
-    except (UnicodeDecodeError, json.JSONDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise DataError(
-            f"{path}: not a valid {path.suffix.lstrip('.') or 'TOML'} frame description: {exc}"
-        ) from None
+    path = Path(path)  # bounded: size, depth, values; a FIFO or a device refused (io.files)
+    data = read_document(path, "frame description", max_bytes=MAX_BYTES, max_values=MAX_FIELDS * 16)
     return parse_frame_spec(data, str(path))
 
 
@@ -256,7 +250,8 @@ class _Context:
         self.source = source
 
     def error(self, key: str, problem: str) -> DataError:
-        return DataError(f"{self.source}: {key + ': ' if key else ''}{problem}")
+        message = f"{self.source}: {key + ': ' if key else ''}{problem}"
+        return DataError(message.replace("\r", "\\r").replace("\n", "\\n"))  # one line, whatever the keys
 
     def unknown_keys(self, table: Mapping[str, Any], allowed: set[str], where: str) -> None:
         for key in table:
@@ -289,12 +284,18 @@ def _expand(ctx: _Context, entries: Any, key: str) -> list[tuple[str, Mapping[st
             if not isinstance(count, int) or isinstance(count, bool) or not 1 <= count <= 1024:
                 raise ctx.error(f"{where}.repeat", f"{count!r} is not a whole number of repeats in 1..1024")
             inner = _expand(ctx, entry.get("fields"), f"{where}.fields")
+            if len(out) + count * len(inner) > MAX_FIELDS:  # before the unrolling allocates them
+                raise ctx.error(
+                    f"{where}.repeat", f"{count} x {len(inner)} fields: a frame has at most {MAX_FIELDS}"
+                )
             for n in range(1, count + 1):
                 for inner_where, field in inner:
                     name = str(field.get("name", ""))
                     out.append((inner_where, {**field, "name": name.replace("{i}", str(n))}))
         else:
             out.append((where, entry))
+        if len(out) > MAX_FIELDS:
+            raise ctx.error(where, f"more than {MAX_FIELDS} fields in a frame")
     return out
 
 
@@ -365,9 +366,9 @@ def _role_options(
         unsigned = bits is not None and ftype.startswith("u")
         wrap = entry.get("wrap", 2**bits if unsigned else (65536 if bits is None and role == "seq" else None))
         if wrap is not None:
-            limit = 2**bits if bits else 2**63
-            if not isinstance(wrap, int) or isinstance(wrap, bool) or not 2 <= wrap <= limit:
-                raise ctx.error(f"{where}.wrap", f"{wrap!r} is not a whole number in 2..{limit}")
+            limit, low = 2**bits if bits else 2**63, 3 if role == "seq" else 2  # 2 values: no gap to see
+            if not isinstance(wrap, int) or isinstance(wrap, bool) or not low <= wrap <= limit:
+                raise ctx.error(f"{where}.wrap", f"{wrap!r} is not a whole number in {low}..{limit}")
         if role == "seq" and wrap is None:
             raise ctx.error(f"{where}.wrap", "a signed counter needs its wrap (e.g. 32768)")
         options["wrap"] = wrap

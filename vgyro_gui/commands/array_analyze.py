@@ -24,17 +24,14 @@ def add_array_options(p: argparse.ArgumentParser) -> None:
 
 def read_board(args: argparse.Namespace, recording):
     """The board of ``--array`` (None without it), read and matched with ``recording``'s gyros before
-    the analysis; ``--array-csv`` checked."""
+    the analysis (``--array-csv`` is checked with the command's other outputs)."""
     from vgyro_gui.errors import DataError
     from vgyro_gui.io.array_description import read_array_description
-    from vgyro_gui.io.files import check_output
 
     if args.array is None:
         if args.array_csv is not None:
             raise DataError("--array-csv needs --array DESC")
         return None
-    if args.array_csv is not None:
-        check_output(args.array_csv, force=True, inputs=(args.file, args.array), option="--array-csv")
     board = read_array_description(args.array)
     board.axes(tuple(recording.names), str(args.file))
     return board

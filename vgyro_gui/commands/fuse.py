@@ -25,7 +25,8 @@ from vgyro_gui.commands.data_quality import add_data_quality_options, reading_op
 from vgyro_gui.core.display_units import coefficient_unit, rate_scale
 from vgyro_gui.core.noise.terms import TERM_INFO
 from vgyro_gui.errors import DataError
-from vgyro_gui.io.files import check_output, check_readable
+from vgyro_gui.io.files import check_readable
+from vgyro_gui.io.outputs import check_outputs
 
 if TYPE_CHECKING:
     from vgyro_gui.core.fusion.pipeline import FusionResult
@@ -132,7 +133,9 @@ def _check_options(args: argparse.Namespace) -> None:
     if args.array is not None:
         check_readable(args.array, "array description")
     if args.output is not None:
-        check_output(args.output, force=args.force, inputs=(args.file, args.params, args.array))
+        check_outputs(
+            {"--output": args.output}, force=args.force, inputs=(args.file, args.params, args.array)
+        )
     if args.omega_std is not None and not 0 < args.omega_std <= MAX_OMEGA_STD:
         raise DataError(
             f"--omega-std {args.omega_std:g}: expected a number of deg/s above 0, up to {MAX_OMEGA_STD:g}"

@@ -14,7 +14,7 @@ import io
 from pathlib import Path
 
 from vgyro_gui.core.array.board import Board
-from vgyro_gui.io.files import write_atomically
+from vgyro_gui.io.outputs import write_output
 from vgyro_gui.io.results import fusion_to_json, numbers
 
 #: the columns of the array summary CSV
@@ -69,7 +69,7 @@ def write_summary_csv(path: str | Path, board: Board, summaries) -> Path:
             for imu, gyro, value in zip(board.imus, s.channels.labels, sp.values):
                 spread = (_cell(sp.minimum), _cell(sp.median), _cell(sp.maximum))
                 writer.writerow([s.axis, imu.name, gyro, sp.term, _cell(value), sp.unit, *spread])
-    return write_atomically(path, lambda stream: stream.write(text.getvalue()), what="array summary")
+    return write_output(path, lambda stream: stream.write(text.getvalue()), what="array summary")
 
 
 def _cell(value: float | None) -> str:

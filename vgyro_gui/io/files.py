@@ -10,9 +10,11 @@ Every file vgyro reads (recordings, ``--params`` documents, sessions, sidecars) 
   :func:`open_bounded` is the same check for a reader that takes the open file (the ``.npz``
   reader: its arrays are read from the file, not from a copy of it). The file is opened with
   ``O_NONBLOCK`` so that a FIFO swapped in after the check cannot hang it.
-- :func:`read_json` accepts a UTF-8 byte-order mark, and refuses documents larger than
-  :data:`JSON_MAX_BYTES` or nested deeper than :data:`JSON_MAX_DEPTH` (Python's parser would
-  otherwise die of a ``RecursionError`` on 100,000 brackets).
+- :func:`read_json` and :func:`read_toml` (:func:`read_document` picks by suffix) accept a UTF-8
+  byte-order mark, and refuse documents larger than :data:`JSON_MAX_BYTES` (or the caller's limit),
+  nested deeper than :data:`JSON_MAX_DEPTH` (Python's parsers would otherwise die of a
+  ``RecursionError`` on 100,000 brackets) or holding more than :data:`DOCUMENT_MAX_VALUES` values
+  (:func:`check_shape`, which names the key where the limit was passed).
 - :func:`open_regular` opens a regular file without blocking, for readers that stream
   (:mod:`.csv_stream`); :func:`available_memory` is what they may fill (``MemAvailable``, and the
   room under ``ulimit -v`` or a cgroup limit).
@@ -29,10 +31,11 @@ import json
 import os
 import re
 import stat
-from collections.abc import Callable, Iterator
+import tomllib
+from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import IO, Any, BinaryIO
+from typing import Any, BinaryIO
 
 import numpy as np
 
@@ -42,17 +45,25 @@ from vgyro_gui.errors import DataError
 JSON_MAX_BYTES = 64 * 1024 * 1024
 #: the deepest nesting of objects and lists accepted in a JSON document (vgyro writes 5 levels)
 JSON_MAX_DEPTH = 64
+#: the most values (numbers, strings, lists, tables) in a document: a sidecar of a day's recording with
+#: a gap every 10 s holds ~50,000; a session or an analysis with every curve far fewer
+DOCUMENT_MAX_VALUES = 2_000_000
 #: memory an .npz recording of S bytes may need while it is loaded, as a multiple of S (see module doc)
 LOAD_MEMORY_FACTOR = 8
 #: a JSON string, escapes included
 _STRING = re.compile(r'"(?:[^"\\]|\\.)*"', re.DOTALL)
+#: a TOML string (basic, literal, multi-line) or comment: brackets inside do not nest
+_TOML_QUOTED = re.compile(
+    r'"""(?:[^\\]|\\.)*?"""|\'\'\'.*?\'\'\'|"(?:[^"\\\n]|\\.)*"|\'[^\'\n]*\'|#[^\n]*', re.DOTALL
+)
 #: everything but brackets
 _NOT_BRACKET = re.compile(r"[^\[\]{}]+")
 #: memory assumed when the system does not say how much is available, bytes
 _FALLBACK_AVAILABLE = 2 * 1024**3
 
 
-def _kind(mode: int) -> str:
+def kind_of(mode: int) -> str:
+    """What a file that is not regular is, for messages (``'a FIFO (named pipe)'``...)."""
     if stat.S_ISFIFO(mode):
         return "a FIFO (named pipe)"
     if stat.S_ISCHR(mode):
@@ -98,7 +109,7 @@ def check_readable(
         if bag_ok and is_ros2_bag(Path(path)):
             return info
         raise DataError(f"{name}: is a directory, not a {what} file")
-    raise DataError(f"{name}: is {_kind(info.st_mode)}, not a {what} file (only regular files are read)")
+    raise DataError(f"{name}: is {kind_of(info.st_mode)}, not a {what} file (only regular files are read)")
 
 
 def megabytes(size: int) -> str:
@@ -247,12 +258,66 @@ def _depth(text: str) -> int:
     return int(np.cumsum(steps).max())
 
 
+def _decoded(path: str | os.PathLike[str], what: str, max_bytes: int) -> str:
+    """The UTF-8 text (a byte-order mark accepted) of the regular file ``path``, read bounded."""
+    data = read_bounded(path, max_bytes, what)
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        raise DataError(f"{path}: not a {what} file (not UTF-8 text)") from None
+
+
+def _key_text(key: object) -> str:
+    """A key for a message: a list index as ``[3]``, a table key as ``.name`` (long ones cut)."""
+    if isinstance(key, int):
+        return f"[{key}]"
+    text = str(key)
+    return "." + (text if len(text) <= 40 else text[:37] + "...")
+
+
+def check_shape(
+    document: Any,
+    source: str | os.PathLike[str],
+    what: str = "document",
+    *,
+    max_depth: int = JSON_MAX_DEPTH,
+    max_values: int = DOCUMENT_MAX_VALUES,
+) -> Any:
+    """``document`` (parsed JSON or TOML) if it is nested at most ``max_depth`` deep and holds at
+    most ``max_values`` values (containers included); walked without recursion.
+
+    Raises
+    ------
+    DataError
+        One line naming ``source`` and the key where a limit was passed (``fields[3].name``).
+    """
+    stack: list[tuple[Any, str, int]] = [(document, "", 0)]
+    count = 0
+    while stack:
+        value, where, depth = stack.pop()
+        count += 1
+        if count > max_values:
+            raise DataError(
+                f"{source}: {where.lstrip('.') or 'top'}: more than {max_values} values, not a {what}"
+            )
+        if depth > max_depth:
+            raise DataError(
+                f"{source}: {where.lstrip('.')}: nested more than {max_depth} levels deep, not a {what}"
+            )
+        if isinstance(value, dict):
+            stack.extend((item, where + _key_text(key), depth + 1) for key, item in value.items())
+        elif isinstance(value, list):
+            stack.extend((item, where + _key_text(index), depth + 1) for index, item in enumerate(value))
+    return document
+
+
 def read_json(
     path: str | os.PathLike[str],
     what: str = "JSON",
     *,
     max_bytes: int = JSON_MAX_BYTES,
     max_depth: int = JSON_MAX_DEPTH,
+    max_values: int = DOCUMENT_MAX_VALUES,
 ) -> Any:
     """The JSON document in the file ``path``, read with :func:`read_bounded` and checked.
 
@@ -262,14 +327,11 @@ def read_json(
     ------
     DataError
         One line naming the file: not a regular file, too large, not UTF-8, nested deeper than
-        ``max_depth``, or not JSON (with the line and column).
+        ``max_depth``, more than ``max_values`` values (:func:`check_shape`), or not JSON (with the
+        line and column).
     """
     name = str(path)
-    data = read_bounded(path, max_bytes, what)
-    try:
-        text = data.decode("utf-8-sig")
-    except UnicodeDecodeError:
-        raise DataError(f"{name}: not a {what} file (not UTF-8 text)") from None
+    text = _decoded(path, what, max_bytes)
     if _depth(text) > max_depth:
         raise DataError(f"{name}: nested more than {max_depth} levels deep, not a {what} file")
 
@@ -277,73 +339,52 @@ def read_json(
         raise ValueError(f"{constant} is not a JSON number")
 
     try:
-        return json.loads(text, parse_constant=refuse)
+        document = json.loads(text, parse_constant=refuse)
     except json.JSONDecodeError as exc:
         raise DataError(f"{name} line {exc.lineno} column {exc.colno}: not JSON: {exc.msg}") from None
     except (ValueError, RecursionError) as exc:
         raise DataError(f"{name}: not a {what} file ({exc})") from None
+    return check_shape(document, name, what, max_depth=max_depth, max_values=max_values)
 
 
-def same_file(first: str | os.PathLike[str], second: str | os.PathLike[str]) -> bool:
-    """Whether two paths name the same file (the same inode when both exist, else the same path)."""
-    try:
-        return os.path.samefile(first, second)
-    except OSError:
-        return Path(first).resolve() == Path(second).resolve()
-
-
-def check_output(
-    target: str | os.PathLike[str],
+def read_toml(
+    path: str | os.PathLike[str],
+    what: str = "TOML",
     *,
-    force: bool = False,
-    inputs: tuple[str | os.PathLike[str] | None, ...] = (),
-    option: str = "--output",
-) -> Path:
-    """``target`` if a command may write it: not one of its ``inputs``, not a directory, and not an
-    existing file unless ``force``.
+    max_bytes: int = JSON_MAX_BYTES,
+    max_depth: int = JSON_MAX_DEPTH,
+    max_values: int = DOCUMENT_MAX_VALUES,
+) -> dict[str, Any]:
+    """The TOML document in the file ``path``, read with :func:`read_bounded` and checked as
+    :func:`read_json` does (``tomllib`` has no depth limit of its own: brackets are counted before
+    it parses, dotted keys after, by :func:`check_shape`).
 
     Raises
     ------
     DataError
-        Naming the file and what to do instead.
+        One line naming the file: as :func:`read_json`, or not TOML (with the parser's line and column).
     """
-    path = Path(target)
-    for source in inputs:
-        if source is not None and same_file(path, source):
-            raise DataError(f"{path}: is this command's input; choose another {option}")
-    if path.is_dir():
-        raise DataError(f"{path}: is a directory; {option} names the file to write")
-    if (path.exists() or path.is_symlink()) and not force:
-        raise DataError(f"{path}: the file exists (use --force to overwrite it)")
-    return path
-
-
-def write_atomically(
-    target: str | os.PathLike[str],
-    write: Callable[[IO[Any]], object],
-    *,
-    binary: bool = False,
-    what: str = "file",
-) -> Path:
-    """Call ``write(stream)`` on a temporary file beside ``target``, fsync it and rename it into place.
-
-    A reader never sees half a file, and a failure (a full disk) leaves ``target`` as it was.
-
-    Raises
-    ------
-    DataError
-        Naming ``target`` and the reason, when it cannot be written.
-    """
-    path = Path(target)
-    temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    options: dict[str, Any] = {} if binary else {"encoding": "utf-8", "newline": "\n"}
+    name = str(path)
+    text = _decoded(path, what, max_bytes)
+    if _depth(_TOML_QUOTED.sub("", text)) > max_depth:
+        raise DataError(f"{name}: nested more than {max_depth} levels deep, not a {what} file")
     try:
-        with open(temporary, "wb" if binary else "w", **options) as stream:
-            write(stream)
-            stream.flush()
-            os.fsync(stream.fileno())
-        os.replace(temporary, path)
-    except OSError as exc:
-        temporary.unlink(missing_ok=True)
-        raise DataError(f"{path}: cannot write the {what}: {exc.strerror or exc}") from None
-    return path
+        document = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        label = Path(path).suffix.lstrip(".") or "TOML"  # "not a valid toml frame description", as before
+        raise DataError(f"{name}: not a valid {label} {what}: {exc}") from None
+    except RecursionError:
+        raise DataError(f"{name}: nested too deep, not a {what} file") from None
+    return check_shape(document, name, what, max_depth=max_depth, max_values=max_values)
+
+
+def read_document(
+    path: str | os.PathLike[str],
+    what: str,
+    *,
+    max_bytes: int = JSON_MAX_BYTES,
+    max_values: int = DOCUMENT_MAX_VALUES,
+) -> Any:
+    """:func:`read_json` for a ``.json`` file, else :func:`read_toml`."""
+    reader = read_json if Path(path).suffix.lower() == ".json" else read_toml
+    return reader(path, what, max_bytes=max_bytes, max_values=max_values)

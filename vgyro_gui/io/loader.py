@@ -19,7 +19,6 @@ DEVELOPERS.md ("io.loader") has the details.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from collections.abc import Callable, Sequence
@@ -52,7 +51,7 @@ from vgyro_gui.io.clock import (
 )
 from vgyro_gui.io.column_roles import AUX_PREFIXES, AUX_UNIT_FACTORS, aux_factor, aux_unit, split_name
 from vgyro_gui.io.csv_stream import read_table
-from vgyro_gui.io.files import open_bounded, recording_byte_limit
+from vgyro_gui.io.files import open_bounded, read_json, recording_byte_limit
 from vgyro_gui.io.gaps import find_gaps, seq_positions
 from vgyro_gui.io.readers import (
     Sidecar,
@@ -64,6 +63,7 @@ from vgyro_gui.io.readers import (
     read_sidecar,
     source_from_table,
 )
+from vgyro_gui.io.shape_limits import check_grid, check_gyro_columns
 
 #: columns that are not gyros
 #: a vgyro sidecar's own key (value: the sidecar format version); a FILE.json is read only with it
@@ -252,9 +252,9 @@ def _find_sidecar(file: Path, source: Source) -> Sidecar | None:
 
 def _has_marker(path: Path) -> bool:
     """Whether ``path`` is a JSON object with the sidecar marker; anything else is quietly not a sidecar."""
-    try:
-        content = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, ValueError):
+    try:  # bounded: a FIFO or a device beside the recording is not read (io.files)
+        content = read_json(path, "sidecar")
+    except DataError:
         return False
     return isinstance(content, dict) and SIDECAR_MARKER in content
 
@@ -384,6 +384,7 @@ def _build(
     kind = _parsed(where, normalize_data_type, value or "rate")
     scale_unit = _units_for(kind, unit, units_where or name)
     rows = len(source.gyros)
+    check_gyro_columns(len(source.names), name)
     needed = min_samples + (1 if kind == "angle" else 0)
     if rows < needed:
         raise DataError(f"{name}: {_count(rows, 'data row')}, the analysis needs at least {needed}")
@@ -393,6 +394,7 @@ def _build(
     if t is None:
         t = (np.arange(rows) if source.seq is None else seq_positions(source.seq)) / rate
     gaps = find_gaps(t, source.seq, 1.0 / rate)
+    check_grid(rows, gaps, rate, name, source.locate)  # a clock or counter jump: refused before any grid
     values = _in_deg_per_s(source.gyros, scale_unit)
     host_t, seq = source.host_t, source.seq
     if kind == "delta-angle":

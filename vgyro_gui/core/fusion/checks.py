@@ -18,6 +18,11 @@ from vgyro_gui.errors import DataError
 __all__ = ["check_distinct", "checked_correlation", "checked_input", "samples_needed"]
 
 
+#: the most gyros fused in one run: the Kalman filter's state and covariance grow with them and its
+#: work as their cube (3,000 samples, measured on 2 loaded cores: 16 gyros 41 s, 64 over 300 s)
+MAX_FUSED_GYROS = 32
+
+
 def _largest_order(options: FusionOptions) -> tuple[int, int]:
     """The largest ARMA order the options fit: the fixed one, or the largest one selection tries."""
     return options.arma_order if options.arma_selection == "fixed" else SELECTION_MAX_ORDER
@@ -72,6 +77,11 @@ def checked_input(
     data = np.asarray(data, dtype=float)
     if data.ndim != 2 or data.shape[1] < 2:
         raise DataError(f"fusion needs at least 2 gyros, got data of shape {data.shape}")
+    if data.shape[1] > MAX_FUSED_GYROS:
+        raise DataError(
+            f"fusion of {data.shape[1]} gyros: at most {MAX_FUSED_GYROS} are fused in one run (the filter's "
+            "work grows as the cube of their number); fuse a subset"
+        )
     needed = samples_needed(options)
     if data.shape[0] < needed:
         raise DataError(

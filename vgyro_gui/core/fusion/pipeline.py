@@ -24,7 +24,13 @@ from vgyro_gui.core.correlation import correlation_matrix
 from vgyro_gui.core.fusion.arma import ArmaFit, fit_arma, select_order
 from vgyro_gui.core.fusion.bandwidth import UnreachableBandwidth, omega_std_for_bandwidth
 from vgyro_gui.core.fusion.channels import KalmanChannel
-from vgyro_gui.core.fusion.checks import check_distinct, checked_correlation, checked_input, samples_needed
+from vgyro_gui.core.fusion.checks import (
+    MAX_FUSED_GYROS,
+    check_distinct,
+    checked_correlation,
+    checked_input,
+    samples_needed,
+)
 from vgyro_gui.core.fusion.comparison import Comparison
 from vgyro_gui.core.fusion.comparison_job import ComparisonJob, ComparisonOutputs, run_comparison_job
 from vgyro_gui.core.fusion.dynamic import DYNAMIC_MAX_SAMPLES, DynamicCheck, dynamic_check
@@ -80,6 +86,7 @@ __all__ = [
     "partial_blocks",
     "resolve_terms",
     "samples_needed",
+    "MAX_FUSED_GYROS",
     "tradeoff_sweep",
 ]
 

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from vgyro_gui.core.duplicates import check_distinct
+from vgyro_gui.core.failures import computing
 from vgyro_gui.core.fusion.options import MIN_SAMPLES, FusionOptions, FusionResult, PartialCallback
 from vgyro_gui.core.fusion.pipeline import RowsCallback, fuse
 from vgyro_gui.core.fusion.terms import GyroTermsUsed
@@ -124,18 +125,19 @@ def fuse_input(
     either is prefixed with the file's path."""
     try:
         check_distinct(given.data, given.names, given.at_rest)
-        return fuse(
-            given.data,
-            given.rate_hz,
-            given.names,
-            FusionOptions() if options is None else options,
-            terms,
-            progress,
-            correlation=correlation,
-            computed_correlation=computed_correlation,
-            on_partial=on_partial,
-            on_rows=on_rows,
-        )
+        with computing("the fusion"):  # the Kalman filter's or the ARMA fit's failure: one line
+            return fuse(
+                given.data,
+                given.rate_hz,
+                given.names,
+                FusionOptions() if options is None else options,
+                terms,
+                progress,
+                correlation=correlation,
+                computed_correlation=computed_correlation,
+                on_partial=on_partial,
+                on_rows=on_rows,
+            )
     except DataError as exc:
         if given.path is None:
             raise
