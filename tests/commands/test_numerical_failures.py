@@ -19,8 +19,9 @@ def test_one_sensor_recorded_twice_is_one_line(tmp_path, capsys):
     path = tmp_path / "twice.csv"
     write_recording(path, np.arange(6000) / 100.0, np.hstack([gyro, gyro, twin]))
     code, err = run_cli_output(["fuse", str(path)], capsys)
-    assert code == 2 and err.startswith(f"error: {path}: the fusion could not be computed: ")
-    assert "one sensor recorded twice?" in err or "same noise" in err
+    # refused before any filter runs (core.duplicates), in one line naming the pairs
+    assert code == 2 and err.startswith(f"error: {path}: gyro1 and gyro2") and err.count("\n") == 1
+    assert "recorded twice" in err
 
 
 @pytest.mark.parametrize(

@@ -32,7 +32,7 @@ def run_array(args: argparse.Namespace, given, board, options) -> int:
     ``core.array.board.Board``) with ``options`` (``FusionOptions``)."""
     import numpy as np
 
-    from vgyro_gui.commands.fuse import result_to_text
+    from vgyro_gui.commands.fusion_text import result_to_text
     from vgyro_gui.core.array.axis_map import AXES
     from vgyro_gui.core.array.fusion import fuse_board
     from vgyro_gui.io.array_results import board_fusion_to_json
