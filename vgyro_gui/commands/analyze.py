@@ -75,6 +75,7 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
         "the sensor's bandwidth left out)",
     )
     add_data_quality_options(p)
+    add_temp_compensate_option(p)
     p.add_argument("--json", action="store_true", help="print JSON instead of tables")
     add_display_units_option(p)
     p.add_argument(
@@ -112,6 +113,24 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
         help="--kalibr accelerometer_random_walk in m/s^3/sqrt(Hz) (default: from the acc* columns)",
     )
     p.set_defaults(run=run)
+
+
+def add_temp_compensate_option(p: argparse.ArgumentParser) -> None:
+    """``--temp-compensate`` (analyze and fuse)."""
+    p.add_argument(
+        "--temp-compensate",
+        action="store_true",
+        help="remove each gyro's fitted thermal drift (slope on the temp column, with its lag) before "
+        "the analysis; where the drift follows temperature it lowers K and R",
+    )
+
+
+def temp_channel_or_error(recording, path) -> None:
+    """A ``DataError`` naming ``path`` when ``--temp-compensate`` has no temperature column."""
+    from vgyro_gui.core.thermal import temperature_channel
+
+    if temperature_channel(recording) is None:
+        raise DataError(f"{path}: --temp-compensate: the file has no temperature column (temp...)")
 
 
 def add_display_units_option(p: argparse.ArgumentParser) -> None:
@@ -321,7 +340,10 @@ def run(args: argparse.Namespace) -> int:
         fit_tau_range=tau_range,
         segment=args.segment,
         despike=args.despike,
+        temp_compensate=args.temp_compensate,
     )
+    if args.temp_compensate:
+        temp_channel_or_error(recording, args.file)
     if args.kalibr:  # refuse before a long analysis
         _accelerometer_names(recording, args)
     result = analyze_recording(recording, settings)

@@ -18,7 +18,11 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from vgyro_gui.commands.analyze import add_display_units_option
+from vgyro_gui.commands.analyze import (
+    add_display_units_option,
+    add_temp_compensate_option,
+    temp_channel_or_error,
+)
 from vgyro_gui.commands.data_quality import add_data_quality_options, reading_options
 from vgyro_gui.core.display_units import coefficient_unit, rate_scale
 from vgyro_gui.errors import DataError
@@ -115,6 +119,7 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
     p.add_argument("--output", type=Path, metavar="FUSED.csv", help="write t, the gyros, VG1, VG2")
     p.add_argument("--force", action="store_true", help="overwrite an existing --output file")
     add_data_quality_options(p)
+    add_temp_compensate_option(p)
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     add_display_units_option(p)
     p.set_defaults(run=run)
@@ -151,6 +156,8 @@ def run(args: argparse.Namespace) -> int:
 
     rec = open_recording(args.file, topic=args.topic, min_samples=MIN_SAMPLES, **reading_options(args))
     given = fusion_input(rec, args.samples, segment=args.segment, despike=args.despike)
+    if args.temp_compensate:
+        given = _temp_compensated(given, rec, args)
     for warning in given.warnings:  # the loader's name their file already
         named = warning.startswith(f"{args.file}")
         sys.stderr.write(f"warning: {warning}\n" if named else f"warning: {args.file}: {warning}\n")
@@ -202,6 +209,20 @@ def run(args: argparse.Namespace) -> int:
     else:
         sys.stdout.write(result_to_text(result, args.display_units))
     return 0
+
+
+def _temp_compensated(given, rec, args):
+    """``given`` with each gyro's thermal model removed (``--temp-compensate``), said on stderr."""
+    import dataclasses
+
+    from vgyro_gui.core.gridded import prepare
+    from vgyro_gui.core.thermal import thermal_analysis
+
+    temp_channel_or_error(rec, args.file)
+    thermal = thermal_analysis(prepare(rec, args.segment, args.despike), rec.names, True)
+    for note in thermal.notes:
+        sys.stderr.write(f"note: {note}\n")
+    return dataclasses.replace(given, data=thermal.data[: given.samples])
 
 
 def result_to_text(result: FusionResult, units: str = "deg/s") -> str:

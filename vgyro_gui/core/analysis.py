@@ -9,7 +9,7 @@ cancelled (raise :class:`~vgyro_gui.core.progress.Cancelled` from the callback).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -20,6 +20,8 @@ from vgyro_gui.core.noise.fit import JointFit, RangeFit, fit_joint, fit_range
 from vgyro_gui.core.noise.segments import TauRange, suggest_segments
 from vgyro_gui.core.preprocess import detrend
 from vgyro_gui.core.progress import ProgressCallback, report, scaled
+from vgyro_gui.core.thermal import thermal_analysis
+from vgyro_gui.core.tones import find_tones
 from vgyro_gui.errors import DataError
 
 #: fewest samples a noise analysis accepts (a 10 s recording at 100 Hz has 1000)
@@ -45,6 +47,8 @@ class AnalysisSettings:
     segment : "all" (every sample, gaps as missing samples; the default) or "longest" (the longest
         gap-free segment only).
     despike : remove the spikes found as gaps (they are reported either way).
+    temp_compensate : remove each gyro's thermal model (a temperature channel's, see
+        :mod:`vgyro_gui.core.thermal`) before the noise analysis.
     """
 
     taus: str = "octave"
@@ -53,6 +57,7 @@ class AnalysisSettings:
     fit_tau_range: tuple[float, float] | None = None
     segment: str = "all"
     despike: bool = False
+    temp_compensate: bool = False
 
     def to_dict(self) -> dict[str, object]:
         """JSON-ready form."""
@@ -64,6 +69,7 @@ class AnalysisSettings:
             "fit_tau_range_s": None if self.fit_tau_range is None else list(self.fit_tau_range),
             "segment": self.segment,
             "despike": self.despike,
+            "temp_compensate": self.temp_compensate,
         }
 
 
@@ -80,6 +86,7 @@ class GyroAnalysis:
     range_fits: tuple[RangeFit, ...]
     octave: object = None
     notes: tuple[str, ...] = ()
+    thermal: object = None  # core.thermal.ThermalFit when the recording has a temperature channel
 
 
 @dataclass(frozen=True)
@@ -123,17 +130,18 @@ def analyze_gyro(
         else allan_deviation(x, rate_hz, taus, progress=scaled(progress, 0.45, 0.8))
     )
     report(progress, 0.8)
-    joint = fit_joint(octave, tau_range=fit_tau_range)
+    joint = fit_joint(octave, tau_range=fit_tau_range, tones=find_tones(x, rate_hz))
     report(progress, 0.95)
     segments = tuple(suggest_segments(allan, tau_min=None if joint.cut is None else joint.cut.tau_s))
     fits = tuple(fit_range(allan, s.term, s.tau_min, s.tau_max) for s in segments)
-    notes = [joint.cut.note(name)] if joint.cut is not None else []
+    notes = [joint.cut.note(name, joint.tones)] if joint.cut is not None else []
     if joint.output_filter.identified:
         tc = joint.output_filter
         notes.append(
             f"{name}: the sensor's output filter shapes the Allan deviation past the taus left out: the "
             f"model includes its tail, -3 N^2 Tc / (2 tau^2), with Tc = {tc.value:.3g} ± {tc.sigma:.2g} s"
         )
+    notes += joint.tone_notes(name)
     if fit_tau_range is not None:
         notes.append(
             f"{name}: joint fit over tau = {joint.tau[0]:.3g} to {joint.tau[-1]:.3g} s (set by hand)"
@@ -225,21 +233,29 @@ def analyze_recording(
             f"{where}{prepared.quality.samples_used} samples{what}, "
             f"the noise analysis needs at least {MIN_SAMPLES}"
         )
+    thermal = thermal_analysis(prepared, recording.names, settings.temp_compensate)
+    data = prepared.data if thermal is None else thermal.data
+    notes += [] if thermal is None else thermal.notes
     try:
-        result = analyze_array(prepared.data, prepared.recording.rate_hz, recording.names, settings, progress)
+        result = analyze_array(data, prepared.recording.rate_hz, recording.names, settings, progress)
     except DataError as exc:
         if recording.path is None:
             raise
         raise DataError(f"{recording.path}: {exc}") from None
+    gyros = result.gyros if thermal is None else tuple(map(_with_thermal, result.gyros, thermal.fits))
     return RecordingAnalysis(
         result.rate_hz,
         prepared.quality.samples_used,
-        result.gyros,
+        gyros,
         result.correlation,
         settings,
         (*notes, *result.notes),
         prepared.quality,
     )
+
+
+def _with_thermal(gyro: GyroAnalysis, fit) -> GyroAnalysis:
+    return replace(gyro, thermal=fit)
 
 
 def analysed_gyros(recording, settings: AnalysisSettings = AnalysisSettings()) -> tuple[np.ndarray, float]:

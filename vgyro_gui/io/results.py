@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from vgyro_gui.core.fusion.diagnosis import diagnosis
-from vgyro_gui.core.noise.fit import FILTER_KEY
+from vgyro_gui.core.noise.fit import FILTER_KEY, SINUSOID_KEY
 from vgyro_gui.core.noise.quality import P_REJECT
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient, NoiseTerms, term
 from vgyro_gui.errors import DataError
@@ -266,6 +266,17 @@ def joint_fit_json(joint) -> dict[str, object]:
     }
 
 
+def sinusoid_json(joint) -> dict[str, object]:
+    """``coefficients.sinusoid`` (only on a gyro with a tone): the strongest tone's amplitude
+    ``Omega0`` [deg/s] with its 1-sigma, and its frequency (see :mod:`vgyro_gui.core.tones`)."""
+    return {**joint.sinusoids[0].to_dict(), "frequency_hz": joint.tones[0].frequency_hz}
+
+
+def tones_json(joint) -> list[dict[str, object]]:
+    """Every tone of the model: its fitted amplitude and what the spectrum says of it."""
+    return [{**tone.to_dict(), "amplitude": c.to_dict()} for tone, c in zip(joint.tones, joint.sinusoids)]
+
+
 def analysis_to_json(result) -> dict[str, object]:
     """The ``--json`` document of a ``RecordingAnalysis``."""
     gyros = []
@@ -280,8 +291,14 @@ def analysis_to_json(result) -> dict[str, object]:
                     "hi": _nums(g.allan.hi),
                     "n": [int(v) for v in g.allan.n],
                 },
-                "coefficients": {**g.joint.terms.to_dict(), FILTER_KEY: g.joint.output_filter.to_dict()},
+                "coefficients": {
+                    **g.joint.terms.to_dict(),
+                    FILTER_KEY: g.joint.output_filter.to_dict(),
+                    **({SINUSOID_KEY: sinusoid_json(g.joint)} if g.joint.tones else {}),
+                },
                 "joint_fit": joint_fit_json(g.joint),
+                "tones": tones_json(g.joint),
+                **({} if getattr(g, "thermal", None) is None else {"temperature": g.thermal.to_dict()}),
                 "segments": [s.to_dict() for s in g.segments],
                 "range_fits": [f.to_dict() for f in g.range_fits],
             }

@@ -57,6 +57,8 @@ from vgyro_gui.core.noise.joint_model import (
     FILTER_KEY,
     FILTER_UNIT,
     N_COLUMNS,
+    SINUSOID_KEY,
+    SINUSOID_UNIT,
     JointFit,
     design,
 )
@@ -71,7 +73,16 @@ from vgyro_gui.core.noise.range_fit import RangeFit, fit_range, sampling_rate, u
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient, NoiseTerms
 from vgyro_gui.errors import DataError
 
-__all__ = ["FILTER_KEY", "FILTER_UNIT", "JointFit", "RangeFit", "fit_joint", "fit_range"]
+__all__ = [
+    "FILTER_KEY",
+    "FILTER_UNIT",
+    "SINUSOID_KEY",
+    "SINUSOID_UNIT",
+    "JointFit",
+    "RangeFit",
+    "fit_joint",
+    "fit_range",
+]
 
 #: at most this many refreshes of the covariance from the full model (it settles in 2-3)
 _PASSES = 5
@@ -207,15 +218,17 @@ def _problem(corr, a: np.ndarray, y: np.ndarray, edf: np.ndarray, coef2: np.ndar
 
 
 def _subset_fits(problem: _LogProblem) -> dict[tuple[int, ...], tuple]:
-    """Every allowed subset of the terms (rate ramp only with rate random walk) fitted."""
+    """Every allowed subset of the terms (rate ramp only with rate random walk) fitted, each with
+    every tone's column (a tone is in the model once the spectrum has found it)."""
     fits = {}
+    tones = tuple(range(N_COLUMNS, problem.a.shape[1]))
     for size in range(1, N_COLUMNS + 1):
         for subset in itertools.combinations(range(N_COLUMNS), size):
             if (_RAMP in subset and _RRW not in subset) or (
                 FILTER_COLUMN in subset and (_N not in subset or _Q in subset)
             ):
                 continue
-            fits[subset] = problem.fit(list(subset))
+            fits[subset + tones] = problem.fit(list(subset + tones))
     return fits
 
 
@@ -225,7 +238,7 @@ def _choose(fits: dict[tuple[int, ...], tuple], detection_chi2: float, banned=fr
 
     def support(subset: tuple[int, ...]) -> tuple[int, ...]:
         """The terms a subset's non-negative fit really uses (some may come out at zero)."""
-        return tuple(k for k in subset if fits[subset][0][k] > 0)
+        return tuple(k for k in subset if fits[subset][0][k] > 0 or k >= N_COLUMNS)  # tones stay
 
     # a fit whose rate random walk came out at zero while the ramp did not is the excluded R-alone model
     def valid(subset: tuple[int, ...]) -> bool:
@@ -259,7 +272,7 @@ def _above_band(
     above = (np.log(mu) - problem.ln_y) > Z_BAND * problem.sd
     misses = int(_outside(problem, coef2).sum())
     worst, where = None, 0.0
-    for k in active:
+    for k in (k for k in active if k < N_COLUMNS):  # a tone is the spectrum's, never left out
         own = problem.a[:, k] * coef2[k]
         over = above & (np.log(np.maximum(own, 1e-300)) > problem.ln_y + Z_BAND * problem.sd)
         if not over.any():
@@ -295,7 +308,7 @@ def _profile_bound(
     target = chi_min + bound_chi2
 
     def excess(v: float) -> float:
-        fixed = np.zeros(N_COLUMNS)
+        fixed = np.zeros(problem.a.shape[1])
         fixed[k] = v
         return problem.fit(active, fixed)[1] - target
 
@@ -365,6 +378,7 @@ def fit_joint(
     correlated: bool = True,
     tau_range: tuple[float, float] | None = None,
     auto_bandwidth: bool = True,
+    tones: tuple = (),
 ) -> JointFit:
     """Fit the five-term Allan variance model to an Allan deviation of a rate in deg/s.
 
@@ -380,6 +394,8 @@ def fit_joint(
     tau_range : ``(tau_min, tau_max)`` [s]: fit only these taus (set by hand; no automatic cut).
     auto_bandwidth : without ``tau_range``, leave out the short taus bent by the sensor's output
         filter (see :mod:`vgyro_gui.core.noise.quality`).
+    tones : :class:`~vgyro_gui.core.tones.Tone` s found in the rate's spectrum: each adds IEEE Std
+        952's sinusoidal term at its frequency to every model (see :mod:`vgyro_gui.core.tones`).
 
     Returns
     -------
@@ -396,18 +412,18 @@ def fit_joint(
     rate_hz = sampling_rate(allan)
     corr = correlation_for(allan.m[idx], rate_hz) if correlated else None
     if tau_range is not None or not auto_bandwidth:
-        fit = _fit_points(allan, idx, corr, detection_chi2)
+        fit = _fit_points(allan, idx, corr, detection_chi2, tones)
         return replace(fit, tau_range=None if tau_range is None else tuple(sorted(map(float, tau_range))))
     cut = bandwidth_cut(allan)
     first = 0 if cut is None else int(np.searchsorted(idx, cut.first))
-    fit = _fit_points(allan, idx[first:], _sub(corr, first, idx.size), detection_chi2)
+    fit = _fit_points(allan, idx[first:], _sub(corr, first, idx.size), detection_chi2, tones)
     # a filter's missing power reaches past the slope test: the shortest taus left out one by one
     # while the fit is rejected with the shortest below the model's band, at least half of the points
     # kept; kept only if the fit then passes
     more, trial = first, fit
     while trial.rejected and trial.residual_z[0] < -Z_BAND and 2 * (idx.size - more - 1) >= idx.size:
         more += 1
-        trial = _fit_points(allan, idx[more:], _sub(corr, more, idx.size), detection_chi2)
+        trial = _fit_points(allan, idx[more:], _sub(corr, more, idx.size), detection_chi2, tones)
         if not trial.rejected:
             reason = (
                 f"the fit from {allan.tau[idx[first]]:.3g} s was rejected, the fit from "
@@ -422,14 +438,14 @@ def _sub(corr, start: int, stop: int):
     return None if corr is None else corr.subset(np.arange(start, stop))
 
 
-def _fit_points(allan, idx: np.ndarray, corr, detection_chi2: float) -> JointFit:
+def _fit_points(allan, idx: np.ndarray, corr, detection_chi2: float, tones: tuple = ()) -> JointFit:
     """The joint fit over the points ``idx`` with the correlation ``corr`` of their estimates."""
     tau, m, edf = allan.tau[idx], allan.m[idx], allan.edf[idx]
     y = allan.adev[idx] ** 2
-    a = design(tau)
     rate_hz = sampling_rate(allan)
+    a = design(tau, tones, rate_hz)
     pure_edf = _pure_edf(tuple(int(v) for v in m), tuple(int(v) for v in allan.n[idx] + 2 * m))
-    everything = [k for k in range(N_COLUMNS) if k != FILTER_COLUMN]
+    everything = [k for k in range(a.shape[1]) if k != FILTER_COLUMN]
     coef2 = _problem(None, a, y, edf, np.zeros(N_COLUMNS)).fit(everything)[0]
     for _ in range(_PASSES):
         problem = _problem(corr, a, y, _model_edf(pure_edf, a, coef2), coef2)
@@ -448,7 +464,7 @@ def _fit_points(allan, idx: np.ndarray, corr, detection_chi2: float) -> JointFit
             dropped[k] = _band_bound(problem, k)
             active = _choose(fits, detection_chi2 * phi, banned=dropped)
     coef2, chi2 = fits[tuple(active)]
-    sigma = np.full(N_COLUMNS, np.nan)
+    sigma = np.full(a.shape[1], np.nan)
     bounds: dict[int, float | None] = dict.fromkeys(active)
     inv = _scaled_inverse(problem.normal(coef2, active))
     if inv is not None:
@@ -484,4 +500,14 @@ def _fit_points(allan, idx: np.ndarray, corr, detection_chi2: float) -> JointFit
         dropped=tuple(TERMS[k] for k in sorted(dropped)),
         output_filter=_filter_coefficient(coef2, sigma, bounds[FILTER_COLUMN]),
         log_sigma=problem.sd,
+        tones=tuple(tones),
+        sinusoids=tuple(_amplitude(coef2[k], sigma[k]) for k in range(N_COLUMNS, a.shape[1])),
     )
+
+
+def _amplitude(c: float, sigma_c: float) -> Coefficient:
+    """A tone's amplitude ``Omega0`` [deg/s] and its 1-sigma from its fitted square ``c``."""
+    if not (c > 0 and np.isfinite(sigma_c)):
+        return Coefficient(None, None, None, SINUSOID_UNIT)
+    root = float(np.sqrt(c))
+    return Coefficient(root, float(sigma_c / (2 * root)), None, SINUSOID_UNIT)

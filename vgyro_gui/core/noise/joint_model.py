@@ -3,7 +3,9 @@
 The Allan variance model is ``sum_k c_k basis_k(tau)`` over the five :data:`TERMS` (see
 :mod:`vgyro_gui.core.noise.terms`) and a sixth column, ``-F / tau^2``: white noise through a filter of
 time constant Tc has, well past Tc, the Allan variance ``N^2/tau - 3 N^2 Tc / (2 tau^2)`` (IEEE Std
-952's exponentially correlated term, expanded), so ``F = 3 N^2 Tc / 2``. :class:`JointFit` is what
+952's exponentially correlated term, expanded), so ``F = 3 N^2 Tc / 2``. Each tone found in the
+spectrum (:mod:`vgyro_gui.core.tones`) adds a column after those six, IEEE Std 952's sinusoidal term
+at its frequency (its squared amplitude ``Omega0^2`` the coefficient). :class:`JointFit` is what
 :func:`~vgyro_gui.core.noise.fit.fit_joint` returns.
 """
 
@@ -26,10 +28,20 @@ N_COLUMNS = len(TERMS) + 1
 FILTER_KEY, FILTER_UNIT = "output_filter_time_constant", "s"
 
 
-def design(tau: np.ndarray) -> np.ndarray:
-    """Allan variance basis of the five terms and the filter's tail with unit coefficients, shape
-    (len(tau), 6)."""
-    return np.column_stack([*(TERM_INFO[name].avar_basis(tau) for name in TERMS), -(np.asarray(tau) ** -2.0)])
+#: the key and unit of a tone's amplitude among the coefficients
+SINUSOID_KEY, SINUSOID_UNIT = "sinusoid", "deg/s"
+
+
+def design(tau: np.ndarray, tones: tuple = (), rate_hz: float = 0.0) -> np.ndarray:
+    """Allan variance basis of the five terms, the filter's tail and each of ``tones`` (sampled at
+    ``rate_hz`` [Hz]) with unit coefficients, shape (len(tau), 6 + len(tones))."""
+    return np.column_stack(
+        [
+            *(TERM_INFO[name].avar_basis(tau) for name in TERMS),
+            -(np.asarray(tau) ** -2.0),
+            *(tone.avar_basis(tau, rate_hz) for tone in tones),
+        ]
+    )
 
 
 @dataclass(frozen=True)
@@ -55,6 +67,9 @@ class JointFit:
     dropped : terms left out because their contribution rose above the curve.
     output_filter : the sensor's output-filter time constant [s] (``-3 N^2 Tc / (2 tau^2)`` in the
         Allan variance), value and sigma when identified, else its upper bound.
+    tones : the :class:`~vgyro_gui.core.tones.Tone` s in the model (found in the spectrum).
+    sinusoids : each tone's fitted amplitude ``Omega0`` [deg/s] with its 1-sigma (value None when the
+        fit puts it at zero), in the order of ``tones``.
     """
 
     terms: NoiseTerms
@@ -73,6 +88,8 @@ class JointFit:
     dropped: tuple[str, ...] = ()
     output_filter: Coefficient = Coefficient(None, None, None, FILTER_UNIT)
     log_sigma: np.ndarray | None = None
+    tones: tuple = ()
+    sinusoids: tuple[Coefficient, ...] = ()
 
     def curve_band(self) -> tuple[np.ndarray, np.ndarray]:
         """``(lower, upper)`` Allan deviation [deg/s] of the measured curve's 99.9 % band at :attr:`tau`
@@ -130,6 +147,25 @@ class JointFit:
         tau = np.asarray(tau, dtype=float)
         return {n: np.sqrt(self.coef2[i] * TERM_INFO[n].avar_basis(tau)) for i, n in enumerate(TERMS)}
 
+    def tone_contributions(self, tau: np.ndarray) -> list[np.ndarray]:
+        """Allan deviation [deg/s] of each tone alone at ``tau`` [s], in the order of :attr:`tones`."""
+        tau = np.asarray(tau, dtype=float)
+        return [
+            np.sqrt(self.coef2[N_COLUMNS + i] * tone.avar_basis(tau, self.rate_hz))
+            for i, tone in enumerate(self.tones)
+        ]
+
+    def tone_notes(self, name: str) -> list[str]:
+        """One note per tone in the model, naming gyro ``name``."""
+        return [
+            f"{name}: a tone at {tone.frequency_hz:.3g} Hz ({c.value:.2g} deg/s) is part of the model "
+            "(IEEE Std 952's sinusoidal term)"
+            if c.identified
+            else f"{name}: a tone at {tone.frequency_hz:.3g} Hz is in the spectrum; its amplitude in the "
+            "Allan variance is not resolved"
+            for tone, c in zip(self.tones, self.sinusoids)
+        ]
+
     def filter_reduction(self, tau: np.ndarray) -> np.ndarray:
         """The Allan variance [(deg/s)^2] the output filter removes at ``tau`` [s] (0 when not fitted)."""
         return self.coef2[FILTER_COLUMN] * np.asarray(tau, dtype=float) ** -2.0
@@ -137,5 +173,5 @@ class JointFit:
     def model_adev(self, tau: np.ndarray) -> np.ndarray:
         """Allan deviation [deg/s] of the fitted model at ``tau`` [s]; NaN where the output filter's
         tail (an expansion valid past the taus fitted) would make the variance non-positive."""
-        avar = design(np.atleast_1d(np.asarray(tau, dtype=float))) @ self.coef2
+        avar = design(np.atleast_1d(np.asarray(tau, dtype=float)), self.tones, self.rate_hz) @ self.coef2
         return np.sqrt(np.where(avar > 0, avar, np.nan))

@@ -51,6 +51,8 @@ Z_BAND = NormalDist().inv_cdf(1.0 - P_REJECT / 2.0)  # the standard library: no 
 #: one-sided test of a local slope against the white-noise slope, in sigmas
 Z_SLOPE = NormalDist().inv_cdf(1.0 - P_REJECT)
 _WHITE_SLOPE = -0.5
+#: a tone's Allan variance peaks at tau = TONE_PEAK / f0 (sin^4(x) / x^2 is largest at x = 1.1656)
+TONE_PEAK = 1.1656 / np.pi
 
 
 def p_value(chi2: float, dof: int) -> float:
@@ -98,11 +100,21 @@ class BandwidthCut:
     tau_s: float
     reason: str
 
-    def note(self, name: str) -> str:
-        """The note a user reads about this cut."""
+    def note(self, name: str, tones: tuple = ()) -> str:
+        """The note a user reads about this cut; ``tones`` (found in the spectrum) whose Allan
+        variance peaks (at ``tau = 0.37 / f0``, the maximum of ``sin^4(x) / x^2`` at ``x = pi f0 tau``)
+        among the taus left out are named as their cause instead of the filter (a tone's Allan
+        variance bends the short taus as a filter does)."""
+        inside = [t for t in tones if TONE_PEAK / t.frequency_hz < self.tau_s]
+        tone_hz = ", ".join(f"{t.frequency_hz:.3g}" for t in inside)
+        cause = (
+            f"the tone{'s' if len(inside) > 1 else ''} at {tone_hz} Hz"
+            if inside
+            else "the sensor's output filter"
+        )
         return (
             f"{name}: sensor bandwidth: taus below {self.tau_s:.3g} s left out of the joint fit "
-            f"({self.reason}: the sensor's output filter)"
+            f"({self.reason}: {cause})"
         )
 
 

@@ -10,6 +10,13 @@ In the order a sensor applies them:
   with ``q^2 Tc = 2 sigma^2`` (a +1/2 slope well below Tc, -1/2 well above it).
 - **Temperature-like drift**: a warm-up ``warmup_deg_s (1 - e^(-t / warmup_s))`` plus a slow cycle
   ``cycle_deg_s sin(2 pi t / cycle_s)`` (a room's air conditioning), both deterministic.
+- **Tone**: ``tone_deg_s sin(2 pi tone_hz t)`` (IEEE Std 952's sinusoidal term, a mechanical
+  resonance or a supply ripple).
+- **Thermal drift**: the temperature ``temp_mean_degc + temp_swing_degc sin(2 pi t / temp_cycle_s)``
+  (:meth:`SensorEffects.temperature_degc`, the channel a recording would log) drives the rate
+  through a sensitivity ``thermal_deg_h_per_degc`` [deg/h per degC] and a first-order lag
+  ``thermal_lag_s`` [s] (the die lags the sensor): the drift is the lag's steady-state response,
+  ``k swing / sqrt(1 + (w L)^2) sin(w t - atan(w L))``.
 - **Output filter** (the sensor's bandwidth): a first-order low-pass of -3 dB frequency
   ``lowpass_hz`` [Hz] (``y_k = a y_(k-1) + (1 - a) x_k``, ``a = exp(-2 pi f T)``), then a moving
   average over ``moving_average`` samples (a decimating digital filter).
@@ -39,6 +46,10 @@ class SensorEffects:
     markov_sigma, markov_tau_s : std [deg/s] and correlation time [s] of the Markov noise.
     warmup_deg_s, warmup_s : size [deg/s] and time constant [s] of the warm-up drift.
     cycle_deg_s, cycle_s : amplitude [deg/s] and period [s] of the slow cycle.
+    tone_deg_s, tone_hz : amplitude [deg/s] and frequency [Hz] of the tone.
+    thermal_deg_h_per_degc, thermal_lag_s : thermal sensitivity [deg/h/degC] and its lag [s].
+    temp_mean_degc, temp_swing_degc, temp_cycle_s : the temperature's mean and amplitude [degC] and
+        its period [s].
     """
 
     lowpass_hz: float | None = None
@@ -50,6 +61,13 @@ class SensorEffects:
     warmup_s: float = 600.0
     cycle_deg_s: float = 0.0
     cycle_s: float = 1800.0
+    tone_deg_s: float = 0.0
+    tone_hz: float = 19.6
+    thermal_deg_h_per_degc: float = 0.0
+    thermal_lag_s: float = 0.0
+    temp_mean_degc: float = 25.0
+    temp_swing_degc: float = 0.0
+    temp_cycle_s: float = 7200.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -58,12 +76,24 @@ class SensorEffects:
                 continue
             if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
                 raise DataError(f"sensor effect {f.name} = {value!r}: must be a finite number >= 0")
-        for name in ("lowpass_hz", "lsb", "markov_tau_s", "warmup_s", "cycle_s"):
+        for name in ("lowpass_hz", "lsb", "markov_tau_s", "warmup_s", "cycle_s", "tone_hz", "temp_cycle_s"):
             value = getattr(self, name)
             if value is not None and value <= 0:
                 raise DataError(f"sensor effect {name} = {value!r}: must be > 0")
         if int(self.moving_average) != self.moving_average or self.moving_average < 1:
             raise DataError(f"sensor effect moving_average = {self.moving_average!r}: a whole number >= 1")
+
+    def temperature_degc(self, t: np.ndarray) -> np.ndarray:
+        """The temperature [degC] at the times ``t`` [s] (the channel a recording logs)."""
+        w = 2.0 * np.pi / self.temp_cycle_s
+        return self.temp_mean_degc + self.temp_swing_degc * np.sin(w * np.asarray(t, dtype=float))
+
+    def thermal_drift(self, t: np.ndarray) -> np.ndarray:
+        """The rate's thermal drift [deg/s] at the times ``t`` [s] (see the module docstring)."""
+        w = 2.0 * np.pi / self.temp_cycle_s
+        wl = w * self.thermal_lag_s
+        size = self.thermal_deg_h_per_degc / 3600.0 * self.temp_swing_degc / math.sqrt(1.0 + wl * wl)
+        return size * np.sin(w * np.asarray(t, dtype=float) - math.atan(wl))
 
     @property
     def any(self) -> bool:
@@ -115,6 +145,10 @@ class EffectsChain:
             out += (e.warmup_deg_s * -np.expm1(-t / e.warmup_s))[:, None]
         if e.cycle_deg_s:
             out += (e.cycle_deg_s * np.sin(2.0 * np.pi * t / e.cycle_s))[:, None]
+        if e.tone_deg_s:
+            out += (e.tone_deg_s * np.sin(2.0 * np.pi * e.tone_hz * t))[:, None]
+        if e.thermal_deg_h_per_degc and e.temp_swing_degc:
+            out += e.thermal_drift(t)[:, None]
         if self._lowpass_a is not None:
             a = self._lowpass_a
             if self._lowpass_zi is None:
