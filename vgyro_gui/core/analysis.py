@@ -141,7 +141,7 @@ def analyze_gyro(
             f"{name}: the sensor's output filter shapes the Allan deviation past the taus left out: the "
             f"model includes its tail, -3 N^2 Tc / (2 tau^2), with Tc = {tc.value:.3g} ± {tc.sigma:.2g} s"
         )
-    notes += joint.tone_notes(name)
+    notes += joint.tone_notes(name) + joint.unresolved_notes(name)
     if fit_tau_range is not None:
         notes.append(
             f"{name}: joint fit over tau = {joint.tau[0]:.3g} to {joint.tau[-1]:.3g} s (set by hand)"

@@ -70,6 +70,7 @@ from vgyro_gui.core.noise.quality import (
     p_value,
 )
 from vgyro_gui.core.noise.range_fit import RangeFit, fit_range, sampling_rate, usable_points
+from vgyro_gui.core.noise.resolved import resolved
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient, NoiseTerms
 from vgyro_gui.errors import DataError
 
@@ -413,7 +414,8 @@ def fit_joint(
     corr = correlation_for(allan.m[idx], rate_hz) if correlated else None
     if tau_range is not None or not auto_bandwidth:
         fit = _fit_points(allan, idx, corr, detection_chi2, tones)
-        return replace(fit, tau_range=None if tau_range is None else tuple(sorted(map(float, tau_range))))
+        fit = replace(fit, tau_range=None if tau_range is None else tuple(sorted(map(float, tau_range))))
+        return resolved(allan, fit)
     cut = bandwidth_cut(allan)
     first = 0 if cut is None else int(np.searchsorted(idx, cut.first))
     fit = _fit_points(allan, idx[first:], _sub(corr, first, idx.size), detection_chi2, tones)
@@ -429,8 +431,9 @@ def fit_joint(
                 f"the fit from {allan.tau[idx[first]]:.3g} s was rejected, the fit from "
                 f"{allan.tau[idx[more]]:.3g} s is not"
             )
-            return replace(trial, cut=BandwidthCut(int(idx[more]), float(allan.tau[idx[more]]), reason))
-    return replace(fit, cut=cut)
+            cut_more = BandwidthCut(int(idx[more]), float(allan.tau[idx[more]]), reason)
+            return resolved(allan, replace(trial, cut=cut_more))
+    return resolved(allan, replace(fit, cut=cut))
 
 
 def _sub(corr, start: int, stop: int):

@@ -68,6 +68,8 @@ class JointFit:
     output_filter : the sensor's output-filter time constant [s] (``-3 N^2 Tc / (2 tau^2)`` in the
         Allan variance), value and sigma when identified, else its upper bound.
     tones : the :class:`~vgyro_gui.core.tones.Tone` s in the model (found in the spectrum).
+    unresolved : terms the fit chose but the record does not hold enough of the slope of (shown not
+        identified with their 2-sigma bound; see :mod:`vgyro_gui.core.noise.resolved`).
     sinusoids : each tone's fitted amplitude ``Omega0`` [deg/s] with its 1-sigma (value None when the
         fit puts it at zero), in the order of ``tones``.
     """
@@ -90,6 +92,7 @@ class JointFit:
     log_sigma: np.ndarray | None = None
     tones: tuple = ()
     sinusoids: tuple[Coefficient, ...] = ()
+    unresolved: tuple[str, ...] = ()
 
     def curve_band(self) -> tuple[np.ndarray, np.ndarray]:
         """``(lower, upper)`` Allan deviation [deg/s] of the measured curve's 99.9 % band at :attr:`tau`
@@ -153,6 +156,16 @@ class JointFit:
         return [
             np.sqrt(self.coef2[N_COLUMNS + i] * tone.avar_basis(tau, self.rate_hz))
             for i, tone in enumerate(self.tones)
+        ]
+
+    def unresolved_notes(self, name: str) -> list[str]:
+        """One note per term the record is too short to hold, naming gyro ``name``."""
+        return [
+            f"{name}: {TERM_INFO[term].symbol} not identified: the Allan deviation never rises off the "
+            f"white-noise slope up to tau = {self.tau[-1]:.3g} s, so the record does not reach its floor "
+            f"(the fitted value kept as a bound: < {self.terms[term].upper_bound:.3g} "
+            f"{self.terms[term].unit})"
+            for term in self.unresolved
         ]
 
     def tone_notes(self, name: str) -> list[str]:
