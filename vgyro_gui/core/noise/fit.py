@@ -306,12 +306,19 @@ def _profile_bound(
 
     c_free, chi_min = free
     start = float(c_free[k])
-    target = chi_min + bound_chi2
 
-    def excess(v: float) -> float:
+    def held(v: float) -> float:
         fixed = np.zeros(problem.a.shape[1])
         fixed[k] = v
-        return problem.fit(active, fixed)[1] - target
+        return problem.fit(active, fixed)[1]
+
+    # the fit held at the free value can end above the free fit's minimum (Gauss-Newton stops at a
+    # slightly different point on a bumpy curve, e.g. a slow thermal cycle): the bound is counted
+    # from the higher of the two, so that the search starts below its target
+    target = max(chi_min, held(start)) + bound_chi2
+
+    def excess(v: float) -> float:
+        return held(v) - target
 
     step = sigma_k if np.isfinite(sigma_k) and sigma_k > 0 else max(start, 1e-30)
     lo, hi = start, start + 2.0 * step

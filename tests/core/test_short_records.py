@@ -1,0 +1,43 @@
+"""Short records: a term is identified only where the record holds its slope (issue 26, item 3)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vgyro_gui.core.analysis import analyze_gyro
+from vgyro_gui.core.simulation.gyro_array import GyroNoise, simulate_array
+from vgyro_gui.core.simulation.sensor_effects import SensorEffects
+
+RATE = 100.0
+ADIS = Path("/tmp/adis/adis16405_imu1.csv")
+
+
+def test_b_on_a_short_filtered_record_is_not_identified():
+    """10 s of white noise through a sensor's filter and ADC: no floor within reach."""
+    effects = SensorEffects(lowpass_hz=20.0, lsb=0.05)
+    for seed in range(3):
+        x = simulate_array([GyroNoise(N=2.4, B=30.0)], 1000, RATE, seed=seed, effects=effects)[:, 0]
+        result = analyze_gyro(x, RATE, "g")
+        b = result.joint.terms.bias_instability
+        assert not b.identified, seed
+        if "bias_instability" in result.joint.unresolved:
+            assert b.upper_bound is not None and any("B not identified" in n for n in result.notes)
+
+
+def test_b_on_a_long_record_that_reaches_its_floor_stays_identified():
+    x = simulate_array([GyroNoise(N=0.3, B=20.0)], 360_000, RATE, seed=4)[:, 0]
+    joint = analyze_gyro(x, RATE, "g").joint
+    assert joint.unresolved == ()
+    assert joint.terms.bias_instability.value == pytest.approx(20.0, rel=0.2)
+
+
+@pytest.mark.skipif(not ADIS.exists(), reason="ADIS16405 recording (SMAC-Group/imudata, converted) absent")
+def test_b_on_5_s_of_an_adis16405_is_not_identified():
+    data = np.loadtxt(ADIS, delimiter=",", skiprows=1, max_rows=150_000)
+    for start in (0, 30_000, 60_000, 120_000):
+        for column in (1, 2, 3):
+            b = analyze_gyro(data[start : start + 500, column], RATE, "g").joint.terms.bias_instability
+            assert not b.identified, (start, column)
