@@ -18,11 +18,17 @@ SAMPLES = int(4 * 3600 * RATE)
 @pytest.fixture(scope="module")
 def thermal_csv(tmp_path_factory):
     effects = SensorEffects(
-        thermal_deg_h_per_degc=40.0, thermal_lag_s=300.0, temp_swing_degc=5.0, temp_cycle_s=3600.0
+        thermal_deg_h_per_degc=40.0, thermal_lag_s=300.0, temp_swing_degc=5.0, temp_cycle_s=8 * 3600.0
+    )  # half a cycle over the record: a slow warming that reads as K and R
+    return _write(
+        tmp_path_factory.mktemp("thermal") / "thermal.csv", effects, GyroNoise(N=0.5, B=2.0), SAMPLES, 2
     )
-    rates = simulate_array([GyroNoise(N=0.5, B=2.0)] * 2, SAMPLES, RATE, seed=2, effects=effects)
-    t = np.arange(SAMPLES) / RATE
-    path = tmp_path_factory.mktemp("thermal") / "thermal.csv"
+
+
+def _write(path, effects: SensorEffects, noise: GyroNoise, samples: int, seed: int):
+    """Two simulated gyros with ``effects`` and the temperature column, as a CSV at ``path``."""
+    rates = simulate_array([noise] * 2, samples, RATE, seed=seed, effects=effects)
+    t = np.arange(samples) / RATE
     table = np.column_stack([t, rates, effects.temperature_degc(t)])
     np.savetxt(path, table, delimiter=",", header="t,gyro1,gyro2,temp [C]", comments="", fmt="%.6g")
     return path
@@ -67,3 +73,12 @@ def test_temp_compensate_without_a_temperature_column_is_one_line(tmp_path, caps
         assert main([command, str(path), "--temp-compensate"]) == 2
         err = capsys.readouterr().err
         assert err.startswith("error: ") and "no temperature column" in err and err.count("\n") == 1
+
+
+def test_fuse_temp_compensate_says_what_it_removed(tmp_path, capsys):
+    effects = SensorEffects(thermal_deg_h_per_degc=40.0, temp_swing_degc=5.0, temp_cycle_s=1200.0)
+    path = _write(tmp_path / "short_thermal.csv", effects, GyroNoise(N=0.5), 36_000, 5)  # 1 h
+    assert main(["fuse", str(path), "--temp-compensate", "--json"]) == 0
+    captured = capsys.readouterr()
+    assert "--temp-compensate: the thermal model" in captured.err and "gyro1, gyro2" in captured.err
+    assert json.loads(captured.out)

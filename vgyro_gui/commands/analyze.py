@@ -2,8 +2,11 @@
 
 A readable table by default; ``--json`` prints the issue's shape (``rate_hz``, ``samples``,
 ``gyros[{name, allan, coefficients}]``, ``correlation``) plus ``settings``, ``notes``, and per gyro
-``segments``, ``range_fits`` and ``joint_fit``. Non-finite numbers are written as ``null``. Notes
-(gaps, detrending, loader warnings) go to stderr.
+``segments``, ``range_fits`` and ``joint_fit``; ``tones`` (each tone of the spectrum in the model)
+and, on a gyro with one, ``coefficients.sinusoid`` (amplitude in deg/s, ``frequency_hz``); with a
+``temp*`` column, ``temperature`` (sensitivity in deg/h/degC, plain and lagged, correlation;
+``--temp-compensate`` removes the thermal model first). Non-finite numbers are written as ``null``.
+Notes (gaps, detrending, loader warnings) go to stderr.
 
 FILE may be a ROS bag (``.bag``, ``.mcap``, ``.db3`` or a ROS 2 bag folder; ``--topic``). Exports,
 beside the printed output: ``--csv`` the coefficients (as the Allan tab's CSV), ``--allan-csv`` the

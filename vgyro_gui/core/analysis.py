@@ -4,6 +4,11 @@ For each gyro: the Allan deviation on the display grid, the joint five-term fit 
 octave grid, see :mod:`vgyro_gui.core.noise.fit`), the suggested segments and a range fit over each;
 for the array: the correlation of the detrended drift. Long work reports progress and can be
 cancelled (raise :class:`~vgyro_gui.core.progress.Cancelled` from the callback).
+
+Tones found in each gyro's spectrum (:mod:`vgyro_gui.core.tones`) enter its joint fit as IEEE Std
+952's sinusoidal term; a recording's temperature channel gives each gyro's thermal fit
+(:mod:`vgyro_gui.core.thermal`, ``GyroAnalysis.thermal``), removed first with
+``AnalysisSettings.temp_compensate``.
 """
 
 from __future__ import annotations
