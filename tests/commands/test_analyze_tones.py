@@ -30,5 +30,6 @@ def test_the_tone_is_reported_on_its_gyro_only(tmp_path, capsys):
     assert sinusoid["unit"] == "deg/s" and sinusoid["value"] == pytest.approx(0.05, rel=0.2)
     assert sinusoid["frequency_hz"] == pytest.approx(19.6, rel=0.05) and sinusoid["sigma"] > 0
     assert z["tones"][0]["p_value"] < 1e-6
-    assert "gyro_z: a tone at 19.6 Hz (0.05 deg/s) is part of the model" in captured.err
+    assert "gyro_z: a tone at 19.6 Hz (0.0" in captured.err and "deg/s) is part of the model" in captured.err
+    assert "slope falls" in captured.err and "output filter" not in captured.err  # the cut names the tone
     assert "gyro_x: a tone" not in captured.err

@@ -124,8 +124,9 @@ def _filled(x: np.ndarray) -> np.ndarray:
     return np.interp(k, k[~bad], x[~bad])
 
 
-def _block_means(x: np.ndarray) -> np.ndarray:
-    """Means of :data:`BLOCKS` equal blocks (NaN skipped)."""
+def block_means(x: np.ndarray) -> np.ndarray:
+    """Means of :data:`BLOCKS` equal blocks (NaN skipped; a block without a sample is NaN): with
+    :func:`block_means` of the temperature, the points of a rate-against-temperature plot."""
     usable = x.size // BLOCKS * BLOCKS
     with warnings.catch_warnings():  # an all-NaN block (a gap) is NaN, said by the caller
         warnings.simplefilter("ignore", RuntimeWarning)
@@ -141,7 +142,7 @@ def _slope(x: np.ndarray, temp: np.ndarray, keep: np.ndarray) -> tuple[float, fl
     dt = ts - ts.mean()
     denom = float(dt @ dt)
     slope = float(dt @ (xs - xs.mean()) / denom) if denom > 0 else float("nan")
-    xb, tb = _block_means(np.where(keep, x, np.nan)), _block_means(np.where(keep, temp, np.nan))
+    xb, tb = block_means(np.where(keep, x, np.nan)), block_means(np.where(keep, temp, np.nan))
     ok = np.isfinite(xb) & np.isfinite(tb)
     xb, tb = xb[ok], tb[ok]
     if xb.size < 4 or not np.ptp(tb) > 0:
@@ -202,12 +203,13 @@ def compensate(rate: np.ndarray, temperature: np.ndarray, fit: ThermalFit, rate_
 class ThermalAnalysis:
     """The thermal fits of a recording's gyros: ``channel`` the temperature column used, ``fits``
     one :class:`ThermalFit` (or None) per gyro, ``data`` the gyros (M, n) [deg/s], compensated when
-    asked, ``notes`` for the user."""
+    asked, ``temperature`` (M,) [degC] on the same grid (NaN where missing), ``notes`` for the user."""
 
     channel: str
     fits: tuple[ThermalFit | None, ...]
     data: np.ndarray
     notes: tuple[str, ...]
+    temperature: np.ndarray
 
 
 def temperature_channel(recording) -> str | None:
@@ -242,4 +244,4 @@ def thermal_analysis(prepared, names, compensate_drift: bool = False) -> Thermal
             if done
             else f"--temp-compensate: no gyro's drift follows {channel}: nothing removed"
         )
-    return ThermalAnalysis(channel, fits, data, tuple(notes))
+    return ThermalAnalysis(channel, fits, data, tuple(notes), temp)
