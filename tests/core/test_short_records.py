@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -12,7 +13,10 @@ from vgyro_gui.core.simulation.gyro_array import GyroNoise, simulate_array
 from vgyro_gui.core.simulation.sensor_effects import SensorEffects
 
 RATE = 100.0
-ADIS = Path("/tmp/adis/adis16405_imu1.csv")
+#: SMAC-Group/imudata's data/adis_16405_imu1.rda (CC BY-NC-SA 4.0; University of Calgary, Dept. of
+#: Geomatics Engineering), read with the ``rdata`` package and written as a CSV ``t,gyro_x,gyro_y,gyro_z``
+#: (100 Hz, deg/s): not shipped (its licence is not the project's); point VGYRO_ADIS16405_CSV at it
+ADIS = Path(os.environ.get("VGYRO_ADIS16405_CSV", "/tmp/adis/adis16405_imu1.csv"))
 
 
 def test_b_on_a_short_filtered_record_is_not_identified():

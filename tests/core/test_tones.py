@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -63,7 +64,10 @@ def test_a_short_record_has_no_spectrum_test():
     assert find_tones(np.random.default_rng(0).standard_normal(500), RATE) == ()
 
 
-ADIS = Path("/tmp/adis/adis16405_imu1.csv")
+#: SMAC-Group/imudata's data/adis_16405_imu1.rda (CC BY-NC-SA 4.0; University of Calgary, Dept. of
+#: Geomatics Engineering), read with the ``rdata`` package and written as a CSV ``t,gyro_x,gyro_y,gyro_z``
+#: (100 Hz, deg/s): not shipped (its licence is not the project's); point VGYRO_ADIS16405_CSV at it
+ADIS = Path(os.environ.get("VGYRO_ADIS16405_CSV", "/tmp/adis/adis16405_imu1.csv"))
 
 
 @pytest.mark.skipif(not ADIS.exists(), reason="ADIS16405 recording (SMAC-Group/imudata, converted) absent")
