@@ -12,8 +12,9 @@ Lagged sensitivity
     A gyro's die lags the sensor that measures its temperature: the rate follows the temperature
     through a first-order lag ``L`` [s] (``T_L' = (T - T_L) / L``). For each ``L`` of a log grid from
     one sample to a quarter of the span (and 0, the plain model) the rate's least-squares slope on
-    ``T_L`` is fitted; the ``L`` with the least residual sum of squares is kept, with its slope and
-    the block-mean sigma. It is the thermal model ``--temp-compensate`` removes.
+    ``T_L`` is fitted (on means of groups of samples, at most :data:`SEARCH_POINTS`); the ``L`` with
+    the least residual sum of squares is kept, with its slope over every sample and the block-mean
+    sigma. It is the thermal model ``--temp-compensate`` removes.
 
 Follows
     The drift follows temperature when the block-mean slope differs from 0 at the program's
@@ -43,6 +44,8 @@ from vgyro_gui.core.noise.terms import Coefficient
 BLOCKS = 32
 #: lags tried between one sample and a quarter of the span (plus 0)
 LAGS = 40
+#: the lag is searched on at most this many group means of the samples
+SEARCH_POINTS = 20_000
 SENSITIVITY_UNIT = "deg/h/degC"
 _HOUR = 3600.0
 
@@ -151,6 +154,32 @@ def _slope(x: np.ndarray, temp: np.ndarray, keep: np.ndarray) -> tuple[float, fl
     return slope, float(fit.stderr), float(fit.rvalue), float(fit.pvalue)
 
 
+def _best_lag(x: np.ndarray, filled: np.ndarray, keep: np.ndarray, rate_hz: float) -> float:
+    """The lag [s] of the grid (0, then :data:`LAGS` from one group to a quarter of the span) whose
+    lagged temperature leaves the least residual sum of squares; searched on means of groups of
+    samples (at most :data:`SEARCH_POINTS` of them: the drift is slow, and a lag shorter than a
+    group is as good as none)."""
+    group = max(1, x.size // SEARCH_POINTS)
+    usable = x.size // group * group
+    with warnings.catch_warnings():  # a group without a sample is NaN, left out
+        warnings.simplefilter("ignore", RuntimeWarning)
+        xs = np.nanmean(np.where(keep, x, np.nan)[:usable].reshape(-1, group), axis=1)
+    ts = filled[:usable].reshape(-1, group).mean(axis=1)
+    ok = np.isfinite(xs)
+    rate_s = rate_hz / group
+    best, best_lag = np.inf, 0.0
+    for lag_s in (0.0, *np.geomspace(1.0 / rate_s, usable / rate_hz / 4.0, LAGS)):
+        lagged = lag(ts, lag_s, rate_s)[ok]
+        dt, dx = lagged - lagged.mean(), xs[ok] - xs[ok].mean()
+        denom = float(dt @ dt)
+        if not denom > 0:
+            continue
+        resid = dx - float(dt @ dx) / denom * dt
+        if (sse := float(resid @ resid)) < best:
+            best, best_lag = sse, float(lag_s)
+    return best_lag
+
+
 def fit_thermal(rate: np.ndarray, temperature: np.ndarray, rate_hz: float) -> ThermalFit | None:
     """The thermal sensitivity of ``rate`` [deg/s] on ``temperature`` [degC], both at ``rate_hz``
     [Hz] on the same grid (NaN: missing); None when the temperature does not change or fewer than
@@ -162,18 +191,8 @@ def fit_thermal(rate: np.ndarray, temperature: np.ndarray, rate_hz: float) -> Th
         return None
     slope, sigma, r, p = _slope(x, temp, keep)
     filled = _filled(temp)
-    span_s = x.size / rate_hz
-    best = (np.inf, 0.0, slope, sigma)
-    for lag_s in (0.0, *np.geomspace(1.0 / rate_hz, span_s / 4.0, LAGS)):
-        lagged = lag(filled, lag_s, rate_hz)
-        b, sb, _, _ = _slope(x, lagged, keep)
-        if not np.isfinite(b):
-            continue
-        resid = x[keep] - x[keep].mean() - b * (lagged[keep] - lagged[keep].mean())
-        sse = float(resid @ resid)
-        if sse < best[0]:
-            best = (sse, float(lag_s), b, sb)
-    _, lag_s, b, sb = best
+    lag_s = _best_lag(x, filled, keep, rate_hz)
+    b, sb, _, _ = _slope(x, lag(filled, lag_s, rate_hz), keep) if lag_s > 0 else (slope, sigma, r, p)
 
     def coefficient(value: float, sd: float) -> Coefficient:
         return Coefficient(
