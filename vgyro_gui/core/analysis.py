@@ -267,10 +267,13 @@ def analysed_gyros(recording, settings: AnalysisSettings = AnalysisSettings()) -
     """``(data (M, n) deg/s, rate_hz)``: the gyro samples the other deviations (MDEV, HDEV, TOTDEV)
     are computed on, as the Allan deviation of :func:`analyze_recording`: every sample on the
     regular grid with NaN for the missing ones (or the longest gap-free segment with
-    ``settings.segment == "longest"``; despiked with ``settings.despike``), detrended as
-    ``settings`` say over the samples present."""
+    ``settings.segment == "longest"``; despiked with ``settings.despike``), thermally compensated
+    and detrended as ``settings`` say over the samples present."""
     prepared = prepare(recording, settings.segment, settings.despike)
     data = np.asarray(prepared.data, dtype=float)
+    thermal = thermal_analysis(prepared, recording.names, True) if settings.temp_compensate else None
+    if thermal is not None:  # compensated as the Allan deviation is
+        data = thermal.data
     if settings.detrend_order is not None:
         data = _detrend_present(data, settings.detrend_order)
     return data, float(prepared.recording.rate_hz)
