@@ -2,8 +2,11 @@
 
 A readable table by default; ``--json`` prints the issue's shape (``rate_hz``, ``samples``,
 ``gyros[{name, allan, coefficients}]``, ``correlation``) plus ``settings``, ``notes``, and per gyro
-``segments``, ``range_fits`` and ``joint_fit``. Non-finite numbers are written as ``null``. Notes
-(gaps, detrending, loader warnings) go to stderr.
+``segments``, ``range_fits`` and ``joint_fit``; ``tones`` (each tone of the spectrum in the model)
+and, on a gyro with one, ``coefficients.sinusoid`` (amplitude in deg/s, ``frequency_hz``); with a
+``temp*`` column, ``temperature`` (sensitivity in deg/h/degC, plain and lagged, correlation;
+``--temp-compensate`` removes the thermal model first). Non-finite numbers are written as ``null``.
+Notes (gaps, detrending, loader warnings) go to stderr.
 
 FILE may be a ROS bag (``.bag``, ``.mcap``, ``.db3`` or a ROS 2 bag folder; ``--topic``). Exports,
 beside the printed output: ``--csv`` the coefficients (as the Allan tab's CSV), ``--allan-csv`` the
@@ -77,6 +80,7 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
         "the sensor's bandwidth left out)",
     )
     add_data_quality_options(p)
+    add_temp_compensate_option(p)
     p.add_argument("--json", action="store_true", help="print JSON instead of tables")
     add_display_units_option(p)
     p.add_argument(
@@ -118,6 +122,24 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
     )
     add_array_options(p)
     p.set_defaults(run=run)
+
+
+def add_temp_compensate_option(p: argparse.ArgumentParser) -> None:
+    """``--temp-compensate`` (analyze and fuse)."""
+    p.add_argument(
+        "--temp-compensate",
+        action="store_true",
+        help="remove each gyro's fitted thermal drift (slope on the temp column, with its lag) before "
+        "the analysis; where the drift follows temperature it lowers K and R",
+    )
+
+
+def temp_channel_or_error(recording, path) -> None:
+    """A ``DataError`` naming ``path`` when ``--temp-compensate`` has no temperature column."""
+    from vgyro_gui.core.thermal import temperature_channel
+
+    if temperature_channel(recording) is None:
+        raise DataError(f"{path}: --temp-compensate: the file has no temperature column (temp...)")
 
 
 def add_display_units_option(p: argparse.ArgumentParser) -> None:
@@ -335,7 +357,10 @@ def run(args: argparse.Namespace) -> int:
         fit_tau_range=tau_range,
         segment=args.segment,
         despike=args.despike,
+        temp_compensate=args.temp_compensate,
     )
+    if args.temp_compensate:
+        temp_channel_or_error(recording, args.file)
     if args.kalibr:  # refuse before a long analysis
         _accelerometer_names(recording, args)
     board = read_board(args, recording)
