@@ -10,6 +10,30 @@ the long-tau power that carries rate random walk (K) and rate ramp (R): measured
 data at the paper's Table 1 levels, a cubic detrend turned K = 52 deg/h^1.5 into 12. The noise-term
 analysis therefore does not detrend unless asked; callers that offer a detrend order must say what it
 does to K and R. Order 0 (mean removal) leaves every Allan term unchanged.
+
+Contracts in detail (the map is DEVELOPERS.md)
+----------------------------------------------
+
+core.preprocess
+
+```python
+RATE_UNITS = ("deg/s", "rad/s", "deg/h"); ANGLE_UNITS = ("deg", "rad"); DATA_TYPES = ("rate", "angle",
+    "delta-angle")
+normalize_units(units) -> str          # canonical spelling (aliases dps, deg/sec, deg/hr, °/s...);
+    DataError if unknown
+normalize_data_type(name) -> str       # "rate" | "angle" | "delta-angle" (delta_angle accepted)
+angle_unit(units) -> "deg" | "rad"     # the angle part: deg/s, deg/h -> deg; rad/s -> rad
+to_deg_per_s(values, units)            # rates -> deg/s; angles (deg, rad) -> deg; new float64 array
+angle_to_rate(angle, rate_hz)          # integrated angle -> rate (N-1 samples), along axis 0
+delta_angle_to_rate(delta, rate_hz)    # per-sample angle increments -> rate (N samples)
+detrend(data, order)                   # least-squares polynomial along axis 0, order 0..5 (0 = mean
+    removal)
+remove_mean(data)                      # data - mean along axis 0
+sample_range(data, start=None, stop=None)   # data[start:stop] with bounds checked (DataError)
+```
+Bad parameters raise `DataError`. `detrend` fits Legendre polynomials on the sample index scaled to
+[-1, 1], accumulated in blocks of 65,536 rows (well conditioned, bounded memory); samples are taken as
+evenly spaced. It cuts K and R (module docstring: a cubic turned K = 52 into 12 deg/h^1.5 on 2 h).
 """
 
 from __future__ import annotations

@@ -3,6 +3,22 @@
 :mod:`.products` its parts).
 
 The public contracts ``LinearGaussianModel``, ``run_filter`` and ``StreamingFilter`` are re-exported.
+
+Contracts in detail (the map is DEVELOPERS.md)
+----------------------------------------------
+
+core.kalman: FilterResult(x, P, residuals, variances); .innovations and .P_diag computed when asked
+core.kalman: StreamingFilter/run_filter take NaN (row: predict only; cell: update with the rest);
+#   a StreamingFilter keeps the converged gain once a block reached it (until a gap)
+core.kalman.fast: where the gain has not converged, each chunk's per-step gains are interpolated
+#   (quartic through 5 exact checkpoint gains from the chunk's own start) if they agree with exact gains
+#   at the 4 interval midpoints to INTERPOLATION_TOLERANCE (GAIN_TOLERANCE / 2); else the per-step
+#   Riccati recursion. FilterEngine(model, interpolate=False) / StreamingFilter(model, interpolate=False):
+#   the per-step recursion everywhere (the reference of tests and bench_kalman.py);
+#   BlockResult.riccati_steps counts the samples that ran it
+FilterEngine(model).converged_gain(P) -> K; response.converged_gain(model), common_input_response(model,
+    freqs_hz, rate_hz, state=-1) -> complex, filter_bandwidth_hz(model, rate_hz, state=-1) -> Hz
+smoother.rts_smooth(model, Z, states=None, progress=None) -> (N, k)   # RTS, = filterpy's rts_smoother
 """
 
 from vgyro_gui.core.kalman.filter import (
