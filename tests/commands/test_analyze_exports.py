@@ -89,9 +89,18 @@ def test_csv_allan_csv_and_deviation(tmp_path, capsys, recording):
     code, out, err = analyze(capsys, recording, "--csv", coeffs, "--allan-csv", curve, "--deviation", "hdev")
     assert code == 0 and "Hadamard deviation (overlapping) (octave taus):" in out and "hdev [deg/s]" in out
     rows = list(csv.DictReader(line for line in coeffs.open() if not line.startswith("#")))
-    assert {r["gyro"] for r in rows} == {"gyro1", "gyro2", "gyro3"} and rows[0]["method"] == "joint fit"
+    assert [r["gyro"] for r in rows[::5]] == ["gyro1", "gyro2", "gyro3", "acc_x", "acc_y", "acc_z"]
+    assert rows[0]["method"] == "joint fit" and rows[15]["term"] == "quantization"
+    assert [r["unit"] for r in rows[15:20]] == ["m/s", "m/s/h^0.5", "mg", "m/s/h^1.5", "m/s/h^2"]
+    assert rows[16]["term"] == "velocity_random_walk" and float(rows[16]["value"]) == pytest.approx(
+        0.12, rel=0.1
+    )
     curves = list(csv.DictReader(line for line in curve.open() if not line.startswith("#")))
     assert {r["deviation"] for r in curves} == set(DEVIATIONS) == set(DEVIATION_CHOICES)
+    assert "# accelerometers (acc_x, acc_y, acc_z): value/lo/hi in m/s^2" in curve.read_text()
+    acc = [r for r in curves if r["gyro"] == "acc_z" and r["deviation"] == "adev"]
+    z = load_recording(recording).aux["acc_z"]
+    np.testing.assert_allclose([float(r["value"]) for r in acc], deviation(z, RATE, "adev").adev, rtol=1e-9)
     mdev = [r for r in curves if r["gyro"] == "gyro2" and r["deviation"] == "mdev"]
     data = load_recording(recording).gyro("gyro2")
     expected = deviation(data, RATE, "mdev")

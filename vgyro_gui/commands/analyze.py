@@ -20,12 +20,16 @@ import argparse
 import json
 import math
 import sys
+from dataclasses import replace
 
 from vgyro_gui.commands.data_quality import add_data_quality_options, reading_options
+from vgyro_gui.core.channel_kinds import ACCELEROMETER, GYRO, ChannelKind
 from vgyro_gui.core.display_units import DISPLAY_UNITS, display_coefficient, rate_scale
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS
 from vgyro_gui.errors import DataError
 
+#: ``--channels`` choices: the gyros, the accelerometers, or both
+CHANNELS = ("gyro", "acc", "all")
 #: ``--deviation`` choices: ``core.allan.deviations.DEVIATIONS`` (not imported here: it loads SciPy)
 DEVIATION_CHOICES = ("adev", "mdev", "hdev", "totdev")
 
@@ -97,6 +101,18 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
     )
     p.add_argument("--kalibr", metavar="imu.yaml", help="write a Kalibr IMU noise model")
     p.add_argument(
+        "--vins",
+        metavar="vins.yaml",
+        help="write VINS-Fusion's IMU noise keys acc_n, gyr_n, acc_w, gyr_w (the Kalibr numbers)",
+    )
+    p.add_argument(
+        "--channels",
+        choices=CHANNELS,
+        default="all",
+        help="what is analysed and reported: gyro, acc (the accelerometer acc* columns, m/s^2) or all "
+        "(default: the accelerometers after the gyros)",
+    )
+    p.add_argument(
         "--gyro", metavar="NAME", help="the gyro for --kalibr (default: the largest N and K over the gyros)"
     )
     p.add_argument(
@@ -154,26 +170,39 @@ def _coefficient_text(c) -> str:
     return f"{'n/i':>12s}  {'':>10s}"
 
 
-def format_table(result, shown: dict | None = None, units: str = "deg/s") -> str:
+def format_table(result, shown: dict | None = None, units: str = "deg/s", kind: ChannelKind = GYRO) -> str:
     """The default human-readable report of a ``RecordingAnalysis``; ``shown`` (gyro -> AllanResult)
     replaces each gyro's Allan deviation in it (``--deviation``); ``units`` is the display unit of
-    the deviations and, through it, of the coefficients (:mod:`vgyro_gui.core.display_units`)."""
+    the deviations and, through it, of the coefficients (:mod:`vgyro_gui.core.display_units`).
+    With ``kind`` ACCELEROMETER (an analysis of the accelerometer axes) the same layout in m/s^2 and
+    the accelerometer's names and units (:mod:`vgyro_gui.core.channel_kinds`); ``units`` unused."""
     from vgyro_gui.core.allan.deviations import LABELS
 
-    scale = rate_scale(units)
+    scale = rate_scale(units) if kind is GYRO else 1.0
+    units = units if kind is GYRO else kind.unit
+    width = max(18, *map(len, kind.terms))
 
-    lines = [f"{result.samples} samples at {result.rate_hz:g} Hz ({result.samples / result.rate_hz:g} s)"]
+    def shown_coefficient(name, c):
+        return display_coefficient(name, c, units) if kind is GYRO else kind.coefficient(name, c)
+
+    prefix = "" if kind is GYRO else "accelerometers: "
+    lines = [
+        f"{prefix}{result.samples} samples at {result.rate_hz:g} Hz ({result.samples / result.rate_hz:g} s)"
+    ]
     if result.quality is not None:
         lines.append(result.quality.summary())
     for g in result.gyros:
+        what = "" if kind is GYRO else f" ({kind.name})"
         lines += [
             "",
-            f"== {g.name}: noise coefficients (joint fit, octave taus; n/i = not identified, 2-sigma bound)",
+            f"== {g.name}{what}: noise coefficients (joint fit, octave taus; n/i = not identified, "
+            "2-sigma bound)",
         ]
-        lines.append(f"  {'term':18s} {'':2s} {'value':>12s}  {'1-sigma':>10s}  unit")
+        lines.append(f"  {'term':{width}s} {'':2s} {'value':>12s}  {'1-sigma':>10s}  unit")
         for name in TERMS:
-            c = display_coefficient(name, g.joint.terms[name], units)
-            lines.append(f"  {name:18s} {TERM_INFO[name].symbol:2s} {_coefficient_text(c)}  {c.unit}")
+            c = shown_coefficient(name, g.joint.terms[name])
+            label = kind.term_name(name)
+            lines.append(f"  {label:{width}s} {TERM_INFO[name].symbol:2s} {_coefficient_text(c)}  {c.unit}")
         j = g.joint
         lines.append(
             f"  fit over tau {j.tau[0]:.4g} .. {j.tau[-1]:.4g} s: chi2 = {j.chi2:.4g} for {j.dof} dof, "
@@ -183,9 +212,9 @@ def format_table(result, shown: dict | None = None, units: str = "deg/s") -> str
         if g.range_fits:
             lines.append("  suggested segments (range fit):")
             for f in g.range_fits:
-                c = display_coefficient(f.term, f.coefficient, units)
+                c = shown_coefficient(f.term, f.coefficient)
                 lines.append(
-                    f"    {f.term:18s} tau {f.tau_min:9.4g} .. {f.tau_max:<9.4g} s  "
+                    f"    {kind.term_name(f.term):{width}s} tau {f.tau_min:9.4g} .. {f.tau_max:<9.4g} s  "
                     f"{TERM_INFO[f.term].symbol} = {c.value:.5g} +- {c.sigma:.3g} {c.unit}"
                 )
         a = g.allan if shown is None else shown[g.name]
@@ -225,7 +254,8 @@ def _deviation_json(r) -> dict[str, object]:
 
 
 def _curves(recording, settings, kinds) -> tuple[tuple[str, dict], ...]:
-    """Each gyro's deviations ``kinds`` on the data the analysis used (gaps as NaN, detrended)."""
+    """Each gyro's deviations ``kinds`` on the data the analysis used (gaps as NaN, detrended); for
+    accelerometers, pass their ``core.channel_kinds.channel_recording``."""
     from vgyro_gui.core.allan.deviations import deviation_curves
     from vgyro_gui.core.analysis import analysed_gyros
 
@@ -237,55 +267,65 @@ def _curves(recording, settings, kinds) -> tuple[tuple[str, dict], ...]:
 
 
 def _accelerometer_names(recording, args) -> list[str]:
-    """The acc* channels the Kalibr file takes its accelerometer values from (none when given);
-    DataError when it cannot be written (no accelerometer values, an unknown --gyro)."""
+    """The acc* channels analysed: all of them unless ``--channels gyro``; with ``--channels gyro``
+    the ones the Kalibr or VINS file takes its values from (none when given). DataError when a file
+    asked for cannot be written (no accelerometer values, an unknown --gyro, no gyros) or when
+    ``--channels acc`` finds no accelerometer."""
+    from vgyro_gui.io.column_roles import aux_channels
     from vgyro_gui.io.kalibr import check_accelerometer
-    from vgyro_gui.io.loader import aux_unit
 
-    names = [n for n in recording.aux if aux_unit(n) == "m/s^2"]
+    names = list(aux_channels(recording.aux, ACCELEROMETER.unit))
+    if args.channels == "acc" and not names:
+        where = f"{recording.path}: " if recording.path is not None else ""
+        raise DataError(f"{where}--channels acc: the recording has no accelerometer (acc*) columns")
+    target = args.kalibr or args.vins
+    if not target:
+        return names if args.channels != "gyro" else []
     try:
+        if args.channels == "acc":
+            raise DataError("Kalibr and VINS-Fusion need the gyros too: leave out --channels acc")
         if args.gyro is not None:
             recording.gyro(args.gyro)
         given = check_accelerometer(bool(names), args.accel_noise_density, args.accel_random_walk)
     except DataError as exc:
-        raise DataError(f"{args.kalibr}: {exc}") from None
-    return [] if given else names
+        raise DataError(f"{target}: {exc}") from None
+    return names if args.channels != "gyro" or not given else []
 
 
-def _accelerometers(recording, settings, args):
-    """The analysis of the acc* channels when the Kalibr file takes its accelerometer values from them."""
-    from vgyro_gui.core.analysis import analyze_channels
-
-    names = _accelerometer_names(recording, args)
-    return analyze_channels(recording, names, settings) if names else None
-
-
-def _export(args, recording, result, settings) -> None:
+def _export(args, recording, result, accels, settings) -> None:
+    """The files asked for: ``result`` the gyros' analysis (None with ``--channels acc``), ``accels``
+    the accelerometers' (None without)."""
+    from vgyro_gui.core.channel_kinds import channel_recording
     from vgyro_gui.io.kalibr import write_kalibr_yaml
     from vgyro_gui.io.results import coefficient_export, write_allan_curve_csv, write_coefficients_csv
     from vgyro_gui.io.rosbag import rostopic_of
+    from vgyro_gui.io.vins import write_vins_yaml
 
-    accels = _accelerometers(recording, settings, args) if args.kalibr else None
-    export = coefficient_export(result, str(recording.path), accels, rostopic_of(recording, args.gyro))
+    source = str(recording.path)
+    if result is None:  # --channels acc: the accelerometers' rows only
+        export = replace(coefficient_export(accels, source, accels), gyros=(), joint_gyros=())
+    else:
+        export = coefficient_export(result, source, accels, rostopic_of(recording, args.gyro))
     written = []
     if args.csv:
-        _write(args.csv, write_coefficients_csv, export)
+        shown = export if args.channels != "gyro" else replace(export, accels=())
+        _write(args.csv, write_coefficients_csv, shown)
         written.append(args.csv)
     if args.allan_csv:
-        curves = _curves(recording, settings, DEVIATION_CHOICES)
-        _write(args.allan_csv, write_allan_curve_csv, curves, result.rate_hz, result.samples, export.source)
+        curves = () if result is None else _curves(recording, settings, DEVIATION_CHOICES)
+        names = () if accels is None or args.channels == "gyro" else tuple(g.name for g in accels.gyros)
+        if names:
+            curves += _curves(channel_recording(recording, names), settings, DEVIATION_CHOICES)
+        rate, samples = (result or accels).rate_hz, (result or accels).samples
+        _write(args.allan_csv, write_allan_curve_csv, curves, rate, samples, export.source, names)
         written.append(args.allan_csv)
-    if args.kalibr:
-        for note in _write(
-            args.kalibr,
-            write_kalibr_yaml,
-            export,
-            args.gyro,
-            args.accel_noise_density,
-            args.accel_random_walk,
-        ):
-            sys.stderr.write(f"warning: {args.kalibr}: {note}\n")
-        written.append(args.kalibr)
+    for path, writer in ((args.kalibr, write_kalibr_yaml), (args.vins, write_vins_yaml)):
+        if not path:
+            continue
+        given = (args.accel_noise_density, args.accel_random_walk)
+        for note in _write(path, writer, export, args.gyro, *given):
+            sys.stderr.write(f"warning: {path}: {note}\n")
+        written.append(path)
     for path in written:
         sys.stderr.write(f"note: wrote {path}\n")
 
@@ -301,7 +341,8 @@ def run(args: argparse.Namespace) -> int:
     from vgyro_gui.io.files import check_readable
 
     check_readable(args.file, "recording", bag_ok=True)  # before the numerical imports: fails at once
-    from vgyro_gui.core.analysis import MIN_SAMPLES, AnalysisSettings, analyze_recording
+    from vgyro_gui.core.analysis import MIN_SAMPLES, AnalysisSettings, analyze_channels, analyze_recording
+    from vgyro_gui.io.channel_results import accelerometer_json
     from vgyro_gui.io.results import analysis_to_json
     from vgyro_gui.io.sources import open_recording
 
@@ -322,23 +363,36 @@ def run(args: argparse.Namespace) -> int:
         segment=args.segment,
         despike=args.despike,
     )
-    if args.kalibr:  # refuse before a long analysis
-        _accelerometer_names(recording, args)
-    result = analyze_recording(recording, settings)
-    for note in result.notes:
-        sys.stderr.write(f"note: {note}\n")
+    names = _accelerometer_names(recording, args)  # refuses a file it cannot write before a long analysis
+    result = analyze_recording(recording, settings) if args.channels != "acc" else None
+    accels = analyze_channels(recording, names, settings) if names else None
+    told = set()
+    for note in (*(result.notes if result else ()), *(accels.notes if accels else ())):
+        if note not in told:  # the loader's warnings come with both analyses
+            told.add(note)
+            sys.stderr.write(f"note: {note}\n")
     shown = None
-    if args.deviation is not None:
+    if args.deviation is not None and result is not None:
         shown = {
             name: curves[args.deviation] for name, curves in _curves(recording, settings, (args.deviation,))
         }
+    reported = accels if args.channels != "gyro" else None
     if args.json:
-        document = analysis_to_json(result)
+        if result is not None:
+            document = analysis_to_json(result)
+        else:
+            document = {**analysis_to_json(accels), "gyros": [], "correlation": []}
         if shown is not None:
             for gyro in document["gyros"]:
                 gyro["deviation"] = _deviation_json(shown[gyro["name"]])
+        document["accelerometers"] = []
+        if reported is not None:
+            document.update(accelerometer_json(reported))
         sys.stdout.write(json.dumps(document, allow_nan=False) + "\n")
     else:
-        sys.stdout.write(format_table(result, shown, args.display_units) + "\n")
-    _export(args, recording, result, settings)
+        tables = [] if result is None else [format_table(result, shown, args.display_units)]
+        if reported is not None:
+            tables.append(format_table(reported, kind=ACCELEROMETER))
+        sys.stdout.write("\n\n".join(tables) + "\n")
+    _export(args, recording, result, accels, settings)
     return 0

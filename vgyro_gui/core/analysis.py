@@ -8,6 +8,7 @@ cancelled (raise :class:`~vgyro_gui.core.progress.Cancelled` from the callback).
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -261,12 +262,14 @@ def analyze_channels(
     settings: AnalysisSettings = AnalysisSettings(),
     progress: ProgressCallback | None = None,
 ) -> RecordingAnalysis:
-    """The same analysis of a ``Recording``'s auxiliary channels ``names`` (e.g. accelerometer axes
-    in m/s^2: the coefficients then come in m/s^2-based units, N a velocity random walk), on the
-    longest gap-free segment."""
-    segment = recording.longest_segment()
-    data = np.column_stack([np.asarray(segment.aux[name], dtype=float) for name in names])
-    return analyze_array(data, segment.rate_hz, tuple(names), settings, progress)
+    """:func:`analyze_recording` of a ``Recording``'s accelerometer channels ``names`` (m/s^2), with
+    the same gap, spike and fit policy as the gyros, and a note on the mean (gravity) removed. The
+    coefficients come in the gyro's units with deg read as m/s (N a velocity random walk in
+    m/s/h^0.5): :data:`vgyro_gui.core.channel_kinds.ACCELEROMETER` names them and converts B to mg."""
+    from vgyro_gui.core.channel_kinds import channel_recording, gravity_note
+
+    result = analyze_recording(channel_recording(recording, names), settings, progress)
+    return dataclasses.replace(result, notes=(gravity_note(recording, names), *result.notes))
 
 
 @dataclass(frozen=True)

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vgyro_gui.core.channel_kinds import data_unit
 from vgyro_gui.core.spikes import Spikes, find_spikes
 from vgyro_gui.core.stuck import StuckSamples, find_stuck
 from vgyro_gui.errors import DataError
@@ -180,13 +181,13 @@ def prepare(recording, segment: str = "all", despike: bool = False) -> Prepared:
         )
     spikes = spikes_of(recording)
     if spikes.count:
-        notes.append(spikes.note(recording.t, recording.names, removed=despike))
+        notes.append(spikes.note(recording.t, recording.names, removed=despike, unit=data_unit(recording)))
         if despike:
             data = np.array(data, dtype=np.float64)  # on_grid may return the recording's own array
             data[np.flatnonzero(present)[spikes.rows], spikes.gyros] = np.nan
     stuck = stuck_of(recording)
     if stuck.count:
-        notes.append(stuck.note(recording.t, recording.names))
+        notes.append(stuck.note(recording.t, recording.names, data_unit(recording)))
     quality = DataQuality(
         segment=segment,
         samples_used=recording.samples,

@@ -69,8 +69,9 @@ class Spikes:
         out[self.rows, self.gyros] = True
         return out
 
-    def note(self, t: np.ndarray, names: tuple[str, ...], removed: bool) -> str:
-        """'3 spikes ...: largest 50 deg/s (g1 at t = 12.3 s); at t = ...' for the user."""
+    def note(self, t: np.ndarray, names: tuple[str, ...], removed: bool, unit: str = "deg/s") -> str:
+        """'3 spikes ...: largest 50 deg/s (g1 at t = 12.3 s); at t = ...' for the user (``unit``: the
+        samples', m/s^2 for accelerometers)."""
         if not self.count:
             return ""
         big = int(np.argmax(np.abs(self.deviations)))
@@ -79,7 +80,7 @@ class Spikes:
         what = "removed as gaps (--despike)" if removed else "kept as recorded (--despike removes them)"
         return (
             f"{self.count} spike{'s' if self.count > 1 else ''} (more than {K_SIGMA:g} robust sigmas off "
-            f"the median of the {WINDOW - 1} samples around): largest {self.deviations[big]:+.4g} deg/s "
+            f"the median of the {WINDOW - 1} samples around): largest {self.deviations[big]:+.4g} {unit} "
             f"({names[self.gyros[big]]} at t = {t[self.rows[big]]:.3f} s); "
             f"{'largest ' if self.count > NOTE_TIMES else ''}at t = {times}; {what}"
         )

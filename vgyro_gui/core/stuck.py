@@ -126,14 +126,15 @@ class StuckSamples:
         """The gyros with stuck runs, rails or a single value: their results are doubtful."""
         return {r.gyro for r in self.runs} | {r.gyro for r in self.rails} | set(self.constant)
 
-    def note(self, t: np.ndarray, names: tuple[str, ...]) -> str:
-        """One sentence for the user (empty when nothing was found); ``t`` the rows' times, s."""
+    def note(self, t: np.ndarray, names: tuple[str, ...], unit: str = "deg/s") -> str:
+        """One sentence for the user (empty when nothing was found); ``t`` the rows' times, s;
+        ``unit`` the samples' (m/s^2 for accelerometers)."""
         parts = [f"{names[g]} is stuck: one value over the whole record" for g in self.constant]
         for g in sorted({run.gyro for run in self.runs}):
             mine = sorted((r for r in self.runs if r.gyro == g), key=lambda r: -r.length)
             total = sum(r.length for r in mine)
             where = ", ".join(
-                f"{r.length:,} samples at {r.value:+.4g} deg/s from t = {t[r.start]:.3f} s"
+                f"{r.length:,} samples at {r.value:+.4g} {unit} from t = {t[r.start]:.3f} s"
                 for r in mine[:NOTE_RUNS]
             )
             more = f" and {len(mine) - NOTE_RUNS} more" if len(mine) > NOTE_RUNS else ""
@@ -141,7 +142,7 @@ class StuckSamples:
             parts.append(f"{names[g]} is stuck in {runs} ({total:,} samples): {where}{more}")
         for rail in self.rails:
             parts.append(
-                f"{names[rail.gyro]} is clipped at {rail.value:+.4g} deg/s ({rail.samples:,} samples "
+                f"{names[rail.gyro]} is clipped at {rail.value:+.4g} {unit} ({rail.samples:,} samples "
                 "there: a saturated or clipped output)"
             )
         if not parts:

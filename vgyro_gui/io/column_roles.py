@@ -177,6 +177,12 @@ def aux_unit(name: str) -> str | None:
     return unit or ("m/s^2" if _ACCEL.match(split_name(name).base) else None)
 
 
+def aux_channels(names, unit: str) -> tuple[str, ...]:
+    """The auxiliary channels among ``names`` whose unit (:func:`aux_unit`) is ``unit``: "m/s^2" the
+    accelerometers, "degC" the temperatures, "uT" the magnetometers."""
+    return tuple(name for name in names if aux_unit(name) == unit)
+
+
 def aux_factor(name: str) -> tuple[float, str | None]:
     """``(factor, unit)``: what the auxiliary column called ``name`` is multiplied by to be in its
     channel's unit (:data:`AUX_PREFIXES`), and the unit its name declares (``"acc_x [g]"`` ->

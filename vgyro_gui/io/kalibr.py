@@ -20,6 +20,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from vgyro_gui.core.channel_kinds import ACCELEROMETER
 from vgyro_gui.core.noise.terms import TERM_INFO
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.results import CoefficientExport, export_file_atomically
@@ -172,14 +173,26 @@ def _yaml_float(x: float) -> str:
     return text if "." in text else f"{float(x):.9e}"
 
 
-def _origin_text(v: KalibrValue) -> str:
+def origin_text(v: KalibrValue) -> str:
+    """Where ``v`` came from, for a comment line: the term, its value and channel (an accelerometer's
+    by its IEEE Std 1293 name), and whether it is a 2-sigma bound."""
     if v.origin == "given":
         return "given by the user"
-    symbol = TERM_INFO[_KALIBR_SOURCES[v.key][0]].symbol
+    term_name = _KALIBR_SOURCES[v.key][0]
+    symbol = TERM_INFO[term_name].symbol
     text = f"{symbol} = {v.customary:.7g} {v.unit} of {v.channel}"
+    if v.key.startswith("accelerometer"):
+        text = f"{ACCELEROMETER.term_name(term_name)} {symbol} = {v.customary:.7g} {v.unit} of accelerometer {v.channel}"
     if v.origin == "upper bound":
         return f"NOT IDENTIFIED: from the 2-sigma upper bound of {text} (an upper limit, not a measurement)"
     return f"{text} ({v.origin})"
+
+
+def bound_notes(key: str, v: KalibrValue) -> list[str]:
+    """``[note]`` when the value written as ``key`` is a 2-sigma bound, else ``[]``."""
+    if v.origin != "upper bound":
+        return []
+    return [f"{key} is the 2-sigma upper bound of a term the fit did not identify ({v.channel})"]
 
 
 def kalibr_yaml(
@@ -220,11 +233,8 @@ def kalibr_yaml(
     ]
     notes = []
     for v in values:
-        lines.append(f"#   {v.key}: {_origin_text(v)}")
-        if v.origin == "upper bound":
-            notes.append(
-                f"{v.key} is the 2-sigma upper bound of a term the fit did not identify ({v.channel})"
-            )
+        lines.append(f"#   {v.key}: {origin_text(v)}")
+        notes += bound_notes(v.key, v)
     channel = values[2].channel  # the gyro N came from: "gyro_x:/topic" for a bag with several topics
     topic = export.rostopic or (channel.split(":", 1)[1] if ":" in channel else "/imu0")
     lines += [f"{v.key}: {v.si:.9e}  # {KALIBR_UNITS[v.key]}" for v in values]
@@ -240,8 +250,14 @@ def write_kalibr_yaml(
     accel_random_walk: float | None = None,
 ) -> tuple[str, ...]:
     """Write :func:`kalibr_yaml` to ``path``; returns its notes. DataError names ``path``."""
+    return write_noise_file(path, kalibr_yaml, export, gyro, accel_noise_density, accel_random_walk)
+
+
+def write_noise_file(path: str | Path, make, export: CoefficientExport, *options) -> tuple[str, ...]:
+    """Write ``make(export, *options) -> (text, notes)`` (a Kalibr or VINS-Fusion file) to ``path``
+    atomically; returns the notes. A DataError names ``path``."""
     try:
-        text, notes = kalibr_yaml(export, gyro, accel_noise_density, accel_random_walk)
+        text, notes = make(export, *options)
     except DataError as exc:
         raise DataError(f"{path}: {exc}") from None
     export_file_atomically(path, export.source, lambda handle: handle.write(text))

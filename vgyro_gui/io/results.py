@@ -20,6 +20,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from vgyro_gui.core.channel_kinds import ACCELEROMETER
 from vgyro_gui.core.fusion.diagnosis import diagnosis
 from vgyro_gui.core.noise.fit import FILTER_KEY
 from vgyro_gui.core.noise.quality import P_REJECT
@@ -75,27 +76,35 @@ class CoefficientExport:
 
 
 def coefficient_rows(export: CoefficientExport) -> list[dict[str, object]]:
-    """One row per gyro and term with the :data:`CSV_COLUMNS` (``None`` where there is no value)."""
+    """One row per gyro and term with the :data:`CSV_COLUMNS` (``None`` where there is no value),
+    then one per accelerometer (``export.accels``) and term, in its IEEE Std 1293 name and unit."""
     rows = []
     for name, terms in export.gyros:
         for t in TERMS:
-            c = terms[t]
             tau = export.ranges.get(name, {}).get(t) if export.mode == "range" else None
-            rows.append(
-                {
-                    "gyro": name,
-                    "term": t,
-                    "symbol": TERM_INFO[t].symbol,
-                    "value": c.value,
-                    "sigma": c.sigma,
-                    "upper_bound": c.upper_bound,
-                    "unit": c.unit,
-                    "method": "slope fit" if export.mode == "range" else "joint fit",
-                    "tau_min_s": None if tau is None else tau[0],
-                    "tau_max_s": None if tau is None else tau[1],
-                }
-            )
+            method = "slope fit" if export.mode == "range" else "joint fit"
+            rows.append(_row(name, t, t, terms[t], method, tau))
+    for name, terms in export.accels:
+        for t in TERMS:
+            c = ACCELEROMETER.coefficient(t, terms[t])
+            rows.append(_row(name, ACCELEROMETER.term_name(t), t, c, "joint fit", None))
     return rows
+
+
+def _row(channel: str, name: str, t: str, c: Coefficient, method: str, tau) -> dict[str, object]:
+    """A CSV row: ``name`` the channel's name of term ``t`` (a gyro term), ``tau`` its fit's range."""
+    return {
+        "gyro": channel,
+        "term": name,
+        "symbol": TERM_INFO[t].symbol,
+        "value": c.value,
+        "sigma": c.sigma,
+        "upper_bound": c.upper_bound,
+        "unit": c.unit,
+        "method": method,
+        "tau_min_s": None if tau is None else tau[0],
+        "tau_max_s": None if tau is None else tau[1],
+    }
 
 
 def write_coefficients_csv(path: str | Path, export: CoefficientExport) -> None:
@@ -178,19 +187,23 @@ def write_allan_curve_csv(
     rate_hz: float,
     samples: int,
     source: str | None = None,
+    accelerometers: Sequence[str] = (),
 ) -> None:
     """The Allan curves as CSV: ``curves`` is ``((gyro, {deviation: AllanResult}), ...)``.
 
     Columns :data:`CURVE_COLUMNS`: ``deviation`` adev, mdev, hdev or totdev; ``value``, ``lo``,
-    ``hi`` (68.3 % bounds) in deg/s; ``n`` terms in the sum; ``alpha`` the noise type and ``edf``
-    the degrees of freedom behind the bounds (empty cells where there are none).
+    ``hi`` (68.3 % bounds) in deg/s (m/s^2 for the channels named in ``accelerometers``, whose
+    curves come after the gyros' in the same columns); ``n`` terms in the sum; ``alpha`` the noise
+    type and ``edf`` the degrees of freedom behind the bounds (empty cells where there are none).
     """
     lines = [
         "# vgyro Allan curves: deviations of each gyro's rate, value/lo/hi in deg/s (68.3 % bounds)",
         "# adev: overlapping Allan, mdev: modified Allan, hdev: overlapping Hadamard, totdev: total",
         f"# source: {source or 'live recording'}; {samples} samples at {rate_hz:g} Hz",
-        ",".join(CURVE_COLUMNS),
     ]
+    if accelerometers:
+        lines.append(f"# accelerometers ({', '.join(accelerometers)}): value/lo/hi in m/s^2")
+    lines.append(",".join(CURVE_COLUMNS))
     for name, by_kind in curves:
         for kind, r in by_kind.items():
             for k in range(len(r.tau)):
