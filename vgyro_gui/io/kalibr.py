@@ -182,7 +182,7 @@ def origin_text(v: KalibrValue) -> str:
     symbol = TERM_INFO[term_name].symbol
     text = f"{symbol} = {v.customary:.7g} {v.unit} of {v.channel}"
     if v.key.startswith("accelerometer"):
-        text = f"{ACCELEROMETER.term_name(term_name)} {symbol} = {v.customary:.7g} {v.unit} of accelerometer {v.channel}"
+        text = f"{ACCELEROMETER.term_name(term_name)} {text.replace(' of ', ' of accelerometer ')}"
     if v.origin == "upper bound":
         return f"NOT IDENTIFIED: from the 2-sigma upper bound of {text} (an upper limit, not a measurement)"
     return f"{text} ({v.origin})"
