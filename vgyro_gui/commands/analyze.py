@@ -12,6 +12,14 @@ modified Allan, Hadamard or total deviation instead of the Allan deviation in th
 ``deviation`` object per gyro to the JSON); the noise-term fit is always on the Allan variance.
 ``--display-units`` (deg/s, deg/h or rad/s) sets the units of the table only: with rad/s the
 coefficients read in SI (:mod:`vgyro_gui.core.display_units`); the JSON keeps its documented units.
+
+Accelerometers (the ``acc*`` columns, m/s^2; a file in g or mg is converted by the loader) are
+analysed as the gyros are and reported after them (``--channels gyro|acc|all``, default all): a
+second table in m/s^2 with the IEEE Std 1293 names and units, the JSON's ``accelerometers`` (shaped
+as ``gyros``; :mod:`vgyro_gui.io.channel_results`), rows in ``--csv`` and ``--allan-csv``; each
+axis's mean (gravity and bias) is removed before the Allan deviation, as for gyros, and a note says
+so. ``--kalibr`` and ``--vins`` (VINS-Fusion's acc_n, gyr_n, acc_w, gyr_w) take the accelerometer
+terms from these fits unless ``--accel-noise-density`` and ``--accel-random-walk`` are given.
 """
 
 from __future__ import annotations
@@ -43,9 +51,15 @@ R rate ramp), each with its 1-sigma, and the correlation between gyros.
   vgyro analyze two_hours.csv
   vgyro analyze two_hours.csv --json > terms.json
   vgyro analyze imu.mcap --topic /imu/data --kalibr imu.yaml --csv coeffs.csv
+  vgyro analyze imu.csv --channels acc --vins vins_imu.yaml
 
 A table by default; --json prints one JSON object instead (numbers that are not
 finite are null). Notes (gaps, detrending, the loader's warnings) go to stderr.
+Accelerometer columns (acc*, m/s^2; 'acc_x [g]' is converted) are analysed the
+same way and reported after the gyros, with their own terms: quantization m/s,
+velocity random walk m/s/h^0.5, bias instability mg, acceleration random walk
+m/s/h^1.5, acceleration ramp m/s/h^2 (--channels gyro|acc|all). --kalibr and
+--vins use their measured noise unless --accel-* give it.
 FILE may be a CSV/TSV, .npz or a ROS bag (.bag, .mcap, .db3, or a ROS 2 bag
 folder; --topic). --deviation shows the modified Allan, Hadamard or total
 deviation in the table instead; the noise-term fit is always on the Allan

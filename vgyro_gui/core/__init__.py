@@ -9,7 +9,8 @@ Subpackages by topic:
 - :mod:`.simulation`: simulated gyros and the paper's data;
 
 and, at this level, :mod:`.preprocess` (units, detrending), :mod:`.correlation`, :mod:`.analysis`
-(the per-recording analysis and fusion that the CLI and the GUI share) and :mod:`.progress`.
+(the per-recording analysis and fusion that the CLI and the GUI share), :mod:`.channel_kinds` (gyro,
+accelerometer and temperature channels: their IEEE names and units) and :mod:`.progress`.
 
 The names below are the curated public API, importable as ``from vgyro_gui.core import X``. They are
 loaded on first use, so ``import vgyro_gui.core.progress`` stays cheap.
@@ -33,6 +34,8 @@ _PUBLIC = {
     "analyze_recording": "vgyro_gui.core.analysis",
     "analyze_array": "vgyro_gui.core.analysis",
     "fuse_recording": "vgyro_gui.core.analysis",
+    "analyze_channels": "vgyro_gui.core.analysis",
+    "ACCELEROMETER": "vgyro_gui.core.channel_kinds",
     "LinearGaussianModel": "vgyro_gui.core.kalman",
     "run_filter": "vgyro_gui.core.kalman",
     "StreamingFilter": "vgyro_gui.core.kalman",

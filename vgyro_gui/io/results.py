@@ -128,7 +128,9 @@ def write_coefficients_csv(path: str | Path, export: CoefficientExport) -> None:
 
 
 def write_coefficients_json(path: str | Path, export: CoefficientExport) -> None:
-    """Coefficients as JSON: ``{"mode", "source", "rate_hz", "samples", "settings", "notes", "gyros"}``."""
+    """Coefficients as JSON: ``{"mode", "source", "rate_hz", "samples", "settings", "notes", "gyros",
+    "accelerometers"}`` (``accelerometers``: ``[{"name", "terms"}]`` in their IEEE Std 1293 names
+    and units, from ``export.accels``)."""
     document = {
         "mode": export.mode,
         "source": export.source,
@@ -145,6 +147,10 @@ def write_coefficients_json(path: str | Path, export: CoefficientExport) -> None
                 else {},
             }
             for name, terms in export.gyros
+        ],
+        "accelerometers": [
+            {"name": name, "terms": {k: c.to_dict() for k, c in ACCELEROMETER.coefficients(terms).items()}}
+            for name, terms in export.accels
         ],
     }
     text = json.dumps(document, indent=2) + "\n"
