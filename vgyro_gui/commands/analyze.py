@@ -310,10 +310,10 @@ def _export(args, recording, result, accels, settings) -> None:
     """The files asked for: ``result`` the gyros' analysis (None with ``--channels acc``), ``accels``
     the accelerometers' (None without)."""
     from vgyro_gui.core.channel_kinds import channel_recording
-    from vgyro_gui.io.kalibr import write_kalibr_yaml
+    from vgyro_gui.io.kalibr import kalibr_yaml, write_noise_file
     from vgyro_gui.io.results import coefficient_export, write_allan_curve_csv, write_coefficients_csv
     from vgyro_gui.io.rosbag import rostopic_of
-    from vgyro_gui.io.vins import write_vins_yaml
+    from vgyro_gui.io.vins import vins_yaml
 
     source = str(recording.path)
     if result is None:  # --channels acc: the accelerometers' rows only
@@ -333,11 +333,11 @@ def _export(args, recording, result, accels, settings) -> None:
         rate, samples = (result or accels).rate_hz, (result or accels).samples
         _write(args.allan_csv, write_allan_curve_csv, curves, rate, samples, export.source, names)
         written.append(args.allan_csv)
-    for path, writer in ((args.kalibr, write_kalibr_yaml), (args.vins, write_vins_yaml)):
+    for path, make in ((args.kalibr, kalibr_yaml), (args.vins, vins_yaml)):
         if not path:
             continue
         given = (args.accel_noise_density, args.accel_random_walk)
-        for note in _write(path, writer, export, args.gyro, *given):
+        for note in _write(path, write_noise_file, make, export, args.gyro, *given):
             sys.stderr.write(f"warning: {path}: {note}\n")
         written.append(path)
     for path in written:

@@ -10,14 +10,13 @@ VINS-Fusion reads its settings with OpenCV's ``cv::FileStorage`` from a YAML fil
 
 The numbers are Kalibr's (:func:`~.kalibr.kalibr_values`: the same conversions, channel choice,
 bounds and ``--accel-*`` values). The file holds the directive, comments saying where each number came
-from, and the four keys, to paste into a VINS-Fusion configuration (which also needs the cameras').
+from, and the four keys, to paste into a VINS-Fusion configuration (which also needs the cameras');
+``kalibr.write_noise_file(path, vins_yaml, export, ...)`` writes it (atomically, never over its source).
 """
 
 from __future__ import annotations
 
-from pathlib import Path
-
-from vgyro_gui.io.kalibr import KALIBR_UNITS, bound_notes, kalibr_values, origin_text, write_noise_file
+from vgyro_gui.io.kalibr import KALIBR_UNITS, bound_notes, kalibr_values, origin_text
 from vgyro_gui.io.results import CoefficientExport
 
 #: VINS-Fusion key -> the Kalibr key of the same number, in the order VINS-Fusion's files list them
@@ -60,14 +59,3 @@ def vins_yaml(
         for key, kalibr_key in VINS_KEYS.items()
     ]
     return "\n".join(lines) + "\n", tuple(notes)
-
-
-def write_vins_yaml(
-    path: str | Path,
-    export: CoefficientExport,
-    gyro: str | None = None,
-    accel_noise_density: float | None = None,
-    accel_random_walk: float | None = None,
-) -> tuple[str, ...]:
-    """Write :func:`vins_yaml` to ``path``; returns its notes. DataError names ``path``."""
-    return write_noise_file(path, vins_yaml, export, gyro, accel_noise_density, accel_random_walk)
