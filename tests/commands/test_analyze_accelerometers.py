@@ -112,3 +112,17 @@ def test_a_gyro_only_file_refuses_channels_acc_in_one_line(tmp_path, capsys):
     )
     code, out, _ = analyze(capsys, path, "--json")
     assert code == 0 and json.loads(out)["accelerometers"] == []
+
+
+def test_a_dead_accelerometer_axis_does_not_cost_the_gyros(tmp_path, capsys):
+    n = 3000
+    data = np.hstack([simulate_array(PAPER_PRESET, n, RATE, seed=2), np.zeros((n, 1))])
+    path = tmp_path / "dead.csv"
+    write_recording(path, np.arange(n) / RATE, data, names=("g1", "g2", "g3", "acc_x"))
+    code, out, err = analyze(capsys, path, "--json")
+    doc = json.loads(out)
+    assert code == 0 and len(doc["gyros"]) == 3 and doc["accelerometers"] == []
+    assert "note: the accelerometers are not analysed: " in err and "acc_x" in doc["accelerometer_notes"][0]
+    code, out, err = analyze(capsys, path, "--channels", "acc")
+    assert code == 2 and out == "" and err.startswith("error: ") and "constant" in err
+    assert len(err.splitlines()) == 1

@@ -7,6 +7,7 @@ from __future__ import annotations
 import subprocess
 from pathlib import Path
 
+import allantools
 import numpy as np
 import pytest
 import yaml
@@ -66,6 +67,9 @@ def test_mimu4444_velocity_random_walk_on_its_own_minus_half_line(tmp_path):
     np.testing.assert_allclose(recording.aux["acc1_x"], decoded["acc"][rows, 0], rtol=1e-6)
     result = analyze_channels(recording, acc)
     _check_line(_on_minus_half_line(result))
+    for g in result.gyros[:3]:  # the Allan deviation in m/s^2, as allantools computes it
+        _, adev, _, _ = allantools.oadev(recording.aux[g.name], rate=62.5, data_type="freq", taus=g.allan.tau)
+        np.testing.assert_allclose(g.allan.adev, adev, rtol=1e-9)
     vrw = {g.name: ACCELEROMETER.coefficients(g.joint.terms)["velocity_random_walk"] for g in result.gyros}
     # the MPU-9150 datasheet's 400 ug/sqrt(Hz) is 0.235 m/s/h^0.5: every identified axis within a
     # factor 2 of it; acc4_x's curve rises from 16 to 32 ms (a disturbance the -1/2 line cannot

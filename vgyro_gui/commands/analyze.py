@@ -379,9 +379,16 @@ def run(args: argparse.Namespace) -> int:
     )
     names = _accelerometer_names(recording, args)  # refuses a file it cannot write before a long analysis
     result = analyze_recording(recording, settings) if args.channels != "acc" else None
-    accels = analyze_channels(recording, names, settings) if names else None
+    accels, skipped = None, []
+    try:
+        accels = analyze_channels(recording, names, settings) if names else None
+    except DataError as exc:  # a dead axis does not cost the gyros' report, unless it was asked for
+        given = args.accel_noise_density is not None
+        if args.channels == "acc" or ((args.kalibr or args.vins) and not given):
+            raise
+        skipped.append(f"the accelerometers are not analysed: {exc}")
     told = set()
-    for note in (*(result.notes if result else ()), *(accels.notes if accels else ())):
+    for note in (*(result.notes if result else ()), *(accels.notes if accels else ()), *skipped):
         if note not in told:  # the loader's warnings come with both analyses
             told.add(note)
             sys.stderr.write(f"note: {note}\n")
@@ -400,6 +407,8 @@ def run(args: argparse.Namespace) -> int:
             for gyro in document["gyros"]:
                 gyro["deviation"] = _deviation_json(shown[gyro["name"]])
         document["accelerometers"] = []
+        if skipped:
+            document["accelerometer_notes"] = skipped
         if reported is not None:
             document.update(accelerometer_json(reported))
         sys.stdout.write(json.dumps(document, allow_nan=False) + "\n")
