@@ -101,6 +101,9 @@ ACCELEROMETER = ChannelKind(
     (1.0, 1.0, 1000.0 / (_HOUR * STANDARD_GRAVITY), 1.0, 1.0),
 )
 TEMPERATURE = ChannelKind("temperature", "degC")
+#: display units of an acceleration (an accelerometer's Allan deviation) and their factor from m/s^2,
+#: as ``core.display_units.RATE_SCALE`` is for rates
+ACCELERATION_SCALE = {"m/s^2": 1.0, "mg": 1e3 / STANDARD_GRAVITY, "ug": 1e6 / STANDARD_GRAVITY}
 #: the kinds by the unit of their samples
 KIND_OF_UNIT: dict[str, ChannelKind] = {k.unit: k for k in (GYRO, ACCELEROMETER, TEMPERATURE)}
 
