@@ -8,6 +8,7 @@ import pytest
 
 from vgyro_gui.core.analysis import AnalysisSettings, analyze_channels, analyze_recording
 from vgyro_gui.core.channel_kinds import (
+    ACCELERATION_SCALE,
     ACCELEROMETER,
     GYRO,
     STANDARD_GRAVITY,
@@ -61,6 +62,8 @@ def test_accelerometer_names_units_and_the_bias_instability_in_mg():
     assert b.value == pytest.approx(1.0, rel=1e-12) and b.sigma == pytest.approx(36.0 / 3600 / 9.80665e-3)
     n = ACCELEROMETER.coefficient("angle_random_walk", Coefficient(None, None, 0.3, "deg/h^0.5"))
     assert (n.value, n.upper_bound, n.unit) == (None, 0.3, "m/s/h^0.5")
+    assert ACCELERATION_SCALE["mg"] * STANDARD_GRAVITY == pytest.approx(1000.0, rel=1e-15)
+    assert ACCELERATION_SCALE["ug"] == pytest.approx(1000 * ACCELERATION_SCALE["mg"], rel=1e-15)
     assert (
         GYRO.terms == TERMS
         and GYRO.coefficient("rate_ramp", Coefficient(2.0, 1.0, None, "x")).unit == "deg/h^2"

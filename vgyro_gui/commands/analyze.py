@@ -153,7 +153,8 @@ def add_display_units_option(p: argparse.ArgumentParser) -> None:
         choices=DISPLAY_UNITS,
         default="deg/s",
         help="units of the printed tables (default deg/s); with rad/s the noise coefficients are in SI "
-        "(Q rad, N rad/s^0.5, B rad/s, K rad/s^1.5, R rad/s^2); --json keeps deg/s and the IEEE units",
+        "(Q rad, N rad/s^0.5, B rad/s, K rad/s^1.5, R rad/s^2); --json keeps deg/s and the IEEE units; "
+        "the accelerometers' table stays in m/s^2",
     )
 
 
