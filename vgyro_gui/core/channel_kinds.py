@@ -26,7 +26,8 @@ the analysis is of the fluctuations about the mean, which neither gravity nor a 
 
 A channel analysis runs on a :func:`channel_recording`: the recording with the chosen auxiliary
 channels in place of its gyros and ``units`` set to the kind's unit, so that every gyro policy
-(:mod:`vgyro_gui.core.gridded`) applies to them unchanged; :func:`data_unit` reads it back for the
+(:mod:`vgyro_gui.core.gridded`: gaps, spikes, stuck samples; and what reads the auxiliary channels,
+temperatures or motion) applies to them unchanged; :func:`data_unit` reads it back for the
 notes. Temperature channels (degC) are not noise-analysed: :func:`channels_on_grid` gives them on the
 analysis's grid (NaN where missing) for a drift plot or a thermal regression.
 """
@@ -116,7 +117,9 @@ def data_unit(recording) -> str:
 
 def channel_recording(recording, names: Sequence[str], kind: ChannelKind = ACCELEROMETER):
     """The ``Recording`` with its auxiliary channels ``names`` (samples in ``kind.unit``) in place of
-    its gyros: same time, gaps, clock and warnings, ``units = kind.unit``, no auxiliary channels.
+    its gyros: same time, gaps, clock, warnings and auxiliary channels (so that a policy reading the
+    temperatures or the accelerometers, for a thermal term or to find motion, reads the same ones
+    for the gyros and for the accelerometers), ``units = kind.unit``.
 
     Raises
     ------
@@ -133,7 +136,7 @@ def channel_recording(recording, names: Sequence[str], kind: ChannelKind = ACCEL
             f"{', '.join(recording.aux) or 'none'})"
         )
     data = np.column_stack([np.asarray(recording.aux[n], dtype=float) for n in names])
-    return dataclasses.replace(recording, gyros=data, names=tuple(names), units=kind.unit, aux={})
+    return dataclasses.replace(recording, gyros=data, names=tuple(names), units=kind.unit)
 
 
 def gravity_note(recording, names: Sequence[str]) -> str:
