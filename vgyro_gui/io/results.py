@@ -115,6 +115,8 @@ def write_coefficients_csv(path: str | Path, export: CoefficientExport) -> None:
         handle.write(
             f"# vgyro Allan coefficients ({export.mode} fit), IEEE Std 952 customary units, 1-sigma\n"
         )
+        if export.accels:
+            handle.write("# accelerometer rows: IEEE Std 1293 names and units (m/s, m/s/h^0.5, mg, ...)\n")
         source = export.source or "live recording"
         handle.write(f"# source: {source}; {export.samples} samples at {export.rate_hz:g} Hz\n")
         for note in export.notes:  # a rejected fit, spikes, stuck samples: they travel with the numbers
