@@ -30,14 +30,18 @@ import math
 import sys
 from dataclasses import replace
 
+from vgyro_gui.commands.accelerometers import (
+    accelerometer_names,
+    accelerometers_json,
+    add_accelerometer_options,
+    analyze_accelerometers,
+)
 from vgyro_gui.commands.data_quality import add_data_quality_options, reading_options
 from vgyro_gui.core.channel_kinds import ACCELEROMETER, GYRO, ChannelKind
 from vgyro_gui.core.display_units import DISPLAY_UNITS, display_coefficient, rate_scale
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS
 from vgyro_gui.errors import DataError
 
-#: ``--channels`` choices: the gyros, the accelerometers, or both
-CHANNELS = ("gyro", "acc", "all")
 #: ``--deviation`` choices: ``core.allan.deviations.DEVIATIONS`` (not imported here: it loads SciPy)
 DEVIATION_CHOICES = ("adev", "mdev", "hdev", "totdev")
 
@@ -114,18 +118,7 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
         help="write every deviation's curve (tau, value, bounds, n) as CSV",
     )
     p.add_argument("--kalibr", metavar="imu.yaml", help="write a Kalibr IMU noise model")
-    p.add_argument(
-        "--vins",
-        metavar="vins.yaml",
-        help="write VINS-Fusion's IMU noise keys acc_n, gyr_n, acc_w, gyr_w (the Kalibr numbers)",
-    )
-    p.add_argument(
-        "--channels",
-        choices=CHANNELS,
-        default="all",
-        help="what is analysed and reported: gyro, acc (the accelerometer acc* columns, m/s^2) or all "
-        "(default: the accelerometers after the gyros)",
-    )
+    add_accelerometer_options(p)
     p.add_argument(
         "--gyro", metavar="NAME", help="the gyro for --kalibr (default: the largest N and K over the gyros)"
     )
@@ -281,32 +274,6 @@ def _curves(recording, settings, kinds) -> tuple[tuple[str, dict], ...]:
     )
 
 
-def _accelerometer_names(recording, args) -> list[str]:
-    """The acc* channels analysed: all of them unless ``--channels gyro``; with ``--channels gyro``
-    the ones the Kalibr or VINS file takes its values from (none when given). DataError when a file
-    asked for cannot be written (no accelerometer values, an unknown --gyro, no gyros) or when
-    ``--channels acc`` finds no accelerometer."""
-    from vgyro_gui.io.column_roles import aux_channels
-    from vgyro_gui.io.kalibr import check_accelerometer
-
-    names = list(aux_channels(recording.aux, ACCELEROMETER.unit))
-    if args.channels == "acc" and not names:
-        where = f"{recording.path}: " if recording.path is not None else ""
-        raise DataError(f"{where}--channels acc: the recording has no accelerometer (acc*) columns")
-    target = args.kalibr or args.vins
-    if not target:
-        return names if args.channels != "gyro" else []
-    try:
-        if args.channels == "acc":
-            raise DataError("Kalibr and VINS-Fusion need the gyros too: leave out --channels acc")
-        if args.gyro is not None:
-            recording.gyro(args.gyro)
-        given = check_accelerometer(bool(names), args.accel_noise_density, args.accel_random_walk)
-    except DataError as exc:
-        raise DataError(f"{target}: {exc}") from None
-    return names if args.channels != "gyro" or not given else []
-
-
 def _export(args, recording, result, accels, settings) -> None:
     """The files asked for: ``result`` the gyros' analysis (None with ``--channels acc``), ``accels``
     the accelerometers' (None without)."""
@@ -356,8 +323,7 @@ def run(args: argparse.Namespace) -> int:
     from vgyro_gui.io.files import check_readable
 
     check_readable(args.file, "recording", bag_ok=True)  # before the numerical imports: fails at once
-    from vgyro_gui.core.analysis import MIN_SAMPLES, AnalysisSettings, analyze_channels, analyze_recording
-    from vgyro_gui.io.channel_results import accelerometer_json
+    from vgyro_gui.core.analysis import MIN_SAMPLES, AnalysisSettings, analyze_recording
     from vgyro_gui.io.results import analysis_to_json
     from vgyro_gui.io.sources import open_recording
 
@@ -378,16 +344,9 @@ def run(args: argparse.Namespace) -> int:
         segment=args.segment,
         despike=args.despike,
     )
-    names = _accelerometer_names(recording, args)  # refuses a file it cannot write before a long analysis
+    names = accelerometer_names(recording, args)  # refuses a file it cannot write before a long analysis
     result = analyze_recording(recording, settings) if args.channels != "acc" else None
-    accels, skipped = None, []
-    try:
-        accels = analyze_channels(recording, names, settings) if names else None
-    except DataError as exc:  # a dead axis does not cost the gyros' report, unless it was asked for
-        given = args.accel_noise_density is not None
-        if args.channels == "acc" or ((args.kalibr or args.vins) and not given):
-            raise
-        skipped.append(f"the accelerometers are not analysed: {exc}")
+    accels, skipped = analyze_accelerometers(recording, names, settings, args)
     told = set()
     for note in (*(result.notes if result else ()), *(accels.notes if accels else ()), *skipped):
         if note not in told:  # the loader's warnings come with both analyses
@@ -407,11 +366,7 @@ def run(args: argparse.Namespace) -> int:
         if shown is not None:
             for gyro in document["gyros"]:
                 gyro["deviation"] = _deviation_json(shown[gyro["name"]])
-        document["accelerometers"] = []
-        if skipped:
-            document["accelerometer_notes"] = skipped
-        if reported is not None:
-            document.update(accelerometer_json(reported))
+        document.update(accelerometers_json(reported, skipped))
         sys.stdout.write(json.dumps(document, allow_nan=False) + "\n")
     else:
         tables = [] if result is None else [format_table(result, shown, args.display_units)]
