@@ -62,9 +62,15 @@ def test_json_table_and_channels(capsys, recording):
     assert "== gyro3: noise coefficients" in gyro_table and "== acc_x" not in gyro_table
     assert "== acc_z (accelerometer): noise coefficients" in acc_table and "adev [m/s^2]" in acc_table
     assert "velocity_random_walk     N" in acc_table and "mg" in acc_table
-    code, out, _ = analyze(capsys, recording, "--channels", "acc", "--json")
+    code, out, _ = analyze(capsys, recording, "--channels", "acc", "--json", "--deviation", "mdev")
     doc = json.loads(out)
     assert doc["gyros"] == [] and len(doc["accelerometers"]) == 3 and doc["samples"] == SAMPLES
+    mdev = doc["accelerometers"][0]["deviation"]
+    assert mdev["kind"] == "mdev" and mdev["value"][0] == pytest.approx(
+        doc["accelerometers"][0]["allan"]["adev"][0]
+    )
+    code, out, _ = analyze(capsys, recording, "--deviation", "hdev")
+    assert "hdev [m/s^2]" in out.split("accelerometers: ")[1] and "hdev [deg/s]" in out
     code, out, _ = analyze(capsys, recording, "--channels", "gyro", "--json")
     assert (
         json.loads(out)["accelerometers"] == []

@@ -319,11 +319,19 @@ def _write(path, writer, *arguments):
         raise DataError(f"{path}: cannot write: {exc.strerror or exc}") from None
 
 
+def _shown(recording, settings, kind: str | None, result) -> dict | None:
+    """``--deviation``: each channel's deviation ``kind`` (None without, or without ``result``)."""
+    if kind is None or result is None:
+        return None
+    return {name: curves[kind] for name, curves in _curves(recording, settings, (kind,))}
+
+
 def run(args: argparse.Namespace) -> int:
     from vgyro_gui.io.files import check_readable
 
     check_readable(args.file, "recording", bag_ok=True)  # before the numerical imports: fails at once
     from vgyro_gui.core.analysis import MIN_SAMPLES, AnalysisSettings, analyze_recording
+    from vgyro_gui.core.channel_kinds import channel_recording
     from vgyro_gui.io.results import analysis_to_json
     from vgyro_gui.io.sources import open_recording
 
@@ -352,26 +360,25 @@ def run(args: argparse.Namespace) -> int:
         if note not in told:  # the loader's warnings come with both analyses
             told.add(note)
             sys.stderr.write(f"note: {note}\n")
-    shown = None
-    if args.deviation is not None and result is not None:
-        shown = {
-            name: curves[args.deviation] for name, curves in _curves(recording, settings, (args.deviation,))
-        }
     reported = accels if args.channels != "gyro" else None
+    shown = _shown(recording, settings, args.deviation, result)
+    shown_acc = None
+    if reported is not None and args.deviation is not None:
+        shown_acc = _shown(channel_recording(recording, names), settings, args.deviation, reported)
     if args.json:
         if result is not None:
             document = analysis_to_json(result)
         else:
             document = {**analysis_to_json(accels), "gyros": [], "correlation": []}
-        if shown is not None:
-            for gyro in document["gyros"]:
-                gyro["deviation"] = _deviation_json(shown[gyro["name"]])
         document.update(accelerometers_json(reported, skipped))
+        for key, by_name in (("gyros", shown), ("accelerometers", shown_acc)):
+            for entry in document[key] if by_name is not None else ():
+                entry["deviation"] = _deviation_json(by_name[entry["name"]])
         sys.stdout.write(json.dumps(document, allow_nan=False) + "\n")
     else:
         tables = [] if result is None else [format_table(result, shown, args.display_units)]
         if reported is not None:
-            tables.append(format_table(reported, kind=ACCELEROMETER))
+            tables.append(format_table(reported, shown_acc, kind=ACCELEROMETER))
         sys.stdout.write("\n\n".join(tables) + "\n")
     _export(args, recording, result, accels, settings)
     return 0
