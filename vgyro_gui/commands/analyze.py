@@ -16,6 +16,14 @@ modified Allan, Hadamard or total deviation instead of the Allan deviation in th
 ``--display-units`` (deg/s, deg/h or rad/s) sets the units of the table only: with rad/s the
 coefficients read in SI (:mod:`vgyro_gui.core.display_units`); the JSON keeps its documented units.
 ``--array DESC`` adds an array board's summary per board axis (:mod:`vgyro_gui.commands.array_analyze`).
+
+Accelerometers (the ``acc*`` columns, m/s^2; a file in g or mg is converted by the loader) are
+analysed as the gyros are and reported after them (``--channels gyro|acc|all``, default all): a
+second table in m/s^2 with the IEEE Std 1293 names and units, the JSON's ``accelerometers`` (shaped
+as ``gyros``; :mod:`vgyro_gui.io.channel_results`), rows in ``--csv`` and ``--allan-csv``; each
+axis's mean (gravity and bias) is removed before the Allan deviation, as for gyros, and a note says
+so. ``--kalibr`` and ``--vins`` (VINS-Fusion's acc_n, gyr_n, acc_w, gyr_w) take the accelerometer
+terms from these fits unless ``--accel-noise-density`` and ``--accel-random-walk`` are given.
 """
 
 from __future__ import annotations
@@ -24,9 +32,17 @@ import argparse
 import json
 import math
 import sys
+from dataclasses import replace
 
+from vgyro_gui.commands.accelerometers import (
+    accelerometer_names,
+    accelerometers_json,
+    add_accelerometer_options,
+    analyze_accelerometers,
+)
 from vgyro_gui.commands.array_analyze import ArraySummary, add_array_options, read_board
 from vgyro_gui.commands.data_quality import add_data_quality_options, reading_options
+from vgyro_gui.core.channel_kinds import ACCELEROMETER, GYRO, ChannelKind
 from vgyro_gui.core.display_units import DISPLAY_UNITS, display_coefficient, rate_scale
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS
 from vgyro_gui.errors import DataError
@@ -44,9 +60,15 @@ R rate ramp), each with its 1-sigma, and the correlation between gyros.
   vgyro analyze two_hours.csv
   vgyro analyze two_hours.csv --json > terms.json
   vgyro analyze imu.mcap --topic /imu/data --kalibr imu.yaml --csv coeffs.csv
+  vgyro analyze imu.csv --channels acc --vins vins_imu.yaml
 
 A table by default; --json prints one JSON object instead (numbers that are not
 finite are null). Notes (gaps, detrending, the loader's warnings) go to stderr.
+Accelerometer columns (acc*, m/s^2; 'acc_x [g]' is converted) are analysed the
+same way and reported after the gyros, with their own terms: quantization m/s,
+velocity random walk m/s/h^0.5, bias instability mg, acceleration random walk
+m/s/h^1.5, acceleration ramp m/s/h^2 (--channels gyro|acc|all). --kalibr and
+--vins use their measured noise unless --accel-* give it.
 FILE may be a CSV/TSV, .npz or a ROS bag (.bag, .mcap, .db3, or a ROS 2 bag
 folder; --topic). --deviation shows the modified Allan, Hadamard or total
 deviation in the table instead; the noise-term fit is always on the Allan
@@ -102,6 +124,7 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
         help="write every deviation's curve (tau, value, bounds, n) as CSV",
     )
     p.add_argument("--kalibr", metavar="imu.yaml", help="write a Kalibr IMU noise model")
+    add_accelerometer_options(p)
     p.add_argument(
         "--force", action="store_true", help="overwrite existing --csv, --allan-csv, --kalibr files"
     )
@@ -151,7 +174,8 @@ def add_display_units_option(p: argparse.ArgumentParser) -> None:
         choices=DISPLAY_UNITS,
         default="deg/s",
         help="units of the printed tables (default deg/s); with rad/s the noise coefficients are in SI "
-        "(Q rad, N rad/s^0.5, B rad/s, K rad/s^1.5, R rad/s^2); --json keeps deg/s and the IEEE units",
+        "(Q rad, N rad/s^0.5, B rad/s, K rad/s^1.5, R rad/s^2); --json keeps deg/s and the IEEE units; "
+        "the accelerometers' table stays in m/s^2",
     )
 
 
@@ -182,26 +206,39 @@ def _coefficient_text(c) -> str:
     return f"{'n/i':>12s}  {'':>10s}"
 
 
-def format_table(result, shown: dict | None = None, units: str = "deg/s") -> str:
+def format_table(result, shown: dict | None = None, units: str = "deg/s", kind: ChannelKind = GYRO) -> str:
     """The default human-readable report of a ``RecordingAnalysis``; ``shown`` (gyro -> AllanResult)
     replaces each gyro's Allan deviation in it (``--deviation``); ``units`` is the display unit of
-    the deviations and, through it, of the coefficients (:mod:`vgyro_gui.core.display_units`)."""
+    the deviations and, through it, of the coefficients (:mod:`vgyro_gui.core.display_units`).
+    With ``kind`` ACCELEROMETER (an analysis of the accelerometer axes) the same layout in m/s^2 and
+    the accelerometer's names and units (:mod:`vgyro_gui.core.channel_kinds`); ``units`` unused."""
     from vgyro_gui.core.allan.deviations import LABELS
 
-    scale = rate_scale(units)
+    scale = rate_scale(units) if kind is GYRO else 1.0
+    units = units if kind is GYRO else kind.unit
+    width = max(18, *map(len, kind.terms))
 
-    lines = [f"{result.samples} samples at {result.rate_hz:g} Hz ({result.samples / result.rate_hz:g} s)"]
+    def shown_coefficient(name, c):
+        return display_coefficient(name, c, units) if kind is GYRO else kind.coefficient(name, c)
+
+    prefix = "" if kind is GYRO else "accelerometers: "
+    lines = [
+        f"{prefix}{result.samples} samples at {result.rate_hz:g} Hz ({result.samples / result.rate_hz:g} s)"
+    ]
     if result.quality is not None:
         lines.append(result.quality.summary())
     for g in result.gyros:
+        what = "" if kind is GYRO else f" ({kind.name})"
         lines += [
             "",
-            f"== {g.name}: noise coefficients (joint fit, octave taus; n/i = not identified, 2-sigma bound)",
+            f"== {g.name}{what}: noise coefficients (joint fit, octave taus; n/i = not identified, "
+            "2-sigma bound)",
         ]
-        lines.append(f"  {'term':18s} {'':2s} {'value':>12s}  {'1-sigma':>10s}  unit")
+        lines.append(f"  {'term':{width}s} {'':2s} {'value':>12s}  {'1-sigma':>10s}  unit")
         for name in TERMS:
-            c = display_coefficient(name, g.joint.terms[name], units)
-            lines.append(f"  {name:18s} {TERM_INFO[name].symbol:2s} {_coefficient_text(c)}  {c.unit}")
+            c = shown_coefficient(name, g.joint.terms[name])
+            label = kind.term_name(name)
+            lines.append(f"  {label:{width}s} {TERM_INFO[name].symbol:2s} {_coefficient_text(c)}  {c.unit}")
         j = g.joint
         lines.append(
             f"  fit over tau {j.tau[0]:.4g} .. {j.tau[-1]:.4g} s: chi2 = {j.chi2:.4g} for {j.dof} dof, "
@@ -211,9 +248,9 @@ def format_table(result, shown: dict | None = None, units: str = "deg/s") -> str
         if g.range_fits:
             lines.append("  suggested segments (range fit):")
             for f in g.range_fits:
-                c = display_coefficient(f.term, f.coefficient, units)
+                c = shown_coefficient(f.term, f.coefficient)
                 lines.append(
-                    f"    {f.term:18s} tau {f.tau_min:9.4g} .. {f.tau_max:<9.4g} s  "
+                    f"    {kind.term_name(f.term):{width}s} tau {f.tau_min:9.4g} .. {f.tau_max:<9.4g} s  "
                     f"{TERM_INFO[f.term].symbol} = {c.value:.5g} +- {c.sigma:.3g} {c.unit}"
                 )
         a = g.allan if shown is None else shown[g.name]
@@ -253,7 +290,8 @@ def _deviation_json(r) -> dict[str, object]:
 
 
 def _curves(recording, settings, kinds) -> tuple[tuple[str, dict], ...]:
-    """Each gyro's deviations ``kinds`` on the data the analysis used (gaps as NaN, detrended)."""
+    """Each gyro's deviations ``kinds`` on the data the analysis used (gaps as NaN, detrended); for
+    accelerometers, pass their ``core.channel_kinds.channel_recording``."""
     from vgyro_gui.core.allan.deviations import deviation_curves
     from vgyro_gui.core.analysis import analysed_gyros
 
@@ -264,56 +302,40 @@ def _curves(recording, settings, kinds) -> tuple[tuple[str, dict], ...]:
     )
 
 
-def _accelerometer_names(recording, args) -> list[str]:
-    """The acc* channels the Kalibr file takes its accelerometer values from (none when given);
-    DataError when it cannot be written (no accelerometer values, an unknown --gyro)."""
-    from vgyro_gui.io.kalibr import check_accelerometer
-    from vgyro_gui.io.loader import aux_unit
-
-    names = [n for n in recording.aux if aux_unit(n) == "m/s^2"]
-    try:
-        if args.gyro is not None:
-            recording.gyro(args.gyro)
-        given = check_accelerometer(bool(names), args.accel_noise_density, args.accel_random_walk)
-    except DataError as exc:
-        raise DataError(f"{args.kalibr}: {exc}") from None
-    return [] if given else names
-
-
-def _accelerometers(recording, settings, args):
-    """The analysis of the acc* channels when the Kalibr file takes its accelerometer values from them."""
-    from vgyro_gui.core.analysis import analyze_channels
-
-    names = _accelerometer_names(recording, args)
-    return analyze_channels(recording, names, settings) if names else None
-
-
-def _export(args, recording, result, settings) -> None:
-    from vgyro_gui.io.kalibr import write_kalibr_yaml
+def _export(args, recording, result, accels, settings) -> None:
+    """The files asked for: ``result`` the gyros' analysis (None with ``--channels acc``), ``accels``
+    the accelerometers' (None without)."""
+    from vgyro_gui.core.channel_kinds import channel_recording
+    from vgyro_gui.io.kalibr import kalibr_yaml, write_noise_file
     from vgyro_gui.io.results import coefficient_export, write_allan_curve_csv, write_coefficients_csv
     from vgyro_gui.io.rosbag import rostopic_of
+    from vgyro_gui.io.vins import vins_yaml
 
-    accels = _accelerometers(recording, settings, args) if args.kalibr else None
-    export = coefficient_export(result, str(recording.path), accels, rostopic_of(recording, args.gyro))
+    source = str(recording.path)
+    if result is None:  # --channels acc: the accelerometers' rows only
+        export = replace(coefficient_export(accels, source, accels), gyros=(), joint_gyros=())
+    else:
+        export = coefficient_export(result, source, accels, rostopic_of(recording, args.gyro))
     written = []
     if args.csv:
-        _write(args.csv, write_coefficients_csv, export)
+        shown = export if args.channels != "gyro" else replace(export, accels=())
+        _write(args.csv, write_coefficients_csv, shown)
         written.append(args.csv)
     if args.allan_csv:
-        curves = _curves(recording, settings, DEVIATION_CHOICES)
-        _write(args.allan_csv, write_allan_curve_csv, curves, result.rate_hz, result.samples, export.source)
+        curves = () if result is None else _curves(recording, settings, DEVIATION_CHOICES)
+        names = () if accels is None or args.channels == "gyro" else tuple(g.name for g in accels.gyros)
+        if names:
+            curves += _curves(channel_recording(recording, names), settings, DEVIATION_CHOICES)
+        rate, samples = (result or accels).rate_hz, (result or accels).samples
+        _write(args.allan_csv, write_allan_curve_csv, curves, rate, samples, export.source, names)
         written.append(args.allan_csv)
-    if args.kalibr:
-        for note in _write(
-            args.kalibr,
-            write_kalibr_yaml,
-            export,
-            args.gyro,
-            args.accel_noise_density,
-            args.accel_random_walk,
-        ):
-            sys.stderr.write(f"warning: {args.kalibr}: {note}\n")
-        written.append(args.kalibr)
+    for path, make in ((args.kalibr, kalibr_yaml), (args.vins, vins_yaml)):
+        if not path:
+            continue
+        given = (args.accel_noise_density, args.accel_random_walk)
+        for note in _write(path, write_noise_file, make, export, args.gyro, *given):
+            sys.stderr.write(f"warning: {path}: {note}\n")
+        written.append(path)
     for path in written:
         sys.stderr.write(f"note: wrote {path}\n")
 
@@ -323,6 +345,13 @@ def _write(path, writer, *arguments):
         return writer(path, *arguments)
     except OSError as exc:
         raise DataError(f"{path}: cannot write: {exc.strerror or exc}") from None
+
+
+def _shown(recording, settings, kind: str | None, result) -> dict | None:
+    """``--deviation``: each channel's deviation ``kind`` (None without, or without ``result``)."""
+    if kind is None or result is None:
+        return None
+    return {name: curves[kind] for name, curves in _curves(recording, settings, (kind,))}
 
 
 def run(args: argparse.Namespace) -> int:
@@ -338,6 +367,7 @@ def run(args: argparse.Namespace) -> int:
     }
     check_outputs(outputs, force=args.force, inputs=(args.file, args.array))
     from vgyro_gui.core.analysis import MIN_SAMPLES, AnalysisSettings, analyze_recording
+    from vgyro_gui.core.channel_kinds import channel_recording
     from vgyro_gui.io.results import analysis_to_json
     from vgyro_gui.io.sources import open_recording
 
@@ -361,31 +391,43 @@ def run(args: argparse.Namespace) -> int:
     )
     if args.temp_compensate:
         temp_channel_or_error(recording, args.file)
-    if args.kalibr:  # refuse before a long analysis
-        _accelerometer_names(recording, args)
+    names = accelerometer_names(recording, args)  # refuses a file it cannot write before a long analysis
     board = read_board(args, recording)
-    result = analyze_recording(recording, settings)
-    array = None if board is None else ArraySummary.of(board, recording, result, settings)
-    for note in result.notes:
-        sys.stderr.write(f"note: {note}\n")
-    shown = None
-    if args.deviation is not None:
-        shown = {
-            name: curves[args.deviation] for name, curves in _curves(recording, settings, (args.deviation,))
-        }
+    result = analyze_recording(recording, settings) if args.channels != "acc" else None
+    array = None
+    if board is not None and result is not None:
+        array = ArraySummary.of(board, recording, result, settings)
+    accels, skipped = analyze_accelerometers(recording, names, settings, args)
+    told = set()
+    for note in (*(result.notes if result else ()), *(accels.notes if accels else ()), *skipped):
+        if note not in told:  # the loader's warnings come with both analyses
+            told.add(note)
+            sys.stderr.write(f"note: {note}\n")
+    reported = accels if args.channels != "gyro" else None
+    shown = _shown(recording, settings, args.deviation, result)
+    shown_acc = None
+    if reported is not None and args.deviation is not None:
+        shown_acc = _shown(channel_recording(recording, names), settings, args.deviation, reported)
     if args.json:
-        document = analysis_to_json(result)
-        if shown is not None:
-            for gyro in document["gyros"]:
-                gyro["deviation"] = _deviation_json(shown[gyro["name"]])
+        if result is not None:
+            document = analysis_to_json(result)
+        else:
+            document = {**analysis_to_json(accels), "gyros": [], "correlation": []}
+        document.update(accelerometers_json(reported, skipped))
+        for key, by_name in (("gyros", shown), ("accelerometers", shown_acc)):
+            for entry in document[key] if by_name is not None else ():
+                entry["deviation"] = _deviation_json(by_name[entry["name"]])
         if array is not None:
             document["array"] = array.json()
         sys.stdout.write(json.dumps(document, allow_nan=False) + "\n")
     else:
-        sys.stdout.write(format_table(result, shown, args.display_units) + "\n")
+        tables = [] if result is None else [format_table(result, shown, args.display_units)]
+        if reported is not None:
+            tables.append(format_table(reported, shown_acc, kind=ACCELEROMETER))
+        sys.stdout.write("\n\n".join(tables) + "\n")
         if array is not None:
             sys.stdout.write(array.text(args.display_units))
-    _export(args, recording, result, settings)
+    _export(args, recording, result, accels, settings)
     if array is not None:
         array.export(args.array_csv)
     return 0

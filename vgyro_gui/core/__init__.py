@@ -12,7 +12,8 @@ Subpackages by topic:
 and, at this level, :mod:`.preprocess` (units, detrending), :mod:`.correlation`, :mod:`.analysis`
 (the per-recording analysis that the CLI and the GUI share; the fusion's is
 :mod:`.fusion.recording_input`), :mod:`.recording` (the :class:`~.recording.Recording`, its gaps
-and clock: core's data types, which :mod:`vgyro_gui.io` builds) and :mod:`.progress`.
+and clock: core's data types, which :mod:`vgyro_gui.io` builds), :mod:`.channel_kinds` (gyro,
+accelerometer and temperature channels: their IEEE names and units) and :mod:`.progress`.
 
 The names below are the curated public API, importable as ``from vgyro_gui.core import X``. They are
 loaded on first use, so ``import vgyro_gui.core.progress`` stays cheap.
@@ -122,6 +123,8 @@ _PUBLIC = {
     "analyze_recording": "vgyro_gui.core.analysis",
     "analyze_array": "vgyro_gui.core.analysis",
     "fuse_recording": "vgyro_gui.core.fusion.recording_input",
+    "analyze_channels": "vgyro_gui.core.analysis",
+    "ACCELEROMETER": "vgyro_gui.core.channel_kinds",
     "LinearGaussianModel": "vgyro_gui.core.kalman",
     "run_filter": "vgyro_gui.core.kalman",
     "StreamingFilter": "vgyro_gui.core.kalman",

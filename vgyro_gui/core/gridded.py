@@ -24,6 +24,7 @@ from typing import TypeVar
 
 import numpy as np
 
+from vgyro_gui.core.channel_kinds import data_unit
 from vgyro_gui.core.motion import Motion, find_motion
 from vgyro_gui.core.recording import Clock, Recording
 from vgyro_gui.core.spikes import Spikes, find_spikes
@@ -243,13 +244,13 @@ def prepare(recording: Recording, segment: str = "all", despike: bool = False) -
         )
     spikes = spikes_of(recording)
     if spikes.count:
-        notes.append(spikes.note(recording.t, recording.names, removed=despike))
+        notes.append(spikes.note(recording.t, recording.names, removed=despike, unit=data_unit(recording)))
         if despike:
             data = np.array(data, dtype=np.float64)  # on_grid may return the recording's own array
             data[np.flatnonzero(present)[spikes.rows], spikes.gyros] = np.nan
     stuck = stuck_of(recording)
     if stuck.count:
-        notes.append(stuck.note(recording.t, recording.names))
+        notes.append(stuck.note(recording.t, recording.names, data_unit(recording)))
     motion = motion_of(recording)
     used = recording.samples
     if motion.count:

@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import TypeGuard
 
 from vgyro_gui.core.allan.deviation import AllanResult
+from vgyro_gui.core.channel_kinds import ACCELEROMETER
 from vgyro_gui.core.fusion.diagnosis import diagnosis
 from vgyro_gui.core.noise.fit import FILTER_KEY, SINUSOID_KEY
 from vgyro_gui.core.noise.quality import P_REJECT
@@ -78,27 +79,35 @@ class CoefficientExport:
 
 
 def coefficient_rows(export: CoefficientExport) -> list[dict[str, object]]:
-    """One row per gyro and term with the :data:`CSV_COLUMNS` (``None`` where there is no value)."""
+    """One row per gyro and term with the :data:`CSV_COLUMNS` (``None`` where there is no value),
+    then one per accelerometer (``export.accels``) and term, in its IEEE Std 1293 name and unit."""
     rows: list[dict[str, object]] = []
     for name, terms in export.gyros:
         for t in TERMS:
-            c = terms[t]
             tau = export.ranges.get(name, {}).get(t) if export.mode == "range" else None
-            rows.append(
-                {
-                    "gyro": name,
-                    "term": t,
-                    "symbol": TERM_INFO[t].symbol,
-                    "value": c.value,
-                    "sigma": c.sigma,
-                    "upper_bound": c.upper_bound,
-                    "unit": c.unit,
-                    "method": "slope fit" if export.mode == "range" else "joint fit",
-                    "tau_min_s": None if tau is None else tau[0],
-                    "tau_max_s": None if tau is None else tau[1],
-                }
-            )
+            method = "slope fit" if export.mode == "range" else "joint fit"
+            rows.append(_row(name, t, t, terms[t], method, tau))
+    for name, terms in export.accels:
+        for t in TERMS:
+            c = ACCELEROMETER.coefficient(t, terms[t])
+            rows.append(_row(name, ACCELEROMETER.term_name(t), t, c, "joint fit", None))
     return rows
+
+
+def _row(channel: str, name: str, t: str, c: Coefficient, method: str, tau) -> dict[str, object]:
+    """A CSV row: ``name`` the channel's name of term ``t`` (a gyro term), ``tau`` its fit's range."""
+    return {
+        "gyro": channel,
+        "term": name,
+        "symbol": TERM_INFO[t].symbol,
+        "value": c.value,
+        "sigma": c.sigma,
+        "upper_bound": c.upper_bound,
+        "unit": c.unit,
+        "method": method,
+        "tau_min_s": None if tau is None else tau[0],
+        "tau_max_s": None if tau is None else tau[1],
+    }
 
 
 def write_coefficients_csv(path: str | Path, export: CoefficientExport) -> None:
@@ -109,6 +118,8 @@ def write_coefficients_csv(path: str | Path, export: CoefficientExport) -> None:
         handle.write(
             f"# vgyro Allan coefficients ({export.mode} fit), IEEE Std 952 customary units, 1-sigma\n"
         )
+        if export.accels:
+            handle.write("# accelerometer rows: IEEE Std 1293 names and units (m/s, m/s/h^0.5, mg, ...)\n")
         source = export.source or "live recording"
         handle.write(f"# source: {source}; {export.samples} samples at {export.rate_hz:g} Hz\n")
         for note in export.notes:  # a rejected fit, spikes, stuck samples: they travel with the numbers
@@ -122,7 +133,9 @@ def write_coefficients_csv(path: str | Path, export: CoefficientExport) -> None:
 
 
 def write_coefficients_json(path: str | Path, export: CoefficientExport) -> None:
-    """Coefficients as JSON: ``{"mode", "source", "rate_hz", "samples", "settings", "notes", "gyros"}``."""
+    """Coefficients as JSON: ``{"mode", "source", "rate_hz", "samples", "settings", "notes", "gyros",
+    "accelerometers"}`` (``accelerometers``: ``[{"name", "terms"}]`` in their IEEE Std 1293 names
+    and units, from ``export.accels``)."""
     document = {
         "mode": export.mode,
         "source": export.source,
@@ -139,6 +152,10 @@ def write_coefficients_json(path: str | Path, export: CoefficientExport) -> None
                 else {},
             }
             for name, terms in export.gyros
+        ],
+        "accelerometers": [
+            {"name": name, "terms": {k: c.to_dict() for k, c in ACCELEROMETER.coefficients(terms).items()}}
+            for name, terms in export.accels
         ],
     }
     text = json.dumps(document, indent=2) + "\n"
@@ -181,19 +198,23 @@ def write_allan_curve_csv(
     rate_hz: float,
     samples: int,
     source: str | None = None,
+    accelerometers: Sequence[str] = (),
 ) -> None:
     """The Allan curves as CSV: ``curves`` is ``((gyro, {deviation: AllanResult}), ...)``.
 
     Columns :data:`CURVE_COLUMNS`: ``deviation`` adev, mdev, hdev or totdev; ``value``, ``lo``,
-    ``hi`` (68.3 % bounds) in deg/s; ``n`` terms in the sum; ``alpha`` the noise type and ``edf``
-    the degrees of freedom behind the bounds (empty cells where there are none).
+    ``hi`` (68.3 % bounds) in deg/s (m/s^2 for the channels named in ``accelerometers``, whose
+    curves come after the gyros' in the same columns); ``n`` terms in the sum; ``alpha`` the noise
+    type and ``edf`` the degrees of freedom behind the bounds (empty cells where there are none).
     """
     lines = [
         "# vgyro Allan curves: deviations of each gyro's rate, value/lo/hi in deg/s (68.3 % bounds)",
         "# adev: overlapping Allan, mdev: modified Allan, hdev: overlapping Hadamard, totdev: total",
         f"# source: {source or 'live recording'}; {samples} samples at {rate_hz:g} Hz",
-        ",".join(CURVE_COLUMNS),
     ]
+    if accelerometers:
+        lines.append(f"# accelerometers ({', '.join(accelerometers)}): value/lo/hi in m/s^2")
+    lines.append(",".join(CURVE_COLUMNS))
     for name, by_kind in curves:
         for kind, r in by_kind.items():
             for k in range(len(r.tau)):
