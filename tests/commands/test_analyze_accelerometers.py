@@ -101,9 +101,9 @@ def test_kalibr_and_vins_take_the_measured_accelerometer_terms(tmp_path, capsys,
         assert isinstance(values[key], float) and values[key] == kalibr[kalibr_key]
     # given values still win; --channels acc cannot make a file that needs the gyros
     code, _, _ = analyze(capsys, recording, "--vins", vins, "--accel-noise-density", "1e-3",
-                         "--accel-random-walk", "2e-4")  # fmt: skip
+                         "--accel-random-walk", "2e-4", "--force")  # fmt: skip
     assert code == 0 and yaml.safe_load(vins.read_text().split("\n", 1)[1])["acc_n"] == 1e-3
-    code, _, err = analyze(capsys, recording, "--channels", "acc", "--kalibr", imu)
+    code, _, err = analyze(capsys, recording, "--channels", "acc", "--kalibr", imu, "--force")
     assert code == 2 and err.startswith(f"error: {imu}: Kalibr and VINS-Fusion need the gyros")
 
 

@@ -21,7 +21,7 @@ from vgyro_gui.io.loader import load_recording
 from vgyro_gui.io.writer import write_recording
 
 #: taus checked: where the joint model gives the velocity random walk at least this share of its
-#: Allan variance (without the filter tail), among the taus it was fitted on
+#: Allan variance (with its tones, without the filter tail), among the taus it was fitted on
 VRW_SHARE = 0.9
 
 
@@ -34,7 +34,8 @@ def _on_minus_half_line(result) -> np.ndarray:
         j, a = g.joint, g.allan
         contributions = j.contributions(a.tau)
         vrw = contributions["angle_random_walk"] ** 2
-        share = vrw / sum(c**2 for c in contributions.values())
+        others = [*contributions.values(), *j.tone_contributions(a.tau)]  # a tone is in the model too
+        share = vrw / sum(c**2 for c in others)
         n = ACCELEROMETER.coefficients(j.terms)["velocity_random_walk"].value
         for k in np.flatnonzero(np.isin(a.tau, j.tau) & (share >= VRW_SHARE)):
             line = n / 60 / np.sqrt(a.tau[k])

@@ -363,6 +363,7 @@ def run(args: argparse.Namespace) -> int:
         "--csv": args.csv,
         "--allan-csv": args.allan_csv,
         "--kalibr": args.kalibr,
+        "--vins": args.vins,
         "--array-csv": args.array_csv,
     }
     check_outputs(outputs, force=args.force, inputs=(args.file, args.array))
