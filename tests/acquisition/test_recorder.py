@@ -54,6 +54,7 @@ def test_rows_times_and_counters(tmp_path):
         "frames": 13,
         "dropped": 2,
         "rejected": 0,
+        "invalid_frames": 0,
         "parse_errors": 4,
         "checksum_errors": 1,
         "reconnects": 0,

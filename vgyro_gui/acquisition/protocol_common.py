@@ -13,6 +13,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from vgyro_gui.io.gaps import counter_slots
+
 #: factors that convert a device's rate units to deg/s
 RATE_UNITS: dict[str, float] = {"deg/s": 1.0, "rad/s": 180.0 / math.pi, "deg/h": 1.0 / 3600.0}
 
@@ -79,7 +81,8 @@ class ParserStats:
 class SequenceCounter:
     """Counts the frames missing from gaps in a device's wrapping sequence counter.
 
-    The rule, with ``d = (seq - previous_seq) mod modulus``:
+    The rule is :func:`vgyro_gui.io.gaps.counter_slots` (the loaders' too), with
+    ``d = (seq - previous_seq) mod modulus``:
 
     - ``d == 1``: the next frame;
     - ``1 < d <= max_gap + 1``: ``d - 1`` frames are missing (counted in :attr:`dropped`);
@@ -131,20 +134,16 @@ class SequenceCounter:
         if last is None:
             self.index = 0
             return 0
-        d = (seq - last) % self.modulus
-        if d == 1:
-            self.index += 1
-            return 0
-        if d == 0:
+        slots = int(counter_slots((seq - last) % self.modulus, self.max_gap))
+        if slots == 0:
             self.duplicates += 1
-            return 0
-        if d <= self.max_gap + 1:
-            self.index += d
-            self.dropped += d - 1
-            return d - 1
-        self.restarts += 1
-        self.index += 1
-        return 0
+        elif slots < 0:
+            self.restarts += 1
+            self.index += 1
+        else:
+            self.index += slots
+            self.dropped += slots - 1
+        return max(0, slots - 1)
 
     def update_many(self, seqs: Iterable[int]) -> int:
         """:meth:`update` for each of ``seqs`` in turn; returns the total missing.

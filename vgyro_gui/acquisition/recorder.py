@@ -3,12 +3,15 @@
 ``FILE`` gets comment lines, the header ``t,host_t,seq,gyro1..gyroN`` (a frame description's gyro
 names instead, then its other channels, ``acc*``, ``temp*``, ``mag*``) and one row per frame:
 
-- ``t``: s since the first frame, from the unwrapped sequence counter and the nominal rate (or from
-  the device's own time stamps when the wire format carries them); strictly increasing, so a gap
-  in the data shows as a jump;
+- ``t``: s since the first frame, from the reader's time base (its counter over the nominal rate, or
+  the device's own time stamps, reconciled with host time: :mod:`vgyro_gui.acquisition.time_base`);
+  strictly increasing, so a gap in the data shows as a jump;
 - ``host_t``: monotonic host time of arrival, s since the first frame's;
 - ``seq``: the unwrapped sequence number;
-- ``gyro1``.. : rates in ``units``;
+- ``gyro1``.. : rates in ``units``; a rate that is not finite or beyond :data:`MAX_RATE_DEG_S` is
+  written as ``nan`` (the header declares ``missing: nan``, so the file loads) and counted in the
+  sidecar's ``invalid_values`` (per channel); a frame with no valid rate at all is left out (counted
+  in ``counters.invalid_frames``);
 - the other channels, if any: acc in m/s^2, temp in degC, mag in uT.
 
 ``FILE.json`` (port settings, wire format, start time, units, gaps, counters, operator markers) is
@@ -37,6 +40,7 @@ from vgyro_gui.acquisition.ports import PortSettings
 from vgyro_gui.acquisition.ring_buffer import FrameBlock
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.loader import SIDECAR_MARKER, sidecar_path
+from vgyro_gui.io.readers import MISSING_NAN
 
 #: the CSV and the sidecar reach the disk at least this often, s
 SYNC_INTERVAL_S = 0.5
@@ -99,6 +103,8 @@ class Recorder:
         self.n_gyros = int(n_gyros)
         self.rate_hz = float(rate_hz)
         settings = port_settings.to_dict() if isinstance(port_settings, PortSettings) else dict(port_settings)
+        if not force and self.sidecar.exists():
+            raise DataError(f"{self.sidecar}: file already exists (use --force to overwrite it)")
         try:
             self._file: TextIO = open(self.path, "w" if force else "x", encoding="utf-8", newline="\n")
         except FileExistsError:
@@ -125,15 +131,16 @@ class Recorder:
             "seconds": 0.0,
             "gaps": [],
             "markers": [],
-            "counters": {"frames": 0, "dropped": 0, "rejected": 0},
+            "counters": {"frames": 0, "dropped": 0, "rejected": 0, "invalid_frames": 0},
+            "invalid_values": {name: 0 for name in names[: self.n_gyros]},
         }
         if self.aux_names:
             self._meta["aux_columns"] = list(self.aux_names)
             self._meta["aux_units"] = dict(AUX_UNITS)
         self._file.write(f"# vgyro recording; metadata in {self.sidecar.name}\n")
-        self._file.write(f"# units: {units}\n# data: rate\n")
+        self._file.write(f"# units: {units}\n# data: rate\n# missing: {MISSING_NAN}\n")
         self._file.write(",".join(self._meta["columns"]) + "\n")
-        self._first: tuple[int, float, float | None] | None = None  # seq, host_t, device_t
+        self._first: tuple[int, float, float | None, float] | None = None  # seq, host_t, device_t, t
         self._last: tuple[int, float, float] | None = None  # seq, t, host_t (relative)
         self._host_rate = (0, 0.0)  # rows after a gap-free step, host seconds those steps took
         self._queue: queue.SimpleQueue[Any] = queue.SimpleQueue()
@@ -304,14 +311,20 @@ class Recorder:
     def _write_block(self, block: FrameBlock) -> None:
         if len(block) == 0:
             return
+        block = self._valid_rates(block)
+        if len(block) == 0:
+            return
         if self._first is None:
             device_t0 = None if block.device_t is None else float(block.device_t[0])
-            self._first = (int(block.seq[0]), float(block.host_t[0]), device_t0)
+            t0 = 0.0 if block.t is None else float(block.t[0])
+            self._first = (int(block.seq[0]), float(block.host_t[0]), device_t0, t0)
             self._meta["time_source"] = "sequence" if device_t0 is None else "device"
             lag = time.monotonic() - self._first[1]
             self._meta["start_time"] = _now_iso(time.time() - lag)
-        seq0, host0, device_t0 = self._first
-        if device_t0 is None or block.device_t is None:
+        seq0, host0, device_t0, t0 = self._first
+        if block.t is not None:
+            t = np.asarray(block.t, dtype=float) - t0
+        elif device_t0 is None or block.device_t is None:
             t = (block.seq - seq0) / self.rate_hz
         else:
             t = np.asarray(block.device_t, dtype=float) - device_t0
@@ -362,6 +375,24 @@ class Recorder:
         self._last = (int(seq[-1]), float(t[-1]), float(host_t[-1]))
         self._meta["seconds"] = float(t[-1])
 
+    def _valid_rates(self, block: FrameBlock) -> FrameBlock:
+        """``block`` with its invalid rates (not finite, beyond :data:`MAX_RATE_DEG_S`) made NaN and
+        counted; frames with no valid rate left out (counted)."""
+        rates = np.asarray(block.rates, dtype=float)
+        bad = ~(np.abs(rates) <= MAX_RATE_DEG_S)  # NaN compares false: it is bad too
+        if not bad.any():
+            return block
+        invalid = self._meta["invalid_values"]
+        for name, count in zip(list(invalid), bad.sum(axis=0)):
+            invalid[name] += int(count)
+        empty = bad.all(axis=1)
+        self._meta["counters"]["invalid_frames"] += int(empty.sum())
+        rates = np.where(bad, np.nan, rates)
+        cleaned = FrameBlock(
+            block.host_t, block.seq, rates, block.device_t, block.gap_before, block.aux, block.t
+        )  # fmt: skip
+        return cleaned.select(~empty) if empty.any() else cleaned
+
     def _sync(self) -> None:
         """Flush and fsync the CSV, then replace the sidecar atomically."""
         self._file.flush()
@@ -389,8 +420,10 @@ class Recorder:
                 os.fsync(out.fileno())
 
 
-#: lines before the first data row: two comment lines, the units and data type, the column names
-_HEADER_LINES = 4
+#: lines before the first data row: the comment lines (origin, units, data type, missing), the names
+_HEADER_LINES = 5
+#: a rate beyond this magnitude is no gyro's (the widest MEMS full scales are +-20,000 deg/s), deg/s
+MAX_RATE_DEG_S = 1e5
 #: units of the other channels as recorded, by column-name prefix
 AUX_UNITS = {"acc": "m/s^2", "temp": "degC", "mag": "uT"}
 

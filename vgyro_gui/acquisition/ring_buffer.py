@@ -36,6 +36,9 @@ class FrameBlock:
         Set on the first block after the port came back: the interruption before this block.
     aux : ndarray (k, m) or None
         The other channels of a frame description (acc m/s^2, temp degC, mag uT), when it has any.
+    t : ndarray (k,) or None
+        The reader's time base (:mod:`vgyro_gui.acquisition.time_base`), s since its first frame;
+        None: ``seq`` over the nominal rate (or ``device_t``) is the time.
     """
 
     host_t: np.ndarray
@@ -44,9 +47,21 @@ class FrameBlock:
     device_t: np.ndarray | None = None
     gap_before: ReconnectGap | None = None
     aux: np.ndarray | None = None
+    t: np.ndarray | None = None
 
     def __len__(self) -> int:
         return int(self.seq.shape[0])
+
+    def select(self, keep: np.ndarray) -> FrameBlock:
+        """The frames where boolean ``keep`` is true (the gap stays with the block)."""
+
+        def part(values: np.ndarray | None) -> np.ndarray | None:
+            return None if values is None else values[keep]
+
+        return FrameBlock(
+            self.host_t[keep], self.seq[keep], self.rates[keep], part(self.device_t), self.gap_before,
+            part(self.aux), part(self.t),
+        )  # fmt: skip
 
 
 @dataclass(frozen=True)

@@ -23,26 +23,15 @@ import numpy as np
 import serial
 
 from vgyro_gui.acquisition.ports import PortSettings
-from vgyro_gui.acquisition.protocol import Frame, SequenceCounter, WireFormat, make_parser
+from vgyro_gui.acquisition.protocol import Frame, WireFormat, make_parser
 from vgyro_gui.acquisition.ring_buffer import FrameBlock, ReconnectGap, RingBuffer
+from vgyro_gui.acquisition.time_base import Placed, TimeBase
 from vgyro_gui.errors import DeviceError
 
 #: how long one read waits for bytes, s (also how quickly ``stop`` is noticed)
 READ_TIMEOUT_S = 0.05
 #: window over which the frame rate is measured, s
 RATE_WINDOW_S = 2.0
-#: host time between two frames this much longer than their sequence numbers show, s, is a silence
-#: (the device stopped sending and its counter paused): the frames after it are placed by host time.
-#: Reads are stamped to READ_TIMEOUT_S, and a busy machine delays a read by a few tenths of a second,
-#: so a shorter silence of a paused counter is not told apart from a late read. A silence also needs
-#: a read that found the line quiet (timed out empty) since the frame before: a reader that fell
-#: behind (a stalled thread, with more backlog than one read takes) stamps its next reads late, but
-#: finds bytes waiting at every read, and counting that as a silence would insert frames that were
-#: never missing.
-SILENCE_S = 1.0
-#: how far (s) the step congruent with the counter may be from the host time elapsed and still be
-#: taken as frames lost (the counter kept counting) rather than a restart of the counter
-CONGRUENT_TOLERANCE_S = 0.3
 #: bytes arriving with no valid frame for this long means a wrong format or baud rate, s
 NO_FRAMES_S = 2.0
 #: the raw tap keeps the last this many bytes received
@@ -71,6 +60,10 @@ class SourceStats:
         Frames per second over the last couple of seconds (0 before two reads).
     gaps : tuple of ReconnectGap
         The interruptions, in order.
+    glitches, intruders, device_time_rejected : int
+        Frames whose counter ran ahead of host time (placed by host time), frames dropped as not the
+        device's (a junk line that parsed), device time stamps not used (see
+        :mod:`vgyro_gui.acquisition.time_base`).
     """
 
     state: str
@@ -81,6 +74,9 @@ class SourceStats:
     reconnects: int
     rate_hz: float
     gaps: tuple[ReconnectGap, ...]
+    glitches: int = 0
+    intruders: int = 0
+    device_time_rejected: int = 0
 
 
 @dataclass(frozen=True)
@@ -129,9 +125,10 @@ class SerialSource:
 
     Notes
     -----
-    Sequence numbers are unwrapped with :class:`SequenceCounter`. Across an interruption longer than
-    the counter can span, the step is the one congruent with the counter that best matches the host
-    time elapsed, so long outages still show as a jump of the right size.
+    Each frame's slot and time come from :class:`~vgyro_gui.acquisition.time_base.TimeBase`: its
+    counter (or clock) while that agrees with host time, host time where they disagree. Across an
+    interruption longer than the counter can span, the step is the one congruent with the counter that
+    best matches the host time elapsed, so long outages still show as a jump of the right size.
     """
 
     def __init__(
@@ -161,22 +158,9 @@ class SerialSource:
         self._serial: serial.Serial | None = None
         self._parser = make_parser(fmt)
         self._closed_parsers_stats = (0, 0)  # parse and checksum errors of parsers replaced on reconnect
-        self._counter = SequenceCounter(fmt.seq_modulus)
-        # unwrapped seq = counter index + offset: the first seq, plus steps bridged over long outages
-        self._index_offset = 0
-        self._extra_dropped = 0
+        self._time = TimeBase(fmt.seq_modulus, self.rate_hz)
         self._state = "connecting"
         self._reconnects = 0
-        self._gaps: list[ReconnectGap] = []
-        self._last: tuple[float, int] | None = None  # host_t, unwrapped index of the last frame
-        self._previous: tuple[float, int] | None = None  # estimated arrival, index of the last frame
-        self._pending_gap = False
-        self._quiet = False  # a read timed out empty since the last frames (see SILENCE_S)
-        self._first: tuple[int, float | None] | None = None  # index, device_t of the first frame
-        # the device time continued across reconnections: raw + offset; the last frame's, and its arrival
-        self._device_offset = 0.0
-        self._last_device_t: float | None = None
-        self._last_device_host_t = 0.0
         self._reads: deque[tuple[float, int]] = deque()
         # diagnosis: bytes in, when bytes and frames last came, the raw tap (see diagnosis, raw_tail)
         self._bytes_received = 0
@@ -203,6 +187,7 @@ class SerialSource:
         self._stop.set()
         if self._thread is not None:
             self._thread.join(timeout_s)
+        self._deliver(self._time.release(time.monotonic(), final=True))
         self._close()
         self._state = "stopped"
 
@@ -225,13 +210,16 @@ class SerialSource:
         closed_parse, closed_checksum = self._closed_parsers_stats
         return SourceStats(
             state=self._state,
-            frames=self._counter.frames,
-            dropped=self._counter.dropped + self._extra_dropped,
+            frames=self._time.counter.frames,
+            dropped=self._time.dropped,
             parse_errors=closed_parse + parser_stats.parse_errors,
             checksum_errors=closed_checksum + parser_stats.checksum_errors,
             reconnects=self._reconnects,
             rate_hz=self._measured_rate(),
-            gaps=tuple(self._gaps),
+            gaps=tuple(self._time.gaps),
+            glitches=self._time.glitches,
+            intruders=self._time.intruders,
+            device_time_rejected=self._time.device_time_rejected,
         )
 
     def diagnosis(self, now: float | None = None) -> LinkDiagnosis:
@@ -306,7 +294,7 @@ class SerialSource:
             if data:
                 self._handle(data, host_t)
                 continue
-            self._quiet = True
+            self._deliver(self._time.release(host_t))
             if self.port.startswith("/") and not os.path.exists(self.port):
                 self._lost()
 
@@ -314,7 +302,7 @@ class SerialSource:
         """The port vanished: close it, keep the counters, start retrying."""
         self._close()
         self._state = "reconnecting"
-        self._pending_gap = self._last is not None
+        self._time.outage()
         old, self._parser = self._parser, make_parser(self.fmt)  # bytes cut off by the loss are not a frame
         self._closed_discarded += old.stats.bytes_discarded + old.pending
         closed_parse, closed_checksum = self._closed_parsers_stats
@@ -341,125 +329,33 @@ class SerialSource:
         if not frames:
             return
         self._last_frame_t = host_t
-        count = len(frames)
-        index = np.empty(count, dtype=np.int64)
-        breaks: dict[int, ReconnectGap] = {}
-        for i, frame in enumerate(frames):
-            arrival = host_t - (count - 1 - i) / self.rate_hz  # the frames of one read came at the rate
-            if i == 0 and self._pending_gap and self._last is not None:
-                breaks[0] = self._bridge_outage(frame.seq, host_t)
-            elif self._counter.last_seq is None:
-                self._index_offset = frame.seq  # unwrapped numbers start at the device's
-                self._counter.update(frame.seq)
-            else:
-                gap = self._discontinuity(frame, arrival)
-                if gap is not None:
-                    breaks[i] = gap
-            index[i] = self._counter.index + self._index_offset
-            self._previous = (arrival, int(index[i]))
-        self._quiet = False
-        rates = np.array([frame.rates for frame in frames], dtype=float)
-        with_device_t = all(f.device_t is not None for f in frames)
-        device_t = self._device_time(frames, host_t, 0 in breaks) if with_device_t else None
-        if self._first is None:
-            self._first = (int(index[0]), None if device_t is None else float(device_t[0]))
-        first_index, first_device_t = self._first
-        if device_t is not None and first_device_t is not None:
-            t = device_t - first_device_t
-        else:
-            t = (index - first_index) / self.rate_hz
-        host = np.full(count, host_t)
+        self._deliver(self._time.feed(frames, host_t))
+
+    def _deliver(self, placed: list[Placed]) -> None:
+        """Frames placed in time: into the ring buffer and, in blocks cut at each gap, to ``on_frames``."""
+        if not placed:
+            return
+        count = len(placed)
+        index = np.array([p.index for p in placed], dtype=np.int64)
+        t = np.array([p.t for p in placed], dtype=float)
+        host = np.array([p.host_t for p in placed], dtype=float)
+        rates = np.array([p.frame.rates for p in placed], dtype=float)
         self.ring.write(t, host, index, rates)
-        self._last = (host_t, int(index[-1]))
-        if self.on_frames is not None:
-            aux = np.array([frame.aux for frame in frames], dtype=float) if frames[0].aux else None
-            bounds = [0, *(i for i in sorted(breaks) if i > 0), count]
-            for start, stop in zip(bounds[:-1], bounds[1:]):
-                part = slice(start, stop)
-                self.on_frames(
-                    FrameBlock(
-                        host[part], index[part], rates[part],
-                        None if device_t is None else device_t[part], breaks.get(start),
-                        None if aux is None else aux[part],
-                    )
-                )  # fmt: skip
-
-    def _device_time(self, frames: list[Frame], host_t: float, after_outage: bool) -> np.ndarray:
-        """The frames' device times, s, continued across interruptions by the host clock.
-
-        A new parser after a reconnection unwraps the device clock from scratch, and a device that
-        restarted counts from zero: either way the clock's own value no longer continues the time
-        before. So after a reconnection, and wherever the device time steps back, the time goes on
-        from the last frame's by the host time elapsed (a gap in ``t``, as for a silence; the
-        reconnection's gap is in :attr:`SourceStats.gaps`); never restarted, never spliced.
-        """
-        raw = np.array([f.device_t for f in frames], dtype=float)
-        count = len(raw)
-        arrival = host_t - (count - 1 - np.arange(count)) / self.rate_hz  # as for the sequence slots
-        out = raw + self._device_offset
-        resumed = [0] if after_outage and self._last_device_t is not None else []
-        previous = self._last_device_t
-        steps_back = np.flatnonzero(np.diff(out, prepend=-np.inf if previous is None else previous) < 0)
-        for i in sorted({*resumed, *steps_back.tolist()}):
-            before_t, before_host = (
-                (out[i - 1], arrival[i - 1]) if i else (previous, self._last_device_host_t)
-            )
-            self._device_offset = before_t + max(arrival[i] - before_host, 1.0 / self.rate_hz) - raw[i]
-            out[i:] = raw[i:] + self._device_offset
-        self._last_device_t, self._last_device_host_t = float(out[-1]), float(arrival[-1])
-        return out
-
-    def _discontinuity(self, frame: Frame, arrival: float) -> ReconnectGap | None:
-        """Count ``frame``; when its counter restarted, jumped further than it can tell, or came after a
-        silence (:data:`SILENCE_S`), step the unwrapped numbers by the host time elapsed instead, and
-        return the gap."""
-        assert self._previous is not None and self._counter.last_seq is not None
-        previous_arrival, previous_index = self._previous
-        restarts, last_seq = self._counter.restarts, self._counter.last_seq
-        self._counter.update(frame.seq)
-        counted = self._counter.index + self._index_offset - previous_index
-        elapsed = (arrival - previous_arrival) * self.rate_hz  # frames due in the host time elapsed
-        if self._counter.restarts > restarts:
-            modulus = self._counter.modulus
-            d = (frame.seq - last_seq) % modulus
-            congruent = d + modulus * round((elapsed - d) / modulus)
-            if congruent >= 1 and abs(congruent - elapsed) <= CONGRUENT_TOLERANCE_S * self.rate_hz:
-                step, reason = congruent, "lost"
-            else:
-                step, reason = max(1, round(elapsed)), "restart"
-        elif frame.device_t is None and self._quiet and elapsed - counted > SILENCE_S * self.rate_hz:
-            step, reason = round(elapsed), "silence"
-        else:
-            return None
-        self._index_offset += step - counted
-        self._extra_dropped += step - counted
-        gap = ReconnectGap(
-            previous_arrival, arrival, previous_index, self._counter.index + self._index_offset, reason
-        )
-        self._gaps.append(gap)
-        return gap
-
-    def _bridge_outage(self, seq: int, host_t: float) -> ReconnectGap:
-        """Count the first frame after an interruption, choosing the counter step (the one congruent
-        with the sequence numbers) that best matches the host time elapsed; record the gap. A device
-        that restarted meanwhile (no congruent step near the host time) is placed by host time."""
-        assert self._last is not None and self._counter.last_seq is not None
-        last_host_t, last_index = self._last
-        modulus = self._counter.modulus
-        d = (seq - self._counter.last_seq) % modulus
-        self._counter.update(seq)
-        counted = self._counter.index + self._index_offset - last_index
-        elapsed = (host_t - last_host_t) * self.rate_hz
-        step = d + modulus * round((elapsed - d) / modulus)
-        if step < 1 or abs(step - elapsed) > CONGRUENT_TOLERANCE_S * self.rate_hz:
-            step = max(1, round(elapsed))
-        if step > counted:
-            self._index_offset += step - counted
-            self._extra_dropped += step - counted
-        self._pending_gap = False
-        gap = ReconnectGap(last_host_t, host_t, last_index, self._counter.index + self._index_offset)
-        self._gaps.append(gap)
-        return gap
+        if self.on_frames is None:
+            return
+        frames = [p.frame for p in placed]
+        with_device_t = all(f.device_t is not None for f in frames)
+        device_t = np.array([f.device_t for f in frames], dtype=float) if with_device_t else None
+        aux = np.array([f.aux for f in frames], dtype=float) if frames[0].aux else None
+        bounds = [0, *(i for i, p in enumerate(placed) if p.gap is not None and i > 0), count]
+        for start, stop in zip(bounds[:-1], bounds[1:]):
+            part = slice(start, stop)
+            self.on_frames(
+                FrameBlock(
+                    host[part], index[part], rates[part], None if device_t is None else device_t[part],
+                    placed[start].gap, None if aux is None else aux[part], t[part],
+                )
+            )  # fmt: skip
 
     def _measured_rate(self) -> float:
         reads = list(self._reads)

@@ -131,14 +131,7 @@ class _Window:
             self.first_index, self.first_host_t = int(block.seq[0]), float(block.host_t[0])
         inside = (block.seq - self.first_index) < self.slots
         if not inside.all():
-            block = FrameBlock(
-                block.host_t[inside],
-                block.seq[inside],
-                block.rates[inside],
-                None if block.device_t is None else block.device_t[inside],
-                block.gap_before,
-                None if block.aux is None else block.aux[inside],
-            )
+            block = block.select(inside)
         if not inside.all() or (len(block) and block.seq[-1] - self.first_index >= self.slots - 1):
             self.full.set()
         return block

@@ -34,20 +34,29 @@ class Gap:
     missing: int
 
 
-def _seq_steps(seq: np.ndarray) -> np.ndarray:
-    """Steps of the sequence counter, unwrapped where it wraps around its width.
+def counter_slots(d: ArrayLike, max_gap: int) -> np.ndarray:
+    """The one rule for a wrapping frame counter: slots advanced by steps ``d = (seq - previous) mod
+    modulus`` (the reader's :class:`~vgyro_gui.acquisition.protocol_common.SequenceCounter` and the
+    loaders' :func:`find_gaps` both use it).
 
-    A step back counts as a wrap when, modulo the narrowest width that holds every value, it is a
-    step forward of less than half that width; otherwise it is a restart (returned as <= 0).
+    - ``1 <= d <= max_gap + 1``: ``d`` slots (``d - 1`` frames missing);
+    - ``d == 0``: 0 (a duplicate);
+    - otherwise (a step back, or a jump beyond ``max_gap``): -1, a restart of the counter (the
+      counter alone cannot place the frame: the reader asks the host clock, a loader counts 1).
     """
-    steps = np.diff(seq.astype(np.int64))
+    steps = np.asarray(d, dtype=np.int64)
+    return np.where((steps >= 1) & (steps <= max_gap + 1), steps, np.where(steps == 0, 0, -1))
+
+
+def _seq_steps(seq: np.ndarray) -> np.ndarray:
+    """Steps of the sequence counter, by :func:`counter_slots` at the narrowest width holding every
+    value (2^8, 2^16, 2^32; a gap of up to half that width): a restart is returned as -1."""
+    raw = np.diff(seq.astype(np.int64))
     top = int(seq.max()) if len(seq) else 0
     modulus = next((m for m in _SEQ_MODULI if top < m), None)
-    if modulus is not None:
-        back = steps < 0
-        wrapped = steps + modulus
-        steps = np.where(back & (wrapped <= modulus // 2), wrapped, steps)
-    return steps
+    if modulus is None:  # beyond 32 bits: the numbers are unwrapped already
+        return np.where(raw >= 1, raw, np.where(raw == 0, 0, -1))
+    return counter_slots(raw % modulus, modulus // 2 - 1)
 
 
 def seq_positions(seq: ArrayLike) -> np.ndarray:
