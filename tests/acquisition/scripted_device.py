@@ -95,6 +95,7 @@ class ScriptedDevice:
         tty.setraw(self._slave)
         self.port = os.ttyname(self._slave)
         self.script = script
+        self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
 
     def start(self) -> None:
@@ -103,9 +104,8 @@ class ScriptedDevice:
     def _run(self) -> None:
         start = time.monotonic()
         for due, data in self.script.writes:
-            delay = start + due - time.monotonic()
-            if delay > 0:
-                time.sleep(delay)
+            if self._stop.wait(max(0.0, start + due - time.monotonic())):
+                return
             view = memoryview(data)
             while view:
                 view = view[os.write(self.master, view) :]
@@ -115,5 +115,8 @@ class ScriptedDevice:
         return not self._thread.is_alive()
 
     def close(self) -> None:
+        self._stop.set()
+        if self._thread.is_alive():
+            self._thread.join()
         os.close(self.master)
         os.close(self._slave)

@@ -42,7 +42,7 @@ def finish(proc: subprocess.Popen, timeout_s: float = 30.0) -> tuple[int, str, s
 def rows_in(path) -> int:
     """Complete data rows in a CSV being written (header and comments excluded)."""
     text = path.read_text() if path.exists() else ""
-    return max(0, text.count("\n") - 4)  # 3 comment lines and the header
+    return max(0, text.count("\n") - 5)  # 4 comment lines and the header
 
 
 def assert_rates_are_the_devices(recording, rate_hz: float, float32: bool = False) -> None:

@@ -5,8 +5,10 @@
 description's gyro columns, then its other channels (acc*, temp*, mag*), and ``t`` comes from the
 device timestamp when the description has one.
 
-``--seconds`` counts from the first frame received; the recording holds the frames whose sequence
-time ``t`` is below S. Progress goes to stderr every few seconds. With
+``--seconds`` is host time from the first frame received: the recording holds the frames whose ``t``
+is below S (``t`` follows host time wherever the device's counter or clock disagrees with it, see
+docs/wire_formats.md) and that arrived within S (plus the link's latency tolerance) of host time.
+Progress goes to stderr every few seconds. With
 ``--json``, stdout gets one object at the end: ``frames`` (rows written), ``dropped`` (sequence
 numbers between the first and last row that never arrived intact), ``parse_errors``,
 ``checksum_errors``, ``reconnects`` and ``seconds`` (time covered: the last ``t`` plus one period).
@@ -33,11 +35,14 @@ import threading
 import time
 from types import FrameType
 
+import numpy as np
+
 from vgyro_gui.acquisition.live_session import LiveSession, SourceChoice, make_recorder
 from vgyro_gui.acquisition.ports import PortSettings
 from vgyro_gui.acquisition.recorder import Recorder, sidecar_path
 from vgyro_gui.acquisition.ring_buffer import FrameBlock
 from vgyro_gui.acquisition.serial_source import SerialSource
+from vgyro_gui.acquisition.time_base import LATENCY_TOLERANCE_S
 from vgyro_gui.commands.wire_options import (
     add_format_options,
     describe_link,
@@ -64,8 +69,9 @@ Record a serial gyro array to a crash-safe CSV file, headless (overnight runs).
 
   vgyro record --port /dev/ttyUSB0 --seconds 7200 -o overnight.csv --json
 
---seconds counts from the first frame received. Progress goes to stderr every
-few seconds; Ctrl+C (SIGINT) or SIGTERM stops the recording cleanly, keeping
+--seconds is host time from the first frame received (a glitch of the device's
+counter or clock does not shorten it). Progress goes to stderr every few
+seconds; Ctrl+C (SIGINT) or SIGTERM stops the recording cleanly, keeping
 everything received. With --frame-spec the CSV has the description's gyro
 columns, then its other channels (acc*, temp*, mag*).
 
@@ -111,29 +117,38 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
 
 
 class _Window:
-    """The gate of the recording (see :meth:`LiveSession.start`): the frames until the one due
-    ``seconds`` after the first frame.
+    """The gate of the recording (see :meth:`LiveSession.start`): the frames of the ``seconds`` after
+    the first frame.
 
-    The window holds ``ceil(seconds * rate_hz)`` sequence numbers from the first one received; it is
-    full when its last one (or any later one) has come.
+    ``--seconds`` is host time. A frame is inside while its ``t`` (the reader's time base, which follows
+    host time wherever the counter or the device clock disagrees with it) is below ``seconds`` and it
+    arrived within ``seconds`` plus the link's latency tolerance of host time; the window is full at the
+    first frame that is not.
     """
 
     def __init__(self, rate_hz: float, seconds: float) -> None:
-        self.slots = max(1, math.ceil(seconds * rate_hz - 1e-9))
-        self.first_index: int | None = None
+        self.rate_hz = rate_hz
+        self.seconds = seconds
+        self.slots = max(1, math.ceil(seconds * rate_hz - 1e-9))  # frame periods in the window
+        self.first: tuple[float, float] | None = None  # t, host_t of the first frame
         self.first_host_t: float | None = None
         self.full = threading.Event()
 
     def __call__(self, block: FrameBlock) -> FrameBlock | None:
         if self.full.is_set() or len(block) == 0:
             return None
-        if self.first_index is None:
-            self.first_index, self.first_host_t = int(block.seq[0]), float(block.host_t[0])
-        inside = (block.seq - self.first_index) < self.slots
+        t = block.t if block.t is not None else block.seq / self.rate_hz
+        if self.first is None:
+            self.first = (float(t[0]), float(block.host_t[0]))
+            self.first_host_t = self.first[1]
+        t0, host0 = self.first
+        slot = np.rint((t - t0) * self.rate_hz)
+        inside = (slot < self.slots) & (block.host_t - host0 < self.seconds + LATENCY_TOLERANCE_S)
         if not inside.all():
-            block = block.select(inside)
-        if not inside.all() or (len(block) and block.seq[-1] - self.first_index >= self.slots - 1):
             self.full.set()
+            block = block.select(np.cumprod(inside).astype(bool))
+        elif slot[-1] >= self.slots - 1:
+            self.full.set()  # the last slot is in
         return block
 
 
