@@ -2,8 +2,9 @@
 
 The rate is the **mean** sample rate over the gap-free stretches (steps counted, divided by the time
 they span), not the most common step: a logger that stamps every 23 or 24 ms runs at 43.05 Hz on
-average, while its median step says 43.48 Hz. Gaps (steps over 1.5 median steps, see
-:func:`vgyro_gui.io.gaps.find_gaps`) are left out of the mean. Jitter is the standard deviation of
+average, while its median step says 43.48 Hz. Gaps (steps well beyond the clock's own spread, see
+:func:`vgyro_gui.io.gaps.gap_threshold`: a logger alternating 7 and 13 ms steps runs at 100 Hz with no
+gap) are left out of the mean. Jitter is the standard deviation of
 the steps inside those stretches.
 """
 
@@ -13,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vgyro_gui.io.gaps import GAP_PERIODS
+from vgyro_gui.io.gaps import gap_threshold
 
 #: what a ``--time-unit`` names, in seconds
 TIME_UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "ns": 1e-9}
@@ -63,7 +64,7 @@ def measure_clock(t: np.ndarray) -> Clock | None:
     dt = np.diff(np.asarray(t, dtype=np.float64))
     if dt.size == 0:
         return None
-    inside = dt[dt <= GAP_PERIODS * float(np.median(dt))]
+    inside = dt[dt <= gap_threshold(dt)]
     mean_step = float(inside.mean())
     return Clock(1.0 / mean_step, float(inside.std()), int(inside.size))
 

@@ -7,8 +7,12 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-#: a step in t longer than this many nominal periods is a gap
+#: a step in t longer than this many of the clock's usual longest steps is a gap
 GAP_PERIODS = 1.5
+#: the clock's usual longest step: this quantile of the steps up to twice the lower quartile step
+#: (so a clock that alternates 7 and 13 ms, or jitters, is read by its own spread; up to 10 % of
+#: single losses among the steps still leave it a step of the clock)
+SPREAD_QUANTILE = 0.9
 #: counter widths a sequence number may wrap around at
 _SEQ_MODULI = (1 << 8, 1 << 16, 1 << 32)
 
@@ -69,20 +73,27 @@ def seq_positions(seq: ArrayLike) -> np.ndarray:
     return np.concatenate([[0], np.cumsum(np.where(steps >= 1, steps, 1))])
 
 
+def gap_threshold(dt: np.ndarray) -> float:
+    """The step [s] beyond which a step of ``dt`` (the steps of a time column) is a gap:
+    :data:`GAP_PERIODS` times the clock's usual longest step (see :data:`SPREAD_QUANTILE`)."""
+    core = dt[dt <= 2.0 * float(np.quantile(dt, 0.25))]
+    return GAP_PERIODS * float(np.quantile(core if core.size else dt, SPREAD_QUANTILE))
+
+
 def find_gaps(t: ArrayLike, seq: ArrayLike | None = None, period: float | None = None) -> tuple[Gap, ...]:
     """Gaps in a recording.
 
     Parameters
     ----------
     t : array_like, shape (N,)
-        Sample times in s, strictly increasing. A step longer than 1.5 times the median step is
-        a gap.
+        Sample times in s, strictly increasing. A step beyond :func:`gap_threshold` (1.5 times the
+        clock's usual longest step) is a gap.
     seq : array_like of int, shape (N,), optional
         Frame sequence numbers: a step other than +1 (after unwrapping at 2^8, 2^16 or 2^32) is a
         gap.
     period : float, optional
         The mean sample period [s] to count the missing samples of a gap with (``rint(step /
-        period) - 1``); the median step when not given. Gaps are found against the median step.
+        period) - 1``); the mean step inside the gap-free stretches when not given.
 
     Returns
     -------
@@ -93,9 +104,9 @@ def find_gaps(t: ArrayLike, seq: ArrayLike | None = None, period: float | None =
     if len(times) < 2:
         return ()
     dt = np.diff(times)
-    median = float(np.median(dt))
-    period = median if period is None else float(period)
-    missing = np.where(dt > GAP_PERIODS * median, np.maximum(np.rint(dt / period) - 1, 1), 0).astype(np.int64)
+    threshold = gap_threshold(dt)
+    period = float(dt[dt <= threshold].mean()) if period is None else float(period)
+    missing = np.where(dt > threshold, np.maximum(np.rint(dt / period) - 1, 1), 0).astype(np.int64)
     jumps = missing > 0
     if seq is not None:
         steps = _seq_steps(np.asarray(seq))

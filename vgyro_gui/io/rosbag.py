@@ -8,8 +8,11 @@ What a bag becomes (a :class:`~vgyro_gui.io.loader.Recording`):
   ``acc_y``, ``acc_z`` (``Recording.aux``, used for the Kalibr file). ``units`` is "rad/s" (as read);
 - ``t`` is the header stamp (s) minus the first one; a topic whose header stamps are all zero (never
   filled in) is timed by the bag's receive stamps instead, with a warning. Messages are sorted by
-  stamp; repeated stamps keep the first message (a warning counts the rest). A gap in the stamps
-  (a step over 1.5 x the median) is a :class:`~vgyro_gui.io.gaps.Gap`, as in any recording;
+  stamp; repeated stamps keep the first message (a warning counts the rest). Header stamps that
+  step back by more than 10 periods (in receive order) are a restarted clock: the messages after it
+  are timed on by the receive stamps, with a warning, never spliced into the earlier ones. A gap in
+  the stamps (a step well beyond the clock's own spread, :func:`~vgyro_gui.io.gaps.gap_threshold`)
+  is a :class:`~vgyro_gui.io.gaps.Gap`, as in any recording;
 - ``comments`` hold ``rostopic: /topic`` per topic read.
 
 Messages are decoded in blocks by :mod:`.imu_decode` (checked against rosbags' decoder).
@@ -162,17 +165,54 @@ def _read_topics(
 
 
 def _timed(path: Path, name: str, stamps: NDArray, values: NDArray, warnings: list[str]):
-    """(stamps (M,) int ns, values) sorted by stamp, repeats dropped; receive stamps if headers are unset."""
-    ns = stamps[:, 0]
+    """(stamps (M,) int ns, values) sorted by stamp, repeats dropped; receive stamps if headers are unset.
+
+    Header stamps that step back by more than :data:`_RESTART_PERIODS` periods (in the bag's receive
+    order) are a restarted clock, not messages out of order: the messages after it go on from the last
+    stamp by the receive stamps elapsed (a gap when those show one), with a warning; never spliced into
+    the earlier ones.
+    """
+    ns, received = stamps[:, 0], stamps[:, 1]
     if len(ns) and not np.any(ns):
         warnings.append(f"{path}: {name} has no header stamps (all zero): timed by the bag's receive stamps")
-        ns = stamps[:, 1]
+        ns = received
+    arrival = np.argsort(received, kind="stable")
+    ns, received, values = ns[arrival], received[arrival], values[arrival]
+    ns = _continued(path, name, ns, received, warnings)
     order = np.argsort(ns, kind="stable")
     ns, values = ns[order], values[order]
     keep = np.concatenate([[True], np.diff(ns) > 0]) if len(ns) else np.zeros(0, bool)
     if not keep.all():
         warnings.append(f"{path}: {name}: {int((~keep).sum())} messages with a repeated stamp dropped")
     return ns[keep], values[keep]
+
+
+def _continued(path: Path, name: str, ns: NDArray, received: NDArray, warnings: list[str]) -> NDArray:
+    """Header stamps (in receive order) with each restart of the clock bridged by the receive stamps."""
+    steps = np.diff(ns)
+    forward = steps[steps > 0]
+    if not forward.size:
+        return ns
+    period = float(np.median(forward))
+    restarts = np.flatnonzero(steps < -_RESTART_PERIODS * period) + 1
+    if not restarts.size:
+        return ns
+    out = ns.astype(np.int64).copy()
+    for i in restarts:
+        back = int(out[i - 1] - out[i])
+        elapsed = max(int(received[i] - received[i - 1]), int(period))
+        shift = int(out[i - 1]) + elapsed - int(out[i])
+        out[i:] += shift
+        warnings.append(
+            f"{path}: {name}: the header stamps step back {back * 1e-9:.3g} s at message {i + 1} (a "
+            "restarted clock): the messages after it are timed on from the receive stamps (a gap where "
+            "they show one)"
+        )
+    return out
+
+
+#: header stamps stepping back by more than this many periods are a restarted clock, not a reorder
+_RESTART_PERIODS = 10
 
 
 def _period(path: Path, name: str, stamps: NDArray) -> float:
