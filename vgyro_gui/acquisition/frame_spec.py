@@ -27,7 +27,8 @@ from vgyro_gui.acquisition.checksums import CHECKSUMS
 from vgyro_gui.acquisition.protocol_common import RATE_UNITS
 from vgyro_gui.assets import resource_path
 from vgyro_gui.errors import DataError
-from vgyro_gui.io.column_roles import AUX_UNIT_FACTORS
+from vgyro_gui.io.column_roles import AUX_UNIT_FACTORS, rate_unit, split_name
+from vgyro_gui.io.readers import column_name_problem
 
 #: binary field types -> (numpy/struct code, bytes, integer)
 TYPES: dict[str, tuple[str, int, bool]] = {
@@ -298,12 +299,18 @@ def _fields(
         if not isinstance(name, str) or not name.strip():
             raise ctx.error(f"{where}.name", "every field but an ignored one needs a name")
         name = name.strip()
+        if role in CHANNEL_UNITS:
+            name, entry = _unit_from_name(ctx, entry, where, role, name)
         if role in AUX_ROLES and not name.startswith(role):
             name = f"{role}_{name}"
         if role != "ignore":
-            if name in names:
-                raise ctx.error(f"{where}.name", f"{name!r} names two fields")
-            names.add(name)
+            if (problem := column_name_problem(name)) is not None:
+                raise ctx.error(f"{where}.name", f"{name!r}: {problem}")
+            if name.lower() in names:
+                raise ctx.error(
+                    f"{where}.name", f"{name!r} names two fields (names are compared ignoring case)"
+                )
+            names.add(name.lower())
         if role == "gyro" and (name in RESERVED or name.startswith(AUX_ROLES)):
             raise ctx.error(
                 f"{where}.name",
@@ -322,6 +329,31 @@ def _fields(
         fields.append(field)
         at += field.size if binary else 1
     return fields
+
+
+def _unit_from_name(
+    ctx: _Context, entry: Mapping[str, Any], where: str, role: str, name: str
+) -> tuple[str, Mapping[str, Any]]:
+    """A channel's name without the unit written into it (``acc_x [g]`` -> ``acc_x``), and its entry with
+    that unit as ``units``: the values are converted once, as they are read, and recorded under a name
+    that declares no other unit. A unit in the name that ``units`` contradicts, or that is none of the
+    role's, is an error."""
+    column = split_name(name)
+    if column.unit is None:
+        return name, entry
+    known = {key.lower().replace(" ", ""): key for key in CHANNEL_UNITS[role]}
+    spelled = rate_unit(column.unit) if role == "gyro" else column.unit
+    unit = known.get(str(spelled).lower().replace(" ", "").replace("²", "^2"))
+    if unit is None:
+        raise ctx.error(
+            f"{where}.name",
+            f"{name!r} declares the unit {column.unit!r}, not one of {', '.join(CHANNEL_UNITS[role])} "
+            "(give the name without it, and units = ...)",
+        )
+    if "units" in entry and entry["units"] != unit:
+        raise ctx.error(f"{where}.units", f"{entry['units']!r}, but the name {name!r} says {unit!r}")
+    bare = column.stem if column.stem != name else name[: len(column.base)]
+    return bare, {**entry, "units": unit}
 
 
 def _role_options(

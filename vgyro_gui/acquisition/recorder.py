@@ -8,7 +8,8 @@ names instead, then its other channels, ``acc*``, ``temp*``, ``mag*``) and one r
   strictly increasing, so a gap in the data shows as a jump;
 - ``host_t``: monotonic host time of arrival, s since the first frame's;
 - ``seq``: the unwrapped sequence number;
-- ``gyro1``.. : rates in ``units``; a rate that is not finite or beyond :data:`MAX_RATE_DEG_S` is
+- ``gyro1``.. : rates in ``units``; a rate that is not finite or beyond the loaders' limit
+  (:data:`vgyro_gui.io.readers.MAX_RATE_DEG_S`) is
   written as ``nan`` (the header declares ``missing: nan``, so the file loads) and counted in the
   sidecar's ``invalid_values`` (per channel); a frame with no valid rate at all is left out (counted
   in ``counters.invalid_frames``);
@@ -40,7 +41,7 @@ from vgyro_gui.acquisition.ports import PortSettings
 from vgyro_gui.acquisition.ring_buffer import FrameBlock
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.loader import SIDECAR_MARKER, sidecar_path
-from vgyro_gui.io.readers import MISSING_NAN
+from vgyro_gui.io.readers import MAX_RATE_DEG_S, MISSING_NAN, column_name_problem
 
 #: the CSV and the sidecar reach the disk at least this often, s
 SYNC_INTERVAL_S = 0.5
@@ -422,8 +423,6 @@ class Recorder:
 
 #: lines before the first data row: the comment lines (origin, units, data type, missing), the names
 _HEADER_LINES = 5
-#: a rate beyond this magnitude is no gyro's (the widest MEMS full scales are +-20,000 deg/s), deg/s
-MAX_RATE_DEG_S = 1e5
 #: units of the other channels as recorded, by column-name prefix
 AUX_UNITS = {"acc": "m/s^2", "temp": "degC", "mag": "uT"}
 
@@ -434,8 +433,14 @@ def _channel_names(
     """The channel columns: gyros then the other channels (DataError if they clash or are misnamed)."""
     gyros = [f"gyro{i + 1}" for i in range(n_gyros)] if gyro_names is None else list(gyro_names)
     names = [*gyros, *aux_names]
-    if len(gyros) != n_gyros or len(set(names)) != len(names) or {"t", "host_t", "seq"} & set(names):
-        raise DataError(f"{path}: the channel names {names} repeat or clash with t, host_t, seq")
+    lowered = {name.lower() for name in names}
+    if len(gyros) != n_gyros or len(lowered) != len(names) or {"t", "host_t", "seq"} & lowered:
+        raise DataError(
+            f"{path}: the channel names {names} repeat (ignoring case) or clash with t, host_t, seq"
+        )
+    for name in names:
+        if (problem := column_name_problem(name)) is not None:
+            raise DataError(f"{path}: channel {name!r}: {problem}")
     if any(name.startswith(tuple(AUX_UNITS)) for name in gyros) or not all(
         name.startswith(tuple(AUX_UNITS)) for name in aux_names
     ):

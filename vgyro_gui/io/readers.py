@@ -41,6 +41,10 @@ MISSING_NAN = "nan"
 
 #: gyro column names that look like a time column under another name
 
+#: an .npz may expand to this many times its size (gyro samples are noise: they compress by less than
+#: 3x, a constant column far more), and to NPZ_MIN_LIMIT bytes whatever its size
+NPZ_MAX_EXPANSION = 50
+NPZ_MIN_LIMIT = 64 << 20
 #: a rate beyond this, deg/s, is outside physical sense (rate tables turn at ~1e4 deg/s at most;
 #: MEMS gyros saturate below 1e4 deg/s): a unit mistake, a corrupt cell or a sensor's overflow marker
 MAX_RATE_DEG_S = 1e6
@@ -398,6 +402,60 @@ def check_time(source: Source, unterminated_last: bool = False) -> None:
     )
 
 
+#: what a channel name may not hold: it would break the CSV files vgyro writes (a header cell)
+_NAME_BREAKERS = {",": "a comma", "\n": "a line break", "\r": "a line break", '"': "a quote"}
+
+
+def column_name_problem(name: str) -> str | None:
+    """Why ``name`` cannot name a channel in the files vgyro writes (a comma, a line break, a quote,
+    blank), or None. Names are also compared case-insensitively where they enter (see the callers)."""
+    if not name.strip():
+        return "a channel name must not be blank"
+    for char, what in _NAME_BREAKERS.items():
+        if char in name:
+            return f"a channel name must not hold {what} (it would break the CSV header)"
+    return None
+
+
+def _check_npz_sizes(stream: BinaryIO, name: str) -> None:
+    """Refuse an archive that would expand beyond :data:`NPZ_MAX_EXPANSION` times its size (with
+    :data:`NPZ_MIN_LIMIT` allowed to any), or whose arrays claim more bytes than their members hold,
+    before anything is decompressed; the stream is left at its start."""
+    start = stream.tell()
+    size = stream.seek(0, io.SEEK_END) - start
+    stream.seek(start)
+    if not zipfile.is_zipfile(stream):
+        stream.seek(start)
+        return  # np.load says what it is
+    stream.seek(start)
+    with zipfile.ZipFile(stream) as archive:
+        members = archive.infolist()
+        total = sum(m.file_size for m in members)
+        limit = max(NPZ_MIN_LIMIT, NPZ_MAX_EXPANSION * size)
+        if total > limit:
+            raise DataError(
+                f"{name}: the archive would expand to {total:,} bytes, over {limit:,} "
+                f"({NPZ_MAX_EXPANSION}x its size): refused as a decompression bomb"
+            )
+        for member in members:
+            with archive.open(member) as entry:
+                try:
+                    version = np.lib.format.read_magic(entry)
+                    header = {(1, 0): np.lib.format.read_array_header_1_0}.get(
+                        version, np.lib.format.read_array_header_2_0
+                    )
+                    shape, _, dtype = header(entry)
+                except (ValueError, TypeError):
+                    continue  # not an array: np.load says so
+            claimed = int(np.prod(shape, dtype=object)) * dtype.itemsize
+            if claimed > member.file_size:
+                raise DataError(
+                    f"{name}: array '{member.filename}' claims {claimed:,} bytes, its member holds "
+                    f"{member.file_size:,}: a corrupt archive"
+                )
+    stream.seek(start)
+
+
 def _npz_text(array: np.ndarray) -> str:
     return str(array.item() if array.ndim == 0 else array.tolist())
 
@@ -406,8 +464,10 @@ def read_npz(data: bytes | BinaryIO, name: str) -> Source:
     """A :class:`Source` from an ``.npz`` (its bytes, or the open file: its arrays are then read from
     the file one by one, not through a copy of the whole file): arrays ``gyros`` (N x n or N),
     optional ``t``, ``host_t``, ``seq``, ``names``, ``units``, ``data_type``, ``rate_hz``, ``comments``."""
+    stream = io.BytesIO(data) if isinstance(data, bytes) else data
     try:
-        archive = np.load(io.BytesIO(data) if isinstance(data, bytes) else data, allow_pickle=False)
+        _check_npz_sizes(stream, name)
+        archive = np.load(stream, allow_pickle=False)
         if not isinstance(archive, np.lib.npyio.NpzFile):
             raise DataError(f"{name}: a single NumPy array, not an .npz archive with a 'gyros' array")
         with archive:
@@ -436,6 +496,8 @@ def read_npz(data: bytes | BinaryIO, name: str) -> Source:
     for gyro in names:
         if lowered.count(gyro.lower()) > 1 or gyro.lower() in ("t", "host_t", "seq"):
             raise DataError(f"{name}: 'names' holds '{gyro}' twice or as a reserved name (case ignored)")
+        if (problem := column_name_problem(gyro)) is not None:
+            raise DataError(f"{name}: 'names' holds {gyro!r}: {problem}")
     source = Source(
         name=name,
         names=names,
