@@ -101,6 +101,7 @@ class TimeBase:
         self._device_offset: float | None = None  # device t = raw + offset
         self._suspect: tuple[Frame, float] | None = None
         self._held: list[Placed] = []
+        self._held_lateness = 0.0  # the least lateness of the held frames, s
         self._hold: tuple[float, float, tuple[float, int]] | None = None  # since, base, last before
         self._resume = False
 
@@ -177,8 +178,12 @@ class TimeBase:
         return LATENCY_TOLERANCE_S * self.rate_hz
 
     def _ahead(self, index: int, host_t: float) -> bool:
-        """Whether slot ``index`` at ``host_t`` would be received before it was sent."""
+        """Whether slot ``index`` at ``host_t`` would be received before it was sent: earlier than the
+        least latency allows (while frames are held after a stall, than the held frames' least lateness:
+        a counter jump may not pass for their catching up)."""
         base = self._base.value
+        if self._held:
+            base = self._held_lateness
         return base is not None and host_t - index / self.rate_hz < base - LATENCY_TOLERANCE_S
 
     def _settle_suspect(self, frame: Frame, host_t: float) -> list[Placed]:
@@ -294,9 +299,11 @@ class TimeBase:
         """Pass ``placed`` on, or hold it while a stall is being told from a silence."""
         if self._hold is None:
             return [placed]
+        lateness = placed.host_t - placed.index / self.rate_hz
+        self._held_lateness = min(self._held_lateness, lateness) if self._held else lateness
         self._held.append(placed)
-        since, base, _ = self._hold
-        if placed.host_t - placed.index / self.rate_hz <= base + LATENCY_TOLERANCE_S:
+        _, base, _ = self._hold
+        if lateness <= base + LATENCY_TOLERANCE_S:
             return self._release_held(0)  # caught up: the frames were buffered, nothing was lost
         return self.release(placed.host_t)
 
@@ -304,8 +311,7 @@ class TimeBase:
         """The held frames never caught up: the device was silent; place them by host time."""
         assert self._hold is not None
         _, base, _ = self._hold
-        lateness = min(p.host_t - p.index / self.rate_hz for p in self._held) - base
-        return self._release_held(max(0, round(lateness * self.rate_hz)))
+        return self._release_held(max(0, round((self._held_lateness - base) * self.rate_hz)))
 
     def _release_held(self, shift: int) -> list[Placed]:
         """The held frames, ``shift`` slots later (a silence gap before the first when > 0)."""
