@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from tests.bags import IMU, _typestore, imu_messages
+from vgyro_gui.errors import DataError
 from vgyro_gui.io.clock import measure_clock
 from vgyro_gui.io.gaps import find_gaps
 from vgyro_gui.io.rosbag import read_bag
@@ -74,3 +75,12 @@ def test_header_stamps_stepping_back_across_a_pause_are_a_gap(tmp_path):
     assert recording.samples == n
     (gap,) = recording.gaps
     assert gap.index == 600 and gap.t_after - gap.t_before == pytest.approx(2.01)
+
+
+def test_a_topic_given_twice_is_a_one_line_error(tmp_path):
+    n = 50
+    received = 1_000_000_000 + np.arange(n) * 10_000_000
+    path = write_bag(tmp_path / "twice", np.zeros((n, 3)), received, received)
+    with pytest.raises(DataError, match="topic /imu given twice") as error:
+        read_bag(path, ["/imu", "/imu"])
+    assert "\n" not in str(error.value)

@@ -34,6 +34,9 @@ PRESETS: dict[str, tuple[GyroNoise, ...]] = {"paper": PAPER_PRESET}
 DEFAULT_SECONDS = 450.0
 #: doubles carry 17 significant digits at most
 MAX_DIGITS = 17
+#: the most samples per gyro simulate makes: 5e7 (nearly 6 days at 100 Hz) holds an array of a few
+#: gyros in about a GB of memory; beyond it a length is a typing mistake, refused before any work
+MAX_SAMPLES = 50_000_000
 
 
 #: ``vgyro simulate --help``, written for a terminal
@@ -96,6 +99,11 @@ def sample_count(samples: int | None, seconds: float | None, rate_hz: float) -> 
         samples = round(seconds * rate_hz)
     if samples < 1:
         raise DataError(f"--samples {samples}: at least one sample is needed")
+    if samples > MAX_SAMPLES:
+        asked = f"--samples {samples}" if seconds is None else f"--seconds {seconds:g} at {rate_hz:g} Hz"
+        raise DataError(
+            f"{asked}: {samples:.3g} samples per gyro, more than the {MAX_SAMPLES:.3g} simulate makes"
+        )
     return samples
 
 

@@ -91,6 +91,9 @@ def _chosen(path: Path, reader, topic: str | Sequence[str] | None) -> list[str]:
         present = ", ".join(f"{n} ({i.msgtype})" for n, i in sorted(topics.items())) or "none"
         raise DataError(f"{path}: no sensor_msgs/Imu topic (the topics are: {present})")
     wanted = imu if topic is None else [topic] if isinstance(topic, str) else list(topic)
+    repeated = sorted({name for name in wanted if wanted.count(name) > 1})
+    if repeated:
+        raise DataError(f"{path}: topic {', '.join(repeated)} given twice (give each topic once)")
     for name in wanted:
         if name not in imu:
             kind = "is not in the bag"
