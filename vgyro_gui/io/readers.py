@@ -127,6 +127,12 @@ def source_from_table(
         says; by default the roles come from the names.
     """
     where = f"{name} line {table.header_line}"
+    asked = [column.lower() for column in gyro_columns or ()]
+    repeated = sorted({column for column in asked if asked.count(column) > 1})
+    if repeated:
+        raise DataError(
+            f"{name}: the gyro columns asked for name {', '.join(repeated)} twice (give each once)"
+        )
     try:
         roles = assign_roles(table.names, time_column=time_column, gyro_columns=gyro_columns)
     except KeyError as exc:
