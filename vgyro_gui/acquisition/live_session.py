@@ -191,7 +191,9 @@ class LiveSession:
         return recorder
 
     def update_recorder_counters(self) -> None:
-        """Store the reader's error and reconnection counters in the recording's sidecar."""
+        """Store the reader's error, reconnection and time-base counters in the recording's sidecar
+        (``counter_glitches``, ``intruders``, ``device_time_rejected``: see
+        :mod:`vgyro_gui.acquisition.time_base`)."""
         recorder = self._recorder
         if recorder is not None and self.source is not None:
             stats = self.source.stats
@@ -199,6 +201,9 @@ class LiveSession:
                 parse_errors=stats.parse_errors,
                 checksum_errors=stats.checksum_errors,
                 reconnects=stats.reconnects,
+                counter_glitches=stats.glitches,
+                intruders=stats.intruders,
+                device_time_rejected=stats.device_time_rejected,
             )
 
     def _dispatch(self, block: FrameBlock) -> None:

@@ -100,9 +100,10 @@ class TimeBase:
         self._device_base = _SlidingMin(BASE_WINDOW_S)  # least lateness of the device times
         self._device_offset: float | None = None  # device t = raw + offset
         self._suspect: tuple[Frame, float] | None = None
-        self._held: list[Placed] = []
-        self._held_lateness = 0.0  # the least lateness of the held frames, s
-        self._hold: tuple[float, float, tuple[float, int]] | None = None  # since, base, last before
+        # frames held after a stall: stretches, each begun by a frame late by over SILENCE_S
+        self._segments: list[list[Placed]] = []
+        self._held_lateness = 0.0  # the least lateness of the last stretch, s
+        self._hold: tuple[float, tuple[float, int]] | None = None  # base, (host_t, index) before
         self._resume = False
 
     @property
@@ -126,8 +127,8 @@ class TimeBase:
     def release(self, now: float, final: bool = False) -> list[Placed]:
         """Frames held past :data:`HOLD_S` (all of them when ``final``), placed."""
         out: list[Placed] = []
-        if self._hold is not None and (final or now - self._hold[0] >= HOLD_S):
-            out += self._resolve_silence()
+        if self._hold is not None:
+            out += self._resolve_silence(now, final)
         if final and self._suspect is not None:
             frame, host_t = self._suspect
             self._suspect = None
@@ -167,10 +168,14 @@ class TimeBase:
         if self._ahead(index, host_t):
             return out + self._emit(self._regap(frame, host_t, last_index, elapsed, "restart"))
         late = (host_t - last_host) - slots / self.rate_hz > SILENCE_S
-        if self._hold is None and late and frame.device_t is None:
-            base = self._base.value  # before this frame: the least latency before the stall
-            before = host_t - index / self.rate_hz if base is None else base
-            self._hold = (host_t, before, (last_host, last_index))
+        if late and frame.device_t is None:
+            if self._hold is None:
+                base = self._base.value  # before this frame: the least latency before the stall
+                self._hold = (
+                    host_t - index / self.rate_hz if base is None else base,
+                    (last_host, last_index),
+                )
+            self._segments.append([])
         return out + self._emit(self._commit(frame, host_t, index, None))
 
     @property
@@ -182,7 +187,7 @@ class TimeBase:
         least latency allows (while frames are held after a stall, than the held frames' least lateness:
         a counter jump may not pass for their catching up)."""
         base = self._base.value
-        if self._held:
+        if self._segments:
             base = self._held_lateness
         return base is not None and host_t - index / self.rate_hz < base - LATENCY_TOLERANCE_S
 
@@ -299,37 +304,61 @@ class TimeBase:
         """Pass ``placed`` on, or hold it while a stall is being told from a silence."""
         if self._hold is None:
             return [placed]
-        lateness = placed.host_t - placed.index / self.rate_hz
-        self._held_lateness = min(self._held_lateness, lateness) if self._held else lateness
-        self._held.append(placed)
-        _, base, _ = self._hold
-        if lateness <= base + LATENCY_TOLERANCE_S:
-            return self._release_held(0)  # caught up: the frames were buffered, nothing was lost
+        lateness = self._lateness(placed)
+        segment = self._segments[-1]
+        self._held_lateness = min(self._held_lateness, lateness) if segment else lateness
+        segment.append(placed)
+        if lateness <= self._hold[0] + LATENCY_TOLERANCE_S:
+            return self._release_all()  # caught up: the frames were buffered, nothing was lost
         return self.release(placed.host_t)
 
-    def _resolve_silence(self) -> list[Placed]:
-        """The held frames never caught up: the device was silent; place them by host time."""
-        assert self._hold is not None
-        _, base, _ = self._hold
-        return self._release_held(max(0, round((self._held_lateness - base) * self.rate_hz)))
+    def _lateness(self, placed: Placed) -> float:
+        return placed.host_t - placed.index / self.rate_hz
 
-    def _release_held(self, shift: int) -> list[Placed]:
-        """The held frames, ``shift`` slots later (a silence gap before the first when > 0)."""
+    def _resolve_silence(self, now: float, final: bool) -> list[Placed]:
+        """Each held stretch after a silence that did not catch up within :data:`HOLD_S` (all, when
+        ``final``) is placed by host time: later by its least lateness beyond the base."""
         assert self._hold is not None
-        _, _, (last_host, last_index) = self._hold
-        held, self._held, self._hold = self._held, [], None
-        if shift:
-            self._offset += shift
-            first = held[0]
-            gap = ReconnectGap(last_host, first.host_t, last_index, first.index + shift, "silence")
-            self.gaps.append(gap)
-            step = shift / self.rate_hz
-            held = [
-                Placed(p.frame, p.index + shift, p.t + step, p.host_t, gap if i == 0 else p.gap)
-                for i, p in enumerate(held)
-            ]
-            last = held[-1]
-            self._last = (last.host_t, last.index, last.t)
+        out: list[Placed] = []
+        while self._segments and (final or now - self._segments[0][0].host_t >= HOLD_S):
+            base, (last_host, last_index) = self._hold
+            segment = self._segments.pop(0)
+            shift = max(0, round((min(map(self._lateness, segment)) - base) * self.rate_hz))
+            if shift:
+                self._offset += shift
+                gap = ReconnectGap(
+                    last_host, segment[0].host_t, last_index, segment[0].index + shift, "silence"
+                )
+                self.gaps.append(gap)
+                segment, *rest = [self._shifted(s, shift) for s in [segment, *self._segments]]
+                segment[0] = Placed(segment[0].frame, segment[0].index, segment[0].t, segment[0].host_t, gap)
+                self._segments = rest
+            out += segment
+            for p in segment:
+                self._base.add(p.host_t, self._lateness(p))
+            self._hold = (base, (segment[-1].host_t, segment[-1].index))
+            held = [p for s in self._segments for p in s]
+            if held:
+                last = held[-1]
+                self._last = (last.host_t, last.index, last.t)
+                self._held_lateness = min(map(self._lateness, self._segments[-1]))
+                if min(map(self._lateness, held)) <= base + LATENCY_TOLERANCE_S:
+                    return out + self._release_all()
+            else:
+                last = segment[-1]
+                self._last = (last.host_t, last.index, last.t)
+        if not self._segments:
+            self._hold = None
+        return out
+
+    def _shifted(self, segment: list[Placed], shift: int) -> list[Placed]:
+        step = shift / self.rate_hz
+        return [Placed(p.frame, p.index + shift, p.t + step, p.host_t, p.gap) for p in segment]
+
+    def _release_all(self) -> list[Placed]:
+        """Every held frame as it is (they caught up)."""
+        held = [p for s in self._segments for p in s]
+        self._segments, self._hold = [], None
         for p in held:
-            self._base.add(p.host_t, p.host_t - p.index / self.rate_hz)
+            self._base.add(p.host_t, self._lateness(p))
         return held

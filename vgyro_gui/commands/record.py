@@ -209,6 +209,7 @@ def run(args: argparse.Namespace) -> int:
             f"listed in {sidecar_path(recorder.path).name}\n"
         )
     _warn_about_rate(args, recorder)
+    _note_time_base(args, recorder, stats)
     sys.stderr.write(line + "\n")
     if args.json:
         sys.stdout.write(json.dumps(summary) + "\n")
@@ -245,6 +246,30 @@ def _discard(recorder: Recorder) -> None:
     recorder.close(complete=False)
     recorder.path.unlink(missing_ok=True)
     sidecar_path(recorder.path).unlink(missing_ok=True)
+
+
+def _note_time_base(args: argparse.Namespace, recorder: Recorder, stats) -> None:
+    """Say what the time base did where the device's counter or clock disagreed with host time."""
+    said = []
+    if stats.glitches:
+        said.append(
+            f"{stats.glitches} frame(s) whose counter ran ahead of host time were placed by host time"
+        )
+    if stats.intruders:
+        said.append(f"{stats.intruders} line(s) that parsed but were not the device's frames were dropped")
+    if stats.device_time_rejected:
+        share = stats.device_time_rejected / max(1, recorder.frames)
+        why = (
+            "a device clock coarser than the frames"
+            if share > 0.5
+            else "the device clock stepped back or ahead"
+        )
+        said.append(
+            f"{stats.device_time_rejected} device time stamp(s) not used ({why}): those frames are timed by "
+            "their counter"
+        )
+    for line in said:
+        sys.stderr.write(f"note: {args.port}: {line} (counted in the sidecar)\n")
 
 
 def _warn_about_rate(args: argparse.Namespace, recorder: Recorder) -> None:
