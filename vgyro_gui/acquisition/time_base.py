@@ -132,7 +132,7 @@ class TimeBase:
         if final and self._suspect is not None:
             frame, host_t = self._suspect
             self._suspect = None
-            out += self._emit(self._place(frame, host_t, by_host=True))
+            out += self._emit(self._place(frame, host_t))
         return out
 
     # -- the rule ---------------------------------------------------------------------------------------
@@ -147,11 +147,8 @@ class TimeBase:
             return out + self._emit(self._commit(frame, host_t, self.counter.index + self._offset, None))
         if self._resume:
             return out + self._emit(self._bridge(frame, host_t))
-        d = (
-            (frame.seq - self.counter.last_seq) % self.counter.modulus
-            if self.counter.last_seq is not None
-            else 1
-        )
+        assert self.counter.last_seq is not None
+        d = (frame.seq - self.counter.last_seq) % self.counter.modulus
         slots = int(counter_slots(d, self.counter.max_gap))
         last_host, last_index, _ = self._last
         elapsed = (host_t - last_host) * self.rate_hz  # slots of host time since the last read
@@ -162,11 +159,11 @@ class TimeBase:
             self._suspect = (frame, host_t)
             return out
         if slots < 0:
-            return out + self._emit(self._place(frame, host_t, by_host=True))
+            return out + self._emit(self._place(frame, host_t))
         self.counter.update(frame.seq)
         index = self.counter.index + self._offset
         if self._ahead(index, host_t):
-            return out + self._emit(self._regap(frame, host_t, last_index, elapsed, "restart"))
+            return out + self._emit(self._regap(frame, host_t, elapsed))
         late = (host_t - last_host) - slots / self.rate_hz > SILENCE_S
         if late and frame.device_t is None:
             if self._hold is None:
@@ -193,7 +190,8 @@ class TimeBase:
 
     def _settle_suspect(self, frame: Frame, host_t: float) -> list[Placed]:
         """The frame after a suspect one tells what the suspect was (see the module's rule)."""
-        suspect, suspect_host = self._suspect  # type: ignore[misc]
+        assert self._suspect is not None
+        suspect, suspect_host = self._suspect
         self._suspect = None
         assert self._last is not None and self.counter.last_seq is not None
         d = (frame.seq - self.counter.last_seq) % self.counter.modulus
@@ -206,9 +204,9 @@ class TimeBase:
             self.glitches += 1
             self.counter.update((self.counter.last_seq + 1) % self.counter.modulus)
             return self._emit(self._commit(suspect, suspect_host, self.counter.index + self._offset, None))
-        return self._emit(self._place(suspect, suspect_host, by_host=True))
+        return self._emit(self._place(suspect, suspect_host))
 
-    def _place(self, frame: Frame, host_t: float, by_host: bool) -> Placed:
+    def _place(self, frame: Frame, host_t: float) -> Placed:
         """Place a frame the counter cannot (a restart or a jump): the step congruent with the counter
         that host time shows, else the host time elapsed (the next slot when it shows none)."""
         assert self._last is not None and self.counter.last_seq is not None
@@ -225,16 +223,15 @@ class TimeBase:
         ):
             return self._step(frame, host_t, congruent, "lost")
         if elapsed <= self._tolerance_slots:
-            self.glitches += by_host
+            self.glitches += 1
             return self._step(frame, host_t, 1, None)
         return self._step(frame, host_t, max(1, round(elapsed)), "restart")
 
-    def _regap(self, frame: Frame, host_t: float, last_index: int, elapsed: float, reason: str) -> Placed:
-        """A counter step that host time does not show, after host time passed: place by host time."""
+    def _regap(self, frame: Frame, host_t: float, elapsed: float) -> Placed:
+        """A counter jump ahead of host time after a pause (``elapsed`` slots of host time): the frame
+        goes by host time (a "restart" gap)."""
         self.glitches += 1
-        return self._step(
-            frame, host_t, max(1, round(elapsed)), reason if elapsed > self._tolerance_slots else None
-        )
+        return self._step(frame, host_t, max(1, round(elapsed)), "restart")
 
     def _step(self, frame: Frame, host_t: float, step: int, reason: str | None) -> Placed:
         """Place ``frame`` ``step`` slots after the last one (the counter already updated)."""
@@ -271,14 +268,14 @@ class TimeBase:
         """Give ``frame`` its time (device clock or slot) and make it the last frame."""
         t = (index - self._first_index) / self.rate_hz
         if frame.device_t is not None:
-            t = self._device_time(frame.device_t, index, host_t, t)
+            t = self._device_time(frame.device_t, index, host_t)
         self._last = (host_t, index, t)
         self._placed += 1
         if self._hold is None:
             self._base.add(host_t, host_t - index / self.rate_hz)
         return Placed(frame, index, t, host_t, gap)
 
-    def _device_time(self, raw: float, index: int, host_t: float, slot_t: float) -> float:
+    def _device_time(self, raw: float, index: int, host_t: float) -> float:
         """The device's time for the frame when it steps forward without running ahead of host time;
         else the counter's slot after the last frame (and the device clock re-anchored there)."""
         if self._last is None:

@@ -60,7 +60,7 @@ def _seq_steps(seq: np.ndarray) -> np.ndarray:
     modulus = next((m for m in _SEQ_MODULI if top < m), None)
     if modulus is None:  # beyond 32 bits: the numbers are unwrapped already
         return np.where(raw >= 1, raw, np.where(raw == 0, 0, -1))
-    return counter_slots(raw % modulus, modulus // 2 - 1)
+    return counter_slots(np.mod(raw, modulus), modulus // 2 - 1)
 
 
 def seq_positions(seq: ArrayLike) -> np.ndarray:
