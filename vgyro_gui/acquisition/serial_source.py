@@ -302,7 +302,7 @@ class SerialSource:
         """The port vanished: close it, keep the counters, start retrying."""
         self._close()
         self._state = "reconnecting"
-        self._time.outage()
+        self._deliver(self._time.outage())
         old, self._parser = self._parser, make_parser(self.fmt)  # bytes cut off by the loss are not a frame
         self._closed_discarded += old.stats.bytes_discarded + old.pending
         closed_parse, closed_checksum = self._closed_parsers_stats

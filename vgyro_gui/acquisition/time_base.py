@@ -100,6 +100,7 @@ class TimeBase:
         self._device_base = _SlidingMin(BASE_WINDOW_S)  # least lateness of the device times
         self._device_offset: float | None = None  # device t = raw + offset
         self._suspect: tuple[Frame, float] | None = None
+        self._resumed: tuple[Frame, float] | None = None  # the first frame after an interruption
         # frames held after a stall: stretches, each begun by a frame late by over SILENCE_S
         self._segments: list[list[Placed]] = []
         self._held_lateness = 0.0  # the least lateness of the last stretch, s
@@ -120,15 +121,24 @@ class TimeBase:
             out += self._take(frame, host_t)
         return out + self.release(host_t)
 
-    def outage(self) -> None:
-        """The port vanished: the next frame is placed across the interruption."""
+    def outage(self) -> list[Placed]:
+        """The port vanished: the next frame is placed across the interruption (returns a frame still
+        held from before, placed)."""
+        out: list[Placed] = []
+        if self._resumed is not None:  # one frame between two interruptions
+            out = self._emit(self._bridge(*self._resumed))
+            self._resumed = None
         self._resume = self._last is not None
+        return out
 
     def release(self, now: float, final: bool = False) -> list[Placed]:
         """Frames held past :data:`HOLD_S` (all of them when ``final``), placed."""
         out: list[Placed] = []
         if self._hold is not None:
             out += self._resolve_silence(now, final)
+        if final and self._resumed is not None:
+            out += self._emit(self._bridge(*self._resumed))
+            self._resumed = None
         if final and self._suspect is not None:
             frame, host_t = self._suspect
             self._suspect = None
@@ -146,7 +156,13 @@ class TimeBase:
             self.counter.update(frame.seq)
             return out + self._emit(self._commit(frame, host_t, self.counter.index + self._offset, None))
         if self._resume:
-            return out + self._emit(self._bridge(frame, host_t))
+            if self._resumed is None:  # held until the next frame says it is one (see _after_outage)
+                self._resumed = (frame, host_t)
+                return out
+            confirmed = self._after_outage(frame, host_t)
+            if confirmed is None:
+                return out
+            out += confirmed
         assert self.counter.last_seq is not None
         d = (frame.seq - self.counter.last_seq) % self.counter.modulus
         slots = int(counter_slots(d, self.counter.max_gap))
@@ -187,6 +203,21 @@ class TimeBase:
         if self._segments:
             base = self._held_lateness
         return base is not None and host_t - index / self.rate_hz < base - LATENCY_TOLERANCE_S
+
+    def _after_outage(self, frame: Frame, host_t: float) -> list[Placed] | None:
+        """The first frame after an interruption is placed (bridged) once ``frame``, the next one,
+        continues its counter; else it was the tail of a line the interruption cut (it parsed as a
+        frame): it is dropped (counted in :attr:`intruders`), ``frame`` is the first, and None is
+        returned."""
+        assert self._resumed is not None
+        first, first_host = self._resumed
+        d = (frame.seq - first.seq) % self.counter.modulus
+        if not 1 <= d <= max(2.0, self._tolerance_slots):
+            self.intruders += 1
+            self._resumed = (frame, host_t)
+            return None
+        self._resumed = None
+        return self._emit(self._bridge(first, first_host))
 
     def _settle_suspect(self, frame: Frame, host_t: float) -> list[Placed]:
         """The frame after a suspect one tells what the suspect was (see the module's rule)."""
