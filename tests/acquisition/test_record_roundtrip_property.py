@@ -1,9 +1,10 @@
 """Property: a random valid device (format, rate) with random faults (counter glitches, jumps for good,
 restarts, junk lines that parse, lost frames, stalls with their burst, silences, rates that are no
-gyro's), read through the reader's own byte path (``SerialSource._handle``, the parser and the time
-base, with host read times that lag by a random latency), recorded, then loaded: every real frame is
-there once, in order (gyro1 = the index of the frame sent), at the time of its slot, with the rates sent
-(missing where they were no gyro's), and nothing else."""
+gyro's, the port vanishing and coming back mid-line), read through the reader's own byte path
+(``SerialSource._handle``, the parser and the time base, with host read times that lag by a random
+latency), recorded, then loaded: every real frame is there once, in order (gyro1 = the index of the
+frame sent), at the time of its slot, with the rates sent (missing where they were no gyro's), and
+nothing else."""
 
 from __future__ import annotations
 
@@ -32,6 +33,7 @@ FAULTS = st.one_of(
     st.tuples(st.just("stall"), st.floats(0.1, 2.5)),
     st.tuples(st.just("silence"), st.floats(1.5, 3.0)),
     st.tuples(st.just("bad"), st.sampled_from(["nan", "inf", "huge", "all"])),
+    st.tuples(st.just("outage"), st.integers(1, 600)),
 )
 
 
@@ -92,6 +94,12 @@ class Device:
             for _ in range(round(arg * self.rate_hz)):
                 self.frame()
             self._held_until = None
+        elif kind == "outage":  # the port vanishes; the device counts on; the first bytes back are a cut line
+            self.sends.append((self.slot / self.rate_hz, None))
+            self.seq = (self.seq + arg) % self.modulus
+            self.slot += arg
+            line = self.fmt.encode(Frame(self.seq, (float(len(self.expected)), 0.5, -0.25)))
+            self.sends.append((self.slot / self.rate_hz, line[1 + arg % (len(line) - 2) :]))
         elif kind == "silence":
             self.slot += round(arg * self.rate_hz)
             self.silences += 1
@@ -107,13 +115,20 @@ class Device:
 
 
 def reads(device: Device, rng: random.Random) -> list[tuple[float, bytes]]:
-    """What the reader's reads return: bytes that arrived by each read time (latency 1..20 ms)."""
+    """What the reader's reads return: bytes that arrived by each read time (latency 1..20 ms); None
+    where the port vanished."""
     arrivals, last = [], 0.0
     for when, data in device.sends:  # a serial link keeps the order of the bytes
         last = max(last, when + rng.uniform(0.001, 0.02))
         arrivals.append((last, data))
     out, now, pending = [], 0.0, b""
     for arrival, data in arrivals:
+        if data is None:  # the port vanished: what was read is read, then the reader finds it gone
+            if pending:
+                out.append((now, pending))
+                pending = b""
+            out.append((max(now, arrival), None))
+            continue
         while now + READ_TIMEOUT_S < arrival:  # quiet reads return empty after their timeout
             if pending:
                 out.append((now, pending))
@@ -149,7 +164,9 @@ def test_recorded_then_loaded_is_what_the_device_sent(tmp_path_factory, binary, 
     recorder = Recorder(path, 3, rate_hz, fmt.name, PortSettings())
     source = SerialSource("/nonexistent", PortSettings(), fmt, on_frames=recorder.submit, rate_hz=rate_hz)
     for host_t, data in reads(device, rng):
-        if data:
+        if data is None:
+            source._lost()
+        elif data:
             source._handle(data, host_t)
         else:
             source._deliver(source._time.release(host_t))

@@ -206,13 +206,13 @@ class TimeBase:
 
     def _after_outage(self, frame: Frame, host_t: float) -> list[Placed] | None:
         """The first frame after an interruption is placed (bridged) once ``frame``, the next one,
-        continues its counter; else it was the tail of a line the interruption cut (it parsed as a
-        frame): it is dropped (counted in :attr:`intruders`), ``frame`` is the first, and None is
-        returned."""
+        continues its counter (one or two on); else it was the tail of a line the interruption cut
+        (it parsed as a frame): it is dropped (counted in :attr:`intruders`), ``frame`` is the first,
+        and None is returned."""
         assert self._resumed is not None
         first, first_host = self._resumed
         d = (frame.seq - first.seq) % self.counter.modulus
-        if not 1 <= d <= max(2.0, self._tolerance_slots):
+        if not 1 <= d <= 2:  # the next frame, or the one after (a frame lost between)
             self.intruders += 1
             self._resumed = (frame, host_t)
             return None
