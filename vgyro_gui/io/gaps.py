@@ -7,26 +7,39 @@ from numpy.typing import ArrayLike
 
 from vgyro_gui.core.recording import Gap
 
-#: a step in t longer than this many nominal periods is a gap
+#: a step in t longer than this many of the clock's usual longest steps is a gap
 GAP_PERIODS = 1.5
+#: the clock's usual longest step: this quantile of the steps up to twice the lower quartile step
+#: (so a clock that alternates 7 and 13 ms, or jitters, is read by its own spread; up to 10 % of
+#: single losses among the steps still leave it a step of the clock)
+SPREAD_QUANTILE = 0.9
 #: counter widths a sequence number may wrap around at
 _SEQ_MODULI = (1 << 8, 1 << 16, 1 << 32)
 
 
-def _seq_steps(seq: np.ndarray) -> np.ndarray:
-    """Steps of the sequence counter, unwrapped where it wraps around its width.
+def counter_slots(d: ArrayLike, max_gap: int) -> np.ndarray:
+    """The one rule for a wrapping frame counter: slots advanced by steps ``d = (seq - previous) mod
+    modulus`` (the reader's :class:`~vgyro_gui.acquisition.protocol_common.SequenceCounter` and the
+    loaders' :func:`find_gaps` both use it).
 
-    A step back counts as a wrap when, modulo the narrowest width that holds every value, it is a
-    step forward of less than half that width; otherwise it is a restart (returned as <= 0).
+    - ``1 <= d <= max_gap + 1``: ``d`` slots (``d - 1`` frames missing);
+    - ``d == 0``: 0 (a duplicate);
+    - otherwise (a step back, or a jump beyond ``max_gap``): -1, a restart of the counter (the
+      counter alone cannot place the frame: the reader asks the host clock, a loader counts 1).
     """
-    steps = np.diff(seq.astype(np.int64))
+    steps = np.asarray(d, dtype=np.int64)
+    return np.where((steps >= 1) & (steps <= max_gap + 1), steps, np.where(steps == 0, 0, -1))
+
+
+def _seq_steps(seq: np.ndarray) -> np.ndarray:
+    """Steps of the sequence counter, by :func:`counter_slots` at the narrowest width holding every
+    value (2^8, 2^16, 2^32; a gap of up to half that width): a restart is returned as -1."""
+    raw = np.diff(seq.astype(np.int64))
     top = int(seq.max()) if len(seq) else 0
     modulus = next((m for m in _SEQ_MODULI if top < m), None)
-    if modulus is not None:
-        back = steps < 0
-        wrapped = steps + modulus
-        steps = np.where(back & (wrapped <= modulus // 2), wrapped, steps)
-    return steps
+    if modulus is None:  # beyond 32 bits: the numbers are unwrapped already
+        return np.where(raw >= 1, raw, np.where(raw == 0, 0, -1))
+    return counter_slots(np.mod(raw, modulus), modulus // 2 - 1)
 
 
 def seq_positions(seq: ArrayLike) -> np.ndarray:
@@ -39,20 +52,27 @@ def seq_positions(seq: ArrayLike) -> np.ndarray:
     return np.concatenate([[0], np.cumsum(np.where(steps >= 1, steps, 1))])
 
 
+def gap_threshold(dt: np.ndarray) -> float:
+    """The step [s] beyond which a step of ``dt`` (the steps of a time column) is a gap:
+    :data:`GAP_PERIODS` times the clock's usual longest step (see :data:`SPREAD_QUANTILE`)."""
+    core = dt[dt <= 2.0 * float(np.quantile(dt, 0.25))]
+    return GAP_PERIODS * float(np.quantile(core if core.size else dt, SPREAD_QUANTILE))
+
+
 def find_gaps(t: ArrayLike, seq: ArrayLike | None = None, period: float | None = None) -> tuple[Gap, ...]:
     """Gaps in a recording.
 
     Parameters
     ----------
     t : array_like, shape (N,)
-        Sample times in s, strictly increasing. A step longer than 1.5 times the median step is
-        a gap.
+        Sample times in s, strictly increasing. A step beyond :func:`gap_threshold` (1.5 times the
+        clock's usual longest step) is a gap.
     seq : array_like of int, shape (N,), optional
         Frame sequence numbers: a step other than +1 (after unwrapping at 2^8, 2^16 or 2^32) is a
         gap.
     period : float, optional
         The mean sample period [s] to count the missing samples of a gap with (``rint(step /
-        period) - 1``); the median step when not given. Gaps are found against the median step.
+        period) - 1``); the mean step inside the gap-free stretches when not given.
 
     Returns
     -------
@@ -63,9 +83,9 @@ def find_gaps(t: ArrayLike, seq: ArrayLike | None = None, period: float | None =
     if len(times) < 2:
         return ()
     dt = np.diff(times)
-    median = float(np.median(dt))
-    period = median if period is None else float(period)
-    missing = np.where(dt > GAP_PERIODS * median, np.maximum(np.rint(dt / period) - 1, 1), 0).astype(np.int64)
+    threshold = gap_threshold(dt)
+    period = float(dt[dt <= threshold].mean()) if period is None else float(period)
+    missing = np.where(dt > threshold, np.maximum(np.rint(dt / period) - 1, 1), 0).astype(np.int64)
     jumps = missing > 0
     if seq is not None:
         steps = _seq_steps(np.asarray(seq))
