@@ -35,8 +35,9 @@ analyze_gyro(rate_deg_s, rate_hz, name, taus="octave", progress=None, fit_tau_ra
 analyze_array(gyros, rate_hz, names, settings, progress=None) -> RecordingAnalysis
 analyze_recording(recording, settings, progress=None) -> RecordingAnalysis(rate_hz, samples, gyros,
     correlation, settings, notes, quality)
+# core.fusion.recording_input
 fusion_input(recording, samples=None, *, segment="all", despike=False) -> FusionInput(data, t, names,
-    rate_hz, path, note, warnings, quality)  # .samples
+    rate_hz, path, note, warnings, quality, at_rest)  # .samples
     # the recording -> fusion policy (>= 2 gyros, NaN grid or longest segment, MIN_SAMPLES, first
     #   `samples`); DataError naming the file
 fuse_input(given, options=None, terms=None, progress=None, *, correlation=None, on_partial=None) ->
@@ -47,7 +48,8 @@ core.noise.seeding: seeded_ranges(gyro) -> ({term: TauRange}, {term: RangeFit});
 core.fusion.diagnosis: diagnosis(result, units="deg/s") -> [sentences];
 #   why_text(result, units="deg/s") -> "Why: ..." | ""   (rates in the display unit units)
 core.gridded: the gap and spike policy of analyze_recording and fusion_input
-prepare(recording, segment="all"|"longest", despike=False) -> Prepared(t, data, recording, quality, notes)
+prepare(recording, segment="all"|"longest"|"static", despike=False) -> Prepared(t, data, recording, quality,
+    notes, moving)
 DataQuality(segment, samples_used, span_samples, gaps, missing, longest_gap, rate_hz, spikes, despiked,
     clock, ..., stuck)
     .summary() (the text line), .to_dict() (JSON key "data_quality"; "stuck_runs", "rails",

@@ -15,7 +15,7 @@ read_table(path, *, progress=None) -> csv_parse.Table   # io.csv_stream: 1 MB bl
             #   will not fit (files.available_memory, PEAK_FACTOR 2); a line over 1 MB is refused
 assign_roles(names, *, time_column=None, gyro_columns=None) -> ColumnRoles   # io.column_roles:
         #   time/host_time/seq index, time_unit and rate_units the names declare, gyros, aux, ignored, notes
-Recording   # io.recording (re-exported by io.loader); frozen, read-only arrays: path, t (s), gyros
+Recording   # core.recording (re-exported by io.loader); frozen, read-only arrays: path, t (s), gyros
             #   (N x n, deg/s, rate), names, rate_hz,
             #   host_t (s) | None, seq (int64) | None, gaps (tuple[Gap]), units (as read, canonical),
             #   data_type (as read), comments, warnings,
@@ -96,9 +96,14 @@ available_memory() -> int          # least of MemAvailable, room under RLIMIT_AS
     limit
 recording_byte_limit() -> int      # .npz only: available_memory() / LOAD_MEMORY_FACTOR (8)
 read_json(path, what="JSON", *, max_bytes=64 MB, max_depth=64) -> object  # BOM accepted; NaN refused
-check_output(path, *, force=False, inputs=(), option="--output") -> Path  # never an input, never an
-    # existing file without force, never a directory
-write_atomically(path, write(stream), *, binary=False, what="file") -> Path  # temporary + fsync + rename
+read_toml(path, ...), read_document(path, ...) (JSON or TOML by suffix), check_shape(document, ...)
+    # depth <= 64 and <= 2,000,000 values, the key named where a limit is passed
+# io.outputs (every file written; see its module docstring)
+check_output(path, *, force=False, inputs=(), option="--output") -> Path  # never an input or an input's
+    # sidecar, an existing plain file only with force, never a directory
+check_outputs({option: path}, *, force, inputs); check_recording_target(path, force=)  # record -o
+OutputFile(path, binary=, what=) / write_output(path, write(stream), *, binary=False, what="file")
+    # a plain file: temporary + fsync + rename (a symlink kept); a FIFO, tty or "-": written through
 ```
 Every reader goes through these: `load_recording`, sidecars, `--params` (`io.results.read_analysis_terms`),
 sessions. Every writer that replaces a file does too: `write_recording`, the coefficient exports, the
