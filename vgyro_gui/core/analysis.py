@@ -20,6 +20,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from vgyro_gui.core.allan.deviation import allan_deviation
+from vgyro_gui.core.channel_kinds import data_unit
 from vgyro_gui.core.correlation import PAPER_DETREND_ORDER, correlation_matrix
 from vgyro_gui.core.failures import computing
 from vgyro_gui.core.gridded import DataQuality, prepare
@@ -119,9 +120,11 @@ def analyze_gyro(
     taus: str = "octave",
     progress: ProgressCallback | None = None,
     fit_tau_range: tuple[float, float] | None = None,
+    unit: str = "deg/s",
 ) -> GyroAnalysis:
     """Analyse one gyro's rate [deg/s] sampled at ``rate_hz`` [Hz]; NaN marks a missing sample;
-    ``fit_tau_range`` [s]: the joint fit's taus set by hand (see :class:`AnalysisSettings`).
+    ``fit_tau_range`` [s]: the joint fit's taus set by hand (see :class:`AnalysisSettings`); ``unit``:
+    the samples' unit as the notes say it (m/s^2 for an accelerometer).
 
     Raises
     ------
@@ -150,7 +153,7 @@ def analyze_gyro(
             f"{name}: the sensor's output filter shapes the Allan deviation past the taus left out: the "
             f"model includes its tail, -3 N^2 Tc / (2 tau^2), with Tc = {tc.value:.3g} ± {tc.sigma:.2g} s"
         )
-    notes += joint.tone_notes(name) + joint.unresolved_notes(name)
+    notes += joint.tone_notes(name, unit) + joint.unresolved_notes(name)
     if fit_tau_range is not None:
         notes.append(
             f"{name}: joint fit over tau = {joint.tau[0]:.3g} to {joint.tau[-1]:.3g} s (set by hand)"
@@ -168,10 +171,12 @@ def analyze_array(
     names: Sequence[str],
     settings: AnalysisSettings = AnalysisSettings(),
     progress: ProgressCallback | None = None,
+    unit: str = "deg/s",
 ) -> RecordingAnalysis:
-    """Analyse gyros sampled together: ``gyros`` (N, n) in deg/s at ``rate_hz`` [Hz], on a regular
-    grid; NaN marks missing samples (each gyro's statistics skip its own; the correlation uses the
-    rows every gyro has; a detrend is fitted over the rows present, taken as evenly spaced)."""
+    """Analyse gyros sampled together: ``gyros`` (N, n) in deg/s (``unit``: the channels' unit the
+    notes name) at ``rate_hz`` [Hz], on a regular grid; NaN marks missing samples (each gyro's
+    statistics skip its own; the correlation uses the rows every gyro has; a detrend is fitted over
+    the rows present, taken as evenly spaced)."""
     data = np.asarray(gyros, dtype=float)
     if data.ndim == 1:
         data = data[:, None]
@@ -198,6 +203,7 @@ def analyze_array(
             settings.taus,
             scaled(progress, i / n, (i + 1) / n * 0.98),
             settings.fit_tau_range,
+            unit,
         )
         for i in range(n)
     )
@@ -247,7 +253,9 @@ def analyze_recording(
     notes += [] if thermal is None else thermal.notes
     try:
         with computing("the noise analysis"):  # a failure of the fits: one line, not a traceback
-            result = analyze_array(data, prepared.recording.rate_hz, recording.names, settings, progress)
+            result = analyze_array(
+                data, prepared.recording.rate_hz, recording.names, settings, progress, data_unit(recording)
+            )
     except DataError as exc:
         if recording.path is None:
             raise

@@ -35,8 +35,8 @@ gui
     term; B = the floor / 0.664), `few_points_warning(RangeFit)` (under `MIN_CHECKED_POINTS` = 3).
   - `AcquisitionTab(parent, workspace)`: signals `error(str)`, `analyse_requested(Recording)`; it writes
     the workspace's `LiveState` (the source on connect and disconnect, new frames, the live recording
-    every ~5 s, the host-clock check shown as a warning under the status); `connect_simulated()`, `connect_port(path)`, `start_recording()`,
-    `stop_recording()`, `is_recording`, `export()`, `shutdown()`, `send_to_device(bytes)`. Parts:
+    every ~5 s, the host-clock check shown as a warning under the status); `connect_simulated()`,
+    `connect_port(path)`, `start_recording()`, `stop_recording()`, `is_recording`, `export()`, `shutdown()`, `send_to_device(bytes)`. Parts:
     `source_panel` (format list: built-ins, shipped and loaded descriptions, "Load description…";
     `load_description(path) -> bool`, signal `error`; `SourceChoice.frame_spec`; "Options…" of a
     built-in format: `format_dialog.FormatOptionsDialog`, `format_options()`,

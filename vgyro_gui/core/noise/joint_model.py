@@ -170,10 +170,10 @@ class JointFit:
             for term in self.unresolved
         ]
 
-    def tone_notes(self, name: str) -> list[str]:
-        """One note per tone in the model, naming gyro ``name``."""
+    def tone_notes(self, name: str, unit: str = "deg/s") -> list[str]:
+        """One note per tone in the model, naming gyro ``name`` (its amplitude in ``unit``)."""
         return [
-            f"{name}: a tone at {tone.frequency_hz:.3g} Hz ({c.value:.2g} deg/s) is part of the model "
+            f"{name}: a tone at {tone.frequency_hz:.3g} Hz ({c.value:.2g} {unit}) is part of the model "
             "(IEEE Std 952's sinusoidal term)"
             if c.identified
             else f"{name}: a tone at {tone.frequency_hz:.3g} Hz is in the spectrum; its amplitude in the "
