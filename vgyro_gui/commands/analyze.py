@@ -13,6 +13,8 @@ modified Allan, Hadamard or total deviation instead of the Allan deviation in th
 ``--display-units`` (deg/s, deg/h or rad/s) sets the units of the table only: with rad/s the
 coefficients read in SI (:mod:`vgyro_gui.core.display_units`); the JSON keeps its documented units.
 ``--array DESC`` adds an array board's summary per board axis (:mod:`vgyro_gui.commands.array_analyze`).
+``--summary`` and ``--report`` (one FILE or many, folders, patterns):
+:mod:`vgyro_gui.commands.analyze_batch`.
 """
 
 from __future__ import annotations
@@ -22,6 +24,13 @@ import json
 import math
 import sys
 
+from vgyro_gui.commands.analyze_batch import (
+    add_batch_options,
+    check_outputs,
+    is_batch,
+    run_batch,
+    write_outputs,
+)
 from vgyro_gui.commands.array_analyze import ArraySummary, add_array_options, read_board
 from vgyro_gui.commands.data_quality import add_data_quality_options, reading_options
 from vgyro_gui.core.display_units import DISPLAY_UNITS, display_coefficient, rate_scale
@@ -41,13 +50,18 @@ R rate ramp), each with its 1-sigma, and the correlation between gyros.
   vgyro analyze two_hours.csv
   vgyro analyze two_hours.csv --json > terms.json
   vgyro analyze imu.mcap --topic /imu/data --kalibr imu.yaml --csv coeffs.csv
+  vgyro analyze two_hours.csv --report two_hours.html
+  vgyro analyze bench/ 'runs/*.csv' --summary summary.csv --report compared.html
 
 A table by default; --json prints one JSON object instead (numbers that are not
 finite are null). Notes (gaps, detrending, the loader's warnings) go to stderr.
 FILE may be a CSV/TSV, .npz or a ROS bag (.bag, .mcap, .db3, or a ROS 2 bag
 folder; --topic). --deviation shows the modified Allan, Hadamard or total
 deviation in the table instead; the noise-term fit is always on the Allan
-variance.
+variance. With several FILEs (or a folder, or a quoted glob pattern) the
+recordings are analysed one by one, a line each on stderr, into --summary (one
+CSV row per recording and gyro) and --report (one HTML report comparing them);
+a file that fails is an error line and the others go on (exit 2 at the end).
 """
 
 
@@ -114,6 +128,7 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
         help="--kalibr accelerometer_random_walk in m/s^3/sqrt(Hz) (default: from the acc* columns)",
     )
     add_array_options(p)
+    add_batch_options(p)
     p.set_defaults(run=run)
 
 
@@ -300,16 +315,16 @@ def _write(path, writer, *arguments):
         raise DataError(f"{path}: cannot write: {exc.strerror or exc}") from None
 
 
-def run(args: argparse.Namespace) -> int:
+def read_input(args: argparse.Namespace, path: str):
+    """The recording ``path`` read as the options say (checked readable first: fails at once)."""
     from vgyro_gui.io.files import check_readable
 
-    check_readable(args.file, "recording", bag_ok=True)  # before the numerical imports: fails at once
-    from vgyro_gui.core.analysis import MIN_SAMPLES, AnalysisSettings, analyze_recording
-    from vgyro_gui.io.results import analysis_to_json
+    check_readable(path, "recording", bag_ok=True)  # before the numerical imports
+    from vgyro_gui.core.analysis import MIN_SAMPLES
     from vgyro_gui.io.sources import open_recording
 
-    recording = open_recording(
-        args.file,
+    return open_recording(
+        path,
         topic=args.topic,
         units=args.units,
         data_type=args.data,
@@ -317,14 +332,30 @@ def run(args: argparse.Namespace) -> int:
         min_samples=MIN_SAMPLES,
         **reading_options(args),
     )
-    tau_range = parse_tau_range(args.tau_range)
-    settings = AnalysisSettings(
+
+
+def settings_of(args: argparse.Namespace):
+    """The ``AnalysisSettings`` the options say."""
+    from vgyro_gui.core.analysis import AnalysisSettings
+
+    return AnalysisSettings(
         taus=args.taus,
         detrend_order=args.detrend,
-        fit_tau_range=tau_range,
+        fit_tau_range=parse_tau_range(args.tau_range),
         segment=args.segment,
         despike=args.despike,
     )
+
+
+def run(args: argparse.Namespace) -> int:
+    if is_batch(args):
+        return run_batch(args)
+    check_outputs(args, [args.file])
+    recording = read_input(args, args.file)
+    from vgyro_gui.core.analysis import analyze_recording
+    from vgyro_gui.io.results import analysis_to_json
+
+    settings = settings_of(args)
     if args.kalibr:  # refuse before a long analysis
         _accelerometer_names(recording, args)
     board = read_board(args, recording)
@@ -352,4 +383,8 @@ def run(args: argparse.Namespace) -> int:
     _export(args, recording, result, settings)
     if array is not None:
         array.export(args.array_csv)
+    if args.summary or args.report:
+        from vgyro_gui.core.characterisation import characterise
+
+        write_outputs(args, [characterise(args.file, recording, result)])
     return 0

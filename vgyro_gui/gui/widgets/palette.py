@@ -1,7 +1,8 @@
 """The one colour palette of the app: each gyro and each fused output has the same colour in every tab.
 
-Gyros take :data:`GYRO_COLOURS` in column order: the Okabe-Ito colours first (safe for the common
-colour-vision deficiencies), then Paul Tol's muted scheme, 16 in all. Beyond 16 gyros the colours
+Gyros take :data:`vgyro_gui.core.palette.GYRO_COLOURS` in column order (the HTML report does too): the
+Okabe-Ito colours first (safe for the common colour-vision deficiencies), then Paul Tol's muted
+scheme, 16 in all. Beyond 16 gyros the colours
 cycle: gyro ``i`` and gyro ``i + 16`` share a colour and are told apart by their names (legends,
 check boxes, the channel picker). Ask :func:`gyro_colour` rather than indexing.
 
@@ -18,11 +19,8 @@ from __future__ import annotations
 import pyqtgraph as pg
 from PySide6.QtGui import QColor, QPen
 
-#: one colour per gyro, cycled (Okabe-Ito first, then Tol's muted scheme)
-GYRO_COLOURS = (
-    "#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000", "#F0E442",
-    "#332288", "#882255", "#117733", "#999933", "#AA4499", "#44AA99", "#88CCEE", "#DDCC77",
-)  # fmt: skip
+from vgyro_gui.core.palette import gyro_colour
+
 #: the fused outputs' colours, keyed as in FusionResult (``"vg1"``, ``"vg2"``, ``"mean"``, ``"truth"``)
 OUTPUT_COLOURS = {"vg1": "#332288", "vg2": "#CC6677", "mean": "#6B6B6B", "truth": "#111111"}
 #: VG2's pen: this many times the width asked for, and this opacity (0-255); VG1's: this fraction
@@ -30,11 +28,6 @@ OUTPUT_COLOURS = {"vg1": "#332288", "vg2": "#CC6677", "mean": "#6B6B6B", "truth"
 _VG2_WIDTH, _VG2_ALPHA, _VG1_WIDTH = 2.5, 200, 0.7
 #: stacking of the outputs' curves (others 0)
 _OUTPUT_Z = {"vg1": 3.0, "vg2": 2.0}
-
-
-def gyro_colour(i: int) -> str:
-    """The colour of gyro ``i`` (0-based column index), ``"#RRGGBB"``; cycles after 16 gyros."""
-    return GYRO_COLOURS[i % len(GYRO_COLOURS)]
 
 
 def gyro_colours(n: int) -> list[str]:

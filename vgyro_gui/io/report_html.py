@@ -1,0 +1,381 @@
+"""The characterisation report: one self-contained HTML page of one or several analysed recordings.
+
+``vgyro analyze FILE --report report.html`` (and, for several files, one report comparing them) and,
+later, the Allan tab's Export -> Report write it with :func:`write_report` from
+:class:`~vgyro_gui.core.characterisation.Characterised` items. No external asset: the CSS is inline,
+the figures inline SVG (:mod:`vgyro_gui.io.report_plot`); ``@page`` sets A4 and each recording
+starts a page when printed.
+
+Contents, in order: the title, the software version and the date; the coefficient table (each
+gyro's joint-fit coefficients with 1-sigma, a 2-sigma bound for a term not identified, and its flags,
+:class:`~vgyro_gui.core.characterisation.GyroFlags`); with several recordings, their Allan
+deviations overlaid (one colour per recording, one dash per gyro); then per recording: the record
+(file, span, samples used, gaps, spikes, stuck samples, motion), the settings, every note of the
+analysis, its figure (each gyro's Allan deviation, its 68.3 % band and the joint model dashed), the
+joint fit (tau range, chi2, p, sigma scale, terms left out), the range fits, the correlation and
+the Allan deviation table (tau, deviation, bounds, terms). Rates are shown in the display unit
+``units`` (deg/s, deg/h or rad/s; with rad/s the coefficients in SI,
+:mod:`vgyro_gui.core.display_units`).
+"""
+
+from __future__ import annotations
+
+import html
+from collections.abc import Sequence
+from datetime import datetime, timezone
+from pathlib import Path
+
+import numpy as np
+
+from vgyro_gui import __version__
+from vgyro_gui.core.characterisation import Characterised
+from vgyro_gui.core.display_units import coefficient_unit, display_coefficient, rate_scale
+from vgyro_gui.core.noise.terms import TERM_INFO, TERMS
+from vgyro_gui.core.palette import gyro_colour
+from vgyro_gui.io.files import check_output, write_atomically
+from vgyro_gui.io.report_plot import DASHES, PlotCurve, allan_svg, line_swatch
+from vgyro_gui.io.results import format_coefficient
+
+esc = html.escape
+
+#: the report's style: screen and A4 print
+STYLE = """
+@page { size: A4; margin: 14mm 13mm 16mm 13mm; }
+body { font-family: "DejaVu Sans", Arial, sans-serif; font-size: 9.5pt; color: #222; max-width: 184mm;
+  margin: 1.5em auto; line-height: 1.35; }
+h1 { font-size: 16pt; margin: 0 0 0.2em; } h2 { font-size: 12.5pt; margin: 1.4em 0 0.4em;
+  border-bottom: 1px solid #999; } h3 { font-size: 10.5pt; margin: 1em 0 0.3em; }
+.meta { color: #555; margin: 0 0 1em; }
+table { border-collapse: collapse; margin: 0.4em 0 0.8em; font-size: 8.3pt; }
+td, th { border: 1px solid #ccc; padding: 2px 5px; text-align: right; vertical-align: top; }
+th { background: #f0f0f0; } td.text, th.text { text-align: left; }
+tr { break-inside: avoid; } thead { display: table-header-group; }
+.flag { color: #a33; } .ok { color: #397; }
+ul.notes { padding-left: 1.2em; margin: 0.3em 0; } ul.notes li { margin: 0.15em 0; }
+figure { margin: 0.5em 0; break-inside: avoid; } svg.plot { width: 100%; height: auto; }
+svg.plot text { font-size: 12px; fill: #333; } svg.plot text.axis { font-size: 13px; }
+ul.legend { list-style: none; padding: 0; margin: 0.2em 0; display: flex; flex-wrap: wrap;
+  font-size: 8pt; } ul.legend li { margin: 0 1em 0.2em 0; white-space: nowrap; }
+svg.swatch { vertical-align: middle; margin-right: 0.3em; }
+.columns { column-count: 2; column-gap: 6mm; } .columns table { break-inside: avoid; }
+section.page { break-before: page; }
+@media print { body { margin: 0; max-width: none; } a { color: inherit; } }
+"""
+
+
+def write_report(
+    path: str | Path, items: Sequence[Characterised], units: str = "deg/s", created: datetime | None = None
+) -> None:
+    """Write the report of ``items`` to ``path`` (atomically, never over one of the recordings).
+
+    Raises
+    ------
+    DataError
+        A path that cannot be written or is one of the recordings.
+    """
+    text = report_html(items, units, created)
+    check_output(path, force=True, inputs=tuple(i.source for i in items), option="--report")
+    write_atomically(path, lambda handle: handle.write(text), what="report")
+
+
+def report_html(items: Sequence[Characterised], units: str = "deg/s", created: datetime | None = None) -> str:
+    """The report's HTML (see the module docstring); ``created`` defaults to now (UTC)."""
+    if not items:
+        raise ValueError("a report needs at least one analysed recording")
+    created = created or datetime.now(timezone.utc)
+    labels = _labels(items)
+    several = len(items) > 1
+    title = f"Noise characterisation of {len(items)} recordings" if several else "Noise characterisation"
+    head = (
+        f"<h1>{esc(title)}</h1><p class='meta'>"
+        + ("" if several else f"{esc(items[0].source)} &middot; ")
+        + f"vgyro {esc(__version__)} &middot; {esc(created.strftime('%Y-%m-%d %H:%M %Z').strip())} "
+        "&middot; Allan deviation, IEEE Std 952 noise terms (joint fit)</p>"
+    )
+    body = [head, "<h2>Coefficients</h2>", coefficient_table(items, labels, units)]
+    if several:
+        body += ["<h2>Allan deviations compared</h2>", _comparison_figure(items, labels, units)]
+    for k, (item, label) in enumerate(zip(items, labels)):
+        body.append(_recording_section(item, label, units, k, several))
+    return (
+        "<!DOCTYPE html>\n<html lang='en'><head><meta charset='utf-8'>"
+        f"<title>{esc(title)}</title><style>{STYLE}</style></head><body>\n"
+        + "\n".join(body)
+        + "\n</body></html>\n"
+    )
+
+
+def _labels(items: Sequence[Characterised]) -> list[str]:
+    """Each recording's short name (its file name; the whole source where two share a name)."""
+    names = [Path(i.source).name or i.source for i in items]
+    return [n if names.count(n) == 1 else i.source for n, i in zip(names, items)]
+
+
+def _coefficient_header(units: str) -> list[str]:
+    cells = []
+    for t in TERMS:
+        unit, _ = coefficient_unit(t, units, TERM_INFO[t].unit)
+        cells.append(f"{TERM_INFO[t].symbol} ({unit})")
+    return [*cells, "Tc (s)"]
+
+
+def coefficient_table(items: Sequence[Characterised], labels: Sequence[str], units: str) -> str:
+    """Every gyro's coefficients (value ± 1-sigma, ``< bound (2σ)``, or —) and flags, one row each."""
+    several = len(items) > 1
+    head = (["recording"] if several else []) + ["gyro", *_coefficient_header(units), "flags"]
+    rows = []
+    for item, label in zip(items, labels):
+        for gyro, flags in zip(item.analysis.gyros, item.flags):
+            joint = gyro.joint
+            cells = [f"<td class='text'>{esc(label)}</td>"] if several else []
+            cells.append(f"<td class='text'>{esc(gyro.name)}</td>")
+            cells += [
+                f"<td>{esc(format_coefficient(display_coefficient(t, joint.terms[t], units)))}</td>"
+                for t in TERMS
+            ]
+            cells.append(f"<td>{esc(format_coefficient(joint.output_filter))}</td>")
+            words = flags.words()
+            mark = "⚠ " if flags.doubtful else ""
+            cls = "flag" if flags.doubtful else "text"
+            cells.append(f"<td class='text {cls}'>{esc(mark + '; '.join(words)) if words else '—'}</td>")
+            rows.append("<tr>" + "".join(cells) + "</tr>")
+    return _table(head, rows) + (
+        "<p class='meta'>1-sigma uncertainties; “&lt; x (2σ)”: a term the data do not resolve, with its "
+        "2-sigma upper bound; ⚠: doubtful (fit rejected, model out of the curve's 99.9 % band, or "
+        "stuck/clipped samples).</p>"
+    )
+
+
+def _table(head: Sequence[str], rows: Sequence[str], text_columns: int = 1) -> str:
+    cells = "".join(
+        f"<th class='{'text' if i < text_columns else ''}'>{esc(h)}</th>" for i, h in enumerate(head)
+    )
+    return f"<table><thead><tr>{cells}</tr></thead><tbody>{''.join(rows)}</tbody></table>"
+
+
+def _pairs(pairs: Sequence[tuple[str, str]]) -> str:
+    """A two-column table of (name, value) texts."""
+    rows = [f"<tr><td class='text'>{esc(k)}</td><td class='text'>{esc(v)}</td></tr>" for k, v in pairs]
+    return f"<table><tbody>{''.join(rows)}</tbody></table>"
+
+
+def _y_label(units: str) -> str:
+    return f"Allan deviation ({units})"
+
+
+def _legend(entries: Sequence[tuple[str, str, str]]) -> str:
+    items = "".join(f"<li>{line_swatch(colour, dash)}{esc(label)}</li>" for label, colour, dash in entries)
+    return f"<ul class='legend'>{items}</ul>"
+
+
+def _curve(g, scale: float, label: str, colour: str, dash: str) -> PlotCurve:
+    a = g.allan
+    return PlotCurve(
+        label,
+        np.asarray(a.tau),
+        np.asarray(a.adev) * scale,
+        None if a.lo is None else np.asarray(a.lo) * scale,
+        None if a.hi is None else np.asarray(a.hi) * scale,
+        colour,
+        dash,
+    )
+
+
+def _comparison_figure(items: Sequence[Characterised], labels: Sequence[str], units: str) -> str:
+    """All recordings' Allan deviations: recording k in colour k, gyro j with dash j."""
+    scale = rate_scale(units)
+    curves, legend = [], []
+    for k, (item, label) in enumerate(zip(items, labels)):
+        for j, g in enumerate(item.analysis.gyros):
+            colour, dash = gyro_colour(k), DASHES[j % len(DASHES)]
+            curves.append(_curve(g, scale, f"{label}: {g.name}", colour, dash))
+            legend.append((f"{label}: {g.name}", colour, dash))
+    return f"<figure>{allan_svg(curves, _y_label(units), 'compared')}{_legend(legend)}</figure>"
+
+
+def _recording_figure(item: Characterised, units: str, k: int) -> str:
+    """One recording's gyros (gyro colours), each with its joint model dashed."""
+    scale = rate_scale(units)
+    curves, legend = [], []
+    for j, g in enumerate(item.analysis.gyros):
+        colour = gyro_colour(j)
+        curves.append(_curve(g, scale, g.name, colour, ""))
+        tau = np.asarray(g.joint.tau)
+        model = np.asarray(g.joint.model_adev(tau)) * scale
+        curves.append(PlotCurve(f"{g.name} joint model", tau, model, None, None, colour, DASHES[1]))
+        legend += [(g.name, colour, ""), (f"{g.name} joint model", colour, DASHES[1])]
+    return f"<figure>{allan_svg(curves, _y_label(units), f'recording{k}')}{_legend(legend)}</figure>"
+
+
+def _record(item: Characterised) -> str:
+    f = item.facts
+    quality = item.analysis.quality
+    gaps = (
+        f"{f.gaps:,} ({f.missing_samples:,} samples missing, longest {f.longest_gap_s:.6g} s)"
+        if f.gaps
+        else "none"
+    )
+    spikes = f"{f.spikes:,}" + (" (removed as gaps)" if f.spikes_removed else " (kept)" if f.spikes else "")
+    stuck = ", ".join(
+        f"{g.name}: {fl.stuck_samples:,} stuck, {fl.clipped_samples:,} clipped"
+        for g, fl in zip(item.analysis.gyros, item.flags)
+        if fl.stuck_clipped
+    )
+    motion = (
+        f"{f.motion_stretches:,} stretch{'es' if f.motion_stretches != 1 else ''}, {f.motion_s:.6g} s in all"
+        + (" (left out)" if f.motion_left_out else " (analysed as noise)")
+        if f.motion_stretches
+        else "none"
+    )
+    rows = [
+        ("file", item.source),
+        ("file holds", f"{f.data_type} in {f.units}"),
+        ("gyros", ", ".join(item.recording.names)),
+        ("time", f"t = {f.t_first_s:.6g} to {f.t_last_s:.6g} s"),
+        ("span analysed", f"{f.span_s:.6g} s ({f.span_s / 3600:.4g} h), {f.span_samples:,} samples"),
+        ("sample rate", f"{f.rate_hz:.6g} Hz"),
+        ("samples used", f"{f.samples_used:,}"),
+        ("gaps", gaps),
+        ("spikes", spikes),
+        ("stuck or clipped", stuck or "none"),
+        ("motion", motion),
+    ]
+    if quality is not None and quality.clock is not None:
+        rows.insert(6, ("clock", quality.clock.summary()))
+    return _pairs(rows)
+
+
+#: how the settings read in the report
+_SETTING_NAMES = {
+    "taus": "tau grid shown",
+    "detrend_order": "detrend (polynomial order)",
+    "correlation_detrend_order": "detrend before the correlation",
+    "joint_fit_taus": "joint fit's tau grid",
+    "fit_tau_range_s": "joint fit's tau range set (s)",
+    "segment": "gap policy (segment)",
+    "despike": "spikes removed (despike)",
+}
+
+
+def _settings(item: Characterised) -> str:
+    def text(key: str, v: object) -> str:
+        if v is None:
+            return "automatic" if key == "fit_tau_range_s" else "none"
+        if isinstance(v, list):
+            return " to ".join(f"{x:g}" for x in v)
+        return str(v)
+
+    settings = item.analysis.settings.to_dict()
+    return _pairs([(_SETTING_NAMES.get(k, k), text(k, v)) for k, v in settings.items()])
+
+
+def _notes(item: Characterised) -> str:
+    if not item.analysis.notes:
+        return "<p>No notes: nothing to report about the data or the fits.</p>"
+    return "<ul class='notes'>" + "".join(f"<li>{esc(n)}</li>" for n in item.analysis.notes) + "</ul>"
+
+
+def _joint_table(item: Characterised) -> str:
+    head = [
+        "gyro",
+        "τ fitted (s)",
+        "χ²",
+        "dof",
+        "p",
+        "σ scale",
+        "described τ (s)",
+        "bandwidth cut τ (s)",
+        "left out",
+    ]
+    rows = []
+    for g in item.analysis.gyros:
+        j = g.joint
+        lo, hi = j.claimed_tau
+        cut = "—" if j.cut is None else f"{j.cut.tau_s:.4g}"
+        left = ", ".join(TERM_INFO[t].symbol for t in j.dropped) or "—"
+        cells = [
+            g.name,
+            f"{j.tau[0]:.4g} to {j.tau[-1]:.4g}",
+            f"{j.chi2:.4g}",
+            str(j.dof),
+            f"{j.p_value:.3g}" + (" (rejected)" if j.rejected else ""),
+            f"{j.scale:.3g}",
+            f"{lo:.4g} to {hi:.4g}" if np.isfinite(lo) else "—",
+            cut,
+            left,
+        ]
+        rows.append("<tr>" + "".join(f"<td class='text'>{esc(c)}</td>" for c in cells) + "</tr>")
+    return _table(head, rows)
+
+
+def _range_table(item: Characterised, units: str) -> str:
+    rows = []
+    for g in item.analysis.gyros:
+        for f in g.range_fits:
+            c = display_coefficient(f.term, f.coefficient, units)
+            cells = [
+                g.name,
+                f"{TERM_INFO[f.term].symbol} ({f.term.replace('_', ' ')})",
+                f"{f.tau_min:.4g} to {f.tau_max:.4g}",
+                f"{format_coefficient(c)} {c.unit}",
+            ]
+            rows.append("<tr>" + "".join(f"<td class='text'>{esc(x)}</td>" for x in cells) + "</tr>")
+    if not rows:
+        return "<p>No slope suggested a range fit.</p>"
+    return _table(["gyro", "term", "τ range (s)", "value ± 1σ"], rows, 4)
+
+
+def _correlation(item: Characterised) -> str:
+    names = [g.name for g in item.analysis.gyros]
+    rows = [
+        f"<tr><td class='text'>{esc(n)}</td>" + "".join(f"<td>{v:.4g}</td>" for v in row) + "</tr>"
+        for n, row in zip(names, np.asarray(item.analysis.correlation))
+    ]
+    order = item.analysis.settings.correlation_detrend_order
+    return f"<p>Correlation of the drift between the gyros (detrend order {order}):</p>" + _table(
+        ["", *names], rows
+    )
+
+
+def _allan_tables(item: Characterised, units: str) -> str:
+    scale = rate_scale(units)
+    tables = []
+    for g in item.analysis.gyros:
+        a = g.allan
+        rows = []
+        for k in range(len(a.tau)):
+            lo = "" if a.lo is None else f"{a.lo[k] * scale:.5g}"
+            hi = "" if a.hi is None else f"{a.hi[k] * scale:.5g}"
+            rows.append(
+                f"<tr><td>{a.tau[k]:.5g}</td><td>{a.adev[k] * scale:.5g}</td><td>{lo}</td><td>{hi}</td>"
+                f"<td>{int(a.n[k])}</td></tr>"
+            )
+        tables.append(
+            f"<h3>{esc(g.name)}</h3>" + _table(["τ (s)", f"ADEV ({units})", "lo", "hi", "terms"], rows, 0)
+        )
+    return f"<div class='columns'>{''.join(tables)}</div>"
+
+
+def _recording_section(item: Characterised, label: str, units: str, k: int, several: bool) -> str:
+    heading = f"{k + 1}. {label}" if several else label
+    parts = [
+        f"<section class='{'recording page' if several else 'recording'}'><h2>{esc(heading)}</h2>",
+        "<h3>Record</h3>",
+        _record(item),
+        "<h3>Settings</h3>",
+        _settings(item),
+        "<h3>Notes</h3>",
+        _notes(item),
+        "<h3>Allan deviation</h3>",
+        _recording_figure(item, units, k),
+        "<h3>Joint fit</h3>",
+        _joint_table(item),
+        "<h3>Range fits over the suggested segments</h3>",
+        _range_table(item, units),
+        "<h3>Correlation</h3>",
+        _correlation(item),
+        f"<h3>Allan deviation table ({esc(item.analysis.settings.taus)} taus, 68.3 % bounds)</h3>",
+        _allan_tables(item, units),
+        "</section>",
+    ]
+    return "\n".join(parts)
