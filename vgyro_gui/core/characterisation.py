@@ -57,12 +57,13 @@ class GyroFlags:
         return self.rejected or self.outside_band or self.stuck_clipped
 
     def words(self) -> tuple[str, ...]:
-        """The flags that are set, as short phrases ("fit rejected", "bound: B, R", ...)."""
+        """The flags that are set, as short phrases ("fit rejected", "out of the 99.9 % band",
+        "stuck/clipped samples", "bound: B, R", "left out: K")."""
         out = []
         if self.rejected:
             out.append("fit rejected")
         if self.outside_band:
-            out.append("model leaves the 99.9 % band")
+            out.append("out of the 99.9 % band")
         if self.stuck_clipped:
             out.append("stuck/clipped samples")
         if self.bounds:

@@ -57,8 +57,9 @@ svg.plot text { font-size: 12px; fill: #333; } svg.plot text.axis { font-size: 1
 ul.legend { list-style: none; padding: 0; margin: 0.2em 0; display: flex; flex-wrap: wrap;
   font-size: 8pt; } ul.legend li { margin: 0 1em 0.2em 0; white-space: nowrap; }
 svg.swatch { vertical-align: middle; margin-right: 0.3em; }
-.columns { column-count: 2; column-gap: 6mm; } .columns table { break-inside: avoid; }
-section.page { break-before: page; }
+.columns { column-count: 2; column-gap: 6mm; } .keep, .columns > div { break-inside: avoid; }
+span.nb { white-space: nowrap; } td.flags { width: 28%; }
+section.page, h3.appendix { break-before: page; }
 @media print { body { margin: 0; max-width: none; } a { color: inherit; } }
 """
 
@@ -94,7 +95,8 @@ def report_html(items: Sequence[Characterised], units: str = "deg/s", created: d
     )
     body = [head, "<h2>Coefficients</h2>", coefficient_table(items, labels, units)]
     if several:
-        body += ["<h2>Allan deviations compared</h2>", _comparison_figure(items, labels, units)]
+        figure = _comparison_figure(items, labels, units)
+        body.append(f"<div class='keep'><h2>Allan deviations compared</h2>{figure}</div>")
     for k, (item, label) in enumerate(zip(items, labels)):
         body.append(_recording_section(item, label, units, k, several))
     return (
@@ -129,34 +131,46 @@ def coefficient_table(items: Sequence[Characterised], labels: Sequence[str], uni
             joint = gyro.joint
             cells = [f"<td class='text'>{esc(label)}</td>"] if several else []
             cells.append(f"<td class='text'>{esc(gyro.name)}</td>")
-            cells += [
-                f"<td>{esc(format_coefficient(display_coefficient(t, joint.terms[t], units)))}</td>"
-                for t in TERMS
-            ]
-            cells.append(f"<td>{esc(format_coefficient(joint.output_filter))}</td>")
+            shown = [display_coefficient(t, joint.terms[t], units) for t in TERMS] + [joint.output_filter]
+            cells += [f"<td>{_breakable(format_coefficient(c))}</td>" for c in shown]
             words = flags.words()
             mark = "⚠ " if flags.doubtful else ""
-            cls = "flag" if flags.doubtful else "text"
-            cells.append(f"<td class='text {cls}'>{esc(mark + '; '.join(words)) if words else '—'}</td>")
+            cls = "flag" if flags.doubtful else ""
+            cells.append(
+                f"<td class='text flags {cls}'>{esc(mark + '; '.join(words)) if words else '—'}</td>"
+            )
             rows.append("<tr>" + "".join(cells) + "</tr>")
-    return _table(head, rows) + (
+    return _table(head, rows, (0, 1, -1) if several else (0, -1)) + (
         "<p class='meta'>1-sigma uncertainties; “&lt; x (2σ)”: a term the data do not resolve, with its "
         "2-sigma upper bound; ⚠: doubtful (fit rejected, model out of the curve's 99.9 % band, or "
         "stuck/clipped samples).</p>"
     )
 
 
-def _table(head: Sequence[str], rows: Sequence[str], text_columns: int = 1) -> str:
-    cells = "".join(
-        f"<th class='{'text' if i < text_columns else ''}'>{esc(h)}</th>" for i, h in enumerate(head)
-    )
-    return f"<table><thead><tr>{cells}</tr></thead><tbody>{''.join(rows)}</tbody></table>"
+def _breakable(text: str) -> str:
+    """``text`` that may wrap only before its "±" or "(2σ)" (a value and its sigma stay whole)."""
+    for mark in (" ± ", " (2σ)"):
+        if mark in text:
+            a, b = text.split(mark, 1)
+            return f"<span class='nb'>{esc(a)}</span> <span class='nb'>{esc(mark.lstrip() + b)}</span>"
+    return esc(text)
+
+
+def _table(
+    head: Sequence[str], rows: Sequence[str], text_columns: Sequence[int] = (0,), keep: bool = False
+) -> str:
+    """A table of ``head`` and the ``<tr>`` ``rows``; the columns ``text_columns`` (indices, negative
+    from the end) left-aligned; ``keep``: not split across pages."""
+    left = {i % len(head) for i in text_columns}
+    cells = "".join(f"<th class='{'text' if i in left else ''}'>{esc(h)}</th>" for i, h in enumerate(head))
+    table = "<table class='keep'>" if keep else "<table>"
+    return f"{table}<thead><tr>{cells}</tr></thead><tbody>{''.join(rows)}</tbody></table>"
 
 
 def _pairs(pairs: Sequence[tuple[str, str]]) -> str:
     """A two-column table of (name, value) texts."""
     rows = [f"<tr><td class='text'>{esc(k)}</td><td class='text'>{esc(v)}</td></tr>" for k, v in pairs]
-    return f"<table><tbody>{''.join(rows)}</tbody></table>"
+    return f"<table class='keep'><tbody>{''.join(rows)}</tbody></table>"
 
 
 def _y_label(units: str) -> str:
@@ -182,15 +196,21 @@ def _curve(g, scale: float, label: str, colour: str, dash: str) -> PlotCurve:
 
 
 def _comparison_figure(items: Sequence[Characterised], labels: Sequence[str], units: str) -> str:
-    """All recordings' Allan deviations: recording k in colour k, gyro j with dash j."""
+    """All recordings' Allan deviations: recording k in colour k, gyro j with dash j; the legend gives
+    the colours (one entry per recording) and the dashes (one per gyro column, its names)."""
     scale = rate_scale(units)
-    curves, legend = [], []
+    curves, by_column = [], {}
     for k, (item, label) in enumerate(zip(items, labels)):
         for j, g in enumerate(item.analysis.gyros):
-            colour, dash = gyro_colour(k), DASHES[j % len(DASHES)]
-            curves.append(_curve(g, scale, f"{label}: {g.name}", colour, dash))
-            legend.append((f"{label}: {g.name}", colour, dash))
-    return f"<figure>{allan_svg(curves, _y_label(units), 'compared')}{_legend(legend)}</figure>"
+            curves.append(_curve(g, scale, f"{label}: {g.name}", gyro_colour(k), DASHES[j % len(DASHES)]))
+            by_column.setdefault(j, []).append(g.name)
+    colours = [(label, gyro_colour(k), "") for k, label in enumerate(labels)]
+    dashes = [
+        (" / ".join(dict.fromkeys(names)), "#555555", DASHES[j % len(DASHES)])
+        for j, names in by_column.items()
+    ]
+    svg = allan_svg(curves, _y_label(units), "compared")
+    return f"<figure>{svg}{_legend(colours)}{_legend(dashes)}</figure>"
 
 
 def _recording_figure(item: Characterised, units: str, k: int) -> str:
@@ -298,14 +318,14 @@ def _joint_table(item: Characterised) -> str:
             f"{j.tau[0]:.4g} to {j.tau[-1]:.4g}",
             f"{j.chi2:.4g}",
             str(j.dof),
-            f"{j.p_value:.3g}" + (" (rejected)" if j.rejected else ""),
+            ("< 1e-300" if j.p_value == 0 else f"{j.p_value:.3g}") + (" (rejected)" if j.rejected else ""),
             f"{j.scale:.3g}",
             f"{lo:.4g} to {hi:.4g}" if np.isfinite(lo) else "—",
             cut,
             left,
         ]
         rows.append("<tr>" + "".join(f"<td class='text'>{esc(c)}</td>" for c in cells) + "</tr>")
-    return _table(head, rows)
+    return _table(head, rows, range(len(head)))
 
 
 def _range_table(item: Characterised, units: str) -> str:
@@ -322,7 +342,7 @@ def _range_table(item: Characterised, units: str) -> str:
             rows.append("<tr>" + "".join(f"<td class='text'>{esc(x)}</td>" for x in cells) + "</tr>")
     if not rows:
         return "<p>No slope suggested a range fit.</p>"
-    return _table(["gyro", "term", "τ range (s)", "value ± 1σ"], rows, 4)
+    return _table(["gyro", "term", "τ range (s)", "value ± 1σ"], rows, range(4))
 
 
 def _correlation(item: Characterised) -> str:
@@ -333,7 +353,7 @@ def _correlation(item: Characterised) -> str:
     ]
     order = item.analysis.settings.correlation_detrend_order
     return f"<p>Correlation of the drift between the gyros (detrend order {order}):</p>" + _table(
-        ["", *names], rows
+        ["", *names], rows, keep=True
     )
 
 
@@ -350,9 +370,8 @@ def _allan_tables(item: Characterised, units: str) -> str:
                 f"<tr><td>{a.tau[k]:.5g}</td><td>{a.adev[k] * scale:.5g}</td><td>{lo}</td><td>{hi}</td>"
                 f"<td>{int(a.n[k])}</td></tr>"
             )
-        tables.append(
-            f"<h3>{esc(g.name)}</h3>" + _table(["τ (s)", f"ADEV ({units})", "lo", "hi", "terms"], rows, 0)
-        )
+        head = ["τ (s)", f"ADEV ({units})", "lo", "hi", "terms"]
+        tables.append(f"<div><h3>{esc(g.name)}</h3>{_table(head, rows, ())}</div>")
     return f"<div class='columns'>{''.join(tables)}</div>"
 
 
@@ -366,15 +385,15 @@ def _recording_section(item: Characterised, label: str, units: str, k: int, seve
         _settings(item),
         "<h3>Notes</h3>",
         _notes(item),
-        "<h3>Allan deviation</h3>",
-        _recording_figure(item, units, k),
+        f"<div class='keep'><h3>Allan deviation</h3>{_recording_figure(item, units, k)}</div>",
         "<h3>Joint fit</h3>",
         _joint_table(item),
         "<h3>Range fits over the suggested segments</h3>",
         _range_table(item, units),
         "<h3>Correlation</h3>",
         _correlation(item),
-        f"<h3>Allan deviation table ({esc(item.analysis.settings.taus)} taus, 68.3 % bounds)</h3>",
+        f"<h3 class='appendix'>Allan deviation table of {esc(label)} ({esc(item.analysis.settings.taus)} "
+        "taus, 68.3 % bounds)</h3>",
         _allan_tables(item, units),
         "</section>",
     ]
