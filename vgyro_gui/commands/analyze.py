@@ -349,7 +349,7 @@ def settings_of(args: argparse.Namespace):
 
 def run(args: argparse.Namespace) -> int:
     if is_batch(args):
-        return run_batch(args)
+        return run_batch(args, read_input, settings_of(args))
     check_outputs(args, [args.file])
     recording = read_input(args, args.file)
     from vgyro_gui.core.analysis import analyze_recording

@@ -3,8 +3,8 @@
 The inputs are files, folders (the recordings in them: CSV/TSV/TXT, ``.npz``, ROS bags; not
 recursive) or quoted glob patterns, expanded in that order (a folder's and a pattern's matches
 sorted by name). Each recording is read and analysed with the same options as a single
-``vgyro analyze FILE`` (:func:`~vgyro_gui.commands.analyze.read_input`,
-:func:`~vgyro_gui.commands.analyze.settings_of`), one at a time; each prints one progress line on
+``vgyro analyze FILE`` (``analyze.read_input`` and ``analyze.settings_of``, handed to
+:func:`run_batch`), one at a time; each prints one progress line on
 stderr (``[2/8] b.csv: 3 gyros, 360,000 samples used, 2 notes``) or, when it cannot be read or
 analysed, one ``error: ...`` line, and the others go on. At the end the summary CSV
 (:mod:`vgyro_gui.io.summary`) gets one row per recording and gyro (an ``error`` row for each failed
@@ -124,9 +124,9 @@ def check_outputs(args: argparse.Namespace, sources: Sequence[str]) -> None:
             check_output(path, force=True, inputs=tuple(sources), option=option)
 
 
-def run_batch(args: argparse.Namespace) -> int:
-    """Analyse every input (module docstring); 2 when any failed, else 0."""
-    from vgyro_gui.commands.analyze import read_input, settings_of
+def run_batch(args: argparse.Namespace, read_input, settings) -> int:
+    """Analyse every input (module docstring) with ``settings`` (``AnalysisSettings``), each read by
+    ``read_input(args, path)`` (``vgyro analyze``'s); 2 when any failed, else 0."""
     from vgyro_gui.core.analysis import analyze_recording
     from vgyro_gui.core.characterisation import characterise
     from vgyro_gui.io.summary import error_row, summary_rows
@@ -134,7 +134,6 @@ def run_batch(args: argparse.Namespace) -> int:
     _check_options(args)
     inputs = expand_inputs([args.file, *args.more_files])
     check_outputs(args, [s for s, problem in inputs if problem is None])
-    settings = settings_of(args)
     created = datetime.now(timezone.utc)
     items, rows, failed = [], [], 0
     for k, (source, problem) in enumerate(inputs, 1):
