@@ -9,6 +9,7 @@ import json
 import numpy as np
 import pytest
 
+from tests.faulty_recording import faulty_rates
 from vgyro_gui.cli import main
 from vgyro_gui.commands.analyze_batch import expand_inputs
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS
@@ -27,14 +28,7 @@ def write_csv(path, values, t):
 
 
 def odd_recording(path):
-    """8,000 samples with a 100-sample gap, a spike on gyro2, 40 stuck samples on gyro3 and a turn."""
-    x = simulate_array(PAPER_PRESET, 8000, RATE, seed=5)
-    t = np.arange(len(x)) / RATE
-    x[3000, 1] += 5.0
-    x[5000:5040, 2] = x[5000, 2]
-    x[6000:6150, :] += 2.0 * np.sin(np.linspace(0, np.pi, 150))[:, None]
-    keep = np.r_[0:2000, 2100:8000]
-    return write_csv(path, x[keep], t[keep])
+    return write_csv(path, *reversed(faulty_rates()))
 
 
 @pytest.fixture(scope="module")

@@ -10,6 +10,7 @@ from html.parser import HTMLParser
 import numpy as np
 import pytest
 
+from tests.faulty_recording import NAMES, RATE, faulty_rates
 from vgyro_gui import __version__
 from vgyro_gui.core.analysis import AnalysisSettings, analyze_recording
 from vgyro_gui.core.characterisation import characterise
@@ -21,7 +22,6 @@ from vgyro_gui.io.report_plot import HEIGHT, WIDTH, PlotCurve, allan_svg
 from vgyro_gui.io.results import format_coefficient
 from vgyro_gui.io.writer import write_recording
 
-RATE = 100.0
 CREATED = datetime(2026, 12, 24, 7, 30, tzinfo=timezone.utc)
 
 
@@ -67,20 +67,14 @@ class Page(HTMLParser):
 
 
 def _odd(path):
-    """A recording with a gap, a spike (gyro2), 40 stuck samples (gyro3) and a turn."""
-    x = simulate_array(PAPER_PRESET, 8000, RATE, seed=5)
-    t = np.arange(len(x)) / RATE
-    x[3000, 1] += 5.0
-    x[5000:5040, 2] = x[5000, 2]
-    x[6000:6150, :] += 2.0 * np.sin(np.linspace(0, np.pi, 150))[:, None]
-    keep = np.r_[0:2000, 2100:8000]
-    write_recording(path, t[keep], x[keep], names=("gyro1", "gyro2", "gyro3"), rate_hz=RATE)
+    t, x = faulty_rates()
+    write_recording(path, t, x, names=NAMES, rate_hz=RATE)
     return path
 
 
-def _item(path, settings=AnalysisSettings()):
+def _item(path):
     recording = load_recording(path)
-    return characterise(str(path), recording, analyze_recording(recording, settings))
+    return characterise(str(path), recording, analyze_recording(recording, AnalysisSettings()))
 
 
 @pytest.fixture(scope="module")
@@ -118,7 +112,8 @@ def test_the_coefficient_table_has_every_coefficient_and_flag(odd, page):
             format_coefficient(g.joint.output_filter)
         ]
         assert row[0] == g.name and row[1:7] == expected
-        assert row[7].startswith("⚠ fit rejected")  # every fit of this record is rejected
+        assert flags.doubtful and flags.rejected  # every fit of this record is rejected
+        assert row[7] == "⚠ " + "; ".join(flags.words()) and row[7].startswith("⚠ fit rejected")
     assert "stuck/clipped samples" in rows[3][7] and "stuck/clipped" not in rows[1][7]
 
 
