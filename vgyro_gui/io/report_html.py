@@ -59,7 +59,7 @@ ul.legend { list-style: none; padding: 0; margin: 0.2em 0; display: flex; flex-w
 svg.swatch { vertical-align: middle; margin-right: 0.3em; }
 .columns { column-count: 2; column-gap: 6mm; } .keep, .columns > div { break-inside: avoid; }
 span.nb { white-space: nowrap; } td.flags { width: 28%; }
-section.page, h3.appendix { break-before: page; }
+section.page { break-before: page; } h2, h3 { break-after: avoid; }
 @media print { body { margin: 0; max-width: none; } a { color: inherit; } }
 """
 
@@ -156,15 +156,12 @@ def _breakable(text: str) -> str:
     return esc(text)
 
 
-def _table(
-    head: Sequence[str], rows: Sequence[str], text_columns: Sequence[int] = (0,), keep: bool = False
-) -> str:
+def _table(head: Sequence[str], rows: Sequence[str], text_columns: Sequence[int] = (0,)) -> str:
     """A table of ``head`` and the ``<tr>`` ``rows``; the columns ``text_columns`` (indices, negative
-    from the end) left-aligned; ``keep``: not split across pages."""
+    from the end) left-aligned."""
     left = {i % len(head) for i in text_columns}
     cells = "".join(f"<th class='{'text' if i in left else ''}'>{esc(h)}</th>" for i, h in enumerate(head))
-    table = "<table class='keep'>" if keep else "<table>"
-    return f"{table}<thead><tr>{cells}</tr></thead><tbody>{''.join(rows)}</tbody></table>"
+    return f"<table><thead><tr>{cells}</tr></thead><tbody>{''.join(rows)}</tbody></table>"
 
 
 def _pairs(pairs: Sequence[tuple[str, str]]) -> str:
@@ -352,9 +349,9 @@ def _correlation(item: Characterised) -> str:
         for n, row in zip(names, np.asarray(item.analysis.correlation))
     ]
     order = item.analysis.settings.correlation_detrend_order
-    return f"<p>Correlation of the drift between the gyros (detrend order {order}):</p>" + _table(
-        ["", *names], rows, keep=True
-    )
+    table = _table(["", *names], rows)
+    text = f"Correlation of the drift between the gyros (detrend order {order}):"
+    return f"<div class='keep'><p>{text}</p>{table}</div>"
 
 
 def _allan_tables(item: Characterised, units: str) -> str:
@@ -392,7 +389,7 @@ def _recording_section(item: Characterised, label: str, units: str, k: int, seve
         _range_table(item, units),
         "<h3>Correlation</h3>",
         _correlation(item),
-        f"<h3 class='appendix'>Allan deviation table of {esc(label)} ({esc(item.analysis.settings.taus)} "
+        f"<h3>Allan deviation table of {esc(label)} ({esc(item.analysis.settings.taus)} "
         "taus, 68.3 % bounds)</h3>",
         _allan_tables(item, units),
         "</section>",

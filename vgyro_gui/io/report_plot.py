@@ -48,8 +48,8 @@ def _decades(values: Sequence[np.ndarray]) -> tuple[int, int]:
 
 
 def _power(k: int) -> str:
-    """Tick label of 10^k: 0.01, 0.1, 1, 10, 100, else 1e-5 as "1e-5"."""
-    return f"{10.0**k:g}" if -2 <= k <= 3 else f"1e{k}"
+    """Tick label of 10^k: 0.01, 0.1, 1, 10, ..., 10000, else 1e-5 as "1e-5"."""
+    return f"{10.0**k:g}" if -2 <= k <= 4 else f"1e{k}"
 
 
 def allan_svg(curves: Sequence[PlotCurve], y_label: str, ident: str, x_label: str = "τ (s)") -> str:
