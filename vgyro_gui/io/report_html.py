@@ -354,7 +354,13 @@ def _correlation(item: Characterised) -> str:
     return f"<div class='keep'><p>{text}</p>{table}</div>"
 
 
-def _allan_tables(item: Characterised, units: str) -> str:
+def _allan_tables(item: Characterised, label: str, units: str) -> str:
+    """Each gyro's Allan deviation table, two columns to a page; the title in the first one's block
+    (so a page never ends on it)."""
+    title = (
+        f"<h3>Allan deviation table of {esc(label)} ({esc(item.analysis.settings.taus)} taus, "
+        "68.3 % bounds)</h3>"
+    )
     scale = rate_scale(units)
     tables = []
     for g in item.analysis.gyros:
@@ -368,7 +374,7 @@ def _allan_tables(item: Characterised, units: str) -> str:
                 f"<td>{int(a.n[k])}</td></tr>"
             )
         head = ["τ (s)", f"ADEV ({units})", "lo", "hi", "terms"]
-        tables.append(f"<div><h3>{esc(g.name)}</h3>{_table(head, rows, ())}</div>")
+        tables.append(f"<div>{'' if tables else title}<h3>{esc(g.name)}</h3>{_table(head, rows, ())}</div>")
     return f"<div class='columns'>{''.join(tables)}</div>"
 
 
@@ -389,9 +395,7 @@ def _recording_section(item: Characterised, label: str, units: str, k: int, seve
         _range_table(item, units),
         "<h3>Correlation</h3>",
         _correlation(item),
-        f"<h3>Allan deviation table of {esc(label)} ({esc(item.analysis.settings.taus)} "
-        "taus, 68.3 % bounds)</h3>",
-        _allan_tables(item, units),
+        _allan_tables(item, label, units),
         "</section>",
     ]
     return "\n".join(parts)
