@@ -2,5 +2,6 @@
 
 No module here imports Qt at import time: ``vgyro gui`` imports the GUI inside its ``run``. Helpers
 of several subcommands: ``data_quality``, ``wire_options``, ``array_fuse`` and ``array_analyze`` (the
-``--array`` of ``fuse`` and ``analyze``).
+``--array`` of ``fuse`` and ``analyze``), ``analyze_batch`` (``analyze``'s several FILEs, ``--summary``
+and ``--report``).
 """

@@ -12,7 +12,9 @@ Subpackages by topic:
 and, at this level, :mod:`.preprocess` (units, detrending), :mod:`.correlation`, :mod:`.analysis`
 (the per-recording analysis that the CLI and the GUI share; the fusion's is
 :mod:`.fusion.recording_input`), :mod:`.recording` (the :class:`~.recording.Recording`, its gaps
-and clock: core's data types, which :mod:`vgyro_gui.io` builds) and :mod:`.progress`.
+and clock: core's data types, which :mod:`vgyro_gui.io` builds), :mod:`.characterisation` (the record's
+facts and each gyro's flags that the batch summary and the report print), :mod:`.palette` (the gyros'
+colours, Qt-free) and :mod:`.progress`.
 
 The names below are the curated public API, importable as ``from vgyro_gui.core import X``. They are
 loaded on first use, so ``import vgyro_gui.core.progress`` stays cheap.

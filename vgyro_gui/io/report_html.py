@@ -24,10 +24,12 @@ import html
 from collections.abc import Sequence
 from datetime import datetime, timezone
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 
 from vgyro_gui import __version__
+from vgyro_gui.core.allan.deviation import AllanResult
 from vgyro_gui.core.characterisation import Characterised
 from vgyro_gui.core.display_units import coefficient_unit, display_coefficient, rate_scale
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS
@@ -196,7 +198,8 @@ def _comparison_figure(items: Sequence[Characterised], labels: Sequence[str], un
     """All recordings' Allan deviations: recording k in colour k, gyro j with dash j; the legend gives
     the colours (one entry per recording) and the dashes (one per gyro column, its names)."""
     scale = rate_scale(units)
-    curves, by_column = [], {}
+    curves: list[PlotCurve] = []
+    by_column: dict[int, list[str]] = {}
     for k, (item, label) in enumerate(zip(items, labels)):
         for j, g in enumerate(item.analysis.gyros):
             curves.append(_curve(g, scale, f"{label}: {g.name}", gyro_colour(k), DASHES[j % len(DASHES)]))
@@ -362,9 +365,9 @@ def _allan_tables(item: Characterised, label: str, units: str) -> str:
         "68.3 % bounds)</h3>"
     )
     scale = rate_scale(units)
-    tables = []
+    tables: list[str] = []
     for g in item.analysis.gyros:
-        a = g.allan
+        a = cast(AllanResult, g.allan)
         rows = []
         for k in range(len(a.tau)):
             lo = "" if a.lo is None else f"{a.lo[k] * scale:.5g}"
