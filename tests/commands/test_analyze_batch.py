@@ -120,7 +120,19 @@ def test_a_bad_file_is_one_error_line_and_the_others_go_on(files, tmp_path, caps
     bad = tmp_path / "bad.csv"
     bad.write_text("t,gyro1\n0,1\noops\n")
     summary = tmp_path / "s.csv"
-    code = main(["analyze", str(bad), files["plain"], str(tmp_path / "none.csv"), "--summary", str(summary)])
+    report = tmp_path / "r.html"
+    code = main(
+        [
+            "analyze",
+            str(bad),
+            files["plain"],
+            str(tmp_path / "none.csv"),
+            "--summary",
+            str(summary),
+            "--report",
+            str(report),
+        ]
+    )
     err = capsys.readouterr().err.splitlines()
     assert code == 2
     errors = [line for line in err if line.startswith("error:")]
@@ -130,6 +142,8 @@ def test_a_bad_file_is_one_error_line_and_the_others_go_on(files, tmp_path, caps
     assert [r["file"] for r in rows] == [str(bad), *[files["plain"]] * 3, str(tmp_path / "none.csv")]
     assert rows[0]["error"] == errors[0].removeprefix("error: ") and rows[0]["gyro"] == ""
     assert rows[1]["error"] == "" and rows[1]["N"] != ""
+    html = report.read_text(encoding="utf-8")  # the recordings analysed, compared: here the one
+    assert "<title>Noise characterisation</title>" in html and "bad.csv" not in html
 
 
 def test_a_folder_and_a_pattern_expand_sorted(files, tmp_path, capsys):
@@ -163,9 +177,13 @@ def test_several_files_refuse_per_file_outputs_before_any_analysis(files, capsys
 def test_one_file_keeps_its_output_and_writes_the_summary_beside(files, tmp_path, capsys):
     assert main(["analyze", files["plain"], "--json"]) == 0
     before = capsys.readouterr()
-    summary = tmp_path / "one.csv"
-    assert main(["analyze", files["plain"], "--json", "--summary", str(summary)]) == 0
+    summary, report = tmp_path / "one.csv", tmp_path / "one.html"
+    assert (
+        main(["analyze", files["plain"], "--json", "--summary", str(summary), "--report", str(report)]) == 0
+    )
     after = capsys.readouterr()
     assert after.out == before.out
-    assert after.err == before.err + f"note: wrote {summary}\n"
+    assert after.err == before.err + f"note: wrote {summary}\nnote: wrote {report}\n"
     assert len(read_summary(summary)) == 3
+    html = report.read_text(encoding="utf-8")
+    assert html.startswith("<!DOCTYPE html>") and f"{files['plain']} &middot; vgyro" in html
