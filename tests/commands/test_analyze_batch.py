@@ -149,6 +149,7 @@ def test_a_bad_file_is_one_error_line_and_the_others_go_on(files, tmp_path, caps
 def test_a_folder_and_a_pattern_expand_sorted(files, tmp_path, capsys):
     folder = files["folder"]
     (folder / "notes.json").write_text("{}")  # not a recording: left alone
+    (folder / "summary.csv").write_text("# vgyro analyze summary: one row per ...\nfile,gyro\n")  # a result
     (folder / ".hidden.csv").write_text("t,g\n")
     (folder / "bag").mkdir()
     (folder / "bag" / "metadata.yaml").write_text("rosbag2_bagfile_information: {}\n")  # a ROS 2 bag

@@ -1,11 +1,11 @@
 """``vgyro analyze A B C ... --summary summary.csv --report report.html``: many recordings at once.
 
 The inputs are files, folders (the recordings in them: CSV/TSV/TXT, ``.npz``, ROS bags; not
-recursive) or quoted glob patterns, expanded in that order (a folder's and a pattern's matches
-sorted by name). Each recording is read and analysed with the same options as a single
-``vgyro analyze FILE`` (``analyze.read_input`` and ``analyze.settings_of``, handed to
-:func:`run_batch`), one at a time; each prints one progress line on
-stderr (``[2/8] b.csv: 3 gyros, 360,000 samples used, 2 notes``) or, when it cannot be read or
+recursive; vgyro's own result CSVs left out, :data:`RESULT_FILE_STARTS`) or quoted glob patterns,
+expanded in that order (a folder's and a pattern's matches sorted by name). Each recording is read
+and analysed with the same options as a single ``vgyro analyze FILE`` (``analyze.read_input`` and
+``analyze.settings_of``, handed to :func:`run_batch`), one at a time; each prints one progress line
+on stderr (``[2/8] b.csv: 3 gyros, 360,000 samples used, 2 notes``) or, when it cannot be read or
 analysed, one ``error: ...`` line, and the others go on. At the end the summary CSV
 (:mod:`vgyro_gui.io.summary`) gets one row per recording and gyro (an ``error`` row for each failed
 file) and the report (:mod:`vgyro_gui.io.report_html`) compares the recordings analysed; the exit
@@ -28,6 +28,9 @@ from vgyro_gui.errors import DataError
 
 #: a folder's recordings: the loader's text and NumPy formats, and the ROS bags
 RECORDING_SUFFIXES = (".csv", ".tsv", ".tab", ".txt", ".npz", ".bag", ".mcap", ".db3")
+#: the first line of vgyro's own result CSVs (the summary, the coefficient and Allan curve exports), left
+#: out of a folder's recordings: a summary written into the folder it summarises is not read next time
+RESULT_FILE_STARTS = ("# vgyro analyze summary", "# vgyro Allan coefficients", "# vgyro Allan curves")
 #: options that write or print one thing per recording, refused with several
 _SINGLE_FILE_OPTIONS = {
     "json": "--json",
@@ -91,7 +94,10 @@ def expand_inputs(names: Sequence[str]) -> list[tuple[str, str | None]]:
                 str(p)
                 for p in Path(name).iterdir()
                 if not p.name.startswith(".")
-                and ((p.is_file() and p.suffix.lower() in RECORDING_SUFFIXES) or (p.is_dir() and is_bag(p)))
+                and (
+                    (p.is_file() and p.suffix.lower() in RECORDING_SUFFIXES and not _is_result_file(p))
+                    or (p.is_dir() and is_bag(p))
+                )
             )
             what = f"no recordings in the folder (files ending {', '.join(RECORDING_SUFFIXES)})"
         elif _is_pattern(name):
@@ -101,6 +107,16 @@ def expand_inputs(names: Sequence[str]) -> list[tuple[str, str | None]]:
             found, what = [name], ""
         out += [(s, None) for s in found] or [(name, f"{name}: {what}")]
     return out
+
+
+def _is_result_file(path: Path) -> bool:
+    """Whether ``path`` starts as one of vgyro's result CSVs (:data:`RESULT_FILE_STARTS`)."""
+    try:
+        with open(path, "rb") as handle:
+            head = handle.read(64)
+    except OSError:
+        return False  # left in: reading it as a recording says what is wrong
+    return head.startswith(tuple(start.encode() for start in RESULT_FILE_STARTS))
 
 
 def _check_options(args: argparse.Namespace) -> None:
