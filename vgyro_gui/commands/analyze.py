@@ -16,6 +16,8 @@ modified Allan, Hadamard or total deviation instead of the Allan deviation in th
 ``--display-units`` (deg/s, deg/h or rad/s) sets the units of the table only: with rad/s the
 coefficients read in SI (:mod:`vgyro_gui.core.display_units`); the JSON keeps its documented units.
 ``--array DESC`` adds an array board's summary per board axis (:mod:`vgyro_gui.commands.array_analyze`).
+``--summary`` and ``--report`` (one FILE or many, folders, patterns):
+:mod:`vgyro_gui.commands.analyze_batch`.
 
 Accelerometers (the ``acc*`` columns, m/s^2; a file in g or mg is converted by the loader) are
 analysed as the gyros are and reported after them (``--channels gyro|acc|all``, default all): a
@@ -40,6 +42,7 @@ from vgyro_gui.commands.accelerometers import (
     add_accelerometer_options,
     analyze_accelerometers,
 )
+from vgyro_gui.commands.analyze_batch import add_batch_options, is_batch, run_batch, write_outputs
 from vgyro_gui.commands.array_analyze import ArraySummary, add_array_options, read_board
 from vgyro_gui.commands.data_quality import add_data_quality_options, reading_options
 from vgyro_gui.core.channel_kinds import ACCELEROMETER, GYRO, ChannelKind
@@ -61,6 +64,8 @@ R rate ramp), each with its 1-sigma, and the correlation between gyros.
   vgyro analyze two_hours.csv --json > terms.json
   vgyro analyze imu.mcap --topic /imu/data --kalibr imu.yaml --csv coeffs.csv
   vgyro analyze imu.csv --channels acc --vins vins_imu.yaml
+  vgyro analyze two_hours.csv --report two_hours.html
+  vgyro analyze bench/ 'runs/*.csv' --summary summary.csv --report compared.html
 
 A table by default; --json prints one JSON object instead (numbers that are not
 finite are null). Notes (gaps, detrending, the loader's warnings) go to stderr.
@@ -72,7 +77,10 @@ m/s/h^1.5, acceleration ramp m/s/h^2 (--channels gyro|acc|all). --kalibr and
 FILE may be a CSV/TSV, .npz or a ROS bag (.bag, .mcap, .db3, or a ROS 2 bag
 folder; --topic). --deviation shows the modified Allan, Hadamard or total
 deviation in the table instead; the noise-term fit is always on the Allan
-variance.
+variance. With several FILEs (or a folder, or a quoted glob pattern) the
+recordings are analysed one by one, a line each on stderr, into --summary (one
+CSV row per recording and gyro) and --report (one HTML report comparing them);
+a file that fails is an error line and the others go on (exit 2 at the end).
 """
 
 
@@ -144,6 +152,7 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
         help="--kalibr accelerometer_random_walk in m/s^3/sqrt(Hz) (default: from the acc* columns)",
     )
     add_array_options(p)
+    add_batch_options(p)
     p.set_defaults(run=run)
 
 
@@ -354,26 +363,16 @@ def _shown(recording, settings, kind: str | None, result) -> dict | None:
     return {name: curves[kind] for name, curves in _curves(recording, settings, (kind,))}
 
 
-def run(args: argparse.Namespace) -> int:
+def read_input(args: argparse.Namespace, path: str):
+    """The recording ``path`` read as the options say (checked readable first: fails at once)."""
     from vgyro_gui.io.files import check_readable
-    from vgyro_gui.io.outputs import check_outputs
 
-    check_readable(args.file, "recording", bag_ok=True)  # before the numerical imports: fails at once
-    outputs = {
-        "--csv": args.csv,
-        "--allan-csv": args.allan_csv,
-        "--kalibr": args.kalibr,
-        "--vins": args.vins,
-        "--array-csv": args.array_csv,
-    }
-    check_outputs(outputs, force=args.force, inputs=(args.file, args.array))
-    from vgyro_gui.core.analysis import MIN_SAMPLES, AnalysisSettings, analyze_recording
-    from vgyro_gui.core.channel_kinds import channel_recording
-    from vgyro_gui.io.results import analysis_to_json
+    check_readable(path, "recording", bag_ok=True)  # before the numerical imports
+    from vgyro_gui.core.analysis import MIN_SAMPLES
     from vgyro_gui.io.sources import open_recording
 
-    recording = open_recording(
-        args.file,
+    return open_recording(
+        path,
         topic=args.topic,
         units=args.units,
         data_type=args.data,
@@ -381,15 +380,48 @@ def run(args: argparse.Namespace) -> int:
         min_samples=MIN_SAMPLES,
         **reading_options(args),
     )
-    tau_range = parse_tau_range(args.tau_range)
-    settings = AnalysisSettings(
+
+
+def settings_of(args: argparse.Namespace):
+    """The ``AnalysisSettings`` the options say."""
+    from vgyro_gui.core.analysis import AnalysisSettings
+
+    return AnalysisSettings(
         taus=args.taus,
         detrend_order=args.detrend,
-        fit_tau_range=tau_range,
+        fit_tau_range=parse_tau_range(args.tau_range),
         segment=args.segment,
         despike=args.despike,
         temp_compensate=args.temp_compensate,
     )
+
+
+def run(args: argparse.Namespace) -> int:
+    from vgyro_gui.errors import DataError
+    from vgyro_gui.io.files import check_readable
+    from vgyro_gui.io.outputs import check_outputs
+
+    if is_batch(args):
+        return run_batch(args, read_input, settings_of(args))
+    check_readable(args.file, "recording", bag_ok=True)  # before the numerical imports: fails at once
+    outputs = {
+        "--csv": args.csv,
+        "--allan-csv": args.allan_csv,
+        "--kalibr": args.kalibr,
+        "--vins": args.vins,
+        "--array-csv": args.array_csv,
+        "--summary": args.summary,
+        "--report": args.report,
+    }
+    check_outputs(outputs, force=args.force, inputs=(args.file, args.array))
+    if (args.summary or args.report) and args.channels == "acc":
+        raise DataError("--summary and --report characterise the gyros: use --channels gyro or all")
+    recording = read_input(args, args.file)
+    from vgyro_gui.core.analysis import analyze_recording
+    from vgyro_gui.core.channel_kinds import channel_recording
+    from vgyro_gui.io.results import analysis_to_json
+
+    settings = settings_of(args)
     if args.temp_compensate:
         temp_channel_or_error(recording, args.file)
     names = accelerometer_names(recording, args)  # refuses a file it cannot write before a long analysis
@@ -431,4 +463,8 @@ def run(args: argparse.Namespace) -> int:
     _export(args, recording, result, accels, settings)
     if array is not None:
         array.export(args.array_csv)
+    if result is not None and (args.summary or args.report):
+        from vgyro_gui.core.characterisation import characterise
+
+        write_outputs(args, [characterise(args.file, recording, result)])
     return 0

@@ -36,7 +36,8 @@ gui
   - `AcquisitionTab(parent, workspace)`: signals `error(str)`, `analyse_requested(Recording)`; it writes
     the workspace's `LiveState` (the source on connect and disconnect, new frames, the live recording
     every ~5 s, the host-clock check shown as a warning under the status); `connect_simulated()`,
-    `connect_port(path)`, `start_recording()`, `stop_recording()`, `is_recording`, `export()`, `shutdown()`, `send_to_device(bytes)`. Parts:
+    `connect_port(path)`, `start_recording()`, `stop_recording()`, `is_recording`, `export()`,
+    `shutdown()`, `send_to_device(bytes)`. Parts:
     `source_panel` (format list: built-ins, shipped and loaded descriptions, "Load description…";
     `load_description(path) -> bool`, signal `error`; `SourceChoice.frame_spec`; "Options…" of a
     built-in format: `format_dialog.FormatOptionsDialog`, `format_options()`,
