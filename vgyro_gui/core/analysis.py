@@ -35,6 +35,10 @@ from vgyro_gui.errors import DataError
 
 #: fewest samples a noise analysis accepts (a 10 s recording at 100 Hz has 1000)
 MIN_SAMPLES = 100
+#: most taus the range fits use: their AVAR covariance costs the square of the taus (``--taus all`` on
+#: 20,000 samples, 5,000 taus, ran past 5 min and 7 GB); a denser grid is fitted on the octave one,
+#: which holds the same information (neighbouring overlapping estimates are almost fully correlated)
+MAX_FIT_TAUS = 512
 
 DETREND_NOTE = (
     "detrending removes the long-tau power that carries rate random walk (K) and rate ramp (R): "
@@ -144,9 +148,15 @@ def analyze_gyro(
     report(progress, 0.8)
     joint = fit_joint(octave, tau_range=fit_tau_range, tones=find_tones(x, rate_hz))
     report(progress, 0.95)
-    segments = tuple(suggest_segments(allan, tau_min=None if joint.cut is None else joint.cut.tau_s))
-    fits = tuple(fit_range(allan, s.term, s.tau_min, s.tau_max) for s in segments)
+    fitted = allan if allan.tau.size <= MAX_FIT_TAUS else octave
+    segments = tuple(suggest_segments(fitted, tau_min=None if joint.cut is None else joint.cut.tau_s))
+    fits = tuple(fit_range(fitted, s.term, s.tau_min, s.tau_max) for s in segments)
     notes = [joint.cut.note(name, joint.tones)] if joint.cut is not None else []
+    if fitted is not allan:
+        notes.append(
+            f"{name}: range fits on the octave taus ({allan.tau.size} taus asked for: at most "
+            f"{MAX_FIT_TAUS} are fitted, their covariance costs the square of their number)"
+        )
     if joint.output_filter.identified:
         tc = joint.output_filter
         notes.append(
