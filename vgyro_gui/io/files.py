@@ -51,10 +51,13 @@ DOCUMENT_MAX_VALUES = 2_000_000
 #: memory an .npz recording of S bytes may need while it is loaded, as a multiple of S (see module doc)
 LOAD_MEMORY_FACTOR = 8
 #: a JSON string, escapes included
-_STRING = re.compile(r'"(?:[^"\\]|\\.)*"', re.DOTALL)
+#: (the "unrolled loop" form: a 20 MB string costs 0.1 s and no memory; ``(?:[^"\\]|\\.)*`` took
+#: 3 s and 2.8 GB, one backtracking entry per character)
+_STRING = re.compile(r'"[^"\\]*(?:\\.[^"\\]*)*"', re.DOTALL)
 #: a TOML string (basic, literal, multi-line) or comment: brackets inside do not nest
-_TOML_QUOTED = re.compile(
-    r'"""(?:[^\\]|\\.)*?"""|\'\'\'.*?\'\'\'|"(?:[^"\\\n]|\\.)*"|\'[^\'\n]*\'|#[^\n]*', re.DOTALL
+_TOML_QUOTED = re.compile(  # unrolled loops, as _STRING: no backtracking entry per character
+    r'"""[^\\"]*(?:(?:\\.|"(?!""))[^\\"]*)*"""|\'\'\'.*?\'\'\'|"[^"\\\n]*(?:\\.[^"\\\n]*)*"|\'[^\'\n]*\'|#[^\n]*',
+    re.DOTALL,
 )
 #: everything but brackets
 _NOT_BRACKET = re.compile(r"[^\[\]{}]+")
