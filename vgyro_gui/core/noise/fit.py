@@ -241,10 +241,15 @@ def _choose(fits: dict[tuple[int, ...], tuple], detection_chi2: float, banned=fr
         """The terms a subset's non-negative fit really uses (some may come out at zero)."""
         return tuple(k for k in subset if fits[subset][0][k] > 0 or k >= N_COLUMNS)  # tones stay
 
-    # a fit whose rate random walk came out at zero while the ramp did not is the excluded R-alone model
+    # a fit whose rate random walk came out at zero while the ramp did not is the excluded R-alone model;
+    # one whose every term came out at zero is no model (it was the KeyError () of a garbled record)
     def valid(subset: tuple[int, ...]) -> bool:
         used = support(subset)
-        return (_RAMP not in used or _RRW in used) and (FILTER_COLUMN not in used or _N in used)
+        return (
+            any(k < N_COLUMNS for k in used)
+            and (_RAMP not in used or _RRW in used)
+            and (FILTER_COLUMN not in used or _N in used)
+        )
 
     allowed = [s for s in fits if valid(s) and not set(s) & set(banned)]
     if not allowed:
@@ -467,6 +472,10 @@ def _fit_points(allan, idx: np.ndarray, corr, detection_chi2: float, tones: tupl
             break
     fits = _subset_fits(problem)
     active = _choose(fits, detection_chi2)
+    if not active:
+        raise DataError(
+            "no combination of the noise terms describes this Allan deviation (every fit is zero)"
+        )
     phi = dispersion(fits[tuple(active)][1], int(idx.size - len(active)))
     dropped: dict[int, float] = {}
     if phi > 1.0:  # rejected: a term must gain phi times as much, and none may rise above the curve
