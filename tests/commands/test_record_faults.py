@@ -84,14 +84,13 @@ def test_a_file_that_cannot_grow_names_the_file_prints_the_counters_and_keeps_th
     assert meta["complete"] is False and "File too large" in meta["note"]
 
 
-def test_a_full_disk_from_the_start_leaves_no_empty_file(tmp_path):
-    out = tmp_path / "nothing.csv"
-    out.symlink_to("/dev/full")  # every write fails with ENOSPC
+def test_a_full_disk_from_the_start_leaves_no_empty_file(full_filesystem):
+    out = full_filesystem / "nothing.csv"  # every write there fails with ENOSPC
     with SimulatedDevice("ascii", rate_hz=100.0, seed=SEED) as device:
         proc = record(device.port, out, "--seconds", "1", "--force")
     assert proc.returncode == 2
     assert proc.stderr.strip() == f"error: {out}: cannot write the recording: No space left on device"
-    assert not out.exists() and not out.is_symlink() and not sidecar_path(out).exists()
+    assert not out.exists() and not sidecar_path(out).exists()
 
 
 def test_no_frame_leaves_no_header_only_file(tmp_path):

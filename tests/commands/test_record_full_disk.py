@@ -10,29 +10,9 @@ import json
 import subprocess
 import sys
 
-import pytest
-
 from vgyro_gui.acquisition.recorder import sidecar_path
 from vgyro_gui.acquisition.simulated_device import SimulatedDevice
 from vgyro_gui.io.loader import load_recording
-
-
-@pytest.fixture
-def small_filesystem(tmp_path):
-    """A 64 kB tmpfs at ``tmp_path / 'disk'``, unmounted afterwards."""
-    folder = tmp_path / "disk"
-    folder.mkdir()
-    mounted = subprocess.run(
-        ["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(folder)], capture_output=True, text=True
-    )
-    if mounted.returncode != 0:
-        pytest.skip(f"cannot mount a small tmpfs here: {mounted.stderr.strip() or 'mount failed'}")
-    try:
-        yield folder
-    finally:
-        subprocess.run(["umount", str(folder)], check=False)
-        if subprocess.run(["mountpoint", "-q", str(folder)]).returncode == 0:
-            subprocess.run(["umount", "-l", str(folder)], check=False)
 
 
 def test_recording_until_the_disk_is_full_keeps_every_row_and_says_why(small_filesystem):

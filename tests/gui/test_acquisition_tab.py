@@ -238,9 +238,8 @@ def test_new_frames_and_live_recordings_reach_the_workspace(qtbot, tab, monkeypa
     assert live[0].samples >= acquisition_module.MIN_LIVE_SAMPLES and live[0].path is None
 
 
-def test_a_full_disk_gives_the_error_and_acquisition_goes_on(qtbot, tab, tmp_path):
-    full = tmp_path / "full.csv"
-    full.symlink_to("/dev/full")  # every write fails with ENOSPC
+def test_a_full_disk_gives_the_error_and_acquisition_goes_on(qtbot, tab, full_filesystem):
+    full = full_filesystem / "full.csv"  # every write there fails with ENOSPC
     assert tab.connect_simulated()
     tab.record_panel.set_target(full, replace_ok=True)
     with qtbot.waitSignal(tab.error, timeout=5000) as blocker:
