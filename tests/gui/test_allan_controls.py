@@ -105,7 +105,7 @@ def test_drift_preview_is_block_means():
         (Coefficient(9.9636e-4, 7.44e-6, None, "deg"), "0.0009964 ± 0.0000074"),
         (Coefficient(3.0e-9, 1.0e-10, None, "deg"), "3.00e-09 ± 1.0e-10"),
         (Coefficient(2.5e7, 3.1e5, None, "deg/h^2"), "2.500e+07 ± 3.1e+05"),
-        (Coefficient(None, None, 156.43, "deg/h^1.5"), "< 156 (2σ)"),
+        (Coefficient(None, None, 156.43, "deg/h^1.5"), "≤ 156 (2σ bound)"),
         (Coefficient(None, None, None, "deg/h"), "—"),
         (None, "—"),
     ],

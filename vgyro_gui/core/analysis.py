@@ -1,7 +1,8 @@
 """The per-recording noise analysis shared by ``vgyro analyze`` and the Allan tab.
 
 For each gyro: the Allan deviation on the display grid, the joint five-term fit (always on the
-octave grid, see :mod:`vgyro_gui.core.noise.fit`), the suggested segments and a range fit over each;
+octave grid, see :mod:`vgyro_gui.core.noise.fit`), each term's range where it dominates the joint model
+(:func:`~vgyro_gui.core.noise.seeding.dominant_segments`) and a range fit over each;
 for the array: the correlation of the detrended drift. Long work reports progress and can be
 cancelled (raise :class:`~vgyro_gui.core.progress.Cancelled` from the callback).
 """
@@ -17,7 +18,8 @@ from vgyro_gui.core.allan.deviation import allan_deviation
 from vgyro_gui.core.correlation import PAPER_DETREND_ORDER, correlation_matrix
 from vgyro_gui.core.gridded import DataQuality, prepare
 from vgyro_gui.core.noise.fit import JointFit, RangeFit, fit_joint, fit_range
-from vgyro_gui.core.noise.segments import TauRange, suggest_segments
+from vgyro_gui.core.noise.seeding import dominant_segments
+from vgyro_gui.core.noise.segments import TauRange
 from vgyro_gui.core.preprocess import detrend
 from vgyro_gui.core.progress import ProgressCallback, report, scaled
 from vgyro_gui.core.recording import Recording
@@ -127,7 +129,7 @@ def analyze_gyro(
     report(progress, 0.8)
     joint = fit_joint(octave, tau_range=fit_tau_range)
     report(progress, 0.95)
-    segments = tuple(suggest_segments(allan, tau_min=None if joint.cut is None else joint.cut.tau_s))
+    segments = tuple(dominant_segments(allan, joint, tau_min=None if joint.cut is None else joint.cut.tau_s))
     fits = tuple(fit_range(allan, s.term, s.tau_min, s.tau_max) for s in segments)
     notes = [joint.cut.note(name)] if joint.cut is not None else []
     if joint.output_filter.identified:

@@ -21,9 +21,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from vgyro_gui.core.display_units import SI_COEFFICIENTS
+from vgyro_gui.core.flags import flags_text
 from vgyro_gui.core.noise.terms import TERM_INFO
 from vgyro_gui.errors import DataError
-from vgyro_gui.io.results import CoefficientExport, export_file_atomically
+from vgyro_gui.io.results import CoefficientExport, export_file_atomically, export_flags
 
 _ARW, _RRW = TERM_INFO["angle_random_walk"], TERM_INFO["rate_random_walk"]
 #: N [deg/h^0.5] -> gyroscope_noise_density [rad/s/sqrt(Hz)]
@@ -232,7 +233,8 @@ def kalibr_yaml(
     ]
     notes = []
     for v in values:
-        lines.append(f"#   {v.key}: {_origin_text(v)}")
+        flags = flags_text(export_flags(export, v.channel, _KALIBR_SOURCES[v.key][0])) if v.channel else ""
+        lines.append(f"#   {v.key}: {_origin_text(v)}" + (f" [flags: {flags}]" if flags else ""))
         if v.origin == "upper bound":
             notes.append(
                 f"{v.key} is the 2-sigma upper bound of a term the fit did not identify ({v.channel})"

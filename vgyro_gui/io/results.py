@@ -22,10 +22,12 @@ from pathlib import Path
 from typing import TypeGuard
 
 from vgyro_gui.core.allan.deviation import AllanResult
+from vgyro_gui.core.flags import coefficient_flags, flags_text, gyro_flags
 from vgyro_gui.core.fusion.diagnosis import diagnosis
 from vgyro_gui.core.noise.fit import FILTER_KEY
 from vgyro_gui.core.noise.quality import P_REJECT
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient, NoiseTerms, term
+from vgyro_gui.core.number_text import bound_text, with_sigma
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.files import check_output, read_json, write_atomically
 from vgyro_gui.io.readers import MIN_PEAK_DEG_S, RATE_RANGE_HZ
@@ -41,6 +43,7 @@ CSV_COLUMNS = (
     "method",
     "tau_min_s",
     "tau_max_s",
+    "flags",
 )
 
 
@@ -61,6 +64,9 @@ class CoefficientExport:
     accels : ``((name, NoiseTerms), ...)``: joint fits of the accelerometer channels (rates in m/s^2
         analysed as the gyros are), for the Kalibr file.
     rostopic : the ROS topic the gyros came from (Kalibr's ``rostopic``), None for "/imu0".
+    flags : gyro -> term -> the flags of its fit and gyro (``core.flags``: fit rejected, stuck or
+        clipped samples, motion); each coefficient's own (bound, doubtful) are added by
+        :func:`export_flags`.
     """
 
     gyros: tuple[tuple[str, NoiseTerms], ...]
@@ -74,6 +80,15 @@ class CoefficientExport:
     joint_gyros: tuple[tuple[str, NoiseTerms], ...] = ()
     accels: tuple[tuple[str, NoiseTerms], ...] = ()
     rostopic: str | None = None
+    flags: dict[str, dict[str, tuple[str, ...]]] = field(default_factory=dict)
+
+
+def export_flags(export: CoefficientExport, name: str, term_name: str) -> tuple[str, ...]:
+    """The flags of gyro ``name``'s ``term_name`` in ``export`` (``core.flags``), in their order."""
+    terms = dict(export.accels + export.gyros).get(name)
+    return coefficient_flags(
+        None if terms is None else terms[term_name], export.flags.get(name, {}).get(term_name, ())
+    )
 
 
 def coefficient_rows(export: CoefficientExport) -> list[dict[str, object]]:
@@ -95,6 +110,7 @@ def coefficient_rows(export: CoefficientExport) -> list[dict[str, object]]:
                     "method": "slope fit" if export.mode == "range" else "joint fit",
                     "tau_min_s": None if tau is None else tau[0],
                     "tau_max_s": None if tau is None else tau[1],
+                    "flags": flags_text(export_flags(export, name, t)),
                 }
             )
     return rows
@@ -133,6 +149,7 @@ def write_coefficients_json(path: str | Path, export: CoefficientExport) -> None
             {
                 "name": name,
                 "terms": terms.to_dict(),
+                "flags": {t: list(export_flags(export, name, t)) for t in TERMS},
                 "ranges_s": {t: list(r) for t, r in export.ranges.get(name, {}).items()}
                 if export.mode == "range"
                 else {},
@@ -145,29 +162,13 @@ def write_coefficients_json(path: str | Path, export: CoefficientExport) -> None
 
 
 def format_coefficient(c: Coefficient | None) -> str:
-    """``"0.3546 ± 0.0093"``, ``"0.0009964 ± 0.0000074"``, ``"< 156 (2σ)"``, or ``"—"`` (nothing fitted).
-
-    The value is rounded where its 1-sigma has two significant digits, written as a plain decimal number
-    (no shared exponent, which read as a different unit); only past :data:`MAX_DECIMALS` decimals, or
-    at 10^7 and above, each number gets its own exponent (``"3.00e-09 ± 1.0e-10"``).
-    """
+    """``"0.3546 ± 0.0093"``, ``"0.0009964 ± 0.0000074"``, ``"≤ 156 (2σ bound)"``, or ``"—"`` (nothing
+    fitted): digits following the 1-sigma (:mod:`vgyro_gui.core.number_text`)."""
     if c is None or (c.value is None and c.upper_bound is None):
         return "—"
     if c.value is None:
-        return f"< {c.upper_bound:.3g} (2σ)"
-    value, sigma = c.value, c.sigma if c.sigma is not None and math.isfinite(c.sigma) else None
-    if sigma is None or sigma <= 0:
-        return f"{value:.4g}"
-    decimals = max(0, 1 - math.floor(math.log10(sigma)))
-    if decimals <= MAX_DECIMALS and abs(value) < 1e7:
-        return f"{value:.{decimals}f} ± {sigma:.{decimals}f}"
-    magnitude = math.floor(math.log10(abs(value))) if value != 0 else math.floor(math.log10(sigma))
-    digits = max(0, magnitude - math.floor(math.log10(sigma)) + 1)
-    return f"{value:.{digits}e} ± {sigma:.1e}"
-
-
-#: the most decimals :func:`format_coefficient` writes before it turns to exponents
-MAX_DECIMALS = 8
+        return bound_text(c.upper_bound)
+    return with_sigma(c.value, c.sigma)
 
 
 #: the Allan curve CSV: one row per gyro, deviation and tau
@@ -228,6 +229,10 @@ def coefficient_export(
         joint_gyros=gyros,
         accels=() if accels is None else tuple((g.name, g.joint.terms) for g in accels.gyros),
         rostopic=rostopic,
+        flags={
+            g.name: dict.fromkeys(TERMS, gyro_flags(result.quality, i, g.joint.rejected))
+            for i, g in enumerate(result.gyros)
+        },
     )
 
 
