@@ -44,8 +44,13 @@ def _out(capsys, *argv) -> str:
 
 def _coefficient(text: str, symbol: str) -> tuple[float, str]:
     """The first gyro's joint-fit value and unit of ``symbol`` in `vgyro analyze`'s table."""
-    match = re.search(rf"^  \w+ +{symbol} +([-+.\deE]+) +\S+ +(\S+)$", text, re.M)
-    return float(match.group(1)), match.group(2)
+    return _coefficient_sigma(text, symbol)[::2]
+
+
+def _coefficient_sigma(text: str, symbol: str) -> tuple[float, float, str]:
+    """The first gyro's joint-fit value, 1-sigma and unit of ``symbol`` in `vgyro analyze`'s table."""
+    match = re.search(rf"^  \w+ +{symbol} +([-+.\deE]+) +(\S+) +(\S+)$", text, re.M)
+    return float(match.group(1)), float(match.group(2)), match.group(3)
 
 
 def _allan_row(text: str) -> list[float]:
@@ -61,9 +66,10 @@ def test_analyze_rad_s_converts_the_table_and_not_the_json(capsys, recording):
     si = _out(capsys, "analyze", recording, "--display-units", "rad/s")
     hours = _out(capsys, "analyze", recording, "--plot-units", "deg/h")
     n_deg, unit = _coefficient(default, "N")
-    n_rad, unit_rad = _coefficient(si, "N")
+    n_rad, sigma_rad, unit_rad = _coefficient_sigma(si, "N")
     assert (unit, unit_rad) == ("deg/h^0.5", "rad/s^0.5")
-    assert n_rad == pytest.approx(n_deg * DEG / 60, rel=1e-4)
+    # each value is rounded where its 1-sigma has two significant digits
+    assert n_rad == pytest.approx(n_deg * DEG / 60, abs=0.1 * sigma_rad)
     assert _coefficient(hours, "N") == (n_deg, unit)  # deg/h keeps the IEEE units
     assert "adev [rad/s]" in si and "adev [deg/h]" in hours
     row, row_rad, row_h = _allan_row(default), _allan_row(si), _allan_row(hours)

@@ -25,7 +25,9 @@ import sys
 from vgyro_gui.commands.array_analyze import ArraySummary, add_array_options, read_board
 from vgyro_gui.commands.data_quality import add_data_quality_options, reading_options
 from vgyro_gui.core.display_units import DISPLAY_UNITS, display_coefficient, rate_scale
+from vgyro_gui.core.flags import analysis_flags, flags_text, range_fit_flags
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS
+from vgyro_gui.core.number_text import bound_text, rounded, sigma_text, with_sigma
 from vgyro_gui.errors import DataError
 
 #: ``--deviation`` choices: ``core.allan.deviations.DEVIATIONS`` (not imported here: it loads SciPy)
@@ -150,10 +152,11 @@ def parse_tau_range(text: str | None) -> tuple[float, float] | None:
 
 
 def _coefficient_text(c) -> str:
+    """Value and 1-sigma with the digits the 1-sigma gives (``core.number_text``); a bound as one."""
     if c.identified:
-        return f"{c.value:12.5g}  {c.sigma:10.3g}"
+        return f"{rounded(c.value, c.sigma):>12s}  {sigma_text(c.sigma):>10s}"
     if c.upper_bound is not None:
-        return f"{'n/i':>12s}  {'< ' + format(c.upper_bound, '.3g'):>10s}"
+        return f"{'n/i':>12s}  {bound_text(c.upper_bound)}"
     return f"{'n/i':>12s}  {'':>10s}"
 
 
@@ -168,6 +171,7 @@ def format_table(result, shown: dict | None = None, units: str = "deg/s") -> str
     lines = [f"{result.samples} samples at {result.rate_hz:g} Hz ({result.samples / result.rate_hz:g} s)"]
     if result.quality is not None:
         lines.append(result.quality.summary())
+    flags_of = analysis_flags(result)
     for g in result.gyros:
         lines += [
             "",
@@ -176,7 +180,11 @@ def format_table(result, shown: dict | None = None, units: str = "deg/s") -> str
         lines.append(f"  {'term':18s} {'':2s} {'value':>12s}  {'1-sigma':>10s}  unit")
         for name in TERMS:
             c = display_coefficient(name, g.joint.terms[name], units)
-            lines.append(f"  {name:18s} {TERM_INFO[name].symbol:2s} {_coefficient_text(c)}  {c.unit}")
+            flags = flags_text(flags_of[g.name][name])
+            lines.append(
+                f"  {name:18s} {TERM_INFO[name].symbol:2s} {_coefficient_text(c)}  {c.unit}"
+                + (f"  [{flags}]" if flags else "")
+            )
         j = g.joint
         lines.append(
             f"  fit over tau {j.tau[0]:.4g} .. {j.tau[-1]:.4g} s: chi2 = {j.chi2:.4g} for {j.dof} dof, "
@@ -187,9 +195,11 @@ def format_table(result, shown: dict | None = None, units: str = "deg/s") -> str
             lines.append("  suggested segments (range fit):")
             for f in g.range_fits:
                 c = display_coefficient(f.term, f.coefficient, units)
+                flags = flags_text(range_fit_flags(f))
                 lines.append(
                     f"    {f.term:18s} tau {f.tau_min:9.4g} .. {f.tau_max:<9.4g} s  "
-                    f"{TERM_INFO[f.term].symbol} = {c.value:.5g} +- {c.sigma:.3g} {c.unit}"
+                    f"{TERM_INFO[f.term].symbol} = {with_sigma(c.value, c.sigma)} {c.unit}"
+                    + (f"  [{flags}]" if flags else "")
                 )
         a = g.allan if shown is None else shown[g.name]
         label = "Allan deviation" if a.kind == "adev" else LABELS[a.kind][0].upper() + LABELS[a.kind][1:]

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -24,6 +25,7 @@ from vgyro_gui.commands.array_fuse import add_array_option
 from vgyro_gui.commands.data_quality import add_data_quality_options, reading_options
 from vgyro_gui.core.display_units import coefficient_unit, rate_scale
 from vgyro_gui.core.noise.terms import TERM_INFO
+from vgyro_gui.core.number_text import ratio_text, with_sigma
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.files import check_output, check_readable
 
@@ -248,7 +250,7 @@ def result_to_text(result: FusionResult, units: str = "deg/s") -> str:
     for name, std in rows:
         lines.append(f"{name:<12}{std * scale:>16.4e}{rms.get(name, float('nan')) * scale:>20.4e}")
     a = result.arma
-    lines.append(f"ratio VG1/VG2: {result.ratio:.4f}")
+    lines.append(ratio_line(result))
     lines.append(
         f"ARMA model of VG1: ar={[round(float(v), 5) for v in a.ar]} "
         f"ma={[round(float(v), 5) for v in a.ma]} sigma2={a.sigma2 * scale**2:.5g} ({units})^2 ({a.message})"
@@ -264,6 +266,16 @@ def result_to_text(result: FusionResult, units: str = "deg/s") -> str:
             lines.append(f"{t.name}: " + ", ".join(f"{k} {t.sources[k]}" for k in fallbacks))
     lines += comparison_lines(result, units)
     return "\n".join(lines) + "\n"
+
+
+def ratio_line(result: FusionResult) -> str:
+    """``"ratio VG1/VG2: 1.012 ± 0.035 (VG2's 1σ 1.2 % lower)"``: digits as sure as the two 1-sigma
+    are (their relative errors, ``OutputMetrics.std_rel_error``, added in quadrature: an upper
+    estimate, the two share the record's noise)."""
+    errors = [result.metrics[k].std_rel_error for k in ("vg1", "vg2") if k in result.metrics]
+    sigma = result.ratio * math.hypot(*errors) if len(errors) == 2 else None
+    value = with_sigma(result.ratio, sigma) if sigma else f"{result.ratio:.4f}"
+    return f"ratio VG1/VG2: {value} (VG2's 1σ {ratio_text(result.ratio, sigma)})"
 
 
 def comparison_lines(result: FusionResult, units: str = "deg/s") -> list[str]:

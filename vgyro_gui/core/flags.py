@@ -92,3 +92,38 @@ def gyro_flags(quality, gyro: int, fit_rejected: bool = False) -> tuple[str, ...
 def flags_text(flags: Iterable[str]) -> str:
     """``"bound; fit rejected"`` ("" for none): a CSV cell, a comment."""
     return "; ".join(ordered(flags))
+
+
+def analysis_flags(result) -> dict[str, dict[str, tuple[str, ...]]]:
+    """gyro -> term -> the flags of each joint-fit coefficient of a ``RecordingAnalysis`` (its own,
+    its fit's, its gyro's: :func:`coefficient_flags`, :func:`gyro_flags`)."""
+    quality = getattr(result, "quality", None)
+    return {
+        g.name: {
+            name: coefficient_flags(g.joint.terms[name], gyro_flags(quality, i, g.joint.rejected))
+            for name in g.joint.terms.to_dict()
+        }
+        for i, g in enumerate(result.gyros)
+    }
+
+
+def range_fit_flags(fit) -> tuple[str, ...]:
+    """The flags of a ``RangeFit``'s coefficient (its own, and its slope rejected)."""
+    return coefficient_flags(fit.coefficient, [FIT_REJECTED] if fit.rejected else [])
+
+
+def fusion_term_flags(terms) -> dict[str, tuple[str, ...]]:
+    """ "N", "K", "Q" -> the flags of one gyro's terms as a fusion used them (a ``GyroTermsUsed``):
+    :data:`BOUND` where its source is the 2-sigma upper bound, :data:`FIT_REJECTED` from a rejected
+    joint fit."""
+    rejected = [FIT_REJECTED] if terms.fit_rejected else []
+    return {
+        symbol: ordered([*([BOUND] if source == "upper bound" else []), *rejected])
+        for symbol, source in terms.sources.items()
+    }
+
+
+def output_flags(metrics) -> tuple[str, ...]:
+    """The flags of a fusion output's figures (an ``OutputMetrics``): :data:`DOUBTFUL` when its
+    1-sigma rests on too few independent samples."""
+    return (DOUBTFUL,) if metrics.doubtful else ()

@@ -57,6 +57,11 @@ def rounded(value: float, sigma: float | None) -> str:
     return f"{round(value, decimals):.0f}"
 
 
+def sigma_text(sigma: float) -> str:
+    """A 1-sigma alone to two significant digits, as :func:`with_sigma` writes it (``"0.0000060"``)."""
+    return with_sigma(sigma, sigma).split(" ± ")[1] if _sure(sigma) else f"{sigma:.2g}"
+
+
 def bound_text(bound: float, level: int = 2) -> str:
     """``"≤ 691 (2σ bound)"``: an upper bound at ``level`` sigma, three significant digits."""
     return f"≤ {_plain(bound)} ({level}σ bound)"
@@ -70,11 +75,20 @@ def _plain(x: float) -> str:
     return f"{x:.{decimals}f}"
 
 
-def ratio_text(ratio: float, lower: str = "lower", higher: str = "higher") -> str:
+def ratio_text(ratio: float, sigma: float | None = None, lower: str = "lower", higher: str = "higher") -> str:
     """How much smaller (``ratio`` > 1, e.g. VG1/VG2: VG2 is lower) or larger (< 1) the second of two
-    numbers is: ``"1.2 % lower"``, ``"2.35× lower"``, ``"30 % higher"``; ``"equal"`` to 0.05 %."""
+    numbers is: ``"1.2 % lower"``, ``"2.35× lower"``, ``"30 % higher"``; ``"equal"`` to 0.05 %. With
+    the ratio's 1-sigma ``sigma``, a difference under 2 sigma says so: ``"1.2 % lower, within its
+    ±29 % uncertainty"``."""
     if not math.isfinite(ratio) or ratio <= 0:
         return "not comparable"
+    text = _ratio_words(ratio, lower, higher)
+    if _sure(sigma) and abs(ratio - 1.0) < 2.0 * sigma:
+        text += f", within its ±{sigma / ratio * 100:.2g} % uncertainty"
+    return text
+
+
+def _ratio_words(ratio: float, lower: str, higher: str) -> str:
     word = lower if ratio >= 1 else higher
     factor = ratio if ratio >= 1 else 1.0 / ratio
     change = 1.0 - 1.0 / ratio if ratio >= 1 else 1.0 / ratio - 1.0  # of the first number

@@ -22,7 +22,14 @@ from pathlib import Path
 from typing import TypeGuard
 
 from vgyro_gui.core.allan.deviation import AllanResult
-from vgyro_gui.core.flags import coefficient_flags, flags_text, gyro_flags
+from vgyro_gui.core.flags import (
+    analysis_flags,
+    coefficient_flags,
+    flags_text,
+    fusion_term_flags,
+    output_flags,
+    range_fit_flags,
+)
 from vgyro_gui.core.fusion.diagnosis import diagnosis
 from vgyro_gui.core.noise.fit import FILTER_KEY
 from vgyro_gui.core.noise.quality import P_REJECT
@@ -229,10 +236,7 @@ def coefficient_export(
         joint_gyros=gyros,
         accels=() if accels is None else tuple((g.name, g.joint.terms) for g in accels.gyros),
         rostopic=rostopic,
-        flags={
-            g.name: dict.fromkeys(TERMS, gyro_flags(result.quality, i, g.joint.rejected))
-            for i, g in enumerate(result.gyros)
-        },
+        flags=analysis_flags(result),
     )
 
 
@@ -276,6 +280,7 @@ def joint_fit_json(joint) -> dict[str, object]:
 def analysis_to_json(result) -> dict[str, object]:
     """The ``--json`` document of a ``RecordingAnalysis``."""
     gyros = []
+    flags = analysis_flags(result)
     for g in result.gyros:
         gyros.append(
             {
@@ -290,7 +295,8 @@ def analysis_to_json(result) -> dict[str, object]:
                 "coefficients": {**g.joint.terms.to_dict(), FILTER_KEY: g.joint.output_filter.to_dict()},
                 "joint_fit": joint_fit_json(g.joint),
                 "segments": [s.to_dict() for s in g.segments],
-                "range_fits": [f.to_dict() for f in g.range_fits],
+                "range_fits": [{**f.to_dict(), "flags": list(range_fit_flags(f))} for f in g.range_fits],
+                "flags": {name: list(f) for name, f in flags[g.name].items()},
             }
         )
     document = {
@@ -447,7 +453,8 @@ def fusion_to_json(result) -> dict[str, object]:
     (``std``, ``arw_deg_rh``, ``bi_deg_h``, ``dynamic_rms``, ``bandwidth_hz``, keyed "mean", "vg1",
     "vg2", "mean_lowpass", "weighted_mean_lowpass", "full_model", "vg1_smoothed", "vg2_smoothed"),
     ``gaps`` the missing rows and single missing values; ``outputs`` also carry ``independent_samples``
-    and ``std_rel_error`` (how sure each 1-sigma is), and ``notes`` are the "Why:" line's sentences
+    and ``std_rel_error`` (how sure each 1-sigma is) and ``flags`` (``core.flags``: "doubtful"), the
+    terms ``flags`` per symbol ("bound", "fit rejected"), and ``notes`` are the "Why:" line's sentences
     (:func:`vgyro_gui.core.fusion.diagnosis.diagnosis`, in deg/s)."""
     arma = result.arma
     return {
@@ -489,6 +496,7 @@ def fusion_to_json(result) -> dict[str, object]:
                     "Q": t.Q_deg,
                     "sources": t.sources,
                     "fit_rejected": t.fit_rejected,
+                    "flags": {k: list(f) for k, f in fusion_term_flags(t).items()},
                 }
                 for t in result.terms
             ],
@@ -499,7 +507,9 @@ def fusion_to_json(result) -> dict[str, object]:
         "dynamic": None if result.dynamic is None else result.dynamic.to_dict(),
         "bandwidth_hz": result.bandwidth_hz,
         "comparison": None if result.comparison is None else result.comparison.to_dict(),
-        "outputs": {key: m.to_dict() for key, m in result.metrics.items()},
+        "outputs": {
+            key: {**m.to_dict(), "flags": list(output_flags(m))} for key, m in result.metrics.items()
+        },
         "gaps": {"missing_rows": result.missing_rows, "missing_cells": result.missing_cells},
         "notes": diagnosis(result),
     }
