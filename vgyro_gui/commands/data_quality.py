@@ -11,7 +11,7 @@ TIME_UNIT_CHOICES = ("s", "ms", "us", "ns")
 
 def add_data_quality_options(p: argparse.ArgumentParser) -> None:
     """``--segment {all,longest,static}``, ``--despike``, ``--time-unit {s,ms,us,ns}``, ``--time-column``,
-    ``--gyro-columns``."""
+    ``--gyro-columns``, ``--skip-bad-rows``."""
     p.add_argument(
         "--segment",
         choices=("all", "longest", "static"),
@@ -42,6 +42,12 @@ def add_data_quality_options(p: argparse.ArgumentParser) -> None:
         help="the gyro columns, in this order (default: every column that is not time, a counter, "
         "an acc/temp/mag channel or a magnitude)",
     )
+    p.add_argument(
+        "--skip-bad-rows",
+        action="store_true",
+        help="skip rows that do not parse, hold NaN/inf or a time not after the rows before, and list "
+        "them (count and first lines), instead of refusing the file",
+    )
 
 
 def _names(text: str) -> list[str]:
@@ -54,4 +60,9 @@ def _names(text: str) -> list[str]:
 
 def reading_options(args: argparse.Namespace) -> dict:
     """The keywords of :func:`~vgyro_gui.io.sources.open_recording` these options set."""
-    return {"time_unit": args.time_unit, "time_column": args.time_column, "gyro_columns": args.gyro_columns}
+    return {
+        "time_unit": args.time_unit,
+        "time_column": args.time_column,
+        "gyro_columns": args.gyro_columns,
+        "skip_bad_rows": args.skip_bad_rows,
+    }

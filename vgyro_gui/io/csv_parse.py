@@ -82,6 +82,16 @@ class LineMap:
             self._lines.pop()
         self._arrays = None
 
+    def take(self, rows: NDArray[np.int64]) -> LineMap:
+        """The lines of ``rows`` (increasing row indices) as a new map (rows skipped: io.bad_rows)."""
+        if self._arrays is None:
+            self._arrays = (np.asarray(self._rows, np.int64), np.asarray(self._lines, np.int64))
+        starts, lines = self._arrays
+        run = np.searchsorted(starts, rows, side="right") - 1
+        kept = LineMap()
+        kept.append(lines[run] + np.asarray(rows, np.int64) - starts[run])
+        return kept
+
     def __len__(self) -> int:
         return self._count
 

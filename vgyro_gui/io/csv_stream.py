@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 
 from vgyro_gui.core.progress import Cancelled, ProgressCallback
 from vgyro_gui.errors import DataError
+from vgyro_gui.io.bad_rows import BadRows
 from vgyro_gui.io.csv_parse import (
     COMMENT_MARKS,
     LineMap,
@@ -53,7 +54,9 @@ PEAK_FACTOR = 2.0
 _ROOM = 1.05
 
 
-def read_table(path: str | os.PathLike[str], *, progress: ProgressCallback | None = None) -> Table:
+def read_table(
+    path: str | os.PathLike[str], *, progress: ProgressCallback | None = None, bad_rows: BadRows | None = None
+) -> Table:
     """Read the CSV/TSV recording at ``path`` into a :class:`~vgyro_gui.io.csv_parse.Table`.
 
     Parameters
@@ -64,6 +67,9 @@ def read_table(path: str | os.PathLike[str], *, progress: ProgressCallback | Non
         Called with the fraction of the file's bytes read (0 to 1) after each block. It cancels the
         read by raising :class:`~vgyro_gui.core.progress.Cancelled` or by returning ``False``
         (then ``Cancelled`` is raised here); nothing is kept of a cancelled read.
+    bad_rows : BadRows, optional
+        Rows that do not parse are skipped and counted there (:mod:`vgyro_gui.io.bad_rows`) instead
+        of refusing the file.
 
     Raises
     ------
@@ -74,7 +80,7 @@ def read_table(path: str | os.PathLike[str], *, progress: ProgressCallback | Non
     """
     name = str(path)
     with open_regular(path, "recording") as (stream, size):
-        builder = _TableBuilder(name, size)
+        builder = _TableBuilder(name, size, bad_rows)
         for text, first_line, done in _blocks(stream, size, name, builder.warnings):
             builder.add(text, first_line)
             if progress is not None and progress(done / max(1, size)) is False:
@@ -135,8 +141,8 @@ def _blocks(stream: BinaryIO, size: int, name: str, warnings: list[str]) -> Iter
 class _TableBuilder:
     """Collects the header, comments and numeric rows of the blocks of one file."""
 
-    def __init__(self, name: str, size: int) -> None:
-        self.name, self.size = name, size
+    def __init__(self, name: str, size: int, bad_rows: BadRows | None = None) -> None:
+        self.name, self.size, self.bad_rows = name, size, bad_rows
         self.warnings: list[str] = []
         self.comments: list[tuple[int, str]] = []  # (line, text) of every comment line
         self.header: tuple[int, str] | None = None
@@ -226,9 +232,17 @@ class _TableBuilder:
             return
         if self.decimal_comma:
             rows = [row.replace(",", ".") for row in rows]
-        if not text.isascii():
-            check_ascii_cells(rows, lines, self.delimiter, self.names, self.name)
-        values = parse_rows(rows, lines, self.delimiter, self.names, self.name)
+        try:
+            if not text.isascii():
+                check_ascii_cells(rows, lines, self.delimiter, self.names, self.name)
+            values = parse_rows(rows, lines, self.delimiter, self.names, self.name)
+        except DataError:
+            if self.bad_rows is None:
+                raise
+            rows, lines = self.bad_rows.parseable(rows, lines, self.delimiter, self.names)
+            if not rows:
+                return
+            values = parse_rows(rows, lines, self.delimiter, self.names, self.name)
         if values is None:  # rows of blanks among them: leave those out
             keep = [i for i, row in enumerate(rows) if row.strip()]
             if not keep:

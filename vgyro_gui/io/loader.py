@@ -42,6 +42,7 @@ from vgyro_gui.core.preprocess import (
 from vgyro_gui.core.progress import ProgressCallback
 from vgyro_gui.core.recording import Clock, Gap, Recording
 from vgyro_gui.errors import DataError
+from vgyro_gui.io.bad_rows import BadRows
 from vgyro_gui.io.clock import (
     IMPOSSIBLE_HZ,
     SLOW_CLOCK_HZ,
@@ -96,6 +97,7 @@ def load_recording(
     time_column: str | None = None,
     gyro_columns: Sequence[str] | None = None,
     progress: ProgressCallback | None = None,
+    skip_bad_rows: bool = False,
 ) -> Recording:
     """Read and validate a recording.
 
@@ -126,6 +128,10 @@ def load_recording(
         :func:`vgyro_gui.io.csv_stream.read_table`). A CSV is read in blocks, its numbers held once
         (about their float64 size, ~2x at the peak); one too large for the memory available is
         refused up front.
+    skip_bad_rows : bool
+        Skip the rows that do not parse, hold a cell that is not a finite number or a time not
+        after the rows before, with a warning naming how many and the first lines
+        (:mod:`vgyro_gui.io.bad_rows`), instead of refusing the file. CSV/TSV files only.
 
     Raises
     ------
@@ -144,10 +150,18 @@ def load_recording(
             with open_bounded(file, recording_byte_limit(), "recording") as stream:
                 source = read_npz(stream, name)
         else:
-            table = read_table(file, progress=progress)
+            bad = BadRows() if skip_bad_rows else None
+            table = read_table(file, progress=progress, bad_rows=bad)
             source = source_from_table(
-                table, name, list(table.warnings), time_column=time_column, gyro_columns=gyro_columns
+                table,
+                name,
+                list(table.warnings),
+                time_column=time_column,
+                gyro_columns=gyro_columns,
+                bad_rows=bad,
             )
+            if bad is not None and bad.count:
+                source.warnings.append(bad.note(name))
             cut = table.unterminated_last and len(source.gyros) == len(table.values)  # not yet dropped
             del table  # its values are the source's columns (views), not copies
     except MemoryError:

@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vgyro_gui.errors import DataError
+from vgyro_gui.io.bad_rows import BadRows
 from vgyro_gui.io.column_roles import assign_roles
 from vgyro_gui.io.csv_parse import Table
 from vgyro_gui.io.files import read_json
@@ -106,6 +107,7 @@ def source_from_table(
     *,
     time_column: str | None = None,
     gyro_columns: Sequence[str] | None = None,
+    bad_rows: BadRows | None = None,
 ) -> Source:
     """Give the columns of a parsed CSV their roles (:func:`~vgyro_gui.io.column_roles.assign_roles`)
     and validate them.
@@ -121,6 +123,9 @@ def source_from_table(
     time_column, gyro_columns : optional
         The time column's name (``"none"``: no time column) and the gyro columns' names, as the user
         says; by default the roles come from the names.
+    bad_rows : BadRows, optional
+        Rows with a cell not finite or a time not increasing are skipped and counted there
+        (:mod:`vgyro_gui.io.bad_rows`) instead of refusing the file.
     """
     where = f"{name} line {table.header_line}"
     try:
@@ -139,6 +144,10 @@ def source_from_table(
         return None if index is None else table.values[:, index]
 
     metadata = _canonical({k: (v, f"line {line}") for k, (v, line) in table.metadata.items()})
+    read = [i for i in range(len(table.names)) if i not in roles.ignored]  # a left-out column may hold NaN
+    if bad_rows is not None:
+        nan_ok = roles.gyros if metadata.get("missing", ("",))[0].strip().lower() == MISSING_NAN else []
+        table = bad_rows.drop_unusable(table, read, roles.time, nan_ok, MAX_CELL)
     source = Source(
         name=name,
         names=tuple(roles.names[i] for i in channels),
@@ -163,7 +172,6 @@ def source_from_table(
                 f"{name}: the units are {declared[0]} by {declared[1]}; "
                 f"the column names say {roles.rate_units}"
             )
-    read = [i for i in range(len(table.names)) if i not in roles.ignored]  # a left-out column may hold NaN
     if declares_missing(source):
         gyros = list(roles.gyros)
         check_finite(source, table.values, table.names, columns=[i for i in read if i not in gyros])

@@ -25,6 +25,7 @@ def open_recording(
     time_column: str | None = None,
     gyro_columns: Sequence[str] | None = None,
     progress: ProgressCallback | None = None,
+    skip_bad_rows: bool = False,
 ) -> Recording:
     """A :class:`Recording` from a ROS bag (``.bag``, ``.mcap``, ``.db3``, a ROS 2 bag folder) or a file.
 
@@ -34,7 +35,8 @@ def open_recording(
     and nanosecond stamps).
     ``progress`` gets the fraction of a CSV's bytes read and may cancel the read (see
     :func:`~vgyro_gui.io.loader.load_recording`), or of a bag's messages (raising ``Cancelled``
-    stops it); an ``.npz`` is read without reports.
+    stops it); an ``.npz`` is read without reports. ``skip_bad_rows``: see ``load_recording`` (CSV
+    and text files; refused for bags).
 
     Raises
     ------
@@ -44,10 +46,12 @@ def open_recording(
     from vgyro_gui.io.rosbag import is_bag  # cheap: rosbags itself is imported only to read a bag
 
     if is_bag(path):
-        if any(v is not None for v in (units, data_type, time_unit, time_column, gyro_columns)):
+        if skip_bad_rows or any(
+            v is not None for v in (units, data_type, time_unit, time_column, gyro_columns)
+        ):
             raise DataError(
                 f"{path}: a ROS bag's Imu messages hold rad/s rates with ns stamps; "
-                "--units/--data/--time-unit/--time-column/--gyro-columns do not apply"
+                "--units/--data/--time-unit/--time-column/--gyro-columns/--skip-bad-rows do not apply"
             )
         from vgyro_gui.io.rosbag import read_bag
 
@@ -64,4 +68,5 @@ def open_recording(
         time_column=time_column,
         gyro_columns=gyro_columns,
         progress=progress,
+        skip_bad_rows=skip_bad_rows,
     )
