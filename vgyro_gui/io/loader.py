@@ -41,6 +41,7 @@ from vgyro_gui.core.preprocess import (
 )
 from vgyro_gui.core.progress import ProgressCallback
 from vgyro_gui.core.recording import Clock, Gap, Recording
+from vgyro_gui.core.unit_sense import units_note
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.bad_rows import BadRows
 from vgyro_gui.io.clock import (
@@ -424,6 +425,10 @@ def _build(
         )
     locate = source.locate if kind != "angle" else lambda row: source.locate(int(keep[row]))
     check_rates(name, values, source.names, locate)
+    if not units_where and kind == "rate":  # nothing declared the units: do the levels look like deg/s?
+        note = units_note(values, rate, source.names, name)
+        if note:
+            source.warnings.append(note)
     return Recording(
         path=file,
         t=t,
