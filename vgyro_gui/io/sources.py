@@ -46,13 +46,13 @@ def open_recording(
     from vgyro_gui.io.rosbag import is_bag  # cheap: rosbags itself is imported only to read a bag
 
     if is_bag(path):
-        if skip_bad_rows or any(
-            v is not None for v in (units, data_type, time_unit, time_column, gyro_columns)
-        ):
+        if any(v is not None for v in (units, data_type, time_unit, time_column, gyro_columns)):
             raise DataError(
                 f"{path}: a ROS bag's Imu messages hold rad/s rates with ns stamps; "
-                "--units/--data/--time-unit/--time-column/--gyro-columns/--skip-bad-rows do not apply"
+                "--units/--data/--time-unit/--time-column/--gyro-columns do not apply"
             )
+        if skip_bad_rows:
+            raise DataError(f"{path}: --skip-bad-rows applies to text recordings (a bag has no rows)")
         from vgyro_gui.io.rosbag import read_bag
 
         return read_bag(path, topic, rate_hz=rate_hz, min_samples=min_samples, progress=progress)
