@@ -36,6 +36,7 @@ import math
 import numpy as np
 
 from vgyro_gui.core.noise.fit import RangeFit
+from vgyro_gui.core.noise.quality import longest_run
 from vgyro_gui.core.noise.segments import MIN_PAIRS, TauRange, local_slopes
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS
 
@@ -99,7 +100,7 @@ def dominant_segments(allan, joint, tau_min: float | None = None) -> list[TauRan
         if not joint.terms[name].identified:
             continue
         share = shares[name]
-        run = _longest_run(share[first:] >= CLEAR_SHARE)
+        run = longest_run(share[first:] >= CLEAR_SHARE)
         if run is not None and run[1] - run[0] >= MIN_PAIRS:
             lo, hi = first + run[0], first + run[1]
         else:
@@ -109,20 +110,6 @@ def dominant_segments(allan, joint, tau_min: float | None = None) -> list[TauRan
                 continue
         segments.append(TauRange(name, float(tau[lo]), float(tau[hi])))
     return sorted(segments, key=lambda s: s.tau_min)
-
-
-def _longest_run(mask: np.ndarray) -> tuple[int, int] | None:
-    """``(first, last)`` indices of the longest run of True in ``mask`` (None: no True)."""
-    best = None
-    start = None
-    for k, flag in enumerate([*mask.tolist(), False]):
-        if flag and start is None:
-            start = k
-        elif not flag and start is not None:
-            if best is None or k - 1 - start > best[1] - best[0]:
-                best = (start, k - 1)
-            start = None
-    return best
 
 
 def closest_window(allan, term: str, tau_min: float | None = None, joint=None) -> TauRange | None:
