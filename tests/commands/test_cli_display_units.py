@@ -85,11 +85,16 @@ def test_fuse_rad_s_converts_the_rates_and_the_levels(capsys, white):
     si = _out(capsys, "fuse", white, "--display-units", "rad/s")
 
     def std(text, name):
-        return float(re.search(rf"^{name} +([-+.\deE]+)", text, re.M).group(1))
+        """The 1-sigma of ``name`` and half its last printed digit (the digits follow its error)."""
+        printed = re.search(rf"^{name} +([-+.\deE]+)", text, re.M).group(1)
+        mantissa, exponent = printed.split("e")
+        decimals = len(mantissa.split(".")[1]) if "." in mantissa else 0
+        return float(printed), 0.5 * 10.0 ** (int(exponent) - decimals)
 
     assert "1-sigma deg/s" in default and "1-sigma rad/s" in si and "ARW rad/s^0.5" in si
     for name in ("gyro1", "mean", "vg1", "vg2"):
-        assert std(si, name) == pytest.approx(std(default, name) * DEG, rel=1e-3)
+        (value, half), (value_si, half_si) = std(default, name), std(si, name)
+        assert value_si == pytest.approx(value * DEG, abs=half_si + half * DEG)
 
     def arw(text):  # the comparison table's ARW column, row "mean"
         table = text[text.index("ARW ") :]

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from vgyro_gui.core.number_text import bound_text, ratio_text, rounded, sigma_text, with_sigma
+from vgyro_gui.core.number_text import bound_text, ratio_text, rounded, scientific, sigma_text, with_sigma
 
 
 def test_a_value_gets_the_digits_of_two_significant_digits_of_its_sigma():
@@ -26,3 +26,9 @@ def test_ratios_in_plain_words_never_1x():
     assert ratio_text(1.0045, 0.29) == "0.45 % lower, within its ±29 % uncertainty"
     assert ratio_text(1.5, 0.05) == "1.5× lower"  # 10 sigma: no hedge
     assert ratio_text(float("nan")) == "not comparable"
+
+
+def test_a_column_in_exponent_form_keeps_the_digits_its_sigma_gives():
+    assert scientific(4.0138e-4, 8.0e-5) == "4.01e-04" and scientific(0.15380, 6.6e-3) == "1.538e-01"
+    assert scientific(0.15380, 1e-9) == "1.5380e-01" and scientific(0.15380, None) == "1.5380e-01"
+    assert scientific(7.4972e-4, 1.5e-4) == "7.5e-04"

@@ -51,6 +51,9 @@ def test_a_session_reopens_in_a_new_window_as_it_was_saved(qtbot, main_window, n
     panel.set_active_gyro("gyro2")
     with qtbot.waitSignal(w.allan_tab.noise_terms_changed, timeout=ANALYSIS_TIMEOUT_MS):
         panel.regions[N].setRegion((math.log10(0.05), math.log10(2.0)))
+    if not panel.checks[B].isChecked():  # seeded off where B does not dominate the joint model
+        with qtbot.waitSignal(w.allan_tab.noise_terms_changed, timeout=ANALYSIS_TIMEOUT_MS):
+            panel.checks[B].setChecked(True)
     with qtbot.waitSignal(w.allan_tab.noise_terms_changed, timeout=ANALYSIS_TIMEOUT_MS):
         panel.checks[B].setChecked(False)
     # the fusion parameters: a warm-up of 20 % and gyro1's N typed over, then run with them

@@ -192,7 +192,7 @@ def format_table(result, shown: dict | None = None, units: str = "deg/s") -> str
         )
         lines += [f"  note: {note}" for note in g.notes]
         if g.range_fits:
-            lines.append("  suggested segments (range fit):")
+            lines.append("  range fits (each over the taus where its term dominates the joint fit):")
             for f in g.range_fits:
                 c = display_coefficient(f.term, f.coefficient, units)
                 flags = flags_text(range_fit_flags(f))

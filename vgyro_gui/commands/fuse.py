@@ -25,7 +25,7 @@ from vgyro_gui.commands.array_fuse import add_array_option
 from vgyro_gui.commands.data_quality import add_data_quality_options, reading_options
 from vgyro_gui.core.display_units import coefficient_unit, rate_scale
 from vgyro_gui.core.noise.terms import TERM_INFO
-from vgyro_gui.core.number_text import ratio_text, with_sigma
+from vgyro_gui.core.number_text import ratio_text, scientific, with_sigma
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.files import check_output, check_readable
 
@@ -248,7 +248,8 @@ def result_to_text(result: FusionResult, units: str = "deg/s") -> str:
         f"{'output':<12}{'1-sigma ' + units:>16}{'dynamic RMS ' + units:>20}",
     ]
     for name, std in rows:
-        lines.append(f"{name:<12}{std * scale:>16.4e}{rms.get(name, float('nan')) * scale:>20.4e}")
+        dynamic = rms.get(name, float("nan")) * scale
+        lines.append(f"{name:<12}{_std_text(result, name, std * scale):>16}{dynamic:>20.4e}")
     a = result.arma
     lines.append(ratio_line(result))
     lines.append(
@@ -266,6 +267,13 @@ def result_to_text(result: FusionResult, units: str = "deg/s") -> str:
             lines.append(f"{t.name}: " + ", ".join(f"{k} {t.sources[k]}" for k in fallbacks))
     lines += comparison_lines(result, units)
     return "\n".join(lines) + "\n"
+
+
+def _std_text(result: FusionResult, key: str, std: float) -> str:
+    """A 1-sigma with the digits its own relative error gives (``OutputMetrics.std_rel_error``: the
+    outputs; a single gyro's, from its many independent samples, keeps four decimals)."""
+    m = result.metrics.get(key)
+    return scientific(std, None if m is None else std * m.std_rel_error)
 
 
 def ratio_line(result: FusionResult) -> str:
@@ -297,7 +305,7 @@ def comparison_lines(result: FusionResult, units: str = "deg/s") -> list[str]:
 
     for key, m in result.metrics.items():
         lines.append(
-            f"{key:<24}{m.std * scale:>14.4e}{num(m.arw_deg_rh, '.4g', arw_scale):>15}"
+            f"{key:<24}{_std_text(result, key, m.std * scale):>14}{num(m.arw_deg_rh, '.4g', arw_scale):>15}"
             f"{num(m.bi_deg_h, '.4g', bi_scale):>16}{num(m.dynamic_rms, '.4g', scale):>13}"
             f"{num(m.bandwidth_hz, '.4g'):>14}"
         )

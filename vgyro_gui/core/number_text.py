@@ -62,6 +62,16 @@ def sigma_text(sigma: float) -> str:
     return with_sigma(sigma, sigma).split(" ± ")[1] if _sure(sigma) else f"{sigma:.2g}"
 
 
+def scientific(value: float, sigma: float | None, digits: int = 4) -> str:
+    """``value`` in exponent form with the decimals two significant digits of ``sigma`` give, at most
+    ``digits`` (``"4.01e-04"`` for 4.0138e-4 ± 8e-5; without a usable sigma ``digits`` decimals): a
+    column of numbers of different sizes, each as sure as it is."""
+    if not _sure(sigma) or value == 0 or not math.isfinite(value):
+        return f"{value:.{digits}e}"
+    decimals = math.floor(math.log10(abs(value))) - math.floor(math.log10(sigma)) + 1
+    return f"{value:.{min(digits, max(0, decimals))}e}"
+
+
 def bound_text(bound: float, level: int = 2) -> str:
     """``"≤ 691 (2σ bound)"``: an upper bound at ``level`` sigma, three significant digits."""
     return f"≤ {_plain(bound)} ({level}σ bound)"
