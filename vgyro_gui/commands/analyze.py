@@ -47,7 +47,9 @@ from vgyro_gui.commands.array_analyze import ArraySummary, add_array_options, re
 from vgyro_gui.commands.data_quality import add_data_quality_options, reading_options
 from vgyro_gui.core.channel_kinds import ACCELEROMETER, GYRO, ChannelKind
 from vgyro_gui.core.display_units import DISPLAY_UNITS, display_coefficient, rate_scale
+from vgyro_gui.core.flags import analysis_flags, flags_text, range_fit_flags
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS
+from vgyro_gui.core.number_text import bound_text, rounded, sigma_text, with_sigma
 from vgyro_gui.errors import DataError
 
 #: ``--deviation`` choices: ``core.allan.deviations.DEVIATIONS`` (not imported here: it loads SciPy)
@@ -208,10 +210,11 @@ def parse_tau_range(text: str | None) -> tuple[float, float] | None:
 
 
 def _coefficient_text(c) -> str:
+    """Value and 1-sigma with the digits the 1-sigma gives (``core.number_text``); a bound as one."""
     if c.identified:
-        return f"{c.value:12.5g}  {c.sigma:10.3g}"
+        return f"{rounded(c.value, c.sigma):>12s}  {sigma_text(c.sigma):>10s}"
     if c.upper_bound is not None:
-        return f"{'n/i':>12s}  {'< ' + format(c.upper_bound, '.3g'):>10s}"
+        return f"{'n/i':>12s}  {bound_text(c.upper_bound)}"
     return f"{'n/i':>12s}  {'':>10s}"
 
 
@@ -236,6 +239,7 @@ def format_table(result, shown: dict | None = None, units: str = "deg/s", kind: 
     ]
     if result.quality is not None:
         lines.append(result.quality.summary())
+    flags_of = analysis_flags(result)
     for g in result.gyros:
         what = "" if kind is GYRO else f" ({kind.name})"
         lines += [
@@ -247,7 +251,11 @@ def format_table(result, shown: dict | None = None, units: str = "deg/s", kind: 
         for name in TERMS:
             c = shown_coefficient(name, g.joint.terms[name])
             label = kind.term_name(name)
-            lines.append(f"  {label:{width}s} {TERM_INFO[name].symbol:2s} {_coefficient_text(c)}  {c.unit}")
+            flags = flags_text(flags_of[g.name][name])
+            lines.append(
+                f"  {label:{width}s} {TERM_INFO[name].symbol:2s} {_coefficient_text(c)}  {c.unit}"
+                + (f"  [{flags}]" if flags else "")
+            )
         j = g.joint
         lines.append(
             f"  fit over tau {j.tau[0]:.4g} .. {j.tau[-1]:.4g} s: chi2 = {j.chi2:.4g} for {j.dof} dof, "
@@ -255,12 +263,14 @@ def format_table(result, shown: dict | None = None, units: str = "deg/s", kind: 
         )
         lines += [f"  note: {note}" for note in g.notes]
         if g.range_fits:
-            lines.append("  suggested segments (range fit):")
+            lines.append("  range fits (each over the taus where its term dominates the joint fit):")
             for f in g.range_fits:
                 c = shown_coefficient(f.term, f.coefficient)
+                flags = flags_text(range_fit_flags(f))
                 lines.append(
                     f"    {kind.term_name(f.term):{width}s} tau {f.tau_min:9.4g} .. {f.tau_max:<9.4g} s  "
-                    f"{TERM_INFO[f.term].symbol} = {c.value:.5g} +- {c.sigma:.3g} {c.unit}"
+                    f"{TERM_INFO[f.term].symbol} = {with_sigma(c.value, c.sigma)} {c.unit}"
+                    + (f"  [{flags}]" if flags else "")
                 )
         a = g.allan if shown is None else shown[g.name]
         label = "Allan deviation" if a.kind == "adev" else LABELS[a.kind][0].upper() + LABELS[a.kind][1:]

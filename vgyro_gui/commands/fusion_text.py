@@ -4,10 +4,12 @@ board axis)."""
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 from vgyro_gui.core.display_units import coefficient_unit, rate_scale
 from vgyro_gui.core.noise.terms import TERM_INFO
+from vgyro_gui.core.number_text import ratio_text, scientific, with_sigma
 
 if TYPE_CHECKING:
     from vgyro_gui.core.fusion.pipeline import FusionResult
@@ -30,9 +32,10 @@ def result_to_text(result: FusionResult, units: str = "deg/s") -> str:
         f"{'output':<12}{'1-sigma ' + units:>16}{'dynamic RMS ' + units:>20}",
     ]
     for name, std in rows:
-        lines.append(f"{name:<12}{std * scale:>16.4e}{rms.get(name, float('nan')) * scale:>20.4e}")
+        dynamic = rms.get(name, float("nan")) * scale
+        lines.append(f"{name:<12}{_std_text(result, name, std * scale):>16}{dynamic:>20.4e}")
     a = result.arma
-    lines.append(f"ratio VG1/VG2: {result.ratio:.4f}")
+    lines.append(ratio_line(result))
     lines.append(
         f"ARMA model of VG1: ar={[round(float(v), 5) for v in a.ar]} "
         f"ma={[round(float(v), 5) for v in a.ma]} sigma2={a.sigma2 * scale**2:.5g} ({units})^2 ({a.message})"
@@ -48,6 +51,23 @@ def result_to_text(result: FusionResult, units: str = "deg/s") -> str:
             lines.append(f"{t.name}: " + ", ".join(f"{k} {t.sources[k]}" for k in fallbacks))
     lines += comparison_lines(result, units)
     return "\n".join(lines) + "\n"
+
+
+def _std_text(result: FusionResult, key: str, std: float) -> str:
+    """A 1-sigma with the digits its own relative error gives (``OutputMetrics.std_rel_error``: the
+    outputs; a single gyro's, from its many independent samples, keeps four decimals)."""
+    m = result.metrics.get(key)
+    return scientific(std, None if m is None else std * m.std_rel_error)
+
+
+def ratio_line(result: FusionResult) -> str:
+    """``"ratio VG1/VG2: 1.012 ± 0.035 (VG2's 1σ 1.2 % lower)"``: digits as sure as the two 1-sigma
+    are (their relative errors, ``OutputMetrics.std_rel_error``, added in quadrature: an upper
+    estimate, the two share the record's noise)."""
+    errors = [result.metrics[k].std_rel_error for k in ("vg1", "vg2") if k in result.metrics]
+    sigma = result.ratio * math.hypot(*errors) if len(errors) == 2 else None
+    value = with_sigma(result.ratio, sigma) if sigma else f"{result.ratio:.4f}"
+    return f"ratio VG1/VG2: {value} (VG2's 1σ {ratio_text(result.ratio, sigma)})"
 
 
 def comparison_lines(result: FusionResult, units: str = "deg/s") -> list[str]:
@@ -69,7 +89,7 @@ def comparison_lines(result: FusionResult, units: str = "deg/s") -> list[str]:
 
     for key, m in result.metrics.items():
         lines.append(
-            f"{key:<24}{m.std * scale:>14.4e}{num(m.arw_deg_rh, '.4g', arw_scale):>15}"
+            f"{key:<24}{_std_text(result, key, m.std * scale):>14}{num(m.arw_deg_rh, '.4g', arw_scale):>15}"
             f"{num(m.bi_deg_h, '.4g', bi_scale):>16}{num(m.dynamic_rms, '.4g', scale):>13}"
             f"{num(m.bandwidth_hz, '.4g'):>14}"
         )

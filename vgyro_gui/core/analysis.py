@@ -1,7 +1,8 @@
 """The per-recording noise analysis shared by ``vgyro analyze`` and the Allan tab.
 
 For each gyro: the Allan deviation on the display grid, the joint five-term fit (always on the
-octave grid, see :mod:`vgyro_gui.core.noise.fit`), the suggested segments and a range fit over each;
+octave grid, see :mod:`vgyro_gui.core.noise.fit`), each term's range where it dominates the joint model
+(:func:`~vgyro_gui.core.noise.seeding.dominant_segments`) and a range fit over each;
 for the array: the correlation of the detrended drift. Long work reports progress and can be
 cancelled (raise :class:`~vgyro_gui.core.progress.Cancelled` from the callback).
 
@@ -25,7 +26,8 @@ from vgyro_gui.core.correlation import PAPER_DETREND_ORDER, correlation_matrix
 from vgyro_gui.core.failures import computing
 from vgyro_gui.core.gridded import DataQuality, prepare
 from vgyro_gui.core.noise.fit import JointFit, RangeFit, fit_joint, fit_range
-from vgyro_gui.core.noise.segments import TauRange, suggest_segments
+from vgyro_gui.core.noise.seeding import dominant_segments
+from vgyro_gui.core.noise.segments import TauRange
 from vgyro_gui.core.preprocess import detrend
 from vgyro_gui.core.progress import ProgressCallback, report, scaled
 from vgyro_gui.core.recording import Recording
@@ -149,7 +151,7 @@ def analyze_gyro(
     joint = fit_joint(octave, tau_range=fit_tau_range, tones=find_tones(x, rate_hz))
     report(progress, 0.95)
     fitted = allan if allan.tau.size <= MAX_FIT_TAUS else octave
-    segments = tuple(suggest_segments(fitted, tau_min=None if joint.cut is None else joint.cut.tau_s))
+    segments = tuple(dominant_segments(fitted, joint, tau_min=None if joint.cut is None else joint.cut.tau_s))
     fits = tuple(fit_range(fitted, s.term, s.tau_min, s.tau_max) for s in segments)
     notes = [joint.cut.note(name, joint.tones)] if joint.cut is not None else []
     if fitted is not allan:

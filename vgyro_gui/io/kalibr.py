@@ -22,9 +22,10 @@ from pathlib import Path
 
 from vgyro_gui.core.channel_kinds import ACCELEROMETER
 from vgyro_gui.core.display_units import SI_COEFFICIENTS
+from vgyro_gui.core.flags import flags_text
 from vgyro_gui.core.noise.terms import TERM_INFO
 from vgyro_gui.errors import DataError
-from vgyro_gui.io.results import CoefficientExport, export_file_atomically
+from vgyro_gui.io.results import CoefficientExport, export_file_atomically, export_flags
 
 _ARW, _RRW = TERM_INFO["angle_random_walk"], TERM_INFO["rate_random_walk"]
 #: N [deg/h^0.5] -> gyroscope_noise_density [rad/s/sqrt(Hz)]
@@ -245,7 +246,8 @@ def kalibr_yaml(
     ]
     notes = []
     for v in values:
-        lines.append(f"#   {v.key}: {origin_text(v)}")
+        flags = flags_text(export_flags(export, v.channel, _KALIBR_SOURCES[v.key][0])) if v.channel else ""
+        lines.append(f"#   {v.key}: {origin_text(v)}" + (f" [flags: {flags}]" if flags else ""))
         notes += bound_notes(v.key, v)
     channel = values[2].channel  # the gyro N came from: "gyro_x:/topic" for a bag with several topics
     topic = export.rostopic or (channel.split(":", 1)[1] if ":" in channel else "/imu0")

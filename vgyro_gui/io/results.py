@@ -23,10 +23,19 @@ from typing import TypeGuard
 
 from vgyro_gui.core.allan.deviation import AllanResult
 from vgyro_gui.core.channel_kinds import ACCELEROMETER
+from vgyro_gui.core.flags import (
+    analysis_flags,
+    coefficient_flags,
+    flags_text,
+    fusion_term_flags,
+    output_flags,
+    range_fit_flags,
+)
 from vgyro_gui.core.fusion.diagnosis import diagnosis
 from vgyro_gui.core.noise.fit import FILTER_KEY, SINUSOID_KEY
 from vgyro_gui.core.noise.quality import P_REJECT
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient, NoiseTerms, term
+from vgyro_gui.core.number_text import bound_text, with_sigma
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.files import read_json
 from vgyro_gui.io.outputs import check_output, write_output
@@ -43,6 +52,7 @@ CSV_COLUMNS = (
     "method",
     "tau_min_s",
     "tau_max_s",
+    "flags",
 )
 
 
@@ -63,6 +73,9 @@ class CoefficientExport:
     accels : ``((name, NoiseTerms), ...)``: joint fits of the accelerometer channels (rates in m/s^2
         analysed as the gyros are), for the Kalibr file.
     rostopic : the ROS topic the gyros came from (Kalibr's ``rostopic``), None for "/imu0".
+    flags : gyro -> term -> the flags of its fit and gyro (``core.flags``: fit rejected, stuck or
+        clipped samples, motion); each coefficient's own (bound, doubtful) are added by
+        :func:`export_flags`.
     """
 
     gyros: tuple[tuple[str, NoiseTerms], ...]
@@ -76,6 +89,15 @@ class CoefficientExport:
     joint_gyros: tuple[tuple[str, NoiseTerms], ...] = ()
     accels: tuple[tuple[str, NoiseTerms], ...] = ()
     rostopic: str | None = None
+    flags: dict[str, dict[str, tuple[str, ...]]] = field(default_factory=dict)
+
+
+def export_flags(export: CoefficientExport, name: str, term_name: str) -> tuple[str, ...]:
+    """The flags of gyro ``name``'s ``term_name`` in ``export`` (``core.flags``), in their order."""
+    terms = dict(export.accels + export.gyros).get(name)
+    return coefficient_flags(
+        None if terms is None else terms[term_name], export.flags.get(name, {}).get(term_name, ())
+    )
 
 
 def coefficient_rows(export: CoefficientExport) -> list[dict[str, object]]:
@@ -86,16 +108,21 @@ def coefficient_rows(export: CoefficientExport) -> list[dict[str, object]]:
         for t in TERMS:
             tau = export.ranges.get(name, {}).get(t) if export.mode == "range" else None
             method = "slope fit" if export.mode == "range" else "joint fit"
-            rows.append(_row(name, t, t, terms[t], method, tau))
+            rows.append(_row(name, t, t, terms[t], method, tau, export_flags(export, name, t)))
     for name, terms in export.accels:
         for t in TERMS:
             c = ACCELEROMETER.coefficient(t, terms[t])
-            rows.append(_row(name, ACCELEROMETER.term_name(t), t, c, "joint fit", None))
+            rows.append(
+                _row(name, ACCELEROMETER.term_name(t), t, c, "joint fit", None, export_flags(export, name, t))
+            )
     return rows
 
 
-def _row(channel: str, name: str, t: str, c: Coefficient, method: str, tau) -> dict[str, object]:
-    """A CSV row: ``name`` the channel's name of term ``t`` (a gyro term), ``tau`` its fit's range."""
+def _row(
+    channel: str, name: str, t: str, c: Coefficient, method: str, tau, flags: tuple[str, ...]
+) -> dict[str, object]:
+    """A CSV row: ``name`` the channel's name of term ``t`` (a gyro term), ``tau`` its fit's range,
+    ``flags`` its export flags (``core.flags``)."""
     return {
         "gyro": channel,
         "term": name,
@@ -107,6 +134,7 @@ def _row(channel: str, name: str, t: str, c: Coefficient, method: str, tau) -> d
         "method": method,
         "tau_min_s": None if tau is None else tau[0],
         "tau_max_s": None if tau is None else tau[1],
+        "flags": flags_text(flags),
     }
 
 
@@ -147,6 +175,7 @@ def write_coefficients_json(path: str | Path, export: CoefficientExport) -> None
             {
                 "name": name,
                 "terms": terms.to_dict(),
+                "flags": {t: list(export_flags(export, name, t)) for t in TERMS},
                 "ranges_s": {t: list(r) for t, r in export.ranges.get(name, {}).items()}
                 if export.mode == "range"
                 else {},
@@ -163,29 +192,14 @@ def write_coefficients_json(path: str | Path, export: CoefficientExport) -> None
 
 
 def format_coefficient(c: Coefficient | None) -> str:
-    """``"0.3546 ± 0.0093"``, ``"0.0009964 ± 0.0000074"``, ``"< 156 (2σ)"``, or ``"—"`` (nothing fitted).
-
-    The value is rounded where its 1-sigma has two significant digits, written as a plain decimal number
-    (no shared exponent, which read as a different unit); only past :data:`MAX_DECIMALS` decimals, or
-    at 10^7 and above, each number gets its own exponent (``"3.00e-09 ± 1.0e-10"``).
-    """
+    """``"0.3546 ± 0.0093"``, ``"0.0009964 ± 0.0000074"``, ``"≤ 156 (2σ bound)"``, or ``"—"`` (nothing
+    fitted): digits following the 1-sigma (:mod:`vgyro_gui.core.number_text`)."""
     if c is None or (c.value is None and c.upper_bound is None):
         return "—"
     if c.value is None:
-        return f"< {c.upper_bound:.3g} (2σ)"
-    value, sigma = c.value, c.sigma if c.sigma is not None and math.isfinite(c.sigma) else None
-    if sigma is None or sigma <= 0:
-        return f"{value:.4g}"
-    decimals = max(0, 1 - math.floor(math.log10(sigma)))
-    if decimals <= MAX_DECIMALS and abs(value) < 1e7:
-        return f"{value:.{decimals}f} ± {sigma:.{decimals}f}"
-    magnitude = math.floor(math.log10(abs(value))) if value != 0 else math.floor(math.log10(sigma))
-    digits = max(0, magnitude - math.floor(math.log10(sigma)) + 1)
-    return f"{value:.{digits}e} ± {sigma:.1e}"
-
-
-#: the most decimals :func:`format_coefficient` writes before it turns to exponents
-MAX_DECIMALS = 8
+        assert c.upper_bound is not None  # the test above
+        return bound_text(c.upper_bound)
+    return with_sigma(c.value, c.sigma)
 
 
 #: the Allan curve CSV: one row per gyro, deviation and tau
@@ -250,6 +264,7 @@ def coefficient_export(
         joint_gyros=gyros,
         accels=() if accels is None else tuple((g.name, g.joint.terms) for g in accels.gyros),
         rostopic=rostopic,
+        flags=analysis_flags(result),
     )
 
 
@@ -309,6 +324,7 @@ def tones_json(joint) -> list[dict[str, object]]:
 def analysis_to_json(result) -> dict[str, object]:
     """The ``--json`` document of a ``RecordingAnalysis``."""
     gyros = []
+    flags = analysis_flags(result)
     for g in result.gyros:
         gyros.append(
             {
@@ -329,7 +345,8 @@ def analysis_to_json(result) -> dict[str, object]:
                 "tones": tones_json(g.joint),
                 **({} if getattr(g, "thermal", None) is None else {"temperature": g.thermal.to_dict()}),
                 "segments": [s.to_dict() for s in g.segments],
-                "range_fits": [f.to_dict() for f in g.range_fits],
+                "range_fits": [{**f.to_dict(), "flags": list(range_fit_flags(f))} for f in g.range_fits],
+                "flags": {name: list(f) for name, f in flags[g.name].items()},
             }
         )
     document = {
@@ -486,7 +503,8 @@ def fusion_to_json(result) -> dict[str, object]:
     (``std``, ``arw_deg_rh``, ``bi_deg_h``, ``dynamic_rms``, ``bandwidth_hz``, keyed "mean", "vg1",
     "vg2", "mean_lowpass", "weighted_mean_lowpass", "full_model", "vg1_smoothed", "vg2_smoothed"),
     ``gaps`` the missing rows and single missing values; ``outputs`` also carry ``independent_samples``
-    and ``std_rel_error`` (how sure each 1-sigma is), and ``notes`` are the "Why:" line's sentences
+    and ``std_rel_error`` (how sure each 1-sigma is) and ``flags`` (``core.flags``: "doubtful"), the
+    terms ``flags`` per symbol ("bound", "fit rejected"), and ``notes`` are the "Why:" line's sentences
     (:func:`vgyro_gui.core.fusion.diagnosis.diagnosis`, in deg/s)."""
     arma = result.arma
     return {
@@ -528,6 +546,7 @@ def fusion_to_json(result) -> dict[str, object]:
                     "Q": t.Q_deg,
                     "sources": t.sources,
                     "fit_rejected": t.fit_rejected,
+                    "flags": {k: list(f) for k, f in fusion_term_flags(t).items()},
                 }
                 for t in result.terms
             ],
@@ -538,7 +557,9 @@ def fusion_to_json(result) -> dict[str, object]:
         "dynamic": None if result.dynamic is None else result.dynamic.to_dict(),
         "bandwidth_hz": result.bandwidth_hz,
         "comparison": None if result.comparison is None else result.comparison.to_dict(),
-        "outputs": {key: m.to_dict() for key, m in result.metrics.items()},
+        "outputs": {
+            key: {**m.to_dict(), "flags": list(output_flags(m))} for key, m in result.metrics.items()
+        },
         "gaps": {"missing_rows": result.missing_rows, "missing_cells": result.missing_cells},
         "notes": diagnosis(result),
     }
