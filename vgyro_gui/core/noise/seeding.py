@@ -58,9 +58,10 @@ def best_suggestions(gyro) -> dict[str, tuple[TauRange, RangeFit]]:
 
 
 def term_shares(joint, tau: np.ndarray) -> dict[str, np.ndarray]:
-    """Each term's share of the joint model's Allan variance at ``tau`` [s] (0 where none)."""
+    """Each term's share of the joint model's Allan variance at ``tau`` [s] (0 where none); the
+    model's tones count in the whole (a tone's bump is no term's slope)."""
     parts = {name: adev**2 for name, adev in joint.contributions(tau).items()}
-    total = sum(parts.values())
+    total = sum(parts.values()) + sum(adev**2 for adev in joint.tone_contributions(tau))
     with np.errstate(invalid="ignore", divide="ignore"):
         return {name: np.nan_to_num(part / total) for name, part in parts.items()}
 
