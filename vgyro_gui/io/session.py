@@ -233,7 +233,12 @@ _FUSION = _fields(
         "quantization_in_r": _value("bool"),
         "dynamic": _value("bool"),
     },
-    optional={"bandwidth_hz": _ranged("number", 0.0, MAX_BANDWIDTH_HZ, nullable=True, low_open=True)},
+    optional={
+        "bandwidth_hz": _ranged("number", 0.0, MAX_BANDWIDTH_HZ, nullable=True, low_open=True),
+        # since the motion issue (#27) and the bounds on screen (#33): older sessions get the defaults
+        "segment": _one_of(("all", "static")),
+        "bounds": _one_of(("use", "leave out")),
+    },
 )
 
 

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from vgyro_gui.core.array.board import Board
 from vgyro_gui.core.fusion.options import FusionOptions
 from vgyro_gui.core.fusion.terms import GyroTermsUsed
 from vgyro_gui.errors import DataError
@@ -28,6 +29,9 @@ _CORE = FusionOptions()
 
 #: the terms a user may edit: field of GyroTermsUsed -> key of its ``sources``
 TERM_FIELDS = {"N_deg_rh": "N", "K_deg_h15": "K", "Q_deg": "Q"}
+#: a term's source when it is only the 2-sigma upper bound (``core.fusion.terms.resolve_terms``), and
+#: when the user chose to leave such a term out
+BOUND, LEFT_OUT = "upper bound", "bound left out"
 
 
 @dataclass(frozen=True)
@@ -44,6 +48,10 @@ class FusionSettings:
     detrend_order : polynomial removed before fusing, ``None`` for none.
     quantization_in_r : add 2Q^2/T^2 to R. dynamic : also run the turntable check.
     bandwidth_hz : the bandwidth each VG is tuned to, Hz; ``None``: the omega step rules.
+    segment : which samples are fused (``core.gridded.SEGMENTS``): "all", or "static" (the static
+        stretches only, each with its own mean removed, joined as gaps).
+    bounds : what a term that only has its 2-sigma upper bound becomes: "use" (the bound, as the core
+        does) or "leave out" (K 0: no rate random walk for that gyro; an N always needs a value).
     """
 
     omega_std: float | None = _CORE.omega_std
@@ -57,6 +65,8 @@ class FusionSettings:
     quantization_in_r: bool = _CORE.quantization_in_r
     dynamic: bool = _CORE.dynamic
     bandwidth_hz: float | None = _CORE.bandwidth_hz
+    segment: str = "all"
+    bounds: str = "use"
 
     def options(self) -> FusionOptions:
         """The core's options for these settings (the same names; the ARMA order and warm-up joined)."""
@@ -102,7 +112,8 @@ def parse_term(text: str, name: str, key: str) -> float | None:
 class FusionState:
     """The Fusion tab's settings and the numbers a run uses (see the module docstring).
 
-    Events: ``settings_changed(FusionSettings)``, ``terms_changed(tuple[GyroTermsUsed, ...])``,
+    Events: ``settings_changed(FusionSettings)``, ``board_changed(Board | None)``,
+    ``terms_changed(tuple[GyroTermsUsed, ...])``,
     ``correlation_changed(ndarray | None)`` (the edited correlation; ``None``: the computed one stands).
     """
 
@@ -117,7 +128,12 @@ class FusionState:
         #: a session's edited terms and correlation, applied to the terms and shape that arrive next
         self.pending_terms: list[dict[str, Any]] | None = None
         self.pending_correlation: list[list[float]] | None = None
+        #: the array board (``core.array.board.Board``) the gyros belong to, or None. It describes the
+        #: hardware, not a recording: a new recording keeps it (fused per board axis when its
+        #: channels are there)
+        self.board: Board | None = None
         self.settings_changed = Event("settings_changed")
+        self.board_changed = Event("board_changed")
         self.terms_changed = Event("terms_changed")
         self.correlation_changed = Event("correlation_changed")
 
@@ -126,14 +142,25 @@ class FusionState:
         """Change settings by name (a name not in :data:`SETTINGS` is a TypeError)."""
         settings = replace(self.settings, **changes)
         if settings != self.settings:
+            bounds_changed = settings.bounds != self.settings.bounds
             self.settings = settings
             self.settings_changed.emit(settings)
+            if bounds_changed and self.terms:
+                self.terms = self._bounded(self.terms)
+                self.terms_changed.emit(self.terms)
+
+    def set_board(self, board: Board | None) -> None:
+        """The array board whose IMUs are fused per board axis (None: the gyros as given)."""
+        if board is not self.board:
+            self.board = board
+            self.board_changed.emit(board)
 
     # --------------------------------------------------------------- terms
     def set_terms(self, given: Sequence[GyroTermsUsed], source: str) -> None:
-        """New terms (this discards edits, but for a session's pending ones, applied by gyro name)."""
+        """New terms (this discards edits, but for a session's pending ones, applied by gyro name); a
+        bound K is left out when the settings say so (:attr:`FusionSettings.bounds`)."""
         self.given, self.source = tuple(given), source
-        terms = self.given
+        terms = self._bounded(self.given)
         pending, self.pending_terms = self.pending_terms, None
         if pending:
             saved = {t["name"]: t for t in pending}
@@ -155,9 +182,25 @@ class FusionState:
         self.terms_changed.emit(self.terms)
 
     def reset_terms(self) -> None:
-        """Back to the terms given (edits discarded)."""
-        self.terms = self.given
+        """Back to the terms given (edits discarded; the bounds as the settings say)."""
+        self.terms = self._bounded(self.given)
         self.terms_changed.emit(self.terms)
+
+    def _bounded(self, terms: Sequence[GyroTermsUsed]) -> tuple[GyroTermsUsed, ...]:
+        """``terms`` with each K that is a 2-sigma bound used, or left out (0), as the settings say; a
+        term the user edited stays as it is."""
+        leave = self.settings.bounds == "leave out"
+        out = []
+        for t in terms:
+            k = t.sources.get("K")
+            if leave and k == BOUND:
+                t = replace(t, K_deg_h15=0.0, sources={**t.sources, "K": LEFT_OUT})
+            elif not leave and k == LEFT_OUT:
+                given = next((g for g in self.given if g.name == t.name), None)
+                if given is not None:
+                    t = replace(t, K_deg_h15=given.K_deg_h15, sources={**t.sources, "K": BOUND})
+            out.append(t)
+        return tuple(out)
 
     # --------------------------------------------------------- correlation
     def set_correlation(self, rho: np.ndarray | None) -> None:

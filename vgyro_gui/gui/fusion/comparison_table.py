@@ -1,6 +1,7 @@
 """The Fusion tab's comparison at equal bandwidth: every output's 1-sigma, ARW and bias-instability
 levels, turntable RMS and bandwidth (``FusionResult.metrics``), as the core computed them, shown in the
-display unit of :meth:`ComparisonTable.set_units` (the levels in SI with rad/s)."""
+display unit of :meth:`ComparisonTable.set_units` (the levels in SI with rad/s). A level the core left
+None shows "—" with its reason (``OutputMetrics.note``) as the cell's tooltip."""
 
 from __future__ import annotations
 
@@ -8,8 +9,10 @@ from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QHeaderView, QTableWidget
 
 from vgyro_gui.core.display_units import coefficient_unit, rate_scale
+from vgyro_gui.core.fusion.metrics import OutputMetrics
 from vgyro_gui.core.fusion.pipeline import FusionResult
 from vgyro_gui.gui.fusion.cell_warnings import doubt_warning, lag_warning, table_item
+from vgyro_gui.gui.fusion.digits import UNKNOWN_DIGITS, with_uncertainty
 
 #: row labels of the metrics' keys
 LABELS = {
@@ -47,16 +50,30 @@ COLUMNS = columns()
 #: the columns of the 1-sigma (flagged when doubtful) and of the turntable RMS (flagged when the
 #: output lags), :mod:`.cell_warnings`
 STD_COLUMN, RMS_COLUMN = 1, 4
+#: the level columns: "—" with the core's reason as the tooltip when a level was not read
+ARW_COLUMN, BI_COLUMN = 2, 3
 
 
 def comparison_rows(r: FusionResult, units: str = "deg/s") -> list[list[str]]:
-    """The table's text, row by row, in the display unit ``units``."""
+    """The table's text, row by row, in the display unit ``units``: the 1-sigma to two significant
+    digits of its standard error, the levels, RMS and bandwidth (whose uncertainty the result does
+    not carry) to :data:`~.digits.UNKNOWN_DIGITS`; a level the core did not read is "—"."""
     _, (rate, arw, bi) = _factors(units)
     return [
-        [LABELS.get(key, key), _fmt(m.std, 5, rate), _fmt(m.arw_deg_rh, 4, arw), _fmt(m.bi_deg_h, 4, bi),
-         _fmt(m.dynamic_rms, 4, rate), _fmt(m.bandwidth_hz)]
+        [LABELS.get(key, key), with_uncertainty(m.std * rate, m.std_rel_error),
+         _fmt(m.arw_deg_rh, UNKNOWN_DIGITS, arw), _fmt(m.bi_deg_h, UNKNOWN_DIGITS, bi),
+         _fmt(m.dynamic_rms, UNKNOWN_DIGITS, rate), _fmt(m.bandwidth_hz, UNKNOWN_DIGITS)]
         for key, m in r.metrics.items()
     ]  # fmt: skip
+
+
+def level_note(m: OutputMetrics, column: int) -> str | None:
+    """Why a level cell (ARW or BI column) is "—": the output's ``note`` (the core's reason), or
+    None when the level was read."""
+    value = {ARW_COLUMN: m.arw_deg_rh, BI_COLUMN: m.bi_deg_h}.get(column, 0.0)
+    if value is not None:
+        return None
+    return m.note or "not read on this output's Allan curve"
 
 
 class ComparisonTable(QTableWidget):
@@ -74,8 +91,9 @@ class ComparisonTable(QTableWidget):
         self.units = "deg/s"
         self._result: FusionResult | None = None
         self.setToolTip(
-            "ARW level: σ(τ)√τ at τ ≥ max(1 s, 1/bandwidth); BI level: the curve's minimum / 0.664\n"
-            "(an upper bound where the curve still falls). See docs/fusion.md."
+            "ARW level: σ(τ)√τ at the shortest τ ≥ max(1 s, 1/bandwidth) where the output's curve is\n"
+            'white; BI level: the curve\'s minimum / 0.664 at a real minimum. "—": not read there (the\n'
+            "cell's tooltip says why). See docs/fusion.md."
         )
 
     def set_units(self, units: str) -> None:
@@ -99,6 +117,9 @@ class ComparisonTable(QTableWidget):
             }
             for col, text in enumerate(cells):
                 item = table_item(text, warnings.get(col))
+                note = level_note(m, col)
+                if note is not None:
+                    item.setToolTip(f"No level: {note}")
                 item.setTextAlignment((Qt.AlignLeft if col == 0 else Qt.AlignRight) | Qt.AlignVCenter)
                 self.setItem(row, col, item)
 

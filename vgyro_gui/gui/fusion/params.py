@@ -47,6 +47,8 @@ SAMPLE_PRESETS: dict[str, int | None] = {
 ARMA_MODES = {"Fixed order": "fixed", "Automatic, by AIC": "aic", "Automatic, by BIC": "bic"}
 ARMA_METHODS = {"Two-stage least squares (paper)": "ls", "Maximum likelihood (statsmodels)": "mle"}
 DETREND_CHOICES = {"Cubic (paper)": 3, "None": None, "Mean only": 0, "Linear": 1, "Quadratic": 2}
+SEGMENT_CHOICES = {"Every sample": "all", "Static stretches only": "static"}
+BOUND_CHOICES = {"Use the 2σ bound": "use", "Leave the term out": "leave out"}
 
 
 def _index_of(combo: QComboBox, value: object) -> int:
@@ -111,6 +113,8 @@ class FusionParamsPanel(QWidget):
             "quantization_in_r": (self.quantization.isChecked, self.quantization.setChecked),
             "dynamic": (self.dynamic.isChecked, self.dynamic.setChecked),
             "bandwidth_hz": (self.bandwidth.value, self.bandwidth.set_value),
+            "segment": _combo_binding(self.segment),
+            "bounds": _combo_binding(self.bounds),
         }
         assert tuple(bindings) == SETTINGS, "every fusion setting has one binding"
         return bindings
@@ -180,6 +184,13 @@ class FusionParamsPanel(QWidget):
         )
         self.quantization.toggled.connect(self._user_changed)
         form.addRow("R", self.quantization)
+        self.bounds = self._combo(BOUND_CHOICES)
+        self.bounds.setToolTip(
+            "A rate random walk K the Allan curve does not show (only its 2σ upper bound, shown\n"
+            '"≤ … (2σ bound)" in the terms): use the bound (the core\'s choice: the filters then let the\n'
+            "bias wander as fast as the bound allows), or leave the term out (K = 0 for that gyro)"
+        )
+        form.addRow("K bounds", self.bounds)
         for widget in (self.omega_default, self.omega_edit):
             (widget.toggled if widget is self.omega_default else widget.editingFinished).connect(
                 self._user_changed
@@ -210,6 +221,13 @@ class FusionParamsPanel(QWidget):
         form.addRow("Samples", self.samples_preset)
         form.addRow("", self.samples_custom)
         form.addRow("", self.samples_note)
+        self.segment = self._combo(SEGMENT_CHOICES)
+        self.segment.setToolTip(
+            "Static stretches only: the motion found in the recording is left out, each static stretch\n"
+            "with its own mean removed, the stretches joined as gaps (vgyro fuse --segment static).\n"
+            "A noise model fitted through turns is wrong."
+        )
+        form.addRow("Segment", self.segment)
         self.warmup = QSpinBox()
         self.warmup.setRange(0, 80)
         self.warmup.setValue(10)

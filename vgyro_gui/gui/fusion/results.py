@@ -1,12 +1,18 @@
-"""The Fusion tab's results: the headline ratio VG1/VG2, the 1-sigma table and the ARMA model.
+"""The Fusion tab's results: the headline ratio VG1/VG2, the 1-sigma table and the ARMA model (of
+one fusion: with an array board, of the board axis chosen), and a board's axes side by side
+(:mod:`~vgyro_gui.gui.fusion.board_table`).
 
-It shows what a :class:`~vgyro_gui.core.fusion.pipeline.FusionResult` holds, formatted by :func:`fmt` (which
-the tests and the report use too, so what is shown is exactly what the core computed, to the digits
-shown). Rates show in the display unit of :meth:`FusionResults.set_units` (the result stays in deg/s;
+It shows what a :class:`~vgyro_gui.core.fusion.pipeline.FusionResult` holds: each 1-sigma to two
+significant digits of its own standard error (:func:`std_text`, :mod:`~vgyro_gui.gui.fusion.digits`),
+the other numbers by :func:`fmt` (which the tests and the report use too, so what is shown is exactly
+what the core computed, to the digits shown); the ratio in words ("1.43× lower", "1 % lower").
+Rates show in the display unit of :meth:`FusionResults.set_units` (the result stays in deg/s;
 the report's texts are in deg/s, the functions' default).
 """
 
 from __future__ import annotations
+
+import math
 
 from PySide6.QtCore import Qt
 from PySide6.QtGui import QFont
@@ -25,8 +31,10 @@ from PySide6.QtWidgets import (
 from vgyro_gui.core.display_units import rate_scale
 from vgyro_gui.core.fusion.diagnosis import why_text
 from vgyro_gui.core.fusion.pipeline import FusionResult
+from vgyro_gui.gui.fusion.board_table import BoardTable
 from vgyro_gui.gui.fusion.cell_warnings import doubt_warning, lag_warning, table_item
 from vgyro_gui.gui.fusion.comparison_table import ComparisonTable
+from vgyro_gui.gui.fusion.digits import UNKNOWN_DIGITS, ratio_words, with_uncertainty
 from vgyro_gui.gui.widgets.table_copy import install_copy
 
 #: the paper's ratios VG1/VG2 on 6,000, 60,000 and 90,000 samples (Section 5)
@@ -53,6 +61,23 @@ def result_rows(r: FusionResult) -> list[tuple[str, float, float | None]]:
     labels = [*r.names, "plain mean", "VG1 (conventional)", "VG2 (ARMA)"]
     stds = [*r.single_std, r.mean_std, r.vg1_std, r.vg2_std]
     return list(zip(labels, stds, rms))
+
+
+def std_errors(r: FusionResult) -> list[float]:
+    """The relative standard error of each :func:`result_rows` row's 1-sigma: the unfiltered rows
+    (each gyro, the plain mean) rest on every sample after the warm-up (the plain mean's
+    ``std_rel_error``), VG1 and VG2 on their bandwidth's independent samples; NaN when not known."""
+
+    def error(key: str) -> float:
+        m = r.metrics.get(key)
+        return math.nan if m is None else m.std_rel_error
+
+    return [error("mean")] * (len(r.names) + 1) + [error("vg1"), error("vg2")]
+
+
+def std_text(std: float, rel_error: float, scale: float = 1.0) -> str:
+    """A 1-sigma as the tables show it: to two significant digits of its standard error."""
+    return with_uncertainty(std * scale, rel_error)
 
 
 def arma_text(r: FusionResult, units: str = "deg/s") -> str:
@@ -139,7 +164,8 @@ class FusionResults(QWidget):
         self.table.horizontalHeader().setSectionResizeMode(QHeaderView.ResizeToContents)
         self.table.horizontalHeader().setStretchLastSection(True)
         self.comparison = ComparisonTable()
-        for table in (self.table, self.comparison):
+        self.board = BoardTable()
+        for table in (self.table, self.comparison, self.board):
             install_copy(table)
         # two pages, so that each table gets the whole height: squeezed one above the other, the VG
         # rows of the 1-sigma table fell behind a scroll bar and the comparison's numbers were elided
@@ -147,6 +173,9 @@ class FusionResults(QWidget):
         self.tables.addTab(self.table, "1σ per output")
         self.tables.addTab(self.comparison, "At equal bandwidth")
         self.tables.setTabToolTip(1, "Every method at the run's bandwidth (see docs/fusion.md)")
+        self.tables.addTab(self.board, "Board axes")
+        self.tables.setTabToolTip(2, "An array board fused per board axis: x, y and z side by side")
+        self.tables.setTabVisible(2, False)
         layout = QHBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
         layout.addWidget(text_area, 5)
@@ -160,6 +189,7 @@ class FusionResults(QWidget):
         self.ratio_note.setText(NO_RUN)
         self.table.setRowCount(0)
         self.comparison.setRowCount(0)
+        self.show_board(())
         self.arma_label.setText("")
         self.why_label.setText("")
 
@@ -172,13 +202,13 @@ class FusionResults(QWidget):
         self.units = units
         self.table.setHorizontalHeaderLabels([c.replace(" (", "\n(") for c in columns(units)])
         self.comparison.set_units(units)
+        self.board.set_units(units)
         if self._result is not None:
             self.show_result(self._result)
 
     def show_result(self, r: FusionResult) -> None:
         """Fill the headline, the table and the ARMA parameters from a finished run."""
         self._result, units, scale = r, self.units, rate_scale(self.units)
-        better = "lower" if r.ratio >= 1 else "higher"
         self.ratio_label.setText(f"VG1 / VG2 = {fmt(r.ratio, 4)}")
         self.ratio_label.setStyleSheet(f"color: {'#1d6b2f' if r.ratio > 1.05 else '#8a5a00'};")
         paper = PAPER_RATIOS.get(r.samples)
@@ -187,25 +217,30 @@ class FusionResults(QWidget):
             if paper
             else "the paper reports 1.43, 1.42 and 1.52 on 6,000, 60,000 and 90,000 samples"
         )
+        errors = std_errors(r)
         doubt = max(
             (m.std_rel_error for key, m in r.metrics.items() if key in ("vg1", "vg2") and m.doubtful),
             default=None,
         )
         self.ratio_note.setText(
-            f"VG2's 1σ is {fmt(r.ratio, 3)}× {better} than VG1's"
-            f" ({fmt(r.vg2_std * scale, 4)} vs {fmt(r.vg1_std * scale, 4)} {units}); {reference}."
+            f"VG2's 1σ is {ratio_words(r.ratio)} than VG1's"
+            f" ({std_text(r.vg2_std, errors[-1], scale)} vs {std_text(r.vg1_std, errors[-2], scale)}"
+            f" {units}); {reference}."
             + (f" ⚠ Each 1σ is uncertain by up to ±{doubt:.0%} on this record (see Why)." if doubt else "")
         )
         rows = result_rows(r)
         self.table.setRowCount(len(rows))
-        for row, (label, std, rms) in enumerate(rows):
+        for row, ((label, std, rms), error) in enumerate(zip(rows, errors)):
             vg = label.startswith("VG")
             doubt = doubt_warning(r.metrics.get(label[:3].lower())) if vg else None
             cells = (
                 (label, None),
-                (fmt(std * scale), doubt),
+                (std_text(std, error, scale), doubt),
                 (f"{std / r.mean_std:.3g}" if r.mean_std > 0 else "—", None),
-                (fmt(None if rms is None else rms * scale), lag_warning(r, rms, units) if vg else None),
+                (
+                    fmt(None if rms is None else rms * scale, UNKNOWN_DIGITS),
+                    lag_warning(r, rms, units) if vg else None,
+                ),
             )
             for col, (text, warning) in enumerate(cells):
                 item = table_item(text, warning)
@@ -218,6 +253,14 @@ class FusionResults(QWidget):
         self.arma_label.setText(arma_text(r, units))
         self.why_label.setText(why_text(r, units))
         self.comparison.show_result(r)
+
+    def show_board(self, axes) -> None:
+        """Show an array board's axes (``AxisFusion`` each) side by side, that page in front; none:
+        the page is hidden."""
+        self.board.show_axes(axes)
+        self.tables.setTabVisible(2, bool(axes))
+        if axes:
+            self.tables.setCurrentIndex(2)
 
     def shown_table(self) -> list[list[str]]:
         """The table's text, row by row, as the user reads it."""

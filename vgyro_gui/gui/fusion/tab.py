@@ -26,6 +26,7 @@ import numpy as np
 from PySide6.QtCore import QObject, Qt, Signal, Slot
 from PySide6.QtWidgets import (
     QCheckBox,
+    QComboBox,
     QFileDialog,
     QHBoxLayout,
     QLabel,
@@ -37,12 +38,15 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
+from vgyro_gui.core.array.axis_map import AXES
+from vgyro_gui.core.array.fusion import AxisFusion, ChannelNoise, fuse_board
 from vgyro_gui.core.display_units import check_display_unit
 from vgyro_gui.core.fusion.pipeline import FusionResult, PartialFusion, fusion_correlation
 from vgyro_gui.core.fusion.recording_input import FusionInput, fuse_input, fusion_input
 from vgyro_gui.core.recording import Recording
 from vgyro_gui.errors import DataError
 from vgyro_gui.gui.analysis_service import AnalysisService
+from vgyro_gui.gui.fusion.board_channels import board_of, ticked_imus
 from vgyro_gui.gui.fusion.channels import FusionChannels
 from vgyro_gui.gui.fusion.live import LiveFusion
 from vgyro_gui.gui.fusion.params import FusionParamsPanel
@@ -50,12 +54,16 @@ from vgyro_gui.gui.fusion.plots import FusionPlots
 from vgyro_gui.gui.fusion.report import FORMATS, export_run
 from vgyro_gui.gui.fusion.results import FusionResults, setup_text
 from vgyro_gui.gui.fusion.units import remember_units, units_combo
+from vgyro_gui.gui.widgets.channel_picker import board_groups
 from vgyro_gui.gui.workers import TaskRunner
+from vgyro_gui.io.array_description import read_array_description
 from vgyro_gui.workspace.model import Workspace
 from vgyro_gui.workspace.terms import TermSet
 
 PANEL_WIDTH = 380
 EXPORT_FILTER = "HTML report (*.html);;JSON (*.json);;CSV table (*.csv)"
+BOARD_FILTER = "Array description (*.toml *.json);;All files (*)"
+NO_BOARD = "No board: the gyros are fused as they are."
 
 
 class _PartialRelay(QObject):
@@ -89,6 +97,10 @@ class FusionTab(QWidget):
         # the last computed correlation: ((input, samples, detrend order) it is of, rho)
         self._computed_rho: tuple[tuple, np.ndarray | None] = ((None, 0, None), None)
         self._run_number = 0
+        self._segment = self.state.settings.segment  # the segment the input was cut with
+        #: the board fused (its IMUs ticked) when the recording is of the state's board, and its axes
+        self.board = None
+        self.board_axes: tuple[AxisFusion, ...] = ()
         self._run_when_ready = False
         self._runner = TaskRunner(self)
         self._runner.progress.connect(self._on_progress)
@@ -104,6 +116,7 @@ class FusionTab(QWidget):
         self.params = FusionParamsPanel(self.state)
         self.params.invalid.connect(lambda message: self._show_status(f"Not used: {message}"))
         self.state.settings_changed.connect(lambda _settings: self._on_params_changed())
+        self.state.board_changed.connect(lambda _board: self._reopen())
         self.state.terms_changed.connect(lambda _terms: self._on_params_changed(refresh=False))
         self.state.correlation_changed.connect(lambda _rho: self._on_params_changed(refresh=False))
         self.params.recompute_correlation.connect(self._refresh_correlation)
@@ -150,9 +163,7 @@ class FusionTab(QWidget):
         buttons.addWidget(self.run_button, 1)
         buttons.addWidget(self.cancel_button)
         self.channels = FusionChannels()
-        self.channels.selection_changed.connect(
-            lambda _: self.recording is not None and self._open(self.recording)
-        )
+        self.channels.selection_changed.connect(lambda _: self.recording is not None and self._reopen())
         buttons.addWidget(self.channels)
         controls.addLayout(buttons)
         # here, not in the plot tabs' corner: there they took the width the page tabs need (the
@@ -164,6 +175,24 @@ class FusionTab(QWidget):
         more.addWidget(self.units)
         more.addWidget(self.export_button)
         controls.addLayout(more)
+        self.board_label = QLabel(NO_BOARD)
+        self.board_label.setWordWrap(True)
+        self.board_button = QPushButton("Board…")
+        self.board_button.setToolTip(
+            "Open an array description ([[imus]]: a frame description or a TOML/JSON file): the IMUs'\n"
+            "gyros are mapped into the first IMU's frame and fused once per board axis"
+        )
+        self.board_button.clicked.connect(self.choose_board)
+        self.axis_combo = QComboBox()
+        self.axis_combo.addItems([f"board {a}" for a in AXES])
+        self.axis_combo.setToolTip("Which board axis the plots and the 1σ tables show")
+        self.axis_combo.currentIndexChanged.connect(self._show_axis)
+        self.axis_combo.setEnabled(False)
+        board_row = QHBoxLayout()
+        board_row.addWidget(self.board_label, 1)
+        board_row.addWidget(self.axis_combo)
+        board_row.addWidget(self.board_button)
+        controls.addLayout(board_row)
         controls.addWidget(self.progress)
         controls.addWidget(self.status)
         scroll = QScrollArea()
@@ -214,12 +243,22 @@ class FusionTab(QWidget):
         self.plots.clear_results()
         self.results.clear()
         self.recording, self._input = None, None
+        self._show_board_axes(())
         self.params.set_recording_shape((), 0)
+        self._segment = self.state.settings.segment
         try:
-            given = self.channels.narrow(recording, fusion_input(recording))  # the gyros ticked
+            whole = fusion_input(recording, segment=self._segment)
+            given = self.channels.narrow(recording, whole)  # the gyros ticked
         except DataError as exc:
             self._show_status(f"Fusion: {exc}")
             return
+        self.board = board_of(self.state.board, whole.names)
+        if self.board is not None:  # every channel, grouped by IMU; the IMUs ticked are fused
+            groups, notes = board_groups(self.board, whole.names)
+            self.channels.set_groups(groups, notes)
+            self.board = ticked_imus(self.board, whole.names, self.channels.selected())
+            given = whole
+        self._show_board_label()
         self.recording, self._input = recording, given
         self.params.set_recording_shape(given.names, given.samples)
         self.plots.set_names(given.names)
@@ -233,6 +272,41 @@ class FusionTab(QWidget):
         self._show_status(f"Waiting for the noise terms of this recording (its Allan analysis){note}…")
         if not self._analyses.running_for(recording):
             self._analyses.request(recording, self.workspace.request)
+
+    def _reopen(self) -> None:
+        """Cut the workspace's recording again (another segment, board or choice of gyros)."""
+        if self.workspace.recording is not None:
+            self._open(self.workspace.recording)
+
+    def choose_board(self) -> None:
+        """Ask for an array description and fuse per board axis with it (Cancel: no board)."""
+        path, _ = QFileDialog.getOpenFileName(self, "Array description", "", BOARD_FILTER)
+        if path:
+            self.set_board_file(path)
+        elif self.state.board is not None:
+            self.state.set_board(None)
+
+    def set_board_file(self, path: str | Path) -> None:
+        """Read the array description ``path`` into the state (a bad one: ``error``, the board kept)."""
+        try:
+            board = read_array_description(path)
+        except DataError as exc:
+            self.error.emit(str(exc))
+            return
+        self.state.set_board(board)
+
+    def _show_board_label(self) -> None:
+        board, given = self.state.board, self.state.board
+        if given is None:
+            text = NO_BOARD
+        elif self.board is None:
+            text = f"Board {Path(given.source).name}: not this recording's channels (fused as they are)."
+        else:
+            text = (
+                f"Board {Path(given.source).name}: {len(self.board.imus)} of {len(board.imus)} IMUs"
+                " ticked, fused per board axis (IMU frame of the first)."
+            )
+        self.board_label.setText(text)
 
     def _on_terms(self, terms: TermSet | None) -> None:
         """The workspace's noise terms changed: use them if they are of this recording."""
@@ -356,6 +430,9 @@ class FusionTab(QWidget):
         computed = computed if of is given and (rows, order) == (samples, options.detrend_order) else None
         self._run_number += 1
         number, relay, generation = self._run_number, self._relay, self.workspace.generation
+        if self.board is not None:
+            self._run_board(part, options, ChannelNoise(part.names, terms, rho), generation)
+            return
 
         def job(progress):
             def show(partial: PartialFusion) -> None:
@@ -369,6 +446,34 @@ class FusionTab(QWidget):
         self._show_status(f"Running VG1 then VG2 on {samples:,} samples{more}…")
         self.results.show_running("Running…")
 
+    def _run_board(self, part: FusionInput, options, noise: ChannelNoise, generation: int) -> None:
+        """Fuse ``part`` per axis of the board (its IMUs ticked) in the worker: ``(generation, axes)``."""
+        board = self.board
+        if len(board.imus) < 2:
+            self.error.emit(
+                f"Tick the gyros of at least 2 IMUs of {Path(board.source).name} to fuse the board."
+            )
+            return
+        where = str(part.path) if part.path is not None else "the recording"
+        self._runner.submit(
+            lambda progress: (generation, fuse_board(part, board, options, noise, progress, where=where))
+        )
+        self._show_status(
+            f"Running VG1 then VG2 on each board axis of {len(board.imus)} IMUs, {part.samples:,} samples…"
+        )
+        self.results.show_running("Running the board's x, y and z…")
+
+    def _show_board_axes(self, axes: tuple[AxisFusion, ...]) -> None:
+        self.board_axes = tuple(axes)
+        self.results.show_board(self.board_axes)
+        self.axis_combo.setEnabled(bool(axes))
+
+    def _show_axis(self, index: int) -> None:
+        """Show the board axis ``index``'s fusion in the plots and the 1σ tables."""
+        if 0 <= index < len(self.board_axes):
+            self._show_run(self.board_axes[index].result)
+            self.results.tables.setCurrentIndex(2)
+
     @Slot(int, object)
     def _on_partial(self, number: int, partial: PartialFusion) -> None:
         if number == self._run_number and self._runner.running:
@@ -378,20 +483,29 @@ class FusionTab(QWidget):
     def _on_progress(self, fraction: float) -> None:
         self.progress.setValue(int(1000 * fraction))
 
-    def _on_finished(self, done: tuple[int, FusionResult]) -> None:
+    def _on_finished(self, done: tuple[int, FusionResult | tuple[AxisFusion, ...]]) -> None:
         generation, r = done
         if not self.workspace.is_current(generation):  # a run for a recording closed since
             return
-        self.workspace.set_fusion_result(r)
         self.progress.setValue(1000)
-        self.plots.show_result(r)
-        self.results.show_result(r)
-        self.params.set_omega_hint(r.omega_std)
-        self.params.bandwidth.show_result(r)
+        if isinstance(r, tuple):  # a board: every axis side by side, the chosen one in full
+            self._show_board_axes(r)
+            self._show_axis(self.axis_combo.currentIndex())
+            return
+        self._show_run(r)
         columns = self.channels.indices_of(r.names)  # live fusion fuses the stream's same gyros
         self.live.set_models(
             r.vg1_model, r.vg2_model, r.rate_hz, columns, columns and len(self.channels.names)
         )
+
+    def _show_run(self, r: FusionResult) -> None:
+        """Show one fusion (the recording's, or a board axis's) and make it the workspace's result."""
+        self.workspace.set_fusion_result(r)
+        self.plots.set_names(r.names)
+        self.plots.show_result(r)
+        self.results.show_result(r)
+        self.params.set_omega_hint(r.omega_std)
+        self.params.bandwidth.show_result(r)
         self._show_done(r)
         self.fusion_finished.emit(self.last_run)
 
@@ -405,6 +519,9 @@ class FusionTab(QWidget):
         self._show_status("Cancelled. The plots show what was filtered before the cancel.")
 
     def _on_params_changed(self, refresh: bool = True) -> None:
+        if self.state.settings.segment != self._segment:
+            self._reopen()  # other samples: cut again, correlation and run with them
+            return
         if refresh and self.state.correlation is None:
             self._refresh_correlation()  # the samples or the detrend may have changed
         if self.last_run is not None and not self._runner.running:

@@ -27,7 +27,7 @@ from PySide6.QtWidgets import (
 
 from vgyro_gui.core.fusion.terms import GyroTermsUsed
 from vgyro_gui.errors import DataError
-from vgyro_gui.workspace.fusion_state import TERM_FIELDS, FusionState, parse_term
+from vgyro_gui.workspace.fusion_state import BOUND, LEFT_OUT, TERM_FIELDS, FusionState, parse_term
 
 #: headers of the terms table's columns, by GyroTermsUsed field (the state's :data:`TERM_FIELDS`)
 TERM_HEADERS = {"N_deg_rh": "N  deg/√h", "K_deg_h15": "K  deg/h^1.5", "Q_deg": "Q  deg"}
@@ -36,6 +36,12 @@ TERMS_UNITS_TIP = (
     "The filters' input, in the customary IEEE Std 952 units (N deg/√h, K deg/h^1.5, Q deg)\n"
     "whatever the tab's Units choice (that one only changes the results shown)"
 )
+#: what a bound cell's tooltip adds (the "K bounds" choice of the panel decides)
+BOUND_TIPS = {
+    BOUND: "\nnot identified: the Allan curve gives only this 2σ upper bound, used as the value\n"
+    '(K bounds: "Leave the term out" uses 0 instead; type a number to use your own)',
+    LEFT_OUT: "\nnot identified, and its 2σ bound left out (K bounds): 0 is used",
+}
 RHO_COMPUTED = "computed from the detrended drift (as in the paper's Table 2)"
 RHO_EDITED = "edited by you (Recompute restores the data's values)"
 
@@ -45,8 +51,22 @@ def shown(value: float | None) -> str:
     return "—" if value is None else f"{value:.5g}"
 
 
-def _number_item(value: float | None, editable: bool = True) -> QTableWidgetItem:
-    item = QTableWidgetItem(shown(value))
+def term_text(t: GyroTermsUsed, field: str) -> str:
+    """A terms cell's text: the value to 3 significant digits (a fitted term is known to about ±10 % at
+    best); a 2-sigma bound as a bound, "≤ 691 (2σ bound)", never as a value; a bound left out as
+    "0 (≤ 691 left out)"."""
+    source = t.sources.get(TERM_FIELDS[field], "")
+    value = getattr(t, field)
+    if source == BOUND:
+        return f"≤ {value:.3g} (2σ bound)"
+    if source == LEFT_OUT:
+        given = "K" if field == "K_deg_h15" else TERM_FIELDS[field]
+        return f"0 ({given} bound left out)"
+    return "—" if value is None else f"{value:.3g}"
+
+
+def _number_item(value: float | None, editable: bool = True, text: str | None = None) -> QTableWidgetItem:
+    item = QTableWidgetItem(shown(value) if text is None else text)
     item.setTextAlignment(Qt.AlignRight | Qt.AlignVCenter)
     if not editable:
         item.setFlags(item.flags() & ~Qt.ItemIsEditable)
@@ -153,8 +173,8 @@ class TermsBox(_TableBox):
     def _write(self, row: int, column: int, text: str) -> None:
         field = list(TERM_FIELDS)[column]
         terms = self.state.terms[row]
-        if text.strip() == shown(getattr(terms, field)):
-            return  # the value shown, to its digits: the full-precision one stays
+        if text.strip() == term_text(terms, field):
+            return  # the value shown, to its digits (or the bound as shown): the full-precision one stays
         self.state.edit_term(row, field, parse_term(text, terms.name, TERM_FIELDS[field]))
 
     def _show_state(self) -> None:
@@ -164,10 +184,10 @@ class TermsBox(_TableBox):
         for t in terms:
             row = []
             for field, key in TERM_FIELDS.items():
-                item = _number_item(getattr(t, field))
+                item = _number_item(getattr(t, field), text=term_text(t, field))
                 source = t.sources.get(key, "")
-                item.setToolTip(f"{t.name} {key}: {source}")
-                if source == "upper bound":
+                item.setToolTip(f"{t.name} {key}: {source}" + BOUND_TIPS.get(source, ""))
+                if source in BOUND_TIPS:
                     item.setForeground(Qt.darkYellow)
                 if source == "edited":
                     font = item.font()
