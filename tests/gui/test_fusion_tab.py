@@ -10,7 +10,7 @@ from fusion_helpers import RUN_TIMEOUT_MS, fused_tab, sample_recording
 
 from vgyro_gui.core.analysis import analyze_recording
 from vgyro_gui.core.fusion.pipeline import FusionOptions, fuse
-from vgyro_gui.gui.fusion.results import fmt
+from vgyro_gui.gui.fusion.results import fmt, std_errors, std_text
 from vgyro_gui.gui.fusion.tab import FusionTab
 from vgyro_gui.workspace.terms import term_set_from
 
@@ -20,6 +20,11 @@ def tab(qtbot):
     tab = fused_tab(qtbot)
     yield tab
     tab.shutdown()
+
+
+def _significant(text: str) -> int:
+    """The significant digits of a cell's number ("0.00067 ⚠": 2)."""
+    return len(text.removesuffix(" ⚠").replace(".", "").lstrip("0"))
 
 
 def test_table_shows_the_numbers_fuse_gives_for_the_same_inputs(tab):
@@ -32,9 +37,12 @@ def test_table_shows_the_numbers_fuse_gives_for_the_same_inputs(tab):
     expected = fuse(rec.gyros, rec.rate_hz, rec.names, FusionOptions(), terms=expected_terms)
     got = tab.last_run
     stds = [*expected.single_std, expected.mean_std, expected.vg1_std, expected.vg2_std]
-    # what the user reads is exactly the core's numbers to the digits shown
+    # what the user reads is exactly the core's numbers to the digits shown: two of each 1σ's own
+    # standard error (that of the unfiltered rows smaller than the VGs', so more digits there)
     table = tab.results.shown_table()
-    assert [row[1].removesuffix(" ⚠") for row in table] == [fmt(s) for s in stds]
+    errors = std_errors(expected)
+    assert [row[1].removesuffix(" ⚠") for row in table] == [std_text(s, e) for s, e in zip(stds, errors)]
+    assert errors[0] < errors[-1] and _significant(table[0][1]) > _significant(table[-1][1]) == 2
     # a VG's 1σ on too few independent samples for its bandwidth is flagged, with why in its tooltip
     doubtful = [expected.metrics[key].doubtful for key in ("vg1", "vg2")]
     assert [row[1].endswith(" ⚠") for row in table[-2:]] == doubtful and any(doubtful)
@@ -112,7 +120,7 @@ def test_the_terms_table_writes_numbers_into_the_state_and_refuses_text_that_is_
         k for k, v in state.terms[1].sources.items() if v == "edited"
     }
     cell.setText("abc")
-    assert state.terms[1].N_deg_rh == full and cell.text() == f"{full:.5g}"  # refused, shown again
+    assert state.terms[1].N_deg_rh == full and cell.text() == f"{full:.3g}"  # refused, shown again
     assert "Not used: gyro2 N: 'abc' must be a number > 0" in tab.status.text()
     cell.setText("0.25")
     assert state.terms[1].N_deg_rh == 0.25 and state.terms[1].sources["N"] == "edited" and cell.font().bold()

@@ -10,7 +10,8 @@ import pytest
 from fusion_helpers import RUN_TIMEOUT_MS, fused_tab
 from PySide6.QtCore import QSettings
 
-from vgyro_gui.gui.fusion.results import fmt
+from vgyro_gui.gui.fusion.digits import with_uncertainty
+from vgyro_gui.gui.fusion.results import std_errors, std_text
 from vgyro_gui.gui.fusion.tab import FusionTab
 from vgyro_gui.gui.fusion.tables import TERMS_UNITS_TIP
 from vgyro_gui.gui.fusion.units import UNITS_KEY
@@ -71,13 +72,14 @@ def test_rad_s_rescales_every_table_and_plot_and_deg_s_comes_back_exactly(qtbot,
     after = _shown(tab)
     assert tab.last_run is r  # no new run: the same result, shown in another unit
     # tables: each rate cell is the deg/s value x pi/180 (to the digits shown), headers name rad/s
-    for old, new in zip(before["table"], after["table"]):
-        assert float(number(new[1])) == pytest.approx(float(number(old[1])) * RAD, rel=1e-4)
+    # (each 1σ to two significant digits of its own standard error, whatever the unit)
+    for old, new, error in zip(before["table"], after["table"], std_errors(r)):
+        assert float(number(new[1])) == pytest.approx(float(number(old[1])) * RAD, rel=error / 2)
         assert new[2] == old[2]  # 1σ / mean's has no unit
-    assert number(after["table"][-1][1]) == fmt(r.vg2_std * RAD)
+    assert number(after["table"][-1][1]) == std_text(r.vg2_std, std_errors(r)[-1], RAD)
     assert after["headers"][1] == "1σ\n(rad/s)" and after["headers"][3] == "turntable RMS\n(rad/s)"
     for row, m in zip(after["comparison"], r.metrics.values()):
-        assert float(number(row[1])) == pytest.approx(m.std * RAD, rel=1e-4)
+        assert number(row[1]) == with_uncertainty(m.std * RAD, m.std_rel_error)
         assert row[1].endswith(" ⚠") == m.doubtful  # a 1σ on too few independent samples is flagged
         # deg/√h -> rad/s^0.5, deg/h -> rad/s; a level not read (its curve not white, no real minimum:
         # on 60 s of the paper's gyros, most) shows as a dash
@@ -86,7 +88,9 @@ def test_rad_s_rescales_every_table_and_plot_and_deg_s_comes_back_exactly(qtbot,
     si = ["1σ (rad/s)", "ARW (rad/s^0.5)", "BI level (rad/s)", "turntable RMS (rad/s)"]
     assert after["headers"][5:9] == si
     ratio_note, arma, status = after["texts"]
-    assert f"{fmt(r.vg2_std * RAD, 4)} vs {fmt(r.vg1_std * RAD, 4)} rad/s" in ratio_note
+    errors = std_errors(r)
+    vg2, vg1 = std_text(r.vg2_std, errors[-1], RAD), std_text(r.vg1_std, errors[-2], RAD)
+    assert f"{vg2} vs {vg1} rad/s" in ratio_note
     assert f"σ² = {r.arma.sigma2 * RAD**2:.5g} (rad/s)²" in arma
     assert f"ω step σ' = {r.omega_std * RAD:.4g} rad/s" in status
     # plots: every curve's y data x pi/180, every rate axis names rad/s
@@ -113,7 +117,7 @@ def test_the_next_run_shows_in_the_chosen_unit(qtbot, tab):
     with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS):
         tab.run()
     r = tab.last_run
-    assert number(tab.results.shown_table()[-2][1]) == fmt(r.vg1_std * 3600)
+    assert number(tab.results.shown_table()[-2][1]) == std_text(r.vg1_std, std_errors(r)[-2], 3600)
     np.testing.assert_array_equal(tab.plots.compare_curves[1].yData, r.vg2 * 3600)
     assert tab.plots.compare.getAxis("left").labelText == "rate (deg/h)"
     with pytest.raises(ValueError, match="unknown display unit"):

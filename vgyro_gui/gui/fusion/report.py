@@ -19,10 +19,13 @@ from vgyro_gui.core.fusion.pipeline import FusionResult
 from vgyro_gui.errors import DataError
 from vgyro_gui.gui.fusion.comparison_table import COLUMNS as COMPARISON_COLUMNS
 from vgyro_gui.gui.fusion.comparison_table import comparison_rows
-from vgyro_gui.gui.fusion.results import arma_text, fmt, result_rows, setup_text
+from vgyro_gui.gui.fusion.digits import UNKNOWN_DIGITS
+from vgyro_gui.gui.fusion.results import arma_text, fmt, result_rows, setup_text, std_errors, std_text
+from vgyro_gui.gui.fusion.tables import term_text
 from vgyro_gui.gui.widgets.allan_plot import export_ready
 from vgyro_gui.io.files import check_output, write_atomically
 from vgyro_gui.io.results import fusion_to_json
+from vgyro_gui.workspace.fusion_state import TERM_FIELDS
 
 #: width of the exported figures, pixels
 FIGURE_WIDTH = 1100
@@ -76,11 +79,13 @@ def report_html(r: FusionResult, figures: Sequence[tuple[str, bytes]], source: s
     """The HTML report: headline, table, ARMA model, parameters and the figures (PNG data URIs)."""
     esc = html.escape
     body_rows = "".join(
-        f"<tr><td>{esc(label)}</td><td>{fmt(std)}</td><td>{std / r.mean_std:.3g}</td><td>{fmt(rms)}</td></tr>"
-        for label, std, rms in result_rows(r)
+        f"<tr><td>{esc(label)}</td><td>{std_text(std, error)}</td><td>{std / r.mean_std:.3g}</td>"
+        f"<td>{fmt(rms, UNKNOWN_DIGITS)}</td></tr>"
+        for (label, std, rms), error in zip(result_rows(r), std_errors(r))
     )
     terms = "".join(
-        f"<tr><td>{esc(t.name)}</td><td>{fmt(t.N_deg_rh)}</td><td>{fmt(t.K_deg_h15)}</td><td>{fmt(t.Q_deg)}</td>"
+        f"<tr><td>{esc(t.name)}</td>"
+        + "".join(f"<td>{esc(term_text(t, field))}</td>" for field in TERM_FIELDS)
         f"<td>{esc(', '.join(f'{k}: {v}' for k, v in t.sources.items()))}</td></tr>"
         for t in r.terms
     )

@@ -296,14 +296,14 @@ class FusionTab(QWidget):
         self.state.set_board(board)
 
     def _show_board_label(self) -> None:
-        board, given = self.state.board, self.state.board
-        if given is None:
+        board = self.state.board
+        if board is None:
             text = NO_BOARD
         elif self.board is None:
-            text = f"Board {Path(given.source).name}: not this recording's channels (fused as they are)."
+            text = f"Board {Path(board.source).name}: not this recording's channels (fused as they are)."
         else:
             text = (
-                f"Board {Path(given.source).name}: {len(self.board.imus)} of {len(board.imus)} IMUs"
+                f"Board {Path(board.source).name}: {len(self.board.imus)} of {len(board.imus)} IMUs"
                 " ticked, fused per board axis (IMU frame of the first)."
             )
         self.board_label.setText(text)
