@@ -86,7 +86,7 @@ def report_html(r: FusionResult, figures: Sequence[tuple[str, bytes]], source: s
     terms = "".join(
         f"<tr><td>{esc(t.name)}</td>"
         + "".join(f"<td>{esc(term_text(t, field))}</td>" for field in TERM_FIELDS)
-        f"<td>{esc(', '.join(f'{k}: {v}' for k, v in t.sources.items()))}</td></tr>"
+        + f"<td>{esc(', '.join(f'{k}: {v}' for k, v in t.sources.items()))}</td></tr>"
         for t in r.terms
     )
     rho = "".join("<tr>" + "".join(f"<td>{v:.5g}</td>" for v in row) + "</tr>" for row in r.correlation)
