@@ -17,6 +17,7 @@ import numpy as np
 from vgyro_gui.core.array.board import AxisChannels, Board
 from vgyro_gui.core.fusion.bandwidth import LowPass
 from vgyro_gui.core.fusion.recording_input import FusionInput, fuse_input
+from vgyro_gui.core.fusion.terms import GyroTermsUsed
 from vgyro_gui.core.noise.terms import NoiseTerms
 from vgyro_gui.core.progress import ProgressCallback, scaled
 from vgyro_gui.errors import DataError
@@ -24,8 +25,9 @@ from vgyro_gui.errors import DataError
 
 @dataclass(frozen=True, eq=False)
 class ChannelNoise:
-    """A saved analysis's noise model per recording channel: ``names``, their ``terms`` and the
-    ``correlation`` (n, n) between them (None when the analysis has none)."""
+    """A saved analysis's noise model per recording channel: ``names``, their ``terms``
+    (``NoiseTerms``, or ``GyroTermsUsed`` already resolved) and the ``correlation`` (n, n) between
+    them (None when the analysis has none)."""
 
     names: tuple[str, ...]
     terms: tuple[NoiseTerms, ...]
@@ -73,7 +75,12 @@ def axis_noise(channels: AxisChannels, noise: ChannelNoise, source: str = "--par
         if signed[0] not in index:
             raise DataError(f"{source}: no noise terms for {signed[0]!r} (it has {', '.join(noise.names)})")
         picked.append((index[signed[0]], signed[1]))
-    terms = tuple(noise.terms[k] for k, _ in picked)
+    # terms already resolved (GyroTermsUsed, as the Fusion tab edits them) take the axis's labels:
+    # the fusion names each gyro's outputs after its terms
+    terms = tuple(
+        replace(noise.terms[k], name=label) if isinstance(noise.terms[k], GyroTermsUsed) else noise.terms[k]
+        for (k, _), label in zip(picked, channels.labels)
+    )
     if noise.correlation is None:
         return terms, None
     rows = [k for k, _ in picked]

@@ -78,6 +78,8 @@ class FusionTab(QWidget):
     error = Signal(str)
     #: a run finished (its FusionResult), for whoever wants the numbers (tests, the main window)
     fusion_finished = Signal(object)
+    #: an array board was fused: its AxisFusion per board axis (x, y, z)
+    board_finished = Signal(object)
     #: the current run's outputs so far (a PartialFusion) were drawn
     partial_shown = Signal(object)
 
@@ -471,6 +473,7 @@ class FusionTab(QWidget):
     def _show_axis(self, index: int) -> None:
         """Show the board axis ``index``'s fusion in the plots and the 1σ tables."""
         if 0 <= index < len(self.board_axes):
+            self.plots.set_names(self.board_axes[index].result.names)  # the IMUs' signed gyros
             self._show_run(self.board_axes[index].result)
             self.results.tables.setCurrentIndex(2)
 
@@ -491,23 +494,23 @@ class FusionTab(QWidget):
         if isinstance(r, tuple):  # a board: every axis side by side, the chosen one in full
             self._show_board_axes(r)
             self._show_axis(self.axis_combo.currentIndex())
+            self.board_finished.emit(self.board_axes)
             return
         self._show_run(r)
         columns = self.channels.indices_of(r.names)  # live fusion fuses the stream's same gyros
         self.live.set_models(
             r.vg1_model, r.vg2_model, r.rate_hz, columns, columns and len(self.channels.names)
         )
+        self.fusion_finished.emit(self.last_run)
 
     def _show_run(self, r: FusionResult) -> None:
         """Show one fusion (the recording's, or a board axis's) and make it the workspace's result."""
         self.workspace.set_fusion_result(r)
-        self.plots.set_names(r.names)
         self.plots.show_result(r)
         self.results.show_result(r)
         self.params.set_omega_hint(r.omega_std)
         self.params.bandwidth.show_result(r)
         self._show_done(r)
-        self.fusion_finished.emit(self.last_run)
 
     def _on_failed(self, message: str) -> None:
         self.progress.setValue(0)
