@@ -37,15 +37,23 @@ def board_recording(seed: int = 29) -> Recording:
     return Recording(None, np.arange(SAMPLES) / RATE_HZ, data, NAMES, RATE_HZ)
 
 
-def published_terms(rec: Recording, k_bound: bool = False) -> TermSet:
-    """The paper's levels for every channel as the Allan tab publishes them; ``k_bound``: K only as
-    its 2-sigma upper bound (not identified)."""
-    k = Coefficient(None, None, 150.0, "deg/h^1.5") if k_bound else Coefficient(100.0, 0.0, None, "deg/h^1.5")
-    terms = NoiseTerms(
-        quantization=Coefficient(0.001, 0.0, None, "deg"),
-        angle_random_walk=Coefficient(0.315, 0.0, None, "deg/h^0.5"),
-        bias_instability=Coefficient(7.8, 0.0, None, "deg/h"),
-        rate_random_walk=k,
-        rate_ramp=Coefficient(None, None, None, "deg/h^2"),
-    )
-    return TermSet(rec.names, (terms,) * rec.n_gyros, "file", RecordingRef.of(rec))
+def published_terms(rec: Recording, k_bound: tuple[int, ...] = ()) -> TermSet:
+    """The paper's levels for every channel as the Allan tab publishes them; the gyros ``k_bound``
+    have K only as its 2-sigma upper bound (150 deg/h^1.5, not identified)."""
+
+    def terms(i: int) -> NoiseTerms:
+        bound = i in k_bound
+        k = (
+            Coefficient(None, None, 150.0, "deg/h^1.5")
+            if bound
+            else Coefficient(100.0, 0.0, None, "deg/h^1.5")
+        )
+        return NoiseTerms(
+            quantization=Coefficient(0.001, 0.0, None, "deg"),
+            angle_random_walk=Coefficient(0.315, 0.0, None, "deg/h^0.5"),
+            bias_instability=Coefficient(7.8, 0.0, None, "deg/h"),
+            rate_random_walk=k,
+            rate_ramp=Coefficient(None, None, None, "deg/h^2"),
+        )
+
+    return TermSet(rec.names, tuple(terms(i) for i in range(rec.n_gyros)), "file", RecordingRef.of(rec))

@@ -20,6 +20,7 @@ results; the run itself stays in deg/s.
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -64,6 +65,21 @@ PANEL_WIDTH = 380
 EXPORT_FILTER = "HTML report (*.html);;JSON (*.json);;CSV table (*.csv)"
 BOARD_FILTER = "Array description (*.toml *.json);;All files (*)"
 NO_BOARD = "No board: the gyros are fused as they are."
+
+
+@contextmanager
+def _left_out_explained(zero_k: list[str]):
+    """A Kalman gain that does not settle because of gyros whose K is 0 (``zero_k``: a bound left
+    out, or none known) is the user's choice, not a bug: said as a ``DataError`` with what to do."""
+    try:
+        yield
+    except ValueError as exc:
+        if not zero_k or "does not converge" not in str(exc):
+            raise
+        raise DataError(
+            f"{exc}: K is 0 for {', '.join(zero_k)} (left out), so their bias has no random walk and"
+            " the filters do not settle; use the 2σ bound (K bounds) or type a K"
+        ) from exc
 
 
 class _PartialRelay(QObject):
@@ -428,6 +444,13 @@ class FusionTab(QWidget):
         samples, clipped = self.params.samples_to_use()
         part = FusionInput(given.data[:samples], given.t[:samples], given.names, given.rate_hz, given.path)
         options, terms, rho = settings.options(), self.state.terms, self.params.rho_box.edited()
+        still = [t.name for t in terms if t.K_deg_h15 == 0]
+        if still and options.omega_std is None and options.bandwidth_hz is None:
+            self.error.emit(
+                f"K is 0 for {', '.join(still)} (left out or not available): the default ω step"
+                " K_min √T would be 0 and the filters would not move; set a bandwidth or an ω step σ'."
+            )
+            return
         (of, rows, order), computed = self._computed_rho
         computed = computed if of is given and (rows, order) == (samples, options.detrend_order) else None
         self._run_number += 1
@@ -441,7 +464,8 @@ class FusionTab(QWidget):
                 relay.partial.emit(number, partial)
 
             known = {"correlation": rho, "computed_correlation": computed}
-            return generation, fuse_input(part, options, terms, progress, on_partial=show, **known)
+            with _left_out_explained(still):
+                return generation, fuse_input(part, options, terms, progress, on_partial=show, **known)
 
         self._runner.submit(job)
         more = f" (asked {settings.samples:,}; the recording has {given.samples:,})" if clipped else ""
@@ -457,9 +481,13 @@ class FusionTab(QWidget):
             )
             return
         where = str(part.path) if part.path is not None else "the recording"
-        self._runner.submit(
-            lambda progress: (generation, fuse_board(part, board, options, noise, progress, where=where))
-        )
+        still = [t.name for t in noise.terms if t.K_deg_h15 == 0]
+
+        def job(progress):
+            with _left_out_explained(still):
+                return generation, fuse_board(part, board, options, noise, progress, where=where)
+
+        self._runner.submit(job)
         self._show_status(
             f"Running VG1 then VG2 on each board axis of {len(board.imus)} IMUs, {part.samples:,} samples…"
         )
