@@ -119,3 +119,13 @@ def test_a_recording_without_the_boards_channels_is_fused_as_it_is(qtbot, tab):
         tab.set_recording(rec)
     assert tab.board is None and "not this recording's channels" in tab.board_label.text()
     assert tab.last_run.names == rec.names and not tab.results.tables.isTabVisible(2)
+
+
+def test_vgyro_gui_refuses_a_bad_array_description_before_the_window_opens(tmp_path, capsys, monkeypatch):
+    from vgyro_gui.cli import main
+
+    monkeypatch.setenv("QT_QPA_PLATFORM", "offscreen")
+    bad = write_description(tmp_path, maps=("x,y,z", "x,x,z"))  # not a rotation
+    assert main(["gui", "--array", str(bad), "--quit-after", "0"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: ") and "imus[1].map" in err and "\n" not in err

@@ -1,4 +1,7 @@
-"""``vgyro gui [FILE] [--port PATH | --demo] [--tab ...] [--screenshot PNG] [--quit-after S]``."""
+"""``vgyro gui [FILE] [--port PATH | --demo] [--tab ...] [--array DESC] [--screenshot PNG] [--quit-after S]``.
+
+``--array DESC`` (an array board's ``[[imus]]``) is read before the window opens (a bad one is the
+usual ``error:`` line); the Fusion tab then fuses a recording of that board per board axis."""
 
 from __future__ import annotations
 
@@ -42,6 +45,11 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
         help="connect to the built-in simulated array and analyse the bundled sample recording",
     )
     p.add_argument("--tab", choices=TABS, default=None, help="tab to show first")
+    p.add_argument(
+        "--array",
+        metavar="DESC",
+        help="an array board's [[imus]] (a frame description or a TOML/JSON file): fuse per board axis",
+    )
     p.add_argument("--screenshot", metavar="PNG", help="save the main window to PNG before quitting")
     p.add_argument(
         "--quit-after",
@@ -65,6 +73,10 @@ def _check_display() -> None:
 
 def run(args: argparse.Namespace) -> int:
     _check_display()
+    if args.array is not None:
+        from vgyro_gui.io.array_description import read_array_description
+
+        args.board = read_array_description(args.array)
     from vgyro_gui.gui.app import run_app  # Qt is imported only here
 
     return run_app(args)

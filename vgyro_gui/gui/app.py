@@ -41,6 +41,8 @@ def run_app(args: argparse.Namespace) -> int:
     if args.screenshot:
         window.resize(*screenshot_size(window))
     window.show()
+    if getattr(args, "board", None) is not None:  # vgyro gui --array: read and checked already
+        window.workspace.fusion.set_board(args.board)
     window.apply_startup(file=args.file, port=args.port, demo=args.demo, tab=args.tab, topic=args.topic)
     if args.quit_after is not None:
 

@@ -87,7 +87,7 @@ class BoardTable(QTableWidget):
         """Fill one column per ``AxisFusion`` (none: empty)."""
         self._axes = tuple(axes)
         self.setColumnCount(len(self._axes))
-        self.setHorizontalHeaderLabels([f"board {a.axis} ({self.units})" for a in self._axes])
+        self.setHorizontalHeaderLabels([f"{a.axis} ({self.units})" for a in self._axes])
         for col, axis in enumerate(self._axes):
             for row, text in enumerate(axis_column(axis, self.units)):
                 item = QTableWidgetItem(text)

@@ -206,6 +206,7 @@ class FusionTab(QWidget):
         self.axis_combo.setToolTip("Which board axis the plots and the 1σ tables show")
         self.axis_combo.currentIndexChanged.connect(self._show_axis)
         self.axis_combo.setEnabled(False)
+        self.axis_combo.setVisible(False)  # with a board only
         board_row = QHBoxLayout()
         board_row.addWidget(self.board_label, 1)
         board_row.addWidget(self.axis_combo)
@@ -325,6 +326,7 @@ class FusionTab(QWidget):
                 " ticked, fused per board axis (IMU frame of the first)."
             )
         self.board_label.setText(text)
+        self.axis_combo.setVisible(self.board is not None)
 
     def _on_terms(self, terms: TermSet | None) -> None:
         """The workspace's noise terms changed: use them if they are of this recording."""
