@@ -82,6 +82,10 @@ def test_the_board_is_fused_per_axis_with_the_cores_numbers_side_by_side(qtbot, 
     assert tab.last_run is axes[2].result
     assert [row[0] for row in tab.results.shown_table()][:4] == list(axes[2].result.names)
     assert "4 of 4 IMUs" in tab.board_label.text()
+    # the tab's picker offers the board's gyros grouped by IMU
+    assert tab.channels.list.item(4).text() == "IMU 2  (map -y,-x,-z)" and tab.channels.names == list(
+        rec.names
+    )
 
 
 def test_unticking_a_gyro_leaves_its_imu_out(qtbot, tab):
