@@ -96,6 +96,11 @@ def test_unticking_a_gyro_leaves_its_imu_out(qtbot, tab):
         picker.set_selected([i for i in range(12) if i != rec.names.index("g3_y")])
     assert [len(a.result.names) for a in blocker.args[0]] == [3, 3, 3]
     assert "g3_z" not in blocker.args[0][2].result.names and "3 of 4 IMUs" in tab.board_label.text()
+    # no board: the gyros as they are, ticks kept, the picker's list plain again
+    with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS) as single:
+        tab.state.set_board(None)
+    assert len(single.args[0].names) == 11 and not tab.channels.grouped and tab.board_axes == ()
+    assert tab.board_label.text().startswith("No board") and not tab.axis_combo.isVisible()
 
 
 def test_cancel_stops_a_board_run_and_a_new_recording_drops_one(qtbot, tab):

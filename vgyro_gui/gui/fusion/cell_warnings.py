@@ -31,7 +31,7 @@ def lag_warning(r: FusionResult, rms: float | None, units: str = "deg/s") -> str
         return None
     best, scale = min(d.single_rms), rate_scale(units)
     return (
-        f"⚠ {rms * scale:.3g} {units} under motion, {rms / best:.0f}× the best single gyro's"
+        f"⚠ {rms * scale:.3g} {units} under motion, {rms / best:.2g}× the best single gyro's"
         f" {best * scale:.3g}: the filter\n"
         "lags behind the turntable (its small ω step buys a low static 1σ with lag).\n"
         "Raise the bandwidth (or the ω step σ') to follow motion, at the cost of static 1σ."

@@ -288,6 +288,8 @@ class FusionTab(QWidget):
             self.channels.set_groups(groups, notes)
             self.board = ticked_imus(self.board, whole.names, self.channels.selected())
             given = whole
+        elif self.channels.grouped:  # the board is gone: the plain list, the ticks kept
+            self.channels.set_names(whole.names, self.channels.selected())
         self._show_board_label()
         self.recording, self._input = recording, given
         self.params.set_recording_shape(given.names, given.samples)

@@ -137,6 +137,11 @@ class ChannelPicker(QToolButton):
         self._update_text()
 
     @property
+    def grouped(self) -> bool:
+        """Whether the channels are shown under headings (:meth:`set_groups`)."""
+        return self.list.count() != len(self._items)
+
+    @property
     def names(self) -> list[str]:
         """The channels offered."""
         return list(self._names)
