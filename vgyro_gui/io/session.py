@@ -17,7 +17,8 @@ document, version :data:`SESSION_VERSION`::
      "fusion": {"terms": [{"name", "N_deg_rh", "K_deg_h15", "Q_deg", "sources"}], "correlation": n x n | null,
                 "omega_std", "arma_selection", "arma_p", "arma_q", "arma_method", "samples",
                 "warmup_percent", "detrend_order", "quantization_in_r", "dynamic",
-                "bandwidth_hz": HZ | null},   # optional (sessions before it: the omega step rules)
+                "bandwidth_hz": HZ | null,   # optional (sessions before it: the omega step rules)
+                "segment": "all" | "static", "bounds": "use" | "leave out"},   # optional: defaults
      "results": {...}}
 
 ``vgyro_session`` is the document's version. Version 2 (the workspace's per-tab states serialised:
