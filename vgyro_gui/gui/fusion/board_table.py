@@ -22,7 +22,7 @@ from vgyro_gui.gui.fusion.digits import UNKNOWN_DIGITS, ratio_words, with_uncert
 
 #: the rows, top to bottom
 ROWS = (
-    "IMUs fused",
+    "IMUs",
     "VG1 1σ",
     "VG2 1σ",
     "VG2 vs VG1",
@@ -49,7 +49,7 @@ def axis_column(axis, units: str = "deg/s") -> list[str]:
     mean_lp = r.metrics.get("mean_lowpass")
     lowpass_error = _error(r, "mean_lowpass")  # the same bandwidth and samples as each IMU's low-pass
     return [
-        f"{len(r.names)}: {', '.join(r.names)}",
+        str(len(r.names)),
         with_uncertainty(r.vg1_std * scale, _error(r, "vg1")),
         with_uncertainty(r.vg2_std * scale, _error(r, "vg2")),
         ratio_words(r.ratio),
@@ -68,7 +68,9 @@ class BoardTable(QTableWidget):
         super().__init__(len(ROWS), 0)
         self.setVerticalHeaderLabels(list(ROWS))
         self.setEditTriggers(QTableWidget.NoEditTriggers)
-        self.horizontalHeader().setSectionResizeMode(QHeaderView.Stretch)
+        # columns as wide as their numbers (a scroll bar on a narrow pane), never elided
+        self.horizontalHeader().setSectionResizeMode(QHeaderView.ResizeToContents)
+        self.setTextElideMode(Qt.ElideNone)
         self.verticalHeader().setDefaultSectionSize(22)
         self.units = "deg/s"
         self._axes: tuple = ()
@@ -92,8 +94,8 @@ class BoardTable(QTableWidget):
             for row, text in enumerate(axis_column(axis, self.units)):
                 item = QTableWidgetItem(text)
                 item.setTextAlignment(Qt.AlignRight | Qt.AlignVCenter)
-                if row == 0:
-                    item.setToolTip(text)
+                if row == 0:  # the gyros each IMU gives this axis (signed: upside down)
+                    item.setToolTip(", ".join(axis.result.names))
                 self.setItem(row, col, item)
 
     def shown_rows(self) -> list[list[str]]:
