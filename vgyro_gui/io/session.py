@@ -17,7 +17,8 @@ document, version :data:`SESSION_VERSION`::
      "fusion": {"terms": [{"name", "N_deg_rh", "K_deg_h15", "Q_deg", "sources"}], "correlation": n x n | null,
                 "omega_std", "arma_selection", "arma_p", "arma_q", "arma_method", "samples",
                 "warmup_percent", "detrend_order", "quantization_in_r", "dynamic",
-                "bandwidth_hz": HZ | null},   # optional (sessions before it: the omega step rules)
+                "bandwidth_hz": HZ | null,   # optional (sessions before it: the omega step rules)
+                "segment": "all" | "static", "bounds": "use" | "leave out"},   # optional: defaults
      "results": {...}}
 
 ``vgyro_session`` is the document's version. Version 2 (the workspace's per-tab states serialised:
@@ -234,7 +235,12 @@ _FUSION = _fields(
         "quantization_in_r": _value("bool"),
         "dynamic": _value("bool"),
     },
-    optional={"bandwidth_hz": _ranged("number", 0.0, MAX_BANDWIDTH_HZ, nullable=True, low_open=True)},
+    optional={
+        "bandwidth_hz": _ranged("number", 0.0, MAX_BANDWIDTH_HZ, nullable=True, low_open=True),
+        # since the motion issue (#27) and the bounds on screen (#33): older sessions get the defaults
+        "segment": _one_of(("all", "static")),
+        "bounds": _one_of(("use", "leave out")),
+    },
 )
 
 
