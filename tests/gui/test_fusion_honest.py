@@ -49,8 +49,9 @@ def test_digits_follow_the_uncertainty_and_ratios_are_said_in_words():
     assert with_uncertainty(0.15355, 0.0056) == "0.15355" and with_uncertainty(12345.0, 0.22) == "12300"
     assert with_uncertainty(3.14159, float("nan")) == "3.14" and with_uncertainty(None, 0.1) == "—"
     assert ratio_words(1.4311) == "1.43× lower" and ratio_words(0.5) == "2× higher"
-    assert ratio_words(1.012) == "1 % lower" and ratio_words(1.004) == "0.4 % lower"
-    assert ratio_words(0.97) == "3 % higher" and ratio_words(1.0) == "the same"
+    # the change of the second number: 1/1.012 is 1.2 % lower, 1/0.97 is 3.1 % higher
+    assert ratio_words(1.012) == "1.2 % lower" and ratio_words(1.004) == "0.4 % lower"
+    assert ratio_words(0.97) == "3.1 % higher" and ratio_words(1.0) == "equal"
 
 
 def test_a_bound_shows_as_a_bound_and_may_be_left_out(qtbot, tab):
@@ -103,7 +104,9 @@ def test_a_level_not_read_shows_a_dash_with_the_cores_reason(qtbot, tab):
                 assert item.text() != "—" and not item.toolTip().startswith("No level")
     assert missing  # 60 s of the paper's gyros: most curves have no white stretch or real minimum
     note = tab.results.ratio_note.text()
-    assert f"VG2's 1σ is {ratio_words(r.ratio)} than VG1's" in note and "1× " not in note
+    words = ratio_words(r.ratio)
+    said = "VG2's 1σ equals VG1's" if words == "equal" else f"VG2's 1σ is {words} than VG1's"
+    assert said in note and "1× " not in note
 
 
 def _with_motion(seed: int = 27) -> Recording:

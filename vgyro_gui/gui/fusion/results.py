@@ -222,8 +222,9 @@ class FusionResults(QWidget):
             (m.std_rel_error for key, m in r.metrics.items() if key in ("vg1", "vg2") and m.doubtful),
             default=None,
         )
+        words = ratio_words(r.ratio)
         self.ratio_note.setText(
-            f"VG2's 1σ is {ratio_words(r.ratio)} than VG1's"
+            ("VG2's 1σ equals VG1's" if words == "equal" else f"VG2's 1σ is {words} than VG1's")
             f" ({std_text(r.vg2_std, errors[-1], scale)} vs {std_text(r.vg1_std, errors[-2], scale)}"
             f" {units}); {reference}."
             + (f" ⚠ Each 1σ is uncertain by up to ±{doubt:.0%} on this record (see Why)." if doubt else "")
