@@ -225,7 +225,7 @@ class FusionResults(QWidget):
         words = ratio_words(r.ratio)
         self.ratio_note.setText(
             ("VG2's 1σ equals VG1's" if words == "equal" else f"VG2's 1σ is {words} than VG1's")
-            f" ({std_text(r.vg2_std, errors[-1], scale)} vs {std_text(r.vg1_std, errors[-2], scale)}"
+            + f" ({std_text(r.vg2_std, errors[-1], scale)} vs {std_text(r.vg1_std, errors[-2], scale)}"
             f" {units}); {reference}."
             + (f" ⚠ Each 1σ is uncertain by up to ±{doubt:.0%} on this record (see Why)." if doubt else "")
         )
