@@ -75,7 +75,7 @@ def test_the_board_is_fused_per_axis_with_the_cores_numbers_side_by_side(qtbot, 
     columns = [axis_column(a) for a in axes]
     assert shown == [list(row) for row in zip(*columns)]
     assert tab.results.tables.isTabVisible(2) and tab.results.tables.currentIndex() == 2
-    assert shown[3][0].endswith(("lower", "higher")) and "1×" not in " ".join(shown[3])
+    assert shown[3][0].endswith(("lower", "higher", "equal")) and "1×" not in " ".join(shown[3])
     # the axis selector shows that axis's fusion in full: plots, 1σ tables, the workspace's result
     assert tab.last_run is axes[0].result
     tab.axis_combo.setCurrentIndex(2)

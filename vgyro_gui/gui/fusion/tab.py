@@ -84,7 +84,7 @@ def _left_out_explained(zero_k: list[str]):
     out, or none known) is the user's choice, not a bug: said as a ``DataError`` with what to do."""
     try:
         yield
-    except ValueError as exc:
+    except (ValueError, DataError) as exc:  # core.failures says a ValueError as a DataError
         if not zero_k or "does not converge" not in str(exc):
             raise
         raise DataError(
