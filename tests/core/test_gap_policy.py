@@ -22,12 +22,14 @@ def _recording(data: np.ndarray, keep: np.ndarray) -> Recording:
 
 
 def test_on_grid_puts_every_sample_back_in_its_slot():
-    data = np.arange(20.0).reshape(10, 2)
-    keep = np.ones(10, dtype=bool)
+    # 100 rows (a gap is a step beyond the clock's own spread, read from the steps: 2 gaps in 6 steps
+    # would be a clock of its own, io.gaps.gap_threshold)
+    data = np.arange(200.0).reshape(100, 2)
+    keep = np.ones(100, dtype=bool)
     keep[[3, 6, 7]] = False
     rec = _recording(data, keep)
     t, grid, present = rec.on_grid()
-    assert np.array_equal(present, keep) and np.allclose(t, np.arange(10) / RATE)
+    assert np.array_equal(present, keep) and np.allclose(t, np.arange(100) / RATE)
     assert np.array_equal(grid[keep], data[keep]) and np.isnan(grid[~keep]).all()
     assert rec.missing == 3
 
@@ -78,9 +80,11 @@ def test_spikes_are_reported_and_harmless_with_despike():
 
 
 def test_three_percent_of_rows_lost_keeps_n_and_b():
-    """1 h at 100 Hz; 3 % of the rows removed: 0.2 % as single rows, the rest as 1 s bursts."""
+    """1 h at 100 Hz; 3 % of the rows removed: 0.2 % as single rows, the rest as 1 s bursts. B = 6
+    deg/h: its floor reached well inside the hour (at B = 2 the record holds too little of the floor
+    for B to count as identified, core.noise.resolved: a bound, with or without the gaps)."""
     samples = 360_000
-    data = simulate_array([GyroNoise(N=0.356, B=2.0)] * 2, samples, RATE, seed=11)
+    data = simulate_array([GyroNoise(N=0.356, B=6.0)] * 2, samples, RATE, seed=11)
     rng = np.random.default_rng(12)
     keep = np.ones(samples, dtype=bool)
     for start in rng.choice(samples - 100, int(0.028 * samples / 100), replace=False):

@@ -19,13 +19,15 @@ from collections.abc import Callable
 import numpy as np
 
 from vgyro_gui.core.kalman.filter import LinearGaussianModel
-from vgyro_gui.core.kalman.response import filter_bandwidth_hz
+from vgyro_gui.core.kalman.response import ZeroDCGain, filter_bandwidth_hz
 from vgyro_gui.errors import DataError
 
 #: the omega steps (deg/s per sample) the root find brackets the bandwidth in
 OMEGA_STD_RANGE = (1e-12, 1e3)
 #: relative tolerance of the root find on the bandwidth
 BANDWIDTH_RTOL = 1e-6
+#: ln(bandwidth / asked) of a filter with no gain at DC: as far below any bandwidth as a float allows
+NO_BANDWIDTH = -700.0
 
 
 def check_bandwidth(hz: float, rate_hz: float) -> float:
@@ -66,7 +68,10 @@ def omega_std_for_bandwidth(
     hz = check_bandwidth(hz, rate_hz)
 
     def log_excess(log_std: float) -> float:
-        return math.log(filter_bandwidth_hz(build(math.exp(log_std)), rate_hz) / hz)
+        try:
+            return math.log(filter_bandwidth_hz(build(math.exp(log_std)), rate_hz) / hz)
+        except ZeroDCGain:  # at this omega step the filter passes nothing of the rate: no bandwidth
+            return NO_BANDWIDTH
 
     grid = np.linspace(math.log(OMEGA_STD_RANGE[0]), math.log(OMEGA_STD_RANGE[1]), 16)
     values = [log_excess(grid[0])]

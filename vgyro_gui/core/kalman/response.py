@@ -28,6 +28,10 @@ GRID_POINTS = 400
 HALF_POWER = 1.0 / np.sqrt(2.0)
 
 
+class ZeroDCGain(ValueError):
+    """A response with no gain at DC: the filter passes nothing of a constant rate (no bandwidth)."""
+
+
 def converged_gain(model: LinearGaussianModel, engine: FilterEngine | None = None) -> np.ndarray:
     """The Kalman gain (n, m) the filter of ``model`` converges to from its ``P0``
     (:meth:`~vgyro_gui.core.kalman.fast.FilterEngine.converged_gain`).
@@ -76,7 +80,7 @@ def bandwidth_hz(response, rate_hz: float) -> float:
     nyquist = rate_hz / 2
     dc = abs(response(np.array([0.0]))[0])
     if dc == 0:
-        raise ValueError("the gain at DC is zero: no bandwidth relative to it")
+        raise ZeroDCGain("the gain at DC is zero: no bandwidth relative to it")
     grid = np.geomspace(nyquist * 1e-12, nyquist, GRID_POINTS)
     ratio = np.abs(response(grid)) / dc - HALF_POWER
     below = np.flatnonzero(ratio < 0)
