@@ -54,6 +54,11 @@ def axis_input(given: FusionInput, channels: AxisChannels) -> FusionInput:
     return replace(given, data=channels.rates(given.data), names=channels.labels)
 
 
+def _labelled(terms, label: str):
+    """``terms`` under the board axis's ``label`` when they are resolved ones (``GyroTermsUsed``)."""
+    return replace(terms, name=label) if isinstance(terms, GyroTermsUsed) else terms
+
+
 def axis_noise(
     channels: AxisChannels, noise: ChannelNoise, source: str = "--params"
 ) -> tuple[tuple, np.ndarray | None]:
@@ -79,10 +84,7 @@ def axis_noise(
         picked.append((index[signed[0]], signed[1]))
     # terms already resolved (GyroTermsUsed, as the Fusion tab edits them) take the axis's labels:
     # the fusion names each gyro's outputs after its terms
-    terms = tuple(
-        replace(noise.terms[k], name=label) if isinstance(noise.terms[k], GyroTermsUsed) else noise.terms[k]
-        for (k, _), label in zip(picked, channels.labels)
-    )
+    terms = tuple(_labelled(noise.terms[k], label) for (k, _), label in zip(picked, channels.labels))
     if noise.correlation is None:
         return terms, None
     rows = [k for k, _ in picked]
