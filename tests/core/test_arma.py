@@ -25,18 +25,27 @@ def test_ls_recovers_the_papers_arma21():
 
 
 def _lstsq_two_stage(x: np.ndarray, p: int, q: int, h: int = 20) -> np.ndarray:
-    """The textbook two-stage regression with explicit lag matrices and QR least squares."""
-    x = x - x.mean()
-    n = x.size
+    """The textbook two-stage regression with explicit lag matrices and QR least squares, over the
+    stretches of ``x`` between NaN (those of at least 4 (h + p + q) samples), their rows stacked."""
+    finite = np.isfinite(x)
+    edges = np.flatnonzero(np.diff(np.r_[0, finite.astype(np.int8), 0]))
+    stretches = [x[a:b] for a, b in zip(edges[::2], edges[1::2]) if b - a >= 4 * (h + p + q)]
+    mean = np.concatenate(stretches).mean()
+    stretches = [s - mean for s in stretches]
 
     def lags(series, first, count):
-        return np.column_stack([series[first - j : n - j] for j in range(1, count + 1)])
+        return np.column_stack([series[first - j : series.size - j] for j in range(1, count + 1)])
 
-    eps = np.zeros(n)
-    eps[h:] = x[h:] - lags(x, h, h) @ np.linalg.lstsq(lags(x, h, h), x[h:], rcond=None)[0]
+    long_ar = np.linalg.lstsq(np.vstack([lags(s, h, h) for s in stretches]),
+                              np.concatenate([s[h:] for s in stretches]), rcond=None)[0]  # fmt: skip
     start = h + max(p, q)
-    regressors = np.hstack([lags(x, start, p)] + ([lags(eps, start, q)] if q else []))
-    return np.linalg.lstsq(regressors, x[start:], rcond=None)[0]
+    rows, targets = [], []
+    for s in stretches:
+        eps = np.zeros(s.size)
+        eps[h:] = s[h:] - lags(s, h, h) @ long_ar
+        rows.append(np.hstack([lags(s, start, p)] + ([lags(eps, start, q)] if q else [])))
+        targets.append(s[start:])
+    return np.linalg.lstsq(np.vstack(rows), np.concatenate(targets), rcond=None)[0]
 
 
 @pytest.mark.parametrize("order", [(2, 1), (1, 2), (3, 0)])
@@ -45,6 +54,28 @@ def test_ls_normal_equations_equal_the_qr_least_squares(order):
     x = PAPER.simulate(6000, seed=11)
     fit = fit_ls(x, *order)
     np.testing.assert_allclose(np.r_[fit.ar, fit.ma], _lstsq_two_stage(x, *order), rtol=1e-8, atol=1e-10)
+
+
+def test_ls_over_many_gaps_equals_the_qr_least_squares_of_the_stretches():
+    """Stretches of 40 to 3,000 samples (the shortest left out, the others in groups of several
+    lengths, fitted all at once) give the estimates of the textbook regression stacking every
+    stretch's rows, and the variance of the exact residuals of every stretch."""
+    rng = np.random.default_rng(12)
+    x = PAPER.simulate(60_000, seed=12)
+    gapped = x.copy()
+    cut = np.cumsum(rng.integers(40, 3000, size=60))
+    gapped[cut[cut < x.size - 2]] = np.nan
+    gapped[cut[cut < x.size - 2] + 1] = np.nan  # gaps of 1 and 2 rows
+    gapped[rng.choice(cut[cut < x.size - 2], 10) + 1] = np.nan
+    fit = fit_ls(gapped, 2, 1)
+    np.testing.assert_allclose(np.r_[fit.ar, fit.ma], _lstsq_two_stage(gapped, 2, 1), rtol=1e-8, atol=1e-10)
+    finite = np.isfinite(gapped)
+    edges = np.flatnonzero(np.diff(np.r_[0, finite.astype(np.int8), 0]))
+    kept = [gapped[a:b] for a, b in zip(edges[::2], edges[1::2]) if b - a >= 4 * (20 + 3)]
+    assert len(kept) < len(edges) // 2  # some stretches were too short
+    assert fit.mean == pytest.approx(np.concatenate(kept).mean(), rel=1e-12)
+    residuals = np.concatenate([fit.residuals(s)[20:] for s in kept])
+    assert fit.sigma2 == pytest.approx(np.mean(residuals**2), rel=1e-10)
 
 
 def test_ls_recovers_a_well_conditioned_model_tightly():
