@@ -53,8 +53,11 @@ _UNIT_ALIASES = {
     "radians": "rad",
 }
 _DATA_TYPE_ALIASES = {"delta_angle": "delta-angle", "delta angle": "delta-angle", "deltaangle": "delta-angle"}
-#: rows per block when fitting a polynomial, to bound memory on long records
-_BLOCK_ROWS = 1 << 16
+#: rows per block when fitting a polynomial, to bound memory on long records; small enough that the
+#: block products (basis^T basis, basis^T data) stay single-threaded in OpenBLAS: with 2^16 rows they
+#: went multi-threaded and stalled on a loaded 2-core machine (8 h x 3 at 100 Hz, order 3: 0.64 s of
+#: CPU and 1.7 s wall against 0.18 s and 0.38 s; the residuals agree to 2e-15 of the largest)
+_BLOCK_ROWS = 1 << 14
 
 
 def normalize_units(units: str) -> str:
