@@ -67,6 +67,22 @@ def test_outputs_are_nan_exactly_in_the_gap_rows_and_metrics_use_the_rest(clean)
         assert m.std == pytest.approx(whole.metrics[key].std, rel=0.1), key
 
 
+def test_the_detrend_fits_each_gyro_on_its_samples_at_their_own_times(clean):
+    """The data as fused: each gyro's cubic fitted over its samples present, at their own times (a
+    gap shifts nothing), the Legendre least squares of numpy on those samples, to rounding."""
+    gapped, rows, cells = _with_gaps(clean + 0.5 * np.linspace(-1, 1, len(clean))[:, None] ** 3)
+    fused = _fuse(gapped).fused
+    x = np.linspace(-1, 1, len(gapped))
+    for j in range(gapped.shape[1]):
+        present = np.isfinite(gapped[:, j])
+        fit = np.polynomial.legendre.Legendre.fit(x[present], gapped[present, j], 3, domain=[-1, 1])
+        expected = gapped[present, j] - fit(x[present])
+        np.testing.assert_allclose(
+            fused[present, j], expected, rtol=0, atol=1e-12 * np.ptp(gapped[present, j])
+        )
+        assert np.all(np.isnan(fused[~present, j]))
+
+
 def test_a_gap_only_predicts_and_a_missing_gyro_updates_with_the_others(clean):
     gapped, rows, cells = _with_gaps(clean)
     r = _fuse(gapped)

@@ -183,6 +183,15 @@ def _legendre_basis(start: int, stop: int, n: int, order: int) -> NDArray[np.flo
     return np.asarray(np.polynomial.legendre.legvander(x, order), dtype=np.float64)
 
 
+def _checked_order(order: int) -> int:
+    """``order`` as an int if it is a detrend order (0 to :data:`MAX_DETREND_ORDER`), else a DataError."""
+    if isinstance(order, bool) or not isinstance(order, (int, np.integer)):
+        raise DataError(f"detrend order must be an integer from 0 to {MAX_DETREND_ORDER}, not {order!r}")
+    if not 0 <= int(order) <= MAX_DETREND_ORDER:
+        raise DataError(f"detrend order must be from 0 to {MAX_DETREND_ORDER}, not {order}")
+    return int(order)
+
+
 def detrend(data: ArrayLike, order: int) -> NDArray[np.float64]:
     """Remove a least-squares polynomial of ``order`` along axis 0, column by column.
 
@@ -208,26 +217,62 @@ def detrend(data: ArrayLike, order: int) -> NDArray[np.float64]:
     DataError
         If ``order`` is outside 0..5 or there are not more samples than the order.
     """
-    if isinstance(order, bool) or not isinstance(order, (int, np.integer)):
-        raise DataError(f"detrend order must be an integer from 0 to {MAX_DETREND_ORDER}, not {order!r}")
-    order = int(order)
-    if not 0 <= order <= MAX_DETREND_ORDER:
-        raise DataError(f"detrend order must be from 0 to {MAX_DETREND_ORDER}, not {order}")
+    order = _checked_order(order)
     values = np.asarray(data, dtype=np.float64)
     n = values.shape[0]
     if n <= order:
         raise DataError(f"a detrend of order {order} needs at least {order + 1} samples, got {n}")
     if order == 0:
         return remove_mean(values)
+    return _residual(values, order)
+
+
+def detrend_present(data: ArrayLike, order: int) -> NDArray[np.float64]:
+    """:func:`detrend` of each column over its finite samples, at their own sample indices (so a gap
+    shifts nothing: the polynomial is that of the whole span); NaN stay NaN.
+
+    Raises
+    ------
+    DataError
+        As :func:`detrend`, or when a column has no more finite samples than the order.
+    """
+    values = np.asarray(data, dtype=np.float64)
+    present = np.isfinite(values)
+    if present.all():
+        return detrend(values, order)
+    order = _checked_order(order)
+    least = int(present.reshape(values.shape[0], -1).sum(axis=0).min())
+    if least <= order:
+        raise DataError(f"a detrend of order {order} needs at least {order + 1} samples, got {least}")
+    return _residual(values, order, present)
+
+
+def _residual(
+    values: NDArray[np.float64], order: int, present: np.ndarray | None = None
+) -> NDArray[np.float64]:
+    """``values`` (N, ...) minus each column's least-squares Legendre polynomial of ``order``, fitted
+    block by block (over the ``present`` samples only when given)."""
+    n = values.shape[0]
     columns = values.reshape(n, -1)
-    gram = np.zeros((order + 1, order + 1))
-    moment = np.zeros((order + 1, columns.shape[1]))
+    mask = None if present is None else present.reshape(n, -1)
+    size = order + 1
+    gram = np.zeros((size, size) if mask is None else (columns.shape[1], size, size))
+    moment = np.zeros((size, columns.shape[1]))
     for start in range(0, n, _BLOCK_ROWS):
         stop = min(n, start + _BLOCK_ROWS)
         basis = _legendre_basis(start, stop, n, order)
-        gram += basis.T @ basis
-        moment += basis.T @ columns[start:stop]
-    coefficients = np.linalg.solve(gram, moment)
+        if mask is None:
+            gram += basis.T @ basis
+            moment += basis.T @ columns[start:stop]
+        else:
+            here = mask[start:stop]
+            for j in range(columns.shape[1]):
+                gram[j] += basis[here[:, j]].T @ basis[here[:, j]]
+            moment += basis.T @ np.where(here, columns[start:stop], 0.0)
+    if mask is None:
+        coefficients = np.linalg.solve(gram, moment)
+    else:
+        coefficients = np.linalg.solve(gram, moment.T[:, :, None])[:, :, 0].T
     residual = np.empty_like(columns)
     for start in range(0, n, _BLOCK_ROWS):
         stop = min(n, start + _BLOCK_ROWS)

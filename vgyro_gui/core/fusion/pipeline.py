@@ -65,7 +65,7 @@ from vgyro_gui.core.kalman.filter import SEGMENT, LinearGaussianModel
 from vgyro_gui.core.kalman.response import filter_bandwidth_hz
 from vgyro_gui.core.kalman.smoother import rts_smooth
 from vgyro_gui.core.noise.terms import NoiseTerms
-from vgyro_gui.core.preprocess import detrend
+from vgyro_gui.core.preprocess import detrend_present
 from vgyro_gui.core.progress import ProgressCallback, report, scaled
 from vgyro_gui.errors import DataError
 
@@ -177,7 +177,7 @@ def fuse(
         data, rate_hz, names, options, terms, rho, holes, scaled(progress, 0.0, _STAGES[0])
     )
     report(progress, _STAGES[0])
-    fused = _detrended(data, options.detrend_order, holes.complete)
+    fused = _detrended(data, options.detrend_order)
     noise = _noise_model(fused, used, rho, options, rate_hz, names)
     warmup = int(options.warmup_fraction * samples)
     filter1, omega_source = _vg1_filter(noise, options, rate_hz)
@@ -524,7 +524,7 @@ def fusion_correlation(data: np.ndarray, detrend_order: int | None) -> np.ndarra
     data as fused (each gyro detrended at ``detrend_order`` over its samples present), on the rows
     every gyro has. The same operations as in :func:`fuse`, so the same numbers to the last bit."""
     data = np.asarray(data, dtype=float)
-    fused = _detrended(data, detrend_order, ~np.isnan(data).any(axis=1))
+    fused = _detrended(data, detrend_order)
     return correlation_matrix(fused, detrend_order=None)
 
 
@@ -537,22 +537,13 @@ def _same_detrend(options: FusionOptions, correlation_order: int | None) -> bool
     return order is not None and order == correlation_order and (noise is None or noise <= order)
 
 
-def _detrended(data: np.ndarray, order: int | None, complete: np.ndarray) -> np.ndarray:
+def _detrended(data: np.ndarray, order: int | None) -> np.ndarray:
     """The data to fuse: ``order``'s polynomial removed from each gyro, fitted on its samples present
-    (at their own times, so a gap shifts nothing); NaN stay NaN."""
+    (at their own times, so a gap shifts nothing: :func:`~vgyro_gui.core.preprocess.detrend_present`);
+    NaN stay NaN."""
     if order is None:
         return data.copy()
-    if complete.all():
-        return detrend(data, order)
-    out = np.full(data.shape, np.nan)
-    index = np.arange(data.shape[0], dtype=float)
-    scale = max(1.0, index[-1])
-    for j in range(data.shape[1]):
-        present = np.isfinite(data[:, j])
-        x = 2 * index[present] / scale - 1
-        fit = np.polynomial.legendre.Legendre.fit(x, data[present, j], order, domain=[-1, 1])
-        out[present, j] = data[present, j] - fit(x)
-    return out
+    return detrend_present(data, order)
 
 
 def _omega(
