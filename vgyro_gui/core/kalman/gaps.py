@@ -272,24 +272,39 @@ def _partial_gain(model: LinearGaussianModel, X: np.ndarray, present: np.ndarray
 
 
 def _images(maps: RiccatiMap, X0: np.ndarray) -> np.ndarray:
-    """X0 and its images (I + 1, n, n) under the first 1, 2, ..., I of the stacked maps.
-
-    The maps are composed in pairs (one batched composition), the pairs applied in turn from X0 (one
-    small apply each: the block's only long loop, half as long as one per item), then the first map of
-    each pair applied to the image before it (one batched apply)."""
-    count = maps.A.shape[0]
-    pairs = count // 2
-    images = np.empty((count + 1, *X0.shape))
+    """X0 and its images (I + 1, n, n) under the first 1, 2, ..., I of the stacked maps."""
+    images = np.empty((maps.A.shape[0] + 1, *X0.shape))
     images[0] = X0
-    if pairs:
-        even = RiccatiMap(maps.A[0 : 2 * pairs : 2], maps.G[0 : 2 * pairs : 2], maps.W[0 : 2 * pairs : 2])
-        odd = RiccatiMap(maps.A[1 : 2 * pairs : 2], maps.G[1 : 2 * pairs : 2], maps.W[1 : 2 * pairs : 2])
-        _chain(even.then(odd), images[0 : 2 * pairs + 1 : 2])
-        images[1 : 2 * pairs : 2] = even.apply(images[0 : 2 * pairs - 1 : 2])
+    _fill(maps, images)
+    return images
+
+
+#: maps chained one by one (a small apply each) at the bottom of :func:`_fill`'s halving
+CHAINED_MAPS = 8
+
+
+def _fill(maps: RiccatiMap, images: np.ndarray) -> None:
+    """``images[i + 1]`` = the i-th of the stacked ``maps`` applied to ``images[i]``, from ``images[0]``.
+
+    The maps are composed in pairs (one batched composition) and the pairs' images filled the same way,
+    halving until at most :data:`CHAINED_MAPS` are left, which are applied in turn; then the first map
+    of each pair is applied to the image before it (one batched apply per level). So a block's items
+    cost about log2(I) batched numpy calls instead of a Python loop over them (the pairs' maps span
+    up to the whole block, as the engine's own doubling maps do)."""
+    count = maps.A.shape[0]
+    if count <= CHAINED_MAPS:
+        _chain(maps, images)
+        return
+    pairs = count // 2
+    even = RiccatiMap(maps.A[0 : 2 * pairs : 2], maps.G[0 : 2 * pairs : 2], maps.W[0 : 2 * pairs : 2])
+    odd = RiccatiMap(maps.A[1 : 2 * pairs : 2], maps.G[1 : 2 * pairs : 2], maps.W[1 : 2 * pairs : 2])
+    paired = images[0 : 2 * pairs + 1 : 2]
+    _fill(even.then(odd), paired)
+    images[0 : 2 * pairs + 1 : 2] = paired
+    images[1 : 2 * pairs : 2] = even.apply(images[0 : 2 * pairs - 1 : 2])
     if count % 2:
         last = RiccatiMap(maps.A[-1], maps.G[-1], maps.W[-1])
         images[-1] = last.apply(images[-2])
-    return images
 
 
 def _chain(maps: RiccatiMap, images: np.ndarray) -> None:
