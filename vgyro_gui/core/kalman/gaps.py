@@ -14,8 +14,9 @@ exactly through every gap, by the Riccati maps of :mod:`~vgyro_gui.core.kalman.f
    items: the update map for a run, the prediction-only map (``G = 0``) for a gap of missing rows
    (so one gap map per length, the cache the doubling gives); events with NaN cells compose their
    rows' maps one by one.
-2. The predicted covariance at every item start: the items' maps composed in pairs and applied in
-   turn from the block's start (one small apply per pair), then the pairs' first maps (batched).
+2. The predicted covariance at every item start: the items' maps composed in pairs, the pairs in
+   pairs, and so on down to a few maps applied in turn from the block's start; then, level by level
+   back up, each pair's first map applied to the image before it (one batched apply per level).
 3. The gains inside the runs: the first :data:`HEAD` steps of each run by the per-step Riccati
    recursion (batched across the runs), the rest cut into pieces of :data:`PIECE` steps, whose starts come
    from the run's start by the doubling maps (batched by bit); the gains of every piece are
