@@ -141,7 +141,7 @@ class GapEngine:
         items = _Items.of(present)
         X0 = engine.predicted(P_start)
         starts = _images(self._item_maps(items, present), X0)  # (I + 1, n, n): item starts, end
-        gains = np.zeros((Z.shape[0], model.n_states, model.n_obs))
+        gains = np.zeros((self._padded_rows(Z.shape[0]), model.n_states, model.n_obs))
         riccati = self._run_gains(items, starts[:-1], gains)
         X_last = self._event_gains(items, starts[:-1], present, gains)
         z = np.where(present, Z, 0.0)
@@ -220,20 +220,23 @@ class GapEngine:
         return X
 
     def _states(self, gains: np.ndarray, z: np.ndarray, x_start: np.ndarray) -> np.ndarray:
-        """States (N, n) of the recursion with per-row gains (N, n, m) and samples z (N, m, 0 where
-        not measured), in the engine's chunked layout."""
+        """States (N, n) of the recursion with per-row gains (P, n, m: the block's N rows, then zero up
+        to the engine's chunked length P, :meth:`_padded_rows`) and samples z (N, m, 0 where not
+        measured), in the engine's chunked layout."""
         engine = self.engine
         steps = z.shape[0]
         log2_length, chunks = engine._chunking(steps)
         length = 1 << log2_length
-        padded = chunks * length
-        K = np.zeros((padded, *gains.shape[1:]))
-        K[:steps] = gains
-        zz = np.zeros((padded, z.shape[1]))
+        zz = np.zeros((chunks * length, z.shape[1]))
         zz[:steps] = z
-        K = np.ascontiguousarray(K.reshape(chunks, length, *gains.shape[1:]).swapaxes(0, 1))
+        K = np.ascontiguousarray(gains.reshape(chunks, length, *gains.shape[1:]).swapaxes(0, 1))
         zz = np.ascontiguousarray(zz.reshape(chunks, length, -1).swapaxes(0, 1))
         return engine._time_varying_states(K, zz, x_start)[:steps]
+
+    def _padded_rows(self, steps: int) -> int:
+        """Rows of the engine's chunked layout of a block of ``steps`` rows (chunks x chunk length)."""
+        log2_length, chunks = self.engine._chunking(steps)
+        return chunks << log2_length
 
     def variances(self, starts: np.ndarray, Z: np.ndarray) -> np.ndarray:
         """Filtered variances (N, n) of the block whose item starts :meth:`block` returned, by the exact
