@@ -36,6 +36,7 @@ missing against the same record without gaps.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -111,17 +112,18 @@ class GapEngine:
         return self._row_maps[key]
 
     def _item_maps(self, items: _Items, present: np.ndarray) -> RiccatiMap:
-        """The maps (I stacked) of the items, composed by the bits of their lengths."""
+        """The maps (I stacked) of the items, composed by the bits of their lengths (once per length:
+        single missing rows, 1 s bursts and runs often share theirs)."""
         n = self.engine.model.n_states
         count = items.start.size
         A = np.broadcast_to(np.eye(n), (count, n, n)).copy()
         G, W = np.zeros((count, n, n)), np.zeros((count, n, n))
         for kind, doubling in ((items.complete, self.engine.doubling_map), (items.gap, self._predict_map)):
-            for j in range(int(items.length[kind].max(initial=0)).bit_length()):
-                chosen = np.flatnonzero(kind & (items.length >> j & 1).astype(bool))
-                if chosen.size:
-                    both = RiccatiMap(A[chosen], G[chosen], W[chosen]).then(doubling(j))
-                    A[chosen], G[chosen], W[chosen] = both.A, both.G, both.W
+            chosen = np.flatnonzero(kind)
+            if chosen.size:
+                lengths, which = np.unique(items.length[chosen], return_inverse=True)
+                maps = _length_maps(lengths, doubling, n)
+                A[chosen], G[chosen], W[chosen] = maps.A[which], maps.G[which], maps.W[which]
         for i in np.flatnonzero(~items.complete & ~items.gap):  # events with NaN cells: row by row
             composed = RiccatiMap(A[i], G[i], W[i])
             for row in range(items.start[i], items.start[i] + items.length[i]):
@@ -259,6 +261,19 @@ class GapEngine:
                     out[row] = np.diagonal(X)
                 X = self._row_map(present[row]).apply(X)
         return out
+
+
+def _length_maps(lengths: np.ndarray, doubling: Callable[[int], RiccatiMap], n: int) -> RiccatiMap:
+    """The maps (U stacked) of ``lengths`` (U,) steps, composed from ``doubling(j)`` (the 2^j-step map)
+    by the bits of each length, lowest first."""
+    A = np.broadcast_to(np.eye(n), (lengths.size, n, n)).copy()
+    G, W = np.zeros_like(A), np.zeros_like(A)
+    for j in range(int(lengths.max()).bit_length()):
+        chosen = np.flatnonzero(lengths >> j & 1)
+        if chosen.size:
+            both = RiccatiMap(A[chosen], G[chosen], W[chosen]).then(doubling(j))
+            A[chosen], G[chosen], W[chosen] = both.A, both.G, both.W
+    return RiccatiMap(A, G, W)
 
 
 def _scatter(gains: np.ndarray, first: np.ndarray, steps: np.ndarray, chunk_gains: np.ndarray) -> None:
