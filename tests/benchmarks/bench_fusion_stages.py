@@ -1,0 +1,90 @@
+"""Benchmark: where the CPU time of ``fuse`` goes, stage by stage, on a simulated record with and without
+gaps, in the same run (the levers of issue 32).
+
+Each stage function of the pipeline and of the Kalman engines is wrapped to add up its CPU time
+(``time.process_time``, the whole process: on a shared machine it varies less than the wall time);
+nested stages are counted in their parents too, so the lines do not add up to the total. The record is
+the paper's array (Eq. 20 data) of ``--hours`` at 100 Hz, fused as ``vgyro fuse`` does (terms
+estimated), once as is and once with bench_fuse.py's gaps (1 % of the rows: 0.5 % single rows, 0.5 % as
+1 s bursts); best of ``--repeats`` each, alternating.
+
+    .venv/bin/python tests/benchmarks/bench_fusion_stages.py [--hours 1] [--repeats 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import time
+from collections import defaultdict
+
+from bench_fuse import RATE_HZ, with_gaps
+
+import vgyro_gui.core.fusion.comparison_job as comparison_job
+import vgyro_gui.core.fusion.pipeline as pipeline
+import vgyro_gui.core.kalman.fast as fast
+import vgyro_gui.core.kalman.gaps as gaps
+from vgyro_gui.core.simulation.paper_array import simulate_paper_array
+
+SPENT: defaultdict[str, float] = defaultdict(float)
+
+STAGES = (
+    (pipeline, "terms_analysis", "noise terms (Allan analysis)"),
+    (pipeline, "_detrended", "detrend"),
+    (pipeline, "correlation_matrix", "correlation"),
+    (pipeline, "_omega", "VG1 filter"),
+    (pipeline, "_fit_arma", "ARMA fit"),
+    (pipeline, "_second_pass", "VG2 filter"),
+    (pipeline, "_metrics", "metrics, Allan, comparison"),
+    (comparison_job, "run_channel", "  comparison channels"),
+    (pipeline, "dynamic_check", "dynamic check"),
+    (fast.FilterEngine, "block", "Kalman: gap-free blocks"),
+    (gaps.GapEngine, "block", "Kalman: blocks with gaps"),
+    (fast.FilterEngine, "_time_varying_states", "  time-varying state recursion"),
+    (gaps.GapEngine, "_run_gains", "  gains of the runs between gaps"),
+    (gaps.GapEngine, "_item_maps", "  item maps"),
+    (gaps, "_images", "  item-start covariances"),
+)
+
+
+def _timed(function, label: str):
+    @functools.wraps(function)
+    def wrapper(*args, **kwargs):
+        start = time.process_time()
+        try:
+            return function(*args, **kwargs)
+        finally:
+            SPENT[label] += time.process_time() - start
+
+    return wrapper
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--hours", type=float, default=1.0, help="record length (h, at 100 Hz)")
+    parser.add_argument("--repeats", type=int, default=2, help="runs of each record (the best is shown)")
+    args = parser.parse_args()
+    for owner, name, label in STAGES:
+        setattr(owner, name, _timed(getattr(owner, name), label))
+    clean = simulate_paper_array(int(args.hours * 3600 * RATE_HZ), seed=2024)
+    records = {"without gaps": clean, "1 % missing": with_gaps(clean)}
+    best: dict[str, dict[str, float]] = {}
+    for _ in range(args.repeats):
+        for key, data in records.items():
+            SPENT.clear()
+            start = time.process_time()
+            pipeline.fuse(data, RATE_HZ)
+            spent = {"total": time.process_time() - start, **SPENT}
+            if key not in best or spent["total"] < best[key]["total"]:
+                best[key] = spent
+    print(f"fuse on {len(clean):,} x 3 samples ({args.hours:g} h at 100 Hz), CPU s, best of {args.repeats}")
+    print(f"  {'stage':34s}" + "".join(f"{key:>14s}" for key in records))
+    for label in ("total", *(label for _, _, label in STAGES)):
+        print(f"  {label:34s}" + "".join(f"{best[key].get(label, 0.0):14.2f}" for key in records))
+    ratio = best["1 % missing"]["total"] / best["without gaps"]["total"]
+    print(f"  ratio with gaps / without: {ratio:.2f}x CPU (issue 32's target: at most 1.5x)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
