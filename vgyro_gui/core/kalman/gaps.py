@@ -14,8 +14,9 @@ exactly through every gap, by the Riccati maps of :mod:`~vgyro_gui.core.kalman.f
    items: the update map for a run, the prediction-only map (``G = 0``) for a gap of missing rows
    (so one gap map per length, the cache the doubling gives); events with NaN cells compose their
    rows' maps one by one.
-2. The predicted covariance at every item start: the items' maps composed in pairs and applied in
-   turn from the block's start (one small apply per pair), then the pairs' first maps (batched).
+2. The predicted covariance at every item start: the items' maps composed in pairs, the pairs in
+   pairs, and so on down to a few maps applied in turn from the block's start; then, level by level
+   back up, each pair's first map applied to the image before it (one batched apply per level).
 3. The gains inside the runs: the first :data:`HEAD` steps of each run by the per-step Riccati
    recursion (batched across the runs), the rest cut into pieces of :data:`PIECE` steps, whose starts come
    from the run's start by the doubling maps (batched by bit); the gains of every piece are
@@ -35,6 +36,7 @@ missing against the same record without gaps.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -110,17 +112,18 @@ class GapEngine:
         return self._row_maps[key]
 
     def _item_maps(self, items: _Items, present: np.ndarray) -> RiccatiMap:
-        """The maps (I stacked) of the items, composed by the bits of their lengths."""
+        """The maps (I stacked) of the items, composed by the bits of their lengths (once per length:
+        single missing rows, 1 s bursts and runs often share theirs)."""
         n = self.engine.model.n_states
         count = items.start.size
         A = np.broadcast_to(np.eye(n), (count, n, n)).copy()
         G, W = np.zeros((count, n, n)), np.zeros((count, n, n))
         for kind, doubling in ((items.complete, self.engine.doubling_map), (items.gap, self._predict_map)):
-            for j in range(int(items.length[kind].max(initial=0)).bit_length()):
-                chosen = np.flatnonzero(kind & (items.length >> j & 1).astype(bool))
-                if chosen.size:
-                    both = RiccatiMap(A[chosen], G[chosen], W[chosen]).then(doubling(j))
-                    A[chosen], G[chosen], W[chosen] = both.A, both.G, both.W
+            chosen = np.flatnonzero(kind)
+            if chosen.size:
+                lengths, which = np.unique(items.length[chosen], return_inverse=True)
+                maps = _length_maps(lengths, doubling, n)
+                A[chosen], G[chosen], W[chosen] = maps.A[which], maps.G[which], maps.W[which]
         for i in np.flatnonzero(~items.complete & ~items.gap):  # events with NaN cells: row by row
             composed = RiccatiMap(A[i], G[i], W[i])
             for row in range(items.start[i], items.start[i] + items.length[i]):
@@ -140,7 +143,7 @@ class GapEngine:
         items = _Items.of(present)
         X0 = engine.predicted(P_start)
         starts = _images(self._item_maps(items, present), X0)  # (I + 1, n, n): item starts, end
-        gains = np.zeros((Z.shape[0], model.n_states, model.n_obs))
+        gains = np.zeros((self._padded_rows(Z.shape[0]), model.n_states, model.n_obs))
         riccati = self._run_gains(items, starts[:-1], gains)
         X_last = self._event_gains(items, starts[:-1], present, gains)
         z = np.where(present, Z, 0.0)
@@ -219,20 +222,23 @@ class GapEngine:
         return X
 
     def _states(self, gains: np.ndarray, z: np.ndarray, x_start: np.ndarray) -> np.ndarray:
-        """States (N, n) of the recursion with per-row gains (N, n, m) and samples z (N, m, 0 where
-        not measured), in the engine's chunked layout."""
+        """States (N, n) of the recursion with per-row gains (P, n, m: the block's N rows, then zero up
+        to the engine's chunked length P, :meth:`_padded_rows`) and samples z (N, m, 0 where not
+        measured), in the engine's chunked layout."""
         engine = self.engine
         steps = z.shape[0]
         log2_length, chunks = engine._chunking(steps)
         length = 1 << log2_length
-        padded = chunks * length
-        K = np.zeros((padded, *gains.shape[1:]))
-        K[:steps] = gains
-        zz = np.zeros((padded, z.shape[1]))
+        zz = np.zeros((chunks * length, z.shape[1]))
         zz[:steps] = z
-        K = np.ascontiguousarray(K.reshape(chunks, length, *gains.shape[1:]).swapaxes(0, 1))
+        K = np.ascontiguousarray(gains.reshape(chunks, length, *gains.shape[1:]).swapaxes(0, 1))
         zz = np.ascontiguousarray(zz.reshape(chunks, length, -1).swapaxes(0, 1))
         return engine._time_varying_states(K, zz, x_start)[:steps]
+
+    def _padded_rows(self, steps: int) -> int:
+        """Rows of the engine's chunked layout of a block of ``steps`` rows (chunks x chunk length)."""
+        log2_length, chunks = self.engine._chunking(steps)
+        return chunks << log2_length
 
     def variances(self, starts: np.ndarray, Z: np.ndarray) -> np.ndarray:
         """Filtered variances (N, n) of the block whose item starts :meth:`block` returned, by the exact
@@ -257,6 +263,19 @@ class GapEngine:
         return out
 
 
+def _length_maps(lengths: np.ndarray, doubling: Callable[[int], RiccatiMap], n: int) -> RiccatiMap:
+    """The maps (U stacked) of ``lengths`` (U,) steps, composed from ``doubling(j)`` (the 2^j-step map)
+    by the bits of each length, lowest first."""
+    A = np.broadcast_to(np.eye(n), (lengths.size, n, n)).copy()
+    G, W = np.zeros_like(A), np.zeros_like(A)
+    for j in range(int(lengths.max()).bit_length()):
+        chosen = np.flatnonzero(lengths >> j & 1)
+        if chosen.size:
+            both = RiccatiMap(A[chosen], G[chosen], W[chosen]).then(doubling(j))
+            A[chosen], G[chosen], W[chosen] = both.A, both.G, both.W
+    return RiccatiMap(A, G, W)
+
+
 def _scatter(gains: np.ndarray, first: np.ndarray, steps: np.ndarray, chunk_gains: np.ndarray) -> None:
     """Put the first ``steps`` (C,) gains of each chunk (L, C, n, m, step-major) at rows ``first`` (C,) on
     (one slice copy per chunk: cheaper than a fancy index over every row)."""
@@ -272,24 +291,39 @@ def _partial_gain(model: LinearGaussianModel, X: np.ndarray, present: np.ndarray
 
 
 def _images(maps: RiccatiMap, X0: np.ndarray) -> np.ndarray:
-    """X0 and its images (I + 1, n, n) under the first 1, 2, ..., I of the stacked maps.
-
-    The maps are composed in pairs (one batched composition), the pairs applied in turn from X0 (one
-    small apply each: the block's only long loop, half as long as one per item), then the first map of
-    each pair applied to the image before it (one batched apply)."""
-    count = maps.A.shape[0]
-    pairs = count // 2
-    images = np.empty((count + 1, *X0.shape))
+    """X0 and its images (I + 1, n, n) under the first 1, 2, ..., I of the stacked maps."""
+    images = np.empty((maps.A.shape[0] + 1, *X0.shape))
     images[0] = X0
-    if pairs:
-        even = RiccatiMap(maps.A[0 : 2 * pairs : 2], maps.G[0 : 2 * pairs : 2], maps.W[0 : 2 * pairs : 2])
-        odd = RiccatiMap(maps.A[1 : 2 * pairs : 2], maps.G[1 : 2 * pairs : 2], maps.W[1 : 2 * pairs : 2])
-        _chain(even.then(odd), images[0 : 2 * pairs + 1 : 2])
-        images[1 : 2 * pairs : 2] = even.apply(images[0 : 2 * pairs - 1 : 2])
+    _fill(maps, images)
+    return images
+
+
+#: maps chained one by one (a small apply each) at the bottom of :func:`_fill`'s halving
+CHAINED_MAPS = 8
+
+
+def _fill(maps: RiccatiMap, images: np.ndarray) -> None:
+    """``images[i + 1]`` = the i-th of the stacked ``maps`` applied to ``images[i]``, from ``images[0]``.
+
+    The maps are composed in pairs (one batched composition) and the pairs' images filled the same way,
+    halving until at most :data:`CHAINED_MAPS` are left, which are applied in turn; then the first map
+    of each pair is applied to the image before it (one batched apply per level). So a block's items
+    cost about log2(I) batched numpy calls instead of a Python loop over them (the pairs' maps span
+    up to the whole block, as the engine's own doubling maps do)."""
+    count = maps.A.shape[0]
+    if count <= CHAINED_MAPS:
+        _chain(maps, images)
+        return
+    pairs = count // 2
+    even = RiccatiMap(maps.A[0 : 2 * pairs : 2], maps.G[0 : 2 * pairs : 2], maps.W[0 : 2 * pairs : 2])
+    odd = RiccatiMap(maps.A[1 : 2 * pairs : 2], maps.G[1 : 2 * pairs : 2], maps.W[1 : 2 * pairs : 2])
+    paired = images[0 : 2 * pairs + 1 : 2]
+    _fill(even.then(odd), paired)
+    images[0 : 2 * pairs + 1 : 2] = paired
+    images[1 : 2 * pairs : 2] = even.apply(images[0 : 2 * pairs - 1 : 2])
     if count % 2:
         last = RiccatiMap(maps.A[-1], maps.G[-1], maps.W[-1])
         images[-1] = last.apply(images[-2])
-    return images
 
 
 def _chain(maps: RiccatiMap, images: np.ndarray) -> None:
