@@ -80,3 +80,16 @@ def test_the_adis16405_z_tone_is_found():
     assert z.joint.sinusoids[0].identified and not z.joint.rejected
     assert not any(17.0 < t.frequency_hz < 23.0 for t in find_tones(data[:, 1], RATE))
     assert not any(17.0 < t.frequency_hz < 23.0 for t in find_tones(data[:, 2], RATE))
+
+
+def test_the_blocked_welch_equals_scipys():
+    import scipy.signal
+
+    from vgyro_gui.core.tones import welch
+
+    x = np.random.default_rng(7).normal(size=100_003)
+    for nperseg in (128, 2048):
+        f, psd = welch(x, 100.0, nperseg)
+        f2, psd2 = scipy.signal.welch(x, 100.0, "hann", nperseg, nperseg // 2, detrend=False)
+        np.testing.assert_allclose(f, f2, rtol=1e-15)
+        np.testing.assert_allclose(psd, psd2, rtol=1e-12)

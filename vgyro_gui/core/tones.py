@@ -125,6 +125,30 @@ def welch_dof(samples: int, nperseg: int) -> float:
     return 2.0 * k * k / (k + 2.0 * (k - 1) * rho)
 
 
+#: samples of segments transformed at a time by :func:`welch` (bounds its memory to about 100 MB)
+WELCH_BLOCK = 2**22
+
+
+def welch(x: np.ndarray, rate_hz: float, nperseg: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(f [Hz], one-sided PSD [x^2/Hz])``: Welch's estimate with a periodic Hann window, segments of
+    ``nperseg`` samples at 50 % overlap, no detrending: ``scipy.signal.welch(x, rate_hz, "hann",
+    nperseg, nperseg // 2, detrend=False)``'s numbers, with the segments transformed in blocks of
+    one ``rfft`` call each (scipy's makes one call per segment: 31,000 calls, 1 s, on 10^6 samples)."""
+    import scipy.signal
+
+    step = nperseg // 2
+    segments = np.lib.stride_tricks.sliding_window_view(x, nperseg)[::step]
+    window = scipy.signal.get_window("hann", nperseg)
+    power = np.zeros(nperseg // 2 + 1)
+    per_block = max(1, WELCH_BLOCK // nperseg)
+    for start in range(0, len(segments), per_block):
+        spectra = np.fft.rfft(segments[start : start + per_block] * window, axis=1)
+        power += np.sum(spectra.real**2 + spectra.imag**2, axis=0)
+    psd = power / (len(segments) * rate_hz * float(np.sum(window**2)))
+    psd[1 : None if nperseg % 2 else -1] *= 2.0  # one-sided: all but DC (and Nyquist) doubled
+    return np.fft.rfftfreq(nperseg, 1.0 / rate_hz), psd
+
+
 @dataclass(frozen=True)
 class _Spectrum:
     """One Welch spectrum: bins [Hz], PSD, local level, ratio to it and each bin's p-value."""
@@ -143,9 +167,7 @@ def _spectrum(x: np.ndarray, rate_hz: float, nperseg: int) -> _Spectrum:
 
     # the mean is removed once (find_tones), not per segment: a third of the time on long records, and
     # only the first bins, never tested, would differ
-    f, psd = scipy.signal.welch(
-        x, rate_hz, window="hann", nperseg=nperseg, noverlap=nperseg // 2, detrend=False
-    )
+    f, psd = welch(x, rate_hz, nperseg)
     nu = welch_dof(x.size, nperseg)
     inner = psd[1:-1]  # DC and Nyquist (half the dof, not doubled) are not neighbours
     padded = np.pad(inner, HALF_WIDTH, mode="reflect")
