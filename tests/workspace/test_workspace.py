@@ -12,6 +12,7 @@ from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, simulate_array
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.loader import load_recording
 from vgyro_gui.io.writer import write_recording
+from vgyro_gui.workspace.allan_state import AllanSettings
 from vgyro_gui.workspace.events import Event
 from vgyro_gui.workspace.fusion_state import FusionSettings
 from vgyro_gui.workspace.model import Workspace
@@ -96,11 +97,17 @@ def test_a_session_is_written_from_the_workspace(recording, analysis):
     with pytest.raises(DataError, match="wait until the recording is analysed"):
         session_document(ws)
     ws.set_analysis(recording, AnalysisRequest(), analysis)
-    ws.allan.settings = {"mode": "range"}
+    ws.allan.requested = True
+    ws.allan.set(despike=True)
     ws.fusion.set(warmup_percent=20)
     doc = session_document(ws)
     assert doc["recording"] == {"path": str(recording.path), "units": "deg/s", "data_type": "rate"}
-    assert doc["allan"] == {"mode": "range"}
+    assert doc["allan"] == {
+        **AllanSettings(rate_hz=recording.rate_hz, despike=True).to_session(),
+        "mode": "range",
+        "active_gyro": None,
+        "regions": {},
+    }
     settings = FusionSettings(warmup_percent=20).to_session()
     assert doc["fusion"] == {"terms": [], "correlation": None, **settings}
     coefficients = doc["results"]["allan"]["coefficients"]

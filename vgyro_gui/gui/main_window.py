@@ -103,6 +103,9 @@ class MainWindow(QMainWindow):
         self.setCentralWidget(self.tabs)
         self.setMinimumSize(*MINIMUM_SIZE)
         self.acquisition_tab.analyse_requested.connect(self.show_recording)
+        self.acquisition_tab.analyse_requested.connect(
+            lambda _r: self.tabs.setCurrentIndex(self._tab_index["allan"])
+        )
         self.acquisition_tab.error.connect(self.show_error)
         self.allan_tab.error.connect(self.show_error)
         self.fusion_tab.error.connect(self.show_error)

@@ -62,7 +62,8 @@ class Workspace:
     # ------------------------------------------------------------ recording
     def set_recording(self, recording: Any) -> None:
         """Open ``recording``: everything computed from or chosen for the previous one is forgotten
-        here (analysis, terms, the fusion's terms and correlation, its result) before
+        here (analysis, terms, the Allan tab's range, ranges and board, the fusion's terms and
+        correlation, its result) before
         ``recording_changed``; a running job's result for the previous one is dropped
         (:meth:`is_current`)."""
         self.recording = recording
@@ -70,6 +71,7 @@ class Workspace:
         self.analysis, self._analysis_key = None, None
         if self.noise_terms is not None and not self.noise_terms.belongs_to(recording):
             self.set_noise_terms(None)
+        self.allan.clear_recording(recording)
         self.fusion.clear_recording()
         if self.fusion_result is not None:
             self.set_fusion_result(None)

@@ -20,6 +20,7 @@ class AnalysisRequest:
     rate_hz : sample rate [Hz] to analyse with, ``None`` for the recording's.
     t_start, t_stop : sample range [s of the recording's t], ``None`` for its ends.
     despike : remove the spikes found as missing samples (they are marked either way).
+    segment : "all" (every sample) or "static" (the static stretches only, motion as gaps).
     """
 
     taus: str = "octave"
@@ -28,10 +29,13 @@ class AnalysisRequest:
     t_start: float | None = None
     t_stop: float | None = None
     despike: bool = False
+    segment: str = "all"
 
     def settings(self) -> AnalysisSettings:
         """The core's settings for this request (every sample; gaps are missing samples)."""
-        return AnalysisSettings(taus=self.taus, detrend_order=self.detrend_order, despike=self.despike)
+        return AnalysisSettings(
+            taus=self.taus, detrend_order=self.detrend_order, despike=self.despike, segment=self.segment
+        )
 
     def describe(self, recording_rate_hz: float | None = None) -> str:
         """A short account for labels: the range, detrend, and the rate when it is not the
@@ -47,6 +51,8 @@ class AnalysisRequest:
             parts.append(f"at {self.rate_hz:g} Hz")
         if self.despike:
             parts.append("spikes removed")
+        if self.segment == "static":
+            parts.append("static stretches only")
         return ", ".join(parts) or "whole recording"
 
 

@@ -33,7 +33,8 @@ def session_document(workspace: Workspace) -> dict[str, Any]:
     recording = ws.recording
     if recording is None or recording.path is None:
         raise DataError("nothing to save yet: open a recording file first (a session names its file)")
-    if ws.allan.settings is None:
+    allan = ws.allan.to_session()
+    if allan is None:
         raise DataError("nothing to save yet: wait until the recording is analysed")
     terms = ws.noise_terms if ws.noise_terms is not None and ws.noise_terms.belongs_to(recording) else None
     results = {
@@ -60,7 +61,7 @@ def session_document(workspace: Workspace) -> dict[str, Any]:
     )
     return {
         "recording": {"path": str(recording.path), **read_as},
-        "allan": ws.allan.settings,
+        "allan": allan,
         "fusion": ws.fusion.to_session(),
         "results": results,
     }

@@ -1,8 +1,12 @@
-"""The Allan tab's analysis controls: sample range on a drift plot, detrend, tau grid, rate, units,
-and what the file holds (rate, angle or delta-angle, and in which unit: a change re-reads the file).
+"""The Allan tab's analysis controls: sample range on a drift plot (with the motion found shaded and
+the operator's markers, whose stretches can be chosen as the range), the segment (every sample or the
+static stretches only), detrend, tau grid, rate, units, and what the file holds (rate, angle or
+delta-angle, and in which unit: a change re-reads the file).
 
-:class:`AllanControls` turns the widgets into a :class:`~vgyro_gui.workspace.selection.AnalysisRequest`
-(a frozen dataclass) and says when it changed.
+:class:`AllanControls` is a view of the workspace's :class:`~vgyro_gui.workspace.allan_state.AllanState`:
+each edit is written into its settings, each change of them is shown (and a change of the analysis
+it asks for, :meth:`~vgyro_gui.workspace.allan_state.AllanSettings.request`, says so). No number is
+read back from a widget.
 The drift plot draws block means only (at most :data:`DRIFT_POINTS` per gyro), so a 10^7-sample
 file costs one reshape and a mean, never a 10^7-point curve.
 """
@@ -28,8 +32,11 @@ from PySide6.QtWidgets import (
 
 from vgyro_gui.core.correlation import PAPER_DETREND_ORDER
 from vgyro_gui.core.preprocess import ANGLE_UNITS, DATA_TYPES, RATE_UNITS, angle_unit
+from vgyro_gui.gui.allan.drift_marks import MarkerLines, MotionShading, motion_note
 from vgyro_gui.gui.allan.spike_marks import SpikeMarks
 from vgyro_gui.gui.widgets.allan_plot import UNIT_SCALE
+from vgyro_gui.workspace.allan_state import AllanSettings, AllanState
+from vgyro_gui.workspace.markers import marker_ranges
 from vgyro_gui.workspace.selection import AnalysisRequest
 
 #: most block means drawn per gyro in the drift plot
@@ -41,6 +48,12 @@ RATE_UNIT_OF_ANGLE = {"deg": "deg/s", "rad": "rad/s"}
 FORMAT_HINT = (
     "How the file's columns are read (a change reads the file again): rate as is; angle integrated "
     "(differenced to rate); delta-angle per-sample increments (times the sample rate)"
+)
+#: segment choices: (label, AnalysisSettings.segment)
+SEGMENT_CHOICES = (("every sample", "all"), ("static stretches only", "static"))
+SEGMENT_HINT = (
+    "Static stretches only: the motion found (shaded grey on the drift plot) is left out as gaps, and\n"
+    "each static stretch has its own mean removed (the noise terms are of the sensor at rest)"
 )
 
 
@@ -65,17 +78,20 @@ class AllanControls(QWidget):
     units_changed = Signal(str)
     file_format_changed = Signal(str, str)
 
-    def __init__(self, parent: QWidget | None = None) -> None:
+    def __init__(self, parent: QWidget | None = None, state: AllanState | None = None) -> None:
         super().__init__(parent)
+        self.state = state if state is not None else AllanState()
         self._t_span: tuple[float, float] | None = None
         self._drift_data: tuple[np.ndarray, np.ndarray] | None = None
-        self._whole = True
+        self._shown = self.state.settings
         self._build_data_group()
         self._build_allan_group()
         layout = QVBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
         layout.addWidget(self.data_group)
         layout.addWidget(self.allan_group)
+        self._show(self._shown)
+        self.state.settings_changed.connect(self._settings_changed)
 
     def _build_data_group(self) -> None:
         self.drift = pg.PlotWidget(background="w")
@@ -104,7 +120,7 @@ class AllanControls(QWidget):
         row.addWidget(self.whole_button)
         self.rate = QDoubleSpinBox(decimals=3, minimum=0.001, maximum=1e6, suffix=" Hz", value=100.0)
         self.rate.setToolTip("Sample rate used for tau = m / rate (the file's rate unless you change it)")
-        self.rate.editingFinished.connect(self.request_changed.emit)
+        self.rate.editingFinished.connect(lambda: self.state.set(rate_hz=self.rate.value()))
         self.data_group = QGroupBox("Data")
         box = QVBoxLayout(self.data_group)
         hint = QLabel("Drift (block means). Drag the blue range to analyse part of the record.")
@@ -113,12 +129,34 @@ class AllanControls(QWidget):
         box.addWidget(hint)
         box.addWidget(self.drift)
         self.spike_marks = SpikeMarks(self.drift)
+        self.motion_shading = MotionShading(self.drift)
+        self.marker_lines = MarkerLines(self.drift)
+        self.motion_label = QLabel("")
+        self.motion_label.setWordWrap(True)
+        self.motion_label.setStyleSheet("color: #b35c00; font-size: 11px;")
+        self.motion_label.hide()
+        self.markers = QComboBox()
+        self.markers.setToolTip("Analyse the stretch between two of the operator's markers (dashed lines)")
+        self.markers.activated.connect(self._marker_range_chosen)
+        self.markers_row = QHBoxLayout()
+        self.markers_row.addWidget(QLabel("Between markers"))
+        self.markers_row.addWidget(self.markers, 1)
         self.despike = QCheckBox("Remove spikes")
         self.despike.setToolTip("Treat the spikes found (red marks) as missing samples of their gyro")
-        self.despike.toggled.connect(lambda _on: self.request_changed.emit())
+        self.despike.toggled.connect(lambda on: self.state.set(despike=on))
+        self.segment = QComboBox()
+        for label, key in SEGMENT_CHOICES:
+            self.segment.addItem(label, key)
+        self.segment.setToolTip(SEGMENT_HINT)
+        self.segment.currentIndexChanged.connect(
+            lambda _i: self.state.set(segment=self.segment.currentData())
+        )
+        box.addWidget(self.motion_label)
         box.addLayout(row)
+        box.addLayout(self.markers_row)
         box.addWidget(self.despike)  # its own row: beside the range it pushed "Whole record" out of view
         form = QFormLayout()
+        form.addRow("Analyse", self.segment)
         form.addRow("File holds", self._build_format_row())
         form.addRow("Sample rate", self.rate)
         box.addLayout(form)
@@ -175,13 +213,13 @@ class AllanControls(QWidget):
         self.per_decade.setToolTip("Points per decade of the log grid")
         self.per_decade.setEnabled(False)
         self.grid.currentIndexChanged.connect(self._grid_changed)
-        self.per_decade.editingFinished.connect(self.request_changed.emit)
+        self.per_decade.editingFinished.connect(lambda: self.state.set(taus=self._taus_chosen()))
         grid_row = QHBoxLayout()
         grid_row.addWidget(self.grid, 1)
         grid_row.addWidget(self.per_decade)
         self.units = QComboBox()
         self.units.addItems(list(UNIT_SCALE))
-        self.units.currentTextChanged.connect(self._units_changed)
+        self.units.currentTextChanged.connect(lambda unit: self.state.set(units=unit))
         self.units.setToolTip("Unit of the σ axis and of the plot's read-out (the coefficients keep theirs)")
         self.allan_group = QGroupBox("Allan deviation")
         form = QFormLayout(self.allan_group)
@@ -189,40 +227,30 @@ class AllanControls(QWidget):
         form.addRow(self.detrend_note)
         form.addRow("Tau grid", grid_row)
         form.addRow("Plot units", self.units)
-        self._detrend_changed()
 
     # ------------------------------------------------------------ public API
     def request(self) -> AnalysisRequest:
-        """The analysis the widgets ask for."""
-        grid = self.grid.currentData()
-        taus = f"log:{self.per_decade.value()}" if grid == "log" else grid
-        start, stop = (None, None) if self._whole else self.sample_range()
-        return AnalysisRequest(
-            taus, self.detrend.currentData(), self.rate.value(), start, stop, self.despike.isChecked()
-        )
+        """The analysis the state's settings ask for."""
+        return self.state.settings.request()
 
     @property
     def unit(self) -> str:
-        return self.units.currentText()
+        return self.state.settings.units
 
     def sample_range(self) -> tuple[float, float]:
-        """The selected range [s]."""
+        """The range shown [s] (the whole record's span when the settings analyse all of it)."""
         lo, hi = self.range_region.getRegion()
         return float(lo), float(hi)
 
-    def set_recording(self, recording, new_file: bool, colors: list) -> None:
-        """Draw ``recording``'s drift and show what it was read as; a new file resets the range and
-        the rate, a grown one keeps them."""
+    def set_recording(self, recording, colors: list) -> None:
+        """Draw ``recording``'s drift, its markers and what it was read as; the range shown is the
+        state's (the workspace resets it for a new recording, a grown one keeps it)."""
         t0, t1 = float(recording.t[0]), float(recording.t[-1])
         self._t_span = (t0, t1)
-        if new_file:
-            self._whole = True
-            self.rate.setValue(recording.rate_hz)
         self.range_region.blockSignals(True)
         self.range_region.setBounds((t0, t1))
-        if self._whole:
-            self.range_region.setRegion((t0, t1))
         self.range_region.blockSignals(False)
+        self._show_range(self.state.settings.sample_range)
         t, means = drift_preview(recording.t, recording.gyros)
         for item in self._drift_curves:
             self.drift.removeItem(item)
@@ -232,13 +260,36 @@ class AllanControls(QWidget):
         ]
         self._drift_data = (t, means)
         self.drift.setLabel("left", f"rate [{self.unit}]")
-        self._update_range_label()
+        self.show_markers(t0, t1)
         self.show_file_format(recording.units, recording.data_type, recording.path is not None)
+
+    def show_markers(self, t0: float, t1: float) -> None:
+        """Draw the state's markers and offer the stretches between them (hidden when there are none)."""
+        markers = self.state.markers
+        self.marker_lines.show(markers)
+        self.markers.clear()
+        for label, lo, hi in marker_ranges(markers, t0, t1) if markers else ():
+            self.markers.addItem(f"{label} ({lo:.6g} to {hi:.6g} s)", (lo, hi))
+        for i in range(self.markers_row.count()):
+            self.markers_row.itemAt(i).widget().setVisible(bool(markers))
+
+    def show_motion(self, quality) -> None:
+        """Shade the motion stretches of an analysis' ``DataQuality`` and say so (None: clear)."""
+        stretches = [] if quality is None else quality.motion_list
+        self.motion_shading.show(stretches)
+        note = motion_note(stretches, self.state.settings.segment)
+        self.motion_label.setText(note)
+        self.motion_label.setVisible(bool(note))
 
     def show_spikes(self, quality) -> None:
         """Mark the spikes of an analysis' ``DataQuality`` on the drift plot (None: clear)."""
         self.spike_marks.set_scale(UNIT_SCALE[self.unit])
         self.spike_marks.show(quality, self._drift_data)
+
+    def clear_marks(self) -> None:
+        """Nothing of a previous recording's analysis stays on the drift plot."""
+        self.show_spikes(None)
+        self.show_motion(None)
 
     def file_format(self) -> tuple[str, str]:
         """``(units, data_type)`` the selector shows."""
@@ -258,73 +309,94 @@ class AllanControls(QWidget):
             combo.setToolTip(FORMAT_HINT if editable else "A live recording: rates in deg/s")
 
     def set_detrend(self, order: int | None) -> None:
-        self.detrend.setCurrentIndex(DETREND_CHOICES.index(order))
+        self.state.set(detrend_order=order)
 
     def set_grid(self, grid: str, per_decade: int = 10) -> None:
         """``grid`` "octave", "decade" or "log" (with ``per_decade`` points)."""
-        self.per_decade.setValue(per_decade)
-        self.grid.setCurrentIndex(self.grid.findData(grid))
-        self.request_changed.emit()
+        self.state.set(taus=f"log:{per_decade}" if grid == "log" else grid)
 
     def set_sample_range(self, t_start: float, t_stop: float) -> None:
         """Analyse ``t_start``..``t_stop`` [s] only (as if the range had been dragged there)."""
         self.range_region.setRegion((t_start, t_stop))
 
     def use_whole_record(self) -> None:
-        if self._t_span is not None:
-            self.range_region.setRegion(self._t_span)
+        self.state.set(sample_range=None)
 
     def session_state(self) -> dict:
-        """The settings, JSON-ready: taus, detrend_order, rate_hz [Hz], units, sample_range [s] or None,
-        despike."""
-        r = self.request()
-        whole = r.t_start is None
-        return {
-            "taus": r.taus,
-            "detrend_order": r.detrend_order,
-            "rate_hz": r.rate_hz,
-            "units": self.unit,
-            "sample_range": None if whole else {"t_start_s": r.t_start, "t_stop_s": r.t_stop},
-            "despike": r.despike,
-        }
-
-    def restore_session(self, state: dict) -> None:
-        """Set the widgets from :meth:`session_state` (after :meth:`set_recording`); unknown choices
-        (a grid or unit this version lacks) leave the widget as it is."""
-        if state["detrend_order"] in DETREND_CHOICES:
-            self.set_detrend(state["detrend_order"])
-        grid, _, per_decade = state["taus"].partition(":")
-        if self.grid.findData(grid) >= 0:
-            self.set_grid(grid, int(per_decade) if per_decade.isdigit() else self.per_decade.value())
-        self.rate.setValue(state["rate_hz"])
-        if self.units.findText(state["units"]) >= 0:
-            self.units.setCurrentText(state["units"])
-        self.despike.setChecked(bool(state.get("despike", False)))  # absent in older sessions
-        if state["sample_range"] is not None:
-            self.set_sample_range(state["sample_range"]["t_start_s"], state["sample_range"]["t_stop_s"])
+        """The settings in session form (:meth:`~vgyro_gui.workspace.allan_state.AllanSettings.to_session`)."""
+        return self.state.settings.to_session()
 
     # ------------------------------------------------------------- internals
+    def _settings_changed(self, settings: AllanSettings) -> None:
+        old, self._shown = self._shown, settings
+        self._show(settings)
+        if settings.units != old.units:
+            self._units_changed(settings.units)
+        if settings.request() != old.request():
+            self.request_changed.emit()
+
+    def _show(self, s: AllanSettings) -> None:
+        """Show ``s`` in the widgets (without writing it back)."""
+        grid, _, per_decade = s.taus.partition(":")
+        widgets = (
+            self.detrend,
+            self.grid,
+            self.per_decade,
+            self.rate,
+            self.units,
+            self.despike,
+            self.segment,
+        )
+        for w in widgets:
+            w.blockSignals(True)
+        if s.detrend_order in DETREND_CHOICES:
+            self.detrend.setCurrentIndex(DETREND_CHOICES.index(s.detrend_order))
+        if self.grid.findData(grid) >= 0:
+            self.grid.setCurrentIndex(self.grid.findData(grid))
+        if per_decade.isdigit():
+            self.per_decade.setValue(int(per_decade))
+        self.per_decade.setEnabled(grid == "log")
+        self.rate.setValue(s.rate_hz)
+        if self.units.findText(s.units) >= 0:
+            self.units.setCurrentText(s.units)
+        self.despike.setChecked(s.despike)
+        self.segment.setCurrentIndex(max(0, self.segment.findData(s.segment)))
+        for w in widgets:
+            w.blockSignals(False)
+        on = s.detrend_order is not None
+        self.detrend_note.setStyleSheet(f"color: {'#b35c00' if on else '#666666'}; font-size: 11px;")
+        self._show_range(s.sample_range)
+
+    def _show_range(self, span: tuple[float, float] | None) -> None:
+        whole = self._t_span if span is None else span
+        if whole is not None:
+            self.range_region.blockSignals(True)
+            self.range_region.setRegion(whole)
+            self.range_region.blockSignals(False)
+        lo, hi = self.sample_range()
+        which = "whole record" if span is None else "selected"
+        self.range_label.setText(
+            f"{which}: t = {lo:.6g} to {hi:.6g} s ({hi - lo:.6g} s)" if self._t_span else "no recording"
+        )
+
     def _range_moved(self) -> None:
         lo, hi = self.sample_range()
         span = self._t_span or (lo, hi)
-        self._whole = lo <= span[0] and hi >= span[1]
-        self._update_range_label()
-        self.request_changed.emit()
+        self.state.set(sample_range=None if lo <= span[0] and hi >= span[1] else (lo, hi))
 
-    def _update_range_label(self) -> None:
-        lo, hi = self.sample_range()
-        which = "whole record" if self._whole else "selected"
-        self.range_label.setText(f"{which}: t = {lo:.6g} to {hi:.6g} s ({hi - lo:.6g} s)")
+    def _marker_range_chosen(self, index: int) -> None:
+        lo, hi = self.markers.itemData(index)
+        self.state.set(sample_range=(lo, hi))
+
+    def _taus_chosen(self) -> str:
+        grid = self.grid.currentData()
+        return f"log:{self.per_decade.value()}" if grid == "log" else grid
 
     def _detrend_changed(self) -> None:
-        on = self.detrend.currentData() is not None
-        color = "#b35c00" if on else "#666666"
-        self.detrend_note.setStyleSheet(f"color: {color}; font-size: 11px;")
-        self.request_changed.emit()
+        self.state.set(detrend_order=self.detrend.currentData())
 
     def _grid_changed(self) -> None:
-        self.per_decade.setEnabled(self.grid.currentData() == "log")
-        self.request_changed.emit()
+        self.state.set(taus=self._taus_chosen())
 
     def _fill_units(self, data_type: str, unit: str) -> None:
         """List the units ``data_type`` may be in, with ``unit`` chosen (signals blocked by the caller)."""
@@ -348,6 +420,7 @@ class AllanControls(QWidget):
         self.file_format_changed.emit(unit, self.data_type.currentText())
 
     def _units_changed(self, unit: str) -> None:
+        """Redraw the drift in ``unit`` and say so (the state's units changed)."""
         if self._drift_curves:
             t, means = self._drift_data
             for i, item in enumerate(self._drift_curves):

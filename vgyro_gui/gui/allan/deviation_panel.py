@@ -59,7 +59,7 @@ class DeviationPanel(QGroupBox):
             self.kind.addItem(label, kind)
         self.kind.setToolTip("Draw another deviation beside the Allan deviation, as Stable32 computes it")
         self.kind.currentIndexChanged.connect(self.refresh)
-        self.kind.currentIndexChanged.connect(lambda _index: tab.store_state())  # sessions keep the choice
+        self.kind.currentIndexChanged.connect(lambda _index: tab.state.set(deviation=self.selected))
         self.note = QLabel(NOTE)
         self.note.setWordWrap(True)
         self.export_button = QPushButton("Export curves...")
@@ -99,7 +99,7 @@ class DeviationPanel(QGroupBox):
         if self.selected == "adev" or self.tab.recording is None or self.tab.analysis is None:
             self.runner.cancel()
             return
-        recording, request, kind = self.tab.recording, self.tab.controls.request(), self.selected
+        recording, request, kind = self.tab.recording, self.tab.state.settings.request(), self.selected
         self.runner.submit(lambda progress: (kind, compute(recording, request, kind, progress)))
 
     def _draw(self, payload) -> None:

@@ -276,6 +276,11 @@ class FitPanel(QWidget):
         gyros and terms that the state lacks start from the suggestions); ``None`` forgets a pending one."""
         self._restored = state
 
+    @property
+    def ranges(self) -> dict[str, dict[str, TauRange]]:
+        """Every gyro's tau range per term (the panel's; the tab copies them into its state)."""
+        return self._ranges
+
     def tau_range(self, term: str, gyro: str | None = None) -> TauRange | None:
         return self._ranges.get(gyro or self.active_gyro, {}).get(term)
 

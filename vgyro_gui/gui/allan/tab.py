@@ -94,7 +94,8 @@ class AllanTab(QWidget):
         self._pending_live = None
         self._started = 0.0
         self.plot = AllanPlot()
-        self.controls = AllanControls()
+        self.state = self.workspace.allan
+        self.controls = AllanControls(state=self.state)
         self.fit_panel = FitPanel(self.plot)
         #: the workspace's analysis runner (shared with the Fusion tab in the main window)
         self.runner = service if service is not None else AnalysisService(self.workspace, self)
@@ -105,10 +106,11 @@ class AllanTab(QWidget):
         self._exports = TaskRunner(self)  # the exports that read every sample (curves, Kalibr)
         self._exports.finished.connect(lambda done: self._exported(*done))
         self._exports.failed.connect(self.error.emit)
-        self.workspace.allan.terms_publisher = True
+        self.state.terms_publisher = True
         self.workspace.recording_changed.connect(self._open)
         self.workspace.analysis_changed.connect(self._analysis_done)
         self.workspace.live.recording_changed.connect(self.follow_live)
+        self.state.settings_changed.connect(lambda s: self.deviations.select(s.deviation))
         self._rerun = QTimer(self, singleShot=True, interval=RERUN_DELAY_MS)
         self._rerun.timeout.connect(lambda: self.analyse())
         self.controls.request_changed.connect(self._schedule)
@@ -129,7 +131,8 @@ class AllanTab(QWidget):
         self.cancel_button = QPushButton("Cancel")
         self.cancel_button.setToolTip("Stop the analysis running (the last results stay)")
         self.cancel_button.clicked.connect(self.cancel)
-        self.follow = QCheckBox("Follow live recording")
+        self.follow = QCheckBox("Follow live recording", checked=self.state.follow_live)
+        self.follow.toggled.connect(self._follow_toggled)
         self.follow.setToolTip(
             "Re-analyse the recording of the Acquisition tab every few seconds as it grows"
         )
@@ -199,24 +202,19 @@ class AllanTab(QWidget):
 
     def _open(self, recording) -> None:
         self._pending_live = None
-        state = self.workspace.allan.take_restored()
         self.plot.clear()  # nothing of the previous recording stays on screen
         self.fit_panel.clear()
-        self._show(recording, new_file=True)
-        if state is not None:
-            self.controls.restore_session(state)
-            self.deviations.select(state.get("deviation", "adev"))  # absent in older sessions
+        self.controls.clear_marks()
+        self._show(recording)
+        state = self.state.take_restored()  # its settings reach the controls through the state
         self.fit_panel.restore_session(state)
         self.analyse()
 
     def session_state(self) -> dict:
-        """The controls' settings, the fit panel's mode and ranges and the deviation compared, JSON-ready
+        """The state's settings, the fit panel's mode and ranges and the deviation compared, JSON-ready
         (for a session)."""
-        return {
-            **self.controls.session_state(),
-            **self.fit_panel.session_state(),
-            "deviation": self.deviations.selected,
-        }
+        self._store_fit_view()
+        return {**self.state.settings.to_session(), **self.fit_panel.session_state()}
 
     def restore_session(self, state: dict) -> None:
         """Apply a :meth:`session_state` to the next :meth:`set_recording`: the controls before its
@@ -235,14 +233,16 @@ class AllanTab(QWidget):
         Ignored unless 'Follow live recording' is ticked. While an analysis runs, the newest
         recording waits and older waiting ones are dropped, so a long analysis is never starved.
         """
-        if recording is None or not self.follow.isChecked():
+        if recording is None or not self.state.follow_live:
             return
         if self.runner.running:
             self._pending_live = recording
             return
         self._pending_live = None
         same = self.recording is not None and tuple(self.recording.names) == tuple(recording.names)
-        self._show(recording, new_file=not same)
+        if not same:  # another stream: its own rate, all of it
+            self.state.set(rate_hz=float(recording.rate_hz), sample_range=None)
+        self._show(recording)
         self.analyse(live=True)
 
     def analyse(self, live: bool = False) -> None:
@@ -254,10 +254,11 @@ class AllanTab(QWidget):
         self._rerun.stop()
         if self.recording is None:
             return
-        recording, request = self.recording, self.controls.request()
+        recording, request = self.recording, self.state.settings.request()
         self._started = time.perf_counter()
         self.status.setText(f"Analysing {recording.samples} samples...")
-        self.workspace.allan.settings = self.session_state()
+        self.state.requested = True
+        self._store_fit_view()
         self.runner.request(recording, request, live=live)
 
     def cancel(self) -> None:
@@ -314,7 +315,7 @@ class AllanTab(QWidget):
             for name, terms in panel.payload()
         }
         source = None if self.recording is None or self.recording.path is None else str(self.recording.path)
-        request = self.controls.request()
+        request = self.state.settings.request()
         settings = {**a.settings.to_dict(), "t_start_s": request.t_start, "t_stop_s": request.t_stop}
         return CoefficientExport(
             panel.payload(), panel.mode, a.rate_hz, a.samples, source, ranges, settings, a.notes
@@ -330,9 +331,15 @@ class AllanTab(QWidget):
         self.fit_panel.shutdown()
 
     # ------------------------------------------------------------- internals
-    def _show(self, recording, new_file: bool) -> None:
+    def _show(self, recording) -> None:
         self.recording = recording
-        self.controls.set_recording(recording, new_file, gyro_colours(recording.n_gyros))
+        self.controls.set_recording(recording, gyro_colours(recording.n_gyros))
+
+    def _follow_toggled(self, on: bool) -> None:
+        """Follow the workspace's live recording (at once, when one is streaming)."""
+        self.state.follow_live = on
+        if on:
+            self.follow_live(self.workspace.live.recording)
 
     def _schedule(self) -> None:
         if self.recording is not None:
@@ -356,6 +363,7 @@ class AllanTab(QWidget):
             self.plot.set_curve_visible(name, box.isChecked())
         self.fit_panel.set_analysis(analysis)
         self.controls.show_spikes(analysis.quality)
+        self.controls.show_motion(analysis.quality)
         seconds = time.perf_counter() - self._started
         duration = analysis.samples / analysis.rate_hz
         summary = (
@@ -404,7 +412,6 @@ class AllanTab(QWidget):
         fit's N, K or Q where a slope fit gives none) and to the ``noise_terms_changed`` signal."""
         if self.analysis is not None and self.recording is not None:
             mode = self.fit_panel.mode
-            self.workspace.allan.fit_mode = mode
             detail = self.workspace.request.describe(self.recording.rate_hz)
             shown = dict(payload)
             self.workspace.set_noise_terms(term_set_from(self.analysis, mode, shown, self.recording, detail))
@@ -412,9 +419,12 @@ class AllanTab(QWidget):
         self.noise_terms_changed.emit(payload)
 
     def store_state(self) -> None:
-        """Keep the settings shown in the workspace (for a session), once an analysis is shown."""
-        if self.analysis is not None:
-            self.workspace.allan.settings = self.session_state()
+        """Keep the fit view shown in the workspace's state (for a session)."""
+        self._store_fit_view()
+
+    def _store_fit_view(self) -> None:
+        panel = self.fit_panel
+        self.state.set_fit_view(panel.mode, panel.active_gyro or None, panel.ranges)
 
 
 def _written(path, job, progress) -> tuple[str, ...]:
