@@ -323,7 +323,7 @@ class AllanControls(QWidget):
         self.state.set(sample_range=None)
 
     def session_state(self) -> dict:
-        """The settings in session form (:meth:`~vgyro_gui.workspace.allan_state.AllanSettings.to_session`)."""
+        """The settings in session form (``AllanSettings.to_session``)."""
         return self.state.settings.to_session()
 
     # ------------------------------------------------------------- internals

@@ -2,8 +2,10 @@
 
 Layout: the log-log plot (a :class:`~vgyro_gui.gui.widgets.allan_plot.AllanPlot`) with the
 coefficient table under it on the left; on the right the analysis controls
-(:mod:`vgyro_gui.gui.allan.controls`) and the fit panel (:mod:`vgyro_gui.gui.allan.fit_panel`). Every
-analysis runs in a :class:`~vgyro_gui.gui.workers.TaskRunner`; the latest request wins.
+(:mod:`vgyro_gui.gui.allan.controls`), the fit panel (:mod:`vgyro_gui.gui.allan.fit_panel`) and, for
+an array board, its summary (:mod:`vgyro_gui.gui.allan.array_panel`). The tab is a view of the
+workspace's :class:`~vgyro_gui.workspace.allan_state.AllanState`. Every analysis runs in a
+:class:`~vgyro_gui.gui.workers.TaskRunner`; the latest request wins.
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from PySide6.QtWidgets import (
 )
 
 from vgyro_gui.errors import DataError
+from vgyro_gui.gui.allan.array_panel import ArrayPanel
 from vgyro_gui.gui.allan.controls import AllanControls
 from vgyro_gui.gui.allan.deviation_panel import DeviationPanel
 from vgyro_gui.gui.allan.export import (
@@ -120,6 +123,7 @@ class AllanTab(QWidget):
         self.fit_panel.coefficients_changed.connect(self._publish_terms)
         self.fit_panel.gyro_combo.currentTextChanged.connect(lambda _name: self.store_state())
         self.deviations = DeviationPanel(self)
+        self.array_panel = ArrayPanel(self)
         self._build()
 
     def _build(self) -> None:
@@ -173,6 +177,7 @@ class AllanTab(QWidget):
         side_layout.addWidget(self.controls)
         side_layout.addWidget(self.deviations)
         side_layout.addWidget(fit_group)
+        side_layout.addWidget(self.array_panel)
         side_layout.addStretch(1)
         scroll = QScrollArea()
         scroll.setWidget(side)
@@ -328,6 +333,7 @@ class AllanTab(QWidget):
         self.runner.shutdown()
         self._exports.shutdown()
         self.deviations.shutdown()
+        self.array_panel.shutdown()
         self.fit_panel.shutdown()
 
     # ------------------------------------------------------------- internals
