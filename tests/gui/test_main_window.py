@@ -11,6 +11,7 @@ from PySide6.QtWidgets import QMessageBox
 
 from vgyro_gui import assets
 from vgyro_gui.gui.main_window import TAB_TITLES
+from vgyro_gui.io.loader import load_recording
 
 
 def test_three_tabs_in_order(main_window):
@@ -119,3 +120,11 @@ def test_live_stream_reaches_the_allan_and_fusion_tabs(qtbot, main_window):
     assert acquisition.session is not None
     acquisition.disconnect_source()
     assert acquisition.session is None
+
+
+def test_analyse_this_recording_switches_to_the_allan_tab(qtbot, main_window):
+    recording = load_recording(assets.resource_path(assets.SAMPLE_RECORDING))
+    main_window.tabs.setCurrentIndex(0)
+    main_window.acquisition_tab.analyse_requested.emit(recording)
+    assert main_window.tabs.tabText(main_window.tabs.currentIndex()) == TAB_TITLES["allan"]
+    assert main_window.workspace.recording is recording
