@@ -23,7 +23,8 @@ from vgyro_gui.workspace.selection import select_range
 
 #: colour of each board axis' points
 AXIS_COLORS = {"x": "#d62728", "y": "#2ca02c", "z": "#1f77b4"}
-PLOT_HEIGHT = 150
+#: height of each term's plot, px
+PLOT_HEIGHT = 95
 HINT = "Load an array description ([[imus]], as a frame description has) to summarise the board's IMUs."
 
 
@@ -66,18 +67,20 @@ class ArrayPanel(QGroupBox):
         self.source.setStyleSheet("color: #666666; font-size: 11px;")
         self.plot = pg.GraphicsLayoutWidget()
         self.plot.setBackground("w")
-        self.plot.setFixedHeight(PLOT_HEIGHT)
+        self.plot.setFixedHeight(PLOT_HEIGHT * len(SPREAD_TERMS))
         self.term_plots = {}
-        for col, term in enumerate(SPREAD_TERMS):
-            p = self.plot.addPlot(row=0, col=col)
-            p.setLogMode(y=True)
+        for row, term in enumerate(SPREAD_TERMS):  # one row per term: the side panel is narrow
+            p = self.plot.addPlot(row=row, col=0)
             p.setMouseEnabled(x=False, y=False)
             p.hideButtons()
-            p.setTitle(f"{TERM_INFO[term].symbol} [{TERM_INFO[term].unit}]", size="8pt", color="#222222")
-            p.getAxis("bottom").setLabel("IMU", color="#222222")
+            p.showGrid(x=False, y=True, alpha=0.2)
+            p.getAxis("left").setLabel(f"{TERM_INFO[term].symbol} [{TERM_INFO[term].unit}]", color="#222222")
+            p.getAxis("left").setWidth(62)
             for name in ("left", "bottom"):
                 p.getAxis(name).setTextPen("#222222")
+                p.getAxis(name).enableAutoSIPrefix(False)
             self.term_plots[term] = p
+        self.term_plots[SPREAD_TERMS[-1]].getAxis("bottom").setLabel("IMU", color="#222222")
         self.plot.hide()
         self.spread = QLabel("")
         self.spread.setWordWrap(True)
@@ -139,11 +142,14 @@ class ArrayPanel(QGroupBox):
         self.summaries = summaries
         names = [imu.name for imu in board.imus]
         ticks = [[(i + 1, n) for i, n in enumerate(names)]]
-        for k, term in enumerate(SPREAD_TERMS):
+        for k, term in enumerate(SPREAD_TERMS):  # a linear axis from 0: IMUs differ by a few times
             p = self.term_plots[term]
             p.getAxis("bottom").setTicks(ticks)
+            p.setXRange(0.5, len(names) + 0.5, padding=0)
+            top = max((v for s in summaries for v in s.spreads[k].values if v is not None), default=1.0)
+            p.setYRange(0.0, 1.15 * top, padding=0)
             for s in summaries:
-                points = [(i + 1, v) for i, v in enumerate(s.spreads[k].values) if v is not None and v > 0]
+                points = [(i + 1, v) for i, v in enumerate(s.spreads[k].values) if v is not None]
                 if points:
                     x, y = zip(*points)
                     color = AXIS_COLORS.get(s.axis, "#555555")
