@@ -3,6 +3,8 @@ spread and correlation, for an array description the user loads; a bad descripti
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from allan_helpers import ANALYSIS_TIMEOUT_MS, analyse, shown_tab
@@ -77,3 +79,47 @@ def test_a_bad_description_is_one_line_and_a_new_recording_forgets_the_board(qtb
         analyse(qtbot, tab, load_recording(board_files / "board.csv"))
         assert tab.workspace.allan.board is None and not tab.array_panel.plot.isVisible()
         assert tab.array_panel.summaries == ()
+
+
+MIMU_FORMAT = "spec:Osmium MIMU4444 (8 x MPU-9150)"  # the shipped resources/frames/mimu4444.toml
+
+
+def _mimu_like(tmp_path, wire_format):
+    """A static 24-gyro record named as the MIMU4444's channels, its sidecar naming ``wire_format``."""
+    rng = np.random.default_rng(5)
+    n = int(120 * 62.5)
+    names = [f"gyro{i}_{a}" for i in range(1, 9) for a in "xyz"]
+    path = tmp_path / "mimu.csv"
+    sidecar = {"vgyro_sidecar": 1, "wire_format": wire_format, "markers": []}
+    write_recording(
+        path, np.arange(n) / 62.5, rng.normal(0, 0.05, (n, 24)), names, rate_hz=62.5, sidecar=sidecar
+    )
+    return load_recording(path)
+
+
+def test_a_recording_made_with_a_frame_description_with_imus_shows_its_summary(qtbot, tmp_path):
+    with shown_tab(qtbot) as tab:
+        with qtbot.waitSignal(tab.array_panel.runner.finished, timeout=ANALYSIS_TIMEOUT_MS):
+            tab.set_recording(_mimu_like(tmp_path, MIMU_FORMAT))
+        assert len(tab.workspace.allan.board.imus) == 8 and "mimu4444.toml" in tab.array_panel.source.text()
+        summaries = tab.array_panel.summaries
+        assert [len(s.spreads[0].values) for s in summaries] == [8, 8, 8]
+        assert summaries[2].channels.labels[:2] == ("gyro1_z", "-gyro2_z")  # the bottom IMUs upside down
+
+
+def test_a_built_in_format_brings_no_board_and_a_live_stream_brings_its_own(qtbot, tmp_path):
+    from vgyro_gui.workspace.live_state import LiveSource
+
+    with shown_tab(qtbot) as tab:
+        analyse(qtbot, tab, _mimu_like(tmp_path, "ascii"))
+        assert tab.workspace.allan.board is None and not tab.array_panel.plot.isVisible()
+        tab.follow.setChecked(True)
+        tab.workspace.live.set_source(LiveSource("/dev/pts/x", MIMU_FORMAT, 62.5))
+        stream = replace(_mimu_like(tmp_path, "ascii"), path=None, names=tuple(f"g{i}" for i in range(24)))
+        with qtbot.waitSignal(tab.analysis_ready, timeout=ANALYSIS_TIMEOUT_MS):
+            tab.workspace.live.set_recording(stream)
+        assert tab.workspace.allan.board is not None  # its channels are not this stream's: said, not raised
+        qtbot.waitUntil(
+            lambda: "Array summary:" in tab.array_panel.spread.text(), timeout=ANALYSIS_TIMEOUT_MS
+        )
+        assert "gyro1_x" in tab.array_panel.spread.text()

@@ -22,6 +22,7 @@ from typing import Any
 from vgyro_gui.core.array.board import Board
 from vgyro_gui.core.gridded import SEGMENTS
 from vgyro_gui.core.noise.segments import TauRange
+from vgyro_gui.workspace.board_source import board_of_recording
 from vgyro_gui.workspace.events import Event
 from vgyro_gui.workspace.markers import Marker, markers_of
 from vgyro_gui.workspace.selection import AnalysisRequest
@@ -146,15 +147,16 @@ class AllanState:
 
     def clear_recording(self, recording) -> None:
         """A new ``recording`` (None: closed): the whole record at its own rate, its markers, no
-        ranges, no board (a board belongs to the recording it came with); the grid, detrend, units
-        and choices stay."""
+        ranges, the board of the frame description it was recorded with (:mod:`.board_source`) or
+        none; the grid, detrend, units and choices stay."""
         self.requested = False
         self.active_gyro, self.regions = None, {}
         self.markers, self.markers_note = markers_of(recording) if recording is not None else ((), None)
         rate_hz = self.settings.rate_hz if recording is None else float(recording.rate_hz)
         self.set(rate_hz=rate_hz, sample_range=None)
-        if self.board is not None:
-            self.set_board(None)
+        board, source = board_of_recording(recording) if recording is not None else (None, "")
+        if board is not None or self.board is not None:
+            self.set_board(board, source)
 
     def take_restored(self) -> dict[str, Any] | None:
         """The session's settings to apply to the recording opening (once), or None; its settings and

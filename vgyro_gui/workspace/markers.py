@@ -28,23 +28,30 @@ class Marker:
     t_s: float
 
 
-def markers_of(recording) -> tuple[tuple[Marker, ...], str | None]:
-    """``(markers in time order, note)`` of ``recording`` (a file's, from its vgyro sidecar; none for
-    a live recording or a file without one). Entries that are not ``{label, t}`` with a finite ``t``
-    are left out, and ``note`` says how many (None when every entry reads)."""
+def vgyro_sidecar(recording) -> tuple[dict | None, Path | None, str | None]:
+    """``(document, path, note)``: the vgyro sidecar of ``recording``'s file (None for a live
+    recording or a file without one; ``note`` says why one that exists was not read)."""
     path = getattr(recording, "path", None)
-    if path is None:
-        return (), None
-    for candidate in sidecar_candidates(Path(path)):
+    for candidate in () if path is None else sidecar_candidates(Path(path)):
         if not candidate.is_file():
             continue
         try:
             document = read_json(candidate, "sidecar")
         except DataError as exc:
-            return (), f"markers not read: {exc}"
+            return None, candidate, f"sidecar not read: {exc}"
         if isinstance(document, dict) and SIDECAR_MARKER in document:
-            return _parsed(document.get("markers"), candidate)
-    return (), None
+            return document, candidate, None
+    return None, None, None
+
+
+def markers_of(recording) -> tuple[tuple[Marker, ...], str | None]:
+    """``(markers in time order, note)`` of ``recording`` (a file's, from its vgyro sidecar; none for
+    a live recording or a file without one). Entries that are not ``{label, t}`` with a finite ``t``
+    are left out, and ``note`` says how many (None when every entry reads)."""
+    document, path, note = vgyro_sidecar(recording)
+    if document is None or path is None:
+        return (), note
+    return _parsed(document.get("markers"), path)
 
 
 def _parsed(entries: object, source: Path) -> tuple[tuple[Marker, ...], str | None]:

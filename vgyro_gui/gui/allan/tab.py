@@ -46,6 +46,7 @@ from vgyro_gui.gui.widgets.palette import gyro_colours
 from vgyro_gui.gui.widgets.scroll_row import scroll_row
 from vgyro_gui.gui.workers import TaskRunner
 from vgyro_gui.io.results import CoefficientExport
+from vgyro_gui.workspace.board_source import board_of_format
 from vgyro_gui.workspace.model import Workspace
 from vgyro_gui.workspace.terms import term_set_from
 
@@ -245,8 +246,10 @@ class AllanTab(QWidget):
             return
         self._pending_live = None
         same = self.recording is not None and tuple(self.recording.names) == tuple(recording.names)
-        if not same:  # another stream: its own rate, all of it
+        if not same:  # another stream: its own rate, all of it, the board of its frame description
             self.state.set(rate_hz=float(recording.rate_hz), sample_range=None)
+            source = self.workspace.live.source
+            self.state.set_board(*board_of_format(None if source is None else source.format_name))
         self._show(recording)
         self.analyse(live=True)
 
