@@ -123,3 +123,14 @@ def test_a_built_in_format_brings_no_board_and_a_live_stream_brings_its_own(qtbo
             lambda: "Array summary:" in tab.array_panel.spread.text(), timeout=ANALYSIS_TIMEOUT_MS
         )
         assert "gyro1_x" in tab.array_panel.spread.text()
+
+
+def test_24_gyros_at_1024_by_600_keep_the_plot_and_scroll_the_table(qtbot, tmp_path):
+    from vgyro_gui.gui.allan.tab import PLOT_MIN_HEIGHT
+
+    with shown_tab(qtbot) as tab:
+        tab.resize(1024, 600)
+        analyse(qtbot, tab, _mimu_like(tmp_path, "ascii"))
+        assert tab.plot.height() >= PLOT_MIN_HEIGHT
+        box = tab._table_box
+        assert box.height() < tab.fit_panel.table.height() and box.verticalScrollBar().maximum() > 0

@@ -52,6 +52,9 @@ from vgyro_gui.workspace.terms import term_set_from
 
 #: lines of the status and notes under the table before they scroll
 STATUS_LINES = 5
+#: the Allan plot's and the coefficient table's least heights, px (a table of more rows scrolls)
+PLOT_MIN_HEIGHT = 240
+TABLE_MIN_HEIGHT = 90
 #: a change of the controls re-runs the analysis after this quiet time (ms)
 RERUN_DELAY_MS = 250
 
@@ -167,8 +170,18 @@ class AllanTab(QWidget):
         left_layout = QVBoxLayout(left)
         left_layout.setContentsMargins(0, 0, 0, 0)
         left_layout.addLayout(top)
-        left_layout.addWidget(self.plot, 1)
-        left_layout.addWidget(self.fit_panel.table)
+        self._table_box = table_box = QScrollArea()  # 24 gyros' rows scroll; the plot keeps its height
+        table_box.setWidget(self.fit_panel.table)
+        table_box.setWidgetResizable(True)
+        table_box.setFrameShape(QScrollArea.NoFrame)
+        table_box.setMinimumHeight(TABLE_MIN_HEIGHT)
+        self.plot.setMinimumHeight(PLOT_MIN_HEIGHT)
+        self._plot_and_table = plot_and_table = QSplitter(Qt.Vertical)
+        plot_and_table.addWidget(self.plot)
+        plot_and_table.addWidget(table_box)
+        plot_and_table.setStretchFactor(0, 1)
+        plot_and_table.setChildrenCollapsible(False)
+        left_layout.addWidget(plot_and_table, 1)
         left_layout.addWidget(status_box)
         fit_group = QGroupBox("Noise terms (IEEE Std 952)")
         QVBoxLayout(fit_group).addWidget(self.fit_panel)
@@ -344,6 +357,14 @@ class AllanTab(QWidget):
         self.recording = recording
         self.controls.set_recording(recording, gyro_colours(recording.n_gyros))
 
+    def _fit_table_box(self) -> None:
+        """The table's box no taller than its rows (a few gyros leave no gap); the plot takes the rest
+        when the rows changed (a height the user dragged stays otherwise)."""
+        rows = self.fit_panel.table.maximumHeight()
+        if rows != self._table_box.maximumHeight():
+            self._table_box.setMaximumHeight(rows)
+            self._plot_and_table.setSizes([self._plot_and_table.height(), rows])
+
     def _follow_toggled(self, on: bool) -> None:
         """Follow the workspace's live recording (at once, when one is streaming)."""
         self.state.follow_live = on
@@ -371,6 +392,7 @@ class AllanTab(QWidget):
         for name, box in self._show_boxes.items():
             self.plot.set_curve_visible(name, box.isChecked())
         self.fit_panel.set_analysis(analysis)
+        self._fit_table_box()
         self.controls.show_spikes(analysis.quality)
         self.controls.show_motion(analysis.quality)
         seconds = time.perf_counter() - self._started
