@@ -69,6 +69,7 @@ def test_the_markers_are_drawn_and_bound_the_range(qtbot, tmp_path):
         wait_fits(qtbot, tab)
         assert blocker.args[0].samples == pytest.approx(100 * RATE_HZ, abs=2)
         assert tab.workspace.allan.settings.sample_range == (100.0, 200.0)
+        assert "1 of 3 markers unreadable, left out" in tab.status.text()
 
 
 def test_a_recording_without_markers_hides_the_choice(qtbot, tmp_path):

@@ -401,7 +401,8 @@ class AllanTab(QWidget):
             f"{analysis.samples} samples at {analysis.rate_hz:g} Hz ({duration:g} s) analysed in "
             f"{seconds:.1f} s. Bands: 68 % confidence."
         )
-        self.status.setText("\n".join([summary, *analysis.notes]))  # a note a line
+        marks = [self.state.markers_note] if self.state.markers_note else []
+        self.status.setText("\n".join([summary, *analysis.notes, *marks]))  # a note a line
         self.analysis_ready.emit(analysis)
         self._next_live()
 
