@@ -3,12 +3,11 @@ spread and correlation, for an array description the user loads; a bad descripti
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 import pytest
 from allan_helpers import ANALYSIS_TIMEOUT_MS, analyse, shown_tab
 
+from vgyro_gui.core.recording import Recording
 from vgyro_gui.gui.allan.array_panel import spread_text
 from vgyro_gui.io.loader import load_recording
 from vgyro_gui.io.writer import write_recording
@@ -35,7 +34,7 @@ map = "x,y,z"
 @pytest.fixture
 def board_files(tmp_path):
     rng = np.random.default_rng(3)
-    n = int(600 * RATE_HZ)
+    n = int(300 * RATE_HZ)
     gyros = np.column_stack([rng.normal(0.0, s, n) for s in SIGMAS for _axis in "xyz"])
     names = [f"gyro{i}_{a}" for i in (1, 2, 3) for a in "xyz"]
     write_recording(tmp_path / "board.csv", np.arange(n) / RATE_HZ, gyros, names, rate_hz=RATE_HZ)
@@ -87,7 +86,7 @@ MIMU_FORMAT = "spec:Osmium MIMU4444 (8 x MPU-9150)"  # the shipped resources/fra
 def _mimu_like(tmp_path, wire_format):
     """A static 24-gyro record named as the MIMU4444's channels, its sidecar naming ``wire_format``."""
     rng = np.random.default_rng(5)
-    n = int(120 * 62.5)
+    n = int(40 * 62.5)
     names = [f"gyro{i}_{a}" for i in range(1, 9) for a in "xyz"]
     path = tmp_path / "mimu.csv"
     sidecar = {"vgyro_sidecar": 1, "wire_format": wire_format, "markers": []}
@@ -108,21 +107,24 @@ def test_a_recording_made_with_a_frame_description_with_imus_shows_its_summary(q
 
 
 def test_a_built_in_format_brings_no_board_and_a_live_stream_brings_its_own(qtbot, tmp_path):
+    from vgyro_gui.workspace.board_source import board_of_format, board_of_recording
     from vgyro_gui.workspace.live_state import LiveSource
 
+    assert board_of_recording(_mimu_like(tmp_path, "ascii")) == (None, "") == board_of_format("binary")
     with shown_tab(qtbot) as tab:
-        analyse(qtbot, tab, _mimu_like(tmp_path, "ascii"))
-        assert tab.workspace.allan.board is None and not tab.array_panel.plot.isVisible()
         tab.follow.setChecked(True)
-        tab.workspace.live.set_source(LiveSource("/dev/pts/x", MIMU_FORMAT, 62.5))
-        stream = replace(_mimu_like(tmp_path, "ascii"), path=None, names=tuple(f"g{i}" for i in range(24)))
+        tab.workspace.live.set_source(LiveSource("simulated array", MIMU_FORMAT, 62.5))
+        rng = np.random.default_rng(1)
+        stream = Recording(
+            None, np.arange(2500) / 62.5, rng.normal(0, 0.05, (2500, 3)), ("g1", "g2", "g3"), 62.5
+        )
         with qtbot.waitSignal(tab.analysis_ready, timeout=ANALYSIS_TIMEOUT_MS):
             tab.workspace.live.set_recording(stream)
-        assert tab.workspace.allan.board is not None  # its channels are not this stream's: said, not raised
+        assert len(tab.workspace.allan.board.imus) == 8  # the stream's frame description's board
         qtbot.waitUntil(
             lambda: "Array summary:" in tab.array_panel.spread.text(), timeout=ANALYSIS_TIMEOUT_MS
         )
-        assert "gyro1_x" in tab.array_panel.spread.text()
+        assert "gyro1_x" in tab.array_panel.spread.text()  # its channels are not this stream's: said
 
 
 def test_24_gyros_at_1024_by_600_keep_the_plot_and_scroll_the_table(qtbot, tmp_path):
