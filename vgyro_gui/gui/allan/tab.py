@@ -2,8 +2,10 @@
 
 Layout: the log-log plot (a :class:`~vgyro_gui.gui.widgets.allan_plot.AllanPlot`) with the
 coefficient table under it on the left; on the right the analysis controls
-(:mod:`vgyro_gui.gui.allan.controls`) and the fit panel (:mod:`vgyro_gui.gui.allan.fit_panel`). Every
-analysis runs in a :class:`~vgyro_gui.gui.workers.TaskRunner`; the latest request wins.
+(:mod:`vgyro_gui.gui.allan.controls`), the fit panel (:mod:`vgyro_gui.gui.allan.fit_panel`) and, for
+an array board, its summary (:mod:`vgyro_gui.gui.allan.array_panel`). The tab is a view of the
+workspace's :class:`~vgyro_gui.workspace.allan_state.AllanState`. Every analysis runs in a
+:class:`~vgyro_gui.gui.workers.TaskRunner`; the latest request wins.
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from PySide6.QtWidgets import (
 )
 
 from vgyro_gui.errors import DataError
+from vgyro_gui.gui.allan.array_panel import ArrayPanel
 from vgyro_gui.gui.allan.controls import AllanControls
 from vgyro_gui.gui.allan.deviation_panel import DeviationPanel
 from vgyro_gui.gui.allan.export import (
@@ -43,11 +46,15 @@ from vgyro_gui.gui.widgets.palette import gyro_colours
 from vgyro_gui.gui.widgets.scroll_row import scroll_row
 from vgyro_gui.gui.workers import TaskRunner
 from vgyro_gui.io.results import CoefficientExport
+from vgyro_gui.workspace.board_source import board_of_format
 from vgyro_gui.workspace.model import Workspace
 from vgyro_gui.workspace.terms import term_set_from
 
 #: lines of the status and notes under the table before they scroll
 STATUS_LINES = 5
+#: the Allan plot's and the coefficient table's least heights, px (a table of more rows scrolls)
+PLOT_MIN_HEIGHT = 240
+TABLE_MIN_HEIGHT = 90
 #: a change of the controls re-runs the analysis after this quiet time (ms)
 RERUN_DELAY_MS = 250
 
@@ -94,7 +101,8 @@ class AllanTab(QWidget):
         self._pending_live = None
         self._started = 0.0
         self.plot = AllanPlot()
-        self.controls = AllanControls()
+        self.state = self.workspace.allan
+        self.controls = AllanControls(state=self.state)
         self.fit_panel = FitPanel(self.plot)
         #: the workspace's analysis runner (shared with the Fusion tab in the main window)
         self.runner = service if service is not None else AnalysisService(self.workspace, self)
@@ -105,10 +113,11 @@ class AllanTab(QWidget):
         self._exports = TaskRunner(self)  # the exports that read every sample (curves, Kalibr)
         self._exports.finished.connect(lambda done: self._exported(*done))
         self._exports.failed.connect(self.error.emit)
-        self.workspace.allan.terms_publisher = True
+        self.state.terms_publisher = True
         self.workspace.recording_changed.connect(self._open)
         self.workspace.analysis_changed.connect(self._analysis_done)
         self.workspace.live.recording_changed.connect(self.follow_live)
+        self.state.settings_changed.connect(lambda s: self.deviations.select(s.deviation))
         self._rerun = QTimer(self, singleShot=True, interval=RERUN_DELAY_MS)
         self._rerun.timeout.connect(lambda: self.analyse())
         self.controls.request_changed.connect(self._schedule)
@@ -118,6 +127,7 @@ class AllanTab(QWidget):
         self.fit_panel.coefficients_changed.connect(self._publish_terms)
         self.fit_panel.gyro_combo.currentTextChanged.connect(lambda _name: self.store_state())
         self.deviations = DeviationPanel(self)
+        self.array_panel = ArrayPanel(self)
         self._build()
 
     def _build(self) -> None:
@@ -129,7 +139,8 @@ class AllanTab(QWidget):
         self.cancel_button = QPushButton("Cancel")
         self.cancel_button.setToolTip("Stop the analysis running (the last results stay)")
         self.cancel_button.clicked.connect(self.cancel)
-        self.follow = QCheckBox("Follow live recording")
+        self.follow = QCheckBox("Follow live recording", checked=self.state.follow_live)
+        self.follow.toggled.connect(self._follow_toggled)
         self.follow.setToolTip(
             "Re-analyse the recording of the Acquisition tab every few seconds as it grows"
         )
@@ -159,8 +170,18 @@ class AllanTab(QWidget):
         left_layout = QVBoxLayout(left)
         left_layout.setContentsMargins(0, 0, 0, 0)
         left_layout.addLayout(top)
-        left_layout.addWidget(self.plot, 1)
-        left_layout.addWidget(self.fit_panel.table)
+        self._table_box = table_box = QScrollArea()  # 24 gyros' rows scroll; the plot keeps its height
+        table_box.setWidget(self.fit_panel.table)
+        table_box.setWidgetResizable(True)
+        table_box.setFrameShape(QScrollArea.NoFrame)
+        table_box.setMinimumHeight(TABLE_MIN_HEIGHT)
+        self.plot.setMinimumHeight(PLOT_MIN_HEIGHT)
+        self._plot_and_table = plot_and_table = QSplitter(Qt.Vertical)
+        plot_and_table.addWidget(self.plot)
+        plot_and_table.addWidget(table_box)
+        plot_and_table.setStretchFactor(0, 1)
+        plot_and_table.setChildrenCollapsible(False)
+        left_layout.addWidget(plot_and_table, 1)
         left_layout.addWidget(status_box)
         fit_group = QGroupBox("Noise terms (IEEE Std 952)")
         QVBoxLayout(fit_group).addWidget(self.fit_panel)
@@ -170,6 +191,7 @@ class AllanTab(QWidget):
         side_layout.addWidget(self.controls)
         side_layout.addWidget(self.deviations)
         side_layout.addWidget(fit_group)
+        side_layout.addWidget(self.array_panel)
         side_layout.addStretch(1)
         scroll = QScrollArea()
         scroll.setWidget(side)
@@ -199,24 +221,19 @@ class AllanTab(QWidget):
 
     def _open(self, recording) -> None:
         self._pending_live = None
-        state = self.workspace.allan.take_restored()
         self.plot.clear()  # nothing of the previous recording stays on screen
         self.fit_panel.clear()
-        self._show(recording, new_file=True)
-        if state is not None:
-            self.controls.restore_session(state)
-            self.deviations.select(state.get("deviation", "adev"))  # absent in older sessions
+        self.controls.clear_marks()
+        self._show(recording)
+        state = self.state.take_restored()  # its settings reach the controls through the state
         self.fit_panel.restore_session(state)
         self.analyse()
 
     def session_state(self) -> dict:
-        """The controls' settings, the fit panel's mode and ranges and the deviation compared, JSON-ready
+        """The state's settings, the fit panel's mode and ranges and the deviation compared, JSON-ready
         (for a session)."""
-        return {
-            **self.controls.session_state(),
-            **self.fit_panel.session_state(),
-            "deviation": self.deviations.selected,
-        }
+        self._store_fit_view()
+        return {**self.state.settings.to_session(), **self.fit_panel.session_state()}
 
     def restore_session(self, state: dict) -> None:
         """Apply a :meth:`session_state` to the next :meth:`set_recording`: the controls before its
@@ -235,14 +252,18 @@ class AllanTab(QWidget):
         Ignored unless 'Follow live recording' is ticked. While an analysis runs, the newest
         recording waits and older waiting ones are dropped, so a long analysis is never starved.
         """
-        if recording is None or not self.follow.isChecked():
+        if recording is None or not self.state.follow_live:
             return
         if self.runner.running:
             self._pending_live = recording
             return
         self._pending_live = None
         same = self.recording is not None and tuple(self.recording.names) == tuple(recording.names)
-        self._show(recording, new_file=not same)
+        if not same:  # another stream: its own rate, all of it, the board of its frame description
+            self.state.set(rate_hz=float(recording.rate_hz), sample_range=None)
+            source = self.workspace.live.source
+            self.state.set_board(*board_of_format(None if source is None else source.format_name))
+        self._show(recording)
         self.analyse(live=True)
 
     def analyse(self, live: bool = False) -> None:
@@ -254,10 +275,11 @@ class AllanTab(QWidget):
         self._rerun.stop()
         if self.recording is None:
             return
-        recording, request = self.recording, self.controls.request()
+        recording, request = self.recording, self.state.settings.request()
         self._started = time.perf_counter()
         self.status.setText(f"Analysing {recording.samples} samples...")
-        self.workspace.allan.settings = self.session_state()
+        self.state.requested = True
+        self._store_fit_view()
         self.runner.request(recording, request, live=live)
 
     def cancel(self) -> None:
@@ -314,7 +336,7 @@ class AllanTab(QWidget):
             for name, terms in panel.payload()
         }
         source = None if self.recording is None or self.recording.path is None else str(self.recording.path)
-        request = self.controls.request()
+        request = self.state.settings.request()
         settings = {**a.settings.to_dict(), "t_start_s": request.t_start, "t_stop_s": request.t_stop}
         return CoefficientExport(
             panel.payload(), panel.mode, a.rate_hz, a.samples, source, ranges, settings, a.notes
@@ -327,12 +349,27 @@ class AllanTab(QWidget):
         self.runner.shutdown()
         self._exports.shutdown()
         self.deviations.shutdown()
+        self.array_panel.shutdown()
         self.fit_panel.shutdown()
 
     # ------------------------------------------------------------- internals
-    def _show(self, recording, new_file: bool) -> None:
+    def _show(self, recording) -> None:
         self.recording = recording
-        self.controls.set_recording(recording, new_file, gyro_colours(recording.n_gyros))
+        self.controls.set_recording(recording, gyro_colours(recording.n_gyros))
+
+    def _fit_table_box(self) -> None:
+        """The table's box no taller than its rows (a few gyros leave no gap); the plot takes the rest
+        when the rows changed (a height the user dragged stays otherwise)."""
+        rows = self.fit_panel.table.maximumHeight()
+        if rows != self._table_box.maximumHeight():
+            self._table_box.setMaximumHeight(rows)
+            self._plot_and_table.setSizes([self._plot_and_table.height(), rows])
+
+    def _follow_toggled(self, on: bool) -> None:
+        """Follow the workspace's live recording (at once, when one is streaming)."""
+        self.state.follow_live = on
+        if on:
+            self.follow_live(self.workspace.live.recording)
 
     def _schedule(self) -> None:
         if self.recording is not None:
@@ -355,14 +392,17 @@ class AllanTab(QWidget):
         for name, box in self._show_boxes.items():
             self.plot.set_curve_visible(name, box.isChecked())
         self.fit_panel.set_analysis(analysis)
+        self._fit_table_box()
         self.controls.show_spikes(analysis.quality)
+        self.controls.show_motion(analysis.quality)
         seconds = time.perf_counter() - self._started
         duration = analysis.samples / analysis.rate_hz
         summary = (
             f"{analysis.samples} samples at {analysis.rate_hz:g} Hz ({duration:g} s) analysed in "
             f"{seconds:.1f} s. Bands: 68 % confidence."
         )
-        self.status.setText("\n".join([summary, *analysis.notes]))  # a note a line
+        marks = [self.state.markers_note] if self.state.markers_note else []
+        self.status.setText("\n".join([summary, *analysis.notes, *marks]))  # a note a line
         self.analysis_ready.emit(analysis)
         self._next_live()
 
@@ -404,7 +444,6 @@ class AllanTab(QWidget):
         fit's N, K or Q where a slope fit gives none) and to the ``noise_terms_changed`` signal."""
         if self.analysis is not None and self.recording is not None:
             mode = self.fit_panel.mode
-            self.workspace.allan.fit_mode = mode
             detail = self.workspace.request.describe(self.recording.rate_hz)
             shown = dict(payload)
             self.workspace.set_noise_terms(term_set_from(self.analysis, mode, shown, self.recording, detail))
@@ -412,9 +451,12 @@ class AllanTab(QWidget):
         self.noise_terms_changed.emit(payload)
 
     def store_state(self) -> None:
-        """Keep the settings shown in the workspace (for a session), once an analysis is shown."""
-        if self.analysis is not None:
-            self.workspace.allan.settings = self.session_state()
+        """Keep the fit view shown in the workspace's state (for a session)."""
+        self._store_fit_view()
+
+    def _store_fit_view(self) -> None:
+        panel = self.fit_panel
+        self.state.set_fit_view(panel.mode, panel.active_gyro or None, panel.ranges)
 
 
 def _written(path, job, progress) -> tuple[str, ...]:
