@@ -10,7 +10,8 @@ numbers, and paints a path per gyro in one call with cosmetic one-pixel pens (on
 :class:`~vgyro_gui.gui.acquisition.curve_image.CurveImage`, which builds the paths only for what it
 paints again),
 without antialiasing (two points per pixel column: antialiasing would only blur the vertical
-strokes). Each gyro has a :class:`BundledCurve` handle for the legend (its sample and its
+strokes). A gap in the frames (:func:`gap_connections`) breaks every curve there: no straight
+line is drawn across frames that never came. Each gyro has a :class:`BundledCurve` handle for the legend (its sample and its
 click-to-hide) and for the tests (:meth:`BundledCurve.getOriginalDataset`).
 
 The bundle also draws its plot's vertical grid lines when told where (:meth:`CurveBundle.set_x_grid`):
@@ -58,6 +59,26 @@ def peak_decimate(t: np.ndarray, rates: np.ndarray, bin_s: float) -> tuple[np.nd
         return t, rates
     bins, _, low, high = peak_bins(t, rates, bin_s)
     return interleaved(bins, low, high, bin_s)
+
+
+#: a step between two points drawn longer than this many frame intervals (or decimation bins, when
+#: reduced) is a gap: the curve stops there instead of drawing a straight line over it. A frame
+#: late by up to half an interval (device clocks, a sequence slot's rounding) is no gap; one frame
+#: missing (two intervals) is.
+GAP_STEPS = 1.5
+
+
+def gap_connections(x: np.ndarray, step_s: float) -> np.ndarray | None:
+    """For points at times ``x`` (s, increasing) that come every ``step_s`` seconds (the frame
+    interval, or the decimation bin when reduced): int32 (M,), 0 at a point followed by a gap (more
+    than :data:`GAP_STEPS` steps to the next point), else 1; None when there is no gap (the fast
+    path of :func:`~.curve_image.curve_paths`)."""
+    if len(x) < 2 or not step_s > 0:
+        return None
+    joined = np.diff(x) <= GAP_STEPS * step_s
+    if joined.all():
+        return None
+    return np.append(joined, True).astype(np.int32)
 
 
 def too_few_to_reduce(t: np.ndarray, bin_s: float) -> bool:
@@ -141,6 +162,7 @@ class CurveBundle(pg.GraphicsObject):
         self.visible = [True] * len(self.pens)
         self.curves = [BundledCurve(self, k) for k in range(len(self.pens))]
         self.data: tuple[np.ndarray | None, np.ndarray | None] = (None, None)
+        self.connect: np.ndarray | None = None  # 0 where a point is not joined to the next (a gap)
         self._grid: list[tuple[QPen, list[QLineF]]] = []
         self._grid_key: tuple = ()
         self.image = CurveImage()  # the curves as drawn on screen last, in device pixels
@@ -148,10 +170,13 @@ class CurveBundle(pg.GraphicsObject):
         self._grid_rect = QRectF()
         self._bounds = QRectF()
 
-    def set_data(self, x: np.ndarray, ys: np.ndarray) -> None:
-        """Draw ``ys[:, k]`` (deg/s) against ``x`` (s) as curve ``k``; ``x`` (M,) increasing, finite."""
+    def set_data(self, x: np.ndarray, ys: np.ndarray, connect: np.ndarray | None = None) -> None:
+        """Draw ``ys[:, k]`` (deg/s) against ``x`` (s) as curve ``k``; ``x`` (M,) increasing, finite;
+        ``connect`` (M,) int32 from :func:`gap_connections` (0: no line from that point to the next),
+        None: every point joined."""
         ys = np.ascontiguousarray(ys, dtype=float).reshape(len(x), len(self.pens))  # compared at the next
         self.data = (x, ys)
+        self.connect = connect
         self._data_rect = QRectF()
         if ys.size:
             self._data_rect = _rect(float(x[0]), float(x[-1]), float(ys.min()), float(ys.max()))
@@ -202,10 +227,11 @@ class CurveBundle(pg.GraphicsObject):
         if (
             x is not None
             and view is not None
-            and self.image.draw(painter, view, self.pens, self.visible, x, ys)
+            and self.image.draw(painter, view, self.pens, self.visible, x, ys, self.connect)
         ):
             return  # on screen: through the image of the curves, scrolled where it can be
-        for pen, path, visible in zip(self.pens, curve_paths(x, ys) if x is not None else [], self.visible):
+        paths = curve_paths(x, ys, self.connect) if x is not None else []
+        for pen, path, visible in zip(self.pens, paths, self.visible):
             if visible:
                 painter.setPen(pen)
                 painter.drawPath(path)

@@ -51,6 +51,7 @@ class CurveImage:
         self._dx = 0.0
         self._x = np.empty(0)
         self._ys = np.empty((0, 0))
+        self._connect: np.ndarray | None = None
 
     def draw(
         self,
@@ -60,12 +61,14 @@ class CurveImage:
         visible: Sequence[bool],
         x: np.ndarray,
         ys: np.ndarray,
+        connect: np.ndarray | None = None,
     ) -> bool:
         """Draw the curves of the points ``x`` (M,), ``ys`` (M, k) through the image of the
         plot's ``view`` (its data rectangle, s and deg/s: the image is of that, whatever part of the
         screen is painted now);
         False when ``painter`` does not paint pixels at a device pixel ratio of 1 (an SVG export, a
-        printer: the caller then draws them itself)."""
+        printer: the caller then draws them itself). ``connect`` (M,) int32: 0 where the line from a
+        point to the next is left out (a gap, :func:`~.curve_bundle.gap_connections`); None: all joined."""
         device = painter.device()
         transform = painter.deviceTransform()
         if (
@@ -95,12 +98,13 @@ class CurveImage:
             or not np.allclose(scales, self._scales, rtol=1e-12, atol=0.0)  # the same scales and y place
             or abs(moved - whole) > _SCROLL_TOLERANCE_PX
             or not 0 <= whole < area.width()
-            or not self._scroll(whole, x, ys, transform, area, pens, visible)
+            or not self._scroll(whole, x, ys, connect, transform, area, pens, visible)
         ):
             self._image = QImage(area.size(), QImage.Format.Format_ARGB32_Premultiplied)
-            _paint(self._image, pens, visible, curve_paths(x, ys), _to_image(transform, area))
+            _paint(self._image, pens, visible, curve_paths(x, ys, connect), _to_image(transform, area))
             self.full_paints += 1
         self._key, self._scales, self._dx, self._x, self._ys = key, scales, transform.dx(), x, ys
+        self._connect = connect
         painter.save()
         painter.resetTransform()
         rest = painter.deviceTransform()  # what is left: where a widget painted into a parent's image sits
@@ -113,6 +117,7 @@ class CurveImage:
         whole: int,
         x: np.ndarray,
         ys: np.ndarray,
+        connect: np.ndarray | None,
         transform: QTransform,
         area: QRect,
         pens: Sequence[QPen],
@@ -120,7 +125,9 @@ class CurveImage:
     ) -> bool:
         """Shift the image ``whole`` pixels left and paint again the columns from the first changed
         segment on; False when too much changed for that (then the whole image is painted)."""
-        changed = _first_change(self._x, self._ys, x, ys)
+        changed = min(
+            _first_change(self._x, self._ys, x, ys), _first_break_change(self._x, self._connect, x, connect)
+        )
         if changed < 1:
             return False
         to_image = _to_image(transform, area)
@@ -137,17 +144,39 @@ class CurveImage:
         # two pixels before the first segment's start (moved by whole pixels: drawn the same)
         first = max(0, int(np.searchsorted(columns, start - 2)) - 1)
         left = max(0, min(start, math.floor(columns[first]) - 2))
-        tails = curve_paths(x[first:], ys[first:])
+        tails = curve_paths(x[first:], ys[first:], None if connect is None else connect[first:])
         strip = QImage(width - left, area.height(), QImage.Format.Format_ARGB32_Premultiplied)
         _paint(strip, pens, visible, tails, to_image * QTransform.fromTranslate(-left, 0.0))
         pixels[:, start:] = _pixels(strip)[:, start - left :]
         return True
 
 
-def curve_paths(x: np.ndarray, ys: np.ndarray) -> list[QPainterPath]:
+def curve_paths(x: np.ndarray, ys: np.ndarray, connect: np.ndarray | None = None) -> list[QPainterPath]:
     """One path per column of ``ys`` (M, k) against ``x`` (M,), as the bundle draws its curves (the
-    points finite: no check)."""
-    return [pg.arrayToQPath(x, y, connect="all", finiteCheck=False) for y in ys.T]
+    points finite: no check); ``connect`` (M,) int32, 0 where a point is not joined to the next (a
+    gap: pyqtgraph's array form, slower, so only when there is one), None where all are."""
+    how = "all" if connect is None else connect
+    return [pg.arrayToQPath(x, y, connect=how, finiteCheck=False) for y in ys.T]
+
+
+def _first_break_change(
+    old_x: np.ndarray, old: np.ndarray | None, x: np.ndarray, new: np.ndarray | None
+) -> int:
+    """The index in ``x`` of the point after the first whose join to the next differs from the old
+    points' (as :func:`_first_change`: the columns from the point before it on are painted again;
+    ``old``, ``new``: the ``connect`` arrays, None for all joined); ``len(x)`` when none does."""
+    if old is None and new is None:
+        return len(x)
+    if not len(x) or not len(old_x):
+        return 0
+    offset = int(np.searchsorted(old_x, x[0]))
+    common = min(len(x), len(old_x) - offset)
+    if common <= 0:
+        return 0
+    before = np.ones(common, np.int32) if old is None else old[offset : offset + common]
+    after = np.ones(common, np.int32) if new is None else new[:common]
+    differ = np.flatnonzero(before != after)
+    return int(differ[0]) + 1 if len(differ) else common
 
 
 def _first_change(old_x: np.ndarray, old_ys: np.ndarray, x: np.ndarray, ys: np.ndarray) -> int:

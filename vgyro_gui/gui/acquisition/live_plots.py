@@ -14,7 +14,9 @@ with the mouse; then they stay where they were put while the data keeps coming, 
 :meth:`LivePlots.follow` (the "Follow live" button) brings them back. Freezing stops the redraws
 only: acquisition and recording go on, and the view catches up when unfrozen. Which gyros are
 drawn is :meth:`LivePlots.set_selected` (the channel picker); the work per redraw grows with the
-gyros drawn, not with those the device sends.
+gyros drawn, not with those the device sends. The curves break at gaps (frames missing: a step
+longer than 1.5 frame intervals, or bins when reduced; :func:`.curve_bundle.gap_connections`),
+never a straight line across them.
 """
 
 from __future__ import annotations
@@ -28,7 +30,14 @@ from PySide6.QtCore import Signal
 from PySide6.QtGui import QColor
 
 from vgyro_gui.acquisition.live_session import LiveHistory
-from vgyro_gui.gui.acquisition.curve_bundle import BundledCurve, CurveBundle, grid_pens, peak_decimate
+from vgyro_gui.gui.acquisition.curve_bundle import (
+    BundledCurve,
+    CurveBundle,
+    gap_connections,
+    grid_pens,
+    peak_decimate,
+    too_few_to_reduce,
+)
 from vgyro_gui.gui.acquisition.legend_strip import LegendStrip
 from vgyro_gui.gui.acquisition.peak_cache import PeakCache
 from vgyro_gui.gui.widgets.palette import gyro_colour
@@ -79,6 +88,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
         self.frozen = False
         self._following = True
         self._history: LiveHistory | None = None
+        self.frame_s = 0.01  # the source's frame interval, s: a longer step between frames is a gap
         self._peaks = PeakCache()  # the history's decimated bins, from one redraw to the next
         self._frozen_data: tuple[np.ndarray, np.ndarray] | None = None
         self._drawn_to = -np.inf  # t of the newest frame drawn while following
@@ -172,9 +182,12 @@ class LivePlots(pg.GraphicsLayoutWidget):
 
     # -- data ------------------------------------------------------------------------------------
 
-    def set_history(self, history: LiveHistory | None) -> None:
-        """Draw from ``history`` (None: nothing); markers are cleared."""
+    def set_history(self, history: LiveHistory | None, frame_s: float | None = None) -> None:
+        """Draw from ``history`` (None: nothing), whose frames come every ``frame_s`` seconds (the
+        source's 1 / rate: the curves break where frames are missing); markers are cleared."""
         self._history = history
+        if frame_s is not None:
+            self.frame_s = float(frame_s)
         self._peaks.clear()
         self.frozen = False
         self._frozen_data = None
@@ -278,9 +291,12 @@ class LivePlots(pg.GraphicsLayoutWidget):
             x, y = self._peaks.decimate(t, rates, self._columns, bin_s, lo, hi, first)
         else:
             x, y = peak_decimate(t[lo:hi], rates[lo:hi][:, self._columns], bin_s)
+        # points a frame apart, or a bin apart when reduced: a longer step is frames missing
+        step_s = self.frame_s if too_few_to_reduce(t[lo:hi], bin_s) else max(bin_s, self.frame_s)
+        connect = gap_connections(x, step_s)
         start = 0
         for bundle in self.bundles:
-            bundle.set_data(x, y[:, start : start + len(bundle.curves)])
+            bundle.set_data(x, y[:, start : start + len(bundle.curves)], connect)
             start += len(bundle.curves)
         self.draws += 1
         if self._following and len(y):

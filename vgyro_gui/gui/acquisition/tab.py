@@ -243,7 +243,7 @@ class AcquisitionTab(QWidget):
         self.history = LiveHistory(session.ring.capacity, session.ring.n_channels)
         self._set_channels(gyro_names(session.fmt))
         self.raw_console.clear()
-        self.plots.set_history(self.history)
+        self.plots.set_history(self.history, 1.0 / choice.rate_hz)
         self.plots.follow()
         self.freeze_button.setChecked(False)
         self.source_panel.set_connected(True)
