@@ -93,12 +93,20 @@ class LiveSession:
         pre-filled one, of as many channels as the format has gyros: else DataError).
     capacity : int
         Frames of a new ring buffer (default one hour at 100 Hz; ``vgyro record`` needs few).
+    drop_backlog : bool
+        Throw away what had queued before the port opened, counted apart
+        (:meth:`~vgyro_gui.acquisition.serial_source.SerialSource.start`): the GUI's live view.
     """
 
     def __init__(
-        self, choice: SourceChoice, ring: RingBuffer | None = None, capacity: int = DEFAULT_CAPACITY
+        self,
+        choice: SourceChoice,
+        ring: RingBuffer | None = None,
+        capacity: int = DEFAULT_CAPACITY,
+        drop_backlog: bool = False,
     ) -> None:
         self.choice = choice
+        self.drop_backlog = drop_backlog
         self.fmt = choice.make_format()
         if ring is not None and ring.n_channels != self.fmt.n_gyros:
             raise DataError(
@@ -141,8 +149,9 @@ class LiveSession:
 
             self.device = SimulatedDevice(self.fmt, rate_hz=self.choice.rate_hz).start()
         self.source = SerialSource(
-            self.port, self.choice.settings, self.fmt, self.ring, self._dispatch, rate_hz=self.choice.rate_hz
-        )
+            self.port, self.choice.settings, self.fmt, self.ring, self._dispatch,
+            rate_hz=self.choice.rate_hz, drop_backlog=self.drop_backlog,
+        )  # fmt: skip
         try:
             self.source.start()
         except DeviceError:

@@ -45,6 +45,17 @@ SILENCE_S = 1.0
 CONGRUENT_TOLERANCE_S = 0.3
 #: bytes arriving with no valid frame for this long means a wrong format or baud rate, s
 NO_FRAMES_S = 2.0
+#: with ``drop_backlog``, the reads after connecting are held until those of the last
+#: :data:`BACKLOG_WINDOW_S` bring no more frames than this many times what the rate brings in that
+#: time (plus :data:`BACKLOG_SLACK_FRAMES`); the reads that leave the window before are a backlog
+#: the device or the link had queued (a device streaming to a closed port sends its buffer at once,
+#: at thousands of Hz). Twice, so that a read stalled by a busy machine, which finds its frames
+#: waiting, is not taken for one. A stream at its rate from the start loses nothing (its first
+#: reads are held a quarter of a second).
+BACKLOG_FACTOR = 2.0
+BACKLOG_SLACK_FRAMES = 2
+BACKLOG_WINDOW_S = 0.25
+
 #: the raw tap keeps the last this many bytes received
 TAP_BYTES = 4096
 
@@ -71,6 +82,10 @@ class SourceStats:
         Frames per second over the last couple of seconds (0 before two reads).
     gaps : tuple of ReconnectGap
         The interruptions, in order.
+    flushed_bytes, backlog_frames : int
+        Bytes that had queued on the port before it was opened, thrown away unread, and frames that
+        came in the backlog's burst right after (see :meth:`SerialSource.start`): neither frames,
+        nor a rate, nor drops.
     """
 
     state: str
@@ -81,6 +96,8 @@ class SourceStats:
     reconnects: int
     rate_hz: float
     gaps: tuple[ReconnectGap, ...]
+    flushed_bytes: int = 0
+    backlog_frames: int = 0
 
 
 @dataclass(frozen=True)
@@ -126,6 +143,9 @@ class SerialSource:
         the frames carry the device's time), and it bridges long interruptions (see Notes).
     retry_interval_s : float
         Time between attempts to reopen a vanished port, s.
+    drop_backlog : bool
+        Throw away what had queued before the port opened (see :meth:`start`): the GUI's live view
+        does; ``vgyro record`` does not (a replay as fast as the port takes it is a recording too).
 
     Notes
     -----
@@ -144,6 +164,7 @@ class SerialSource:
         *,
         rate_hz: float = 100.0,
         retry_interval_s: float = 1.0,
+        drop_backlog: bool = False,
     ) -> None:
         self.port = port
         self.settings = settings
@@ -180,6 +201,11 @@ class SerialSource:
         self._reads: deque[tuple[float, int]] = deque()
         # diagnosis: bytes in, when bytes and frames last came, the raw tap (see diagnosis, raw_tail)
         self._bytes_received = 0
+        self._flushed_bytes = 0
+        self._backlog_frames = 0
+        self._drop_backlog = bool(drop_backlog)
+        self._opened_t: float | None = None  # when the port opened (drop_backlog); None once live
+        self._pending: deque[tuple[float, list[Frame]]] = deque()  # reads held until live
         self._closed_discarded = 0
         self._first_bytes_t: float | None = None
         self._last_bytes_t: float | None = None
@@ -190,10 +216,23 @@ class SerialSource:
     # -- control ------------------------------------------------------------------------------------
 
     def start(self) -> None:
-        """Open the port (raising :class:`DeviceError` if it cannot be), then start reading."""
+        """Open the port (raising :class:`DeviceError` if it cannot be), then start reading.
+
+        With ``drop_backlog``, what queued before the port was opened (a device streaming into a closed port, a
+        pseudo-terminal's buffer) is old: read, it came as one burst at thousands of Hz, with the
+        frames its full buffer had lost counted as drops (2,221 of them after a connect). What the
+        port holds is thrown away unread (:attr:`SourceStats.flushed_bytes`), and so are the frames
+        that come faster than the rate can bring them (:data:`BACKLOG_FACTOR`: what the device had
+        queued on its side), counted apart (:attr:`SourceStats.backlog_frames`); the first frame
+        at the rate starts the stream (its sequence numbers, its time 0). A reconnection keeps its
+        backlog: those frames bridge the interruption.
+        """
         if self._thread is not None:
             raise RuntimeError("SerialSource.start() called twice")
         self._serial = self._open()
+        if self._drop_backlog:
+            self._flushed_bytes = _flush_input(self._serial)
+            self._opened_t = time.monotonic()
         self._state = "connected"
         self._thread = threading.Thread(target=self._run, name=f"serial {self.port}", daemon=True)
         self._thread.start()
@@ -232,6 +271,8 @@ class SerialSource:
             reconnects=self._reconnects,
             rate_hz=self._measured_rate(),
             gaps=tuple(self._gaps),
+            flushed_bytes=self._flushed_bytes,
+            backlog_frames=self._backlog_frames,
         )
 
     def diagnosis(self, now: float | None = None) -> LinkDiagnosis:
@@ -335,6 +376,32 @@ class SerialSource:
     def _handle(self, data: bytes, host_t: float) -> None:
         self._note_bytes(data, host_t)
         frames: list[Frame] = self._parser.feed(data)
+        if self._opened_t is None:
+            self._take(frames, host_t)
+            return
+        if frames:
+            self._pending.append((host_t, frames))
+        for read_t, read in self._settle(host_t):
+            self._take(read, read_t)
+
+    def _settle(self, host_t: float) -> list[tuple[float, list[Frame]]]:
+        """After connecting with ``drop_backlog``: the reads held (host time, frames) that start the
+        live stream, once the last :data:`BACKLOG_WINDOW_S` brought frames at the rate or slower;
+        reads held longer than that meanwhile are the backlog (counted, dropped)."""
+        pending = self._pending
+        while pending and pending[0][0] < host_t - BACKLOG_WINDOW_S:
+            self._backlog_frames += len(pending.popleft()[1])
+        due = BACKLOG_FACTOR * self.rate_hz * BACKLOG_WINDOW_S + BACKLOG_SLACK_FRAMES
+        assert self._opened_t is not None
+        if host_t - self._opened_t < BACKLOG_WINDOW_S or sum(len(f) for _, f in pending) > due:
+            return []
+        self._opened_t = None  # live from now on
+        released = list(pending)
+        pending.clear()
+        return released
+
+    def _take(self, frames: list[Frame], host_t: float) -> None:
+        """Count a read's ``frames`` (arrived at ``host_t``) and write them to the ring buffer."""
         self._reads.append((host_t, len(frames)))
         while self._reads and self._reads[0][0] < host_t - RATE_WINDOW_S:
             self._reads.popleft()
@@ -466,6 +533,16 @@ class SerialSource:
         if len(reads) < 2 or reads[-1][0] <= reads[0][0]:
             return 0.0
         return sum(n for _, n in reads[1:]) / (reads[-1][0] - reads[0][0])
+
+
+def _flush_input(port: serial.Serial) -> int:
+    """Throw away the bytes waiting on ``port``; how many there were (0 when it cannot tell)."""
+    try:
+        waiting = int(port.in_waiting)
+        port.reset_input_buffer()
+    except (serial.SerialException, OSError, AttributeError):
+        return 0  # a port (or URL handler) that cannot flush: its first reads carry the backlog
+    return waiting
 
 
 def _reason(exc: BaseException) -> str:

@@ -228,7 +228,7 @@ class AcquisitionTab(QWidget):
                 self._armed = False
                 self.record_panel.set_recording(False)
         try:
-            session = LiveSession(choice, ring)
+            session = LiveSession(choice, ring, drop_backlog=True)  # a backlog is not a live frame
             session.start(recorder)
         except (DeviceError, DataError) as exc:  # a port that will not open, a bad description
             if recorder is not None:
