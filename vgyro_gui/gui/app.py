@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from PySide6.QtCore import QTimer
+from PySide6.QtCore import QThreadPool, QTimer
 from PySide6.QtWidgets import QApplication
 
 from vgyro_gui import __version__
@@ -55,4 +55,7 @@ def run_app(args: argparse.Namespace) -> int:
         QTimer.singleShot(int(args.quit_after * 1000), finish)
     elif args.screenshot:
         QTimer.singleShot(0, lambda: window.grab().save(args.screenshot))
-    return app.exec()
+    status = app.exec()
+    # the jobs cancelled when the window closed (it did not wait: workers.close_all) end here
+    QThreadPool.globalInstance().waitForDone()
+    return status

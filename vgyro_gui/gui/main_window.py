@@ -3,13 +3,20 @@
 The window owns the :class:`~vgyro_gui.workspace.model.Workspace` the tabs are views of, and the
 one :class:`~vgyro_gui.gui.analysis_service.AnalysisService` that analyses its recording. Opening a
 file reads it in a worker (progress and Cancel in the status bar), then puts it in the workspace.
+
+The status bar shows the state (the recording open, the source streaming: :meth:`MainWindow.state_text`);
+a message about something that happened (an error, a cancel) stays :data:`EVENT_MESSAGE_MS`, then
+the state comes back. Closing during a job returns at once: every job is cancelled, none waited for
+(:func:`~vgyro_gui.gui.workers.close_all`; stderr says how many were stopped), the window hides,
+then the threads it started stop (a recording's file is closed complete).
 """
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
-from PySide6.QtCore import QSettings, Qt
+from PySide6.QtCore import QSettings, Qt, QTimer
 from PySide6.QtGui import QAction, QCloseEvent, QDragEnterEvent, QDropEvent, QIcon, QKeySequence
 from PySide6.QtWidgets import (
     QDialog,
@@ -34,7 +41,7 @@ from vgyro_gui.gui.fusion.tab import FusionTab
 from vgyro_gui.gui.help import shortcuts_dialog, user_guide_dialog
 from vgyro_gui.gui.session_io import SessionController, is_session
 from vgyro_gui.gui.topic_dialog import CANCELLED, ask_topic
-from vgyro_gui.gui.workers import TaskRunner
+from vgyro_gui.gui.workers import TaskRunner, close_all
 from vgyro_gui.workspace.model import Workspace
 
 TAB_TITLES = {"acquisition": "Acquisition", "allan": "Allan", "fusion": "Fusion"}
@@ -44,6 +51,10 @@ RECORDING_FILTER = (
 MAX_RECENT = 8
 #: the smallest window (pixels): a 1024 x 700 screen holds it; the tabs scroll inside when they need more
 MINIMUM_SIZE = (800, 560)
+#: a message about something that happened (an error, a cancel) stays this long, ms, then the
+#: status bar shows the state again (what is open, what streams)
+EVENT_MESSAGE_MS = 8000
+READY_TEXT = "Ready: open a recording (Ctrl+O) or connect a source"
 
 
 class _TabHolder(QWidget):
@@ -112,12 +123,16 @@ class MainWindow(QMainWindow):
         self._loader = TaskRunner(self)
         self._loader.finished.connect(self._file_read)
         self._loader.failed.connect(self._file_failed)
-        self._loader.cancelled.connect(lambda: self.statusBar().showMessage("Reading cancelled"))
+        self._loader.cancelled.connect(lambda: self.show_event("Reading cancelled"))
         self._build_busy_indicator()
         self.allan_tab.reinterpret_requested.connect(self.reinterpret_file)
         self.sessions = SessionController(self)
         self._build_menus()
-        self.statusBar().showMessage("Ready: open a recording (Ctrl+O) or connect a source")
+        self._event_timer = QTimer(self)
+        self._event_timer.setSingleShot(True)
+        self._event_timer.timeout.connect(self.show_state)
+        self.workspace.live.source_changed.connect(lambda source: self.show_state())
+        self.show_state()
         self._restore_settings()
 
     @property
@@ -231,7 +246,8 @@ class MainWindow(QMainWindow):
         topic = ask_topic(self, path) if topic is None else topic
         if topic is CANCELLED:
             return
-        self.statusBar().showMessage(f"Reading {path} ...")
+        self._event_timer.stop()
+        self.statusBar().showMessage(f"Reading {path} ...")  # until it is read, fails or is cancelled
         self._loader.submit(
             lambda progress: read_recording(path, progress, topic=topic, units=units, data_type=data_type)
         )
@@ -263,13 +279,36 @@ class MainWindow(QMainWindow):
         self.workspace.set_recording(recording)
         name = Path(recording.path).name if recording.path else "live recording"
         self.setWindowTitle(f"vgyro - {name}")
-        self.statusBar().showMessage(
-            f"{name}: {recording.samples} samples x {recording.n_gyros} gyros at {recording.rate_hz:g} Hz"
-        )
+        self.show_state()
+
+    def state_text(self) -> str:
+        """What the status bar shows when nothing just happened: the recording open, the source
+        streaming (or how to start)."""
+        recording, source = self.recording, self.workspace.live.source
+        parts = []
+        if recording is not None:
+            name = Path(recording.path).name if recording.path else "live recording"
+            parts.append(
+                f"{name}: {recording.samples} samples x {recording.n_gyros} gyros at {recording.rate_hz:g} Hz"
+            )
+        if source is not None:
+            parts.append(f"live: {source.name} ({source.rate_hz:g} Hz)")
+        return "  |  ".join(parts) or READY_TEXT
+
+    def show_state(self) -> None:
+        """The status bar shows the current state (:meth:`state_text`), replacing any older message."""
+        self._event_timer.stop()
+        self.statusBar().showMessage(self.state_text())
+
+    def show_event(self, message: str) -> None:
+        """``message`` about something that just happened, for :data:`EVENT_MESSAGE_MS`; then the
+        state again (a message never outlives what it was about)."""
+        self.statusBar().showMessage(message)
+        self._event_timer.start(EVENT_MESSAGE_MS)  # read at each call (tests shorten it)
 
     def show_error(self, message: str) -> None:
         """Show a user-facing error as a dialog (non-blocking, so acquisition goes on)."""
-        self.statusBar().showMessage(message)
+        self.show_event(message)
         dialog = QMessageBox(QMessageBox.Critical, "vgyro", message, QMessageBox.Ok, self)
         dialog.setWindowModality(Qt.WindowModal)
         dialog.open()
@@ -375,6 +414,12 @@ class MainWindow(QMainWindow):
             event.ignore()
             return
         self.settings.setValue("geometry", self.saveGeometry())
+        busy = close_all(self)  # every job cancelled at once; none is waited for
+        if busy:
+            message = f"Closing: {busy} computation(s) stopped, their results dropped"
+            self.statusBar().showMessage(message)
+            print(f"vgyro: {message}", file=sys.stderr)
+        self.hide()
         self.shutdown()
         super().closeEvent(event)
 

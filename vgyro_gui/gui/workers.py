@@ -10,6 +10,11 @@ step made no progress report) is reported as cancelled, its result dropped.
 After :meth:`TaskRunner.shutdown` (the window closing) a runner starts no job and reports nothing: a job
 still running finishes on its own, and its result is dropped. Nothing a job reports once the runner's
 Qt objects are gone raises (a closed window has no one to tell).
+
+Closing the window during a job must not freeze it (a joint fit between two progress reports took
+3 s): :func:`close_all` cancels the job of every runner under the window at once, and from then on
+their :meth:`TaskRunner.shutdown` waits at most :data:`CLOSING_WAIT_S` for its job; the jobs stop at their next progress report on
+their own, and ``vgyro gui`` waits for the thread pool only once the window is gone.
 """
 
 from __future__ import annotations
@@ -27,6 +32,23 @@ from vgyro_gui.core.progress import Cancelled, ProgressCallback
 from vgyro_gui.errors import VgyroError
 
 Job = Callable[[ProgressCallback], Any]
+
+#: once :func:`close_all` was called, how long a runner's shutdown waits for its job, s (what a job
+#: between two progress reports needs to stop; more is left to the thread pool after the window)
+CLOSING_WAIT_S = 0.05
+
+
+def close_all(root: QObject) -> int:
+    """``root`` (the window) is closing: shut every runner under it down without waiting (each job
+    is cancelled and stops at its next progress report; its result goes nowhere), and let their
+    later :meth:`TaskRunner.shutdown` wait :data:`CLOSING_WAIT_S` at most. Returns how many had a
+    job running."""
+    runners = root.findChildren(TaskRunner)
+    running = sum(runner.running for runner in runners)
+    for runner in runners:
+        runner.closing = True
+        runner.shutdown(0.0)
+    return running
 
 
 class _JobSignals(QObject):
@@ -119,6 +141,7 @@ class TaskRunner(QObject):
         self._closed = False
         self._active = 0
         self._idle = threading.Condition()
+        self.closing = False  # set by close_all: shutdown no longer waits for the job
 
     @property
     def running(self) -> bool:
@@ -152,11 +175,12 @@ class TaskRunner(QObject):
             return self._idle.wait_for(lambda: self._active == 0, timeout=timeout_s)
 
     def shutdown(self, timeout_s: float = 30.0) -> bool:
-        """Cancel and wait for this runner's jobs (call before the window closes); from then on the
-        runner starts nothing and reports nothing."""
+        """Cancel and wait for this runner's jobs (call before the window closes; after
+        :func:`close_all`, at most :data:`CLOSING_WAIT_S`); from then on the runner starts nothing
+        and reports nothing."""
         self._closed = True
         self.cancel()
-        return self.wait(timeout_s)
+        return self.wait(min(timeout_s, CLOSING_WAIT_S) if self.closing else timeout_s)
 
     def _job_done(self) -> None:
         with self._idle:
