@@ -65,7 +65,7 @@ def test_visible_stats_are_those_of_the_frames_shown(qtbot):
     shown = rates[200:501]
     for i, (n, rate_hz, mean, sigma) in enumerate(stats):
         assert n == 301
-        assert rate_hz == pytest.approx(100 / 1.01)  # from the host arrival times
+        assert rate_hz == pytest.approx(100.0)  # by the time axis, whatever the host clock says
         assert mean == pytest.approx(shown[:, i].mean())
         assert sigma == pytest.approx(shown[:, i].std(ddof=1))
     assert all(np.isnan(s[2]) for s in visible_stats(history, 50.0, 60.0))
@@ -74,14 +74,13 @@ def test_visible_stats_are_those_of_the_frames_shown(qtbot):
     burst.write(t, host, np.arange(1000), rates)
     queued = LiveHistory(1000, 3)
     queued.pull(burst)
-    # frames over the host-time span said 111 Hz, a least-squares slope 2.5 % off; the median of
-    # the differences at half the view is not moved by the 10 % that queued
-    assert visible_stats(queued, 0.0, 10.0)[0][1] == pytest.approx(100.0, rel=1e-9)
-    jittered = RingBuffer(capacity=1000, n_channels=3)  # reads of 10 frames at once, 100.5 Hz device
-    jittered.write(t, np.floor(np.arange(1000) / 10) * 10 / 100.5 + 0.1, np.arange(1000), rates)
-    read = LiveHistory(1000, 3)
-    read.pull(jittered)
-    assert visible_stats(read, 0.0, 10.0)[0][1] == pytest.approx(100.5, rel=1e-3)
+    assert visible_stats(queued, 0.0, 10.0)[0][1] == pytest.approx(100.0, rel=1e-9)  # no burst rate
+    dropped = RingBuffer(capacity=1000, n_channels=3)  # every tenth frame lost: 90 frames a second
+    kept = np.arange(1000) % 10 != 9
+    dropped.write(t[kept], t[kept], np.arange(1000)[kept], rates[kept])
+    lossy = LiveHistory(1000, 3)
+    lossy.pull(dropped)
+    assert visible_stats(lossy, 0.0, 10.0)[0][1] == pytest.approx(90.0, rel=0.01)
 
 
 def test_source_panel_remembers_the_port_settings_and_format(qtbot):

@@ -408,24 +408,21 @@ class LivePlots(pg.GraphicsLayoutWidget):
 
 
 def visible_stats(history: LiveHistory, x0: float, x1: float) -> list[tuple[int, float, float, float]]:
-    """Per gyro, over the frames with ``x0 <= t <= x1``: (samples, rate Hz, mean, 1-sigma) in deg/s.
+    """Per gyro, over the frames with ``x0 <= t <= x1``: (samples, rate Hz, mean, 1-sigma in deg/s).
 
-    The rate is measured from the host arrival times, robustly: ``h`` over the median of
-    ``host_t[i + h] - host_t[i]`` with ``h`` half the frames in view. Frames that queued while the
-    port opened (up to half the view) or arrived late in a burst do not move the median; a
-    least-squares slope read 103.7 Hz for a 100 Hz device 10 s after connecting. NaN when fewer than
-    2 frames are in view.
+    The rate is by the plots' own clock, the time axis: the frames in view over the time they span
+    (a frame missing lowers it; a burst that queued on the port does not raise it). The host clock
+    is compared with it apart (:meth:`~vgyro_gui.workspace.live_state.LiveState.check_clock`: a
+    warning when the two disagree), never mixed in: a figure by the host clock beside an axis by
+    the sequence numbers read 1585 Hz after a backlog. NaN when fewer than 2 frames are in view.
     """
     window = history.window(x0, x1)
     rates = history.rates[window]
-    host_t = history.host_t[window]
+    t = history.t[window]
     n = len(rates)
-    rate_hz = float("nan")
-    if n >= 2:
-        lag = n // 2
-        slope = float(np.median(host_t[lag:] - host_t[:-lag])) / lag  # s per frame
-        rate_hz = 1.0 / slope if slope > 0 else float("nan")
     if n < 2:
-        return [(n, rate_hz, float("nan"), float("nan"))] * history.rates.shape[1]
+        return [(n, float("nan"), float("nan"), float("nan"))] * history.rates.shape[1]
+    span = float(t[-1] - t[0])
+    rate_hz = (n - 1) / span if span > 0 else float("nan")
     means, sigmas = rates.mean(axis=0), rates.std(axis=0, ddof=1)  # all gyros at once
     return [(n, rate_hz, float(m), float(s)) for m, s in zip(means, sigmas)]

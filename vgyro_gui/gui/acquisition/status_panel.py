@@ -1,9 +1,18 @@
 """Live numbers: the connection badge, the reader's counters, the link diagnosis (bytes in, share that
-parses) and per-gyro statistics of the view."""
+parses) and per-gyro statistics of the view.
+
+One clock: the frame rate shown is frames per second of the plots' time axis over the view (t, the
+sequence number over the rate, or the device's time), so a drop shows as a lower rate; the host
+clock is checked against it apart (the tab's clock warning). A backlog flushed on Connect is its own
+row, never a rate or drops. Gyros named ``NAME_x``, ``NAME_y``, ``NAME_z`` (a board of IMUs) get a
+compact grid, a row per IMU and a column per axis ("mean ± 1σ"); others a row each. The table
+scrolls beyond :data:`GYRO_TABLE_HEIGHT`.
+"""
 
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Sequence
 
 from PySide6.QtCore import Qt
@@ -24,14 +33,19 @@ BADGES = {
 }
 COUNTERS = (
     ("frames", "Frames"),
-    ("rate_hz", "Frame rate"),
     ("dropped", "Dropped"),
     ("parse_errors", "Parse errors"),
     ("checksum_errors", "Checksum errors"),
     ("reconnects", "Reconnects"),
 )
-#: the link diagnosis rows: key -> label
+#: the rows filled from elsewhere: the view's frame rate, the backlog flushed on Connect, the link
+#: diagnosis
+RATE_ROW = ("rate_hz", "Frame rate")
+BACKLOG_ROW = ("backlog", "Backlog at connect")
 LINK_ROWS = (("bytes", "Bytes received"), ("share", "Bytes that parse"))
+#: a gyro name of a board of IMUs: the IMU, then the axis
+AXIS_NAME = re.compile(r"^(.+)_([xyz])$")
+AXES = ("x", "y", "z")
 #: height of the per-gyro table before it scrolls, px
 GYRO_TABLE_HEIGHT = 170
 #: counters shown in red once they are not zero
@@ -58,7 +72,7 @@ class StatusPanel(QGroupBox):
         counters = QGridLayout()
         counters.setVerticalSpacing(2)
         self.counter_labels: dict[str, QLabel] = {}
-        for row, (key, text) in enumerate(COUNTERS + LINK_ROWS):
+        for row, (key, text) in enumerate((COUNTERS[0], RATE_ROW, *COUNTERS[1:], BACKLOG_ROW, *LINK_ROWS)):
             value = QLabel("-")
             value.setAlignment(Qt.AlignRight | Qt.AlignVCenter)
             value.setTextInteractionFlags(Qt.TextSelectableByMouse)
@@ -68,6 +82,13 @@ class StatusPanel(QGroupBox):
         self.counter_labels["share"].setToolTip(
             "Of the bytes read, the share that were part of a valid frame: near 100 % when the format "
             "and baud rate are right"
+        )
+        self.counter_labels["rate_hz"].setToolTip(
+            "Frames per second of the time axis over the view (drops lower it); the host clock is "
+            "checked against the rate apart"
+        )
+        self.counter_labels["backlog"].setToolTip(
+            "What the device had queued before Connect: thrown away, not a frame, a rate or a drop"
         )
 
         line = QFrame()
@@ -98,27 +119,35 @@ class StatusPanel(QGroupBox):
         self.set_state("disconnected")
 
     def set_channels(self, names: list[str]) -> None:
-        """One row of statistics per gyro called ``names`` (the table scrolls beyond a dozen)."""
+        """Statistics for the gyros called ``names``: a grid per IMU for ``NAME_x/y/z`` names, else a
+        row each (the table scrolls beyond :data:`GYRO_TABLE_HEIGHT`)."""
         while self._gyros.count():
-            self._gyros.takeAt(0).widget().deleteLater()
-        for col, text in enumerate(("In view", "Hz", "mean deg/s", "1σ deg/s")):
+            widget = self._gyros.takeAt(0).widget()
+            widget.hide()  # deleteLater alone left the old labels painted under the new ones
+            widget.setParent(None)
+            widget.deleteLater()
+        imus = imu_grid(names)
+        self.grid = imus is not None
+        self.gyro_labels = [[] for _ in names]
+        headers = ("In view", *AXES) if imus else ("In view", "mean deg/s", "1σ deg/s")
+        for col, text in enumerate(headers):
             header = QLabel(f"<b>{text}</b>")
             header.setAlignment(Qt.AlignRight if col else Qt.AlignLeft)
             self._gyros.addWidget(header, 0, col)
-        self.gyro_labels = []
-        for i, gyro in enumerate(names):
-            name = QLabel(f"<span style='color:{gyro_colour(i)}'>&#9632;</span> {gyro}")
-            self._gyros.addWidget(name, i + 1, 0)
-            cells = []
-            for col in (1, 2, 3):
-                cell = QLabel("-")
-                cell.setAlignment(Qt.AlignRight | Qt.AlignVCenter)
-                cell.setTextInteractionFlags(Qt.TextSelectableByMouse)
-                self._gyros.addWidget(cell, i + 1, col)
-                cells.append(cell)
-            self.gyro_labels.append(cells)
-        rows = len(names) + 1
-        self.gyro_scroll.setFixedHeight(min(GYRO_TABLE_HEIGHT, 8 + rows * (self.fontMetrics().height() + 2)))
+        rows = imus if imus is not None else [(name, [i]) for i, name in enumerate(names)]
+        for row, (label, members) in enumerate(rows, start=1):
+            colour = gyro_colour(members[0])
+            self._gyros.addWidget(QLabel(f"<span style='color:{colour}'>&#9632;</span> {label}"), row, 0)
+            for col, i in enumerate(members, start=1):
+                for part in range(1 if imus else 2):
+                    cell = QLabel("-")
+                    cell.setAlignment(Qt.AlignRight | Qt.AlignVCenter)
+                    cell.setTextInteractionFlags(Qt.TextSelectableByMouse)
+                    cell.setToolTip(f"{names[i]}: mean ± 1σ, deg/s" if imus else names[i])
+                    self._gyros.addWidget(cell, row, col + part)
+                    self.gyro_labels[i].append(cell)
+        height = 8 + (len(rows) + 1) * (self.fontMetrics().height() + 2)
+        self.gyro_scroll.setFixedHeight(min(GYRO_TABLE_HEIGHT, height))
 
     @property
     def state(self) -> str:
@@ -154,12 +183,16 @@ class StatusPanel(QGroupBox):
                 label.setStyleSheet("")
                 continue
             value = getattr(stats, key)
-            if key == "rate_hz" and stats.state != "connected":
-                label.setText("-")
-                continue
-            label.setText(f"{value:.1f} Hz" if key == "rate_hz" else f"{value:,}")
+            label.setText(f"{value:,}")
             alarm = key in ALARMING and value > 0
             label.setStyleSheet("color: #c62828; font-weight: bold;" if alarm else "")
+        if stats is None or stats.state != "connected":
+            self.counter_labels["rate_hz"].setText("-")
+        backlog = self.counter_labels["backlog"]
+        if stats is None or not (stats.backlog_frames or stats.flushed_bytes):
+            backlog.setText("-" if stats is None else "none")
+        else:
+            backlog.setText(f"{stats.backlog_frames:,} frames, {stats.flushed_bytes:,} B")
 
     def set_diagnosis(self, diagnosis: LinkDiagnosis | None, port: str = "") -> None:
         """Bytes received and the share that parse; the badge turns amber while bytes arrive but no
@@ -181,13 +214,34 @@ class StatusPanel(QGroupBox):
                 self.set_state("connected", port)
 
     def set_gyro_stats(self, stats: Sequence[tuple[int, float, float, float]], span_s: float) -> None:
-        """Per gyro (samples, rate Hz, mean, 1-sigma in deg/s) over the ``span_s`` seconds shown."""
-        for cells, (_, rate_hz, mean, sigma) in zip(self.gyro_labels, stats):
-            cells[0].setText(_number(rate_hz, "{:.1f}"))
-            cells[1].setText(_number(mean, "{:+.4f}"))
-            cells[2].setText(_number(sigma, "{:.4f}"))
+        """Per gyro (samples, rate Hz, mean, 1-sigma in deg/s) over the ``span_s`` seconds shown; the
+        rate (frames per second of the time axis, the same for every gyro) in the Frame rate row."""
+        for cells, (_, _, mean, sigma) in zip(self.gyro_labels, stats):
+            if self.grid:
+                text = _number(mean, "{:+.3f}")
+                cells[0].setText(text if text == "-" else f"{text} ± {_number(sigma, '{:.3f}')}")
+            else:
+                cells[0].setText(_number(mean, "{:+.4f}"))
+                cells[1].setText(_number(sigma, "{:.4f}"))
+        rate_hz = stats[0][1] if stats else float("nan")
+        self.counter_labels["rate_hz"].setText(_number(rate_hz, "{:.1f} Hz"))
         samples = stats[0][0] if stats else 0
         self.window_label.setText(f"over the {span_s:,.1f} s shown ({samples:,} frames)" if samples else "")
+
+
+def imu_grid(names: Sequence[str]) -> list[tuple[str, list[int]]] | None:
+    """(IMU, the indices of its x, y, z gyros) per IMU, in order, when every name is ``IMU_x``,
+    ``IMU_y`` or ``IMU_z`` and each IMU has the three, in that order; else None."""
+    matches = [AXIS_NAME.match(name) for name in names]
+    if len(names) < 2 * len(AXES) or not all(matches):
+        return None
+    imus: dict[str, list[int]] = {}
+    for i, match in enumerate(matches):
+        imus.setdefault(match.group(1), []).append(i)
+    grid = list(imus.items())
+    if any([matches[i].group(2) for i in members] != list(AXES) for _, members in grid):
+        return None
+    return grid
 
 
 def _number(value: float, spec: str) -> str:
