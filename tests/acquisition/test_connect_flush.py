@@ -21,7 +21,9 @@ def test_the_backlog_before_connect_is_counted_apart_not_as_frames_rate_or_drops
     ring = RingBuffer(10_000, 3)
     try:
         time.sleep(2.5)  # the device streams to a port nobody reads: it queues (its start takes ~1 s)
-        source = SerialSource(device.port, PortSettings(), device.fmt, ring, rate_hz=RATE_HZ, drop_backlog=True)
+        source = SerialSource(
+            device.port, PortSettings(), device.fmt, ring, rate_hz=RATE_HZ, drop_backlog=True
+        )
         source.start()
         try:
             assert poll(lambda: source.stats.frames > 0.8 * RATE_HZ)

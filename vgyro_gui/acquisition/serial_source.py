@@ -218,10 +218,10 @@ class SerialSource:
     def start(self) -> None:
         """Open the port (raising :class:`DeviceError` if it cannot be), then start reading.
 
-        With ``drop_backlog``, what queued before the port was opened (a device streaming into a closed port, a
-        pseudo-terminal's buffer) is old: read, it came as one burst at thousands of Hz, with the
-        frames its full buffer had lost counted as drops (2,221 of them after a connect). What the
-        port holds is thrown away unread (:attr:`SourceStats.flushed_bytes`), and so are the frames
+        With ``drop_backlog``, what queued before the port was opened (a device streaming into a
+        closed port, a pseudo-terminal's buffer) is old: read, it came as one burst at thousands of
+        Hz, with the frames its full buffer had lost counted as drops (2,221 of them after a connect). What
+        the port holds is thrown away unread (:attr:`SourceStats.flushed_bytes`), and so are the frames
         that come faster than the rate can bring them (:data:`BACKLOG_FACTOR`: what the device had
         queued on its side), counted apart (:attr:`SourceStats.backlog_frames`); the first frame
         at the rate starts the stream (its sequence numbers, its time 0). A reconnection keeps its

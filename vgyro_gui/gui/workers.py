@@ -13,8 +13,9 @@ Qt objects are gone raises (a closed window has no one to tell).
 
 Closing the window during a job must not freeze it (a joint fit between two progress reports took
 3 s): :func:`close_all` cancels the job of every runner under the window at once, and from then on
-their :meth:`TaskRunner.shutdown` waits at most :data:`CLOSING_WAIT_S` for its job; the jobs stop at their next progress report on
-their own, and ``vgyro gui`` waits for the thread pool only once the window is gone.
+their :meth:`TaskRunner.shutdown` waits at most :data:`CLOSING_WAIT_S` for its job; the jobs stop
+at their next progress report on their own, and ``vgyro gui`` waits for the thread pool only once
+the window is gone.
 """
 
 from __future__ import annotations

@@ -11,8 +11,8 @@ numbers, and paints a path per gyro in one call with cosmetic one-pixel pens (on
 paints again),
 without antialiasing (two points per pixel column: antialiasing would only blur the vertical
 strokes). A gap in the frames (:func:`gap_connections`) breaks every curve there: no straight
-line is drawn across frames that never came. Each gyro has a :class:`BundledCurve` handle for the legend (its sample and its
-click-to-hide) and for the tests (:meth:`BundledCurve.getOriginalDataset`).
+line is drawn across frames that never came. Each gyro has a :class:`BundledCurve` handle for
+the legend (its sample and its click-to-hide) and for the tests (:meth:`BundledCurve.getOriginalDataset`).
 
 The bundle also draws its plot's vertical grid lines when told where (:meth:`CurveBundle.set_x_grid`):
 the stacked plots above the bottom one share its time ticks, so they need no time axis of their own

@@ -5,7 +5,7 @@ One clock: the frame rate shown is frames per second of the plots' time axis ove
 sequence number over the rate, or the device's time), so a drop shows as a lower rate; the host
 clock is checked against it apart (the tab's clock warning). A backlog flushed on Connect is its own
 row, never a rate or drops. Gyros named ``NAME_x``, ``NAME_y``, ``NAME_z`` (a board of IMUs) get a
-compact grid, a row per IMU and a column per axis ("mean ± 1σ"); others a row each. The table
+compact grid, a row per IMU and a column per axis (the mean over the 1σ, deg/s); others a row each. The table
 scrolls beyond :data:`GYRO_TABLE_HEIGHT`.
 """
 
@@ -129,7 +129,7 @@ class StatusPanel(QGroupBox):
         imus = imu_grid(names)
         self.grid = imus is not None
         self.gyro_labels = [[] for _ in names]
-        headers = ("In view", *AXES) if imus else ("In view", "mean deg/s", "1σ deg/s")
+        headers = ("mean<br>1σ deg/s", *AXES) if imus else ("In view", "mean deg/s", "1σ deg/s")
         for col, text in enumerate(headers):
             header = QLabel(f"<b>{text}</b>")
             header.setAlignment(Qt.AlignRight if col else Qt.AlignLeft)
@@ -143,10 +143,11 @@ class StatusPanel(QGroupBox):
                     cell = QLabel("-")
                     cell.setAlignment(Qt.AlignRight | Qt.AlignVCenter)
                     cell.setTextInteractionFlags(Qt.TextSelectableByMouse)
-                    cell.setToolTip(f"{names[i]}: mean ± 1σ, deg/s" if imus else names[i])
+                    cell.setToolTip(f"{names[i]}: mean, then 1σ, deg/s" if imus else names[i])
                     self._gyros.addWidget(cell, row, col + part)
                     self.gyro_labels[i].append(cell)
-        height = 8 + (len(rows) + 1) * (self.fontMetrics().height() + 2)
+        lines = 2 if imus else 1  # a grid cell holds the mean over the 1σ
+        height = 8 + (len(rows) + 1) * (lines * self.fontMetrics().height() + 2)
         self.gyro_scroll.setFixedHeight(min(GYRO_TABLE_HEIGHT, height))
 
     @property
@@ -218,8 +219,7 @@ class StatusPanel(QGroupBox):
         rate (frames per second of the time axis, the same for every gyro) in the Frame rate row."""
         for cells, (_, _, mean, sigma) in zip(self.gyro_labels, stats):
             if self.grid:
-                text = _number(mean, "{:+.3f}")
-                cells[0].setText(text if text == "-" else f"{text} ± {_number(sigma, '{:.3f}')}")
+                cells[0].setText(f"{_number(mean, '{:+.4f}')}<br>{_number(sigma, '{:.4f}')}")
             else:
                 cells[0].setText(_number(mean, "{:+.4f}"))
                 cells[1].setText(_number(sigma, "{:.4f}"))

@@ -169,32 +169,32 @@ class AcquisitionTab(QWidget):
         side_layout.setContentsMargins(0, 0, 4, 0)
         side_layout.addWidget(self.status_panel)
         side_layout.addWidget(self.clock_warning)
-        side_layout.addWidget(self.record_panel)
-        side_layout.addWidget(self.analyse_button)
         side_layout.addStretch(1)
-        # the side scrolls on a short screen (24 gyros' statistics, a 700-px window), never cut
+        # the status scrolls on a short screen (24 gyros' statistics, a 600-px window), never cut;
+        # Record, Mark and Analyse stay below it, always in view
         side_scroll = QScrollArea()
         side_scroll.setWidget(side)
         side_scroll.setWidgetResizable(True)
         side_scroll.setFrameShape(QFrame.NoFrame)
         side_scroll.setHorizontalScrollBarPolicy(Qt.ScrollBarAlwaysOff)
-        side_scroll.setFixedWidth(SIDE_WIDTH_PX + side_scroll.verticalScrollBar().sizeHint().width())
         side.setFixedWidth(SIDE_WIDTH_PX)
+        self.side_scroll = side_scroll
+        side_column = QWidget()
+        column = QVBoxLayout(side_column)
+        column.setContentsMargins(0, 0, 0, 0)
+        column.addWidget(side_scroll, 1)
+        column.addWidget(self.record_panel)
+        column.addWidget(self.analyse_button)
+        side_column.setFixedWidth(SIDE_WIDTH_PX + side_scroll.verticalScrollBar().sizeHint().width())
         middle = QHBoxLayout()
         middle.addLayout(left, 1)
-        middle.addWidget(side_scroll)
-        content = QWidget()
-        layout = QVBoxLayout(content)
+        middle.addWidget(side_column)
+        # no scroll area of its own: the window scrolls the tab below its minimum size
+        # (main_window._scrolled, without the word-wrapped labels' height-for-width, which made an
+        # inner one taller than the window and put Record below its bottom at 1024 x 600)
+        layout = QVBoxLayout(self)
         layout.addWidget(self.source_panel)
         layout.addLayout(middle, 1)
-        # below the tab's minimum size (a 1024 x 700 window) it scrolls instead of cutting widgets
-        page = QScrollArea()
-        page.setWidget(content)
-        page.setWidgetResizable(True)
-        page.setFrameShape(QFrame.NoFrame)
-        outer = QVBoxLayout(self)
-        outer.setContentsMargins(0, 0, 0, 0)
-        outer.addWidget(page)
 
         for keys, context in (("M", Qt.WidgetWithChildrenShortcut), ("Ctrl+M", Qt.WindowShortcut)):
             shortcut = QShortcut(QKeySequence(keys), self, context=context)
