@@ -113,6 +113,11 @@ class LiveSession:
                 f"{self.fmt.name}: {self.fmt.n_gyros} gyros per frame, the buffer given {ring.n_channels}"
             )
         self.ring = ring if ring is not None else RingBuffer(capacity, self.fmt.n_gyros)
+        #: the format's other channels (acc, temp, mag: a frame description's, or the ASCII
+        #: columns'), and their ring buffer (the same frames' times), None without any
+        fmt = self.fmt
+        self.aux_names: tuple[str, ...] = tuple(getattr(fmt, "aux_names", None) or getattr(fmt, "aux_columns", ()))
+        self.aux_ring = RingBuffer(self.ring.capacity, len(self.aux_names)) if self.aux_names else None
         self.device: SimulatedDevice | None = None
         self.source: SerialSource | None = None
         self._recorder: Recorder | None = None
@@ -150,7 +155,7 @@ class LiveSession:
             self.device = SimulatedDevice(self.fmt, rate_hz=self.choice.rate_hz).start()
         self.source = SerialSource(
             self.port, self.choice.settings, self.fmt, self.ring, self._dispatch,
-            rate_hz=self.choice.rate_hz, drop_backlog=self.drop_backlog,
+            rate_hz=self.choice.rate_hz, drop_backlog=self.drop_backlog, aux_ring=self.aux_ring,
         )  # fmt: skip
         try:
             self.source.start()

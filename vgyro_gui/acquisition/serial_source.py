@@ -146,6 +146,9 @@ class SerialSource:
     drop_backlog : bool
         Throw away what had queued before the port opened (see :meth:`start`): the GUI's live view
         does; ``vgyro record`` does not (a replay as fast as the port takes it is a recording too).
+    aux_ring : RingBuffer, optional
+        Where the frames' other channels go (a frame description's acc / temp / mag, in its order:
+        as many channels as the format has), with the same times as ``ring``; the GUI plots them.
 
     Notes
     -----
@@ -165,6 +168,7 @@ class SerialSource:
         rate_hz: float = 100.0,
         retry_interval_s: float = 1.0,
         drop_backlog: bool = False,
+        aux_ring: RingBuffer | None = None,
     ) -> None:
         self.port = port
         self.settings = settings
@@ -175,6 +179,7 @@ class SerialSource:
                 f"the ring buffer holds {self.ring.n_channels} channels, {fmt.name} frames {fmt.n_gyros}"
             )
         self.on_frames = on_frames
+        self.aux_ring = aux_ring
         self.rate_hz = float(rate_hz)
         self.retry_interval_s = float(retry_interval_s)
         self._stop = threading.Event()
@@ -438,8 +443,11 @@ class SerialSource:
         host = np.full(count, host_t)
         self.ring.write(t, host, index, rates)
         self._last = (host_t, int(index[-1]))
+        want_aux = self.on_frames is not None or self.aux_ring is not None
+        aux = np.array([frame.aux for frame in frames], dtype=float) if want_aux and frames[0].aux else None
+        if self.aux_ring is not None and aux is not None and aux.shape[1] == self.aux_ring.n_channels:
+            self.aux_ring.write(t, host, index, aux)
         if self.on_frames is not None:
-            aux = np.array([frame.aux for frame in frames], dtype=float) if frames[0].aux else None
             bounds = [0, *(i for i in sorted(breaks) if i > 0), count]
             for start, stop in zip(bounds[:-1], bounds[1:]):
                 part = slice(start, stop)

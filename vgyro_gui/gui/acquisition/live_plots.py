@@ -1,4 +1,5 @@
-"""Live plots of the chosen gyros: one plot per gyro up to four, overlaid four plots beyond.
+"""Live plots of the chosen gyros (or other channels: accelerometers, temperatures, each kind in its
+units, :meth:`LivePlots.set_channels`): one plot per channel up to four, overlaid four plots beyond.
 
 x in seconds. Each redraw hands the curves only the frames in view, peak-decimated (min and max
 per bin of one pixel, two when overlaid; :func:`.curve_bundle.peak_decimate`, all gyros at once,
@@ -97,6 +98,8 @@ class LivePlots(pg.GraphicsLayoutWidget):
         self._markers: list[tuple[float, str]] = []
         self.names = [f"gyro{i + 1}" for i in range(n_gyros)]
         self.selected = list(range(n_gyros))
+        self._source_columns = list(range(n_gyros))  # the history column of each name
+        self.units = "deg/s"
         self.plots: list[pg.PlotItem] = []
         self.bundles: list[CurveBundle] = []  # the curves of each plot, drawn by one item
         self.curves: list[BundledCurve] = []  # every curve, in the order of :attr:`columns`
@@ -105,10 +108,23 @@ class LivePlots(pg.GraphicsLayoutWidget):
         self._message = "No data yet: connect a source"
         self._build()
 
-    def set_channels(self, names: Sequence[str], selected: Sequence[int] | None = None) -> None:
-        """Gyros called ``names``; draw those of ``selected`` (indices; all when None)."""
+    def set_channels(
+        self,
+        names: Sequence[str],
+        selected: Sequence[int] | None = None,
+        *,
+        columns: Sequence[int] | None = None,
+        units: str = "deg/s",
+    ) -> None:
+        """Channels called ``names``; draw those of ``selected`` (indices; all when None).
+
+        ``columns``: the history column of each name (default: in order; the other channels' history
+        holds every kind, the plots show one), ``units``: their axis units (deg/s for gyros, m/s² for
+        accelerometers, °C for temperatures)."""
         self.names = list(names)
         self.selected = list(range(len(self.names))) if selected is None else [int(i) for i in selected]
+        self._source_columns = list(range(len(self.names))) if columns is None else [int(c) for c in columns]
+        self.units = units
         self._build()
 
     def set_selected(self, selected: Sequence[int]) -> None:
@@ -121,7 +137,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
 
     @property
     def columns(self) -> list[int]:
-        """The history column (gyro index) each of :attr:`curves` draws."""
+        """The history column each of :attr:`curves` draws (the gyro's index for gyros)."""
         return list(self._columns)
 
     @property
@@ -141,8 +157,10 @@ class LivePlots(pg.GraphicsLayoutWidget):
         for row, group in enumerate(groups):
             plot = self.addPlot(row=row, col=0)
             plot.showGrid(x=True, y=True, alpha=0.25)
-            label = self.names[group[0]] if len(group) == 1 else "rate"  # overlaid: the legend names them
-            plot.setLabel("left", label if group else "no gyro chosen", units="deg/s")
+            label = self.names[group[0]] if len(group) == 1 else "value"  # overlaid: the legend names them
+            if len(group) > 1 and self.units == "deg/s":
+                label = "rate"
+            plot.setLabel("left", label if group else "no channel chosen", units=self.units)
             plot.getAxis("left").setWidth(72)
             plot.getAxis("left").setCacheMode(_CACHED)  # its labels and grid change with the y range only
             # "(x0.001)" on an axis misreads as a scale of the data; the hidden top and right axes
@@ -157,7 +175,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
             bundle = CurveBundle([gyro_colour(i) for i in group])
             plot.addItem(bundle)
             self.curves.extend(bundle.curves)
-            self._columns.extend(group)
+            self._columns.extend(self._source_columns[i] for i in group)
             if len(group) > 1:  # one strip along the top (two rows beyond 8 gyros), to fit a short plot
                 legend = LegendStrip(bundle.curves, [self.names[i] for i in group])
                 legend.setParentItem(plot.getViewBox())

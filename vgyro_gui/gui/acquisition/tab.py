@@ -1,7 +1,9 @@
 """The Acquisition tab: connect a serial gyro array (or the simulated one), watch it live, record it.
 
 Any number of gyros: the channel picker chooses which are drawn (one plot each up to a few, overlaid
-beyond). When bytes arrive but no valid frame does, the status badge turns amber and the raw
+beyond). A source with other channels (a frame description's accelerometers, temperatures,
+magnetometers; ASCII columns acc*, temp*, mag*) offers a choice of what to plot: the gyros, or one
+kind of the others in its units (their own ring buffer and history, :data:`PLOT_KINDS`). When bytes arrive but no valid frame does, the status badge turns amber and the raw
 console shows what the port delivers (and sends start commands).
 
 Threads: the reader (``SerialSource``), the simulated device and the recorder run on their own
@@ -62,6 +64,15 @@ LIVE_RECORDING_INTERVAL_S = 5.0
 MIN_LIVE_SAMPLES = 100
 #: time spans offered for the live view: label -> seconds
 WINDOWS = {"10 s": 10.0, "60 s": 60.0, "5 min": 300.0, "15 min": 900.0, "1 h": 3600.0}
+#: what the plots can show: kind -> (label in the choice, the channel names' prefix, axis units);
+#: the other channels are a format's acc*, temp* and mag* columns (a frame description's aux),
+#: converted by the format (acc m/s², temp °C, mag µT, as the recorder writes them)
+PLOT_KINDS = {
+    "gyro": ("Gyros", "", "deg/s"),
+    "acc": ("Accelerometers", "acc", "m/s²"),
+    "temp": ("Temperature", "temp", "°C"),
+    "mag": ("Magnetometers", "mag", "µT"),
+}
 #: width of the status and recording column, px
 SIDE_WIDTH_PX = 330
 EXPORT_FILTER = "CSV (*.csv);;Tab-separated (*.tsv);;NumPy (*.npz)"
@@ -130,6 +141,12 @@ class AcquisitionTab(QWidget):
         self.record_panel.record_clicked.connect(self._record_clicked)
         self.record_panel.mark_clicked.connect(self.add_marker)
 
+        self.kind_box = QComboBox()
+        self.kind_box.setToolTip("What to plot: the gyros, or the device's other channels")
+        self.kind_box.setVisible(False)  # shown when the format has other channels
+        self.kind_box.activated.connect(lambda index: self.show_kind(self.kind_box.itemData(index)))
+        self.aux_history: LiveHistory | None = None
+        self.kind = "gyro"
         self.window_box = QComboBox()
         self.window_box.addItems(list(WINDOWS))
         self.window_box.setCurrentText("60 s")
@@ -156,7 +173,7 @@ class AcquisitionTab(QWidget):
         view_bar = QHBoxLayout()
         view_bar.addWidget(QLabel("Show last"))
         view_bar.addWidget(self.window_box)
-        for button in (self.follow_button, self.freeze_button, self.clear_button, self.channel_picker):
+        for button in (self.follow_button, self.freeze_button, self.clear_button, self.kind_box, self.channel_picker):
             view_bar.addWidget(button)
         view_bar.addWidget(self.console_button)
         view_bar.addStretch(1)
@@ -241,7 +258,10 @@ class AcquisitionTab(QWidget):
         self.session = session
         self._armed = False
         self.history = LiveHistory(session.ring.capacity, session.ring.n_channels)
+        self.aux_history = None
+        self.kind = "gyro"
         self._set_channels(gyro_names(session.fmt))
+        self._fill_kinds(session.aux_names)
         self.raw_console.clear()
         self.plots.set_history(self.history, 1.0 / choice.rate_hz)
         self.plots.follow()
@@ -270,6 +290,8 @@ class AcquisitionTab(QWidget):
         self.live.set_source(None)
         if self.history is not None:
             self.history.pull(session.ring)
+            if self.aux_history is not None and session.aux_ring is not None:
+                self.aux_history.pull(session.aux_ring)
             self.plots.refresh()
         self._close_recorder(session)
         self.source_panel.set_connected(False)
@@ -288,6 +310,41 @@ class AcquisitionTab(QWidget):
             self.plots.set_channels(names)
             self.channel_picker.set_names(names, colours=gyro_colour)
             self.status_panel.set_channels(names)
+
+    def _fill_kinds(self, aux_names: tuple[str, ...]) -> None:
+        """Offer the kinds of channel the source has (the choice hidden when it has gyros only)."""
+        self.kind_box.clear()
+        for kind, (label, prefix, _) in PLOT_KINDS.items():
+            if kind == "gyro" or any(name.startswith(prefix) for name in aux_names):
+                self.kind_box.addItem(label, kind)
+        self.kind_box.setVisible(self.kind_box.count() > 1)
+
+    def show_kind(self, kind: str) -> None:
+        """Plot the gyros (``"gyro"``) or the source's other channels of ``kind`` ("acc", "temp",
+        "mag"), in their units; the markers and the view stay, the statistics stay the gyros'."""
+        session = self.session
+        if kind not in PLOT_KINDS or session is None or self.history is None:
+            return
+        _, prefix, units = PLOT_KINDS[kind]
+        if kind == "gyro":
+            names, columns, history = list(gyro_names(session.fmt)), None, self.history
+        else:
+            columns = [i for i, name in enumerate(session.aux_names) if name.startswith(prefix)]
+            if not columns or session.aux_ring is None:
+                return
+            if self.aux_history is None:  # made on first request: an hour of 24 channels is 150 MB
+                self.aux_history = LiveHistory(session.aux_ring.capacity, session.aux_ring.n_channels)
+                self.aux_history.pull(session.aux_ring)
+            names, history = [session.aux_names[i] for i in columns], self.aux_history
+        self.kind = kind
+        self.kind_box.setCurrentIndex(max(0, self.kind_box.findData(kind)))
+        markers = self.plots.markers
+        self.plots.set_channels(names, columns=columns, units=units)
+        self.channel_picker.set_names(names, colours=gyro_colour)
+        self.plots.set_history(history, 1.0 / session.choice.rate_hz)
+        for t, label in markers:
+            self.plots.add_marker(t, label)
+        self.plots.follow()
 
     def send_to_device(self, data: bytes) -> None:
         """Write ``data`` to the connected device (the raw console's Send); ``error`` if it cannot be."""
@@ -394,8 +451,9 @@ class AcquisitionTab(QWidget):
 
     def clear_view(self) -> None:
         """Forget the frames drawn and the markers (the ring buffer and the recording keep theirs)."""
-        if self.history is not None:
-            self.history.clear()
+        for history in (self.history, self.aux_history):
+            if history is not None:
+                history.clear()
         self.plots.clear_markers()
         self.plots.refresh()
 
@@ -409,6 +467,8 @@ class AcquisitionTab(QWidget):
             return
         t, rates = history.pull(session.ring)
         self.live.push_frames(t, rates)
+        if self.aux_history is not None and session.aux_ring is not None:
+            self.aux_history.pull(session.aux_ring)
         if self.isVisible():
             self.plots.redraw()
         self._ticks += 1
