@@ -44,6 +44,8 @@ from vgyro_gui.gui.acquisition.peak_cache import PeakCache
 from vgyro_gui.gui.widgets.palette import gyro_colour
 
 MARKER_COLOUR = "#7a4fb0"
+#: the axis title of overlaid plots, by their units
+QUANTITIES = {"deg/s": "rate", "m/s²": "acceleration", "°C": "temperature", "µT": "field"}
 #: up to this many gyros get a plot each; more are overlaid, in this many plots
 STACK_MAX = 4
 #: pixels per decimation bin: a curve alone gets bins of one pixel; overlaid noisy curves cost
@@ -157,9 +159,8 @@ class LivePlots(pg.GraphicsLayoutWidget):
         for row, group in enumerate(groups):
             plot = self.addPlot(row=row, col=0)
             plot.showGrid(x=True, y=True, alpha=0.25)
-            label = self.names[group[0]] if len(group) == 1 else "value"  # overlaid: the legend names them
-            if len(group) > 1 and self.units == "deg/s":
-                label = "rate"
+            # overlaid: the legend names them, the axis says what they are
+            label = self.names[group[0]] if len(group) == 1 else QUANTITIES.get(self.units, "value")
             plot.setLabel("left", label if group else "no channel chosen", units=self.units)
             plot.getAxis("left").setWidth(72)
             plot.getAxis("left").setCacheMode(_CACHED)  # its labels and grid change with the y range only
@@ -342,6 +343,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
         """Fit each y axis to its gyros shown (``lows``, ``highs``: per curve), with hysteresis (the
         axes are redrawn only when the data leaves the range or fills less than half of it)."""
         start = 0
+        legends = iter(self.legends)
         for plot, group in zip(self.plots, self._groups):
             low, high = (
                 float(lows[start : start + len(group)].min()),
@@ -349,9 +351,15 @@ class LivePlots(pg.GraphicsLayoutWidget):
             )
             start += len(group)
             y0, y1 = plot.getViewBox().viewRange()[1]
-            if low < y0 or high > y1 or (high - low) < 0.5 * (y1 - y0):
-                pad = 0.08 * ((high - low) or abs(high) or 1.0)
-                plot.setYRange(low - pad, high + pad, padding=0.0)
+            # an overlaid plot's legend strip covers its top: room above the data for it, so that
+            # no curve runs under it (an accelerometer's 9.8 m/s² did)
+            legend = next(legends) if len(group) > 1 else None
+            height = max(1.0, plot.getViewBox().height())
+            covered = min(0.5, legend.boundingRect().height() / height) if legend is not None else 0.0
+            pad = 0.08 * ((high - low) or abs(high) or 1.0)
+            top = high + pad + covered * (high - low + 2 * pad) / (1.0 - covered)
+            if low < y0 or high > y1 - (y1 - y0) * covered or (high - low) < 0.5 * (y1 - y0):
+                plot.setYRange(low - pad, top, padding=0.0)
 
     def _x_range_changed(self, *args: object) -> None:
         """Zoom and pan: draw what the new view shows (the curves hold the old view's frames only)."""
