@@ -116,7 +116,8 @@ class LiveSession:
         #: the format's other channels (acc, temp, mag: a frame description's, or the ASCII
         #: columns'), and their ring buffer (the same frames' times), None without any
         fmt = self.fmt
-        self.aux_names: tuple[str, ...] = tuple(getattr(fmt, "aux_names", None) or getattr(fmt, "aux_columns", ()))
+        aux = getattr(fmt, "aux_names", None) or getattr(fmt, "aux_columns", ())
+        self.aux_names: tuple[str, ...] = tuple(aux)
         self.aux_ring = RingBuffer(self.ring.capacity, len(self.aux_names)) if self.aux_names else None
         self.device: SimulatedDevice | None = None
         self.source: SerialSource | None = None

@@ -3,8 +3,14 @@
 Any number of gyros: the channel picker chooses which are drawn (one plot each up to a few, overlaid
 beyond). A source with other channels (a frame description's accelerometers, temperatures,
 magnetometers; ASCII columns acc*, temp*, mag*) offers a choice of what to plot: the gyros, or one
-kind of the others in its units (their own ring buffer and history, :data:`PLOT_KINDS`). When bytes arrive but no valid frame does, the status badge turns amber and the raw
-console shows what the port delivers (and sends start commands).
+kind of the others in its units (their own ring buffer and history, :data:`PLOT_KINDS`). When
+bytes arrive but no valid frame does, the status badge turns amber and the raw console shows what
+the port delivers (and sends start commands).
+
+Layout: the plots take what the window leaves; the status scrolls in the side column, with Record,
+Mark and Analyse below it, always in view (24 gyros at 1024 x 600 too); the window scrolls the tab
+below its minimum size. Connect drops the backlog a device had queued (counted apart, see
+:meth:`~vgyro_gui.acquisition.serial_source.SerialSource.start`).
 
 Threads: the reader (``SerialSource``), the simulated device and the recorder run on their own
 threads (see :mod:`vgyro_gui.acquisition.live_session`); this tab only reads the ring buffer from a
@@ -173,7 +179,8 @@ class AcquisitionTab(QWidget):
         view_bar = QHBoxLayout()
         view_bar.addWidget(QLabel("Show last"))
         view_bar.addWidget(self.window_box)
-        for button in (self.follow_button, self.freeze_button, self.clear_button, self.kind_box, self.channel_picker):
+        view_buttons = (self.follow_button, self.freeze_button, self.clear_button, self.kind_box)
+        for button in (*view_buttons, self.channel_picker):
             view_bar.addWidget(button)
         view_bar.addWidget(self.console_button)
         view_bar.addStretch(1)
