@@ -3,8 +3,6 @@ and counted apart, not read as a burst of frames (a rate of thousands of Hz, fal
 
 from __future__ import annotations
 
-import time
-
 from polling import poll
 
 from vgyro_gui.acquisition.ports import PortSettings
@@ -20,7 +18,9 @@ def test_the_backlog_before_connect_is_counted_apart_not_as_frames_rate_or_drops
     device = SimulatedDevice(format_from_name("ascii"), rate_hz=RATE_HZ, seed=5).start()
     ring = RingBuffer(10_000, 3)
     try:
-        time.sleep(2.5)  # the device streams to a port nobody reads: it queues (its start takes ~1 s)
+        # the device streams to a port nobody reads: a second and a half of frames queue (its start
+        # takes a second or more on a busy machine, so wait for what it emitted, not for a time)
+        assert poll(lambda: (c := device.counters()).frames_sent + c.queued >= 1.5 * RATE_HZ)
         source = SerialSource(
             device.port, PortSettings(), device.fmt, ring, rate_hz=RATE_HZ, drop_backlog=True
         )
