@@ -352,6 +352,9 @@ class SerialSource:
             if data:
                 self._handle(data, host_t)
                 continue
+            if self._opened_t is not None:  # a quiet line: what was held may start the stream now
+                for read_t, read in self._settle(host_t):
+                    self._take(read, read_t)
             self._quiet = True
             if self.port.startswith("/") and not os.path.exists(self.port):
                 self._lost()
