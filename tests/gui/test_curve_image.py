@@ -13,9 +13,11 @@ from vgyro_gui.gui.acquisition.live_plots import LivePlots
 RATE_HZ = 100.0
 
 
-def stream(ring: RingBuffer, start: int, count: int, gyros: int) -> int:
-    """Noisy gyros with spikes and steps, so that lines cross the plot in every direction."""
-    index = np.arange(start, start + count)
+def stream(ring: RingBuffer, start: int, count: int, gyros: int, gap: int = 0) -> int:
+    """Noisy gyros with spikes and steps, so that lines cross the plot in every direction; the
+    first ``gap`` frames of the block never sent (a gap: the curves break there)."""
+    index = np.arange(start + gap, start + count)
+    count -= gap
     rng = np.random.default_rng(start)
     rates = rng.normal(scale=0.1, size=(count, gyros)) + np.sin(index / 150.0)[:, None]
     rates[rng.random(count) < 0.01] += 2.0
@@ -23,20 +25,22 @@ def stream(ring: RingBuffer, start: int, count: int, gyros: int) -> int:
     return start + count
 
 
-@pytest.mark.parametrize("gyros", [2, 12])
-def test_a_minute_of_scrolling_gives_the_pixels_of_a_full_paint(qtbot, gyros):
+@pytest.mark.parametrize(("gyros", "gaps"), [(2, False), (12, False), (2, True)])
+def test_a_minute_of_scrolling_gives_the_pixels_of_a_full_paint(qtbot, gyros, gaps):
     plots, ring, history = shown_plots(qtbot, gyros, 600, 20_000)
     sent = stream(ring, 0, 1_500, gyros)
     history.pull(ring)
-    plots.set_history(history)
-    scrolled = differing = 0
-    for step in range(60):  # a second of frames a step, in uneven blocks
-        sent = stream(ring, sent, 40 + 37 * (step % 3), gyros)
+    plots.set_history(history, 1.0 / RATE_HZ)
+    scrolled = differing = broken = 0
+    for step in range(60):  # a second of frames a step, in uneven blocks (with gaps: some begin late)
+        gap = (5 + 11 * (step % 4)) if gaps and step % 5 == 2 else 0
+        sent = stream(ring, sent, 40 + 37 * (step % 3), gyros, gap)
         history.pull(ring)
         plots.refresh()
         before = [bundle.image.full_paints for bundle in plots.bundles]
         cached = plots.grab().toImage()
         scrolled += sum(b.image.full_paints == n for b, n in zip(plots.bundles, before))
+        broken += plots.bundles[0].connect is not None
         for bundle in plots.bundles:
             bundle.image.reset()
         full = plots.grab().toImage()
@@ -44,7 +48,8 @@ def test_a_minute_of_scrolling_gives_the_pixels_of_a_full_paint(qtbot, gyros):
         b = np.frombuffer(full.constBits(), np.uint8)
         differing += int(np.count_nonzero(a != b))
     assert differing == 0
-    assert scrolled >= 0.8 * 60 * len(plots.bundles)  # most redraws scrolled the image
+    # most redraws scrolled the image; with gaps, the curves broken in most views, painted whole
+    assert (broken > 30) == gaps and (scrolled >= 0.8 * 60 * len(plots.bundles)) != gaps
 
 
 def _mask(image, colour: str) -> np.ndarray:

@@ -15,7 +15,8 @@ what a painting of all the curves would hold there, pixel for pixel
 The image reaches :data:`MARGIN_PX` beyond the view on the left, so that the lines entering the
 view from the left are drawn whole, not clipped at its edge: a clipped line is rasterised from
 its clipped end, and would differ by a pixel from the same line drawn before the scroll. Any
-other change (a zoom, the y range, a resize, a curve hidden) paints the whole image again. A
+other change (a zoom, the y range, a resize, a curve hidden) paints the whole image again, and so
+does every redraw while a gap (a break in the curves) is in view. A
 painter that does not paint pixels (an SVG export, a printer) or does at a device pixel ratio
 other than 1 gets the curves drawn directly.
 """
@@ -125,9 +126,9 @@ class CurveImage:
     ) -> bool:
         """Shift the image ``whole`` pixels left and paint again the columns from the first changed
         segment on; False when too much changed for that (then the whole image is painted)."""
-        changed = min(
-            _first_change(self._x, self._ys, x, ys), _first_break_change(self._x, self._connect, x, connect)
-        )
+        if connect is not None or self._connect is not None:
+            return False  # a gap in view: painted whole (a scrolled break differed by a few pixels)
+        changed = _first_change(self._x, self._ys, x, ys)
         if changed < 1:
             return False
         to_image = _to_image(transform, area)
@@ -157,26 +158,6 @@ def curve_paths(x: np.ndarray, ys: np.ndarray, connect: np.ndarray | None = None
     gap: pyqtgraph's array form, slower, so only when there is one), None where all are."""
     how = "all" if connect is None else connect
     return [pg.arrayToQPath(x, y, connect=how, finiteCheck=False) for y in ys.T]
-
-
-def _first_break_change(
-    old_x: np.ndarray, old: np.ndarray | None, x: np.ndarray, new: np.ndarray | None
-) -> int:
-    """The index in ``x`` of the point after the first whose join to the next differs from the old
-    points' (as :func:`_first_change`: the columns from the point before it on are painted again;
-    ``old``, ``new``: the ``connect`` arrays, None for all joined); ``len(x)`` when none does."""
-    if old is None and new is None:
-        return len(x)
-    if not len(x) or not len(old_x):
-        return 0
-    offset = int(np.searchsorted(old_x, x[0]))
-    common = min(len(x), len(old_x) - offset)
-    if common <= 0:
-        return 0
-    before = np.ones(common, np.int32) if old is None else old[offset : offset + common]
-    after = np.ones(common, np.int32) if new is None else new[:common]
-    differ = np.flatnonzero(before != after)
-    return int(differ[0]) + 1 if len(differ) else common
 
 
 def _first_change(old_x: np.ndarray, old_ys: np.ndarray, x: np.ndarray, ys: np.ndarray) -> int:
