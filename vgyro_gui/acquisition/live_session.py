@@ -93,18 +93,32 @@ class LiveSession:
         pre-filled one, of as many channels as the format has gyros: else DataError).
     capacity : int
         Frames of a new ring buffer (default one hour at 100 Hz; ``vgyro record`` needs few).
+    drop_backlog : bool
+        Throw away what had queued before the port opened, counted apart
+        (:meth:`~vgyro_gui.acquisition.serial_source.SerialSource.start`): the GUI's live view.
     """
 
     def __init__(
-        self, choice: SourceChoice, ring: RingBuffer | None = None, capacity: int = DEFAULT_CAPACITY
+        self,
+        choice: SourceChoice,
+        ring: RingBuffer | None = None,
+        capacity: int = DEFAULT_CAPACITY,
+        drop_backlog: bool = False,
     ) -> None:
         self.choice = choice
+        self.drop_backlog = drop_backlog
         self.fmt = choice.make_format()
         if ring is not None and ring.n_channels != self.fmt.n_gyros:
             raise DataError(
                 f"{self.fmt.name}: {self.fmt.n_gyros} gyros per frame, the buffer given {ring.n_channels}"
             )
         self.ring = ring if ring is not None else RingBuffer(capacity, self.fmt.n_gyros)
+        #: the format's other channels (acc, temp, mag: a frame description's, or the ASCII
+        #: columns'), and their ring buffer (the same frames' times), None without any
+        fmt = self.fmt
+        aux = getattr(fmt, "aux_names", None) or getattr(fmt, "aux_columns", ())
+        self.aux_names: tuple[str, ...] = tuple(aux)
+        self.aux_ring = RingBuffer(self.ring.capacity, len(self.aux_names)) if self.aux_names else None
         self.device: SimulatedDevice | None = None
         self.source: SerialSource | None = None
         self._recorder: Recorder | None = None
@@ -141,8 +155,9 @@ class LiveSession:
 
             self.device = SimulatedDevice(self.fmt, rate_hz=self.choice.rate_hz).start()
         self.source = SerialSource(
-            self.port, self.choice.settings, self.fmt, self.ring, self._dispatch, rate_hz=self.choice.rate_hz
-        )
+            self.port, self.choice.settings, self.fmt, self.ring, self._dispatch,
+            rate_hz=self.choice.rate_hz, drop_backlog=self.drop_backlog, aux_ring=self.aux_ring,
+        )  # fmt: skip
         try:
             self.source.start()
         except DeviceError:

@@ -34,6 +34,17 @@ READ_TIMEOUT_S = 0.05
 RATE_WINDOW_S = 2.0
 #: bytes arriving with no valid frame for this long means a wrong format or baud rate, s
 NO_FRAMES_S = 2.0
+#: with ``drop_backlog``, the reads after connecting are held until those of the last
+#: :data:`BACKLOG_WINDOW_S` bring no more frames than this many times what the rate brings in that
+#: time (plus :data:`BACKLOG_SLACK_FRAMES`); the reads that leave the window before are a backlog
+#: the device or the link had queued (a device streaming to a closed port sends its buffer at once,
+#: at thousands of Hz). Twice, so that a read stalled by a busy machine, which finds its frames
+#: waiting, is not taken for one. A stream at its rate from the start loses nothing (its first
+#: reads are held a quarter of a second).
+BACKLOG_FACTOR = 2.0
+BACKLOG_SLACK_FRAMES = 2
+BACKLOG_WINDOW_S = 0.25
+
 #: the raw tap keeps the last this many bytes received
 TAP_BYTES = 4096
 
@@ -64,6 +75,10 @@ class SourceStats:
         Frames whose counter ran ahead of host time (placed by host time), frames dropped as not the
         device's (a junk line that parsed), device time stamps not used (see
         :mod:`vgyro_gui.acquisition.time_base`).
+    flushed_bytes, backlog_frames : int
+        Bytes that had queued on the port before it was opened, thrown away unread, and frames that
+        came in the backlog's burst right after (see :meth:`SerialSource.start`): neither frames,
+        nor a rate, nor drops.
     """
 
     state: str
@@ -77,6 +92,8 @@ class SourceStats:
     glitches: int = 0
     intruders: int = 0
     device_time_rejected: int = 0
+    flushed_bytes: int = 0
+    backlog_frames: int = 0
 
 
 @dataclass(frozen=True)
@@ -122,6 +139,12 @@ class SerialSource:
         the frames carry the device's time), and it bridges long interruptions (see Notes).
     retry_interval_s : float
         Time between attempts to reopen a vanished port, s.
+    drop_backlog : bool
+        Throw away what had queued before the port opened (see :meth:`start`): the GUI's live view
+        does; ``vgyro record`` does not (a replay as fast as the port takes it is a recording too).
+    aux_ring : RingBuffer, optional
+        Where the frames' other channels go (a frame description's acc / temp / mag, in its order:
+        as many channels as the format has), with the same times as ``ring``; the GUI plots them.
 
     Notes
     -----
@@ -141,6 +164,8 @@ class SerialSource:
         *,
         rate_hz: float = 100.0,
         retry_interval_s: float = 1.0,
+        drop_backlog: bool = False,
+        aux_ring: RingBuffer | None = None,
     ) -> None:
         self.port = port
         self.settings = settings
@@ -151,6 +176,7 @@ class SerialSource:
                 f"the ring buffer holds {self.ring.n_channels} channels, {fmt.name} frames {fmt.n_gyros}"
             )
         self.on_frames = on_frames
+        self.aux_ring = aux_ring
         self.rate_hz = float(rate_hz)
         self.retry_interval_s = float(retry_interval_s)
         self._stop = threading.Event()
@@ -164,6 +190,11 @@ class SerialSource:
         self._reads: deque[tuple[float, int]] = deque()
         # diagnosis: bytes in, when bytes and frames last came, the raw tap (see diagnosis, raw_tail)
         self._bytes_received = 0
+        self._flushed_bytes = 0
+        self._backlog_frames = 0
+        self._drop_backlog = bool(drop_backlog)
+        self._opened_t: float | None = None  # when the port opened (drop_backlog); None once live
+        self._pending: deque[tuple[float, list[Frame]]] = deque()  # reads held until live
         self._closed_discarded = 0
         self._first_bytes_t: float | None = None
         self._last_bytes_t: float | None = None
@@ -174,10 +205,23 @@ class SerialSource:
     # -- control ------------------------------------------------------------------------------------
 
     def start(self) -> None:
-        """Open the port (raising :class:`DeviceError` if it cannot be), then start reading."""
+        """Open the port (raising :class:`DeviceError` if it cannot be), then start reading.
+
+        With ``drop_backlog``, what queued before the port was opened (a device streaming into a
+        closed port, a pseudo-terminal's buffer) is old: read, it came as one burst at thousands of
+        Hz, with the frames its full buffer had lost counted as drops (2,221 of them after a connect). What
+        the port holds is thrown away unread (:attr:`SourceStats.flushed_bytes`), and so are the frames
+        that come faster than the rate can bring them (:data:`BACKLOG_FACTOR`: what the device had
+        queued on its side), counted apart (:attr:`SourceStats.backlog_frames`); the first frame
+        at the rate starts the stream (its sequence numbers, its time 0). A reconnection keeps its
+        backlog: those frames bridge the interruption.
+        """
         if self._thread is not None:
             raise RuntimeError("SerialSource.start() called twice")
         self._serial = self._open()
+        if self._drop_backlog:
+            self._flushed_bytes = _flush_input(self._serial)
+            self._opened_t = time.monotonic()
         self._state = "connected"
         self._thread = threading.Thread(target=self._run, name=f"serial {self.port}", daemon=True)
         self._thread.start()
@@ -220,6 +264,8 @@ class SerialSource:
             glitches=self._time.glitches,
             intruders=self._time.intruders,
             device_time_rejected=self._time.device_time_rejected,
+            flushed_bytes=self._flushed_bytes,
+            backlog_frames=self._backlog_frames,
         )
 
     def diagnosis(self, now: float | None = None) -> LinkDiagnosis:
@@ -294,6 +340,9 @@ class SerialSource:
             if data:
                 self._handle(data, host_t)
                 continue
+            if self._opened_t is not None:  # a quiet line: what was held may start the stream now
+                for read_t, read in self._settle(host_t):
+                    self._take(read, read_t)
             self._deliver(self._time.release(host_t))
             if self.port.startswith("/") and not os.path.exists(self.port):
                 self._lost()
@@ -323,6 +372,32 @@ class SerialSource:
     def _handle(self, data: bytes, host_t: float) -> None:
         self._note_bytes(data, host_t)
         frames: list[Frame] = self._parser.feed(data)
+        if self._opened_t is None:
+            self._take(frames, host_t)
+            return
+        if frames:
+            self._pending.append((host_t, frames))
+        for read_t, read in self._settle(host_t):
+            self._take(read, read_t)
+
+    def _settle(self, host_t: float) -> list[tuple[float, list[Frame]]]:
+        """After connecting with ``drop_backlog``: the reads held (host time, frames) that start the
+        live stream, once the last :data:`BACKLOG_WINDOW_S` brought frames at the rate or slower;
+        reads held longer than that meanwhile are the backlog (counted, dropped)."""
+        pending = self._pending
+        while pending and pending[0][0] < host_t - BACKLOG_WINDOW_S:
+            self._backlog_frames += len(pending.popleft()[1])
+        due = BACKLOG_FACTOR * self.rate_hz * BACKLOG_WINDOW_S + BACKLOG_SLACK_FRAMES
+        assert self._opened_t is not None
+        if host_t - self._opened_t < BACKLOG_WINDOW_S or sum(len(f) for _, f in pending) > due:
+            return []
+        self._opened_t = None  # live from now on
+        released = list(pending)
+        pending.clear()
+        return released
+
+    def _take(self, frames: list[Frame], host_t: float) -> None:
+        """Count a read's ``frames`` (arrived at ``host_t``) and write them to the ring buffer."""
         self._reads.append((host_t, len(frames)))
         while self._reads and self._reads[0][0] < host_t - RATE_WINDOW_S:
             self._reads.popleft()
@@ -341,12 +416,15 @@ class SerialSource:
         host = np.array([p.host_t for p in placed], dtype=float)
         rates = np.array([p.frame.rates for p in placed], dtype=float)
         self.ring.write(t, host, index, rates)
+        frames = [p.frame for p in placed]
+        want_aux = self.on_frames is not None or self.aux_ring is not None
+        aux = np.array([f.aux for f in frames], dtype=float) if want_aux and frames[0].aux else None
+        if self.aux_ring is not None and aux is not None and aux.shape[1] == self.aux_ring.n_channels:
+            self.aux_ring.write(t, host, index, aux)
         if self.on_frames is None:
             return
-        frames = [p.frame for p in placed]
         with_device_t = all(f.device_t is not None for f in frames)
         device_t = np.array([f.device_t for f in frames], dtype=float) if with_device_t else None
-        aux = np.array([f.aux for f in frames], dtype=float) if frames[0].aux else None
         bounds = [0, *(i for i, p in enumerate(placed) if p.gap is not None and i > 0), count]
         for start, stop in zip(bounds[:-1], bounds[1:]):
             part = slice(start, stop)
@@ -362,6 +440,16 @@ class SerialSource:
         if len(reads) < 2 or reads[-1][0] <= reads[0][0]:
             return 0.0
         return sum(n for _, n in reads[1:]) / (reads[-1][0] - reads[0][0])
+
+
+def _flush_input(port: serial.Serial) -> int:
+    """Throw away the bytes waiting on ``port``; how many there were (0 when it cannot tell)."""
+    try:
+        waiting = int(port.in_waiting)
+        port.reset_input_buffer()
+    except (serial.SerialException, OSError, AttributeError):
+        return 0  # a port (or URL handler) that cannot flush: its first reads carry the backlog
+    return waiting
 
 
 def _reason(exc: BaseException) -> str:

@@ -15,7 +15,8 @@ what a painting of all the curves would hold there, pixel for pixel
 The image reaches :data:`MARGIN_PX` beyond the view on the left, so that the lines entering the
 view from the left are drawn whole, not clipped at its edge: a clipped line is rasterised from
 its clipped end, and would differ by a pixel from the same line drawn before the scroll. Any
-other change (a zoom, the y range, a resize, a curve hidden) paints the whole image again. A
+other change (a zoom, the y range, a resize, a curve hidden) paints the whole image again, and so
+does every redraw while a gap (a break in the curves) is in view. A
 painter that does not paint pixels (an SVG export, a printer) or does at a device pixel ratio
 other than 1 gets the curves drawn directly.
 """
@@ -51,6 +52,7 @@ class CurveImage:
         self._dx = 0.0
         self._x = np.empty(0)
         self._ys = np.empty((0, 0))
+        self._connect: np.ndarray | None = None
 
     def draw(
         self,
@@ -60,12 +62,14 @@ class CurveImage:
         visible: Sequence[bool],
         x: np.ndarray,
         ys: np.ndarray,
+        connect: np.ndarray | None = None,
     ) -> bool:
         """Draw the curves of the points ``x`` (M,), ``ys`` (M, k) through the image of the
         plot's ``view`` (its data rectangle, s and deg/s: the image is of that, whatever part of the
         screen is painted now);
         False when ``painter`` does not paint pixels at a device pixel ratio of 1 (an SVG export, a
-        printer: the caller then draws them itself)."""
+        printer: the caller then draws them itself). ``connect`` (M,) int32: 0 where the line from a
+        point to the next is left out (a gap, :func:`~.curve_bundle.gap_connections`); None: all joined."""
         device = painter.device()
         transform = painter.deviceTransform()
         if (
@@ -95,12 +99,13 @@ class CurveImage:
             or not np.allclose(scales, self._scales, rtol=1e-12, atol=0.0)  # the same scales and y place
             or abs(moved - whole) > _SCROLL_TOLERANCE_PX
             or not 0 <= whole < area.width()
-            or not self._scroll(whole, x, ys, transform, area, pens, visible)
+            or not self._scroll(whole, x, ys, connect, transform, area, pens, visible)
         ):
             self._image = QImage(area.size(), QImage.Format.Format_ARGB32_Premultiplied)
-            _paint(self._image, pens, visible, curve_paths(x, ys), _to_image(transform, area))
+            _paint(self._image, pens, visible, curve_paths(x, ys, connect), _to_image(transform, area))
             self.full_paints += 1
         self._key, self._scales, self._dx, self._x, self._ys = key, scales, transform.dx(), x, ys
+        self._connect = connect
         painter.save()
         painter.resetTransform()
         rest = painter.deviceTransform()  # what is left: where a widget painted into a parent's image sits
@@ -113,6 +118,7 @@ class CurveImage:
         whole: int,
         x: np.ndarray,
         ys: np.ndarray,
+        connect: np.ndarray | None,
         transform: QTransform,
         area: QRect,
         pens: Sequence[QPen],
@@ -120,6 +126,8 @@ class CurveImage:
     ) -> bool:
         """Shift the image ``whole`` pixels left and paint again the columns from the first changed
         segment on; False when too much changed for that (then the whole image is painted)."""
+        if connect is not None or self._connect is not None:
+            return False  # a gap in view: painted whole (a scrolled break differed by a few pixels)
         changed = _first_change(self._x, self._ys, x, ys)
         if changed < 1:
             return False
@@ -137,17 +145,19 @@ class CurveImage:
         # two pixels before the first segment's start (moved by whole pixels: drawn the same)
         first = max(0, int(np.searchsorted(columns, start - 2)) - 1)
         left = max(0, min(start, math.floor(columns[first]) - 2))
-        tails = curve_paths(x[first:], ys[first:])
+        tails = curve_paths(x[first:], ys[first:], None if connect is None else connect[first:])
         strip = QImage(width - left, area.height(), QImage.Format.Format_ARGB32_Premultiplied)
         _paint(strip, pens, visible, tails, to_image * QTransform.fromTranslate(-left, 0.0))
         pixels[:, start:] = _pixels(strip)[:, start - left :]
         return True
 
 
-def curve_paths(x: np.ndarray, ys: np.ndarray) -> list[QPainterPath]:
+def curve_paths(x: np.ndarray, ys: np.ndarray, connect: np.ndarray | None = None) -> list[QPainterPath]:
     """One path per column of ``ys`` (M, k) against ``x`` (M,), as the bundle draws its curves (the
-    points finite: no check)."""
-    return [pg.arrayToQPath(x, y, connect="all", finiteCheck=False) for y in ys.T]
+    points finite: no check); ``connect`` (M,) int32, 0 where a point is not joined to the next (a
+    gap: pyqtgraph's array form, slower, so only when there is one), None where all are."""
+    how = "all" if connect is None else connect
+    return [pg.arrayToQPath(x, y, connect=how, finiteCheck=False) for y in ys.T]
 
 
 def _first_change(old_x: np.ndarray, old_ys: np.ndarray, x: np.ndarray, ys: np.ndarray) -> int:

@@ -1,4 +1,5 @@
-"""Live plots of the chosen gyros: one plot per gyro up to four, overlaid four plots beyond.
+"""Live plots of the chosen gyros (or other channels: accelerometers, temperatures, each kind in its
+units, :meth:`LivePlots.set_channels`): one plot per channel up to four, overlaid four plots beyond.
 
 x in seconds. Each redraw hands the curves only the frames in view, peak-decimated (min and max
 per bin of one pixel, two when overlaid; :func:`.curve_bundle.peak_decimate`, all gyros at once,
@@ -14,7 +15,9 @@ with the mouse; then they stay where they were put while the data keeps coming, 
 :meth:`LivePlots.follow` (the "Follow live" button) brings them back. Freezing stops the redraws
 only: acquisition and recording go on, and the view catches up when unfrozen. Which gyros are
 drawn is :meth:`LivePlots.set_selected` (the channel picker); the work per redraw grows with the
-gyros drawn, not with those the device sends.
+gyros drawn, not with those the device sends. The curves break at gaps (frames missing: a step
+longer than 1.5 frame intervals, or bins when reduced; :func:`.curve_bundle.gap_connections`),
+never a straight line across them.
 """
 
 from __future__ import annotations
@@ -28,12 +31,21 @@ from PySide6.QtCore import Signal
 from PySide6.QtGui import QColor
 
 from vgyro_gui.acquisition.live_session import LiveHistory
-from vgyro_gui.gui.acquisition.curve_bundle import BundledCurve, CurveBundle, grid_pens, peak_decimate
+from vgyro_gui.gui.acquisition.curve_bundle import (
+    BundledCurve,
+    CurveBundle,
+    gap_connections,
+    grid_pens,
+    peak_decimate,
+    too_few_to_reduce,
+)
 from vgyro_gui.gui.acquisition.legend_strip import LegendStrip
 from vgyro_gui.gui.acquisition.peak_cache import PeakCache
 from vgyro_gui.gui.widgets.palette import gyro_colour
 
 MARKER_COLOUR = "#7a4fb0"
+#: the axis title of overlaid plots, by their units
+QUANTITIES = {"deg/s": "rate", "m/s²": "acceleration", "°C": "temperature", "µT": "field"}
 #: up to this many gyros get a plot each; more are overlaid, in this many plots
 STACK_MAX = 4
 #: pixels per decimation bin: a curve alone gets bins of one pixel; overlaid noisy curves cost
@@ -79,6 +91,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
         self.frozen = False
         self._following = True
         self._history: LiveHistory | None = None
+        self.frame_s = 0.01  # the source's frame interval, s: a longer step between frames is a gap
         self._peaks = PeakCache()  # the history's decimated bins, from one redraw to the next
         self._frozen_data: tuple[np.ndarray, np.ndarray] | None = None
         self._drawn_to = -np.inf  # t of the newest frame drawn while following
@@ -87,6 +100,8 @@ class LivePlots(pg.GraphicsLayoutWidget):
         self._markers: list[tuple[float, str]] = []
         self.names = [f"gyro{i + 1}" for i in range(n_gyros)]
         self.selected = list(range(n_gyros))
+        self._source_columns = list(range(n_gyros))  # the history column of each name
+        self.units = "deg/s"
         self.plots: list[pg.PlotItem] = []
         self.bundles: list[CurveBundle] = []  # the curves of each plot, drawn by one item
         self.curves: list[BundledCurve] = []  # every curve, in the order of :attr:`columns`
@@ -95,10 +110,23 @@ class LivePlots(pg.GraphicsLayoutWidget):
         self._message = "No data yet: connect a source"
         self._build()
 
-    def set_channels(self, names: Sequence[str], selected: Sequence[int] | None = None) -> None:
-        """Gyros called ``names``; draw those of ``selected`` (indices; all when None)."""
+    def set_channels(
+        self,
+        names: Sequence[str],
+        selected: Sequence[int] | None = None,
+        *,
+        columns: Sequence[int] | None = None,
+        units: str = "deg/s",
+    ) -> None:
+        """Channels called ``names``; draw those of ``selected`` (indices; all when None).
+
+        ``columns``: the history column of each name (default: in order; the other channels' history
+        holds every kind, the plots show one), ``units``: their axis units (deg/s for gyros, m/s² for
+        accelerometers, °C for temperatures)."""
         self.names = list(names)
         self.selected = list(range(len(self.names))) if selected is None else [int(i) for i in selected]
+        self._source_columns = list(range(len(self.names))) if columns is None else [int(c) for c in columns]
+        self.units = units
         self._build()
 
     def set_selected(self, selected: Sequence[int]) -> None:
@@ -111,7 +139,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
 
     @property
     def columns(self) -> list[int]:
-        """The history column (gyro index) each of :attr:`curves` draws."""
+        """The history column each of :attr:`curves` draws (the gyro's index for gyros)."""
         return list(self._columns)
 
     @property
@@ -131,8 +159,9 @@ class LivePlots(pg.GraphicsLayoutWidget):
         for row, group in enumerate(groups):
             plot = self.addPlot(row=row, col=0)
             plot.showGrid(x=True, y=True, alpha=0.25)
-            label = self.names[group[0]] if len(group) == 1 else "rate"  # overlaid: the legend names them
-            plot.setLabel("left", label if group else "no gyro chosen", units="deg/s")
+            # overlaid: the legend names them, the axis says what they are
+            label = self.names[group[0]] if len(group) == 1 else QUANTITIES.get(self.units, "value")
+            plot.setLabel("left", label if group else "no channel chosen", units=self.units)
             plot.getAxis("left").setWidth(72)
             plot.getAxis("left").setCacheMode(_CACHED)  # its labels and grid change with the y range only
             # "(x0.001)" on an axis misreads as a scale of the data; the hidden top and right axes
@@ -147,7 +176,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
             bundle = CurveBundle([gyro_colour(i) for i in group])
             plot.addItem(bundle)
             self.curves.extend(bundle.curves)
-            self._columns.extend(group)
+            self._columns.extend(self._source_columns[i] for i in group)
             if len(group) > 1:  # one strip along the top (two rows beyond 8 gyros), to fit a short plot
                 legend = LegendStrip(bundle.curves, [self.names[i] for i in group])
                 legend.setParentItem(plot.getViewBox())
@@ -172,9 +201,12 @@ class LivePlots(pg.GraphicsLayoutWidget):
 
     # -- data ------------------------------------------------------------------------------------
 
-    def set_history(self, history: LiveHistory | None) -> None:
-        """Draw from ``history`` (None: nothing); markers are cleared."""
+    def set_history(self, history: LiveHistory | None, frame_s: float | None = None) -> None:
+        """Draw from ``history`` (None: nothing), whose frames come every ``frame_s`` seconds (the
+        source's 1 / rate: the curves break where frames are missing); markers are cleared."""
         self._history = history
+        if frame_s is not None:
+            self.frame_s = float(frame_s)
         self._peaks.clear()
         self.frozen = False
         self._frozen_data = None
@@ -278,9 +310,12 @@ class LivePlots(pg.GraphicsLayoutWidget):
             x, y = self._peaks.decimate(t, rates, self._columns, bin_s, lo, hi, first)
         else:
             x, y = peak_decimate(t[lo:hi], rates[lo:hi][:, self._columns], bin_s)
+        # points a frame apart, or a bin apart when reduced: a longer step is frames missing
+        step_s = self.frame_s if too_few_to_reduce(t[lo:hi], bin_s) else max(bin_s, self.frame_s)
+        connect = gap_connections(x, step_s)
         start = 0
         for bundle in self.bundles:
-            bundle.set_data(x, y[:, start : start + len(bundle.curves)])
+            bundle.set_data(x, y[:, start : start + len(bundle.curves)], connect)
             start += len(bundle.curves)
         self.draws += 1
         if self._following and len(y):
@@ -308,6 +343,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
         """Fit each y axis to its gyros shown (``lows``, ``highs``: per curve), with hysteresis (the
         axes are redrawn only when the data leaves the range or fills less than half of it)."""
         start = 0
+        legends = iter(self.legends)
         for plot, group in zip(self.plots, self._groups):
             low, high = (
                 float(lows[start : start + len(group)].min()),
@@ -315,9 +351,15 @@ class LivePlots(pg.GraphicsLayoutWidget):
             )
             start += len(group)
             y0, y1 = plot.getViewBox().viewRange()[1]
-            if low < y0 or high > y1 or (high - low) < 0.5 * (y1 - y0):
-                pad = 0.08 * ((high - low) or abs(high) or 1.0)
-                plot.setYRange(low - pad, high + pad, padding=0.0)
+            # an overlaid plot's legend strip covers its top: room above the data for it, so that
+            # no curve runs under it (an accelerometer's 9.8 m/s² did)
+            legend = next(legends) if len(group) > 1 else None
+            height = max(1.0, plot.getViewBox().height())
+            covered = min(0.5, legend.boundingRect().height() / height) if legend is not None else 0.0
+            pad = 0.08 * ((high - low) or abs(high) or 1.0)
+            top = high + pad + covered * (high - low + 2 * pad) / (1.0 - covered)
+            if low < y0 or high > y1 - (y1 - y0) * covered or (high - low) < 0.5 * (y1 - y0):
+                plot.setYRange(low - pad, top, padding=0.0)
 
     def _x_range_changed(self, *args: object) -> None:
         """Zoom and pan: draw what the new view shows (the curves hold the old view's frames only)."""
@@ -392,24 +434,21 @@ class LivePlots(pg.GraphicsLayoutWidget):
 
 
 def visible_stats(history: LiveHistory, x0: float, x1: float) -> list[tuple[int, float, float, float]]:
-    """Per gyro, over the frames with ``x0 <= t <= x1``: (samples, rate Hz, mean, 1-sigma) in deg/s.
+    """Per gyro, over the frames with ``x0 <= t <= x1``: (samples, rate Hz, mean, 1-sigma in deg/s).
 
-    The rate is measured from the host arrival times, robustly: ``h`` over the median of
-    ``host_t[i + h] - host_t[i]`` with ``h`` half the frames in view. Frames that queued while the
-    port opened (up to half the view) or arrived late in a burst do not move the median; a
-    least-squares slope read 103.7 Hz for a 100 Hz device 10 s after connecting. NaN when fewer than
-    2 frames are in view.
+    The rate is by the plots' own clock, the time axis: the frames in view over the time they span
+    (a frame missing lowers it; a burst that queued on the port does not raise it). The host clock
+    is compared with it apart (:meth:`~vgyro_gui.workspace.live_state.LiveState.check_clock`: a
+    warning when the two disagree), never mixed in: a figure by the host clock beside an axis by
+    the sequence numbers read 1585 Hz after a backlog. NaN when fewer than 2 frames are in view.
     """
     window = history.window(x0, x1)
     rates = history.rates[window]
-    host_t = history.host_t[window]
+    t = history.t[window]
     n = len(rates)
-    rate_hz = float("nan")
-    if n >= 2:
-        lag = n // 2
-        slope = float(np.median(host_t[lag:] - host_t[:-lag])) / lag  # s per frame
-        rate_hz = 1.0 / slope if slope > 0 else float("nan")
     if n < 2:
-        return [(n, rate_hz, float("nan"), float("nan"))] * history.rates.shape[1]
+        return [(n, float("nan"), float("nan"), float("nan"))] * history.rates.shape[1]
+    span = float(t[-1] - t[0])
+    rate_hz = (n - 1) / span if span > 0 else float("nan")
     means, sigmas = rates.mean(axis=0), rates.std(axis=0, ddof=1)  # all gyros at once
     return [(n, rate_hz, float(m), float(s)) for m, s in zip(means, sigmas)]

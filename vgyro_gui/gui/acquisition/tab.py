@@ -1,8 +1,16 @@
 """The Acquisition tab: connect a serial gyro array (or the simulated one), watch it live, record it.
 
 Any number of gyros: the channel picker chooses which are drawn (one plot each up to a few, overlaid
-beyond). When bytes arrive but no valid frame does, the status badge turns amber and the raw
-console shows what the port delivers (and sends start commands).
+beyond). A source with other channels (a frame description's accelerometers, temperatures,
+magnetometers; ASCII columns acc*, temp*, mag*) offers a choice of what to plot: the gyros, or one
+kind of the others in its units (their own ring buffer and history, :data:`PLOT_KINDS`). When
+bytes arrive but no valid frame does, the status badge turns amber and the raw console shows what
+the port delivers (and sends start commands).
+
+Layout: the plots take what the window leaves; the status scrolls in the side column, with Record,
+Mark and Analyse below it, always in view (24 gyros at 1024 x 600 too); the window scrolls the tab
+below its minimum size. Connect drops the backlog a device had queued (counted apart, see
+:meth:`~vgyro_gui.acquisition.serial_source.SerialSource.start`).
 
 Threads: the reader (``SerialSource``), the simulated device and the recorder run on their own
 threads (see :mod:`vgyro_gui.acquisition.live_session`); this tab only reads the ring buffer from a
@@ -62,6 +70,15 @@ LIVE_RECORDING_INTERVAL_S = 5.0
 MIN_LIVE_SAMPLES = 100
 #: time spans offered for the live view: label -> seconds
 WINDOWS = {"10 s": 10.0, "60 s": 60.0, "5 min": 300.0, "15 min": 900.0, "1 h": 3600.0}
+#: what the plots can show: kind -> (label in the choice, the channel names' prefix, axis units);
+#: the other channels are a format's acc*, temp* and mag* columns (a frame description's aux),
+#: converted by the format (acc m/s², temp °C, mag µT, as the recorder writes them)
+PLOT_KINDS = {
+    "gyro": ("Gyros", "", "deg/s"),
+    "acc": ("Accelerometers", "acc", "m/s²"),
+    "temp": ("Temperature", "temp", "°C"),
+    "mag": ("Magnetometers", "mag", "µT"),
+}
 #: width of the status and recording column, px
 SIDE_WIDTH_PX = 330
 EXPORT_FILTER = "CSV (*.csv);;Tab-separated (*.tsv);;NumPy (*.npz)"
@@ -130,6 +147,12 @@ class AcquisitionTab(QWidget):
         self.record_panel.record_clicked.connect(self._record_clicked)
         self.record_panel.mark_clicked.connect(self.add_marker)
 
+        self.kind_box = QComboBox()
+        self.kind_box.setToolTip("What to plot: the gyros, or the device's other channels")
+        self.kind_box.setVisible(False)  # shown when the format has other channels
+        self.kind_box.activated.connect(lambda index: self.show_kind(self.kind_box.itemData(index)))
+        self.aux_history: LiveHistory | None = None
+        self.kind = "gyro"
         self.window_box = QComboBox()
         self.window_box.addItems(list(WINDOWS))
         self.window_box.setCurrentText("60 s")
@@ -156,7 +179,8 @@ class AcquisitionTab(QWidget):
         view_bar = QHBoxLayout()
         view_bar.addWidget(QLabel("Show last"))
         view_bar.addWidget(self.window_box)
-        for button in (self.follow_button, self.freeze_button, self.clear_button, self.channel_picker):
+        view_buttons = (self.follow_button, self.freeze_button, self.clear_button, self.kind_box)
+        for button in (*view_buttons, self.channel_picker):
             view_bar.addWidget(button)
         view_bar.addWidget(self.console_button)
         view_bar.addStretch(1)
@@ -169,32 +193,32 @@ class AcquisitionTab(QWidget):
         side_layout.setContentsMargins(0, 0, 4, 0)
         side_layout.addWidget(self.status_panel)
         side_layout.addWidget(self.clock_warning)
-        side_layout.addWidget(self.record_panel)
-        side_layout.addWidget(self.analyse_button)
         side_layout.addStretch(1)
-        # the side scrolls on a short screen (24 gyros' statistics, a 700-px window), never cut
+        # the status scrolls on a short screen (24 gyros' statistics, a 600-px window), never cut;
+        # Record, Mark and Analyse stay below it, always in view
         side_scroll = QScrollArea()
         side_scroll.setWidget(side)
         side_scroll.setWidgetResizable(True)
         side_scroll.setFrameShape(QFrame.NoFrame)
         side_scroll.setHorizontalScrollBarPolicy(Qt.ScrollBarAlwaysOff)
-        side_scroll.setFixedWidth(SIDE_WIDTH_PX + side_scroll.verticalScrollBar().sizeHint().width())
         side.setFixedWidth(SIDE_WIDTH_PX)
+        self.side_scroll = side_scroll
+        side_column = QWidget()
+        column = QVBoxLayout(side_column)
+        column.setContentsMargins(0, 0, 0, 0)
+        column.addWidget(side_scroll, 1)
+        column.addWidget(self.record_panel)
+        column.addWidget(self.analyse_button)
+        side_column.setFixedWidth(SIDE_WIDTH_PX + side_scroll.verticalScrollBar().sizeHint().width())
         middle = QHBoxLayout()
         middle.addLayout(left, 1)
-        middle.addWidget(side_scroll)
-        content = QWidget()
-        layout = QVBoxLayout(content)
+        middle.addWidget(side_column)
+        # no scroll area of its own: the window scrolls the tab below its minimum size
+        # (main_window._scrolled, without the word-wrapped labels' height-for-width, which made an
+        # inner one taller than the window and put Record below its bottom at 1024 x 600)
+        layout = QVBoxLayout(self)
         layout.addWidget(self.source_panel)
         layout.addLayout(middle, 1)
-        # below the tab's minimum size (a 1024 x 700 window) it scrolls instead of cutting widgets
-        page = QScrollArea()
-        page.setWidget(content)
-        page.setWidgetResizable(True)
-        page.setFrameShape(QFrame.NoFrame)
-        outer = QVBoxLayout(self)
-        outer.setContentsMargins(0, 0, 0, 0)
-        outer.addWidget(page)
 
         for keys, context in (("M", Qt.WidgetWithChildrenShortcut), ("Ctrl+M", Qt.WindowShortcut)):
             shortcut = QShortcut(QKeySequence(keys), self, context=context)
@@ -228,7 +252,7 @@ class AcquisitionTab(QWidget):
                 self._armed = False
                 self.record_panel.set_recording(False)
         try:
-            session = LiveSession(choice, ring)
+            session = LiveSession(choice, ring, drop_backlog=True)  # a backlog is not a live frame
             session.start(recorder)
         except (DeviceError, DataError) as exc:  # a port that will not open, a bad description
             if recorder is not None:
@@ -241,9 +265,12 @@ class AcquisitionTab(QWidget):
         self.session = session
         self._armed = False
         self.history = LiveHistory(session.ring.capacity, session.ring.n_channels)
+        self.aux_history = None
+        self.kind = "gyro"
         self._set_channels(gyro_names(session.fmt))
+        self._fill_kinds(session.aux_names)
         self.raw_console.clear()
-        self.plots.set_history(self.history)
+        self.plots.set_history(self.history, 1.0 / choice.rate_hz)
         self.plots.follow()
         self.freeze_button.setChecked(False)
         self.source_panel.set_connected(True)
@@ -270,6 +297,8 @@ class AcquisitionTab(QWidget):
         self.live.set_source(None)
         if self.history is not None:
             self.history.pull(session.ring)
+            if self.aux_history is not None and session.aux_ring is not None:
+                self.aux_history.pull(session.aux_ring)
             self.plots.refresh()
         self._close_recorder(session)
         self.source_panel.set_connected(False)
@@ -288,6 +317,41 @@ class AcquisitionTab(QWidget):
             self.plots.set_channels(names)
             self.channel_picker.set_names(names, colours=gyro_colour)
             self.status_panel.set_channels(names)
+
+    def _fill_kinds(self, aux_names: tuple[str, ...]) -> None:
+        """Offer the kinds of channel the source has (the choice hidden when it has gyros only)."""
+        self.kind_box.clear()
+        for kind, (label, prefix, _) in PLOT_KINDS.items():
+            if kind == "gyro" or any(name.startswith(prefix) for name in aux_names):
+                self.kind_box.addItem(label, kind)
+        self.kind_box.setVisible(self.kind_box.count() > 1)
+
+    def show_kind(self, kind: str) -> None:
+        """Plot the gyros (``"gyro"``) or the source's other channels of ``kind`` ("acc", "temp",
+        "mag"), in their units; the markers and the view stay, the statistics stay the gyros'."""
+        session = self.session
+        if kind not in PLOT_KINDS or session is None or self.history is None:
+            return
+        _, prefix, units = PLOT_KINDS[kind]
+        if kind == "gyro":
+            names, columns, history = list(gyro_names(session.fmt)), None, self.history
+        else:
+            columns = [i for i, name in enumerate(session.aux_names) if name.startswith(prefix)]
+            if not columns or session.aux_ring is None:
+                return
+            if self.aux_history is None:  # made on first request: an hour of 24 channels is 150 MB
+                self.aux_history = LiveHistory(session.aux_ring.capacity, session.aux_ring.n_channels)
+                self.aux_history.pull(session.aux_ring)
+            names, history = [session.aux_names[i] for i in columns], self.aux_history
+        self.kind = kind
+        self.kind_box.setCurrentIndex(max(0, self.kind_box.findData(kind)))
+        markers = self.plots.markers
+        self.plots.set_channels(names, columns=columns, units=units)
+        self.channel_picker.set_names(names, colours=gyro_colour)
+        self.plots.set_history(history, 1.0 / session.choice.rate_hz)
+        for t, label in markers:
+            self.plots.add_marker(t, label)
+        self.plots.follow()
 
     def send_to_device(self, data: bytes) -> None:
         """Write ``data`` to the connected device (the raw console's Send); ``error`` if it cannot be."""
@@ -394,8 +458,9 @@ class AcquisitionTab(QWidget):
 
     def clear_view(self) -> None:
         """Forget the frames drawn and the markers (the ring buffer and the recording keep theirs)."""
-        if self.history is not None:
-            self.history.clear()
+        for history in (self.history, self.aux_history):
+            if history is not None:
+                history.clear()
         self.plots.clear_markers()
         self.plots.refresh()
 
@@ -409,6 +474,8 @@ class AcquisitionTab(QWidget):
             return
         t, rates = history.pull(session.ring)
         self.live.push_frames(t, rates)
+        if self.aux_history is not None and session.aux_ring is not None:
+            self.aux_history.pull(session.aux_ring)
         if self.isVisible():
             self.plots.redraw()
         self._ticks += 1
