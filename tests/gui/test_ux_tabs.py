@@ -8,6 +8,7 @@ from allan_helpers import ANALYSIS_TIMEOUT_MS, sample_recording
 from fusion_helpers import RUN_TIMEOUT_MS
 from PySide6.QtGui import QColor
 
+from vgyro_gui.core.noise.terms import TERMS
 from vgyro_gui.gui.widgets.palette import gyro_colour, output_colour
 
 
@@ -25,8 +26,8 @@ def test_table_shows_every_row_after_an_analysis_made_behind_another_tab(qtbot, 
     _analyse_in_background(qtbot, main_window)
     table = main_window.allan_tab.fit_panel.table
     assert any(
-        "⚠" in table.text(g, "bias_instability") for g in ("gyro1", "gyro2", "gyro3")
-    )  # rows that grow
+        "⚠" in table.text(g, t) for g in ("gyro1", "gyro2", "gyro3") for t in TERMS
+    )  # rows that grow (a flagged cell wraps)
     main_window.show_tab("allan")
     qtbot.waitExposed(table)
 
