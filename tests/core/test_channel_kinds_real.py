@@ -111,7 +111,7 @@ def adis(tmp_path_factory) -> Path:
 
 @pytest.mark.xfail(
     strict=True,
-    reason="known (issue #26): the ADIS16405 accelerometers' tones (10.8 and 0.565 Hz) in the joint model put "
+    reason="known (issue #26): the ADIS16405 accelerometers' tones (10.8, 0.565 Hz) in the joint model put "
     "acc_z's VRW 3 % above its own curve at 0.08 s (4.75 sigma); before the tones it was on the line",
 )
 def test_adis16405_velocity_random_walk_on_its_line_and_in_kalibr(adis, tmp_path, capsys):
