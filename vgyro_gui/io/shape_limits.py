@@ -2,7 +2,7 @@
 loaders before any analysis allocates or loops.
 
 **Grid.** A gap of ``k`` missing samples becomes ``k`` NaN rows on the grid every analysis uses
-(:meth:`vgyro_gui.io.recording.Recording.on_grid`). A clock that jumps (a device that synced its
+(:meth:`vgyro_gui.core.recording.Recording.on_grid`). A clock that jumps (a device that synced its
 time to the Unix epoch mid-run: 1.7e9 s) or a sequence counter that jumps by 2^40 would ask for
 terabytes. The grid may have at most :data:`GRID_FACTOR` times the samples present plus
 :data:`GRID_EXTRA` slots:

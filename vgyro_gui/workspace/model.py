@@ -9,7 +9,7 @@ analysis, its noise terms, the fusion's terms, correlation and result) and count
 
 State and its events (each emitted with the new value, after it is stored):
 
-- ``recording`` (an ``io.loader.Recording`` or None): ``recording_changed``.
+- ``recording`` (a ``core.recording.Recording`` or None): ``recording_changed``.
 - ``request`` (:class:`~.selection.AnalysisRequest`: range, rate, grid, detrend) and ``analysis``
   (``core.analysis.RecordingAnalysis`` of that request): ``analysis_changed``. :meth:`analysis_for`
   returns the stored analysis when recording and request are the same, so each is analysed once.

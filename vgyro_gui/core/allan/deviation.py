@@ -10,7 +10,7 @@ second differences unchanged) so that long series keep float64 precision, and th
 over cache-sized chunks, O(N) per tau.
 
 Missing samples: rate data may hold NaN for samples missing from the regular grid (a recording's
-gaps, see ``io.loader.Recording.on_grid``). Then each term averages its two windows over the
+gaps, see ``core.recording.Recording.on_grid``). Then each term averages its two windows over the
 samples present and terms with a window less than 90 % full are skipped
 (:mod:`vgyro_gui.core.allan.gapped` documents the rule and its bias); ``n`` counts the terms used,
 the EDF is Greenhall's for a gap-free record with that many terms (``n + 2m`` phase points), and a

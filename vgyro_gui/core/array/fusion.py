@@ -1,5 +1,5 @@
 """The whole fusion once per board axis: each IMU's gyros mapped into the board frame, then
-:func:`~vgyro_gui.core.analysis.fuse_input` (VG1, VG2, the comparison at equal bandwidth, the
+:func:`~vgyro_gui.core.fusion.recording_input.fuse_input` (VG1, VG2, the comparison at equal bandwidth, the
 smoothers, gaps) on the board's x, y and z in turn.
 
 On a record with turns the noise model must come from rest: ``noise`` (a saved analysis of the same

@@ -93,7 +93,7 @@ class AcquisitionTab(QWidget):
         A message for the operator (port cannot be opened, disk full...); the main window shows
         a dialog. Acquisition goes on where it can, and nothing already recorded is lost.
     analyse_requested(object)
-        A :class:`~vgyro_gui.io.loader.Recording` for the Allan and Fusion tabs ("Analyse this
+        A :class:`~vgyro_gui.core.recording.Recording` for the Allan and Fusion tabs ("Analyse this
         recording"): the file being or last recorded, else the ring buffer's frames.
 
     The workspace's ``live`` state gets, from the redraw timer, only the new frames

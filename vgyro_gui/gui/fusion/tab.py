@@ -4,13 +4,13 @@ Left: the parameters (:mod:`~vgyro_gui.gui.fusion.params`). Right: the plots
 (:mod:`~vgyro_gui.gui.fusion.plots`, filled while the filters run) over the results
 (:mod:`~vgyro_gui.gui.fusion.results`: the ratio VG1/VG2, the 1-sigma table, the ARMA model). The tab is a
 view of the workspace: it fuses the workspace's recording (cut by
-:func:`~vgyro_gui.core.analysis.fusion_input`, the policy ``vgyro fuse`` uses) with the settings,
+:func:`~vgyro_gui.core.fusion.recording_input.fusion_input`, the policy ``vgyro fuse`` uses) with the settings,
 terms and correlation of the workspace's :class:`~vgyro_gui.workspace.fusion_state.FusionState` (the
 terms are the Allan tab's, with their source shown, and the user's edits; terms of another recording
 are never used), and stores the result there. A new recording clears what was shown of the previous
 one (rows, 1-sigma, plots) and a run still going for it is cancelled; its result, should it come, is
 dropped (the run carries the workspace's generation). The run is the core's
-:func:`~vgyro_gui.core.analysis.fuse_input` in a :class:`~vgyro_gui.gui.workers.TaskRunner`; its
+:func:`~vgyro_gui.core.fusion.recording_input.fuse_input` in a :class:`~vgyro_gui.gui.workers.TaskRunner`; its
 partial outputs (``on_partial``) come back through
 :class:`_PartialRelay`. Live fusion of the stream: the workspace's ``live.frames`` event
 (:meth:`FusionTab.feed_live`) and :mod:`~vgyro_gui.gui.fusion.live`. The "Units" combo
