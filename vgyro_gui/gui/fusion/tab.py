@@ -4,7 +4,7 @@ Left: the parameters (:mod:`~vgyro_gui.gui.fusion.params`). Right: the plots
 (:mod:`~vgyro_gui.gui.fusion.plots`, filled while the filters run) over the results
 (:mod:`~vgyro_gui.gui.fusion.results`: the ratio VG1/VG2, the 1-sigma table, the ARMA model). The tab is a
 view of the workspace: it fuses the workspace's recording (cut by
-:func:`~vgyro_gui.core.fusion.recording_input.fusion_input`, the policy ``vgyro fuse`` uses) with the settings,
+:func:`~vgyro_gui.core.fusion.recording_input.fusion_input`, the policy of ``vgyro fuse``) with the settings,
 terms and correlation of the workspace's :class:`~vgyro_gui.workspace.fusion_state.FusionState` (the
 terms are the Allan tab's, with their source shown, and the user's edits; terms of another recording
 are never used), and stores the result there. A new recording clears what was shown of the previous
