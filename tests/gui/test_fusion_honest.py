@@ -157,6 +157,8 @@ def test_one_sensor_recorded_twice_is_refused_in_a_dialog(qtbot, main_window):
     twice = replace(rec, gyros=np.column_stack([rec.gyros, rec.gyros[:, 1]]), names=(*rec.names, "copy"))
     tab = main_window.fusion_tab
     tab.workspace.set_noise_terms(published_terms(twice))
+    said = []  # the status when the error is said (the Allan tab may publish new terms right after)
+    tab.error.connect(lambda _message: said.append(tab.status.text()))
     with qtbot.waitSignal(tab.error, timeout=RUN_TIMEOUT_MS) as blocker:
         main_window.workspace.set_recording(twice)
     message = blocker.args[0]
@@ -164,4 +166,4 @@ def test_one_sensor_recorded_twice_is_refused_in_a_dialog(qtbot, main_window):
     assert "\n" not in message and "internal error" not in message and "Traceback" not in message
     dialog = main_window.error_dialog
     assert dialog.isVisible() and dialog.text() == message
-    assert tab.status.text() == f"Fusion failed: {message}" and tab.last_run is None
+    assert said[0] == f"Fusion failed: {message}" and tab.last_run is None
