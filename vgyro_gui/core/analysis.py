@@ -28,7 +28,7 @@ from vgyro_gui.core.gridded import DataQuality, prepare
 from vgyro_gui.core.noise.fit import JointFit, RangeFit, fit_joint, fit_range
 from vgyro_gui.core.noise.seeding import dominant_segments
 from vgyro_gui.core.noise.segments import TauRange
-from vgyro_gui.core.preprocess import detrend
+from vgyro_gui.core.preprocess import detrend_present
 from vgyro_gui.core.progress import ProgressCallback, report, scaled
 from vgyro_gui.core.recording import Recording
 from vgyro_gui.core.thermal import thermal_analysis
@@ -188,7 +188,7 @@ def analyze_array(
     """Analyse gyros sampled together: ``gyros`` (N, n) in deg/s (``unit``: the channels' unit the
     notes name) at ``rate_hz`` [Hz], on a regular grid; NaN marks missing samples (each gyro's
     statistics skip its own; the correlation uses the rows every gyro has; a detrend is fitted over
-    the rows present, taken as evenly spaced)."""
+    the rows present at their own sample indices, so a gap shifts nothing)."""
     data = np.asarray(gyros, dtype=float)
     if data.ndim == 1:
         data = data[:, None]
@@ -204,7 +204,7 @@ def analyze_array(
         )
     notes = []
     if settings.detrend_order is not None:
-        data = _detrend_present(data, settings.detrend_order)
+        data = detrend_present(data, settings.detrend_order)
         notes.append(f"detrended with a polynomial of order {settings.detrend_order}: {DETREND_NOTE}")
     n = data.shape[1]
     results = tuple(
@@ -223,18 +223,6 @@ def analyze_array(
     corr = correlation_matrix(data, settings.correlation_detrend_order)  # rows every gyro has
     report(progress, 1.0)
     return RecordingAnalysis(float(rate_hz), rows, results, corr, settings, tuple(notes))
-
-
-def _detrend_present(data: np.ndarray, order: int) -> np.ndarray:
-    """:func:`~vgyro_gui.core.preprocess.detrend` over each gyro's present samples (NaN stay NaN)."""
-    missing = np.isnan(data)
-    if not missing.any():
-        return detrend(data, order)
-    out = np.full_like(data, np.nan)
-    for g in range(data.shape[1]):
-        keep = ~missing[:, g]
-        out[keep, g] = detrend(data[keep, g][:, None], order)[:, 0]
-    return out
 
 
 def analyze_recording(
@@ -302,7 +290,7 @@ def analysed_gyros(
     if thermal is not None:  # compensated as the Allan deviation is
         data = thermal.data
     if settings.detrend_order is not None:
-        data = _detrend_present(data, settings.detrend_order)
+        data = detrend_present(data, settings.detrend_order)
     return data, float(prepared.recording.rate_hz)
 
 
