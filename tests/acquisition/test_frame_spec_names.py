@@ -91,4 +91,4 @@ def test_an_npz_with_a_name_that_would_break_a_csv_is_refused(bad):
     np.savez(buf, gyros=np.ones((10, 2)), names=np.array([bad, "c"]))
     with pytest.raises(DataError, match="must not hold") as error:
         read_npz(buf.getvalue(), "x.npz")
-    assert str(error.value).startswith("x.npz: 'names' holds") and "\n" not in str(error.value)
+    assert str(error.value).startswith("x.npz: 'names': gyro") and "\n" not in str(error.value)

@@ -26,9 +26,9 @@ from vgyro_gui.assets import resource_path
 from vgyro_gui.core.array.board import Board
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.array_description import parse_imus
+from vgyro_gui.io.channel_names import column_name_problem, gyro_name_problem
 from vgyro_gui.io.column_roles import AUX_UNIT_FACTORS, rate_unit, split_name
 from vgyro_gui.io.files import read_document
-from vgyro_gui.io.readers import column_name_problem
 
 #: binary field types -> (numpy/struct code, bytes, integer)
 TYPES: dict[str, tuple[str, int, bool]] = {
@@ -46,7 +46,6 @@ AUX_ROLES = ("acc", "temp", "mag")
 #: where the shipped descriptions are, among the bundled resources
 SHIPPED_FOLDER = "frames"
 #: column names the recorder writes itself
-RESERVED = ("t", "host_t", "seq")
 #: the most fields a frame may have, ``repeat`` groups unrolled (a 64-IMU array with 9 channels each,
 #: a counter and a time stamp has under 600); refused before the unrolling allocates them
 MAX_FIELDS = 4096
@@ -325,11 +324,8 @@ def _fields(
                     f"{where}.name", f"{name!r} names two fields (names are compared ignoring case)"
                 )
             names.add(name.lower())
-        if role == "gyro" and (name in RESERVED or name.startswith(AUX_ROLES)):
-            raise ctx.error(
-                f"{where}.name",
-                f"gyro channel {name!r}: that column name is taken (t, host_t, seq, acc*, temp*, mag*)",
-            )
+        if role == "gyro" and (problem := gyro_name_problem(name)) is not None:
+            raise ctx.error(f"{where}.name", problem)
         if binary:
             ftype = ctx.choice(entry, "type", tuple(TYPES), f"{where}.", default="")
             byte_order = BYTE_ORDERS[

@@ -40,9 +40,10 @@ import numpy as np
 from vgyro_gui.acquisition.ports import PortSettings
 from vgyro_gui.acquisition.ring_buffer import FrameBlock
 from vgyro_gui.errors import DataError
+from vgyro_gui.io.channel_names import check_gyro_names, column_name_problem, repeated_name
 from vgyro_gui.io.loader import SIDECAR_MARKER, sidecar_path
 from vgyro_gui.io.outputs import check_recording_target
-from vgyro_gui.io.readers import MAX_RATE_DEG_S, MISSING_NAN, column_name_problem
+from vgyro_gui.io.readers import MAX_RATE_DEG_S, MISSING_NAN
 
 #: the CSV and the sidecar reach the disk at least this often, s
 SYNC_INTERVAL_S = 0.5
@@ -434,18 +435,20 @@ def _channel_names(
     """The channel columns: gyros then the other channels (DataError if they clash or are misnamed)."""
     gyros = [f"gyro{i + 1}" for i in range(n_gyros)] if gyro_names is None else list(gyro_names)
     names = [*gyros, *aux_names]
-    lowered = {name.lower() for name in names}
-    if len(gyros) != n_gyros or len(lowered) != len(names) or {"t", "host_t", "seq"} & lowered:
-        raise DataError(
-            f"{path}: the channel names {names} repeat (ignoring case) or clash with t, host_t, seq"
-        )
-    for name in names:
+    if len(gyros) != n_gyros:
+        raise DataError(f"{path}: {len(gyros)} gyro names for {n_gyros} gyros")
+    check_gyro_names(gyros, str(path))
+    for name in aux_names:
         if (problem := column_name_problem(name)) is not None:
             raise DataError(f"{path}: channel {name!r}: {problem}")
-    if any(name.startswith(tuple(AUX_UNITS)) for name in gyros) or not all(
-        name.startswith(tuple(AUX_UNITS)) for name in aux_names
-    ):
-        raise DataError(f"{path}: gyro columns must not start with acc/temp/mag, other channels must")
+        if not name.startswith(tuple(AUX_UNITS)):
+            raise DataError(
+                f"{path}: channel {name!r}: the other channels' names start with acc, temp or mag"
+            )
+    if (again := repeated_name(names)) is not None:
+        raise DataError(
+            f"{path}: the channel name {again!r} repeats another (names are compared ignoring case)"
+        )
     return names
 
 

@@ -158,6 +158,7 @@ def run(args: argparse.Namespace) -> int:
 
     from vgyro_gui.core.fusion.pipeline import MIN_SAMPLES
     from vgyro_gui.core.fusion.recording_input import fuse_input, fusion_input
+    from vgyro_gui.io.channel_names import writable_gyro_names
     from vgyro_gui.io.recording_stream import RecordingStream
     from vgyro_gui.io.results import fusion_to_json, read_analysis_terms
     from vgyro_gui.io.sources import open_recording
@@ -186,12 +187,14 @@ def run(args: argparse.Namespace) -> int:
     options = fusion_options(args)
     stream = None
     if args.output is not None:
+        fused_names, renamed = writable_gyro_names(given.names, taken=("vg1", "vg2"))
         stream = RecordingStream(
             args.output,
-            [*given.names, "vg1", "vg2"],
+            [*fused_names, "vg1", "vg2"],
             (
                 f"vgyro fuse {args.file}: gyro columns as fused (detrend order {args.detrend})",
                 "vg1, vg2: omega state of the conventional and the ARMA virtual gyroscope",
+                *renamed,
             ),
             given.rate_hz,
         )

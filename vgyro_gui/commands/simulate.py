@@ -25,6 +25,7 @@ from vgyro_gui.core.preprocess import RATE_UNITS, to_deg_per_s
 from vgyro_gui.core.simulation.from_terms import noise_from_terms
 from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, GyroNoise, simulate_array
 from vgyro_gui.errors import DataError
+from vgyro_gui.io.channel_names import writable_gyro_names
 from vgyro_gui.io.outputs import check_output
 from vgyro_gui.io.results import read_analysis
 from vgyro_gui.io.writer import FORMATS, write_recording
@@ -173,6 +174,9 @@ def write_simulation(
         gyros = round_significant(gyros, digits)
     t = np.arange(samples) / rate_hz
     comments = describe(preset, seed, noises)
+    if names is not None:  # a saved analysis' names, as a file vgyro reads back can hold them
+        names, renamed = writable_gyro_names(names)
+        comments = [*comments, *renamed]
     write_recording(path, t, gyros, names=names, units=units, comments=comments, rate_hz=rate_hz)
 
 

@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.bad_rows import BadRows
+from vgyro_gui.io.channel_names import check_gyro_names
 from vgyro_gui.io.column_roles import assign_roles
 from vgyro_gui.io.csv_parse import Table
 from vgyro_gui.io.files import read_json
@@ -418,21 +419,6 @@ def check_time(source: Source, unterminated_last: bool = False) -> None:
     )
 
 
-#: what a channel name may not hold: it would break the CSV files vgyro writes (a header cell)
-_NAME_BREAKERS = {",": "a comma", "\n": "a line break", "\r": "a line break", '"': "a quote"}
-
-
-def column_name_problem(name: str) -> str | None:
-    """Why ``name`` cannot name a channel in the files vgyro writes (a comma, a line break, a quote,
-    blank), or None. Names are also compared case-insensitively where they enter (see the callers)."""
-    if not name.strip():
-        return "a channel name must not be blank"
-    for char, what in _NAME_BREAKERS.items():
-        if char in name:
-            return f"a channel name must not hold {what} (it would break the CSV header)"
-    return None
-
-
 def _check_npz_sizes(stream: BinaryIO, name: str) -> None:
     """Refuse an archive that would expand beyond :data:`NPZ_MAX_EXPANSION` times its size (with
     :data:`NPZ_MIN_LIMIT` allowed to any), or whose arrays claim more bytes than their members hold,
@@ -508,12 +494,7 @@ def read_npz(data: bytes | BinaryIO, name: str) -> Source:
         names = tuple(f"gyro{i + 1}" for i in range(gyros.shape[1]))
     if len(names) != gyros.shape[1]:
         raise DataError(f"{name}: 'names' has {len(names)} entries for {gyros.shape[1]} gyro columns")
-    lowered = [gyro.lower() for gyro in names]
-    for gyro in names:
-        if lowered.count(gyro.lower()) > 1 or gyro.lower() in ("t", "host_t", "seq"):
-            raise DataError(f"{name}: 'names' holds '{gyro}' twice or as a reserved name (case ignored)")
-        if (problem := column_name_problem(gyro)) is not None:
-            raise DataError(f"{name}: 'names' holds {gyro!r}: {problem}")
+    check_gyro_names(names, f"{name}: 'names'")
     source = Source(
         name=name,
         names=names,

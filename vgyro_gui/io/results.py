@@ -37,6 +37,7 @@ from vgyro_gui.core.noise.quality import P_REJECT
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient, NoiseTerms, term
 from vgyro_gui.core.number_text import bound_text, with_sigma
 from vgyro_gui.errors import DataError
+from vgyro_gui.io.channel_names import column_name_problem, repeated_name
 from vgyro_gui.io.files import read_json
 from vgyro_gui.io.outputs import check_output, write_output
 from vgyro_gui.io.readers import MIN_PEAK_DEG_S, RATE_RANGE_HZ
@@ -420,7 +421,9 @@ class SavedAnalysis:
 
 def read_analysis(path: Path) -> SavedAnalysis:
     """Each gyro's name and noise terms, the rate and the length of a saved ``vgyro analyze --json``
-    (read with :func:`vgyro_gui.io.files.read_json`: regular file, size and depth limits, BOM).
+    or of the Allan tab's coefficient export (:func:`write_coefficients_json`: its ``terms`` are the
+    same coefficients; in slope-fit mode a term left unticked has no value), read with
+    :func:`vgyro_gui.io.files.read_json` (regular file, size and depth limits, BOM).
 
     Raises
     ------
@@ -438,9 +441,13 @@ def read_analysis(path: Path) -> SavedAnalysis:
         name = _key(gyro, "name", path, where)
         if not isinstance(name, str):
             raise DataError(f"{path}: '{where}.name' must be a string, got {name!r}")
-        if name in dict(out):
-            raise DataError(f"{path}: '{where}.name' repeats the gyro name {name!r}")
-        coefficients = _key(gyro, "coefficients", path, where)
+        if repeated_name([*dict(out), name]) is not None:
+            raise DataError(f"{path}: '{where}.name' repeats the gyro name {name!r} (case is ignored)")
+        if (problem := column_name_problem(name)) is not None:
+            raise DataError(f"{path}: '{where}.name' {name!r}: {problem}")
+        # the Allan tab's coefficient export (write_coefficients_json) says "terms", in the same shape
+        exported = isinstance(gyro, dict) and "coefficients" not in gyro and "terms" in gyro
+        coefficients = _key(gyro, "terms" if exported else "coefficients", path, where)
         terms = NoiseTerms(**{n: _coefficient(coefficients, n, path, where) for n in TERMS})
         out.append((name, terms))
     rate, samples = doc.get("rate_hz"), doc.get("samples")
@@ -486,7 +493,10 @@ def _is_number(v: object) -> TypeGuard[float]:
 def _key(doc: object, key: str, path: Path, where: str) -> object:
     if not isinstance(doc, dict) or key not in doc:
         full = f"{where}.{key}" if where else key
-        raise DataError(f"{path}: missing key '{full}' (expected the output of 'vgyro analyze --json')")
+        raise DataError(
+            f"{path}: missing key '{full}' (expected the output of 'vgyro analyze --json' or the Allan "
+            "tab's coefficient export)"
+        )
     return doc[key]
 
 

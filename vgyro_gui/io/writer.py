@@ -22,6 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from vgyro_gui.core.preprocess import normalize_data_type, normalize_units
 from vgyro_gui.errors import DataError
+from vgyro_gui.io.channel_names import gyro_name_problem, repeated_name
 from vgyro_gui.io.loader import SIDECAR_MARKER, sidecar_path
 from vgyro_gui.io.outputs import own_descriptor, write_output
 from vgyro_gui.io.readers import MISSING_NAN
@@ -29,7 +30,6 @@ from vgyro_gui.io.readers import MISSING_NAN
 #: file extension -> delimiter (None: a NumPy .npz archive)
 FORMATS: dict[str, str | None] = {".csv": ",", ".tsv": "\t", ".tab": "\t", ".txt": "\t", ".npz": None}
 _ROWS_PER_CHUNK = 50_000
-_RESERVED = ("t", "host_t", "seq")
 
 
 def _column(values: ArrayLike | None, rows: int, what: str) -> NDArray[np.float64] | None:
@@ -41,21 +41,17 @@ def _column(values: ArrayLike | None, rows: int, what: str) -> NDArray[np.float6
     return column
 
 
-def _gyro_names(names: Sequence[str] | None, count: int, delimiter: str | None) -> tuple[str, ...]:
+def _gyro_names(names: Sequence[str] | None, count: int) -> tuple[str, ...]:
+    """The gyro column names, each one that the reader takes back as the same gyro
+    (:mod:`vgyro_gui.io.channel_names`; the callers checked the names where they entered)."""
     chosen = tuple(f"gyro{i + 1}" for i in range(count)) if names is None else tuple(map(str, names))
     if len(chosen) != count:
         raise ValueError(f"{len(chosen)} names for {count} gyro columns")
     for name in chosen:
-        bad = (delimiter or "") + "\n\r\"'"
-        if (
-            not name.strip()
-            or name.lower() in _RESERVED
-            or name.startswith("#")
-            or any(c in name for c in bad)
-        ):
-            raise ValueError(f"unusable gyro column name {name!r}")
-    if len(set(chosen)) != len(chosen):
-        raise ValueError(f"gyro column names repeat: {chosen}")
+        if (problem := gyro_name_problem(name)) is not None:
+            raise ValueError(f"unusable gyro column name {name!r}: {problem}")
+    if (again := repeated_name(chosen)) is not None:
+        raise ValueError(f"the gyro column name {again!r} repeats another (case is ignored)")
     return chosen
 
 
@@ -143,7 +139,7 @@ def write_recording(
         meta["rate_hz"] = float(rate_hz)
     if missing and np.isnan(values).any():
         meta["missing"] = MISSING_NAN
-    gyro_names = _gyro_names(names, values.shape[1], delimiter)
+    gyro_names = _gyro_names(names, values.shape[1])
     notes = [line for comment in comments for line in str(comment).splitlines()]
     if delimiter is None:
         _atomic(target, lambda out: _write_npz(out, columns, values, gyro_names, meta, notes), binary=True)
