@@ -92,3 +92,14 @@ def test_an_npz_with_a_name_that_would_break_a_csv_is_refused(bad):
     with pytest.raises(DataError, match="must not hold") as error:
         read_npz(buf.getvalue(), "x.npz")
     assert str(error.value).startswith("x.npz: 'names': gyro") and "\n" not in str(error.value)
+
+
+@pytest.mark.parametrize(
+    ("name", "read_back_as"),
+    [("counter", "frame-counter"), ("time", "left out"), ("norm", "magnitude"), ("a_x", "accelerometer")],
+)
+def test_a_gyro_name_the_recording_would_read_back_as_another_role_is_refused(name, read_back_as):
+    with pytest.raises(DataError) as error:
+        spec({"name": name, "role": "gyro"})
+    text = str(error.value)
+    assert text.startswith("dev.toml: fields[1].name") and read_back_as in text and "\n" not in text
