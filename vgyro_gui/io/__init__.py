@@ -117,7 +117,17 @@ keeps full precision to about 1e-70 deg/s, measured); a sample rate (declared or
 the previous number; non-ASCII characters in a data cell; column names equal apart from case;
 complex arrays in an `.npz`. `read_analysis_terms(path, names, by_order=False)` matches gyros by
 name (`vgyro fuse --params-by-order` pairs by position) and refuses booleans, negative values,
-values above `MAX_COEFFICIENT` (1e12 customary units) and N below `MIN_ANGLE_RANDOM_WALK`.
+values above `MAX_COEFFICIENT` (1e12 customary units) and N below `MIN_ANGLE_RANDOM_WALK`; it also
+reads the Allan tab's coefficient JSON (`terms` for `coefficients`).
+
+Names (`io.channel_names`, issue 35): one round-trip rule for every gyro name that enters (a frame
+description, the recorder, an `.npz`'s `names`, the writer): `gyro_name_problem(name)` refuses a name
+that would break a header (blank, comma, tab, quote, control character, leading `#`, spaces around
+it), that a header would give another role (`assign_roles(["t", name])`: t, host_t, a counter, a time,
+acc*/temp*/mag*/a_x, a magnitude, a clipping counter) or that declares a unit; `check_gyro_names`
+adds repeats ignoring case (one `DataError` line). Names read from a file may fail the rule (PX4's
+`gyro_rad[0]`): `writable_gyro_names(names, taken)` renames those for `fuse --output` and `simulate
+--params` (`gyro{i}`, a comment line per rename), so that every file written reads back.
 
 io.rosbag and io.sources (ROS bags in)
 
