@@ -96,7 +96,8 @@ def test_analysis_json_and_the_gui_export_read_back_as_params_with_the_same_term
     saved = read_analysis(analysis)
     assert [name for name, _ in saved.gyros] == ["Drehrate X", "y", "µ-z"]
     exported = tmp_path / "export.json"
-    write_coefficients_json(exported, CoefficientExport(saved.gyros, "joint", RATE_HZ, len(rates), str(source)))
+    export = CoefficientExport(saved.gyros, "joint", RATE_HZ, len(rates), str(source))
+    write_coefficients_json(exported, export)
     again = read_analysis(exported)
     assert again.gyros == saved.gyros and again.rate_hz == RATE_HZ and again.samples == len(rates)
     for name, terms in again.gyros:

@@ -22,7 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from vgyro_gui.core.preprocess import normalize_data_type, normalize_units
 from vgyro_gui.errors import DataError
-from vgyro_gui.io.channel_names import gyro_name_problem, repeated_name
+from vgyro_gui.io.channel_names import column_name_problem, repeated_name
 from vgyro_gui.io.loader import SIDECAR_MARKER, sidecar_path
 from vgyro_gui.io.outputs import own_descriptor, write_output
 from vgyro_gui.io.readers import MISSING_NAN
@@ -30,6 +30,7 @@ from vgyro_gui.io.readers import MISSING_NAN
 #: file extension -> delimiter (None: a NumPy .npz archive)
 FORMATS: dict[str, str | None] = {".csv": ",", ".tsv": "\t", ".tab": "\t", ".txt": "\t", ".npz": None}
 _ROWS_PER_CHUNK = 50_000
+_RESERVED = ("t", "host_t", "seq")
 
 
 def _column(values: ArrayLike | None, rows: int, what: str) -> NDArray[np.float64] | None:
@@ -42,16 +43,18 @@ def _column(values: ArrayLike | None, rows: int, what: str) -> NDArray[np.float6
 
 
 def _gyro_names(names: Sequence[str] | None, count: int) -> tuple[str, ...]:
-    """The gyro column names, each one that the reader takes back as the same gyro
-    (:mod:`vgyro_gui.io.channel_names`; the callers checked the names where they entered)."""
+    """The column names after ``t``: each one a header cell the reader splits and strips back to
+    itself, none a column the writer adds (:mod:`vgyro_gui.io.channel_names`; ``acc*``-like names
+    are written as given and read back as those channels)."""
     chosen = tuple(f"gyro{i + 1}" for i in range(count)) if names is None else tuple(map(str, names))
     if len(chosen) != count:
         raise ValueError(f"{len(chosen)} names for {count} gyro columns")
     for name in chosen:
-        if (problem := gyro_name_problem(name)) is not None:
+        problem = column_name_problem(name) or (name.lower() in _RESERVED and "a column the writer adds")
+        if problem:
             raise ValueError(f"unusable gyro column name {name!r}: {problem}")
     if (again := repeated_name(chosen)) is not None:
-        raise ValueError(f"the gyro column name {again!r} repeats another (case is ignored)")
+        raise ValueError(f"the column names repeat {again!r} (case is ignored)")
     return chosen
 
 
