@@ -45,7 +45,6 @@ ROLES = (*CHANNEL_UNITS, "seq", "time", "checksum", "ignore")
 AUX_ROLES = ("acc", "temp", "mag")
 #: where the shipped descriptions are, among the bundled resources
 SHIPPED_FOLDER = "frames"
-#: column names the recorder writes itself
 #: the most fields a frame may have, ``repeat`` groups unrolled (a 64-IMU array with 9 channels each,
 #: a counter and a time stamp has under 600); refused before the unrolling allocates them
 MAX_FIELDS = 4096
@@ -391,8 +390,9 @@ def _role_options(
     if role in ("seq", "time", "checksum") and integer is False:
         raise ctx.error(f"{where}.type", f"a {role} field must be an integer type, not {ftype}")
     if role in ("seq", "time"):
-        unsigned = bits is not None and ftype.startswith("u")
-        wrap = entry.get("wrap", 2**bits if unsigned else (65536 if bits is None and role == "seq" else None))
+        unsigned_bits = bits if bits is not None and ftype.startswith("u") else None
+        default = 65536 if bits is None and role == "seq" else None
+        wrap = entry.get("wrap", default if unsigned_bits is None else 2**unsigned_bits)
         if wrap is not None:
             limit, low = 2**bits if bits else 2**63, 3 if role == "seq" else 2  # 2 values: no gap to see
             if not isinstance(wrap, int) or isinstance(wrap, bool) or not low <= wrap <= limit:

@@ -152,7 +152,7 @@ class SequenceCounter:
         """
         seqs = list(seqs)
         if len(seqs) > 8 and self.last_seq is not None:
-            steps = np.diff(np.asarray([self.last_seq, *seqs], dtype=np.int64)) % self.modulus
+            steps = np.mod(np.diff(np.asarray([self.last_seq, *seqs], dtype=np.int64)), self.modulus)
             if bool(np.all(steps == 1)):
                 self.frames += len(seqs)
                 self.index += len(seqs)
