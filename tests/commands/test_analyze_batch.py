@@ -188,3 +188,59 @@ def test_one_file_keeps_its_output_and_writes_the_summary_beside(files, tmp_path
     assert len(read_summary(summary)) == 3
     html = report.read_text(encoding="utf-8")
     assert html.startswith("<!DOCTYPE html>") and f"{files['plain']} &middot; vgyro" in html
+
+
+def test_accelerometer_rows_are_the_numbers_of_the_files_json(tmp_path, capsys):
+    """An IMU's accelerometer axes get rows after its gyros (``sensor`` "accelerometer"), their
+    coefficients in IEEE Std 1293 names' units exactly as ``analyze --json``'s ``accelerometers``."""
+    from vgyro_gui.core.channel_kinds import ACCELEROMETER
+    from vgyro_gui.core.simulation.gyro_array import GyroNoise
+    from vgyro_gui.io.writer import write_recording
+
+    n = 6000
+    gyros = simulate_array(PAPER_PRESET, n, RATE, seed=8)
+    accel = simulate_array((GyroNoise(N=0.12, K=60.0), GyroNoise(N=0.2, K=30.0)), n, RATE, seed=9)
+    imu = tmp_path / "imu.csv"
+    write_recording(imu, np.arange(n) / RATE, np.hstack([gyros, accel]), names=(*GYROS, "acc_x", "acc_y"))
+    summary = tmp_path / "summary.csv"
+    assert main(["analyze", str(imu), files_plain(tmp_path), "--summary", str(summary)]) == 0
+    assert f"[1/2] {imu}: 3 gyros, 2 accelerometers, 6,000 samples used" in capsys.readouterr().err
+    rows = [r for r in read_summary(summary) if r["file"] == str(imu)]
+    assert [(r["gyro"], r["sensor"]) for r in rows] == [(g, "gyro") for g in GYROS] + [
+        ("acc_x", "accelerometer"),
+        ("acc_y", "accelerometer"),
+    ]
+    doc = json_of(capsys, str(imu))
+    for a, row in zip(doc["accelerometers"], rows[3:]):
+        for t, name in zip(TERMS, ACCELEROMETER.terms):
+            c, symbol = a["coefficients"][name], TERM_INFO[t].symbol
+            assert number(row[symbol]) == c["value"] and row[f"{symbol}_unit"] == c["unit"]
+            assert number(row[f"{symbol}_sigma"]) == c["sigma"]
+            assert number(row[f"{symbol}_bound"]) == c["upper_bound"]
+        assert row["N_unit"] == "m/s/h^0.5" and row["B_unit"] == "mg"
+        assert float(row["chi2"]) == a["joint_fit"]["chi2"] and int(row["samples_used"]) == doc["samples"]
+    assert (
+        main(
+            [
+                "analyze",
+                str(imu),
+                files_plain(tmp_path),
+                "--summary",
+                str(summary),
+                "--force",
+                "--channels",
+                "gyro",
+            ]
+        )
+        == 0
+    )
+    assert {r["sensor"] for r in read_summary(summary)} == {"gyro"}
+
+
+GYROS = ("gyro1", "gyro2", "gyro3")
+
+
+def files_plain(folder):
+    return write_csv(
+        folder / "plain.csv", simulate_array(PAPER_PRESET, 3000, RATE, seed=6), np.arange(3000) / RATE
+    )

@@ -42,7 +42,13 @@ from vgyro_gui.commands.accelerometers import (
     add_accelerometer_options,
     analyze_accelerometers,
 )
-from vgyro_gui.commands.analyze_batch import add_batch_options, is_batch, run_batch, write_outputs
+from vgyro_gui.commands.analyze_batch import (
+    add_batch_options,
+    check_channels,
+    is_batch,
+    run_batch,
+    write_outputs,
+)
 from vgyro_gui.commands.array_analyze import ArraySummary, add_array_options, read_board
 from vgyro_gui.commands.data_quality import add_data_quality_options, reading_options
 from vgyro_gui.core.channel_kinds import ACCELEROMETER, GYRO, ChannelKind
@@ -424,8 +430,7 @@ def run(args: argparse.Namespace) -> int:
         "--report": args.report,
     }
     check_outputs(outputs, force=args.force, inputs=(args.file, args.array))
-    if (args.summary or args.report) and args.channels == "acc":
-        raise DataError("--summary and --report characterise the gyros: use --channels gyro or all")
+    check_channels(args)
     recording = read_input(args, args.file)
     from vgyro_gui.core.analysis import analyze_recording
     from vgyro_gui.core.channel_kinds import channel_recording
@@ -476,5 +481,5 @@ def run(args: argparse.Namespace) -> int:
     if result is not None and (args.summary or args.report):
         from vgyro_gui.core.characterisation import characterise
 
-        write_outputs(args, [characterise(args.file, recording, result)])
+        write_outputs(args, [characterise(args.file, recording, result, reported)])
     return 0

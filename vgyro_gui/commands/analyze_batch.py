@@ -37,6 +37,7 @@ _SINGLE_FILE_OPTIONS = {
     "csv": "--csv",
     "allan_csv": "--allan-csv",
     "kalibr": "--kalibr",
+    "vins": "--vins",
     "gyro": "--gyro",
     "accel_noise_density": "--accel-noise-density",
     "accel_random_walk": "--accel-random-walk",
@@ -129,6 +130,13 @@ def _check_options(args: argparse.Namespace) -> None:
         )
     if not (args.summary or args.report):
         raise DataError("several recordings: give --summary SUMMARY.csv and/or --report REPORT.html")
+    check_channels(args)
+
+
+def check_channels(args: argparse.Namespace) -> None:
+    """Refuse ``--channels acc`` with ``--summary`` or ``--report`` (they characterise the gyros)."""
+    if (args.summary or args.report) and args.channels == "acc":
+        raise DataError("--summary and --report characterise the gyros: use --channels gyro or all")
 
 
 def check_outputs(args: argparse.Namespace, sources: Sequence[str]) -> None:
@@ -142,6 +150,7 @@ def check_outputs(args: argparse.Namespace, sources: Sequence[str]) -> None:
 def run_batch(args: argparse.Namespace, read_input, settings) -> int:
     """Analyse every input (module docstring) with ``settings`` (``AnalysisSettings``), each read by
     ``read_input(args, path)`` (``vgyro analyze``'s); 2 when any failed, else 0."""
+    from vgyro_gui.commands.accelerometers import accelerometer_names, analyze_accelerometers
     from vgyro_gui.core.analysis import analyze_recording
     from vgyro_gui.core.characterisation import characterise
     from vgyro_gui.io.summary import error_row, summary_rows
@@ -156,7 +165,11 @@ def run_batch(args: argparse.Namespace, read_input, settings) -> int:
             if problem is not None:
                 raise DataError(problem)
             recording = read_input(args, source)
-            item = characterise(source, recording, analyze_recording(recording, settings))
+            analysis = analyze_recording(recording, settings)
+            accels, skipped = analyze_accelerometers(
+                recording, accelerometer_names(recording, args), settings, args
+            )
+            item = characterise(source, recording, analysis, accels)
         except DataError as exc:
             message = str(exc) if source in str(exc) else f"{source}: {exc}"
             sys.stderr.write(f"error: {message}\n")
@@ -167,14 +180,21 @@ def run_batch(args: argparse.Namespace, read_input, settings) -> int:
         rows += summary_rows(item)
         a = item.analysis
         notes = len(a.notes)
+        axes = "" if accels is None else f"{_count(len(accels.gyros), 'accelerometer')}, "
         sys.stderr.write(
-            f"[{k}/{len(inputs)}] {source}: {len(a.gyros)} gyro{'s' if len(a.gyros) != 1 else ''}, "
-            f"{a.samples:,} samples used, {notes} note{'s' if notes != 1 else ''}\n"
+            f"[{k}/{len(inputs)}] {source}: {_count(len(a.gyros), 'gyro')}, {axes}"
+            f"{a.samples:,} samples used, {_count(notes, 'note')}\n"
         )
+        for note in skipped:
+            sys.stderr.write(f"note: {source}: {note}\n")
     write_outputs(args, items, rows, [s for s, _ in inputs], created)
     if failed:
         sys.stderr.write(f"warning: {failed} of {len(inputs)} inputs could not be analysed (exit status 2)\n")
     return 2 if failed else 0
+
+
+def _count(n: int, what: str) -> str:
+    return f"{n} {what}{'s' if n != 1 else ''}"
 
 
 def write_outputs(args: argparse.Namespace, items, rows=None, sources=None, created=None) -> None:

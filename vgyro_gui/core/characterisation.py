@@ -10,7 +10,11 @@ same thing with the same words:
   spikes, stuck or clipped samples and motion, from the analysis's ``quality``;
 - per gyro (:class:`GyroFlags`): the joint fit rejected (p below ``P_REJECT``), the model leaving the
   curve's 99.9 % band, stuck or clipped samples, the terms given only as a 2-sigma bound and those left
-  out; ``doubtful`` is any of the first three, as the Allan tab's ⚠ (``gui.allan.fit_panel``).
+  out; ``doubtful`` is any of the first three, as the Allan tab's ⚠ (``gui.allan.fit_panel``);
+- the recording's accelerometers, when they were analysed (``characterise(..., accels=...)``): their
+  own :class:`Characterised` (``Characterised.accelerometers``), of the recording with the accelerometer
+  axes as its channels (``core.channel_kinds.channel_recording``): their facts (gaps, spikes, stuck
+  samples of the axes) and flags, read the same way.
 
 Nothing is computed anew: every number is the analysis's own.
 """
@@ -22,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vgyro_gui.core.analysis import RecordingAnalysis
+from vgyro_gui.core.channel_kinds import ACCELEROMETER, channel_recording
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS
 from vgyro_gui.core.recording import Recording
 
@@ -114,17 +119,26 @@ class RecordFacts:
 @dataclass(frozen=True)
 class Characterised:
     """One recording characterised: ``source`` (the file as named, or a label), its ``recording``, its
-    ``analysis``, the record's ``facts`` and each gyro's ``flags`` (in the analysis's gyro order)."""
+    ``analysis``, the record's ``facts`` and each gyro's ``flags`` (in the analysis's gyro order);
+    ``accelerometers``: the same of its accelerometer axes' analysis, or None (not analysed)."""
 
     source: str
     recording: Recording
     analysis: RecordingAnalysis
     facts: RecordFacts
     flags: tuple[GyroFlags, ...]
+    accelerometers: Characterised | None = None
 
 
-def characterise(source: str, recording: Recording, analysis: RecordingAnalysis) -> Characterised:
-    """The facts and flags of ``analysis``, the analysis of ``recording`` (read from ``source``).
+def characterise(
+    source: str,
+    recording: Recording,
+    analysis: RecordingAnalysis,
+    accels: RecordingAnalysis | None = None,
+) -> Characterised:
+    """The facts and flags of ``analysis``, the analysis of ``recording`` (read from ``source``), and
+    of ``accels``, the analysis of its accelerometer axes
+    (:func:`~vgyro_gui.core.analysis.analyze_channels`), when given.
 
     ``analysis.quality`` must be set (as :func:`~vgyro_gui.core.analysis.analyze_recording` sets it).
     """
@@ -156,7 +170,11 @@ def characterise(source: str, recording: Recording, analysis: RecordingAnalysis)
         data_type=recording.data_type,
     )
     flags = tuple(_flags(analysis, i) for i in range(len(analysis.gyros)))
-    return Characterised(source, recording, analysis, facts, flags)
+    accelerometers = None
+    if accels is not None:
+        axes = channel_recording(recording, [g.name for g in accels.gyros], ACCELEROMETER)
+        accelerometers = characterise(source, axes, accels)
+    return Characterised(source, recording, analysis, facts, flags, accelerometers)
 
 
 def _flags(analysis: RecordingAnalysis, index: int) -> GyroFlags:
