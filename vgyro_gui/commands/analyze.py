@@ -413,7 +413,6 @@ def settings_of(args: argparse.Namespace):
 
 
 def run(args: argparse.Namespace) -> int:
-    from vgyro_gui.errors import DataError
     from vgyro_gui.io.files import check_readable
     from vgyro_gui.io.outputs import check_outputs
 

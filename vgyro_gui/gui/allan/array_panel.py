@@ -125,8 +125,8 @@ class ArrayPanel(QGroupBox):
             self.runner.cancel()
             return
         self.source.setText(f"{len(state.board.imus)} IMUs from {state.board_source or state.board.source}")
-        if tab.recording is None or tab.analysis is None:
-            return
+        if tab.recording is None or tab.analysis is None or tab.showing_accelerometers():
+            return  # a board of gyros: summarised from the gyros' analysis only
         recording, request, analysis, board = (
             tab.recording,
             state.settings.request(),

@@ -1,7 +1,10 @@
 """The Allan tab's analysis controls: sample range on a drift plot (with the motion found shaded and
 the operator's markers, whose stretches can be chosen as the range), the segment (every sample or the
 static stretches only), detrend, tau grid, rate, units, and what the file holds (rate, angle or
-delta-angle, and in which unit: a change re-reads the file).
+delta-angle, and in which unit: a change re-reads the file), and the sensors analysed
+(:attr:`AllanControls.kind`: gyros or accelerometers, shown only for a recording with accelerometer
+channels; the tab places it beside its channel boxes). The drift plot and the plot units follow the
+kind: rates in deg/h, deg/s or rad/s; accelerations in mg, ug or m/s^2.
 
 :class:`AllanControls` is a view of the workspace's :class:`~vgyro_gui.workspace.allan_state.AllanState`:
 each edit is written into its settings, each change of them is shown (and a change of the analysis
@@ -30,12 +33,13 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
+from vgyro_gui.core.channel_kinds import ACCELEROMETER
 from vgyro_gui.core.correlation import PAPER_DETREND_ORDER
 from vgyro_gui.core.preprocess import ANGLE_UNITS, DATA_TYPES, RATE_UNITS, angle_unit
 from vgyro_gui.gui.allan.drift_marks import MarkerLines, MotionShading, motion_note
 from vgyro_gui.gui.allan.spike_marks import SpikeMarks
-from vgyro_gui.gui.widgets.allan_plot import UNIT_SCALE
-from vgyro_gui.workspace.allan_state import AllanSettings, AllanState
+from vgyro_gui.gui.widgets.allan_plot import DISPLAY_SCALE, pretty_unit
+from vgyro_gui.workspace.allan_state import KIND_UNITS, AllanSettings, AllanState
 from vgyro_gui.workspace.markers import marker_ranges
 from vgyro_gui.workspace.selection import AnalysisRequest
 
@@ -51,6 +55,13 @@ FORMAT_HINT = (
 )
 #: segment choices: (label, AnalysisSettings.segment)
 SEGMENT_CHOICES = (("every sample", "all"), ("static stretches only", "static"))
+#: the sensor-kind choices: (label, AllanSettings.kind)
+KIND_CHOICES = (("gyros", "gyro"), ("accelerometers", ACCELEROMETER.name))
+KIND_HINT = (
+    "Which sensors the Allan deviation and the noise terms are of: the gyros, or the accelerometer\n"
+    "axes (acc* columns, in m/s² inside; terms in IEEE Std 1293 names: velocity random walk,\n"
+    "bias instability in mg, ...). The Fusion tab always takes the gyros' terms."
+)
 SEGMENT_HINT = (
     "Static stretches only: the motion found (shaded grey on the drift plot) is left out as gaps, and\n"
     "each static stretch has its own mean removed (the noise terms are of the sensor at rest)"
@@ -72,18 +83,23 @@ def drift_preview(
 class AllanControls(QWidget):
     """Widgets that set the analysis; ``request_changed`` when it must run again, ``units_changed``
     (the display unit), ``file_format_changed(units, data_type)`` when the user says the file holds
-    something else (``units`` one of RATE_UNITS for rate, ANGLE_UNITS otherwise)."""
+    something else (``units`` one of RATE_UNITS for rate, ANGLE_UNITS otherwise), ``kind_changed``
+    (the sensor kind analysed, after the units)."""
 
     request_changed = Signal()
     units_changed = Signal(str)
     file_format_changed = Signal(str, str)
+    kind_changed = Signal(str)
 
     def __init__(self, parent: QWidget | None = None, state: AllanState | None = None) -> None:
         super().__init__(parent)
         self.state = state if state is not None else AllanState()
         self._t_span: tuple[float, float] | None = None
         self._drift_data: tuple[np.ndarray, np.ndarray] | None = None
+        self._recording = None
+        self._colors: list = []
         self._shown = self.state.settings
+        self._build_kind()
         self._build_data_group()
         self._build_allan_group()
         layout = QVBoxLayout(self)
@@ -92,6 +108,20 @@ class AllanControls(QWidget):
         layout.addWidget(self.allan_group)
         self._show(self._shown)
         self.state.settings_changed.connect(self._settings_changed)
+
+    def _build_kind(self) -> None:
+        self.kind = QComboBox()
+        for label, key in KIND_CHOICES:
+            self.kind.addItem(label, key)
+        self.kind.setToolTip(KIND_HINT)
+        self.kind.currentIndexChanged.connect(lambda _i: self.state.set_kind(self.kind.currentData()))
+        self.kind_label = QLabel("Sensors:")
+        self.kind_row = QWidget()  # placed by the tab, beside its channel boxes
+        row = QHBoxLayout(self.kind_row)
+        row.setContentsMargins(0, 0, 0, 0)
+        row.addWidget(self.kind_label)
+        row.addWidget(self.kind)
+        self.kind_row.setVisible(False)
 
     def _build_data_group(self) -> None:
         self.drift = pg.PlotWidget(background="w")
@@ -218,8 +248,8 @@ class AllanControls(QWidget):
         grid_row.addWidget(self.grid, 1)
         grid_row.addWidget(self.per_decade)
         self.units = QComboBox()
-        self.units.addItems(list(UNIT_SCALE))
-        self.units.currentTextChanged.connect(lambda unit: self.state.set(units=unit))
+        self.units.addItems(list(KIND_UNITS[self.state.settings.kind]))
+        self.units.currentTextChanged.connect(lambda unit: unit and self.state.set(units=unit))
         self.units.setToolTip("Unit of the σ axis and of the plot's read-out (the coefficients keep theirs)")
         self.allan_group = QGroupBox("Allan deviation")
         form = QFormLayout(self.allan_group)
@@ -243,25 +273,49 @@ class AllanControls(QWidget):
         return float(lo), float(hi)
 
     def set_recording(self, recording, colors: list) -> None:
-        """Draw ``recording``'s drift, its markers and what it was read as; the range shown is the
-        state's (the workspace resets it for a new recording, a grown one keeps it)."""
+        """Draw ``recording``'s drift (of the kind analysed; ``colors`` one per gyro, the
+        accelerometers take theirs in order), its markers and what it was read as; the range shown is
+        the state's (the workspace resets it for a new recording, a grown one keeps it)."""
+        self._recording, self._colors = recording, list(colors)
+        self.kind_row.setVisible(bool(self.state.accelerometers))
+        self.kind.setToolTip(
+            f"{KIND_HINT}\nThis recording: {recording.n_gyros} gyros, accelerometers "
+            f"{', '.join(self.state.accelerometers) or 'none'}"
+        )
         t0, t1 = float(recording.t[0]), float(recording.t[-1])
         self._t_span = (t0, t1)
         self.range_region.blockSignals(True)
         self.range_region.setBounds((t0, t1))
         self.range_region.blockSignals(False)
         self._show_range(self.state.settings.sample_range)
-        t, means = drift_preview(recording.t, recording.gyros)
+        self._draw_drift()
+        self.show_markers(t0, t1)
+        self.show_file_format(recording.units, recording.data_type, recording.path is not None)
+
+    def _draw_drift(self) -> None:
+        """Block means of the kind's channels (the gyros, or the accelerometer axes) in the unit."""
+        recording = self._recording
+        accelerometers = [n for n in self.state.accelerometers if n in recording.aux]  # of this one
+        if self.state.settings.kind == ACCELEROMETER.name and accelerometers:
+            data = np.column_stack([np.asarray(recording.aux[n], float) for n in accelerometers])
+        else:
+            data = recording.gyros
+        t, means = drift_preview(recording.t, data)
         for item in self._drift_curves:
             self.drift.removeItem(item)
+        colors = self._colors or ["#1f77b4"]
         self._drift_curves = [
-            self.drift.plot(t, means[:, i] * UNIT_SCALE[self.unit], pen=pg.mkPen(colors[i], width=1))
+            self.drift.plot(
+                t, means[:, i] * DISPLAY_SCALE[self.unit], pen=pg.mkPen(colors[i % len(colors)], width=1)
+            )
             for i in range(means.shape[1])
         ]
         self._drift_data = (t, means)
-        self.drift.setLabel("left", f"rate [{self.unit}]")
-        self.show_markers(t0, t1)
-        self.show_file_format(recording.units, recording.data_type, recording.path is not None)
+        self.drift.setLabel("left", self._drift_label(self.unit))
+
+    def _drift_label(self, unit: str) -> str:
+        what = "acceleration" if self.state.settings.kind == ACCELEROMETER.name else "rate"
+        return f"{what} [{pretty_unit(unit)}]"
 
     def show_markers(self, t0: float, t1: float) -> None:
         """Draw the state's markers and offer the stretches between them (hidden when there are none)."""
@@ -283,7 +337,7 @@ class AllanControls(QWidget):
 
     def show_spikes(self, quality) -> None:
         """Mark the spikes of an analysis' ``DataQuality`` on the drift plot (None: clear)."""
-        self.spike_marks.set_scale(UNIT_SCALE[self.unit])
+        self.spike_marks.set_scale(DISPLAY_SCALE[self.unit])
         self.spike_marks.show(quality, self._drift_data)
 
     def clear_marks(self) -> None:
@@ -329,9 +383,13 @@ class AllanControls(QWidget):
     # ------------------------------------------------------------- internals
     def _settings_changed(self, settings: AllanSettings) -> None:
         old, self._shown = self._shown, settings
+        if settings.kind != old.kind and self._recording is not None:
+            self._draw_drift()
         self._show(settings)
         if settings.units != old.units:
             self._units_changed(settings.units)
+        if settings.kind != old.kind:
+            self.kind_changed.emit(settings.kind)
         if settings.request() != old.request():
             self.request_changed.emit()
 
@@ -346,9 +404,14 @@ class AllanControls(QWidget):
             self.units,
             self.despike,
             self.segment,
+            self.kind,
         )
         for w in widgets:
             w.blockSignals(True)
+        self.kind.setCurrentIndex(max(0, self.kind.findData(s.kind)))
+        if [self.units.itemText(i) for i in range(self.units.count())] != list(KIND_UNITS[s.kind]):
+            self.units.clear()
+            self.units.addItems(list(KIND_UNITS[s.kind]))
         if s.detrend_order in DETREND_CHOICES:
             self.detrend.setCurrentIndex(DETREND_CHOICES.index(s.detrend_order))
         if self.grid.findData(grid) >= 0:
@@ -424,7 +487,7 @@ class AllanControls(QWidget):
         if self._drift_curves:
             t, means = self._drift_data
             for i, item in enumerate(self._drift_curves):
-                item.setData(t, means[:, i] * UNIT_SCALE[unit])
-            self.drift.setLabel("left", f"rate [{unit}]")
-        self.spike_marks.set_scale(UNIT_SCALE[unit])
+                item.setData(t, means[:, i] * DISPLAY_SCALE[unit])
+            self.drift.setLabel("left", self._drift_label(unit))
+        self.spike_marks.set_scale(DISPLAY_SCALE[unit])
         self.units_changed.emit(unit)

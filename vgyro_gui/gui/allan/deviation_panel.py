@@ -99,7 +99,11 @@ class DeviationPanel(QGroupBox):
         if self.selected == "adev" or self.tab.recording is None or self.tab.analysis is None:
             self.runner.cancel()
             return
-        recording, request, kind = self.tab.recording, self.tab.state.settings.request(), self.selected
+        recording, request, kind = (
+            self.tab.analysed_recording(),
+            self.tab.state.settings.request(),
+            self.selected,
+        )
         self.runner.submit(lambda progress: (kind, compute(recording, request, kind, progress)))
 
     def _draw(self, payload) -> None:

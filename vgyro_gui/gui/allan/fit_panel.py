@@ -11,6 +11,11 @@ taus fitted), the contribution of each term of the chosen gyro and every gyro's 
 range can be set by hand, and "Simulate from these terms" overlays the Allan deviation of a recording
 simulated from the coefficients shown (:mod:`.joint_controls`). A rejected model ("poor fit") is
 flagged in the table and in a warning line under the panel, in both modes.
+
+On accelerometers (:meth:`FitPanel.set_kind`) the same fits run on the axes' m/s^2; the boxes, the
+channel chooser and the tooltips name the terms as IEEE Std 1293 does (velocity random walk, ...),
+the table shows them in its units (:mod:`vgyro_gui.gui.widgets.coefficient_table`) and
+:meth:`FitPanel.payload` stays in the analysis's units under the gyro's term names.
 """
 
 from __future__ import annotations
@@ -26,12 +31,14 @@ from PySide6.QtWidgets import (
     QComboBox,
     QFormLayout,
     QHBoxLayout,
+    QLabel,
     QPushButton,
     QRadioButton,
     QVBoxLayout,
     QWidget,
 )
 
+from vgyro_gui.core.channel_kinds import GYRO, ChannelKind
 from vgyro_gui.core.noise.fit import RangeFit, fit_joint
 from vgyro_gui.core.noise.seeding import seeded_ranges
 from vgyro_gui.core.noise.segments import TauRange
@@ -81,8 +88,6 @@ class FitPanel(QWidget):
         super().__init__(parent)
         self.plot = plot
         self.table = CoefficientTable()
-        for col, name in enumerate(TERMS):
-            self.table.horizontalHeaderItem(col).setToolTip(term_tooltip(name))
         install_copy(self.table)
         self._analysis = None
         self._ranges: dict[str, dict[str, TauRange]] = {}
@@ -101,6 +106,7 @@ class FitPanel(QWidget):
         self._checker.failed.connect(lambda message: self.joint_controls.set_warnings([message]))
         self._preview = QTimer(self, singleShot=True, interval=PREVIEW_MS)
         self._preview.timeout.connect(lambda: self._submit(final=False))
+        self._kind = GYRO
         self._build()
 
     def _build(self) -> None:
@@ -128,22 +134,22 @@ class FitPanel(QWidget):
         self.reset_button.clicked.connect(self.reset_to_suggestions)
         form = QFormLayout()
         form.addRow("Mode", modes)
-        form.addRow("Gyro", self.gyro_combo)
+        self.channel_label = QLabel("Gyro")
+        form.addRow(self.channel_label, self.gyro_combo)
         terms = QVBoxLayout()
         terms.setSpacing(2)
         self.checks: dict[str, QCheckBox] = {}
         self.regions: dict[str, pg.LinearRegionItem] = {}
         for name in TERMS:
-            info = TERM_INFO[name]
-            box = QCheckBox(f"{info.symbol}  {name.replace('_', ' ')}  (slope {info.slope:+g})")
+            box = QCheckBox()
             box.setStyleSheet(
                 f"QCheckBox {{ border-left: 6px solid {TERM_COLORS[name]}; padding-left: 4px; }}"
             )
-            box.setToolTip(term_tooltip(name))
             box.toggled.connect(lambda on, n=name: self._check_toggled(n, on))
             self.checks[name] = box
             terms.addWidget(box)
             self.regions[name] = self._make_region(name)
+        self.set_kind(GYRO)
         layout = QVBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
         layout.addLayout(form)
@@ -182,6 +188,27 @@ class FitPanel(QWidget):
         return self._mode
 
     @property
+    def kind(self) -> ChannelKind:
+        """The sensors the analysis shown is of (``core.channel_kinds.GYRO`` or ``ACCELEROMETER``)."""
+        return self._kind
+
+    def set_kind(self, kind: ChannelKind) -> None:
+        """Name the terms, their tooltips and the channel chooser as ``kind`` does."""
+        self._kind = kind
+        gyro = kind is GYRO
+        self.channel_label.setText("Gyro" if gyro else "Axis")
+        self.gyro_combo.setToolTip(
+            f"The {'gyro' if gyro else 'accelerometer axis'} whose ranges, lines and residuals are drawn"
+        )
+        for col, name in enumerate(TERMS):
+            info = TERM_INFO[name]
+            self.checks[name].setText(
+                f"{info.symbol}  {kind.term_name(name).replace('_', ' ')}  (slope {info.slope:+g})"
+            )
+            self.checks[name].setToolTip(term_tooltip(name, kind))
+            self.table.horizontalHeaderItem(col).setToolTip(term_tooltip(name, kind))
+
+    @property
     def active_gyro(self) -> str:
         return self.gyro_combo.currentText()
 
@@ -190,8 +217,10 @@ class FitPanel(QWidget):
         """The worker running the range fits (tests wait on it)."""
         return self._fitter
 
-    def set_analysis(self, analysis) -> None:
-        """Show a new ``RecordingAnalysis``; ranges the user moved are kept when the gyros are the same."""
+    def set_analysis(self, analysis, kind: ChannelKind | None = None) -> None:
+        """Show a new ``RecordingAnalysis`` (of ``kind``'s channels: by default the kind of the table's
+        display unit); ranges the user moved are kept when the gyros are the same."""
+        self.set_kind(kind if kind is not None else self.table.kind)
         names = [g.name for g in analysis.gyros]
         same = self._analysis is not None and names == [g.name for g in self._analysis.gyros]
         self._analysis = analysis
@@ -501,6 +530,8 @@ class FitPanel(QWidget):
         """What the table shows for one cell: (coefficient, tooltip, fitted, warning); a gyro with
         stuck or clipped samples has every fitted cell flagged first."""
         coefficient, note, fitted, warning = self._fitted_cell(gyro, term)
+        if self._kind is not GYRO:  # the term by the accelerometer's name
+            note = note.replace(term.replace("_", " "), self._kind.term_name(term).replace("_", " "))
         return coefficient, note, fitted, (self._data_warning(gyro) if fitted else None) or warning
 
     def _data_warning(self, gyro) -> str | None:

@@ -6,11 +6,20 @@ coefficient table under it on the left; on the right the analysis controls
 an array board, its summary (:mod:`vgyro_gui.gui.allan.array_panel`). The tab is a view of the
 workspace's :class:`~vgyro_gui.workspace.allan_state.AllanState`. Every analysis runs in a
 :class:`~vgyro_gui.gui.workers.TaskRunner`; the latest request wins.
+
+Sensor kind (the state's ``kind``, chosen beside the channel boxes when the recording has
+accelerometers): the gyros are the workspace's analysis; the accelerometer axes are the tab's own
+(:mod:`.channel_analysis`), drawn, fitted, tabulated and exported in their units and IEEE Std 1293
+names. The terms published to the workspace (the Fusion tab's) are only ever the gyros': while the
+tab shows accelerometers it publishes nothing and the workspace publishes a new gyro analysis' own
+terms itself (``AllanState.terms_publisher``). Each kind keeps its fit view (ranges, mode) across a
+switch.
 """
 
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 from pathlib import Path
 
 from PySide6.QtCore import Qt, QTimer, Signal
@@ -29,8 +38,10 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
+from vgyro_gui.core.channel_kinds import ACCELEROMETER, GYRO, channel_recording
 from vgyro_gui.errors import DataError
 from vgyro_gui.gui.allan.array_panel import ArrayPanel
+from vgyro_gui.gui.allan.channel_analysis import ChannelAnalysis
 from vgyro_gui.gui.allan.controls import AllanControls
 from vgyro_gui.gui.allan.deviation_panel import DeviationPanel
 from vgyro_gui.gui.allan.export import (
@@ -40,6 +51,7 @@ from vgyro_gui.gui.allan.export import (
     remember_export_folder,
 )
 from vgyro_gui.gui.allan.fit_panel import FitPanel
+from vgyro_gui.gui.allan.kalibr_export import PENDING
 from vgyro_gui.gui.analysis_service import AnalysisService
 from vgyro_gui.gui.widgets.allan_plot import AllanPlot
 from vgyro_gui.gui.widgets.palette import gyro_colours
@@ -113,7 +125,6 @@ class AllanTab(QWidget):
         self._exports = TaskRunner(self)  # the exports that read every sample (curves, Kalibr)
         self._exports.finished.connect(lambda done: self._exported(*done))
         self._exports.failed.connect(self.error.emit)
-        self.state.terms_publisher = True
         self.workspace.recording_changed.connect(self._open)
         self.workspace.analysis_changed.connect(self._analysis_done)
         self.workspace.live.recording_changed.connect(self.follow_live)
@@ -128,6 +139,7 @@ class AllanTab(QWidget):
         self.fit_panel.gyro_combo.currentTextChanged.connect(lambda _name: self.store_state())
         self.deviations = DeviationPanel(self)
         self.array_panel = ArrayPanel(self)
+        self._wire_kinds()
         self._build()
 
     def _build(self) -> None:
@@ -150,6 +162,7 @@ class AllanTab(QWidget):
         )
         self.export_button.clicked.connect(self.export)
         top = QHBoxLayout()
+        top.addWidget(self.controls.kind_row)  # gyros or accelerometers, beside the channel boxes
         self.show_row.addStretch(1)
         top.addWidget(scroll_row(self.show_row), 1)  # many gyros scroll, not widen the window
         for w in (self.progress, self.cancel_button, self.follow, self.export_button):
@@ -183,7 +196,7 @@ class AllanTab(QWidget):
         plot_and_table.setChildrenCollapsible(False)
         left_layout.addWidget(plot_and_table, 1)
         left_layout.addWidget(status_box)
-        fit_group = QGroupBox("Noise terms (IEEE Std 952)")
+        self.fit_group = fit_group = QGroupBox(_FIT_TITLE[self.state.settings.kind])
         QVBoxLayout(fit_group).addWidget(self.fit_panel)
         side = QWidget()
         side_layout = QVBoxLayout(side)
@@ -211,8 +224,20 @@ class AllanTab(QWidget):
     # ------------------------------------------------------------ public API
     @property
     def analysis(self):
-        """The workspace's analysis (the one drawn), or None."""
-        return self.workspace.analysis
+        """The analysis drawn, or None: the workspace's (the gyros'), or the accelerometers' when the
+        tab shows them (:meth:`showing_accelerometers`)."""
+        return self.accelerometers.analysis if self.showing_accelerometers() else self.workspace.analysis
+
+    def showing_accelerometers(self) -> bool:
+        """Whether the tab analyses the recording's accelerometer axes (not its gyros)."""
+        return self.state.settings.kind == ACCELEROMETER.name and bool(self.state.accelerometers)
+
+    def analysed_recording(self):
+        """The recording the analysis drawn is of: the recording, or with its accelerometer axes as
+        its channels (``core.channel_kinds.channel_recording``) when the tab shows them."""
+        if self.recording is None or not self.showing_accelerometers():
+            return self.recording
+        return channel_recording(self.recording, self.state.accelerometers, ACCELEROMETER)
 
     def set_recording(self, recording) -> None:
         """Open ``recording`` in the workspace (every view follows; this tab analyses it: ranges and
@@ -221,6 +246,8 @@ class AllanTab(QWidget):
 
     def _open(self, recording) -> None:
         self._pending_live = None
+        self.accelerometers.forget()
+        self._kind_views = {}
         self.plot.clear()  # nothing of the previous recording stays on screen
         self.fit_panel.clear()
         self.controls.clear_marks()
@@ -280,7 +307,10 @@ class AllanTab(QWidget):
         self.status.setText(f"Analysing {recording.samples} samples...")
         self.state.requested = True
         self._store_fit_view()
-        self.runner.request(recording, request, live=live)
+        if self.showing_accelerometers():
+            self.accelerometers.request(recording, request, self.state.accelerometers)
+        else:
+            self.runner.request(recording, request, live=live)
 
     def cancel(self) -> None:
         """Stop the running analysis (the plot keeps the previous one)."""
@@ -313,6 +343,8 @@ class AllanTab(QWidget):
             return
         if done is None:
             self.status.setText("Export cancelled")
+        elif done == PENDING:
+            self.status.setText(f"Analysing the accelerometers for {path}: its dialog opens when done…")
         elif callable(done):
             self.status.setText(f"Exporting {path}…")
             self._exports.submit(lambda progress: (path, _written(path, done, progress)))
@@ -338,15 +370,19 @@ class AllanTab(QWidget):
         source = None if self.recording is None or self.recording.path is None else str(self.recording.path)
         request = self.state.settings.request()
         settings = {**a.settings.to_dict(), "t_start_s": request.t_start, "t_stop_s": request.t_stop}
-        return CoefficientExport(
+        export = CoefficientExport(
             panel.payload(), panel.mode, a.rate_hz, a.samples, source, ranges, settings, a.notes
         )
+        if self.showing_accelerometers():  # the rows in IEEE Std 1293 names and units
+            return replace(export, gyros=(), accels=export.gyros)
+        return export
 
     def shutdown(self) -> None:
         """Stop the timers and wait for the workers (the main window calls this when it closes)."""
         self._rerun.stop()
         self._pending_live = None
         self.runner.shutdown()
+        self.accelerometers.shutdown()
         self._exports.shutdown()
         self.deviations.shutdown()
         self.array_panel.shutdown()
@@ -355,7 +391,8 @@ class AllanTab(QWidget):
     # ------------------------------------------------------------- internals
     def _show(self, recording) -> None:
         self.recording = recording
-        self.controls.set_recording(recording, gyro_colours(recording.n_gyros))
+        channels = max(recording.n_gyros, len(self.state.accelerometers))
+        self.controls.set_recording(recording, gyro_colours(channels))
 
     def _fit_table_box(self) -> None:
         """The table's box no taller than its rows (a few gyros leave no gap); the plot takes the rest
@@ -382,6 +419,15 @@ class AllanTab(QWidget):
             self.progress.setValue(0)
 
     def _analysis_done(self, analysis) -> None:
+        """The workspace's (gyro) analysis arrived: drawn unless the tab shows accelerometers."""
+        if not self.showing_accelerometers():
+            self._draw(analysis)
+
+    def _accelerometers_done(self, analysis) -> None:
+        if self.showing_accelerometers():
+            self._draw(analysis)
+
+    def _draw(self, analysis) -> None:
         names = [g.name for g in analysis.gyros]
         for name in self.plot.curve_names():
             if name not in names:
@@ -391,7 +437,7 @@ class AllanTab(QWidget):
         self._rebuild_show_boxes(names)
         for name, box in self._show_boxes.items():
             self.plot.set_curve_visible(name, box.isChecked())
-        self.fit_panel.set_analysis(analysis)
+        self.fit_panel.set_analysis(analysis, ACCELEROMETER if self.showing_accelerometers() else GYRO)
         self._fit_table_box()
         self.controls.show_spikes(analysis.quality)
         self.controls.show_motion(analysis.quality)
@@ -441,7 +487,11 @@ class AllanTab(QWidget):
 
     def _publish_terms(self, payload) -> None:
         """The table's coefficients changed: hand them to the workspace as a TermSet (with the joint
-        fit's N, K or Q where a slope fit gives none) and to the ``noise_terms_changed`` signal."""
+        fit's N, K or Q where a slope fit gives none) and to the ``noise_terms_changed`` signal; an
+        accelerometer analysis' are never published (they are not gyro terms)."""
+        if self.showing_accelerometers():
+            self.store_state()
+            return
         if self.analysis is not None and self.recording is not None:
             mode = self.fit_panel.mode
             detail = self.workspace.request.describe(self.recording.rate_hz)
@@ -457,6 +507,38 @@ class AllanTab(QWidget):
     def _store_fit_view(self) -> None:
         panel = self.fit_panel
         self.state.set_fit_view(panel.mode, panel.active_gyro or None, panel.ranges)
+
+    # ------------------------------------------------------- sensor kinds
+    def _wire_kinds(self) -> None:
+        """The accelerometers' own analysis runner and the kind switch (module docstring)."""
+        self.accelerometers = ChannelAnalysis(self.workspace, self)
+        self.accelerometers.progress.connect(lambda f: self.progress.setValue(int(1000 * f)))
+        self.accelerometers.failed.connect(lambda message: self._analysis_failed(message, False))
+        self.accelerometers.cancelled.connect(self._analysis_cancelled)
+        self.accelerometers.running_changed.connect(self._running_changed)
+        self.accelerometers.finished.connect(self._accelerometers_done)
+        self._kind_views: dict[str, dict] = {}  # each kind's fit view, kept across a switch
+        self.state.terms_publisher = not self.showing_accelerometers()
+        self.controls.kind_changed.connect(self._kind_changed)
+
+    def _kind_changed(self, kind: str) -> None:
+        """Show the other kind: its fit view back, the plot cleared until its analysis is drawn."""
+        old = GYRO.name if kind == ACCELEROMETER.name else ACCELEROMETER.name
+        self.state.terms_publisher = not self.showing_accelerometers()
+        self.fit_group.setTitle(_FIT_TITLE[kind])
+        if self.recording is None or self.recording is not self.workspace.recording:
+            return  # a new recording opening: it analyses itself
+        if self.fit_panel.ranges:
+            self._kind_views[old] = self.fit_panel.session_state()
+        self.plot.clear()
+        self.fit_panel.clear()
+        self.controls.clear_marks()
+        self.fit_panel.restore_session(self._kind_views.get(kind))
+        self.analyse()
+
+
+#: the fit panel's title per sensor kind
+_FIT_TITLE = {GYRO.name: "Noise terms (IEEE Std 952)", ACCELEROMETER.name: "Noise terms (IEEE Std 1293)"}
 
 
 def _written(path, job, progress) -> tuple[str, ...]:

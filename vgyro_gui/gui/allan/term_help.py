@@ -9,7 +9,8 @@ drawn (on the curve) sits at 0.664 B and the table's B is the line's level / 0.6
 
 from __future__ import annotations
 
-from vgyro_gui.core.noise.terms import FLICKER_FACTOR, TERM_INFO
+from vgyro_gui.core.channel_kinds import ACCELEROMETER, GYRO, ChannelKind
+from vgyro_gui.core.noise.terms import FLICKER_FACTOR, TERM_INFO, TERMS
 
 #: a slope fit over fewer points than this cannot show that the curve follows the slope
 MIN_CHECKED_POINTS = 3
@@ -20,6 +21,11 @@ _MEANING = {
     "bias_instability": "the bias' slow flicker (the floor of the curve)",
     "rate_random_walk": "a random walk of the bias",
     "rate_ramp": "a steady drift of the bias",
+}
+#: an accelerometer's readings of the terms that differ (IEEE Std 1293)
+_ACCELEROMETER_MEANING = {
+    "quantization": "white noise of the velocity (the acceleration's resolution)",
+    "angle_random_walk": "white noise of the acceleration",
 }
 
 
@@ -35,12 +41,16 @@ def reading_text(term: str) -> str:
     return f"{info.symbol} = the line's σ at τ = {info.read_tau_s:.3g} s (IEEE Std 952)"
 
 
-def term_tooltip(term: str) -> str:
-    """Tooltip of a term's check box and table column: what it is, its slope, its reading and unit."""
+def term_tooltip(term: str, kind: ChannelKind = GYRO) -> str:
+    """Tooltip of a term's check box and table column: what it is (in ``kind``'s name of it), its
+    slope, its reading and unit."""
     info = TERM_INFO[term]
+    meaning = (_ACCELEROMETER_MEANING if kind is ACCELEROMETER else {}).get(term, _MEANING[term])
+    standard = "IEEE Std 1293" if kind is ACCELEROMETER else "IEEE Std 952"
     return (
-        f"{info.symbol}, {term.replace('_', ' ')}: {_MEANING[term]}; slope {info.slope:+g} on the "
-        f"log-log plot.\n{reading_text(term)}; in {info.unit}.\n"
+        f"{info.symbol}, {kind.term_name(term).replace('_', ' ')}: {meaning}; slope {info.slope:+g} on "
+        f"the log-log plot.\n{reading_text(term).replace('IEEE Std 952', standard)}; in "
+        f"{kind.units[TERMS.index(term)]}.\n"
         "Tick to fit a line of this slope over the range you drag on the plot."
     )
 

@@ -2,6 +2,9 @@
 
 The widget holds no analysis state: it draws ``AllanResult`` objects (deviation in deg/s, tau in s)
 and overlay lines given in the same units, and rescales all of them when the display unit changes.
+An accelerometer's curves are drawn the same way from m/s^2, with an acceleration display unit
+(``"m/s^2"``, ``"mg"``, ``"ug"``: :data:`~vgyro_gui.core.channel_kinds.ACCELERATION_SCALE`); the
+unit chosen says which the data are.
 The Allan tab draws each gyro with it; the Fusion tab draws the virtual gyroscopes against the
 single gyros with the same calls::
 
@@ -26,10 +29,23 @@ from PySide6.QtCore import QPointF, Qt, Signal
 from PySide6.QtGui import QColor
 from PySide6.QtWidgets import QLabel, QSizePolicy, QVBoxLayout, QWidget
 
+from vgyro_gui.core.channel_kinds import ACCELERATION_SCALE
 from vgyro_gui.core.display_units import RATE_SCALE
 
 #: display units and their factor from deg/s (deg/s, deg/h, rad/s)
 UNIT_SCALE = RATE_SCALE
+#: every display unit and its factor from the data's unit: the rates' from deg/s, the
+#: accelerations' (m/s^2, mg, ug) from m/s^2
+DISPLAY_SCALE = {**RATE_SCALE, **ACCELERATION_SCALE}
+#: how a unit reads on an axis
+PRETTY_UNIT = {"m/s^2": "m/s²", "ug": "µg"}
+
+
+def pretty_unit(unit: str) -> str:
+    """``unit`` as an axis label writes it (m/s², µg; the others as they are)."""
+    return PRETTY_UNIT.get(unit, unit)
+
+
 #: the attribute that marks an item as interaction state, hidden in exports (:func:`export_ready`)
 TRANSIENT = "vgyro_transient"
 _BAND_ALPHA = 45
@@ -326,16 +342,17 @@ class AllanPlot(QWidget):
     # ------------------------------------------------------------------- units
     @property
     def scale(self) -> float:
-        """Factor from deg/s to the display unit."""
-        return UNIT_SCALE[self.units]
+        """Factor from the data's unit (deg/s, or m/s^2 for an acceleration unit) to the display unit."""
+        return DISPLAY_SCALE[self.units]
 
     def set_units(self, units: str) -> None:
-        """Display the deviation in ``"deg/h"``, ``"deg/s"`` or ``"rad/s"`` (curves, bands, overlays,
-        the crosshair and its read-out follow)."""
-        if units not in UNIT_SCALE:
-            raise ValueError(f"unknown unit {units!r}: use one of {', '.join(UNIT_SCALE)}")
+        """Display the deviation in ``"deg/h"``, ``"deg/s"`` or ``"rad/s"`` (data in deg/s), or in
+        ``"m/s^2"``, ``"mg"`` or ``"ug"`` (data in m/s^2): curves, bands, overlays, the crosshair and
+        its read-out follow."""
+        if units not in DISPLAY_SCALE:
+            raise ValueError(f"unknown unit {units!r}: use one of {', '.join(DISPLAY_SCALE)}")
         self.units = units
-        self.plot.setLabel("left", f"Allan deviation σ(τ) [{units}]")
+        self.plot.setLabel("left", f"Allan deviation σ(τ) [{pretty_unit(units)}]")
         for name in self._curves:
             self._redraw_curve(name)
         for key in self._overlays:
@@ -377,7 +394,7 @@ class AllanPlot(QWidget):
 
     def readout_text(self, tau_s: float, sigma: float) -> str:
         """'τ = ... s   σ = ... unit   |   each visible curve interpolated (log-log) at tau_s'."""
-        parts = [f"τ = {tau_s:.4g} s    σ = {sigma:.4g} {self.units}"]
+        parts = [f"τ = {tau_s:.4g} s    σ = {sigma:.4g} {pretty_unit(self.units)}"]
         values = []
         for name, c in self._curves.items():
             ok = np.isfinite(c.adev)

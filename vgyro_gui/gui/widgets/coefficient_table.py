@@ -2,7 +2,11 @@
 
 The cells keep the coefficients in their customary units (Q deg, N deg/h^0.5, B deg/h, K deg/h^1.5,
 R deg/h^2) and show them in those, or in SI (rad, rad/s^0.5, ...) when the display unit is rad/s
-(:meth:`CoefficientTable.set_units`, :mod:`vgyro_gui.core.display_units`). The table is as high as
+(:meth:`CoefficientTable.set_units`, :mod:`vgyro_gui.core.display_units`). With an acceleration
+display unit (m/s^2, mg, ug) the rows are accelerometer axes: the cells keep the analysis's
+coefficients (fitted on m/s^2 as a gyro's on deg/s) and show them in IEEE Std 1293 names and units,
+Q m/s, N (velocity random walk) m/s/h^0.5, B mg, K m/s/h^1.5, R m/s/h^2
+(:data:`~vgyro_gui.core.channel_kinds.ACCELEROMETER`). The table is as high as
 its rows, whatever they hold and whenever they change (a row with a ⚠ may grow), so no gyro hides
 behind a scroll bar.
 """
@@ -13,7 +17,8 @@ from PySide6.QtCore import Qt, QTimer
 from PySide6.QtGui import QColor, QFont
 from PySide6.QtWidgets import QAbstractItemView, QHeaderView, QTableWidget, QTableWidgetItem
 
-from vgyro_gui.core.display_units import coefficient_unit, display_coefficient
+from vgyro_gui.core.channel_kinds import ACCELERATION_SCALE, ACCELEROMETER, GYRO, ChannelKind
+from vgyro_gui.core.display_units import display_coefficient
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient
 from vgyro_gui.io.results import format_coefficient
 
@@ -29,6 +34,8 @@ PRETTY_UNIT = {
     "rad/s": "rad/s",
     "rad/s^1.5": "rad/s^1.5",
     "rad/s^2": "rad/s²",
+    "m/s/h^0.5": "m/s/√h",
+    "m/s/h^2": "m/s/h²",
 }
 #: appended to a coefficient whose fit is doubtful
 WARNING_MARK = "⚠"
@@ -43,7 +50,8 @@ class CoefficientTable(QTableWidget):
 
     Parameters
     ----------
-    units : the display unit, ``"deg/s"`` or ``"deg/h"`` (customary coefficient units) or ``"rad/s"`` (SI).
+    units : the display unit, ``"deg/s"`` or ``"deg/h"`` (customary coefficient units) or ``"rad/s"`` (SI);
+        ``"m/s^2"``, ``"mg"`` or ``"ug"``: accelerometer rows (:attr:`kind`).
     """
 
     def __init__(self, parent=None, units: str = "deg/h") -> None:
@@ -72,12 +80,17 @@ class CoefficientTable(QTableWidget):
                 self.setItem(row, col, QTableWidgetItem("—"))
         self._fit_height()
 
+    @property
+    def kind(self) -> ChannelKind:
+        """What the rows are: gyros, or accelerometer axes (an acceleration display unit)."""
+        return ACCELEROMETER if self.units in ACCELERATION_SCALE else GYRO
+
     def set_units(self, units: str) -> None:
         """Show the coefficients in the units of the display unit ``units`` (headers and cells)."""
         self.units = units
         for col, term in enumerate(TERMS):
             info = TERM_INFO[term]
-            unit, _ = coefficient_unit(term, units, info.unit)
+            unit = self._shown(term, Coefficient(None, None, None, info.unit)).unit
             self.horizontalHeaderItem(col).setText(f"{info.symbol} [{PRETTY_UNIT.get(unit, unit)}]")
         for row in range(self.rowCount()):
             for col in range(len(TERMS)):
@@ -85,9 +98,15 @@ class CoefficientTable(QTableWidget):
                     self._render(item, TERMS[col])
         self._fit_height()
 
+    def _shown(self, term: str, c: Coefficient) -> Coefficient:
+        """``c`` (the analysis's unit) as shown: an accelerometer's in its unit, a gyro's per the unit."""
+        if self.kind is ACCELEROMETER:
+            return ACCELEROMETER.coefficient(term, c)
+        return display_coefficient(term, c, self.units)
+
     def _render(self, item: QTableWidgetItem, term: str) -> None:
         coefficient = item.data(COEFFICIENT_ROLE)
-        shown = None if coefficient is None else display_coefficient(term, coefficient, self.units)
+        shown = None if coefficient is None else self._shown(term, coefficient)
         text = format_coefficient(shown)
         item.setText(f"{text} {WARNING_MARK}" if item.data(_WARNING_ROLE) else text)
 
