@@ -46,17 +46,35 @@ def test_the_allan_curves_export_every_deviation(qtbot, tmp_path):
     assert [int(r["n"]) for r in totdev] == expected.n.tolist()
 
 
-def test_kalibr_from_a_recording_with_accelerometer_columns_asks_nothing(qtbot, tmp_path):
+def test_kalibr_from_a_recording_with_accelerometer_columns_fills_the_dialog_from_their_fit(qtbot, tmp_path):
+    from dialogs import when_shown
+
+    from vgyro_gui.gui.allan.kalibr_export import PENDING, AccelerometerDialog
+
     base = sample_recording()
     rng = np.random.default_rng(0)
     aux = {f"acc_{a}": rng.normal(0.0, 0.02, base.samples) for a in "xyz"}
+    seen = {}
+
+    def accept_as_filled(dialog):
+        seen.update(nd=dialog.noise_density.text(), note=dialog.note.text())
+        dialog.buttons.accepted.emit()
+
     with shown_tab(qtbot) as tab:
         analyse(qtbot, tab, replace(base, aux=aux))
+        when_shown(AccelerometerDialog, accept_as_filled)
         with qtbot.waitSignal(tab.exported, timeout=ANALYSIS_TIMEOUT_MS):
-            tab.export_to(tmp_path / "imu.yaml")
-        data = yaml.safe_load((tmp_path / "imu.yaml").read_text())
+            from vgyro_gui.gui.allan.export import export_file
+
+            assert export_file(tmp_path / "imu.yaml", tab) == PENDING  # their analysis runs first
+        text = (tmp_path / "imu.yaml").read_text()
+        data = yaml.safe_load(text)
     # white noise 0.02 m/s^2 at 100 Hz: 0.002 m/s^2/sqrt(Hz)
     assert abs(data["accelerometer_noise_density"] / 2e-3 - 1) < 0.1
+    assert float(seen["nd"]) == float(f"{data['accelerometer_noise_density']:.6g}")
+    assert "velocity_random_walk N = " in seen["note"] and "of accelerometer acc_" in seen["note"]
+    assert "accelerometer_random_walk: " in seen["note"]
+    assert "velocity_random_walk N = " in text and "of accelerometer acc_" in text  # as the CLI says it
     assert isinstance(data["accelerometer_random_walk"], float) and data["accelerometer_random_walk"] > 0
 
 

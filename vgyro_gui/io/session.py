@@ -14,7 +14,10 @@ document, version :data:`SESSION_VERSION`::
      "allan": {"taus", "detrend_order", "rate_hz", "units", "sample_range": {"t_start_s", "t_stop_s"} | null,
                "mode", "active_gyro", "regions": {gyro: {term: {"tau_min", "tau_max", "enabled"}}},
                "despike", "deviation": "adev" | "mdev" | "hdev" | "totdev",
-               "segment": "all" | "static"},   # the last three optional (segment: "all" when absent)
+               "segment": "all" | "static",
+               "kind": "gyro" | "accelerometer"},   # the last four optional (segment: "all", kind:
+                                                    # "gyro" when absent; units: mg, ug, m/s^2 with
+                                                    # "accelerometer")
      "fusion": {"terms": [{"name", "N_deg_rh", "K_deg_h15", "Q_deg", "sources"}], "correlation": n x n | null,
                 "omega_std", "arma_selection", "arma_p", "arma_q", "arma_method", "samples",
                 "warmup_percent", "detrend_order", "quantization_in_r", "dynamic",
@@ -209,7 +212,12 @@ _ALLAN = _fields(
         "active_gyro": _value("string", nullable=True),
         "regions": _keyed(_keyed(_TAU_RANGE)),
     },
-    optional={"despike": _value("bool"), "deviation": _value("string"), "segment": _value("string")},
+    optional={
+        "despike": _value("bool"),
+        "deviation": _value("string"),
+        "segment": _value("string"),
+        "kind": _value("string"),
+    },
 )
 _COEFFICIENT = _ranged("number", 0.0, MAX_COEFFICIENT)
 _GYRO_TERMS = _fields(
