@@ -64,7 +64,9 @@ def test_the_switch_draws_fits_and_names_the_accelerometers_in_their_units(qtbot
     assert tab.controls.units.currentText() == "mg"
     assert [tab.controls.units.itemText(i) for i in range(3)] == list(KIND_UNITS["accelerometer"])
     assert "[mg]" in tab.plot.plot.getAxis("left").labelText
-    assert tab.controls.drift.getAxis("left").labelText.startswith("acceleration [mg]")
+    assert tab.controls.drift.getAxis("left").labelText == "acc − mean [mg]"
+    _, means = tab.controls._drift_data  # about each axis's mean: gravity on z does not flatten x, y
+    assert np.abs(np.nanmean(means, axis=0)).max() < 1e-3 * STANDARD_GRAVITY
     assert tab.fit_group.title() == "Noise terms (IEEE Std 1293)"
     assert "velocity random walk" in tab.fit_panel.checks["angle_random_walk"].text()
     assert "acceleration random walk" in tab.fit_panel.checks["rate_random_walk"].text()

@@ -4,7 +4,8 @@ static stretches only), detrend, tau grid, rate, units, and what the file holds 
 delta-angle, and in which unit: a change re-reads the file), and the sensors analysed
 (:attr:`AllanControls.kind`: gyros or accelerometers, shown only for a recording with accelerometer
 channels; the tab places it beside its channel boxes). The drift plot and the plot units follow the
-kind: rates in deg/h, deg/s or rad/s; accelerations in mg, ug or m/s^2.
+kind: rates in deg/h, deg/s or rad/s; accelerations in mg, ug or m/s^2, each axis about its mean
+(gravity, 1 g on the vertical axis, would flatten the others; the analysis removes the mean too).
 
 :class:`AllanControls` is a view of the workspace's :class:`~vgyro_gui.workspace.allan_state.AllanState`:
 each edit is written into its settings, each change of them is shown (and a change of the analysis
@@ -298,6 +299,7 @@ class AllanControls(QWidget):
         accelerometers = [n for n in self.state.accelerometers if n in recording.aux]  # of this one
         if self.state.settings.kind == ACCELEROMETER.name and accelerometers:
             data = np.column_stack([np.asarray(recording.aux[n], float) for n in accelerometers])
+            data = data - np.nanmean(data, axis=0)  # gravity (1 g on one axis) would hide the rest
         else:
             data = recording.gyros
         t, means = drift_preview(recording.t, data)
@@ -314,7 +316,7 @@ class AllanControls(QWidget):
         self.drift.setLabel("left", self._drift_label(self.unit))
 
     def _drift_label(self, unit: str) -> str:
-        what = "acceleration" if self.state.settings.kind == ACCELEROMETER.name else "rate"
+        what = "acc − mean" if self.state.settings.kind == ACCELEROMETER.name else "rate"
         return f"{what} [{pretty_unit(unit)}]"
 
     def show_markers(self, t0: float, t1: float) -> None:

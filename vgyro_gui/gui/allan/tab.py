@@ -67,6 +67,8 @@ STATUS_LINES = 5
 #: the Allan plot's and the coefficient table's least heights, px (a table of more rows scrolls)
 PLOT_MIN_HEIGHT = 240
 TABLE_MIN_HEIGHT = 90
+#: the coefficient table's most share of the plot's and table's height when its rows change
+TABLE_SHARE = 0.4
 #: a change of the controls re-runs the analysis after this quiet time (ms)
 RERUN_DELAY_MS = 250
 
@@ -395,12 +397,15 @@ class AllanTab(QWidget):
         self.controls.set_recording(recording, gyro_colours(channels))
 
     def _fit_table_box(self) -> None:
-        """The table's box no taller than its rows (a few gyros leave no gap); the plot takes the rest
-        when the rows changed (a height the user dragged stays otherwise)."""
+        """The table's box no taller than its rows (a few gyros leave no gap) and, at first, than
+        :data:`TABLE_SHARE` of the plot's and table's height (24 channels' rows scroll rather than
+        squeeze the plot); the plot takes the rest when the rows changed (a height the user dragged
+        stays otherwise)."""
         rows = self.fit_panel.table.maximumHeight()
         if rows != self._table_box.maximumHeight():
             self._table_box.setMaximumHeight(rows)
-            self._plot_and_table.setSizes([self._plot_and_table.height(), rows])
+            total = self._plot_and_table.height()
+            self._plot_and_table.setSizes([total, max(TABLE_MIN_HEIGHT, min(rows, int(total * TABLE_SHARE)))])
 
     def _follow_toggled(self, on: bool) -> None:
         """Follow the workspace's live recording (at once, when one is streaming)."""
