@@ -68,6 +68,7 @@ def test_the_switch_draws_fits_and_names_the_accelerometers_in_their_units(qtbot
     _, means = tab.controls._drift_data  # about each axis's mean: gravity on z does not flatten x, y
     assert np.abs(np.nanmean(means, axis=0)).max() < 1e-3 * STANDARD_GRAVITY
     assert tab.fit_group.title() == "Noise terms (IEEE Std 1293)"
+    assert "acceleration random walk (K)" in tab.controls.detrend_note.text()
     assert "velocity random walk" in tab.fit_panel.checks["angle_random_walk"].text()
     assert "acceleration random walk" in tab.fit_panel.checks["rate_random_walk"].text()
     assert "m/s/h^0.5" in tab.fit_panel.checks["angle_random_walk"].toolTip()
@@ -77,6 +78,8 @@ def test_the_switch_draws_fits_and_names_the_accelerometers_in_their_units(qtbot
     # the curve in mg is the analysis's m/s^2 times 1000/g0
     allan = tab.analysis.gyros[0].allan
     np.testing.assert_allclose(tab.plot.curve_item("acc_x").yData, allan.adev * 1e3 / STANDARD_GRAVITY)
+    tips = [table.item(r, c).toolTip() for r in range(3) for c in range(5)]
+    assert all("deg" not in tip for tip in tips) and any("velocity random walk" in tip for tip in tips)
     tab.fit_panel.set_mode("joint")
     for name, simulated in AXES.items():  # the simulated velocity random walk, in its own unit
         assert tab.fit_panel.table.coefficient(name, "angle_random_walk").value == pytest.approx(

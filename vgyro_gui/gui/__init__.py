@@ -73,19 +73,23 @@ gui
     amber), `raw_console` (`raw_console.RawConsole.show_bytes(tail, total)`, Pause, Send: signal
     `send_requested(bytes)`; `hex_dump`, `bytes_to_send(text, mode)`).
   - `AllanTab`: `set_recording(rec)` (puts it in the workspace), `follow_live(rec)` (the workspace's
-    live recording, when "Follow live recording" is ticked), `analysis` (the workspace's); it publishes
-    the table's terms to the workspace as a `TermSet` and as the
-    signal `noise_terms_changed(tuple[(name, NoiseTerms), ...])`; `error(str)`, `export()`,
+    live recording, when "Follow live recording" is ticked), `analysis` (the one drawn: the workspace's,
+    the gyros', or with the state's `kind` "accelerometer" the tab's own of the `acc*` axes,
+    `gui.allan.channel_analysis.ChannelAnalysis`, `showing_accelerometers()`, `analysed_recording()`);
+    it publishes the table's gyro terms (never an accelerometer's) to the workspace as a `TermSet` and
+    as the signal `noise_terms_changed(tuple[(name, NoiseTerms), ...])`; `error(str)`, `export()`,
     `session_state()` / `restore_session(state)`, `shutdown()`. Its "File holds" selector (shown
     from `Recording.units`/`.data_type`, disabled without a path) emits
     `reinterpret_requested(units, data_type)`; the window re-reads the file with
     `open_file(path, units=, data_type=)` and calls `reset_file_format()` when that fails. Reusable plot:
     `widgets.allan_plot.AllanPlot.add_curve(name, AllanResult, color, band=True)`, `set_units(u)` for
-    `UNIT_SCALE` = `core.display_units.RATE_SCALE` (deg/h, deg/s, rad/s; the crosshair read-out follows),
+    `UNIT_SCALE` = `core.display_units.RATE_SCALE` (deg/h, deg/s, rad/s; the crosshair read-out follows)
+    and the accelerations' m/s^2, mg, ug of data in m/s^2 (`DISPLAY_SCALE`),
     no SI prefix on any axis; `widgets.allan_plot.export_ready(scene)` (context manager) hides the items
     marked `TRANSIENT` (the crosshair) while a file is rendered (Allan PNG/SVG export, the Fusion report's
     figures). `widgets.coefficient_table.CoefficientTable(units=)`: `set_cell(...)` takes customary
-    units, `set_units(u)` shows SI with rad/s (`coefficient()` stays customary); its height follows its
+    units, `set_units(u)` shows SI with rad/s, IEEE Std 1293 names' units with an acceleration unit
+    (`kind`; `coefficient()` stays customary); its height follows its
     rows on every change, show and width change (`fitting_height()`). The Allan export dialog starts at
     `gui.allan.export.default_export_path(recording)` (QSettings `allan/export_folder`, else the
     recording's folder, else `last_folder`, else home; `remember_export_folder(path)` after a write).

@@ -48,6 +48,10 @@ from vgyro_gui.workspace.selection import AnalysisRequest
 DRIFT_POINTS = 600
 DETREND_CHOICES = (None, 0, 1, 2, 3, 4, 5)
 DETREND_HINT = "Detrending also removes rate random walk (K) and rate ramp (R): leave it off to measure them."
+#: the hint in an accelerometer's words
+DETREND_HINT_ACCELEROMETER = DETREND_HINT.replace("rate random walk", "acceleration random walk").replace(
+    "rate ramp", "acceleration ramp"
+)
 #: the rate unit an angle unit becomes when the file is said to hold rates
 RATE_UNIT_OF_ANGLE = {"deg": "deg/s", "rad": "rad/s"}
 FORMAT_HINT = (
@@ -429,6 +433,9 @@ class AllanControls(QWidget):
         for w in widgets:
             w.blockSignals(False)
         on = s.detrend_order is not None
+        self.detrend_note.setText(
+            DETREND_HINT_ACCELEROMETER if s.kind == ACCELEROMETER.name else DETREND_HINT
+        )
         self.detrend_note.setStyleSheet(f"color: {'#b35c00' if on else '#666666'}; font-size: 11px;")
         self._show_range(s.sample_range)
 

@@ -530,9 +530,18 @@ class FitPanel(QWidget):
         """What the table shows for one cell: (coefficient, tooltip, fitted, warning); a gyro with
         stuck or clipped samples has every fitted cell flagged first."""
         coefficient, note, fitted, warning = self._fitted_cell(gyro, term)
-        if self._kind is not GYRO:  # the term by the accelerometer's name
-            note = note.replace(term.replace("_", " "), self._kind.term_name(term).replace("_", " "))
-        return coefficient, note, fitted, (self._data_warning(gyro) if fitted else None) or warning
+        warning = (self._data_warning(gyro) if fitted else None) or warning
+        if self._kind is not GYRO:  # the accelerometer's name of the term; its data are in m/s^2
+            note, warning = (self._accelerometer_words(term, text) for text in (note, warning))
+        return coefficient, note, fitted, warning
+
+    def _accelerometer_words(self, term: str, text: str | None) -> str | None:
+        """``text`` of a fit on accelerometer data: the term by its IEEE Std 1293 name, a unit of the
+        analysis in m/s (its deg read as m/s: B in m/s/h there, as the core fitted it)."""
+        if text is None:
+            return None
+        text = text.replace(term.replace("_", " "), self._kind.term_name(term).replace("_", " "))
+        return text.replace("deg", "m/s")
 
     def _data_warning(self, gyro) -> str | None:
         quality = self._analysis.quality
