@@ -262,3 +262,16 @@ def test_a_session_nested_100000_levels_deep_is_one_error(tmp_path):
         DataError, match="deep.vgyro: nested more than 64 levels deep, not a vgyro session file"
     ):
         load_session(path)
+
+
+def test_the_allan_tabs_sensor_kind_is_kept_and_checked(tmp_path):
+    recording = make_recording(tmp_path / "rec.csv")
+    state = make_state(recording)
+    state["allan"].update(kind="accelerometer", units="mg")
+    path = save_session(tmp_path / "imu.vgyro", state)
+    assert load_session(path)["allan"]["kind"] == "accelerometer"
+    document = json.loads(path.read_text())
+    document["allan"]["kind"] = 3
+    path.write_text(json.dumps(document))
+    with pytest.raises(DataError, match="key 'allan.kind' should be a string"):
+        load_session(path)

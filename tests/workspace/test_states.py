@@ -114,3 +114,26 @@ def test_the_host_clock_check_warns_when_t_runs_at_another_rate():
     live.check_clock(np.arange(n) / 62.5, host_t)
     live.set_source(LiveSource("/dev/z", "ascii", 100.0))  # a new source: its own check
     assert live.clock_warning is None
+
+
+def test_the_allan_kind_needs_accelerometers_and_brings_its_units():
+    from vgyro_gui.core.channel_kinds import ACCELERATION_SCALE
+    from vgyro_gui.core.recording import Recording
+    from vgyro_gui.workspace.allan_state import KIND_UNITS
+
+    assert set(KIND_UNITS["accelerometer"]) == set(ACCELERATION_SCALE)
+    t = np.arange(200) / 100.0
+    gyros_only = Recording(None, t, np.zeros((200, 1)), ("gyro1",), 100.0)
+    imu = Recording(None, t, np.zeros((200, 1)), ("gyro1",), 100.0, aux={"acc_x": np.zeros(200), "temp": t})
+    ws = Workspace()
+    ws.set_recording(imu)
+    assert ws.allan.accelerometers == ("acc_x",)
+    ws.allan.set_kind("accelerometer")
+    assert (ws.allan.settings.kind, ws.allan.settings.units) == ("accelerometer", "mg")
+    ws.allan.set(units="ug")
+    ws.set_recording(imu)  # another recording with accelerometers: the choice stays
+    assert (ws.allan.settings.kind, ws.allan.settings.units) == ("accelerometer", "ug")
+    ws.set_recording(gyros_only)  # none: back to the gyros, in a rate unit
+    assert (ws.allan.settings.kind, ws.allan.settings.units) == ("gyro", "deg/h")
+    with pytest.raises(ValueError, match="unknown sensor kind"):
+        ws.allan.set_kind("magnetometer")
