@@ -176,3 +176,14 @@ def test_a_session_keeps_the_kind(qtbot, imu_tab):
         assert [g.name for g in blocker.args[0].gyros] == list(AXES)
         assert other.controls.kind.currentData() == "accelerometer" and other.plot.units == "mg"
         assert other.fit_panel.ranges["acc_y"] == tab.fit_panel.ranges["acc_y"]
+
+
+def test_following_the_live_recording_analyses_its_accelerometers(qtbot, imu_tab):
+    tab = imu_tab
+    show_accelerometers(qtbot, tab)
+    tab.follow.setChecked(True)
+    grown = replace(imu_recording(), path=None)  # the live recording, another object each time
+    with qtbot.waitSignal(tab.analysis_ready, timeout=ANALYSIS_TIMEOUT_MS) as blocker:
+        tab.workspace.live.set_recording(grown)
+    assert [g.name for g in blocker.args[0].gyros] == list(AXES)
+    assert tab.workspace.noise_terms.names == ("gyro1", "gyro2", "gyro3")

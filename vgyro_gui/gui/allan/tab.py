@@ -283,7 +283,7 @@ class AllanTab(QWidget):
         """
         if recording is None or not self.state.follow_live:
             return
-        if self.runner.running:
+        if self.runner.running or self.accelerometers.running:
             self._pending_live = recording
             return
         self._pending_live = None
