@@ -130,6 +130,14 @@ def test_the_exports_hold_the_accelerometers_in_their_names_and_units(qtbot, imu
     assert terms["velocity_random_walk"]["value"] == pytest.approx(shown.value, rel=1e-12)
     csv_text = (tmp_path / "acc.csv").read_text()
     assert "acc_x" in csv_text and "velocity_random_walk" in csv_text and "gyro1" not in csv_text
+    with qtbot.waitSignal(tab.exported, timeout=ANALYSIS_TIMEOUT_MS):
+        tab.export_to(tmp_path / "acc.allan.csv")
+    curves = (tmp_path / "acc.allan.csv").read_text()
+    assert "# accelerometers (acc_x, acc_y, acc_z): value/lo/hi in m/s^2" in curves
+    first = next(line for line in curves.splitlines() if line.startswith("acc_x,adev,"))
+    assert float(first.split(",")[4]) == pytest.approx(
+        tab.analysis.gyros[0].allan.adev[0], rel=1e-9
+    )  # 10 digits
 
 
 def test_kalibr_takes_the_accelerometer_fit_shown_and_says_which_axis(qtbot, imu_tab, tmp_path):

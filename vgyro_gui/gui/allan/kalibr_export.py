@@ -209,8 +209,8 @@ def _resume_after_accelerometers(tab, path) -> None:
 
 
 def export_curves(tab, path) -> ExportJob:
-    """The job writing every deviation of every gyro, with bounds, on the tab's range, grid and
-    detrending."""
+    """The job writing every deviation of every gyro (or accelerometer axis, in m/s^2, when the tab
+    shows them), with bounds, on the tab's range, grid and detrending."""
     from vgyro_gui.core.allan.deviations import deviation_curves
     from vgyro_gui.core.analysis import analysed_gyros
     from vgyro_gui.io.results import write_allan_curve_csv
@@ -229,7 +229,8 @@ def export_curves(tab, path) -> ExportJob:
         if not curves:
             raise DataError(f"{path}: nothing to export")
         used = analysed if analysed is not None else int(np.isfinite(data).any(axis=1).sum())
-        write_allan_curve_csv(path, tuple(curves), rate, used, source)  # samples used, not the span
+        axes = part.names if tab.showing_accelerometers() else ()  # their curves in m/s^2
+        write_allan_curve_csv(path, tuple(curves), rate, used, source, axes)  # samples used, not the span
         return ()
 
     return job
