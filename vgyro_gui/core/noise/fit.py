@@ -16,7 +16,9 @@ Joint fit
     The covariance (EDF and correlation) is refreshed from the fit of all five terms until it
     settles, then every subset of the terms is fitted with that *same* covariance, so chi-square
     differences are likelihood ratios. The model chosen minimises ``chi2 + 4 * terms`` (a term must
-    gain 4, a one-sided 2-sigma detection for a coefficient bounded at 0). Rate ramp enters only
+    gain ``quality.DETECTION_CHI2`` = 4, a one-sided 2-sigma detection for a coefficient bounded at
+    0); bias instability must then pass :mod:`vgyro_gui.core.noise.resolved`'s likelihood-ratio test
+    against white noise in its place (a short record's bend is not a floor). Rate ramp enters only
     alongside rate random walk: on the last octaves the two are nearly collinear, and a rising tail
     that either explains is rate random walk unless the ramp adds to it. The coefficients'
     covariance is the inverse of the Gauss-Newton normal matrix of the chosen terms. A term left out
@@ -63,6 +65,7 @@ from vgyro_gui.core.noise.joint_model import (
     design,
 )
 from vgyro_gui.core.noise.quality import (
+    DETECTION_CHI2,
     Z_BAND,
     BandwidthCut,
     bandwidth_cut,
@@ -70,7 +73,7 @@ from vgyro_gui.core.noise.quality import (
     p_value,
 )
 from vgyro_gui.core.noise.range_fit import RangeFit, fit_range, sampling_rate, usable_points
-from vgyro_gui.core.noise.resolved import resolved
+from vgyro_gui.core.noise.resolved import b_evidence, resolved, rival_gain
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient, NoiseTerms
 from vgyro_gui.errors import DataError
 
@@ -87,8 +90,6 @@ __all__ = [
 
 #: at most this many refreshes of the covariance from the full model (it settles in 2-3)
 _PASSES = 5
-#: the chi-square (-2 ln L) a term must gain to enter the model
-_DETECTION_CHI2 = 4.0
 #: a not-identified term's upper bound: where the profile chi-square is this much above its minimum
 _BOUND_CHI2 = 4.0
 #: Gauss-Newton steps per fit, and the relative chi-square change that ends them
@@ -387,7 +388,7 @@ def _fitted_points(allan, tau_range: tuple[float, float] | None) -> np.ndarray:
 def fit_joint(
     allan,
     *,
-    detection_chi2: float = _DETECTION_CHI2,
+    detection_chi2: float = DETECTION_CHI2,
     correlated: bool = True,
     tau_range: tuple[float, float] | None = None,
     auto_bandwidth: bool = True,
@@ -428,7 +429,7 @@ def fit_joint(
         fit = _fit_points(allan, idx, corr, detection_chi2, tones)
         low, high = (None, None) if tau_range is None else sorted(map(float, tau_range))
         fit = replace(fit, tau_range=None if low is None or high is None else (low, high))
-        return resolved(allan, fit)
+        return resolved(fit)
     cut = bandwidth_cut(allan)
     first = 0 if cut is None else int(np.searchsorted(idx, cut.first))
     fit = _fit_points(allan, idx[first:], _sub(corr, first, idx.size), detection_chi2, tones)
@@ -445,8 +446,8 @@ def fit_joint(
                 f"{allan.tau[idx[more]]:.3g} s is not"
             )
             cut_more = BandwidthCut(int(idx[more]), float(allan.tau[idx[more]]), reason)
-            return resolved(allan, replace(trial, cut=cut_more))
-    return resolved(allan, replace(fit, cut=cut))
+            return resolved(replace(trial, cut=cut_more))
+    return resolved(replace(fit, cut=cut))
 
 
 def _sub(corr, start: int, stop: int):
@@ -484,6 +485,7 @@ def _fit_points(allan, idx: np.ndarray, corr, detection_chi2: float, tones: tupl
             dropped[k] = _band_bound(problem, k)
             active = _choose(fits, detection_chi2 * phi, banned=dropped)
     coef2, chi2 = fits[tuple(active)]
+    evidence = b_evidence(problem.fit, fits, active, N_COLUMNS) / phi
     sigma = np.full(a.shape[1], np.nan)
     bounds: dict[int, float | None] = dict.fromkeys(active)
     inv = _scaled_inverse(problem.normal(coef2, active))
@@ -522,6 +524,8 @@ def _fit_points(allan, idx: np.ndarray, corr, detection_chi2: float, tones: tupl
         log_sigma=problem.sd,
         tones=tuple(tones),
         sinusoids=tuple(_amplitude(coef2[k], sigma[k]) for k in range(N_COLUMNS, a.shape[1])),
+        b_evidence=evidence,
+        b_rival_gain=rival_gain(fits) / phi,
     )
 
 

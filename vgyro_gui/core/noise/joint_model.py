@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vgyro_gui.core.noise.quality import P_REJECT, Z_BAND, BandwidthCut, longest_run
+from vgyro_gui.core.noise.resolved import B_EVIDENCE_CHI2, RIVAL_CHI2
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient, NoiseTerms
 
 #: the sensor's output filter: white noise through a filter of time constant Tc has, well past Tc,
@@ -70,6 +71,10 @@ class JointFit:
     tones : the :class:`~vgyro_gui.core.tones.Tone` s in the model (found in the spectrum).
     unresolved : terms the fit chose but the record does not hold enough of the slope of (shown not
         identified with their 2-sigma bound; see :mod:`vgyro_gui.core.noise.resolved`).
+    b_evidence : ``-2 ln`` likelihood ratio of the chosen model against it without bias instability
+        (white noise kept), over the dispersion (NaN when B is not chosen); ``b_rival_gain``: how much
+        better the best model with B is than the best without it (see
+        :mod:`vgyro_gui.core.noise.resolved`).
     sinusoids : each tone's fitted amplitude ``Omega0`` [deg/s] with its 1-sigma (value None when the
         fit puts it at zero), in the order of ``tones``.
     """
@@ -93,6 +98,8 @@ class JointFit:
     tones: tuple = ()
     sinusoids: tuple[Coefficient, ...] = ()
     unresolved: tuple[str, ...] = ()
+    b_evidence: float = float("nan")
+    b_rival_gain: float = float("nan")
 
     def curve_band(self) -> tuple[np.ndarray, np.ndarray]:
         """``(lower, upper)`` Allan deviation [deg/s] of the measured curve's 99.9 % band at :attr:`tau`
@@ -161,14 +168,23 @@ class JointFit:
         ]
 
     def unresolved_notes(self, name: str) -> list[str]:
-        """One note per term the record is too short to hold, naming gyro ``name``."""
-        return [
-            f"{name}: {TERM_INFO[term].symbol} not identified: the Allan deviation never rises off the "
-            f"white-noise slope up to tau = {self.tau[-1]:.3g} s, so the record does not reach its floor "
-            f"(the fitted value kept as a bound: < {self.terms[term].upper_bound:.3g} "
-            f"{self.terms[term].unit})"
+        """One note per term the record is too short to hold, and one when B is identified but a rise
+        describes the curve about as well, naming gyro ``name``."""
+        notes = [
+            f"{name}: {TERM_INFO[term].symbol} not identified: white noise in its place describes the curve "
+            f"up to tau = {self.tau[-1]:.3g} s within chi2 = {self.b_evidence:.2g} (a floor needs "
+            f"{B_EVIDENCE_CHI2:.3g}), so the record does not reach its floor (the fitted value kept as a "
+            f"bound: < {self.terms[term].upper_bound:.3g} {self.terms[term].unit})"
             for term in self.unresolved
         ]
+        b = self.terms.bias_instability
+        if b.identified and self.b_rival_gain < RIVAL_CHI2:
+            notes.append(
+                f"{name}: B = {b.value:.3g} {b.unit} is identified, but a model with rate random walk or "
+                f"rate ramp in its place describes the curve within chi2 = {self.b_rival_gain:.2g}: the "
+                "record does not tell a floor from a slow rise (a longer record would)"
+            )
+        return notes
 
     def tone_notes(self, name: str, unit: str = "deg/s") -> list[str]:
         """One note per tone in the model, naming gyro ``name`` (its amplitude in ``unit``)."""

@@ -44,6 +44,9 @@ import numpy as np
 
 from vgyro_gui.core.noise.segments import local_slopes
 
+#: the chi-square (-2 ln L) a term must gain to enter the joint model: a one-sided 2-sigma detection
+#: for a coefficient bounded at 0 (the selection's threshold, scaled by chi2 / dof when rejected)
+DETECTION_CHI2 = 4.0
 #: a model whose chi-square has a p-value below this is rejected
 P_REJECT = 1e-3
 #: the curve's band: each point's two-sided (1 - P_REJECT) limits, in sigmas of its log

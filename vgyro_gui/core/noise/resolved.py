@@ -1,54 +1,78 @@
-"""Does the record hold enough of a term's slope? Bias instability on short records.
+"""Does the record hold enough of bias instability's floor? A likelihood-ratio test of B.
 
 A joint fit can "identify" bias instability (B) on a record of a few seconds: the curve bends a little
-at its last taus (a filter's tail, a tone, plain scatter) and a flat term buys that bend at a
-significant chi-square gain (432 ± 51 deg/h on 5 s of an ADIS16405). B is a floor: the record holds
-its slope only if the Allan deviation somewhere rises off the white-noise slope toward it. So B stays
-identified only if some pair of fitted points (any two: a long baseline resolves a slow bend) has a
-log-log slope above -1/2 by more than ``quality.Z_SLOPE`` of its sigma under white noise (the
-one-sided test of the sensor-bandwidth cut, with the correlation of the estimates). On a record
-long enough to reach the floor the slopes there are near 0 with a small sigma, and the test passes
-by far; otherwise B becomes not identified, with its 2-sigma upper bound (``value + 2
-sigma``), and the fit names it in :attr:`JointFit.unresolved`.
+at its last taus (a warm-up drift, a tone, plain scatter) and a flat term buys that bend (432 ± 51
+deg/h on 5 s of an ADIS16405, with no white noise in the model: B had taken N's place). The model
+selection (``chi2 + 4 * terms``) compares every subset of the terms; this test asks, of the model it
+chose, whether B is needed at all.
+
+Evidence for B
+    ``-2 ln`` of the likelihood ratio of the chosen model (with white noise N added when it lacks it)
+    against the same model without B, both fitted in :mod:`~vgyro_gui.core.noise.fit` with the one
+    covariance the fit uses for every subset, so the chi-square difference is the likelihood ratio
+    statistic (divided by the dispersion ``chi2 / dof`` when the fit is rejected, as the selection's
+    thresholds are scaled). The null model keeps white noise because every gyro has it: a floor must
+    beat the white-noise slope, not a model that has nothing for the last taus.
+
+Threshold (:data:`B_EVIDENCE_CHI2`)
+    B squared is bounded at 0, so under the null (no floor) the statistic is the 50:50 mixture of 0
+    and chi-square with 1 dof, and ``P(stat > z^2) = P(Z > z)``. At the project's one false-alarm
+    level (``quality.P_REJECT`` = 0.001, the level of every other test) ``z = quality.Z_SLOPE`` = 3.09,
+    so B stays identified when the statistic exceeds 9.55. Below it, B becomes not identified with
+    its 2-sigma upper bound (``value + 2 sigma``) and the fit names it in :attr:`JointFit.unresolved`.
+
+Flag: a floor or a rise?
+    When B passes but a model without B (any of the other terms, rate random walk or rate ramp in its
+    place) describes the curve within :data:`RIVAL_CHI2` (``quality.DETECTION_CHI2`` = 4, the
+    selection's own threshold) of the best with B, the record does not tell a floor from a slow rise (a 1 h record just reaching a 3 deg/h floor, a warm-up bend):
+    B stays identified and a note says so (:attr:`JointFit.b_rival_gain`).
+
+Measured (1 h at 100 Hz, N = 0.356 deg/sqrt(h), 8 seeds each; 162 slices of 5, 10 and 30 s of six
+ADIS16405s): see the tests in ``tests/core/test_short_records.py`` and the report of issue 26.
 """
 
 from __future__ import annotations
 
 from dataclasses import replace
 
-import numpy as np
+from vgyro_gui.core.noise.quality import DETECTION_CHI2, Z_SLOPE
+from vgyro_gui.core.noise.terms import TERMS, Coefficient
 
-from vgyro_gui.core.allan.covariance import correlation_for
-from vgyro_gui.core.noise.quality import Z_SLOPE
-from vgyro_gui.core.noise.range_fit import sampling_rate, usable_points
-from vgyro_gui.core.noise.terms import TERM_INFO, Coefficient
-
-_WHITE = TERM_INFO["angle_random_walk"]
-
-
-def rises_off_white_noise(allan, tau_lo: float, tau_hi: float) -> bool:
-    """Whether two of the usable points within ``tau_lo..tau_hi`` [s] (any two, not only neighbours: a
-    long baseline resolves a slow bend) have a log-log slope above the white-noise slope by more than
-    ``Z_SLOPE`` of its sigma (under white noise, with the correlation of the estimates)."""
-    idx = usable_points(allan)
-    idx = idx[(allan.tau[idx] >= tau_lo * (1 - 1e-9)) & (allan.tau[idx] <= tau_hi * (1 + 1e-9))]
-    if idx.size < 2:
-        return False
-    x, y = np.log(allan.tau[idx]), np.log(allan.adev[idx])
-    var = 1.0 / (2.0 * allan.edf[idx])  # var(ln adev)
-    rho = correlation_for(allan.m[idx], sampling_rate(allan)).pure_term("angle_random_walk")
-    i, j = np.triu_indices(idx.size, k=1)
-    slope = (y[j] - y[i]) / (x[j] - x[i])
-    sd = np.sqrt(np.maximum(var[i] + var[j] - 2.0 * rho[i, j] * np.sqrt(var[i] * var[j]), 0.0)) / (
-        x[j] - x[i]
-    )
-    return bool(np.any(slope - _WHITE.slope > Z_SLOPE * np.maximum(sd, 1e-12)))
+#: -2 ln L a floor must gain over the model without it (one-sided, p = quality.P_REJECT)
+B_EVIDENCE_CHI2 = Z_SLOPE**2
+#: a model without B within this of the best with it (the selection's own threshold) flags B
+RIVAL_CHI2 = DETECTION_CHI2
+_N, _B = TERMS.index("angle_random_walk"), TERMS.index("bias_instability")
 
 
-def resolved(allan, fit):
-    """``fit`` with bias instability not identified when the record does not hold its slope."""
+def b_evidence(fit_subset, fits: dict, active: list[int], n_terms: int) -> float:
+    """``-2 ln`` likelihood ratio of the chosen terms ``active`` (with white noise added) against them
+    without B; NaN when B is not chosen. ``fits``: ``{terms: (coef2, chi2)}`` of the subsets fitted,
+    keys sorted with the tone columns (``>= n_terms``) last; ``fit_subset(terms) -> (coef2, chi2)``
+    fits one that is not there."""
+    if _B not in active:
+        return float("nan")
+
+    def chi2(terms: set[int]) -> float:
+        key = tuple(sorted(k for k in terms if k < n_terms)) + tuple(k for k in active if k >= n_terms)
+        return float(fits[key][1] if key in fits else fit_subset(list(key))[1])
+
+    with_b = {*active, _N}
+    return max(chi2(with_b - {_B}) - chi2(with_b), 0.0)
+
+
+def rival_gain(fits: dict) -> float:
+    """How much better (``-2 ln L``) the best fitted subset with B describes the curve than the best
+    without it, whatever its other terms."""
+    with_b = min(chi for terms, (_, chi) in fits.items() if _B in terms)
+    without = min((chi for terms, (_, chi) in fits.items() if _B not in terms), default=float("inf"))
+    return float(max(without - with_b, 0.0))
+
+
+def resolved(fit):
+    """``fit`` with bias instability not identified when its evidence is below :data:`B_EVIDENCE_CHI2`."""
     b = fit.terms.bias_instability
-    if not b.identified or rises_off_white_noise(allan, float(fit.tau[0]), float(fit.tau[-1])):
+    if not b.identified or not fit.b_evidence < B_EVIDENCE_CHI2:
         return fit
     bound = Coefficient(None, None, b.value + 2.0 * b.sigma, b.unit)
     return replace(fit, terms=replace(fit.terms, bias_instability=bound), unresolved=("bias_instability",))
