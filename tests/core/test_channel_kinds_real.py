@@ -109,12 +109,9 @@ def adis(tmp_path_factory) -> Path:
     return path
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known (issue #26): the ADIS16405 accelerometers' tones (10.8, 0.565 Hz) in the joint model put "
-    "acc_z's VRW 3 % above its own curve at 0.08 s (4.75 sigma); before the tones it was on the line",
-)
 def test_adis16405_velocity_random_walk_on_its_line_and_in_kalibr(adis, tmp_path, capsys):
+    """acc_z carries two tones (0.565 Hz, a line; 10.8 Hz, a 1.3 Hz wide hump): with their amplitudes
+    weighed by the spectrum's measurement, the hump's column no longer buys N 3 % above the curve."""
     result = analyze_channels(load_recording(adis), ("acc_x", "acc_y", "acc_z"))
     _check_line(_on_minus_half_line(result))
     imu = tmp_path / "imu.yaml"

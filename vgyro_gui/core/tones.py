@@ -62,6 +62,9 @@ MAX_SEGMENT = 2**14
 MIN_SEGMENT = 8 * HALF_WIDTH
 #: half-width of the Hann window's main lobe [bins]: a tone's power lies within it
 MAIN_LOBE = 2
+#: a sum of neighbouring Hann-window bins varies this many times the sum of their variances
+#: (1 + 2 rho with rho = 4/9, the power correlation of adjacent bins)
+_HANN_SUM = 17.0 / 9.0
 #: at most this many tones (the strongest) enter the noise model
 MAX_TONES = 3
 
@@ -77,6 +80,8 @@ class Tone:
     ratio : the peak bin's PSD over its local level.
     p_value : the chance of that ratio in one bin of noise without a tone.
     bins_hz, weights : the peak's bins [Hz] and their share of its excess power (summing to 1).
+    amplitude_sigma : 1-sigma of ``amplitude`` [deg/s] from the scatter of the spectrum and of its
+        local level (see the module docstring); the joint fit weighs the amplitude with it.
     """
 
     frequency_hz: float
@@ -85,6 +90,7 @@ class Tone:
     p_value: float
     bins_hz: tuple[float, ...]
     weights: tuple[float, ...]
+    amplitude_sigma: float = float("nan")
 
     def avar_basis(self, tau: np.ndarray, rate_hz: float) -> np.ndarray:
         """Allan variance at ``tau`` [s] of this tone with a unit amplitude, for samples at ``rate_hz``
@@ -151,13 +157,16 @@ def welch(x: np.ndarray, rate_hz: float, nperseg: int) -> tuple[np.ndarray, np.n
 
 @dataclass(frozen=True)
 class _Spectrum:
-    """One Welch spectrum: bins [Hz], PSD, local level, ratio to it and each bin's p-value."""
+    """One Welch spectrum: bins [Hz], PSD, local level, ratio to it, each bin's p-value and the
+    estimate's degrees of freedom."""
 
     f: np.ndarray
     psd: np.ndarray
     level: np.ndarray
     ratio: np.ndarray
     p: np.ndarray
+    nu: float
+    other_side: np.ndarray
 
 
 def _spectrum(x: np.ndarray, rate_hz: float, nperseg: int) -> _Spectrum:
@@ -174,10 +183,14 @@ def _spectrum(x: np.ndarray, rate_hz: float, nperseg: int) -> _Spectrum:
     medians = np.median(np.lib.stride_tricks.sliding_window_view(padded, HALF_WIDTH), axis=1)
     level = np.empty_like(psd)  # the larger of the medians of the bins on the left and on the right
     level[1:-1] = np.maximum(medians[: inner.size], medians[HALF_WIDTH + 1 : HALF_WIDTH + 1 + inner.size])
-    level[[0, -1]] = level[[1, -2]]
-    level = level / (scipy.stats.chi2.ppf(0.5, nu) / nu)
+    other = np.empty_like(psd)  # the smaller side: how far the level is known where the sides differ
+    other[1:-1] = np.minimum(medians[: inner.size], medians[HALF_WIDTH + 1 : HALF_WIDTH + 1 + inner.size])
+    level[[0, -1]], other[[0, -1]] = level[[1, -2]], other[[1, -2]]
+    median_ratio = scipy.stats.chi2.ppf(0.5, nu) / nu
+    level, other = level / median_ratio, other / median_ratio
     ratio = psd / level
-    return _Spectrum(f, psd, level, ratio, scipy.stats.f.sf(ratio, nu, nu * LEVEL_BINS * 2.0 / np.pi))
+    p = scipy.stats.f.sf(ratio, nu, nu * LEVEL_BINS * 2.0 / np.pi)
+    return _Spectrum(f, psd, level, ratio, p, nu, other)
 
 
 def find_tones(rate: np.ndarray, rate_hz: float) -> tuple[Tone, ...]:
@@ -225,17 +238,27 @@ def _tone(
     """The tone in ``band`` [Hz] found in ``spec`` at its bin ``peak``: its power over that
     spectrum's local level, its line shape from the finest spectrum ``fine``."""
     inside = (fine.f >= band[0]) & (fine.f <= band[1])
-    excess = fine.psd[inside] - np.interp(fine.f[inside], spec.f, spec.level)
+    level = np.interp(fine.f[inside], spec.f, spec.level)
+    spread = level - np.interp(fine.f[inside], spec.f, spec.other_side)
+    excess = fine.psd[inside] - level
     shape = np.maximum(excess, 0.0)
     if not shape.sum() > 0:
         return None
     weights = shape / shape.sum()
     keep = weights > 0
+    df = fine.f[1]
+    amplitude = float(np.sqrt(2.0 * max(float(excess.sum() * df), 0.0)))
+    var_excess = df**2 * (
+        _HANN_SUM * float(np.sum(fine.psd[inside] ** 2)) * 2.0 / fine.nu
+        + float(level.sum()) ** 2 * np.pi / (spec.nu * LEVEL_BINS)
+        + float(spread.sum()) ** 2 / 4.0
+    )
     return Tone(
         float(weights @ fine.f[inside]),
-        float(np.sqrt(2.0 * max(float(excess.sum() * fine.f[1]), 0.0))),
+        amplitude,
         float(spec.ratio[peak]),
         float(spec.p[peak]),
         tuple(float(v) for v in fine.f[inside][keep]),
         tuple(float(v) for v in weights[keep]),
+        float(np.sqrt(var_excess) / amplitude) if amplitude > 0 else float("inf"),
     )

@@ -128,7 +128,10 @@ def _scaled_inverse(f: np.ndarray) -> np.ndarray | None:
 @dataclass(frozen=True)
 class _LogProblem:
     """The log-space fit over fixed points: design ``a``, bias-corrected log estimates ``ln_y``, the
-    inverse ``white`` of the lower Cholesky factor of their covariance and their sigmas ``sd``.
+    inverse ``white`` of the lower Cholesky factor of their covariance and their sigmas ``sd``; and
+    the spectrum's measurement ``prior`` of each tone's squared amplitude with its sigma ``prior_sd``
+    (NaN and inf for the terms): a tone's coefficient is fitted to both, the Allan variance and the
+    spectrum (a weak tone's column alone would trade against N: see :func:`fit_joint`).
 
     Whitening is a product with the (small) inverse factor done by ``einsum``, which never calls the
     threaded BLAS: on a loaded machine OpenBLAS' triangular solves of these 20 x 20 systems stalled
@@ -139,6 +142,13 @@ class _LogProblem:
     ln_y: np.ndarray
     white: np.ndarray
     sd: np.ndarray
+    prior: np.ndarray
+    prior_sd: np.ndarray
+
+    def prior_chi2(self, active: list[int], c: np.ndarray) -> float:
+        """The chi-square of the coefficients ``c`` of the ``active`` columns against the spectrum's."""
+        z = (c - self.prior[active]) / self.prior_sd[active]
+        return float(np.sum(z[np.isfinite(z)] ** 2))
 
     def whiten(self, x: np.ndarray) -> np.ndarray:
         return np.einsum("ij,j...->i...", self.white, x)
@@ -163,13 +173,18 @@ class _LogProblem:
         mu = np.exp(self.ln_y)  # the first linearisation point: the points themselves
         c = np.zeros(len(active))
         chi = np.inf
+        measured = np.isfinite(self.prior_sd[active])
+        rows = np.eye(len(active))[measured] / self.prior_sd[active][measured, None]
+        row_target = self.prior[active][measured] / self.prior_sd[active][measured]
         for _ in range(_GN_STEPS):
             target = self.ln_y - np.log(mu) + (mu - offset) / mu
-            step_c = _nnls_scaled(self.whiten(a_s / mu[:, None]), self.whiten(target))
+            step_c = _nnls_scaled(
+                np.vstack([self.whiten(a_s / mu[:, None]), rows]), np.r_[self.whiten(target), row_target]
+            )
             for shrink in (1.0, 0.5, 0.25, 0.125, 0.0625):
                 trial = c + shrink * (step_c - c) if np.isfinite(chi) else step_c
                 mu_t = offset + a_s @ trial
-                chi_t = self.chi2(mu_t)
+                chi_t = self.chi2(mu_t) + self.prior_chi2(active, trial)
                 if chi_t <= chi and np.isfinite(chi_t):
                     break
             if not chi_t <= chi or not np.isfinite(chi_t):
@@ -183,9 +198,10 @@ class _LogProblem:
         return out, chi
 
     def normal(self, coef2: np.ndarray, terms: list[int]) -> np.ndarray:
-        """Gauss-Newton normal matrix of ``terms`` about the model ``coef2``."""
+        """Gauss-Newton normal matrix of ``terms`` about the model ``coef2`` (with the spectrum's
+        information on the tones)."""
         jw = self.whiten(self.a[:, terms] / (self.a @ coef2)[:, None])
-        return jw.T @ jw
+        return jw.T @ jw + np.diag(np.nan_to_num(self.prior_sd[terms] ** -2.0))
 
 
 @lru_cache(maxsize=64)
@@ -205,8 +221,9 @@ def _model_edf(pure_edf: np.ndarray, a: np.ndarray, coef2: np.ndarray) -> np.nda
     return 1.0 / ((parts / total[:, None]) / np.sqrt(pure_edf)).sum(axis=1) ** 2
 
 
-def _problem(corr, a: np.ndarray, y: np.ndarray, edf: np.ndarray, coef2: np.ndarray) -> _LogProblem:
-    """The log-space problem with the EDF ``edf`` and the correlation of the model ``coef2``."""
+def _problem(corr, a: np.ndarray, y: np.ndarray, edf: np.ndarray, coef2: np.ndarray, tones: tuple) -> _LogProblem:
+    """The log-space problem with the EDF ``edf``, the correlation of the model ``coef2`` and the
+    spectrum's measurement of the ``tones``' amplitudes."""
     import scipy.linalg
     import scipy.optimize
     import scipy.special
@@ -216,7 +233,11 @@ def _problem(corr, a: np.ndarray, y: np.ndarray, edf: np.ndarray, coef2: np.ndar
     cov = (np.eye(len(y)) if corr is None else corr.matrix(coef2)) * np.outer(sd, sd)
     chol = scipy.linalg.cholesky(cov + np.diag(1e-10 * sd**2), lower=True)
     white = scipy.linalg.solve_triangular(chol, np.eye(len(y)), lower=True)
-    return _LogProblem(a, ln_y, white, sd)
+    amplitude = np.array([t.amplitude for t in tones])
+    sigma = np.array([t.amplitude_sigma for t in tones])
+    prior = np.r_[np.full(N_COLUMNS, np.nan), amplitude**2]
+    prior_sd = np.r_[np.full(N_COLUMNS, np.inf), np.where(np.isfinite(sigma), 2.0 * amplitude * sigma, np.inf)]
+    return _LogProblem(a, ln_y, white, sd, prior, prior_sd)
 
 
 def _subset_fits(problem: _LogProblem) -> dict[tuple[int, ...], tuple]:
@@ -463,9 +484,9 @@ def _fit_points(allan, idx: np.ndarray, corr, detection_chi2: float, tones: tupl
     a = design(tau, tones, rate_hz)
     pure_edf = _pure_edf(tuple(int(v) for v in m), tuple(int(v) for v in allan.n[idx] + 2 * m))
     everything = [k for k in range(a.shape[1]) if k != FILTER_COLUMN]
-    coef2 = _problem(None, a, y, edf, np.zeros(N_COLUMNS)).fit(everything)[0]
+    coef2 = _problem(None, a, y, edf, np.zeros(N_COLUMNS), tones).fit(everything)[0]
     for _ in range(_PASSES):
-        problem = _problem(corr, a, y, _model_edf(pure_edf, a, coef2), coef2)
+        problem = _problem(corr, a, y, _model_edf(pure_edf, a, coef2), coef2, tones)
         full, _ = problem.fit(everything)
         settled = np.allclose(full, coef2, rtol=1e-3, atol=0.0)
         coef2 = full
@@ -477,7 +498,9 @@ def _fit_points(allan, idx: np.ndarray, corr, detection_chi2: float, tones: tupl
         raise DataError(
             "no combination of the noise terms describes this Allan deviation (every fit is zero)"
         )
-    phi = dispersion(fits[tuple(active)][1], int(idx.size - len(active)))
+    # each tone the spectrum measured is one more datum (its prior row)
+    measured = int(np.isfinite(problem.prior_sd).sum())
+    phi = dispersion(fits[tuple(active)][1], int(idx.size + measured - len(active)))
     dropped: dict[int, float] = {}
     if phi > 1.0:  # rejected: a term must gain phi times as much, and none may rise above the curve
         active = _choose(fits, detection_chi2 * phi)
@@ -502,7 +525,7 @@ def _fit_points(allan, idx: np.ndarray, corr, detection_chi2: float, tones: tupl
             continue
         bound = _profile_bound(problem, active, k, free, sigma[k], _BOUND_CHI2 * phi)
         bounds[k] = min(bound, dropped[k]) if k in dropped else bound
-    dof = int(idx.size - len(active))
+    dof = int(idx.size + measured - len(active))
     phi = max(phi, dispersion(chi2, dof))
     sigma *= np.sqrt(phi)
     terms = NoiseTerms(**{n: _coefficient(n, coef2[i], sigma[i], bounds[i]) for i, n in enumerate(TERMS)})
