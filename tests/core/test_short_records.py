@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from vgyro_gui.core.analysis import analyze_gyro
+from vgyro_gui.core.noise.resolved import B_EVIDENCE_CHI2
 from vgyro_gui.core.simulation.gyro_array import GyroNoise, simulate_array
 from vgyro_gui.core.simulation.sensor_effects import SensorEffects
 
@@ -45,3 +46,33 @@ def test_b_on_5_s_of_an_adis16405_is_not_identified():
         for column in (1, 2, 3):
             b = analyze_gyro(data[start : start + 500, column], RATE, "g").joint.terms.bias_instability
             assert not b.identified, (start, column)
+
+
+def test_b_of_3_deg_h_on_a_1_h_record_passes_the_likelihood_ratio_test():
+    """1 h at 100 Hz, N = 0.356 deg/sqrt(h), B = 3 deg/h (the floor meets N at 115 s): the chosen model
+    with B beats white noise in its place by more than 9.55 (p 0.001) in these seeds (8 of 10 over
+    seeds 0-9; one is chosen and falls short at 8.2, one is not chosen by the selection)."""
+    for seed in (1, 2):  # seed 0: the flag's test
+        x = simulate_array([GyroNoise(N=0.356, B=3.0)], 360_000, RATE, seed=seed)[:, 0]
+        joint = analyze_gyro(x, RATE, "g").joint
+        assert joint.b_evidence > B_EVIDENCE_CHI2 and joint.unresolved == (), seed
+        assert joint.terms.bias_instability.value == pytest.approx(3.0, rel=0.3), seed
+
+
+def test_no_b_on_white_noise_with_rate_random_walk():
+    """White noise and K over 1 h: B is never chosen, and the best model with B gains nothing worth
+    the selection's threshold over the best without it (no false floor from a rise)."""
+    for seed in range(2):
+        x = simulate_array([GyroNoise(N=0.356, K=0.5)], 360_000, RATE, seed=100 + seed)[:, 0]
+        joint = analyze_gyro(x, RATE, "g").joint
+        assert not joint.terms.bias_instability.identified and joint.b_rival_gain < 4.0, seed
+
+
+def test_a_floor_a_rise_could_explain_is_flagged():
+    """Seed 0 of the 1 h B = 3 deg/h record: B passes the test, but N + K describe the curve within
+    chi2 = 2.9 of N + B: B stays identified and a note says the record does not tell a floor from a
+    rise."""
+    x = simulate_array([GyroNoise(N=0.356, B=3.0)], 360_000, RATE, seed=0)[:, 0]
+    result = analyze_gyro(x, RATE, "g")
+    assert result.joint.terms.bias_instability.identified and result.joint.b_rival_gain < 4.0
+    assert any("does not tell a floor from a slow rise" in n for n in result.notes)

@@ -240,16 +240,13 @@ def fusion_options(args: argparse.Namespace):
 
 def _temp_compensated(given, rec, args):
     """``given`` with each gyro's thermal model removed (``--temp-compensate``), said on stderr."""
-    import dataclasses
-
-    from vgyro_gui.core.gridded import prepare
-    from vgyro_gui.core.thermal import thermal_analysis
+    from vgyro_gui.core.thermal import compensated_input
 
     temp_channel_or_error(rec, args.file)
-    thermal = thermal_analysis(prepare(rec, args.segment, args.despike), rec.names, True)
-    for note in thermal.notes:
+    given, notes = compensated_input(given, rec, args.segment, args.despike)
+    for note in notes:
         sys.stderr.write(f"note: {note}\n")
-    return dataclasses.replace(given, data=thermal.data[: given.samples])
+    return given
 
 
 def _arma_order(text: str) -> tuple[int, int]:

@@ -33,10 +33,11 @@ Compensation
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
+from vgyro_gui.core.gridded import prepare
 from vgyro_gui.core.noise.quality import P_REJECT
 from vgyro_gui.core.noise.terms import Coefficient
 
@@ -47,6 +48,12 @@ LAGS = 40
 #: the lag is searched on at most this many group means of the samples
 SEARCH_POINTS = 20_000
 SENSITIVITY_UNIT = "deg/h/degC"
+#: what the compensation does, in a user's words (the GUI's checkboxes say it)
+COMPENSATION_HINT = (
+    "Remove each gyro's fitted thermal drift (its slope on the temperature channel, through the lag\n"
+    "that fits best) before the analysis, for the gyros whose drift follows temperature:\n"
+    "rate random walk K and rate ramp R then no longer carry the thermal drift (Q and N do not change)"
+)
 _HOUR = 3600.0
 
 
@@ -264,3 +271,14 @@ def thermal_analysis(prepared, names, compensate_drift: bool = False) -> Thermal
             else f"--temp-compensate: no gyro's drift follows {channel}: nothing removed"
         )
     return ThermalAnalysis(channel, fits, data, tuple(notes), temp)
+
+
+def compensated_input(given, recording, segment: str = "all", despike: bool = False):
+    """``(given, notes)``: a fusion input ``given`` (``core.fusion.recording_input.FusionInput``, cut
+    from every gyro of ``recording`` with ``segment`` and ``despike``) with each gyro's thermal model
+    removed, and the notes saying what was done; ``given`` unchanged and no note without a temperature
+    channel. The one compensation of ``vgyro fuse --temp-compensate`` and the Fusion tab's checkbox."""
+    thermal = thermal_analysis(prepare(recording, segment, despike), recording.names, True)
+    if thermal is None:
+        return given, ()
+    return replace(given, data=thermal.data[: given.samples]), thermal.notes

@@ -49,6 +49,7 @@ class AllanSettings:
     despike : spikes removed as missing samples.
     segment : "all" (every sample) or "static" (the static stretches only, motion left out).
     deviation : the deviation drawn beside the Allan deviation ("adev": none, "mdev", "hdev", "totdev").
+    temp_compensate : each gyro's thermal model removed first (a recording with a temperature channel).
     """
 
     taus: str = "octave"
@@ -59,12 +60,20 @@ class AllanSettings:
     despike: bool = False
     segment: str = "all"
     deviation: str = "adev"
+    temp_compensate: bool = False
 
     def request(self) -> AnalysisRequest:
         """The analysis these settings ask for."""
         start, stop = (None, None) if self.sample_range is None else self.sample_range
         return AnalysisRequest(
-            self.taus, self.detrend_order, self.rate_hz, start, stop, self.despike, self.segment
+            self.taus,
+            self.detrend_order,
+            self.rate_hz,
+            start,
+            stop,
+            self.despike,
+            self.segment,
+            self.temp_compensate,
         )
 
     def to_session(self) -> dict[str, Any]:

@@ -52,6 +52,8 @@ class FusionSettings:
         stretches only, each with its own mean removed, joined as gaps).
     bounds : what a term that only has its 2-sigma upper bound becomes: "use" (the bound, as the core
         does) or "leave out" (K 0: no rate random walk for that gyro; an N always needs a value).
+    temp_compensate : each gyro's thermal model (a temperature channel's, ``core.thermal``) removed
+        from the samples before fusing (``vgyro fuse --temp-compensate``).
     """
 
     omega_std: float | None = _CORE.omega_std
@@ -67,6 +69,7 @@ class FusionSettings:
     bandwidth_hz: float | None = _CORE.bandwidth_hz
     segment: str = "all"
     bounds: str = "use"
+    temp_compensate: bool = False
 
     def options(self) -> FusionOptions:
         """The core's options for these settings (the same names; the ARMA order and warm-up joined)."""

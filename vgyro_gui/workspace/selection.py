@@ -21,6 +21,7 @@ class AnalysisRequest:
     t_start, t_stop : sample range [s of the recording's t], ``None`` for its ends.
     despike : remove the spikes found as missing samples (they are marked either way).
     segment : "all" (every sample) or "static" (the static stretches only, motion as gaps).
+    temp_compensate : remove each gyro's thermal model (its temperature channel's) first.
     """
 
     taus: str = "octave"
@@ -30,11 +31,16 @@ class AnalysisRequest:
     t_stop: float | None = None
     despike: bool = False
     segment: str = "all"
+    temp_compensate: bool = False
 
     def settings(self) -> AnalysisSettings:
         """The core's settings for this request (every sample; gaps are missing samples)."""
         return AnalysisSettings(
-            taus=self.taus, detrend_order=self.detrend_order, despike=self.despike, segment=self.segment
+            taus=self.taus,
+            detrend_order=self.detrend_order,
+            despike=self.despike,
+            segment=self.segment,
+            temp_compensate=self.temp_compensate,
         )
 
     def describe(self, recording_rate_hz: float | None = None) -> str:
@@ -53,6 +59,8 @@ class AnalysisRequest:
             parts.append("spikes removed")
         if self.segment == "static":
             parts.append("static stretches only")
+        if self.temp_compensate:
+            parts.append("temperature compensated")
         return ", ".join(parts) or "whole recording"
 
 

@@ -31,7 +31,8 @@ fit_range(allan, term, tau_min, tau_max) -> RangeFit   # core.noise.range_fit (r
     # .rejected, .line_tau, .line_adev
 core.noise.resolved: B_EVIDENCE_CHI2 (9.55), resolved(fit): B kept only when its likelihood ratio
 #   against white noise in its place passes (JointFit.b_evidence, .b_rival_gain, .unresolved)
-core.noise.quality: P_REJECT, Z_BAND, Z_SLOPE, DETECTION_CHI2, p_value, dispersion, bandwidth_cut(allan), BandwidthCut
+core.noise.quality: P_REJECT, Z_BAND, Z_SLOPE, DETECTION_CHI2, p_value, dispersion, bandwidth_cut(allan),
+#   BandwidthCut
 #   (first, tau_s, reason, .note(name)); the policy (slope test, sequential cut) is its docstring
 core.noise.segments (TauRange is the one tau-range type: suggestions, the Allan tab's ranges, sessions)
 suggest_segments(allan, tau_min=None) -> list[TauRange]   # only pairs from tau_min (the bandwidth cut)

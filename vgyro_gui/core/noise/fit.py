@@ -221,7 +221,9 @@ def _model_edf(pure_edf: np.ndarray, a: np.ndarray, coef2: np.ndarray) -> np.nda
     return 1.0 / ((parts / total[:, None]) / np.sqrt(pure_edf)).sum(axis=1) ** 2
 
 
-def _problem(corr, a: np.ndarray, y: np.ndarray, edf: np.ndarray, coef2: np.ndarray, tones: tuple) -> _LogProblem:
+def _problem(
+    corr, a: np.ndarray, y: np.ndarray, edf: np.ndarray, coef2: np.ndarray, tones: tuple
+) -> _LogProblem:
     """The log-space problem with the EDF ``edf``, the correlation of the model ``coef2`` and the
     spectrum's measurement of the ``tones``' amplitudes."""
     import scipy.linalg
@@ -236,7 +238,9 @@ def _problem(corr, a: np.ndarray, y: np.ndarray, edf: np.ndarray, coef2: np.ndar
     amplitude = np.array([t.amplitude for t in tones])
     sigma = np.array([t.amplitude_sigma for t in tones])
     prior = np.r_[np.full(N_COLUMNS, np.nan), amplitude**2]
-    prior_sd = np.r_[np.full(N_COLUMNS, np.inf), np.where(np.isfinite(sigma), 2.0 * amplitude * sigma, np.inf)]
+    prior_sd = np.r_[
+        np.full(N_COLUMNS, np.inf), np.where(np.isfinite(sigma), 2.0 * amplitude * sigma, np.inf)
+    ]
     return _LogProblem(a, ln_y, white, sd, prior, prior_sd)
 
 

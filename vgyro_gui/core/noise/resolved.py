@@ -24,11 +24,15 @@ Threshold (:data:`B_EVIDENCE_CHI2`)
 Flag: a floor or a rise?
     When B passes but a model without B (any of the other terms, rate random walk or rate ramp in its
     place) describes the curve within :data:`RIVAL_CHI2` (``quality.DETECTION_CHI2`` = 4, the
-    selection's own threshold) of the best with B, the record does not tell a floor from a slow rise (a 1 h record just reaching a 3 deg/h floor, a warm-up bend):
-    B stays identified and a note says so (:attr:`JointFit.b_rival_gain`).
+    selection's own threshold) of the best with B, the record does not tell a floor from a slow
+    rise (a 1 h record just reaching a 3 deg/h floor, a warm-up bend): B stays identified and a note
+    says so (:attr:`JointFit.b_rival_gain`).
 
-Measured (1 h at 100 Hz, N = 0.356 deg/sqrt(h), 8 seeds each; 162 slices of 5, 10 and 30 s of six
-ADIS16405s): see the tests in ``tests/core/test_short_records.py`` and the report of issue 26.
+Measured (1 h at 100 Hz, N = 0.356 deg/sqrt(h), seeds 0-9): B = 3 deg/h identified in 8 of 10 (one
+falls short at 8.2, one is not chosen by the selection; 2 of the 8 flagged); B = 2 deg/h in 3 of 10
+(the selection itself chooses B in only 5: the hour holds too little of a floor that meets N at
+257 s); white noise with K = 0, 0.5, 2 deg/h^1.5: B chosen in 0 of 30. ADIS16405, 5, 10 and 30 s
+slices (6 units, 3 axes, 3 starts): ADIS_COUNTS.
 """
 
 from __future__ import annotations

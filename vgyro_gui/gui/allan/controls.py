@@ -1,6 +1,6 @@
 """The Allan tab's analysis controls: sample range on a drift plot (with the motion found shaded and
 the operator's markers, whose stretches can be chosen as the range), the segment (every sample or the
-static stretches only), detrend, tau grid, rate, units, and what the file holds (rate, angle or
+static stretches only), the temperature compensation (enabled with a temperature channel), detrend, tau grid, rate, units, and what the file holds (rate, angle or
 delta-angle, and in which unit: a change re-reads the file).
 
 :class:`AllanControls` is a view of the workspace's :class:`~vgyro_gui.workspace.allan_state.AllanState`:
@@ -32,6 +32,7 @@ from PySide6.QtWidgets import (
 
 from vgyro_gui.core.correlation import PAPER_DETREND_ORDER
 from vgyro_gui.core.preprocess import ANGLE_UNITS, DATA_TYPES, RATE_UNITS, angle_unit
+from vgyro_gui.core.thermal import COMPENSATION_HINT, temperature_channel
 from vgyro_gui.gui.allan.drift_marks import MarkerLines, MotionShading, motion_note
 from vgyro_gui.gui.allan.spike_marks import SpikeMarks
 from vgyro_gui.gui.widgets.allan_plot import UNIT_SCALE
@@ -155,6 +156,10 @@ class AllanControls(QWidget):
         box.addLayout(row)
         box.addLayout(self.markers_row)
         box.addWidget(self.despike)  # its own row: beside the range it pushed "Whole record" out of view
+        self.temp_compensate = QCheckBox("Temperature compensation")
+        self.temp_compensate.setEnabled(False)  # until a recording with a temperature channel opens
+        self.temp_compensate.toggled.connect(lambda on: self.state.set(temp_compensate=on))
+        box.addWidget(self.temp_compensate)
         form = QFormLayout()
         form.addRow("Analyse", self.segment)
         form.addRow("File holds", self._build_format_row())
@@ -262,6 +267,11 @@ class AllanControls(QWidget):
         self.drift.setLabel("left", f"rate [{self.unit}]")
         self.show_markers(t0, t1)
         self.show_file_format(recording.units, recording.data_type, recording.path is not None)
+        channel = temperature_channel(recording)  # the compensation needs a temperature channel
+        self.temp_compensate.setEnabled(channel is not None)
+        self.temp_compensate.setToolTip(
+            COMPENSATION_HINT if channel is not None else "The recording has no temperature channel (temp...)"
+        )
 
     def show_markers(self, t0: float, t1: float) -> None:
         """Draw the state's markers and offer the stretches between them (hidden when there are none)."""
@@ -346,6 +356,7 @@ class AllanControls(QWidget):
             self.units,
             self.despike,
             self.segment,
+            self.temp_compensate,
         )
         for w in widgets:
             w.blockSignals(True)
@@ -361,6 +372,7 @@ class AllanControls(QWidget):
             self.units.setCurrentText(s.units)
         self.despike.setChecked(s.despike)
         self.segment.setCurrentIndex(max(0, self.segment.findData(s.segment)))
+        self.temp_compensate.setChecked(s.temp_compensate)
         for w in widgets:
             w.blockSignals(False)
         on = s.detrend_order is not None

@@ -2,7 +2,8 @@
 
 Layout: the log-log plot (a :class:`~vgyro_gui.gui.widgets.allan_plot.AllanPlot`) with the
 coefficient table under it on the left; on the right the analysis controls
-(:mod:`vgyro_gui.gui.allan.controls`), the fit panel (:mod:`vgyro_gui.gui.allan.fit_panel`) and, for
+(:mod:`vgyro_gui.gui.allan.controls`), the fit panel (:mod:`vgyro_gui.gui.allan.fit_panel`), with a
+temperature channel the rate against temperature (:mod:`vgyro_gui.gui.allan.thermal_panel`) and, for
 an array board, its summary (:mod:`vgyro_gui.gui.allan.array_panel`). The tab is a view of the
 workspace's :class:`~vgyro_gui.workspace.allan_state.AllanState`. Every analysis runs in a
 :class:`~vgyro_gui.gui.workers.TaskRunner`; the latest request wins.
@@ -40,6 +41,7 @@ from vgyro_gui.gui.allan.export import (
     remember_export_folder,
 )
 from vgyro_gui.gui.allan.fit_panel import FitPanel
+from vgyro_gui.gui.allan.thermal_panel import ThermalPanel
 from vgyro_gui.gui.analysis_service import AnalysisService
 from vgyro_gui.gui.widgets.allan_plot import AllanPlot
 from vgyro_gui.gui.widgets.palette import gyro_colours
@@ -128,6 +130,7 @@ class AllanTab(QWidget):
         self.fit_panel.gyro_combo.currentTextChanged.connect(lambda _name: self.store_state())
         self.deviations = DeviationPanel(self)
         self.array_panel = ArrayPanel(self)
+        self.thermal_panel = ThermalPanel(self)
         self._build()
 
     def _build(self) -> None:
@@ -191,6 +194,7 @@ class AllanTab(QWidget):
         side_layout.addWidget(self.controls)
         side_layout.addWidget(self.deviations)
         side_layout.addWidget(fit_group)
+        side_layout.addWidget(self.thermal_panel)  # shown with a temperature channel
         side_layout.addWidget(self.array_panel)
         side_layout.addStretch(1)
         scroll = QScrollArea()

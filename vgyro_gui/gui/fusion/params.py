@@ -31,6 +31,7 @@ from PySide6.QtWidgets import (
 
 from vgyro_gui.core.fusion.pipeline import MIN_SAMPLES, resolve_terms
 from vgyro_gui.core.noise.terms import NoiseTerms
+from vgyro_gui.core.thermal import COMPENSATION_HINT
 from vgyro_gui.gui.fusion.bandwidth_field import BandwidthField
 from vgyro_gui.gui.fusion.tables import CorrelationBox, TermsBox
 from vgyro_gui.gui.widgets.table_copy import install_copy
@@ -115,6 +116,7 @@ class FusionParamsPanel(QWidget):
             "bandwidth_hz": (self.bandwidth.value, self.bandwidth.set_value),
             "segment": _combo_binding(self.segment),
             "bounds": _combo_binding(self.bounds),
+            "temp_compensate": (self.temp_compensate.isChecked, self.temp_compensate.setChecked),
         }
         assert tuple(bindings) == SETTINGS, "every fusion setting has one binding"
         return bindings
@@ -228,6 +230,11 @@ class FusionParamsPanel(QWidget):
             "A noise model fitted through turns is wrong."
         )
         form.addRow("Segment", self.segment)
+        self.temp_compensate = QCheckBox("Temperature compensation")
+        self.temp_compensate.setToolTip(COMPENSATION_HINT)
+        self.temp_compensate.setEnabled(False)  # until a recording with a temperature channel opens
+        self.temp_compensate.toggled.connect(self._user_changed)
+        form.addRow("Thermal", self.temp_compensate)
         self.warmup = QSpinBox()
         self.warmup.setRange(0, 80)
         self.warmup.setValue(10)
@@ -258,6 +265,13 @@ class FusionParamsPanel(QWidget):
         return combo
 
     # ---------------------------------------------------------------- input
+    def set_temperature_channel(self, channel: str | None) -> None:
+        """The recording's temperature channel (None: none, and the compensation cannot be asked)."""
+        self.temp_compensate.setEnabled(channel is not None)
+        self.temp_compensate.setToolTip(
+            COMPENSATION_HINT if channel is not None else "The recording has no temperature channel (temp...)"
+        )
+
     def set_recording_shape(self, names: Sequence[str], available: int) -> None:
         """A new recording: its gyro names and the samples it has (for clipping the sample count)."""
         self._names, self._available = tuple(names), int(available)

@@ -18,7 +18,8 @@ partial outputs (``on_partial``) come back through
 results; the run itself stays in deg/s.
 
 The input is cut with the settings' ``segment`` ("static stretches only": ``fusion_input(rec,
-segment="static")``); a change of it cuts again. An array board (``FusionState.board``: "Board…", or
+segment="static")``) and, with ``temp_compensate`` and a temperature channel, each gyro's thermal model
+removed (``core.thermal.compensated_input``); a change of either cuts again. An array board (``FusionState.board``: "Board…", or
 ``vgyro gui --array DESC``) whose gyros the recording has is fused per board axis
 (:func:`~vgyro_gui.core.array.fusion.fuse_board`, in the same worker, with progress, Cancel and the
 generation): the channel picker groups the gyros by IMU, the IMUs whose three gyros are ticked are
@@ -32,6 +33,7 @@ dialog), never a traceback. Live fusion is of the recording's gyros as given, no
 from __future__ import annotations
 
 from contextlib import contextmanager
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -56,6 +58,7 @@ from vgyro_gui.core.display_units import check_display_unit
 from vgyro_gui.core.fusion.pipeline import FusionResult, PartialFusion, fusion_correlation
 from vgyro_gui.core.fusion.recording_input import FusionInput, fuse_input, fusion_input
 from vgyro_gui.core.recording import Recording
+from vgyro_gui.core.thermal import compensated_input, temperature_channel
 from vgyro_gui.errors import DataError
 from vgyro_gui.gui.analysis_service import AnalysisService
 from vgyro_gui.gui.fusion.board_channels import board_of, ticked_imus
@@ -127,6 +130,7 @@ class FusionTab(QWidget):
         self._computed_rho: tuple[tuple, np.ndarray | None] = ((None, 0, None), None)
         self._run_number = 0
         self._segment = self.state.settings.segment  # the segment the input was cut with
+        self._compensated = False  # and whether the thermal drift was removed from it
         #: the board fused (its IMUs ticked) when the recording is of the state's board, and its axes
         self.board = None
         self.board_axes: tuple[AxisFusion, ...] = ()
@@ -276,8 +280,13 @@ class FusionTab(QWidget):
         self._show_board_axes(())
         self.params.set_recording_shape((), 0)
         self._segment = self.state.settings.segment
+        self._compensated = self.state.settings.temp_compensate and temperature_channel(recording) is not None
+        self.params.set_temperature_channel(temperature_channel(recording))
         try:
             whole = fusion_input(recording, segment=self._segment)
+            if self._compensated:  # each gyro's thermal model out first (its notes are the status')
+                whole, thermal_notes = compensated_input(whole, recording, self._segment)
+                whole = replace(whole, note="; ".join(n for n in (whole.note, *thermal_notes) if n))
             given = self.channels.narrow(recording, whole)  # the gyros ticked
         except DataError as exc:
             self._show_status(f"Fusion: {exc}")
@@ -565,7 +574,8 @@ class FusionTab(QWidget):
         self._show_status("Cancelled. The plots show what was filtered before the cancel.")
 
     def _on_params_changed(self, refresh: bool = True) -> None:
-        if self.state.settings.segment != self._segment:
+        compensate = self.state.settings.temp_compensate and self.params.temp_compensate.isEnabled()
+        if self.state.settings.segment != self._segment or compensate != self._compensated:
             self._reopen()  # other samples: cut again, correlation and run with them
             return
         if refresh and self.state.correlation is None:
