@@ -1,7 +1,8 @@
 """The Allan tab's analysis controls: sample range on a drift plot (with the motion found shaded and
 the operator's markers, whose stretches can be chosen as the range), the segment (every sample or the
-static stretches only), the temperature compensation (enabled with a temperature channel), detrend, tau grid, rate, units, and what the file holds (rate, angle or
-delta-angle, and in which unit: a change re-reads the file).
+static stretches only), the temperature compensation (enabled with a temperature channel), detrend,
+tau grid, rate, units, and what the file holds (rate, angle or delta-angle, and in which unit: a
+change re-reads the file).
 
 :class:`AllanControls` is a view of the workspace's :class:`~vgyro_gui.workspace.allan_state.AllanState`:
 each edit is written into its settings, each change of them is shown (and a change of the analysis
