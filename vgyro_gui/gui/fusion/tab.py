@@ -20,15 +20,14 @@ results; the run itself stays in deg/s.
 The input is cut with the settings' ``segment`` ("static stretches only": ``fusion_input(rec,
 segment="static")``) and, with ``temp_compensate`` and a temperature channel, each gyro's thermal model
 removed (``core.thermal.compensated_input``); a change of either cuts again. An array board
-(``FusionState.board``: "Board…", or ``vgyro gui --array DESC``) whose gyros the recording has is
-fused per board axis (:func:`~vgyro_gui.core.array.fusion.fuse_board`, in the same worker, with
-progress, Cancel and the generation): the channel picker groups the gyros by IMU, the IMUs whose three gyros are ticked are
-fused (:mod:`~vgyro_gui.gui.fusion.board_channels`), the terms and edited correlation of the channels
-are mapped onto each axis; the three axes show side by side (the results' "Board axes" page) and the
-axis selector shows one axis's fusion in full. A refusal of the core (one sensor recorded twice, a
-K left out that keeps the filters from settling) reaches the user as an ``error`` (the main window's
-dialog), never a traceback. Live fusion is of the recording's gyros as given, not of a board.
-"""
+(``FusionState.board``: "Board…", or ``vgyro gui --array DESC``) whose gyros the recording has is fused
+per board axis (:func:`~vgyro_gui.core.array.fusion.fuse_board`, in the same worker, with progress,
+Cancel and the generation): the channel picker groups the gyros by IMU, the IMUs whose three gyros are
+ticked are fused (:mod:`~vgyro_gui.gui.fusion.board_channels`), the terms and edited correlation of the
+channels are mapped onto each axis; the three axes show side by side (the results' "Board axes" page) and
+the axis selector shows one axis's fusion in full. A refusal of the core (one sensor recorded twice, a K
+left out that keeps the filters from settling) reaches the user as an ``error`` (the main window's
+dialog), never a traceback. Live fusion is of the recording's gyros as given, not of a board. """
 
 from __future__ import annotations
 
