@@ -40,12 +40,16 @@ def test_b_on_a_long_record_that_reaches_its_floor_stays_identified():
 
 
 @pytest.mark.skipif(not ADIS.exists(), reason="ADIS16405 recording (SMAC-Group/imudata, converted) absent")
-def test_b_on_5_s_of_an_adis16405_is_not_identified():
-    data = np.loadtxt(ADIS, delimiter=",", skiprows=1, max_rows=150_000)
-    for start in (0, 30_000, 60_000, 120_000):
-        for column in (1, 2, 3):
-            b = analyze_gyro(data[start : start + 500, column], RATE, "g").joint.terms.bias_instability
-            assert not b.identified, (start, column)
+def test_b_on_5_to_30_s_of_an_adis16405_is_not_identified():
+    """imu1's three axes, 5, 10 and 30 s from its start and from 10 min: no floor (its B is 28 deg/h, reached past
+    100 s); the model with B never beats white noise in its place by 9.55."""
+    data = np.loadtxt(ADIS, delimiter=",", skiprows=1, max_rows=70_000)
+    for start in (0, 60_000):
+        for length in (500, 1000, 3000):
+            for column in (1, 2, 3):
+                joint = analyze_gyro(data[start : start + length, column], RATE, "g").joint
+                b = joint.terms.bias_instability
+                assert not b.identified, (start, length, column, joint.b_evidence)
 
 
 def test_b_of_3_deg_h_on_a_1_h_record_passes_the_likelihood_ratio_test():

@@ -32,7 +32,9 @@ Measured (1 h at 100 Hz, N = 0.356 deg/sqrt(h), seeds 0-9): B = 3 deg/h identifi
 falls short at 8.2, one is not chosen by the selection; 2 of the 8 flagged); B = 2 deg/h in 3 of 10
 (the selection itself chooses B in only 5: the hour holds too little of a floor that meets N at
 257 s); white noise with K = 0, 0.5, 2 deg/h^1.5: B chosen in 0 of 30. ADIS16405, 5, 10 and 30 s
-slices (6 units, 3 axes, 3 starts): ADIS_COUNTS.
+slices (6 units, 3 axes, starts at 0, 10 and 25 min): B identified on 3 of 162 (all at the record's
+start, a warm-up bend; one of them flagged), against 11 of 162 with the pairwise slope test this
+replaced (Z = 3.09 on any pair of points).
 """
 
 from __future__ import annotations
