@@ -41,8 +41,8 @@ def test_b_on_a_long_record_that_reaches_its_floor_stays_identified():
 
 @pytest.mark.skipif(not ADIS.exists(), reason="ADIS16405 recording (SMAC-Group/imudata, converted) absent")
 def test_b_on_5_to_30_s_of_an_adis16405_is_not_identified():
-    """imu1's three axes, 5, 10 and 30 s from its start and from 10 min: no floor (its B is 28 deg/h, reached past
-    100 s); the model with B never beats white noise in its place by 9.55."""
+    """imu1's three axes, 5, 10 and 30 s from its start and from 10 min: no floor (its B is 28 deg/h,
+    reached past 100 s); the model with B never beats white noise in its place by 9.55."""
     data = np.loadtxt(ADIS, delimiter=",", skiprows=1, max_rows=70_000)
     for start in (0, 60_000):
         for length in (500, 1000, 3000):
