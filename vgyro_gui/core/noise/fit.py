@@ -237,10 +237,11 @@ def _problem(
     white = scipy.linalg.solve_triangular(chol, np.eye(len(y)), lower=True)
     amplitude = np.array([t.amplitude for t in tones])
     sigma = np.array([t.amplitude_sigma for t in tones])
+    measured = np.isfinite(sigma) & (amplitude > 0)  # a tone without a measured amplitude: no prior
+    tone_sd = np.full(len(tones), np.inf)
+    tone_sd[measured] = 2.0 * amplitude[measured] * sigma[measured]
     prior = np.r_[np.full(N_COLUMNS, np.nan), amplitude**2]
-    prior_sd = np.r_[
-        np.full(N_COLUMNS, np.inf), np.where(np.isfinite(sigma), 2.0 * amplitude * sigma, np.inf)
-    ]
+    prior_sd = np.r_[np.full(N_COLUMNS, np.inf), tone_sd]
     return _LogProblem(a, ln_y, white, sd, prior, prior_sd)
 
 
