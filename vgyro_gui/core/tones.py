@@ -102,10 +102,11 @@ class Tone:
         return np.asarray(self.weights) @ per_bin
 
     def to_dict(self) -> dict[str, float]:
-        """JSON-ready form: frequency [Hz], spectral amplitude, peak ratio and its p-value."""
+        """JSON-ready form: frequency [Hz], spectral amplitude and its 1-sigma, peak ratio and its p-value."""
         return {
             "frequency_hz": self.frequency_hz,
             "spectral_amplitude": self.amplitude,
+            "spectral_amplitude_sigma": self.amplitude_sigma if np.isfinite(self.amplitude_sigma) else None,
             "peak_ratio": self.ratio,
             "p_value": self.p_value,
         }

@@ -435,7 +435,13 @@ def fit_joint(
     auto_bandwidth : without ``tau_range``, leave out the short taus bent by the sensor's output
         filter (see :mod:`vgyro_gui.core.noise.quality`).
     tones : :class:`~vgyro_gui.core.tones.Tone` s found in the rate's spectrum: each adds IEEE Std
-        952's sinusoidal term at its frequency to every model (see :mod:`vgyro_gui.core.tones`).
+        952's sinusoidal term at its frequency to every model (see :mod:`vgyro_gui.core.tones`), its
+        squared amplitude fitted to the Allan variance *and* to the spectrum's measurement of it
+        (``Tone.amplitude``, ``amplitude_sigma``: one more datum, in the chi-square and the dof).
+        A weak tone's Allan variance is a small share at every tau, so a free column there buys
+        whatever misfit its shape allows: the 1.3 Hz wide 10.8 Hz hump of an ADIS16405's acc_z took
+        4 times its spectral power and put N 3 % above the curve; weighed by the spectrum it takes
+        1.1 times, N within 1 %. A strong tone (the gyro's 20 Hz hump) is set by the Allan variance.
 
     Returns
     -------

@@ -27,7 +27,7 @@ ticked are fused (:mod:`~vgyro_gui.gui.fusion.board_channels`), the terms and ed
 channels are mapped onto each axis; the three axes show side by side (the results' "Board axes" page) and
 the axis selector shows one axis's fusion in full. A refusal of the core (one sensor recorded twice, a K
 left out that keeps the filters from settling) reaches the user as an ``error`` (the main window's
-dialog), never a traceback. Live fusion is of the recording's gyros as given, not of a board. """
+dialog), never a traceback. Live fusion is of the recording's gyros as given, not of a board."""
 
 from __future__ import annotations
 
