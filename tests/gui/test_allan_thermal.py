@@ -78,3 +78,24 @@ def test_the_fusion_setting_is_declared_once_and_bound_to_its_checkbox(qtbot):
     panel.temp_compensate.setChecked(True)
     assert state.settings.temp_compensate is True
     assert state.settings.to_session()["temp_compensate"] is True
+
+
+def test_the_fusion_tab_cuts_its_input_again_with_the_thermal_drift_removed(qtbot, thermal):
+    from fusion_helpers import RUN_TIMEOUT_MS
+
+    from vgyro_gui.core.thermal import block_means
+    from vgyro_gui.gui.fusion.tab import FusionTab
+
+    tab = FusionTab()
+    qtbot.addWidget(tab)
+    tab.show()
+    with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS):
+        tab.set_recording(thermal)
+    assert tab.params.temp_compensate.isEnabled()
+    raw = tab._input.data[:, 0].copy()
+    tab.params.temp_compensate.setChecked(True)
+    qtbot.waitUntil(lambda: "thermal model" in tab._input.note, timeout=RUN_TIMEOUT_MS)
+    done = tab._input.data[:, 0]
+    assert np.std(block_means(done)) < 0.2 * np.std(block_means(raw))  # the warming is gone
+    np.testing.assert_array_equal(tab._input.data[:, 1], thermal.gyros[:, 1])  # gyro2 never followed it
+    tab.shutdown()
