@@ -159,6 +159,7 @@ class AllanControls(QWidget):
         box.addWidget(self.despike)  # its own row: beside the range it pushed "Whole record" out of view
         self.temp_compensate = QCheckBox("Temperature compensation")
         self.temp_compensate.setEnabled(False)  # until a recording with a temperature channel opens
+        self.temp_compensate.setToolTip(COMPENSATION_HINT)
         self.temp_compensate.toggled.connect(lambda on: self.state.set(temp_compensate=on))
         box.addWidget(self.temp_compensate)
         form = QFormLayout()
