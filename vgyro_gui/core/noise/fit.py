@@ -16,7 +16,9 @@ Joint fit
     The covariance (EDF and correlation) is refreshed from the fit of all five terms until it
     settles, then every subset of the terms is fitted with that *same* covariance, so chi-square
     differences are likelihood ratios. The model chosen minimises ``chi2 + 4 * terms`` (a term must
-    gain 4, a one-sided 2-sigma detection for a coefficient bounded at 0). Rate ramp enters only
+    gain ``quality.DETECTION_CHI2`` = 4, a one-sided 2-sigma detection for a coefficient bounded at
+    0); bias instability must then pass :mod:`vgyro_gui.core.noise.resolved`'s likelihood-ratio test
+    against white noise in its place (a short record's bend is not a floor). Rate ramp enters only
     alongside rate random walk: on the last octaves the two are nearly collinear, and a rising tail
     that either explains is rate random walk unless the ramp adds to it. The coefficients'
     covariance is the inverse of the Gauss-Newton normal matrix of the chosen terms. A term left out
@@ -63,6 +65,7 @@ from vgyro_gui.core.noise.joint_model import (
     design,
 )
 from vgyro_gui.core.noise.quality import (
+    DETECTION_CHI2,
     Z_BAND,
     BandwidthCut,
     bandwidth_cut,
@@ -70,7 +73,7 @@ from vgyro_gui.core.noise.quality import (
     p_value,
 )
 from vgyro_gui.core.noise.range_fit import RangeFit, fit_range, sampling_rate, usable_points
-from vgyro_gui.core.noise.resolved import resolved
+from vgyro_gui.core.noise.resolved import b_evidence, resolved, rival_gain
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient, NoiseTerms
 from vgyro_gui.errors import DataError
 
@@ -87,8 +90,6 @@ __all__ = [
 
 #: at most this many refreshes of the covariance from the full model (it settles in 2-3)
 _PASSES = 5
-#: the chi-square (-2 ln L) a term must gain to enter the model
-_DETECTION_CHI2 = 4.0
 #: a not-identified term's upper bound: where the profile chi-square is this much above its minimum
 _BOUND_CHI2 = 4.0
 #: Gauss-Newton steps per fit, and the relative chi-square change that ends them
@@ -127,7 +128,10 @@ def _scaled_inverse(f: np.ndarray) -> np.ndarray | None:
 @dataclass(frozen=True)
 class _LogProblem:
     """The log-space fit over fixed points: design ``a``, bias-corrected log estimates ``ln_y``, the
-    inverse ``white`` of the lower Cholesky factor of their covariance and their sigmas ``sd``.
+    inverse ``white`` of the lower Cholesky factor of their covariance and their sigmas ``sd``; and
+    the spectrum's measurement ``prior`` of each tone's squared amplitude with its sigma ``prior_sd``
+    (NaN and inf for the terms): a tone's coefficient is fitted to both, the Allan variance and the
+    spectrum (a weak tone's column alone would trade against N: see :func:`fit_joint`).
 
     Whitening is a product with the (small) inverse factor done by ``einsum``, which never calls the
     threaded BLAS: on a loaded machine OpenBLAS' triangular solves of these 20 x 20 systems stalled
@@ -138,6 +142,13 @@ class _LogProblem:
     ln_y: np.ndarray
     white: np.ndarray
     sd: np.ndarray
+    prior: np.ndarray
+    prior_sd: np.ndarray
+
+    def prior_chi2(self, active: list[int], c: np.ndarray) -> float:
+        """The chi-square of the coefficients ``c`` of the ``active`` columns against the spectrum's."""
+        z = (c - self.prior[active]) / self.prior_sd[active]
+        return float(np.sum(z[np.isfinite(z)] ** 2))
 
     def whiten(self, x: np.ndarray) -> np.ndarray:
         return np.einsum("ij,j...->i...", self.white, x)
@@ -162,13 +173,18 @@ class _LogProblem:
         mu = np.exp(self.ln_y)  # the first linearisation point: the points themselves
         c = np.zeros(len(active))
         chi = np.inf
+        measured = np.isfinite(self.prior_sd[active])
+        rows = np.eye(len(active))[measured] / self.prior_sd[active][measured, None]
+        row_target = self.prior[active][measured] / self.prior_sd[active][measured]
         for _ in range(_GN_STEPS):
             target = self.ln_y - np.log(mu) + (mu - offset) / mu
-            step_c = _nnls_scaled(self.whiten(a_s / mu[:, None]), self.whiten(target))
+            step_c = _nnls_scaled(
+                np.vstack([self.whiten(a_s / mu[:, None]), rows]), np.r_[self.whiten(target), row_target]
+            )
             for shrink in (1.0, 0.5, 0.25, 0.125, 0.0625):
                 trial = c + shrink * (step_c - c) if np.isfinite(chi) else step_c
                 mu_t = offset + a_s @ trial
-                chi_t = self.chi2(mu_t)
+                chi_t = self.chi2(mu_t) + self.prior_chi2(active, trial)
                 if chi_t <= chi and np.isfinite(chi_t):
                     break
             if not chi_t <= chi or not np.isfinite(chi_t):
@@ -182,9 +198,10 @@ class _LogProblem:
         return out, chi
 
     def normal(self, coef2: np.ndarray, terms: list[int]) -> np.ndarray:
-        """Gauss-Newton normal matrix of ``terms`` about the model ``coef2``."""
+        """Gauss-Newton normal matrix of ``terms`` about the model ``coef2`` (with the spectrum's
+        information on the tones)."""
         jw = self.whiten(self.a[:, terms] / (self.a @ coef2)[:, None])
-        return jw.T @ jw
+        return jw.T @ jw + np.diag(np.nan_to_num(self.prior_sd[terms] ** -2.0))
 
 
 @lru_cache(maxsize=64)
@@ -204,8 +221,11 @@ def _model_edf(pure_edf: np.ndarray, a: np.ndarray, coef2: np.ndarray) -> np.nda
     return 1.0 / ((parts / total[:, None]) / np.sqrt(pure_edf)).sum(axis=1) ** 2
 
 
-def _problem(corr, a: np.ndarray, y: np.ndarray, edf: np.ndarray, coef2: np.ndarray) -> _LogProblem:
-    """The log-space problem with the EDF ``edf`` and the correlation of the model ``coef2``."""
+def _problem(
+    corr, a: np.ndarray, y: np.ndarray, edf: np.ndarray, coef2: np.ndarray, tones: tuple
+) -> _LogProblem:
+    """The log-space problem with the EDF ``edf``, the correlation of the model ``coef2`` and the
+    spectrum's measurement of the ``tones``' amplitudes."""
     import scipy.linalg
     import scipy.optimize
     import scipy.special
@@ -215,7 +235,14 @@ def _problem(corr, a: np.ndarray, y: np.ndarray, edf: np.ndarray, coef2: np.ndar
     cov = (np.eye(len(y)) if corr is None else corr.matrix(coef2)) * np.outer(sd, sd)
     chol = scipy.linalg.cholesky(cov + np.diag(1e-10 * sd**2), lower=True)
     white = scipy.linalg.solve_triangular(chol, np.eye(len(y)), lower=True)
-    return _LogProblem(a, ln_y, white, sd)
+    amplitude = np.array([t.amplitude for t in tones])
+    sigma = np.array([t.amplitude_sigma for t in tones])
+    measured = np.isfinite(sigma) & (amplitude > 0)  # a tone without a measured amplitude: no prior
+    tone_sd = np.full(len(tones), np.inf)
+    tone_sd[measured] = 2.0 * amplitude[measured] * sigma[measured]
+    prior = np.r_[np.full(N_COLUMNS, np.nan), amplitude**2]
+    prior_sd = np.r_[np.full(N_COLUMNS, np.inf), tone_sd]
+    return _LogProblem(a, ln_y, white, sd, prior, prior_sd)
 
 
 def _subset_fits(problem: _LogProblem) -> dict[tuple[int, ...], tuple]:
@@ -387,7 +414,7 @@ def _fitted_points(allan, tau_range: tuple[float, float] | None) -> np.ndarray:
 def fit_joint(
     allan,
     *,
-    detection_chi2: float = _DETECTION_CHI2,
+    detection_chi2: float = DETECTION_CHI2,
     correlated: bool = True,
     tau_range: tuple[float, float] | None = None,
     auto_bandwidth: bool = True,
@@ -408,7 +435,13 @@ def fit_joint(
     auto_bandwidth : without ``tau_range``, leave out the short taus bent by the sensor's output
         filter (see :mod:`vgyro_gui.core.noise.quality`).
     tones : :class:`~vgyro_gui.core.tones.Tone` s found in the rate's spectrum: each adds IEEE Std
-        952's sinusoidal term at its frequency to every model (see :mod:`vgyro_gui.core.tones`).
+        952's sinusoidal term at its frequency to every model (see :mod:`vgyro_gui.core.tones`), its
+        squared amplitude fitted to the Allan variance *and* to the spectrum's measurement of it
+        (``Tone.amplitude``, ``amplitude_sigma``: one more datum, in the chi-square and the dof).
+        A weak tone's Allan variance is a small share at every tau, so a free column there buys
+        whatever misfit its shape allows: the 1.3 Hz wide 10.8 Hz hump of an ADIS16405's acc_z took
+        4 times its spectral power and put N 3 % above the curve; weighed by the spectrum it takes
+        1.1 times, N within 1 %. A strong tone (the gyro's 20 Hz hump) is set by the Allan variance.
 
     Returns
     -------
@@ -428,7 +461,7 @@ def fit_joint(
         fit = _fit_points(allan, idx, corr, detection_chi2, tones)
         low, high = (None, None) if tau_range is None else sorted(map(float, tau_range))
         fit = replace(fit, tau_range=None if low is None or high is None else (low, high))
-        return resolved(allan, fit)
+        return resolved(fit)
     cut = bandwidth_cut(allan)
     first = 0 if cut is None else int(np.searchsorted(idx, cut.first))
     fit = _fit_points(allan, idx[first:], _sub(corr, first, idx.size), detection_chi2, tones)
@@ -445,8 +478,8 @@ def fit_joint(
                 f"{allan.tau[idx[more]]:.3g} s is not"
             )
             cut_more = BandwidthCut(int(idx[more]), float(allan.tau[idx[more]]), reason)
-            return resolved(allan, replace(trial, cut=cut_more))
-    return resolved(allan, replace(fit, cut=cut))
+            return resolved(replace(trial, cut=cut_more))
+    return resolved(replace(fit, cut=cut))
 
 
 def _sub(corr, start: int, stop: int):
@@ -462,9 +495,9 @@ def _fit_points(allan, idx: np.ndarray, corr, detection_chi2: float, tones: tupl
     a = design(tau, tones, rate_hz)
     pure_edf = _pure_edf(tuple(int(v) for v in m), tuple(int(v) for v in allan.n[idx] + 2 * m))
     everything = [k for k in range(a.shape[1]) if k != FILTER_COLUMN]
-    coef2 = _problem(None, a, y, edf, np.zeros(N_COLUMNS)).fit(everything)[0]
+    coef2 = _problem(None, a, y, edf, np.zeros(N_COLUMNS), tones).fit(everything)[0]
     for _ in range(_PASSES):
-        problem = _problem(corr, a, y, _model_edf(pure_edf, a, coef2), coef2)
+        problem = _problem(corr, a, y, _model_edf(pure_edf, a, coef2), coef2, tones)
         full, _ = problem.fit(everything)
         settled = np.allclose(full, coef2, rtol=1e-3, atol=0.0)
         coef2 = full
@@ -476,7 +509,9 @@ def _fit_points(allan, idx: np.ndarray, corr, detection_chi2: float, tones: tupl
         raise DataError(
             "no combination of the noise terms describes this Allan deviation (every fit is zero)"
         )
-    phi = dispersion(fits[tuple(active)][1], int(idx.size - len(active)))
+    # each tone the spectrum measured is one more datum (its prior row)
+    measured = int(np.isfinite(problem.prior_sd).sum())
+    phi = dispersion(fits[tuple(active)][1], int(idx.size + measured - len(active)))
     dropped: dict[int, float] = {}
     if phi > 1.0:  # rejected: a term must gain phi times as much, and none may rise above the curve
         active = _choose(fits, detection_chi2 * phi)
@@ -484,6 +519,7 @@ def _fit_points(allan, idx: np.ndarray, corr, detection_chi2: float, tones: tupl
             dropped[k] = _band_bound(problem, k)
             active = _choose(fits, detection_chi2 * phi, banned=dropped)
     coef2, chi2 = fits[tuple(active)]
+    evidence = b_evidence(problem.fit, fits, active, N_COLUMNS) / phi
     sigma = np.full(a.shape[1], np.nan)
     bounds: dict[int, float | None] = dict.fromkeys(active)
     inv = _scaled_inverse(problem.normal(coef2, active))
@@ -500,7 +536,7 @@ def _fit_points(allan, idx: np.ndarray, corr, detection_chi2: float, tones: tupl
             continue
         bound = _profile_bound(problem, active, k, free, sigma[k], _BOUND_CHI2 * phi)
         bounds[k] = min(bound, dropped[k]) if k in dropped else bound
-    dof = int(idx.size - len(active))
+    dof = int(idx.size + measured - len(active))
     phi = max(phi, dispersion(chi2, dof))
     sigma *= np.sqrt(phi)
     terms = NoiseTerms(**{n: _coefficient(n, coef2[i], sigma[i], bounds[i]) for i, n in enumerate(TERMS)})
@@ -522,6 +558,8 @@ def _fit_points(allan, idx: np.ndarray, corr, detection_chi2: float, tones: tupl
         log_sigma=problem.sd,
         tones=tuple(tones),
         sinusoids=tuple(_amplitude(coef2[k], sigma[k]) for k in range(N_COLUMNS, a.shape[1])),
+        b_evidence=evidence,
+        b_rival_gain=rival_gain(fits) / phi,
     )
 
 
