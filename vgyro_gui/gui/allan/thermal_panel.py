@@ -83,10 +83,12 @@ class ThermalPanel(QGroupBox):
         tab.analysis_ready.connect(self.show_analysis)
 
     def show_analysis(self, analysis) -> None:
-        """Draw ``analysis`` of the tab's recording (hidden when it has no temperature channel)."""
+        """Draw ``analysis`` of the tab's recording (hidden when it has no temperature channel, or
+        while the tab shows its accelerometers)."""
         self.plot.clear()
         recording = self.tab.recording
-        points = [] if recording is None else thermal_points(recording, self.tab.controls.request(), analysis)
+        gyros_shown = recording is not None and not self.tab.showing_accelerometers()  # a gyro's panel
+        points = thermal_points(recording, self.tab.controls.request(), analysis) if gyros_shown else []
         self.setVisible(bool(points))
         if not points:
             self.legend.setText("")
