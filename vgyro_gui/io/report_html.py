@@ -1,8 +1,10 @@
 """The characterisation report: one self-contained HTML page of one or several analysed recordings.
 
-``vgyro analyze FILE --report report.html`` (and, for several files, one report comparing them) and,
-later, the Allan tab's Export -> Report write it with :func:`write_report` from
-:class:`~vgyro_gui.core.characterisation.Characterised` items. No external asset: the CSS is inline,
+``vgyro analyze FILE --report report.html`` (and, for several files, one report comparing them) and
+the Allan tab's Export -> Report (``gui.allan.report_export``: the recording shown or its comparison
+set) write it with :func:`write_report` from :class:`~vgyro_gui.core.characterisation.Characterised`
+items. The CLI prints the joint fit's terms; the tab prints the terms of its mode, given as
+:class:`ShownTerms` (``shown=``: in range mode its slope fits and their ranges, which the report lists). No external asset: the CSS is inline,
 the figures inline SVG (:mod:`vgyro_gui.io.report_plot`); ``@page`` sets A4 and each recording
 starts a page when printed.
 
@@ -21,7 +23,8 @@ the Allan deviation table (tau, deviation, bounds, terms). Rates are shown in th
 from __future__ import annotations
 
 import html
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import cast
@@ -32,7 +35,7 @@ from vgyro_gui import __version__
 from vgyro_gui.core.allan.deviation import AllanResult
 from vgyro_gui.core.characterisation import Characterised
 from vgyro_gui.core.display_units import coefficient_unit, display_coefficient, rate_scale
-from vgyro_gui.core.noise.terms import TERM_INFO, TERMS
+from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, NoiseTerms
 from vgyro_gui.core.palette import gyro_colour
 from vgyro_gui.io.outputs import check_output, write_output
 from vgyro_gui.io.report_plot import DASHES, PlotCurve, allan_svg, line_swatch
@@ -66,25 +69,62 @@ section.page { break-before: page; } h2, h3 { break-after: avoid; }
 """
 
 
+#: how the report names the joint fit's terms
+JOINT_METHOD = "joint fit"
+
+
+@dataclass(frozen=True)
+class ShownTerms:
+    """Coefficients a view shows, printed in place of the joint fit's (the Allan tab in range mode).
+
+    Attributes
+    ----------
+    terms : gyro name -> :class:`~vgyro_gui.core.noise.terms.NoiseTerms` (customary units, 1-sigma;
+        a term with neither value nor bound: none shown).
+    method : how they were found, in words ("slope fits over the ranges shown").
+    ranges : gyro name -> term -> ``(tau_min, tau_max)`` [s] of each slope fit shown.
+    """
+
+    terms: Mapping[str, NoiseTerms]
+    method: str
+    ranges: Mapping[str, Mapping[str, tuple[float, float]]] = field(default_factory=dict)
+
+
+#: per recording, the terms shown instead of the joint fit's (None: the joint fit's)
+Shown = Sequence["ShownTerms | None"] | None
+
+
 def write_report(
-    path: str | Path, items: Sequence[Characterised], units: str = "deg/s", created: datetime | None = None
+    path: str | Path,
+    items: Sequence[Characterised],
+    units: str = "deg/s",
+    created: datetime | None = None,
+    shown: Shown = None,
 ) -> None:
-    """Write the report of ``items`` to ``path`` (atomically, never over one of the recordings).
+    """Write the report of ``items`` to ``path`` (atomically, never over one of the recordings);
+    ``shown`` (one entry per item) prints a view's terms in place of the joint fit's.
 
     Raises
     ------
     DataError
         A path that cannot be written or is one of the recordings.
     """
-    text = report_html(items, units, created)
+    text = report_html(items, units, created, shown)
     check_output(path, force=True, inputs=tuple(i.source for i in items), option="--report")
     write_output(path, lambda handle: handle.write(text), what="report")
 
 
-def report_html(items: Sequence[Characterised], units: str = "deg/s", created: datetime | None = None) -> str:
-    """The report's HTML (see the module docstring); ``created`` defaults to now (UTC)."""
+def report_html(
+    items: Sequence[Characterised], units: str = "deg/s", created: datetime | None = None, shown: Shown = None
+) -> str:
+    """The report's HTML (see the module docstring); ``created`` defaults to now (UTC); ``shown``
+    as :func:`write_report`'s."""
     if not items:
         raise ValueError("a report needs at least one analysed recording")
+    views = list(shown) if shown is not None else [None] * len(items)
+    if len(views) != len(items):
+        raise ValueError(f"shown has {len(views)} entries for {len(items)} recordings")
+    methods = ", ".join(dict.fromkeys(JOINT_METHOD if v is None else v.method for v in views))
     created = created or datetime.now(UTC)
     labels = _labels(items)
     several = len(items) > 1
@@ -93,14 +133,14 @@ def report_html(items: Sequence[Characterised], units: str = "deg/s", created: d
         f"<h1>{esc(title)}</h1><p class='meta'>"
         + ("" if several else f"{esc(items[0].source)} &middot; ")
         + f"vgyro {esc(__version__)} &middot; {esc(created.strftime('%Y-%m-%d %H:%M %Z').strip())} "
-        "&middot; Allan deviation, IEEE Std 952 noise terms (joint fit)</p>"
+        f"&middot; Allan deviation, IEEE Std 952 noise terms ({esc(methods)})</p>"
     )
-    body = [head, "<h2>Coefficients</h2>", coefficient_table(items, labels, units)]
+    body = [head, "<h2>Coefficients</h2>", coefficient_table(items, labels, units, views)]
     if several:
         figure = _comparison_figure(items, labels, units)
         body.append(f"<div class='keep'><h2>Allan deviations compared</h2>{figure}</div>")
-    for k, (item, label) in enumerate(zip(items, labels)):
-        body.append(_recording_section(item, label, units, k, several))
+    for k, (item, label, view) in enumerate(zip(items, labels, views)):
+        body.append(_recording_section(item, label, units, k, several, view))
     return (
         "<!DOCTYPE html>\n<html lang='en'><head><meta charset='utf-8'>"
         f"<title>{esc(title)}</title><style>{STYLE}</style></head><body>\n"
@@ -123,21 +163,54 @@ def _coefficient_header(units: str) -> list[str]:
     return [*cells, "Tc (s)"]
 
 
-def coefficient_table(items: Sequence[Characterised], labels: Sequence[str], units: str) -> str:
-    """Every gyro's coefficients (value ± 1-sigma, ``< bound (2σ)``, or —) and flags, one row each."""
+def coefficient_texts(terms: NoiseTerms, units: str) -> tuple[str, ...]:
+    """The five coefficients' texts in the display unit ``units`` (value ± 1-sigma, a 2-sigma bound,
+    or —), as the report's table and the Allan tab's comparison table write them."""
+    return tuple(format_coefficient(display_coefficient(t, terms[t], units)) for t in TERMS)
+
+
+def flag_words(
+    item: Characterised, index: int, view: ShownTerms | None = None
+) -> tuple[tuple[str, ...], bool]:
+    """The flags of gyro ``index`` of ``item`` as phrases, and whether it is doubtful (⚠): the joint
+    fit's (:class:`~vgyro_gui.core.characterisation.GyroFlags`), or with ``view`` its terms' bounds
+    and the stuck or clipped samples (the joint fit's verdicts are not the slope fits')."""
+    flags = item.flags[index]
+    if view is None:
+        return flags.words(), flags.doubtful
+    terms = view.terms[item.analysis.gyros[index].name]
+    bounds = [
+        TERM_INFO[t].symbol for t in TERMS if terms[t].value is None and terms[t].upper_bound is not None
+    ]
+    words = (["stuck/clipped samples"] if flags.stuck_clipped else []) + (
+        ["bound: " + ", ".join(bounds)] if bounds else []
+    )
+    return tuple(words), flags.stuck_clipped
+
+
+def coefficient_table(
+    items: Sequence[Characterised],
+    labels: Sequence[str],
+    units: str,
+    views: Sequence[ShownTerms | None] | None = None,
+) -> str:
+    """Every gyro's coefficients (value ± 1-sigma, ``< bound (2σ)``, or —) and flags, one row each;
+    ``views`` (one per item) the terms shown in place of the joint fit's (Tc then: —)."""
     several = len(items) > 1
     head = (["recording"] if several else []) + ["gyro", *_coefficient_header(units), "flags"]
     rows = []
-    for item, label in zip(items, labels):
-        for gyro, flags in zip(item.analysis.gyros, item.flags):
+    for item, label, view in zip(items, labels, views or [None] * len(items)):
+        for j, gyro in enumerate(item.analysis.gyros):
             joint = gyro.joint
             cells = [f"<td class='text'>{esc(label)}</td>"] if several else []
             cells.append(f"<td class='text'>{esc(gyro.name)}</td>")
-            shown = [display_coefficient(t, joint.terms[t], units) for t in TERMS] + [joint.output_filter]
-            cells += [f"<td>{_breakable(format_coefficient(c))}</td>" for c in shown]
-            words = flags.words()
-            mark = "⚠ " if flags.doubtful else ""
-            cls = "flag" if flags.doubtful else ""
+            terms = joint.terms if view is None else view.terms[gyro.name]
+            texts = coefficient_texts(terms, units)
+            texts += (format_coefficient(joint.output_filter) if view is None else "—",)
+            cells += [f"<td>{_breakable(text)}</td>" for text in texts]
+            words, doubtful = flag_words(item, j, view)
+            mark = "⚠ " if doubtful else ""
+            cls = "flag" if doubtful else ""
             cells.append(
                 f"<td class='text flags {cls}'>{esc(mark + '; '.join(words)) if words else '—'}</td>"
             )
@@ -381,7 +454,26 @@ def _allan_tables(item: Characterised, label: str, units: str) -> str:
     return f"<div class='columns'>{''.join(tables)}</div>"
 
 
-def _recording_section(item: Characterised, label: str, units: str, k: int, several: bool) -> str:
+def _shown_ranges(view: ShownTerms | None) -> str:
+    """The slope fits' ranges of a view (nothing for the joint fit's terms)."""
+    if view is None:
+        return ""
+    rows = [
+        "<tr>"
+        + "".join(
+            f"<td class='text'>{esc(x)}</td>" for x in (gyro, TERM_INFO[t].symbol, f"{lo:.4g} to {hi:.4g}")
+        )
+        + "</tr>"
+        for gyro, ranges in view.ranges.items()
+        for t, (lo, hi) in ranges.items()
+    ]
+    table = _table(["gyro", "term", "τ range (s)"], rows, range(3)) if rows else "<p>No range ticked.</p>"
+    return f"<h3>Coefficients shown: {esc(view.method)}</h3>{table}"
+
+
+def _recording_section(
+    item: Characterised, label: str, units: str, k: int, several: bool, view: ShownTerms | None = None
+) -> str:
     heading = f"{k + 1}. {label}" if several else label
     parts = [
         f"<section class='{'recording page' if several else 'recording'}'><h2>{esc(heading)}</h2>",
@@ -391,6 +483,7 @@ def _recording_section(item: Characterised, label: str, units: str, k: int, seve
         _settings(item),
         "<h3>Notes</h3>",
         _notes(item),
+        _shown_ranges(view),
         f"<div class='keep'><h3>Allan deviation</h3>{_recording_figure(item, units, k)}</div>",
         "<h3>Joint fit</h3>",
         _joint_table(item),

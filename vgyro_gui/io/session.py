@@ -20,7 +20,11 @@ document, version :data:`SESSION_VERSION`::
                 "warmup_percent", "detrend_order", "quantization_in_r", "dynamic",
                 "bandwidth_hz": HZ | null,   # optional (sessions before it: the omega step rules)
                 "segment": "all" | "static", "bounds": "use" | "leave out"},   # optional: defaults
-     "results": {...}}
+     "results": {...},
+     "comparison": [{"path": ABSOLUTE, "relative_path": ..., "units", "data_type", "topics",
+                     "allan": {"taus", "detrend_order", "rate_hz", "units", "sample_range",
+                               "despike", "deviation", "segment"}}]}   # optional (the Allan tab's
+                                                                        # comparison set, #34)
 
 ``vgyro_session`` is the document's version. Version 2 (the workspace's per-tab states serialised:
 ``workspace.fusion_state.FusionState.to_session``, the Allan tab's settings) has every key above;
@@ -198,18 +202,39 @@ _TAU_RANGE = _fields(
 )
 _DETREND = _ranged("integer", 0, 5, nullable=True)
 _TIME = _ranged("number", -MAX_TIME, MAX_TIME)
+#: the Allan tab's settings (``workspace.allan_state.AllanSettings``): the primary's and each
+#: comparison member's
+_ALLAN_SETTINGS = {
+    "taus": _value("string"),
+    "detrend_order": _DETREND,
+    "rate_hz": _ranged("number", *RATE_RANGE_HZ),
+    "units": _value("string"),
+    "sample_range": _fields({"t_start_s": _TIME, "t_stop_s": _TIME}, nullable=True),
+}
+_ALLAN_OPTIONAL = {"despike": _value("bool"), "deviation": _value("string"), "segment": _value("string")}
 _ALLAN = _fields(
     {
-        "taus": _value("string"),
-        "detrend_order": _DETREND,
-        "rate_hz": _ranged("number", *RATE_RANGE_HZ),
-        "units": _value("string"),
-        "sample_range": _fields({"t_start_s": _TIME, "t_stop_s": _TIME}, nullable=True),
+        **_ALLAN_SETTINGS,
         "mode": _value("string"),
         "active_gyro": _value("string", nullable=True),
         "regions": _keyed(_keyed(_TAU_RANGE)),
     },
-    optional={"despike": _value("bool"), "deviation": _value("string"), "segment": _value("string")},
+    optional=_ALLAN_OPTIONAL,
+)
+#: how a recording was read: its units and data type (absent: as the file declares), a bag's topics
+_READ_AS = {
+    "units": _one_of(RATE_UNITS + ANGLE_UNITS),
+    "data_type": _one_of(DATA_TYPES),
+    "topics": _each(_value("string")),
+}
+#: one recording of the Allan tab's comparison (``workspace.comparison``)
+_MEMBER = _fields(
+    {
+        "path": _value("string"),
+        "relative_path": _value("string", nullable=True),
+        "allan": _fields(_ALLAN_SETTINGS, optional=_ALLAN_OPTIONAL),
+    },
+    optional=_READ_AS,
 )
 _COEFFICIENT = _ranged("number", 0.0, MAX_COEFFICIENT)
 _GYRO_TERMS = _fields(
@@ -264,9 +289,13 @@ def _consistent(document: Mapping[str, Any]) -> None:
             raise _Invalid(
                 "fusion.correlation", f"should be {size} x {size} (one row per gyro), not rows of {lengths}"
             )
-    span = allan["sample_range"]
-    if span is not None and not span["t_start_s"] < span["t_stop_s"]:
-        raise _Invalid("allan.sample_range", "should start before it stops")
+    spans = [("allan", allan)] + [
+        (f"comparison[{k}].allan", m["allan"]) for k, m in enumerate(document.get("comparison", ()))
+    ]
+    for where, settings in spans:
+        span = settings["sample_range"]
+        if span is not None and not span["t_start_s"] < span["t_stop_s"]:
+            raise _Invalid(f"{where}.sample_range", "should start before it stops")
     for gyro, ranges in allan["regions"].items():
         for term, tau in ranges.items():
             if not tau["tau_min"] < tau["tau_max"]:
@@ -276,17 +305,13 @@ def _consistent(document: Mapping[str, Any]) -> None:
 _DOCUMENT = _fields(
     {
         "recording": _fields(
-            {"path": _value("string"), "relative_path": _value("string", nullable=True)},
-            optional={
-                "units": _one_of(RATE_UNITS + ANGLE_UNITS),
-                "data_type": _one_of(DATA_TYPES),
-                "topics": _each(_value("string")),
-            },
+            {"path": _value("string"), "relative_path": _value("string", nullable=True)}, optional=_READ_AS
         ),
         "allan": _ALLAN,
         "fusion": _FUSION,
         "results": _fields({}),
-    }
+    },
+    optional={"comparison": _each(_MEMBER)},  # since the comparison (#34): older sessions have none
 )
 
 
@@ -320,25 +345,31 @@ def save_session(path: str | os.PathLike[str], state: Mapping[str, Any]) -> Path
     """
     target = Path(path)
     recording = Path(state["recording"]["path"]).resolve()
+    members = tuple(Path(m["path"]).resolve() for m in state.get("comparison", ()))
     document = {
         "vgyro_session": SESSION_VERSION,
         "vgyro_version": __version__,
         "saved": datetime.now(UTC).isoformat(timespec="seconds"),
         **_jsonable(state),
     }
-    document["recording"] = {
-        **document["recording"],
-        "path": str(recording),
-        "relative_path": relative_recording_path(recording, target),
-    }
+    document["recording"] = _located(document["recording"], target)
+    if "comparison" in document:
+        document["comparison"] = [_located(m, target) for m in document["comparison"]]
     try:
         _DOCUMENT(document, "")
         _has_keys(document, REQUIRED_SINCE_2)
     except _Invalid as exc:
         raise DataError(f"{target}: cannot save the session: {exc}") from None
     text = json.dumps(document, indent=1, allow_nan=False) + "\n"
-    check_output(target, force=True, inputs=(recording,), option="session file")
+    check_output(target, force=True, inputs=(recording, *members), option="session file")
     return write_output(target, lambda stream: stream.write(text), what="session")
+
+
+def _located(recording: Mapping[str, Any], session: Path) -> dict[str, Any]:
+    """A ``recording`` object (or a comparison member) with its absolute path and its path from the
+    ``session`` file's folder."""
+    path = Path(str(recording["path"])).resolve()
+    return {**recording, "path": str(path), "relative_path": relative_recording_path(path, session)}
 
 
 def load_session(path: str | os.PathLike[str]) -> dict[str, Any]:
@@ -346,6 +377,9 @@ def load_session(path: str | os.PathLike[str]) -> dict[str, Any]:
 
     ``result["recording"]["resolved_path"]`` is the recording found: the relative path from the
     session's folder when that file exists (a folder moved as a whole), else the absolute path.
+    ``result["comparison"]`` is the list of comparison members ([] for a session without one), each
+    with its ``resolved_path`` found the same way, or None and a ``problem`` line when it is missing
+    (the session still opens).
 
     Raises
     ------
@@ -373,6 +407,11 @@ def load_session(path: str | os.PathLike[str]) -> dict[str, Any]:
     except _Invalid as exc:
         raise DataError(f"{source}: {exc}") from None
     document["recording"]["resolved_path"] = str(_find_recording(source, document["recording"]))
+    for member in document.setdefault("comparison", []):
+        try:
+            member["resolved_path"] = str(_find_recording(source, member))
+        except DataError as exc:  # the session opens; the window says which recording is missing
+            member["resolved_path"], member["problem"] = None, str(exc)
     return document
 
 

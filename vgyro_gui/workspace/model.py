@@ -18,7 +18,9 @@ State and its events (each emitted with the new value, after it is stored):
 - ``fusion_result`` (``core.fusion.pipeline.FusionResult`` or None): ``fusion_changed``.
 - per-tab states: ``allan`` (:class:`~.allan_state.AllanState`), ``fusion``
   (:class:`~.fusion_state.FusionState`, evented), ``live`` (:class:`~.live_state.LiveState`:
-  the source, its rate, its frames and growing recording, evented).
+  the source, its rate, its frames and growing recording, evented); ``comparison``
+  (:class:`~.comparison.Comparison`: the other recordings the Allan tab overlays, each with its own
+  settings and analysis; opening a recording keeps them).
 
 Counters ``analyses`` and ``fusions`` count what was computed (the tests check one analysis per
 recording and settings).
@@ -29,6 +31,7 @@ from __future__ import annotations
 from typing import Any
 
 from vgyro_gui.workspace.allan_state import AllanState
+from vgyro_gui.workspace.comparison import Comparison
 from vgyro_gui.workspace.events import Event
 from vgyro_gui.workspace.fusion_state import FusionState
 from vgyro_gui.workspace.live_state import LiveState
@@ -52,6 +55,8 @@ class Workspace:
         self.allan = AllanState()
         self.fusion = FusionState()
         self.live = LiveState()
+        #: the recordings the Allan tab compares with this one (:mod:`.comparison`)
+        self.comparison = Comparison()
         self.analyses = 0
         self.fusions = 0
         self.recording_changed = Event("recording_changed")

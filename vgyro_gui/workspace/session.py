@@ -3,7 +3,8 @@
 :func:`session_document` writes what the workspace holds: the recording (path, units and data type as
 read, or a ROS bag's topics), the per-tab states (the Allan tab's settings in session form,
 :class:`~.fusion_state.FusionState`'s settings, terms and correlation), and the results as a record of
-what was seen (the analysis' size, the noise terms with their source, the last fusion's metrics).
+what was seen (the analysis' size, the noise terms with their source, the last fusion's metrics),
+and the Allan tab's comparison set (:mod:`.comparison`: each member's file and settings).
 :func:`restore` puts a session's states in the workspace; the tabs apply them when its recording opens.
 """
 
@@ -64,11 +65,15 @@ def session_document(workspace: Workspace) -> dict[str, Any]:
         "allan": allan,
         "fusion": ws.fusion.to_session(),
         "results": results,
+        "comparison": ws.comparison.to_session(),
     }
 
 
 def restore(workspace: Workspace, state: Mapping[str, Any]) -> None:
     """Put a loaded session's tab states in ``workspace``: the Fusion settings at once, the Allan
-    settings and the edited terms and correlation when its recording opens."""
+    settings and the edited terms and correlation when its recording opens, the comparison's members
+    (:attr:`~.comparison.Comparison.restored`) for the window to read (the set is emptied now)."""
     workspace.allan.restored = state["allan"]
+    workspace.comparison.clear()
+    workspace.comparison.restored = list(state.get("comparison", []))
     workspace.fusion.restore(state["fusion"])
