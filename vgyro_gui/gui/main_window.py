@@ -176,6 +176,9 @@ class MainWindow(QMainWindow):
     def _build_menus(self) -> None:
         file_menu = self.menuBar().addMenu("&File")
         self.open_action = self._action(file_menu, "&Open recording...", QKeySequence.Open, self.choose_file)
+        self._action(
+            file_menu, "&Add recording to comparison...", None, self.allan_tab.comparison.choose_files
+        )
         self.recent_menu = file_menu.addMenu("Open &recent")
         self._action(file_menu, "Open &sample recording", None, self.open_sample)
         file_menu.addSeparator()
@@ -214,11 +217,21 @@ class MainWindow(QMainWindow):
 
     # ------------------------------------------------------------ recordings
     def choose_file(self) -> None:
-        """Ask for a recording and open it."""
+        """Ask for recordings and open them (:meth:`open_files`)."""
         folder = str(self.settings.value("last_folder", str(Path.home())))
-        path, _ = QFileDialog.getOpenFileName(self, "Open recording", folder, RECORDING_FILTER)
-        if path:
-            self.open_file(path)
+        paths, _ = QFileDialog.getOpenFileNames(self, "Open recordings", folder, RECORDING_FILTER)
+        if paths:
+            self.open_files(paths)
+
+    def open_files(self, paths: list[str]) -> None:
+        """Open ``paths[0]``; with more, they replace the Allan tab's comparison set and its page shows
+        (one file replaces the open recording, and the comparison stays)."""
+        self.open_file(paths[0])
+        if len(paths) > 1:
+            self.workspace.comparison.clear()
+            self.allan_tab.comparison.add_files(paths[1:])
+            self.show_tab("allan")
+            self.allan_tab.show_comparison()
 
     def open_sample(self) -> None:
         """Open the bundled sample recording (a few minutes at the paper's Table 1 levels)."""

@@ -4,9 +4,10 @@
 the Allan tab's Export -> Report (``gui.allan.report_export``: the recording shown or its comparison
 set) write it with :func:`write_report` from :class:`~vgyro_gui.core.characterisation.Characterised`
 items. The CLI prints the joint fit's terms; the tab prints the terms of its mode, given as
-:class:`ShownTerms` (``shown=``: in range mode its slope fits and their ranges, which the report lists). No external asset: the CSS is inline,
-the figures inline SVG (:mod:`vgyro_gui.io.report_plot`); ``@page`` sets A4 and each recording
-starts a page when printed.
+:class:`ShownTerms` (``shown=``: in range mode its slope fits and their ranges, which the report lists).
+
+No external asset: the CSS is inline, the figures inline SVG (:mod:`vgyro_gui.io.report_plot`);
+``@page`` sets A4 and each recording starts a page when printed.
 
 Contents, in order: the title, the software version and the date; the coefficient table (each
 gyro's joint-fit coefficients with 1-sigma, a 2-sigma bound for a term not identified, and its flags,
@@ -126,7 +127,7 @@ def report_html(
         raise ValueError(f"shown has {len(views)} entries for {len(items)} recordings")
     methods = ", ".join(dict.fromkeys(JOINT_METHOD if v is None else v.method for v in views))
     created = created or datetime.now(UTC)
-    labels = _labels(items)
+    labels = recording_labels(items)
     several = len(items) > 1
     title = f"Noise characterisation of {len(items)} recordings" if several else "Noise characterisation"
     head = (
@@ -149,13 +150,15 @@ def report_html(
     )
 
 
-def _labels(items: Sequence[Characterised]) -> list[str]:
-    """Each recording's short name (its file name; the whole source where two share a name)."""
+def recording_labels(items: Sequence[Characterised]) -> list[str]:
+    """Each recording's short name (its file name; the whole source where two share a name): the
+    report's and the Allan tab's comparison table's."""
     names = [Path(i.source).name or i.source for i in items]
     return [n if names.count(n) == 1 else i.source for n, i in zip(names, items)]
 
 
-def _coefficient_header(units: str) -> list[str]:
+def coefficient_header(units: str) -> list[str]:
+    """The coefficient columns' titles in the display unit ``units``: "Q (deg)" ... and "Tc (s)"."""
     cells = []
     for t in TERMS:
         unit, _ = coefficient_unit(t, units, TERM_INFO[t].unit)
@@ -188,6 +191,18 @@ def flag_words(
     return tuple(words), flags.stuck_clipped
 
 
+def coefficient_row(
+    item: Characterised, index: int, units: str, view: ShownTerms | None = None
+) -> tuple[tuple[str, ...], tuple[str, ...], bool]:
+    """One row of the coefficient table, gyro ``index`` of ``item``: the texts of the five terms and
+    of Tc (the joint fit's output filter, s; — for a view's terms), its flag phrases and whether it is
+    doubtful (:func:`flag_words`). The Allan tab's comparison table shows the same row."""
+    joint = item.analysis.gyros[index].joint
+    terms = joint.terms if view is None else view.terms[item.analysis.gyros[index].name]
+    tc = format_coefficient(joint.output_filter) if view is None else "—"
+    return (*coefficient_texts(terms, units), tc), *flag_words(item, index, view)
+
+
 def coefficient_table(
     items: Sequence[Characterised],
     labels: Sequence[str],
@@ -197,18 +212,14 @@ def coefficient_table(
     """Every gyro's coefficients (value ± 1-sigma, ``< bound (2σ)``, or —) and flags, one row each;
     ``views`` (one per item) the terms shown in place of the joint fit's (Tc then: —)."""
     several = len(items) > 1
-    head = (["recording"] if several else []) + ["gyro", *_coefficient_header(units), "flags"]
+    head = (["recording"] if several else []) + ["gyro", *coefficient_header(units), "flags"]
     rows = []
     for item, label, view in zip(items, labels, views or [None] * len(items)):
         for j, gyro in enumerate(item.analysis.gyros):
-            joint = gyro.joint
             cells = [f"<td class='text'>{esc(label)}</td>"] if several else []
             cells.append(f"<td class='text'>{esc(gyro.name)}</td>")
-            terms = joint.terms if view is None else view.terms[gyro.name]
-            texts = coefficient_texts(terms, units)
-            texts += (format_coefficient(joint.output_filter) if view is None else "—",)
+            texts, words, doubtful = coefficient_row(item, j, units, view)
             cells += [f"<td>{_breakable(text)}</td>" for text in texts]
-            words, doubtful = flag_words(item, j, view)
             mark = "⚠ " if doubtful else ""
             cls = "flag" if doubtful else ""
             cells.append(

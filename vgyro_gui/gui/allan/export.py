@@ -1,6 +1,7 @@
 """Export of the Allan tab: the plot as PNG/SVG, the coefficient files of :mod:`vgyro_gui.io.results`
-(CSV, JSON), the Kalibr ``imu.yaml`` (:mod:`.kalibr_export`) and the Allan curves of every deviation
-(``*.allan.csv``), chosen by the file's name.
+(CSV, JSON), the Kalibr ``imu.yaml`` (:mod:`.kalibr_export`), the Allan curves of every deviation
+(``*.allan.csv``) and the characterisation report (``.html``, :mod:`.report_export`), chosen by the
+file's name.
 
 The save dialog opens where the last Allan export went (QSettings :data:`EXPORT_FOLDER_KEY`), else
 in the recording's folder, else in the folder files were last opened from, else the home folder
@@ -34,6 +35,7 @@ EXPORT_FILTERS = {
     "Allan curves: every deviation with bounds, CSV (*.allan.csv)": CURVE_SUFFIX,
     "Plot, PNG image (*.png)": ".png",
     "Plot, SVG drawing (*.svg)": ".svg",
+    "Report: this recording, or the comparison when its page is shown, HTML (*.html)": ".html",
 }
 
 
@@ -103,18 +105,21 @@ def export_plot(item, path: str | Path, width_px: int = 1600) -> None:
 
 def export_file(path: str | Path, tab):
     """Write what ``path``'s name asks for from an ``AllanTab``: ``.allan.csv`` (curves), ``.csv``,
-    ``.json``, ``.yaml`` (Kalibr), ``.png`` or ``.svg``.
+    ``.json``, ``.yaml`` (Kalibr), ``.png``, ``.svg`` or ``.html`` (the report).
 
     Returns the notes for the user (a tuple) when written here; for the curves and the Kalibr file,
     which read every sample, a job (:data:`.kalibr_export.ExportJob`) for a worker, which writes the
     file and returns the notes; ``None`` when the user cancelled a question on the way.
     """
     from vgyro_gui.gui.allan.kalibr_export import export_curves, export_kalibr
+    from vgyro_gui.gui.allan.report_export import write_tab_report
 
     name = Path(path).name.lower()
     suffix = Path(path).suffix.lower()
     if name.endswith(CURVE_SUFFIX):
         return export_curves(tab, path)
+    if suffix in (".html", ".htm"):  # the characterisation report (gui.allan.report_export)
+        return write_tab_report(tab, path, members=tab.showing_comparison())
     if suffix == ".csv":
         write_coefficients_csv(path, tab.coefficient_export())
     elif suffix == ".json":

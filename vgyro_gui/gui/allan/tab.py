@@ -25,12 +25,14 @@ from PySide6.QtWidgets import (
     QScrollArea,
     QSizePolicy,
     QSplitter,
+    QTabWidget,
     QVBoxLayout,
     QWidget,
 )
 
 from vgyro_gui.errors import DataError
 from vgyro_gui.gui.allan.array_panel import ArrayPanel
+from vgyro_gui.gui.allan.comparison import ComparisonPanel
 from vgyro_gui.gui.allan.controls import AllanControls
 from vgyro_gui.gui.allan.deviation_panel import DeviationPanel
 from vgyro_gui.gui.allan.export import (
@@ -128,6 +130,10 @@ class AllanTab(QWidget):
         self.fit_panel.gyro_combo.currentTextChanged.connect(lambda _name: self.store_state())
         self.deviations = DeviationPanel(self)
         self.array_panel = ArrayPanel(self)
+        # the comparison page: other recordings beside this one (gui.allan.comparison)
+        self.comparison = ComparisonPanel(self)
+        self.comparison.error.connect(self.error.emit)
+        self.workspace.comparison.changed.connect(lambda members: members and self.show_comparison())
         self._build()
 
     def _build(self) -> None:
@@ -146,7 +152,8 @@ class AllanTab(QWidget):
         )
         self.export_button = QPushButton("Export...")
         self.export_button.setToolTip(
-            "Save the coefficients (CSV, JSON, Kalibr imu.yaml) or the plot (PNG, SVG)"
+            "Save the coefficients (CSV, JSON, Kalibr imu.yaml), the plot (PNG, SVG) or the report (HTML:"
+            " of the comparison when its page is shown)"
         )
         self.export_button.clicked.connect(self.export)
         top = QHBoxLayout()
@@ -181,7 +188,10 @@ class AllanTab(QWidget):
         plot_and_table.addWidget(table_box)
         plot_and_table.setStretchFactor(0, 1)
         plot_and_table.setChildrenCollapsible(False)
-        left_layout.addWidget(plot_and_table, 1)
+        self.pages = QTabWidget()  # this recording's analysis, and the comparison
+        self.pages.addTab(plot_and_table, "This recording")
+        self.pages.addTab(self.comparison, "Comparison")
+        left_layout.addWidget(self.pages, 1)
         left_layout.addWidget(status_box)
         fit_group = QGroupBox("Noise terms (IEEE Std 952)")
         QVBoxLayout(fit_group).addWidget(self.fit_panel)
@@ -239,6 +249,14 @@ class AllanTab(QWidget):
         """Apply a :meth:`session_state` to the next :meth:`set_recording`: the controls before its
         analysis, the fit mode and ranges when the analysis arrives (so the table shows the saved fits)."""
         self.workspace.allan.restored = state
+
+    def show_comparison(self, shown: bool = True) -> None:
+        """Show the comparison page (else this recording's)."""
+        self.pages.setCurrentWidget(self.comparison if shown else self._plot_and_table)
+
+    def showing_comparison(self) -> bool:
+        """Whether the comparison page is in front (Export -> Report then covers every recording)."""
+        return self.pages.currentWidget() is self.comparison
 
     def reset_file_format(self) -> None:
         """Show the current recording's units and data type again (after a re-read that failed)."""
@@ -351,6 +369,7 @@ class AllanTab(QWidget):
         self.deviations.shutdown()
         self.array_panel.shutdown()
         self.fit_panel.shutdown()
+        self.comparison.shutdown()
 
     # ------------------------------------------------------------- internals
     def _show(self, recording) -> None:

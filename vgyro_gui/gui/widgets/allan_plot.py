@@ -47,6 +47,7 @@ class _Curve:
     width: float
     item: pg.PlotDataItem
     band: pg.FillBetweenItem | None
+    dash: tuple[float, ...] | None = None
 
 
 @dataclass
@@ -158,7 +159,16 @@ class AllanPlot(QWidget):
         plot.getViewBox().setMenuEnabled(True)
 
     # ------------------------------------------------------------------ curves
-    def add_curve(self, name: str, allan, color, band: bool = True, width: float = 2.0) -> None:
+    def add_curve(
+        self,
+        name: str,
+        allan,
+        color,
+        band: bool = True,
+        width: float = 2.0,
+        dash: tuple[float, ...] | None = None,
+        symbols: bool = True,
+    ) -> None:
         """Draw (or replace) the curve ``name`` from an ``AllanResult`` of a rate in deg/s.
 
         Parameters
@@ -168,6 +178,9 @@ class AllanPlot(QWidget):
         color : any pyqtgraph colour (``"#1f77b4"``, ``(r, g, b)``, ``QColor``).
         band : draw the 68.3 % confidence band (when the result has bounds).
         width : line width in pixels.
+        dash : the line's dash pattern (dash and gap lengths in line widths; None: solid), as the
+            comparison draws each gyro column.
+        symbols : a dot at each tau (off where many curves would hide each other's dashes).
         """
         self.remove_curve(name)
         qcolor = pg.mkColor(color)
@@ -176,8 +189,8 @@ class AllanPlot(QWidget):
         lo, hi = (_positive(allan.lo), _positive(allan.hi)) if band and allan.lo is not None else (None, None)
         item = pg.PlotDataItem(
             name=name,
-            pen=pg.mkPen(qcolor, width=width),
-            symbol="o",
+            pen=pg.mkPen(qcolor, width=width, dash=dash),
+            symbol="o" if symbols else None,
             symbolSize=5,
             symbolPen=pg.mkPen(qcolor),
             symbolBrush=pg.mkBrush(qcolor),
@@ -190,7 +203,7 @@ class AllanPlot(QWidget):
             fill = pg.FillBetweenItem(pg.PlotCurveItem(), pg.PlotCurveItem(), brush=pg.mkBrush(band_color))
             fill.setZValue(-5)
             self.plot.addItem(fill)
-        self._curves[name] = _Curve(tau, adev, lo, hi, qcolor, width, item, fill)
+        self._curves[name] = _Curve(tau, adev, lo, hi, qcolor, width, item, fill, dash)
         self._redraw_curve(name)
 
     def remove_curve(self, name: str) -> None:
@@ -241,7 +254,7 @@ class AllanPlot(QWidget):
         """Draw ``name`` thicker than the other curves (``None``: all at their own width)."""
         for key, curve in self._curves.items():
             width = curve.width * (1.3 if key == name else 1.0)
-            curve.item.setPen(pg.mkPen(curve.color, width=width))
+            curve.item.setPen(pg.mkPen(curve.color, width=width, dash=curve.dash))
 
     # ---------------------------------------------------------------- overlays
     def set_overlay(
