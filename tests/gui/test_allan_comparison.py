@@ -184,8 +184,8 @@ def test_range_mode_report_prints_the_ranges_dragged(qtbot, files, tmp_path):
         shown = [[format_coefficient(panel.table.coefficient(g, t)) for t in TERMS] for g in NAMES]
         assert [r[1:6] for r in rows] == shown
         r = panel.tau_range("angle_random_walk", "gyro2")
-        ranges = page.table_after(["gyro", "term", "τ range (s)"])
-        assert ["gyro2", "N", f"{r.tau_min:.4g} to {r.tau_max:.4g}"] in ranges
+        ranges = page.table_after(["gyro", "Q τ range (s)"])
+        assert ranges[2][0] == "gyro2" and ranges[2][2] == f"{r.tau_min:.4g} to {r.tau_max:.4g}"
 
 
 def test_open_several_files_and_the_session_keeps_the_set(qtbot, main_window, new_window, files, tmp_path):

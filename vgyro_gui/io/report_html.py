@@ -466,19 +466,20 @@ def _allan_tables(item: Characterised, label: str, units: str) -> str:
 
 
 def _shown_ranges(view: ShownTerms | None) -> str:
-    """The slope fits' ranges of a view (nothing for the joint fit's terms)."""
+    """The slope fits' τ ranges of a view, a row per gyro and a column per term (nothing for the joint
+    fit's terms)."""
     if view is None:
         return ""
     rows = [
-        "<tr>"
+        f"<tr><td class='text'>{esc(gyro)}</td>"
         + "".join(
-            f"<td class='text'>{esc(x)}</td>" for x in (gyro, TERM_INFO[t].symbol, f"{lo:.4g} to {hi:.4g}")
+            f"<td>{f'{ranges[t][0]:.4g} to {ranges[t][1]:.4g}' if t in ranges else '—'}</td>" for t in TERMS
         )
         + "</tr>"
         for gyro, ranges in view.ranges.items()
-        for t, (lo, hi) in ranges.items()
     ]
-    table = _table(["gyro", "term", "τ range (s)"], rows, range(3)) if rows else "<p>No range ticked.</p>"
+    head = ["gyro", *(f"{TERM_INFO[t].symbol} τ range (s)" for t in TERMS)]
+    table = _table(head, rows) if rows else "<p>No range ticked.</p>"
     return f"<h3>Coefficients shown: {esc(view.method)}</h3>{table}"
 
 

@@ -52,6 +52,8 @@ from vgyro_gui.workspace.comparison import settings_for
 
 #: the curves' width, px (thinner than the tab's own: 24 curves share the plot)
 CURVE_WIDTH = 1.6
+#: the splitter's starting sizes are 2 : 1 (plot : table) in these units (Qt scales them to fit)
+TABLE_SHARE_PARTS = 100
 #: the legend's columns (8 recordings in two rows at 1024 px)
 LEGEND_COLUMNS = 4
 #: the share of a member's progress bar its reading takes (the analysis the rest)
@@ -94,6 +96,22 @@ def member_job(path: str, how: dict, settings: AllanSettings | None, template: A
     return run
 
 
+class ElidedLabel(QLabel):
+    """A one-line label that shortens its text with "…" to the width it gets (a legend of long file
+    names never widens the tab past a small screen)."""
+
+    def __init__(self, text: str) -> None:
+        super().__init__(text)
+        self.setSizePolicy(QSizePolicy.Ignored, QSizePolicy.Preferred)
+        self.setMinimumWidth(self.fontMetrics().horizontalAdvance("imu1…"))
+
+    def paintEvent(self, _event) -> None:  # noqa: N802 - Qt API
+        painter = QPainter(self)
+        text = self.fontMetrics().elidedText(self.text(), Qt.ElideMiddle, self.width())
+        painter.drawText(self.rect(), Qt.AlignLeft | Qt.AlignVCenter, text)
+        painter.end()
+
+
 class ComparisonLegend(QWidget):
     """The overlay's legend: each recording's colour, then each gyro column's dash."""
 
@@ -113,7 +131,7 @@ class ComparisonLegend(QWidget):
         entries += [(name, "#555555", dash_of(j)) for j, name in enumerate(gyros)]
         self.entries = [name for name, _, _ in entries]
         for n, (name, colour, dash) in enumerate(entries):
-            label = QLabel(name)
+            label = ElidedLabel(name)
             label.setToolTip(name)
             icon = QLabel()
             icon.setPixmap(swatch(colour, dash))
@@ -142,7 +160,8 @@ class ComparisonPanel(QWidget):
         super().__init__(tab)
         self.tab = tab
         self.comparison = tab.workspace.comparison
-        self._queue: deque[tuple[str, dict, AllanSettings | None]] = deque()
+        #: the members waiting: (path, how to read it, its settings or None, the tab's settings then)
+        self._queue: deque[tuple[str, dict, AllanSettings | None, AllanSettings]] = deque()
         self._running: str | None = None
         self.runner = TaskRunner(self)
         self.runner.progress.connect(lambda f: self.progress.setValue(int(1000 * f)))
@@ -154,11 +173,11 @@ class ComparisonPanel(QWidget):
         self.legend = ComparisonLegend()
         self.table = ComparisonTable()
         self._build()
-        self.comparison.changed.connect(lambda _members: self.refresh())
-        self.comparison.analysed.connect(lambda _member: self.refresh())
+        self.comparison.changed.connect(self._redraw)
+        self.comparison.analysed.connect(self._redraw)
         tab.workspace.recording_changed.connect(self._opened)
-        tab.workspace.analysis_changed.connect(lambda _a: self.refresh())
-        tab.fit_panel.coefficients_changed.connect(lambda _p: self.refresh())
+        tab.workspace.analysis_changed.connect(self._redraw)
+        tab.fit_panel.coefficients_changed.connect(self._redraw)  # a drag, a mode switch
         tab.controls.units_changed.connect(self._units_changed)
 
     def _build(self) -> None:
@@ -199,8 +218,9 @@ class ComparisonPanel(QWidget):
         split = QSplitter(Qt.Vertical)
         split.addWidget(upper)
         split.addWidget(self.table)
-        split.setStretchFactor(0, 3)
-        split.setStretchFactor(1, 2)
+        split.setStretchFactor(0, 2)
+        split.setStretchFactor(1, 1)
+        split.setSizes([2 * TABLE_SHARE_PARTS, TABLE_SHARE_PARTS])  # the table a third of the height
         split.setChildrenCollapsible(False)
         self.table.setMinimumHeight(80)
         self.plot.setMinimumHeight(180)
@@ -225,14 +245,14 @@ class ComparisonPanel(QWidget):
 
     def add_files(self, paths, how: dict | None = None) -> None:
         """Read and analyse each of ``paths`` (``how``: ``read_recording``'s units, data_type, topic)
-        with the tab's settings, one after the other; the open recording and members already in the
-        set are passed over (the status says so)."""
+        with the tab's settings now (at each one's own rate), one after the other; the open recording
+        and members already in the set are passed over (the status says so)."""
         skipped = []
         for path in paths:
             if self._is_primary(path) or self.comparison.member(path) is not None or self._queued(path):
                 skipped.append(Path(path).name)
             else:
-                self._queue.append((str(path), dict(how or {}), None))
+                self._queue.append((str(path), dict(how or {}), None, self.tab.state.settings))
         if skipped:
             self.status.setText(f"Already compared: {', '.join(skipped)}")
         if self._queue:
@@ -321,18 +341,18 @@ class ComparisonPanel(QWidget):
     def _queued(self, path) -> bool:
         key = Path(path).resolve()
         running = self._running is not None and Path(self._running).resolve() == key
-        return running or any(Path(p).resolve() == key for p, _, _ in self._queue)
+        return running or any(Path(p).resolve() == key for p, *_ in self._queue)
 
     def _next(self) -> None:
         if self._running is not None or not self._queue:
             self._show_running(self._running is not None)
             return
-        path, how, settings = self._queue.popleft()
+        path, how, settings, template = self._queue.popleft()
         self._running = path
         waiting = f" ({len(self._queue)} more waiting)" if self._queue else ""
         self.status.setText(f"Reading and analysing {Path(path).name}{waiting}…")
         self._show_running(True)
-        self.runner.submit(member_job(path, how, settings, self.tab.state.settings))
+        self.runner.submit(member_job(path, how, settings, template))
 
     def _arrived(self, result) -> None:
         path, recording, settings, analysis = result
@@ -369,6 +389,9 @@ class ComparisonPanel(QWidget):
         if running:
             self.progress.setValue(0)
 
+    def _redraw(self, _changed=None) -> None:
+        self.refresh()
+
     def _units_changed(self, units: str) -> None:
         self.plot.set_units(units)
         self.refresh()
@@ -386,7 +409,8 @@ class ComparisonPanel(QWidget):
             how = {k: m[k] for k in ("units", "data_type") if k in m}
             if "topics" in m:
                 how["topic"] = m["topics"]
-            self._queue.append((m["resolved_path"], how, AllanSettings.from_session(m["allan"])))
+            settings = AllanSettings.from_session(m["allan"])
+            self._queue.append((m["resolved_path"], how, settings, settings))
         self._next()
         if missing:
             self.error.emit("Comparison: " + "; ".join(missing))

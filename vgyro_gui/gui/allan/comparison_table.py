@@ -38,6 +38,7 @@ class ComparisonTable(QTableWidget):
         self.setSelectionMode(QAbstractItemView.ExtendedSelection)
         self.setAlternatingRowColors(True)
         self.verticalHeader().hide()
+        self.verticalHeader().setDefaultSectionSize(self.fontMetrics().height() + 6)  # compact rows
         self.setWordWrap(False)
         install_copy(self)
         self.show_items([], [], "deg/h")

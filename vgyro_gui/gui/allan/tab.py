@@ -193,6 +193,8 @@ class AllanTab(QWidget):
         self.pages.addTab(self.comparison, "Comparison")
         left_layout.addWidget(self.pages, 1)
         left_layout.addWidget(status_box)
+        self._status_box = status_box  # this recording's notes: hidden on the comparison page
+        self.pages.currentChanged.connect(self._page_changed)
         fit_group = QGroupBox("Noise terms (IEEE Std 952)")
         QVBoxLayout(fit_group).addWidget(self.fit_panel)
         side = QWidget()
@@ -257,6 +259,9 @@ class AllanTab(QWidget):
     def showing_comparison(self) -> bool:
         """Whether the comparison page is in front (Export -> Report then covers every recording)."""
         return self.pages.currentWidget() is self.comparison
+
+    def _page_changed(self, _index: int) -> None:
+        self._status_box.setVisible(not self.showing_comparison())
 
     def reset_file_format(self) -> None:
         """Show the current recording's units and data type again (after a re-read that failed)."""
