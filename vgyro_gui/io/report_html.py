@@ -234,8 +234,9 @@ def coefficient_table(
 
 
 def _breakable(text: str) -> str:
-    """``text`` that may wrap only before its "±" or "(2σ)" (a value and its sigma stay whole)."""
-    for mark in (" ± ", " (2σ)"):
+    """``text`` that may wrap only before its "±" or its "(2σ bound)" (a value, its sigma and the
+    words of a bound each stay whole)."""
+    for mark in (" ± ", " (2σ"):
         if mark in text:
             a, b = text.split(mark, 1)
             return f"<span class='nb'>{esc(a)}</span> <span class='nb'>{esc(mark.lstrip() + b)}</span>"

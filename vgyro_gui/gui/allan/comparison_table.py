@@ -5,7 +5,8 @@ One row per recording and gyro, the columns of the characterisation report's coe
 :func:`vgyro_gui.io.report_html.coefficient_row`, so the table and the report exported from it say
 the same numbers with the same digits (``core.number_text``) and the same flags. The recording's
 cell carries its colour in the overlay (:func:`vgyro_gui.core.palette.gyro_colour` of its place in
-the set); a doubtful row reads ⚠ in its flags and its flags in red.
+the set) and, as its tooltip, the file and every note of its own analysis; a doubtful row reads ⚠
+in its flags and its flags in red.
 """
 
 from __future__ import annotations
@@ -70,7 +71,7 @@ class ComparisonTable(QTableWidget):
             first.setForeground(QBrush(QColor(gyro_colour(k))))
             first.setFont(bold)
             first.setData(SOURCE_ROLE, item.source)
-            first.setToolTip(item.source)
+            first.setToolTip("\n".join([item.source, *item.analysis.notes]))  # its own notes
             last = self.item(row, len(cells) - 1)
             last.setTextAlignment(Qt.AlignLeft | Qt.AlignVCenter)
             if doubtful:
