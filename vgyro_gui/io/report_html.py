@@ -64,7 +64,7 @@ ul.legend { list-style: none; padding: 0; margin: 0.2em 0; display: flex; flex-w
   font-size: 8pt; } ul.legend li { margin: 0 1em 0.2em 0; white-space: nowrap; }
 svg.swatch { vertical-align: middle; margin-right: 0.3em; }
 .columns { column-count: 2; column-gap: 6mm; } .keep, .columns > div { break-inside: avoid; }
-span.nb { white-space: nowrap; } td.flags { width: 28%; }
+span.nb { white-space: nowrap; } td.flags { width: 28%; min-width: 36mm; }
 section.page { break-before: page; } h2, h3 { break-after: avoid; }
 @media print { body { margin: 0; max-width: none; } a { color: inherit; } }
 """
