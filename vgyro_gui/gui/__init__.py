@@ -131,7 +131,15 @@ gui
     accelerometer from the `acc*` channels, else `AccelerometerDialog`), `.png`/`.svg` the plot.
     The curves and the Kalibr file read every sample: `export_file` returns them as a job
     (`kalibr_export.ExportJob`, prepared on the GUI thread) that `AllanTab.export_to` runs in its
-    own TaskRunner; `AllanTab.exported(path)` says when any export is written.
+    own TaskRunner; `AllanTab.exported(path)` says when any export is written; `.html` the
+    characterisation report (`gui.allan.report_export.write_tab_report`: of the comparison when its
+    page is in front, in the tab's fit mode through `io.report_html`'s `shown=`).
+  - Allan tab comparison (issue 34): `AllanTab.pages` ("This recording", "Comparison"),
+    `AllanTab.comparison` (`gui.allan.comparison.ComparisonPanel`: `add_files(paths)`, `remove(paths)`,
+    `cancel()`, `write_report(path)`, `refresh()`, `running`, signals `error`, `refreshed`; its own
+    TaskRunner reads and analyses each member in turn), `gui.allan.comparison_table.ComparisonTable`
+    (rows = `io.report_html.coefficient_row`); the members are `Workspace.comparison`
+    (`workspace.comparison`). `MainWindow.open_files(paths)`: the first opens, the rest are compared.
 - Tests: `tests/gui/conftest.py` gives every test its own QSettings folder and a `main_window`
   fixture; all threads a test starts are stopped at its end.
 """
