@@ -230,3 +230,31 @@ def test_a_session_whose_member_is_gone_opens_and_says_so(qtbot, main_window, ne
     )
     assert w2.workspace.comparison.members == []
     assert "Comparison" in w2.error_dialog.text()
+
+
+def test_a_bad_file_is_one_error_and_the_others_are_added(qtbot, files, tmp_path):
+    bad = tmp_path / "notes.csv"
+    bad.write_text("this is not a recording\n")
+    with shown_tab(qtbot) as tab:
+        analyse(qtbot, tab, load_recording(files[0]))
+        errors = []
+        tab.error.connect(errors.append)
+        tab.comparison.add_files([str(bad), str(files[1])])
+        qtbot.waitUntil(lambda: _settled(tab, 1), timeout=ANALYSIS_TIMEOUT_MS)
+        assert len(errors) == 1 and "notes.csv" in errors[0] and "\n" not in errors[0]
+        assert [m.label for m in tab.workspace.comparison.members] == ["imu2.csv"]
+
+
+def test_each_recording_keeps_the_settings_it_was_added_with(qtbot, files):
+    with shown_tab(qtbot) as tab:
+        analyse(qtbot, tab, load_recording(files[0]))
+        _add(qtbot, tab, files[1:2])
+        first = tab.workspace.comparison.members[0]
+        kept = first.settings
+        with qtbot.waitSignal(tab.analysis_ready, timeout=ANALYSIS_TIMEOUT_MS):
+            tab.state.set(taus="decade")  # the open recording is analysed again; the member is not
+        assert first.settings == kept and first.settings.taus == "octave"
+        _add(qtbot, tab, files[2:])
+        second = tab.workspace.comparison.members[1]
+        assert second.settings.taus == "decade" and second.settings.rate_hz == RATE
+        assert len(second.analysis.gyros[0].allan.tau) < len(first.analysis.gyros[0].allan.tau)
