@@ -258,3 +258,12 @@ def test_each_recording_keeps_the_settings_it_was_added_with(qtbot, files):
         second = tab.workspace.comparison.members[1]
         assert second.settings.taus == "decade" and second.settings.rate_hz == RATE
         assert len(second.analysis.gyros[0].allan.tau) < len(first.analysis.gyros[0].allan.tau)
+
+
+def test_opening_a_member_as_the_recording_takes_it_out_of_the_set(qtbot, files):
+    with shown_tab(qtbot) as tab:
+        analyse(qtbot, tab, load_recording(files[0]))
+        _add(qtbot, tab, files[1:])
+        analyse(qtbot, tab, load_recording(files[1]))
+        assert [m.label for m in tab.workspace.comparison.members] == ["imu3.csv"]
+        assert tab.comparison.legend.entries[:2] == ["imu2.csv", "imu3.csv"]

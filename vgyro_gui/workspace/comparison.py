@@ -23,6 +23,7 @@ from typing import Any
 
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient, NoiseTerms
 from vgyro_gui.errors import DataError
+from vgyro_gui.io.rosbag import rostopics_of
 from vgyro_gui.workspace.allan_state import AllanSettings
 from vgyro_gui.workspace.events import Event
 
@@ -112,16 +113,22 @@ class Comparison:
         self.analysed.emit(member)
 
     def to_session(self) -> list[dict[str, Any]]:
-        """The session's ``comparison`` list: each member's file, how it was read and its settings."""
+        """The session's ``comparison`` list: each member's file, how it was read (units and data type,
+        or a bag's topics) and its settings."""
+
         return [
-            {
-                "path": str(Path(m.path).resolve()),
-                "units": m.recording.units,
-                "data_type": m.recording.data_type,
-                "allan": m.settings.to_session(),
-            }
+            {"path": str(Path(m.path).resolve()), **read_as(m.recording), "allan": m.settings.to_session()}
             for m in self.members
         ]
+
+
+def read_as(recording) -> dict[str, Any]:
+    """How ``recording`` was read, as a session keeps it (the open recording's and each member's): a
+    ROS bag's topics, else the file's units and data type."""
+    topics = rostopics_of(recording)
+    return (
+        {"topics": list(topics)} if topics else {"units": recording.units, "data_type": recording.data_type}
+    )
 
 
 def _key(path: str) -> str:

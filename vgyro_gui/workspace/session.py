@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 from vgyro_gui.core.noise.terms import TERMS
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.results import format_coefficient, fusion_to_json
-from vgyro_gui.io.rosbag import rostopics_of
+from vgyro_gui.workspace.comparison import read_as
 
 if TYPE_CHECKING:
     from vgyro_gui.workspace.model import Workspace
@@ -56,12 +56,8 @@ def session_document(workspace: Workspace) -> dict[str, Any]:
         if ws.fusion_result is None
         else {k: v for k, v in fusion_to_json(ws.fusion_result).items() if k != "allan"},
     }
-    topics = rostopics_of(recording)
-    read_as = (
-        {"topics": list(topics)} if topics else {"units": recording.units, "data_type": recording.data_type}
-    )
     return {
-        "recording": {"path": str(recording.path), **read_as},
+        "recording": {"path": str(recording.path), **read_as(recording)},
         "allan": allan,
         "fusion": ws.fusion.to_session(),
         "results": results,
