@@ -4,8 +4,7 @@
 :class:`~vgyro_gui.gui.widgets.allan_plot.AllanPlot` of every recording's Allan deviations with
 their 68.3 % bands (recording ``k`` in :func:`~vgyro_gui.core.palette.gyro_colour` ``k``, the open
 recording first; gyro column ``j`` in the report's dash ``io.report_plot.DASHES[j]``), a legend of
-its own under the plot (one entry per recording and one per gyro column: 8 x 3 curves read from 11
-entries), and the
+its own under the plot (:mod:`.comparison_legend`), and the
 :class:`~.comparison_table.ComparisonTable` of their coefficients in the tab's fit mode
 (:func:`~.report_export.compared`).
 
@@ -23,11 +22,9 @@ from collections import deque
 from pathlib import Path
 
 from PySide6.QtCore import Qt, Signal
-from PySide6.QtGui import QColor, QPainter, QPen, QPixmap
 from PySide6.QtWidgets import (
     QCheckBox,
     QFileDialog,
-    QGridLayout,
     QHBoxLayout,
     QLabel,
     QProgressBar,
@@ -41,12 +38,12 @@ from PySide6.QtWidgets import (
 from vgyro_gui.core.palette import gyro_colour
 from vgyro_gui.core.progress import scaled
 from vgyro_gui.errors import DataError
+from vgyro_gui.gui.allan.comparison_legend import ComparisonLegend, dash_of
 from vgyro_gui.gui.allan.comparison_table import ComparisonTable
 from vgyro_gui.gui.allan.report_export import compared, write_tab_report
 from vgyro_gui.gui.analysis_service import analysis_job, read_recording
 from vgyro_gui.gui.widgets.allan_plot import AllanPlot
 from vgyro_gui.gui.workers import TaskRunner
-from vgyro_gui.io.report_plot import DASHES
 from vgyro_gui.workspace.allan_state import AllanSettings
 from vgyro_gui.workspace.comparison import settings_for
 
@@ -54,32 +51,10 @@ from vgyro_gui.workspace.comparison import settings_for
 CURVE_WIDTH = 1.6
 #: the splitter's starting sizes are 2 : 1 (plot : table) in these units (Qt scales them to fit)
 TABLE_SHARE_PARTS = 100
-#: the legend's columns (8 recordings in two rows at 1024 px)
-LEGEND_COLUMNS = 4
 #: the share of a member's progress bar its reading takes (the analysis the rest)
 READ_SHARE = 0.3
 #: the add dialog's filter: the main window's (recordings and bags; a session there is not a recording)
 RECORDING_FILTER = "Recordings (*.csv *.tsv *.txt *.npz);;ROS bags (*.bag *.mcap *.db3);;All files (*)"
-
-
-def dash_of(column: int) -> tuple[float, ...] | None:
-    """Gyro column ``column``'s dash pattern as Qt takes it (the report's SVG pattern; None: solid)."""
-    pattern = DASHES[column % len(DASHES)]
-    return tuple(float(x) for x in pattern.split()) if pattern else None
-
-
-def swatch(colour: str, dash: tuple[float, ...] | None, width: int = 34, height: int = 12) -> QPixmap:
-    """A short sample line for the legend."""
-    pixmap = QPixmap(width, height)
-    pixmap.fill(Qt.transparent)
-    pen = QPen(QColor(colour), 2.0)
-    if dash is not None:
-        pen.setDashPattern(list(dash))
-    painter = QPainter(pixmap)
-    painter.setPen(pen)
-    painter.drawLine(1, height // 2, width - 1, height // 2)
-    painter.end()
-    return pixmap
 
 
 def member_job(path: str, how: dict, settings: AllanSettings | None, template: AllanSettings):
@@ -94,54 +69,6 @@ def member_job(path: str, how: dict, settings: AllanSettings | None, template: A
         return path, recording, chosen, analysis
 
     return run
-
-
-class ElidedLabel(QLabel):
-    """A one-line label that shortens its text with "…" to the width it gets (a legend of long file
-    names never widens the tab past a small screen)."""
-
-    def __init__(self, text: str) -> None:
-        super().__init__(text)
-        self.setSizePolicy(QSizePolicy.Ignored, QSizePolicy.Preferred)
-        self.setMinimumWidth(self.fontMetrics().horizontalAdvance("imu1…"))
-
-    def paintEvent(self, _event) -> None:  # noqa: N802 - Qt API
-        painter = QPainter(self)
-        text = self.fontMetrics().elidedText(self.text(), Qt.ElideMiddle, self.width())
-        painter.drawText(self.rect(), Qt.AlignLeft | Qt.AlignVCenter, text)
-        painter.end()
-
-
-class ComparisonLegend(QWidget):
-    """The overlay's legend: each recording's colour, then each gyro column's dash."""
-
-    def __init__(self, parent: QWidget | None = None) -> None:
-        super().__init__(parent)
-        self.grid = QGridLayout(self)
-        self.grid.setContentsMargins(4, 0, 4, 0)
-        self.grid.setHorizontalSpacing(14)
-        self.grid.setVerticalSpacing(1)
-        self.entries: list[str] = []
-
-    def show_entries(self, recordings: list[str], gyros: list[str]) -> None:
-        """One entry per recording (solid, its colour) and one per gyro column (grey, its dash)."""
-        while self.grid.count():
-            self.grid.takeAt(0).widget().deleteLater()
-        entries = [(name, gyro_colour(k), None) for k, name in enumerate(recordings)]
-        entries += [(name, "#555555", dash_of(j)) for j, name in enumerate(gyros)]
-        self.entries = [name for name, _, _ in entries]
-        for n, (name, colour, dash) in enumerate(entries):
-            label = ElidedLabel(name)
-            label.setToolTip(name)
-            icon = QLabel()
-            icon.setPixmap(swatch(colour, dash))
-            row = QWidget()
-            line = QHBoxLayout(row)
-            line.setContentsMargins(0, 0, 0, 0)
-            line.addWidget(icon)
-            line.addWidget(label, 1)
-            place = n if n < len(recordings) else n + (-len(recordings)) % LEGEND_COLUMNS
-            self.grid.addWidget(row, place // LEGEND_COLUMNS, place % LEGEND_COLUMNS)
 
 
 class ComparisonPanel(QWidget):
