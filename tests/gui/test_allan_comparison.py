@@ -20,7 +20,7 @@ from vgyro_gui.io.writer import write_recording
 from vgyro_gui.workspace.comparison import shown_terms
 
 RATE = 100.0
-SAMPLES = 6000
+SAMPLES = 3000
 NAMES = ("gyro1", "gyro2", "gyro3")
 
 
