@@ -219,6 +219,7 @@ _ALLAN_OPTIONAL = {
     "deviation": _value("string"),
     "segment": _value("string"),
     "kind": _value("string"),
+    "temp_compensate": _value("bool"),  # since the temperature issue (#26)
 }
 _ALLAN = _fields(
     {
@@ -274,6 +275,7 @@ _FUSION = _fields(
         # since the motion issue (#27) and the bounds on screen (#33): older sessions get the defaults
         "segment": _one_of(("all", "static")),
         "bounds": _one_of(("use", "leave out")),
+        "temp_compensate": _value("bool"),  # since the temperature issue (#26)
     },
 )
 
