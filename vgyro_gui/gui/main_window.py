@@ -14,6 +14,7 @@ then the threads it started stop (a recording's file is closed complete).
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 from PySide6.QtCore import QSettings, Qt, QTimer
@@ -39,6 +40,7 @@ from vgyro_gui.gui.allan.tab import AllanTab
 from vgyro_gui.gui.analysis_service import AnalysisService, read_recording
 from vgyro_gui.gui.fusion.tab import FusionTab
 from vgyro_gui.gui.help import shortcuts_dialog, user_guide_dialog
+from vgyro_gui.gui.read_error import SKIP_TEXT, SKIP_TIP, offers_skip
 from vgyro_gui.gui.session_io import SessionController, is_session
 from vgyro_gui.gui.topic_dialog import CANCELLED, ask_topic
 from vgyro_gui.gui.workers import TaskRunner, close_all
@@ -123,6 +125,8 @@ class MainWindow(QMainWindow):
 
         self._closed = False
         self._opening: str | None = None  # the recent file being read (dropped from the list if it fails)
+        self._reading: tuple[str, bool, dict] | None = None  # the file being read: path, remember, how
+        self._read_as: dict = {}  # how the open recording's file was read (a re-read keeps it)
         self._loader = TaskRunner(self)
         self._loader.finished.connect(self._file_read)
         self._loader.failed.connect(self._file_failed)
@@ -232,12 +236,15 @@ class MainWindow(QMainWindow):
         units: str | None = None,
         data_type: str | None = None,
         topic: str | list[str] | None = None,
+        skip_bad_rows: bool = False,
     ) -> None:
         """Load ``path`` in the background; the tabs get it when it is read, or a dialog says why not.
 
         A ``.vgyro`` session opens its recording with the tabs set as they were saved. ``units`` and
         ``data_type`` override what the file declares (as ``load_recording``'s). A ROS bag opens
         ``topic`` (the user is asked when it has several Imu topics and none is given).
+        ``skip_bad_rows``: as ``load_recording``'s; a file refused on a bad row gets a dialog that
+        offers it (:mod:`~vgyro_gui.gui.read_error`).
         """
         if remember:
             self.settings.setValue("last_folder", str(Path(path).resolve().parent))
@@ -251,27 +258,37 @@ class MainWindow(QMainWindow):
             return
         self._event_timer.stop()
         self.statusBar().showMessage(f"Reading {path} ...")  # until it is read, fails or is cancelled
-        self._loader.submit(
-            lambda progress: read_recording(path, progress, topic=topic, units=units, data_type=data_type)
-        )
+        how = {"topic": topic, "units": units, "data_type": data_type, "skip_bad_rows": skip_bad_rows}
+        self._reading = (path, remember, how)
+        self._loader.submit(lambda progress: read_recording(path, progress, **how))
 
     def reinterpret_file(self, units: str, data_type: str) -> None:
         """Read the current recording's file again as ``data_type`` in ``units`` (the Allan tab's
         "File holds" selector); a DataError leaves the current recording in place."""
         if self.recording is None or self.recording.path is None:
             return
-        self.open_file(str(self.recording.path), remember=False, units=units, data_type=data_type)
+        skip = self._read_as.get("skip_bad_rows", False)  # its bad rows are skipped again
+        self.open_file(
+            str(self.recording.path), remember=False, units=units, data_type=data_type, skip_bad_rows=skip
+        )
 
     def _file_read(self, recording: Recording) -> None:
         self._opening = None
         self.show_recording(recording)
+        self._read_as = self._reading[2] if self._reading is not None else {}
 
     def _file_failed(self, message: str) -> None:
-        """A file that could not be read: the dialog says why, and it leaves the recent files."""
+        """A file that could not be read: the dialog says why (offering to skip its bad rows when it
+        names one: :func:`~vgyro_gui.gui.read_error.offers_skip`), and it leaves the recent files."""
         if self._opening is not None:
             self.forget_recent(self._opening)
             self._opening = None
-        self.show_error(message)
+        path, remember, how = self._reading if self._reading is not None else ("", False, {})
+        if path and not how["skip_bad_rows"] and offers_skip(path, message):
+            retry = {**how, "skip_bad_rows": True}
+            self.show_error(message, (SKIP_TEXT, SKIP_TIP, lambda: self.open_file(path, remember, **retry)))
+        else:
+            self.show_error(message)
         self.allan_tab.reset_file_format()
 
     def show_recording(self, recording: Recording) -> None:
@@ -280,6 +297,7 @@ class MainWindow(QMainWindow):
         if self._closed:
             return
         self.workspace.set_recording(recording)
+        self._read_as = {}  # a session's or a live recording: read as declared
         name = Path(recording.path).name if recording.path else "live recording"
         self.setWindowTitle(f"vgyro - {name}")
         self.show_state()
@@ -309,10 +327,16 @@ class MainWindow(QMainWindow):
         self.statusBar().showMessage(message)
         self._event_timer.start(EVENT_MESSAGE_MS)  # read at each call (tests shorten it)
 
-    def show_error(self, message: str) -> None:
-        """Show a user-facing error as a dialog (non-blocking, so acquisition goes on)."""
+    def show_error(self, message: str, action: tuple[str, str, Callable[[], None]] | None = None) -> None:
+        """Show a user-facing error as a dialog (non-blocking, so acquisition goes on); ``action``
+        (text, tooltip, what it does) adds a button that does it and closes the dialog."""
         self.show_event(message)
         dialog = QMessageBox(QMessageBox.Critical, "vgyro", message, QMessageBox.Ok, self)
+        if action is not None:
+            text, tip, act = action
+            button = dialog.addButton(text, QMessageBox.AcceptRole)
+            button.setToolTip(tip)
+            button.clicked.connect(act)
         dialog.setWindowModality(Qt.WindowModal)
         dialog.open()
         self.error_dialog = dialog

@@ -81,7 +81,7 @@ class SessionController(QObject):
         except DataError as exc:
             self.window.show_error(str(exc))
             return False
-        self.window.statusBar().showMessage(f"Session saved to {written}")
+        self.window.show_event(f"Session saved to {written}")  # an event: the state comes back
         return True
 
     # ------------------------------------------------------------ opening
