@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, GyroNoise, simulate_array
-from vgyro_gui.core.unit_sense import MEMS_ARW_DEG_RH, units_note, white_level
+from vgyro_gui.core.unit_sense import MEMS_ARW_DEG_RH, suggested_units, units_note, white_level
 from vgyro_gui.io.loader import load_recording
 
 RATE = 100.0
@@ -49,3 +49,14 @@ def test_the_loader_notes_it_only_when_nothing_declares_the_units(tmp_path, pape
     assert any("--units rad/s" in w for w in load_recording(bare).warnings)
     assert not any("--units" in w for w in load_recording(bare, units="rad/s").warnings)
     assert not any("--units" in w for w in load_recording(declared).warnings)
+
+
+def test_the_suggested_units_are_read_back_from_the_warnings(paper):
+    names = ("g1", "g2", "g3")
+    rad = units_note(np.radians(paper), RATE, names, "f.csv")
+    per_hour = units_note(paper * 3600, RATE, names, "f.csv")
+    assert suggested_units(["f.csv: 2 bad rows skipped", rad]) == ("rad/s",)
+    assert suggested_units([per_hour]) == ("deg/h",)
+    assert suggested_units([rad + " " + per_hour]) == ("rad/s", "deg/h")  # one gyro each way
+    assert suggested_units([units_note(paper, RATE, names, "f.csv")]) == ()
+    assert suggested_units(["f.csv: the header says --units rad/s"]) == ()  # not the note

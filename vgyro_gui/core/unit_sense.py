@@ -15,11 +15,14 @@ inside it suggests rad/s (the issue's case: N = 0.0068 read, 0.39 meant); one ab
 puts inside suggests deg/h. The widest MEMS range on datasheets is +-20,000 deg/s (ADXRS649): a
 peak rate beyond :data:`MEMS_RANGE_DEG_S` that / 3600 brings within it suggests deg/h too. The note
 is a question, not a conversion: a navigation-grade gyro is quieter than any MEMS one.
+:func:`suggested_units` reads the units a note suggests back from a recording's warnings (the
+GUI's "Read as rad/s" button, :mod:`vgyro_gui.gui.allan.unit_offer`).
 """
 
 from __future__ import annotations
 
 import math
+import re
 import warnings
 from collections.abc import Sequence
 
@@ -33,6 +36,10 @@ MEMS_RANGE_DEG_S = 20_000.0
 ROWS = 1 << 20
 #: deg/s per unit, for the units a file may be in without saying so
 _PER = {"rad/s": 180.0 / math.pi, "deg/h": 1.0 / 3600.0}
+#: the note's words, written by :func:`units_note` and found by :func:`suggested_units`
+_NOTE = ": no units declared, so read as deg/s"
+_ADVICE = "say --units "
+_SUGGESTED = re.compile(re.escape(_ADVICE) + r"(\S+)")
 
 
 def white_level(rates_deg_s: np.ndarray, rate_hz: float) -> np.ndarray:
@@ -71,10 +78,20 @@ def units_note(rates_deg_s: np.ndarray, rate_hz: float, names: Sequence[str], so
             hints["deg/h"].append(f"{name} {level:.3g} (as deg/h {level * _PER['deg/h']:.2g})")
     low, high = MEMS_ARW_DEG_RH
     notes = [
-        f"{source}: no units declared, so read as deg/s, but the white-noise level N (deg/h^0.5) is "
+        f"{source}{_NOTE}, but the white-noise level N (deg/h^0.5) is "
         f"outside every MEMS gyro's ({low:g} to {high:g}): {', '.join(found)}: if the file is in {unit}, "
-        f"say --units {unit}"
+        f"{_ADVICE}{unit}"
         for unit, found in hints.items()
         if found
     ]
     return " ".join(notes)
+
+
+def suggested_units(warnings: Sequence[str]) -> tuple[str, ...]:
+    """The units the :func:`units_note` among a recording's ``warnings`` suggests (``rad/s``,
+    ``deg/h``), in its order; () when there is none (the GUI offers to read the file in them)."""
+    found: list[str] = []
+    for warning in warnings:
+        if _NOTE in warning:
+            found += [u for u in _SUGGESTED.findall(warning) if u in _PER and u not in found]
+    return tuple(found)

@@ -40,6 +40,7 @@ from vgyro_gui.gui.allan.export import (
     remember_export_folder,
 )
 from vgyro_gui.gui.allan.fit_panel import FitPanel
+from vgyro_gui.gui.allan.unit_offer import UnitOffer
 from vgyro_gui.gui.analysis_service import AnalysisService
 from vgyro_gui.gui.widgets.allan_plot import AllanPlot
 from vgyro_gui.gui.widgets.palette import gyro_colours
@@ -128,6 +129,8 @@ class AllanTab(QWidget):
         self.fit_panel.gyro_combo.currentTextChanged.connect(lambda _name: self.store_state())
         self.deviations = DeviationPanel(self)
         self.array_panel = ArrayPanel(self)
+        self.unit_offer = UnitOffer(self)  # "Read as rad/s" when the levels suggest it
+        self.unit_offer.chosen.connect(lambda unit: self.reinterpret_requested.emit(unit, "rate"))
         self._build()
 
     def _build(self) -> None:
@@ -183,6 +186,7 @@ class AllanTab(QWidget):
         plot_and_table.setChildrenCollapsible(False)
         left_layout.addWidget(plot_and_table, 1)
         left_layout.addWidget(status_box)
+        left_layout.addWidget(self.unit_offer)
         fit_group = QGroupBox("Noise terms (IEEE Std 952)")
         QVBoxLayout(fit_group).addWidget(self.fit_panel)
         side = QWidget()
@@ -356,6 +360,7 @@ class AllanTab(QWidget):
     def _show(self, recording) -> None:
         self.recording = recording
         self.controls.set_recording(recording, gyro_colours(recording.n_gyros))
+        self.unit_offer.show_for(recording)
 
     def _fit_table_box(self) -> None:
         """The table's box no taller than its rows (a few gyros leave no gap); the plot takes the rest
