@@ -1,8 +1,24 @@
 """What the fit panel draws on an :class:`AllanPlot`: range-fit lines, the joint model over the taus it
 was fitted on (dashed beyond them), every gyro's residuals, and the curves simulated from the terms;
-and the warnings of the table: a slope the points reject, a term that does not dominate its range."""
+and the warnings of the table: a slope the points reject, a term that does not dominate its range.
+
+A slope the points reject is not always a bad reading. On a long record the Allan deviation's bands
+are so narrow that a term carrying 90 % of the variance (the rest its neighbours') already bends the
+curve measurably off its slope; the default ranges (:mod:`vgyro_gui.core.noise.seeding`) sit where
+the term carries more of the joint model's variance than all the others together (``DOMINANT_SHARE``,
+1/2; 0.8 where it can), so their line reads the term ``1/sqrt(share)`` high at most (+41 %, +12 %).
+Such a departure is *explained* (:func:`explained`) when the joint fit is not rejected itself, the
+term carries at least that share at both ends of the range and the line's value lies where that
+reading puts it: from the joint fit's value (3 sigma below) to the joint value / sqrt(share) (3 sigma
+above), sigma the larger of the two fits' (the seeding's tests hold its fits to the same interval).
+An explained departure is said in the cell's tooltip, with how high the line reads; it is not marked
+with a ⚠ (the demo's every Q cell was: 0.01 to 0.04 s, where N carries 10 to 32 % of the variance,
+the line 11 % above the joint fit's Q). Any other rejected slope is marked.
+"""
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 import pyqtgraph as pg
@@ -10,7 +26,9 @@ from PySide6.QtCore import Qt
 
 from vgyro_gui.core.noise.fit import RangeFit
 from vgyro_gui.core.noise.quality import P_REJECT, model_residuals
+from vgyro_gui.core.noise.seeding import DOMINANT_SHARE, term_shares
 from vgyro_gui.core.noise.terms import TERM_INFO
+from vgyro_gui.core.number_text import with_sigma
 from vgyro_gui.gui.allan.term_help import reading_text
 from vgyro_gui.gui.widgets.allan_plot import AllanPlot
 
@@ -19,8 +37,6 @@ LINE_EXTENSION = 2.5
 #: a range fit whose chi-square p-value is below this is flagged: the slope does not fit its points
 #: (the program's one rejection level, :data:`vgyro_gui.core.noise.quality.P_REJECT`)
 SLOPE_P_VALUE = P_REJECT
-#: a range whose term carries less than this share of the joint model's variance is flagged
-DOMINANT_SHARE = 0.5
 #: a term's contribution is drawn where it is at least this fraction of the model deviation
 CONTRIBUTION_FLOOR = 0.1
 RANGE_PREFIX = "range:"
@@ -28,30 +44,63 @@ JOINT_PREFIX = "joint:"
 SIMULATED_PREFIX = "simulated:"
 
 
-def range_note(fit: RangeFit) -> str:
-    """Tooltip of a range-fit coefficient: slope, range, points and chi-square."""
+def range_note(fit: RangeFit, joint=None) -> str:
+    """Tooltip of a range-fit coefficient: slope, range, points and chi-square; with the gyro's
+    ``joint`` fit, what an :func:`explained` departure from the slope means for the value."""
     info = TERM_INFO[fit.term]
-    return (
+    note = (
         f"{fit.term.replace('_', ' ')}: slope {info.slope:+g} line over τ = {fit.tau_min:.3g} to "
         f"{fit.tau_max:.3g} s, {fit.n_points} points, χ² = {fit.chi2:.1f} for {fit.dof} dof "
         f"(p = {fit.p_value:.2g}).\n{reading_text(fit.term)}"
     )
-
-
-def slope_warning(fit: RangeFit) -> str | None:
-    """A warning when the points reject the term's slope (chi-square p-value below :data:`SLOPE_P_VALUE`)."""
-    if fit.n_points < 2 or not fit.p_value < SLOPE_P_VALUE:
-        return None
+    share = explained(fit, joint)
+    if share is None:
+        return note
+    c = joint.terms[fit.term]
     return (
-        f"the points do not follow slope {TERM_INFO[fit.term].slope:+g} over this range "
-        f"(χ² = {fit.chi2:.1f} for {fit.dof} dof, p = {fit.p_value:.1g} < {SLOPE_P_VALUE:g}): another "
-        f"term contributes here; the sigma is scaled by √(χ²/dof)"
+        f"{note}\nThe points leave slope {info.slope:+g} as the joint model says they should: the other "
+        f"terms carry {1 - share:.0%} of the variance here, so this line reads {info.symbol} up to "
+        f"{1 / math.sqrt(share) - 1:.0%} high, as it does (the joint fit says {with_sigma(c.value, c.sigma)} "
+        f"{c.unit}); the sigma is scaled by √(χ²/dof)."
+    )
+
+
+def _rejected(fit: RangeFit) -> bool:
+    return fit.n_points >= 2 and fit.p_value < SLOPE_P_VALUE
+
+
+def explained(fit: RangeFit, joint) -> float | None:
+    """The term's least share of the ``joint`` model's variance at the range's ends when the points
+    reject the slope as that share explains (module docstring); None otherwise (not rejected, no
+    joint fit, the term not identified, too small a share, or a value the share does not explain)."""
+    if joint is None or joint.rejected or not _rejected(fit) or not joint.terms[fit.term].identified:
+        return None
+    share = float(term_shares(joint, np.array([fit.tau_min, fit.tau_max]))[fit.term].min())
+    if share < DOMINANT_SHARE:
+        return None
+    value, c = fit.coefficient.value, joint.terms[fit.term]
+    sigma = max(fit.coefficient.sigma or 0.0, c.sigma or 0.0)
+    return share if c.value - 3 * sigma <= value <= c.value / math.sqrt(share) + 3 * sigma else None
+
+
+def slope_warning(fit: RangeFit, joint=None) -> str | None:
+    """A warning when the points reject the term's slope (chi-square p-value below :data:`SLOPE_P_VALUE`)
+    and the gyro's ``joint`` fit does not explain why (:func:`explained`)."""
+    if not _rejected(fit) or explained(fit, joint) is not None:
+        return None
+    slope = TERM_INFO[fit.term].slope
+    return (
+        f"the curve does not follow slope {slope:+g} over this range (χ² = {fit.chi2:.1f} for {fit.dof} "
+        f"dof, p = {fit.p_value:.1g} < {SLOPE_P_VALUE:g}): another term is strong here, so this line "
+        f"misreads {TERM_INFO[fit.term].symbol}; move the range to where the curve runs at slope "
+        f"{slope:+g} (the sigma is scaled by √(χ²/dof))"
     )
 
 
 def share_warning(fit: RangeFit, joint) -> str | None:
-    """A warning when the joint model says the term does not dominate the range: a line of its slope
-    then reads the other terms' share too (B read on the floor that rate random walk lifts)."""
+    """A warning when the joint model says the term does not dominate the range (less than
+    ``DOMINANT_SHARE`` of its variance): a line of its slope then reads the other terms' share too
+    (B read on the floor that rate random walk lifts)."""
     tau = joint.tau[(joint.tau >= fit.tau_min * (1 - 1e-9)) & (joint.tau <= fit.tau_max * (1 + 1e-9))]
     if tau.size == 0:
         return None

@@ -528,8 +528,9 @@ class FitPanel(QWidget):
             return None, fit, False, None
         if fit is None:
             return None, "fitting...", False, None
-        warning = few_points_warning(fit) or slope_warning(fit) or share_warning(fit, self.joint(gyro.name))
-        return fit.coefficient, range_note(fit), True, warning
+        joint = self.joint(gyro.name)
+        warning = few_points_warning(fit) or slope_warning(fit, joint) or share_warning(fit, joint)
+        return fit.coefficient, range_note(fit, joint), True, warning
 
     def _refresh(self) -> None:
         if self._analysis is None:
