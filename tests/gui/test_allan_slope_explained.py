@@ -42,7 +42,8 @@ def test_a_rejected_line_far_from_the_joint_value_or_a_rejected_joint_fit_keeps_
     doubled = replace(fit, coefficient=replace(fit.coefficient, value=2 * fit.coefficient.value))
     warning = slope_warning(doubled, gyro.joint)
     assert warning is not None and "misreads Q" in warning and "move the range" in warning
-    low = replace(fit, coefficient=replace(fit.coefficient, value=0.5 * gyro.joint.terms["quantization"].value))
+    half = 0.5 * gyro.joint.terms["quantization"].value
+    low = replace(fit, coefficient=replace(fit.coefficient, value=half))
     assert slope_warning(low, gyro.joint) is not None  # below the joint value: no share explains it
     rejected_joint = replace(gyro.joint, p_value=1e-9)
     assert rejected_joint.rejected and slope_warning(fit, rejected_joint) is not None

@@ -148,5 +148,9 @@ class CoefficientTable(QTableWidget):
         """The coefficient of ``gyro`` and ``term`` in its customary unit (``None``: nothing fitted)."""
         return self.item(self._names.index(gyro), TERMS.index(term)).data(COEFFICIENT_ROLE)
 
+    def warning(self, gyro: str, term: str) -> str | None:
+        """The warning of ``gyro``'s ``term`` cell (the one its ⚠ stands for), or None."""
+        return self.item(self._names.index(gyro), TERMS.index(term)).data(_WARNING_ROLE)
+
     def text(self, gyro: str, term: str) -> str:
         return self.item(self._names.index(gyro), TERMS.index(term)).text()
