@@ -81,5 +81,6 @@ def plot_caption(recording, analysis, mode: str, payload, warnings, detail: str,
             if warning:
                 warned.append(f"⚠ {name} {TERM_INFO[term].symbol}: {warning}")
         lines.append(f"{name}: {';  '.join(cells)}")
-    title = f"vgyro: {drawn} of {len(payload)} gyro{'' if len(payload) == 1 else 's'}; IEEE Std 952 terms from {MODE_TITLE[mode]} (±1σ)"
+    gyros = f"{len(payload)} gyro{'' if len(payload) == 1 else 's'}"
+    title = f"vgyro: {drawn} of {gyros}; IEEE Std 952 terms from {MODE_TITLE[mode]} (±1σ)"
     return Caption(title, record_text(recording, analysis, detail), tuple(lines), tuple(warned))
