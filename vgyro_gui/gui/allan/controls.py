@@ -380,7 +380,11 @@ class AllanControls(QWidget):
         )
 
     def _range_moved(self) -> None:
-        lo, hi = self.sample_range()
+        lo, hi = self.marker_lines.snap(self.sample_range())  # an edge dropped on a marker is on it
+        if (lo, hi) != self.sample_range():
+            self.range_region.blockSignals(True)
+            self.range_region.setRegion((lo, hi))
+            self.range_region.blockSignals(False)
         span = self._t_span or (lo, hi)
         self.state.set(sample_range=None if lo <= span[0] and hi >= span[1] else (lo, hi))
 

@@ -1,6 +1,12 @@
 """What the Allan tab's drift plot marks besides the spikes: the motion stretches an analysis found
 (``DataQuality.motion_list``, shaded) and the recording's operator markers (``workspace.markers``,
-dashed lines with their labels)."""
+dashed lines with their labels).
+
+The markers bound the analysed range: the "Between markers" choice takes the stretch between two of
+them, and an edge of the range dragged onto a marker line snaps to it (:meth:`MarkerLines.snap`):
+within :data:`SNAP_PX` screen pixels the hand cannot tell the edge from the line, so the range is
+taken to mean the marker's own time, to the sample.
+"""
 
 from __future__ import annotations
 
@@ -10,6 +16,25 @@ from PySide6.QtCore import Qt
 #: shading of a motion stretch (RGBA): grey enough to read the curves through it
 MOTION_BRUSH = (120, 120, 120, 70)
 MARKER_COLOR = "#6a3d9a"
+#: a range edge dropped this close to a marker line (screen pixels) lands on it: about the pointer's
+#: hot spot and the 1.5 px line, closer than a drag is placed by eye
+SNAP_PX = 8.0
+
+
+def snapped(edges: tuple[float, float], times, tolerance: float) -> tuple[float, float]:
+    """``edges`` (start, stop) [s] with each moved onto the nearest of ``times`` [s] within
+    ``tolerance`` [s]; an edge stays where moving it would leave start >= stop."""
+    lo, hi = edges
+    moved = []
+    for edge in (lo, hi):
+        near = min(times, key=lambda t: abs(t - edge), default=None)
+        moved.append(near if near is not None and abs(near - edge) <= tolerance else edge)
+    if moved[0] >= moved[1]:  # both onto one marker: keep the edge that moved less
+        keep = 0 if abs(moved[0] - lo) > abs(moved[1] - hi) else 1
+        moved[keep] = edges[keep]
+        if moved[0] >= moved[1]:
+            return lo, hi
+    return moved[0], moved[1]
 
 
 def motion_note(stretches: list[dict], segment: str) -> str:
@@ -60,12 +85,21 @@ class MarkerLines:
     def __init__(self, plot: pg.PlotWidget) -> None:
         self.plot = plot
         self.items: list[pg.InfiniteLine] = []
+        self.times: tuple[float, ...] = ()
+
+    def snap(self, edges: tuple[float, float]) -> tuple[float, float]:
+        """``edges`` (start, stop) [s] with each within :data:`SNAP_PX` pixels of a marker line on it."""
+        if not self.times:
+            return edges
+        per_px = self.plot.getViewBox().viewPixelSize()[0]  # s per screen pixel at the current zoom
+        return snapped(edges, self.times, SNAP_PX * per_px)
 
     def show(self, markers) -> None:
         """Draw ``markers`` (``workspace.markers.Marker``; empty: clear)."""
         for item in self.items:
             self.plot.removeItem(item)
         self.items = []
+        self.times = tuple(m.t_s for m in markers)
         pen = pg.mkPen(MARKER_COLOR, width=1.5, style=Qt.DashLine)
         for m in markers:
             line = pg.InfiniteLine(
