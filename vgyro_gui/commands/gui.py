@@ -1,4 +1,5 @@
-"""``vgyro gui [FILE] [--port PATH | --demo] [--tab ...] [--array DESC] [--screenshot PNG] [--quit-after S]``.
+"""``vgyro gui [FILE] [--port PATH | --demo] [--tab ...] [--array DESC] [--screenshot PNG] [--geometry WxH]
+[--quit-after S]``.
 
 ``--array DESC`` (an array board's ``[[imus]]``) is read before the window opens (a bad one is the
 usual ``error:`` line); the Fusion tab then fuses a recording of that board per board axis."""
@@ -52,12 +53,26 @@ def add_parser(sub: argparse._SubParsersAction, name: str) -> None:
     )
     p.add_argument("--screenshot", metavar="PNG", help="save the main window to PNG before quitting")
     p.add_argument(
+        "--geometry",
+        type=window_size,
+        metavar="WxH",
+        help="the window's size in pixels, e.g. 1024x600 (default: as last closed; --screenshot: 1280x800)",
+    )
+    p.add_argument(
         "--quit-after",
         type=float,
         metavar="S",
         help="quit with status 0 this many seconds after the window is shown",
     )
     p.set_defaults(run=run)
+
+
+def window_size(text: str) -> tuple[int, int]:
+    """``"1024x600"`` -> (1024, 600): ``--geometry``'s width and height in pixels (each at least 1)."""
+    width, sep, height = text.lower().partition("x")
+    if not (sep and width.isdigit() and height.isdigit() and int(width) > 0 and int(height) > 0):
+        raise argparse.ArgumentTypeError(f"'{text}' is not WIDTHxHEIGHT in pixels, e.g. 1024x600")
+    return int(width), int(height)
 
 
 def _check_display() -> None:

@@ -11,15 +11,17 @@ from PySide6.QtWidgets import QApplication
 from vgyro_gui import __version__
 from vgyro_gui.gui import gc_guard
 
-#: the window size used for ``--screenshot``, whatever geometry QSettings remembers (pixels); a smaller
-#: screen gets a window as large as it (e.g. ``xvfb-run -s "-screen 0 1024x700x24"``)
+#: the window size used for ``--screenshot`` without ``--geometry``, whatever geometry QSettings
+#: remembers (pixels); a smaller screen gets a window as large as it
 SCREENSHOT_SIZE = (1280, 800)
 
 
-def screenshot_size(window) -> tuple[int, int]:
-    """:data:`SCREENSHOT_SIZE`, or the screen's available size where that is smaller (pixels)."""
+def screenshot_size(window, size: tuple[int, int] | None = None) -> tuple[int, int]:
+    """``size`` (``--geometry``; else :data:`SCREENSHOT_SIZE`), or the screen's available size where
+    that is smaller (pixels)."""
+    width, height = size or SCREENSHOT_SIZE
     screen = window.screen().availableGeometry()
-    return min(SCREENSHOT_SIZE[0], screen.width()), min(SCREENSHOT_SIZE[1], screen.height())
+    return min(width, screen.width()), min(height, screen.height())
 
 
 def make_application(argv: list[str] | None = None) -> QApplication:
@@ -38,8 +40,9 @@ def run_app(args: argparse.Namespace) -> int:
 
     app = make_application()
     window = MainWindow()
-    if args.screenshot:
-        window.resize(*screenshot_size(window))
+    geometry = getattr(args, "geometry", None)
+    if args.screenshot or geometry:  # the size asked for, not the one remembered
+        window.resize(*screenshot_size(window, geometry))
     window.show()
     if getattr(args, "board", None) is not None:  # vgyro gui --array: read and checked already
         window.workspace.fusion.set_board(args.board)
@@ -49,7 +52,7 @@ def run_app(args: argparse.Namespace) -> int:
         def finish() -> None:
             window.acquisition_tab.stop_recording()  # quitting on a timer never waits for a question
             if args.screenshot:
-                window.resize(*screenshot_size(window))
+                window.resize(*screenshot_size(window, geometry))
                 window.grab().save(args.screenshot)
             window.close()
             app.quit()

@@ -53,6 +53,7 @@ from vgyro_gui.gui.acquisition.source_panel import SourcePanel
 from vgyro_gui.gui.acquisition.status_panel import StatusPanel
 from vgyro_gui.gui.widgets.channel_picker import ChannelPicker
 from vgyro_gui.gui.widgets.palette import gyro_colour
+from vgyro_gui.gui.widgets.scroll_row import scroll_row
 from vgyro_gui.gui.workers import TaskRunner
 from vgyro_gui.io.loader import load_recording
 from vgyro_gui.io.writer import write_recording
@@ -185,7 +186,7 @@ class AcquisitionTab(QWidget):
         view_bar.addWidget(self.console_button)
         view_bar.addStretch(1)
         left = QVBoxLayout()
-        left.addLayout(view_bar)
+        left.addWidget(scroll_row(view_bar))  # a narrow window scrolls the bar, never widens the tab
         left.addWidget(self.plots, 3)
         left.addWidget(self.raw_console, 2)
         side = QWidget()

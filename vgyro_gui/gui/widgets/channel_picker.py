@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from PySide6.QtCore import Qt, Signal
+from PySide6.QtCore import QSize, Qt, Signal
 from PySide6.QtGui import QColor, QFont, QIcon, QPixmap
 from PySide6.QtWidgets import (
     QHBoxLayout,
@@ -22,6 +22,7 @@ from PySide6.QtWidgets import (
     QListWidgetItem,
     QMenu,
     QPushButton,
+    QStyle,
     QToolButton,
     QVBoxLayout,
     QWidget,
@@ -190,6 +191,17 @@ class ChannelPicker(QToolButton):
 
     def _update_text(self) -> None:
         self.setText(f"{self._label} {len(self.selected())}/{len(self._items)}")
+
+    def sizeHint(self) -> QSize:  # noqa: N802 - Qt API
+        """Qt's hint with room for the menu arrow: an InstantPopup button's leaves none, and the arrow
+        covered the count's last character ("Channels 3/3" read "3/3.")."""
+        hint = super().sizeHint()
+        return QSize(
+            hint.width() + self.style().pixelMetric(QStyle.PM_MenuButtonIndicator, None, self), hint.height()
+        )
+
+    def minimumSizeHint(self) -> QSize:  # noqa: N802 - Qt API
+        return self.sizeHint()
 
 
 def board_groups(board: Board, names: Sequence[str]) -> tuple[list[tuple[str, list[int]]], dict[int, str]]:
