@@ -188,4 +188,4 @@ def test_a_range_whose_points_reject_the_slope_is_flagged(qtbot, loaded):
     with qtbot.waitSignal(loaded.noise_terms_changed, timeout=ANALYSIS_TIMEOUT_MS):
         panel.set_region("rate_random_walk", 0.02, 1.0)  # a +1/2 line where the data fall as -1/2 or -1
     assert panel.table.text("gyro1", "rate_random_walk").endswith("⚠")
-    assert "do not follow slope +0.5" in panel.table.item(0, TERMS.index("rate_random_walk")).toolTip()
+    assert "does not follow slope +0.5" in panel.table.item(0, TERMS.index("rate_random_walk")).toolTip()

@@ -56,6 +56,9 @@ STATUS_LINES = 5
 #: the Allan plot's and the coefficient table's least heights, px (a table of more rows scrolls)
 PLOT_MIN_HEIGHT = 240
 TABLE_MIN_HEIGHT = 90
+#: the coefficient table's share of the plot-and-table height at most when a recording opens (24
+#: gyros' rows scroll there; the plot, what the tab is for, keeps the larger part; the splitter moves)
+TABLE_SHARE = 0.4
 #: a change of the controls re-runs the analysis after this quiet time (ms)
 RERUN_DELAY_MS = 250
 
@@ -363,12 +366,15 @@ class AllanTab(QWidget):
         self.unit_offer.show_for(recording)
 
     def _fit_table_box(self) -> None:
-        """The table's box no taller than its rows (a few gyros leave no gap); the plot takes the rest
-        when the rows changed (a height the user dragged stays otherwise)."""
+        """The table's box no taller than its rows (a few gyros leave no gap) and, when the rows
+        changed, shown at most :data:`TABLE_SHARE` of the height (a height the user dragged stays
+        otherwise); the plot takes the rest."""
         rows = self.fit_panel.table.maximumHeight()
         if rows != self._table_box.maximumHeight():
             self._table_box.setMaximumHeight(rows)
-            self._plot_and_table.setSizes([self._plot_and_table.height(), rows])
+            total = self._plot_and_table.height()
+            shown = max(TABLE_MIN_HEIGHT, min(rows, int(TABLE_SHARE * total)))
+            self._plot_and_table.setSizes([total - shown, shown])
 
     def _follow_toggled(self, on: bool) -> None:
         """Follow the workspace's live recording (at once, when one is streaming)."""

@@ -17,7 +17,8 @@ from vgyro_gui.core.unit_sense import suggested_units
 
 
 class UnitOffer(QWidget):
-    """A row "No units declared: the levels suggest [Read as rad/s]", shown when they do.
+    """A row "The file declares no units, and read as deg/s its levels fit no MEMS gyro: [Read as
+    rad/s]", shown when the levels suggest a unit.
 
     Signals
     -------
@@ -30,7 +31,9 @@ class UnitOffer(QWidget):
         super().__init__(parent)
         self._row = QHBoxLayout(self)
         self._row.setContentsMargins(0, 0, 0, 0)
-        self._row.addWidget(QLabel("No units declared and the levels are no MEMS gyro's in deg/s:"))
+        self._row.addWidget(
+            QLabel("The file declares no units, and read as deg/s its levels fit no MEMS gyro:")
+        )
         self._row.addStretch(1)
         self.buttons: list[QPushButton] = []
         self.hide()

@@ -105,6 +105,8 @@ class _TableBox(QGroupBox):
         self.table = QTableWidget(0, 0)
         self.table.horizontalHeader().setSectionResizeMode(QHeaderView.Stretch)
         self.table.verticalHeader().setSectionResizeMode(QHeaderView.ResizeToContents)
+        # a row that grows once laid out (a "≤ 193 (2σ bound)" cell wrapping) grows the table with it
+        self.table.verticalHeader().sectionResized.connect(lambda *_: self._fit_height())
         self.table.setVerticalScrollBarPolicy(Qt.ScrollBarAlwaysOff)
         self.table.setHorizontalScrollBarPolicy(Qt.ScrollBarAlwaysOff)
         self.table.setSizePolicy(QSizePolicy.Preferred, QSizePolicy.Fixed)
@@ -128,9 +130,14 @@ class _TableBox(QGroupBox):
         for r, row in enumerate(items):
             for c, item in enumerate(row):
                 _put(table, r, c, item)
+        self._fit_height()
+        self._filling = False
+
+    def _fit_height(self) -> None:
+        """The table exactly as tall as its header and rows (it never scrolls)."""
+        table = self.table
         height = table.horizontalHeader().height() + 2 * table.frameWidth()
         table.setFixedHeight(height + sum(table.rowHeight(r) for r in range(table.rowCount())))
-        self._filling = False
 
     def _on_item_changed(self, item: QTableWidgetItem) -> None:
         if self._filling:
