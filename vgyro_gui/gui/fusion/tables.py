@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from PySide6.QtCore import Qt, Signal
+from PySide6.QtCore import Qt, QTimer, Signal
 from PySide6.QtWidgets import (
     QGroupBox,
     QHeaderView,
@@ -133,10 +133,21 @@ class _TableBox(QGroupBox):
         self._fit_height()
         self._filling = False
 
+    def showEvent(self, event) -> None:  # noqa: N802 - Qt API
+        """Rows filled while hidden (behind another tab) wrap at the width they have now."""
+        super().showEvent(event)
+        QTimer.singleShot(0, self, self._refit)
+
+    def _refit(self) -> None:
+        self.table.resizeRowsToContents()
+        self._fit_height()
+
     def _fit_height(self) -> None:
-        """The table exactly as tall as its header and rows (it never scrolls)."""
+        """The table exactly as tall as its header and rows (it never scrolls); a header not yet
+        shown (the tab filled behind another) counts at its size hint."""
         table = self.table
-        height = table.horizontalHeader().height() + 2 * table.frameWidth()
+        header = table.horizontalHeader()
+        height = max(header.height(), header.sizeHint().height()) + 2 * table.frameWidth()
         table.setFixedHeight(height + sum(table.rowHeight(r) for r in range(table.rowCount())))
 
     def _on_item_changed(self, item: QTableWidgetItem) -> None:
