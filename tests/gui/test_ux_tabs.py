@@ -26,8 +26,8 @@ def test_table_shows_every_row_after_an_analysis_made_behind_another_tab(qtbot, 
     _analyse_in_background(qtbot, main_window)
     table = main_window.allan_tab.fit_panel.table
     assert any(
-        "⚠" in table.text(g, t) for g in ("gyro1", "gyro2", "gyro3") for t in TERMS
-    )  # rows that grow (a flagged cell wraps)
+        len(table.text(g, t)) > 15 for g in ("gyro1", "gyro2", "gyro3") for t in TERMS
+    )  # rows that grow (Q's "0.001109 ± 0.000080" wraps in a column of a 1024 px window)
     main_window.show_tab("allan")
     qtbot.waitExposed(table)
 
@@ -39,6 +39,7 @@ def test_table_shows_every_row_after_an_analysis_made_behind_another_tab(qtbot, 
             assert table.rowViewportPosition(row) + table.rowHeight(row) <= bottom, f"row {row} clipped"
 
     qtbot.waitUntil(every_row_shown, timeout=5000)
+    assert max(map(table.rowHeight, range(3))) > 1.5 * table.fontMetrics().lineSpacing()  # one wrapped
     main_window.allan_tab.controls.units.setCurrentText("rad/s")  # longer texts: still every row
     qtbot.waitUntil(every_row_shown, timeout=5000)
 

@@ -87,6 +87,10 @@ class DeviationPanel(QGroupBox):
         if index >= 0:
             self.kind.setCurrentIndex(index)
 
+    def drawn(self) -> str:
+        """What the Allan plot draws: "Allan deviation", or with the one compared ("... and MDEV")."""
+        return "Allan deviation" + (f" and {SHORT[self.selected]}" if self.selected in SHORT else "")
+
     def curve_name(self, gyro: str) -> str:
         return f"{gyro} {SHORT[self.selected]}"
 

@@ -22,7 +22,6 @@ from PySide6.QtGui import QColor, QFont, QFontMetricsF, QImage, QPainter
 from PySide6.QtSvg import QSvgGenerator
 
 from vgyro_gui.errors import DataError
-from vgyro_gui.gui.allan.deviation_panel import SHORT
 from vgyro_gui.gui.allan.plot_caption import Caption, plot_caption
 from vgyro_gui.gui.widgets.allan_plot import export_ready
 from vgyro_gui.gui.widgets.image_bytes import png_bytes
@@ -199,11 +198,15 @@ def _png_bytes(item, caption: Caption | None, width_px: int) -> bytes:
 def tab_caption(tab) -> Caption:
     """The caption of an ``AllanTab``'s plot: its recording, analysis and table as shown."""
     panel, recording = tab.fit_panel, tab.recording
-    kind = tab.state.settings.deviation
-    drawn = "Allan deviation" + (f" and {SHORT[kind]}" if kind in SHORT else "")
     detail = tab.workspace.request.describe(None if recording is None else recording.rate_hz)
     return plot_caption(
-        recording, tab.analysis, panel.mode, panel.payload(), panel.table.warning, detail, drawn
+        recording,
+        tab.analysis,
+        panel.mode,
+        panel.payload(),
+        panel.table.warning,
+        detail,
+        tab.deviations.drawn(),
     )
 
 
