@@ -24,7 +24,10 @@ gui
   reader), then the analysis' progress.
   Each tab sits in a scroll area (`current_tab()` is the tab in front; the window's minimum is
   `MINIMUM_SIZE`, so a 1024 x 700 screen holds it). A file or session that fails to open leaves
-  Open recent (`forget_recent(path)`). Menus: Analysis > Run VG1 + VG2 (Ctrl+R, `run_fusion()`), Help >
+  Open recent (`forget_recent(path)`); one refused on a bad row gets "Skip bad rows and open" in its
+  dialog (`gui.read_error.offers_skip`; `open_file(..., skip_bad_rows=True)`, kept by a re-read in other
+  units); `show_error(message, action=None)`, `show_event(message)` (an event for `EVENT_MESSAGE_MS`,
+  then the state). `vgyro gui --geometry WxH` sizes the window (`app.screenshot_size`). Menus: Analysis > Run VG1 + VG2 (Ctrl+R, `run_fusion()`), Help >
   User guide (F1; `gui.help.user_guide_dialog`: `resources/guide/user_guide.md`, built by
   `scripts/make_user_guide.py` from `docs/user_guide.md` and the README), Keyboard shortcuts
   (`gui.help.shortcuts_dialog`, read off the menus), About.
@@ -79,7 +82,11 @@ gui
     `session_state()` / `restore_session(state)`, `shutdown()`. Its "File holds" selector (shown
     from `Recording.units`/`.data_type`, disabled without a path) emits
     `reinterpret_requested(units, data_type)`; the window re-reads the file with
-    `open_file(path, units=, data_type=)` and calls `reset_file_format()` when that fails. Reusable plot:
+    `open_file(path, units=, data_type=)` and calls `reset_file_format()` when that fails; so does
+    `unit_offer.UnitOffer`'s "Read as rad/s" (the units `core.unit_sense.suggested_units` reads back from
+    the recording's warnings). An edge of the analysed range dropped within `drift_marks.SNAP_PX` of a
+    marker line snaps to it (`MarkerLines.snap`). A slope the points reject is a ⚠ unless the joint fit
+    explains it (`fit_overlays.explained`). Reusable plot:
     `widgets.allan_plot.AllanPlot.add_curve(name, AllanResult, color, band=True)`, `set_units(u)` for
     `UNIT_SCALE` = `core.display_units.RATE_SCALE` (deg/h, deg/s, rad/s; the crosshair read-out follows),
     no SI prefix on any axis; `widgets.allan_plot.export_ready(scene)` (context manager) hides the items
@@ -128,7 +135,9 @@ gui
     TOTDEV of the same range drawn dashed beside ADEV, computed in its own TaskRunner after each
     `analysis_ready`; "Export curves..."); `gui.allan.export.export_file(path, tab)` by name:
     `.allan.csv` curves, `.csv`/`.json` coefficients, `.yaml` Kalibr (`gui.allan.kalibr_export`:
-    accelerometer from the `acc*` channels, else `AccelerometerDialog`), `.png`/`.svg` the plot.
+    accelerometer from the `acc*` channels, else `AccelerometerDialog`), `.png`/`.svg` the plot with
+    its caption (`gui.allan.plot_caption.Caption`: title, record, coefficients with 1σ, bounds, flags
+    and warnings; `export.tab_caption(tab)`).
     The curves and the Kalibr file read every sample: `export_file` returns them as a job
     (`kalibr_export.ExportJob`, prepared on the GUI thread) that `AllanTab.export_to` runs in its
     own TaskRunner; `AllanTab.exported(path)` says when any export is written.
