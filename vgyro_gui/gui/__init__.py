@@ -27,7 +27,8 @@ gui
   Open recent (`forget_recent(path)`); one refused on a bad row gets "Skip bad rows and open" in its
   dialog (`gui.read_error.offers_skip`; `open_file(..., skip_bad_rows=True)`, kept by a re-read in other
   units); `show_error(message, action=None)`, `show_event(message)` (an event for `EVENT_MESSAGE_MS`,
-  then the state). `vgyro gui --geometry WxH` sizes the window (`app.screenshot_size`). Menus: Analysis > Run VG1 + VG2 (Ctrl+R, `run_fusion()`), Help >
+  then the state). `vgyro gui --geometry WxH` sizes the window (`app.screenshot_size`).
+  Menus: Analysis > Run VG1 + VG2 (Ctrl+R, `run_fusion()`), Help >
   User guide (F1; `gui.help.user_guide_dialog`: `resources/guide/user_guide.md`, built by
   `scripts/make_user_guide.py` from `docs/user_guide.md` and the README), Keyboard shortcuts
   (`gui.help.shortcuts_dialog`, read off the menus), About.
