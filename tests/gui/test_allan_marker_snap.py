@@ -41,10 +41,12 @@ def test_edges_dropped_near_the_marker_lines_land_on_the_markers(qtbot, tmp_path
         assert tab.workspace.allan.settings.sample_range == (100.0, 200.0)  # exactly the markers' times
         assert tab.controls.sample_range() == (100.0, 200.0)
         assert tab.analysis.samples == pytest.approx(100 * RATE_HZ, abs=1)
+        assert tab.controls.markers.currentText().startswith("door → heater")  # the stretch it is
         far = 100.0 + 3 * SNAP_PX * per_px
         _drop(qtbot, tab, far, 250.0)
         lo, hi = tab.workspace.allan.settings.sample_range
         assert lo == pytest.approx(far) and hi == pytest.approx(250.0)
+        assert tab.controls.markers.currentIndex() == -1  # no stretch between markers: none named
 
 
 def test_snapping_moves_each_edge_to_its_nearest_marker_and_never_closes_the_range():

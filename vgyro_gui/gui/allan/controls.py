@@ -378,6 +378,9 @@ class AllanControls(QWidget):
         self.range_label.setText(
             f"{which}: t = {lo:.6g} to {hi:.6g} s ({hi - lo:.6g} s)" if self._t_span else "no recording"
         )
+        # "Between markers" names the stretch analysed, or none (blank) for any other range
+        stretches = [self.markers.itemData(i) for i in range(self.markers.count())]
+        self.markers.setCurrentIndex(stretches.index(span) if span in stretches else -1)
 
     def _range_moved(self) -> None:
         lo, hi = self.marker_lines.snap(self.sample_range())  # an edge dropped on a marker is on it
