@@ -56,6 +56,7 @@ from vgyro_gui.gui.allan.export import (
 from vgyro_gui.gui.allan.fit_panel import FitPanel
 from vgyro_gui.gui.allan.kalibr_export import PENDING
 from vgyro_gui.gui.allan.thermal_panel import ThermalPanel
+from vgyro_gui.gui.allan.unit_offer import UnitOffer
 from vgyro_gui.gui.analysis_service import AnalysisService
 from vgyro_gui.gui.widgets.allan_plot import AllanPlot
 from vgyro_gui.gui.widgets.palette import gyro_colours
@@ -71,7 +72,8 @@ STATUS_LINES = 5
 #: the Allan plot's and the coefficient table's least heights, px (a table of more rows scrolls)
 PLOT_MIN_HEIGHT = 240
 TABLE_MIN_HEIGHT = 90
-#: the coefficient table's most share of the plot's and table's height when its rows change
+#: the coefficient table's share of the plot-and-table height at most when a recording opens (24
+#: gyros' rows scroll there; the plot, what the tab is for, keeps the larger part; the splitter moves)
 TABLE_SHARE = 0.4
 #: a change of the controls re-runs the analysis after this quiet time (ms)
 RERUN_DELAY_MS = 250
@@ -151,6 +153,8 @@ class AllanTab(QWidget):
         self.comparison = ComparisonPanel(self)
         self.comparison.error.connect(self.error.emit)
         self.workspace.comparison.changed.connect(lambda members: members and self.show_comparison())
+        self.unit_offer = UnitOffer(self)  # "Read as rad/s" when the levels suggest it
+        self.unit_offer.chosen.connect(lambda unit: self.reinterpret_requested.emit(unit, "rate"))
         self._build()
 
     def _build(self) -> None:
@@ -214,6 +218,7 @@ class AllanTab(QWidget):
         self._status_box = status_box  # this recording's notes: hidden on the comparison page
         self.pages.currentChanged.connect(self._page_changed)
         self.fit_group = fit_group = QGroupBox(_FIT_TITLE[self.state.settings.kind])
+        left_layout.addWidget(self.unit_offer)
         QVBoxLayout(fit_group).addWidget(self.fit_panel)
         side = QWidget()
         side_layout = QVBoxLayout(side)
@@ -423,6 +428,7 @@ class AllanTab(QWidget):
         self.recording = recording
         channels = max(recording.n_gyros, len(self.state.accelerometers))
         self.controls.set_recording(recording, gyro_colours(channels))
+        self.unit_offer.show_for(recording)
 
     def _fit_table_box(self) -> None:
         """The table's box no taller than its rows (a few gyros leave no gap) and, at first, than
@@ -433,7 +439,8 @@ class AllanTab(QWidget):
         if rows != self._table_box.maximumHeight():
             self._table_box.setMaximumHeight(rows)
             total = self._plot_and_table.height()
-            self._plot_and_table.setSizes([total, max(TABLE_MIN_HEIGHT, min(rows, int(total * TABLE_SHARE)))])
+            shown = max(TABLE_MIN_HEIGHT, min(rows, int(TABLE_SHARE * total)))
+            self._plot_and_table.setSizes([total - shown, shown])
 
     def _follow_toggled(self, on: bool) -> None:
         """Follow the workspace's live recording (at once, when one is streaming)."""

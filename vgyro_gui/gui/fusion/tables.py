@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from PySide6.QtCore import Qt, Signal
+from PySide6.QtCore import Qt, QTimer, Signal
 from PySide6.QtWidgets import (
     QGroupBox,
     QHeaderView,
@@ -105,6 +105,8 @@ class _TableBox(QGroupBox):
         self.table = QTableWidget(0, 0)
         self.table.horizontalHeader().setSectionResizeMode(QHeaderView.Stretch)
         self.table.verticalHeader().setSectionResizeMode(QHeaderView.ResizeToContents)
+        # a row that grows once laid out (a "≤ 193 (2σ bound)" cell wrapping) grows the table with it
+        self.table.verticalHeader().sectionResized.connect(lambda *_: self._fit_height())
         self.table.setVerticalScrollBarPolicy(Qt.ScrollBarAlwaysOff)
         self.table.setHorizontalScrollBarPolicy(Qt.ScrollBarAlwaysOff)
         self.table.setSizePolicy(QSizePolicy.Preferred, QSizePolicy.Fixed)
@@ -128,9 +130,25 @@ class _TableBox(QGroupBox):
         for r, row in enumerate(items):
             for c, item in enumerate(row):
                 _put(table, r, c, item)
-        height = table.horizontalHeader().height() + 2 * table.frameWidth()
-        table.setFixedHeight(height + sum(table.rowHeight(r) for r in range(table.rowCount())))
+        self._fit_height()
         self._filling = False
+
+    def showEvent(self, event) -> None:  # noqa: N802 - Qt API
+        """Rows filled while hidden (behind another tab) wrap at the width they have now."""
+        super().showEvent(event)
+        QTimer.singleShot(0, self, self._refit)
+
+    def _refit(self) -> None:
+        self.table.resizeRowsToContents()
+        self._fit_height()
+
+    def _fit_height(self) -> None:
+        """The table exactly as tall as its header and rows (it never scrolls); a header not yet
+        shown (the tab filled behind another) counts at its size hint."""
+        table = self.table
+        header = table.horizontalHeader()
+        height = max(header.height(), header.sizeHint().height()) + 2 * table.frameWidth()
+        table.setFixedHeight(height + sum(table.rowHeight(r) for r in range(table.rowCount())))
 
     def _on_item_changed(self, item: QTableWidgetItem) -> None:
         if self._filling:
