@@ -4,6 +4,9 @@ ranges to all gyros", slope-fit ranges seeded from the data."""
 
 from __future__ import annotations
 
+import csv
+import json
+
 import numpy as np
 import pytest
 from allan_helpers import analyse, shown_tab, wait_fits
@@ -12,6 +15,7 @@ from vgyro_gui.core.simulation.gyro_array import GyroNoise, simulate_array
 from vgyro_gui.core.simulation.sensor_effects import SensorEffects
 from vgyro_gui.gui.widgets.coefficient_table import WARNING_MARK
 from vgyro_gui.io.loader import load_recording
+from vgyro_gui.io.results import write_coefficients_csv, write_coefficients_json
 from vgyro_gui.io.writer import write_recording
 
 RATE = 100.0
@@ -144,3 +148,14 @@ def test_a_gyro_stuck_for_half_its_record_has_every_fitted_term_flagged(qtbot, t
             assert panel.table.text("stuck", "angle_random_walk").endswith(WARNING_MARK), mode
             assert "stuck or clipped samples" in panel.table.item(1, 1).toolTip()
             assert not panel.table.text("good", "angle_random_walk").endswith(WARNING_MARK)
+            # the ⚠ travels into the exports: the CSV's flags column and the JSON's flags (#33)
+            csv_path, json_path = tmp_path / f"{mode}.csv", tmp_path / f"{mode}.json"
+            export = tab.coefficient_export()
+            write_coefficients_csv(csv_path, export)
+            write_coefficients_json(json_path, export)
+            lines = [line for line in csv_path.read_text().splitlines() if not line.startswith("#")]
+            rows = {(r["gyro"], r["term"]): r for r in csv.DictReader(lines)}
+            assert "stuck" in rows[("stuck", "angle_random_walk")]["flags"], mode
+            assert "stuck" not in rows[("good", "angle_random_walk")]["flags"], mode
+            gyros = {g["name"]: g for g in json.loads(json_path.read_text())["gyros"]}
+            assert "stuck samples" in gyros["stuck"]["flags"]["angle_random_walk"], mode

@@ -39,6 +39,7 @@ from PySide6.QtWidgets import (
 )
 
 from vgyro_gui.core.channel_kinds import GYRO, ChannelKind
+from vgyro_gui.core.flags import gyro_flags
 from vgyro_gui.core.noise.fit import RangeFit, fit_joint
 from vgyro_gui.core.noise.seeding import seeded_ranges
 from vgyro_gui.core.noise.segments import TauRange
@@ -321,6 +322,28 @@ class FitPanel(QWidget):
             (g.name, NoiseTerms(**{t: self._shown(g, t)[0] or self._empty(t) for t in TERMS}))
             for g in self._analysis.gyros
         )
+
+    def fit_flags(self) -> dict[str, dict[str, tuple[str, ...]]]:
+        """gyro -> term -> the export flags of each cell shown beside its coefficient's own
+        (``core.flags``): its fit rejected (the joint fit's; a slope fit's whose rejection the joint
+        fit does not explain, as its ⚠ says) and its gyro's stuck or clipped samples and motion."""
+        if self._analysis is None:
+            return {}
+        quality = self._analysis.quality
+        flags: dict[str, dict[str, tuple[str, ...]]] = {}
+        for i, gyro in enumerate(self._analysis.gyros):
+            joint = self.joint(gyro.name)
+            per_term = {}
+            for term in TERMS:
+                if self._mode == "joint":
+                    rejected = bool(joint.rejected)
+                else:
+                    fit = self._fits.get((gyro.name, term))
+                    shown = isinstance(fit, RangeFit) and self._ranges[gyro.name][term].enabled
+                    rejected = shown and slope_warning(fit, joint) is not None
+                per_term[term] = gyro_flags(quality, i, rejected)
+            flags[gyro.name] = per_term
+        return flags
 
     @property
     def checker(self) -> TaskRunner:

@@ -405,7 +405,15 @@ class AllanTab(QWidget):
         request = self.state.settings.request()
         settings = {**a.settings.to_dict(), "t_start_s": request.t_start, "t_stop_s": request.t_stop}
         export = CoefficientExport(
-            panel.payload(), panel.mode, a.rate_hz, a.samples, source, ranges, settings, a.notes
+            panel.payload(),
+            panel.mode,
+            a.rate_hz,
+            a.samples,
+            source,
+            ranges,
+            settings,
+            a.notes,
+            flags=panel.fit_flags(),
         )
         if self.showing_accelerometers():  # the rows in IEEE Std 1293 names and units
             return replace(export, gyros=(), accels=export.gyros)
