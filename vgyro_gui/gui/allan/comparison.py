@@ -40,7 +40,7 @@ from vgyro_gui.core.progress import scaled
 from vgyro_gui.errors import DataError
 from vgyro_gui.gui.allan.comparison_legend import ComparisonLegend, dash_of
 from vgyro_gui.gui.allan.comparison_table import ComparisonTable
-from vgyro_gui.gui.allan.report_export import compared, write_tab_report
+from vgyro_gui.gui.allan.report_export import compared, report_units, write_tab_report
 from vgyro_gui.gui.analysis_service import analysis_job, read_recording
 from vgyro_gui.gui.widgets.allan_plot import AllanPlot
 from vgyro_gui.gui.workers import TaskRunner
@@ -95,7 +95,7 @@ class ComparisonPanel(QWidget):
         self.runner.finished.connect(self._arrived)
         self.runner.failed.connect(self._failed)
         self.runner.cancelled.connect(self._cancelled)
-        self.plot = AllanPlot(units=tab.state.settings.units)
+        self.plot = AllanPlot(units=report_units(tab))
         self.plot.legend.hide()  # 24 entries over the curves: the legend is below (ComparisonLegend)
         self.legend = ComparisonLegend()
         self.table = ComparisonTable()
@@ -241,7 +241,7 @@ class ComparisonPanel(QWidget):
                 columns.setdefault(j, []).append(g.name)
         gyros = [" / ".join(dict.fromkeys(names)) for _, names in sorted(columns.items())]
         self.legend.show_entries([Path(i.source).name or i.source for i in items], gyros)
-        self.table.show_items(items, views, self.tab.state.settings.units)
+        self.table.show_items(items, views, report_units(self.tab))
         failed = [m.label for m in self.comparison.members if m.problem]
         if not self.running:
             n = len(items)
@@ -319,8 +319,8 @@ class ComparisonPanel(QWidget):
     def _redraw(self, _changed=None) -> None:
         self.refresh()
 
-    def _units_changed(self, units: str) -> None:
-        self.plot.set_units(units)
+    def _units_changed(self, _units: str) -> None:
+        self.plot.set_units(report_units(self.tab))  # the gyros' unit while accelerometers are shown
         self.refresh()
 
     def _opened(self, recording) -> None:

@@ -6,16 +6,19 @@ coefficients (in range mode its slope fits over the ranges shown, and those rang
 joint fit, or the joint fit over the range set when it was refitted), each comparison member with
 :func:`vgyro_gui.workspace.comparison.shown_terms` (its joint fit, or its slope fits over the
 suggested ranges) and the display unit of the tab. :func:`compared` gives the report's items and
-their views, which the comparison table (:mod:`.comparison_table`) shows too.
+their views, which the comparison table (:mod:`.comparison_table`) shows too. Both are of the gyros:
+while the tab shows the accelerometers, the open recording's gyros appear with their joint fit.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
+from vgyro_gui.core.channel_kinds import GYRO
 from vgyro_gui.core.characterisation import Characterised, characterise
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.report_html import JOINT_METHOD, ShownTerms, write_report
+from vgyro_gui.workspace.allan_state import KIND_UNITS
 from vgyro_gui.workspace.comparison import shown_ranges, shown_terms
 
 #: how the report names the open recording's terms in range mode, and after a joint refit
@@ -34,6 +37,8 @@ def primary_view(tab) -> ShownTerms | None:
     """The fit panel's coefficients as a report view; None where they are the analysis' joint fit."""
     panel, analysis = tab.fit_panel, tab.analysis
     payload = dict(panel.payload())
+    if set(payload) != {g.name for g in analysis.gyros}:  # the panel is between kinds: not yet these gyros'
+        return None
     if panel.mode == "joint":
         if all(payload[g.name] == g.joint.terms for g in analysis.gyros):
             return None
@@ -53,14 +58,21 @@ def member_view(analysis, mode: str) -> ShownTerms | None:
     return ShownTerms(dict(shown_terms(analysis, mode)), MEMBER_RANGE_METHOD, shown_ranges(analysis, mode))
 
 
+def report_units(tab) -> str:
+    """The display unit of the report and of the comparison, which are of gyros: the tab's, or the
+    gyros' first unit while the tab shows the accelerometers."""
+    return KIND_UNITS[GYRO.name][0] if tab.showing_accelerometers() else tab.state.settings.units
+
+
 def compared(tab, members: bool = True) -> tuple[list[Characterised], list[ShownTerms | None]]:
     """The open recording (when analysed) and, with ``members``, each analysed comparison member, as
     report items with their views (in that order: the open recording first)."""
     items: list[Characterised] = []
     views: list[ShownTerms | None] = []
-    if tab.analysis is not None and tab.recording is not None:
-        items.append(characterise(source_of(tab.recording), tab.recording, tab.analysis))
-        views.append(primary_view(tab))
+    analysis = tab.workspace.analysis  # the gyros' (the fit panel's only while it shows them)
+    if analysis is not None and tab.recording is not None:
+        items.append(characterise(source_of(tab.recording), tab.recording, analysis))
+        views.append(None if tab.showing_accelerometers() else primary_view(tab))
     if members:
         mode = tab.fit_panel.mode
         for m in tab.workspace.comparison.members:
@@ -76,6 +88,6 @@ def write_tab_report(tab, path: str | Path, members: bool) -> tuple[str, ...]:
     items, views = compared(tab, members)
     if not items:
         raise DataError(f"{path}: no report yet: open a recording and let the analysis finish")
-    write_report(path, items, tab.state.settings.units, shown=views)
+    write_report(path, items, report_units(tab), shown=views)
     methods = sorted({JOINT_METHOD if v is None else v.method for v in views})
     return (f"Report of {len(items)} recording{'s' if len(items) != 1 else ''} ({', '.join(methods)}).",)
