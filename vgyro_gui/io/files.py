@@ -391,3 +391,42 @@ def read_document(
     """:func:`read_json` for a ``.json`` file, else :func:`read_toml`."""
     reader = read_json if Path(path).suffix.lower() == ".json" else read_toml
     return reader(path, what, max_bytes=max_bytes, max_values=max_values)
+
+
+def read_yaml(
+    path: str | os.PathLike[str],
+    what: str = "YAML",
+    *,
+    max_bytes: int = JSON_MAX_BYTES,
+    max_depth: int = JSON_MAX_DEPTH,
+    max_values: int = DOCUMENT_MAX_VALUES,
+) -> Any:
+    """The YAML document in the file ``path`` (``ruamel.yaml``'s safe loader, as ``rosbags`` reads a
+    ROS 2 ``metadata.yaml``), read with :func:`read_bounded` and checked as :func:`read_json` does:
+    flow brackets are counted before it parses (quoted strings and comments left out), block nesting
+    is caught as the parser's ``RecursionError``, and the document's depth and values after it
+    (:func:`check_shape`; an alias is walked at each place it is used, so an alias bomb passes the
+    value limit and is refused).
+
+    Raises
+    ------
+    DataError
+        One line naming the file: as :func:`read_json`, or not YAML (with the parser's line).
+    """
+    from ruamel.yaml import YAML
+    from ruamel.yaml.error import YAMLError
+
+    name = str(path)
+    text = _decoded(path, what, max_bytes)
+    if _depth(_TOML_QUOTED.sub("", text)) > max_depth:
+        raise DataError(f"{name}: nested more than {max_depth} levels deep, not a {what} file")
+    try:
+        document = YAML(typ="safe", pure=True).load(text)
+    except YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" line {mark.line + 1}" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or type(exc).__name__
+        raise DataError(f"{name}{where}: not a valid {what} ({problem})") from None
+    except RecursionError:
+        raise DataError(f"{name}: nested too deep, not a {what} file") from None
+    return check_shape(document, name, what, max_depth=max_depth, max_values=max_values)

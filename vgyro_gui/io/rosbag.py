@@ -25,7 +25,9 @@ message without a match on every topic is dropped (the warnings say how many). T
 differ by more than 1 % are refused: matching them would decimate the faster one, which changes its
 noise (its Allan deviation would no longer be that of its own samples); pick one with ``topic``.
 
-Bad input is a :class:`~vgyro_gui.errors.DataError` naming the file: missing, not a bag or corrupt
+Bad input is a :class:`~vgyro_gui.errors.DataError` naming the file: missing, not a regular file or
+a bag folder (a FIFO named ``x.bag`` is refused before ``rosbags`` could block on it), a ROS 2
+``metadata.yaml`` that is unbounded or of the wrong shape (:mod:`.rosbag_metadata`), not a bag or corrupt
 (whatever ``rosbags`` raises while opening or reading), no Imu topic (the topics are listed), an
 unknown or non-Imu ``topic``, or too few messages.
 """
@@ -42,7 +44,9 @@ from numpy.typing import NDArray
 from vgyro_gui.core.progress import Cancelled, ProgressCallback
 from vgyro_gui.core.recording import Recording
 from vgyro_gui.errors import DataError
+from vgyro_gui.io.files import check_readable
 from vgyro_gui.io.gaps import find_gaps
+from vgyro_gui.io.rosbag_metadata import check_metadata
 from vgyro_gui.io.shape_limits import check_grid
 
 IMU_TYPE = "sensor_msgs/msg/Imu"
@@ -67,6 +71,10 @@ def _open(path: Path):
 
     if not path.exists():
         raise DataError(f"{path}: no such file or folder")
+    if path.is_dir():
+        check_metadata(path)  # rosbags reads it unbounded and unchecked
+    else:
+        check_readable(path, "ROS bag")  # a FIFO named x.bag would block rosbags' open
     reader = AnyReader([path], default_typestore=get_typestore(Stores.LATEST))
     try:
         reader.open()

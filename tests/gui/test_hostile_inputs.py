@@ -1,0 +1,187 @@
+"""The window's error paths walked as a hostile user would (issue 31): session files that are devices,
+FIFOs, deeply nested, of the wrong types or huge; a one-column file; a clock that jumps to the Unix
+epoch; a ROS bag that is a FIFO; recordings whose fusion cannot be computed. Each ends in one dialog
+naming the file and the problem, in the user's terms: never "internal error", never a traceback on
+stderr, never a hang (each waits at most :data:`LIMIT_MS`)."""
+
+from __future__ import annotations
+
+import copy
+import json
+import os
+import stat
+
+import numpy as np
+import pytest
+from fusion_helpers import RUN_TIMEOUT_MS
+from test_session_fuzz import valid_session
+
+from vgyro_gui.io.writer import write_recording
+
+#: the longest any of these cases may take before its dialog, ms (a hang fails the test)
+LIMIT_MS = 20_000
+#: wrong values put at every key of a valid session, one at a time
+WRONG_VALUES = ("text", [1, [2]], {"k": None}, None, True, -1e308, 1e308)
+
+
+def dialog_after(qtbot, w, open_it) -> str:
+    """Run ``open_it()`` and return the text of the error dialog it ends in (fails on a hang)."""
+    w.error_dialog = None
+    open_it()
+    qtbot.waitUntil(lambda: w.error_dialog is not None, timeout=LIMIT_MS)
+    text = w.error_dialog.text()
+    w.error_dialog.accept()
+    return text
+
+
+def assert_user_terms(text: str, *names: str) -> None:
+    """One line, in the user's terms, naming each of ``names``."""
+    assert "\n" not in text and "internal error" not in text.lower() and "Traceback" not in text, text
+    for name in names:
+        assert name in text, text
+
+
+def assert_quiet(capfd) -> None:
+    """Nothing of a traceback on stderr."""
+    err = capfd.readouterr().err
+    assert "Traceback" not in err and "Error:" not in err, err
+
+
+def node(folder, name: str, major: int, minor: int):
+    """A character device ``folder/name`` (major, minor) made with mknod: never the machine's own."""
+    path = folder / name
+    try:
+        os.mknod(path, 0o444 | stat.S_IFCHR, os.makedev(major, minor))
+    except PermissionError:
+        pytest.skip("mknod needs root")
+    return path
+
+
+@pytest.mark.parametrize("device", [(1, 5), (1, 9)], ids=["zero", "urandom"])
+def test_a_session_that_is_a_device_behind_a_symlink_is_refused(qtbot, main_window, tmp_path, capfd, device):
+    link = tmp_path / "old.vgyro"
+    link.symlink_to(node(tmp_path, "dev", *device))
+    text = dialog_after(qtbot, main_window, lambda: main_window.open_file(str(link)))
+    assert_user_terms(text, str(link), "character device")
+    assert_quiet(capfd)
+
+
+def test_a_session_that_is_a_fifo_is_refused_at_once(qtbot, main_window, tmp_path, capfd):
+    fifo = tmp_path / "pipe.vgyro"
+    os.mkfifo(fifo)
+    text = dialog_after(qtbot, main_window, lambda: main_window.open_file(str(fifo)))
+    assert_user_terms(text, str(fifo), "FIFO")
+    assert_quiet(capfd)
+
+
+@pytest.mark.parametrize("brackets", ["[" * 100_000, '{"a":' * 100_000])
+def test_a_deeply_nested_session_is_refused(qtbot, main_window, tmp_path, capfd, brackets):
+    path = tmp_path / "deep.vgyro"
+    path.write_text(brackets)
+    text = dialog_after(qtbot, main_window, lambda: main_window.open_file(str(path)))
+    assert_user_terms(text, str(path), "nested")
+    assert_quiet(capfd)
+
+
+def test_a_huge_session_is_refused_before_it_is_read(qtbot, main_window, tmp_path, capfd):
+    path = tmp_path / "huge.vgyro"
+    with open(path, "wb") as sparse:
+        sparse.truncate(3 * 1024**3)  # 3 GB of holes: no disk used
+    text = dialog_after(qtbot, main_window, lambda: main_window.open_file(str(path)))
+    assert_user_terms(text, str(path), "MB")
+    assert_quiet(capfd)
+
+
+def _keys(document, where=()):
+    """Every key path of ``document`` (tables and lists walked)."""
+    items = document.items() if isinstance(document, dict) else enumerate(document)
+    for key, value in items:
+        yield (*where, key)
+        if isinstance(value, (dict, list)) and value:
+            yield from _keys(value, (*where, key))
+
+
+def _replaced(document, path, value):
+    changed = copy.deepcopy(document)
+    target = changed
+    for key in path[:-1]:
+        target = target[key]
+    target[path[-1]] = value
+    return changed
+
+
+def test_wrong_types_at_every_key_of_a_session_end_restored_or_in_a_dialog(qtbot, main_window, tmp_path, capfd):
+    w = main_window
+    valid = valid_session(tmp_path)
+    restored = []
+    w.sessions.restored.connect(restored.append)
+    cases = 0
+    for path in _keys(valid):
+        for value in WRONG_VALUES:
+            file = tmp_path / "case.vgyro"
+            file.write_text(json.dumps(_replaced(valid, path, value)))
+            restored.clear()
+            w.error_dialog = None
+            w.open_file(str(file), remember=False)
+            qtbot.waitUntil(lambda: bool(restored) or w.error_dialog is not None, timeout=LIMIT_MS)
+            if w.error_dialog is not None:
+                assert_user_terms(w.error_dialog.text(), str(file))
+                w.error_dialog.accept()
+            cases += 1
+    assert cases > 100
+    assert_quiet(capfd)
+
+
+def test_a_one_column_file_is_refused_naming_the_file(qtbot, main_window, tmp_path, capfd):
+    path = tmp_path / "one.csv"
+    path.write_text("t\n" + "\n".join(f"{i / 100:.2f}" for i in range(200)) + "\n")
+    text = dialog_after(qtbot, main_window, lambda: main_window.open_file(str(path)))
+    assert_user_terms(text, str(path))
+    assert_quiet(capfd)
+
+
+def test_a_clock_that_jumps_to_the_epoch_is_refused_naming_the_line(qtbot, main_window, tmp_path, capfd):
+    t = np.arange(400) / 100.0
+    t[200:] += 1.7e9
+    path = write_recording(tmp_path / "epoch.csv", t, np.random.default_rng(3).standard_normal((400, 2)))
+    text = dialog_after(qtbot, main_window, lambda: main_window.open_file(str(path)))
+    assert_user_terms(text, str(path), "line")
+    assert_quiet(capfd)
+
+
+def test_a_rosbag_that_is_a_fifo_is_refused_at_once(qtbot, main_window, tmp_path, capfd):
+    fifo = tmp_path / "x.bag"
+    os.mkfifo(fifo)
+    text = dialog_after(qtbot, main_window, lambda: main_window.open_file(str(fifo)))
+    assert_user_terms(text, str(fifo), "FIFO")
+    assert_quiet(capfd)
+
+
+def _fusion_dialog(qtbot, w, path) -> str:
+    """Open ``path``, wait for its noise terms, run the fusion: the dialog it ends in."""
+    w.open_file(str(path))
+    qtbot.waitUntil(lambda: w.error_dialog is not None or w.fusion_tab.params.has_terms(), timeout=RUN_TIMEOUT_MS)
+    if w.error_dialog is not None:
+        text = w.error_dialog.text()
+        w.error_dialog.accept()
+        return text
+    return dialog_after(qtbot, w, w.run_fusion)
+
+
+def test_one_sensor_recorded_twice_is_a_dialog_not_a_kalman_error(qtbot, main_window, tmp_path, capfd):
+    rng = np.random.default_rng(5)
+    one = np.cumsum(rng.standard_normal(4000)) * 1e-3 + rng.standard_normal(4000) * 0.05
+    gyros = np.column_stack([one, one, rng.standard_normal(4000) * 0.05])
+    path = write_recording(tmp_path / "twice.csv", np.arange(4000) / 100.0, gyros)
+    text = _fusion_dialog(qtbot, main_window, path)
+    assert_user_terms(text)
+    assert "gain" not in text.lower() or "twice" in text.lower()
+    assert_quiet(capfd)
+
+
+def test_constant_channels_are_a_dialog_not_a_numerical_error(qtbot, main_window, tmp_path, capfd):
+    gyros = np.column_stack([np.full(4000, 0.25), np.full(4000, -0.5)])
+    path = write_recording(tmp_path / "flat.csv", np.arange(4000) / 100.0, gyros)
+    text = _fusion_dialog(qtbot, main_window, path)
+    assert_user_terms(text)
+    assert_quiet(capfd)
