@@ -38,12 +38,19 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 from collections.abc import Callable, Mapping
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
 from vgyro_gui import __version__
+from vgyro_gui.core.allan.deviation import GRIDS
+from vgyro_gui.core.allan.deviations import DEVIATIONS
+from vgyro_gui.core.display_units import DISPLAY_UNITS
+from vgyro_gui.core.fusion.arma import METHODS as ARMA_METHODS
+from vgyro_gui.core.fusion.options import ARMA_SELECTIONS
+from vgyro_gui.core.gridded import SEGMENTS
 from vgyro_gui.core.preprocess import ANGLE_UNITS, DATA_TYPES, RATE_UNITS
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.files import read_json
@@ -58,6 +65,8 @@ READABLE_VERSIONS = (1, 2)
 #: keys optional in version 1 that version 2 always writes (dotted paths)
 REQUIRED_SINCE_2 = ("allan.despike", "allan.deviation", "fusion.bandwidth_hz")
 SESSION_SUFFIX = ".vgyro"
+#: the Allan tab's fit modes (``workspace.allan_state.FIT_MODES``: a higher layer, so named again here)
+FIT_MODES = ("range", "joint")
 #: the longest fit range kept, s (300 years: beyond any recording at the slowest 1e-3 Hz)
 MAX_TAU_S = 1e10
 #: the highest ARMA order p or q read (as ``vgyro fuse --arma``)
@@ -140,6 +149,13 @@ def _one_of(options: tuple[str, ...]) -> Check:
     return check
 
 
+def _tau_grid(value: Any, where: str) -> None:
+    """A check of a named tau grid (``octave``, ``decade``, ``all``, ``log`` or ``log:N``)."""
+    _value("string")(value, where)
+    if value not in GRIDS and re.fullmatch(r"log:[1-9]\d{0,5}", value) is None:
+        raise _Invalid(where, f"should be one of {', '.join(GRIDS)} or log:N, not {_describe(value)}")
+
+
 def _fields(
     spec: Mapping[str, Check], nullable: bool = False, optional: Mapping[str, Check] | None = None
 ) -> Check:
@@ -200,16 +216,16 @@ _DETREND = _ranged("integer", 0, 5, nullable=True)
 _TIME = _ranged("number", -MAX_TIME, MAX_TIME)
 _ALLAN = _fields(
     {
-        "taus": _value("string"),
+        "taus": _tau_grid,
         "detrend_order": _DETREND,
         "rate_hz": _ranged("number", *RATE_RANGE_HZ),
-        "units": _value("string"),
+        "units": _one_of(DISPLAY_UNITS),
         "sample_range": _fields({"t_start_s": _TIME, "t_stop_s": _TIME}, nullable=True),
-        "mode": _value("string"),
+        "mode": _one_of(FIT_MODES),
         "active_gyro": _value("string", nullable=True),
         "regions": _keyed(_keyed(_TAU_RANGE)),
     },
-    optional={"despike": _value("bool"), "deviation": _value("string"), "segment": _value("string")},
+    optional={"despike": _value("bool"), "deviation": _one_of(DEVIATIONS), "segment": _one_of(SEGMENTS)},
 )
 _COEFFICIENT = _ranged("number", 0.0, MAX_COEFFICIENT)
 _GYRO_TERMS = _fields(
@@ -226,10 +242,10 @@ _FUSION = _fields(
         "terms": _each(_GYRO_TERMS),
         "correlation": _each(_each(_ranged("number", -1.0, 1.0)), nullable=True),
         "omega_std": _ranged("number", 0.0, MAX_OMEGA_STD, nullable=True, low_open=True),
-        "arma_selection": _value("string"),
+        "arma_selection": _one_of(ARMA_SELECTIONS),
         "arma_p": _ranged("integer", 0, MAX_ARMA_ORDER),
         "arma_q": _ranged("integer", 0, MAX_ARMA_ORDER),
-        "arma_method": _value("string"),
+        "arma_method": _one_of(ARMA_METHODS),
         "samples": _ranged("integer", 0, MAX_SAMPLES, nullable=True),
         "warmup_percent": _ranged("integer", 0, 89),
         "detrend_order": _DETREND,

@@ -96,6 +96,8 @@ def _grid_points(name: str, largest: int) -> np.ndarray:
     per_decade = int(match.group(1) or LOG_POINTS_PER_DECADE)
     if per_decade < 1:
         raise DataError(f"tau grid {name!r}: points per decade must be at least 1")
+    if per_decade > largest * math.log(10):  # steps of 10^(1/N) below 1 up to largest: every m
+        return np.arange(1, largest + 1)  # (log:100000000 built 10^8 points for 205 s first)
     exponents = np.arange(int(per_decade * math.log10(largest)) + 2) / per_decade
     points = np.unique(np.round(10.0**exponents).astype(np.int64))
     return points[points <= largest]
