@@ -13,8 +13,8 @@ import stat
 
 import numpy as np
 import pytest
-from pytestqt.exceptions import TimeoutError
 from fusion_helpers import RUN_TIMEOUT_MS
+from pytestqt.exceptions import TimeoutError
 from test_session_fuzz import valid_session
 
 from vgyro_gui.io.writer import write_recording
@@ -129,9 +129,8 @@ def test_wrong_types_at_every_key_of_a_session_end_restored_or_in_a_dialog(
             try:
                 qtbot.waitUntil(lambda: bool(restored) or w.error_dialog is not None, timeout=LIMIT_MS)
             except TimeoutError:
-                pytest.fail(
-                    f"{'.'.join(map(str, path))} = {value!r}: no dialog, no session (status: {w.statusBar().currentMessage()})"
-                )
+                status = w.statusBar().currentMessage()
+                pytest.fail(f"{'.'.join(map(str, path))} = {value!r}: no dialog, no session ({status})")
             if w.error_dialog is not None:
                 assert_user_terms(w.error_dialog.text(), str(file))
                 w.error_dialog.accept()
