@@ -91,3 +91,26 @@ def test_a_fusion_of_more_gyros_than_the_filter_handles_is_refused_at_once():
     with pytest.raises(DataError, match=f"fusion of {MAX_FUSED_GYROS + 1} gyros: at most {MAX_FUSED_GYROS}"):
         fuse(np.zeros((100, MAX_FUSED_GYROS + 1)), 100.0)
     assert time.perf_counter() - started < 1
+
+
+def test_a_live_clock_jump_is_a_restart_not_a_huge_block():
+    """The live path's grid (io.gaps.fill_missing_rows): an epoch jump, a step back, a non-finite
+    time and many gaps in one block never ask for more than MAX_FILLED_ROWS NaN rows."""
+    from vgyro_gui.io.gaps import MAX_FILLED_ROWS, fill_missing_rows
+
+    values = np.arange(8.0).reshape(4, 2)
+    for t in ([0.0, 0.01, 1.7e9, 1.7e9 + 0.01], [5.0, 5.01, 1.0, 1.01], [0.0, 0.01, np.inf, np.nan]):
+        grid_t, grid = fill_missing_rows(t, values, 100.0, previous_t=t[0] - 0.01)
+        assert grid.shape == (4, 2) and np.array_equal(grid, values), t
+        np.testing.assert_array_equal(grid_t, t)
+    grid_t, grid = fill_missing_rows([1.7e9], [[1.0]], 100.0, previous_t=0.0)  # across two blocks
+    assert grid.shape == (1, 1)
+    # a gap every frame, each under the limit, together over it: the rows in all stay bounded
+    t = np.arange(40) * (MAX_FILLED_ROWS / 10 / 100.0)
+    grid_t, grid = fill_missing_rows(t, np.ones((40, 3)), 100.0)
+    assert len(grid) <= 40 + MAX_FILLED_ROWS and np.count_nonzero(~np.isnan(grid[:, 0])) == 40
+    assert np.all(np.diff(grid_t) > 0)
+    # a jump just inside the limit is still filled, on the grid of the frame after it
+    grid_t, grid = fill_missing_rows([0.0, MAX_FILLED_ROWS / 100.0], [[1.0], [2.0]], 100.0)
+    assert len(grid) == MAX_FILLED_ROWS + 1 and np.isnan(grid[1:-1]).all()
+    np.testing.assert_allclose(np.diff(grid_t), 0.01, rtol=1e-6)

@@ -13,6 +13,9 @@ GAP_PERIODS = 1.5
 #: (so a clock that alternates 7 and 13 ms, or jitters, is read by its own spread; up to 10 % of
 #: single losses among the steps still leave it a step of the clock)
 SPREAD_QUANTILE = 0.9
+#: the most NaN rows :func:`fill_missing_rows` puts in one live block (1000 s at 100 Hz: a paused
+#: stream or a re-plugged device; 2.4 MB for 3 gyros, 26 MB for 32); a longer step is a restart
+MAX_FILLED_ROWS = 100_000
 #: counter widths a sequence number may wrap around at
 _SEQ_MODULI = (1 << 8, 1 << 16, 1 << 32)
 
@@ -116,25 +119,35 @@ def fill_missing_rows(
     -------
     t_grid, values_grid : ndarray
         With ``rint(step * rate_hz) - 1`` NaN rows inserted for every step over
-        :data:`GAP_PERIODS` periods (their times on the grid).
+        :data:`GAP_PERIODS` periods (their times on the grid), at most :data:`MAX_FILLED_ROWS` in
+        all: a step that would pass that (a clock that jumped to the Unix epoch, 1.7e9 s, asked for
+        1.7e11 rows), a step back, or a time that is not finite is a restart of the stream: its
+        frames follow on the grid without NaN rows (the filters run on from where they were), and
+        the memory stays that of the block.
     """
     times = np.asarray(t, dtype=np.float64)
     rows = np.asarray(values, dtype=np.float64).reshape(len(times), -1)
     if times.size == 0:
         return times, rows
     start = times[0] if previous_t is None else float(previous_t)
-    steps = np.diff(np.concatenate([[start], times]))
-    missing = np.where(steps > GAP_PERIODS / rate_hz, np.maximum(np.rint(steps * rate_hz) - 1, 1), 0)
+    with np.errstate(invalid="ignore", over="ignore"):
+        steps = np.diff(np.concatenate([[start], times])) * rate_hz  # in periods
+        wanted = np.where(steps > GAP_PERIODS, np.maximum(np.rint(steps) - 1, 1), 0)
+    wanted = np.where(np.isfinite(wanted) & (wanted <= MAX_FILLED_ROWS), wanted, 0)
     if previous_t is None:
-        missing[0] = 0
-    if not missing.any():
+        wanted[0] = 0
+    if not wanted.any():
         return times, rows
-    positions = np.arange(times.size) + np.cumsum(missing.astype(np.int64))
+    missing = wanted.astype(np.int64)
+    missing[np.cumsum(missing) > MAX_FILLED_ROWS] = 0  # the block's rows in all stay bounded too
+    positions = np.arange(times.size) + np.cumsum(missing)
     size = int(positions[-1]) + 1
     grid = np.full((size, rows.shape[1]), np.nan)
     grid[positions] = rows
-    offset = int(missing[0])
-    first = times[0] - offset / rate_hz
-    grid_t = first + np.arange(size) / rate_hz
-    grid_t[positions] = times  # the frames keep their own times
+    grid_t = np.empty(size)
+    grid_t[positions] = times  # the frames keep their own times; each NaN row is on its frame's grid
+    filled = np.flatnonzero(missing)
+    for index in filled:
+        before = positions[index] - missing[index]
+        grid_t[before : positions[index]] = times[index] - np.arange(missing[index], 0, -1) / rate_hz
     return grid_t, grid
