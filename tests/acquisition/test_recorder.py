@@ -152,3 +152,11 @@ def test_a_recording_and_its_partial_last_line_open_with_the_loader(tmp_path):
     assert cut.samples == 299 and "was cut short" in cut.warnings[0]
     path.with_name("rec.csv.json").unlink()  # another tool's file may end without a newline: kept
     assert load_recording(path).samples == 300
+
+
+def test_a_recorder_that_finds_the_disk_full_leaves_nothing_half_made(full_filesystem):
+    """The sidecar goes through io.outputs (its temporary file and in-place fallback): a recorder
+    started on a full disk fails in one line and leaves neither a CSV nor a temporary file."""
+    with pytest.raises(DataError, match="rec.csv: cannot write the recording: .*No space left"):
+        Recorder(full_filesystem / "rec.csv", 3, 100.0, "ascii", PortSettings(), port="/dev/pts/99")
+    assert sorted(p.name for p in full_filesystem.iterdir()) == ["filler"]

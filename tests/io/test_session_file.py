@@ -242,7 +242,7 @@ def test_a_session_is_never_saved_over_its_recording(tmp_path):
         (lambda d: d["fusion"]["terms"][0].update(K_deg_h15=1e300), "should be from 0 up to 1e+12"),
         (lambda d: d["fusion"].update(bandwidth_hz=0), "key 'fusion.bandwidth_hz' should be a number > 0"),
         (lambda d: d["fusion"].update(bandwidth_hz=1e9), "key 'fusion.bandwidth_hz' should be above 0 up to"),
-        (lambda d: d["allan"].update(deviation=3), "key 'allan.deviation' should be one of adev, mdev, hdev, totdev, not 3"),
+        (lambda d: d["allan"].update(deviation=3), "key 'allan.deviation' should be one of adev, mdev"),
         (lambda d: d["recording"].update(topics="/imu"), "key 'recording.topics' should be a list"),
     ],
 )

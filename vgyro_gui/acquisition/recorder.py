@@ -16,7 +16,8 @@ names instead, then its other channels, ``acc*``, ``temp*``, ``mag*``) and one r
 - the other channels, if any: acc in m/s^2, temp in degC, mag in uT.
 
 ``FILE.json`` (port settings, wire format, start time, units, gaps, counters, operator markers) is
-rewritten atomically (a temporary file, then ``os.replace``). Both are flushed and fsync'ed every
+rewritten atomically (:func:`vgyro_gui.io.outputs.replace_text`: a temporary file, then ``os.replace``;
+in place on a full disk, where the temporary file finds no room). Both are flushed and fsync'ed every
 :data:`SYNC_INTERVAL_S`, so a recorder killed with ``kill -9`` loses at most about the last second and
 leaves a file that :func:`vgyro_gui.io.loader.load_recording` reads (it drops a partial last line).
 """
@@ -24,7 +25,6 @@ leaves a file that :func:`vgyro_gui.io.loader.load_recording` reads (it drops a 
 from __future__ import annotations
 
 import contextlib
-import errno
 import json
 import os
 import queue
@@ -41,7 +41,7 @@ from vgyro_gui.acquisition.ports import PortSettings
 from vgyro_gui.acquisition.ring_buffer import FrameBlock
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.loader import SIDECAR_MARKER, sidecar_path
-from vgyro_gui.io.outputs import check_recording_target
+from vgyro_gui.io.outputs import check_recording_target, replace_text
 from vgyro_gui.io.readers import MAX_RATE_DEG_S, MISSING_NAN, column_name_problem
 
 #: the CSV and the sidecar reach the disk at least this often, s
@@ -146,16 +146,15 @@ class Recorder:
         self._last: tuple[int, float, float] | None = None  # seq, t, host_t (relative)
         self._host_rate = (0, 0.0)  # rows after a gap-free step, host seconds those steps took
         self._queue: queue.SimpleQueue[Any] = queue.SimpleQueue()
-        self._error: OSError | None = None
+        self._error: OSError | DataError | None = None  # the CSV's write error, or the sidecar's
         self._closed = False
         try:
             self._sync()
-        except OSError as exc:  # e.g. the disk is full: no empty or half-open file is left behind
+        except (OSError, DataError) as exc:  # e.g. the disk is full: no empty or half-open file is left
             with contextlib.suppress(OSError):  # closing flushes the same unwritable buffer
                 self._file.close()
-            for leftover in (self.path, self.sidecar.with_name(self.sidecar.name + ".tmp")):
-                leftover.unlink(missing_ok=True)
-            raise DataError(f"{self.path}: cannot write the recording: {exc.strerror or exc}") from None
+            self.path.unlink(missing_ok=True)  # the sidecar's temporary file went with its failure
+            raise DataError(f"{self.path}: cannot write the recording: {_reason(exc)}") from None
         self._thread = threading.Thread(target=self._run, name=f"recorder {self.path.name}", daemon=True)
         self._thread.start()
 
@@ -204,7 +203,7 @@ class Recorder:
         return frames / span if span >= 1.0 else None
 
     @property
-    def error(self) -> OSError | None:
+    def error(self) -> OSError | DataError | None:
         """The write error that stopped the recording, if any."""
         return self._error
 
@@ -237,8 +236,8 @@ class Recorder:
         if note is not None:
             self._meta["note"] = note
         if self._error is not None:
-            self._meta["note"] = f"recording stopped: {self._error.strerror or self._error}"
-            with contextlib.suppress(OSError):  # the CSV cannot take more; the small sidecar may
+            self._meta["note"] = f"recording stopped: {_reason(self._error)}"
+            with contextlib.suppress(DataError):  # the CSV cannot take more; the small sidecar may
                 self._write_sidecar()
         else:
             self._guarded(self._sync)
@@ -247,7 +246,7 @@ class Recorder:
         if self._error is not None:
             counters = self._meta["counters"]
             raise DataError(
-                f"{self.path}: recording stopped: {self._error.strerror or self._error} "
+                f"{self.path}: recording stopped: {_reason(self._error)} "
                 f"({self._trim_to_whole_rows()} frames in the file, of {counters['frames']} received up to "
                 f"t = {self.seconds:.2f} s; {counters['dropped']} dropped)"
             )
@@ -294,7 +293,7 @@ class Recorder:
     def _guarded(self, func: Any, *args: Any) -> None:
         try:
             func(*args)
-        except OSError as exc:
+        except (OSError, DataError) as exc:
             self._error = exc
 
     def _apply(self, item: Any) -> None:
@@ -402,30 +401,22 @@ class Recorder:
         self._write_sidecar()
 
     def _write_sidecar(self) -> None:
-        """Replace the sidecar atomically (a temporary file renamed); on a full disk, where the
-        temporary file finds no room, rewrite it in place (its own blocks are room enough)."""
-        tmp = self.sidecar.with_name(self.sidecar.name + ".tmp")
-        text = json.dumps(self._meta, indent=1) + "\n"
-        try:
-            with open(tmp, "w", encoding="utf-8") as out:
-                out.write(text)
-                out.flush()
-                os.fsync(out.fileno())
-            os.replace(tmp, self.sidecar)
-        except OSError as exc:
-            tmp.unlink(missing_ok=True)
-            if exc.errno != errno.ENOSPC or not self.sidecar.exists():
-                raise
-            with open(self.sidecar, "w", encoding="utf-8") as out:
-                out.write(text)
-                out.flush()
-                os.fsync(out.fileno())
+        """Replace the sidecar atomically; on a full disk, where a temporary file finds no room,
+        rewrite it in place (its own blocks are room enough): :func:`~vgyro_gui.io.outputs.replace_text`."""
+        replace_text(
+            self.sidecar, json.dumps(self._meta, indent=1) + "\n", what="sidecar", in_place_when_full=True
+        )
 
 
 #: lines before the first data row: the comment lines (origin, units, data type, missing), the names
 _HEADER_LINES = 5
 #: units of the other channels as recorded, by column-name prefix
 AUX_UNITS = {"acc": "m/s^2", "temp": "degC", "mag": "uT"}
+
+
+def _reason(exc: OSError | DataError) -> str:
+    """Why a write failed, for messages: the system's words for the CSV's error, the sidecar's line."""
+    return (exc.strerror if isinstance(exc, OSError) else None) or str(exc)
 
 
 def _channel_names(

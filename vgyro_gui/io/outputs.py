@@ -18,11 +18,13 @@ What happens is decided by the kind of the final target, after following symlink
 ``--force``, an output that is one of the command's inputs or an input's sidecar (``REC.csv.json``
 or ``REC.json`` beside ``REC.csv``). :func:`check_recording_target` is the stricter check of the
 live recorder (``vgyro record -o``): it rewrites a sidecar beside its CSV and fsyncs both, so only a
-plain file or a new path will do; a device node or a FIFO is refused.
+plain file or a new path will do; a device node or a FIFO is refused. The recorder's sidecar is
+written by :func:`replace_text` with ``in_place_when_full``: on a full disk it is rewritten in place.
 """
 
 from __future__ import annotations
 
+import errno
 import os
 import re
 import stat
@@ -161,6 +163,10 @@ def check_recording_target(target: str | os.PathLike[str], *, force: bool = Fals
     return Path(target)
 
 
+class DiskFull(DataError):
+    """An output could not be written because the disk is full (``ENOSPC``)."""
+
+
 class OutputFile:
     """An output open for writing: :attr:`stream` to write, then :meth:`commit` (or :meth:`discard`).
 
@@ -220,7 +226,8 @@ class OutputFile:
         return os.fdopen(os.dup(descriptor), self._m, **options)
 
     def _error(self, exc: OSError) -> DataError:
-        return DataError(f"{self.target}: cannot write the {self.what}: {exc.strerror or exc}")
+        kind = DiskFull if exc.errno == errno.ENOSPC else DataError
+        return kind(f"{self.target}: cannot write the {self.what}: {exc.strerror or exc}")
 
     def commit(self) -> Path:
         """Finish the output: flush it; a file is fsync'ed and renamed into place. Returns the target."""
@@ -280,6 +287,39 @@ def write_output(
     """
     with OutputFile(target, binary=binary, what=what) as output:
         write(output.stream)
+    return Path(target)
+
+
+def replace_text(
+    target: str | os.PathLike[str], text: str, *, what: str = "file", in_place_when_full: bool = False
+) -> Path:
+    """Write ``text`` to ``target`` as :func:`write_output` does (a file replaced atomically, a
+    stream written through), fsync'ed.
+
+    ``in_place_when_full``: when the disk is full (``ENOSPC``: the temporary file finds no room) and
+    ``target`` is a plain file already, rewrite it in place instead, truncated first so that its
+    own blocks are the room (the live recorder's sidecar, a few hundred bytes rewritten every
+    second beside a CSV that filled the disk: its counters and ``complete`` must still reach it).
+    A crash during that rewrite may leave it cut short; the CSV it describes is not touched.
+
+    Raises
+    ------
+    DataError
+        Naming ``target`` and the reason (:class:`DiskFull` for a full disk).
+    """
+    try:
+        return write_output(target, lambda stream: stream.write(text), what=what)
+    except DiskFull:
+        if not (in_place_when_full and os.path.isfile(target)):
+            raise
+    try:
+        with open(os.path.realpath(target), "w", encoding="utf-8", newline="\n") as stream:
+            stream.write(text)
+            stream.flush()
+            os.fsync(stream.fileno())
+    except OSError as exc:
+        kind = DiskFull if exc.errno == errno.ENOSPC else DataError
+        raise kind(f"{target}: cannot write the {what}: {exc.strerror or exc}") from None
     return Path(target)
 
 
