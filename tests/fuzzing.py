@@ -161,3 +161,13 @@ def hostile_text(draw, valid: dict) -> bytes:
         text = text[:-1] + ', "deep": ' + "[" * depth + "]" * depth + "}"
     data = text.encode("utf-8")
     return b"\xef\xbb\xbf" + data if change == "bom" else data
+
+
+def pytest_terminal_summary(terminalreporter) -> None:
+    """With ``-p fuzzing`` (the reliability sweep): print :data:`OUTCOMES` after the run."""
+    if OUTCOMES:
+        cases = sum(OUTCOMES.values())
+        counts = ", ".join(
+            f"{kind} {OUTCOMES[kind]}" for kind in ("ok", "clean error", "traceback", "hang", "data lost")
+        )
+        terminalreporter.write_line(f"fuzz cases run: {cases} ({counts})")

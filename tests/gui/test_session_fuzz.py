@@ -1,6 +1,8 @@
 """Fuzzing session files opened through the window (File > Open session's code path) with hostile
 JSON: every one ends in the restored session or an error dialog, never a traceback in a slot (which
-pytest-qt turns into a failure) or a numpy warning, and the window never stays on "reading ..."."""
+pytest-qt turns into a failure) or a numpy warning, and the window never stays on "reading ...".
+Each case is tallied in ``fuzzing.OUTCOMES`` (restored: ok; a dialog: a clean error; a wait past
+20 s: a hang)."""
 
 from __future__ import annotations
 
@@ -8,9 +10,10 @@ import json
 import warnings
 
 import numpy as np
-from fuzzing import FUZZ, hostile_text
+from fuzzing import FUZZ, OUTCOMES, hostile_text
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from pytestqt.exceptions import TimeoutError
 
 from vgyro_gui.io.session import save_session
 from vgyro_gui.io.writer import write_recording
@@ -67,13 +70,24 @@ def test_hostile_sessions_end_in_the_session_or_an_error_dialog(qtbot, main_wind
     restored = []
     w.sessions.restored.connect(restored.append)
     w.error_dialog = None
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        w.open_file(str(path))
-        qtbot.waitUntil(lambda: bool(restored) or w.error_dialog is not None, timeout=20_000)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            w.open_file(str(path))
+            qtbot.waitUntil(lambda: bool(restored) or w.error_dialog is not None, timeout=20_000)
+    except TimeoutError:
+        OUTCOMES["hang"] += 1
+        raise
+    except BaseException:
+        OUTCOMES["traceback"] += 1
+        raise
     w.sessions.restored.disconnect(restored.append)
     if w.error_dialog is not None:
         text = w.error_dialog.text()
-        assert "\n" not in text and "internal error" not in text.lower() and "Traceback" not in text
+        clean = "\n" not in text and "internal error" not in text.lower() and "Traceback" not in text
+        OUTCOMES["clean error" if clean else "traceback"] += 1
+        assert clean, text
         w.error_dialog.accept()
+    else:
+        OUTCOMES["ok"] += 1
     assert "reading" not in w.statusBar().currentMessage()

@@ -1,6 +1,8 @@
 """The checks of what :func:`~vgyro_gui.core.fusion.pipeline.fuse` is given: the data, the options,
-the correlation, and whether the gyros' white noises can be told apart; and the fewest samples a
-fusion needs (:func:`samples_needed`)."""
+the correlation, and whether the gyros' white noises can be told apart; the fewest samples a fusion
+needs (:func:`samples_needed`); and its time budget: a fusion estimated by a measured cost model
+(:func:`fusion_seconds`) to run past :data:`FUSION_BUDGET_S` is refused up front
+(:func:`check_budget`), saying how many samples would fit."""
 
 from __future__ import annotations
 
@@ -13,14 +15,84 @@ from vgyro_gui.core.fusion.arma import arma_samples_needed
 from vgyro_gui.core.fusion.bandwidth import check_bandwidth
 from vgyro_gui.core.fusion.options import ARMA_SELECTIONS, SELECTION_MAX_ORDER, FusionOptions
 from vgyro_gui.core.fusion.terms import default_names
+from vgyro_gui.core.fusion.tradeoff import SWEEP_HZ, SWEEP_MAX_SAMPLES
 from vgyro_gui.errors import DataError
 
-__all__ = ["check_distinct", "checked_correlation", "checked_input", "samples_needed"]
+__all__ = [
+    "check_budget",
+    "check_distinct",
+    "checked_correlation",
+    "checked_input",
+    "fusion_seconds",
+    "samples_needed",
+]
 
 
 #: the most gyros fused in one run: the Kalman filter's state and covariance grow with them and its
 #: work as their cube (3,000 samples, measured on 2 loaded cores: 16 gyros 41 s, 64 over 300 s)
 MAX_FUSED_GYROS = 32
+
+
+#: a fusion estimated (:func:`fusion_seconds`) to run longer than this is refused up front, s: on the
+#: machine the model was measured on; an idle or faster one takes a few times less (the GUI runs it
+#: with progress and Cancel, the CLI has neither: past half an hour, it is a silent hang to a user)
+FUSION_BUDGET_S = 30 * 60
+#: the cost model's terms, measured with ``fuse`` on simulated gyros (2 to 32 gyros, 3,000 to
+#: 100,000 samples, terms estimated from the data, 2 cores shared with a load of 12 to 19): a fixed
+#: part (imports, the ARMA fit, the dynamic check), s ...
+_FIXED_S = 5.0
+#: ... a part per gyro cubed (the per-gyro analysis, the filters' gains, the bandwidth search), s ...
+_PER_GYRO3_S = 6e-4
+#: ... and per sample: a constant part plus one per gyro cubed (the per-step gains of the exact
+#: engine and the covariance updates), s. Measured: 32 gyros 39 s at 3,000 samples, 213 s at 30,000;
+#: 16 gyros 10 s and 34 s; 2 gyros 5.6 s and 11.5 s at 100,000.
+_PER_SAMPLE_S = 6e-5
+_PER_SAMPLE_GYRO3_S = 2e-7
+
+
+def fusion_seconds(samples: int, gyros: int, options: FusionOptions | None = None) -> float:
+    """The wall time :func:`~vgyro_gui.core.fusion.pipeline.fuse` is estimated to take on ``samples``
+    rows of ``gyros`` gyros, s (the model and its measurements: the constants above); the trade-off
+    sweep adds its :data:`~.tradeoff.SWEEP_HZ` reruns on at most :data:`~.tradeoff.SWEEP_MAX_SAMPLES`."""
+    cube = float(gyros) ** 3
+
+    def run(rows: int) -> float:
+        return _PER_GYRO3_S * cube + rows * (_PER_SAMPLE_S + _PER_SAMPLE_GYRO3_S * cube)
+
+    sweep = (
+        len(SWEEP_HZ) * run(min(samples, SWEEP_MAX_SAMPLES))
+        if options is not None and options.tradeoff
+        else 0
+    )
+    return _FIXED_S + run(samples) + sweep
+
+
+def _duration(seconds: float) -> str:
+    """``seconds`` in words: '40 min', '2.5 h', '3 days'."""
+    if seconds < 5400:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h" if seconds < 172_800 else f"{seconds / 86400:.0f} days"
+
+
+def check_budget(samples: int, gyros: int, options: FusionOptions) -> None:
+    """Refuse a fusion estimated (:func:`fusion_seconds`) to run longer than :data:`FUSION_BUDGET_S`,
+    in one line saying why and what to do: the samples that fit, or fewer gyros."""
+    estimate = fusion_seconds(samples, gyros, options)
+    if estimate <= FUSION_BUDGET_S:
+        return
+    fit = int(samples)
+    while fit > 1 and fusion_seconds(fit, gyros, options) > FUSION_BUDGET_S:
+        fit //= 2
+    fewer = (
+        f"the first {fit:,} samples (--samples {fit}, or the Samples box), "
+        if fit >= samples_needed(options)
+        else ""
+    )
+    raise DataError(
+        f"fusion of {gyros} gyros x {samples:,} samples: estimated {_duration(estimate)}, more than the "
+        f"{_duration(FUSION_BUDGET_S)} a fusion may take (its work grows with the samples and the cube of "
+        f"the gyros); fuse {fewer}fewer gyros (--gyro-columns), or a recording decimated to a lower rate"
+    )
 
 
 def _largest_order(options: FusionOptions) -> tuple[int, int]:
@@ -82,6 +154,7 @@ def checked_input(
             f"fusion of {data.shape[1]} gyros: at most {MAX_FUSED_GYROS} are fused in one run (the filter's "
             "work grows as the cube of their number); fuse a subset"
         )
+    check_budget(data.shape[0], data.shape[1], options)
     needed = samples_needed(options)
     if data.shape[0] < needed:
         raise DataError(
