@@ -35,6 +35,13 @@ def dialog_after(qtbot, w, open_it) -> str:
     return text
 
 
+def refused_on_open(qtbot, w, path, capfd, *words: str) -> None:
+    """Opening ``path`` ends in one dialog naming it and ``words``, with nothing on stderr."""
+    text = dialog_after(qtbot, w, lambda: w.open_file(str(path)))
+    assert_user_terms(text, str(path), *words)
+    assert_quiet(capfd)
+
+
 def assert_user_terms(text: str, *names: str) -> None:
     """One line, in the user's terms, naming each of ``names``."""
     assert "\n" not in text and "internal error" not in text.lower() and "Traceback" not in text, text
@@ -62,35 +69,30 @@ def node(folder, name: str, major: int, minor: int):
 def test_a_session_that_is_a_device_behind_a_symlink_is_refused(qtbot, main_window, tmp_path, capfd, device):
     link = tmp_path / "old.vgyro"
     link.symlink_to(node(tmp_path, "dev", *device))
-    text = dialog_after(qtbot, main_window, lambda: main_window.open_file(str(link)))
-    assert_user_terms(text, str(link), "character device")
-    assert_quiet(capfd)
+    refused_on_open(qtbot, main_window, link, capfd, "character device")
 
 
-def test_a_session_that_is_a_fifo_is_refused_at_once(qtbot, main_window, tmp_path, capfd):
-    fifo = tmp_path / "pipe.vgyro"
+@pytest.mark.parametrize("name", ["pipe.vgyro", "x.bag", "x.csv"])
+def test_a_session_bag_or_recording_that_is_a_fifo_is_refused_at_once(
+    qtbot, main_window, tmp_path, capfd, name
+):
+    fifo = tmp_path / name
     os.mkfifo(fifo)
-    text = dialog_after(qtbot, main_window, lambda: main_window.open_file(str(fifo)))
-    assert_user_terms(text, str(fifo), "FIFO")
-    assert_quiet(capfd)
+    refused_on_open(qtbot, main_window, fifo, capfd, "FIFO")
 
 
 @pytest.mark.parametrize("brackets", ["[" * 100_000, '{"a":' * 100_000])
 def test_a_deeply_nested_session_is_refused(qtbot, main_window, tmp_path, capfd, brackets):
     path = tmp_path / "deep.vgyro"
     path.write_text(brackets)
-    text = dialog_after(qtbot, main_window, lambda: main_window.open_file(str(path)))
-    assert_user_terms(text, str(path), "nested")
-    assert_quiet(capfd)
+    refused_on_open(qtbot, main_window, path, capfd, "nested")
 
 
 def test_a_huge_session_is_refused_before_it_is_read(qtbot, main_window, tmp_path, capfd):
     path = tmp_path / "huge.vgyro"
     with open(path, "wb") as sparse:
         sparse.truncate(3 * 1024**3)  # 3 GB of holes: no disk used
-    text = dialog_after(qtbot, main_window, lambda: main_window.open_file(str(path)))
-    assert_user_terms(text, str(path), "MB")
-    assert_quiet(capfd)
+    refused_on_open(qtbot, main_window, path, capfd, "MB")
 
 
 def _keys(document, where=()):
@@ -142,26 +144,14 @@ def test_wrong_types_at_every_key_of_a_session_end_restored_or_in_a_dialog(
 def test_a_one_column_file_is_refused_naming_the_file(qtbot, main_window, tmp_path, capfd):
     path = tmp_path / "one.csv"
     path.write_text("t\n" + "\n".join(f"{i / 100:.2f}" for i in range(200)) + "\n")
-    text = dialog_after(qtbot, main_window, lambda: main_window.open_file(str(path)))
-    assert_user_terms(text, str(path))
-    assert_quiet(capfd)
+    refused_on_open(qtbot, main_window, path, capfd)
 
 
 def test_a_clock_that_jumps_to_the_epoch_is_refused_naming_the_line(qtbot, main_window, tmp_path, capfd):
     t = np.arange(400) / 100.0
     t[200:] += 1.7e9
     path = write_recording(tmp_path / "epoch.csv", t, np.random.default_rng(3).standard_normal((400, 2)))
-    text = dialog_after(qtbot, main_window, lambda: main_window.open_file(str(path)))
-    assert_user_terms(text, str(path), "line")
-    assert_quiet(capfd)
-
-
-def test_a_rosbag_that_is_a_fifo_is_refused_at_once(qtbot, main_window, tmp_path, capfd):
-    fifo = tmp_path / "x.bag"
-    os.mkfifo(fifo)
-    text = dialog_after(qtbot, main_window, lambda: main_window.open_file(str(fifo)))
-    assert_user_terms(text, str(fifo), "FIFO")
-    assert_quiet(capfd)
+    refused_on_open(qtbot, main_window, path, capfd, "line")
 
 
 def _fusion_dialog(qtbot, w, path) -> str:

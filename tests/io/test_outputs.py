@@ -6,6 +6,7 @@ root; the machine's own /dev nodes are never opened for writing.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import stat
 import sys
@@ -217,29 +218,20 @@ def test_a_streamed_recording_goes_through_a_fifo(tmp_path, suffix):
             assert archive["gyros"].shape == (3, 2) and list(archive["t"]) == [0.0, 0.01, 0.02]
 
 
-def _fill(folder) -> None:
-    """Fill the filesystem of ``folder`` to the last byte."""
-    try:
-        with open(folder / "filler", "wb") as filler:
-            while True:
-                filler.write(b"\0" * 4096)
-                filler.flush()
-    except OSError:
-        pass
-
-
-def test_replace_text_rewrites_in_place_only_on_a_full_disk_and_only_when_asked(small_filesystem):
+def test_replace_text_rewrites_in_place_only_on_a_full_disk_and_only_when_asked(full_filesystem):
     from vgyro_gui.io.outputs import DiskFull, replace_text
 
-    side = small_filesystem / "rec.csv.json"
+    side, filler = full_filesystem / "rec.csv.json", full_filesystem / "filler"
+    os.truncate(filler, filler.stat().st_size - 16384)  # room for the sidecar and its temporary file
     replace_text(side, '{"frames": 1}\n', in_place_when_full=True)  # room: the atomic replace
     assert side.read_text() == '{"frames": 1}\n'
-    _fill(small_filesystem)
+    with contextlib.suppress(OSError), open(filler, "ab") as more:  # full again: what fits is written
+        more.write(b"\0" * 65536)
     with pytest.raises(DiskFull, match="rec.csv.json: cannot write the sidecar: No space left"):
         replace_text(side, '{"frames": 2}\n', what="sidecar")
     assert side.read_text() == '{"frames": 1}\n'  # left as it was
     replace_text(side, '{"frames": 3}\n', what="sidecar", in_place_when_full=True)
     assert side.read_text() == '{"frames": 3}\n'
     with pytest.raises(DiskFull):  # nothing to rewrite in place: a new path stays a failure
-        replace_text(small_filesystem / "new.json", "{}\n", in_place_when_full=True)
-    assert sorted(p.name for p in small_filesystem.iterdir()) == ["filler", "rec.csv.json"]  # no temporary
+        replace_text(full_filesystem / "new.json", "{}\n", in_place_when_full=True)
+    assert sorted(p.name for p in full_filesystem.iterdir()) == ["filler", "rec.csv.json"]  # no temporary

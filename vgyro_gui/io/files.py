@@ -10,7 +10,8 @@ Every file vgyro reads (recordings, ``--params`` documents, sessions, sidecars) 
   :func:`open_bounded` is the same check for a reader that takes the open file (the ``.npz``
   reader: its arrays are read from the file, not from a copy of it). The file is opened with
   ``O_NONBLOCK`` so that a FIFO swapped in after the check cannot hang it.
-- :func:`read_json` and :func:`read_toml` (:func:`read_document` picks by suffix) accept a UTF-8
+- :func:`read_json`, :func:`read_toml` (:func:`read_document` picks by suffix) and :func:`read_yaml`
+  (a ROS 2 bag's ``metadata.yaml``) accept a UTF-8
   byte-order mark, and refuse documents larger than :data:`JSON_MAX_BYTES` (or the caller's limit),
   nested deeper than :data:`JSON_MAX_DEPTH` (Python's parsers would otherwise die of a
   ``RecursionError`` on 100,000 brackets) or holding more than :data:`DOCUMENT_MAX_VALUES` values
@@ -270,6 +271,15 @@ def _decoded(path: str | os.PathLike[str], what: str, max_bytes: int) -> str:
         raise DataError(f"{path}: not a {what} file (not UTF-8 text)") from None
 
 
+def _shallow_text(path: str | os.PathLike[str], what: str, max_bytes: int, max_depth: int) -> str:
+    """:func:`_decoded`'s text of a TOML or YAML file, refused when its brackets (outside quoted
+    strings and comments) nest deeper than ``max_depth``."""
+    text = _decoded(path, what, max_bytes)
+    if _depth(_TOML_QUOTED.sub("", text)) > max_depth:
+        raise DataError(f"{path}: nested more than {max_depth} levels deep, not a {what} file")
+    return text
+
+
 def _key_text(key: object) -> str:
     """A key for a message: a list index as ``[3]``, a table key as ``.name`` (long ones cut)."""
     if isinstance(key, int):
@@ -368,9 +378,7 @@ def read_toml(
         One line naming the file: as :func:`read_json`, or not TOML (with the parser's line and column).
     """
     name = str(path)
-    text = _decoded(path, what, max_bytes)
-    if _depth(_TOML_QUOTED.sub("", text)) > max_depth:
-        raise DataError(f"{name}: nested more than {max_depth} levels deep, not a {what} file")
+    text = _shallow_text(path, what, max_bytes, max_depth)
     try:
         document = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -417,9 +425,7 @@ def read_yaml(
     from ruamel.yaml.error import YAMLError
 
     name = str(path)
-    text = _decoded(path, what, max_bytes)
-    if _depth(_TOML_QUOTED.sub("", text)) > max_depth:
-        raise DataError(f"{name}: nested more than {max_depth} levels deep, not a {what} file")
+    text = _shallow_text(path, what, max_bytes, max_depth)
     try:
         document = YAML(typ="safe", pure=True).load(text)
     except YAMLError as exc:
