@@ -2,7 +2,11 @@
 every run longer than :data:`HANG_S` into a hang, hostile JSON documents (a valid document with one
 part replaced by anything JSON can hold: booleans, huge or tiny numbers, NaN, deep nesting, ragged
 lists, strings; or deleted; or behind a UTF-8 BOM), and :data:`OUTCOMES`, the tally of every case
-run (ok, clean error, traceback, hang, data lost) that the reliability report quotes."""
+run (ok, clean error, traceback, hang, data lost) that the reliability report quotes. Loaded as a
+plugin it prints the tally after the run::
+
+    PYTHONPATH=.:tests xvfb-run -a pytest -p fuzzing tests/gui/test_session_fuzz.py tests/*/test_fuzz_*.py
+"""
 
 from __future__ import annotations
 

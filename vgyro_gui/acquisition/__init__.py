@@ -69,7 +69,8 @@ frame), `created`, `complete` (false until `close`, and after an early stop), `n
 early), `seconds` (last t), `gaps` (reconnections, counter restarts, silences and losses of a second
 or more: t/host_t/seq before and after, `missing`, `reconnect`, `reason`), `markers`
 (`label`, `t`, `host_t`, `time`), `counters` (`frames`, `dropped`, `rejected`, plus the reader's).
-CSV and sidecar are fsync'ed every 0.5 s. pyserial flushes a port's input when it opens it, so bytes
+CSV and sidecar are fsync'ed every 0.5 s (the sidecar by `io.outputs.replace_text`: atomic, in place
+on a full disk). pyserial flushes a port's input when it opens it, so bytes
 a device sent before the (re)open are lost: they show up as dropped frames, never silently.
 
 ```python

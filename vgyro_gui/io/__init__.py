@@ -27,7 +27,9 @@ find_gaps(t, seq=None, period=None) -> tuple[Gap]   # io.gaps: t step > 1.5 x me
                                          #   step != 1; missing = rint(step / period) - 1
 grid_positions(samples, gaps) -> (N,) int64   # io.gaps: each row's slot on the regular grid
 fill_missing_rows(t, values, rate_hz, previous_t=None) -> (t_grid, values_grid)   # io.gaps: NaN rows
-                                         #   for dropped frames (live fusion feeds the filters these)
+                                         #   for dropped frames (live fusion feeds the filters these);
+                                         #   at most MAX_FILLED_ROWS (100,000) a block: a longer jump,
+                                         #   a step back or a non-finite t is a restart (no NaN rows)
 Clock(rate_hz, jitter_s, steps)          # io.clock: .relative_jitter, .summary()
 measure_clock(t) -> Clock | None         # mean rate over gap-free steps, jitter = std of those steps
 write_recording(path, t, gyros, names=None, units="deg/s", data_type="rate", comments=(),
@@ -97,6 +99,7 @@ available_memory() -> int          # least of MemAvailable, room under RLIMIT_AS
 recording_byte_limit() -> int      # .npz only: available_memory() / LOAD_MEMORY_FACTOR (8)
 read_json(path, what="JSON", *, max_bytes=64 MB, max_depth=64) -> object  # BOM accepted; NaN refused
 read_toml(path, ...), read_document(path, ...) (JSON or TOML by suffix), check_shape(document, ...)
+read_yaml(path, ...)   # ruamel's safe loader, bounded as read_json (a ROS 2 metadata.yaml)
     # depth <= 64 and <= 2,000,000 values, the key named where a limit is passed
 # io.outputs (every file written; see its module docstring)
 check_output(path, *, force=False, inputs=(), option="--output") -> Path  # never an input or an input's
@@ -104,6 +107,8 @@ check_output(path, *, force=False, inputs=(), option="--output") -> Path  # neve
 check_outputs({option: path}, *, force, inputs); check_recording_target(path, force=)  # record -o
 OutputFile(path, binary=, what=) / write_output(path, write(stream), *, binary=False, what="file")
     # a plain file: temporary + fsync + rename (a symlink kept); a FIFO, tty or "-": written through
+replace_text(path, text, *, what=, in_place_when_full=False)   # the recorder's sidecar: on ENOSPC an
+    # existing file is rewritten in place; DiskFull (a DataError) for a full disk
 ```
 Every reader goes through these: `load_recording`, sidecars, `--params` (`io.results.read_analysis_terms`),
 sessions. Every writer that replaces a file does too: `write_recording`, the coefficient exports, the
@@ -128,7 +133,10 @@ read_bag(path, topic=None, *, rate_hz=None, min_samples=2, progress=None) -> Rec
             #   progress(fraction of the topics' messages read), Cancelled or False stops it
 imu_topics(path) -> tuple[str]; is_bag(path) -> bool; rostopic_of(recording, gyro=None) -> str | None
 ```
-`rosbags` (pure Python) is imported in `io.rosbag` only. ROS 1 `.bag`, ROS 2 folders, `.mcap` and
+`rosbags` (pure Python) is imported in `io.rosbag` only; a bag that is not a regular file (a FIFO
+named `x.bag`) is refused before it, and a ROS 2 folder's `metadata.yaml` is read first by
+`io.rosbag_metadata.check_metadata` (4 MB, 64 levels, 200,000 values; every key rosbags reads
+type-checked; its storage files regular). ROS 1 `.bag`, ROS 2 folders, `.mcap` and
 `.db3` files; `sensor_msgs/Imu` angular velocity (rad/s) -> `gyro_x/y/z` in deg/s, linear
 acceleration -> `aux` `acc_x/y/z` (m/s^2), `t` from the header stamps (int ns, minus the first;
 receive stamps when all headers are zero), `comments` `rostopic: /topic`. Several topics: channels

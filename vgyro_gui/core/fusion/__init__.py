@@ -38,6 +38,9 @@ fuse(data (N, n) deg/s, rate_hz, names=None, options=FusionOptions(), terms=None
     # correlation: (n, n) rho instead of the computed one (checked: symmetric, unit diagonal, PSD)
     # on_partial(PartialFusion) after each block of each filter; the filters always run in
     #   partial_blocks(N) (~16 blocks, 2,000..kalman.SEGMENT samples), so watching changes no number
+    # refused up front (core.fusion.checks.check_budget) when its measured cost model,
+    #   fusion_seconds(samples, gyros, options), passes FUSION_BUDGET_S (30 min): the message gives the
+    #   samples that fit, or fewer gyros, or a decimation
     # on_rows(start, {"fused": (k, n), "vg1": (k,), "vg2": (k,)}) as VG2 runs (vgyro fuse --output)
 FusionOptions(detrend_order=3, noise_detrend_order=None, arma_order=(2, 1), arma_method="ls",
               arma_selection="fixed"|"aic"|"bic", omega_std=None, warmup_fraction=0.1,
