@@ -2,7 +2,8 @@
 FIFOs, deeply nested, of the wrong types or huge; a one-column file; a clock that jumps to the Unix
 epoch; a ROS bag that is a FIFO; recordings whose fusion cannot be computed. Each ends in one dialog
 naming the file and the problem, in the user's terms: never "internal error", never a traceback on
-stderr, never a hang (each waits at most :data:`LIMIT_MS`)."""
+stderr, never a hang (each waits at most :data:`LIMIT_MS`). Each case is tallied in
+``fuzzing.OUTCOMES`` (``-p fuzzing`` prints the counts)."""
 
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ import stat
 import numpy as np
 import pytest
 from fusion_helpers import RUN_TIMEOUT_MS
+from fuzzing import OUTCOMES
 from pytestqt.exceptions import TimeoutError
 from test_session_fuzz import valid_session
 
@@ -29,8 +31,13 @@ def dialog_after(qtbot, w, open_it) -> str:
     """Run ``open_it()`` and return the text of the error dialog it ends in (fails on a hang)."""
     w.error_dialog = None
     open_it()
-    qtbot.waitUntil(lambda: w.error_dialog is not None, timeout=LIMIT_MS)
+    try:
+        qtbot.waitUntil(lambda: w.error_dialog is not None, timeout=LIMIT_MS)
+    except TimeoutError:
+        OUTCOMES["hang"] += 1
+        raise
     text = w.error_dialog.text()
+    OUTCOMES["clean error" if "\n" not in text and "internal error" not in text.lower() else "traceback"] += 1
     w.error_dialog.accept()
     return text
 
@@ -79,6 +86,20 @@ def test_a_session_bag_or_recording_that_is_a_fifo_is_refused_at_once(
     fifo = tmp_path / name
     os.mkfifo(fifo)
     refused_on_open(qtbot, main_window, fifo, capfd, "FIFO")
+
+
+@pytest.mark.parametrize("kind", ["fifo", "deep"])
+def test_a_ros2_bag_whose_metadata_is_hostile_is_refused_naming_it(qtbot, main_window, tmp_path, capfd, kind):
+    folder = tmp_path / "bag"
+    folder.mkdir()
+    metadata = folder / "metadata.yaml"
+    if kind == "fifo":
+        os.mkfifo(metadata)
+    else:
+        metadata.write_text("a: " + "[" * 50_000 + "]" * 50_000 + "\n")
+    refused_on_open(
+        qtbot, main_window, folder, capfd, "metadata.yaml", "FIFO" if kind == "fifo" else "nested"
+    )
 
 
 @pytest.mark.parametrize("brackets", ["[" * 100_000, '{"a":' * 100_000])
@@ -131,8 +152,10 @@ def test_wrong_types_at_every_key_of_a_session_end_restored_or_in_a_dialog(
             try:
                 qtbot.waitUntil(lambda: bool(restored) or w.error_dialog is not None, timeout=LIMIT_MS)
             except TimeoutError:
+                OUTCOMES["hang"] += 1
                 status = w.statusBar().currentMessage()
                 pytest.fail(f"{'.'.join(map(str, path))} = {value!r}: no dialog, no session ({status})")
+            OUTCOMES["ok" if restored else "clean error"] += 1
             if w.error_dialog is not None:
                 assert_user_terms(w.error_dialog.text(), str(file))
                 w.error_dialog.accept()

@@ -81,7 +81,7 @@ def kind_of(mode: int) -> str:
 
 def is_ros2_bag(path: Path) -> bool:
     """Whether ``path`` is a directory holding a ROS 2 bag (its ``metadata.yaml``)."""
-    return path.is_dir() and (path / "metadata.yaml").is_file()
+    return path.is_dir() and os.path.lexists(path / "metadata.yaml")  # checked when read (rosbag_metadata)
 
 
 def check_readable(

@@ -35,6 +35,7 @@ unknown or non-Imu ``topic``, or too few messages.
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -59,8 +60,8 @@ _AXES = ("x", "y", "z")
 def is_bag(path: str | Path) -> bool:
     """Whether ``path`` is a ROS bag by its name: a ``.bag``/``.mcap``/``.db3`` file or a ROS 2 bag folder."""
     path = Path(path)
-    if path.is_dir():
-        return (path / "metadata.yaml").is_file()
+    if path.is_dir():  # its metadata.yaml of any kind: a FIFO there is refused by name when read
+        return os.path.lexists(path / "metadata.yaml")
     return path.suffix.lower() in BAG_SUFFIXES
 
 
