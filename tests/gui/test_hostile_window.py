@@ -231,3 +231,36 @@ def test_a_session_whose_correlation_the_filter_cannot_use_ends_in_a_dialog(
     text = dialog_after(qtbot, w, w.run_fusion)
     assert_user_terms(text, "rec.csv")
     assert_quiet(capfd)
+
+
+def _hostile_descriptions(folder) -> list:
+    """Description files as a hostile user gives them: (path, words its refusal names)."""
+    fifo = folder / "pipe.toml"
+    os.mkfifo(fifo)
+    zero = folder / "zero.toml"
+    zero.symlink_to(node(folder, "zero-node", 1, 5))
+    deep = folder / "deep.toml"
+    deep.write_text("a = " + "[" * 100_000 + "]" * 100_000 + "\n")
+    huge = folder / "huge.json"
+    with open(huge, "wb") as sparse:
+        sparse.truncate(3 * 1024**3)
+    typed = folder / "typed.toml"
+    typed.write_text('imus = "everything"\nfields = 7\n')
+    return [(fifo, "FIFO"), (zero, "character device"), (deep, "nested"), (huge, "MB"), (typed, "")]
+
+
+def test_hostile_descriptions_loaded_in_each_tab_end_in_a_dialog(qtbot, main_window, tmp_path, capfd):
+    """The Fusion tab's and the Allan tab's array description, the Acquisition tab's frame
+    description: every hostile file is one dialog naming it, at once."""
+    w = main_window
+    loaders = {
+        "fusion board": w.fusion_tab.set_board_file,
+        "allan board": w.allan_tab.array_panel.load_description,
+        "frame description": w.acquisition_tab.source_panel.load_description,
+    }
+    for path, words in _hostile_descriptions(tmp_path):
+        for name, load in loaders.items():
+            text = dialog_after(qtbot, w, lambda load=load, path=path: load(str(path)))
+            assert_user_terms(f"{name}: {text}", str(path), *([words] if words else []))
+    assert w.fusion_tab.state.board is None
+    assert_quiet(capfd)

@@ -76,7 +76,7 @@ def test_a_file_without_imus_or_not_toml_says_so(tmp_path):
     with pytest.raises(DataError, match=r"board\.toml: imus: missing"):
         read_array_description(path)
     path.write_text("[[imus]\n")
-    with pytest.raises(DataError, match=r"board\.toml: not a valid TOML array description"):
+    with pytest.raises(DataError, match=r"(?i)board\.toml: not a valid TOML array description"):
         read_array_description(path)
     path.write_text("imus = 3\n")
     with pytest.raises(DataError, match=r"board\.toml: imus: expected a list of \[\[imus\]\] tables"):

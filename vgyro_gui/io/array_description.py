@@ -18,9 +18,7 @@ description's) are left to their own reader.
 
 from __future__ import annotations
 
-import json
 import math
-import tomllib
 from collections.abc import Collection, Mapping
 from pathlib import Path
 from typing import Any
@@ -30,7 +28,7 @@ import numpy as np
 from vgyro_gui.core.array.axis_map import parse_axis_map
 from vgyro_gui.core.array.board import Board, Imu
 from vgyro_gui.errors import DataError
-from vgyro_gui.io.files import read_bounded
+from vgyro_gui.io.files import read_document
 
 #: the largest description read (a board of hundreds of IMUs is a few tens of kB)
 MAX_BYTES = 1 << 20
@@ -49,13 +47,7 @@ def read_array_description(path: str | Path) -> Board:
         :func:`parse_imus`).
     """
     path = Path(path)
-    raw = read_bounded(path, MAX_BYTES, "array description")
-    try:
-        text = raw.decode("utf-8-sig")
-        data = json.loads(text) if path.suffix.lower() == ".json" else tomllib.loads(text)
-    except (UnicodeDecodeError, json.JSONDecodeError, tomllib.TOMLDecodeError) as exc:
-        kind = "JSON" if path.suffix.lower() == ".json" else "TOML"
-        raise DataError(f"{path}: not a valid {kind} array description: {exc}") from None
+    data = read_document(path, "array description", max_bytes=MAX_BYTES)  # bounded: size, depth, values
     if not isinstance(data, Mapping) or "imus" not in data:
         raise DataError(f"{path}: imus: missing: an array description lists its IMUs as [[imus]] tables")
     return parse_imus(data["imus"], str(path))
