@@ -132,8 +132,10 @@ class AllanPlot(QWidget):
         self.residual_plot.setLabel("left", "residual [%]")
         self.residual_plot.setLabel("bottom", "averaging time τ [s]")
         self.residual_plot.addItem(pg.InfiniteLine(0.0, angle=0, pen=pg.mkPen("#555555", width=1)))
+        # the lower left corner: an Allan deviation falls from its shortest tau and rises, if at all,
+        # at its longest, so the corner under its start is the one no curve runs through
         self.legend = self.plot.addLegend(
-            offset=(-10, 10), labelTextColor="k", brush=(255, 255, 255, 225), pen="#c8c8c8"
+            offset=(10, -10), labelTextColor="k", brush=(255, 255, 255, 225), pen="#c8c8c8"
         )
         self.legend.setZValue(100)  # its white ground over the curves and overlays, not under them
         self._residual_items: list[pg.GraphicsObject] = []
