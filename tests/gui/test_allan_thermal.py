@@ -49,6 +49,22 @@ def test_the_panel_shows_each_gyros_rate_against_temperature_with_its_slope(qtbo
         assert means[0].size == 32 and np.ptp(means[0]) > 3.0  # block means over the 4 degC warming
 
 
+def test_the_drift_plot_shows_the_temperature_on_its_own_axis(qtbot, thermal):
+    with shown_tab(qtbot) as tab:
+        analyse(qtbot, tab, thermal)
+        shown = tab.controls.drift_temperature
+        assert shown.channel == "temp" and shown.curve.isVisible()
+        assert tab.controls.drift.getPlotItem().getAxis("right").isVisible()
+        t, means = shown.curve.getData()
+        expected = thermal.aux["temp"][: len(thermal.t) // len(t) * len(t)]
+        np.testing.assert_allclose(means, expected.reshape(len(t), -1).mean(axis=1))
+        assert np.ptp(means) > 3.0  # the 4 degC warming, in degC (not scaled as a rate)
+    with shown_tab(qtbot) as tab:
+        analyse(qtbot, tab, sample_recording())
+        assert not tab.controls.drift_temperature.curve.isVisible()
+        assert not tab.controls.drift.getPlotItem().getAxis("right").isVisible()
+
+
 def test_the_compensation_checkbox_reanalyses_with_the_drift_removed(qtbot, thermal):
     with shown_tab(qtbot) as tab:
         analyse(qtbot, tab, thermal)

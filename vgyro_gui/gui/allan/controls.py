@@ -40,6 +40,7 @@ from vgyro_gui.core.correlation import PAPER_DETREND_ORDER
 from vgyro_gui.core.preprocess import ANGLE_UNITS, DATA_TYPES, RATE_UNITS, angle_unit
 from vgyro_gui.core.thermal import COMPENSATION_HINT, temperature_channel
 from vgyro_gui.gui.allan.drift_marks import MarkerLines, MotionShading, motion_note
+from vgyro_gui.gui.allan.drift_temperature import DriftTemperature
 from vgyro_gui.gui.allan.spike_marks import SpikeMarks
 from vgyro_gui.gui.widgets.allan_plot import DISPLAY_SCALE, pretty_unit
 from vgyro_gui.workspace.allan_state import KIND_UNITS, AllanSettings, AllanState
@@ -146,6 +147,7 @@ class AllanControls(QWidget):
         self.range_region.setZValue(10)
         self.range_region.sigRegionChangeFinished.connect(self._range_moved)
         self.drift.addItem(self.range_region)
+        self.drift_temperature = DriftTemperature(self.drift)  # a temperature channel, right axis
         self._drift_curves: list[pg.PlotDataItem] = []
         self.range_label = QLabel("no recording")
         self.range_label.setWordWrap(True)
@@ -330,6 +332,7 @@ class AllanControls(QWidget):
         ]
         self._drift_data = (t, means)
         self.drift.setLabel("left", self._drift_label(self.unit))
+        self.drift_temperature.show(recording, drift_preview)
 
     def _drift_label(self, unit: str) -> str:
         what = "acc − mean" if self.state.settings.kind == ACCELEROMETER.name else "rate"
