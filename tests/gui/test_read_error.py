@@ -4,6 +4,8 @@ and the Allan tab's notes list them; a re-read in other units keeps skipping the
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 from allan_helpers import ANALYSIS_TIMEOUT_MS
 from PySide6.QtWidgets import QMessageBox
@@ -53,6 +55,19 @@ def test_skip_bad_rows_from_the_error_dialog_opens_the_file_and_lists_them(qtbot
     qtbot.waitUntil(lambda: main_window.recording is not recording, timeout=10000)
     assert main_window.recording.units == "rad/s" and main_window.recording.samples == ROWS - 2
     assert main_window.error_dialog is None
+
+
+def test_a_session_of_a_file_opened_skipping_its_bad_rows_opens_so_again(qtbot, main_window, tmp_path):
+    path = _with_bad_rows(tmp_path / "bad.csv")
+    main_window.open_file(str(path), skip_bad_rows=True)
+    qtbot.waitUntil(lambda: main_window.workspace.analysis is not None, timeout=ANALYSIS_TIMEOUT_MS)
+    session = tmp_path / "bad.vgyro"
+    assert main_window.sessions.save(session)
+    assert json.loads(session.read_text())["recording"]["skip_bad_rows"] is True
+    main_window.open_file(str(session))
+    qtbot.waitSignal(main_window.sessions.restored, timeout=10000).wait()
+    assert main_window.error_dialog is None and main_window.recording.samples == ROWS - 2
+    assert main_window.read_skipping_bad_rows()  # saved again, it says so again
 
 
 def test_a_file_still_refused_with_skipping_gets_no_second_offer(qtbot, main_window, tmp_path):

@@ -285,6 +285,15 @@ class MainWindow(QMainWindow):
             str(self.recording.path), remember=False, units=units, data_type=data_type, skip_bad_rows=skip
         )
 
+    def read_skipping_bad_rows(self) -> bool:
+        """Whether the open recording's file was read with its bad rows skipped (a session keeps it)."""
+        return bool(self._read_as.get("skip_bad_rows", False))
+
+    def remember_reading(self, how: dict) -> None:
+        """How the open recording's file was read (``open_file``'s keywords), for a re-read and the
+        session: a session's recording read with its own ``how``."""
+        self._read_as = dict(how)
+
     def _file_read(self, recording: Recording) -> None:
         self._opening = None
         self.show_recording(recording)

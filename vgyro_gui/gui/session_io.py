@@ -45,6 +45,7 @@ class SessionController(QObject):
         super().__init__(window)
         self.window = window
         self._pending: tuple[Path, dict] | None = None
+        self._how: dict = {}  # how the session's recording is being read (open_file's keywords)
         self._loader = TaskRunner(self)
         self._loader.finished.connect(self._recording_loaded)
         self._loader.failed.connect(self._recording_failed)
@@ -72,7 +73,10 @@ class SessionController(QObject):
     def collect(self) -> dict:
         """The session of the window's workspace (:func:`~vgyro_gui.workspace.session.session_document`).
         Raises DataError when there is nothing to save or a fusion parameter is unreadable."""
-        return session_document(self.window.workspace)
+        document = session_document(self.window.workspace)
+        if self.window.read_skipping_bad_rows():  # opened with "Skip bad rows": opens so again
+            document["recording"]["skip_bad_rows"] = True
+        return document
 
     def save(self, path: str | Path) -> bool:
         """Save the session to ``path``; a failure goes to the window's error dialog (False)."""
@@ -97,11 +101,15 @@ class SessionController(QObject):
         self._pending = (Path(path), state)
         read_as = state["recording"]
         source, topics = read_as["resolved_path"], read_as.get("topics")
-        units, data_type = read_as.get("units"), read_as.get("data_type")
+        how = {
+            "topic": topics,
+            "units": read_as.get("units"),
+            "data_type": read_as.get("data_type"),
+            "skip_bad_rows": read_as.get("skip_bad_rows", False),
+        }
         self.window.statusBar().showMessage(f"Session {Path(path).name}: reading {source} ...")
-        self._loader.submit(
-            lambda progress: read_recording(source, progress, topic=topics, units=units, data_type=data_type)
-        )
+        self._how = how
+        self._loader.submit(lambda progress: read_recording(source, progress, **how))
 
     def shutdown(self) -> None:
         """Wait for a recording being read (the window calls this when it closes)."""
@@ -115,6 +123,7 @@ class SessionController(QObject):
         w = self.window
         restore(w.workspace, state)
         w.show_recording(recording)
+        w.remember_reading(self._how)  # a re-read in other units skips the bad rows again
         w.setWindowTitle(f"vgyro - {path.name} ({Path(recording.path).name})")
         self.restored.emit(str(path))
 

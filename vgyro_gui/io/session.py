@@ -252,6 +252,7 @@ _READ_AS = {
     "units": _one_of(RATE_UNITS + ANGLE_UNITS),
     "data_type": _one_of(DATA_TYPES),
     "topics": _each(_value("string")),
+    "skip_bad_rows": _value("bool"),  # opened with its bad rows skipped (#33): read so again
 }
 #: one recording of the Allan tab's comparison (``workspace.comparison``)
 _MEMBER = _fields(
