@@ -45,6 +45,7 @@ from vgyro_gui.commands.accelerometers import (
 from vgyro_gui.commands.analyze_batch import add_batch_options, is_batch, run_batch, write_outputs
 from vgyro_gui.commands.array_analyze import ArraySummary, add_array_options, read_board
 from vgyro_gui.commands.data_quality import add_data_quality_options, reading_options
+from vgyro_gui.commands.progress_line import ProgressLine
 from vgyro_gui.core.channel_kinds import ACCELEROMETER, GYRO, ChannelKind
 from vgyro_gui.core.display_units import DISPLAY_UNITS, display_coefficient, rate_scale
 from vgyro_gui.core.flags import analysis_flags, flags_text, range_fit_flags
@@ -373,8 +374,9 @@ def _shown(recording, settings, kind: str | None, result) -> dict | None:
     return {name: curves[kind] for name, curves in _curves(recording, settings, (kind,))}
 
 
-def read_input(args: argparse.Namespace, path: str):
-    """The recording ``path`` read as the options say (checked readable first: fails at once)."""
+def read_input(args: argparse.Namespace, path: str, progress=None):
+    """The recording ``path`` read as the options say (checked readable first: fails at once);
+    ``progress``: the reading's progress callback (a CSV's bytes, see ``open_recording``)."""
     from vgyro_gui.io.files import check_readable
 
     check_readable(path, "recording", bag_ok=True)  # before the numerical imports
@@ -388,6 +390,7 @@ def read_input(args: argparse.Namespace, path: str):
         data_type=args.data,
         rate_hz=args.rate,
         min_samples=MIN_SAMPLES,
+        progress=progress,
         **reading_options(args),
     )
 
@@ -426,21 +429,39 @@ def run(args: argparse.Namespace) -> int:
     check_outputs(outputs, force=args.force, inputs=(args.file, args.array))
     if (args.summary or args.report) and args.channels == "acc":
         raise DataError("--summary and --report characterise the gyros: use --channels gyro or all")
-    recording = read_input(args, args.file)
+    line = ProgressLine(sys.stderr)
+    try:
+        recording = read_input(args, args.file, line.stage("reading"))
+        result = _analysed(args, recording, line)
+    finally:
+        line.close()
+    return _report(args, recording, *result)
+
+
+def _analysed(args: argparse.Namespace, recording, line: ProgressLine):
+    """``(settings, names, result, array, accels, skipped)``: the gyros' and the accelerometers'
+    analyses of ``recording`` as the options say, each stage's progress on ``line``."""
     from vgyro_gui.core.analysis import analyze_recording
-    from vgyro_gui.core.channel_kinds import channel_recording
-    from vgyro_gui.io.results import analysis_to_json
 
     settings = settings_of(args)
     if args.temp_compensate:
         temp_channel_or_error(recording, args.file)
     names = accelerometer_names(recording, args)  # refuses a file it cannot write before a long analysis
     board = read_board(args, recording)
-    result = analyze_recording(recording, settings) if args.channels != "acc" else None
+    gyros = line.stage("analysing")
+    result = analyze_recording(recording, settings, gyros) if args.channels != "acc" else None
     array = None
     if board is not None and result is not None:
         array = ArraySummary.of(board, recording, result, settings)
     accels, skipped = analyze_accelerometers(recording, names, settings, args)
+    return settings, names, result, array, accels, skipped
+
+
+def _report(args: argparse.Namespace, recording, settings, names, result, array, accels, skipped) -> int:
+    """Write the notes, the table or JSON document and the files the options ask for."""
+    from vgyro_gui.core.channel_kinds import channel_recording
+    from vgyro_gui.io.results import analysis_to_json
+
     told = set()
     for note in (*(result.notes if result else ()), *(accels.notes if accels else ()), *skipped):
         if note not in told:  # the loader's warnings come with both analyses

@@ -27,6 +27,7 @@ from vgyro_gui.commands.analyze import (
 from vgyro_gui.commands.array_fuse import add_array_option
 from vgyro_gui.commands.data_quality import add_data_quality_options, reading_options
 from vgyro_gui.commands.fusion_text import result_to_text
+from vgyro_gui.commands.progress_line import ProgressLine
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.files import check_readable
 from vgyro_gui.io.outputs import check_outputs
@@ -167,7 +168,17 @@ def run(args: argparse.Namespace) -> int:
         from vgyro_gui.io.array_description import read_array_description
 
         board = read_array_description(args.array)
-    rec = open_recording(args.file, topic=args.topic, min_samples=MIN_SAMPLES, **reading_options(args))
+    line = ProgressLine(sys.stderr)
+    try:
+        rec = open_recording(
+            args.file,
+            topic=args.topic,
+            min_samples=MIN_SAMPLES,
+            progress=line.stage("reading"),
+            **reading_options(args),
+        )
+    finally:
+        line.close()
     given = fusion_input(rec, args.samples, segment=args.segment, despike=args.despike)
     if args.temp_compensate:
         given = _temp_compensated(given, rec, args)
@@ -202,11 +213,15 @@ def run(args: argparse.Namespace) -> int:
         stream.write(given.t[rows], block)
 
     try:
-        result = fuse_input(given, options, terms, on_rows=on_rows if stream is not None else None)
+        result = fuse_input(
+            given, options, terms, line.stage("fusing"), on_rows=on_rows if stream is not None else None
+        )
     except BaseException:
         if stream is not None:
             stream.abort()
         raise
+    finally:
+        line.close()
     if stream is not None:
         stream.close()
     if args.json:
