@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from vgyro_gui.core.noise.terms import TERM_INFO
-from vgyro_gui.core.preprocess import detrend
+from vgyro_gui.core.preprocess import detrended_blocks
 from vgyro_gui.errors import DataError
 
 #: the paper's detrend order for the drift correlation
@@ -48,10 +48,14 @@ def correlation_matrix(data: np.ndarray, detrend_order: int | None = PAPER_DETRE
         x = x[~np.isnan(x).any(axis=1)]
     if x.ndim != 2 or x.shape[0] < 2:
         raise DataError(f"correlation needs at least 2 samples of each gyro, got shape {x.shape}")
-    x = detrend(x, detrend_order) if detrend_order is not None else x - x.mean(axis=0)
-    scale = np.sqrt(np.einsum("ij,ij->j", x, x))
+    products = np.zeros((x.shape[1], x.shape[1]))
+    squares = np.zeros(x.shape[1])
+    for block in detrended_blocks(x, detrend_order):  # summed block by block: no copy of the record
+        products += block.T @ block
+        squares += np.einsum("ij,ij->j", block, block)
+    scale = np.sqrt(squares)
     safe = np.where(scale > 0, scale, 1.0)
-    corr = (x.T @ x) / np.outer(safe, safe)
+    corr = products / np.outer(safe, safe)
     corr[scale == 0, :] = 0.0
     corr[:, scale == 0] = 0.0
     np.fill_diagonal(corr, 1.0)

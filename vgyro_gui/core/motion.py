@@ -146,6 +146,24 @@ def _runs(flags: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
 
 
+#: rows of the excursion computed at a time (its work array: this many rows of the gyros used, 8 MB each)
+_ROWS = 1 << 20
+
+
+def _excursion(x: np.ndarray, used: np.ndarray, rest: np.ndarray, spread: np.ndarray) -> np.ndarray:
+    """Each row's excursion ``z`` (N,): the largest ``|x - b| / s`` over the ``used`` gyros, NaN cells left
+    out (a row of NaN only: NaN, not beyond), a block of :data:`_ROWS` rows at a time, so an overnight
+    record needs no second copy of its samples."""
+    z = np.empty(len(x))
+    columns = np.flatnonzero(used)
+    for start in range(0, len(x), _ROWS):
+        dev = x[start : start + _ROWS, columns] - rest[used]
+        np.abs(dev, out=dev)
+        dev /= spread[used]
+        np.fmax.reduce(dev, axis=1, out=z[start : start + _ROWS])
+    return z
+
+
 def _rest_and_spread(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Each column's median and static spread (module docstring), NaN samples left out."""
     rest = np.zeros(x.shape[1])
@@ -170,18 +188,15 @@ def find_motion(data: np.ndarray, rate_hz: float) -> Motion:
     if not used.any() or rows == 0:
         empty = np.zeros(0, dtype=np.int64)
         return Motion(empty, empty, np.zeros(0), empty, rest, spread, rows)
-    dev = x[:, used] - rest[used]
-    np.abs(dev, out=dev)
-    dev /= spread[used]
-    z = np.fmax.reduce(dev, axis=1)  # NaN cells left out (a row of NaN only: NaN, not beyond)
-    beyond = z > EDGE_SIGMAS
+    z = _excursion(x, used, rest, spread)
     bridge = max(2, int(round(BRIDGE_S * rate_hz)))
-    starts, stops = _runs(beyond)
+    starts, stops = _runs(z > EDGE_SIGMAS)
     if starts.size > 1:  # a turn passing through zero rate dips below the edge for a moment
         close = starts[1:] - stops[:-1] < bridge
         starts = starts[np.concatenate([[True], ~close])]
         stops = stops[np.concatenate([~close, [True]])]
-    strong = np.concatenate([[0], np.cumsum(z > MOTION_SIGMAS)])
+    strong = np.zeros(rows + 1, dtype=np.int64)
+    np.cumsum(z > MOTION_SIGMAS, out=strong[1:])
     keep = strong[stops] - strong[starts] >= MIN_MOVING
     starts, stops = starts[keep], stops[keep]
     if starts.size > 1:  # join stretches less than MIN_STATIC_S apart

@@ -39,6 +39,7 @@ evenly spaced. It cuts K and R (module docstring: a cubic turned K = 52 into 12 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -271,6 +272,23 @@ def detrend_present(data: ArrayLike, order: int) -> NDArray[np.float64]:
     return _residual(values, order, present)
 
 
+def detrended_blocks(data: ArrayLike, order: int | None) -> Iterator[NDArray[np.float64]]:
+    """:func:`detrend`'s residual of evenly spaced ``data`` (N, n), a block of rows at a time (``None``:
+    the mean removed, as :func:`remove_mean`): the same numbers without an array of the record's size,
+    for statistics summed over the rows (:func:`vgyro_gui.core.correlation.correlation_matrix`)."""
+    values = np.asarray(data, dtype=np.float64)
+    if order is None or _checked_order(order) == 0:
+        mean = values.mean(axis=0)
+        for start in range(0, values.shape[0], _BLOCK_ROWS):
+            yield values[start : start + _BLOCK_ROWS] - mean
+        return
+    rows = values.shape[0]
+    if rows <= order:
+        raise DataError(f"a detrend of order {order} needs at least {order + 1} samples, got {rows}")
+    for _, block in _residual_blocks(values.reshape(values.shape[0], -1), int(order), None):
+        yield block
+
+
 def _residual(
     values: NDArray[np.float64], order: int, present: np.ndarray | None = None
 ) -> NDArray[np.float64]:
@@ -278,7 +296,18 @@ def _residual(
     block by block (over the ``present`` samples only when given)."""
     n = values.shape[0]
     columns = values.reshape(n, -1)
-    mask = None if present is None else present.reshape(n, -1)
+    residual = np.empty_like(columns)
+    for start, block in _residual_blocks(columns, order, None if present is None else present.reshape(n, -1)):
+        residual[start : start + len(block)] = block
+    return residual.reshape(values.shape)
+
+
+def _residual_blocks(
+    columns: NDArray[np.float64], order: int, mask: np.ndarray | None
+) -> Iterator[tuple[int, NDArray[np.float64]]]:
+    """``(start, rows)``: ``columns`` (N, n) minus each column's least-squares Legendre polynomial of
+    ``order`` (fitted over the ``mask`` samples only when given), a block of rows at a time."""
+    n = columns.shape[0]
     size = order + 1
     gram = np.zeros((size, size) if mask is None else (columns.shape[1], size, size))
     moment = np.zeros((size, columns.shape[1]))
@@ -297,12 +326,10 @@ def _residual(
         coefficients = np.linalg.solve(gram, moment)
     else:
         coefficients = np.linalg.solve(gram, moment.T[:, :, None])[:, :, 0].T
-    residual = np.empty_like(columns)
     for start in range(0, n, _BLOCK_ROWS):
         stop = min(n, start + _BLOCK_ROWS)
         basis = _legendre_basis(start, stop, n, order)
-        residual[start:stop] = columns[start:stop] - basis @ coefficients
-    return residual.reshape(values.shape)
+        yield start, columns[start:stop] - basis @ coefficients
 
 
 def sample_range(data: ArrayLike, start: int | None = None, stop: int | None = None) -> NDArray[np.float64]:

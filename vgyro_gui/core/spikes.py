@@ -197,26 +197,30 @@ def median(values: np.ndarray) -> float:
 def neighbour_mean(x: np.ndarray) -> np.ndarray:
     """Mean of the ``WINDOW - 1`` samples around each sample, itself left out (ends: repeated)."""
     h = WINDOW // 2
-    sums = np.concatenate([[0.0], np.cumsum(np.pad(x, h, mode="edge"))])
-    return (sums[WINDOW:] - sums[:-WINDOW] - x) / (WINDOW - 1)
+    padded = np.pad(x, h, mode="edge")
+    sums = np.empty(padded.size + 1)
+    sums[0] = 0.0
+    np.cumsum(padded, out=sums[1:])
+    del padded  # the same numbers as concatenating [0] and the cumulative sum, one long array fewer
+    mean = np.subtract(sums[WINDOW:], sums[:-WINDOW])
+    del sums
+    mean -= x
+    mean /= WINDOW - 1
+    return mean
 
 
-def _over_threshold(
-    residual: np.ndarray, linear: np.ndarray, quantum: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """Rows whose residual exceeds ``K_SIGMA`` robust sigmas plus a quantum, and those limits, where
-    the linear residual does too (module docstring).
+def _over_threshold(absolute: np.ndarray, off: np.ndarray, quantum: float) -> tuple[np.ndarray, np.ndarray]:
+    """Rows whose residual's size ``absolute`` exceeds ``K_SIGMA`` robust sigmas plus a quantum, and
+    those limits, where the linear residual's size ``off`` does too (module docstring).
 
     The sigma is the largest of the recording's, the neighbourhood's and the quantum; as the
     neighbourhood's only raises it, it is computed only where the others are exceeded (few rows).
     """
-    absolute = np.abs(residual)
     floor = max(_MAD_TO_SIGMA * median(absolute), quantum)
     rows = np.flatnonzero(absolute > K_SIGMA * floor + quantum)
     around = np.clip(rows[:, None] + np.arange(-(WINDOW // 2), WINDOW // 2 + 1), 0, absolute.size - 1)
     local = _MAD_TO_SIGMA * np.median(absolute[around], axis=1)
     limit = K_SIGMA * np.maximum(local, floor) + quantum
-    off = np.abs(linear)
     linear_limit = K_SIGMA * max(_MAD_TO_SIGMA * median(off), quantum) + quantum
     keep = (absolute[rows] > limit) & (off[rows] > linear_limit)
     return rows[keep], limit[keep]
@@ -236,11 +240,20 @@ def find_spikes(data: np.ndarray) -> Spikes:
     if len(x) >= WINDOW:
         for g in range(x.shape[1]):
             column = x[:, g]
-            residual = column - neighbour_median(column)
-            hit, limit = _over_threshold(residual, column - neighbour_mean(column), quantum(column))
+            step = quantum(column)
+            # each residual is computed into its own work array and taken to its size in place: the
+            # same numbers as column - neighbour_median(column), etc., with two long arrays at a time
+            residual = neighbour_median(column)
+            np.subtract(column, residual, out=residual)
+            negative = np.signbit(residual)
+            absolute = np.abs(residual, out=residual)
+            off = neighbour_mean(column)
+            np.subtract(column, off, out=off)
+            hit, limit = _over_threshold(absolute, np.abs(off, out=off), step)
+            del off
             rows.append(hit)
             gyros.append(np.full(hit.size, g))
-            deviations.append(residual[hit])
+            deviations.append(np.where(negative[hit], -absolute[hit], absolute[hit]))
             thresholds.append(limit)
     if not rows:
         empty = np.zeros(0)

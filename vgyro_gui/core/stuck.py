@@ -69,8 +69,8 @@ class Rail:
 def stuck_runs(x: np.ndarray, gyro: int = 0) -> list[StuckRun]:
     """The stuck runs of one gyro's rates ``x`` (finite; see the module notes)."""
     n = x.size
-    if n < MIN_RUN:
-        return []
+    if n < MIN_RUN or not _holds_run(x[1:] == x[:-1], MIN_RUN - 1):
+        return []  # no MIN_RUN equal samples in a row (a noisy output): no run arrays of the record's length
     change = np.flatnonzero(x[1:] != x[:-1]) + 1
     starts = np.concatenate([[0], change])
     lengths = np.diff(np.concatenate([starts, [n]]))
@@ -90,6 +90,13 @@ def stuck_runs(x: np.ndarray, gyro: int = 0) -> list[StuckRun]:
         shortest = 1.0 + np.log(RUN_FALSE_RATE / np.maximum(others, 1)) / np.log(p)
     stuck = long[(p == 0.0) | (lengths[long] > shortest)]
     return [StuckRun(gyro, int(starts[k]), int(lengths[k]), float(at_start[k])) for k in stuck]
+
+
+def _holds_run(flags: np.ndarray, length: int) -> bool:
+    """Whether the 1-D boolean ``flags`` hold ``length`` True in a row (arrays of its number of runs only)."""
+    edges = np.diff(flags.view(np.int8), prepend=np.int8(0), append=np.int8(0))
+    starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+    return bool(np.any(stops - starts >= length))
 
 
 def rails(x: np.ndarray, gyro: int = 0) -> list[Rail]:
