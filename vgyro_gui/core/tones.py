@@ -184,9 +184,10 @@ def find_tones(rate: np.ndarray, rate_hz: float) -> tuple[Tone, ...]:
     """The tones of ``rate`` sampled at ``rate_hz`` [Hz], strongest first (at most :data:`MAX_TONES`);
     empty when there is none or the record is too short for the test (see the module docstring)."""
     x = np.asarray(rate, dtype=float)
-    x = np.where(np.isnan(x), 0.0, x - np.nanmean(x))
+    x = x - np.nanmean(x)
+    x[np.isnan(x)] = 0.0  # in place: one array of the record's length (no NaN left for the std either)
     finest = segment_length(x.size)
-    if finest == 0 or not np.nanstd(x) > 0:
+    if finest == 0 or not np.std(x) > 0:
         return ()
     lengths = [MIN_SEGMENT * 2**k for k in range(int(np.log2(finest // MIN_SEGMENT)) + 1)]
     spectra = {n: _spectrum(x, rate_hz, n) for n in lengths}

@@ -64,13 +64,25 @@ def _variance_in_place(z: np.ndarray) -> float:
     return float(np.add.reduce(z)) / (z.size - 1)
 
 
+#: samples centred at a time by :func:`lag1_autocorrelation` (its work array: 8 MB)
+_LAG_BLOCK = 1 << 20
+
+
 def lag1_autocorrelation(z: np.ndarray) -> float:
-    """Lag-1 autocorrelation of ``z`` (Riley and Greenhall 2004, Eq. 2); 0 for a constant series."""
-    centred = z - z.mean()
-    denominator = _dot(centred, centred)
+    """Lag-1 autocorrelation of ``z`` (Riley and Greenhall 2004, Eq. 2); 0 for a constant series.
+
+    The centred series is formed a block at a time (overlapping by one sample), its sums added over
+    the blocks: no second array of an overnight record's length (the same sums to rounding)."""
+    mean = z.mean()
+    denominator = numerator = 0.0
+    for start in range(0, z.size, _LAG_BLOCK):
+        centred = z[start : start + _LAG_BLOCK + 1] - mean
+        inner = centred[:_LAG_BLOCK] if centred.size > _LAG_BLOCK else centred
+        denominator += _dot(inner, inner)
+        numerator += _dot(centred[:-1], centred[1:])
     if denominator == 0.0:
         return 0.0
-    return _dot(centred[:-1], centred[1:]) / denominator
+    return numerator / denominator
 
 
 def acf_noise_id(phase: np.ndarray, m: int, data_type: str) -> int:
