@@ -214,7 +214,12 @@ def run(args: argparse.Namespace) -> int:
 
     try:
         result = fuse_input(
-            given, options, terms, line.stage("fusing"), on_rows=on_rows if stream is not None else None
+            given,
+            options,
+            terms,
+            line.stage("fusing"),
+            on_rows=on_rows if stream is not None else None,
+            overwrite_data=True,  # the recording's samples are not read again: no second copy of them
         )
     except BaseException:
         if stream is not None:

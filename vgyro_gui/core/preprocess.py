@@ -217,7 +217,7 @@ def _checked_order(order: int) -> int:
     return int(order)
 
 
-def detrend(data: ArrayLike, order: int) -> NDArray[np.float64]:
+def detrend(data: ArrayLike, order: int, overwrite: bool = False) -> NDArray[np.float64]:
     """Remove a least-squares polynomial of ``order`` along axis 0, column by column.
 
     The fit uses Legendre polynomials on the sample index scaled to [-1, 1], accumulated block by
@@ -231,6 +231,8 @@ def detrend(data: ArrayLike, order: int) -> NDArray[np.float64]:
         Evenly spaced samples (any units; the result keeps them).
     order : int
         Polynomial order, 0 to 5; 0 removes the mean.
+    overwrite : bool
+        Write the residual over ``data`` (a float64 array) and return it: no second array.
 
     Returns
     -------
@@ -248,13 +250,18 @@ def detrend(data: ArrayLike, order: int) -> NDArray[np.float64]:
     if n <= order:
         raise DataError(f"a detrend of order {order} needs at least {order + 1} samples, got {n}")
     if order == 0:
+        if overwrite:
+            values -= values.mean(axis=0)
+            return values
         return remove_mean(values)
-    return _residual(values, order)
+    return _residual(values, order, overwrite=overwrite)
 
 
-def detrend_present(data: ArrayLike, order: int) -> NDArray[np.float64]:
+def detrend_present(data: ArrayLike, order: int, overwrite: bool = False) -> NDArray[np.float64]:
     """:func:`detrend` of each column over its finite samples, at their own sample indices (so a gap
-    shifts nothing: the polynomial is that of the whole span); NaN stay NaN.
+    shifts nothing: the polynomial is that of the whole span); NaN stay NaN. With ``overwrite`` (a
+    writeable float64 array) the residual is written over ``data`` and returned: the same numbers
+    without a second array of the record's size (``vgyro fuse`` of an overnight record).
 
     Raises
     ------
@@ -264,12 +271,12 @@ def detrend_present(data: ArrayLike, order: int) -> NDArray[np.float64]:
     values = np.asarray(data, dtype=np.float64)
     present = np.isfinite(values)
     if present.all():
-        return detrend(values, order)
+        return detrend(values, order, overwrite)
     order = _checked_order(order)
     least = int(present.reshape(values.shape[0], -1).sum(axis=0).min())
     if least <= order:
         raise DataError(f"a detrend of order {order} needs at least {order + 1} samples, got {least}")
-    return _residual(values, order, present)
+    return _residual(values, order, present, overwrite)
 
 
 def detrended_blocks(data: ArrayLike, order: int | None) -> Iterator[NDArray[np.float64]]:
@@ -290,13 +297,14 @@ def detrended_blocks(data: ArrayLike, order: int | None) -> Iterator[NDArray[np.
 
 
 def _residual(
-    values: NDArray[np.float64], order: int, present: np.ndarray | None = None
+    values: NDArray[np.float64], order: int, present: np.ndarray | None = None, overwrite: bool = False
 ) -> NDArray[np.float64]:
     """``values`` (N, ...) minus each column's least-squares Legendre polynomial of ``order``, fitted
-    block by block (over the ``present`` samples only when given)."""
+    block by block (over the ``present`` samples only when given); with ``overwrite`` written over
+    ``values`` (each block after the fit over all of them, so no block is read once overwritten)."""
     n = values.shape[0]
     columns = values.reshape(n, -1)
-    residual = np.empty_like(columns)
+    residual = columns if overwrite and np.shares_memory(columns, values) else np.empty_like(columns)
     for start, block in _residual_blocks(columns, order, None if present is None else present.reshape(n, -1)):
         residual[start : start + len(block)] = block
     return residual.reshape(values.shape)

@@ -109,6 +109,7 @@ def fuse(
     computed_correlation: np.ndarray | None = None,
     on_partial: PartialCallback | None = None,
     on_rows: RowsCallback | None = None,
+    overwrite_data: bool = False,
 ) -> FusionResult:
     """Run the whole virtual-gyroscope pipeline on static data.
 
@@ -152,6 +153,10 @@ def fuse(
     on_rows : callable, optional
         ``on_rows(start, columns)`` with each block of the second pass (``columns``: "fused" (k, n), "vg1",
         "vg2" (k,)), in order: how ``vgyro fuse --output`` writes its file as it goes.
+    overwrite_data : bool
+        Detrend ``data`` (a writeable float64 array the caller no longer needs) in place: the same
+        numbers without a second copy of the record (``vgyro fuse``; ignored with ``options.tradeoff``,
+        whose sweep reads the data again).
 
     Returns
     -------
@@ -177,7 +182,7 @@ def fuse(
         data, rate_hz, names, options, terms, rho, holes, scaled(progress, 0.0, _STAGES[0])
     )
     report(progress, _STAGES[0])
-    fused = _detrended(data, options.detrend_order)
+    fused = _detrended(data, options.detrend_order, overwrite_data)
     noise = _noise_model(fused, used, rho, options, rate_hz, names)
     warmup = int(options.warmup_fraction * samples)
     filter1, omega_source = _vg1_filter(noise, options, rate_hz)
@@ -537,13 +542,14 @@ def _same_detrend(options: FusionOptions, correlation_order: int | None) -> bool
     return order is not None and order == correlation_order and (noise is None or noise <= order)
 
 
-def _detrended(data: np.ndarray, order: int | None) -> np.ndarray:
+def _detrended(data: np.ndarray, order: int | None, overwrite: bool = False) -> np.ndarray:
     """The data to fuse: ``order``'s polynomial removed from each gyro, fitted on its samples present
     (at their own times, so a gap shifts nothing: :func:`~vgyro_gui.core.preprocess.detrend_present`);
-    NaN stay NaN."""
+    NaN stay NaN; with ``overwrite`` in ``data`` itself when it is writeable."""
+    overwrite = overwrite and data.flags.writeable
     if order is None:
-        return data.copy()
-    return detrend_present(data, order)
+        return data if overwrite else data.copy()
+    return detrend_present(data, order, overwrite)
 
 
 def _omega(

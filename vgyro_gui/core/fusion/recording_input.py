@@ -118,8 +118,10 @@ def fuse_input(
     computed_correlation: np.ndarray | None = None,
     on_partial: PartialCallback | None = None,
     on_rows: RowsCallback | None = None,
+    overwrite_data: bool = False,
 ) -> FusionResult:
-    """:func:`~vgyro_gui.core.fusion.pipeline.fuse` on a :class:`FusionInput` -> ``FusionResult``,
+    """:func:`~vgyro_gui.core.fusion.pipeline.fuse` on a :class:`FusionInput` -> ``FusionResult``
+    (``overwrite_data``: ``given.data`` detrended in place, see ``fuse``),
     after refusing two of its gyros that are one sensor recorded twice
     (:func:`~vgyro_gui.core.duplicates.check_distinct`, on its rows at rest); a ``DataError`` from
     either is prefixed with the file's path."""
@@ -137,6 +139,7 @@ def fuse_input(
                 computed_correlation=computed_correlation,
                 on_partial=on_partial,
                 on_rows=on_rows,
+                overwrite_data=overwrite_data,
             )
     except DataError as exc:
         if given.path is None:
