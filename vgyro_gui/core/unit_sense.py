@@ -58,7 +58,11 @@ def units_note(rates_deg_s: np.ndarray, rate_hz: float, names: Sequence[str], so
     """A note for rates read as deg/s without a declared unit whose levels suggest another unit
     (module docstring), naming the gyros and ``--units``; "" when they look like deg/s."""
     levels = white_level(rates_deg_s, rate_hz)
-    peaks = np.nanmax(np.abs(np.asarray(rates_deg_s, dtype=float).reshape(len(rates_deg_s), -1)), axis=0)
+    x = np.asarray(rates_deg_s, dtype=float).reshape(len(rates_deg_s), -1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # a gyro without values: NaN
+        # the largest |rate| from the extremes: no |x| copy of an overnight record (NaN left out)
+        peaks = np.fmax(np.abs(np.fmax.reduce(x, axis=0)), np.abs(np.fmin.reduce(x, axis=0)))
     hints: dict[str, list[str]] = {"rad/s": [], "deg/h": []}
     for name, level, peak in zip(names, levels, peaks):
         if not math.isfinite(level) or level <= 0:

@@ -56,7 +56,9 @@ def gap_threshold(dt: np.ndarray) -> float:
     """The step [s] beyond which a step of ``dt`` (the steps of a time column) is a gap:
     :data:`GAP_PERIODS` times the clock's usual longest step (see :data:`SPREAD_QUANTILE`)."""
     core = dt[dt <= 2.0 * float(np.quantile(dt, 0.25))]
-    return GAP_PERIODS * float(np.quantile(core if core.size else dt, SPREAD_QUANTILE))
+    if not core.size:
+        return GAP_PERIODS * float(np.quantile(dt, SPREAD_QUANTILE))
+    return GAP_PERIODS * float(np.quantile(core, SPREAD_QUANTILE, overwrite_input=True))  # core is ours
 
 
 def find_gaps(t: ArrayLike, seq: ArrayLike | None = None, period: float | None = None) -> tuple[Gap, ...]:
@@ -85,14 +87,18 @@ def find_gaps(t: ArrayLike, seq: ArrayLike | None = None, period: float | None =
     dt = np.diff(times)
     threshold = gap_threshold(dt)
     period = float(dt[dt <= threshold].mean()) if period is None else float(period)
-    missing = np.where(dt > threshold, np.maximum(np.rint(dt / period) - 1, 1), 0).astype(np.int64)
-    jumps = missing > 0
+    # the missing samples of each step beyond the threshold only (few): no more arrays of the
+    # record's length than dt (an overnight record at 1 kHz has 4.3e7 steps)
+    jumps = np.flatnonzero(dt > threshold)
+    missing = np.maximum(np.rint(dt[jumps] / period) - 1, 1).astype(np.int64)
     if seq is not None:
         steps = _seq_steps(np.asarray(seq))
-        jumps |= steps != 1
-        missing = np.maximum(missing, np.maximum(steps - 1, 0))
+        counted = np.zeros(len(dt), dtype=np.int64)
+        counted[jumps] = missing
+        jumps = np.flatnonzero((counted > 0) | (steps != 1))
+        missing = np.maximum(counted[jumps], np.maximum(steps[jumps] - 1, 0))
     return tuple(
-        Gap(int(i) + 1, float(times[i]), float(times[i + 1]), int(missing[i])) for i in np.flatnonzero(jumps)
+        Gap(int(i) + 1, float(times[i]), float(times[i + 1]), int(k)) for i, k in zip(jumps, missing)
     )
 
 
