@@ -142,12 +142,21 @@ class Motion:
 
 def _runs(flags: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(starts, stops) of the runs of True in a 1-D boolean array."""
-    edges = np.diff(np.concatenate([[0], flags.astype(np.int8), [0]]))
+    edges = np.diff(flags.view(np.int8), prepend=np.int8(0), append=np.int8(0))  # int8: 1 byte a row
     return np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
 
 
-#: rows of the excursion computed at a time (its work array: this many rows of the gyros used, 8 MB each)
-_ROWS = 1 << 20
+def _counts(flags: np.ndarray, starts: np.ndarray, stops: np.ndarray) -> np.ndarray:
+    """How many of ``flags`` are True in each run ``starts[k]:stops[k]`` (non-empty, in order, apart):
+    sums over the runs' bounds only, no cumulative count of the record's length."""
+    if starts.size == 0:
+        return np.zeros(0, dtype=np.int64)
+    padded = np.append(flags, False).view(np.int8)  # a stop may be the record's end
+    return np.add.reduceat(padded, np.column_stack([starts, stops]).ravel(), dtype=np.int64)[::2]
+
+
+#: rows of the excursion computed at a time (its work array: this many rows of the gyros used, 0.5 MB each)
+_ROWS = 1 << 16
 
 
 def _excursion(x: np.ndarray, used: np.ndarray, rest: np.ndarray, spread: np.ndarray) -> np.ndarray:
@@ -173,7 +182,9 @@ def _rest_and_spread(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         if column.size < 2 or column.min() == column.max():
             continue
         rest[g] = median(column)
-        spread[g] = max(_MAD_TO_SIGMA * median(np.abs(column - rest[g])), quantum(column))
+        step = quantum(column)
+        np.abs(np.subtract(column, rest[g], out=column), out=column)  # its own copy: no second one
+        spread[g] = max(_MAD_TO_SIGMA * median(column), step)
     return rest, spread
 
 
@@ -195,9 +206,7 @@ def find_motion(data: np.ndarray, rate_hz: float) -> Motion:
         close = starts[1:] - stops[:-1] < bridge
         starts = starts[np.concatenate([[True], ~close])]
         stops = stops[np.concatenate([~close, [True]])]
-    strong = np.zeros(rows + 1, dtype=np.int64)
-    np.cumsum(z > MOTION_SIGMAS, out=strong[1:])
-    keep = strong[stops] - strong[starts] >= MIN_MOVING
+    keep = _counts(z > MOTION_SIGMAS, starts, stops) >= MIN_MOVING
     starts, stops = starts[keep], stops[keep]
     if starts.size > 1:  # join stretches less than MIN_STATIC_S apart
         apart = starts[1:] - stops[:-1] >= MIN_STATIC_S * rate_hz

@@ -104,11 +104,18 @@ class Spikes:
 def quantum(x: np.ndarray) -> float:
     """Smallest positive step between consecutive samples of ``x`` (0 if it never changes): the
     quantum of quantized output (a one-step change is all but certain in any real record), a
-    negligible number for unquantized data; O(N), no sort."""
-    steps = np.diff(x)
-    np.abs(steps, out=steps)
-    smallest = float(np.min(steps, where=steps > 0, initial=np.inf))
+    negligible number for unquantized data; O(N), no sort, a block of steps at a time (no array of
+    the record's length)."""
+    smallest = np.inf
+    for start in range(0, max(len(x) - 1, 0), _STEP_BLOCK):
+        steps = np.diff(x[start : start + _STEP_BLOCK + 1])
+        np.abs(steps, out=steps)
+        smallest = min(smallest, float(np.min(steps, where=steps > 0, initial=np.inf)))
     return smallest if np.isfinite(smallest) else 0.0
+
+
+#: steps of :func:`quantum` taken at a time (0.5 MB)
+_STEP_BLOCK = 1 << 16
 
 
 _SORT_FIVE = ((0, 1), (3, 4), (2, 4), (2, 3), (0, 3), (0, 2), (1, 4), (1, 3), (1, 2))
