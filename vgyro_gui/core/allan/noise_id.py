@@ -64,8 +64,8 @@ def _variance_in_place(z: np.ndarray) -> float:
     return float(np.add.reduce(z)) / (z.size - 1)
 
 
-#: samples centred at a time by :func:`lag1_autocorrelation` (its work array: 8 MB)
-_LAG_BLOCK = 1 << 20
+#: samples centred at a time by :func:`lag1_autocorrelation` (its work array: 0.5 MB)
+_LAG_BLOCK = 1 << 16
 
 
 def lag1_autocorrelation(z: np.ndarray) -> float:
