@@ -105,18 +105,26 @@ def test_the_gaps_need_the_steps_and_the_quantile_only():
     assert (gap.index, gap.missing) == (500_000, 500)
 
 
+def overwritten(data: np.ndarray, order: int) -> float:
+    """:func:`detrend_present` of a copy of ``data`` overwritten, checked against the plain one; its peak in
+    columns of ``data``."""
+    expected = detrend_present(data, order)
+    given = data.copy()
+    tracemalloc.start()
+    try:
+        result = detrend_present(given, order, overwrite=True)
+        extra = tracemalloc.get_traced_memory()[1] / (len(data) * 8)
+    finally:
+        tracemalloc.stop()
+    assert np.shares_memory(result, given)
+    assert np.array_equal(result, expected, equal_nan=True)
+    return extra
+
+
 def test_an_overwritten_detrend_is_the_same_numbers_in_the_same_array(record):
-    part = record[: ROWS // 8]  # one eighth: the fit over the samples present is slow
-    holed = part.copy()
+    # fuse's detrend in place: no second record (3 columns), the masks of the samples present only
+    assert overwritten(record, 0) < 1.0
+    assert overwritten(record, 3) < 1.0
+    holed = record[: ROWS // 8].copy()  # an eighth: the fit over the samples present is slower
     holed[10:20, 1] = np.nan
-    for order in (0, 3):
-        for data in (part, holed):
-            expected = detrend_present(data, order)
-            given = data.copy()
-            tracemalloc.start()
-            result = detrend_present(given, order, overwrite=True)
-            extra = tracemalloc.get_traced_memory()[1] / (COLUMN // 8)
-            tracemalloc.stop()
-            assert result is given or np.shares_memory(result, given)
-            assert np.array_equal(result, expected, equal_nan=True)
-            assert extra < 2.0  # no second record (3 columns): the masks of the samples present, a block
+    assert overwritten(holed, 3) < 3.0  # its blocks are large beside 2^17 rows: the bound is looser
