@@ -406,10 +406,11 @@ def _build(
     t = source.t
     value, where = _choose("rate_hz", rate_hz, source, sidecar)
     rate, clock = _sample_rate(name, t, value, where, source.warnings)
+    regular = t is None and source.seq is None  # the rows are the grid: no gap to look for
     if t is None:  # the positions as float64 divided in place: one array of the record's length
         t = np.arange(rows, dtype=np.float64) if source.seq is None else seq_positions(source.seq) * 1.0
         t /= rate
-    gaps = find_gaps(t, source.seq, 1.0 / rate)
+    gaps = () if regular else find_gaps(t, source.seq, 1.0 / rate)
     check_grid(rows, gaps, rate, name, source.locate)  # a clock or counter jump: refused before any grid
     values = _in_deg_per_s(source.gyros, scale_unit)
     host_t, seq = source.host_t, source.seq
