@@ -51,15 +51,41 @@ class SameSensor:
     equal_fraction: float
 
 
-def _pair(da: np.ndarray, db: np.ndarray, a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
-    """(difference correlation, equal fraction) of two columns from their differences ``da``, ``db``
-    and the values ``a``, ``b`` each difference ends at."""
+#: consecutive rows judged at a time (their work arrays: 0.5 MB a column), so that an overnight record
+#: needs no copy of its differences
+_ROWS = 1 << 16
+
+
+def _pair_blocks(x: np.ndarray, follows: np.ndarray, i: int, j: int):
+    """``(da, db, a, b)`` of columns ``i`` and ``j`` of ``x`` a block of rows at a time: the differences
+    between consecutive rows both kept (``follows``) and the values each difference ends at."""
+    for start in range(0, len(follows), _ROWS):
+        kept = follows[start : start + _ROWS]
+        stop = start + len(kept)
+        a, b = x[start + 1 : stop + 1, i][kept], x[start + 1 : stop + 1, j][kept]
+        yield a - x[start:stop, i][kept], b - x[start:stop, j][kept], a, b
+
+
+def _pair(x: np.ndarray, follows: np.ndarray, i: int, j: int) -> tuple[float, float]:
+    """(difference correlation, equal fraction) of columns ``i`` and ``j`` over the ``follows`` rows:
+    Pearson's correlation in two passes over the blocks (the means, then the centred sums: as
+    ``np.corrcoef`` to rounding), and the equal values where either column changes."""
+    rows, sums, moved, equal = 0, np.zeros(2), 0, 0
+    for da, db, a, b in _pair_blocks(x, follows, i, j):
+        rows += da.size
+        sums += (np.add.reduce(da), np.add.reduce(db))
+        changes = (da != 0) | (db != 0)
+        moved += int(np.count_nonzero(changes))
+        equal += int(np.count_nonzero(a[changes] == b[changes]))
     rho = np.nan
-    if da.size >= MIN_ROWS and np.std(da) > 0 and np.std(db) > 0:
-        rho = float(np.corrcoef(da, db)[0, 1])
-    changes = (da != 0) | (db != 0)
-    moved = int(np.count_nonzero(changes))
-    equal = float(np.count_nonzero(a[changes] == b[changes]))
+    if rows >= MIN_ROWS:
+        mean_a, mean_b = sums / rows
+        products = np.zeros(3)  # sum of a'a', b'b', a'b'
+        for da, db, _, _ in _pair_blocks(x, follows, i, j):
+            da, db = da - mean_a, db - mean_b
+            products += (np.dot(da, da), np.dot(db, db), np.dot(da, db))
+        if products[0] > 0 and products[1] > 0:
+            rho = float(np.clip(products[2] / np.sqrt(products[0] * products[1]), -1.0, 1.0))
     return rho, (equal / moved if moved >= MIN_ROWS else np.nan)
 
 
@@ -74,12 +100,10 @@ def same_sensor_pairs(data: np.ndarray, at_rest: np.ndarray | None = None) -> li
     follows = kept[1:] & kept[:-1]  # differences between consecutive rows both kept
     if np.count_nonzero(follows) < MIN_ROWS:
         return []
-    ends = x[1:][follows]  # the value each difference ends at
-    steps = ends - x[:-1][follows]
     found = []
     for i in range(x.shape[1]):
         for j in range(i + 1, x.shape[1]):
-            rho, equal = _pair(steps[:, i], steps[:, j], ends[:, i], ends[:, j])
+            rho, equal = _pair(x, follows, i, j)
             if rho >= SAME_DIFFERENCES or equal >= SAME_VALUES:
                 found.append(SameSensor(i, j, rho, equal))
     return found
