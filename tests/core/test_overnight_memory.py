@@ -19,7 +19,7 @@ from vgyro_gui.core.allan.noise_id import lag1_autocorrelation
 from vgyro_gui.core.correlation import correlation_matrix
 from vgyro_gui.core.motion import find_motion
 from vgyro_gui.core.preprocess import detrend, detrend_present
-from vgyro_gui.core.spikes import find_spikes, quantum
+from vgyro_gui.core.spikes import WINDOW, find_spikes, neighbour_mean, quantum
 from vgyro_gui.core.stuck import find_stuck
 from vgyro_gui.io.gaps import find_gaps
 
@@ -71,9 +71,16 @@ def test_motion_still_finds_a_turn(record):
 
 
 def test_spikes_take_two_work_columns_at_a_time(record):
-    # was 4.4 columns; the neighbour median needs the padded column and its output, then the two
-    # residuals' sizes are kept (the median's and the mean's)
-    assert peak_columns(find_spikes, record) < 3.5
+    # was 4.4 columns (padded copies, a cumulative sum, each residual and its size): now the two
+    # residuals' sizes only (the neighbour median's and the neighbour mean's), no padded copy
+    assert peak_columns(find_spikes, record) < 2.5
+
+
+def test_the_neighbour_mean_runs_its_sum_in_chunks_to_the_same_numbers():
+    x = np.cumsum(np.random.default_rng(5).standard_normal(3 * 8192 + 7))
+    h = WINDOW // 2
+    sums = np.concatenate([[0.0], np.cumsum(np.pad(x, h, mode="edge"))])
+    assert np.array_equal(neighbour_mean(x), (sums[WINDOW:] - sums[:-WINDOW] - x) / (WINDOW - 1))
 
 
 def test_a_noisy_record_has_no_run_arrays(record):

@@ -161,7 +161,6 @@ def neighbour_median(x: np.ndarray) -> np.ndarray:
     gives. (Written for :data:`WINDOW` = 11: two halves of 5.)
     """
     h = WINDOW // 2
-    padded = np.pad(x, h, mode="edge")
     out = np.empty(x.size)
     span = min(_CHUNK, x.size) + h + 1
     work = np.empty((h + 2, span))
@@ -169,7 +168,7 @@ def neighbour_median(x: np.ndarray) -> np.ndarray:
         size = min(_CHUNK, x.size - start)
         lines = [row[: size + h + 1] for row in work[:h]]
         for r, line in enumerate(lines):  # runs of 5 starting at start .. start + size + 5
-            np.copyto(line, padded[start + r : start + r + size + h + 1])
+            np.copyto(line, _padded(x, start + r, start + r + size + h + 1))
         sort_five(lines, work[h][: size + h + 1])
         left = [line[:size] for line in lines]  # samples i - 5 .. i - 1
         right = [line[h + 1 : h + 1 + size] for line in lines]  # samples i + 1 .. i + 5
@@ -201,18 +200,35 @@ def median(values: np.ndarray) -> float:
     return float(middle[first]) if first == second else float((middle[first] + middle[second]) / 2.0)
 
 
-def neighbour_mean(x: np.ndarray) -> np.ndarray:
-    """Mean of the ``WINDOW - 1`` samples around each sample, itself left out (ends: repeated)."""
+def _padded(x: np.ndarray, start: int, stop: int) -> np.ndarray:
+    """Samples ``start:stop`` of ``x`` padded by ``WINDOW // 2`` repeated end samples on each side
+    (``np.pad(x, WINDOW // 2, mode="edge")[start:stop]``), without the padded copy: a view inside."""
     h = WINDOW // 2
-    padded = np.pad(x, h, mode="edge")
-    sums = np.empty(padded.size + 1)
-    sums[0] = 0.0
-    np.cumsum(padded, out=sums[1:])
-    del padded  # the same numbers as concatenating [0] and the cumulative sum, one long array fewer
-    mean = np.subtract(sums[WINDOW:], sums[:-WINDOW])
-    del sums
-    mean -= x
-    mean /= WINDOW - 1
+    if start >= h and stop <= x.size + h:
+        return x[start - h : stop - h]
+    return x[np.clip(np.arange(start - h, stop - h), 0, x.size - 1)]
+
+
+def neighbour_mean(x: np.ndarray) -> np.ndarray:
+    """Mean of the ``WINDOW - 1`` samples around each sample, itself left out (ends: repeated).
+
+    From the running sum ``S`` of the padded samples (``S[k + 1] = S[k] + padded[k]``, in order),
+    ``(S[i + WINDOW] - S[i] - x[i]) / (WINDOW - 1)``; the sum runs a chunk at a time, carried from one
+    to the next, so it holds the very numbers of one ``np.cumsum`` without an array of its length."""
+    mean = np.empty(x.size)
+    carried = 0.0  # S at the chunk's first sample
+    for start in range(0, x.size, _CHUNK):
+        size = min(_CHUNK, x.size - start)
+        sums = np.empty(size + WINDOW)
+        sums[0] = carried
+        sums[1:] = _padded(x, start, start + size + WINDOW - 1)
+        sums[1] += carried
+        np.cumsum(sums[1:], out=sums[1:])
+        part = mean[start : start + size]
+        np.subtract(sums[WINDOW:], sums[:size], out=part)
+        part -= x[start : start + size]
+        part /= WINDOW - 1
+        carried = float(sums[size])
     return mean
 
 
