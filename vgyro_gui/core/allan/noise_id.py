@@ -43,6 +43,8 @@ def _detrend(z: np.ndarray, degree: int, overwrite: bool = False) -> np.ndarray:
     ``overwrite`` the result is written into ``z`` (same numbers, one long array fewer: on long
     records a fresh array costs more in page faults than the arithmetic on it).
     """
+    if degree == 1:
+        return _without_line(z, overwrite)
     t = np.linspace(-1.0, 1.0, z.size)
     basis = [t] + ([t * t - _dot(t, t) / z.size] if degree == 2 else [])
     norms = [_dot(p, p) for p in basis]
@@ -52,6 +54,35 @@ def _detrend(z: np.ndarray, degree: int, overwrite: bool = False) -> np.ndarray:
     for p, norm, coefficient in zip(basis, norms, coefficients):
         if norm > 0.0:
             residual -= np.multiply(p, coefficient, out=p)  # each basis vector is used once
+    return residual
+
+
+def _abscissa(size: int):
+    """``(start, t)`` of ``np.linspace(-1, 1, size)`` (size >= 2) a block of :data:`_LAG_BLOCK` at a time,
+    the same numbers (``i * step - 1``, the last one 1)."""
+    step = 2.0 / (size - 1)
+    for start in range(0, size, _LAG_BLOCK):
+        t = np.arange(start, min(size, start + _LAG_BLOCK), dtype=np.float64)
+        t *= step
+        t += -1.0
+        if start + t.size == size:
+            t[-1] = 1.0
+        yield start, t
+
+
+def _without_line(z: np.ndarray, overwrite: bool) -> np.ndarray:
+    """:func:`_detrend` of degree 1: ``z`` minus its mean and its projection on the abscissa, which is
+    made a block at a time (no second array of an overnight record's length; the sums as one
+    projection's to rounding)."""
+    norm = projection = 0.0
+    for start, t in _abscissa(z.size):
+        norm += _dot(t, t)
+        projection += _dot(t, z[start : start + t.size])
+    coefficient = projection / norm if norm > 0.0 else 0.0
+    residual = np.subtract(z, z.mean(), out=z if overwrite else None)
+    if norm > 0.0:
+        for start, t in _abscissa(z.size):
+            residual[start : start + t.size] -= np.multiply(t, coefficient, out=t)
     return residual
 
 
