@@ -18,8 +18,13 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from vgyro_gui.core.noise.terms import TERM_INFO
-from vgyro_gui.core.preprocess import detrended_blocks
+from vgyro_gui.core.preprocess import detrend, detrended_blocks
 from vgyro_gui.errors import DataError
+
+#: records up to this size [bytes] are detrended whole (their correlation to the last bit as always);
+#: larger ones (an overnight record: 1 GB) block by block, with no copy: the sums differ by rounding
+#: (2e-14 relative measured), which a fusion of gyros correlated at 0.996 amplifies to 4e-6 of VG1's std
+WHOLE_BYTES = 1 << 26
 
 #: the paper's detrend order for the drift correlation
 PAPER_DETREND_ORDER = 3
@@ -48,11 +53,15 @@ def correlation_matrix(data: np.ndarray, detrend_order: int | None = PAPER_DETRE
         x = x[~np.isnan(x).any(axis=1)]
     if x.ndim != 2 or x.shape[0] < 2:
         raise DataError(f"correlation needs at least 2 samples of each gyro, got shape {x.shape}")
-    products = np.zeros((x.shape[1], x.shape[1]))
-    squares = np.zeros(x.shape[1])
-    for block in detrended_blocks(x, detrend_order):  # summed block by block: no copy of the record
-        products += block.T @ block
-        squares += np.einsum("ij,ij->j", block, block)
+    if x.nbytes <= WHOLE_BYTES:
+        x = detrend(x, detrend_order) if detrend_order is not None else x - x.mean(axis=0)
+        products, squares = x.T @ x, np.einsum("ij,ij->j", x, x)
+    else:
+        products = np.zeros((x.shape[1], x.shape[1]))
+        squares = np.zeros(x.shape[1])
+        for block in detrended_blocks(x, detrend_order):  # summed block by block: no copy of the record
+            products += block.T @ block
+            squares += np.einsum("ij,ij->j", block, block)
     scale = np.sqrt(squares)
     safe = np.where(scale > 0, scale, 1.0)
     corr = products / np.outer(safe, safe)
