@@ -9,6 +9,14 @@ means, the full-noise-model VG), each output's ARW and bias-instability levels, 
 the RTS-smoothed VGs. ``--output`` is written as the filters run. ``--display-units`` sets the units of
 the printed text (rates; ARW and bias-instability levels in SI with rad/s), never of ``--json``.
 ``--array DESC`` fuses an array board once per board axis (:mod:`vgyro_gui.commands.array_fuse`).
+
+Memory: the recording's samples are read once and detrended in place (``fuse(..., overwrite_data=True)``),
+the outputs kept are VG1, VG2 and the plain mean (one record-length column each) and ``--output`` is
+written block by block as VG2 runs. ``--smooth`` needs the whole record: the RTS smoother keeps every
+filtered state (in a temporary file beyond 64 MB: 6 states x 8 bytes a sample for VG2, 2 GB on disk for
+12 h at 1 kHz, see :mod:`vgyro_gui.core.kalman.smoother`) and one more record-length column for each
+smoothed output. The progress of the reading and the fusion is shown on a terminal's stderr
+(:mod:`vgyro_gui.commands.progress_line`).
 """
 
 from __future__ import annotations
