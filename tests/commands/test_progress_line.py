@@ -1,4 +1,4 @@
-"""The progress line of ``vgyro analyze`` / ``vgyro fuse`` on stderr: shown on a terminal, silent elsewhere."""
+"""The progress line of ``vgyro analyze`` and ``vgyro fuse``: on a terminal's stderr, silent elsewhere."""
 
 from __future__ import annotations
 
