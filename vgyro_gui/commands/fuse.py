@@ -9,6 +9,14 @@ means, the full-noise-model VG), each output's ARW and bias-instability levels, 
 the RTS-smoothed VGs. ``--output`` is written as the filters run. ``--display-units`` sets the units of
 the printed text (rates; ARW and bias-instability levels in SI with rad/s), never of ``--json``.
 ``--array DESC`` fuses an array board once per board axis (:mod:`vgyro_gui.commands.array_fuse`).
+
+Memory: the recording's samples are read once and detrended in place (``fuse(..., overwrite_data=True)``),
+the outputs kept are VG1, VG2 and the plain mean (one record-length column each) and ``--output`` is
+written block by block as VG2 runs. ``--smooth`` needs the whole record: the RTS smoother keeps every
+filtered state (in a temporary file beyond 64 MB: 6 states x 8 bytes a sample for VG2, 2 GB on disk for
+12 h at 1 kHz, see :mod:`vgyro_gui.core.kalman.smoother`) and one more record-length column for each
+smoothed output. The progress of the reading and the fusion is shown on a terminal's stderr
+(:mod:`vgyro_gui.commands.progress_line`).
 """
 
 from __future__ import annotations
@@ -27,6 +35,7 @@ from vgyro_gui.commands.analyze import (
 from vgyro_gui.commands.array_fuse import add_array_option
 from vgyro_gui.commands.data_quality import add_data_quality_options, reading_options
 from vgyro_gui.commands.fusion_text import result_to_text
+from vgyro_gui.commands.progress_line import ProgressLine
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.files import check_readable
 from vgyro_gui.io.outputs import check_outputs
@@ -168,7 +177,17 @@ def run(args: argparse.Namespace) -> int:
         from vgyro_gui.io.array_description import read_array_description
 
         board = read_array_description(args.array)
-    rec = open_recording(args.file, topic=args.topic, min_samples=MIN_SAMPLES, **reading_options(args))
+    line = ProgressLine(sys.stderr)
+    try:
+        rec = open_recording(
+            args.file,
+            topic=args.topic,
+            min_samples=MIN_SAMPLES,
+            progress=line.stage("reading"),
+            **reading_options(args),
+        )
+    finally:
+        line.close()
     given = fusion_input(rec, args.samples, segment=args.segment, despike=args.despike)
     if args.temp_compensate:
         given = _temp_compensated(given, rec, args)
@@ -205,11 +224,20 @@ def run(args: argparse.Namespace) -> int:
         stream.write(given.t[rows], block)
 
     try:
-        result = fuse_input(given, options, terms, on_rows=on_rows if stream is not None else None)
+        result = fuse_input(
+            given,
+            options,
+            terms,
+            line.stage("fusing"),
+            on_rows=on_rows if stream is not None else None,
+            overwrite_data=True,  # the recording's samples are not read again: no second copy of them
+        )
     except BaseException:
         if stream is not None:
             stream.abort()
         raise
+    finally:
+        line.close()
     if stream is not None:
         stream.close()
     if args.json:

@@ -142,8 +142,35 @@ class Motion:
 
 def _runs(flags: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(starts, stops) of the runs of True in a 1-D boolean array."""
-    edges = np.diff(np.concatenate([[0], flags.astype(np.int8), [0]]))
+    edges = np.diff(flags.view(np.int8), prepend=np.int8(0), append=np.int8(0))  # int8: 1 byte a row
     return np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+
+
+def _counts(flags: np.ndarray, starts: np.ndarray, stops: np.ndarray) -> np.ndarray:
+    """How many of ``flags`` are True in each run ``starts[k]:stops[k]`` (non-empty, in order, apart):
+    sums over the runs' bounds only, no cumulative count of the record's length."""
+    if starts.size == 0:
+        return np.zeros(0, dtype=np.int64)
+    padded = np.append(flags, False).view(np.int8)  # a stop may be the record's end
+    return np.add.reduceat(padded, np.column_stack([starts, stops]).ravel(), dtype=np.int64)[::2]
+
+
+#: rows of the excursion computed at a time (its work array: this many rows of the gyros used, 0.5 MB each)
+_ROWS = 1 << 16
+
+
+def _excursion(x: np.ndarray, used: np.ndarray, rest: np.ndarray, spread: np.ndarray) -> np.ndarray:
+    """Each row's excursion ``z`` (N,): the largest ``|x - b| / s`` over the ``used`` gyros, NaN cells left
+    out (a row of NaN only: NaN, not beyond), a block of :data:`_ROWS` rows at a time, so an overnight
+    record needs no second copy of its samples."""
+    z = np.empty(len(x))
+    columns = np.flatnonzero(used)
+    for start in range(0, len(x), _ROWS):
+        dev = x[start : start + _ROWS, columns] - rest[used]
+        np.abs(dev, out=dev)
+        dev /= spread[used]
+        np.fmax.reduce(dev, axis=1, out=z[start : start + _ROWS])
+    return z
 
 
 def _rest_and_spread(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -155,7 +182,9 @@ def _rest_and_spread(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         if column.size < 2 or column.min() == column.max():
             continue
         rest[g] = median(column)
-        spread[g] = max(_MAD_TO_SIGMA * median(np.abs(column - rest[g])), quantum(column))
+        step = quantum(column)
+        np.abs(np.subtract(column, rest[g], out=column), out=column)  # its own copy: no second one
+        spread[g] = max(_MAD_TO_SIGMA * median(column), step)
     return rest, spread
 
 
@@ -170,19 +199,14 @@ def find_motion(data: np.ndarray, rate_hz: float) -> Motion:
     if not used.any() or rows == 0:
         empty = np.zeros(0, dtype=np.int64)
         return Motion(empty, empty, np.zeros(0), empty, rest, spread, rows)
-    dev = x[:, used] - rest[used]
-    np.abs(dev, out=dev)
-    dev /= spread[used]
-    z = np.fmax.reduce(dev, axis=1)  # NaN cells left out (a row of NaN only: NaN, not beyond)
-    beyond = z > EDGE_SIGMAS
+    z = _excursion(x, used, rest, spread)
     bridge = max(2, int(round(BRIDGE_S * rate_hz)))
-    starts, stops = _runs(beyond)
+    starts, stops = _runs(z > EDGE_SIGMAS)
     if starts.size > 1:  # a turn passing through zero rate dips below the edge for a moment
         close = starts[1:] - stops[:-1] < bridge
         starts = starts[np.concatenate([[True], ~close])]
         stops = stops[np.concatenate([~close, [True]])]
-    strong = np.concatenate([[0], np.cumsum(z > MOTION_SIGMAS)])
-    keep = strong[stops] - strong[starts] >= MIN_MOVING
+    keep = _counts(z > MOTION_SIGMAS, starts, stops) >= MIN_MOVING
     starts, stops = starts[keep], stops[keep]
     if starts.size > 1:  # join stretches less than MIN_STATIC_S apart
         apart = starts[1:] - stops[:-1] >= MIN_STATIC_S * rate_hz

@@ -39,6 +39,7 @@ evenly spaced. It cuts K and R (module docstring: a cubic turned K = 52 into 12 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -216,7 +217,7 @@ def _checked_order(order: int) -> int:
     return int(order)
 
 
-def detrend(data: ArrayLike, order: int) -> NDArray[np.float64]:
+def detrend(data: ArrayLike, order: int, overwrite: bool = False) -> NDArray[np.float64]:
     """Remove a least-squares polynomial of ``order`` along axis 0, column by column.
 
     The fit uses Legendre polynomials on the sample index scaled to [-1, 1], accumulated block by
@@ -230,6 +231,8 @@ def detrend(data: ArrayLike, order: int) -> NDArray[np.float64]:
         Evenly spaced samples (any units; the result keeps them).
     order : int
         Polynomial order, 0 to 5; 0 removes the mean.
+    overwrite : bool
+        Write the residual over ``data`` (a float64 array) and return it: no second array.
 
     Returns
     -------
@@ -247,13 +250,18 @@ def detrend(data: ArrayLike, order: int) -> NDArray[np.float64]:
     if n <= order:
         raise DataError(f"a detrend of order {order} needs at least {order + 1} samples, got {n}")
     if order == 0:
+        if overwrite:
+            values -= values.mean(axis=0)
+            return values
         return remove_mean(values)
-    return _residual(values, order)
+    return _residual(values, order, overwrite=overwrite)
 
 
-def detrend_present(data: ArrayLike, order: int) -> NDArray[np.float64]:
+def detrend_present(data: ArrayLike, order: int, overwrite: bool = False) -> NDArray[np.float64]:
     """:func:`detrend` of each column over its finite samples, at their own sample indices (so a gap
-    shifts nothing: the polynomial is that of the whole span); NaN stay NaN.
+    shifts nothing: the polynomial is that of the whole span); NaN stay NaN. With ``overwrite`` (a
+    writeable float64 array) the residual is written over ``data`` and returned: the same numbers
+    without a second array of the record's size (``vgyro fuse`` of an overnight record).
 
     Raises
     ------
@@ -263,22 +271,51 @@ def detrend_present(data: ArrayLike, order: int) -> NDArray[np.float64]:
     values = np.asarray(data, dtype=np.float64)
     present = np.isfinite(values)
     if present.all():
-        return detrend(values, order)
+        return detrend(values, order, overwrite)
     order = _checked_order(order)
     least = int(present.reshape(values.shape[0], -1).sum(axis=0).min())
     if least <= order:
         raise DataError(f"a detrend of order {order} needs at least {order + 1} samples, got {least}")
-    return _residual(values, order, present)
+    return _residual(values, order, present, overwrite)
+
+
+def detrended_blocks(data: ArrayLike, order: int | None) -> Iterator[NDArray[np.float64]]:
+    """:func:`detrend`'s residual of evenly spaced ``data`` (N, n), a block of rows at a time (``None``:
+    the mean removed, as :func:`remove_mean`): the same numbers without an array of the record's size,
+    for statistics summed over the rows (:func:`vgyro_gui.core.correlation.correlation_matrix`)."""
+    values = np.asarray(data, dtype=np.float64)
+    if order is None or _checked_order(order) == 0:
+        mean = values.mean(axis=0)
+        for start in range(0, values.shape[0], _BLOCK_ROWS):
+            yield values[start : start + _BLOCK_ROWS] - mean
+        return
+    rows = values.shape[0]
+    if rows <= order:
+        raise DataError(f"a detrend of order {order} needs at least {order + 1} samples, got {rows}")
+    for _, block in _residual_blocks(values.reshape(values.shape[0], -1), int(order), None):
+        yield block
 
 
 def _residual(
-    values: NDArray[np.float64], order: int, present: np.ndarray | None = None
+    values: NDArray[np.float64], order: int, present: np.ndarray | None = None, overwrite: bool = False
 ) -> NDArray[np.float64]:
     """``values`` (N, ...) minus each column's least-squares Legendre polynomial of ``order``, fitted
-    block by block (over the ``present`` samples only when given)."""
+    block by block (over the ``present`` samples only when given); with ``overwrite`` written over
+    ``values`` (each block after the fit over all of them, so no block is read once overwritten)."""
     n = values.shape[0]
     columns = values.reshape(n, -1)
-    mask = None if present is None else present.reshape(n, -1)
+    residual = columns if overwrite and np.shares_memory(columns, values) else np.empty_like(columns)
+    for start, block in _residual_blocks(columns, order, None if present is None else present.reshape(n, -1)):
+        residual[start : start + len(block)] = block
+    return residual.reshape(values.shape)
+
+
+def _residual_blocks(
+    columns: NDArray[np.float64], order: int, mask: np.ndarray | None
+) -> Iterator[tuple[int, NDArray[np.float64]]]:
+    """``(start, rows)``: ``columns`` (N, n) minus each column's least-squares Legendre polynomial of
+    ``order`` (fitted over the ``mask`` samples only when given), a block of rows at a time."""
+    n = columns.shape[0]
     size = order + 1
     gram = np.zeros((size, size) if mask is None else (columns.shape[1], size, size))
     moment = np.zeros((size, columns.shape[1]))
@@ -297,12 +334,10 @@ def _residual(
         coefficients = np.linalg.solve(gram, moment)
     else:
         coefficients = np.linalg.solve(gram, moment.T[:, :, None])[:, :, 0].T
-    residual = np.empty_like(columns)
     for start in range(0, n, _BLOCK_ROWS):
         stop = min(n, start + _BLOCK_ROWS)
         basis = _legendre_basis(start, stop, n, order)
-        residual[start:stop] = columns[start:stop] - basis @ coefficients
-    return residual.reshape(values.shape)
+        yield start, columns[start:stop] - basis @ coefficients
 
 
 def sample_range(data: ArrayLike, start: int | None = None, stop: int | None = None) -> NDArray[np.float64]:

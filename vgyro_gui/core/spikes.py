@@ -104,11 +104,18 @@ class Spikes:
 def quantum(x: np.ndarray) -> float:
     """Smallest positive step between consecutive samples of ``x`` (0 if it never changes): the
     quantum of quantized output (a one-step change is all but certain in any real record), a
-    negligible number for unquantized data; O(N), no sort."""
-    steps = np.diff(x)
-    np.abs(steps, out=steps)
-    smallest = float(np.min(steps, where=steps > 0, initial=np.inf))
+    negligible number for unquantized data; O(N), no sort, a block of steps at a time (no array of
+    the record's length)."""
+    smallest = np.inf
+    for start in range(0, max(len(x) - 1, 0), _STEP_BLOCK):
+        steps = np.diff(x[start : start + _STEP_BLOCK + 1])
+        np.abs(steps, out=steps)
+        smallest = min(smallest, float(np.min(steps, where=steps > 0, initial=np.inf)))
     return smallest if np.isfinite(smallest) else 0.0
+
+
+#: steps of :func:`quantum` taken at a time (0.5 MB)
+_STEP_BLOCK = 1 << 16
 
 
 _SORT_FIVE = ((0, 1), (3, 4), (2, 4), (2, 3), (0, 3), (0, 2), (1, 4), (1, 3), (1, 2))
@@ -154,7 +161,6 @@ def neighbour_median(x: np.ndarray) -> np.ndarray:
     gives. (Written for :data:`WINDOW` = 11: two halves of 5.)
     """
     h = WINDOW // 2
-    padded = np.pad(x, h, mode="edge")
     out = np.empty(x.size)
     span = min(_CHUNK, x.size) + h + 1
     work = np.empty((h + 2, span))
@@ -162,7 +168,7 @@ def neighbour_median(x: np.ndarray) -> np.ndarray:
         size = min(_CHUNK, x.size - start)
         lines = [row[: size + h + 1] for row in work[:h]]
         for r, line in enumerate(lines):  # runs of 5 starting at start .. start + size + 5
-            np.copyto(line, padded[start + r : start + r + size + h + 1])
+            np.copyto(line, _padded(x, start + r, start + r + size + h + 1))
         sort_five(lines, work[h][: size + h + 1])
         left = [line[:size] for line in lines]  # samples i - 5 .. i - 1
         right = [line[h + 1 : h + 1 + size] for line in lines]  # samples i + 1 .. i + 5
@@ -194,29 +200,50 @@ def median(values: np.ndarray) -> float:
     return float(middle[first]) if first == second else float((middle[first] + middle[second]) / 2.0)
 
 
-def neighbour_mean(x: np.ndarray) -> np.ndarray:
-    """Mean of the ``WINDOW - 1`` samples around each sample, itself left out (ends: repeated)."""
+def _padded(x: np.ndarray, start: int, stop: int) -> np.ndarray:
+    """Samples ``start:stop`` of ``x`` padded by ``WINDOW // 2`` repeated end samples on each side
+    (``np.pad(x, WINDOW // 2, mode="edge")[start:stop]``), without the padded copy: a view inside."""
     h = WINDOW // 2
-    sums = np.concatenate([[0.0], np.cumsum(np.pad(x, h, mode="edge"))])
-    return (sums[WINDOW:] - sums[:-WINDOW] - x) / (WINDOW - 1)
+    if start >= h and stop <= x.size + h:
+        return x[start - h : stop - h]
+    return x[np.clip(np.arange(start - h, stop - h), 0, x.size - 1)]
 
 
-def _over_threshold(
-    residual: np.ndarray, linear: np.ndarray, quantum: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """Rows whose residual exceeds ``K_SIGMA`` robust sigmas plus a quantum, and those limits, where
-    the linear residual does too (module docstring).
+def neighbour_mean(x: np.ndarray) -> np.ndarray:
+    """Mean of the ``WINDOW - 1`` samples around each sample, itself left out (ends: repeated).
+
+    From the running sum ``S`` of the padded samples (``S[k + 1] = S[k] + padded[k]``, in order),
+    ``(S[i + WINDOW] - S[i] - x[i]) / (WINDOW - 1)``; the sum runs a chunk at a time, carried from one
+    to the next, so it holds the very numbers of one ``np.cumsum`` without an array of its length."""
+    mean = np.empty(x.size)
+    carried = 0.0  # S at the chunk's first sample
+    for start in range(0, x.size, _CHUNK):
+        size = min(_CHUNK, x.size - start)
+        sums = np.empty(size + WINDOW)
+        sums[0] = carried
+        sums[1:] = _padded(x, start, start + size + WINDOW - 1)
+        sums[1] += carried
+        np.cumsum(sums[1:], out=sums[1:])
+        part = mean[start : start + size]
+        np.subtract(sums[WINDOW:], sums[:size], out=part)
+        part -= x[start : start + size]
+        part /= WINDOW - 1
+        carried = float(sums[size])
+    return mean
+
+
+def _over_threshold(absolute: np.ndarray, off: np.ndarray, quantum: float) -> tuple[np.ndarray, np.ndarray]:
+    """Rows whose residual's size ``absolute`` exceeds ``K_SIGMA`` robust sigmas plus a quantum, and
+    those limits, where the linear residual's size ``off`` does too (module docstring).
 
     The sigma is the largest of the recording's, the neighbourhood's and the quantum; as the
     neighbourhood's only raises it, it is computed only where the others are exceeded (few rows).
     """
-    absolute = np.abs(residual)
     floor = max(_MAD_TO_SIGMA * median(absolute), quantum)
     rows = np.flatnonzero(absolute > K_SIGMA * floor + quantum)
     around = np.clip(rows[:, None] + np.arange(-(WINDOW // 2), WINDOW // 2 + 1), 0, absolute.size - 1)
     local = _MAD_TO_SIGMA * np.median(absolute[around], axis=1)
     limit = K_SIGMA * np.maximum(local, floor) + quantum
-    off = np.abs(linear)
     linear_limit = K_SIGMA * max(_MAD_TO_SIGMA * median(off), quantum) + quantum
     keep = (absolute[rows] > limit) & (off[rows] > linear_limit)
     return rows[keep], limit[keep]
@@ -236,11 +263,20 @@ def find_spikes(data: np.ndarray) -> Spikes:
     if len(x) >= WINDOW:
         for g in range(x.shape[1]):
             column = x[:, g]
-            residual = column - neighbour_median(column)
-            hit, limit = _over_threshold(residual, column - neighbour_mean(column), quantum(column))
+            step = quantum(column)
+            # each residual is computed into its own work array and taken to its size in place: the
+            # same numbers as column - neighbour_median(column), etc., with two long arrays at a time
+            residual = neighbour_median(column)
+            np.subtract(column, residual, out=residual)
+            negative = np.signbit(residual)
+            absolute = np.abs(residual, out=residual)
+            off = neighbour_mean(column)
+            np.subtract(column, off, out=off)
+            hit, limit = _over_threshold(absolute, np.abs(off, out=off), step)
+            del off
             rows.append(hit)
             gyros.append(np.full(hit.size, g))
-            deviations.append(residual[hit])
+            deviations.append(np.where(negative[hit], -absolute[hit], absolute[hit]))
             thresholds.append(limit)
     if not rows:
         empty = np.zeros(0)
