@@ -179,7 +179,7 @@ def test_session_recording_units_are_optional_and_checked(tmp_path, delta_file):
             "rate_hz": RATE_HZ,
             "units": "deg/h",
             "sample_range": None,
-            "mode": "slopes",
+            "mode": "range",
             "active_gyro": None,
             "regions": {},
             "despike": False,
