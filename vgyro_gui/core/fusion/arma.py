@@ -41,6 +41,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from vgyro_gui.core.blas_threads import single_blas_thread
 from vgyro_gui.core.fusion.stretches import Stretches
 from vgyro_gui.core.progress import ProgressCallback, report
 from vgyro_gui.errors import DataError
@@ -395,7 +396,7 @@ def fit_mle(
 
     model.loglike = counted
     report(progress, 0.0)
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(), single_blas_thread():  # 3 x 3 products: BLAS threads only spin
         warnings.simplefilter("ignore", ConvergenceWarning)  # the result is checked below
         warnings.simplefilter("ignore", EstimationWarning)  # non-invertible start values: reset to 0
         start_params = None if start_from is None else [*start_from.ar, *start_from.ma, start_from.sigma2]

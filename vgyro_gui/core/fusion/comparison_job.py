@@ -9,6 +9,7 @@ numbers to the bit, but on this project's 2-core VM no time (see docs/fusion.md,
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -21,7 +22,7 @@ from vgyro_gui.core.fusion.full_model import gauss_markov_fit
 from vgyro_gui.core.fusion.metrics import OutputMetrics, output_metrics
 from vgyro_gui.core.fusion.models import arw_covariance
 from vgyro_gui.core.fusion.terms import GyroTermsUsed
-from vgyro_gui.core.progress import ProgressCallback, report
+from vgyro_gui.core.progress import Cancelled, ProgressCallback, report
 
 
 @dataclass(frozen=True, eq=False)
@@ -103,3 +104,40 @@ def _floor_tau(allan: AllanResult) -> float:
     """The tau (s) where a gyro's Allan deviation is lowest: where its flicker floor lies."""
     adev = np.where(np.isfinite(allan.adev), allan.adev, np.inf)
     return float(allan.tau[int(np.argmin(adev))])
+
+
+class ComparisonThread:
+    """:func:`run_comparison_job` of ``job`` in a thread of its own, started at once, so that it runs
+    while the caller filters (numpy and the Kalman engines release the GIL in their array work: on 2
+    cores the two overlap). :meth:`result` waits for it (its exception, if any, raised there);
+    :meth:`stop` makes it stop at its next progress point and waits. The job reports no progress
+    (the caller's stages do); the numbers are those of a call in the caller's thread, to the bit."""
+
+    def __init__(self, job: ComparisonJob) -> None:
+        self._stopping = threading.Event()
+        self._outcome: list[ComparisonOutputs | BaseException] = []
+        self._thread = threading.Thread(target=self._run, args=(job,), name="fusion-comparison", daemon=True)
+        self._thread.start()
+
+    def _run(self, job: ComparisonJob) -> None:
+        try:
+            self._outcome.append(run_comparison_job(job, self._check))
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller's thread by result()
+            self._outcome.append(exc)
+
+    def _check(self, _fraction: float) -> None:
+        if self._stopping.is_set():
+            raise Cancelled
+
+    def result(self) -> ComparisonOutputs:
+        """The job's outputs (waits for them)."""
+        self._thread.join()
+        outcome = self._outcome[0]
+        if isinstance(outcome, BaseException):
+            raise outcome
+        return outcome
+
+    def stop(self) -> None:
+        """Stop the job at its next progress point and wait for its thread."""
+        self._stopping.set()
+        self._thread.join()

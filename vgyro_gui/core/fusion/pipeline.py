@@ -32,7 +32,7 @@ from vgyro_gui.core.fusion.checks import (
     samples_needed,
 )
 from vgyro_gui.core.fusion.comparison import Comparison
-from vgyro_gui.core.fusion.comparison_job import ComparisonJob, ComparisonOutputs, run_comparison_job
+from vgyro_gui.core.fusion.comparison_job import ComparisonJob, ComparisonOutputs, ComparisonThread
 from vgyro_gui.core.fusion.dynamic import DYNAMIC_MAX_SAMPLES, DynamicCheck, dynamic_check
 from vgyro_gui.core.fusion.metrics import OutputMetrics, output_metrics
 from vgyro_gui.core.fusion.models import (
@@ -188,15 +188,26 @@ def fuse(
         options.compare, options.keep_outputs, dyn_warmup if options.dynamic else None,
     )  # fmt: skip
     watch = _Watcher(on_partial, fused, warmup, float(rate_hz))
-    vg1 = _omega(filter1.model, fused, scaled(progress, _STAGES[0], _STAGES[1]), watch.vg1)
-    arma, arma_scores = _fit_arma(vg1[warmup:], options, scaled(progress, _STAGES[1], _STAGES[2]))
-    filter2 = _vg2_filter(noise, arma, filter1, options, rate_hz)
-    watch.first = vg1
-    vg2 = _second_pass(
-        fused, vg1, KalmanChannel(filter2.model), on_rows, watch.vg2, scaled(progress, _STAGES[2], _STAGES[3])
-    )
-    outputs = _Outputs(fused, fused.mean(axis=1), vg1, vg2, filter1, filter2, warmup, float(rate_hz))
-    metrics, allan, columns, side = _metrics(outputs, job, options, scaled(progress, _STAGES[3], _STAGES[4]))
+    comparison = ComparisonThread(job)  # needs no VG1 output: runs while the filters do
+    try:
+        vg1 = _omega(filter1.model, fused, scaled(progress, _STAGES[0], _STAGES[1]), watch.vg1)
+        arma, arma_scores = _fit_arma(vg1[warmup:], options, scaled(progress, _STAGES[1], _STAGES[2]))
+        filter2 = _vg2_filter(noise, arma, filter1, options, rate_hz)
+        watch.first = vg1
+        vg2 = _second_pass(
+            fused,
+            vg1,
+            KalmanChannel(filter2.model),
+            on_rows,
+            watch.vg2,
+            scaled(progress, _STAGES[2], _STAGES[3]),
+        )
+        outputs = _Outputs(fused, fused.mean(axis=1), vg1, vg2, filter1, filter2, warmup, float(rate_hz))
+        metrics, allan, columns, side = _metrics(
+            outputs, comparison, options, scaled(progress, _STAGES[3], _STAGES[4])
+        )
+    finally:
+        comparison.stop()  # at once when a stage failed or was cancelled; a no-op once it is done
     dynamic = None
     if options.dynamic:
         dynamic = dynamic_check(fused, rate_hz, names, filter1.model, filter2.model, dyn_warmup,
@@ -453,12 +464,12 @@ class _Outputs:
 
 
 def _metrics(
-    outputs: _Outputs, job: ComparisonJob, options: FusionOptions, progress: ProgressCallback | None
+    outputs: _Outputs, comparison: ComparisonThread, options: FusionOptions, progress: ProgressCallback | None
 ) -> tuple[dict[str, OutputMetrics], dict[str, AllanResult], dict[str, np.ndarray], ComparisonOutputs]:
-    """The metrics and Allan deviation of every output (the mean, VG1, VG2; the comparison
-    job's outputs and the gyros' own deviations; the smoothed VG1 and VG2 with ``options.smooth``,
-    each dropped after its metrics unless kept: bounded memory). Returns the metrics, the
-    deviations and the kept series by key, and the comparison job's outputs."""
+    """The metrics and Allan deviation of every output (the mean, VG1, VG2; the outputs of the
+    comparison job, waited for, and the gyros' own deviations; the smoothed VG1 and VG2 with
+    ``options.smooth``, each dropped after its metrics unless kept: bounded memory). Returns the
+    metrics, the deviations and the kept series by key, and the comparison job's outputs."""
     rate_hz, warmup = outputs.rate_hz, outputs.warmup
     metrics, allan, columns = {}, {}, {}
     for key, x, bw in (
@@ -467,7 +478,8 @@ def _metrics(
         ("vg2", outputs.vg2, outputs.filter2.bandwidth_hz),
     ):
         metrics[key], allan[key] = output_metrics(x, rate_hz, warmup, bw)
-    side = run_comparison_job(job, scaled(progress, 0.0, 0.8 if options.smooth else 1.0))
+    side = comparison.result()
+    report(progress, 0.8 if options.smooth else 1.0)
     allan = {**side.gyro_allan, **allan, **side.allan}
     metrics.update(side.metrics)
     columns.update(side.columns)

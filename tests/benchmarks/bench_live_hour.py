@@ -1,0 +1,193 @@
+"""Benchmark: a simulated 24-gyro board at 1 kHz into the whole window for ``--minutes`` (issue 32, item 5).
+
+    xvfb-run -a -s "-screen 0 1600x1200x24" .venv/bin/python tests/benchmarks/bench_live_hour.py \
+        [--minutes 60] [--report-s 60]
+
+The simulated board (the MIMU4444 frame description: 24 int16 gyros and 24 accelerometers, the paper's
+three gyros' noise repeated) streams through a real pseudo-terminal (``acquisition.simulated_device``:
+``os.openpty``, never the machine's own device nodes) into the main window, with everything on that the
+issue names: the Acquisition tab shown and drawing all 24 gyros, recording to a CSV file, the Allan tab
+following the live recording (its analysis recomputed on the newest frames whenever the last one is
+done) and live fusion of all 24 gyros. Live fusion needs the models of a run on this device: the window
+first opens and fuses a minute of the same board simulated at 1 kHz (``commands.simulate``), then the
+stream starts.
+
+Printed every ``--report-s`` seconds and at the end: frames read, lost (dropped on the way: the reader's
+sequence gaps, the device's overflows), recorded; the resident memory (psutil RSS, MB) and its growth
+after the first quarter of the run (flat: the ring buffer, the histories and the live windows are
+preallocated); the CPU of the whole process (all threads: device, reader, recorder, workers, GUI) in %
+of one core; the redraw of the Acquisition tab's 24 gyros, GUI thread, median and p95 (ms): the plots'
+``redraw`` (decimation, ``setData``) plus the paint that follows it, so one redraw as the operator sees
+it (target 16 ms); the live fusion's samples fused and the live analyses completed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import psutil
+from PySide6.QtTest import QTest
+
+from vgyro_gui.acquisition.live_session import SourceChoice
+from vgyro_gui.commands.simulate import write_simulation
+from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET
+from vgyro_gui.gui.acquisition.live_plots import LivePlots
+from vgyro_gui.gui.app import make_application
+
+RATE_HZ = 1000.0
+GYROS = 24
+DESCRIPTION = "resources/frames/mimu4444.toml"
+#: the recording the live fusion's models come from: a minute of the same board
+FUSION_SAMPLES = 60_000
+
+
+class RedrawClock:
+    """The GUI-thread time of each redraw of the live plots: ``redraw`` (ms) plus the paint after it."""
+
+    def __init__(self) -> None:
+        self.times: list[float] = []
+        self._pending = 0.0
+
+    def install(self) -> None:
+        """Wrap ``LivePlots.redraw`` and ``LivePlots.paintEvent`` (before any window is made)."""
+        redraw, paint = LivePlots.redraw, LivePlots.paintEvent
+        clock = self
+
+        def timed_redraw(plots: LivePlots) -> None:
+            start = time.perf_counter()
+            redraw(plots)
+            clock._pending += time.perf_counter() - start
+
+        def timed_paint(plots: LivePlots, event) -> None:
+            start = time.perf_counter()
+            paint(plots, event)
+            clock.times.append((clock._pending + time.perf_counter() - start) * 1e3)
+            clock._pending = 0.0
+
+        LivePlots.redraw = timed_redraw
+        LivePlots.paintEvent = timed_paint
+
+    def take(self) -> list[float]:
+        """The redraws since the last call (ms)."""
+        times, self.times = self.times, []
+        return times
+
+
+def fusion_file(folder: Path) -> Path:
+    """A minute of the simulated board (the device's own noises) at 1 kHz, to fuse first."""
+    path = folder / "board_minute.csv"
+    noises = tuple(PAPER_PRESET[i % len(PAPER_PRESET)] for i in range(GYROS))
+    write_simulation(path, "paper", FUSION_SAMPLES, RATE_HZ, 11, noises=noises)
+    return path
+
+
+def wait_until(condition, timeout_s: float, what: str) -> None:
+    deadline = time.monotonic() + timeout_s
+    while not condition():
+        if time.monotonic() > deadline:
+            raise SystemExit(f"timed out: {what}")
+        QTest.qWait(50)
+
+
+def percentiles(times: list[float]) -> str:
+    if not times:
+        return "no redraws"
+    return f"median {np.median(times):5.1f} ms, p95 {np.percentile(times, 95):5.1f} ms ({len(times)} redraws)"
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--minutes", type=float, default=60.0, help="length of the live run (default 60)")
+    parser.add_argument("--report-s", type=float, default=60.0, help="seconds between reports")
+    args = parser.parse_args()
+    clock = RedrawClock()
+    clock.install()
+    app = make_application()
+    from vgyro_gui.gui.main_window import MainWindow
+
+    process = psutil.Process()
+    with tempfile.TemporaryDirectory() as folder:
+        folder = Path(folder)
+        window = MainWindow()
+        window.resize(1600, 1000)
+        window.show()
+        QTest.qWaitForWindowExposed(window)
+        fusion, allan, acquisition = window.fusion_tab, window.allan_tab, window.acquisition_tab
+        window.open_file(str(fusion_file(folder)), remember=False)
+        wait_until(lambda: fusion.last_run is not None, 900, "the fusion of the board's minute")
+        print(
+            f"fused {fusion.last_run.samples:,} x {len(fusion.last_run.names)} gyros at {RATE_HZ:g} Hz first"
+        )
+        window.show_tab("acquisition")
+        assert acquisition.connect_source(SourceChoice(None, rate_hz=RATE_HZ, frame_spec=DESCRIPTION))
+        session = acquisition.session
+        assert acquisition.start_recording(folder / "live.csv")
+        allan.follow.setChecked(True)
+        fusion.live_toggle.setChecked(True)
+        analyses = []
+        allan.noise_terms_changed.connect(lambda _payload: analyses.append(time.monotonic()))
+        start = time.monotonic()
+        end = start + args.minutes * 60
+        rss, all_times = [], []
+        cpu_start = process.cpu_times()
+        next_report = start + args.report_s
+        process.cpu_percent(None)
+        print(
+            " min   frames read   lost  recorded   RSS MB  CPU %  redraw (24 gyros)  fused  analyses",
+            flush=True,
+        )
+        while time.monotonic() < end:
+            QTest.qWait(200)
+            if time.monotonic() < next_report and time.monotonic() < end:
+                continue
+            next_report += args.report_s
+            stats, sim = session.stats(), session.device.counters()
+            times = clock.take()
+            all_times += times
+            memory = process.memory_info().rss / 1e6
+            rss.append((time.monotonic() - start, memory))
+            print(
+                f"{(time.monotonic() - start) / 60:5.1f}  {stats.frames:12,}  {stats.dropped + sim.overflowed:5d}  "
+                f"{session.recorded_frames:8,}  {memory:7.0f}  {process.cpu_percent(None):5.0f}  "
+                f"{percentiles(times)}  {fusion.live.samples_fused:,}  {len(analyses)}",
+                flush=True,
+            )
+        wall = time.monotonic() - start
+        cpu = process.cpu_times()
+        acquisition.stop_recording()
+        acquisition.disconnect_source()
+        stats, sim = session.stats(), session.device.counters()
+        recorded = sum(1 for line in open(folder / "live.csv") if line[:1].isdigit() or line[:1] == "-")
+        window.close()
+        app.processEvents()
+    used = (cpu.user + cpu.system - cpu_start.user - cpu_start.system) / wall * 100
+    print(
+        f"{args.minutes:g} min of {GYROS} gyros at {RATE_HZ:g} Hz through a pty, recording, live Allan, live fusion:"
+    )
+    print(
+        f"  frames sent {sim.frames_sent:,}, read {stats.frames:,}, dropped {stats.dropped}, parse errors "
+        f"{stats.parse_errors}, device overflowed {sim.overflowed}; rows in the recorded file {recorded:,}"
+    )
+    quarter = [m for t, m in rss if t >= wall / 4]
+    growth = (quarter[-1] - quarter[0]) / max(1e-9, rss[-1][0] - wall / 4) * 3600 if len(quarter) > 1 else 0.0
+    print(
+        f"  memory (RSS): {rss[0][1]:.0f} MB at the first report, {max(m for _, m in rss):.0f} MB at most, "
+        f"{rss[-1][1]:.0f} MB at the end; after the first quarter {growth:+.0f} MB/h"
+    )
+    print(f"  CPU of the process: {used:.0f} % of one core on average")
+    print(f"  redraw of the 24 gyros (redraw + paint, GUI thread): {percentiles(all_times)} (target 16 ms)")
+    print(
+        f"  live fusion: {fusion.live.samples_fused:,} samples fused; live analyses completed: {len(analyses)}"
+    )
+    lost = stats.dropped + sim.overflowed
+    print("no frame lost:", "yes" if lost == 0 else f"NO ({lost})")
+    return 0 if lost == 0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
