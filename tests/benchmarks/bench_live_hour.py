@@ -9,7 +9,7 @@ three gyros' noise repeated) streams through a real pseudo-terminal (``acquisiti
 issue names: the Acquisition tab shown and drawing all 24 gyros, recording to a CSV file, the Allan tab
 following the live recording (its analysis recomputed on the newest frames whenever the last one is
 done) and live fusion of all 24 gyros. Live fusion needs the models of a run on this device: the window
-first opens and fuses a minute of the same board simulated at 1 kHz (``commands.simulate``), then the
+first opens and fuses 20 s of the same board simulated at 1 kHz (``commands.simulate``), then the
 stream starts.
 
 Printed every ``--report-s`` seconds and at the end: frames read, lost (dropped on the way: the reader's
@@ -24,6 +24,8 @@ it (target 16 ms); the live fusion's samples fused and the live analyses complet
 from __future__ import annotations
 
 import argparse
+import faulthandler
+import signal
 import sys
 import tempfile
 import time
@@ -42,8 +44,8 @@ from vgyro_gui.gui.app import make_application
 RATE_HZ = 1000.0
 GYROS = 24
 DESCRIPTION = "resources/frames/mimu4444.toml"
-#: the recording the live fusion's models come from: a minute of the same board
-FUSION_SAMPLES = 60_000
+#: the recording the live fusion's models come from: 20 s of the same board
+FUSION_SAMPLES = 20_000
 
 
 class RedrawClock:
@@ -79,7 +81,7 @@ class RedrawClock:
 
 
 def fusion_file(folder: Path) -> Path:
-    """A minute of the simulated board (the device's own noises) at 1 kHz, to fuse first."""
+    """20 s of the simulated board (the device's own noises) at 1 kHz, to fuse first."""
     path = folder / "board_minute.csv"
     noises = tuple(PAPER_PRESET[i % len(PAPER_PRESET)] for i in range(GYROS))
     write_simulation(path, "paper", FUSION_SAMPLES, RATE_HZ, 11, noises=noises)
@@ -105,6 +107,7 @@ def main() -> int:
     parser.add_argument("--minutes", type=float, default=60.0, help="length of the live run (default 60)")
     parser.add_argument("--report-s", type=float, default=60.0, help="seconds between reports")
     args = parser.parse_args()
+    faulthandler.register(signal.SIGUSR1)  # kill -USR1 <pid>: every thread's stack on stderr, the run goes on
     clock = RedrawClock()
     clock.install()
     app = make_application()
@@ -119,7 +122,7 @@ def main() -> int:
         QTest.qWaitForWindowExposed(window)
         fusion, allan, acquisition = window.fusion_tab, window.allan_tab, window.acquisition_tab
         window.open_file(str(fusion_file(folder)), remember=False)
-        wait_until(lambda: fusion.last_run is not None, 900, "the fusion of the board's minute")
+        wait_until(lambda: fusion.last_run is not None, 900, "the fusion of the board's 20 s")
         print(
             f"fused {fusion.last_run.samples:,} x {len(fusion.last_run.names)} gyros at {RATE_HZ:g} Hz first"
         )
@@ -152,7 +155,8 @@ def main() -> int:
             memory = process.memory_info().rss / 1e6
             rss.append((time.monotonic() - start, memory))
             print(
-                f"{(time.monotonic() - start) / 60:5.1f}  {stats.frames:12,}  {stats.dropped + sim.overflowed:5d}  "
+                f"{(time.monotonic() - start) / 60:5.1f}  {stats.frames:12,}  "
+                f"{stats.dropped + sim.overflowed:5d}  "
                 f"{session.recorded_frames:8,}  {memory:7.0f}  {process.cpu_percent(None):5.0f}  "
                 f"{percentiles(times)}  {fusion.live.samples_fused:,}  {len(analyses)}",
                 flush=True,

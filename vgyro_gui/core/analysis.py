@@ -15,12 +15,15 @@ Tones found in each gyro's spectrum (:mod:`vgyro_gui.core.tones`) enter its join
 from __future__ import annotations
 
 import dataclasses
+import os
 from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 
 import numpy as np
 
 from vgyro_gui.core.allan.deviation import allan_deviation
+from vgyro_gui.core.blas_threads import single_blas_thread
 from vgyro_gui.core.channel_kinds import data_unit
 from vgyro_gui.core.correlation import PAPER_DETREND_ORDER, correlation_matrix
 from vgyro_gui.core.failures import computing
@@ -206,23 +209,55 @@ def analyze_array(
     if settings.detrend_order is not None:
         data = detrend_present(data, settings.detrend_order)
         notes.append(f"detrended with a polynomial of order {settings.detrend_order}: {DETREND_NOTE}")
-    n = data.shape[1]
-    results = tuple(
-        analyze_gyro(
-            data[:, i],
-            rate_hz,
-            names[i],
-            settings.taus,
-            scaled(progress, i / n, (i + 1) / n * 0.98),
-            settings.fit_tau_range,
-            unit,
-        )
-        for i in range(n)
-    )
+    results = _analyze_gyros(data, rate_hz, names, settings, scaled(progress, 0.0, 0.98), unit)
     notes += [note for g in results for note in g.notes]
     corr = correlation_matrix(data, settings.correlation_detrend_order)  # rows every gyro has
     report(progress, 1.0)
     return RecordingAnalysis(float(rate_hz), rows, results, corr, settings, tuple(notes))
+
+
+def _analyze_gyros(
+    data: np.ndarray,
+    rate_hz: float,
+    names: Sequence[str],
+    settings: AnalysisSettings,
+    progress: ProgressCallback | None,
+    unit: str,
+) -> tuple[GyroAnalysis, ...]:
+    """:func:`analyze_gyro` of each column of ``data`` (N, n), the gyros in threads of their own, at
+    most one per core: numpy's and scipy's array work (the Allan sums, the spectra of the tone search)
+    releases the GIL, so on 2 cores two gyros are analysed at once. The same numbers as one gyro after
+    the other (each gyro's work is its own); the first gyro's failure, in the gyros' order, is raised;
+    ``progress`` gets the mean of the gyros' fractions (a ``Cancelled`` from it stops every gyro)."""
+    n = data.shape[1]
+    done = [0.0] * n
+
+    def gyro_progress(i: int) -> ProgressCallback | None:
+        if progress is None:
+            return None
+
+        def sub(fraction: float) -> None:
+            done[i] = fraction
+            report(progress, sum(done) / n)
+
+        return sub
+
+    def one(i: int) -> GyroAnalysis:
+        with single_blas_thread():  # the cores are the gyros' threads: BLAS threads would only spin
+            return analyze_gyro(
+                data[:, i], rate_hz, names[i], settings.taus, gyro_progress(i), settings.fit_tau_range, unit
+            )
+
+    workers = min(n, os.cpu_count() or 1)
+    if workers <= 1:
+        return tuple(one(i) for i in range(n))
+    with ThreadPoolExecutor(workers, thread_name_prefix="gyro-analysis") as pool:
+        futures = [pool.submit(one, i) for i in range(n)]
+        try:
+            return tuple(future.result() for future in futures)
+        finally:
+            for future in futures:  # after a failure: the gyros not started yet are not started
+                future.cancel()
 
 
 def analyze_recording(
