@@ -1,0 +1,136 @@
+"""The stages that run in threads of their own: the fusion's comparison job beside the filters, the
+analysis' gyros side by side, and the single BLAS thread of the small-matrix work: the same numbers as
+run one after the other, failures and cancellation reaching the caller, no thread left running."""
+
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+import pytest
+
+from vgyro_gui.core.analysis import AnalysisSettings, analyze_array, analyze_gyro
+from vgyro_gui.core.blas_threads import _thread_setters, single_blas_thread
+from vgyro_gui.core.fusion.comparison_job import ComparisonThread, run_comparison_job
+from vgyro_gui.core.fusion.pipeline import fuse
+from vgyro_gui.core.progress import Cancelled
+from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, simulate_array
+from vgyro_gui.errors import DataError
+
+RATE_HZ = 100.0
+
+
+@pytest.fixture(scope="module")
+def array() -> np.ndarray:
+    return simulate_array(PAPER_PRESET, 6000, RATE_HZ, seed=21)
+
+
+def _job(array: np.ndarray):
+    """A comparison job as the pipeline makes it (caught on its way to the thread)."""
+    import vgyro_gui.core.fusion.pipeline as pipeline
+
+    jobs = []
+    original = pipeline.ComparisonThread
+
+    def caught(job):
+        jobs.append(job)
+        return original(job)
+
+    pipeline.ComparisonThread = caught
+    try:
+        fuse(array, RATE_HZ)
+    finally:
+        pipeline.ComparisonThread = original
+    return jobs[0]
+
+
+def test_the_comparison_thread_gives_the_job_s_numbers_to_the_bit(array):
+    job = _job(array)
+    expected = run_comparison_job(job)
+    got = ComparisonThread(job).result()
+    assert got.metrics.keys() == expected.metrics.keys() and got.metrics
+    for key in expected.metrics:
+        assert got.metrics[key].std == expected.metrics[key].std
+        np.testing.assert_array_equal(got.allan[key].adev, expected.allan[key].adev)
+    for name in expected.gyro_allan:
+        np.testing.assert_array_equal(got.gyro_allan[name].adev, expected.gyro_allan[name].adev)
+
+
+def test_a_stopped_comparison_thread_ends_and_says_cancelled(array):
+    job = _job(array)
+    running = ComparisonThread(job)
+    running.stop()
+    assert not running._thread.is_alive()
+    try:
+        running.result()  # stopped at its first progress point, or done before the stop was seen
+    except Cancelled:
+        pass
+
+
+def test_a_cancelled_fusion_leaves_no_comparison_thread_running(array):
+    def cancel(fraction):
+        if fraction > 0.15:  # during VG1: the comparison thread is running
+            raise Cancelled
+
+    before = {t.ident for t in threading.enumerate()}
+    with pytest.raises(Cancelled):
+        fuse(array, RATE_HZ, progress=cancel)
+    left = [t for t in threading.enumerate() if t.ident not in before and t.name == "fusion-comparison"]
+    assert not left
+
+
+def test_the_gyros_analysed_side_by_side_equal_one_after_the_other(array):
+    result = analyze_array(array, RATE_HZ, ["g1", "g2", "g3"])
+    for i, gyro in enumerate(result.gyros):
+        alone = analyze_gyro(array[:, i], RATE_HZ, f"g{i + 1}")
+        np.testing.assert_array_equal(gyro.allan.adev, alone.allan.adev)
+        assert gyro.joint.terms.to_dict() == alone.joint.terms.to_dict()
+        assert gyro.notes == alone.notes
+
+
+def test_the_analysis_progress_rises_to_the_end_and_cancels_every_gyro(array):
+    seen = []
+    analyze_array(array, RATE_HZ, ["g1", "g2", "g3"], AnalysisSettings(), seen.append)
+    assert seen[-1] == 1.0 and max(seen[:-1]) <= 0.98 + 1e-12
+
+    def cancel(fraction):
+        if fraction > 0.2:
+            raise Cancelled
+
+    with pytest.raises(Cancelled):
+        analyze_array(array, RATE_HZ, ["g1", "g2", "g3"], AnalysisSettings(), cancel)
+
+
+def test_the_first_failing_gyro_in_order_is_raised_even_when_a_later_one_fails_first(array, monkeypatch):
+    import vgyro_gui.core.analysis as analysis
+
+    later_failed = threading.Event()
+
+    def failing(x, rate_hz, name, *args):
+        if name == "g2":
+            later_failed.wait(5.0)  # g3 fails first (when the gyros run side by side)
+            raise DataError("g2 failed")
+        if name == "g3":
+            later_failed.set()
+            raise DataError("g3 failed")
+        return None
+
+    monkeypatch.setattr(analysis, "analyze_gyro", failing)
+    with pytest.raises(DataError, match="g2 failed"):
+        analyze_array(array, RATE_HZ, ["g1", "g2", "g3"])
+
+
+def test_one_blas_thread_inside_and_the_count_restored_after():
+    setters = _thread_setters()
+    if not setters:
+        pytest.skip("no OpenBLAS with openblas_set_num_threads_local in this process")
+    before = [setter(1) for setter in setters]  # reading sets it: put it back at once
+    for setter, count in zip(setters, before):
+        setter(count)
+    with single_blas_thread():
+        inside = [setter(1) for setter in setters]
+    after = [setter(1) for setter in setters]
+    for setter, count in zip(setters, before):
+        setter(count)
+    assert inside == [1] * len(setters)
+    assert after == before
