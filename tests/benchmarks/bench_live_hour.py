@@ -4,8 +4,11 @@
         [--minutes 60] [--report-s 60]
 
 The simulated board (the MIMU4444 frame description: 24 int16 gyros and 24 accelerometers, the paper's
-three gyros' noise repeated) streams through a real pseudo-terminal (``acquisition.simulated_device``:
-``os.openpty``, never the machine's own device nodes) into the main window, with everything on that the
+three gyros' noise repeated) is ``vgyro serve-sim`` in a process of its own, as a real board would be
+(``acquisition.simulated_device``: a real pseudo-terminal from ``os.openpty``, never the machine's own
+device nodes; in the window's process its per-frame encoding took the GIL from the window, and its lock,
+held while it caught up, stalled any thread that asked for its counters). The window opens the port
+like a serial device, with everything on that the
 issue names: the Acquisition tab shown and drawing all 24 gyros, recording to a CSV file, the Allan tab
 following the live recording (its analysis recomputed on the newest frames whenever the last one is
 done) and live fusion of all 24 gyros. Live fusion needs the models of a run on this device: the window
@@ -25,7 +28,9 @@ from __future__ import annotations
 
 import argparse
 import faulthandler
+import os
 import signal
+import subprocess
 import sys
 import tempfile
 import time
@@ -88,6 +93,26 @@ def fusion_file(folder: Path) -> Path:
     return path
 
 
+def serve_board() -> tuple[subprocess.Popen, str]:
+    """``vgyro serve-sim`` of the board at 1 kHz, and its port's path (its first line on stdout)."""
+    device = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "vgyro_gui",
+            "serve-sim",
+            "--frame-spec",
+            DESCRIPTION,
+            "--rate",
+            f"{RATE_HZ:g}",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    return device, device.stdout.readline().strip()
+
+
 def wait_until(condition, timeout_s: float, what: str) -> None:
     deadline = time.monotonic() + timeout_s
     while not condition():
@@ -127,7 +152,10 @@ def main() -> int:
             f"fused {fusion.last_run.samples:,} x {len(fusion.last_run.names)} gyros at {RATE_HZ:g} Hz first"
         )
         window.show_tab("acquisition")
-        assert acquisition.connect_source(SourceChoice(None, rate_hz=RATE_HZ, frame_spec=DESCRIPTION))
+        device, port = serve_board()
+        board = psutil.Process(device.pid)
+        board.cpu_percent(None)
+        assert acquisition.connect_source(SourceChoice(port, rate_hz=RATE_HZ, frame_spec=DESCRIPTION))
         session = acquisition.session
         assert acquisition.start_recording(folder / "live.csv")
         allan.follow.setChecked(True)
@@ -149,14 +177,14 @@ def main() -> int:
             if time.monotonic() < next_report and time.monotonic() < end:
                 continue
             next_report += args.report_s
-            stats, sim = session.stats(), session.device.counters()
+            stats = session.stats()
             times = clock.take()
             all_times += times
             memory = process.memory_info().rss / 1e6
             rss.append((time.monotonic() - start, memory))
             print(
                 f"{(time.monotonic() - start) / 60:5.1f}  {stats.frames:12,}  "
-                f"{stats.dropped + sim.overflowed:5d}  "
+                f"{stats.dropped:5d}  "
                 f"{session.recorded_frames:8,}  {memory:7.0f}  {process.cpu_percent(None):5.0f}  "
                 f"{percentiles(times)}  {fusion.live.samples_fused:,}  {len(analyses)}",
                 flush=True,
@@ -165,7 +193,10 @@ def main() -> int:
         cpu = process.cpu_times()
         acquisition.stop_recording()
         acquisition.disconnect_source()
-        stats, sim = session.stats(), session.device.counters()
+        stats = session.stats()
+        board_cpu = board.cpu_percent(None)
+        device.send_signal(signal.SIGTERM)
+        _, sent = device.communicate(timeout=60)
         recorded = sum(1 for line in open(folder / "live.csv") if line[:1].isdigit() or line[:1] == "-")
         window.close()
         app.processEvents()
@@ -174,8 +205,8 @@ def main() -> int:
         f"{args.minutes:g} min of {GYROS} gyros at {RATE_HZ:g} Hz through a pty, recording, live Allan, live fusion:"
     )
     print(
-        f"  frames sent {sim.frames_sent:,}, read {stats.frames:,}, dropped {stats.dropped}, parse errors "
-        f"{stats.parse_errors}, device overflowed {sim.overflowed}; rows in the recorded file {recorded:,}"
+        f"  frames read {stats.frames:,}, dropped {stats.dropped}, parse errors {stats.parse_errors}; rows in "
+        f"the recorded file {recorded:,}; the board: {sent.strip().splitlines()[-1] if sent.strip() else '?'}"
     )
     quarter = [m for t, m in rss if t >= wall / 4]
     growth = (quarter[-1] - quarter[0]) / max(1e-9, rss[-1][0] - wall / 4) * 3600 if len(quarter) > 1 else 0.0
@@ -183,12 +214,15 @@ def main() -> int:
         f"  memory (RSS): {rss[0][1]:.0f} MB at the first report, {max(m for _, m in rss):.0f} MB at most, "
         f"{rss[-1][1]:.0f} MB at the end; after the first quarter {growth:+.0f} MB/h"
     )
-    print(f"  CPU of the process: {used:.0f} % of one core on average")
+    print(
+        f"  CPU of the window's process: {used:.0f} % of one core on average (the board's: {board_cpu:.0f} %)"
+    )
+    print(f"  machine load (1, 5, 15 min): {' '.join(f'{x:.1f}' for x in os.getloadavg())}")
     print(f"  redraw of the 24 gyros (redraw + paint, GUI thread): {percentiles(all_times)} (target 16 ms)")
     print(
         f"  live fusion: {fusion.live.samples_fused:,} samples fused; live analyses completed: {len(analyses)}"
     )
-    lost = stats.dropped + sim.overflowed
+    lost = stats.dropped
     print("no frame lost:", "yes" if lost == 0 else f"NO ({lost})")
     return 0 if lost == 0 else 1
 

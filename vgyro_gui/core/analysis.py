@@ -4,7 +4,9 @@ For each gyro: the Allan deviation on the display grid, the joint five-term fit 
 octave grid, see :mod:`vgyro_gui.core.noise.fit`), each term's range where it dominates the joint model
 (:func:`~vgyro_gui.core.noise.seeding.dominant_segments`) and a range fit over each;
 for the array: the correlation of the detrended drift. Long work reports progress and can be
-cancelled (raise :class:`~vgyro_gui.core.progress.Cancelled` from the callback).
+cancelled (raise :class:`~vgyro_gui.core.progress.Cancelled` from the callback). The gyros are
+analysed in threads of their own, at most one per core (:func:`_analyze_gyros`: the same numbers as one
+after the other).
 
 Tones found in each gyro's spectrum (:mod:`vgyro_gui.core.tones`) enter its joint fit as IEEE Std
 952's sinusoidal term; a recording's temperature channel gives each gyro's thermal fit

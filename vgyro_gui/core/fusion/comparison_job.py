@@ -2,9 +2,12 @@
 equal bandwidth (:mod:`~vgyro_gui.core.fusion.comparison`) with their metrics, and their RMS in the
 dynamic check (:func:`~vgyro_gui.core.fusion.dynamic.channel_rms`).
 
-:func:`~vgyro_gui.core.fusion.pipeline.fuse` runs it once the filters have run; it is a job of its own
-(its inputs one picklable value) so that it can run elsewhere: in a worker process it gave the same
-numbers to the bit, but on this project's 2-core VM no time (see docs/fusion.md, "Where the time goes").
+:func:`~vgyro_gui.core.fusion.pipeline.fuse` starts it in a thread of its own (:class:`ComparisonThread`)
+before VG1 and takes its outputs once VG2 has run: it needs nothing the filters give, and its array work
+(the Kalman engines' blocks, the Allan sums) releases the GIL, so on 2 cores it runs beside the filters,
+the ARMA fit and the second pass. Its inputs are one picklable value; in a worker process it gave the
+same numbers to the bit, but on this project's 2-core VM no time (see docs/fusion.md, "Where the time
+goes"); in a thread it costs no copy.
 """
 
 from __future__ import annotations

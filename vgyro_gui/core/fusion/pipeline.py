@@ -6,6 +6,9 @@ VG1 (:func:`~vgyro_gui.core.fusion.models.conventional_model`) -> ARMA model of 
 (:func:`~vgyro_gui.core.fusion.models.arma_model`) -> metrics: the 1-sigma of each gyro, of the plain mean, of
 VG1 and of VG2 after a warm-up, the ratio VG1/VG2, the Allan deviation of each output, and the dynamic
 check of :mod:`vgyro_gui.core.fusion.dynamic`. Choices and their measured effect: ``docs/fusion.md``.
+The comparison job (:mod:`~vgyro_gui.core.fusion.comparison_job`: the gyros' own Allan deviations and
+the outputs at equal bandwidth) needs no VG1 output, so it runs in a thread of its own while VG1, the
+ARMA fit and VG2 run (the same numbers; a failed or cancelled stage stops it).
 
 A caller may give the noise terms and the correlation (e.g. edited by a user), choose the ARMA order by
 AIC/BIC, and watch the outputs while the filters run (``on_partial``): the Fusion tab runs exactly this.
