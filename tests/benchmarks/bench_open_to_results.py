@@ -8,6 +8,16 @@ the whole is printed too: on a shared machine it varies less than the wall time,
 work while the filters run shows in it.
 
     xvfb-run -a .venv/bin/python tests/benchmarks/bench_open_to_results.py [--hours 8]
+
+Measured (round 9, 8 h x 3, on a machine shared by eight sessions, load average 6-20 on its 2 cores: the
+wall times are the load's, the CPU times the code's): before, CPU 39.3 s in the GUI (fusion 28.6 s;
+serially in core: read 3.7, analysis 6.0, fusion 24.8 with the profiler on), wall 80.6 s; the fusion's
+largest cost was the ARMA fit's maximum-likelihood fallback (the LS fit's AR root inside the unit circle,
+its reflection rejected: ~345 statsmodels likelihood passes over 16,384 samples), whose 3 x 3 BLAS calls
+kept OpenBLAS's second thread spinning. After (one BLAS thread for that fit, the comparison job beside the
+filters, the gyros analysed side by side): CPU 26.0 s in the GUI (fusion 16.2 s), wall 226 s at load 20.
+The 8 s of issue 32 needs the CPU itself below ~14 s on two free cores: the ARMA fallback (~9 s of CPU
+alone) would have to go first.
 """
 
 from __future__ import annotations
