@@ -11,7 +11,7 @@ import pytest
 
 from vgyro_gui.core.analysis import AnalysisSettings, analyze_array, analyze_gyro
 from vgyro_gui.core.blas_threads import _thread_setters, single_blas_thread
-from vgyro_gui.core.fusion.comparison_job import ComparisonThread, run_comparison_job
+from vgyro_gui.core.fusion.comparison_job import CONCURRENT_MAX_GYROS, ComparisonThread, run_comparison_job
 from vgyro_gui.core.fusion.pipeline import fuse
 from vgyro_gui.core.progress import Cancelled
 from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, simulate_array
@@ -25,7 +25,7 @@ def array() -> np.ndarray:
     return simulate_array(PAPER_PRESET, 6000, RATE_HZ, seed=21)
 
 
-def _job(array: np.ndarray):
+def _job(array: np.ndarray, rate_hz: float = RATE_HZ):
     """A comparison job as the pipeline makes it (caught on its way to the thread)."""
     import vgyro_gui.core.fusion.pipeline as pipeline
 
@@ -38,7 +38,7 @@ def _job(array: np.ndarray):
 
     pipeline.ComparisonThread = caught
     try:
-        fuse(array, RATE_HZ)
+        fuse(array, rate_hz)
     finally:
         pipeline.ComparisonThread = original
     return jobs[0]
@@ -54,6 +54,20 @@ def test_the_comparison_thread_gives_the_job_s_numbers_to_the_bit(array):
         np.testing.assert_array_equal(got.allan[key].adev, expected.allan[key].adev)
     for name in expected.gyro_allan:
         np.testing.assert_array_equal(got.gyro_allan[name].adev, expected.gyro_allan[name].adev)
+
+
+def test_a_wide_array_s_comparison_runs_after_the_filters_with_the_same_numbers():
+    wide = simulate_array(
+        [PAPER_PRESET[i % 3] for i in range(CONCURRENT_MAX_GYROS + 1)], 3000, RATE_HZ, seed=4
+    )
+    job = _job(wide)
+    waiting = ComparisonThread(job)
+    assert waiting._thread is None  # no second engine's segments at once: run by result()
+    seen = []
+    got, expected = waiting.result(seen.append), run_comparison_job(job)
+    assert seen[-1] == 1.0
+    for key in expected.metrics:
+        assert got.metrics[key].std == expected.metrics[key].std
 
 
 def test_a_stopped_comparison_thread_ends_and_says_cancelled(array):

@@ -8,7 +8,7 @@ VG1 and of VG2 after a warm-up, the ratio VG1/VG2, the Allan deviation of each o
 check of :mod:`vgyro_gui.core.fusion.dynamic`. Choices and their measured effect: ``docs/fusion.md``.
 The comparison job (:mod:`~vgyro_gui.core.fusion.comparison_job`: the gyros' own Allan deviations and
 the outputs at equal bandwidth) needs no VG1 output, so it runs in a thread of its own while VG1, the
-ARMA fit and VG2 run (the same numbers; a failed or cancelled stage stops it).
+ARMA fit and VG2 run, up to 8 gyros (the same numbers; a failed or cancelled stage stops it).
 
 A caller may give the noise terms and the correlation (e.g. edited by a user), choose the ARMA order by
 AIC/BIC, and watch the outputs while the filters run (``on_partial``): the Fusion tab runs exactly this.
@@ -481,7 +481,7 @@ def _metrics(
         ("vg2", outputs.vg2, outputs.filter2.bandwidth_hz),
     ):
         metrics[key], allan[key] = output_metrics(x, rate_hz, warmup, bw)
-    side = comparison.result()
+    side = comparison.result(scaled(progress, 0.0, 0.8 if options.smooth else 1.0))
     report(progress, 0.8 if options.smooth else 1.0)
     allan = {**side.gyro_allan, **allan, **side.allan}
     metrics.update(side.metrics)
