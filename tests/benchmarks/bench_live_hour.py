@@ -197,16 +197,19 @@ def main() -> int:
         board_cpu = board.cpu_percent(None)
         device.send_signal(signal.SIGTERM)
         _, sent = device.communicate(timeout=60)
-        recorded = sum(1 for line in open(folder / "live.csv") if line[:1].isdigit() or line[:1] == "-")
+        with open(folder / "live.csv", encoding="utf-8") as rows:
+            recorded = sum(1 for line in rows if line[:1].isdigit() or line[:1] == "-")
         window.close()
         app.processEvents()
     used = (cpu.user + cpu.system - cpu_start.user - cpu_start.system) / wall * 100
     print(
-        f"{args.minutes:g} min of {GYROS} gyros at {RATE_HZ:g} Hz through a pty, recording, live Allan, live fusion:"
+        f"{args.minutes:g} min of {GYROS} gyros at {RATE_HZ:g} Hz through a pty, recording, live Allan and "
+        "live fusion on:"
     )
     print(
-        f"  frames read {stats.frames:,}, dropped {stats.dropped}, parse errors {stats.parse_errors}; rows in "
-        f"the recorded file {recorded:,}; the board: {sent.strip().splitlines()[-1] if sent.strip() else '?'}"
+        f"  frames read {stats.frames:,}, dropped {stats.dropped}, parse errors {stats.parse_errors}; "
+        f"rows in the recorded file {recorded:,}; the board: "
+        f"{sent.strip().splitlines()[-1] if sent.strip() else '?'}"
     )
     quarter = [m for t, m in rss if t >= wall / 4]
     growth = (quarter[-1] - quarter[0]) / max(1e-9, rss[-1][0] - wall / 4) * 3600 if len(quarter) > 1 else 0.0
@@ -220,7 +223,8 @@ def main() -> int:
     print(f"  machine load (1, 5, 15 min): {' '.join(f'{x:.1f}' for x in os.getloadavg())}")
     print(f"  redraw of the 24 gyros (redraw + paint, GUI thread): {percentiles(all_times)} (target 16 ms)")
     print(
-        f"  live fusion: {fusion.live.samples_fused:,} samples fused; live analyses completed: {len(analyses)}"
+        f"  live fusion: {fusion.live.samples_fused:,} samples fused; "
+        f"live analyses completed: {len(analyses)}"
     )
     lost = stats.dropped
     print("no frame lost:", "yes" if lost == 0 else f"NO ({lost})")

@@ -5,9 +5,9 @@ dynamic check (:func:`~vgyro_gui.core.fusion.dynamic.channel_rms`).
 :func:`~vgyro_gui.core.fusion.pipeline.fuse` starts it in a thread of its own (:class:`ComparisonThread`,
 up to :data:`CONCURRENT_MAX_GYROS` gyros) before VG1 and takes its outputs once VG2 has run: it needs
 nothing the filters give, and its array work (the Kalman engines' blocks, the Allan sums) releases the
-GIL, so on 2 cores it runs beside the filters, the ARMA fit and the second pass. Its inputs are one picklable value; in a worker process it gave the
-same numbers to the bit, but on this project's 2-core VM no time (see docs/fusion.md, "Where the time
-goes"); in a thread it costs no copy.
+GIL, so on 2 cores it runs beside the filters, the ARMA fit and the second pass. Its inputs are one
+picklable value; in a worker process it gave the same numbers to the bit, but on this project's 2-core
+VM no time (see docs/fusion.md, "Where the time goes"); in a thread it costs no copy.
 """
 
 from __future__ import annotations
