@@ -1,17 +1,20 @@
-"""The stages that run in threads of their own: the fusion's comparison job beside the filters, the
-analysis' gyros side by side, and the single BLAS thread of the small-matrix work: the same numbers as
-run one after the other, failures and cancellation reaching the caller, no thread left running."""
+"""The stages that run in threads of their own: the fusion's comparison job and dynamic check beside the
+filters, the analysis' gyros side by side, and the single BLAS thread of the small-matrix work: the same
+numbers as run one after the other, failures and cancellation reaching the caller, no thread left running."""
 
 from __future__ import annotations
 
 import threading
+from functools import partial
 
 import numpy as np
 import pytest
 
 from vgyro_gui.core.analysis import AnalysisSettings, analyze_array, analyze_gyro
 from vgyro_gui.core.blas_threads import _thread_setters, single_blas_thread
-from vgyro_gui.core.fusion.comparison_job import CONCURRENT_MAX_GYROS, ComparisonThread, run_comparison_job
+from vgyro_gui.core.fusion import beside
+from vgyro_gui.core.fusion.beside import CONCURRENT_MAX_GYROS, BesideJob
+from vgyro_gui.core.fusion.comparison_job import run_comparison_job
 from vgyro_gui.core.fusion.pipeline import fuse
 from vgyro_gui.core.progress import Cancelled
 from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, simulate_array
@@ -30,24 +33,24 @@ def _job(array: np.ndarray, rate_hz: float = RATE_HZ):
     import vgyro_gui.core.fusion.pipeline as pipeline
 
     jobs = []
-    original = pipeline.ComparisonThread
+    original = pipeline.run_comparison_job
 
-    def caught(job):
+    def caught(job, progress=None):
         jobs.append(job)
-        return original(job)
+        return original(job, progress)
 
-    pipeline.ComparisonThread = caught
+    pipeline.run_comparison_job = caught
     try:
         fuse(array, rate_hz)
     finally:
-        pipeline.ComparisonThread = original
+        pipeline.run_comparison_job = original
     return jobs[0]
 
 
 def test_the_comparison_thread_gives_the_job_s_numbers_to_the_bit(array):
     job = _job(array)
     expected = run_comparison_job(job)
-    got = ComparisonThread(job).result()
+    got = BesideJob(partial(run_comparison_job, job), job.fused.shape[1], "test").result()
     assert got.metrics.keys() == expected.metrics.keys() and got.metrics
     for key in expected.metrics:
         assert got.metrics[key].std == expected.metrics[key].std
@@ -61,8 +64,8 @@ def test_a_wide_array_s_comparison_runs_after_the_filters_with_the_same_numbers(
         [PAPER_PRESET[i % 3] for i in range(CONCURRENT_MAX_GYROS + 1)], 3000, RATE_HZ, seed=4
     )
     job = _job(wide)
-    waiting = ComparisonThread(job)
-    assert waiting._thread is None  # no second engine's segments at once: run by result()
+    waiting = BesideJob(partial(run_comparison_job, job), job.fused.shape[1], "test")
+    assert not waiting.threaded  # no second engine's segments at once: run by result()
     seen = []
     got, expected = waiting.result(seen.append), run_comparison_job(job)
     assert seen[-1] == 1.0
@@ -70,11 +73,24 @@ def test_a_wide_array_s_comparison_runs_after_the_filters_with_the_same_numbers(
         assert got.metrics[key].std == expected.metrics[key].std
 
 
+def test_fuse_beside_equals_fuse_one_stage_after_the_other(array, monkeypatch):
+    together = fuse(array, RATE_HZ)
+    monkeypatch.setattr(beside, "CONCURRENT_MAX_GYROS", 0)  # every stage in the caller's thread
+    alone = fuse(array, RATE_HZ)
+    assert together.metrics.keys() == alone.metrics.keys()
+    for key, metrics in alone.metrics.items():
+        assert together.metrics[key] == metrics
+    for key, allan in alone.allan.items():
+        np.testing.assert_array_equal(together.allan[key].adev, allan.adev)
+    assert together.dynamic.to_dict() == alone.dynamic.to_dict()
+    np.testing.assert_array_equal(together.vg2, alone.vg2)
+
+
 def test_a_stopped_comparison_thread_ends_and_says_cancelled(array):
     job = _job(array)
-    running = ComparisonThread(job)
+    running = BesideJob(partial(run_comparison_job, job), job.fused.shape[1], "test")
     running.stop()
-    assert not running._thread.is_alive()
+    assert running.threaded and not running._thread.is_alive()
     try:
         running.result()  # stopped at its first progress point, or done before the stop was seen
     except Cancelled:
@@ -89,7 +105,7 @@ def test_a_cancelled_fusion_leaves_no_comparison_thread_running(array):
     before = {t.ident for t in threading.enumerate()}
     with pytest.raises(Cancelled):
         fuse(array, RATE_HZ, progress=cancel)
-    left = [t for t in threading.enumerate() if t.ident not in before and t.name == "fusion-comparison"]
+    left = [t for t in threading.enumerate() if t.ident not in before and t.name.startswith("fusion-")]
     assert not left
 
 

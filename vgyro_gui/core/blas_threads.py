@@ -4,7 +4,9 @@ OpenBLAS starts a pool of threads that busy-wait for the next call. Work made of
 matrices (statsmodels' Kalman filter in the ARMA maximum-likelihood fit: 3 x 3 products, thousands a
 likelihood evaluation) gains nothing from them, yet their spinning cost as much CPU again as the work
 (measured: the ARMA fallback fit of an 8 h record, 18 s of CPU, 8.9 s with one BLAS thread; the same
-numbers to the last bit: one thread runs the same kernels on such sizes).
+numbers to the last bit: one thread runs the same kernels on such sizes). The stages that run beside
+each other (the analysis' gyros, the fusion's comparison job and dynamic check) use it too: two threads
+in OpenBLAS's pool at once made its rounding change from run to run.
 
 :func:`single_blas_thread` sets OpenBLAS's thread-local count (``openblas_set_num_threads_local``,
 OpenBLAS >= 0.3.27: other threads keep theirs) of every OpenBLAS library loaded in the process (numpy

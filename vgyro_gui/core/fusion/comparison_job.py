@@ -2,8 +2,8 @@
 equal bandwidth (:mod:`~vgyro_gui.core.fusion.comparison`) with their metrics, and their RMS in the
 dynamic check (:func:`~vgyro_gui.core.fusion.dynamic.channel_rms`).
 
-:func:`~vgyro_gui.core.fusion.pipeline.fuse` starts it in a thread of its own (:class:`ComparisonThread`,
-up to :data:`CONCURRENT_MAX_GYROS` gyros) before VG1 and takes its outputs once VG2 has run: it needs
+:func:`~vgyro_gui.core.fusion.pipeline.fuse` starts it in a thread of its own
+(:class:`~vgyro_gui.core.fusion.beside.BesideJob`) before VG1 and takes its outputs once VG2 has run: it needs
 nothing the filters give, and its array work (the Kalman engines' blocks, the Allan sums) releases the
 GIL, so on 2 cores it runs beside the filters, the ARMA fit and the second pass. Its inputs are one
 picklable value; in a worker process it gave the same numbers to the bit, but on this project's 2-core
@@ -12,7 +12,6 @@ VM no time (see docs/fusion.md, "Where the time goes"); in a thread it costs no 
 
 from __future__ import annotations
 
-import threading
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -25,7 +24,7 @@ from vgyro_gui.core.fusion.full_model import gauss_markov_fit
 from vgyro_gui.core.fusion.metrics import OutputMetrics, output_metrics
 from vgyro_gui.core.fusion.models import arw_covariance
 from vgyro_gui.core.fusion.terms import GyroTermsUsed
-from vgyro_gui.core.progress import Cancelled, ProgressCallback, report
+from vgyro_gui.core.progress import ProgressCallback, report
 
 
 @dataclass(frozen=True, eq=False)
@@ -107,54 +106,3 @@ def _floor_tau(allan: AllanResult) -> float:
     """The tau (s) where a gyro's Allan deviation is lowest: where its flicker floor lies."""
     adev = np.where(np.isfinite(allan.adev), allan.adev, np.inf)
     return float(allan.tau[int(np.argmin(adev))])
-
-
-#: the job runs beside the filters for at most this many gyros; beyond, the two Kalman engines' segments at
-#: once would double the peak memory of a wide array (about 0.5 kB a sample at 6 states, growing with the
-#: square of the states: some 600 MB a segment for 24 gyros), so it runs after the filters, as before
-CONCURRENT_MAX_GYROS = 8
-
-
-class ComparisonThread:
-    """:func:`run_comparison_job` of ``job`` in a thread of its own, started at once, so that it runs
-    while the caller filters (numpy and the Kalman engines release the GIL in their array work: on 2
-    cores the two overlap); for more than :data:`CONCURRENT_MAX_GYROS` gyros it runs in :meth:`result`
-    instead. :meth:`result` waits for it (its exception, if any, raised there); :meth:`stop` makes it
-    stop at its next progress point and waits. In its thread the job reports no progress (the caller's
-    stages do); the numbers are those of a call in the caller's thread, to the bit."""
-
-    def __init__(self, job: ComparisonJob) -> None:
-        self._job = job
-        self._stopping = threading.Event()
-        self._outcome: list[ComparisonOutputs | BaseException] = []
-        self._thread: threading.Thread | None = None
-        if len(job.terms) <= CONCURRENT_MAX_GYROS:
-            self._thread = threading.Thread(target=self._run, name="fusion-comparison", daemon=True)
-            self._thread.start()
-
-    def _run(self) -> None:
-        try:
-            self._outcome.append(run_comparison_job(self._job, self._check))
-        except BaseException as exc:  # noqa: BLE001 - handed to the caller's thread by result()
-            self._outcome.append(exc)
-
-    def _check(self, _fraction: float) -> None:
-        if self._stopping.is_set():
-            raise Cancelled
-
-    def result(self, progress: ProgressCallback | None = None) -> ComparisonOutputs:
-        """The job's outputs: waited for, or computed now (reporting to ``progress``) when it has no
-        thread."""
-        if self._thread is None:
-            return run_comparison_job(self._job, progress)
-        self._thread.join()
-        outcome = self._outcome[0]
-        if isinstance(outcome, BaseException):
-            raise outcome
-        return outcome
-
-    def stop(self) -> None:
-        """Stop the job at its next progress point and wait for its thread (if it has one)."""
-        self._stopping.set()
-        if self._thread is not None:
-            self._thread.join()

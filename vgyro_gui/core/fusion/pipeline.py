@@ -7,8 +7,9 @@ VG1 (:func:`~vgyro_gui.core.fusion.models.conventional_model`) -> ARMA model of 
 VG1 and of VG2 after a warm-up, the ratio VG1/VG2, the Allan deviation of each output, and the dynamic
 check of :mod:`vgyro_gui.core.fusion.dynamic`. Choices and their measured effect: ``docs/fusion.md``.
 The comparison job (:mod:`~vgyro_gui.core.fusion.comparison_job`: the gyros' own Allan deviations and
-the outputs at equal bandwidth) needs no VG1 output, so it runs in a thread of its own while VG1, the
-ARMA fit and VG2 run, up to 8 gyros (the same numbers; a failed or cancelled stage stops it).
+the outputs at equal bandwidth) needs no VG1 output and the dynamic check no VG2 output, so each runs in
+a thread of its own while the filters do, up to 8 gyros (:mod:`~vgyro_gui.core.fusion.beside`: the same
+numbers; a failed or cancelled stage stops them).
 
 A caller may give the noise terms and the correlation (e.g. edited by a user), choose the ARMA order by
 AIC/BIC, and watch the outputs while the filters run (``on_partial``): the Fusion tab runs exactly this.
@@ -19,6 +20,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
+from functools import partial
 
 import numpy as np
 
@@ -26,6 +28,7 @@ from vgyro_gui.core.allan.deviation import AllanResult
 from vgyro_gui.core.correlation import correlation_matrix
 from vgyro_gui.core.fusion.arma import ArmaFit, fit_arma, select_order
 from vgyro_gui.core.fusion.bandwidth import UnreachableBandwidth, omega_std_for_bandwidth
+from vgyro_gui.core.fusion.beside import BesideJob
 from vgyro_gui.core.fusion.channels import KalmanChannel
 from vgyro_gui.core.fusion.checks import (
     MAX_FUSED_GYROS,
@@ -35,7 +38,7 @@ from vgyro_gui.core.fusion.checks import (
     samples_needed,
 )
 from vgyro_gui.core.fusion.comparison import Comparison
-from vgyro_gui.core.fusion.comparison_job import ComparisonJob, ComparisonOutputs, ComparisonThread
+from vgyro_gui.core.fusion.comparison_job import ComparisonJob, ComparisonOutputs, run_comparison_job
 from vgyro_gui.core.fusion.dynamic import DYNAMIC_MAX_SAMPLES, DynamicCheck, dynamic_check
 from vgyro_gui.core.fusion.metrics import OutputMetrics, output_metrics
 from vgyro_gui.core.fusion.models import (
@@ -191,11 +194,15 @@ def fuse(
         options.compare, options.keep_outputs, dyn_warmup if options.dynamic else None,
     )  # fmt: skip
     watch = _Watcher(on_partial, fused, warmup, float(rate_hz))
-    comparison = ComparisonThread(job)  # needs no VG1 output: runs while the filters do
+    comparison = BesideJob(partial(run_comparison_job, job), len(names), "fusion-comparison")
+    checking: BesideJob[DynamicCheck] | None = None
     try:
         vg1 = _omega(filter1.model, fused, scaled(progress, _STAGES[0], _STAGES[1]), watch.vg1)
         arma, arma_scores = _fit_arma(vg1[warmup:], options, scaled(progress, _STAGES[1], _STAGES[2]))
         filter2 = _vg2_filter(noise, arma, filter1, options, rate_hz)
+        if options.dynamic:  # needs the two models only: runs while VG2 does
+            check = partial(dynamic_check, fused, rate_hz, names, filter1.model, filter2.model, dyn_warmup)
+            checking = BesideJob(check, len(names), "fusion-dynamic-check")
         watch.first = vg1
         vg2 = _second_pass(
             fused,
@@ -209,13 +216,15 @@ def fuse(
         metrics, allan, columns, side = _metrics(
             outputs, comparison, options, scaled(progress, _STAGES[3], _STAGES[4])
         )
-    finally:
-        comparison.stop()  # at once when a stage failed or was cancelled; a no-op once it is done
-    dynamic = None
-    if options.dynamic:
-        dynamic = dynamic_check(fused, rate_hz, names, filter1.model, filter2.model, dyn_warmup,
-                                scaled(progress, _STAGES[4], 1.0), side.dynamic_rms)  # fmt: skip
-        metrics = _with_dynamic_rms(metrics, dynamic)
+        dynamic = None
+        if checking is not None:
+            dynamic = checking.result(scaled(progress, _STAGES[4], 1.0))
+            dynamic = replace(dynamic, extra_rms=dict(side.dynamic_rms))
+            metrics = _with_dynamic_rms(metrics, dynamic)
+    finally:  # at once when a stage failed or was cancelled; a no-op once they are done
+        comparison.stop()
+        if checking is not None:
+            checking.stop()
     report(progress, 1.0)
     return _result(
         outputs, names, options, noise, holes, (arma, arma_scores), omega_source, correlation is not None,
@@ -467,7 +476,10 @@ class _Outputs:
 
 
 def _metrics(
-    outputs: _Outputs, comparison: ComparisonThread, options: FusionOptions, progress: ProgressCallback | None
+    outputs: _Outputs,
+    comparison: BesideJob[ComparisonOutputs],
+    options: FusionOptions,
+    progress: ProgressCallback | None,
 ) -> tuple[dict[str, OutputMetrics], dict[str, AllanResult], dict[str, np.ndarray], ComparisonOutputs]:
     """The metrics and Allan deviation of every output (the mean, VG1, VG2; the outputs of the
     comparison job, waited for, and the gyros' own deviations; the smoothed VG1 and VG2 with

@@ -1,0 +1,77 @@
+"""A stage of :func:`~vgyro_gui.core.fusion.pipeline.fuse` run beside the others, in a thread of its own.
+
+The comparison job needs no VG1 output, the dynamic check no VG2 output: each can run while the filters
+do. numpy and the Kalman engines release the GIL in their array work, so on 2 cores the stages overlap;
+the numbers are those of the same calls one after the other, to the bit (each stage's work is its own).
+The thread makes its BLAS calls on one thread (:func:`~vgyro_gui.core.blas_threads.single_blas_thread`):
+two threads sharing OpenBLAS's pool at once changed its rounding from run to run (3.7e-10 of VG2's
+Allan deviation with 1 % of the rows missing; on one BLAS thread it is the serial run's, to the bit).
+A wide array's stages run one after the other as before (:data:`CONCURRENT_MAX_GYROS`).
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable
+from typing import Generic, TypeVar
+
+from vgyro_gui.core.blas_threads import single_blas_thread
+from vgyro_gui.core.progress import Cancelled, ProgressCallback
+
+T = TypeVar("T")
+
+#: stages run beside each other for at most this many gyros; beyond, two Kalman engines' segments at
+#: once would double the peak memory of a wide array (about 0.5 kB a sample at 6 states, growing with
+#: the square of the states: some 600 MB a segment for 24 gyros)
+CONCURRENT_MAX_GYROS = 8
+
+
+class BesideJob(Generic[T]):
+    """``work(progress)`` started at once in a thread of its own, for at most
+    :data:`CONCURRENT_MAX_GYROS` ``gyros`` (else run by :meth:`result`, in the caller's thread).
+
+    In its thread the work reports no progress (the caller's stages do); :meth:`result` waits for it
+    and raises its exception, if any; :meth:`stop` makes it stop at its next progress point (it raises
+    ``Cancelled`` there) and waits.
+    """
+
+    def __init__(self, work: Callable[[ProgressCallback | None], T], gyros: int, name: str) -> None:
+        self._work = work
+        self._stopping = threading.Event()
+        self._outcome: list[T | BaseException] = []
+        self._thread: threading.Thread | None = None
+        if gyros <= CONCURRENT_MAX_GYROS:
+            self._thread = threading.Thread(target=self._run, name=name, daemon=True)
+            self._thread.start()
+
+    @property
+    def threaded(self) -> bool:
+        """Whether the work runs in a thread of its own."""
+        return self._thread is not None
+
+    def _run(self) -> None:
+        try:
+            with single_blas_thread():  # OpenBLAS's threads stay the caller's: the same rounding each run
+                self._outcome.append(self._work(self._check))
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller's thread by result()
+            self._outcome.append(exc)
+
+    def _check(self, _fraction: float) -> None:
+        if self._stopping.is_set():
+            raise Cancelled
+
+    def result(self, progress: ProgressCallback | None = None) -> T:
+        """The work's result: waited for, or computed now (reporting to ``progress``) without a thread."""
+        if self._thread is None:
+            return self._work(progress)
+        self._thread.join()
+        outcome = self._outcome[0]
+        if isinstance(outcome, BaseException):
+            raise outcome
+        return outcome
+
+    def stop(self) -> None:
+        """Stop the work at its next progress point and wait for its thread (if it has one)."""
+        self._stopping.set()
+        if self._thread is not None:
+            self._thread.join()
