@@ -250,7 +250,8 @@ def _analyze_gyros(
                 data[:, i], rate_hz, names[i], settings.taus, gyro_progress(i), settings.fit_tau_range, unit
             )
 
-    workers = min(n, os.cpu_count() or 1)
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    workers = min(n, cores)
     if workers <= 1:
         return tuple(one(i) for i in range(n))
     with ThreadPoolExecutor(workers, thread_name_prefix="gyro-analysis") as pool:
