@@ -15,7 +15,9 @@ serially in core: read 3.7, analysis 6.0, fusion 24.8 with the profiler on), wal
 largest cost was the ARMA fit's maximum-likelihood fallback (the LS fit's AR root inside the unit circle,
 its reflection rejected: ~345 statsmodels likelihood passes over 16,384 samples), whose 3 x 3 BLAS calls
 kept OpenBLAS's second thread spinning. After (one BLAS thread for that fit, the comparison job beside the
-filters, the gyros analysed side by side): CPU 26.0 s in the GUI (fusion 16.2 s), wall 226 s at load 20.
+filters, the gyros analysed side by side): CPU 26.0 s in the GUI (fusion 16.2 s), wall 226 s at load 20;
+with the dynamic check beside VG2 too, run while bench_live_hour.py ran: CPU 32.4 s (fusion 20.8 s; core
+serially 29.5 and 16.8), wall 139 s at load 12-15 (the CPU of a process grows with the machine's load).
 The 8 s of issue 32 needs the CPU itself below ~14 s on two free cores: the ARMA fallback (~9 s of CPU
 alone) would have to go first.
 """
