@@ -22,6 +22,14 @@ preallocated); the CPU of the whole process (all threads: device, reader, record
 of one core; the redraw of the Acquisition tab's 24 gyros, GUI thread, median and p95 (ms): the plots'
 ``redraw`` (decimation, ``setData``) plus the paint that follows it, so one redraw as the operator sees
 it (target 16 ms); the live fusion's samples fused and the live analyses completed.
+
+Measured (round 9, ``--minutes 50``, on a machine shared by eight sessions: load average 14-20 on its 2
+cores for the first 30 min, 6-7 after): while loaded the board's process and the window's got some 10-20 %
+of a core each, frames came at a fraction of 1 kHz and 166,514 were lost (all before minute 34); once the
+load fell, 60,000 frames a minute read and recorded, none lost from minute 34 to the end; RSS 1.35-1.46 GB
+once the 6-min ring buffer and the histories were full (flat from minute 31 on); the window's process
+70-116 % of one core; redraw of the 24 gyros (redraw + paint) median 62-122 ms, p95 118-298 ms: far
+above the 16 ms target; live fusion kept up; 107 live analyses of the 24 gyros in 48 min.
 """
 
 from __future__ import annotations
