@@ -77,6 +77,12 @@ def test_the_stacked_plots_share_the_bottom_time_axis_and_its_grid(plots):
         assert drawn == [list(values) for _, values in ticks]  # the same time grid in every plot
 
 
+def test_short_overlaid_plots_label_their_axis_with_the_unit_alone(plots):
+    # four plots of a few gyros each: "rate (deg/s)" was taller than a plot and ran into the next
+    labels = [p.getAxis("left").labelString() for p in plots.plots]
+    assert all("deg/s" in text and "rate" not in text for text in labels)
+
+
 class PaintCounter(QObject):
     def __init__(self) -> None:
         super().__init__()

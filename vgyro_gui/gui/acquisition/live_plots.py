@@ -159,8 +159,11 @@ class LivePlots(pg.GraphicsLayoutWidget):
         for row, group in enumerate(groups):
             plot = self.addPlot(row=row, col=0)
             plot.showGrid(x=True, y=True, alpha=0.25)
-            # overlaid: the legend names them, the axis says what they are
+            # overlaid: the legend names them, the axis says what they are; several overlaid plots
+            # are short (24 gyros: four of about 75 px), so their axes say the unit alone
             label = self.names[group[0]] if len(group) == 1 else QUANTITIES.get(self.units, "value")
+            if len(group) > 1 and len(groups) > 1:
+                label = ""
             plot.setLabel("left", label if group else "no channel chosen", units=self.units)
             plot.getAxis("left").setWidth(72)
             plot.getAxis("left").setCacheMode(_CACHED)  # its labels and grid change with the y range only
