@@ -18,20 +18,20 @@ from __future__ import annotations
 
 import ctypes
 import os
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from functools import cache
 
 
 @cache
-def _thread_setters() -> tuple[ctypes._CFuncPtr, ...]:
+def _thread_setters() -> tuple[Callable[[int], int], ...]:
     """``openblas_set_num_threads_local`` of each OpenBLAS library loaded (found once)."""
     try:
         with open("/proc/self/maps", encoding="utf-8", errors="replace") as maps:
             paths = sorted({line.split()[-1] for line in maps if "openblas" in line.lower() and "/" in line})
     except OSError:
         return ()
-    setters = []
+    setters: list[Callable[[int], int]] = []
     for path in paths:
         try:
             library = ctypes.CDLL(path, mode=os.RTLD_NOLOAD | os.RTLD_LAZY)  # loaded already: no new copy

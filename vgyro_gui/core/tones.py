@@ -101,7 +101,7 @@ class Tone:
         per_bin = np.sin(np.pi * f * tau) ** 4 / (m * np.sin(np.pi * f / rate_hz)) ** 2
         return np.asarray(self.weights) @ per_bin
 
-    def to_dict(self) -> dict[str, float]:
+    def to_dict(self) -> dict[str, float | None]:
         """JSON-ready form: frequency [Hz], spectral amplitude and its 1-sigma, peak ratio and its p-value."""
         return {
             "frequency_hz": self.frequency_hz,
