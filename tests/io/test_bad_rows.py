@@ -38,7 +38,8 @@ def test_each_kind_of_bad_row_is_skipped_and_named_with_its_line(tmp_path):
     assert len(rec.t) == ROWS - 5
     assert not np.isin(np.round(rec.t, 2), [1.0, 2.0, 4.0, 5.0]).any() and np.all(np.diff(rec.t) > 0)
     note = next(w for w in rec.warnings if "bad rows skipped" in w)
-    assert note.startswith(f"{path}: 5 bad rows skipped (--skip-bad-rows): line 102 (column 'gyro1': 'abc'")
+    asked = "(--skip-bad-rows, or the GUI's 'Skip bad rows')"
+    assert note.startswith(f"{path}: 5 bad rows skipped {asked}: line 102 (column 'gyro1': 'abc'")
     for line in ("line 202 (column 'gyro1': nan", "line 302 (t = 2.5 is not after", "line 402 (2 fields"):
         assert line in note
     assert "line 502 (t = 4.99" in note and "more" not in note
@@ -78,6 +79,9 @@ def test_analyze_and_fuse_take_skip_bad_rows(tmp_path, capsys):
     assert main(["analyze", str(path)]) == 2
     assert "line 102" in capsys.readouterr().err
     assert main(["analyze", str(path), "--skip-bad-rows"]) == 0
-    assert "1 bad row skipped (--skip-bad-rows): line 102" in capsys.readouterr().err
+    assert (
+        "1 bad row skipped (--skip-bad-rows, or the GUI's 'Skip bad rows'): line 102"
+        in capsys.readouterr().err
+    )
     assert main(["fuse", str(path), "--skip-bad-rows", "--json"]) == 0
     assert "line 102" in capsys.readouterr().err

@@ -97,7 +97,8 @@ class ThermalFit:
         )
         if self.lag_s > 0:
             text += f"; with a lag of {self.lag_s:.3g} s: {lagged.value:.3g} ± {lagged.sigma:.2g} deg/h/degC"
-        return text + "; it reads as K and R unless removed (--temp-compensate)"
+        removed = "--temp-compensate, or the GUI's 'Temperature compensation'"
+        return text + f"; it reads as K and R unless removed ({removed})"
 
     def to_dict(self) -> dict[str, object]:
         """JSON-ready form (the gyro's ``temperature`` entry)."""

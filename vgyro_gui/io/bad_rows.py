@@ -107,11 +107,12 @@ class BadRows:
         return replace(table, values=values[keep], lines=table.lines.take(keep))
 
     def note(self, name: str) -> str:
-        """``"FILE: 3 bad rows skipped (--skip-bad-rows): line 12 ('x' is not a number), ..."``; ""
+        """``"FILE: 3 bad rows skipped (--skip-bad-rows, ...): line 12 ('x' is not a number), ..."``; ""
         when none was."""
         if not self.count:
             return ""
         shown = ", ".join(f"line {line} ({problem})" for line, problem in self.found)
         more = f", and {self.count - len(self.found):,} more" if self.count > len(self.found) else ""
         rows = "row" if self.count == 1 else "rows"
-        return f"{name}: {self.count:,} bad {rows} skipped (--skip-bad-rows): {shown}{more}"
+        asked = "--skip-bad-rows, or the GUI's 'Skip bad rows'"
+        return f"{name}: {self.count:,} bad {rows} skipped ({asked}): {shown}{more}"
