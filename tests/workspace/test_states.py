@@ -137,3 +137,16 @@ def test_the_allan_kind_needs_accelerometers_and_brings_its_units():
     assert (ws.allan.settings.kind, ws.allan.settings.units) == ("gyro", "deg/h")
     with pytest.raises(ValueError, match="unknown sensor kind"):
         ws.allan.set_kind("magnetometer")
+
+
+def test_temperature_compensation_is_one_setting_of_both_tabs():
+    ws = Workspace()
+    seen = []
+    ws.allan.settings_changed.connect(lambda s: seen.append(("allan", s.temp_compensate)))
+    ws.fusion.settings_changed.connect(lambda s: seen.append(("fusion", s.temp_compensate)))
+    ws.fusion.set(temp_compensate=True)  # the fusion's terms must come from a compensated analysis
+    assert ws.allan.settings.temp_compensate and ws.allan.settings.request().temp_compensate
+    ws.allan.set(temp_compensate=False)
+    assert not ws.fusion.settings.temp_compensate
+    # each state told once of each change
+    assert sorted(seen) == [("allan", False), ("allan", True), ("fusion", False), ("fusion", True)]

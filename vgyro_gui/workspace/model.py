@@ -16,6 +16,8 @@ State and its events (each emitted with the new value, after it is stored):
 - ``noise_terms`` (:class:`~.terms.TermSet` or None: the analysis' terms as the Allan tab shows them
   in ``allan.fit_mode``, then whatever the tab publishes): ``noise_terms_changed``.
 - ``fusion_result`` (``core.fusion.pipeline.FusionResult`` or None): ``fusion_changed``.
+- ``allan.settings.temp_compensate`` and ``fusion.settings.temp_compensate`` are one setting: a
+  change of either is written into the other (the fusion's terms come from the Allan analysis).
 - per-tab states: ``allan`` (:class:`~.allan_state.AllanState`), ``fusion``
   (:class:`~.fusion_state.FusionState`, evented), ``live`` (:class:`~.live_state.LiveState`:
   the source, its rate, its frames and growing recording, evented); ``comparison``
@@ -55,6 +57,10 @@ class Workspace:
         self.allan = AllanState()
         self.fusion = FusionState()
         self.live = LiveState()
+        # one temperature compensation for both tabs: the fusion's noise terms are the Allan tab's, so
+        # compensated samples are fused with the terms of the compensated analysis, never the raw one's
+        self.allan.settings_changed.connect(lambda s: self.fusion.set(temp_compensate=s.temp_compensate))
+        self.fusion.settings_changed.connect(lambda s: self.allan.set(temp_compensate=s.temp_compensate))
         #: the recordings the Allan tab compares with this one (:mod:`.comparison`)
         self.comparison = Comparison()
         self.analyses = 0
