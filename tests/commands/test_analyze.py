@@ -58,7 +58,10 @@ def test_json_has_the_issue_shape(tmp_path, capsys, rates):
         assert g["coefficients"]["angle_random_walk"]["value"] is not None
     corr = np.array(doc["correlation"])
     assert corr.shape == (3, 3) and np.allclose(np.diag(corr), 1.0)
-    assert doc["settings"]["detrend_order"] is None and err == ""
+    assert doc["settings"]["detrend_order"] is None
+    # a minute of the paper's gyros (B 8-10, K 52-120): the K its joint fits find (about 400) a floor
+    # would describe as well, and the note says so; nothing else reaches stderr
+    assert all(line.startswith("note: ") and "slow rise from a floor" in line for line in err.splitlines())
 
 
 def test_table_by_default(tmp_path, capsys, rates):

@@ -80,3 +80,23 @@ def test_a_floor_a_rise_could_explain_is_flagged():
     result = analyze_gyro(x, RATE, "g")
     assert result.joint.terms.bias_instability.identified and result.joint.b_rival_gain < 4.0
     assert any("does not tell a floor from a slow rise" in n for n in result.notes)
+
+
+def test_a_rise_a_floor_would_describe_as_well_is_said():
+    """The bundled 3-minute sample (paper levels: B 7.8 and 8.5, K 120 and 61 deg/h^1.5 on gyros 2, 3):
+    its joint fits take K from the last three taus; a floor in its place does about as well."""
+    from vgyro_gui.assets import resource_path
+    from vgyro_gui.io.loader import load_recording
+
+    recording = load_recording(resource_path("sample_recording.csv"))
+    for column in (1, 2):
+        result = analyze_gyro(recording.gyros[:, column], recording.rate_hz, "g")
+        assert result.joint.terms.rate_random_walk.identified
+        assert any("does not tell a slow rise from a floor" in n for n in result.notes), column
+
+
+def test_a_long_clean_rise_is_not_said_to_be_a_floor():
+    x = simulate_array([GyroNoise(N=0.3, K=60.0)], 360_000, RATE, seed=5)[:, 0]
+    result = analyze_gyro(x, RATE, "g")
+    assert result.joint.terms.rate_random_walk.identified
+    assert not any("slow rise from a floor" in n for n in result.notes)

@@ -73,7 +73,7 @@ from vgyro_gui.core.noise.quality import (
     p_value,
 )
 from vgyro_gui.core.noise.range_fit import RangeFit, fit_range, sampling_rate, usable_points
-from vgyro_gui.core.noise.resolved import b_evidence, resolved, rival_gain
+from vgyro_gui.core.noise.resolved import b_evidence, floor_rival_gain, resolved, rival_gain
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS, Coefficient, NoiseTerms
 from vgyro_gui.errors import DataError
 
@@ -560,6 +560,7 @@ def _fit_points(allan, idx: np.ndarray, corr, detection_chi2: float, tones: tupl
         sinusoids=tuple(_amplitude(coef2[k], sigma[k]) for k in range(N_COLUMNS, a.shape[1])),
         b_evidence=evidence,
         b_rival_gain=rival_gain(fits) / phi,
+        floor_rival_gain=floor_rival_gain(fits) / phi,
     )
 
 

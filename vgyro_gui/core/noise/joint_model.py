@@ -73,7 +73,8 @@ class JointFit:
         identified with their 2-sigma bound; see :mod:`vgyro_gui.core.noise.resolved`).
     b_evidence : ``-2 ln`` likelihood ratio of the chosen model against it without bias instability
         (white noise kept), over the dispersion (NaN when B is not chosen); ``b_rival_gain``: how much
-        better the best model with B is than the best without it (see
+        better the best model with B is than the best without it; ``floor_rival_gain``: how much worse
+        the best model with B and without K and R is than the best without B (see
         :mod:`vgyro_gui.core.noise.resolved`).
     sinusoids : each tone's fitted amplitude ``Omega0`` [deg/s] with its 1-sigma (value None when the
         fit puts it at zero), in the order of ``tones``.
@@ -100,6 +101,7 @@ class JointFit:
     unresolved: tuple[str, ...] = ()
     b_evidence: float = float("nan")
     b_rival_gain: float = float("nan")
+    floor_rival_gain: float = float("nan")
 
     def curve_band(self) -> tuple[np.ndarray, np.ndarray]:
         """``(lower, upper)`` Allan deviation [deg/s] of the measured curve's 99.9 % band at :attr:`tau`
@@ -183,6 +185,16 @@ class JointFit:
                 f"{name}: B = {b.value:.3g} {b.unit} is identified, but a model with rate random walk or "
                 f"rate ramp in its place describes the curve within chi2 = {self.b_rival_gain:.2g}: the "
                 "record does not tell a floor from a slow rise (a longer record would)"
+            )
+        rises = [t for t in ("rate_random_walk", "rate_ramp") if self.terms[t].identified]
+        if rises and not b.identified and self.floor_rival_gain < RIVAL_CHI2:
+            said = ", ".join(
+                f"{TERM_INFO[t].symbol} = {self.terms[t].value:.3g} {self.terms[t].unit}" for t in rises
+            )
+            notes.append(
+                f"{name}: {said} is identified, but a model with bias instability in its place describes "
+                f"the curve within chi2 = {self.floor_rival_gain:.2g}: the record does not tell a slow rise "
+                "from a floor (a longer record would)"
             )
         return notes
 

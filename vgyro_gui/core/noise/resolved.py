@@ -49,6 +49,7 @@ B_EVIDENCE_CHI2 = Z_SLOPE**2
 #: a model without B within this of the best with it (the selection's own threshold) flags B
 RIVAL_CHI2 = DETECTION_CHI2
 _N, _B = TERMS.index("angle_random_walk"), TERMS.index("bias_instability")
+_RISES = {TERMS.index("rate_random_walk"), TERMS.index("rate_ramp")}
 
 
 def b_evidence(fit_subset, fits: dict, active: list[int], n_terms: int) -> float:
@@ -73,6 +74,17 @@ def rival_gain(fits: dict) -> float:
     with_b = min(chi for terms, (_, chi) in fits.items() if _B in terms)
     without = min((chi for terms, (_, chi) in fits.items() if _B not in terms), default=float("inf"))
     return float(max(without - with_b, 0.0))
+
+
+def floor_rival_gain(fits: dict) -> float:
+    """How much worse (``-2 ln L``) the best fitted subset with B and without the rises (K, R)
+    describes the curve than the best without B: small when a floor would do as well as a rise."""
+    floor = min(
+        (chi for terms, (_, chi) in fits.items() if _B in terms and not _RISES & set(terms)),
+        default=float("inf"),
+    )
+    without = min((chi for terms, (_, chi) in fits.items() if _B not in terms), default=float("inf"))
+    return float(max(floor - without, 0.0))
 
 
 def resolved(fit):
