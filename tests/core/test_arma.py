@@ -99,6 +99,20 @@ def test_mle_agrees_with_ls_and_the_sign_convention():
     np.testing.assert_allclose(ls.ma, mle.ma, atol=0.05)
 
 
+def test_mle_does_not_depend_on_the_data_units():
+    """VG1's output in deg/s has innovations of ~1e-10 (deg/s)^2, where statsmodels' Kalman filter took
+    its covariance for converged from the first steps (an absolute 1e-19 tolerance): the fit in those
+    units stopped short of the optimum. The same series in any unit gives the same model now."""
+    truth = ArmaFit((0.98, 0.0195), (-0.55,), 1.0, "given", (2, 1), 0.0, 0.0, True, True, "")
+    x = truth.simulate(8192, seed=11)
+    unit, small = fit_mle(x, 2, 1), fit_mle(x * 1e-5, 2, 1)
+    np.testing.assert_allclose(small.ar, unit.ar, atol=1e-4)
+    np.testing.assert_allclose(small.ma, unit.ma, atol=1e-4)
+    assert small.sigma2 == pytest.approx(unit.sigma2 * 1e-10, rel=1e-3)
+    # the log-likelihood of x * c is that of x minus n log c (the density's change of variable)
+    assert small.aic == pytest.approx(unit.aic - 2 * 8192 * np.log(1e5), abs=0.1)
+
+
 def test_order_selection_prefers_the_true_order():
     truth = ArmaFit((0.6,), (), 1.0, "given", (1, 0), 0.0, 0.0, True, True, "")
     best, scores = select_order(truth.simulate(20_000, seed=5), criterion="bic")

@@ -55,13 +55,13 @@ LS_MAX_SAMPLES = 1 << 20
 SAMPLE_BLOCKS = 16
 #: the maximum-likelihood fit uses at most this many samples, from the middle of the series ...
 MLE_MAX_SAMPLES = 1 << 17
-#: ... and the fallback from an unstable least-squares fit at most this many (each of its ~200
-#: likelihood evaluations is a Kalman filter pass: 0.05-0.15 s per 8,192 samples on this machine)
+#: ... and the fallback from an unstable least-squares fit at most this many (each of its 50-150
+#: likelihood evaluations is a Kalman filter pass: ~10 ms per 16,384 samples on this machine)
 MLE_FALLBACK_SAMPLES = 1 << 14
 #: iterations of statsmodels' optimizer (its default)
 MLE_MAX_ITERATIONS = 50
-#: likelihood evaluations the progress of the maximum-likelihood fit counts to (a typical fit: 100-250)
-MLE_EVALUATIONS = 200
+#: likelihood evaluations the progress of the maximum-likelihood fit counts to (a typical fit: 50-150)
+MLE_EVALUATIONS = 100
 
 
 @dataclass(frozen=True)
@@ -386,7 +386,8 @@ def fit_mle(
         start = (series.size - limit) // 2
         series = series[start : start + limit]
     stretches = _prepare(series, p, q)
-    model = ARIMA(series - stretches.mean, order=(p, 0, q), trend="n")
+    unit = _likelihood_unit(series)
+    model = ARIMA((series - stretches.mean) / unit, order=(p, 0, q), trend="n")
     likelihood, evaluations = model.loglike, [0]
 
     def counted(*args, **kwargs):
@@ -399,11 +400,29 @@ def fit_mle(
     with warnings.catch_warnings(), single_blas_thread():  # 3 x 3 products: BLAS threads only spin
         warnings.simplefilter("ignore", ConvergenceWarning)  # the result is checked below
         warnings.simplefilter("ignore", EstimationWarning)  # non-invertible start values: reset to 0
-        start_params = None if start_from is None else [*start_from.ar, *start_from.ma, start_from.sigma2]
-        result = model.fit(start_params, method_kwargs={"maxiter": MLE_MAX_ITERATIONS}, cov_type="none")
+        start_params = (
+            None if start_from is None else [*start_from.ar, *start_from.ma, start_from.sigma2 / unit**2]
+        )
+        result = model.fit(
+            start_params, method_kwargs={"maxiter": MLE_MAX_ITERATIONS}, cov_type="none", low_memory=True
+        )
     report(progress, 1.0)
-    sigma2 = float(result.params[-1])
-    return _finish(result.arparams, result.maparams, stretches, "mle", sigma2, float(result.llf))
+    sigma2 = float(result.params[-1]) * unit**2
+    # the density of x = unit * z is the density of z over unit, at each of the observed samples
+    loglik = float(result.llf) - int(np.count_nonzero(np.isfinite(series))) * math.log(unit)
+    return _finish(result.arparams, result.maparams, stretches, "mle", sigma2, loglik)
+
+
+def _likelihood_unit(series: np.ndarray) -> float:
+    """The scale the maximum-likelihood fit divides the series by, so that it is of order one: its
+    standard deviation (in the data's units).
+
+    statsmodels' Kalman filter treats its covariance as converged when it changes by less than an
+    absolute 1e-19 per step; with innovations of ~1e-10 (deg/s)^2, VG1's at 100 Hz, that held from the
+    first steps, so the likelihood it maximised was not the model's (on an 8 h record the fit stopped
+    308 log-likelihood units below the optimum, after 345 evaluations; scaled it reaches it in ~135)."""
+    spread = float(np.nanstd(series))
+    return spread if spread > 0 else 1.0
 
 
 def fit_arma(
