@@ -70,8 +70,8 @@ def test_results_stream_into_the_plots_while_the_filters_run(qtbot, tab):
     vg1_curve.sigPlotChanged.connect(lambda item: drawn.append(0 if item.xData is None else len(item.xData)))
     with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS):
         tab.run()
-    vg1_sizes = [n for stage, n, _ in lengths if stage == "vg1"]
-    assert len(vg1_sizes) >= 5 and vg1_sizes == sorted(vg1_sizes) and vg1_sizes[-1] == 18_000
+    sizes = [n for _, n, _ in lengths]  # VG1 so far, in the order drawn (paced: not every block)
+    assert sizes[0] < 18_000 and sizes == sorted(sizes) and sizes[-1] == 18_000
     assert any(stage == "vg2" for stage, _, _ in lengths)
     assert any(0 < n < 18_000 for n in drawn)  # a partial VG1 curve was drawn before the end
 

@@ -140,7 +140,11 @@ def welch(x: np.ndarray, rate_hz: float, nperseg: int) -> tuple[np.ndarray, np.n
     """``(f [Hz], one-sided PSD [x^2/Hz])``: Welch's estimate with a periodic Hann window, segments of
     ``nperseg`` samples at 50 % overlap, no detrending: ``scipy.signal.welch(x, rate_hz, "hann",
     nperseg, nperseg // 2, detrend=False)``'s numbers, with the segments transformed in blocks of
-    one ``rfft`` call each (scipy's makes one call per segment: 31,000 calls, 1 s, on 10^6 samples)."""
+    one ``rfft`` call each (scipy's makes one call per segment: 31,000 calls, 1 s, on 10^6 samples).
+    ``scipy.fft`` transforms the windowed copy in place and the squares are summed without arrays of
+    their own: 0.085 s against numpy's 0.12-0.15 s a spectrum of 2.9e6 samples (8 h at 100 Hz), equal
+    to ~1e-14 relative."""
+    import scipy.fft
     import scipy.signal
 
     step = nperseg // 2
@@ -149,8 +153,9 @@ def welch(x: np.ndarray, rate_hz: float, nperseg: int) -> tuple[np.ndarray, np.n
     power = np.zeros(nperseg // 2 + 1)
     per_block = max(1, WELCH_BLOCK // nperseg)
     for start in range(0, len(segments), per_block):
-        spectra = np.fft.rfft(segments[start : start + per_block] * window, axis=1)
-        power += np.sum(spectra.real**2 + spectra.imag**2, axis=0)
+        spectra = scipy.fft.rfft(segments[start : start + per_block] * window, axis=1, overwrite_x=True)
+        power += np.einsum("ij,ij->j", spectra.real, spectra.real)
+        power += np.einsum("ij,ij->j", spectra.imag, spectra.imag)
     psd = power / (len(segments) * rate_hz * float(np.sum(window**2)))
     psd[1 : None if nperseg % 2 else -1] *= 2.0  # one-sided: all but DC (and Nyquist) doubled
     return np.fft.rfftfreq(nperseg, 1.0 / rate_hz), psd

@@ -383,6 +383,13 @@ class FusionPlots(QTabWidget):
                 self.shown.label(plot, "left", f"{names[i]} ({{unit}})")
 
     def _set_running(self, key: str, x: np.ndarray, warmup: int) -> None:
+        """The running 1-sigma of the whole output or gyro ``x``: the preview's sums, read on to the end of
+        ``x``, when this run's preview of ``key`` has read the start of the same array."""
+        preview = self._previews.get(key)
+        if preview is not None and preview.running.samples == len(x):
+            preview.running.extend(x)
+            self._show_running(key, *preview.running.curve())
+            return
         self._show_running(key, *running_std(x, warmup))
 
     def _show_running(self, key: str, k: np.ndarray, sigma: np.ndarray) -> None:

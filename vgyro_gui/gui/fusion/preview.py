@@ -14,8 +14,10 @@ the last block:
   (geometric in the samples since the warm-up, fixed by the record's length), from running sums
   carried over from block to block.
 
-The finished run is drawn from the full outputs (:meth:`FusionPlots.show_result`), so the preview
-never stands in for a result.
+The finished run's curves are drawn from the full outputs (:meth:`FusionPlots.show_result`), so the
+preview never stands in for a result; its running 1-sigma reads the preview's sums on to the end of
+the output (the same sums :func:`running_std` would build from the start, without reading the first
+samples again).
 """
 
 from __future__ import annotations
@@ -60,6 +62,7 @@ class RunningSums:
     """
 
     def __init__(self, samples: int, start: int, points: int = RUNNING_POINTS) -> None:
+        self.samples = samples
         self.start = start
         self._picks = start + running_picks(samples, start, points)  # exclusive ends k
         self._centred_on = min(samples, start + CENTRE_SAMPLES)  # the samples the centre needs

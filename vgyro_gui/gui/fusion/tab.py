@@ -64,6 +64,7 @@ from vgyro_gui.gui.fusion.board_channels import board_of, ticked_imus
 from vgyro_gui.gui.fusion.channels import FusionChannels
 from vgyro_gui.gui.fusion.live import LiveFusion
 from vgyro_gui.gui.fusion.params import FusionParamsPanel
+from vgyro_gui.gui.fusion.partial_pacer import PartialPacer
 from vgyro_gui.gui.fusion.plots import FusionPlots
 from vgyro_gui.gui.fusion.report import FORMATS, export_run
 from vgyro_gui.gui.fusion.results import FusionResults, setup_text
@@ -144,6 +145,7 @@ class FusionTab(QWidget):
         self._correlation_runner.finished.connect(self._on_correlation)
         self._relay = _PartialRelay(self)
         self._relay.partial.connect(self._on_partial)
+        self._partials = PartialPacer(self._draw_partial, lambda: self._runner.running, self)
 
         self.params = FusionParamsPanel(self.state)
         self.params.invalid.connect(lambda message: self._show_status(f"Not used: {message}"))
@@ -272,6 +274,7 @@ class FusionTab(QWidget):
         nothing of the previous one, then fuse this one once its terms are known."""
         self._runner.cancel()
         self._run_number += 1  # the old run's partial outputs are not drawn
+        self._partials.drop()
         self.progress.setValue(0)
         self.plots.clear_results()
         self.results.clear()
@@ -477,6 +480,7 @@ class FusionTab(QWidget):
         (of, rows, order), computed = self._computed_rho
         computed = computed if of is given and (rows, order) == (samples, options.detrend_order) else None
         self._run_number += 1
+        self._partials.drop()  # a kept partial of the run before is not drawn
         number, relay, generation = self._run_number, self._relay, self.workspace.generation
         if self.board is not None:
             self._run_board(part, options, ChannelNoise(part.names, terms, rho), generation)
@@ -531,8 +535,11 @@ class FusionTab(QWidget):
     @Slot(int, object)
     def _on_partial(self, number: int, partial: PartialFusion) -> None:
         if number == self._run_number and self._runner.running:
-            self.plots.show_partial(partial)
-            self.partial_shown.emit(partial)
+            self._partials.offer(partial)
+
+    def _draw_partial(self, partial: PartialFusion) -> None:
+        self.plots.show_partial(partial)
+        self.partial_shown.emit(partial)
 
     def _on_progress(self, fraction: float) -> None:
         self.progress.setValue(int(1000 * fraction))
