@@ -25,6 +25,14 @@ def test_the_model_follows_its_measurements(gyros, samples, measured_s):
     assert measured_s / 1.5 < fusion_seconds(samples, gyros) < measured_s * 1.5
 
 
+@pytest.mark.parametrize("samples, measured_s", [(1_000_000, 11.3), (43_200_000, 240.0)])
+def test_long_records_of_three_gyros_are_not_overestimated_into_a_refusal(samples, measured_s):
+    # 3 gyros, load 8-9 (issue 32): 10^6 samples at 100 Hz, and the overnight 12 h at 1 kHz (3-5 min);
+    # the model may err on the long side, at most 3x, never refuse what runs in minutes
+    assert measured_s / 1.5 < fusion_seconds(samples, 3) < 3 * measured_s
+    check_budget(samples, 3, FusionOptions())
+
+
 def test_the_model_grows_with_the_samples_the_gyros_and_the_sweep():
     assert fusion_seconds(10**6, 32) > 3 * FUSION_BUDGET_S  # 32 gyros of 1e6 samples: hours
     assert fusion_seconds(10**6, 3) < FUSION_BUDGET_S / 10  # 3 gyros of 1e6 samples: about a minute

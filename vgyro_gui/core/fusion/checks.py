@@ -48,6 +48,15 @@ _PER_GYRO3_S = 6e-4
 #: 16 gyros 10 s and 34 s; 2 gyros 5.6 s and 11.5 s at 100,000.
 _PER_SAMPLE_S = 6e-5
 _PER_SAMPLE_GYRO3_S = 2e-7
+#: The constant part per sample holds for the first samples only, where the gains still move and the
+#: engine runs step by step; past them the gains are constant or interpolated and a sample costs far
+#: less (issue 32: the 12 h x 3 record at 1 kHz fuses in 3-5 min, and the model without this estimated
+#: 47 min and refused it). Measured on 3 gyros at load 8-9: 300,000 samples 5.0 s, 10^6 11.3 s (wall),
+#: 9e-6 s a sample between them; 4.3e7 samples in 3-5 min. Samples ...
+_TRANSIENT_SAMPLES = 100_000
+#: ... and the constant part per sample past them, s (the cube part is kept on every sample: no wide
+#: array has been measured that long)
+_PER_SAMPLE_LONG_S = 6e-6
 
 
 def fusion_seconds(samples: int, gyros: int, options: FusionOptions | None = None) -> float:
@@ -57,7 +66,13 @@ def fusion_seconds(samples: int, gyros: int, options: FusionOptions | None = Non
     cube = float(gyros) ** 3
 
     def run(rows: int) -> float:
-        return _PER_GYRO3_S * cube + rows * (_PER_SAMPLE_S + _PER_SAMPLE_GYRO3_S * cube)
+        early, late = min(rows, _TRANSIENT_SAMPLES), max(0, rows - _TRANSIENT_SAMPLES)
+        return (
+            _PER_GYRO3_S * cube
+            + early * _PER_SAMPLE_S
+            + late * _PER_SAMPLE_LONG_S
+            + rows * _PER_SAMPLE_GYRO3_S * cube
+        )
 
     sweep = (
         len(SWEEP_HZ) * run(min(samples, SWEEP_MAX_SAMPLES))
