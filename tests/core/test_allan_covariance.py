@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from vgyro_gui.core.allan import covariance
 from vgyro_gui.core.allan.covariance import AvarCorrelation, correlation_for
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS
 
@@ -108,3 +109,23 @@ def test_correlation_for_shares_one_instance_per_grid():
     m = np.array([1.0, 2.0, 4.0, 8.0])
     assert correlation_for(m, RATE) is correlation_for(m.copy(), RATE)
     assert correlation_for(m, RATE) is not correlation_for(m, 2 * RATE)
+
+
+@pytest.mark.parametrize("n_fine", [4096, 4100, 1 << 16])
+def test_the_closed_form_flicker_sums_equal_the_dct_of_the_fine_samples(n_fine):
+    """What the coarse grids project: cosine sums of 1/f and s2/f^2 on the fine grid, made without it."""
+    import scipy.fft
+
+    f = (2 * np.arange(n_fine) + 1) / (4.0 * n_fine)
+    top = n_fine // 4
+    d1, d2 = covariance._flicker_sums(n_fine, top)
+    for got, samples in ((d1, 1.0 / f), (d2, 4.0 * np.sin(np.pi * f) ** 2 / f**2)):
+        want = scipy.fft.dct(samples, type=2)[: top + 1] / 2.0
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-13 * np.abs(want).max())
+
+
+def test_taus_past_the_largest_coarse_grid_are_summed_on_the_fine_one(monkeypatch):
+    """An overnight record's longest taus (here past a cap of 256 points) give the same sums."""
+    m = 2 ** np.arange(14)
+    monkeypatch.setattr(covariance, "_COARSE_MAX", 256)
+    np.testing.assert_allclose(AvarCorrelation(m, RATE)._gram, _reference_gram(m, RATE), rtol=1e-10, atol=0)

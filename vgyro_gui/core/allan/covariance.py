@@ -17,19 +17,25 @@ at long tau); only the correlation comes from here.
 Quadrature. The integrals are defined as midpoint sums over ``n = max(4096, 4 m_max)`` frequencies
 on (0, 1/2). With ``k_m = |H_m|^2 / s2`` (``s2 = 4 sin^2 pi f``; ``k_m`` is a cosine polynomial of
 degree 2m - 2) the integrand of a pair of taus is ``k_i k_j s2^p`` (p = 0..4) for white PM, white FM
-and random-walk FM; with flicker FM it is ``k_i k_j s2^p / f`` (p = 1..3) or ``k_i k_j s2 (s2 / f^2)``.
-A cosine polynomial of degree d is summed exactly by any grid of more than d / 2 points, so each pair
-is summed on a grid of ``n' >= 4 m`` points for its larger m (nested powers of two), far fewer than
-``n`` for all but the longest taus. ``1/f`` and ``s2/f^2`` are not polynomials; on each coarse grid
-they are replaced by the function whose cosine sums up to degree ``n'`` are those of the fine grid
-(one DCT of the fine samples, one inverse DCT per grid), which makes the coarse sum equal to the
-fine one for any polynomial factor of degree up to ``n'``. (``s2^2/f^2`` would vanish at f = 0 and
-lose digits at long taus; ``s2/f^2`` does not.) The pairs with the longest taus, whose grids would
-not be much smaller, are summed on the fine grid itself. The result is the fine-grid sum to
-rounding (1e-13). For the octave grid of 10^7 samples (22 taus, 8.4 M fine points) this takes
-2.6-2.8 s where summing every pair on the fine grid took 7.8-8.1 s (this 2-core machine, load 1.4),
-and the matrix products are cut into blocks small enough for OpenBLAS to keep them on one thread
-(its threaded products stall when the machine is loaded).
+and random-walk FM; with flicker FM it is ``k_i k_j s2^p / f`` (p = 1..3) or ``k_i k_j s2 (s2 /
+f^2)``. A cosine polynomial of degree d is summed exactly by any grid of more than d / 2 points, so
+each pair is summed on a grid of ``n' >= 4 m`` points for its larger m (nested powers of two), far
+fewer than ``n`` for all but the longest taus. ``1/f`` and ``s2/f^2`` are not polynomials; on each
+coarse grid they are replaced by the function whose cosine sums up to degree ``n'`` are those of the
+fine grid (those sums in closed form, :func:`_flicker_sums`, then one inverse DCT per grid), which
+makes the coarse sum equal to the fine one for any polynomial factor of degree up to ``n'``.
+(``s2^2/f^2`` would vanish at f = 0 and lose digits at long taus; ``s2/f^2`` does not.) The pairs
+with the longest taus, whose grids would not be much smaller, are summed on the fine grid itself.
+The result is the fine-grid sum to rounding (1e-13). For the octave grid of 10^7 samples (22 taus,
+8.4 M fine points) this takes 2.6-2.8 s where summing every pair on the fine grid took 7.8-8.1 s
+(this 2-core machine, load 1.4), and the matrix products are cut into blocks small enough for
+OpenBLAS to keep them on one thread (its threaded products stall when the machine is loaded).
+
+Memory. Nothing of the fine grid's size is made: the fine sums run block by block, the flicker
+sums are closed forms, and no coarse grid exceeds :data:`_COARSE_MAX` points (the longer taus are
+summed on the fine grid). An overnight record (12 h at 1 kHz, 24 octave taus to m = 2^23, a fine
+grid of 3.4e7 points) took 1.16 GB (tracemalloc) and 1.94 GB of RSS when the flicker sums were a DCT
+of the fine samples; the result is the same to 1e-13 (the closed forms equal the DCT to 4e-14).
 """
 
 from __future__ import annotations
@@ -48,6 +54,9 @@ _MIN_POINTS = 4096
 _CHUNK = 1 << 13
 #: pairs whose coarse grid would have at least 1/_FINE_RATIO of the fine points are summed on the fine one
 _FINE_RATIO = 4
+#: largest coarse grid (points); pairs of longer taus are summed on the fine grid, block by block, so
+#: that no array grows with the record (2^21 points: 17 MB arrays; an overnight record's longest taus)
+_COARSE_MAX = 1 << 21
 #: matrix products up to this many multiply-adds run on one thread in OpenBLAS (its threshold: 65536 * 4)
 _SINGLE_THREAD_MNK = 1 << 18
 #: the stochastic terms, in the order of :data:`TERMS`
@@ -117,11 +126,58 @@ def _shape_scales(m_max: float, rate_hz: float, n_fine: int) -> np.ndarray:
     return np.array(avar) / spectral
 
 
-def _cosine_sums(samples: np.ndarray, top: int) -> np.ndarray:
-    """``D(l) = sum_k cos(2 pi l f_k) samples_k`` over the midpoint grid ``f_k``, for l = 0..top < n."""
-    import scipy.fft
+#: Gauss-Legendre nodes of each interval of the closed-form cosine sums (their integrands are analytic
+#: over half a period: 24 nodes give them to rounding)
+_GAUSS_NODES = 24
 
-    return scipy.fft.dct(samples, type=2)[: top + 1] / 2.0
+
+def _flicker_sums(n_fine: int, top: int) -> tuple[np.ndarray, np.ndarray]:
+    """Cosine sums ``D(l)``, l = 0..top, of ``1/f`` and ``s2/f^2`` on the fine midpoint grid.
+
+    ``D(l) = sum_k cos(2 pi l f_k) g(f_k)`` over ``f_k = (2k + 1) / (4 N)``, N = ``n_fine``: what a
+    DCT-II of the N samples gives, in closed form, so that no array of the fine grid's size is made
+    (memory ``O(top)``, whatever the record's length). With ``theta = pi l / (2 N)``, ``h = pi / (2 N)``:
+
+    - ``1/f``: ``D1(l) = 4 N F(theta_l)``, ``F(theta) = sum_k cos((2k+1) theta) / (2k+1)``;
+      ``F(0) = (psi(N + 1/2) - psi(1/2)) / 2`` and ``F' = -sin^2(N theta) / sin(theta)``, integrated
+      interval by interval (Gauss-Legendre; ``sin^2(N theta)`` taken from its exact phase).
+    - ``s2/f^2 = 4 sin^2(pi f) / f^2``: ``4 sin^2(pi f) cos(2 pi l f)`` is a second difference of
+      cosines, so ``D2(l) = (4 N)^2 (2 G(theta) - G(theta + h) - G(theta - h))`` with
+      ``G'' = -sin(2 N theta) / (2 sin theta)``, which is ``4 pi^2 (-1)^l int_0^1 (1 - s) sin(pi s)
+      (-cos theta sin(h s)) / (sin(theta + h s) sin(theta - h s)) ds`` (no cancellation).
+
+    Both equal the DCT of the samples to about 1e-13 (tested).
+    """
+    from scipy.special import digamma
+
+    n = float(n_fine)
+    h = np.pi / (2.0 * n)
+    x, w = np.polynomial.legendre.leggauss(_GAUSS_NODES)
+    d1 = np.empty(top + 1)
+    d2 = np.empty(top + 1)
+    d1[0] = 0.5 * (digamma(n + 0.5) - digamma(0.5))
+    s = (1.0 + x) / 2.0  # nodes on (0, 1)
+    weight = w / 2.0
+    running = d1[0]
+    for start in range(0, top + 1, _CHUNK):
+        l = np.arange(start, min(start + _CHUNK, top + 1))
+        # D1: the integral of sin^2(N phi) / sin(phi) over interval j = l (phi from (l-1) h to l h)
+        j = l[l >= 1]
+        if j.size:
+            phase = np.pi * (1.0 + x) / 4.0  # N phi less the multiple of pi / 2
+            sq = np.where((j - 1)[:, None] % 2 == 0, np.sin(phase) ** 2, np.cos(phase) ** 2)
+            phi = h * ((j - 1)[:, None] + s[None])
+            step = (sq / np.sin(phi)) @ weight * h
+            values = running - np.cumsum(step)
+            d1[j] = values
+            running = values[-1]
+        theta = h * l[:, None]
+        hs = h * s[None]
+        odd = -np.cos(theta) * np.sin(hs) / (np.sin(theta + hs) * np.sin(theta - hs))
+        integral = (odd * ((1.0 - s) * np.sin(np.pi * s))[None]) @ weight
+        d2[l] = 4.0 * np.pi**2 * np.where(l % 2 == 0, 1.0, -1.0) * integral
+    d1 *= 4.0 * n
+    return d1, d2
 
 
 class _CoarseGrid:
@@ -131,7 +187,7 @@ class _CoarseGrid:
     ----------
     n : intervals on (0, 1/2), a power of two.
     n_fine : points of the fine midpoint grid whose sums this grid reproduces.
-    d1, d2 : cosine sums (see :func:`_cosine_sums`) of ``1/f`` and ``s2/f^2`` on the fine grid.
+    d1, d2 : cosine sums (see :func:`_flicker_sums`) of ``1/f`` and ``s2/f^2`` on the fine grid.
     """
 
     def __init__(self, n: int, n_fine: int, d1: np.ndarray, d2: np.ndarray) -> None:
@@ -318,18 +374,20 @@ def _pair_sums(m: np.ndarray, n_fine: int) -> np.ndarray:
     """``sum_k k_i k_j W_c`` over the fine midpoint grid of ``n_fine`` points, shape (9, len(m), len(m)).
 
     Each pair is summed on the coarse grid of its larger m (see the module docstring); the pairs
-    whose coarse grid would have at least 1 / :data:`_FINE_RATIO` of the fine grid's points are summed
-    on the fine grid itself (no projection, no evaluation of ``k_m`` on a second large grid). The
-    coarse grids are nested (powers of two), so ``k_m`` is evaluated once on the finest of them.
+    whose coarse grid would have at least 1 / :data:`_FINE_RATIO` of the fine grid's points, or more
+    than :data:`_COARSE_MAX`, are summed on the fine grid itself (no projection, no evaluation of
+    ``k_m`` on a second large grid). The coarse grids are nested (powers of two), so ``k_m`` is
+    evaluated once on the finest of them.
     """
     order = np.argsort(m, kind="stable")
     ms = m[order]
     sizes = np.array([_grid_size(v) for v in ms])
     out = np.zeros((_N_WEIGHTS, m.size, m.size))
-    coarse = np.flatnonzero(sizes * _FINE_RATIO < n_fine)
+    on_coarse = (sizes * _FINE_RATIO < n_fine) & (sizes <= _COARSE_MAX)
+    coarse = np.flatnonzero(on_coarse)
     if coarse.size:
         _coarse_sums(ms, sizes, coarse, n_fine, out)
-    fine = np.flatnonzero(sizes * _FINE_RATIO >= n_fine)
+    fine = np.flatnonzero(~on_coarse)
     if fine.size:
         _fine_sums(ms[: fine[-1] + 1], fine, n_fine, out)
     out = np.triu(out) + np.transpose(np.triu(out, 1), (0, 2, 1))
@@ -356,11 +414,7 @@ def _fine_sums(ms: np.ndarray, right: np.ndarray, n_fine: int, out: np.ndarray) 
 def _coarse_sums(ms: np.ndarray, sizes: np.ndarray, rows: np.ndarray, n_fine: int, out: np.ndarray) -> None:
     """The pairs ``(i <= j, j in rows)`` summed on the nested coarse grids, into ``out[:, i, j]``."""
     top = int(sizes[rows].max())
-    q_fine = np.arange(1, 2 * n_fine, 2)
-    inv_f = 4.0 * n_fine / q_fine
-    d1 = _cosine_sums(inv_f, top)
-    d2 = _cosine_sums(4.0 * _PhaseTable(4 * n_fine).sin2(q_fine) * inv_f**2, top)
-    del q_fine, inv_f
+    d1, d2 = _flicker_sums(n_fine, top)
     table = _PhaseTable(2 * top)
     levels = []  # (grid, stride, the taus summed on it, accumulator)
     for size in np.unique(sizes[rows]):
