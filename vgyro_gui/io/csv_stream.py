@@ -1,8 +1,9 @@
 """Reading a CSV recording block by block: bounded memory and line length, progress and Cancel.
 
 The file is read in blocks of :data:`BLOCK_BYTES` cut at line ends. Each block is checked (binary
-bytes, line length, non-ASCII cells), decoded and parsed by ``np.loadtxt`` into float64 rows that
-are appended to one array, sized from the first block's rows per byte. So the numbers take their
+bytes, line length, non-ASCII cells), decoded and parsed into float64 rows (a block of plain data
+lines by pandas's C reader at once, any other line by line: :mod:`.csv_parse`) that are appended to
+one array, sized from the first block's rows per byte. So the numbers take their
 memory once and the text only a block at a time: loading a file needs about its data's float64
 size, not a multiple of the file's. Before that array is made, a file whose numbers will not fit in
 the memory available (:func:`vgyro_gui.io.files.available_memory`, which honours ``ulimit -v`` and
@@ -37,6 +38,7 @@ from vgyro_gui.io.csv_parse import (
     is_comment,
     is_data,
     metadata,
+    parse_block,
     parse_row,
     parse_rows,
     sniff_delimiter,
@@ -44,7 +46,7 @@ from vgyro_gui.io.csv_parse import (
 from vgyro_gui.io.files import available_memory, megabytes, open_regular
 from vgyro_gui.io.shape_limits import check_columns
 
-#: bytes read at a time (a block's text, lines and rows cost a few times this; ~20 ms to parse)
+#: bytes read at a time (a block's text and rows cost a few times this; ~5 ms to parse a plain one)
 BLOCK_BYTES = 1 << 20
 #: a line longer than this is refused: no recording has such a line, and it could fill memory
 MAX_LINE_BYTES = 1 << 20
@@ -159,6 +161,8 @@ class _TableBuilder:
 
     def add(self, text: str, first_line: int) -> None:
         """Take in one block (``text`` starting at file line ``first_line``)."""
+        if self.names and self._add_plain(text, first_line, len(text)):
+            return
         physical = text.split("\n")
         self.unterminated = not text.endswith("\n")
         if not self.unterminated:
@@ -172,12 +176,35 @@ class _TableBuilder:
         if start is None:
             return
         body = physical[start:] if start else physical
+        if start and not self.unterminated and self._add_plain("\n".join(body) + "\n", first_line + start, 0):
+            return  # the rows after the header
         lines: Sequence[int]
         if start or any(m in text for m in COMMENT_MARKS) or "\n\n" in text or text.startswith("\n"):
             rows, lines = self._filtered(body, first_line + start)
         else:
             rows, lines = body, range(first_line, first_line + len(body))
         self._add_rows(rows, lines, text, physical, first_line)
+
+    def _add_plain(self, text: str, first_line: int, size: int) -> bool:
+        """Take in a block of complete, plain data lines at once (:func:`~.csv_parse.parse_block`);
+        False leaves the block to the line-by-line path (comments, blank lines, a bad cell, ...).
+        ``size``: the file's characters this adds to those seen (0 when already counted)."""
+        if self.decimal_comma or not text.endswith("\n") or text.startswith("\n") or not text.isascii():
+            return False
+        data = text.encode("ascii")
+        if len(data) > MAX_LINE_BYTES:
+            ends = np.flatnonzero(np.frombuffer(data, np.uint8) == ord("\n"))
+            if int(np.diff(ends, prepend=-1).max()) - 1 > MAX_LINE_BYTES:
+                return False  # the line-by-line path refuses it
+        rows = data.count(b"\n")
+        values = parse_block(data, self.delimiter, len(self.names), rows)
+        if values is None:
+            return False
+        self.unterminated = False
+        self.bytes_seen += size
+        self._append(values)
+        self.lines.append(range(first_line, first_line + rows))
+        return True
 
     def _find_header(self, physical: list[str], first_line: int) -> int | None:
         """Read comments up to the header and its first data row; the index of the body, or None

@@ -1,0 +1,86 @@
+"""The fast block parser (csv_parse.parse_block): the same numbers as the precise path, or none at all."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from vgyro_gui.errors import DataError
+from vgyro_gui.io import csv_parse, csv_stream
+from vgyro_gui.io.csv_parse import parse_block
+from vgyro_gui.io.csv_stream import read_table
+
+
+def _numbers(rows: int, seed: int = 3) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    return rng.standard_normal((rows, 3)) * 10.0 ** rng.integers(-12, 12, (rows, 3))
+
+
+def _text(values: np.ndarray, delimiter: str = ",", style: str = "repr") -> str:
+    cell = {
+        "repr": repr,
+        "short": lambda v: f"{v:.6g}",
+        "exp": lambda v: f"{v:.17e}",
+        "quoted": lambda v: f'"{v!r}"',
+    }
+    body = "".join(delimiter.join(cell[style](float(v)) for v in row) + "\n" for row in values)
+    return f"a{delimiter}b{delimiter}c\n" + body
+
+
+def _precise(path, monkeypatch):
+    with monkeypatch.context() as patch:
+        patch.setattr(csv_stream, "parse_block", lambda *args: None)
+        return read_table(path)
+
+
+@pytest.mark.parametrize("style", ["repr", "short", "exp", "quoted"])
+@pytest.mark.parametrize("delimiter", [",", "\t", ";", " "])
+def test_plain_blocks_give_the_precise_paths_numbers_to_the_bit(tmp_path, monkeypatch, style, delimiter):
+    monkeypatch.setattr(csv_stream, "BLOCK_BYTES", 16 * 1024)  # many blocks
+    path = tmp_path / "plain.csv"
+    path.write_text(_text(_numbers(3000), delimiter, style))
+    calls = []
+    real = csv_stream.parse_block
+    monkeypatch.setattr(csv_stream, "parse_block", lambda *args: calls.append(1) or real(*args))
+    fast = read_table(path)
+    assert calls, "the fast parser was not used"
+    slow = _precise(path, monkeypatch)
+    assert np.array_equal(fast.values, slow.values)  # bit for bit
+    assert [fast.lines[i] for i in (0, 1, 2999)] == [slow.lines[i] for i in (0, 1, 2999)] == [2, 3, 3001]
+
+
+@pytest.mark.parametrize(
+    "row, problem",
+    [
+        ("0.5,True,2", "'True' is not a number"),  # pandas would read a boolean
+        ("0.5,2", "2 fields where the header has 3"),  # pandas would pad it with NaN
+        ("0.5,1,2,3", "4 fields where the header has 3"),
+        ("0.5,,2", "empty cell"),
+        ("0.5,1.5.3,2", "'1.5.3' is not a number"),
+        ("0.5,1_000,2", "'1_000' is not a number"),
+    ],
+)
+def test_a_bad_row_in_a_plain_block_is_named_by_the_precise_path(tmp_path, monkeypatch, row, problem):
+    monkeypatch.setattr(csv_stream, "BLOCK_BYTES", 16 * 1024)
+    lines = [f"{k / 100},{k % 7},{k % 5}" for k in range(5000)]
+    lines[3000] = row
+    path = tmp_path / "bad.csv"
+    path.write_text("t,g1,g2\n" + "\n".join(lines) + "\n")
+    with pytest.raises(DataError, match=f"line 3002.*{problem}"):
+        read_table(path)
+
+
+def test_nan_and_inf_cells_are_read_as_the_precise_path_reads_them(tmp_path, monkeypatch):
+    path = tmp_path / "nonfinite.csv"
+    path.write_text("t,g\n0,1\n1,nan\n2,inf\n3,-Infinity\n")
+    table = read_table(path)
+    assert np.array_equal(table.values, _precise(path, monkeypatch).values, equal_nan=True)
+
+
+def test_only_blocks_of_plain_bytes_reach_pandas():
+    assert parse_block(b"1,2\n3,4\n", ",", 2, 2).tolist() == [[1.0, 2.0], [3.0, 4.0]]
+    assert parse_block(b"1,2\n3,4\n", ",", 2, 3) is None  # not the rows expected
+    assert parse_block(b"1,2\n3,nan\n", ",", 2, 2) is None  # a word: the precise path
+    assert parse_block(b"1,2\n3\n", ",", 2, 2) is None  # a short row (pandas pads it with NaN)
+    assert parse_block(b"1 2\n3  4\n", None, 2, 2).tolist() == [[1.0, 2.0], [3.0, 4.0]]
+    assert csv_parse._PLAIN_BYTES.isascii()
