@@ -56,8 +56,10 @@ class FusionOptions:
     compare : also compute the comparison at equal bandwidth (low-passed plain and weighted means, the
         full-noise-model VG; :mod:`~vgyro_gui.core.fusion.comparison`).
     smooth : also compute the RTS-smoothed VG1 and VG2 (the whole record; never instead of the filters).
-    keep_outputs : keep the further outputs' series in ``FusionResult.outputs`` (the GUI plots them);
-        ``False`` keeps only their metrics, which bounds memory on long records (``vgyro fuse``).
+    keep_outputs : keep every output's series in the result (``FusionResult.mean``, ``vg1``, ``vg2``
+        and ``outputs``: the GUI plots them); ``False`` keeps only their metrics (the series are let go
+        as soon as they are measured: the mean and VG1 before VG2 runs), which bounds memory on long
+        records (``vgyro fuse``: the 12 h x 3 record at 1 kHz holds 3 x 0.35 GB less).
     tradeoff : also compute the trade-off sweep (each method's 1-sigma over a sweep of bandwidths,
         :mod:`~vgyro_gui.core.fusion.tradeoff`).
     """
@@ -112,7 +114,8 @@ class FusionResult:
     ----------
     names, rate_hz, samples, warmup_samples : the inputs and the warm-up length.
     fused : (N, n) the detrended data that were fused.
-    mean, vg1, vg2 : (N,) the plain mean of the gyros, VG1's and VG2's omega state.
+    mean, vg1, vg2 : (N,) the plain mean of the gyros, VG1's and VG2's omega state; empty (0,) without
+        ``FusionOptions.keep_outputs`` (their metrics are in ``metrics`` and ``allan``).
     single_std, mean_std, vg1_std, vg2_std, ratio : the paper's metrics; ratio = vg1_std / vg2_std.
     arma : the ARMA fit of VG1's output used by VG2.
     arma_selection : how its order was chosen (``FusionOptions.arma_selection``); ``arma_scores``

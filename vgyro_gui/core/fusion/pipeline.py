@@ -208,19 +208,30 @@ def fuse(
         if options.dynamic:  # needs the two models only: runs while VG2 does
             check = partial(dynamic_check, fused, rate_hz, names, filter1.model, filter2.model, dyn_warmup)
             checking = BesideJob(check, len(names), "fusion-dynamic-check")
-        watch.first = vg1
+        watch.first = vg1 if on_partial is not None else None
+        mean = fused.mean(axis=1)
+        first = {  # final before VG2 runs: measured now, so that neither need outlive its metrics
+            "mean": output_metrics(mean, float(rate_hz), warmup),
+            "vg1": output_metrics(vg1, float(rate_hz), warmup, filter1.bandwidth_hz),
+        }
+        kept = _Kept(options.keep_outputs)
+        mean = kept(mean)
+        written, vg1 = (vg1 if on_rows is not None else None), kept(vg1)
         vg2 = _second_pass(
             fused,
-            vg1,
+            written,
             KalmanChannel(filter2.model),
             on_rows,
             watch.vg2,
             scaled(progress, _STAGES[2], _STAGES[3]),
         )
-        outputs = _Outputs(fused, fused.mean(axis=1), vg1, vg2, filter1, filter2, warmup, float(rate_hz))
+        del written
+        outputs = _Outputs(fused, mean, vg1, vg2, filter1, filter2, warmup, float(rate_hz))
         metrics, allan, columns, side = _metrics(
-            outputs, comparison, options, scaled(progress, _STAGES[3], _STAGES[4])
+            outputs, first, comparison, options, scaled(progress, _STAGES[3], _STAGES[4])
         )
+        outputs = replace(outputs, vg2=kept(vg2))
+        del vg2
         dynamic = None
         if checking is not None:
             dynamic = checking.result(scaled(progress, _STAGES[4], 1.0))
@@ -480,24 +491,34 @@ class _Outputs:
     rate_hz: float
 
 
+class _Kept:
+    """What :func:`fuse` does with a record-length output once its metrics are taken: kept in the
+    result with ``keep_outputs`` (the GUI plots them), else let go (an empty array in its place)."""
+
+    def __init__(self, keep: bool) -> None:
+        self.keep = keep
+
+    def __call__(self, series: np.ndarray) -> np.ndarray:
+        return series if self.keep else np.empty(0)
+
+
 def _metrics(
     outputs: _Outputs,
+    first: dict[str, tuple[OutputMetrics, AllanResult]],
     comparison: BesideJob[ComparisonOutputs],
     options: FusionOptions,
     progress: ProgressCallback | None,
 ) -> tuple[dict[str, OutputMetrics], dict[str, AllanResult], dict[str, np.ndarray], ComparisonOutputs]:
-    """The metrics and Allan deviation of every output (the mean, VG1, VG2; the outputs of the
-    comparison job, waited for, and the gyros' own deviations; the smoothed VG1 and VG2 with
-    ``options.smooth``, each dropped after its metrics unless kept: bounded memory). Returns the
-    metrics, the deviations and the kept series by key, and the comparison job's outputs."""
+    """The metrics and Allan deviation of every output (``first``: the mean's and VG1's, taken before
+    VG2 ran; VG2's; the outputs of the comparison job, waited for, and the gyros' own deviations; the
+    smoothed VG1 and VG2 with ``options.smooth``, each dropped after its metrics unless kept: bounded
+    memory). Returns the metrics, the deviations and the kept series by key, and the comparison job's
+    outputs."""
     rate_hz, warmup = outputs.rate_hz, outputs.warmup
     metrics, allan, columns = {}, {}, {}
-    for key, x, bw in (
-        ("mean", outputs.mean, None),
-        ("vg1", outputs.vg1, outputs.filter1.bandwidth_hz),
-        ("vg2", outputs.vg2, outputs.filter2.bandwidth_hz),
-    ):
-        metrics[key], allan[key] = output_metrics(x, rate_hz, warmup, bw)
+    found = {**first, "vg2": output_metrics(outputs.vg2, rate_hz, warmup, outputs.filter2.bandwidth_hz)}
+    for key in ("mean", "vg1", "vg2"):
+        metrics[key], allan[key] = found[key]
     side = comparison.result(scaled(progress, 0.0, 0.8 if options.smooth else 1.0))
     report(progress, 0.8 if options.smooth else 1.0)
     allan = {**side.gyro_allan, **allan, **side.allan}
@@ -522,14 +543,15 @@ def _with_dynamic_rms(metrics: dict[str, OutputMetrics], dynamic: DynamicCheck) 
 
 def _second_pass(
     fused: np.ndarray,
-    vg1: np.ndarray,
+    vg1: np.ndarray | None,
     channel: KalmanChannel,
     on_rows: RowsCallback | None,
     on_vg2: Callable[[np.ndarray], None] | None,
     progress: ProgressCallback | None,
 ) -> np.ndarray:
     """VG2 over ``fused`` in the blocks of :func:`partial_blocks`, the rows handed to ``on_rows`` as they
-    come (the gyros as fused, VG1, VG2); ``on_vg2`` gets VG2 so far after each block."""
+    come (the gyros as fused, VG1, VG2; ``vg1`` is needed only for them); ``on_vg2`` gets VG2 so far
+    after each block."""
     total = fused.shape[0]
     vg2 = np.empty(total)
     report(progress, 0.0)
@@ -537,6 +559,7 @@ def _second_pass(
         block = fused[start:stop]
         vg2[start:stop] = channel.update(block)
         if on_rows is not None:
+            assert vg1 is not None  # given with on_rows
             on_rows(start, {"fused": block, "vg1": vg1[start:stop], "vg2": vg2[start:stop]})
         if on_vg2 is not None:
             on_vg2(_read_only(vg2[:stop]))
