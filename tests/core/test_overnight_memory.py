@@ -17,6 +17,7 @@ import pytest
 
 from vgyro_gui.core import correlation
 from vgyro_gui.core.allan.noise_id import lag1_autocorrelation
+from vgyro_gui.core.analysis import GYRO_WORK_COLUMNS, PARALLEL_WORK_BYTES, parallel_gyros
 from vgyro_gui.core.motion import find_motion
 from vgyro_gui.core.preprocess import detrend, detrend_present
 from vgyro_gui.core.spikes import WINDOW, find_spikes, neighbour_mean, quantum
@@ -139,3 +140,19 @@ def test_an_overwritten_detrend_is_the_same_numbers_in_the_same_array(record):
     holed = record[: ROWS // 8].copy()  # an eighth: the fit over the samples present is slower
     holed[10:20, 1] = np.nan
     assert overwritten(holed, 3) < 3.0  # its blocks are large beside 2^17 rows: the bound is looser
+
+
+def test_the_allan_deviation_takes_about_two_work_columns(record):
+    """The phase and the noise identification's averages (what GYRO_WORK_COLUMNS counts), and fixed
+    buffers (2.4 MB: 0.3 of these columns, 0.007 of an overnight one)."""
+    from vgyro_gui.core.allan.deviation import allan_deviation
+
+    allan_deviation(record[:1000, 0], 1000.0)  # its imports are not its work
+    assert peak_columns(allan_deviation, record[:, 0], 1000.0) <= GYRO_WORK_COLUMNS + 0.3
+
+
+def test_an_overnight_records_gyros_are_analysed_one_at_a_time():
+    """Two at once would add 0.7 GB to an overnight analysis; an 8 h record at 100 Hz keeps both cores."""
+    assert parallel_gyros(int(12 * 3600 * 1000)) == 1
+    assert parallel_gyros(int(8 * 3600 * 100)) >= 2
+    assert parallel_gyros(int(PARALLEL_WORK_BYTES / (2 * GYRO_WORK_COLUMNS * 8))) == 2

@@ -218,6 +218,21 @@ def analyze_array(
     return RecordingAnalysis(float(rate_hz), rows, results, corr, settings, tuple(notes))
 
 
+#: work memory the gyros analysed at once may take together [bytes]: with the record itself (an overnight
+#: 12 h x 3 at 1 kHz and its time column: 1.4 GB) it keeps an analysis within about 2.5 GB
+PARALLEL_WORK_BYTES = 1 << 30
+#: one gyro's work arrays, in float64 columns of the record: the Allan phase and the noise identification's
+#: averages, or the tone search's centred copy and its std (measured 2.0-2.1 on 1.2e7 samples, tracemalloc)
+GYRO_WORK_COLUMNS = 2.1
+
+
+def parallel_gyros(samples: int) -> int:
+    """How many gyros of ``samples`` samples may be analysed at once within :data:`PARALLEL_WORK_BYTES`
+    (at least 1): every core up to 3.2e7 samples (9 h at 1 kHz), one gyro at a time beyond, where two
+    would add 0.7 GB to the peak for a minute of wall time."""
+    return max(1, int(PARALLEL_WORK_BYTES // (GYRO_WORK_COLUMNS * 8 * max(1, samples))))
+
+
 def _analyze_gyros(
     data: np.ndarray,
     rate_hz: float,
@@ -228,9 +243,10 @@ def _analyze_gyros(
 ) -> tuple[GyroAnalysis, ...]:
     """:func:`analyze_gyro` of each column of ``data`` (N, n), the gyros in threads of their own, at
     most one per core: numpy's and scipy's array work (the Allan sums, the spectra of the tone search)
-    releases the GIL, so on 2 cores two gyros are analysed at once. The same numbers as one gyro after
-    the other (each gyro's work is its own); the first gyro's failure, in the gyros' order, is raised;
-    ``progress`` gets the mean of the gyros' fractions (a ``Cancelled`` from it stops every gyro)."""
+    releases the GIL, so on 2 cores two gyros are analysed at once (fewer on records so long that their
+    work arrays would not fit in :data:`PARALLEL_WORK_BYTES`, :func:`parallel_gyros`). The same numbers
+    as one gyro after the other (each gyro's work is its own); the first gyro's failure, in the gyros'
+    order, is raised; ``progress`` gets the mean of the gyros' fractions (a ``Cancelled`` from it stops every gyro)."""
     n = data.shape[1]
     done = [0.0] * n
 
@@ -251,7 +267,7 @@ def _analyze_gyros(
             )
 
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
-    workers = min(n, cores)
+    workers = min(n, cores, parallel_gyros(data.shape[0]))
     if workers <= 1:
         return tuple(one(i) for i in range(n))
     with ThreadPoolExecutor(workers, thread_name_prefix="gyro-analysis") as pool:
