@@ -246,7 +246,8 @@ def _analyze_gyros(
     releases the GIL, so on 2 cores two gyros are analysed at once (fewer on records so long that their
     work arrays would not fit in :data:`PARALLEL_WORK_BYTES`, :func:`parallel_gyros`). The same numbers
     as one gyro after the other (each gyro's work is its own); the first gyro's failure, in the gyros'
-    order, is raised; ``progress`` gets the mean of the gyros' fractions (a ``Cancelled`` from it stops every gyro)."""
+    order, is raised; ``progress`` gets the mean of the gyros' fractions (a ``Cancelled`` from it stops
+    every gyro)."""
     n = data.shape[1]
     done = [0.0] * n
 
