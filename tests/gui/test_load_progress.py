@@ -40,3 +40,39 @@ def test_cancel_stops_the_read_and_keeps_the_open_recording(qtbot, main_window, 
     assert main_window.error_dialog is None
     assert not main_window.busy.isVisible()
     assert "Traceback" not in capfd.readouterr().err
+
+
+def test_the_analysis_of_a_long_record_shows_its_progress_and_cancel_leaves_the_window_usable(
+    qtbot, main_window, tmp_path, capfd
+):
+    """After the read, the Allan analysis's progress reaches the status bar; Cancel stops it (the
+    worker ends at its next progress report), the record stays open, and the window opens the next."""
+    import numpy as np
+
+    path = tmp_path / "long.npz"  # 17 min at 1 kHz x 3: seconds of analysis on this machine
+    rng = np.random.default_rng(11)
+    np.savez(path, gyros=rng.standard_normal((1_000_000, 3)) * 0.01, rate_hz=np.array(1000.0))
+    fractions = []
+    main_window.analyses.progress.connect(fractions.append)
+    main_window.open_file(str(path), remember=False)
+    qtbot.waitUntil(lambda: main_window.recording is not None, timeout=30000)
+    qtbot.waitUntil(lambda: len(fractions) >= 2 and fractions[-1] > 0, timeout=60000)
+    assert main_window.analyses.running and main_window.busy.isVisible() and main_window.busy.value() > 0
+    qtbot.mouseClick(main_window.busy_cancel, Qt.LeftButton)
+    start = time.perf_counter()
+    qtbot.waitUntil(lambda: not main_window.analyses.running, timeout=60000)
+    stopped = time.perf_counter() - start
+    with capfd.disabled():
+        print(f"analysis ended {stopped * 1000:.0f} ms after Cancel, at {100 * fractions[-1]:.0f} %")
+    assert fractions[-1] < 1.0 and fractions == sorted(fractions)
+    assert main_window.workspace.analysis is None  # nothing half-done was published
+    assert main_window.recording.gyros.shape == (1_000_000, 3)  # the record stays open
+    assert not main_window.busy.isVisible() and main_window.error_dialog is None
+    assert main_window.allan_tab.status.text().startswith("Analysis cancelled")
+
+    main_window.open_sample()  # the window is usable: the next file opens and is analysed
+    qtbot.waitUntil(
+        lambda: main_window.recording is not None and main_window.recording.gyros.shape[0] < 10**5
+    )
+    qtbot.waitUntil(lambda: main_window.workspace.analysis is not None, timeout=60000)
+    assert "Traceback" not in capfd.readouterr().err
