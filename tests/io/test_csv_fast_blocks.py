@@ -11,6 +11,12 @@ from vgyro_gui.io.csv_parse import parse_block
 from vgyro_gui.io.csv_stream import read_table
 
 
+@pytest.fixture(autouse=True)
+def _fast_on_small_files(monkeypatch):
+    """The fast parser for these small files too (it starts at 32 MB: pandas's import would cost more)."""
+    monkeypatch.setattr(csv_stream, "FAST_BLOCKS_MIN_BYTES", 0)
+
+
 def _numbers(rows: int, seed: int = 3) -> np.ndarray:
     rng = np.random.default_rng(seed)
     return rng.standard_normal((rows, 3)) * 10.0 ** rng.integers(-12, 12, (rows, 3))

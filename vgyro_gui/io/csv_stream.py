@@ -2,14 +2,15 @@
 
 The file is read in blocks of :data:`BLOCK_BYTES` cut at line ends. Each block is checked (binary
 bytes, line length, non-ASCII cells), decoded and parsed into float64 rows (a block of plain data
-lines by pandas's C reader at once, any other line by line: :mod:`.csv_parse`) that are appended to
-one array, sized from the first block's rows per byte. So the numbers take their
-memory once and the text only a block at a time: loading a file needs about its data's float64
-size, not a multiple of the file's. Before that array is made, a file whose numbers will not fit in
-the memory available (:func:`vgyro_gui.io.files.available_memory`, which honours ``ulimit -v`` and
-a cgroup limit) is refused with one line. A line longer than :data:`MAX_LINE_BYTES` is refused as
-soon as it is seen, also in a file with no line end at all. Only the bytes the file held when the
-read began are read (a recording still being written). The pieces come from :mod:`.csv_parse`.
+lines of a file of at least :data:`FAST_BLOCKS_MIN_BYTES` by pandas's C reader at once, any other
+line by line: :mod:`.csv_parse`) that are appended to one array, sized from the first block's rows
+per byte. So the numbers take their memory once and the text only a block at a time: loading a file
+needs about its data's float64 size, not a multiple of the file's. Before that array is made, a file
+whose numbers will not fit in the memory available (:func:`vgyro_gui.io.files.available_memory`,
+which honours ``ulimit -v`` and a cgroup limit) is refused with one line. A line longer than
+:data:`MAX_LINE_BYTES` is refused as soon as it is seen, also in a file with no line end at all.
+Only the bytes the file held when the read began are read (a recording still being written). The
+pieces come from :mod:`.csv_parse`.
 """
 
 from __future__ import annotations
@@ -53,6 +54,9 @@ MAX_LINE_BYTES = 1 << 20
 #: memory a load may need, as a multiple of the numbers' float64 size (the table, plus the column
 #: copies and temporaries of the checks that follow); a file needing more than is available is refused
 PEAK_FACTOR = 2.0
+#: files at least this large have their plain blocks parsed by pandas's C reader (csv_parse.parse_block):
+#: importing pandas takes ~0.5 s, which its speed (3-6x np.loadtxt's ~60 MB/s) repays from ~40 MB on
+FAST_BLOCKS_MIN_BYTES = 32 << 20
 #: the rows-per-byte estimate of the first block is stretched by this before the array is made
 _ROOM = 1.05
 
@@ -146,6 +150,7 @@ class _TableBuilder:
 
     def __init__(self, name: str, size: int, bad_rows: BadRows | None = None) -> None:
         self.name, self.size, self.bad_rows = name, size, bad_rows
+        self.fast = size >= FAST_BLOCKS_MIN_BYTES  # plain blocks to the fast parser
         self.warnings: list[str] = []
         self.comments: list[tuple[int, str]] = []  # (line, text) of every comment line
         self.header: tuple[int, str] | None = None
@@ -161,7 +166,7 @@ class _TableBuilder:
 
     def add(self, text: str, first_line: int) -> None:
         """Take in one block (``text`` starting at file line ``first_line``)."""
-        if self.names and self._add_plain(text, first_line, len(text)):
+        if self.fast and self.names and self._add_plain(text, first_line, len(text)):
             return
         physical = text.split("\n")
         self.unterminated = not text.endswith("\n")
@@ -176,7 +181,12 @@ class _TableBuilder:
         if start is None:
             return
         body = physical[start:] if start else physical
-        if start and not self.unterminated and self._add_plain("\n".join(body) + "\n", first_line + start, 0):
+        if (
+            start
+            and self.fast
+            and not self.unterminated
+            and self._add_plain("\n".join(body) + "\n", first_line + start, 0)
+        ):
             return  # the rows after the header
         lines: Sequence[int]
         if start or any(m in text for m in COMMENT_MARKS) or "\n\n" in text or text.startswith("\n"):
