@@ -62,6 +62,12 @@ def correlation_matrix(data: np.ndarray, detrend_order: int | None = PAPER_DETRE
         for block in detrended_blocks(x, detrend_order):  # summed block by block: no copy of the record
             products += block.T @ block
             squares += np.einsum("ij,ij->j", block, block)
+    return correlation_from_sums(products, squares)
+
+
+def correlation_from_sums(products: np.ndarray, squares: np.ndarray) -> np.ndarray:
+    """The correlation (n, n) of centred data from their sums ``X^T X`` (n, n) and ``sum X^2`` (n,)
+    (:func:`correlation_matrix`'s last step; a constant gyro, ``squares`` 0, gets 0 with the others)."""
     scale = np.sqrt(squares)
     safe = np.where(scale > 0, scale, 1.0)
     corr = products / np.outer(safe, safe)

@@ -25,7 +25,7 @@ from functools import partial
 import numpy as np
 
 from vgyro_gui.core.allan.deviation import AllanResult
-from vgyro_gui.core.correlation import correlation_matrix
+from vgyro_gui.core.correlation import WHOLE_BYTES, correlation_from_sums, correlation_matrix
 from vgyro_gui.core.fusion.arma import ArmaFit, fit_arma, select_order
 from vgyro_gui.core.fusion.bandwidth import UnreachableBandwidth, omega_std_for_bandwidth
 from vgyro_gui.core.fusion.beside import BesideJob
@@ -71,7 +71,7 @@ from vgyro_gui.core.kalman.filter import SEGMENT, LinearGaussianModel
 from vgyro_gui.core.kalman.response import filter_bandwidth_hz
 from vgyro_gui.core.kalman.smoother import rts_smooth
 from vgyro_gui.core.noise.terms import NoiseTerms
-from vgyro_gui.core.preprocess import detrend_present
+from vgyro_gui.core.preprocess import detrend_present, detrended_blocks
 from vgyro_gui.core.progress import ProgressCallback, report, scaled
 from vgyro_gui.errors import DataError
 
@@ -577,10 +577,36 @@ def _smoothed(model: LinearGaussianModel, fused: np.ndarray) -> np.ndarray:
 def fusion_correlation(data: np.ndarray, detrend_order: int | None) -> np.ndarray:
     """The correlation (n, n) :func:`fuse` computes from ``data`` (N, n) when none is given: of the
     data as fused (each gyro detrended at ``detrend_order`` over its samples present), on the rows
-    every gyro has. The same operations as in :func:`fuse`, so the same numbers to the last bit."""
+    every gyro has. The same operations as in :func:`fuse`, so the same numbers to the last bit; on a
+    record past :data:`~vgyro_gui.core.correlation.WHOLE_BYTES` without missing samples, without the
+    detrended copy (:func:`_blocked_fusion_correlation`: 1.2 GB fewer for 12 h x 3 at 1 kHz, the
+    Fusion tab's correlation at open)."""
     data = np.asarray(data, dtype=float)
+    if detrend_order is None:  # the data as fused are the data
+        return correlation_matrix(data, detrend_order=None)
+    if data.ndim == 2 and data.nbytes > WHOLE_BYTES and np.isfinite(np.add.reduce(data, axis=None)):
+        return _blocked_fusion_correlation(data, detrend_order)
     fused = _detrended(data, detrend_order)
     return correlation_matrix(fused, detrend_order=None)
+
+
+def _blocked_fusion_correlation(data: np.ndarray, detrend_order: int) -> np.ndarray:
+    """:func:`correlation_matrix` of ``detrend(data, detrend_order)`` from its blocks, made twice
+    (:func:`~vgyro_gui.core.preprocess.detrended_blocks`: the detrended array's rows, bit for bit):
+    first for the column means, summed row after row as ``mean(axis=0)`` of the whole array sums
+    them, then for the sums of products of the centred blocks, in the blocks the whole array's
+    correlation takes. The same numbers (tested) without an array of the record's size."""
+    total = np.zeros(data.shape[1])
+    for block in detrended_blocks(data, detrend_order):
+        total = np.add.reduce(np.concatenate((total[None], block)), axis=0)
+    mean = total / data.shape[0]
+    products = np.zeros((data.shape[1], data.shape[1]))
+    squares = np.zeros(data.shape[1])
+    for block in detrended_blocks(data, detrend_order):
+        block -= mean
+        products += block.T @ block
+        squares += np.einsum("ij,ij->j", block, block)
+    return correlation_from_sums(products, squares)
 
 
 def _same_detrend(options: FusionOptions, correlation_order: int | None) -> bool:
