@@ -88,15 +88,18 @@ def read_table(
     name = str(path)
     with open_regular(path, "recording") as (stream, size):
         builder = _TableBuilder(name, size, bad_rows)
-        for text, first_line, done in _blocks(stream, size, name, builder.warnings):
-            builder.add(text, first_line)
+        for text, first_line, ends, done in _blocks(stream, size, name, builder.warnings):
+            builder.add(text, first_line, ends)
             if progress is not None and progress(done / max(1, size)) is False:
                 raise Cancelled()
         return builder.table()
 
 
-def _blocks(stream: BinaryIO, size: int, name: str, warnings: list[str]) -> Iterator[tuple[str, int, int]]:
-    """The file's text in blocks ending at a line end (the last may not): (text, first line, bytes read).
+def _blocks(
+    stream: BinaryIO, size: int, name: str, warnings: list[str]
+) -> Iterator[tuple[str, int, int, int]]:
+    """The file's text in blocks ending at a line end (the last may not): (text, first line, line ends
+    in it, bytes read).
 
     Newlines are normalised to ``\\n`` (``\\r\\n``, and classic Mac ``\\r`` when the first block has
     no ``\\n``). A block that is not UTF-8 is read as Latin-1 from there on, with a warning.
@@ -139,8 +142,9 @@ def _blocks(stream: BinaryIO, size: int, name: str, warnings: list[str]) -> Iter
             text = block.decode("latin-1")
         if "\r" in text:
             text = text.replace("\r\n", "\n")
-        yield text, line, done
-        line += block.count(b"\n")
+        ends = block.count(b"\n")
+        yield text, line, ends, done
+        line += ends
         if not data:
             return
 
@@ -164,9 +168,9 @@ class _TableBuilder:
         self.dropped_last = False  # the last line had no line end and did not parse: dropped
         self.bytes_seen = 0
 
-    def add(self, text: str, first_line: int) -> None:
-        """Take in one block (``text`` starting at file line ``first_line``)."""
-        if self.fast and self.names and self._add_plain(text, first_line, len(text)):
+    def add(self, text: str, first_line: int, ends: int) -> None:
+        """Take in one block (``text`` starting at file line ``first_line``, holding ``ends`` line ends)."""
+        if self.fast and self.names and self._add_plain(text, first_line, ends, len(text)):
             return
         physical = text.split("\n")
         self.unterminated = not text.endswith("\n")
@@ -185,7 +189,7 @@ class _TableBuilder:
             start
             and self.fast
             and not self.unterminated
-            and self._add_plain("\n".join(body) + "\n", first_line + start, 0)
+            and self._add_plain("\n".join(body) + "\n", first_line + start, len(body), 0)
         ):
             return  # the rows after the header
         lines: Sequence[int]
@@ -195,10 +199,10 @@ class _TableBuilder:
             rows, lines = body, range(first_line, first_line + len(body))
         self._add_rows(rows, lines, text, physical, first_line)
 
-    def _add_plain(self, text: str, first_line: int, size: int) -> bool:
+    def _add_plain(self, text: str, first_line: int, rows: int, size: int) -> bool:
         """Take in a block of complete, plain data lines at once (:func:`~.csv_parse.parse_block`);
         False leaves the block to the line-by-line path (comments, blank lines, a bad cell, ...).
-        ``size``: the file's characters this adds to those seen (0 when already counted)."""
+        ``rows``: its lines; ``size``: the file's characters it adds to those seen (0 when counted)."""
         if self.decimal_comma or not text.endswith("\n") or text.startswith("\n") or not text.isascii():
             return False
         data = text.encode("ascii")
@@ -206,7 +210,6 @@ class _TableBuilder:
             ends = np.flatnonzero(np.frombuffer(data, np.uint8) == ord("\n"))
             if int(np.diff(ends, prepend=-1).max()) - 1 > MAX_LINE_BYTES:
                 return False  # the line-by-line path refuses it
-        rows = data.count(b"\n")
         values = parse_block(data, self.delimiter, len(self.names), rows)
         if values is None:
             return False
