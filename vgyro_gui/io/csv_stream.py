@@ -1,14 +1,16 @@
 """Reading a CSV recording block by block: bounded memory and line length, progress and Cancel.
 
 The file is read in blocks of :data:`BLOCK_BYTES` cut at line ends. Each block is checked (binary
-bytes, line length, non-ASCII cells), decoded and parsed by ``np.loadtxt`` into float64 rows that
-are appended to one array, sized from the first block's rows per byte. So the numbers take their
-memory once and the text only a block at a time: loading a file needs about its data's float64
-size, not a multiple of the file's. Before that array is made, a file whose numbers will not fit in
-the memory available (:func:`vgyro_gui.io.files.available_memory`, which honours ``ulimit -v`` and
-a cgroup limit) is refused with one line. A line longer than :data:`MAX_LINE_BYTES` is refused as
-soon as it is seen, also in a file with no line end at all. Only the bytes the file held when the
-read began are read (a recording still being written). The pieces come from :mod:`.csv_parse`.
+bytes, line length, non-ASCII cells), decoded and parsed into float64 rows (a block of plain data
+lines of a file of at least :data:`FAST_BLOCKS_MIN_BYTES` by pandas's C reader at once, any other
+line by line: :mod:`.csv_parse`) that are appended to one array, sized from the first block's rows
+per byte. So the numbers take their memory once and the text only a block at a time: loading a file
+needs about its data's float64 size, not a multiple of the file's. Before that array is made, a file
+whose numbers will not fit in the memory available (:func:`vgyro_gui.io.files.available_memory`,
+which honours ``ulimit -v`` and a cgroup limit) is refused with one line. A line longer than
+:data:`MAX_LINE_BYTES` is refused as soon as it is seen, also in a file with no line end at all.
+Only the bytes the file held when the read began are read (a recording still being written). The
+pieces come from :mod:`.csv_parse`.
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ from vgyro_gui.io.csv_parse import (
     is_comment,
     is_data,
     metadata,
+    parse_block,
     parse_row,
     parse_rows,
     sniff_delimiter,
@@ -44,13 +47,16 @@ from vgyro_gui.io.csv_parse import (
 from vgyro_gui.io.files import available_memory, megabytes, open_regular
 from vgyro_gui.io.shape_limits import check_columns
 
-#: bytes read at a time (a block's text, lines and rows cost a few times this; ~20 ms to parse)
+#: bytes read at a time (a block's text and rows cost a few times this; ~5 ms to parse a plain one)
 BLOCK_BYTES = 1 << 20
 #: a line longer than this is refused: no recording has such a line, and it could fill memory
 MAX_LINE_BYTES = 1 << 20
 #: memory a load may need, as a multiple of the numbers' float64 size (the table, plus the column
 #: copies and temporaries of the checks that follow); a file needing more than is available is refused
 PEAK_FACTOR = 2.0
+#: files at least this large have their plain blocks parsed by pandas's C reader (csv_parse.parse_block):
+#: importing pandas takes ~0.5 s, which its speed (3-6x np.loadtxt's ~60 MB/s) repays from ~40 MB on
+FAST_BLOCKS_MIN_BYTES = 32 << 20
 #: the rows-per-byte estimate of the first block is stretched by this before the array is made
 _ROOM = 1.05
 
@@ -82,15 +88,18 @@ def read_table(
     name = str(path)
     with open_regular(path, "recording") as (stream, size):
         builder = _TableBuilder(name, size, bad_rows)
-        for text, first_line, done in _blocks(stream, size, name, builder.warnings):
-            builder.add(text, first_line)
+        for text, first_line, ends, done in _blocks(stream, size, name, builder.warnings):
+            builder.add(text, first_line, ends)
             if progress is not None and progress(done / max(1, size)) is False:
                 raise Cancelled()
         return builder.table()
 
 
-def _blocks(stream: BinaryIO, size: int, name: str, warnings: list[str]) -> Iterator[tuple[str, int, int]]:
-    """The file's text in blocks ending at a line end (the last may not): (text, first line, bytes read).
+def _blocks(
+    stream: BinaryIO, size: int, name: str, warnings: list[str]
+) -> Iterator[tuple[str, int, int, int]]:
+    """The file's text in blocks ending at a line end (the last may not): (text, first line, line ends
+    in it, bytes read).
 
     Newlines are normalised to ``\\n`` (``\\r\\n``, and classic Mac ``\\r`` when the first block has
     no ``\\n``). A block that is not UTF-8 is read as Latin-1 from there on, with a warning.
@@ -133,8 +142,9 @@ def _blocks(stream: BinaryIO, size: int, name: str, warnings: list[str]) -> Iter
             text = block.decode("latin-1")
         if "\r" in text:
             text = text.replace("\r\n", "\n")
-        yield text, line, done
-        line += block.count(b"\n")
+        ends = block.count(b"\n")
+        yield text, line, ends, done
+        line += ends
         if not data:
             return
 
@@ -144,6 +154,7 @@ class _TableBuilder:
 
     def __init__(self, name: str, size: int, bad_rows: BadRows | None = None) -> None:
         self.name, self.size, self.bad_rows = name, size, bad_rows
+        self.fast = size >= FAST_BLOCKS_MIN_BYTES  # plain blocks to the fast parser
         self.warnings: list[str] = []
         self.comments: list[tuple[int, str]] = []  # (line, text) of every comment line
         self.header: tuple[int, str] | None = None
@@ -157,8 +168,10 @@ class _TableBuilder:
         self.dropped_last = False  # the last line had no line end and did not parse: dropped
         self.bytes_seen = 0
 
-    def add(self, text: str, first_line: int) -> None:
-        """Take in one block (``text`` starting at file line ``first_line``)."""
+    def add(self, text: str, first_line: int, ends: int) -> None:
+        """Take in one block (``text`` starting at file line ``first_line``, holding ``ends`` line ends)."""
+        if self.fast and self.names and self._add_plain(text, first_line, ends, len(text)):
+            return
         physical = text.split("\n")
         self.unterminated = not text.endswith("\n")
         if not self.unterminated:
@@ -172,12 +185,39 @@ class _TableBuilder:
         if start is None:
             return
         body = physical[start:] if start else physical
+        if (
+            start
+            and self.fast
+            and not self.unterminated
+            and self._add_plain("\n".join(body) + "\n", first_line + start, len(body), 0)
+        ):
+            return  # the rows after the header
         lines: Sequence[int]
         if start or any(m in text for m in COMMENT_MARKS) or "\n\n" in text or text.startswith("\n"):
             rows, lines = self._filtered(body, first_line + start)
         else:
             rows, lines = body, range(first_line, first_line + len(body))
         self._add_rows(rows, lines, text, physical, first_line)
+
+    def _add_plain(self, text: str, first_line: int, rows: int, size: int) -> bool:
+        """Take in a block of complete, plain data lines at once (:func:`~.csv_parse.parse_block`);
+        False leaves the block to the line-by-line path (comments, blank lines, a bad cell, ...).
+        ``rows``: its lines; ``size``: the file's characters it adds to those seen (0 when counted)."""
+        if self.decimal_comma or not text.endswith("\n") or text.startswith("\n") or not text.isascii():
+            return False
+        data = text.encode("ascii")
+        if len(data) > MAX_LINE_BYTES:
+            ends = np.flatnonzero(np.frombuffer(data, np.uint8) == ord("\n"))
+            if int(np.diff(ends, prepend=-1).max()) - 1 > MAX_LINE_BYTES:
+                return False  # the line-by-line path refuses it
+        values = parse_block(data, self.delimiter, len(self.names), rows)
+        if values is None:
+            return False
+        self.unterminated = False
+        self.bytes_seen += size
+        self._append(values)
+        self.lines.append(range(first_line, first_line + rows))
+        return True
 
     def _find_header(self, physical: list[str], first_line: int) -> int | None:
         """Read comments up to the header and its first data row; the index of the body, or None
