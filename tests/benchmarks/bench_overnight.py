@@ -1,8 +1,7 @@
 """Benchmark: ``vgyro analyze`` and ``vgyro fuse`` of an overnight record, 12 h x 3 gyros at 1 kHz.
 
 4.32e7 samples a gyro (issue 32, item 2): the gyros alone are 1.04 GB as float64, their time column
-0.35 GB more. Each command runs as a child process (``vgyro``'s entry point, with the fusion time
-budget lifted: :data:`_COMMAND`), timed; its peak RSS is
+0.35 GB more. Each command runs as a child process (``python -m vgyro_gui``), timed; its peak RSS is
 ``ru_maxrss`` of that child (``resource.getrusage(RUSAGE_CHILDREN)`` after it ends, each command in a
 fresh runner so the figure is its own) and its CPU time user + system. The budget is
 :data:`BUDGET_BYTES` (2.5 GB: the record once, its time column, and room for one analysis's work
@@ -35,16 +34,10 @@ BUDGET_BYTES = 2.5e9
 #: rows written to the CSV at a time
 _CSV_BLOCK = 1_000_000
 
-#: the command in the grandchild: ``vgyro`` with the fusion time budget lifted (its cost model, measured
-#: up to 1e5 samples, estimates 47 min for the 12 h record, which fuses in 3-5 min: it would refuse it)
-_COMMAND = (
-    "import sys; from vgyro_gui.core.fusion import checks; checks.FUSION_BUDGET_S = float('inf'); "
-    "from vgyro_gui.cli import main; sys.exit(main(sys.argv[1:]))"
-)
 #: run in a child: one command as a grandchild, its peak RSS (bytes) and CPU time (s) printed
 _RUNNER = """
 import resource, subprocess, sys
-done = subprocess.run([sys.executable, "-c", sys.argv[1], *sys.argv[2:]], stdout=subprocess.DEVNULL)
+done = subprocess.run([sys.executable, "-m", "vgyro_gui", *sys.argv[1:]], stdout=subprocess.DEVNULL)
 use = resource.getrusage(resource.RUSAGE_CHILDREN)
 print(done.returncode, use.ru_maxrss * 1024, use.ru_utime + use.ru_stime)
 """
@@ -83,7 +76,7 @@ def run(command: list[str]) -> tuple[int, float, float, float]:
     """``(exit status, peak RSS bytes, CPU s, wall s)`` of ``vgyro COMMAND``."""
     start = time.perf_counter()
     out = subprocess.run(
-        [sys.executable, "-c", _RUNNER, _COMMAND, *command], capture_output=True, text=True, check=True
+        [sys.executable, "-c", _RUNNER, *command], capture_output=True, text=True, check=True
     )
     wall = time.perf_counter() - start
     status, peak, cpu = out.stdout.split()
