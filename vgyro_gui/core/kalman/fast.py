@@ -44,7 +44,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from vgyro_gui.core.kalman.gain_interpolation import MIN_LOG2_LENGTH, interpolated_gains
+from vgyro_gui.core.kalman.gain_interpolation import MIN_LOG2_LENGTH, refined_gains
 from vgyro_gui.core.kalman.products import solve_spd, symmetric, times, transposed
 
 if TYPE_CHECKING:
@@ -283,17 +283,14 @@ class FilterEngine:
         self, starts: np.ndarray, half: np.ndarray | None, log2_length: int, chunks: int
     ) -> tuple[np.ndarray, int]:
         """Gains (L, C, n, m) of the first ``chunks`` chunks (step-major, as :meth:`riccati_pass`),
-        interpolated where they pass the check of :mod:`~vgyro_gui.core.kalman.gain_interpolation`, and
-        how many chunks ran the per-step recursion. ``starts`` and ``half`` are the predicted covariances
-        at the chunk starts and half-chunks."""
+        interpolated where they pass the check of :mod:`~vgyro_gui.core.kalman.gain_interpolation`
+        (chunks that fail cut in halves and checked again), and how many of their steps ran the per-step
+        recursion. ``starts`` and ``half`` are the predicted covariances at the chunk starts and
+        half-chunks."""
         length = 1 << log2_length
         if not self.interpolate or half is None or log2_length < MIN_LOG2_LENGTH:
-            return self.riccati_pass(starts[:chunks], length)[0], chunks
-        gains, smooth = interpolated_gains(self, starts[:chunks], half[:chunks], log2_length)
-        rough = np.flatnonzero(~smooth)
-        if rough.size:
-            gains[:, rough] = self.riccati_pass(starts[rough], length)[0]
-        return gains, int(rough.size)
+            return self.riccati_pass(starts[:chunks], length)[0], chunks * length
+        return refined_gains(self, starts[:chunks], half[:chunks], log2_length)
 
     def block(self, x_start: np.ndarray, P_start: np.ndarray, Z: np.ndarray) -> BlockResult:
         """Filter the samples ``Z`` (N x m, N >= 1) from the filtered ``x_start`` and ``P_start``."""
@@ -309,8 +306,8 @@ class FilterEngine:
         states = np.empty((steps, self.model.n_states))
         riccati = 0
         if exact:
-            gains, riccati_chunks = self._per_step_gains(starts, half, log2_length, exact_chunks)
-            riccati = min(exact, riccati_chunks * length)
+            gains, riccati = self._per_step_gains(starts, half, log2_length, exact_chunks)
+            riccati = min(exact, riccati)
             z = np.zeros((exact_chunks * length, self.model.n_obs))
             z[:exact] = Z[:exact]
             z = np.ascontiguousarray(z.reshape(exact_chunks, length, -1).swapaxes(0, 1))

@@ -12,8 +12,14 @@ carry it, batched over the chunks, 2^j steps further. So, for each chunk of L st
 2. Every step's gain from the quartic through the five nodes (one (L, 5) weight matrix for all chunks).
 3. The check: the exact gain at the midpoint of each of the four intervals against the interpolated
    one. A chunk keeps its interpolated gains only if they agree at all four to
-   :data:`INTERPOLATION_TOLERANCE`, with the margin below; the other chunks run the exact per-step
-   recursion (:meth:`FilterEngine.riccati_pass`).
+   :data:`INTERPOLATION_TOLERANCE`, with the margin below.
+4. A chunk that fails is cut in two halves, each started from its exact covariance and interpolated and
+   checked in the same way (:func:`refined_gains`; the error of the quartic falls with the fifth power
+   of the node spacing, 32x per halving), down to chunks of 2^MIN_LOG2_LENGTH steps; only the chunks
+   that fail at that length run the exact per-step recursion (:meth:`FilterEngine.riccati_pass`).
+   Measured on the 7-state comparison filter with 1 % of the rows missing (1 h at 100 Hz): 58 % of the
+   64-step pieces failed, and the per-step recursion ran 210,168 of 360,000 steps; cut in halves,
+   it runs NNN.
 
 Why the midpoints bound the whole interval: the error of the quartic is
 ``w(t) h^5 K^(5)(xi) / 120`` with ``w(t) = t (t - 1) (t - 2) (t - 3) (t - 4)`` (t = offset / h), and in
@@ -68,7 +74,7 @@ class CovarianceMap(Protocol):
 
 
 class GainEngine(Protocol):
-    """What :func:`interpolated_gains` needs of the batch engine (``fast.FilterEngine``, which imports
+    """What :func:`interpolated_gains` and :func:`refined_gains` need of the batch engine (``fast.FilterEngine``, which imports
     this module: a protocol, not that class, so that neither module imports the other)."""
 
     def doubling_map(self, j: int) -> CovarianceMap:
@@ -77,6 +83,10 @@ class GainEngine(Protocol):
 
     def gains(self, X: np.ndarray) -> np.ndarray:
         """The Kalman gains of the predicted covariances ``X`` (k, n, n)."""
+        ...
+
+    def riccati_pass(self, starts: np.ndarray, length: int) -> tuple[np.ndarray, np.ndarray | None]:
+        """Gains (L, C, n, m) of ``length`` steps of the per-step recursion from each of ``starts``."""
         ...
 
 
@@ -123,3 +133,38 @@ def interpolated_gains(engine: GainEngine, starts: np.ndarray, half: np.ndarray,
     error = MIDPOINT_MARGIN * np.abs(predicted - exact).max(axis=(0, 2))
     smooth = error <= INTERPOLATION_TOLERANCE * scale
     return gains.reshape(length, chunks, n, -1), smooth
+
+
+def refined_gains(
+    engine: GainEngine, starts: np.ndarray, half: np.ndarray, log2_length: int
+) -> tuple[np.ndarray, int]:
+    """Gains of chunks of L = 2^log2_length steps: interpolated where they pass the check, the chunks
+    that fail cut in halves and tried again, down to 2^MIN_LOG2_LENGTH steps, the per-step recursion
+    for what fails there (step 4 of the module docstring).
+
+    Parameters
+    ----------
+    engine, starts, half, log2_length
+        As for :func:`interpolated_gains` (``log2_length`` at least :data:`MIN_LOG2_LENGTH`).
+
+    Returns
+    -------
+    gains : (L, C, n, m) ndarray
+        Step-major, as :meth:`FilterEngine.riccati_pass`.
+    riccati_steps : int
+        How many of the C L steps have gains from the per-step recursion.
+    """
+    length = 1 << log2_length
+    gains, smooth = interpolated_gains(engine, starts, half, log2_length)
+    rough = np.flatnonzero(~smooth)
+    if rough.size == 0:
+        return gains, 0
+    if log2_length == MIN_LOG2_LENGTH:
+        gains[:, rough] = engine.riccati_pass(starts[rough], length)[0]
+        return gains, int(rough.size) * length
+    halves = np.concatenate([starts[rough], half[rough]])  # the first halves, then the second ones
+    quarters = engine.doubling_map(log2_length - 2).apply(halves)
+    halves_gains, riccati = refined_gains(engine, halves, quarters, log2_length - 1)
+    gains[: length >> 1, rough] = halves_gains[:, : rough.size]
+    gains[length >> 1 :, rough] = halves_gains[:, rough.size :]
+    return gains, riccati

@@ -42,7 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vgyro_gui.core.kalman.fast import BlockResult, FilterEngine, RiccatiMap
-from vgyro_gui.core.kalman.gain_interpolation import interpolated_gains
+from vgyro_gui.core.kalman.gain_interpolation import refined_gains
 from vgyro_gui.core.kalman.model import LinearGaussianModel
 from vgyro_gui.core.kalman.products import solve_spd, symmetric, transposed
 
@@ -177,19 +177,15 @@ class GapEngine:
         for j in range(int(index.max()).bit_length()):
             chosen = np.flatnonzero(index >> j & 1)
             X[chosen] = engine.doubling_map(LOG2_PIECE + j).apply(X[chosen])
-        if engine.interpolate:
-            half = engine.doubling_map(LOG2_PIECE - 1).apply(X)
-            piece_gains, smooth = interpolated_gains(engine, X, half, LOG2_PIECE)
-            rough = np.flatnonzero(~smooth)
-            if rough.size:
-                piece_gains[:, rough] = engine.riccati_pass(X[rough], PIECE)[0]
-        else:
-            piece_gains, _ = engine.riccati_pass(X, PIECE)
-            rough = np.arange(owner.size)
         piece_first = first[owner] + index * PIECE
         steps = np.minimum(PIECE, first[owner] + length[owner] - piece_first)
+        if engine.interpolate:
+            half = engine.doubling_map(LOG2_PIECE - 1).apply(X)
+            piece_gains, riccati = refined_gains(engine, X, half, LOG2_PIECE)
+        else:
+            piece_gains, riccati = engine.riccati_pass(X, PIECE)[0], int(steps.sum())
         _scatter(gains, piece_first, steps, piece_gains)
-        return int(head.sum() + steps[rough].sum())
+        return int(head.sum()) + riccati
 
     def _event_gains(
         self, items: _Items, starts: np.ndarray, present: np.ndarray, gains: np.ndarray
