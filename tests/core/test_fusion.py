@@ -351,8 +351,10 @@ def test_dynamic_trace_is_the_first_turntable_cycle_of_the_checked_run(paper_600
     np.testing.assert_array_equal(trace.t, np.arange(r.samples)[shown] / 100.0)
     np.testing.assert_array_equal(trace.truth, truth[shown])
     np.testing.assert_array_equal(trace.mean, z.mean(axis=1)[shown])
-    np.testing.assert_array_equal(trace.vg1, run_filter(r.vg1_model, z).x[shown, -1])
-    np.testing.assert_array_equal(trace.vg2, run_filter(r.vg2_model, z).x[shown, -1])
+    # the run goes beside each filter's own pass (its blocks): the filter's own run to its rounding
+    close = 1e-9 * np.std(truth)
+    np.testing.assert_allclose(trace.vg1, run_filter(r.vg1_model, z).x[shown, -1], rtol=0, atol=close)
+    np.testing.assert_allclose(trace.vg2, run_filter(r.vg2_model, z).x[shown, -1], rtol=0, atol=close)
     assert "trace" not in r.dynamic.to_dict()
 
 

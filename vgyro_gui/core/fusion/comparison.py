@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vgyro_gui.core.fusion.bandwidth import LowPass, inverse_variance_weights, omega_std_for_bandwidth
-from vgyro_gui.core.fusion.channels import KalmanChannel, MeanChannel
+from vgyro_gui.core.fusion.channels import KalmanChannel, MeanChannel, Twin
 from vgyro_gui.core.fusion.full_model import GaussMarkovState, full_model
 from vgyro_gui.core.fusion.models import omega_var_from_std
 from vgyro_gui.core.kalman.filter import LinearGaussianModel
@@ -75,15 +75,22 @@ class Comparison:
     full_bandwidth_hz: float
     rate_hz: float
 
-    def channels(self) -> dict[str, KalmanChannel | MeanChannel]:
-        """Fresh channels of the three outputs (:data:`COMPARISON_KEYS`), to stream a record through."""
+    def channels(self, twin: np.ndarray | None = None) -> dict[str, KalmanChannel | MeanChannel]:
+        """Fresh channels of the three outputs (:data:`COMPARISON_KEYS`), to stream a record through;
+        each with a :class:`~vgyro_gui.core.fusion.channels.Twin` of the record ``twin`` if given."""
         n = self.weights.size
+
+        def twin_of() -> Twin | None:
+            return None if twin is None else Twin(twin)
+
         return {
-            "mean_lowpass": MeanChannel(np.full(n, 1.0 / n), SteadyLowPass(self.bandwidth_hz, self.rate_hz)),
-            "weighted_mean_lowpass": MeanChannel(
-                self.weights, SteadyLowPass(self.bandwidth_hz, self.rate_hz)
+            "mean_lowpass": MeanChannel(
+                np.full(n, 1.0 / n), SteadyLowPass(self.bandwidth_hz, self.rate_hz), twin_of()
             ),
-            "full_model": KalmanChannel(self.full_model),
+            "weighted_mean_lowpass": MeanChannel(
+                self.weights, SteadyLowPass(self.bandwidth_hz, self.rate_hz), twin_of()
+            ),
+            "full_model": KalmanChannel(self.full_model, twin_of()),
         }
 
     def to_dict(self) -> dict[str, object]:

@@ -1,6 +1,7 @@
 """The part of a fusion that needs no VG1 output: each gyro's Allan deviation, the comparison outputs at
 equal bandwidth (:mod:`~vgyro_gui.core.fusion.comparison`) with their metrics, and their RMS in the
-dynamic check (:func:`~vgyro_gui.core.fusion.dynamic.channel_rms`).
+dynamic check (its turntable run beside each output's own pass, a
+:class:`~vgyro_gui.core.fusion.channels.Twin`: the full model's gains are computed once for both).
 
 :func:`~vgyro_gui.core.fusion.pipeline.fuse` starts it in a thread of its own
 (:class:`~vgyro_gui.core.fusion.beside.BesideJob`) before VG1 and takes its outputs once VG2 has run: it needs
@@ -19,7 +20,7 @@ import numpy as np
 from vgyro_gui.core.allan.deviation import AllanResult
 from vgyro_gui.core.fusion.channels import run_channel
 from vgyro_gui.core.fusion.comparison import Comparison, build_comparison
-from vgyro_gui.core.fusion.dynamic import channel_rms
+from vgyro_gui.core.fusion.dynamic import turntable_run, twin_rms
 from vgyro_gui.core.fusion.full_model import gauss_markov_fit
 from vgyro_gui.core.fusion.metrics import OutputMetrics, output_metrics
 from vgyro_gui.core.fusion.models import arw_covariance
@@ -86,18 +87,16 @@ def run_comparison_job(job: ComparisonJob, progress: ProgressCallback | None = N
         job.bandwidth_hz, job.rate_hz, job.rrw_cov, job.arw_cov, white, job.correlation, states
     )
     result = ComparisonOutputs(gyro_allan, comparison)
-    channels = comparison.channels()
-    steps = len(channels) + (job.dynamic_warmup is not None)
+    run = None if job.dynamic_warmup is None else turntable_run(job.fused, job.rate_hz)
+    channels = comparison.channels(None if run is None else run.z)
     for i, (key, channel) in enumerate(channels.items()):  # one at a time, each dropped unless kept
         x = run_channel(channel, job.fused)
         result.metrics[key], result.allan[key] = output_metrics(x, job.rate_hz, job.warmup, job.bandwidth_hz)
         if job.keep_outputs:
             result.columns[key] = x
-        report(progress, (i + 1) / steps)
-    if job.dynamic_warmup is not None:
-        result.dynamic_rms.update(
-            channel_rms(job.fused, job.rate_hz, job.dynamic_warmup, comparison.channels())
-        )
+        if run is not None and channel.twin is not None and job.dynamic_warmup is not None:
+            result.dynamic_rms.update(twin_rms(run, {key: channel.twin.output}, job.dynamic_warmup))
+        report(progress, (i + 1) / len(channels))
     report(progress, 1.0)
     return result
 

@@ -11,6 +11,12 @@ Further outputs (the comparison at equal bandwidth) run through the same profile
 (:mod:`~vgyro_gui.core.fusion.channels`). A record longer than :data:`DYNAMIC_MAX_SAMPLES` is checked on
 its first :data:`DYNAMIC_MAX_SAMPLES` samples (175 turntable cycles at 100 Hz): the RMS is a statistic
 over cycles, and the check's cost stays bounded. Gaps (NaN) are left out of the RMS.
+
+:func:`dynamic_check` runs the two filters over the turntable run itself; :func:`~.pipeline.fuse` instead
+runs the run (:func:`turntable_run`) as a twin beside each filter's own pass
+(:class:`~vgyro_gui.core.fusion.channels.Twin`: the gains depend on the model and the missing cells, not
+on the data, so the twin costs the state recursion only) and builds the check from the twins' outputs
+(:func:`dynamic_result`): the same numbers to the engine's rounding (tests/core/test_dynamic_twin.py).
 """
 
 from __future__ import annotations
@@ -20,7 +26,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from vgyro_gui.core.fusion.channels import KalmanChannel, MeanChannel, run_channel
 from vgyro_gui.core.kalman.filter import LinearGaussianModel, run_filter
 from vgyro_gui.core.progress import ProgressCallback, scaled
 from vgyro_gui.core.simulation.paper_array import TURNTABLE_SEGMENT_S, TURNTABLE_SEGMENTS, turntable_profile
@@ -97,6 +102,22 @@ def profile_description() -> str:
     return f"{TURNTABLE_SEGMENT_S:g} s each, repeated: " + ", ".join(parts)
 
 
+@dataclass(frozen=True, eq=False)
+class TurntableRun:
+    """The dynamic check's run: the true rate ``truth`` (T,) and what the gyros read ``z`` (T, n), the
+    first :data:`DYNAMIC_MAX_SAMPLES` of the static data plus the turntable profile, deg/s."""
+
+    truth: np.ndarray
+    z: np.ndarray
+
+
+def turntable_run(static: np.ndarray, rate_hz: float) -> TurntableRun:
+    """The run of the dynamic check over the static data ``static`` (N, n) fused, deg/s."""
+    static = static[:DYNAMIC_MAX_SAMPLES]
+    truth = turntable_profile(static.shape[0], rate_hz)
+    return TurntableRun(truth, static + truth[:, None])
+
+
 def dynamic_check(
     static: np.ndarray,
     rate_hz: float,
@@ -124,21 +145,36 @@ def dynamic_check(
     progress : callable, optional
         Called with the fraction done; raise ``Cancelled`` from it to stop.
     extra_rms : mapping of str to float, optional
-        The RMS of further outputs over the same run (:func:`channel_rms`), by key.
+        The RMS of further outputs over the same run (:func:`twin_rms`), by key.
     """
-    truth, z = _turntable_run(static, rate_hz)
+    run = turntable_run(static, rate_hz)
+    vg1 = _omega(run_filter(vg1_model, run.z, progress=scaled(progress, 0.0, 0.5)).x, run.z)
+    vg2 = _omega(run_filter(vg2_model, run.z, progress=scaled(progress, 0.5, 1.0)).x, run.z)
+    return dynamic_result(run, rate_hz, names, vg1, vg2, warmup, extra_rms)
+
+
+def dynamic_result(
+    run: TurntableRun,
+    rate_hz: float,
+    names: Sequence[str],
+    vg1: np.ndarray,
+    vg2: np.ndarray,
+    warmup: int,
+    extra_rms: Mapping[str, float] | None = None,
+) -> DynamicCheck:
+    """The dynamic check from VG1's and VG2's omega (T,) over ``run`` (NaN where no gyro was measured);
+    the other parameters as for :func:`dynamic_check`."""
+    z = run.z
     samples, n = z.shape
-    vg1 = _omega(run_filter(vg1_model, z, progress=scaled(progress, 0.0, 0.5)).x, z)
-    vg2 = _omega(run_filter(vg2_model, z, progress=scaled(progress, 0.5, 1.0)).x, z)
     mean = z.mean(axis=1)
 
     def rms(x: np.ndarray) -> float:
-        return _rms(x, truth, warmup)
+        return _rms(x, run.truth, warmup)
 
     cycle = int(round(len(TURNTABLE_SEGMENTS) * TURNTABLE_SEGMENT_S * rate_hz))
     shown = slice(warmup, min(samples, warmup + cycle))
     t = np.arange(samples) / rate_hz
-    trace = DynamicTrace(*(x[shown].copy() for x in (t, truth, mean, vg1, vg2)))
+    trace = DynamicTrace(*(x[shown].copy() for x in (t, run.truth, mean, vg1, vg2)))
     return DynamicCheck(
         names=tuple(names),
         single_rms=tuple(rms(z[:, i]) for i in range(n)),
@@ -153,20 +189,10 @@ def dynamic_check(
     )
 
 
-def channel_rms(
-    static: np.ndarray, rate_hz: float, warmup: int, channels: Mapping[str, KalmanChannel | MeanChannel]
-) -> dict[str, float]:
-    """The RMS error (deg/s) of fresh ``channels`` over the run of :func:`dynamic_check`, by key."""
-    truth, z = _turntable_run(static, rate_hz)
-    return {key: _rms(run_channel(channel, z), truth, warmup) for key, channel in channels.items()}
-
-
-def _turntable_run(static: np.ndarray, rate_hz: float) -> tuple[np.ndarray, np.ndarray]:
-    """The true rate (N,) and what the gyros read (N, n): the first :data:`DYNAMIC_MAX_SAMPLES` of
-    ``static`` plus the turntable profile."""
-    static = static[:DYNAMIC_MAX_SAMPLES]
-    truth = turntable_profile(static.shape[0], rate_hz)
-    return truth, static + truth[:, None]
+def twin_rms(run: TurntableRun, outputs: Mapping[str, np.ndarray], warmup: int) -> dict[str, float]:
+    """The RMS error (deg/s) of further outputs over ``run`` (each (T,): a channel's
+    :class:`~vgyro_gui.core.fusion.channels.Twin` output), by key."""
+    return {key: _rms(x, run.truth, warmup) for key, x in outputs.items()}
 
 
 def _rms(x: np.ndarray, truth: np.ndarray, warmup: int) -> float:

@@ -29,7 +29,7 @@ from vgyro_gui.core.correlation import correlation_matrix
 from vgyro_gui.core.fusion.arma import ArmaFit, fit_arma, select_order
 from vgyro_gui.core.fusion.bandwidth import UnreachableBandwidth, omega_std_for_bandwidth
 from vgyro_gui.core.fusion.beside import BesideJob
-from vgyro_gui.core.fusion.channels import KalmanChannel
+from vgyro_gui.core.fusion.channels import KalmanChannel, Twin
 from vgyro_gui.core.fusion.checks import (
     MAX_FUSED_GYROS,
     check_distinct,
@@ -39,7 +39,7 @@ from vgyro_gui.core.fusion.checks import (
 )
 from vgyro_gui.core.fusion.comparison import Comparison
 from vgyro_gui.core.fusion.comparison_job import ComparisonJob, ComparisonOutputs, run_comparison_job
-from vgyro_gui.core.fusion.dynamic import DYNAMIC_MAX_SAMPLES, DynamicCheck, dynamic_check
+from vgyro_gui.core.fusion.dynamic import DYNAMIC_MAX_SAMPLES, DynamicCheck, dynamic_result, turntable_run
 from vgyro_gui.core.fusion.metrics import OutputMetrics, output_metrics
 from vgyro_gui.core.fusion.models import (
     arma_model,
@@ -200,19 +200,17 @@ def fuse(
     )  # fmt: skip
     watch = _Watcher(on_partial, fused, warmup, float(rate_hz))
     comparison = BesideJob(partial(run_comparison_job, job), len(names), "fusion-comparison")
-    checking: BesideJob[DynamicCheck] | None = None
+    turntable = turntable_run(fused, rate_hz) if options.dynamic else None  # beside each filter's pass
+    twins = (None, None) if turntable is None else (Twin(turntable.z), Twin(turntable.z))
     try:
-        vg1 = _omega(filter1.model, fused, scaled(progress, _STAGES[0], _STAGES[1]), watch.vg1)
+        vg1 = _omega(filter1.model, fused, scaled(progress, _STAGES[0], _STAGES[1]), watch.vg1, twins[0])
         arma, arma_scores = _fit_arma(vg1[warmup:], options, scaled(progress, _STAGES[1], _STAGES[2]))
         filter2 = _vg2_filter(noise, arma, filter1, options, rate_hz)
-        if options.dynamic:  # needs the two models only: runs while VG2 does
-            check = partial(dynamic_check, fused, rate_hz, names, filter1.model, filter2.model, dyn_warmup)
-            checking = BesideJob(check, len(names), "fusion-dynamic-check")
         watch.first = vg1
         vg2 = _second_pass(
             fused,
             vg1,
-            KalmanChannel(filter2.model),
+            KalmanChannel(filter2.model, twins[1]),
             on_rows,
             watch.vg2,
             scaled(progress, _STAGES[2], _STAGES[3]),
@@ -222,14 +220,13 @@ def fuse(
             outputs, comparison, options, scaled(progress, _STAGES[3], _STAGES[4])
         )
         dynamic = None
-        if checking is not None:
-            dynamic = checking.result(scaled(progress, _STAGES[4], 1.0))
-            dynamic = replace(dynamic, extra_rms=dict(side.dynamic_rms))
+        if turntable is not None and twins[0] is not None and twins[1] is not None:
+            vg1_run, vg2_run = twins[0].output, twins[1].output
+            extra = side.dynamic_rms
+            dynamic = dynamic_result(turntable, rate_hz, names, vg1_run, vg2_run, dyn_warmup, extra)
             metrics = _with_dynamic_rms(metrics, dynamic)
-    finally:  # at once when a stage failed or was cancelled; a no-op once they are done
+    finally:  # at once when a stage failed or was cancelled; a no-op once it is done
         comparison.stop()
-        if checking is not None:
-            checking.stop()
     report(progress, 1.0)
     return _result(
         outputs, names, options, noise, holes, (arma, arma_scores), omega_source, correlation is not None,
@@ -584,6 +581,7 @@ def _omega(
     z: np.ndarray,
     progress: ProgressCallback | None,
     on_block: Callable[[np.ndarray], None] | None,
+    twin: Twin | None = None,
 ) -> np.ndarray:
     """Omega (the last state) of ``model`` filtered over ``z``, block by block.
 
@@ -597,7 +595,7 @@ def _omega(
     """
     total = z.shape[0]
     out = np.empty(total)
-    stream = KalmanChannel(model)
+    stream = KalmanChannel(model, twin)  # the dynamic check's run beside, if given
     report(progress, 0.0)
     for start, stop in partial_blocks(total):
         out[start:stop] = stream.update(z[start:stop])

@@ -293,7 +293,12 @@ class FilterEngine:
         return refined_gains(self, starts[:chunks], half[:chunks], log2_length)
 
     def block(self, x_start: np.ndarray, P_start: np.ndarray, Z: np.ndarray) -> BlockResult:
-        """Filter the samples ``Z`` (N x m, N >= 1) from the filtered ``x_start`` and ``P_start``."""
+        """Filter the samples ``Z`` (N x m, N >= 1) from the filtered ``x_start`` and ``P_start``.
+
+        ``Z`` may also be a stack of r records (N, r, m) filtered from their own states ``x_start``
+        (r, n) with the one set of gains (the gains depend on the model and ``P_start`` only): the
+        result's ``x`` is then (N, r, n), each record's states as its own call would give them."""
+        streams, x_first = _as_streams(Z, x_start)
         steps = Z.shape[0]
         log2_length, chunks = self._chunking(steps)
         length = 1 << log2_length
@@ -303,29 +308,32 @@ class FilterEngine:
         K_last = self.gains(X_last[None])[0]
         exact_chunks = self._converged_from(starts, half, log2_length, steps, K_last)
         exact = min(steps, exact_chunks * length)
-        states = np.empty((steps, self.model.n_states))
+        states = np.empty((steps, *x_first.shape))
         riccati = 0
         if exact:
             gains, riccati = self._per_step_gains(starts, half, log2_length, exact_chunks)
             riccati = min(exact, riccati)
-            z = np.zeros((exact_chunks * length, self.model.n_obs))
-            z[:exact] = Z[:exact]
-            z = np.ascontiguousarray(z.reshape(exact_chunks, length, -1).swapaxes(0, 1))
-            states[:exact] = self._time_varying_states(gains, z, x_start)[:exact]
+            z = np.zeros((exact_chunks * length, *streams.shape[1:]))
+            z[:exact] = streams[:exact]
+            z = np.ascontiguousarray(z.reshape(exact_chunks, length, *streams.shape[1:]).swapaxes(0, 1))
+            states[:exact] = self._time_varying_states(gains, z, x_first)[:exact]
         if exact < steps:
-            x_from = states[exact - 1] if exact else x_start
-            states[exact:] = self._steady_states(K_last, Z[exact:], x_from)
-        return BlockResult(states, self.joseph(X_last, K_last), exact, K_last, riccati)
+            x_from = states[exact - 1] if exact else x_first
+            states[exact:] = self._steady_states(K_last, streams[exact:], x_from)
+        x = states if Z.ndim == 3 else states[:, 0]
+        return BlockResult(x, self.joseph(X_last, K_last), exact, K_last, riccati)
 
     def steady_block(
         self, x_start: np.ndarray, P_start: np.ndarray, Z: np.ndarray, K: np.ndarray
     ) -> BlockResult:
-        """Filter ``Z`` (N x m, N >= 1) with the constant gain ``K`` of a filter that has converged
+        """Filter ``Z`` (N x m, N >= 1; or a stack (N, r, m) from states (r, n), as :meth:`block`) with
+        the constant gain ``K`` of a filter that has converged
         (:class:`~vgyro_gui.core.kalman.filter.StreamingFilter` keeps it once a block reached it). The
         covariance is still carried (by the doubling maps) for what follows, e.g. a gap."""
-        states = self._steady_states(K, Z, x_start)
+        streams, x_first = _as_streams(Z, x_start)
+        states = self._steady_states(K, streams, x_first)
         X_last = self.advance(self.predicted(P_start), Z.shape[0] - 1)
-        return BlockResult(states, self.joseph(X_last, K), 0, K, 0)
+        return BlockResult(states if Z.ndim == 3 else states[:, 0], self.joseph(X_last, K), 0, K, 0)
 
     def innovations(self, x_start: np.ndarray, states: np.ndarray, Z: np.ndarray) -> np.ndarray:
         """``Z[k] - H F x[k-1]`` (N, m) of the states (N, n) filtered over ``Z`` from ``x_start``."""
@@ -333,25 +341,27 @@ class FilterEngine:
         return Z - times(previous, self._HFt)
 
     def _steady_states(self, K: np.ndarray, Z: np.ndarray, x_from: np.ndarray) -> np.ndarray:
+        """States (N, r, n) of the constant-gain recursion over records Z (N, r, m) from x_from (r, n)."""
         A = self.model.F - K @ self.model.H @ self.model.F
         return _time_invariant_states(A, times(Z, transposed(K)), x_from)
 
     def _time_varying_states(self, gains: np.ndarray, z: np.ndarray, x_start: np.ndarray) -> np.ndarray:
-        """States (C L, n) of x_k = F x_{k-1} + K_k (z_k - H F x_{k-1}) from x_start, for gains
-        (L, C, n, m) and samples (L, C, m) indexed [i, c] for step c L + i."""
+        """States (C L, r, n) of x_k = F x_{k-1} + K_k (z_k - H F x_{k-1}) from x_start (r, n), for
+        gains (L, C, n, m) and r records of samples (L, C, r, m) indexed [i, c] for step c L + i."""
         F, HF = self.model.F, self.model.H @ self.model.F
         length, chunks, n = gains.shape[:3]
-        # [transition | zero-start response] of each chunk so far, advanced by one product per step.
-        flow = np.zeros((chunks, n, n + 1))
+        records = z.shape[2]
+        # [transition | zero-start responses] of each chunk so far, advanced by one product per step.
+        flow = np.zeros((chunks, n, n + records))
         flow[:, :, :n] = np.eye(n)
         for i in range(length):
             flow = (F - times(gains[i], HF)) @ flow
-            flow[:, :, n] += _gain_times(gains[i], z[i])
-        x = np.empty((chunks, n))
+            flow[:, :, n:] += np.einsum("cnm,crm->cnr", gains[i], z[i])
+        x = np.empty((chunks, records, n))
         x[0] = x_start
         for c in range(1, chunks):
-            x[c] = flow[c - 1, :, :n] @ x[c - 1] + flow[c - 1, :, n]
-        states = np.empty((length, chunks, n))
+            x[c] = x[c - 1] @ flow[c - 1, :, :n].T + flow[c - 1, :, n:].T
+        states = np.empty((length, chunks, records, n))
         for i in range(length):
             predicted = times(x, self._Ft)
             x = predicted + _gain_times(gains[i], z[i] - times(predicted, self._Ht))
@@ -359,9 +369,16 @@ class FilterEngine:
         return _chunk_order(states)
 
 
+def _as_streams(Z: np.ndarray, x_start: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Samples (N, m) or a stack of records (N, r, m) as a stack (N, r, m), and their states (r, n)."""
+    if Z.ndim == 3:
+        return Z, np.asarray(x_start).reshape(Z.shape[1], -1)
+    return Z[:, None], np.asarray(x_start)[None]
+
+
 def _gain_times(K: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """``K[c] @ v[c]`` (C, n) for gains (C, n, m) and vectors (C, m)."""
-    return np.einsum("cnm,cm->cn", K, v)
+    """``K[c] @ v[c, r]`` (C, r, n) for gains (C, n, m) and vectors (C, r, m)."""
+    return np.einsum("cnm,crm->crn", K, v)
 
 
 def _chunk_order(steps_major: np.ndarray) -> np.ndarray:
@@ -370,14 +387,15 @@ def _chunk_order(steps_major: np.ndarray) -> np.ndarray:
 
 
 def _time_invariant_states(A: np.ndarray, inputs: np.ndarray, x_start: np.ndarray) -> np.ndarray:
-    """States of x_k = A x_{k-1} + u_k for u (N, n) from x_start: zero-start responses of chunks of L
-    steps (vectorised across chunks), chunk starts chained with A^L, then x = A^(i+1) x_start + response."""
-    steps, n = inputs.shape
+    """States (N, r, n) of x_k = A x_{k-1} + u_k for r records of inputs u (N, r, n) from x_start (r, n):
+    zero-start responses of chunks of L steps (vectorised across chunks), chunk starts chained with
+    A^L, then x = A^(i+1) x_start + response."""
+    steps, records, n = inputs.shape
     length = 1 << max(0, (steps - 1).bit_length() // 2)
     chunks = -(-steps // length)
-    u = np.zeros((chunks * length, n))
+    u = np.zeros((chunks * length, records, n))
     u[:steps] = inputs
-    u = u.reshape(chunks, length, n)
+    u = u.reshape(chunks, length, records, n)
     powers = np.empty((length, n, n))  # powers[i] = A^(i+1)
     powers[0] = A
     filled = 1
@@ -386,14 +404,14 @@ def _time_invariant_states(A: np.ndarray, inputs: np.ndarray, x_start: np.ndarra
         powers[filled : filled + take] = powers[:take] @ powers[filled - 1]
         filled += take
     At = transposed(A)
-    responses = np.empty((chunks, length, n))
-    r = np.zeros((chunks, n))
+    responses = np.empty((chunks, length, records, n))
+    r = np.zeros((chunks, records, n))
     for i in range(length):
         r = r @ At + u[:, i]
         responses[:, i] = r
-    x = np.empty((chunks, n))
+    x = np.empty((chunks, records, n))
     x[0] = x_start
     for c in range(1, chunks):
-        x[c] = powers[-1] @ x[c - 1] + responses[c - 1, -1]
-    free = times(x, powers.transpose(2, 0, 1).reshape(n, length * n)).reshape(chunks, length, n)
-    return (free + responses).reshape(-1, n)[:steps]
+        x[c] = x[c - 1] @ powers[-1].T + responses[c - 1, -1]
+    free = times(x, powers.transpose(2, 0, 1).reshape(n, length * n)).reshape(chunks, records, length, n)
+    return (free.swapaxes(1, 2) + responses).reshape(-1, records, n)[:steps]

@@ -74,12 +74,15 @@ class FilterResult:
         Returns ``P_diag``; called once, on the first access to it.
     residuals : callable
         Returns ``innovations``; called once, on the first access to it.
+    twin_x : (N, n) ndarray or None
+        The states of a twin record filtered beside (:meth:`StreamingFilter.update_full`), if one was.
     """
 
     x: np.ndarray
     P: np.ndarray
     residuals: Callable[[], np.ndarray] = field(repr=False)
     variances: Callable[[], np.ndarray] = field(repr=False)
+    twin_x: np.ndarray | None = field(default=None, repr=False)
 
     @cached_property
     def innovations(self) -> np.ndarray:
@@ -150,10 +153,16 @@ class StreamingFilter:
     around the converged one by more than the engine's tolerance and send every block down the slow
     time-varying path.
 
+    A *twin* record (e.g. the same gyros plus a known rate) can be filtered beside the stream from its
+    first block on, with NaN in the same cells: its states come from the same gains (which depend on
+    the model and the missing cells only), so they cost the state recursion alone and are those a
+    filter of its own would give (to the engine's rounding). Once a block comes without it, the twin
+    has ended.
+
     Parameters
     ----------
     model : LinearGaussianModel
-        The model; filtering starts from its ``x0``, ``P0``.
+        The model; filtering starts from its ``x0``, ``P0`` (the twin's too).
     interpolate : bool
         ``False``: no interpolated gains, the per-step Riccati recursion wherever the gain has not
         converged (the exact reference of the tests and benchmarks; see :class:`FilterEngine`).
@@ -168,6 +177,7 @@ class StreamingFilter:
         self._samples = 0
         self._gain: np.ndarray | None = None  # the converged gain, once a block has reached it
         self._converged: np.ndarray | None = None  # the converged gain by doubling, when first needed
+        self._twin_x: np.ndarray | None = model.x0.copy()  # the twin's state; None once it has ended
 
     @property
     def x(self) -> np.ndarray:
@@ -184,21 +194,37 @@ class StreamingFilter:
         """Number of samples filtered so far."""
         return self._samples
 
-    def update_full(self, block: np.ndarray) -> FilterResult:
+    def update_full(self, block: np.ndarray, twin: np.ndarray | None = None) -> FilterResult:
         """Filter a block (k x m, k may be 0; NaN = not measured, see the module docstring) and return
-        states, innovations and variances."""
+        states, innovations and variances; with ``twin`` (k x m, NaN in the same cells) the twin
+        record's states too (``twin_x``, see the class docstring)."""
         samples = _as_samples(self.model, block)
         n, m = self.model.n_states, self.model.n_obs
         if samples.shape[0] == 0:
             return _empty_result(self.P, n, m)
+        Z, x_start = samples, self._x
+        if twin is not None:
+            Z, x_start = self._with_twin(samples, twin)
+        else:
+            self._twin_x = None
         if np.isnan(samples).any():
-            return self._update_with_gaps(samples)
-        return self._update_complete(samples)
+            return self._update_with_gaps(Z, x_start)
+        return self._update_complete(Z, x_start)
 
-    def _update_with_gaps(self, samples: np.ndarray) -> FilterResult:
+    def _with_twin(self, samples: np.ndarray, twin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The block and its twin as a stack of two records (k, 2, m), and their states (2, n)."""
+        paired = _as_samples(self.model, twin)
+        if self._twin_x is None:
+            raise ValueError("the twin record has ended: it must come with every block from the first")
+        if paired.shape != samples.shape or not np.array_equal(np.isnan(paired), np.isnan(samples)):
+            raise ValueError("a twin record must have the block's shape and NaN in the same cells")
+        return np.stack([samples, paired], axis=1), np.stack([self._x, self._twin_x])
+
+    def _update_with_gaps(self, Z: np.ndarray, x_start: np.ndarray) -> FilterResult:
         """A block with NaN, through the gap engine (:mod:`~vgyro_gui.core.kalman.gaps`)."""
         self._gain = None  # a gap moves the covariance away from the converged one
-        result, starts = self._gaps.block(self._x, self._P, samples)
+        result, starts = self._gaps.block(x_start, self._P, Z)
+        samples = Z if Z.ndim == 2 else Z[:, 0]
         return self._advanced(result, samples, lambda: self._gaps.variances(starts, samples))
 
     def _reached_converged_gain(self, gain: np.ndarray) -> np.ndarray | None:
@@ -214,31 +240,38 @@ class StreamingFilter:
             return self._converged
         return None
 
-    def _update_complete(self, samples: np.ndarray) -> FilterResult:
+    def _update_complete(self, Z: np.ndarray, x_start: np.ndarray) -> FilterResult:
         P_start = self._P
+        steps = Z.shape[0]
         if self._gain is not None:
-            result = self._engine.steady_block(self._x, P_start, samples, self._gain)
+            result = self._engine.steady_block(x_start, P_start, Z, self._gain)
         else:
-            result = self._engine.block(self._x, P_start, samples)
-            if samples.shape[0] - result.exact_steps >= LATCH_STEPS:
+            result = self._engine.block(x_start, P_start, Z)
+            if steps - result.exact_steps >= LATCH_STEPS:
                 self._gain = result.gain
-            elif samples.shape[0] >= LATCH_STEPS:
+            elif steps >= LATCH_STEPS:
                 self._gain = self._reached_converged_gain(result.gain)
-        return self._advanced(result, samples, lambda: self._engine.variances(P_start, samples.shape[0]))
+        samples = Z if Z.ndim == 2 else Z[:, 0]
+        return self._advanced(result, samples, lambda: self._engine.variances(P_start, steps))
 
     def _advanced(
         self, result: BlockResult, samples: np.ndarray, variances: Callable[[], np.ndarray]
     ) -> FilterResult:
-        """Move the stream past a filtered block; its result, with the block's ``variances``."""
+        """Move the stream past a filtered block (of ``samples``; ``result.x`` (k, 2, n) with a twin);
+        its result, with the block's ``variances``."""
+        states, twin_states = result.x, None
+        if states.ndim == 3:
+            states, twin_states = states[:, 0], states[:, 1]
+            self._twin_x = twin_states[-1].copy()
         x_start = self._x
-        self._x = result.x[-1].copy()
+        self._x = states[-1].copy()
         self._P = result.P
         self._samples += samples.shape[0]
 
         def innovations() -> np.ndarray:
-            return self._engine.innovations(x_start, result.x, samples)
+            return self._engine.innovations(x_start, states, samples)
 
-        return FilterResult(result.x, result.P.copy(), innovations, variances)
+        return FilterResult(states, result.P.copy(), innovations, variances, twin_states)
 
     def update(self, block: np.ndarray) -> np.ndarray:
         """Filter a block of samples (k x m) and return its filtered states (k x n)."""

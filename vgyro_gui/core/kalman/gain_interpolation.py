@@ -74,8 +74,9 @@ class CovarianceMap(Protocol):
 
 
 class GainEngine(Protocol):
-    """What :func:`interpolated_gains` and :func:`refined_gains` need of the batch engine (``fast.FilterEngine``, which imports
-    this module: a protocol, not that class, so that neither module imports the other)."""
+    """What :func:`interpolated_gains` and :func:`refined_gains` need of the batch engine
+    (``fast.FilterEngine``, which imports this module: a protocol, not that class, so that neither
+    module imports the other)."""
 
     def doubling_map(self, j: int) -> CovarianceMap:
         """The map over 2^j steps."""

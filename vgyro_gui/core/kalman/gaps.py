@@ -41,7 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vgyro_gui.core.kalman.fast import BlockResult, FilterEngine, RiccatiMap
+from vgyro_gui.core.kalman.fast import BlockResult, FilterEngine, RiccatiMap, _as_streams
 from vgyro_gui.core.kalman.gain_interpolation import refined_gains
 from vgyro_gui.core.kalman.model import LinearGaussianModel
 from vgyro_gui.core.kalman.products import solve_spd, symmetric, transposed
@@ -136,24 +136,29 @@ class GapEngine:
     ) -> tuple[BlockResult, np.ndarray]:
         """Filter ``Z`` (N x m, N >= 1, NaN = not measured) from the filtered ``x_start``, ``P_start``.
 
+        ``Z`` may also be a stack of r records (N, r, m) with NaN in the same cells, filtered from their
+        own states (r, n) with the one set of gains (as :meth:`FilterEngine.block`).
+
         Returns the block's result (``exact_steps`` = N: no step used the converged gain) and the
         predicted covariance at each item start (for :meth:`variances`)."""
         engine, model = self.engine, self.engine.model
-        present = ~np.isnan(Z)
+        streams, x_first = _as_streams(Z, x_start)
+        present = ~np.isnan(streams[:, 0])
         items = _Items.of(present)
         X0 = engine.predicted(P_start)
         starts = _images(self._item_maps(items, present), X0)  # (I + 1, n, n): item starts, end
         gains = np.zeros((self._padded_rows(Z.shape[0]), model.n_states, model.n_obs))
         riccati = self._run_gains(items, starts[:-1], gains)
         X_last = self._event_gains(items, starts[:-1], present, gains)
-        z = np.where(present, Z, 0.0)
-        states = self._states(gains, z, x_start)
+        z = np.where(present[:, None], streams, 0.0)
+        states = self._states(gains, z, x_first)
         last = Z.shape[0] - 1
         if X_last is None:  # the last row is in a run: the covariance one step before its end
             X_last = engine.advance(starts[-2], int(items.length[-1]) - 1)
         K_last = gains[last]
         P = engine.joseph(X_last, K_last) if present[last].any() else X_last
-        return BlockResult(states, P, Z.shape[0], K_last, riccati), starts
+        x = states if Z.ndim == 3 else states[:, 0]
+        return BlockResult(x, P, Z.shape[0], K_last, riccati), starts
 
     def _run_gains(self, items: _Items, starts: np.ndarray, gains: np.ndarray) -> int:
         """Fill the gains of the runs' rows; the number of rows whose gains came from the per-step
@@ -218,17 +223,17 @@ class GapEngine:
         return X
 
     def _states(self, gains: np.ndarray, z: np.ndarray, x_start: np.ndarray) -> np.ndarray:
-        """States (N, n) of the recursion with per-row gains (P, n, m: the block's N rows, then zero up
-        to the engine's chunked length P, :meth:`_padded_rows`) and samples z (N, m, 0 where not
-        measured), in the engine's chunked layout."""
+        """States (N, r, n) of the recursion with per-row gains (P, n, m: the block's N rows, then zero
+        up to the engine's chunked length P, :meth:`_padded_rows`) over r records of samples z (N, r, m,
+        0 where not measured) from x_start (r, n), in the engine's chunked layout."""
         engine = self.engine
         steps = z.shape[0]
         log2_length, chunks = engine._chunking(steps)
         length = 1 << log2_length
-        zz = np.zeros((chunks * length, z.shape[1]))
+        zz = np.zeros((chunks * length, *z.shape[1:]))
         zz[:steps] = z
         K = np.ascontiguousarray(gains.reshape(chunks, length, *gains.shape[1:]).swapaxes(0, 1))
-        zz = np.ascontiguousarray(zz.reshape(chunks, length, -1).swapaxes(0, 1))
+        zz = np.ascontiguousarray(zz.reshape(chunks, length, *z.shape[1:]).swapaxes(0, 1))
         return engine._time_varying_states(K, zz, x_start)[:steps]
 
     def _padded_rows(self, steps: int) -> int:
