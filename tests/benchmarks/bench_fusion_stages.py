@@ -6,9 +6,12 @@ Each stage function of the pipeline and of the Kalman engines is wrapped to add 
 nested stages are counted in their parents too, so the lines do not add up to the total. The record is
 the paper's array (Eq. 20 data) of ``--hours`` at 100 Hz, fused as ``vgyro fuse`` does (terms
 estimated), once as is and once with bench_fuse.py's gaps (1 % of the rows: 0.5 % single rows, 0.5 % as
-1 s bursts); best of ``--repeats`` each, alternating.
+1 s bursts); best of ``--repeats`` each, alternating. The comparison job runs in a thread beside the
+filters (:mod:`vgyro_gui.core.fusion.beside`), whose CPU time the process counts in every stage it
+overlaps; ``--serial`` runs it in the caller's thread instead, so that each stage's line is its own.
+The dynamic check runs as a twin record beside each filter's pass (its cost is in theirs).
 
-    .venv/bin/python tests/benchmarks/bench_fusion_stages.py [--hours 1] [--repeats 2]
+    .venv/bin/python tests/benchmarks/bench_fusion_stages.py [--hours 1] [--repeats 2] [--serial]
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ from collections import defaultdict
 
 from bench_fuse import RATE_HZ, with_gaps
 
+import vgyro_gui.core.fusion.beside as beside
 import vgyro_gui.core.fusion.comparison_job as comparison_job
 import vgyro_gui.core.fusion.pipeline as pipeline
 import vgyro_gui.core.kalman.fast as fast
@@ -37,7 +41,8 @@ STAGES = (
     (pipeline, "_second_pass", "VG2 filter"),
     (pipeline, "_metrics", "metrics, Allan, comparison"),
     (comparison_job, "run_channel", "  comparison channels"),
-    (pipeline, "dynamic_check", "dynamic check"),
+    (comparison_job, "output_metrics", "  comparison metrics"),
+    (pipeline, "output_metrics", "metrics of the mean, VG1, VG2"),
     (fast.FilterEngine, "block", "Kalman: gap-free blocks"),
     (gaps.GapEngine, "block", "Kalman: blocks with gaps"),
     (fast.FilterEngine, "_time_varying_states", "  time-varying state recursion"),
@@ -63,7 +68,10 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--hours", type=float, default=1.0, help="record length (h, at 100 Hz)")
     parser.add_argument("--repeats", type=int, default=2, help="runs of each record (the best is shown)")
+    parser.add_argument("--serial", action="store_true", help="the comparison job in the caller's thread")
     args = parser.parse_args()
+    if args.serial:
+        beside.CONCURRENT_MAX_GYROS = 0
     for owner, name, label in STAGES:
         setattr(owner, name, _timed(getattr(owner, name), label))
     clean = simulate_paper_array(int(args.hours * 3600 * RATE_HZ), seed=2024)
@@ -77,7 +85,8 @@ def main() -> int:
             spent = {"total": time.process_time() - start, **SPENT}
             if key not in best or spent["total"] < best[key]["total"]:
                 best[key] = spent
-    print(f"fuse on {len(clean):,} x 3 samples ({args.hours:g} h at 100 Hz), CPU s, best of {args.repeats}")
+    serial = ", serial" if args.serial else ""
+    print(f"fuse on {len(clean):,} x 3 samples ({args.hours:g} h at 100 Hz), CPU s, best of {args.repeats}{serial}")
     print(f"  {'stage':34s}" + "".join(f"{key:>14s}" for key in records))
     for label in ("total", *(label for _, _, label in STAGES)):
         print(f"  {label:34s}" + "".join(f"{best[key].get(label, 0.0):14.2f}" for key in records))

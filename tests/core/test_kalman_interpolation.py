@@ -9,9 +9,15 @@ import pytest
 from scipy.linalg import block_diag
 from test_kalman import _noise, arma_matrices, filterpy_filter, gyro_data, relative_difference
 
+from vgyro_gui.core.fusion.full_model import GM_PEAK_X, GaussMarkovState, full_model
 from vgyro_gui.core.kalman.fast import FilterEngine
 from vgyro_gui.core.kalman.filter import SEGMENT, LinearGaussianModel, StreamingFilter, run_filter
-from vgyro_gui.core.kalman.gain_interpolation import INTERPOLATION_TOLERANCE, interpolated_gains
+from vgyro_gui.core.kalman.gain_interpolation import (
+    INTERPOLATION_TOLERANCE,
+    MIN_LOG2_LENGTH,
+    interpolated_gains,
+    refined_gains,
+)
 
 PERIOD = 0.01  # s
 
@@ -156,3 +162,39 @@ def test_streaming_equals_batch_for_any_split_of_a_slow_model():
     stream = StreamingFilter(model)
     streamed = np.concatenate([stream.update(part) for part in np.split(Z, cuts)])
     assert relative_difference(streamed, batch) < 1e-10
+
+
+def comparison_like_model() -> LinearGaussianModel:
+    """A 7-state full-noise-model filter like the fusion's comparison output: each gyro's bias
+    instability a Gauss-Markov state (correlation times 5.4-43 s at 100 Hz), whose gain modes after a
+    gap change too fast for a quartic over 128 steps but not over 32."""
+    rrw, arw, omega_var = _noise()
+    states = [
+        GaussMarkovState(f"gyro{i + 1}", sigma, tc, 10.0, GM_PEAK_X * tc)
+        for i, (sigma, tc) in enumerate([(0.0032, 21.6), (0.0024, 5.4), (0.0028, 43.3)])
+    ]
+    return full_model(rrw, arw, omega_var, PERIOD, states, np.eye(3))
+
+
+def test_chunks_that_fail_are_cut_in_halves_and_still_within_tolerance_at_every_step():
+    """After a gap of 100 rows: the chunks the quartic rejects at their full 128 steps are cut in
+    halves (refined_gains) until they pass or reach 2^MIN_LOG2_LENGTH steps; every step of the result
+    is within the tolerance of the per-step recursion (plus its own drift, as above), and far fewer
+    steps than the rejected chunks hold ran that recursion."""
+    model = comparison_like_model()
+    engine = FilterEngine(model)
+    X = engine.advance(engine.predicted(model.P0), 20_000)
+    for _ in range(100):  # missing rows: predictions only
+        X = model.F @ X @ model.F.T + model.state_noise
+    log2_length = 7
+    starts = engine.chunk_starts(X, log2_length, 32)
+    half = engine.doubling_map(log2_length - 1).apply(starts)
+    _, smooth = interpolated_gains(engine, starts, half, log2_length)
+    gains, riccati = refined_gains(engine, starts, half, log2_length)
+    exact, _ = engine.riccati_pass(starts, 1 << log2_length)
+    rejected = int((~smooth).sum()) << log2_length
+    assert 0 < 10 * riccati < rejected  # measured 120 of 2560
+    error = np.abs(gains - exact).max(axis=(2, 3)) / np.abs(exact).max(axis=(0, 2, 3))  # (L, C)
+    drift = error[:: 1 << (MIN_LOG2_LENGTH - 2)].max(axis=0)  # at every node of the shortest chunks
+    assert drift.max() < 2 * INTERPOLATION_TOLERANCE  # the recursion's own rounding (measured 1.0e-11)
+    assert np.all(error.max(axis=0) <= INTERPOLATION_TOLERANCE + 2 * drift)  # measured 1.06e-11 at most
