@@ -71,13 +71,14 @@ gauss_markov_fit(name, B_deg_h, tau_floor_s) -> GaussMarkovState(sigma deg/s, tc
 full_model(Q', R, omega_var, period, states, rho) -> LinearGaussianModel  # [b, g, omega]
 run_comparison_job(ComparisonJob(...), progress) -> ComparisonOutputs  # gyros' Allan, comparison, dynamic
     RMS
-channel_rms(static, rate_hz, warmup, channels) -> {key: RMS deg/s}  # the dynamic check's run, any channel
 frequency_responses(result, freqs_hz) -> {key: |H(f)|}
 OutputMetrics(std, arw_deg_rh, arw_tau_s, bi_deg_h, bi_tau_s, bandwidth_hz, dynamic_rms,
     independent_samples).to_dict()
     # .std_rel_error = 1/sqrt(2(N_eff-1)), N_eff = independent_samples(present, rate, f_c) = 2 pi f_c T
     # (all samples unfiltered); .doubtful beyond DOUBTFUL_STD_ERROR = 0.1 (diagnosis: "the record is short")
-KalmanChannel(model) / MeanChannel(weights, lowpass): .update(block (k, n)) -> (k,); run_channel(c, data)
+KalmanChannel(model, twin=None) / MeanChannel(weights, lowpass, twin=None): .update(block (k, n)) -> (k,);
+    run_channel(c, data); Twin(record (T, n)).output (T,): a record run beside from the first row
+    (the dynamic check's turntable run: Comparison.channels(twin_record), fuse's VG1/VG2 passes)
 tradeoff_sweep(result, data, progress=None) -> Tradeoff(bandwidths_hz, std {key: (k,)}, samples,
     unreachable_hz, doubtful_hz)
 GyroTermsUsed(name, N_deg_rh, K_deg_h15, Q_deg, sources, B_deg_h, fit_rejected)  # fit_rejected: from a
@@ -91,6 +92,8 @@ core.fusion.dynamic / core.simulation.paper_array
 DynamicCheck(names, single_rms, mean_rms, vg1_rms, vg2_rms, profile, samples, warmup_samples, trace,
              extra_rms={key: rms}).to_dict()   # over the first DYNAMIC_MAX_SAMPLES samples
 dynamic_check(static, rate_hz, names, vg1_model, vg2_model, warmup, progress=None, extra=None)
+turntable_run(static, rate_hz) -> TurntableRun(truth, z); dynamic_result(run, rate_hz, names, vg1, vg2,
+    warmup, extra) -> DynamicCheck (from twins' outputs); twin_rms(run, outputs, warmup) -> {key: rms}
 DynamicTrace(t, truth, mean, vg1, vg2)   # the first turntable cycle after the warm-up, for plots
 simulate_paper_array(samples, seed=None, rate_hz=100.0, residual_sigma2=PAPER_SIGMA2) -> (samples, 3) deg/s
 turntable_profile(samples, rate_hz) -> (samples,) true rate deg/s

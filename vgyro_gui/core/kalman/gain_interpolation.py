@@ -18,8 +18,9 @@ carry it, batched over the chunks, 2^j steps further. So, for each chunk of L st
    of the node spacing, 32x per halving), down to chunks of 2^MIN_LOG2_LENGTH steps; only the chunks
    that fail at that length run the exact per-step recursion (:meth:`FilterEngine.riccati_pass`).
    Measured on the 7-state comparison filter with 1 % of the rows missing (1 h at 100 Hz): 58 % of the
-   64-step pieces failed, and the per-step recursion ran 210,168 of 360,000 steps; cut in halves,
-   it runs NNN.
+   64-step pieces failed (a Gauss-Markov gain mode of ~500 steps, stirred by every gap), and the
+   per-step recursion ran 210,168 of 360,000 steps; cut in halves, 7,689 (the 4-step heads after each
+   gap), and that filter's CPU time fell from 1.02 s to 0.70 s.
 
 Why the midpoints bound the whole interval: the error of the quartic is
 ``w(t) h^5 K^(5)(xi) / 120`` with ``w(t) = t (t - 1) (t - 2) (t - 3) (t - 4)`` (t = offset / h), and in

@@ -21,12 +21,18 @@ exactly through every gap, by the Riccati maps of :mod:`~vgyro_gui.core.kalman.f
    recursion (batched across the runs), the rest cut into pieces of :data:`PIECE` steps, whose starts come
    from the run's start by the doubling maps (batched by bit); the gains of every piece are
    interpolated between exact checkpoint gains where they pass the check of
-   :mod:`~vgyro_gui.core.kalman.gain_interpolation`, the others run the per-step Riccati recursion
-   (batched across those pieces). A missing row's gain is 0; a row with NaN cells has its own gain,
+   :mod:`~vgyro_gui.core.kalman.gain_interpolation`; the others are cut in halves and checked again
+   (``refined_gains``), and what still fails at 8 steps runs the per-step Riccati recursion (batched). A missing row's gain is 0; a row with NaN cells has its own gain,
    from the covariance its event's rows carry to it.
 4. The states: the linear recursion x_k = F x_{k-1} + K_k (z_k - H F x_{k-1}) with those gains, in
    the engine's two-level way (:meth:`FilterEngine._time_varying_states`; a NaN sample enters as 0
-   with a zero gain column).
+   with a zero gain column), for the block and, if given, a twin record with NaN in the same cells.
+
+Why no gain sequences cached by gap length: from the steady state, the gain needs 30,000-100,000 steps
+to come back within the engine's tolerance after a single missing row (measured on the fusion's VG1,
+VG2 and 7-state comparison filters: still 1e-9 to 2e-8 away after 30,000), while with 1 % of the rows
+missing a gap comes every ~200 rows; so no gap starts from the steady gain, and a cache keyed by
+(pattern, length) would never be hit.
 
 tests/core/test_kalman_gaps.py compares the states with filterpy's row-by-row loop (single missing
 rows, bursts, gaps back to back, at the start and the end, NaN cells) to 1e-9 of each state's
