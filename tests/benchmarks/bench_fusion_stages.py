@@ -86,7 +86,8 @@ def main() -> int:
             if key not in best or spent["total"] < best[key]["total"]:
                 best[key] = spent
     serial = ", serial" if args.serial else ""
-    print(f"fuse on {len(clean):,} x 3 samples ({args.hours:g} h at 100 Hz), CPU s, best of {args.repeats}{serial}")
+    hours = f"{args.hours:g} h at 100 Hz"
+    print(f"fuse on {len(clean):,} x 3 samples ({hours}), CPU s, best of {args.repeats}{serial}")
     print(f"  {'stage':34s}" + "".join(f"{key:>14s}" for key in records))
     for label in ("total", *(label for _, _, label in STAGES)):
         print(f"  {label:34s}" + "".join(f"{best[key].get(label, 0.0):14.2f}" for key in records))

@@ -22,7 +22,8 @@ exactly through every gap, by the Riccati maps of :mod:`~vgyro_gui.core.kalman.f
    from the run's start by the doubling maps (batched by bit); the gains of every piece are
    interpolated between exact checkpoint gains where they pass the check of
    :mod:`~vgyro_gui.core.kalman.gain_interpolation`; the others are cut in halves and checked again
-   (``refined_gains``), and what still fails at 8 steps runs the per-step Riccati recursion (batched). A missing row's gain is 0; a row with NaN cells has its own gain,
+   (``refined_gains``), and what still fails at 8 steps runs the per-step Riccati recursion (batched).
+   A missing row's gain is 0; a row with NaN cells has its own gain,
    from the covariance its event's rows carry to it.
 4. The states: the linear recursion x_k = F x_{k-1} + K_k (z_k - H F x_{k-1}) with those gains, in
    the engine's two-level way (:meth:`FilterEngine._time_varying_states`; a NaN sample enters as 0
