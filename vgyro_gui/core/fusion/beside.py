@@ -1,7 +1,8 @@
 """A stage of :func:`~vgyro_gui.core.fusion.pipeline.fuse` run beside the others, in a thread of its own.
 
-The comparison job needs no VG1 output, the dynamic check no VG2 output: each can run while the filters
-do. numpy and the Kalman engines release the GIL in their array work, so on 2 cores the stages overlap;
+The comparison job needs no VG1 output: it can run while the filters do (the dynamic check no longer
+runs here: its turntable run goes beside each filter's own pass, :class:`~.channels.Twin`). numpy and
+the Kalman engines release the GIL in their array work, so on 2 cores the stages overlap;
 the numbers are those of the same calls one after the other, to the bit (each stage's work is its own).
 The thread makes its BLAS calls on one thread (:func:`~vgyro_gui.core.blas_threads.single_blas_thread`):
 two threads sharing OpenBLAS's pool at once changed its rounding from run to run (3.7e-10 of VG2's

@@ -7,9 +7,10 @@ VG1 (:func:`~vgyro_gui.core.fusion.models.conventional_model`) -> ARMA model of 
 VG1 and of VG2 after a warm-up, the ratio VG1/VG2, the Allan deviation of each output, and the dynamic
 check of :mod:`vgyro_gui.core.fusion.dynamic`. Choices and their measured effect: ``docs/fusion.md``.
 The comparison job (:mod:`~vgyro_gui.core.fusion.comparison_job`: the gyros' own Allan deviations and
-the outputs at equal bandwidth) needs no VG1 output and the dynamic check no VG2 output, so each runs in
-a thread of its own while the filters do, up to 8 gyros (:mod:`~vgyro_gui.core.fusion.beside`: the same
-numbers; a failed or cancelled stage stops them).
+the outputs at equal bandwidth) needs no VG1 output, so it runs in a thread of its own while the filters
+do, up to 8 gyros (:mod:`~vgyro_gui.core.fusion.beside`: the same numbers; a failed or cancelled stage
+stops it). The dynamic check's turntable run goes beside each filter's own pass as a twin record (the
+gains computed once for both: :class:`~vgyro_gui.core.fusion.channels.Twin`).
 
 A caller may give the noise terms and the correlation (e.g. edited by a user), choose the ARMA order by
 AIC/BIC, and watch the outputs while the filters run (``on_partial``): the Fusion tab runs exactly this.

@@ -298,7 +298,7 @@ class FilterEngine:
         ``Z`` may also be a stack of r records (N, r, m) filtered from their own states ``x_start``
         (r, n) with the one set of gains (the gains depend on the model and ``P_start`` only): the
         result's ``x`` is then (N, r, n), each record's states as its own call would give them."""
-        streams, x_first = _as_streams(Z, x_start)
+        streams, x_first = as_records(Z, x_start)
         steps = Z.shape[0]
         log2_length, chunks = self._chunking(steps)
         length = 1 << log2_length
@@ -330,7 +330,7 @@ class FilterEngine:
         the constant gain ``K`` of a filter that has converged
         (:class:`~vgyro_gui.core.kalman.filter.StreamingFilter` keeps it once a block reached it). The
         covariance is still carried (by the doubling maps) for what follows, e.g. a gap."""
-        streams, x_first = _as_streams(Z, x_start)
+        streams, x_first = as_records(Z, x_start)
         states = self._steady_states(K, streams, x_first)
         X_last = self.advance(self.predicted(P_start), Z.shape[0] - 1)
         return BlockResult(states if Z.ndim == 3 else states[:, 0], self.joseph(X_last, K), 0, K, 0)
@@ -369,7 +369,7 @@ class FilterEngine:
         return _chunk_order(states)
 
 
-def _as_streams(Z: np.ndarray, x_start: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def as_records(Z: np.ndarray, x_start: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Samples (N, m) or a stack of records (N, r, m) as a stack (N, r, m), and their states (r, n)."""
     if Z.ndim == 3:
         return Z, np.asarray(x_start).reshape(Z.shape[1], -1)

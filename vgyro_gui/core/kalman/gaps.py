@@ -48,7 +48,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vgyro_gui.core.kalman.fast import BlockResult, FilterEngine, RiccatiMap, _as_streams
+from vgyro_gui.core.kalman.fast import BlockResult, FilterEngine, RiccatiMap, as_records
 from vgyro_gui.core.kalman.gain_interpolation import refined_gains
 from vgyro_gui.core.kalman.model import LinearGaussianModel
 from vgyro_gui.core.kalman.products import solve_spd, symmetric, transposed
@@ -149,7 +149,7 @@ class GapEngine:
         Returns the block's result (``exact_steps`` = N: no step used the converged gain) and the
         predicted covariance at each item start (for :meth:`variances`)."""
         engine, model = self.engine, self.engine.model
-        streams, x_first = _as_streams(Z, x_start)
+        streams, x_first = as_records(Z, x_start)
         present = ~np.isnan(streams[:, 0])
         items = _Items.of(present)
         X0 = engine.predicted(P_start)
