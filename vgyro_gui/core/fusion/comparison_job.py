@@ -94,6 +94,7 @@ def run_comparison_job(job: ComparisonJob, progress: ProgressCallback | None = N
         result.metrics[key], result.allan[key] = output_metrics(x, job.rate_hz, job.warmup, job.bandwidth_hz)
         if job.keep_outputs:
             result.columns[key] = x
+        del x  # else the next channel's output is made while this one is still held (a column more)
         if run is not None and channel.twin is not None and job.dynamic_warmup is not None:
             result.dynamic_rms.update(twin_rms(run, {key: channel.twin.output}, job.dynamic_warmup))
         report(progress, (i + 1) / len(channels))
