@@ -1,6 +1,7 @@
-"""The stages that run in threads of their own: the fusion's comparison job and dynamic check beside the
-filters, the analysis' gyros side by side, and the single BLAS thread of the small-matrix work: the same
-numbers as run one after the other, failures and cancellation reaching the caller, no thread left running."""
+"""The stages that run in threads of their own: the fusion's comparison job beside the filters (with its
+share of the dynamic check, the comparison outputs' turntable twins), the analysis' gyros side by side,
+and the single BLAS thread of the small-matrix work: the same numbers as run one after the other,
+failures and cancellation reaching the caller, no thread left running."""
 
 from __future__ import annotations
 
