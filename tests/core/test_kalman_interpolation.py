@@ -190,7 +190,7 @@ def test_chunks_that_fail_are_cut_in_halves_and_still_within_tolerance_at_every_
     starts = engine.chunk_starts(X, log2_length, 32)
     half = engine.doubling_map(log2_length - 1).apply(starts)
     _, smooth = interpolated_gains(engine, starts, half, log2_length)
-    gains, riccati = refined_gains(engine, starts, half, log2_length)
+    gains, riccati, _ = refined_gains(engine, starts, half, log2_length)
     exact, _ = engine.riccati_pass(starts, 1 << log2_length)
     rejected = int((~smooth).sum()) << log2_length
     assert 0 < 10 * riccati < rejected  # measured 120 of 2560

@@ -290,7 +290,8 @@ class FilterEngine:
         length = 1 << log2_length
         if not self.interpolate or half is None or log2_length < MIN_LOG2_LENGTH:
             return self.riccati_pass(starts[:chunks], length)[0], chunks * length
-        return refined_gains(self, starts[:chunks], half[:chunks], log2_length)
+        refined = refined_gains(self, starts[:chunks], half[:chunks], log2_length)
+        return refined.gains, refined.riccati_steps
 
     def block(self, x_start: np.ndarray, P_start: np.ndarray, Z: np.ndarray) -> BlockResult:
         """Filter the samples ``Z`` (N x m, N >= 1) from the filtered ``x_start`` and ``P_start``.

@@ -49,7 +49,7 @@ bounds on the first and third, tests/benchmarks/bench_kalman.py prints the secon
 
 from __future__ import annotations
 
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 import numpy as np
 
@@ -137,9 +137,17 @@ def interpolated_gains(engine: GainEngine, starts: np.ndarray, half: np.ndarray,
     return gains.reshape(length, chunks, n, -1), smooth
 
 
-def refined_gains(
-    engine: GainEngine, starts: np.ndarray, half: np.ndarray, log2_length: int
-) -> tuple[np.ndarray, int]:
+class RefinedGains(NamedTuple):
+    """What :func:`refined_gains` gives: the gains (L, C, n, m, step-major, as
+    :meth:`FilterEngine.riccati_pass`), how many of the C L steps have gains from the per-step
+    recursion, and the share of the C chunks that passed the check at their full length."""
+
+    gains: np.ndarray
+    riccati_steps: int
+    passed: float
+
+
+def refined_gains(engine: GainEngine, starts: np.ndarray, half: np.ndarray, log2_length: int) -> RefinedGains:
     """Gains of chunks of L = 2^log2_length steps: interpolated where they pass the check, the chunks
     that fail cut in halves and tried again, down to 2^MIN_LOG2_LENGTH steps, the per-step recursion
     for what fails there (step 4 of the module docstring).
@@ -148,25 +156,19 @@ def refined_gains(
     ----------
     engine, starts, half, log2_length
         As for :func:`interpolated_gains` (``log2_length`` at least :data:`MIN_LOG2_LENGTH`).
-
-    Returns
-    -------
-    gains : (L, C, n, m) ndarray
-        Step-major, as :meth:`FilterEngine.riccati_pass`.
-    riccati_steps : int
-        How many of the C L steps have gains from the per-step recursion.
     """
     length = 1 << log2_length
     gains, smooth = interpolated_gains(engine, starts, half, log2_length)
+    passed = float(smooth.mean())
     rough = np.flatnonzero(~smooth)
     if rough.size == 0:
-        return gains, 0
+        return RefinedGains(gains, 0, passed)
     if log2_length == MIN_LOG2_LENGTH:
         gains[:, rough] = engine.riccati_pass(starts[rough], length)[0]
-        return gains, int(rough.size) * length
+        return RefinedGains(gains, int(rough.size) * length, passed)
     halves = np.concatenate([starts[rough], half[rough]])  # the first halves, then the second ones
     quarters = engine.doubling_map(log2_length - 2).apply(halves)
-    halves_gains, riccati = refined_gains(engine, halves, quarters, log2_length - 1)
-    gains[: length >> 1, rough] = halves_gains[:, : rough.size]
-    gains[length >> 1 :, rough] = halves_gains[:, rough.size :]
-    return gains, riccati
+    refined = refined_gains(engine, halves, quarters, log2_length - 1)
+    gains[: length >> 1, rough] = refined.gains[:, : rough.size]
+    gains[length >> 1 :, rough] = refined.gains[:, rough.size :]
+    return RefinedGains(gains, refined.riccati_steps, passed)

@@ -18,8 +18,9 @@ exactly through every gap, by the Riccati maps of :mod:`~vgyro_gui.core.kalman.f
    pairs, and so on down to a few maps applied in turn from the block's start; then, level by level
    back up, each pair's first map applied to the image before it (one batched apply per level).
 3. The gains inside the runs: the first :data:`HEAD` steps of each run by the per-step Riccati
-   recursion (batched across the runs), the rest cut into pieces of :data:`PIECE` steps, whose starts come
-   from the run's start by the doubling maps (batched by bit); the gains of every piece are
+   recursion (batched across the runs), the rest cut into pieces of 2^:data:`LOG2_PIECE` steps at first
+   (the length adapts, :data:`PROBE_SHARE`), whose starts come from the run's start by the doubling maps
+   (batched by bit); the gains of every piece are
    interpolated between exact checkpoint gains where they pass the check of
    :mod:`~vgyro_gui.core.kalman.gain_interpolation`; the others are cut in halves and checked again
    (``refined_gains``), and what still fails at 8 steps runs the per-step Riccati recursion (batched).
@@ -49,19 +50,26 @@ from dataclasses import dataclass
 import numpy as np
 
 from vgyro_gui.core.kalman.fast import BlockResult, FilterEngine, RiccatiMap, as_records
-from vgyro_gui.core.kalman.gain_interpolation import refined_gains
+from vgyro_gui.core.kalman.gain_interpolation import MIN_LOG2_LENGTH, refined_gains
 from vgyro_gui.core.kalman.model import LinearGaussianModel
 from vgyro_gui.core.kalman.products import solve_spd, symmetric, transposed
 
-#: steps per piece of a run (a power of two, at least 2^MIN_LOG2_LENGTH for the interpolation): the gains
-#: of a piece are interpolated as one chunk, and runs are cut into pieces, so the per-step passes take
-#: this many batched steps
+#: steps per piece of a run at the first block (log2; a power of two, at least 2^MIN_LOG2_LENGTH for the
+#: interpolation): the gains of a piece are interpolated as one chunk, and runs are cut into pieces
 LOG2_PIECE = 6
-PIECE = 1 << LOG2_PIECE
+#: the longest pieces tried (log2): runs between gaps are ~200 rows with 1 % of the rows missing
+MAX_LOG2_PIECE = 7
+#: the share of a block's pieces passing the interpolation check at their full length above which the
+#: next block tries pieces twice as long. Pieces of one length are kept while more than half of them pass
+#: (a failed piece costs its own interpolation on top of its two halves', so below half the halves alone
+#: are cheaper); a length given up is not tried again by that engine. Measured with 1 % of the rows
+#: missing: VG1 and VG2 pass 99 % at 64 steps and 90 % at 128, the 7-state comparison filter 98 % at
+#: 32 steps, 42 % at 64
+PROBE_SHARE = 0.9
 #: steps at the start of each run that run the per-step recursion before its pieces: right after a gap
 #: the gain changes too fast for the interpolation (measured on the fusion's VG2 model with 1 % of the
 #: rows missing: without a head the first piece of nearly every run failed the check, 310 of 1180, and
-#: ran the per-step recursion for PIECE steps; with 4 steps of head none did)
+#: ran the per-step recursion for 64 steps; with 4 steps of head none did)
 LOG2_HEAD = 2
 HEAD = 1 << LOG2_HEAD
 
@@ -101,6 +109,8 @@ class GapEngine:
         model = engine.model
         self._predict_maps = [RiccatiMap(model.F, np.zeros_like(model.F), model.state_noise)]
         self._row_maps: dict[bytes, RiccatiMap] = {}
+        self._log2_piece = LOG2_PIECE  # the next block's piece length (log2), see PROBE_SHARE
+        self._longest = MAX_LOG2_PIECE  # the longest still to be tried
 
     def _predict_map(self, j: int) -> RiccatiMap:
         """The map of 2^j prediction-only steps (missing rows)."""
@@ -182,22 +192,33 @@ class GapEngine:
             return int(head.sum())
         first, length = first[rest] + HEAD, length[rest] - HEAD
         X = engine.doubling_map(LOG2_HEAD).apply(X[rest])
-        pieces = -(-length // PIECE)
+        log2_piece = self._log2_piece
+        piece = 1 << log2_piece
+        pieces = -(-length // piece)
         owner = np.repeat(np.arange(rest.size), pieces)
         index = np.arange(owner.size) - np.repeat(np.cumsum(pieces) - pieces, pieces)  # piece within its run
         X = X[owner]
         for j in range(int(index.max()).bit_length()):
             chosen = np.flatnonzero(index >> j & 1)
-            X[chosen] = engine.doubling_map(LOG2_PIECE + j).apply(X[chosen])
-        piece_first = first[owner] + index * PIECE
-        steps = np.minimum(PIECE, first[owner] + length[owner] - piece_first)
+            X[chosen] = engine.doubling_map(log2_piece + j).apply(X[chosen])
+        piece_first = first[owner] + index * piece
+        steps = np.minimum(piece, first[owner] + length[owner] - piece_first)
         if engine.interpolate:
-            half = engine.doubling_map(LOG2_PIECE - 1).apply(X)
-            piece_gains, riccati = refined_gains(engine, X, half, LOG2_PIECE)
+            half = engine.doubling_map(log2_piece - 1).apply(X)
+            piece_gains, riccati, passed = refined_gains(engine, X, half, log2_piece)
+            self._next_piece_length(log2_piece, passed)
         else:
-            piece_gains, riccati = engine.riccati_pass(X, PIECE)[0], int(steps.sum())
+            piece_gains, riccati = engine.riccati_pass(X, piece)[0], int(steps.sum())
         _scatter(gains, piece_first, steps, piece_gains)
         return int(head.sum()) + riccati
+
+    def _next_piece_length(self, log2_piece: int, passed: float) -> None:
+        """The next block's piece length from the share of this block's pieces that ``passed`` the check
+        at their full length 2^log2_piece (:data:`PROBE_SHARE`)."""
+        if passed < 0.5 and log2_piece > MIN_LOG2_LENGTH:
+            self._log2_piece = self._longest = log2_piece - 1
+        elif passed >= PROBE_SHARE and log2_piece < self._longest:
+            self._log2_piece = log2_piece + 1
 
     def _event_gains(
         self, items: _Items, starts: np.ndarray, present: np.ndarray, gains: np.ndarray
