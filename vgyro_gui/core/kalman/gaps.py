@@ -18,15 +18,23 @@ exactly through every gap, by the Riccati maps of :mod:`~vgyro_gui.core.kalman.f
    pairs, and so on down to a few maps applied in turn from the block's start; then, level by level
    back up, each pair's first map applied to the image before it (one batched apply per level).
 3. The gains inside the runs: the first :data:`HEAD` steps of each run by the per-step Riccati
-   recursion (batched across the runs), the rest cut into pieces of :data:`PIECE` steps, whose starts come
-   from the run's start by the doubling maps (batched by bit); the gains of every piece are
+   recursion (batched across the runs), the rest cut into pieces of 2^:data:`LOG2_PIECE` steps at first
+   (the length adapts, :data:`PROBE_SHARE`), whose starts come from the run's start by the doubling maps
+   (batched by bit); the gains of every piece are
    interpolated between exact checkpoint gains where they pass the check of
-   :mod:`~vgyro_gui.core.kalman.gain_interpolation`, the others run the per-step Riccati recursion
-   (batched across those pieces). A missing row's gain is 0; a row with NaN cells has its own gain,
+   :mod:`~vgyro_gui.core.kalman.gain_interpolation`; the others are cut in halves and checked again
+   (``refined_gains``), and what still fails at 8 steps runs the per-step Riccati recursion (batched).
+   A missing row's gain is 0; a row with NaN cells has its own gain,
    from the covariance its event's rows carry to it.
 4. The states: the linear recursion x_k = F x_{k-1} + K_k (z_k - H F x_{k-1}) with those gains, in
    the engine's two-level way (:meth:`FilterEngine._time_varying_states`; a NaN sample enters as 0
-   with a zero gain column).
+   with a zero gain column), for the block and, if given, a twin record with NaN in the same cells.
+
+Why no gain sequences cached by gap length: from the steady state, the gain needs 30,000-100,000 steps
+to come back within the engine's tolerance after a single missing row (measured on the fusion's VG1,
+VG2 and 7-state comparison filters: still 1e-9 to 2e-8 away after 30,000), while with 1 % of the rows
+missing a gap comes every ~200 rows; so no gap starts from the steady gain, and a cache keyed by
+(pattern, length) would never be hit.
 
 tests/core/test_kalman_gaps.py compares the states with filterpy's row-by-row loop (single missing
 rows, bursts, gaps back to back, at the start and the end, NaN cells) to 1e-9 of each state's
@@ -41,20 +49,27 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vgyro_gui.core.kalman.fast import BlockResult, FilterEngine, RiccatiMap
-from vgyro_gui.core.kalman.gain_interpolation import interpolated_gains
+from vgyro_gui.core.kalman.fast import BlockResult, FilterEngine, RiccatiMap, as_records
+from vgyro_gui.core.kalman.gain_interpolation import MIN_LOG2_LENGTH, refined_gains
 from vgyro_gui.core.kalman.model import LinearGaussianModel
 from vgyro_gui.core.kalman.products import solve_spd, symmetric, transposed
 
-#: steps per piece of a run (a power of two, at least 2^MIN_LOG2_LENGTH for the interpolation): the gains
-#: of a piece are interpolated as one chunk, and runs are cut into pieces, so the per-step passes take
-#: this many batched steps
+#: steps per piece of a run at the first block (log2; a power of two, at least 2^MIN_LOG2_LENGTH for the
+#: interpolation): the gains of a piece are interpolated as one chunk, and runs are cut into pieces
 LOG2_PIECE = 6
-PIECE = 1 << LOG2_PIECE
+#: the longest pieces tried (log2): runs between gaps are ~200 rows with 1 % of the rows missing
+MAX_LOG2_PIECE = 7
+#: the share of a block's pieces passing the interpolation check at their full length above which the
+#: next block tries pieces twice as long. Pieces of one length are kept while more than half of them pass
+#: (a failed piece costs its own interpolation on top of its two halves', so below half the halves alone
+#: are cheaper); a length given up is not tried again by that engine. Measured with 1 % of the rows
+#: missing: VG1 and VG2 pass 99 % at 64 steps and 90 % at 128, the 7-state comparison filter 98 % at
+#: 32 steps, 42 % at 64
+PROBE_SHARE = 0.9
 #: steps at the start of each run that run the per-step recursion before its pieces: right after a gap
 #: the gain changes too fast for the interpolation (measured on the fusion's VG2 model with 1 % of the
 #: rows missing: without a head the first piece of nearly every run failed the check, 310 of 1180, and
-#: ran the per-step recursion for PIECE steps; with 4 steps of head none did)
+#: ran the per-step recursion for 64 steps; with 4 steps of head none did)
 LOG2_HEAD = 2
 HEAD = 1 << LOG2_HEAD
 
@@ -94,6 +109,8 @@ class GapEngine:
         model = engine.model
         self._predict_maps = [RiccatiMap(model.F, np.zeros_like(model.F), model.state_noise)]
         self._row_maps: dict[bytes, RiccatiMap] = {}
+        self._log2_piece = LOG2_PIECE  # the next block's piece length (log2), see PROBE_SHARE
+        self._longest = MAX_LOG2_PIECE  # the longest still to be tried
 
     def _predict_map(self, j: int) -> RiccatiMap:
         """The map of 2^j prediction-only steps (missing rows)."""
@@ -136,24 +153,29 @@ class GapEngine:
     ) -> tuple[BlockResult, np.ndarray]:
         """Filter ``Z`` (N x m, N >= 1, NaN = not measured) from the filtered ``x_start``, ``P_start``.
 
+        ``Z`` may also be a stack of r records (N, r, m) with NaN in the same cells, filtered from their
+        own states (r, n) with the one set of gains (as :meth:`FilterEngine.block`).
+
         Returns the block's result (``exact_steps`` = N: no step used the converged gain) and the
         predicted covariance at each item start (for :meth:`variances`)."""
         engine, model = self.engine, self.engine.model
-        present = ~np.isnan(Z)
+        streams, x_first = as_records(Z, x_start)
+        present = ~np.isnan(streams[:, 0])
         items = _Items.of(present)
         X0 = engine.predicted(P_start)
         starts = _images(self._item_maps(items, present), X0)  # (I + 1, n, n): item starts, end
         gains = np.zeros((self._padded_rows(Z.shape[0]), model.n_states, model.n_obs))
         riccati = self._run_gains(items, starts[:-1], gains)
         X_last = self._event_gains(items, starts[:-1], present, gains)
-        z = np.where(present, Z, 0.0)
-        states = self._states(gains, z, x_start)
+        z = np.where(present[:, None], streams, 0.0)
+        states = self._states(gains, z, x_first)
         last = Z.shape[0] - 1
         if X_last is None:  # the last row is in a run: the covariance one step before its end
             X_last = engine.advance(starts[-2], int(items.length[-1]) - 1)
         K_last = gains[last]
         P = engine.joseph(X_last, K_last) if present[last].any() else X_last
-        return BlockResult(states, P, Z.shape[0], K_last, riccati), starts
+        x = states if Z.ndim == 3 else states[:, 0]
+        return BlockResult(x, P, Z.shape[0], K_last, riccati), starts
 
     def _run_gains(self, items: _Items, starts: np.ndarray, gains: np.ndarray) -> int:
         """Fill the gains of the runs' rows; the number of rows whose gains came from the per-step
@@ -170,26 +192,33 @@ class GapEngine:
             return int(head.sum())
         first, length = first[rest] + HEAD, length[rest] - HEAD
         X = engine.doubling_map(LOG2_HEAD).apply(X[rest])
-        pieces = -(-length // PIECE)
+        log2_piece = self._log2_piece
+        piece = 1 << log2_piece
+        pieces = -(-length // piece)
         owner = np.repeat(np.arange(rest.size), pieces)
         index = np.arange(owner.size) - np.repeat(np.cumsum(pieces) - pieces, pieces)  # piece within its run
         X = X[owner]
         for j in range(int(index.max()).bit_length()):
             chosen = np.flatnonzero(index >> j & 1)
-            X[chosen] = engine.doubling_map(LOG2_PIECE + j).apply(X[chosen])
+            X[chosen] = engine.doubling_map(log2_piece + j).apply(X[chosen])
+        piece_first = first[owner] + index * piece
+        steps = np.minimum(piece, first[owner] + length[owner] - piece_first)
         if engine.interpolate:
-            half = engine.doubling_map(LOG2_PIECE - 1).apply(X)
-            piece_gains, smooth = interpolated_gains(engine, X, half, LOG2_PIECE)
-            rough = np.flatnonzero(~smooth)
-            if rough.size:
-                piece_gains[:, rough] = engine.riccati_pass(X[rough], PIECE)[0]
+            half = engine.doubling_map(log2_piece - 1).apply(X)
+            piece_gains, riccati, passed = refined_gains(engine, X, half, log2_piece)
+            self._next_piece_length(log2_piece, passed)
         else:
-            piece_gains, _ = engine.riccati_pass(X, PIECE)
-            rough = np.arange(owner.size)
-        piece_first = first[owner] + index * PIECE
-        steps = np.minimum(PIECE, first[owner] + length[owner] - piece_first)
+            piece_gains, riccati = engine.riccati_pass(X, piece)[0], int(steps.sum())
         _scatter(gains, piece_first, steps, piece_gains)
-        return int(head.sum() + steps[rough].sum())
+        return int(head.sum()) + riccati
+
+    def _next_piece_length(self, log2_piece: int, passed: float) -> None:
+        """The next block's piece length from the share of this block's pieces that ``passed`` the check
+        at their full length 2^log2_piece (:data:`PROBE_SHARE`)."""
+        if passed < 0.5 and log2_piece > MIN_LOG2_LENGTH:
+            self._log2_piece = self._longest = log2_piece - 1
+        elif passed >= PROBE_SHARE and log2_piece < self._longest:
+            self._log2_piece = log2_piece + 1
 
     def _event_gains(
         self, items: _Items, starts: np.ndarray, present: np.ndarray, gains: np.ndarray
@@ -222,17 +251,17 @@ class GapEngine:
         return X
 
     def _states(self, gains: np.ndarray, z: np.ndarray, x_start: np.ndarray) -> np.ndarray:
-        """States (N, n) of the recursion with per-row gains (P, n, m: the block's N rows, then zero up
-        to the engine's chunked length P, :meth:`_padded_rows`) and samples z (N, m, 0 where not
-        measured), in the engine's chunked layout."""
+        """States (N, r, n) of the recursion with per-row gains (P, n, m: the block's N rows, then zero
+        up to the engine's chunked length P, :meth:`_padded_rows`) over r records of samples z (N, r, m,
+        0 where not measured) from x_start (r, n), in the engine's chunked layout."""
         engine = self.engine
         steps = z.shape[0]
         log2_length, chunks = engine._chunking(steps)
         length = 1 << log2_length
-        zz = np.zeros((chunks * length, z.shape[1]))
+        zz = np.zeros((chunks * length, *z.shape[1:]))
         zz[:steps] = z
         K = np.ascontiguousarray(gains.reshape(chunks, length, *gains.shape[1:]).swapaxes(0, 1))
-        zz = np.ascontiguousarray(zz.reshape(chunks, length, -1).swapaxes(0, 1))
+        zz = np.ascontiguousarray(zz.reshape(chunks, length, *z.shape[1:]).swapaxes(0, 1))
         return engine._time_varying_states(K, zz, x_start)[:steps]
 
     def _padded_rows(self, steps: int) -> int:
