@@ -30,6 +30,8 @@ def add_array_option(p: argparse.ArgumentParser, what: str) -> None:
 def run_array(args: argparse.Namespace, given, board, options) -> int:
     """Fuse ``given`` (the recording's gyros, as ``vgyro fuse`` cut them) per axis of ``board`` (a
     ``core.array.board.Board``) with ``options`` (``FusionOptions``)."""
+    from dataclasses import replace
+
     import numpy as np
 
     from vgyro_gui.commands.fusion_text import result_to_text
@@ -42,6 +44,8 @@ def run_array(args: argparse.Namespace, given, board, options) -> int:
     noise = None
     if args.params is not None:
         noise = read_channel_noise(args.params, given.names, by_order=args.params_by_order)
+    if args.output is not None:  # every axis's VG1 and VG2 are written once all are fused
+        options = replace(options, keep_outputs=True)
     axes = fuse_board(given, board, options, noise, where=str(args.file))
     if args.output is not None:
         stream = RecordingStream(
