@@ -7,7 +7,7 @@ the numbers are those of the same calls one after the other, to the bit (each st
 The thread makes its BLAS calls on one thread (:func:`~vgyro_gui.core.blas_threads.single_blas_thread`):
 two threads sharing OpenBLAS's pool at once changed its rounding from run to run (3.7e-10 of VG2's
 Allan deviation with 1 % of the rows missing; on one BLAS thread it is the serial run's, to the bit).
-A wide array's stages run one after the other as before (:data:`CONCURRENT_MAX_GYROS`).
+A wide array's stages, and an overnight record's, run one after the other (:func:`runs_beside`).
 """
 
 from __future__ import annotations
@@ -25,23 +25,42 @@ T = TypeVar("T")
 #: once would double the peak memory of a wide array (about 0.5 kB a sample at 6 states, growing with
 #: the square of the states: some 600 MB a segment for 24 gyros)
 CONCURRENT_MAX_GYROS = 8
+#: ... and only while the whole fusion fits in this memory, bytes (issue 32's budget for ``vgyro fuse``):
+#: the record's columns (the gyros and the time), the pipeline's own work and the job's, in float64
+#: columns of the record's length. Measured on 12 h x 3 at 1 kHz (``vgyro fuse``, peak RSS): 3.87 GB with
+#: the comparison job after the filters, 4.62 GB beside them, the record 1.39 GB; so ...
+MEMORY_BUDGET_BYTES = 2.5e9
+#: ... the pipeline's work, about 7 columns above the record, ...
+PIPELINE_WORK_COLUMNS = 7.0
+#: ... and the comparison job's, about 2.2 columns more when it runs beside
+BESIDE_WORK_COLUMNS = 2.2
+
+
+def runs_beside(gyros: int, samples: int) -> bool:
+    """Whether a stage of a fusion of ``samples`` rows of ``gyros`` gyros runs in a thread beside the
+    filters: at most :data:`CONCURRENT_MAX_GYROS` gyros, and the record and both stages' work within
+    :data:`MEMORY_BUDGET_BYTES` (for 3 gyros up to 2.4e7 samples: 6.6 h at 1 kHz, 66 h at 100 Hz)."""
+    columns = gyros + 1 + PIPELINE_WORK_COLUMNS + BESIDE_WORK_COLUMNS
+    return gyros <= CONCURRENT_MAX_GYROS and 8.0 * columns * samples <= MEMORY_BUDGET_BYTES
 
 
 class BesideJob(Generic[T]):
-    """``work(progress)`` started at once in a thread of its own, for at most
-    :data:`CONCURRENT_MAX_GYROS` ``gyros`` (else run by :meth:`result`, in the caller's thread).
+    """``work(progress)`` started at once in a thread of its own when :func:`runs_beside` allows it for
+    ``gyros`` and ``samples`` (else run by :meth:`result`, in the caller's thread, after the filters).
 
     In its thread the work reports no progress (the caller's stages do); :meth:`result` waits for it
     and raises its exception, if any; :meth:`stop` makes it stop at its next progress point (it raises
     ``Cancelled`` there) and waits.
     """
 
-    def __init__(self, work: Callable[[ProgressCallback | None], T], gyros: int, name: str) -> None:
+    def __init__(
+        self, work: Callable[[ProgressCallback | None], T], gyros: int, name: str, samples: int = 0
+    ) -> None:
         self._work = work
         self._stopping = threading.Event()
         self._outcome: list[T | BaseException] = []
         self._thread: threading.Thread | None = None
-        if gyros <= CONCURRENT_MAX_GYROS:
+        if runs_beside(gyros, samples):
             self._thread = threading.Thread(target=self._run, name=name, daemon=True)
             self._thread.start()
 

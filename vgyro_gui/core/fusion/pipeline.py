@@ -200,7 +200,7 @@ def fuse(
         options.compare, options.keep_outputs, dyn_warmup if options.dynamic else None,
     )  # fmt: skip
     watch = _Watcher(on_partial, fused, warmup, float(rate_hz))
-    comparison = BesideJob(partial(run_comparison_job, job), len(names), "fusion-comparison")
+    comparison = BesideJob(partial(run_comparison_job, job), len(names), "fusion-comparison", samples)
     turntable = turntable_run(fused, rate_hz) if options.dynamic else None  # beside each filter's pass
     twins = (None, None) if turntable is None else (Twin(turntable.z), Twin(turntable.z))
     try:
