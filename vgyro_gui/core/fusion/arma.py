@@ -55,13 +55,13 @@ LS_MAX_SAMPLES = 1 << 20
 SAMPLE_BLOCKS = 16
 #: the maximum-likelihood fit uses at most this many samples, from the middle of the series ...
 MLE_MAX_SAMPLES = 1 << 17
-#: ... and the fallback from an unstable least-squares fit at most this many (each of its 50-150
+#: ... and the fallback from an unstable least-squares fit at most this many (each of its 20-60
 #: likelihood evaluations is a Kalman filter pass: ~10 ms per 16,384 samples on this machine)
 MLE_FALLBACK_SAMPLES = 1 << 14
 #: iterations of statsmodels' optimizer (its default)
 MLE_MAX_ITERATIONS = 50
-#: likelihood evaluations the progress of the maximum-likelihood fit counts to (a typical fit: 50-150)
-MLE_EVALUATIONS = 100
+#: likelihood evaluations the progress of the maximum-likelihood fit counts to (a typical fit: 20-60)
+MLE_EVALUATIONS = 50
 
 
 @dataclass(frozen=True)
@@ -387,7 +387,7 @@ def fit_mle(
         series = series[start : start + limit]
     stretches = _prepare(series, p, q)
     unit = _likelihood_unit(series)
-    model = ARIMA((series - stretches.mean) / unit, order=(p, 0, q), trend="n")
+    model = ARIMA((series - stretches.mean) / unit, order=(p, 0, q), trend="n", concentrate_scale=True)
     likelihood, evaluations = model.loglike, [0]
 
     def counted(*args, **kwargs):
@@ -400,14 +400,12 @@ def fit_mle(
     with warnings.catch_warnings(), single_blas_thread():  # 3 x 3 products: BLAS threads only spin
         warnings.simplefilter("ignore", ConvergenceWarning)  # the result is checked below
         warnings.simplefilter("ignore", EstimationWarning)  # non-invertible start values: reset to 0
-        start_params = (
-            None if start_from is None else [*start_from.ar, *start_from.ma, start_from.sigma2 / unit**2]
-        )
+        start_params = None if start_from is None else [*start_from.ar, *start_from.ma]
         result = model.fit(
             start_params, method_kwargs={"maxiter": MLE_MAX_ITERATIONS}, cov_type="none", low_memory=True
         )
     report(progress, 1.0)
-    sigma2 = float(result.params[-1]) * unit**2
+    sigma2 = float(result.scale) * unit**2  # concentrated out of the likelihood: its optimum given the rest
     # the density of x = unit * z is the density of z over unit, at each of the observed samples
     loglik = float(result.llf) - int(np.count_nonzero(np.isfinite(series))) * math.log(unit)
     return _finish(result.arparams, result.maparams, stretches, "mle", sigma2, loglik)
@@ -420,7 +418,9 @@ def _likelihood_unit(series: np.ndarray) -> float:
     statsmodels' Kalman filter treats its covariance as converged when it changes by less than an
     absolute 1e-19 per step; with innovations of ~1e-10 (deg/s)^2, VG1's at 100 Hz, that held from the
     first steps, so the likelihood it maximised was not the model's (on an 8 h record the fit stopped
-    308 log-likelihood units below the optimum, after 345 evaluations; scaled it reaches it in ~135)."""
+    308 log-likelihood units below the optimum, after 345 evaluations). Scaled, and with sigma2
+    concentrated out of the likelihood (statsmodels' ``concentrate_scale``: the optimizer moves the
+    ARMA coefficients only), it reaches the optimum in 33 evaluations, 0.4 s."""
     spread = float(np.nanstd(series))
     return spread if spread > 0 else 1.0
 
