@@ -62,11 +62,16 @@ FUSION_SAMPLES = 20_000
 
 
 class RedrawClock:
-    """The GUI-thread time of each redraw of the live plots: ``redraw`` (ms) plus the paint after it."""
+    """The GUI-thread time of each redraw of the live plots: ``redraw`` (ms) plus the paint after it,
+    as wall time (what the operator waits: it includes the time the thread waited for a core or for
+    the GIL) in :attr:`times` and as the GUI thread's own CPU time in :attr:`cpu_times` (the work
+    itself, whatever the machine's load)."""
 
     def __init__(self) -> None:
         self.times: list[float] = []
+        self.cpu_times: list[float] = []
         self._pending = 0.0
+        self._pending_cpu = 0.0
 
     def install(self) -> None:
         """Wrap ``LivePlots.redraw`` and ``LivePlots.paintEvent`` (before any window is made)."""
@@ -74,23 +79,25 @@ class RedrawClock:
         clock = self
 
         def timed_redraw(plots: LivePlots) -> None:
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), time.thread_time()
             redraw(plots)
             clock._pending += time.perf_counter() - start
+            clock._pending_cpu += time.thread_time() - start_cpu
 
         def timed_paint(plots: LivePlots, event) -> None:
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), time.thread_time()
             paint(plots, event)
             clock.times.append((clock._pending + time.perf_counter() - start) * 1e3)
-            clock._pending = 0.0
+            clock.cpu_times.append((clock._pending_cpu + time.thread_time() - start_cpu) * 1e3)
+            clock._pending = clock._pending_cpu = 0.0
 
         LivePlots.redraw = timed_redraw
         LivePlots.paintEvent = timed_paint
 
-    def take(self) -> list[float]:
-        """The redraws since the last call (ms)."""
-        times, self.times = self.times, []
-        return times
+    def take(self) -> tuple[list[float], list[float]]:
+        """The redraws since the last call: wall and GUI-thread CPU times (ms)."""
+        times, cpu_times, self.times, self.cpu_times = self.times, self.cpu_times, [], []
+        return times, cpu_times
 
 
 def fusion_file(folder: Path) -> Path:
@@ -135,6 +142,11 @@ def percentiles(times: list[float]) -> str:
     return f"median {np.median(times):5.1f} ms, p95 {np.percentile(times, 95):5.1f} ms ({len(times)} redraws)"
 
 
+def short_percentiles(times: list[float]) -> str:
+    """Median/p95 of ``times`` (ms), for a report row."""
+    return f"{np.median(times):5.1f}/{np.percentile(times, 95):5.1f}" if times else "    -/    -"
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--minutes", type=float, default=60.0, help="length of the live run (default 60)")
@@ -172,12 +184,13 @@ def main() -> int:
         allan.noise_terms_changed.connect(lambda _payload: analyses.append(time.monotonic()))
         start = time.monotonic()
         end = start + args.minutes * 60
-        rss, all_times = [], []
-        cpu_start = process.cpu_times()
+        rss, all_times, all_cpu, loads = [], [], [], []
+        cpu_start, board_start = process.cpu_times(), board.cpu_times()
         next_report = start + args.report_s
         process.cpu_percent(None)
         print(
-            " min   frames read   lost  recorded   RSS MB  CPU %  redraw (24 gyros)  fused  analyses",
+            " min   frames read   lost  recorded   RSS MB  CPU %  board %  load 1 min  redraw wall ms "
+            "(median/p95)  redraw CPU ms  fused  analyses",
             flush=True,
         )
         while time.monotonic() < end:
@@ -186,15 +199,19 @@ def main() -> int:
                 continue
             next_report += args.report_s
             stats = session.stats()
-            times = clock.take()
+            times, cpu_times = clock.take()
             all_times += times
+            all_cpu += cpu_times
             memory = process.memory_info().rss / 1e6
             rss.append((time.monotonic() - start, memory))
+            loads.append(os.getloadavg()[0])
             print(
                 f"{(time.monotonic() - start) / 60:5.1f}  {stats.frames:12,}  "
                 f"{stats.dropped:5d}  "
                 f"{session.recorded_frames:8,}  {memory:7.0f}  {process.cpu_percent(None):5.0f}  "
-                f"{percentiles(times)}  {fusion.live.samples_fused:,}  {len(analyses)}",
+                f"{board.cpu_percent(None):7.0f}  {loads[-1]:9.1f}  {short_percentiles(times)} "
+                f"({len(times):4d})   {short_percentiles(cpu_times)}  {fusion.live.samples_fused:,}  "
+                f"{len(analyses)}",
                 flush=True,
             )
         wall = time.monotonic() - start
@@ -202,7 +219,8 @@ def main() -> int:
         acquisition.stop_recording()
         acquisition.disconnect_source()
         stats = session.stats()
-        board_cpu = board.cpu_percent(None)
+        board_end = board.cpu_times()
+        board_cpu = (board_end.user + board_end.system - board_start.user - board_start.system) / wall * 100
         device.send_signal(signal.SIGTERM)
         _, sent = device.communicate(timeout=60)
         with open(folder / "live.csv", encoding="utf-8") as rows:
@@ -228,8 +246,13 @@ def main() -> int:
     print(
         f"  CPU of the window's process: {used:.0f} % of one core on average (the board's: {board_cpu:.0f} %)"
     )
-    print(f"  machine load (1, 5, 15 min): {' '.join(f'{x:.1f}' for x in os.getloadavg())}")
-    print(f"  redraw of the 24 gyros (redraw + paint, GUI thread): {percentiles(all_times)} (target 16 ms)")
+    print(
+        f"  machine load (1-min average at the reports): min {min(loads):.1f}, median "
+        f"{np.median(loads):.1f}, max {max(loads):.1f}; at the end (1, 5, 15 min): "
+        f"{' '.join(f'{x:.1f}' for x in os.getloadavg())}"
+    )
+    print(f"  redraw of the 24 gyros (redraw + paint, GUI thread), wall: {percentiles(all_times)} (target 16 ms)")
+    print(f"  the same, the GUI thread's CPU time: {percentiles(all_cpu)}")
     print(
         f"  live fusion: {fusion.live.samples_fused:,} samples fused; "
         f"live analyses completed: {len(analyses)}"

@@ -30,6 +30,14 @@ from vgyro_gui.errors import DeviceError
 
 #: how long one read waits for bytes, s (also how quickly ``stop`` is noticed)
 READ_TIMEOUT_S = 0.05
+#: reads at most this often, s: a read costs the reader some 0.3 ms of Python whatever it brings
+#: (the parse, the time base, the ring buffer, the recorder's block), so at 1 kHz a read per frame
+#: took a fifth of a core and a GIL hand-over per frame (each one a wait of up to the interpreter's
+#: 5 ms switch interval while the GUI thread paints). Reading every 10 ms brings ten frames at once
+#: at 1 kHz and still every frame at 100 Hz; it is a third of the plots' 33 ms tick (never seen) and
+#: far below what the kernel holds for a reader that is late (4 KiB in the tty's line buffer, ~40 ms
+#: of the 106-byte MIMU4444 packets at 1 kHz, plus its 64 KiB of flip buffers: ~0.6 s more).
+READ_INTERVAL_S = 0.01
 #: window over which the frame rate is measured, s
 RATE_WINDOW_S = 2.0
 #: bytes arriving with no valid frame for this long means a wrong format or baud rate, s
@@ -326,11 +334,16 @@ class SerialSource:
             self._serial = None
 
     def _run(self) -> None:
+        next_read = 0.0  # monotonic time of the next read (READ_INTERVAL_S after the last one)
         while not self._stop.is_set():
             if self._serial is None and not self._reopen():
                 self._stop.wait(self.retry_interval_s)
                 continue
             assert self._serial is not None
+            delay = next_read - time.monotonic()
+            if delay > 0 and self._stop.wait(delay):
+                break
+            next_read = time.monotonic() + READ_INTERVAL_S
             try:
                 data = self._serial.read(max(1, self._serial.in_waiting))
             except (serial.SerialException, OSError):

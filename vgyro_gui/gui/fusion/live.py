@@ -5,6 +5,10 @@ thread runs them through two :class:`~vgyro_gui.core.kalman.filter.StreamingFilt
 fusion run: the current parameters) and writes the outputs into a preallocated window; a ``QTimer``
 snapshots the window and redraws, so the display never runs per frame and a slow display never holds up
 the filters. The plot and the 1-sigma line show the Fusion tab's display unit (:meth:`LiveFusion.set_units`).
+
+While the page is hidden (another tab or page shown) the filters go on but nothing is drawn: three
+curves of 60,000 points and their 1-sigma at 20 Hz took GUI-thread time from the Acquisition tab's
+plots, which an operator watching them was waiting for; showing the page draws the newest outputs at once.
 """
 
 from __future__ import annotations
@@ -250,7 +254,14 @@ class LiveFusion(QWidget):
             if items[-1] is None:
                 return
 
+    def showEvent(self, event) -> None:  # noqa: N802 - Qt API
+        """Shown again: the outputs fused while hidden, drawn now."""
+        super().showEvent(event)
+        self._redraw()
+
     def _redraw(self) -> None:
+        if not self.isVisible():
+            return  # drawn when shown (showEvent): the filters go on meanwhile
         data, total = self._window.snapshot()
         if total == self._drawn_total:
             return
