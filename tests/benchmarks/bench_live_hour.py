@@ -41,6 +41,7 @@ import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -98,6 +99,26 @@ class RedrawClock:
         """The redraws since the last call: wall and GUI-thread CPU times (ms)."""
         times, cpu_times, self.times, self.cpu_times = self.times, self.cpu_times, [], []
         return times, cpu_times
+
+
+#: the window's long-lived threads: name prefix, role
+THREAD_ROLES = (("serial ", "reader"), ("recorder ", "recorder"), ("vgyro-live-fusion", "live fusion"))
+
+
+def thread_cpu(process: psutil.Process) -> dict[str, float]:
+    """CPU seconds so far of the window's long-lived threads, by role: the GUI thread (the main
+    one), the serial reader, the recorder, the live fusion's filter thread."""
+    roles = {os.getpid(): "GUI thread"}
+    for thread in threading.enumerate():
+        for prefix, role in THREAD_ROLES:
+            if thread.name.startswith(prefix) and thread.native_id is not None:
+                roles[thread.native_id] = role
+    used: dict[str, float] = {}
+    for thread in process.threads():
+        role = roles.get(thread.id)
+        if role is not None:
+            used[role] = used.get(role, 0.0) + thread.user_time + thread.system_time
+    return used
 
 
 def fusion_file(folder: Path) -> Path:
@@ -186,6 +207,7 @@ def main() -> int:
         end = start + args.minutes * 60
         rss, all_times, all_cpu, loads = [], [], [], []
         cpu_start, board_start = process.cpu_times(), board.cpu_times()
+        threads_start = thread_cpu(process)
         next_report = start + args.report_s
         process.cpu_percent(None)
         print(
@@ -216,6 +238,7 @@ def main() -> int:
             )
         wall = time.monotonic() - start
         cpu = process.cpu_times()
+        threads_end = thread_cpu(process)
         acquisition.stop_recording()
         acquisition.disconnect_source()
         stats = session.stats()
@@ -246,12 +269,21 @@ def main() -> int:
     print(
         f"  CPU of the window's process: {used:.0f} % of one core on average (the board's: {board_cpu:.0f} %)"
     )
+    shares = {role: (threads_end[role] - threads_start.get(role, 0.0)) / wall * 100 for role in threads_end}
+    rest = used - sum(shares.values())
+    print(
+        "  of which (% of one core): "
+        + ", ".join(f"{role} {share:.0f}" for role, share in shares.items())
+        + f", the rest (the live analyses' workers, BLAS) {rest:.0f}"
+    )
     print(
         f"  machine load (1-min average at the reports): min {min(loads):.1f}, median "
         f"{np.median(loads):.1f}, max {max(loads):.1f}; at the end (1, 5, 15 min): "
         f"{' '.join(f'{x:.1f}' for x in os.getloadavg())}"
     )
-    print(f"  redraw of the 24 gyros (redraw + paint, GUI thread), wall: {percentiles(all_times)} (target 16 ms)")
+    print(
+        f"  redraw of the 24 gyros (redraw + paint, GUI thread), wall: {percentiles(all_times)} (target 16)"
+    )
     print(f"  the same, the GUI thread's CPU time: {percentiles(all_cpu)}")
     print(
         f"  live fusion: {fusion.live.samples_fused:,} samples fused; "

@@ -46,6 +46,7 @@ from vgyro_gui.acquisition.live_session import LiveHistory, LiveSession, SourceC
 from vgyro_gui.acquisition.protocol import gyro_names
 from vgyro_gui.acquisition.ring_buffer import RingBuffer
 from vgyro_gui.errors import DataError, DeviceError
+from vgyro_gui.gui.acquisition.analysis_pacer import AnalysisPacer
 from vgyro_gui.gui.acquisition.live_plots import LivePlots, visible_stats
 from vgyro_gui.gui.acquisition.raw_console import RawConsole
 from vgyro_gui.gui.acquisition.record_panel import RecordPanel
@@ -65,7 +66,8 @@ REDRAW_INTERVAL_MS = 33
 #: the numbers are refreshed every this many timer ticks (~2.5 Hz: as fast as they can be read; at
 #: 5 Hz, 24 gyros' statistics cost 2.6 % of a core)
 STATS_EVERY = 12
-#: ``live_recording`` is emitted this often, s
+#: ``live_recording`` is emitted at most this often, s (and less often while the live analyses are
+#: slow: :mod:`.analysis_pacer`)
 LIVE_RECORDING_INTERVAL_S = 5.0
 #: fewer frames than this are not worth a live recording (the Allan tab needs 100)
 MIN_LIVE_SAMPLES = 100
@@ -114,7 +116,8 @@ class AcquisitionTab(QWidget):
         self._armed = False  # Record pressed while disconnected: the recording starts on connect
         self._last_file: Path | None = None
         self._ticks = 0
-        self._last_live = 0.0
+        self._pacer = AnalysisPacer(LIVE_RECORDING_INTERVAL_S)  # when the live analyses get a recording
+        self.workspace.analysis_changed.connect(lambda _analysis: self._pacer.analysed(time.monotonic()))
         self._markers = 0
         self._loader = TaskRunner(self)
         self._loader.finished.connect(self.analyse_requested)
@@ -279,7 +282,7 @@ class AcquisitionTab(QWidget):
         self.live.set_source(LiveSource(session.port, choice.format_name, choice.rate_hz))
         self.status_panel.set_state("connected", session.port)
         self._markers = 0
-        self._last_live = time.monotonic()
+        self._pacer.reset(time.monotonic())
         if recorder is not None:
             self._last_file = recorder.path
             self.record_panel.set_recording(True, recorder.path)
@@ -483,12 +486,11 @@ class AcquisitionTab(QWidget):
         if self._ticks % STATS_EVERY == 0:
             self._update_numbers(session, history)
         now = time.monotonic()
-        if now - self._last_live >= LIVE_RECORDING_INTERVAL_S:
-            self._last_live = now
-            if self.live.recording_changed.connected:
-                recording = session.recording_from_ring()
-                if recording is not None and recording.samples >= MIN_LIVE_SAMPLES:
-                    self.live.set_recording(recording)
+        if self.live.recording_changed.connected and self._pacer.due(now):
+            recording = session.recording_from_ring()
+            if recording is not None and recording.samples >= MIN_LIVE_SAMPLES:
+                self._pacer.handed(now)
+                self.live.set_recording(recording)
 
     def _update_numbers(self, session: LiveSession, history: LiveHistory) -> None:
         stats = session.stats()

@@ -1,0 +1,42 @@
+"""The live analyses get at most half of the time: after an analysis of d seconds, the next recording
+comes d after its result; none while one is out, unless nobody analysed it for a minute."""
+
+from __future__ import annotations
+
+from vgyro_gui.gui.acquisition.analysis_pacer import OUT_LIMIT_S, AnalysisPacer
+
+
+def test_a_recording_every_interval_while_the_analyses_are_quick():
+    pacer = AnalysisPacer(5.0)
+    pacer.reset(100.0)
+    assert not pacer.due(104.9)
+    assert pacer.due(105.0)
+    pacer.handed(105.0)
+    pacer.analysed(106.0)  # 1 s: the next one after 1 s more, but the interval is longer
+    assert not pacer.due(109.9)
+    assert pacer.due(110.0)
+
+
+def test_a_slow_analysis_holds_the_next_recording_back_as_long_as_it_took():
+    pacer = AnalysisPacer(5.0)
+    pacer.reset(0.0)
+    pacer.handed(5.0)
+    assert not pacer.due(20.0)  # out: the analysis still runs
+    pacer.analysed(30.0)  # took 25 s
+    assert not pacer.due(54.9)
+    assert pacer.due(55.0)  # 25 s of analysis, then 25 s without: half of the time
+
+
+def test_a_recording_nobody_analyses_holds_the_next_back_a_minute_at_most():
+    pacer = AnalysisPacer(5.0)
+    pacer.reset(0.0)
+    pacer.handed(5.0)
+    assert not pacer.due(5.0 + OUT_LIMIT_S - 0.1)
+    assert pacer.due(5.0 + OUT_LIMIT_S)
+
+
+def test_a_result_not_of_a_handed_recording_changes_nothing():
+    pacer = AnalysisPacer(5.0)
+    pacer.reset(0.0)
+    pacer.analysed(3.0)  # a file's analysis
+    assert pacer.due(5.0)
