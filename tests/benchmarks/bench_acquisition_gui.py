@@ -1,7 +1,11 @@
 """Benchmark of the live Acquisition tab under Xvfb (a script, not collected by pytest).
 
-    xvfb-run -a .venv/bin/python tests/benchmarks/bench_acquisition_gui.py [--minutes 10] [--cpu-seconds 20]
-        [--gyros N [--shown K]]
+    xvfb-run -a .venv/bin/python tests/benchmarks/bench_acquisition_gui.py [--minutes 1] [--cpu-seconds 20]
+        [--gyros N [--shown K]] [--rate HZ] [--size WxH]
+
+``--minutes 0`` skips the long run (3. below; it was 10 min by default, now 1). ``--rate`` (default 100 Hz)
+is the simulated array's, ``--size`` (default 1280x760) the tab's. The redraws are timed as wall time
+(what the operator waits) and as the GUI thread's CPU time (the work, whatever else the machine runs).
 
 ``--gyros N`` (default 3) streams N int16 gyros from a frame description (the MIMU4444 layout when
 N = 24, its 24 accelerometer channels too) and draws the first K of them (default all: overlaid in
@@ -49,17 +53,17 @@ from vgyro_gui.gui.acquisition.tab import AcquisitionTab
 from vgyro_gui.gui.app import make_application
 from vgyro_gui.gui.workers import TaskRunner
 
+#: frames pre-filled into the ring buffer: its whole capacity (an hour at 100 Hz, 6 min at 1 kHz)
 HOUR = 360_000
-RATE_HZ = 100.0
-#: (gyros, gyros drawn), set by the command line
-CHANNELS = {"gyros": 3, "shown": None}
+#: gyros, gyros drawn, frame rate (Hz), the tab's size (px): set by the command line
+CHANNELS = {"gyros": 3, "shown": None, "rate_hz": 100.0, "size": (1280, 760)}
 DESCRIPTION = "resources/frames/mimu4444.toml"
 
 
 def connect(tab: AcquisitionTab, ring: RingBuffer | None = None) -> bool:
     """The simulated array: the built-in 3 gyros, or the 24-gyro description; then the picker."""
     description = None if CHANNELS["gyros"] == 3 else DESCRIPTION  # not the choice kept in QSettings
-    ok = tab.connect_source(SourceChoice(None, rate_hz=RATE_HZ, frame_spec=description), ring)
+    ok = tab.connect_source(SourceChoice(None, rate_hz=CHANNELS["rate_hz"], frame_spec=description), ring)
     if CHANNELS["shown"] is not None:
         tab.channel_picker.set_selected(range(CHANNELS["shown"]))
     return ok
@@ -67,7 +71,7 @@ def connect(tab: AcquisitionTab, ring: RingBuffer | None = None) -> bool:
 
 def make_tab() -> AcquisitionTab:
     tab = AcquisitionTab()
-    tab.resize(1280, 760)
+    tab.resize(*CHANNELS["size"])
     tab.show()
     QTest.qWaitForWindowExposed(tab)
     return tab
@@ -84,8 +88,8 @@ def wait_until(condition, timeout_s: float) -> None:
 def prefilled_ring() -> RingBuffer:
     n = CHANNELS["gyros"]
     ring = RingBuffer(HOUR, n)
-    rates = simulate_array([PAPER_PRESET[i % 3] for i in range(n)], HOUR, RATE_HZ, seed=1)
-    t = (np.arange(HOUR) - HOUR) / RATE_HZ
+    rates = simulate_array([PAPER_PRESET[i % 3] for i in range(n)], HOUR, CHANNELS["rate_hz"], seed=1)
+    t = (np.arange(HOUR) - HOUR) / CHANNELS["rate_hz"]
     ring.write(t, time.monotonic() + t, np.arange(HOUR) - HOUR, rates)
     return ring
 
@@ -120,21 +124,27 @@ def whole_hour_tick(tab: AcquisitionTab, curves: list[pg.PlotDataItem]) -> None:
         curve.setData(history.t, history.rates[:, i])
 
 
-def time_redraws(tab: AcquisitionTab, count: int, tick) -> list[float]:
-    """GUI-thread ms of ``count`` redraws (tick + synchronous repaint), frames arriving in between."""
-    times = []
+def time_redraws(tab: AcquisitionTab, count: int, tick) -> tuple[list[float], list[float]]:
+    """Wall and GUI-thread CPU ms of ``count`` redraws (tick + synchronous repaint), frames arriving
+    in between."""
+    times, cpu_times = [], []
     for _ in range(count):
         QTest.qWait(33)
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.thread_time()
         tick()
         tab.plots.viewport().repaint()
         times.append((time.perf_counter() - start) * 1e3)
-    return times
+        cpu_times.append((time.thread_time() - start_cpu) * 1e3)
+    return times, cpu_times
 
 
-def summary(times: list[float]) -> str:
+def summary(timed: tuple[list[float], list[float]]) -> str:
+    times, cpu_times = timed
     p95 = float(np.percentile(times, 95))
-    return f"median {statistics.median(times):6.2f} ms, p95 {p95:6.2f} ms, max {max(times):6.2f} ms"
+    return (
+        f"median {statistics.median(times):6.2f} ms, p95 {p95:6.2f} ms, max {max(times):6.2f} ms; "
+        f"CPU median {statistics.median(cpu_times):5.2f}, p95 {np.percentile(cpu_times, 95):5.2f} ms"
+    )
 
 
 def bench_redraw_and_cpu(cpu_seconds: float) -> None:
@@ -146,7 +156,8 @@ def bench_redraw_and_cpu(cpu_seconds: float) -> None:
     held = len(tab.history)
     x0, x1 = tab.plots.visible_range()
     print(
-        f"held {held:,} frames x {CHANNELS['gyros']} ({held / RATE_HZ / 60:.1f} min), view {x1 - x0:.1f} s, "
+        f"held {held:,} frames x {CHANNELS['gyros']} ({held / CHANNELS['rate_hz'] / 60:.1f} min), "
+        f"view {x1 - x0:.1f} s, "
         f"{len(tab.plots.curves)} curves in {len(tab.plots.plots)} plot(s)"
     )
 
@@ -160,7 +171,7 @@ def bench_redraw_and_cpu(cpu_seconds: float) -> None:
     anchor = time_redraws(tab, 50, lambda: whole_hour_tick(tab, curves))
     anchor_curves(tab, False)
     print(f"redraw, anchor: whole hour to setData    : {summary(anchor)}")
-    ratio = statistics.median(anchor) / statistics.median(ours)
+    ratio = statistics.median(anchor[0]) / statistics.median(ours[0])
     print(f"ratio anchor / tab (median)              : {ratio:.1f}x")
     tab._tick()
 
@@ -222,7 +233,7 @@ def bench_long_run(minutes: float) -> bool:
     sim = session.device.counters()
     gaps = np.diff(ticks) * 1e3
     print(
-        f"{minutes:g} min at {RATE_HZ:g} Hz with analyze_recording running concurrently "
+        f"{minutes:g} min at {CHANNELS['rate_hz']:g} Hz with analyze_recording running concurrently "
         f"({len(done)} analyses completed, last on {done[-1].samples if done else 0:,} samples):"
     )
     print(
@@ -241,14 +252,19 @@ def bench_long_run(minutes: float) -> bool:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--minutes", type=float, default=10.0, help="length of the long run (default 10)")
+    parser.add_argument("--minutes", type=float, default=1.0, help="long run, min (default 1; 0: none)")
     parser.add_argument("--cpu-seconds", type=float, default=20.0, help="CPU measurement length, s")
     parser.add_argument("--gyros", type=int, choices=(3, 24), default=3, help="gyros streamed")
     parser.add_argument("--shown", type=int, default=None, help="gyros drawn (default all)")
+    parser.add_argument("--rate", type=float, default=100.0, help="frame rate, Hz (default 100)")
+    parser.add_argument("--size", default="1280x760", help="the tab's size, WxH px (default 1280x760)")
     args = parser.parse_args()
-    CHANNELS.update(gyros=args.gyros, shown=args.shown)
+    width, height = (int(v) for v in args.size.lower().split("x"))
+    CHANNELS.update(gyros=args.gyros, shown=args.shown, rate_hz=args.rate, size=(width, height))
     make_application()
     bench_redraw_and_cpu(args.cpu_seconds)
+    if args.minutes <= 0:
+        return 0
     ok = bench_long_run(args.minutes)
     print("zero dropped frames:", "yes" if ok else "NO")
     return 0 if ok else 1

@@ -34,6 +34,8 @@ from PySide6.QtGui import QImage, QPainter, QPainterPath, QPen, QPixmap, QTransf
 from PySide6.QtWidgets import QWidget
 
 MARGIN_PX = 8
+#: the new columns of a scroll with up to this many points are drawn from paths built point by point
+SHORT_PATH = 32
 _SCROLL_TOLERANCE_PX = 1e-6
 
 
@@ -48,7 +50,7 @@ class CurveImage:
         """Paint the whole image at the next :meth:`draw`."""
         self._image: QImage | None = None
         self._key: tuple | None = None
-        self._scales = np.full(3, np.nan)  # the transform's x and y scales and its y offset
+        self._scales = (math.nan,) * 3  # the transform's x and y scales and its y offset
         self._dx = 0.0
         self._x = np.empty(0)
         self._ys = np.empty((0, 0))
@@ -90,13 +92,13 @@ class CurveImage:
         if area.isEmpty():
             return True
         key = (area.getRect(), tuple(visible))
-        scales = np.array([transform.m11(), transform.m22(), transform.dy()])
+        scales = (transform.m11(), transform.m22(), transform.dy())
         moved = self._dx - transform.dx()  # device pixels the curves moved left since the last image
         whole = round(moved)
         if (
             self._image is None
             or key != self._key
-            or not np.allclose(scales, self._scales, rtol=1e-12, atol=0.0)  # the same scales and y place
+            or not _same(scales, self._scales)  # the same scales and y place
             or abs(moved - whole) > _SCROLL_TOLERANCE_PX
             or not 0 <= whole < area.width()
             or not self._scroll(whole, x, ys, connect, transform, area, pens, visible)
@@ -145,11 +147,32 @@ class CurveImage:
         # two pixels before the first segment's start (moved by whole pixels: drawn the same)
         first = max(0, int(np.searchsorted(columns, start - 2)) - 1)
         left = max(0, min(start, math.floor(columns[first]) - 2))
-        tails = curve_paths(x[first:], ys[first:], None if connect is None else connect[first:])
+        short = len(x) - first <= SHORT_PATH
+        tails = (_short_paths if short else curve_paths)(x[first:], ys[first:])
         strip = QImage(width - left, area.height(), QImage.Format.Format_ARGB32_Premultiplied)
         _paint(strip, pens, visible, tails, to_image * QTransform.fromTranslate(-left, 0.0))
         pixels[:, start:] = _pixels(strip)[:, start - left :]
         return True
+
+
+def _short_paths(x: np.ndarray, ys: np.ndarray) -> list[QPainterPath]:
+    """:func:`curve_paths` of a few points, all joined, built point by point: the same path (a move
+    to the first point, a line to each next one, as ``addPolygon`` makes it), without pyqtgraph's
+    array set-up, which costs more than the few points of a scroll's new columns (24 of them a redraw)."""
+    paths = []
+    xs = x.tolist()
+    for y in ys.T.tolist():
+        path = QPainterPath(QPointF(xs[0], y[0]))
+        for px, py in zip(xs[1:], y[1:]):
+            path.lineTo(px, py)
+        paths.append(path)
+    return paths
+
+
+def _same(values: tuple[float, ...], old: tuple[float, ...]) -> bool:
+    """Whether ``values`` equal ``old`` to 1e-12 of each (NaN equals nothing): plain floats, as
+    ``np.allclose(values, old, rtol=1e-12, atol=0)`` but without its 0.1 ms a call, four a redraw."""
+    return all(abs(a - b) <= 1e-12 * abs(b) for a, b in zip(values, old))
 
 
 def curve_paths(x: np.ndarray, ys: np.ndarray, connect: np.ndarray | None = None) -> list[QPainterPath]:
