@@ -3,6 +3,8 @@ comes d after its result; none while one is out, unless nobody analysed it for a
 
 from __future__ import annotations
 
+import time
+
 from vgyro_gui.gui.acquisition.analysis_pacer import OUT_LIMIT_S, AnalysisPacer
 
 
@@ -40,3 +42,28 @@ def test_a_result_not_of_a_handed_recording_changes_nothing():
     pacer.reset(0.0)
     pacer.analysed(3.0)  # a file's analysis
     assert pacer.due(5.0)
+
+
+def test_the_tab_hands_no_recording_while_one_is_analysed_then_waits_as_long_as_it_took(qtbot):
+    from vgyro_gui.gui.acquisition.tab import AcquisitionTab
+    from vgyro_gui.gui.app import make_application
+
+    make_application()
+    tab = AcquisitionTab()
+    qtbot.addWidget(tab)
+    tab.show()
+    qtbot.waitExposed(tab)
+    handed: list[float] = []
+    tab.live.recording_changed.connect(lambda recording: handed.append(time.monotonic()))
+    try:
+        tab._pacer.interval_s = 0.2  # the tab's 5 s, shortened for the test
+        assert tab.connect_simulated()
+        qtbot.waitUntil(lambda: len(handed) == 1, timeout=10_000)
+        qtbot.wait(800)  # an analysis running: no other recording meanwhile
+        assert len(handed) == 1
+        tab.workspace.analysis_changed.emit(None)  # its result, 0.8 s after the hand-over
+        done = time.monotonic()
+        qtbot.waitUntil(lambda: len(handed) == 2, timeout=10_000)
+        assert handed[1] - done >= 0.75  # as long as the analysis took (half of the time for it)
+    finally:
+        tab.shutdown()
