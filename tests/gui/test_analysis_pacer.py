@@ -5,6 +5,9 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
+
+from vgyro_gui.acquisition.ring_buffer import RingBuffer
 from vgyro_gui.gui.acquisition.analysis_pacer import OUT_LIMIT_S, AnalysisPacer
 
 
@@ -57,7 +60,10 @@ def test_the_tab_hands_no_recording_while_one_is_analysed_then_waits_as_long_as_
     tab.live.recording_changed.connect(lambda recording: handed.append(time.monotonic()))
     try:
         tab._pacer.interval_s = 0.2  # the tab's 5 s, shortened for the test
-        assert tab.connect_simulated()
+        ring = RingBuffer(10_000, 3)  # frames already held: a recording from the first tick on
+        index = np.arange(200)
+        ring.write(index / 100.0, index / 100.0, index, np.zeros((200, 3)))
+        assert tab.connect_simulated(ring=ring)
         qtbot.waitUntil(lambda: len(handed) == 1, timeout=10_000)
         qtbot.wait(800)  # an analysis running: no other recording meanwhile
         assert len(handed) == 1
