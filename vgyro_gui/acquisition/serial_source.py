@@ -1,6 +1,8 @@
 """The serial reader: pyserial on a thread of its own, frames into a ring buffer, auto-reconnect.
 
-One :class:`SerialSource` per port. Its thread reads whatever bytes have arrived, stamps them with
+One :class:`SerialSource` per port. Its thread reads whatever bytes have arrived (at most every
+:data:`READ_INTERVAL_S`: at 1 kHz ten frames a read, so that the reader's fixed cost per read and its
+GIL hand-overs do not grow with the frame rate), stamps them with
 ``time.monotonic()``, parses them incrementally, unwraps the sequence counter, writes the frames into
 a :class:`~vgyro_gui.acquisition.ring_buffer.RingBuffer` and hands them to ``on_frames`` (the
 recorder's queue). It never touches a GUI: the GUI snapshots the ring buffer from its own timer.
