@@ -127,3 +127,32 @@ def test_the_first_window_fills_from_the_left_on_a_fixed_axis_without_painting_i
     x0, x1 = plots.visible_range()
     bin_s = plots._bin_seconds(10.0)
     assert x1 - x0 == pytest.approx(10.0) and 11.49 < x1 <= 11.49 + bin_s + 1e-9
+
+
+@pytest.mark.parametrize("breaks", [3, 40])  # run by run, and pyqtgraph's form beyond RUNS_MAX runs
+def test_broken_curves_are_drawn_as_pyqtgraphs_form_for_gaps_draws_them(qapp, breaks):
+    import pyqtgraph as pg
+    from PySide6.QtGui import QImage, QPainter, QTransform
+
+    from vgyro_gui.gui.acquisition.curve_image import curve_paths
+
+    rng = np.random.default_rng(breaks)
+    x = np.arange(1200) * 0.05
+    ys = rng.normal(size=(1200, 3))
+    connect = np.ones(1200, np.int32)
+    connect[rng.choice(1199, breaks, replace=False)] = 0
+    connect[[500, 501]] = 0  # a point alone between two gaps: no line to or from it
+
+    def drawn(paths) -> np.ndarray:
+        image = QImage(1228, 185, QImage.Format.Format_ARGB32_Premultiplied)
+        image.fill(0)
+        painter = QPainter(image)
+        painter.setTransform(QTransform(20.0, 0.0, 0.0, -20.0, 0.5, 90.0))
+        for colour, path in zip(("#ff0000", "#00ff00", "#0000ff"), paths):
+            painter.setPen(pg.mkPen(colour, width=1))
+            painter.drawPath(path)
+        painter.end()
+        return np.frombuffer(image.constBits(), np.uint32).copy()
+
+    theirs = [pg.arrayToQPath(x, y, connect=connect, finiteCheck=False) for y in ys.T]
+    assert np.array_equal(drawn(curve_paths(x, ys, connect)), drawn(theirs))

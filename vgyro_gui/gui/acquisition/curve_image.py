@@ -36,6 +36,9 @@ from PySide6.QtWidgets import QWidget
 MARGIN_PX = 8
 #: the new columns of a scroll with up to this many points are drawn from paths built point by point
 SHORT_PATH = 32
+#: a curve broken into fewer runs than this is made run by run (:func:`curve_paths`; ~14 runs of 24
+#: curves cost what pyqtgraph's form for gaps costs)
+RUNS_MAX = 12
 _SCROLL_TOLERANCE_PX = 1e-6
 
 
@@ -178,9 +181,25 @@ def _same(values: tuple[float, ...], old: tuple[float, ...]) -> bool:
 def curve_paths(x: np.ndarray, ys: np.ndarray, connect: np.ndarray | None = None) -> list[QPainterPath]:
     """One path per column of ``ys`` (M, k) against ``x`` (M,), as the bundle draws its curves (the
     points finite: no check); ``connect`` (M,) int32, 0 where a point is not joined to the next (a
-    gap: pyqtgraph's array form, slower, so only when there is one), None where all are."""
-    how = "all" if connect is None else connect
-    return [pg.arrayToQPath(x, y, connect=how, finiteCheck=False) for y in ys.T]
+    gap), None where all are.
+
+    With up to :data:`RUNS_MAX` runs of joined points, each run is made as if there were no gap and
+    added to the curve's path (the same elements, so the same pixels, as pyqtgraph's form for gaps,
+    a path read from a binary stream, which took 5 ms for 24 curves of 1,200 points against 1.4 ms
+    for four runs); with more runs, that form."""
+    if connect is None:
+        return [pg.arrayToQPath(x, y, connect="all", finiteCheck=False) for y in ys.T]
+    stops = (np.flatnonzero(connect[:-1] == 0) + 1).tolist()  # a run ends after a point not joined on
+    if len(stops) >= RUNS_MAX:
+        return [pg.arrayToQPath(x, y, connect=connect, finiteCheck=False) for y in ys.T]
+    runs = [(a, b) for a, b in zip([0, *stops], [*stops, len(x)]) if b - a > 1]  # a point alone: no line
+    paths = []
+    for y in ys.T:
+        path = QPainterPath()
+        for a, b in runs:
+            path.addPath(pg.arrayToQPath(x[a:b], y[a:b], connect="all", finiteCheck=False))
+        paths.append(path)
+    return paths
 
 
 def _first_change(old_x: np.ndarray, old_ys: np.ndarray, x: np.ndarray, ys: np.ndarray) -> int:
