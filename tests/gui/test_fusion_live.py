@@ -56,3 +56,23 @@ def test_a_stream_at_another_rate_is_refused_with_a_reason(qtbot):
         assert tab.live.samples_fused == 0
     finally:
         tab.shutdown()
+
+
+def test_the_hidden_live_page_fuses_on_but_draws_only_once_shown(qtbot):
+    tab = fused_tab(qtbot, preset="6,000 (paper Fig. 7)")
+    try:
+        tab.live_toggle.setChecked(True)
+        sim = ArraySimulator(PAPER_PRESET, RATE_HZ, seed=9)
+        tab.plots.setCurrentIndex(0)  # another page: the live one hidden
+        assert not tab.live.isVisible()
+        redraws = tab.live.redraws
+        tab.feed_live(np.arange(500) / RATE_HZ, sim.next_block(500), RATE_HZ)
+        qtbot.waitUntil(lambda: tab.live.samples_fused == 500, timeout=RUN_TIMEOUT_MS)
+        qtbot.wait(300)  # six of the live timer's periods
+        assert tab.live.redraws == redraws  # fused, not drawn
+        tab.plots.setCurrentWidget(tab.live)
+        qtbot.waitUntil(lambda: "500 samples fused" in tab.live.stats.text(), timeout=5000)
+        x, _ = tab.live.curves["vg2"].getOriginalDataset()
+        assert len(x) == 500
+    finally:
+        tab.shutdown()
