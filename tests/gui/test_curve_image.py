@@ -15,12 +15,12 @@ RATE_HZ = 100.0
 
 def stream(ring: RingBuffer, start: int, count: int, gyros: int, gap: int = 0) -> int:
     """Noisy gyros with spikes and steps, so that lines cross the plot in every direction; the
-    first ``gap`` frames of the block never sent (a gap: the curves break there)."""
+    first ``gap`` frames of the block never sent (a gap: the curves break there). Returns where the
+    next block starts: after this one (the frames' times always increase, as the reader's do)."""
     index = np.arange(start + gap, start + count)
-    count -= gap
     rng = np.random.default_rng(start)
-    rates = rng.normal(scale=0.1, size=(count, gyros)) + np.sin(index / 150.0)[:, None]
-    rates[rng.random(count) < 0.01] += 2.0
+    rates = rng.normal(scale=0.1, size=(len(index), gyros)) + np.sin(index / 150.0)[:, None]
+    rates[rng.random(len(index)) < 0.01] += 2.0
     ring.write(index / RATE_HZ, index / RATE_HZ, index, rates)
     return start + count
 
@@ -48,8 +48,8 @@ def test_a_minute_of_scrolling_gives_the_pixels_of_a_full_paint(qtbot, gyros, ga
         b = np.frombuffer(full.constBits(), np.uint8)
         differing += int(np.count_nonzero(a != b))
     assert differing == 0
-    # most redraws scrolled the image; with gaps, the curves broken in most views, painted whole
-    assert (broken > 30) == gaps and (scrolled >= 0.8 * 60 * len(plots.bundles)) != gaps
+    # most redraws scrolled the image, with gaps too (the curves broken in most views)
+    assert (broken > 30) == gaps and scrolled >= 0.8 * 60 * len(plots.bundles)
 
 
 def _mask(image, colour: str) -> np.ndarray:

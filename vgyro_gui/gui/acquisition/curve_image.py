@@ -15,8 +15,11 @@ what a painting of all the curves would hold there, pixel for pixel
 The image reaches :data:`MARGIN_PX` beyond the view on the left, so that the lines entering the
 view from the left are drawn whole, not clipped at its edge: a clipped line is rasterised from
 its clipped end, and would differ by a pixel from the same line drawn before the scroll. Any
-other change (a zoom, the y range, a resize, a curve hidden) paints the whole image again, and so
-does every redraw while a gap (a break in the curves) is in view. A
+other change (a zoom, the y range, a resize, a curve hidden) paints the whole image again. A gap
+in view (a break in the curves: frames lost) scrolls as the rest does; until round 10 it had every
+redraw painted whole (20-27 ms of CPU for 24 gyros at 1 kHz instead of 8, just when a loaded machine
+was losing frames), for a difference the test had made itself (its stream stepped back in time
+after each gap; the reader's times only increase, as :meth:`~.curve_bundle.CurveBundle.set_data` requires). A
 painter that does not paint pixels (an SVG export, a printer) or does at a device pixel ratio
 other than 1 gets the curves drawn directly.
 """
@@ -131,8 +134,6 @@ class CurveImage:
     ) -> bool:
         """Shift the image ``whole`` pixels left and paint again the columns from the first changed
         segment on; False when too much changed for that (then the whole image is painted)."""
-        if connect is not None or self._connect is not None:
-            return False  # a gap in view: painted whole (a scrolled break differed by a few pixels)
         changed = _first_change(self._x, self._ys, x, ys)
         if changed < 1:
             return False
@@ -150,8 +151,10 @@ class CurveImage:
         # two pixels before the first segment's start (moved by whole pixels: drawn the same)
         first = max(0, int(np.searchsorted(columns, start - 2)) - 1)
         left = max(0, min(start, math.floor(columns[first]) - 2))
-        short = len(x) - first <= SHORT_PATH
-        tails = (_short_paths if short else curve_paths)(x[first:], ys[first:])
+        if connect is None and len(x) - first <= SHORT_PATH:
+            tails = _short_paths(x[first:], ys[first:])
+        else:
+            tails = curve_paths(x[first:], ys[first:], None if connect is None else connect[first:])
         strip = QImage(width - left, area.height(), QImage.Format.Format_ARGB32_Premultiplied)
         _paint(strip, pens, visible, tails, to_image * QTransform.fromTranslate(-left, 0.0))
         pixels[:, start:] = _pixels(strip)[:, start - left :]
