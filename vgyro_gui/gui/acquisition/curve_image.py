@@ -17,9 +17,10 @@ view from the left are drawn whole, not clipped at its edge: a clipped line is r
 its clipped end, and would differ by a pixel from the same line drawn before the scroll. Any
 other change (a zoom, the y range, a resize, a curve hidden) paints the whole image again. A gap
 in view (a break in the curves: frames lost) scrolls as the rest does; until round 10 it had every
-redraw painted whole (20-27 ms of CPU for 24 gyros at 1 kHz instead of 8, just when a loaded machine
-was losing frames), for a difference the test had made itself (its stream stepped back in time
-after each gap; the reader's times only increase, as :meth:`~.curve_bundle.CurveBundle.set_data` requires). A
+redraw painted whole (20-27 ms of CPU for 24 gyros at 1 kHz instead of 8, just when a loaded
+machine was losing frames), for a difference the test had made itself (its stream stepped back in
+time after each gap; the reader's times only increase, as
+:meth:`~.curve_bundle.CurveBundle.set_data` requires). A
 painter that does not paint pixels (an SVG export, a printer) or does at a device pixel ratio
 other than 1 gets the curves drawn directly.
 """
@@ -39,8 +40,8 @@ from PySide6.QtWidgets import QWidget
 MARGIN_PX = 8
 #: the new columns of a scroll with up to this many points are drawn from paths built point by point
 SHORT_PATH = 32
-#: a curve broken into fewer runs than this is made run by run (:func:`curve_paths`; ~14 runs of 24
-#: curves cost what pyqtgraph's form for gaps costs)
+#: a curve of at most this many runs of joined points is made run by run (:func:`curve_paths`;
+#: ~14 runs of 24 curves cost what pyqtgraph's form for gaps costs)
 RUNS_MAX = 12
 _SCROLL_TOLERANCE_PX = 1e-6
 
@@ -60,7 +61,6 @@ class CurveImage:
         self._dx = 0.0
         self._x = np.empty(0)
         self._ys = np.empty((0, 0))
-        self._connect: np.ndarray | None = None
 
     def draw(
         self,
@@ -113,7 +113,6 @@ class CurveImage:
             _paint(self._image, pens, visible, curve_paths(x, ys, connect), _to_image(transform, area))
             self.full_paints += 1
         self._key, self._scales, self._dx, self._x, self._ys = key, scales, transform.dx(), x, ys
-        self._connect = connect
         painter.save()
         painter.resetTransform()
         rest = painter.deviceTransform()  # what is left: where a widget painted into a parent's image sits
