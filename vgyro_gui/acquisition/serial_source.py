@@ -40,6 +40,10 @@ READ_TIMEOUT_S = 0.05
 #: far below what the kernel holds for a reader that is late (4 KiB in the tty's line buffer, ~40 ms
 #: of the 106-byte MIMU4444 packets at 1 kHz, plus its 64 KiB of flip buffers: ~0.6 s more).
 READ_INTERVAL_S = 0.01
+#: a read that brings at least this many bytes is catching up (the tty's 4 KiB line buffer was
+#: filling): the next read follows at once, not after READ_INTERVAL_S (which would cap the drain
+#: at 4 KiB per 10 ms, barely above a 1 kHz board's 106 KB/s once a busy machine stretches the 10 ms)
+CATCH_UP_BYTES = 2048
 #: window over which the frame rate is measured, s
 RATE_WINDOW_S = 2.0
 #: bytes arriving with no valid frame for this long means a wrong format or baud rate, s
@@ -345,13 +349,13 @@ class SerialSource:
             delay = next_read - time.monotonic()
             if delay > 0 and self._stop.wait(delay):
                 break
-            next_read = time.monotonic() + READ_INTERVAL_S
             try:
                 data = self._serial.read(max(1, self._serial.in_waiting))
             except (serial.SerialException, OSError):
                 self._lost()
                 continue
             host_t = time.monotonic()
+            next_read = host_t + (0.0 if len(data) >= CATCH_UP_BYTES else READ_INTERVAL_S)
             if data:
                 self._handle(data, host_t)
                 continue
