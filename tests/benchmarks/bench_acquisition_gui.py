@@ -30,6 +30,11 @@ curves' image (``gui.acquisition.curve_image``), then 12.4, 12.6, 17.3, 16.4, 16
 final code, the machine quieter, 10.6 and 11.7 ms (p95 16-17.5); the anchor 7.6-10.2 times slower in
 the same runs (4.2-5.4 before); CPU 19.7-26.2 %, then 23.5 % twice and 15.3-15.5 % on the final code
 (the numbers refreshed at 2.5 Hz). Three gyros: 13.3-13.6 ms, CPU 19.8-23.9 %.
+
+Measured (round 10, ``--gyros 24 --rate 1000 --minutes 0 --cpu-seconds 10``, the machine quiet, load
+1.6-1.7): ``--size 1280x760`` redraw wall median 9.5 ms (p95 19.9), CPU 5.1 ms (p95 9.3); ``--size
+1600x960`` wall 14.5 ms (p95 28.7), CPU 8.4 ms (p95 13.2); before this round's drawing changes, at load
+4-5: wall 24.2 / 49.7 ms, CPU 9.8 / 12.2 ms. The anchor 13-16 times slower.
 """
 
 from __future__ import annotations
