@@ -27,17 +27,18 @@ Measured (round 9, ``--minutes 50``, load 14-20 then 6-7): 166,514 frames lost, 
 redraw median 62-122 ms (wall only then).
 
 Measured (round 10, ``--minutes 60``, one run, 12:46-13:46 UTC, commit fa09367: the reader's 10 ms
-reads, live fusion not drawn while hidden, the live analyses paced to half of the time; not yet the
-gap scrolling nor the reader's catch-up reads, which came after), on the same 2 cores as three other
-sessions' jobs (overnight fuse runs, test suites): load 6.2-9.8 over minutes 1-32, 2.6-6.9 after
-(median 6.6). Frames read 3,286,158, recorded 3,286,087 (the last 71 read after the recording
-stopped); **262,235 lost**: 261,700 in minutes 1-30 at load 6-10 (the window's process got 35-58 % of
-a core), 535 more in minute 33 at load 4-5, none from minute 33 to the end; the board overflowed
-312,348. RSS 883 MB at the first report, 1,422 MB at most, 1,132-1,133 MB from minute 33 to the end. CPU of the window 48 % of a
-core on average (GUI thread 13, reader 6, recorder 4, live fusion 11, the live analyses' workers 14),
-the board 20 %. Redraw of the 24 gyros: wall median 56.4 ms, p95 322 ms; GUI-thread CPU median
-12.3 ms, p95 32.1 ms (18,050 redraws); with frames lost (a gap in view, every redraw painted
-whole) CPU 20-31 ms, once the load fell (minutes 31-60) wall 28-68 ms, CPU 9-13 ms. 55 live analyses (paced), 3,547,987 samples fused live.
+reads, live fusion not drawn while hidden, the live analyses paced to half of the time; not yet the gap
+scrolling nor the reader's catch-up reads, which came after), on the same 2 cores as three other
+sessions' jobs (overnight fuse runs, test suites): load 6.2-9.8 over minutes 1-32, 2.6-6.9 after (median
+6.6). Frames read 3,286,158, recorded 3,286,087 (the last 71 read after the recording stopped);
+**262,235 lost**: 261,700 in minutes 1-30 at load 6-10 (the window's process got 35-58 % of a core), 535
+more in minute 33 at load 4-5, none from minute 33 to the end; the board overflowed 312,348. RSS 883 MB
+at the first report, 1,422 MB at most, 1,132-1,133 MB from minute 33 to the end. CPU of the window 48 %
+of a core on average (GUI thread 13, reader 6, recorder 4, live fusion 11, the live analyses' workers
+14), the board 20 %. Redraw of the 24 gyros: wall median 56.4 ms, p95 322 ms; GUI-thread CPU median 12.3
+ms, p95 32.1 ms (18,050 redraws); with frames lost (a gap in view, every redraw painted whole) CPU 20-31
+ms, once the load fell (minutes 31-60) wall 28-68 ms, CPU 9-13 ms. 55 live analyses (paced), 3,547,987
+samples fused live.
 """
 
 from __future__ import annotations
