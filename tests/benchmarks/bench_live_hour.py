@@ -23,13 +23,22 @@ of one core; the redraw of the Acquisition tab's 24 gyros, GUI thread, median an
 ``redraw`` (decimation, ``setData``) plus the paint that follows it, so one redraw as the operator sees
 it (target 16 ms); the live fusion's samples fused and the live analyses completed.
 
-Measured (round 9, ``--minutes 50``, on a machine shared by eight sessions: load average 14-20 on its 2
-cores for the first 30 min, 6-7 after): while loaded the board's process and the window's got some 10-20 %
-of a core each, frames came at a fraction of 1 kHz and 166,514 were lost (all before minute 34); once the
-load fell, 60,000 frames a minute read and recorded, none lost from minute 34 to the end; RSS 1.35-1.46 GB
-once the 6-min ring buffer and the histories were full (flat from minute 31 on); the window's process
-70-116 % of one core; redraw of the 24 gyros (redraw + paint) median 62-122 ms, p95 118-298 ms: far
-above the 16 ms target; live fusion kept up; 107 live analyses of the 24 gyros in 48 min.
+Measured (round 9, ``--minutes 50``, load 14-20 then 6-7): 166,514 frames lost, all before minute 34;
+redraw median 62-122 ms (wall only then).
+
+Measured (round 10, ``--minutes 60``, one run, 12:46-13:46 UTC, commit fa09367: the reader's 10 ms
+reads, live fusion not drawn while hidden, the live analyses paced to half of the time; not yet the gap
+scrolling nor the reader's catch-up reads, which came after), on the same 2 cores as three other
+sessions' jobs (overnight fuse runs, test suites): load 6.2-9.8 over minutes 1-32, 2.6-6.9 after (median
+6.6). Frames read 3,286,158, recorded 3,286,087 (the last 71 read after the recording stopped);
+**262,235 lost**: 261,700 in minutes 1-30 at load 6-10 (the window's process got 35-58 % of a core), 535
+more in minute 33 at load 4-5, none from minute 33 to the end; the board overflowed 312,348. RSS 883 MB
+at the first report, 1,422 MB at most, 1,132-1,133 MB from minute 33 to the end. CPU of the window 48 %
+of a core on average (GUI thread 13, reader 6, recorder 4, live fusion 11, the live analyses' workers
+14), the board 20 %. Redraw of the 24 gyros: wall median 56.4 ms, p95 322 ms; GUI-thread CPU median 12.3
+ms, p95 32.1 ms (18,050 redraws); with frames lost (a gap in view, every redraw painted whole) CPU 20-31
+ms, once the load fell (minutes 31-60) wall 28-68 ms, CPU 9-13 ms. 55 live analyses (paced), 3,547,987
+samples fused live.
 """
 
 from __future__ import annotations
@@ -41,6 +50,7 @@ import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -62,11 +72,16 @@ FUSION_SAMPLES = 20_000
 
 
 class RedrawClock:
-    """The GUI-thread time of each redraw of the live plots: ``redraw`` (ms) plus the paint after it."""
+    """The GUI-thread time of each redraw of the live plots: ``redraw`` (ms) plus the paint after it,
+    as wall time (what the operator waits: it includes the time the thread waited for a core or for
+    the GIL) in :attr:`times` and as the GUI thread's own CPU time in :attr:`cpu_times` (the work
+    itself, whatever the machine's load)."""
 
     def __init__(self) -> None:
         self.times: list[float] = []
+        self.cpu_times: list[float] = []
         self._pending = 0.0
+        self._pending_cpu = 0.0
 
     def install(self) -> None:
         """Wrap ``LivePlots.redraw`` and ``LivePlots.paintEvent`` (before any window is made)."""
@@ -74,23 +89,45 @@ class RedrawClock:
         clock = self
 
         def timed_redraw(plots: LivePlots) -> None:
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), time.thread_time()
             redraw(plots)
             clock._pending += time.perf_counter() - start
+            clock._pending_cpu += time.thread_time() - start_cpu
 
         def timed_paint(plots: LivePlots, event) -> None:
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), time.thread_time()
             paint(plots, event)
             clock.times.append((clock._pending + time.perf_counter() - start) * 1e3)
-            clock._pending = 0.0
+            clock.cpu_times.append((clock._pending_cpu + time.thread_time() - start_cpu) * 1e3)
+            clock._pending = clock._pending_cpu = 0.0
 
         LivePlots.redraw = timed_redraw
         LivePlots.paintEvent = timed_paint
 
-    def take(self) -> list[float]:
-        """The redraws since the last call (ms)."""
-        times, self.times = self.times, []
-        return times
+    def take(self) -> tuple[list[float], list[float]]:
+        """The redraws since the last call: wall and GUI-thread CPU times (ms)."""
+        times, cpu_times, self.times, self.cpu_times = self.times, self.cpu_times, [], []
+        return times, cpu_times
+
+
+#: the window's long-lived threads: name prefix, role
+THREAD_ROLES = (("serial ", "reader"), ("recorder ", "recorder"), ("vgyro-live-fusion", "live fusion"))
+
+
+def thread_cpu(process: psutil.Process) -> dict[str, float]:
+    """CPU seconds so far of the window's long-lived threads, by role: the GUI thread (the main
+    one), the serial reader, the recorder, the live fusion's filter thread."""
+    roles = {os.getpid(): "GUI thread"}
+    for thread in threading.enumerate():
+        for prefix, role in THREAD_ROLES:
+            if thread.name.startswith(prefix) and thread.native_id is not None:
+                roles[thread.native_id] = role
+    used: dict[str, float] = {}
+    for thread in process.threads():
+        role = roles.get(thread.id)
+        if role is not None:
+            used[role] = used.get(role, 0.0) + thread.user_time + thread.system_time
+    return used
 
 
 def fusion_file(folder: Path) -> Path:
@@ -135,6 +172,11 @@ def percentiles(times: list[float]) -> str:
     return f"median {np.median(times):5.1f} ms, p95 {np.percentile(times, 95):5.1f} ms ({len(times)} redraws)"
 
 
+def short_percentiles(times: list[float]) -> str:
+    """Median/p95 of ``times`` (ms), for a report row."""
+    return f"{np.median(times):5.1f}/{np.percentile(times, 95):5.1f}" if times else "    -/    -"
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--minutes", type=float, default=60.0, help="length of the live run (default 60)")
@@ -172,12 +214,14 @@ def main() -> int:
         allan.noise_terms_changed.connect(lambda _payload: analyses.append(time.monotonic()))
         start = time.monotonic()
         end = start + args.minutes * 60
-        rss, all_times = [], []
-        cpu_start = process.cpu_times()
+        rss, all_times, all_cpu, loads = [], [], [], []
+        cpu_start, board_start = process.cpu_times(), board.cpu_times()
+        threads_start = thread_cpu(process)
         next_report = start + args.report_s
         process.cpu_percent(None)
         print(
-            " min   frames read   lost  recorded   RSS MB  CPU %  redraw (24 gyros)  fused  analyses",
+            " min   frames read   lost  recorded   RSS MB  CPU %  board %  load 1 min  redraw wall ms "
+            "(median/p95)  redraw CPU ms  fused  analyses",
             flush=True,
         )
         while time.monotonic() < end:
@@ -186,23 +230,29 @@ def main() -> int:
                 continue
             next_report += args.report_s
             stats = session.stats()
-            times = clock.take()
+            times, cpu_times = clock.take()
             all_times += times
+            all_cpu += cpu_times
             memory = process.memory_info().rss / 1e6
             rss.append((time.monotonic() - start, memory))
+            loads.append(os.getloadavg()[0])
             print(
                 f"{(time.monotonic() - start) / 60:5.1f}  {stats.frames:12,}  "
                 f"{stats.dropped:5d}  "
                 f"{session.recorded_frames:8,}  {memory:7.0f}  {process.cpu_percent(None):5.0f}  "
-                f"{percentiles(times)}  {fusion.live.samples_fused:,}  {len(analyses)}",
+                f"{board.cpu_percent(None):7.0f}  {loads[-1]:9.1f}  {short_percentiles(times)} "
+                f"({len(times):4d})   {short_percentiles(cpu_times)}  {fusion.live.samples_fused:,}  "
+                f"{len(analyses)}",
                 flush=True,
             )
         wall = time.monotonic() - start
         cpu = process.cpu_times()
+        threads_end = thread_cpu(process)
         acquisition.stop_recording()
         acquisition.disconnect_source()
         stats = session.stats()
-        board_cpu = board.cpu_percent(None)
+        board_end = board.cpu_times()
+        board_cpu = (board_end.user + board_end.system - board_start.user - board_start.system) / wall * 100
         device.send_signal(signal.SIGTERM)
         _, sent = device.communicate(timeout=60)
         with open(folder / "live.csv", encoding="utf-8") as rows:
@@ -228,8 +278,22 @@ def main() -> int:
     print(
         f"  CPU of the window's process: {used:.0f} % of one core on average (the board's: {board_cpu:.0f} %)"
     )
-    print(f"  machine load (1, 5, 15 min): {' '.join(f'{x:.1f}' for x in os.getloadavg())}")
-    print(f"  redraw of the 24 gyros (redraw + paint, GUI thread): {percentiles(all_times)} (target 16 ms)")
+    shares = {role: (threads_end[role] - threads_start.get(role, 0.0)) / wall * 100 for role in threads_end}
+    rest = used - sum(shares.values())
+    print(
+        "  of which (% of one core): "
+        + ", ".join(f"{role} {share:.0f}" for role, share in shares.items())
+        + f", the rest (the live analyses' workers, BLAS) {rest:.0f}"
+    )
+    print(
+        f"  machine load (1-min average at the reports): min {min(loads):.1f}, median "
+        f"{np.median(loads):.1f}, max {max(loads):.1f}; at the end (1, 5, 15 min): "
+        f"{' '.join(f'{x:.1f}' for x in os.getloadavg())}"
+    )
+    print(
+        f"  redraw of the 24 gyros (redraw + paint, GUI thread), wall: {percentiles(all_times)} (target 16)"
+    )
+    print(f"  the same, the GUI thread's CPU time: {percentiles(all_cpu)}")
     print(
         f"  live fusion: {fusion.live.samples_fused:,} samples fused; "
         f"live analyses completed: {len(analyses)}"

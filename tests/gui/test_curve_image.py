@@ -15,12 +15,12 @@ RATE_HZ = 100.0
 
 def stream(ring: RingBuffer, start: int, count: int, gyros: int, gap: int = 0) -> int:
     """Noisy gyros with spikes and steps, so that lines cross the plot in every direction; the
-    first ``gap`` frames of the block never sent (a gap: the curves break there)."""
+    first ``gap`` frames of the block never sent (a gap: the curves break there). Returns where the
+    next block starts: after this one (the frames' times always increase, as the reader's do)."""
     index = np.arange(start + gap, start + count)
-    count -= gap
     rng = np.random.default_rng(start)
-    rates = rng.normal(scale=0.1, size=(count, gyros)) + np.sin(index / 150.0)[:, None]
-    rates[rng.random(count) < 0.01] += 2.0
+    rates = rng.normal(scale=0.1, size=(len(index), gyros)) + np.sin(index / 150.0)[:, None]
+    rates[rng.random(len(index)) < 0.01] += 2.0
     ring.write(index / RATE_HZ, index / RATE_HZ, index, rates)
     return start + count
 
@@ -48,8 +48,8 @@ def test_a_minute_of_scrolling_gives_the_pixels_of_a_full_paint(qtbot, gyros, ga
         b = np.frombuffer(full.constBits(), np.uint8)
         differing += int(np.count_nonzero(a != b))
     assert differing == 0
-    # most redraws scrolled the image; with gaps, the curves broken in most views, painted whole
-    assert (broken > 30) == gaps and (scrolled >= 0.8 * 60 * len(plots.bundles)) != gaps
+    # most redraws scrolled the image, with gaps too (the curves broken in most views)
+    assert (broken > 30) == gaps and scrolled >= 0.8 * 60 * len(plots.bundles)
 
 
 def _mask(image, colour: str) -> np.ndarray:
@@ -127,3 +127,32 @@ def test_the_first_window_fills_from_the_left_on_a_fixed_axis_without_painting_i
     x0, x1 = plots.visible_range()
     bin_s = plots._bin_seconds(10.0)
     assert x1 - x0 == pytest.approx(10.0) and 11.49 < x1 <= 11.49 + bin_s + 1e-9
+
+
+@pytest.mark.parametrize("breaks", [3, 40])  # run by run, and pyqtgraph's form beyond RUNS_MAX runs
+def test_broken_curves_are_drawn_as_pyqtgraphs_form_for_gaps_draws_them(qapp, breaks):
+    import pyqtgraph as pg
+    from PySide6.QtGui import QImage, QPainter, QTransform
+
+    from vgyro_gui.gui.acquisition.curve_image import curve_paths
+
+    rng = np.random.default_rng(breaks)
+    x = np.arange(1200) * 0.05
+    ys = rng.normal(size=(1200, 3))
+    connect = np.ones(1200, np.int32)
+    connect[rng.choice(1199, breaks, replace=False)] = 0
+    connect[[500, 501]] = 0  # a point alone between two gaps: no line to or from it
+
+    def drawn(paths) -> np.ndarray:
+        image = QImage(1228, 185, QImage.Format.Format_ARGB32_Premultiplied)
+        image.fill(0)
+        painter = QPainter(image)
+        painter.setTransform(QTransform(20.0, 0.0, 0.0, -20.0, 0.5, 90.0))
+        for colour, path in zip(("#ff0000", "#00ff00", "#0000ff"), paths):
+            painter.setPen(pg.mkPen(colour, width=1))
+            painter.drawPath(path)
+        painter.end()
+        return np.frombuffer(image.constBits(), np.uint32).copy()
+
+    theirs = [pg.arrayToQPath(x, y, connect=connect, finiteCheck=False) for y in ys.T]
+    assert np.array_equal(drawn(curve_paths(x, ys, connect)), drawn(theirs))

@@ -1,6 +1,8 @@
 """The serial reader: pyserial on a thread of its own, frames into a ring buffer, auto-reconnect.
 
-One :class:`SerialSource` per port. Its thread reads whatever bytes have arrived, stamps them with
+One :class:`SerialSource` per port. Its thread reads whatever bytes have arrived (at most every
+:data:`READ_INTERVAL_S`: at 1 kHz ten frames a read, so that the reader's fixed cost per read and its
+GIL hand-overs do not grow with the frame rate), stamps them with
 ``time.monotonic()``, parses them incrementally, unwraps the sequence counter, writes the frames into
 a :class:`~vgyro_gui.acquisition.ring_buffer.RingBuffer` and hands them to ``on_frames`` (the
 recorder's queue). It never touches a GUI: the GUI snapshots the ring buffer from its own timer.
@@ -30,6 +32,18 @@ from vgyro_gui.errors import DeviceError
 
 #: how long one read waits for bytes, s (also how quickly ``stop`` is noticed)
 READ_TIMEOUT_S = 0.05
+#: reads at most this often, s: a read costs the reader some 0.3 ms of Python whatever it brings
+#: (the parse, the time base, the ring buffer, the recorder's block), so at 1 kHz a read per frame
+#: took a fifth of a core and a GIL hand-over per frame (each one a wait of up to the interpreter's
+#: 5 ms switch interval while the GUI thread paints). Reading every 10 ms brings ten frames at once
+#: at 1 kHz and still every frame at 100 Hz; it is a third of the plots' 33 ms tick (never seen) and
+#: far below what the kernel holds for a reader that is late (4 KiB in the tty's line buffer, ~40 ms
+#: of the 106-byte MIMU4444 packets at 1 kHz, plus its 64 KiB of flip buffers: ~0.6 s more).
+READ_INTERVAL_S = 0.01
+#: a read that brings at least this many bytes is catching up (the tty's 4 KiB line buffer was
+#: filling): the next read follows at once, not after READ_INTERVAL_S (which would cap the drain
+#: at 4 KiB per 10 ms, barely above a 1 kHz board's 106 KB/s once a busy machine stretches the 10 ms)
+CATCH_UP_BYTES = 2048
 #: window over which the frame rate is measured, s
 RATE_WINDOW_S = 2.0
 #: bytes arriving with no valid frame for this long means a wrong format or baud rate, s
@@ -326,17 +340,22 @@ class SerialSource:
             self._serial = None
 
     def _run(self) -> None:
+        next_read = 0.0  # monotonic time of the next read (READ_INTERVAL_S after the last one)
         while not self._stop.is_set():
             if self._serial is None and not self._reopen():
                 self._stop.wait(self.retry_interval_s)
                 continue
             assert self._serial is not None
+            delay = next_read - time.monotonic()
+            if delay > 0 and self._stop.wait(delay):
+                break
             try:
                 data = self._serial.read(max(1, self._serial.in_waiting))
             except (serial.SerialException, OSError):
                 self._lost()
                 continue
             host_t = time.monotonic()
+            next_read = host_t + (0.0 if len(data) >= CATCH_UP_BYTES else READ_INTERVAL_S)
             if data:
                 self._handle(data, host_t)
                 continue

@@ -15,8 +15,12 @@ what a painting of all the curves would hold there, pixel for pixel
 The image reaches :data:`MARGIN_PX` beyond the view on the left, so that the lines entering the
 view from the left are drawn whole, not clipped at its edge: a clipped line is rasterised from
 its clipped end, and would differ by a pixel from the same line drawn before the scroll. Any
-other change (a zoom, the y range, a resize, a curve hidden) paints the whole image again, and so
-does every redraw while a gap (a break in the curves) is in view. A
+other change (a zoom, the y range, a resize, a curve hidden) paints the whole image again. A gap
+in view (a break in the curves: frames lost) scrolls as the rest does; until round 10 it had every
+redraw painted whole (20-27 ms of CPU for 24 gyros at 1 kHz instead of 8, just when a loaded
+machine was losing frames), for a difference the test had made itself (its stream stepped back in
+time after each gap; the reader's times only increase, as
+:meth:`~.curve_bundle.CurveBundle.set_data` requires). A
 painter that does not paint pixels (an SVG export, a printer) or does at a device pixel ratio
 other than 1 gets the curves drawn directly.
 """
@@ -34,6 +38,11 @@ from PySide6.QtGui import QImage, QPainter, QPainterPath, QPen, QPixmap, QTransf
 from PySide6.QtWidgets import QWidget
 
 MARGIN_PX = 8
+#: the new columns of a scroll with up to this many points are drawn from paths built point by point
+SHORT_PATH = 32
+#: a curve of at most this many runs of joined points is made run by run (:func:`curve_paths`;
+#: ~14 runs of 24 curves cost what pyqtgraph's form for gaps costs)
+RUNS_MAX = 12
 _SCROLL_TOLERANCE_PX = 1e-6
 
 
@@ -48,11 +57,10 @@ class CurveImage:
         """Paint the whole image at the next :meth:`draw`."""
         self._image: QImage | None = None
         self._key: tuple | None = None
-        self._scales = np.full(3, np.nan)  # the transform's x and y scales and its y offset
+        self._scales = (math.nan,) * 3  # the transform's x and y scales and its y offset
         self._dx = 0.0
         self._x = np.empty(0)
         self._ys = np.empty((0, 0))
-        self._connect: np.ndarray | None = None
 
     def draw(
         self,
@@ -90,13 +98,13 @@ class CurveImage:
         if area.isEmpty():
             return True
         key = (area.getRect(), tuple(visible))
-        scales = np.array([transform.m11(), transform.m22(), transform.dy()])
+        scales = (transform.m11(), transform.m22(), transform.dy())
         moved = self._dx - transform.dx()  # device pixels the curves moved left since the last image
         whole = round(moved)
         if (
             self._image is None
             or key != self._key
-            or not np.allclose(scales, self._scales, rtol=1e-12, atol=0.0)  # the same scales and y place
+            or not _same(scales, self._scales)  # the same scales and y place
             or abs(moved - whole) > _SCROLL_TOLERANCE_PX
             or not 0 <= whole < area.width()
             or not self._scroll(whole, x, ys, connect, transform, area, pens, visible)
@@ -105,7 +113,6 @@ class CurveImage:
             _paint(self._image, pens, visible, curve_paths(x, ys, connect), _to_image(transform, area))
             self.full_paints += 1
         self._key, self._scales, self._dx, self._x, self._ys = key, scales, transform.dx(), x, ys
-        self._connect = connect
         painter.save()
         painter.resetTransform()
         rest = painter.deviceTransform()  # what is left: where a widget painted into a parent's image sits
@@ -126,8 +133,6 @@ class CurveImage:
     ) -> bool:
         """Shift the image ``whole`` pixels left and paint again the columns from the first changed
         segment on; False when too much changed for that (then the whole image is painted)."""
-        if connect is not None or self._connect is not None:
-            return False  # a gap in view: painted whole (a scrolled break differed by a few pixels)
         changed = _first_change(self._x, self._ys, x, ys)
         if changed < 1:
             return False
@@ -145,19 +150,58 @@ class CurveImage:
         # two pixels before the first segment's start (moved by whole pixels: drawn the same)
         first = max(0, int(np.searchsorted(columns, start - 2)) - 1)
         left = max(0, min(start, math.floor(columns[first]) - 2))
-        tails = curve_paths(x[first:], ys[first:], None if connect is None else connect[first:])
+        if connect is None and len(x) - first <= SHORT_PATH:
+            tails = _short_paths(x[first:], ys[first:])
+        else:
+            tails = curve_paths(x[first:], ys[first:], None if connect is None else connect[first:])
         strip = QImage(width - left, area.height(), QImage.Format.Format_ARGB32_Premultiplied)
         _paint(strip, pens, visible, tails, to_image * QTransform.fromTranslate(-left, 0.0))
         pixels[:, start:] = _pixels(strip)[:, start - left :]
         return True
 
 
+def _short_paths(x: np.ndarray, ys: np.ndarray) -> list[QPainterPath]:
+    """:func:`curve_paths` of a few points, all joined, built point by point: the same path (a move
+    to the first point, a line to each next one, as ``addPolygon`` makes it), without pyqtgraph's
+    array set-up, which costs more than the few points of a scroll's new columns (24 of them a redraw)."""
+    paths = []
+    xs = x.tolist()
+    for y in ys.T.tolist():
+        path = QPainterPath(QPointF(xs[0], y[0]))
+        for px, py in zip(xs[1:], y[1:]):
+            path.lineTo(px, py)
+        paths.append(path)
+    return paths
+
+
+def _same(values: tuple[float, ...], old: tuple[float, ...]) -> bool:
+    """Whether ``values`` equal ``old`` to 1e-12 of each (NaN equals nothing): plain floats, as
+    ``np.allclose(values, old, rtol=1e-12, atol=0)`` but without its 0.1 ms a call, four a redraw."""
+    return all(abs(a - b) <= 1e-12 * abs(b) for a, b in zip(values, old))
+
+
 def curve_paths(x: np.ndarray, ys: np.ndarray, connect: np.ndarray | None = None) -> list[QPainterPath]:
     """One path per column of ``ys`` (M, k) against ``x`` (M,), as the bundle draws its curves (the
     points finite: no check); ``connect`` (M,) int32, 0 where a point is not joined to the next (a
-    gap: pyqtgraph's array form, slower, so only when there is one), None where all are."""
-    how = "all" if connect is None else connect
-    return [pg.arrayToQPath(x, y, connect=how, finiteCheck=False) for y in ys.T]
+    gap), None where all are.
+
+    With up to :data:`RUNS_MAX` runs of joined points, each run is made as if there were no gap and
+    added to the curve's path (the same elements, so the same pixels, as pyqtgraph's form for gaps,
+    a path read from a binary stream, which took 5 ms for 24 curves of 1,200 points against 1.4 ms
+    for four runs); with more runs, that form."""
+    if connect is None:
+        return [pg.arrayToQPath(x, y, connect="all", finiteCheck=False) for y in ys.T]
+    stops = (np.flatnonzero(connect[:-1] == 0) + 1).tolist()  # a run ends after a point not joined on
+    if len(stops) >= RUNS_MAX:
+        return [pg.arrayToQPath(x, y, connect=connect, finiteCheck=False) for y in ys.T]
+    runs = [(a, b) for a, b in zip([0, *stops], [*stops, len(x)]) if b - a > 1]  # a point alone: no line
+    paths = []
+    for y in ys.T:
+        path = QPainterPath()
+        for a, b in runs:
+            path.addPath(pg.arrayToQPath(x[a:b], y[a:b], connect="all", finiteCheck=False))
+        paths.append(path)
+    return paths
 
 
 def _first_change(old_x: np.ndarray, old_ys: np.ndarray, x: np.ndarray, ys: np.ndarray) -> int:
