@@ -78,3 +78,17 @@ def test_the_rows_handed_out_are_the_kept_outputs(runs):
     vg1 = np.concatenate([c["vg1"] for _, c in rows])
     vg2 = np.concatenate([c["vg2"] for _, c in rows])
     assert np.array_equal(vg1, kept.vg1, equal_nan=True) and np.array_equal(vg2, kept.vg2, equal_nan=True)
+
+
+def test_the_gui_s_run_keeps_the_vgs_and_the_further_outputs_metrics_only(runs):
+    """keep_further=False (the Fusion tab): VG1, VG2 and the mean kept for the plots; the comparison's
+    series let go, their metrics and Allan deviations (what the tab draws) the same to the bit."""
+    kept, _, _ = runs
+    data = simulate_array(PAPER_PRESET, SAMPLES, 100.0, seed=5)
+    data[3000:3100] = np.nan
+    gui = fuse(data, 100.0, options=FusionOptions(compare=True, dynamic=False, keep_further=False))
+    assert gui.outputs == {} and set(kept.outputs) <= set(gui.metrics)
+    assert np.array_equal(gui.vg2, kept.vg2, equal_nan=True) and gui.mean.size == SAMPLES
+    assert gui.metrics == kept.metrics
+    for key in kept.outputs:
+        assert np.array_equal(gui.allan[key].adev, kept.allan[key].adev), key

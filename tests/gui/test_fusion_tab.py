@@ -183,3 +183,13 @@ def test_auto_arma_order_reports_the_scores(qtbot, tab):
     assert r.arma_selection == "bic" and len(r.arma_scores) == 11
     assert r.arma_scores[r.arma.order] == r.arma.bic  # the chosen order's own BIC
     assert "order chosen by BIC" in tab.results.arma_label.text()
+
+
+def test_the_comparison_s_deviations_are_drawn_without_keeping_its_series(qtbot, tab):
+    with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS) as blocker:
+        tab.run()
+    r = blocker.args[0]
+    assert r.outputs == {} and r.vg1.size == r.samples  # the plots' outputs kept, the comparison's not
+    drawn = tab.plots.allan.curve_names()
+    for label in ("plain mean, low-passed", "weighted mean, low-passed", "full-model VG (Gauss-Markov)"):
+        assert label in drawn

@@ -45,7 +45,8 @@ fuse(data (N, n) deg/s, rate_hz, names=None, options=FusionOptions(), terms=None
 FusionOptions(detrend_order=3, noise_detrend_order=None, arma_order=(2, 1), arma_method="ls",
               arma_selection="fixed"|"aic"|"bic", omega_std=None, warmup_fraction=0.1,
               quantization_in_r=True, dynamic=True, bandwidth_hz=None, compare=True, smooth=False,
-              keep_outputs=True, tradeoff=False)   # core.fusion.options; bandwidth_hz excludes omega_std
+              keep_outputs=True, keep_further=True, tradeoff=False)
+              # core.fusion.options; bandwidth_hz excludes omega_std
 FusionResult   # frozen: names, rate_hz, samples, warmup_samples, fused, mean, vg1, vg2 (N,) deg/s,
                #   single_std, mean_std, vg1_std, vg2_std, ratio, arma (ArmaFit), arma_selection,
                #   arma_scores {(p, q): AIC|BIC} (empty when fixed), omega_std (VG1's), omega_std_source,

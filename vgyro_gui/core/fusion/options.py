@@ -60,6 +60,9 @@ class FusionOptions:
         and ``outputs``: the GUI plots them); ``False`` keeps only their metrics (the series are let go
         as soon as they are measured: the mean and VG1 before VG2 runs), which bounds memory on long
         records (``vgyro fuse``: the 12 h x 3 record at 1 kHz holds 3 x 0.35 GB less).
+    keep_further : with ``keep_outputs``, also keep ``outputs``' series (the comparison's and the smoothed
+        VGs'); ``False`` keeps their metrics and Allan deviations only, under the same keys (the Fusion
+        tab draws those, not the series: 3 x 0.35 GB less on the 12 h record).
     tradeoff : also compute the trade-off sweep (each method's 1-sigma over a sweep of bandwidths,
         :mod:`~vgyro_gui.core.fusion.tradeoff`).
     """
@@ -77,6 +80,7 @@ class FusionOptions:
     compare: bool = True
     smooth: bool = False
     keep_outputs: bool = True
+    keep_further: bool = True
     tradeoff: bool = False
 
 

@@ -195,9 +195,10 @@ def fuse(
     filter1, omega_source = _vg1_filter(noise, options, rate_hz)
     dyn_warmup = _dynamic_warmup(samples, warmup, options)
     bandwidth = options.bandwidth_hz if options.bandwidth_hz is not None else filter1.bandwidth_hz
+    further = options.keep_outputs and options.keep_further  # the comparison's series kept
     job = ComparisonJob(
         fused, float(rate_hz), warmup, noise.used, noise.rho, noise.q_prime, noise.r, bandwidth,
-        options.compare, options.keep_outputs, dyn_warmup if options.dynamic else None,
+        options.compare, further, dyn_warmup if options.dynamic else None,
     )  # fmt: skip
     watch = _Watcher(on_partial, fused, warmup, float(rate_hz))
     comparison = BesideJob(partial(run_comparison_job, job), len(names), "fusion-comparison", samples)
@@ -527,7 +528,7 @@ def _metrics(
         for i, (key, fil) in enumerate(smoothed):
             x = _smoothed(fil.model, outputs.fused)
             metrics[key], allan[key] = output_metrics(x, rate_hz, warmup, read_at_hz=fil.bandwidth_hz)
-            if options.keep_outputs:
+            if options.keep_outputs and options.keep_further:
                 columns[key] = x
             report(progress, 0.9 + 0.1 * i)
     return metrics, allan, columns, side

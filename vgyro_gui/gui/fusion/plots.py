@@ -290,7 +290,8 @@ class FusionPlots(QTabWidget):
             pen = output_pen(key, 2.0)
             self.allan.add_curve(label, r.allan[key], pen.color(), band=False, width=pen.widthF())
             self.allan.curve_item(label).setZValue(output_z(key))
-        for key in r.outputs:  # the comparison at equal bandwidth (dashed), the smoothed VGs
+        further = [key for key in r.metrics if key not in ("mean", "vg1", "vg2")]  # r.outputs' keys
+        for key in further:  # the comparison at equal bandwidth (dashed), the smoothed VGs
             label, color, style = METHOD_STYLE.get(key, (key.replace("_", " "), "#444444", Qt.SolidLine))
             self.allan.add_curve(label, r.allan[key], color, band=False, width=1.4)
             self.allan.curve_item(label).setPen(pg.mkPen(color, width=1.4, style=style))

@@ -470,6 +470,7 @@ class FusionTab(QWidget):
         samples, clipped = self.params.samples_to_use()
         part = FusionInput(given.data[:samples], given.t[:samples], given.names, given.rate_hz, given.path)
         options, terms, rho = settings.options(), self.state.terms, self.params.rho_box.edited()
+        options = replace(options, keep_further=False)  # the plots draw VG1, VG2, the mean; the rest's Allan
         still = [t.name for t in terms if t.K_deg_h15 == 0]
         if still and options.omega_std is None and options.bandwidth_hz is None:
             self.error.emit(
