@@ -20,6 +20,13 @@ with the dynamic check beside VG2 too, run while bench_live_hour.py ran: CPU 32.
 serially 29.5 and 16.8), wall 139 s at load 12-15 (the CPU of a process grows with the machine's load).
 The 8 s of issue 32 needs the CPU itself below ~14 s on two free cores: the ARMA fallback (~9 s of CPU
 alone) would have to go first.
+
+Round 10, on a quiet machine (load 0.6-1.0): 27.3 s wall (read 6.1, analysis 3.1, fusion 18.1; CPU 36.4 s)
+before, 16.0 s after (read 2.3, analysis 3.3, fusion 10.5; CPU 20.1 s): the ARMA fallback's likelihood
+scaled (statsmodels' absolute 1e-19 tolerance had it maximise another likelihood, 345 evaluations; 33
+now, with sigma2 concentrated out), the CSV blocks through pandas's C reader, the partial previews paced
+to a fifth of the GUI thread, the dynamic check as twins in the filters' passes. What is left: VG2's
+time-varying state recursion (3.8 s), VG1 (1.2 s), the analysis (3.3 s wall).
 """
 
 from __future__ import annotations
