@@ -5,6 +5,7 @@ pseudo-terminals)."""
 from __future__ import annotations
 
 import json
+import re
 import resource
 import signal
 import subprocess
@@ -111,7 +112,9 @@ def test_checksummed_lines_are_read_with_checksum_and_a_rate_far_from_rate_is_wa
     assert code == 0, stderr
     assert load_recording(out).samples == 1500
     assert "0 parse errors, 0 checksum errors" in stderr
-    assert "frames came at 3" in stderr and "not the 100 Hz of --rate" in stderr
+    said = re.search(r"frames came at ([0-9.]+) Hz by the host clock, not the 100 Hz of --rate", stderr)
+    assert said is not None, stderr
+    assert float(said.group(1)) == pytest.approx(300.0, rel=0.05)  # 299.9 or 300.2: both the device's
 
 
 @pytest.mark.parametrize(
