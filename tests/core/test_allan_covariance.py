@@ -111,6 +111,40 @@ def test_correlation_for_shares_one_instance_per_grid():
     assert correlation_for(m, RATE) is not correlation_for(m, 2 * RATE)
 
 
+def test_threads_asking_at_once_for_one_correlation_compute_it_once(monkeypatch):
+    """The gyros of a recording are analysed side by side and ask for the same correlation at about
+    the same time: the second waits for the first's instead of computing its own (a second each at 8 h)."""
+    import threading
+    import time
+
+    made = []
+    original = AvarCorrelation.__init__
+
+    def slow(self, m, rate_hz):
+        made.append(rate_hz)
+        time.sleep(0.2)  # long enough for every thread to be waiting
+        original(self, m, rate_hz)
+
+    monkeypatch.setattr(AvarCorrelation, "__init__", slow)
+    m = np.array([1.0, 2.0, 4.0, 16.0, 32.0])  # a grid no other test uses
+    got = []
+    threads = [threading.Thread(target=lambda: got.append(correlation_for(m, 37.0))) for _ in range(4)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert len(made) == 1 and len(got) == 4 and all(g is got[0] for g in got)
+    assert correlation_for(m, 37.0 * (1 + 1e-15)) is got[0]  # the rate a fit finds again (m / tau)
+
+
+def test_a_failed_correlation_is_not_kept_and_is_computed_again():
+    with pytest.raises(ValueError):
+        correlation_for(np.array([0.5]), RATE)
+    with pytest.raises(ValueError):
+        correlation_for(np.array([0.5]), RATE)
+    assert not covariance._PENDING
+
+
 @pytest.mark.parametrize("n_fine", [4096, 4100, 1 << 16])
 def test_the_closed_form_flicker_sums_equal_the_dct_of_the_fine_samples(n_fine):
     """What the coarse grids project: cosine sums of 1/f and s2/f^2 on the fine grid, made without it."""

@@ -137,6 +137,24 @@ def test_the_gyros_analysed_side_by_side_equal_one_after_the_other(array):
         assert gyro.notes == alone.notes
 
 
+def test_the_gyros_side_by_side_compute_their_shared_avar_correlation_once(array, monkeypatch):
+    """Every gyro's joint fit needs the correlation of the octave AVAR estimates, which depends on the
+    record's length and rate only: it is computed beside the first gyro, once (it was once per thread)."""
+    from vgyro_gui.core.allan.covariance import AvarCorrelation
+
+    made = []
+    original = AvarCorrelation.__init__
+
+    def counted(self, m, rate_hz):
+        made.append(len(m))
+        original(self, m, rate_hz)
+
+    monkeypatch.setattr(AvarCorrelation, "__init__", counted)
+    monkeypatch.setattr("os.sched_getaffinity", lambda _pid: {0, 1}, raising=False)  # two cores at least
+    analyze_array(array, 123.0, ["g1", "g2", "g3"])  # a rate no other test uses: nothing cached yet
+    assert made == [made[0]] and made[0] > 5
+
+
 def test_the_analysis_progress_rises_to_the_end_and_cancels_every_gyro(array):
     seen = []
     analyze_array(array, RATE_HZ, ["g1", "g2", "g3"], AnalysisSettings(), seen.append)

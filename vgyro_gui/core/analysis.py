@@ -24,7 +24,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from vgyro_gui.core.allan.deviation import allan_deviation
+from vgyro_gui.core.allan.covariance import correlation_for
+from vgyro_gui.core.allan.deviation import allan_deviation, tau_grid
 from vgyro_gui.core.blas_threads import single_blas_thread
 from vgyro_gui.core.channel_kinds import data_unit
 from vgyro_gui.core.correlation import PAPER_DETREND_ORDER, correlation_matrix
@@ -146,14 +147,16 @@ def analyze_gyro(
     present = int(np.count_nonzero(~np.isnan(x)))
     if present < MIN_SAMPLES:
         raise DataError(f"gyro {name}: {present} samples, the noise analysis needs at least {MIN_SAMPLES}")
-    octave = allan_deviation(x, rate_hz, taus="octave", progress=scaled(progress, 0.0, 0.45))
+    tones = find_tones(x, rate_hz)  # first: it needs no AVAR correlation (see _analyze_gyros)
+    report(progress, 0.2)
+    octave = allan_deviation(x, rate_hz, taus="octave", progress=scaled(progress, 0.2, 0.55))
     allan = (
         octave
         if taus == "octave"
-        else allan_deviation(x, rate_hz, taus, progress=scaled(progress, 0.45, 0.8))
+        else allan_deviation(x, rate_hz, taus, progress=scaled(progress, 0.55, 0.8))
     )
     report(progress, 0.8)
-    joint = fit_joint(octave, tau_range=fit_tau_range, tones=find_tones(x, rate_hz))
+    joint = fit_joint(octave, tau_range=fit_tau_range, tones=tones)
     report(progress, 0.95)
     fitted = allan if allan.tau.size <= MAX_FIT_TAUS else octave
     segments = tuple(dominant_segments(fitted, joint, tau_min=None if joint.cut is None else joint.cut.tau_s))
@@ -247,7 +250,12 @@ def _analyze_gyros(
     work arrays would not fit in :data:`PARALLEL_WORK_BYTES`, :func:`parallel_gyros`). The same numbers
     as one gyro after the other (each gyro's work is its own); the first gyro's failure, in the gyros'
     order, is raised; ``progress`` gets the mean of the gyros' fractions (a ``Cancelled`` from it stops
-    every gyro)."""
+    every gyro).
+
+    The correlation of the octave AVAR estimates that every gyro's joint fit needs depends on the
+    record's length and rate only (:func:`~vgyro_gui.core.allan.covariance.correlation_for`, about a
+    second for 8 h at 100 Hz, computed once however many threads ask): it is started beside the first
+    gyro, whose tone search comes first, so no gyro waits for it and none computes it again."""
     n = data.shape[1]
     done = [0.0] * n
 
@@ -272,12 +280,20 @@ def _analyze_gyros(
     if workers <= 1:
         return tuple(one(i) for i in range(n))
     with ThreadPoolExecutor(workers, thread_name_prefix="gyro-analysis") as pool:
+        pool.submit(_octave_correlation, data.shape[0], rate_hz)
         futures = [pool.submit(one, i) for i in range(n)]
         try:
             return tuple(future.result() for future in futures)
         finally:
             for future in futures:  # after a failure: the gyros not started yet are not started
                 future.cancel()
+
+
+def _octave_correlation(samples: int, rate_hz: float) -> None:
+    """Compute (into its cache) the AVAR correlation a joint fit of ``samples`` samples at ``rate_hz``
+    [Hz] uses when every octave tau is usable (a gyro whose usable taus differ computes its own)."""
+    with single_blas_thread():
+        correlation_for(tau_grid(samples, rate_hz, "octave").astype(float), rate_hz)
 
 
 def analyze_recording(

@@ -41,7 +41,8 @@ of the fine samples; the result is the same to 1e-13 (the closed forms equal the
 from __future__ import annotations
 
 import math
-from functools import lru_cache
+import threading
+from collections import OrderedDict
 
 import numpy as np
 
@@ -436,11 +437,38 @@ def _coarse_sums(ms: np.ndarray, sizes: np.ndarray, rows: np.ndarray, n_fine: in
             out[:, : j + 1, j] = acc[col][:, : j + 1]
 
 
-@lru_cache(maxsize=16)
-def _cached(m: tuple[float, ...], rate_hz: float) -> AvarCorrelation:
-    return AvarCorrelation(np.array(m), rate_hz)
+#: correlations kept for reuse (the gyros of a recording, a fit's repeated calls, the range fits)
+_KEPT = 16
+_CACHE: OrderedDict[tuple[tuple[float, ...], float], AvarCorrelation] = OrderedDict()
+#: one lock per key: a second thread asking for a correlation being computed waits for it instead of
+#: computing it again (the gyros of a recording are analysed side by side and ask at about the same time)
+_PENDING: dict[tuple[tuple[float, ...], float], threading.Lock] = {}
+_CACHE_LOCK = threading.Lock()
 
 
 def correlation_for(m: np.ndarray, rate_hz: float) -> AvarCorrelation:
-    """A shared :class:`AvarCorrelation` for ``m`` and ``rate_hz`` (the gyros of a recording share one)."""
-    return _cached(tuple(float(v) for v in np.asarray(m)), float(rate_hz))
+    """A shared :class:`AvarCorrelation` for ``m`` and ``rate_hz`` (the gyros of a recording share one),
+    computed once however many threads ask for it at once (about a second for 8 h at 100 Hz)."""
+    # the rate as a fit finds it again (m / tau) may differ from the record's in the last bit
+    key = (tuple(float(v) for v in np.asarray(m)), float(f"{float(rate_hz):.12g}"))
+    with _CACHE_LOCK:
+        if key in _CACHE:
+            _CACHE.move_to_end(key)
+            return _CACHE[key]
+        pending = _PENDING.setdefault(key, threading.Lock())
+    with pending:
+        with _CACHE_LOCK:
+            if key in _CACHE:  # computed by the thread this one waited for
+                return _CACHE[key]
+        try:
+            made = AvarCorrelation(np.array(key[0]), float(rate_hz))
+        except BaseException:
+            with _CACHE_LOCK:
+                _PENDING.pop(key, None)
+            raise
+        with _CACHE_LOCK:
+            _CACHE[key] = made
+            while len(_CACHE) > _KEPT:
+                _CACHE.popitem(last=False)
+            _PENDING.pop(key, None)
+        return made
