@@ -116,3 +116,35 @@ def test_a_recordings_spikes_are_found_once_for_its_analysis_and_its_fusion(monk
     assert analysis.quality.spike_count == given.quality.spike_count == 1
     fusion_input(_recording(data, keep))  # another recording of the same data: its own search
     assert len(calls) == 2
+
+
+def test_a_recordings_checks_are_found_side_by_side_and_once(monkeypatch):
+    """find_all runs the spikes, motion and stuck searches at once (each finding has its own lock: one
+    search waiting on another would time out here) and keeps them: asked again, none runs again."""
+    import threading
+
+    from vgyro_gui.core import gridded
+
+    data = simulate_array([GyroNoise(N=0.5)] * 2, 3000, RATE, seed=5)
+    rec = _recording(data, np.ones(3000, dtype=bool))
+    stuck_running, runs = threading.Event(), []
+    find_spikes, find_stuck = gridded.find_spikes, gridded.find_stuck
+
+    def spikes(gyros):  # asked for first: under one lock for all findings, the others would wait for it
+        runs.append("spikes")
+        assert stuck_running.wait(5.0), "the stuck search waited for the spikes'"
+        return find_spikes(gyros)
+
+    def stuck(gyros):
+        runs.append("stuck")
+        stuck_running.set()
+        return find_stuck(gyros)
+
+    monkeypatch.setattr(gridded, "find_spikes", spikes)
+    monkeypatch.setattr(gridded, "find_stuck", stuck)
+    monkeypatch.setattr(gridded, "spikes_of", lambda r: gridded._found(r, spikes))
+    monkeypatch.setattr(gridded, "stuck_of", lambda r: gridded._found(r, stuck))
+    gridded.find_all(rec)
+    assert sorted(runs) == ["spikes", "stuck"]
+    assert gridded.spikes_of(rec) is gridded.spikes_of(rec) and gridded.stuck_of(rec).count == 0
+    assert sorted(runs) == ["spikes", "stuck"]  # nothing found twice

@@ -19,6 +19,7 @@ from __future__ import annotations
 import threading
 import weakref
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import TypeVar
 
@@ -36,7 +37,10 @@ MIN_PRESENT_FRACTION = 0.5
 SEGMENTS = ("all", "longest", "static")
 #: what was found in each recording still in use (recordings are immutable), see :func:`_found`
 _FOUND: weakref.WeakKeyDictionary[Recording, dict[object, object]] = weakref.WeakKeyDictionary()
-_FOUND_LOCK = threading.Lock()  # a second thread asking for the same finding waits for the first
+#: one lock per recording and finding: a second thread asking for the same finding waits for the first,
+#: and different findings of one recording are found at once (:func:`find_all`)
+_PENDING: weakref.WeakKeyDictionary[Recording, dict[object, threading.Lock]] = weakref.WeakKeyDictionary()
+_FOUND_LOCK = threading.Lock()  # guards the two dictionaries only, never held while finding
 
 
 _Finding = TypeVar("_Finding")
@@ -44,13 +48,31 @@ _Finding = TypeVar("_Finding")
 
 def _found(recording: Recording, find: Callable[[np.ndarray], _Finding]) -> _Finding:
     """``find(recording.gyros)``, computed once per recording and ``find`` (an 8 h, 3-gyro record
-    takes about a second for the spikes; the analysis, the fusion and the other deviations each
+    takes about half a second for the spikes; the analysis, the fusion and the other deviations each
     prepare the same recording, some of them on the GUI thread)."""
     with _FOUND_LOCK:
         mine = _FOUND.setdefault(recording, {})
-        if find not in mine:
-            mine[find] = find(recording.gyros)
-        return mine[find]  # type: ignore[return-value]  # stored by this very find
+        if find in mine:
+            return mine[find]  # type: ignore[return-value]  # stored by this very find
+        pending = _PENDING.setdefault(recording, {}).setdefault(find, threading.Lock())
+    with pending:
+        with _FOUND_LOCK:
+            if find in mine:  # found by the thread this one waited for
+                return mine[find]  # type: ignore[return-value]
+        finding = find(recording.gyros)
+        with _FOUND_LOCK:
+            mine[find] = finding
+        return finding
+
+
+def find_all(recording: Recording) -> None:
+    """Find a recording's spikes, motion and stuck samples side by side, into the once-per-recording
+    cache (threads: their array work releases the GIL; 0.5, 0.3 and 0.2 s for 8 h x 3 gyros at
+    100 Hz, about 0.5 s side by side on two cores against 1 s one after the other). A failure is
+    raised when the finding is asked for again (:func:`prepare` asks for each)."""
+    with ThreadPoolExecutor(2, thread_name_prefix="recording-checks") as pool:
+        for future in [pool.submit(of, recording) for of in (spikes_of, motion_of, stuck_of)]:
+            future.exception()  # waits; the cache keeps what succeeded
 
 
 def spikes_of(recording: Recording) -> Spikes:
@@ -242,6 +264,7 @@ def prepare(recording: Recording, segment: str = "all", despike: bool = False) -
             f"{where}more gap than data: {recording.samples:,} samples present over a span of "
             f"{span:,} ({recording.samples / span:.0%}; at least {MIN_PRESENT_FRACTION:.0%} needed)"
         )
+    find_all(recording)
     spikes = spikes_of(recording)
     if spikes.count:
         notes.append(spikes.note(recording.t, recording.names, removed=despike, unit=data_unit(recording)))

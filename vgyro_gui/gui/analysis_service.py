@@ -12,7 +12,7 @@ from __future__ import annotations
 from PySide6.QtCore import QObject, Signal
 
 from vgyro_gui.core.analysis import analyze_recording
-from vgyro_gui.core.gridded import motion_of, spikes_of, stuck_of
+from vgyro_gui.core.gridded import find_all
 from vgyro_gui.core.progress import report
 from vgyro_gui.gui.workers import TaskRunner
 from vgyro_gui.workspace.model import Workspace
@@ -21,16 +21,15 @@ from vgyro_gui.workspace.selection import AnalysisRequest, select_range
 
 def read_recording(path, progress=None, **how):
     """``io.sources.open_recording(path, progress=progress, **how)`` for a loading worker, with the
-    recording's spikes, motion and stuck samples found there too: the Fusion tab's input and the
-    analysis both ask for them first, and the Fusion tab asks on the GUI thread (about 1.6 s for
-    8 h x 3 gyros: spikes 1, motion 0.35, stuck 0.2)."""
+    recording's spikes, motion and stuck samples found there too (side by side,
+    :func:`~vgyro_gui.core.gridded.find_all`): the Fusion tab's input and the analysis both ask for them
+    first, and the Fusion tab asks on the GUI thread (about 1 s for 8 h x 3 gyros one after the other:
+    spikes 0.5, motion 0.3, stuck 0.2)."""
     from vgyro_gui.io.sources import open_recording
 
     recording = open_recording(path, progress=progress, **how)
     report(progress, 1.0)  # a Cancel during the checks after the last byte stops here
-    spikes_of(recording)
-    motion_of(recording)
-    stuck_of(recording)
+    find_all(recording)
     return recording
 
 
