@@ -120,10 +120,10 @@ def test_threads_asking_at_once_for_one_correlation_compute_it_once(monkeypatch)
     made = []
     original = AvarCorrelation.__init__
 
-    def slow(self, m, rate_hz):
+    def slow(self, m, rate_hz, progress=None):
         made.append(rate_hz)
         time.sleep(0.2)  # long enough for every thread to be waiting
-        original(self, m, rate_hz)
+        original(self, m, rate_hz, progress)
 
     monkeypatch.setattr(AvarCorrelation, "__init__", slow)
     m = np.array([1.0, 2.0, 4.0, 16.0, 32.0])  # a grid no other test uses
@@ -135,6 +135,40 @@ def test_threads_asking_at_once_for_one_correlation_compute_it_once(monkeypatch)
         thread.join()
     assert len(made) == 1 and len(got) == 4 and all(g is got[0] for g in got)
     assert correlation_for(m, 37.0 * (1 + 1e-15)) is got[0]  # the rate a fit finds again (m / tau)
+
+
+def test_a_cancelled_correlation_stops_the_threads_waiting_for_it_too():
+    """An overnight record's correlation takes half a minute: Cancel reaches it through its progress,
+    and the gyros' threads waiting for it stop too instead of starting it again without a progress."""
+    import threading
+
+    from vgyro_gui.core.progress import Cancelled
+
+    m = np.array([1.0, 2.0, 4.0, 8.0, 64.0, 4096.0])  # a grid no other test uses
+    started, seen, outcomes = threading.Event(), [], []
+
+    def cancel_once_waited_for(fraction):
+        seen.append(fraction)
+        started.set()
+        waiter.join(0.5)  # the waiter is blocked on this computation by now
+        raise Cancelled
+
+    def wait_for_it():
+        started.wait(5.0)
+        try:
+            correlation_for(m, 41.0)
+        except Cancelled:
+            outcomes.append("cancelled")
+
+    waiter = threading.Thread(target=wait_for_it)
+    waiter.start()
+    with pytest.raises(Cancelled):
+        correlation_for(m, 41.0, cancel_once_waited_for)
+    waiter.join(5.0)
+    assert outcomes == ["cancelled"] and len(seen) == 1 and 0 < seen[0] < 1
+    fractions = []
+    correlation_for(m, 41.0, fractions.append)  # asked again: computed anew, its progress rising to 1
+    assert fractions[-1] == 1.0 and np.all(np.diff(fractions) >= 0) and len(fractions) > 2
 
 
 def test_a_failed_correlation_is_not_kept_and_is_computed_again():

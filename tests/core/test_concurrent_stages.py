@@ -145,15 +145,32 @@ def test_the_gyros_side_by_side_compute_their_shared_avar_correlation_once(array
     made = []
     original = AvarCorrelation.__init__
 
-    def counted(self, m, rate_hz):
+    def counted(self, m, rate_hz, progress=None):
         made.append(len(m))
-        original(self, m, rate_hz)
+        original(self, m, rate_hz, progress)
 
     monkeypatch.setattr(AvarCorrelation, "__init__", counted)
     monkeypatch.setattr("os.sched_getaffinity", lambda _pid: {0, 1}, raising=False)  # two cores at least
     analyze_array(array, 123.0, ["g1", "g2", "g3"])  # a rate no other test uses: nothing cached yet
     assert made == [made[0]] and made[0] > 5
 
+
+def test_one_gyro_at_a_time_the_shared_correlation_comes_first_and_cancel_reaches_it(array, monkeypatch):
+    """Past 3.2e7 samples the gyros go one at a time and the correlation takes half a minute: it has
+    its share of the progress, so Cancel stops it before any gyro is analysed."""
+    import vgyro_gui.core.analysis as analysis
+
+    analysed = []
+    monkeypatch.setattr(analysis, "parallel_gyros", lambda samples: 1)
+    monkeypatch.setattr(analysis, "analyze_gyro", lambda *a, **k: analysed.append(a[2]))
+
+    def cancel(fraction):
+        if fraction > 0:
+            raise Cancelled
+
+    with pytest.raises(Cancelled):
+        analyze_array(array, 131.0, ["g1", "g2", "g3"], AnalysisSettings(), cancel)  # nothing cached
+    assert analysed == []
 
 def test_the_analysis_progress_rises_to_the_end_and_cancels_every_gyro(array):
     seen = []

@@ -253,47 +253,51 @@ def _analyze_gyros(
     every gyro).
 
     The correlation of the octave AVAR estimates that every gyro's joint fit needs depends on the
-    record's length and rate only (:func:`~vgyro_gui.core.allan.covariance.correlation_for`, about a
-    second for 8 h at 100 Hz, computed once however many threads ask): it is started beside the first
-    gyro, whose tone search comes first, so no gyro waits for it and none computes it again."""
+    record's length and rate only (:func:`~vgyro_gui.core.allan.covariance.correlation_for`: about a
+    second for 8 h at 100 Hz, half a minute for 12 h at 1 kHz, computed once however many threads
+    ask). It is one more part of the work, with a gyro's share of ``progress``: beside the first gyro,
+    whose tone search comes first, so no gyro waits for it and none computes it again; or first, when
+    the gyros go one at a time (so that Cancel reaches it)."""
     n = data.shape[1]
-    done = [0.0] * n
+    shared = settings.fit_tau_range is None  # a fit over taus set by hand has a correlation of its own
+    done = [0.0] * (n + shared)
 
-    def gyro_progress(i: int) -> ProgressCallback | None:
+    def part_progress(i: int) -> ProgressCallback | None:
         if progress is None:
             return None
 
         def sub(fraction: float) -> None:
             done[i] = fraction
-            report(progress, sum(done) / n)
+            report(progress, sum(done) / len(done))
 
         return sub
 
     def one(i: int) -> GyroAnalysis:
         with single_blas_thread():  # the cores are the gyros' threads: BLAS threads would only spin
             return analyze_gyro(
-                data[:, i], rate_hz, names[i], settings.taus, gyro_progress(i), settings.fit_tau_range, unit
+                data[:, i], rate_hz, names[i], settings.taus, part_progress(i), settings.fit_tau_range, unit
             )
+
+    def octave_correlation() -> None:
+        with single_blas_thread():
+            m = tau_grid(data.shape[0], rate_hz, "octave").astype(float)
+            correlation_for(m, rate_hz, part_progress(n))
 
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
     workers = min(n, cores, parallel_gyros(data.shape[0]))
     if workers <= 1:
+        if shared:
+            octave_correlation()
         return tuple(one(i) for i in range(n))
     with ThreadPoolExecutor(workers, thread_name_prefix="gyro-analysis") as pool:
-        pool.submit(_octave_correlation, data.shape[0], rate_hz)
+        if shared:  # its failure reaches the gyros that wait for it, and a Cancelled their own progress
+            pool.submit(octave_correlation)
         futures = [pool.submit(one, i) for i in range(n)]
         try:
             return tuple(future.result() for future in futures)
         finally:
             for future in futures:  # after a failure: the gyros not started yet are not started
                 future.cancel()
-
-
-def _octave_correlation(samples: int, rate_hz: float) -> None:
-    """Compute (into its cache) the AVAR correlation a joint fit of ``samples`` samples at ``rate_hz``
-    [Hz] uses when every octave tau is usable (a gyro whose usable taus differ computes its own)."""
-    with single_blas_thread():
-        correlation_for(tau_grid(samples, rate_hz, "octave").astype(float), rate_hz)
 
 
 def analyze_recording(

@@ -47,6 +47,7 @@ from collections import OrderedDict
 import numpy as np
 
 from vgyro_gui.core.noise.terms import TERM_INFO, TERMS
+from vgyro_gui.core.progress import ProgressCallback, report, scaled
 
 #: frequency points per period of the fastest filter response; 8 keeps correlations within ~1e-3
 _POINTS_PER_PERIOD = 8
@@ -316,16 +317,18 @@ class AvarCorrelation:
     ----------
     m : averaging factors (samples), 1-D, positive integers.
     rate_hz : sampling rate [Hz].
+    progress : called with the fraction done as the sums go (an overnight record's take half a minute);
+        raise ``Cancelled`` from it to stop.
     """
 
-    def __init__(self, m: np.ndarray, rate_hz: float) -> None:
+    def __init__(self, m: np.ndarray, rate_hz: float, progress: ProgressCallback | None = None) -> None:
         self.m = np.asarray(m, dtype=float)
         m_int = np.rint(self.m).astype(np.int64)
         if self.m.ndim != 1 or self.m.size == 0 or np.any(m_int < 1) or np.any(m_int != self.m):
             raise ValueError("averaging factors must be a non-empty 1-D array of positive integers")
         n_fine = _fine_size(int(self.m.max()))
         scales = _shape_scales(float(self.m.max()), rate_hz, n_fine)
-        sums = _pair_sums(m_int, n_fine)
+        sums = _pair_sums(m_int, n_fine, progress)
         self._index = [TERMS.index(name) for name in _SHAPES]
         n = len(_SHAPES)
         gram = np.empty((n, n, m_int.size, m_int.size))
@@ -371,14 +374,15 @@ class AvarCorrelation:
         return self.matrix(coef2)
 
 
-def _pair_sums(m: np.ndarray, n_fine: int) -> np.ndarray:
+def _pair_sums(m: np.ndarray, n_fine: int, progress: ProgressCallback | None = None) -> np.ndarray:
     """``sum_k k_i k_j W_c`` over the fine midpoint grid of ``n_fine`` points, shape (9, len(m), len(m)).
 
     Each pair is summed on the coarse grid of its larger m (see the module docstring); the pairs
     whose coarse grid would have at least 1 / :data:`_FINE_RATIO` of the fine grid's points, or more
     than :data:`_COARSE_MAX`, are summed on the fine grid itself (no projection, no evaluation of
     ``k_m`` on a second large grid). The coarse grids are nested (powers of two), so ``k_m`` is
-    evaluated once on the finest of them.
+    evaluated once on the finest of them. ``progress`` gets the share of the work done (kernel
+    evaluations: grid points times the taus evaluated on them).
     """
     order = np.argsort(m, kind="stable")
     ms = m[order]
@@ -386,18 +390,24 @@ def _pair_sums(m: np.ndarray, n_fine: int) -> np.ndarray:
     out = np.zeros((_N_WEIGHTS, m.size, m.size))
     on_coarse = (sizes * _FINE_RATIO < n_fine) & (sizes <= _COARSE_MAX)
     coarse = np.flatnonzero(on_coarse)
-    if coarse.size:
-        _coarse_sums(ms, sizes, coarse, n_fine, out)
     fine = np.flatnonzero(~on_coarse)
+    coarse_work = float(sizes[coarse].max() * (coarse[-1] + 1)) if coarse.size else 0.0
+    fine_work = float(n_fine * (fine[-1] + 1)) if fine.size else 0.0
+    share = coarse_work / (coarse_work + fine_work)
+    if coarse.size:
+        _coarse_sums(ms, sizes, coarse, n_fine, out, scaled(progress, 0.0, share))
     if fine.size:
-        _fine_sums(ms[: fine[-1] + 1], fine, n_fine, out)
+        _fine_sums(ms[: fine[-1] + 1], fine, n_fine, out, scaled(progress, share, 1.0))
+    report(progress, 1.0)
     out = np.triu(out) + np.transpose(np.triu(out, 1), (0, 2, 1))
     back = np.empty_like(order)
     back[order] = np.arange(order.size)
     return out[:, back][:, :, back]
 
 
-def _fine_sums(ms: np.ndarray, right: np.ndarray, n_fine: int, out: np.ndarray) -> None:
+def _fine_sums(
+    ms: np.ndarray, right: np.ndarray, n_fine: int, out: np.ndarray, progress: ProgressCallback | None
+) -> None:
     """The pairs ``(i <= j, j in right)`` summed on the fine midpoint grid, into ``out[:, i, j]``."""
     table = _PhaseTable(4 * n_fine)  # the midpoints f = (2k + 1) / (4 n) are its odd points
     acc = np.zeros((right.size, _N_WEIGHTS, ms.size))
@@ -408,11 +418,19 @@ def _fine_sums(ms: np.ndarray, right: np.ndarray, n_fine: int, out: np.ndarray) 
         inv_f = 4.0 * n_fine / q
         weights = np.concatenate([poly, inv_f * poly[1:4], (inv_f**2 * poly[2])[None]])
         _accumulate(acc, _kernel(ms, q, table, sin2), weights, right)
+        report(progress, (start + _CHUNK) / n_fine)
     for col, j in enumerate(right):
         out[:, : j + 1, j] = acc[col][:, : j + 1]
 
 
-def _coarse_sums(ms: np.ndarray, sizes: np.ndarray, rows: np.ndarray, n_fine: int, out: np.ndarray) -> None:
+def _coarse_sums(
+    ms: np.ndarray,
+    sizes: np.ndarray,
+    rows: np.ndarray,
+    n_fine: int,
+    out: np.ndarray,
+    progress: ProgressCallback | None,
+) -> None:
     """The pairs ``(i <= j, j in rows)`` summed on the nested coarse grids, into ``out[:, i, j]``."""
     top = int(sizes[rows].max())
     d1, d2 = _flicker_sums(n_fine, top)
@@ -432,6 +450,7 @@ def _coarse_sums(ms: np.ndarray, sizes: np.ndarray, rows: np.ndarray, n_fine: in
                 points = slice(first, None, stride)
                 k = np.ascontiguousarray(k_all[: right[-1] + 1, points])
                 _accumulate(acc, k, grid.weights(q_top[points] // stride, sin2[points]), right)
+        report(progress, (start + _CHUNK) / (top + 1))
     for _, _, right, acc in levels:
         for col, j in enumerate(right):
             out[:, : j + 1, j] = acc[col][:, : j + 1]
@@ -439,36 +458,63 @@ def _coarse_sums(ms: np.ndarray, sizes: np.ndarray, rows: np.ndarray, n_fine: in
 
 #: correlations kept for reuse (the gyros of a recording, a fit's repeated calls, the range fits)
 _KEPT = 16
-_CACHE: OrderedDict[tuple[tuple[float, ...], float], AvarCorrelation] = OrderedDict()
-#: one lock per key: a second thread asking for a correlation being computed waits for it instead of
-#: computing it again (the gyros of a recording are analysed side by side and ask at about the same time)
-_PENDING: dict[tuple[tuple[float, ...], float], threading.Lock] = {}
-_CACHE_LOCK = threading.Lock()
+_Key = tuple[tuple[float, ...], float]
+_CACHE: OrderedDict[_Key, AvarCorrelation] = OrderedDict()
 
 
-def correlation_for(m: np.ndarray, rate_hz: float) -> AvarCorrelation:
+class _Computation:
+    """A correlation being computed: the threads asking for it meanwhile wait on ``lock`` and get
+    ``failure`` if the computation failed."""
+
+    def __init__(self) -> None:
+        self.lock = threading.Lock()
+        self.failure: BaseException | None = None
+
+
+#: one computation per key: a second thread asking for a correlation being computed waits for it
+#: instead of computing it again (the gyros of a recording are analysed side by side and ask at once)
+_PENDING: dict[_Key, _Computation] = {}
+_CACHE_LOCK = threading.Lock()  # guards the two dictionaries only, never held while computing
+
+
+def correlation_for(
+    m: np.ndarray, rate_hz: float, progress: ProgressCallback | None = None
+) -> AvarCorrelation:
     """A shared :class:`AvarCorrelation` for ``m`` and ``rate_hz`` (the gyros of a recording share one),
-    computed once however many threads ask for it at once (about a second for 8 h at 100 Hz)."""
+    computed once however many threads ask for it at once (about a second for 8 h at 100 Hz, half a
+    minute for 12 h at 1 kHz). ``progress`` follows the computation when this call makes it. A thread
+    that waited for another's computation gets that computation's failure (a ``Cancelled`` stops every
+    thread waiting for it, none starts the half minute again); a later call computes it anew."""
     # the rate as a fit finds it again (m / tau) may differ from the record's in the last bit
     key = (tuple(float(v) for v in np.asarray(m)), float(f"{float(rate_hz):.12g}"))
     with _CACHE_LOCK:
         if key in _CACHE:
             _CACHE.move_to_end(key)
             return _CACHE[key]
-        pending = _PENDING.setdefault(key, threading.Lock())
-    with pending:
+        computation = _PENDING.get(key)
+        mine = computation is None
+        if computation is None:
+            computation = _PENDING[key] = _Computation()
+            computation.lock.acquire()
+    if not mine:
+        with computation.lock:  # until the computing thread is done
+            pass
         with _CACHE_LOCK:
-            if key in _CACHE:  # computed by the thread this one waited for
+            if key in _CACHE:
                 return _CACHE[key]
-        try:
-            made = AvarCorrelation(np.array(key[0]), float(rate_hz))
-        except BaseException:
-            with _CACHE_LOCK:
-                _PENDING.pop(key, None)
-            raise
+        raise computation.failure or RuntimeError("the AVAR correlation was not computed")
+    try:
+        made = AvarCorrelation(np.array(key[0]), float(rate_hz), progress)
+    except BaseException as failure:
+        computation.failure = failure
+        raise
+    else:
         with _CACHE_LOCK:
             _CACHE[key] = made
             while len(_CACHE) > _KEPT:
                 _CACHE.popitem(last=False)
-            _PENDING.pop(key, None)
         return made
+    finally:
+        with _CACHE_LOCK:
+            _PENDING.pop(key, None)
+        computation.lock.release()
