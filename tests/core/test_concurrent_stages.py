@@ -172,6 +172,7 @@ def test_one_gyro_at_a_time_the_shared_correlation_comes_first_and_cancel_reache
         analyze_array(array, 131.0, ["g1", "g2", "g3"], AnalysisSettings(), cancel)  # nothing cached
     assert analysed == []
 
+
 def test_the_analysis_progress_rises_to_the_end_and_cancels_every_gyro(array):
     seen = []
     analyze_array(array, RATE_HZ, ["g1", "g2", "g3"], AnalysisSettings(), seen.append)
