@@ -93,3 +93,18 @@ def test_the_blocked_welch_equals_scipys():
         f2, psd2 = scipy.signal.welch(x, 100.0, "hann", nperseg, nperseg // 2, detrend=False)
         np.testing.assert_allclose(f, f2, rtol=1e-15)
         np.testing.assert_allclose(psd, psd2, rtol=1e-12)
+
+
+def test_the_tone_search_reports_each_spectrum_and_hears_cancel():
+    from vgyro_gui.core.progress import Cancelled
+
+    x = _gyro()
+    seen: list[float] = []
+    assert find_tones(x, RATE, seen.append) == find_tones(x, RATE)
+    assert len(seen) > 2 and seen[-1] == 1.0 and np.all(np.diff(seen) > 0)
+
+    def cancel(fraction):
+        raise Cancelled
+
+    with pytest.raises(Cancelled):
+        find_tones(x, RATE, cancel)

@@ -147,8 +147,7 @@ def analyze_gyro(
     present = int(np.count_nonzero(~np.isnan(x)))
     if present < MIN_SAMPLES:
         raise DataError(f"gyro {name}: {present} samples, the noise analysis needs at least {MIN_SAMPLES}")
-    tones = find_tones(x, rate_hz)  # first: it needs no AVAR correlation (see _analyze_gyros)
-    report(progress, 0.2)
+    tones = find_tones(x, rate_hz, scaled(progress, 0.0, 0.2))  # first: no AVAR correlation needed
     octave = allan_deviation(x, rate_hz, taus="octave", progress=scaled(progress, 0.2, 0.55))
     allan = (
         octave

@@ -47,6 +47,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vgyro_gui.core.progress import ProgressCallback, report
+
 #: expected number of false tones over all bins of one spectrum of noise without a tone
 FALSE_ALARM = 0.01
 #: bins on each side of a bin whose median is its local level
@@ -199,9 +201,13 @@ def _spectrum(x: np.ndarray, rate_hz: float, nperseg: int) -> _Spectrum:
     return _Spectrum(f, psd, level, ratio, p, nu, other)
 
 
-def find_tones(rate: np.ndarray, rate_hz: float) -> tuple[Tone, ...]:
+def find_tones(
+    rate: np.ndarray, rate_hz: float, progress: ProgressCallback | None = None
+) -> tuple[Tone, ...]:
     """The tones of ``rate`` sampled at ``rate_hz`` [Hz], strongest first (at most :data:`MAX_TONES`);
-    empty when there is none or the record is too short for the test (see the module docstring)."""
+    empty when there is none or the record is too short for the test (see the module docstring).
+    ``progress`` gets the fraction of the spectra done (8 spectra of the whole record: about 2 s each
+    at 12 h x 1 kHz); raise ``Cancelled`` from it to stop."""
     x = np.asarray(rate, dtype=float)
     x = x - np.nanmean(x)
     x[np.isnan(x)] = 0.0  # in place: one array of the record's length (no NaN left for the std either)
@@ -209,7 +215,10 @@ def find_tones(rate: np.ndarray, rate_hz: float) -> tuple[Tone, ...]:
     if finest == 0 or not np.std(x) > 0:
         return ()
     lengths = [MIN_SEGMENT * 2**k for k in range(int(np.log2(finest // MIN_SEGMENT)) + 1)]
-    spectra = {n: _spectrum(x, rate_hz, n) for n in lengths}
+    spectra = {}
+    for done, n in enumerate(lengths, 1):
+        spectra[n] = _spectrum(x, rate_hz, n)
+        report(progress, done / len(lengths))
     found = []  # (excess power, band [Hz], spectrum, peak bin) of each peak at each resolution
     for spec in spectra.values():
         tested = np.arange(HALF_WIDTH + 1, spec.f.size - 1)  # not DC nor the first bins, nor Nyquist
