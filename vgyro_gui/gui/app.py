@@ -9,11 +9,14 @@ from PySide6.QtCore import QThreadPool, QTimer
 from PySide6.QtWidgets import QApplication
 
 from vgyro_gui import __version__
+from vgyro_gui.core.preload import start_preloading
 from vgyro_gui.gui import gc_guard
 
 #: the window size used for ``--screenshot`` without ``--geometry``, whatever geometry QSettings
 #: remembers (pixels); a smaller screen gets a window as large as it
 SCREENSHOT_SIZE = (1280, 800)
+#: how long after the application starts the heavy libraries start loading [ms]
+PRELOAD_DELAY_MS = 300
 
 
 def screenshot_size(window, size: tuple[int, int] | None = None) -> tuple[int, int]:
@@ -25,12 +28,16 @@ def screenshot_size(window, size: tuple[int, int] | None = None) -> tuple[int, i
 
 
 def make_application(argv: list[str] | None = None) -> QApplication:
-    """The QApplication (created once), with the names QSettings uses."""
-    app = QApplication.instance() or QApplication(argv if argv is not None else sys.argv[:1])
+    """The QApplication (created once), with the names QSettings uses; the heavy libraries the analyses
+    need start loading in the background (:mod:`vgyro_gui.core.preload`)."""
+    existing = QApplication.instance()
+    app = existing or QApplication(argv if argv is not None else sys.argv[:1])
     app.setOrganizationName("vgyro")
     app.setApplicationName("vgyro")
     app.setApplicationVersion(__version__)
     gc_guard.install(app)
+    if existing is None:  # once the window is up: beside its construction they would slow its first paint
+        QTimer.singleShot(PRELOAD_DELAY_MS, start_preloading)
     return app
 
 
