@@ -57,3 +57,13 @@ def drawn_points(curve) -> int:
     """The points a live curve shows (0 before its first redraw: the timer draws after the filters ran)."""
     x, _ = curve.getOriginalDataset()
     return 0 if x is None else len(x)
+
+
+def outputs_of(tab: FusionTab):
+    """The tab's last run again in core with its outputs kept (the tab keeps none: it draws from the levels
+    its worker built), on the same samples, terms and correlation."""
+    from vgyro_gui.core.fusion.pipeline import fuse
+
+    r = tab.last_run
+    options = replace(tab.state.settings.options(), keep_further=False)
+    return fuse(tab._input.data[: r.samples], r.rate_hz, r.names, options, r.terms, correlation=r.correlation)

@@ -5,11 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from fusion_helpers import fused_tab
+from fusion_helpers import fused_tab, outputs_of
 from PySide6.QtCore import QByteArray
 from PySide6.QtGui import QImage
 
-from vgyro_gui.gui.fusion.plots import robust_range
+from vgyro_gui.gui.fusion.plots import padded_range
 from vgyro_gui.gui.fusion.report import figure_png
 
 
@@ -38,20 +38,14 @@ def test_vg1_is_drawn_narrow_over_a_broad_translucent_vg2_on_every_page(tab):
 
 
 def test_the_compare_range_leaves_the_warm_up_out(tab):
-    r = tab.last_run
+    r = outputs_of(tab)
     lo, hi = tab.plots.compare.viewRange()[1]
     after = np.concatenate([r.vg1[r.warmup_samples :], r.vg2[r.warmup_samples :]])
     assert lo <= after.min() and after.max() <= hi  # everything after the warm-up in view
-    assert (lo, hi) == pytest.approx(robust_range([r.vg1, r.vg2], r.warmup_samples))
+    assert (lo, hi) == pytest.approx(padded_range(after.min(), after.max()))
+    assert after.min() < r.vg1[: r.warmup_samples].min() or r.vg1[: r.warmup_samples].max() > after.max()
     region = tab.plots._compare_warmup.getRegion()
     assert region == pytest.approx((0.0, r.warmup_samples / r.rate_hz))  # shaded, so the clip is explained
-
-
-def test_robust_range_ignores_a_start_up_spike():
-    x = np.concatenate([[50.0, -40.0], np.sin(np.linspace(0, 6, 200))])
-    lo, hi = robust_range([x, None], 10)
-    assert -1.2 < lo < -0.9 and 0.9 < hi < 1.2
-    assert robust_range([x[:5]], 10) is None
 
 
 def test_legends_sit_above_the_data_on_a_white_ground_and_go_into_the_report(tab):

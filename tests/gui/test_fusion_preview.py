@@ -43,15 +43,14 @@ def test_the_preview_keeps_each_bins_extremes_and_reads_each_sample_once():
     for end in range(0, x.size + 1, 10_000):
         preview.extend(x[:end])
     t, y = preview.curve()
-    assert preview.bin == -(-x.size // PREVIEW_BINS)
-    assert y.size <= 2 * PREVIEW_BINS and t.size == y.size and np.all(np.diff(t) > 0)
-    bins = x[: (x.size // preview.bin) * preview.bin].reshape(-1, preview.bin)
-    np.testing.assert_array_equal(y[0::2], bins.min(axis=1))
-    np.testing.assert_array_equal(y[1::2], bins.max(axis=1))
+    assert PREVIEW_BINS <= y.size // 2 <= 2 * PREVIEW_BINS and t.size == y.size and np.all(np.diff(t) > 0)
+    size = round(2 * (t[2] - t[0]) * 100.0) // 2  # samples a bin drawn
+    bins = x[: (x.size // size) * size].reshape(-1, size)
+    whole = bins.shape[0]
+    np.testing.assert_allclose(y[0::2][:whole], bins.min(axis=1), rtol=1e-6)  # float32 levels
+    np.testing.assert_allclose(y[1::2][:whole], bins.max(axis=1), rtol=1e-6)
     assert y.max() == 40.0
-    lo, hi = preview.range_after()
-    after = bins[-(-2_000 // preview.bin) :]
-    assert (lo, hi) == (after.min(), after.max())
+    assert preview.range_after() == (x[2_000:].min(), x[2_000:].max())
     preview.extend(x)  # nothing new: nothing changes
     assert preview.curve()[1].size == y.size
 
@@ -62,5 +61,5 @@ def test_a_short_output_is_previewed_sample_for_sample():
     preview.extend(x[:1_500])
     preview.extend(x)
     t, y = preview.curve()
-    np.testing.assert_array_equal(y, x)
+    np.testing.assert_allclose(y, x, rtol=1e-6)
     np.testing.assert_allclose(t, np.arange(x.size) / 50.0)

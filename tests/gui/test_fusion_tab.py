@@ -64,7 +64,7 @@ def test_table_shows_the_numbers_fuse_gives_for_the_same_inputs(tab):
 
 def test_results_stream_into_the_plots_while_the_filters_run(qtbot, tab):
     lengths = []
-    tab.partial_shown.connect(lambda p: lengths.append((p.stage, p.vg1.size, p.vg2 is not None)))
+    tab.partial_shown.connect(lambda p: lengths.append((p.stage, p.seen["vg1"], "vg2" in p.seen)))
     drawn = []
     vg1_curve = tab.plots.compare_curves[0]
     vg1_curve.sigPlotChanged.connect(lambda item: drawn.append(0 if item.xData is None else len(item.xData)))
@@ -189,7 +189,7 @@ def test_the_comparison_s_deviations_are_drawn_without_keeping_its_series(qtbot,
     with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS) as blocker:
         tab.run()
     r = blocker.args[0]
-    assert r.outputs == {} and r.vg1.size == r.samples  # the plots' outputs kept, the comparison's not
+    assert r.outputs == {} and r.vg1.size == 0  # no series kept: the plots are drawn from the worker's levels
     drawn = tab.plots.allan.curve_names()
     for label in ("plain mean, low-passed", "weighted mean, low-passed", "full-model VG (Gauss-Markov)"):
         assert label in drawn

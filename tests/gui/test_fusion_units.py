@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from fusion_helpers import RUN_TIMEOUT_MS, fused_tab
+from fusion_helpers import RUN_TIMEOUT_MS, fused_tab, outputs_of
 from PySide6.QtCore import QSettings
 
 from vgyro_gui.gui.fusion.digits import with_uncertainty
@@ -96,7 +96,8 @@ def test_rad_s_rescales_every_table_and_plot_and_deg_s_comes_back_exactly(qtbot,
     # plots: every curve's y data x pi/180, every rate axis names rad/s
     for old, new in zip(before["y"], after["y"]):
         np.testing.assert_allclose(new, old * RAD, rtol=1e-12)
-    np.testing.assert_array_equal(tab.plots.compare_curves[0].yData, r.vg1 * RAD)
+    drawn, vg1 = tab.plots.compare_curves[0].yData, outputs_of(tab).vg1  # the whole run: its extremes drawn
+    np.testing.assert_allclose([drawn.min(), drawn.max()], [vg1.min() * RAD, vg1.max() * RAD], rtol=1e-6)
     np.testing.assert_allclose(after["compare_range"], np.array(before["compare_range"]) * RAD, rtol=1e-9)
     assert all("rad/s" in label and "deg" not in label for label in after["labels"]), after["labels"]
     # the input table keeps its customary units, and says so
@@ -118,7 +119,8 @@ def test_the_next_run_shows_in_the_chosen_unit(qtbot, tab):
         tab.run()
     r = tab.last_run
     assert number(tab.results.shown_table()[-2][1]) == std_text(r.vg1_std, std_errors(r)[-2], 3600)
-    np.testing.assert_array_equal(tab.plots.compare_curves[1].yData, r.vg2 * 3600)
+    drawn, vg2 = tab.plots.compare_curves[1].yData, outputs_of(tab).vg2
+    np.testing.assert_allclose([drawn.min(), drawn.max()], [vg2.min() * 3600, vg2.max() * 3600], rtol=1e-6)
     assert tab.plots.compare.getAxis("left").labelText == "rate (deg/h)"
     with pytest.raises(ValueError, match="unknown display unit"):
         tab.set_units("rpm")

@@ -1,9 +1,12 @@
-"""The Fusion tab's plots: the paper's Figures 5-9, the running 1-sigma, Allan deviations, dynamic check,
+r"""The Fusion tab's plots: the paper's Figures 5-9, the running 1-sigma, Allan deviations, dynamic check,
 and the bandwidth pages (:mod:`~vgyro_gui.gui.fusion.bandwidth_plots`: frequency response, trade-off).
 
-Each page draws core results (and partial outputs while the filters run); nothing here computes more
-than what a plot needs (the running 1-sigma, the ARMA model's one-step prediction). Long curves use
-pyqtgraph's peak downsampling and clip-to-view, so 90,000-sample records redraw quickly.
+Each page draws core results and what the fusion's worker made of them for drawing
+(:mod:`~vgyro_gui.gui.fusion.run_drawing`: previews while the filters run, then a finished drawing);
+nothing record-length is computed or drawn here. The time-domain curves of the record (the drift, VG1,
+VG2, the ARMA page) are :class:`~vgyro_gui.gui.fusion.level_curve.LevelCurve`\ s: min/max levels read for
+the bins in view at the plot's pixel width (a one-sample spike shows at every zoom); the short ones
+(running 1-sigma, the dynamic check) are plain curves with pyqtgraph's peak downsampling.
 
 Colours come from :mod:`vgyro_gui.gui.widgets.palette` (a gyro has its Allan tab colour). VG1 is drawn
 narrow on top of a broad, translucent VG2, so both show where they coincide. The y range of the
@@ -20,9 +23,10 @@ import shiboken6
 from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QScrollArea, QTabWidget, QWidget
 
-from vgyro_gui.core.fusion.pipeline import FusionResult, PartialFusion
+from vgyro_gui.core.fusion.pipeline import FusionResult
 from vgyro_gui.gui.fusion.bandwidth_plots import METHOD_STYLE, ResponsePage, TradeoffPage
-from vgyro_gui.gui.fusion.preview import OutputPreview, running_std
+from vgyro_gui.gui.fusion.level_curve import LevelCurve
+from vgyro_gui.gui.fusion.run_drawing import FinishedDrawing, PreviewFrame, RunStart
 from vgyro_gui.gui.fusion.units import ShownRates
 from vgyro_gui.gui.widgets.allan_plot import AllanPlot, LogAxis
 from vgyro_gui.gui.widgets.palette import OUTPUT_COLOURS, gyro_colour, output_pen, output_z
@@ -95,15 +99,6 @@ def _downsampled(item: pg.PlotDataItem) -> pg.PlotDataItem:
     return item
 
 
-def robust_range(series: list[np.ndarray], start: int) -> tuple[float, float] | None:
-    """``(lo, hi)`` of the finite values of ``series`` from sample ``start`` on (past the filters'
-    warm-up), widened by :data:`Y_MARGIN` of the span on each side; None when there is none."""
-    tails = [np.asarray(x[start:], dtype=float) for x in series if x is not None and len(x) > start]
-    values = np.concatenate(tails) if tails else np.empty(0)
-    values = values[np.isfinite(values)]
-    return padded_range(float(values.min()), float(values.max())) if values.size else None
-
-
 def padded_range(lo: float, hi: float) -> tuple[float, float]:
     """``(lo, hi)`` widened by :data:`Y_MARGIN` of the span on each side (of the value when no span)."""
     pad = Y_MARGIN * (hi - lo) if hi > lo else max(abs(hi), 1e-12) * Y_MARGIN
@@ -166,8 +161,8 @@ class FusionPlots(QTabWidget):
             )
         }
         self._names: tuple[str, ...] = ()
-        self._fused_id = 0
-        self._previews: dict[str, OutputPreview] = {}  # of the run being drawn, by output key
+        self._start: RunStart | None = None  # of the run drawn
+        self._levels: dict[int, LevelCurve] = {}  # id(item) -> the item's LevelCurve, once it has had one
         self._compare_range: tuple[float, float] | None = None  # deg/s
 
     @property
@@ -227,59 +222,65 @@ class FusionPlots(QTabWidget):
     # ------------------------------------------------------------- drawing
     def clear_results(self) -> None:
         """Forget the last run (a new recording)."""
-        self._fused_id = 0
+        self._start = None
         self._compare_range = None
         drift = [item for curves in self._drift_curves for item in curves]
         for item in [*self._compare_curves, *self._arma_curves, *self._dynamic_curves.values(), *drift,
                      *self._running_curves.values()]:  # fmt: skip
-            self.shown.set_data(item, [], [])
+            self._plain(item, [], [])
         self.allan.clear()
         self.response.clear()
         self.tradeoff.clear()
 
-    def show_partial(self, partial: PartialFusion) -> None:
-        """Draw the outputs filtered so far (called while the filters run), as previews that cost only
-        the samples new since the last call (:mod:`~vgyro_gui.gui.fusion.preview`)."""
-        fused = partial.fused
-        if id(fused) != self._fused_id:
-            self._start_run(fused, partial.warmup_samples, partial.rate_hz)
-        ranges = []
-        for k, (key, x) in enumerate((("vg1", partial.vg1), ("vg2", partial.vg2))):
-            if x is None:
+    def show_partial(self, frame: PreviewFrame) -> None:
+        """Draw the outputs filtered so far (called while the filters run): the worker's previews."""
+        if frame.start is not self._start:
+            self._start_run(frame.start)
+        for k, key in enumerate(("vg1", "vg2")):
+            if key not in frame.curves:
                 continue
-            if key not in self._previews:
-                self._previews[key] = OutputPreview(fused.shape[0], partial.rate_hz, partial.warmup_samples)
-            preview = self._previews[key]
-            preview.extend(x)
-            t, y = preview.curve()
-            self.shown.set_data(self._compare_curves[k], t, y)
+            t, y = frame.curves[key]
+            self._plain(self._compare_curves[k], t, y)
             for curves in self._drift_curves:
-                self.shown.set_data(curves[k], t, y)
-            self._show_running(key, *preview.running.curve())
-            ranges.append(preview.range_after())
-        ranges = [r for r in ranges if r is not None]
-        if ranges:
-            self._compare_range = padded_range(min(r[0] for r in ranges), max(r[1] for r in ranges))
-            self._show_compare_range()
+                self._plain(curves[k], t, y)
+            self._show_running(key, *frame.running[key])
+        self._set_compare_range(frame.compare_range)
 
-    def show_result(self, r: FusionResult) -> None:
-        """Draw a finished run on every page."""
-        t = np.arange(r.samples) / r.rate_hz
-        if id(r.fused) != self._fused_id:
-            self._start_run(r.fused, r.warmup_samples, r.rate_hz)
-        self._draw_outputs(t, r.vg1, r.vg2, r.warmup_samples)
-        self._set_running("mean", r.mean, r.warmup_samples)
-        self.shown.set_data(self._arma_curves[0], t, r.vg1)
-        self.shown.set_data(self._arma_curves[1], t, r.arma.one_step_prediction(r.vg1))
+    def show_result(self, r: FusionResult, drawing: FinishedDrawing) -> None:
+        """Draw a finished run on every page (``drawing``: what its worker made of it for the plots)."""
+        if drawing.start is not self._start:
+            self._start_run(drawing.start)
+        levels = drawing.levels
+        for k, key in enumerate(("vg1", "vg2")):
+            self._level_curve(self._compare_curves[k]).set_levels(levels[key])
+            for curves in self._drift_curves:
+                self._level_curve(curves[k]).set_levels(levels[key])
+        for key, (k, sigma) in drawing.running.items():
+            self._show_running(key, k, sigma)
+        self._set_compare_range(drawing.compare_range)
+        for item, key in zip(self._arma_curves, ("vg1", "arma")):
+            self._level_curve(item).set_levels(drawing.arma_detail[key], levels[key])
         self.arma.setTitle(f"VG1 output and its {r.arma.message}", color=AXIS_COLOR, size="10pt")
-        window = min(r.samples, r.warmup_samples + int(30 * r.rate_hz))
-        self.arma.setXRange(t[r.warmup_samples], t[window - 1], padding=0.02)
+        first = r.warmup_samples / r.rate_hz
+        last = (min(r.samples, r.warmup_samples + int(30 * r.rate_hz)) - 1) / r.rate_hz
+        self.arma.setXRange(first, last, padding=0.02)
         self.arma.enableAutoRange(axis="y")
         self.arma.setAutoVisible(y=True)
         self._show_allan(r)
         self._show_dynamic(r)
         self.response.show_result(r)
         self.tradeoff.show_result(r, r.tradeoff)
+
+    def _level_curve(self, item: pg.PlotDataItem) -> LevelCurve:
+        if id(item) not in self._levels:
+            self._levels[id(item)] = LevelCurve(item, self.shown.set_data)
+        return self._levels[id(item)]
+
+    def _plain(self, item: pg.PlotDataItem, x, y) -> None:
+        """Draw ``item`` with ``x`` and ``y`` [deg/s] as given (no levels followed)."""
+        if id(item) in self._levels:
+            self._levels[id(item)].set_levels()
+        self.shown.set_data(item, x, y)
 
     def _show_allan(self, r: FusionResult) -> None:
         """The single gyros (their Allan tab colours), the mean, VG2 broad under VG1, the comparisons."""
@@ -296,18 +297,11 @@ class FusionPlots(QTabWidget):
             self.allan.add_curve(label, r.allan[key], color, band=False, width=1.4)
             self.allan.curve_item(label).setPen(pg.mkPen(color, width=1.4, style=style))
 
-    def _draw_outputs(self, t: np.ndarray, vg1: np.ndarray, vg2: np.ndarray | None, warmup: int) -> None:
-        """VG1 and VG2 so far (``vg2`` None while VG1 runs) on the compare, drift and running pages;
-        the compare page's y range from the outputs after the warm-up."""
-        for k, (key, x) in enumerate((("vg1", vg1), ("vg2", vg2))):
-            if x is None:
-                continue
-            self.shown.set_data(self._compare_curves[k], t[: x.size], x)
-            for curves in self._drift_curves:
-                self.shown.set_data(curves[k], t[: x.size], x)
-            self._set_running(key, x, warmup)
-        self._compare_range = robust_range([vg1, vg2], warmup)  # deg/s
-        self._show_compare_range()
+    def _set_compare_range(self, found: tuple[float, float] | None) -> None:
+        """The compare page's y range from the outputs' (min, max) after the warm-up [deg/s], padded."""
+        if found is not None:
+            self._compare_range = padded_range(*found)
+            self._show_compare_range()
 
     def _show_compare_range(self) -> None:
         if self._compare_range is not None:
@@ -319,30 +313,31 @@ class FusionPlots(QTabWidget):
         for key, item in self._dynamic_curves.items():
             self.shown.set_data(item, *(([], []) if trace is None else (trace.t, getattr(trace, key))))
 
-    def _start_run(self, fused: np.ndarray, warmup: int, rate_hz: float) -> None:
-        """New data: (re)build one plot per gyro and draw the raw drift once."""
-        self._fused_id = id(fused)
-        self._previews = {}
-        n = fused.shape[1]
+    def _start_run(self, start: RunStart) -> None:
+        """A new run: (re)build one plot per gyro, draw the raw drift and the gyros' running 1-sigma."""
+        self._start = start
+        n = len(start.drift)
         if len(self._gyro_plots) != n:
             self._build_gyro_plots(n)
-        t = np.arange(fused.shape[0]) / rate_hz
         for i, (vg1, vg2, raw) in enumerate(self._drift_curves):
-            self.shown.set_data(raw, t, fused[:, i])
-            self.shown.set_data(vg1, [], [])
-            self.shown.set_data(vg2, [], [])
-            self._set_running(f"gyro{i}", fused[:, i], warmup)
+            self._level_curve(raw).set_levels(start.drift[i])
+            self._plain(vg1, [], [])
+            self._plain(vg2, [], [])
+            self._show_running(f"gyro{i}", *start.gyro_running[i])
         for region in [*self._warmup_regions, self._compare_warmup]:
-            region.setRegion((0.0, warmup / rate_hz))
+            region.setRegion((0.0, start.warmup / start.rate_hz))
         for item in [*self._compare_curves, *self._arma_curves]:
-            self.shown.set_data(item, [], [])
+            self._plain(item, [], [])
         for key in ("vg1", "vg2", "mean"):
             if key in self._running_curves:
                 self.shown.set_data(self._running_curves[key], [], [])
 
     def _build_gyro_plots(self, n: int) -> None:
         """One plot per gyro under a one-line legend of its own (a legend inside a plot hid the drift)."""
-        self.shown.forget([*self._gyro_plots, *(item for curves in self._drift_curves for item in curves)])
+        gone = [item for curves in self._drift_curves for item in curves]
+        self.shown.forget([*self._gyro_plots, *gone])
+        for item in gone:
+            self._levels.pop(id(item), None)
         self._drift.clear()
         self._gyro_plots, self._drift_curves, self._warmup_regions = [], [], []
         legend = pg.LegendItem(labelTextColor=AXIS_COLOR, colCount=3, brush=LEGEND_BRUSH, pen=LEGEND_PEN)
@@ -357,7 +352,6 @@ class FusionPlots(QTabWidget):
             if i:
                 plot.setXLink(self._gyro_plots[0])
             raw = curve(plot, "#b9c0c8", "gyro drift (detrended)", 1.0)
-            raw.setClipToView(False)  # drawn once per run; clipping it lost the x-link master's tail
             vg1, vg2 = output_curve(plot, "vg1", "VG1"), output_curve(plot, "vg2", "VG2")
             if not i:
                 for item in (raw, vg1, vg2):
@@ -382,16 +376,6 @@ class FusionPlots(QTabWidget):
         for i, plot in enumerate(self._gyro_plots):
             if i < len(names):
                 self.shown.label(plot, "left", f"{names[i]} ({{unit}})")
-
-    def _set_running(self, key: str, x: np.ndarray, warmup: int) -> None:
-        """The running 1-sigma of the whole output or gyro ``x``: the preview's sums, read on to the end of
-        ``x``, when this run's preview of ``key`` has read the start of the same array."""
-        preview = self._previews.get(key)
-        if preview is not None and preview.running.samples == len(x):
-            preview.running.extend(x)
-            self._show_running(key, *preview.running.curve())
-            return
-        self._show_running(key, *running_std(x, warmup))
 
     def _show_running(self, key: str, k: np.ndarray, sigma: np.ndarray) -> None:
         """Draw the running 1-sigma ``sigma`` [deg/s] at sample counts ``k`` of output or gyro ``key``."""

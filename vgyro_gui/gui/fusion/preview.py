@@ -1,5 +1,5 @@
-"""What the Fusion tab draws while its filters run: each output so far, at a cost that does not grow
-with the record.
+"""What the Fusion tab draws of an output while its filters run, at a cost that does not grow with the
+record, computed in the fusion's worker (:mod:`~vgyro_gui.gui.fusion.run_drawing`), not the GUI thread.
 
 The filters hand over their outputs after every block (``core.fusion.options.PartialFusion``: about
 45 blocks per filter on an 8 h record). Drawing the whole output so far each time cost the GUI thread
@@ -7,22 +7,21 @@ O(N) per block, so O(N^2 / block) over a run (25 s of an 8 h fusion, holding the
 filters' worker needs). :class:`OutputPreview` instead looks only at the samples that arrived since
 the last block:
 
-- the curve is peak-decimated into bins fixed by the whole record's length (:data:`PREVIEW_BINS`):
-  each bin's minimum and maximum, the way pyqtgraph's "peak" downsampling draws it, so spikes stay
-  visible; records of up to 2 x PREVIEW_BINS samples are drawn as they are;
+- the output goes into its :class:`~vgyro_gui.gui.fusion.peak_levels.PeakLevels` (each bin's minimum and
+  maximum, the way pyqtgraph's "peak" downsampling draws it, so spikes stay visible); the preview curve
+  is their view of the whole record at :data:`PREVIEW_BINS` bins, and the finished output is drawn from
+  the same levels at any zoom;
 - the running 1-sigma is read at the same points as :func:`running_std` on the finished output
   (geometric in the samples since the warm-up, fixed by the record's length), from running sums
-  carried over from block to block.
-
-The finished run's curves are drawn from the full outputs (:meth:`FusionPlots.show_result`), so the
-preview never stands in for a result; its running 1-sigma reads the preview's sums on to the end of
-the output (the same sums :func:`running_std` would build from the start, without reading the first
-samples again).
+  carried over from block to block (read :data:`~vgyro_gui.gui.fusion.peak_levels.CHUNK` samples at a
+  time, so that a 12 h record at 1 kHz needs no temporaries of its length).
 """
 
 from __future__ import annotations
 
 import numpy as np
+
+from vgyro_gui.gui.fusion.peak_levels import CHUNK, PeakLevels
 
 #: bins of the preview curve of a long record (two points each: the bin's minimum and maximum)
 PREVIEW_BINS = 2000
@@ -72,18 +71,23 @@ class RunningSums:
         self._k: list[np.ndarray] = []
         self._std: list[np.ndarray] = []
 
-    def extend(self, series: np.ndarray) -> None:
-        """Take ``series`` (the whole series so far); only its samples not read yet are read."""
+    def extend(self, series) -> None:
+        """Take ``series`` (the whole series so far: an array, or anything with ``len`` and slices);
+        only its samples not read yet are read, :data:`CHUNK` at a time."""
         if self._centre is None:
             if len(series) < self._centred_on:
                 return  # not enough to centre on yet: read from the start next time
-            head = series[self.start : self._centred_on]
+            head = np.asarray(series[self.start : self._centred_on], dtype=float)
             head = head[np.isfinite(head)]
             self._centre = float(head.mean()) if head.size else 0.0
-        begin, end = max(self._seen, self.start), len(series)
-        if end <= begin:
-            return
-        new = series[begin:end] - self._centre
+        for begin in range(max(self._seen, self.start), len(series), CHUNK):
+            end = min(len(series), begin + CHUNK)
+            self._add(np.asarray(series[begin:end], dtype=float), begin)
+
+    def _add(self, block: np.ndarray, begin: int) -> None:
+        """The samples ``begin`` to ``begin + len(block)`` (the next ones) into the sums and the picks."""
+        end = begin + block.size
+        new = block - self._centre
         finite = np.isfinite(new)
         new = np.where(finite, new, 0.0)
         running = [np.cumsum(finite), np.cumsum(new), np.cumsum(new * new)]  # count, sum, squares
@@ -108,7 +112,8 @@ class RunningSums:
 
 
 class OutputPreview:
-    """One output's preview curve and running 1-sigma, built block by block (see the module docstring).
+    """One output's levels, preview curve and running 1-sigma, built block by block (see the module
+    docstring).
 
     Parameters
     ----------
@@ -121,44 +126,28 @@ class OutputPreview:
     """
 
     def __init__(self, samples: int, rate_hz: float, warmup: int) -> None:
-        self.bin = max(1, -(-samples // PREVIEW_BINS)) if samples > 2 * PREVIEW_BINS else 1
-        self.rate_hz = float(rate_hz)
+        self.levels = PeakLevels(samples, rate_hz)
         self.warmup = warmup
         self.running = RunningSums(samples, warmup)
-        self._done = 0  # samples binned so far (whole bins)
-        self._t: list[np.ndarray] = []
-        self._y: list[np.ndarray] = []
-        self._lo, self._hi = np.inf, -np.inf  # of the finite values binned after the warm-up
+        self._lo, self._hi = np.inf, -np.inf  # of the finite values read after the warm-up
 
     def extend(self, series: np.ndarray) -> None:
-        """Take the output so far (deg/s): bin its whole bins not binned yet, extend the running sums."""
+        """Take the output so far (deg/s): its samples not read yet into the levels, the running sums
+        and the range after the warm-up."""
+        begin = max(self.levels.seen, self.warmup)
+        self.levels.extend(series)
         self.running.extend(series)
-        whole = (len(series) // self.bin) * self.bin
-        if whole <= self._done:
-            return
-        new = np.asarray(series[self._done : whole], dtype=float)
-        starts = np.arange(self._done, whole, self.bin)
-        if self.bin == 1:
-            t, y = starts / self.rate_hz, new
-        else:
-            bins = new.reshape(-1, self.bin)
-            t = np.repeat(starts, 2) + np.tile([0.0, self.bin / 2.0], starts.size)
-            t /= self.rate_hz
-            y = np.column_stack([np.fmin.reduce(bins, axis=1), np.fmax.reduce(bins, axis=1)]).ravel()
-        after = y[np.repeat(starts, 2 if self.bin > 1 else 1) >= self.warmup]
-        after = after[np.isfinite(after)]
-        if after.size:
-            self._lo, self._hi = min(self._lo, float(after.min())), max(self._hi, float(after.max()))
-        self._t.append(t)
-        self._y.append(y)
-        self._done = whole
+        for a in range(begin, self.levels.seen, CHUNK):
+            after = np.asarray(series[a : min(self.levels.seen, a + CHUNK)], dtype=float)
+            after = after[np.isfinite(after)]
+            if after.size:
+                self._lo, self._hi = min(self._lo, float(after.min())), max(self._hi, float(after.max()))
 
     def curve(self) -> tuple[np.ndarray, np.ndarray]:
-        """(t [s], rate [deg/s]) of the preview so far."""
-        if not self._t:
-            return np.empty(0), np.empty(0)
-        return np.concatenate(self._t), np.concatenate(self._y)
+        """(t [s], rate [deg/s]) of the preview so far: the levels' whole record at :data:`PREVIEW_BINS`
+        bins (new arrays, safe to hand to another thread)."""
+        return self.levels.whole(PREVIEW_BINS)
 
     def range_after(self) -> tuple[float, float] | None:
-        """(min, max) of the values binned after the warm-up (whole bins), None when none yet."""
+        """(min, max) of the values read after the warm-up, None when none yet."""
         return None if self._lo > self._hi else (self._lo, self._hi)

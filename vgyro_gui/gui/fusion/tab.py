@@ -68,6 +68,13 @@ from vgyro_gui.gui.fusion.partial_pacer import PartialPacer
 from vgyro_gui.gui.fusion.plots import FusionPlots
 from vgyro_gui.gui.fusion.report import FORMATS, export_run
 from vgyro_gui.gui.fusion.results import FusionResults, setup_text
+from vgyro_gui.gui.fusion.run_drawing import (
+    FinishedDrawing,
+    PreviewFrame,
+    RunDrawing,
+    drawing_of,
+    slim_result,
+)
 from vgyro_gui.gui.fusion.units import remember_units, units_combo
 from vgyro_gui.gui.widgets.channel_picker import board_groups
 from vgyro_gui.gui.workers import TaskRunner
@@ -134,6 +141,7 @@ class FusionTab(QWidget):
         #: the board fused (its IMUs ticked) when the recording is of the state's board, and its axes
         self.board = None
         self.board_axes: tuple[AxisFusion, ...] = ()
+        self._board_drawings: tuple[FinishedDrawing, ...] = ()
         self._run_when_ready = False
         self._runner = TaskRunner(self)
         self._runner.progress.connect(self._on_progress)
@@ -470,7 +478,7 @@ class FusionTab(QWidget):
         samples, clipped = self.params.samples_to_use()
         part = FusionInput(given.data[:samples], given.t[:samples], given.names, given.rate_hz, given.path)
         options, terms, rho = settings.options(), self.state.terms, self.params.rho_box.edited()
-        options = replace(options, keep_further=False)  # the plots draw VG1, VG2, the mean; the rest's Allan
+        options = replace(options, keep_outputs=False)  # the worker's RunDrawing reads the partials instead
         still = [t.name for t in terms if t.K_deg_h15 == 0]
         if still and options.omega_std is None and options.bandwidth_hz is None:
             self.error.emit(
@@ -484,16 +492,20 @@ class FusionTab(QWidget):
         self._partials.drop()  # a kept partial of the run before is not drawn
         number, relay, generation = self._run_number, self._relay, self.workspace.generation
         if self.board is not None:
-            self._run_board(part, options, ChannelNoise(part.names, terms, rho), generation)
+            board_options = replace(options, keep_outputs=True, keep_further=False)  # drawing_of reads them
+            self._run_board(part, board_options, ChannelNoise(part.names, terms, rho), generation)
             return
 
         def job(progress):
+            drawing = RunDrawing()  # what the plots need, made here from each partial, not on the GUI thread
+
             def show(partial: PartialFusion) -> None:
-                relay.partial.emit(number, partial)
+                relay.partial.emit(number, drawing.take(partial))
 
             known = {"correlation": rho, "computed_correlation": computed}
             with _left_out_explained(still):
-                return generation, fuse_input(part, options, terms, progress, on_partial=show, **known)
+                r = slim_result(fuse_input(part, options, terms, progress, on_partial=show, **known))
+            return generation, r, drawing.finish(r)
 
         self._runner.submit(job)
         more = f" (asked {settings.samples:,}; the recording has {given.samples:,})" if clipped else ""
@@ -513,7 +525,9 @@ class FusionTab(QWidget):
 
         def job(progress):
             with _left_out_explained(still):
-                return generation, fuse_board(part, board, options, noise, progress, where=where)
+                axes = fuse_board(part, board, options, noise, progress, where=where)
+            drawings = tuple(drawing_of(a.result) for a in axes)  # its outputs, then let go
+            return generation, tuple(replace(a, result=slim_result(a.result)) for a in axes), drawings
 
         self._runner.submit(job)
         self._show_status(
@@ -521,8 +535,10 @@ class FusionTab(QWidget):
         )
         self.results.show_running("Running the board's x, y and z…")
 
-    def _show_board_axes(self, axes: tuple[AxisFusion, ...]) -> None:
-        self.board_axes = tuple(axes)
+    def _show_board_axes(
+        self, axes: tuple[AxisFusion, ...], drawings: tuple[FinishedDrawing, ...] = ()
+    ) -> None:
+        self.board_axes, self._board_drawings = tuple(axes), tuple(drawings)
         self.results.show_board(self.board_axes)
         self.axis_combo.setEnabled(bool(axes))
 
@@ -530,42 +546,42 @@ class FusionTab(QWidget):
         """Show the board axis ``index``'s fusion in the plots and the 1σ tables."""
         if 0 <= index < len(self.board_axes):
             self.plots.set_names(self.board_axes[index].result.names)  # the IMUs' signed gyros
-            self._show_run(self.board_axes[index].result)
+            self._show_run(self.board_axes[index].result, self._board_drawings[index])
             self.results.tables.setCurrentIndex(2)
 
     @Slot(int, object)
-    def _on_partial(self, number: int, partial: PartialFusion) -> None:
+    def _on_partial(self, number: int, frame: PreviewFrame) -> None:
         if number == self._run_number and self._runner.running:
-            self._partials.offer(partial)
+            self._partials.offer(frame)
 
-    def _draw_partial(self, partial: PartialFusion) -> None:
-        self.plots.show_partial(partial)
-        self.partial_shown.emit(partial)
+    def _draw_partial(self, frame: PreviewFrame) -> None:
+        self.plots.show_partial(frame)
+        self.partial_shown.emit(frame)
 
     def _on_progress(self, fraction: float) -> None:
         self.progress.setValue(int(1000 * fraction))
 
-    def _on_finished(self, done: tuple[int, FusionResult | tuple[AxisFusion, ...]]) -> None:
-        generation, r = done
+    def _on_finished(self, done: tuple[int, FusionResult | tuple[AxisFusion, ...], object]) -> None:
+        generation, r, drawing = done
         if not self.workspace.is_current(generation):  # a run for a recording closed since
             return
         self.progress.setValue(1000)
         if isinstance(r, tuple):  # a board: every axis side by side, the chosen one in full
-            self._show_board_axes(r)
+            self._show_board_axes(r, drawing)
             self._show_axis(self.axis_combo.currentIndex())
             self.board_finished.emit(self.board_axes)
             return
-        self._show_run(r)
+        self._show_run(r, drawing)
         columns = self.channels.indices_of(r.names)  # live fusion fuses the stream's same gyros
         self.live.set_models(
             r.vg1_model, r.vg2_model, r.rate_hz, columns, columns and len(self.channels.names)
         )
         self.fusion_finished.emit(self.last_run)
 
-    def _show_run(self, r: FusionResult) -> None:
+    def _show_run(self, r: FusionResult, drawing: FinishedDrawing) -> None:
         """Show one fusion (the recording's, or a board axis's) and make it the workspace's result."""
         self.workspace.set_fusion_result(r)
-        self.plots.show_result(r)
+        self.plots.show_result(r, drawing)
         self.results.show_result(r)
         self.params.set_omega_hint(r.omega_std)
         self.params.bandwidth.show_result(r)
