@@ -11,7 +11,7 @@ from fusion_helpers import RUN_TIMEOUT_MS, fused_tab, sample_recording
 from vgyro_gui.core.analysis import analyze_recording
 from vgyro_gui.core.fusion.pipeline import FusionOptions, fuse
 from vgyro_gui.gui.fusion.results import fmt, std_errors, std_text
-from vgyro_gui.gui.fusion.tab import FusionTab
+from vgyro_gui.gui.fusion.tab import ANALYSIS_CANCELLED, FusionTab
 from vgyro_gui.workspace.terms import term_set_from
 
 
@@ -193,3 +193,20 @@ def test_the_comparison_s_deviations_are_drawn_without_keeping_its_series(qtbot,
     drawn = tab.plots.allan.curve_names()
     for label in ("plain mean, low-passed", "weighted mean, low-passed", "full-model VG (Gauss-Markov)"):
         assert label in drawn
+
+
+def test_a_cancelled_analysis_is_said_and_run_analyses_again_then_fuses(qtbot):
+    tab = FusionTab()
+    qtbot.addWidget(tab)
+    try:
+        with qtbot.waitSignal(tab._analyses.cancelled, timeout=RUN_TIMEOUT_MS):
+            tab.set_recording(sample_recording())  # the tab asks for the Allan analysis of its terms
+            assert "Waiting for the noise terms" in tab.status.text()
+            tab._analyses.cancel()  # as the status bar's Cancel does
+        assert tab.status.text() == ANALYSIS_CANCELLED and not tab.running
+        with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS) as blocker:
+            tab.run()
+            assert "Analysing the recording again" in tab.status.text() and tab._analyses.running
+        assert blocker.args[0].samples == 18_000 and tab.status.text().startswith("Done.")
+    finally:
+        tab.shutdown()

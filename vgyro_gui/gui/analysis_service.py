@@ -67,7 +67,7 @@ class AnalysisService(QObject):
         self._runner.progress.connect(self.progress)
         self._runner.running_changed.connect(self.running_changed)
         self._runner.finished.connect(self._done)
-        self._runner.failed.connect(lambda message: self.failed.emit(message, self._job_live()))
+        self._runner.failed.connect(lambda message: self.failed.emit(message, self.job_is_live()))
         self._runner.cancelled.connect(self.cancelled)
 
     @property
@@ -99,7 +99,8 @@ class AnalysisService(QObject):
     def shutdown(self) -> None:
         self._runner.shutdown()
 
-    def _job_live(self) -> bool:
+    def job_is_live(self) -> bool:
+        """Whether the last job started (running or not) was a live one."""
         return bool(self._job and self._job[2])
 
     def _done(self, analysis) -> None:

@@ -86,6 +86,11 @@ PANEL_WIDTH = 380
 EXPORT_FILTER = "HTML report (*.html);;JSON (*.json);;CSV table (*.csv)"
 BOARD_FILTER = "Array description (*.toml *.json);;All files (*)"
 NO_BOARD = "No board: the gyros are fused as they are."
+#: the status once the Allan analysis the tab waits for is cancelled
+ANALYSIS_CANCELLED = (
+    "The Allan analysis was cancelled, so there are no noise terms to fuse with: Run (Ctrl+R) analyses"
+    " the recording again, then fuses it."
+)
 
 
 @contextmanager
@@ -130,6 +135,7 @@ class FusionTab(QWidget):
         self.workspace = workspace if workspace is not None else Workspace()
         self._analyses = service if service is not None else AnalysisService(self.workspace, self)
         self._analyses.failed.connect(self._on_analysis_failed)
+        self._analyses.cancelled.connect(self._on_analysis_cancelled)
         self.state = self.workspace.fusion
         self.recording: Recording | None = None
         self._input: FusionInput | None = None
@@ -390,6 +396,10 @@ class FusionTab(QWidget):
         if not live and self.recording is not None and not self.params.has_terms():
             self._show_status(f"No noise terms to fuse with: the Allan analysis failed ({message}).")
 
+    def _on_analysis_cancelled(self) -> None:
+        if not self._analyses.job_is_live() and self.recording is not None and not self.params.has_terms():
+            self._show_status(ANALYSIS_CANCELLED)
+
     def session_state(self) -> dict:
         """The parameters, terms and edited correlation, JSON-ready (:meth:`FusionState.to_session`)."""
         return self.state.to_session()
@@ -472,6 +482,9 @@ class FusionTab(QWidget):
             return
         if not self.params.has_terms() or self.state.pending_correlation is not None:
             self._run_when_ready = True  # runs when the terms, or the session's edited correlation, arrive
+            if not self.params.has_terms() and not self._analyses.running_for(rec):  # e.g. after a Cancel
+                self._show_status("Analysing the recording again for its noise terms (Allan tab)…")
+                self._analyses.request(rec, self.workspace.request)
             return
         self._run_when_ready = False
         settings = self.state.settings
