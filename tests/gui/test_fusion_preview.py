@@ -6,7 +6,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vgyro_gui.gui.fusion.preview import PREVIEW_BINS, OutputPreview, RunningSums, running_std
+from vgyro_gui.gui.fusion.preview import OutputPreview, RunningSums, running_std
+
+#: bins across a preview drawn in these tests
+PREVIEW_BINS = 2000
 
 
 def _series(samples: int = 100_000, seed: int = 3) -> np.ndarray:
@@ -42,7 +45,7 @@ def test_the_preview_keeps_each_bins_extremes_and_reads_each_sample_once():
     preview = OutputPreview(x.size, 100.0, warmup=2_000)
     for end in range(0, x.size + 1, 10_000):
         preview.extend(x[:end])
-    t, y = preview.curve()
+    t, y = preview.levels.whole(PREVIEW_BINS)
     assert PREVIEW_BINS <= y.size // 2 <= 2 * PREVIEW_BINS and t.size == y.size and np.all(np.diff(t) > 0)
     size = round(2 * (t[2] - t[0]) * 100.0) // 2  # samples a bin drawn
     bins = x[: (x.size // size) * size].reshape(-1, size)
@@ -52,7 +55,7 @@ def test_the_preview_keeps_each_bins_extremes_and_reads_each_sample_once():
     assert y.max() == 40.0
     assert preview.range_after() == (x[2_000:].min(), x[2_000:].max())
     preview.extend(x)  # nothing new: nothing changes
-    assert preview.curve()[1].size == y.size
+    assert preview.levels.whole(PREVIEW_BINS)[1].size == y.size
 
 
 def test_a_short_output_is_previewed_sample_for_sample():
@@ -60,6 +63,6 @@ def test_a_short_output_is_previewed_sample_for_sample():
     preview = OutputPreview(x.size, 50.0, warmup=100)
     preview.extend(x[:1_500])
     preview.extend(x)
-    t, y = preview.curve()
+    t, y = preview.levels.whole(PREVIEW_BINS)
     np.testing.assert_allclose(y, x, rtol=1e-6)
     np.testing.assert_allclose(t, np.arange(x.size) / 50.0)

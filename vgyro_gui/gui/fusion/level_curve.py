@@ -46,6 +46,11 @@ class LevelCurve:
         self._sources, self._drawn = sources, None
         self.update()
 
+    def refresh(self) -> None:
+        """Draw again (the levels have grown: a preview)."""
+        self._drawn = None
+        self.update()
+
     def update(self, *_signal_args) -> None:
         """Draw the bins in view, unless they are the ones drawn."""
         if not self._sources:

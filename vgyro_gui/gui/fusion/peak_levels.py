@@ -15,6 +15,11 @@ float32 values (4 MB) whatever the record's length, in place of the series (deg/
 significant digits, far below a pixel). Zoomed in past ``base`` samples a pixel, a long record shows
 the envelope of ``base`` samples (8 h at 100 Hz: 11 samples, 0.11 s), not the samples themselves.
 Missing samples (NaN) are left out of a bin; a bin with none present is NaN (the curve breaks there).
+
+The GUI thread may :meth:`~PeakLevels.view` levels that the worker is still extending: :meth:`extend`
+writes a level's new bins first and then their count, :meth:`view` reads the count first and then only
+bins below it, and no array is ever reallocated; so a view sees complete bins only (under the GIL a
+list item's assignment and read are atomic). The previews are drawn that way, with no copy.
 """
 
 from __future__ import annotations

@@ -237,12 +237,10 @@ class FusionPlots(QTabWidget):
         if frame.start is not self._start:
             self._start_run(frame.start)
         for k, key in enumerate(("vg1", "vg2")):
-            if key not in frame.curves:
+            if key not in frame.levels:
                 continue
-            t, y = frame.curves[key]
-            self._plain(self._compare_curves[k], t, y)
-            for curves in self._drift_curves:
-                self._plain(curves[k], t, y)
+            for item in [self._compare_curves[k], *(curves[k] for curves in self._drift_curves)]:
+                self._follow(item, frame.levels[key])
             self._show_running(key, *frame.running[key])
         self._set_compare_range(frame.compare_range)
 
@@ -275,6 +273,14 @@ class FusionPlots(QTabWidget):
         if id(item) not in self._levels:
             self._levels[id(item)] = LevelCurve(item, self.shown.set_data)
         return self._levels[id(item)]
+
+    def _follow(self, item: pg.PlotDataItem, levels) -> None:
+        """Draw ``item`` from ``levels`` that are growing (a preview): bound once, then drawn again."""
+        curve = self._level_curve(item)
+        if curve.sources == (levels,):
+            curve.refresh()
+        else:
+            curve.set_levels(levels)
 
     def _plain(self, item: pg.PlotDataItem, x, y) -> None:
         """Draw ``item`` with ``x`` and ``y`` [deg/s] as given (no levels followed)."""

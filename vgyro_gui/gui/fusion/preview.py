@@ -8,9 +8,9 @@ filters' worker needs). :class:`OutputPreview` instead looks only at the samples
 the last block:
 
 - the output goes into its :class:`~vgyro_gui.gui.fusion.peak_levels.PeakLevels` (each bin's minimum and
-  maximum, the way pyqtgraph's "peak" downsampling draws it, so spikes stay visible); the preview curve
-  is their view of the whole record at :data:`PREVIEW_BINS` bins, and the finished output is drawn from
-  the same levels at any zoom;
+  maximum, the way pyqtgraph's "peak" downsampling draws it, so spikes stay visible), which the GUI
+  thread reads for the bins in view while the worker extends them; the finished output is drawn from the
+  same levels;
 - the running 1-sigma is read at the same points as :func:`running_std` on the finished output
   (geometric in the samples since the warm-up, fixed by the record's length), from running sums
   carried over from block to block (read :data:`~vgyro_gui.gui.fusion.peak_levels.CHUNK` samples at a
@@ -23,8 +23,6 @@ import numpy as np
 
 from vgyro_gui.gui.fusion.peak_levels import CHUNK, PeakLevels
 
-#: bins of the preview curve of a long record (two points each: the bin's minimum and maximum)
-PREVIEW_BINS = 2000
 #: points of the running 1-sigma curves
 RUNNING_POINTS = 600
 #: samples after the warm-up whose mean centres the running sums (it keeps their rounding small)
@@ -112,7 +110,7 @@ class RunningSums:
 
 
 class OutputPreview:
-    """One output's levels, preview curve and running 1-sigma, built block by block (see the module
+    """One output's levels, running 1-sigma and range after the warm-up, built block by block (see the module
     docstring).
 
     Parameters
@@ -142,11 +140,6 @@ class OutputPreview:
             after = after[np.isfinite(after)]
             if after.size:
                 self._lo, self._hi = min(self._lo, float(after.min())), max(self._hi, float(after.max()))
-
-    def curve(self) -> tuple[np.ndarray, np.ndarray]:
-        """(t [s], rate [deg/s]) of the preview so far: the levels' whole record at :data:`PREVIEW_BINS`
-        bins (new arrays, safe to hand to another thread)."""
-        return self.levels.whole(PREVIEW_BINS)
 
     def range_after(self) -> tuple[float, float] | None:
         """(min, max) of the values read after the warm-up, None when none yet."""

@@ -10,8 +10,8 @@ s), all on the GUI thread, which holds the GIL the filters need. Now :class:`Run
 - at the first partial, each gyro's drift (:class:`~vgyro_gui.gui.fusion.peak_levels.PeakLevels`, read
   once: the data do not change) and its running 1-sigma (:class:`RunStart`);
 - at every partial, VG1's and VG2's :class:`~vgyro_gui.gui.fusion.preview.OutputPreview` from the samples
-  new since the last, and a :class:`PreviewFrame` of small arrays (new ones each time: the worker goes on
-  writing the previews while the GUI draws the frame);
+  new since the last, and a :class:`PreviewFrame`: their levels (which the GUI thread may read while the
+  worker extends them, see :mod:`~vgyro_gui.gui.fusion.peak_levels`), and new small arrays of the rest;
 - at the end (:meth:`RunDrawing.finish`), VG1's ARMA one-step prediction, the mean's running 1-sigma (row
   by row of the data, :data:`~vgyro_gui.gui.fusion.peak_levels.CHUNK` rows at a time), and a
   :class:`FinishedDrawing`: every level, read by the plots only for the bins in view.
@@ -53,13 +53,13 @@ class RunStart:
 class PreviewFrame:
     """The outputs so far, to draw now: ``stage`` the filter running ("vg1", "vg2"), ``start`` (the same
     object for every frame of a run), and for "vg1" and "vg2" (those begun) the samples read ``seen``, the
-    preview curve ``(t [s], deg/s)`` and running 1-sigma ``(k, deg/s)``; ``compare_range`` the outputs'
-    (min, max) after the warm-up, deg/s, None before any."""
+    levels (the same objects for every frame, growing) and running 1-sigma ``(k, deg/s)``;
+    ``compare_range`` the outputs' (min, max) after the warm-up, deg/s, None before any."""
 
     stage: str
     start: RunStart
     seen: dict[str, int]
-    curves: dict[str, tuple[np.ndarray, np.ndarray]]
+    levels: dict[str, PeakLevels]
     running: dict[str, tuple[np.ndarray, np.ndarray]]
     compare_range: tuple[float, float] | None
 
@@ -105,7 +105,7 @@ class RunDrawing:
         if self.start is None:
             self.start = run_start(partial.fused, partial.rate_hz, partial.warmup_samples)
             self._fused = partial.fused
-        curves, running, seen = {}, {}, {}
+        levels, running, seen = {}, {}, {}
         for key, x in (("vg1", partial.vg1), ("vg2", partial.vg2)):
             if x is None:
                 continue
@@ -113,11 +113,11 @@ class RunDrawing:
                 key, OutputPreview(self.start.samples, self.start.rate_hz, self.start.warmup)
             )
             preview.extend(x)
-            curves[key], running[key] = preview.curve(), preview.running.curve()
+            levels[key], running[key] = preview.levels, preview.running.curve()
             seen[key] = preview.levels.seen
         if partial.vg2 is not None:
             self._vg1 = partial.vg1
-        return PreviewFrame(partial.stage, self.start, seen, curves, running, self._range())
+        return PreviewFrame(partial.stage, self.start, seen, levels, running, self._range())
 
     def finish(self, r: FusionResult) -> FinishedDrawing:
         """The finished drawing of ``r`` (with its outputs kept or not: :func:`slim_result`), the run whose
