@@ -18,7 +18,6 @@ import shiboken6
 from PySide6.QtCore import Qt
 
 from vgyro_gui.core.display_units import rate_scale
-from vgyro_gui.core.fusion.comparison import frequency_responses
 from vgyro_gui.core.fusion.metrics import DOUBTFUL_STD_ERROR
 from vgyro_gui.core.fusion.pipeline import FusionResult, tradeoff_sweep
 from vgyro_gui.core.fusion.tradeoff import Tradeoff
@@ -37,8 +36,6 @@ METHOD_STYLE = {
     "full_model": ("full-model VG (Gauss-Markov)", "#AA4499", Qt.DashDotLine),
 }
 AXIS_COLOR = "#303030"  # as plots.AXIS_COLOR
-#: points of the frequency-response curves
-RESPONSE_POINTS = 400
 
 
 def _pen(key: str, width: float = 1.8) -> pg.QtGui.QPen:
@@ -58,18 +55,17 @@ class ResponsePage:
         self.plot.clear()
         self.curves = {}
 
-    def show_result(self, r: FusionResult) -> None:
-        """Draw the responses of ``r``'s outputs up to Nyquist, a marker at each VG's bandwidth."""
+    def show_result(self, r: FusionResult, responses: tuple[np.ndarray, dict[str, np.ndarray]]) -> None:
+        """Draw ``responses`` (``(f [Hz], {output: gain relative to DC})``: ``run_drawing.response_curves``
+        of ``r``, computed in the fusion's worker), a marker at each VG's bandwidth."""
         self.plot.clear()
         self.curves = {}
-        low = min(r.vg1_bandwidth_hz, r.vg2_bandwidth_hz, r.bandwidth_hz) / 100
-        freqs = np.geomspace(max(low, r.rate_hz * 1e-9), r.rate_hz / 2, RESPONSE_POINTS)
-        dc = frequency_responses(r, np.array([0.0]))
-        for key, gain in frequency_responses(r, freqs).items():
+        freqs, gains = responses
+        for key, gain in gains.items():
             if key == "weighted_mean_lowpass":  # the same low-pass as the plain mean's
                 continue
             label = METHOD_STYLE[key][0] if key != "mean_lowpass" else "means, low-passed"
-            self.curves[key] = self.plot.plot(freqs, gain / dc[key][0], pen=_pen(key), name=label)
+            self.curves[key] = self.plot.plot(freqs, gain, pen=_pen(key), name=label)
         marker = pg.mkPen("#999999", style=Qt.DashLine)
         for hz in (r.vg1_bandwidth_hz, r.vg2_bandwidth_hz):
             self.plot.addItem(pg.InfiniteLine(np.log10(hz), angle=90, pen=marker))

@@ -266,7 +266,7 @@ class FusionPlots(QTabWidget):
         self.arma.setAutoVisible(y=True)
         self._show_allan(r)
         self._show_dynamic(r)
-        self.response.show_result(r)
+        self.response.show_result(r, drawing.responses)
         self.tradeoff.show_result(r, r.tradeoff)
 
     def _level_curve(self, item: pg.PlotDataItem) -> LevelCurve:

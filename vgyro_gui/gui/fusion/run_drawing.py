@@ -13,7 +13,8 @@ s), all on the GUI thread, which holds the GIL the filters need. Now :class:`Run
   new since the last, and a :class:`PreviewFrame`: their levels (which the GUI thread may read while the
   worker extends them, see :mod:`~vgyro_gui.gui.fusion.peak_levels`), and new small arrays of the rest;
 - at the end (:meth:`RunDrawing.finish`), VG1's ARMA one-step prediction, the mean's running 1-sigma (row
-  by row of the data, :data:`~vgyro_gui.gui.fusion.peak_levels.CHUNK` rows at a time), and a
+  by row of the data, :data:`~vgyro_gui.gui.fusion.peak_levels.CHUNK` rows at a time), the outputs'
+  frequency responses (:func:`response_curves`: 0.15 s of the GUI thread before), and a
   :class:`FinishedDrawing`: every level, read by the plots only for the bins in view.
 
 So the run needs no output kept in the ``FusionResult`` (the tab fuses with ``keep_outputs=False``: the
@@ -28,13 +29,16 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from vgyro_gui.core.fusion.comparison import frequency_responses
 from vgyro_gui.core.fusion.options import FusionResult, PartialFusion
 from vgyro_gui.core.fusion.tradeoff import SWEEP_MAX_SAMPLES
 from vgyro_gui.gui.fusion.peak_levels import CHUNK, PeakLevels
 from vgyro_gui.gui.fusion.preview import OutputPreview, RunningSums
 
-#: the ARMA page shows this long after the warm-up, s (its samples are kept as they are, see ArmaDetail)
+#: the ARMA page shows this long after the warm-up, s (its samples are kept as they are: arma_detail)
 ARMA_WINDOW_S = 30.0
+#: points of the frequency-response curves
+RESPONSE_POINTS = 400
 
 
 @dataclass(frozen=True, eq=False)
@@ -68,13 +72,15 @@ class PreviewFrame:
 class FinishedDrawing:
     """A finished run's drawing: ``start``; ``levels`` of "vg1", "vg2" and "arma" (VG1's one-step ARMA
     prediction); ``arma_detail`` the samples of VG1 and the prediction around the ARMA page's window, as
-    levels of base 1; ``running`` of "mean", "vg1", "vg2"; ``compare_range`` as in :class:`PreviewFrame`."""
+    levels of base 1; ``running`` of "mean", "vg1", "vg2"; ``compare_range`` as in :class:`PreviewFrame`;
+    ``responses`` the outputs' :func:`response_curves`."""
 
     start: RunStart
     levels: dict[str, PeakLevels]
     arma_detail: dict[str, PeakLevels]
     running: dict[str, tuple[np.ndarray, np.ndarray]]
     compare_range: tuple[float, float] | None
+    responses: tuple[np.ndarray, dict[str, np.ndarray]]
 
 
 class RowMeans:
@@ -139,12 +145,21 @@ class RunDrawing:
         detail = _arma_detail(start, {"vg1": vg1, "arma": prediction})
         running = {"mean": mean.curve(), **{k: p.running.curve() for k, p in self._previews.items()}}
         levels = {"vg1": self._previews["vg1"].levels, "vg2": self._previews["vg2"].levels, "arma": arma}
-        return FinishedDrawing(start, levels, detail, running, self._range())
+        return FinishedDrawing(start, levels, detail, running, self._range(), response_curves(r))
 
     def _range(self) -> tuple[float, float] | None:
         ranges = [p.range_after() for p in self._previews.values()]
         ranges = [x for x in ranges if x is not None]
         return (min(x[0] for x in ranges), max(x[1] for x in ranges)) if ranges else None
+
+
+def response_curves(r: FusionResult) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """``(f [Hz], {output: |H(f)| / |H(0)|})`` of ``r``'s outputs from a common rate, from a hundredth of
+    the lowest bandwidth up to Nyquist, :data:`RESPONSE_POINTS` frequencies."""
+    low = min(r.vg1_bandwidth_hz, r.vg2_bandwidth_hz, r.bandwidth_hz) / 100
+    freqs = np.geomspace(max(low, r.rate_hz * 1e-9), r.rate_hz / 2, RESPONSE_POINTS)
+    dc = frequency_responses(r, np.array([0.0]))
+    return freqs, {key: gain / dc[key][0] for key, gain in frequency_responses(r, freqs).items()}
 
 
 def run_start(fused: np.ndarray, rate_hz: float, warmup: int) -> RunStart:
