@@ -51,7 +51,7 @@ def test_a_short_series_is_drawn_as_it_is_when_zoomed_in_and_gaps_stay_gaps():
     t, y = levels.view(50.0, 250.0, 3_000)  # more pixels than samples: the samples themselves
     np.testing.assert_allclose(t, np.arange(499, 2_501) / 10.0)  # one sample beyond each edge
     np.testing.assert_allclose(y, x[499:2_501], rtol=1e-6)
-    t, y = levels.whole(100)
+    t, y = levels.view(0.0, levels.end_s, 100)
     gap = (t >= 100.0 + 3.2) & (t < 140.0 - 3.2)  # bins wholly inside the gap
     assert gap.any() and np.isnan(y[gap]).all() and np.isfinite(y[~gap]).sum() > 0.8 * (~gap).sum()
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vgyro_gui.gui.fusion.preview import OutputPreview, RunningSums, running_std
+from vgyro_gui.gui.fusion.preview import OutputPreview, RunningSums
 
 #: bins across a preview drawn in these tests
 PREVIEW_BINS = 2000
@@ -15,6 +15,13 @@ PREVIEW_BINS = 2000
 def _series(samples: int = 100_000, seed: int = 3) -> np.ndarray:
     rng = np.random.default_rng(seed)
     return 2.0 + np.cumsum(rng.normal(0, 1e-3, samples)) + rng.normal(0, 0.05, samples)
+
+
+def running_std(x: np.ndarray, start: int) -> tuple[np.ndarray, np.ndarray]:
+    """The running 1-sigma of the whole of ``x``, read at once."""
+    sums = RunningSums(x.size, start)
+    sums.extend(x)
+    return sums.curve()
 
 
 def test_running_std_is_the_std_of_the_samples_so_far_without_the_missing_ones():
@@ -45,7 +52,7 @@ def test_the_preview_keeps_each_bins_extremes_and_reads_each_sample_once():
     preview = OutputPreview(x.size, 100.0, warmup=2_000)
     for end in range(0, x.size + 1, 10_000):
         preview.extend(x[:end])
-    t, y = preview.levels.whole(PREVIEW_BINS)
+    t, y = preview.levels.view(0.0, preview.levels.end_s, PREVIEW_BINS)
     assert PREVIEW_BINS <= y.size // 2 <= 2 * PREVIEW_BINS and t.size == y.size and np.all(np.diff(t) > 0)
     size = round(2 * (t[2] - t[0]) * 100.0) // 2  # samples a bin drawn
     bins = x[: (x.size // size) * size].reshape(-1, size)
@@ -55,7 +62,7 @@ def test_the_preview_keeps_each_bins_extremes_and_reads_each_sample_once():
     assert y.max() == 40.0
     assert preview.range_after() == (x[2_000:].min(), x[2_000:].max())
     preview.extend(x)  # nothing new: nothing changes
-    assert preview.levels.whole(PREVIEW_BINS)[1].size == y.size
+    assert preview.levels.view(0.0, preview.levels.end_s, PREVIEW_BINS)[1].size == y.size
 
 
 def test_a_short_output_is_previewed_sample_for_sample():
@@ -63,6 +70,6 @@ def test_a_short_output_is_previewed_sample_for_sample():
     preview = OutputPreview(x.size, 50.0, warmup=100)
     preview.extend(x[:1_500])
     preview.extend(x)
-    t, y = preview.levels.whole(PREVIEW_BINS)
+    t, y = preview.levels.view(0.0, preview.levels.end_s, PREVIEW_BINS)
     np.testing.assert_allclose(y, x, rtol=1e-6)
     np.testing.assert_allclose(t, np.arange(x.size) / 50.0)

@@ -112,7 +112,3 @@ class PeakLevels:
         t = self.t0 + (np.repeat(starts * size, 2) + np.tile([0.0, size / 2.0], starts.size)) / self.rate_hz
         y = np.column_stack([self._lo[level][j0:j1], self._hi[level][j0:j1]]).ravel().astype(np.float64)
         return t, y
-
-    def whole(self, pixels: int) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`view` of the whole series."""
-        return self.view(self.t0, self.end_s, pixels)

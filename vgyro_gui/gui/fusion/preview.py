@@ -11,9 +11,8 @@ the last block:
   maximum, the way pyqtgraph's "peak" downsampling draws it, so spikes stay visible), which the GUI
   thread reads for the bins in view while the worker extends them; the finished output is drawn from the
   same levels;
-- the running 1-sigma is read at the same points as :func:`running_std` on the finished output
-  (geometric in the samples since the warm-up, fixed by the record's length), from running sums
-  carried over from block to block (read :data:`~vgyro_gui.gui.fusion.peak_levels.CHUNK` samples at a
+- the running 1-sigma is read at :func:`running_picks` (geometric in the samples since the warm-up,
+  fixed by the record's length), from running sums carried over from block to block (read :data:`~vgyro_gui.gui.fusion.peak_levels.CHUNK` samples at a
   time, so that a 12 h record at 1 kHz needs no temporaries of its length).
 """
 
@@ -35,14 +34,6 @@ def running_picks(samples: int, start: int, points: int = RUNNING_POINTS) -> np.
     if samples - start < 3:
         return np.empty(0, dtype=int)
     return np.unique(np.geomspace(2, samples - start, points).astype(int))
-
-
-def running_std(x: np.ndarray, start: int, points: int = RUNNING_POINTS) -> tuple[np.ndarray, np.ndarray]:
-    """The 1-sigma of the finite values of ``x[start:k]`` at ~``points`` values of k: (k, std) in
-    the units of ``x``. Missing samples (NaN, e.g. a gap) are left out of the count."""
-    sums = RunningSums(len(x), start, points)
-    sums.extend(np.asarray(x, dtype=float))
-    return sums.curve()
 
 
 class RunningSums:
