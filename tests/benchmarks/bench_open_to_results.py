@@ -65,7 +65,9 @@ def serial_core(path: Path) -> dict[str, float]:
             "fusion_cpu": c3 - c2, "total_cpu": c3 - c0}  # fmt: skip
 
 
-def gui(path: Path) -> dict[str, float]:
+def gui(path: Path, timeout_s: float = 600.0) -> dict[str, float]:
+    """Open ``path`` in a window, until the Fusion tab's result (at most ``timeout_s``): each stage's
+    wall time from the start [s], and the process's CPU time for the fusion and the whole."""
     from PySide6.QtCore import QEventLoop, QTimer
 
     from vgyro_gui.gui.app import make_application
@@ -88,7 +90,7 @@ def gui(path: Path) -> dict[str, float]:
     window.analyses.progress.connect(progress_seen.append)
     start, cpu0 = time.perf_counter(), time.process_time()
     window.open_file(str(path), remember=False)
-    QTimer.singleShot(600_000, loop.quit)
+    QTimer.singleShot(round(1000 * timeout_s), loop.quit)
     loop.exec()
     window.close()
     app.processEvents()

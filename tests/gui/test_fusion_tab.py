@@ -10,6 +10,7 @@ from fusion_helpers import RUN_TIMEOUT_MS, fused_tab, sample_recording
 
 from vgyro_gui.core.analysis import analyze_recording
 from vgyro_gui.core.fusion.pipeline import FusionOptions, fuse
+from vgyro_gui.core.fusion.tradeoff import SWEEP_MAX_SAMPLES
 from vgyro_gui.gui.fusion.results import fmt, std_errors, std_text
 from vgyro_gui.gui.fusion.tab import ANALYSIS_CANCELLED, FusionTab
 from vgyro_gui.workspace.terms import term_set_from
@@ -189,7 +190,8 @@ def test_the_comparison_s_deviations_are_drawn_without_keeping_its_series(qtbot,
     with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS) as blocker:
         tab.run()
     r = blocker.args[0]
-    assert r.outputs == {} and r.vg1.size == 0  # no series kept: the plots are drawn from the worker's levels
+    assert r.outputs == {} and r.vg1.size == r.vg2.size == r.mean.size == 0  # drawn from the worker's levels
+    assert r.fused.shape == (min(r.samples, SWEEP_MAX_SAMPLES), 3)  # what the trade-off sweep reads
     drawn = tab.plots.allan.curve_names()
     for label in ("plain mean, low-passed", "weighted mean, low-passed", "full-model VG (Gauss-Markov)"):
         assert label in drawn
