@@ -11,8 +11,12 @@ are never used), and stores the result there. A new recording clears what was sh
 one (rows, 1-sigma, plots) and a run still going for it is cancelled; its result, should it come, is
 dropped (the run carries the workspace's generation). The run is the core's
 :func:`~vgyro_gui.core.fusion.recording_input.fuse_input` in a :class:`~vgyro_gui.gui.workers.TaskRunner`; its
-partial outputs (``on_partial``) come back through
-:class:`_PartialRelay`. Live fusion of the stream: the workspace's ``live.frames`` event
+partial outputs (``on_partial``) are read there by a :class:`~vgyro_gui.gui.fusion.run_drawing.RunDrawing`
+(the plots' levels, running 1-sigmas: nothing of the record's length is left for the GUI thread) and its
+frames come back through :class:`_PartialRelay`; the run keeps no output series (``keep_outputs=False``),
+and the result stored in the workspace holds only the rows the trade-off sweep reads
+(:func:`~vgyro_gui.gui.fusion.run_drawing.slim_result`). A cancelled Allan analysis (the terms it waited
+for) is said in the status line, and Run then analyses again. Live fusion of the stream: the workspace's ``live.frames`` event
 (:meth:`FusionTab.feed_live`) and :mod:`~vgyro_gui.gui.fusion.live`. The "Units" combo
 (:mod:`~vgyro_gui.gui.fusion.units`) sets the display unit of every plot, table and text of the
 results; the run itself stays in deg/s.
@@ -122,7 +126,7 @@ class FusionTab(QWidget):
     fusion_finished = Signal(object)
     #: an array board was fused: its AxisFusion per board axis (x, y, z)
     board_finished = Signal(object)
-    #: the current run's outputs so far (a PartialFusion) were drawn
+    #: the current run's outputs so far (a run_drawing.PreviewFrame) were drawn
     partial_shown = Signal(object)
 
     def __init__(
