@@ -5,7 +5,8 @@ workspace's analysis) and fuses it with the Allan tab's terms. The reference is 
 steps called one after the other without the GUI, measured in the same run (the ratio is the GUI's
 overhead; the old window analysed twice). The CPU time of the process (all threads) for the fusion and
 the whole is printed too: on a shared machine it varies less than the wall time, and the GUI's own
-work while the filters run shows in it.
+work while the filters run shows in it; so does the GUI thread's own CPU time during the fusion (it holds
+the GIL the filters need).
 
     xvfb-run -a .venv/bin/python tests/benchmarks/bench_open_to_results.py [--hours 8]
 
@@ -27,6 +28,14 @@ scaled (statsmodels' absolute 1e-19 tolerance had it maximise another likelihood
 now, with sigma2 concentrated out), the CSV blocks through pandas's C reader, the partial previews paced
 to a fifth of the GUI thread, the dynamic check as twins in the filters' passes. What is left: VG2's
 time-varying state recursion (3.8 s), VG1 (1.2 s), the analysis (3.3 s wall).
+
+Round 11 (the Fusion tab's drawing made in the fusion's worker, long curves drawn from min/max levels at
+the plot's pixel width), at load 5-8 from other sessions, so only the CPU figures compare: before
+(7c8242f) the GUI thread's own CPU during the fusion 1.52 s (fusion CPU 12.6 s, total 19.9 s; wall 32.5
+s), after 0.57 s (fusion CPU 12.3 s, total 19.7 s; wall 38.8 s at load 6-8). The run keeps no output
+series: the 12 h x 3 at 1 kHz record (``gui(path, timeout_s)`` on overnight_12h.npz) opened to all results
+at 4.31 GB peak RSS, 6.2 GB before (its peak is the pipeline's own, in the fusion's last stages, with the
+record and the detrended copy held beside it).
 """
 
 from __future__ import annotations
@@ -80,9 +89,10 @@ def gui(path: Path, timeout_s: float = 600.0) -> dict[str, float]:
     loop = QEventLoop()
     window.workspace.recording_changed.connect(lambda _r: marks.setdefault("read", time.perf_counter()))
 
-    def mark(key: str) -> None:
+    def mark(key: str) -> None:  # called on the GUI thread (a slot)
         marks.setdefault(key, time.perf_counter())
         marks.setdefault(f"{key}_cpu", time.process_time())
+        marks.setdefault(f"{key}_gui", time.thread_time())
 
     window.workspace.analysis_changed.connect(lambda _a: mark("analysis"))
     window.fusion_tab.fusion_finished.connect(lambda _r: (mark("fusion"), loop.quit()))
@@ -101,6 +111,7 @@ def gui(path: Path, timeout_s: float = 600.0) -> dict[str, float]:
         "total": marks["fusion"] - start,
         "fusion_cpu": marks["fusion_cpu"] - marks["analysis_cpu"],
         "total_cpu": marks["fusion_cpu"] - cpu0,
+        "fusion_gui_thread": marks["fusion_gui"] - marks["analysis_gui"],
         "progress_reports": float(len(progress_seen)),
         "analyses": float(window.workspace.analyses),
     }
@@ -119,6 +130,7 @@ def main() -> None:
         print(f"{key:>9}: GUI {window[key]:7.2f} s   core serially {core[key]:7.2f} s")
     for key in ("fusion_cpu", "total_cpu"):
         print(f"{key:>9}: GUI {window[key]:7.2f} s   core serially {core[key]:7.2f} s   (CPU of the process)")
+    print(f"the GUI thread's own CPU during the fusion: {window['fusion_gui_thread']:.2f} s")
     print(
         f"analyses run by the window: {window['analyses']:.0f}; "
         f"progress reports: {window['progress_reports']:.0f}"
