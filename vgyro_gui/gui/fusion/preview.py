@@ -12,8 +12,9 @@ the last block:
   thread reads for the bins in view while the worker extends them; the finished output is drawn from the
   same levels;
 - the running 1-sigma is read at :func:`running_picks` (geometric in the samples since the warm-up,
-  fixed by the record's length), from running sums carried over from block to block (read :data:`~vgyro_gui.gui.fusion.peak_levels.CHUNK` samples at a
-  time, so that a 12 h record at 1 kHz needs no temporaries of its length).
+  fixed by the record's length), from running sums carried over from block to block (read
+  :data:`~vgyro_gui.gui.fusion.peak_levels.CHUNK` samples at a time, so that a 12 h record at 1 kHz
+  needs no temporaries of its length).
 """
 
 from __future__ import annotations

@@ -16,10 +16,10 @@ partial outputs (``on_partial``) are read there by a :class:`~vgyro_gui.gui.fusi
 frames come back through :class:`_PartialRelay`; the run keeps no output series (``keep_outputs=False``),
 and the result stored in the workspace holds only the rows the trade-off sweep reads
 (:func:`~vgyro_gui.gui.fusion.run_drawing.slim_result`). A cancelled Allan analysis (the terms it waited
-for) is said in the status line, and Run then analyses again. Live fusion of the stream: the workspace's ``live.frames`` event
-(:meth:`FusionTab.feed_live`) and :mod:`~vgyro_gui.gui.fusion.live`. The "Units" combo
-(:mod:`~vgyro_gui.gui.fusion.units`) sets the display unit of every plot, table and text of the
-results; the run itself stays in deg/s.
+for) is said in the status line, and Run then analyses again. Live fusion of the stream: the
+workspace's ``live.frames`` event (:meth:`FusionTab.feed_live`) and :mod:`~vgyro_gui.gui.fusion.live`.
+The "Units" combo (:mod:`~vgyro_gui.gui.fusion.units`) sets the display unit of every plot, table and
+text of the results; the run itself stays in deg/s.
 
 The input is cut with the settings' ``segment`` ("static stretches only": ``fusion_input(rec,
 segment="static")``) and, with ``temp_compensate`` and a temperature channel, each gyro's thermal model
