@@ -9,7 +9,7 @@ from allan_helpers import ANALYSIS_TIMEOUT_MS, analyse, sample_recording, shown_
 from vgyro_gui.core.analysis import DETREND_NOTE
 from vgyro_gui.core.noise.terms import Coefficient
 from vgyro_gui.core.recording import Gap, Recording
-from vgyro_gui.gui.allan.controls import drift_preview
+from vgyro_gui.gui.allan.drift_preview import drift_preview
 from vgyro_gui.io.results import format_coefficient
 from vgyro_gui.workspace.selection import select_range
 
@@ -112,3 +112,16 @@ def test_drift_preview_is_block_means():
 )
 def test_coefficients_are_rounded_to_their_uncertainty(coefficient, text):
     assert format_coefficient(coefficient) == text
+
+
+def test_a_file_s_drift_means_are_found_by_its_reading_worker():
+    from vgyro_gui import assets
+    from vgyro_gui.gui.allan import drift_preview as previews
+    from vgyro_gui.gui.analysis_service import read_recording
+
+    rec = read_recording(assets.resource_path(assets.SAMPLE_RECORDING))  # what the loading worker runs
+    assert rec in previews._GYRO_DRIFT  # the GUI thread will not average the record when it draws
+    t, means = previews.gyro_drift(rec)
+    expected = drift_preview(rec.t, rec.gyros)
+    np.testing.assert_array_equal(t, expected[0])
+    np.testing.assert_array_equal(means, expected[1])

@@ -14,6 +14,7 @@ from PySide6.QtCore import QObject, Signal
 from vgyro_gui.core.analysis import analyze_recording
 from vgyro_gui.core.gridded import motion_of, spikes_of, stuck_of
 from vgyro_gui.core.progress import report
+from vgyro_gui.gui.allan.drift_preview import gyro_drift
 from vgyro_gui.gui.workers import TaskRunner
 from vgyro_gui.workspace.model import Workspace
 from vgyro_gui.workspace.selection import AnalysisRequest, select_range
@@ -23,7 +24,8 @@ def read_recording(path, progress=None, **how):
     """``io.sources.open_recording(path, progress=progress, **how)`` for a loading worker, with the
     recording's spikes, motion and stuck samples found there too: the Fusion tab's input and the
     analysis both ask for them first, and the Fusion tab asks on the GUI thread (about 1.6 s for
-    8 h x 3 gyros: spikes 1, motion 0.35, stuck 0.2)."""
+    8 h x 3 gyros: spikes 1, motion 0.35, stuck 0.2); so are the Allan tab's drift means (1 s of the
+    GUI thread for 12 h x 3 at 1 kHz)."""
     from vgyro_gui.io.sources import open_recording
 
     recording = open_recording(path, progress=progress, **how)
@@ -31,6 +33,7 @@ def read_recording(path, progress=None, **how):
     spikes_of(recording)
     motion_of(recording)
     stuck_of(recording)
+    gyro_drift(recording)
     return recording
 
 

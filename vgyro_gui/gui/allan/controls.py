@@ -12,8 +12,9 @@ kind: rates in deg/h, deg/s or rad/s; accelerations in mg, ug or m/s^2, each axi
 each edit is written into its settings, each change of them is shown (and a change of the analysis
 it asks for, :meth:`~vgyro_gui.workspace.allan_state.AllanSettings.request`, says so). No number is
 read back from a widget.
-The drift plot draws block means only (at most :data:`DRIFT_POINTS` per gyro), so a 10^7-sample
-file costs one reshape and a mean, never a 10^7-point curve.
+The drift plot draws block means only (:mod:`~vgyro_gui.gui.allan.drift_preview`: at most
+``DRIFT_POINTS`` per gyro), so a 10^7-sample file costs one reshape and a mean, never a 10^7-point curve;
+a file's gyros are averaged in its reading worker.
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ from vgyro_gui.core.correlation import PAPER_DETREND_ORDER
 from vgyro_gui.core.preprocess import ANGLE_UNITS, DATA_TYPES, RATE_UNITS, angle_unit
 from vgyro_gui.core.thermal import COMPENSATION_HINT, temperature_channel
 from vgyro_gui.gui.allan.drift_marks import MarkerLines, MotionShading, motion_note
+from vgyro_gui.gui.allan.drift_preview import drift_preview, gyro_drift
 from vgyro_gui.gui.allan.drift_temperature import DriftTemperature
 from vgyro_gui.gui.allan.spike_marks import SpikeMarks
 from vgyro_gui.gui.widgets.allan_plot import DISPLAY_SCALE, pretty_unit
@@ -47,8 +49,6 @@ from vgyro_gui.workspace.allan_state import KIND_UNITS, AllanSettings, AllanStat
 from vgyro_gui.workspace.markers import marker_ranges
 from vgyro_gui.workspace.selection import AnalysisRequest
 
-#: most block means drawn per gyro in the drift plot
-DRIFT_POINTS = 600
 DETREND_CHOICES = (None, 0, 1, 2, 3, 4, 5)
 DETREND_HINT = "Detrending also removes rate random walk (K) and rate ramp (R): leave it off to measure them."
 #: the hint in an accelerometer's words
@@ -74,18 +74,6 @@ SEGMENT_HINT = (
     "Static stretches only: the motion found (shaded grey on the drift plot) is left out as gaps, and\n"
     "each static stretch has its own mean removed (the noise terms are of the sensor at rest)"
 )
-
-
-def drift_preview(
-    t: np.ndarray, gyros: np.ndarray, points: int = DRIFT_POINTS
-) -> tuple[np.ndarray, np.ndarray]:
-    """Block means ``(t [s], rates (points, n) [deg/s])`` of at most ``points`` blocks."""
-    block = max(1, len(t) // points)
-    count = len(t) // block
-    if count == 0:
-        return t[:0], gyros[:0]
-    shaped = gyros[: count * block].reshape(count, block, -1)
-    return t[: count * block].reshape(count, block).mean(axis=1), shaped.mean(axis=1)
 
 
 class AllanControls(QWidget):
@@ -318,9 +306,9 @@ class AllanControls(QWidget):
         if self.state.settings.kind == ACCELEROMETER.name and accelerometers:
             data = np.column_stack([np.asarray(recording.aux[n], float) for n in accelerometers])
             data = data - np.nanmean(data, axis=0)  # gravity (1 g on one axis) would hide the rest
+            t, means = drift_preview(recording.t, data)
         else:
-            data = recording.gyros
-        t, means = drift_preview(recording.t, data)
+            t, means = gyro_drift(recording)  # found by the reading worker for a file
         for item in self._drift_curves:
             self.drift.removeItem(item)
         colors = self._colors or ["#1f77b4"]
