@@ -10,8 +10,9 @@ from fusion_helpers import RUN_TIMEOUT_MS, fused_tab, sample_recording
 
 from vgyro_gui.core.analysis import analyze_recording
 from vgyro_gui.core.fusion.pipeline import FusionOptions, fuse
+from vgyro_gui.core.fusion.tradeoff import SWEEP_MAX_SAMPLES
 from vgyro_gui.gui.fusion.results import fmt, std_errors, std_text
-from vgyro_gui.gui.fusion.tab import FusionTab
+from vgyro_gui.gui.fusion.tab import ANALYSIS_CANCELLED, FusionTab
 from vgyro_gui.workspace.terms import term_set_from
 
 
@@ -64,7 +65,7 @@ def test_table_shows_the_numbers_fuse_gives_for_the_same_inputs(tab):
 
 def test_results_stream_into_the_plots_while_the_filters_run(qtbot, tab):
     lengths = []
-    tab.partial_shown.connect(lambda p: lengths.append((p.stage, p.vg1.size, p.vg2 is not None)))
+    tab.partial_shown.connect(lambda p: lengths.append((p.stage, p.seen["vg1"], "vg2" in p.seen)))
     drawn = []
     vg1_curve = tab.plots.compare_curves[0]
     vg1_curve.sigPlotChanged.connect(lambda item: drawn.append(0 if item.xData is None else len(item.xData)))
@@ -189,7 +190,25 @@ def test_the_comparison_s_deviations_are_drawn_without_keeping_its_series(qtbot,
     with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS) as blocker:
         tab.run()
     r = blocker.args[0]
-    assert r.outputs == {} and r.vg1.size == r.samples  # the plots' outputs kept, the comparison's not
+    assert r.outputs == {} and r.vg1.size == r.vg2.size == r.mean.size == 0  # drawn from the worker's levels
+    assert r.fused.shape == (min(r.samples, SWEEP_MAX_SAMPLES), 3)  # what the trade-off sweep reads
     drawn = tab.plots.allan.curve_names()
     for label in ("plain mean, low-passed", "weighted mean, low-passed", "full-model VG (Gauss-Markov)"):
         assert label in drawn
+
+
+def test_a_cancelled_analysis_is_said_and_run_analyses_again_then_fuses(qtbot):
+    tab = FusionTab()
+    qtbot.addWidget(tab)
+    try:
+        with qtbot.waitSignal(tab._analyses.cancelled, timeout=RUN_TIMEOUT_MS):
+            tab.set_recording(sample_recording())  # the tab asks for the Allan analysis of its terms
+            assert "Waiting for the noise terms" in tab.status.text()
+            tab._analyses.cancel()  # as the status bar's Cancel does
+        assert tab.status.text() == ANALYSIS_CANCELLED and not tab.running
+        with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS) as blocker:
+            tab.run()
+            assert "Analysing the recording again" in tab.status.text() and tab._analyses.running
+        assert blocker.args[0].samples == 18_000 and tab.status.text().startswith("Done.")
+    finally:
+        tab.shutdown()

@@ -14,6 +14,7 @@ from PySide6.QtCore import QObject, Signal
 from vgyro_gui.core.analysis import analyze_recording
 from vgyro_gui.core.gridded import find_all
 from vgyro_gui.core.progress import report
+from vgyro_gui.gui.allan.drift_preview import gyro_drift
 from vgyro_gui.gui.workers import TaskRunner
 from vgyro_gui.workspace.model import Workspace
 from vgyro_gui.workspace.selection import AnalysisRequest, select_range
@@ -24,12 +25,14 @@ def read_recording(path, progress=None, **how):
     recording's spikes, motion and stuck samples found there too (side by side,
     :func:`~vgyro_gui.core.gridded.find_all`): the Fusion tab's input and the analysis both ask for them
     first, and the Fusion tab asks on the GUI thread (about 1 s for 8 h x 3 gyros one after the other:
-    spikes 0.5, motion 0.3, stuck 0.2)."""
+    spikes 0.5, motion 0.3, stuck 0.2); so are the Allan tab's drift means (1 s of the GUI thread for
+    12 h x 3 at 1 kHz)."""
     from vgyro_gui.io.sources import open_recording
 
     recording = open_recording(path, progress=progress, **how)
     report(progress, 1.0)  # a Cancel during the checks after the last byte stops here
     find_all(recording)
+    gyro_drift(recording)
     return recording
 
 
@@ -66,7 +69,7 @@ class AnalysisService(QObject):
         self._runner.progress.connect(self.progress)
         self._runner.running_changed.connect(self.running_changed)
         self._runner.finished.connect(self._done)
-        self._runner.failed.connect(lambda message: self.failed.emit(message, self._job_live()))
+        self._runner.failed.connect(lambda message: self.failed.emit(message, self.job_is_live()))
         self._runner.cancelled.connect(self.cancelled)
 
     @property
@@ -98,7 +101,8 @@ class AnalysisService(QObject):
     def shutdown(self) -> None:
         self._runner.shutdown()
 
-    def _job_live(self) -> bool:
+    def job_is_live(self) -> bool:
+        """Whether the last job started (running or not) was a live one."""
         return bool(self._job and self._job[2])
 
     def _done(self, analysis) -> None:

@@ -11,11 +11,15 @@ are never used), and stores the result there. A new recording clears what was sh
 one (rows, 1-sigma, plots) and a run still going for it is cancelled; its result, should it come, is
 dropped (the run carries the workspace's generation). The run is the core's
 :func:`~vgyro_gui.core.fusion.recording_input.fuse_input` in a :class:`~vgyro_gui.gui.workers.TaskRunner`; its
-partial outputs (``on_partial``) come back through
-:class:`_PartialRelay`. Live fusion of the stream: the workspace's ``live.frames`` event
-(:meth:`FusionTab.feed_live`) and :mod:`~vgyro_gui.gui.fusion.live`. The "Units" combo
-(:mod:`~vgyro_gui.gui.fusion.units`) sets the display unit of every plot, table and text of the
-results; the run itself stays in deg/s.
+partial outputs (``on_partial``) are read there by a :class:`~vgyro_gui.gui.fusion.run_drawing.RunDrawing`
+(the plots' levels, running 1-sigmas: nothing of the record's length is left for the GUI thread) and its
+frames come back through :class:`_PartialRelay`; the run keeps no output series (``keep_outputs=False``),
+and the result stored in the workspace holds only the rows the trade-off sweep reads
+(:func:`~vgyro_gui.gui.fusion.run_drawing.slim_result`). A cancelled Allan analysis (the terms it waited
+for) is said in the status line, and Run then analyses again. Live fusion of the stream: the
+workspace's ``live.frames`` event (:meth:`FusionTab.feed_live`) and :mod:`~vgyro_gui.gui.fusion.live`.
+The "Units" combo (:mod:`~vgyro_gui.gui.fusion.units`) sets the display unit of every plot, table and
+text of the results; the run itself stays in deg/s.
 
 The input is cut with the settings' ``segment`` ("static stretches only": ``fusion_input(rec,
 segment="static")``) and, with ``temp_compensate`` and a temperature channel, each gyro's thermal model
@@ -68,6 +72,13 @@ from vgyro_gui.gui.fusion.partial_pacer import PartialPacer
 from vgyro_gui.gui.fusion.plots import FusionPlots
 from vgyro_gui.gui.fusion.report import FORMATS, export_run
 from vgyro_gui.gui.fusion.results import FusionResults, setup_text
+from vgyro_gui.gui.fusion.run_drawing import (
+    FinishedDrawing,
+    PreviewFrame,
+    RunDrawing,
+    drawing_of,
+    slim_result,
+)
 from vgyro_gui.gui.fusion.units import remember_units, units_combo
 from vgyro_gui.gui.widgets.channel_picker import board_groups
 from vgyro_gui.gui.workers import TaskRunner
@@ -79,6 +90,11 @@ PANEL_WIDTH = 380
 EXPORT_FILTER = "HTML report (*.html);;JSON (*.json);;CSV table (*.csv)"
 BOARD_FILTER = "Array description (*.toml *.json);;All files (*)"
 NO_BOARD = "No board: the gyros are fused as they are."
+#: the status once the Allan analysis the tab waits for is cancelled
+ANALYSIS_CANCELLED = (
+    "The Allan analysis was cancelled, so there are no noise terms to fuse with: Run (Ctrl+R) analyses"
+    " the recording again, then fuses it."
+)
 
 
 @contextmanager
@@ -110,7 +126,7 @@ class FusionTab(QWidget):
     fusion_finished = Signal(object)
     #: an array board was fused: its AxisFusion per board axis (x, y, z)
     board_finished = Signal(object)
-    #: the current run's outputs so far (a PartialFusion) were drawn
+    #: the current run's outputs so far (a run_drawing.PreviewFrame) were drawn
     partial_shown = Signal(object)
 
     def __init__(
@@ -123,6 +139,7 @@ class FusionTab(QWidget):
         self.workspace = workspace if workspace is not None else Workspace()
         self._analyses = service if service is not None else AnalysisService(self.workspace, self)
         self._analyses.failed.connect(self._on_analysis_failed)
+        self._analyses.cancelled.connect(self._on_analysis_cancelled)
         self.state = self.workspace.fusion
         self.recording: Recording | None = None
         self._input: FusionInput | None = None
@@ -134,6 +151,7 @@ class FusionTab(QWidget):
         #: the board fused (its IMUs ticked) when the recording is of the state's board, and its axes
         self.board = None
         self.board_axes: tuple[AxisFusion, ...] = ()
+        self._board_drawings: tuple[FinishedDrawing, ...] = ()
         self._run_when_ready = False
         self._runner = TaskRunner(self)
         self._runner.progress.connect(self._on_progress)
@@ -382,6 +400,10 @@ class FusionTab(QWidget):
         if not live and self.recording is not None and not self.params.has_terms():
             self._show_status(f"No noise terms to fuse with: the Allan analysis failed ({message}).")
 
+    def _on_analysis_cancelled(self) -> None:
+        if not self._analyses.job_is_live() and self.recording is not None and not self.params.has_terms():
+            self._show_status(ANALYSIS_CANCELLED)
+
     def session_state(self) -> dict:
         """The parameters, terms and edited correlation, JSON-ready (:meth:`FusionState.to_session`)."""
         return self.state.to_session()
@@ -464,13 +486,16 @@ class FusionTab(QWidget):
             return
         if not self.params.has_terms() or self.state.pending_correlation is not None:
             self._run_when_ready = True  # runs when the terms, or the session's edited correlation, arrive
+            if not self.params.has_terms() and not self._analyses.running_for(rec):  # e.g. after a Cancel
+                self._show_status("Analysing the recording again for its noise terms (Allan tab)…")
+                self._analyses.request(rec, self.workspace.request)
             return
         self._run_when_ready = False
         settings = self.state.settings
         samples, clipped = self.params.samples_to_use()
         part = FusionInput(given.data[:samples], given.t[:samples], given.names, given.rate_hz, given.path)
         options, terms, rho = settings.options(), self.state.terms, self.params.rho_box.edited()
-        options = replace(options, keep_further=False)  # the plots draw VG1, VG2, the mean; the rest's Allan
+        options = replace(options, keep_outputs=False)  # the worker's RunDrawing reads the partials instead
         still = [t.name for t in terms if t.K_deg_h15 == 0]
         if still and options.omega_std is None and options.bandwidth_hz is None:
             self.error.emit(
@@ -484,16 +509,20 @@ class FusionTab(QWidget):
         self._partials.drop()  # a kept partial of the run before is not drawn
         number, relay, generation = self._run_number, self._relay, self.workspace.generation
         if self.board is not None:
-            self._run_board(part, options, ChannelNoise(part.names, terms, rho), generation)
+            board_options = replace(options, keep_outputs=True, keep_further=False)  # drawing_of reads them
+            self._run_board(part, board_options, ChannelNoise(part.names, terms, rho), generation)
             return
 
         def job(progress):
+            drawing = RunDrawing()  # what the plots need, made here from each partial, not on the GUI thread
+
             def show(partial: PartialFusion) -> None:
-                relay.partial.emit(number, partial)
+                relay.partial.emit(number, drawing.take(partial))
 
             known = {"correlation": rho, "computed_correlation": computed}
             with _left_out_explained(still):
-                return generation, fuse_input(part, options, terms, progress, on_partial=show, **known)
+                r = slim_result(fuse_input(part, options, terms, progress, on_partial=show, **known))
+            return generation, r, drawing.finish(r)
 
         self._runner.submit(job)
         more = f" (asked {settings.samples:,}; the recording has {given.samples:,})" if clipped else ""
@@ -513,7 +542,9 @@ class FusionTab(QWidget):
 
         def job(progress):
             with _left_out_explained(still):
-                return generation, fuse_board(part, board, options, noise, progress, where=where)
+                axes = fuse_board(part, board, options, noise, progress, where=where)
+            drawings = tuple(drawing_of(a.result) for a in axes)  # its outputs, then let go
+            return generation, tuple(replace(a, result=slim_result(a.result)) for a in axes), drawings
 
         self._runner.submit(job)
         self._show_status(
@@ -521,8 +552,10 @@ class FusionTab(QWidget):
         )
         self.results.show_running("Running the board's x, y and z…")
 
-    def _show_board_axes(self, axes: tuple[AxisFusion, ...]) -> None:
-        self.board_axes = tuple(axes)
+    def _show_board_axes(
+        self, axes: tuple[AxisFusion, ...], drawings: tuple[FinishedDrawing, ...] = ()
+    ) -> None:
+        self.board_axes, self._board_drawings = tuple(axes), tuple(drawings)
         self.results.show_board(self.board_axes)
         self.axis_combo.setEnabled(bool(axes))
 
@@ -530,42 +563,42 @@ class FusionTab(QWidget):
         """Show the board axis ``index``'s fusion in the plots and the 1σ tables."""
         if 0 <= index < len(self.board_axes):
             self.plots.set_names(self.board_axes[index].result.names)  # the IMUs' signed gyros
-            self._show_run(self.board_axes[index].result)
+            self._show_run(self.board_axes[index].result, self._board_drawings[index])
             self.results.tables.setCurrentIndex(2)
 
     @Slot(int, object)
-    def _on_partial(self, number: int, partial: PartialFusion) -> None:
+    def _on_partial(self, number: int, frame: PreviewFrame) -> None:
         if number == self._run_number and self._runner.running:
-            self._partials.offer(partial)
+            self._partials.offer(frame)
 
-    def _draw_partial(self, partial: PartialFusion) -> None:
-        self.plots.show_partial(partial)
-        self.partial_shown.emit(partial)
+    def _draw_partial(self, frame: PreviewFrame) -> None:
+        self.plots.show_partial(frame)
+        self.partial_shown.emit(frame)
 
     def _on_progress(self, fraction: float) -> None:
         self.progress.setValue(int(1000 * fraction))
 
-    def _on_finished(self, done: tuple[int, FusionResult | tuple[AxisFusion, ...]]) -> None:
-        generation, r = done
+    def _on_finished(self, done: tuple[int, FusionResult | tuple[AxisFusion, ...], object]) -> None:
+        generation, r, drawing = done
         if not self.workspace.is_current(generation):  # a run for a recording closed since
             return
         self.progress.setValue(1000)
         if isinstance(r, tuple):  # a board: every axis side by side, the chosen one in full
-            self._show_board_axes(r)
+            self._show_board_axes(r, drawing)
             self._show_axis(self.axis_combo.currentIndex())
             self.board_finished.emit(self.board_axes)
             return
-        self._show_run(r)
+        self._show_run(r, drawing)
         columns = self.channels.indices_of(r.names)  # live fusion fuses the stream's same gyros
         self.live.set_models(
             r.vg1_model, r.vg2_model, r.rate_hz, columns, columns and len(self.channels.names)
         )
         self.fusion_finished.emit(self.last_run)
 
-    def _show_run(self, r: FusionResult) -> None:
+    def _show_run(self, r: FusionResult, drawing: FinishedDrawing) -> None:
         """Show one fusion (the recording's, or a board axis's) and make it the workspace's result."""
         self.workspace.set_fusion_result(r)
-        self.plots.show_result(r)
+        self.plots.show_result(r, drawing)
         self.results.show_result(r)
         self.params.set_omega_hint(r.omega_std)
         self.params.bandwidth.show_result(r)
