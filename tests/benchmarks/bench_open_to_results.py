@@ -10,6 +10,12 @@ the GIL the filters need).
 
     xvfb-run -a .venv/bin/python tests/benchmarks/bench_open_to_results.py [--hours 8]
 
+Each measurement runs in a Python process of its own, as a user meets it: nothing imported or cached
+before (until round 11 the window ran after the serial core in one process and found the AVAR
+correlation and scipy's and statsmodels' modules ready: 2-4 s it did not pay). The window is measured
+twice: opened 5 s after it appears (a user picking the file while it loads the heavy libraries,
+core.preload), and at once (``vgyro gui FILE``).
+
 Measured (round 9, 8 h x 3, on a machine shared by eight sessions, load average 6-20 on its 2 cores: the
 wall times are the load's, the CPU times the code's): before, CPU 39.3 s in the GUI (fusion 28.6 s;
 serially in core: read 3.7, analysis 6.0, fusion 24.8 with the profiler on), wall 80.6 s; the fusion's
@@ -41,11 +47,18 @@ record and the detrended copy held beside it).
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+
+#: seconds between the window's appearance and the Open (the user picking a file)
+IDLE_S = 5.0
 
 
 def make_recording(hours: float, folder: Path) -> Path:
@@ -74,9 +87,10 @@ def serial_core(path: Path) -> dict[str, float]:
             "fusion_cpu": c3 - c2, "total_cpu": c3 - c0}  # fmt: skip
 
 
-def gui(path: Path, timeout_s: float = 600.0) -> dict[str, float]:
-    """Open ``path`` in a window, until the Fusion tab's result (at most ``timeout_s``): each stage's
-    wall time from the start [s], and the process's CPU time for the fusion and the whole."""
+def gui(path: Path, timeout_s: float = 600.0, idle_s: float = 0.0) -> dict[str, float]:
+    """Open ``path`` in a window ``idle_s`` after it is shown (a user picking the file; the window loads
+    the heavy libraries meanwhile, core.preload), until the Fusion tab's result (at most ``timeout_s``):
+    each stage's wall time from the Open [s], and the process's CPU time for the fusion and the whole."""
     from PySide6.QtCore import QEventLoop, QTimer
 
     from vgyro_gui.gui.app import make_application
@@ -87,6 +101,9 @@ def gui(path: Path, timeout_s: float = 600.0) -> dict[str, float]:
     window.show()
     marks: dict[str, float] = {}
     loop = QEventLoop()
+    if idle_s > 0:
+        QTimer.singleShot(round(1000 * idle_s), loop.quit)
+        loop.exec()
     window.workspace.recording_changed.connect(lambda _r: marks.setdefault("read", time.perf_counter()))
 
     def mark(key: str) -> None:  # called on the GUI thread (a slot)
@@ -117,25 +134,52 @@ def gui(path: Path, timeout_s: float = 600.0) -> dict[str, float]:
     }
 
 
+def in_fresh_process(step: str, path: Path, idle_s: float = 0.0) -> dict[str, float]:
+    """``serial_core(path)`` or ``gui(path, idle_s=idle_s)`` in a Python process of its own, as a user
+    meets them: nothing imported, nothing cached (the AVAR correlation, the compiled kernels' first
+    load), the disk caches as they are."""
+    argv = [sys.executable, __file__, "--step", step, "--path", str(path), "--idle", str(idle_s)]
+    done = subprocess.run(argv, capture_output=True, text=True, check=True, timeout=1200)
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--hours", type=float, default=8.0)
+    parser.add_argument("--step", choices=("core", "gui"), help=argparse.SUPPRESS)  # one fresh process's
+    parser.add_argument("--path", type=Path, help=argparse.SUPPRESS)
+    parser.add_argument("--idle", type=float, default=0.0, help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.step:
+        print(json.dumps(serial_core(args.path) if args.step == "core" else gui(args.path, idle_s=args.idle)))
+        return
     with tempfile.TemporaryDirectory() as folder:
         path = make_recording(args.hours, Path(folder))
-        print(f"{args.hours:g} h x 3 gyros at 100 Hz: {path.stat().st_size / 1e6:.0f} MB")
-        core = serial_core(path)
-        window = gui(path)
+        size_mb, load = path.stat().st_size / 1e6, os.getloadavg()[0]
+        print(f"{args.hours:g} h x 3 gyros at 100 Hz: {size_mb:.0f} MB; load {load:.1f}")
+        window = in_fresh_process("gui", path, idle_s=IDLE_S)
+        at_once = in_fresh_process("gui", path)
+        core = in_fresh_process("core", path)
+    print(
+        f"each in a fresh process; GUI: opened {IDLE_S:g} s after the window is up (at once: vgyro gui FILE)"
+    )
     for key in ("read", "analysis", "fusion", "total"):
-        print(f"{key:>9}: GUI {window[key]:7.2f} s   core serially {core[key]:7.2f} s")
+        print(
+            f"{key:>9}: GUI {window[key]:7.2f} s (at once {at_once[key]:6.2f})"
+            f"   core serially {core[key]:7.2f} s"
+        )
     for key in ("fusion_cpu", "total_cpu"):
-        print(f"{key:>9}: GUI {window[key]:7.2f} s   core serially {core[key]:7.2f} s   (CPU of the process)")
+        print(
+            f"{key:>9}: GUI {window[key]:7.2f} s (at once {at_once[key]:6.2f})"
+            f"   core serially {core[key]:7.2f} s   (CPU of the process)"
+        )
     print(f"the GUI thread's own CPU during the fusion: {window['fusion_gui_thread']:.2f} s")
     print(
         f"analyses run by the window: {window['analyses']:.0f}; "
         f"progress reports: {window['progress_reports']:.0f}"
     )
-    print(f"ratio GUI / core serially (total): {window['total'] / core['total']:.2f}")
+    ratio, load = window["total"] / core["total"], os.getloadavg()[0]
+    print(f"ratio GUI / core serially (total): {ratio:.2f}; load {load:.1f}")
     assert np.isfinite(window["total"])
 
 
