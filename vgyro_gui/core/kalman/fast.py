@@ -1,5 +1,6 @@
-"""The batch engine behind :func:`vgyro_gui.core.kalman.filter.run_filter`: the Kalman filter with O(sqrt N)
-numpy calls, and no per-step covariance once the gain has converged.
+"""The batch engine behind :func:`vgyro_gui.core.kalman.filter.run_filter`: the Kalman filter's covariances
+and gains with O(sqrt N) numpy calls, no per-step covariance once the gain has converged, and the states
+in one compiled loop (:mod:`~vgyro_gui.core.kalman.kernels`).
 
 A textbook filter makes ~15 small numpy calls per sample, so 90,000 samples cost seconds of interpreter
 overhead. This engine computes the same recursion (predict with F and G Q G^T, update with the Joseph
@@ -11,24 +12,24 @@ time steps at once:
    the Riccati map of 2^j steps, ``X -> W + A X (I + G X)^-1 A^T``, composed by repeated squaring (the
    doubling algorithm; no Hamiltonian matrix powers, so no exponential growth). The maps depend on the
    model only and are computed once per filter.
-3. The gain never depends on the data, and in the paper's models it converges although the covariance
-   does not (the sum of the biases against omega is unobservable, so that part of P grows without
-   bound). Where the exact gains at all checkpoints from a chunk start to the block's end agree with the
-   gain of the last sample to :data:`GAIN_TOLERANCE`, the rest of the block runs with that constant gain
-   as a linear time-invariant recursion (zero-start responses per chunk, chunk starts chained with A^L,
-   then x = A^(i+1) x_start + response in one product). Between checkpoints the gain is assumed to stay
-   within the same tolerance: a converging gain changes over thousands of steps, and checkpoints are
-   sqrt(N) / 4 steps apart (64 for run_filter's segments). Measured on the paper's models: the gain
-   settles after ~45,000 samples at 100 Hz, so a 90,000-sample record runs half of it time-invariant.
+3. The gain never depends on the data, and in the paper's models it converges although the covariance does
+   not (the sum of the biases against omega is unobservable, so that part of P grows without bound). Where
+   the exact gains at all checkpoints from a chunk start to the block's end agree with the gain of the last
+   sample to :data:`GAIN_TOLERANCE`, the rest of the block runs with that constant gain as a linear
+   time-invariant recursion (:func:`~vgyro_gui.core.kalman.kernels.steady_states`). Between checkpoints the
+   gain is assumed to stay within the same tolerance: a converging gain changes over thousands of steps,
+   and checkpoints are sqrt(N) / 4 steps apart (64 for run_filter's segments). Measured on the paper's
+   models: the gain settles after ~45,000 samples at 100 Hz, so a 90,000-sample record runs half of it
+   time-invariant.
 4. Before that, each sample has its own gain. Where the gain changes slowly (the ARMA model fitted
    to real data keeps it changing for hours), the gains of a chunk are interpolated between exact
    checkpoint gains and checked against further exact ones
    (:mod:`~vgyro_gui.core.kalman.gain_interpolation`; 2x-2.4x faster per block on the 8 h VG2 and
    7-state comparison filters). The chunks that fail the check, e.g. in the first thousands of samples
    from P0, run the covariance recursion L steps vectorised across the chunks. The linear state
-   recursion x_k = (F - K_k H F) x_{k-1} + K_k z_k runs in the same two-level way: one pass gives each
-   chunk's transition matrix and zero-start response, C cheap steps chain the chunk start states, and
-   a last pass runs the recursion from those.
+   recursion x_k = F x_{k-1} + K_k (z_k - H F x_{k-1}) then runs step by step over those gains
+   (:func:`~vgyro_gui.core.kalman.kernels.filter_states`, compiled: 8-10x the chunked numpy form it
+   replaced, which needed a transition and a zero-start response per chunk and two passes).
 
 The filtered variances are only computed when asked (:meth:`FilterEngine.variances`, the exact
 recursion over every step). tests/core/test_kalman.py compares the states with filterpy to 1e-9 of each
@@ -44,6 +45,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from vgyro_gui.core.kalman import kernels
 from vgyro_gui.core.kalman.gain_interpolation import MIN_LOG2_LENGTH, refined_gains
 from vgyro_gui.core.kalman.products import solve_spd, symmetric, times, transposed
 
@@ -314,10 +316,10 @@ class FilterEngine:
         if exact:
             gains, riccati = self._per_step_gains(starts, half, log2_length, exact_chunks)
             riccati = min(exact, riccati)
-            z = np.zeros((exact_chunks * length, *streams.shape[1:]))
-            z[:exact] = streams[:exact]
-            z = np.ascontiguousarray(z.reshape(exact_chunks, length, *streams.shape[1:]).swapaxes(0, 1))
-            states[:exact] = self._time_varying_states(gains, z, x_first)[:exact]
+            model = self.model
+            states[:exact] = kernels.filter_states(
+                model.F, model.H, gains.swapaxes(0, 1), streams[:exact], x_first
+            )
         if exact < steps:
             x_from = states[exact - 1] if exact else x_first
             states[exact:] = self._steady_states(K_last, streams[exact:], x_from)
@@ -343,31 +345,7 @@ class FilterEngine:
 
     def _steady_states(self, K: np.ndarray, Z: np.ndarray, x_from: np.ndarray) -> np.ndarray:
         """States (N, r, n) of the constant-gain recursion over records Z (N, r, m) from x_from (r, n)."""
-        A = self.model.F - K @ self.model.H @ self.model.F
-        return _time_invariant_states(A, times(Z, transposed(K)), x_from)
-
-    def _time_varying_states(self, gains: np.ndarray, z: np.ndarray, x_start: np.ndarray) -> np.ndarray:
-        """States (C L, r, n) of x_k = F x_{k-1} + K_k (z_k - H F x_{k-1}) from x_start (r, n), for
-        gains (L, C, n, m) and r records of samples (L, C, r, m) indexed [i, c] for step c L + i."""
-        F, HF = self.model.F, self.model.H @ self.model.F
-        length, chunks, n = gains.shape[:3]
-        records = z.shape[2]
-        # [transition | zero-start responses] of each chunk so far, advanced by one product per step.
-        flow = np.zeros((chunks, n, n + records))
-        flow[:, :, :n] = np.eye(n)
-        for i in range(length):
-            flow = (F - times(gains[i], HF)) @ flow
-            flow[:, :, n:] += gains[i] @ np.swapaxes(z[i], 1, 2)  # matmul: 2x einsum's speed at r = 2
-        x = np.empty((chunks, records, n))
-        x[0] = x_start
-        for c in range(1, chunks):
-            x[c] = x[c - 1] @ flow[c - 1, :, :n].T + flow[c - 1, :, n:].T
-        states = np.empty((length, chunks, records, n))
-        for i in range(length):
-            predicted = times(x, self._Ft)
-            x = predicted + _gain_times(gains[i], z[i] - times(predicted, self._Ht))
-            states[i] = x
-        return _chunk_order(states)
+        return kernels.steady_states(self.model.F - K @ self.model.H @ self.model.F, K, Z, x_from)
 
 
 def as_records(Z: np.ndarray, x_start: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -377,42 +355,6 @@ def as_records(Z: np.ndarray, x_start: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return Z[:, None], np.asarray(x_start)[None]
 
 
-def _gain_times(K: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """``K[c] @ v[c, r]`` (C, r, n) for gains (C, n, m) and vectors (C, r, m)."""
-    return v @ np.swapaxes(K, 1, 2)
-
-
 def _chunk_order(steps_major: np.ndarray) -> np.ndarray:
     """(L, C, ...) arrays indexed [i, c] for step c L + i, as (C L, ...) in step order."""
     return steps_major.swapaxes(0, 1).reshape(-1, *steps_major.shape[2:])
-
-
-def _time_invariant_states(A: np.ndarray, inputs: np.ndarray, x_start: np.ndarray) -> np.ndarray:
-    """States (N, r, n) of x_k = A x_{k-1} + u_k for r records of inputs u (N, r, n) from x_start (r, n):
-    zero-start responses of chunks of L steps (vectorised across chunks), chunk starts chained with
-    A^L, then x = A^(i+1) x_start + response."""
-    steps, records, n = inputs.shape
-    length = 1 << max(0, (steps - 1).bit_length() // 2)
-    chunks = -(-steps // length)
-    u = np.zeros((chunks * length, records, n))
-    u[:steps] = inputs
-    u = u.reshape(chunks, length, records, n)
-    powers = np.empty((length, n, n))  # powers[i] = A^(i+1)
-    powers[0] = A
-    filled = 1
-    while filled < length:
-        take = min(filled, length - filled)
-        powers[filled : filled + take] = powers[:take] @ powers[filled - 1]
-        filled += take
-    At = transposed(A)
-    responses = np.empty((chunks, length, records, n))
-    r = np.zeros((chunks, records, n))
-    for i in range(length):
-        r = r @ At + u[:, i]
-        responses[:, i] = r
-    x = np.empty((chunks, records, n))
-    x[0] = x_start
-    for c in range(1, chunks):
-        x[c] = x[c - 1] @ powers[-1].T + responses[c - 1, -1]
-    free = times(x, powers.transpose(2, 0, 1).reshape(n, length * n)).reshape(chunks, records, length, n)
-    return (free.swapaxes(1, 2) + responses).reshape(-1, records, n)[:steps]

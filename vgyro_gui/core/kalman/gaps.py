@@ -26,9 +26,9 @@ exactly through every gap, by the Riccati maps of :mod:`~vgyro_gui.core.kalman.f
    (``refined_gains``), and what still fails at 8 steps runs the per-step Riccati recursion (batched).
    A missing row's gain is 0; a row with NaN cells has its own gain,
    from the covariance its event's rows carry to it.
-4. The states: the linear recursion x_k = F x_{k-1} + K_k (z_k - H F x_{k-1}) with those gains, in
-   the engine's two-level way (:meth:`FilterEngine._time_varying_states`; a NaN sample enters as 0
-   with a zero gain column), for the block and, if given, a twin record with NaN in the same cells.
+4. The states: the linear recursion x_k = F x_{k-1} + K_k (z_k - H F x_{k-1}) with those gains
+   (:func:`~vgyro_gui.core.kalman.kernels.filter_states`, compiled; a NaN sample enters as 0 with a
+   zero gain column), for the block and, if given, a twin record with NaN in the same cells.
 
 Why no gain sequences cached by gap length: from the steady state, the gain needs 30,000-100,000 steps
 to come back within the engine's tolerance after a single missing row (measured on the fusion's VG1,
@@ -49,6 +49,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vgyro_gui.core.kalman import kernels
 from vgyro_gui.core.kalman.fast import BlockResult, FilterEngine, RiccatiMap, as_records
 from vgyro_gui.core.kalman.gain_interpolation import MIN_LOG2_LENGTH, refined_gains
 from vgyro_gui.core.kalman.model import LinearGaussianModel
@@ -164,11 +165,11 @@ class GapEngine:
         items = _Items.of(present)
         X0 = engine.predicted(P_start)
         starts = _images(self._item_maps(items, present), X0)  # (I + 1, n, n): item starts, end
-        gains = np.zeros((self._padded_rows(Z.shape[0]), model.n_states, model.n_obs))
+        gains = np.zeros((Z.shape[0], model.n_states, model.n_obs))
         riccati = self._run_gains(items, starts[:-1], gains)
         X_last = self._event_gains(items, starts[:-1], present, gains)
         z = np.where(present[:, None], streams, 0.0)
-        states = self._states(gains, z, x_first)
+        states = kernels.filter_states(model.F, model.H, gains[None], z, x_first)
         last = Z.shape[0] - 1
         if X_last is None:  # the last row is in a run: the covariance one step before its end
             X_last = engine.advance(starts[-2], int(items.length[-1]) - 1)
@@ -249,25 +250,6 @@ class GapEngine:
             if steps >> j & 1:
                 X = self._predict_map(j).apply(X)
         return X
-
-    def _states(self, gains: np.ndarray, z: np.ndarray, x_start: np.ndarray) -> np.ndarray:
-        """States (N, r, n) of the recursion with per-row gains (P, n, m: the block's N rows, then zero
-        up to the engine's chunked length P, :meth:`_padded_rows`) over r records of samples z (N, r, m,
-        0 where not measured) from x_start (r, n), in the engine's chunked layout."""
-        engine = self.engine
-        steps = z.shape[0]
-        log2_length, chunks = engine._chunking(steps)
-        length = 1 << log2_length
-        zz = np.zeros((chunks * length, *z.shape[1:]))
-        zz[:steps] = z
-        K = np.ascontiguousarray(gains.reshape(chunks, length, *gains.shape[1:]).swapaxes(0, 1))
-        zz = np.ascontiguousarray(zz.reshape(chunks, length, *z.shape[1:]).swapaxes(0, 1))
-        return engine._time_varying_states(K, zz, x_start)[:steps]
-
-    def _padded_rows(self, steps: int) -> int:
-        """Rows of the engine's chunked layout of a block of ``steps`` rows (chunks x chunk length)."""
-        log2_length, chunks = self.engine._chunking(steps)
-        return chunks << log2_length
 
     def variances(self, starts: np.ndarray, Z: np.ndarray) -> np.ndarray:
         """Filtered variances (N, n) of the block whose item starts :meth:`block` returned, by the exact

@@ -11,8 +11,8 @@ convention; tests/core/test_kalman.py compares the two). The model is time-invar
 P_k alone. The backward pass works block by block from the end: it recomputes the filtered covariances
 of one block from the covariance at its start (kept by the forward pass), so memory holds one block of
 covariances, and the filtered states of the record (in a temporary file when they exceed
-:data:`IN_MEMORY_BYTES`). Each block's backward recursion runs in the two-level chunked form of
-:func:`linear_recursion` (O(sqrt N) numpy calls).
+:data:`IN_MEMORY_BYTES`). Each block's backward recursion is one compiled loop
+(:func:`~vgyro_gui.core.kalman.kernels.linear_recursion`).
 """
 
 from __future__ import annotations
@@ -30,43 +30,11 @@ from vgyro_gui.core.kalman.filter import (
     _exact_step,
     _runs,
 )
+from vgyro_gui.core.kalman.kernels import linear_recursion
 from vgyro_gui.core.progress import ProgressCallback, report
 
 #: filtered states larger than this go to a temporary file during smoothing
 IN_MEMORY_BYTES = 64 << 20
-
-
-def linear_recursion(A: np.ndarray, u: np.ndarray, x_start: np.ndarray) -> np.ndarray:
-    """States x_k = A_k x_{k-1} + u_k, k = 0 .. N-1, from ``x_start``, for A (N, n, n) and u (N, n).
-
-    The record is cut into C chunks of L ~ sqrt(N) steps: one pass (vectorised across the chunks) gives
-    each chunk's transition and zero-start response, C steps chain the chunk starts, a last pass runs
-    the recursion from them.
-    """
-    steps, n = u.shape
-    if steps == 0:
-        return np.empty((0, n))
-    length = 1 << max(0, (steps - 1).bit_length() // 2)
-    chunks = -(-steps // length)
-    a = np.broadcast_to(np.eye(n), (chunks * length, n, n)).copy()
-    a[:steps] = A
-    b = np.zeros((chunks * length, n))
-    b[:steps] = u
-    a, b = a.reshape(chunks, length, n, n), b.reshape(chunks, length, n)
-    flow = np.broadcast_to(np.eye(n), (chunks, n, n)).copy()
-    response = np.zeros((chunks, n))
-    for i in range(length):
-        flow = a[:, i] @ flow
-        response = (a[:, i] @ response[..., None])[..., 0] + b[:, i]
-    x = np.empty((chunks, n))
-    x[0] = x_start
-    for c in range(1, chunks):
-        x[c] = flow[c - 1] @ x[c - 1] + response[c - 1]
-    out = np.empty((chunks, length, n))
-    for i in range(length):
-        x = (a[:, i] @ x[..., None])[..., 0] + b[:, i]
-        out[:, i] = x
-    return out.reshape(-1, n)[:steps]
 
 
 def _block_covariances(
