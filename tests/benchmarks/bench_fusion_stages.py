@@ -28,6 +28,7 @@ import vgyro_gui.core.fusion.comparison_job as comparison_job
 import vgyro_gui.core.fusion.pipeline as pipeline
 import vgyro_gui.core.kalman.fast as fast
 import vgyro_gui.core.kalman.gaps as gaps
+import vgyro_gui.core.kalman.kernels as kernels
 from vgyro_gui.core.simulation.paper_array import simulate_paper_array
 
 SPENT: defaultdict[str, float] = defaultdict(float)
@@ -45,7 +46,7 @@ STAGES = (
     (pipeline, "output_metrics", "metrics of the mean, VG1, VG2"),
     (fast.FilterEngine, "block", "Kalman: gap-free blocks"),
     (gaps.GapEngine, "block", "Kalman: blocks with gaps"),
-    (fast.FilterEngine, "_time_varying_states", "  time-varying state recursion"),
+    (kernels, "filter_states", "  time-varying state recursion"),
     (gaps.GapEngine, "_run_gains", "  gains of the runs between gaps"),
     (gaps.GapEngine, "_item_maps", "  item maps"),
     (gaps, "_images", "  item-start covariances"),

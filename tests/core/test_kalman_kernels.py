@@ -77,6 +77,38 @@ def test_linear_recursion_runs_on_reversed_views():
     assert kernels.linear_recursion(A[:0], u[:0], x).shape == (0, 5)
 
 
+def _psd(rng, count: int, n: int) -> np.ndarray:
+    B = rng.standard_normal((count, n, n))
+    return B @ np.swapaxes(B, 1, 2)
+
+
+def test_riccati_apply_equals_the_map_in_numpy_for_stacks_and_single_maps():
+    rng = np.random.default_rng(3)
+    A, G, W, X = rng.standard_normal((5, 7, 7)), _psd(rng, 5, 7), _psd(rng, 5, 7), _psd(rng, 5, 7)
+    right = np.linalg.solve(np.eye(7) + G @ X, np.swapaxes(A, 1, 2))
+    expected = W + A @ X @ right
+    expected = 0.5 * (expected + np.swapaxes(expected, 1, 2))
+    image = kernels.riccati_apply(A, G, W, X)
+    np.testing.assert_allclose(image, expected, rtol=0, atol=1e-12 * np.abs(expected).max())
+    assert np.array_equal(image, np.swapaxes(image, 1, 2))
+    one = kernels.riccati_apply(_frozen(A[0]), G[0], W[0], X)  # one map applied to a stack
+    np.testing.assert_allclose(one[2], kernels.riccati_apply(A[0], G[0], W[0], X[2]), rtol=1e-14)
+    assert one.shape == X.shape and kernels.riccati_apply(A[0], G[0], W[0], X[2]).shape == (7, 7)
+
+
+def test_scatter_gains_puts_each_chunks_first_steps_at_its_rows():
+    rng = np.random.default_rng(4)
+    chunk_gains = rng.standard_normal((8, 3, 2, 1))
+    gains = np.zeros((30, 2, 1))
+    kernels.scatter_gains(gains, np.array([0, 10, 25]), np.array([8, 3, 5]), chunk_gains)
+    expected = np.zeros_like(gains)
+    for row, count, c in ((0, 8, 0), (10, 3, 1), (25, 5, 2)):
+        expected[row : row + count] = chunk_gains[:count, c]
+    assert np.array_equal(gains, expected)
+    with pytest.raises(ValueError, match="do not fit"):
+        kernels.scatter_gains(gains, np.array([28]), np.array([5]), chunk_gains)
+
+
 def test_inconsistent_shapes_are_refused_before_the_compiled_loop():
     F, H, gains, z, x_start = _problem(steps=10)
     with pytest.raises(ValueError, match="gains of shape"):

@@ -98,9 +98,7 @@ class RiccatiMap:
     def apply(self, X: np.ndarray) -> np.ndarray:
         """The image of the predicted covariance ``X`` (n x n, or a stack of them; the map may be a
         stack of as many maps)."""
-        eye = np.eye(X.shape[-1])
-        right = np.linalg.solve(eye + self.G @ X, np.broadcast_to(np.swapaxes(self.A, -1, -2), X.shape))
-        return symmetric(self.W + self.A @ X @ right)
+        return kernels.riccati_apply(self.A, self.G, self.W, X)
 
 
 @dataclass(frozen=True)

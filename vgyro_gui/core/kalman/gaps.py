@@ -187,7 +187,7 @@ class GapEngine:
             return 0
         first, length, X = items.start[runs], items.length[runs], starts[runs]
         head = np.minimum(length, HEAD)
-        _scatter(gains, first, head, engine.riccati_pass(X, HEAD)[0])
+        kernels.scatter_gains(gains, first, head, engine.riccati_pass(X, HEAD)[0])
         rest = np.flatnonzero(length > HEAD)
         if rest.size == 0:
             return int(head.sum())
@@ -210,7 +210,7 @@ class GapEngine:
             self._next_piece_length(log2_piece, passed)
         else:
             piece_gains, riccati = engine.riccati_pass(X, piece)[0], int(steps.sum())
-        _scatter(gains, piece_first, steps, piece_gains)
+        kernels.scatter_gains(gains, piece_first, steps, piece_gains)
         return int(head.sum()) + riccati
 
     def _next_piece_length(self, log2_piece: int, passed: float) -> None:
@@ -285,13 +285,6 @@ def _length_maps(lengths: np.ndarray, doubling: Callable[[int], RiccatiMap], n: 
             both = RiccatiMap(A[chosen], G[chosen], W[chosen]).then(doubling(j))
             A[chosen], G[chosen], W[chosen] = both.A, both.G, both.W
     return RiccatiMap(A, G, W)
-
-
-def _scatter(gains: np.ndarray, first: np.ndarray, steps: np.ndarray, chunk_gains: np.ndarray) -> None:
-    """Put the first ``steps`` (C,) gains of each chunk (L, C, n, m, step-major) at rows ``first`` (C,) on
-    (one slice copy per chunk: cheaper than a fancy index over every row)."""
-    for c, (row, count) in enumerate(zip(first.tolist(), steps.tolist())):
-        gains[row : row + count] = chunk_gains[:count, c]
 
 
 def _partial_gain(model: LinearGaussianModel, X: np.ndarray, present: np.ndarray) -> np.ndarray:

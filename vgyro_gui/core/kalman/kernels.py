@@ -1,5 +1,5 @@
-"""The Kalman engines' per-step state recursions, compiled with numba: one plain loop over the samples
-instead of numpy calls chunked across them.
+"""The Kalman engines' per-step loops, compiled with numba: the state recursions as one plain loop over the
+samples instead of numpy calls chunked across them, and the Riccati map's image of a stack of covariances.
 
 The gains of a filter do not depend on the data, so once :mod:`~vgyro_gui.core.kalman.fast` and
 :mod:`~vgyro_gui.core.kalman.gaps` have them, the states are a linear recursion over the samples. In numpy
@@ -9,24 +9,31 @@ and was half of ``fuse``'s CPU time on an 8 h record. Here it is the textbook lo
 step for 6 states and 3 gyros, and it runs without the GIL (``nogil``), so the fusion's threads filter
 side by side on both cores.
 
-The kernels (units: those of the model's states and measurements, e.g. deg/s; no unit is assumed):
+The kernels (units: those of the model's states and measurements, e.g. deg/s, and their squares for
+covariances; no unit is assumed):
 
 - :func:`filter_states`: ``x_k = F x_{k-1} + K_k (z_k - H F x_{k-1})`` with a gain per step, for r records
   filtered with the same gains (a record and its twin);
 - :func:`steady_states`: the same with one constant gain, as ``x_k = A x_{k-1} + K z_k``;
-- :func:`linear_recursion`: ``x_k = A_k x_{k-1} + u_k`` (the RTS smoother's backward pass).
+- :func:`linear_recursion`: ``x_k = A_k x_{k-1} + u_k`` (the RTS smoother's backward pass);
+- :func:`riccati_apply`: ``W + A X (I + G X)^-1 A^T`` of a stack of covariances (``RiccatiMap.apply``,
+  under every chunk start, interpolation node and gap: 1.6-1.8x numpy's batched solve and products);
+- :func:`scatter_gains`: the gap engine's chunk gains put at the rows of their runs (a Python loop of
+  one slice copy per run before).
 
-The filtered states equal the chunked numpy recursion they replace to rounding (tested:
-tests/core/test_kalman_kernels.py against a plain numpy loop, and the engines against filterpy).
+Each equals the numpy code it replaces to rounding (tests/core/test_kalman_kernels.py against plain
+numpy loops of the same equations; the engines against filterpy in the other Kalman tests).
 
 Cost of compiling: nothing is compiled, and numba is not imported, until the first kernel is called
 (``vgyro --help`` and the GUI's start import this module, not numba). Each kernel is compiled once per
-process, for one signature (float64 arrays of any layout, inputs read-only), and cached on disk
-(``cache=True``: in ``__pycache__`` beside this file, or numba's user-wide cache directory where that is
-not writable). Measured on this machine (2 cores, load ~1): ``import numba`` 0.25-0.4 s; each kernel's
-first call 0.05-0.1 s from the cache, 0.5-0.9 s compiled from nothing. Both hold the GIL, so warming the
-kernels in a background thread would stall a GUI thread for as long: they are loaded by the first
-filter instead.
+process, for one signature (arrays of any layout, inputs read-only), and cached on disk (``cache=True``:
+in ``__pycache__`` beside this file, or numba's user-wide cache directory where that is not writable or
+the program is frozen). Measured on this machine (2 cores, load 4-5, CPU seconds; scipy already
+imported, as it is wherever vgyro filters): ``import numba`` 0.2-0.3 s; the first kernel of a process
+0.3-0.45 s from the cache (numba's own set-up), each further one 0.01 s; compiled from nothing (a fresh
+install, or this file changed) 4-4.4 s for the first, 0.4-0.6 s each further one. Loading holds the GIL,
+so warming the kernels in a background thread would stall a GUI thread for as long: the first filter
+loads them instead.
 """
 
 from __future__ import annotations
@@ -88,6 +95,33 @@ def linear_recursion(A: np.ndarray, u: np.ndarray, x_start: np.ndarray) -> np.nd
     out = np.empty(u.shape)
     _kernel("linear_recursion")(A, u, _floats(x_start, u.shape[1:]), out)
     return out
+
+
+def riccati_apply(A: np.ndarray, G: np.ndarray, W: np.ndarray, X: np.ndarray) -> np.ndarray:
+    """``W + A X (I + G X)^-1 A^T``, symmetrised, for predicted covariances X (n, n) or a stack of them,
+    and maps (A, G, W) of one or as many (the image of :class:`~vgyro_gui.core.kalman.fast.RiccatiMap`).
+
+    ``I + G X`` is solved by Gaussian elimination with partial pivoting, as LAPACK's ``gesv`` (it is never
+    singular: G and X are positive semi-definite, so the eigenvalues of G X are >= 0). Units: those of X.
+    """
+    shape = np.broadcast_shapes(A.shape, G.shape, W.shape, X.shape)
+    n = shape[-1]
+    stacks = [np.broadcast_to(M, shape).reshape(-1, n, n) for M in (A, G, W, X)]
+    out = np.empty(stacks[-1].shape)
+    _kernel("riccati_apply")(*stacks, out)
+    return out.reshape(shape)
+
+
+def scatter_gains(gains: np.ndarray, first: np.ndarray, steps: np.ndarray, chunk_gains: np.ndarray) -> None:
+    """Put the first ``steps[c]`` gains of each chunk c of ``chunk_gains`` (L, C, n, m, step-major) at rows
+    ``first[c]`` on of ``gains`` (N, n, m), in place (the gap engine's runs between gaps)."""
+    first, steps = np.asarray(first, dtype=np.int64), np.asarray(steps, dtype=np.int64)
+    fits = first.shape == steps.shape and steps.size <= chunk_gains.shape[1]
+    if steps.size and fits:
+        fits = steps.max() <= chunk_gains.shape[0] and (first + steps).max() <= len(gains)
+    if not fits:
+        raise ValueError(f"{steps.size} chunks of {chunk_gains.shape[:2]} gains do not fit {len(gains)} rows")
+    _kernel("scatter_gains")(first, steps, chunk_gains, gains)
 
 
 def _floats(x: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
@@ -155,11 +189,72 @@ def _linear_recursion(A, u, x_start, out):
         state[:] = out[k]
 
 
-#: the plain functions and the dimensions of their arguments: read-only inputs, then the array they fill
-_KERNELS: dict[str, tuple[Callable[..., None], tuple[int, ...]]] = {
-    "filter_states": (_filter_states, (2, 2, 4, 3, 2, 3)),
-    "steady_states": (_steady_states, (2, 2, 3, 2, 3)),
-    "linear_recursion": (_linear_recursion, (3, 2, 1, 2)),
+def _riccati_apply(A, G, W, X, out):
+    """The loop of :func:`riccati_apply` into ``out``, matrix by matrix."""
+    count, n = X.shape[:2]
+    M, right, AX = np.empty((n, n)), np.empty((n, n)), np.empty((n, n))
+    for c in range(count):
+        for i in range(n):
+            for j in range(n):
+                total = 1.0 if i == j else 0.0
+                product = 0.0
+                for k in range(n):
+                    total += G[c, i, k] * X[c, k, j]
+                    product += A[c, i, k] * X[c, k, j]
+                M[i, j] = total
+                AX[i, j] = product
+                right[i, j] = A[c, j, i]
+        for col in range(n):  # M^-1 A^T: forward elimination with partial pivoting
+            pivot = col
+            for row in range(col + 1, n):
+                if abs(M[row, col]) > abs(M[pivot, col]):
+                    pivot = row
+            if pivot != col:
+                for k in range(n):
+                    M[col, k], M[pivot, k] = M[pivot, k], M[col, k]
+                    right[col, k], right[pivot, k] = right[pivot, k], right[col, k]
+            for row in range(col + 1, n):
+                factor = M[row, col] / M[col, col]
+                for k in range(col + 1, n):
+                    M[row, k] -= factor * M[col, k]
+                for k in range(n):
+                    right[row, k] -= factor * right[col, k]
+        for col in range(n - 1, -1, -1):  # back substitution
+            for k in range(n):
+                total = right[col, k]
+                for j in range(col + 1, n):
+                    total -= M[col, j] * right[j, k]
+                right[col, k] = total / M[col, col]
+        for i in range(n):
+            for j in range(n):
+                total = W[c, i, j]
+                for k in range(n):
+                    total += AX[i, k] * right[k, j]
+                out[c, i, j] = total
+        for i in range(n):
+            for j in range(i):
+                mean = 0.5 * (out[c, i, j] + out[c, j, i])
+                out[c, i, j] = out[c, j, i] = mean
+
+
+def _scatter_gains(first, steps, chunk_gains, gains):
+    """The loop of :func:`scatter_gains`."""
+    n, m = gains.shape[1:]
+    for c in range(first.size):
+        for s in range(steps[c]):
+            for i in range(n):
+                for a in range(m):
+                    gains[first[c] + s, i, a] = chunk_gains[s, c, i, a]
+
+
+#: the plain functions and their arguments' types (f: float64, i: int64; the number of dimensions):
+#: read-only inputs, then the array they fill
+_KERNELS: dict[str, tuple[Callable[..., None], str]] = {
+    "filter_states": (_filter_states, "f2 f2 f4 f3 f2 f3"),
+    "steady_states": (_steady_states, "f2 f2 f3 f2 f3"),
+    "linear_recursion": (_linear_recursion, "f3 f2 f1 f2"),
+    "riccati_apply": (_riccati_apply, "f3 f3 f3 f3 f3"),
+    "scatter_gains": (_scatter_gains, "i1 i1 f4 f3"),
 }
 
 
@@ -172,14 +267,15 @@ def _kernel(name: str) -> Callable[..., None]:
         return _COMPILED[name]
 
 
-def _compiled(function: Callable[..., None], dimensions: tuple[int, ...]) -> Any:
-    """``function`` compiled by numba for float64 arrays of any layout with the given dimensions, all but
-    the last read-only (so the model's frozen matrices and reversed views pass as they are)."""
+def _compiled(function: Callable[..., None], arguments: str) -> Any:
+    """``function`` compiled by numba for arrays of any layout of the given ``arguments`` (types), all
+    but the last read-only (so the model's frozen matrices and reversed views pass as they are)."""
     import numba  # here, not at the top: only code that filters pays its import
 
-    def array(ndim: int, readonly: bool) -> Any:
-        return numba.types.Array(numba.float64, ndim, "A", readonly=readonly)
+    def array(spec: str, readonly: bool) -> Any:
+        dtype = numba.float64 if spec[0] == "f" else numba.int64
+        return numba.types.Array(dtype, int(spec[1:]), "A", readonly=readonly)
 
-    *inputs, output = dimensions
-    signature = numba.void(*(array(d, True) for d in inputs), array(output, False))
+    *inputs, output = arguments.split()
+    signature = numba.void(*(array(spec, True) for spec in inputs), array(output, False))
     return numba.njit(signature, cache=True, nogil=True)(function)
