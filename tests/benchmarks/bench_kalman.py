@@ -40,6 +40,17 @@ SLOW_SAMPLES = 2_880_000  # 8 h at 100 Hz
 FILTERPY_SAMPLES = 30_000
 
 
+def kernels_loaded() -> None:
+    """Import numba and load the compiled kernels (core.kalman.kernels) once, as the first filter of a
+    process does, so that the first-call times below are the filter's own."""
+    start, cpu = time.perf_counter(), time.process_time()
+    run_filter(arma_matrices(), gyro_data(100, seed=1))
+    print(
+        f"numba imported and the kernels loaded by a first filter of 100 samples: "
+        f"{time.perf_counter() - start:.2f} s wall, {time.process_time() - cpu:.2f} s CPU (once per process)"
+    )
+
+
 def paper_models() -> None:
     Z = gyro_data(SAMPLES, seed=11)
     for name, make in (("ARMA 6-state", arma_matrices), ("conventional 4-state", conventional_matrices)):
@@ -86,5 +97,6 @@ def slow_model() -> None:
 
 
 if __name__ == "__main__":
+    kernels_loaded()
     paper_models()
     slow_model()

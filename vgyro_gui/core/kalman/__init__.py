@@ -1,6 +1,7 @@
 """Linear Gaussian models and their Kalman filter: batch (``run_filter``) and live
 (``StreamingFilter``) give the same numbers; :mod:`.fast` is the batch engine (:mod:`.gain_interpolation`,
-:mod:`.products` its parts), :mod:`.gaps` its counterpart for blocks with missing rows or NaN cells.
+:mod:`.products` its parts), :mod:`.gaps` its counterpart for blocks with missing rows or NaN cells;
+:mod:`.kernels` holds their per-step loops compiled with numba (imported by the first filter only).
 
 The public contracts ``LinearGaussianModel``, ``run_filter`` and ``StreamingFilter`` are re-exported.
 
@@ -23,6 +24,8 @@ core.kalman.fast: where the gain has not converged, each chunk's per-step gains 
 FilterEngine(model).converged_gain(P) -> K; response.converged_gain(model), common_input_response(model,
     freqs_hz, rate_hz, state=-1) -> complex, filter_bandwidth_hz(model, rate_hz, state=-1) -> Hz
 smoother.rts_smooth(model, Z, states=None, progress=None) -> (N, k)   # RTS, = filterpy's rts_smoother
+core.kalman.kernels: filter_states, steady_states, linear_recursion, riccati_apply, scatter_gains (numba,
+#   nogil, cache=True; compiled once per process on first use; numba is not imported before)
 """
 
 from vgyro_gui.core.kalman.filter import (

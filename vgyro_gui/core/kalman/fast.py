@@ -28,8 +28,9 @@ time steps at once:
    7-state comparison filters). The chunks that fail the check, e.g. in the first thousands of samples
    from P0, run the covariance recursion L steps vectorised across the chunks. The linear state
    recursion x_k = F x_{k-1} + K_k (z_k - H F x_{k-1}) then runs step by step over those gains
-   (:func:`~vgyro_gui.core.kalman.kernels.filter_states`, compiled: 8-10x the chunked numpy form it
-   replaced, which needed a transition and a zero-start response per chunk and two passes).
+   (:func:`~vgyro_gui.core.kalman.kernels.filter_states`, compiled; measured over 2.9e6 samples of a
+   slow VG2-like model: 0.33-0.41 s against 1.77 s for the chunked numpy form it replaced, which needed
+   a transition and a zero-start response per chunk and two passes).
 
 The filtered variances are only computed when asked (:meth:`FilterEngine.variances`, the exact
 recursion over every step). tests/core/test_kalman.py compares the states with filterpy to 1e-9 of each

@@ -14,7 +14,8 @@ positive semi-definite over long runs (tested over 10^7 steps).
 
 The batch engine lives in :mod:`vgyro_gui.core.kalman.fast`; it gives the same numbers as a textbook
 step-by-step filter (to 1e-9 of each state's standard deviation, tested; measured a few 1e-11), with
-O(sqrt N) numpy calls instead of O(N), runs the converged part of a record with the constant gain, and
+O(sqrt N) numpy calls instead of O(N) for the covariances and gains and one compiled loop for the states
+(:mod:`vgyro_gui.core.kalman.kernels`), runs the converged part of a record with the constant gain, and
 interpolates a slowly changing gain between exact checkpoints where that is verified to the engine's
 tolerance.
 The filtered variances of every step (:attr:`FilterResult.P_diag`) are computed on first access only.
