@@ -19,6 +19,12 @@ memory; limits 60 s and 1.5 GB); the reference is filterpy's loop over VG1 alone
 samples and scaled to N (it is linear), against the whole pipeline.
 
 Run: ``.venv/bin/python tests/benchmarks/bench_fuse.py [--big N | --gaps]``
+
+Measured with ``--gaps`` (round 11, the state recursions compiled, core.kalman.kernels; load 6-7 on the
+2 cores): three runs 1.14x / 1.52x / 1.52x wall, 1.58x / 1.26x / 1.53x CPU (clean 1.54-2.08 s CPU,
+1 % missing 2.35-2.79 s); the code before, same hour: 1.39x wall, 1.48x CPU (2.02 and 3.00 s CPU). Both
+records got faster by the same kernels, so the ratio stays where it was: what gaps add is the gains of
+the runs between them and the item maps (``RiccatiMap.then``, still numpy).
 """
 
 from __future__ import annotations
