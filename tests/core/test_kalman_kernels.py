@@ -96,6 +96,22 @@ def test_riccati_apply_equals_the_map_in_numpy_for_stacks_and_single_maps():
     assert one.shape == X.shape and kernels.riccati_apply(A[0], G[0], W[0], X[2]).shape == (7, 7)
 
 
+def test_riccati_then_composes_maps_as_applying_one_after_the_other():
+    rng = np.random.default_rng(5)
+    first = (rng.standard_normal((4, 6, 6)), _psd(rng, 4, 6), _psd(rng, 4, 6))
+    later = (0.5 * rng.standard_normal((6, 6)), _psd(rng, 1, 6)[0], _psd(rng, 1, 6)[0])  # one map for all
+    A, G, W = kernels.riccati_then(first, later)
+    assert A.shape == G.shape == W.shape == (4, 6, 6)
+    X = _psd(rng, 4, 6)
+    stepped = kernels.riccati_apply(*later, kernels.riccati_apply(*first, X))
+    composed = kernels.riccati_apply(A, G, W, X)
+    np.testing.assert_allclose(composed, stepped, rtol=0, atol=1e-11 * np.abs(stepped).max())
+    # the formula itself, in numpy (the code this kernel replaced)
+    inner = np.linalg.solve(np.eye(6) + first[2] @ later[1], np.concatenate(first[::2], axis=-1))
+    np.testing.assert_allclose(A, later[0] @ inner[..., :6], rtol=0, atol=1e-12 * np.abs(A).max())
+    assert np.array_equal(G, np.swapaxes(G, 1, 2)) and np.array_equal(W, np.swapaxes(W, 1, 2))
+
+
 def test_scatter_gains_puts_each_chunks_first_steps_at_its_rows():
     rng = np.random.default_rng(4)
     chunk_gains = rng.standard_normal((8, 3, 2, 1))

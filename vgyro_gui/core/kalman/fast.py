@@ -86,15 +86,7 @@ class RiccatiMap:
     def then(self, later: RiccatiMap) -> RiccatiMap:
         """The map that applies ``self`` first, then ``later`` (either may be a stack of maps, (C, n, n)
         each matrix: the maps composed pairwise)."""
-        n = self.A.shape[-1]
-        eye = np.eye(n)
-        A, W = np.broadcast_arrays(self.A, self.W)
-        inner = np.linalg.solve(eye + self.W @ later.G, np.concatenate([A, W], axis=-1))
-        later_At = np.swapaxes(later.A, -1, -2)
-        A = later.A @ inner[..., :n]
-        W = later.W + later.A @ inner[..., n:] @ later_At
-        G = self.G + np.swapaxes(self.A, -1, -2) @ np.linalg.solve(eye + later.G @ self.W, later.G) @ self.A
-        return RiccatiMap(A, symmetric(G), symmetric(W))
+        return RiccatiMap(*kernels.riccati_then((self.A, self.G, self.W), (later.A, later.G, later.W)))
 
     def apply(self, X: np.ndarray) -> np.ndarray:
         """The image of the predicted covariance ``X`` (n x n, or a stack of them; the map may be a

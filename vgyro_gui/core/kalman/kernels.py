@@ -17,7 +17,9 @@ covariances; no unit is assumed):
 - :func:`steady_states`: the same with one constant gain, as ``x_k = A x_{k-1} + K z_k``;
 - :func:`linear_recursion`: ``x_k = A_k x_{k-1} + u_k`` (the RTS smoother's backward pass);
 - :func:`riccati_apply`: ``W + A X (I + G X)^-1 A^T`` of a stack of covariances (``RiccatiMap.apply``,
-  under every chunk start, interpolation node and gap: 1.6-1.8x numpy's batched solve and products);
+  under every chunk start, interpolation node and gap: 1.6-2x numpy's batched solve and products);
+- :func:`riccati_then`: two maps composed (``RiccatiMap.then``: the doubling maps, and the gap engine's
+  map of each run and gap, 1.7x numpy);
 - :func:`scatter_gains`: the gap engine's chunk gains put at the rows of their runs (a Python loop of
   one slice copy per run before).
 
@@ -112,6 +114,25 @@ def riccati_apply(A: np.ndarray, G: np.ndarray, W: np.ndarray, X: np.ndarray) ->
     return out.reshape(shape)
 
 
+def riccati_then(
+    first: tuple[np.ndarray, np.ndarray, np.ndarray], later: tuple[np.ndarray, np.ndarray, np.ndarray]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(A, G, W) of the map that applies the map ``first`` = (A1, G1, W1), then ``later`` = (A2, G2, W2)
+    (each matrix (n, n) or a stack of them, composed pairwise; :meth:`RiccatiMap.then
+    <vgyro_gui.core.kalman.fast.RiccatiMap.then>`)::
+
+        A = A2 (I + W1 G2)^-1 A1,   W = W2 + A2 (I + W1 G2)^-1 W1 A2^T,   G = G1 + A1^T (I + G2 W1)^-1 G2 A1
+
+    with G and W symmetrised (both solves by Gaussian elimination with partial pivoting; neither matrix is
+    singular, the G and W being positive semi-definite)."""
+    shape = np.broadcast_shapes(*(M.shape for M in (*first, *later)))
+    n = shape[-1]
+    stacks = [np.broadcast_to(M, shape).reshape(-1, n, n) for M in (*first, *later)]
+    out = np.empty((stacks[0].shape[0], 3, n, n))
+    _kernel("riccati_then")(*stacks, out)
+    return out[:, 0].reshape(shape), out[:, 1].reshape(shape), out[:, 2].reshape(shape)
+
+
 def scatter_gains(gains: np.ndarray, first: np.ndarray, steps: np.ndarray, chunk_gains: np.ndarray) -> None:
     """Put the first ``steps[c]`` gains of each chunk c of ``chunk_gains`` (L, C, n, m, step-major) at rows
     ``first[c]`` on of ``gains`` (N, n, m), in place (the gap engine's runs between gaps)."""
@@ -189,6 +210,81 @@ def _linear_recursion(A, u, x_start, out):
         state[:] = out[k]
 
 
+def _solve_in_place(M, B):
+    """``B <- M^-1 B`` for M (n, n) and B (n, k) by Gaussian elimination with partial pivoting (LAPACK's
+    ``gesv``); M is overwritten. Compiled for the kernels that call it (:func:`_compiled`)."""
+    n, k = B.shape
+    for col in range(n):
+        pivot = col
+        for row in range(col + 1, n):
+            if abs(M[row, col]) > abs(M[pivot, col]):
+                pivot = row
+        if pivot != col:
+            for j in range(n):
+                M[col, j], M[pivot, j] = M[pivot, j], M[col, j]
+            for j in range(k):
+                B[col, j], B[pivot, j] = B[pivot, j], B[col, j]
+        for row in range(col + 1, n):
+            factor = M[row, col] / M[col, col]
+            for j in range(col + 1, n):
+                M[row, j] -= factor * M[col, j]
+            for j in range(k):
+                B[row, j] -= factor * B[col, j]
+    for col in range(n - 1, -1, -1):
+        for j in range(k):
+            total = B[col, j]
+            for i in range(col + 1, n):
+                total -= M[col, i] * B[i, j]
+            B[col, j] = total / M[col, col]
+
+
+def _riccati_then(A1, G1, W1, A2, G2, W2, out):
+    """The loop of :func:`riccati_then` into ``out`` (C, 3, n, n): A, G, W of each composed map."""
+    count, n = A1.shape[:2]
+    M, inner, S, T = np.empty((n, n)), np.empty((n, 2 * n)), np.empty((n, n)), np.empty((n, n))
+    for c in range(count):
+        for i in range(n):  # inner = (I + W1 G2)^-1 [A1 | W1], S = (I + G2 W1)^-1 G2
+            for j in range(n):
+                total = 1.0 if i == j else 0.0
+                for k in range(n):
+                    total += W1[c, i, k] * G2[c, k, j]
+                M[i, j] = total
+                inner[i, j] = A1[c, i, j]
+                inner[i, n + j] = W1[c, i, j]
+        _solve_in_place(M, inner)
+        for i in range(n):
+            for j in range(n):
+                total = 1.0 if i == j else 0.0
+                for k in range(n):
+                    total += G2[c, i, k] * W1[c, k, j]
+                M[i, j] = total
+                S[i, j] = G2[c, i, j]
+        _solve_in_place(M, S)
+        for i in range(n):
+            for j in range(n):
+                a = left = right = 0.0
+                for k in range(n):
+                    a += A2[c, i, k] * inner[k, j]
+                    left += A2[c, i, k] * inner[k, n + j]
+                    right += A1[c, k, i] * S[k, j]
+                out[c, 0, i, j] = a
+                M[i, j] = left  # A2 (I + W1 G2)^-1 W1
+                T[i, j] = right  # A1^T (I + G2 W1)^-1 G2
+        for i in range(n):
+            for j in range(n):
+                w, g = W2[c, i, j], G1[c, i, j]
+                for k in range(n):
+                    w += M[i, k] * A2[c, j, k]
+                    g += T[i, k] * A1[c, k, j]
+                out[c, 1, i, j] = g
+                out[c, 2, i, j] = w
+        for part in (1, 2):
+            for i in range(n):
+                for j in range(i):
+                    mean = 0.5 * (out[c, part, i, j] + out[c, part, j, i])
+                    out[c, part, i, j] = out[c, part, j, i] = mean
+
+
 def _riccati_apply(A, G, W, X, out):
     """The loop of :func:`riccati_apply` into ``out``, matrix by matrix."""
     count, n = X.shape[:2]
@@ -204,27 +300,7 @@ def _riccati_apply(A, G, W, X, out):
                 M[i, j] = total
                 AX[i, j] = product
                 right[i, j] = A[c, j, i]
-        for col in range(n):  # M^-1 A^T: forward elimination with partial pivoting
-            pivot = col
-            for row in range(col + 1, n):
-                if abs(M[row, col]) > abs(M[pivot, col]):
-                    pivot = row
-            if pivot != col:
-                for k in range(n):
-                    M[col, k], M[pivot, k] = M[pivot, k], M[col, k]
-                    right[col, k], right[pivot, k] = right[pivot, k], right[col, k]
-            for row in range(col + 1, n):
-                factor = M[row, col] / M[col, col]
-                for k in range(col + 1, n):
-                    M[row, k] -= factor * M[col, k]
-                for k in range(n):
-                    right[row, k] -= factor * right[col, k]
-        for col in range(n - 1, -1, -1):  # back substitution
-            for k in range(n):
-                total = right[col, k]
-                for j in range(col + 1, n):
-                    total -= M[col, j] * right[j, k]
-                right[col, k] = total / M[col, col]
+        _solve_in_place(M, right)  # M^-1 A^T
         for i in range(n):
             for j in range(n):
                 total = W[c, i, j]
@@ -254,6 +330,7 @@ _KERNELS: dict[str, tuple[Callable[..., None], str]] = {
     "steady_states": (_steady_states, "f2 f2 f3 f2 f3"),
     "linear_recursion": (_linear_recursion, "f3 f2 f1 f2"),
     "riccati_apply": (_riccati_apply, "f3 f3 f3 f3 f3"),
+    "riccati_then": (_riccati_then, "f3 f3 f3 f3 f3 f3 f4"),
     "scatter_gains": (_scatter_gains, "i1 i1 f4 f3"),
 }
 
@@ -276,6 +353,10 @@ def _compiled(function: Callable[..., None], arguments: str) -> Any:
         dtype = numba.float64 if spec[0] == "f" else numba.int64
         return numba.types.Array(dtype, int(spec[1:]), "A", readonly=readonly)
 
+    module = globals()
+    if not isinstance(module["_solve_in_place"], numba.core.dispatcher.Dispatcher):
+        # the kernels' shared solver: compiled first, so that the kernels calling it find it compiled
+        module["_solve_in_place"] = numba.njit(cache=True, nogil=True)(_solve_in_place)
     *inputs, output = arguments.split()
     signature = numba.void(*(array(spec, True) for spec in inputs), array(output, False))
     return numba.njit(signature, cache=True, nogil=True)(function)
