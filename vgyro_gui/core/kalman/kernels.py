@@ -1,5 +1,6 @@
 """The Kalman engines' per-step loops, compiled with numba: the state recursions as one plain loop over the
-samples instead of numpy calls chunked across them, and the Riccati map's image of a stack of covariances.
+samples instead of numpy calls chunked across them, and the Riccati maps' images and compositions on stacks
+of small matrices.
 
 The gains of a filter do not depend on the data, so once :mod:`~vgyro_gui.core.kalman.fast` and
 :mod:`~vgyro_gui.core.kalman.gaps` have them, the states are a linear recursion over the samples. In numpy
@@ -30,10 +31,10 @@ Cost of compiling: nothing is compiled, and numba is not imported, until the fir
 (``vgyro --help`` and the GUI's start import this module, not numba). Each kernel is compiled once per
 process, for one signature (arrays of any layout, inputs read-only), and cached on disk (``cache=True``:
 in ``__pycache__`` beside this file, or numba's user-wide cache directory where that is not writable or
-the program is frozen). Measured on this machine (2 cores, load 4-5, CPU seconds; scipy already
+the program is frozen). Measured on this machine (2 cores, load 4-7, CPU seconds; scipy already
 imported, as it is wherever vgyro filters): ``import numba`` 0.2-0.3 s; the first kernel of a process
-0.3-0.45 s from the cache (numba's own set-up), each further one 0.01 s; compiled from nothing (a fresh
-install, or this file changed) 4-4.4 s for the first, 0.4-0.6 s each further one. Loading holds the GIL,
+0.23-0.45 s from the cache (numba's own set-up), each further one 0.01 s; compiled from nothing (a fresh
+install, or this file changed) 4-5.5 s for the first, 0.4-1 s each further one. Loading holds the GIL,
 so warming the kernels in a background thread would stall a GUI thread for as long: the first filter
 loads them instead.
 """
