@@ -20,11 +20,11 @@ samples and scaled to N (it is linear), against the whole pipeline.
 
 Run: ``.venv/bin/python tests/benchmarks/bench_fuse.py [--big N | --gaps]``
 
-Measured with ``--gaps`` (round 11, the state recursions compiled, core.kalman.kernels; load 6-7 on the
-2 cores): three runs 1.14x / 1.52x / 1.52x wall, 1.58x / 1.26x / 1.53x CPU (clean 1.54-2.08 s CPU,
-1 % missing 2.35-2.79 s); the code before, same hour: 1.39x wall, 1.48x CPU (2.02 and 3.00 s CPU). Both
-records got faster by the same kernels, so the ratio stays where it was: what gaps add is the gains of
-the runs between them and the item maps (``RiccatiMap.then``, still numpy).
+Measured with ``--gaps`` (round 11, the Kalman loops compiled, core.kalman.kernels; load 7.5-9 on the 2
+cores): three runs 1.63x / 1.51x / 1.31x wall, 1.58x / 1.50x / 1.31x CPU (clean 1.27-1.73 s CPU, 1 %
+missing 2.01-2.39 s); the code before, in the same quarter hour: 1.35x wall and CPU (2.40 and 3.23 s
+CPU). Both records got faster by the same kernels, so the ratio stays where it was: what the gaps add is
+mostly the gains of the runs between them (interpolated per piece, numpy).
 """
 
 from __future__ import annotations

@@ -13,13 +13,13 @@ The dynamic check runs as a twin record beside each filter's pass (its cost is i
 
     .venv/bin/python tests/benchmarks/bench_fusion_stages.py [--hours 1] [--repeats 2] [--serial]
 
-Measured (round 11, the state recursions compiled, core.kalman.kernels; load 6-7): ``--hours 8
---repeats 1 --serial``: total 10.89 s CPU without gaps, 13.81 s with 1 % missing; the state recursion
-0.46 / 0.79 s, the filters' gap-free blocks 1.03 s, the blocks with gaps 6.11 s (gains of the runs
-between gaps 3.18, item maps 0.85, item-start covariances 0.59). The clean record's first run carries
-the process's one-time costs (its noise terms 6.42 s against 3.25 s for the gapped one), so its ratio
-(1.27x) understates the gaps' cost: without the noise terms 4.5 s against 10.6 s. ``--hours 1 --repeats 2
---serial`` (load 6): 2.31 / 3.24 s CPU (1.40x), the state recursion 0.32 / 0.22 s.
+Measured (round 11, the Kalman loops compiled, core.kalman.kernels; load 7-8): ``--hours 8 --repeats 1
+--serial``: total 10.96 s CPU without gaps, 13.74 s with 1 % missing; the state recursion 0.50 / 0.88 s,
+the filters' gap-free blocks 1.13 s, the blocks with gaps 5.81 s (gains of the runs between gaps 3.23,
+item maps 0.58, item-start covariances 0.43). The clean record runs first and carries the process's
+one-time costs (its noise terms 6.22 s against 3.39 s for the gapped one), so its ratio (1.25x)
+understates what the gaps cost: without the noise terms 4.7 s against 10.4 s. ``--hours 1 --repeats 2
+--serial`` (load 6, the state kernels only): 2.31 / 3.24 s CPU (1.40x).
 """
 
 from __future__ import annotations

@@ -13,12 +13,12 @@
 
     .venv/bin/python tests/benchmarks/bench_kalman.py
 
-Measured (round 11, the state recursions compiled with numba, core.kalman.kernels; load 7-8 on the 2
-cores, so read the ratios): numba imported and the kernels loaded from numba's cache 0.55 s CPU, once per
-process; ARMA 6-state 49x filterpy on the first call (best 76x), conventional 159x (best 236x); slow
-VG2-like model over 2.9e6 samples 1.70 s, 110x filterpy, 4.2x the exact per-step path; largest
-differences 5.0e-11 (filterpy) and 9.3e-11 (per-step path) of each state's std. The same run on the code
-before (round 10, load 1-3): ARMA 38x (best 84x), conventional 85x (best 90x), slow model 2.49 s, 73x.
+Measured (round 11, the Kalman loops compiled with numba, core.kalman.kernels; load 8-9 on the 2
+cores, so read the ratios): numba imported and the kernels loaded from numba's cache by the first filter
+0.48 s CPU, once per process; ARMA 6-state 67x filterpy on the first call (best 135x), conventional 152x;
+slow VG2-like model over 2.9e6 samples 2.02 s, 104x filterpy, 3.7x the exact per-step path; largest
+differences 4.1e-11 (filterpy) and 1.1e-10 (per-step path) of each state's std. The code before (round
+10, load 1-3): ARMA 38x (best 84x), conventional 85x (best 90x), slow model 2.49 s, 73x filterpy.
 """
 
 from __future__ import annotations
