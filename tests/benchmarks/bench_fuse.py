@@ -21,10 +21,11 @@ samples and scaled to N (it is linear), against the whole pipeline.
 Run: ``.venv/bin/python tests/benchmarks/bench_fuse.py [--big N | --gaps]``
 
 Measured with ``--gaps`` (round 11, the Kalman loops compiled, core.kalman.kernels; load 7.5-9 on the 2
-cores): three runs 1.63x / 1.51x / 1.31x wall, 1.58x / 1.50x / 1.31x CPU (clean 1.27-1.73 s CPU, 1 %
-missing 2.01-2.39 s); the code before, in the same quarter hour: 1.35x wall and CPU (2.40 and 3.23 s
-CPU). Both records got faster by the same kernels, so the ratio stays where it was: what the gaps add is
-mostly the gains of the runs between them (interpolated per piece, numpy).
+cores, so the ratios scatter): the final code (commit "riccati_then: ..."), three runs 1.32x / 1.29x /
+1.19x wall, 1.42x / 1.12x / 1.35x CPU (clean 1.37-1.82 s CPU, 1 % missing 1.95-2.05 s); with the state
+kernels and riccati_apply only: 1.63x / 1.51x / 1.31x wall, 1.58x / 1.50x / 1.31x CPU; the code before, in
+the same quarter hour: 1.35x wall and CPU (2.40 and 3.23 s CPU). What the gaps add is mostly the gains
+of the runs between them (interpolated per piece, numpy around the compiled Riccati maps).
 """
 
 from __future__ import annotations
