@@ -12,6 +12,14 @@ overlaps; ``--serial`` runs it in the caller's thread instead, so that each stag
 The dynamic check runs as a twin record beside each filter's pass (its cost is in theirs).
 
     .venv/bin/python tests/benchmarks/bench_fusion_stages.py [--hours 1] [--repeats 2] [--serial]
+
+Measured (round 11, the Kalman loops compiled, core.kalman.kernels; load 7-8): ``--hours 8 --repeats 1
+--serial``: total 10.96 s CPU without gaps, 13.74 s with 1 % missing; the state recursion 0.50 / 0.88 s,
+the filters' gap-free blocks 1.13 s, the blocks with gaps 5.81 s (gains of the runs between gaps 3.23,
+item maps 0.58, item-start covariances 0.43). The clean record runs first and carries the process's
+one-time costs (its noise terms 6.22 s against 3.39 s for the gapped one), so its ratio (1.25x)
+understates what the gaps cost: without the noise terms 4.7 s against 10.4 s. ``--hours 1 --repeats 2
+--serial`` (load 6, the state kernels only): 2.31 / 3.24 s CPU (1.40x).
 """
 
 from __future__ import annotations
@@ -28,6 +36,7 @@ import vgyro_gui.core.fusion.comparison_job as comparison_job
 import vgyro_gui.core.fusion.pipeline as pipeline
 import vgyro_gui.core.kalman.fast as fast
 import vgyro_gui.core.kalman.gaps as gaps
+import vgyro_gui.core.kalman.kernels as kernels
 from vgyro_gui.core.simulation.paper_array import simulate_paper_array
 
 SPENT: defaultdict[str, float] = defaultdict(float)
@@ -45,7 +54,7 @@ STAGES = (
     (pipeline, "output_metrics", "metrics of the mean, VG1, VG2"),
     (fast.FilterEngine, "block", "Kalman: gap-free blocks"),
     (gaps.GapEngine, "block", "Kalman: blocks with gaps"),
-    (fast.FilterEngine, "_time_varying_states", "  time-varying state recursion"),
+    (kernels, "filter_states", "  time-varying state recursion"),
     (gaps.GapEngine, "_run_gains", "  gains of the runs between gaps"),
     (gaps.GapEngine, "_item_maps", "  item maps"),
     (gaps, "_images", "  item-start covariances"),

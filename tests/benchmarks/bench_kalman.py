@@ -12,6 +12,13 @@
    first FILTERPY_SAMPLES samples scaled to the whole record (its cost per sample is constant).
 
     .venv/bin/python tests/benchmarks/bench_kalman.py
+
+Measured (round 11, the Kalman loops compiled with numba, core.kalman.kernels; load 8-9 on the 2
+cores, so read the ratios): numba imported and the kernels loaded from numba's cache by the first filter
+0.48 s CPU, once per process; ARMA 6-state 67x filterpy on the first call (best 135x), conventional 152x;
+slow VG2-like model over 2.9e6 samples 2.02 s, 104x filterpy, 3.7x the exact per-step path; largest
+differences 4.1e-11 (filterpy) and 1.1e-10 (per-step path) of each state's std. The code before (round
+10, load 1-3): ARMA 38x (best 84x), conventional 85x (best 90x), slow model 2.49 s, 73x filterpy.
 """
 
 from __future__ import annotations
@@ -38,6 +45,17 @@ SAMPLES = 90_000
 REPEATS = 5  # run_filter only (filterpy runs once): this machine is shared, single timings vary 2x
 SLOW_SAMPLES = 2_880_000  # 8 h at 100 Hz
 FILTERPY_SAMPLES = 30_000
+
+
+def kernels_loaded() -> None:
+    """Import numba and load the compiled kernels (core.kalman.kernels) once, as the first filter of a
+    process does, so that the first-call times below are the filter's own."""
+    start, cpu = time.perf_counter(), time.process_time()
+    run_filter(arma_matrices(), gyro_data(100, seed=1))
+    print(
+        f"numba imported and the kernels loaded by a first filter of 100 samples: "
+        f"{time.perf_counter() - start:.2f} s wall, {time.process_time() - cpu:.2f} s CPU (once per process)"
+    )
 
 
 def paper_models() -> None:
@@ -86,5 +104,6 @@ def slow_model() -> None:
 
 
 if __name__ == "__main__":
+    kernels_loaded()
     paper_models()
     slow_model()
