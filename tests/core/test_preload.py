@@ -6,7 +6,7 @@ import subprocess
 import sys
 
 
-def test_the_preload_thread_imports_every_heavy_module_once_per_process():
+def test_the_preload_thread_imports_every_heavy_module_and_loads_the_kernels_once_per_process():
     code = (
         "import sys\n"
         "from vgyro_gui.core.preload import HEAVY_MODULES, start_preloading\n"
@@ -16,6 +16,8 @@ def test_the_preload_thread_imports_every_heavy_module_once_per_process():
         "thread.join(120)\n"
         "missing = [m for m in HEAVY_MODULES if m not in sys.modules]\n"
         "assert not missing, missing\n"
+        "from vgyro_gui.core.kalman import kernels\n"
+        "assert set(kernels._COMPILED) == set(kernels._KERNELS), sorted(kernels._COMPILED)\n"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=180)
     assert done.returncode == 0, done.stderr

@@ -4,9 +4,11 @@ Core imports scipy's submodules, pandas and statsmodels inside the functions tha
 ``vgyro --help`` and the window start without them. The first recording opened in a new window then
 pays for them on its way to the results: about 2.5 s on this 2-core machine when quiet (pandas 0.5,
 scipy's fft, linalg, special, optimize, signal and stats 1.2, statsmodels' ARIMA 1.0 more), twice that
-under load. :func:`start_preloading` imports them in a daemon thread as soon as the window is up, while
-the user picks a file; a module asked for while it is being imported is waited for (Python's import
-lock), never imported twice, so a file opened at once (``vgyro gui FILE``) loses nothing.
+under load. The Kalman kernels, compiled with numba, load from its cache on their first call (numba's
+import 0.3 s, the kernels 0.3-0.5 s). :func:`start_preloading` imports the libraries and loads the
+kernels in a daemon thread as soon as the window is up, while the user picks a file; a module asked for
+while it is being imported is waited for (Python's import lock) and a kernel while it is loaded (the
+kernels' lock), never done twice, so a file opened at once (``vgyro gui FILE``) loses nothing.
 """
 
 from __future__ import annotations
@@ -40,11 +42,19 @@ _started: list[threading.Thread] = []
 _START_LOCK = threading.Lock()
 
 
+def _preload_all() -> None:
+    """:data:`HEAVY_MODULES`, then the Kalman kernels."""
+    from vgyro_gui.core.kalman import kernels
+
+    preload()
+    kernels.load_all()
+
+
 def start_preloading() -> threading.Thread:
-    """:func:`preload` of :data:`HEAVY_MODULES` in a daemon thread of its own (named ``preload``), once
-    per process: the thread started by the first call (later calls return it)."""
+    """The heavy libraries and the Kalman kernels loaded in a daemon thread of its own (named
+    ``preload``), once per process: the thread started by the first call (later calls return it)."""
     with _START_LOCK:
         if not _started:
-            _started.append(threading.Thread(target=preload, name="preload", daemon=True))
+            _started.append(threading.Thread(target=_preload_all, name="preload", daemon=True))
             _started[0].start()
         return _started[0]

@@ -333,6 +333,13 @@ _KERNELS: dict[str, tuple[Callable[..., None], str]] = {
 }
 
 
+def load_all() -> None:
+    """Compile, or load from numba's cache, every kernel now: what the first filter of a process would
+    pay (0.3-0.7 s from the cache, ~10 s compiled from nothing), for :mod:`vgyro_gui.core.preload`."""
+    for name in _KERNELS:
+        _kernel(name)
+
+
 def _kernel(name: str) -> Callable[..., None]:
     """The compiled kernel ``name``, compiled (or loaded from numba's cache) on its first use in the
     process, under a lock so that threads filtering at once pay it once."""
