@@ -124,7 +124,8 @@ gui
     `export()` / `export_to(path)` (HTML report, JSON, CSV), `session_state()` /
     `restore_session(state)`, signal `fusion_finished(FusionResult)`, `shutdown()`; `last_run` is the
     workspace's `FusionResult` (the plots, results panel and report take it directly); read-only `running`,
-    signal `partial_shown(PreviewFrame)` (`gui.fusion.run_drawing`: what the worker made of each partial). Its correlation table is computed in a worker. Display unit:
+    signal `partial_shown(PreviewFrame)` (`gui.fusion.run_drawing`: what the worker made of each partial).
+    Its correlation table is computed in a worker. Display unit:
     the `units` combo / `set_units(u)` (`gui.fusion.units`: deg/s, deg/h, rad/s; QSettings
     `fusion/display_units`, default deg/s) rescales every plot (`FusionPlots.set_units`, via
     `ShownRates`, which keeps each curve's deg/s data), table (`FusionResults.set_units`,
