@@ -38,6 +38,7 @@ approximation: each gap then shortens the time axis).
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -49,6 +50,9 @@ from vgyro_gui.errors import DataError
 #: how far from -1/2 a white stretch's local slope may be (the issue's +-0.1: the octave estimates'
 #: own scatter at a few thousand terms is some 0.02; a bias-instability floor's -0.3 is not white)
 WHITE_SLOPE_TOLERANCE = 0.1
+
+#: samples per block of :func:`present_std` (0.5 MB of float64)
+STD_BLOCK = 1 << 16
 
 DOUBTFUL_STD_ERROR = 0.10
 """Relative standard error of a 1-sigma beyond which it is doubtful: it is then not known to two
@@ -108,12 +112,31 @@ class OutputMetrics:
 
 
 def present_std(x: np.ndarray) -> float:
-    """Standard deviation over the finite samples (NaN when none)."""
-    finite = np.isfinite(x)
-    if finite.all():
-        return float(np.std(x))  # no copy of a record without gaps
-    values = x[finite]
-    return float(np.std(values)) if values.size else math.nan
+    """Standard deviation over the finite samples of ``x`` (N,) (NaN when none), in two passes over
+    blocks of :data:`STD_BLOCK` samples (the mean, then the squares about it): no array of the
+    record's size (``np.std`` makes one, ``x - mean``: 0.35 GB for 12 h at 1 kHz). The blocks' sums
+    differ from numpy's whole-array pairwise sum in rounding only (some 1e-16 relative each, a few
+    thousand blocks at most)."""
+    count, total = 0, 0.0
+    for block in _finite_blocks(x):
+        count += block.size
+        total += float(np.add.reduce(block))
+    if not count:
+        return math.nan
+    mean = total / count
+    squares = 0.0
+    for block in _finite_blocks(x):
+        deviation = block - mean
+        np.multiply(deviation, deviation, out=deviation)
+        squares += float(np.add.reduce(deviation))
+    return math.sqrt(squares / count)
+
+
+def _finite_blocks(x: np.ndarray) -> Iterator[np.ndarray]:
+    """The finite samples of ``x`` (N,), :data:`STD_BLOCK` of its samples at a time."""
+    for start in range(0, x.shape[0], STD_BLOCK):
+        block = x[start : start + STD_BLOCK]
+        yield block if np.isfinite(np.add.reduce(block)) else block[np.isfinite(block)]
 
 
 def independent_samples(present: int, rate_hz: float, bandwidth_hz: float | None) -> float:

@@ -41,7 +41,7 @@ from vgyro_gui.core.fusion.checks import (
 from vgyro_gui.core.fusion.comparison import Comparison
 from vgyro_gui.core.fusion.comparison_job import ComparisonJob, ComparisonOutputs, run_comparison_job
 from vgyro_gui.core.fusion.dynamic import DYNAMIC_MAX_SAMPLES, DynamicCheck, dynamic_result, turntable_run
-from vgyro_gui.core.fusion.metrics import OutputMetrics, output_metrics
+from vgyro_gui.core.fusion.metrics import OutputMetrics, output_metrics, present_std
 from vgyro_gui.core.fusion.models import (
     arma_model,
     arw_covariance,
@@ -209,14 +209,14 @@ def fuse(
         arma, arma_scores = _fit_arma(vg1[warmup:], options, scaled(progress, _STAGES[1], _STAGES[2]))
         filter2 = _vg2_filter(noise, arma, filter1, options, rate_hz)
         watch.first = vg1 if on_partial is not None else None
-        mean = fused.mean(axis=1)
-        first = {  # final before VG2 runs: measured now, so that neither need outlive its metrics
-            "mean": output_metrics(mean, float(rate_hz), warmup),
-            "vg1": output_metrics(vg1, float(rate_hz), warmup, filter1.bandwidth_hz),
-        }
+        # each output's metrics as soon as it is whole, the output let go after them unless kept or still
+        # needed: one record-length output (and its Allan phase) at a time, not three
         kept = _Kept(options.keep_outputs)
-        mean = kept(mean)
+        found = {"vg1": output_metrics(vg1, float(rate_hz), warmup, filter1.bandwidth_hz)}
         written, vg1 = (vg1 if on_rows is not None else None), kept(vg1)
+        mean = fused.mean(axis=1)
+        found["mean"] = output_metrics(mean, float(rate_hz), warmup)
+        mean = kept(mean)
         vg2 = _second_pass(
             fused,
             written,
@@ -226,12 +226,12 @@ def fuse(
             scaled(progress, _STAGES[2], _STAGES[3]),
         )
         del written
+        found["vg2"] = output_metrics(vg2, float(rate_hz), warmup, filter2.bandwidth_hz)
+        vg2 = kept(vg2)
         outputs = _Outputs(fused, mean, vg1, vg2, filter1, filter2, warmup, float(rate_hz))
         metrics, allan, columns, side = _metrics(
-            outputs, first, comparison, options, scaled(progress, _STAGES[3], _STAGES[4])
+            outputs, found, comparison, options, scaled(progress, _STAGES[3], _STAGES[4])
         )
-        outputs = replace(outputs, vg2=kept(vg2))
-        del vg2
         dynamic = None
         if turntable is not None and twins[0] is not None and twins[1] is not None:
             vg1_run, vg2_run = twins[0].output, twins[1].output
@@ -276,7 +276,7 @@ def _result(
         mean=outputs.mean,
         vg1=outputs.vg1,
         vg2=outputs.vg2,
-        single_std=tuple(float(np.nanstd(fused[warmup:, i])) for i in range(fused.shape[1])),
+        single_std=tuple(present_std(fused[warmup:, i]) for i in range(fused.shape[1])),  # no copy of a gyro
         mean_std=metrics["mean"].std,
         vg1_std=metrics["vg1"].std,
         vg2_std=metrics["vg2"].std,
@@ -323,10 +323,11 @@ class _Holes:
 
 def _holes(data: np.ndarray) -> _Holes:
     """The :class:`_Holes` of ``data`` (N, n) (NaN where a sample is missing); the (N, n) booleans
-    are not kept through the run."""
+    are not kept through the run (the cells of the empty rows counted out, not indexed out)."""
     missing = np.isnan(data)
     empty = missing.all(axis=1)
-    return _Holes(~missing.any(axis=1), int(empty.sum()), int(missing[~empty].sum()))
+    rows = int(np.count_nonzero(empty))  # counted, not summed nor indexed: no copy of the cells
+    return _Holes(~missing.any(axis=1), rows, int(np.count_nonzero(missing)) - rows * data.shape[1])
 
 
 def _given_correlation(
@@ -503,19 +504,18 @@ class _Kept:
 
 def _metrics(
     outputs: _Outputs,
-    first: dict[str, tuple[OutputMetrics, AllanResult]],
+    found: dict[str, tuple[OutputMetrics, AllanResult]],
     comparison: BesideJob[ComparisonOutputs],
     options: FusionOptions,
     progress: ProgressCallback | None,
 ) -> tuple[dict[str, OutputMetrics], dict[str, AllanResult], dict[str, np.ndarray], ComparisonOutputs]:
-    """The metrics and Allan deviation of every output (``first``: the mean's and VG1's, taken before
-    VG2 ran; VG2's; the outputs of the comparison job, waited for, and the gyros' own deviations; the
-    smoothed VG1 and VG2 with ``options.smooth``, each dropped after its metrics unless kept: bounded
-    memory). Returns the metrics, the deviations and the kept series by key, and the comparison job's
-    outputs."""
+    """The metrics and Allan deviation of every output (``found``: the mean's, VG1's and VG2's, each
+    taken as soon as it was whole; the outputs of the comparison job, waited for, and the gyros' own
+    deviations; the smoothed VG1 and VG2 with ``options.smooth``, each dropped after its metrics unless
+    kept: bounded memory). Returns the metrics, the deviations and the kept series by key, and the
+    comparison job's outputs."""
     rate_hz, warmup = outputs.rate_hz, outputs.warmup
     metrics, allan, columns = {}, {}, {}
-    found = {**first, "vg2": output_metrics(outputs.vg2, rate_hz, warmup, outputs.filter2.bandwidth_hz)}
     for key in ("mean", "vg1", "vg2"):
         metrics[key], allan[key] = found[key]
     side = comparison.result(scaled(progress, 0.0, 0.8 if options.smooth else 1.0))

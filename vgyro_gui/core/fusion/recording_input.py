@@ -25,7 +25,7 @@ from vgyro_gui.core.progress import ProgressCallback
 from vgyro_gui.core.recording import Recording
 from vgyro_gui.errors import DataError
 
-__all__ = ["FusionInput", "fuse_input", "fuse_recording", "fusion_input"]
+__all__ = ["FusionInput", "fuse_input", "fuse_recording", "fusion_input", "writeable_samples"]
 
 
 @dataclass(frozen=True)
@@ -121,7 +121,8 @@ def fuse_input(
     overwrite_data: bool = False,
 ) -> FusionResult:
     """:func:`~vgyro_gui.core.fusion.pipeline.fuse` on a :class:`FusionInput` -> ``FusionResult``
-    (``overwrite_data``: ``given.data`` detrended in place, see ``fuse``),
+    (``overwrite_data``: ``given.data`` detrended in place, see ``fuse``: also when it is the
+    recording's own read-only samples, :func:`writeable_samples`, so the caller gives up the recording),
     after refusing two of its gyros that are one sensor recorded twice
     (:func:`~vgyro_gui.core.duplicates.check_distinct`, on its rows at rest); a ``DataError`` from
     either is prefixed with the file's path."""
@@ -129,7 +130,7 @@ def fuse_input(
         check_distinct(given.data, given.names, given.at_rest)
         with computing("the fusion"):  # the Kalman filter's or the ARMA fit's failure: one line
             return fuse(
-                given.data,
+                writeable_samples(given.data) if overwrite_data else given.data,
                 given.rate_hz,
                 given.names,
                 FusionOptions() if options is None else options,
@@ -145,6 +146,24 @@ def fuse_input(
         if given.path is None:
             raise
         raise DataError(f"{given.path}: {exc}") from None
+
+
+def writeable_samples(data: np.ndarray) -> np.ndarray:
+    """``data`` as a writeable array of the same memory: a :class:`~vgyro_gui.core.recording.Recording`'s
+    samples (and so ``fusion_input``'s of a recording without gaps) are a read-only view of the array the
+    reader made, and :func:`fuse_input` with ``overwrite_data`` detrends them in place (measured, 12 h x 3
+    at 1 kHz: 1.04 GB fewer than the detrended copy ``fuse`` otherwise makes). ``data`` itself when that
+    array is not writeable, or not an array's own memory (a file mapped read-only, a buffer)."""
+    if data.flags.writeable:
+        return data
+    owner = data
+    while isinstance(owner.base, np.ndarray):
+        owner = owner.base
+    if owner.base is not None or not owner.flags.writeable:
+        return data
+    view = data.view()
+    view.flags.writeable = True
+    return view
 
 
 def fuse_recording(
