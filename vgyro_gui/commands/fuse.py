@@ -203,6 +203,9 @@ def run(args: argparse.Namespace) -> int:
     terms = None
     if args.params is not None:
         terms = read_analysis_terms(args.params, rec.names, by_order=args.params_by_order)
+    if args.output is None:  # no rows written: the time column (and the recording's others) let go
+        given = given.without_times()
+    del rec  # the recording is read no more: its samples are detrended in place (given.data)
     options = fusion_options(args)
     stream = None
     if args.output is not None:

@@ -9,7 +9,7 @@ policy is :mod:`vgyro_gui.core.gridded`'s, as for the analysis); :func:`fuse_inp
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -32,7 +32,8 @@ __all__ = ["FusionInput", "fuse_input", "fuse_recording", "fusion_input", "write
 class FusionInput:
     """What a fusion runs on, cut from a ``Recording`` by :func:`fusion_input`.
 
-    ``data`` (N, n) deg/s, ``t`` (N,) s, ``names``, ``rate_hz``, ``path`` (the file or None);
+    ``data`` (N, n) deg/s, ``t`` (N,) s (empty after :meth:`without_times`), ``names``, ``rate_hz``,
+    ``path`` (the file or None);
     ``note`` says what the policy did (gaps, spikes, the segment; empty for a clean recording);
     ``warnings`` are the recording's, with the segment's own; ``quality`` the gaps and spikes. With
     gaps, ``data`` has NaN rows (and cells, despiked) on the regular grid ``t``. ``at_rest`` (N,) is
@@ -52,6 +53,12 @@ class FusionInput:
     @property
     def samples(self) -> int:
         return int(self.data.shape[0])
+
+    def without_times(self) -> FusionInput:
+        """This input with an empty ``t``, for a caller that writes no rows (``vgyro fuse`` without
+        ``--output``): once the recording is let go too, the time column's memory is (12 h at 1 kHz:
+        0.35 GB). Nothing of :func:`fuse_input` reads ``t``."""
+        return replace(self, t=np.empty(0))
 
 
 def fusion_input(
