@@ -5,15 +5,20 @@
 ``ru_maxrss`` of that child (``resource.getrusage(RUSAGE_CHILDREN)`` after it ends, each command in a
 fresh runner so the figure is its own) and its CPU time user + system. The budget is
 :data:`BUDGET_BYTES` (2.5 GB: the record once, its time column, and room for one analysis's work
-arrays), printed with each peak's ratio to it; ``fuse --smooth`` needs every filtered state of the
-record (the RTS smoother runs backwards over them) and is not run here (its memory grows with the
-record: see the report of issue 32).
+arrays), printed with each peak's ratio to it. ``fuse --smooth`` needs every filtered state of the
+record (the RTS smoother runs backwards over them): with ``--smooth`` it runs too, and its peak is
+printed per sample (its memory grows with the record, see :mod:`vgyro_gui.commands.fuse`).
 
 The record is made once into a folder (``--dir``, default a temporary one; ~1.1 GB for the ``.npz``
 and ~2.3 GB more for the CSV with ``--csv``): white noise plus a rate random walk, seed 7. On this
 2-core machine shared with others the whole run takes 20-60 min: run it rarely, say wall and CPU.
 
-Run: ``.venv/bin/python tests/benchmarks/bench_overnight.py [--dir DIR] [--csv] [--hours H]``.
+Run: ``.venv/bin/python tests/benchmarks/bench_overnight.py [--dir DIR] [--csv] [--smooth] [--hours H]``.
+
+Measured (12 h, this 2-core machine shared with three other sessions, load 4-7; ``/usr/bin/time -v``
+of each command, the same figures as ``ru_maxrss``):
+
+MEASURED_LINES
 """
 
 from __future__ import annotations
@@ -87,6 +92,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--dir", type=Path, help="folder of the record (made there once)")
     parser.add_argument("--csv", action="store_true", help="also the CSV form (2.3 GB)")
+    parser.add_argument("--smooth", action="store_true", help="also fuse --smooth (the whole record's states)")
     parser.add_argument("--hours", type=float, default=12.0, help="record length, h (12)")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as temporary:
@@ -97,14 +103,17 @@ def main() -> None:
         budget = BUDGET_BYTES  # for 12 h: the record is held once, so a longer one needs more
         print(f"{args.hours:g} h x {GYROS} gyros at {RATE_HZ:g} Hz: {rows:,} samples a gyro")
         print(f"budget {budget / 1e9:.2f} GB peak RSS per command")
-        for path in paths:
-            for name in ("analyze", "fuse"):
-                status, peak, cpu, wall = run([name, str(path), "--json"])
-                print(
-                    f"{name:8s}{path.suffix:5s} exit {status}  wall {wall:7.1f} s  CPU {cpu:7.1f} s  "
-                    f"peak {peak / 1e9:5.2f} GB = {peak / budget:4.2f} x budget  "
-                    f"({peak / (rows * GYROS * 8):4.2f} x the gyros' float64)"
-                )
+        commands = [[name, str(path)] for path in paths for name in ("analyze", "fuse")]
+        if args.smooth:
+            commands.append(["fuse", str(paths[0]), "--smooth"])
+        for command in commands:
+            status, peak, cpu, wall = run([*command, "--json"])
+            name = " ".join([command[0], *command[2:]])
+            print(
+                f"{name:15s}{Path(command[1]).suffix:5s} exit {status}  wall {wall:7.1f} s  CPU {cpu:7.1f} s  "
+                f"peak {peak / 1e9:5.2f} GB = {peak / budget:4.2f} x budget  "
+                f"({peak / (rows * GYROS * 8):4.2f} x the gyros' float64, {peak / rows:5.1f} B a sample)"
+            )
 
 
 if __name__ == "__main__":

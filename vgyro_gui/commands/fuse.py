@@ -203,6 +203,7 @@ def run(args: argparse.Namespace) -> int:
     terms = None
     if args.params is not None:
         terms = read_analysis_terms(args.params, rec.names, by_order=args.params_by_order)
+    quality = None if given.quality is None else given.quality.to_dict()  # for --json, as read
     if args.output is None:  # no rows written: the time column (and the recording's others) let go
         given = given.without_times()
     del rec  # the recording is read no more: its samples are detrended in place (given.data)
@@ -245,8 +246,8 @@ def run(args: argparse.Namespace) -> int:
         stream.close()
     if args.json:
         document = fusion_to_json(result)
-        if given.quality is not None:  # the gaps, spikes, stuck samples and motion, as the analysis has them
-            document["data_quality"] = given.quality.to_dict()
+        if quality is not None:  # the gaps, spikes, stuck samples and motion, as the analysis has them
+            document["data_quality"] = quality
         json.dump(document, sys.stdout, indent=1)
         sys.stdout.write("\n")
     else:

@@ -55,10 +55,11 @@ class FusionInput:
         return int(self.data.shape[0])
 
     def without_times(self) -> FusionInput:
-        """This input with an empty ``t``, for a caller that writes no rows (``vgyro fuse`` without
-        ``--output``): once the recording is let go too, the time column's memory is (12 h at 1 kHz:
-        0.35 GB). Nothing of :func:`fuse_input` reads ``t``."""
-        return replace(self, t=np.empty(0))
+        """This input with an empty ``t`` and no ``quality`` (whose motion times are the time column),
+        for a caller that writes no rows and has taken what it needs of ``quality`` (``vgyro fuse``
+        without ``--output``): once the recording is let go too, the time column's memory is (12 h at
+        1 kHz: 0.35 GB). Nothing of :func:`fuse_input` reads either."""
+        return replace(self, t=np.empty(0), quality=None)
 
 
 def fusion_input(
