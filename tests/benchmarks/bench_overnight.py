@@ -92,7 +92,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--dir", type=Path, help="folder of the record (made there once)")
     parser.add_argument("--csv", action="store_true", help="also the CSV form (2.3 GB)")
-    parser.add_argument("--smooth", action="store_true", help="also fuse --smooth (the whole record's states)")
+    parser.add_argument(
+        "--smooth", action="store_true", help="also fuse --smooth (the whole record's states)"
+    )
     parser.add_argument("--hours", type=float, default=12.0, help="record length, h (12)")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as temporary:
@@ -108,9 +110,9 @@ def main() -> None:
             commands.append(["fuse", str(paths[0]), "--smooth"])
         for command in commands:
             status, peak, cpu, wall = run([*command, "--json"])
-            name = " ".join([command[0], *command[2:]])
+            name, suffix = " ".join([command[0], *command[2:]]), Path(command[1]).suffix
             print(
-                f"{name:15s}{Path(command[1]).suffix:5s} exit {status}  wall {wall:7.1f} s  CPU {cpu:7.1f} s  "
+                f"{name:15s}{suffix:5s} exit {status}  wall {wall:7.1f} s  CPU {cpu:7.1f} s  "
                 f"peak {peak / 1e9:5.2f} GB = {peak / budget:4.2f} x budget  "
                 f"({peak / (rows * GYROS * 8):4.2f} x the gyros' float64, {peak / rows:5.1f} B a sample)"
             )

@@ -17,6 +17,7 @@ from vgyro_gui.core.fusion import beside
 from vgyro_gui.core.fusion.beside import (
     BESIDE_WORK_COLUMNS,
     CONCURRENT_MAX_GYROS,
+    FIXED_BYTES,
     MEMORY_BUDGET_BYTES,
     PIPELINE_WORK_COLUMNS,
     BesideJob,
@@ -84,9 +85,10 @@ def test_a_wide_array_s_comparison_runs_after_the_filters_with_the_same_numbers(
 def test_an_overnight_record_s_comparison_runs_after_the_filters():
     """Beside the filters the job's work adds to theirs: past the memory budget it waits for them."""
     assert runs_beside(3, 2_880_000)  # 8 h at 100 Hz
-    assert not runs_beside(3, 43_200_000)  # 12 h at 1 kHz: 4.62 GB beside, 3.87 GB after (measured)
+    assert not runs_beside(3, 43_200_000)  # 12 h at 1 kHz: the record and both stages' work pass 2.5 GB
     assert not runs_beside(CONCURRENT_MAX_GYROS + 1, 3000)
-    largest = int(MEMORY_BUDGET_BYTES / (8 * (3 + 1 + PIPELINE_WORK_COLUMNS + BESIDE_WORK_COLUMNS)))
+    room = MEMORY_BUDGET_BYTES - FIXED_BYTES
+    largest = int(room / (8 * (3 + 1 + PIPELINE_WORK_COLUMNS + BESIDE_WORK_COLUMNS)))
     assert runs_beside(3, largest) and not runs_beside(3, largest + 1)
     job = BesideJob(lambda _progress: 1, 3, "test", samples=43_200_000)
     assert not job.threaded and job.result() == 1

@@ -27,21 +27,28 @@ T = TypeVar("T")
 CONCURRENT_MAX_GYROS = 8
 #: ... and only while the whole fusion fits in this memory, bytes (issue 32's budget for ``vgyro fuse``):
 #: the record's columns (the gyros and the time), the pipeline's own work and the job's, in float64
-#: columns of the record's length. Measured on 12 h x 3 at 1 kHz (``vgyro fuse``, peak RSS): 3.87 GB with
-#: the comparison job after the filters, 4.62 GB beside them, the record 1.39 GB; so ...
+#: columns of the record's length, and what does not grow with the record, ...
 MEMORY_BUDGET_BYTES = 2.5e9
-#: ... the pipeline's work, about 7 columns above the record, ...
-PIPELINE_WORK_COLUMNS = 7.0
-#: ... and the comparison job's, about 2.2 columns more when it runs beside
-BESIDE_WORK_COLUMNS = 2.2
+#: ... the pipeline's work: one output and its Allan phase at a time (each output is measured as soon
+#: as it is whole and let go; the data detrended in place), ...
+PIPELINE_WORK_COLUMNS = 2.0
+#: ... the comparison job's when it runs beside: one channel's output and its Allan phase, ...
+BESIDE_WORK_COLUMNS = 2.0
+#: ... and the interpreter, its libraries and the work of a bounded size (the Kalman engines' segments,
+#: the ARMA fit's sample, the dynamic check), bytes: measured 0.37 GB beside the 12 h x 3 record at
+#: 1 kHz (``vgyro fuse``, peak RSS, the comparison after the filters: 3.87 GB before this rule's
+#: columns were cut from 7 to 2, about 2.1-2.5 GB after)
+FIXED_BYTES = 0.4e9
 
 
 def runs_beside(gyros: int, samples: int) -> bool:
     """Whether a stage of a fusion of ``samples`` rows of ``gyros`` gyros runs in a thread beside the
-    filters: at most :data:`CONCURRENT_MAX_GYROS` gyros, and the record and both stages' work within
-    :data:`MEMORY_BUDGET_BYTES` (for 3 gyros up to 2.4e7 samples: 6.6 h at 1 kHz, 66 h at 100 Hz)."""
+    filters: at most :data:`CONCURRENT_MAX_GYROS` gyros, and the record, both stages' work and the fixed
+    part within :data:`MEMORY_BUDGET_BYTES` (for 3 gyros up to 3.28e7 samples: 9.1 h at 1 kHz, 91 h at
+    100 Hz)."""
     columns = gyros + 1 + PIPELINE_WORK_COLUMNS + BESIDE_WORK_COLUMNS
-    return gyros <= CONCURRENT_MAX_GYROS and 8.0 * columns * samples <= MEMORY_BUDGET_BYTES
+    fits = 8.0 * columns * samples + FIXED_BYTES <= MEMORY_BUDGET_BYTES
+    return gyros <= CONCURRENT_MAX_GYROS and fits
 
 
 class BesideJob(Generic[T]):
