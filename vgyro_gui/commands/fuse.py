@@ -10,12 +10,29 @@ the RTS-smoothed VGs. ``--output`` is written as the filters run. ``--display-un
 the printed text (rates; ARW and bias-instability levels in SI with rad/s), never of ``--json``.
 ``--array DESC`` fuses an array board once per board axis (:mod:`vgyro_gui.commands.array_fuse`).
 
-Memory: the recording's samples are read once and detrended in place (``fuse(..., overwrite_data=True)``),
-the outputs kept are VG1, VG2 and the plain mean (one record-length column each) and ``--output`` is
-written block by block as VG2 runs. ``--smooth`` needs the whole record: the RTS smoother keeps every
-filtered state (in a temporary file beyond 64 MB: 6 states x 8 bytes a sample for VG2, 2 GB on disk for
-12 h at 1 kHz, see :mod:`vgyro_gui.core.kalman.smoother`) and one more record-length column for each
-smoothed output. The progress of the reading and the fusion is shown on a terminal's stderr
+Memory (issue 32: 12 h x 3 at 1 kHz, 4.32e7 samples a gyro, within 2.5 GB): the recording's samples
+are read once and detrended in place (``fuse_input(..., overwrite_data=True)``, through
+:func:`~vgyro_gui.core.fusion.recording_input.writeable_samples`: a recording's samples are read-only),
+the time column is let go when no ``--output`` is written
+(:meth:`~vgyro_gui.core.fusion.recording_input.FusionInput.without_times`), and each output (VG1, the
+plain mean, VG2, the comparison's three) is measured as soon as it is whole and then let go: beside the
+record (24 bytes a sample for 3 gyros) the fusion holds one output and its Allan phase at a time,
+16 bytes a sample, and about 0.4 GB that does not grow with the record (the interpreter, its
+libraries, the engines' segments). ``--output`` keeps the time column and VG1 through VG2's pass
+(16 bytes a sample more) and writes block by block as VG2 runs. Measured on 12 h x 3 at 1 kHz (peak
+RSS, ``/usr/bin/time -v``): MEASURED_12H.
+
+``--smooth`` needs the whole record: the RTS smoother keeps every filtered state of the VG it smooths
+(``n`` states x 8 bytes a sample: 4 for VG1's 3 gyros, 6 for VG2's; in a temporary file beyond 64 MB,
+whose pages count in the resident set while they are mapped, see
+:mod:`vgyro_gui.core.kalman.smoother`) and the smoothed output; at VG2's, the larger, 6 x 8 + 8 bytes a
+sample and VG1's smoothed output (or VG2's Allan phase), 8 more: 64 bytes a sample above the record. Measured
+on 1e7 x 3 at 1 kHz: 1.33 GB peak against 1.02 GB without ``--smooth`` (the comparison beside the
+filters there), i.e. 1.33 GB = 0.4 GB + 1e7 x (32 + 64) bytes, the record and its time column
+32 bytes a sample; 150 s of CPU against 65 s. For 12 h x 3 at 1 kHz that makes about
+0.4 + 4.32e7 x (24 + 64) bytes = 4.2 GB (not run at 12 h: some 11 min of CPU).
+
+The progress of the reading and the fusion is shown on a terminal's stderr
 (:mod:`vgyro_gui.commands.progress_line`).
 """
 

@@ -12,6 +12,12 @@ do, up to 8 gyros (:mod:`~vgyro_gui.core.fusion.beside`: the same numbers; a fai
 stops it). The dynamic check's turntable run goes beside each filter's own pass as a twin record (the
 gains computed once for both: :class:`~vgyro_gui.core.fusion.channels.Twin`).
 
+Memory: each output (VG1, the plain mean, VG2, the comparison's three, in that order) is measured as
+soon as it is whole and, unless ``keep_outputs`` keeps it, let go before the next is made: beside the
+data the run holds one record-length output and its Allan phase at a time (``overwrite_data``: the data
+detrended in place; tests/core/test_fusion_memory.py). ``vgyro fuse`` of 12 h x 3 at 1 kHz: see
+:mod:`vgyro_gui.commands.fuse`.
+
 A caller may give the noise terms and the correlation (e.g. edited by a user), choose the ARMA order by
 AIC/BIC, and watch the outputs while the filters run (``on_partial``): the Fusion tab runs exactly this.
 The noise terms' helpers live in :mod:`vgyro_gui.core.fusion.terms` and are re-exported here.
