@@ -20,7 +20,11 @@ record (24 bytes a sample for 3 gyros) the fusion holds one output and its Allan
 16 bytes a sample, and about 0.4 GB that does not grow with the record (the interpreter, its
 libraries, the engines' segments). ``--output`` keeps the time column and VG1 through VG2's pass
 (16 bytes a sample more) and writes block by block as VG2 runs. Measured on 12 h x 3 at 1 kHz (peak
-RSS, ``/usr/bin/time -v``): MEASURED_12H.
+RSS, ``/usr/bin/time -v``): 2.33 GB from the .npz (3.87-3.90 GB before), 2.54 GB from the CSV. The
+peak is no longer the fusion's: it is the gap, spike, stuck-sample and motion policy before it
+(:func:`~vgyro_gui.core.gridded.prepare`, 2.31 GB beside the record and its time column); the noise
+terms' analysis reaches 2.16 GB, each output's metrics 2.14-2.17 GB, the filters 1.77-1.79 GB (RSS
+sampled every 50 ms in-process). The record alone is 1.04 GB and its time column 0.35 GB.
 
 ``--smooth`` needs the whole record: the RTS smoother keeps every filtered state of the VG it smooths
 (``n`` states x 8 bytes a sample: 4 for VG1's 3 gyros, 6 for VG2's; in a temporary file beyond 64 MB,

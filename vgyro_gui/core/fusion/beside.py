@@ -36,8 +36,9 @@ PIPELINE_WORK_COLUMNS = 2.0
 BESIDE_WORK_COLUMNS = 2.0
 #: ... and the interpreter, its libraries and the work of a bounded size (the Kalman engines' segments,
 #: the ARMA fit's sample, the dynamic check), bytes: measured 0.37 GB beside the 12 h x 3 record at
-#: 1 kHz (``vgyro fuse``, peak RSS, the comparison after the filters: 3.87 GB before this rule's
-#: columns were cut from 7 to 2, about 2.1-2.5 GB after)
+#: 1 kHz (``vgyro fuse``, RSS sampled in-process, the comparison after the filters: the fusion's stages
+#: at 1.77-2.17 GB, the record 1.04 GB; 3.87 GB before the pipeline's columns were cut from 7 to 2). On
+#: 1e7 x 3, beside: 1.02 GB peak, the rule's 1.04 GB
 FIXED_BYTES = 0.4e9
 
 
