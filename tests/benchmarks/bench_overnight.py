@@ -18,7 +18,16 @@ Run: ``.venv/bin/python tests/benchmarks/bench_overnight.py [--dir DIR] [--csv] 
 Measured (12 h, this 2-core machine shared with three other sessions, load 4-7; ``/usr/bin/time -v``
 of each command, the same figures as ``ru_maxrss``):
 
-MEASURED_LINES
+- ``fuse`` .npz: 2.33 GB peak RSS (3.87-3.90 GB a round before), 210 s CPU, 11.0 min wall at load
+  7-8 (3.2 min at load 3). The peak is the gap, spike, stuck and motion policy before the fusion
+  (``core.gridded.prepare``, 2.31 GB); the fusion's own stages 1.77-2.17 GB.
+- ``fuse`` CSV: 2.54 GB, 268 s CPU, 12.0 min wall at load 7-8. The reader keeps the time column in
+  the gyros' own block, so it stays (1.38 GB for the record): the reading peaks at 2.50 GB, the noise
+  terms' analysis at 2.54 GB, each output's metrics at 2.54 GB.
+- ``fuse --smooth``, 1e7 x 3 at 1 kHz (not run at 12 h): 1.33 GB against 1.02 GB without it, 64 bytes
+  a sample above the record (VG2's six filtered states in the smoother's temporary file, its smoothed
+  output, and VG1's or an Allan phase); 12 h: about 4.2 GB by that count.
+- ``analyze``: not run again this round (2.34 GB .npz, 2.44 GB CSV, issue 32's round 10).
 """
 
 from __future__ import annotations

@@ -24,7 +24,10 @@ RSS, ``/usr/bin/time -v``): 2.33 GB from the .npz (3.87-3.90 GB before), 2.54 GB
 peak is no longer the fusion's: it is the gap, spike, stuck-sample and motion policy before it
 (:func:`~vgyro_gui.core.gridded.prepare`, 2.31 GB beside the record and its time column); the noise
 terms' analysis reaches 2.16 GB, each output's metrics 2.14-2.17 GB, the filters 1.77-1.79 GB (RSS
-sampled every 50 ms in-process). The record alone is 1.04 GB and its time column 0.35 GB.
+sampled every 50 ms in-process). The record alone is 1.04 GB and its time column 0.35 GB; from a CSV
+the reader keeps the time column in the gyros' own block (:mod:`vgyro_gui.io.csv_parse`), so it stays,
+and the reading (2.50 GB), the noise terms' analysis and the outputs' metrics (2.54 GB each) are the
+peaks.
 
 ``--smooth`` needs the whole record: the RTS smoother keeps every filtered state of the VG it smooths
 (``n`` states x 8 bytes a sample: 4 for VG1's 3 gyros, 6 for VG2's; in a temporary file beyond 64 MB,
