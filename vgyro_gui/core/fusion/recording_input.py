@@ -9,7 +9,7 @@ policy is :mod:`vgyro_gui.core.gridded`'s, as for the analysis); :func:`fuse_inp
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -25,14 +25,15 @@ from vgyro_gui.core.progress import ProgressCallback
 from vgyro_gui.core.recording import Recording
 from vgyro_gui.errors import DataError
 
-__all__ = ["FusionInput", "fuse_input", "fuse_recording", "fusion_input"]
+__all__ = ["FusionInput", "fuse_input", "fuse_recording", "fusion_input", "writeable_samples"]
 
 
 @dataclass(frozen=True)
 class FusionInput:
     """What a fusion runs on, cut from a ``Recording`` by :func:`fusion_input`.
 
-    ``data`` (N, n) deg/s, ``t`` (N,) s, ``names``, ``rate_hz``, ``path`` (the file or None);
+    ``data`` (N, n) deg/s, ``t`` (N,) s (empty after :meth:`without_times`), ``names``, ``rate_hz``,
+    ``path`` (the file or None);
     ``note`` says what the policy did (gaps, spikes, the segment; empty for a clean recording);
     ``warnings`` are the recording's, with the segment's own; ``quality`` the gaps and spikes. With
     gaps, ``data`` has NaN rows (and cells, despiked) on the regular grid ``t``. ``at_rest`` (N,) is
@@ -52,6 +53,13 @@ class FusionInput:
     @property
     def samples(self) -> int:
         return int(self.data.shape[0])
+
+    def without_times(self) -> FusionInput:
+        """This input with an empty ``t`` and no ``quality`` (whose motion times are the time column),
+        for a caller that writes no rows and has taken what it needs of ``quality`` (``vgyro fuse``
+        without ``--output``): once the recording is let go too, the time column's memory is (12 h at
+        1 kHz: 0.35 GB). Nothing of :func:`fuse_input` reads either."""
+        return replace(self, t=np.empty(0), quality=None)
 
 
 def fusion_input(
@@ -121,7 +129,8 @@ def fuse_input(
     overwrite_data: bool = False,
 ) -> FusionResult:
     """:func:`~vgyro_gui.core.fusion.pipeline.fuse` on a :class:`FusionInput` -> ``FusionResult``
-    (``overwrite_data``: ``given.data`` detrended in place, see ``fuse``),
+    (``overwrite_data``: ``given.data`` detrended in place, see ``fuse``: also when it is the
+    recording's own read-only samples, :func:`writeable_samples`, so the caller gives up the recording),
     after refusing two of its gyros that are one sensor recorded twice
     (:func:`~vgyro_gui.core.duplicates.check_distinct`, on its rows at rest); a ``DataError`` from
     either is prefixed with the file's path."""
@@ -129,7 +138,7 @@ def fuse_input(
         check_distinct(given.data, given.names, given.at_rest)
         with computing("the fusion"):  # the Kalman filter's or the ARMA fit's failure: one line
             return fuse(
-                given.data,
+                writeable_samples(given.data) if overwrite_data else given.data,
                 given.rate_hz,
                 given.names,
                 FusionOptions() if options is None else options,
@@ -145,6 +154,24 @@ def fuse_input(
         if given.path is None:
             raise
         raise DataError(f"{given.path}: {exc}") from None
+
+
+def writeable_samples(data: np.ndarray) -> np.ndarray:
+    """``data`` as a writeable array of the same memory: a :class:`~vgyro_gui.core.recording.Recording`'s
+    samples (and so ``fusion_input``'s of a recording without gaps) are a read-only view of the array the
+    reader made, and :func:`fuse_input` with ``overwrite_data`` detrends them in place (measured, 12 h x 3
+    at 1 kHz: 1.04 GB fewer than the detrended copy ``fuse`` otherwise makes). ``data`` itself when that
+    array is not writeable, or not an array's own memory (a file mapped read-only, a buffer)."""
+    if data.flags.writeable:
+        return data
+    owner = data
+    while isinstance(owner.base, np.ndarray):
+        owner = owner.base
+    if owner.base is not None or not owner.flags.writeable:
+        return data
+    view = data.view()
+    view.flags.writeable = True
+    return view
 
 
 def fuse_recording(
