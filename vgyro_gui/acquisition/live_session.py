@@ -154,9 +154,12 @@ class LiveSession:
             from vgyro_gui.acquisition.simulated_device import SimulatedDevice
 
             self.device = SimulatedDevice(self.fmt, rate_hz=self.choice.rate_hz).start()
+        # a real port is drained by a process of its own (``port_drain``): a busy or starved window
+        # costs no frame; the built-in array's device writes from this process, which gains nothing
         self.source = SerialSource(
             self.port, self.choice.settings, self.fmt, self.ring, self._dispatch,
             rate_hz=self.choice.rate_hz, drop_backlog=self.drop_backlog, aux_ring=self.aux_ring,
+            drain=self.choice.port is not None,
         )  # fmt: skip
         try:
             self.source.start()
@@ -208,7 +211,8 @@ class LiveSession:
     def update_recorder_counters(self) -> None:
         """Store the reader's error, reconnection and time-base counters in the recording's sidecar
         (``counter_glitches``, ``intruders``, ``device_time_rejected``: see
-        :mod:`vgyro_gui.acquisition.time_base`)."""
+        :mod:`vgyro_gui.acquisition.time_base`; ``lost_bytes``, ``reader_restarts``: see
+        :mod:`vgyro_gui.acquisition.port_drain`)."""
         recorder = self._recorder
         if recorder is not None and self.source is not None:
             stats = self.source.stats
@@ -219,6 +223,8 @@ class LiveSession:
                 counter_glitches=stats.glitches,
                 intruders=stats.intruders,
                 device_time_rejected=stats.device_time_rejected,
+                lost_bytes=stats.lost_bytes,
+                reader_restarts=stats.reader_restarts,
             )
 
     def _dispatch(self, block: FrameBlock) -> None:

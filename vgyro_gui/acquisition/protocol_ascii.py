@@ -207,6 +207,11 @@ class AsciiParser(Parser):
     def pending(self) -> int:
         return len(self._tail)
 
+    def resync(self) -> None:  # the next bytes may be a line's end: skipped up to its newline
+        self._bytes_discarded += len(self._tail)
+        self._tail = b""
+        self._skipping = True
+
     def _parse(self, data: bytes) -> list[Frame]:
         if self._skipping:
             end = data.find(b"\n")

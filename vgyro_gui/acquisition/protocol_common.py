@@ -248,6 +248,12 @@ class Parser(ABC):
         """Bytes held back as the start of an incomplete frame."""
 
     @abstractmethod
+    def resync(self) -> None:
+        """Bytes were lost before the next ones (:mod:`~vgyro_gui.acquisition.port_drain`'s full
+        ring): the bytes held are no frame, and the next may start inside one; both are discarded
+        (counted) up to the next frame that can be told whole, so none is spliced across the hole."""
+
+    @abstractmethod
     def _parse(self, data: bytes) -> list[Frame]:
         """The frames completed by ``data``; counts errors and discarded bytes."""
 
@@ -267,6 +273,10 @@ class ResyncParser(Parser):
     @property
     def pending(self) -> int:
         return len(self._buf)
+
+    def resync(self) -> None:  # the search for the next sync word (and its CRC) finds the next frame
+        self._bytes_discarded += len(self._buf)
+        self._buf = b""
 
     def _skip(self, n: int) -> None:
         self._bytes_discarded += n

@@ -10,6 +10,15 @@ recorder's queue). It never touches a GUI: the GUI snapshots the ring buffer fro
 When the port vanishes (a read fails, or the device path disappears), the state goes to
 ``"reconnecting"``, the port is tried again every ``retry_interval_s``, and the interruption is
 recorded (:class:`~vgyro_gui.acquisition.ring_buffer.ReconnectGap`) on the first frame after it.
+
+With ``drain=True`` (:class:`~vgyro_gui.acquisition.live_session.LiveSession` on a real port: the
+GUI and ``vgyro record``) the port is opened and read by a child process of its own
+(:class:`~vgyro_gui.acquisition.port_drain.PortDrain`) that copies the raw bytes, with their arrival
+times, into a shared-memory ring; this thread takes them from there every :data:`READ_INTERVAL_S`
+and parses them as it would the port's, so a window whose process gets little CPU, or a reader that
+waits on the GIL, no longer loses frames until minutes of them are waiting. The ring's overruns and
+the child's death are counted (:attr:`SourceStats.lost_bytes`, :attr:`SourceStats.reader_restarts`)
+and said (:attr:`SerialSource.problem`); a dead child is replaced.
 """
 
 from __future__ import annotations
@@ -24,14 +33,24 @@ from dataclasses import dataclass
 import numpy as np
 import serial
 
+from vgyro_gui.acquisition.port_drain import (
+    BYTES_AFTER_LOSS,
+    CATCH_UP_BYTES,
+    PORT_LOST,
+    PORT_OPENED,
+    RING_BYTES,
+    PortDrain,
+    Record,
+    flush_input,
+    open_port,
+    reason,
+)
 from vgyro_gui.acquisition.ports import PortSettings
 from vgyro_gui.acquisition.protocol import Frame, WireFormat, make_parser
 from vgyro_gui.acquisition.ring_buffer import FrameBlock, ReconnectGap, RingBuffer
 from vgyro_gui.acquisition.time_base import Placed, TimeBase
 from vgyro_gui.errors import DeviceError
 
-#: how long one read waits for bytes, s (also how quickly ``stop`` is noticed)
-READ_TIMEOUT_S = 0.05
 #: reads at most this often, s: a read costs the reader some 0.3 ms of Python whatever it brings
 #: (the parse, the time base, the ring buffer, the recorder's block), so at 1 kHz a read per frame
 #: took a fifth of a core and a GIL hand-over per frame (each one a wait of up to the interpreter's
@@ -40,10 +59,6 @@ READ_TIMEOUT_S = 0.05
 #: far below what the kernel holds for a reader that is late (4 KiB in the tty's line buffer, ~40 ms
 #: of the 106-byte MIMU4444 packets at 1 kHz, plus its 64 KiB of flip buffers: ~0.6 s more).
 READ_INTERVAL_S = 0.01
-#: a read that brings at least this many bytes is catching up (the tty's 4 KiB line buffer was
-#: filling): the next read follows at once, not after READ_INTERVAL_S (which would cap the drain
-#: at 4 KiB per 10 ms, barely above a 1 kHz board's 106 KB/s once a busy machine stretches the 10 ms)
-CATCH_UP_BYTES = 2048
 #: window over which the frame rate is measured, s
 RATE_WINDOW_S = 2.0
 #: bytes arriving with no valid frame for this long means a wrong format or baud rate, s
@@ -93,6 +108,9 @@ class SourceStats:
         Bytes that had queued on the port before it was opened, thrown away unread, and frames that
         came in the backlog's burst right after (see :meth:`SerialSource.start`): neither frames,
         nor a rate, nor drops.
+    lost_bytes, reader_restarts : int
+        With ``drain``: bytes the shared ring had no room for (their frames are also dropped), and
+        times the process reading the port died and was replaced.
     """
 
     state: str
@@ -108,6 +126,8 @@ class SourceStats:
     device_time_rejected: int = 0
     flushed_bytes: int = 0
     backlog_frames: int = 0
+    lost_bytes: int = 0
+    reader_restarts: int = 0
 
 
 @dataclass(frozen=True)
@@ -180,6 +200,8 @@ class SerialSource:
         retry_interval_s: float = 1.0,
         drop_backlog: bool = False,
         aux_ring: RingBuffer | None = None,
+        drain: bool = False,
+        drain_bytes: int = RING_BYTES,
     ) -> None:
         self.port = port
         self.settings = settings
@@ -215,6 +237,12 @@ class SerialSource:
         self._last_frame_t: float | None = None
         self._tap = bytearray()
         self._tap_lock = threading.Lock()
+        self._drain_wanted, self._drain_bytes = bool(drain), int(drain_bytes)
+        self._drain: PortDrain | None = None
+        self._lost_bytes = 0  # of the drains replaced
+        self._reader_restarts = 0
+        #: the last trouble of the process reading the port (its death), one line; None without any
+        self.problem: str | None = None
 
     # -- control ------------------------------------------------------------------------------------
 
@@ -232,12 +260,16 @@ class SerialSource:
         """
         if self._thread is not None:
             raise RuntimeError("SerialSource.start() called twice")
-        self._serial = self._open()
-        if self._drop_backlog:
-            self._flushed_bytes = _flush_input(self._serial)
-            self._opened_t = time.monotonic()
+        if self._drain_wanted:
+            self._start_drain()
+        if not self._drain_wanted:
+            self._serial = self._open()
+            if self._drop_backlog:
+                self._flushed_bytes = flush_input(self._serial)
+                self._opened_t = time.monotonic()
         self._state = "connected"
-        self._thread = threading.Thread(target=self._run, name=f"serial {self.port}", daemon=True)
+        run = self._run_drained if self._drain_wanted else self._run
+        self._thread = threading.Thread(target=run, name=f"serial {self.port}", daemon=True)
         self._thread.start()
 
     def stop(self, timeout_s: float = 5.0) -> None:
@@ -245,6 +277,10 @@ class SerialSource:
         self._stop.set()
         if self._thread is not None:
             self._thread.join(timeout_s)
+        if self._drain is not None:
+            drain, self._drain = self._drain, None
+            self._replay(drain.stop())  # what came before the child stopped
+            self._lost_bytes += drain.lost_bytes
         self._deliver(self._time.release(time.monotonic(), final=True))
         self._close()
         self._state = "stopped"
@@ -280,6 +316,8 @@ class SerialSource:
             device_time_rejected=self._time.device_time_rejected,
             flushed_bytes=self._flushed_bytes,
             backlog_frames=self._backlog_frames,
+            lost_bytes=self._lost_bytes + (0 if (drain := self._drain) is None else drain.lost_bytes),
+            reader_restarts=self._reader_restarts,
         )
 
     def diagnosis(self, now: float | None = None) -> LinkDiagnosis:
@@ -304,13 +342,19 @@ class SerialSource:
 
     def send(self, data: bytes) -> None:
         """Write ``data`` to the device (a start command...); DeviceError if the port is not open."""
+        if self._drain_wanted:
+            drain = self._drain
+            if drain is None:
+                raise DeviceError(f"{self.port}: not connected: nothing was sent")
+            drain.send(data)
+            return
         port = self._serial
         if port is None:
             raise DeviceError(f"{self.port}: not connected: nothing was sent")
         try:
             port.write(data)
         except (serial.SerialException, OSError) as exc:
-            raise DeviceError(f"{self.port}: cannot write to the device: {_reason(exc)}") from None
+            raise DeviceError(f"{self.port}: cannot write to the device: {reason(exc)}") from None
 
     def _note_bytes(self, data: bytes, host_t: float) -> None:
         self._bytes_received += len(data)
@@ -325,11 +369,9 @@ class SerialSource:
 
     def _open(self) -> serial.Serial:
         try:
-            return serial.Serial(
-                self.port, timeout=READ_TIMEOUT_S, exclusive=True, **self.settings.serial_kwargs()
-            )
+            return open_port(self.port, self.settings.serial_kwargs())
         except (serial.SerialException, OSError, ValueError) as exc:
-            raise DeviceError(f"{self.port}: cannot open the serial port: {_reason(exc)}") from None
+            raise DeviceError(f"{self.port}: cannot open the serial port: {reason(exc)}") from None
 
     def _close(self) -> None:
         if self._serial is not None:
@@ -365,6 +407,99 @@ class SerialSource:
             self._deliver(self._time.release(host_t))
             if self.port.startswith("/") and not os.path.exists(self.port):
                 self._lost()
+
+    # -- the reader thread, the port drained by a process of its own -----------------------------------
+
+    def _new_drain(self, flush: bool) -> PortDrain:
+        return PortDrain(
+            self.port, self.settings.serial_kwargs(), flush=flush, capacity=self._drain_bytes,
+            retry_interval_s=self.retry_interval_s,
+        )  # fmt: skip
+
+    def _start_drain(self) -> None:
+        """The child started on the port (DeviceError if it cannot open it); where no shared memory
+        can be made, the port is read on this process's thread instead, and :attr:`problem` says so."""
+        drain = self._new_drain(flush=self._drop_backlog)
+        try:
+            opened_t, flushed = drain.start()
+        except OSError as exc:
+            self._drain_wanted = False
+            self.problem = (
+                f"{self.port}: read without a process of its own ({reason(exc)}): frames may be lost "
+                "while the machine is busy"
+            )
+            return
+        self._drain = drain
+        if self._drop_backlog:
+            self._flushed_bytes, self._opened_t = flushed, opened_t
+
+    def _run_drained(self) -> None:
+        while not self._stop.wait(READ_INTERVAL_S):
+            drain = self._drain
+            if drain is None:  # its replacement could not open the port: try again
+                self._restart_drain()
+                continue
+            records = drain.take()
+            if not records and not drain.alive and not self._stop.is_set():
+                self._drain_died(drain)
+                continue
+            self._replay(records)
+
+    def _replay(self, records: list[Record]) -> None:
+        """Handle the drain's records as the port's reads: bytes within :data:`READ_INTERVAL_S` of
+        each other as one read (stamped with the last one's arrival), a fresh parser after bytes the
+        ring had no room for, the port's loss and return as :meth:`_run` sees them."""
+        batch: list[bytes] = []
+        first_t = last_t = 0.0
+        for kind, host_t, data in records:
+            if batch and (kind != BYTES_AFTER_LOSS and data and host_t - first_t <= READ_INTERVAL_S):
+                batch.append(data)
+                last_t = host_t
+                continue
+            if batch:
+                self._handle(b"".join(batch), last_t)
+                batch = []
+            if kind == PORT_LOST:
+                self._lost()
+            elif kind == PORT_OPENED:
+                self._reconnects += 1
+                self._state = "connected"
+            elif data:
+                if kind == BYTES_AFTER_LOSS:  # no frame spliced from both sides of the hole
+                    self._parser.resync()
+                batch, first_t, last_t = [data], host_t, host_t
+        if batch:
+            self._handle(b"".join(batch), last_t)
+        elif not records:  # a quiet line, as an empty read in :meth:`_run`
+            now = time.monotonic()
+            if self._opened_t is not None:
+                for read_t, read in self._settle(now):
+                    self._take(read, read_t)
+            self._deliver(self._time.release(now))
+
+    def _drain_died(self, drain: PortDrain) -> None:
+        """The child reading the port ended by itself: said, counted, a gap, and a new child."""
+        self._reader_restarts += 1
+        self.problem = (
+            f"{self.port}: the process reading the port stopped (exit status {drain.exitcode}); "
+            "a new one was started, the frames in between are lost"
+        )
+        self._replay(drain.stop())
+        self._lost_bytes += drain.lost_bytes
+        self._drain = None
+        self._lost()
+        self._restart_drain()
+
+    def _restart_drain(self) -> None:
+        drain = self._new_drain(flush=False)  # a reconnection keeps its backlog (see start)
+        try:
+            drain.start()
+        except (DeviceError, OSError):
+            self._stop.wait(self.retry_interval_s)
+            return
+        self._drain = drain
+        self._reconnects += 1
+        self._state = "connected"
 
     def _lost(self) -> None:
         """The port vanished: close it, keep the counters, start retrying."""
@@ -459,21 +594,3 @@ class SerialSource:
         if len(reads) < 2 or reads[-1][0] <= reads[0][0]:
             return 0.0
         return sum(n for _, n in reads[1:]) / (reads[-1][0] - reads[0][0])
-
-
-def _flush_input(port: serial.Serial) -> int:
-    """Throw away the bytes waiting on ``port``; how many there were (0 when it cannot tell)."""
-    try:
-        waiting = int(port.in_waiting)
-        port.reset_input_buffer()
-    except (serial.SerialException, OSError, AttributeError):
-        return 0  # a port (or URL handler) that cannot flush: its first reads carry the backlog
-    return waiting
-
-
-def _reason(exc: BaseException) -> str:
-    """The OS's words for why a port would not open (pyserial wraps them in its own message)."""
-    for err in (exc.__context__, exc):
-        if isinstance(err, OSError) and err.strerror and not isinstance(err, serial.SerialException):
-            return err.strerror
-    return str(exc)
