@@ -14,10 +14,10 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from vgyro_gui.acquisition.port_drain import READ_TIMEOUT_S
 from vgyro_gui.acquisition.ports import PortSettings
 from vgyro_gui.acquisition.protocol import AsciiFormat, BinaryFormat, Frame
 from vgyro_gui.acquisition.recorder import Recorder
-from vgyro_gui.acquisition.port_drain import READ_TIMEOUT_S
 from vgyro_gui.acquisition.serial_source import SerialSource
 from vgyro_gui.acquisition.time_base import LATENCY_TOLERANCE_S
 from vgyro_gui.io.loader import load_recording

@@ -199,7 +199,10 @@ class PortDrain:
         self._conn, child_end = context.Pipe()
         self._process = context.Process(
             target=drain_port,
-            args=(self.name, self.capacity, self.port, self._kwargs, self._flush, self._retry_interval_s, child_end),
+            args=(
+                self.name, self.capacity, self.port, self._kwargs, self._flush, self._retry_interval_s,
+                child_end,
+            ),
             name=f"vgyro port drain {self.port}",
             daemon=True,
         )  # fmt: skip
