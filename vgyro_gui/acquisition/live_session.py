@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from vgyro_gui.acquisition.block_sums import BlockSums
 from vgyro_gui.acquisition.format_options import build_format
 from vgyro_gui.acquisition.ports import PortSettings
 from vgyro_gui.acquisition.protocol import WireFormat, format_from_spec, gyro_names
@@ -281,6 +282,7 @@ class LiveHistory:
         self._rates = np.empty((2 * self.capacity, n_channels))
         self._start = 0
         self._stop = 0
+        self._sums = BlockSums(n_channels)
         self.next_index = 0  # the ring buffer's total index of the next frame to pull
         self.appended = 0
         """Frames appended since the history was made (a clear does not reset it): the frames held
@@ -292,6 +294,7 @@ class LiveHistory:
     def clear(self) -> None:
         """Forget the frames held (the ring buffer and any recording keep theirs)."""
         self._start = self._stop = 0
+        self._sums.reset()
 
     def pull(self, ring: RingBuffer) -> tuple[np.ndarray, np.ndarray]:
         """Append the frames written to ``ring`` since the last pull; returns them (t, rates)."""
@@ -305,6 +308,7 @@ class LiveHistory:
                 for a in (self._t, self._host_t, self._rates):
                     a[:keep] = a[self._stop - keep : self._stop]
                 self._start, self._stop = 0, keep
+                self._sums.reset()
             for a, new in ((self._t, t), (self._host_t, host_t), (self._rates, rates)):
                 a[self._stop : self._stop + k] = new[len(t) - k :]
             self._stop += k
@@ -326,6 +330,13 @@ class LiveHistory:
     def rates(self) -> np.ndarray:
         """Rates, deg/s, shape (N, n) (a view)."""
         return self._rates[self._start : self._stop]
+
+    def stats(self, window: slice) -> tuple[int, np.ndarray, np.ndarray]:
+        """(frames, mean, 1-sigma) per channel of the held frames ``window`` (a slice of them, as
+        :meth:`window` gives), deg/s; NaN below 2 frames. From block sums (:mod:`.block_sums`): cheap
+        for a long window."""
+        start, stop, _ = window.indices(len(self))
+        return self._sums.stats(self._rates, self._start + start, self._start + max(start, stop))
 
     def window(self, t0: float, t1: float) -> slice:
         """The slice of the held frames with ``t0 <= t <= t1``."""

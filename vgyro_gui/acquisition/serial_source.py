@@ -179,6 +179,11 @@ class SerialSource:
     aux_ring : RingBuffer, optional
         Where the frames' other channels go (a frame description's acc / temp / mag, in its order:
         as many channels as the format has), with the same times as ``ring``; the GUI plots them.
+    drain : bool
+        Open and read the port in a process of its own (:mod:`~vgyro_gui.acquisition.port_drain`),
+        parsing its bytes here; False: pyserial on this thread.
+    drain_bytes : int, optional
+        That process's shared ring, bytes (default :data:`~vgyro_gui.acquisition.port_drain.RING_BYTES`).
 
     Notes
     -----
@@ -201,7 +206,7 @@ class SerialSource:
         drop_backlog: bool = False,
         aux_ring: RingBuffer | None = None,
         drain: bool = False,
-        drain_bytes: int = RING_BYTES,
+        drain_bytes: int | None = None,
     ) -> None:
         self.port = port
         self.settings = settings
@@ -237,7 +242,8 @@ class SerialSource:
         self._last_frame_t: float | None = None
         self._tap = bytearray()
         self._tap_lock = threading.Lock()
-        self._drain_wanted, self._drain_bytes = bool(drain), int(drain_bytes)
+        self._drain_wanted = bool(drain)
+        self._drain_bytes = RING_BYTES if drain_bytes is None else int(drain_bytes)
         self._drain: PortDrain | None = None
         self._lost_bytes = 0  # of the drains replaced
         self._reader_restarts = 0

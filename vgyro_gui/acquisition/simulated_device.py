@@ -332,6 +332,10 @@ class SimulatedDevice:
         data = self.fmt.encode(Frame(slot, rates, slot / self.rate_hz, self._aux.next()))
         junk = self._faults.junk_before(len(data))
         if self._queued_bytes + len(junk) + len(data) > self._queue_limit:
+            # what the pty takes first: a device late by its own CPU (this process starved on a busy
+            # machine) emits the frames due at once, and they overflowed here before one was written
+            self._flush()
+        if self._queued_bytes + len(junk) + len(data) > self._queue_limit:
             counts["overflowed"] += 1
             return
         corrupted = bool(self.corrupt) and self._rng.random() < self.corrupt

@@ -446,12 +446,10 @@ def visible_stats(history: LiveHistory, x0: float, x1: float) -> list[tuple[int,
     the sequence numbers read 1585 Hz after a backlog. NaN when fewer than 2 frames are in view.
     """
     window = history.window(x0, x1)
-    rates = history.rates[window]
-    t = history.t[window]
-    n = len(rates)
+    n, means, sigmas = history.stats(window)  # block sums: not 60,000 x 24 samples every 0.4 s
     if n < 2:
         return [(n, float("nan"), float("nan"), float("nan"))] * history.rates.shape[1]
+    t = history.t[window]
     span = float(t[-1] - t[0])
     rate_hz = (n - 1) / span if span > 0 else float("nan")
-    means, sigmas = rates.mean(axis=0), rates.std(axis=0, ddof=1)  # all gyros at once
     return [(n, rate_hz, float(m), float(s)) for m, s in zip(means, sigmas)]

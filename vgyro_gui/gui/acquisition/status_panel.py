@@ -87,6 +87,10 @@ class StatusPanel(QGroupBox):
             "Frames per second of the time axis over the view (drops lower it); the host clock is "
             "checked against the rate apart"
         )
+        self.counter_labels["dropped"].setToolTip(
+            "Frames that never arrived intact (the sequence counter's gaps); with the bytes the "
+            "port's buffer had no room for when the window fell minutes behind"
+        )
         self.counter_labels["backlog"].setToolTip(
             "What the device had queued before Connect: thrown away, not a frame, a rate or a drop"
         )
@@ -184,7 +188,8 @@ class StatusPanel(QGroupBox):
                 label.setStyleSheet("")
                 continue
             value = getattr(stats, key)
-            label.setText(f"{value:,}")
+            lost = key == "dropped" and stats.lost_bytes
+            label.setText(f"{value:,} ({stats.lost_bytes:,} B: buffer full)" if lost else f"{value:,}")
             alarm = key in ALARMING and value > 0
             label.setStyleSheet("color: #c62828; font-weight: bold;" if alarm else "")
         if stats is None or stats.state != "connected":

@@ -119,6 +119,7 @@ class AcquisitionTab(QWidget):
         self._pacer = AnalysisPacer(LIVE_RECORDING_INTERVAL_S)  # when the live analyses get a recording
         self.workspace.analysis_changed.connect(lambda _analysis: self._pacer.analysed(time.monotonic()))
         self._markers = 0
+        self._problem: str | None = None  # the reader's trouble last said (port_drain's child died...)
         self._loader = TaskRunner(self)
         self._loader.finished.connect(self.analyse_requested)
         self._loader.failed.connect(self.error)
@@ -282,6 +283,7 @@ class AcquisitionTab(QWidget):
         self.live.set_source(LiveSource(session.port, choice.format_name, choice.rate_hz))
         self.status_panel.set_state("connected", session.port)
         self._markers = 0
+        self._problem = None
         self._pacer.reset(time.monotonic())
         if recorder is not None:
             self._last_file = recorder.path
@@ -496,6 +498,10 @@ class AcquisitionTab(QWidget):
         stats = session.stats()
         source = session.source
         if source is not None:
+            if source.problem != self._problem:  # said once: the process reading the port died...
+                self._problem = source.problem
+                if source.problem:
+                    self.error.emit(source.problem)
             self.status_panel.set_diagnosis(source.diagnosis(), session.port)
             if self.raw_console.isVisible():
                 self.raw_console.show_bytes(*source.raw_tail())
@@ -517,11 +523,7 @@ class AcquisitionTab(QWidget):
             self._close_recorder(session)
             return
         if self._ticks % (STATS_EVERY * 3) == 0 and stats is not None:  # about every second
-            recorder.update_counters(
-                parse_errors=stats.parse_errors,
-                checksum_errors=stats.checksum_errors,
-                reconnects=stats.reconnects,
-            )
+            session.update_recorder_counters()
         try:
             size = os.path.getsize(recorder.path)
         except OSError:
