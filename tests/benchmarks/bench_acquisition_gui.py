@@ -12,14 +12,17 @@ N = 24, its 24 accelerometer channels too) and draws the first K of them (defaul
 one plot beyond 4).
 
 1. Redraw with one hour held: the ring buffer is pre-filled with 360,000 x 3 frames (t from -3600 s),
-   then the simulated array streams into it. One redraw = the tab's timer tick (pull the new frames,
+   then the simulated array streams into it from ``vgyro serve-sim``, a process of its own as a real
+   board is (until round 10 the tab's built-in device, in the window's process: its per-frame
+   encoding at 1 kHz x 24 took the GIL from the redraws), the port drained by the reader's own
+   process (``acquisition.port_drain``). One redraw = the tab's timer tick (pull the new frames,
    the frames in view peak-decimated to the plot's pixels, setData, follow the newest 60 s) plus a
    synchronous repaint of the plots. Anchor, same run: the whole hour handed to a pyqtgraph
    ``PlotDataItem`` per gyro, in the same plots and pens, with pyqtgraph's own clip-to-view and
    peak downsampling on.
    Target: under 20 ms.
-2. CPU of the whole process (GUI, reader, simulated device) at steady state in that default view,
-   psutil over ``--cpu-seconds``. Target: under 25 % of one core.
+2. CPU of the window's process (GUI, reader; the board's process apart) at steady state in that
+   default view, psutil over ``--cpu-seconds``. Target: under 25 % of one core.
 3. ``--minutes`` at 100 Hz from the simulated array, through its pseudo-terminal, while the analysis
    the Allan tab runs (``core.analysis.analyze_recording``: Allan deviation + noise fit) is computed
    again and again on the workspace's live recording. Target: zero dropped frames.
@@ -40,8 +43,12 @@ Measured (round 10, ``--gyros 24 --rate 1000 --minutes 0 --cpu-seconds 10``, the
 from __future__ import annotations
 
 import argparse
+import os
+import signal
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -65,13 +72,26 @@ CHANNELS = {"gyros": 3, "shown": None, "rate_hz": 100.0, "size": (1280, 760)}
 DESCRIPTION = "resources/frames/mimu4444.toml"
 
 
-def connect(tab: AcquisitionTab, ring: RingBuffer | None = None) -> bool:
-    """The simulated array: the built-in 3 gyros, or the 24-gyro description; then the picker."""
-    description = None if CHANNELS["gyros"] == 3 else DESCRIPTION  # not the choice kept in QSettings
-    ok = tab.connect_source(SourceChoice(None, rate_hz=CHANNELS["rate_hz"], frame_spec=description), ring)
+def connect(tab: AcquisitionTab, ring: RingBuffer | None = None, port: str | None = None) -> bool:
+    """The simulated array (the built-in 3 gyros, or the 24-gyro description) on ``port`` (a board
+    served by another process), or the tab's own built-in device when None; then the picker."""
+    description = None if CHANNELS["gyros"] == 3 else DESCRIPTION
+    ok = tab.connect_source(SourceChoice(port, rate_hz=CHANNELS["rate_hz"], frame_spec=description), ring)
     if CHANNELS["shown"] is not None:
         tab.channel_picker.set_selected(range(CHANNELS["shown"]))
     return ok
+
+
+def serve_board() -> tuple[subprocess.Popen, str]:
+    """``vgyro serve-sim`` of the simulated array (its format and rate), and its port's path: a board
+    in a process of its own, as a real one is (in the window's process, its per-frame encoding took
+    the GIL from the redraws: a fifth of a core at 1 kHz x 24)."""
+    description = [] if CHANNELS["gyros"] == 3 else ["--frame-spec", DESCRIPTION]
+    command = [sys.executable, "-m", "vgyro_gui", "serve-sim", "--rate", f"{CHANNELS['rate_hz']:g}"]
+    board = subprocess.Popen(
+        [*command, *description], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    return board, board.stdout.readline().strip()
 
 
 def make_tab() -> AcquisitionTab:
@@ -155,7 +175,8 @@ def summary(timed: tuple[list[float], list[float]]) -> str:
 def bench_redraw_and_cpu(cpu_seconds: float) -> None:
     tab = make_tab()
     tab.timer.setInterval(10_000)  # the loop below drives the redraws
-    assert connect(tab, prefilled_ring())
+    board, port = serve_board()
+    assert connect(tab, prefilled_ring(), port)
     wait_until(lambda: tab.session.ring.total_written > HOUR + 100, 20)
     tab._tick()
     held = len(tab.history)
@@ -182,24 +203,30 @@ def bench_redraw_and_cpu(cpu_seconds: float) -> None:
 
     tab.timer.setInterval(acquisition_module.REDRAW_INTERVAL_MS)
     process = psutil.Process()
+    board_process = psutil.Process(board.pid)
     QTest.qWait(2000)
     draws_before = tab.plots.draws
     ticks = []
     tab.timer.timeout.connect(lambda: ticks.append(1))
     process.cpu_percent(None)
+    board_process.cpu_percent(None)
     start = time.perf_counter()
     QTest.qWait(int(cpu_seconds * 1000))
     cpu = process.cpu_percent(None)
+    board_cpu = board_process.cpu_percent(None)
     wall = time.perf_counter() - start
     draws = tab.plots.draws - draws_before
     stats = tab.session.stats()
     print(
         f"CPU at steady state (1 h held, last 60 s shown) over {wall:.1f} s: {cpu:.1f} % of one core "
-        f"(target < 25 %); timer {len(ticks) / wall:.1f} Hz, redraws {draws / wall:.1f} Hz "
-        f"(one per bin of new data); frames {stats.frames:,}, dropped {stats.dropped}"
+        f"(target < 25 %; the board's process {board_cpu:.1f} %); timer {len(ticks) / wall:.1f} Hz, "
+        f"redraws {draws / wall:.1f} Hz (one per bin of new data); frames {stats.frames:,}, "
+        f"dropped {stats.dropped}"
     )
     tab.shutdown()
     tab.close()
+    board.send_signal(signal.SIGTERM)
+    board.communicate(timeout=60)
 
 
 def bench_long_run(minutes: float) -> bool:
@@ -266,11 +293,13 @@ def main() -> int:
     args = parser.parse_args()
     width, height = (int(v) for v in args.size.lower().split("x"))
     CHANNELS.update(gyros=args.gyros, shown=args.shown, rate_hz=args.rate, size=(width, height))
-    make_application()
-    bench_redraw_and_cpu(args.cpu_seconds)
-    if args.minutes <= 0:
-        return 0
-    ok = bench_long_run(args.minutes)
+    with tempfile.TemporaryDirectory(prefix="vgyro-bench-settings-") as settings:
+        os.environ["XDG_CONFIG_HOME"] = settings  # the tab's QSettings (the source chosen): not the user's
+        make_application()
+        bench_redraw_and_cpu(args.cpu_seconds)
+        if args.minutes <= 0:
+            return 0
+        ok = bench_long_run(args.minutes)
     print("zero dropped frames:", "yes" if ok else "NO")
     return 0 if ok else 1
 

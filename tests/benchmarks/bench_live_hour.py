@@ -8,7 +8,8 @@ three gyros' noise repeated) is ``vgyro serve-sim`` in a process of its own, as 
 (``acquisition.simulated_device``: a real pseudo-terminal from ``os.openpty``, never the machine's own
 device nodes; in the window's process its per-frame encoding took the GIL from the window, and its lock,
 held while it caught up, stalled any thread that asked for its counters). The window opens the port
-like a serial device, with everything on that the
+like a serial device (since round 11 read by a process of its own, ``acquisition.port_drain``, into a
+shared-memory ring that the window's reader thread parses), with everything on that the
 issue names: the Acquisition tab shown and drawing all 24 gyros, recording to a CSV file, the Allan tab
 following the live recording (its analysis recomputed on the newest frames whenever the last one is
 done) and live fusion of all 24 gyros. Live fusion needs the models of a run on this device: the window
@@ -18,10 +19,11 @@ stream starts.
 Printed every ``--report-s`` seconds and at the end: frames read, lost (dropped on the way: the reader's
 sequence gaps, the device's overflows), recorded; the resident memory (psutil RSS, MB) and its growth
 after the first quarter of the run (flat: the ring buffer, the histories and the live windows are
-preallocated); the CPU of the whole process (all threads: device, reader, recorder, workers, GUI) in %
-of one core; the redraw of the Acquisition tab's 24 gyros, GUI thread, median and p95 (ms): the plots'
-``redraw`` (decimation, ``setData``) plus the paint that follows it, so one redraw as the operator sees
-it (target 16 ms); the live fusion's samples fused and the live analyses completed.
+preallocated); the CPU of the window's process (all threads: reader, recorder, workers, GUI) in % of
+one core, the board's and the port-draining child's apart; the redraw of the Acquisition tab's 24
+gyros, GUI thread, median and p95 (ms): the plots' ``redraw`` (decimation, ``setData``) plus the paint
+that follows it, so one redraw as the operator sees it (target 16 ms); the live fusion's samples fused
+and the live analyses completed.
 
 Measured (round 9, ``--minutes 50``, load 14-20 then 6-7): 166,514 frames lost, all before minute 34;
 redraw median 62-122 ms (wall only then).
@@ -185,12 +187,13 @@ def main() -> int:
     faulthandler.register(signal.SIGUSR1)  # kill -USR1 <pid>: every thread's stack on stderr, the run goes on
     clock = RedrawClock()
     clock.install()
-    app = make_application()
-    from vgyro_gui.gui.main_window import MainWindow
-
     process = psutil.Process()
     with tempfile.TemporaryDirectory() as folder:
         folder = Path(folder)
+        os.environ["XDG_CONFIG_HOME"] = str(folder / "config")  # the window's QSettings: not the user's
+        app = make_application()
+        from vgyro_gui.gui.main_window import MainWindow
+
         window = MainWindow()
         window.resize(1600, 1000)
         window.show()
@@ -207,6 +210,8 @@ def main() -> int:
         board.cpu_percent(None)
         assert acquisition.connect_source(SourceChoice(port, rate_hz=RATE_HZ, frame_spec=DESCRIPTION))
         session = acquisition.session
+        reader = psutil.Process(session.source.drain_pid)  # the child that drains the port
+        reader_start = reader.cpu_times()
         assert acquisition.start_recording(folder / "live.csv")
         allan.follow.setChecked(True)
         fusion.live_toggle.setChecked(True)
@@ -248,6 +253,7 @@ def main() -> int:
         wall = time.monotonic() - start
         cpu = process.cpu_times()
         threads_end = thread_cpu(process)
+        reader_end = reader.cpu_times()
         acquisition.stop_recording()
         acquisition.disconnect_source()
         stats = session.stats()
@@ -265,7 +271,8 @@ def main() -> int:
         "live fusion on:"
     )
     print(
-        f"  frames read {stats.frames:,}, dropped {stats.dropped}, parse errors {stats.parse_errors}; "
+        f"  frames read {stats.frames:,}, dropped {stats.dropped}, parse errors {stats.parse_errors}, bytes "
+        f"lost to a full ring {stats.lost_bytes:,}, reader process restarts {stats.reader_restarts}; "
         f"rows in the recorded file {recorded:,}; the board: "
         f"{sent.strip().splitlines()[-1] if sent.strip() else '?'}"
     )
@@ -275,8 +282,10 @@ def main() -> int:
         f"  memory (RSS): {rss[0][1]:.0f} MB at the first report, {max(m for _, m in rss):.0f} MB at most, "
         f"{rss[-1][1]:.0f} MB at the end; after the first quarter {growth:+.0f} MB/h"
     )
+    reader_cpu = (reader_end.user + reader_end.system - reader_start.user - reader_start.system) / wall * 100
     print(
-        f"  CPU of the window's process: {used:.0f} % of one core on average (the board's: {board_cpu:.0f} %)"
+        f"  CPU of the window's process: {used:.0f} % of one core on average (the board's: "
+        f"{board_cpu:.0f} %, the process draining the port: {reader_cpu:.1f} %)"
     )
     shares = {role: (threads_end[role] - threads_start.get(role, 0.0)) / wall * 100 for role in threads_end}
     rest = used - sum(shares.values())

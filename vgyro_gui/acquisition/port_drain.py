@@ -226,6 +226,11 @@ class PortDrain:
         return self._process is not None and self._process.is_alive()
 
     @property
+    def pid(self) -> int | None:
+        """The child's process id (None before it started)."""
+        return None if self._process is None else self._process.pid
+
+    @property
     def exitcode(self) -> int | None:
         """The child's exit status (negative: the signal that ended it), None while it runs."""
         return None if self._process is None else self._process.exitcode

@@ -326,6 +326,12 @@ class SerialSource:
             reader_restarts=self._reader_restarts,
         )
 
+    @property
+    def drain_pid(self) -> int | None:
+        """The process id of the child reading the port (``drain``), None without one."""
+        drain = self._drain
+        return None if drain is None else drain.pid
+
     def diagnosis(self, now: float | None = None) -> LinkDiagnosis:
         """Bytes versus valid frames (``now``: ``time.monotonic()`` by default); any thread."""
         now = time.monotonic() if now is None else now
