@@ -299,6 +299,14 @@ def open_port(port: str, serial_kwargs: dict[str, Any]) -> serial.Serial:
     return serial.Serial(port, timeout=READ_TIMEOUT_S, exclusive=True, **serial_kwargs)
 
 
+def close_port(port: serial.Serial) -> None:
+    """Close ``port``, whatever state its device is in."""
+    try:
+        port.close()
+    except (serial.SerialException, OSError):
+        pass  # the device is already gone: nothing left to release
+
+
 def flush_input(port: serial.Serial) -> int:
     """Throw away the bytes waiting on ``port``; how many there were (0 when it cannot tell)."""
     try:
@@ -407,10 +415,7 @@ class _Drainer:
 
     def lost(self) -> None:
         if self.link is not None:
-            try:
-                self.link.close()
-            except (serial.SerialException, OSError):
-                pass  # the device is already gone: nothing left to release
+            close_port(self.link)
         self.link = None
         self.controls.append((PORT_LOST, time.monotonic()))
         self.next_open = 0.0

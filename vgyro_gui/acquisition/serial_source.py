@@ -41,6 +41,7 @@ from vgyro_gui.acquisition.port_drain import (
     RING_BYTES,
     PortDrain,
     Record,
+    close_port,
     flush_input,
     open_port,
     reason,
@@ -387,10 +388,7 @@ class SerialSource:
 
     def _close(self) -> None:
         if self._serial is not None:
-            try:
-                self._serial.close()
-            except (serial.SerialException, OSError):
-                pass  # the device is already gone: nothing left to release
+            close_port(self._serial)
             self._serial = None
 
     def _run(self) -> None:
