@@ -276,6 +276,12 @@ def main() -> int:
         f"rows in the recorded file {recorded:,}; the board: "
         f"{sent.strip().splitlines()[-1] if sent.strip() else '?'}"
     )
+    print(
+        f"  the stream spanned {stats.frames + stats.dropped:,} sequence numbers, each read or counted "
+        "dropped (a board overflow within it is a drop); the board's other overflows came before the port "
+        f"was opened ({stats.flushed_bytes:,} bytes flushed and {stats.backlog_frames:,} backlog frames "
+        "thrown away at the connection) or after it was closed, into no reader"
+    )
     quarter = [m for t, m in rss if t >= wall / 4]
     growth = (quarter[-1] - quarter[0]) / max(1e-9, rss[-1][0] - wall / 4) * 3600 if len(quarter) > 1 else 0.0
     print(
