@@ -1,4 +1,5 @@
-r"""Live acquisition: wire formats, the pyserial reader thread, the ring buffer, the simulated device.
+r"""Live acquisition: wire formats, the reader (its port drained by a process of its own), ring buffers, the
+simulated device.
 
 Contracts in detail (the map is DEVELOPERS.md)
 ----------------------------------------------
@@ -11,7 +12,9 @@ See issue 4: `Recorder`, `acquisition.protocol`, `acquisition.ring_buffer`, `acq
 `LiveSession(choice, ring=None, capacity=)`, `start(recorder=None, gate=None)` (``gate(block) -> block |
   None``:
 the part to record), `SourceChoice(port, settings, wire_format, rate_hz, frame_spec, format_options)`;
-`acquisition.format_options`: `build_format(name, options, frame_spec, extra)`, `OPTIONS`,
+`LiveHistory(capacity, n).stats(window) -> (n, mean, 1-sigma)` of the frames in view, from block
+sums (`acquisition.block_sums`); `acquisition.format_options`: `build_format(name, options,
+frame_spec, extra)`, `OPTIONS`,
   `options_of(name)`,
 the built-in formats' options for the CLI and the GUI alike). Across a reconnection the device time goes on
 from the host clock (`SerialSource._device_time`): a gap in `t`, never a restart or a splice.
@@ -34,18 +37,31 @@ ReconnectGap(host_t_before, host_t_after, seq_before, seq_after, reason="reconne
     # reason: "reconnect", "restart" (counter started again), "silence" (no frame for SILENCE_S = 1 s
     # more than the counter shows), "lost" (more lost than the counter tells); the step follows host time
 # acquisition.serial_source
-SerialSource(port, settings, fmt, ring=None, on_frames=None, *, rate_hz=100.0, retry_interval_s=1.0)
-    .start()    # opens the port on the caller's thread: DeviceError at once if it cannot
+SerialSource(port, settings, fmt, ring=None, on_frames=None, *, rate_hz=100.0, retry_interval_s=1.0,
+             drop_backlog=False, aux_ring=None, drain=False, drain_bytes=None)
+    # drain: the port opened and read by a child process (acquisition.port_drain) into a shared ring
+    # of drain_bytes (RING_BYTES, 32 MiB: 5 min of 1 kHz x 24), parsed on this thread; LiveSession
+    # drains every real port (the GUI, vgyro record), the built-in simulated array stays in-process
+    .start()    # opens the port (the child's hello): DeviceError at once if it cannot
     .stop()     # joins the thread, closes the port
     .state      # "connecting", "connected", "reconnecting", "stopped"
     .stats -> SourceStats(state, frames, dropped, parse_errors, checksum_errors, reconnects,
-                          rate_hz, gaps)
+                          rate_hz, gaps, ..., lost_bytes, reader_restarts)  # drain: bytes a full
+                          # ring threw away (their frames dropped too), children that died (replaced)
+    .problem    # None, or one line: the draining child died, or no shared memory (read in-process)
     .diagnosis(now=None) -> LinkDiagnosis(bytes_received, parsed_share, since_bytes_s, since_frame_s,
                           no_valid_frames)  # no_valid_frames: bytes in the last 2 s (NO_FRAMES_S),
                           # no valid frame for 2 s; parsed_share = 1 - discarded / consumed bytes
     .raw_tail() -> (last TAP_BYTES=4096 bytes received, total received)   # any thread
     .send(data)  # write to the device (start commands); DeviceError when not open or it fails
     # fmt.n_gyros must equal ring.n_channels (ValueError at construction)
+# acquisition.port_drain (stdlib + pyserial only: all the child imports)
+PortDrain(port, serial_kwargs, *, flush=False, capacity=RING_BYTES, retry_interval_s=1.0)
+    .start() -> (opened host_t, flushed bytes)   # spawn context; DeviceError (port), OSError (no shm)
+    .take() -> [Record(kind, host_t, data)]      # BYTES, BYTES_AFTER_LOSS, PORT_LOST, PORT_OPENED
+    .send(data), .stop() -> records left (child joined, shared memory unlinked), .alive, .lost_bytes
+ByteRing(buffer, capacity)   # one writer, one reader; never overwrites unread records: a full ring
+                             # counts the bytes lost and marks the next (the parser resyncs there)
 # acquisition.recorder
 Recorder(path, n_gyros, rate_hz, fmt_name, port_settings, units="deg/s", force=False, port=None,
          gyro_names=None, aux_names=())   # names: a description's (default gyro1..N); aux columns
@@ -92,7 +108,8 @@ AsciiFormat(..., scales=((column, factor, offset), ...), tick_hz=None, time_wrap
     # options ASCII descriptions use; columns may name acc*/temp*/mag* channels (.aux_columns)
 make_parser(fmt) -> Parser   # .feed(bytes) -> list[Frame] (any chunks; never raises), .pending,
                              # .stats -> ParserStats(frames, parse_errors, checksum_errors,
-                             #   bytes_discarded, dropped, restarts, duplicates) frozen snapshot
+                             #   bytes_discarded, dropped, restarts, duplicates) frozen snapshot;
+                             # .resync(): bytes were lost before the next (none spliced across)
 SequenceCounter(modulus=65536, max_gap=None).update(seq) -> missing   # d=(seq-last) mod M: d==1 next,
     # 1<d<=max_gap+1 drops d-1, d==0 duplicate, else restart (max_gap default min(4096, M//2));
     # .frames .dropped .restarts .duplicates .index (unwrapped slot) .last_seq
