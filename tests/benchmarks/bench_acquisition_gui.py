@@ -38,6 +38,16 @@ Measured (round 10, ``--gyros 24 --rate 1000 --minutes 0 --cpu-seconds 10``, the
 1.6-1.7): ``--size 1280x760`` redraw wall median 9.5 ms (p95 19.9), CPU 5.1 ms (p95 9.3); ``--size
 1600x960`` wall 14.5 ms (p95 28.7), CPU 8.4 ms (p95 13.2); before this round's drawing changes, at load
 4-5: wall 24.2 / 49.7 ms, CPU 9.8 / 12.2 ms. The anchor 13-16 times slower.
+
+Measured (round 11, the same command, the board now ``serve-sim`` in a process of its own and the port
+drained by the reader's child; the machine shared with three other sessions' test suites and fuse runs,
+load 6-8): ``--size 1280x760`` wall median 38.0 ms (p95 69.5), CPU 7.8 ms (p95 13.6); ``--size
+1600x960`` wall 62.7 ms (p95 133), CPU 15.3 ms (p95 23.5); the window's process 18.5 and 21.0 % of
+one core, the board's 27 and 22 %; the anchor 27 and 15.5 times slower. At that load the wall time is
+the wait for a core, not the work: not comparable with round 10's quiet-machine figures. cProfile of
+300 redraws at 1600x960 (same load): Qt's own painting (``repaint``, ``GraphicsView.paintEvent``) about
+40 % of the time, the bottom axis's labels made again at every scroll (pyqtgraph's
+``AxisItem.generateDrawSpecs``) 21 %, the curves' image scrolled 20 %; one whole image painted in 300.
 """
 
 from __future__ import annotations

@@ -41,6 +41,12 @@ of a core on average (GUI thread 13, reader 6, recorder 4, live fusion 11, the l
 ms, p95 32.1 ms (18,050 redraws); with frames lost (a gap in view, every redraw painted whole) CPU 20-31
 ms, once the load fell (minutes 31-60) wall 28-68 ms, CPU 9-13 ms. 55 live analyses (paced), 3,547,987
 samples fused live.
+
+Measured (round 11, ``--minutes 1 --report-s 20``, a trial of the final code's port drain, load 8-9):
+52,289 frames read, 0 dropped, 0 bytes lost to the ring, 0 reader restarts; the window's process 34 %
+of a core (GUI thread 7, reader 4, recorder 2, live fusion 7, the live analyses 14), the board 15 %,
+the draining child 0.9 %; redraw wall median 76 ms (p95 219: the load), CPU median 6.7 ms (p95 9.9).
+The hour on the final code: ``/work/notes/r11/live-hour-60min.txt`` and the round's note.
 """
 
 from __future__ import annotations
