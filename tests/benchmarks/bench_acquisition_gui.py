@@ -45,9 +45,9 @@ load 6-8): ``--size 1280x760`` wall median 38.0 ms (p95 69.5), CPU 7.8 ms (p95 1
 1600x960`` wall 62.7 ms (p95 133), CPU 15.3 ms (p95 23.5); the window's process 18.5 and 21.0 % of
 one core, the board's 27 and 22 %; the anchor 27 and 15.5 times slower. At that load the wall time is
 the wait for a core, not the work: not comparable with round 10's quiet-machine figures. cProfile of
-300 redraws at 1600x960 (same load): Qt's own painting (``repaint``, ``GraphicsView.paintEvent``) about
-40 % of the time, the bottom axis's labels made again at every scroll (pyqtgraph's
-``AxisItem.generateDrawSpecs``) 21 %, the curves' image scrolled 20 %; one whole image painted in 300.
+300 redraws at 1600x960 on the GUI thread's CPU time (same load): the bottom axis made again at every
+scroll (pyqtgraph's ``AxisItem.generateDrawSpecs``: ~60 text measurements a redraw) 31 %, the curves'
+image (scrolled; one whole image painted in 300) 20 %, the rest mostly Qt's own painting.
 """
 
 from __future__ import annotations
