@@ -55,10 +55,17 @@ def assert_rates_are_the_devices(recording, rate_hz: float, float32: bool = Fals
 
 def test_ten_seconds_of_a_clean_stream_are_recorded_whole(tmp_path):
     out = tmp_path / "clean.csv"
-    with SimulatedDevice("ascii", rate_hz=100.0, seed=SEED) as device:
+    # the device starts once the port is open: into a port nobody reads yet frames queue in the pty,
+    # and pyserial's flush at the open can leave the end of one of them, a parse error; likelier the
+    # longer the open takes (a process of its own drains the port: 0.2-2 s to start on a loaded machine)
+    device = SimulatedDevice("ascii", rate_hz=100.0, seed=SEED)
+    try:
         proc = start_record(device.port, out, "--seconds", "10", "--json")
+        device.start()
         code, stdout, stderr = finish(proc)
         sent = device.counters()
+    finally:
+        device.stop()
     assert code == 0, stderr
     summary = json.loads(stdout)
     assert summary["frames"] == 1000 and summary["seconds"] == pytest.approx(10.0)
