@@ -13,8 +13,10 @@ below its minimum size. Connect drops the backlog a device had queued (counted a
 :meth:`~vgyro_gui.acquisition.serial_source.SerialSource.start`).
 
 Threads: the reader (``SerialSource``), the simulated device and the recorder run on their own
-threads (see :mod:`vgyro_gui.acquisition.live_session`); this tab only reads the ring buffer from a
-~30 Hz ``QTimer``, so a slow display can never cost recorded data.
+threads (see :mod:`vgyro_gui.acquisition.live_session`), and a real port is read by a process of its
+own (:mod:`vgyro_gui.acquisition.port_drain`: a busy or starved window costs no frame; its death is
+said once through ``error``, and the bytes a full ring lost are shown beside Dropped); this tab only
+reads the ring buffer from a ~30 Hz ``QTimer``, so a slow display can never cost recorded data.
 
 The stream goes to the other tabs through the workspace's
 :class:`~vgyro_gui.workspace.live_state.LiveState`: the source (name, format, rate) on connect, the
