@@ -55,6 +55,7 @@ SerialSource(port, settings, fmt, ring=None, on_frames=None, *, rate_hz=100.0, r
     .raw_tail() -> (last TAP_BYTES=4096 bytes received, total received)   # any thread
     .send(data)  # write to the device (start commands); DeviceError when not open or it fails
     # fmt.n_gyros must equal ring.n_channels (ValueError at construction)
+# acquisition.source_stats: SourceStats, LinkDiagnosis (also importable from serial_source)
 # acquisition.port_drain (stdlib + pyserial only: all the child imports)
 PortDrain(port, serial_kwargs, *, flush=False, capacity=RING_BYTES, retry_interval_s=1.0)
     .start() -> (opened host_t, flushed bytes)   # spawn context; DeviceError (port), OSError (no shm)

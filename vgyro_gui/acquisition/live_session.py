@@ -22,7 +22,8 @@ from vgyro_gui.acquisition.ports import PortSettings
 from vgyro_gui.acquisition.protocol import WireFormat, format_from_spec, gyro_names
 from vgyro_gui.acquisition.recorder import Recorder
 from vgyro_gui.acquisition.ring_buffer import DEFAULT_CAPACITY, FrameBlock, RingBuffer
-from vgyro_gui.acquisition.serial_source import SerialSource, SourceStats
+from vgyro_gui.acquisition.serial_source import SerialSource
+from vgyro_gui.acquisition.source_stats import SourceStats
 from vgyro_gui.core.recording import Recording
 from vgyro_gui.errors import DataError, DeviceError
 from vgyro_gui.io.gaps import find_gaps

@@ -19,7 +19,7 @@ from PySide6.QtCore import Qt
 from PySide6.QtGui import QFont
 from PySide6.QtWidgets import QFrame, QGridLayout, QGroupBox, QLabel, QScrollArea, QVBoxLayout, QWidget
 
-from vgyro_gui.acquisition.serial_source import LinkDiagnosis, SourceStats
+from vgyro_gui.acquisition.source_stats import LinkDiagnosis, SourceStats
 from vgyro_gui.gui.widgets.palette import gyro_colour
 
 #: state -> (badge text, background, foreground)
