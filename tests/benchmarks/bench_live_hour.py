@@ -216,6 +216,8 @@ def main() -> int:
         board.cpu_percent(None)
         assert acquisition.connect_source(SourceChoice(port, rate_hz=RATE_HZ, frame_spec=DESCRIPTION))
         session = acquisition.session
+        if session.source.drain_pid is None:
+            raise SystemExit(f"the port is not drained by a process of its own: {session.source.problem}")
         reader = psutil.Process(session.source.drain_pid)  # the child that drains the port
         reader_start = reader.cpu_times()
         assert acquisition.start_recording(folder / "live.csv")
