@@ -261,7 +261,7 @@ def main() -> int:
         wall = time.monotonic() - start
         cpu = process.cpu_times()
         threads_end = thread_cpu(process)
-        reader_end = reader.cpu_times()
+        reader_end = reader.cpu_times() if reader.is_running() else None  # replaced: reader_restarts
         acquisition.stop_recording()
         acquisition.disconnect_source()
         stats = session.stats()
@@ -296,7 +296,11 @@ def main() -> int:
         f"  memory (RSS): {rss[0][1]:.0f} MB at the first report, {max(m for _, m in rss):.0f} MB at most, "
         f"{rss[-1][1]:.0f} MB at the end; after the first quarter {growth:+.0f} MB/h"
     )
-    reader_cpu = (reader_end.user + reader_end.system - reader_start.user - reader_start.system) / wall * 100
+    reader_cpu = (
+        (reader_end.user + reader_end.system - reader_start.user - reader_start.system) / wall * 100
+        if reader_end is not None
+        else float("nan")
+    )
     print(
         f"  CPU of the window's process: {used:.0f} % of one core on average (the board's: "
         f"{board_cpu:.0f} %, the process draining the port: {reader_cpu:.1f} %)"
