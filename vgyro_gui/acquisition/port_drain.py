@@ -27,6 +27,11 @@ pipe for the child's hello (the port opened, or why not), writes to the device a
 also stops when the pipe breaks (the window's process died), so it never holds a port alone.
 
 This module imports only the standard library, pyserial and :mod:`vgyro_gui.errors`: all a child imports.
+``spawn`` runs a new interpreter that imports the main module again (as ``__mp_main__``): a script
+that opens a port through :class:`~vgyro_gui.acquisition.live_session.LiveSession` must keep its work
+under ``if __name__ == "__main__":``, as vgyro's own entry points do, and a frozen build must call
+``multiprocessing.freeze_support()`` first. Starting the child takes 0.2 s on a quiet machine, up to
+2 s on a loaded one (the caller of :meth:`PortDrain.start` waits that long).
 """
 
 from __future__ import annotations
