@@ -47,7 +47,9 @@ one core, the board's 27 and 22 %; the anchor 27 and 15.5 times slower. At that 
 the wait for a core, not the work: not comparable with round 10's quiet-machine figures. cProfile of
 300 redraws at 1600x960 on the GUI thread's CPU time (same load): the bottom axis made again at every
 scroll (pyqtgraph's ``AxisItem.generateDrawSpecs``: ~60 text measurements a redraw) 31 %, the curves'
-image (scrolled; one whole image painted in 300) 20 %, the rest mostly Qt's own painting.
+image (scrolled; one whole image painted in 300) 20 %, the rest mostly Qt's own painting. Timed
+without the profiler (GUI-thread CPU, 300 redraws at 1600x960, load 8.8): 12.8 ms median, p95 15.8, of
+which the bottom axis's specs 2.3 ms (p95 3.3), the redraw's own decimation and setData 2.8 ms.
 """
 
 from __future__ import annotations
