@@ -50,6 +50,11 @@ scroll (pyqtgraph's ``AxisItem.generateDrawSpecs``: ~60 text measurements a redr
 image (scrolled; one whole image painted in 300) 20 %, the rest mostly Qt's own painting. Timed
 without the profiler (GUI-thread CPU, 300 redraws at 1600x960, load 8.8): 12.8 ms median, p95 15.8, of
 which the bottom axis's specs 2.3 ms (p95 3.3), the redraw's own decimation and setData 2.8 ms.
+Again at 16:25 UTC, load 1.9-2.6 (still both cores busy): 1280x760 wall median 10.4 ms (p95 20.7), CPU
+5.8 (p95 10.5), the window 19.7 % of a core; 1600x960 wall 13.9 (p95 27.0), CPU 8.7 (p95 14.3), the
+window 27.3 %; the board 29-32 %; the anchor 18.5 and 19.2 times slower. The CPU p95 is within 16 ms
+at both sizes; the wall p95 is not (the GUI thread waits for a core, or for the GIL: the reader's
+parse every 10 ms, the live analyses in the whole window).
 """
 
 from __future__ import annotations
