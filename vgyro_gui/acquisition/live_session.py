@@ -16,12 +16,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from vgyro_gui.acquisition.block_sums import BlockSums
 from vgyro_gui.acquisition.format_options import build_format
 from vgyro_gui.acquisition.ports import PortSettings
 from vgyro_gui.acquisition.protocol import WireFormat, format_from_spec, gyro_names
 from vgyro_gui.acquisition.recorder import Recorder
 from vgyro_gui.acquisition.ring_buffer import DEFAULT_CAPACITY, FrameBlock, RingBuffer
-from vgyro_gui.acquisition.serial_source import SerialSource, SourceStats
+from vgyro_gui.acquisition.serial_source import SerialSource
+from vgyro_gui.acquisition.source_stats import SourceStats
 from vgyro_gui.core.recording import Recording
 from vgyro_gui.errors import DataError, DeviceError
 from vgyro_gui.io.gaps import find_gaps
@@ -154,9 +156,12 @@ class LiveSession:
             from vgyro_gui.acquisition.simulated_device import SimulatedDevice
 
             self.device = SimulatedDevice(self.fmt, rate_hz=self.choice.rate_hz).start()
+        # a real port is drained by a process of its own (``port_drain``): a busy or starved window
+        # costs no frame; the built-in array's device writes from this process, which gains nothing
         self.source = SerialSource(
             self.port, self.choice.settings, self.fmt, self.ring, self._dispatch,
             rate_hz=self.choice.rate_hz, drop_backlog=self.drop_backlog, aux_ring=self.aux_ring,
+            drain=self.choice.port is not None,
         )  # fmt: skip
         try:
             self.source.start()
@@ -208,7 +213,8 @@ class LiveSession:
     def update_recorder_counters(self) -> None:
         """Store the reader's error, reconnection and time-base counters in the recording's sidecar
         (``counter_glitches``, ``intruders``, ``device_time_rejected``: see
-        :mod:`vgyro_gui.acquisition.time_base`)."""
+        :mod:`vgyro_gui.acquisition.time_base`; ``lost_bytes``, ``reader_restarts``: see
+        :mod:`vgyro_gui.acquisition.port_drain`)."""
         recorder = self._recorder
         if recorder is not None and self.source is not None:
             stats = self.source.stats
@@ -219,6 +225,8 @@ class LiveSession:
                 counter_glitches=stats.glitches,
                 intruders=stats.intruders,
                 device_time_rejected=stats.device_time_rejected,
+                lost_bytes=stats.lost_bytes,
+                reader_restarts=stats.reader_restarts,
             )
 
     def _dispatch(self, block: FrameBlock) -> None:
@@ -275,6 +283,7 @@ class LiveHistory:
         self._rates = np.empty((2 * self.capacity, n_channels))
         self._start = 0
         self._stop = 0
+        self._sums = BlockSums(n_channels)
         self.next_index = 0  # the ring buffer's total index of the next frame to pull
         self.appended = 0
         """Frames appended since the history was made (a clear does not reset it): the frames held
@@ -286,6 +295,7 @@ class LiveHistory:
     def clear(self) -> None:
         """Forget the frames held (the ring buffer and any recording keep theirs)."""
         self._start = self._stop = 0
+        self._sums.reset()
 
     def pull(self, ring: RingBuffer) -> tuple[np.ndarray, np.ndarray]:
         """Append the frames written to ``ring`` since the last pull; returns them (t, rates)."""
@@ -299,6 +309,7 @@ class LiveHistory:
                 for a in (self._t, self._host_t, self._rates):
                     a[:keep] = a[self._stop - keep : self._stop]
                 self._start, self._stop = 0, keep
+                self._sums.reset()
             for a, new in ((self._t, t), (self._host_t, host_t), (self._rates, rates)):
                 a[self._stop : self._stop + k] = new[len(t) - k :]
             self._stop += k
@@ -320,6 +331,13 @@ class LiveHistory:
     def rates(self) -> np.ndarray:
         """Rates, deg/s, shape (N, n) (a view)."""
         return self._rates[self._start : self._stop]
+
+    def stats(self, window: slice) -> tuple[int, np.ndarray, np.ndarray]:
+        """(frames, mean, 1-sigma) per channel of the held frames ``window`` (a slice of them, as
+        :meth:`window` gives), deg/s; NaN below 2 frames. From block sums (:mod:`.block_sums`): cheap
+        for a long window."""
+        start, stop, _ = window.indices(len(self))
+        return self._sums.stats(self._rates, self._start + start, self._start + max(start, stop))
 
     def window(self, t0: float, t1: float) -> slice:
         """The slice of the held frames with ``t0 <= t <= t1``."""

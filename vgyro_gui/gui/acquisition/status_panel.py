@@ -19,7 +19,7 @@ from PySide6.QtCore import Qt
 from PySide6.QtGui import QFont
 from PySide6.QtWidgets import QFrame, QGridLayout, QGroupBox, QLabel, QScrollArea, QVBoxLayout, QWidget
 
-from vgyro_gui.acquisition.serial_source import LinkDiagnosis, SourceStats
+from vgyro_gui.acquisition.source_stats import LinkDiagnosis, SourceStats
 from vgyro_gui.gui.widgets.palette import gyro_colour
 
 #: state -> (badge text, background, foreground)
@@ -86,6 +86,10 @@ class StatusPanel(QGroupBox):
         self.counter_labels["rate_hz"].setToolTip(
             "Frames per second of the time axis over the view (drops lower it); the host clock is "
             "checked against the rate apart"
+        )
+        self.counter_labels["dropped"].setToolTip(
+            "Frames that never arrived intact (the sequence counter's gaps); with the bytes the "
+            "port's buffer had no room for when the window fell minutes behind"
         )
         self.counter_labels["backlog"].setToolTip(
             "What the device had queued before Connect: thrown away, not a frame, a rate or a drop"
@@ -184,7 +188,8 @@ class StatusPanel(QGroupBox):
                 label.setStyleSheet("")
                 continue
             value = getattr(stats, key)
-            label.setText(f"{value:,}")
+            lost = key == "dropped" and stats.lost_bytes
+            label.setText(f"{value:,} ({stats.lost_bytes:,} B: buffer full)" if lost else f"{value:,}")
             alarm = key in ALARMING and value > 0
             label.setStyleSheet("color: #c62828; font-weight: bold;" if alarm else "")
         if stats is None or stats.state != "connected":

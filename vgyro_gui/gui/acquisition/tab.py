@@ -13,8 +13,10 @@ below its minimum size. Connect drops the backlog a device had queued (counted a
 :meth:`~vgyro_gui.acquisition.serial_source.SerialSource.start`).
 
 Threads: the reader (``SerialSource``), the simulated device and the recorder run on their own
-threads (see :mod:`vgyro_gui.acquisition.live_session`); this tab only reads the ring buffer from a
-~30 Hz ``QTimer``, so a slow display can never cost recorded data.
+threads (see :mod:`vgyro_gui.acquisition.live_session`), and a real port is read by a process of its
+own (:mod:`vgyro_gui.acquisition.port_drain`: a busy or starved window costs no frame; its death is
+said once through ``error``, and the bytes a full ring lost are shown beside Dropped); this tab only
+reads the ring buffer from a ~30 Hz ``QTimer``, so a slow display can never cost recorded data.
 
 The stream goes to the other tabs through the workspace's
 :class:`~vgyro_gui.workspace.live_state.LiveState`: the source (name, format, rate) on connect, the
@@ -119,6 +121,7 @@ class AcquisitionTab(QWidget):
         self._pacer = AnalysisPacer(LIVE_RECORDING_INTERVAL_S)  # when the live analyses get a recording
         self.workspace.analysis_changed.connect(lambda _analysis: self._pacer.analysed(time.monotonic()))
         self._markers = 0
+        self._problem: str | None = None  # the reader's trouble last said (port_drain's child died...)
         self._loader = TaskRunner(self)
         self._loader.finished.connect(self.analyse_requested)
         self._loader.failed.connect(self.error)
@@ -282,6 +285,7 @@ class AcquisitionTab(QWidget):
         self.live.set_source(LiveSource(session.port, choice.format_name, choice.rate_hz))
         self.status_panel.set_state("connected", session.port)
         self._markers = 0
+        self._problem = None
         self._pacer.reset(time.monotonic())
         if recorder is not None:
             self._last_file = recorder.path
@@ -496,6 +500,10 @@ class AcquisitionTab(QWidget):
         stats = session.stats()
         source = session.source
         if source is not None:
+            if source.problem != self._problem:  # said once: the process reading the port died...
+                self._problem = source.problem
+                if source.problem:
+                    self.error.emit(source.problem)
             self.status_panel.set_diagnosis(source.diagnosis(), session.port)
             if self.raw_console.isVisible():
                 self.raw_console.show_bytes(*source.raw_tail())
@@ -517,11 +525,7 @@ class AcquisitionTab(QWidget):
             self._close_recorder(session)
             return
         if self._ticks % (STATS_EVERY * 3) == 0 and stats is not None:  # about every second
-            recorder.update_counters(
-                parse_errors=stats.parse_errors,
-                checksum_errors=stats.checksum_errors,
-                reconnects=stats.reconnects,
-            )
+            session.update_recorder_counters()
         try:
             size = os.path.getsize(recorder.path)
         except OSError:
