@@ -41,7 +41,16 @@ the plot's pixel width), at load 5-8 from other sessions, so only the CPU figure
 s), after 0.57 s (fusion CPU 12.3 s, total 19.7 s; wall 38.8 s at load 6-8). The run keeps no output
 series: the 12 h x 3 at 1 kHz record (``gui(path, timeout_s)`` on overnight_12h.npz) opened to all results
 at 4.31 GB peak RSS, 6.2 GB before (its peak is the pipeline's own, in the fusion's last stages, with the
-record and the detrended copy held beside it).
+record and the detrended copy held beside it). With all of round 11 merged (the Kalman state recursions
+compiled with numba, the AVAR correlation computed once beside the first gyro, the recording's checks
+side by side, the heavy libraries preloaded) and each measurement in a fresh process, at load 1.3-1.4:
+the window opened 5 s after it appears 10.86 s (read 2.19, analysis 3.46, fusion 5.21; CPU 16.8 s; the GUI
+thread 0.43 s during the fusion), opened at once 16.83 s (read 5.90 while the libraries load beside it),
+the core serially 14.61 s. The round started at 13.03 s measured the old way (the window after the core
+in one process, warm). Left for the 8 s: the read (2.2 s for 147 MB of CSV), the analysis (3.5 s: tone
+spectra ~1 s a gyro, the AVAR correlation 1.2 s once), the fusion (5.2 s: VG1 and VG2 2.0, the ARMA fit
+0.8, the outputs' metrics and Allan deviations 0.6, omega's step 0.5, the duplicates check 0.3, the
+detrend 0.3). The 12 h x 3 at 1 kHz .npz opened to all results in 172.6 s at 4.23 GB peak RSS.
 """
 
 from __future__ import annotations
