@@ -312,14 +312,27 @@ def close_port(port: serial.Serial) -> None:
         pass  # the device is already gone: nothing left to release
 
 
+#: most reads :func:`flush_input` makes: what a port holds at its opening, never a stream chased for long
+FLUSH_READS = 64
+
+
 def flush_input(port: serial.Serial) -> int:
-    """Throw away the bytes waiting on ``port``; how many there were (0 when it cannot tell)."""
+    """Throw away the bytes waiting on ``port``; how many there were.
+
+    They are read, not flushed by the driver (``reset_input_buffer``): a pty's kernel holds up to
+    ~64 KiB in its flip buffers beyond the 4 KiB ``in_waiting`` shows, and a flush threw those away
+    uncounted (a device's queued second went missing from the backlog's count about one connect in
+    five on a busy machine). At most :data:`FLUSH_READS` reads of what is waiting, each at once."""
+    flushed = 0
     try:
-        waiting = int(port.in_waiting)
-        port.reset_input_buffer()
+        for _ in range(FLUSH_READS):
+            waiting = int(port.in_waiting)
+            if not waiting:
+                break
+            flushed += len(port.read(waiting))
     except (serial.SerialException, OSError, AttributeError):
-        return 0  # a port (or URL handler) that cannot flush: its first reads carry the backlog
-    return waiting
+        pass  # a port (or URL handler) that cannot tell: its first reads carry the backlog
+    return flushed
 
 
 def reason(exc: BaseException) -> str:
