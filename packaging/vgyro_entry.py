@@ -5,6 +5,7 @@ arguments or with a recording as the only one; both mean ``vgyro gui [FILE]`` he
 of a wheel install keeps printing the help instead).
 """
 
+import multiprocessing
 import sys
 from pathlib import Path
 
@@ -24,4 +25,7 @@ def frozen_argv(argv: list[str]) -> list[str]:
 
 
 if __name__ == "__main__":
+    # a real port is drained by a child process (acquisition.port_drain, multiprocessing's spawn): in a
+    # frozen build that child is this executable again, which must run the child's code, not the window
+    multiprocessing.freeze_support()
     sys.exit(main(frozen_argv(sys.argv[1:])))
