@@ -6,12 +6,18 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vgyro_gui.core.fusion.bandwidth import LowPass, inverse_variance_weights, lowpass_alpha
+from vgyro_gui.core.fusion.bandwidth import (
+    LowPass,
+    inverse_variance_weights,
+    lowpass_alpha,
+    omega_std_for_bandwidth,
+)
 from vgyro_gui.core.fusion.comparison import SteadyLowPass, frequency_responses
-from vgyro_gui.core.fusion.full_model import GM_PEAK_ADEV, GM_PEAK_X, gauss_markov_fit, gm_adev
+from vgyro_gui.core.fusion.full_model import GM_PEAK_ADEV, GM_PEAK_X, full_model, gauss_markov_fit, gm_adev
+from vgyro_gui.core.fusion.models import conventional_model, omega_var_from_std
 from vgyro_gui.core.fusion.pipeline import FusionOptions, GyroTermsUsed, fuse
 from vgyro_gui.core.kalman.filter import run_filter
-from vgyro_gui.core.kalman.response import common_input_response
+from vgyro_gui.core.kalman.response import ZeroDCGain, bandwidth_hz, common_input_response
 from vgyro_gui.core.simulation.paper_array import PAPER_CORRELATION, simulate_paper_array
 from vgyro_gui.errors import DataError
 
@@ -140,3 +146,40 @@ def test_bandwidth_and_omega_step_are_exclusive(data):
         fuse(data, RATE, options=FusionOptions(bandwidth_hz=5.0, omega_std=1e-3), terms=TERMS)
     with pytest.raises(DataError, match="Nyquist"):
         fuse(data, RATE, options=FusionOptions(bandwidth_hz=60.0), terms=TERMS)
+
+
+@pytest.mark.parametrize("tc_s", [(17.3,) * 4 + (8.66,) * 4, (34.6,) * 8, (2.0, 50.0) * 4])
+def test_a_full_model_without_bias_instability_gets_the_conventional_omega_step(tc_s):
+    """No gyro's B identified: the Gauss-Markov states are off (s = 0) and the full model is the
+    conventional one, so the omega step found for a bandwidth is the conventional model's. The numbers
+    are those of an 8-gyro MIMU board at 62.5 Hz (N about 0.1 deg/s per sample, K about 0.002 deg/s^2);
+    the real board's own case is in test_fusion_real_gaps."""
+    rate, n = 62.5, 8
+    period = 1.0 / rate
+    arw = np.array([0.086, 0.109, 0.101, 0.108, 0.106, 0.091, 0.101, 0.097])
+    krw = np.array([0.0015, 0.0027, 0.0017, 0.0019, 0.0017, 0.0016, 0.0036, 0.0040])
+    correlation = np.full((n, n), 0.017) + (1 - 0.017) * np.eye(n)
+    arw_cov, rrw_cov = correlation * np.outer(arw, arw), np.diag(krw**2)
+    states = [gauss_markov_fit(f"g{i}", None, 1.893 * tc) for i, tc in enumerate(tc_s)]
+
+    def conventional(omega_std: float):
+        return conventional_model(rrw_cov, arw_cov, omega_var_from_std(omega_std, period), period)
+
+    def full(omega_std: float):
+        return full_model(
+            rrw_cov, arw_cov, omega_var_from_std(omega_std, period), period, states, correlation
+        )
+
+    hz = 0.00657
+    expected, _ = omega_std_for_bandwidth(conventional, hz, rate)
+    found, bandwidth = omega_std_for_bandwidth(full, hz, rate)
+    assert found == pytest.approx(expected, rel=1e-5)
+    assert bandwidth == pytest.approx(hz, rel=1e-5)
+
+
+def test_a_gain_at_dc_at_rounding_level_has_no_bandwidth():
+    with pytest.raises(ZeroDCGain):
+        bandwidth_hz(lambda f: np.full(np.size(f), 1e-10 + 0j), 100.0)
+    assert bandwidth_hz(lambda f: 1e-6 / (1 + 1j * np.asarray(f) / 2.0), 100.0) == pytest.approx(
+        2.0, rel=1e-6
+    )

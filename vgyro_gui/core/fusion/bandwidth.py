@@ -73,17 +73,22 @@ def omega_std_for_bandwidth(
         except ZeroDCGain:  # at this omega step the filter passes nothing of the rate: no bandwidth
             return NO_BANDWIDTH
 
-    grid = np.linspace(math.log(OMEGA_STD_RANGE[0]), math.log(OMEGA_STD_RANGE[1]), 16)
+    # From the largest step down: the bandwidth grows with the omega step, and where the step is so small
+    # that omega's gain nears rounding its computed bandwidth is the least sure, so the crossing nearest
+    # the top is the one taken. A step with no bandwidth at all brackets nothing: the edge between a
+    # bandwidth and none is where omega's gain falls below rounding, not where the bandwidth is ``hz``
+    grid = np.linspace(math.log(OMEGA_STD_RANGE[1]), math.log(OMEGA_STD_RANGE[0]), 16)
     values = [log_excess(grid[0])]
     for i in range(1, grid.size):
         values.append(log_excess(grid[i]))
-        if values[-2] <= 0.0 <= values[-1]:
-            log_std = brentq(log_excess, grid[i - 1], grid[i], rtol=BANDWIDTH_RTOL, xtol=1e-9)
+        if NO_BANDWIDTH < values[-1] <= 0.0 <= values[-2]:
+            log_std = brentq(log_excess, grid[i], grid[i - 1], rtol=BANDWIDTH_RTOL, xtol=1e-9)
             std = math.exp(log_std)
             return std, filter_bandwidth_hz(build(std), rate_hz)
+    reached = [math.exp(v) * hz for v in values if v > NO_BANDWIDTH]
+    span = f"from {min(reached):.3g} to {max(reached):.3g} Hz" if reached else "none at all"
     raise UnreachableBandwidth(
-        f"no omega step gives a bandwidth of {hz:g} Hz (from {math.exp(values[0]) * hz:.3g} to "
-        f"{math.exp(values[-1]) * hz:.3g} Hz over omega steps {OMEGA_STD_RANGE[0]:g} to "
+        f"no omega step gives a bandwidth of {hz:g} Hz ({span} over omega steps {OMEGA_STD_RANGE[0]:g} to "
         f"{OMEGA_STD_RANGE[1]:g} deg/s)"
     )
 

@@ -23,6 +23,11 @@ from vgyro_gui.core.kalman.filter import LinearGaussianModel
 
 #: the frequency, as a fraction of Nyquist, at which the gain "at DC" is evaluated
 DC_FRACTION = 1e-9
+#: the smallest |gain at DC| (state units per unit of the common rate) that is a gain and not rounding:
+#: sqrt(machine epsilon). The response is a solve with (I - A e^{-jw}), nearly singular at DC where A has
+#: its mode at 1, so about half the digits go; a filter that hands the state less of a constant rate than
+#: that passes nothing of it (e.g. a VG whose omega step is ~1e-12 deg/s: its "bandwidth" is noise)
+MIN_DC_GAIN = float(np.sqrt(np.finfo(float).eps))
 #: points of the log grid that brackets the -3 dB frequency
 GRID_POINTS = 400
 HALF_POWER = 1.0 / np.sqrt(2.0)
@@ -74,13 +79,18 @@ def bandwidth_hz(response, rate_hz: float) -> float:
     float
         The lowest frequency of the log grid's first crossing of 1/sqrt(2) of the DC gain, refined by
         Brent's method; ``rate_hz / 2`` (Nyquist) when the gain never falls that far.
+
+    Raises
+    ------
+    ZeroDCGain
+        When the gain at DC is below :data:`MIN_DC_GAIN` (rounding, not a gain).
     """
     from scipy.optimize import brentq
 
     nyquist = rate_hz / 2
     dc = abs(response(np.array([0.0]))[0])
-    if dc == 0:
-        raise ZeroDCGain("the gain at DC is zero: no bandwidth relative to it")
+    if dc < MIN_DC_GAIN:
+        raise ZeroDCGain(f"the gain at DC is {dc:.3g}, below {MIN_DC_GAIN:.2g}: no bandwidth relative to it")
     grid = np.geomspace(nyquist * 1e-12, nyquist, GRID_POINTS)
     ratio = np.abs(response(grid)) / dc - HALF_POWER
     below = np.flatnonzero(ratio < 0)
