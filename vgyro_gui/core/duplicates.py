@@ -56,43 +56,67 @@ class SameSensor:
 _ROWS = 1 << 16
 
 
-def _pair_blocks(x: np.ndarray, follows: np.ndarray, i: int, j: int):
-    """``(da, db, a, b)`` of columns ``i`` and ``j`` of ``x`` a block of rows at a time: the differences
-    between consecutive rows both kept (``follows``) and the values each difference ends at."""
-    for start in range(0, len(follows), _ROWS):
-        kept = follows[start : start + _ROWS]
-        stop = start + len(kept)
-        a, b = x[start + 1 : stop + 1, i][kept], x[start + 1 : stop + 1, j][kept]
-        yield a - x[start:stop, i][kept], b - x[start:stop, j][kept], a, b
+@dataclass
+class _PairSums:
+    """What every pair's two figures are made of, accumulated over the blocks of rows: the rows, the
+    differences' means and centred co-moment matrix (merged block by block as Chan, Golub and LeVeque's
+    pairwise update: as ``np.corrcoef`` of the whole to rounding), and per pair the rows where either
+    column changes and those of them with equal values."""
 
+    rows: int
+    mean: np.ndarray  # (n,)
+    comoment: np.ndarray  # (n, n): sum of (d - mean)(d - mean)^T
+    moved: np.ndarray  # (n, n) int
+    equal: np.ndarray  # (n, n) int
 
-def _pair(x: np.ndarray, follows: np.ndarray, i: int, j: int) -> tuple[float, float]:
-    """(difference correlation, equal fraction) of columns ``i`` and ``j`` over the ``follows`` rows:
-    Pearson's correlation in two passes over the blocks (the means, then the centred sums: as
-    ``np.corrcoef`` to rounding), and the equal values where either column changes."""
-    rows, sums, moved, equal = 0, np.zeros(2), 0, 0
-    for da, db, a, b in _pair_blocks(x, follows, i, j):
-        rows += da.size
-        sums += (np.add.reduce(da), np.add.reduce(db))
-        changes = (da != 0) | (db != 0)
-        moved += int(np.count_nonzero(changes))
-        equal += int(np.count_nonzero(a[changes] == b[changes]))
-    rho = np.nan
-    if rows >= MIN_ROWS:
-        mean_a, mean_b = sums / rows
-        products = np.zeros(3)  # sum of a'a', b'b', a'b'
-        for da, db, _, _ in _pair_blocks(x, follows, i, j):
-            da, db = da - mean_a, db - mean_b
-            products += (np.dot(da, da), np.dot(db, db), np.dot(da, db))
-        if products[0] > 0 and products[1] > 0:
-            rho = float(np.clip(products[2] / np.sqrt(products[0] * products[1]), -1.0, 1.0))
-    return rho, (equal / moved if moved >= MIN_ROWS else np.nan)
+    @classmethod
+    def of(cls, x: np.ndarray, follows: np.ndarray) -> _PairSums:
+        """The sums of the columns of ``x`` over the differences between consecutive rows both kept
+        (``follows``) and the values each difference ends at, one block of :data:`_ROWS` at a time."""
+        n = x.shape[1]
+        sums = cls(0, np.zeros(n), np.zeros((n, n)), np.zeros((n, n), np.int64), np.zeros((n, n), np.int64))
+        for start in range(0, len(follows), _ROWS):
+            kept = follows[start : start + _ROWS]
+            stop = start + len(kept)
+            values = x[start + 1 : stop + 1][kept]
+            sums.add(values - x[start:stop][kept], values)
+        return sums
+
+    def add(self, differences: np.ndarray, values: np.ndarray) -> None:
+        """Merge a block's ``differences`` and the ``values`` (k, n) they end at."""
+        k = differences.shape[0]
+        if k == 0:
+            return
+        mean = differences.mean(axis=0)
+        centred = differences - mean
+        shift, total = mean - self.mean, self.rows + k
+        self.comoment += centred.T @ centred + np.outer(shift, shift) * (self.rows * k / total)
+        self.mean += shift * (k / total)
+        self.rows = total
+        still = differences == 0
+        n = differences.shape[1]
+        for i in range(n):
+            for j in range(i + 1, n):
+                changes = ~(still[:, i] & still[:, j])
+                self.moved[i, j] += int(np.count_nonzero(changes))
+                self.equal[i, j] += int(np.count_nonzero(changes & (values[:, i] == values[:, j])))
+
+    def figures(self, i: int, j: int) -> tuple[float, float]:
+        """(difference correlation, equal fraction) of columns ``i`` < ``j``; NaN where fewer than
+        :data:`MIN_ROWS` rows (or changes) judge it."""
+        rho = np.nan
+        c = self.comoment
+        if self.rows >= MIN_ROWS and c[i, i] > 0 and c[j, j] > 0:
+            rho = float(np.clip(c[i, j] / np.sqrt(c[i, i] * c[j, j]), -1.0, 1.0))
+        moved = int(self.moved[i, j])
+        return rho, (int(self.equal[i, j]) / moved if moved >= MIN_ROWS else np.nan)
 
 
 def same_sensor_pairs(data: np.ndarray, at_rest: np.ndarray | None = None) -> list[SameSensor]:
     """The pairs of columns of ``data`` (N, n), deg/s, that look like one sensor on the rows
     ``at_rest`` (boolean (N,); None: all rows) where every column is present. See the module
-    docstring."""
+    docstring. One pass over the record for every pair (8 h x 3 gyros at 100 Hz: 0.25 s against 1.0 s
+    for a pass per pair, and 28 pairs of an 8-gyro board, 276 of a 24-gyro one, cost little more)."""
     x = np.asarray(data, dtype=np.float64)
     kept = np.asarray(np.isfinite(x).all(axis=1))
     if at_rest is not None:
@@ -100,10 +124,11 @@ def same_sensor_pairs(data: np.ndarray, at_rest: np.ndarray | None = None) -> li
     follows = kept[1:] & kept[:-1]  # differences between consecutive rows both kept
     if np.count_nonzero(follows) < MIN_ROWS:
         return []
+    sums = _PairSums.of(x, follows)
     found = []
     for i in range(x.shape[1]):
         for j in range(i + 1, x.shape[1]):
-            rho, equal = _pair(x, follows, i, j)
+            rho, equal = sums.figures(i, j)
             if rho >= SAME_DIFFERENCES or equal >= SAME_VALUES:
                 found.append(SameSensor(i, j, rho, equal))
     return found
