@@ -94,3 +94,50 @@ def test_the_gyros_with_stuck_or_clipped_samples_are_named_by_index():
     x[1_000:1_050, 1] = 2.0
     x[:, 2] = 0.5
     assert find_stuck(x).gyros == {1, 2}
+
+
+def test_the_rails_of_many_gyros_at_one_value_are_one_clause():
+    rng = np.random.default_rng(7)
+    x = np.round(rng.normal(0.0, 4.0, (50_000, 5))) * 0.05
+    x[10_000:10_100, :] = 300.0  # every gyro at full scale for 1 s (a plateau: stuck runs too)
+    x[20_000:20_150, 0] = 300.0
+    note = find_stuck(x).note(np.arange(len(x)) / 100.0, tuple("abcde"))
+    assert "; 5 gyros (a, b, c and 2 more) are clipped at +300 deg/s (100 to 250 samples each" in note
+    assert note.count("clipped at") == 1
+    assert note.endswith("the results of those gyros are doubtful")
+
+
+def test_the_rows_given_are_the_only_ones_looked_at():
+    rng = np.random.default_rng(8)
+    x = np.round(rng.normal(0.0, 4.0, (50_000, 2))) * 0.05
+    x[30_000:32_000, 0] = 300.0  # clipped in a turn
+    x[40_000:40_500, 1] = x[40_000, 1]  # stuck at rest
+    rest = np.ones(len(x), bool)
+    rest[29_000:33_000] = False
+    found = find_stuck(x, rest)
+    assert found.rails == ()
+    assert [(r.gyro, r.start, r.length) for r in found.runs] == [(1, 40_000, 500)]
+
+
+def test_with_the_motion_left_out_its_clipped_samples_do_not_make_the_results_doubtful():
+    """A board spun past full scale between static stretches: ``segment="static"`` analyses the stretches,
+    where nothing is clipped, so neither the note nor the flags say the results are doubtful; the note
+    says what was left out."""
+    from vgyro_gui.core.flags import CLIPPED, gyro_flags
+    from vgyro_gui.core.gridded import prepare
+    from vgyro_gui.core.recording import Recording
+
+    rng = np.random.default_rng(9)
+    x = np.round(rng.normal(0.0, 4.0, (60_000, 3))) * 0.05
+    t = np.arange(len(x)) / 100.0
+    for start in (150.0, 350.0):  # two turns, clipped at +-300 deg/s for most of a second
+        inside = (t >= start) & (t < start + 3.0)
+        x[inside] += np.clip(900.0 * np.sin(np.pi * (t[inside] - start) / 3.0), -300, 300)[:, None]
+    x = np.clip(x, -300.0, 300.0)
+    recording = Recording(path=None, t=t, gyros=x, names=("a", "b", "c"), rate_hz=100.0, gaps=())
+    whole = prepare(recording, "all")
+    assert len(whole.quality.stuck.rails) == 3 and CLIPPED in gyro_flags(whole.quality, 0)
+    static = prepare(recording, "static")
+    assert static.quality.stuck.count == 0 and not gyro_flags(static.quality, 0)
+    assert not any("clipped at" in note for note in static.notes)
+    assert any("stuck or clipped samples of 3 gyros" in note for note in static.notes)

@@ -50,18 +50,23 @@ def _found(recording: Recording, find: Callable[[np.ndarray], _Finding]) -> _Fin
     """``find(recording.gyros)``, computed once per recording and ``find`` (an 8 h, 3-gyro record
     takes about half a second for the spikes; the analysis, the fusion and the other deviations each
     prepare the same recording, some of them on the GUI thread)."""
+    return _found_once(recording, find, lambda: find(recording.gyros))
+
+
+def _found_once(recording: Recording, key: object, compute: Callable[[], _Finding]) -> _Finding:
+    """``compute()``, once per recording and ``key`` (see :func:`_found`)."""
     with _FOUND_LOCK:
         mine = _FOUND.setdefault(recording, {})
-        if find in mine:
-            return mine[find]  # type: ignore[return-value]  # stored by this very find
-        pending = _PENDING.setdefault(recording, {}).setdefault(find, threading.Lock())
+        if key in mine:
+            return mine[key]  # type: ignore[return-value]  # stored by this very key
+        pending = _PENDING.setdefault(recording, {}).setdefault(key, threading.Lock())
     with pending:
         with _FOUND_LOCK:
-            if find in mine:  # found by the thread this one waited for
-                return mine[find]  # type: ignore[return-value]
-        finding = find(recording.gyros)
+            if key in mine:  # found by the thread this one waited for
+                return mine[key]  # type: ignore[return-value]
+        finding = compute()
         with _FOUND_LOCK:
-            mine[find] = finding
+            mine[key] = finding
         return finding
 
 
@@ -100,6 +105,14 @@ def _find_motion_at(rate_hz: float):
 def stuck_of(recording: Recording) -> StuckSamples:
     """:func:`~vgyro_gui.core.stuck.find_stuck` of ``recording.gyros``, once per recording."""
     return _found(recording, find_stuck)
+
+
+def stuck_at_rest_of(recording: Recording) -> StuckSamples:
+    """:func:`~vgyro_gui.core.stuck.find_stuck` of ``recording.gyros`` outside its motion
+    (:func:`motion_of`), once per recording: what ``segment="static"`` analyses."""
+    return _found_once(
+        recording, stuck_at_rest_of, lambda: find_stuck(recording.gyros, ~motion_of(recording).moving())
+    )
 
 
 @dataclass(frozen=True)
@@ -265,16 +278,19 @@ def prepare(recording: Recording, segment: str = "all", despike: bool = False) -
             f"{span:,} ({recording.samples / span:.0%}; at least {MIN_PRESENT_FRACTION:.0%} needed)"
         )
     find_all(recording)
-    spikes = spikes_of(recording)
+    motion = motion_of(recording)
+    spikes, stuck = spikes_of(recording), stuck_of(recording)
+    if segment == "static":  # what lies in the motion is left out with it
+        at_rest = spikes.only(~motion.moving())
+        notes += _left_out_with_motion(spikes.count - at_rest.count, len(stuck.gyros))
+        spikes, stuck = at_rest, stuck_at_rest_of(recording)
     if spikes.count:
         notes.append(spikes.note(recording.t, recording.names, removed=despike, unit=data_unit(recording)))
         if despike:
             data = np.array(data, dtype=np.float64)  # on_grid may return the recording's own array
             data[np.flatnonzero(present)[spikes.rows], spikes.gyros] = np.nan
-    stuck = stuck_of(recording)
     if stuck.count:
         notes.append(stuck.note(recording.t, recording.names, data_unit(recording)))
-    motion = motion_of(recording)
     used = recording.samples
     if motion.count:
         notes.append(motion.note(recording.t, recording.names, static_only=segment == "static"))
@@ -310,3 +326,17 @@ def prepare(recording: Recording, segment: str = "all", despike: bool = False) -
     moving = np.zeros(span, dtype=bool)
     moving[np.flatnonzero(present)[motion.moving()]] = True
     return Prepared(t, data, recording, quality, tuple(notes), moving)
+
+
+def _left_out_with_motion(spikes: int, stuck_gyros: int) -> list[str]:
+    """The note (none or one) of the spikes and of the gyros with stuck or clipped samples found over the
+    whole recording, counted before ``segment="static"`` left its motion out."""
+    if not spikes and not stuck_gyros:
+        return []
+    found = [f"{spikes:,} spike{'s' if spikes != 1 else ''}"] if spikes else []
+    if stuck_gyros:
+        found.append(f"stuck or clipped samples of {stuck_gyros} gyro{'s' if stuck_gyros != 1 else ''}")
+    return [
+        f"--segment static: {' and '.join(found)} found over the whole recording, where not at rest, "
+        "are left out with the motion (below: what the static stretches hold)"
+    ]

@@ -78,6 +78,11 @@ class Spikes:
     def count(self) -> int:
         return int(self.rows.size)
 
+    def only(self, rows: np.ndarray) -> Spikes:
+        """The spikes in the ``rows`` (boolean, one per row of the data searched)."""
+        keep = np.asarray(rows, dtype=bool)[self.rows]
+        return Spikes(self.rows[keep], self.gyros[keep], self.deviations[keep], self.threshold[keep])
+
     def mask(self, shape: tuple[int, int]) -> np.ndarray:
         """Boolean (N, n) array, True at the spikes."""
         out = np.zeros(shape, dtype=bool)

@@ -147,32 +147,58 @@ class StuckSamples:
             more = f" and {len(mine) - NOTE_RUNS} more" if len(mine) > NOTE_RUNS else ""
             runs = f"{len(mine)} run{'s' if len(mine) > 1 else ''}"
             parts.append(f"{names[g]} is stuck in {runs} ({total:,} samples): {where}{more}")
-        for rail in self.rails:
-            parts.append(
-                f"{names[rail.gyro]} is clipped at {rail.value:+.4g} {unit} ({rail.samples:,} samples "
-                "there: a saturated or clipped output)"
-            )
+        parts += _rails_note(self.rails, names, unit)
         if not parts:
             return ""
         return (
             "; ".join(parts)
-            + ": those samples are not measurements, and the results of that gyro are doubtful"
+            + ": those samples are not measurements, and the results of "
+            + ("that gyro are doubtful" if len(self.gyros) == 1 else "those gyros are doubtful")
         )
 
 
-def find_stuck(data: np.ndarray) -> StuckSamples:
+#: gyros named in a note of the rails at one value, at most (a 24-gyro board spun past its range has
+#: all of them there)
+NOTE_RAIL_GYROS = 3
+
+
+def _rails_note(found: tuple[Rail, ...], names: tuple[str, ...], unit: str) -> list[str]:
+    """One clause per rail value: the gyros clipped there (the first :data:`NOTE_RAIL_GYROS` named)
+    and their samples at it."""
+    parts = []
+    for value in sorted({r.value for r in found}, key=lambda v: -v):
+        at = [r for r in found if r.value == value]
+        counts = [r.samples for r in at]
+        if len(at) == 1:
+            parts.append(
+                f"{names[at[0].gyro]} is clipped at {value:+.4g} {unit} ({counts[0]:,} samples "
+                "there: a saturated or clipped output)"
+            )
+            continue
+        named = ", ".join(names[r.gyro] for r in at[:NOTE_RAIL_GYROS])
+        more = f" and {len(at) - NOTE_RAIL_GYROS} more" if len(at) > NOTE_RAIL_GYROS else ""
+        parts.append(
+            f"{len(at)} gyros ({named}{more}) are clipped at {value:+.4g} {unit} ({min(counts):,} to "
+            f"{max(counts):,} samples each: a saturated or clipped output)"
+        )
+    return parts
+
+
+def find_stuck(data: np.ndarray, rows: np.ndarray | None = None) -> StuckSamples:
     """Stuck runs, rails and constant gyros of ``data`` (N, n) in deg/s (NaN: missing, left out; a
-    run's ``start`` is a row of ``data``)."""
+    run's ``start`` is a row of ``data``), over the ``rows`` (boolean (N,); None: all) only: e.g. the
+    rows at rest, when the motion is left out of the analysis (a board spun past full scale is clipped
+    in its turns, not at rest)."""
     runs, found_rails, constant = [], [], []
     for g in range(data.shape[1]):
         column = data[:, g]
-        finite = np.isfinite(column)
-        rows = None if finite.all() else np.flatnonzero(finite)
-        x = column if rows is None else column[rows]
+        kept = np.isfinite(column) if rows is None else np.isfinite(column) & rows
+        where = None if kept.all() else np.flatnonzero(kept)
+        x = column if where is None else column[where]
         if x.size and np.all(x == x[0]):
             constant.append(g)
             continue
         found = stuck_runs(x, g)
-        runs += found if rows is None else [replace(r, start=int(rows[r.start])) for r in found]
+        runs += found if where is None else [replace(r, start=int(where[r.start])) for r in found]
         found_rails += rails(x, g)
     return StuckSamples(tuple(runs), tuple(found_rails), tuple(constant))
