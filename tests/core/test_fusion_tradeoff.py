@@ -48,3 +48,14 @@ def test_the_bandwidths_a_60_s_record_is_short_for_are_listed_as_doubtful(run):
     # 54 s after the warm-up hold 2 pi f T independent samples: fewer than 51 (±10 %) below 0.15 Hz
     assert sweep.doubtful_hz == (0.03, 0.1)
     assert sweep.to_dict()["doubtful_hz"] == [0.03, 0.1]
+
+
+def test_a_bandwidth_whose_filters_do_not_settle_is_left_out_not_an_error(run):
+    """K left out (0) for two gyros: their biases have no random walk, and at the slow bandwidths no
+    omega step gives the filters a steady gain. Those bandwidths are listed; the rest are swept."""
+    result, data = run
+    without_k = tuple(replace(t, K_deg_h15=0.0) if i < 2 else t for i, t in enumerate(result.terms))
+    sweep = tradeoff_sweep(replace(result, terms=without_k), data)
+    assert sweep.unreachable_hz and sweep.bandwidths_hz.size
+    assert sorted([*sweep.unreachable_hz, *sweep.bandwidths_hz]) == sorted(sweep_bandwidths(100.0))
+    assert all(np.isfinite(v).all() for v in sweep.std.values())

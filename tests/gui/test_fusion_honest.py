@@ -82,7 +82,8 @@ def test_a_bound_shows_as_a_bound_and_may_be_left_out(qtbot, tab):
 def test_filters_that_do_not_settle_without_k_are_explained_not_a_traceback(qtbot, tab):
     rec = _short(sample_recording())
     _fuse(qtbot, tab, rec, published_terms(rec, k_bound=(0, 1)))
-    tab.state.set(bounds="leave out", bandwidth_hz=5.0)
+    # 0.03 Hz: at the omega steps that slow, the gain of a filter whose biases do not drift never settles
+    tab.state.set(bounds="leave out", bandwidth_hz=0.03)
     with qtbot.waitSignal(tab.error, timeout=RUN_TIMEOUT_MS) as failed:
         tab.run()
     message = failed.args[0]

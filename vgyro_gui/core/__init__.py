@@ -57,13 +57,14 @@ DataQuality(segment, samples_used, span_samples, gaps, missing, longest_gap, rat
     .summary() (the text line), .to_dict() (JSON key "data_quality"; "stuck_runs", "rails",
         "constant_gyros"), .spike_count
 spikes_of(recording), stuck_of(recording)   # found once per recording (the analysis, the fusion and the
-    deviations ask)
+    deviations ask); stuck_at_rest_of(recording): outside its motion (segment "static" analyses that, and
+    its spikes at rest only: what lies in the motion is left out with it)
 core.spikes
 find_spikes(data (N,) or (N, n)) -> Spikes(rows, gyros, deviations, threshold)   # .count, .mask(shape),
-    .note(t, names, removed)
+    .note(t, names, removed), .only(rows mask)
 core.stuck: samples sent but not measured, reported (note with "stuck" / "clipped"), kept
-find_stuck(data (N, n)) -> StuckSamples(runs: StuckRun(gyro, start, length, value), rails: Rail(gyro, value,
-    samples), constant)  # .count, .note(t, names)
+find_stuck(data (N, n), rows=None) -> StuckSamples(runs: StuckRun(gyro, start, length, value), rails:
+    Rail(gyro, value, samples), constant)  # .count, .note(t, names) (the rails at one value: one clause)
     # a run of L equal samples is stuck where its value's other runs make it a one-in-10^6 (geometric
     # runs, p_v = share of those runs of 2 or more); a rail: the extreme value holds >= 0.1 % (and 10)
     # of the samples and > 2x the next value inward

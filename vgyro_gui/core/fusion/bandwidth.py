@@ -62,15 +62,22 @@ def omega_std_for_bandwidth(
     ------
     UnreachableBandwidth
         When no omega step in :data:`OMEGA_STD_RANGE` reaches ``hz`` (a ``DataError``).
+    ValueError
+        When the filter has a steady gain at none of the steps tried (the first step's error).
     """
     from scipy.optimize import brentq
 
     hz = check_bandwidth(hz, rate_hz)
 
+    unsettled: list[ValueError] = []
+
     def log_excess(log_std: float) -> float:
         try:
             return math.log(filter_bandwidth_hz(build(math.exp(log_std)), rate_hz) / hz)
         except ZeroDCGain:  # at this omega step the filter passes nothing of the rate: no bandwidth
+            return NO_BANDWIDTH
+        except ValueError as exc:  # no steady gain at this step (e.g. a gyro whose K is 0): none either
+            unsettled.append(exc)
             return NO_BANDWIDTH
 
     # From the largest step down: the bandwidth grows with the omega step, and where the step is so small
@@ -86,10 +93,13 @@ def omega_std_for_bandwidth(
             std = math.exp(log_std)
             return std, filter_bandwidth_hz(build(std), rate_hz)
     reached = [math.exp(v) * hz for v in values if v > NO_BANDWIDTH]
+    if not reached and unsettled:
+        raise unsettled[0]  # the filter settles at no step: why, rather than "no bandwidth"
     span = f"from {min(reached):.3g} to {max(reached):.3g} Hz" if reached else "none at all"
+    why = f"; at {len(unsettled)} of the {grid.size} steps tried {unsettled[0]}" if unsettled else ""
     raise UnreachableBandwidth(
         f"no omega step gives a bandwidth of {hz:g} Hz ({span} over omega steps {OMEGA_STD_RANGE[0]:g} to "
-        f"{OMEGA_STD_RANGE[1]:g} deg/s)"
+        f"{OMEGA_STD_RANGE[1]:g} deg/s){why}"
     )
 
 

@@ -33,8 +33,9 @@ import numpy as np
 
 from vgyro_gui.core.allan.deviation import AllanResult
 from vgyro_gui.core.correlation import WHOLE_BYTES, correlation_from_sums, correlation_matrix
+from vgyro_gui.core.failures import computing
 from vgyro_gui.core.fusion.arma import ArmaFit, fit_arma, select_order
-from vgyro_gui.core.fusion.bandwidth import UnreachableBandwidth, omega_std_for_bandwidth
+from vgyro_gui.core.fusion.bandwidth import omega_std_for_bandwidth
 from vgyro_gui.core.fusion.beside import BesideJob
 from vgyro_gui.core.fusion.channels import KalmanChannel, Twin
 from vgyro_gui.core.fusion.checks import (
@@ -691,6 +692,9 @@ def tradeoff_sweep(
     """Each method's 1-sigma at each bandwidth of :func:`~.tradeoff.sweep_bandwidths`, for the run
     ``result`` of ``data`` (the data it was given, before detrending).
 
+    A bandwidth no omega step reaches, or whose filters cannot be computed (a gain that does not
+    settle: :func:`~vgyro_gui.core.failures.computing`), is left out and listed in ``unreachable_hz``.
+
     Raises
     ------
     DataError
@@ -707,16 +711,17 @@ def tradeoff_sweep(
     report(progress, 0.0)
     for i, hz in enumerate(bandwidths):
         try:
-            run = fuse(
-                part,
-                result.rate_hz,
-                result.names,
-                replace(base, bandwidth_hz=float(hz)),
-                result.terms,
-                scaled(progress, i / bandwidths.size, (i + 1) / bandwidths.size),
-                correlation=result.correlation,
-            )
-        except UnreachableBandwidth as exc:
+            with computing(f"the fusion at {hz:g} Hz"):
+                run = fuse(
+                    part,
+                    result.rate_hz,
+                    result.names,
+                    replace(base, bandwidth_hz=float(hz)),
+                    result.terms,
+                    scaled(progress, i / bandwidths.size, (i + 1) / bandwidths.size),
+                    correlation=result.correlation,
+                )
+        except DataError as exc:
             first_refusal = first_refusal or exc
             continue
         reached[i] = True
