@@ -148,3 +148,6 @@ def test_a_recordings_checks_are_found_side_by_side_and_once(monkeypatch):
     assert sorted(runs) == ["spikes", "stuck"]
     assert gridded.spikes_of(rec) is gridded.spikes_of(rec) and gridded.stuck_of(rec).count == 0
     assert sorted(runs) == ["spikes", "stuck"]  # nothing found twice
+    # every prepare asks find_all again: once all is found, it starts no threads
+    monkeypatch.setattr(gridded, "ThreadPoolExecutor", None)
+    gridded.find_all(rec)

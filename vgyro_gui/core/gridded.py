@@ -75,6 +75,10 @@ def find_all(recording: Recording) -> None:
     cache (threads: their array work releases the GIL; 0.5, 0.3 and 0.2 s for 8 h x 3 gyros at
     100 Hz, about 0.5 s side by side on two cores against 1 s one after the other). A failure is
     raised when the finding is asked for again (:func:`prepare` asks for each)."""
+    keys = (find_spikes, _find_motion_at(float(recording.rate_hz)), find_stuck)
+    with _FOUND_LOCK:
+        if all(key in _FOUND.get(recording, {}) for key in keys):
+            return  # found before (every prepare of the recording asks): no threads
     with ThreadPoolExecutor(2, thread_name_prefix="recording-checks") as pool:
         for future in [pool.submit(of, recording) for of in (spikes_of, motion_of, stuck_of)]:
             future.exception()  # waits; the cache keeps what succeeded
