@@ -327,8 +327,13 @@ def prepare(recording: Recording, segment: str = "all", despike: bool = False) -
     )
     if recording.gaps:
         notes.append(f"gaps: {quality.summary()}; the statistics skip the missing samples")
-    moving = np.zeros(span, dtype=bool)
-    moving[np.flatnonzero(present)[motion.moving()]] = True
+    if motion.count == 0:
+        moving = np.zeros(span, dtype=bool)
+    elif recording.gaps:
+        moving = np.zeros(span, dtype=bool)
+        moving[np.flatnonzero(present)[motion.moving()]] = True
+    else:  # every grid row is a recording row (no index array of the record's length)
+        moving = motion.moving()
     return Prepared(t, data, recording, quality, tuple(notes), moving)
 
 

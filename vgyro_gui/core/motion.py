@@ -94,11 +94,12 @@ class Motion:
         return int(np.sum(self.stops - self.starts))
 
     def moving(self) -> np.ndarray:
-        """Boolean (rows,), True inside a motion stretch."""
-        mark = np.zeros(self.rows + 1, dtype=np.int64)
-        np.add.at(mark, self.starts, 1)
-        np.add.at(mark, self.stops, -1)
-        return np.cumsum(mark[:-1]) > 0
+        """Boolean (rows,), True inside a motion stretch (one byte a row: no count array of the
+        record's length, 0.35 GB of int64 at 12 h x 1 kHz)."""
+        out = np.zeros(self.rows, dtype=bool)
+        for start, stop in zip(self.starts.tolist(), self.stops.tolist()):
+            out[start:stop] = True
+        return out
 
     def static_stretches(self) -> list[tuple[int, int]]:
         """(start, stop) rows of each stretch between the motions (stop exclusive; none empty)."""
