@@ -183,3 +183,21 @@ def test_a_gain_at_dc_at_rounding_level_has_no_bandwidth():
     assert bandwidth_hz(lambda f: 1e-6 / (1 + 1j * np.asarray(f) / 2.0), 100.0) == pytest.approx(
         2.0, rel=1e-6
     )
+
+
+def test_an_omega_step_too_small_to_pass_a_rate_is_refused_saying_so(data):
+    with pytest.raises(DataError, match=r"omega step 1e-12 deg/s \(given\) is too small"):
+        fuse(data, RATE, options=FusionOptions(omega_std=1e-12, dynamic=False), terms=TERMS)
+
+
+def test_the_comparison_reaches_a_bandwidth_vg1_has_at_a_step_of_the_search_grid():
+    """VG1 given 1e-8 deg/s, a step of the root find's grid, sits on the floor of the bandwidths the
+    comparison's full model reaches (the shipped sample recording): found at that step, not refused for
+    a rounding below it."""
+    from vgyro_gui.assets import resource_path
+    from vgyro_gui.core.fusion.recording_input import fuse_recording
+    from vgyro_gui.io.loader import load_recording
+
+    recording = load_recording(resource_path("sample_recording.csv"))
+    r = fuse_recording(recording, FusionOptions(omega_std=1e-8, dynamic=False))
+    assert r.comparison.full_bandwidth_hz == pytest.approx(r.vg1_bandwidth_hz, rel=1e-5)

@@ -88,6 +88,9 @@ def omega_std_for_bandwidth(
     values = [log_excess(grid[0])]
     for i in range(1, grid.size):
         values.append(log_excess(grid[i]))
+        if abs(values[-1]) <= BANDWIDTH_RTOL:  # a step of the grid has it (e.g. the step VG1 was given)
+            std = math.exp(grid[i])
+            return std, filter_bandwidth_hz(build(std), rate_hz)
         if NO_BANDWIDTH < values[-1] <= 0.0 <= values[-2]:
             log_std = brentq(log_excess, grid[i], grid[i - 1], rtol=BANDWIDTH_RTOL, xtol=1e-9)
             std = math.exp(log_std)

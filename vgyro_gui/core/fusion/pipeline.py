@@ -76,7 +76,7 @@ from vgyro_gui.core.fusion.terms import (
 )
 from vgyro_gui.core.fusion.tradeoff import SWEEP_KEYS, SWEEP_MAX_SAMPLES, Tradeoff, sweep_bandwidths
 from vgyro_gui.core.kalman.filter import SEGMENT, LinearGaussianModel
-from vgyro_gui.core.kalman.response import filter_bandwidth_hz
+from vgyro_gui.core.kalman.response import ZeroDCGain, filter_bandwidth_hz
 from vgyro_gui.core.kalman.smoother import rts_smooth
 from vgyro_gui.core.noise.terms import NoiseTerms
 from vgyro_gui.core.preprocess import detrend_present, detrended_blocks
@@ -430,7 +430,14 @@ def _vg1_filter(noise: _NoiseModel, options: FusionOptions, rate_hz: float) -> t
     else:
         omega_std, source = float(options.omega_std), "given"
     model = vg1_at(omega_std)
-    return _Filter(model, omega_std, filter_bandwidth_hz(model, rate_hz)), source
+    try:
+        bandwidth = filter_bandwidth_hz(model, rate_hz)
+    except ZeroDCGain as exc:
+        raise DataError(
+            f"the omega step {omega_std:.3g} deg/s ({source}) is too small: VG1 passes no measurable part "
+            f"of a rate ({exc}); give a larger omega step or a bandwidth"
+        ) from None
+    return _Filter(model, omega_std, bandwidth), source
 
 
 def _vg2_filter(
