@@ -151,3 +151,38 @@ def test_a_recordings_checks_are_found_side_by_side_and_once(monkeypatch):
     # every prepare asks find_all again: once all is found, it starts no threads
     monkeypatch.setattr(gridded, "ThreadPoolExecutor", None)
     gridded.find_all(rec)
+
+
+def test_a_recordings_checks_go_one_after_the_other_past_the_work_budget(monkeypatch):
+    """Side by side the spike and motion searches' work arrays add up (1.6 GB at 12 h x 3 at 1 kHz): past
+    PARALLEL_WORK_BYTES they run one at a time."""
+    import threading
+    import time
+
+    from vgyro_gui.core import gridded
+
+    data = simulate_array([GyroNoise(N=0.5)] * 2, 3000, RATE, seed=6)
+    running, most = [0], [0]
+    lock = threading.Lock()
+
+    def counted(find):
+        def run(gyros):
+            with lock:
+                running[0] += 1
+                most[0] = max(most[0], running[0])
+            time.sleep(0.2)  # long enough for a second thread to start meanwhile
+            with lock:
+                running[0] -= 1
+            return find(gyros)
+
+        return run
+
+    spikes, stuck = counted(gridded.find_spikes), counted(gridded.find_stuck)
+    monkeypatch.setattr(gridded, "spikes_of", lambda r: gridded._found(r, spikes))
+    monkeypatch.setattr(gridded, "stuck_of", lambda r: gridded._found(r, stuck))
+    gridded.find_all(_recording(data, np.ones(3000, dtype=bool)))
+    assert most[0] == 2  # a small record: side by side
+    most[0] = 0
+    monkeypatch.setattr(gridded, "PARALLEL_WORK_BYTES", 2 * gridded.CHECK_WORK_BYTES * data.size - 1)
+    gridded.find_all(_recording(data, np.ones(3000, dtype=bool)))
+    assert most[0] == 1

@@ -30,7 +30,7 @@ from vgyro_gui.core.blas_threads import single_blas_thread
 from vgyro_gui.core.channel_kinds import data_unit
 from vgyro_gui.core.correlation import PAPER_DETREND_ORDER, correlation_matrix
 from vgyro_gui.core.failures import computing
-from vgyro_gui.core.gridded import DataQuality, prepare
+from vgyro_gui.core.gridded import PARALLEL_WORK_BYTES, DataQuality, prepare
 from vgyro_gui.core.noise.fit import JointFit, RangeFit, fit_joint, fit_range
 from vgyro_gui.core.noise.seeding import dominant_segments
 from vgyro_gui.core.noise.segments import TauRange
@@ -220,9 +220,6 @@ def analyze_array(
     return RecordingAnalysis(float(rate_hz), rows, results, corr, settings, tuple(notes))
 
 
-#: work memory the gyros analysed at once may take together [bytes]: with the record itself (an overnight
-#: 12 h x 3 at 1 kHz and its time column: 1.4 GB) it keeps an analysis within about 2.5 GB
-PARALLEL_WORK_BYTES = 1 << 30
 #: one gyro's work arrays, in float64 columns of the record: the Allan phase and the noise identification's
 #: averages, or the tone search's centred copy and its std (measured 2.0-2.1 on 1.2e7 samples, tracemalloc)
 GYRO_WORK_COLUMNS = 2.1

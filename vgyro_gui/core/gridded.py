@@ -41,6 +41,14 @@ _FOUND: weakref.WeakKeyDictionary[Recording, dict[object, object]] = weakref.Wea
 #: and different findings of one recording are found at once (:func:`find_all`)
 _PENDING: weakref.WeakKeyDictionary[Recording, dict[object, threading.Lock]] = weakref.WeakKeyDictionary()
 _FOUND_LOCK = threading.Lock()  # guards the two dictionaries only, never held while finding
+#: the work arrays a recording's searches done side by side may hold at once, bytes: the checks here and
+#: the gyros of an analysis (core.analysis.parallel_gyros); beyond, one after the other. With the record
+#: itself (an overnight 12 h x 3 at 1 kHz and its time column: 1.4 GB) it keeps an analysis within about
+#: 2.5 GB
+PARALLEL_WORK_BYTES = 1 << 30
+#: work arrays of the spike and of the motion search, bytes a sample (a row of one gyro): measured with
+#: tracemalloc on 12 h x 3 at 1 kHz, 0.82 and 0.79 GB (and 0.17 GB for the stuck samples)
+CHECK_WORK_BYTES = 6.5
 
 
 _Finding = TypeVar("_Finding")
@@ -73,13 +81,17 @@ def _found_once(recording: Recording, key: object, compute: Callable[[], _Findin
 def find_all(recording: Recording) -> None:
     """Find a recording's spikes, motion and stuck samples side by side, into the once-per-recording
     cache (threads: their array work releases the GIL; 0.5, 0.3 and 0.2 s for 8 h x 3 gyros at
-    100 Hz, about 0.5 s side by side on two cores against 1 s one after the other). A failure is
-    raised when the finding is asked for again (:func:`prepare` asks for each)."""
+    100 Hz, about 0.5 s side by side on two cores against 1 s one after the other); one after the other
+    when the spike and motion searches' work arrays together exceed :data:`PARALLEL_WORK_BYTES` (past
+    2.7e7 rows of 3 gyros, 7.5 h at 1 kHz: at 12 h side by side they added 1.6 GB to the record's 1.0
+    GB, one after the other 0.8). A failure is raised when the finding is asked for again
+    (:func:`prepare` asks for each)."""
     keys = (find_spikes, _find_motion_at(float(recording.rate_hz)), find_stuck)
     with _FOUND_LOCK:
         if all(key in _FOUND.get(recording, {}) for key in keys):
             return  # found before (every prepare of the recording asks): no threads
-    with ThreadPoolExecutor(2, thread_name_prefix="recording-checks") as pool:
+    threads = 2 if 2 * CHECK_WORK_BYTES * recording.gyros.size <= PARALLEL_WORK_BYTES else 1
+    with ThreadPoolExecutor(threads, thread_name_prefix="recording-checks") as pool:
         for future in [pool.submit(of, recording) for of in (spikes_of, motion_of, stuck_of)]:
             future.exception()  # waits; the cache keeps what succeeded
 
