@@ -35,7 +35,7 @@ def _text(values: np.ndarray, delimiter: str = ",", style: str = "repr") -> str:
 
 def _precise(path, monkeypatch):
     with monkeypatch.context() as patch:
-        patch.setattr(csv_stream, "parse_block", lambda *args: None)
+        patch.setattr(csv_stream, "parse_block", lambda *args, **kwargs: None)
         return read_table(path)
 
 
@@ -47,7 +47,9 @@ def test_plain_blocks_give_the_precise_paths_numbers_to_the_bit(tmp_path, monkey
     path.write_text(_text(_numbers(3000), delimiter, style))
     calls = []
     real = csv_stream.parse_block
-    monkeypatch.setattr(csv_stream, "parse_block", lambda *args: calls.append(1) or real(*args))
+    monkeypatch.setattr(
+        csv_stream, "parse_block", lambda *args, **kwargs: calls.append(1) or real(*args, **kwargs)
+    )
     fast = read_table(path)
     assert calls, "the fast parser was not used"
     slow = _precise(path, monkeypatch)
@@ -90,3 +92,46 @@ def test_only_blocks_of_plain_bytes_reach_pandas():
     assert parse_block(b"1,2\n3\n", ",", 2, 2) is None  # a short row (pandas pads it with NaN)
     assert parse_block(b"1 2\n3  4\n", None, 2, 2).tolist() == [[1.0, 2.0], [3.0, 4.0]]
     assert csv_parse._PLAIN_BYTES.isascii()
+
+
+def test_crlf_blocks_reach_the_fast_parser_with_the_same_numbers(tmp_path, monkeypatch):
+    monkeypatch.setattr(csv_stream, "BLOCK_BYTES", 16 * 1024)
+    path = tmp_path / "crlf.csv"
+    path.write_bytes(_text(_numbers(2000)).replace("\n", "\r\n").encode("ascii"))
+    calls = []
+    real = csv_stream.parse_block
+    monkeypatch.setattr(
+        csv_stream, "parse_block", lambda *args, **kwargs: calls.append(1) or real(*args, **kwargs)
+    )
+    fast = read_table(path)
+    assert len(calls) > 3
+    assert np.array_equal(fast.values, _precise(path, monkeypatch).values)
+
+
+@pytest.mark.parametrize("other", [";", "|"])
+def test_a_screened_block_with_another_delimiter_takes_the_precise_path(other):
+    block = f"1,2\n3{other}5,4\n".encode("ascii")
+    assert csv_parse.screen(block, "f.csv", 1)  # plain bytes and delimiters only
+    assert parse_block(block, ",", 2, 2, screened=True) is None
+    assert parse_block(b"1,2\n3,4\n", ",", 2, 2, screened=True).tolist() == [[1.0, 2.0], [3.0, 4.0]]
+
+
+def test_screen_names_the_line_of_a_control_byte_and_tells_plain_blocks():
+    assert csv_parse.screen(b"1,2\n3\t4;5|6\n", "f.csv", 7)
+    assert not csv_parse.screen(b"1,nan\n", "f.csv", 7)  # a word: not plain, but no binary
+    assert not csv_parse.screen("1,\u00b0\n".encode(), "f.csv", 7)  # non-ASCII
+    with pytest.raises(DataError, match=r"^f\.csv line 9: binary data \(byte 0x07\)"):
+        csv_parse.screen(b"1,2\n3,4\n5,\x076\n", "f.csv", 7)
+
+
+def test_line_counts_and_long_lines_match_a_plain_scan():
+    rng = np.random.default_rng(5)
+    limit = 64
+    for _ in range(300):
+        lengths = rng.integers(0, 3 * limit, rng.integers(1, 12))
+        block = b"".join(b"x" * int(n) + b"\n" for n in lengths)
+        if rng.random() < 0.3:
+            block += b"y" * int(rng.integers(0, 2 * limit))  # no line end at the end
+        lines = block.split(b"\n")
+        assert csv_parse.count_lines(block) == block.count(b"\n")
+        assert csv_parse.has_line_longer(block, limit) == (max(map(len, lines)) > limit)

@@ -134,8 +134,11 @@ def welch_dof(samples: int, nperseg: int) -> float:
     return 2.0 * k * k / (k + 2.0 * (k - 1) * rho)
 
 
-#: samples of segments transformed at a time by :func:`welch` (bounds its memory to about 100 MB)
-WELCH_BLOCK = 2**22
+#: samples of segments transformed at a time by :func:`welch`: the windowed block and its transform
+#: (1 MB and 1 MB) stay in the CPU's cache through the window, the FFT and the squares' sum, and are
+#: made once: 8 spectra of 2.9e6 samples in 0.19 s of CPU, against 0.70 s in blocks of 2^22 samples
+#: (two fresh 32 MB arrays a block, each page faulted in, and every pass from main memory)
+WELCH_BLOCK = 2**17
 
 
 def welch(x: np.ndarray, rate_hz: float, nperseg: int) -> tuple[np.ndarray, np.ndarray]:
@@ -143,22 +146,26 @@ def welch(x: np.ndarray, rate_hz: float, nperseg: int) -> tuple[np.ndarray, np.n
     ``nperseg`` samples at 50 % overlap, no detrending: ``scipy.signal.welch(x, rate_hz, "hann",
     nperseg, nperseg // 2, detrend=False)``'s numbers, with the segments transformed in blocks of
     one ``rfft`` call each (scipy's makes one call per segment: 31,000 calls, 1 s, on 10^6 samples).
-    ``scipy.fft`` transforms the windowed copy in place and the squares are summed without arrays of
-    their own: 0.085 s against numpy's 0.12-0.15 s a spectrum of 2.9e6 samples (8 h at 100 Hz), equal
-    to ~1e-14 relative."""
+    The segments are windowed into one buffer of :data:`WELCH_BLOCK` samples, ``scipy.fft`` transforms
+    it and the squares of the real and imaginary parts are summed as one float array, without arrays
+    of their own: 0.024 s a spectrum of 2.9e6 samples (8 h at 100 Hz) against numpy's 0.12-0.15 s,
+    equal to ~1e-14 relative (the sums' order)."""
     import scipy.fft
     import scipy.signal
 
     step = nperseg // 2
     segments = np.lib.stride_tricks.sliding_window_view(x, nperseg)[::step]
     window = scipy.signal.get_window("hann", nperseg)
-    power = np.zeros(nperseg // 2 + 1)
+    power = np.zeros(2 * (nperseg // 2 + 1))  # real and imaginary parts' squares, interleaved
     per_block = max(1, WELCH_BLOCK // nperseg)
+    buffer = np.empty((min(per_block, len(segments)), nperseg))
     for start in range(0, len(segments), per_block):
-        spectra = scipy.fft.rfft(segments[start : start + per_block] * window, axis=1, overwrite_x=True)
-        power += np.einsum("ij,ij->j", spectra.real, spectra.real)
-        power += np.einsum("ij,ij->j", spectra.imag, spectra.imag)
-    psd = power / (len(segments) * rate_hz * float(np.sum(window**2)))
+        windowed = np.multiply(
+            segments[start : start + per_block], window, out=buffer[: len(segments) - start]
+        )
+        spectra = scipy.fft.rfft(windowed, axis=1, overwrite_x=True).view(np.float64)
+        power += np.einsum("ij,ij->j", spectra, spectra)
+    psd = (power[0::2] + power[1::2]) / (len(segments) * rate_hz * float(np.sum(window**2)))
     psd[1 : None if nperseg % 2 else -1] *= 2.0  # one-sided: all but DC (and Nyquist) doubled
     return np.fft.rfftfreq(nperseg, 1.0 / rate_hz), psd
 

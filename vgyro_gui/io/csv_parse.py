@@ -37,6 +37,13 @@ _UTF16_BOMS = (b"\xff\xfe", b"\xfe\xff")
 _CONTROL = re.compile(rb"[\x00-\x08\x0b\x0c\x0e-\x1f\x7f]")
 #: every byte but the control bytes: deleting these leaves only the control bytes (fast check)
 _NOT_CONTROL = bytes(b for b in range(256) if not _CONTROL.match(bytes([b])))
+#: the bytes of plain decimal numbers (and quotes, spaces, line ends): a block of only these, with a
+#: delimiter, is parsed by the fast block parser; anything else (nan, inf, a word) takes the precise path
+_PLAIN_BYTES = b'0123456789+-.eE" \t\n'
+#: the delimiters that are not plain bytes
+_DELIMITER_MARKS = tuple(d.encode("ascii") for d in DELIMITERS if d.encode("ascii") not in _PLAIN_BYTES)
+#: the plain bytes with every delimiter: what :func:`screen` lets through
+_PLAIN_ANY = _PLAIN_BYTES + b"".join(_DELIMITER_MARKS)
 _KEY_VALUE = re.compile(r"^\s*([A-Za-z][\w \-]*?)\s*[:=]\s*(\S.*?)\s*$")
 _LONGEST_CELL = 40
 #: where np.loadtxt says it stopped ("... at row 12, column 3")
@@ -168,14 +175,40 @@ def check_head(head: bytes, source: str) -> None:
         raise DataError(f"{source}: the file is UTF-16 (or UTF-32) text; save it as UTF-8 or ASCII")
 
 
-def check_control(block: bytes, source: str, first_line: int) -> None:
-    """Refuse control bytes (binary data) in ``block``, whose first line is ``first_line``."""
-    junk = _CONTROL.search(block) if block.translate(None, _NOT_CONTROL) else None
+def screen(block: bytes, source: str, first_line: int) -> bool:
+    """Refuse control bytes (binary data) in ``block``, whose first line is ``first_line``; whether it
+    holds only :data:`_PLAIN_BYTES` and delimiters (then :func:`parse_block` need not look again).
+
+    One ``bytes.translate`` pass over the block (~1.5 GB/s); the bytes it leaves, few in a plain
+    recording, are the only ones looked at for control bytes."""
+    rest = block.translate(None, _PLAIN_ANY)
+    if not rest:
+        return True
+    junk = _CONTROL.search(block) if rest.translate(None, _NOT_CONTROL) else None
     if junk:
         line = first_line + block.count(b"\n", 0, junk.start())
         raise DataError(
             f"{source} line {line}: binary data (byte 0x{block[junk.start()]:02x}), not a text recording"
         )
+    return False
+
+
+def count_lines(block: bytes) -> int:
+    """The line ends (``\\n``) in ``block`` (numpy's vectorised compare: ~3x ``bytes.count``)."""
+    return int(np.count_nonzero(np.frombuffer(block, np.uint8) == ord("\n")))
+
+
+def has_line_longer(block: bytes, limit: int) -> bool:
+    """Whether a line of ``block`` is longer than ``limit`` bytes (``limit`` even).
+
+    A line end in every aligned window of ``limit / 2`` bytes proves there is none (a run of
+    ``limit`` bytes without one holds such a window whole); a few ``bytes.find`` then, only a
+    block with a window without a line end is scanned line by line."""
+    step = limit // 2
+    if all(block.find(b"\n", start, start + step) >= 0 for start in range(0, len(block) - step + 1, step)):
+        return False
+    ends = np.flatnonzero(np.frombuffer(block, np.uint8) == ord("\n"))
+    return int(np.diff(ends, prepend=-1, append=len(block)).max()) - 1 > limit
 
 
 def _looks_utf16(head: bytes) -> bool:
@@ -364,12 +397,9 @@ def parse_rows(
     return _parse_precisely(rows, lines, delimiter, names, source, hint)
 
 
-#: the bytes of plain decimal numbers (and quotes, spaces, line ends): a block of only these, with a
-#: delimiter, is parsed by the fast block parser; anything else (nan, inf, a word) takes the precise path
-_PLAIN_BYTES = b'0123456789+-.eE" \t\n'
-
-
-def parse_block(data: bytes, delimiter: str | None, columns: int, rows: int) -> NDArray[np.float64] | None:
+def parse_block(
+    data: bytes, delimiter: str | None, columns: int, rows: int, *, screened: bool = False
+) -> NDArray[np.float64] | None:
     """The numbers of ``rows`` complete data lines (``data``, ASCII, each ending in ``\\n``) at C speed.
 
     pandas's C reader (3-6x ``np.loadtxt`` on a list of lines: 150 MB of 100 Hz rows in ~0.6 s)
@@ -379,11 +409,16 @@ def parse_block(data: bytes, delimiter: str | None, columns: int, rows: int) -> 
     else returns None, and :func:`parse_rows` parses the block and names its first bad line, so every
     check and message is the precise path's. Its conversions equal Python's ``float`` (the default,
     high-precision converter; compared on 9e5 numbers written with 12 to 25 digits, to the bit).
+    ``screened``: :func:`screen` found only plain bytes and delimiters in ``data``, so only the
+    other delimiters are looked for.
     """
     import pandas  # a dependency of statsmodels; imported only when a CSV is read
 
-    allowed = _PLAIN_BYTES + (b"" if delimiter is None else delimiter.encode("ascii"))
-    if data.translate(None, allowed):
+    own = b"" if delimiter is None else delimiter.encode("ascii")
+    if screened:
+        if any(mark in data for mark in _DELIMITER_MARKS if mark != own):
+            return None
+    elif data.translate(None, _PLAIN_BYTES + own):
         return None
     try:
         frame = pandas.read_csv(

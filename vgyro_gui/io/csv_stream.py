@@ -31,10 +31,11 @@ from vgyro_gui.io.csv_parse import (
     RowError,
     Table,
     check_ascii_cells,
-    check_control,
     check_head,
     comment_text,
     commented_header,
+    count_lines,
+    has_line_longer,
     header_names,
     is_comment,
     is_data,
@@ -42,12 +43,15 @@ from vgyro_gui.io.csv_parse import (
     parse_block,
     parse_row,
     parse_rows,
+    screen,
     sniff_delimiter,
 )
 from vgyro_gui.io.files import available_memory, megabytes, open_regular
 from vgyro_gui.io.shape_limits import check_columns
 
-#: bytes read at a time (a block's text and rows cost a few times this; ~5 ms to parse a plain one)
+#: bytes read at a time (a block's text and rows cost a few times this; ~5 ms to parse a plain one).
+#: A block stays in the CPU's cache through its passes: 8 MB blocks read a 147 MB file in twice the
+#: CPU time of 1 MB ones, 256 kB ones in 1.3x (pandas's calls cost about the same either way)
 BLOCK_BYTES = 1 << 20
 #: a line longer than this is refused: no recording has such a line, and it could fill memory
 MAX_LINE_BYTES = 1 << 20
@@ -88,8 +92,8 @@ def read_table(
     name = str(path)
     with open_regular(path, "recording") as (stream, size):
         builder = _TableBuilder(name, size, bad_rows)
-        for text, first_line, ends, done in _blocks(stream, size, name, builder.warnings):
-            builder.add(text, first_line, ends)
+        for block, text, first_line, ends, done in _blocks(stream, size, name, builder.warnings):
+            builder.add(block, text, first_line, ends)
             if progress is not None and progress(done / max(1, size)) is False:
                 raise Cancelled()
         return builder.table()
@@ -97,9 +101,10 @@ def read_table(
 
 def _blocks(
     stream: BinaryIO, size: int, name: str, warnings: list[str]
-) -> Iterator[tuple[str, int, int, int]]:
-    """The file's text in blocks ending at a line end (the last may not): (text, first line, line ends
-    in it, bytes read).
+) -> Iterator[tuple[bytes, str | None, int, int, int]]:
+    """The file in blocks of about :data:`BLOCK_BYTES` ending at a line end (the last may not): (bytes, text,
+    first line, line ends in it, bytes read); text is None for a block of plain bytes (ASCII:
+    :func:`~.csv_parse.screen`), which the fast parser takes as bytes and anything else decodes.
 
     Newlines are normalised to ``\\n`` (``\\r\\n``, and classic Mac ``\\r`` when the first block has
     no ``\\n``). A block that is not UTF-8 is read as Latin-1 from there on, with a warning.
@@ -128,22 +133,23 @@ def _blocks(
             carry = buffer
             continue
         block, carry = (buffer, b"") if cut == len(buffer) else (buffer[:cut], buffer[cut:])
-        check_control(block, name, line)
-        if not latin:
-            try:
-                text = block.decode("utf-8-sig" if line == 1 else "utf-8")
-            except UnicodeDecodeError as exc:
-                where = line + block.count(b"\n", 0, exc.start)
-                warnings.append(
-                    f"{name} is not UTF-8 (line {where}, byte 0x{block[exc.start]:02x}): read as Latin-1"
-                )
-                latin = True
-        if latin:
-            text = block.decode("latin-1")
-        if "\r" in text:
-            text = text.replace("\r\n", "\n")
-        ends = block.count(b"\n")
-        yield text, line, ends, done
+        if b"\r" in block:  # no multi-byte UTF-8 character holds these bytes: as well before decoding
+            block = block.replace(b"\r\n", b"\n")
+        text: str | None = None
+        if not screen(block, name, line):
+            if not latin:
+                try:
+                    text = block.decode("utf-8-sig" if line == 1 else "utf-8")
+                except UnicodeDecodeError as exc:
+                    where = line + block.count(b"\n", 0, exc.start)
+                    warnings.append(
+                        f"{name} is not UTF-8 (line {where}, byte 0x{block[exc.start]:02x}): read as Latin-1"
+                    )
+                    latin = True
+            if latin:
+                text = block.decode("latin-1")
+        ends = count_lines(block)
+        yield block, text, line, ends, done
         line += ends
         if not data:
             return
@@ -168,10 +174,13 @@ class _TableBuilder:
         self.dropped_last = False  # the last line had no line end and did not parse: dropped
         self.bytes_seen = 0
 
-    def add(self, text: str, first_line: int, ends: int) -> None:
-        """Take in one block (``text`` starting at file line ``first_line``, holding ``ends`` line ends)."""
-        if self.fast and self.names and self._add_plain(text, first_line, ends, len(text)):
-            return
+    def add(self, block: bytes, text: str | None, first_line: int, ends: int) -> None:
+        """Take in one block (``block`` starting at file line ``first_line``, holding ``ends`` line ends;
+        ``text`` its text, None when it is plain ASCII)."""
+        if text is None:
+            if self.fast and self.names and self._add_plain(block, first_line, ends, len(block), True):
+                return
+            text = block.decode("ascii")
         physical = text.split("\n")
         self.unterminated = not text.endswith("\n")
         if not self.unterminated:
@@ -189,7 +198,8 @@ class _TableBuilder:
             start
             and self.fast
             and not self.unterminated
-            and self._add_plain("\n".join(body) + "\n", first_line + start, len(body), 0)
+            and text.isascii()
+            and self._add_plain(("\n".join(body) + "\n").encode("ascii"), first_line + start, len(body), 0)
         ):
             return  # the rows after the header
         lines: Sequence[int]
@@ -199,18 +209,16 @@ class _TableBuilder:
             rows, lines = body, range(first_line, first_line + len(body))
         self._add_rows(rows, lines, text, physical, first_line)
 
-    def _add_plain(self, text: str, first_line: int, rows: int, size: int) -> bool:
+    def _add_plain(self, data: bytes, first_line: int, rows: int, size: int, screened: bool = False) -> bool:
         """Take in a block of complete, plain data lines at once (:func:`~.csv_parse.parse_block`);
         False leaves the block to the line-by-line path (comments, blank lines, a bad cell, ...).
-        ``rows``: its lines; ``size``: the file's characters it adds to those seen (0 when counted)."""
-        if self.decimal_comma or not text.endswith("\n") or text.startswith("\n") or not text.isascii():
+        ``data``: its ASCII bytes; ``rows``: its lines; ``size``: the file's characters it adds to those
+        seen (0 when counted); ``screened``: known to hold plain bytes only (:func:`~.csv_parse.screen`)."""
+        if self.decimal_comma or not data.endswith(b"\n") or data.startswith(b"\n"):
             return False
-        data = text.encode("ascii")
-        if len(data) > MAX_LINE_BYTES:
-            ends = np.flatnonzero(np.frombuffer(data, np.uint8) == ord("\n"))
-            if int(np.diff(ends, prepend=-1).max()) - 1 > MAX_LINE_BYTES:
-                return False  # the line-by-line path refuses it
-        values = parse_block(data, self.delimiter, len(self.names), rows)
+        if len(data) > MAX_LINE_BYTES and has_line_longer(data, MAX_LINE_BYTES):
+            return False  # the line-by-line path refuses it
+        values = parse_block(data, self.delimiter, len(self.names), rows, screened=screened)
         if values is None:
             return False
         self.unterminated = False

@@ -361,10 +361,7 @@ def check_rates(
     """
     if rates.size == 0:
         return
-    peak = np.max(
-        [np.max(np.abs(rates[start : start + _CHECK_ROWS]), axis=0) for start in _row_blocks(len(rates))],
-        axis=0,
-    )
+    peak = np.maximum(rates.max(axis=0), -rates.min(axis=0))  # max |rate|, without a temporary |rates|
     for col in np.flatnonzero(peak > MAX_RATE_DEG_S):
         row = int(np.argmax(np.abs(rates[:, col]) > MAX_RATE_DEG_S))
         value = float(rates[row, col])
