@@ -182,5 +182,6 @@ def test_the_recording_holds_the_table_not_copies(tmp_path):
             array = array.base
         return array
 
-    assert owner(recording.gyros) is owner(recording.t)  # both views of the one parsed array
-    assert owner(recording.gyros).shape == (1000, 3)
+    # the parsed array itself, its gyro columns compacted (io.readers._own_memory); t a copy of its own
+    assert owner(recording.gyros).nbytes == recording.gyros.nbytes == 1000 * 2 * 8
+    assert owner(recording.t) is not owner(recording.gyros)

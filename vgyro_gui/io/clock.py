@@ -34,6 +34,7 @@ def measure_clock(t: np.ndarray) -> Clock | None:
     if dt.size == 0:
         return None
     inside = dt[dt <= gap_threshold(dt)]
+    del dt  # before the std's temporary: two arrays of the record's length at most, not three
     mean_step = float(inside.mean())
     return Clock(1.0 / mean_step, float(inside.std()), int(inside.size))
 

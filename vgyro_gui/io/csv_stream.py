@@ -1,11 +1,14 @@
 """Reading a CSV recording block by block: bounded memory and line length, progress and Cancel.
 
 The file is read in blocks of :data:`BLOCK_BYTES` cut at line ends. Each block is checked (binary
-bytes, line length, non-ASCII cells), decoded and parsed into float64 rows (a block of plain data
-lines of a file of at least :data:`FAST_BLOCKS_MIN_BYTES` by pandas's C reader at once, any other
-line by line: :mod:`.csv_parse`) that are appended to one array, sized from the first block's rows
-per byte. So the numbers take their memory once and the text only a block at a time: loading a file
-needs about its data's float64 size, not a multiple of the file's. Before that array is made, a file
+bytes, line length, non-ASCII cells) and parsed into float64 rows (a block of plain data lines of a
+file of at least :data:`FAST_BLOCKS_MIN_BYTES` by pandas's C reader at once, as bytes, any other
+decoded and line by line: :mod:`.csv_parse`) that are appended to one array, sized from the first
+block's rows per byte. One ``bytes.translate`` pass a block (:func:`~.csv_parse.screen`) both
+refuses binary bytes and tells a plain block, which is then never decoded. So the numbers take
+their memory once and the text only a block at a time: loading a file needs about its data's float64
+size, not a multiple of the file's (and :func:`vgyro_gui.io.readers.source_from_table` leaves the
+gyro columns alone in that memory, compacted). Before that array is made, a file
 whose numbers will not fit in the memory available (:func:`vgyro_gui.io.files.available_memory`,
 which honours ``ulimit -v`` and a cgroup limit) is refused with one line. A line longer than
 :data:`MAX_LINE_BYTES` is refused as soon as it is seen, also in a file with no line end at all.

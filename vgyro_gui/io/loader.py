@@ -163,8 +163,8 @@ def load_recording(
             )
             if bad is not None and bad.count:
                 source.warnings.append(bad.note(name))
-            cut = table.unterminated_last and len(source.gyros) == len(table.values)  # not yet dropped
-            del table  # its values are the source's columns (views), not copies
+            cut = table.unterminated_last and len(source.gyros) == len(table.lines)  # not yet dropped
+            del table  # its memory is the source's gyros now (readers._own_memory)
     except MemoryError:
         raise DataError(f"{name}: not enough memory to load this recording") from None
     sidecar = _find_sidecar(file, source)

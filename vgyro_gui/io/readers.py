@@ -194,7 +194,38 @@ def source_from_table(
     check_time(source, table.unterminated_last)
     if roles.time is None:  # a time under a name vgyro does not know is then likely among the "gyros"
         _warn_of_clocks(source, table.names, roles.gyros, table.values)
+    _own_memory(source, table.values, channels)
     return source
+
+
+def _own_memory(source: Source, values: NDArray[np.float64], channels: list[int]) -> None:
+    """Give ``source``'s time columns arrays of their own and its channels (columns ``channels`` of
+    ``values``, the table the reader made) the table's memory, compacted in place: then nothing holds
+    the table's other columns, and the time column is let go by whoever drops it (``vgyro fuse``
+    without ``--output``: 0.35 GB of 12 h at 1 kHz). The channels end C-contiguous, as an .npz's.
+
+    The rows are moved block by block towards the start (a row's channels never land beyond its own
+    place) and the array is then shrunk to them (``realloc``: the tail goes back to the system), so
+    the memory held never grows beyond the table and the time columns' copies. A table that is not
+    an array's own contiguous memory, or whose channels are every column, is left as it is."""
+    rows, columns = len(source.gyros), values.shape[1]  # the rows kept (check_time may drop the last)
+    for key in ("t", "host_t"):
+        column = getattr(source, key)
+        if column is not None and np.may_share_memory(column, values):
+            setattr(source, key, column.copy())
+    kept = len(channels)
+    if kept == columns or not np.may_share_memory(source.gyros, values):
+        return  # the whole table, or a copy of its channels already (columns not side by side)
+    if values.base is not None or not values.flags.c_contiguous or not values.flags.owndata:
+        return
+    flat = values.reshape(-1)
+    for start in _row_blocks(rows):
+        block = values[start : min(rows, start + _CHECK_ROWS), channels]  # a copy: rows are overwritten
+        flat[start * kept : start * kept + block.size] = block.reshape(-1)
+    del flat
+    source.gyros = np.empty((0, kept))  # no view of the table left while it shrinks
+    values.resize((rows * kept,), refcheck=False)
+    source.gyros = values.reshape(rows, kept)
 
 
 def _each_in_its_unit(table: Table, roles, where: str, warnings: list[str]) -> None:
