@@ -218,9 +218,12 @@ def _own_memory(source: Source, values: NDArray[np.float64], channels: list[int]
         return  # the whole table, or a copy of its channels already (columns not side by side)
     if values.base is not None or not values.flags.c_contiguous or not values.flags.owndata:
         return
+    first = channels[0]  # a view of the table: its columns side by side (_columns)
     flat = values.reshape(-1)
     for start in _row_blocks(rows):
-        block = values[start : min(rows, start + _CHECK_ROWS), channels]  # a copy: rows are overwritten
+        block = values[
+            start : min(rows, start + _CHECK_ROWS), first : first + kept
+        ].copy()  # then overwritten
         flat[start * kept : start * kept + block.size] = block.reshape(-1)
     del flat
     source.gyros = np.empty((0, kept))  # no view of the table left while it shrinks
@@ -392,7 +395,9 @@ def check_rates(
     """
     if rates.size == 0:
         return
-    peak = np.maximum(rates.max(axis=0), -rates.min(axis=0))  # max |rate|, without a temporary |rates|
+    # max |rate| of each gyro, without a temporary |rates|; column by column, as numpy's axis-0
+    # reduction of an (N, 3) array runs 3 elements at a time (10x slower: 0.3 s at 2.9e6 x 3)
+    peak = np.array([max(rates[:, col].max(), -rates[:, col].min()) for col in range(rates.shape[1])])
     for col in np.flatnonzero(peak > MAX_RATE_DEG_S):
         row = int(np.argmax(np.abs(rates[:, col]) > MAX_RATE_DEG_S))
         value = float(rates[row, col])
