@@ -9,7 +9,8 @@ io.loader (reading recordings) and io.writer
 ```python
 load_recording(path, *, units=None, data_type=None, rate_hz=None, min_samples=2, time_unit=None,
                time_column=None, gyro_columns=None, progress=None) -> Recording   # progress(fraction
-            #   of a CSV's bytes read); raising core.progress.Cancelled or returning False cancels it
+            #   of a CSV's bytes read); raising core.progress.Cancelled or returning False cancels it;
+            #   a CSV's gyros hold the parsed table's memory alone (compacted; t, host_t copies)
 read_table(path, *, progress=None) -> csv_parse.Table   # io.csv_stream: 1 MB blocks parsed into one
             #   float64 array (peak ~2x the numbers' float64 size); refused up front when the numbers
             #   will not fit (files.available_memory, PEAK_FACTOR 2); a line over 1 MB is refused
@@ -23,15 +24,16 @@ Recording   # core.recording (re-exported by io.loader); frozen, read-only array
             #   .clock (io.clock.Clock | None), .missing (samples lost in the gaps),
             #   .on_grid() -> (t_grid (M,), data (M, n) with NaN rows where missing, present (M,) bool)
 Gap(index, t_before, t_after, missing)   # io.gaps; a jump between rows index-1 and index
-find_gaps(t, seq=None, period=None) -> tuple[Gap]   # io.gaps: t step > 1.5 x median step, or seq
-                                         #   step != 1; missing = rint(step / period) - 1
+find_gaps(t, seq=None, period=None, threshold=None) -> tuple[Gap]   # io.gaps: t step > 1.5 x
+                                         #   median step, or seq step != 1; missing = rint(step /
+                                         #   period) - 1; threshold: gap_threshold(steps) if known
 grid_positions(samples, gaps) -> (N,) int64   # io.gaps: each row's slot on the regular grid
 fill_missing_rows(t, values, rate_hz, previous_t=None) -> (t_grid, values_grid)   # io.gaps: NaN rows
                                          #   for dropped frames (live fusion feeds the filters these);
                                          #   at most MAX_FILLED_ROWS (100,000) a block: a longer jump,
                                          #   a step back or a non-finite t is a restart (no NaN rows)
 Clock(rate_hz, jitter_s, steps)          # io.clock: .relative_jitter, .summary()
-measure_clock(t) -> Clock | None         # mean rate over gap-free steps, jitter = std of those steps
+measure_clock(t, threshold=None) -> Clock | None   # mean rate over gap-free steps, jitter = std of those
 write_recording(path, t, gyros, names=None, units="deg/s", data_type="rate", comments=(),
                 sidecar=None, *, rate_hz=None, host_t=None, seq=None) -> Path
 ```

@@ -28,12 +28,13 @@ GYRO_RATES_HZ = (1.0, 5e4)
 IMPOSSIBLE_HZ = 1e-3
 
 
-def measure_clock(t: np.ndarray) -> Clock | None:
-    """The :class:`Clock` of strictly increasing times ``t`` [s]; None with fewer than 2 samples."""
+def measure_clock(t: np.ndarray, threshold: float | None = None) -> Clock | None:
+    """The :class:`Clock` of strictly increasing times ``t`` [s]; None with fewer than 2 samples.
+    ``threshold``: the :func:`~vgyro_gui.io.gaps.gap_threshold` of ``t``'s steps, when known."""
     dt = np.diff(np.asarray(t, dtype=np.float64))
     if dt.size == 0:
         return None
-    inside = dt[dt <= gap_threshold(dt)]
+    inside = dt[dt <= (gap_threshold(dt) if threshold is None else threshold)]
     del dt  # before the std's temporary: two arrays of the record's length at most, not three
     mean_step = float(inside.mean())
     return Clock(1.0 / mean_step, float(inside.std()), int(inside.size))

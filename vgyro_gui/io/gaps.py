@@ -64,7 +64,9 @@ def gap_threshold(dt: np.ndarray) -> float:
     return GAP_PERIODS * float(np.quantile(core, SPREAD_QUANTILE, overwrite_input=True))  # core is ours
 
 
-def find_gaps(t: ArrayLike, seq: ArrayLike | None = None, period: float | None = None) -> tuple[Gap, ...]:
+def find_gaps(
+    t: ArrayLike, seq: ArrayLike | None = None, period: float | None = None, threshold: float | None = None
+) -> tuple[Gap, ...]:
     """Gaps in a recording.
 
     Parameters
@@ -78,6 +80,8 @@ def find_gaps(t: ArrayLike, seq: ArrayLike | None = None, period: float | None =
     period : float, optional
         The mean sample period [s] to count the missing samples of a gap with (``rint(step /
         period) - 1``); the mean step inside the gap-free stretches when not given.
+    threshold : float, optional
+        :func:`gap_threshold` of ``t``'s steps, when the caller has it (the loader, for the clock too).
 
     Returns
     -------
@@ -88,7 +92,7 @@ def find_gaps(t: ArrayLike, seq: ArrayLike | None = None, period: float | None =
     if len(times) < 2:
         return ()
     dt = np.diff(times)
-    threshold = gap_threshold(dt)
+    threshold = gap_threshold(dt) if threshold is None else threshold
     period = float(dt[dt <= threshold].mean()) if period is None else float(period)
     # the missing samples of each step beyond the threshold only (few): no more arrays of the
     # record's length than dt (an overnight record at 1 kHz has 4.3e7 steps)

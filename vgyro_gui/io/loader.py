@@ -54,7 +54,7 @@ from vgyro_gui.io.clock import (
 from vgyro_gui.io.column_roles import AUX_PREFIXES, AUX_UNIT_FACTORS, aux_factor, aux_unit, split_name
 from vgyro_gui.io.csv_stream import read_table
 from vgyro_gui.io.files import open_bounded, read_json, recording_byte_limit
-from vgyro_gui.io.gaps import find_gaps, seq_positions
+from vgyro_gui.io.gaps import find_gaps, gap_threshold, seq_positions
 from vgyro_gui.io.readers import (
     Sidecar,
     Source,
@@ -217,14 +217,20 @@ def _from_first_stamp(source: Source) -> Source:
 
 
 def _sample_rate(
-    name: str, t: NDArray | None, value: str | float | None, where: str, warnings: list[str]
+    name: str,
+    t: NDArray | None,
+    value: str | float | None,
+    where: str,
+    warnings: list[str],
+    threshold: float | None = None,
 ) -> tuple[float, Clock | None]:
-    """The sample rate [Hz] from a declared ``value`` or else the clock of ``t``, and that clock.
+    """The sample rate [Hz] from a declared ``value`` or else the clock of ``t`` (``threshold``: the
+    gap threshold of its steps, when known), and that clock.
 
     Appends to ``warnings``: a declared rate more than 1 % off the clock's, strong jitter, a clock
     so slow that t is probably not in seconds, or no rate at all (100 Hz assumed).
     """
-    clock = measure_clock(t) if t is not None else None
+    clock = measure_clock(t, threshold) if t is not None else None
     if clock is not None:
         warnings.extend(clock_notes(name, clock, declared=value is not None))
     if value is not None:
@@ -404,13 +410,15 @@ def _build(
     if rows < needed:
         raise DataError(f"{name}: {_count(rows, 'data row')}, the analysis needs at least {needed}")
     t = source.t
+    # the steps' gap threshold once, for the clock and the gaps (two quantiles of the steps: 0.05 s at 8 h)
+    threshold = None if t is None or len(t) < 2 else gap_threshold(np.diff(t))
     value, where = _choose("rate_hz", rate_hz, source, sidecar)
-    rate, clock = _sample_rate(name, t, value, where, source.warnings)
+    rate, clock = _sample_rate(name, t, value, where, source.warnings, threshold)
     regular = t is None and source.seq is None  # the rows are the grid: no gap to look for
     if t is None:  # the positions as float64 divided in place: one array of the record's length
         t = np.arange(rows, dtype=np.float64) if source.seq is None else seq_positions(source.seq) * 1.0
         t /= rate
-    gaps = () if regular else find_gaps(t, source.seq, 1.0 / rate)
+    gaps = () if regular else find_gaps(t, source.seq, 1.0 / rate, threshold)
     check_grid(rows, gaps, rate, name, source.locate)  # a clock or counter jump: refused before any grid
     values = _in_deg_per_s(source.gyros, scale_unit)
     host_t, seq = source.host_t, source.seq
