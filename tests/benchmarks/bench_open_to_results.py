@@ -52,10 +52,11 @@ spectra ~1 s a gyro, the AVAR correlation 1.2 s once), the fusion (5.2 s: VG1 an
 0.8, the outputs' metrics and Allan deviations 0.6, omega's step 0.5, the duplicates check 0.3, the
 detrend 0.3). The 12 h x 3 at 1 kHz .npz opened to all results in 172.6 s at 4.23 GB peak RSS.
 
-Round 12 (the tone search's Welch spectra windowed into one cache-sized buffer: find_tones 0.68 -> 0.30 s
-of CPU a gyro; the CSV blocks screened once and handed to pandas as bytes, the rate check column by
-column: load_recording ~1.30 -> ~1.15 s of CPU; the gyros alone in the parsed table's memory), on a
-machine at load 6-7 from other sessions, so the wall times are the load's: before (3dfbf86) the window
+Round 12 (the tone search's Welch spectra windowed into one cache-sized buffer: find_tones 0.72-0.74
+-> 0.21-0.26 s of CPU a gyro; the CSV blocks screened once and handed to pandas as bytes, the rate
+check column by column, the gap threshold once: load_recording 1.12-1.29 -> 0.94-1.01 s of CPU, least
+of 5 in each of 2-3 alternating runs; the gyros alone in the parsed table's memory), on a machine at
+load 6-7 from other sessions, so the wall times are the load's: before (3dfbf86) the window
 opened 5 s after it appears 24.03 s (read 5.33, analysis 7.53, fusion 11.17; CPU 19.97 s), after 17.61
 and 12.63 s in two runs (read 3.08 / 2.42, analysis 4.58 / 3.69, fusion 9.96 / 6.51; CPU 12.87 / 12.94
 s); the core serially 24.71 s (CPU 16.75) before, 24.71 / 14.35 s (CPU 16.25 / 14.08) after. At that
