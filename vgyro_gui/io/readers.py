@@ -194,7 +194,41 @@ def source_from_table(
     check_time(source, table.unterminated_last)
     if roles.time is None:  # a time under a name vgyro does not know is then likely among the "gyros"
         _warn_of_clocks(source, table.names, roles.gyros, table.values)
+    _own_memory(source, table.values, channels)
     return source
+
+
+def _own_memory(source: Source, values: NDArray[np.float64], channels: list[int]) -> None:
+    """Give ``source``'s time columns arrays of their own and its channels (columns ``channels`` of
+    ``values``, the table the reader made) the table's memory, compacted in place: then nothing holds
+    the table's other columns, and the time column is let go by whoever drops it (``vgyro fuse``
+    without ``--output``: 0.35 GB of 12 h at 1 kHz). The channels end C-contiguous, as an .npz's.
+
+    The rows are moved block by block towards the start (a row's channels never land beyond its own
+    place) and the array is then shrunk to them (``realloc``: the tail goes back to the system), so
+    the memory held never grows beyond the table and the time columns' copies. A table that is not
+    an array's own contiguous memory, or whose channels are every column, is left as it is."""
+    rows, columns = len(source.gyros), values.shape[1]  # the rows kept (check_time may drop the last)
+    for key in ("t", "host_t"):
+        column = getattr(source, key)
+        if column is not None and np.may_share_memory(column, values):
+            setattr(source, key, column.copy())
+    kept = len(channels)
+    if kept == columns or not np.may_share_memory(source.gyros, values):
+        return  # the whole table, or a copy of its channels already (columns not side by side)
+    if values.base is not None or not values.flags.c_contiguous or not values.flags.owndata:
+        return
+    first = channels[0]  # a view of the table: its columns side by side (_columns)
+    flat = values.reshape(-1)
+    for start in _row_blocks(rows):
+        block = values[
+            start : min(rows, start + _CHECK_ROWS), first : first + kept
+        ].copy()  # then overwritten
+        flat[start * kept : start * kept + block.size] = block.reshape(-1)
+    del flat
+    source.gyros = np.empty((0, kept))  # no view of the table left while it shrinks
+    values.resize((rows * kept,), refcheck=False)
+    source.gyros = values.reshape(rows, kept)
 
 
 def _each_in_its_unit(table: Table, roles, where: str, warnings: list[str]) -> None:
@@ -361,10 +395,9 @@ def check_rates(
     """
     if rates.size == 0:
         return
-    peak = np.max(
-        [np.max(np.abs(rates[start : start + _CHECK_ROWS]), axis=0) for start in _row_blocks(len(rates))],
-        axis=0,
-    )
+    # max |rate| of each gyro, without a temporary |rates|; column by column, as numpy's axis-0
+    # reduction of an (N, 3) array runs 3 elements at a time (10x slower: 0.3 s at 2.9e6 x 3)
+    peak = np.array([max(rates[:, col].max(), -rates[:, col].min()) for col in range(rates.shape[1])])
     for col in np.flatnonzero(peak > MAX_RATE_DEG_S):
         row = int(np.argmax(np.abs(rates[:, col]) > MAX_RATE_DEG_S))
         value = float(rates[row, col])
