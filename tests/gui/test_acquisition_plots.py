@@ -71,10 +71,12 @@ def test_the_stacked_plots_share_the_bottom_time_axis_and_its_grid(plots):
     assert [p.getAxis("bottom").isVisible() for p in plots.plots] == [False, False, False, True]
     axis = plots.plots[-1].getAxis("bottom")
     x0, x1 = plots.visible_range()
-    ticks = axis.tickValues(x0, x1, plots.plots[-1].getViewBox().width())
+    ticks = axis.tickValues(x0, x1, plots.plots[-1].getViewBox().width())  # pyqtgraph's own
     for bundle in plots.bundles[:-1]:
         drawn = [[line.x1() for line in lines] for _, lines in bundle._grid]
-        assert drawn == [list(values) for _, values in ticks]  # the same time grid in every plot
+        assert len(drawn) == len(ticks)  # the same time grid in every plot
+        for lines, (_, values) in zip(drawn, ticks):
+            assert lines == pytest.approx(values, abs=1e-9 * (x1 - x0))
 
 
 def test_short_overlaid_plots_label_their_axis_with_the_unit_alone(plots):

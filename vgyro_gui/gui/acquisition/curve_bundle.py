@@ -26,7 +26,7 @@ from collections.abc import Sequence
 import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import QLineF, QRectF
-from PySide6.QtGui import QColor, QPainter, QPen
+from PySide6.QtGui import QPainter, QPen
 
 from vgyro_gui.gui.acquisition.curve_image import CurveImage, curve_paths
 
@@ -235,19 +235,6 @@ class CurveBundle(pg.GraphicsObject):
             if visible:
                 painter.setPen(pen)
                 painter.drawPath(path)
-
-
-def grid_pens(axis: pg.AxisItem, levels: Sequence[tuple[float, Sequence]], length_px: float) -> list[QPen]:
-    """The pens pyqtgraph's ``axis`` would draw its grid lines of ``levels`` with (its
-    ``tickValues``, over an axis ``length_px`` pixels long): its tick colour, fainter for the finer
-    levels and for denser ticks, as :meth:`pyqtgraph.AxisItem.generateDrawSpecs` does."""
-    pens = []
-    for i, (_, values) in enumerate(levels):
-        density = min(1.0, max(0.0, 0.05 * length_px / (len(values) + 1)))
-        colour = QColor(axis.tickPen().color())
-        colour.setAlpha(int(255 / (i + 1) * (axis.grid or 0) / 255.0 * density))
-        pens.append(pg.mkPen(colour, width=1))
-    return pens
 
 
 def _rect(x0: float, x1: float, y0: float, y1: float) -> QRectF:

@@ -35,12 +35,12 @@ from vgyro_gui.gui.acquisition.curve_bundle import (
     BundledCurve,
     CurveBundle,
     gap_connections,
-    grid_pens,
     peak_decimate,
     too_few_to_reduce,
 )
 from vgyro_gui.gui.acquisition.legend_strip import LegendStrip
 from vgyro_gui.gui.acquisition.peak_cache import PeakCache
+from vgyro_gui.gui.acquisition.time_axis import TimeAxis
 from vgyro_gui.gui.widgets.palette import gyro_colour
 
 MARKER_COLOUR = "#7a4fb0"
@@ -157,7 +157,10 @@ class LivePlots(pg.GraphicsLayoutWidget):
         self._groups = groups
         self._bin_px = SINGLE_BIN_PX if len(self.selected) <= STACK_MAX else OVERLAID_BIN_PX
         for row, group in enumerate(groups):
-            plot = self.addPlot(row=row, col=0)
+            # the time axis (the bottom plot's; the others hide theirs) laid out once per strip of
+            # time, not at every scroll (time_axis)
+            axes = {"bottom": TimeAxis()} if row == len(groups) - 1 else None
+            plot = self.addPlot(row=row, col=0, axisItems=axes)
             plot.showGrid(x=True, y=True, alpha=0.25)
             # overlaid: the legend names them, the axis says what they are; several overlaid plots
             # are short (24 gyros: four of about 75 px), so their axes say the unit alone
@@ -333,14 +336,12 @@ class LivePlots(pg.GraphicsLayoutWidget):
 
     def _draw_x_grid(self, *args: object) -> None:
         """The time grid of the plots above the bottom one: the bottom axis's ticks, in its pens."""
-        axis = self.plots[-1].getAxis("bottom")
-        width = self.plots[-1].getViewBox().width()
-        x0, x1 = self.visible_range()
-        levels = axis.tickValues(x0, x1, width) if width > 0 and x1 > x0 else []
-        pens = grid_pens(axis, levels, width)
+        if len(self.plots) < 2:
+            return
+        levels = self.plots[-1].getAxis("bottom").grid_levels()
         for plot, bundle in zip(self.plots[:-1], self.bundles):
             y0, y1 = plot.getViewBox().viewRange()[1]
-            bundle.set_x_grid([(pen, values) for pen, (_, values) in zip(pens, levels)], y0, y1)
+            bundle.set_x_grid(levels, y0, y1)
 
     def _scale_y(self, lows: np.ndarray, highs: np.ndarray) -> None:
         """Fit each y axis to its gyros shown (``lows``, ``highs``: per curve), with hysteresis (the
