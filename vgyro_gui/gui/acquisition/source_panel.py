@@ -330,6 +330,18 @@ class SourcePanel(QGroupBox):
         self._update_enabled()
         self._update_options_button()
 
+    def set_connecting(self, connecting: bool) -> None:
+        """While a connect is under way (True): Connect says so and waits, the choice locked; False:
+        as :meth:`set_connected` left them."""
+        self.connect_button.setEnabled(not connecting)
+        if connecting:
+            self.connect_button.setText("Connecting...")
+            locked = (self.port_box, self.refresh_button, self.format_box, self.rate_box, self.options_button)
+            for widget in (*locked, *self._port_widgets):
+                widget.setEnabled(False)
+        else:
+            self.set_connected(self._connected)
+
     def format_rate(self) -> float:
         """The nominal rate of the format chosen, Hz: a description's ``rate_hz``, else the default."""
         data = self.format_box.currentData()

@@ -52,6 +52,7 @@ from vgyro_gui.gui.acquisition.analysis_pacer import AnalysisPacer
 from vgyro_gui.gui.acquisition.live_plots import LivePlots, visible_stats
 from vgyro_gui.gui.acquisition.raw_console import RawConsole
 from vgyro_gui.gui.acquisition.record_panel import RecordPanel
+from vgyro_gui.gui.acquisition.session_starter import SessionStarter
 from vgyro_gui.gui.acquisition.source_panel import SourcePanel
 from vgyro_gui.gui.acquisition.status_panel import StatusPanel
 from vgyro_gui.gui.widgets.channel_picker import ChannelPicker
@@ -125,6 +126,8 @@ class AcquisitionTab(QWidget):
         self._loader = TaskRunner(self)
         self._loader.finished.connect(self.analyse_requested)
         self._loader.failed.connect(self.error)
+        self._starter = SessionStarter(self)
+        self._starter.done.connect(self._connect_done)
 
         self.source_panel = SourcePanel()
         self.source_panel.connect_clicked.connect(self._connect_clicked)
@@ -247,10 +250,22 @@ class AcquisitionTab(QWidget):
         return self._connect_panel_choice(ring)
 
     def connect_source(self, choice: SourceChoice, ring: RingBuffer | None = None) -> bool:
-        """Connect to ``choice``, streaming into ``ring`` (a new one-hour buffer when None).
+        """Connect to ``choice``, streaming into ``ring`` (a new one-hour buffer when None), and wait
+        for the outcome with the window live (:meth:`begin_connect`: it repaints and answers meanwhile).
 
         Returns False, and emits ``error``, when the port cannot be opened.
         """
+        self.begin_connect(choice, ring)
+        self._starter.wait()
+        return self.session is not None
+
+    def begin_connect(self, choice: SourceChoice, ring: RingBuffer | None = None) -> None:
+        """Start connecting to ``choice`` and return at once: the reader (a real port's process of its
+        own: 0.2-2 s to start) starts on a thread of its own (:mod:`.session_starter`), the badge says
+        "CONNECTING..." and Connect waits; then streaming as :meth:`connect_source` says, or ``error``.
+        Nothing while a connect is under way."""
+        if self._starter.busy:
+            return
         self.disconnect_source()
         recorder = None
         if self._armed:
@@ -260,15 +275,24 @@ class AcquisitionTab(QWidget):
                 self.record_panel.set_recording(False)
         try:
             session = LiveSession(choice, ring, drop_backlog=True)  # a backlog is not a live frame
-            session.start(recorder)
-        except (DeviceError, DataError) as exc:  # a port that will not open, a bad description
-            if recorder is not None:
-                _discard(recorder)
-            self._armed = False
-            self.record_panel.set_recording(False)
-            self.status_panel.set_state("disconnected")
-            self.error.emit(str(exc))
-            return False
+        except DataError as exc:  # a bad description
+            self._connect_failed(recorder, exc)
+            return
+        self.status_panel.set_state("connecting", choice.port or "simulated array")
+        self.source_panel.set_connecting(True)
+        self.record_panel.setEnabled(False)  # Record arms the next connect: not this one, half made
+        self._starter.start(session, recorder)
+
+    def _connect_done(self, session: LiveSession, recorder, failure: BaseException | None) -> None:
+        """The start of ``session`` returned (GUI thread): stream, or say why not."""
+        self.source_panel.set_connecting(False)
+        self.record_panel.setEnabled(True)
+        if failure is not None:
+            if not isinstance(failure, DeviceError | DataError):
+                raise failure  # a bug: the window's crash report, as on the GUI thread
+            self._connect_failed(recorder, failure)
+            return
+        choice = session.choice
         self.session = session
         self._armed = False
         self.history = LiveHistory(session.ring.capacity, session.ring.n_channels)
@@ -293,7 +317,15 @@ class AcquisitionTab(QWidget):
         else:
             self._last_file = None
         self.timer.start()
-        return True
+
+    def _connect_failed(self, recorder, exc: DeviceError | DataError) -> None:
+        """A port that will not open, a bad description: said once, nothing left running or on disk."""
+        if recorder is not None:
+            _discard(recorder)
+        self._armed = False
+        self.record_panel.set_recording(False)
+        self.status_panel.set_state("disconnected")
+        self.error.emit(str(exc))
 
     def disconnect_source(self) -> None:
         """Stop reading (and recording: the file is closed complete); the data drawn stays."""
@@ -376,16 +408,22 @@ class AcquisitionTab(QWidget):
         if shown and self.session is not None and self.session.source is not None:
             self.raw_console.show_bytes(*self.session.source.raw_tail())
 
-    def _connect_panel_choice(self, ring: RingBuffer | None) -> bool:
+    def _panel_choice(self) -> SourceChoice | None:
+        """The source panel's choice; None (and ``error``) when it does not make one."""
         try:
-            choice = self.source_panel.choice()
+            return self.source_panel.choice()
         except DataError as exc:
             self.error.emit(str(exc))
-            return False
-        return self.connect_source(choice, ring)
+            return None
+
+    def _connect_panel_choice(self, ring: RingBuffer | None) -> bool:
+        choice = self._panel_choice()
+        return choice is not None and self.connect_source(choice, ring)
 
     def _connect_clicked(self) -> None:
-        self._connect_panel_choice(None)
+        choice = self._panel_choice()
+        if choice is not None:
+            self.begin_connect(choice)  # the click returns at once: the window stays live while it connects
 
     # -- recording -------------------------------------------------------------------------------
 
@@ -564,8 +602,17 @@ class AcquisitionTab(QWidget):
             self.error.emit(str(exc))
 
     def shutdown(self) -> None:
-        """Stop every thread this tab started: recorder (file closed complete), reader, device, loader."""
+        """Stop every thread this tab started: recorder (file closed complete), reader, device, loader;
+        a connect under way is waited for, then stopped."""
         self.timer.stop()
+        pending = self._starter.take_over()
+        if pending is not None:
+            session, recorder, failure = pending
+            if failure is None:
+                session.stop()
+                self._close_recorder(session)
+            elif recorder is not None:
+                _discard(recorder)
         self.disconnect_source()
         self._loader.shutdown()
 
