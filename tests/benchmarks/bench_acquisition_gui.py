@@ -20,7 +20,7 @@ one plot beyond 4).
    synchronous repaint of the plots. Anchor, same run: the whole hour handed to a pyqtgraph
    ``PlotDataItem`` per gyro, in the same plots and pens, with pyqtgraph's own clip-to-view and
    peak downsampling on.
-   Target: under 20 ms.
+   Target: p95 within 16 ms (issue 32), wall and GUI-thread CPU.
 2. CPU of the window's process (GUI, reader; the board's process apart) at steady state in that
    default view, psutil over ``--cpu-seconds``. Target: under 25 % of one core.
 3. ``--minutes`` at 100 Hz from the simulated array, through its pseudo-terminal, while the analysis
@@ -71,6 +71,7 @@ import time
 import numpy as np
 import psutil
 import pyqtgraph as pg
+from PySide6.QtCore import QTimer
 from PySide6.QtTest import QTest
 
 from vgyro_gui.acquisition.live_session import SourceChoice
@@ -180,12 +181,35 @@ def time_redraws(tab: AcquisitionTab, count: int, tick) -> tuple[list[float], li
     return times, cpu_times
 
 
+def load() -> str:
+    """The machine's load (1-min average, and its cores): the wall times wait for a core beyond it."""
+    return f"load {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores"
+
+
 def summary(timed: tuple[list[float], list[float]]) -> str:
     times, cpu_times = timed
     p95 = float(np.percentile(times, 95))
     return (
         f"median {statistics.median(times):6.2f} ms, p95 {p95:6.2f} ms, max {max(times):6.2f} ms; "
-        f"CPU median {statistics.median(cpu_times):5.2f}, p95 {np.percentile(cpu_times, 95):5.2f} ms"
+        f"CPU median {statistics.median(cpu_times):5.2f}, p95 {np.percentile(cpu_times, 95):5.2f} ms "
+        f"({load()})"
+    )
+
+
+def timed_connect(tab: AcquisitionTab, ring: RingBuffer, port: str) -> None:
+    """:func:`connect`, timed, with the GUI thread's longest silence meanwhile (a 10 ms timer's
+    longest gap: the reader's process starts off the GUI thread, ``gui.acquisition.session_starter``)."""
+    ticks = [time.perf_counter()]
+    timer = QTimer()
+    timer.setInterval(10)
+    timer.timeout.connect(lambda: ticks.append(time.perf_counter()))
+    timer.start()
+    assert connect(tab, ring, port)
+    ticks.append(time.perf_counter())
+    timer.stop()
+    silence = max(np.diff(ticks)) * 1e3
+    print(
+        f"connect: {ticks[-1] - ticks[0]:.2f} s, the GUI thread's longest silence {silence:.0f} ms ({load()})"
     )
 
 
@@ -193,7 +217,7 @@ def bench_redraw_and_cpu(cpu_seconds: float) -> None:
     tab = make_tab()
     tab.timer.setInterval(10_000)  # the loop below drives the redraws
     board, port = serve_board()
-    assert connect(tab, prefilled_ring(), port)
+    timed_connect(tab, prefilled_ring(), port)
     wait_until(lambda: tab.session.ring.total_written > HOUR + 100, 20)
     tab._tick()
     held = len(tab.history)
@@ -209,7 +233,7 @@ def bench_redraw_and_cpu(cpu_seconds: float) -> None:
         tab.plots.refresh()
 
     ours = time_redraws(tab, 150, tab_redraw)
-    print(f"redraw, the tab (view decimated to px)   : {summary(ours)}   (target < 20 ms)")
+    print(f"redraw, the tab (view decimated to px)   : {summary(ours)}   (target: p95 within 16 ms)")
     curves = anchor_curves(tab, True)
     anchor = time_redraws(tab, 50, lambda: whole_hour_tick(tab, curves))
     anchor_curves(tab, False)
