@@ -125,3 +125,17 @@ def test_the_labels_are_painted_where_they_are_said_to_be(plots):
     assert all(dark(rect) > 5 for rect, _ in labels)  # the text is there
     gaps = [a.adjusted(a.width(), 0, b.left() - a.right(), 0) for (a, _), (b, _) in zip(labels, labels[1:])]
     assert all(dark(gap.adjusted(2, 0, -2, 0)) == 0 for gap in gaps if gap.width() > 6)  # nothing else
+
+
+def test_ticks_set_by_hand_are_drawn_by_pyqtgraph_itself(plots):
+    axis = plots.plots[-1].getAxis("bottom")
+    stream_to(plots, 12.0)
+    plots.refresh()
+    axis.setTicks([[(5.0, "five"), (7.5, "seven and a half")]])
+    image = QPicture()
+    painter = QPainter(image)
+    axis.paint(painter, None, None)
+    painter.end()
+    assert axis.picture is not None and axis.picture.size() > 0  # pyqtgraph's picture, with its labels
+    x0, x1 = plots.visible_range()
+    assert x0 < 5.0 < 7.5 < x1

@@ -15,8 +15,9 @@ The result is pyqtgraph's own: the same spacing (``tickSpacing``), strings (``ti
 tick lengths, text offsets, the same rule for which levels get labels (``textFillLimits``, decided
 once per strip on the view the strip was made for, where pyqtgraph decides again at every scroll
 and can make a level's labels blink as one tick enters or leaves), and labels that do not fit
-wholly inside the axis are left out, as pyqtgraph does. Not supported (not used by the live plots):
-another orientation, a log axis, ticks set by hand (``setTicks``), ``stopAxisAtTick``. A change of
+wholly inside the axis are left out, as pyqtgraph does. A log axis and ticks set by hand
+(``setTicks``) are painted by pyqtgraph itself; ``stopAxisAtTick`` is not honoured (the live plots
+use neither), and the axis is a bottom one. A change of
 style, font, pen or size clears pyqtgraph's ``picture``, and so the strip: made again at the next
 paint. The stacked plots above the bottom one take their time grid from :meth:`TimeAxis.grid_levels`.
 """
@@ -225,6 +226,10 @@ class TimeAxis(pg.AxisItem):
 
     def paint(self, p: QPainter, *args: object) -> None:
         """The axis line, the ticks (across the view: the grid) and the labels, from the strip."""
+        if self.logMode or self._tickLevels is not None:  # pyqtgraph's own, made again at each change
+            self.picture = None
+            super().paint(p, *args)
+            return
         strip = self.current_strip()
         if strip is None:
             return
