@@ -12,6 +12,7 @@ import time
 
 import pytest
 from PySide6.QtCore import Qt, QTimer
+from test_acquisition_tab import tab  # noqa: F401 (the fixture: every acquisition thread stopped after)
 
 from vgyro_gui.acquisition import port_drain
 from vgyro_gui.acquisition.simulated_device import SimulatedDevice
@@ -20,20 +21,6 @@ from vgyro_gui.acquisition.simulated_device import SimulatedDevice
 #: (round 11: up to 1.7 s), so that a GUI thread held by the start would show a long silence
 SLOW_START_S = 0.6
 TICK_MS = 20
-
-
-@pytest.fixture
-def tab(qtbot):
-    from vgyro_gui.gui.acquisition.tab import AcquisitionTab
-    from vgyro_gui.gui.app import make_application
-
-    make_application()
-    widget = AcquisitionTab()
-    qtbot.addWidget(widget)
-    widget.show()
-    qtbot.waitExposed(widget)
-    yield widget
-    widget.shutdown()
 
 
 @pytest.fixture
@@ -69,7 +56,7 @@ def no_drain_left() -> bool:
     return not shared and not multiprocessing.active_children()
 
 
-def test_the_window_runs_while_connect_starts_the_ports_reader_process(qtbot, tab, slow_start):
+def test_the_window_runs_while_connect_starts_the_ports_reader_process(qtbot, tab, slow_start):  # noqa: F811 (the imported fixture)
     with SimulatedDevice("ascii", rate_hz=200.0, seed=3) as device:
         tab.source_panel.select_port(device.port)
         tab.source_panel.rate_box.setValue(200.0)
@@ -92,7 +79,7 @@ def test_the_window_runs_while_connect_starts_the_ports_reader_process(qtbot, ta
     assert max(gaps) < 0.5 * (t1 - t0), gaps
 
 
-def test_connect_source_waits_for_the_outcome_with_the_window_live(qtbot, tab, slow_start):
+def test_connect_source_waits_for_the_outcome_with_the_window_live(qtbot, tab, slow_start):  # noqa: F811 (the imported fixture)
     from vgyro_gui.acquisition.live_session import SourceChoice
 
     with SimulatedDevice("ascii", rate_hz=200.0, seed=4) as device:
@@ -104,7 +91,7 @@ def test_connect_source_waits_for_the_outcome_with_the_window_live(qtbot, tab, s
     assert len([t for t in ticks if t >= start]) >= 0.25 * SLOW_START_S * 1000 / TICK_MS
 
 
-def test_a_port_that_will_not_open_is_one_error_after_connecting(qtbot, tab, tmp_path):
+def test_a_port_that_will_not_open_is_one_error_after_connecting(qtbot, tab, tmp_path):  # noqa: F811 (the imported fixture)
     bad = str(tmp_path / "ttyNOPE0")
     tab.source_panel.select_port(bad)
     errors: list[str] = []
@@ -118,7 +105,7 @@ def test_a_port_that_will_not_open_is_one_error_after_connecting(qtbot, tab, tmp
     assert no_drain_left()
 
 
-def test_a_window_closed_while_connecting_leaves_nothing_running(qtbot, tab, slow_start):
+def test_a_window_closed_while_connecting_leaves_nothing_running(qtbot, tab, slow_start):  # noqa: F811 (the imported fixture)
     with SimulatedDevice("ascii", rate_hz=200.0, seed=5) as device:
         tab.source_panel.select_port(device.port)
         qtbot.mouseClick(tab.source_panel.connect_button, Qt.MouseButton.LeftButton)
