@@ -160,7 +160,8 @@ class LivePlots(pg.GraphicsLayoutWidget):
             # the time axis (the bottom plot's; the others hide theirs) laid out once per strip of
             # time, not at every scroll (time_axis)
             axes = {"bottom": TimeAxis()} if row == len(groups) - 1 else None
-            plot = self.addPlot(row=row, col=0, axisItems=axes)
+            # no context menus: never shown, and made eagerly they were a fifth of a rebuild (connect)
+            plot = self.addPlot(row=row, col=0, axisItems=axes, enableMenu=False)
             plot.showGrid(x=True, y=True, alpha=0.25)
             # overlaid: the legend names them, the axis says what they are; several overlaid plots
             # are short (24 gyros: four of about 75 px), so their axes say the unit alone
@@ -176,7 +177,6 @@ class LivePlots(pg.GraphicsLayoutWidget):
                 plot.getAxis(side).enableAutoSIPrefix(False)
             for side in ("left", "bottom"):
                 plot.getAxis(side).label.setCacheMode(_CACHED)  # text: drawn once, then a pixmap
-            plot.setMenuEnabled(False)
             plot.getViewBox().disableAutoRange()
             plot.getViewBox().sigRangeChangedManually.connect(self._taken_over)
             bundle = CurveBundle([gyro_colour(i) for i in group])
