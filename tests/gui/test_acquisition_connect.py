@@ -114,3 +114,18 @@ def test_a_window_closed_while_connecting_leaves_nothing_running(qtbot, tab, slo
         assert tab.session is None and no_drain_left()
         qtbot.wait(100)  # the start's hand-over, queued meanwhile, finds nothing to hand over
         assert tab.session is None and no_drain_left()
+
+
+def test_a_bug_in_the_start_reaches_the_crash_report_and_the_tab_is_usable_again(qtbot, tab, monkeypatch):  # noqa: F811 (the imported fixture)
+    from vgyro_gui.acquisition.live_session import LiveSession
+
+    def broken(self, recorder=None, gate=None):
+        raise ZeroDivisionError("a bug in the start")
+
+    monkeypatch.setattr(LiveSession, "start", broken)
+    with qtbot.captureExceptions() as raised:
+        qtbot.mouseClick(tab.source_panel.connect_button, Qt.MouseButton.LeftButton)  # the simulated array
+        qtbot.waitUntil(lambda: bool(raised), timeout=30_000)
+    assert isinstance(raised[0][1], ZeroDivisionError)  # not swallowed: the window's excepthook shows it
+    assert tab.session is None and tab.status_panel.state == "disconnected"
+    assert tab.source_panel.connect_button.text() == "Connect" and tab.source_panel.connect_button.isEnabled()

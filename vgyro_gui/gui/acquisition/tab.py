@@ -288,9 +288,12 @@ class AcquisitionTab(QWidget):
         self.source_panel.set_connecting(False)
         self.record_panel.setEnabled(True)
         if failure is not None:
-            if not isinstance(failure, DeviceError | DataError):
+            expected = isinstance(failure, DeviceError | DataError)
+            if not expected:
+                session.stop()  # what it had started before the bug
+            self._connect_failed(recorder, failure if expected else None)
+            if not expected:
                 raise failure  # a bug: the window's crash report, as on the GUI thread
-            self._connect_failed(recorder, failure)
             return
         choice = session.choice
         self.session = session
@@ -318,14 +321,16 @@ class AcquisitionTab(QWidget):
             self._last_file = None
         self.timer.start()
 
-    def _connect_failed(self, recorder, exc: DeviceError | DataError) -> None:
-        """A port that will not open, a bad description: said once, nothing left running or on disk."""
+    def _connect_failed(self, recorder, exc: DeviceError | DataError | None) -> None:
+        """A port that will not open, a bad description (``exc``: said once; None: a bug, raised by
+        the caller): nothing left running or on disk."""
         if recorder is not None:
             _discard(recorder)
         self._armed = False
         self.record_panel.set_recording(False)
         self.status_panel.set_state("disconnected")
-        self.error.emit(str(exc))
+        if exc is not None:
+            self.error.emit(str(exc))
 
     def disconnect_source(self) -> None:
         """Stop reading (and recording: the file is closed complete); the data drawn stays."""
