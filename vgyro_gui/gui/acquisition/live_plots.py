@@ -17,7 +17,9 @@ only: acquisition and recording go on, and the view catches up when unfrozen. Wh
 drawn is :meth:`LivePlots.set_selected` (the channel picker); the work per redraw grows with the
 gyros drawn, not with those the device sends. The curves break at gaps (frames missing: a step
 longer than 1.5 frame intervals, or bins when reduced; :func:`.curve_bundle.gap_connections`),
-never a straight line across them.
+never a straight line across them. The time axis (the bottom plot's) is a
+:class:`~.time_axis.TimeAxis`, laid out once per strip of time instead of at every scroll; the plots
+above it have none, and draw its ticks as their time grid (:meth:`~.time_axis.TimeAxis.grid_levels`).
 """
 
 from __future__ import annotations

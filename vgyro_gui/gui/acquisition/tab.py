@@ -17,6 +17,10 @@ threads (see :mod:`vgyro_gui.acquisition.live_session`), and a real port is read
 own (:mod:`vgyro_gui.acquisition.port_drain`: a busy or starved window costs no frame; its death is
 said once through ``error``, and the bytes a full ring lost are shown beside Dropped); this tab only
 reads the ring buffer from a ~30 Hz ``QTimer``, so a slow display can never cost recorded data.
+Connecting starts the session on a thread of its own (:mod:`.session_starter`: that process takes
+0.2-2 s to start), the badge saying "CONNECTING..." meanwhile: the Connect button returns at once
+(:meth:`AcquisitionTab.begin_connect`), and :meth:`AcquisitionTab.connect_source` returns the outcome
+with the window's events processed while it waits.
 
 The stream goes to the other tabs through the workspace's
 :class:`~vgyro_gui.workspace.live_state.LiveState`: the source (name, format, rate) on connect, the
