@@ -13,7 +13,7 @@ from __future__ import annotations
 import threading
 from typing import Any
 
-from PySide6.QtCore import QCoreApplication, QEventLoop, QObject, Signal
+from PySide6.QtCore import QEventLoop, QObject, Signal
 
 from vgyro_gui.acquisition.live_session import LiveSession
 
@@ -37,6 +37,7 @@ class SessionStarter(QObject):
         self._pending: tuple[LiveSession, Any] | None = None
         self._outcome: BaseException | None = None
         self._thread: threading.Thread | None = None
+        self._waiting: list[QEventLoop] = []  # the loops of :meth:`wait` (nested ones too)
         self._returned.connect(self._hand_over)
 
     @property
@@ -68,12 +69,24 @@ class SessionStarter(QObject):
             return  # taken over by take_over meanwhile
         (session, recorder), self._pending = self._pending, None
         self.done.emit(session, recorder, self._outcome)
+        self._wake()
 
     def wait(self) -> None:
-        """Return once the start in progress is done (``done`` emitted), processing the window's events
-        meanwhile (it repaints, its timers run); at once when none is."""
-        while self.busy:
-            QCoreApplication.processEvents(QEventLoop.ProcessEventsFlag.WaitForMoreEvents, 50)
+        """Return once the start in progress is done (``done`` emitted, or :meth:`take_over` took it),
+        running the window's event loop meanwhile (it repaints, its timers run; asleep between events:
+        a loop of ``processEvents`` spun a core, and the child it waited for started twice as slowly);
+        at once when none is."""
+        loop = QEventLoop()
+        self._waiting.append(loop)
+        try:
+            while self.busy:
+                loop.exec()
+        finally:
+            self._waiting.remove(loop)
+
+    def _wake(self) -> None:
+        for loop in self._waiting:
+            loop.quit()
 
     def take_over(self) -> tuple[LiveSession, Any, BaseException | None] | None:
         """The window is closing: wait for the start in progress on its thread (no events processed),
@@ -83,4 +96,5 @@ class SessionStarter(QObject):
         if self._thread is not None:
             self._thread.join()
         (session, recorder), self._pending = self._pending, None
+        self._wake()
         return session, recorder, self._outcome
