@@ -55,6 +55,24 @@ Again at 16:25 UTC, load 1.9-2.6 (still both cores busy): 1280x760 wall median 1
 window 27.3 %; the board 29-32 %; the anchor 18.5 and 19.2 times slower. The CPU p95 is within 16 ms
 at both sizes; the wall p95 is not (the GUI thread waits for a core, or for the GIL: the reader's
 parse every 10 ms, the live analyses in the whole window).
+
+Measured (round 12, the same command, the machine shared with three other sessions, load 4-9 on 2
+cores; "base" is round 11's code run with this script in the same minutes, interleaved): the time
+axis laid out once per strip (``gui.acquisition.time_axis``: its paint 1.9 -> 0.6 ms at 1600 px),
+plots without context menus, connect off the GUI thread (``gui.acquisition.session_starter``).
+GUI-thread CPU per redraw, median / p95: 1280x760 base 8.28 / 13.61 ms, now 7.19 / 10.32 (load 7-8);
+1600x960 base 11.31 / 16.23 and 11.64 / 16.78, now 8.30 / 11.66, 7.31 / 11.19, 8.50 / 12.09 (load
+5-8); at load 4.4, 1280x760 5.18 / 7.04. Wall median / p95 at the same loads: 1280x760 base 43.2 /
+82.3, now 38.8 / 66.5 (14.5 / 24.1 at load 4.4); 1600x960 base 61.9 / 96.0, now 44.7 / 81.6. The CPU
+p95 is within 16 ms at both sizes, the wall p95 is not on this machine. What the wall time waits
+for, measured (1280x760, load 5.3-5.9, 80 redraws a phase, alternating): with the reader thread
+idle (the board streaming, the drain child reading, the window's thread taking nothing) wall median
+8.4-23 ms, p95 14-35, against 21-38 and 52-75 with it parsing, the CPU the same (6.3 ms): a reader
+holding the GIL when the machine preempts it holds up the GUI thread, so the wall p95 within 16 ms
+needs the frames parsed outside the window's process (the drain child), not less drawing. Connect:
+the GUI thread's longest silence was the whole connect before (2.9-6.1 s here: the child imports
+this script's modules again, as ``__mp_main__``; the ``vgyro`` script's are lighter), now 0.37-1.1
+s, all of it the plots made again for 24 gyros (66 ms of CPU; the rest the wait for a core).
 """
 
 from __future__ import annotations
