@@ -18,8 +18,9 @@ from vgyro_gui.acquisition import port_drain
 from vgyro_gui.acquisition.simulated_device import SimulatedDevice
 
 #: added before the child's start, s: the 0.2 s of a quiet machine made as long as a loaded one's
-#: (round 11: up to 1.7 s), so that a GUI thread held by the start would show a long silence
-SLOW_START_S = 0.6
+#: (round 11: up to 1.7 s), so that a GUI thread held by the start would show a long silence, and
+#: one stall of a loaded machine's (0.3-0.5 s seen, the spawn's fork holding the GIL) would not
+SLOW_START_S = 1.0
 TICK_MS = 20
 
 
@@ -76,7 +77,7 @@ def test_the_window_runs_while_connect_starts_the_ports_reader_process(qtbot, ta
     gaps = [b - a for a, b in zip([t0, *during], [*during, t1])]
     # held by the start, the GUI thread would not tick at all for SLOW_START_S + the spawn
     assert len(during) >= 0.25 * (t1 - t0) * 1000 / TICK_MS, (len(during), t1 - t0)
-    assert max(gaps) < 0.5 * (t1 - t0), gaps
+    assert max(gaps) < 0.6 * (t1 - t0), gaps
 
 
 def test_connect_source_waits_for_the_outcome_with_the_window_live(qtbot, tab, slow_start):  # noqa: F811 (the imported fixture)
