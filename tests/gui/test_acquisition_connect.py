@@ -19,7 +19,7 @@ from vgyro_gui.acquisition.simulated_device import SimulatedDevice
 
 #: added before the child's start, s: the 0.2 s of a quiet machine made as long as a loaded one's
 #: (round 11: up to 1.7 s), so that a GUI thread held by the start would show a long silence, and
-#: one stall of a loaded machine's (0.3-0.5 s seen, the spawn's fork holding the GIL) would not
+#: one stall of a loaded machine's (0.3-0.5 s seen with nothing on the GUI thread) would not
 SLOW_START_S = 1.0
 TICK_MS = 20
 
