@@ -20,7 +20,7 @@ one plot beyond 4).
    synchronous repaint of the plots. Anchor, same run: the whole hour handed to a pyqtgraph
    ``PlotDataItem`` per gyro, in the same plots and pens, with pyqtgraph's own clip-to-view and
    peak downsampling on.
-   Target: under 20 ms.
+   Target: p95 within 16 ms (issue 32), wall and GUI-thread CPU.
 2. CPU of the window's process (GUI, reader; the board's process apart) at steady state in that
    default view, psutil over ``--cpu-seconds``. Target: under 25 % of one core.
 3. ``--minutes`` at 100 Hz from the simulated array, through its pseudo-terminal, while the analysis
@@ -55,6 +55,24 @@ Again at 16:25 UTC, load 1.9-2.6 (still both cores busy): 1280x760 wall median 1
 window 27.3 %; the board 29-32 %; the anchor 18.5 and 19.2 times slower. The CPU p95 is within 16 ms
 at both sizes; the wall p95 is not (the GUI thread waits for a core, or for the GIL: the reader's
 parse every 10 ms, the live analyses in the whole window).
+
+Measured (round 12, the same command, the machine shared with three other sessions, load 4-9 on 2
+cores; "base" is round 11's code run with this script in the same minutes, interleaved): the time
+axis laid out once per strip (``gui.acquisition.time_axis``: its paint 1.9 -> 0.6 ms at 1600 px),
+plots without context menus, connect off the GUI thread (``gui.acquisition.session_starter``).
+GUI-thread CPU per redraw, median / p95: 1280x760 base 8.28 / 13.61 ms, now 7.19 / 10.32 (load 7-8);
+1600x960 base 11.31 / 16.23 and 11.64 / 16.78, now 8.30 / 11.66, 7.31 / 11.19, 8.50 / 12.09 (load
+5-8); at load 4.4, 1280x760 5.18 / 7.04. Wall median / p95 at the same loads: 1280x760 base 43.2 /
+82.3, now 38.8 / 66.5 (14.5 / 24.1 at load 4.4); 1600x960 base 61.9 / 96.0, now 44.7 / 81.6. The CPU
+p95 is within 16 ms at both sizes, the wall p95 is not on this machine. What the wall time waits
+for, measured (1280x760, load 5.3-5.9, 80 redraws a phase, alternating): with the reader thread
+idle (the board streaming, the drain child reading, the window's thread taking nothing) wall median
+8.4-23 ms, p95 14-35, against 21-38 and 52-75 with it parsing, the CPU the same (6.3 ms): a reader
+holding the GIL when the machine preempts it holds up the GUI thread, so the wall p95 within 16 ms
+needs the frames parsed outside the window's process (the drain child), not less drawing. Connect:
+the GUI thread's longest silence was the whole connect before (2.9-6.1 s here: the child imports
+this script's modules again, as ``__mp_main__``; the ``vgyro`` script's are lighter), now 0.37-1.1
+s, all of it the plots made again for 24 gyros (66 ms of CPU; the rest the wait for a core).
 """
 
 from __future__ import annotations
@@ -71,6 +89,7 @@ import time
 import numpy as np
 import psutil
 import pyqtgraph as pg
+from PySide6.QtCore import QTimer
 from PySide6.QtTest import QTest
 
 from vgyro_gui.acquisition.live_session import SourceChoice
@@ -180,12 +199,35 @@ def time_redraws(tab: AcquisitionTab, count: int, tick) -> tuple[list[float], li
     return times, cpu_times
 
 
+def load() -> str:
+    """The machine's load (1-min average, and its cores): the wall times wait for a core beyond it."""
+    return f"load {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores"
+
+
 def summary(timed: tuple[list[float], list[float]]) -> str:
     times, cpu_times = timed
     p95 = float(np.percentile(times, 95))
     return (
         f"median {statistics.median(times):6.2f} ms, p95 {p95:6.2f} ms, max {max(times):6.2f} ms; "
-        f"CPU median {statistics.median(cpu_times):5.2f}, p95 {np.percentile(cpu_times, 95):5.2f} ms"
+        f"CPU median {statistics.median(cpu_times):5.2f}, p95 {np.percentile(cpu_times, 95):5.2f} ms "
+        f"({load()})"
+    )
+
+
+def timed_connect(tab: AcquisitionTab, ring: RingBuffer, port: str) -> None:
+    """:func:`connect`, timed, with the GUI thread's longest silence meanwhile (a 10 ms timer's
+    longest gap: the reader's process starts off the GUI thread, ``gui.acquisition.session_starter``)."""
+    ticks = [time.perf_counter()]
+    timer = QTimer()
+    timer.setInterval(10)
+    timer.timeout.connect(lambda: ticks.append(time.perf_counter()))
+    timer.start()
+    assert connect(tab, ring, port)
+    ticks.append(time.perf_counter())
+    timer.stop()
+    silence = max(np.diff(ticks)) * 1e3
+    print(
+        f"connect: {ticks[-1] - ticks[0]:.2f} s, the GUI thread's longest silence {silence:.0f} ms ({load()})"
     )
 
 
@@ -193,7 +235,7 @@ def bench_redraw_and_cpu(cpu_seconds: float) -> None:
     tab = make_tab()
     tab.timer.setInterval(10_000)  # the loop below drives the redraws
     board, port = serve_board()
-    assert connect(tab, prefilled_ring(), port)
+    timed_connect(tab, prefilled_ring(), port)
     wait_until(lambda: tab.session.ring.total_written > HOUR + 100, 20)
     tab._tick()
     held = len(tab.history)
@@ -209,7 +251,7 @@ def bench_redraw_and_cpu(cpu_seconds: float) -> None:
         tab.plots.refresh()
 
     ours = time_redraws(tab, 150, tab_redraw)
-    print(f"redraw, the tab (view decimated to px)   : {summary(ours)}   (target < 20 ms)")
+    print(f"redraw, the tab (view decimated to px)   : {summary(ours)}   (target: p95 within 16 ms)")
     curves = anchor_curves(tab, True)
     anchor = time_redraws(tab, 50, lambda: whole_hour_tick(tab, curves))
     anchor_curves(tab, False)

@@ -17,6 +17,10 @@ threads (see :mod:`vgyro_gui.acquisition.live_session`), and a real port is read
 own (:mod:`vgyro_gui.acquisition.port_drain`: a busy or starved window costs no frame; its death is
 said once through ``error``, and the bytes a full ring lost are shown beside Dropped); this tab only
 reads the ring buffer from a ~30 Hz ``QTimer``, so a slow display can never cost recorded data.
+Connecting starts the session on a thread of its own (:mod:`.session_starter`: that process takes
+0.2-2 s to start), the badge saying "CONNECTING..." meanwhile: the Connect button returns at once
+(:meth:`AcquisitionTab.begin_connect`), and :meth:`AcquisitionTab.connect_source` returns the outcome
+with the window's events processed while it waits.
 
 The stream goes to the other tabs through the workspace's
 :class:`~vgyro_gui.workspace.live_state.LiveState`: the source (name, format, rate) on connect, the
@@ -52,6 +56,7 @@ from vgyro_gui.gui.acquisition.analysis_pacer import AnalysisPacer
 from vgyro_gui.gui.acquisition.live_plots import LivePlots, visible_stats
 from vgyro_gui.gui.acquisition.raw_console import RawConsole
 from vgyro_gui.gui.acquisition.record_panel import RecordPanel
+from vgyro_gui.gui.acquisition.session_starter import SessionStarter
 from vgyro_gui.gui.acquisition.source_panel import SourcePanel
 from vgyro_gui.gui.acquisition.status_panel import StatusPanel
 from vgyro_gui.gui.widgets.channel_picker import ChannelPicker
@@ -125,6 +130,8 @@ class AcquisitionTab(QWidget):
         self._loader = TaskRunner(self)
         self._loader.finished.connect(self.analyse_requested)
         self._loader.failed.connect(self.error)
+        self._starter = SessionStarter(self)
+        self._starter.done.connect(self._connect_done)
 
         self.source_panel = SourcePanel()
         self.source_panel.connect_clicked.connect(self._connect_clicked)
@@ -247,10 +254,22 @@ class AcquisitionTab(QWidget):
         return self._connect_panel_choice(ring)
 
     def connect_source(self, choice: SourceChoice, ring: RingBuffer | None = None) -> bool:
-        """Connect to ``choice``, streaming into ``ring`` (a new one-hour buffer when None).
+        """Connect to ``choice``, streaming into ``ring`` (a new one-hour buffer when None), and wait
+        for the outcome with the window live (:meth:`begin_connect`: it repaints and answers meanwhile).
 
         Returns False, and emits ``error``, when the port cannot be opened.
         """
+        self.begin_connect(choice, ring)
+        self._starter.wait()
+        return self.session is not None
+
+    def begin_connect(self, choice: SourceChoice, ring: RingBuffer | None = None) -> None:
+        """Start connecting to ``choice`` and return at once: the reader (a real port's process of its
+        own: 0.2-2 s to start) starts on a thread of its own (:mod:`.session_starter`), the badge says
+        "CONNECTING..." and Connect waits; then streaming as :meth:`connect_source` says, or ``error``.
+        Nothing while a connect is under way."""
+        if self._starter.busy:
+            return
         self.disconnect_source()
         recorder = None
         if self._armed:
@@ -260,15 +279,27 @@ class AcquisitionTab(QWidget):
                 self.record_panel.set_recording(False)
         try:
             session = LiveSession(choice, ring, drop_backlog=True)  # a backlog is not a live frame
-            session.start(recorder)
-        except (DeviceError, DataError) as exc:  # a port that will not open, a bad description
-            if recorder is not None:
-                _discard(recorder)
-            self._armed = False
-            self.record_panel.set_recording(False)
-            self.status_panel.set_state("disconnected")
-            self.error.emit(str(exc))
-            return False
+        except DataError as exc:  # a bad description
+            self._connect_failed(recorder, exc)
+            return
+        self.status_panel.set_state("connecting", choice.port or "simulated array")
+        self.source_panel.set_connecting(True)
+        self.record_panel.setEnabled(False)  # Record arms the next connect: not this one, half made
+        self._starter.start(session, recorder)
+
+    def _connect_done(self, session: LiveSession, recorder, failure: BaseException | None) -> None:
+        """The start of ``session`` returned (GUI thread): stream, or say why not."""
+        self.source_panel.set_connecting(False)
+        self.record_panel.setEnabled(True)
+        if failure is not None:
+            expected = isinstance(failure, DeviceError | DataError)
+            if not expected:
+                session.stop()  # what it had started before the bug
+            self._connect_failed(recorder, failure if expected else None)
+            if not expected:
+                raise failure  # a bug: the window's crash report, as on the GUI thread
+            return
+        choice = session.choice
         self.session = session
         self._armed = False
         self.history = LiveHistory(session.ring.capacity, session.ring.n_channels)
@@ -293,7 +324,17 @@ class AcquisitionTab(QWidget):
         else:
             self._last_file = None
         self.timer.start()
-        return True
+
+    def _connect_failed(self, recorder, exc: DeviceError | DataError | None) -> None:
+        """A port that will not open, a bad description (``exc``: said once; None: a bug, raised by
+        the caller): nothing left running or on disk."""
+        if recorder is not None:
+            _discard(recorder)
+        self._armed = False
+        self.record_panel.set_recording(False)
+        self.status_panel.set_state("disconnected")
+        if exc is not None:
+            self.error.emit(str(exc))
 
     def disconnect_source(self) -> None:
         """Stop reading (and recording: the file is closed complete); the data drawn stays."""
@@ -376,16 +417,22 @@ class AcquisitionTab(QWidget):
         if shown and self.session is not None and self.session.source is not None:
             self.raw_console.show_bytes(*self.session.source.raw_tail())
 
-    def _connect_panel_choice(self, ring: RingBuffer | None) -> bool:
+    def _panel_choice(self) -> SourceChoice | None:
+        """The source panel's choice; None (and ``error``) when it does not make one."""
         try:
-            choice = self.source_panel.choice()
+            return self.source_panel.choice()
         except DataError as exc:
             self.error.emit(str(exc))
-            return False
-        return self.connect_source(choice, ring)
+            return None
+
+    def _connect_panel_choice(self, ring: RingBuffer | None) -> bool:
+        choice = self._panel_choice()
+        return choice is not None and self.connect_source(choice, ring)
 
     def _connect_clicked(self) -> None:
-        self._connect_panel_choice(None)
+        choice = self._panel_choice()
+        if choice is not None:
+            self.begin_connect(choice)  # the click returns at once: the window stays live while it connects
 
     # -- recording -------------------------------------------------------------------------------
 
@@ -564,8 +611,17 @@ class AcquisitionTab(QWidget):
             self.error.emit(str(exc))
 
     def shutdown(self) -> None:
-        """Stop every thread this tab started: recorder (file closed complete), reader, device, loader."""
+        """Stop every thread this tab started: recorder (file closed complete), reader, device, loader;
+        a connect under way is waited for, then stopped."""
         self.timer.stop()
+        pending = self._starter.take_over()
+        if pending is not None:
+            session, recorder, failure = pending
+            if failure is None:
+                session.stop()
+                self._close_recorder(session)
+            elif recorder is not None:
+                _discard(recorder)
         self.disconnect_source()
         self._loader.shutdown()
 
