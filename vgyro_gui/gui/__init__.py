@@ -64,8 +64,8 @@ gui
     image is not shifted) and paints again only from the first changed segment on, pixel for pixel a full
         paint; `.image.full_paints` counts the full ones; an
     SVG or a printer gets the paths drawn directly; `set_x_grid`: the
-    plots above the bottom one have no time axis, their time grid is the bottom axis's ticks, pens
-    from `grid_pens`, rebuilt only when the ticks change), `.bundles`, `.curves` (a `BundledCurve` per gyro:
+    plots above the bottom one have no time axis, their time grid is the bottom axis's ticks, from
+    `time_axis.TimeAxis.grid_levels`, rebuilt only when the ticks change), `.bundles`, `.curves` (a `BundledCurve` per gyro:
     legend entry and click-to-hide, `getOriginalDataset()`), `.legends` (an overlaid plot's
     `legend_strip.LegendStrip`: one item painted once, `entry_rect(i)`, a click hides or shows the
     gyro), `.draws` (redraws done). Budget: one paint per redraw (the
