@@ -65,10 +65,10 @@ gui
         paint; `.image.full_paints` counts the full ones; an
     SVG or a printer gets the paths drawn directly; `set_x_grid`: the
     plots above the bottom one have no time axis, their time grid is the bottom axis's ticks, from
-    `time_axis.TimeAxis.grid_levels`, rebuilt only when the ticks change), `.bundles`, `.curves` (a `BundledCurve` per gyro:
-    legend entry and click-to-hide, `getOriginalDataset()`), `.legends` (an overlaid plot's
-    `legend_strip.LegendStrip`: one item painted once, `entry_rect(i)`, a click hides or shows the
-    gyro), `.draws` (redraws done). Budget: one paint per redraw (the
+    `time_axis.TimeAxis.grid_levels`, rebuilt only when the ticks change), `.bundles`, `.curves` (a
+    `BundledCurve` per gyro: legend entry and click-to-hide, `getOriginalDataset()`), `.legends` (an
+    overlaid plot's `legend_strip.LegendStrip`: one item painted once, `entry_rect(i)`, a click hides
+    or shows the gyro), `.draws` (redraws done). Budget: one paint per redraw (the
     view boxes' new ranges applied in `_draw`, not in the paint), legends, axis titles and left axes
     cached as pixmaps, no auto SI prefix on any axis (the hidden ones re-typeset their titles at every
     scroll otherwise); redraws only once a bin of new data came (`redraw`); benchmark
