@@ -20,14 +20,11 @@ record (24 bytes a sample for 3 gyros) the fusion holds one output and its Allan
 16 bytes a sample, and about 0.4 GB that does not grow with the record (the interpreter, its
 libraries, the engines' segments). ``--output`` keeps the time column and VG1 through VG2's pass
 (16 bytes a sample more) and writes block by block as VG2 runs. Measured on 12 h x 3 at 1 kHz (peak
-RSS, ``/usr/bin/time -v``): 2.33 GB from the .npz (3.87-3.90 GB before), 2.54 GB from the CSV. The
-peak is no longer the fusion's: it is the gap, spike, stuck-sample and motion policy before it
-(:func:`~vgyro_gui.core.gridded.prepare`, 2.31 GB beside the record and its time column); the noise
-terms' analysis reaches 2.16 GB, each output's metrics 2.14-2.17 GB, the filters 1.77-1.79 GB (RSS
-sampled every 50 ms in-process). The record alone is 1.04 GB and its time column 0.35 GB; from a CSV
-the reader keeps the time column in the gyros' own block (:mod:`vgyro_gui.io.csv_parse`), so it stays,
-and the reading (2.50 GB), the noise terms' analysis and the outputs' metrics (2.54 GB each) are the
-peaks.
+RSS, ``/usr/bin/time -v``, round 12): 2.27 GB from the .npz, 2.32 GB from the CSV (round 11: 2.33 and
+2.54 GB; 3.0 GB from the CSV in between, while the recording's spike and motion searches ran side by
+side: :func:`~vgyro_gui.core.gridded.find_all` now runs them one after the other on so long a record).
+The record alone is 1.04 GB and its time column 0.35 GB; a CSV's gyros now hold the parsed table's memory
+alone (:mod:`vgyro_gui.io.readers`), so the time column is let go from a CSV as from an .npz.
 
 ``--smooth`` needs the whole record: the RTS smoother keeps every filtered state of the VG it smooths
 (``n`` states x 8 bytes a sample: 4 for VG1's 3 gyros, 6 for VG2's; in a temporary file beyond 64 MB,
@@ -37,7 +34,8 @@ sample and VG1's smoothed output (or VG2's Allan phase), 8 more: 64 bytes a samp
 on 1e7 x 3 at 1 kHz: 1.33 GB peak against 1.02 GB without ``--smooth`` (the comparison beside the
 filters there), i.e. 1.33 GB = 0.4 GB + 1e7 x (32 + 64) bytes, the record and its time column
 32 bytes a sample; 150 s of CPU against 65 s. For 12 h x 3 at 1 kHz that makes about
-0.4 + 4.32e7 x (24 + 64) bytes = 4.2 GB (not run at 12 h: some 11 min of CPU).
+0.4 + 4.32e7 x (24 + 64) bytes = 4.2 GB; measured (round 12, the .npz): 4.38 GB peak, 432 s of CPU
+(2.27 GB and 150 s without ``--smooth``).
 
 The progress of the reading and the fusion is shown on a terminal's stderr
 (:mod:`vgyro_gui.commands.progress_line`).
