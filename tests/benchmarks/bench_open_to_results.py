@@ -62,6 +62,13 @@ and 12.63 s in two runs (read 3.08 / 2.42, analysis 4.58 / 3.69, fusion 9.96 / 6
 s); the core serially 24.71 s (CPU 16.75) before, 24.71 / 14.35 s (CPU 16.25 / 14.08) after. At that
 load the CPU of a process varies by ~2 s from run to run (before: the window's fusion 9.53 s of CPU,
 opened at once 7.92 s), so only the parts measured alone compare closely (the commit messages).
+With all of round 12 merged (also the duplicates check in one pass, 0.43 against 1.52 s), at load 1.2-1.4,
+two runs: the window opened 5 s after it appears 9.83 / 10.71 s (read 2.30 / 2.24, analysis 2.88 / 3.20,
+fusion 4.65 / 5.27; CPU 13.99 / 15.67 s; the GUI thread 0.40 s during the fusion), opened at once 10.94 /
+14.65 s, the core serially 8.91 / 10.97 s (round 11 at load 1.4: 10.86, 16.83 and 14.61 s). Not the 8 s:
+VG2's and the full model's gains settle with a time constant of ~330,000 steps, so their 2.9e6 steps all
+run the exact path (1.1 and 1.2 s of CPU), the ARMA fit falls back to maximum likelihood here (0.8 s),
+and pandas's parse is ~0.7 s; every phase keeps both cores busy.
 """
 
 from __future__ import annotations
