@@ -25,7 +25,8 @@ cores, so the ratios scatter): the final code (commit "riccati_then: ..."), thre
 1.19x wall, 1.42x / 1.12x / 1.35x CPU (clean 1.37-1.82 s CPU, 1 % missing 1.95-2.05 s); with the state
 kernels and riccati_apply only: 1.63x / 1.51x / 1.31x wall, 1.58x / 1.50x / 1.31x CPU; the code before, in
 the same quarter hour: 1.35x wall and CPU (2.40 and 3.23 s CPU). What the gaps add is mostly the gains
-of the runs between them (interpolated per piece, numpy around the compiled Riccati maps).
+of the runs between them (interpolated per piece, numpy around the compiled Riccati maps). Round 12 (no
+change to the gap engine), three runs at load 3-4: 1.53x / 1.36x / 1.30x wall, 1.50x / 1.31x / 1.29x CPU.
 """
 
 from __future__ import annotations
