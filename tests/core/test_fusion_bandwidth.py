@@ -201,3 +201,15 @@ def test_the_comparison_reaches_a_bandwidth_vg1_has_at_a_step_of_the_search_grid
     recording = load_recording(resource_path("sample_recording.csv"))
     r = fuse_recording(recording, FusionOptions(omega_std=1e-8, dynamic=False))
     assert r.comparison.full_bandwidth_hz == pytest.approx(r.vg1_bandwidth_hz, rel=1e-5)
+
+
+def test_a_bandwidth_the_full_model_cannot_reach_is_said_as_the_comparisons():
+    from vgyro_gui.core.fusion.bandwidth import UnreachableBandwidth
+    from vgyro_gui.core.fusion.comparison import build_comparison
+
+    n, rate = 3, 100.0
+    eye = np.eye(n)
+    states = [gauss_markov_fit(f"g{i}", 10.0, 20.0) for i in range(n)]
+    said = r"^the comparison's full-noise-model VG .*: no omega step"
+    with pytest.raises(UnreachableBandwidth, match=said):
+        build_comparison(1e-9, rate, 1e-8 * eye, 1e-2 * eye, 1e-2 * eye, eye, states)

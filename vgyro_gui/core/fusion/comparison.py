@@ -20,7 +20,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vgyro_gui.core.fusion.bandwidth import LowPass, inverse_variance_weights, omega_std_for_bandwidth
+from vgyro_gui.core.fusion.bandwidth import (
+    LowPass,
+    UnreachableBandwidth,
+    inverse_variance_weights,
+    omega_std_for_bandwidth,
+)
 from vgyro_gui.core.fusion.channels import KalmanChannel, MeanChannel, Twin
 from vgyro_gui.core.fusion.full_model import GaussMarkovState, full_model
 from vgyro_gui.core.fusion.models import omega_var_from_std
@@ -139,7 +144,12 @@ def build_comparison(
             rrw_cov, arw_cov, omega_var_from_std(omega_std, period), period, states, correlation
         )
 
-    omega_std, found = omega_std_for_bandwidth(build, bandwidth_hz, rate_hz)
+    try:
+        omega_std, found = omega_std_for_bandwidth(build, bandwidth_hz, rate_hz)
+    except UnreachableBandwidth as exc:  # said as the comparison's, not VG1's or VG2's
+        raise UnreachableBandwidth(
+            f"the comparison's full-noise-model VG (each gyro's bias instability a Gauss-Markov state): {exc}"
+        ) from None
     return Comparison(
         bandwidth_hz=float(bandwidth_hz),
         weights=inverse_variance_weights(white_cov),

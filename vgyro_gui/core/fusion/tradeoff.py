@@ -8,8 +8,9 @@ on the first :data:`SWEEP_MAX_SAMPLES` samples of the record (328 s at 100 Hz; t
 1 / (2 pi f) = 16 s at the sweep's lowest bandwidth, 0.01 Hz), so that its cost stays bounded on long
 records. At a bandwidth where that part is short for it, the 1-sigma rest on few independent samples
 (:mod:`.metrics`): those bandwidths are listed as doubtful. A bandwidth that no omega step reaches for
-these gyros (a large rate random walk K makes even the smallest step fast) is left out and listed; the
-others are still drawn. The paper's VG1 and VG2 (the run's own omega step) are the points
+these gyros (a large rate random walk K makes even the smallest step fast), or where the filters have no
+steady gain (a K left out: the slow steps never settle), is left out and listed; the others are still
+drawn. The paper's VG1 and VG2 (the run's own omega step) are the points
 ``(vg1_bandwidth_hz, vg1_std)`` and ``(vg2_bandwidth_hz, vg2_std)`` of the run itself.
 """
 
@@ -30,7 +31,8 @@ SWEEP_KEYS = ("vg1", "vg2", "mean_lowpass", "weighted_mean_lowpass", "full_model
 @dataclass(frozen=True, eq=False)
 class Tradeoff:
     """1-sigma (deg/s) of each method (:data:`SWEEP_KEYS`) at each bandwidth (Hz) of ``bandwidths_hz``,
-    over the first ``samples`` samples; ``unreachable_hz``: the sweep's bandwidths no omega step reaches;
+    over the first ``samples`` samples; ``unreachable_hz``: the sweep's bandwidths no omega step reaches (or
+    whose filters cannot be computed);
     ``doubtful_hz``: those of ``bandwidths_hz`` where a method's 1-sigma is doubtful
     (``OutputMetrics.doubtful``: too few independent samples for the bandwidth)."""
 
