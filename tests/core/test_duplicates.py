@@ -46,3 +46,33 @@ def test_every_copy_among_many_columns_is_named_and_no_distinct_pair():
     pairs = same_sensor_pairs(x)
     assert [(p.first, p.second) for p in pairs] == [(0, 7), (2, 5)]
     assert all(p.diff_correlation == pytest.approx(1.0) for p in pairs)
+
+
+def test_a_fusion_inputs_first_rows_keep_their_rows_at_rest():
+    """Distinct gyros turned together at 300 deg/s now and then: over every row their differences
+    correlate at 0.98, at rest not at all. The first rows of an input (the Fusion tab's samples to use)
+    keep the rows at rest, so that its duplicates check leaves the turns out as ``vgyro fuse`` does."""
+    from vgyro_gui.core.fusion.recording_input import fusion_input
+    from vgyro_gui.core.recording import Recording
+    from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, simulate_array
+
+    rate, samples = 100.0, 12_000
+    data = simulate_array(PAPER_PRESET, samples, rate, seed=5)
+    for start in range(1_000, samples - 400, 1_500):
+        data[start : start + 300] += 300.0 * np.sin(np.linspace(0, 2 * np.pi, 300))[:, None]
+    given = fusion_input(Recording(None, np.arange(samples) / rate, data, ("a", "b", "c"), rate))
+    part = given.first(9_000)
+    assert len(same_sensor_pairs(part.data)) == 3  # every row: the turns
+    assert part.at_rest is not None and part.at_rest.shape == (9_000,)
+    np.testing.assert_array_equal(part.at_rest, given.at_rest[:9_000])
+    assert same_sensor_pairs(part.data, part.at_rest) == []
+
+
+def test_many_pairs_are_named_a_few_and_counted():
+    from vgyro_gui.core.duplicates import NOTE_PAIRS, same_sensor_message
+
+    x = np.tile(np.random.default_rng(5).normal(size=(2_000, 1)), (1, 6))  # one sensor, six times
+    pairs = same_sensor_pairs(x)
+    message = same_sensor_message(pairs, tuple("abcdef"))
+    assert len(pairs) == 15 and message.count(" and ") == NOTE_PAIRS + 1
+    assert f"and {15 - NOTE_PAIRS} more pairs (6 gyros in all)" in message

@@ -168,3 +168,14 @@ def test_one_sensor_recorded_twice_is_refused_in_a_dialog(qtbot, main_window):
     dialog = main_window.error_dialog
     assert dialog.isVisible() and dialog.text() == message
     assert said[0] == f"Fusion failed: {message}" and tab.last_run is None
+
+
+def test_a_failed_run_says_so_instead_of_running(qtbot, tab):
+    rec = _short(sample_recording(), 6_000)
+    data = rec.gyros
+    copies = replace(rec, gyros=np.column_stack([data[:, 0], data[:, 0], data[:, 1]]))
+    tab.workspace.set_noise_terms(published_terms(copies))
+    with qtbot.waitSignal(tab.error, timeout=RUN_TIMEOUT_MS) as failed:
+        tab.set_recording(copies)
+    assert "look like the same sensor recorded twice" in failed.args[0]
+    assert tab.results.ratio_note.text().startswith("The run failed")

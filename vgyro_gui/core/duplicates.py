@@ -38,6 +38,8 @@ SAME_DIFFERENCES = 0.95
 SAME_VALUES = 0.9
 #: fewest rows a pair is judged on (fewer: not judged)
 MIN_ROWS = 20
+#: pairs named in the message at most (a board's 276 pairs would fill a screen)
+NOTE_PAIRS = 4
 
 
 @dataclass(frozen=True)
@@ -149,7 +151,11 @@ def same_sensor_message(pairs: Sequence[SameSensor], names: Sequence[str]) -> st
             f"{p.equal_fraction:.1%} of the changing samples are equal"
         )
     else:
-        named = ", ".join(f"{names[p.first]} and {names[p.second]} ({figures(p)})" for p in pairs)
+        shown = pairs[:NOTE_PAIRS]
+        named = ", ".join(f"{names[p.first]} and {names[p.second]} ({figures(p)})" for p in shown)
+        if len(pairs) > NOTE_PAIRS:
+            gyros = len({g for p in pairs for g in (p.first, p.second)})
+            named += f" and {len(pairs) - NOTE_PAIRS} more pairs ({gyros} gyros in all)"
         why = (
             "in brackets, at rest: the correlation of the sample-to-sample differences, "
             "the equal changing samples"

@@ -54,6 +54,11 @@ class FusionInput:
     def samples(self) -> int:
         return int(self.data.shape[0])
 
+    def first(self, samples: int) -> FusionInput:
+        """This input cut to its first ``samples`` grid rows (``data``, ``t`` and ``at_rest``)."""
+        at_rest = None if self.at_rest is None else self.at_rest[:samples]
+        return replace(self, data=self.data[:samples], t=self.t[:samples], at_rest=at_rest)
+
     def without_times(self) -> FusionInput:
         """This input with an empty ``t`` and no ``quality`` (whose motion times are the time column),
         for a caller that writes no rows and has taken what it needs of ``quality`` (``vgyro fuse``
@@ -101,19 +106,9 @@ def fusion_input(
                 f"{where}--samples {samples}: must be {MIN_SAMPLES} to {len(data)}"
                 " (the samples in the file, gaps included)"
             )
-        data, t = data[:samples], t[:samples]
-        at_rest = None if at_rest is None else at_rest[:samples]
-    return FusionInput(
-        data,
-        t,
-        tuple(used.names),
-        float(used.rate_hz),
-        used.path,
-        note,
-        tuple(used.warnings),
-        prepared.quality,
-        at_rest,
-    )
+    names, warnings, rate = tuple(used.names), tuple(used.warnings), float(used.rate_hz)
+    whole = FusionInput(data, t, names, rate, used.path, note, warnings, prepared.quality, at_rest)
+    return whole if samples is None else whole.first(samples)
 
 
 def fuse_input(

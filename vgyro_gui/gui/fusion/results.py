@@ -197,6 +197,11 @@ class FusionResults(QWidget):
         """While a run goes: keep the last numbers, say what is happening."""
         self.ratio_note.setText(message)
 
+    def show_stopped(self, what: str) -> None:
+        """A run failed or was cancelled: say ``what`` (not "Running…"), and whose the numbers shown are."""
+        kept = " The numbers shown are the run before's." if self._result is not None else ""
+        self.ratio_note.setText(what + kept)
+
     def set_units(self, units: str) -> None:
         """Show the rates (headers, cells, texts) of the last run, and of the next ones, in ``units``."""
         self.units = units

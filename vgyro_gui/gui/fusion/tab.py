@@ -493,7 +493,7 @@ class FusionTab(QWidget):
         self._run_when_ready = False
         settings = self.state.settings
         samples, clipped = self.params.samples_to_use()
-        part = FusionInput(given.data[:samples], given.t[:samples], given.names, given.rate_hz, given.path)
+        part = given.first(samples)  # its rows at rest too: the duplicates check leaves the motion out
         options, terms, rho = settings.options(), self.state.terms, self.params.rho_box.edited()
         options = replace(options, keep_outputs=False)  # the worker's RunDrawing reads the partials instead
         still = [t.name for t in terms if t.K_deg_h15 == 0]
@@ -607,11 +607,13 @@ class FusionTab(QWidget):
     def _on_failed(self, message: str) -> None:
         self.progress.setValue(0)
         self._show_status(f"Fusion failed: {message}")
+        self.results.show_stopped("The run failed (the reason is on the left).")
         self.error.emit(message)
 
     def _on_cancelled(self) -> None:
         self.progress.setValue(0)
         self._show_status("Cancelled. The plots show what was filtered before the cancel.")
+        self.results.show_stopped("Cancelled.")
 
     def _on_params_changed(self, refresh: bool = True) -> None:
         compensate = self.state.settings.temp_compensate and self.params.temp_compensate.isEnabled()
