@@ -121,6 +121,7 @@ def _with_motion(seed: int = 27) -> Recording:
 def test_static_stretches_only_fuses_the_rest_and_is_kept_in_the_session(qtbot, tab):
     rec = _with_motion()
     everything = _fuse(qtbot, tab, rec, published_terms(rec))
+    assert "⚠ The record moves (1 stretch," in tab.status.text()  # every sample: the turn fused as drift
     static = fusion_input(rec, segment="static")
     with qtbot.waitSignal(tab.fusion_finished, timeout=RUN_TIMEOUT_MS) as blocker:
         tab.params.segment.setCurrentText("Static stretches only")
@@ -131,6 +132,7 @@ def test_static_stretches_only_fuses_the_rest_and_is_kept_in_the_session(qtbot, 
     present = np.isfinite(tab._input.data).all(axis=1).sum()
     assert present == np.isfinite(static.data).all(axis=1).sum() < rec.samples
     assert r.mean_std < 0.5 * everything.mean_std  # the turn is no longer "noise"
+    assert "The record moves" not in tab.status.text()
     assert tab.session_state()["segment"] == "static"
     # a session written before the key opens with every sample; a bad value is refused by name
     old = {k: v for k, v in tab.session_state().items() if k not in ("segment", "bounds")}

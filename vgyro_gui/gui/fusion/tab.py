@@ -473,8 +473,21 @@ class FusionTab(QWidget):
         self.set_units(units)
 
     def _show_done(self, r: FusionResult) -> None:
-        self._show_status(f"Done. {setup_text(r, self.units.currentText())}")
+        self._show_status(f"Done. {setup_text(r, self.units.currentText())}{self._motion_warning()}")
         self._done_text = self.status.text()
+
+    def _motion_warning(self) -> str:
+        """' ⚠ ...' when the samples fused hold motion (core.motion): their 1σ then count the turns as
+        drift, which the Allan and fusion statistics of a static record do not mean."""
+        quality = None if self._input is None else self._input.quality
+        motion = None if quality is None else quality.motion
+        if motion is None or not motion.count or quality.segment == "static":
+            return ""
+        seconds, plural = motion.moving_rows / quality.rate_hz, "es" if motion.count != 1 else ""
+        return (
+            f" ⚠ The record moves ({motion.count} stretch{plural}, {seconds:.1f} s): fused as drift, so"
+            " these 1σ are not the gyros' static noise; Segment: 'Static stretches only' leaves them out."
+        )
 
     # --------------------------------------------------------------- running
     @Slot()
