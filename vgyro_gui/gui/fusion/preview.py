@@ -75,24 +75,32 @@ class RunningSums:
             self._add(np.asarray(series[begin:end], dtype=float), begin)
 
     def _add(self, block: np.ndarray, begin: int) -> None:
-        """The samples ``begin`` to ``begin + len(block)`` (the next ones) into the sums and the picks."""
-        end = begin + block.size
+        """The samples ``begin`` to ``begin + len(block)`` (the next ones) into the sums and the picks.
+
+        The sums are taken between the picks in the block (``reduceat``: a few segments), not as running
+        sums of every sample (three ``cumsum`` of the block's length: 10x the time)."""
+        size = block.size
         new = block - self._centre
         finite = np.isfinite(new)
-        new = np.where(finite, new, 0.0)
-        running = [np.cumsum(finite), np.cumsum(new), np.cumsum(new * new)]  # count, sum, squares
-        picks = self._picks[(self._picks > begin) & (self._picks <= end)]
+        every = bool(finite.all())
+        if not every:
+            new[~finite] = 0.0
+        picks = self._picks[(self._picks > begin) & (self._picks <= begin + size)]
+        ends = picks - begin  # exclusive, within the block
+        cuts = np.concatenate(([0], ends[ends < size]))  # the segments' starts; the last runs to the end
+        counts = np.diff(np.append(cuts, size)) if every else np.add.reduceat(finite, cuts, dtype=np.int64)
+        segments = (counts, np.add.reduceat(new, cuts), np.add.reduceat(new * new, cuts))
+        count, total, squares = (np.cumsum(s) + carried for s, carried in zip(segments, self._totals))
         if picks.size:
-            at = picks - begin - 1
-            count, total, squares = (r[at] + carried for r, carried in zip(running, self._totals))
+            at = slice(0, picks.size)
             with np.errstate(invalid="ignore", divide="ignore"):
-                mean = total / count
-                var = np.maximum(squares / count - mean * mean, 0.0)
-            keep = count >= 2
+                mean = total[at] / count[at]
+                var = np.maximum(squares[at] / count[at] - mean * mean, 0.0)
+            keep = count[at] >= 2
             self._k.append(picks[keep])
             self._std.append(np.sqrt(var[keep]))
-        self._totals = self._totals + np.array([r[-1] for r in running])
-        self._seen = end
+        self._totals = np.array([count[-1], total[-1], squares[-1]], dtype=float)
+        self._seen = begin + size
 
     def curve(self) -> tuple[np.ndarray, np.ndarray]:
         """(k, std) read so far: k the exclusive end sample, std in the series' units."""
@@ -129,9 +137,9 @@ class OutputPreview:
         self.running.extend(series)
         for a in range(begin, self.levels.seen, CHUNK):
             after = np.asarray(series[a : min(self.levels.seen, a + CHUNK)], dtype=float)
-            after = after[np.isfinite(after)]
-            if after.size:
-                self._lo, self._hi = min(self._lo, float(after.min())), max(self._hi, float(after.max()))
+            lo, hi = float(np.fmin.reduce(after)), float(np.fmax.reduce(after))  # NaN only if all are
+            if lo == lo:
+                self._lo, self._hi = min(self._lo, lo), max(self._hi, hi)
 
     def range_after(self) -> tuple[float, float] | None:
         """(min, max) of the values read after the warm-up, None when none yet."""

@@ -115,9 +115,9 @@ class RunDrawing:
         for key, x in (("vg1", partial.vg1), ("vg2", partial.vg2)):
             if x is None:
                 continue
-            preview = self._previews.setdefault(
-                key, OutputPreview(self.start.samples, self.start.rate_hz, self.start.warmup)
-            )
+            if key not in self._previews:  # made once (setdefault made one every partial, to drop it)
+                self._previews[key] = OutputPreview(self.start.samples, self.start.rate_hz, self.start.warmup)
+            preview = self._previews[key]
             preview.extend(x)
             levels[key], running[key] = preview.levels, preview.running.curve()
             seen[key] = preview.levels.seen
