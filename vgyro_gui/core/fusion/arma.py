@@ -1,5 +1,6 @@
 """ARMA(p, q) models of a virtual gyroscope's output: the paper's two-stage least squares (Eq. 14-18),
-maximum likelihood through statsmodels, order selection, stationarity and invertibility.
+exact maximum likelihood (:mod:`~vgyro_gui.core.fusion.arma_likelihood`; statsmodels' until round 13, now
+the tests' reference), order selection, stationarity and invertibility.
 
 Sign convention (the contract; the paper's Eq. 19, not Eq. 13)::
 
@@ -17,8 +18,8 @@ record); reflected it lies as far outside. The reflected model is kept (method `
 reflection said in ``message``) unless it describes the data significantly worse than the LS estimate:
 a likelihood-ratio test, ``n log(sigma2_reflected / sigma2_ls)`` against the chi-square 95 % point with
 one degree of freedom per reflected root (n residuals; both variances of the exact residuals). Only then
-does :func:`fit_arma` fall back to the maximum-likelihood fit, which statsmodels constrains to the
-stationary and invertible region, started from the reflected model; ``message`` says so.
+does :func:`fit_arma` fall back to the maximum-likelihood fit, constrained to the stationary and
+invertible region, started from the reflected model; ``message`` says so.
 
 Gaps and long records: the series may hold NaN (gaps); the least-squares sums are taken over its
 gap-free stretches, each on its own (no lagged product spans a gap), all of them in a few numpy calls
@@ -28,7 +29,7 @@ rows missing, 1,134 stretches, fits in 0.08 s of CPU against 0.5 s for a loop ov
 order, and without gaps to the last bit). A series longer than
 :data:`LS_MAX_SAMPLES` is fitted on a bounded sample of it, :data:`SAMPLE_BLOCKS` evenly spaced blocks
 (:func:`bounded_sample`), so the fit's cost does not grow with the record; the maximum-likelihood fit
-(statsmodels' Kalman filter, which predicts over NaN) takes at most :data:`MLE_MAX_SAMPLES` from the
+(a Kalman filter, which predicts over NaN) takes at most :data:`MLE_MAX_SAMPLES` from the
 middle of the series (:data:`MLE_FALLBACK_SAMPLES` when it is the fallback), reports its progress per
 likelihood evaluation, and stops when the progress callback raises ``Cancelled``.
 """
@@ -36,12 +37,11 @@ likelihood evaluation, and stops when the progress callback raises ``Cancelled``
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass, replace
 
 import numpy as np
 
-from vgyro_gui.core.blas_threads import single_blas_thread
+from vgyro_gui.core.fusion.arma_likelihood import maximum_likelihood
 from vgyro_gui.core.fusion.stretches import Stretches
 from vgyro_gui.core.progress import ProgressCallback, report
 from vgyro_gui.errors import DataError
@@ -55,10 +55,11 @@ LS_MAX_SAMPLES = 1 << 20
 SAMPLE_BLOCKS = 16
 #: the maximum-likelihood fit uses at most this many samples, from the middle of the series ...
 MLE_MAX_SAMPLES = 1 << 17
-#: ... and the fallback from an unstable least-squares fit at most this many (each of its 20-60
-#: likelihood evaluations is a Kalman filter pass: ~10 ms per 16,384 samples on this machine)
+#: ... and the fallback from an unstable least-squares fit at most this many (each of its 30-90
+#: likelihood evaluations is a Kalman filter pass: ~1 ms per 16,384 samples on this machine, ~10 ms
+#: with statsmodels' filter)
 MLE_FALLBACK_SAMPLES = 1 << 14
-#: iterations of statsmodels' optimizer (its default)
+#: iterations of the maximum-likelihood fit's optimizer (L-BFGS-B; statsmodels' default)
 MLE_MAX_ITERATIONS = 50
 #: likelihood evaluations the progress of the maximum-likelihood fit counts to (a typical fit: 20-60)
 MLE_EVALUATIONS = 50
@@ -75,7 +76,7 @@ class ArmaFit:
     sigma2 : float
         Variance of eps, in the data's units squared (e.g. (deg/s)^2).
     method : str
-        ``"ls"`` (two-stage least squares) or ``"mle"`` (statsmodels' exact likelihood).
+        ``"ls"`` (two-stage least squares) or ``"mle"`` (exact maximum likelihood).
     order : tuple of int
         (p, q).
     aic, bic : float
@@ -369,17 +370,15 @@ def fit_mle(
     max_samples: int | None = None,
     start_from: ArmaFit | None = None,
 ) -> ArmaFit:
-    """Exact maximum likelihood through statsmodels' ARIMA(p, 0, q) (stationary, invertible by design),
-    on at most ``max_samples`` (default :data:`MLE_MAX_SAMPLES`) from the middle of ``x`` (NaN:
+    """Exact maximum likelihood (:mod:`~vgyro_gui.core.fusion.arma_likelihood`: stationary, invertible by
+    design), on at most ``max_samples`` (default :data:`MLE_MAX_SAMPLES`) from the middle of ``x`` (NaN:
     missing, predicted over).
 
     ``progress`` gets the fraction of :data:`MLE_EVALUATIONS` likelihood evaluations done after each
     (each is one Kalman filter pass over the sample); raising ``Cancelled`` from it stops the fit.
     ``start_from``: a stationary, invertible fit of the same order to start the optimizer from (default:
-    statsmodels' own start values)."""
-    from statsmodels.tools.sm_exceptions import ConvergenceWarning, EstimationWarning
-    from statsmodels.tsa.arima.model import ARIMA
-
+    the least-squares fit of the sample, its inadmissible roots reflected; zeros where a root lies on
+    the unit circle)."""
     limit = MLE_MAX_SAMPLES if max_samples is None else max_samples
     series = np.asarray(x, dtype=float).ravel()
     if series.size > limit:
@@ -387,40 +386,45 @@ def fit_mle(
         series = series[start : start + limit]
     stretches = _prepare(series, p, q)
     unit = _likelihood_unit(series)
-    model = ARIMA((series - stretches.mean) / unit, order=(p, 0, q), trend="n", concentrate_scale=True)
-    likelihood, evaluations = model.loglike, [0]
+    start_ar, start_ma = _start_values(stretches, p, q) if start_from is None else (start_from.ar, start_from.ma)
+    evaluations = [0]
 
-    def counted(*args, **kwargs):
+    def counted() -> None:
         evaluations[0] += 1
         report(progress, min(0.99, evaluations[0] / MLE_EVALUATIONS))
-        return likelihood(*args, **kwargs)
 
-    model.loglike = counted
     report(progress, 0.0)
-    with warnings.catch_warnings(), single_blas_thread():  # 3 x 3 products: BLAS threads only spin
-        warnings.simplefilter("ignore", ConvergenceWarning)  # the result is checked below
-        warnings.simplefilter("ignore", EstimationWarning)  # non-invertible start values: reset to 0
-        start_params = None if start_from is None else [*start_from.ar, *start_from.ma]
-        result = model.fit(
-            start_params, method_kwargs={"maxiter": MLE_MAX_ITERATIONS}, cov_type="none", low_memory=True
-        )
+    found = maximum_likelihood(
+        (series - stretches.mean) / unit, np.asarray(start_ar), np.asarray(start_ma), MLE_MAX_ITERATIONS, counted
+    )
     report(progress, 1.0)
-    sigma2 = float(result.scale) * unit**2  # concentrated out of the likelihood: its optimum given the rest
+    sigma2 = found.sigma2 * unit**2  # concentrated out of the likelihood: its optimum given the rest
     # the density of x = unit * z is the density of z over unit, at each of the observed samples
-    loglik = float(result.llf) - int(np.count_nonzero(np.isfinite(series))) * math.log(unit)
-    return _finish(result.arparams, result.maparams, stretches, "mle", sigma2, loglik)
+    loglik = found.loglik - int(np.count_nonzero(np.isfinite(series))) * math.log(unit)
+    return _finish(found.ar, found.ma, stretches, "mle", sigma2, loglik)
+
+
+def _start_values(stretches: Stretches, p: int, q: int) -> tuple[np.ndarray, np.ndarray]:
+    """Where the maximum-likelihood fit starts: the least-squares fit, its roots inside the unit circle
+    reflected (:func:`reflect_roots`); zero coefficients for a polynomial with a root on the circle."""
+    fit = _fit_ls(stretches, p, q)
+    ar_poly, _ = reflect_roots(fit.ar_polynomial)
+    ma_poly, _ = reflect_roots(fit.ma_polynomial)
+    ar = -ar_poly[1:] if _roots_outside_unit_circle(ar_poly) else np.zeros(p)
+    ma = ma_poly[1:] if _roots_outside_unit_circle(ma_poly) else np.zeros(q)
+    return ar, ma
 
 
 def _likelihood_unit(series: np.ndarray) -> float:
     """The scale the maximum-likelihood fit divides the series by, so that it is of order one: its
     standard deviation (in the data's units).
 
-    statsmodels' Kalman filter treats its covariance as converged when it changes by less than an
-    absolute 1e-19 per step; with innovations of ~1e-10 (deg/s)^2, VG1's at 100 Hz, that held from the
-    first steps, so the likelihood it maximised was not the model's (on an 8 h record the fit stopped
-    308 log-likelihood units below the optimum, after 345 evaluations). Scaled, and with sigma2
-    concentrated out of the likelihood (statsmodels' ``concentrate_scale``: the optimizer moves the
-    ARMA coefficients only), it reaches the optimum in 33 evaluations, 0.4 s."""
+    Why (found with statsmodels' filter, which this fit used until round 13): it treated its covariance as
+    converged when it changed by less than an absolute 1e-19 per step; with innovations of ~1e-10
+    (deg/s)^2, VG1's at 100 Hz, that held from the first steps, so the likelihood it maximised was not
+    the model's (on an 8 h record the fit stopped 308 log-likelihood units below the optimum, after 345
+    evaluations). Scaled, the optimizer's finite-difference steps and tolerances are of the data's order
+    whatever its units."""
     spread = float(np.nanstd(series))
     return spread if spread > 0 else 1.0
 

@@ -22,7 +22,9 @@ covariances; no unit is assumed):
 - :func:`riccati_then`: two maps composed (``RiccatiMap.then``: the doubling maps, and the gap engine's
   map of each run and gap, 2-2.3x numpy);
 - :func:`scatter_gains`: the gap engine's chunk gains put at the rows of their runs (a Python loop of
-  one slice copy per run before).
+  one slice copy per run before);
+- :func:`arma_innovations`: an ARMA model's Kalman filter for its exact likelihood (the ARMA fit's
+  maximum likelihood, :mod:`vgyro_gui.core.fusion.arma_likelihood`; statsmodels' filter held the GIL).
 
 Each equals the numpy code it replaces to rounding (tests/core/test_kalman_kernels.py against plain
 numpy loops of the same equations; the engines against filterpy in the other Kalman tests).
@@ -144,6 +146,20 @@ def scatter_gains(gains: np.ndarray, first: np.ndarray, steps: np.ndarray, chunk
     if not fits:
         raise ValueError(f"{steps.size} chunks of {chunk_gains.shape[:2]} gains do not fit {len(gains)} rows")
     _kernel("scatter_gains")(first, steps, chunk_gains, gains)
+
+
+def arma_innovations(phi: np.ndarray, R: np.ndarray, P0: np.ndarray, y: np.ndarray) -> tuple[float, float, int]:
+    """The Kalman filter of an ARMA model in state-space form over ``y`` (N,) (NaN: missing, predicted
+    over): ``(sum of v_t^2 / F_t, sum of log F_t, samples measured)``, v_t the innovations and F_t their
+    variances for a unit innovation variance (the likelihood with sigma2 concentrated out:
+    :mod:`vgyro_gui.core.fusion.arma_likelihood`).
+
+    The state (r,) is Harvey's: transition ``T[i, 0] = phi[i]``, ``T[i, i + 1] = 1``; measured ``x_t =
+    state[0]``; noise loading ``R`` (r,) = (1, r1, ..., r_{r-1}); ``phi`` and ``R`` zero-padded to r;
+    ``P0`` (r, r) the stationary covariance of the state before the first sample (its mean is 0)."""
+    out = np.empty(3)
+    _kernel("arma_innovations")(phi, R, P0, y, out)
+    return float(out[0]), float(out[1]), int(out[2])
 
 
 def _floats(x: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
@@ -323,6 +339,39 @@ def _scatter_gains(first, steps, chunk_gains, gains):
 
 #: the plain functions and their arguments' types (f: float64, i: int64; the number of dimensions):
 #: read-only inputs, then the array they fill
+def _arma_innovations(phi, R, P0, y, out):
+    """The loop of :func:`arma_innovations` into ``out`` (3,)."""
+    r = P0.shape[0]
+    state, column = np.zeros(r), np.empty(r)
+    P, TP = P0.copy(), np.empty((r, r))
+    squares = logs = 0.0
+    measured = 0
+    for t in range(y.shape[0]):
+        value = y[t]
+        if value == value:  # measured: the update
+            F = P[0, 0]
+            v = value - state[0]
+            squares += v * v / F
+            logs += np.log(F)
+            measured += 1
+            for i in range(r):
+                column[i] = P[i, 0]
+            for i in range(r):
+                state[i] += column[i] * v / F
+                for j in range(r):
+                    P[i, j] -= column[i] * column[j] / F
+        first = state[0]  # the prediction: state = T state, P = T P T' + R R'
+        for i in range(r):
+            state[i] = phi[i] * first + (state[i + 1] if i + 1 < r else 0.0)
+        for i in range(r):
+            for j in range(r):
+                TP[i, j] = phi[i] * P[0, j] + (P[i + 1, j] if i + 1 < r else 0.0)
+        for i in range(r):
+            for j in range(r):
+                P[i, j] = TP[i, 0] * phi[j] + (TP[i, j + 1] if j + 1 < r else 0.0) + R[i] * R[j]
+    out[0], out[1], out[2] = squares, logs, measured
+
+
 _KERNELS: dict[str, tuple[Callable[..., None], str]] = {
     "filter_states": (_filter_states, "f2 f2 f4 f3 f2 f3"),
     "steady_states": (_steady_states, "f2 f2 f3 f2 f3"),
@@ -330,6 +379,7 @@ _KERNELS: dict[str, tuple[Callable[..., None], str]] = {
     "riccati_apply": (_riccati_apply, "f3 f3 f3 f3 f3"),
     "riccati_then": (_riccati_then, "f3 f3 f3 f3 f3 f3 f4"),
     "scatter_gains": (_scatter_gains, "i1 i1 f4 f3"),
+    "arma_innovations": (_arma_innovations, "f1 f1 f2 f1 f1"),
 }
 
 
