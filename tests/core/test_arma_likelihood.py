@@ -7,7 +7,12 @@ import pytest
 from statsmodels.tsa.arima.model import ARIMA
 
 from vgyro_gui.core.fusion.arma import ArmaFit, fit_mle
-from vgyro_gui.core.fusion.arma_likelihood import coefficients, log_likelihood, maximum_likelihood, unconstrained
+from vgyro_gui.core.fusion.arma_likelihood import (
+    coefficients,
+    log_likelihood,
+    maximum_likelihood,
+    unconstrained,
+)
 
 #: the paper's VG1 model (Eq. 19): m1 + m2 = 0.98188, near the unit root
 PAPER = ArmaFit((0.66177, 0.32011), (0.62258,), 2.60829e-8, "given", (2, 1), 0.0, 0.0, True, True, "")

@@ -135,3 +135,36 @@ def test_line_counts_and_long_lines_match_a_plain_scan():
         lines = block.split(b"\n")
         assert csv_parse.count_lines(block) == block.count(b"\n")
         assert csv_parse.has_line_longer(block, limit) == (max(map(len, lines)) > limit)
+
+
+def test_blocks_parsed_in_threads_keep_the_files_order_among_blocks_that_are_not_plain(tmp_path, monkeypatch):
+    """Comments and a word every few blocks send those blocks line by line, after the plain blocks before
+    them (parsed in the threads, csv_stream.PARSE_THREADS) and before those after."""
+    monkeypatch.setattr(csv_stream, "BLOCK_BYTES", 4 * 1024)
+    values = _numbers(20_000, seed=8)
+    lines = [",".join(repr(float(v)) for v in row) for row in values]
+    for k in range(700, 20_000, 1500):
+        lines[k] = "# a comment"
+        lines[k + 1] = "nan," + lines[k + 1].split(",", 1)[1]
+    path = tmp_path / "mixed.csv"
+    path.write_text("a,b,c\n" + "\n".join(lines) + "\n")
+    threaded = read_table(path)
+    slow = _precise(path, monkeypatch)
+    assert np.array_equal(threaded.values, slow.values, equal_nan=True)
+    assert [threaded.lines[i] for i in range(0, len(slow.values), 997)] == [
+        slow.lines[i] for i in range(0, len(slow.values), 997)
+    ]
+    assert threaded.comments == slow.comments
+
+
+def test_a_bad_row_is_named_before_a_binary_byte_in_a_later_block(tmp_path, monkeypatch):
+    """The bad row's block may still be in a parsing thread when a later block is refused: the file's
+    first problem is the one said."""
+    monkeypatch.setattr(csv_stream, "BLOCK_BYTES", 4 * 1024)
+    lines = [f"{k / 100},{k % 7},{k % 5}" for k in range(5000)]
+    lines[1000] = "0.5,1.5.3,2"
+    lines[1400] = "0.5,\x07,2"  # a block or two later
+    path = tmp_path / "bad_then_binary.csv"
+    path.write_text("t,g1,g2\n" + "\n".join(lines) + "\n")
+    with pytest.raises(DataError, match="line 1002.*'1.5.3' is not a number"):
+        read_table(path)

@@ -1,25 +1,28 @@
 """Reading a CSV recording block by block: bounded memory and line length, progress and Cancel.
 
-The file is read in blocks of :data:`BLOCK_BYTES` cut at line ends. Each block is checked (binary
-bytes, line length, non-ASCII cells) and parsed into float64 rows (a block of plain data lines of a
-file of at least :data:`FAST_BLOCKS_MIN_BYTES` by pandas's C reader at once, as bytes, any other
-decoded and line by line: :mod:`.csv_parse`) that are appended to one array, sized from the first
-block's rows per byte. One ``bytes.translate`` pass a block (:func:`~.csv_parse.screen`) both
-refuses binary bytes and tells a plain block, which is then never decoded. So the numbers take
+The file is read in blocks of :data:`BLOCK_BYTES` cut at line ends. Each block is checked (binary bytes,
+line length, non-ASCII cells) and parsed into float64 rows (a block of plain data lines of a file of at
+least :data:`FAST_BLOCKS_MIN_BYTES` by pandas's C reader at once, as bytes, any other decoded and line
+by line: :mod:`.csv_parse`) that are appended to one array, sized from the first block's rows per byte.
+The plain blocks are parsed in :data:`PARSE_THREADS` threads while the file is read on, and taken in in
+the file's order (a block that is not plain waits for those before it; a refused block lets the blocks
+before it say their problem first). One ``bytes.translate`` pass a block (:func:`~.csv_parse.screen`)
+both refuses binary bytes and tells a plain block, which is then never decoded. So the numbers take
 their memory once and the text only a block at a time: loading a file needs about its data's float64
-size, not a multiple of the file's (and :func:`vgyro_gui.io.readers.source_from_table` leaves the
-gyro columns alone in that memory, compacted). Before that array is made, a file
-whose numbers will not fit in the memory available (:func:`vgyro_gui.io.files.available_memory`,
-which honours ``ulimit -v`` and a cgroup limit) is refused with one line. A line longer than
-:data:`MAX_LINE_BYTES` is refused as soon as it is seen, also in a file with no line end at all.
-Only the bytes the file held when the read began are read (a recording still being written). The
-pieces come from :mod:`.csv_parse`.
+size, not a multiple of the file's (and :func:`vgyro_gui.io.readers.source_from_table` leaves the gyro
+columns alone in that memory, compacted). Before that array is made, a file whose numbers will not fit
+in the memory available (:func:`vgyro_gui.io.files.available_memory`, which honours ``ulimit -v`` and a
+cgroup limit) is refused with one line. A line longer than :data:`MAX_LINE_BYTES` is refused as soon as
+it is seen, also in a file with no line end at all. Only the bytes the file held when the read began are
+read (a recording still being written). The pieces come from :mod:`.csv_parse`.
 """
 
 from __future__ import annotations
 
 import os
+from collections import deque
 from collections.abc import Iterator, Sequence
+from concurrent.futures import Future, ThreadPoolExecutor
 from typing import BinaryIO
 
 import numpy as np
@@ -64,6 +67,13 @@ PEAK_FACTOR = 2.0
 #: files at least this large have their plain blocks parsed by pandas's C reader (csv_parse.parse_block):
 #: importing pandas takes ~0.5 s, which its speed (3-6x np.loadtxt's ~60 MB/s) repays from ~40 MB on
 FAST_BLOCKS_MIN_BYTES = 32 << 20
+#: plain blocks are parsed in this many threads at once, while the file is read on (pandas's C reader
+#: tokenises without the GIL): ``read_table`` of an 8 h x 3 CSV at 100 Hz (147 MB, 141 blocks), best of 4
+#: in 3 runs interleaved with the code before, 0.74-1.07 s against 1.01-1.50 s parsed in the reading
+#: thread (CPU 1.17-1.68 s against 1.01-1.50); one thread of its own, 1.10-1.43 s, ...
+PARSE_THREADS = 2
+#: ... at most this many blocks ahead of the rows taken in (their bytes and numbers held meanwhile)
+PARSE_AHEAD = 2 * PARSE_THREADS
 #: the rows-per-byte estimate of the first block is stretched by this before the array is made
 _ROOM = 1.05
 
@@ -95,11 +105,18 @@ def read_table(
     name = str(path)
     with open_regular(path, "recording") as (stream, size):
         builder = _TableBuilder(name, size, bad_rows)
-        for block, text, first_line, ends, done in _blocks(stream, size, name, builder.warnings):
-            builder.add(block, text, first_line, ends)
-            if progress is not None and progress(done / max(1, size)) is False:
-                raise Cancelled()
-        return builder.table()
+        try:
+            try:
+                for block, text, first_line, ends, done in _blocks(stream, size, name, builder.warnings):
+                    builder.add(block, text, first_line, ends)
+                    if progress is not None and progress(done / max(1, size)) is False:
+                        raise Cancelled()
+            except DataError:
+                builder.drain()  # a block before the one refused may hold the file's first problem
+                raise
+            return builder.table()
+        finally:
+            builder.close()
 
 
 def _blocks(
@@ -176,14 +193,59 @@ class _TableBuilder:
         self.unterminated = False  # the last row has no line end (and parsed)
         self.dropped_last = False  # the last line had no line end and did not parse: dropped
         self.bytes_seen = 0
+        self._pool: ThreadPoolExecutor | None = None
+        self._pending: deque[tuple[Future[NDArray[np.float64] | None], bytes, int, int]] = (
+            deque()
+        )  # plain blocks being parsed
 
     def add(self, block: bytes, text: str | None, first_line: int, ends: int) -> None:
         """Take in one block (``block`` starting at file line ``first_line``, holding ``ends`` line ends;
-        ``text`` its text, None when it is plain ASCII)."""
-        if text is None:
-            if self.fast and self.names and self._add_plain(block, first_line, ends, len(block), True):
-                return
-            text = block.decode("ascii")
+        ``text`` its text, None when it is plain ASCII). A plain block of data lines is parsed in a thread
+        (:meth:`_submit`); any other waits for those before it, so the rows keep the file's order."""
+        if text is None and self.fast and self.names and self._plain_ready(block):
+            self._submit(block, first_line, ends)
+            return
+        self.drain()
+        self._add_text(block.decode("ascii") if text is None else text, first_line)
+
+    def _submit(self, block: bytes, first_line: int, rows: int) -> None:
+        """Parse the plain ``block`` in the parsing threads; take in the blocks parsed before it that are
+        done, and wait for the oldest while more than :data:`PARSE_AHEAD` are on their way."""
+        if self._pool is None:
+            self._pool = ThreadPoolExecutor(PARSE_THREADS, thread_name_prefix="csv-parse")
+        parsed = self._pool.submit(parse_block, block, self.delimiter, len(self.names), rows, screened=True)
+        self._pending.append((parsed, block, first_line, rows))
+        while len(self._pending) > PARSE_AHEAD or self._pending[0][0].done():
+            self._take_parsed()
+            if not self._pending:
+                break
+
+    def _take_parsed(self) -> None:
+        """Take in the oldest block sent to the parsing threads (line by line when it was not plain)."""
+        parsed, block, first_line, rows = self._pending.popleft()
+        values = parsed.result()
+        if values is None:
+            self._add_text(block.decode("ascii"), first_line)
+        else:
+            self._append_plain(values, first_line, rows, len(block))
+
+    def drain(self) -> None:
+        """Take in every block sent to the parsing threads, in the file's order."""
+        while self._pending:
+            self._take_parsed()
+
+    def close(self) -> None:
+        """Stop the parsing threads (a read refused or cancelled: the blocks on their way are dropped)."""
+        for parsed, *_ in self._pending:
+            parsed.cancel()
+        self._pending.clear()
+        if self._pool is not None:
+            self._pool.shutdown(wait=True)
+            self._pool = None
+
+    def _add_text(self, text: str, first_line: int) -> None:
+        """Take in the block ``text`` starting at file line ``first_line``, line by line (the header, the
+        comments, a file of under :data:`FAST_BLOCKS_MIN_BYTES`, a block pandas did not take)."""
         physical = text.split("\n")
         self.unterminated = not text.endswith("\n")
         if not self.unterminated:
@@ -217,18 +279,28 @@ class _TableBuilder:
         False leaves the block to the line-by-line path (comments, blank lines, a bad cell, ...).
         ``data``: its ASCII bytes; ``rows``: its lines; ``size``: the file's characters it adds to those
         seen (0 when counted); ``screened``: known to hold plain bytes only (:func:`~.csv_parse.screen`)."""
-        if self.decimal_comma or not data.endswith(b"\n") or data.startswith(b"\n"):
+        if not self._plain_ready(data):
             return False
-        if len(data) > MAX_LINE_BYTES and has_line_longer(data, MAX_LINE_BYTES):
-            return False  # the line-by-line path refuses it
         values = parse_block(data, self.delimiter, len(self.names), rows, screened=screened)
         if values is None:
             return False
+        self._append_plain(values, first_line, rows, size)
+        return True
+
+    def _plain_ready(self, data: bytes) -> bool:
+        """Whether ``data`` may go to pandas's reader: whole lines, no decimal comma, none too long (the
+        line-by-line path refuses that)."""
+        if self.decimal_comma or not data.endswith(b"\n") or data.startswith(b"\n"):
+            return False
+        return not (len(data) > MAX_LINE_BYTES and has_line_longer(data, MAX_LINE_BYTES))
+
+    def _append_plain(self, values: NDArray[np.float64], first_line: int, rows: int, size: int) -> None:
+        """Append the ``rows`` parsed of a plain block from file line ``first_line`` (``size``: as for
+        :meth:`_add_plain`)."""
         self.unterminated = False
         self.bytes_seen += size
         self._append(values)
         self.lines.append(range(first_line, first_line + rows))
-        return True
 
     def _find_header(self, physical: list[str], first_line: int) -> int | None:
         """Read comments up to the header and its first data row; the index of the body, or None
@@ -332,6 +404,7 @@ class _TableBuilder:
 
     def table(self) -> Table:
         """The :class:`Table` of every block taken in."""
+        self.drain()
         if self.header is None:
             if not self.comments:
                 raise DataError(f"{self.name}: the file is empty")

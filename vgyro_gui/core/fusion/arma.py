@@ -386,7 +386,9 @@ def fit_mle(
         series = series[start : start + limit]
     stretches = _prepare(series, p, q)
     unit = _likelihood_unit(series)
-    start_ar, start_ma = _start_values(stretches, p, q) if start_from is None else (start_from.ar, start_from.ma)
+    start_ar, start_ma = (
+        _start_values(stretches, p, q) if start_from is None else (start_from.ar, start_from.ma)
+    )
     evaluations = [0]
 
     def counted() -> None:
@@ -395,7 +397,11 @@ def fit_mle(
 
     report(progress, 0.0)
     found = maximum_likelihood(
-        (series - stretches.mean) / unit, np.asarray(start_ar), np.asarray(start_ma), MLE_MAX_ITERATIONS, counted
+        (series - stretches.mean) / unit,
+        np.asarray(start_ar),
+        np.asarray(start_ma),
+        MLE_MAX_ITERATIONS,
+        counted,
     )
     report(progress, 1.0)
     sigma2 = found.sigma2 * unit**2  # concentrated out of the likelihood: its optimum given the rest

@@ -133,7 +133,12 @@ def maximum_likelihood(
         return -loglik / measured if math.isfinite(loglik) else FAILED_OBJECTIVE
 
     u0 = np.r_[unconstrained(start_ar), unconstrained(-np.asarray(start_ma, dtype=float))]
-    found = minimize(objective, u0, method="L-BFGS-B", options={"maxiter": max_iterations, "ftol": OBJECTIVE_RTOL, "gtol": GRADIENT_TOL})
+    found = minimize(
+        objective,
+        u0,
+        method="L-BFGS-B",
+        options={"maxiter": max_iterations, "ftol": OBJECTIVE_RTOL, "gtol": GRADIENT_TOL},
+    )
     ar, ma = model(found.x)
     loglik, sigma2 = log_likelihood(ar, ma, series)
     return ExactFit(ar, ma, sigma2, loglik, evaluations[0])

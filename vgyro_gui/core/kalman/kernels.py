@@ -148,7 +148,9 @@ def scatter_gains(gains: np.ndarray, first: np.ndarray, steps: np.ndarray, chunk
     _kernel("scatter_gains")(first, steps, chunk_gains, gains)
 
 
-def arma_innovations(phi: np.ndarray, R: np.ndarray, P0: np.ndarray, y: np.ndarray) -> tuple[float, float, int]:
+def arma_innovations(
+    phi: np.ndarray, R: np.ndarray, P0: np.ndarray, y: np.ndarray
+) -> tuple[float, float, int]:
     """The Kalman filter of an ARMA model in state-space form over ``y`` (N,) (NaN: missing, predicted
     over): ``(sum of v_t^2 / F_t, sum of log F_t, samples measured)``, v_t the innovations and F_t their
     variances for a unit innovation variance (the likelihood with sigma2 concentrated out:

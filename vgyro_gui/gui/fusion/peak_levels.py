@@ -115,7 +115,6 @@ class PeakLevels:
         return t, y
 
 
-
 def _binned(combine: np.ufunc, values: np.ndarray, size: int) -> np.ndarray:
     """``combine`` (np.fmin, np.fmax) over each bin of ``size`` consecutive ``values``, the last bin
     shorter when they do not fill it. Bins of fewer than :data:`STRIDED_BINS_BELOW` values are combined
