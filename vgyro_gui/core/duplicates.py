@@ -80,28 +80,33 @@ class _PairSums:
         for start in range(0, len(follows), _ROWS):
             kept = follows[start : start + _ROWS]
             stop = start + len(kept)
-            values = x[start + 1 : stop + 1][kept]
-            sums.add(values - x[start:stop][kept], values)
+            # each column's rows contiguous (the pairs' comparisons read columns); no copy to pick rows
+            # where all are kept (a record at rest without gaps)
+            ends, begins = x[start + 1 : stop + 1].T, x[start:stop].T
+            if not kept.all():
+                ends, begins = ends[:, kept], begins[:, kept]
+            values = np.ascontiguousarray(ends)
+            sums.add(values - begins, values)
         return sums
 
     def add(self, differences: np.ndarray, values: np.ndarray) -> None:
-        """Merge a block's ``differences`` and the ``values`` (k, n) they end at."""
-        k = differences.shape[0]
+        """Merge a block's ``differences`` and the ``values`` (n, k: a column a row) they end at."""
+        k = differences.shape[1]
         if k == 0:
             return
-        mean = differences.mean(axis=0)
-        centred = differences - mean
+        mean = differences.mean(axis=1)
+        centred = differences - mean[:, None]
         shift, total = mean - self.mean, self.rows + k
-        self.comoment += centred.T @ centred + np.outer(shift, shift) * (self.rows * k / total)
+        self.comoment += centred @ centred.T + np.outer(shift, shift) * (self.rows * k / total)
         self.mean += shift * (k / total)
         self.rows = total
-        still = differences == 0
-        n = differences.shape[1]
+        changed = differences != 0
+        n = differences.shape[0]
         for i in range(n):
             for j in range(i + 1, n):
-                changes = ~(still[:, i] & still[:, j])
+                changes = changed[i] | changed[j]
                 self.moved[i, j] += int(np.count_nonzero(changes))
-                self.equal[i, j] += int(np.count_nonzero(changes & (values[:, i] == values[:, j])))
+                self.equal[i, j] += int(np.count_nonzero(changes & (values[i] == values[j])))
 
     def figures(self, i: int, j: int) -> tuple[float, float]:
         """(difference correlation, equal fraction) of columns ``i`` < ``j``; NaN where fewer than
@@ -117,8 +122,9 @@ class _PairSums:
 def same_sensor_pairs(data: np.ndarray, at_rest: np.ndarray | None = None) -> list[SameSensor]:
     """The pairs of columns of ``data`` (N, n), deg/s, that look like one sensor on the rows
     ``at_rest`` (boolean (N,); None: all rows) where every column is present. See the module
-    docstring. One pass over the record for every pair (8 h x 3 gyros at 100 Hz: 0.25 s against 1.0 s
-    for a pass per pair, and 28 pairs of an 8-gyro board, 276 of a 24-gyro one, cost little more)."""
+    docstring. One pass over the record for every pair, each block's columns contiguous (8 h x 3 gyros at 100
+    Hz: 0.14 s of CPU; 0.40 s with the rows picked in every block and the columns strided, 1.0 s for a
+    pass per pair; 28 pairs of an 8-gyro board, 276 of a 24-gyro one, cost little more)."""
     x = np.asarray(data, dtype=np.float64)
     kept = np.asarray(np.isfinite(x).all(axis=1))
     if at_rest is not None:
