@@ -61,8 +61,10 @@ MLE_MAX_SAMPLES = 1 << 17
 MLE_FALLBACK_SAMPLES = 1 << 14
 #: iterations of the maximum-likelihood fit's optimizer (L-BFGS-B; statsmodels' default)
 MLE_MAX_ITERATIONS = 50
-#: likelihood evaluations the progress of the maximum-likelihood fit counts to (a typical fit: 20-60)
-MLE_EVALUATIONS = 50
+#: likelihood evaluations a coefficient the progress of the maximum-likelihood fit counts to (each
+#: iteration is p + q + 1 evaluations, the gradient by finite differences; measured on 2e5 simulated
+#: samples: 32-34 for ARMA(1, 0), 76-208 for (2, 1), 150-325 for (2, 2))
+MLE_EVALUATIONS_PER_COEFFICIENT = 50
 
 
 @dataclass(frozen=True)
@@ -374,8 +376,9 @@ def fit_mle(
     design), on at most ``max_samples`` (default :data:`MLE_MAX_SAMPLES`) from the middle of ``x`` (NaN:
     missing, predicted over).
 
-    ``progress`` gets the fraction of :data:`MLE_EVALUATIONS` likelihood evaluations done after each
-    (each is one Kalman filter pass over the sample); raising ``Cancelled`` from it stops the fit.
+    ``progress`` gets the fraction of (p + q) x :data:`MLE_EVALUATIONS_PER_COEFFICIENT` likelihood
+    evaluations done after each (each is one Kalman filter pass over the sample); raising ``Cancelled``
+    from it stops the fit.
     ``start_from``: a stationary, invertible fit of the same order to start the optimizer from (default:
     the least-squares fit of the sample, its inadmissible roots reflected; zeros where a root lies on
     the unit circle)."""
@@ -390,10 +393,11 @@ def fit_mle(
         _start_values(stretches, p, q) if start_from is None else (start_from.ar, start_from.ma)
     )
     evaluations = [0]
+    expected = max(1, p + q) * MLE_EVALUATIONS_PER_COEFFICIENT
 
     def counted() -> None:
         evaluations[0] += 1
-        report(progress, min(0.99, evaluations[0] / MLE_EVALUATIONS))
+        report(progress, min(0.99, evaluations[0] / expected))
 
     report(progress, 0.0)
     found = maximum_likelihood(

@@ -3,7 +3,7 @@
 
 Why not statsmodels' ARIMA, which did this before and stays the reference (tests/core/test_arma.py,
 tests/benchmarks/bench_arma.py): its Kalman filter, in Cython, holds the GIL through each of the fit's
-20-60 likelihood passes, so the fusion's comparison job, in a thread beside the filters
+30-300 likelihood passes, so the fusion's comparison job, in a thread beside the filters
 (:mod:`~vgyro_gui.core.fusion.beside`), stood still for the whole fit: on 8 h x 3 at 100 Hz the fit's
 fallback took 0.85-0.96 s with one core busy, in the middle of the fusion's critical path. Here the
 filter is a numba kernel that runs without the GIL
