@@ -1,11 +1,13 @@
 """The heavy libraries core imports where it first needs them, imported ahead of need in the background.
 
-Core imports scipy's submodules, pandas and statsmodels inside the functions that use them, so that
+Core imports scipy's submodules and pandas inside the functions that use them, so that
 ``vgyro --help`` and the window start without them. The first recording opened in a new window then
-pays for them on its way to the results: about 2.5 s on this 2-core machine when quiet (pandas 0.5,
-scipy's fft, linalg, special, optimize, signal and stats 1.2, statsmodels' ARIMA 1.0 more), twice that
-under load. The Kalman kernels, compiled with numba, load from its cache on their first call (numba's
-import 0.3 s, the kernels 0.3-0.5 s). :func:`start_preloading` imports the libraries and loads the
+pays for them on its way to the results: about 1.6 s of CPU on this 2-core machine when quiet (pandas
+0.5, scipy's fft, linalg, special, optimize, signal and stats 1.1), twice that under load. statsmodels
+is not among them: the ARMA fit has its own likelihood (:mod:`~vgyro_gui.core.fusion.arma_likelihood`),
+and nothing on the way from a file to its results imports it (its ARIMA model cost 0.1 s more here).
+The Kalman kernels, compiled with numba, load from its cache on their first call (numba's import 0.3 s,
+the kernels 0.3-0.5 s). :func:`start_preloading` imports the libraries and loads the
 kernels in a daemon thread as soon as the window is up, while the user picks a file; a module asked for
 while it is being imported is waited for (Python's import lock) and a kernel while it is loaded (the
 kernels' lock), never done twice, so a file opened at once (``vgyro gui FILE``) loses nothing.
@@ -25,7 +27,6 @@ HEAVY_MODULES = (
     "scipy.optimize",
     "scipy.signal",
     "scipy.stats",
-    "statsmodels.tsa.arima.model",
 )
 
 
