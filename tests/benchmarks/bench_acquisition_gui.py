@@ -91,6 +91,7 @@ import psutil
 import pyqtgraph as pg
 from PySide6.QtCore import QTimer
 from PySide6.QtTest import QTest
+from qt_wait import wait_ms
 
 from vgyro_gui.acquisition.live_session import SourceChoice
 from vgyro_gui.acquisition.ring_buffer import RingBuffer
@@ -143,7 +144,7 @@ def wait_until(condition, timeout_s: float) -> None:
     while not condition():
         if time.monotonic() > deadline:
             raise SystemExit("timed out")
-        QTest.qWait(20)
+        wait_ms(20)
 
 
 def prefilled_ring() -> RingBuffer:
@@ -190,7 +191,7 @@ def time_redraws(tab: AcquisitionTab, count: int, tick) -> tuple[list[float], li
     in between."""
     times, cpu_times = [], []
     for _ in range(count):
-        QTest.qWait(33)
+        wait_ms(33)
         start, start_cpu = time.perf_counter(), time.thread_time()
         tick()
         tab.plots.viewport().repaint()
@@ -263,14 +264,14 @@ def bench_redraw_and_cpu(cpu_seconds: float) -> None:
     tab.timer.setInterval(acquisition_module.REDRAW_INTERVAL_MS)
     process = psutil.Process()
     board_process = psutil.Process(board.pid)
-    QTest.qWait(2000)
+    wait_ms(2000)
     draws_before = tab.plots.draws
     ticks = []
     tab.timer.timeout.connect(lambda: ticks.append(1))
     process.cpu_percent(None)
     board_process.cpu_percent(None)
     start = time.perf_counter()
-    QTest.qWait(int(cpu_seconds * 1000))
+    wait_ms(int(cpu_seconds * 1000))
     cpu = process.cpu_percent(None)
     board_cpu = board_process.cpu_percent(None)
     wall = time.perf_counter() - start
@@ -312,7 +313,7 @@ def bench_long_run(minutes: float) -> bool:
     end = start + minutes * 60
     next_report = start + 60
     while time.monotonic() < end:
-        QTest.qWait(200)
+        wait_ms(200)
         if time.monotonic() >= next_report:
             s = session.stats()
             print(f"  {(time.monotonic() - start) / 60:4.1f} min: frames {s.frames:,}, dropped {s.dropped}, "

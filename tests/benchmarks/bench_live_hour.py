@@ -65,6 +65,7 @@ from pathlib import Path
 import numpy as np
 import psutil
 from PySide6.QtTest import QTest
+from qt_wait import wait_ms
 
 from vgyro_gui.acquisition.live_session import SourceChoice
 from vgyro_gui.commands.simulate import write_simulation
@@ -171,7 +172,7 @@ def wait_until(condition, timeout_s: float, what: str) -> None:
     while not condition():
         if time.monotonic() > deadline:
             raise SystemExit(f"timed out: {what}")
-        QTest.qWait(50)
+        wait_ms(50)
 
 
 def percentiles(times: list[float]) -> str:
@@ -238,7 +239,7 @@ def main() -> int:
             flush=True,
         )
         while time.monotonic() < end:
-            QTest.qWait(200)
+            wait_ms(200)
             if time.monotonic() < next_report and time.monotonic() < end:
                 continue
             next_report += args.report_s
