@@ -69,6 +69,27 @@ fusion 4.65 / 5.27; CPU 13.99 / 15.67 s; the GUI thread 0.40 s during the fusion
 VG2's and the full model's gains settle with a time constant of ~330,000 steps, so their 2.9e6 steps all
 run the exact path (1.1 and 1.2 s of CPU), the ARMA fit falls back to maximum likelihood here (0.8 s),
 and pandas's parse is ~0.7 s; every phase keeps both cores busy.
+
+Round 13 (the ARMA fit's likelihood a numba filter without the GIL, 1.06 -> 0.22-0.27 s, and the
+comparison job no longer stands still beside it; the Fusion tab's drawing 0.45-0.54 -> 0.23 s of the
+fusion worker's CPU; the CSV's plain blocks parsed in two threads; the duplicates check on contiguous
+columns, 0.40 -> 0.14 s), on another machine of 2 cores, quiet (load 0.5-1.4), against round 12's end
+(86ef23a) in the same session, alternating, two runs each:
+
+    ============================  =============  =============
+    opened 5 s after it appears   86ef23a        round 13
+    ============================  =============  =============
+    read                          2.47 / 1.98 s  1.58 / 1.46 s
+    analysis                      2.01 / 2.37 s  2.04 / 2.12 s
+    fusion                        5.09 / 4.60 s  2.98 / 3.20 s
+    total                         9.57 / 8.95 s  6.60 / 6.78 s
+    CPU (total)                   14.8 / 12.8 s  10.3 / 10.5 s
+    opened at once (total)        11.0 / 11.7 s  9.8 / 10.0 s
+    core serially (total)         8.8 / 9.8 s    7.6 / 8.0 s
+    ============================  =============  =============
+
+The GUI thread's own CPU during the fusion 0.40 -> 0.33 s. Opened at once the read takes 3.5-3.8 s: the
+heavy libraries and the kernels load beside it (about 2.5 s of CPU on the same two cores).
 """
 
 from __future__ import annotations
