@@ -238,6 +238,33 @@ def test_new_frames_and_live_recordings_reach_the_workspace(qtbot, tab, monkeypa
     assert live[0].samples >= acquisition_module.MIN_LIVE_SAMPLES and live[0].path is None
 
 
+def test_the_live_recording_is_copied_from_the_ring_off_the_gui_thread(qtbot, tab, monkeypatch):
+    """At 1 kHz x 24 the ring's copy is 78 MB (40-300 ms with its gap search): never on the thread
+    that draws; a copy finished after its session has gone is not handed over."""
+    from vgyro_gui.acquisition.live_session import LiveSession
+
+    monkeypatch.setattr(acquisition_module, "LIVE_RECORDING_INTERVAL_S", 0.5)
+    copied_on = []
+    original = LiveSession.recording_from_ring
+
+    def recording_from_ring(session):
+        copied_on.append(threading.current_thread())
+        return original(session)
+
+    monkeypatch.setattr(LiveSession, "recording_from_ring", recording_from_ring)
+    live = []
+    tab.workspace.live.recording_changed.connect(live.append)
+    tab._pacer.interval_s = 0.5
+    assert tab.connect_simulated()
+    qtbot.waitUntil(lambda: len(live) >= 1, timeout=10000)
+    assert copied_on and threading.main_thread() not in copied_on
+    assert live[0].samples >= acquisition_module.MIN_LIVE_SAMPLES
+    session = tab.session
+    tab.disconnect_source()
+    tab._hand_over((session, live[0]))  # a copy of the session just disconnected, arriving late
+    assert len(live) == 1
+
+
 def test_a_full_disk_gives_the_error_and_acquisition_goes_on(qtbot, tab, full_filesystem):
     full = full_filesystem / "full.csv"  # every write there fails with ENOSPC
     assert tab.connect_simulated()

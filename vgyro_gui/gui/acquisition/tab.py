@@ -51,6 +51,7 @@ from PySide6.QtWidgets import (
 from vgyro_gui.acquisition.live_session import LiveHistory, LiveSession, SourceChoice, make_recorder
 from vgyro_gui.acquisition.protocol import gyro_names
 from vgyro_gui.acquisition.ring_buffer import RingBuffer
+from vgyro_gui.core.recording import Recording
 from vgyro_gui.errors import DataError, DeviceError
 from vgyro_gui.gui.acquisition.analysis_pacer import AnalysisPacer
 from vgyro_gui.gui.acquisition.live_plots import LivePlots, visible_stats
@@ -108,7 +109,8 @@ class AcquisitionTab(QWidget):
 
     The workspace's ``live`` state gets, from the redraw timer, only the new frames
     (``push_frames``), and every ~5 s while streaming a ``Recording`` of the frames held in the ring
-    buffer (up to the last hour; ``path`` None; not built when nothing follows it).
+    buffer (its 360,000 frames: the last hour at 100 Hz; ``path`` None; not built when nothing follows
+    it; copied in a worker, off the GUI thread).
     """
 
     error = Signal(str)
@@ -130,6 +132,11 @@ class AcquisitionTab(QWidget):
         self._loader = TaskRunner(self)
         self._loader.finished.connect(self.analyse_requested)
         self._loader.failed.connect(self.error)
+        # the ring copied for the live analyses in a worker: at 1 kHz x 24 the 6-minute ring is 78 MB,
+        # 40-300 ms of copy (fresh pages) and gap search that stopped the plots every hand-over
+        self._snapshots = TaskRunner(self)
+        self._snapshots.finished.connect(self._hand_over)
+        self._snapshots.failed.connect(self.error)
         self._starter = SessionStarter(self)
         self._starter.done.connect(self._connect_done)
 
@@ -537,11 +544,19 @@ class AcquisitionTab(QWidget):
         if self._ticks % STATS_EVERY == 0:
             self._update_numbers(session, history)
         now = time.monotonic()
-        if self.live.recording_changed.connected and self._pacer.due(now):
-            recording = session.recording_from_ring()
-            if recording is not None and recording.samples >= MIN_LIVE_SAMPLES:
-                self._pacer.handed(now)
-                self.live.set_recording(recording)
+        if (
+            self.live.recording_changed.connected
+            and len(session.ring) >= MIN_LIVE_SAMPLES
+            and self._pacer.due(now)
+        ):
+            self._pacer.handed(now)
+            self._snapshots.submit(lambda _progress: (session, session.recording_from_ring()))
+
+    def _hand_over(self, snapshot: tuple[LiveSession, Recording | None]) -> None:
+        """The ring's frames, copied in a worker, to the live analyses (unless their session is gone)."""
+        session, recording = snapshot
+        if session is self.session and recording is not None:
+            self.live.set_recording(recording)
 
     def _update_numbers(self, session: LiveSession, history: LiveHistory) -> None:
         stats = session.stats()
@@ -624,6 +639,7 @@ class AcquisitionTab(QWidget):
                 _discard(recorder)
         self.disconnect_source()
         self._loader.shutdown()
+        self._snapshots.shutdown()
 
 
 def _discard(recorder) -> None:
