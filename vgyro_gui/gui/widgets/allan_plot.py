@@ -64,6 +64,15 @@ class _Curve:
     item: pg.PlotDataItem
     band: pg.FillBetweenItem | None
     dash: tuple[float, ...] | None = None
+    symbols: bool = True
+
+    def drawn_as(
+        self, color: QColor, width: float, dash: tuple[float, ...] | None, symbols: bool, band: bool
+    ) -> bool:
+        """Whether these items already draw a curve of this style (its data can be set in place)."""
+        return (color, width, dash, symbols, band) == (
+            self.color, self.width, self.dash, self.symbols, self.band is not None
+        )  # fmt: skip
 
 
 @dataclass
@@ -199,12 +208,22 @@ class AllanPlot(QWidget):
         dash : the line's dash pattern (dash and gap lengths in line widths; None: solid), as the
             comparison draws each gyro column.
         symbols : a dot at each tau (off where many curves would hide each other's dashes).
+
+        A curve of that name already drawn in the same style keeps its items and takes the new data
+        (the live analyses redraw 24 gyros every few seconds: new items cost the GUI thread 10-17 ms of CPU a
+        curve); either way the overlays it owned go.
         """
-        self.remove_curve(name)
         qcolor = pg.mkColor(color)
         tau = np.asarray(allan.tau, dtype=float)
         adev = _positive(np.asarray(allan.adev, dtype=float))
         lo, hi = (_positive(allan.lo), _positive(allan.hi)) if band and allan.lo is not None else (None, None)
+        drawn = self._curves.get(name)
+        if drawn is not None and drawn.drawn_as(qcolor, width, dash, symbols, lo is not None):
+            self._remove_overlays_of(name)
+            drawn.tau, drawn.adev, drawn.lo, drawn.hi = tau, adev, lo, hi
+            self._redraw_curve(name)
+            return
+        self.remove_curve(name)
         item = pg.PlotDataItem(
             name=name,
             pen=pg.mkPen(qcolor, width=width, dash=dash),
@@ -221,7 +240,7 @@ class AllanPlot(QWidget):
             fill = pg.FillBetweenItem(pg.PlotCurveItem(), pg.PlotCurveItem(), brush=pg.mkBrush(band_color))
             fill.setZValue(-5)
             self.plot.addItem(fill)
-        self._curves[name] = _Curve(tau, adev, lo, hi, qcolor, width, item, fill, dash)
+        self._curves[name] = _Curve(tau, adev, lo, hi, qcolor, width, item, fill, dash, symbols)
         self._redraw_curve(name)
 
     def remove_curve(self, name: str) -> None:
@@ -232,6 +251,9 @@ class AllanPlot(QWidget):
         self.plot.removeItem(curve.item)
         if curve.band is not None:
             self.plot.removeItem(curve.band)
+        self._remove_overlays_of(name)
+
+    def _remove_overlays_of(self, name: str) -> None:
         for key in [k for k, o in self._overlays.items() if o.owner == name]:
             self.remove_overlay(key)
 
