@@ -73,6 +73,13 @@ needs the frames parsed outside the window's process (the drain child), not less
 the GUI thread's longest silence was the whole connect before (2.9-6.1 s here: the child imports
 this script's modules again, as ``__mp_main__``; the ``vgyro`` script's are lighter), now 0.37-1.1
 s, all of it the plots made again for 24 gyros (66 ms of CPU; the rest the wait for a core).
+
+Round 13: the waits between redraws are an event loop's (``qt_wait.wait_ms``): ``QTest.qWait``, used
+until then, holds the GIL through its sleeps in PySide6 6.12.1, so the reader parsed only while this
+script was not waiting, and then in the redraw's time. On another, quiet machine (load 0.3-0.6), at
+1280x760, the same minutes: with ``QTest.qWait`` wall median 7.51 ms, p95 9.84, CPU 6.24 / 8.03, the
+window 15.5 % of a core; with the event loop wall 7.95 / 10.57, CPU 6.59 / 8.75, the window 19.1 % (it
+now parses every frame as it comes, 30,393 frames against 28,076 in the 10 s). Within 16 ms either way.
 """
 
 from __future__ import annotations
