@@ -16,7 +16,6 @@ from vgyro_gui.core.gridded import find_all
 from vgyro_gui.core.progress import report
 from vgyro_gui.gui.allan.drift_preview import gyro_drift
 from vgyro_gui.gui.workers import TaskRunner
-from vgyro_gui.gui.yielding import run_yielding
 from vgyro_gui.workspace.model import Workspace
 from vgyro_gui.workspace.selection import AnalysisRequest, select_range
 
@@ -37,16 +36,13 @@ def read_recording(path, progress=None, **how):
     return recording
 
 
-def analysis_job(recording, request: AnalysisRequest, live: bool = False):
-    """The worker job: ``analyze_recording`` of the requested range at the requested rate; a ``live``
-    one yields the cores to the window (:func:`~vgyro_gui.gui.yielding.run_yielding`)."""
+def analysis_job(recording, request: AnalysisRequest):
+    """The worker job: ``analyze_recording`` of the requested range at the requested rate."""
 
     def run(progress):
         part = select_range(recording, request.t_start, request.t_stop, request.rate_hz)
         return analyze_recording(part, request.settings(), progress)
 
-    if live:
-        return lambda progress: run_yielding(lambda: run(progress))
     return run
 
 
@@ -96,7 +92,7 @@ class AnalysisService(QObject):
             return False
         self.workspace.request = request
         self._job = (recording, request, live, self.workspace.generation)
-        self._runner.submit(analysis_job(recording, request, live))
+        self._runner.submit(analysis_job(recording, request))
         return True
 
     def cancel(self) -> None:
