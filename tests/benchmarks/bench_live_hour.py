@@ -47,6 +47,15 @@ Measured (round 11, ``--minutes 1 --report-s 20``, a trial of the final code's p
 of a core (GUI thread 7, reader 4, recorder 2, live fusion 7, the live analyses 14), the board 15 %,
 the draining child 0.9 %; redraw wall median 76 ms (p95 219: the load), CPU median 6.7 ms (p95 9.9).
 The hour on the final code: ``/work/notes/r11/live-hour-60min.txt`` and the round's note.
+
+Measured (round 13, ``--minutes 60 --report-s 300``, quiet machine, load median 2.2, after the benchmarks'
+waits moved from ``QTest.qWait``, which holds the GIL in its sleeps, to an event loop): 3,600,228 frames
+read, **0 dropped**, 0 bytes lost to the ring, 1 parse error, 3,600,217 rows recorded; RSS 1,106 MB at the
+first report, 1,236 MB at most, 1,188 MB at the end (-63 MB/h after the first quarter); the window 90 % of
+a core (GUI thread 20, reader 10, recorder 6, live fusion 20, live analyses 34), the board 21 %, the
+drain 3.5 %; redraw wall median 31.2 ms, p95 120.8 ms, CPU median 11.5 ms, p95 20.7 ms (25,555
+redraws); 212 live analyses, 3,600,205 samples fused live. That hour ran before the ring's copy moved
+off the GUI thread and the Allan plot's curves were updated in place.
 """
 
 from __future__ import annotations

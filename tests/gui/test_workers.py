@@ -1,9 +1,10 @@
 """TaskRunner: the latest request wins, cancellation stops a job, failures reach the caller."""
 
 import threading
+import time
 
 from vgyro_gui.errors import DataError
-from vgyro_gui.gui.workers import TaskRunner
+from vgyro_gui.gui.workers import PROGRESS_REPORTS_PER_S, TaskRunner
 
 
 def counting_job(steps: int, gate: threading.Event | None = None):
@@ -24,6 +25,50 @@ def test_result_of_the_current_job_is_delivered(qtbot):
     assert blocker.args == [10]
     assert not runner.running
     assert runner.wait(5)
+
+
+def test_a_job_s_many_reports_reach_the_gui_thread_paced_with_its_first_and_its_last(qtbot):
+    """A job reporting every few microseconds (an analysis of 24 gyros: ~600 reports in 3 s) sends
+    the GUI thread at most PROGRESS_REPORTS_PER_S a second, its first and its 1.0 among them; its
+    cancel is still seen at every report."""
+    runner = TaskRunner()
+    fractions = []
+    runner.progress.connect(fractions.append)
+    steps = 200_000
+
+    def busy(progress):
+        start = time.monotonic()
+        for i in range(steps + 1):
+            progress(i / steps)
+        return time.monotonic() - start
+
+    with qtbot.waitSignal(runner.finished, timeout=20000) as blocker:
+        runner.submit(busy)
+    qtbot.wait(50)  # the queued reports are all in before finished
+    took = blocker.args[0]
+    assert fractions[0] == 0.0 and fractions[-1] == 1.0 and fractions == sorted(fractions)
+    assert len(fractions) <= took * PROGRESS_REPORTS_PER_S + 2, (len(fractions), took)
+    assert len(fractions) >= 3 or took < 2 / PROGRESS_REPORTS_PER_S  # paced, not muted
+
+    gate = threading.Event()
+    reports = []
+
+    def cancelled_between_sent_reports(progress):
+        for i in range(steps):
+            progress(0.5)  # the first is sent; the next ones, 50 ms apart, are not
+            reports.append(i)
+            if i == 10:
+                gate.set()
+                time.sleep(0.02)
+        return "not cancelled"
+
+    results = []
+    runner.finished.connect(results.append)
+    with qtbot.waitSignal(runner.cancelled, timeout=10000):
+        runner.submit(cancelled_between_sent_reports)
+        assert gate.wait(10)
+        runner.cancel()
+    assert results == [] and len(reports) < steps
 
 
 def test_a_superseded_job_is_cancelled_and_its_result_dropped(qtbot):

@@ -9,7 +9,7 @@ import pytest
 from tests.bags import IMU, _typestore, imu_messages
 from vgyro_gui.errors import DataError
 from vgyro_gui.io.clock import measure_clock
-from vgyro_gui.io.gaps import find_gaps
+from vgyro_gui.io.gaps import counter_slot, counter_slots, find_gaps
 from vgyro_gui.io.rosbag import read_bag
 
 
@@ -84,3 +84,12 @@ def test_a_topic_given_twice_is_a_one_line_error(tmp_path):
     with pytest.raises(DataError, match="topic /imu given twice") as error:
         read_bag(path, ["/imu", "/imu"])
     assert "\n" not in str(error.value)
+
+
+def test_one_counter_step_is_read_by_the_same_rule_as_an_array_of_them():
+    """The reader's per-frame :func:`counter_slot` and the loaders' :func:`counter_slots` agree on
+    every step: duplicates, advances up to the largest gap, steps back and jumps beyond it."""
+    max_gap = 100
+    steps = np.arange(-3, 2 * max_gap)
+    assert [counter_slot(int(d), max_gap) for d in steps] == counter_slots(steps, max_gap).tolist()
+    assert [counter_slot(d, max_gap) for d in (0, 1, 101, 102, -1)] == [0, 1, 101, -1, -1]

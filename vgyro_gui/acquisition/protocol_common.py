@@ -13,7 +13,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from vgyro_gui.io.gaps import counter_slots
+from vgyro_gui.io.gaps import counter_slot
 
 #: factors that convert a device's rate units to deg/s
 RATE_UNITS: dict[str, float] = {"deg/s": 1.0, "rad/s": 180.0 / math.pi, "deg/h": 1.0 / 3600.0}
@@ -134,7 +134,7 @@ class SequenceCounter:
         if last is None:
             self.index = 0
             return 0
-        slots = int(counter_slots((seq - last) % self.modulus, self.max_gap))
+        slots = counter_slot((seq - last) % self.modulus, self.max_gap)
         if slots == 0:
             self.duplicates += 1
         elif slots < 0:

@@ -364,8 +364,9 @@ class Recorder:
                     "reason": reason,
                 }
             )
-        self._file.writelines(
-            self._row_format % (t[i], host_t[i], seq[i], *rates[i]) for i in range(len(seq))
+        self._file.writelines(  # from Python numbers: a quarter faster than numpy's scalars
+            self._row_format % (ti, hi, si, *ri)
+            for ti, hi, si, ri in zip(t.tolist(), host_t.tolist(), seq.tolist(), rates.tolist())
         )
         # the rate by the host clock, from steps of at most 1 s between rows (no gap, no silence),
         # after the first half second (frames queued while the port was closed come in a burst)

@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 from vgyro_gui.acquisition.protocol_common import Frame, SequenceCounter
 from vgyro_gui.acquisition.ring_buffer import ReconnectGap
-from vgyro_gui.io.gaps import counter_slots
+from vgyro_gui.io.gaps import counter_slot
 
 #: the spread of the link's latency tolerated (late reads on a busy machine), s
 LATENCY_TOLERANCE_S = 0.3
@@ -165,7 +165,7 @@ class TimeBase:
             out += confirmed
         assert self.counter.last_seq is not None
         d = (frame.seq - self.counter.last_seq) % self.counter.modulus
-        slots = int(counter_slots(d, self.counter.max_gap))
+        slots = counter_slot(d, self.counter.max_gap)
         last_host, last_index, _ = self._last
         elapsed = (host_t - last_host) * self.rate_hz  # slots of host time since the last read
         if slots == 0:  # a duplicate: the recorder could not place it after the frame it repeats
@@ -226,7 +226,7 @@ class TimeBase:
         self._suspect = None
         assert self._last is not None and self.counter.last_seq is not None
         d = (frame.seq - self.counter.last_seq) % self.counter.modulus
-        slots = int(counter_slots(d, self.counter.max_gap))
+        slots = counter_slot(d, self.counter.max_gap)
         if slots >= 1 and not self._ahead(self._last[1] + slots, host_t):
             if slots == 1:
                 self.intruders += 1

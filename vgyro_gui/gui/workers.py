@@ -2,10 +2,11 @@
 
 A :class:`TaskRunner` runs one kind of computation (an Allan sweep, a filter run, a file load).
 ``submit(fn)`` cancels the job it supersedes and starts ``fn(progress)`` on the thread pool; the
-runner forwards progress and the result of the current job only, so a superseded job's result is
-dropped. ``fn`` receives a progress callback (see :mod:`vgyro_gui.core.progress`) that raises
-``Cancelled`` once the job is cancelled or superseded; a job that returns after its cancel (its last
-step made no progress report) is reported as cancelled, its result dropped.
+runner forwards progress (at most :data:`PROGRESS_REPORTS_PER_S` reports a second) and the result
+of the current job only, so a superseded job's result is dropped. ``fn`` receives a progress
+callback (see :mod:`vgyro_gui.core.progress`) that raises ``Cancelled`` once the job is cancelled or
+superseded; a job that returns after its cancel (its last step made no progress report) is reported
+as cancelled, its result dropped.
 
 After :meth:`TaskRunner.shutdown` (the window closing) a runner starts no job and reports nothing: a job
 still running finishes on its own, and its result is dropped. Nothing a job reports once the runner's
@@ -22,6 +23,7 @@ from __future__ import annotations
 
 import sys
 import threading
+import time
 import traceback
 from collections.abc import Callable
 from typing import Any
@@ -37,6 +39,11 @@ Job = Callable[[ProgressCallback], Any]
 #: once :func:`close_all` was called, how long a runner's shutdown waits for its job, s (what a job
 #: between two progress reports needs to stop; more is left to the thread pool after the window)
 CLOSING_WAIT_S = 0.05
+#: the most progress reports a job sends the GUI thread a second, besides its first and its 1.0 (a
+#: progress bar shows no more; each is a queued slot there and often a repaint of the bar: the
+#: analysis of a 24-gyro ring reports ~600 times in 3 s, every few seconds while the Allan tab follows
+#: a live recording). A job's cancel is still checked at every report.
+PROGRESS_REPORTS_PER_S = 20.0
 
 
 def close_all(root: QObject) -> int:
@@ -73,11 +80,15 @@ class _JobRunnable(QRunnable):
         super().__init__()
         self.setAutoDelete(True)
         self._id, self._fn, self._signals, self._cancel, self._done = job_id, fn, signals, cancel, done
+        self._next_report = 0.0  # time.monotonic() from which the next report is sent
 
     def _progress(self, fraction: float) -> None:
         if self._cancel.is_set():
             raise Cancelled()
-        self._emit(self._signals.progress, fraction)
+        now = time.monotonic()
+        if now >= self._next_report or fraction >= 1.0:
+            self._next_report = now + 1.0 / PROGRESS_REPORTS_PER_S
+            self._emit(self._signals.progress, fraction)
 
     def _emit(self, signal, *args) -> None:
         """Emit ``signal(job id, *args)``; nothing when the runner's signal object is already deleted

@@ -34,6 +34,14 @@ def counter_slots(d: ArrayLike, max_gap: int) -> np.ndarray:
     return np.where((steps >= 1) & (steps <= max_gap + 1), steps, np.where(steps == 0, 0, -1))
 
 
+def counter_slot(d: int, max_gap: int) -> int:
+    """:func:`counter_slots` of one step, without arrays: the live reader places each frame as it
+    comes (1,000 a second from a 1 kHz board), and the array form costs ~8 us a call, the GIL held."""
+    if 1 <= d <= max_gap + 1:
+        return int(d)
+    return 0 if d == 0 else -1
+
+
 def _seq_steps(seq: np.ndarray) -> np.ndarray:
     """Steps of the sequence counter, by :func:`counter_slots` at the narrowest width holding every
     value (2^8, 2^16, 2^32; a gap of up to half that width): a restart is returned as -1."""
