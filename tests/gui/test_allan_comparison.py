@@ -4,6 +4,7 @@ several files, and the session round trip of the set."""
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -101,6 +102,28 @@ def test_added_recordings_overlay_their_curves_and_their_own_coefficients(qtbot,
                 assert row[2:8] == [format_coefficient(g.joint.terms[t]) for t in TERMS] + [
                     format_coefficient(g.joint.output_filter)
                 ]
+
+
+def test_a_new_analysis_of_the_same_curves_is_drawn_in_their_own_items(qtbot, files):
+    """The open recording analysed anew (a live recording's next analysis): the comparison's curves
+    take the new data in the items they have (24 gyros' curves and bands were made anew each time);
+    a set of other curves is drawn afresh."""
+    with shown_tab(qtbot) as tab:
+        first = load_recording(files[0])
+        analyse(qtbot, tab, first)
+        _add(qtbot, tab, files[1:2])
+        panel = tab.comparison
+        items = [panel.plot.curve_item(name) for name in panel.plot.curve_names()]
+        before = panel.plot.curve_item("imu1.csv: gyro1").getData()[1].copy()
+        with qtbot.waitSignal(panel.refreshed, timeout=ANALYSIS_TIMEOUT_MS):
+            analyse(qtbot, tab, dataclasses.replace(first, gyros=first.gyros * 2.0))
+        assert [panel.plot.curve_item(name) for name in panel.plot.curve_names()] == items
+        after = panel.plot.curve_item("imu1.csv: gyro1").getData()[1]
+        np.testing.assert_allclose(after, before + np.log10(2.0))  # the plot's axes are log10
+        assert panel.plot.curve_item("imu2.csv: gyro1").getData()[1] is not None
+        _add(qtbot, tab, files[2:])
+        assert len(panel.plot.curve_names()) == 9
+        assert panel.plot.curve_names()[6] == "imu3.csv: gyro1"
 
 
 def test_a_recording_leaves_the_set_and_the_open_one_stays(qtbot, files):

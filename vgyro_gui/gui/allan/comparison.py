@@ -224,20 +224,20 @@ class ComparisonPanel(QWidget):
     def refresh(self) -> None:
         """Redraw the curves, the legend and the table from the open recording and the members."""
         items, views = compared(self.tab)
-        self.plot.clear()
+        curves = [
+            (f"{Path(item.source).name or item.source}: {g.name}", g.allan, gyro_colour(k), dash_of(j))
+            for k, item in enumerate(items)
+            for j, g in enumerate(item.analysis.gyros)
+        ]
+        if self.plot.curve_names() != [name for name, *_ in curves]:
+            self.plot.clear()  # else each curve takes its new data in place (a live analysis: 24 of them)
+        for name, allan, colour, dash in curves:
+            self.plot.add_curve(
+                name, allan, colour, band=self.bands.isChecked(), width=CURVE_WIDTH, dash=dash, symbols=False
+            )
         columns: dict[int, list[str]] = {}
-        for k, item in enumerate(items):
-            label = Path(item.source).name or item.source
+        for item in items:
             for j, g in enumerate(item.analysis.gyros):
-                self.plot.add_curve(
-                    f"{label}: {g.name}",
-                    g.allan,
-                    gyro_colour(k),
-                    band=self.bands.isChecked(),
-                    width=CURVE_WIDTH,
-                    dash=dash_of(j),
-                    symbols=False,
-                )
                 columns.setdefault(j, []).append(g.name)
         gyros = [" / ".join(dict.fromkeys(names)) for _, names in sorted(columns.items())]
         self.legend.show_entries([Path(i.source).name or i.source for i in items], gyros)
