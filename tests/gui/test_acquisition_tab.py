@@ -13,6 +13,7 @@ import pytest
 from PySide6.QtCore import QPoint, QPointF, Qt, QTimer
 from PySide6.QtGui import QWheelEvent
 from PySide6.QtWidgets import QApplication, QMessageBox
+from thread_spy import threads_calling
 
 from vgyro_gui.acquisition.recorder import sidecar_path
 from vgyro_gui.gui.acquisition import tab as acquisition_module
@@ -244,14 +245,7 @@ def test_the_live_recording_is_copied_from_the_ring_off_the_gui_thread(qtbot, ta
     from vgyro_gui.acquisition.live_session import LiveSession
 
     monkeypatch.setattr(acquisition_module, "LIVE_RECORDING_INTERVAL_S", 0.5)
-    copied_on = []
-    original = LiveSession.recording_from_ring
-
-    def recording_from_ring(session):
-        copied_on.append(threading.current_thread())
-        return original(session)
-
-    monkeypatch.setattr(LiveSession, "recording_from_ring", recording_from_ring)
+    copied_on = threads_calling(monkeypatch, LiveSession, "recording_from_ring")
     live = []
     tab.workspace.live.recording_changed.connect(live.append)
     tab._pacer.interval_s = 0.5

@@ -8,6 +8,7 @@ import sys
 from PySide6.QtCore import QMimeData, QPointF, Qt, QUrl
 from PySide6.QtGui import QDropEvent, QImage
 from PySide6.QtWidgets import QMessageBox
+from thread_spy import threads_calling
 
 from vgyro_gui import assets
 from vgyro_gui.gui.main_window import TAB_TITLES
@@ -36,14 +37,7 @@ def test_a_recordings_spikes_are_found_in_the_loading_worker_not_on_the_gui_thre
 
     from vgyro_gui.core import gridded
 
-    threads = []
-    real = gridded.find_spikes
-
-    def found(gyros):
-        threads.append(threading.current_thread())
-        return real(gyros)
-
-    monkeypatch.setattr(gridded, "find_spikes", found)
+    threads = threads_calling(monkeypatch, gridded, "find_spikes")
     main_window.open_sample()
     qtbot.waitUntil(lambda: main_window.recording is not None and main_window.workspace.analysis is not None,
                     timeout=30000)  # fmt: skip
