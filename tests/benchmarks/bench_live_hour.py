@@ -22,8 +22,9 @@ after the first quarter of the run (flat: the ring buffer, the histories and the
 preallocated); the CPU of the window's process (all threads: reader, recorder, workers, GUI) in % of
 one core, the board's and the port-draining child's apart; the redraw of the Acquisition tab's 24
 gyros, GUI thread, median and p95 (ms): the plots' ``redraw`` (decimation, ``setData``) plus the paint
-that follows it, so one redraw as the operator sees it (target 16 ms); the live fusion's samples fused
-and the live analyses completed.
+that follows it, so one redraw as the operator sees it (target 16 ms), with the GUI thread's CPU time in
+it and the time it waited for a core (Linux's schedstat); the live fusion's samples fused and the live
+analyses completed.
 
 Measured (round 9, ``--minutes 50``, load 14-20 then 6-7): 166,514 frames lost, all before minute 34;
 redraw median 62-122 ms (wall only then).
@@ -89,17 +90,26 @@ DESCRIPTION = "resources/frames/mimu4444.toml"
 FUSION_SAMPLES = 20_000
 
 
+def runqueue_wait_s() -> float:
+    """Seconds the calling thread has spent runnable but waiting for a core (Linux's schedstat)."""
+    with open("/proc/thread-self/schedstat", encoding="ascii") as stat:
+        return int(stat.read().split()[1]) * 1e-9
+
+
 class RedrawClock:
     """The GUI-thread time of each redraw of the live plots: ``redraw`` (ms) plus the paint after it,
     as wall time (what the operator waits: it includes the time the thread waited for a core or for
-    the GIL) in :attr:`times` and as the GUI thread's own CPU time in :attr:`cpu_times` (the work
-    itself, whatever the machine's load)."""
+    the GIL) in :attr:`times`, as the GUI thread's own CPU time in :attr:`cpu_times` (the work
+    itself, whatever the machine's load), and as the part of the wall time the thread was runnable
+    but had no core in :attr:`core_waits` (the rest of wall - CPU is the GIL, the X server, I/O)."""
 
     def __init__(self) -> None:
         self.times: list[float] = []
         self.cpu_times: list[float] = []
+        self.core_waits: list[float] = []
         self._pending = 0.0
         self._pending_cpu = 0.0
+        self._pending_wait = 0.0
 
     def install(self) -> None:
         """Wrap ``LivePlots.redraw`` and ``LivePlots.paintEvent`` (before any window is made)."""
@@ -107,25 +117,28 @@ class RedrawClock:
         clock = self
 
         def timed_redraw(plots: LivePlots) -> None:
-            start, start_cpu = time.perf_counter(), time.thread_time()
+            start, start_cpu, start_wait = time.perf_counter(), time.thread_time(), runqueue_wait_s()
             redraw(plots)
             clock._pending += time.perf_counter() - start
             clock._pending_cpu += time.thread_time() - start_cpu
+            clock._pending_wait += runqueue_wait_s() - start_wait
 
         def timed_paint(plots: LivePlots, event) -> None:
-            start, start_cpu = time.perf_counter(), time.thread_time()
+            start, start_cpu, start_wait = time.perf_counter(), time.thread_time(), runqueue_wait_s()
             paint(plots, event)
             clock.times.append((clock._pending + time.perf_counter() - start) * 1e3)
             clock.cpu_times.append((clock._pending_cpu + time.thread_time() - start_cpu) * 1e3)
-            clock._pending = clock._pending_cpu = 0.0
+            clock.core_waits.append((clock._pending_wait + runqueue_wait_s() - start_wait) * 1e3)
+            clock._pending = clock._pending_cpu = clock._pending_wait = 0.0
 
         LivePlots.redraw = timed_redraw
         LivePlots.paintEvent = timed_paint
 
-    def take(self) -> tuple[list[float], list[float]]:
-        """The redraws since the last call: wall and GUI-thread CPU times (ms)."""
-        times, cpu_times, self.times, self.cpu_times = self.times, self.cpu_times, [], []
-        return times, cpu_times
+    def take(self) -> tuple[list[float], list[float], list[float]]:
+        """The redraws since the last call: wall times, GUI-thread CPU times and core waits (ms)."""
+        taken = self.times, self.cpu_times, self.core_waits
+        self.times, self.cpu_times, self.core_waits = [], [], []
+        return taken
 
 
 #: the window's long-lived threads: name prefix, role
@@ -237,14 +250,14 @@ def main() -> int:
         allan.noise_terms_changed.connect(lambda _payload: analyses.append(time.monotonic()))
         start = time.monotonic()
         end = start + args.minutes * 60
-        rss, all_times, all_cpu, loads = [], [], [], []
+        rss, all_times, all_cpu, all_waits, loads = [], [], [], [], []
         cpu_start, board_start = process.cpu_times(), board.cpu_times()
         threads_start = thread_cpu(process)
         next_report = start + args.report_s
         process.cpu_percent(None)
         print(
             " min   frames read   lost  recorded   RSS MB  CPU %  board %  load 1 min  redraw wall ms "
-            "(median/p95)  redraw CPU ms  fused  analyses",
+            "(median/p95)  redraw CPU ms  core wait ms  fused  analyses",
             flush=True,
         )
         while time.monotonic() < end:
@@ -253,9 +266,10 @@ def main() -> int:
                 continue
             next_report += args.report_s
             stats = session.stats()
-            times, cpu_times = clock.take()
+            times, cpu_times, waits = clock.take()
             all_times += times
             all_cpu += cpu_times
+            all_waits += waits
             memory = process.memory_info().rss / 1e6
             rss.append((time.monotonic() - start, memory))
             loads.append(os.getloadavg()[0])
@@ -264,7 +278,8 @@ def main() -> int:
                 f"{stats.dropped:5d}  "
                 f"{session.recorded_frames:8,}  {memory:7.0f}  {process.cpu_percent(None):5.0f}  "
                 f"{board.cpu_percent(None):7.0f}  {loads[-1]:9.1f}  {short_percentiles(times)} "
-                f"({len(times):4d})   {short_percentiles(cpu_times)}  {fusion.live.samples_fused:,}  "
+                f"({len(times):4d})   {short_percentiles(cpu_times)}  {short_percentiles(waits)}  "
+                f"{fusion.live.samples_fused:,}  "
                 f"{len(analyses)}",
                 flush=True,
             )
@@ -331,6 +346,7 @@ def main() -> int:
         f"  redraw of the 24 gyros (redraw + paint, GUI thread), wall: {percentiles(all_times)} (target 16)"
     )
     print(f"  the same, the GUI thread's CPU time: {percentiles(all_cpu)}")
+    print(f"  the same, the GUI thread runnable with no core free: {percentiles(all_waits)}")
     print(
         f"  live fusion: {fusion.live.samples_fused:,} samples fused; "
         f"live analyses completed: {len(analyses)}"
