@@ -57,6 +57,14 @@ a core (GUI thread 20, reader 10, recorder 6, live fusion 20, live analyses 34),
 drain 3.5 %; redraw wall median 31.2 ms, p95 120.8 ms, CPU median 11.5 ms, p95 20.7 ms (25,555
 redraws); 212 live analyses, 3,600,205 samples fused live. That hour ran before the ring's copy moved
 off the GUI thread and the Allan plot's curves were updated in place.
+
+Measured (round 13, ``--minutes 5``, commit 447749d, load median 3.1): redraw wall median 41.5 ms (p95
+181.2), of which the GUI thread's CPU 14.9 (p95 25.1) and its wait for a core 17.3 (p95 68.2): on these
+2 cores the largest part of the wall time is the machine's cores, busy with the window's other threads
+(113 % of a core: live fusion 32, live analyses 46), the board (24 %) and the X server; the rest (~9
+ms) is the GIL and the X server's replies. With the live analyses at nice 10 (a0c3cbf, reverted): wall
+40.5 (p95 129.8), core wait 15.8 (p95 43.1), 15 analyses in 5 minutes against 19. Five-minute runs of
+the same code differ by 28-43 ms in the wall median.
 """
 
 from __future__ import annotations
