@@ -68,7 +68,8 @@ def test_simulated_array_reaches_the_plots_and_disconnects(qtbot, tab):
     qtbot.waitUntil(lambda: tab.status_panel.counter_labels["frames"].text() not in ("-", "0"), timeout=5000)
     qtbot.waitUntil(lambda: "frames)" in tab.status_panel.window_label.text(), timeout=5000)
     span_s = float(tab.status_panel.window_label.text().split()[2])  # "over the 1.3 s shown (131 frames)"
-    assert 0 < span_s <= float(tab.history.t[-1] - tab.history.t[0]) < 10  # the frames' time, not the axis'
+    # the frames' time, not the axis', to the label's 0.1 s (0.79 s is shown as 0.8)
+    assert 0 < span_s <= float(f"{tab.history.t[-1] - tab.history.t[0]:.1f}") < 10
 
     session = tab.session
     tab.disconnect_source()

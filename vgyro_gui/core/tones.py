@@ -186,7 +186,6 @@ class _Spectrum:
 
 def _spectrum(x: np.ndarray, rate_hz: float, nperseg: int) -> _Spectrum:
     """The Welch spectrum of ``x`` with segments of ``nperseg`` samples and its local level."""
-    import scipy.signal
     import scipy.stats
 
     # the mean is removed once (find_tones), not per segment: a third of the time on long records, and
