@@ -28,6 +28,10 @@ of each command, the same figures as ``ru_maxrss``):
   a sample above the record (VG2's six filtered states in the smoother's temporary file, its smoothed
   output, and VG1's or an Allan phase); 12 h: about 4.2 GB by that count.
 - ``analyze``: not run again this round (2.34 GB .npz, 2.44 GB CSV, issue 32's round 10).
+
+Measured (round 13, ``--csv``, commit bd81aed, beside a test suite, load 2-3): peak RSS ``analyze``
+.npz 2.38 GB (57.8 s CPU), ``fuse`` .npz 2.33 GB (117.1 s), ``analyze`` CSV 2.41 GB (97.5 s), ``fuse``
+CSV 2.37 GB (164.0 s; 2.32 GB a round before); each within the 2.5 GB budget.
 """
 
 from __future__ import annotations
