@@ -65,6 +65,12 @@ Measured (round 13, ``--minutes 5``, commit 447749d, load median 3.1): redraw wa
 ms) is the GIL and the X server's replies. With the live analyses at nice 10 (a0c3cbf, reverted): wall
 40.5 (p95 129.8), core wait 15.8 (p95 43.1), 15 analyses in 5 minutes against 19. Five-minute runs of
 the same code differ by 28-43 ms in the wall median.
+
+Measured (round 13, ``--minutes 30 --report-s 300``, the round's final code a3259d3, load median 3.4):
+1,800,137 frames read, 0 dropped, 0 bytes lost, 1,800,121 rows recorded; RSS 1,005 MB at the first
+report, 1,134 MB from minute 15 to the end; the window 100 % of a core (GUI thread 19, reader 9,
+recorder 7, live fusion 30, live analyses 35), the board 23 %; redraw wall median 35.4 ms (p95 141.1),
+CPU 14.7 (p95 24.1), wait for a core 12.2 (p95 54.8), 13,293 redraws; 99 live analyses.
 """
 
 from __future__ import annotations
