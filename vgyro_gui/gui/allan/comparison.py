@@ -224,23 +224,21 @@ class ComparisonPanel(QWidget):
     def refresh(self) -> None:
         """Redraw the curves, the legend and the table from the open recording and the members."""
         items, views = compared(self.tab)
-        curves = [
-            (f"{Path(item.source).name or item.source}: {g.name}", g.allan, gyro_colour(k), dash_of(j))
-            for k, item in enumerate(items)
-            for j, g in enumerate(item.analysis.gyros)
-        ]
+        curves = []  # (name, AllanResult, colour, dash): recording k in its colour, gyro j in its dash
+        columns: dict[int, list[str]] = {}
+        labels = [Path(item.source).name or item.source for item in items]
+        for k, (item, label) in enumerate(zip(items, labels)):
+            for j, g in enumerate(item.analysis.gyros):
+                curves.append((f"{label}: {g.name}", g.allan, gyro_colour(k), dash_of(j)))
+                columns.setdefault(j, []).append(g.name)
         if self.plot.curve_names() != [name for name, *_ in curves]:
             self.plot.clear()  # else each curve takes its new data in place (a live analysis: 24 of them)
         for name, allan, colour, dash in curves:
             self.plot.add_curve(
                 name, allan, colour, band=self.bands.isChecked(), width=CURVE_WIDTH, dash=dash, symbols=False
             )
-        columns: dict[int, list[str]] = {}
-        for item in items:
-            for j, g in enumerate(item.analysis.gyros):
-                columns.setdefault(j, []).append(g.name)
         gyros = [" / ".join(dict.fromkeys(names)) for _, names in sorted(columns.items())]
-        self.legend.show_entries([Path(i.source).name or i.source for i in items], gyros)
+        self.legend.show_entries(labels, gyros)
         self.table.show_items(items, views, report_units(self.tab))
         failed = [m.label for m in self.comparison.members if m.problem]
         if not self.running:
