@@ -10,7 +10,7 @@ from filterpy_reference import filterpy_with_gaps
 from scipy.linalg import block_diag
 
 from vgyro_gui.core.kalman.fast import GAIN_TOLERANCE, FilterEngine, RiccatiMap
-from vgyro_gui.core.kalman.filter import LinearGaussianModel, StreamingFilter, run_filter
+from vgyro_gui.core.kalman.filter import LATCH_STEPS, LinearGaussianModel, StreamingFilter, run_filter
 
 PERIOD = 0.01  # s
 # The paper's ARMA(2,1) in the contract's sign convention.
@@ -166,6 +166,26 @@ def test_streaming_equals_batch_across_the_switch_to_the_converged_gain():
     cuts = np.sort(np.random.default_rng(7).choice(np.arange(1, 8000), size=9, replace=False))
     streamed = np.concatenate([stream.update(part) for part in np.split(Z, cuts)])
     assert relative_difference(streamed, batch) < 1e-10
+
+
+def test_a_stream_of_short_blocks_switches_to_the_converged_gain_and_still_equals_batch():
+    """Live blocks (10 samples at 1 kHz) never hold LATCH_STEPS of their own: the samples since the start
+    count, so the stream reaches the cheap converged path; a gap sends it back to the exact engine."""
+    model = arma_matrices(process_scale=1e4)
+    Z = gyro_data(20_000, seed=8)
+    batch = run_filter(model, Z).x
+    stream = StreamingFilter(model)
+    streamed = []
+    for start in range(0, 20_000, 10):
+        streamed.append(stream.update(Z[start : start + 10]))
+        if start + 10 < LATCH_STEPS:
+            assert not stream.on_converged_gain
+    assert stream.on_converged_gain
+    assert relative_difference(np.concatenate(streamed), batch) < 1e-10
+    gap = Z[:10].copy()
+    gap[3] = np.nan
+    stream.update(gap)
+    assert not stream.on_converged_gain
 
 
 def test_riccati_map_composition_equals_stepping():

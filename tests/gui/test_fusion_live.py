@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 from fusion_helpers import RUN_TIMEOUT_MS, fused_tab
 
 from vgyro_gui.core.kalman.filter import StreamingFilter
 from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, ArraySimulator
+from vgyro_gui.gui.fusion.live import REDRAW_MS
 
 RATE_HZ = 100.0
 
@@ -74,5 +77,38 @@ def test_the_hidden_live_page_fuses_on_but_draws_only_once_shown(qtbot):
         qtbot.waitUntil(lambda: "500 samples fused" in tab.live.stats.text(), timeout=5000)
         x, _ = tab.live.curves["vg2"].getOriginalDataset()
         assert len(x) == 500
+    finally:
+        tab.shutdown()
+
+
+def test_the_filter_thread_takes_a_redraw_period_s_blocks_at_once(qtbot, monkeypatch):
+    """The reader hands a block every 10 ms; filtering each alone cost 4x at 1 kHz x 24 gyros (a
+    filter's cost per call is mostly fixed), so a pass takes what came in one redraw period."""
+    passes: list[int] = []
+
+    class CountedFilter(StreamingFilter):
+        def update(self, block):
+            passes.append(len(block))
+            return super().update(block)
+
+    monkeypatch.setattr("vgyro_gui.gui.fusion.live.StreamingFilter", CountedFilter)
+    tab = fused_tab(qtbot, preset="6,000 (paper Fig. 7)")
+    try:
+        tab.live_toggle.setChecked(True)
+        sim = ArraySimulator(PAPER_PRESET, RATE_HZ, seed=10)
+
+        def feed_one() -> None:
+            tab.feed_live(np.array([sim.samples_done / RATE_HZ]), sim.next_block(1), RATE_HZ)
+
+        started = time.monotonic()
+        for _ in range(60):  # a frame every 10 ms (or more: the event loop's waits are not exact)
+            qtbot.wait(10)
+            feed_one()
+        qtbot.waitUntil(lambda: tab.live.samples_fused == 60, timeout=RUN_TIMEOUT_MS)
+        periods = (time.monotonic() - started) / (REDRAW_MS / 1000)
+        vg1_passes = len(passes) // 2
+        assert vg1_passes <= periods + 2  # one pass a period at most (and the first)
+        assert vg1_passes < 40  # a pass per frame fed would be 60
+        assert sum(passes) == 2 * 60
     finally:
         tab.shutdown()

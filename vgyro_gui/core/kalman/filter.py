@@ -48,9 +48,13 @@ SEGMENT = 65_536
 #: a block whose last this many samples (or more) ran with the converged gain passes it on to the next
 #: blocks of a :class:`StreamingFilter` (the gain agreed with it at every checkpoint over that span)
 LATCH_STEPS = 4096
-#: ... and so does a block (of at least LATCH_STEPS) that ends with a gain within this (relative to the
-#: largest entry) of the converged gain found by doubling: on slow filters the exact gain creeps towards
-#: it over millions of samples, and its rounding then keeps it outside the engine's GAIN_TOLERANCE
+#: ... and so does a block that ends, LATCH_STEPS or more samples after the start or the last gap, with a
+#: gain within this (relative to the largest entry) of the converged gain found by doubling: on slow
+#: filters the exact gain creeps towards it over millions of samples, and its rounding then keeps it
+#: outside the engine's GAIN_TOLERANCE. Live blocks (10-50 samples) never hold LATCH_STEPS of their own,
+#: so this rule counts the samples of the blocks since the start or the gap: without it a live filter at
+#: 1 kHz ran every block through the exact engine for the whole hour (28-37 % of a core a filter for 24
+#: gyros in 10-sample blocks, 1.5-2 % with the converged gain).
 LATCH_TOLERANCE = 1e-10
 
 
@@ -177,6 +181,7 @@ class StreamingFilter:
         self._P = model.P0.copy()
         self._samples = 0
         self._gain: np.ndarray | None = None  # the converged gain, once a block has reached it
+        self._since_gap = 0  # samples since the start or the last block with a gap
         self._converged: np.ndarray | None = None  # the converged gain by doubling, when first needed
         self._twin_x: np.ndarray | None = model.x0.copy()  # the twin's state; None once it has ended
 
@@ -194,6 +199,11 @@ class StreamingFilter:
     def samples(self) -> int:
         """Number of samples filtered so far."""
         return self._samples
+
+    @property
+    def on_converged_gain(self) -> bool:
+        """Whether the blocks now run with the converged gain (until a gap): the cheap path."""
+        return self._gain is not None
 
     def update_full(self, block: np.ndarray, twin: np.ndarray | None = None) -> FilterResult:
         """Filter a block (k x m, k may be 0; NaN = not measured, see the module docstring) and return
@@ -224,6 +234,7 @@ class StreamingFilter:
     def _update_with_gaps(self, Z: np.ndarray, x_start: np.ndarray) -> FilterResult:
         """A block with NaN, through the gap engine (:mod:`~vgyro_gui.core.kalman.gaps`)."""
         self._gain = None  # a gap moves the covariance away from the converged one
+        self._since_gap = 0
         result, starts = self._gaps.block(x_start, self._P, Z)
         samples = Z if Z.ndim == 2 else Z[:, 0]
         return self._advanced(result, samples, lambda: self._gaps.variances(starts, samples))
@@ -248,9 +259,10 @@ class StreamingFilter:
             result = self._engine.steady_block(x_start, P_start, Z, self._gain)
         else:
             result = self._engine.block(x_start, P_start, Z)
+            self._since_gap += steps
             if steps - result.exact_steps >= LATCH_STEPS:
                 self._gain = result.gain
-            elif steps >= LATCH_STEPS:
+            elif self._since_gap >= LATCH_STEPS:
                 self._gain = self._reached_converged_gain(result.gain)
         samples = Z if Z.ndim == 2 else Z[:, 0]
         return self._advanced(result, samples, lambda: self._engine.variances(P_start, steps))

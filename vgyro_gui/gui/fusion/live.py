@@ -1,8 +1,9 @@
 """Live fusion: the Acquisition tab's stream through both virtual gyroscopes, drawn at ~20 Hz.
 
 Blocks arrive on the GUI thread (:meth:`LiveFusion.feed`, new frames only) and go into a queue; a filter
-thread runs them through two :class:`~vgyro_gui.core.kalman.filter.StreamingFilter` (the models of the latest
-fusion run: the current parameters) and writes the outputs into a preallocated window; a ``QTimer``
+thread runs them, those of each redraw period together, through two
+:class:`~vgyro_gui.core.kalman.filter.StreamingFilter` (the models of the latest fusion run: the current
+parameters) and writes the outputs into a preallocated window; a ``QTimer``
 snapshots the window and redraws, so the display never runs per frame and a slow display never holds up
 the filters. The plot and the 1-sigma line show the Fusion tab's display unit (:meth:`LiveFusion.set_units`).
 
@@ -15,6 +16,7 @@ from __future__ import annotations
 
 import queue
 import threading
+import time
 from collections.abc import Sequence
 from types import MappingProxyType
 
@@ -30,7 +32,11 @@ from vgyro_gui.io.gaps import fill_missing_rows
 
 #: seconds of live output kept and drawn
 WINDOW_S = 60.0
-#: redraw period of the live plot, ms (20 Hz)
+#: redraw period of the live plot, ms (20 Hz); the filter thread also takes the blocks that came in one
+#: such period at once: a filter's cost per call is mostly fixed (the exact engine's calls on n x n
+#: matrices until the gain has converged), so the reader's 10-sample blocks at 1 kHz x 24 gyros cost
+#: 42-46 % of a core a filter, 50-sample ones 10-11 % (measured), and outputs faster than they are drawn
+#: buy nothing
 REDRAW_MS = 50
 #: seconds after (re)starting the filters left out of the live 1-sigma (their start-up transient)
 LIVE_WARMUP_S = 5.0
@@ -234,9 +240,11 @@ class LiveFusion(QWidget):
 
     @staticmethod
     def _run(jobs: queue.Queue, filters: tuple[StreamingFilter, StreamingFilter], window: _Window) -> None:
-        """Filter thread: take every pending block, filter them together, write the outputs."""
+        """Filter thread: take every pending block, filter them together, write the outputs; then wait
+        out the rest of a redraw period (:data:`REDRAW_MS`) so that the next pass takes a period's blocks."""
         while True:
             item = jobs.get()
+            started = time.monotonic()
             items = [item]
             while item is not None:
                 try:
@@ -253,6 +261,7 @@ class LiveFusion(QWidget):
                 window.write(np.vstack([t, z.mean(axis=1), vg1, vg2]))
             if items[-1] is None:
                 return
+            time.sleep(max(0.0, REDRAW_MS / 1000 - (time.monotonic() - started)))
 
     def showEvent(self, event) -> None:  # noqa: N802 - Qt API
         """Shown again: the outputs fused while hidden, drawn now."""
