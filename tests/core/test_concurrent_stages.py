@@ -139,6 +139,29 @@ def test_the_gyros_analysed_side_by_side_equal_one_after_the_other(array):
         assert gyro.notes == alone.notes
 
 
+def test_the_gyros_on_one_core_run_on_the_calling_thread_with_the_same_numbers(array, monkeypatch):
+    """``cores=1`` (a live analysis on 2 cores leaves the other to the stream): no pool, the same result."""
+    import vgyro_gui.core.analysis as analysis
+
+    threads: set[int] = set()
+    real = analysis.analyze_gyro
+
+    def spied(*args, **kwargs):
+        threads.add(threading.get_ident())
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(analysis, "analyze_gyro", spied)
+    monkeypatch.setattr("os.sched_getaffinity", lambda _pid: {0, 1}, raising=False)  # two cores
+    alone = analyze_array(array, RATE_HZ, ["g1", "g2", "g3"], cores=1)
+    assert threads == {threading.get_ident()}
+    threads.clear()
+    side_by_side = analyze_array(array, RATE_HZ, ["g1", "g2", "g3"])
+    assert threading.get_ident() not in threads  # in the pool's threads
+    for one, other in zip(alone.gyros, side_by_side.gyros):
+        np.testing.assert_array_equal(one.allan.adev, other.allan.adev)
+        assert one.joint.terms.to_dict() == other.joint.terms.to_dict()
+
+
 def test_the_gyros_side_by_side_compute_their_shared_avar_correlation_once(array, monkeypatch):
     """Every gyro's joint fit needs the correlation of the octave AVAR estimates, which depends on the
     record's length and rate only: it is computed beside the first gyro, once (it was once per thread)."""

@@ -182,6 +182,31 @@ def test_follow_live_drops_stale_requests(qtbot, tab):
     assert blocker.args[0].samples == rec.samples
 
 
+def test_a_live_analysis_leaves_a_core_to_the_stream_and_a_file_s_takes_them_all(qtbot, tab, monkeypatch):
+    """On 2 cores a live analysis of 24 gyros at 1 kHz on both made the Acquisition tab's redraw wait
+    for a core: the live one runs on all cores but one; an opened file's on every core."""
+    import vgyro_gui.gui.analysis_service as service
+
+    monkeypatch.setattr("os.sched_getaffinity", lambda _pid: {0, 1}, raising=False)
+    asked = []
+    real = service.analyze_recording
+
+    def spied(recording, settings, progress=None, cores=None):
+        asked.append(cores)
+        return real(recording, settings, progress, cores)
+
+    monkeypatch.setattr(service, "analyze_recording", spied)
+    rec = sample_recording()
+    tab.follow.setChecked(True)
+    with qtbot.waitSignal(tab.analysis_ready, timeout=ANALYSIS_TIMEOUT_MS):
+        tab.follow_live(Recording(None, rec.t[:6000], rec.gyros[:6000], rec.names, rec.rate_hz))
+    assert asked == [1] == [service.live_analysis_cores()]
+    wait_fits(qtbot, tab)
+    tab.follow.setChecked(False)
+    analyse(qtbot, tab, rec)
+    assert asked == [1, None]
+
+
 def test_a_range_whose_points_reject_the_slope_is_flagged(qtbot, loaded):
     panel = loaded.fit_panel
     assert "⚠" not in panel.table.text("gyro1", N)  # the suggested N range follows slope -1/2

@@ -191,11 +191,13 @@ def analyze_array(
     settings: AnalysisSettings = AnalysisSettings(),
     progress: ProgressCallback | None = None,
     unit: str = "deg/s",
+    cores: int | None = None,
 ) -> RecordingAnalysis:
     """Analyse gyros sampled together: ``gyros`` (N, n) in deg/s (``unit``: the channels' unit the
     notes name) at ``rate_hz`` [Hz], on a regular grid; NaN marks missing samples (each gyro's
     statistics skip its own; the correlation uses the rows every gyro has; a detrend is fitted over
-    the rows present at their own sample indices, so a gap shifts nothing)."""
+    the rows present at their own sample indices, so a gap shifts nothing). ``cores``: at most this
+    many gyros analysed at once (default :func:`available_cores`; the numbers are the same)."""
     data = np.asarray(gyros, dtype=float)
     if data.ndim == 1:
         data = data[:, None]
@@ -213,7 +215,7 @@ def analyze_array(
     if settings.detrend_order is not None:
         data = detrend_present(data, settings.detrend_order)
         notes.append(f"detrended with a polynomial of order {settings.detrend_order}: {DETREND_NOTE}")
-    results = _analyze_gyros(data, rate_hz, names, settings, scaled(progress, 0.0, 0.98), unit)
+    results = _analyze_gyros(data, rate_hz, names, settings, scaled(progress, 0.0, 0.98), unit, cores)
     notes += [note for g in results for note in g.notes]
     corr = correlation_matrix(data, settings.correlation_detrend_order)  # rows every gyro has
     report(progress, 1.0)
@@ -223,6 +225,11 @@ def analyze_array(
 #: one gyro's work arrays, in float64 columns of the record: the Allan phase and the noise identification's
 #: averages, or the tone search's centred copy and its std (measured 2.0-2.1 on 1.2e7 samples, tracemalloc)
 GYRO_WORK_COLUMNS = 2.1
+
+
+def available_cores() -> int:
+    """The cores this process may run on."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 
 
 def parallel_gyros(samples: int) -> int:
@@ -239,6 +246,7 @@ def _analyze_gyros(
     settings: AnalysisSettings,
     progress: ProgressCallback | None,
     unit: str,
+    cores: int | None,
 ) -> tuple[GyroAnalysis, ...]:
     """:func:`analyze_gyro` of each column of ``data`` (N, n), the gyros in threads of their own, at
     most one per core: numpy's and scipy's array work (the Allan sums, the spectra of the tone search)
@@ -279,8 +287,7 @@ def _analyze_gyros(
             m = tau_grid(data.shape[0], rate_hz, "octave").astype(float)
             correlation_for(m, rate_hz, part_progress(n))
 
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
-    workers = min(n, cores, parallel_gyros(data.shape[0]))
+    workers = min(n, available_cores() if cores is None else cores, parallel_gyros(data.shape[0]))
     if workers <= 1:
         if shared:
             octave_correlation()
@@ -300,10 +307,11 @@ def analyze_recording(
     recording: Recording,
     settings: AnalysisSettings = AnalysisSettings(),
     progress: ProgressCallback | None = None,
+    cores: int | None = None,
 ) -> RecordingAnalysis:
     """Analyse a ``Recording``: every sample (gaps as missing samples), or with
     ``settings.segment == "longest"`` its longest gap-free segment; spikes reported, removed with
-    ``settings.despike`` (see :mod:`vgyro_gui.core.gridded`).
+    ``settings.despike`` (see :mod:`vgyro_gui.core.gridded`). ``cores``: as :func:`analyze_array`'s.
 
     Raises
     ------
@@ -325,7 +333,13 @@ def analyze_recording(
     try:
         with computing("the noise analysis"):  # a failure of the fits: one line, not a traceback
             result = analyze_array(
-                data, prepared.recording.rate_hz, recording.names, settings, progress, data_unit(recording)
+                data,
+                prepared.recording.rate_hz,
+                recording.names,
+                settings,
+                progress,
+                data_unit(recording),
+                cores,
             )
     except DataError as exc:
         if recording.path is None:

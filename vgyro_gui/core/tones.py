@@ -44,6 +44,7 @@ never a line.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 
@@ -123,13 +124,23 @@ def segment_length(samples: int) -> int:
     return int(min(MAX_SEGMENT, 2 ** int(np.log2(longest))))
 
 
-def welch_dof(samples: int, nperseg: int) -> float:
-    """Degrees of freedom of a Welch estimate (Hann window, 50 % overlap) over ``samples`` samples."""
+@cache
+def hann(nperseg: int) -> np.ndarray:
+    """The periodic Hann window of ``nperseg`` samples (``scipy.signal.get_window("hann", nperseg)``),
+    made once a length and read-only: 0.4 ms a call at 2^14 (measured), 16 calls a gyro an analysis,
+    0.16 s of an analysis of 24 gyros."""
     import scipy.signal
 
+    window = scipy.signal.get_window("hann", nperseg)
+    window.flags.writeable = False
+    return window
+
+
+def welch_dof(samples: int, nperseg: int) -> float:
+    """Degrees of freedom of a Welch estimate (Hann window, 50 % overlap) over ``samples`` samples."""
     step = nperseg // 2
     k = 1 + (samples - nperseg) // step
-    w = scipy.signal.get_window("hann", nperseg)
+    w = hann(nperseg)
     rho = float(np.sum(w[step:] * w[: nperseg - step])) ** 2 / float(np.sum(w**2)) ** 2  # segments 1 apart
     return 2.0 * k * k / (k + 2.0 * (k - 1) * rho)
 
@@ -151,11 +162,10 @@ def welch(x: np.ndarray, rate_hz: float, nperseg: int) -> tuple[np.ndarray, np.n
     of their own: 0.024 s a spectrum of 2.9e6 samples (8 h at 100 Hz) against numpy's 0.12-0.15 s,
     equal to ~1e-14 relative (the sums' order)."""
     import scipy.fft
-    import scipy.signal
 
     step = nperseg // 2
     segments = np.lib.stride_tricks.sliding_window_view(x, nperseg)[::step]
-    window = scipy.signal.get_window("hann", nperseg)
+    window = hann(nperseg)
     power = np.zeros(2 * (nperseg // 2 + 1))  # real and imaginary parts' squares, interleaved
     per_block = max(1, WELCH_BLOCK // nperseg)
     buffer = np.empty((min(per_block, len(segments)), nperseg))

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from PySide6.QtCore import QObject, Signal
 
-from vgyro_gui.core.analysis import analyze_recording
+from vgyro_gui.core.analysis import analyze_recording, available_cores
 from vgyro_gui.core.gridded import find_all
 from vgyro_gui.core.progress import report
 from vgyro_gui.gui.allan.drift_preview import gyro_drift
@@ -36,12 +36,21 @@ def read_recording(path, progress=None, **how):
     return recording
 
 
-def analysis_job(recording, request: AnalysisRequest):
-    """The worker job: ``analyze_recording`` of the requested range at the requested rate."""
+def live_analysis_cores() -> int:
+    """The cores a live analysis may use: all but one (at least one), which is left to the stream's
+    own work (the port's reader, the recorder, the live fusion, the plots' redraw). On 2 cores a live
+    analysis of 24 gyros at 1 kHz ran its gyros on both for half of the time (:mod:`.analysis_pacer`),
+    and the redraw then waited for a core."""
+    return max(1, available_cores() - 1)
+
+
+def analysis_job(recording, request: AnalysisRequest, live: bool = False):
+    """The worker job: ``analyze_recording`` of the requested range at the requested rate, on
+    :func:`live_analysis_cores` for a ``live`` one (the same numbers)."""
 
     def run(progress):
         part = select_range(recording, request.t_start, request.t_stop, request.rate_hz)
-        return analyze_recording(part, request.settings(), progress)
+        return analyze_recording(part, request.settings(), progress, live_analysis_cores() if live else None)
 
     return run
 
@@ -92,7 +101,7 @@ class AnalysisService(QObject):
             return False
         self.workspace.request = request
         self._job = (recording, request, live, self.workspace.generation)
-        self._runner.submit(analysis_job(recording, request))
+        self._runner.submit(analysis_job(recording, request, live))
         return True
 
     def cancel(self) -> None:
