@@ -1,7 +1,7 @@
 """Benchmark: a simulated 24-gyro board at 1 kHz into the whole window for ``--minutes`` (issue 32, item 5).
 
     xvfb-run -a -s "-screen 0 1600x1200x24" .venv/bin/python tests/benchmarks/bench_live_hour.py \
-        [--minutes 60] [--report-s 60]
+        [--minutes 60] [--report-s 60] [--off analyses] [--off fusion]
 
 The simulated board (the MIMU4444 frame description: 24 int16 gyros and 24 accelerometers, the paper's
 three gyros' noise repeated) is ``vgyro serve-sim`` in a process of its own, as a real board would be
@@ -14,7 +14,8 @@ issue names: the Acquisition tab shown and drawing all 24 gyros, recording to a 
 following the live recording (its analysis recomputed on the newest frames whenever the last one is
 done) and live fusion of all 24 gyros. Live fusion needs the models of a run on this device: the window
 first opens and fuses 20 s of the same board simulated at 1 kHz (``commands.simulate``), then the
-stream starts.
+stream starts. ``--off analyses`` / ``--off fusion`` leave that part off, to see what it costs the
+redraw.
 
 Printed every ``--report-s`` seconds and at the end: frames read, lost (dropped on the way: the reader's
 sequence gaps, the device's overflows), recorded; the resident memory (psutil RSS, MB) and its growth
@@ -226,6 +227,13 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--minutes", type=float, default=60.0, help="length of the live run (default 60)")
     parser.add_argument("--report-s", type=float, default=60.0, help="seconds between reports")
+    parser.add_argument(
+        "--off",
+        choices=("analyses", "fusion"),
+        action="append",
+        default=[],
+        help="leave the live analyses or the live fusion off (what each costs the redraw; repeatable)",
+    )
     args = parser.parse_args()
     faulthandler.register(signal.SIGUSR1)  # kill -USR1 <pid>: every thread's stack on stderr, the run goes on
     clock = RedrawClock()
@@ -258,8 +266,8 @@ def main() -> int:
         reader = psutil.Process(session.source.drain_pid)  # the child that drains the port
         reader_start = reader.cpu_times()
         assert acquisition.start_recording(folder / "live.csv")
-        allan.follow.setChecked(True)
-        fusion.live_toggle.setChecked(True)
+        allan.follow.setChecked("analyses" not in args.off)
+        fusion.live_toggle.setChecked("fusion" not in args.off)
         analyses = []
         allan.noise_terms_changed.connect(lambda _payload: analyses.append(time.monotonic()))
         start = time.monotonic()
@@ -313,10 +321,9 @@ def main() -> int:
         window.close()
         app.processEvents()
     used = (cpu.user + cpu.system - cpu_start.user - cpu_start.system) / wall * 100
-    print(
-        f"{args.minutes:g} min of {GYROS} gyros at {RATE_HZ:g} Hz through a pty, recording, live Allan and "
-        "live fusion on:"
-    )
+    parts = {"analyses": "live Allan", "fusion": "live fusion"}
+    on = " and ".join(label for part, label in parts.items() if part not in args.off) or "nothing live"
+    print(f"{args.minutes:g} min of {GYROS} gyros at {RATE_HZ:g} Hz through a pty, recording, {on} on:")
     print(
         f"  frames read {stats.frames:,}, dropped {stats.dropped}, parse errors {stats.parse_errors}, bytes "
         f"lost to a full ring {stats.lost_bytes:,}, reader process restarts {stats.reader_restarts}; "

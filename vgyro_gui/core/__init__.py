@@ -34,9 +34,9 @@ AnalysisSettings(taus="octave", detrend_order=None, correlation_detrend_order=3,
 analyze_gyro(rate_deg_s, rate_hz, name, taus="octave", progress=None, fit_tau_range=None)
     -> GyroAnalysis(name, allan, joint, segments, range_fits, octave, notes)   # notes: cut, filter, poor
         fit
-analyze_array(gyros, rate_hz, names, settings, progress=None) -> RecordingAnalysis
-analyze_recording(recording, settings, progress=None) -> RecordingAnalysis(rate_hz, samples, gyros,
-    correlation, settings, notes, quality)
+analyze_array(gyros, rate_hz, names, settings, progress=None, unit="deg/s", cores=None) -> RecordingAnalysis
+analyze_recording(recording, settings, progress=None, cores=None) -> RecordingAnalysis(rate_hz, samples,
+    gyros, correlation, settings, notes, quality)   # cores: gyros at once (default: every core)
 # core.fusion.recording_input
 fusion_input(recording, samples=None, *, segment="all", despike=False) -> FusionInput(data, t, names,
     rate_hz, path, note, warnings, quality, at_rest)  # .samples
