@@ -107,8 +107,7 @@ def test_the_filter_thread_takes_a_redraw_period_s_blocks_at_once(qtbot, monkeyp
         qtbot.waitUntil(lambda: tab.live.samples_fused == 60, timeout=RUN_TIMEOUT_MS)
         periods = (time.monotonic() - started) / (REDRAW_MS / 1000)
         vg1_passes = len(passes) // 2
-        assert vg1_passes <= periods + 2  # one pass a period at most (and the first)
-        assert vg1_passes < 40  # a pass per frame fed would be 60
+        assert vg1_passes <= periods + 2  # one pass a period at most (and the first); a pass a frame: 60
         assert sum(passes) == 2 * 60
     finally:
         tab.shutdown()

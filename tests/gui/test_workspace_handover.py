@@ -30,9 +30,9 @@ def counted(monkeypatch):
     calls = []
     real = analysis_service.analyze_recording
 
-    def counting(recording, settings, progress=None):
+    def counting(recording, settings, progress=None, cores=None):
         calls.append(recording.samples)
-        return real(recording, settings, progress)
+        return real(recording, settings, progress, cores)
 
     monkeypatch.setattr(analysis_service, "analyze_recording", counting)
     return calls
