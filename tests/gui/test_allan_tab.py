@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -182,29 +183,45 @@ def test_follow_live_drops_stale_requests(qtbot, tab):
     assert blocker.args[0].samples == rec.samples
 
 
-def test_a_live_analysis_leaves_a_core_to_the_stream_and_a_file_s_takes_them_all(qtbot, tab, monkeypatch):
-    """On 2 cores a live analysis of 24 gyros at 1 kHz on both made the Acquisition tab's redraw wait
-    for a core: the live one runs on all cores but one; an opened file's on every core."""
-    import vgyro_gui.gui.analysis_service as service
+def test_a_live_analysis_runs_in_a_process_of_low_priority_and_a_file_s_in_the_window(
+    qtbot, tab, monkeypatch
+):
+    """In the window's process a live analysis of 24 gyros at 1 kHz held the GIL and the cores the
+    Acquisition tab's redraw needed: it runs in the analysis process (nice 19, all cores but one);
+    an opened file's runs in the window's process on every core."""
+    import psutil
 
-    monkeypatch.setattr("os.sched_getaffinity", lambda _pid: {0, 1}, raising=False)
-    asked = []
-    real = service.analyze_recording
+    import vgyro_gui.gui.analysis_service as service
+    from vgyro_gui.core.analysis_process import NICENESS, AnalysisProcess
+
+    in_window, in_process = [], []
+    real_analysis, real_process = service.analyze_recording, AnalysisProcess.analyse
 
     def spied(recording, settings, progress=None, cores=None):
-        asked.append(cores)
-        return real(recording, settings, progress, cores)
+        in_window.append(cores)
+        return real_analysis(recording, settings, progress, cores)
+
+    def spied_process(self, recording, settings, progress=None, cores=None):
+        in_process.append(cores)
+        return real_process(self, recording, settings, progress, cores)
 
     monkeypatch.setattr(service, "analyze_recording", spied)
+    monkeypatch.setattr(AnalysisProcess, "analyse", spied_process)
     rec = sample_recording()
     tab.follow.setChecked(True)
-    with qtbot.waitSignal(tab.analysis_ready, timeout=ANALYSIS_TIMEOUT_MS):
+    with qtbot.waitSignal(tab.analysis_ready, timeout=ANALYSIS_TIMEOUT_MS) as live:
         tab.follow_live(Recording(None, rec.t[:6000], rec.gyros[:6000], rec.names, rec.rate_hz))
-    assert asked == [1] == [service.live_analysis_cores()]
+    assert in_process == [service.live_analysis_cores()] and in_window == []
+    child = tab.runner._live_process.pid
+    assert child is not None and child != os.getpid()
+    assert psutil.Process(child).nice() >= min(19, psutil.Process().nice() + NICENESS)
     wait_fits(qtbot, tab)
     tab.follow.setChecked(False)
-    analyse(qtbot, tab, rec)
-    assert asked == [1, None]
+    analyse(qtbot, tab, Recording(None, rec.t[:6000], rec.gyros[:6000], rec.names, rec.rate_hz))
+    assert in_window == [None] and len(in_process) == 1
+    for a, b in zip(live.args[0].gyros, tab.analysis.gyros):  # the same numbers either way
+        np.testing.assert_array_equal(a.allan.adev, b.allan.adev)
+        assert a.joint.terms.to_dict() == b.joint.terms.to_dict()
 
 
 def test_a_range_whose_points_reject_the_slope_is_flagged(qtbot, loaded):

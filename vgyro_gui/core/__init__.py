@@ -37,6 +37,9 @@ analyze_gyro(rate_deg_s, rate_hz, name, taus="octave", progress=None, fit_tau_ra
 analyze_array(gyros, rate_hz, names, settings, progress=None, unit="deg/s", cores=None) -> RecordingAnalysis
 analyze_recording(recording, settings, progress=None, cores=None) -> RecordingAnalysis(rate_hz, samples,
     gyros, correlation, settings, notes, quality)   # cores: gyros at once (default: every core)
+# core.analysis_process
+AnalysisProcess().analyse(recording, settings, progress=None, cores=None)   # the same, in a child process
+    # at nice 19 (the live analyses); .shutdown()
 # core.fusion.recording_input
 fusion_input(recording, samples=None, *, segment="all", despike=False) -> FusionInput(data, t, names,
     rate_hz, path, note, warnings, quality, at_rest)  # .samples

@@ -5,6 +5,8 @@ recording is stored or running (it needs the noise terms), with the workspace's 
 request equal to the stored analysis' or to the running one starts nothing, so opening a recording
 analyses it once. The result goes to :meth:`Workspace.set_analysis`, whose events the tabs follow;
 the result of a job started for a recording closed since (an older workspace generation) is dropped.
+A live analysis (the Acquisition tab's stream) runs in the service's
+:class:`~vgyro_gui.core.analysis_process.AnalysisProcess`, a file's in the window's process.
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ from __future__ import annotations
 from PySide6.QtCore import QObject, Signal
 
 from vgyro_gui.core.analysis import analyze_recording, available_cores
+from vgyro_gui.core.analysis_process import AnalysisProcess
 from vgyro_gui.core.gridded import find_all
 from vgyro_gui.core.progress import report
 from vgyro_gui.gui.allan.drift_preview import gyro_drift
@@ -44,13 +47,16 @@ def live_analysis_cores() -> int:
     return max(1, available_cores() - 1)
 
 
-def analysis_job(recording, request: AnalysisRequest, live: bool = False):
-    """The worker job: ``analyze_recording`` of the requested range at the requested rate, on
-    :func:`live_analysis_cores` for a ``live`` one (the same numbers)."""
+def analysis_job(recording, request: AnalysisRequest, live_process: AnalysisProcess | None = None):
+    """The worker job: ``analyze_recording`` of the requested range at the requested rate; a live
+    one in ``live_process`` (:mod:`vgyro_gui.core.analysis_process`) on :func:`live_analysis_cores`
+    (the same numbers)."""
 
     def run(progress):
         part = select_range(recording, request.t_start, request.t_stop, request.rate_hz)
-        return analyze_recording(part, request.settings(), progress, live_analysis_cores() if live else None)
+        if live_process is not None:
+            return live_process.analyse(part, request.settings(), progress, live_analysis_cores())
+        return analyze_recording(part, request.settings(), progress)
 
     return run
 
@@ -75,6 +81,7 @@ class AnalysisService(QObject):
         #: the running job: (recording, request, live, the workspace's generation when it started)
         self._job: tuple[object, AnalysisRequest, bool, int] | None = None
         self._runner = TaskRunner(self)
+        self._live_process = AnalysisProcess()  # the live analyses' (started by the first)
         self._runner.progress.connect(self.progress)
         self._runner.running_changed.connect(self.running_changed)
         self._runner.finished.connect(self._done)
@@ -101,7 +108,7 @@ class AnalysisService(QObject):
             return False
         self.workspace.request = request
         self._job = (recording, request, live, self.workspace.generation)
-        self._runner.submit(analysis_job(recording, request, live))
+        self._runner.submit(analysis_job(recording, request, self._live_process if live else None))
         return True
 
     def cancel(self) -> None:
@@ -109,6 +116,7 @@ class AnalysisService(QObject):
 
     def shutdown(self) -> None:
         self._runner.shutdown()
+        self._live_process.shutdown()
 
     def job_is_live(self) -> bool:
         """Whether the last job started (running or not) was a live one."""
