@@ -21,11 +21,11 @@ Printed every ``--report-s`` seconds and at the end: frames read, lost (dropped 
 sequence gaps, the device's overflows), recorded; the resident memory (psutil RSS, MB) and its growth
 after the first quarter of the run (flat: the ring buffer, the histories and the live windows are
 preallocated); the CPU of the window's process (all threads: reader, recorder, workers, GUI) in % of
-one core, the board's and the port-draining child's apart; the redraw of the Acquisition tab's 24
-gyros, GUI thread, median and p95 (ms): the plots' ``redraw`` (decimation, ``setData``) plus the paint
-that follows it, so one redraw as the operator sees it (target 16 ms), with the GUI thread's CPU time in
-it and the time it waited for a core (Linux's schedstat); the live fusion's samples fused and the live
-analyses completed.
+one core, the board's, the port-draining child's and the live analyses' process apart; the redraw
+of the Acquisition tab's 24 gyros, GUI thread, median and p95 (ms): the plots' ``redraw``
+(decimation, ``setData``) plus the paint that follows it, so one redraw as the operator sees it
+(target 16 ms), with the GUI thread's CPU time in it and the time it waited for a core (Linux's
+schedstat); the live fusion's samples fused and the live analyses completed.
 
 Measured (round 9, ``--minutes 50``, load 14-20 then 6-7): 166,514 frames lost, all before minute 34;
 redraw median 62-122 ms (wall only then).
@@ -309,6 +309,8 @@ def main() -> int:
         cpu = process.cpu_times()
         threads_end = thread_cpu(process)
         reader_end = reader.cpu_times() if reader.is_running() else None  # replaced: reader_restarts
+        analysis_pid = window.analyses.live_process_pid  # the live analyses' process, since its start
+        analysis_cpu = sum(psutil.Process(analysis_pid).cpu_times()[:2]) / wall * 100 if analysis_pid else 0.0
         acquisition.stop_recording()
         acquisition.disconnect_source()
         stats = session.stats()
@@ -349,14 +351,15 @@ def main() -> int:
     )
     print(
         f"  CPU of the window's process: {used:.0f} % of one core on average (the board's: "
-        f"{board_cpu:.0f} %, the process draining the port: {reader_cpu:.1f} %)"
+        f"{board_cpu:.0f} %, the process draining the port: {reader_cpu:.1f} %, the live analyses' "
+        f"process at nice 19: {analysis_cpu:.0f} %)"
     )
     shares = {role: (threads_end[role] - threads_start.get(role, 0.0)) / wall * 100 for role in threads_end}
     rest = used - sum(shares.values())
     print(
         "  of which (% of one core): "
         + ", ".join(f"{role} {share:.0f}" for role, share in shares.items())
-        + f", the rest (the live analyses' workers, BLAS) {rest:.0f}"
+        + f", the rest (the ring's copies, the fits' and drawing workers, BLAS) {rest:.0f}"
     )
     print(
         f"  machine load (1-min average at the reports): min {min(loads):.1f}, median "

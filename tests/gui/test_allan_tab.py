@@ -212,7 +212,7 @@ def test_a_live_analysis_runs_in_a_process_of_low_priority_and_a_file_s_in_the_w
     with qtbot.waitSignal(tab.analysis_ready, timeout=ANALYSIS_TIMEOUT_MS) as live:
         tab.follow_live(Recording(None, rec.t[:6000], rec.gyros[:6000], rec.names, rec.rate_hz))
     assert in_process == [service.live_analysis_cores()] and in_window == []
-    child = tab.runner._live_process.pid
+    child = tab.runner.live_process_pid
     assert child is not None and child != os.getpid()
     assert psutil.Process(child).nice() >= min(19, psutil.Process().nice() + NICENESS)
     wait_fits(qtbot, tab)

@@ -111,6 +111,11 @@ class AnalysisService(QObject):
         self._runner.submit(analysis_job(recording, request, self._live_process if live else None))
         return True
 
+    @property
+    def live_process_pid(self) -> int | None:
+        """The process id of the live analyses' process while it runs (None before the first)."""
+        return self._live_process.pid
+
     def cancel(self) -> None:
         self._runner.cancel()
 
