@@ -72,6 +72,16 @@ Measured (round 13, ``--minutes 30 --report-s 300``, the round's final code a325
 report, 1,134 MB from minute 15 to the end; the window 100 % of a core (GUI thread 19, reader 9,
 recorder 7, live fusion 30, live analyses 35), the board 23 %; redraw wall median 35.4 ms (p95 141.1),
 CPU 14.7 (p95 24.1), wait for a core 12.2 (p95 54.8), 13,293 redraws; 99 live analyses.
+
+Measured (round 14, ``--minutes 30 --report-s 300``, commit fb10201: the live fusion latched from short
+blocks and fed a redraw period at a time, the live analyses in a process of their own at nice 19 on one
+core; load median 2.6): 1,800,414 frames read, 0 dropped, 0 bytes lost, 1,800,390 rows recorded; RSS
+1,024 MB at the first report, 1,154 MB from minute 15 to the end; the window 64 % of a core (GUI thread
+19, reader 9, recorder 7, live fusion 8, the rest 22), the live analyses' process 45 %, the board 23 %,
+the drain 4.2 %, Xvfb 0.7 %; redraw wall median 17.7 ms (p95 45.8), CPU 11.0 (p95 16.3), wait for a core
+4.9 (p95 22.3), 13,451 redraws; by report: 25.2 ms in minutes 0-5 (the live fusion's gain not yet
+converged), 16.5-17.6 ms in minutes 5-30; 172 live analyses. With ``--off analyses`` (5 minutes, the
+analyses in the window otherwise): 15.8 ms (p95 27.2) in minutes 2.5-5.
 """
 
 from __future__ import annotations
