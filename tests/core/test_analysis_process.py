@@ -4,6 +4,7 @@ ending the child (the next analysis starts another), the child at low priority."
 from __future__ import annotations
 
 import os
+import time
 
 import numpy as np
 import psutil
@@ -73,10 +74,16 @@ def test_a_cancel_ends_the_child_and_the_next_analysis_starts_another(child, rec
 
 def test_a_child_that_dies_mid_analysis_is_a_one_line_error_and_the_next_one_works(child, recording):
     child.analyse(recording, AnalysisSettings())
+    longer = simulate_array(PAPER_PRESET, 200_000, RATE_HZ, seed=32)  # seconds of work: still running
+    long_recording = Recording(None, np.arange(200_000) / RATE_HZ, longer, recording.names, RATE_HZ)
 
-    def killed(_fraction: float) -> None:
-        psutil.Process(child.pid).kill()
+    def killed(_fraction: float) -> None:  # at the first report, before the child can finish
+        if child.pid is not None:
+            process = psutil.Process(child.pid)
+            process.kill()
+            while process.status() != psutil.STATUS_ZOMBIE:  # dead, not reaped (its exit code kept)
+                time.sleep(0.01)
 
     with pytest.raises(RuntimeError, match="analysis process ended mid-analysis .killed by signal 9"):
-        child.analyse(recording, AnalysisSettings(), killed)
+        child.analyse(long_recording, AnalysisSettings(), killed)
     assert child.analyse(recording, AnalysisSettings()).samples == 6000

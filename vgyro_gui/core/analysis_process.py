@@ -24,10 +24,9 @@ from __future__ import annotations
 import multiprocessing
 import os
 import threading
-import time
 from multiprocessing.connection import Connection
 
-from vgyro_gui.core.progress import ProgressCallback, report
+from vgyro_gui.core.progress import Pace, ProgressCallback, report
 from vgyro_gui.errors import DataError
 
 #: added to the child's nice value (19: the lowest priority Linux has; the child never raises it back)
@@ -127,13 +126,10 @@ def serve(conn: Connection) -> None:
     from vgyro_gui.core.analysis import analyze_recording
 
     os.nice(NICENESS)
-    next_report = 0.0
+    pace = Pace(PROGRESS_PER_S)
 
     def sent(fraction: float) -> None:
-        nonlocal next_report
-        now = time.monotonic()
-        if now >= next_report:
-            next_report = now + 1.0 / PROGRESS_PER_S
+        if pace.due(fraction):
             conn.send(("progress", fraction))
 
     while True:

@@ -7,6 +7,7 @@ propagate, leaving no partial state behind. The GUI's workers use this, the CLI 
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 
 ProgressCallback = Callable[[float], None]
@@ -31,3 +32,19 @@ def scaled(progress: ProgressCallback | None, start: float, stop: float) -> Prog
         report(progress, start + (stop - start) * fraction)
 
     return sub
+
+
+class Pace:
+    """Whether a progress report is due: at most ``per_s`` a second (the first at once), and always
+    the last (fraction 1); for reports that cost something to send (a Qt signal, a pipe)."""
+
+    def __init__(self, per_s: float) -> None:
+        self._interval = 1.0 / per_s
+        self._next = 0.0  # time.monotonic() from which the next report is due
+
+    def due(self, fraction: float) -> bool:
+        now = time.monotonic()
+        if now >= self._next or fraction >= 1.0:
+            self._next = now + self._interval
+            return True
+        return False

@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import sys
 import threading
-import time
 import traceback
 from collections.abc import Callable
 from typing import Any
@@ -31,7 +30,7 @@ from typing import Any
 import numpy as np
 from PySide6.QtCore import QObject, QRunnable, QThreadPool, Signal
 
-from vgyro_gui.core.progress import Cancelled, ProgressCallback
+from vgyro_gui.core.progress import Cancelled, Pace, ProgressCallback
 from vgyro_gui.errors import VgyroError
 
 Job = Callable[[ProgressCallback], Any]
@@ -80,14 +79,12 @@ class _JobRunnable(QRunnable):
         super().__init__()
         self.setAutoDelete(True)
         self._id, self._fn, self._signals, self._cancel, self._done = job_id, fn, signals, cancel, done
-        self._next_report = 0.0  # time.monotonic() from which the next report is sent
+        self._pace = Pace(PROGRESS_REPORTS_PER_S)
 
     def _progress(self, fraction: float) -> None:
         if self._cancel.is_set():
             raise Cancelled()
-        now = time.monotonic()
-        if now >= self._next_report or fraction >= 1.0:
-            self._next_report = now + 1.0 / PROGRESS_REPORTS_PER_S
+        if self._pace.due(fraction):
             self._emit(self._signals.progress, fraction)
 
     def _emit(self, signal, *args) -> None:
