@@ -67,3 +67,22 @@ def test_rad_s_shows_si_coefficients_and_keeps_the_customary_ones(qtbot, holder)
     assert table.coefficient("gyro1", "angle_random_walk") is n  # kept in the customary unit
     table.set_units("deg/s")
     assert table.text("gyro1", "angle_random_walk") == "0.408 ± 0.010"
+
+
+def test_cells_set_together_show_each_and_measure_the_rows_once(qtbot, holder, monkeypatch):
+    """A live analysis of 24 gyros sets 120 cells: the rows are measured once, not after each cell."""
+    window, table = holder
+    window.show()
+    qtbot.waitExposed(window)
+    measured = []
+    fitting_height = CoefficientTable.fitting_height
+    monkeypatch.setattr(CoefficientTable, "fitting_height", lambda t: measured.append(1) or fitting_height(t))
+    cells = [
+        (g, t, Coefficient(1e-3 * (1 + k), 1e-5, None, TERM_INFO[t].unit), "note", k % 2 == 1, None)
+        for k, (g, t) in enumerate((g, t) for g in GYROS for t in TERMS)
+    ]
+    table.set_cells(cells)
+    assert len(measured) == 1
+    assert table.text("gyro3", "rate_ramp") == "0.015000 ± 0.000010"
+    assert table.item(2, TERMS.index("rate_ramp")).font().italic()  # k = 14: not fitted, greyed
+    assert _all_rows_visible(table)

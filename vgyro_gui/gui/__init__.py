@@ -96,7 +96,7 @@ gui
     no SI prefix on any axis; `widgets.allan_plot.export_ready(scene)` (context manager) hides the items
     marked `TRANSIENT` (the crosshair) while a file is rendered (Allan PNG/SVG export, the Fusion report's
     figures). `widgets.coefficient_table.CoefficientTable(units=)`: `set_cell(...)` takes customary
-    units, `set_units(u)` shows SI with rad/s, IEEE Std 1293 names' units with an acceleration unit
+    units (`set_cells(cells)` many, with one fit of the height), `set_units(u)` shows SI with rad/s, IEEE Std 1293 names' units with an acceleration unit
     (`kind`; `coefficient()` stays customary); its height follows its
     rows on every change, show and width change (`fitting_height()`). The Allan export dialog starts at
     `gui.allan.export.default_export_path(recording)` (QSettings `allan/export_folder`, else the

@@ -598,9 +598,7 @@ class FitPanel(QWidget):
     def _refresh(self) -> None:
         if self._analysis is None:
             return
-        for g in self._analysis.gyros:
-            for t in TERMS:
-                self.table.set_cell(g.name, t, *self._shown(g, t))
+        self.table.set_cells((g.name, t, *self._shown(g, t)) for g in self._analysis.gyros for t in TERMS)
         active = self._gyro(self.active_gyro)
         notes = [self.joint(g.name).quality_note(g.name) for g in self._analysis.gyros]
         self.joint_controls.set_warnings([n for n in notes if n])

@@ -13,6 +13,8 @@ behind a scroll bar.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 from PySide6.QtCore import Qt, QTimer
 from PySide6.QtGui import QColor, QFont
 from PySide6.QtWidgets import QAbstractItemView, QHeaderView, QTableWidget, QTableWidgetItem
@@ -66,7 +68,7 @@ class CoefficientTable(QTableWidget):
         self.setSelectionMode(QAbstractItemView.ContiguousSelection)
         self.setAlternatingRowColors(True)
         self._names: list[str] = []
-        self._fitting = False  # _fit_height resizes rows, which signals sectionResized again
+        self._fitting = False  # _fit_height (or set_cells) resizes rows, which signals sectionResized again
         self.units = units
         self.set_units(units)
 
@@ -151,17 +153,31 @@ class CoefficientTable(QTableWidget):
         """Show one coefficient (in its customary unit); ``note`` becomes the tooltip, ``fitted``
         False greys the cell. A ``warning`` marks the cell with :data:`WARNING_MARK` and heads the tooltip.
         """
-        item = self.item(self._names.index(gyro), TERMS.index(term))
-        item.setData(COEFFICIENT_ROLE, coefficient)
-        item.setData(_WARNING_ROLE, warning)
-        self._render(item, term)
-        item.setToolTip(f"{warning}\n{note}" if warning else note)
-        item.setTextAlignment(Qt.AlignCenter)
-        font = QFont(item.font())
-        font.setItalic(not fitted)
-        item.setFont(font)
-        item.setForeground(QColor("#b35c00" if warning else "#202020" if fitted else "#8a8a8a"))
+        self.set_cells([(gyro, term, coefficient, note, fitted, warning)])
+
+    def set_cells(self, cells: Iterable[tuple[str, str, Coefficient | None, str, bool, str | None]]) -> None:
+        """:meth:`set_cell` for each ``(gyro, term, coefficient, note, fitted, warning)`` of ``cells``,
+        with the table's height fitted once after them all (a fit measures every row: per cell, a
+        live analysis of 24 gyros measured 120 x 24 rows)."""
+        self._fitting = True  # a cell's new text resizes its row, which would fit the height at once
+        try:
+            self._set_items(cells)
+        finally:
+            self._fitting = False
         self._fit_height()
+
+    def _set_items(self, cells) -> None:
+        for gyro, term, coefficient, note, fitted, warning in cells:
+            item = self.item(self._names.index(gyro), TERMS.index(term))
+            item.setData(COEFFICIENT_ROLE, coefficient)
+            item.setData(_WARNING_ROLE, warning)
+            self._render(item, term)
+            item.setToolTip(f"{warning}\n{note}" if warning else note)
+            item.setTextAlignment(Qt.AlignCenter)
+            font = QFont(item.font())
+            font.setItalic(not fitted)
+            item.setFont(font)
+            item.setForeground(QColor("#b35c00" if warning else "#202020" if fitted else "#8a8a8a"))
 
     def coefficient(self, gyro: str, term: str) -> Coefficient | None:
         """The coefficient of ``gyro`` and ``term`` in its customary unit (``None``: nothing fitted)."""
