@@ -11,7 +11,7 @@ import psutil
 import pytest
 
 from vgyro_gui.core.analysis import AnalysisSettings, analyze_recording
-from vgyro_gui.core.analysis_process import NICENESS, AnalysisProcess
+from vgyro_gui.core.analysis_process import IDLE_POLICY, NICENESS, AnalysisProcess
 from vgyro_gui.core.progress import Cancelled
 from vgyro_gui.core.recording import Recording
 from vgyro_gui.core.simulation.gyro_array import PAPER_PRESET, simulate_array
@@ -44,6 +44,7 @@ def test_the_child_gives_the_caller_s_numbers_at_low_priority_and_reports_progre
     assert seen and max(seen) <= 1.0
     assert child.pid is not None and child.pid != os.getpid()
     assert psutil.Process(child.pid).nice() >= min(19, psutil.Process().nice() + NICENESS)
+    assert os.sched_getscheduler(child.pid) == IDLE_POLICY
     first = child.pid
     child.analyse(recording, AnalysisSettings(), None, 1)
     assert child.pid == first  # kept for the next analysis

@@ -6,9 +6,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from allan_helpers import ANALYSIS_TIMEOUT_MS, analyse, shown_tab
+from PySide6.QtWidgets import QLabel, QTabWidget
 
 from vgyro_gui.core.recording import Recording
 from vgyro_gui.gui.allan.array_panel import spread_text
+from vgyro_gui.gui.allan.tab import AllanTab
 from vgyro_gui.io.loader import load_recording
 from vgyro_gui.io.writer import write_recording
 
@@ -136,3 +138,30 @@ def test_24_gyros_at_1024_by_600_keep_the_plot_and_scroll_the_table(qtbot, tmp_p
         assert tab.plot.height() >= PLOT_MIN_HEIGHT
         box = tab._table_box
         assert box.height() < tab.fit_panel.table.height() and box.verticalScrollBar().maximum() > 0
+
+
+def test_the_summary_of_a_tab_not_shown_waits_for_the_tab(qtbot, board_files):
+    """Behind another tab (the operator watching the live plots), an analysis summarises no board: that
+    took the window's cores on each live analysis; the summary comes when the Allan tab shows."""
+    tabs = QTabWidget()
+    qtbot.addWidget(tabs)
+    tabs.resize(1280, 760)
+    front, tab = QLabel("the live plots"), AllanTab()
+    tabs.addTab(front, "Acquisition")
+    tabs.addTab(tab, "Allan")
+    tabs.show()
+    qtbot.waitExposed(tabs)
+    try:
+        with qtbot.waitSignal(tab.analysis_ready, timeout=ANALYSIS_TIMEOUT_MS):
+            tab.set_recording(load_recording(board_files / "board.csv"))
+        tab.array_panel.load_description(board_files / "board.toml")
+        with qtbot.waitSignal(tab.analysis_ready, timeout=ANALYSIS_TIMEOUT_MS):
+            tab.analyse()  # analysed again (a live analysis' next one): the board waits still
+        qtbot.wait(200)
+        panel = tab.array_panel
+        assert panel.summaries == () and not panel.runner.running
+        with qtbot.waitSignal(panel.runner.finished, timeout=ANALYSIS_TIMEOUT_MS):
+            tabs.setCurrentIndex(1)
+        assert [s.axis for s in panel.summaries] == ["x", "y", "z"]
+    finally:
+        tab.shutdown()

@@ -192,7 +192,7 @@ def test_a_live_analysis_runs_in_a_process_of_low_priority_and_a_file_s_in_the_w
     import psutil
 
     import vgyro_gui.gui.analysis_service as service
-    from vgyro_gui.core.analysis_process import NICENESS, AnalysisProcess
+    from vgyro_gui.core.analysis_process import IDLE_POLICY, NICENESS, AnalysisProcess
 
     in_window, in_process = [], []
     real_analysis, real_process = service.analyze_recording, AnalysisProcess.analyse
@@ -215,6 +215,7 @@ def test_a_live_analysis_runs_in_a_process_of_low_priority_and_a_file_s_in_the_w
     child = tab.runner.live_process_pid
     assert child is not None and child != os.getpid()
     assert psutil.Process(child).nice() >= min(19, psutil.Process().nice() + NICENESS)
+    assert os.sched_getscheduler(child) == IDLE_POLICY
     wait_fits(qtbot, tab)
     tab.follow.setChecked(False)
     analyse(qtbot, tab, Recording(None, rec.t[:6000], rec.gyros[:6000], rec.names, rec.rate_hz))

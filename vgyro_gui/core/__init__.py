@@ -39,7 +39,7 @@ analyze_recording(recording, settings, progress=None, cores=None) -> RecordingAn
     gyros, correlation, settings, notes, quality)   # cores: gyros at once (default: every core)
 # core.analysis_process
 AnalysisProcess().analyse(recording, settings, progress=None, cores=None)   # the same, in a child process
-    # at nice 19 (the live analyses); .shutdown()
+    # at nice 19 in SCHED_IDLE (the live analyses); .shutdown()
 # core.fusion.recording_input
 fusion_input(recording, samples=None, *, segment="all", despike=False) -> FusionInput(data, t, names,
     rate_hz, path, note, warnings, quality, at_rest)  # .samples

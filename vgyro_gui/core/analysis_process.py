@@ -10,9 +10,11 @@ cores, the redraw's wall time was 21.7-24.4 ms at the median with the analyses i
 :class:`AnalysisProcess` runs :func:`~vgyro_gui.core.analysis.analyze_recording` in a child started
 on first use (multiprocessing's ``spawn``: a fork of a process with Qt's and the reader's threads
 is not safe) and kept for the next analyses, one at a time; the child lowers its own priority by
-:data:`NICENESS`, so the cores go to the reader, the recorder and the plots first. The recording is
-sent whole (pickled: about 0.1 s for 6 minutes of 24 gyros and 24 accelerometers at 1 kHz) and the
-result comes back the same way; the numbers are those of ``analyze_recording`` in the caller's
+:data:`NICENESS` and takes Linux's idle scheduling class (``SCHED_IDLE``, where the kernel has it), so
+the cores go to the reader, the recorder and the plots first (a nice-19 task may keep its core to the
+end of its slice when the GUI thread wakes for a redraw; an idle-class one gives it up at once). The
+recording is sent whole (pickled: about 0.1 s for 6 minutes of 24 gyros and 24 accelerometers at
+1 kHz) and the result comes back the same way; the numbers are those of ``analyze_recording`` in the caller's
 process. The child's progress reaches the caller's ``progress`` (at most :data:`PROGRESS_PER_S` a
 second); a ``Cancelled`` raised there ends the child (the next analysis starts another), and so does
 any other interruption of the wait. The child's failures are raised in the caller: a ``DataError``
@@ -31,6 +33,8 @@ from vgyro_gui.errors import DataError
 
 #: added to the child's nice value (19: the lowest priority Linux has; the child never raises it back)
 NICENESS = 19
+#: the child's scheduling class where Linux has it: runs only on a core no other task wants
+IDLE_POLICY = getattr(os, "SCHED_IDLE", None)
 #: progress messages the child sends at most, a second
 PROGRESS_PER_S = 10.0
 #: the caller looks at its ``progress`` (a Cancel) this often while it waits, s
@@ -121,11 +125,22 @@ class AnalysisProcess:
             self._process = None
 
 
+def lower_priority() -> None:
+    """The calling process' priority down by :data:`NICENESS`, and into :data:`IDLE_POLICY` (the threads
+    it starts after inherit both)."""
+    os.nice(NICENESS)
+    if IDLE_POLICY is not None:
+        try:
+            os.sched_setscheduler(0, IDLE_POLICY, os.sched_param(0))
+        except OSError:  # a kernel or a container without it: nice alone
+            pass
+
+
 def serve(conn: Connection) -> None:
     """The child: at low priority, analyse each recording sent until the pipe closes."""
     from vgyro_gui.core.analysis import analyze_recording
 
-    os.nice(NICENESS)
+    lower_priority()
     pace = Pace(PROGRESS_PER_S)
 
     def sent(fraction: float) -> None:

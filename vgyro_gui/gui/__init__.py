@@ -96,9 +96,13 @@ gui
     no SI prefix on any axis; `widgets.allan_plot.export_ready(scene)` (context manager) hides the items
     marked `TRANSIENT` (the crosshair) while a file is rendered (Allan PNG/SVG export, the Fusion report's
     figures). `widgets.coefficient_table.CoefficientTable(units=)`: `set_cell(...)` takes customary
-    units (`set_cells(cells)` many, with one fit of the height), `set_units(u)` shows SI with rad/s, IEEE Std 1293 names' units with an acceleration unit
+    units (`set_cells(cells)` many, with one fit of the height), `set_units(u)` shows SI
+    with rad/s, IEEE Std 1293 names' units with an acceleration unit
     (`kind`; `coefficient()` stays customary); its height follows its
-    rows on every change, show and width change (`fitting_height()`). The Allan export dialog starts at
+    rows on every change, show and width change (`fitting_height()`).
+    `widgets.shown_refresh.ShownRefresh(widget, refresh)`, called: `refresh()` now if the widget shows
+    (or its window does not), else on its next show (the Allan tab's comparison page and array
+    summary, which a live analysis redrew while another tab showed). The Allan export dialog starts at
     `gui.allan.export.default_export_path(recording)` (QSettings `allan/export_folder`, else the
     recording's folder, else `last_folder`, else home; `remember_export_folder(path)` after a write).
   - Colours: `widgets.palette`: `gyro_colour(i)` / `gyro_colours(n)` (`GYRO_COLOURS`: Okabe-Ito, then

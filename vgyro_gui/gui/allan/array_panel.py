@@ -17,6 +17,7 @@ from PySide6.QtWidgets import QFileDialog, QGroupBox, QHBoxLayout, QLabel, QPush
 from vgyro_gui.core.array.summary import SPREAD_TERMS, board_summary
 from vgyro_gui.core.noise.terms import TERM_INFO
 from vgyro_gui.errors import DataError
+from vgyro_gui.gui.widgets.shown_refresh import ShownRefresh
 from vgyro_gui.gui.workers import TaskRunner
 from vgyro_gui.io.array_description import read_array_description
 from vgyro_gui.workspace.selection import select_range
@@ -95,8 +96,9 @@ class ArrayPanel(QGroupBox):
         self.runner = TaskRunner(self)
         self.runner.finished.connect(self._draw)
         self.runner.failed.connect(self._failed)
-        tab.analysis_ready.connect(lambda _analysis: self.refresh())
-        tab.state.board_changed.connect(lambda _board: self.refresh())
+        self._refresh_shown = ShownRefresh(self, self.refresh)  # hidden (another tab): when shown
+        tab.analysis_ready.connect(self._refresh_shown)
+        tab.state.board_changed.connect(self._refresh_shown)
 
     def choose_description(self) -> None:
         path, _ = QFileDialog.getOpenFileName(self, "Array description", "", "TOML or JSON (*.toml *.json)")

@@ -43,6 +43,7 @@ from vgyro_gui.gui.allan.comparison_table import ComparisonTable
 from vgyro_gui.gui.allan.report_export import compared, report_units, write_tab_report
 from vgyro_gui.gui.analysis_service import analysis_job, read_recording
 from vgyro_gui.gui.widgets.allan_plot import AllanPlot
+from vgyro_gui.gui.widgets.shown_refresh import ShownRefresh
 from vgyro_gui.gui.workers import TaskRunner
 from vgyro_gui.workspace.allan_state import AllanSettings
 from vgyro_gui.workspace.comparison import settings_for
@@ -100,6 +101,7 @@ class ComparisonPanel(QWidget):
         self.legend = ComparisonLegend()
         self.table = ComparisonTable()
         self._build()
+        self._redraw = ShownRefresh(self, self.refresh)  # a hidden page redraws when shown
         self.comparison.changed.connect(self._redraw)
         self.comparison.analysed.connect(self._redraw)
         tab.workspace.recording_changed.connect(self._opened)
@@ -313,9 +315,6 @@ class ComparisonPanel(QWidget):
         self.cancel_button.setVisible(running)
         if running:
             self.progress.setValue(0)
-
-    def _redraw(self, _changed=None) -> None:
-        self.refresh()
 
     def _units_changed(self, _units: str) -> None:
         self.plot.set_units(report_units(self.tab))  # the gyros' unit while accelerometers are shown
