@@ -82,6 +82,17 @@ the drain 4.2 %, Xvfb 0.7 %; redraw wall median 17.7 ms (p95 45.8), CPU 11.0 (p9
 4.9 (p95 22.3), 13,451 redraws; by report: 25.2 ms in minutes 0-5 (the live fusion's gain not yet
 converged), 16.5-17.6 ms in minutes 5-30; 172 live analyses. With ``--off analyses`` (5 minutes, the
 analyses in the window otherwise): 15.8 ms (p95 27.2) in minutes 2.5-5.
+
+Measured (round 15, ``--minutes 60 --report-s 300``, commit c091ece: the live analyses' process in
+Linux's idle class, the coefficient table measured once a refresh, the Allan tab's comparison and array
+summary drawn when shown; load median 1.2): 3,600,123 frames read, **0 dropped**, 0 parse errors, 0
+bytes lost to the ring, 3,600,113 rows recorded; RSS 899 MB at the first report, 1,083-1,086 MB from
+minute 15 to the end (+4 MB/h after the first quarter); the window 38 % of a core (GUI thread 14,
+reader 9, recorder 6, live fusion 5, the rest 4: the array summary's checks of each live analysis
+were most of round 14's 22), the live analyses' process 43 %, the board 22 %, the drain 3.9 %; redraw
+wall **median 13.5 ms** (p95 24.7), CPU 9.6 (p95 14.1), wait for a core 1.6 (p95 7.7), 27,930
+redraws; by report 16.5 ms in minutes 0-5 (the live fusion not yet latched), 11.3-16.1 in minutes
+5-60; 360 live analyses. A 10-minute run of the same code: 12.2 ms (p95 24.3), wait 1.4 (p95 8.6).
 """
 
 from __future__ import annotations
