@@ -33,7 +33,8 @@ from vgyro_gui.errors import DataError
 
 #: added to the child's nice value (19: the lowest priority Linux has; the child never raises it back)
 NICENESS = 19
-#: the child's scheduling class where Linux has it: runs only on a core no other task wants
+#: the child's scheduling class where Linux has it: the lowest weight (3, against nice 19's 15; on a
+#: busy machine the analyses still progress, slower) and given up at once to any task that wakes
 IDLE_POLICY = getattr(os, "SCHED_IDLE", None)
 #: progress messages the child sends at most, a second
 PROGRESS_PER_S = 10.0
