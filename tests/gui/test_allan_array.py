@@ -136,6 +136,7 @@ def test_24_gyros_at_1024_by_600_keep_the_plot_and_scroll_the_table(qtbot, tmp_p
         tab.resize(1024, 600)
         analyse(qtbot, tab, _mimu_like(tmp_path, "ascii"))
         assert tab.plot.height() >= PLOT_MIN_HEIGHT
+        assert not tab.plot.legend.isVisible()  # 24 entries over the curves: the Show row names them
         box = tab._table_box
         assert box.height() < tab.fit_panel.table.height() and box.verticalScrollBar().maximum() > 0
 

@@ -54,3 +54,29 @@ def test_a_curve_drawn_again_in_another_style_gets_new_items(qtbot):
         assert plot.curve_item("g1") is not item
         item = plot.curve_item("g1")
     assert plot._curves["g1"].band is not None and plot.curve_names() == ["g1"]
+
+
+def test_a_legend_taller_than_its_share_of_the_plot_hides_and_shows_again_when_it_fits(qtbot):
+    """24 gyros' legend covered the curves (a real MIMU4444 board in the Allan tab): with ``legend_share``
+    it shows only while it fits; by default it always shows."""
+    plot, plain = AllanPlot(legend_share=0.5), AllanPlot()
+    for p in (plot, plain):
+        qtbot.addWidget(p)
+        p.resize(800, 500)
+        p.show()
+    qtbot.waitExposed(plot)
+    for p in (plot, plain):
+        for i in range(3):
+            p.add_curve(f"g{i}", _allan(i), "#1f77b4")
+    assert plot.legend.isVisible() and plain.legend.isVisible()
+    for p in (plot, plain):
+        for i in range(3, 24):
+            p.add_curve(f"g{i}", _allan(i), "#1f77b4")
+    assert plot.legend.boundingRect().height() > 0.5 * plot.plot.getViewBox().height()
+    assert not plot.legend.isVisible() and plain.legend.isVisible()
+    for i in range(3, 24):
+        plot.remove_curve(f"g{i}")
+    assert plot.legend.isVisible()  # 3 entries again
+    plot.set_overlay("m", np.array([0.1, 1.0]), np.array([1.0, 0.3]), pg.mkPen("k"), legend="joint model")
+    plot.resize(800, 150)  # a short plot: 4 entries cover more than half of it (the resize refits)
+    qtbot.waitUntil(lambda: not plot.legend.isVisible(), timeout=2000)

@@ -5,7 +5,7 @@ A live analysis of 24 gyros at 1 kHz (the 6-minute ring) holds the GIL in its Py
 the tone test's statistics) and a core for half of the time (``gui.acquisition.analysis_pacer``). In
 the window's process the plots' redraw waited for both: measured with ``bench_live_hour.py`` on 2
 cores, the redraw's wall time was 21.7-24.4 ms at the median with the analyses in the window and
-17.5 ms with the same analyses, as often, in a process of their own (ADR in the module's tests).
+17.5 ms with the same analyses, as often, in a process of their own (round 14's note).
 
 :class:`AnalysisProcess` runs :func:`~vgyro_gui.core.analysis.analyze_recording` in a child started
 on first use (multiprocessing's ``spawn``: a fork of a process with Qt's and the reader's threads

@@ -90,7 +90,8 @@ gui
     the recording's warnings). An edge of the analysed range dropped within `drift_marks.SNAP_PX` of a
     marker line snaps to it (`MarkerLines.snap`). A slope the points reject is a ⚠ unless the joint fit
     explains it (`fit_overlays.explained`). Reusable plot:
-    `widgets.allan_plot.AllanPlot.add_curve(name, AllanResult, color, band=True)`, `set_units(u)` for
+    `widgets.allan_plot.AllanPlot(legend_share=)` (the legend only while at most that share of the
+    plot's height: the Allan tab's, 0.5) `.add_curve(name, AllanResult, color, band=True)`, `set_units(u)` for
     `UNIT_SCALE` = `core.display_units.RATE_SCALE` (deg/h, deg/s, rad/s; the crosshair read-out follows)
     and the accelerations' m/s^2, mg, ug of data in m/s^2 (`DISPLAY_SCALE`),
     no SI prefix on any axis; `widgets.allan_plot.export_ready(scene)` (context manager) hides the items

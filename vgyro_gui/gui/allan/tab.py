@@ -69,6 +69,9 @@ from vgyro_gui.workspace.terms import term_set_from
 
 #: lines of the status and notes under the table before they scroll
 STATUS_LINES = 5
+#: the Allan plot's legend shows while it is at most this share of the plot's height (the lower
+#: left, under the curves' start; 24 gyros' entries covered them, and the Show row names them too)
+LEGEND_SHARE = 0.5
 #: the Allan plot's and the coefficient table's least heights, px (a table of more rows scrolls)
 PLOT_MIN_HEIGHT = 240
 TABLE_MIN_HEIGHT = 90
@@ -120,7 +123,7 @@ class AllanTab(QWidget):
         self.recording = None
         self._pending_live = None
         self._started = 0.0
-        self.plot = AllanPlot()
+        self.plot = AllanPlot(legend_share=LEGEND_SHARE)  # the Show row names the gyros in their colours
         self.state = self.workspace.allan
         self.controls = AllanControls(state=self.state)
         self.fit_panel = FitPanel(self.plot)

@@ -124,7 +124,12 @@ class AllanPlot(QWidget):
 
     cursor_moved = Signal(float, float)
 
-    def __init__(self, parent: QWidget | None = None, units: str = "deg/h") -> None:
+    def __init__(
+        self, parent: QWidget | None = None, units: str = "deg/h", legend_share: float | None = None
+    ) -> None:
+        """``legend_share``: the legend shows only while it is at most this share of the plot's height
+        (an array board's 24 entries covered the curves; where the view names its
+        curves elsewhere, as the Allan tab's coloured Show boxes do); None: always."""
         super().__init__(parent)
         self.graphics = pg.GraphicsLayoutWidget()
         self.graphics.setBackground("w")
@@ -147,6 +152,9 @@ class AllanPlot(QWidget):
             offset=(10, -10), labelTextColor="k", brush=(255, 255, 255, 225), pen="#c8c8c8"
         )
         self.legend.setZValue(100)  # its white ground over the curves and overlays, not under them
+        self._legend_share = legend_share
+        if legend_share is not None:
+            self.plot.getViewBox().sigResized.connect(self._fit_legend)
         self._residual_items: list[pg.GraphicsObject] = []
         self.show_residuals(False)
 
@@ -242,6 +250,16 @@ class AllanPlot(QWidget):
             self.plot.addItem(fill)
         self._curves[name] = _Curve(tau, adev, lo, hi, qcolor, width, item, fill, dash, symbols)
         self._redraw_curve(name)
+        self._fit_legend()
+
+    def _fit_legend(self, *_args: object) -> None:
+        """Show or hide the legend by ``legend_share``: at a resize and whenever a named item comes or
+        goes (the legend's own geometry signal would loop through pyqtgraph's anchoring)."""
+        share = self._legend_share
+        if share is not None:
+            fits = self.legend.boundingRect().height() <= share * self.plot.getViewBox().height()
+            if fits != self.legend.isVisible():  # showing it changes its geometry: no loop
+                self.legend.setVisible(fits)
 
     def remove_curve(self, name: str) -> None:
         """Remove the curve ``name`` and the overlays it owns (no error when absent)."""
@@ -252,6 +270,7 @@ class AllanPlot(QWidget):
         if curve.band is not None:
             self.plot.removeItem(curve.band)
         self._remove_overlays_of(name)
+        self._fit_legend()
 
     def _remove_overlays_of(self, name: str) -> None:
         for key in [k for k, o in self._overlays.items() if o.owner == name]:
@@ -317,6 +336,8 @@ class AllanPlot(QWidget):
         self._redraw_overlay(key)
         if owner is not None and owner in self._curves:
             item.setVisible(self.is_curve_visible(owner))
+        if legend is not None:
+            self._fit_legend()
 
     def set_overlay_z(self, key: str, z: float) -> None:
         """Stack an overlay: curves are at 0, bands at -5, overlays at 20 unless set here."""
@@ -326,6 +347,8 @@ class AllanPlot(QWidget):
         overlay = self._overlays.pop(key, None)
         if overlay is not None:
             self.plot.removeItem(overlay.item)
+            if overlay.item.name() is not None:
+                self._fit_legend()
 
     def remove_overlays(self, prefix: str) -> None:
         """Remove the overlays whose key starts with ``prefix``."""
