@@ -144,13 +144,13 @@ def test_the_gyros_on_one_core_run_on_the_calling_thread_with_the_same_numbers(a
     import vgyro_gui.core.analysis as analysis
 
     threads: set[int] = set()
-    real = analysis.analyze_gyro
+    real = analysis.measure_gyro
 
     def spied(*args, **kwargs):
         threads.add(threading.get_ident())
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(analysis, "analyze_gyro", spied)
+    monkeypatch.setattr(analysis, "measure_gyro", spied)
     monkeypatch.setattr("os.sched_getaffinity", lambda _pid: {0, 1}, raising=False)  # two cores
     alone = analyze_array(array, RATE_HZ, ["g1", "g2", "g3"], cores=1)
     assert threads == {threading.get_ident()}
@@ -180,6 +180,41 @@ def test_the_gyros_side_by_side_compute_their_shared_avar_correlation_once(array
     assert made == [made[0]] and made[0] > 5
 
 
+def test_side_by_side_every_gyro_is_measured_before_any_waits_for_the_avar_correlation(array, monkeypatch):
+    """The pool runs the AVAR correlation beside the gyros' measures (tones, Allan deviations), then the
+    gyros' correlation matrix, then their fits: a fit, which waits for the AVAR correlation, starts only
+    once every measure has started, so no thread idles while a measure is left (a gyro analysed whole
+    held its thread in its joint fit until the correlation came); the calling thread computes nothing."""
+    import vgyro_gui.core.analysis as analysis
+
+    events: list[tuple[str, int]] = []
+    lock = threading.Lock()
+
+    def spy(name, real):
+        def spied(*args, **kwargs):
+            with lock:
+                events.append((name, threading.get_ident()))
+            return real(*args, **kwargs)
+
+        monkeypatch.setattr(analysis, name, spied)
+
+    for name in ("measure_gyro", "fit_gyro", "correlation_for", "correlation_matrix"):
+        spy(name, getattr(analysis, name))
+    monkeypatch.setattr("os.sched_getaffinity", lambda _pid: {0, 1}, raising=False)  # two cores
+    result = analyze_array(array, 137.0, ["g1", "g2", "g3"])  # a rate no other test uses: nothing cached
+    order = [name for name, _ in events]
+    assert sorted(order) == sorted(
+        ["correlation_for"] + ["measure_gyro"] * 3 + ["correlation_matrix"] + ["fit_gyro"] * 3
+    )
+    last_measure = max(i for i, name in enumerate(order) if name == "measure_gyro")
+    assert order.index("fit_gyro") > last_measure
+    assert order.index("correlation_for") < order.index("fit_gyro")
+    assert threading.get_ident() not in {thread for _, thread in events}
+    np.testing.assert_array_equal(result.correlation, analysis.correlation_matrix(array))
+    for i, gyro in enumerate(result.gyros):
+        assert gyro.name == f"g{i + 1}"
+
+
 def test_one_gyro_at_a_time_the_shared_correlation_comes_first_and_cancel_reaches_it(array, monkeypatch):
     """Past 3.2e7 samples the gyros go one at a time and the correlation takes half a minute: it has
     its share of the progress, so Cancel stops it before any gyro is analysed."""
@@ -187,7 +222,7 @@ def test_one_gyro_at_a_time_the_shared_correlation_comes_first_and_cancel_reache
 
     analysed = []
     monkeypatch.setattr(analysis, "parallel_gyros", lambda samples: 1)
-    monkeypatch.setattr(analysis, "analyze_gyro", lambda *a, **k: analysed.append(a[2]))
+    monkeypatch.setattr(analysis, "measure_gyro", lambda *a, **k: analysed.append(a[2]))
 
     def cancel(fraction):
         if fraction > 0:
@@ -225,7 +260,8 @@ def test_the_first_failing_gyro_in_order_is_raised_even_when_a_later_one_fails_f
             raise DataError("g3 failed")
         return None
 
-    monkeypatch.setattr(analysis, "analyze_gyro", failing)
+    monkeypatch.setattr(analysis, "measure_gyro", failing)
+    monkeypatch.setattr(analysis, "fit_gyro", lambda *a: None)
     with pytest.raises(DataError, match="g2 failed"):
         analyze_array(array, RATE_HZ, ["g1", "g2", "g3"])
 

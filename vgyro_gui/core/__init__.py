@@ -34,6 +34,8 @@ AnalysisSettings(taus="octave", detrend_order=None, correlation_detrend_order=3,
 analyze_gyro(rate_deg_s, rate_hz, name, taus="octave", progress=None, fit_tau_range=None)
     -> GyroAnalysis(name, allan, joint, segments, range_fits, octave, notes)   # notes: cut, filter, poor
         fit
+    = fit_gyro(measure_gyro(rate_deg_s, rate_hz, name, taus) -> GyroMeasures(name, tones, octave, allan),
+               progress=None, fit_tau_range=None)   # the measures need no AVAR correlation, the fits do
 analyze_array(gyros, rate_hz, names, settings, progress=None, unit="deg/s", cores=None) -> RecordingAnalysis
 analyze_recording(recording, settings, progress=None, cores=None) -> RecordingAnalysis(rate_hz, samples,
     gyros, correlation, settings, notes, quality)   # cores: gyros at once (default: every core)

@@ -18,14 +18,16 @@ from __future__ import annotations
 
 import dataclasses
 import os
-from collections.abc import Sequence
-from concurrent.futures import ThreadPoolExecutor
+from collections.abc import Callable, Sequence
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, replace
+from functools import partial
+from typing import Any
 
 import numpy as np
 
 from vgyro_gui.core.allan.covariance import correlation_for
-from vgyro_gui.core.allan.deviation import allan_deviation, tau_grid
+from vgyro_gui.core.allan.deviation import AllanResult, allan_deviation, tau_grid
 from vgyro_gui.core.blas_threads import single_blas_thread
 from vgyro_gui.core.channel_kinds import data_unit
 from vgyro_gui.core.correlation import PAPER_DETREND_ORDER, correlation_matrix
@@ -38,7 +40,7 @@ from vgyro_gui.core.preprocess import detrend_present
 from vgyro_gui.core.progress import ProgressCallback, report, scaled
 from vgyro_gui.core.recording import Recording
 from vgyro_gui.core.thermal import thermal_analysis
-from vgyro_gui.core.tones import find_tones
+from vgyro_gui.core.tones import Tone, find_tones
 from vgyro_gui.errors import DataError
 
 #: fewest samples a noise analysis accepts (a 10 s recording at 100 Hz has 1000)
@@ -125,6 +127,18 @@ class RecordingAnalysis:
     quality: DataQuality | None = None
 
 
+@dataclass(frozen=True)
+class GyroMeasures:
+    """What one gyro's fits start from, none of it needing the AVAR correlation: its ``tones``, its
+    Allan deviation on the ``octave`` grid and on the display grid (``allan``, the same object on that
+    grid)."""
+
+    name: str
+    tones: tuple[Tone, ...]
+    octave: AllanResult
+    allan: AllanResult
+
+
 def analyze_gyro(
     rate_deg_s: np.ndarray,
     rate_hz: float,
@@ -136,7 +150,27 @@ def analyze_gyro(
 ) -> GyroAnalysis:
     """Analyse one gyro's rate [deg/s] sampled at ``rate_hz`` [Hz]; NaN marks a missing sample;
     ``fit_tau_range`` [s]: the joint fit's taus set by hand (see :class:`AnalysisSettings`); ``unit``:
-    the samples' unit as the notes say it (m/s^2 for an accelerometer).
+    the samples' unit as the notes say it (m/s^2 for an accelerometer). :func:`measure_gyro`, then
+    :func:`fit_gyro`.
+
+    Raises
+    ------
+    DataError
+        With fewer than :data:`MIN_SAMPLES` samples present.
+    """
+    measures = measure_gyro(rate_deg_s, rate_hz, name, taus, scaled(progress, 0.0, 0.8))
+    return fit_gyro(measures, scaled(progress, 0.8, 1.0), fit_tau_range, unit)
+
+
+def measure_gyro(
+    rate_deg_s: np.ndarray,
+    rate_hz: float,
+    name: str,
+    taus: str = "octave",
+    progress: ProgressCallback | None = None,
+) -> GyroMeasures:
+    """The first part of :func:`analyze_gyro`: the tones and the Allan deviations of one gyro's rate
+    [deg/s] at ``rate_hz`` [Hz]: nearly all of its time (0.47-0.55 s of CPU of 0.52-0.6 for 8 h at 100 Hz).
 
     Raises
     ------
@@ -147,16 +181,27 @@ def analyze_gyro(
     present = int(np.count_nonzero(~np.isnan(x)))
     if present < MIN_SAMPLES:
         raise DataError(f"gyro {name}: {present} samples, the noise analysis needs at least {MIN_SAMPLES}")
-    tones = find_tones(x, rate_hz, scaled(progress, 0.0, 0.2))  # first: no AVAR correlation needed
-    octave = allan_deviation(x, rate_hz, taus="octave", progress=scaled(progress, 0.2, 0.55))
+    tones = find_tones(x, rate_hz, scaled(progress, 0.0, 0.25))
+    octave = allan_deviation(x, rate_hz, taus="octave", progress=scaled(progress, 0.25, 0.7))
     allan = (
-        octave
-        if taus == "octave"
-        else allan_deviation(x, rate_hz, taus, progress=scaled(progress, 0.55, 0.8))
+        octave if taus == "octave" else allan_deviation(x, rate_hz, taus, progress=scaled(progress, 0.7, 1.0))
     )
-    report(progress, 0.8)
+    report(progress, 1.0)
+    return GyroMeasures(name, tones, octave, allan)
+
+
+def fit_gyro(
+    measures: GyroMeasures,
+    progress: ProgressCallback | None = None,
+    fit_tau_range: tuple[float, float] | None = None,
+    unit: str = "deg/s",
+) -> GyroAnalysis:
+    """The second part of :func:`analyze_gyro`: the joint fit of the ``measures``' octave deviation
+    (with the AVAR correlation of its taus, :func:`~vgyro_gui.core.allan.covariance.correlation_for`),
+    each term's dominant range and a range fit over each, and the notes."""
+    name, tones, octave, allan = measures.name, measures.tones, measures.octave, measures.allan
     joint = fit_joint(octave, tau_range=fit_tau_range, tones=tones)
-    report(progress, 0.95)
+    report(progress, 0.75)
     fitted = allan if allan.tau.size <= MAX_FIT_TAUS else octave
     segments = tuple(dominant_segments(fitted, joint, tau_min=None if joint.cut is None else joint.cut.tau_s))
     fits = tuple(fit_range(fitted, s.term, s.tau_min, s.tau_max) for s in segments)
@@ -215,9 +260,8 @@ def analyze_array(
     if settings.detrend_order is not None:
         data = detrend_present(data, settings.detrend_order)
         notes.append(f"detrended with a polynomial of order {settings.detrend_order}: {DETREND_NOTE}")
-    results = _analyze_gyros(data, rate_hz, names, settings, scaled(progress, 0.0, 0.98), unit, cores)
+    results, corr = _analyze_gyros(data, rate_hz, names, settings, scaled(progress, 0.0, 0.98), unit, cores)
     notes += [note for g in results for note in g.notes]
-    corr = correlation_matrix(data, settings.correlation_detrend_order)  # rows every gyro has
     report(progress, 1.0)
     return RecordingAnalysis(float(rate_hz), rows, results, corr, settings, tuple(notes))
 
@@ -247,21 +291,24 @@ def _analyze_gyros(
     progress: ProgressCallback | None,
     unit: str,
     cores: int | None,
-) -> tuple[GyroAnalysis, ...]:
-    """:func:`analyze_gyro` of each column of ``data`` (N, n), the gyros in threads of their own, at
-    most one per core: numpy's and scipy's array work (the Allan sums, the spectra of the tone search)
-    releases the GIL, so on 2 cores two gyros are analysed at once (fewer on records so long that their
-    work arrays would not fit in :data:`PARALLEL_WORK_BYTES`, :func:`parallel_gyros`). The same numbers
-    as one gyro after the other (each gyro's work is its own); the first gyro's failure, in the gyros'
-    order, is raised; ``progress`` gets the mean of the gyros' fractions (a ``Cancelled`` from it stops
-    every gyro).
+) -> tuple[tuple[GyroAnalysis, ...], np.ndarray]:
+    """:func:`analyze_gyro` of each column of ``data`` (N, n), and the gyros' :func:`correlation_matrix`
+    (``settings.correlation_detrend_order``), in threads of their own, at most one per core: numpy's and
+    scipy's array work (the Allan sums, the spectra of the tone search) releases the GIL, so on 2 cores
+    two gyros are analysed at once (fewer on records so long that their work arrays would not fit in
+    :data:`PARALLEL_WORK_BYTES`, :func:`parallel_gyros`). The same numbers as one gyro after the other
+    (each gyro's work is its own); the first gyro's failure, in the gyros' order, is raised;
+    ``progress`` gets the mean of the gyros' fractions (a ``Cancelled`` from it stops every gyro).
 
     The correlation of the octave AVAR estimates that every gyro's joint fit needs depends on the
     record's length and rate only (:func:`~vgyro_gui.core.allan.covariance.correlation_for`: about a
     second for 8 h at 100 Hz, half a minute for 12 h at 1 kHz, computed once however many threads
-    ask). It is one more part of the work, with a gyro's share of ``progress``: beside the first gyro,
-    whose tone search comes first, so no gyro waits for it and none computes it again; or first, when
-    the gyros go one at a time (so that Cancel reaches it)."""
+    ask). It is one more part of the work, with a gyro's share of ``progress``, first: side by side,
+    the pool runs it beside the gyros' measures (:func:`measure_gyro`, which do not need it), then the
+    gyros' correlation matrix, then their fits (:func:`fit_gyro`, each after its measures and the AVAR
+    correlation). So no thread waits for the AVAR correlation while a measure is left to do (a gyro
+    analysed whole waited for it in its joint fit, a core idle for 0.4 s of 8 h x 3's analysis), and
+    none computes it again. One gyro at a time, it comes first so that Cancel reaches it."""
     n = data.shape[1]
     shared = settings.fit_tau_range is None  # a fit over taus set by hand has a correlation of its own
     done = [0.0] * (n + shared)
@@ -276,30 +323,42 @@ def _analyze_gyros(
 
         return sub
 
-    def one(i: int) -> GyroAnalysis:
+    def measured(i: int) -> GyroMeasures:
         with single_blas_thread():  # the cores are the gyros' threads: BLAS threads would only spin
-            return analyze_gyro(
-                data[:, i], rate_hz, names[i], settings.taus, part_progress(i), settings.fit_tau_range, unit
-            )
+            part = scaled(part_progress(i), 0.0, 0.8)
+            return measure_gyro(data[:, i], rate_hz, names[i], settings.taus, part)
+
+    def fitted(i: int, measures: Callable[[], GyroMeasures]) -> GyroAnalysis:
+        with single_blas_thread():
+            return fit_gyro(measures(), scaled(part_progress(i), 0.8, 1.0), settings.fit_tau_range, unit)
 
     def octave_correlation() -> None:
         with single_blas_thread():
             m = tau_grid(data.shape[0], rate_hz, "octave").astype(float)
             correlation_for(m, rate_hz, part_progress(n))
 
+    def gyro_correlation() -> np.ndarray:
+        with single_blas_thread():
+            return correlation_matrix(data, settings.correlation_detrend_order)  # rows every gyro has
+
     workers = min(n, available_cores() if cores is None else cores, parallel_gyros(data.shape[0]))
     if workers <= 1:
         if shared:
             octave_correlation()
-        return tuple(one(i) for i in range(n))
+        gyros = tuple(fitted(i, partial(measured, i)) for i in range(n))
+        return gyros, gyro_correlation()
     with ThreadPoolExecutor(workers, thread_name_prefix="gyro-analysis") as pool:
-        if shared:  # its failure reaches the gyros that wait for it, and a Cancelled their own progress
-            pool.submit(octave_correlation)
-        futures = [pool.submit(one, i) for i in range(n)]
+        # its failure reaches the gyros' fits that wait for it, and a Cancelled their own progress
+        first = [pool.submit(octave_correlation)] if shared else []
+        measures = [pool.submit(measured, i) for i in range(n)]
+        correlation = pool.submit(gyro_correlation)
+        # queued after every measure: a fit that waits for its own holds a thread only once none is left
+        fits = [pool.submit(fitted, i, measures[i].result) for i in range(n)]
         try:
-            return tuple(future.result() for future in futures)
+            return tuple(future.result() for future in fits), correlation.result()
         finally:
-            for future in futures:  # after a failure: the gyros not started yet are not started
+            queued: list[Future[Any]] = [*first, *measures, correlation, *fits]
+            for future in queued:  # after a failure: nothing more starts
                 future.cancel()
 
 
