@@ -8,7 +8,7 @@ the whole is printed too: on a shared machine it varies less than the wall time,
 work while the filters run shows in it; so does the GUI thread's own CPU time during the fusion (it holds
 the GIL the filters need).
 
-    xvfb-run -a .venv/bin/python tests/benchmarks/bench_open_to_results.py [--hours 8]
+    xvfb-run -a .venv/bin/python tests/benchmarks/bench_open_to_results.py [--hours 8] [--runs 3]
 
 Each measurement runs in a Python process of its own, as a user meets it: nothing imported or cached
 before (until round 11 the window ran after the serial core in one process and found the AVAR
@@ -107,6 +107,8 @@ import numpy as np
 
 #: seconds between the window's appearance and the Open (the user picking a file)
 IDLE_S = 5.0
+#: issue 32's budget from Open to all three tabs' results, s
+BUDGET_S = 8.0
 
 
 def make_recording(hours: float, folder: Path) -> Path:
@@ -194,6 +196,9 @@ def in_fresh_process(step: str, path: Path, idle_s: float = 0.0) -> dict[str, fl
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--hours", type=float, default=8.0)
+    parser.add_argument(
+        "--runs", type=int, default=3, help="windows measured each way, alternating (the medians are printed)"
+    )
     parser.add_argument("--step", choices=("core", "gui"), help=argparse.SUPPRESS)  # one fresh process's
     parser.add_argument("--path", type=Path, help=argparse.SUPPRESS)
     parser.add_argument("--idle", type=float, default=0.0, help=argparse.SUPPRESS)
@@ -205,11 +210,15 @@ def main() -> None:
         path = make_recording(args.hours, Path(folder))
         size_mb, load = path.stat().st_size / 1e6, os.getloadavg()[0]
         print(f"{args.hours:g} h x 3 gyros at 100 Hz: {size_mb:.0f} MB; load {load:.1f}")
-        window = in_fresh_process("gui", path, idle_s=IDLE_S)
-        at_once = in_fresh_process("gui", path)
-        core = in_fresh_process("core", path)
+        runs: dict[str, list[dict[str, float]]] = {"window": [], "at_once": [], "core": []}
+        for _ in range(args.runs):  # alternating: the machine's changes reach each way alike
+            runs["window"].append(in_fresh_process("gui", path, idle_s=IDLE_S))
+            runs["at_once"].append(in_fresh_process("gui", path))
+            runs["core"].append(in_fresh_process("core", path))
+    window, at_once, core = (medians(runs[way]) for way in ("window", "at_once", "core"))
     print(
-        f"each in a fresh process; GUI: opened {IDLE_S:g} s after the window is up (at once: vgyro gui FILE)"
+        f"each in a fresh process, {args.runs} run(s) each way, medians; GUI: opened {IDLE_S:g} s after the "
+        "window is up (at once: vgyro gui FILE)"
     )
     for key in ("read", "analysis", "fusion", "total"):
         print(
@@ -226,9 +235,19 @@ def main() -> None:
         f"analyses run by the window: {window['analyses']:.0f}; "
         f"progress reports: {window['progress_reports']:.0f}"
     )
+    for way in ("window", "at_once"):
+        totals = [run["total"] for run in runs[way]]
+        met = sum(total <= BUDGET_S for total in totals)
+        shown = ", ".join(f"{total:.2f}" for total in totals)
+        print(f"{way:>9}: totals {shown} s; within the {BUDGET_S:g} s budget in {met} of {len(totals)}")
     ratio, load = window["total"] / core["total"], os.getloadavg()[0]
-    print(f"ratio GUI / core serially (total): {ratio:.2f}; load {load:.1f}")
+    print(f"ratio GUI / core serially (total, medians): {ratio:.2f}; load {load:.1f}")
     assert np.isfinite(window["total"])
+
+
+def medians(runs: list[dict[str, float]]) -> dict[str, float]:
+    """Each figure's median over ``runs``."""
+    return {key: float(np.median([run[key] for run in runs])) for key in runs[0]}
 
 
 if __name__ == "__main__":

@@ -146,9 +146,14 @@ def _flicker_sums(n_fine: int, top: int) -> tuple[np.ndarray, np.ndarray]:
     - ``s2/f^2 = 4 sin^2(pi f) / f^2``: ``4 sin^2(pi f) cos(2 pi l f)`` is a second difference of
       cosines, so ``D2(l) = (4 N)^2 (2 G(theta) - G(theta + h) - G(theta - h))`` with
       ``G'' = -sin(2 N theta) / (2 sin theta)``, which is ``4 pi^2 (-1)^l int_0^1 (1 - s) sin(pi s)
-      (-cos theta sin(h s)) / (sin(theta + h s) sin(theta - h s)) ds`` (no cancellation).
+      (-cos theta sin(h s)) / (sin(theta + h s) sin(theta - h s)) ds``.
 
-    Both equal the DCT of the samples to about 1e-13 (tested).
+    No sine is taken of the (l, node) grid: ``sin(phi)`` is ``sin(a) cos(h s) + cos(a) sin(h s)`` (two
+    positive terms), and ``sin(theta + h s) sin(theta - h s) = sin^2 theta - sin^2(h s)``, which loses
+    digits only where theta nears h s (l = 1, s near 1), where ``(1 - s) sin(pi s)`` vanishes with it. The
+    same sums as the sines taken point by point to 2e-16 of the largest, 5x faster (0.32 -> 0.06 s for
+    the 2^21 points and 2^18 + 1 sums of 8 h at 100 Hz, this machine: the correlation's 0.68-0.86 s
+    became 0.50); both equal the DCT of the samples to about 1e-13 (tested).
     """
     from scipy.special import digamma
 
@@ -160,23 +165,26 @@ def _flicker_sums(n_fine: int, top: int) -> tuple[np.ndarray, np.ndarray]:
     d1[0] = 0.5 * (digamma(n + 0.5) - digamma(0.5))
     s = (1.0 + x) / 2.0  # nodes on (0, 1)
     weight = w / 2.0
+    sin_hs, cos_hs = np.sin(h * s), np.cos(h * s)
+    phase = np.pi * (1.0 + x) / 4.0  # N phi less the multiple of pi / 2
+    # D1's weights: sin^2(N phi) on an interval j - 1 even, cos^2 on an odd one, times the nodes' weights
+    even, odd = np.sin(phase) ** 2 * weight * h, np.cos(phase) ** 2 * weight * h
+    tail = sin_hs * (1.0 - s) * np.sin(np.pi * s) * weight  # D2's integrand less its theta factors
+    sin2_hs = sin_hs**2
     running = d1[0]
     for start in range(0, top + 1, _CHUNK):
         l = np.arange(start, min(start + _CHUNK, top + 1))
         # D1: the integral of sin^2(N phi) / sin(phi) over interval j = l (phi from (l-1) h to l h)
         j = l[l >= 1]
         if j.size:
-            phase = np.pi * (1.0 + x) / 4.0  # N phi less the multiple of pi / 2
-            sq = np.where((j - 1)[:, None] % 2 == 0, np.sin(phase) ** 2, np.cos(phase) ** 2)
-            phi = h * ((j - 1)[:, None] + s[None])
-            step = (sq / np.sin(phi)) @ weight * h
+            a = h * (j - 1)
+            inverse = 1.0 / (np.sin(a)[:, None] * cos_hs + np.cos(a)[:, None] * sin_hs)  # 1 / sin(a + h s)
+            step = np.where((j - 1) % 2 == 0, inverse @ even, inverse @ odd)
             values = running - np.cumsum(step)
             d1[j] = values
             running = values[-1]
-        theta = h * l[:, None]
-        hs = h * s[None]
-        odd = -np.cos(theta) * np.sin(hs) / (np.sin(theta + hs) * np.sin(theta - hs))
-        integral = (odd * ((1.0 - s) * np.sin(np.pi * s))[None]) @ weight
+        theta = h * l
+        integral = -np.cos(theta) * ((1.0 / (np.sin(theta)[:, None] ** 2 - sin2_hs)) @ tail)
         d2[l] = 4.0 * np.pi**2 * np.where(l % 2 == 0, 1.0, -1.0) * integral
     d1 *= 4.0 * n
     return d1, d2
