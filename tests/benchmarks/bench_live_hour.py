@@ -98,6 +98,7 @@ redraws; by report 16.5 ms in minutes 0-5 (the live fusion not yet latched), 11.
 from __future__ import annotations
 
 import argparse
+import atexit
 import faulthandler
 import os
 import signal
@@ -222,7 +223,17 @@ def serve_board() -> tuple[subprocess.Popen, str]:
         stderr=subprocess.PIPE,
         text=True,
     )
+    # a run that fails (the window refusing the port, a timeout) leaves no board running: one left from
+    # a failed run took a fifth of a core from every measurement after it for an hour (round 16)
+    atexit.register(stop_board, device)
     return device, device.stdout.readline().strip()
+
+
+def stop_board(device: subprocess.Popen) -> None:
+    """Kill the board's process if it still runs (a run that ended normally stopped it already)."""
+    if device.poll() is None:
+        device.kill()
+        device.wait(timeout=60)
 
 
 def wait_until(condition, timeout_s: float, what: str) -> None:
