@@ -91,16 +91,17 @@ columns, 0.40 -> 0.14 s), on another machine of 2 cores, quiet (load 0.5-1.4), a
 The GUI thread's own CPU during the fusion 0.40 -> 0.33 s. Opened at once the read takes 3.5-3.8 s: the
 heavy libraries and the kernels load beside it (about 2.5 s of CPU on the same two cores).
 
-Round 16 (the analysis' pool measures every gyro beside the AVAR correlation and fits them after it,
-the correlation's flicker sums without a sine of their grid: 0.32 -> 0.06 s, the correlation 0.68-0.86
--> 0.50 s), on this project's 2-core VM, whose speed drifted through the session (the same code's CPU
-for Open -> results 7.8 s in one run and 12.6 s in another 35 minutes later, the faster one with a
-stray simulated board taking a fifth of a core beside it), so only runs alternated in ABBA order compare (A then B each time favoured A while the machine slowed). Against
-round 15's code (88f36f8), 8 windows each way, opened 5 s after they appear: medians 6.81 -> 6.42 s
-(read 1.49 -> 1.41, analysis 1.90 -> 1.69, fusion 3.34 -> 3.25; CPU of the process 10.55 -> 10.15 s);
-within the 8 s budget in 7 of 8 either way (8.19 and 8.20 s the slowest). This benchmark's own run
-(``--runs 3``): medians 7.27 s (totals 8.96, 7.27, 6.57; at once 7.91-10.39) in one run, 5.18 s (5.71,
-5.01, 5.18; at once 6.47-7.18) in another, the machine's speed apart.
+Round 16 (the analysis' pool measures every gyro beside the AVAR correlation and fits them after it, the
+correlation's flicker sums without a sine of their grid: 0.32 -> 0.06 s, the correlation 0.68-0.86 ->
+0.50 s), on this project's 2-core VM, whose speed drifted through the session (the same code's CPU for
+Open -> results 7.8 s in one run and 12.6 s in another 35 minutes later, the faster one with a stray
+simulated board taking a fifth of a core beside it), so only runs alternated in ABBA order compare (A
+then B each time favoured A while the machine slowed). Against round 15's code (88f36f8), 8 windows each
+way, opened 5 s after they appear: medians 6.81 -> 6.42 s (read 1.49 -> 1.41, analysis 1.90 -> 1.69,
+fusion 3.34 -> 3.25; CPU of the process 10.55 -> 10.15 s); within the 8 s budget in 7 of 8 either way
+(8.19 and 8.20 s the slowest). This benchmark's own run (``--runs 3``): medians 7.27 s (totals 8.96,
+7.27, 6.57; at once 7.91-10.39) in one run, 5.18 s (5.71, 5.01, 5.18; at once 6.47-7.18) in another, the
+machine's speed apart.
 """
 
 from __future__ import annotations
