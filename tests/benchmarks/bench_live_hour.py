@@ -93,6 +93,13 @@ were most of round 14's 22), the live analyses' process 43 %, the board 22 %, th
 wall **median 13.5 ms** (p95 24.7), CPU 9.6 (p95 14.1), wait for a core 1.6 (p95 7.7), 27,930
 redraws; by report 16.5 ms in minutes 0-5 (the live fusion not yet latched), 11.3-16.1 in minutes
 5-60; 360 live analyses. A 10-minute run of the same code: 12.2 ms (p95 24.3), wait 1.4 (p95 8.6).
+
+Round 16: the simulated board takes a fifth to a quarter of a core of the same 2 cores, where a real
+board costs the host nothing. ``--board-nice 10`` (the board at nice 10; default 0, as before), 3-minute
+runs in ABBA order on a slow machine (load 2-3.4; GUI-thread CPU 10-14 ms a redraw against round 15's
+9.6): redraw wall median 27.8 and 17.1 ms with the board at nice 10, 30.6 and 31.9 without; the wait for
+a core 7.5 and 3.5 against 11.8 and 11.3 (p95 23.3 and 15.1 against 33.6 and 32.5); 0 frames dropped
+and 0 board overflows in all four. So part of the GUI thread's wait is the simulator's own CPU.
 """
 
 from __future__ import annotations
@@ -206,10 +213,12 @@ def fusion_file(folder: Path) -> Path:
     return path
 
 
-def serve_board() -> tuple[subprocess.Popen, str]:
-    """``vgyro serve-sim`` of the board at 1 kHz, and its port's path (its first line on stdout)."""
+def serve_board(nice: int = 0) -> tuple[subprocess.Popen, str]:
+    """``vgyro serve-sim`` of the board at 1 kHz, at ``nice`` (``nice(1)``'s increment; 0: as this process),
+    and its port's path (its first line on stdout)."""
     device = subprocess.Popen(
         [
+            *(["nice", "-n", str(nice)] if nice else []),
             sys.executable,
             "-m",
             "vgyro_gui",
@@ -260,6 +269,12 @@ def main() -> int:
     parser.add_argument("--minutes", type=float, default=60.0, help="length of the live run (default 60)")
     parser.add_argument("--report-s", type=float, default=60.0, help="seconds between reports")
     parser.add_argument(
+        "--board-nice",
+        type=int,
+        default=0,
+        help="run the simulated board at this nice increment (a real board costs the host no CPU)",
+    )
+    parser.add_argument(
         "--off",
         choices=("analyses", "fusion"),
         action="append",
@@ -288,7 +303,7 @@ def main() -> int:
             f"fused {fusion.last_run.samples:,} x {len(fusion.last_run.names)} gyros at {RATE_HZ:g} Hz first"
         )
         window.show_tab("acquisition")
-        device, port = serve_board()
+        device, port = serve_board(args.board_nice)
         board = psutil.Process(device.pid)
         board.cpu_percent(None)
         assert acquisition.connect_source(SourceChoice(port, rate_hz=RATE_HZ, frame_spec=DESCRIPTION))
