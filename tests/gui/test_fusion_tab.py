@@ -212,3 +212,25 @@ def test_a_cancelled_analysis_is_said_and_run_analyses_again_then_fuses(qtbot):
         assert blocker.args[0].samples == 18_000 and tab.status.text().startswith("Done.")
     finally:
         tab.shutdown()
+
+
+def test_a_run_whose_tab_is_deleted_ends_quietly(qtbot, capfd):
+    """The window closed while a run went on (its partial relay deleted before the next partial): the
+    job stops as cancelled, with no "internal error" and no traceback on stderr."""
+    import shiboken6
+
+    tab = FusionTab()
+    qtbot.addWidget(tab)
+    tab.show()
+    runner = tab._runner
+    failures: list[str] = []
+    cancelled: list[bool] = []
+    runner.failed.connect(failures.append)
+    runner.cancelled.connect(lambda: cancelled.append(True))
+    tab.set_recording(sample_recording())  # fuses once its terms are estimated
+    qtbot.waitUntil(lambda: runner.running, timeout=RUN_TIMEOUT_MS)
+    shiboken6.delete(tab._relay)
+    qtbot.waitUntil(lambda: not runner.running, timeout=RUN_TIMEOUT_MS)
+    assert failures == []
+    assert cancelled  # it stopped at a partial after the relay went, not at its end
+    assert "Traceback" not in capfd.readouterr().err

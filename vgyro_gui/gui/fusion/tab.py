@@ -60,6 +60,7 @@ from vgyro_gui.core.array.fusion import AxisFusion, ChannelNoise, fuse_board
 from vgyro_gui.core.display_units import check_display_unit
 from vgyro_gui.core.fusion.pipeline import FusionResult, PartialFusion, fusion_correlation
 from vgyro_gui.core.fusion.recording_input import FusionInput, fuse_input, fusion_input
+from vgyro_gui.core.progress import Cancelled
 from vgyro_gui.core.recording import Recording
 from vgyro_gui.core.thermal import compensated_input, temperature_channel
 from vgyro_gui.errors import DataError
@@ -530,7 +531,10 @@ class FusionTab(QWidget):
             drawing = RunDrawing()  # what the plots need, made here from each partial, not on the GUI thread
 
             def show(partial: PartialFusion) -> None:
-                relay.partial.emit(number, drawing.take(partial))
+                try:
+                    relay.partial.emit(number, drawing.take(partial))
+                except RuntimeError:  # "Signal source has been deleted": the window closed during the run
+                    raise Cancelled() from None  # the runner's own signals are gone too: it ends quietly
 
             known = {"correlation": rho, "computed_correlation": computed}
             with _left_out_explained(still):
