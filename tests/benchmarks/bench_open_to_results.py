@@ -102,6 +102,11 @@ fusion 3.34 -> 3.25; CPU of the process 10.55 -> 10.15 s); within the 8 s budget
 (8.19 and 8.20 s the slowest). This benchmark's own run (``--runs 3``): medians 7.27 s (totals 8.96,
 7.27, 6.57; at once 7.91-10.39) in one run, 5.18 s (5.71, 5.01, 5.18; at once 6.47-7.18) in another, the
 machine's speed apart.
+
+Round 17 (the same code, 2267675, with the machine's yardstick before each window: ``machine_yardstick``,
+the median CPU time of one fixed piece of work over 3 s): totals 6.45, 7.92, 7.16 s (median 7.16; at once
+8.17-8.63), within the 8 s budget in 3 of 3, the yardstick 1.59, 2.26, 2.53 ms before them: the fastest
+total came on the fastest machine; load 1.5-1.6.
 """
 
 from __future__ import annotations
@@ -116,11 +121,14 @@ import time
 from pathlib import Path
 
 import numpy as np
+from machine_yardstick import run as yardstick_run
 
 #: seconds between the window's appearance and the Open (the user picking a file)
 IDLE_S = 5.0
 #: issue 32's budget from Open to all three tabs' results, s
 BUDGET_S = 8.0
+#: seconds of the machine's yardstick before each window
+YARDSTICK_S = 3.0
 
 
 def make_recording(hours: float, folder: Path) -> Path:
@@ -223,7 +231,9 @@ def main() -> None:
         size_mb, load = path.stat().st_size / 1e6, os.getloadavg()[0]
         print(f"{args.hours:g} h x 3 gyros at 100 Hz: {size_mb:.0f} MB; load {load:.1f}")
         runs: dict[str, list[dict[str, float]]] = {"window": [], "at_once": [], "core": []}
+        speeds = []  # the yardstick's median CPU time just before each window (ms): the machine's speed then
         for _ in range(args.runs):  # alternating: the machine's changes reach each way alike
+            speeds.append(float(np.median(yardstick_run(YARDSTICK_S))))
             runs["window"].append(in_fresh_process("gui", path, idle_s=IDLE_S))
             runs["at_once"].append(in_fresh_process("gui", path))
             runs["core"].append(in_fresh_process("core", path))
@@ -252,6 +262,11 @@ def main() -> None:
         met = sum(total <= BUDGET_S for total in totals)
         shown = ", ".join(f"{total:.2f}" for total in totals)
         print(f"{way:>9}: totals {shown} s; within the {BUDGET_S:g} s budget in {met} of {len(totals)}")
+    print(
+        f"the machine's yardstick before each window (machine_yardstick.py, {YARDSTICK_S:g} s: the median "
+        f"CPU time of a fixed piece of work, higher on a slower machine): "
+        f"{', '.join(f'{ms:.2f}' for ms in speeds)} ms"
+    )
     ratio, load = window["total"] / core["total"], os.getloadavg()[0]
     print(f"ratio GUI / core serially (total, medians): {ratio:.2f}; load {load:.1f}")
     assert np.isfinite(window["total"])
