@@ -101,18 +101,18 @@ runs in ABBA order on a slow machine (load 2-3.4; GUI-thread CPU 10-14 ms a redr
 a core 7.5 and 3.5 against 11.8 and 11.3 (p95 23.3 and 15.1 against 33.6 and 32.5); 0 frames dropped
 and 0 board overflows in all four. So part of the GUI thread's wait is the simulator's own CPU.
 
-Measured (round 17, ``--minutes 60 --report-s 300 --board-nice 10``, 12:37-13:38 UTC, the code of round
-16's end, 2267675; load median 1.2): 3,599,651 frames read, **0 dropped**, 0 parse errors, 0 bytes lost,
-3,599,639 rows recorded, the board 0 overflows; RSS 999 MB at the first report, 1,117-1,119 MB from minute
-15 (one report 1,196), +4 MB/h after the first quarter; the window 35 % of a core (GUI thread 13, reader
-8, recorder 6, live fusion 5), the live analyses' process 42 %, the board 20 %, the drain 3.1 %; redraw
-wall **median 10.6 ms, p95 21.2** (round 15's hour, the board at nice 0: 13.5 / 24.7), CPU 7.9 / 13.3,
-wait for a core 0.9 / 4.9 (1.6 / 7.7), 27,952 redraws; 416 live analyses. By report, minutes 5-60: wall
-p95 11.3-24.9 ms, within 16 in 3 of 11, and it follows the machine's speed: the board, the same work at
-every report, took 15 % of a core where the p95 was 11.3, 16-18 % where it was 14.5-16.3, 21-23 %
-where it was 19.5-24.9. The GUI thread's CPU, p95 over median, is the machine's own spread on any
-fixed piece of work (``machine_yardstick.py``, since round 17 printed at the end of each run): 1.65
-for the redraw in minutes 20-25, 1.68 for the yardstick run beside it (n = 5,000) in minutes 22-31.
+Measured (round 17, ``--minutes 60 --report-s 300 --board-nice 10``, 12:37-13:38 UTC, the code of round 16's
+end, 2267675; load median 1.2): 3,599,651 frames read, **0 dropped**, 0 parse errors, 0 bytes lost, 3,599,639
+rows recorded, the board 0 overflows; RSS 999 MB at the first report, 1,116-1,119 MB from minute 15 (one
+report, minute 40, 1,196), +4 MB/h after the first quarter; the window 35 % of a core (GUI thread 13, reader
+8, recorder 6, live fusion 5), the live analyses' process 42 %, the board 20 %, the drain 3.1 %; redraw wall
+**median 10.6 ms, p95 21.2** (round 15's hour, the board at nice 0: 13.5 / 24.7), CPU 7.9 / 13.3, wait for a
+core 0.9 / 4.9 (1.6 / 7.7), 27,952 redraws; 416 live analyses. By report, minutes 5-60: wall p95 11.3-24.9 ms,
+within 16 in 3 of 11, and it follows the machine's speed: the board, the same work at every report, took 15 %
+of a core where the p95 was 11.3, 16-18 % where it was 14.5-16.3, 21-23 % where it was 19.5-24.9. The GUI
+thread's CPU, p95 over median, is the machine's own spread on any fixed piece of work
+(``machine_yardstick.py``, since round 17 printed at the end of each run): 1.65 for the redraw in minutes
+20-25, 1.68 for the yardstick run beside it (n = 5,000) in minutes 22-31.
 """
 
 from __future__ import annotations
