@@ -531,8 +531,9 @@ class FusionTab(QWidget):
             drawing = RunDrawing()  # what the plots need, made here from each partial, not on the GUI thread
 
             def show(partial: PartialFusion) -> None:
+                drawn = drawing.take(partial)  # outside the guard: its own failures stay bugs
                 try:
-                    relay.partial.emit(number, drawing.take(partial))
+                    relay.partial.emit(number, drawn)
                 except RuntimeError:  # "Signal source has been deleted": the window closed during the run
                     raise Cancelled() from None  # the runner's own signals are gone too: it ends quietly
 
